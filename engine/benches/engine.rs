@@ -1,0 +1,7 @@
+//! Engine benchmarks (`cargo bench -p sortie-engine`); figures go to `docs/benchmarks.md`.
+use criterion::{Criterion, criterion_group, criterion_main};
+
+fn placeholder(_c: &mut Criterion) {}
+
+criterion_group!(benches, placeholder);
+criterion_main!(benches);

@@ -1,0 +1,10 @@
+//! # sortie-engine — flies a Plan
+//!
+//! The engine executes an `engine::plan::Plan` (re-exported from `sortie-plan`): the PTEM threat
+//! map, vehicles, targets, sensors, links, estimation, guidance strategies and the multi-rate
+//! simulation loop, producing a [`trajectory::Flight`].
+//!
+//! It deliberately never parses text and never sees spans or units: everything is SI.
+pub use sortie_plan as plan;
+
+pub mod trajectory;

@@ -1,0 +1,111 @@
+//! What a flight produces: per-entity [`Trajectory`]s with their samples and guidance decisions,
+//! and per-vehicle [`VehicleSummary`]s. These are the engine's output form; the checker reads
+//! them, the CLI writes them as CSV/JSON (DESIGN.md "Trajectory files").
+
+use serde::{Deserialize, Serialize};
+
+/// Region of the threat map at a point (Eq. 3.13–3.15).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum Region {
+    A1,
+    A2,
+    A3,
+}
+
+impl Region {
+    /// Index 1, 2 or 3, the value of the `region(u)` signal.
+    pub fn index(self) -> u8 {
+        match self {
+            Region::A1 => 1,
+            Region::A2 => 2,
+            Region::A3 => 3,
+        }
+    }
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Region::A1 => "A1",
+            Region::A2 => "A2",
+            Region::A3 => "A3",
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EntityKind {
+    Vehicle,
+    Target,
+}
+
+/// One recorded sample. Field order and meaning follow DESIGN.md's trajectory file columns.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Sample {
+    pub t_s: f64,
+    pub x_m: f64,
+    pub y_m: f64,
+    pub z_m: Option<f64>,
+    pub heading_rad: f64,
+    pub speed_mps: f64,
+    pub heading_cmd_rad: Option<f64>,
+    pub speed_cmd_mps: Option<f64>,
+    pub ptem_per_km2: f64,
+    pub region: Region,
+    /// Decision state or case of the guidance strategy at the last update.
+    pub state: Option<String>,
+    pub target_est_x_m: Option<f64>,
+    pub target_est_y_m: Option<f64>,
+}
+
+/// One guidance update's explanation: the state chosen, the factors that chose it, and the
+/// command (DESIGN.md "Explanations").
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Decision {
+    pub t_s: f64,
+    pub state: String,
+    /// (factor, value) pairs in the order the rule evaluated them, e.g. ("risk", "LOW").
+    pub factors: Vec<(String, String)>,
+    pub heading_cmd_rad: f64,
+    pub speed_cmd_mps: f64,
+}
+
+/// Everything recorded for one entity.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Trajectory {
+    pub entity: String,
+    pub kind: EntityKind,
+    pub samples: Vec<Sample>,
+    pub decisions: Vec<Decision>,
+}
+
+/// Per-vehicle figures of merit (ALGORITHMS.md §1.8).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct VehicleSummary {
+    pub name: String,
+    pub strategy: String,
+    /// ∫ f(r(t), t) dt with f in km⁻² and t in s (Z-4).
+    pub exposure: f64,
+    /// The time-averaged variant, exposure / flight time (Ch. 8's TEL).
+    pub exposure_mean: f64,
+    pub length_m: f64,
+    pub end_time_s: f64,
+    /// Time inside the proximity disk, where the strategy has one.
+    pub time_in_proximity_s: Option<f64>,
+    /// Whether the vehicle finished its task (last waypoint reached, rendezvous made).
+    pub finished: bool,
+}
+
+/// The result of flying a Plan.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Flight {
+    pub mission: String,
+    pub seed: u64,
+    /// Vehicles first (in Plan order), then targets (in Plan order).
+    pub trajectories: Vec<Trajectory>,
+    pub summaries: Vec<VehicleSummary>,
+}
+
+impl Flight {
+    pub fn trajectory(&self, entity: &str) -> Option<&Trajectory> {
+        self.trajectories.iter().find(|t| t.entity == entity)
+    }
+}

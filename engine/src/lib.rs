@@ -7,4 +7,9 @@
 //! It deliberately never parses text and never sees spans or units: everything is SI.
 pub use sortie_plan as plan;
 
+pub mod ptem;
 pub mod trajectory;
+pub mod zones;
+
+pub use ptem::{DiskMinimum, LocalSubset, MinimumKind, Ptem, Snapshot};
+pub use trajectory::{Decision, EntityKind, Flight, Region, Sample, Trajectory, VehicleSummary};

@@ -1,0 +1,82 @@
+//! The guidance interface every strategy implements, and the factory from a Plan vehicle.
+//!
+//! A [`Strategy`] sees a read-only [`Context`] once per guidance period and returns an
+//! [`Update`]: the command plus its explanation (decision state and the factors that chose it).
+//! The loop calls [`Strategy::observe`] after every dynamics step (waypoint arrival, proximity
+//! time), clamps every command into the admissible ranges (Eq. 4.1–4.10) and records it. A new
+//! strategy (point search, gradient search, cooperative, virtual target, stand-off, CMOMMT)
+//! implements this trait and adds one arm to [`build`]; the loop does not change.
+
+use crate::error::EngineError;
+use crate::estimation::TargetEstimate;
+use crate::plan::{self, Guidance};
+use crate::ptem::Ptem;
+use crate::tps::{Mode, WaypointStrategy};
+use crate::vehicle::{Command, State};
+
+/// What a strategy may read at a guidance update.
+#[derive(Debug, Clone, Copy)]
+pub struct Context<'a> {
+    /// Mission time of the update.
+    pub t: f64,
+    /// Guidance period Ts.
+    pub ts: f64,
+    pub state: State,
+    /// The vehicle's initial speed (SCH/SIM hold it).
+    pub initial_speed: f64,
+    pub limits: &'a plan::Limits,
+    /// This vehicle's copy of the map (with collision terms, if any).
+    pub ptem: &'a Ptem,
+    /// The current estimate of the tracked target, if the strategy tracks one.
+    pub target: Option<TargetEstimate>,
+}
+
+/// A command with its explanation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Update {
+    pub command: Command,
+    /// Decision state or case, e.g. "case-3".
+    pub state: String,
+    /// (factor, value) pairs in evaluation order.
+    pub factors: Vec<(String, String)>,
+}
+
+/// A guidance strategy.
+pub trait Strategy: std::fmt::Debug + Send {
+    /// The strategy name as written in specs.
+    fn name(&self) -> &'static str;
+    /// One guidance update.
+    fn update(&mut self, ctx: &Context<'_>) -> Update;
+    /// Called after every dynamics step with the new position.
+    fn observe(&mut self, t: f64, p: [f64; 2]) {
+        let _ = (t, p);
+    }
+    /// The task is done (e.g. the last waypoint reached); the vehicle stops being flown.
+    fn finished(&self) -> bool {
+        false
+    }
+    /// The target this strategy tracks, whose estimate it needs.
+    fn tracked_target(&self) -> Option<&str> {
+        None
+    }
+    /// Radius of the proximity disk around the tracked target, where it has one.
+    fn proximity_m(&self) -> Option<f64> {
+        None
+    }
+}
+
+/// Build the strategy a vehicle flies; strategies not flyable yet are refused, never
+/// substituted.
+pub fn build(v: &plan::Vehicle) -> Result<Box<dyn Strategy>, EngineError> {
+    let unsupported = || EngineError::Unsupported { vehicle: v.name.clone(), strategy: v.guidance.strategy_name().to_string() };
+    match &v.guidance {
+        Guidance::Tps(w) => Ok(Box::new(WaypointStrategy::new(Mode::Tps, w)?)),
+        Guidance::Sch(w) => Ok(Box::new(WaypointStrategy::new(Mode::Sch, w)?)),
+        Guidance::Sim(w) => Ok(Box::new(WaypointStrategy::new(Mode::Sim, w)?)),
+        Guidance::PointSearch(_)
+        | Guidance::Gradient(_)
+        | Guidance::VirtualTarget(_)
+        | Guidance::Standoff(_)
+        | Guidance::Cmommt(_) => Err(unsupported()),
+    }
+}

@@ -1,0 +1,336 @@
+//! TPS, the Ch. 4 Trajectory Planning Strategy, and its baselines SCH and SIM (§1.2.5), as one
+//! waypoint-following search parameterised by [`Mode`]. Pseudo-code: ALGORITHMS.md P.2.
+//!
+//! One update (Eq. 4.1–4.10, §4.1.2):
+//! 1. ψ_t = bearing to the current waypoint; HC cone [ψ_c − ψmax, ψ_c + ψmax]; ψ_ref = ψ_t clamped
+//!    to the cone.
+//! 2. Headings: `heading_points` equally spaced over the cone, numbered from ψ_ref (ψ_ref itself
+//!    first; from an edge the numbering sweeps to the other edge, from inside it alternates
+//!    right, left, …). Speeds (TPS only): `speed_points` over [V_lower, V_upper] (4.8–4.10),
+//!    numbered from V_c alternating up, down.
+//! 3. Arc1 = f(r + V_c Δt u(ψ), t + Δt) and Arc2 = f(r + 2 V_c Δt u(ψ), t + 2Δt) for every heading.
+//!    SCH evaluates both at time t (a snapshot of the current map); SIM at time 0.
+//! 4. Case (most restrictive first, 5 → 1): 5 all Arc2 in A3; 4 some Arc2 in A3; 3 no Arc1 in
+//!    A1; 2 Arc1 mixed A1/A2; 1 all Arc1 in A1.
+//! 5. Case 1: (ψ_ref, V_c). Case 2: (ψ_ref, V_c) if that Arc1 point is in A1, else search.
+//!    Case 4: headings whose Arc2 point is in A3 are eliminated. Case 5: only ψ_c ∓ ψmax.
+//! 6. Search: for each heading, a speed search evaluating the Arc1 point of (ψ, V) at
+//!    r + ((V_c + V)/2) Δt u(ψ), time t + Δt (constant acceleration, Z-5 resolution). Any point
+//!    in A1 ends the whole search and is commanded.
+//!
+//! **Resolutions** (recorded in the crate docs too):
+//! - The stopping rules "a local minimum along the speed direction" and "the heading loop stops
+//!   when the current heading's minimum exceeds the previous heading's" are applied **per
+//!   direction** of the alternating numbering: the up-speeds stop when they stop improving, the
+//!   down-speeds likewise; the right-hand headings stop when they stop improving, the left-hand
+//!   ones likewise. Read literally on the interleaved order, the rules would stop after the
+//!   first step in whichever direction is tried second (a faster speed that is worse would
+//!   forbid ever trying a slower one), which makes TPS's "slow down and wait" impossible.
+//! - A3 tests use f ≥ fr throughout (elimination included), matching Eq. 3.15.
+//! - SCH and SIM command the vehicle's initial speed throughout (§4.2).
+//! - A waypoint is reached when the vehicle comes within its `proximity_m` (checked at every
+//!   dynamics step); the vehicle is finished at the last one.
+
+use crate::error::EngineError;
+use crate::plan;
+use crate::ptem::{Snapshot, classify};
+use crate::strategy::{Context, Strategy, Update};
+use crate::trajectory::Region;
+use crate::vehicle::{Command, Limits, wrap_pi};
+
+/// Which of the three Ch. 4 strategies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Mode {
+    /// Heading and speed search on the map at the predicted arrival times.
+    Tps,
+    /// Heading search on the current map snapshot, constant speed.
+    Sch,
+    /// Heading search on the initial map, constant speed.
+    Sim,
+}
+
+/// The Ch. 4 waypoint follower.
+#[derive(Debug, Clone)]
+pub struct WaypointStrategy {
+    mode: Mode,
+    waypoints: Vec<plan::Waypoint>,
+    next: usize,
+    n_h: usize,
+    n_v: usize,
+}
+
+impl WaypointStrategy {
+    pub fn new(mode: Mode, w: &plan::Waypoints) -> Result<WaypointStrategy, EngineError> {
+        if w.waypoints.is_empty() {
+            return Err(EngineError::InvalidPlan { message: "a waypoint strategy needs at least one waypoint".into() });
+        }
+        Ok(WaypointStrategy {
+            mode,
+            waypoints: w.waypoints.clone(),
+            next: 0,
+            n_h: (w.heading_points as usize).max(3),
+            n_v: (w.speed_points as usize).max(1),
+        })
+    }
+
+    /// Index of the waypoint being flown to.
+    pub fn current_waypoint(&self) -> usize {
+        self.next
+    }
+}
+
+/// Heading numbering from ψ_ref over the discretised cone (§4.1.2.2, Fig. 4.3). Returns the
+/// headings as offsets from ψ_c and, for each, its side: 0 = ψ_ref, −1 right, +1 left.
+pub fn heading_order(d_ref: f64, psi_max: f64, n: usize) -> Vec<(f64, i8)> {
+    let grid: Vec<f64> = (0..n).map(|i| -psi_max + 2.0 * psi_max * i as f64 / (n - 1) as f64).collect();
+    let tol = 1e-9 * psi_max.max(1e-9);
+    let mut right: Vec<f64> = grid.iter().copied().filter(|&g| g < d_ref - tol).collect();
+    right.reverse(); // nearest first
+    let left: Vec<f64> = grid.iter().copied().filter(|&g| g > d_ref + tol).collect();
+    let mut out = vec![(d_ref, 0i8)];
+    let (mut i, mut j) = (0, 0);
+    while i < right.len() || j < left.len() {
+        if i < right.len() {
+            out.push((right[i], -1));
+            i += 1;
+        }
+        if j < left.len() {
+            out.push((left[j], 1));
+            j += 1;
+        }
+    }
+    out
+}
+
+/// Speed numbering from V_c alternating up and down (Fig. 4.4); side 0 = V_c, +1 up, −1 down.
+pub fn speed_order(vc: f64, v_lower: f64, v_upper: f64, n: usize) -> Vec<(f64, i8)> {
+    let mut out = vec![(vc, 0i8)];
+    if n <= 1 || v_upper <= v_lower {
+        return out;
+    }
+    let grid: Vec<f64> = (0..n).map(|i| v_lower + (v_upper - v_lower) * i as f64 / (n - 1) as f64).collect();
+    let tol = 1e-9 * v_upper.abs().max(1.0);
+    let up: Vec<f64> = grid.iter().copied().filter(|&g| g > vc + tol).collect();
+    let mut down: Vec<f64> = grid.iter().copied().filter(|&g| g < vc - tol).collect();
+    down.reverse();
+    let (mut i, mut j) = (0, 0);
+    while i < up.len() || j < down.len() {
+        if i < up.len() {
+            out.push((up[i], 1));
+            i += 1;
+        }
+        if j < down.len() {
+            out.push((down[j], -1));
+            j += 1;
+        }
+    }
+    out
+}
+
+fn fmt_f(v: f64) -> String {
+    format!("{v:.6}")
+}
+
+enum SearchResult {
+    /// A point in A1 was found (ψ offset, V, f).
+    InA1(f64, f64, f64),
+    Best(f64, f64, f64),
+    Nothing,
+}
+
+impl WaypointStrategy {
+    fn search(
+        &self,
+        snap1: &Snapshot,
+        r: [f64; 2],
+        psi_c: f64,
+        headings: &[(f64, i8)],
+        speeds: &[(f64, i8)],
+        vc: f64,
+        ts: f64,
+        evals: &mut usize,
+    ) -> SearchResult {
+        let in_a1 = |f: f64| snap1.fmax.is_some_and(|m| f <= m);
+        let mut best: Option<(f64, f64, f64)> = None;
+        // Per-side "previous heading minimum" and "side stopped" flags.
+        let mut prev = [f64::INFINITY; 3];
+        let mut stopped = [false; 3];
+        for &(d, side) in headings {
+            let si = (side + 1) as usize;
+            if stopped[si] {
+                continue;
+            }
+            let (s, c) = libm::sincos(psi_c + d);
+            // Speed search.
+            let mut best_h: Option<(f64, f64)> = None;
+            let mut sprev = [f64::INFINITY; 3];
+            let mut sstop = [false; 3];
+            for &(v, vside) in speeds {
+                let vi = (vside + 1) as usize;
+                if sstop[vi] {
+                    continue;
+                }
+                let dist = 0.5 * (vc + v) * ts;
+                let f = snap1.value([r[0] + dist * c, r[1] + dist * s]);
+                *evals += 1;
+                if in_a1(f) {
+                    return SearchResult::InA1(d, v, f);
+                }
+                // The first direction compares with V_c (side 0), afterwards with its own previous.
+                let reference = if sprev[vi].is_finite() { sprev[vi] } else { sprev[1] };
+                if vside != 0 && f > reference {
+                    sstop[vi] = true;
+                    continue;
+                }
+                sprev[vi] = f;
+                if best_h.is_none_or(|(bf, _)| f < bf) {
+                    best_h = Some((f, v));
+                }
+            }
+            let Some((fh, vh)) = best_h else { continue };
+            if best.is_none_or(|(bf, _, _)| fh < bf) {
+                best = Some((fh, d, vh));
+            }
+            let reference = if prev[si].is_finite() { prev[si] } else { prev[1] };
+            if side != 0 && fh > reference {
+                stopped[si] = true;
+            }
+            prev[si] = fh;
+        }
+        match best {
+            Some((f, d, v)) => SearchResult::Best(d, v, f),
+            None => SearchResult::Nothing,
+        }
+    }
+}
+
+impl Strategy for WaypointStrategy {
+    fn name(&self) -> &'static str {
+        match self.mode {
+            Mode::Tps => "tps",
+            Mode::Sch => "sch",
+            Mode::Sim => "sim",
+        }
+    }
+
+    fn finished(&self) -> bool {
+        self.next >= self.waypoints.len()
+    }
+
+    fn observe(&mut self, _t: f64, p: [f64; 2]) {
+        while let Some(w) = self.waypoints.get(self.next) {
+            if (p[0] - w.at_m[0]).hypot(p[1] - w.at_m[1]) <= w.proximity_m {
+                self.next += 1;
+            } else {
+                break;
+            }
+        }
+    }
+
+    fn update(&mut self, ctx: &Context<'_>) -> Update {
+        let Some(goal) = self.waypoints.get(self.next).map(|w| w.at_m) else {
+            return Update {
+                command: Command { heading: ctx.state.heading, speed: ctx.state.speed },
+                state: "finished".into(),
+                factors: vec![],
+            };
+        };
+        let r = ctx.state.p;
+        let psi_c = ctx.state.heading;
+        let ts = ctx.ts;
+        // SCH/SIM hold the initial speed; TPS starts from the current speed.
+        let vc = match self.mode {
+            Mode::Tps => ctx.state.speed,
+            Mode::Sch | Mode::Sim => ctx.initial_speed,
+        };
+        let adm = ctx.limits.admissible(vc, ts);
+        let psi_max = adm.psi_max;
+        let psi_t = libm::atan2(goal[1] - r[1], goal[0] - r[0]);
+        let d_t = wrap_pi(psi_t - psi_c);
+        let d_ref = d_t.clamp(-psi_max, psi_max);
+        let on_edge = d_t.abs() >= psi_max;
+        let mut headings = heading_order(d_ref, psi_max, self.n_h);
+        if on_edge {
+            // From an edge the numbering sweeps towards the other edge.
+            let sweep_side = if d_ref > 0.0 { -1 } else { 1 };
+            let mut swept: Vec<(f64, i8)> = headings.iter().skip(1).map(|&(d, _)| (d, sweep_side)).collect();
+            swept.sort_by(|a, b| (a.0 - d_ref).abs().total_cmp(&(b.0 - d_ref).abs()));
+            headings.truncate(1);
+            headings.extend(swept);
+        }
+        let speeds = match self.mode {
+            Mode::Tps => speed_order(vc, adm.v_lower, adm.v_upper, self.n_v),
+            Mode::Sch | Mode::Sim => vec![(vc, 0)],
+        };
+        let (t1, t2) = match self.mode {
+            Mode::Tps => (ctx.t + ts, ctx.t + 2.0 * ts),
+            Mode::Sch => (ctx.t, ctx.t),
+            Mode::Sim => (0.0, 0.0),
+        };
+        let ptem = ctx.ptem;
+        let eps = 1e-9 * ptem.fmax.unwrap_or(ptem.fr).min(ptem.fr);
+        let snap1 = ptem.snapshot_with_cutoff(t1, eps);
+        let snap2 = if t2 == t1 { snap1.clone() } else { ptem.snapshot_with_cutoff(t2, eps) };
+        let mut evals = 0usize;
+        let mut arc1 = Vec::with_capacity(headings.len());
+        let mut arc2 = Vec::with_capacity(headings.len());
+        for &(d, _) in &headings {
+            let (s, c) = libm::sincos(psi_c + d);
+            arc1.push(snap1.value([r[0] + vc * ts * c, r[1] + vc * ts * s]));
+            arc2.push(snap2.value([r[0] + 2.0 * vc * ts * c, r[1] + 2.0 * vc * ts * s]));
+            evals += 2;
+        }
+        let reg = |f: f64| classify(f, ptem.fmax, ptem.fr);
+        let n = headings.len();
+        let arc2_a3 = arc2.iter().filter(|&&f| reg(f) == Region::A3).count();
+        let arc1_a1 = arc1.iter().filter(|&&f| reg(f) == Region::A1).count();
+        let case = if arc2_a3 == n {
+            5
+        } else if arc2_a3 > 0 {
+            4
+        } else if arc1_a1 == 0 {
+            3
+        } else if arc1_a1 < n {
+            2
+        } else {
+            1
+        };
+        let mut factors = vec![
+            ("waypoint".to_string(), self.next.to_string()),
+            ("psi_t_deg".to_string(), fmt_f(psi_t.to_degrees())),
+            ("psi_ref_deg".to_string(), fmt_f((psi_c + d_ref).to_degrees())),
+            ("arc1_in_A1".to_string(), format!("{arc1_a1}/{n}")),
+            ("arc2_in_A3".to_string(), format!("{arc2_a3}/{n}")),
+        ];
+        let straight = Command { heading: wrap_pi(psi_c + d_ref), speed: vc };
+        let done = |cmd: Command, state: &str, mut factors: Vec<(String, String)>, reason: &str, evals: usize| {
+            factors.push(("reason".to_string(), reason.to_string()));
+            factors.push(("evaluations".to_string(), evals.to_string()));
+            Update { command: cmd, state: state.to_string(), factors }
+        };
+        let state = format!("case-{case}");
+        if case == 1 {
+            return done(straight, &state, factors, "all Arc1 in A1: head at the waypoint", evals);
+        }
+        if case == 2 && reg(arc1[0]) == Region::A1 {
+            return done(straight, &state, factors, "psi_ref in A1", evals);
+        }
+        let alive: Vec<(f64, i8)> = if case == 5 {
+            vec![(-psi_max, -1), (psi_max, 1)]
+        } else {
+            headings.iter().zip(&arc2).filter(|(_, f)| reg(**f) != Region::A3).map(|(h, _)| *h).collect()
+        };
+        factors.push(("eliminated".to_string(), (n - alive.len()).to_string()));
+        match self.search(&snap1, r, psi_c, &alive, &speeds, vc, ts, &mut evals) {
+            SearchResult::InA1(d, v, f) => {
+                factors.push(("f_per_km2".to_string(), fmt_f(f * 1e6)));
+                done(Command { heading: wrap_pi(psi_c + d), speed: v }, &state, factors, "search reached A1", evals)
+            }
+            SearchResult::Best(d, v, f) => {
+                factors.push(("f_per_km2".to_string(), fmt_f(f * 1e6)));
+                done(Command { heading: wrap_pi(psi_c + d), speed: v }, &state, factors, "search minimum", evals)
+            }
+            SearchResult::Nothing => done(straight, &state, factors, "no admissible point: psi_ref", evals),
+        }
+    }
+}

@@ -9,13 +9,21 @@
 //! whether a window is ordered — all of that is the compiler's job (`sortie-compiler`), which
 //! reports at the spans this crate records. Pest's `Rule` never leaves this crate.
 //!
+//! Guarantees: [`parse`] never panics (random bytes, truncated files, huge numbers, deep nesting:
+//! brackets deeper than [`MAX_NESTING`] and trees deeper than [`MAX_TREE_DEPTH`] are syntax
+//! errors). `parse(format(m)) == m` modulo spans, and `format` is idempotent.
+//!
 //! Tests: unit tests next to the code; `dsl/tests/` holds the property tests (round-trip,
-//! idempotence, never-panic), the `specs/*.mission` corpus test and insta snapshots of syntax
-//! error messages.
+//! idempotence, never-panic; run longer with `PROPTEST_CASES=100000 cargo test -p sortie-dsl`),
+//! the `specs/*.mission` corpus test and insta snapshots of syntax-error messages.
 
 pub mod ast;
+mod format;
+mod parse;
 
 pub use ast::*;
+pub use format::{FormatError, format, format_source};
+pub use parse::{MAX_NESTING, MAX_TREE_DEPTH, UNITS};
 
 /// One syntax error: where, what, what would have been accepted, and how to fix it if we know.
 #[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -35,11 +43,7 @@ pub struct Parsed {
 }
 
 /// Parse `.mission` text. Never panics; `ast` is `Some` exactly when `errors` is empty.
-pub fn parse(_src: &str) -> Parsed {
-    Parsed { ast: None, errors: vec![] }
-}
-
-/// Print a mission in canonical layout (2-space indent, one entry per line), comments included.
-pub fn format(_ast: &Mission) -> String {
-    String::new()
+/// (pest stops at the first syntax error, so today there is at most one.)
+pub fn parse(src: &str) -> Parsed {
+    parse::parse(src)
 }

@@ -1,0 +1,871 @@
+//! Text → AST. The only module that sees pest: it turns `Pair<Rule>` into [`crate::ast`] nodes,
+//! copying byte spans into the dsl's own [`Span`], and pest errors into [`SyntaxError`]s.
+
+use pest::Parser as _;
+use pest::iterators::Pair;
+
+use crate::ast::{
+    BinOp, Bound, Check, CmpOp, Comment, Expr, Formula, Guidance, Ident, Item, Law, LawVar, Map, MapEntry,
+    Mission, Number, Param, Phase, Predict, Property, Quantity, Selection, Span, Spanned, Str, Strategy,
+    Target, TargetEntry, Team, TeamKind, Terrain, Threat, ThreatKind, Timed, Uav, UavEntry, Value, Window,
+    Zone, ZoneShape,
+};
+use crate::{Parsed, SyntaxError};
+
+#[derive(pest_derive::Parser)]
+#[grammar = "mission.pest"]
+struct MissionParser;
+
+/// Brackets nested deeper than this are refused before pest runs (pest recurses per bracket).
+pub const MAX_NESTING: usize = 64;
+/// Expression and formula trees deeper than this are refused (the formatter and `Drop` recurse).
+pub const MAX_TREE_DEPTH: usize = 128;
+
+pub(crate) fn parse(src: &str) -> Parsed {
+    if src.len() > u32::MAX as usize / 2 {
+        return fail(SyntaxError {
+            span: Span::new(0, 0),
+            message: "file too large".into(),
+            expected: vec![],
+            hint: Some("split the mission; spans are 32-bit byte offsets".into()),
+        });
+    }
+    let (comments, scan_err) = scan(src);
+    if let Some(e) = scan_err {
+        return fail(e);
+    }
+    let pairs = match MissionParser::parse(Rule::mission, src) {
+        Ok(p) => p,
+        Err(e) => return fail(convert_error(src, e)),
+    };
+    let mut b = Builder { errors: vec![] };
+    let mission_pair = pairs.into_iter().next().expect("mission rule matched");
+    let mut mission = b.mission(mission_pair);
+    // The mission rule's span runs to EOI (past trailing comments); end it at its `}` so the
+    // formatter can tell comments inside the block from comments after it.
+    if let Some(close) = last_brace_outside(src, &comments) {
+        mission.span.end = close as u32 + 1;
+    }
+    mission.comments = comments;
+    if b.errors.is_empty() {
+        Parsed { ast: Some(mission), errors: vec![] }
+    } else {
+        Parsed { ast: None, errors: b.errors }
+    }
+}
+
+fn last_brace_outside(src: &str, comments: &[Comment]) -> Option<usize> {
+    src.bytes()
+        .enumerate()
+        .rev()
+        .filter(|&(_, b)| b == b'}')
+        .map(|(i, _)| i)
+        .find(|&i| !comments.iter().any(|c| c.span.range().contains(&i)))
+}
+
+fn fail(e: SyntaxError) -> Parsed {
+    Parsed { ast: None, errors: vec![e] }
+}
+
+fn span_of(p: &Pair<'_, Rule>) -> Span {
+    let s = p.as_span();
+    Span::new(s.start(), s.end())
+}
+
+fn ident_of(p: &Pair<'_, Rule>) -> Ident {
+    Spanned::new(p.as_str().to_string(), span_of(p))
+}
+
+// ------------------------------------------------------------------------------------------------
+// Comment scan and nesting guard
+// ------------------------------------------------------------------------------------------------
+
+/// Collect comments (outside strings) and refuse bracket nesting deeper than [`MAX_NESTING`].
+fn scan(src: &str) -> (Vec<Comment>, Option<SyntaxError>) {
+    let bytes = src.as_bytes();
+    let mut comments = vec![];
+    let mut depth = 0usize;
+    let mut i = 0;
+    let mut line_start = 0;
+    while i < bytes.len() {
+        let c = bytes[i];
+        match c {
+            b'\n' => {
+                line_start = i + 1;
+                i += 1;
+            }
+            b'"' => {
+                i += 1;
+                while i < bytes.len() && bytes[i] != b'"' && bytes[i] != b'\n' {
+                    if bytes[i] == b'\\' {
+                        i += 1;
+                    }
+                    i += 1;
+                }
+                i += 1;
+            }
+            b'/' if bytes.get(i + 1) == Some(&b'/') || bytes.get(i + 1) == Some(&b'*') => {
+                let start = i;
+                let block = bytes[i + 1] == b'*';
+                if block {
+                    i += 2;
+                    while i < bytes.len() && !(bytes[i] == b'*' && bytes.get(i + 1) == Some(&b'/')) {
+                        i += 1;
+                    }
+                    i = (i + 2).min(bytes.len());
+                } else {
+                    while i < bytes.len() && bytes[i] != b'\n' {
+                        i += 1;
+                    }
+                }
+                let own_line = src[line_start..start].trim().is_empty();
+                // Comments are ASCII-delimited, so slicing at these byte offsets is on char
+                // boundaries.
+                let text = src[start..i].trim_end().to_string();
+                comments.push(Comment { text, own_line, span: Span::new(start, i) });
+            }
+            b'(' | b'[' | b'{' => {
+                depth += 1;
+                if depth > MAX_NESTING {
+                    return (
+                        comments,
+                        Some(SyntaxError {
+                            span: Span::new(i, i + 1),
+                            message: format!("brackets nested deeper than {MAX_NESTING}"),
+                            expected: vec![],
+                            hint: Some("simplify the expression or split it".into()),
+                        }),
+                    );
+                }
+                i += 1;
+            }
+            b')' | b']' | b'}' => {
+                depth = depth.saturating_sub(1);
+                i += 1;
+            }
+            _ => i += 1,
+        }
+    }
+    (comments, None)
+}
+
+// ------------------------------------------------------------------------------------------------
+// Errors
+// ------------------------------------------------------------------------------------------------
+
+/// A human name for what a grammar rule stands for, used in "expected …" lists.
+fn describe(r: Rule) -> Option<&'static str> {
+    use Rule as R;
+    Some(match r {
+        R::EOI => "end of file",
+        R::kw_mission => "`mission \"name\" { … }`",
+        R::string => "a string in double quotes",
+        R::map | R::kw_map => "`map`",
+        R::target | R::kw_target => "`target`",
+        R::uav | R::kw_uav => "`uav`",
+        R::team | R::kw_team => "`team`",
+        R::terrain | R::kw_terrain => "`terrain`",
+        R::predict | R::kw_predict => "`predict`",
+        R::rule | R::kw_rule => "`rule`",
+        R::check | R::kw_check => "`check`",
+        R::setting | R::area_setting | R::area_kw => "a setting such as `seed 7`",
+        R::threat | R::kw_threat => "`threat`",
+        R::zone | R::kw_zone => "`zone`",
+        R::threat_kind => "a threat kind (`gaussian` or `uniform`)",
+        R::polygon | R::polygon_kw => "`polygon [...]`",
+        R::circle | R::circle_kw => "`circle center (x, y) radius r`",
+        R::strategy => {
+            "a guidance strategy (tps, sch, sim, point-search, gradient, virtual-target, standoff, cmommt)"
+        }
+        R::team_kind => "a team kind (cooperative-tracking, rendezvous, standoff, observation)",
+        R::property => {
+            "a property (no-incursion, separation, reachability, normalisation, golden)"
+        }
+        R::guidance | R::kw_guidance => "`guidance`",
+        R::law | R::law_var => "a motion law such as `speed(t) = …`",
+        R::phase | R::kw_from => "`from T { … }`",
+        R::param | R::ident | R::multi_key => "a name",
+        R::number | R::unsigned => "a number",
+        R::quantity | R::quantity_u => "a quantity such as `72 km/h`",
+        R::unit => "a unit",
+        R::range => "a range `a .. b`",
+        R::tuple | R::paren => "`(`",
+        R::list => "a list `[…]`",
+        R::block => "`{`",
+        R::timed | R::timed_list => "`value at time`",
+        R::expr | R::product | R::unary | R::power | R::call | R::neg => "an expression",
+        R::add_op | R::mul_op => "an operator",
+        R::formula | R::f_or | R::f_and | R::f_until | R::f_unary | R::f_paren | R::compare => {
+            "a formula"
+        }
+        R::cmp_op => "a comparison (`<`, `<=`, `>`, `>=`)",
+        R::kw_and => "`and`",
+        R::kw_or => "`or`",
+        R::kw_implies => "`implies`",
+        R::until_op | R::kw_until => "`until`",
+        R::prefix | R::kw_not | R::kw_always | R::kw_eventually => "`not`, `always` or `eventually`",
+        R::window => "a window `[a, b]`",
+        R::selection => "`(all)` or `([a, b])`",
+        R::bound => "a bound such as `>= 250 m`",
+        R::waypoint => "a waypoint `(x, y)`",
+        R::step_count => "a step count such as `1 step`",
+        _ => return None,
+    })
+}
+
+/// Known unit spellings, for hints.
+pub const UNITS: &str = "m, km, ft, nmi, s, min, h, deg, rad, m/s, km/h, kt, m/s^2, deg/s, /s, /km^2, /m^2, m^2/s";
+
+fn convert_error(src: &str, e: pest::error::Error<Rule>) -> SyntaxError {
+    use pest::error::{ErrorVariant, InputLocation};
+    let pos = match e.location {
+        InputLocation::Pos(p) => p,
+        InputLocation::Span((s, _)) => s,
+    };
+    let mut expected: Vec<String> = match &e.variant {
+        ErrorVariant::ParsingError { positives, .. } => {
+            positives.iter().filter_map(|r| describe(*r)).map(str::to_string).collect()
+        }
+        ErrorVariant::CustomError { message } => vec![message.clone()],
+    };
+    expected.sort();
+    expected.dedup();
+    // The offending token: up to the next whitespace or bracket.
+    let rest = &src[pos..];
+    let tok_len = rest
+        .char_indices()
+        .find(|(_, c)| c.is_whitespace() || "()[]{},".contains(*c))
+        .map(|(i, _)| i)
+        .unwrap_or(rest.len());
+    let tok_len = if tok_len == 0 { rest.chars().next().map_or(0, char::len_utf8) } else { tok_len };
+    let span = Span::new(pos, pos + tok_len);
+    let found = if pos >= src.len() {
+        "end of file".to_string()
+    } else {
+        format!("`{}`", &src[pos..pos + tok_len])
+    };
+    let before = src[..pos].trim_end();
+    let prev_word = before
+        .rsplit(|c: char| c.is_whitespace() || "()[]{},".contains(c))
+        .next()
+        .unwrap_or("");
+    let mut hint = None;
+    let mut message = if expected.is_empty() {
+        format!("unexpected {found}")
+    } else {
+        format!("expected {}, found {found}", join_or(&expected))
+    };
+    // A number followed by an unknown word on the same line: most likely a misspelled unit.
+    let same_line = !src[before.len()..pos].contains('\n');
+    let prev_is_number = !prev_word.is_empty() && prev_word.parse::<f64>().is_ok();
+    let tok = &src[pos..pos + tok_len];
+    if prev_is_number && same_line && tok.chars().next().is_some_and(|c| c.is_ascii_alphabetic() || c == '/') {
+        message = format!("`{tok}` is not a unit (after {prev_word})");
+        hint = Some(format!("units attach to numbers, e.g. `{prev_word} km/h`; known units: {UNITS}"));
+    } else if prev_is_number && expected.iter().any(|x| x.contains("unit")) {
+        message = format!("expected a unit after {prev_word}, e.g. km/h");
+        hint = Some(format!("known units: {UNITS}"));
+    } else if tok.starts_with('=') && !tok.starts_with("=>") && expected.iter().any(|x| x.contains("comparison")) {
+        hint = Some("rules compare with `<`, `<=`, `>`, `>=`".into());
+    } else if pos >= src.len() {
+        hint = Some("the file ends early: is a `}` missing?".into());
+    } else if tok.starts_with('}') && expected.iter().any(|x| x.contains("value") || x.contains("number")) {
+        hint = Some("a key needs a value before the block closes".into());
+    }
+    SyntaxError { span, message, expected, hint }
+}
+
+fn join_or(items: &[String]) -> String {
+    match items {
+        [] => String::new(),
+        [one] => one.clone(),
+        [init @ .., last] => format!("{} or {}", init.join(", "), last),
+    }
+}
+
+// ------------------------------------------------------------------------------------------------
+// Pairs → AST
+// ------------------------------------------------------------------------------------------------
+
+struct Builder {
+    errors: Vec<SyntaxError>,
+}
+
+impl Builder {
+    fn too_deep(&mut self, span: Span) {
+        if self.errors.iter().any(|e| e.message.starts_with("expression nested")) {
+            return;
+        }
+        self.errors.push(SyntaxError {
+            span,
+            message: format!("expression nested deeper than {MAX_TREE_DEPTH} levels"),
+            expected: vec![],
+            hint: Some("split it into simpler rules or laws".into()),
+        });
+    }
+
+    fn mission(&mut self, p: Pair<'_, Rule>) -> Mission {
+        let span = span_of(&p);
+        let mut inner = p.into_inner();
+        let _kw = inner.next();
+        let name = self.string(inner.next().expect("mission name"));
+        let mut items = vec![];
+        for it in inner {
+            if it.as_rule() == Rule::EOI {
+                continue;
+            }
+            items.push(self.item(it));
+        }
+        Mission { name, items, comments: vec![], span }
+    }
+
+    fn string(&mut self, p: Pair<'_, Rule>) -> Str {
+        let span = span_of(&p);
+        let body = p.into_inner().next().map_or("", |b| b.as_str());
+        let mut out = String::with_capacity(body.len());
+        let mut chars = body.chars();
+        while let Some(c) = chars.next() {
+            if c == '\\' {
+                if let Some(n) = chars.next() {
+                    out.push(n);
+                }
+            } else {
+                out.push(c);
+            }
+        }
+        Spanned::new(out, span)
+    }
+
+    fn item(&mut self, p: Pair<'_, Rule>) -> Item {
+        let span = span_of(&p);
+        match p.as_rule() {
+            Rule::map => {
+                let entries = p
+                    .into_inner()
+                    .skip(1)
+                    .map(|e| match e.as_rule() {
+                        Rule::threat => MapEntry::Threat(self.threat(e)),
+                        Rule::zone => MapEntry::Zone(self.zone(e)),
+                        _ => MapEntry::Param(self.param(e)),
+                    })
+                    .collect();
+                Item::Map(Map { entries, span })
+            }
+            Rule::target => {
+                let mut inner = p.into_inner().skip(1);
+                let name = ident_of(&inner.next().expect("name"));
+                let entries = inner
+                    .map(|e| match e.as_rule() {
+                        Rule::law => TargetEntry::Law(self.law(e)),
+                        Rule::phase => TargetEntry::Phase(self.phase(e)),
+                        _ => TargetEntry::Param(self.param(e)),
+                    })
+                    .collect();
+                Item::Target(Target { name, entries, span })
+            }
+            Rule::uav => {
+                let mut inner = p.into_inner().skip(1);
+                let name = ident_of(&inner.next().expect("name"));
+                let entries = inner
+                    .map(|e| match e.as_rule() {
+                        Rule::guidance => UavEntry::Guidance(self.guidance(e)),
+                        _ => UavEntry::Param(self.param(e)),
+                    })
+                    .collect();
+                Item::Uav(Uav { name, entries, span })
+            }
+            Rule::team => {
+                let mut inner = p.into_inner().skip(1);
+                let name = ident_of(&inner.next().expect("name"));
+                let k = inner.next().expect("kind");
+                let kind = Spanned::new(
+                    TeamKind::from_name(k.as_str()).expect("grammar admits only known kinds"),
+                    span_of(&k),
+                );
+                let params = inner.map(|e| self.param(e)).collect();
+                Item::Team(Team { name, kind, params, span })
+            }
+            Rule::terrain => {
+                let params = p.into_inner().skip(1).map(|e| self.param(e)).collect();
+                Item::Terrain(Terrain { params, span })
+            }
+            Rule::predict => {
+                let mut inner = p.into_inner().skip(1);
+                let name = ident_of(&inner.next().expect("name"));
+                let params = inner.map(|e| self.param(e)).collect();
+                Item::Predict(Predict { name, params, span })
+            }
+            Rule::rule => {
+                let mut inner = p.into_inner().skip(1);
+                let name = ident_of(&inner.next().expect("name"));
+                let formula = self.formula(inner.next().expect("formula"), 0);
+                Item::Rule(Rule_ { name, formula, span })
+            }
+            Rule::check => Item::Check(self.check(p)),
+            Rule::area_setting => {
+                let mut inner = p.into_inner();
+                let kw = inner.next().expect("area");
+                let subs: Vec<Param> = inner.map(|e| self.sub(e)).collect();
+                let vspan = subs.first().map_or(span, |f| f.span.join(subs.last().unwrap().span));
+                Item::Setting(Param { key: ident_of(&kw), value: Value::Params(subs, vspan), span })
+            }
+            _ => Item::Setting(self.param(p)),
+        }
+    }
+
+    fn threat(&mut self, p: Pair<'_, Rule>) -> Threat {
+        let span = span_of(&p);
+        let mut inner = p.into_inner().skip(1);
+        let name = ident_of(&inner.next().expect("name"));
+        let k = inner.next().expect("kind");
+        let kind = Spanned::new(
+            if k.as_str() == "gaussian" { ThreatKind::Gaussian } else { ThreatKind::Uniform },
+            span_of(&k),
+        );
+        let params = inner.map(|e| self.param(e)).collect();
+        Threat { name, kind, params, span }
+    }
+
+    fn zone(&mut self, p: Pair<'_, Rule>) -> Zone {
+        let span = span_of(&p);
+        let mut inner = p.into_inner().skip(1);
+        let name = ident_of(&inner.next().expect("name"));
+        let shape_pair = inner.next().expect("shape");
+        let mut sp = shape_pair.into_inner();
+        let kw = sp.next().expect("shape keyword");
+        let mut params = vec![];
+        let shape = if kw.as_rule() == Rule::polygon_kw {
+            let list = sp.next().expect("vertices");
+            let lspan = span_of(&list);
+            let value = self.value(list);
+            params.push(Param {
+                key: Spanned::new("vertices".into(), span_of(&kw)),
+                value,
+                span: span_of(&kw).join(lspan),
+            });
+            ZoneShape::Polygon
+        } else {
+            params.extend(sp.map(|e| self.sub(e)));
+            ZoneShape::Circle
+        };
+        params.extend(inner.map(|e| self.sub(e)));
+        Zone { name, shape: Spanned::new(shape, span_of(&kw)), params, span }
+    }
+
+    fn law(&mut self, p: Pair<'_, Rule>) -> Law {
+        let span = span_of(&p);
+        let mut inner = p.into_inner();
+        let v = inner.next().expect("var");
+        let var = Spanned::new(if v.as_str() == "speed" { LawVar::Speed } else { LawVar::Heading }, span_of(&v));
+        let arg = ident_of(&inner.next().expect("arg"));
+        let expr = self.expr(inner.next().expect("expr"), 0);
+        Law { var, arg, expr, span }
+    }
+
+    fn phase(&mut self, p: Pair<'_, Rule>) -> Phase {
+        let span = span_of(&p);
+        let mut inner = p.into_inner().skip(1);
+        let from = self.value(inner.next().expect("from"));
+        let laws = inner.map(|e| self.law(e)).collect();
+        Phase { from, laws, span }
+    }
+
+    fn guidance(&mut self, p: Pair<'_, Rule>) -> Guidance {
+        let span = span_of(&p);
+        let mut inner = p.into_inner().skip(1);
+        let s = inner.next().expect("strategy");
+        let strategy =
+            Spanned::new(Strategy::from_name(s.as_str()).expect("grammar admits only known strategies"), span_of(&s));
+        let params = inner.map(|e| self.param(e)).collect();
+        Guidance { strategy, params, span }
+    }
+
+    fn check(&mut self, p: Pair<'_, Rule>) -> Check {
+        let span = span_of(&p);
+        let mut inner = p.into_inner().skip(1);
+        let pr = inner.next().expect("property");
+        let property = Spanned::new(Property::from_name(pr.as_str()).expect("known property"), span_of(&pr));
+        let mut check = Check { property, selection: None, bound: None, path: None, params: vec![], span };
+        for e in inner {
+            match e.as_rule() {
+                Rule::selection => {
+                    let sspan = span_of(&e);
+                    let mut names = vec![];
+                    let mut all = false;
+                    for n in e.into_inner() {
+                        if n.as_rule() == Rule::kw_all {
+                            all = true;
+                        } else {
+                            names.push(ident_of(&n));
+                        }
+                    }
+                    check.selection =
+                        Some(if all { Selection::All(sspan) } else { Selection::Named(names, sspan) });
+                }
+                Rule::bound => {
+                    let bspan = span_of(&e);
+                    let mut bi = e.into_inner();
+                    let op = self.cmp_op(bi.next().expect("op"));
+                    let value = self.value(bi.next().expect("value"));
+                    check.bound = Some(Bound { op, value, span: bspan });
+                }
+                Rule::string => check.path = Some(self.string(e)),
+                Rule::well_clear => {
+                    let wspan = span_of(&e);
+                    let mut wi = e.into_inner();
+                    let kw = wi.next().expect("well-clear");
+                    let subs: Vec<Param> = wi.map(|s| self.sub(s)).collect();
+                    let vspan = subs.first().map_or(wspan, |f| f.span.join(subs.last().unwrap().span));
+                    check.params.push(Param { key: ident_of(&kw), value: Value::Params(subs, vspan), span: wspan });
+                }
+                _ => check.params.push(self.sub(e)),
+            }
+        }
+        check
+    }
+
+    fn cmp_op(&mut self, p: Pair<'_, Rule>) -> Spanned<CmpOp> {
+        let op = match p.as_str() {
+            "<" => CmpOp::Lt,
+            "<=" => CmpOp::Le,
+            ">" => CmpOp::Gt,
+            _ => CmpOp::Ge,
+        };
+        Spanned::new(op, span_of(&p))
+    }
+
+    /// A `param` pair (generic `key value`, or a clause).
+    fn param(&mut self, p: Pair<'_, Rule>) -> Param {
+        let span = span_of(&p);
+        let mut inner = p.into_inner();
+        let first = inner.next().expect("param content");
+        match first.as_rule() {
+            Rule::start_clause
+            | Rule::response_clause
+            | Rule::sensor_clause
+            | Rule::link_clause
+            | Rule::estimator_clause
+            | Rule::collision_clause
+            | Rule::grid_clause
+            | Rule::peak_clause
+            | Rule::member_clause => self.clause(first),
+            Rule::multi_key | Rule::ident => {
+                let key = if first.as_rule() == Rule::multi_key {
+                    let words: Vec<&str> = first.as_str().split_whitespace().collect();
+                    Spanned::new(words.join(" "), span_of(&first))
+                } else {
+                    ident_of(&first)
+                };
+                let value = self.value(inner.next().expect("value"));
+                Param { key, value, span }
+            }
+            _ => unreachable!("param alternatives"),
+        }
+    }
+
+    /// Clauses: a keyword, an optional head value, then fixed sub-params.
+    fn clause(&mut self, p: Pair<'_, Rule>) -> Param {
+        let span = span_of(&p);
+        let kind = p.as_rule();
+        let mut inner = p.into_inner();
+        let kw = inner.next().expect("clause keyword");
+        let key = ident_of(&kw);
+        let has_head = matches!(
+            kind,
+            Rule::start_clause | Rule::estimator_clause | Rule::peak_clause | Rule::member_clause
+        );
+        let head = if has_head {
+            let h = inner.next().expect("head");
+            Some(if h.as_rule() == Rule::ident || h.as_rule() == Rule::dim_word {
+                Value::Ident(ident_of(&h))
+            } else {
+                self.value(h)
+            })
+        } else {
+            None
+        };
+        let subs: Vec<Param> = inner.map(|e| self.sub(e)).collect();
+        let vspan = {
+            let first = head.as_ref().map(Value::span).or(subs.first().map(|s| s.span));
+            let last = subs.last().map(|s| s.span).or(head.as_ref().map(Value::span));
+            match (first, last) {
+                (Some(a), Some(b)) => a.join(b),
+                _ => Span::new(span.end as usize, span.end as usize),
+            }
+        };
+        let value = match head {
+            Some(h) if subs.is_empty() => h,
+            Some(h) => Value::With(Box::new(h), subs, vspan),
+            None => Value::Params(subs, vspan),
+        };
+        Param { key, value, span }
+    }
+
+    /// A fixed sub-param pair: `<kw> value`.
+    fn sub(&mut self, p: Pair<'_, Rule>) -> Param {
+        let span = span_of(&p);
+        let mut inner = p.into_inner();
+        let kw = inner.next().expect("sub key");
+        let v = inner.next().expect("sub value");
+        let value = if v.as_rule() == Rule::ident || v.as_rule() == Rule::dim_word {
+            Value::Ident(ident_of(&v))
+        } else {
+            self.value(v)
+        };
+        Param { key: ident_of(&kw), value, span }
+    }
+
+    fn number(&mut self, p: &Pair<'_, Rule>) -> Number {
+        Number { text: p.as_str().to_string(), span: span_of(p) }
+    }
+
+    fn quantity(&mut self, p: Pair<'_, Rule>) -> Quantity {
+        let span = span_of(&p);
+        let mut inner = p.into_inner();
+        let n = inner.next().expect("number");
+        let u = inner.next().expect("unit");
+        Quantity { number: self.number(&n), unit: ident_of(&u), span }
+    }
+
+    fn value(&mut self, p: Pair<'_, Rule>) -> Value {
+        let span = span_of(&p);
+        match p.as_rule() {
+            Rule::number | Rule::unsigned => Value::Number(self.number(&p)),
+            Rule::quantity | Rule::quantity_u | Rule::step_count => Value::Quantity(self.quantity(p)),
+            Rule::ident | Rule::dim_word => Value::Ident(ident_of(&p)),
+            Rule::string => Value::Str(self.string(p)),
+            Rule::tuple => Value::Tuple(p.into_inner().map(|e| self.value(e)).collect(), span),
+            Rule::list => Value::List(p.into_inner().map(|e| self.value(e)).collect(), span),
+            Rule::range => {
+                let mut inner = p.into_inner();
+                let a = self.value(inner.next().expect("start"));
+                let b = self.value(inner.next().expect("end"));
+                Value::Range(Box::new(a), Box::new(b), span)
+            }
+            Rule::timed => Value::Timed(vec![self.timed(p)], span),
+            Rule::timed_list => Value::Timed(p.into_inner().map(|e| self.timed(e)).collect(), span),
+            Rule::waypoint => {
+                let mut inner = p.into_inner();
+                let head = self.value(inner.next().expect("point"));
+                let mut subs = vec![];
+                while let Some(kw) = inner.next() {
+                    let v = self.value(inner.next().expect("sub value"));
+                    let sspan = span_of(&kw).join(v.span());
+                    subs.push(Param { key: ident_of(&kw), value: v, span: sspan });
+                }
+                if subs.is_empty() { head } else { Value::With(Box::new(head), subs, span) }
+            }
+            Rule::block => Value::Block(p.into_inner().map(|e| self.param(e)).collect(), span),
+            r => unreachable!("not a value: {r:?}"),
+        }
+    }
+
+    fn timed(&mut self, p: Pair<'_, Rule>) -> Timed {
+        let span = span_of(&p);
+        let mut inner = p.into_inner();
+        let value = self.value(inner.next().expect("value"));
+        let _at = inner.next();
+        let at = self.value(inner.next().expect("time"));
+        Timed { value, at, span }
+    }
+
+    // -------------------------------------------------------------------------------- expressions
+
+    fn expr(&mut self, p: Pair<'_, Rule>, depth: usize) -> Expr {
+        let span = span_of(&p);
+        if depth > MAX_TREE_DEPTH {
+            self.too_deep(span);
+            return Expr::Number(Number { text: "0".into(), span });
+        }
+        match p.as_rule() {
+            Rule::expr | Rule::product => {
+                let mut inner = p.into_inner();
+                let mut acc = self.expr(inner.next().expect("operand"), depth + 1);
+                let mut n = 0;
+                while let Some(op) = inner.next() {
+                    let rhs = self.expr(inner.next().expect("operand"), depth + 1);
+                    n += 1;
+                    if depth + n > MAX_TREE_DEPTH {
+                        self.too_deep(span);
+                        return acc;
+                    }
+                    let op = match op.as_str() {
+                        "+" => BinOp::Add,
+                        "-" => BinOp::Sub,
+                        "*" => BinOp::Mul,
+                        _ => BinOp::Div,
+                    };
+                    let s = acc.span().join(rhs.span());
+                    acc = Expr::Bin(op, Box::new(acc), Box::new(rhs), s);
+                }
+                acc
+            }
+            Rule::unary => {
+                let parts: Vec<Pair<'_, Rule>> = p.into_inner().collect();
+                let negs: Vec<Span> = parts.iter().filter(|x| x.as_rule() == Rule::neg).map(span_of).collect();
+                if depth + negs.len() > MAX_TREE_DEPTH {
+                    self.too_deep(span);
+                    return Expr::Number(Number { text: "0".into(), span });
+                }
+                let last = parts.into_iter().last().expect("power");
+                let mut e = self.expr(last, depth + negs.len() + 1);
+                for s in negs.into_iter().rev() {
+                    let sp = s.join(e.span());
+                    e = Expr::Neg(Box::new(e), sp);
+                }
+                e
+            }
+            Rule::power => {
+                let mut inner = p.into_inner();
+                let base = self.expr(inner.next().expect("base"), depth + 1);
+                match inner.next() {
+                    Some(exp) => {
+                        let exp = self.expr(exp, depth + 1);
+                        Expr::Bin(BinOp::Pow, Box::new(base), Box::new(exp), span)
+                    }
+                    None => base,
+                }
+            }
+            Rule::paren => {
+                let mut items: Vec<Expr> = p.into_inner().map(|e| self.expr(e, depth + 1)).collect();
+                if items.len() == 1 { items.pop().expect("one") } else { Expr::Tuple(items, span) }
+            }
+            Rule::call => {
+                let mut inner = p.into_inner();
+                let name = ident_of(&inner.next().expect("name"));
+                let args = inner.map(|e| self.expr(e, depth + 1)).collect();
+                Expr::Call(name, args, span)
+            }
+            Rule::quantity_u => Expr::Quantity(self.quantity(p)),
+            Rule::unsigned => Expr::Number(self.number(&p)),
+            Rule::ident => Expr::Ident(ident_of(&p)),
+            r => unreachable!("not an expression: {r:?}"),
+        }
+    }
+
+    // -------------------------------------------------------------------------------- formulas
+
+    fn window(&mut self, p: Pair<'_, Rule>) -> Window {
+        let span = span_of(&p);
+        let mut inner = p.into_inner();
+        let start = self.value(inner.next().expect("start"));
+        let end = self.value(inner.next().expect("end"));
+        Window { start, end, span }
+    }
+
+    fn formula(&mut self, p: Pair<'_, Rule>, depth: usize) -> Formula {
+        let span = span_of(&p);
+        let dummy = |span| Formula::Compare {
+            lhs: Expr::Number(Number { text: "0".into(), span }),
+            op: Spanned::new(CmpOp::Lt, span),
+            rhs: Expr::Number(Number { text: "0".into(), span }),
+            span,
+        };
+        if depth > MAX_TREE_DEPTH {
+            self.too_deep(span);
+            return dummy(span);
+        }
+        match p.as_rule() {
+            // Right-associative chains: fold from the right.
+            Rule::formula => {
+                let parts: Vec<Formula> = p
+                    .into_inner()
+                    .filter(|x| x.as_rule() != Rule::kw_implies)
+                    .map(|x| self.formula(x, depth + 1))
+                    .collect();
+                if depth + parts.len() > MAX_TREE_DEPTH {
+                    self.too_deep(span);
+                    return dummy(span);
+                }
+                let mut it = parts.into_iter().rev();
+                let mut acc = it.next().expect("operand");
+                for lhs in it {
+                    let s = lhs.span().join(acc.span());
+                    acc = Formula::Implies(Box::new(lhs), Box::new(acc), s);
+                }
+                acc
+            }
+            Rule::f_or | Rule::f_and => {
+                let kind = p.as_rule();
+                let parts: Vec<Formula> = p
+                    .into_inner()
+                    .filter(|x| !matches!(x.as_rule(), Rule::kw_or | Rule::kw_and))
+                    .map(|x| self.formula(x, depth + 1))
+                    .collect();
+                if depth + parts.len() > MAX_TREE_DEPTH {
+                    self.too_deep(span);
+                    return dummy(span);
+                }
+                let mut it = parts.into_iter();
+                let mut acc = it.next().expect("operand");
+                for rhs in it {
+                    let s = acc.span().join(rhs.span());
+                    acc = if kind == Rule::f_or {
+                        Formula::Or(Box::new(acc), Box::new(rhs), s)
+                    } else {
+                        Formula::And(Box::new(acc), Box::new(rhs), s)
+                    };
+                }
+                acc
+            }
+            Rule::f_until => {
+                let mut operands = vec![];
+                let mut windows = vec![];
+                for x in p.into_inner() {
+                    if x.as_rule() == Rule::until_op {
+                        windows.push(x.into_inner().find(|w| w.as_rule() == Rule::window).map(|w| self.window(w)));
+                    } else {
+                        operands.push(self.formula(x, depth + 1));
+                    }
+                }
+                if depth + operands.len() > MAX_TREE_DEPTH {
+                    self.too_deep(span);
+                    return dummy(span);
+                }
+                let mut acc = operands.pop().expect("operand");
+                while let Some(lhs) = operands.pop() {
+                    let window = windows.pop().flatten();
+                    let s = lhs.span().join(acc.span());
+                    acc = Formula::Until { lhs: Box::new(lhs), window, rhs: Box::new(acc), span: s };
+                }
+                acc
+            }
+            Rule::f_unary => {
+                let parts: Vec<Pair<'_, Rule>> = p.into_inner().collect();
+                let n = parts.len() - 1;
+                if depth + n > MAX_TREE_DEPTH {
+                    self.too_deep(span);
+                    return dummy(span);
+                }
+                let mut parts = parts.into_iter();
+                let prefixes: Vec<Pair<'_, Rule>> = parts.by_ref().take(n).collect();
+                let mut body = self.formula(parts.next().expect("atom"), depth + n + 1);
+                for pre in prefixes.into_iter().rev() {
+                    let pspan = span_of(&pre);
+                    let s = pspan.join(body.span());
+                    let mut pi = pre.into_inner();
+                    let kw = pi.next().expect("prefix keyword");
+                    let window = pi.next().map(|w| self.window(w));
+                    body = match kw.as_rule() {
+                        Rule::kw_not => Formula::Not(Box::new(body), s),
+                        Rule::kw_always => Formula::Always { window, body: Box::new(body), span: s },
+                        _ => Formula::Eventually { window, body: Box::new(body), span: s },
+                    };
+                }
+                body
+            }
+            Rule::f_paren => self.formula(p.into_inner().next().expect("inner"), depth + 1),
+            Rule::compare => {
+                let mut inner = p.into_inner();
+                let lhs = self.expr(inner.next().expect("lhs"), depth + 1);
+                let op = self.cmp_op(inner.next().expect("op"));
+                let rhs = self.expr(inner.next().expect("rhs"), depth + 1);
+                Formula::Compare { lhs, op, rhs, span }
+            }
+            r => unreachable!("not a formula: {r:?}"),
+        }
+    }
+}
+
+/// `ast::Rule` and pest's `Rule` share a name; pest's wins in this module.
+type Rule_ = crate::ast::Rule;

@@ -1,1 +1,127 @@
-//! # sortie-checker
+//! # sortie-checker — judges a flight against its spec
+//!
+//! What it is: the verifier behind `sortie check`. Given a compiled `Plan` and a `Flight` (flown
+//! by the engine, or recorded logs read with [`trajectory_file`]), it evaluates every `rule`
+//! (bounded temporal formulas with quantitative robustness, [`stl`]) and every built-in `check`
+//! ([`properties`], [`golden`]), in **continuous time** — closest approach on the linear segments
+//! between samples, a certified PTEM bound between samples ([`threat_bound`]), exact
+//! segment/zone tests ([`geometry`]) — and returns a [`Report`] of [`Verdict`]s with margins,
+//! first-violation and worst times, witnesses and the spec location. Renderers turn reports into
+//! a terminal table, JSON, JUnit XML, SARIF 2.1.0 and a Markdown safety report ([`render`]).
+//!
+//! What it deliberately is not: it never re-runs guidance or the simulation, never parses
+//! `.mission` text (the spec hash in manifests is taken from bytes the CLI passes in), and owns no
+//! exit codes — the CLI maps [`Report::all_hold`] to them. It never writes a golden file unless
+//! asked ([`CheckOptions::bless`]), and then atomically.
+//!
+//! Decisions (DESIGN.md is silent on these):
+//! * Positions are linear between samples and hold outside a trajectory's span.
+//! * A rule is evaluated at the first sample time; windows reaching past the flight cover only the
+//!   recorded part (an empty `always` window holds vacuously, an empty `eventually` fails).
+//! * `ptem(u)` excludes collision-avoidance terms; at inserted critical times it takes the
+//!   certified upper bound (tolerance [`rules::PTEM_REL_TOL`] × fr), so "holds" is never claimed
+//!   for a peak between samples.
+//! * Margins: metres, seconds, m/s, rad as in the Plan; densities per km² (the dissertation's
+//!   unit). Property codes are `P0xxx` ([`codes`], reference in `docs/properties.md`).
+//!
+//! Tests: unit tests beside the code; mutation tests, STL property tests (proptest; run longer
+//! with `PROPTEST_CASES=100000 cargo test -p sortie-checker --test stl`) and output snapshots
+//! (insta, `checker/tests/snapshots/`) in `checker/tests/`; speed targets in
+//! `checker/benches/checker.rs` (`cargo bench -p sortie-checker`, figures in
+//! `docs/benchmarks.md`).
+
+pub mod codes;
+pub mod geometry;
+pub mod golden;
+pub mod properties;
+pub mod render;
+pub mod rules;
+pub mod stl;
+pub mod threat_bound;
+pub mod track;
+pub mod trajectory_file;
+pub mod verdict;
+pub mod window;
+
+pub use golden::{Golden, GoldenDeviation, compare_golden, golden_from_flight, read_golden, write_golden_atomically};
+pub use properties::separation::{PairwiseResult, Positions, pairwise_separation, pairwise_well_clear};
+pub use render::{render_json, render_junit, render_markdown, render_sarif, render_text};
+pub use rules::check_rule;
+pub use trajectory_file::{TrajectoryFileError, load_flight, read_csv, read_json, read_plain_csv, write_csv, write_json};
+pub use verdict::{CheckedFile, Manifest, Outcome, Related, Report, SORTIE_VERSION, Verdict, Witness, spec_hash};
+
+use sortie_engine::plan::{CheckKind, Plan};
+use sortie_engine::trajectory::Flight;
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+/// How [`check_flight`] treats golden files.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CheckOptions {
+    /// Golden paths in the spec are relative to this directory (the spec's).
+    pub golden_dir: PathBuf,
+    /// Write golden files from this run instead of comparing (`--bless`).
+    pub bless: bool,
+    /// Tolerance used when a `check golden` states none (a non-positive or non-finite value).
+    pub default_golden_tolerance_m: f64,
+}
+
+impl Default for CheckOptions {
+    fn default() -> Self {
+        CheckOptions { golden_dir: PathBuf::from("."), bless: false, default_golden_tolerance_m: 1.0 }
+    }
+}
+
+/// Judge a flight: every rule in spec order, then every check in spec order.
+pub fn check_flight(plan: &Plan, flight: &Flight, opts: &CheckOptions) -> Report {
+    let mut verdicts = Vec::new();
+    let mut cache = BTreeMap::new();
+    for rule in &plan.rules {
+        verdicts.push(rules::check_rule_with(plan, flight, rule, &mut cache));
+    }
+    let track = |name: &str| flight.trajectory(name).filter(|t| !t.samples.is_empty()).map(track::Track::from_trajectory);
+    for check in &plan.checks {
+        match &check.kind {
+            CheckKind::NoIncursion { vehicles } => {
+                for name in properties::selected(plan, vehicles) {
+                    match track(&name) {
+                        Some(tk) => verdicts.push(properties::incursion::check_vehicle(plan, &tk, check.loc)),
+                        None => verdicts.push(Verdict::error(
+                            &format!("no_incursion({name})"),
+                            "no_incursion",
+                            codes::NO_INCURSION,
+                            Some(check.loc),
+                            format!("no trajectory for `{name}`"),
+                        )),
+                    }
+                }
+            }
+            CheckKind::Separation { vehicles, min_m, well_clear } => {
+                verdicts.extend(properties::check_separation(plan, flight, vehicles, *min_m, *well_clear, check.loc));
+            }
+            CheckKind::Reachability => {
+                verdicts.extend(properties::reachability::check_before_flight(plan, Some(check.loc)));
+                verdicts.extend(properties::reachability::check_goals(plan, &track, Some(check.loc)));
+            }
+            CheckKind::Normalisation { tolerance } => {
+                verdicts.push(properties::normalisation::check(plan, *tolerance, Some(check.loc)));
+            }
+            CheckKind::Golden { path, tolerance_m } => {
+                let tol = if *tolerance_m > 0.0 && tolerance_m.is_finite() { *tolerance_m } else { opts.default_golden_tolerance_m };
+                let full = opts.golden_dir.join(path);
+                verdicts.push(golden::check_golden(flight, &full, path, tol, opts.bless, Some(check.loc)));
+            }
+        }
+    }
+    Report { mission: plan.name.clone(), seed: flight.seed, verdicts }
+}
+
+/// The checks that need no flight: reachability of the time windows (P0004), decided by an LP
+/// before flying. Empty when the plan has no `check reachability`.
+pub fn check_reachability_before_flight(plan: &Plan) -> Vec<Verdict> {
+    plan.checks
+        .iter()
+        .filter(|c| matches!(c.kind, CheckKind::Reachability))
+        .flat_map(|c| properties::reachability::check_before_flight(plan, Some(c.loc)))
+        .collect()
+}

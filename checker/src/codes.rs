@@ -1,0 +1,195 @@
+//! Stable diagnostic codes of the checker, `P0xxx` (compile errors are `E0xxx`). Each code is
+//! documented like a ruff rule; `docs/properties.md` is generated from these comments by the
+//! test `properties_reference_is_current` (`SORTIE_BLESS=1 cargo test -p sortie-checker` rewrites it).
+
+/// ## P0001 restricted-incursion (`check no_incursion`)
+///
+/// ### What it does
+/// For every selected vehicle and every instant — between samples too — checks that the PTEM at
+/// the vehicle is below the restricted level `fr` (A3, Eq. 3.15) and that the vehicle is outside
+/// every active hard zone. Between samples the PTEM is bounded with a certified interval bound
+/// refined by branch and bound; hard zones are tested exactly on each segment.
+///
+/// ### Why is this bad?
+/// A3 is where the threat density says the vehicle is likely to be engaged; a hard zone is
+/// airspace it must never enter. A flight sampled every few seconds can cross a narrow threat
+/// between two samples and look clean.
+///
+/// ### Example
+/// ```text
+/// check no_incursion(all)      // hawk's path crosses `sam` at 1650 s
+/// ```
+///
+/// ### Use instead
+/// Give the guidance more heading points or a larger `hdc`, slow down near A2, or route around
+/// the zone; the witness names the term that dominated and where.
+pub const NO_INCURSION: &str = "P0001";
+
+/// ## P0002 separation-lost (`check separation`)
+///
+/// ### What it does
+/// Checks that every pair of selected vehicles stays at least `d` apart at all times, using the
+/// exact closest approach on the linear segments between samples (default `d`: the map's
+/// collision-avoidance radius). A uniform grid broad phase keeps 10,000 vehicles practical.
+///
+/// ### Why is this bad?
+/// Two vehicles can be far apart at every sample and still pass through each other between
+/// samples.
+///
+/// ### Example
+/// ```text
+/// check separation(all) >= 250 m   // hawk and kite cross at 412.5 s, 0 m apart
+/// ```
+///
+/// ### Use instead
+/// Enable collision avoidance (`collision radius …`) or deconflict the routes in time.
+pub const SEPARATION: &str = "P0002";
+
+/// ## P0003 not-well-clear (`check separation … well_clear`)
+///
+/// ### What it does
+/// A DO-365-style well-clear test on each pair: not well clear when the horizontal distance is
+/// below `dmod`, or when the pair converges with modified tau below `tau` and horizontal miss
+/// distance below `hmd`. Evaluated at every sample with the segment's relative velocity.
+///
+/// ### Why is this bad?
+/// Separation alone says nothing about two vehicles closing head-on at speed: well clear flags
+/// the encounter before it becomes a loss of separation.
+///
+/// ### Example
+/// ```text
+/// check separation(all) >= 250 m well_clear dmod 1 km tau 35 s hmd 1 km
+/// ```
+///
+/// ### Use instead
+/// Make the guidance of one vehicle yield earlier, or separate the routes.
+pub const WELL_CLEAR: &str = "P0003";
+
+/// ## P0004 infeasible-window (`check reachability`, before flying)
+///
+/// ### What it does
+/// Decides before flying whether the time windows on waypoints and rendezvous can be met at the
+/// vehicle's maximum speed, as a linear program in the arrival times (clarabel), and names the
+/// binding windows from a negative cycle of the difference constraints (Bellman–Ford).
+///
+/// ### Why is this bad?
+/// No guidance can meet a window that physics rules out; flying it only wastes a run.
+///
+/// ### Example
+/// ```text
+/// waypoint (30 km, 0 km) arrive 0 s .. 100 s   // 30 km at 50 m/s needs at least 600 s
+/// ```
+///
+/// ### Use instead
+/// Widen or move the window, or raise the speed limit if the airframe allows it.
+pub const INFEASIBLE_WINDOW: &str = "P0004";
+
+/// ## P0005 goal-missed (`check reachability`, after flying)
+///
+/// ### What it does
+/// Checks that each waypoint with a window is reached (within its proximity) inside the window,
+/// and that each rendezvous member is within proximity of the rendezvous point at its time.
+///
+/// ### Why is this bad?
+/// A feasible window that the flight still misses is a guidance or tuning defect.
+///
+/// ### Example
+/// ```text
+/// waypoint (5 km, 0 km) arrive 100 s .. 200 s   // reached at 260 s
+/// ```
+///
+/// ### Use instead
+/// Tune the speed search (TPS speed points) or the waypoint order.
+pub const GOAL_MISSED: &str = "P0005";
+
+/// ## P0006 not-normalised (`check normalisation`)
+///
+/// ### What it does
+/// Integrates every pdf term of the map numerically over the plane (Gauss–Legendre over ±10 σ
+/// for Gaussians, at the term's keyframe times; exact area for uniform terms) and checks the
+/// result is 1 within the stated tolerance.
+///
+/// ### Why is this bad?
+/// A term that does not integrate to 1 silently changes the meaning of `fr` and `fmax`.
+///
+/// ### Example
+/// ```text
+/// threat t uniform { x 5 km .. 5 km, y 0 km .. 1 km }   // zero area
+/// ```
+///
+/// ### Use instead
+/// Give every term a positive extent.
+pub const NORMALISATION: &str = "P0006";
+
+/// ## P0007 golden-mismatch (`check golden`)
+///
+/// ### What it does
+/// Compares the run with its blessed golden file by interpolating the run at the golden's
+/// times, and reports the largest position deviation, when, and which vehicle.
+///
+/// ### Why is this bad?
+/// A change that moves a blessed trajectory by more than the tolerance changed behaviour,
+/// whether or not a rule caught it.
+///
+/// ### Example
+/// ```text
+/// check golden "golden/tps.json" within 1 m   // hawk 2.0 m off at 1200 s
+/// ```
+///
+/// ### Use instead
+/// If the change is intended, re-bless with `sortie check --bless` and review the diff.
+pub const GOLDEN_MISMATCH: &str = "P0007";
+
+/// ## P0008 golden-missing (`check golden`)
+///
+/// ### What it does
+/// Reports a golden file that does not exist or cannot be read, or that names entities the run
+/// does not contain.
+///
+/// ### Why is this bad?
+/// Without the blessed file there is nothing to compare with; CI must not pass silently.
+///
+/// ### Example
+/// ```text
+/// check golden "golden/new.json" within 1 m   // file not yet blessed
+/// ```
+///
+/// ### Use instead
+/// Run `sortie check --bless` once and commit the file.
+pub const GOLDEN_MISSING: &str = "P0008";
+
+/// ## P0100 rule-violated (`rule`)
+///
+/// ### What it does
+/// Evaluates a bounded temporal rule with quantitative robustness in the signal's own unit and
+/// fails when the robustness is negative (or zero for a strict comparison).
+///
+/// ### Why is this bad?
+/// The spec's author said this must hold.
+///
+/// ### Example
+/// ```text
+/// rule clear: always ptem(hawk) < fr   // margin −0.004 /km^2 at 1650 s
+/// ```
+///
+/// ### Use instead
+/// Read the witness (vehicle, time, position, dominant threat) and fix the guidance or the spec.
+pub const RULE_VIOLATED: &str = "P0100";
+
+/// ## P0101 rule-unevaluable (`rule`)
+///
+/// ### What it does
+/// Reports a rule that cannot be evaluated on this flight: it mentions an entity the flight (or
+/// the recorded trajectory files) lacks, or a signal the data cannot provide (altitude in 2-D).
+///
+/// ### Why is this bad?
+/// A rule that cannot be evaluated proves nothing; it counts as not holding.
+///
+/// ### Example
+/// ```text
+/// rule r: always dist(hawk, kite) >= 250 m   // no trajectory for `kite`
+/// ```
+///
+/// ### Use instead
+/// Pass the missing trajectory file, or fix the name.
+pub const RULE_UNEVALUABLE: &str = "P0101";

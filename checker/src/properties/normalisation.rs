@@ -1,0 +1,106 @@
+//! P0006: every pdf term of the map integrates to 1 over the plane.
+//!
+//! Gaussian terms: composite 8-point Gauss–Legendre over an axis-aligned box of ±10 σ_max around
+//! the mean (the mass outside is below 1e-20), 24 × 24 panels, at t = 0 and at every keyframe time.
+//! Uniform terms: the area must be positive and finite (then the integral is exactly 1).
+
+use crate::codes;
+use crate::render::fmt_num;
+use crate::verdict::{Outcome, Verdict, Witness};
+use sortie_engine::plan::{MeanLaw, Plan, SigmaLaw, SourceLoc, Threat, ThreatKind, ThreatMap};
+
+const GL8: [(f64, f64); 8] = [
+    (-0.960_289_856_497_536_2, 0.101_228_536_290_376_26),
+    (-0.796_666_477_413_626_7, 0.222_381_034_453_374_47),
+    (-0.525_532_409_916_329, 0.313_706_645_877_887_3),
+    (-0.183_434_642_495_649_8, 0.362_683_783_378_362),
+    (0.183_434_642_495_649_8, 0.362_683_783_378_362),
+    (0.525_532_409_916_329, 0.313_706_645_877_887_3),
+    (0.796_666_477_413_626_7, 0.222_381_034_453_374_47),
+    (0.960_289_856_497_536_2, 0.101_228_536_290_376_26),
+];
+
+/// Numerical integral of one term over the plane at time `t`.
+pub fn integrate_term(th: &Threat, t: f64) -> f64 {
+    match &th.kind {
+        ThreatKind::Uniform { x_min_m, x_max_m, y_min_m, y_max_m } => {
+            let area = (x_max_m - x_min_m) * (y_max_m - y_min_m);
+            if area > 0.0 && area.is_finite() { area * (1.0 / area) } else { 0.0 }
+        }
+        ThreatKind::Gaussian { mean, sigma, .. } => {
+            let mu = mean.at(t);
+            let s = sigma.at(t);
+            let half = 10.0 * s[0].max(s[1]);
+            if !(s[0] > 0.0 && s[1] > 0.0 && half.is_finite()) {
+                return f64::NAN;
+            }
+            // Evaluate the term alone, as the checker's bound does at a point.
+            let map = ThreatMap { fmax_per_m2: None, fr_per_m2: 1.0, threats: vec![Threat { active: None, ..th.clone() }], zones: vec![], collision: None };
+            let tb = crate::threat_bound::ThreatBounds::new(&map);
+            let panels = 24;
+            let h = 2.0 * half / f64::from(panels);
+            let mut total = 0.0;
+            for py in 0..panels {
+                let y0 = mu[1] - half + f64::from(py) * h;
+                let mut row = 0.0;
+                for px in 0..panels {
+                    let x0 = mu[0] - half + f64::from(px) * h;
+                    for (xi, wx) in GL8 {
+                        let x = x0 + 0.5 * h * (xi + 1.0);
+                        for (yi, wy) in GL8 {
+                            let y = y0 + 0.5 * h * (yi + 1.0);
+                            row += wx * wy * tb.value([x, y], t);
+                        }
+                    }
+                }
+                total += row;
+            }
+            total * 0.25 * h * h
+        }
+    }
+}
+
+fn check_times(th: &Threat) -> Vec<f64> {
+    let mut ts = vec![0.0];
+    if let ThreatKind::Gaussian { mean, sigma, .. } = &th.kind {
+        if let MeanLaw::Keyframes { keys } = mean {
+            ts.extend(keys.iter().map(|k| k.t_s));
+        }
+        if let SigmaLaw::Keyframes { keys } = sigma {
+            ts.extend(keys.iter().map(|k| k.t_s));
+        }
+    }
+    ts.sort_by(f64::total_cmp);
+    ts.dedup();
+    ts
+}
+
+pub fn check(plan: &Plan, tolerance: f64, loc: Option<SourceLoc>) -> Verdict {
+    let mut v = Verdict::new("normalisation", "normalisation", codes::NORMALISATION, loc);
+    let mut worst: Option<(f64, f64, &str)> = None; // (|I − 1|, t, term)
+    for th in &plan.map.threats {
+        for t in check_times(th) {
+            let i = integrate_term(th, t);
+            let err = if i.is_finite() { (i - 1.0).abs() } else { f64::INFINITY };
+            if worst.is_none_or(|w| err > w.0) {
+                worst = Some((err, t, &th.name));
+            }
+        }
+    }
+    let Some((err, t, name)) = worst else {
+        v.message = "the map has no pdf terms".into();
+        v.margin = Some(tolerance);
+        v.unit = "1".into();
+        return v;
+    };
+    v = v.with_margin(tolerance - err, "1");
+    v.worst_s = Some(t);
+    v.witness = Some(Witness { threat: Some(name.to_string()), t_s: Some(t), ..Witness::default() });
+    v.message = if v.outcome == Outcome::Pass {
+        format!("every pdf term integrates to 1 within {} (worst `{name}`: {} off)", fmt_num(tolerance), fmt_num(err))
+    } else {
+        v.first_violation_s = Some(t);
+        format!("term `{name}` integrates to 1 ± {} at t = {} s (tolerance {})", fmt_num(err), fmt_num(t), fmt_num(tolerance))
+    };
+    v
+}

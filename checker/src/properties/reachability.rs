@@ -1,0 +1,312 @@
+//! P0004 (before flying) and P0005 (after flying): reachability of timed goals.
+//!
+//! Before flying, each vehicle's timed goals form a chain: start at `t = 0`, then its waypoints
+//! in order (TPS/SCH/SIM), then any rendezvous it belongs to. With `vmax` the vehicle's top speed
+//! and `d_i = max(0, |w_i − w_{i−1}| − r_{i−1} − r_i)` the least distance between the proximity
+//! discs, the arrival times must satisfy `t_i − t_{i−1} ≥ d_i / vmax` and `a_i ≤ t_i ≤ b_i`.
+//! These are necessary conditions, so "infeasible" is a proof. The LP (clarabel: minimise Σ t_i
+//! subject to those rows) decides; when infeasible, Bellman–Ford on the same difference
+//! constraints finds a negative cycle: exactly the windows and legs that conflict, which the
+//! diagnostic names. The margin is the least slack `b_i − e_i` of the earliest schedule
+//! `e_i = max(a_i, e_{i−1} + d_i / vmax)`, in seconds.
+
+use crate::codes;
+use crate::geometry::closest_approach;
+use crate::render::fmt_num;
+use crate::track::Track;
+use crate::verdict::{Outcome, Related, Verdict, Witness};
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus, SupportedConeT};
+use sortie_engine::plan::{Guidance, Plan, SourceLoc, TeamKind, Vec2, Vehicle};
+
+/// One timed goal of a vehicle.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Goal {
+    /// "waypoint 2" or "rendezvous `team`".
+    pub label: String,
+    pub at_m: Vec2,
+    pub proximity_m: f64,
+    pub start_s: f64,
+    pub end_s: f64,
+    pub loc: Option<SourceLoc>,
+}
+
+/// The timed goals of a vehicle, in flying order (waypoints without a window get `[0, ∞]`).
+pub fn goals_of(plan: &Plan, v: &Vehicle) -> Vec<Goal> {
+    let mut goals = Vec::new();
+    if let Guidance::Tps(w) | Guidance::Sch(w) | Guidance::Sim(w) = &v.guidance {
+        for (k, wp) in w.waypoints.iter().enumerate() {
+            let (a, b) = wp.window.map_or((0.0, f64::INFINITY), |w| (w.start_s, w.end_s));
+            goals.push(Goal { label: format!("waypoint {}", k + 1), at_m: wp.at_m, proximity_m: wp.proximity_m, start_s: a, end_s: b, loc: wp.loc });
+        }
+    }
+    for team in &plan.teams {
+        if let TeamKind::Rendezvous(rv) = &team.kind
+            && team.members.iter().any(|m| *m == v.name)
+        {
+            goals.push(Goal { label: format!("rendezvous `{}`", team.name), at_m: rv.at_m, proximity_m: rv.proximity_m, start_s: 0.0, end_s: rv.time_s, loc: rv.loc });
+        }
+    }
+    goals
+}
+
+/// A difference constraint `x_to − x_from ≤ w` with what it means.
+#[derive(Debug, Clone)]
+struct Edge {
+    from: usize,
+    to: usize,
+    w: f64,
+    what: Constraint,
+}
+
+#[derive(Debug, Clone, Copy)]
+enum Constraint {
+    /// Goal `i` must be reached by its window end.
+    End(usize),
+    /// Goal `i` must not be reached before its window start.
+    Start(usize),
+    /// Leg from goal `i − 1` (or the start) to goal `i`.
+    Leg(usize),
+}
+
+/// The result of the feasibility analysis for one vehicle.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Feasibility {
+    pub feasible: bool,
+    /// Least slack of the earliest schedule, s (negative: infeasible by that much).
+    pub margin_s: f64,
+    /// Earliest arrival schedule.
+    pub earliest_s: Vec<f64>,
+    /// Indices of the goals whose windows conflict (from the negative cycle), in goal order.
+    pub binding: Vec<usize>,
+    /// Travel times of the legs in the conflict.
+    pub legs: Vec<usize>,
+    /// The LP's verdict agrees with the exact analysis.
+    pub lp_agrees: bool,
+}
+
+fn edges(start: Vec2, goals: &[Goal], vmax: f64) -> Vec<Edge> {
+    let mut e = Vec::new();
+    let mut prev = (start, 0.0);
+    for (k, g) in goals.iter().enumerate() {
+        let i = k + 1; // node 0 is the start, t = 0
+        if g.end_s.is_finite() {
+            e.push(Edge { from: 0, to: i, w: g.end_s, what: Constraint::End(k) });
+        }
+        e.push(Edge { from: i, to: 0, w: -g.start_s, what: Constraint::Start(k) });
+        let d = ((g.at_m[0] - prev.0[0]).hypot(g.at_m[1] - prev.0[1]) - prev.1 - g.proximity_m).max(0.0);
+        e.push(Edge { from: i, to: i - 1, w: -d / vmax, what: Constraint::Leg(k) });
+        prev = (g.at_m, g.proximity_m);
+    }
+    e
+}
+
+/// Bellman–Ford from a virtual source: a negative cycle, as the edges on it.
+fn negative_cycle(n: usize, edges: &[Edge]) -> Option<Vec<usize>> {
+    let mut dist = vec![0.0f64; n];
+    let mut pred: Vec<Option<usize>> = vec![None; n];
+    let mut last = None;
+    for _ in 0..n {
+        last = None;
+        for (k, e) in edges.iter().enumerate() {
+            let cand = dist[e.from] + e.w;
+            if cand < dist[e.to] - 1e-9 * (1.0 + cand.abs()) {
+                dist[e.to] = cand;
+                pred[e.to] = Some(k);
+                last = Some(e.to);
+            }
+        }
+        last?;
+    }
+    let mut v = last?;
+    for _ in 0..n {
+        v = edges[pred[v]?].from;
+    }
+    let mut cycle = Vec::new();
+    let start = v;
+    loop {
+        let k = pred[v]?;
+        cycle.push(k);
+        v = edges[k].from;
+        if v == start || cycle.len() > n {
+            break;
+        }
+    }
+    Some(cycle)
+}
+
+/// Solve the LP with clarabel: `Some(true)` feasible, `Some(false)` infeasible.
+fn lp_feasible(n: usize, edges: &[Edge]) -> Option<bool> {
+    if n == 0 {
+        return Some(true);
+    }
+    // Variables t_1..t_n (node 0 is the constant 0). Row: x_to − x_from ≤ w.
+    let m = edges.len();
+    let mut dense = vec![vec![0.0; n]; m];
+    let mut b = vec![0.0; m];
+    for (r, e) in edges.iter().enumerate() {
+        if e.to > 0 {
+            dense[r][e.to - 1] += 1.0;
+        }
+        if e.from > 0 {
+            dense[r][e.from - 1] -= 1.0;
+        }
+        b[r] = e.w;
+    }
+    let a = CscMatrix::from(&dense);
+    let p = CscMatrix::<f64>::zeros((n, n));
+    let q = vec![1.0; n];
+    let cones: [SupportedConeT<f64>; 1] = [NonnegativeConeT(m)];
+    let settings = DefaultSettingsBuilder::default().verbose(false).build().ok()?;
+    let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings).ok()?;
+    solver.solve();
+    match solver.solution.status {
+        SolverStatus::Solved | SolverStatus::AlmostSolved => Some(true),
+        SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => Some(false),
+        _ => None,
+    }
+}
+
+/// Decide whether a chain of timed goals is feasible from `start` at `vmax`.
+pub fn feasibility(start: Vec2, goals: &[Goal], vmax: f64) -> Feasibility {
+    let es = edges(start, goals, vmax);
+    let mut earliest = Vec::with_capacity(goals.len());
+    let mut margin = f64::INFINITY;
+    let mut t = 0.0f64;
+    for e in es.iter().filter(|e| matches!(e.what, Constraint::Leg(_))) {
+        let Constraint::Leg(k) = e.what else { continue };
+        t = (t - e.w).max(goals[k].start_s);
+        earliest.push(t);
+        margin = margin.min(goals[k].end_s - t);
+    }
+    let cycle = negative_cycle(goals.len() + 1, &es);
+    let feasible = cycle.is_none();
+    let mut binding = Vec::new();
+    let mut legs = Vec::new();
+    for k in cycle.unwrap_or_default() {
+        match es[k].what {
+            Constraint::End(i) | Constraint::Start(i) => binding.push(i),
+            Constraint::Leg(i) => legs.push(i),
+        }
+    }
+    binding.sort_unstable();
+    binding.dedup();
+    legs.sort_unstable();
+    let lp = lp_feasible(goals.len(), &es);
+    Feasibility { feasible, margin_s: margin, earliest_s: earliest, binding, legs, lp_agrees: lp == Some(feasible) }
+}
+
+/// P0004 for every vehicle with timed goals.
+pub fn check_before_flight(plan: &Plan, loc: Option<SourceLoc>) -> Vec<Verdict> {
+    let mut out = Vec::new();
+    for v in &plan.vehicles {
+        let goals = goals_of(plan, v);
+        if goals.iter().all(|g| !g.end_s.is_finite() && g.start_s <= 0.0) {
+            continue;
+        }
+        let vmax = v.limits.speed_max_mps;
+        let f = feasibility(v.start.at_m, &goals, vmax);
+        let mut vd = Verdict::new(&format!("reachability({})", v.name), "reachability", codes::INFEASIBLE_WINDOW, loc);
+        vd.margin = f.margin_s.is_finite().then_some(f.margin_s);
+        vd.unit = "s".into();
+        vd.outcome = if f.feasible { Outcome::Pass } else { Outcome::Fail };
+        if !f.lp_agrees {
+            vd.related.push(Related { message: "note: the clarabel LP did not confirm this result (numerical trouble)".into(), loc: None });
+        }
+        if f.feasible {
+            vd.message = format!("{}'s time windows are feasible at {} m/s with {} s to spare", v.name, fmt_num(vmax), fmt_num(f.margin_s));
+        } else {
+            let k = f.binding.iter().copied().find(|&k| goals[k].end_s.is_finite()).or(f.binding.first().copied()).unwrap_or(0);
+            let g = &goals[k];
+            let need = f.earliest_s.get(k).copied().unwrap_or(f64::NAN);
+            vd.first_violation_s = Some(g.end_s);
+            vd.worst_s = Some(g.end_s);
+            vd.witness = Some(Witness { vehicles: vec![v.name.clone()], t_s: Some(g.end_s), position_m: Some(g.at_m), threat: None });
+            vd.message = format!(
+                "{} cannot meet the window of {} [{} s, {} s]: the earliest arrival at {} m/s is {} s",
+                v.name,
+                g.label,
+                fmt_num(g.start_s),
+                fmt_num(g.end_s),
+                fmt_num(vmax),
+                fmt_num(need)
+            );
+            for &b in &f.binding {
+                let gb = &goals[b];
+                vd.related.push(Related {
+                    message: format!("binding window: {} [{} s, {} s]", gb.label, fmt_num(gb.start_s), fmt_num(gb.end_s)),
+                    loc: gb.loc,
+                });
+            }
+        }
+        out.push(vd);
+    }
+    out
+}
+
+/// P0005: were the goals reached inside their windows?
+pub fn check_goals(plan: &Plan, tracks: &dyn Fn(&str) -> Option<Track>, loc: Option<SourceLoc>) -> Vec<Verdict> {
+    let mut out = Vec::new();
+    for v in &plan.vehicles {
+        let goals: Vec<Goal> = goals_of(plan, v).into_iter().filter(|g| g.end_s.is_finite() || g.start_s > 0.0).collect();
+        if goals.is_empty() {
+            continue;
+        }
+        let name = format!("goals({})", v.name);
+        let Some(tk) = tracks(&v.name) else {
+            out.push(Verdict::error(&name, "reachability", codes::GOAL_MISSED, loc, format!("no trajectory for `{}`", v.name)));
+            continue;
+        };
+        let mut worst: Option<(f64, f64, usize)> = None; // (margin, t, goal)
+        for (k, g) in goals.iter().enumerate() {
+            let (m, t) = best_approach(&tk, g);
+            if worst.is_none_or(|w| m < w.0) {
+                worst = Some((m, t, k));
+            }
+        }
+        let Some((m, t, k)) = worst else { continue };
+        let g = &goals[k];
+        let mut vd = Verdict::new(&name, "reachability", codes::GOAL_MISSED, loc).with_margin(m, "m");
+        vd.worst_s = Some(t);
+        vd.witness = Some(Witness { vehicles: vec![v.name.clone()], t_s: Some(t), position_m: Some(tk.position(t)), threat: None });
+        if vd.outcome == Outcome::Fail {
+            vd.first_violation_s = Some(g.end_s.min(tk.t[tk.t.len() - 1]));
+            vd.related.push(Related { message: format!("the missed goal: {}", g.label), loc: g.loc });
+            vd.message = format!(
+                "{} misses {} in [{} s, {} s]: closest {} m (proximity {} m) at t = {} s",
+                v.name,
+                g.label,
+                fmt_num(g.start_s),
+                fmt_num(g.end_s),
+                fmt_num(g.proximity_m - m),
+                fmt_num(g.proximity_m),
+                fmt_num(t)
+            );
+        } else {
+            vd.message = format!("{} reaches every timed goal in its window (least margin {} m)", v.name, fmt_num(m));
+        }
+        out.push(vd);
+    }
+    out
+}
+
+/// `proximity − closest distance` to the goal during its window (continuous), and when.
+fn best_approach(tk: &Track, g: &Goal) -> (f64, f64) {
+    let (a, b) = (g.start_s, g.end_s.min(tk.t[tk.t.len() - 1]).max(g.start_s));
+    let mut times = vec![a];
+    times.extend(tk.t.iter().copied().filter(|t| *t > a && *t < b));
+    times.push(b);
+    let mut best = (f64::INFINITY, a);
+    for w in times.windows(2) {
+        let (p0, p1) = (tk.position(w[0]), tk.position(w[1]));
+        let (s, d) = closest_approach([p0[0] - g.at_m[0], p0[1] - g.at_m[1]], [p1[0] - g.at_m[0], p1[1] - g.at_m[1]]);
+        if d < best.0 {
+            best = (d, w[0] + s * (w[1] - w[0]));
+        }
+    }
+    if times.len() == 2 && a == b {
+        let p = tk.position(a);
+        best = ((p[0] - g.at_m[0]).hypot(p[1] - g.at_m[1]), a);
+    }
+    (g.proximity_m - best.0, best.1)
+}

@@ -1,0 +1,382 @@
+//! Renderers of reports: a terminal table, JSON (stable schema), JUnit XML, SARIF 2.1.0 and a
+//! Markdown safety report. Every renderer takes the same slice of [`CheckedFile`]s, writes the
+//! run [`Manifest`], and formats numbers with [`fmt_num`] (fixed rules, no locale), so outputs
+//! are byte-stable for snapshots. JSON numbers are written shortest-round-trip instead.
+
+use crate::verdict::{CheckedFile, Manifest, Outcome, Verdict, Witness};
+use serde::Serialize;
+use std::fmt::Write;
+
+/// Human formatting of a number: 4 significant digits in fixed notation for magnitudes in
+/// [1e-4, 1e9), trailing zeros trimmed; scientific (`1.234e-7`) outside; `inf`, `-inf`, `nan`.
+pub fn fmt_num(x: f64) -> String {
+    if x.is_nan() {
+        return "nan".into();
+    }
+    if x.is_infinite() {
+        return if x > 0.0 { "inf".into() } else { "-inf".into() };
+    }
+    if x == 0.0 {
+        return "0".into();
+    }
+    let e = x.abs().log10().floor() as i32;
+    if (-4..9).contains(&e) {
+        let decimals = (3 - e).clamp(0, 12) as usize;
+        let s = format!("{x:.decimals$}");
+        let s = if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_string() } else { s };
+        if s == "-0" { "0".into() } else { s }
+    } else {
+        format!("{x:.3e}")
+    }
+}
+
+fn opt(x: Option<f64>) -> String {
+    x.map_or_else(|| "-".into(), fmt_num)
+}
+
+fn witness_text(w: &Option<Witness>) -> String {
+    let Some(w) = w else { return "-".into() };
+    let mut s = w.vehicles.join("/");
+    if let Some(p) = w.position_m {
+        let _ = write!(s, " at ({}, {}) m", fmt_num(p[0]), fmt_num(p[1]));
+    }
+    if let Some(th) = &w.threat {
+        let _ = write!(s, " [{th}]");
+    }
+    if s.is_empty() { "-".into() } else { s }
+}
+
+fn line_col(v: &Verdict) -> String {
+    v.loc.map_or_else(|| "-".into(), |l| format!("{}:{}", l.line, l.column))
+}
+
+fn verdict_word(v: &Verdict) -> &'static str {
+    match v.outcome {
+        Outcome::Pass => "PASS",
+        Outcome::Fail => "FAIL",
+        Outcome::Error => "ERROR",
+    }
+}
+
+fn margin_text(v: &Verdict) -> String {
+    match v.margin {
+        Some(m) => format!("{} {}", fmt_num(m), v.unit),
+        None => "-".into(),
+    }
+}
+
+/// A table for a terminal: one row per verdict, then the failure messages.
+pub fn render_text(files: &[CheckedFile<'_>]) -> String {
+    let mut out = String::new();
+    for f in files {
+        let r = f.report;
+        let fails = r.failures().count();
+        let _ = writeln!(out, "{} — mission `{}` (seed {}, {})", f.path, r.mission, r.seed, f.spec_hash);
+        let header = ["verdict", "code", "name", "margin", "first violation", "worst", "witness", "at"];
+        let rows: Vec<[String; 8]> = r
+            .verdicts
+            .iter()
+            .map(|v| {
+                [
+                    verdict_word(v).into(),
+                    v.code.clone(),
+                    v.name.clone(),
+                    margin_text(v),
+                    v.first_violation_s.map_or("-".into(), |t| format!("{} s", fmt_num(t))),
+                    v.worst_s.map_or("-".into(), |t| format!("{} s", fmt_num(t))),
+                    witness_text(&v.witness),
+                    format!("{}:{}", f.path, line_col(v)),
+                ]
+            })
+            .collect();
+        let mut width = header.map(|h| h.chars().count());
+        for row in &rows {
+            for (k, c) in row.iter().enumerate() {
+                width[k] = width[k].max(c.chars().count());
+            }
+        }
+        let line = |cells: &[String]| {
+            let mut s = String::from(" ");
+            for (k, c) in cells.iter().enumerate() {
+                let pad = width[k] - c.chars().count();
+                s.push_str(c);
+                if k + 1 < cells.len() {
+                    s.push_str(&" ".repeat(pad + 2));
+                }
+            }
+            s.trim_end().to_string()
+        };
+        let _ = writeln!(out, "{}", line(&header.map(String::from)));
+        for row in &rows {
+            let _ = writeln!(out, "{}", line(row));
+        }
+        for v in r.failures() {
+            let _ = writeln!(out, "  {}[{}] {}: {}", verdict_word(v).to_lowercase(), v.code, line_col(v), v.message);
+            for rel in &v.related {
+                let at = rel.loc.map_or(String::new(), |l| format!(" ({}:{}:{})", f.path, l.line, l.column));
+                let _ = writeln!(out, "    = {}{at}", rel.message);
+            }
+        }
+        let _ = writeln!(out, "{}: {} of {} hold", if fails == 0 { "ok" } else { "FAILED" }, r.verdicts.len() - fails, r.verdicts.len());
+    }
+    out
+}
+
+#[derive(Serialize)]
+struct JsonOut<'a> {
+    manifest: Manifest,
+    missions: Vec<JsonMission<'a>>,
+}
+
+#[derive(Serialize)]
+struct JsonMission<'a> {
+    file: &'a str,
+    mission: &'a str,
+    spec_hash: &'a str,
+    seed: u64,
+    all_hold: bool,
+    rules: Vec<JsonRule<'a>>,
+}
+
+#[derive(Serialize)]
+struct JsonRule<'a> {
+    name: &'a str,
+    kind: &'a str,
+    code: &'a str,
+    verdict: &'static str,
+    margin: Option<f64>,
+    unit: &'a str,
+    first_violation_s: Option<f64>,
+    worst_s: Option<f64>,
+    witness: &'a Option<Witness>,
+    line: Option<u32>,
+    column: Option<u32>,
+    message: &'a str,
+    related: Vec<JsonRelated<'a>>,
+}
+
+#[derive(Serialize)]
+struct JsonRelated<'a> {
+    message: &'a str,
+    line: Option<u32>,
+    column: Option<u32>,
+}
+
+/// JSON with the stable schema
+/// `{"manifest": {...}, "missions": [{"file", "rules": [{"name", "kind", "verdict", "margin",
+/// "unit", "first_violation_s", "worst_s", "witness", "line", "column", …}]}]}`.
+pub fn render_json(files: &[CheckedFile<'_>]) -> String {
+    let out = JsonOut {
+        manifest: Manifest::of(files),
+        missions: files
+            .iter()
+            .map(|f| JsonMission {
+                file: f.path,
+                mission: &f.report.mission,
+                spec_hash: f.spec_hash,
+                seed: f.report.seed,
+                all_hold: f.report.all_hold(),
+                rules: f
+                    .report
+                    .verdicts
+                    .iter()
+                    .map(|v| JsonRule {
+                        name: &v.name,
+                        kind: &v.kind,
+                        code: &v.code,
+                        verdict: v.outcome.as_str(),
+                        margin: v.margin.filter(|m| m.is_finite()),
+                        unit: &v.unit,
+                        first_violation_s: v.first_violation_s,
+                        worst_s: v.worst_s,
+                        witness: &v.witness,
+                        line: v.loc.map(|l| l.line),
+                        column: v.loc.map(|l| l.column),
+                        message: &v.message,
+                        related: v.related.iter().map(|r| JsonRelated { message: &r.message, line: r.loc.map(|l| l.line), column: r.loc.map(|l| l.column) }).collect(),
+                    })
+                    .collect(),
+            })
+            .collect(),
+    };
+    let mut s = serde_json::to_string_pretty(&out).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
+    s.push('\n');
+    s
+}
+
+fn xml(s: &str) -> String {
+    let mut o = String::with_capacity(s.len());
+    for c in s.chars() {
+        match c {
+            '&' => o.push_str("&amp;"),
+            '<' => o.push_str("&lt;"),
+            '>' => o.push_str("&gt;"),
+            '"' => o.push_str("&quot;"),
+            '\'' => o.push_str("&apos;"),
+            c if (c as u32) < 0x20 && c != '\n' && c != '\t' => {}
+            c => o.push(c),
+        }
+    }
+    o
+}
+
+/// JUnit XML: one `<testsuite>` per file, one `<testcase>` per rule or property.
+pub fn render_junit(files: &[CheckedFile<'_>]) -> String {
+    let m = Manifest::of(files);
+    let count = |o: Outcome| files.iter().flat_map(|f| &f.report.verdicts).filter(|v| v.outcome == o).count();
+    let total: usize = files.iter().map(|f| f.report.verdicts.len()).sum();
+    let mut s = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
+    let _ = writeln!(s, "<testsuites name=\"sortie check\" tests=\"{total}\" failures=\"{}\" errors=\"{}\">", count(Outcome::Fail), count(Outcome::Error));
+    for f in files {
+        let r = f.report;
+        let fails = r.verdicts.iter().filter(|v| v.outcome == Outcome::Fail).count();
+        let errs = r.verdicts.iter().filter(|v| v.outcome == Outcome::Error).count();
+        let _ = writeln!(s, "  <testsuite name=\"{}\" tests=\"{}\" failures=\"{fails}\" errors=\"{errs}\">", xml(f.path), r.verdicts.len());
+        s.push_str("    <properties>\n");
+        let _ = writeln!(s, "      <property name=\"sortie_version\" value=\"{}\"/>", xml(&m.sortie_version));
+        let _ = writeln!(s, "      <property name=\"spec_hash\" value=\"{}\"/>", xml(f.spec_hash));
+        let _ = writeln!(s, "      <property name=\"seed\" value=\"{}\"/>", r.seed);
+        s.push_str("    </properties>\n");
+        for v in &r.verdicts {
+            let _ = write!(s, "    <testcase name=\"{}\" classname=\"{}.{}\" file=\"{}\"", xml(&v.name), xml(&r.mission), xml(&v.kind), xml(f.path));
+            if let Some(l) = v.loc {
+                let _ = write!(s, " line=\"{}\"", l.line);
+            }
+            let body = format!(
+                "{}\nmargin: {}\nfirst violation: {}\nworst: {}\nwitness: {}\nat: {}:{}",
+                v.message,
+                margin_text(v),
+                opt(v.first_violation_s),
+                opt(v.worst_s),
+                witness_text(&v.witness),
+                f.path,
+                line_col(v)
+            );
+            match v.outcome {
+                Outcome::Pass => s.push_str("/>\n"),
+                Outcome::Fail | Outcome::Error => {
+                    let tag = if v.outcome == Outcome::Fail { "failure" } else { "error" };
+                    let _ = writeln!(s, ">\n      <{tag} message=\"{}\" type=\"{}\">{}</{tag}>\n    </testcase>", xml(&v.message), xml(&v.code), xml(&body));
+                }
+            }
+        }
+        s.push_str("  </testsuite>\n");
+    }
+    s.push_str("</testsuites>\n");
+    s
+}
+
+/// SARIF 2.1.0: one result per verdict that does not hold, located at the rule's line and
+/// column in the `.mission` file; binding windows and missed goals as related locations.
+pub fn render_sarif(files: &[CheckedFile<'_>]) -> String {
+    use serde_json::json;
+    let mut codes: Vec<(&str, &str)> = files.iter().flat_map(|f| &f.report.verdicts).map(|v| (v.code.as_str(), v.kind.as_str())).collect();
+    codes.sort_unstable();
+    codes.dedup_by(|a, b| a.0 == b.0);
+    let rules: Vec<_> = codes
+        .iter()
+        .map(|(code, kind)| json!({"id": code, "name": kind, "helpUri": format!("docs/properties.md#{}", code.to_lowercase())}))
+        .collect();
+    let mut results = Vec::new();
+    for f in files {
+        for v in f.report.failures() {
+            let region = |l: Option<sortie_engine::plan::SourceLoc>| {
+                l.map_or_else(|| json!({"startLine": 1}), |l| json!({"startLine": l.line, "startColumn": l.column, "charOffset": l.start, "charLength": l.end.saturating_sub(l.start)}))
+            };
+            let related: Vec<_> = v
+                .related
+                .iter()
+                .enumerate()
+                .map(|(k, r)| json!({"id": k, "message": {"text": r.message}, "physicalLocation": {"artifactLocation": {"uri": f.path}, "region": region(r.loc)}}))
+                .collect();
+            results.push(json!({
+                "ruleId": v.code,
+                "level": "error",
+                "message": {"text": format!("{}: {}", v.name, v.message)},
+                "locations": [{"physicalLocation": {"artifactLocation": {"uri": f.path}, "region": region(v.loc)}}],
+                "relatedLocations": related,
+                "properties": {"margin": v.margin, "unit": v.unit, "first_violation_s": v.first_violation_s, "worst_s": v.worst_s, "witness": v.witness},
+            }));
+        }
+    }
+    let doc = json!({
+        "$schema": "https://json.schemastore.org/sarif-2.1.0.json",
+        "version": "2.1.0",
+        "runs": [{
+            "tool": {"driver": {"name": "sortie", "version": crate::SORTIE_VERSION, "rules": rules}},
+            "results": results,
+            "properties": {"manifest": Manifest::of(files)},
+        }],
+    });
+    let mut s = serde_json::to_string_pretty(&doc).unwrap_or_default();
+    s.push('\n');
+    s
+}
+
+fn md(s: &str) -> String {
+    s.replace('|', "\\|")
+}
+
+/// A Markdown safety report: manifest, a summary per mission, the verdict table and the
+/// explanation of every verdict that does not hold.
+pub fn render_markdown(files: &[CheckedFile<'_>]) -> String {
+    let m = Manifest::of(files);
+    let mut s = String::from("# Sortie safety report\n\n");
+    let _ = writeln!(s, "sortie {} — {} mission(s)\n", m.sortie_version, files.len());
+    s.push_str("| file | spec hash | seed |\n|---|---|---|\n");
+    for e in &m.specs {
+        let _ = writeln!(s, "| `{}` | `{}` | {} |", md(&e.file), e.spec_hash, e.seed);
+    }
+    for f in files {
+        let r = f.report;
+        let fails = r.failures().count();
+        let _ = writeln!(s, "\n## `{}` — {}\n", md(&r.mission), md(f.path));
+        let _ = writeln!(
+            s,
+            "{}: {} of {} rules and properties hold.\n",
+            if fails == 0 { "**PASS**" } else { "**FAIL**" },
+            r.verdicts.len() - fails,
+            r.verdicts.len()
+        );
+        s.push_str("| verdict | name | code | margin | first violation | worst | witness | line |\n|---|---|---|---|---|---|---|---|\n");
+        for v in &r.verdicts {
+            let _ = writeln!(
+                s,
+                "| {} | `{}` | {} | {} | {} | {} | {} | {} |",
+                verdict_word(v),
+                md(&v.name),
+                v.code,
+                md(&margin_text(v)),
+                v.first_violation_s.map_or("-".into(), |t| format!("{} s", fmt_num(t))),
+                v.worst_s.map_or("-".into(), |t| format!("{} s", fmt_num(t))),
+                md(&witness_text(&v.witness)),
+                line_col(v)
+            );
+        }
+        if fails > 0 {
+            s.push_str("\n### What went wrong\n\n");
+            for v in r.failures() {
+                let _ = writeln!(s, "- **{}** (`{}`, {}:{}): {}", md(&v.name), v.code, md(f.path), line_col(v), md(&v.message));
+                for rel in &v.related {
+                    let at = rel.loc.map_or(String::new(), |l| format!(" (line {})", l.line));
+                    let _ = writeln!(s, "  - {}{at}", md(&rel.message));
+                }
+            }
+        }
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::fmt_num;
+    #[test]
+    fn numbers_format_with_four_significant_digits() {
+        assert_eq!(fmt_num(412.5), "412.5");
+        assert_eq!(fmt_num(-0.0042), "-0.0042");
+        assert_eq!(fmt_num(1234.5678), "1235");
+        assert_eq!(fmt_num(2.0), "2");
+        assert_eq!(fmt_num(1e-7), "1.000e-7");
+        assert_eq!(fmt_num(-1e-20), "-1.000e-20");
+    }
+}

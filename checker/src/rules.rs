@@ -1,0 +1,404 @@
+//! Evaluating a spec's `rule`s over a flight, in continuous time.
+//!
+//! The grid a rule is judged on is the union of the sample times of the entities it mentions,
+//! plus its window boundaries, plus the *critical times* between samples where a signal can be
+//! worse than at both ends: the exact closest approach of every `dist(a, b)` / `dist(a, point)`
+//! segment, and the certified PTEM maximum of every `ptem(u)` / `region(u)` segment (branch and
+//! bound, [`crate::threat_bound`]). At those PTEM points the signal takes the certified *upper
+//! bound*, so a rule never "holds" on the strength of a sample that missed a peak.
+
+use crate::codes;
+use crate::stl::{self, unit_label};
+use crate::threat_bound::ThreatBounds;
+use crate::track::{Track, insert_times, merge_times};
+use crate::verdict::{Outcome, Verdict, Witness};
+use sortie_engine::plan::{BinOp, Formula, Func, Place, Plan, Rule, Signal};
+use sortie_engine::trajectory::Flight;
+use std::collections::BTreeMap;
+
+/// Absolute tolerance (per m²) of the certified PTEM maximum along a segment, relative to `fr`.
+pub const PTEM_REL_TOL: f64 = 1e-6;
+
+fn walk_signals<'f>(f: &'f Formula, out: &mut Vec<&'f Signal>) {
+    match f {
+        Formula::Compare { lhs, rhs, .. } => {
+            out.push(lhs);
+            out.push(rhs);
+        }
+        Formula::Not(g) | Formula::Always { body: g, .. } | Formula::Eventually { body: g, .. } => walk_signals(g, out),
+        Formula::And(a, b) | Formula::Or(a, b) | Formula::Implies(a, b) | Formula::Until { lhs: a, rhs: b, .. } => {
+            walk_signals(a, out);
+            walk_signals(b, out);
+        }
+    }
+}
+
+fn walk_windows(f: &Formula, out: &mut Vec<f64>) {
+    match f {
+        Formula::Compare { .. } => {}
+        Formula::Not(g) => walk_windows(g, out),
+        Formula::Always { body: g, window } | Formula::Eventually { body: g, window } => {
+            if let Some(w) = window {
+                out.extend([w.start_s, w.end_s]);
+            }
+            walk_windows(g, out);
+        }
+        Formula::And(a, b) | Formula::Or(a, b) | Formula::Implies(a, b) => {
+            walk_windows(a, out);
+            walk_windows(b, out);
+        }
+        Formula::Until { lhs, rhs, window } => {
+            if let Some(w) = window {
+                out.extend([w.start_s, w.end_s]);
+            }
+            walk_windows(lhs, out);
+            walk_windows(rhs, out);
+        }
+    }
+}
+
+/// Entities a signal mentions, in order.
+pub(crate) fn signal_entities<'s>(s: &'s Signal, out: &mut Vec<&'s str>) {
+    match s {
+        Signal::Const(_) | Signal::Time => {}
+        Signal::Ptem(u) | Signal::Region(u) | Signal::Speed(u) | Signal::Heading(u) | Signal::Exposure(u) | Signal::X(u) | Signal::Y(u) | Signal::Alt(u) => out.push(u),
+        Signal::Dist(a, p) => {
+            out.push(a);
+            if let Place::Entity(b) = p {
+                out.push(b);
+            }
+        }
+        Signal::Neg(a) => signal_entities(a, out),
+        Signal::Bin(_, a, b) => {
+            signal_entities(a, out);
+            signal_entities(b, out);
+        }
+        Signal::Call(_, args) => args.iter().for_each(|a| signal_entities(a, out)),
+    }
+}
+
+fn uses_ptem(s: &Signal, out: &mut Vec<String>) {
+    match s {
+        Signal::Ptem(u) | Signal::Region(u) | Signal::Exposure(u) => out.push(u.clone()),
+        Signal::Neg(a) => uses_ptem(a, out),
+        Signal::Bin(_, a, b) => {
+            uses_ptem(a, out);
+            uses_ptem(b, out);
+        }
+        Signal::Call(_, args) => args.iter().for_each(|a| uses_ptem(a, out)),
+        _ => {}
+    }
+}
+
+fn dists(s: &Signal, out: &mut Vec<(String, Place)>) {
+    match s {
+        Signal::Dist(a, p) => out.push((a.clone(), p.clone())),
+        Signal::Neg(a) => dists(a, out),
+        Signal::Bin(_, a, b) => {
+            dists(a, out);
+            dists(b, out);
+        }
+        Signal::Call(_, args) => args.iter().for_each(|a| dists(a, out)),
+        _ => {}
+    }
+}
+
+/// Everything a rule needs, resolved once.
+struct Context<'a> {
+    plan: &'a Plan,
+    tracks: BTreeMap<String, Track>,
+    bounds: ThreatBounds<'a>,
+    grid: Vec<f64>,
+    /// Certified PTEM upper bounds at inserted critical times, per vehicle, keyed by time bits.
+    ptem_peaks: BTreeMap<String, BTreeMap<u64, f64>>,
+}
+
+fn key(t: f64) -> u64 {
+    t.to_bits()
+}
+
+impl Context<'_> {
+    fn track(&self, name: &str) -> Result<&Track, String> {
+        self.tracks.get(name).ok_or_else(|| format!("no trajectory for `{name}` in the flight"))
+    }
+
+    fn positions(&self, name: &str) -> Result<(Vec<f64>, Vec<f64>), String> {
+        let tk = self.track(name)?;
+        Ok((tk.resample(&tk.x, &self.grid), tk.resample(&tk.y, &self.grid)))
+    }
+
+    fn ptem(&self, name: &str) -> Result<Vec<f64>, String> {
+        let (x, y) = self.positions(name)?;
+        let peaks = self.ptem_peaks.get(name);
+        Ok(self
+            .grid
+            .iter()
+            .enumerate()
+            .map(|(i, &t)| {
+                let v = self.bounds.value([x[i], y[i]], t);
+                match peaks.and_then(|p| p.get(&key(t))) {
+                    Some(ub) => v.max(*ub),
+                    None => v,
+                }
+            })
+            .collect())
+    }
+
+    fn signal(&self, s: &Signal) -> Result<Vec<f64>, String> {
+        let n = self.grid.len();
+        Ok(match s {
+            Signal::Const(c) => vec![*c; n],
+            Signal::Time => self.grid.clone(),
+            Signal::Ptem(u) => self.ptem(u)?,
+            Signal::Region(u) => {
+                let (fmax, fr) = (self.plan.map.fmax_per_m2, self.plan.map.fr_per_m2);
+                self.ptem(u)?
+                    .into_iter()
+                    .map(|f| if fmax.is_some_and(|m| f < m) { 1.0 } else if f < fr { 2.0 } else { 3.0 })
+                    .collect()
+            }
+            Signal::Exposure(u) => {
+                let f = self.ptem(u)?;
+                let mut acc = 0.0;
+                let mut out = Vec::with_capacity(n);
+                for i in 0..n {
+                    if i > 0 {
+                        acc += 0.5 * (f[i] + f[i - 1]) * (self.grid[i] - self.grid[i - 1]);
+                    }
+                    out.push(acc);
+                }
+                out
+            }
+            Signal::Dist(a, place) => {
+                let (ax, ay) = self.positions(a)?;
+                match place {
+                    Place::Entity(b) => {
+                        let (bx, by) = self.positions(b)?;
+                        (0..n).map(|i| (ax[i] - bx[i]).hypot(ay[i] - by[i])).collect()
+                    }
+                    Place::Point(p) => (0..n).map(|i| (ax[i] - p[0]).hypot(ay[i] - p[1])).collect(),
+                }
+            }
+            Signal::Speed(u) => {
+                let tk = self.track(u)?;
+                tk.resample(&tk.speed, &self.grid)
+            }
+            Signal::Heading(u) => {
+                let tk = self.track(u)?;
+                tk.hold(&tk.heading, &self.grid)
+            }
+            Signal::X(u) => self.positions(u)?.0,
+            Signal::Y(u) => self.positions(u)?.1,
+            Signal::Alt(u) => {
+                let tk = self.track(u)?;
+                let z: Option<Vec<f64>> = tk.z.iter().copied().collect();
+                let z = z.ok_or_else(|| format!("`{u}` has no altitude (a 2-D mission)"))?;
+                tk.resample(&z, &self.grid)
+            }
+            Signal::Neg(a) => self.signal(a)?.into_iter().map(|v| -v).collect(),
+            Signal::Bin(op, a, b) => {
+                let (a, b) = (self.signal(a)?, self.signal(b)?);
+                a.iter()
+                    .zip(&b)
+                    .map(|(a, b)| match op {
+                        BinOp::Add => a + b,
+                        BinOp::Sub => a - b,
+                        BinOp::Mul => a * b,
+                        BinOp::Div => a / b,
+                        BinOp::Pow => a.powf(*b),
+                    })
+                    .collect()
+            }
+            Signal::Call(func, args) => {
+                let vals: Vec<Vec<f64>> = args.iter().map(|a| self.signal(a)).collect::<Result<_, _>>()?;
+                if vals.len() != func.arity() {
+                    return Err(format!("{func:?} takes {} argument(s)", func.arity()));
+                }
+                (0..n)
+                    .map(|i| {
+                        let v = |k: usize| vals[k][i];
+                        match func {
+                            Func::Sin => v(0).sin(),
+                            Func::Cos => v(0).cos(),
+                            Func::Tan => v(0).tan(),
+                            Func::Atan2 => v(0).atan2(v(1)),
+                            Func::Exp => v(0).exp(),
+                            Func::Ln => v(0).ln(),
+                            Func::Sqrt => v(0).sqrt(),
+                            Func::Abs => v(0).abs(),
+                            Func::Min => v(0).min(v(1)),
+                            Func::Max => v(0).max(v(1)),
+                            Func::Clamp => v(0).max(v(1)).min(v(2)),
+                        }
+                    })
+                    .collect()
+            }
+        })
+    }
+}
+
+/// Check one rule against a flight.
+pub fn check_rule(plan: &Plan, flight: &Flight, rule: &Rule) -> Verdict {
+    let mut tracks_cache = BTreeMap::new();
+    check_rule_with(plan, flight, rule, &mut tracks_cache)
+}
+
+pub(crate) fn check_rule_with(plan: &Plan, flight: &Flight, rule: &Rule, cache: &mut BTreeMap<String, Track>) -> Verdict {
+    let err = |m: String| Verdict::error(&rule.name, "rule", codes::RULE_UNEVALUABLE, Some(rule.loc), m);
+    let mut signals = Vec::new();
+    walk_signals(&rule.formula, &mut signals);
+    let mut names = Vec::new();
+    for s in &signals {
+        signal_entities(s, &mut names);
+    }
+    names.sort_unstable();
+    names.dedup();
+    let mut tracks = BTreeMap::new();
+    for n in &names {
+        let tk = match cache.get(*n) {
+            Some(t) => t.clone(),
+            None => match flight.trajectory(n) {
+                Some(tr) if !tr.samples.is_empty() => {
+                    let t = Track::from_trajectory(tr);
+                    cache.insert(n.to_string(), t.clone());
+                    t
+                }
+                Some(_) => return err(format!("`{n}` has no samples in the flight")),
+                None => return err(format!("rule `{}` mentions `{n}`, which the flight does not contain", rule.name)),
+            },
+        };
+        tracks.insert(n.to_string(), tk);
+    }
+    let base = if tracks.is_empty() {
+        match flight.trajectories.first() {
+            Some(tr) => tr.samples.iter().map(|s| s.t_s).collect(),
+            None => return err("the flight has no trajectories".into()),
+        }
+    } else {
+        let lists: Vec<&[f64]> = tracks.values().map(|t| t.t.as_slice()).collect();
+        merge_times(&lists)
+    };
+    let t0 = base[0];
+    let mut extra = Vec::new();
+    let mut windows = Vec::new();
+    walk_windows(&rule.formula, &mut windows);
+    extra.extend(windows.iter().map(|w| t0 + w));
+
+    // Critical times between samples.
+    let bounds = ThreatBounds::new(&plan.map);
+    let mut ptem_peaks: BTreeMap<String, BTreeMap<u64, f64>> = BTreeMap::new();
+    let mut ds = Vec::new();
+    let mut ps = Vec::new();
+    for s in &signals {
+        dists(s, &mut ds);
+        uses_ptem(s, &mut ps);
+    }
+    ds.sort_by(|a, b| a.0.cmp(&b.0));
+    ds.dedup();
+    ps.sort();
+    ps.dedup();
+    for (a, place) in &ds {
+        let ta = &tracks[a];
+        for k in 0..base.len().saturating_sub(1) {
+            let (s0, s1) = (base[k], base[k + 1]);
+            let (pa0, pa1) = (ta.position(s0), ta.position(s1));
+            let (q0, q1) = match place {
+                Place::Entity(b) => (tracks[b].position(s0), tracks[b].position(s1)),
+                Place::Point(p) => (*p, *p),
+            };
+            let (s, _) = crate::geometry::closest_approach([pa0[0] - q0[0], pa0[1] - q0[1]], [pa1[0] - q1[0], pa1[1] - q1[1]]);
+            if s > 0.0 && s < 1.0 {
+                extra.push(s0 + s * (s1 - s0));
+            }
+        }
+    }
+    if !bounds.is_empty() {
+        let tol = plan.map.fr_per_m2.abs().max(f64::MIN_POSITIVE) * PTEM_REL_TOL;
+        for u in &ps {
+            let tu = &tracks[u];
+            let peaks = ptem_peaks.entry(u.clone()).or_default();
+            for k in 0..base.len().saturating_sub(1) {
+                let (s0, s1) = (base[k], base[k + 1]);
+                let m = bounds.max_on_segment(tu.position(s0), tu.position(s1), s0, s1, tol, 200);
+                if m.t_s > s0 && m.t_s < s1 {
+                    extra.push(m.t_s);
+                    peaks.insert(key(m.t_s), m.upper);
+                } else if m.upper > m.value {
+                    // The maximum is at an end but the bound is not yet tight: keep it honest.
+                    let mid = 0.5 * (s0 + s1);
+                    extra.push(mid);
+                    peaks.insert(key(mid), m.upper);
+                }
+            }
+        }
+    }
+    let grid = insert_times(base, extra);
+    let ctx = Context { plan, tracks, bounds, grid, ptem_peaks };
+    let mut eval_signal = |s: &Signal| ctx.signal(s);
+    let ev = match stl::evaluate(&rule.formula, &ctx.grid, &mut eval_signal) {
+        Ok(ev) => ev,
+        Err(m) => return err(m),
+    };
+    verdict_from(rule, &ctx, &ev)
+}
+
+fn verdict_from(rule: &Rule, ctx: &Context<'_>, ev: &stl::Evaluated) -> Verdict {
+    let times = &ctx.grid;
+    let rho = ev.rho[0];
+    let (atom, ci) = stl::critical(&rule.formula, ev, 0);
+    let mut v = Verdict::new(&rule.name, "rule", codes::RULE_VIOLATED, Some(rule.loc));
+    if let Formula::Compare { unit, .. } = atom {
+        v.unit = unit_label(*unit).to_string();
+    }
+    v.outcome = if rho > 0.0 || (rho == 0.0 && stl::zero_holds(atom)) { Outcome::Pass } else { Outcome::Fail };
+    v.margin = rho.is_finite().then_some(rho);
+    v.worst_s = Some(times[ci]);
+    let witness_at = |atom: &Formula, i: usize| {
+        let mut w = Witness { t_s: Some(times[i]), ..Witness::default() };
+        if let Formula::Compare { lhs, rhs, .. } = atom {
+            let mut ents = Vec::new();
+            signal_entities(lhs, &mut ents);
+            signal_entities(rhs, &mut ents);
+            let mut seen = Vec::new();
+            for e in ents {
+                if !seen.contains(&e) {
+                    seen.push(e);
+                }
+            }
+            w.vehicles = seen.iter().map(|s| s.to_string()).collect();
+            if let Some(first) = seen.first().and_then(|e| ctx.tracks.get(*e)) {
+                let p = first.position(times[i]);
+                w.position_m = Some(p);
+                let mut ps = Vec::new();
+                uses_ptem(lhs, &mut ps);
+                uses_ptem(rhs, &mut ps);
+                if let Some(u) = ps.first().and_then(|u| ctx.tracks.get(u)) {
+                    w.threat = ctx.bounds.dominant_term(u.position(times[i]), times[i]).map(|(n, _)| n.to_string());
+                }
+            }
+        }
+        w
+    };
+    if v.outcome == Outcome::Fail {
+        if let Some((fatom, fi)) = stl::first_violation(&rule.formula, ev, times) {
+            v.first_violation_s = Some(times[fi]);
+            v.witness = Some(witness_at(fatom, fi));
+        }
+        v.witness = Some(witness_at(atom, ci)).filter(|_| v.witness.is_none()).or(v.witness.take());
+        v.message = format!(
+            "rule `{}` is violated: margin {} {} at t = {} s",
+            rule.name,
+            crate::render::fmt_num(rho),
+            v.unit,
+            crate::render::fmt_num(times[ci])
+        );
+    } else {
+        v.witness = Some(witness_at(atom, ci));
+        v.message = if rho.is_finite() {
+            format!("rule `{}` holds with margin {} {}", rule.name, crate::render::fmt_num(rho), v.unit)
+        } else {
+            format!("rule `{}` holds vacuously (its window lies outside the flight)", rule.name)
+        };
+    }
+    v
+}

@@ -1,0 +1,241 @@
+//! Quantitative semantics of Sortie's bounded temporal rules (Signal Temporal Logic) over a
+//! sampled time grid.
+//!
+//! * Atom `l < r` / `l <= r`: robustness `r − l`; `l > r` / `l >= r`: `l − r`, converted to the
+//!   report unit of the comparison (densities per km², everything else SI).
+//! * `not φ`: `−ρ(φ)`; `φ and ψ`: `min`; `φ or ψ`: `max`; `φ implies ψ`: `max(−ρ(φ), ρ(ψ))`.
+//! * `always [a, b] φ` at `t`: `min` of `ρ(φ)` over grid times in `[t + a, t + b]`;
+//!   `eventually`: `max`; an absent window runs to the end of the flight. A window that reaches
+//!   past the last sample covers only the recorded part; an empty window gives `+∞` (always) or
+//!   `−∞` (eventually).
+//! * `φ until [a, b] ψ` at `t`: `max` over `t' ∈ [t + a, t + b]` of
+//!   `min(ρ(ψ)(t'), min over t'' ∈ [t, t'] of ρ(φ)(t''))`.
+//!
+//! A rule is evaluated at the first grid time (mission start). Windowed `always`/`eventually` use
+//! [`crate::window::sliding_extremum`] (linear time); `until` is O(n·w) with w the window length
+//! in samples.
+//!
+//! Units: `and`/`or` take min/max of margins that may be in different units (as STL does); the
+//! reported unit is the one of the atom that decided the result.
+
+use crate::window::{Extremum, sliding_extremum, suffix_extremum};
+use sortie_engine::plan::{CmpOp, Formula, Signal, Unit};
+
+/// Robustness of every sub-formula at every grid time, kept for explaining the result.
+#[derive(Debug, Clone)]
+pub struct Evaluated {
+    pub rho: Vec<f64>,
+    /// For temporal operators: the index in the window that attained the value.
+    pub arg: Vec<Option<usize>>,
+    pub children: Vec<Evaluated>,
+}
+
+/// Scale that turns an SI margin into the report unit.
+pub fn unit_scale(unit: Unit) -> f64 {
+    match unit {
+        Unit::PerSquareMetre | Unit::PerSquareMetreSecond => 1e6,
+        _ => 1.0,
+    }
+}
+
+/// Report spelling of a unit.
+pub fn unit_label(unit: Unit) -> &'static str {
+    match unit {
+        Unit::Dimensionless => "1",
+        Unit::Metre => "m",
+        Unit::Second => "s",
+        Unit::MetrePerSecond => "m/s",
+        Unit::Radian => "rad",
+        Unit::PerSquareMetre => "/km^2",
+        Unit::PerSquareMetreSecond => "/km^2*s",
+    }
+}
+
+/// Evaluate `formula` at every time of `times`. `signal` returns a signal's values on the grid
+/// (SI), or a message why it cannot (unknown entity, missing data).
+pub fn evaluate(
+    formula: &Formula,
+    times: &[f64],
+    signal: &mut dyn FnMut(&Signal) -> Result<Vec<f64>, String>,
+) -> Result<Evaluated, String> {
+    let leaf = |rho: Vec<f64>, children: Vec<Evaluated>| Evaluated { arg: Vec::new(), rho, children };
+    Ok(match formula {
+        Formula::Compare { lhs, op, rhs, unit } => {
+            let l = signal(lhs)?;
+            let r = signal(rhs)?;
+            let k = unit_scale(*unit);
+            let rho = match op {
+                CmpOp::Lt | CmpOp::Le => l.iter().zip(&r).map(|(l, r)| (r - l) * k).collect(),
+                CmpOp::Gt | CmpOp::Ge => l.iter().zip(&r).map(|(l, r)| (l - r) * k).collect(),
+            };
+            leaf(rho, Vec::new())
+        }
+        Formula::Not(g) => {
+            let c = evaluate(g, times, signal)?;
+            leaf(c.rho.iter().map(|v| -v).collect(), vec![c])
+        }
+        Formula::And(a, b) | Formula::Or(a, b) | Formula::Implies(a, b) => {
+            let ca = evaluate(a, times, signal)?;
+            let cb = evaluate(b, times, signal)?;
+            let rho = match formula {
+                Formula::And(..) => ca.rho.iter().zip(&cb.rho).map(|(x, y)| x.min(*y)).collect(),
+                Formula::Or(..) => ca.rho.iter().zip(&cb.rho).map(|(x, y)| x.max(*y)).collect(),
+                _ => ca.rho.iter().zip(&cb.rho).map(|(x, y)| (-x).max(*y)).collect(),
+            };
+            leaf(rho, vec![ca, cb])
+        }
+        Formula::Always { window, body } | Formula::Eventually { window, body } => {
+            let c = evaluate(body, times, signal)?;
+            let which = if matches!(formula, Formula::Always { .. }) { Extremum::Min } else { Extremum::Max };
+            let (rho, arg) = match window {
+                Some(w) => sliding_extremum(times, &c.rho, w.start_s, w.end_s, which),
+                None => suffix_extremum(&c.rho, which),
+            };
+            Evaluated { rho, arg, children: vec![c] }
+        }
+        Formula::Until { window, lhs, rhs } => {
+            let ca = evaluate(lhs, times, signal)?;
+            let cb = evaluate(rhs, times, signal)?;
+            let (a, b) = window.map_or((0.0, f64::INFINITY), |w| (w.start_s, w.end_s));
+            let (rho, arg) = until(times, &ca.rho, &cb.rho, a, b);
+            Evaluated { rho, arg, children: vec![ca, cb] }
+        }
+    })
+}
+
+/// `φ U[a,b] ψ` on a grid, O(n·w).
+fn until(times: &[f64], phi: &[f64], psi: &[f64], a: f64, b: f64) -> (Vec<f64>, Vec<Option<usize>>) {
+    let n = times.len();
+    let mut rho = Vec::with_capacity(n);
+    let mut arg = Vec::with_capacity(n);
+    for i in 0..n {
+        let mut best = f64::NEG_INFINITY;
+        let mut best_j = None;
+        let mut phi_min = f64::INFINITY;
+        for j in i..n {
+            if times[j] > times[i] + b {
+                break;
+            }
+            phi_min = phi_min.min(phi[j]);
+            if times[j] >= times[i] + a {
+                let v = psi[j].min(phi_min);
+                if v > best {
+                    best = v;
+                    best_j = Some(j);
+                }
+            }
+        }
+        rho.push(best);
+        arg.push(best_j);
+    }
+    (rho, arg)
+}
+
+/// The atom (comparison) and grid index that decided the robustness of `formula` at index `i`.
+pub fn critical<'f>(formula: &'f Formula, ev: &Evaluated, i: usize) -> (&'f Formula, usize) {
+    match formula {
+        Formula::Compare { .. } => (formula, i),
+        Formula::Not(g) => critical(g, &ev.children[0], i),
+        Formula::And(a, b) | Formula::Or(a, b) | Formula::Implies(a, b) => {
+            let (ra, rb) = (ev.children[0].rho[i], ev.children[1].rho[i]);
+            let take_a = match formula {
+                Formula::And(..) => ra <= rb,
+                Formula::Or(..) => ra >= rb,
+                _ => -ra >= rb,
+            };
+            if take_a { critical(a, &ev.children[0], i) } else { critical(b, &ev.children[1], i) }
+        }
+        Formula::Always { body, .. } | Formula::Eventually { body, .. } => match ev.arg[i] {
+            Some(j) => critical(body, &ev.children[0], j),
+            None => (formula, i),
+        },
+        Formula::Until { lhs, rhs, .. } => match ev.arg[i] {
+            Some(j) => {
+                let (phi, psi) = (&ev.children[0], &ev.children[1]);
+                let (k, phi_min) = (i..=j).map(|k| (k, phi.rho[k])).fold((i, f64::INFINITY), |acc, x| if x.1 < acc.1 { x } else { acc });
+                if psi.rho[j] <= phi_min { critical(rhs, psi, j) } else { critical(lhs, phi, k) }
+            }
+            None => (formula, i),
+        },
+    }
+}
+
+/// The first grid index at which a top-level `always` rule is violated (its body negative), and
+/// the atom there; for other rules, the critical index when the rule fails.
+pub fn first_violation<'f>(formula: &'f Formula, ev: &Evaluated, times: &[f64]) -> Option<(&'f Formula, usize)> {
+    if ev.rho.first().is_none_or(|r| *r >= 0.0) {
+        return None;
+    }
+    if let Formula::Always { window, body } = formula {
+        let (lo, hi) = window.map_or((f64::NEG_INFINITY, f64::INFINITY), |w| (times[0] + w.start_s, times[0] + w.end_s));
+        let body_ev = &ev.children[0];
+        if let Some(j) = (0..times.len()).find(|&j| times[j] >= lo && times[j] <= hi && body_ev.rho[j] < 0.0) {
+            return Some(critical(body, body_ev, j));
+        }
+    }
+    Some(critical(formula, ev, 0))
+}
+
+/// Whether a margin of exactly zero at this atom still holds (`<=`, `>=`).
+pub fn zero_holds(atom: &Formula) -> bool {
+    matches!(atom, Formula::Compare { op: CmpOp::Le | CmpOp::Ge, .. })
+}
+
+/// Boolean semantics, for testing the quantitative one: `true` when the formula holds at index
+/// `i`, over pre-evaluated atom values (`atoms[k][j]` = lhs − rhs of the k-th atom in pre-order).
+pub fn boolean(formula: &Formula, times: &[f64], atoms: &[Vec<(f64, f64)>], i: usize) -> bool {
+    let mut k = 0;
+    boolean_at(formula, times, atoms, &mut k, i)
+}
+
+fn boolean_at(f: &Formula, times: &[f64], atoms: &[Vec<(f64, f64)>], k: &mut usize, i: usize) -> bool {
+    // Each call consumes the atoms of `f` exactly once (so the counter stays in pre-order).
+    let start = *k;
+    let n_atoms = count_atoms(f);
+    *k += n_atoms;
+    let eval = |g: &Formula, off: usize, j: usize| {
+        let mut kk = off;
+        boolean_at(g, times, atoms, &mut kk, j)
+    };
+    match f {
+        Formula::Compare { op, .. } => {
+            let (l, r) = atoms[start][i];
+            match op {
+                CmpOp::Lt => l < r,
+                CmpOp::Le => l <= r,
+                CmpOp::Gt => l > r,
+                CmpOp::Ge => l >= r,
+            }
+        }
+        Formula::Not(g) => !eval(g, start, i),
+        Formula::And(a, b) => eval(a, start, i) && eval(b, start + count_atoms(a), i),
+        Formula::Or(a, b) => eval(a, start, i) || eval(b, start + count_atoms(a), i),
+        Formula::Implies(a, b) => !eval(a, start, i) || eval(b, start + count_atoms(a), i),
+        Formula::Always { window, body } | Formula::Eventually { window, body } => {
+            let (a, b) = window.map_or((0.0, f64::INFINITY), |w| (w.start_s, w.end_s));
+            let mut js = (0..times.len()).filter(|&j| times[j] >= times[i] + a && times[j] <= times[i] + b);
+            if matches!(f, Formula::Always { .. }) {
+                js.all(|j| eval(body, start, j))
+            } else {
+                js.any(|j| eval(body, start, j))
+            }
+        }
+        Formula::Until { window, lhs, rhs } => {
+            let (a, b) = window.map_or((0.0, f64::INFINITY), |w| (w.start_s, w.end_s));
+            let off_b = start + count_atoms(lhs);
+            (i..times.len()).filter(|&j| times[j] >= times[i] + a && times[j] <= times[i] + b).any(|j| {
+                eval(rhs, off_b, j) && (i..=j).all(|m| eval(lhs, start, m))
+            })
+        }
+    }
+}
+
+/// Number of comparison atoms in a formula.
+pub fn count_atoms(f: &Formula) -> usize {
+    match f {
+        Formula::Compare { .. } => 1,
+        Formula::Not(g) | Formula::Always { body: g, .. } | Formula::Eventually { body: g, .. } => count_atoms(g),
+        Formula::And(a, b) | Formula::Or(a, b) | Formula::Implies(a, b) => count_atoms(a) + count_atoms(b),
+        Formula::Until { lhs, rhs, .. } => count_atoms(lhs) + count_atoms(rhs),
+    }
+}

@@ -1,0 +1,299 @@
+//! Certified upper bounds of the PTEM over a space-time box, and branch-and-bound maximisation of
+//! the PTEM along a linear segment of a flight — how the checker sees what happens *between*
+//! samples.
+//!
+//! The bound of one Gaussian term (Eq. 3.10/3.12) over a box `X × Y × [t0, t1]`: the mean moves
+//! inside its own box `M` over `[t0, t1]` (endpoints and any keyframes inside), the standard
+//! deviations inside `[σ_lo, σ_hi]` per axis. The displacement `p − μ` lies in the interval box
+//! `X×Y − M`; rotated into the term's axes by interval arithmetic it gives intervals `U`, `V`.
+//! Then `f ≤ 1/(2π σx_lo σy_lo) · exp(−½ (min|U|²/σx_hi² + min|V|²/σy_hi²))`, each factor
+//! maximised on its own — valid, and tight as the box shrinks to a point. A uniform term (Eq.
+//! 3.11) bounds by `1/area` when the boxes meet. A term inactive over the whole interval is 0.
+//!
+//! The map's collision-avoidance terms are not part of `ptem(u)` (a vehicle's own copy, see
+//! `plan::Signal::Ptem`) and are not bounded here.
+//!
+//! Point values: [`ThreatBounds::value`] is the bound on a degenerate box (exactly the density).
+//! It stands in for `sortie_engine::ptem::Ptem::value` until that lands; the checker uses it only
+//! through this module so the switch is one place.
+
+use sortie_engine::plan::{MeanLaw, SigmaLaw, Threat, ThreatKind, ThreatMap, Window};
+use std::collections::BinaryHeap;
+
+/// A closed interval.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Iv {
+    lo: f64,
+    hi: f64,
+}
+
+impl Iv {
+    fn new(a: f64, b: f64) -> Self {
+        Iv { lo: a.min(b), hi: a.max(b) }
+    }
+    fn include(self, v: f64) -> Self {
+        Iv { lo: self.lo.min(v), hi: self.hi.max(v) }
+    }
+    fn sub(self, o: Iv) -> Iv {
+        Iv { lo: self.lo - o.hi, hi: self.hi - o.lo }
+    }
+    fn scale(self, k: f64) -> Iv {
+        Iv::new(self.lo * k, self.hi * k)
+    }
+    fn add(self, o: Iv) -> Iv {
+        Iv { lo: self.lo + o.lo, hi: self.hi + o.hi }
+    }
+    /// Smallest |v| for v in the interval.
+    fn min_abs(self) -> f64 {
+        if self.lo <= 0.0 && self.hi >= 0.0 { 0.0 } else { self.lo.abs().min(self.hi.abs()) }
+    }
+}
+
+/// The threat terms of a map, ready for bounding.
+#[derive(Debug, Clone)]
+pub struct ThreatBounds<'a> {
+    threats: &'a [Threat],
+}
+
+/// The result of maximising the PTEM along one segment.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SegmentMax {
+    /// Time of the largest value found.
+    pub t_s: f64,
+    /// The largest point value found (per m²).
+    pub value: f64,
+    /// Certified upper bound of the PTEM over the whole segment (per m²), `>= value`.
+    pub upper: f64,
+}
+
+#[derive(Debug, PartialEq)]
+struct Node {
+    ub: f64,
+    t0: f64,
+    t1: f64,
+}
+impl Eq for Node {}
+impl PartialOrd for Node {
+    fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(o))
+    }
+}
+impl Ord for Node {
+    fn cmp(&self, o: &Self) -> std::cmp::Ordering {
+        // Highest bound first; earliest interval on ties (deterministic).
+        self.ub.total_cmp(&o.ub).then_with(|| o.t0.total_cmp(&self.t0))
+    }
+}
+
+fn window_meets(active: &Option<Window>, t0: f64, t1: f64) -> bool {
+    active.as_ref().is_none_or(|w| w.start_s <= t1 && w.end_s >= t0)
+}
+
+fn keyframes_box(keys: &[sortie_engine::plan::Keyframe], t0: f64, t1: f64, axis: usize) -> Iv {
+    let at = |t| sortie_engine::plan::interpolate_keyframes(keys, t)[axis];
+    let mut iv = Iv::new(at(t0), at(t1));
+    for k in keys.iter().filter(|k| k.t_s > t0 && k.t_s < t1) {
+        iv = iv.include(k.value[axis]);
+    }
+    iv
+}
+
+fn mean_box(m: &MeanLaw, t0: f64, t1: f64) -> [Iv; 2] {
+    match m {
+        MeanLaw::Fixed { at_m } => [Iv::new(at_m[0], at_m[0]), Iv::new(at_m[1], at_m[1])],
+        MeanLaw::Velocity { .. } => {
+            let (a, b) = (m.at(t0), m.at(t1));
+            [Iv::new(a[0], b[0]), Iv::new(a[1], b[1])]
+        }
+        MeanLaw::Keyframes { keys } => [keyframes_box(keys, t0, t1, 0), keyframes_box(keys, t0, t1, 1)],
+    }
+}
+
+fn sigma_box(s: &SigmaLaw, t0: f64, t1: f64) -> [Iv; 2] {
+    match s {
+        SigmaLaw::Fixed { sigma_m } => [Iv::new(sigma_m[0], sigma_m[0]), Iv::new(sigma_m[1], sigma_m[1])],
+        SigmaLaw::Keyframes { keys } => [keyframes_box(keys, t0, t1, 0), keyframes_box(keys, t0, t1, 1)],
+    }
+}
+
+/// Upper bound of one term over the box (`x`, `y` position intervals, `[t0, t1]`).
+fn term_bound(th: &Threat, x: Iv, y: Iv, t0: f64, t1: f64) -> f64 {
+    if !window_meets(&th.active, t0, t1) {
+        return 0.0;
+    }
+    match &th.kind {
+        ThreatKind::Uniform { x_min_m, x_max_m, y_min_m, y_max_m } => {
+            let area = (x_max_m - x_min_m) * (y_max_m - y_min_m);
+            let meets = x.hi >= *x_min_m && x.lo <= *x_max_m && y.hi >= *y_min_m && y.lo <= *y_max_m;
+            if meets && area > 0.0 { 1.0 / area } else { 0.0 }
+        }
+        ThreatKind::Gaussian { mean, sigma, rotation_rad } => {
+            let [mx, my] = mean_box(mean, t0, t1);
+            let [sx, sy] = sigma_box(sigma, t0, t1);
+            if !(sx.lo > 0.0 && sy.lo > 0.0) {
+                return f64::INFINITY;
+            }
+            let (dx, dy) = (x.sub(mx), y.sub(my));
+            let (s, c) = rotation_rad.sin_cos();
+            let (u, v) = if *rotation_rad == 0.0 { (dx, dy) } else { (dx.scale(c).add(dy.scale(s)), dx.scale(-s).add(dy.scale(c))) };
+            let (u2, v2) = (u.min_abs() / sx.hi, v.min_abs() / sy.hi);
+            (-(u2 * u2 + v2 * v2) / 2.0).exp() / (2.0 * std::f64::consts::PI * sx.lo * sy.lo)
+        }
+    }
+}
+
+impl<'a> ThreatBounds<'a> {
+    pub fn new(map: &'a ThreatMap) -> Self {
+        ThreatBounds { threats: &map.threats }
+    }
+
+    /// PTEM density at a point and time, per m² (without collision terms).
+    pub fn value(&self, p: [f64; 2], t: f64) -> f64 {
+        let (x, y) = (Iv::new(p[0], p[0]), Iv::new(p[1], p[1]));
+        self.threats.iter().map(|th| term_bound(th, x, y, t, t)).sum()
+    }
+
+    /// The term contributing most at a point and time, with its value.
+    pub fn dominant_term(&self, p: [f64; 2], t: f64) -> Option<(&'a str, f64)> {
+        let (x, y) = (Iv::new(p[0], p[0]), Iv::new(p[1], p[1]));
+        self.threats
+            .iter()
+            .map(|th| (th.name.as_str(), term_bound(th, x, y, t, t)))
+            .filter(|(_, v)| *v > 0.0)
+            .fold(None, |best: Option<(&str, f64)>, cur| match best {
+                Some(b) if b.1 >= cur.1 => Some(b),
+                _ => Some(cur),
+            })
+    }
+
+    /// Certified upper bound of the PTEM over the segment from `(t0, p0)` to `(t1, p1)`, flown
+    /// linearly, restricted to the sub-interval `[s0, s1] ⊆ [t0, t1]`.
+    fn segment_bound(&self, p0: [f64; 2], p1: [f64; 2], t0: f64, t1: f64, s0: f64, s1: f64) -> f64 {
+        let at = |s: f64| {
+            let w = if t1 > t0 { (s - t0) / (t1 - t0) } else { 0.0 };
+            [p0[0] + w * (p1[0] - p0[0]), p0[1] + w * (p1[1] - p0[1])]
+        };
+        let (a, b) = (at(s0), at(s1));
+        let (x, y) = (Iv::new(a[0], b[0]), Iv::new(a[1], b[1]));
+        self.threats.iter().map(|th| term_bound(th, x, y, s0, s1)).sum()
+    }
+
+    /// Maximise the PTEM along a linear segment by branch and bound: stops when the certified
+    /// bound is within `tol` (per m²) of the best value found, or after `max_splits` bisections
+    /// (then `upper` is still a valid, looser, bound).
+    pub fn max_on_segment(&self, p0: [f64; 2], p1: [f64; 2], t0: f64, t1: f64, tol: f64, max_splits: usize) -> SegmentMax {
+        let at = |s: f64| {
+            let w = if t1 > t0 { (s - t0) / (t1 - t0) } else { 0.0 };
+            [p0[0] + w * (p1[0] - p0[0]), p0[1] + w * (p1[1] - p0[1])]
+        };
+        let (v0, v1) = (self.value(p0, t0), self.value(p1, t1));
+        let mut best = if v1 > v0 { SegmentMax { t_s: t1, value: v1, upper: v1 } } else { SegmentMax { t_s: t0, value: v0, upper: v0 } };
+        if t1 <= t0 {
+            return best;
+        }
+        let mut heap = BinaryHeap::new();
+        heap.push(Node { ub: self.segment_bound(p0, p1, t0, t1, t0, t1), t0, t1 });
+        let mut splits = 0;
+        while let Some(top) = heap.peek() {
+            if top.ub <= best.value + tol || splits >= max_splits {
+                break;
+            }
+            let Some(node) = heap.pop() else { break };
+            let m = 0.5 * (node.t0 + node.t1);
+            let vm = self.value(at(m), m);
+            if vm > best.value {
+                best.value = vm;
+                best.t_s = m;
+            }
+            splits += 1;
+            for (a, b) in [(node.t0, m), (m, node.t1)] {
+                let ub = self.segment_bound(p0, p1, t0, t1, a, b);
+                if ub > best.value + tol {
+                    heap.push(Node { ub, t0: a, t1: b });
+                }
+            }
+        }
+        best.upper = heap.peek().map_or(best.value, |n| n.ub.max(best.value));
+        // Without a remaining node the bound is within tol of the best value.
+        if heap.is_empty() {
+            best.upper = best.value + tol.min(best.upper - best.value).max(0.0);
+        }
+        best
+    }
+
+    /// The earliest time in `[t0, t1]` at which the PTEM along the segment reaches `level`
+    /// (to within `dt`), if it does: depth-first, left half first, pruned by the certified bound.
+    pub fn first_reaching(&self, p0: [f64; 2], p1: [f64; 2], t0: f64, t1: f64, level: f64, dt: f64) -> Option<f64> {
+        let at = |s: f64| {
+            let w = if t1 > t0 { (s - t0) / (t1 - t0) } else { 0.0 };
+            [p0[0] + w * (p1[0] - p0[0]), p0[1] + w * (p1[1] - p0[1])]
+        };
+        if self.value(p0, t0) >= level {
+            return Some(t0);
+        }
+        let mut stack = vec![(t0, t1)];
+        let mut budget = 10_000;
+        while let Some((a, b)) = stack.pop() {
+            budget -= 1;
+            if budget == 0 || self.segment_bound(p0, p1, t0, t1, a, b) < level {
+                continue;
+            }
+            if self.value(at(a), a) >= level {
+                return Some(a);
+            }
+            if b - a <= dt {
+                if self.value(at(b), b) >= level {
+                    return Some(b);
+                }
+                continue;
+            }
+            let m = 0.5 * (a + b);
+            stack.push((m, b));
+            stack.push((a, m));
+        }
+        None
+    }
+
+    /// Whether the map has any terms at all.
+    pub fn is_empty(&self) -> bool {
+        self.threats.is_empty()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use sortie_engine::plan::*;
+
+    fn spike_map() -> ThreatMap {
+        ThreatMap {
+            fmax_per_m2: None,
+            fr_per_m2: per_km2_to_per_m2(0.025),
+            threats: vec![Threat {
+                name: "spike".into(),
+                kind: ThreatKind::Gaussian {
+                    mean: MeanLaw::Fixed { at_m: [500.0, 3.0] },
+                    sigma: SigmaLaw::Fixed { sigma_m: [5.0, 5.0] },
+                    rotation_rad: 0.3,
+                },
+                active: None,
+            }],
+            zones: vec![],
+            collision: None,
+        }
+    }
+
+    #[test]
+    fn bound_dominates_values_and_branch_and_bound_finds_the_peak() {
+        let map = spike_map();
+        let tb = ThreatBounds::new(&map);
+        let m = tb.max_on_segment([0.0, 0.0], [1000.0, 0.0], 0.0, 10.0, 1e-12, 10_000);
+        assert!((m.t_s - 5.0).abs() < 0.01, "{m:?}");
+        assert!(m.upper >= m.value);
+        // Analytic peak along y = 0 for the rotated term is below the point peak at the mean.
+        let peak = 1.0 / (2.0 * std::f64::consts::PI * 25.0);
+        assert!(m.value < peak && m.value > 0.5 * peak, "{m:?}");
+        let first = tb.first_reaching([0.0, 0.0], [1000.0, 0.0], 0.0, 10.0, 0.5 * m.value, 1e-6).unwrap();
+        assert!(first < m.t_s && first > 4.9);
+    }
+}

@@ -1,1 +1,189 @@
-//! # sortie-compiler
+//! # sortie-compiler — from `.mission` text to a validated, SI-unit [`Plan`]
+//!
+//! What it is: the stage between the parser (`sortie-dsl`) and the engine. It resolves names
+//! ("did you mean" hints by edit distance), checks dimensions through every expression
+//! ([`units`]), validates every limit, window, polygon and strategy parameter, and lowers the
+//! spanned AST to [`sortie_plan::Plan`] ([`lower_to_plan`]). Every mistake of a file is reported
+//! in one run: each stage returns its output plus [`Diagnostic`]s, each with a stable [`Code`]
+//! (`docs/diagnostics.md`, generated from [`codes`]). It also holds the `sortie` binary's command
+//! line ([`cli`]), the only place diagnostics are rendered ([`render`], [`render_to_stderr`]).
+//!
+//! What it deliberately is not: it never simulates or checks rules (engine, checker); it knows
+//! no grammar (the dsl); it does not invent values the spec must state.
+//!
+//! ## Library API
+//!
+//! - [`compile`]`(src) -> `[`Compiled`]` { plan, diagnostics }` — never panics; `plan` is `Some`
+//!   exactly when no diagnostic is an error.
+//! - [`render`]`(diagnostics, file_name, src) -> String` — rustc-style text, no colour.
+//! - [`load_and_compile`]`(path)` — what every subcommand that needs a Plan calls: reads `path`
+//!   (`-` is stdin), compiles, prints diagnostics to stderr, and gives the exit code on failure.
+//!
+//! ## Decisions where the spec is silent
+//!
+//! Required (a missing one is `E0106`): the mission's `area`, `duration`, `step`; the map's
+//! `fr`; a UAV's `start` (position, heading, speed), `speed` limits, `accel` limits, `turn rate`
+//! and `guidance`; a target's `start` and its motion; every strategy parameter that changes what
+//! is flown (the tracked target, `proximity`, `hdc`, waypoints, orbit radius, …); the gains of
+//! a gradient tracker (`vthres`, `alpha`, `ks`, `ke`, `kd` — Table 7.2 / §7.2 are one
+//! experiment's values, not defaults).
+//!
+//! Documented defaults (tuning knobs only):
+//!
+//! | setting | default |
+//! |---|---|
+//! | `seed` | 0 |
+//! | `dynamics step` | the largest step ≤ 0.1 s that divides `step` (`step / ceil(step / 0.1 s)`) |
+//! | `estimation period` | `step` |
+//! | `response` (heading, speed time constants) | 0.5 s, 0.01 s (Ch. 7) |
+//! | `estimator` | `position window 50` (§5.2) when the strategy tracks a target, else `truth` |
+//! | heading / speed search points (tps, sch, sim) | 11 / 5 |
+//! | point-search `search points` | 30 (Ch. 7's N_s) |
+//! | gaussian `rotation` | 0 rad |
+//! | waypoint `within` | 100 m |
+//! | collision `form` | `1d` (Eq. 8.8 as printed, ALGORITHMS.md Z-12) |
+//! | `check normalisation within` | 1e-6 |
+//! | link `delay` | 1 step |
+//!
+//! Conventions: `heading` is the mathematical angle from +x, counter-clockwise; `bearing`
+//! (clockwise from north) is accepted wherever `heading` is, and converted as
+//! `heading = 90° − bearing`. Densities are written per km² (or per m²) and stored per m². An
+//! expression that is dimensionless where an angle is expected is read in radians (SI), but a
+//! bare *literal* where an angle is expected is an error (`E0203`): write `60 deg`.
+//!
+//! ## Tests
+//!
+//! Unit tests next to the code; `tests/ui/` (one wrong spec per file, expected diagnostics
+//! inline, snapshots of the rendered output); `tests/specs/` (Plan JSON snapshots of every
+//! `specs/*.mission`); `tests/props/` (never panics on random input); `tests/cli/` (end to end
+//! through the `sortie` binary); `benches/compile.rs`.
+
+pub mod cli;
+pub mod codes;
+mod cx;
+pub mod diagnostic;
+mod expr;
+pub mod frontend;
+mod lower;
+pub mod units;
+
+pub use codes::Code;
+pub use diagnostic::{Diagnostic, Label, Severity, Span, line_column, render, render_to_stderr};
+pub use lower::lower_to_plan;
+pub use sortie_plan::Plan;
+
+use std::process::ExitCode;
+
+/// The output of [`compile`]: the Plan when there were no errors, and every diagnostic.
+#[derive(Debug, Clone)]
+pub struct Compiled {
+    pub plan: Option<Plan>,
+    pub diagnostics: Vec<Diagnostic>,
+}
+
+impl Compiled {
+    pub fn has_errors(&self) -> bool {
+        self.diagnostics.iter().any(Diagnostic::is_error)
+    }
+}
+
+/// Compile `.mission` text. Never panics; every error of the file is reported.
+pub fn compile(src: &str) -> Compiled {
+    let ast = match frontend::parse(src) {
+        Ok(ast) => ast,
+        Err(diagnostics) => return Compiled { plan: None, diagnostics },
+    };
+    let (plan, mut diagnostics) = lower_to_plan(&ast, src);
+    diagnostics.sort_by_key(|d| (d.span.start, d.span.end));
+    let has_errors = diagnostics.iter().any(Diagnostic::is_error);
+    Compiled { plan: if has_errors { None } else { plan }, diagnostics }
+}
+
+/// Process exit codes of `sortie`, ordered by precedence (the worst of several files wins).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Exit {
+    /// 0: everything holds.
+    Ok = 0,
+    /// 1: a rule is violated, or `fmt --check` would change a file.
+    Violation = 1,
+    /// 2: the spec or the command line is wrong.
+    Spec = 2,
+    /// 3: an I/O or internal failure.
+    Io = 3,
+}
+
+impl From<Exit> for ExitCode {
+    fn from(e: Exit) -> ExitCode {
+        ExitCode::from(e as u8)
+    }
+}
+
+/// A source text and the name diagnostics quote for it.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct SourceFile {
+    /// The path as given, or `<stdin>`.
+    pub name: String,
+    pub text: String,
+}
+
+impl SourceFile {
+    /// Read a file, or standard input for `-`. The error message names the path.
+    pub fn read(path: &str) -> Result<SourceFile, String> {
+        use std::io::Read;
+        if path == "-" {
+            let mut text = String::new();
+            return match std::io::stdin().read_to_string(&mut text) {
+                Ok(_) => Ok(SourceFile { name: "<stdin>".into(), text }),
+                Err(e) => Err(format!("cannot read standard input: {e}")),
+            };
+        }
+        match std::fs::read(path) {
+            Ok(bytes) => match String::from_utf8(bytes) {
+                Ok(text) => Ok(SourceFile { name: path.into(), text }),
+                Err(_) => Err(format!("{path} is not valid UTF-8")),
+            },
+            Err(e) => Err(format!("cannot read {path}: {e}")),
+        }
+    }
+}
+
+/// Compile a loaded file and print its diagnostics (warnings too) to stderr; `None` on errors.
+pub fn compile_and_report(source: &SourceFile) -> Option<Plan> {
+    let compiled = compile(&source.text);
+    if !compiled.diagnostics.is_empty() {
+        render_to_stderr(&compiled.diagnostics, &source.name, &source.text);
+    }
+    compiled.plan
+}
+
+/// Read `path` (`-` for stdin), compile it and print its diagnostics to stderr. `Err` is the
+/// exit code to return: 3 when the file cannot be read, 2 when it does not compile.
+/// `sortie run` and `sortie check` start here.
+pub fn load_and_compile(path: &str) -> Result<(SourceFile, Plan), ExitCode> {
+    let source = SourceFile::read(path).map_err(|e| {
+        eprintln!("error: {e}");
+        ExitCode::from(Exit::Io)
+    })?;
+    match compile_and_report(&source) {
+        Some(plan) => Ok((source, plan)),
+        None => Err(Exit::Spec.into()),
+    }
+}
+
+/// A one-line description of a Plan (`sortie compile` without `--emit`, and `sortie`).
+pub fn summary(plan: &Plan) -> String {
+    let n = |k: usize, one: &str, many: &str| format!("{k} {}", if k == 1 { one } else { many });
+    format!(
+        "mission \"{}\": {}, {}, {}, {}, {}, {}, {} over {} s (step {} s)",
+        plan.name,
+        n(plan.vehicles.len(), "UAV", "UAVs"),
+        n(plan.targets.len(), "target", "targets"),
+        n(plan.map.threats.len(), "threat", "threats"),
+        n(plan.map.zones.len(), "zone", "zones"),
+        n(plan.teams.len(), "team", "teams"),
+        n(plan.rules.len(), "rule", "rules"),
+        n(plan.checks.len(), "check", "checks"),
+        plan.duration_s,
+        plan.step_s,
+    )
+}

@@ -1,0 +1,91 @@
+//! `sortie fmt [--check] FILE…`: canonical formatting.
+//!
+//! Files are rewritten atomically (a temporary file in the same directory, then a rename), so a
+//! file is never half-written; a file with syntax errors is left untouched and its errors are
+//! reported (exit 2). `--check` writes nothing and exits 1 if any file would change, naming it.
+//! `-` formats standard input to standard output.
+
+use crate::{Exit, SourceFile};
+use std::io::Write;
+use std::path::Path;
+use std::process::ExitCode;
+
+#[derive(Debug, clap::Args)]
+pub struct FmtArgs {
+    /// .mission files to format; `-` formats standard input to standard output.
+    #[arg(required = true, value_name = "FILE")]
+    pub files: Vec<String>,
+    /// Write nothing; exit 1 and list the files that are not in canonical form.
+    #[arg(long)]
+    pub check: bool,
+}
+
+pub fn run(args: FmtArgs) -> ExitCode {
+    let mut worst = Exit::Ok;
+    for path in &args.files {
+        worst = worst.max(format_one(path, args.check));
+    }
+    worst.into()
+}
+
+fn format_one(path: &str, check: bool) -> Exit {
+    let source = match SourceFile::read(path) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return Exit::Io;
+        }
+    };
+    let formatted = match crate::frontend::format(&source.text) {
+        Ok(f) => f,
+        Err(diagnostics) => {
+            crate::render_to_stderr(&diagnostics, &source.name, &source.text);
+            return Exit::Spec;
+        }
+    };
+    let changed = formatted != source.text;
+    if check {
+        if changed {
+            println!("would reformat {}", source.name);
+            return Exit::Violation;
+        }
+        return Exit::Ok;
+    }
+    if path == "-" {
+        return super::print_stdout(&formatted);
+    }
+    if !changed {
+        return Exit::Ok;
+    }
+    match write_atomically(Path::new(path), formatted.as_bytes()) {
+        Ok(()) => {
+            eprintln!("formatted {}", source.name);
+            Exit::Ok
+        }
+        Err(e) => {
+            eprintln!("error: cannot write {path}: {e}");
+            Exit::Io
+        }
+    }
+}
+
+/// Replace `path` with `bytes` so that readers see either the old or the new content: write a
+/// sibling temporary file, flush it to disk, keep the original's permissions, rename over.
+pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let tmp = dir.join(format!(".{name}.sortie-{}.tmp", std::process::id()));
+    let result = (|| {
+        let mut f = std::fs::OpenOptions::new().write(true).create_new(true).open(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        if let Ok(meta) = std::fs::metadata(path) {
+            std::fs::set_permissions(&tmp, meta.permissions())?;
+        }
+        std::fs::rename(&tmp, path)
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}

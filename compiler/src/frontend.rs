@@ -1,0 +1,43 @@
+//! The seam to `sortie-dsl`: parsing and formatting, with syntax errors as [`Diagnostic`]s.
+
+use crate::{Code, Diagnostic};
+use sortie_dsl::{Mission, SyntaxError};
+
+fn syntax_diagnostic(e: &SyntaxError) -> Diagnostic {
+    let mut d = Diagnostic::error(Code::Syntax, e.span.into(), e.message.clone());
+    if !e.expected.is_empty() {
+        d = d.with_label(e.span.into(), format!("expected {}", join_or(&e.expected)));
+    }
+    if let Some(h) = &e.hint {
+        d = d.with_hint(h.clone());
+    }
+    d
+}
+
+fn join_or(items: &[String]) -> String {
+    match items {
+        [] => String::new(),
+        [one] => one.clone(),
+        [init @ .., last] => format!("{} or {}", init.join(", "), last),
+    }
+}
+
+/// Parse; `Err` carries every syntax error.
+pub fn parse(src: &str) -> Result<Mission, Vec<Diagnostic>> {
+    let parsed = sortie_dsl::parse(src);
+    match parsed.ast {
+        Some(ast) if parsed.errors.is_empty() => Ok(ast),
+        _ => {
+            let mut diags: Vec<Diagnostic> = parsed.errors.iter().map(syntax_diagnostic).collect();
+            if diags.is_empty() {
+                diags.push(Diagnostic::error(Code::Syntax, crate::Span::new(0, 0), "the file could not be parsed"));
+            }
+            Err(diags)
+        }
+    }
+}
+
+/// The canonical form of `src`, or its syntax errors (the text is then left as it is).
+pub fn format(src: &str) -> Result<String, Vec<Diagnostic>> {
+    parse(src).map(|ast| sortie_dsl::format(&ast))
+}

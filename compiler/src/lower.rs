@@ -1,0 +1,335 @@
+//! `lower_to_plan`: the spanned AST (`sortie_dsl::Mission`) to the typed [`Plan`].
+//!
+//! Order: collect every declared name (duplicates), read the mission settings (area, duration,
+//! step — later checks need them), then the map, targets, UAVs, teams, terrain, predictions,
+//! rules and checks. Each reader reports into the shared [`Cx`] and goes on, so one run finds
+//! every mistake; the Plan is only returned when nothing was wrong.
+
+mod entities;
+mod rules;
+
+use crate::cx::{Cx, Q, head_and_params, sp};
+use crate::units::{Dim, did_you_mean};
+use crate::{Code, Diagnostic, Span, error};
+use sortie_dsl as ast;
+use sortie_dsl::{Ident, Item, MapEntry, Value};
+use sortie_plan as plan;
+use std::collections::HashMap;
+
+/// What a declared name is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Kind {
+    Target,
+    Uav,
+    Team,
+    Threat,
+    Zone,
+    Prediction,
+    Rule,
+}
+
+impl Kind {
+    fn noun(self) -> &'static str {
+        match self {
+            Kind::Target => "a target",
+            Kind::Uav => "a UAV",
+            Kind::Team => "a team",
+            Kind::Threat => "a threat",
+            Kind::Zone => "a zone",
+            Kind::Prediction => "a prediction",
+            Kind::Rule => "a rule",
+        }
+    }
+}
+
+/// Declared names and what they are.
+#[derive(Debug, Default)]
+pub(crate) struct Names {
+    map: HashMap<String, (Kind, Span)>,
+    order: Vec<String>,
+}
+
+impl Names {
+    fn declare(&mut self, cx: &mut Cx<'_>, id: &Ident, kind: Kind) {
+        // Rules have their own namespace; everything else shares one.
+        let key = if kind == Kind::Rule { format!("rule:{}", id.node) } else { id.node.clone() };
+        if let Some((k, first)) = self.map.get(&key) {
+            cx.push(
+                error!(Code::DuplicateName, sp(id.span), "`{}` is declared twice", id.node)
+                    .with_label(*first, format!("first declared here as {}", k.noun()))
+                    .with_hint("give each declaration its own name"),
+            );
+            return;
+        }
+        self.map.insert(key.clone(), (kind, sp(id.span)));
+        self.order.push(key);
+    }
+
+    pub fn kind(&self, name: &str) -> Option<Kind> {
+        self.map.get(name).map(|x| x.0)
+    }
+
+    /// Resolve a reference that must be one of `want`.
+    pub fn resolve(&self, cx: &mut Cx<'_>, id: &Ident, want: &[Kind]) -> Option<String> {
+        let wanted = want.iter().map(|k| k.noun()).collect::<Vec<_>>().join(" or ");
+        match self.map.get(&id.node) {
+            Some((k, _)) if want.contains(k) => Some(id.node.clone()),
+            Some((k, decl)) => {
+                cx.push(
+                    error!(Code::WrongKind, sp(id.span), "`{}` is {}, but {wanted} is needed here", id.node, k.noun())
+                        .with_label(*decl, "declared here"),
+                );
+                None
+            }
+            None => {
+                let cands = self.order.iter().filter(|n| self.map.get(*n).is_some_and(|(k, _)| want.contains(k)));
+                let mut d = error!(Code::UnknownName, sp(id.span), "unknown {}: `{}`", wanted.trim_start_matches("a ").trim_start_matches("an "), id.node);
+                d = match did_you_mean(&id.node, cands.map(String::as_str)) {
+                    Some(s) => d.with_hint(format!("did you mean `{s}`?")),
+                    None => d.with_hint(format!("declare it, or use one of the names declared as {wanted}")),
+                };
+                cx.push(d);
+                None
+            }
+        }
+    }
+}
+
+/// Mission-wide facts later checks need.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Frame {
+    pub area: Option<plan::Area>,
+    pub duration: Option<f64>,
+    pub step: Option<f64>,
+    pub fr: Option<f64>,
+    pub fmax: Option<f64>,
+    pub collision: Option<plan::CollisionAvoidance>,
+}
+
+impl Frame {
+    /// Report a time outside `[0, duration]`.
+    pub fn time_in(&self, cx: &mut Cx<'_>, q: Q, what: &str) -> bool {
+        let Some(d) = self.duration else { return true };
+        if q.v < 0.0 || q.v > d {
+            cx.push(
+                error!(Code::OutsideDuration, q.span, "{what} at {} s is outside the mission (0 s .. {d} s)", q.v)
+                    .with_hint("times are seconds from mission start and must not pass `duration`"),
+            );
+            return false;
+        }
+        true
+    }
+
+    /// Report a position outside the area.
+    pub fn inside(&self, cx: &mut Cx<'_>, p: [f64; 2], span: Span, what: &str) -> bool {
+        let Some(a) = self.area else { return true };
+        if !a.contains(p) {
+            cx.push(
+                error!(Code::OutsideArea, span, "{what} ({} m, {} m) is outside the mission area", p[0], p[1])
+                    .with_hint(format!(
+                        "the area is x {} m .. {} m, y {} m .. {} m",
+                        a.x_min_m, a.x_max_m, a.y_min_m, a.y_max_m
+                    )),
+            );
+            return false;
+        }
+        true
+    }
+
+    pub fn window(&self, cx: &mut Cx<'_>, v: &Value, what: &str) -> Option<plan::Window> {
+        let (a, b) = cx.range(v, Dim::TIME, what, false)?;
+        let ok = self.time_in(cx, a, what) & self.time_in(cx, b, what);
+        ok.then_some(plan::Window { start_s: a.v, end_s: b.v })
+    }
+}
+
+/// Report times that do not strictly increase.
+pub(crate) fn increasing(cx: &mut Cx<'_>, times: &[Q], what: &str) -> bool {
+    for w in times.windows(2) {
+        if w[1].v <= w[0].v {
+            cx.push(
+                error!(Code::NotIncreasing, w[1].span, "{what} times must increase: {} s does not come after {} s", w[1].v, w[0].v)
+                    .with_label(w[0].span, "previous time"),
+            );
+            return false;
+        }
+    }
+    true
+}
+
+/// Lower a parsed mission. Returns the Plan (`None` if anything essential failed) and every
+/// diagnostic; [`crate::compile`] drops the Plan when any diagnostic is an error.
+pub fn lower_to_plan(m: &ast::Mission, src: &str) -> (Option<plan::Plan>, Vec<Diagnostic>) {
+    let mut cx = Cx::new(src);
+    let plan = lower_mission(&mut cx, m);
+    (plan, cx.diags)
+}
+
+const SETTINGS: &[&str] = &["seed", "area", "duration", "step", "dynamics step", "estimation period"];
+
+fn lower_mission(cx: &mut Cx<'_>, m: &ast::Mission) -> Option<plan::Plan> {
+    // 1. Names.
+    let mut names = Names::default();
+    for item in &m.items {
+        match item {
+            Item::Map(map) => {
+                for e in &map.entries {
+                    match e {
+                        MapEntry::Threat(t) => names.declare(cx, &t.name, Kind::Threat),
+                        MapEntry::Zone(z) => names.declare(cx, &z.name, Kind::Zone),
+                        MapEntry::Param(_) => {}
+                    }
+                }
+            }
+            Item::Target(t) => names.declare(cx, &t.name, Kind::Target),
+            Item::Uav(u) => names.declare(cx, &u.name, Kind::Uav),
+            Item::Team(t) => names.declare(cx, &t.name, Kind::Team),
+            Item::Predict(p) => names.declare(cx, &p.name, Kind::Prediction),
+            Item::Rule(r) => names.declare(cx, &r.name, Kind::Rule),
+            Item::Setting(_) | Item::Terrain(_) | Item::Check(_) => {}
+        }
+    }
+
+    // 2. Mission settings.
+    let settings: Vec<ast::Param> =
+        m.items.iter().filter_map(|i| if let Item::Setting(p) = i { Some(p.clone()) } else { None }).collect();
+    let head = Span::new(m.span.start as usize, m.name.span.end as usize);
+    let b = cx.block("the mission", head, &settings, SETTINGS);
+    let seed = match b.value("seed") {
+        Some(v) => cx.integer(v, 0, u64::MAX >> 11, "the seed"),
+        None => Some(0),
+    };
+    let area = cx.require(&b, "area", "the mission", "area x -10 km .. 10 km, y -10 km .. 10 km").and_then(|v| area(cx, v, "the area"));
+    let duration = cx.require(&b, "duration", "the mission", "duration 60 min").and_then(|v| cx.positive(v, Dim::TIME, "the duration"));
+    let step = cx.require(&b, "step", "the mission", "step 3 s").and_then(|v| cx.positive(v, Dim::TIME, "the step"));
+    if let (Some(s), Some(d)) = (step, duration)
+        && s.v > d.v
+    {
+        cx.push(error!(Code::OutOfRange, s.span, "the step ({} s) is longer than the duration ({} s)", s.v, d.v));
+    }
+    let dynamics_step = match (b.value("dynamics step"), step) {
+        (Some(v), st) => cx.positive(v, Dim::TIME, "the dynamics step").and_then(|q| {
+            let st = st?;
+            let ratio = st.v / q.v;
+            if q.v > st.v || (ratio - ratio.round()).abs() > 1e-9 * ratio.max(1.0) {
+                cx.push(
+                    error!(Code::OutOfRange, q.span, "the dynamics step ({} s) must divide the step ({} s)", q.v, st.v)
+                        .with_hint("guidance runs every `step`; the dynamics integrate a whole number of times in between"),
+                );
+                return None;
+            }
+            Some(q.v)
+        }),
+        (None, Some(st)) => Some(st.v / (st.v / 0.1).ceil().max(1.0)),
+        (None, None) => None,
+    };
+    let estimation = match (b.value("estimation period"), step) {
+        (Some(v), _) => cx.positive(v, Dim::TIME, "the estimation period").map(|q| q.v),
+        (None, st) => st.map(|q| q.v),
+    };
+
+    let mut frame = Frame {
+        area,
+        duration: duration.map(|q| q.v),
+        step: step.map(|q| q.v),
+        fr: None,
+        fmax: None,
+        collision: None,
+    };
+
+    // 3. The map.
+    let maps: Vec<&ast::Map> = m.items.iter().filter_map(|i| if let Item::Map(x) = i { Some(x) } else { None }).collect();
+    for extra in maps.iter().skip(1) {
+        cx.push(
+            error!(Code::DuplicateSetting, sp(extra.span), "the mission has more than one `map`")
+                .with_label(sp(maps[0].span), "first map here")
+                .with_hint("put every threat and zone in one map"),
+        );
+    }
+    let map = match maps.first() {
+        Some(mp) => entities::map(cx, &mut frame, mp),
+        None => {
+            cx.push(error!(Code::Missing, head, "the mission needs a `map` with at least `fr`"; hint: "add `map {{ fr 0.005 /km^2 }}`"));
+            None
+        }
+    };
+
+    // 4. Entities.
+    let mut targets = Vec::new();
+    let mut vehicles = Vec::new();
+    let mut teams = Vec::new();
+    let mut predictions = Vec::new();
+    let mut terrain: Option<plan::Terrain> = None;
+    let mut ok = true;
+    for item in &m.items {
+        match item {
+            Item::Target(t) => push(&mut targets, entities::target(cx, &frame, t), &mut ok),
+            Item::Uav(u) => push(&mut vehicles, entities::uav(cx, &frame, &names, u), &mut ok),
+            Item::Team(t) => push(&mut teams, entities::team(cx, &frame, &names, t), &mut ok),
+            Item::Predict(p) => push(&mut predictions, entities::predict(cx, &frame, p), &mut ok),
+            Item::Terrain(t) => match (&terrain, entities::terrain(cx, t)) {
+                (Some(_), _) => {
+                    cx.push(error!(Code::DuplicateSetting, sp(t.span), "the mission has more than one `terrain`"));
+                }
+                (None, Some(tr)) => terrain = Some(tr),
+                (None, None) => ok = false,
+            },
+            _ => {}
+        }
+    }
+    entities::cross_check(cx, &names, m, &vehicles, &teams);
+
+    // 5. Rules and checks.
+    let mut rules_out = Vec::new();
+    let mut checks = Vec::new();
+    for item in &m.items {
+        match item {
+            Item::Rule(r) => push(&mut rules_out, rules::rule(cx, &frame, &names, r), &mut ok),
+            Item::Check(c) => push(&mut checks, rules::check(cx, &frame, &names, c), &mut ok),
+            _ => {}
+        }
+    }
+
+    let plan = plan::Plan {
+        format_version: plan::PLAN_FORMAT_VERSION,
+        name: m.name.node.clone(),
+        seed: seed?,
+        area: area?,
+        duration_s: duration?.v,
+        step_s: step?.v,
+        dynamics_step_s: dynamics_step?,
+        estimation_period_s: estimation?,
+        map: map?,
+        terrain,
+        targets,
+        vehicles,
+        teams,
+        predictions,
+        rules: rules_out,
+        checks,
+    };
+    ok.then_some(plan)
+}
+
+fn push<T>(out: &mut Vec<T>, x: Option<T>, ok: &mut bool) {
+    match x {
+        Some(x) => out.push(x),
+        None => *ok = false,
+    }
+}
+
+/// `x a .. b, y c .. d` (both required).
+pub(crate) fn area(cx: &mut Cx<'_>, v: &Value, what: &str) -> Option<plan::Area> {
+    let (_, params) = head_and_params(v);
+    let b = cx.block(what, sp(v.span()), params, &["x", "y"]);
+    let x = cx.require(&b, "x", what, "x -10 km .. 10 km").and_then(|v| cx.range(v, Dim::LENGTH, "the x range", false));
+    let y = cx.require(&b, "y", what, "y -10 km .. 10 km").and_then(|v| cx.range(v, Dim::LENGTH, "the y range", false));
+    let ((x0, x1), (y0, y1)) = (x?, y?);
+    Some(plan::Area { x_min_m: x0.v, x_max_m: x1.v, y_min_m: y0.v, y_max_m: y1.v })
+}
+
+/// 1-based line and column, and the byte range, of a span (for reports downstream).
+pub(crate) fn source_loc(cx: &Cx<'_>, s: sortie_dsl::Span) -> plan::SourceLoc {
+    let (line, column) = crate::line_column(cx.src, s.start as usize);
+    plan::SourceLoc { line: line as u32, column: column as u32, start: s.start, end: s.end }
+}

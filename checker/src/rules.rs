@@ -122,16 +122,15 @@ impl Context<'_> {
         self.tracks.get(name).ok_or_else(|| format!("no trajectory for `{name}` in the flight"))
     }
 
-    fn positions(&self, name: &str) -> Result<(Vec<f64>, Vec<f64>), String> {
+    fn positions(&self, name: &str, grid: &[f64]) -> Result<(Vec<f64>, Vec<f64>), String> {
         let tk = self.track(name)?;
-        Ok((tk.resample(&tk.x, &self.grid), tk.resample(&tk.y, &self.grid)))
+        Ok((tk.resample(&tk.x, grid), tk.resample(&tk.y, grid)))
     }
 
-    fn ptem(&self, name: &str) -> Result<Vec<f64>, String> {
-        let (x, y) = self.positions(name)?;
+    fn ptem(&self, name: &str, grid: &[f64]) -> Result<Vec<f64>, String> {
+        let (x, y) = self.positions(name, grid)?;
         let peaks = self.ptem_peaks.get(name);
-        Ok(self
-            .grid
+        Ok(grid
             .iter()
             .enumerate()
             .map(|(i, &t)| {
@@ -144,36 +143,36 @@ impl Context<'_> {
             .collect())
     }
 
-    fn signal(&self, s: &Signal) -> Result<Vec<f64>, String> {
-        let n = self.grid.len();
+    fn signal(&self, s: &Signal, grid: &[f64]) -> Result<Vec<f64>, String> {
+        let n = grid.len();
         Ok(match s {
             Signal::Const(c) => vec![*c; n],
-            Signal::Time => self.grid.clone(),
-            Signal::Ptem(u) => self.ptem(u)?,
+            Signal::Time => grid.to_vec(),
+            Signal::Ptem(u) => self.ptem(u, grid)?,
             Signal::Region(u) => {
                 let (fmax, fr) = (self.plan.map.fmax_per_m2, self.plan.map.fr_per_m2);
-                self.ptem(u)?
+                self.ptem(u, grid)?
                     .into_iter()
                     .map(|f| if fmax.is_some_and(|m| f < m) { 1.0 } else if f < fr { 2.0 } else { 3.0 })
                     .collect()
             }
             Signal::Exposure(u) => {
-                let f = self.ptem(u)?;
+                let f = self.ptem(u, grid)?;
                 let mut acc = 0.0;
                 let mut out = Vec::with_capacity(n);
                 for i in 0..n {
                     if i > 0 {
-                        acc += 0.5 * (f[i] + f[i - 1]) * (self.grid[i] - self.grid[i - 1]);
+                        acc += 0.5 * (f[i] + f[i - 1]) * (grid[i] - grid[i - 1]);
                     }
                     out.push(acc);
                 }
                 out
             }
             Signal::Dist(a, place) => {
-                let (ax, ay) = self.positions(a)?;
+                let (ax, ay) = self.positions(a, grid)?;
                 match place {
                     Place::Entity(b) => {
-                        let (bx, by) = self.positions(b)?;
+                        let (bx, by) = self.positions(b, grid)?;
                         (0..n).map(|i| (ax[i] - bx[i]).hypot(ay[i] - by[i])).collect()
                     }
                     Place::Point(p) => (0..n).map(|i| (ax[i] - p[0]).hypot(ay[i] - p[1])).collect(),
@@ -181,23 +180,23 @@ impl Context<'_> {
             }
             Signal::Speed(u) => {
                 let tk = self.track(u)?;
-                tk.resample(&tk.speed, &self.grid)
+                tk.resample(&tk.speed, &grid)
             }
             Signal::Heading(u) => {
                 let tk = self.track(u)?;
-                tk.hold(&tk.heading, &self.grid)
+                tk.hold(&tk.heading, &grid)
             }
-            Signal::X(u) => self.positions(u)?.0,
-            Signal::Y(u) => self.positions(u)?.1,
+            Signal::X(u) => self.positions(u, grid)?.0,
+            Signal::Y(u) => self.positions(u, grid)?.1,
             Signal::Alt(u) => {
                 let tk = self.track(u)?;
                 let z: Option<Vec<f64>> = tk.z.iter().copied().collect();
                 let z = z.ok_or_else(|| format!("`{u}` has no altitude (a 2-D mission)"))?;
-                tk.resample(&z, &self.grid)
+                tk.resample(&z, &grid)
             }
-            Signal::Neg(a) => self.signal(a)?.into_iter().map(|v| -v).collect(),
+            Signal::Neg(a) => self.signal(a, grid)?.into_iter().map(|v| -v).collect(),
             Signal::Bin(op, a, b) => {
-                let (a, b) = (self.signal(a)?, self.signal(b)?);
+                let (a, b) = (self.signal(a, grid)?, self.signal(b, grid)?);
                 a.iter()
                     .zip(&b)
                     .map(|(a, b)| match op {
@@ -210,7 +209,7 @@ impl Context<'_> {
                     .collect()
             }
             Signal::Call(func, args) => {
-                let vals: Vec<Vec<f64>> = args.iter().map(|a| self.signal(a)).collect::<Result<_, _>>()?;
+                let vals: Vec<Vec<f64>> = args.iter().map(|a| self.signal(a, grid)).collect::<Result<_, _>>()?;
                 if vals.len() != func.arity() {
                     return Err(format!("{func:?} takes {} argument(s)", func.arity()));
                 }
@@ -334,7 +333,7 @@ pub(crate) fn check_rule_with(plan: &Plan, flight: &Flight, rule: &Rule, cache: 
     }
     let grid = insert_times(base, extra);
     let ctx = Context { plan, tracks, bounds, grid, ptem_peaks };
-    let mut eval_signal = |s: &Signal| ctx.signal(s);
+    let mut eval_signal = |s: &Signal| ctx.signal(s, &ctx.grid);
     let ev = match stl::evaluate(&rule.formula, &ctx.grid, &mut eval_signal) {
         Ok(ev) => ev,
         Err(m) => return err(m),
@@ -381,8 +380,14 @@ fn verdict_from(rule: &Rule, ctx: &Context<'_>, ev: &stl::Evaluated) -> Verdict 
     };
     if v.outcome == Outcome::Fail {
         if let Some((fatom, fi)) = stl::first_violation(&rule.formula, ev, times) {
-            v.first_violation_s = Some(times[fi]);
-            v.witness = Some(witness_at(fatom, fi));
+            let tf = refine_crossing(ctx, fatom, times, fi);
+            v.first_violation_s = Some(tf);
+            let mut w = witness_at(fatom, fi);
+            if let Some(first) = w.vehicles.first().and_then(|e| ctx.tracks.get(e)) {
+                w.position_m = Some(first.position(tf));
+            }
+            w.t_s = Some(tf);
+            v.witness = Some(w);
         }
         v.witness = Some(witness_at(atom, ci)).filter(|_| v.witness.is_none()).or(v.witness.take());
         v.message = format!(
@@ -401,4 +406,57 @@ fn verdict_from(rule: &Rule, ctx: &Context<'_>, ev: &stl::Evaluated) -> Verdict 
         };
     }
     v
+}
+
+/// Robustness of one comparison atom at a single time (no history: not for `exposure`).
+fn atom_at(ctx: &Context<'_>, atom: &Formula, t: f64) -> Option<f64> {
+    let Formula::Compare { lhs, op, rhs, unit } = atom else { return None };
+    let mut p = Vec::new();
+    uses_ptem(lhs, &mut p);
+    uses_ptem(rhs, &mut p);
+    if contains_exposure(lhs) || contains_exposure(rhs) {
+        return None;
+    }
+    let grid = [t];
+    let (l, r) = (ctx.signal(lhs, &grid).ok()?[0], ctx.signal(rhs, &grid).ok()?[0]);
+    let k = stl::unit_scale(*unit);
+    Some(match op {
+        sortie_engine::plan::CmpOp::Lt | sortie_engine::plan::CmpOp::Le => (r - l) * k,
+        _ => (l - r) * k,
+    })
+}
+
+fn contains_exposure(s: &Signal) -> bool {
+    match s {
+        Signal::Exposure(_) => true,
+        Signal::Neg(a) => contains_exposure(a),
+        Signal::Bin(_, a, b) => contains_exposure(a) || contains_exposure(b),
+        Signal::Call(_, args) => args.iter().any(contains_exposure),
+        _ => false,
+    }
+}
+
+/// The first violation lies between the previous grid time (atom still holding) and this one:
+/// bisect the atom there so the reported time is the crossing, not the next sample.
+fn refine_crossing(ctx: &Context<'_>, atom: &Formula, times: &[f64], i: usize) -> f64 {
+    if i == 0 {
+        return times[0];
+    }
+    let (mut lo, mut hi) = (times[i - 1], times[i]);
+    match (atom_at(ctx, atom, lo), atom_at(ctx, atom, hi)) {
+        (Some(a), Some(b)) if a >= 0.0 && b < 0.0 => {}
+        _ => return times[i],
+    }
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if mid <= lo || mid >= hi {
+            break;
+        }
+        match atom_at(ctx, atom, mid) {
+            Some(r) if r < 0.0 => hi = mid,
+            Some(_) => lo = mid,
+            None => break,
+        }
+    }
+    hi
 }

@@ -31,6 +31,11 @@ pub struct Block<'a> {
 }
 
 impl<'a> Block<'a> {
+    /// Index params without reporting (when another reader already reported on them).
+    pub fn quiet(params: &'a [Param]) -> Block<'a> {
+        Block { params: params.iter().collect(), span: params.first().map(|p| sp(p.span)).unwrap_or_default() }
+    }
+
     pub fn get(&self, key: &str) -> Option<&'a Param> {
         self.params.iter().copied().find(|p| p.key.node == key)
     }
@@ -151,7 +156,7 @@ impl<'s> Cx<'s> {
                     self.push(mismatch(span, want, unit.dim, what));
                     return None;
                 }
-                let x = self.finite(q.number.value(), sp(q.number.span))? * unit.factor;
+                let x = unit.to_si(self.finite(q.number.value(), sp(q.number.span))?);
                 let x = self.finite(x, span)?;
                 Some(Q { v: x, span })
             }

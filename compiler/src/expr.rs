@@ -112,7 +112,7 @@ pub fn lower<N: Node + Clone>(cx: &mut Cx<'_>, e: &E, leaf: &mut Resolver<'_, N>
         }
         E::Quantity(q) => {
             let unit = cx.unit(&q.unit.node, sp(q.unit.span))?;
-            let v = q.number.value() * unit.factor;
+            let v = unit.to_si(q.number.value());
             if !v.is_finite() {
                 cx.push(error!(Code::NotFinite, span, "this number is not finite"));
                 return None;

@@ -5,7 +5,7 @@ use sortie_dsl::{Mission, SyntaxError};
 
 fn syntax_diagnostic(e: &SyntaxError) -> Diagnostic {
     let mut d = Diagnostic::error(Code::Syntax, e.span.into(), e.message.clone());
-    if !e.expected.is_empty() {
+    if !e.expected.is_empty() && !e.message.contains("expected") {
         d = d.with_label(e.span.into(), format!("expected {}", join_or(&e.expected)));
     }
     if let Some(h) = &e.hint {

@@ -320,8 +320,13 @@ fn push<T>(out: &mut Vec<T>, x: Option<T>, ok: &mut bool) {
 
 /// `x a .. b, y c .. d` (both required).
 pub(crate) fn area(cx: &mut Cx<'_>, v: &Value, what: &str) -> Option<plan::Area> {
+    area_keys(cx, v, what, &["x", "y"])
+}
+
+/// [`area`] where the block may hold further keys (`z` in a prediction grid).
+pub(crate) fn area_keys(cx: &mut Cx<'_>, v: &Value, what: &str, keys: &[&str]) -> Option<plan::Area> {
     let (_, params) = head_and_params(v);
-    let b = cx.block(what, sp(v.span()), params, &["x", "y"]);
+    let b = cx.block(what, sp(v.span()), params, keys);
     let x = cx.require(&b, "x", what, "x -10 km .. 10 km").and_then(|v| cx.range(v, Dim::LENGTH, "the x range", false));
     let y = cx.require(&b, "y", what, "y -10 km .. 10 km").and_then(|v| cx.range(v, Dim::LENGTH, "the y range", false));
     let ((x0, x1), (y0, y1)) = (x?, y?);

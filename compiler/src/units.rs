@@ -137,11 +137,20 @@ pub const COMMON_UNITS: &[&str] = &[
     "/m^2", "deg/s", "rad/s", "/s", "m^2/s",
 ];
 
-/// A parsed unit: multiply a number by `factor` to get SI.
+/// A parsed unit: `v * num / den` is `v` in SI. Numerator and denominator are kept apart so
+/// that `144 km/h` is exactly `144 * 1000 / 3600 = 40` m/s.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Unit {
-    pub factor: f64,
+    pub num: f64,
+    pub den: f64,
     pub dim: Dim,
+}
+
+impl Unit {
+    /// `v` in this unit, converted to SI.
+    pub fn to_si(&self, v: f64) -> f64 {
+        v * self.num / self.den
+    }
 }
 
 /// Why a unit did not parse.
@@ -158,7 +167,7 @@ pub fn parse_unit(text: &str) -> Result<Unit, UnitError> {
     if text.is_empty() {
         return Err(bad());
     }
-    let mut factor = 1.0_f64;
+    let (mut num, mut den) = (1.0_f64, 1.0_f64);
     let mut dim = Dim::NONE;
     let mut rest = text.as_str();
     let mut sign = 1;
@@ -180,7 +189,11 @@ pub fn parse_unit(text: &str) -> Result<Unit, UnitError> {
             return Err(UnitError { atom: name.to_string() });
         };
         let p = power * sign;
-        factor *= f.powi(p);
+        if p > 0 {
+            num *= f.powi(p);
+        } else {
+            den *= f.powi(-p);
+        }
         dim = d.powi(p).and_then(|d| dim.mul(d)).ok_or_else(bad)?;
         if tail.is_empty() {
             break;
@@ -195,7 +208,7 @@ pub fn parse_unit(text: &str) -> Result<Unit, UnitError> {
             return Err(bad());
         }
     }
-    Ok(Unit { factor, dim })
+    Ok(Unit { num, den, dim })
 }
 
 /// Levenshtein distance (for "did you mean" hints).
@@ -231,13 +244,13 @@ mod tests {
 
     fn si(v: f64, u: &str) -> (f64, Dim) {
         let u = parse_unit(u).unwrap();
-        (v * u.factor, u.dim)
+        (u.to_si(v), u.dim)
     }
 
     #[test]
     fn conversions_to_si() {
         let (v, d) = si(144.0, "km/h");
-        assert!((v - 40.0).abs() < 1e-12);
+        assert_eq!(v, 40.0);
         assert_eq!(d, Dim::SPEED);
         let (v, d) = si(0.005, "/km^2");
         assert!((v - 5e-9).abs() < 1e-24);

@@ -12,8 +12,9 @@ pub struct ExplainArgs {
 pub fn run(args: ExplainArgs) -> ExitCode {
     match Code::from_code(&args.code) {
         Some(code) => {
-            let text = format!("# {code}: {}\n\n{}", code.summary(), code.doc().replace("\n ", "\n"));
-            super::print_stdout(text.trim_start_matches(' ')).into()
+            let body: Vec<&str> = code.doc().lines().map(|l| l.strip_prefix(' ').unwrap_or(l)).collect();
+            let text = format!("# {code}: {}\n\n{}\n", code.summary(), body.join("\n"));
+            super::print_stdout(&text).into()
         }
         None => {
             eprintln!("error: unknown diagnostic code `{}` (codes look like E0202; see docs/diagnostics.md)", args.code);

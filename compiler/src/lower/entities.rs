@@ -1,7 +1,7 @@
 //! The map, targets, UAVs (with their guidance), teams, terrain and predictions.
 
-use super::{Frame, Kind, Names, area, increasing, source_loc};
-use crate::cx::{Cx, Lift, Q, head_and_params, sp};
+use super::{Frame, Kind, Names, increasing, source_loc};
+use crate::cx::{Block, Cx, Lift, Q, head_and_params, sp};
 use crate::expr::{self, Leaf};
 use crate::units::Dim;
 use crate::{Code, Span, error};
@@ -933,8 +933,8 @@ pub(super) fn predict(cx: &mut Cx<'_>, frame: &Frame, p: &ast::Predict) -> Optio
     };
     let grid = cx.require(&b, "grid", &what, "grid x 0 km .. 10 km, y 0 km .. 10 km, z 0 m .. 700 m").and_then(|v| {
         let (_, sub) = head_and_params(v);
-        let gb = cx.block("the grid", sp(v.span()), sub, &["x", "y", "z"]);
-        let a = area(cx, v, "the grid");
+        let gb = Block::quiet(sub);
+        let a = super::area_keys(cx, v, "the grid", &["x", "y", "z"]);
         let z = cx.require(&gb, "z", "the grid", "z 0 m .. 700 m").and_then(|zv| cx.range(zv, Dim::LENGTH, "the z range", false));
         Some((a?, [z?.0.v, z?.1.v]))
     });

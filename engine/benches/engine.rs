@@ -1,7 +1,59 @@
 //! Engine benchmarks (`cargo bench -p sortie-engine`); figures go to `docs/benchmarks.md`.
+//!
+//! - `ptem_grid_1000x1000x17/{1,all}_threads`: 1.7e7 Gaussian term evaluations per iteration.
+//! - `tps_update_17_threats`: one TPS guidance update.
+//! - `ch4_tps_mission`: the whole Ch. 4 TPS mission.
 use criterion::{Criterion, criterion_group, criterion_main};
+use sortie_engine::plan::*;
+use sortie_engine::strategy::{Context, Strategy as _};
+use sortie_engine::tps::{Mode, WaypointStrategy};
+use sortie_engine::{Ptem, State, fly};
+use std::hint::black_box;
 
-fn placeholder(_c: &mut Criterion) {}
+#[path = "../tests/common/mod.rs"]
+mod common;
 
-criterion_group!(benches, placeholder);
+fn map17() -> ThreatMap {
+    let mut m = common::ch4_map();
+    let mut k = 0;
+    while m.threats.len() < 17 {
+        let x = -40.0 + 13.0 * (k % 7) as f64;
+        let y = -35.0 + 17.0 * (k / 7) as f64;
+        m.threats.push(common::gauss(&format!("X{k}"), [x, y], [1.5 + 0.1 * k as f64, 1.8]));
+        k += 1;
+    }
+    m
+}
+
+fn bench(c: &mut Criterion) {
+    let map = map17();
+    let ptem = Ptem::new(&map);
+    let area = Area { x_min_m: -50_000.0, x_max_m: 50_000.0, y_min_m: -50_000.0, y_max_m: 50_000.0 };
+    let mut g = c.benchmark_group("ptem_grid_1000x1000x17");
+    g.sample_size(10);
+    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    g.bench_function("1_thread", |b| b.iter(|| one.install(|| black_box(ptem.grid(&area, 1000, 1000, 1900.0)))));
+    g.bench_function("all_threads", |b| b.iter(|| black_box(ptem.grid(&area, 1000, 1000, 1900.0))));
+    g.finish();
+
+    let w = common::ch4_waypoints();
+    let limits = common::ch4_vehicle("u", Guidance::Tps(w.clone())).limits;
+    // A vehicle on the edge of threat A's region at 1450 s (a searching update, case 2–4).
+    let state = State { p: [1_000.0, -14_000.0], heading: std::f64::consts::PI, speed: 50.0 };
+    c.bench_function("tps_update_17_threats", |b| {
+        b.iter(|| {
+            let mut s = WaypointStrategy::new(Mode::Tps, &w).unwrap();
+            s.observe(0.0, [35_000.0, -14_000.0]);
+            let ctx = Context { t: 1450.0, ts: 3.0, state, initial_speed: 50.0, limits: &limits, ptem: &ptem, target: None };
+            black_box(s.update(&ctx))
+        })
+    });
+    let plan = common::ch4_plan("tps");
+    let mut g = c.benchmark_group("mission");
+    g.sample_size(10);
+    g.bench_function("ch4_tps_mission", |b| b.iter(|| black_box(fly(&plan).unwrap())));
+    g.finish();
+}
+
+criterion_group!(benches, bench);
 criterion_main!(benches);

@@ -193,7 +193,7 @@ fn lower_mission(cx: &mut Cx<'_>, m: &ast::Mission) -> Option<plan::Plan> {
     // 2. Mission settings.
     let settings: Vec<ast::Param> =
         m.items.iter().filter_map(|i| if let Item::Setting(p) = i { Some(p.clone()) } else { None }).collect();
-    let head = Span::new(m.span.start as usize, m.name.span.end as usize);
+    let head = sp(m.name.span);
     let b = cx.block("the mission", head, &settings, SETTINGS);
     let seed = match b.value("seed") {
         Some(v) => cx.integer(v, 0, u64::MAX >> 11, "the seed"),

@@ -227,14 +227,6 @@ fn polygon_is_simple(cx: &mut Cx<'_>, pts: &[([f64; 2], Span)], span: Span) -> b
             return false;
         }
     }
-    let area2: f64 = (0..n).map(|i| {
-        let (a, b) = (pts[i].0, pts[(i + 1) % n].0);
-        a[0] * b[1] - a[1] * b[0]
-    }).sum();
-    if area2 == 0.0 {
-        cx.push(error!(Code::BadPolygon, span, "the polygon has zero area (its vertices are collinear)"));
-        return false;
-    }
     for i in 0..n {
         for j in i + 1..n {
             let adjacent = j == i + 1 || (i == 0 && j == n - 1);
@@ -252,6 +244,14 @@ fn polygon_is_simple(cx: &mut Cx<'_>, pts: &[([f64; 2], Span)], span: Span) -> b
                 return false;
             }
         }
+    }
+    let area2: f64 = (0..n).map(|i| {
+        let (a, b) = (pts[i].0, pts[(i + 1) % n].0);
+        a[0] * b[1] - a[1] * b[0]
+    }).sum();
+    if area2 == 0.0 {
+        cx.push(error!(Code::BadPolygon, span, "the polygon has zero area (its vertices are collinear)"));
+        return false;
     }
     true
 }

@@ -120,7 +120,11 @@ fn tracker(cx: &mut Cx<'_>, b: &crate::cx::Block<'_>, what: &str, vmin: Option<f
     };
     let vthres = match need(cx, "vthres", "vthres 4 m/s .. 20 m/s") {
         Some(v) => vthres(cx, v),
-        None if preset.is_some() => vmin.map(|v| (0.2 * v, v)).filter(|(a, b)| a < b).or_else(|| {
+        // Without a valid speed range (already reported) there is nothing to derive from.
+        None if preset.is_some() => vmin.and_then(|v| {
+            if v > 0.0 {
+                return Some((0.2 * v, v));
+            }
             cx.push(error!(Code::Missing, b.span, "{what}: `gains ch7` derives vthres from a positive minimum speed; write `vthres a .. b`"));
             None
         }),

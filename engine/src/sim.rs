@@ -133,7 +133,7 @@ pub fn fly_with(plan: &Plan, options: &FlyOptions) -> Result<Flight, EngineError
     let mut tick: u64 = 0;
     loop {
         let t = tick as f64 * h;
-        let guidance_tick = tick % n_sub == 0;
+        let guidance_tick = tick.is_multiple_of(n_sub);
         let all_done = runs.iter().all(|r| r.end_time.is_some());
         let at_end = tick >= total_ticks || all_done;
 
@@ -290,7 +290,7 @@ pub fn fly_with(plan: &Plan, options: &FlyOptions) -> Result<Flight, EngineError
         }
         // Measurements at estimation ticks, and link deliveries.
         let next_tick = tick + 1;
-        if next_tick % te_ticks == 0 {
+        if next_tick.is_multiple_of(te_ticks) {
             let mut sent: Vec<(u64, usize, Measurement)> = Vec::new();
             for i in 0..runs.len() {
                 let r = &mut runs[i];

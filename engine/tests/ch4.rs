@@ -74,3 +74,13 @@ fn decisions_explain_every_update() {
         assert!(d.factors.iter().any(|(k, _)| k == "reason"));
     }
 }
+
+#[test]
+fn unflyable_strategies_are_refused_with_a_clear_message() {
+    use sortie_engine::plan::*;
+    let mut plan = ch4_plan("tps");
+    plan.vehicles[0].guidance = Guidance::Standoff(Standoff { target: "x".into(), radius_m: 1000.0, direction: OrbitDirection::Clockwise });
+    let err = fly(&plan).unwrap_err();
+    assert_eq!(err, sortie_engine::EngineError::Unsupported { vehicle: "uav".into(), strategy: "standoff".into() });
+    assert!(err.to_string().contains("not flyable"));
+}

@@ -548,7 +548,9 @@ impl Builder {
             | Rule::collision_clause
             | Rule::grid_clause
             | Rule::peak_clause
-            | Rule::member_clause => self.clause(first),
+            | Rule::disk_clause
+            | Rule::kd_clause
+            | Rule::smoothing_clause => self.clause(first),
             Rule::multi_key | Rule::ident => {
                 let key = if first.as_rule() == Rule::multi_key {
                     let words: Vec<&str> = first.as_str().split_whitespace().collect();
@@ -572,7 +574,7 @@ impl Builder {
         let key = ident_of(&kw);
         let has_head = matches!(
             kind,
-            Rule::start_clause | Rule::estimator_clause | Rule::peak_clause | Rule::member_clause
+            Rule::start_clause | Rule::estimator_clause | Rule::peak_clause | Rule::disk_clause
         );
         let head = if has_head {
             let h = inner.next().expect("head");

@@ -37,7 +37,27 @@ pub fn parse(src: &str) -> Result<Mission, Vec<Diagnostic>> {
     }
 }
 
-/// The canonical form of `src`, or its syntax errors (the text is then left as it is).
-pub fn format(src: &str) -> Result<String, Vec<Diagnostic>> {
-    parse(src).map(|ast| sortie_dsl::format(&ast))
+/// Why [`format`] gave no output.
+#[derive(Debug, Clone, PartialEq)]
+pub enum FormatFailure {
+    /// The text does not parse (a spec error: exit 2).
+    Syntax(Vec<Diagnostic>),
+    /// The formatter could not preserve the file (a bug: exit 3).
+    Internal(String),
+}
+
+/// The canonical form of `src` (checked by the dsl to parse back to the same mission with the
+/// same comments), or why there is none; the text is then left as it is.
+pub fn format(src: &str) -> Result<String, FormatFailure> {
+    match sortie_dsl::format_source(src) {
+        Ok(out) => Ok(out),
+        Err(sortie_dsl::FormatError::Syntax(errors)) => {
+            let mut diags: Vec<Diagnostic> = errors.iter().map(syntax_diagnostic).collect();
+            if diags.is_empty() {
+                diags.push(Diagnostic::error(Code::Syntax, crate::Span::new(0, 0), "the file could not be parsed"));
+            }
+            Err(FormatFailure::Syntax(diags))
+        }
+        Err(e) => Err(FormatFailure::Internal(e.to_string())),
+    }
 }

@@ -5,6 +5,7 @@
 //! reported (exit 2). `--check` writes nothing and exits 1 if any file would change, naming it.
 //! `-` formats standard input to standard output.
 
+use crate::frontend::FormatFailure;
 use crate::{Exit, SourceFile};
 use std::io::Write;
 use std::path::Path;
@@ -38,9 +39,13 @@ fn format_one(path: &str, check: bool) -> Exit {
     };
     let formatted = match crate::frontend::format(&source.text) {
         Ok(f) => f,
-        Err(diagnostics) => {
+        Err(FormatFailure::Syntax(diagnostics)) => {
             crate::render_to_stderr(&diagnostics, &source.name, &source.text);
             return Exit::Spec;
+        }
+        Err(FormatFailure::Internal(why)) => {
+            eprintln!("error: internal: cannot format {} ({why}); the file is left as it is", source.name);
+            return Exit::Io;
         }
     };
     let changed = formatted != source.text;

@@ -1,0 +1,59 @@
+//! Every `specs/*.mission` compiles without a diagnostic, and its Plan (JSON) is snapshotted in
+//! `snapshots/`, named after the file stem. A spec change shows up as a snapshot diff: review it
+//! with `cargo insta review` (or `INSTA_UPDATE=always cargo test -p sortie-compiler --test specs`).
+
+use std::path::{Path, PathBuf};
+
+fn specs() -> Vec<PathBuf> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .expect("specs/ exists")
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "mission"))
+        .collect();
+    files.sort();
+    files
+}
+
+/// Compile one spec; the Plan's pretty JSON, or the rendered diagnostics.
+#[track_caller]
+fn check(path: &Path) -> Result<String, String> {
+    let src = std::fs::read_to_string(path).map_err(|e| e.to_string())?;
+    let name = format!("specs/{}", path.file_name().unwrap().to_string_lossy());
+    let compiled = sortie_compiler::compile(&src);
+    match compiled.plan {
+        Some(plan) if compiled.diagnostics.is_empty() => {
+            // The Plan's JSON form is a contract (engine, checker): it must round-trip.
+            let json = serde_json::to_string_pretty(&plan).map_err(|e| e.to_string())?;
+            let back: sortie_plan::Plan = serde_json::from_str(&json).map_err(|e| format!("{name}: {e}"))?;
+            if back != plan {
+                return Err(format!("{name}: the Plan does not round-trip through JSON"));
+            }
+            Ok(json)
+        }
+        _ => Err(sortie_compiler::render(&compiled.diagnostics, &name, &src)),
+    }
+}
+
+#[test]
+fn every_spec_compiles_and_its_plan_is_snapshotted() {
+    let files = specs();
+    assert!(!files.is_empty(), "no specs/*.mission");
+    let mut failures = Vec::new();
+    let mut plans = Vec::new();
+    for f in &files {
+        match check(f) {
+            Ok(json) => plans.push((f.file_stem().unwrap().to_string_lossy().into_owned(), json)),
+            Err(e) => failures.push(e),
+        }
+    }
+    assert!(failures.is_empty(), "{} spec(s) do not compile:\n\n{}", failures.len(), failures.join("\n"));
+    let mut settings = insta::Settings::clone_current();
+    settings.set_snapshot_path(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/specs/snapshots"));
+    settings.set_prepend_module_to_snapshot(false);
+    settings.bind(|| {
+        for (stem, json) in plans {
+            insta::assert_snapshot!(stem, json);
+        }
+    });
+}

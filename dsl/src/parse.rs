@@ -238,38 +238,50 @@ fn convert_error(src: &str, e: pest::error::Error<Rule>) -> SyntaxError {
         .map(|(i, _)| i)
         .unwrap_or(rest.len());
     let tok_len = if tok_len == 0 { rest.chars().next().map_or(0, char::len_utf8) } else { tok_len };
-    let span = Span::new(pos, pos + tok_len);
+    let mut span = Span::new(pos, pos + tok_len);
     let found = if pos >= src.len() {
         "end of file".to_string()
     } else {
         format!("`{}`", &src[pos..pos + tok_len])
     };
     let before = src[..pos].trim_end();
-    let prev_word = before
-        .rsplit(|c: char| c.is_whitespace() || "()[]{},".contains(c))
-        .next()
-        .unwrap_or("");
+    // The two tokens before the error, for the "misspelled unit" heuristics.
+    let mut back = before.rsplit(|c: char| c.is_whitespace() || "()[]{},".contains(c)).filter(|w| !w.is_empty());
+    let prev_word = back.next().unwrap_or("");
+    let prev_prev = back.next().unwrap_or("");
+    let is_number = |w: &str| !w.is_empty() && w.parse::<f64>().is_ok();
+    let unitish = |w: &str| w.chars().next().is_some_and(|c| c.is_ascii_alphabetic() || c == '/');
+    let line_of = |a: usize, b: usize| !src[a.min(b)..a.max(b)].contains('\n');
+    let tok = &src[pos..pos + tok_len];
+    let is_value_list = expected.iter().any(|x| x.starts_with("a range")) && expected.len() > 4;
+    if is_value_list {
+        expected = vec!["a value".to_string()];
+    }
     let mut hint = None;
     let mut message = if expected.is_empty() {
         format!("unexpected {found}")
+    } else if is_value_list {
+        format!("expected a value after `{prev_word}`, found {found}")
     } else {
         format!("expected {}, found {found}", join_or(&expected))
     };
-    // A number followed by an unknown word on the same line: most likely a misspelled unit.
-    let same_line = !src[before.len()..pos].contains('\n');
-    let prev_is_number = !prev_word.is_empty() && prev_word.parse::<f64>().is_ok();
-    let tok = &src[pos..pos + tok_len];
-    if prev_is_number && same_line && tok.chars().next().is_some_and(|c| c.is_ascii_alphabetic() || c == '/') {
+    let prev_start = before.len() - prev_word.len();
+    if is_number(prev_word) && line_of(before.len(), pos) && unitish(tok) {
+        // `72 kmh`: a number followed by a word that is not a unit.
         message = format!("`{tok}` is not a unit (after {prev_word})");
         hint = Some(format!("units attach to numbers, e.g. `{prev_word} km/h`; known units: {UNITS}"));
-    } else if prev_is_number && expected.iter().any(|x| x.contains("unit")) {
-        message = format!("expected a unit after {prev_word}, e.g. km/h");
-        hint = Some(format!("known units: {UNITS}"));
-    } else if tok.starts_with('=') && !tok.starts_with("=>") && expected.iter().any(|x| x.contains("comparison")) {
+    } else if is_number(prev_prev) && unitish(prev_word) && line_of(prev_start, pos) && prev_start > 0 {
+        // `speed 72 kmh .. 180 km/h`: the word after the number was taken as the next key.
+        message = format!("`{prev_word}` is not a unit (after {prev_prev})");
+        span = Span::new(prev_start, before.len());
+        hint = Some(format!("units attach to numbers, e.g. `{prev_prev} km/h`; known units: {UNITS}"));
+    } else if tok.starts_with('=') && expected.iter().any(|x| x.contains("comparison")) {
         hint = Some("rules compare with `<`, `<=`, `>`, `>=`".into());
+    } else if tok.starts_with('"') {
+        hint = Some("a string ends with `\"` on the same line".into());
     } else if pos >= src.len() {
         hint = Some("the file ends early: is a `}` missing?".into());
-    } else if tok.starts_with('}') && expected.iter().any(|x| x.contains("value") || x.contains("number")) {
+    } else if tok.starts_with('}') && is_value_list {
         hint = Some("a key needs a value before the block closes".into());
     }
     SyntaxError { span, message, expected, hint }

@@ -1,7 +1,123 @@
 //! Checker benchmarks (`cargo bench -p sortie-checker`); figures go to `docs/benchmarks.md`.
-use criterion::{Criterion, criterion_group, criterion_main};
+//!
+//! * `stl/*`: robustness of a rule over 1e6 samples of a precomputed signal (the monitor alone,
+//!   what RTAMT's figures measure). Targets: always ≥ 1.6e7 samples/s, eventually [0, 800 s]
+//!   ≥ 3.8e6 samples/s.
+//! * `rule/*`: the whole rule path on a 1e6-sample trajectory (columns extracted, closest-approach
+//!   critical times inserted, signal built, evaluated).
+//! * `separation/*`: all pairs of 10,000 vehicles over 1,000 time steps (target < 10 s, 2 cores).
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use sortie_checker::{Positions, pairwise_separation, stl};
+use sortie_engine::plan::*;
+use sortie_engine::trajectory::{EntityKind, Flight, Region, Sample, Trajectory};
+use std::hint::black_box;
 
-fn placeholder(_c: &mut Criterion) {}
+const N: usize = 1_000_000;
 
-criterion_group!(benches, placeholder);
+fn signal() -> (Vec<f64>, Vec<f64>) {
+    let times: Vec<f64> = (0..N).map(|k| k as f64 * 0.1).collect();
+    let d = times.iter().map(|t| 1000.0 + 900.0 * (t / 50.0).sin() + 50.0 * (t / 7.0).cos()).collect();
+    (times, d)
+}
+
+fn compare(op: CmpOp, c: f64) -> Formula {
+    Formula::Compare { lhs: Signal::X("d".into()), op, rhs: Signal::Const(c), unit: Unit::Metre }
+}
+
+fn bench_stl(c: &mut Criterion) {
+    let (times, d) = signal();
+    let always = Formula::Always { window: None, body: Box::new(compare(CmpOp::Ge, 250.0)) };
+    let eventually = Formula::Eventually { window: Some(Window { start_s: 0.0, end_s: 800.0 }), body: Box::new(compare(CmpOp::Le, 100.0)) };
+    let mut g = c.benchmark_group("stl");
+    g.throughput(Throughput::Elements(N as u64));
+    g.sample_size(20);
+    for (name, f) in [("always_d_ge_250m_1e6", &always), ("eventually_0_800s_d_le_100m_1e6", &eventually)] {
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                let mut sig = |s: &Signal| -> Result<Vec<f64>, String> {
+                    Ok(match s {
+                        Signal::X(_) => d.clone(),
+                        Signal::Const(v) => vec![*v; N],
+                        _ => unreachable!(),
+                    })
+                };
+                black_box(stl::evaluate(f, &times, &mut sig).unwrap().rho[0])
+            })
+        });
+    }
+    g.finish();
+}
+
+fn bench_rule(c: &mut Criterion) {
+    // One vehicle orbiting: dist to a point varies smoothly, CPA critical times get inserted.
+    let samples: Vec<Sample> = (0..N)
+        .map(|k| {
+            let t = k as f64 * 0.1;
+            Sample {
+                t_s: t,
+                x_m: 1000.0 * (t / 50.0).cos(),
+                y_m: 1000.0 * (t / 50.0).sin(),
+                z_m: None,
+                heading_rad: 0.0,
+                speed_mps: 20.0,
+                heading_cmd_rad: None,
+                speed_cmd_mps: None,
+                ptem_per_km2: 0.0,
+                region: Region::A1,
+                state: None,
+                target_est_x_m: None,
+                target_est_y_m: None,
+            }
+        })
+        .collect();
+    let flight = Flight { mission: "bench".into(), seed: 0, trajectories: vec![Trajectory { entity: "hawk".into(), kind: EntityKind::Vehicle, samples, decisions: vec![] }], summaries: vec![] };
+    let plan: Plan = serde_json::from_value(serde_json::json!({
+        "format_version": 1, "name": "bench", "seed": 0,
+        "area": {"x_min_m": -1e5, "x_max_m": 1e5, "y_min_m": -1e5, "y_max_m": 1e5},
+        "duration_s": 1e5, "step_s": 0.1, "dynamics_step_s": 0.1, "estimation_period_s": 1.0,
+        "map": {"fmax_per_m2": null, "fr_per_m2": 2.5e-8, "threats": [], "zones": [], "collision": null},
+        "terrain": null, "targets": [], "vehicles": [], "teams": [], "predictions": [], "rules": [], "checks": []
+    }))
+    .unwrap();
+    let dist = Signal::Dist("hawk".into(), Place::Point([300.0, 0.0]));
+    let rule = Rule {
+        name: "far".into(),
+        formula: Formula::Always { window: None, body: Box::new(Formula::Compare { lhs: dist, op: CmpOp::Ge, rhs: Signal::Const(250.0), unit: Unit::Metre }) },
+        loc: SourceLoc { line: 1, column: 1, start: 0, end: 1 },
+    };
+    let mut g = c.benchmark_group("rule");
+    g.throughput(Throughput::Elements(N as u64));
+    g.sample_size(10);
+    g.bench_function("always_dist_point_ge_250m_1e6_full_path", |b| b.iter(|| black_box(sortie_checker::check_rule(&plan, &flight, &rule).margin)));
+    g.finish();
+}
+
+fn bench_separation(c: &mut Criterion) {
+    let (n, steps) = (10_000usize, 1_000usize);
+    let times: Vec<f64> = (0..steps).map(|k| k as f64).collect();
+    let mut s: u64 = 0x9e37_79b9_7f4a_7c15;
+    let mut rnd = || {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        (s >> 11) as f64 / (1u64 << 53) as f64
+    };
+    // 10,000 vehicles in 100 km × 100 km, 20–40 m/s on straight lines.
+    let mut pos = vec![[0.0; 2]; n * steps];
+    for i in 0..n {
+        let (x, y) = (rnd() * 100_000.0, rnd() * 100_000.0);
+        let (sp, hd) = (20.0 + 20.0 * rnd(), rnd() * std::f64::consts::TAU);
+        for k in 0..steps {
+            pos[k * n + i] = [x + sp * hd.cos() * times[k], y + sp * hd.sin() * times[k]];
+        }
+    }
+    let mut g = c.benchmark_group("separation");
+    g.sample_size(10);
+    g.bench_function("10k_vehicles_1000_steps_250m", |b| {
+        b.iter(|| black_box(pairwise_separation(Positions { n, times: &times, positions: &pos }, 250.0).violating_steps))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench_stl, bench_rule, bench_separation);
 criterion_main!(benches);

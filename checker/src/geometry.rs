@@ -6,6 +6,12 @@ use parry2d_f64::math::Vector2;
 use parry2d_f64::utils::{SegmentsIntersection, point_in_poly2d, segments_intersection2d};
 use sortie_engine::plan::{Shape, Vec2};
 
+/// Euclidean norm, `sqrt(x² + y²)` (faster than `hypot`; no overflow concern at mission scales).
+#[inline]
+pub fn norm(x: f64, y: f64) -> f64 {
+    (x * x + y * y).sqrt()
+}
+
 /// Closest approach of relative motion `r(s) = r0 + s (r1 − r0)`, `s ∈ [0, 1]`: the parameter
 /// and the distance there.
 pub fn closest_approach(r0: Vec2, r1: Vec2) -> (f64, f64) {
@@ -13,7 +19,7 @@ pub fn closest_approach(r0: Vec2, r1: Vec2) -> (f64, f64) {
     let dd = d[0] * d[0] + d[1] * d[1];
     let s = if dd > 0.0 { (-(r0[0] * d[0] + r0[1] * d[1]) / dd).clamp(0.0, 1.0) } else { 0.0 };
     let p = [r0[0] + s * d[0], r0[1] + s * d[1]];
-    (s, p[0].hypot(p[1]))
+    (s, norm(p[0], p[1]))
 }
 
 /// The first `s ∈ [0, 1]` at which `|r(s)| <= radius`, if any (exact root of the quadratic).

@@ -106,7 +106,7 @@ fn dists(s: &Signal, out: &mut Vec<(String, Place)>) {
 /// Everything a rule needs, resolved once.
 struct Context<'a> {
     plan: &'a Plan,
-    tracks: BTreeMap<String, Track>,
+    tracks: BTreeMap<String, &'a Track>,
     bounds: ThreatBounds<'a>,
     grid: Vec<f64>,
     /// Certified PTEM upper bounds at inserted critical times, per vehicle, keyed by time bits.
@@ -119,7 +119,7 @@ fn key(t: f64) -> u64 {
 
 impl Context<'_> {
     fn track(&self, name: &str) -> Result<&Track, String> {
-        self.tracks.get(name).ok_or_else(|| format!("no trajectory for `{name}` in the flight"))
+        self.tracks.get(name).copied().ok_or_else(|| format!("no trajectory for `{name}` in the flight"))
     }
 
     fn positions(&self, name: &str, grid: &[f64]) -> Result<(Vec<f64>, Vec<f64>), String> {
@@ -173,9 +173,9 @@ impl Context<'_> {
                 match place {
                     Place::Entity(b) => {
                         let (bx, by) = self.positions(b, grid)?;
-                        (0..n).map(|i| (ax[i] - bx[i]).hypot(ay[i] - by[i])).collect()
+                        (0..n).map(|i| crate::geometry::norm(ax[i] - bx[i], ay[i] - by[i])).collect()
                     }
-                    Place::Point(p) => (0..n).map(|i| (ax[i] - p[0]).hypot(ay[i] - p[1])).collect(),
+                    Place::Point(p) => (0..n).map(|i| crate::geometry::norm(ax[i] - p[0], ay[i] - p[1])).collect(),
                 }
             }
             Signal::Speed(u) => {
@@ -252,22 +252,20 @@ pub(crate) fn check_rule_with(plan: &Plan, flight: &Flight, rule: &Rule, cache: 
     }
     names.sort_unstable();
     names.dedup();
-    let mut tracks = BTreeMap::new();
     for n in &names {
-        let tk = match cache.get(*n) {
-            Some(t) => t.clone(),
-            None => match flight.trajectory(n) {
-                Some(tr) if !tr.samples.is_empty() => {
-                    let t = Track::from_trajectory(tr);
-                    cache.insert(n.to_string(), t.clone());
-                    t
-                }
-                Some(_) => return err(format!("`{n}` has no samples in the flight")),
-                None => return err(format!("rule `{}` mentions `{n}`, which the flight does not contain", rule.name)),
-            },
-        };
-        tracks.insert(n.to_string(), tk);
+        if cache.contains_key(*n) {
+            continue;
+        }
+        match flight.trajectory(n) {
+            Some(tr) if !tr.samples.is_empty() => {
+                cache.insert(n.to_string(), Track::from_trajectory(tr));
+            }
+            Some(_) => return err(format!("`{n}` has no samples in the flight")),
+            None => return err(format!("rule `{}` mentions `{n}`, which the flight does not contain", rule.name)),
+        }
     }
+    let cache: &BTreeMap<String, Track> = cache;
+    let tracks: BTreeMap<String, &Track> = names.iter().map(|n| (n.to_string(), &cache[*n])).collect();
     let base = if tracks.is_empty() {
         match flight.trajectories.first() {
             Some(tr) => tr.samples.iter().map(|s| s.t_s).collect(),
@@ -296,25 +294,29 @@ pub(crate) fn check_rule_with(plan: &Plan, flight: &Flight, rule: &Rule, cache: 
     ds.dedup();
     ps.sort();
     ps.dedup();
+    let on_base = |name: &str| {
+        let tk = tracks[name];
+        (tk.resample(&tk.x, &base), tk.resample(&tk.y, &base))
+    };
     for (a, place) in &ds {
-        let ta = &tracks[a];
+        let (ax, ay) = on_base(a);
+        let (bx, by) = match place {
+            Place::Entity(b) => on_base(b),
+            Place::Point(p) => (vec![p[0]; base.len()], vec![p[1]; base.len()]),
+        };
         for k in 0..base.len().saturating_sub(1) {
-            let (s0, s1) = (base[k], base[k + 1]);
-            let (pa0, pa1) = (ta.position(s0), ta.position(s1));
-            let (q0, q1) = match place {
-                Place::Entity(b) => (tracks[b].position(s0), tracks[b].position(s1)),
-                Place::Point(p) => (*p, *p),
-            };
-            let (s, _) = crate::geometry::closest_approach([pa0[0] - q0[0], pa0[1] - q0[1]], [pa1[0] - q1[0], pa1[1] - q1[1]]);
+            let r0 = [ax[k] - bx[k], ay[k] - by[k]];
+            let r1 = [ax[k + 1] - bx[k + 1], ay[k + 1] - by[k + 1]];
+            let (s, _) = crate::geometry::closest_approach(r0, r1);
             if s > 0.0 && s < 1.0 {
-                extra.push(s0 + s * (s1 - s0));
+                extra.push(base[k] + s * (base[k + 1] - base[k]));
             }
         }
     }
     if !bounds.is_empty() {
         let tol = plan.map.fr_per_m2.abs().max(f64::MIN_POSITIVE) * PTEM_REL_TOL;
         for u in &ps {
-            let tu = &tracks[u];
+            let tu = tracks[u.as_str()];
             let peaks = ptem_peaks.entry(u.clone()).or_default();
             for k in 0..base.len().saturating_sub(1) {
                 let (s0, s1) = (base[k], base[k + 1]);
@@ -365,13 +367,13 @@ fn verdict_from(rule: &Rule, ctx: &Context<'_>, ev: &stl::Evaluated) -> Verdict 
                 }
             }
             w.vehicles = seen.iter().map(|s| s.to_string()).collect();
-            if let Some(first) = seen.first().and_then(|e| ctx.tracks.get(*e)) {
+            if let Some(first) = seen.first().and_then(|e| ctx.tracks.get(*e).copied()) {
                 let p = first.position(times[i]);
                 w.position_m = Some(p);
                 let mut ps = Vec::new();
                 uses_ptem(lhs, &mut ps);
                 uses_ptem(rhs, &mut ps);
-                if let Some(u) = ps.first().and_then(|u| ctx.tracks.get(u)) {
+                if let Some(u) = ps.first().and_then(|u| ctx.tracks.get(u).copied()) {
                     w.threat = ctx.bounds.dominant_term(u.position(times[i]), times[i]).map(|(n, _)| n.to_string());
                 }
             }
@@ -383,7 +385,7 @@ fn verdict_from(rule: &Rule, ctx: &Context<'_>, ev: &stl::Evaluated) -> Verdict 
             let tf = refine_crossing(ctx, fatom, times, fi);
             v.first_violation_s = Some(tf);
             let mut w = witness_at(fatom, fi);
-            if let Some(first) = w.vehicles.first().and_then(|e| ctx.tracks.get(e)) {
+            if let Some(first) = w.vehicles.first().and_then(|e| ctx.tracks.get(e).copied()) {
                 w.position_m = Some(first.position(tf));
             }
             w.t_s = Some(tf);

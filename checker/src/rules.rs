@@ -105,7 +105,6 @@ fn dists(s: &Signal, out: &mut Vec<(String, Place)>) {
 
 /// Everything a rule needs, resolved once.
 struct Context<'a> {
-    plan: &'a Plan,
     tracks: BTreeMap<String, &'a Track>,
     bounds: ThreatBounds<'a>,
     grid: Vec<f64>,
@@ -150,11 +149,7 @@ impl Context<'_> {
             Signal::Time => grid.to_vec(),
             Signal::Ptem(u) => self.ptem(u, grid)?,
             Signal::Region(u) => {
-                let (fmax, fr) = (self.plan.map.fmax_per_m2, self.plan.map.fr_per_m2);
-                self.ptem(u, grid)?
-                    .into_iter()
-                    .map(|f| if fmax.is_some_and(|m| f < m) { 1.0 } else if f < fr { 2.0 } else { 3.0 })
-                    .collect()
+                self.ptem(u, grid)?.into_iter().map(|f| f64::from(self.bounds.classify(f).index())).collect()
             }
             Signal::Exposure(u) => {
                 let f = self.ptem(u, grid)?;
@@ -324,17 +319,17 @@ pub(crate) fn check_rule_with(plan: &Plan, flight: &Flight, rule: &Rule, cache: 
                 if m.t_s > s0 && m.t_s < s1 {
                     extra.push(m.t_s);
                     peaks.insert(key(m.t_s), m.upper);
-                } else if m.upper > m.value {
-                    // The maximum is at an end but the bound is not yet tight: keep it honest.
-                    let mid = 0.5 * (s0 + s1);
-                    extra.push(mid);
-                    peaks.insert(key(mid), m.upper);
+                } else if m.upper > m.value + tol {
+                    // The search budget ran out before the bound met the best value (at an end):
+                    // that end carries the certified bound, so "holds" stays honest.
+                    let e = peaks.entry(key(m.t_s)).or_insert(m.upper);
+                    *e = e.max(m.upper);
                 }
             }
         }
     }
     let grid = insert_times(base, extra);
-    let ctx = Context { plan, tracks, bounds, grid, ptem_peaks };
+    let ctx = Context { tracks, bounds, grid, ptem_peaks };
     let mut eval_signal = |s: &Signal| ctx.signal(s, &ctx.grid);
     let ev = match stl::evaluate(&rule.formula, &ctx.grid, &mut eval_signal) {
         Ok(ev) => ev,

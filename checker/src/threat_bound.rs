@@ -13,11 +13,12 @@
 //! The map's collision-avoidance terms are not part of `ptem(u)` (a vehicle's own copy, see
 //! `plan::Signal::Ptem`) and are not bounded here.
 //!
-//! Point values: [`ThreatBounds::value`] is the bound on a degenerate box (exactly the density).
-//! It stands in for `sortie_engine::ptem::Ptem::value` until that lands; the checker uses it only
-//! through this module so the switch is one place.
+//! Point values come from the engine's `sortie_engine::ptem::Ptem` (the checker never
+//! re-implements point evaluation of the map); only the box bound is the checker's own. On a
+//! degenerate box the bound equals the density, which the unit tests check against `Ptem`.
 
 use sortie_engine::plan::{MeanLaw, SigmaLaw, Threat, ThreatKind, ThreatMap, Window};
+use sortie_engine::ptem::Ptem;
 use std::collections::BinaryHeap;
 
 /// A closed interval.
@@ -53,6 +54,7 @@ impl Iv {
 #[derive(Debug, Clone)]
 pub struct ThreatBounds<'a> {
     threats: &'a [Threat],
+    ptem: Ptem,
 }
 
 /// The result of maximising the PTEM along one segment.
@@ -144,26 +146,28 @@ fn term_bound(th: &Threat, x: Iv, y: Iv, t0: f64, t1: f64) -> f64 {
 
 impl<'a> ThreatBounds<'a> {
     pub fn new(map: &'a ThreatMap) -> Self {
-        ThreatBounds { threats: &map.threats }
+        ThreatBounds { threats: &map.threats, ptem: Ptem::new(map) }
     }
 
-    /// PTEM density at a point and time, per m² (without collision terms).
+    /// PTEM density at a point and time, per m² (without collision terms): `Ptem::value`.
     pub fn value(&self, p: [f64; 2], t: f64) -> f64 {
+        self.ptem.value(p, t)
+    }
+
+    /// The checker's own bound on a degenerate box (for testing it against [`Self::value`]).
+    pub fn point_bound(&self, p: [f64; 2], t: f64) -> f64 {
         let (x, y) = (Iv::new(p[0], p[0]), Iv::new(p[1], p[1]));
         self.threats.iter().map(|th| term_bound(th, x, y, t, t)).sum()
     }
 
-    /// The term contributing most at a point and time, with its value.
+    /// The term contributing most at a point and time, with its value (`Ptem::dominant_term`).
     pub fn dominant_term(&self, p: [f64; 2], t: f64) -> Option<(&'a str, f64)> {
-        let (x, y) = (Iv::new(p[0], p[0]), Iv::new(p[1], p[1]));
-        self.threats
-            .iter()
-            .map(|th| (th.name.as_str(), term_bound(th, x, y, t, t)))
-            .filter(|(_, v)| *v > 0.0)
-            .fold(None, |best: Option<(&str, f64)>, cur| match best {
-                Some(b) if b.1 >= cur.1 => Some(b),
-                _ => Some(cur),
-            })
+        self.ptem.dominant_term(p, t).and_then(|(i, v)| self.threats.get(i).map(|th| (th.name.as_str(), v)))
+    }
+
+    /// The map's region of a density value (engine's classification, Eq. 3.13–3.15).
+    pub fn classify(&self, f: f64) -> sortie_engine::trajectory::Region {
+        self.ptem.classify(f)
     }
 
     /// Certified upper bound of the PTEM over the segment from `(t0, p0)` to `(t1, p1)`, flown
@@ -293,6 +297,12 @@ mod tests {
         // Analytic peak along y = 0 for the rotated term is below the point peak at the mean.
         let peak = 1.0 / (2.0 * std::f64::consts::PI * 25.0);
         assert!(m.value < peak && m.value > 0.5 * peak, "{m:?}");
+        for t in [0.0, 3.3, 5.0] {
+            for p in [[500.0, 3.0], [497.0, 1.0], [0.0, 0.0]] {
+                let (a, b) = (tb.value(p, t), tb.point_bound(p, t));
+                assert!((a - b).abs() <= 1e-12 * a.abs().max(1e-300), "{a} {b}");
+            }
+        }
         let first = tb.first_reaching([0.0, 0.0], [1000.0, 0.0], 0.0, 10.0, 0.5 * m.value, 1e-6).unwrap();
         assert!(first < m.t_s && first > 4.9);
     }

@@ -7,7 +7,8 @@
 //! between samples, a certified PTEM bound between samples ([`threat_bound`]), exact
 //! segment/zone tests ([`geometry`]) — and returns a [`Report`] of [`Verdict`]s with margins,
 //! first-violation and worst times, witnesses and the spec location. Renderers turn reports into
-//! a terminal table, JSON, JUnit XML, SARIF 2.1.0 and a Markdown safety report ([`render`]).
+//! a terminal table, JSON, JUnit XML, SARIF 2.1.0, a Markdown safety report and a
+//! self-contained HTML report with an inline SVG of the paths ([`render`]).
 //!
 //! What it deliberately is not: it never re-runs guidance or the simulation, never parses
 //! `.mission` text (the spec hash in manifests is taken from bytes the CLI passes in), and owns no
@@ -23,6 +24,11 @@
 //!   for a peak between samples.
 //! * Margins: metres, seconds, m/s, rad as in the Plan; densities per km² (the dissertation's
 //!   unit). Property codes are `P0xxx` ([`codes`], reference in `docs/properties.md`).
+//!
+//! Entry points for the CLI: [`check_reachability_before_flight`] (before flying),
+//! [`check_flight`] (after), [`load_flight`] (for `--trajectories`), the `render_*` functions
+//! over [`CheckedFile`]s, [`spec_hash`] for the manifest, and [`Report::all_hold`] for the exit
+//! code. Golden files: [`write_golden_atomically`], [`compare_golden`], [`golden_from_flight`].
 //!
 //! Tests: unit tests beside the code; mutation tests, STL property tests (proptest; run longer
 //! with `PROPTEST_CASES=100000 cargo test -p sortie-checker --test stl`) and output snapshots
@@ -45,7 +51,7 @@ pub mod window;
 
 pub use golden::{Golden, GoldenDeviation, compare_golden, golden_from_flight, read_golden, write_golden_atomically};
 pub use properties::separation::{PairwiseResult, Positions, pairwise_separation, pairwise_well_clear};
-pub use render::{render_json, render_junit, render_markdown, render_sarif, render_text};
+pub use render::{render_html, render_json, render_junit, render_markdown, render_sarif, render_text};
 pub use rules::check_rule;
 pub use trajectory_file::{TrajectoryFileError, load_flight, read_csv, read_json, read_plain_csv, write_csv, write_json};
 pub use verdict::{CheckedFile, Manifest, Outcome, Related, Report, SORTIE_VERSION, Verdict, Witness, spec_hash};

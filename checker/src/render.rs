@@ -380,3 +380,89 @@ mod tests {
         assert_eq!(fmt_num(-1e-20), "-1.000e-20");
     }
 }
+
+/// A self-contained HTML safety report: the Markdown report's content as HTML tables, plus a
+/// small inline SVG of each mission's paths with the failing witnesses marked. `flights[k]` is
+/// the flight of `files[k]` (pass `None` for no picture). Coordinates are printed with one
+/// decimal (fixed), paths decimated to at most 400 points, so the bytes are stable.
+pub fn render_html(files: &[CheckedFile<'_>], flights: &[Option<&sortie_engine::trajectory::Flight>]) -> String {
+    let m = Manifest::of(files);
+    let mut s = String::from("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>Sortie safety report</title>\n");
+    s.push_str("<style>body{font-family:sans-serif;margin:2em}table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:2px 6px;text-align:left}.fail{color:#b00020;font-weight:bold}.pass{color:#006400}</style>\n</head>\n<body>\n");
+    let _ = writeln!(s, "<h1>Sortie safety report</h1>\n<p>sortie {} — {} mission(s)</p>", xml(&m.sortie_version), files.len());
+    s.push_str("<table><tr><th>file</th><th>spec hash</th><th>seed</th></tr>\n");
+    for e in &m.specs {
+        let _ = writeln!(s, "<tr><td><code>{}</code></td><td><code>{}</code></td><td>{}</td></tr>", xml(&e.file), xml(&e.spec_hash), e.seed);
+    }
+    s.push_str("</table>\n");
+    for (k, f) in files.iter().enumerate() {
+        let r = f.report;
+        let fails = r.failures().count();
+        let _ = writeln!(s, "<h2><code>{}</code> — {}</h2>", xml(&r.mission), xml(f.path));
+        let _ = writeln!(s, "<p class=\"{}\">{}: {} of {} hold</p>", if fails == 0 { "pass" } else { "fail" }, if fails == 0 { "PASS" } else { "FAIL" }, r.verdicts.len() - fails, r.verdicts.len());
+        s.push_str("<table><tr><th>verdict</th><th>name</th><th>code</th><th>margin</th><th>first violation</th><th>worst</th><th>witness</th><th>line</th><th>message</th></tr>\n");
+        for v in &r.verdicts {
+            let _ = writeln!(
+                s,
+                "<tr><td class=\"{}\">{}</td><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+                if v.holds() { "pass" } else { "fail" },
+                verdict_word(v),
+                xml(&v.name),
+                xml(&v.code),
+                xml(&margin_text(v)),
+                v.first_violation_s.map_or("-".into(), |t| format!("{} s", fmt_num(t))),
+                v.worst_s.map_or("-".into(), |t| format!("{} s", fmt_num(t))),
+                xml(&witness_text(&v.witness)),
+                line_col(v),
+                xml(&v.message)
+            );
+        }
+        s.push_str("</table>\n");
+        if let Some(Some(flight)) = flights.get(k) {
+            s.push_str(&svg_paths(flight, r));
+        }
+    }
+    s.push_str("</body>\n</html>\n");
+    s
+}
+
+fn svg_paths(flight: &sortie_engine::trajectory::Flight, r: &crate::verdict::Report) -> String {
+    let pts = flight.trajectories.iter().flat_map(|t| t.samples.iter().map(|p| [p.x_m, p.y_m]));
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+    for p in pts {
+        x0 = x0.min(p[0]);
+        x1 = x1.max(p[0]);
+        y0 = y0.min(p[1]);
+        y1 = y1.max(p[1]);
+    }
+    if !x0.is_finite() {
+        return String::new();
+    }
+    let span = (x1 - x0).max(y1 - y0).max(1.0);
+    let pad = 0.05 * span;
+    let (w, h) = (x1 - x0 + 2.0 * pad, y1 - y0 + 2.0 * pad);
+    let scale = 480.0 / w.max(h);
+    // SVG y grows downwards: flip.
+    let map = |p: [f64; 2]| ((p[0] - x0 + pad) * scale, (y1 + pad - p[1]) * scale);
+    let colours = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f"];
+    let mut s = format!("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{:.1}\" height=\"{:.1}\" viewBox=\"0 0 {:.1} {:.1}\">\n", w * scale, h * scale, w * scale, h * scale);
+    for (k, tr) in flight.trajectories.iter().enumerate() {
+        let n = tr.samples.len();
+        let stride = n.div_ceil(400).max(1);
+        let mut d = String::new();
+        for (i, p) in tr.samples.iter().enumerate().filter(|(i, _)| i % stride == 0 || *i + 1 == n) {
+            let (x, y) = map([p.x_m, p.y_m]);
+            let _ = write!(d, "{}{x:.1},{y:.1}", if i == 0 { "" } else { " " });
+        }
+        let dash = if tr.kind == sortie_engine::trajectory::EntityKind::Target { " stroke-dasharray=\"4 3\"" } else { "" };
+        let _ = writeln!(s, "<polyline fill=\"none\" stroke=\"{}\" stroke-width=\"1.5\"{dash} points=\"{d}\"><title>{}</title></polyline>", colours[k % colours.len()], xml(&tr.entity));
+    }
+    for v in r.failures() {
+        if let Some(p) = v.witness.as_ref().and_then(|w| w.position_m) {
+            let (x, y) = map(p);
+            let _ = writeln!(s, "<circle cx=\"{x:.1}\" cy=\"{y:.1}\" r=\"5\" fill=\"none\" stroke=\"#b00020\" stroke-width=\"2\"><title>{}</title></circle>", xml(&v.name));
+        }
+    }
+    s.push_str("</svg>\n");
+    s
+}

@@ -175,11 +175,11 @@ impl Context<'_> {
             }
             Signal::Speed(u) => {
                 let tk = self.track(u)?;
-                tk.resample(&tk.speed, &grid)
+                tk.resample(&tk.speed, grid)
             }
             Signal::Heading(u) => {
                 let tk = self.track(u)?;
-                tk.hold(&tk.heading, &grid)
+                tk.hold(&tk.heading, grid)
             }
             Signal::X(u) => self.positions(u, grid)?.0,
             Signal::Y(u) => self.positions(u, grid)?.1,
@@ -187,7 +187,7 @@ impl Context<'_> {
                 let tk = self.track(u)?;
                 let z: Option<Vec<f64>> = tk.z.iter().copied().collect();
                 let z = z.ok_or_else(|| format!("`{u}` has no altitude (a 2-D mission)"))?;
-                tk.resample(&z, &grid)
+                tk.resample(&z, grid)
             }
             Signal::Neg(a) => self.signal(a, grid)?.into_iter().map(|v| -v).collect(),
             Signal::Bin(op, a, b) => {

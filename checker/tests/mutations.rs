@@ -261,3 +261,43 @@ fn normalisation_passes_for_gaussians_and_fails_for_a_degenerate_uniform() {
     assert_eq!(r.verdicts[0].witness.as_ref().unwrap().threat.as_deref(), Some("flat"));
     assert!(!r.all_hold());
 }
+
+#[test]
+fn well_clear_flags_a_head_on_encounter_before_separation_is_lost() {
+    // Head-on at 2 × 40 m/s, 100 m lateral offset: closest 100 m at t = 500 s.
+    let hawk = straight("hawk", [-20_000.0, 0.0], [20_000.0, 0.0], 1000.0, 5.0);
+    let kite = straight("kite", [20_000.0, 100.0], [-20_000.0, 100.0], 1000.0, 5.0);
+    let mut p = plan(vec![vehicle("hawk", [0.0, 0.0], 40.0, vec![]), vehicle("kite", [0.0, 0.0], 40.0, vec![])], vec![]);
+    let wc = WellClear { dmod_m: 1000.0, tau_s: 35.0, hmd_m: 1000.0 };
+    p.checks.push(Check { kind: CheckKind::Separation { vehicles: Selection::All, min_m: Some(50.0), well_clear: Some(wc) }, loc: loc(3) });
+    let r = check_flight(&p, &flight(vec![hawk, kite]), &CheckOptions::default());
+    let sep = r.verdicts.iter().find(|v| v.code == "P0002").unwrap();
+    let wcv = r.verdicts.iter().find(|v| v.code == "P0003").unwrap();
+    assert_eq!(sep.outcome, Outcome::Pass, "{sep:?}");
+    assert!((sep.margin.unwrap() - 50.0).abs() < 1e-9);
+    assert_eq!(wcv.outcome, Outcome::Fail, "{wcv:?}");
+    // Modified tau (dmod² − r²)/(r·v) reaches 35 s when r ≈ 80 m/s · 35 s / 2 + … ≈ 3.1 km out,
+    // i.e. well before the dmod circle (1 km, at ≈ 487.5 s).
+    let first = wcv.first_violation_s.unwrap();
+    assert!(first < 487.5 && first > 440.0, "{first}");
+}
+
+#[test]
+fn the_checker_judges_a_real_engine_flight() {
+    let wp = Waypoint { at_m: [6000.0, 0.0], proximity_m: 200.0, window: Some(Window { start_s: 0.0, end_s: 400.0 }), loc: Some(loc(8)) };
+    let mut p = plan(vec![vehicle("hawk", [0.0, 0.0], 40.0, vec![wp])], vec![gaussian("sam", [3000.0, 3000.0], 800.0)]);
+    p.duration_s = 300.0;
+    p.checks.push(Check { kind: CheckKind::NoIncursion { vehicles: Selection::All }, loc: loc(9) });
+    p.checks.push(Check { kind: CheckKind::Reachability, loc: loc(10) });
+    p.rules.push(rule("arrive", Formula::Eventually { window: Some(Window { start_s: 0.0, end_s: 300.0 }), body: Box::new(cmp(Signal::Dist("hawk".into(), Place::Point([6000.0, 0.0])), CmpOp::Le, 200.0, Unit::Metre)) }, 11));
+    let f = match sortie_engine::fly(&p) {
+        Ok(f) => f,
+        Err(e) => panic!("engine refused the hand-built plan: {e:?}"),
+    };
+    let r = check_flight(&p, &f, &CheckOptions::default());
+    for v in &r.verdicts {
+        assert_ne!(v.outcome, Outcome::Error, "{v:?}");
+    }
+    let text = render_text(&[CheckedFile { path: "hand.mission", spec_hash: "x", report: &r }]);
+    assert!(text.contains("no_incursion(hawk)"), "{text}");
+}

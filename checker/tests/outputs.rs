@@ -7,6 +7,11 @@ use sortie_checker::*;
 use sortie_engine::plan::*;
 
 fn case() -> (Plan, Report) {
+    let (p, r, _) = case_with_flight();
+    (p, r)
+}
+
+fn case_with_flight() -> (Plan, Report, sortie_engine::trajectory::Flight) {
     let wp = Waypoint { at_m: [30_000.0, 0.0], proximity_m: 100.0, window: Some(Window { start_s: 0.0, end_s: 300.0 }), loc: Some(loc(9)) };
     let mut p = plan(vec![vehicle("hawk", [0.0, 0.0], 50.0, vec![wp]), vehicle("kite", [0.0, 0.0], 40.0, vec![])], vec![gaussian("sam", [10_000.0, 0.0], 1000.0)]);
     p.name = "snapshot-case".into();
@@ -21,7 +26,7 @@ fn case() -> (Plan, Report) {
     p.checks.push(Check { kind: CheckKind::Reachability, loc: loc(15) });
     let f = flight(vec![straight("hawk", [0.0, 0.0], [20_000.0, 0.0], 500.0, 10.0), straight("kite", [0.0, 100.0], [0.0, 20_100.0], 500.0, 10.0)]);
     let r = check_flight(&p, &f, &CheckOptions::default());
-    (p, r)
+    (p, r, f)
 }
 
 fn files(r: &Report) -> Vec<CheckedFile<'_>> {
@@ -62,6 +67,14 @@ fn sarif_report() {
 fn markdown_report() {
     let (_, r) = case();
     insta::assert_snapshot!(render_markdown(&files(&r)));
+}
+
+#[test]
+fn html_report_with_inline_svg() {
+    let (_, r, f) = case_with_flight();
+    let s = render_html(&files(&r), &[Some(&f)]);
+    assert!(s.contains("<svg") && s.contains("<circle"));
+    insta::assert_snapshot!(s);
 }
 
 #[test]

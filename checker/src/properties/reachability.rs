@@ -42,7 +42,7 @@ pub fn goals_of(plan: &Plan, v: &Vehicle) -> Vec<Goal> {
     }
     for team in &plan.teams {
         if let TeamKind::Rendezvous(rv) = &team.kind
-            && team.members.iter().any(|m| *m == v.name)
+            && team.members.contains(&v.name)
         {
             goals.push(Goal { label: format!("rendezvous `{}`", team.name), at_m: rv.at_m, proximity_m: rv.proximity_m, start_s: 0.0, end_s: rv.time_s, loc: rv.loc });
         }

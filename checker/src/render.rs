@@ -367,20 +367,6 @@ pub fn render_markdown(files: &[CheckedFile<'_>]) -> String {
     s
 }
 
-#[cfg(test)]
-mod tests {
-    use super::fmt_num;
-    #[test]
-    fn numbers_format_with_four_significant_digits() {
-        assert_eq!(fmt_num(412.5), "412.5");
-        assert_eq!(fmt_num(-0.0042), "-0.0042");
-        assert_eq!(fmt_num(1234.5678), "1235");
-        assert_eq!(fmt_num(2.0), "2");
-        assert_eq!(fmt_num(1e-7), "1.000e-7");
-        assert_eq!(fmt_num(-1e-20), "-1.000e-20");
-    }
-}
-
 /// A self-contained HTML safety report: the Markdown report's content as HTML tables, plus a
 /// small inline SVG of each mission's paths with the failing witnesses marked. `flights[k]` is
 /// the flight of `files[k]` (pass `None` for no picture). Coordinates are printed with one
@@ -465,4 +451,18 @@ fn svg_paths(flight: &sortie_engine::trajectory::Flight, r: &crate::verdict::Rep
     }
     s.push_str("</svg>\n");
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::fmt_num;
+    #[test]
+    fn numbers_format_with_four_significant_digits() {
+        assert_eq!(fmt_num(412.5), "412.5");
+        assert_eq!(fmt_num(-0.0042), "-0.0042");
+        assert_eq!(fmt_num(1234.5678), "1235");
+        assert_eq!(fmt_num(2.0), "2");
+        assert_eq!(fmt_num(1e-7), "1.000e-7");
+        assert_eq!(fmt_num(-1e-20), "-1.000e-20");
+    }
 }

@@ -9,8 +9,9 @@ use sortie_dsl::{Ident, Param, Value};
 
 pub struct Cx<'s> {
     pub diags: Vec<Diagnostic>,
-    #[allow(dead_code)]
     pub src: &'s str,
+    /// Byte offset of the start of each line (for `SourceLoc`s without rescanning the text).
+    line_starts: Vec<usize>,
 }
 
 impl std::fmt::Debug for Cx<'_> {
@@ -60,7 +61,18 @@ pub struct Q {
 
 impl<'s> Cx<'s> {
     pub fn new(src: &'s str) -> Self {
-        Cx { diags: Vec::new(), src }
+        let mut line_starts = vec![0];
+        line_starts.extend(src.match_indices('\n').map(|(i, _)| i + 1));
+        Cx { diags: Vec::new(), src, line_starts }
+    }
+
+    /// 1-based line and column (in characters) of a byte offset.
+    pub fn line_column(&self, offset: usize) -> (usize, usize) {
+        let offset = crate::diagnostic::clamp_to_char_boundary(self.src, offset);
+        let line = self.line_starts.partition_point(|&s| s <= offset).max(1);
+        let start = self.line_starts[line - 1];
+        let col = self.src.get(start..offset).map_or(offset - start, |t| t.chars().count()) + 1;
+        (line, col)
     }
 
     pub fn push(&mut self, d: Diagnostic) {

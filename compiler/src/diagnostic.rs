@@ -118,7 +118,7 @@ pub fn line_column(src: &str, offset: usize) -> (usize, usize) {
     (line, col)
 }
 
-fn clamp_to_char_boundary(src: &str, mut i: usize) -> usize {
+pub(crate) fn clamp_to_char_boundary(src: &str, mut i: usize) -> usize {
     i = i.min(src.len());
     while !src.is_char_boundary(i) {
         i -= 1;
@@ -207,5 +207,9 @@ mod tests {
         let d = Diagnostic::error(Code::Syntax, Span::new(100, 200), "x");
         let _ = render(&[d], "f", "é");
         assert_eq!(line_column("a\nbé c", 5), (2, 3));
+        let cx = crate::cx::Cx::new("a\nbé c\n");
+        for off in 0..9 {
+            assert_eq!(cx.line_column(off), line_column("a\nbé c\n", off), "{off}");
+        }
     }
 }

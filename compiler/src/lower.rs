@@ -335,6 +335,6 @@ pub(crate) fn area_keys(cx: &mut Cx<'_>, v: &Value, what: &str, keys: &[&str]) -
 
 /// 1-based line and column, and the byte range, of a span (for reports downstream).
 pub(crate) fn source_loc(cx: &Cx<'_>, s: sortie_dsl::Span) -> plan::SourceLoc {
-    let (line, column) = crate::line_column(cx.src, s.start as usize);
+    let (line, column) = cx.line_column(s.start as usize);
     plan::SourceLoc { line: line as u32, column: column as u32, start: s.start, end: s.end }
 }

@@ -70,20 +70,7 @@ pub fn dispatch(cli: Cli) -> ExitCode {
 }
 
 /// The built-in demo mission (`specs/demo.mission`), compiled into the binary.
-// Until `specs/demo.mission` is committed this is a stand-in; then:
-// `include_str!("../../../specs/demo.mission")`.
-pub const DEMO_SOURCE: &str = r#"mission "demo" {
-  area x -10 km .. 10 km, y -10 km .. 10 km
-  duration 10 min
-  step 3 s
-  map { fr 0.005 /km^2 }
-  uav hawk {
-    start (0 km, 0 km) heading 0 deg speed 144 km/h
-    speed 72 km/h .. 180 km/h  accel -2 m/s^2 .. 2 m/s^2  turn rate 10 deg/s
-    guidance tps { waypoints [(5 km, 0 km)] }
-  }
-}
-"#;
+pub const DEMO_SOURCE: &str = include_str!("../../../specs/demo.mission");
 /// The file name diagnostics quote for the demo.
 pub const DEMO_NAME: &str = "specs/demo.mission";
 

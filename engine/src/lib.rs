@@ -47,9 +47,12 @@
 
 pub use sortie_plan as plan;
 
+pub mod angle;
 pub mod error;
 pub mod estimation;
+pub mod gradient;
 pub mod noise;
+pub mod point_search;
 pub mod ptem;
 pub mod sim;
 pub mod strategy;

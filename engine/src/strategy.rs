@@ -9,7 +9,9 @@
 
 use crate::error::EngineError;
 use crate::estimation::TargetEstimate;
+use crate::gradient::GradientSearch;
 use crate::plan::{self, Guidance};
+use crate::point_search::PointSearchStrategy;
 use crate::ptem::Ptem;
 use crate::tps::{Mode, WaypointStrategy};
 use crate::vehicle::{Command, State};
@@ -73,9 +75,9 @@ pub fn build(v: &plan::Vehicle) -> Result<Box<dyn Strategy>, EngineError> {
         Guidance::Tps(w) => Ok(Box::new(WaypointStrategy::new(Mode::Tps, w)?)),
         Guidance::Sch(w) => Ok(Box::new(WaypointStrategy::new(Mode::Sch, w)?)),
         Guidance::Sim(w) => Ok(Box::new(WaypointStrategy::new(Mode::Sim, w)?)),
-        Guidance::PointSearch(_)
-        | Guidance::Gradient(_)
-        | Guidance::VirtualTarget(_)
+        Guidance::PointSearch(p) => Ok(Box::new(PointSearchStrategy::new(p))),
+        Guidance::Gradient(g) => Ok(Box::new(GradientSearch::new(g))),
+        Guidance::VirtualTarget(_)
         | Guidance::Standoff(_)
         | Guidance::Cmommt(_) => Err(unsupported()),
     }

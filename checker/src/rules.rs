@@ -270,7 +270,7 @@ pub(crate) fn check_rule_with(plan: &Plan, flight: &Flight, rule: &Rule, cache: 
         let lists: Vec<&[f64]> = tracks.values().map(|t| t.t.as_slice()).collect();
         merge_times(&lists)
     };
-    let t0 = base[0];
+    let Some(&t0) = base.first() else { return err("the flight has no samples".into()) };
     let mut extra = Vec::new();
     let mut windows = Vec::new();
     walk_windows(&rule.formula, &mut windows);

@@ -64,7 +64,8 @@ pub struct SegmentMax {
     pub t_s: f64,
     /// The largest point value found (per m²).
     pub value: f64,
-    /// Certified upper bound of the PTEM over the whole segment (per m²), `>= value`.
+    /// Certified upper bound of the PTEM over the whole segment (per m²): `value + tol` when the
+    /// search converged, the largest open interval's bound when its budget ran out.
     pub upper: f64,
 }
 
@@ -217,11 +218,9 @@ impl<'a> ThreatBounds<'a> {
                 }
             }
         }
-        best.upper = heap.peek().map_or(best.value, |n| n.ub.max(best.value));
-        // Without a remaining node the bound is within tol of the best value.
-        if heap.is_empty() {
-            best.upper = best.value + tol.min(best.upper - best.value).max(0.0);
-        }
+        // Pruned intervals had bounds ≤ (best at the time) + tol ≤ best + tol; open ones their own.
+        let open = heap.peek().map_or(f64::NEG_INFINITY, |n| n.ub);
+        best.upper = open.max(best.value + tol).max(best.value);
         best
     }
 

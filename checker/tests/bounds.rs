@@ -1,0 +1,67 @@
+//! Property tests of the certified PTEM segment bound. Statements:
+//! * forall map m, segment s, point p on s: f(p) <= upper(m, s) (the bound is sound);
+//! * forall m, s: the value branch and bound reports is attained on s and ≤ its bound.
+//!
+//! Run longer with `PROPTEST_CASES=100000 cargo test -p sortie-checker --test bounds`.
+
+use proptest::prelude::*;
+use sortie_checker::threat_bound::ThreatBounds;
+use sortie_engine::plan::*;
+
+fn threat() -> impl Strategy<Value = Threat> {
+    let gauss = (
+        -2000.0..2000.0f64,
+        -2000.0..2000.0f64,
+        50.0..1500.0f64,
+        50.0..1500.0f64,
+        -3.2..3.2f64,
+        prop_oneof![Just(None), (-20.0..20.0f64, -20.0..20.0f64).prop_map(Some)],
+        prop_oneof![Just(None), (100.0..2000.0f64, 50.0..1500.0f64, 50.0..1500.0f64).prop_map(Some)],
+    )
+        .prop_map(|(x, y, sx, sy, rot, vel, key)| {
+            let mean = match vel {
+                None => MeanLaw::Fixed { at_m: [x, y] },
+                Some((vx, vy)) => MeanLaw::Velocity { at_m: [x, y], velocity_mps: [vx, vy] },
+            };
+            let sigma = match key {
+                None => SigmaLaw::Fixed { sigma_m: [sx, sy] },
+                Some((t, sx2, sy2)) => SigmaLaw::Keyframes { keys: vec![Keyframe { t_s: 0.0, value: [sx, sy] }, Keyframe { t_s: t, value: [sx2, sy2] }] },
+            };
+            ThreatKind::Gaussian { mean, sigma, rotation_rad: rot }
+        });
+    let uniform = (-2000.0..2000.0f64, -2000.0..2000.0f64, 10.0..3000.0f64, 10.0..3000.0f64)
+        .prop_map(|(x, y, w, h)| ThreatKind::Uniform { x_min_m: x, x_max_m: x + w, y_min_m: y, y_max_m: y + h });
+    let active = prop_oneof![Just(None), (0.0..500.0f64, 0.0..500.0f64).prop_map(|(a, w)| Some(Window { start_s: a, end_s: a + w }))];
+    (prop_oneof![3 => gauss, 1 => uniform], active).prop_map(|(kind, active)| Threat { name: "t".into(), kind, active })
+}
+
+fn map() -> impl Strategy<Value = ThreatMap> {
+    proptest::collection::vec(threat(), 1..5).prop_map(|threats| ThreatMap { fmax_per_m2: None, fr_per_m2: 2.5e-8, threats, zones: vec![], collision: None })
+}
+
+proptest! {
+    #[test]
+    fn the_segment_bound_dominates_every_point_of_the_segment(
+        m in map(),
+        (ax, ay, bx, by) in (-3000.0..3000.0f64, -3000.0..3000.0f64, -3000.0..3000.0f64, -3000.0..3000.0f64),
+        (t0, dt) in (0.0..800.0f64, 0.1..60.0f64),
+        ws in proptest::collection::vec(0.0..=1.0f64, 16),
+    ) {
+        let tb = ThreatBounds::new(&m);
+        let t1 = t0 + dt;
+        // tol = 0: the search only stops on its budget, so `upper` is the interval bound itself.
+        let r = tb.max_on_segment([ax, ay], [bx, by], t0, t1, 0.0, 64);
+        prop_assert!(r.upper >= r.value);
+        prop_assert!(r.t_s >= t0 && r.t_s <= t1);
+        for w in ws {
+            let t = t0 + w * dt;
+            let p = [ax + w * (bx - ax), ay + w * (by - ay)];
+            let v = tb.value(p, t);
+            prop_assert!(v <= r.upper * (1.0 + 1e-12) + 1e-300, "f = {v} above the bound {} at w = {w}", r.upper);
+        }
+        let at = r.t_s;
+        let w = (at - t0) / (t1 - t0);
+        let v = tb.value([ax + w * (bx - ax), ay + w * (by - ay)], at);
+        prop_assert!((v - r.value).abs() <= 1e-9 * r.value.abs().max(1e-300));
+    }
+}

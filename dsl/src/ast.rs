@@ -21,7 +21,9 @@
 use serde::{Deserialize, Serialize};
 
 /// A byte range `[start, end)` in the source text.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, PartialOrd, Ord, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Hash, Default, PartialOrd, Ord, Serialize, Deserialize,
+)]
 pub struct Span {
     pub start: u32,
     pub end: u32,
@@ -31,12 +33,18 @@ impl Span {
     pub const DUMMY: Span = Span { start: 0, end: 0 };
 
     pub fn new(start: usize, end: usize) -> Span {
-        Span { start: start as u32, end: end as u32 }
+        Span {
+            start: start as u32,
+            end: end as u32,
+        }
     }
 
     /// The smallest span covering both.
     pub fn join(self, other: Span) -> Span {
-        Span { start: self.start.min(other.start), end: self.end.max(other.end) }
+        Span {
+            start: self.start.min(other.start),
+            end: self.end.max(other.end),
+        }
     }
 
     pub fn range(self) -> std::ops::Range<usize> {
@@ -300,15 +308,19 @@ pub enum TeamKind {
     CooperativeTracking,
     /// `rendezvous` (Ch. 9)
     Rendezvous,
-    /// `standoff` ([D] §3.2)
+    /// `standoff` (\[D\] §3.2)
     Standoff,
-    /// `observation` ([D] §4.2, CMOMMT)
+    /// `observation` (\[D\] §4.2, CMOMMT)
     Observation,
 }
 
 impl TeamKind {
-    pub const ALL: [TeamKind; 4] =
-        [TeamKind::CooperativeTracking, TeamKind::Rendezvous, TeamKind::Standoff, TeamKind::Observation];
+    pub const ALL: [TeamKind; 4] = [
+        TeamKind::CooperativeTracking,
+        TeamKind::Rendezvous,
+        TeamKind::Standoff,
+        TeamKind::Observation,
+    ];
 
     pub fn as_str(self) -> &'static str {
         match self {
@@ -503,17 +515,35 @@ pub struct Rule {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum Formula {
     /// `lhs op rhs`
-    Compare { lhs: Expr, op: Spanned<CmpOp>, rhs: Expr, span: Span },
+    Compare {
+        lhs: Expr,
+        op: Spanned<CmpOp>,
+        rhs: Expr,
+        span: Span,
+    },
     Not(Box<Formula>, Span),
     And(Box<Formula>, Box<Formula>, Span),
     Or(Box<Formula>, Box<Formula>, Span),
     Implies(Box<Formula>, Box<Formula>, Span),
     /// `always [a, b] φ` (window optional: the whole flight).
-    Always { window: Option<Window>, body: Box<Formula>, span: Span },
+    Always {
+        window: Option<Window>,
+        body: Box<Formula>,
+        span: Span,
+    },
     /// `eventually [a, b] φ`
-    Eventually { window: Option<Window>, body: Box<Formula>, span: Span },
+    Eventually {
+        window: Option<Window>,
+        body: Box<Formula>,
+        span: Span,
+    },
     /// `φ until [a, b] ψ`
-    Until { lhs: Box<Formula>, window: Option<Window>, rhs: Box<Formula>, span: Span },
+    Until {
+        lhs: Box<Formula>,
+        window: Option<Window>,
+        rhs: Box<Formula>,
+        span: Span,
+    },
 }
 
 impl Formula {
@@ -829,7 +859,12 @@ impl Erase for Formula {
                 body.erase();
                 span.erase();
             }
-            Formula::Until { lhs, window, rhs, span } => {
+            Formula::Until {
+                lhs,
+                window,
+                rhs,
+                span,
+            } => {
                 lhs.erase();
                 window.erase();
                 rhs.erase();

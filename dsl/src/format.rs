@@ -36,7 +36,9 @@ impl std::fmt::Display for FormatError {
                 }
                 Ok(())
             }
-            FormatError::NotPreserved(why) => write!(f, "formatting would not preserve the file: {why}"),
+            FormatError::NotPreserved(why) => {
+                write!(f, "formatting would not preserve the file: {why}")
+            }
         }
     }
 }
@@ -57,9 +59,16 @@ pub fn format_source(src: &str) -> Result<String, FormatError> {
             re.errors.first().map_or("?", |e| e.message.as_str())
         )));
     };
-    let texts = |m: &Mission| m.comments.iter().map(|c| c.text.clone()).collect::<Vec<_>>();
+    let texts = |m: &Mission| {
+        m.comments
+            .iter()
+            .map(|c| c.text.clone())
+            .collect::<Vec<_>>()
+    };
     if texts(&back) != texts(&ast) {
-        return Err(FormatError::NotPreserved("a comment would be lost or reordered".into()));
+        return Err(FormatError::NotPreserved(
+            "a comment would be lost or reordered".into(),
+        ));
     }
     let (mut a, mut b) = (ast, back);
     a.erase_spans();
@@ -68,14 +77,19 @@ pub fn format_source(src: &str) -> Result<String, FormatError> {
     a.comments.clear();
     b.comments.clear();
     if a != b {
-        return Err(FormatError::NotPreserved("the formatted text parses to a different mission".into()));
+        return Err(FormatError::NotPreserved(
+            "the formatted text parses to a different mission".into(),
+        ));
     }
     Ok(out)
 }
 
 /// Print a mission in canonical layout, comments included.
 pub fn format(ast: &Mission) -> String {
-    let mut f = Fmt { lines: vec![], indent: 0 };
+    let mut f = Fmt {
+        lines: vec![],
+        indent: 0,
+    };
     f.mission(ast);
     f.render(&ast.comments)
 }
@@ -100,7 +114,13 @@ struct Fmt {
 
 impl Fmt {
     fn push(&mut self, text: String, anchor: u32) {
-        self.lines.push(Line { indent: self.indent, text, anchor, closing: false, blank_before: false });
+        self.lines.push(Line {
+            indent: self.indent,
+            text,
+            anchor,
+            closing: false,
+            blank_before: false,
+        });
     }
 
     fn close(&mut self, text: &str, span: Span) {
@@ -118,12 +138,19 @@ impl Fmt {
         let mut before: Vec<Vec<&Comment>> = vec![vec![]; n + 1];
         let mut trailing: Vec<Vec<&Comment>> = vec![vec![]; n];
         for c in comments {
-            let trail_to =
-                if c.own_line { None } else { self.lines.iter().rposition(|l| l.anchor < c.span.start) };
+            let trail_to = if c.own_line {
+                None
+            } else {
+                self.lines.iter().rposition(|l| l.anchor < c.span.start)
+            };
             match trail_to {
                 Some(i) => trailing[i].push(c),
                 None => {
-                    let i = self.lines.iter().position(|l| l.anchor >= c.span.end).unwrap_or(n);
+                    let i = self
+                        .lines
+                        .iter()
+                        .position(|l| l.anchor >= c.span.end)
+                        .unwrap_or(n);
                     before[i].push(c);
                 }
             }
@@ -157,7 +184,10 @@ impl Fmt {
     // -------------------------------------------------------------------------------- items
 
     fn mission(&mut self, m: &Mission) {
-        self.push(format!("mission {} {{", string(&m.name.node)), m.name.span.start);
+        self.push(
+            format!("mission {} {{", string(&m.name.node)),
+            m.name.span.start,
+        );
         self.indent += 1;
         let mut prev: Option<&Item> = None;
         for item in &m.items {
@@ -237,18 +267,27 @@ impl Fmt {
                 for e in &u.entries {
                     match e {
                         UavEntry::Param(p) => self.param(p),
-                        UavEntry::Guidance(g) => {
-                            self.block(format!("guidance {}", g.strategy.node.as_str()), &g.params, g.span)
-                        }
+                        UavEntry::Guidance(g) => self.block(
+                            format!("guidance {}", g.strategy.node.as_str()),
+                            &g.params,
+                            g.span,
+                        ),
                     }
                 }
                 self.indent -= 1;
                 self.close("}", u.span);
             }
-            Item::Team(t) => self.block(format!("team {} {}", t.name.node, t.kind.node.as_str()), &t.params, t.span),
+            Item::Team(t) => self.block(
+                format!("team {} {}", t.name.node, t.kind.node.as_str()),
+                &t.params,
+                t.span,
+            ),
             Item::Terrain(t) => self.block("terrain".into(), &t.params, t.span),
             Item::Predict(p) => self.block(format!("predict {}", p.name.node), &p.params, p.span),
-            Item::Rule(r) => self.push(format!("rule {}: {}", r.name.node, formula(&r.formula)), r.span.start),
+            Item::Rule(r) => self.push(
+                format!("rule {}: {}", r.name.node, formula(&r.formula)),
+                r.span.start,
+            ),
             Item::Check(c) => {
                 let mut s = format!("check {}", c.property.node.as_str());
                 match &c.selection {
@@ -290,7 +329,10 @@ impl Fmt {
             LawVar::Speed => "speed",
             LawVar::Heading => "heading",
         };
-        self.push(format!("{var}({}) = {}", l.arg.node, expr(&l.expr)), l.span.start);
+        self.push(
+            format!("{var}({}) = {}", l.arg.node, expr(&l.expr)),
+            l.span.start,
+        );
     }
 
     fn param(&mut self, p: &Param) {
@@ -366,8 +408,14 @@ fn value(v: &Value) -> String {
         Value::Quantity(q) => quantity(q),
         Value::Ident(i) => i.node.clone(),
         Value::Str(s) => string(&s.node),
-        Value::Tuple(items, _) => format!("({})", items.iter().map(value).collect::<Vec<_>>().join(", ")),
-        Value::List(items, _) => format!("[{}]", items.iter().map(value).collect::<Vec<_>>().join(", ")),
+        Value::Tuple(items, _) => format!(
+            "({})",
+            items.iter().map(value).collect::<Vec<_>>().join(", ")
+        ),
+        Value::List(items, _) => format!(
+            "[{}]",
+            items.iter().map(value).collect::<Vec<_>>().join(", ")
+        ),
         Value::Range(a, b, _) => format!("{} .. {}", value(a), value(b)),
         Value::Timed(keys, _) => keys
             .iter()
@@ -410,7 +458,11 @@ fn expr_prec(e: &Expr) -> u8 {
 }
 
 fn expr_paren(e: &Expr, parens: bool) -> String {
-    if parens { format!("({})", expr(e)) } else { expr(e) }
+    if parens {
+        format!("({})", expr(e))
+    } else {
+        expr(e)
+    }
 }
 
 pub(crate) fn expr(e: &Expr) -> String {
@@ -418,10 +470,17 @@ pub(crate) fn expr(e: &Expr) -> String {
         Expr::Number(n) => n.text.clone(),
         Expr::Quantity(q) => quantity(q),
         Expr::Ident(i) => i.node.clone(),
-        Expr::Tuple(items, _) => format!("({})", items.iter().map(expr).collect::<Vec<_>>().join(", ")),
+        Expr::Tuple(items, _) => format!(
+            "({})",
+            items.iter().map(expr).collect::<Vec<_>>().join(", ")
+        ),
         Expr::Neg(inner, _) => format!("-{}", expr_paren(inner, expr_prec(inner) < 3)),
         Expr::Call(name, args, _) => {
-            format!("{}({})", name.node, args.iter().map(expr).collect::<Vec<_>>().join(", "))
+            format!(
+                "{}({})",
+                name.node,
+                args.iter().map(expr).collect::<Vec<_>>().join(", ")
+            )
         }
         Expr::Bin(op, a, b, _) => {
             let p = expr_prec(e);
@@ -430,7 +489,12 @@ pub(crate) fn expr(e: &Expr) -> String {
             } else {
                 (expr_prec(a) < p, expr_prec(b) <= p)
             };
-            format!("{} {} {}", expr_paren(a, lp), op.as_str(), expr_paren(b, rp))
+            format!(
+                "{} {} {}",
+                expr_paren(a, lp),
+                op.as_str(),
+                expr_paren(b, rp)
+            )
         }
     }
 }
@@ -447,7 +511,11 @@ fn formula_prec(f: &Formula) -> u8 {
 }
 
 fn formula_paren(f: &Formula, parens: bool) -> String {
-    if parens { format!("({})", formula(f)) } else { formula(f) }
+    if parens {
+        format!("({})", formula(f))
+    } else {
+        formula(f)
+    }
 }
 
 fn window(w: &Option<Window>) -> String {
@@ -459,24 +527,55 @@ fn window(w: &Option<Window>) -> String {
 
 pub(crate) fn formula(f: &Formula) -> String {
     match f {
-        Formula::Compare { lhs, op, rhs, .. } => format!("{} {} {}", expr(lhs), op.node.as_str(), expr(rhs)),
-        Formula::Not(b, _) => format!("not {}", formula_paren(b, formula_prec(b) < 5)),
-        Formula::Always { window: w, body, .. } => {
-            format!("always{} {}", window(w), formula_paren(body, formula_prec(body) < 5))
+        Formula::Compare { lhs, op, rhs, .. } => {
+            format!("{} {} {}", expr(lhs), op.node.as_str(), expr(rhs))
         }
-        Formula::Eventually { window: w, body, .. } => {
-            format!("eventually{} {}", window(w), formula_paren(body, formula_prec(body) < 5))
+        Formula::Not(b, _) => format!("not {}", formula_paren(b, formula_prec(b) < 5)),
+        Formula::Always {
+            window: w, body, ..
+        } => {
+            format!(
+                "always{} {}",
+                window(w),
+                formula_paren(body, formula_prec(body) < 5)
+            )
+        }
+        Formula::Eventually {
+            window: w, body, ..
+        } => {
+            format!(
+                "eventually{} {}",
+                window(w),
+                formula_paren(body, formula_prec(body) < 5)
+            )
         }
         Formula::Implies(a, b, _) => {
-            format!("{} implies {}", formula_paren(a, formula_prec(a) <= 1), formula_paren(b, formula_prec(b) < 1))
+            format!(
+                "{} implies {}",
+                formula_paren(a, formula_prec(a) <= 1),
+                formula_paren(b, formula_prec(b) < 1)
+            )
         }
         Formula::Or(a, b, _) => {
-            format!("{} or {}", formula_paren(a, formula_prec(a) < 2), formula_paren(b, formula_prec(b) <= 2))
+            format!(
+                "{} or {}",
+                formula_paren(a, formula_prec(a) < 2),
+                formula_paren(b, formula_prec(b) <= 2)
+            )
         }
         Formula::And(a, b, _) => {
-            format!("{} and {}", formula_paren(a, formula_prec(a) < 3), formula_paren(b, formula_prec(b) <= 3))
+            format!(
+                "{} and {}",
+                formula_paren(a, formula_prec(a) < 3),
+                formula_paren(b, formula_prec(b) <= 3)
+            )
         }
-        Formula::Until { lhs, window: w, rhs, .. } => format!(
+        Formula::Until {
+            lhs,
+            window: w,
+            rhs,
+            ..
+        } => format!(
             "{} until{} {}",
             formula_paren(lhs, formula_prec(lhs) <= 4),
             window(w),

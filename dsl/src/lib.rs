@@ -2,7 +2,7 @@
 //!
 //! What it is: the pest grammar (`mission.pest`, documented in `dsl/GRAMMAR.md`), a parser that
 //! turns `.mission` text into a spanned [`ast::Mission`] plus every [`SyntaxError`] it found, and
-//! the canonical formatter ([`format`], [`format_source`]) that `sortie fmt` uses.
+//! the canonical formatter ([`format()`], [`format_source`]) that `sortie fmt` uses.
 //!
 //! What it deliberately is not: it knows nothing about units, names or meaning. A quantity is
 //! number text plus unit text as written; whether `hdc` takes an angle, whether `convoy` exists,
@@ -12,6 +12,21 @@
 //! Guarantees: [`parse`] never panics (random bytes, truncated files, huge numbers, deep nesting:
 //! brackets deeper than [`MAX_NESTING`] and trees deeper than [`MAX_TREE_DEPTH`] are syntax
 //! errors). `parse(format(m)) == m` modulo spans, and `format` is idempotent.
+//!
+//! Public surface: [`parse`] → [`Parsed`] `{ ast: Option<Mission>, errors: Vec<SyntaxError> }`;
+//! [`format()`] (tree → canonical text, comments included); [`format_source`] (text → canonical
+//! text, refusing with [`FormatError`] rather than lose a comment or change the tree); the AST
+//! types re-exported from [`ast`]; [`Mission::erase_spans`] to compare trees modulo layout.
+//!
+//! Decisions a reader of the AST needs (details in `dsl/GRAMMAR.md`):
+//! - blocks hold generic [`Param`]s `key value`; two-word keys (`turn rate`) have one space;
+//! - clauses produce [`Value::With`] (head + sub-params: `start`, `estimator`, `peak`, `disk`,
+//!   waypoints) or [`Value::Params`] (sub-params only: `area`, `grid`, `response`, `sensor`,
+//!   `link`, `collision`, `kd`, `smoothing`, `well-clear`); a clause with a head and no
+//!   sub-params is just its head value;
+//! - a polygon zone's list is the param `vertices`; a circle's are `center` and `radius`;
+//! - `v at t` is [`Value::Timed`] with one or more keys, always (even a single one);
+//! - prefix temporal operators bind tightly: `always φ and ψ` is `(always φ) and ψ`.
 //!
 //! Tests: unit tests next to the code; `dsl/tests/` holds the property tests (round-trip,
 //! idempotence, never-panic; run longer with `PROPTEST_CASES=100000 cargo test -p sortie-dsl`),

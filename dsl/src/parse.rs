@@ -5,10 +5,10 @@ use pest::Parser as _;
 use pest::iterators::Pair;
 
 use crate::ast::{
-    BinOp, Bound, Check, CmpOp, Comment, Expr, Formula, Guidance, Ident, Item, Law, LawVar, Map, MapEntry,
-    Mission, Number, Param, Phase, Predict, Property, Quantity, Selection, Span, Spanned, Str, Strategy,
-    Target, TargetEntry, Team, TeamKind, Terrain, Threat, ThreatKind, Timed, Uav, UavEntry, Value, Window,
-    Zone, ZoneShape,
+    BinOp, Bound, Check, CmpOp, Comment, Expr, Formula, Guidance, Ident, Item, Law, LawVar, Map,
+    MapEntry, Mission, Number, Param, Phase, Predict, Property, Quantity, Selection, Span, Spanned,
+    Str, Strategy, Target, TargetEntry, Team, TeamKind, Terrain, Threat, ThreatKind, Timed, Uav,
+    UavEntry, Value, Window, Zone, ZoneShape,
 };
 use crate::{Parsed, SyntaxError};
 
@@ -48,9 +48,15 @@ pub(crate) fn parse(src: &str) -> Parsed {
     }
     mission.comments = comments;
     if b.errors.is_empty() {
-        Parsed { ast: Some(mission), errors: vec![] }
+        Parsed {
+            ast: Some(mission),
+            errors: vec![],
+        }
     } else {
-        Parsed { ast: None, errors: b.errors }
+        Parsed {
+            ast: None,
+            errors: b.errors,
+        }
     }
 }
 
@@ -64,7 +70,10 @@ fn last_brace_outside(src: &str, comments: &[Comment]) -> Option<usize> {
 }
 
 fn fail(e: SyntaxError) -> Parsed {
-    Parsed { ast: None, errors: vec![e] }
+    Parsed {
+        ast: None,
+        errors: vec![e],
+    }
 }
 
 fn span_of(p: &Pair<'_, Rule>) -> Span {
@@ -109,7 +118,8 @@ fn scan(src: &str) -> (Vec<Comment>, Option<SyntaxError>) {
                 let block = bytes[i + 1] == b'*';
                 if block {
                     i += 2;
-                    while i < bytes.len() && !(bytes[i] == b'*' && bytes.get(i + 1) == Some(&b'/')) {
+                    while i < bytes.len() && !(bytes[i] == b'*' && bytes.get(i + 1) == Some(&b'/'))
+                    {
                         i += 1;
                     }
                     i = (i + 2).min(bytes.len());
@@ -122,7 +132,11 @@ fn scan(src: &str) -> (Vec<Comment>, Option<SyntaxError>) {
                 // Comments are ASCII-delimited, so slicing at these byte offsets is on char
                 // boundaries.
                 let text = src[start..i].trim_end().to_string();
-                comments.push(Comment { text, own_line, span: Span::new(start, i) });
+                comments.push(Comment {
+                    text,
+                    own_line,
+                    span: Span::new(start, i),
+                });
             }
             b'(' | b'[' | b'{' => {
                 depth += 1;
@@ -178,9 +192,7 @@ fn describe(r: Rule) -> Option<&'static str> {
             "a guidance strategy (tps, sch, sim, point-search, gradient, virtual-target, standoff, cmommt)"
         }
         R::team_kind => "a team kind (cooperative-tracking, rendezvous, standoff, observation)",
-        R::property => {
-            "a property (no-incursion, separation, reachability, normalisation, golden)"
-        }
+        R::property => "a property (no-incursion, separation, reachability, normalisation, golden)",
         R::guidance | R::kw_guidance => "`guidance`",
         R::law | R::law_var => "a motion law such as `speed(t) = …`",
         R::phase | R::kw_from => "`from T { … }`",
@@ -203,7 +215,9 @@ fn describe(r: Rule) -> Option<&'static str> {
         R::kw_or => "`or`",
         R::kw_implies => "`implies`",
         R::until_op | R::kw_until => "`until`",
-        R::prefix | R::kw_not | R::kw_always | R::kw_eventually => "`not`, `always` or `eventually`",
+        R::prefix | R::kw_not | R::kw_always | R::kw_eventually => {
+            "`not`, `always` or `eventually`"
+        }
         R::window => "a window `[a, b]`",
         R::selection => "`(all)` or `([a, b])`",
         R::bound => "a bound such as `>= 250 m`",
@@ -214,7 +228,8 @@ fn describe(r: Rule) -> Option<&'static str> {
 }
 
 /// Known unit spellings, for hints.
-pub const UNITS: &str = "m, km, ft, nmi, s, min, h, deg, rad, m/s, km/h, kt, m/s^2, deg/s, /s, /km^2, /m^2, m^2/s";
+pub const UNITS: &str =
+    "m, km, ft, nmi, s, min, h, deg, rad, m/s, km/h, kt, m/s^2, deg/s, /s, /km^2, /m^2, m^2/s";
 
 fn convert_error(src: &str, e: pest::error::Error<Rule>) -> SyntaxError {
     use pest::error::{ErrorVariant, InputLocation};
@@ -223,9 +238,11 @@ fn convert_error(src: &str, e: pest::error::Error<Rule>) -> SyntaxError {
         InputLocation::Span((s, _)) => s,
     };
     let mut expected: Vec<String> = match &e.variant {
-        ErrorVariant::ParsingError { positives, .. } => {
-            positives.iter().filter_map(|r| describe(*r)).map(str::to_string).collect()
-        }
+        ErrorVariant::ParsingError { positives, .. } => positives
+            .iter()
+            .filter_map(|r| describe(*r))
+            .map(str::to_string)
+            .collect(),
         ErrorVariant::CustomError { message } => vec![message.clone()],
     };
     expected.sort();
@@ -237,7 +254,11 @@ fn convert_error(src: &str, e: pest::error::Error<Rule>) -> SyntaxError {
         .find(|(_, c)| c.is_whitespace() || "()[]{},".contains(*c))
         .map(|(i, _)| i)
         .unwrap_or(rest.len());
-    let tok_len = if tok_len == 0 { rest.chars().next().map_or(0, char::len_utf8) } else { tok_len };
+    let tok_len = if tok_len == 0 {
+        rest.chars().next().map_or(0, char::len_utf8)
+    } else {
+        tok_len
+    };
     let mut span = Span::new(pos, pos + tok_len);
     let found = if pos >= src.len() {
         "end of file".to_string()
@@ -246,11 +267,17 @@ fn convert_error(src: &str, e: pest::error::Error<Rule>) -> SyntaxError {
     };
     let before = src[..pos].trim_end();
     // The two tokens before the error, for the "misspelled unit" heuristics.
-    let mut back = before.rsplit(|c: char| c.is_whitespace() || "()[]{},".contains(c)).filter(|w| !w.is_empty());
+    let mut back = before
+        .rsplit(|c: char| c.is_whitespace() || "()[]{},".contains(c))
+        .filter(|w| !w.is_empty());
     let prev_word = back.next().unwrap_or("");
     let prev_prev = back.next().unwrap_or("");
     let is_number = |w: &str| !w.is_empty() && w.parse::<f64>().is_ok();
-    let unitish = |w: &str| w.chars().next().is_some_and(|c| c.is_ascii_alphabetic() || c == '/');
+    let unitish = |w: &str| {
+        w.chars()
+            .next()
+            .is_some_and(|c| c.is_ascii_alphabetic() || c == '/')
+    };
     let line_of = |a: usize, b: usize| !src[a.min(b)..a.max(b)].contains('\n');
     let tok = &src[pos..pos + tok_len];
     let is_value_list = expected.iter().any(|x| x.starts_with("a range")) && expected.len() > 4;
@@ -269,12 +296,20 @@ fn convert_error(src: &str, e: pest::error::Error<Rule>) -> SyntaxError {
     if is_number(prev_word) && line_of(before.len(), pos) && unitish(tok) {
         // `72 kmh`: a number followed by a word that is not a unit.
         message = format!("`{tok}` is not a unit (after {prev_word})");
-        hint = Some(format!("units attach to numbers, e.g. `{prev_word} km/h`; known units: {UNITS}"));
-    } else if is_number(prev_prev) && unitish(prev_word) && line_of(prev_start, pos) && prev_start > 0 {
+        hint = Some(format!(
+            "units attach to numbers, e.g. `{prev_word} km/h`; known units: {UNITS}"
+        ));
+    } else if is_number(prev_prev)
+        && unitish(prev_word)
+        && line_of(prev_start, pos)
+        && prev_start > 0
+    {
         // `speed 72 kmh .. 180 km/h`: the word after the number was taken as the next key.
         message = format!("`{prev_word}` is not a unit (after {prev_prev})");
         span = Span::new(prev_start, before.len());
-        hint = Some(format!("units attach to numbers, e.g. `{prev_prev} km/h`; known units: {UNITS}"));
+        hint = Some(format!(
+            "units attach to numbers, e.g. `{prev_prev} km/h`; known units: {UNITS}"
+        ));
     } else if tok.starts_with('=') && expected.iter().any(|x| x.contains("comparison")) {
         hint = Some("rules compare with `<`, `<=`, `>`, `>=`".into());
     } else if tok.starts_with('"') {
@@ -284,7 +319,12 @@ fn convert_error(src: &str, e: pest::error::Error<Rule>) -> SyntaxError {
     } else if tok.starts_with('}') && is_value_list {
         hint = Some("a key needs a value before the block closes".into());
     }
-    SyntaxError { span, message, expected, hint }
+    SyntaxError {
+        span,
+        message,
+        expected,
+        hint,
+    }
 }
 
 fn join_or(items: &[String]) -> String {
@@ -305,7 +345,11 @@ struct Builder {
 
 impl Builder {
     fn too_deep(&mut self, span: Span) {
-        if self.errors.iter().any(|e| e.message.starts_with("expression nested")) {
+        if self
+            .errors
+            .iter()
+            .any(|e| e.message.starts_with("expression nested"))
+        {
             return;
         }
         self.errors.push(SyntaxError {
@@ -328,7 +372,12 @@ impl Builder {
             }
             items.push(self.item(it));
         }
-        Mission { name, items, comments: vec![], span }
+        Mission {
+            name,
+            items,
+            comments: vec![],
+            span,
+        }
     }
 
     fn string(&mut self, p: Pair<'_, Rule>) -> Str {
@@ -373,7 +422,11 @@ impl Builder {
                         _ => TargetEntry::Param(self.param(e)),
                     })
                     .collect();
-                Item::Target(Target { name, entries, span })
+                Item::Target(Target {
+                    name,
+                    entries,
+                    span,
+                })
             }
             Rule::uav => {
                 let mut inner = p.into_inner().skip(1);
@@ -384,7 +437,11 @@ impl Builder {
                         _ => UavEntry::Param(self.param(e)),
                     })
                     .collect();
-                Item::Uav(Uav { name, entries, span })
+                Item::Uav(Uav {
+                    name,
+                    entries,
+                    span,
+                })
             }
             Rule::team => {
                 let mut inner = p.into_inner().skip(1);
@@ -395,7 +452,12 @@ impl Builder {
                     span_of(&k),
                 );
                 let params = inner.map(|e| self.param(e)).collect();
-                Item::Team(Team { name, kind, params, span })
+                Item::Team(Team {
+                    name,
+                    kind,
+                    params,
+                    span,
+                })
             }
             Rule::terrain => {
                 let params = p.into_inner().skip(1).map(|e| self.param(e)).collect();
@@ -411,15 +473,25 @@ impl Builder {
                 let mut inner = p.into_inner().skip(1);
                 let name = ident_of(&inner.next().expect("name"));
                 let formula = self.formula(inner.next().expect("formula"), 0);
-                Item::Rule(Rule_ { name, formula, span })
+                Item::Rule(Rule_ {
+                    name,
+                    formula,
+                    span,
+                })
             }
             Rule::check => Item::Check(self.check(p)),
             Rule::area_setting => {
                 let mut inner = p.into_inner();
                 let kw = inner.next().expect("area");
                 let subs: Vec<Param> = inner.map(|e| self.sub(e)).collect();
-                let vspan = subs.first().map_or(span, |f| f.span.join(subs.last().unwrap().span));
-                Item::Setting(Param { key: ident_of(&kw), value: Value::Params(subs, vspan), span })
+                let vspan = subs
+                    .first()
+                    .map_or(span, |f| f.span.join(subs.last().unwrap().span));
+                Item::Setting(Param {
+                    key: ident_of(&kw),
+                    value: Value::Params(subs, vspan),
+                    span,
+                })
             }
             _ => Item::Setting(self.param(p)),
         }
@@ -431,11 +503,20 @@ impl Builder {
         let name = ident_of(&inner.next().expect("name"));
         let k = inner.next().expect("kind");
         let kind = Spanned::new(
-            if k.as_str() == "gaussian" { ThreatKind::Gaussian } else { ThreatKind::Uniform },
+            if k.as_str() == "gaussian" {
+                ThreatKind::Gaussian
+            } else {
+                ThreatKind::Uniform
+            },
             span_of(&k),
         );
         let params = inner.map(|e| self.param(e)).collect();
-        Threat { name, kind, params, span }
+        Threat {
+            name,
+            kind,
+            params,
+            span,
+        }
     }
 
     fn zone(&mut self, p: Pair<'_, Rule>) -> Zone {
@@ -461,17 +542,34 @@ impl Builder {
             ZoneShape::Circle
         };
         params.extend(inner.map(|e| self.sub(e)));
-        Zone { name, shape: Spanned::new(shape, span_of(&kw)), params, span }
+        Zone {
+            name,
+            shape: Spanned::new(shape, span_of(&kw)),
+            params,
+            span,
+        }
     }
 
     fn law(&mut self, p: Pair<'_, Rule>) -> Law {
         let span = span_of(&p);
         let mut inner = p.into_inner();
         let v = inner.next().expect("var");
-        let var = Spanned::new(if v.as_str() == "speed" { LawVar::Speed } else { LawVar::Heading }, span_of(&v));
+        let var = Spanned::new(
+            if v.as_str() == "speed" {
+                LawVar::Speed
+            } else {
+                LawVar::Heading
+            },
+            span_of(&v),
+        );
         let arg = ident_of(&inner.next().expect("arg"));
         let expr = self.expr(inner.next().expect("expr"), 0);
-        Law { var, arg, expr, span }
+        Law {
+            var,
+            arg,
+            expr,
+            span,
+        }
     }
 
     fn phase(&mut self, p: Pair<'_, Rule>) -> Phase {
@@ -486,18 +584,34 @@ impl Builder {
         let span = span_of(&p);
         let mut inner = p.into_inner().skip(1);
         let s = inner.next().expect("strategy");
-        let strategy =
-            Spanned::new(Strategy::from_name(s.as_str()).expect("grammar admits only known strategies"), span_of(&s));
+        let strategy = Spanned::new(
+            Strategy::from_name(s.as_str()).expect("grammar admits only known strategies"),
+            span_of(&s),
+        );
         let params = inner.map(|e| self.param(e)).collect();
-        Guidance { strategy, params, span }
+        Guidance {
+            strategy,
+            params,
+            span,
+        }
     }
 
     fn check(&mut self, p: Pair<'_, Rule>) -> Check {
         let span = span_of(&p);
         let mut inner = p.into_inner().skip(1);
         let pr = inner.next().expect("property");
-        let property = Spanned::new(Property::from_name(pr.as_str()).expect("known property"), span_of(&pr));
-        let mut check = Check { property, selection: None, bound: None, path: None, params: vec![], span };
+        let property = Spanned::new(
+            Property::from_name(pr.as_str()).expect("known property"),
+            span_of(&pr),
+        );
+        let mut check = Check {
+            property,
+            selection: None,
+            bound: None,
+            path: None,
+            params: vec![],
+            span,
+        };
         for e in inner {
             match e.as_rule() {
                 Rule::selection => {
@@ -511,15 +625,22 @@ impl Builder {
                             names.push(ident_of(&n));
                         }
                     }
-                    check.selection =
-                        Some(if all { Selection::All(sspan) } else { Selection::Named(names, sspan) });
+                    check.selection = Some(if all {
+                        Selection::All(sspan)
+                    } else {
+                        Selection::Named(names, sspan)
+                    });
                 }
                 Rule::bound => {
                     let bspan = span_of(&e);
                     let mut bi = e.into_inner();
                     let op = self.cmp_op(bi.next().expect("op"));
                     let value = self.value(bi.next().expect("value"));
-                    check.bound = Some(Bound { op, value, span: bspan });
+                    check.bound = Some(Bound {
+                        op,
+                        value,
+                        span: bspan,
+                    });
                 }
                 Rule::string => check.path = Some(self.string(e)),
                 Rule::well_clear => {
@@ -527,8 +648,14 @@ impl Builder {
                     let mut wi = e.into_inner();
                     let kw = wi.next().expect("well-clear");
                     let subs: Vec<Param> = wi.map(|s| self.sub(s)).collect();
-                    let vspan = subs.first().map_or(wspan, |f| f.span.join(subs.last().unwrap().span));
-                    check.params.push(Param { key: ident_of(&kw), value: Value::Params(subs, vspan), span: wspan });
+                    let vspan = subs
+                        .first()
+                        .map_or(wspan, |f| f.span.join(subs.last().unwrap().span));
+                    check.params.push(Param {
+                        key: ident_of(&kw),
+                        value: Value::Params(subs, vspan),
+                        span: wspan,
+                    });
                 }
                 _ => check.params.push(self.sub(e)),
             }
@@ -590,18 +717,26 @@ impl Builder {
         );
         let head = if has_head {
             let h = inner.next().expect("head");
-            Some(if h.as_rule() == Rule::ident || h.as_rule() == Rule::dim_word {
-                Value::Ident(ident_of(&h))
-            } else {
-                self.value(h)
-            })
+            Some(
+                if h.as_rule() == Rule::ident || h.as_rule() == Rule::dim_word {
+                    Value::Ident(ident_of(&h))
+                } else {
+                    self.value(h)
+                },
+            )
         } else {
             None
         };
         let subs: Vec<Param> = inner.map(|e| self.sub(e)).collect();
         let vspan = {
-            let first = head.as_ref().map(Value::span).or(subs.first().map(|s| s.span));
-            let last = subs.last().map(|s| s.span).or(head.as_ref().map(Value::span));
+            let first = head
+                .as_ref()
+                .map(Value::span)
+                .or(subs.first().map(|s| s.span));
+            let last = subs
+                .last()
+                .map(|s| s.span)
+                .or(head.as_ref().map(Value::span));
             match (first, last) {
                 (Some(a), Some(b)) => a.join(b),
                 _ => Span::new(span.end as usize, span.end as usize),
@@ -626,11 +761,18 @@ impl Builder {
         } else {
             self.value(v)
         };
-        Param { key: ident_of(&kw), value, span }
+        Param {
+            key: ident_of(&kw),
+            value,
+            span,
+        }
     }
 
     fn number(&mut self, p: &Pair<'_, Rule>) -> Number {
-        Number { text: p.as_str().to_string(), span: span_of(p) }
+        Number {
+            text: p.as_str().to_string(),
+            span: span_of(p),
+        }
     }
 
     fn quantity(&mut self, p: Pair<'_, Rule>) -> Quantity {
@@ -638,14 +780,20 @@ impl Builder {
         let mut inner = p.into_inner();
         let n = inner.next().expect("number");
         let u = inner.next().expect("unit");
-        Quantity { number: self.number(&n), unit: ident_of(&u), span }
+        Quantity {
+            number: self.number(&n),
+            unit: ident_of(&u),
+            span,
+        }
     }
 
     fn value(&mut self, p: Pair<'_, Rule>) -> Value {
         let span = span_of(&p);
         match p.as_rule() {
             Rule::number | Rule::unsigned => Value::Number(self.number(&p)),
-            Rule::quantity | Rule::quantity_u | Rule::step_count => Value::Quantity(self.quantity(p)),
+            Rule::quantity | Rule::quantity_u | Rule::step_count => {
+                Value::Quantity(self.quantity(p))
+            }
             Rule::ident | Rule::dim_word => Value::Ident(ident_of(&p)),
             Rule::string => Value::Str(self.string(p)),
             Rule::tuple => Value::Tuple(p.into_inner().map(|e| self.value(e)).collect(), span),
@@ -665,9 +813,17 @@ impl Builder {
                 while let Some(kw) = inner.next() {
                     let v = self.value(inner.next().expect("sub value"));
                     let sspan = span_of(&kw).join(v.span());
-                    subs.push(Param { key: ident_of(&kw), value: v, span: sspan });
+                    subs.push(Param {
+                        key: ident_of(&kw),
+                        value: v,
+                        span: sspan,
+                    });
                 }
-                if subs.is_empty() { head } else { Value::With(Box::new(head), subs, span) }
+                if subs.is_empty() {
+                    head
+                } else {
+                    Value::With(Box::new(head), subs, span)
+                }
             }
             Rule::block => Value::Block(p.into_inner().map(|e| self.param(e)).collect(), span),
             r => unreachable!("not a value: {r:?}"),
@@ -689,7 +845,10 @@ impl Builder {
         let span = span_of(&p);
         if depth > MAX_TREE_DEPTH {
             self.too_deep(span);
-            return Expr::Number(Number { text: "0".into(), span });
+            return Expr::Number(Number {
+                text: "0".into(),
+                span,
+            });
         }
         match p.as_rule() {
             Rule::expr | Rule::product => {
@@ -716,10 +875,17 @@ impl Builder {
             }
             Rule::unary => {
                 let parts: Vec<Pair<'_, Rule>> = p.into_inner().collect();
-                let negs: Vec<Span> = parts.iter().filter(|x| x.as_rule() == Rule::neg).map(span_of).collect();
+                let negs: Vec<Span> = parts
+                    .iter()
+                    .filter(|x| x.as_rule() == Rule::neg)
+                    .map(span_of)
+                    .collect();
                 if depth + negs.len() > MAX_TREE_DEPTH {
                     self.too_deep(span);
-                    return Expr::Number(Number { text: "0".into(), span });
+                    return Expr::Number(Number {
+                        text: "0".into(),
+                        span,
+                    });
                 }
                 let last = parts.into_iter().last().expect("power");
                 let mut e = self.expr(last, depth + negs.len() + 1);
@@ -741,8 +907,13 @@ impl Builder {
                 }
             }
             Rule::paren => {
-                let mut items: Vec<Expr> = p.into_inner().map(|e| self.expr(e, depth + 1)).collect();
-                if items.len() == 1 { items.pop().expect("one") } else { Expr::Tuple(items, span) }
+                let mut items: Vec<Expr> =
+                    p.into_inner().map(|e| self.expr(e, depth + 1)).collect();
+                if items.len() == 1 {
+                    items.pop().expect("one")
+                } else {
+                    Expr::Tuple(items, span)
+                }
             }
             Rule::call => {
                 let mut inner = p.into_inner();
@@ -770,9 +941,15 @@ impl Builder {
     fn formula(&mut self, p: Pair<'_, Rule>, depth: usize) -> Formula {
         let span = span_of(&p);
         let dummy = |span| Formula::Compare {
-            lhs: Expr::Number(Number { text: "0".into(), span }),
+            lhs: Expr::Number(Number {
+                text: "0".into(),
+                span,
+            }),
             op: Spanned::new(CmpOp::Lt, span),
-            rhs: Expr::Number(Number { text: "0".into(), span }),
+            rhs: Expr::Number(Number {
+                text: "0".into(),
+                span,
+            }),
             span,
         };
         if depth > MAX_TREE_DEPTH {
@@ -827,7 +1004,11 @@ impl Builder {
                 let mut windows = vec![];
                 for x in p.into_inner() {
                     if x.as_rule() == Rule::until_op {
-                        windows.push(x.into_inner().find(|w| w.as_rule() == Rule::window).map(|w| self.window(w)));
+                        windows.push(
+                            x.into_inner()
+                                .find(|w| w.as_rule() == Rule::window)
+                                .map(|w| self.window(w)),
+                        );
                     } else {
                         operands.push(self.formula(x, depth + 1));
                     }
@@ -840,7 +1021,12 @@ impl Builder {
                 while let Some(lhs) = operands.pop() {
                     let window = windows.pop().flatten();
                     let s = lhs.span().join(acc.span());
-                    acc = Formula::Until { lhs: Box::new(lhs), window, rhs: Box::new(acc), span: s };
+                    acc = Formula::Until {
+                        lhs: Box::new(lhs),
+                        window,
+                        rhs: Box::new(acc),
+                        span: s,
+                    };
                 }
                 acc
             }
@@ -862,8 +1048,16 @@ impl Builder {
                     let window = pi.next().map(|w| self.window(w));
                     body = match kw.as_rule() {
                         Rule::kw_not => Formula::Not(Box::new(body), s),
-                        Rule::kw_always => Formula::Always { window, body: Box::new(body), span: s },
-                        _ => Formula::Eventually { window, body: Box::new(body), span: s },
+                        Rule::kw_always => Formula::Always {
+                            window,
+                            body: Box::new(body),
+                            span: s,
+                        },
+                        _ => Formula::Eventually {
+                            window,
+                            body: Box::new(body),
+                            span: s,
+                        },
                     };
                 }
                 body

@@ -30,12 +30,16 @@ fn wrap(body: &str) -> String {
 
 #[test]
 fn misspelled_unit() {
-    insta::assert_snapshot!(render(&wrap("  uav hawk {\n    speed 72 kmh .. 180 km/h\n  }")));
+    insta::assert_snapshot!(render(&wrap(
+        "  uav hawk {\n    speed 72 kmh .. 180 km/h\n  }"
+    )));
 }
 
 #[test]
 fn missing_closing_brace() {
-    insta::assert_snapshot!(render("mission \"m\" {\n  uav hawk {\n    turn rate 10 deg/s\n"));
+    insta::assert_snapshot!(render(
+        "mission \"m\" {\n  uav hawk {\n    turn rate 10 deg/s\n"
+    ));
 }
 
 #[test]
@@ -50,7 +54,9 @@ fn unknown_strategy() {
 
 #[test]
 fn unknown_threat_kind() {
-    insta::assert_snapshot!(render(&wrap("  map {\n    threat a gausian { mean (0 km, 0 km) }\n  }")));
+    insta::assert_snapshot!(render(&wrap(
+        "  map {\n    threat a gausian { mean (0 km, 0 km) }\n  }"
+    )));
 }
 
 #[test]
@@ -70,7 +76,11 @@ fn misspelled_header() {
 
 #[test]
 fn deep_brackets_are_an_error_not_a_crash() {
-    let src = wrap(&format!("  rule r: {}x(a){} < 1", "(".repeat(100_000), ")".repeat(100_000)));
+    let src = wrap(&format!(
+        "  rule r: {}x(a){} < 1",
+        "(".repeat(100_000),
+        ")".repeat(100_000)
+    ));
     insta::assert_snapshot!(render(&src));
 }
 
@@ -83,7 +93,10 @@ fn long_chains_do_not_overflow() {
     assert!(!parse(&nots).errors.is_empty());
     let sum = wrap(&format!("  rule r: x(a){} < 1", " + 1".repeat(50_000)));
     assert!(!parse(&sum).errors.is_empty());
-    let ands = wrap(&format!("  rule r: x(a) < 1{}", " and x(a) < 1".repeat(20_000)));
+    let ands = wrap(&format!(
+        "  rule r: x(a) < 1{}",
+        " and x(a) < 1".repeat(20_000)
+    ));
     assert!(!parse(&ands).errors.is_empty());
     // Within the cap they parse.
     let ok = wrap(&format!("  rule r: {}x(a) < 1", "-".repeat(50)));
@@ -96,8 +109,12 @@ fn huge_numbers_parse_as_text() {
     let p = parse(&src);
     assert!(p.errors.is_empty());
     let m = p.ast.unwrap();
-    let sortie_dsl::Item::Setting(s) = &m.items[0] else { panic!() };
-    let sortie_dsl::Value::Number(n) = &s.value else { panic!() };
+    let sortie_dsl::Item::Setting(s) = &m.items[0] else {
+        panic!()
+    };
+    let sortie_dsl::Value::Number(n) = &s.value else {
+        panic!()
+    };
     assert_eq!(n.text.len(), 10_000);
     assert!(n.value().is_infinite());
 }
@@ -107,7 +124,9 @@ fn spans_are_byte_offsets() {
     // A multi-byte character before the item: spans count bytes, as pest does.
     let src = "// é\nmission \"m\" {\n  seed 7\n}\n";
     let m = parse(src).ast.unwrap();
-    let sortie_dsl::Item::Setting(s) = &m.items[0] else { panic!() };
+    let sortie_dsl::Item::Setting(s) = &m.items[0] else {
+        panic!()
+    };
     assert_eq!(&src[s.span.range()], "seed 7");
     assert_eq!(&src[s.key.span.range()], "seed");
 }

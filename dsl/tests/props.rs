@@ -12,9 +12,10 @@
 use proptest::prelude::*;
 use proptest::strategy::Strategy;
 use sortie_dsl::{
-    BinOp, Bound, Check, CmpOp, Expr, Formula, Guidance, Ident, Item, Law, LawVar, Map, MapEntry, Mission, Number,
-    Param, Phase, Predict, Property, Quantity, Rule, Selection, Span, Spanned, Target, TargetEntry, Team, TeamKind,
-    Terrain, Threat, ThreatKind, Timed, Uav, UavEntry, Value, Window, Zone, ZoneShape, format, format_source, parse,
+    BinOp, Bound, Check, CmpOp, Expr, Formula, Guidance, Ident, Item, Law, LawVar, Map, MapEntry,
+    Mission, Number, Param, Phase, Predict, Property, Quantity, Rule, Selection, Span, Spanned,
+    Target, TargetEntry, Team, TeamKind, Terrain, Threat, ThreatKind, Timed, Uav, UavEntry, Value,
+    Window, Zone, ZoneShape, format, format_source, parse,
 };
 
 // ------------------------------------------------------------------------------------------------
@@ -43,8 +44,8 @@ fn signed_text() -> impl Strategy<Value = String> {
 
 fn unit() -> impl Strategy<Value = String> {
     prop::sample::select(vec![
-        "m", "km", "ft", "nmi", "s", "min", "h", "deg", "rad", "m/s", "km/h", "kt", "m/s^2", "/km^2", "/m^2",
-        "deg/s", "/s", "m^2/s",
+        "m", "km", "ft", "nmi", "s", "min", "h", "deg", "rad", "m/s", "km/h", "kt", "m/s^2",
+        "/km^2", "/m^2", "deg/s", "/s", "m^2/s",
     ])
     .prop_map(str::to_string)
 }
@@ -54,21 +55,34 @@ fn number(text: impl Strategy<Value = String>) -> impl Strategy<Value = Number> 
 }
 
 fn quantity(text: impl Strategy<Value = String>) -> impl Strategy<Value = Quantity> {
-    (number(text), unit()).prop_map(|(number, u)| Quantity { number, unit: id(&u), span: D })
+    (number(text), unit()).prop_map(|(number, u)| Quantity {
+        number,
+        unit: id(&u),
+        span: D,
+    })
 }
 
 /// A value-context scalar: number or quantity, sign included in the text.
 fn scalar() -> BoxedStrategy<Value> {
-    prop_oneof![number(signed_text()).prop_map(Value::Number), quantity(signed_text()).prop_map(Value::Quantity)]
-        .boxed()
+    prop_oneof![
+        number(signed_text()).prop_map(Value::Number),
+        quantity(signed_text()).prop_map(Value::Quantity)
+    ]
+    .boxed()
 }
 
 fn name() -> impl Strategy<Value = String> {
-    prop::sample::select(vec!["hawk", "convoy", "kite", "a1", "x_2", "point-b", "t", "fr", "A2"]).prop_map(str::to_string)
+    prop::sample::select(vec![
+        "hawk", "convoy", "kite", "a1", "x_2", "point-b", "t", "fr", "A2",
+    ])
+    .prop_map(str::to_string)
 }
 
 fn word() -> impl Strategy<Value = Value> {
-    prop_oneof![name().prop_map(|n| Value::Ident(id(&n))), Just(Value::Ident(id("1d")))]
+    prop_oneof![
+        name().prop_map(|n| Value::Ident(id(&n))),
+        Just(Value::Ident(id("1d")))
+    ]
 }
 
 fn string() -> impl Strategy<Value = Value> {
@@ -76,32 +90,59 @@ fn string() -> impl Strategy<Value = Value> {
 }
 
 fn tuple() -> BoxedStrategy<Value> {
-    prop::collection::vec(scalar(), 1..4).prop_map(|v| Value::Tuple(v, D)).boxed()
+    prop::collection::vec(scalar(), 1..4)
+        .prop_map(|v| Value::Tuple(v, D))
+        .boxed()
 }
 
 fn range() -> BoxedStrategy<Value> {
-    (scalar(), scalar()).prop_map(|(a, b)| Value::Range(Box::new(a), Box::new(b), D)).boxed()
+    (scalar(), scalar())
+        .prop_map(|(a, b)| Value::Range(Box::new(a), Box::new(b), D))
+        .boxed()
 }
 
 fn timed() -> BoxedStrategy<Timed> {
-    (prop_oneof![tuple(), scalar()], scalar()).prop_map(|(value, at)| Timed { value, at, span: D }).boxed()
+    (prop_oneof![tuple(), scalar()], scalar())
+        .prop_map(|(value, at)| Timed { value, at, span: D })
+        .boxed()
 }
 
 fn sub(key: &'static str, v: BoxedStrategy<Value>) -> BoxedStrategy<Param> {
-    v.prop_map(move |value| Param { key: id(key), value, span: D }).boxed()
+    v.prop_map(move |value| Param {
+        key: id(key),
+        value,
+        span: D,
+    })
+    .boxed()
 }
 
 fn waypoint() -> BoxedStrategy<Value> {
-    (tuple(), proptest::option::of(scalar()), proptest::option::of(range()))
+    (
+        tuple(),
+        proptest::option::of(scalar()),
+        proptest::option::of(range()),
+    )
         .prop_map(|(head, within, between)| {
             let mut subs = vec![];
             if let Some(w) = within {
-                subs.push(Param { key: id("within"), value: w, span: D });
+                subs.push(Param {
+                    key: id("within"),
+                    value: w,
+                    span: D,
+                });
             }
             if let Some(b) = between {
-                subs.push(Param { key: id("between"), value: b, span: D });
+                subs.push(Param {
+                    key: id("between"),
+                    value: b,
+                    span: D,
+                });
             }
-            if subs.is_empty() { head } else { Value::With(Box::new(head), subs, D) }
+            if subs.is_empty() {
+                head
+            } else {
+                Value::With(Box::new(head), subs, D)
+            }
         })
         .boxed()
 }
@@ -115,7 +156,9 @@ fn list() -> BoxedStrategy<Value> {
         string(),
         word(),
     ];
-    prop::collection::vec(item, 0..5).prop_map(|v| Value::List(v, D)).boxed()
+    prop::collection::vec(item, 0..5)
+        .prop_map(|v| Value::List(v, D))
+        .boxed()
 }
 
 /// A generic value (what `key value` accepts), `depth` bounding nested blocks.
@@ -140,41 +183,96 @@ fn value(depth: u32) -> BoxedStrategy<Value> {
 /// Generic keys that are not clause keywords, reserved words, or first words of two-word keys.
 fn key() -> impl Strategy<Value = String> {
     prop::sample::select(vec![
-        "track", "proximity", "hdc", "mean", "sigma", "velocity", "members", "cruise", "goal", "mode",
-        "vthres", "ks", "foo-bar", "turn rate", "heading points", "formation angle", "predictive range", "at",
+        "track",
+        "proximity",
+        "hdc",
+        "mean",
+        "sigma",
+        "velocity",
+        "members",
+        "cruise",
+        "goal",
+        "mode",
+        "vthres",
+        "ks",
+        "foo-bar",
+        "turn rate",
+        "heading points",
+        "formation angle",
+        "predictive range",
+        "at",
     ])
     .prop_map(str::to_string)
 }
 
 fn generic_param(depth: u32) -> BoxedStrategy<Param> {
-    (key(), value(depth)).prop_map(|(k, value)| Param { key: id(&k), value, span: D }).boxed()
+    (key(), value(depth))
+        .prop_map(|(k, value)| Param {
+            key: id(&k),
+            value,
+            span: D,
+        })
+        .boxed()
 }
 
 /// The fixed-shape clauses, with random values in their slots.
 fn clause() -> BoxedStrategy<Param> {
     let params = |key: &'static str, subs: Vec<BoxedStrategy<Param>>| {
-        subs.prop_map(move |s| Param { key: id(key), value: Value::Params(s, D), span: D }).boxed()
+        subs.prop_map(move |s| Param {
+            key: id(key),
+            value: Value::Params(s, D),
+            span: D,
+        })
+        .boxed()
     };
     prop_oneof![
         (tuple(), scalar(), scalar()).prop_map(|(p, h, s)| Param {
             key: id("start"),
             value: Value::With(
                 Box::new(p),
-                vec![Param { key: id("bearing"), value: h, span: D }, Param { key: id("speed"), value: s, span: D }],
+                vec![
+                    Param {
+                        key: id("bearing"),
+                        value: h,
+                        span: D
+                    },
+                    Param {
+                        key: id("speed"),
+                        value: s,
+                        span: D
+                    }
+                ],
                 D
             ),
             span: D
         }),
-        params("response", vec![sub("heading", scalar()), sub("speed", scalar())]),
-        params("sensor", vec![sub("range", scalar()), sub("noise", scalar())]),
+        params(
+            "response",
+            vec![sub("heading", scalar()), sub("speed", scalar())]
+        ),
+        params(
+            "sensor",
+            vec![sub("range", scalar()), sub("noise", scalar())]
+        ),
         params("link", vec![sub("range", scalar())]),
         scalar().prop_map(|w| Param {
             key: id("estimator"),
-            value: Value::With(Box::new(Value::Ident(id("position"))), vec![Param { key: id("window"), value: w, span: D }], D),
+            value: Value::With(
+                Box::new(Value::Ident(id("position"))),
+                vec![Param {
+                    key: id("window"),
+                    value: w,
+                    span: D
+                }],
+                D
+            ),
             span: D
         }),
         params("kd", vec![sub("towards", scalar()), sub("away", scalar())]),
-        params("grid", vec![sub("x", range()), sub("y", range()), sub("z", range())]),
+        params(
+            "grid",
+            vec![sub("x", range()), sub("y", range()), sub("z", range())]
+        ),
     ]
     .boxed()
 }
@@ -190,12 +288,27 @@ fn expr() -> BoxedStrategy<Expr> {
         name().prop_map(|n| Expr::Ident(id(&n))),
     ];
     leaf.prop_recursive(5, 40, 3, |inner| {
-        let op = prop::sample::select(vec![BinOp::Add, BinOp::Sub, BinOp::Mul, BinOp::Div, BinOp::Pow]);
+        let op = prop::sample::select(vec![
+            BinOp::Add,
+            BinOp::Sub,
+            BinOp::Mul,
+            BinOp::Div,
+            BinOp::Pow,
+        ]);
         let fname = prop::sample::select(vec!["sin", "min", "clamp", "dist", "ptem"]);
         prop_oneof![
             inner.clone().prop_map(|e| Expr::Neg(Box::new(e), D)),
-            (op, inner.clone(), inner.clone()).prop_map(|(o, a, b)| Expr::Bin(o, Box::new(a), Box::new(b), D)),
-            (fname, prop::collection::vec(inner.clone(), 0..3)).prop_map(|(f, a)| Expr::Call(id(f), a, D)),
+            (op, inner.clone(), inner.clone()).prop_map(|(o, a, b)| Expr::Bin(
+                o,
+                Box::new(a),
+                Box::new(b),
+                D
+            )),
+            (fname, prop::collection::vec(inner.clone(), 0..3)).prop_map(|(f, a)| Expr::Call(
+                id(f),
+                a,
+                D
+            )),
             prop::collection::vec(inner, 2..3).prop_map(|v| Expr::Tuple(v, D)),
         ]
     })
@@ -203,21 +316,38 @@ fn expr() -> BoxedStrategy<Expr> {
 }
 
 fn window() -> BoxedStrategy<Option<Window>> {
-    proptest::option::of((scalar(), scalar()).prop_map(|(start, end)| Window { start, end, span: D })).boxed()
+    proptest::option::of((scalar(), scalar()).prop_map(|(start, end)| Window {
+        start,
+        end,
+        span: D,
+    }))
+    .boxed()
 }
 
 fn formula() -> BoxedStrategy<Formula> {
     let cmp = prop::sample::select(vec![CmpOp::Lt, CmpOp::Le, CmpOp::Gt, CmpOp::Ge]);
-    let leaf = (expr(), cmp, expr())
-        .prop_map(|(lhs, op, rhs)| Formula::Compare { lhs, op: Spanned::new(op, D), rhs, span: D });
+    let leaf = (expr(), cmp, expr()).prop_map(|(lhs, op, rhs)| Formula::Compare {
+        lhs,
+        op: Spanned::new(op, D),
+        rhs,
+        span: D,
+    });
     leaf.prop_recursive(4, 24, 2, |f| {
         prop_oneof![
             f.clone().prop_map(|b| Formula::Not(Box::new(b), D)),
             (f.clone(), f.clone()).prop_map(|(a, b)| Formula::And(Box::new(a), Box::new(b), D)),
             (f.clone(), f.clone()).prop_map(|(a, b)| Formula::Or(Box::new(a), Box::new(b), D)),
             (f.clone(), f.clone()).prop_map(|(a, b)| Formula::Implies(Box::new(a), Box::new(b), D)),
-            (window(), f.clone()).prop_map(|(window, b)| Formula::Always { window, body: Box::new(b), span: D }),
-            (window(), f.clone()).prop_map(|(window, b)| Formula::Eventually { window, body: Box::new(b), span: D }),
+            (window(), f.clone()).prop_map(|(window, b)| Formula::Always {
+                window,
+                body: Box::new(b),
+                span: D
+            }),
+            (window(), f.clone()).prop_map(|(window, b)| Formula::Eventually {
+                window,
+                body: Box::new(b),
+                span: D
+            }),
             (f.clone(), window(), f).prop_map(|(a, window, b)| Formula::Until {
                 lhs: Box::new(a),
                 window,
@@ -230,8 +360,16 @@ fn formula() -> BoxedStrategy<Formula> {
 }
 
 fn law() -> BoxedStrategy<Law> {
-    (prop::sample::select(vec![LawVar::Speed, LawVar::Heading]), expr())
-        .prop_map(|(v, e)| Law { var: Spanned::new(v, D), arg: id("t"), expr: e, span: D })
+    (
+        prop::sample::select(vec![LawVar::Speed, LawVar::Heading]),
+        expr(),
+    )
+        .prop_map(|(v, e)| Law {
+            var: Spanned::new(v, D),
+            arg: id("t"),
+            expr: e,
+            span: D,
+        })
         .boxed()
 }
 
@@ -241,24 +379,70 @@ fn item() -> BoxedStrategy<Item> {
         (range(), range()).prop_map(|(x, y)| Param {
             key: id("area"),
             value: Value::Params(
-                vec![Param { key: id("x"), value: x, span: D }, Param { key: id("y"), value: y, span: D }],
+                vec![
+                    Param {
+                        key: id("x"),
+                        value: x,
+                        span: D
+                    },
+                    Param {
+                        key: id("y"),
+                        value: y,
+                        span: D
+                    }
+                ],
                 D
             ),
             span: D
         }),
     ];
-    let threat = (name(), prop::sample::select(vec![ThreatKind::Gaussian, ThreatKind::Uniform]), prop::collection::vec(param(), 0..4))
-        .prop_map(|(n, k, params)| MapEntry::Threat(Threat { name: id(&n), kind: Spanned::new(k, D), params, span: D }));
+    let threat = (
+        name(),
+        prop::sample::select(vec![ThreatKind::Gaussian, ThreatKind::Uniform]),
+        prop::collection::vec(param(), 0..4),
+    )
+        .prop_map(|(n, k, params)| {
+            MapEntry::Threat(Threat {
+                name: id(&n),
+                kind: Spanned::new(k, D),
+                params,
+                span: D,
+            })
+        });
     let zone = prop_oneof![
         (name(), list(), proptest::option::of(range())).prop_map(|(n, l, a)| {
-            let mut params = vec![Param { key: id("vertices"), value: l, span: D }];
-            params.extend(a.map(|a| Param { key: id("active"), value: a, span: D }));
-            MapEntry::Zone(Zone { name: id(&n), shape: Spanned::new(ZoneShape::Polygon, D), params, span: D })
+            let mut params = vec![Param {
+                key: id("vertices"),
+                value: l,
+                span: D,
+            }];
+            params.extend(a.map(|a| Param {
+                key: id("active"),
+                value: a,
+                span: D,
+            }));
+            MapEntry::Zone(Zone {
+                name: id(&n),
+                shape: Spanned::new(ZoneShape::Polygon, D),
+                params,
+                span: D,
+            })
         }),
         (name(), tuple(), scalar()).prop_map(|(n, c, r)| MapEntry::Zone(Zone {
             name: id(&n),
             shape: Spanned::new(ZoneShape::Circle, D),
-            params: vec![Param { key: id("center"), value: c, span: D }, Param { key: id("radius"), value: r, span: D }],
+            params: vec![
+                Param {
+                    key: id("center"),
+                    value: c,
+                    span: D
+                },
+                Param {
+                    key: id("radius"),
+                    value: r,
+                    span: D
+                }
+            ],
             span: D
         })),
     ];
@@ -266,7 +450,13 @@ fn item() -> BoxedStrategy<Item> {
     let target_entry = prop_oneof![
         param().prop_map(TargetEntry::Param),
         law().prop_map(TargetEntry::Law),
-        (scalar(), prop::collection::vec(law(), 0..3)).prop_map(|(from, laws)| TargetEntry::Phase(Phase { from, laws, span: D })),
+        (scalar(), prop::collection::vec(law(), 0..3)).prop_map(|(from, laws)| TargetEntry::Phase(
+            Phase {
+                from,
+                laws,
+                span: D
+            }
+        )),
     ];
     let strategy = prop::sample::select(sortie_dsl::Strategy::ALL.to_vec());
     let uav_entry = prop_oneof![
@@ -276,11 +466,25 @@ fn item() -> BoxedStrategy<Item> {
     ];
     let selection = proptest::option::of(prop_oneof![
         Just(Selection::All(D)),
-        prop::collection::vec(name().prop_map(|n| id(&n)), 0..3).prop_map(|v| Selection::Named(v, D)),
+        prop::collection::vec(name().prop_map(|n| id(&n)), 0..3)
+            .prop_map(|v| Selection::Named(v, D)),
     ]);
-    let bound = proptest::option::of((prop::sample::select(vec![CmpOp::Ge, CmpOp::Lt]), scalar())
-        .prop_map(|(op, value)| Bound { op: Spanned::new(op, D), value, span: D }));
-    let check = (prop::sample::select(Property::ALL.to_vec()), selection, bound, proptest::option::of(string()), proptest::option::of(scalar()))
+    let bound = proptest::option::of(
+        (prop::sample::select(vec![CmpOp::Ge, CmpOp::Lt]), scalar()).prop_map(|(op, value)| {
+            Bound {
+                op: Spanned::new(op, D),
+                value,
+                span: D,
+            }
+        }),
+    );
+    let check = (
+        prop::sample::select(Property::ALL.to_vec()),
+        selection,
+        bound,
+        proptest::option::of(string()),
+        proptest::option::of(scalar()),
+    )
         .prop_map(|(p, selection, bound, path, within)| {
             Item::Check(Check {
                 property: Spanned::new(p, D),
@@ -290,29 +494,70 @@ fn item() -> BoxedStrategy<Item> {
                     Value::Str(s) => s,
                     _ => unreachable!(),
                 }),
-                params: within.map(|w| Param { key: id("within"), value: w, span: D }).into_iter().collect(),
+                params: within
+                    .map(|w| Param {
+                        key: id("within"),
+                        value: w,
+                        span: D,
+                    })
+                    .into_iter()
+                    .collect(),
                 span: D,
             })
         });
     prop_oneof![
         setting.prop_map(Item::Setting),
-        prop::collection::vec(map_entry, 0..4).prop_map(|entries| Item::Map(Map { entries, span: D })),
-        (name(), prop::collection::vec(target_entry, 0..4))
-            .prop_map(|(n, entries)| Item::Target(Target { name: id(&n), entries, span: D })),
-        (name(), prop::collection::vec(uav_entry, 0..5)).prop_map(|(n, entries)| Item::Uav(Uav { name: id(&n), entries, span: D })),
-        (name(), prop::sample::select(TeamKind::ALL.to_vec()), prop::collection::vec(param(), 0..3))
-            .prop_map(|(n, k, params)| Item::Team(Team { name: id(&n), kind: Spanned::new(k, D), params, span: D })),
-        prop::collection::vec(param(), 0..3).prop_map(|params| Item::Terrain(Terrain { params, span: D })),
-        (name(), prop::collection::vec(param(), 0..3)).prop_map(|(n, params)| Item::Predict(Predict { name: id(&n), params, span: D })),
-        (name(), formula()).prop_map(|(n, formula)| Item::Rule(Rule { name: id(&n), formula, span: D })),
+        prop::collection::vec(map_entry, 0..4)
+            .prop_map(|entries| Item::Map(Map { entries, span: D })),
+        (name(), prop::collection::vec(target_entry, 0..4)).prop_map(|(n, entries)| Item::Target(
+            Target {
+                name: id(&n),
+                entries,
+                span: D
+            }
+        )),
+        (name(), prop::collection::vec(uav_entry, 0..5)).prop_map(|(n, entries)| Item::Uav(Uav {
+            name: id(&n),
+            entries,
+            span: D
+        })),
+        (
+            name(),
+            prop::sample::select(TeamKind::ALL.to_vec()),
+            prop::collection::vec(param(), 0..3)
+        )
+            .prop_map(|(n, k, params)| Item::Team(Team {
+                name: id(&n),
+                kind: Spanned::new(k, D),
+                params,
+                span: D
+            })),
+        prop::collection::vec(param(), 0..3)
+            .prop_map(|params| Item::Terrain(Terrain { params, span: D })),
+        (name(), prop::collection::vec(param(), 0..3)).prop_map(|(n, params)| Item::Predict(
+            Predict {
+                name: id(&n),
+                params,
+                span: D
+            }
+        )),
+        (name(), formula()).prop_map(|(n, formula)| Item::Rule(Rule {
+            name: id(&n),
+            formula,
+            span: D
+        })),
         check,
     ]
     .boxed()
 }
 
 fn mission() -> impl Strategy<Value = Mission> {
-    ("[a-z0-9 -]{0,10}", prop::collection::vec(item(), 0..8))
-        .prop_map(|(n, items)| Mission { name: id(&n), items, comments: vec![], span: D })
+    ("[a-z0-9 -]{0,10}", prop::collection::vec(item(), 0..8)).prop_map(|(n, items)| Mission {
+        name: id(&n),
+        items,
+        comments: vec![],
+        span: D,
+    })
 }
 
 fn erased(mut m: Mission) -> Mission {

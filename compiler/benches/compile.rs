@@ -24,8 +24,7 @@ pub fn generated_spec(threats: usize, uavs: usize) -> String {
         let _ = write!(
             s,
             "  uav u{u} {{\n    start ({x} km, {y} km) heading 60 deg speed 144 km/h\n    speed 72 km/h .. 180 km/h\n    accel -2 m/s^2 .. 2 m/s^2\n    turn rate 10 deg/s\n    sensor range 2 km noise 50 m\n    guidance tps {{ waypoints [({} km, {} km) within 500 m, (0 km, 0 km)] }}\n  }}\n",
-            -x,
-            -y
+            -x, -y
         );
         let _ = writeln!(s, "  rule clear{u}: always ptem(u{u}) < fr");
     }
@@ -36,12 +35,20 @@ pub fn generated_spec(threats: usize, uavs: usize) -> String {
 fn bench(c: &mut Criterion) {
     let src = generated_spec(10_000, 100);
     let compiled = sortie_compiler::compile(&src);
-    assert!(compiled.plan.is_some(), "{}", sortie_compiler::render(&compiled.diagnostics, "bench", &src));
+    assert!(
+        compiled.plan.is_some(),
+        "{}",
+        sortie_compiler::render(&compiled.diagnostics, "bench", &src)
+    );
     let mut g = c.benchmark_group("compile");
     g.sample_size(20);
-    g.bench_function("10k_threats_100_uavs", |b| b.iter(|| sortie_compiler::compile(std::hint::black_box(&src))));
+    g.bench_function("10k_threats_100_uavs", |b| {
+        b.iter(|| sortie_compiler::compile(std::hint::black_box(&src)))
+    });
     // The share of the dsl's parser in the above (the compiler's own work is the difference).
-    g.bench_function("10k_threats_100_uavs_parse_only", |b| b.iter(|| sortie_dsl::parse(std::hint::black_box(&src))));
+    g.bench_function("10k_threats_100_uavs_parse_only", |b| {
+        b.iter(|| sortie_dsl::parse(std::hint::black_box(&src)))
+    });
     // The compiler's own passes (names, units, validation, lowering) on the parsed tree.
     let ast = sortie_dsl::parse(&src).ast.expect("parses");
     g.bench_function("10k_threats_100_uavs_lower_only", |b| {

@@ -516,7 +516,12 @@ pub fn reference_markdown() -> String {
     );
     out.push_str("| code | summary |\n|---|---|\n");
     for c in Code::ALL {
-        out.push_str(&format!("| [{}](#{}) | {} |\n", c, c.as_str().to_lowercase(), c.summary()));
+        out.push_str(&format!(
+            "| [{}](#{}) | {} |\n",
+            c,
+            c.as_str().to_lowercase(),
+            c.summary()
+        ));
     }
     for c in Code::ALL {
         out.push_str(&format!("\n## {}\n\n**{}**\n\n", c, c.summary()));
@@ -545,7 +550,12 @@ mod tests {
         }
         for c in Code::ALL {
             let doc = c.doc();
-            for section in ["## What it does", "## Why is this bad?", "## Example", "## Use instead"] {
+            for section in [
+                "## What it does",
+                "## Why is this bad?",
+                "## Example",
+                "## Use instead",
+            ] {
                 assert!(doc.contains(section), "{c} lacks `{section}`");
             }
             assert_eq!(Code::from_code(c.as_str()), Some(*c));

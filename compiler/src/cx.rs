@@ -16,7 +16,9 @@ pub struct Cx<'s> {
 
 impl std::fmt::Debug for Cx<'_> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Cx").field("diags", &self.diags.len()).finish()
+        f.debug_struct("Cx")
+            .field("diags", &self.diags.len())
+            .finish()
     }
 }
 
@@ -34,7 +36,10 @@ pub struct Block<'a> {
 impl<'a> Block<'a> {
     /// Index params without reporting (when another reader already reported on them).
     pub fn quiet(params: &'a [Param]) -> Block<'a> {
-        Block { params: params.iter().collect(), span: params.first().map(|p| sp(p.span)).unwrap_or_default() }
+        Block {
+            params: params.iter().collect(),
+            span: params.first().map(|p| sp(p.span)).unwrap_or_default(),
+        }
     }
 
     pub fn get(&self, key: &str) -> Option<&'a Param> {
@@ -45,7 +50,10 @@ impl<'a> Block<'a> {
     }
     /// Every param with this key, in order (for repeatable keys).
     pub fn all<'b>(&'b self, key: &'b str) -> impl Iterator<Item = &'a Param> + 'b {
-        self.params.iter().copied().filter(move |p| p.key.node == key)
+        self.params
+            .iter()
+            .copied()
+            .filter(move |p| p.key.node == key)
     }
     pub fn has(&self, key: &str) -> bool {
         self.get(key).is_some()
@@ -63,7 +71,11 @@ impl<'s> Cx<'s> {
     pub fn new(src: &'s str) -> Self {
         let mut line_starts = vec![0];
         line_starts.extend(src.match_indices('\n').map(|(i, _)| i + 1));
-        Cx { diags: Vec::new(), src, line_starts }
+        Cx {
+            diags: Vec::new(),
+            src,
+            line_starts,
+        }
     }
 
     /// 1-based line and column (in characters) of a byte offset.
@@ -71,7 +83,11 @@ impl<'s> Cx<'s> {
         let offset = crate::diagnostic::clamp_to_char_boundary(self.src, offset);
         let line = self.line_starts.partition_point(|&s| s <= offset).max(1);
         let start = self.line_starts[line - 1];
-        let col = self.src.get(start..offset).map_or(offset - start, |t| t.chars().count()) + 1;
+        let col = self
+            .src
+            .get(start..offset)
+            .map_or(offset - start, |t| t.chars().count())
+            + 1;
         (line, col)
     }
 
@@ -81,7 +97,13 @@ impl<'s> Cx<'s> {
 
     /// Index `params` by key. `known` lists every accepted key; `repeatable` keys may appear
     /// more than once (read them with [`Cx::all`]).
-    pub fn block<'a>(&mut self, what: &str, span: Span, params: &'a [Param], known: &[&str]) -> Block<'a> {
+    pub fn block<'a>(
+        &mut self,
+        what: &str,
+        span: Span,
+        params: &'a [Param],
+        known: &[&str],
+    ) -> Block<'a> {
         self.block_rep(what, span, params, known, &[])
     }
 
@@ -98,7 +120,11 @@ impl<'s> Cx<'s> {
         for p in params {
             let key = p.key.node.as_str();
             if !known.contains(&key) {
-                let mut d = error!(Code::UnknownKeyword, sp(p.key.span), "unknown setting `{key}` in {what}");
+                let mut d = error!(
+                    Code::UnknownKeyword,
+                    sp(p.key.span),
+                    "unknown setting `{key}` in {what}"
+                );
                 d = match did_you_mean(key, known.iter().copied()) {
                     Some(s) => d.with_hint(format!("did you mean `{s}`?")),
                     None => d.with_hint(format!("{what} accepts: {}", known.join(", "))),
@@ -106,11 +132,19 @@ impl<'s> Cx<'s> {
                 self.push(d);
                 continue;
             }
-            if let Some(first) = seen.iter().find(|q| q.key.node == key).filter(|_| !repeatable.contains(&key)) {
+            if let Some(first) = seen
+                .iter()
+                .find(|q| q.key.node == key)
+                .filter(|_| !repeatable.contains(&key))
+            {
                 self.push(
-                    error!(Code::DuplicateSetting, sp(p.key.span), "`{key}` is given twice in {what}")
-                        .with_label(sp(first.key.span), "first given here")
-                        .with_hint("remove one of them"),
+                    error!(
+                        Code::DuplicateSetting,
+                        sp(p.key.span),
+                        "`{key}` is given twice in {what}"
+                    )
+                    .with_label(sp(first.key.span), "first given here")
+                    .with_hint("remove one of them"),
                 );
                 continue;
             }
@@ -120,7 +154,13 @@ impl<'s> Cx<'s> {
     }
 
     /// The value of a required key, or an `E0106` at the block.
-    pub fn require<'a>(&mut self, b: &Block<'a>, key: &str, what: &str, example: &str) -> Option<&'a Value> {
+    pub fn require<'a>(
+        &mut self,
+        b: &Block<'a>,
+        key: &str,
+        what: &str,
+        example: &str,
+    ) -> Option<&'a Value> {
         let v = b.value(key);
         if v.is_none() {
             self.push(
@@ -155,9 +195,16 @@ impl<'s> Cx<'s> {
                     return Some(Q { v: x, span });
                 }
                 self.push(
-                    error!(Code::MissingUnit, span, "{what} needs a unit: expected {want}, found a bare number")
-                        .with_label(span, format!("add a unit of {want}"))
-                        .with_hint(format!("write e.g. `{} {}`", n.text, example_unit(want))),
+                    error!(
+                        Code::MissingUnit,
+                        span, "{what} needs a unit: expected {want}, found a bare number"
+                    )
+                    .with_label(span, format!("add a unit of {want}"))
+                    .with_hint(format!(
+                        "write e.g. `{} {}`",
+                        n.text,
+                        example_unit(want)
+                    )),
                 );
                 None
             }
@@ -194,7 +241,10 @@ impl<'s> Cx<'s> {
                     .or_else(|| did_you_mean(&e.atom, units::known_atoms()));
                 d = match hint {
                     Some(h) => d.with_hint(format!("did you mean `{h}`?")),
-                    None => d.with_hint(format!("units are built from {}", units::known_atoms().collect::<Vec<_>>().join(", "))),
+                    None => d.with_hint(format!(
+                        "units are built from {}",
+                        units::known_atoms().collect::<Vec<_>>().join(", ")
+                    )),
                 };
                 self.push(d);
                 None
@@ -219,7 +269,10 @@ impl<'s> Cx<'s> {
         if q.v >= 0.0 {
             Some(q)
         } else {
-            self.push(error!(Code::OutOfRange, q.span, "{what} must not be negative"));
+            self.push(error!(
+                Code::OutOfRange,
+                q.span, "{what} must not be negative"
+            ));
             None
         }
     }
@@ -230,7 +283,10 @@ impl<'s> Cx<'s> {
         if q.v >= lo && q.v <= hi {
             Some(q)
         } else {
-            self.push(error!(Code::OutOfRange, q.span, "{what} must lie in [{lo}, {hi}], found {}", q.v));
+            self.push(error!(
+                Code::OutOfRange,
+                q.span, "{what} must lie in [{lo}, {hi}], found {}", q.v
+            ));
             None
         }
     }
@@ -241,7 +297,10 @@ impl<'s> Cx<'s> {
         if q.v.fract() == 0.0 && q.v >= lo as f64 && q.v <= hi as f64 {
             Some(q.v as u64)
         } else {
-            self.push(error!(Code::OutOfRange, q.span, "{what} must be a whole number in [{lo}, {hi}]"));
+            self.push(error!(
+                Code::OutOfRange,
+                q.span, "{what} must be a whole number in [{lo}, {hi}]"
+            ));
             None
         }
     }
@@ -257,8 +316,12 @@ impl<'s> Cx<'s> {
                 );
                 None
             }
-            (Some(h), None) => self.quantity(&h.value, Dim::ANGLE, "a heading").map(|q| q.v),
-            (None, Some(br)) => self.quantity(&br.value, Dim::ANGLE, "a bearing").map(|q| bearing_to_heading(q.v)),
+            (Some(h), None) => self
+                .quantity(&h.value, Dim::ANGLE, "a heading")
+                .map(|q| q.v),
+            (None, Some(br)) => self
+                .quantity(&br.value, Dim::ANGLE, "a bearing")
+                .map(|q| bearing_to_heading(q.v)),
             (None, None) => {
                 self.push(error!(Code::Missing, b.span, "{what} needs a `heading` (or `bearing`)"; hint: "add e.g. `heading 60 deg`"));
                 None
@@ -281,7 +344,10 @@ impl<'s> Cx<'s> {
     /// `(x, y, z)` lengths.
     pub fn point3(&mut self, v: &Value, what: &str) -> Option<[f64; 3]> {
         let items = self.tuple(v, 3, what)?;
-        let q: Vec<Option<Q>> = items.iter().map(|i| self.quantity(i, Dim::LENGTH, what)).collect();
+        let q: Vec<Option<Q>> = items
+            .iter()
+            .map(|i| self.quantity(i, Dim::LENGTH, what))
+            .collect();
         Some([q[0]?.v, q[1]?.v, q[2]?.v])
     }
 
@@ -289,12 +355,22 @@ impl<'s> Cx<'s> {
         match v {
             Value::Tuple(items, span) if items.len() == n => Some(items),
             Value::Tuple(items, span) => {
-                self.push(error!(Code::DimensionMismatch, sp(*span), "{what}: expected {n} components, found {}", items.len()));
+                self.push(error!(
+                    Code::DimensionMismatch,
+                    sp(*span),
+                    "{what}: expected {n} components, found {}",
+                    items.len()
+                ));
                 None
             }
             other => {
                 let shape = if n == 2 { "(x, y)" } else { "(x, y, z)" };
-                self.push(error!(Code::DimensionMismatch, sp(other.span()), "{what}: expected a point {shape}, found {}", describe(other)));
+                self.push(error!(
+                    Code::DimensionMismatch,
+                    sp(other.span()),
+                    "{what}: expected a point {shape}, found {}",
+                    describe(other)
+                ));
                 None
             }
         }
@@ -303,7 +379,12 @@ impl<'s> Cx<'s> {
     /// `a .. b` with both ends of dimension `want`; reports `a >= b` (or `a > b` when `allow_equal`).
     pub fn range(&mut self, v: &Value, want: Dim, what: &str, allow_equal: bool) -> Option<(Q, Q)> {
         let Value::Range(a, b, span) = v else {
-            self.push(error!(Code::DimensionMismatch, sp(v.span()), "{what}: expected a range `a .. b`, found {}", describe(v)));
+            self.push(error!(
+                Code::DimensionMismatch,
+                sp(v.span()),
+                "{what}: expected a range `a .. b`, found {}",
+                describe(v)
+            ));
             return None;
         };
         let lo = self.quantity(a, want, what);
@@ -311,10 +392,14 @@ impl<'s> Cx<'s> {
         let (lo, hi) = (lo?, hi?);
         if lo.v > hi.v || (lo.v == hi.v && !allow_equal) {
             self.push(
-                error!(Code::EmptyRange, sp(*span), "{what} is empty: the lower end is not below the upper end")
-                    .with_label(lo.span, "lower end")
-                    .with_label(hi.span, "upper end")
-                    .with_hint("write the range as `low .. high`"),
+                error!(
+                    Code::EmptyRange,
+                    sp(*span),
+                    "{what} is empty: the lower end is not below the upper end"
+                )
+                .with_label(lo.span, "lower end")
+                .with_label(hi.span, "upper end")
+                .with_hint("write the range as `low .. high`"),
             );
             return None;
         }
@@ -325,7 +410,12 @@ impl<'s> Cx<'s> {
         match v {
             Value::Ident(i) => Some(i),
             other => {
-                self.push(error!(Code::DimensionMismatch, sp(other.span()), "{what}: expected a name, found {}", describe(other)));
+                self.push(error!(
+                    Code::DimensionMismatch,
+                    sp(other.span()),
+                    "{what}: expected a name, found {}",
+                    describe(other)
+                ));
                 None
             }
         }
@@ -337,7 +427,12 @@ impl<'s> Cx<'s> {
         if choices.contains(&i.node.as_str()) {
             return Some(i.node.as_str());
         }
-        let mut d = error!(Code::UnknownKeyword, sp(i.span), "unknown {what} `{}`", i.node);
+        let mut d = error!(
+            Code::UnknownKeyword,
+            sp(i.span),
+            "unknown {what} `{}`",
+            i.node
+        );
         d = match did_you_mean(&i.node, choices.iter().copied()) {
             Some(s) => d.with_hint(format!("did you mean `{s}`?")),
             None => d.with_hint(format!("expected one of: {}", choices.join(", "))),
@@ -351,7 +446,12 @@ impl<'s> Cx<'s> {
         match v {
             Value::List(items, _) => Some(items),
             other => {
-                self.push(error!(Code::DimensionMismatch, sp(other.span()), "{what}: expected a list `[…]`, found {}", describe(other)));
+                self.push(error!(
+                    Code::DimensionMismatch,
+                    sp(other.span()),
+                    "{what}: expected a list `[…]`, found {}",
+                    describe(other)
+                ));
                 None
             }
         }
@@ -387,9 +487,16 @@ pub fn compatible(a: Dim, b: Dim) -> bool {
 }
 
 pub fn mismatch(span: Span, want: Dim, found: Dim, what: &str) -> Diagnostic {
-    let mut d = error!(Code::DimensionMismatch, span, "expected {want}, found {found}")
-        .with_label(span, format!("this is {}", article(found)));
-    d = d.with_hint(format!("{what} takes {}, e.g. in {}", article(want), example_unit(want)));
+    let mut d = error!(
+        Code::DimensionMismatch,
+        span, "expected {want}, found {found}"
+    )
+    .with_label(span, format!("this is {}", article(found)));
+    d = d.with_hint(format!(
+        "{what} takes {}, e.g. in {}",
+        article(want),
+        example_unit(want)
+    ));
     d
 }
 

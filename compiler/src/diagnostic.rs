@@ -20,7 +20,10 @@ pub struct Span {
 
 impl Span {
     pub fn new(start: usize, end: usize) -> Span {
-        Span { start, end: end.max(start) }
+        Span {
+            start,
+            end: end.max(start),
+        }
     }
     /// The smallest span covering both.
     pub fn to(self, other: Span) -> Span {
@@ -71,13 +74,26 @@ pub struct Diagnostic {
 
 impl Diagnostic {
     pub fn error(code: Code, span: Span, message: impl Into<String>) -> Diagnostic {
-        Diagnostic { severity: Severity::Error, code, span, message: message.into(), labels: vec![], hints: vec![] }
+        Diagnostic {
+            severity: Severity::Error,
+            code,
+            span,
+            message: message.into(),
+            labels: vec![],
+            hints: vec![],
+        }
     }
     pub fn warning(code: Code, span: Span, message: impl Into<String>) -> Diagnostic {
-        Diagnostic { severity: Severity::Warning, ..Diagnostic::error(code, span, message) }
+        Diagnostic {
+            severity: Severity::Warning,
+            ..Diagnostic::error(code, span, message)
+        }
     }
     pub fn with_label(mut self, span: Span, message: impl Into<String>) -> Diagnostic {
-        self.labels.push(Label { span, message: message.into() });
+        self.labels.push(Label {
+            span,
+            message: message.into(),
+        });
         self
     }
     pub fn with_hint(mut self, hint: impl Into<String>) -> Diagnostic {
@@ -132,10 +148,18 @@ fn to_codespan(d: &Diagnostic, src: &str) -> cs::Diagnostic<()> {
         let b = clamp_to_char_boundary(src, s.end).max(a);
         a..b
     };
-    let primary_text = d.labels.iter().find(|l| l.span == d.span).map(|l| l.message.clone()).unwrap_or_default();
+    let primary_text = d
+        .labels
+        .iter()
+        .find(|l| l.span == d.span)
+        .map(|l| l.message.clone())
+        .unwrap_or_default();
     let mut labels = vec![cs::Label::primary((), fix(d.span)).with_message(primary_text)];
     labels.extend(
-        d.labels.iter().filter(|l| l.span != d.span).map(|l| cs::Label::secondary((), fix(l.span)).with_message(&l.message)),
+        d.labels
+            .iter()
+            .filter(|l| l.span != d.span)
+            .map(|l| cs::Label::secondary((), fix(l.span)).with_message(&l.message)),
     );
     let base = match d.severity {
         Severity::Error => cs::Diagnostic::error(),
@@ -149,7 +173,10 @@ fn to_codespan(d: &Diagnostic, src: &str) -> cs::Diagnostic<()> {
 
 /// ASCII drawing (`-->`, `|`, `^`) as rustc prints it; stable in snapshots and any terminal.
 fn config() -> term::Config {
-    term::Config { chars: term::Chars::ascii(), ..term::Config::default() }
+    term::Config {
+        chars: term::Chars::ascii(),
+        ..term::Config::default()
+    }
 }
 
 /// Render diagnostics as plain text (no colour), rustc-style, in the order given.
@@ -161,7 +188,10 @@ pub fn render(diagnostics: &[Diagnostic], file_name: &str, src: &str) -> String 
         if term::emit_to_string(&mut out, &config, &file, &to_codespan(d, src)).is_err() {
             // The renderer can only fail on spans outside the file; fall back to a plain line.
             let (l, c) = line_column(src, d.span.start);
-            out.push_str(&format!("error[{}]: {}\n  --> {file_name}:{l}:{c}\n", d.code, d.message));
+            out.push_str(&format!(
+                "error[{}]: {}\n  --> {file_name}:{l}:{c}\n",
+                d.code, d.message
+            ));
         }
     }
     out
@@ -196,7 +226,10 @@ mod tests {
         let d = error!(Code::DimensionMismatch, span, "expected speed, found length"; hint: "write {}", "72 km/h")
             .with_label(span, "this is a length");
         let text = render(&[d], "x.mission", src);
-        assert!(text.contains("error[E0202]: expected speed, found length"), "{text}");
+        assert!(
+            text.contains("error[E0202]: expected speed, found length"),
+            "{text}"
+        );
         assert!(text.contains("x.mission:2:9"), "{text}");
         assert!(text.contains("^^^^^ this is a length"), "{text}");
         assert!(text.contains("help: write 72 km/h"), "{text}");

@@ -38,7 +38,11 @@ impl Node for sortie_plan::Expr {
         Self::Call(f, args)
     }
     fn as_const(&self) -> Option<f64> {
-        if let Self::Const(c) = self { Some(*c) } else { None }
+        if let Self::Const(c) = self {
+            Some(*c)
+        } else {
+            None
+        }
     }
 }
 
@@ -59,7 +63,11 @@ impl Node for sortie_plan::Signal {
         Self::Call(f, args)
     }
     fn as_const(&self) -> Option<f64> {
-        if let Self::Const(c) = self { Some(*c) } else { None }
+        if let Self::Const(c) = self {
+            Some(*c)
+        } else {
+            None
+        }
     }
 }
 
@@ -96,7 +104,12 @@ pub enum Leaf<N> {
 pub type Resolver<'r, N> = dyn FnMut(&mut Cx<'_>, &E) -> Leaf<N> + 'r;
 
 /// Names a resolver accepts besides `t` (for "did you mean").
-pub fn lower<N: Node + Clone>(cx: &mut Cx<'_>, e: &E, leaf: &mut Resolver<'_, N>, names: &[&str]) -> Option<Typed<N>> {
+pub fn lower<N: Node + Clone>(
+    cx: &mut Cx<'_>,
+    e: &E,
+    leaf: &mut Resolver<'_, N>,
+    names: &[&str],
+) -> Option<Typed<N>> {
     if let Leaf::Done(r) = leaf(cx, e) {
         return r;
     }
@@ -108,7 +121,11 @@ pub fn lower<N: Node + Clone>(cx: &mut Cx<'_>, e: &E, leaf: &mut Resolver<'_, N>
                 cx.push(error!(Code::NotFinite, span, "this number is not finite"));
                 return None;
             }
-            Some(Typed { node: N::konst(v), dim: Dim::NONE, span })
+            Some(Typed {
+                node: N::konst(v),
+                dim: Dim::NONE,
+                span,
+            })
         }
         E::Quantity(q) => {
             let unit = cx.unit(&q.unit.node, sp(q.unit.span))?;
@@ -117,13 +134,24 @@ pub fn lower<N: Node + Clone>(cx: &mut Cx<'_>, e: &E, leaf: &mut Resolver<'_, N>
                 cx.push(error!(Code::NotFinite, span, "this number is not finite"));
                 return None;
             }
-            Some(Typed { node: N::konst(v), dim: unit.dim, span })
+            Some(Typed {
+                node: N::konst(v),
+                dim: unit.dim,
+                span,
+            })
         }
-        E::Ident(i) if i.node == "t" => Some(Typed { node: N::time(), dim: Dim::TIME, span }),
+        E::Ident(i) if i.node == "t" => Some(Typed {
+            node: N::time(),
+            dim: Dim::TIME,
+            span,
+        }),
         E::Ident(i) => {
             let mut cands: Vec<&str> = vec!["t"];
             cands.extend_from_slice(names);
-            let mut d = error!(Code::UnknownName, span, "unknown name `{}` in this expression", i.node);
+            let mut d = error!(
+                Code::UnknownName,
+                span, "unknown name `{}` in this expression", i.node
+            );
             d = match did_you_mean(&i.node, cands.iter().copied()) {
                 Some(s) => d.with_hint(format!("did you mean `{s}`?")),
                 None => d.with_hint(format!("the names known here are: {}", cands.join(", "))),
@@ -141,7 +169,11 @@ pub fn lower<N: Node + Clone>(cx: &mut Cx<'_>, e: &E, leaf: &mut Resolver<'_, N>
                 Some(c) => N::konst(-c),
                 None => N::neg(a.node),
             };
-            Some(Typed { node, dim: a.dim, span })
+            Some(Typed {
+                node,
+                dim: a.dim,
+                span,
+            })
         }
         E::Bin(op, a, b, _) => {
             let a = lower(cx, a, leaf, names);
@@ -151,7 +183,12 @@ pub fn lower<N: Node + Clone>(cx: &mut Cx<'_>, e: &E, leaf: &mut Resolver<'_, N>
         }
         E::Call(name, args, _) => {
             let Some(&(_, f)) = FUNCTIONS.iter().find(|(n, _)| *n == name.node) else {
-                let mut d = error!(Code::UnknownKeyword, sp(name.span), "unknown function `{}`", name.node);
+                let mut d = error!(
+                    Code::UnknownKeyword,
+                    sp(name.span),
+                    "unknown function `{}`",
+                    name.node
+                );
                 let fs: Vec<&str> = FUNCTIONS.iter().map(|f| f.0).collect();
                 d = match did_you_mean(&name.node, fs.iter().copied()) {
                     Some(s) => d.with_hint(format!("did you mean `{s}`?")),
@@ -172,7 +209,8 @@ pub fn lower<N: Node + Clone>(cx: &mut Cx<'_>, e: &E, leaf: &mut Resolver<'_, N>
                 ));
                 return None;
             }
-            let lowered: Vec<Option<Typed<N>>> = args.iter().map(|a| lower(cx, a, leaf, names)).collect();
+            let lowered: Vec<Option<Typed<N>>> =
+                args.iter().map(|a| lower(cx, a, leaf, names)).collect();
             let args: Vec<Typed<N>> = lowered.into_iter().collect::<Option<_>>()?;
             call(cx, f, &name.node, args, span)
         }
@@ -189,7 +227,13 @@ fn fold<N: Node>(op: BinOp, a: f64, b: f64) -> f64 {
     }
 }
 
-fn bin<N: Node>(cx: &mut Cx<'_>, op: sortie_dsl::BinOp, a: Typed<N>, b: Typed<N>, span: Span) -> Option<Typed<N>> {
+fn bin<N: Node>(
+    cx: &mut Cx<'_>,
+    op: sortie_dsl::BinOp,
+    a: Typed<N>,
+    b: Typed<N>,
+    span: Span,
+) -> Option<Typed<N>> {
     use sortie_dsl::BinOp as B;
     let (pop, dim) = match op {
         B::Add | B::Sub => {
@@ -213,11 +257,14 @@ fn bin<N: Node>(cx: &mut Cx<'_>, op: sortie_dsl::BinOp, a: Typed<N>, b: Typed<N>
             let dim = if a.dim.angle != 0 { a.dim } else { b.dim };
             (if op == B::Add { BinOp::Add } else { BinOp::Sub }, dim)
         }
-        B::Mul => (BinOp::Mul, overflow(cx, a.dim.mul(b.dim), span)?),
-        B::Div => (BinOp::Div, overflow(cx, a.dim.div(b.dim), span)?),
+        B::Mul => (BinOp::Mul, overflow(cx, a.dim.checked_mul(b.dim), span)?),
+        B::Div => (BinOp::Div, overflow(cx, a.dim.checked_div(b.dim), span)?),
         B::Pow => {
             if !compatible(b.dim, Dim::NONE) {
-                cx.push(error!(Code::BadExponent, b.span, "an exponent must be dimensionless, found {}", b.dim));
+                cx.push(error!(
+                    Code::BadExponent,
+                    b.span, "an exponent must be dimensionless, found {}", b.dim
+                ));
                 return None;
             }
             if compatible(a.dim, Dim::NONE) {
@@ -228,7 +275,10 @@ fn bin<N: Node>(cx: &mut Cx<'_>, op: sortie_dsl::BinOp, a: Typed<N>, b: Typed<N>
                     return None;
                 };
                 if n.fract() != 0.0 || n.abs() > 8.0 {
-                    cx.push(error!(Code::BadExponent, b.span, "the exponent of {} must be a whole number, found {n}", a.dim));
+                    cx.push(error!(
+                        Code::BadExponent,
+                        b.span, "the exponent of {} must be a whole number, found {n}", a.dim
+                    ));
                     return None;
                 }
                 (BinOp::Pow, overflow(cx, a.dim.powi(n as i32), span)?)
@@ -239,7 +289,10 @@ fn bin<N: Node>(cx: &mut Cx<'_>, op: sortie_dsl::BinOp, a: Typed<N>, b: Typed<N>
         (Some(x), Some(y)) => {
             let v = fold::<N>(pop, x, y);
             if !v.is_finite() {
-                cx.push(error!(Code::NotFinite, span, "this expression of constants is not finite ({v})"));
+                cx.push(error!(
+                    Code::NotFinite,
+                    span, "this expression of constants is not finite ({v})"
+                ));
                 return None;
             }
             N::konst(v)
@@ -251,21 +304,37 @@ fn bin<N: Node>(cx: &mut Cx<'_>, op: sortie_dsl::BinOp, a: Typed<N>, b: Typed<N>
 
 fn overflow(cx: &mut Cx<'_>, d: Option<Dim>, span: Span) -> Option<Dim> {
     if d.is_none() {
-        cx.push(error!(Code::BadExponent, span, "the dimension of this expression is out of range"));
+        cx.push(error!(
+            Code::BadExponent,
+            span, "the dimension of this expression is out of range"
+        ));
     }
     d
 }
 
-fn call<N: Node>(cx: &mut Cx<'_>, f: Func, name: &str, args: Vec<Typed<N>>, span: Span) -> Option<Typed<N>> {
+fn call<N: Node>(
+    cx: &mut Cx<'_>,
+    f: Func,
+    name: &str,
+    args: Vec<Typed<N>>,
+    span: Span,
+) -> Option<Typed<N>> {
     let bad = |cx: &mut Cx<'_>, a: &Typed<N>, need: &str| {
         cx.push(
-            error!(Code::BadArgument, a.span, "`{name}` needs {need}, found {}", a.dim)
-                .with_label(a.span, format!("this is {}", a.dim))
-                .with_hint(if a.dim.time != 0 && a.dim.length == 0 {
-                    "multiply a time by a rate to make it dimensionless, e.g. `0.002 /s * t`".to_string()
-                } else {
-                    format!("divide by a reference value, e.g. `x / 1 {}`", crate::cx::example_unit(a.dim))
-                }),
+            error!(
+                Code::BadArgument,
+                a.span, "`{name}` needs {need}, found {}", a.dim
+            )
+            .with_label(a.span, format!("this is {}", a.dim))
+            .with_hint(if a.dim.time != 0 && a.dim.length == 0 {
+                "multiply a time by a rate to make it dimensionless, e.g. `0.002 /s * t`"
+                    .to_string()
+            } else {
+                format!(
+                    "divide by a reference value, e.g. `x / 1 {}`",
+                    crate::cx::example_unit(a.dim)
+                )
+            }),
         );
     };
     let dim = match f {
@@ -295,22 +364,36 @@ fn call<N: Node>(cx: &mut Cx<'_>, f: Func, name: &str, args: Vec<Typed<N>>, span
             for a in &args[1..] {
                 if !compatible(a.dim, args[0].dim) {
                     cx.push(
-                        error!(Code::DimensionMismatch, a.span, "`{name}` needs arguments of one dimension: {} and {}", args[0].dim, a.dim)
-                            .with_label(args[0].span, format!("this is {}", args[0].dim)),
+                        error!(
+                            Code::DimensionMismatch,
+                            a.span,
+                            "`{name}` needs arguments of one dimension: {} and {}",
+                            args[0].dim,
+                            a.dim
+                        )
+                        .with_label(args[0].span, format!("this is {}", args[0].dim)),
                     );
                     return None;
                 }
             }
-            if f == Func::Atan2 { Dim::ANGLE } else { args[0].dim }
+            if f == Func::Atan2 {
+                Dim::ANGLE
+            } else {
+                args[0].dim
+            }
         }
     };
     let consts: Option<Vec<f64>> = args.iter().map(|a| a.node.as_const()).collect();
     let node = match consts {
         Some(c) => {
-            let e = sortie_plan::Expr::Call(f, c.into_iter().map(sortie_plan::Expr::Const).collect());
+            let e =
+                sortie_plan::Expr::Call(f, c.into_iter().map(sortie_plan::Expr::Const).collect());
             let v = e.eval(0.0);
             if !v.is_finite() {
-                cx.push(error!(Code::NotFinite, span, "`{name}` of these constants is not finite ({v})"));
+                cx.push(error!(
+                    Code::NotFinite,
+                    span, "`{name}` of these constants is not finite ({v})"
+                ));
                 return None;
             }
             N::konst(v)

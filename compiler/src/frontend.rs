@@ -30,7 +30,11 @@ pub fn parse(src: &str) -> Result<Mission, Vec<Diagnostic>> {
         _ => {
             let mut diags: Vec<Diagnostic> = parsed.errors.iter().map(syntax_diagnostic).collect();
             if diags.is_empty() {
-                diags.push(Diagnostic::error(Code::Syntax, crate::Span::new(0, 0), "the file could not be parsed"));
+                diags.push(Diagnostic::error(
+                    Code::Syntax,
+                    crate::Span::new(0, 0),
+                    "the file could not be parsed",
+                ));
             }
             Err(diags)
         }
@@ -54,7 +58,11 @@ pub fn format(src: &str) -> Result<String, FormatFailure> {
         Err(sortie_dsl::FormatError::Syntax(errors)) => {
             let mut diags: Vec<Diagnostic> = errors.iter().map(syntax_diagnostic).collect();
             if diags.is_empty() {
-                diags.push(Diagnostic::error(Code::Syntax, crate::Span::new(0, 0), "the file could not be parsed"));
+                diags.push(Diagnostic::error(
+                    Code::Syntax,
+                    crate::Span::new(0, 0),
+                    "the file could not be parsed",
+                ));
             }
             Err(FormatFailure::Syntax(diags))
         }

@@ -91,12 +91,20 @@ impl Compiled {
 pub fn compile(src: &str) -> Compiled {
     let ast = match frontend::parse(src) {
         Ok(ast) => ast,
-        Err(diagnostics) => return Compiled { plan: None, diagnostics },
+        Err(diagnostics) => {
+            return Compiled {
+                plan: None,
+                diagnostics,
+            };
+        }
     };
     let (plan, mut diagnostics) = lower_to_plan(&ast, src);
     diagnostics.sort_by_key(|d| (d.span.start, d.span.end));
     let has_errors = diagnostics.iter().any(Diagnostic::is_error);
-    Compiled { plan: if has_errors { None } else { plan }, diagnostics }
+    Compiled {
+        plan: if has_errors { None } else { plan },
+        diagnostics,
+    }
 }
 
 /// Process exit codes of `sortie`, ordered by precedence (the worst of several files wins).
@@ -133,13 +141,19 @@ impl SourceFile {
         if path == "-" {
             let mut text = String::new();
             return match std::io::stdin().read_to_string(&mut text) {
-                Ok(_) => Ok(SourceFile { name: "<stdin>".into(), text }),
+                Ok(_) => Ok(SourceFile {
+                    name: "<stdin>".into(),
+                    text,
+                }),
                 Err(e) => Err(format!("cannot read standard input: {e}")),
             };
         }
         match std::fs::read(path) {
             Ok(bytes) => match String::from_utf8(bytes) {
-                Ok(text) => Ok(SourceFile { name: path.into(), text }),
+                Ok(text) => Ok(SourceFile {
+                    name: path.into(),
+                    text,
+                }),
                 Err(_) => Err(format!("{path} is not valid UTF-8")),
             },
             Err(e) => Err(format!("cannot read {path}: {e}")),

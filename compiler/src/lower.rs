@@ -52,12 +52,21 @@ pub(crate) struct Names {
 impl Names {
     fn declare(&mut self, cx: &mut Cx<'_>, id: &Ident, kind: Kind) {
         // Rules have their own namespace; everything else shares one.
-        let key = if kind == Kind::Rule { format!("rule:{}", id.node) } else { id.node.clone() };
+        let key = if kind == Kind::Rule {
+            format!("rule:{}", id.node)
+        } else {
+            id.node.clone()
+        };
         if let Some((k, first)) = self.map.get(&key) {
             cx.push(
-                error!(Code::DuplicateName, sp(id.span), "`{}` is declared twice", id.node)
-                    .with_label(*first, format!("first declared here as {}", k.noun()))
-                    .with_hint("give each declaration its own name"),
+                error!(
+                    Code::DuplicateName,
+                    sp(id.span),
+                    "`{}` is declared twice",
+                    id.node
+                )
+                .with_label(*first, format!("first declared here as {}", k.noun()))
+                .with_hint("give each declaration its own name"),
             );
             return;
         }
@@ -71,22 +80,47 @@ impl Names {
 
     /// Resolve a reference that must be one of `want`.
     pub fn resolve(&self, cx: &mut Cx<'_>, id: &Ident, want: &[Kind]) -> Option<String> {
-        let wanted = want.iter().map(|k| k.noun()).collect::<Vec<_>>().join(" or ");
+        let wanted = want
+            .iter()
+            .map(|k| k.noun())
+            .collect::<Vec<_>>()
+            .join(" or ");
         match self.map.get(&id.node) {
             Some((k, _)) if want.contains(k) => Some(id.node.clone()),
             Some((k, decl)) => {
                 cx.push(
-                    error!(Code::WrongKind, sp(id.span), "`{}` is {}, but {wanted} is needed here", id.node, k.noun())
-                        .with_label(*decl, "declared here"),
+                    error!(
+                        Code::WrongKind,
+                        sp(id.span),
+                        "`{}` is {}, but {wanted} is needed here",
+                        id.node,
+                        k.noun()
+                    )
+                    .with_label(*decl, "declared here"),
                 );
                 None
             }
             None => {
-                let cands = self.order.iter().filter(|n| self.map.get(*n).is_some_and(|(k, _)| want.contains(k)));
-                let mut d = error!(Code::UnknownName, sp(id.span), "unknown {}: `{}`", wanted.trim_start_matches("a ").trim_start_matches("an "), id.node);
+                let cands = self
+                    .order
+                    .iter()
+                    .filter(|n| self.map.get(*n).is_some_and(|(k, _)| want.contains(k)));
+                let bare = want
+                    .iter()
+                    .map(|k| k.noun().split_once(' ').map_or(k.noun(), |x| x.1))
+                    .collect::<Vec<_>>()
+                    .join(" or ");
+                let mut d = error!(
+                    Code::UnknownName,
+                    sp(id.span),
+                    "unknown {bare}: `{}`",
+                    id.node
+                );
                 d = match did_you_mean(&id.node, cands.map(String::as_str)) {
                     Some(s) => d.with_hint(format!("did you mean `{s}`?")),
-                    None => d.with_hint(format!("declare it, or use one of the names declared as {wanted}")),
+                    None => d.with_hint(format!(
+                        "declare it, or use one of the names declared as {wanted}"
+                    )),
                 };
                 cx.push(d);
                 None
@@ -112,8 +146,11 @@ impl Frame {
         let Some(d) = self.duration else { return true };
         if q.v < 0.0 || q.v > d {
             cx.push(
-                error!(Code::OutsideDuration, q.span, "{what} at {} s is outside the mission (0 s .. {d} s)", q.v)
-                    .with_hint("times are seconds from mission start and must not pass `duration`"),
+                error!(
+                    Code::OutsideDuration,
+                    q.span, "{what} at {} s is outside the mission (0 s .. {d} s)", q.v
+                )
+                .with_hint("times are seconds from mission start and must not pass `duration`"),
             );
             return false;
         }
@@ -125,11 +162,14 @@ impl Frame {
         let Some(a) = self.area else { return true };
         if !a.contains(p) {
             cx.push(
-                error!(Code::OutsideArea, span, "{what} ({} m, {} m) is outside the mission area", p[0], p[1])
-                    .with_hint(format!(
-                        "the area is x {} m .. {} m, y {} m .. {} m",
-                        a.x_min_m, a.x_max_m, a.y_min_m, a.y_max_m
-                    )),
+                error!(
+                    Code::OutsideArea,
+                    span, "{what} ({} m, {} m) is outside the mission area", p[0], p[1]
+                )
+                .with_hint(format!(
+                    "the area is x {} m .. {} m, y {} m .. {} m",
+                    a.x_min_m, a.x_max_m, a.y_min_m, a.y_max_m
+                )),
             );
             return false;
         }
@@ -139,7 +179,10 @@ impl Frame {
     pub fn window(&self, cx: &mut Cx<'_>, v: &Value, what: &str) -> Option<plan::Window> {
         let (a, b) = cx.range(v, Dim::TIME, what, false)?;
         let ok = self.time_in(cx, a, what) & self.time_in(cx, b, what);
-        ok.then_some(plan::Window { start_s: a.v, end_s: b.v })
+        ok.then_some(plan::Window {
+            start_s: a.v,
+            end_s: b.v,
+        })
     }
 }
 
@@ -148,8 +191,14 @@ pub(crate) fn increasing(cx: &mut Cx<'_>, times: &[Q], what: &str) -> bool {
     for w in times.windows(2) {
         if w[1].v <= w[0].v {
             cx.push(
-                error!(Code::NotIncreasing, w[1].span, "{what} times must increase: {} s does not come after {} s", w[1].v, w[0].v)
-                    .with_label(w[0].span, "previous time"),
+                error!(
+                    Code::NotIncreasing,
+                    w[1].span,
+                    "{what} times must increase: {} s does not come after {} s",
+                    w[1].v,
+                    w[0].v
+                )
+                .with_label(w[0].span, "previous time"),
             );
             return false;
         }
@@ -165,7 +214,14 @@ pub fn lower_to_plan(m: &ast::Mission, src: &str) -> (Option<plan::Plan>, Vec<Di
     (plan, cx.diags)
 }
 
-const SETTINGS: &[&str] = &["seed", "area", "duration", "step", "dynamics step", "estimation period"];
+const SETTINGS: &[&str] = &[
+    "seed",
+    "area",
+    "duration",
+    "step",
+    "dynamics step",
+    "estimation period",
+];
 
 fn lower_mission(cx: &mut Cx<'_>, m: &ast::Mission) -> Option<plan::Plan> {
     // 1. Names.
@@ -191,21 +247,44 @@ fn lower_mission(cx: &mut Cx<'_>, m: &ast::Mission) -> Option<plan::Plan> {
     }
 
     // 2. Mission settings.
-    let settings: Vec<ast::Param> =
-        m.items.iter().filter_map(|i| if let Item::Setting(p) = i { Some(p.clone()) } else { None }).collect();
+    let settings: Vec<ast::Param> = m
+        .items
+        .iter()
+        .filter_map(|i| {
+            if let Item::Setting(p) = i {
+                Some(p.clone())
+            } else {
+                None
+            }
+        })
+        .collect();
     let head = sp(m.name.span);
     let b = cx.block("the mission", head, &settings, SETTINGS);
     let seed = match b.value("seed") {
         Some(v) => cx.integer(v, 0, u64::MAX >> 11, "the seed"),
         None => Some(0),
     };
-    let area = cx.require(&b, "area", "the mission", "area x -10 km .. 10 km, y -10 km .. 10 km").and_then(|v| area(cx, v, "the area"));
-    let duration = cx.require(&b, "duration", "the mission", "duration 60 min").and_then(|v| cx.positive(v, Dim::TIME, "the duration"));
-    let step = cx.require(&b, "step", "the mission", "step 3 s").and_then(|v| cx.positive(v, Dim::TIME, "the step"));
+    let area = cx
+        .require(
+            &b,
+            "area",
+            "the mission",
+            "area x -10 km .. 10 km, y -10 km .. 10 km",
+        )
+        .and_then(|v| area(cx, v, "the area"));
+    let duration = cx
+        .require(&b, "duration", "the mission", "duration 60 min")
+        .and_then(|v| cx.positive(v, Dim::TIME, "the duration"));
+    let step = cx
+        .require(&b, "step", "the mission", "step 3 s")
+        .and_then(|v| cx.positive(v, Dim::TIME, "the step"));
     if let (Some(s), Some(d)) = (step, duration)
         && s.v > d.v
     {
-        cx.push(error!(Code::OutOfRange, s.span, "the step ({} s) is longer than the duration ({} s)", s.v, d.v));
+        cx.push(error!(
+            Code::OutOfRange,
+            s.span, "the step ({} s) is longer than the duration ({} s)", s.v, d.v
+        ));
     }
     let dynamics_step = match (b.value("dynamics step"), step) {
         (Some(v), st) => cx.positive(v, Dim::TIME, "the dynamics step").and_then(|q| {
@@ -224,7 +303,9 @@ fn lower_mission(cx: &mut Cx<'_>, m: &ast::Mission) -> Option<plan::Plan> {
         (None, None) => None,
     };
     let estimation = match (b.value("estimation period"), step) {
-        (Some(v), _) => cx.positive(v, Dim::TIME, "the estimation period").map(|q| q.v),
+        (Some(v), _) => cx
+            .positive(v, Dim::TIME, "the estimation period")
+            .map(|q| q.v),
         (None, st) => st.map(|q| q.v),
     };
 
@@ -238,12 +319,20 @@ fn lower_mission(cx: &mut Cx<'_>, m: &ast::Mission) -> Option<plan::Plan> {
     };
 
     // 3. The map.
-    let maps: Vec<&ast::Map> = m.items.iter().filter_map(|i| if let Item::Map(x) = i { Some(x) } else { None }).collect();
+    let maps: Vec<&ast::Map> = m
+        .items
+        .iter()
+        .filter_map(|i| if let Item::Map(x) = i { Some(x) } else { None })
+        .collect();
     for extra in maps.iter().skip(1) {
         cx.push(
-            error!(Code::DuplicateSetting, sp(extra.span), "the mission has more than one `map`")
-                .with_label(sp(maps[0].span), "first map here")
-                .with_hint("put every threat and zone in one map"),
+            error!(
+                Code::DuplicateSetting,
+                sp(extra.span),
+                "the mission has more than one `map`"
+            )
+            .with_label(sp(maps[0].span), "first map here")
+            .with_hint("put every threat and zone in one map"),
         );
     }
     let map = match maps.first() {
@@ -269,7 +358,11 @@ fn lower_mission(cx: &mut Cx<'_>, m: &ast::Mission) -> Option<plan::Plan> {
             Item::Predict(p) => push(&mut predictions, entities::predict(cx, &frame, p), &mut ok),
             Item::Terrain(t) => match (&terrain, entities::terrain(cx, t)) {
                 (Some(_), _) => {
-                    cx.push(error!(Code::DuplicateSetting, sp(t.span), "the mission has more than one `terrain`"));
+                    cx.push(error!(
+                        Code::DuplicateSetting,
+                        sp(t.span),
+                        "the mission has more than one `terrain`"
+                    ));
                 }
                 (None, Some(tr)) => terrain = Some(tr),
                 (None, None) => ok = false,
@@ -324,17 +417,36 @@ pub(crate) fn area(cx: &mut Cx<'_>, v: &Value, what: &str) -> Option<plan::Area>
 }
 
 /// [`area`] where the block may hold further keys (`z` in a prediction grid).
-pub(crate) fn area_keys(cx: &mut Cx<'_>, v: &Value, what: &str, keys: &[&str]) -> Option<plan::Area> {
+pub(crate) fn area_keys(
+    cx: &mut Cx<'_>,
+    v: &Value,
+    what: &str,
+    keys: &[&str],
+) -> Option<plan::Area> {
     let (_, params) = head_and_params(v);
     let b = cx.block(what, sp(v.span()), params, keys);
-    let x = cx.require(&b, "x", what, "x -10 km .. 10 km").and_then(|v| cx.range(v, Dim::LENGTH, "the x range", false));
-    let y = cx.require(&b, "y", what, "y -10 km .. 10 km").and_then(|v| cx.range(v, Dim::LENGTH, "the y range", false));
+    let x = cx
+        .require(&b, "x", what, "x -10 km .. 10 km")
+        .and_then(|v| cx.range(v, Dim::LENGTH, "the x range", false));
+    let y = cx
+        .require(&b, "y", what, "y -10 km .. 10 km")
+        .and_then(|v| cx.range(v, Dim::LENGTH, "the y range", false));
     let ((x0, x1), (y0, y1)) = (x?, y?);
-    Some(plan::Area { x_min_m: x0.v, x_max_m: x1.v, y_min_m: y0.v, y_max_m: y1.v })
+    Some(plan::Area {
+        x_min_m: x0.v,
+        x_max_m: x1.v,
+        y_min_m: y0.v,
+        y_max_m: y1.v,
+    })
 }
 
 /// 1-based line and column, and the byte range, of a span (for reports downstream).
 pub(crate) fn source_loc(cx: &Cx<'_>, s: sortie_dsl::Span) -> plan::SourceLoc {
     let (line, column) = cx.line_column(s.start as usize);
-    plan::SourceLoc { line: line as u32, column: column as u32, start: s.start, end: s.end }
+    plan::SourceLoc {
+        line: line as u32,
+        column: column as u32,
+        start: s.start,
+        end: s.end,
+    }
 }

@@ -21,25 +21,73 @@ pub struct Dim {
 }
 
 impl Dim {
-    pub const NONE: Dim = Dim { length: 0, time: 0, angle: 0 };
-    pub const LENGTH: Dim = Dim { length: 1, time: 0, angle: 0 };
-    pub const TIME: Dim = Dim { length: 0, time: 1, angle: 0 };
-    pub const ANGLE: Dim = Dim { length: 0, time: 0, angle: 1 };
-    pub const SPEED: Dim = Dim { length: 1, time: -1, angle: 0 };
-    pub const ACCEL: Dim = Dim { length: 1, time: -2, angle: 0 };
-    pub const TURN_RATE: Dim = Dim { length: 0, time: -1, angle: 1 };
-    pub const RATE: Dim = Dim { length: 0, time: -1, angle: 0 };
-    pub const DENSITY: Dim = Dim { length: -2, time: 0, angle: 0 };
-    pub const AREA: Dim = Dim { length: 2, time: 0, angle: 0 };
-    pub const DIFFUSION: Dim = Dim { length: 2, time: -1, angle: 0 };
+    pub const NONE: Dim = Dim {
+        length: 0,
+        time: 0,
+        angle: 0,
+    };
+    pub const LENGTH: Dim = Dim {
+        length: 1,
+        time: 0,
+        angle: 0,
+    };
+    pub const TIME: Dim = Dim {
+        length: 0,
+        time: 1,
+        angle: 0,
+    };
+    pub const ANGLE: Dim = Dim {
+        length: 0,
+        time: 0,
+        angle: 1,
+    };
+    pub const SPEED: Dim = Dim {
+        length: 1,
+        time: -1,
+        angle: 0,
+    };
+    pub const ACCEL: Dim = Dim {
+        length: 1,
+        time: -2,
+        angle: 0,
+    };
+    pub const TURN_RATE: Dim = Dim {
+        length: 0,
+        time: -1,
+        angle: 1,
+    };
+    pub const RATE: Dim = Dim {
+        length: 0,
+        time: -1,
+        angle: 0,
+    };
+    pub const DENSITY: Dim = Dim {
+        length: -2,
+        time: 0,
+        angle: 0,
+    };
+    pub const AREA: Dim = Dim {
+        length: 2,
+        time: 0,
+        angle: 0,
+    };
+    pub const DIFFUSION: Dim = Dim {
+        length: 2,
+        time: -1,
+        angle: 0,
+    };
     /// Exposure ∫ f dt.
-    pub const EXPOSURE: Dim = Dim { length: -2, time: 1, angle: 0 };
+    pub const EXPOSURE: Dim = Dim {
+        length: -2,
+        time: 1,
+        angle: 0,
+    };
 
     pub fn is_none(self) -> bool {
         self == Dim::NONE
     }
 
-    pub fn mul(self, o: Dim) -> Option<Dim> {
+    pub fn checked_mul(self, o: Dim) -> Option<Dim> {
         Some(Dim {
             length: self.length.checked_add(o.length)?,
             time: self.time.checked_add(o.time)?,
@@ -47,19 +95,27 @@ impl Dim {
         })
     }
 
-    pub fn div(self, o: Dim) -> Option<Dim> {
-        self.mul(o.powi(-1)?)
+    pub fn checked_div(self, o: Dim) -> Option<Dim> {
+        self.checked_mul(o.powi(-1)?)
     }
 
     pub fn powi(self, n: i32) -> Option<Dim> {
         let f = |e: i8| i8::try_from(i32::from(e).checked_mul(n)?).ok();
-        Some(Dim { length: f(self.length)?, time: f(self.time)?, angle: f(self.angle)? })
+        Some(Dim {
+            length: f(self.length)?,
+            time: f(self.time)?,
+            angle: f(self.angle)?,
+        })
     }
 
     /// The square root, when every exponent is even.
     pub fn sqrt(self) -> Option<Dim> {
         let h = |e: i8| (e % 2 == 0).then_some(e / 2);
-        Some(Dim { length: h(self.length)?, time: h(self.time)?, angle: h(self.angle)? })
+        Some(Dim {
+            length: h(self.length)?,
+            time: h(self.time)?,
+            angle: h(self.angle)?,
+        })
     }
 
     /// A dimensionless value or an angle (what `sin`, `cos`, `tan` accept).
@@ -186,7 +242,9 @@ pub fn parse_unit(text: &str) -> Result<Unit, UnitError> {
             return Err(bad());
         }
         let Some(&(_, f, d)) = ATOMS.iter().find(|a| a.0 == name) else {
-            return Err(UnitError { atom: name.to_string() });
+            return Err(UnitError {
+                atom: name.to_string(),
+            });
         };
         let p = power * sign;
         if p > 0 {
@@ -194,7 +252,7 @@ pub fn parse_unit(text: &str) -> Result<Unit, UnitError> {
         } else {
             den *= f.powi(-p);
         }
-        dim = d.powi(p).and_then(|d| dim.mul(d)).ok_or_else(bad)?;
+        dim = d.powi(p).and_then(|d| dim.checked_mul(d)).ok_or_else(bad)?;
         if tail.is_empty() {
             break;
         }
@@ -227,8 +285,13 @@ pub fn edit_distance(a: &str, b: &str) -> usize {
 }
 
 /// The candidate closest to `name` within a distance that makes a typo plausible.
-pub fn did_you_mean<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
-    let limit = (name.chars().count() / 3).max(1).max(if name.len() > 2 { 2 } else { 1 });
+pub fn did_you_mean<'a>(
+    name: &str,
+    candidates: impl IntoIterator<Item = &'a str>,
+) -> Option<&'a str> {
+    let limit = (name.chars().count() / 3)
+        .max(1)
+        .max(if name.len() > 2 { 2 } else { 1 });
     candidates
         .into_iter()
         .filter(|c| *c != name)
@@ -278,7 +341,10 @@ mod tests {
     #[test]
     fn names_and_hints() {
         assert_eq!(Dim::SPEED.to_string(), "speed");
-        assert_eq!(Dim::LENGTH.mul(Dim::ACCEL).unwrap().to_string(), "a quantity in m^2/s^2");
+        assert_eq!(
+            Dim::LENGTH.checked_mul(Dim::ACCEL).unwrap().to_string(),
+            "a quantity in m^2/s^2"
+        );
         assert_eq!(did_you_mean("convoi", ["convoy", "hawk"]), Some("convoy"));
         assert_eq!(did_you_mean("zzz", ["convoy", "hawk"]), None);
         assert_eq!(edit_distance("kitten", "sitting"), 3);

@@ -42,7 +42,9 @@ pub fn run(args: CompileArgs) -> ExitCode {
             continue;
         };
         match args.emit {
-            Emit::Summary => stdout.push_str(&format!("{}: {}\n", source.name, crate::summary(&plan))),
+            Emit::Summary => {
+                stdout.push_str(&format!("{}: {}\n", source.name, crate::summary(&plan)))
+            }
             Emit::Plan => match serde_json::to_string_pretty(&plan) {
                 Ok(json) => {
                     stdout.push_str(&json);

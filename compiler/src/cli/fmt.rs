@@ -44,7 +44,10 @@ fn format_one(path: &str, check: bool) -> Exit {
             return Exit::Spec;
         }
         Err(FormatFailure::Internal(why)) => {
-            eprintln!("error: internal: cannot format {} ({why}); the file is left as it is", source.name);
+            eprintln!(
+                "error: internal: cannot format {} ({why}); the file is left as it is",
+                source.name
+            );
             return Exit::Io;
         }
     };
@@ -77,11 +80,20 @@ fn format_one(path: &str, check: bool) -> Exit {
 /// Replace `path` with `bytes` so that readers see either the old or the new content: write a
 /// sibling temporary file, flush it to disk, keep the original's permissions, rename over.
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
     let tmp = dir.join(format!(".{name}.sortie-{}.tmp", std::process::id()));
     let result = (|| {
-        let mut f = std::fs::OpenOptions::new().write(true).create_new(true).open(&tmp)?;
+        let mut f = std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&tmp)?;
         f.write_all(bytes)?;
         f.sync_all()?;
         if let Ok(meta) = std::fs::metadata(path) {

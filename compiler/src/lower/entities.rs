@@ -14,11 +14,29 @@ use sortie_plan as plan;
 // ------------------------------------------------------------------------------------------------
 
 pub(super) fn map(cx: &mut Cx<'_>, frame: &mut Frame, m: &ast::Map) -> Option<plan::ThreatMap> {
-    let params: Vec<ast::Param> =
-        m.entries.iter().filter_map(|e| if let MapEntry::Param(p) = e { Some(p.clone()) } else { None }).collect();
-    let b = cx.block("the map", sp(m.span), &params, &["fmax", "fr", "collision", "collision radius"]);
-    let fr = cx.require(&b, "fr", "the map", "fr 0.005 /km^2").and_then(|v| cx.positive(v, Dim::DENSITY, "fr"));
-    let fmax = b.value("fmax").and_then(|v| cx.positive(v, Dim::DENSITY, "fmax"));
+    let params: Vec<ast::Param> = m
+        .entries
+        .iter()
+        .filter_map(|e| {
+            if let MapEntry::Param(p) = e {
+                Some(p.clone())
+            } else {
+                None
+            }
+        })
+        .collect();
+    let b = cx.block(
+        "the map",
+        sp(m.span),
+        &params,
+        &["fmax", "fr", "collision", "collision radius"],
+    );
+    let fr = cx
+        .require(&b, "fr", "the map", "fr 0.005 /km^2")
+        .and_then(|v| cx.positive(v, Dim::DENSITY, "fr"));
+    let fmax = b
+        .value("fmax")
+        .and_then(|v| cx.positive(v, Dim::DENSITY, "fmax"));
     if let (Some(fmax), Some(fr)) = (fmax, fr)
         && fmax.v >= fr.v
     {
@@ -36,13 +54,26 @@ pub(super) fn map(cx: &mut Cx<'_>, frame: &mut Frame, m: &ast::Map) -> Option<pl
         (Some(p), _) | (None, Some(p)) => {
             let (head, sub) = head_and_params(&p.value);
             let what = "collision avoidance";
-            let keys: &[&str] = if p.key.node == "collision" { &["radius", "form"] } else { &["form"] };
+            let keys: &[&str] = if p.key.node == "collision" {
+                &["radius", "form"]
+            } else {
+                &["form"]
+            };
             let sb = cx.block(what, sp(p.span), sub, keys);
-            let radius_v = if p.key.node == "collision" { cx.require(&sb, "radius", what, "radius 250 m") } else { head };
-            let radius = radius_v.and_then(|v| cx.positive(v, Dim::LENGTH, "the collision-avoidance radius"));
+            let radius_v = if p.key.node == "collision" {
+                cx.require(&sb, "radius", what, "radius 250 m")
+            } else {
+                head
+            };
+            let radius = radius_v
+                .and_then(|v| cx.positive(v, Dim::LENGTH, "the collision-avoidance radius"));
             let form = match sb.value("form") {
                 Some(v) => cx.keyword(v, &["1d", "2d"], "collision form").map(|k| {
-                    if k == "1d" { plan::CollisionForm::OneD } else { plan::CollisionForm::TwoD }
+                    if k == "1d" {
+                        plan::CollisionForm::OneD
+                    } else {
+                        plan::CollisionForm::TwoD
+                    }
                 }),
                 None => Some(plan::CollisionForm::OneD),
             };
@@ -56,7 +87,10 @@ pub(super) fn map(cx: &mut Cx<'_>, frame: &mut Frame, m: &ast::Map) -> Option<pl
                         );
                         None
                     } else {
-                        Some(Some(plan::CollisionAvoidance { radius_m: r.v, form }))
+                        Some(Some(plan::CollisionAvoidance {
+                            radius_m: r.v,
+                            form,
+                        }))
                     }
                 }
                 _ => None,
@@ -97,10 +131,20 @@ enum Law2 {
     Keys(Vec<plan::Keyframe>),
 }
 
-fn law2(cx: &mut Cx<'_>, frame: &Frame, v: &Value, dim: Dim, what: &str, positive: bool) -> Option<Law2> {
+fn law2(
+    cx: &mut Cx<'_>,
+    frame: &Frame,
+    v: &Value,
+    dim: Dim,
+    what: &str,
+    positive: bool,
+) -> Option<Law2> {
     let check = |cx: &mut Cx<'_>, p: [f64; 2], span: Span| {
         if positive && !(p[0] > 0.0 && p[1] > 0.0) {
-            cx.push(error!(Code::NotPositive, span, "{what} must be positive in both components"));
+            cx.push(error!(
+                Code::NotPositive,
+                span, "{what} must be positive in both components"
+            ));
             return false;
         }
         true
@@ -139,8 +183,15 @@ fn threat(cx: &mut Cx<'_>, frame: &Frame, t: &ast::Threat) -> Option<plan::Threa
     let span = sp(t.span);
     let (kind, active) = match t.kind.node {
         ast::ThreatKind::Gaussian => {
-            let b = cx.block(&what, span, &t.params, &["mean", "sigma", "rotation", "velocity", "active"]);
-            let mean = cx.require(&b, "mean", &what, "mean (0 km, 0 km)").and_then(|v| law2(cx, frame, v, Dim::LENGTH, "the mean", false));
+            let b = cx.block(
+                &what,
+                span,
+                &t.params,
+                &["mean", "sigma", "rotation", "velocity", "active"],
+            );
+            let mean = cx
+                .require(&b, "mean", &what, "mean (0 km, 0 km)")
+                .and_then(|v| law2(cx, frame, v, Dim::LENGTH, "the mean", false));
             let sigma = cx
                 .require(&b, "sigma", &what, "sigma (1.9 km, 1.8 km)")
                 .and_then(|v| law2(cx, frame, v, Dim::LENGTH, "sigma", true));
@@ -148,10 +199,15 @@ fn threat(cx: &mut Cx<'_>, frame: &Frame, t: &ast::Threat) -> Option<plan::Threa
                 Some(v) => cx.quantity(v, Dim::ANGLE, "the rotation").map(|q| q.v),
                 None => Some(0.0),
             };
-            let velocity = b.value("velocity").map(|v| cx.point(v, Dim::SPEED, "the velocity").map(|p| p.0));
+            let velocity = b
+                .value("velocity")
+                .map(|v| cx.point(v, Dim::SPEED, "the velocity").map(|p| p.0));
             let mean = match (mean?, velocity) {
                 (Law2::Fixed(at_m), None) => plan::MeanLaw::Fixed { at_m },
-                (Law2::Fixed(at_m), Some(vel)) => plan::MeanLaw::Velocity { at_m, velocity_mps: vel? },
+                (Law2::Fixed(at_m), Some(vel)) => plan::MeanLaw::Velocity {
+                    at_m,
+                    velocity_mps: vel?,
+                },
                 (Law2::Keys(keys), None) => plan::MeanLaw::Keyframes { keys },
                 (Law2::Keys(_), Some(_)) => {
                     let p = b.get("velocity")?;
@@ -163,19 +219,46 @@ fn threat(cx: &mut Cx<'_>, frame: &Frame, t: &ast::Threat) -> Option<plan::Threa
                 Law2::Fixed(sigma_m) => plan::SigmaLaw::Fixed { sigma_m },
                 Law2::Keys(keys) => plan::SigmaLaw::Keyframes { keys },
             };
-            let active = b.value("active").map(|v| frame.window(cx, v, "the activity window"));
-            (plan::ThreatKind::Gaussian { mean, sigma, rotation_rad: rotation? }, active)
+            let active = b
+                .value("active")
+                .map(|v| frame.window(cx, v, "the activity window"));
+            (
+                plan::ThreatKind::Gaussian {
+                    mean,
+                    sigma,
+                    rotation_rad: rotation?,
+                },
+                active,
+            )
         }
         ast::ThreatKind::Uniform => {
             let b = cx.block(&what, span, &t.params, &["x", "y", "active"]);
-            let x = cx.require(&b, "x", &what, "x 5 km .. 8 km").and_then(|v| cx.range(v, Dim::LENGTH, "the x range", false));
-            let y = cx.require(&b, "y", &what, "y -2 km .. 1 km").and_then(|v| cx.range(v, Dim::LENGTH, "the y range", false));
-            let active = b.value("active").map(|v| frame.window(cx, v, "the activity window"));
+            let x = cx
+                .require(&b, "x", &what, "x 5 km .. 8 km")
+                .and_then(|v| cx.range(v, Dim::LENGTH, "the x range", false));
+            let y = cx
+                .require(&b, "y", &what, "y -2 km .. 1 km")
+                .and_then(|v| cx.range(v, Dim::LENGTH, "the y range", false));
+            let active = b
+                .value("active")
+                .map(|v| frame.window(cx, v, "the activity window"));
             let ((x0, x1), (y0, y1)) = (x?, y?);
-            (plan::ThreatKind::Uniform { x_min_m: x0.v, x_max_m: x1.v, y_min_m: y0.v, y_max_m: y1.v }, active)
+            (
+                plan::ThreatKind::Uniform {
+                    x_min_m: x0.v,
+                    x_max_m: x1.v,
+                    y_min_m: y0.v,
+                    y_max_m: y1.v,
+                },
+                active,
+            )
         }
     };
-    Some(plan::Threat { name: name.clone(), kind, active: active.lift()? })
+    Some(plan::Threat {
+        name: name.clone(),
+        kind,
+        active: active.lift()?,
+    })
 }
 
 fn zone(cx: &mut Cx<'_>, frame: &Frame, z: &ast::Zone) -> Option<plan::Zone> {
@@ -185,45 +268,86 @@ fn zone(cx: &mut Cx<'_>, frame: &Frame, z: &ast::Zone) -> Option<plan::Zone> {
     let (shape, active) = match z.shape.node {
         ast::ZoneShape::Polygon => {
             let b = cx.block(&what, span, &z.params, &["vertices", "active"]);
-            let verts = cx.require(&b, "vertices", &what, "[(0 km, 0 km), (1 km, 0 km), (0 km, 1 km)]").and_then(|v| {
-                let items = cx.list(v, "the vertices")?;
-                let pts: Vec<Option<([f64; 2], Span)>> = items.iter().map(|i| cx.point(i, Dim::LENGTH, "a vertex")).collect();
-                let pts: Vec<([f64; 2], Span)> = pts.into_iter().collect::<Option<_>>()?;
-                polygon_is_simple(cx, &pts, sp(v.span())).then(|| pts.into_iter().map(|p| p.0).collect())
-            });
-            let active = b.value("active").map(|v| frame.window(cx, v, "the activity window"));
-            (verts.map(|vertices_m| plan::Shape::Polygon { vertices_m }), active)
+            let verts = cx
+                .require(
+                    &b,
+                    "vertices",
+                    &what,
+                    "[(0 km, 0 km), (1 km, 0 km), (0 km, 1 km)]",
+                )
+                .and_then(|v| {
+                    let items = cx.list(v, "the vertices")?;
+                    let pts: Vec<Option<([f64; 2], Span)>> = items
+                        .iter()
+                        .map(|i| cx.point(i, Dim::LENGTH, "a vertex"))
+                        .collect();
+                    let pts: Vec<([f64; 2], Span)> = pts.into_iter().collect::<Option<_>>()?;
+                    polygon_is_simple(cx, &pts, sp(v.span()))
+                        .then(|| pts.into_iter().map(|p| p.0).collect())
+                });
+            let active = b
+                .value("active")
+                .map(|v| frame.window(cx, v, "the activity window"));
+            (
+                verts.map(|vertices_m| plan::Shape::Polygon { vertices_m }),
+                active,
+            )
         }
         ast::ZoneShape::Circle => {
-            let b = cx.block(&what, span, &z.params, &["center", "centre", "radius", "active"]);
+            let b = cx.block(
+                &what,
+                span,
+                &z.params,
+                &["center", "centre", "radius", "active"],
+            );
             let center_v = b.value("center").or(b.value("centre"));
             if center_v.is_none() {
                 cx.push(error!(Code::Missing, span, "{what} needs `center`"; hint: "add e.g. `center (1 km, 2 km)`"));
             }
             let center = center_v.and_then(|v| cx.point(v, Dim::LENGTH, "the center"));
-            let radius = cx.require(&b, "radius", &what, "radius 500 m").and_then(|v| cx.positive(v, Dim::LENGTH, "the radius"));
-            let active = b.value("active").map(|v| frame.window(cx, v, "the activity window"));
+            let radius = cx
+                .require(&b, "radius", &what, "radius 500 m")
+                .and_then(|v| cx.positive(v, Dim::LENGTH, "the radius"));
+            let active = b
+                .value("active")
+                .map(|v| frame.window(cx, v, "the activity window"));
             let shape = match (center, radius) {
-                (Some((c, _)), Some(r)) => Some(plan::Shape::Circle { center_m: c, radius_m: r.v }),
+                (Some((c, _)), Some(r)) => Some(plan::Shape::Circle {
+                    center_m: c,
+                    radius_m: r.v,
+                }),
                 _ => None,
             };
             (shape, active)
         }
     };
-    Some(plan::Zone { name: name.clone(), shape: shape?, active: active.lift()? })
+    Some(plan::Zone {
+        name: name.clone(),
+        shape: shape?,
+        active: active.lift()?,
+    })
 }
 
 /// At least 3 distinct vertices, non-zero area, no two non-adjacent edges touching.
 fn polygon_is_simple(cx: &mut Cx<'_>, pts: &[([f64; 2], Span)], span: Span) -> bool {
     let n = pts.len();
     if n < 3 {
-        cx.push(error!(Code::BadPolygon, span, "a polygon needs at least 3 vertices, found {n}"));
+        cx.push(error!(
+            Code::BadPolygon,
+            span, "a polygon needs at least 3 vertices, found {n}"
+        ));
         return false;
     }
     for i in 0..n {
         let j = (i + 1) % n;
         if pts[i].0 == pts[j].0 {
-            cx.push(error!(Code::BadPolygon, pts[j].1, "this vertex repeats the one before it").with_label(pts[i].1, "the same point"));
+            cx.push(
+                error!(
+                    Code::BadPolygon,
+                    pts[j].1, "this vertex repeats the one before it"
+                )
+                .with_label(pts[i].1, "the same point"),
+            );
             return false;
         }
     }
@@ -237,20 +361,31 @@ fn polygon_is_simple(cx: &mut Cx<'_>, pts: &[([f64; 2], Span)], span: Span) -> b
             let (c, d) = (pts[j].0, pts[(j + 1) % n].0);
             if segments_touch(a, b, c, d) {
                 cx.push(
-                    error!(Code::BadPolygon, pts[j].1, "the polygon crosses itself: edge {} meets edge {}", j + 1, i + 1)
-                        .with_label(pts[i].1, "the other edge starts here")
-                        .with_hint("list the vertices in order around the boundary"),
+                    error!(
+                        Code::BadPolygon,
+                        pts[j].1,
+                        "the polygon crosses itself: edge {} meets edge {}",
+                        j + 1,
+                        i + 1
+                    )
+                    .with_label(pts[i].1, "the other edge starts here")
+                    .with_hint("list the vertices in order around the boundary"),
                 );
                 return false;
             }
         }
     }
-    let area2: f64 = (0..n).map(|i| {
-        let (a, b) = (pts[i].0, pts[(i + 1) % n].0);
-        a[0] * b[1] - a[1] * b[0]
-    }).sum();
+    let area2: f64 = (0..n)
+        .map(|i| {
+            let (a, b) = (pts[i].0, pts[(i + 1) % n].0);
+            a[0] * b[1] - a[1] * b[0]
+        })
+        .sum();
     if area2 == 0.0 {
-        cx.push(error!(Code::BadPolygon, span, "the polygon has zero area (its vertices are collinear)"));
+        cx.push(error!(
+            Code::BadPolygon,
+            span, "the polygon has zero area (its vertices are collinear)"
+        ));
         return false;
     }
     true
@@ -259,16 +394,33 @@ fn polygon_is_simple(cx: &mut Cx<'_>, pts: &[([f64; 2], Span)], span: Span) -> b
 fn segments_touch(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> bool {
     let orient = |p: [f64; 2], q: [f64; 2], r: [f64; 2]| {
         let v = (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0]);
-        if v > 0.0 { 1 } else if v < 0.0 { -1 } else { 0 }
+        if v > 0.0 {
+            1
+        } else if v < 0.0 {
+            -1
+        } else {
+            0
+        }
     };
     let on = |p: [f64; 2], q: [f64; 2], r: [f64; 2]| {
-        r[0] >= p[0].min(q[0]) && r[0] <= p[0].max(q[0]) && r[1] >= p[1].min(q[1]) && r[1] <= p[1].max(q[1])
+        r[0] >= p[0].min(q[0])
+            && r[0] <= p[0].max(q[0])
+            && r[1] >= p[1].min(q[1])
+            && r[1] <= p[1].max(q[1])
     };
-    let (o1, o2, o3, o4) = (orient(a, b, c), orient(a, b, d), orient(c, d, a), orient(c, d, b));
+    let (o1, o2, o3, o4) = (
+        orient(a, b, c),
+        orient(a, b, d),
+        orient(c, d, a),
+        orient(c, d, b),
+    );
     if o1 != o2 && o3 != o4 {
         return true;
     }
-    (o1 == 0 && on(a, b, c)) || (o2 == 0 && on(a, b, d)) || (o3 == 0 && on(c, d, a)) || (o4 == 0 && on(c, d, b))
+    (o1 == 0 && on(a, b, c))
+        || (o2 == 0 && on(a, b, d))
+        || (o3 == 0 && on(c, d, a))
+        || (o4 == 0 && on(c, d, b))
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -298,7 +450,12 @@ fn law(cx: &mut Cx<'_>, l: &ast::Law) -> Option<plan::Expr> {
     Some(typed.node)
 }
 
-fn laws(cx: &mut Cx<'_>, laws: &[&ast::Law], span: Span, what: &str) -> Option<(plan::Expr, plan::Expr)> {
+fn laws(
+    cx: &mut Cx<'_>,
+    laws: &[&ast::Law],
+    span: Span,
+    what: &str,
+) -> Option<(plan::Expr, plan::Expr)> {
     let mut speed = None;
     let mut heading = None;
     let mut ok = true;
@@ -308,17 +465,27 @@ fn laws(cx: &mut Cx<'_>, laws: &[&ast::Law], span: Span, what: &str) -> Option<(
             ast::LawVar::Heading => &mut heading,
         };
         if slot.is_some() {
-            cx.push(error!(Code::DuplicateSetting, sp(l.span), "{what} has two laws for the same variable"));
+            cx.push(error!(
+                Code::DuplicateSetting,
+                sp(l.span),
+                "{what} has two laws for the same variable"
+            ));
             ok = false;
             continue;
         }
         *slot = Some(law(cx, l));
     }
     if speed.is_none() {
-        cx.push(error!(Code::Missing, span, "{what} needs a `speed(t) = …` law"));
+        cx.push(error!(
+            Code::Missing,
+            span, "{what} needs a `speed(t) = …` law"
+        ));
     }
     if heading.is_none() {
-        cx.push(error!(Code::Missing, span, "{what} needs a `heading(t) = …` law"));
+        cx.push(error!(
+            Code::Missing,
+            span, "{what} needs a `heading(t) = …` law"
+        ));
     }
     let (s, h) = (speed??, heading??);
     ok.then_some((s, h))
@@ -328,17 +495,51 @@ pub(super) fn target(cx: &mut Cx<'_>, frame: &Frame, t: &ast::Target) -> Option<
     let name = &t.name.node;
     let what = format!("target `{name}`");
     let span = sp(t.span);
-    let params: Vec<ast::Param> =
-        t.entries.iter().filter_map(|e| if let TargetEntry::Param(p) = e { Some(p.clone()) } else { None }).collect();
+    let params: Vec<ast::Param> = t
+        .entries
+        .iter()
+        .filter_map(|e| {
+            if let TargetEntry::Param(p) = e {
+                Some(p.clone())
+            } else {
+                None
+            }
+        })
+        .collect();
     let b = cx.block(&what, span, &params, &["start", "waypoints"]);
-    let top: Vec<&ast::Law> = t.entries.iter().filter_map(|e| if let TargetEntry::Law(l) = e { Some(l) } else { None }).collect();
-    let phases: Vec<&ast::Phase> = t.entries.iter().filter_map(|e| if let TargetEntry::Phase(p) = e { Some(p) } else { None }).collect();
+    let top: Vec<&ast::Law> = t
+        .entries
+        .iter()
+        .filter_map(|e| {
+            if let TargetEntry::Law(l) = e {
+                Some(l)
+            } else {
+                None
+            }
+        })
+        .collect();
+    let phases: Vec<&ast::Phase> = t
+        .entries
+        .iter()
+        .filter_map(|e| {
+            if let TargetEntry::Phase(p) = e {
+                Some(p)
+            } else {
+                None
+            }
+        })
+        .collect();
 
     // start (x, y) [heading H | bearing B] [speed V]: heading and speed are informational (the
     // laws decide the motion) but still checked.
     let start = b.value("start").and_then(|v| {
         let (head, sub) = head_and_params(v);
-        let sb = cx.block("the start", sp(v.span()), sub, &["heading", "bearing", "speed"]);
+        let sb = cx.block(
+            "the start",
+            sp(v.span()),
+            sub,
+            &["heading", "bearing", "speed"],
+        );
         if sb.has("heading") || sb.has("bearing") {
             cx.heading(&sb, "the start");
         }
@@ -346,7 +547,9 @@ pub(super) fn target(cx: &mut Cx<'_>, frame: &Frame, t: &ast::Target) -> Option<
             cx.non_negative(s, Dim::SPEED, "the start speed");
         }
         let (p, ps) = cx.point(head?, Dim::LENGTH, "the start position")?;
-        frame.inside(cx, p, ps, &format!("the start of {what}")).then_some(p)
+        frame
+            .inside(cx, p, ps, &format!("the start of {what}"))
+            .then_some(p)
     });
 
     let motion = if let Some(wv) = b.value("waypoints") {
@@ -364,7 +567,11 @@ pub(super) fn target(cx: &mut Cx<'_>, frame: &Frame, t: &ast::Target) -> Option<
                     match i {
                         Value::Timed(ts, _) => out.extend(ts.iter()),
                         other => {
-                            cx.push(error!(Code::Missing, sp(other.span()), "a target waypoint needs a time: `(x, y) at t`"));
+                            cx.push(error!(
+                                Code::Missing,
+                                sp(other.span()),
+                                "a target waypoint needs a time: `(x, y) at t`"
+                            ));
                             return None;
                         }
                     }
@@ -372,7 +579,11 @@ pub(super) fn target(cx: &mut Cx<'_>, frame: &Frame, t: &ast::Target) -> Option<
                 out
             }
             other => {
-                cx.push(error!(Code::DimensionMismatch, sp(other.span()), "expected timed waypoints `[(x, y) at t, …]`"));
+                cx.push(error!(
+                    Code::DimensionMismatch,
+                    sp(other.span()),
+                    "expected timed waypoints `[(x, y) at t, …]`"
+                ));
                 return None;
             }
         };
@@ -391,7 +602,11 @@ pub(super) fn target(cx: &mut Cx<'_>, frame: &Frame, t: &ast::Target) -> Option<
         }
         ok &= increasing(cx, &times, "waypoint");
         if points.is_empty() {
-            cx.push(error!(Code::Missing, sp(wv.span()), "{what} needs at least one waypoint"));
+            cx.push(error!(
+                Code::Missing,
+                sp(wv.span()),
+                "{what} needs at least one waypoint"
+            ));
             ok = false;
         }
         if ok && start.is_none() && b.value("start").is_none() {
@@ -405,7 +620,11 @@ pub(super) fn target(cx: &mut Cx<'_>, frame: &Frame, t: &ast::Target) -> Option<
         let first = laws(cx, &top, span, &what);
         let mut ok = first.is_some();
         if let Some((speed, heading)) = first {
-            out.push(plan::LawPhase { from_s: 0.0, speed, heading });
+            out.push(plan::LawPhase {
+                from_s: 0.0,
+                speed,
+                heading,
+            });
         }
         froms.push(Q { v: 0.0, span });
         for ph in &phases {
@@ -416,7 +635,11 @@ pub(super) fn target(cx: &mut Cx<'_>, frame: &Frame, t: &ast::Target) -> Option<
                 (Some(f), Some((speed, heading))) => {
                     ok &= frame.time_in(cx, f, "a motion phase");
                     froms.push(f);
-                    out.push(plan::LawPhase { from_s: f.v, speed, heading });
+                    out.push(plan::LawPhase {
+                        from_s: f.v,
+                        speed,
+                        heading,
+                    });
                 }
                 _ => ok = false,
             }
@@ -434,109 +657,226 @@ pub(super) fn target(cx: &mut Cx<'_>, frame: &Frame, t: &ast::Target) -> Option<
             return None;
         }
     };
-    Some(plan::Target { name: name.clone(), start_m, motion })
+    Some(plan::Target {
+        name: name.clone(),
+        start_m,
+        motion,
+    })
 }
 
 // ------------------------------------------------------------------------------------------------
 // UAVs
 // ------------------------------------------------------------------------------------------------
 
-const UAV_KEYS: &[&str] = &["start", "speed", "accel", "turn rate", "response", "sensor", "link", "estimator"];
+const UAV_KEYS: &[&str] = &[
+    "start",
+    "speed",
+    "accel",
+    "turn rate",
+    "response",
+    "sensor",
+    "link",
+    "estimator",
+];
 
-pub(super) fn uav(cx: &mut Cx<'_>, frame: &Frame, names: &Names, u: &ast::Uav) -> Option<plan::Vehicle> {
+pub(super) fn uav(
+    cx: &mut Cx<'_>,
+    frame: &Frame,
+    names: &Names,
+    u: &ast::Uav,
+) -> Option<plan::Vehicle> {
     let name = &u.name.node;
     let what = format!("UAV `{name}`");
     let span = sp(u.span);
-    let params: Vec<ast::Param> =
-        u.entries.iter().filter_map(|e| if let UavEntry::Param(p) = e { Some(p.clone()) } else { None }).collect();
+    let params: Vec<ast::Param> = u
+        .entries
+        .iter()
+        .filter_map(|e| {
+            if let UavEntry::Param(p) = e {
+                Some(p.clone())
+            } else {
+                None
+            }
+        })
+        .collect();
     let b = cx.block(&what, span, &params, UAV_KEYS);
 
-    let speed = cx.require(&b, "speed", &what, "speed 72 km/h .. 180 km/h").and_then(|v| cx.range(v, Dim::SPEED, "the speed range", false));
+    let speed = cx
+        .require(&b, "speed", &what, "speed 72 km/h .. 180 km/h")
+        .and_then(|v| cx.range(v, Dim::SPEED, "the speed range", false));
     if let Some((lo, _)) = speed
         && lo.v < 0.0
     {
-        cx.push(error!(Code::OutOfRange, lo.span, "the minimum speed must not be negative"));
+        cx.push(error!(
+            Code::OutOfRange,
+            lo.span, "the minimum speed must not be negative"
+        ));
     }
-    let accel = cx.require(&b, "accel", &what, "accel -2 m/s^2 .. 2 m/s^2").and_then(|v| {
-        let Value::Range(..) = v else { return cx.range(v, Dim::ACCEL, "the acceleration range", false) };
-        let Value::Range(a, c, rs) = v else { unreachable!() };
-        let lo = cx.quantity(a, Dim::ACCEL, "the acceleration range");
-        let hi = cx.quantity(c, Dim::ACCEL, "the acceleration range");
-        let (lo, hi) = (lo?, hi?);
-        if !(lo.v < 0.0 && hi.v > 0.0) {
-            cx.push(
-                error!(Code::AccelRange, sp(*rs), "acceleration limits must satisfy amin < 0 < amax, found {} .. {} m/s^2", lo.v, hi.v)
+    let accel = cx
+        .require(&b, "accel", &what, "accel -2 m/s^2 .. 2 m/s^2")
+        .and_then(|v| {
+            let Value::Range(..) = v else {
+                return cx.range(v, Dim::ACCEL, "the acceleration range", false);
+            };
+            let Value::Range(a, c, rs) = v else {
+                unreachable!()
+            };
+            let lo = cx.quantity(a, Dim::ACCEL, "the acceleration range");
+            let hi = cx.quantity(c, Dim::ACCEL, "the acceleration range");
+            let (lo, hi) = (lo?, hi?);
+            if !(lo.v < 0.0 && hi.v > 0.0) {
+                cx.push(
+                    error!(
+                        Code::AccelRange,
+                        sp(*rs),
+                        "acceleration limits must satisfy amin < 0 < amax, found {} .. {} m/s^2",
+                        lo.v,
+                        hi.v
+                    )
                     .with_hint("e.g. `accel -2 m/s^2 .. 2 m/s^2` (ALGORITHMS.md Z-3)"),
-            );
-            return None;
-        }
-        Some((lo, hi))
-    });
-    let turn = cx.require(&b, "turn rate", &what, "turn rate 10 deg/s").and_then(|v| cx.positive(v, Dim::TURN_RATE, "the turn rate"));
+                );
+                return None;
+            }
+            Some((lo, hi))
+        });
+    let turn = cx
+        .require(&b, "turn rate", &what, "turn rate 10 deg/s")
+        .and_then(|v| cx.positive(v, Dim::TURN_RATE, "the turn rate"));
 
-    let start = cx.require(&b, "start", &what, "start (8 km, -14 km) heading 60 deg speed 144 km/h").and_then(|v| {
-        let (head, sub) = head_and_params(v);
-        let sb = cx.block("the start", sp(v.span()), sub, &["heading", "bearing", "speed", "alt"]);
-        let heading = cx.heading(&sb, "the start");
-        let sp_q = cx.require(&sb, "speed", "the start", "speed 144 km/h").and_then(|s| cx.non_negative(s, Dim::SPEED, "the start speed"));
-        let alt = sb.value("alt").map(|a| cx.quantity(a, Dim::LENGTH, "the altitude").map(|q| q.v));
-        let Some(head) = head else {
-            cx.push(error!(Code::Missing, sp(v.span()), "the start needs a position `(x, y)`"));
-            return None;
-        };
-        let at = cx.point(head, Dim::LENGTH, "the start position");
-        let (at, ps) = at?;
-        let inside = frame.inside(cx, at, ps, &format!("the start of {what}"));
-        if let (Some(s), Some((lo, hi))) = (sp_q, speed)
-            && (s.v < lo.v || s.v > hi.v)
-        {
-            cx.push(
-                error!(Code::OutOfRange, s.span, "the start speed {} m/s is outside the speed limits {} .. {} m/s", s.v, lo.v, hi.v)
-                    .with_label(lo.span.to(hi.span), "limits given here"),
+    let start = cx
+        .require(
+            &b,
+            "start",
+            &what,
+            "start (8 km, -14 km) heading 60 deg speed 144 km/h",
+        )
+        .and_then(|v| {
+            let (head, sub) = head_and_params(v);
+            let sb = cx.block(
+                "the start",
+                sp(v.span()),
+                sub,
+                &["heading", "bearing", "speed", "alt"],
             );
-            return None;
-        }
-        inside.then_some(plan::StartState { at_m: at, alt_m: alt.lift()?, heading_rad: heading?, speed_mps: sp_q?.v })
-    });
+            let heading = cx.heading(&sb, "the start");
+            let sp_q = cx
+                .require(&sb, "speed", "the start", "speed 144 km/h")
+                .and_then(|s| cx.non_negative(s, Dim::SPEED, "the start speed"));
+            let alt = sb
+                .value("alt")
+                .map(|a| cx.quantity(a, Dim::LENGTH, "the altitude").map(|q| q.v));
+            let Some(head) = head else {
+                cx.push(error!(
+                    Code::Missing,
+                    sp(v.span()),
+                    "the start needs a position `(x, y)`"
+                ));
+                return None;
+            };
+            let at = cx.point(head, Dim::LENGTH, "the start position");
+            let (at, ps) = at?;
+            let inside = frame.inside(cx, at, ps, &format!("the start of {what}"));
+            if let (Some(s), Some((lo, hi))) = (sp_q, speed)
+                && (s.v < lo.v || s.v > hi.v)
+            {
+                cx.push(
+                    error!(
+                        Code::OutOfRange,
+                        s.span,
+                        "the start speed {} m/s is outside the speed limits {} .. {} m/s",
+                        s.v,
+                        lo.v,
+                        hi.v
+                    )
+                    .with_label(lo.span.to(hi.span), "limits given here"),
+                );
+                return None;
+            }
+            inside.then_some(plan::StartState {
+                at_m: at,
+                alt_m: alt.lift()?,
+                heading_rad: heading?,
+                speed_mps: sp_q?.v,
+            })
+        });
 
     let response = match b.value("response") {
-        None => Some(plan::Response { heading_tau_s: 0.5, speed_tau_s: 0.01 }),
+        None => Some(plan::Response {
+            heading_tau_s: 0.5,
+            speed_tau_s: 0.01,
+        }),
         Some(v) => {
             let (_, sub) = head_and_params(v);
             let rb = cx.block("the response", sp(v.span()), sub, &["heading", "speed"]);
             let h = match rb.value("heading") {
-                Some(x) => cx.positive(x, Dim::TIME, "the heading time constant").map(|q| q.v),
+                Some(x) => cx
+                    .positive(x, Dim::TIME, "the heading time constant")
+                    .map(|q| q.v),
                 None => Some(0.5),
             };
             let s = match rb.value("speed") {
-                Some(x) => cx.positive(x, Dim::TIME, "the speed time constant").map(|q| q.v),
+                Some(x) => cx
+                    .positive(x, Dim::TIME, "the speed time constant")
+                    .map(|q| q.v),
                 None => Some(0.01),
             };
-            Some(plan::Response { heading_tau_s: h?, speed_tau_s: s? })
+            Some(plan::Response {
+                heading_tau_s: h?,
+                speed_tau_s: s?,
+            })
         }
     };
 
     let sensor = b.value("sensor").map(|v| {
         let (_, sub) = head_and_params(v);
         let sb = cx.block("the sensor", sp(v.span()), sub, &["range", "noise"]);
-        let r = cx.require(&sb, "range", "the sensor", "range 2 km").and_then(|x| cx.positive(x, Dim::LENGTH, "the sensor range"));
-        let n = cx.require(&sb, "noise", "the sensor", "noise 50 m").and_then(|x| cx.non_negative(x, Dim::LENGTH, "the sensor noise"));
-        Some(plan::Sensor { range_m: r?.v, noise_m: n?.v })
+        let r = cx
+            .require(&sb, "range", "the sensor", "range 2 km")
+            .and_then(|x| cx.positive(x, Dim::LENGTH, "the sensor range"));
+        let n = cx
+            .require(&sb, "noise", "the sensor", "noise 50 m")
+            .and_then(|x| cx.non_negative(x, Dim::LENGTH, "the sensor noise"));
+        Some(plan::Sensor {
+            range_m: r?.v,
+            noise_m: n?.v,
+        })
     });
     let link = b.value("link").map(|v| {
         let (_, sub) = head_and_params(v);
         let lb = cx.block("the link", sp(v.span()), sub, &["range", "delay"]);
-        let r = cx.require(&lb, "range", "the link", "range 4 km").and_then(|x| cx.positive(x, Dim::LENGTH, "the link range"));
+        let r = cx
+            .require(&lb, "range", "the link", "range 4 km")
+            .and_then(|x| cx.positive(x, Dim::LENGTH, "the link range"));
         let d = match lb.value("delay") {
             None => Some(1),
             Some(x) => delay_steps(cx, frame, x),
         };
-        Some(plan::Link { range_m: r?.v, delay_steps: d? })
+        Some(plan::Link {
+            range_m: r?.v,
+            delay_steps: d?,
+        })
     });
 
-    let guidances: Vec<&ast::Guidance> = u.entries.iter().filter_map(|e| if let UavEntry::Guidance(g) = e { Some(g) } else { None }).collect();
+    let guidances: Vec<&ast::Guidance> = u
+        .entries
+        .iter()
+        .filter_map(|e| {
+            if let UavEntry::Guidance(g) = e {
+                Some(g)
+            } else {
+                None
+            }
+        })
+        .collect();
     for extra in guidances.iter().skip(1) {
-        cx.push(error!(Code::DuplicateSetting, sp(extra.span), "{what} has more than one guidance block").with_label(sp(guidances[0].span), "first here"));
+        cx.push(
+            error!(
+                Code::DuplicateSetting,
+                sp(extra.span),
+                "{what} has more than one guidance block"
+            )
+            .with_label(sp(guidances[0].span), "first here"),
+        );
     }
     let vmin = speed.map(|(lo, _)| lo.v);
     let guidance = match guidances.first() {
@@ -547,9 +887,21 @@ pub(super) fn uav(cx: &mut Cx<'_>, frame: &Frame, names: &Names, u: &ast::Uav) -
         }
     };
 
-    let tracks = matches!(&guidance, Some(plan::Guidance::PointSearch(_) | plan::Guidance::Gradient(_) | plan::Guidance::Standoff(_) | plan::Guidance::Cmommt(_)));
+    let tracks = matches!(
+        &guidance,
+        Some(
+            plan::Guidance::PointSearch(_)
+                | plan::Guidance::Gradient(_)
+                | plan::Guidance::Standoff(_)
+                | plan::Guidance::Cmommt(_)
+        )
+    );
     let estimator = match b.value("estimator") {
-        None => Some(if tracks { plan::Estimator::Position { window: 50 } } else { plan::Estimator::Truth }),
+        None => Some(if tracks {
+            plan::Estimator::Position { window: 50 }
+        } else {
+            plan::Estimator::Truth
+        }),
         Some(v) => estimator(cx, v),
     };
 
@@ -581,11 +933,17 @@ fn delay_steps(cx: &mut Cx<'_>, frame: &Frame, v: &Value) -> Option<u32> {
         if n.fract() == 0.0 && (0.0..=1e6).contains(&n) {
             return Some(n as u32);
         }
-        cx.push(error!(Code::OutOfRange, sp(q.span), "the link delay must be a whole number of steps"));
+        cx.push(error!(
+            Code::OutOfRange,
+            sp(q.span),
+            "the link delay must be a whole number of steps"
+        ));
         return None;
     }
     if let Value::Number(_) = v {
-        return cx.integer(v, 0, 1_000_000, "the link delay (in steps)").map(|n| n as u32);
+        return cx
+            .integer(v, 0, 1_000_000, "the link delay (in steps)")
+            .map(|n| n as u32);
     }
     let t = cx.non_negative(v, Dim::TIME, "the link delay")?;
     let step = frame.step?;
@@ -600,7 +958,11 @@ fn delay_steps(cx: &mut Cx<'_>, frame: &Frame, v: &Value) -> Option<u32> {
 fn estimator(cx: &mut Cx<'_>, v: &Value) -> Option<plan::Estimator> {
     let (head, sub) = head_and_params(v);
     let Some(head) = head else {
-        cx.push(error!(Code::Missing, sp(v.span()), "the estimator needs a kind: truth, heading-speed or position"));
+        cx.push(error!(
+            Code::Missing,
+            sp(v.span()),
+            "the estimator needs a kind: truth, heading-speed or position"
+        ));
         return None;
     };
     let kind = cx.keyword(head, &["truth", "heading-speed", "position"], "estimator")?;
@@ -632,7 +994,12 @@ fn estimator(cx: &mut Cx<'_>, v: &Value) -> Option<plan::Estimator> {
 // Teams
 // ------------------------------------------------------------------------------------------------
 
-pub(super) fn members(cx: &mut Cx<'_>, names: &Names, v: &Value, kind: Kind) -> Option<Vec<String>> {
+pub(super) fn members(
+    cx: &mut Cx<'_>,
+    names: &Names,
+    v: &Value,
+    kind: Kind,
+) -> Option<Vec<String>> {
     let items = cx.list(v, "the members")?;
     let mut out = Vec::new();
     let mut ok = true;
@@ -640,7 +1007,11 @@ pub(super) fn members(cx: &mut Cx<'_>, names: &Names, v: &Value, kind: Kind) -> 
         match cx.ident(i, "a member") {
             Some(id) => match names.resolve(cx, id, &[kind]) {
                 Some(n) if out.contains(&n) => {
-                    cx.push(error!(Code::DuplicateName, sp(id.span), "`{n}` is listed twice"));
+                    cx.push(error!(
+                        Code::DuplicateName,
+                        sp(id.span),
+                        "`{n}` is listed twice"
+                    ));
                     ok = false;
                 }
                 Some(n) => out.push(n),
@@ -656,47 +1027,89 @@ pub(super) fn orbit_direction(cx: &mut Cx<'_>, v: Option<&Value>) -> Option<plan
     match v {
         None => Some(plan::OrbitDirection::CounterClockwise),
         Some(v) => cx.keyword(v, &["ccw", "cw"], "orbit direction").map(|k| {
-            if k == "cw" { plan::OrbitDirection::Clockwise } else { plan::OrbitDirection::CounterClockwise }
+            if k == "cw" {
+                plan::OrbitDirection::Clockwise
+            } else {
+                plan::OrbitDirection::CounterClockwise
+            }
         }),
     }
 }
 
-pub(super) fn team(cx: &mut Cx<'_>, frame: &Frame, names: &Names, t: &ast::Team) -> Option<plan::Team> {
+pub(super) fn team(
+    cx: &mut Cx<'_>,
+    frame: &Frame,
+    names: &Names,
+    t: &ast::Team,
+) -> Option<plan::Team> {
     let name = &t.name.node;
     let what = format!("team `{name}`");
     let span = sp(t.span);
-    let target_of = |cx: &mut Cx<'_>, v: &Value| cx.ident(v, "the target").and_then(|i| names.resolve(cx, i, &[Kind::Target]));
+    let target_of = |cx: &mut Cx<'_>, v: &Value| {
+        cx.ident(v, "the target")
+            .and_then(|i| names.resolve(cx, i, &[Kind::Target]))
+    };
     let (members_v, kind) = match t.kind.node {
         ast::TeamKind::CooperativeTracking => {
             let b = cx.block_rep(
                 &what,
                 span,
                 &t.params,
-                &["members", "track", "mode", "ktc", "alpha", "formation angle", "radius step", "gradient threshold", "small disk", "disk"],
+                &[
+                    "members",
+                    "track",
+                    "mode",
+                    "ktc",
+                    "alpha",
+                    "formation angle",
+                    "radius step",
+                    "gradient threshold",
+                    "small disk",
+                    "disk",
+                ],
                 &["disk"],
             );
-            let track = cx.require(&b, "track", &what, "track convoy").and_then(|v| target_of(cx, v));
+            let track = cx
+                .require(&b, "track", &what, "track convoy")
+                .and_then(|v| target_of(cx, v));
             let mode = match b.value("mode") {
                 None => Some(plan::CoopMode::Cooperative),
-                Some(v) => cx.keyword(v, &["cooperative", "centred", "side-by-side"], "mode").map(|k| match k {
-                    "cooperative" => plan::CoopMode::Cooperative,
-                    "centred" => plan::CoopMode::Centred,
-                    _ => plan::CoopMode::SideBySide,
-                }),
+                Some(v) => cx
+                    .keyword(v, &["cooperative", "centred", "side-by-side"], "mode")
+                    .map(|k| match k {
+                        "cooperative" => plan::CoopMode::Cooperative,
+                        "centred" => plan::CoopMode::Centred,
+                        _ => plan::CoopMode::SideBySide,
+                    }),
             };
-            let ktc = cx.require(&b, "ktc", &what, "ktc 0.5").and_then(|v| cx.number_in(v, 0.0, 1.0, "ktc"));
-            let alpha = cx.require(&b, "alpha", &what, "alpha 1").and_then(|v| cx.positive(v, Dim::NONE, "alpha"));
-            let angle = cx.require(&b, "formation angle", &what, "formation angle 0 deg").and_then(|v| cx.quantity(v, Dim::ANGLE, "the formation angle"));
-            let rstep = cx.require(&b, "radius step", &what, "radius step 10 m").and_then(|v| cx.positive(v, Dim::LENGTH, "the radius step"));
-            let gthr = cx.require(&b, "gradient threshold", &what, "gradient threshold 1e-6").and_then(|v| {
-                let q = cx.quantity(v, Dim::NONE, "the gradient threshold")?;
-                if q.v < 0.0 {
-                    cx.push(error!(Code::OutOfRange, q.span, "the gradient threshold must not be negative"));
-                    return None;
-                }
-                Some(q)
-            });
-            let small = cx.require(&b, "small disk", &what, "small disk 50 m").and_then(|v| cx.positive(v, Dim::LENGTH, "the small disk radius"));
+            let ktc = cx
+                .require(&b, "ktc", &what, "ktc 0.5")
+                .and_then(|v| cx.number_in(v, 0.0, 1.0, "ktc"));
+            let alpha = cx
+                .require(&b, "alpha", &what, "alpha 1")
+                .and_then(|v| cx.positive(v, Dim::NONE, "alpha"));
+            let angle = cx
+                .require(&b, "formation angle", &what, "formation angle 0 deg")
+                .and_then(|v| cx.quantity(v, Dim::ANGLE, "the formation angle"));
+            let rstep = cx
+                .require(&b, "radius step", &what, "radius step 10 m")
+                .and_then(|v| cx.positive(v, Dim::LENGTH, "the radius step"));
+            let gthr = cx
+                .require(&b, "gradient threshold", &what, "gradient threshold 1e-6")
+                .and_then(|v| {
+                    let q = cx.quantity(v, Dim::NONE, "the gradient threshold")?;
+                    if q.v < 0.0 {
+                        cx.push(error!(
+                            Code::OutOfRange,
+                            q.span, "the gradient threshold must not be negative"
+                        ));
+                        return None;
+                    }
+                    Some(q)
+                });
+            let small = cx
+                .require(&b, "small disk", &what, "small disk 50 m")
+                .and_then(|v| cx.positive(v, Dim::LENGTH, "the small disk radius"));
             let mut disks = Vec::new();
             let mut ok = true;
             for p in b.all("disk") {
@@ -717,7 +1130,12 @@ pub(super) fn team(cx: &mut Cx<'_>, frame: &Frame, names: &Names, t: &ast::Team)
                 }
                 for d in &disks {
                     if !ms.contains(&d.vehicle) {
-                        cx.push(error!(Code::UnknownName, sp(v.span()), "`{}` has a disk but is not a member of {what}", d.vehicle));
+                        cx.push(error!(
+                            Code::UnknownName,
+                            sp(v.span()),
+                            "`{}` has a disk but is not a member of {what}",
+                            d.vehicle
+                        ));
                         ok = false;
                     }
                 }
@@ -735,17 +1153,32 @@ pub(super) fn team(cx: &mut Cx<'_>, frame: &Frame, names: &Names, t: &ast::Team)
                     members: if ok { disks } else { return None },
                 }))
             })();
-            (cx.require(&b, "members", &what, "members [hawk, kite]").cloned(), kind)
+            (
+                cx.require(&b, "members", &what, "members [hawk, kite]")
+                    .cloned(),
+                kind,
+            )
         }
         ast::TeamKind::Rendezvous => {
-            let b = cx.block(&what, span, &t.params, &["members", "at", "time", "proximity", "replan"]);
-            let at = cx.require(&b, "at", &what, "at (-4 km, 14 km)").and_then(|v| cx.point(v, Dim::LENGTH, "the rendezvous point"));
+            let b = cx.block(
+                &what,
+                span,
+                &t.params,
+                &["members", "at", "time", "proximity", "replan"],
+            );
+            let at = cx
+                .require(&b, "at", &what, "at (-4 km, 14 km)")
+                .and_then(|v| cx.point(v, Dim::LENGTH, "the rendezvous point"));
             let time = cx.require(&b, "time", &what, "time 1000 s").and_then(|v| {
                 let q = cx.positive(v, Dim::TIME, "the rendezvous time")?;
                 frame.time_in(cx, q, "the rendezvous").then_some(q)
             });
-            let prox = cx.require(&b, "proximity", &what, "proximity 100 m").and_then(|v| cx.positive(v, Dim::LENGTH, "the proximity"));
-            let replan = cx.require(&b, "replan", &what, "replan 75 s").and_then(|v| cx.positive(v, Dim::TIME, "the replanning period"));
+            let prox = cx
+                .require(&b, "proximity", &what, "proximity 100 m")
+                .and_then(|v| cx.positive(v, Dim::LENGTH, "the proximity"));
+            let replan = cx
+                .require(&b, "replan", &what, "replan 75 s")
+                .and_then(|v| cx.positive(v, Dim::TIME, "the replanning period"));
             let kind = (|| {
                 Some(plan::TeamKind::Rendezvous(plan::Rendezvous {
                     at_m: at?.0,
@@ -755,88 +1188,196 @@ pub(super) fn team(cx: &mut Cx<'_>, frame: &Frame, names: &Names, t: &ast::Team)
                     loc: Some(source_loc(cx, t.span)),
                 }))
             })();
-            (cx.require(&b, "members", &what, "members [a, b, c]").cloned(), kind)
+            (
+                cx.require(&b, "members", &what, "members [a, b, c]")
+                    .cloned(),
+                kind,
+            )
         }
         ast::TeamKind::Standoff => {
-            let b = cx.block(&what, span, &t.params, &["members", "track", "radius", "direction", "phase gain"]);
-            let track = cx.require(&b, "track", &what, "track convoy").and_then(|v| target_of(cx, v));
-            let radius = cx.require(&b, "radius", &what, "radius 1 km").and_then(|v| cx.positive(v, Dim::LENGTH, "the stand-off radius"));
+            let b = cx.block(
+                &what,
+                span,
+                &t.params,
+                &["members", "track", "radius", "direction", "phase gain"],
+            );
+            let track = cx
+                .require(&b, "track", &what, "track convoy")
+                .and_then(|v| target_of(cx, v));
+            let radius = cx
+                .require(&b, "radius", &what, "radius 1 km")
+                .and_then(|v| cx.positive(v, Dim::LENGTH, "the stand-off radius"));
             let dir = orbit_direction(cx, b.value("direction"));
-            let gain = cx.require(&b, "phase gain", &what, "phase gain 0.5").and_then(|v| cx.positive(v, Dim::NONE, "the phase gain"));
+            let gain = cx
+                .require(&b, "phase gain", &what, "phase gain 0.5")
+                .and_then(|v| cx.positive(v, Dim::NONE, "the phase gain"));
             let kind = (|| {
-                Some(plan::TeamKind::StandoffGroup(plan::StandoffGroup { target: track?, radius_m: radius?.v, direction: dir?, phase_gain: gain?.v }))
+                Some(plan::TeamKind::StandoffGroup(plan::StandoffGroup {
+                    target: track?,
+                    radius_m: radius?.v,
+                    direction: dir?,
+                    phase_gain: gain?.v,
+                }))
             })();
-            (cx.require(&b, "members", &what, "members [a, b]").cloned(), kind)
+            (
+                cx.require(&b, "members", &what, "members [a, b]").cloned(),
+                kind,
+            )
         }
         ast::TeamKind::Observation => {
-            let b = cx.block(&what, span, &t.params, &["members", "targets", "behaviour", "predictive range"]);
-            let targets = cx.require(&b, "targets", &what, "targets [t1, t2]").and_then(|v| members(cx, names, v, Kind::Target));
-            let behaviour = cx.require(&b, "behaviour", &what, "behaviour a-cmommt").and_then(|v| {
-                cx.keyword(v, &["a-cmommt", "b-cmommt", "assignment"], "observation behaviour").map(|k| match k {
-                    "a-cmommt" => plan::ObservationBehaviour::ACmommt,
-                    "b-cmommt" => plan::ObservationBehaviour::BCmommt,
-                    _ => plan::ObservationBehaviour::Assignment,
-                })
-            });
-            let range = cx.require(&b, "predictive range", &what, "predictive range 5 km").and_then(|v| cx.positive(v, Dim::LENGTH, "the predictive range"));
+            let b = cx.block(
+                &what,
+                span,
+                &t.params,
+                &["members", "targets", "behaviour", "predictive range"],
+            );
+            let targets = cx
+                .require(&b, "targets", &what, "targets [t1, t2]")
+                .and_then(|v| members(cx, names, v, Kind::Target));
+            let behaviour = cx
+                .require(&b, "behaviour", &what, "behaviour a-cmommt")
+                .and_then(|v| {
+                    cx.keyword(
+                        v,
+                        &["a-cmommt", "b-cmommt", "assignment"],
+                        "observation behaviour",
+                    )
+                    .map(|k| match k {
+                        "a-cmommt" => plan::ObservationBehaviour::ACmommt,
+                        "b-cmommt" => plan::ObservationBehaviour::BCmommt,
+                        _ => plan::ObservationBehaviour::Assignment,
+                    })
+                });
+            let range = cx
+                .require(&b, "predictive range", &what, "predictive range 5 km")
+                .and_then(|v| cx.positive(v, Dim::LENGTH, "the predictive range"));
             let kind = (|| {
-                Some(plan::TeamKind::Observation(plan::Observation { targets: targets?, behaviour: behaviour?, predictive_range_m: range?.v }))
+                Some(plan::TeamKind::Observation(plan::Observation {
+                    targets: targets?,
+                    behaviour: behaviour?,
+                    predictive_range_m: range?.v,
+                }))
             })();
-            (cx.require(&b, "members", &what, "members [a, b]").cloned(), kind)
+            (
+                cx.require(&b, "members", &what, "members [a, b]").cloned(),
+                kind,
+            )
         }
     };
     let members = members_v.and_then(|v| {
         let ms = members(cx, names, &v, Kind::Uav)?;
         if ms.is_empty() {
-            cx.push(error!(Code::Missing, sp(v.span()), "{what} needs at least one member"));
+            cx.push(error!(
+                Code::Missing,
+                sp(v.span()),
+                "{what} needs at least one member"
+            ));
             return None;
         }
         Some(ms)
     });
-    Some(plan::Team { name: name.clone(), members: members?, kind: kind? })
+    Some(plan::Team {
+        name: name.clone(),
+        members: members?,
+        kind: kind?,
+    })
 }
 
 /// `disk hawk init 1.1 km min 5 m max 1.7 km overlap 1 km`
 fn disk(cx: &mut Cx<'_>, names: &Names, p: &ast::Param) -> Option<plan::CoopMember> {
     let (head, sub) = head_and_params(&p.value);
     let Some(head) = head else {
-        cx.push(error!(Code::Missing, sp(p.span), "a disk names its UAV: `disk hawk init … min … max … overlap …`"));
+        cx.push(error!(
+            Code::Missing,
+            sp(p.span),
+            "a disk names its UAV: `disk hawk init … min … max … overlap …`"
+        ));
         return None;
     };
     let id = cx.ident(head, "the disk's UAV")?;
     let vehicle = names.resolve(cx, id, &[Kind::Uav]);
     let what = format!("the disk of `{}`", id.node);
     let b = cx.block(&what, sp(p.span), sub, &["init", "min", "max", "overlap"]);
-    let init = cx.require(&b, "init", &what, "init 1.1 km").and_then(|v| cx.positive(v, Dim::LENGTH, "the initial radius"));
-    let min = cx.require(&b, "min", &what, "min 5 m").and_then(|v| cx.positive(v, Dim::LENGTH, "the minimum radius"));
-    let max = cx.require(&b, "max", &what, "max 1.7 km").and_then(|v| cx.positive(v, Dim::LENGTH, "the maximum radius"));
-    let overlap = cx.require(&b, "overlap", &what, "overlap 1 km").and_then(|v| cx.positive(v, Dim::LENGTH, "the overlap"));
+    let init = cx
+        .require(&b, "init", &what, "init 1.1 km")
+        .and_then(|v| cx.positive(v, Dim::LENGTH, "the initial radius"));
+    let min = cx
+        .require(&b, "min", &what, "min 5 m")
+        .and_then(|v| cx.positive(v, Dim::LENGTH, "the minimum radius"));
+    let max = cx
+        .require(&b, "max", &what, "max 1.7 km")
+        .and_then(|v| cx.positive(v, Dim::LENGTH, "the maximum radius"));
+    let overlap = cx
+        .require(&b, "overlap", &what, "overlap 1 km")
+        .and_then(|v| cx.positive(v, Dim::LENGTH, "the overlap"));
     let (init, min, max, overlap) = (init?, min?, max?, overlap?);
     if !(min.v <= init.v && init.v <= max.v && min.v < max.v) {
-        cx.push(error!(Code::EmptyRange, init.span, "{what} needs min < max and min ≤ init ≤ max").with_label(min.span, "min").with_label(max.span, "max"));
+        cx.push(
+            error!(
+                Code::EmptyRange,
+                init.span, "{what} needs min < max and min ≤ init ≤ max"
+            )
+            .with_label(min.span, "min")
+            .with_label(max.span, "max"),
+        );
         return None;
     }
     if overlap.v >= 2.0 * init.v {
-        cx.push(error!(Code::OutOfRange, overlap.span, "the overlap must be below twice the radius (0 < a < 2 r_p)"));
+        cx.push(error!(
+            Code::OutOfRange,
+            overlap.span, "the overlap must be below twice the radius (0 < a < 2 r_p)"
+        ));
         return None;
     }
-    Some(plan::CoopMember { vehicle: vehicle?, radius_init_m: init.v, radius_min_m: min.v, radius_max_m: max.v, overlap_m: overlap.v })
+    Some(plan::CoopMember {
+        vehicle: vehicle?,
+        radius_init_m: init.v,
+        radius_min_m: min.v,
+        radius_max_m: max.v,
+        overlap_m: overlap.v,
+    })
 }
 
 /// Checks across declarations: a `cmommt` vehicle's team is an observation team that lists it.
-pub(super) fn cross_check(cx: &mut Cx<'_>, _names: &Names, m: &ast::Mission, vehicles: &[plan::Vehicle], teams: &[plan::Team]) {
+pub(super) fn cross_check(
+    cx: &mut Cx<'_>,
+    _names: &Names,
+    m: &ast::Mission,
+    vehicles: &[plan::Vehicle],
+    teams: &[plan::Team],
+) {
     for v in vehicles {
         if let plan::Guidance::Cmommt(c) = &v.guidance {
-            let Some(team) = teams.iter().find(|t| t.name == c.team) else { continue };
+            let Some(team) = teams.iter().find(|t| t.name == c.team) else {
+                continue;
+            };
             let span = m
                 .items
                 .iter()
-                .find_map(|i| if let ast::Item::Uav(u) = i { (u.name.node == v.name).then_some(sp(u.name.span)) } else { None })
+                .find_map(|i| {
+                    if let ast::Item::Uav(u) = i {
+                        (u.name.node == v.name).then_some(sp(u.name.span))
+                    } else {
+                        None
+                    }
+                })
                 .unwrap_or_default();
             if !matches!(team.kind, plan::TeamKind::Observation(_)) {
-                cx.push(error!(Code::WrongKind, span, "UAV `{}` flies cmommt with team `{}`, which is not an observation team", v.name, team.name));
+                cx.push(error!(
+                    Code::WrongKind,
+                    span,
+                    "UAV `{}` flies cmommt with team `{}`, which is not an observation team",
+                    v.name,
+                    team.name
+                ));
             } else if !team.members.contains(&v.name) {
-                cx.push(error!(Code::UnknownName, span, "UAV `{}` flies cmommt with team `{}` but is not one of its members", v.name, team.name));
+                cx.push(error!(
+                    Code::UnknownName,
+                    span,
+                    "UAV `{}` flies cmommt with team `{}` but is not one of its members",
+                    v.name,
+                    team.name
+                ));
             }
         }
     }
@@ -856,12 +1397,20 @@ pub(super) fn terrain(cx: &mut Cx<'_>, t: &ast::Terrain) -> Option<plan::Terrain
         let at = match head {
             Some(h) => cx.point(h, Dim::LENGTH, "the peak centre"),
             None => {
-                cx.push(error!(Code::Missing, sp(p.span), "a peak needs its centre: `peak (x, y) height … extent (…, …)`"));
+                cx.push(error!(
+                    Code::Missing,
+                    sp(p.span),
+                    "a peak needs its centre: `peak (x, y) height … extent (…, …)`"
+                ));
                 None
             }
         };
-        let h = cx.require(&pb, "height", "a peak", "height 700 m").and_then(|v| cx.quantity(v, Dim::LENGTH, "the height"));
-        let e = cx.require(&pb, "extent", "a peak", "extent (1 km, 1 km)").and_then(|v| cx.point(v, Dim::LENGTH, "the extent"));
+        let h = cx
+            .require(&pb, "height", "a peak", "height 700 m")
+            .and_then(|v| cx.quantity(v, Dim::LENGTH, "the height"));
+        let e = cx
+            .require(&pb, "extent", "a peak", "extent (1 km, 1 km)")
+            .and_then(|v| cx.point(v, Dim::LENGTH, "the extent"));
         if let Some((e, es)) = e
             && !(e[0] > 0.0 && e[1] > 0.0)
         {
@@ -870,7 +1419,11 @@ pub(super) fn terrain(cx: &mut Cx<'_>, t: &ast::Terrain) -> Option<plan::Terrain
             continue;
         }
         match (at, h, e) {
-            (Some((c, _)), Some(h), Some((e, _))) => peaks.push(plan::Peak { height_m: h.v, center_m: c, extent_m: e }),
+            (Some((c, _)), Some(h), Some((e, _))) => peaks.push(plan::Peak {
+                height_m: h.v,
+                center_m: c,
+                extent_m: e,
+            }),
             _ => ok = false,
         }
     }
@@ -878,18 +1431,47 @@ pub(super) fn terrain(cx: &mut Cx<'_>, t: &ast::Terrain) -> Option<plan::Terrain
 }
 
 const PREDICT_KEYS: &[&str] = &[
-    "from", "to", "cruise", "accel", "vertical accel", "vmax", "clearance", "margin", "window", "grid", "cells",
-    "band", "diffusion", "weights", "smoothing", "buffer", "samples", "output step",
+    "from",
+    "to",
+    "cruise",
+    "accel",
+    "vertical accel",
+    "vmax",
+    "clearance",
+    "margin",
+    "window",
+    "grid",
+    "cells",
+    "band",
+    "diffusion",
+    "weights",
+    "smoothing",
+    "buffer",
+    "samples",
+    "output step",
 ];
 
-pub(super) fn predict(cx: &mut Cx<'_>, frame: &Frame, p: &ast::Predict) -> Option<plan::Prediction> {
+pub(super) fn predict(
+    cx: &mut Cx<'_>,
+    frame: &Frame,
+    p: &ast::Predict,
+) -> Option<plan::Prediction> {
     let what = format!("prediction `{}`", p.name.node);
     let span = sp(p.span);
     let b = cx.block(&what, span, &p.params, PREDICT_KEYS);
     let endpoint = |cx: &mut Cx<'_>, key: &str| -> Option<([f64; 3], Q)> {
-        let v = cx.require(&b, key, &what, &format!("{key} (1000 m, 9000 m, 0 m) at 0 s"))?;
+        let v = cx.require(
+            &b,
+            key,
+            &what,
+            &format!("{key} (1000 m, 9000 m, 0 m) at 0 s"),
+        )?;
         let Value::Timed(items, s) = v else {
-            cx.push(error!(Code::Missing, sp(v.span()), "`{key}` needs a point and a time: `(x, y, z) at t`"));
+            cx.push(error!(
+                Code::Missing,
+                sp(v.span()),
+                "`{key}` needs a point and a time: `(x, y, z) at t`"
+            ));
             return None;
         };
         if items.len() != 1 {
@@ -899,20 +1481,34 @@ pub(super) fn predict(cx: &mut Cx<'_>, frame: &Frame, p: &ast::Predict) -> Optio
         let at = cx.point3(&items[0].value, "the point");
         let t = cx.quantity(&items[0].at, Dim::TIME, "the time");
         let (at, t) = (at?, t?);
-        frame.time_in(cx, t, "the prediction endpoint").then_some((at, t))
+        frame
+            .time_in(cx, t, "the prediction endpoint")
+            .then_some((at, t))
     };
     let from = endpoint(cx, "from");
     let to = endpoint(cx, "to");
     if let (Some((_, a)), Some((_, bq))) = (&from, &to)
         && bq.v <= a.v
     {
-        cx.push(error!(Code::NotIncreasing, bq.span, "the prediction must end after it starts").with_label(a.span, "start time"));
+        cx.push(
+            error!(
+                Code::NotIncreasing,
+                bq.span, "the prediction must end after it starts"
+            )
+            .with_label(a.span, "start time"),
+        );
     }
-    let pos = |cx: &mut Cx<'_>, key: &str, dim: Dim, ex: &str| cx.require(&b, key, &what, ex).and_then(|v| cx.positive(v, dim, key)).map(|q| q.v);
+    let pos = |cx: &mut Cx<'_>, key: &str, dim: Dim, ex: &str| {
+        cx.require(&b, key, &what, ex)
+            .and_then(|v| cx.positive(v, dim, key))
+            .map(|q| q.v)
+    };
     let cruise = pos(cx, "cruise", Dim::SPEED, "cruise 14 m/s");
     let accel = pos(cx, "accel", Dim::ACCEL, "accel 4 m/s^2");
     let vaccel = match b.value("vertical accel") {
-        Some(v) => cx.positive(v, Dim::ACCEL, "the vertical acceleration").map(|q| q.v),
+        Some(v) => cx
+            .positive(v, Dim::ACCEL, "the vertical acceleration")
+            .map(|q| q.v),
         None => accel,
     };
     let vmax = pos(cx, "vmax", Dim::SPEED, "vmax 17 m/s");
@@ -920,7 +1516,10 @@ pub(super) fn predict(cx: &mut Cx<'_>, frame: &Frame, p: &ast::Predict) -> Optio
         && vm < c
     {
         let s = b.get("vmax").map(|p| sp(p.span)).unwrap_or(span);
-        cx.push(error!(Code::OutOfRange, s, "vmax ({vm} m/s) must not be below the cruise speed ({c} m/s)"));
+        cx.push(error!(
+            Code::OutOfRange,
+            s, "vmax ({vm} m/s) must not be below the cruise speed ({c} m/s)"
+        ));
     }
     let clearance = pos(cx, "clearance", Dim::LENGTH, "clearance 4 m");
     let margin = match b.value("margin") {
@@ -931,33 +1530,55 @@ pub(super) fn predict(cx: &mut Cx<'_>, frame: &Frame, p: &ast::Predict) -> Optio
         Some(v) => cx.positive(v, Dim::TIME, "the STRS window").map(|q| q.v),
         None => Some(30.0),
     };
-    let grid = cx.require(&b, "grid", &what, "grid x 0 km .. 10 km, y 0 km .. 10 km, z 0 m .. 700 m").and_then(|v| {
-        let (_, sub) = head_and_params(v);
-        let gb = Block::quiet(sub);
-        let a = super::area_keys(cx, v, "the grid", &["x", "y", "z"]);
-        let z = cx.require(&gb, "z", "the grid", "z 0 m .. 700 m").and_then(|zv| cx.range(zv, Dim::LENGTH, "the z range", false));
-        Some((a?, [z?.0.v, z?.1.v]))
-    });
-    let cells = cx.require(&b, "cells", &what, "cells (200, 200, 250)").and_then(|v| {
-        let items = cx.tuple(v, 3, "the cells")?;
-        let n: Vec<Option<u64>> = items.iter().map(|i| cx.integer(i, 1, 100_000, "a cell count")).collect();
-        Some([n[0]? as u32, n[1]? as u32, n[2]? as u32])
-    });
-    let band = cx.require(&b, "band", &what, "band (3 m, 10 m)").and_then(|v| {
-        let (p, s) = cx.point(v, Dim::LENGTH, "the altitude band")?;
-        if p[0] < 0.0 || p[1] < 0.0 {
-            cx.push(error!(Code::OutOfRange, s, "the altitude band (h1, h2) must not be negative"));
-            return None;
-        }
-        Some(p)
-    });
+    let grid = cx
+        .require(
+            &b,
+            "grid",
+            &what,
+            "grid x 0 km .. 10 km, y 0 km .. 10 km, z 0 m .. 700 m",
+        )
+        .and_then(|v| {
+            let (_, sub) = head_and_params(v);
+            let gb = Block::quiet(sub);
+            let a = super::area_keys(cx, v, "the grid", &["x", "y", "z"]);
+            let z = cx
+                .require(&gb, "z", "the grid", "z 0 m .. 700 m")
+                .and_then(|zv| cx.range(zv, Dim::LENGTH, "the z range", false));
+            Some((a?, [z?.0.v, z?.1.v]))
+        });
+    let cells = cx
+        .require(&b, "cells", &what, "cells (200, 200, 250)")
+        .and_then(|v| {
+            let items = cx.tuple(v, 3, "the cells")?;
+            let n: Vec<Option<u64>> = items
+                .iter()
+                .map(|i| cx.integer(i, 1, 100_000, "a cell count"))
+                .collect();
+            Some([n[0]? as u32, n[1]? as u32, n[2]? as u32])
+        });
+    let band = cx
+        .require(&b, "band", &what, "band (3 m, 10 m)")
+        .and_then(|v| {
+            let (p, s) = cx.point(v, Dim::LENGTH, "the altitude band")?;
+            if p[0] < 0.0 || p[1] < 0.0 {
+                cx.push(error!(
+                    Code::OutOfRange,
+                    s, "the altitude band (h1, h2) must not be negative"
+                ));
+                return None;
+            }
+            Some(p)
+        });
     let diffusion = match b.value("diffusion") {
         Some(v) => cx.positive(v, Dim::DIFFUSION, "the diffusion").map(|q| q.v),
         None => Some(1.0),
     };
     let weights = match b.value("weights") {
         Some(v) => cx.tuple(v, 3, "the heuristic weights").and_then(|items| {
-            let w: Vec<Option<Q>> = items.iter().map(|i| cx.number_in(i, 0.0, 1e6, "a weight")).collect();
+            let w: Vec<Option<Q>> = items
+                .iter()
+                .map(|i| cx.number_in(i, 0.0, 1e6, "a weight"))
+                .collect();
             Some([w[0]?.v, w[1]?.v, w[2]?.v])
         }),
         None => Some([1.0, 1.0, 1.0]),
@@ -967,11 +1588,15 @@ pub(super) fn predict(cx: &mut Cx<'_>, frame: &Frame, p: &ast::Predict) -> Optio
             let (_, sub) = head_and_params(v);
             let sb = cx.block("the smoothing", sp(v.span()), sub, &["alpha", "iterations"]);
             let a = match sb.value("alpha") {
-                Some(x) => cx.number_in(x, 0.0, 1.0, "the smoothing alpha").map(|q| q.v),
+                Some(x) => cx
+                    .number_in(x, 0.0, 1.0, "the smoothing alpha")
+                    .map(|q| q.v),
                 None => Some(0.5),
             };
             let n = match sb.value("iterations") {
-                Some(x) => cx.integer(x, 0, 100_000, "the smoothing iterations").map(|n| n as u32),
+                Some(x) => cx
+                    .integer(x, 0, 100_000, "the smoothing iterations")
+                    .map(|n| n as u32),
                 None => Some(50),
             };
             a.zip(n)
@@ -979,11 +1604,15 @@ pub(super) fn predict(cx: &mut Cx<'_>, frame: &Frame, p: &ast::Predict) -> Optio
         None => Some((0.5, 50)),
     };
     let buffer = match b.value("buffer") {
-        Some(v) => cx.integer(v, 0, 10_000, "the buffer (cells)").map(|n| n as u32),
+        Some(v) => cx
+            .integer(v, 0, 10_000, "the buffer (cells)")
+            .map(|n| n as u32),
         None => Some(3),
     };
     let samples = match b.value("samples") {
-        Some(v) => cx.integer(v, 1, 10_000_000, "the sample count").map(|n| n as u32),
+        Some(v) => cx
+            .integer(v, 1, 10_000_000, "the sample count")
+            .map(|n| n as u32),
         None => Some(400),
     };
     let output_step = match b.value("output step") {

@@ -17,7 +17,13 @@ use sortie_plan as plan;
 const WAYPOINT_KEYS: &[&str] = &["waypoints", "proximity", "heading points", "speed points"];
 const TRACKER_KEYS: &[&str] = &["gains", "hdc", "vthres", "alpha", "ks", "ke", "kd"];
 
-pub(super) fn guidance(cx: &mut Cx<'_>, frame: &Frame, names: &Names, g: &ast::Guidance, vmin: Option<f64>) -> Option<plan::Guidance> {
+pub(super) fn guidance(
+    cx: &mut Cx<'_>,
+    frame: &Frame,
+    names: &Names,
+    g: &ast::Guidance,
+    vmin: Option<f64>,
+) -> Option<plan::Guidance> {
     use ast::Strategy as S;
     let what = format!("guidance {}", g.strategy.node.as_str());
     let span = sp(g.span);
@@ -37,11 +43,22 @@ pub(super) fn guidance(cx: &mut Cx<'_>, frame: &Frame, names: &Names, g: &ast::G
             })
         }
         S::PointSearch => {
-            let b = cx.block(&what, span, &g.params, &["track", "proximity", "hdc", "vthres", "search points"]);
+            let b = cx.block(
+                &what,
+                span,
+                &g.params,
+                &["track", "proximity", "hdc", "vthres", "search points"],
+            );
             let t = target(cx, &b);
-            let prox = cx.require(&b, "proximity", &what, "proximity 7.5 km").and_then(|v| cx.positive(v, Dim::LENGTH, "the proximity radius"));
-            let hdc = cx.require(&b, "hdc", &what, "hdc 45 deg").and_then(|v| hdc(cx, v));
-            let vthres = cx.require(&b, "vthres", &what, "vthres 10 m/s").and_then(|v| cx.non_negative(v, Dim::SPEED, "vthres"));
+            let prox = cx
+                .require(&b, "proximity", &what, "proximity 7.5 km")
+                .and_then(|v| cx.positive(v, Dim::LENGTH, "the proximity radius"));
+            let hdc = cx
+                .require(&b, "hdc", &what, "hdc 45 deg")
+                .and_then(|v| hdc(cx, v));
+            let vthres = cx
+                .require(&b, "vthres", &what, "vthres 10 m/s")
+                .and_then(|v| cx.non_negative(v, Dim::SPEED, "vthres"));
             let n = match b.value("search points") {
                 Some(v) => cx.integer(v, 1, 10_000, "the search points"),
                 None => Some(30),
@@ -59,29 +76,52 @@ pub(super) fn guidance(cx: &mut Cx<'_>, frame: &Frame, names: &Names, g: &ast::G
             known.extend_from_slice(TRACKER_KEYS);
             let b = cx.block(&what, span, &g.params, &known);
             let t = target(cx, &b);
-            let prox = cx.require(&b, "proximity", &what, "proximity 1.5 km").and_then(|v| cx.positive(v, Dim::LENGTH, "the proximity radius"));
+            let prox = cx
+                .require(&b, "proximity", &what, "proximity 1.5 km")
+                .and_then(|v| cx.positive(v, Dim::LENGTH, "the proximity radius"));
             let tracker = tracker(cx, &b, &what, vmin);
-            Some(plan::Guidance::Gradient(plan::Gradient { target: t?, proximity_m: prox?.v, tracker: tracker? }))
+            Some(plan::Guidance::Gradient(plan::Gradient {
+                target: t?,
+                proximity_m: prox?.v,
+                tracker: tracker?,
+            }))
         }
         S::VirtualTarget => {
             let mut known = vec!["goal", "cruise", "proximity"];
             known.extend_from_slice(TRACKER_KEYS);
             let b = cx.block(&what, span, &g.params, &known);
-            let goal = cx.require(&b, "goal", &what, "goal (-4 km, 14 km)").and_then(|v| {
-                let (p, s) = cx.point(v, Dim::LENGTH, "the goal")?;
-                frame.inside(cx, p, s, "the goal").then_some(p)
-            });
-            let cruise = cx.require(&b, "cruise", &what, "cruise 25 m/s").and_then(|v| cx.positive(v, Dim::SPEED, "the cruise speed"));
-            let prox = cx.require(&b, "proximity", &what, "proximity 500 m").and_then(|v| cx.positive(v, Dim::LENGTH, "the proximity radius"));
+            let goal = cx
+                .require(&b, "goal", &what, "goal (-4 km, 14 km)")
+                .and_then(|v| {
+                    let (p, s) = cx.point(v, Dim::LENGTH, "the goal")?;
+                    frame.inside(cx, p, s, "the goal").then_some(p)
+                });
+            let cruise = cx
+                .require(&b, "cruise", &what, "cruise 25 m/s")
+                .and_then(|v| cx.positive(v, Dim::SPEED, "the cruise speed"));
+            let prox = cx
+                .require(&b, "proximity", &what, "proximity 500 m")
+                .and_then(|v| cx.positive(v, Dim::LENGTH, "the proximity radius"));
             let tracker = tracker(cx, &b, &what, vmin);
-            Some(plan::Guidance::VirtualTarget(plan::VirtualTarget { goal_m: goal?, cruise_mps: cruise?.v, proximity_m: prox?.v, tracker: tracker? }))
+            Some(plan::Guidance::VirtualTarget(plan::VirtualTarget {
+                goal_m: goal?,
+                cruise_mps: cruise?.v,
+                proximity_m: prox?.v,
+                tracker: tracker?,
+            }))
         }
         S::Standoff => {
             let b = cx.block(&what, span, &g.params, &["track", "radius", "direction"]);
             let t = target(cx, &b);
-            let r = cx.require(&b, "radius", &what, "radius 1 km").and_then(|v| cx.positive(v, Dim::LENGTH, "the stand-off radius"));
+            let r = cx
+                .require(&b, "radius", &what, "radius 1 km")
+                .and_then(|v| cx.positive(v, Dim::LENGTH, "the stand-off radius"));
             let d = orbit_direction(cx, b.value("direction"));
-            Some(plan::Guidance::Standoff(plan::Standoff { target: t?, radius_m: r?.v, direction: d? }))
+            Some(plan::Guidance::Standoff(plan::Standoff {
+                target: t?,
+                radius_m: r?.v,
+                direction: d?,
+            }))
         }
         S::Cmommt => {
             let b = cx.block(&what, span, &g.params, &["team"]);
@@ -100,7 +140,10 @@ fn hdc(cx: &mut Cx<'_>, v: &Value) -> Option<f64> {
     if q.v > 0.0 && q.v <= std::f64::consts::PI + 1e-12 {
         Some(q.v)
     } else {
-        cx.push(error!(Code::OutOfRange, q.span, "hdc must lie in (0°, 180°], found {:.4} rad", q.v));
+        cx.push(error!(
+            Code::OutOfRange,
+            q.span, "hdc must lie in (0°, 180°], found {:.4} rad", q.v
+        ));
         None
     }
 }
@@ -109,14 +152,25 @@ fn hdc(cx: &mut Cx<'_>, v: &Value) -> Option<f64> {
 /// ALGORITHMS.md: vthres 0.2·Vmin .. Vmin (Z-10), alpha 0.05 .. 0.2, ks 0.5, ke 0.0004,
 /// kd towards 10 away 60); any gain written next to it overrides. Without `gains`, every gain
 /// is required.
-fn tracker(cx: &mut Cx<'_>, b: &crate::cx::Block<'_>, what: &str, vmin: Option<f64>) -> Option<plan::GradientParams> {
+fn tracker(
+    cx: &mut Cx<'_>,
+    b: &crate::cx::Block<'_>,
+    what: &str,
+    vmin: Option<f64>,
+) -> Option<plan::GradientParams> {
     let preset = match b.value("gains") {
         Some(v) => Some(cx.keyword(v, &["ch7"], "gain preset")?),
         None => None,
     };
-    let hdc = cx.require(b, "hdc", what, "hdc 45 deg").and_then(|v| hdc(cx, v));
+    let hdc = cx
+        .require(b, "hdc", what, "hdc 45 deg")
+        .and_then(|v| hdc(cx, v));
     let need = |cx: &mut Cx<'_>, key: &str, ex: &str| -> Option<&Value> {
-        if preset.is_some() { b.value(key).map(Some).unwrap_or(None) } else { cx.require(b, key, what, ex) }
+        if preset.is_some() {
+            b.value(key).map(Some).unwrap_or(None)
+        } else {
+            cx.require(b, key, what, ex)
+        }
     };
     let vthres = match need(cx, "vthres", "vthres 4 m/s .. 20 m/s") {
         Some(v) => vthres(cx, v),
@@ -148,8 +202,12 @@ fn tracker(cx: &mut Cx<'_>, b: &crate::cx::Block<'_>, what: &str, vmin: Option<f
         Some(v) => {
             let (_, sub) = head_and_params(v);
             let kb = cx.block("kd", sp(v.span()), sub, &["towards", "away"]);
-            let t = cx.require(&kb, "towards", "kd", "towards 10").and_then(|x| cx.non_negative(x, Dim::NONE, "kd towards"));
-            let a = cx.require(&kb, "away", "kd", "away 60").and_then(|x| cx.non_negative(x, Dim::NONE, "kd away"));
+            let t = cx
+                .require(&kb, "towards", "kd", "towards 10")
+                .and_then(|x| cx.non_negative(x, Dim::NONE, "kd towards"));
+            let a = cx
+                .require(&kb, "away", "kd", "away 60")
+                .and_then(|x| cx.non_negative(x, Dim::NONE, "kd away"));
             t.zip(a).map(|(t, a)| (t.v, a.v))
         }
         None if preset.is_some() => Some((10.0, 60.0)),
@@ -171,7 +229,11 @@ fn tracker(cx: &mut Cx<'_>, b: &crate::cx::Block<'_>, what: &str, vmin: Option<f
 
 fn vthres(cx: &mut Cx<'_>, v: &Value) -> Option<(f64, f64)> {
     let Value::Range(a, b, span) = v else {
-        cx.push(error!(Code::DimensionMismatch, sp(v.span()), "vthres: expected a range `vthres1 .. vthres2`"));
+        cx.push(error!(
+            Code::DimensionMismatch,
+            sp(v.span()),
+            "vthres: expected a range `vthres1 .. vthres2`"
+        ));
         return None;
     };
     let lo = cx.non_negative(a, Dim::SPEED, "vthres1");
@@ -189,7 +251,11 @@ fn vthres(cx: &mut Cx<'_>, v: &Value) -> Option<(f64, f64)> {
 
 fn alpha(cx: &mut Cx<'_>, v: &Value) -> Option<(f64, f64)> {
     let Value::Range(a, b, span) = v else {
-        cx.push(error!(Code::DimensionMismatch, sp(v.span()), "alpha: expected a range `alpha_tg .. alpha_temp`"));
+        cx.push(error!(
+            Code::DimensionMismatch,
+            sp(v.span()),
+            "alpha: expected a range `alpha_tg .. alpha_temp`"
+        ));
         return None;
     };
     let lo = cx.number_in(a, 0.0, 1.0, "alpha_tg");
@@ -203,73 +269,120 @@ fn alpha(cx: &mut Cx<'_>, v: &Value) -> Option<(f64, f64)> {
 }
 
 /// `waypoints [(x, y) within 500 m between 10 min .. 20 min, …]` for tps, sch and sim.
-fn waypoints(cx: &mut Cx<'_>, frame: &Frame, b: &crate::cx::Block<'_>, what: &str) -> Option<plan::Waypoints> {
+fn waypoints(
+    cx: &mut Cx<'_>,
+    frame: &Frame,
+    b: &crate::cx::Block<'_>,
+    what: &str,
+) -> Option<plan::Waypoints> {
     let default_prox = match b.value("proximity") {
-        Some(v) => cx.positive(v, Dim::LENGTH, "the proximity radius").map(|q| q.v),
+        Some(v) => cx
+            .positive(v, Dim::LENGTH, "the proximity radius")
+            .map(|q| q.v),
         None => Some(100.0),
     };
-    let list = cx.require(b, "waypoints", what, "waypoints [(10 km, 5 km), (20 km, 0 km)]").and_then(|v| {
-        let items = cx.list(v, "the waypoints")?;
-        if items.is_empty() {
-            cx.push(error!(Code::Missing, sp(v.span()), "{what} needs at least one waypoint"));
-            return None;
-        }
-        let mut out = Vec::new();
-        let mut ok = true;
-        let mut windows: Vec<Q> = Vec::new();
-        for it in items {
-            let (head, sub) = head_and_params(it);
-            let wb = cx.block("a waypoint", sp(it.span()), sub, &["within", "between"]);
-            let at = head.and_then(|h| cx.point(h, Dim::LENGTH, "a waypoint"));
-            let prox = match wb.value("within") {
-                Some(x) => cx.positive(x, Dim::LENGTH, "the waypoint radius").map(|q| q.v),
-                None => default_prox,
-            };
-            let window = wb.value("between").map(|x| {
-                let w = frame.window(cx, x, "the arrival window")?;
-                if let Value::Range(a, _, _) = x {
-                    windows.push(Q { v: w.start_s, span: sp(a.span()) });
-                }
-                Some(w)
-            });
-            match (at, prox, window.lift()) {
-                (Some((p, s)), Some(prox), Some(window)) => {
-                    out.push(plan::Waypoint {
-                        at_m: p,
-                        proximity_m: prox,
-                        window,
-                        loc: Some(source_loc(cx, sortie_dsl::Span::new(s.start, s.end))),
-                    });
-                }
-                _ => ok = false,
+    let list = cx
+        .require(
+            b,
+            "waypoints",
+            what,
+            "waypoints [(10 km, 5 km), (20 km, 0 km)]",
+        )
+        .and_then(|v| {
+            let items = cx.list(v, "the waypoints")?;
+            if items.is_empty() {
+                cx.push(error!(
+                    Code::Missing,
+                    sp(v.span()),
+                    "{what} needs at least one waypoint"
+                ));
+                return None;
             }
-        }
-        ok &= super::increasing(cx, &windows, "waypoint window");
-        ok.then_some(out)
-    });
+            let mut out = Vec::new();
+            let mut ok = true;
+            let mut windows: Vec<Q> = Vec::new();
+            for it in items {
+                let (head, sub) = head_and_params(it);
+                let wb = cx.block("a waypoint", sp(it.span()), sub, &["within", "between"]);
+                let at = head.and_then(|h| cx.point(h, Dim::LENGTH, "a waypoint"));
+                let prox = match wb.value("within") {
+                    Some(x) => cx
+                        .positive(x, Dim::LENGTH, "the waypoint radius")
+                        .map(|q| q.v),
+                    None => default_prox,
+                };
+                let window = wb.value("between").map(|x| {
+                    let w = frame.window(cx, x, "the arrival window")?;
+                    if let Value::Range(a, _, _) = x {
+                        windows.push(Q {
+                            v: w.start_s,
+                            span: sp(a.span()),
+                        });
+                    }
+                    Some(w)
+                });
+                match (at, prox, window.lift()) {
+                    (Some((p, s)), Some(prox), Some(window)) => {
+                        out.push(plan::Waypoint {
+                            at_m: p,
+                            proximity_m: prox,
+                            window,
+                            loc: Some(source_loc(cx, sortie_dsl::Span::new(s.start, s.end))),
+                        });
+                    }
+                    _ => ok = false,
+                }
+            }
+            ok &= super::increasing(cx, &windows, "waypoint window");
+            ok.then_some(out)
+        });
     let hp = match b.value("heading points") {
-        Some(v) => cx.integer(v, 1, 10_000, "the heading points").map(|n| n as u32),
+        Some(v) => cx
+            .integer(v, 1, 10_000, "the heading points")
+            .map(|n| n as u32),
         None => Some(11),
     };
     let spts = match b.value("speed points") {
-        Some(v) => cx.integer(v, 1, 10_000, "the speed points").map(|n| n as u32),
+        Some(v) => cx
+            .integer(v, 1, 10_000, "the speed points")
+            .map(|n| n as u32),
         None => Some(5),
     };
-    Some(plan::Waypoints { waypoints: list?, heading_points: hp?, speed_points: spts? })
+    Some(plan::Waypoints {
+        waypoints: list?,
+        heading_points: hp?,
+        speed_points: spts?,
+    })
 }
 
 // ------------------------------------------------------------------------------------------------
 // Rules
 // ------------------------------------------------------------------------------------------------
 
-const SIGNALS: &[&str] = &["ptem", "region", "dist", "speed", "heading", "exposure", "x", "y", "alt"];
+const SIGNALS: &[&str] = &[
+    "ptem", "region", "dist", "speed", "heading", "exposure", "x", "y", "alt",
+];
 
-pub(super) fn rule(cx: &mut Cx<'_>, frame: &Frame, names: &Names, r: &ast::Rule) -> Option<plan::Rule> {
+pub(super) fn rule(
+    cx: &mut Cx<'_>,
+    frame: &Frame,
+    names: &Names,
+    r: &ast::Rule,
+) -> Option<plan::Rule> {
     let formula = formula(cx, frame, names, &r.formula)?;
-    Some(plan::Rule { name: r.name.node.clone(), formula, loc: source_loc(cx, r.span) })
+    Some(plan::Rule {
+        name: r.name.node.clone(),
+        formula,
+        loc: source_loc(cx, r.span),
+    })
 }
 
-fn formula(cx: &mut Cx<'_>, frame: &Frame, names: &Names, f: &ast::Formula) -> Option<plan::Formula> {
+fn formula(
+    cx: &mut Cx<'_>,
+    frame: &Frame,
+    names: &Names,
+    f: &ast::Formula,
+) -> Option<plan::Formula> {
     use ast::Formula as F;
     let bx = |f: plan::Formula| Box::new(f);
     Some(match f {
@@ -279,16 +392,24 @@ fn formula(cx: &mut Cx<'_>, frame: &Frame, names: &Names, f: &ast::Formula) -> O
             let (a, b) = (a?, b?);
             if !crate::cx::compatible(a.dim, b.dim) {
                 cx.push(
-                    error!(Code::DimensionMismatch, b.span, "cannot compare {} with {}", a.dim, b.dim)
-                        .with_label(a.span, format!("this is {}", a.dim))
-                        .with_label(b.span, format!("this is {}", b.dim))
-                        .with_hint("both sides of a comparison need the same dimension"),
+                    error!(
+                        Code::DimensionMismatch,
+                        b.span, "cannot compare {} with {}", a.dim, b.dim
+                    )
+                    .with_label(a.span, format!("this is {}", a.dim))
+                    .with_label(b.span, format!("this is {}", b.dim))
+                    .with_hint("both sides of a comparison need the same dimension"),
                 );
                 return None;
             }
             let _ = span;
             let dim = if a.node.is_const() { b.dim } else { a.dim };
-            plan::Formula::Compare { lhs: a.node, op: cmp(op.node), rhs: b.node, unit: unit_of(dim) }
+            plan::Formula::Compare {
+                lhs: a.node,
+                op: cmp(op.node),
+                rhs: b.node,
+                unit: unit_of(dim),
+            }
         }
         F::Not(a, _) => plan::Formula::Not(bx(formula(cx, frame, names, a)?)),
         F::And(a, b, _) => {
@@ -306,17 +427,32 @@ fn formula(cx: &mut Cx<'_>, frame: &Frame, names: &Names, f: &ast::Formula) -> O
         F::Always { window, body, .. } => {
             let w = window.as_ref().map(|w| rule_window(cx, frame, w)).lift();
             let body = formula(cx, frame, names, body);
-            plan::Formula::Always { window: w?, body: bx(body?) }
+            plan::Formula::Always {
+                window: w?,
+                body: bx(body?),
+            }
         }
         F::Eventually { window, body, .. } => {
             let w = window.as_ref().map(|w| rule_window(cx, frame, w)).lift();
             let body = formula(cx, frame, names, body);
-            plan::Formula::Eventually { window: w?, body: bx(body?) }
+            plan::Formula::Eventually {
+                window: w?,
+                body: bx(body?),
+            }
         }
-        F::Until { lhs, window, rhs, .. } => {
+        F::Until {
+            lhs, window, rhs, ..
+        } => {
             let w = window.as_ref().map(|w| rule_window(cx, frame, w)).lift();
-            let (a, b) = (formula(cx, frame, names, lhs), formula(cx, frame, names, rhs));
-            plan::Formula::Until { window: w?, lhs: bx(a?), rhs: bx(b?) }
+            let (a, b) = (
+                formula(cx, frame, names, lhs),
+                formula(cx, frame, names, rhs),
+            );
+            plan::Formula::Until {
+                window: w?,
+                lhs: bx(a?),
+                rhs: bx(b?),
+            }
         }
     })
 }
@@ -335,11 +471,20 @@ fn rule_window(cx: &mut Cx<'_>, frame: &Frame, w: &ast::Window) -> Option<plan::
     let b = cx.quantity(&w.end, Dim::TIME, "a window end");
     let (a, b) = (a?, b?);
     if a.v > b.v {
-        cx.push(error!(Code::EmptyRange, sp(w.span), "the window [{} s, {} s] ends before it starts", a.v, b.v));
+        cx.push(error!(
+            Code::EmptyRange,
+            sp(w.span),
+            "the window [{} s, {} s] ends before it starts",
+            a.v,
+            b.v
+        ));
         return None;
     }
     let ok = frame.time_in(cx, a, "the window start") & frame.time_in(cx, b, "the window end");
-    ok.then_some(plan::Window { start_s: a.v, end_s: b.v })
+    ok.then_some(plan::Window {
+        start_s: a.v,
+        end_s: b.v,
+    })
 }
 
 fn cmp(op: ast::CmpOp) -> plan::CmpOp {
@@ -364,7 +509,12 @@ fn unit_of(d: Dim) -> plan::Unit {
 }
 
 /// A rule signal: math over `t`, constants, `fr`/`fmax`, `A1`–`A3`, and the signal calls.
-fn signal(cx: &mut Cx<'_>, frame: &Frame, names: &Names, e: &ast::Expr) -> Option<Typed<plan::Signal>> {
+fn signal(
+    cx: &mut Cx<'_>,
+    frame: &Frame,
+    names: &Names,
+    e: &ast::Expr,
+) -> Option<Typed<plan::Signal>> {
     let mut leaf = |cx: &mut Cx<'_>, e: &ast::Expr| -> Leaf<plan::Signal> {
         let span = sp(e.span());
         let done = |node, dim| Leaf::Done(Some(Typed { node, dim, span }));
@@ -390,10 +540,21 @@ fn signal(cx: &mut Cx<'_>, frame: &Frame, names: &Names, e: &ast::Expr) -> Optio
                 }
                 _ => Leaf::Pass,
             },
-            ast::Expr::Call(f, args, _) if SIGNALS.contains(&f.node.as_str()) => Leaf::Done(signal_call(cx, names, f, args, span)),
+            ast::Expr::Call(f, args, _) if SIGNALS.contains(&f.node.as_str()) => {
+                Leaf::Done(signal_call(cx, names, f, args, span))
+            }
             ast::Expr::Call(f, _, _) if !expr::FUNCTIONS.iter().any(|(n, _)| *n == f.node) => {
-                let all: Vec<&str> = SIGNALS.iter().copied().chain(expr::FUNCTIONS.iter().map(|f| f.0)).collect();
-                let mut d = error!(Code::UnknownKeyword, sp(f.span), "unknown signal or function `{}`", f.node);
+                let all: Vec<&str> = SIGNALS
+                    .iter()
+                    .copied()
+                    .chain(expr::FUNCTIONS.iter().map(|f| f.0))
+                    .collect();
+                let mut d = error!(
+                    Code::UnknownKeyword,
+                    sp(f.span),
+                    "unknown signal or function `{}`",
+                    f.node
+                );
                 d = match crate::units::did_you_mean(&f.node, all.iter().copied()) {
                     Some(s) => d.with_hint(format!("did you mean `{s}`?")),
                     None => d.with_hint(format!("signals: {}", SIGNALS.join(", "))),
@@ -407,17 +568,35 @@ fn signal(cx: &mut Cx<'_>, frame: &Frame, names: &Names, e: &ast::Expr) -> Optio
     expr::lower::<plan::Signal>(cx, e, &mut leaf, &["fr", "fmax", "A1", "A2", "A3"])
 }
 
-fn signal_call(cx: &mut Cx<'_>, names: &Names, f: &ast::Ident, args: &[ast::Expr], span: Span) -> Option<Typed<plan::Signal>> {
+fn signal_call(
+    cx: &mut Cx<'_>,
+    names: &Names,
+    f: &ast::Ident,
+    args: &[ast::Expr],
+    span: Span,
+) -> Option<Typed<plan::Signal>> {
     let want = if f.node == "dist" { 2 } else { 1 };
     if args.len() != want {
-        cx.push(error!(Code::BadArgument, span, "`{}` takes {want} argument{}, found {}", f.node, if want == 1 { "" } else { "s" }, args.len()));
+        cx.push(error!(
+            Code::BadArgument,
+            span,
+            "`{}` takes {want} argument{}, found {}",
+            f.node,
+            if want == 1 { "" } else { "s" },
+            args.len()
+        ));
         return None;
     }
     let entity = |cx: &mut Cx<'_>, e: &ast::Expr| -> Option<String> {
         match e {
             ast::Expr::Ident(i) => names.resolve(cx, i, &[Kind::Uav, Kind::Target]),
             other => {
-                cx.push(error!(Code::BadArgument, sp(other.span()), "`{}` takes the name of a UAV or target", f.node));
+                cx.push(error!(
+                    Code::BadArgument,
+                    sp(other.span()),
+                    "`{}` takes the name of a UAV or target",
+                    f.node
+                ));
                 None
             }
         }
@@ -429,12 +608,22 @@ fn signal_call(cx: &mut Cx<'_>, names: &Names, f: &ast::Ident, args: &[ast::Expr
             let place = match &args[1] {
                 ast::Expr::Tuple(items, ts) if items.len() == 2 => {
                     let mut leaf = |_: &mut Cx<'_>, _: &ast::Expr| Leaf::Pass;
-                    let xs: Vec<Option<Typed<plan::Expr>>> = items.iter().map(|i| expr::lower::<plan::Expr>(cx, i, &mut leaf, &[])).collect();
+                    let xs: Vec<Option<Typed<plan::Expr>>> = items
+                        .iter()
+                        .map(|i| expr::lower::<plan::Expr>(cx, i, &mut leaf, &[]))
+                        .collect();
                     let mut p = [0.0; 2];
                     for (k, x) in xs.into_iter().enumerate() {
                         let x = x?;
-                        let (plan::Expr::Const(v), true) = (&x.node, crate::cx::compatible(x.dim, Dim::LENGTH)) else {
-                            cx.push(error!(Code::DimensionMismatch, x.span, "a point's coordinates are constant lengths, found {}", x.dim));
+                        let (plan::Expr::Const(v), true) =
+                            (&x.node, crate::cx::compatible(x.dim, Dim::LENGTH))
+                        else {
+                            cx.push(error!(
+                                Code::DimensionMismatch,
+                                x.span,
+                                "a point's coordinates are constant lengths, found {}",
+                                x.dim
+                            ));
                             return None;
                         };
                         p[k] = *v;
@@ -467,7 +656,12 @@ fn signal_call(cx: &mut Cx<'_>, names: &Names, f: &ast::Ident, args: &[ast::Expr
 // Checks
 // ------------------------------------------------------------------------------------------------
 
-pub(super) fn check(cx: &mut Cx<'_>, frame: &Frame, names: &Names, c: &ast::Check) -> Option<plan::Check> {
+pub(super) fn check(
+    cx: &mut Cx<'_>,
+    frame: &Frame,
+    names: &Names,
+    c: &ast::Check,
+) -> Option<plan::Check> {
     use ast::Property as P;
     let what = format!("check {}", c.property.node.as_str());
     let span = sp(c.span);
@@ -475,8 +669,13 @@ pub(super) fn check(cx: &mut Cx<'_>, frame: &Frame, names: &Names, c: &ast::Chec
         match &c.selection {
             None | Some(ast::Selection::All(_)) => Some(plan::Selection::All),
             Some(ast::Selection::Named(ids, _)) => {
-                let r: Vec<Option<String>> = ids.iter().map(|i| names.resolve(cx, i, &[Kind::Uav])).collect();
-                Some(plan::Selection::Named { names: r.into_iter().collect::<Option<_>>()? })
+                let r: Vec<Option<String>> = ids
+                    .iter()
+                    .map(|i| names.resolve(cx, i, &[Kind::Uav]))
+                    .collect();
+                Some(plan::Selection::Named {
+                    names: r.into_iter().collect::<Option<_>>()?,
+                })
             }
         }
     };
@@ -485,20 +684,34 @@ pub(super) fn check(cx: &mut Cx<'_>, frame: &Frame, names: &Names, c: &ast::Chec
             let s = match s {
                 ast::Selection::All(s) | ast::Selection::Named(_, s) => *s,
             };
-            cx.push(error!(Code::UnknownKeyword, sp(s), "{what} takes no vehicle selection"));
+            cx.push(error!(
+                Code::UnknownKeyword,
+                sp(s),
+                "{what} takes no vehicle selection"
+            ));
         }
         if !bound && let Some(b) = &c.bound {
-            cx.push(error!(Code::UnknownKeyword, sp(b.span), "{what} takes no bound"));
+            cx.push(error!(
+                Code::UnknownKeyword,
+                sp(b.span),
+                "{what} takes no bound"
+            ));
         }
         if !path && let Some(p) = &c.path {
-            cx.push(error!(Code::UnknownKeyword, sp(p.span), "{what} takes no file"));
+            cx.push(error!(
+                Code::UnknownKeyword,
+                sp(p.span),
+                "{what} takes no file"
+            ));
         }
     };
     let kind = match c.property.node {
         P::NoIncursion => {
             no_extra(cx, true, false, false);
             cx.block(&what, span, &c.params, &[]);
-            plan::CheckKind::NoIncursion { vehicles: selection(cx)? }
+            plan::CheckKind::NoIncursion {
+                vehicles: selection(cx)?,
+            }
         }
         P::Separation => {
             no_extra(cx, true, true, false);
@@ -506,25 +719,48 @@ pub(super) fn check(cx: &mut Cx<'_>, frame: &Frame, names: &Names, c: &ast::Chec
             let min = match &c.bound {
                 Some(bd) => {
                     if !matches!(bd.op.node, ast::CmpOp::Ge | ast::CmpOp::Gt) {
-                        cx.push(error!(Code::OutOfRange, sp(bd.op.span), "separation is a lower bound: write `>= d`"));
+                        cx.push(error!(
+                            Code::OutOfRange,
+                            sp(bd.op.span),
+                            "separation is a lower bound: write `>= d`"
+                        ));
                     }
-                    cx.positive(&bd.value, Dim::LENGTH, "the separation").map(|q| Some(q.v))
+                    cx.positive(&bd.value, Dim::LENGTH, "the separation")
+                        .map(|q| Some(q.v))
                 }
                 None if frame.collision.is_some() => Some(None),
                 None => {
-                    cx.push(error!(Code::Missing, span, "{what} needs a distance (`>= 250 m`) when the map sets no collision radius"));
+                    cx.push(error!(
+                        Code::Missing,
+                        span,
+                        "{what} needs a distance (`>= 250 m`) when the map sets no collision radius"
+                    ));
                     None
                 }
             };
             let wc = b.value("well-clear").map(|v| {
                 let (_, sub) = head_and_params(v);
                 let wb = cx.block("well-clear", sp(v.span()), sub, &["dmod", "tau", "hmd"]);
-                let d = cx.require(&wb, "dmod", "well-clear", "dmod 1 km").and_then(|x| cx.positive(x, Dim::LENGTH, "dmod"));
-                let t = cx.require(&wb, "tau", "well-clear", "tau 35 s").and_then(|x| cx.positive(x, Dim::TIME, "tau"));
-                let h = cx.require(&wb, "hmd", "well-clear", "hmd 1 km").and_then(|x| cx.positive(x, Dim::LENGTH, "hmd"));
-                Some(plan::WellClear { dmod_m: d?.v, tau_s: t?.v, hmd_m: h?.v })
+                let d = cx
+                    .require(&wb, "dmod", "well-clear", "dmod 1 km")
+                    .and_then(|x| cx.positive(x, Dim::LENGTH, "dmod"));
+                let t = cx
+                    .require(&wb, "tau", "well-clear", "tau 35 s")
+                    .and_then(|x| cx.positive(x, Dim::TIME, "tau"));
+                let h = cx
+                    .require(&wb, "hmd", "well-clear", "hmd 1 km")
+                    .and_then(|x| cx.positive(x, Dim::LENGTH, "hmd"));
+                Some(plan::WellClear {
+                    dmod_m: d?.v,
+                    tau_s: t?.v,
+                    hmd_m: h?.v,
+                })
             });
-            plan::CheckKind::Separation { vehicles: selection(cx)?, min_m: min?, well_clear: wc.lift()? }
+            plan::CheckKind::Separation {
+                vehicles: selection(cx)?,
+                min_m: min?,
+                well_clear: wc.lift()?,
+            }
         }
         P::Reachability => {
             no_extra(cx, false, false, false);
@@ -544,11 +780,22 @@ pub(super) fn check(cx: &mut Cx<'_>, frame: &Frame, names: &Names, c: &ast::Chec
             no_extra(cx, false, false, true);
             let b = cx.block(&what, span, &c.params, &["within"]);
             if c.path.is_none() {
-                cx.push(error!(Code::Missing, span, "{what} needs a file: `check golden \"golden/x.json\" within 1 m`"));
+                cx.push(error!(
+                    Code::Missing,
+                    span, "{what} needs a file: `check golden \"golden/x.json\" within 1 m`"
+                ));
             }
-            let tol = cx.require(&b, "within", &what, "within 1 m").and_then(|v| cx.positive(v, Dim::LENGTH, "the tolerance"));
-            plan::CheckKind::Golden { path: c.path.as_ref()?.node.clone(), tolerance_m: tol?.v }
+            let tol = cx
+                .require(&b, "within", &what, "within 1 m")
+                .and_then(|v| cx.positive(v, Dim::LENGTH, "the tolerance"));
+            plan::CheckKind::Golden {
+                path: c.path.as_ref()?.node.clone(),
+                tolerance_m: tol?.v,
+            }
         }
     };
-    Some(plan::Check { kind, loc: source_loc(cx, c.span) })
+    Some(plan::Check {
+        kind,
+        loc: source_loc(cx, c.span),
+    })
 }

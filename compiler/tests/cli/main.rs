@@ -35,17 +35,32 @@ fn check(args: &[&str], stdin: Option<&str>, expect: Expect<'_>) -> (String, Str
         .args(args)
         .current_dir(root())
         .env("NO_COLOR", "1")
-        .stdin(if stdin.is_some() { Stdio::piped() } else { Stdio::null() })
+        .stdin(if stdin.is_some() {
+            Stdio::piped()
+        } else {
+            Stdio::null()
+        })
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
         .expect("spawn sortie");
     if let Some(text) = stdin {
-        child.stdin.take().unwrap().write_all(text.as_bytes()).unwrap();
+        child
+            .stdin
+            .take()
+            .unwrap()
+            .write_all(text.as_bytes())
+            .unwrap();
     }
     let out = child.wait_with_output().unwrap();
-    let (so, se) = (String::from_utf8_lossy(&out.stdout).into_owned(), String::from_utf8_lossy(&out.stderr).into_owned());
-    let ctx = format!("sortie {}\n--- stdout\n{so}\n--- stderr\n{se}", args.join(" "));
+    let (so, se) = (
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    );
+    let ctx = format!(
+        "sortie {}\n--- stdout\n{so}\n--- stderr\n{se}",
+        args.join(" ")
+    );
     assert_eq!(out.status.code(), Some(expect.code), "exit code of {ctx}");
     for s in expect.stdout {
         assert!(so.contains(s), "stdout lacks {s:?}: {ctx}");
@@ -74,39 +89,117 @@ fn every_spec_compiles() {
     let files = specs();
     let mut args = vec!["compile"];
     args.extend(files.iter().map(String::as_str));
-    check(&args, None, Expect { code: 0, stdout: &["mission \""], ..Default::default() });
+    check(
+        &args,
+        None,
+        Expect {
+            code: 0,
+            stdout: &["mission \""],
+            ..Default::default()
+        },
+    );
 }
 
 #[test]
 fn emit_plan_is_si_json() {
-    let (so, _) = check(&["compile", "--emit", "plan", "-"], Some(SMALL), Expect { code: 0, stdout: &["\"speed_mps\": 40.0"], ..Default::default() });
+    let (so, _) = check(
+        &["compile", "--emit", "plan", "-"],
+        Some(SMALL),
+        Expect {
+            code: 0,
+            stdout: &["\"speed_mps\": 40.0"],
+            ..Default::default()
+        },
+    );
     let v: serde_json::Value = serde_json::from_str(&so).expect("stdout is JSON");
     assert_eq!(v["map"]["fr_per_m2"].as_f64(), Some(0.005e-6));
-    assert_eq!(v["vehicles"][0]["limits"]["speed_max_mps"].as_f64(), Some(50.0));
+    assert_eq!(
+        v["vehicles"][0]["limits"]["speed_max_mps"].as_f64(),
+        Some(50.0)
+    );
 }
 
 #[test]
 fn stdin_is_dash() {
-    check(&["compile", "-"], Some(SMALL), Expect { code: 0, stdout: &["<stdin>: mission \"small\": 1 UAV"], ..Default::default() });
+    check(
+        &["compile", "-"],
+        Some(SMALL),
+        Expect {
+            code: 0,
+            stdout: &["<stdin>: mission \"small\": 1 UAV"],
+            ..Default::default()
+        },
+    );
 }
 
 #[test]
 fn bad_spec_exits_2_with_line_and_column() {
     let bad = SMALL.replace("speed 72 km/h ..", "speed 72 km ..");
-    check(&["compile", "-"], Some(&bad), Expect { code: 2, stderr: &["error[E0202]", "<stdin>:8:11", "expected speed, found length"], ..Default::default() });
-    check(&["compile", "-"], Some("mission \"x\" {"), Expect { code: 2, stderr: &["error[E0001]", "<stdin>:1:"], ..Default::default() });
+    check(
+        &["compile", "-"],
+        Some(&bad),
+        Expect {
+            code: 2,
+            stderr: &[
+                "error[E0202]",
+                "<stdin>:8:11",
+                "expected speed, found length",
+            ],
+            ..Default::default()
+        },
+    );
+    check(
+        &["compile", "-"],
+        Some("mission \"x\" {"),
+        Expect {
+            code: 2,
+            stderr: &["error[E0001]", "<stdin>:1:"],
+            ..Default::default()
+        },
+    );
 }
 
 #[test]
 fn usage_errors_exit_2() {
-    check(&["frobnicate"], None, Expect { code: 2, stderr: &["unrecognized subcommand"], ..Default::default() });
-    check(&["compile"], None, Expect { code: 2, stderr: &["FILE"], ..Default::default() });
-    check(&["compile", "--emit", "bogus", "x"], None, Expect { code: 2, ..Default::default() });
+    check(
+        &["frobnicate"],
+        None,
+        Expect {
+            code: 2,
+            stderr: &["unrecognized subcommand"],
+            ..Default::default()
+        },
+    );
+    check(
+        &["compile"],
+        None,
+        Expect {
+            code: 2,
+            stderr: &["FILE"],
+            ..Default::default()
+        },
+    );
+    check(
+        &["compile", "--emit", "bogus", "x"],
+        None,
+        Expect {
+            code: 2,
+            ..Default::default()
+        },
+    );
 }
 
 #[test]
 fn unreadable_file_exits_3() {
-    check(&["compile", "does/not/exist.mission"], None, Expect { code: 3, stderr: &["cannot read does/not/exist.mission"], ..Default::default() });
+    check(
+        &["compile", "does/not/exist.mission"],
+        None,
+        Expect {
+            code: 3,
+            stderr: &["cannot read does/not/exist.mission"],
+            ..Default::default()
+        },
+    );
 }
 
 #[test]
@@ -114,7 +207,14 @@ fn fmt_check_passes_on_specs() {
     let files = specs();
     let mut args = vec!["fmt", "--check"];
     args.extend(files.iter().map(String::as_str));
-    check(&args, None, Expect { code: 0, ..Default::default() });
+    check(
+        &args,
+        None,
+        Expect {
+            code: 0,
+            ..Default::default()
+        },
+    );
 }
 
 #[test]
@@ -125,14 +225,49 @@ fn fmt_rewrites_and_check_reports() {
     let ugly = SMALL.replace("  duration 10 min", "      duration   10 min");
     std::fs::write(&messy, &ugly).unwrap();
     let p = messy.to_str().unwrap();
-    check(&["fmt", "--check", p], None, Expect { code: 1, stdout: &["would reformat", "messy.mission"], ..Default::default() });
-    assert_eq!(std::fs::read_to_string(&messy).unwrap(), ugly, "--check must not write");
-    check(&["fmt", p], None, Expect { code: 0, ..Default::default() });
+    check(
+        &["fmt", "--check", p],
+        None,
+        Expect {
+            code: 1,
+            stdout: &["would reformat", "messy.mission"],
+            ..Default::default()
+        },
+    );
+    assert_eq!(
+        std::fs::read_to_string(&messy).unwrap(),
+        ugly,
+        "--check must not write"
+    );
+    check(
+        &["fmt", p],
+        None,
+        Expect {
+            code: 0,
+            ..Default::default()
+        },
+    );
     let formatted = std::fs::read_to_string(&messy).unwrap();
     assert!(formatted.contains("\n  duration 10 min\n"), "{formatted}");
-    check(&["fmt", "--check", p], None, Expect { code: 0, ..Default::default() });
+    check(
+        &["fmt", "--check", p],
+        None,
+        Expect {
+            code: 0,
+            ..Default::default()
+        },
+    );
     // No temporary file is left behind.
-    let leftovers: Vec<_> = std::fs::read_dir(&dir).unwrap().filter(|e| e.as_ref().unwrap().file_name().to_string_lossy().contains(".tmp")).collect();
+    let leftovers: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter(|e| {
+            e.as_ref()
+                .unwrap()
+                .file_name()
+                .to_string_lossy()
+                .contains(".tmp")
+        })
+        .collect();
     assert!(leftovers.is_empty());
 }
 
@@ -143,22 +278,62 @@ fn fmt_leaves_a_broken_file_untouched() {
     let broken = dir.join("broken.mission");
     let text = "mission \"b\" {\n  duration 10 min\n  speed 72 km/h ..\n";
     std::fs::write(&broken, text).unwrap();
-    check(&["fmt", broken.to_str().unwrap()], None, Expect { code: 2, stderr: &["error[E0001]", "broken.mission:"], ..Default::default() });
+    check(
+        &["fmt", broken.to_str().unwrap()],
+        None,
+        Expect {
+            code: 2,
+            stderr: &["error[E0001]", "broken.mission:"],
+            ..Default::default()
+        },
+    );
     assert_eq!(std::fs::read_to_string(&broken).unwrap(), text);
 }
 
 #[test]
 fn fmt_stdin_to_stdout() {
-    check(&["fmt", "-"], Some(SMALL), Expect { code: 0, stdout: &["mission \"small\" {"], ..Default::default() });
+    check(
+        &["fmt", "-"],
+        Some(SMALL),
+        Expect {
+            code: 0,
+            stdout: &["mission \"small\" {"],
+            ..Default::default()
+        },
+    );
 }
 
 #[test]
 fn explain_prints_the_reference() {
-    check(&["explain", "E0202"], None, Expect { code: 0, stdout: &["E0202", "## What it does", "## Use instead"], ..Default::default() });
-    check(&["explain", "E9999"], None, Expect { code: 2, stderr: &["unknown diagnostic code"], ..Default::default() });
+    check(
+        &["explain", "E0202"],
+        None,
+        Expect {
+            code: 0,
+            stdout: &["E0202", "## What it does", "## Use instead"],
+            ..Default::default()
+        },
+    );
+    check(
+        &["explain", "E9999"],
+        None,
+        Expect {
+            code: 2,
+            stderr: &["unknown diagnostic code"],
+            ..Default::default()
+        },
+    );
 }
 
 #[test]
 fn no_arguments_runs_the_demo() {
-    check(&[], None, Expect { code: 0, stdout: &["mission \"demo\""], ..Default::default() });
+    check(
+        &[],
+        None,
+        Expect {
+            code: 0,
+            stdout: &["mission \"demo\""],
+            ..Default::default()
+        },
+    );
 }

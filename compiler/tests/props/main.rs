@@ -16,7 +16,9 @@ fn specs() -> Vec<String> {
         .filter(|p| p.extension().is_some_and(|e| e == "mission"))
         .collect();
     v.sort();
-    v.into_iter().map(|p| std::fs::read_to_string(p).unwrap()).collect()
+    v.into_iter()
+        .map(|p| std::fs::read_to_string(p).unwrap())
+        .collect()
 }
 
 /// Compile and check the output is well-formed: a Plan and no error, or errors that render
@@ -28,10 +30,18 @@ fn check(src: &str) {
     if compiled.has_errors() {
         let text = sortie_compiler::render(&compiled.diagnostics, "p.mission", src);
         let has_loc = text.lines().any(|l| {
-            l.trim_start().strip_prefix("--> p.mission:").is_some_and(|rest| {
-                let mut it = rest.split(':');
-                matches!((it.next().map(str::parse::<u32>), it.next().map(str::parse::<u32>)), (Some(Ok(_)), Some(Ok(_))))
-            })
+            l.trim_start()
+                .strip_prefix("--> p.mission:")
+                .is_some_and(|rest| {
+                    let mut it = rest.split(':');
+                    matches!(
+                        (
+                            it.next().map(str::parse::<u32>),
+                            it.next().map(str::parse::<u32>)
+                        ),
+                        (Some(Ok(_)), Some(Ok(_)))
+                    )
+                })
         });
         assert!(has_loc, "no line:column in\n{text}");
         for d in &compiled.diagnostics {
@@ -42,8 +52,9 @@ fn check(src: &str) {
 
 /// Tokens that make mutations likely to stay near the grammar.
 const TOKENS: &[&str] = &[
-    "{", "}", "(", ")", "[", "]", ",", "..", " ", "\n", "-", "0", "1e400", "km", "m/s", "/km^2", "deg", "s", "t",
-    "at", "x", "speed", "heading", "hawk", "convoy", "always", "<", ">=", "^", "*", "/", "sin(", "\"", "//",
+    "{", "}", "(", ")", "[", "]", ",", "..", " ", "\n", "-", "0", "1e400", "km", "m/s", "/km^2",
+    "deg", "s", "t", "at", "x", "speed", "heading", "hawk", "convoy", "always", "<", ">=", "^",
+    "*", "/", "sin(", "\"", "//",
 ];
 
 #[derive(Debug, Clone)]

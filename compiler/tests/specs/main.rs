@@ -25,7 +25,8 @@ fn check(path: &Path) -> Result<String, String> {
         Some(plan) if compiled.diagnostics.is_empty() => {
             // The Plan's JSON form is a contract (engine, checker): it must round-trip.
             let json = serde_json::to_string_pretty(&plan).map_err(|e| e.to_string())?;
-            let back: sortie_plan::Plan = serde_json::from_str(&json).map_err(|e| format!("{name}: {e}"))?;
+            let back: sortie_plan::Plan =
+                serde_json::from_str(&json).map_err(|e| format!("{name}: {e}"))?;
             if back != plan {
                 return Err(format!("{name}: the Plan does not round-trip through JSON"));
             }
@@ -47,7 +48,12 @@ fn every_spec_compiles_and_its_plan_is_snapshotted() {
             Err(e) => failures.push(e),
         }
     }
-    assert!(failures.is_empty(), "{} spec(s) do not compile:\n\n{}", failures.len(), failures.join("\n"));
+    assert!(
+        failures.is_empty(),
+        "{} spec(s) do not compile:\n\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
     let mut settings = insta::Settings::clone_current();
     settings.set_snapshot_path(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/specs/snapshots"));
     settings.set_prepend_module_to_snapshot(false);

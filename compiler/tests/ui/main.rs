@@ -27,7 +27,12 @@ fn expectations(src: &str) -> Vec<Expect> {
             for part in line.split(marker).skip(1) {
                 let part = part.split("// ").next().unwrap_or("").trim();
                 let (code, text) = part.split_once(' ').unwrap_or((part, ""));
-                out.push(Expect { line: i + 1, severity, code: code.to_string(), text: text.trim().to_string() });
+                out.push(Expect {
+                    line: i + 1,
+                    severity,
+                    code: code.to_string(),
+                    text: text.trim().to_string(),
+                });
             }
         }
     }
@@ -51,23 +56,37 @@ fn check(path: &Path) -> Result<String, String> {
         let (line, _) = sortie_compiler::line_column(&src, d.span.start);
         let sev = if d.is_error() { "error" } else { "warning" };
         let hit = want.iter().enumerate().position(|(k, w)| {
-            !matched[k] && w.line == line && w.severity == sev && w.code == d.code.as_str() && d.message.contains(&w.text)
+            !matched[k]
+                && w.line == line
+                && w.severity == sev
+                && w.code == d.code.as_str()
+                && d.message.contains(&w.text)
         });
         match hit {
             Some(k) => matched[k] = true,
-            None => problems.push(format!("  unexpected {sev} at line {line}: {} {}", d.code, d.message)),
+            None => problems.push(format!(
+                "  unexpected {sev} at line {line}: {} {}",
+                d.code, d.message
+            )),
         }
     }
     for (w, m) in want.iter().zip(&matched) {
         if !m {
-            problems.push(format!("  missing {} at line {}: {} {}", w.severity, w.line, w.code, w.text));
+            problems.push(format!(
+                "  missing {} at line {}: {} {}",
+                w.severity, w.line, w.code, w.text
+            ));
         }
     }
     if compiled.plan.is_some() {
         problems.push("  the file compiled to a Plan".into());
     }
     let rendered = sortie_compiler::render(&compiled.diagnostics, &name, &src);
-    if problems.is_empty() { Ok(rendered) } else { Err(format!("{name}:\n{}\n{rendered}", problems.join("\n"))) }
+    if problems.is_empty() {
+        Ok(rendered)
+    } else {
+        Err(format!("{name}:\n{}\n{rendered}", problems.join("\n")))
+    }
 }
 
 #[test]
@@ -79,7 +98,11 @@ fn ui() {
         .filter(|p| p.extension().is_some_and(|e| e == "mission"))
         .collect();
     files.sort();
-    assert!(files.len() >= 40, "the ui corpus shrank to {} files", files.len());
+    assert!(
+        files.len() >= 40,
+        "the ui corpus shrank to {} files",
+        files.len()
+    );
     let filter = std::env::var("UI_FILTER").unwrap_or_default();
     let mut failures = Vec::new();
     let mut snapshots = Vec::new();
@@ -93,7 +116,12 @@ fn ui() {
             Err(e) => failures.push(e),
         }
     }
-    assert!(failures.is_empty(), "{} ui file(s) failed:\n\n{}", failures.len(), failures.join("\n"));
+    assert!(
+        failures.is_empty(),
+        "{} ui file(s) failed:\n\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
     let mut settings = insta::Settings::clone_current();
     settings.set_snapshot_path(dir.join("snapshots"));
     settings.set_prepend_module_to_snapshot(false);

@@ -118,6 +118,21 @@ macro_rules! error {
 
 /// Return early with an error: `bail!(code, span, "fmt", args…; hint: "…")` is
 /// `return Err(error!(…))`.
+///
+/// ```
+/// use sortie_compiler::{Code, Diagnostic, Span, bail};
+///
+/// fn step(seconds: f64, span: Span) -> Result<f64, Diagnostic> {
+///     if seconds <= 0.0 {
+///         bail!(Code::NotPositive, span, "the step must be positive, found {seconds} s"; hint: "write e.g. `step 3 s`");
+///     }
+///     Ok(seconds)
+/// }
+///
+/// let d = step(0.0, Span::new(5, 8)).unwrap_err();
+/// assert_eq!(d.code.as_str(), "E0305");
+/// assert_eq!(d.hints, ["write e.g. `step 3 s`"]);
+/// ```
 #[macro_export]
 macro_rules! bail {
     ($($t:tt)*) => {

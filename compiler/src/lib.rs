@@ -45,6 +45,11 @@
 //! | `check normalisation within` | 1e-6 |
 //! | link `delay` | 1 step |
 //!
+//! A target's `start` may carry `heading`/`bearing` and `speed`: they are checked (units,
+//! dimension) but the motion laws or waypoints decide the motion, so the Plan does not store
+//! them. Two-word keys (`turn rate`, `dynamics step`, …) and the fixed clauses are the dsl's
+//! (`dsl/GRAMMAR.md`); which keys a block accepts, and what they mean, is decided here.
+//!
 //! Conventions: `heading` is the mathematical angle from +x, counter-clockwise; `bearing`
 //! (clockwise from north) is accepted wherever `heading` is, and converted as
 //! `heading = 90° − bearing`. Densities are written per km² (or per m²) and stored per m². An

@@ -71,7 +71,7 @@ pub fn render_text(files: &[CheckedFile<'_>]) -> String {
     for f in files {
         let r = f.report;
         let fails = r.failures().count();
-        let _ = writeln!(out, "{} — mission `{}` (seed {}, {})", f.path, r.mission, r.seed, f.spec_hash);
+        let _ = writeln!(out, "{} — mission `{}` (seed {}, {}, sortie {})", f.path, r.mission, r.seed, f.spec_hash, crate::SORTIE_VERSION);
         let header = ["verdict", "code", "name", "margin", "first violation", "worst", "witness", "at"];
         let rows: Vec<[String; 8]> = r
             .verdicts

@@ -125,6 +125,13 @@ fn a_window_start_after_a_later_window_end_is_a_conflict_of_two_windows() {
     };
     let v = &check_reachability_before_flight(&p)[0];
     assert_eq!(v.outcome, Outcome::Fail);
+    // clarabel's Farkas certificate names the same two windows as Bellman–Ford.
+    let Guidance::Tps(w) = &p.vehicles[0].guidance else { unreachable!() };
+    let goals = sortie_checker::properties::reachability::goals_of(&p, &p.vehicles[0]);
+    assert_eq!(goals.len(), w.waypoints.len());
+    let f = sortie_checker::properties::reachability::feasibility([0.0, 0.0], &goals, 50.0);
+    assert!(!f.feasible && f.lp_agrees);
+    assert_eq!(f.farkas_goals, f.binding, "{f:?}");
     let lines: Vec<u32> = v.related.iter().filter_map(|r| r.loc).map(|l| l.line).collect();
     assert_eq!(lines, [7, 8], "{v:?}");
 }

@@ -83,6 +83,9 @@ pub struct Feasibility {
     pub legs: Vec<usize>,
     /// The LP's verdict agrees with the exact analysis.
     pub lp_agrees: bool,
+    /// Goals whose window rows carry weight in clarabel's Farkas certificate (rows at ≥ 0.5 of
+    /// the largest multiplier), when the LP found the system infeasible.
+    pub farkas_goals: Vec<usize>,
 }
 
 fn edges(start: Vec2, goals: &[Goal], vmax: f64) -> Vec<Edge> {
@@ -135,10 +138,11 @@ fn negative_cycle(n: usize, edges: &[Edge]) -> Option<Vec<usize>> {
     Some(cycle)
 }
 
-/// Solve the LP with clarabel: `Some(true)` feasible, `Some(false)` infeasible.
-fn lp_feasible(n: usize, edges: &[Edge]) -> Option<bool> {
+/// Solve the LP with clarabel: `Some(true)` feasible, `Some(false)` infeasible (with the rows
+/// of the Farkas certificate `z` above half its maximum).
+fn lp_feasible(n: usize, edges: &[Edge]) -> (Option<bool>, Vec<usize>) {
     if n == 0 {
-        return Some(true);
+        return (Some(true), Vec::new());
     }
     // Variables t_1..t_n (node 0 is the constant 0). Row: x_to − x_from ≤ w.
     let m = edges.len();
@@ -157,13 +161,18 @@ fn lp_feasible(n: usize, edges: &[Edge]) -> Option<bool> {
     let p = CscMatrix::<f64>::zeros((n, n));
     let q = vec![1.0; n];
     let cones: [SupportedConeT<f64>; 1] = [NonnegativeConeT(m)];
-    let settings = DefaultSettingsBuilder::default().verbose(false).build().ok()?;
-    let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings).ok()?;
+    let Ok(settings) = DefaultSettingsBuilder::default().verbose(false).build() else { return (None, Vec::new()) };
+    let Ok(mut solver) = DefaultSolver::new(&p, &q, &a, &b, &cones, settings) else { return (None, Vec::new()) };
     solver.solve();
     match solver.solution.status {
-        SolverStatus::Solved | SolverStatus::AlmostSolved => Some(true),
-        SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => Some(false),
-        _ => None,
+        SolverStatus::Solved | SolverStatus::AlmostSolved => (Some(true), Vec::new()),
+        SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
+            let z = &solver.solution.z;
+            let zmax = z.iter().copied().fold(0.0, f64::max);
+            let rows = (0..m).filter(|&r| zmax > 0.0 && z[r] >= 0.5 * zmax).collect();
+            (Some(false), rows)
+        }
+        _ => (None, Vec::new()),
     }
 }
 
@@ -192,8 +201,17 @@ pub fn feasibility(start: Vec2, goals: &[Goal], vmax: f64) -> Feasibility {
     binding.sort_unstable();
     binding.dedup();
     legs.sort_unstable();
-    let lp = lp_feasible(goals.len(), &es);
-    Feasibility { feasible, margin_s: margin, earliest_s: earliest, binding, legs, lp_agrees: lp == Some(feasible) }
+    let (lp, rows) = lp_feasible(goals.len(), &es);
+    let mut farkas_goals: Vec<usize> = rows
+        .iter()
+        .filter_map(|&r| match es[r].what {
+            Constraint::End(i) | Constraint::Start(i) => Some(i),
+            Constraint::Leg(_) => None,
+        })
+        .collect();
+    farkas_goals.sort_unstable();
+    farkas_goals.dedup();
+    Feasibility { feasible, margin_s: margin, earliest_s: earliest, binding, legs, lp_agrees: lp == Some(feasible), farkas_goals }
 }
 
 /// P0004 for every vehicle with timed goals.

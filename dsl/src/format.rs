@@ -583,3 +583,71 @@ pub(crate) fn formula(f: &Formula) -> String {
         ),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::{Item, format, format_source, parse};
+
+    /// The rule line of `mission "m" { rule r: SRC }` after formatting.
+    #[track_caller]
+    fn rule(src: &str) -> String {
+        let out = format_source(&format!("mission \"m\" {{\n  rule r: {src}\n}}\n")).unwrap();
+        out.lines()
+            .nth(1)
+            .unwrap()
+            .trim_start()
+            .trim_start_matches("rule r: ")
+            .to_string()
+    }
+
+    #[test]
+    fn parentheses_only_where_precedence_needs_them() {
+        assert_eq!(rule("((a) - (b)) - c < 1"), "a - b - c < 1");
+        assert_eq!(rule("a - (b - c) < 1"), "a - (b - c) < 1");
+        assert_eq!(rule("-x^2 < 1"), "-x ^ 2 < 1");
+        assert_eq!(rule("(-x)^2 < 1"), "(-x) ^ 2 < 1");
+        assert_eq!(rule("2^-1 < 1"), "2 ^ -1 < 1");
+        assert_eq!(rule("a^(b^c) < 1"), "a ^ b ^ c < 1");
+        assert_eq!(rule("(a^b)^c < 1"), "(a ^ b) ^ c < 1");
+        assert_eq!(rule("2 m^2 < 1"), "2 m^2 < 1");
+        assert_eq!(rule("(2 m)^2 < 1"), "2 m ^ 2 < 1");
+        assert_eq!(rule("not (a < 1 and b < 2)"), "not (a < 1 and b < 2)");
+        assert_eq!(
+            rule("(a < 1 or b < 2) and c < 3"),
+            "(a < 1 or b < 2) and c < 3"
+        );
+        assert_eq!(
+            rule("(a < 1 implies b < 2) implies c < 3"),
+            "(a < 1 implies b < 2) implies c < 3"
+        );
+        assert_eq!(
+            rule("a < 1 implies (b < 2 implies c < 3)"),
+            "a < 1 implies b < 2 implies c < 3"
+        );
+        assert_eq!(rule("always[0 s,1 s](a<1)"), "always [0 s, 1 s] a < 1");
+        assert_eq!(rule("(x + 1) * 2 < 3"), "(x + 1) * 2 < 3");
+    }
+
+    #[test]
+    fn comments_keep_their_place() {
+        let src = "// head\nmission \"m\" {\n  seed 7 // why seven\n  // before map\n  map {\n    fr 1 /km^2\n    // last in map\n  } /* after */\n}\n// tail\n";
+        let out = format_source(src).unwrap();
+        assert_eq!(
+            out,
+            "// head\nmission \"m\" {\n  seed 7  // why seven\n\n  // before map\n  map {\n    fr 1 /km^2\n    // last in map\n  }  /* after */\n}\n// tail\n"
+        );
+        let m = parse(src).ast.unwrap();
+        let kinds: Vec<bool> = m.comments.iter().map(|c| c.own_line).collect();
+        assert_eq!(kinds, [true, false, true, true, false, true]);
+        assert!(matches!(m.items[0], Item::Setting(_)));
+        assert_eq!(format(&m), out);
+    }
+
+    #[test]
+    fn comment_markers_inside_strings_are_text() {
+        let src = "mission \"a // b /* c\" {\n  check golden \"x//y\" within 1 m\n}\n";
+        let m = parse(src).ast.unwrap();
+        assert!(m.comments.is_empty());
+        assert_eq!(format_source(src).unwrap(), src);
+    }
+}

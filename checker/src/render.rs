@@ -173,7 +173,7 @@ pub fn render_json(files: &[CheckedFile<'_>]) -> String {
             .map(|f| JsonMission {
                 file: f.path,
                 mission: &f.report.mission,
-                spec_hash: f.spec_hash,
+                spec_hash: &f.spec_hash,
                 seed: f.report.seed,
                 all_hold: f.report.all_hold(),
                 rules: f
@@ -234,7 +234,7 @@ pub fn render_junit(files: &[CheckedFile<'_>]) -> String {
         let _ = writeln!(s, "  <testsuite name=\"{}\" tests=\"{}\" failures=\"{fails}\" errors=\"{errs}\">", xml(f.path), r.verdicts.len());
         s.push_str("    <properties>\n");
         let _ = writeln!(s, "      <property name=\"sortie_version\" value=\"{}\"/>", xml(&m.sortie_version));
-        let _ = writeln!(s, "      <property name=\"spec_hash\" value=\"{}\"/>", xml(f.spec_hash));
+        let _ = writeln!(s, "      <property name=\"spec_hash\" value=\"{}\"/>", xml(&f.spec_hash));
         let _ = writeln!(s, "      <property name=\"seed\" value=\"{}\"/>", r.seed);
         s.push_str("    </properties>\n");
         for v in &r.verdicts {

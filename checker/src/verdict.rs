@@ -133,13 +133,20 @@ impl Report {
 }
 
 /// One checked `.mission` file, as the renderers take it.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub struct CheckedFile<'a> {
     /// The path as the user gave it (quoted verbatim in reports and SARIF).
     pub path: &'a str,
     /// The spec's bytes hash, see [`spec_hash`].
-    pub spec_hash: &'a str,
+    pub spec_hash: String,
     pub report: &'a Report,
+}
+
+impl<'a> CheckedFile<'a> {
+    /// From the spec's source bytes (hashed with [`spec_hash`]).
+    pub fn from_source(path: &'a str, source: &[u8], report: &'a Report) -> Self {
+        CheckedFile { path, spec_hash: spec_hash(source), report }
+    }
 }
 
 /// The run manifest every output carries.
@@ -162,7 +169,7 @@ impl Manifest {
             sortie_version: SORTIE_VERSION.to_string(),
             specs: files
                 .iter()
-                .map(|f| ManifestEntry { file: f.path.to_string(), spec_hash: f.spec_hash.to_string(), seed: f.report.seed })
+                .map(|f| ManifestEntry { file: f.path.to_string(), spec_hash: f.spec_hash.clone(), seed: f.report.seed })
                 .collect(),
         }
     }

@@ -305,6 +305,6 @@ fn the_checker_judges_a_real_engine_flight() {
     for v in &r.verdicts {
         assert_ne!(v.outcome, Outcome::Error, "{v:?}");
     }
-    let text = render_text(&[CheckedFile { path: "hand.mission", spec_hash: "x", report: &r }]);
+    let text = render_text(&[CheckedFile { path: "hand.mission", spec_hash: "x".into(), report: &r }]);
     assert!(text.contains("no_incursion(hawk)"), "{text}");
 }

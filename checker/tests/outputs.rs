@@ -30,7 +30,7 @@ fn case_with_flight() -> (Plan, Report, sortie_engine::trajectory::Flight) {
 }
 
 fn files(r: &Report) -> Vec<CheckedFile<'_>> {
-    vec![CheckedFile { path: "specs/snapshot-case.mission", spec_hash: "fnv1a64:0123456789abcdef", report: r }]
+    vec![CheckedFile { path: "specs/snapshot-case.mission", spec_hash: "fnv1a64:0123456789abcdef".into(), report: r }]
 }
 
 #[test]

@@ -14,6 +14,14 @@
 use crate::vehicle::{wrap_2pi, wrap_pi};
 use std::f64::consts::{PI, TAU};
 
+/// `heading` limited to the HC cone [ψ_c ∓ ψmax], inset by a relative 1e-12 so that the loop's
+/// own clamp (which recomputes the offset and may round it one ulp outward) leaves the command
+/// unchanged: a command on the cone's edge is not reported as "clamped".
+pub fn clamp_turn(psi_c: f64, heading: f64, psi_max: f64) -> f64 {
+    let m = psi_max * (1.0 - 1e-12);
+    wrap_pi(psi_c + wrap_pi(heading - psi_c).clamp(-m, m))
+}
+
 /// A closed arc [start, start + width] (counter-clockwise), width in [0, 2π].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AngleInterval {

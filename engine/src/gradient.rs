@@ -27,7 +27,7 @@
 //!
 //! Resolutions of the source's gaps are listed in the crate docs ("Gradient search").
 
-use crate::angle::{AngleInterval, AngleSet};
+use crate::angle::{AngleInterval, AngleSet, clamp_turn};
 use crate::plan::{self, GradientParams};
 use crate::ptem::Snapshot;
 use crate::strategy::{Context, Strategy, Update};
@@ -407,7 +407,7 @@ impl GradientTracker {
                 a.v_des = v_u;
             }
             let heading = a.v_ahr.nearest(a.psi_des).unwrap_or(psi_u);
-            a.command = Command { heading, speed: a.v_des.clamp(adm.v_lower, adm.v_upper) };
+            a.command = Command { heading: clamp_turn(psi_u, heading, psi_max), speed: a.v_des.clamp(adm.v_lower, adm.v_upper) };
             return a;
         };
 
@@ -493,7 +493,7 @@ impl GradientTracker {
             let g = if state == 1 || state == 5 { 2.0 } else { 1.0 };
             v_u + g * p.k_s * (inp.speed - v_u) + g * p.k_e * e / ts // (7.28)
         };
-        a.command = Command { heading: wrap_pi(heading), speed: a.v_des.clamp(adm.v_lower, adm.v_upper) }; // (7.30)–(7.31)
+        a.command = Command { heading: clamp_turn(psi_u, heading, psi_max), speed: a.v_des.clamp(adm.v_lower, adm.v_upper) }; // (7.30)–(7.31)
         a
     }
 }

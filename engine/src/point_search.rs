@@ -27,7 +27,7 @@
 //! reckoning (5.14–5.15) over one period; with any other estimator the loop's estimate is
 //! extrapolated the same way.
 
-use crate::angle::{AngleInterval, AngleSet};
+use crate::angle::{AngleInterval, AngleSet, clamp_turn};
 use crate::gradient::{chord, predict};
 use crate::plan;
 use crate::strategy::{Context, Strategy, Update};
@@ -143,7 +143,7 @@ impl Strategy for PointSearchStrategy {
         factors.push(("arc2_in_Ar".into(), format!("{n_risk}/{}", pts.len())));
         let done = |case: &str, heading: f64, speed: f64, mut factors: Vec<(String, String)>| {
             factors.push(("psi_cmd_deg".into(), deg(heading)));
-            Update { command: Command { heading: wrap_pi(heading), speed }, state: case.into(), factors }
+            Update { command: Command { heading: clamp_turn(psi_u, heading, adm.psi_max), speed }, state: case.into(), factors }
         };
 
         // Case 1 (6.6–6.7): all arc-2 points restricted: sharpest turn to the lower-PTEM side,

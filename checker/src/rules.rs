@@ -14,6 +14,7 @@ use crate::track::{Track, insert_times, merge_times};
 use crate::verdict::{Outcome, Verdict, Witness};
 use sortie_engine::plan::{BinOp, Formula, Func, Place, Plan, Rule, Signal};
 use sortie_engine::trajectory::Flight;
+use std::borrow::Cow;
 use std::collections::BTreeMap;
 
 /// Absolute tolerance (per m²) of the certified PTEM maximum along a segment, relative to `fr`.
@@ -105,6 +106,7 @@ fn dists(s: &Signal, out: &mut Vec<(String, Place)>) {
 
 /// Everything a rule needs, resolved once.
 struct Context<'a> {
+    flight: &'a Flight,
     tracks: BTreeMap<String, &'a Track>,
     bounds: ThreatBounds<'a>,
     grid: Vec<f64>,
@@ -116,14 +118,19 @@ fn key(t: f64) -> u64 {
     t.to_bits()
 }
 
-impl Context<'_> {
-    fn track(&self, name: &str) -> Result<&Track, String> {
+impl<'a> Context<'a> {
+    fn track(&self, name: &str) -> Result<&'a Track, String> {
         self.tracks.get(name).copied().ok_or_else(|| format!("no trajectory for `{name}` in the flight"))
     }
 
-    fn positions(&self, name: &str, grid: &[f64]) -> Result<(Vec<f64>, Vec<f64>), String> {
+    fn column(&self, name: &str, f: impl Fn(&sortie_engine::trajectory::Sample) -> f64) -> Result<Vec<f64>, String> {
+        let tr = self.flight.trajectory(name).ok_or_else(|| format!("no trajectory for `{name}` in the flight"))?;
+        Ok(tr.samples.iter().map(f).collect())
+    }
+
+    fn positions(&self, name: &str, grid: &[f64]) -> Result<(Cow<'a, [f64]>, Cow<'a, [f64]>), String> {
         let tk = self.track(name)?;
-        Ok((tk.resample(&tk.x, grid), tk.resample(&tk.y, grid)))
+        Ok((tk.resample_cow(&tk.x, grid), tk.resample_cow(&tk.y, grid)))
     }
 
     fn ptem(&self, name: &str, grid: &[f64]) -> Result<Vec<f64>, String> {
@@ -175,17 +182,18 @@ impl Context<'_> {
             }
             Signal::Speed(u) => {
                 let tk = self.track(u)?;
-                tk.resample(&tk.speed, grid)
+                tk.resample(&self.column(u, |s| s.speed_mps)?, grid)
             }
             Signal::Heading(u) => {
                 let tk = self.track(u)?;
-                tk.hold(&tk.heading, grid)
+                tk.hold(&self.column(u, |s| s.heading_rad)?, grid)
             }
-            Signal::X(u) => self.positions(u, grid)?.0,
-            Signal::Y(u) => self.positions(u, grid)?.1,
+            Signal::X(u) => self.positions(u, grid)?.0.into_owned(),
+            Signal::Y(u) => self.positions(u, grid)?.1.into_owned(),
             Signal::Alt(u) => {
                 let tk = self.track(u)?;
-                let z: Option<Vec<f64>> = tk.z.iter().copied().collect();
+                let tr = self.flight.trajectory(u).ok_or_else(|| format!("no trajectory for `{u}`"))?;
+                let z: Option<Vec<f64>> = tr.samples.iter().map(|s| s.z_m).collect();
                 let z = z.ok_or_else(|| format!("`{u}` has no altitude (a 2-D mission)"))?;
                 tk.resample(&z, grid)
             }
@@ -291,13 +299,13 @@ pub(crate) fn check_rule_with(plan: &Plan, flight: &Flight, rule: &Rule, cache: 
     ps.dedup();
     let on_base = |name: &str| {
         let tk = tracks[name];
-        (tk.resample(&tk.x, &base), tk.resample(&tk.y, &base))
+        (tk.resample_cow(&tk.x, &base), tk.resample_cow(&tk.y, &base))
     };
     for (a, place) in &ds {
         let (ax, ay) = on_base(a);
-        let (bx, by) = match place {
+        let (bx, by): (Cow<'_, [f64]>, Cow<'_, [f64]>) = match place {
             Place::Entity(b) => on_base(b),
-            Place::Point(p) => (vec![p[0]; base.len()], vec![p[1]; base.len()]),
+            Place::Point(p) => (Cow::Owned(vec![p[0]; base.len()]), Cow::Owned(vec![p[1]; base.len()])),
         };
         for k in 0..base.len().saturating_sub(1) {
             let r0 = [ax[k] - bx[k], ay[k] - by[k]];
@@ -329,7 +337,7 @@ pub(crate) fn check_rule_with(plan: &Plan, flight: &Flight, rule: &Rule, cache: 
         }
     }
     let grid = insert_times(base, extra);
-    let ctx = Context { tracks, bounds, grid, ptem_peaks };
+    let ctx = Context { flight, tracks, bounds, grid, ptem_peaks };
     let mut eval_signal = |s: &Signal| ctx.signal(s, &ctx.grid);
     let ev = match stl::evaluate(&rule.formula, &ctx.grid, &mut eval_signal) {
         Ok(ev) => ev,

@@ -61,12 +61,16 @@ pub fn evaluate(
     let leaf = |rho: Vec<f64>, children: Vec<Evaluated>| Evaluated { arg: Vec::new(), rho, children };
     Ok(match formula {
         Formula::Compare { lhs, op, rhs, unit } => {
-            let l = signal(lhs)?;
-            let r = signal(rhs)?;
             let k = unit_scale(*unit);
-            let rho = match op {
-                CmpOp::Lt | CmpOp::Le => l.iter().zip(&r).map(|(l, r)| (r - l) * k).collect(),
-                CmpOp::Gt | CmpOp::Ge => l.iter().zip(&r).map(|(l, r)| (l - r) * k).collect(),
+            // `sign · (l − r)`: `r − l` for `<`, `<=`; `l − r` for `>`, `>=`.
+            let sign = if matches!(op, CmpOp::Lt | CmpOp::Le) { -k } else { k };
+            let rho = match (lhs, rhs) {
+                (_, Signal::Const(c)) => signal(lhs)?.into_iter().map(|l| (l - c) * sign).collect(),
+                (Signal::Const(c), _) => signal(rhs)?.into_iter().map(|r| (c - r) * sign).collect(),
+                _ => {
+                    let (l, r) = (signal(lhs)?, signal(rhs)?);
+                    l.iter().zip(&r).map(|(l, r)| (l - r) * sign).collect()
+                }
             };
             leaf(rho, Vec::new())
         }

@@ -10,9 +10,6 @@ pub struct Track {
     pub t: Vec<f64>,
     pub x: Vec<f64>,
     pub y: Vec<f64>,
-    pub z: Vec<Option<f64>>,
-    pub speed: Vec<f64>,
-    pub heading: Vec<f64>,
 }
 
 impl Track {
@@ -23,17 +20,11 @@ impl Track {
             t: Vec::with_capacity(n),
             x: Vec::with_capacity(n),
             y: Vec::with_capacity(n),
-            z: Vec::with_capacity(n),
-            speed: Vec::with_capacity(n),
-            heading: Vec::with_capacity(n),
         };
         for s in &tr.samples {
             tk.t.push(s.t_s);
             tk.x.push(s.x_m);
             tk.y.push(s.y_m);
-            tk.z.push(s.z_m);
-            tk.speed.push(s.speed_mps);
-            tk.heading.push(s.heading_rad);
         }
         tk
     }
@@ -63,6 +54,15 @@ impl Track {
         }
         let (k, w) = self.locate(t);
         [self.x[k] + w * (self.x[k + 1] - self.x[k]), self.y[k] + w * (self.y[k + 1] - self.y[k])]
+    }
+
+    /// [`Self::resample`] without a copy when the grid is the track's own times.
+    pub fn resample_cow<'c>(&self, col: &'c [f64], grid: &[f64]) -> std::borrow::Cow<'c, [f64]> {
+        if grid.len() == self.t.len() && (std::ptr::eq(grid, self.t.as_slice()) || grid == self.t.as_slice()) {
+            std::borrow::Cow::Borrowed(col)
+        } else {
+            std::borrow::Cow::Owned(self.resample(col, grid))
+        }
     }
 
     /// Interpolate a column on a sorted grid in one pass (O(n + m)).

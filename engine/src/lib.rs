@@ -4,18 +4,20 @@
 //! ([`ptem`], Eq. 3.10–3.38), hard zones ([`zones`], parry2d-f64), the closed-loop vehicle model
 //! ([`vehicle`], Eq. 4.1–4.10), targets ([`target`]), per-entity reproducible noise ([`noise`]),
 //! target estimation and fusion ([`estimation`], Ch. 5), guidance strategies behind the
-//! [`Strategy`] trait (TPS, SCH, SIM of Ch. 4 in [`tps`]), and the deterministic multi-rate loop
+//! [`Strategy`] trait (TPS, SCH, SIM of Ch. 4 in [`tps`]; Ch. 6 point search in
+//! [`point_search`]; Ch. 7 gradient search in [`gradient`], cones in [`angle`]), and the deterministic multi-rate loop
 //! ([`sim`]) whose entry point is [`fly`], producing a [`Flight`].
 //!
 //! What it deliberately is not: it never parses text and never sees spans or units (everything is
 //! SI, densities per m² inside, per km² in recorded samples and exposures); it does not judge
 //! rules (the checker reads the [`Flight`]); it does not fly strategies it does not implement:
-//! point search, gradient search, virtual target, stand-off, CMOMMT and team behaviours return
+//! virtual target, stand-off, CMOMMT and team behaviours return
 //! [`EngineError::Unsupported`]/[`EngineError::UnsupportedTeam`], never a substitute.
 //!
 //! Tests: unit tests next to the code; property tests, determinism, the Ch. 4 reference case
 //! (`tests/ch4.rs`, scenario in `tests/CH4_SCENARIO.md`) and the Ch. 5 estimation claims
-//! (`tests/estimation.rs`) under `engine/tests/`. Property tests run longer with
+//! (`tests/estimation.rs`), the Ch. 6/7 strategies on the Ch. 7 case-1 scenario
+//! (`tests/point_search.rs`, `tests/gradient.rs`, fixtures in `tests/ch7/`) under `engine/tests/`. Property tests run longer with
 //! `PROPTEST_CASES=10000 cargo test -p sortie-engine`. Benchmarks: `cargo bench -p sortie-engine`.
 //!
 //! ## Resolutions of ambiguities (as ALGORITHMS.md §3 does)
@@ -35,6 +37,16 @@
 //! - **TPS stopping rules** apply per direction of the alternating numbering (see [`tps`]);
 //!   Arc1 speed points displace the position by (V_c + V)Δt/2 at t + Δt (Z-5).
 //! - **SCH/SIM** command the vehicle's initial speed; SCH evaluates the map at t, SIM at 0.
+//! - **TPS re-checked against §1.2.3–1.2.4 and P.2** for the Ch. 4 claims (no change made): cases
+//!   are classified 5 → 1; case 1 and case 2 with (ψ_ref, V_c) in A1 command (ψ_ref, V_c) without
+//!   a search, so in A1 the speed never changes (the source's "this speed is maintained");
+//!   elsewhere the first Arc1 point found in A1 ends the search (§4.1.2.2). Speed changes
+//!   therefore happen only in A2, where f along the heading decides: farther (faster) when the
+//!   threat is behind, nearer (slower) when it is ahead (`tests/ch4.rs`, single updates).
+//! - **Ch. 4 scenario** (waypoints, threat A's speed and σ, static threats; Z-5): designed from
+//!   the §4.2 narrative, each number justified in `tests/CH4_SCENARIO.md`, not tuned to results.
+//!   Claims 5, 6 and 9 hold; the source's second speed-up (as B regrows) does not occur because
+//!   our TPS leaves B in A1 (documented there).
 //! - **Exposure** ∫ f dt, f in km⁻², t in s (Z-4), trapezoid at the dynamics step; the
 //!   time-averaged variant divides by the end time.
 //! - **Targets**: speed floored at 0, heading frozen while stopped (Z-8, Z-13).
@@ -44,6 +56,45 @@
 //! - **Collision terms** (§8.1.4): each vehicle's own PTEM copy adds a circular Gaussian (σ from
 //!   Eq. 8.9) per other active vehicle, moving with that vehicle's velocity at the update.
 //!   Recorded PTEM values and exposure use the map without them.
+//! - **Target prediction** (Ch. 6, Ch. 7; Z-9 i): strategies steer at the *estimate* the loop
+//!   provides, never the truth; r̂_t(k+1) = r̂_t(k) + Ts V̂_t u(ψ̂_t). With the §5.1 estimator this
+//!   is its own dead reckoning (5.14–5.15) over one period (Te = Ts); with §5.2 it is the linear
+//!   term of the quadratic's extrapolation. [`Context`] needed nothing new.
+//! - **Cones** ([`angle`]): closed arcs, intersections as unions of arcs (two arcs can meet in
+//!   two pieces); "the boundary nearest to ψ" is by angular distance, ties to the clockwise
+//!   (right-hand) boundary. Commands on the HC edge are inset by a relative 1e-12 so the loop's
+//!   clamp does not flag rounding as "clamped".
+//! - **Gradient search** ([`gradient`], §1.5, P.1):
+//!   - Factor 1's three look-ahead points are evaluated on the map at t + n·Ts (their arrival
+//!     time); ψ_min, V_SHR and the local-minimum test (7.32–7.35) on the map at t. Both use the
+//!     guidance cutoff snapshot; where ∇f is exactly 0 (every term cut off) ψ_min is undefined:
+//!     V_SHR = V_HC (D_u f = 0 ≤ 0 everywhere) and ψ_current stands in for ψ_min.
+//!   - ψ_LOS and ψ̇_LOS (7.2–7.3) point at r̂_t(k); D_p, V_PR, y_L1,2 and e(k) use r̂_t(k+1).
+//!     K_D multiplies ψ̇_LOS in rad/s (K_D in s).
+//!   - Table 7.1 is applied in order F1 → F2 → F3 → F4; F3 is asked only when F2 = NO and F4 only
+//!     when F3 = YES (N/A recorded otherwise). Factor 1 "some f ≥ fr and V_SHR = ∅" is HIGH.
+//!   - State 3/7 V_AHR is V_HC/V_SHR; State 4/8 ψ_temp is ψ_min (or ψ_min,avg) clamped to
+//!     V_AHR = V_base ∩ V_PR; y_L2 from (A.6) along ψ_temp (real by construction, Z-9 g; the
+//!     discriminant is floored at 0 against rounding); ψ_tg is the tangent closer to ψ_UAV.
+//!   - α by the continuous ramp (Z-9 a). K_s, K_e as given (Z-10: e in metres, K_e·e/Ts in m/s).
+//!   - No estimate yet (before the first measurement): Factor 1 only; State 9 if HIGH, otherwise
+//!     the heading is held (within V_SHR when LOW) at the current speed, recorded "no-estimate".
+//!   - HDC thresholds V_thres1 < V_thres2 (Z-10), as the Plan carries them.
+//! - **Point search** ([`point_search`], §1.4, Fig. 6.8):
+//!   - Arc 1 at V·Δt evaluated at t + Δt, arc 2 at 2V·Δt at t + 2Δt (Z-8 c); N_s headings over
+//!     the closed HC cone including both edges (N_s ≥ 2), right edge first.
+//!   - "In the proximity circle" is "some admissible arc-1 points inside it" (Z-8 d). Case 1
+//!     compares the arc-1 points of the extreme headings (ψ_R when f_L ≥ f_R, Eq. 6.6).
+//!   - The Searchable Heading Range's points are the arc points whose heading lies in HC ∩ HD;
+//!     when the overlap falls between search points its boundary headings stand in.
+//!   - Case 5: ψ_cl is the arc-1 point of the HC cone nearest r̂_t(k+1); the look-ahead is 5
+//!     points at j·V·Δt, j = 2..6, each at t + jΔt; V_req = y_L1/Δt along ψ_cl (the chord
+//!     midpoint over Δt if the UAV is already inside, the along-track distance if the ray
+//!     misses). Look-ahead blocked: the HC edge on ψ_cl's side (ψ_LOS's if ψ_cl = ψ_UAV) at the
+//!     current speed (Z-8 e).
+//!   - Case 7 follows the text (nearest HC edge to the target heading), Eq. 6.18 for the 180°
+//!     tie (Z-8 h). Every speed is clipped into [Vmin, Vmax] and the update's acceleration range.
+//!   - No estimate yet: case 1 if high risk, else the remaining heading nearest the current one.
 
 pub use sortie_plan as plan;
 
@@ -62,8 +113,11 @@ pub mod trajectory;
 pub mod vehicle;
 pub mod zones;
 
+pub use angle::{AngleInterval, AngleSet};
 pub use error::EngineError;
 pub use estimation::{HeadingSpeedEstimator, Measurement, PositionEstimator, TargetEstimate, TargetEstimator};
+pub use gradient::{GradientSearch, GradientTracker, TrackInput};
+pub use point_search::PointSearchStrategy;
 pub use ptem::{DiskMinimum, LocalSubset, MinimumKind, Ptem, Snapshot};
 pub use sim::{FlyOptions, fly, fly_with};
 pub use strategy::{Context, Strategy, Update};

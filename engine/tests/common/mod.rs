@@ -18,15 +18,19 @@ pub fn gauss(name: &str, mean_km: [f64; 2], sigma_km: [f64; 2]) -> Threat {
 }
 
 /// The Ch. 4 waypoints, km.
-pub const CH4_START_KM: [f64; 2] = [35.0, -49.0];
-pub const CH4_WAYPOINTS_KM: [[f64; 2]; 5] = [[35.0, -14.0], [-20.0, -14.0], [-20.0, -5.5], [-24.0, 10.0], [10.0, 30.0]];
+pub const CH4_START_KM: [f64; 2] = [70.0, -14.0];
+/// Start heading, degrees (west, along the first leg).
+pub const CH4_START_HEADING_DEG: f64 = 180.0;
+/// Threat A's speed along +y, m/s.
+pub const CH4_THREAT_A_SPEED_MPS: f64 = 10.0;
+pub const CH4_WAYPOINTS_KM: [[f64; 2]; 3] = [[-20.0, -14.0], [-20.0, 5.5], [15.0, 35.0]];
 
 pub fn ch4_map() -> ThreatMap {
     let mut threats = vec![
         Threat {
             name: "A".into(),
             kind: ThreatKind::Gaussian {
-                mean: MeanLaw::Velocity { at_m: [-3.0 * KM, -29.5 * KM], velocity_mps: [0.0, 10.0] },
+                mean: MeanLaw::Velocity { at_m: [-3.0 * KM, -29.5 * KM], velocity_mps: [0.0, CH4_THREAT_A_SPEED_MPS] },
                 sigma: SigmaLaw::Fixed { sigma_m: [1.9 * KM, 1.8 * KM] },
                 rotation_rad: 0.0,
             },
@@ -49,7 +53,7 @@ pub fn ch4_map() -> ThreatMap {
         },
     ];
     threats.push(gauss("S1", [15.0, -30.0], [2.0, 2.0]));
-    threats.push(gauss("S2", [20.0, -8.0], [1.5, 2.0]));
+    threats.push(gauss("S2", [20.0, 0.0], [1.5, 2.0]));
     threats.push(gauss("S3", [-36.0, 14.0], [2.0, 1.5]));
     threats.push(gauss("S4", [28.0, 12.0], [1.8, 1.8]));
     ThreatMap {
@@ -78,7 +82,7 @@ pub fn ch4_vehicle(name: &str, guidance: Guidance) -> Vehicle {
         start: StartState {
             at_m: [CH4_START_KM[0] * KM, CH4_START_KM[1] * KM],
             alt_m: None,
-            heading_rad: std::f64::consts::FRAC_PI_2,
+            heading_rad: CH4_START_HEADING_DEG.to_radians(),
             speed_mps: 50.0,
         },
         limits: Limits {
@@ -101,7 +105,7 @@ pub fn base_plan(name: &str, map: ThreatMap, vehicles: Vec<Vehicle>) -> Plan {
         format_version: PLAN_FORMAT_VERSION,
         name: name.into(),
         seed: 7,
-        area: Area { x_min_m: -60.0 * KM, x_max_m: 60.0 * KM, y_min_m: -60.0 * KM, y_max_m: 60.0 * KM },
+        area: Area { x_min_m: -60.0 * KM, x_max_m: 80.0 * KM, y_min_m: -60.0 * KM, y_max_m: 60.0 * KM },
         duration_s: 5000.0,
         step_s: 3.0,
         dynamics_step_s: 0.1,

@@ -17,9 +17,11 @@
 //! };
 //! ```
 
+pub mod check;
 pub mod compile;
 pub mod explain;
 pub mod fmt;
+pub mod run;
 
 use crate::Exit;
 use clap::{Parser, Subcommand};
@@ -27,7 +29,7 @@ use std::process::ExitCode;
 
 /// Sortie: declarative UAV missions in adversarial airspace — compile, fly, verify.
 ///
-/// With no subcommand, compiles the built-in demo mission and prints a summary.
+/// With no subcommand, flies and checks the built-in demo mission and prints its safety report.
 #[derive(Debug, Parser)]
 #[command(name = "sortie", version, propagate_version = true)]
 pub struct Cli {
@@ -43,8 +45,10 @@ pub enum Command {
     Fmt(fmt::FmtArgs),
     /// Print the documentation of a diagnostic code (e.g. `sortie explain E0202`).
     Explain(explain::ExplainArgs),
-    // Run(run::RunArgs),       — added with the engine
-    // Check(check::CheckArgs), — added with the checker
+    /// Fly a mission: write one trajectory file per entity and print a summary.
+    Run(run::RunArgs),
+    /// Compile, fly and check missions against their rules and properties (exit 1 on a violation).
+    Check(check::CheckArgs),
 }
 
 /// Parse the process arguments and run; the whole of `main`.
@@ -66,6 +70,8 @@ pub fn dispatch(cli: Cli) -> ExitCode {
         Some(Command::Compile(args)) => compile::run(args),
         Some(Command::Fmt(args)) => fmt::run(args),
         Some(Command::Explain(args)) => explain::run(args),
+        Some(Command::Run(args)) => run::run(args),
+        Some(Command::Check(args)) => check::run(args),
     }
 }
 
@@ -74,17 +80,30 @@ pub const DEMO_SOURCE: &str = include_str!("../../../specs/demo.mission");
 /// The file name diagnostics quote for the demo.
 pub const DEMO_NAME: &str = "specs/demo.mission";
 
-/// What `sortie` does with no arguments: compile the built-in demo and print a one-line summary.
-/// (The lead extends this to fly and check the demo.)
+/// What `sortie` does with no arguments (and so `cargo run --release`): compile the built-in
+/// demo, fly it, check every rule and property, and print the run summary and the safety report.
+/// Exit codes as `sortie check`.
 pub fn default_job() -> ExitCode {
     let compiled = crate::compile(DEMO_SOURCE);
     if !compiled.diagnostics.is_empty() {
         crate::render_to_stderr(&compiled.diagnostics, DEMO_NAME, DEMO_SOURCE);
     }
-    match compiled.plan {
-        Some(plan) => print_stdout(&format!("{}\n", crate::summary(&plan))).into(),
-        None => Exit::Spec.into(),
-    }
+    let Some(plan) = compiled.plan else {
+        return Exit::Spec.into();
+    };
+    let flight = match run::fly(&plan) {
+        Ok(f) => f,
+        Err(exit) => return exit.into(),
+    };
+    let report = sortie_checker::check_flight(&plan, &flight, &sortie_checker::CheckOptions::default());
+    let files = [sortie_checker::CheckedFile::from_source(DEMO_NAME, DEMO_SOURCE.as_bytes(), &report)];
+    let mut out = format!("{}\n\n", crate::summary(&plan));
+    out.push_str(&run::summary_text(&flight));
+    out.push('\n');
+    out.push_str(&sortie_checker::render_text(&files));
+    out.push_str("\nNext: `sortie check FILE --format markdown` for a report to share, `sortie run FILE --out DIR`\nfor the trajectories, `sortie --help` for everything else.\n");
+    let verdict = if report.all_hold() { Exit::Ok } else { Exit::Violation };
+    verdict.max(print_stdout(&out)).into()
 }
 
 /// Print to stdout; a closed pipe or a write error is an I/O failure (exit 3), never a panic.

@@ -1,0 +1,161 @@
+//! `sortie check FILE... [--format text|json|junit|sarif|markdown] [--bless]
+//! [--trajectories PATH...] [--report FILE]`: compile → fly → check, for CI.
+//!
+//! Exit codes: 0 every rule and property holds in every file; 1 something is violated (or could
+//! not be decided); 2 a spec, a trajectory file or the command line is wrong; 3 an I/O failure,
+//! or a spec sortie cannot fly yet. The worst file decides.
+//!
+//! Decisions:
+//! * `check golden "PATH"` resolves PATH relative to the spec file's directory, so a check
+//!   gives the same answer from any working directory (`specs/x.mission` names
+//!   `"../golden/x.json"`).
+//! * With `--trajectories`, the given files are checked instead of flying (exactly one FILE);
+//!   every vehicle of the spec needs one, named `<vehicle>.csv` / `.json`.
+//! * A spec the engine cannot fly still gets its pre-flight verdicts (reachability of the time
+//!   windows); the flight itself is reported as an `error` verdict, never as a pass.
+
+use crate::Exit;
+use sortie_checker::{CheckOptions, CheckedFile, Outcome, Report, Verdict};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+#[derive(Debug, clap::Args)]
+pub struct CheckArgs {
+    /// .mission files to check; `-` reads standard input.
+    #[arg(required = true, value_name = "FILE")]
+    pub files: Vec<String>,
+    /// Output form on stdout.
+    #[arg(long, value_enum, default_value_t = CheckFormat::Text)]
+    pub format: CheckFormat,
+    /// Write the golden files named by `check golden` from this run instead of comparing.
+    #[arg(long)]
+    pub bless: bool,
+    /// Check these trajectory files (Sortie CSV/JSON or plain `t_s,x_m,y_m[,z_m]` CSV, one per
+    /// vehicle, named after it) instead of flying. Takes exactly one FILE.
+    #[arg(long, value_name = "PATH", num_args = 1..)]
+    pub trajectories: Vec<PathBuf>,
+    /// Also write the Markdown safety report to this file (atomically).
+    #[arg(long, value_name = "FILE")]
+    pub report: Option<PathBuf>,
+    /// Tolerance for `check golden` lines that state none, in metres.
+    #[arg(long, value_name = "M", default_value_t = 1.0)]
+    pub golden_tolerance: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum CheckFormat {
+    Text,
+    Json,
+    Junit,
+    Sarif,
+    Markdown,
+}
+
+/// One file's result: its name, source bytes and report.
+#[derive(Debug)]
+pub struct Checked {
+    pub name: String,
+    pub text: String,
+    pub report: Report,
+}
+
+pub fn run(args: CheckArgs) -> ExitCode {
+    if !args.trajectories.is_empty() && args.files.len() != 1 {
+        eprintln!("error: `--trajectories` takes exactly one FILE");
+        return Exit::Spec.into();
+    }
+    if !(args.golden_tolerance > 0.0 && args.golden_tolerance.is_finite()) {
+        eprintln!("error: `--golden-tolerance` must be a positive number of metres");
+        return Exit::Spec.into();
+    }
+    let mut worst = Exit::Ok;
+    let mut checked = Vec::new();
+    for path in &args.files {
+        let (exit, result) = check_file(path, &args);
+        worst = worst.max(exit);
+        checked.extend(result);
+    }
+    let files: Vec<CheckedFile<'_>> =
+        checked.iter().map(|c| CheckedFile::from_source(&c.name, c.text.as_bytes(), &c.report)).collect();
+    if let Some(path) = &args.report {
+        let md = sortie_checker::render_markdown(&files);
+        if let Err(e) = super::fmt::write_atomically(path, md.as_bytes()) {
+            eprintln!("error: cannot write {}: {e}", path.display());
+            worst = worst.max(Exit::Io);
+        }
+    }
+    let out = render(args.format, &files);
+    worst.max(super::print_stdout(&out)).into()
+}
+
+/// Render checked files in the chosen form.
+pub fn render(format: CheckFormat, files: &[CheckedFile<'_>]) -> String {
+    match format {
+        CheckFormat::Text => sortie_checker::render_text(files),
+        CheckFormat::Json => sortie_checker::render_json(files),
+        CheckFormat::Junit => sortie_checker::render_junit(files),
+        CheckFormat::Sarif => sortie_checker::render_sarif(files),
+        CheckFormat::Markdown => sortie_checker::render_markdown(files),
+    }
+}
+
+/// Compile, fly (or load) and check one file. The exit class and, when the spec compiled, its
+/// report.
+pub fn check_file(path: &str, args: &CheckArgs) -> (Exit, Option<Checked>) {
+    let source = match crate::SourceFile::read(path) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return (Exit::Io, None);
+        }
+    };
+    let Some(plan) = crate::compile_and_report(&source) else {
+        return (Exit::Spec, None);
+    };
+    let golden_dir = Path::new(path).parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let opts = CheckOptions {
+        golden_dir: golden_dir.to_path_buf(),
+        bless: args.bless,
+        default_golden_tolerance_m: args.golden_tolerance,
+    };
+    let flight = if args.trajectories.is_empty() {
+        match sortie_engine::fly(&plan) {
+            Ok(f) => f,
+            Err(e) => {
+                let mut verdicts = sortie_checker::check_reachability_before_flight(&plan);
+                verdicts.push(not_flown(&e.to_string()));
+                eprintln!("error: {}: cannot fly mission \"{}\": {e}", source.name, plan.name);
+                let report = Report { mission: plan.name.clone(), seed: plan.seed, verdicts };
+                return (Exit::Io, Some(Checked { name: source.name, text: source.text, report }));
+            }
+        }
+    } else {
+        match sortie_checker::load_flight(&plan, &args.trajectories) {
+            Ok(f) => f,
+            Err(e) => {
+                eprintln!("error: {e}");
+                return (Exit::Spec, None);
+            }
+        }
+    };
+    let report = sortie_checker::check_flight(&plan, &flight, &opts);
+    let exit = if report.all_hold() { Exit::Ok } else { Exit::Violation };
+    (exit, Some(Checked { name: source.name, text: source.text, report }))
+}
+
+fn not_flown(why: &str) -> Verdict {
+    Verdict {
+        name: "flight".into(),
+        kind: "flight".into(),
+        code: "P0000".into(),
+        outcome: Outcome::Error,
+        margin: None,
+        unit: String::new(),
+        first_violation_s: None,
+        worst_s: None,
+        witness: None,
+        message: format!("not flown: {why}"),
+        loc: None,
+        related: Vec::new(),
+    }
+}

@@ -1,0 +1,196 @@
+//! `sortie run FILE [--out DIR] [--format csv|json]`: compile, fly, write one trajectory file per
+//! entity, print a summary.
+//!
+//! Decisions:
+//! * `--format` picks both the trajectory file format written under `--out` and the summary on
+//!   stdout: `csv` (default) writes `DIR/<entity>.csv` and prints a table; `json` writes
+//!   `DIR/<entity>.json` and prints `{"mission", "seed", "vehicles": [...], "targets": [...]}`.
+//! * Every file is written atomically (temporary sibling + rename), so an interrupted run never
+//!   leaves a half-written trajectory.
+//! * A spec with a strategy the engine cannot fly yet is refused with exit 3 (sortie cannot do
+//!   what was asked), never flown as something else.
+
+use crate::Exit;
+use serde::Serialize;
+use sortie_engine::plan::Plan;
+use sortie_engine::trajectory::{EntityKind, Flight, Trajectory};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+#[derive(Debug, clap::Args)]
+pub struct RunArgs {
+    /// The .mission file to fly; `-` reads standard input.
+    #[arg(value_name = "FILE")]
+    pub file: String,
+    /// Write one trajectory file per vehicle and target into this directory (created if needed).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Trajectory file format, and the form of the summary on stdout.
+    #[arg(long, value_enum, default_value_t = RunFormat::Csv)]
+    pub format: RunFormat,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum RunFormat {
+    Csv,
+    Json,
+}
+
+pub fn run(args: RunArgs) -> ExitCode {
+    let (_source, plan) = match crate::load_and_compile(&args.file) {
+        Ok(ok) => ok,
+        Err(code) => return code,
+    };
+    let flight = match fly(&plan) {
+        Ok(f) => f,
+        Err(code) => return code.into(),
+    };
+    if let Some(dir) = &args.out {
+        if let Err(e) = write_trajectories(dir, &flight, args.format) {
+            eprintln!("error: {e}");
+            return Exit::Io.into();
+        }
+    }
+    let text = match args.format {
+        RunFormat::Csv => summary_text(&flight),
+        RunFormat::Json => match serde_json::to_string_pretty(&RunSummary::of(&flight)) {
+            Ok(mut s) => {
+                s.push('\n');
+                s
+            }
+            Err(e) => {
+                eprintln!("error: internal: cannot serialise the summary: {e}");
+                return Exit::Io.into();
+            }
+        },
+    };
+    super::print_stdout(&text).into()
+}
+
+/// Fly a compiled plan; an engine refusal is printed and becomes exit 3.
+pub fn fly(plan: &Plan) -> Result<Flight, Exit> {
+    sortie_engine::fly(plan).map_err(|e| {
+        eprintln!("error: cannot fly mission \"{}\": {e}", plan.name);
+        Exit::Io
+    })
+}
+
+/// Write `DIR/<entity>.<ext>` for every trajectory, each atomically.
+pub fn write_trajectories(dir: &Path, flight: &Flight, format: RunFormat) -> Result<(), String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    for tr in &flight.trajectories {
+        let (ext, bytes) = match format {
+            RunFormat::Csv => ("csv", sortie_checker::trajectory_file::csv_string(tr).into_bytes()),
+            RunFormat::Json => {
+                let mut s = serde_json::to_string_pretty(tr).map_err(|e| e.to_string())?;
+                s.push('\n');
+                ("json", s.into_bytes())
+            }
+        };
+        let path = dir.join(format!("{}.{ext}", tr.entity));
+        super::fmt::write_atomically(&path, &bytes)
+            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    }
+    Ok(())
+}
+
+/// The JSON summary of a run (stable field names).
+#[derive(Debug, Serialize)]
+pub struct RunSummary<'a> {
+    pub mission: &'a str,
+    pub seed: u64,
+    pub vehicles: Vec<VehicleLine<'a>>,
+    pub targets: Vec<TargetLine<'a>>,
+}
+
+#[derive(Debug, Serialize)]
+pub struct VehicleLine<'a> {
+    pub name: &'a str,
+    pub strategy: &'a str,
+    /// ∫ f dt, f in km⁻², t in s.
+    pub exposure: f64,
+    /// exposure / flight time.
+    pub exposure_mean: f64,
+    pub length_m: f64,
+    pub end_time_s: f64,
+    pub time_in_proximity_s: Option<f64>,
+    pub finished: bool,
+    /// Samples recorded in A3 (the restricted region).
+    pub samples_in_a3: usize,
+}
+
+#[derive(Debug, Serialize)]
+pub struct TargetLine<'a> {
+    pub name: &'a str,
+    pub length_m: f64,
+    pub end_time_s: f64,
+}
+
+fn path_length(tr: &Trajectory) -> f64 {
+    tr.samples.windows(2).map(|w| (w[1].x_m - w[0].x_m).hypot(w[1].y_m - w[0].y_m)).sum()
+}
+
+impl<'a> RunSummary<'a> {
+    pub fn of(flight: &'a Flight) -> Self {
+        let a3 = |name: &str| {
+            flight.trajectory(name).map_or(0, |t| {
+                t.samples.iter().filter(|s| s.region == sortie_engine::Region::A3).count()
+            })
+        };
+        RunSummary {
+            mission: &flight.mission,
+            seed: flight.seed,
+            vehicles: flight
+                .summaries
+                .iter()
+                .map(|s| VehicleLine {
+                    name: &s.name,
+                    strategy: &s.strategy,
+                    exposure: s.exposure,
+                    exposure_mean: s.exposure_mean,
+                    length_m: s.length_m,
+                    end_time_s: s.end_time_s,
+                    time_in_proximity_s: s.time_in_proximity_s,
+                    finished: s.finished,
+                    samples_in_a3: a3(&s.name),
+                })
+                .collect(),
+            targets: flight
+                .trajectories
+                .iter()
+                .filter(|t| t.kind == EntityKind::Target)
+                .map(|t| TargetLine {
+                    name: &t.entity,
+                    length_m: path_length(t),
+                    end_time_s: t.samples.last().map_or(0.0, |s| s.t_s),
+                })
+                .collect(),
+        }
+    }
+}
+
+/// The human-readable summary table.
+pub fn summary_text(flight: &Flight) -> String {
+    let s = RunSummary::of(flight);
+    let mut out = format!("mission \"{}\" (seed {})\n", s.mission, s.seed);
+    out.push_str(&format!(
+        "  {:<12} {:<15} {:>12} {:>12} {:>11} {:>10} {:>8}\n",
+        "vehicle", "strategy", "exposure", "mean /km²", "length km", "end s", "done"
+    ));
+    for v in &s.vehicles {
+        out.push_str(&format!(
+            "  {:<12} {:<15} {:>12.6} {:>12.3e} {:>11.3} {:>10.1} {:>8}\n",
+            v.name,
+            v.strategy,
+            v.exposure,
+            v.exposure_mean,
+            v.length_m / 1000.0,
+            v.end_time_s,
+            if v.finished { "yes" } else { "no" }
+        ));
+    }
+    for t in &s.targets {
+        out.push_str(&format!("  target {:<12} length {:.3} km\n", t.name, t.length_m / 1000.0));
+    }
+    out
+}

@@ -9,6 +9,8 @@ pub enum EngineError {
     Unsupported { vehicle: String, strategy: String },
     /// A team behaviour is not flyable yet.
     UnsupportedTeam { team: String, kind: String },
+    /// A `predict` block (Brownian-bridge 4-D prediction) is not computable yet.
+    UnsupportedPrediction { name: String },
     /// The Plan violates an invariant the compiler should have enforced.
     InvalidPlan { message: String },
 }
@@ -22,6 +24,9 @@ impl fmt::Display for EngineError {
             ),
             EngineError::UnsupportedTeam { team, kind } => {
                 write!(f, "team `{team}`: team behaviour `{kind}` is not flyable by this engine yet")
+            }
+            EngineError::UnsupportedPrediction { name } => {
+                write!(f, "prediction `{name}`: Brownian-bridge 4-D prediction is not flyable by this engine yet")
             }
             EngineError::InvalidPlan { message } => write!(f, "invalid plan: {message}"),
         }

@@ -59,6 +59,10 @@ fn invalid(message: impl Into<String>) -> EngineError {
 
 /// Fly a Plan.
 pub fn fly_with(plan: &Plan, options: &FlyOptions) -> Result<Flight, EngineError> {
+    // Refuse what cannot be computed rather than return a flight that silently lacks it.
+    if let Some(p) = plan.predictions.first() {
+        return Err(EngineError::UnsupportedPrediction { name: p.name.clone() });
+    }
     let h = plan.dynamics_step_s;
     if !(plan.step_s > 0.0 && h > 0.0 && plan.duration_s >= 0.0 && plan.estimation_period_s > 0.0) {
         return Err(invalid("step, dynamics step and estimation period must be positive"));

@@ -3,6 +3,9 @@
 //! - `ptem_grid_1000x1000x17/{1,all}_threads`: 1.7e7 Gaussian term evaluations per iteration.
 //! - `tps_update_17_threats`: one TPS guidance update.
 //! - `ch4_tps_mission`: the whole Ch. 4 TPS mission.
+//! - `gradient_update_17_threats` vs `point_search_update_17_threats`: one Ch. 7 / Ch. 6 update
+//!   (explanation included) on the 17-Gaussian Ch. 7 map, UAV at the edge of r1 tracking the
+//!   case-1 target (ALGORITHMS.md §4.5 claim 23: the gradient search is ≈ 10× cheaper).
 use criterion::{Criterion, criterion_group, criterion_main};
 use sortie_engine::plan::*;
 use sortie_engine::strategy::{Context, Strategy as _};
@@ -12,6 +15,8 @@ use std::hint::black_box;
 
 #[path = "../tests/common/mod.rs"]
 mod common;
+#[path = "../tests/ch7/mod.rs"]
+mod ch7;
 
 fn map17() -> ThreatMap {
     let mut m = common::ch4_map();
@@ -48,6 +53,21 @@ fn bench(c: &mut Criterion) {
             black_box(s.update(&ctx))
         })
     });
+    {
+        let ptem = Ptem::new(&ch7::ch7_map());
+        let limits = ch7::ch7_limits();
+        // Near 210 s of case 1: the UAV by r1, the target estimate 1.5 km ahead.
+        let state = State { p: [6_330.0, -9_500.0], heading: 109f64.to_radians(), speed: 26.1 };
+        let target = Some(sortie_engine::TargetEstimate { t_s: 210.0, p: [5_820.0, -8_090.0], heading: 105f64.to_radians(), speed: 26.2 });
+        let ctx = Context { t: 210.0, ts: 3.0, state, initial_speed: 40.0, limits: &limits, ptem: &ptem, target };
+        let sortie_engine::plan::Guidance::Gradient(g) = ch7::gradient_guidance() else { unreachable!() };
+        let mut gs = sortie_engine::gradient::GradientSearch::new(&g);
+        c.bench_function("gradient_update_17_threats", |b| b.iter(|| black_box(gs.update(black_box(&ctx)))));
+        c.bench_function("gradient_analyse_17_threats", |b| b.iter(|| black_box(gs.analyse(black_box(&ctx)))));
+        let sortie_engine::plan::Guidance::PointSearch(p) = ch7::point_search_guidance() else { unreachable!() };
+        let mut ps = sortie_engine::point_search::PointSearchStrategy::new(&p);
+        c.bench_function("point_search_update_17_threats", |b| b.iter(|| black_box(ps.update(black_box(&ctx)))));
+    }
     let plan = common::ch4_plan("tps");
     let mut g = c.benchmark_group("mission");
     g.sample_size(10);

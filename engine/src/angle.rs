@@ -33,11 +33,17 @@ pub struct AngleInterval {
 
 impl AngleInterval {
     /// The whole circle (e.g. V_PR when the reachability circle lies inside D_p).
-    pub const FULL: AngleInterval = AngleInterval { start: 0.0, width: TAU };
+    pub const FULL: AngleInterval = AngleInterval {
+        start: 0.0,
+        width: TAU,
+    };
 
     /// [lo, hi] counter-clockwise from `lo` to `hi`.
     pub fn from_to(lo: f64, hi: f64) -> AngleInterval {
-        AngleInterval { start: wrap_2pi(lo), width: wrap_2pi(hi - lo) }
+        AngleInterval {
+            start: wrap_2pi(lo),
+            width: wrap_2pi(hi - lo),
+        }
     }
 
     /// [centre − half, centre + half]; half ≥ π gives the full circle, half < 0 is treated as 0.
@@ -46,7 +52,10 @@ impl AngleInterval {
             AngleInterval::FULL
         } else {
             let half = half.max(0.0);
-            AngleInterval { start: wrap_2pi(centre - half), width: 2.0 * half }
+            AngleInterval {
+                start: wrap_2pi(centre - half),
+                width: 2.0 * half,
+            }
         }
     }
 
@@ -61,7 +70,9 @@ impl AngleInterval {
 
     /// Whether `a` lies on the arc (closed, with a tolerance of 1e-12 rad).
     pub fn contains(&self, a: f64) -> bool {
-        self.is_full() || wrap_2pi(a - self.start) <= self.width + 1e-12 || wrap_2pi(a - self.start) >= TAU - 1e-12
+        self.is_full()
+            || wrap_2pi(a - self.start) <= self.width + 1e-12
+            || wrap_2pi(a - self.start) >= TAU - 1e-12
     }
 
     /// The arc as a set.
@@ -80,13 +91,19 @@ pub struct AngleSet {
 impl From<AngleInterval> for AngleSet {
     fn from(a: AngleInterval) -> AngleSet {
         if a.is_full() {
-            return AngleSet { pieces: vec![(0.0, TAU)] };
+            return AngleSet {
+                pieces: vec![(0.0, TAU)],
+            };
         }
         let end = a.start + a.width;
         if end <= TAU {
-            AngleSet { pieces: vec![(a.start, end)] }
+            AngleSet {
+                pieces: vec![(a.start, end)],
+            }
         } else {
-            AngleSet { pieces: vec![(0.0, end - TAU), (a.start, TAU)] }
+            AngleSet {
+                pieces: vec![(0.0, end - TAU), (a.start, TAU)],
+            }
         }
     }
 }
@@ -136,7 +153,9 @@ impl AngleSet {
     pub fn contains(&self, a: f64) -> bool {
         let w = wrap_2pi(a);
         self.pieces.iter().any(|&(lo, hi)| {
-            (w >= lo - 1e-12 && w <= hi + 1e-12) || (w + TAU >= lo - 1e-12 && w + TAU <= hi + 1e-12) || (w - TAU >= lo - 1e-12 && w - TAU <= hi + 1e-12)
+            (w >= lo - 1e-12 && w <= hi + 1e-12)
+                || (w + TAU >= lo - 1e-12 && w + TAU <= hi + 1e-12)
+                || (w - TAU >= lo - 1e-12 && w - TAU <= hi + 1e-12)
         })
     }
 
@@ -158,7 +177,10 @@ impl AngleSet {
                 // Right-hand (clockwise, negative offset) wins ties.
                 let better = match best {
                     None => true,
-                    Some((bd, be)) => d < bd - 1e-15 || ((d - bd).abs() <= 1e-15 && wrap_pi(e - a) < wrap_pi(be - a)),
+                    Some((bd, be)) => {
+                        d < bd - 1e-15
+                            || ((d - bd).abs() <= 1e-15 && wrap_pi(e - a) < wrap_pi(be - a))
+                    }
                 };
                 if better {
                     best = Some((d, e));
@@ -179,7 +201,9 @@ impl AngleSet {
             let last = p.pop().unwrap();
             p[0].0 = last.0;
         }
-        p.into_iter().map(|(lo, hi)| (wrap_pi(lo), wrap_pi(hi))).collect()
+        p.into_iter()
+            .map(|(lo, hi)| (wrap_pi(lo), wrap_pi(hi)))
+            .collect()
     }
 
     /// Human-readable form in degrees, e.g. "[30.0, 90.0]" or "∅" or "all".
@@ -190,7 +214,11 @@ impl AngleSet {
         if self.is_full() {
             return "all".into();
         }
-        self.arcs().iter().map(|(a, b)| format!("[{:.3}, {:.3}]", a.to_degrees(), b.to_degrees())).collect::<Vec<_>>().join(" u ")
+        self.arcs()
+            .iter()
+            .map(|(a, b)| format!("[{:.3}, {:.3}]", a.to_degrees(), b.to_degrees()))
+            .collect::<Vec<_>>()
+            .join(" u ")
     }
 }
 
@@ -215,7 +243,9 @@ mod tests {
         let b = AngleInterval::centered(PI, 150f64.to_radians()).to_set();
         let c = a.intersect(&b);
         assert_eq!(c.arcs().len(), 2);
-        assert!(c.contains(PI / 2.0) && c.contains(-PI / 2.0) && !c.contains(0.0) && !c.contains(PI));
+        assert!(
+            c.contains(PI / 2.0) && c.contains(-PI / 2.0) && !c.contains(0.0) && !c.contains(PI)
+        );
     }
 
     #[test]

@@ -70,8 +70,20 @@ pub struct TrackInput {
 impl TrackInput {
     /// The Ch. 7 input from a target estimate: LOS to r̂_t(k), disk at r̂_t(k+1) = r̂_t(k) +
     /// Ts V̂_t u(ψ̂_t).
-    pub fn from_estimate(p: [f64; 2], heading: f64, speed: f64, ts: f64, radius: f64) -> TrackInput {
-        TrackInput { centre: predict(p, heading, speed, ts), radius, los_point: p, heading, speed }
+    pub fn from_estimate(
+        p: [f64; 2],
+        heading: f64,
+        speed: f64,
+        ts: f64,
+        radius: f64,
+    ) -> TrackInput {
+        TrackInput {
+            centre: predict(p, heading, speed, ts),
+            radius,
+            los_point: p,
+            heading,
+            speed,
+        }
     }
 }
 
@@ -149,7 +161,11 @@ pub fn los_rate(r_u: [f64; 2], v_u: [f64; 2], r_t: [f64; 2], v_t: [f64; 2]) -> f
     let (dx, dy) = (r_t[0] - r_u[0], r_t[1] - r_u[1]);
     let (dvx, dvy) = (v_t[0] - v_u[0], v_t[1] - v_u[1]);
     let d2 = dx * dx + dy * dy;
-    if d2 == 0.0 { 0.0 } else { (dvy * dx - dvx * dy) / d2 }
+    if d2 == 0.0 {
+        0.0
+    } else {
+        (dvy * dx - dvx * dy) / d2
+    }
 }
 
 /// Table 7.1 via the rule form 7.12. F2–F4 are ignored where the table says N/A.
@@ -187,7 +203,10 @@ pub fn local_minimum_ahead(snap: &Snapshot, r: [f64; 2], grad: [f64; 2], step: f
     if d0 * d1 < 0.0 && (g1[0] != 0.0 || g1[1] != 0.0) {
         let psi0 = libm::atan2(u[1], u[0]);
         let psi1 = libm::atan2(-g1[1], -g1[0]);
-        Some(libm::atan2(libm::sin(psi0) + libm::sin(psi1), libm::cos(psi0) + libm::cos(psi1))) // (7.35)
+        Some(libm::atan2(
+            libm::sin(psi0) + libm::sin(psi1),
+            libm::cos(psi0) + libm::cos(psi1),
+        )) // (7.35)
     } else {
         None
     }
@@ -244,22 +263,48 @@ fn num(v: f64) -> String {
 impl Analysis {
     /// The state label recorded in decisions: "state-N", or "no-estimate".
     pub fn label(&self) -> String {
-        if self.state == 0 { "no-estimate".into() } else { format!("state-{}", self.state) }
+        if self.state == 0 {
+            "no-estimate".into()
+        } else {
+            format!("state-{}", self.state)
+        }
     }
 
     /// The factors in evaluation order (the explain capability).
     pub fn factors(&self) -> Vec<(String, String)> {
         let mut f: Vec<(String, String)> = Vec::with_capacity(24);
-        let yn = |b: Option<bool>| b.map_or("N/A".to_string(), |b| if b { "YES".into() } else { "NO".into() });
+        let yn = |b: Option<bool>| {
+            b.map_or("N/A".to_string(), |b| {
+                if b { "YES".into() } else { "NO".into() }
+            })
+        };
         f.push(("F1".into(), self.f1.as_str().into()));
         f.push(("F2".into(), yn(self.f2)));
         f.push(("F3".into(), yn(self.f3)));
         f.push(("F4".into(), yn(self.f4)));
-        f.push(("f_ahead_per_km2".into(), format!("{:.6},{:.6},{:.6}", self.f_ahead[0] * 1e6, self.f_ahead[1] * 1e6, self.f_ahead[2] * 1e6)));
+        f.push((
+            "f_ahead_per_km2".into(),
+            format!(
+                "{:.6},{:.6},{:.6}",
+                self.f_ahead[0] * 1e6,
+                self.f_ahead[1] * 1e6,
+                self.f_ahead[2] * 1e6
+            ),
+        ));
         f.push(("n".into(), self.n.to_string()));
         f.push(("psi_hdc_deg".into(), deg(self.psi_hdc)));
-        f.push(("psi_min_deg".into(), self.psi_min.map_or("none".into(), deg)));
-        f.push(("local_min".into(), if self.local_minimum { "yes".into() } else { "no".into() }));
+        f.push((
+            "psi_min_deg".into(),
+            self.psi_min.map_or("none".into(), deg),
+        ));
+        f.push((
+            "local_min".into(),
+            if self.local_minimum {
+                "yes".into()
+            } else {
+                "no".into()
+            },
+        ));
         f.push(("V_HC".into(), self.v_hc.describe()));
         f.push(("V_HDC".into(), self.v_hdc.describe()));
         f.push(("V_PR".into(), self.v_pr.describe()));
@@ -296,7 +341,11 @@ impl Analysis {
     }
 
     pub fn to_update(&self) -> Update {
-        Update { command: self.command, state: self.label(), factors: self.factors() }
+        Update {
+            command: self.command,
+            state: self.label(),
+            factors: self.factors(),
+        }
     }
 }
 
@@ -330,7 +379,11 @@ impl GradientTracker {
 
         // ψ_min (3.21) and local-minimum averaging (7.32–7.35).
         let (_, grad) = snap.value_gradient(r_u);
-        let mut psi_min = if grad[0] == 0.0 && grad[1] == 0.0 { None } else { Some(libm::atan2(-grad[1], -grad[0])) };
+        let mut psi_min = if grad[0] == 0.0 && grad[1] == 0.0 {
+            None
+        } else {
+            Some(libm::atan2(-grad[1], -grad[0]))
+        };
         let mut local_minimum = false;
         if psi_min.is_some()
             && let Some(avg) = local_minimum_ahead(&snap, r_u, grad, v_u * ts)
@@ -346,11 +399,10 @@ impl GradientTracker {
             None => v_hc.clone(),
         };
 
-        // Factor 1 (7.7–7.8): the map at the arrival time t + n Ts.
-        let snap_n = ptem.snapshot_with_cutoff(ctx.t + n as f64 * ts, eps);
+        // Factor 1 (7.7–7.8), on the map of this update (P.1's f).
         let mut f_ahead = [0.0; 3];
         for (i, d) in [0.0, -psi_max, psi_max].into_iter().enumerate() {
-            f_ahead[i] = snap_n.value(predict(r_u, psi_u + d, v_u, n as f64 * ts));
+            f_ahead[i] = snap.value(predict(r_u, psi_u + d, v_u, n as f64 * ts));
         }
         let n_a3 = f_ahead.iter().filter(|&&f| f >= fr).count();
         let f1 = if n_a3 == 3 || (n_a3 > 0 && v_shr.is_empty()) {
@@ -360,7 +412,11 @@ impl GradientTracker {
         } else {
             Risk::Low
         };
-        let v_base = if f1 == Risk::Low { v_shr.clone() } else { v_hc.clone() };
+        let v_base = if f1 == Risk::Low {
+            v_shr.clone()
+        } else {
+            v_hc.clone()
+        };
 
         let mut a = Analysis {
             state: 0,
@@ -392,7 +448,10 @@ impl GradientTracker {
             v_des: v_u,
             v_minconst: adm.v_lower,
             v_maxconst: adm.v_upper,
-            command: Command { heading: psi_u, speed: v_u },
+            command: Command {
+                heading: psi_u,
+                speed: v_u,
+            },
         };
         let steepest = psi_min.unwrap_or(psi_u);
 
@@ -407,7 +466,10 @@ impl GradientTracker {
                 a.v_des = v_u;
             }
             let heading = a.v_ahr.nearest(a.psi_des).unwrap_or(psi_u);
-            a.command = Command { heading: clamp_turn(psi_u, heading, psi_max), speed: a.v_des.clamp(adm.v_lower, adm.v_upper) };
+            a.command = Command {
+                heading: clamp_turn(psi_u, heading, psi_max),
+                speed: a.v_des.clamp(adm.v_lower, adm.v_upper),
+            };
             return a;
         };
 
@@ -418,7 +480,12 @@ impl GradientTracker {
         let psi_los = libm::atan2(inp.los_point[1] - r_u[1], inp.los_point[0] - r_u[0]); // (7.2)
         let (su, cu) = libm::sincos(psi_u);
         let (st, ct) = libm::sincos(inp.heading);
-        let psi_los_rate = los_rate(r_u, [v_u * cu, v_u * su], inp.los_point, [inp.speed * ct, inp.speed * st]); // (7.3)
+        let psi_los_rate = los_rate(
+            r_u,
+            [v_u * cu, v_u * su],
+            inp.los_point,
+            [inp.speed * ct, inp.speed * st],
+        ); // (7.3)
         a.psi_los = Some(psi_los);
         a.psi_los_rate = Some(psi_los_rate);
 
@@ -447,7 +514,11 @@ impl GradientTracker {
 
         match state {
             1 | 2 | 5 | 6 => {
-                let k_d = if state == 1 || state == 5 { p.k_d_towards } else { p.k_d_away };
+                let k_d = if state == 1 || state == 5 {
+                    p.k_d_towards
+                } else {
+                    p.k_d_away
+                };
                 a.psi_des = psi_los + k_d * psi_los_rate; // (7.13)
                 a.v_ahr = v_base.intersect(&a.v_hdc); // (7.14)
             }
@@ -463,13 +534,23 @@ impl GradientTracker {
                 let y_l2 = yl + (inp.radius * inp.radius - xl * xl).max(0.0).sqrt();
                 // (7.16)–(7.20): radial vector to the exit point and the two tangents.
                 let (stp, ctp) = libm::sincos(psi_temp);
-                let radial = libm::atan2(r_u[1] - inp.centre[1] + y_l2 * stp, r_u[0] - inp.centre[0] + y_l2 * ctp);
+                let radial = libm::atan2(
+                    r_u[1] - inp.centre[1] + y_l2 * stp,
+                    r_u[0] - inp.centre[0] + y_l2 * ctp,
+                );
                 let (tg1, tg2) = (wrap_pi(radial - FRAC_PI_2), wrap_pi(radial + FRAC_PI_2));
-                let psi_tg = if wrap_pi(tg1 - psi_u).abs() <= wrap_pi(tg2 - psi_u).abs() { tg1 } else { tg2 };
+                let psi_tg = if wrap_pi(tg1 - psi_u).abs() <= wrap_pi(tg2 - psi_u).abs() {
+                    tg1
+                } else {
+                    tg2
+                };
                 let alpha_sch = y_l2 / (2.0 * inp.radius); // (7.25)
                 let alpha = alpha_blend(alpha_sch, p.alpha_tg, p.alpha_temp); // (7.24)
                 let (stg, ctg) = libm::sincos(psi_tg);
-                a.psi_des = libm::atan2((1.0 - alpha) * stp + alpha * stg, (1.0 - alpha) * ctp + alpha * ctg); // (7.26)
+                a.psi_des = libm::atan2(
+                    (1.0 - alpha) * stp + alpha * stg,
+                    (1.0 - alpha) * ctp + alpha * ctg,
+                ); // (7.26)
                 a.psi_temp = Some(psi_temp);
                 a.psi_tg = Some(psi_tg);
                 a.y_l2 = Some(y_l2);
@@ -481,7 +562,11 @@ impl GradientTracker {
                 a.v_ahr = v_hc.clone();
             }
         }
-        let heading = a.v_ahr.nearest(a.psi_des).or_else(|| v_hc.nearest(a.psi_des)).unwrap_or(psi_u);
+        let heading = a
+            .v_ahr
+            .nearest(a.psi_des)
+            .or_else(|| v_hc.nearest(a.psi_des))
+            .unwrap_or(psi_u);
 
         // Speed, §7.1.4.
         a.v_des = if state == 9 {
@@ -493,7 +578,10 @@ impl GradientTracker {
             let g = if state == 1 || state == 5 { 2.0 } else { 1.0 };
             v_u + g * p.k_s * (inp.speed - v_u) + g * p.k_e * e / ts // (7.28)
         };
-        a.command = Command { heading: clamp_turn(psi_u, heading, psi_max), speed: a.v_des.clamp(adm.v_lower, adm.v_upper) }; // (7.30)–(7.31)
+        a.command = Command {
+            heading: clamp_turn(psi_u, heading, psi_max),
+            speed: a.v_des.clamp(adm.v_lower, adm.v_upper),
+        }; // (7.30)–(7.31)
         a
     }
 }
@@ -508,7 +596,11 @@ pub struct GradientSearch {
 
 impl GradientSearch {
     pub fn new(g: &plan::Gradient) -> GradientSearch {
-        GradientSearch { target: g.target.clone(), proximity_m: g.proximity_m, tracker: GradientTracker::new(g.tracker.clone()) }
+        GradientSearch {
+            target: g.target.clone(),
+            proximity_m: g.proximity_m,
+            tracker: GradientTracker::new(g.tracker.clone()),
+        }
     }
 
     pub fn tracker(&self) -> &GradientTracker {
@@ -517,7 +609,9 @@ impl GradientSearch {
 
     /// The analysis of one update (what [`Strategy::update`] explains).
     pub fn analyse(&self, ctx: &Context<'_>) -> Analysis {
-        let input = ctx.target.map(|e| TrackInput::from_estimate(e.p, e.heading, e.speed, ctx.ts, self.proximity_m));
+        let input = ctx
+            .target
+            .map(|e| TrackInput::from_estimate(e.p, e.heading, e.speed, ctx.ts, self.proximity_m));
         self.tracker.analyse(ctx, input.as_ref())
     }
 }

@@ -65,9 +65,10 @@
 //!   (right-hand) boundary. Commands on the HC edge are inset by a relative 1e-12 so the loop's
 //!   clamp does not flag rounding as "clamped".
 //! - **Gradient search** ([`gradient`], §1.5, P.1):
-//!   - Factor 1's three look-ahead points are evaluated on the map at t + n·Ts (their arrival
-//!     time); ψ_min, V_SHR and the local-minimum test (7.32–7.35) on the map at t. Both use the
-//!     guidance cutoff snapshot; where ∇f is exactly 0 (every term cut off) ψ_min is undefined:
+//!   - Everything is evaluated on one guidance-cutoff snapshot of the map at t (P.1's f): ψ_min,
+//!     V_SHR, the local-minimum test (7.32–7.35) and Factor 1's three look-ahead points (the
+//!     Ch. 7 maps are static; TPS, built for time-variant maps, uses arrival times instead).
+//!     Where ∇f is exactly 0 (every term cut off) ψ_min is undefined:
 //!     V_SHR = V_HC (D_u f = 0 ≤ 0 everywhere) and ψ_current stands in for ψ_min.
 //!   - ψ_LOS and ψ̇_LOS (7.2–7.3) point at r̂_t(k); D_p, V_PR, y_L1,2 and e(k) use r̂_t(k+1).
 //!     K_D multiplies ψ̇_LOS in rad/s (K_D in s).

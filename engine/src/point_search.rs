@@ -15,10 +15,10 @@
 //!    3 low risk, none in the circle → ψ_cl (6.10–6.11);
 //!    4 no risk, SHR points in the circle → ψ_min-pr over them (6.12–6.13);
 //!    5 no risk, SHR meets the proximity cone → ψ_cl with the 5-point look-ahead and V_req
-//!      (6.14–6.15);
+//!    (6.14–6.15);
 //!    6 no risk, heading away → ψ_cl (6.16–6.17);
 //!    7 HC and HD cones disjoint → the HC edge nearest the target heading, Eq. 6.18 at a 180° tie
-//!      (6.18–6.19, Z-8 h).
+//!    (6.18–6.19, Z-8 h).
 //! 4. Speed: clip(V̂_t) (or V_req, Vmin, the current speed) into [Vmin, Vmax] and the
 //!    acceleration range of the update (Eq. 4.1–4.10).
 //!
@@ -36,12 +36,23 @@ use std::f64::consts::PI;
 
 /// ψ_HDC of Eq. 6.3: ψ* at or above V_thres, linear to π as V_est → 0.
 pub fn hdc_ch6(v_est: f64, psi_star: f64, v_thres: f64) -> f64 {
-    if v_est >= v_thres || v_thres <= 0.0 { psi_star } else { (psi_star - PI) / v_thres * v_est.max(0.0) + PI }
+    if v_est >= v_thres || v_thres <= 0.0 {
+        psi_star
+    } else {
+        (psi_star - PI) / v_thres * v_est.max(0.0) + PI
+    }
 }
 
 /// The Searchable Heading Range of Ch. 6 (Z-11): HC cone ∩ HD cone.
-pub fn searchable_heading_range(psi_uav: f64, psi_max: f64, psi_target: f64, psi_hdc: f64) -> AngleSet {
-    AngleInterval::centered(psi_uav, psi_max).to_set().intersect_arc(AngleInterval::centered(psi_target, psi_hdc))
+pub fn searchable_heading_range(
+    psi_uav: f64,
+    psi_max: f64,
+    psi_target: f64,
+    psi_hdc: f64,
+) -> AngleSet {
+    AngleInterval::centered(psi_uav, psi_max)
+        .to_set()
+        .intersect_arc(AngleInterval::centered(psi_target, psi_hdc))
 }
 
 /// The proximity cone: headings from `r` whose ray enters the circle C(centre, r_p);
@@ -103,10 +114,18 @@ impl PointSearchStrategy {
         let s2 = ptem.snapshot_with_cutoff(ctx.t + 2.0 * dt, eps);
         (0..self.n_s)
             .map(|i| {
-                let heading = wrap_pi(psi_u - adm.psi_max + 2.0 * adm.psi_max * i as f64 / (self.n_s - 1) as f64);
+                let heading = wrap_pi(
+                    psi_u - adm.psi_max + 2.0 * adm.psi_max * i as f64 / (self.n_s - 1) as f64,
+                );
                 let p1 = predict(r, heading, v, dt);
                 let p2 = predict(r, heading, v, 2.0 * dt);
-                SearchPoint { heading, p1, f1: s1.value(p1), p2, f2: s2.value(p2) }
+                SearchPoint {
+                    heading,
+                    p1,
+                    f1: s1.value(p1),
+                    p2,
+                    f2: s2.value(p2),
+                }
             })
             .collect()
     }
@@ -143,13 +162,24 @@ impl Strategy for PointSearchStrategy {
         factors.push(("arc2_in_Ar".into(), format!("{n_risk}/{}", pts.len())));
         let done = |case: &str, heading: f64, speed: f64, mut factors: Vec<(String, String)>| {
             factors.push(("psi_cmd_deg".into(), deg(heading)));
-            Update { command: Command { heading: clamp_turn(psi_u, heading, adm.psi_max), speed }, state: case.into(), factors }
+            Update {
+                command: Command {
+                    heading: clamp_turn(psi_u, heading, adm.psi_max),
+                    speed,
+                },
+                state: case.into(),
+                factors,
+            }
         };
 
         // Case 1 (6.6–6.7): all arc-2 points restricted: sharpest turn to the lower-PTEM side,
         // compared at the arc-1 extremes, at the slowest speed.
         if n_risk == pts.len() {
-            let heading = if left.f1 >= right.f1 { right.heading } else { left.heading };
+            let heading = if left.f1 >= right.f1 {
+                right.heading
+            } else {
+                left.heading
+            };
             factors.push(("f_R_per_km2".into(), format!("{:.6}", right.f1 * 1e6)));
             factors.push(("f_L_per_km2".into(), format!("{:.6}", left.f1 * 1e6)));
             return done("case-1", heading, clip(ctx.limits.speed_min_mps), factors);
@@ -160,7 +190,11 @@ impl Strategy for PointSearchStrategy {
             // No estimate yet: keep the heading (or the nearest remaining one) and the speed.
             let heading = remaining
                 .iter()
-                .min_by(|a, b| wrap_pi(a.heading - psi_u).abs().total_cmp(&wrap_pi(b.heading - psi_u).abs()))
+                .min_by(|a, b| {
+                    wrap_pi(a.heading - psi_u)
+                        .abs()
+                        .total_cmp(&wrap_pi(b.heading - psi_u).abs())
+                })
                 .map_or(psi_u, |p| p.heading);
             return done("no-estimate", heading, clip(v_u), factors);
         };
@@ -169,7 +203,8 @@ impl Strategy for PointSearchStrategy {
         let inside = |p: &SearchPoint| (p.p1[0] - c[0]).hypot(p.p1[1] - c[1]) <= r_p;
         let dist = |p: &SearchPoint| (p.p1[0] - c[0]).hypot(p.p1[1] - c[1]);
         let min_f = |v: &[SearchPoint]| v.iter().copied().min_by(|a, b| a.f1.total_cmp(&b.f1));
-        let closest = |v: &[SearchPoint]| v.iter().copied().min_by(|a, b| dist(a).total_cmp(&dist(b)));
+        let closest =
+            |v: &[SearchPoint]| v.iter().copied().min_by(|a, b| dist(a).total_cmp(&dist(b)));
         let v_est = clip(est.speed);
         factors.push(("v_est_mps".into(), format!("{:.6}", est.speed)));
 
@@ -190,9 +225,16 @@ impl Strategy for PointSearchStrategy {
         factors.push(("searchable_heading_range".into(), shr.describe()));
         if shr.is_empty() {
             // Case 7: the HC edge nearest the target heading; at a 180° tie, Eq. 6.18.
-            let (dr, dl) = (wrap_pi(right.heading - est.heading).abs(), wrap_pi(left.heading - est.heading).abs());
+            let (dr, dl) = (
+                wrap_pi(right.heading - est.heading).abs(),
+                wrap_pi(left.heading - est.heading).abs(),
+            );
             let heading = if (dr - dl).abs() <= 1e-9 {
-                if left.f1 >= right.f1 { right.heading } else { left.heading }
+                if left.f1 >= right.f1 {
+                    right.heading
+                } else {
+                    left.heading
+                }
             } else if dr < dl {
                 right.heading
             } else {
@@ -200,7 +242,11 @@ impl Strategy for PointSearchStrategy {
             };
             return done("case-7", heading, v_est, factors);
         }
-        let mut shr_pts: Vec<SearchPoint> = pts.iter().copied().filter(|p| shr.contains(p.heading)).collect();
+        let mut shr_pts: Vec<SearchPoint> = pts
+            .iter()
+            .copied()
+            .filter(|p| shr.contains(p.heading))
+            .collect();
         if shr_pts.is_empty() {
             // The overlap falls between search points: its boundary headings stand in.
             let ptem = ctx.ptem;
@@ -208,12 +254,21 @@ impl Strategy for PointSearchStrategy {
                 for h in [a, b] {
                     let p1 = predict(r, h, v_u, dt);
                     let p2 = predict(r, h, v_u, 2.0 * dt);
-                    shr_pts.push(SearchPoint { heading: h, p1, f1: ptem.value(p1, ctx.t + dt), p2, f2: ptem.value(p2, ctx.t + 2.0 * dt) });
+                    shr_pts.push(SearchPoint {
+                        heading: h,
+                        p1,
+                        f1: ptem.value(p1, ctx.t + dt),
+                        p2,
+                        f2: ptem.value(p2, ctx.t + 2.0 * dt),
+                    });
                 }
             }
         }
         let shr_in: Vec<SearchPoint> = shr_pts.iter().copied().filter(inside).collect();
-        factors.push(("shr_in_circle".into(), format!("{}/{}", shr_in.len(), shr_pts.len())));
+        factors.push((
+            "shr_in_circle".into(),
+            format!("{}/{}", shr_in.len(), shr_pts.len()),
+        ));
         if let Some(p) = min_f(&shr_in) {
             return done("case-4", p.heading, v_est, factors); // (6.12)–(6.13)
         }
@@ -225,14 +280,20 @@ impl Strategy for PointSearchStrategy {
         if overlap {
             // Case 5 (6.14–6.15): 5 more points along ψ_cl, spaced V Δt.
             let ptem = ctx.ptem;
-            let clear = (2..=6).all(|j| ptem.value(predict(r, cl.heading, v_u, j as f64 * dt), ctx.t + j as f64 * dt) < fr);
+            let clear = (2..=6).all(|j| {
+                ptem.value(
+                    predict(r, cl.heading, v_u, j as f64 * dt),
+                    ctx.t + j as f64 * dt,
+                ) < fr
+            });
             factors.push(("look_ahead_clear".into(), clear.to_string()));
             if clear {
                 let v_req = match chord(r, cl.heading, c, r_p) {
                     Some((y1, _)) if y1 > 0.0 => y1 / dt,
                     Some((y1, y2)) => (0.5 * (y1 + y2)).max(0.0) / dt,
                     None => {
-                        let (_, yl) = crate::gradient::to_local([c[0] - r[0], c[1] - r[1]], cl.heading);
+                        let (_, yl) =
+                            crate::gradient::to_local([c[0] - r[0], c[1] - r[1]], cl.heading);
                         yl.max(0.0) / dt
                     }
                 };
@@ -242,9 +303,17 @@ impl Strategy for PointSearchStrategy {
             // Not clear: the sharpest turn towards the target, holding the current speed.
             let side = {
                 let d = wrap_pi(cl.heading - psi_u);
-                if d != 0.0 { d } else { wrap_pi(libm::atan2(c[1] - r[1], c[0] - r[0]) - psi_u) }
+                if d != 0.0 {
+                    d
+                } else {
+                    wrap_pi(libm::atan2(c[1] - r[1], c[0] - r[0]) - psi_u)
+                }
             };
-            let heading = if side < 0.0 { right.heading } else { left.heading };
+            let heading = if side < 0.0 {
+                right.heading
+            } else {
+                left.heading
+            };
             return done("case-5", heading, clip(v_u), factors);
         }
         done("case-6", cl.heading, v_est, factors) // (6.16)–(6.17)

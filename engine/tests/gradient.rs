@@ -24,19 +24,36 @@ fn close(a: f64, b: f64, tol: f64) {
 
 #[track_caller]
 fn close_angle(a: f64, b: f64) {
-    assert!(wrap_pi(a - b).abs() <= 1e-9, "{}° vs {}°", a.to_degrees(), b.to_degrees());
+    assert!(
+        wrap_pi(a - b).abs() <= 1e-9,
+        "{}° vs {}°",
+        a.to_degrees(),
+        b.to_degrees()
+    );
 }
 
 fn gauss_m(mean: [f64; 2], sigma: f64) -> Threat {
     Threat {
         name: "t".into(),
-        kind: ThreatKind::Gaussian { mean: MeanLaw::Fixed { at_m: mean }, sigma: SigmaLaw::Fixed { sigma_m: [sigma, sigma] }, rotation_rad: 0.0 },
+        kind: ThreatKind::Gaussian {
+            mean: MeanLaw::Fixed { at_m: mean },
+            sigma: SigmaLaw::Fixed {
+                sigma_m: [sigma, sigma],
+            },
+            rotation_rad: 0.0,
+        },
         active: None,
     }
 }
 
 fn map_of(threats: Vec<Threat>) -> Ptem {
-    Ptem::new(&ThreatMap { fmax_per_m2: None, fr_per_m2: per_km2_to_per_m2(0.025), threats, zones: vec![], collision: None })
+    Ptem::new(&ThreatMap {
+        fmax_per_m2: None,
+        fr_per_m2: per_km2_to_per_m2(0.025),
+        threats,
+        zones: vec![],
+        collision: None,
+    })
 }
 
 /// UAV at the origin heading east at 40 m/s, Ts = 3 s, Ch. 7 limits (ψmax = 30°).
@@ -45,17 +62,31 @@ fn analyse(ptem: &Ptem, target: Option<TargetEstimate>) -> Analysis {
     let ctx = Context {
         t: 0.0,
         ts: 3.0,
-        state: State { p: [0.0, 0.0], heading: 0.0, speed: 40.0 },
+        state: State {
+            p: [0.0, 0.0],
+            heading: 0.0,
+            speed: 40.0,
+        },
         initial_speed: 40.0,
         limits: &limits,
         ptem,
         target,
     };
-    GradientSearch::new(&Gradient { target: "x".into(), proximity_m: 1500.0, tracker: ch7_params() }).analyse(&ctx)
+    GradientSearch::new(&Gradient {
+        target: "x".into(),
+        proximity_m: 1500.0,
+        tracker: ch7_params(),
+    })
+    .analyse(&ctx)
 }
 
 fn est(p: [f64; 2], heading_deg: f64, speed: f64) -> Option<TargetEstimate> {
-    Some(TargetEstimate { t_s: 0.0, p, heading: heading_deg * D, speed })
+    Some(TargetEstimate {
+        t_s: 0.0,
+        p,
+        heading: heading_deg * D,
+        speed,
+    })
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -73,7 +104,12 @@ fn pr_cone_by_the_law_of_cosines() {
     close(arcs[0].1, 60.0 * D, 1e-9);
     // Rotated: target due north, cone around 90°.
     let c = pr_cone([5.0, 5.0], 100.0, [5.0, 1005.0], rp);
-    assert!(c.contains(90.0 * D) && c.contains(31.0 * D) && !c.contains(29.0 * D) && !c.contains(-90.0 * D));
+    assert!(
+        c.contains(90.0 * D)
+            && c.contains(31.0 * D)
+            && !c.contains(29.0 * D)
+            && !c.contains(-90.0 * D)
+    );
     // C_r inside D_p (Fig. 7.3d): every heading.
     assert!(pr_cone([0.0, 0.0], 50.0, [100.0, 0.0], 200.0).is_full());
     // C_r outside (Fig. 7.3a), and C_r enclosing D_p: none.
@@ -119,9 +155,17 @@ fn local_frame_and_chord() {
 #[test]
 fn los_rate_eq_7_3() {
     // Stationary UAV, target 1 km east moving north at 10 m/s: +0.01 rad/s.
-    close(los_rate([0.0, 0.0], [0.0, 0.0], [1000.0, 0.0], [0.0, 10.0]), 0.01, 1e-15);
+    close(
+        los_rate([0.0, 0.0], [0.0, 0.0], [1000.0, 0.0], [0.0, 10.0]),
+        0.01,
+        1e-15,
+    );
     // Pure closing motion: 0.
-    close(los_rate([0.0, 0.0], [40.0, 0.0], [1000.0, 0.0], [10.0, 0.0]), 0.0, 0.0);
+    close(
+        los_rate([0.0, 0.0], [40.0, 0.0], [1000.0, 0.0], [10.0, 0.0]),
+        0.0,
+        0.0,
+    );
 }
 
 #[test]
@@ -150,7 +194,11 @@ fn table_7_1_states() {
 fn local_minimum_between_two_threats() {
     // Two equal threats at x = ±1000: a saddle valley along x = 0. From (−100, 0) the steepest
     // descent points +x; one step of 300 m crosses the minimum at 0 (7.33).
-    let ptem = map_of(vec![gauss_m([-1000.0, 0.0], 500.0), gauss_m([1000.0, 0.0], 500.0), gauss_m([0.0, -3000.0], 800.0)]);
+    let ptem = map_of(vec![
+        gauss_m([-1000.0, 0.0], 500.0),
+        gauss_m([1000.0, 0.0], 500.0),
+        gauss_m([0.0, -3000.0], 800.0),
+    ]);
     let snap = ptem.snapshot(0.0);
     let r = [-100.0, 0.0];
     let (_, g) = snap.value_gradient(r);
@@ -185,7 +233,21 @@ fn state_4_inside_the_disk() {
     let u = a.to_update();
     assert_eq!(u.state, "state-4");
     let keys: Vec<&str> = u.factors.iter().map(|(k, _)| k.as_str()).collect();
-    for k in ["F1", "F2", "F3", "F4", "V_HC", "V_HDC", "V_PR", "V_FPR", "V_SHR", "psi_des_deg", "V_AHR", "alpha", "V_des_mps"] {
+    for k in [
+        "F1",
+        "F2",
+        "F3",
+        "F4",
+        "V_HC",
+        "V_HDC",
+        "V_PR",
+        "V_FPR",
+        "V_SHR",
+        "psi_des_deg",
+        "V_AHR",
+        "alpha",
+        "V_des_mps",
+    ] {
         assert!(keys.contains(&k), "missing factor {k}: {keys:?}");
     }
 }
@@ -194,13 +256,20 @@ fn state_4_inside_the_disk() {
 fn state_1_pursuit_and_speed_law() {
     // Target 5 km ahead, same heading: V_PR = ∅, V_HC ∩ V_HDC = [−30°, 30°] ∋ ψ_LOS = 0.
     let a = analyse(&far_threat(), est([5000.0, 0.0], 0.0, 30.0));
-    assert_eq!((a.state, a.f2, a.f3, a.f4), (1, Some(false), Some(true), Some(true)));
+    assert_eq!(
+        (a.state, a.f2, a.f3, a.f4),
+        (1, Some(false), Some(true), Some(true))
+    );
     assert!(a.v_pr.is_empty());
     close(a.psi_hdc, 45.0 * D, 1e-12);
     close_angle(a.command.heading, 0.0);
     // (7.27): e = 5090 m; (7.28) doubled gains: 40 + 1.0·(30 − 40) + 0.0008·5090/3 = 31.357…
     close(a.e.unwrap(), 5090.0, 1e-9);
-    close(a.v_des, 40.0 + 1.0 * (30.0 - 40.0) + 2.0 * 0.0004 * 5090.0 / 3.0, 1e-9);
+    close(
+        a.v_des,
+        40.0 + 1.0 * (30.0 - 40.0) + 2.0 * 0.0004 * 5090.0 / 3.0,
+        1e-9,
+    );
     // (7.30)–(7.31): V_minconst = max(20, 40 − 6) = 34.
     close(a.command.speed, 34.0, 1e-12);
 }
@@ -342,7 +411,11 @@ fn gradient_uav(k_e: f64) -> Vehicle {
 
 fn max_estimate_error(f: &sortie_engine::Flight, vehicle: &str) -> f64 {
     let v = f.trajectories.iter().find(|t| t.entity == vehicle).unwrap();
-    let tg = f.trajectories.iter().find(|t| t.entity == "convoy").unwrap();
+    let tg = f
+        .trajectories
+        .iter()
+        .find(|t| t.entity == "convoy")
+        .unwrap();
     v.samples
         .iter()
         .zip(&tg.samples)
@@ -360,13 +433,21 @@ fn max_estimate_error(f: &sortie_engine::Flight, vehicle: &str) -> f64 {
 fn gradient_tracks_case_1() {
     let f = fly(&ch7_case1_plan(vec![gradient_uav(0.004)])).unwrap();
     let m = metrics(&f, "new");
-    eprintln!("gradient K_e 0.004: {m:?}, max estimate error {:.0} m", max_estimate_error(&f, "new"));
+    eprintln!(
+        "gradient K_e 0.004: {m:?}, max estimate error {:.0} m",
+        max_estimate_error(&f, "new")
+    );
     let fr = 0.025;
     assert!(m.max_f_per_km2 < fr, "entered A3: {}", m.max_f_per_km2);
     assert!(max_estimate_error(&f, "new") < 500.0, "lost the target");
     assert!(m.tipr_states > 0.3, "TIPR {}", m.tipr_states);
     let v = f.trajectories.iter().find(|t| t.entity == "new").unwrap();
-    assert!(v.decisions.iter().all(|d| !d.factors.iter().any(|(k, _)| k == "clamped")), "a command was clamped by the loop");
+    assert!(
+        v.decisions
+            .iter()
+            .all(|d| !d.factors.iter().any(|(k, _)| k == "clamped")),
+        "a command was clamped by the loop"
+    );
 }
 
 /// With the source's K_e = 0.0004 the UAV stays out of A3 but loses the target after r1.
@@ -374,14 +455,20 @@ fn gradient_tracks_case_1() {
 fn source_gain_loses_the_target() {
     let f = fly(&ch7_case1_plan(vec![gradient_uav(0.0004)])).unwrap();
     let m = metrics(&f, "new");
-    eprintln!("gradient K_e 0.0004: {m:?}, max estimate error {:.0} m", max_estimate_error(&f, "new"));
+    eprintln!(
+        "gradient K_e 0.0004: {m:?}, max estimate error {:.0} m",
+        max_estimate_error(&f, "new")
+    );
     assert!(m.max_f_per_km2 < 0.025);
     assert!(m.tipr_states < 0.2);
 }
 
 #[test]
 fn same_plan_same_bytes() {
-    let plan = ch7_case1_plan(vec![gradient_uav(0.004), ch7_uav("old", point_search_guidance())]);
+    let plan = ch7_case1_plan(vec![
+        gradient_uav(0.004),
+        ch7_uav("old", point_search_guidance()),
+    ]);
     let a = serde_json::to_vec(&fly(&plan).unwrap()).unwrap();
     let b = serde_json::to_vec(&fly(&plan).unwrap()).unwrap();
     assert!(a == b, "flights differ");

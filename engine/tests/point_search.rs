@@ -24,32 +24,71 @@ fn close(a: f64, b: f64, tol: f64) {
 fn gauss_m(mean: [f64; 2], sigma: f64) -> Threat {
     Threat {
         name: "t".into(),
-        kind: ThreatKind::Gaussian { mean: MeanLaw::Fixed { at_m: mean }, sigma: SigmaLaw::Fixed { sigma_m: [sigma, sigma] }, rotation_rad: 0.0 },
+        kind: ThreatKind::Gaussian {
+            mean: MeanLaw::Fixed { at_m: mean },
+            sigma: SigmaLaw::Fixed {
+                sigma_m: [sigma, sigma],
+            },
+            rotation_rad: 0.0,
+        },
         active: None,
     }
 }
 
 fn map_of(threats: Vec<Threat>) -> Ptem {
-    Ptem::new(&ThreatMap { fmax_per_m2: None, fr_per_m2: per_km2_to_per_m2(0.025), threats, zones: vec![], collision: None })
+    Ptem::new(&ThreatMap {
+        fmax_per_m2: None,
+        fr_per_m2: per_km2_to_per_m2(0.025),
+        threats,
+        zones: vec![],
+        collision: None,
+    })
 }
 
 fn strategy(n_s: u32) -> PointSearchStrategy {
-    PointSearchStrategy::new(&PointSearch { target: "x".into(), proximity_m: 1500.0, hdc_rad: 45.0 * D, v_thres_mps: 4.0, search_points: n_s })
+    PointSearchStrategy::new(&PointSearch {
+        target: "x".into(),
+        proximity_m: 1500.0,
+        hdc_rad: 45.0 * D,
+        v_thres_mps: 4.0,
+        search_points: n_s,
+    })
 }
 
 /// UAV at the origin heading east at 40 m/s, Ts = 3 s, ψmax = 30°, N_s = 31 (0° on the arc).
 fn update(ptem: &Ptem, target: Option<TargetEstimate>) -> Update {
     let limits = ch7_limits();
-    let ctx = Context { t: 0.0, ts: 3.0, state: State { p: [0.0, 0.0], heading: 0.0, speed: 40.0 }, initial_speed: 40.0, limits: &limits, ptem, target };
+    let ctx = Context {
+        t: 0.0,
+        ts: 3.0,
+        state: State {
+            p: [0.0, 0.0],
+            heading: 0.0,
+            speed: 40.0,
+        },
+        initial_speed: 40.0,
+        limits: &limits,
+        ptem,
+        target,
+    };
     strategy(31).update(&ctx)
 }
 
 fn est(p: [f64; 2], heading_deg: f64, speed: f64) -> Option<TargetEstimate> {
-    Some(TargetEstimate { t_s: 0.0, p, heading: heading_deg * D, speed })
+    Some(TargetEstimate {
+        t_s: 0.0,
+        p,
+        heading: heading_deg * D,
+        speed,
+    })
 }
 
 fn factor<'a>(u: &'a Update, k: &str) -> &'a str {
-    &u.factors.iter().find(|(n, _)| n == k).unwrap_or_else(|| panic!("no factor {k} in {:?}", u.factors)).1
+    &u.factors
+        .iter()
+        .find(|(n, _)| n == k)
+        .unwrap_or_else(|| panic!("no factor {k} in {:?}", u.factors))
+        .1
 }
 
 fn empty_map() -> Ptem {
@@ -78,7 +117,19 @@ fn cones() {
 fn search_arcs() {
     let limits = ch7_limits();
     let ptem = empty_map();
-    let ctx = Context { t: 0.0, ts: 3.0, state: State { p: [0.0, 0.0], heading: 0.0, speed: 40.0 }, initial_speed: 40.0, limits: &limits, ptem: &ptem, target: None };
+    let ctx = Context {
+        t: 0.0,
+        ts: 3.0,
+        state: State {
+            p: [0.0, 0.0],
+            heading: 0.0,
+            speed: 40.0,
+        },
+        initial_speed: 40.0,
+        limits: &limits,
+        ptem: &ptem,
+        target: None,
+    };
     let pts = strategy(31).search_points(&ctx);
     assert_eq!(pts.len(), 31);
     close(pts[0].heading, -30.0 * D, 1e-12); // ψ_R first
@@ -92,7 +143,10 @@ fn search_arcs() {
 fn case_1_high_risk() {
     // A wide threat 240 m ahead: every arc-2 point is restricted. Sharpest turn at Vmin (clipped
     // by the acceleration limit to 40 − 6 = 34 m/s).
-    let u = update(&map_of(vec![gauss_m([240.0, 30.0], 1000.0)]), est([150.0, 0.0], 0.0, 30.0));
+    let u = update(
+        &map_of(vec![gauss_m([240.0, 30.0], 1000.0)]),
+        est([150.0, 0.0], 0.0, 30.0),
+    );
     assert_eq!(u.state, "case-1");
     assert_eq!(factor(&u, "risk"), "high");
     // The threat is left of the axis: the right side has lower PTEM.
@@ -128,12 +182,22 @@ fn case_5_look_ahead_and_v_req() {
     let u = update(&empty_map(), est([5000.0, 0.0], 0.0, 30.0));
     assert_eq!(u.state, "case-5");
     assert_eq!(factor(&u, "look_ahead_clear"), "true");
-    close(factor(&u, "v_req_mps").parse().unwrap(), (5090.0 - 1500.0) / 3.0, 1e-6);
+    close(
+        factor(&u, "v_req_mps").parse().unwrap(),
+        (5090.0 - 1500.0) / 3.0,
+        1e-6,
+    );
     close(u.command.heading, 0.0, 1e-12);
     close(u.command.speed, 46.0, 1e-12);
     // A threat on the look-ahead line (beyond arc 2): sharpest turn, current speed.
-    let u = update(&map_of(vec![gauss_m([600.0, 10.0], 100.0)]), est([5000.0, 0.0], 0.0, 30.0));
-    assert_eq!((u.state.as_str(), factor(&u, "look_ahead_clear")), ("case-5", "false"));
+    let u = update(
+        &map_of(vec![gauss_m([600.0, 10.0], 100.0)]),
+        est([5000.0, 0.0], 0.0, 30.0),
+    );
+    assert_eq!(
+        (u.state.as_str(), factor(&u, "look_ahead_clear")),
+        ("case-5", "false")
+    );
     close(wrap_pi(u.command.heading).abs(), 30.0 * D, 1e-9);
     close(u.command.speed, 40.0, 1e-12);
 }
@@ -186,10 +250,18 @@ proptest! {
 /// first restricted region r1 and stays on it until the second (r2, ≈ 600 s).
 #[test]
 fn point_search_tracks_case_1() {
-    let f = fly(&ch7_case1_plan(vec![ch7_uav("old", point_search_guidance())])).unwrap();
+    let f = fly(&ch7_case1_plan(vec![ch7_uav(
+        "old",
+        point_search_guidance(),
+    )]))
+    .unwrap();
     let m = metrics(&f, "old");
     let v = f.trajectories.iter().find(|t| t.entity == "old").unwrap();
-    let tg = f.trajectories.iter().find(|t| t.entity == "convoy").unwrap();
+    let tg = f
+        .trajectories
+        .iter()
+        .find(|t| t.entity == "convoy")
+        .unwrap();
     let err_until = |t_end: f64| {
         v.samples
             .iter()
@@ -198,10 +270,23 @@ fn point_search_tracks_case_1() {
             .filter_map(|(s, t)| Some((s.target_est_x_m? - t.x_m).hypot(s.target_est_y_m? - t.y_m)))
             .fold(0.0, f64::max)
     };
-    eprintln!("point search: {m:?}, max estimate error to 550 s {:.0} m, overall {:.0} m", err_until(550.0), err_until(1e9));
+    eprintln!(
+        "point search: {m:?}, max estimate error to 550 s {:.0} m, overall {:.0} m",
+        err_until(550.0),
+        err_until(1e9)
+    );
     assert!(err_until(550.0) < 300.0, "lost the target before r2");
     assert!(m.tipr_distance > 0.2, "TIPR {}", m.tipr_distance);
     // Ch. 6 allows short violations of fr (claim 17); the excess stays small.
-    assert!(m.max_f_per_km2 < 1.05 * 0.025, "deep in A3: {}", m.max_f_per_km2);
-    assert!(v.decisions.iter().all(|d| !d.factors.iter().any(|(k, _)| k == "clamped")), "a command was clamped by the loop");
+    assert!(
+        m.max_f_per_km2 < 1.05 * 0.025,
+        "deep in A3: {}",
+        m.max_f_per_km2
+    );
+    assert!(
+        v.decisions
+            .iter()
+            .all(|d| !d.factors.iter().any(|(k, _)| k == "clamped")),
+        "a command was clamped by the loop"
+    );
 }

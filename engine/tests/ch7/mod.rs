@@ -12,8 +12,12 @@ fn g(name: &str, mean_km: [f64; 2], sigma_km: [f64; 2], rot_deg: f64) -> Threat 
     Threat {
         name: name.into(),
         kind: ThreatKind::Gaussian {
-            mean: MeanLaw::Fixed { at_m: [mean_km[0] * KM, mean_km[1] * KM] },
-            sigma: SigmaLaw::Fixed { sigma_m: [sigma_km[0] * KM, sigma_km[1] * KM] },
+            mean: MeanLaw::Fixed {
+                at_m: [mean_km[0] * KM, mean_km[1] * KM],
+            },
+            sigma: SigmaLaw::Fixed {
+                sigma_m: [sigma_km[0] * KM, sigma_km[1] * KM],
+            },
             rotation_rad: rot_deg.to_radians(),
         },
         active: None,
@@ -41,7 +45,13 @@ pub fn ch7_map() -> ThreatMap {
         g("g16", [7.0, 12.0], [1.3, 1.1], -15.0),
         g("g17", [11.0, 2.5], [1.0, 0.8], 0.0),
     ];
-    ThreatMap { fmax_per_m2: None, fr_per_m2: per_km2_to_per_m2(0.025), threats, zones: vec![], collision: None }
+    ThreatMap {
+        fmax_per_m2: None,
+        fr_per_m2: per_km2_to_per_m2(0.025),
+        threats,
+        zones: vec![],
+        collision: None,
+    }
 }
 
 fn c(v: f64) -> Expr {
@@ -60,14 +70,35 @@ pub fn ch7_case1_target() -> Target {
     let t = || Expr::Time;
     let speed = Expr::Call(
         Func::Min,
-        vec![bin(Mul, c(1000.0), bin(Add, sin(bin(Mul, c(0.00002), t())), c(0.022))), c(40.0)],
+        vec![
+            bin(
+                Mul,
+                c(1000.0),
+                bin(Add, sin(bin(Mul, c(0.00002), t())), c(0.022)),
+            ),
+            c(40.0),
+        ],
     );
     let heading = bin(
         Add,
-        bin(Add, bin(Sub, c(1.7), bin(Div, t(), c(200.0))), bin(Pow, bin(Div, t(), c(650.0)), c(3.0))),
+        bin(
+            Add,
+            bin(Sub, c(1.7), bin(Div, t(), c(200.0))),
+            bin(Pow, bin(Div, t(), c(650.0)), c(3.0)),
+        ),
         bin(Mul, c(3.0), sin(bin(Mul, c(0.002), t()))),
     );
-    Target { name: "convoy".into(), start_m: [7.0 * KM, -13.0 * KM], motion: TargetMotion::Laws { phases: vec![LawPhase { from_s: 0.0, speed, heading }] } }
+    Target {
+        name: "convoy".into(),
+        start_m: [7.0 * KM, -13.0 * KM],
+        motion: TargetMotion::Laws {
+            phases: vec![LawPhase {
+                from_s: 0.0,
+                speed,
+                heading,
+            }],
+        },
+    }
 }
 
 /// Table 7.2 / §2.4 gains.
@@ -86,17 +117,34 @@ pub fn ch7_params() -> GradientParams {
 }
 
 pub fn ch7_limits() -> Limits {
-    Limits { speed_min_mps: 20.0, speed_max_mps: 50.0, accel_min_mps2: -2.0, accel_max_mps2: 2.0, turn_rate_radps: 10f64.to_radians() }
+    Limits {
+        speed_min_mps: 20.0,
+        speed_max_mps: 50.0,
+        accel_min_mps2: -2.0,
+        accel_max_mps2: 2.0,
+        turn_rate_radps: 10f64.to_radians(),
+    }
 }
 
 /// A Table 7.2 case-1 UAV: (8, −14) km, 144 km/h, 60°, sensor 2 km / 50 m, §5.2 estimator (50).
 pub fn ch7_uav(name: &str, guidance: Guidance) -> Vehicle {
     Vehicle {
         name: name.into(),
-        start: StartState { at_m: [8.0 * KM, -14.0 * KM], alt_m: None, heading_rad: 60f64.to_radians(), speed_mps: 40.0 },
+        start: StartState {
+            at_m: [8.0 * KM, -14.0 * KM],
+            alt_m: None,
+            heading_rad: 60f64.to_radians(),
+            speed_mps: 40.0,
+        },
         limits: ch7_limits(),
-        response: Response { heading_tau_s: 0.5, speed_tau_s: 0.01 },
-        sensor: Some(Sensor { range_m: 2000.0, noise_m: 50.0 }),
+        response: Response {
+            heading_tau_s: 0.5,
+            speed_tau_s: 0.01,
+        },
+        sensor: Some(Sensor {
+            range_m: 2000.0,
+            noise_m: 50.0,
+        }),
         link: None,
         estimator: Estimator::Position { window: 50 },
         guidance,
@@ -104,7 +152,11 @@ pub fn ch7_uav(name: &str, guidance: Guidance) -> Vehicle {
 }
 
 pub fn gradient_guidance() -> Guidance {
-    Guidance::Gradient(Gradient { target: "convoy".into(), proximity_m: 1500.0, tracker: ch7_params() })
+    Guidance::Gradient(Gradient {
+        target: "convoy".into(),
+        proximity_m: 1500.0,
+        tracker: ch7_params(),
+    })
 }
 
 pub fn point_search_guidance() -> Guidance {
@@ -123,7 +175,12 @@ pub fn ch7_case1_plan(vehicles: Vec<Vehicle>) -> Plan {
         format_version: PLAN_FORMAT_VERSION,
         name: "ch7-case1".into(),
         seed: 71,
-        area: Area { x_min_m: -15.0 * KM, x_max_m: 15.0 * KM, y_min_m: -15.0 * KM, y_max_m: 15.0 * KM },
+        area: Area {
+            x_min_m: -15.0 * KM,
+            x_max_m: 15.0 * KM,
+            y_min_m: -15.0 * KM,
+            y_max_m: 15.0 * KM,
+        },
         duration_s: 1000.0,
         step_s: 3.0,
         dynamics_step_s: 0.1,
@@ -163,10 +220,18 @@ fn exposure_and_length(s: &[sortie_engine::Sample]) -> (f64, f64) {
 
 pub fn metrics(f: &Flight, vehicle: &str) -> Metrics {
     let v = f.trajectories.iter().find(|t| t.entity == vehicle).unwrap();
-    let tg = f.trajectories.iter().find(|t| t.kind == EntityKind::Target).unwrap();
+    let tg = f
+        .trajectories
+        .iter()
+        .find(|t| t.kind == EntityKind::Target)
+        .unwrap();
     let s = f.summaries.iter().find(|s| s.name == vehicle).unwrap();
     let (te, tl) = exposure_and_length(&tg.samples);
-    let n48 = v.decisions.iter().filter(|d| d.state == "state-4" || d.state == "state-8").count();
+    let n48 = v
+        .decisions
+        .iter()
+        .filter(|d| d.state == "state-4" || d.state == "state-8")
+        .count();
     Metrics {
         tipr_states: n48 as f64 / v.decisions.len() as f64,
         tipr_distance: s.time_in_proximity_s.unwrap_or(0.0) / s.end_time_s,

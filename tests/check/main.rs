@@ -162,3 +162,171 @@ fn not_flyable_list_names_real_specs() {
         assert!(specs.contains(&format!("specs/{stem}.mission")), "{stem} is not a spec");
     }
 }
+
+/// A scratch directory of this test binary, emptied first.
+fn scratch(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("e2e-{name}"));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+#[test]
+fn golden_catches_a_2_m_drift() {
+    let dir = scratch("golden");
+    let spec = dir.join("drift.mission");
+    std::fs::copy(root().join("tests/golden/drift.mission"), &spec).unwrap();
+    let spec_s = spec.to_str().unwrap();
+    let golden = dir.join("drift.json");
+
+    // Without a golden file the check cannot pass; nothing is written unless asked.
+    let (code, out, _) = sortie(&["check", spec_s, "--format", "json"], &[]);
+    assert_eq!(code, 1, "{out}");
+    assert!(!golden.exists(), "a golden file was written without --bless");
+
+    let (code, out, err) = sortie(&["check", spec_s, "--bless"], &[]);
+    assert_eq!(code, 0, "{out}{err}");
+    let blessed = std::fs::read_to_string(&golden).expect("--bless wrote the golden file");
+    let (code, out, _) = sortie(&["check", spec_s], &[]);
+    assert_eq!(code, 0, "the run matches its own golden: {out}");
+
+    // Move hawk by 2 m at the middle sample: the check names hawk and that time.
+    let mut g: Value = serde_json::from_str(&blessed).unwrap();
+    let hawk = g["entities"].as_array_mut().unwrap().iter_mut().find(|e| e["entity"] == "hawk").unwrap();
+    let k = hawk["t_s"].as_array().unwrap().len() / 2;
+    let t = hawk["t_s"][k].as_f64().unwrap();
+    let x = hawk["x_m"][k].as_f64().unwrap();
+    hawk["x_m"][k] = Value::from(x + 2.0);
+    std::fs::write(&golden, serde_json::to_string(&g).unwrap()).unwrap();
+    let (code, out, _) = sortie(&["check", spec_s, "--format", "json"], &[]);
+    assert_eq!(code, 1, "{out}");
+    let v = verdicts(&out).into_iter().find(|v| v["kind"] == "golden").expect("a golden verdict");
+    assert_eq!(v["verdict"], "fail", "{v}");
+    assert_eq!(v["witness"]["vehicles"][0], "hawk", "{v}");
+    let worst = v["worst_s"].as_f64().unwrap();
+    assert!((worst - t).abs() < 1e-9, "largest deviation at {worst} s, perturbed sample at {t} s: {v}");
+    let margin = v["margin"].as_f64().unwrap();
+    assert!((margin - (1.0 - 2.0)).abs() < 1e-6, "margin = tolerance − deviation = −1 m, got {margin}");
+}
+
+#[test]
+fn recorded_trajectories_are_checked_like_a_flight() {
+    // Fly with `run --out`, then check the files instead of flying: the same verdicts.
+    let dir = scratch("trajectories");
+    let spec = "tests/violations/crossing.mission";
+    let (code, _, err) = sortie(&["run", spec, "--out", dir.to_str().unwrap()], &[]);
+    assert_eq!(code, 0, "{err}");
+    let east = dir.join("east.csv");
+    let north = dir.join("north.csv");
+    let text = std::fs::read_to_string(&east).unwrap();
+    assert!(
+        text.starts_with("t_s,x_m,y_m,z_m,heading_rad,speed_mps,heading_cmd_rad,speed_cmd_mps,ptem_per_km2,region,state,target_est_x_m,target_est_y_m"),
+        "{}",
+        &text[..200.min(text.len())]
+    );
+    let (_, flown, _) = sortie(&["check", spec, "--format", "json"], &[]);
+    let (code, loaded, err) = sortie(
+        &["check", spec, "--format", "json", "--trajectories", east.to_str().unwrap(), north.to_str().unwrap()],
+        &[],
+    );
+    assert_eq!(code, 1, "{err}");
+    let strip = |vs: Vec<Value>| vs.into_iter().map(|v| (v["name"].clone(), v["verdict"].clone(), v["margin"].clone(), v["first_violation_s"].clone())).collect::<Vec<_>>();
+    assert_eq!(strip(verdicts(&flown)), strip(verdicts(&loaded)));
+
+    // Samples alone never come closer than 100 m: the violation is between samples.
+    let rows = |p: &Path| -> Vec<(f64, f64)> {
+        std::fs::read_to_string(p).unwrap().lines().skip(1).map(|l| {
+            let c: Vec<&str> = l.split(',').collect();
+            (c[1].parse().unwrap(), c[2].parse().unwrap())
+        }).collect()
+    };
+    let (a, b) = (rows(&east), rows(&north));
+    let closest = a.iter().zip(&b).map(|(p, q)| (p.0 - q.0).hypot(p.1 - q.1)).fold(f64::INFINITY, f64::min);
+    assert!(closest > 100.0, "sampled closest approach {closest} m");
+
+    // A plain `t,x,y` log of another tool is accepted too; a missing vehicle is an error (exit 2).
+    let plain = dir.join("plain");
+    std::fs::create_dir_all(&plain).unwrap();
+    for (name, pts) in [("east", &a), ("north", &b)] {
+        let mut s = String::from("t,x,y\n");
+        for (k, (x, y)) in pts.iter().enumerate() {
+            s.push_str(&format!("{},{x},{y}\n", 3 * k));
+        }
+        std::fs::write(plain.join(format!("{name}.csv")), s).unwrap();
+    }
+    let p = |n: &str| plain.join(n).to_str().unwrap().to_string();
+    let (code, out, err) = sortie(&["check", spec, "--format", "json", "--trajectories", &p("east.csv"), &p("north.csv")], &[]);
+    assert_eq!(code, 1, "{out}{err}");
+    let sep = verdicts(&out).into_iter().find(|v| v["name"] == "separation").unwrap();
+    assert_eq!(sep["verdict"], "fail");
+    let (code, _, err) = sortie(&["check", spec, "--trajectories", &p("east.csv")], &[]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("north"), "{err}");
+}
+
+#[test]
+fn same_spec_same_bytes_any_thread_count() {
+    let spec = "specs/ch4-tps.mission";
+    let run = |threads: &str| {
+        let dir = scratch(&format!("determinism-{threads}"));
+        let (code, out, err) = sortie(&["run", spec, "--out", dir.to_str().unwrap(), "--format", "json"], &[("RAYON_NUM_THREADS", threads)]);
+        assert_eq!(code, 0, "{err}");
+        let mut files: Vec<(String, Vec<u8>)> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .map(|p| (p.file_name().unwrap().to_string_lossy().into_owned(), std::fs::read(&p).unwrap()))
+            .collect();
+        files.sort();
+        (out, files)
+    };
+    let one = run("1");
+    assert!(!one.1.is_empty());
+    assert_eq!(one, run("2"), "1 and 2 worker threads differ");
+    assert_eq!(one, run("1"), "two runs differ");
+}
+
+#[test]
+fn ch4_exposure_orders_tps_below_sch_below_sim_and_tps_finishes_first() {
+    let (code, out, err) = sortie(&["run", "specs/ch4-tps.mission", "--format", "json"], &[]);
+    assert_eq!(code, 0, "{err}");
+    let v: Value = serde_json::from_str(&out).unwrap();
+    let get = |name: &str, key: &str| {
+        v["vehicles"].as_array().unwrap().iter().find(|x| x["name"] == name).unwrap()[key].as_f64().unwrap()
+    };
+    let (tps, sch, sim) = (get("tps", "exposure"), get("sch", "exposure"), get("sim", "exposure"));
+    assert!(tps < sch && sch < sim, "exposure TPS {tps} < SCH {sch} < SIM {sim}");
+    let (t_tps, t_sch, t_sim) = (get("tps", "end_time_s"), get("sch", "end_time_s"), get("sim", "end_time_s"));
+    assert!(t_tps < t_sch && t_tps < t_sim, "TPS ends first: {t_tps} vs SCH {t_sch}, SIM {t_sim}");
+}
+
+#[test]
+fn the_default_job_flies_and_checks_the_demo() {
+    let (code, out, err) = sortie(&[], &[]);
+    assert_eq!(code, 0, "{out}{err}");
+    for needle in ["mission \"demo\"", "alpha", "bravo", "no_incursion(alpha)", "separation", "hold"] {
+        assert!(out.contains(needle), "stdout lacks {needle:?}:\n{out}");
+    }
+}
+
+#[test]
+fn outputs_for_ci_are_stable() {
+    // Snapshots a reviewer reads: the formats CI dashboards consume, for a passing and a failing spec.
+    for (spec, stem) in [("specs/demo.mission", "demo"), ("tests/violations/crossing.mission", "crossing")] {
+        for format in ["text", "json", "junit", "sarif", "markdown"] {
+            let (_, out, _) = sortie(&["check", spec, "--format", format], &[]);
+            insta::assert_snapshot!(format!("{stem}-{format}"), out);
+        }
+    }
+}
+
+#[test]
+fn the_readme_example_compiles_flies_and_holds() {
+    let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
+    let start = readme.find("mission \"patrol\"").expect("README has the example");
+    let end = start + readme[start..].find("\n}\n").expect("example ends") + 3;
+    let dir = scratch("readme");
+    let spec = dir.join("patrol.mission");
+    std::fs::write(&spec, &readme[start..end]).unwrap();
+    let (code, out, err) = sortie(&["check", spec.to_str().unwrap()], &[]);
+    assert_eq!(code, 0, "{out}{err}");
+}

@@ -119,5 +119,43 @@ fn bench_separation(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench_stl, bench_rule, bench_separation);
+fn bench_incursion(c: &mut Criterion) {
+    // A 3000 s mission sampled every 0.1 s (30,001 samples) past 17 Gaussian threats, some
+    // moving, some close to the path: the certified per-segment bound + branch and bound.
+    let threats: Vec<serde_json::Value> = (0..17)
+        .map(|k| {
+            let x = -40_000.0 + 5000.0 * k as f64;
+            let y = if k % 3 == 0 { 1500.0 } else { -4000.0 - 300.0 * k as f64 };
+            serde_json::json!({"name": format!("t{k}"), "kind": {"type": "gaussian",
+                "mean": {"type": "velocity", "at_m": [x, y], "velocity_mps": [0.0, if k % 2 == 0 { 2.0 } else { -1.0 }]},
+                "sigma": {"type": "fixed", "sigma_m": [1900.0, 1800.0]}, "rotation_rad": 0.1 * k as f64}, "active": null})
+        })
+        .collect();
+    let map: ThreatMap = serde_json::from_value(serde_json::json!({"fmax_per_m2": 1e-10, "fr_per_m2": 2.5e-8, "threats": threats, "zones": [], "collision": null})).unwrap();
+    let samples: Vec<Sample> = (0..=30_000)
+        .map(|k| {
+            let t = k as f64 * 0.1;
+            Sample { t_s: t, x_m: -40_000.0 + 26.0 * t, y_m: 3000.0 * (t / 400.0).sin(), z_m: None, heading_rad: 0.0, speed_mps: 26.0, heading_cmd_rad: None, speed_cmd_mps: None, ptem_per_km2: 0.0, region: Region::A1, state: None, target_est_x_m: None, target_est_y_m: None }
+        })
+        .collect();
+    let tr = Trajectory { entity: "hawk".into(), kind: EntityKind::Vehicle, samples, decisions: vec![] };
+    let track = sortie_checker::track::Track::from_trajectory(&tr);
+    let mut plan: Plan = serde_json::from_value(serde_json::json!({
+        "format_version": 1, "name": "bench", "seed": 0,
+        "area": {"x_min_m": -1e5, "x_max_m": 1e5, "y_min_m": -1e5, "y_max_m": 1e5},
+        "duration_s": 3000.0, "step_s": 0.1, "dynamics_step_s": 0.1, "estimation_period_s": 1.0,
+        "map": {"fmax_per_m2": null, "fr_per_m2": 2.5e-8, "threats": [], "zones": [], "collision": null},
+        "terrain": null, "targets": [], "vehicles": [], "teams": [], "predictions": [], "rules": [], "checks": []
+    }))
+    .unwrap();
+    plan.map = map;
+    let loc = SourceLoc { line: 1, column: 1, start: 0, end: 1 };
+    let mut g = c.benchmark_group("incursion");
+    g.throughput(Throughput::Elements(30_001));
+    g.sample_size(10);
+    g.bench_function("30k_samples_17_threats_certified", |b| b.iter(|| black_box(sortie_checker::properties::incursion::check_vehicle(&plan, &track, loc).margin)));
+    g.finish();
+}
+
+criterion_group!(benches, bench_stl, bench_rule, bench_separation, bench_incursion);
 criterion_main!(benches);

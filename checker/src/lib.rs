@@ -20,8 +20,8 @@
 //! * A rule is evaluated at the first sample time; windows reaching past the flight cover only the
 //!   recorded part (an empty `always` window holds vacuously, an empty `eventually` fails).
 //! * `ptem(u)` excludes collision-avoidance terms; at inserted critical times it takes the
-//!   certified upper bound (tolerance [`rules::PTEM_REL_TOL`] × fr), so "holds" is never claimed
-//!   for a peak between samples.
+//!   certified upper bound (tolerance [`rules::RULE_PTEM_REL_TOL`] × fr; `check no_incursion` uses
+//!   [`rules::PTEM_REL_TOL`] × fr), so "holds" is never claimed for a peak between samples.
 //! * Margins: metres, seconds, m/s, rad as in the Plan; densities per km² (the dissertation's
 //!   unit). Property codes are `P0xxx` ([`codes`], reference in `docs/properties.md`).
 //!

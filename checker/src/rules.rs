@@ -17,8 +17,14 @@ use sortie_engine::trajectory::Flight;
 use std::borrow::Cow;
 use std::collections::BTreeMap;
 
-/// Absolute tolerance (per m²) of the certified PTEM maximum along a segment, relative to `fr`.
+/// Absolute tolerance (per m²) of the certified PTEM maximum in `check no_incursion`, relative
+/// to `fr`: reported margins are conservative by at most this much.
 pub const PTEM_REL_TOL: f64 = 1e-6;
+
+/// The same for `ptem(u)`/`region(u)` in rules, where every segment's interior maximum is
+/// needed (not only the worst one), so the search is kept shorter: margins are conservative by
+/// at most `1e-4 · fr` (2.5e-6 /km² for the dissertation's fr = 0.025 /km²).
+pub const RULE_PTEM_REL_TOL: f64 = 1e-4;
 
 fn walk_signals<'f>(f: &'f Formula, out: &mut Vec<&'f Signal>) {
     match f {
@@ -114,6 +120,9 @@ struct Context<'a> {
     ptem_peaks: BTreeMap<String, BTreeMap<u64, f64>>,
 }
 
+/// x and y columns on a grid, borrowed when the grid is the track's own.
+type Columns<'a> = (Cow<'a, [f64]>, Cow<'a, [f64]>);
+
 fn key(t: f64) -> u64 {
     t.to_bits()
 }
@@ -128,7 +137,7 @@ impl<'a> Context<'a> {
         Ok(tr.samples.iter().map(f).collect())
     }
 
-    fn positions(&self, name: &str, grid: &[f64]) -> Result<(Cow<'a, [f64]>, Cow<'a, [f64]>), String> {
+    fn positions(&self, name: &str, grid: &[f64]) -> Result<Columns<'a>, String> {
         let tk = self.track(name)?;
         Ok((tk.resample_cow(&tk.x, grid), tk.resample_cow(&tk.y, grid)))
     }
@@ -317,7 +326,7 @@ pub(crate) fn check_rule_with(plan: &Plan, flight: &Flight, rule: &Rule, cache: 
         }
     }
     if !bounds.is_empty() {
-        let tol = plan.map.fr_per_m2.abs().max(f64::MIN_POSITIVE) * PTEM_REL_TOL;
+        let tol = plan.map.fr_per_m2.abs().max(f64::MIN_POSITIVE) * RULE_PTEM_REL_TOL;
         for u in &ps {
             let tu = tracks[u.as_str()];
             let peaks = ptem_peaks.entry(u.clone()).or_default();

@@ -173,7 +173,7 @@ impl<'a> ThreatBounds<'a> {
 
     /// Certified upper bound of the PTEM over the segment from `(t0, p0)` to `(t1, p1)`, flown
     /// linearly, restricted to the sub-interval `[s0, s1] ⊆ [t0, t1]`.
-    fn segment_bound(&self, p0: [f64; 2], p1: [f64; 2], t0: f64, t1: f64, s0: f64, s1: f64) -> f64 {
+    pub fn segment_bound(&self, p0: [f64; 2], p1: [f64; 2], t0: f64, t1: f64, s0: f64, s1: f64) -> f64 {
         let at = |s: f64| {
             let w = if t1 > t0 { (s - t0) / (t1 - t0) } else { 0.0 };
             [p0[0] + w * (p1[0] - p0[0]), p0[1] + w * (p1[1] - p0[1])]
@@ -187,6 +187,13 @@ impl<'a> ThreatBounds<'a> {
     /// bound is within `tol` (per m²) of the best value found, or after `max_splits` bisections
     /// (then `upper` is still a valid, looser, bound).
     pub fn max_on_segment(&self, p0: [f64; 2], p1: [f64; 2], t0: f64, t1: f64, tol: f64, max_splits: usize) -> SegmentMax {
+        self.max_on_segment_above(p0, p1, t0, t1, f64::NEG_INFINITY, tol, max_splits)
+    }
+
+    /// [`Self::max_on_segment`] that only cares about values above `floor` (a level known to be
+    /// attained elsewhere): intervals whose bound is `<= floor + tol` are pruned at once. The
+    /// result's `upper` is then a bound of `max(segment maximum, floor)`.
+    pub fn max_on_segment_above(&self, p0: [f64; 2], p1: [f64; 2], t0: f64, t1: f64, floor: f64, tol: f64, max_splits: usize) -> SegmentMax {
         let at = |s: f64| {
             let w = if t1 > t0 { (s - t0) / (t1 - t0) } else { 0.0 };
             [p0[0] + w * (p1[0] - p0[0]), p0[1] + w * (p1[1] - p0[1])]
@@ -200,7 +207,7 @@ impl<'a> ThreatBounds<'a> {
         heap.push(Node { ub: self.segment_bound(p0, p1, t0, t1, t0, t1), t0, t1 });
         let mut splits = 0;
         while let Some(top) = heap.peek() {
-            if top.ub <= best.value + tol || splits >= max_splits {
+            if top.ub <= best.value.max(floor) + tol || splits >= max_splits {
                 break;
             }
             let Some(node) = heap.pop() else { break };
@@ -213,14 +220,14 @@ impl<'a> ThreatBounds<'a> {
             splits += 1;
             for (a, b) in [(node.t0, m), (m, node.t1)] {
                 let ub = self.segment_bound(p0, p1, t0, t1, a, b);
-                if ub > best.value + tol {
+                if ub > best.value.max(floor) + tol {
                     heap.push(Node { ub, t0: a, t1: b });
                 }
             }
         }
         // Pruned intervals had bounds ≤ (best at the time) + tol ≤ best + tol; open ones their own.
         let open = heap.peek().map_or(f64::NEG_INFINITY, |n| n.ub);
-        best.upper = open.max(best.value + tol).max(best.value);
+        best.upper = open.max(best.value.max(floor) + tol).max(best.value);
         best
     }
 

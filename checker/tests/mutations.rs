@@ -30,8 +30,9 @@ fn a_uav_routed_through_a_restricted_gaussian_is_an_incursion_at_the_right_time(
         assert_eq!(v.unit, "/km^2");
         let first = v.first_violation_s.unwrap();
         assert!((first - t_enter).abs() < 0.01, "{first} vs {t_enter}");
-        // The peak is flat: its time is certain to the tolerance of the certified value (~1 m).
-        assert!((v.worst_s.unwrap() - 500.0).abs() < 0.05, "{v:?}");
+        // The peak is flat: its time is only as certain as the certified value allows — for the
+        // rule (tolerance 1e-4 fr, relative 1.6e-5 of the peak) within √(2·1.6e-5)·σ ≈ 6 m ≈ 0.3 s.
+        assert!((v.worst_s.unwrap() - 500.0).abs() < 0.5, "{v:?}");
         assert_eq!(v.witness.as_ref().unwrap().threat.as_deref(), Some("sam"));
     }
     assert_eq!(report.verdicts[0].loc.unwrap().line, 10);

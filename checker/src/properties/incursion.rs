@@ -21,22 +21,53 @@ pub fn check_vehicle(plan: &Plan, track: &Track, loc: SourceLoc) -> Verdict {
     let mut first: Option<f64> = None;
     let seg = |k: usize| ([track.x[k], track.y[k]], [track.x[k + 1], track.y[k + 1]], track.t[k], track.t[k + 1]);
     if !bounds.is_empty() {
-        if n == 1 {
-            let f = bounds.value([track.x[0], track.y[0]], track.t[0]);
-            worst = (fr - f, track.t[0], [track.x[0], track.y[0]]);
-            if f >= fr {
-                first = Some(track.t[0]);
+        // Pass 1: the largest sampled value is attained, so only segments whose certified bound
+        // exceeds it can hold the maximum (most segments are settled by one bound evaluation).
+        let values: Vec<f64> = (0..n).map(|k| bounds.value([track.x[k], track.y[k]], track.t[k])).collect();
+        let (mut k_best, mut f_best) = (0, f64::NEG_INFINITY);
+        for (k, v) in values.iter().enumerate() {
+            if *v > f_best {
+                (k_best, f_best) = (k, *v);
             }
         }
+        let mut t_best = track.t[k_best];
+        let mut upper = f_best;
         for k in 0..n.saturating_sub(1) {
             let (p0, p1, t0, t1) = seg(k);
-            let m = bounds.max_on_segment(p0, p1, t0, t1, tol, 200);
-            let margin = fr - m.upper;
-            if margin < worst.0 {
-                worst = (margin, m.t_s, track.position(m.t_s));
+            let ub = bounds.segment_bound(p0, p1, t0, t1, t0, t1);
+            if ub <= f_best + tol {
+                upper = upper.max(ub.min(f_best + tol));
+                continue;
             }
-            if first.is_none() && m.upper >= fr {
-                first = bounds.first_reaching(p0, p1, t0, t1, fr, 1e-6 * (t1 - t0).max(1e-9)).or(Some(m.t_s));
+            let m = bounds.max_on_segment_above(p0, p1, t0, t1, f_best, tol, 200);
+            if m.value > f_best {
+                (f_best, t_best) = (m.value, m.t_s);
+            }
+            upper = upper.max(m.upper);
+        }
+        upper = upper.max(f_best);
+        worst = (fr - upper, t_best, track.position(t_best));
+        // Pass 2: the first instant at or above fr, in time order.
+        if upper >= fr {
+            for (k, &v_k) in values.iter().enumerate().take(n.saturating_sub(1)) {
+                let (p0, p1, t0, t1) = seg(k);
+                if v_k >= fr {
+                    first = Some(t0);
+                    break;
+                }
+                if bounds.segment_bound(p0, p1, t0, t1, t0, t1) >= fr
+                    && let Some(t) = bounds.first_reaching(p0, p1, t0, t1, fr, 1e-6 * (t1 - t0).max(1e-9))
+                {
+                    first = Some(t);
+                    break;
+                }
+            }
+            if first.is_none() && values[n - 1] >= fr {
+                first = Some(track.t[n - 1]);
+            }
+            // Only the certified bound reached fr (within tol): report the worst instant.
+            if first.is_none() {
+                first = Some(t_best);
             }
         }
     }

@@ -154,6 +154,13 @@ fn bench_incursion(c: &mut Criterion) {
     g.throughput(Throughput::Elements(30_001));
     g.sample_size(10);
     g.bench_function("30k_samples_17_threats_certified", |b| b.iter(|| black_box(sortie_checker::properties::incursion::check_vehicle(&plan, &track, loc).margin)));
+    let flight = Flight { mission: "bench".into(), seed: 0, trajectories: vec![tr.clone()], summaries: vec![] };
+    let rule = Rule {
+        name: "clear".into(),
+        formula: Formula::Always { window: None, body: Box::new(Formula::Compare { lhs: Signal::Ptem("hawk".into()), op: CmpOp::Lt, rhs: Signal::Const(2.5e-8), unit: Unit::PerSquareMetre }) },
+        loc,
+    };
+    g.bench_function("rule_always_ptem_lt_fr_30k_samples_17_threats", |b| b.iter(|| black_box(sortie_checker::check_rule(&plan, &flight, &rule).margin)));
     g.finish();
 }
 

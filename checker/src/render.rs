@@ -268,6 +268,7 @@ pub fn render_junit(files: &[CheckedFile<'_>]) -> String {
 
 /// SARIF 2.1.0: one result per verdict that does not hold, located at the rule's line and
 /// column in the `.mission` file; binding windows and missed goals as related locations.
+/// (`SourceLoc`'s byte range is not written: SARIF's `charOffset` counts characters.)
 pub fn render_sarif(files: &[CheckedFile<'_>]) -> String {
     use serde_json::json;
     let mut codes: Vec<(&str, &str)> = files.iter().flat_map(|f| &f.report.verdicts).map(|v| (v.code.as_str(), v.kind.as_str())).collect();
@@ -281,7 +282,7 @@ pub fn render_sarif(files: &[CheckedFile<'_>]) -> String {
     for f in files {
         for v in f.report.failures() {
             let region = |l: Option<sortie_engine::plan::SourceLoc>| {
-                l.map_or_else(|| json!({"startLine": 1}), |l| json!({"startLine": l.line, "startColumn": l.column, "charOffset": l.start, "charLength": l.end.saturating_sub(l.start)}))
+                l.map_or_else(|| json!({"startLine": 1}), |l| json!({"startLine": l.line, "startColumn": l.column}))
             };
             let related: Vec<_> = v
                 .related

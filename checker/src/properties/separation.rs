@@ -137,10 +137,23 @@ fn reduce(steps: Vec<StepOut>, range_m: f64) -> PairwiseResult {
 
 /// Pairwise separation: the exact minimum distance over every step of every pair within range,
 /// and the first instant any pair is closer than `min_m`.
+///
+/// When no pair comes within `min_m`, the broad-phase range grows ×4 until some pair is seen, so
+/// the reported closest approach (and margin) is exact, not a lower bound.
 pub fn pairwise_separation(pos: Positions<'_>, min_m: f64) -> PairwiseResult {
+    let mut range = min_m.max(1.0);
+    loop {
+        let r = separation_pass(pos, min_m, range);
+        if r.worst.is_some() || pos.n < 2 || pos.times.is_empty() || range > 1e9 {
+            return r;
+        }
+        range *= 4.0;
+    }
+}
+
+fn separation_pass(pos: Positions<'_>, min_m: f64, range: f64) -> PairwiseResult {
     let n = pos.n;
     let steps = pos.times.len();
-    let range = min_m.max(0.0);
     let per_step = |k: usize, cells: &mut Vec<(i64, i64, u32)>| {
         let mut out = StepOut::default();
         let (k1, t0, t1) = if steps == 1 { (k, pos.times[k], pos.times[k]) } else { (k + 1, pos.times[k], pos.times[k + 1]) };

@@ -5,8 +5,8 @@
 //! rewrite the page) and of `sortie explain CODE`. Codes are stable: never renumber or reuse one;
 //! retire a code by keeping its variant and saying so in its doc.
 //!
-//! Ranges: `E00xx` syntax, `E01xx` names, `E02xx` units and dimensions, `E03xx` validation.
-//! Checker properties use their own range (`P0xxx`), outside this crate.
+//! Ranges: `E00xx` syntax, `E01xx` names, `E02xx` units and dimensions, `E03xx` validation,
+//! `W04xx` warnings (the file still compiles). Checker properties use their own range (`P0xxx`), outside this crate.
 
 macro_rules! codes {
     ($( $(#[doc = $doc:literal])* $variant:ident = $code:literal, $summary:literal; )*) => {
@@ -492,6 +492,28 @@ codes! {
     /// map { fr 0.025 /km^2  collision radius 250 m }
     /// ```
     CollisionRadius = "E0312", "collision-avoidance radius infeasible for fr";
+    /// ## What it does
+    /// Warns when a rule combines a temporal formula (`always`, `eventually`, `until`) with a
+    /// comparison that sits outside every temporal operator, e.g.
+    /// `always ptem(a) < fr and ptem(b) < fr`.
+    ///
+    /// ## Why is this bad?
+    /// Temporal operators bind tighter than `and`/`or`/`implies`, so that rule reads
+    /// `(always ptem(a) < fr) and ptem(b) < fr`: the second comparison is evaluated only at the
+    /// start of the flight. It almost never says what the author meant, and it passes silently.
+    ///
+    /// ## Example
+    /// ```text
+    /// rule clear: always ptem(alpha) < fr and ptem(bravo) < fr
+    /// ```
+    ///
+    /// ## Use instead
+    /// ```text
+    /// rule clear: always (ptem(alpha) < fr and ptem(bravo) < fr)
+    /// ```
+    /// or, if the start-only reading is meant, say so with an explicit window:
+    /// `always [0 s, 0 s] ptem(bravo) < fr`.
+    StartOnlyComparison = "W0401", "comparison evaluated only at the start of the flight";
 }
 
 impl std::fmt::Display for Code {
@@ -512,7 +534,7 @@ pub fn reference_markdown() -> String {
     out.push_str(
         "Every error the compiler reports has a stable code. `sortie explain CODE` prints the same \
          text. Ranges: `E00xx` syntax, `E01xx` names, `E02xx` units and dimensions, `E03xx` \
-         validation.\n\n",
+         validation; `W04xx` are warnings (the file still compiles).\n\n",
     );
     out.push_str("| code | summary |\n|---|---|\n");
     for c in Code::ALL {

@@ -369,12 +369,63 @@ pub(super) fn rule(
     names: &Names,
     r: &ast::Rule,
 ) -> Option<plan::Rule> {
+    lint_start_only(cx, &r.formula);
     let formula = formula(cx, frame, names, &r.formula)?;
     Some(plan::Rule {
         name: r.name.node.clone(),
         formula,
         loc: source_loc(cx, r.span),
     })
+}
+
+fn is_temporal(f: &ast::Formula) -> bool {
+    matches!(
+        f,
+        ast::Formula::Always { .. } | ast::Formula::Eventually { .. } | ast::Formula::Until { .. }
+    )
+}
+
+fn contains_temporal(f: &ast::Formula) -> bool {
+    use ast::Formula as F;
+    match f {
+        F::Compare { .. } => false,
+        F::Not(a, _) => contains_temporal(a),
+        F::And(a, b, _) | F::Or(a, b, _) | F::Implies(a, b, _) => {
+            contains_temporal(a) || contains_temporal(b)
+        }
+        F::Always { .. } | F::Eventually { .. } | F::Until { .. } => true,
+    }
+}
+
+/// W0401: outside every temporal operator, a comparison beside a temporal operand is evaluated
+/// only at the start of the flight, almost always a precedence slip
+/// (`always a < b and c < d` reads `(always a < b) and c < d`).
+fn lint_start_only(cx: &mut Cx<'_>, f: &ast::Formula) {
+    use ast::Formula as F;
+    match f {
+        F::And(a, b, _) | F::Or(a, b, _) | F::Implies(a, b, _) => {
+            for (this, other) in [(a, b), (b, a)] {
+                if is_temporal(other) && !contains_temporal(this) {
+                    cx.push(
+                        crate::diagnostic::Diagnostic::warning(
+                            Code::StartOnlyComparison,
+                            this.span().into(),
+                            "this comparison is evaluated only at the start of the flight",
+                        )
+                        .with_label(other.span().into(), "the temporal operator ends here")
+                        .with_hint(
+                            "temporal operators bind tighter than `and`/`or`/`implies`: \
+                             parenthesise the body, e.g. `always (a < b and c < d)`",
+                        ),
+                    );
+                }
+            }
+            lint_start_only(cx, a);
+            lint_start_only(cx, b);
+        }
+        F::Not(a, _) => lint_start_only(cx, a),
+        _ => {}
+    }
 }
 
 fn formula(

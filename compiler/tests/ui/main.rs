@@ -48,7 +48,7 @@ fn check(path: &Path) -> Result<String, String> {
     let compiled = sortie_compiler::compile(&src);
     let want = expectations(&src);
     if want.is_empty() {
-        return Err(format!("{name}: no `// error:` expectation"));
+        return Err(format!("{name}: no `// error:` or `// warning:` expectation"));
     }
     let mut problems = Vec::new();
     let mut matched = vec![false; want.len()];
@@ -78,8 +78,13 @@ fn check(path: &Path) -> Result<String, String> {
             ));
         }
     }
-    if compiled.plan.is_some() {
+    // A file that expects errors must not compile; one that expects only warnings must.
+    let expects_error = want.iter().any(|w| w.severity == "error");
+    if expects_error && compiled.plan.is_some() {
         problems.push("  the file compiled to a Plan".into());
+    }
+    if !expects_error && compiled.plan.is_none() {
+        problems.push("  the file expects only warnings but did not compile".into());
     }
     let rendered = sortie_compiler::render(&compiled.diagnostics, &name, &src);
     if problems.is_empty() {

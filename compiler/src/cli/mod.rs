@@ -77,6 +77,9 @@ pub fn dispatch(cli: Cli) -> ExitCode {
 
 /// The built-in demo mission (`specs/demo.mission`), compiled into the binary.
 pub const DEMO_SOURCE: &str = include_str!("../../../specs/demo.mission");
+/// Where the demo's `check golden` paths are resolved: the `specs/` directory of the checkout
+/// this binary was built from.
+pub const DEMO_GOLDEN_DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../specs");
 /// The file name diagnostics quote for the demo.
 pub const DEMO_NAME: &str = "specs/demo.mission";
 
@@ -95,12 +98,31 @@ pub fn default_job() -> ExitCode {
         Ok(f) => f,
         Err(exit) => return exit.into(),
     };
-    let report = sortie_checker::check_flight(&plan, &flight, &sortie_checker::CheckOptions::default());
+    // The demo's golden file lives in the checkout the binary was built from; a binary run
+    // elsewhere has none, and then skips (and says it skips) the golden comparison.
+    let golden_dir = std::path::Path::new(DEMO_GOLDEN_DIR);
+    let mut plan = plan;
+    let mut skipped = Vec::new();
+    plan.checks.retain(|c| match &c.kind {
+        sortie_engine::plan::CheckKind::Golden { path, .. } if !golden_dir.join(path).exists() => {
+            skipped.push(path.clone());
+            false
+        }
+        _ => true,
+    });
+    let opts = sortie_checker::CheckOptions {
+        golden_dir: golden_dir.to_path_buf(),
+        ..sortie_checker::CheckOptions::default()
+    };
+    let report = sortie_checker::check_flight(&plan, &flight, &opts);
     let files = [sortie_checker::CheckedFile::from_source(DEMO_NAME, DEMO_SOURCE.as_bytes(), &report)];
     let mut out = format!("{}\n\n", crate::summary(&plan));
     out.push_str(&run::summary_text(&flight));
     out.push('\n');
     out.push_str(&sortie_checker::render_text(&files));
+    for path in &skipped {
+        out.push_str(&format!("note: golden comparison skipped: {path} is not next to this binary's checkout\n"));
+    }
     out.push_str("\nNext: `sortie check FILE --format markdown` for a report to share, `sortie run FILE --out DIR`\nfor the trajectories, `sortie --help` for everything else.\n");
     let verdict = if report.all_hold() { Exit::Ok } else { Exit::Violation };
     verdict.max(print_stdout(&out)).into()

@@ -5,19 +5,23 @@
 //! ([`vehicle`], Eq. 4.1–4.10), targets ([`target`]), per-entity reproducible noise ([`noise`]),
 //! target estimation and fusion ([`estimation`], Ch. 5), guidance strategies behind the
 //! [`Strategy`] trait (TPS, SCH, SIM of Ch. 4 in [`tps`]; Ch. 6 point search in
-//! [`point_search`]; Ch. 7 gradient search in [`gradient`], cones in [`angle`]), and the deterministic multi-rate loop
+//! [`point_search`]; Ch. 7 gradient search in [`gradient`], cones in [`angle`]; Ch. 9
+//! virtual-target tracking and the rendezvous team in [`virtual_target`], the team hook in
+//! [`team`]), and the deterministic multi-rate loop
 //! ([`sim`]) whose entry point is [`fly`], producing a [`Flight`].
 //!
 //! What it deliberately is not: it never parses text and never sees spans or units (everything is
 //! SI, densities per m² inside, per km² in recorded samples and exposures); it does not judge
 //! rules (the checker reads the [`Flight`]); it does not fly strategies it does not implement:
-//! virtual target, stand-off, CMOMMT and team behaviours return
+//! stand-off, CMOMMT and team behaviours other than rendezvous return
 //! [`EngineError::Unsupported`]/[`EngineError::UnsupportedTeam`], never a substitute.
 //!
 //! Tests: unit tests next to the code; property tests, determinism, the Ch. 4 reference case
 //! (`tests/ch4.rs`, scenario in `tests/CH4_SCENARIO.md`) and the Ch. 5 estimation claims
 //! (`tests/estimation.rs`), the Ch. 6/7 strategies on the Ch. 7 case-1 scenario
-//! (`tests/point_search.rs`, `tests/gradient.rs`, fixtures in `tests/ch7/`) under `engine/tests/`. Property tests run longer with
+//! (`tests/point_search.rs`, `tests/gradient.rs`, fixtures in `tests/ch7/`), Ch. 9 virtual
+//! targets and the §2.6 rendezvous (`tests/virtual_target.rs`, `tests/rendezvous.rs`, fixtures in
+//! `tests/ch9/`) under `engine/tests/`. Property tests run longer with
 //! `PROPTEST_CASES=10000 cargo test -p sortie-engine`. Benchmarks: `cargo bench -p sortie-engine`.
 //!
 //! ## Resolutions of ambiguities (as ALGORITHMS.md §3 does)
@@ -96,6 +100,48 @@
 //!   - Case 7 follows the text (nearest HC edge to the target heading), Eq. 6.18 for the 180°
 //!     tie (Z-8 h). Every speed is clipped into [Vmin, Vmax] and the update's acceleration range.
 //!   - No estimate yet: case 1 if high risk, else the remaining heading nearest the current one.
+//! - **Virtual-target tracking** ([`virtual_target`], §1.7, [Z] §9.1):
+//!   - The VT leaves the UAV's *initial* position at t = 0 at `cruise_mps` on the straight line,
+//!     ψ_VT = atan2(y_g − y_0, x_g − x_0), and stops at the goal ([resolution] of §1.7).
+//!   - The Ch. 7 tracker ([`GradientTracker`], Eq. 7.1–7.31) pursues the VT's true state (no
+//!     estimator; the vehicle's `estimator` is ignored): LOS (7.2–7.3) at r_VT(k), D_p (7.5) at
+//!     the exact r_VT(k+1) (so it stops at the goal too), V̂_t = the VT speed, 0 once stopped
+//!     (HDC opens to 180°, §7.1.5). r_p is the block's `proximity`.
+//!   - Recorded: the VT position in the target-estimate columns (via
+//!     [`Strategy::virtual_target`]); decisions carry vt_x_m, vt_y_m, vt_heading_deg,
+//!     vt_speed_mps, vt_arrived before the tracker's factors; `time_in_proximity_s` is the time
+//!     inside r_p of the VT.
+//!   - `finished()`: after the VT has reached the goal, the first dynamics step with the UAV
+//!     within r_p of the goal; the vehicle then stops being flown.
+//! - **Rendezvous** ([`virtual_target::RendezvousTeam`], §1.7, [Z] §9.2, Z-15):
+//!   - The loop's one team hook is [`TeamBehaviour`] ([`team::build`]): a team builds its
+//!     members' strategies with its context and is asked after every dynamics step whether its
+//!     task is done. Members must fly `virtual-target` (otherwise `UnsupportedTeam`); a vehicle
+//!     in two flyable teams is an invalid plan. Other team kinds stay refused.
+//!   - Each member's VT is re-planned at t = k·T_u < T_rv (first at t = 0) from the UAV's current
+//!     position: ψ_VT = atan2(y_g − y, x_g − x), V_VT = |r_g − r|/(T_rv − t), clipped at Vmax.
+//!     The member's own cruise speed is unused; its r_p and gains are used. No re-plan at or
+//!     after T_rv.
+//!   - Below Vmin (Z-15: (8.5, 13) km needs 12.5 m/s < 20 m/s; (−9, −5) km needs 19.65 m/s):
+//!     [`BelowVmin::Detour`] (default) — the VT flies at Vmin over two straight legs of total
+//!     length Vmin·(T_rv − t), corner on the perpendicular bisector of r–r_g (isosceles), on the
+//!     side where f (this member's map at t) is lower, left on a tie; so it still reaches the
+//!     point at T_rv at a speed the UAV can fly. [`BelowVmin::Loiter`] (the straight line at
+//!     V_VT < Vmin) was measured and rejected: loitering about the VT needs r_p above the
+//!     minimum turn radius Vmin/turn rate = 115 m, so with r_p ≤ 100 m the UAV weaves hundreds of
+//!     metres from it (r1 346.8 m / 228.8 m from the point at T_rv for r_p = 100 / 50 m).
+//!     Decisions record vt_replanned, vt_required_mps and vt_speed_clip (none, vmax,
+//!     below-vmin, below-vmin-detour).
+//!   - Arrival: at the first dynamics step with t ≥ T_rv the team measures every member's
+//!     distance to the point; if all are within the rendezvous proximity, every member ends
+//!     there (summary `finished`, final sample "finished"); otherwise they fly on about the
+//!     point (their VTs sit at it) and are not finished.
+//!   - Collision avoidance is the loop's existing §8.1.4 terms (`map.collision`), nothing
+//!     rendezvous-specific. Measured: with r_ca = 10 m (σ ≈ 2.4 m) they are practically
+//!     invisible to the tracker (Factor 1 looks ≈ 180 m ahead; ∇f vanishes beyond ≈ 15 m).
+//!   - The tracker's State-4 equilibrium behind a VT it can match is the rear rim of D_p
+//!     (K_e e/Ts ≈ 0.01 m/s), so members arrive ≈ r_p from the point: r_p must be well below
+//!     the rendezvous proximity.
 
 pub use sortie_plan as plan;
 
@@ -109,9 +155,11 @@ pub mod ptem;
 pub mod sim;
 pub mod strategy;
 pub mod target;
+pub mod team;
 pub mod tps;
 pub mod trajectory;
 pub mod vehicle;
+pub mod virtual_target;
 pub mod zones;
 
 pub use angle::{AngleInterval, AngleSet};
@@ -123,4 +171,6 @@ pub use ptem::{DiskMinimum, LocalSubset, MinimumKind, Ptem, Snapshot};
 pub use sim::{FlyOptions, fly, fly_with};
 pub use strategy::{Context, Strategy, Update};
 pub use trajectory::{Decision, EntityKind, Flight, Region, Sample, Trajectory, VehicleSummary};
+pub use team::TeamBehaviour;
 pub use vehicle::{Command, State};
+pub use virtual_target::{BelowVmin, RendezvousPlan, RendezvousTeam, VirtualTargetPath, VirtualTargetStrategy, detour_corner, required_speed};

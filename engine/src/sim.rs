@@ -19,6 +19,7 @@ use crate::noise::Noise;
 use crate::plan::{self, Estimator, MeanLaw, Plan};
 use crate::ptem::Ptem;
 use crate::strategy::{self, Context, Strategy};
+use crate::team;
 use crate::target::TargetSim;
 use crate::trajectory::{Decision, EntityKind, Flight, Sample, Trajectory, VehicleSummary};
 use crate::vehicle::{self, Command, Limits, State};
@@ -53,6 +54,29 @@ struct VehicleRun<'a> {
     end_time: Option<f64>,
 }
 
+/// End a vehicle's flight at `t` with a final sample in state "finished".
+fn finish(r: &mut VehicleRun<'_>, base: &Ptem, t: f64) {
+    r.end_time = Some(t);
+    let p = r.state.p;
+    let f = base.value(p, t);
+    let pursued = r.estimate.or_else(|| r.strategy.virtual_target(t));
+    r.traj.samples.push(Sample {
+        t_s: t,
+        x_m: p[0],
+        y_m: p[1],
+        z_m: r.spec.start.alt_m,
+        heading_rad: r.state.heading,
+        speed_mps: r.state.speed,
+        heading_cmd_rad: Some(r.cmd.heading),
+        speed_cmd_mps: Some(r.cmd.speed),
+        ptem_per_km2: plan::per_m2_to_per_km2(f),
+        region: base.classify(f),
+        state: Some("finished".into()),
+        target_est_x_m: pursued.map(|e| e.p[0]),
+        target_est_y_m: pursued.map(|e| e.p[1]),
+    });
+}
+
 fn invalid(message: impl Into<String>) -> EngineError {
     EngineError::InvalidPlan { message: message.into() }
 }
@@ -72,15 +96,8 @@ pub fn fly_with(plan: &Plan, options: &FlyOptions) -> Result<Flight, EngineError
         return Err(invalid(format!("dynamics step {h} s does not divide the guidance step {} s", plan.step_s)));
     }
     let te_ticks = ((plan.estimation_period_s / h).round() as u64).max(1);
-    if let Some(team) = plan.teams.first() {
-        let kind = match team.kind {
-            plan::TeamKind::CoopTracking(_) => "coop-tracking",
-            plan::TeamKind::Rendezvous(_) => "rendezvous",
-            plan::TeamKind::StandoffGroup(_) => "standoff-group",
-            plan::TeamKind::Observation(_) => "observation",
-        };
-        return Err(EngineError::UnsupportedTeam { team: team.name.clone(), kind: kind.into() });
-    }
+    // Teams: the one hook (see [`crate::team`]); kinds not flyable yet are refused there.
+    let mut teams = team::build(plan)?;
     let base = Ptem::new(&plan.map);
     let collision_sigma = plan
         .map
@@ -96,7 +113,15 @@ pub fn fly_with(plan: &Plan, options: &FlyOptions) -> Result<Flight, EngineError
 
     let mut runs: Vec<VehicleRun> = Vec::with_capacity(plan.vehicles.len());
     for v in &plan.vehicles {
-        let strategy = strategy::build(v)?;
+        let mut of_team = teams.iter().filter_map(|tm| tm.member_strategy(v).map(|s| (tm.name(), s)));
+        let strategy = match (of_team.next(), of_team.next()) {
+            (Some(_), Some((second, _))) => {
+                return Err(invalid(format!("vehicle `{}` is a member of more than one flyable team (also `{second}`)", v.name)));
+            }
+            (Some((_, s)), None) => s?,
+            (None, _) => strategy::build(v)?,
+        };
+        drop(of_team);
         let target_index = match strategy.tracked_target() {
             Some(name) => Some(
                 plan.targets.iter().position(|t| t.name == name).ok_or_else(|| invalid(format!("unknown target `{name}`")))?,
@@ -210,6 +235,7 @@ pub fn fly_with(plan: &Plan, options: &FlyOptions) -> Result<Flight, EngineError
                     });
                 }
                 let f = base.value(r.state.p, t);
+                let pursued = r.estimate.or_else(|| r.strategy.virtual_target(t));
                 r.traj.samples.push(Sample {
                     t_s: t,
                     x_m: r.state.p[0],
@@ -222,8 +248,8 @@ pub fn fly_with(plan: &Plan, options: &FlyOptions) -> Result<Flight, EngineError
                     ptem_per_km2: plan::per_m2_to_per_km2(f),
                     region: base.classify(f),
                     state: r.last_state.clone(),
-                    target_est_x_m: r.estimate.map(|e| e.p[0]),
-                    target_est_y_m: r.estimate.map(|e| e.p[1]),
+                    target_est_x_m: pursued.map(|e| e.p[0]),
+                    target_est_y_m: pursued.map(|e| e.p[1]),
                 });
             }
             for (ts, tr) in targets.iter().zip(target_trajs.iter_mut()) {
@@ -265,31 +291,33 @@ pub fn fly_with(plan: &Plan, options: &FlyOptions) -> Result<Flight, EngineError
             let f1 = plan::per_m2_to_per_km2(base.value(p1, t1));
             r.exposure += 0.5 * (f0 + f1) * h;
             r.length += (p1[0] - p0[0]).hypot(p1[1] - p0[1]);
-            if let (Some(ti), Some(rp)) = (r.target_index, r.strategy.proximity_m()) {
-                let q = targets[ti].state.p;
-                if (p1[0] - q[0]).hypot(p1[1] - q[1]) <= rp {
+            if let Some(rp) = r.strategy.proximity_m() {
+                let q = match r.target_index {
+                    Some(ti) => Some(targets[ti].state.p),
+                    None => r.strategy.virtual_target(t1).map(|e| e.p),
+                };
+                if let Some(q) = q
+                    && (p1[0] - q[0]).hypot(p1[1] - q[1]) <= rp
+                {
                     r.in_proximity += h;
                 }
             }
             r.strategy.observe(t1, p1);
             if r.strategy.finished() {
-                r.end_time = Some(t1);
-                let f = base.value(p1, t1);
-                r.traj.samples.push(Sample {
-                    t_s: t1,
-                    x_m: p1[0],
-                    y_m: p1[1],
-                    z_m: r.spec.start.alt_m,
-                    heading_rad: r.state.heading,
-                    speed_mps: r.state.speed,
-                    heading_cmd_rad: Some(r.cmd.heading),
-                    speed_cmd_mps: Some(r.cmd.speed),
-                    ptem_per_km2: plan::per_m2_to_per_km2(f),
-                    region: base.classify(f),
-                    state: Some("finished".into()),
-                    target_est_x_m: r.estimate.map(|e| e.p[0]),
-                    target_est_y_m: r.estimate.map(|e| e.p[1]),
-                });
+                finish(r, &base, t1);
+            }
+        }
+        // Team hooks: a team whose task is done ends its members.
+        if !teams.is_empty() {
+            let positions: Vec<[f64; 2]> = runs.iter().map(|r| r.state.p).collect();
+            for tm in teams.iter_mut() {
+                if tm.finished(t1, &positions) {
+                    for &i in tm.members() {
+                        if runs[i].end_time.is_none() {
+                            finish(&mut runs[i], &base, t1);
+                        }
+                    }
+                }
             }
         }
         // Measurements at estimation ticks, and link deliveries.

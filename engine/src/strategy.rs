@@ -15,6 +15,7 @@ use crate::point_search::PointSearchStrategy;
 use crate::ptem::Ptem;
 use crate::tps::{Mode, WaypointStrategy};
 use crate::vehicle::{Command, State};
+use crate::virtual_target::VirtualTargetStrategy;
 
 /// What a strategy may read at a guidance update.
 #[derive(Debug, Clone, Copy)]
@@ -65,9 +66,16 @@ pub trait Strategy: std::fmt::Debug + Send {
     fn proximity_m(&self) -> Option<f64> {
         None
     }
+    /// The virtual target this strategy pursues at `t`, where it makes up its own (Ch. 9): the
+    /// loop records it in the target-estimate columns and times the proximity disk around it.
+    fn virtual_target(&self, t: f64) -> Option<TargetEstimate> {
+        let _ = t;
+        None
+    }
 }
 
-/// Build the strategy a vehicle flies; strategies not flyable yet are refused, never
+/// Build the strategy a vehicle flies alone (team members are built by their team, see
+/// [`crate::team`]); strategies not flyable yet are refused, never
 /// substituted.
 pub fn build(v: &plan::Vehicle) -> Result<Box<dyn Strategy>, EngineError> {
     let unsupported = || EngineError::Unsupported { vehicle: v.name.clone(), strategy: v.guidance.strategy_name().to_string() };
@@ -77,8 +85,8 @@ pub fn build(v: &plan::Vehicle) -> Result<Box<dyn Strategy>, EngineError> {
         Guidance::Sim(w) => Ok(Box::new(WaypointStrategy::new(Mode::Sim, w)?)),
         Guidance::PointSearch(p) => Ok(Box::new(PointSearchStrategy::new(p))),
         Guidance::Gradient(g) => Ok(Box::new(GradientSearch::new(g))),
-        Guidance::VirtualTarget(_)
-        | Guidance::Standoff(_)
+        Guidance::VirtualTarget(vt) => Ok(Box::new(VirtualTargetStrategy::new(v.start.at_m, vt))),
+        Guidance::Standoff(_)
         | Guidance::Cmommt(_) => Err(unsupported()),
     }
 }

@@ -1,0 +1,48 @@
+//! Team behaviours: the loop's one hook for teams.
+//!
+//! A [`TeamBehaviour`] may build its members' strategies with the team's context (a rendezvous
+//! member's virtual target is re-planned for the team's point and time) and is consulted after
+//! every dynamics step; when it reports its task done, the loop ends every member as finished.
+//! [`build`] turns the Plan's teams into behaviours and refuses the kinds not flyable yet
+//! (coop-tracking, standoff-group, observation) with [`EngineError::UnsupportedTeam`].
+
+use crate::error::EngineError;
+use crate::plan::{self, Plan, TeamKind, Vec2};
+use crate::strategy::Strategy;
+use crate::virtual_target::RendezvousTeam;
+
+/// What the loop asks of a team.
+pub trait TeamBehaviour: std::fmt::Debug + Send {
+    fn name(&self) -> &str;
+    /// Indices into `plan.vehicles` of the members.
+    fn members(&self) -> &[usize];
+    /// The strategy vehicle `v` flies as a member (`None`: not a member, build it alone).
+    fn member_strategy(&self, v: &plan::Vehicle) -> Option<Result<Box<dyn Strategy>, EngineError>>;
+    /// After the dynamics step to `t`, with every vehicle's position (Plan order): `true` ends
+    /// every member at `t` as finished.
+    fn finished(&mut self, t: f64, positions: &[Vec2]) -> bool;
+}
+
+/// The stable name of a team kind, as written in specs.
+pub fn kind_name(kind: &TeamKind) -> &'static str {
+    match kind {
+        TeamKind::CoopTracking(_) => "coop-tracking",
+        TeamKind::Rendezvous(_) => "rendezvous",
+        TeamKind::StandoffGroup(_) => "standoff-group",
+        TeamKind::Observation(_) => "observation",
+    }
+}
+
+/// The Plan's teams as behaviours; kinds not flyable yet are refused, never substituted.
+pub fn build(plan: &Plan) -> Result<Vec<Box<dyn TeamBehaviour>>, EngineError> {
+    let mut teams: Vec<Box<dyn TeamBehaviour>> = Vec::with_capacity(plan.teams.len());
+    for team in &plan.teams {
+        match &team.kind {
+            TeamKind::Rendezvous(rv) => teams.push(Box::new(RendezvousTeam::new(plan, team, rv)?)),
+            other => {
+                return Err(EngineError::UnsupportedTeam { team: team.name.clone(), kind: kind_name(other).into() });
+            }
+        }
+    }
+    Ok(teams)
+}

@@ -1,0 +1,386 @@
+//! Ch. 9 virtual-target tracking ([Z] §9.1–9.2, ALGORITHMS.md §1.7) and the rendezvous team.
+//!
+//! **Trajectory planning (§9.1).** A virtual target (VT, [`VirtualTargetPath`]) leaves the
+//! UAV's initial position at `t = 0` and moves at the cruise speed on the straight line to the
+//! goal, heading ψ_VT = atan2(y_g − y_0, x_g − x_0) (the §0 atan2 convention); it stops at the
+//! goal ([resolution] of §1.7). The Ch. 7 tracker ([`GradientTracker`], §1.5) pursues it with the
+//! VT's *true* state — no estimator: ψ_LOS and ψ̇_LOS (7.2–7.3) point at r_VT(k), the disk D_p
+//! (7.5) is centred on the exact r_VT(k+1) (which accounts for the stop), V̂_t is the VT's speed
+//! (0 once it has stopped, so the HDC schedule of §7.1.5 opens V_HDC to 180° and 7.28 slows the
+//! UAV). [`VirtualTargetStrategy::finished`]: the UAV is inside r_p of the *goal* after the VT
+//! has arrived there.
+//!
+//! **Rendezvous (§9.2).** Every member flies the same strategy built with the team's
+//! [`RendezvousPlan`]: at t = 0 and every T_u the VT is re-planned from the UAV's current
+//! position, ψ_VT = atan2(y_g − y, x_g − x), V_VT = |r_g − r| / (T_rv − t) ([`required_speed`],
+//! §1.7 [resolution]), clipped above at Vmax. Below Vmin the speed is *kept* (the VT must still
+//! reach the goal at T_rv): the UAV, which cannot fly that slowly, loiters about the VT — the
+//! HDC schedule widens V_HDC as V_VT falls towards V_thres1 and States 4/8 turn it along C_p
+//! (Z-15). No re-plan at or after T_rv (the last plan has the VT at the goal). The cruise speed
+//! of the vehicle's own `virtual-target` block is not used by a member. [`RendezvousTeam`] is
+//! the loop's team hook: at the first dynamics step with t ≥ T_rv it ends every member when all
+//! are within the rendezvous proximity of the point (their summaries then say `finished`);
+//! otherwise they fly on (loitering at the goal) and are not finished.
+//!
+//! Collision avoidance between members is the loop's (§8.1.4: each vehicle's PTEM copy carries a
+//! Gaussian per other vehicle when the map has `collision`), seen by the tracker like any term.
+
+use crate::error::EngineError;
+use crate::estimation::TargetEstimate;
+use crate::gradient::{GradientTracker, TrackInput};
+use crate::plan::{self, Vec2};
+use crate::ptem::Ptem;
+use crate::strategy::{Context, Strategy, Update};
+use crate::team::TeamBehaviour;
+
+/// A straight-line virtual target: leaves `origin` at `t0` at `speed` towards `goal` and stops
+/// there; optionally by way of one corner `via` (the rendezvous detour, see [`detour_corner`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VirtualTargetPath {
+    pub origin: Vec2,
+    /// The corner of a two-leg detour, if any.
+    pub via: Option<Vec2>,
+    pub goal: Vec2,
+    pub t0: f64,
+    pub speed: f64,
+    /// Total length of the legs.
+    pub length: f64,
+}
+
+fn dist(a: Vec2, b: Vec2) -> f64 {
+    (b[0] - a[0]).hypot(b[1] - a[1])
+}
+
+/// atan2(y_b − y_a, x_b − x_a); 0 when a = b.
+fn bearing(a: Vec2, b: Vec2) -> f64 {
+    if a == b { 0.0 } else { libm::atan2(b[1] - a[1], b[0] - a[0]) }
+}
+
+impl VirtualTargetPath {
+    /// The straight line of §1.7: ψ_VT = atan2(y_g − y_0, x_g − x_0).
+    pub fn new(origin: Vec2, goal: Vec2, t0: f64, speed: f64) -> VirtualTargetPath {
+        VirtualTargetPath { origin, via: None, goal, t0, speed: speed.max(0.0), length: dist(origin, goal) }
+    }
+
+    /// Two straight legs, `origin` → `via` → `goal`.
+    pub fn with_corner(origin: Vec2, via: Vec2, goal: Vec2, t0: f64, speed: f64) -> VirtualTargetPath {
+        VirtualTargetPath { origin, via: Some(via), goal, t0, speed: speed.max(0.0), length: dist(origin, via) + dist(via, goal) }
+    }
+
+    /// Distance travelled along the path by `t`: min(V (t − t0), L), never negative.
+    pub fn travelled(&self, t: f64) -> f64 {
+        (self.speed * (t - self.t0).max(0.0)).min(self.length)
+    }
+
+    /// (start of the leg, end of the leg, distance into it) at arc length `s`.
+    fn leg(&self, s: f64) -> (Vec2, Vec2, f64) {
+        match self.via {
+            Some(c) if s < dist(self.origin, c) => (self.origin, c, s),
+            Some(c) => (c, self.goal, s - dist(self.origin, c)),
+            None => (self.origin, self.goal, s),
+        }
+    }
+
+    /// r_VT(t).
+    pub fn position(&self, t: f64) -> Vec2 {
+        let s = self.travelled(t);
+        if s >= self.length {
+            return self.goal;
+        }
+        let (a, b, u) = self.leg(s);
+        let (sn, cs) = libm::sincos(bearing(a, b));
+        [a[0] + u * cs, a[1] + u * sn]
+    }
+
+    /// ψ_VT(t): the bearing of the current leg (of the last leg once arrived).
+    pub fn heading(&self, t: f64) -> f64 {
+        let (a, b, _) = self.leg(self.travelled(t));
+        bearing(a, b)
+    }
+
+    /// When the VT reaches the goal (∞ if it never moves and is not there).
+    pub fn arrival_s(&self) -> f64 {
+        if self.length == 0.0 {
+            self.t0
+        } else if self.speed > 0.0 {
+            self.t0 + self.length / self.speed
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    pub fn arrived(&self, t: f64) -> bool {
+        self.travelled(t) >= self.length
+    }
+
+    /// The VT's true speed at `t`: `speed` while moving, 0 once at the goal.
+    pub fn speed_at(&self, t: f64) -> f64 {
+        if self.arrived(t) { 0.0 } else { self.speed }
+    }
+
+    /// The true state at `t`, as a target estimate (recorded in the target-estimate columns).
+    pub fn state(&self, t: f64) -> TargetEstimate {
+        TargetEstimate { t_s: t, p: self.position(t), heading: self.heading(t), speed: self.speed_at(t) }
+    }
+
+    /// What the Ch. 7 tracker pursues: LOS to r_VT(k), disk D_p of radius `r_p` at the exact
+    /// r_VT(k+1) = r_VT(t + Ts), the VT's heading and speed.
+    pub fn track_input(&self, t: f64, ts: f64, r_p: f64) -> TrackInput {
+        TrackInput {
+            centre: self.position(t + ts),
+            radius: r_p,
+            los_point: self.position(t),
+            heading: self.heading(t),
+            speed: self.speed_at(t),
+        }
+    }
+}
+
+/// The corners of the two-leg detour of total length `l` from `p` to `g` (the isosceles
+/// triangle over p–g: apex on the perpendicular bisector at height √((l/2)² − (d/2)²)), left
+/// (counter-clockwise of p → g) first. `None` if l ≤ d.
+pub fn detour_corner(p: Vec2, g: Vec2, l: f64) -> Option<[Vec2; 2]> {
+    let d = dist(p, g);
+    if !(l > d) || d == 0.0 {
+        return None;
+    }
+    let h = ((0.5 * l).powi(2) - (0.5 * d).powi(2)).sqrt();
+    let m = [0.5 * (p[0] + g[0]), 0.5 * (p[1] + g[1])];
+    let n = [-(g[1] - p[1]) / d, (g[0] - p[0]) / d];
+    Some([[m[0] + h * n[0], m[1] + h * n[1]], [m[0] - h * n[0], m[1] - h * n[1]]])
+}
+
+/// V_VT = |r_g − r| / (T_rv − t) (§1.7 [resolution]); `None` at or after T_rv.
+pub fn required_speed(p: Vec2, goal: Vec2, t: f64, t_rv: f64) -> Option<f64> {
+    let left = t_rv - t;
+    (left > 0.0).then(|| (goal[0] - p[0]).hypot(goal[1] - p[1]) / left)
+}
+
+/// The team context a rendezvous member's strategy is built with.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RendezvousPlan {
+    pub at_m: Vec2,
+    /// T_rv.
+    pub time_s: f64,
+    /// T_u.
+    pub replan_s: f64,
+    /// Vmax of the member: V_VT is clipped to it.
+    pub speed_max_mps: f64,
+    /// Vmin of the member.
+    pub speed_min_mps: f64,
+    /// What a V_VT below Vmin does.
+    pub below_vmin: BelowVmin,
+}
+
+/// What a rendezvous member's VT does when the required speed is below Vmin (Z-15).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum BelowVmin {
+    /// Keep the straight line at V_VT < Vmin; the UAV loiters about the VT.
+    Loiter,
+    /// Fly two straight legs of total length Vmin·(T_rv − t) at Vmin, corner on the side of the
+    /// line with the lower f (left on a tie), so the UAV can follow at a speed it can fly.
+    #[default]
+    Detour,
+}
+
+/// The Ch. 9 strategy: the Ch. 7 tracker pursuing a straight-line virtual target, alone
+/// (trajectory planning) or re-planned for a rendezvous.
+#[derive(Debug, Clone)]
+pub struct VirtualTargetStrategy {
+    goal: Vec2,
+    proximity_m: f64,
+    tracker: GradientTracker,
+    path: VirtualTargetPath,
+    rendezvous: Option<RendezvousPlan>,
+    /// Index of the next re-plan (at k·T_u).
+    next_replan: u64,
+    finished: bool,
+}
+
+impl VirtualTargetStrategy {
+    /// Trajectory planning: the VT leaves `start` at t = 0 at the cruise speed.
+    pub fn new(start: Vec2, vt: &plan::VirtualTarget) -> VirtualTargetStrategy {
+        VirtualTargetStrategy {
+            goal: vt.goal_m,
+            proximity_m: vt.proximity_m,
+            tracker: GradientTracker::new(vt.tracker.clone()),
+            path: VirtualTargetPath::new(start, vt.goal_m, 0.0, vt.cruise_mps),
+            rendezvous: None,
+            next_replan: 0,
+            finished: false,
+        }
+    }
+
+    /// A rendezvous member: the goal is the rendezvous point, the VT is planned at t = 0 and
+    /// every T_u by [`required_speed`]; the tracker gains and r_p are the vehicle's own.
+    pub fn rendezvous(start: Vec2, vt: &plan::VirtualTarget, rv: RendezvousPlan) -> VirtualTargetStrategy {
+        let mut s = VirtualTargetStrategy::new(start, vt);
+        s.goal = rv.at_m;
+        s.rendezvous = Some(rv);
+        s.replan(start, 0.0, None); // re-done at the first update, with the map
+        s.next_replan = 0;
+        s
+    }
+
+    pub fn path(&self) -> &VirtualTargetPath {
+        &self.path
+    }
+
+    pub fn tracker(&self) -> &GradientTracker {
+        &self.tracker
+    }
+
+    /// Re-plan from `p` at `t` (rendezvous only); returns (V_required, V_VT).
+    fn replan(&mut self, p: Vec2, t: f64, ptem: Option<&Ptem>) -> Option<(f64, f64)> {
+        let rv = self.rendezvous?;
+        let v_req = required_speed(p, rv.at_m, t, rv.time_s)?;
+        let v = v_req.min(rv.speed_max_mps);
+        self.path = VirtualTargetPath::new(p, rv.at_m, t, v);
+        if v < rv.speed_min_mps
+            && rv.below_vmin == BelowVmin::Detour
+            && let Some([left, right]) = detour_corner(p, rv.at_m, rv.speed_min_mps * (rv.time_s - t))
+        {
+            let f = |c: Vec2| ptem.map_or(0.0, |m| m.value(c, t));
+            let via = if f(right) < f(left) { right } else { left };
+            self.path = VirtualTargetPath::with_corner(p, via, rv.at_m, t, rv.speed_min_mps);
+            return Some((v_req, rv.speed_min_mps));
+        }
+        Some((v_req, v))
+    }
+}
+
+impl Strategy for VirtualTargetStrategy {
+    fn name(&self) -> &'static str {
+        "virtual-target"
+    }
+
+    fn update(&mut self, ctx: &Context<'_>) -> Update {
+        let mut extra: Vec<(String, String)> = Vec::new();
+        if let Some(rv) = self.rendezvous {
+            let due = self.next_replan as f64 * rv.replan_s;
+            if ctx.t >= due - 1e-9 * due.max(1.0) {
+                self.next_replan = (ctx.t / rv.replan_s + 1e-9).floor() as u64 + 1;
+                if let Some((v_req, _)) = self.replan(ctx.state.p, ctx.t, Some(ctx.ptem)) {
+                    extra.push(("vt_replanned".into(), "yes".into()));
+                    extra.push(("vt_required_mps".into(), format!("{v_req:.6}")));
+                    let clip = if v_req > rv.speed_max_mps {
+                        "vmax"
+                    } else if v_req < rv.speed_min_mps {
+                        if self.path.via.is_some() { "below-vmin-detour" } else { "below-vmin" }
+                    } else {
+                        "none"
+                    };
+                    extra.push(("vt_speed_clip".into(), clip.into()));
+                }
+            }
+        }
+        let input = self.path.track_input(ctx.t, ctx.ts, self.proximity_m);
+        let a = self.tracker.analyse(ctx, Some(&input));
+        let mut up = a.to_update();
+        let vt = self.path.state(ctx.t);
+        let mut f = vec![
+            ("vt_x_m".to_string(), format!("{:.3}", vt.p[0])),
+            ("vt_y_m".to_string(), format!("{:.3}", vt.p[1])),
+            ("vt_heading_deg".to_string(), format!("{:.4}", vt.heading.to_degrees())),
+            ("vt_speed_mps".to_string(), format!("{:.6}", vt.speed)),
+            ("vt_arrived".to_string(), if self.path.arrived(ctx.t) { "yes".into() } else { "no".into() }),
+        ];
+        f.extend(extra);
+        f.extend(up.factors);
+        up.factors = f;
+        up
+    }
+
+    fn observe(&mut self, t: f64, p: [f64; 2]) {
+        if self.rendezvous.is_none()
+            && self.path.arrived(t)
+            && (p[0] - self.goal[0]).hypot(p[1] - self.goal[1]) <= self.proximity_m
+        {
+            self.finished = true;
+        }
+    }
+
+    fn finished(&self) -> bool {
+        self.finished
+    }
+
+    fn proximity_m(&self) -> Option<f64> {
+        Some(self.proximity_m)
+    }
+
+    fn virtual_target(&self, t: f64) -> Option<TargetEstimate> {
+        Some(self.path.state(t))
+    }
+}
+
+/// The Ch. 9 rendezvous team (see the module docs).
+#[derive(Debug, Clone)]
+pub struct RendezvousTeam {
+    name: String,
+    members: Vec<usize>,
+    names: Vec<String>,
+    rv: plan::Rendezvous,
+    checked: bool,
+    /// Each member's distance to the point at the first step with t ≥ T_rv.
+    pub arrival_distances_m: Vec<f64>,
+}
+
+impl RendezvousTeam {
+    pub fn new(plan: &plan::Plan, team: &plan::Team, rv: &plan::Rendezvous) -> Result<RendezvousTeam, EngineError> {
+        let mut members = Vec::with_capacity(team.members.len());
+        for m in &team.members {
+            let i = plan.vehicles.iter().position(|v| &v.name == m).ok_or_else(|| EngineError::InvalidPlan {
+                message: format!("team `{}`: unknown member `{m}`", team.name),
+            })?;
+            if !matches!(plan.vehicles[i].guidance, plan::Guidance::VirtualTarget(_)) {
+                return Err(EngineError::UnsupportedTeam {
+                    team: team.name.clone(),
+                    kind: format!("rendezvous with a `{}` member (members fly virtual-target)", plan.vehicles[i].guidance.strategy_name()),
+                });
+            }
+            members.push(i);
+        }
+        if !(rv.replan_s > 0.0 && rv.time_s > 0.0 && rv.proximity_m > 0.0) {
+            return Err(EngineError::InvalidPlan {
+                message: format!("team `{}`: rendezvous time, replan period and proximity must be positive", team.name),
+            });
+        }
+        Ok(RendezvousTeam { name: team.name.clone(), members, names: team.members.clone(), rv: rv.clone(), checked: false, arrival_distances_m: vec![] })
+    }
+}
+
+impl TeamBehaviour for RendezvousTeam {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn members(&self) -> &[usize] {
+        &self.members
+    }
+
+    fn member_strategy(&self, v: &plan::Vehicle) -> Option<Result<Box<dyn Strategy>, EngineError>> {
+        let plan::Guidance::VirtualTarget(vt) = &v.guidance else { return None };
+        if !self.names.contains(&v.name) {
+            return None;
+        }
+        let rv = RendezvousPlan {
+            at_m: self.rv.at_m,
+            time_s: self.rv.time_s,
+            replan_s: self.rv.replan_s,
+            speed_max_mps: v.limits.speed_max_mps,
+            speed_min_mps: v.limits.speed_min_mps,
+            below_vmin: BelowVmin::default(),
+        };
+        Some(Ok(Box::new(VirtualTargetStrategy::rendezvous(v.start.at_m, vt, rv))))
+    }
+
+    fn finished(&mut self, t: f64, positions: &[Vec2]) -> bool {
+        if self.checked || t < self.rv.time_s - 1e-9 * self.rv.time_s {
+            return false;
+        }
+        self.checked = true;
+        let g = self.rv.at_m;
+        self.arrival_distances_m = self.members.iter().map(|&i| (positions[i][0] - g[0]).hypot(positions[i][1] - g[1])).collect();
+        self.arrival_distances_m.iter().all(|&d| d <= self.rv.proximity_m)
+    }
+}

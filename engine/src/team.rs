@@ -40,7 +40,10 @@ pub fn build(plan: &Plan) -> Result<Vec<Box<dyn TeamBehaviour>>, EngineError> {
         match &team.kind {
             TeamKind::Rendezvous(rv) => teams.push(Box::new(RendezvousTeam::new(plan, team, rv)?)),
             other => {
-                return Err(EngineError::UnsupportedTeam { team: team.name.clone(), kind: kind_name(other).into() });
+                return Err(EngineError::UnsupportedTeam {
+                    team: team.name.clone(),
+                    kind: kind_name(other).into(),
+                });
             }
         }
     }

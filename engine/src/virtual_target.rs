@@ -53,18 +53,42 @@ fn dist(a: Vec2, b: Vec2) -> f64 {
 
 /// atan2(y_b − y_a, x_b − x_a); 0 when a = b.
 fn bearing(a: Vec2, b: Vec2) -> f64 {
-    if a == b { 0.0 } else { libm::atan2(b[1] - a[1], b[0] - a[0]) }
+    if a == b {
+        0.0
+    } else {
+        libm::atan2(b[1] - a[1], b[0] - a[0])
+    }
 }
 
 impl VirtualTargetPath {
     /// The straight line of §1.7: ψ_VT = atan2(y_g − y_0, x_g − x_0).
     pub fn new(origin: Vec2, goal: Vec2, t0: f64, speed: f64) -> VirtualTargetPath {
-        VirtualTargetPath { origin, via: None, goal, t0, speed: speed.max(0.0), length: dist(origin, goal) }
+        VirtualTargetPath {
+            origin,
+            via: None,
+            goal,
+            t0,
+            speed: speed.max(0.0),
+            length: dist(origin, goal),
+        }
     }
 
     /// Two straight legs, `origin` → `via` → `goal`.
-    pub fn with_corner(origin: Vec2, via: Vec2, goal: Vec2, t0: f64, speed: f64) -> VirtualTargetPath {
-        VirtualTargetPath { origin, via: Some(via), goal, t0, speed: speed.max(0.0), length: dist(origin, via) + dist(via, goal) }
+    pub fn with_corner(
+        origin: Vec2,
+        via: Vec2,
+        goal: Vec2,
+        t0: f64,
+        speed: f64,
+    ) -> VirtualTargetPath {
+        VirtualTargetPath {
+            origin,
+            via: Some(via),
+            goal,
+            t0,
+            speed: speed.max(0.0),
+            length: dist(origin, via) + dist(via, goal),
+        }
     }
 
     /// Distance travelled along the path by `t`: min(V (t − t0), L), never negative.
@@ -120,7 +144,12 @@ impl VirtualTargetPath {
 
     /// The true state at `t`, as a target estimate (recorded in the target-estimate columns).
     pub fn state(&self, t: f64) -> TargetEstimate {
-        TargetEstimate { t_s: t, p: self.position(t), heading: self.heading(t), speed: self.speed_at(t) }
+        TargetEstimate {
+            t_s: t,
+            p: self.position(t),
+            heading: self.heading(t),
+            speed: self.speed_at(t),
+        }
     }
 
     /// What the Ch. 7 tracker pursues: LOS to r_VT(k), disk D_p of radius `r_p` at the exact
@@ -147,7 +176,10 @@ pub fn detour_corner(p: Vec2, g: Vec2, l: f64) -> Option<[Vec2; 2]> {
     let h = ((0.5 * l).powi(2) - (0.5 * d).powi(2)).sqrt();
     let m = [0.5 * (p[0] + g[0]), 0.5 * (p[1] + g[1])];
     let n = [-(g[1] - p[1]) / d, (g[0] - p[0]) / d];
-    Some([[m[0] + h * n[0], m[1] + h * n[1]], [m[0] - h * n[0], m[1] - h * n[1]]])
+    Some([
+        [m[0] + h * n[0], m[1] + h * n[1]],
+        [m[0] - h * n[0], m[1] - h * n[1]],
+    ])
 }
 
 /// V_VT = |r_g − r| / (T_rv − t) (§1.7 [resolution]); `None` at or after T_rv.
@@ -213,7 +245,11 @@ impl VirtualTargetStrategy {
 
     /// A rendezvous member: the goal is the rendezvous point, the VT is planned at t = 0 and
     /// every T_u by [`required_speed`]; the tracker gains and r_p are the vehicle's own.
-    pub fn rendezvous(start: Vec2, vt: &plan::VirtualTarget, rv: RendezvousPlan) -> VirtualTargetStrategy {
+    pub fn rendezvous(
+        start: Vec2,
+        vt: &plan::VirtualTarget,
+        rv: RendezvousPlan,
+    ) -> VirtualTargetStrategy {
         let mut s = VirtualTargetStrategy::new(start, vt);
         s.goal = rv.at_m;
         s.rendezvous = Some(rv);
@@ -238,7 +274,8 @@ impl VirtualTargetStrategy {
         self.path = VirtualTargetPath::new(p, rv.at_m, t, v);
         if v < rv.speed_min_mps
             && rv.below_vmin == BelowVmin::Detour
-            && let Some([left, right]) = detour_corner(p, rv.at_m, rv.speed_min_mps * (rv.time_s - t))
+            && let Some([left, right]) =
+                detour_corner(p, rv.at_m, rv.speed_min_mps * (rv.time_s - t))
         {
             let f = |c: Vec2| ptem.map_or(0.0, |m| m.value(c, t));
             let via = if f(right) < f(left) { right } else { left };
@@ -266,7 +303,11 @@ impl Strategy for VirtualTargetStrategy {
                     let clip = if v_req > rv.speed_max_mps {
                         "vmax"
                     } else if v_req < rv.speed_min_mps {
-                        if self.path.via.is_some() { "below-vmin-detour" } else { "below-vmin" }
+                        if self.path.via.is_some() {
+                            "below-vmin-detour"
+                        } else {
+                            "below-vmin"
+                        }
                     } else {
                         "none"
                     };
@@ -281,9 +322,19 @@ impl Strategy for VirtualTargetStrategy {
         let mut f = vec![
             ("vt_x_m".to_string(), format!("{:.3}", vt.p[0])),
             ("vt_y_m".to_string(), format!("{:.3}", vt.p[1])),
-            ("vt_heading_deg".to_string(), format!("{:.4}", vt.heading.to_degrees())),
+            (
+                "vt_heading_deg".to_string(),
+                format!("{:.4}", vt.heading.to_degrees()),
+            ),
             ("vt_speed_mps".to_string(), format!("{:.6}", vt.speed)),
-            ("vt_arrived".to_string(), if self.path.arrived(ctx.t) { "yes".into() } else { "no".into() }),
+            (
+                "vt_arrived".to_string(),
+                if self.path.arrived(ctx.t) {
+                    "yes".into()
+                } else {
+                    "no".into()
+                },
+            ),
         ];
         f.extend(extra);
         f.extend(up.factors);
@@ -326,26 +377,47 @@ pub struct RendezvousTeam {
 }
 
 impl RendezvousTeam {
-    pub fn new(plan: &plan::Plan, team: &plan::Team, rv: &plan::Rendezvous) -> Result<RendezvousTeam, EngineError> {
+    pub fn new(
+        plan: &plan::Plan,
+        team: &plan::Team,
+        rv: &plan::Rendezvous,
+    ) -> Result<RendezvousTeam, EngineError> {
         let mut members = Vec::with_capacity(team.members.len());
         for m in &team.members {
-            let i = plan.vehicles.iter().position(|v| &v.name == m).ok_or_else(|| EngineError::InvalidPlan {
-                message: format!("team `{}`: unknown member `{m}`", team.name),
-            })?;
+            let i = plan
+                .vehicles
+                .iter()
+                .position(|v| &v.name == m)
+                .ok_or_else(|| EngineError::InvalidPlan {
+                    message: format!("team `{}`: unknown member `{m}`", team.name),
+                })?;
             if !matches!(plan.vehicles[i].guidance, plan::Guidance::VirtualTarget(_)) {
                 return Err(EngineError::UnsupportedTeam {
                     team: team.name.clone(),
-                    kind: format!("rendezvous with a `{}` member (members fly virtual-target)", plan.vehicles[i].guidance.strategy_name()),
+                    kind: format!(
+                        "rendezvous with a `{}` member (members fly virtual-target)",
+                        plan.vehicles[i].guidance.strategy_name()
+                    ),
                 });
             }
             members.push(i);
         }
         if !(rv.replan_s > 0.0 && rv.time_s > 0.0 && rv.proximity_m > 0.0) {
             return Err(EngineError::InvalidPlan {
-                message: format!("team `{}`: rendezvous time, replan period and proximity must be positive", team.name),
+                message: format!(
+                    "team `{}`: rendezvous time, replan period and proximity must be positive",
+                    team.name
+                ),
             });
         }
-        Ok(RendezvousTeam { name: team.name.clone(), members, names: team.members.clone(), rv: rv.clone(), checked: false, arrival_distances_m: vec![] })
+        Ok(RendezvousTeam {
+            name: team.name.clone(),
+            members,
+            names: team.members.clone(),
+            rv: rv.clone(),
+            checked: false,
+            arrival_distances_m: vec![],
+        })
     }
 }
 
@@ -359,7 +431,9 @@ impl TeamBehaviour for RendezvousTeam {
     }
 
     fn member_strategy(&self, v: &plan::Vehicle) -> Option<Result<Box<dyn Strategy>, EngineError>> {
-        let plan::Guidance::VirtualTarget(vt) = &v.guidance else { return None };
+        let plan::Guidance::VirtualTarget(vt) = &v.guidance else {
+            return None;
+        };
         if !self.names.contains(&v.name) {
             return None;
         }
@@ -371,7 +445,11 @@ impl TeamBehaviour for RendezvousTeam {
             speed_min_mps: v.limits.speed_min_mps,
             below_vmin: BelowVmin::default(),
         };
-        Some(Ok(Box::new(VirtualTargetStrategy::rendezvous(v.start.at_m, vt, rv))))
+        Some(Ok(Box::new(VirtualTargetStrategy::rendezvous(
+            v.start.at_m,
+            vt,
+            rv,
+        ))))
     }
 
     fn finished(&mut self, t: f64, positions: &[Vec2]) -> bool {
@@ -380,7 +458,13 @@ impl TeamBehaviour for RendezvousTeam {
         }
         self.checked = true;
         let g = self.rv.at_m;
-        self.arrival_distances_m = self.members.iter().map(|&i| (positions[i][0] - g[0]).hypot(positions[i][1] - g[1])).collect();
-        self.arrival_distances_m.iter().all(|&d| d <= self.rv.proximity_m)
+        self.arrival_distances_m = self
+            .members
+            .iter()
+            .map(|&i| (positions[i][0] - g[0]).hypot(positions[i][1] - g[1]))
+            .collect();
+        self.arrival_distances_m
+            .iter()
+            .all(|&d| d <= self.rv.proximity_m)
     }
 }

@@ -19,11 +19,8 @@ use std::process::Command;
 /// Specs the engine refuses today (exit 3, "not flyable"), and why.
 const NOT_FLYABLE_YET: &[(&str, &str)] = &[
     ("bb-delivery", "Brownian-bridge prediction"),
-    ("ch8-collision", "virtual-target strategy"),
     ("ch8-coop", "cooperative tracking team"),
     ("ch8-noncoop", "cooperative tracking team"),
-    ("ch9-rendezvous", "rendezvous team"),
-    ("ch9-virtual-target", "virtual-target strategy"),
     ("indect-cmommt", "observation team"),
     ("indect-standoff", "stand-off group"),
 ];

@@ -12,8 +12,12 @@ pub fn gauss(name: &str, mean_km: [f64; 2], sigma_km: [f64; 2], rot_deg: f64) ->
     Threat {
         name: name.into(),
         kind: ThreatKind::Gaussian {
-            mean: MeanLaw::Fixed { at_m: [mean_km[0] * KM, mean_km[1] * KM] },
-            sigma: SigmaLaw::Fixed { sigma_m: [sigma_km[0] * KM, sigma_km[1] * KM] },
+            mean: MeanLaw::Fixed {
+                at_m: [mean_km[0] * KM, mean_km[1] * KM],
+            },
+            sigma: SigmaLaw::Fixed {
+                sigma_m: [sigma_km[0] * KM, sigma_km[1] * KM],
+            },
             rotation_rad: rot_deg.to_radians(),
         },
         active: None,
@@ -37,19 +41,44 @@ pub fn ch7_params() -> GradientParams {
 
 /// The Ch. 7 vehicle: 72–180 km/h, ±2 m/s², 10°/s.
 pub fn ch7_limits() -> Limits {
-    Limits { speed_min_mps: 20.0, speed_max_mps: 50.0, accel_min_mps2: -2.0, accel_max_mps2: 2.0, turn_rate_radps: 10f64.to_radians() }
+    Limits {
+        speed_min_mps: 20.0,
+        speed_max_mps: 50.0,
+        accel_min_mps2: -2.0,
+        accel_max_mps2: 2.0,
+        turn_rate_radps: 10f64.to_radians(),
+    }
 }
 
 pub fn vt_guidance(goal_km: [f64; 2], cruise_mps: f64, proximity_m: f64) -> Guidance {
-    Guidance::VirtualTarget(VirtualTarget { goal_m: [goal_km[0] * KM, goal_km[1] * KM], cruise_mps, proximity_m, tracker: ch7_params() })
+    Guidance::VirtualTarget(VirtualTarget {
+        goal_m: [goal_km[0] * KM, goal_km[1] * KM],
+        cruise_mps,
+        proximity_m,
+        tracker: ch7_params(),
+    })
 }
 
-pub fn uav(name: &str, at_km: [f64; 2], heading_deg: f64, speed_mps: f64, guidance: Guidance) -> Vehicle {
+pub fn uav(
+    name: &str,
+    at_km: [f64; 2],
+    heading_deg: f64,
+    speed_mps: f64,
+    guidance: Guidance,
+) -> Vehicle {
     Vehicle {
         name: name.into(),
-        start: StartState { at_m: [at_km[0] * KM, at_km[1] * KM], alt_m: None, heading_rad: heading_deg.to_radians(), speed_mps },
+        start: StartState {
+            at_m: [at_km[0] * KM, at_km[1] * KM],
+            alt_m: None,
+            heading_rad: heading_deg.to_radians(),
+            speed_mps,
+        },
         limits: ch7_limits(),
-        response: Response { heading_tau_s: 0.5, speed_tau_s: 0.01 },
+        response: Response {
+            heading_tau_s: 0.5,
+            speed_tau_s: 0.01,
+        },
         sensor: None,
         link: None,
         estimator: Estimator::Truth,
@@ -57,12 +86,23 @@ pub fn uav(name: &str, at_km: [f64; 2], heading_deg: f64, speed_mps: f64, guidan
     }
 }
 
-pub fn plan(name: &str, map: ThreatMap, duration_s: f64, vehicles: Vec<Vehicle>, teams: Vec<Team>) -> Plan {
+pub fn plan(
+    name: &str,
+    map: ThreatMap,
+    duration_s: f64,
+    vehicles: Vec<Vehicle>,
+    teams: Vec<Team>,
+) -> Plan {
     Plan {
         format_version: PLAN_FORMAT_VERSION,
         name: name.into(),
         seed: 9,
-        area: Area { x_min_m: -16.0 * KM, x_max_m: 16.0 * KM, y_min_m: -16.0 * KM, y_max_m: 18.0 * KM },
+        area: Area {
+            x_min_m: -16.0 * KM,
+            x_max_m: 16.0 * KM,
+            y_min_m: -16.0 * KM,
+            y_max_m: 18.0 * KM,
+        },
         duration_s,
         step_s: 3.0,
         dynamics_step_s: 0.1,
@@ -84,8 +124,11 @@ pub const RV_PROXIMITY_M: f64 = 100.0;
 pub const RV_CA_M: f64 = 10.0;
 /// (name, start km, heading deg, speed m/s) as in `specs/ch9-rendezvous.mission` (r2's bearing
 /// 10° is heading 80°).
-pub const RV_UAVS: [(&str, [f64; 2], f64, f64); 3] =
-    [("r1", [8.5, 13.0], 180.0, 20.0), ("r2", [-9.0, -5.0], 80.0, 20.0), ("r3", [13.0, -5.0], 130.0, 25.0)];
+pub const RV_UAVS: [(&str, [f64; 2], f64, f64); 3] = [
+    ("r1", [8.5, 13.0], 180.0, 20.0),
+    ("r2", [-9.0, -5.0], 80.0, 20.0),
+    ("r3", [13.0, -5.0], 130.0, 25.0),
+];
 
 /// The map of `specs/ch9-rendezvous.mission`: fr 0.025 /km², collision r_ca = 10 m (1-D form).
 pub fn rendezvous_map() -> ThreatMap {
@@ -99,7 +142,10 @@ pub fn rendezvous_map() -> ThreatMap {
             gauss("g4", [3.0, -10.0], [2.0, 1.5], 0.0),
         ],
         zones: vec![],
-        collision: Some(CollisionAvoidance { radius_m: RV_CA_M, form: CollisionForm::OneD }),
+        collision: Some(CollisionAvoidance {
+            radius_m: RV_CA_M,
+            form: CollisionForm::OneD,
+        }),
     }
 }
 
@@ -119,5 +165,11 @@ pub fn rendezvous_plan() -> Plan {
             loc: None,
         }),
     };
-    plan("ch9-rendezvous", rendezvous_map(), 1100.0, vehicles, vec![team])
+    plan(
+        "ch9-rendezvous",
+        rendezvous_map(),
+        1100.0,
+        vehicles,
+        vec![team],
+    )
 }

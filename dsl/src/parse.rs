@@ -204,7 +204,8 @@ fn describe(r: Rule) -> Option<&'static str> {
         R::tuple | R::paren => "`(`",
         R::list => "a list `[…]`",
         R::block => "`{`",
-        R::timed | R::timed_list => "`value at time`",
+        R::timed => "`value at time`",
+        R::led_value => "a value",
         R::expr | R::product | R::unary | R::power | R::call | R::neg => "an expression",
         R::add_op | R::mul_op => "an operator",
         R::formula | R::f_or | R::f_and | R::f_until | R::f_unary | R::f_paren | R::compare => {
@@ -279,8 +280,18 @@ fn convert_error(src: &str, e: pest::error::Error<Rule>) -> SyntaxError {
             .is_some_and(|c| c.is_ascii_alphabetic() || c == '/')
     };
     let line_of = |a: usize, b: usize| !src[a.min(b)..a.max(b)].contains('\n');
+    // Whether a whole word is a unit, by the grammar's own `unit` rule (so `deg/s` before a stray
+    // token is never blamed).
+    let is_unit = |w: &str| {
+        MissionParser::parse(Rule::unit, w)
+            .ok()
+            .and_then(|mut p| p.next())
+            .is_some_and(|p| p.as_span().end() == w.len())
+    };
     let tok = &src[pos..pos + tok_len];
-    let is_value_list = expected.iter().any(|x| x.starts_with("a range")) && expected.len() > 4;
+    // `led_value` ("a value") stands for the alternatives that start with a number or a tuple.
+    let is_value_list = expected.iter().any(|x| x == "a value")
+        || (expected.iter().any(|x| x.starts_with("a range")) && expected.len() > 4);
     if is_value_list {
         expected = vec!["a value".to_string()];
     }
@@ -292,8 +303,26 @@ fn convert_error(src: &str, e: pest::error::Error<Rule>) -> SyntaxError {
     } else {
         format!("expected {}, found {found}", join_or(&expected))
     };
-    let prev_start = before.len() - prev_word.len();
-    if is_number(prev_word) && line_of(before.len(), pos) && unitish(tok) {
+    // Where `prev_word` is: a bracket or comma may follow it.
+    let prev_start = before.rfind(prev_word).unwrap_or(before.len());
+    let prev_end = prev_start + prev_word.len();
+    // The word before the error, with the offending token when nothing separates them
+    // (`m/s^2km` fails as a whole, after `m` was read as a key).
+    let glued =
+        prev_end == pos && tok.starts_with(|c: char| c.is_alphanumeric() || "/^".contains(c));
+    let word_end = if glued { pos + tok_len } else { prev_end };
+    let word = &src[prev_start..word_end];
+    // A character the language uses nowhere outside strings and comments.
+    let stray = tok.chars().next().filter(|c| STRAY.contains(*c));
+    if let Some(c) = stray {
+        message = format!("unexpected `{c}`");
+        span = Span::new(pos, pos + c.len_utf8());
+        hint = Some(if c == ';' {
+            "entries are separated by newlines (or commas), not `;`".into()
+        } else {
+            format!("`{c}` is not part of the .mission language outside strings and comments")
+        });
+    } else if is_number(prev_word) && line_of(before.len(), pos) && unitish(tok) && !is_unit(tok) {
         // `72 kmh`: a number followed by a word that is not a unit.
         message = format!("`{tok}` is not a unit (after {prev_word})");
         hint = Some(format!(
@@ -301,12 +330,13 @@ fn convert_error(src: &str, e: pest::error::Error<Rule>) -> SyntaxError {
         ));
     } else if is_number(prev_prev)
         && unitish(prev_word)
+        && !is_unit(word)
         && line_of(prev_start, pos)
         && prev_start > 0
     {
         // `speed 72 kmh .. 180 km/h`: the word after the number was taken as the next key.
-        message = format!("`{prev_word}` is not a unit (after {prev_prev})");
-        span = Span::new(prev_start, before.len());
+        message = format!("`{word}` is not a unit (after {prev_prev})");
+        span = Span::new(prev_start, word_end);
         hint = Some(format!(
             "units attach to numbers, e.g. `{prev_prev} km/h`; known units: {UNITS}"
         ));
@@ -326,6 +356,9 @@ fn convert_error(src: &str, e: pest::error::Error<Rule>) -> SyntaxError {
         hint,
     }
 }
+
+/// Characters that appear in no token of the grammar (only inside strings and comments).
+const STRAY: &str = ";!@#$%&|~?'`";
 
 fn join_or(items: &[String]) -> String {
     match items {
@@ -804,8 +837,34 @@ impl Builder {
                 let b = self.value(inner.next().expect("end"));
                 Value::Range(Box::new(a), Box::new(b), span)
             }
+            Rule::led_value => {
+                let mut inner = p.into_inner();
+                let head = self.value(inner.next().expect("head"));
+                match inner.next() {
+                    None => head,
+                    Some(tail) if tail.as_rule() == Rule::range_tail => {
+                        let end = tail.into_inner().next().expect("range end");
+                        Value::Range(Box::new(head), Box::new(self.value(end)), span)
+                    }
+                    Some(tail) => {
+                        // `timed_tail`: `at`, the first time, then `timed_more`.
+                        let mut ti = tail.into_inner();
+                        let _at = ti.next();
+                        let at = self.value(ti.next().expect("time"));
+                        let first = Timed {
+                            span: head.span().join(at.span()),
+                            value: head,
+                            at,
+                        };
+                        let more = ti.next().expect("timed_more").into_inner();
+                        let mut keys = Vec::with_capacity(1);
+                        keys.push(first);
+                        keys.extend(more.map(|e| self.timed(e)));
+                        Value::Timed(keys, span)
+                    }
+                }
+            }
             Rule::timed => Value::Timed(vec![self.timed(p)], span),
-            Rule::timed_list => Value::Timed(p.into_inner().map(|e| self.timed(e)).collect(), span),
             Rule::waypoint => {
                 let mut inner = p.into_inner();
                 let head = self.value(inner.next().expect("point"));

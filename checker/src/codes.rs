@@ -30,7 +30,9 @@ pub const NO_INCURSION: &str = "P0001";
 /// ### What it does
 /// Checks that every pair of selected vehicles stays at least `d` apart at all times, using the
 /// exact closest approach on the linear segments between samples (default `d`: the map's
-/// collision-avoidance radius). A uniform grid broad phase keeps 10,000 vehicles practical.
+/// collision-avoidance radius). A uniform grid broad phase keeps 10,000 vehicles practical. The
+/// margin is the true robustness, closest approach − `d`, with its time and pair, also when the
+/// check passes by kilometres.
 ///
 /// ### Why is this bad?
 /// Two vehicles can be far apart at every sample and still pass through each other between
@@ -50,7 +52,10 @@ pub const SEPARATION: &str = "P0002";
 /// ### What it does
 /// A DO-365-style well-clear test on each pair: not well clear when the horizontal distance is
 /// below `dmod`, or when the pair converges with modified tau below `tau` and horizontal miss
-/// distance below `hmd`. Evaluated at every sample with the segment's relative velocity.
+/// distance below `hmd`. Evaluated in continuous time: on each segment between samples the
+/// relative velocity is constant and the least margin is found exactly (the closest approach
+/// for `dmod`, the root of a monotone cubic for the tau term), as is the first instant the pair
+/// is not well clear.
 ///
 /// ### Why is this bad?
 /// Separation alone says nothing about two vehicles closing head-on at speed: well clear flags
@@ -158,11 +163,37 @@ pub const GOLDEN_MISMATCH: &str = "P0007";
 /// Run `sortie check --bless` once and commit the file.
 pub const GOLDEN_MISSING: &str = "P0008";
 
+/// ## P0009 not-flown (`sortie check`, no flight)
+///
+/// ### What it does
+/// Reports that the engine could not fly the spec — a guidance strategy it cannot fly yet, or a
+/// plan it rejects at run time — so there is no flight to judge. The verdict is an `error`
+/// (kind `flight`) carrying the engine's reason; the checks that need no flight (the
+/// reachability LP, P0004) are still reported beside it.
+///
+/// ### Why is this bad?
+/// None of the spec's rules and flight checks were evaluated, so nothing about them is known.
+/// A missing flight must never read as "no violations": CI must not pass.
+///
+/// ### Example
+/// ```text
+/// guidance rendezvous { … }   // not flown: strategy `rendezvous` is not flyable yet
+/// ```
+///
+/// ### Use instead
+/// Use a strategy the engine flies, or judge recorded flight logs with
+/// `sortie check --trajectories DIR/*.csv`.
+pub const NOT_FLOWN: &str = "P0009";
+
 /// ## P0100 rule-violated (`rule`)
 ///
 /// ### What it does
 /// Evaluates a bounded temporal rule with quantitative robustness in the signal's own unit and
-/// fails when the robustness is negative (or zero for a strict comparison).
+/// fails when the robustness is negative (or zero for a strict comparison). Between samples,
+/// distances take their exact closest approach and PTEM values their certified bounds — the
+/// upper bound where a high density could fail the rule (`always ptem(u) < fr`), the lower bound
+/// where a low one could (`always ptem(u) > c`, `not`, `implies`) — so a rule never holds on
+/// the strength of samples that missed what happened between them.
 ///
 /// ### Why is this bad?
 /// The spec's author said this must hold.

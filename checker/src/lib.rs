@@ -19,9 +19,22 @@
 //! * Positions are linear between samples and hold outside a trajectory's span.
 //! * A rule is evaluated at the first sample time; windows reaching past the flight cover only the
 //!   recorded part (an empty `always` window holds vacuously, an empty `eventually` fails).
-//! * `ptem(u)` excludes collision-avoidance terms; at inserted critical times it takes the
-//!   certified upper bound (tolerance [`rules::RULE_PTEM_REL_TOL`] × fr; `check no_incursion` uses
-//!   [`rules::PTEM_REL_TOL`] × fr), so "holds" is never claimed for a peak between samples.
+//! * `ptem(u)` excludes collision-avoidance terms. Between samples a rule sees whichever PTEM
+//!   extremum can make it false: every comparison is given the *polarity* of its place in the
+//!   formula (`not` and the left of `implies` flip it, [`stl::Polarity`]) and evaluated on
+//!   certified enclosures of the density — the segment's maximum carries its certified upper
+//!   bound, its minimum its certified lower bound ([`threat_bound`], tolerance
+//!   [`rules::RULE_PTEM_REL_TOL`] × fr; `check no_incursion` uses [`rules::PTEM_REL_TOL`] × fr) —
+//!   taking the lower end of its robustness at positive polarity and the upper end at negative.
+//!   So "holds" is never claimed for a peak *or a dip* between samples (`always ptem(u) < fr`,
+//!   `always ptem(u) > c`, `not eventually …`). Only the extrema the formula needs are searched
+//!   (the maximum alone for `always ptem(u) < fr`); under `eventually`/`until` both, so margins
+//!   are tight too. A comparison that is not monotone in a single vehicle's PTEM (`ptem(a) <
+//!   ptem(b)`, `abs(ptem(u) − c)`) takes the segment's whole certified range at a time inside
+//!   every segment. `exposure(u)` integrates these enclosures with the trapezoid rule (not a
+//!   certified integral).
+//! * Separation and well-clear margins are the true robustness over all pairs and all of every
+//!   segment, also when the check passes by far (the broad phase widens until that is proven).
 //! * Margins: metres, seconds, m/s, rad as in the Plan; densities per km² (the dissertation's
 //!   unit). Property codes are `P0xxx` ([`codes`], reference in `docs/properties.md`).
 //!

@@ -3,9 +3,14 @@
 //! The grid a rule is judged on is the union of the sample times of the entities it mentions,
 //! plus its window boundaries, plus the *critical times* between samples where a signal can be
 //! worse than at both ends: the exact closest approach of every `dist(a, b)` / `dist(a, point)`
-//! segment, and the certified PTEM maximum of every `ptem(u)` / `region(u)` segment (branch and
-//! bound, [`crate::threat_bound`]). At those PTEM points the signal takes the certified *upper
-//! bound*, so a rule never "holds" on the strength of a sample that missed a peak.
+//! segment, and the certified PTEM maximum and/or minimum of every `ptem(u)` / `region(u)`
+//! segment (branch and bound, [`crate::threat_bound`]), as the formula's polarity needs them
+//! (`ptem_needs`). A comparison is evaluated on certified enclosures `[lo, hi]` of its signals
+//! (interval arithmetic; exact where no PTEM is read): at a segment's maximum the PTEM's `hi` is
+//! the certified upper bound, at its minimum `lo` is the certified lower bound, and the
+//! comparison gives the lower end of its robustness at positive polarity, the upper end at
+//! negative ([`crate::stl::evaluate_atoms`]). So a rule never "holds" on the strength of samples
+//! that missed a peak or a dip between them, whichever way it is phrased.
 
 use crate::codes;
 use crate::stl::{self, unit_label};
@@ -116,8 +121,209 @@ struct Context<'a> {
     tracks: BTreeMap<String, &'a Track>,
     bounds: ThreatBounds<'a>,
     grid: Vec<f64>,
-    /// Certified PTEM upper bounds at inserted critical times, per vehicle, keyed by time bits.
-    ptem_peaks: BTreeMap<String, BTreeMap<u64, f64>>,
+    /// Certified PTEM enclosures per vehicle ([`PtemBounds`]).
+    ptem_bounds: BTreeMap<String, PtemBounds>,
+}
+
+/// What the checker knows about one vehicle's PTEM between samples.
+#[derive(Debug, Default)]
+struct PtemBounds {
+    /// At inserted critical times (keyed by time bits): a certified lower bound (at a segment's
+    /// minimum) and/or upper bound (at its maximum) of the PTEM over the whole segment.
+    at: BTreeMap<u64, (f64, f64)>,
+    /// Per base segment `(t0, t1, lower, upper)`: certified bounds over the whole segment, for
+    /// atoms that are not monotone in this one PTEM ([`PtemMode::Segment`]).
+    segments: Vec<(f64, f64, f64, f64)>,
+}
+
+/// How an atom sees a PTEM at a grid time.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum PtemMode {
+    /// The atom is monotone in one vehicle's PTEM: its extremes on a segment are where the PTEM
+    /// is extreme, so the point value, widened by the certified bound at the inserted minimum
+    /// and maximum of each segment, is enough.
+    Extremes,
+    /// Anything else (`ptem(a) < ptem(b)`, `abs(ptem(u) − c)`): at every time strictly inside a
+    /// segment the PTEM is the whole segment's certified range.
+    Segment,
+}
+
+/// Direction of a signal in the PTEM values it reads: `+1` increasing, `−1` decreasing, `0`
+/// independent, `None` neither (or not known).
+fn ptem_direction(s: &Signal) -> Option<i8> {
+    let comb = |a: i8, b: i8| match (a, b) {
+        (0, d) | (d, 0) => Some(d),
+        (a, b) if a == b => Some(a),
+        _ => None,
+    };
+    let sign = |c: f64| if c > 0.0 { Some(1) } else if c < 0.0 { Some(-1) } else if c == 0.0 { Some(0) } else { None };
+    match s {
+        Signal::Const(_) | Signal::Time | Signal::Dist(..) | Signal::Speed(_) | Signal::Heading(_) | Signal::X(_) | Signal::Y(_) | Signal::Alt(_) => Some(0),
+        Signal::Ptem(_) | Signal::Region(_) | Signal::Exposure(_) => Some(1),
+        Signal::Neg(a) => ptem_direction(a).map(|d| -d),
+        Signal::Bin(op, a, b) => {
+            let (da, db) = (ptem_direction(a)?, ptem_direction(b)?);
+            match op {
+                BinOp::Add => comb(da, db),
+                BinOp::Sub => comb(da, -db),
+                _ if da == 0 && db == 0 => Some(0),
+                BinOp::Mul | BinOp::Div => match (a.as_ref(), b.as_ref()) {
+                    (_, Signal::Const(c)) if !(matches!(op, BinOp::Div) && *c == 0.0) => sign(*c).map(|k| da * k),
+                    (Signal::Const(c), _) if matches!(op, BinOp::Mul) => sign(*c).map(|k| db * k),
+                    _ => None,
+                },
+                BinOp::Pow => None,
+            }
+        }
+        Signal::Call(f, args) => {
+            let ds: Vec<i8> = args.iter().map(ptem_direction).collect::<Option<_>>()?;
+            if ds.iter().all(|d| *d == 0) {
+                return Some(0);
+            }
+            match f {
+                Func::Exp | Func::Ln | Func::Sqrt | Func::Min | Func::Max | Func::Clamp => ds.into_iter().try_fold(0, comb),
+                _ => None,
+            }
+        }
+    }
+}
+
+/// How an atom reads PTEMs, and its direction in the one PTEM it reads (`±1`, the sign of
+/// ∂ρ/∂ptem) when that is [`PtemMode::Extremes`]. `None`: the atom reads no PTEM.
+fn atom_ptem_mode(atom: &Formula) -> Option<(PtemMode, String, i8)> {
+    let Formula::Compare { lhs, op, rhs, .. } = atom else { return None };
+    let mut ps = Vec::new();
+    uses_ptem(lhs, &mut ps);
+    uses_ptem(rhs, &mut ps);
+    ps.sort();
+    ps.dedup();
+    let first = ps.first()?.clone();
+    let op_sign: i8 = if matches!(op, sortie_engine::plan::CmpOp::Lt | sortie_engine::plan::CmpOp::Le) { -1 } else { 1 };
+    let dir = match (ptem_direction(lhs), ptem_direction(rhs)) {
+        (Some(a), Some(b)) => match (a, -b) {
+            (0, d) | (d, 0) => Some(d),
+            (a, b) if a == b => Some(a),
+            _ => None,
+        },
+        _ => None,
+    };
+    match dir {
+        Some(d) if d != 0 && ps.len() == 1 => Some((PtemMode::Extremes, first, d * op_sign)),
+        _ => Some((PtemMode::Segment, first, 0)),
+    }
+}
+
+/// Which PTEM extremes each vehicle's segments need: `(maximum, minimum, whole-segment range)`.
+/// An atom at positive polarity needs the extreme that makes its robustness least (the minimum
+/// for `ptem(u) > c`, the maximum for `ptem(u) < c`), at negative polarity the other; under an
+/// operator that takes a maximum over time (`eventually`, `until`, `always` under `not`) it also
+/// needs the other one, so the margin is tight and not only safe.
+fn ptem_needs(f: &Formula, pol: stl::Polarity, exists: bool, out: &mut BTreeMap<String, (bool, bool, bool)>) {
+    use stl::Polarity::*;
+    match f {
+        Formula::Compare { .. } => {
+            let Some((mode, u, d)) = atom_ptem_mode(f) else { return };
+            let e = out.entry(u).or_default();
+            match mode {
+                PtemMode::Segment => *e = (true, true, true),
+                PtemMode::Extremes => {
+                    let wants_min = (pol == Positive) == (d > 0);
+                    e.0 |= !wants_min || exists;
+                    e.1 |= wants_min || exists;
+                }
+            }
+            // Every PTEM a `Segment` atom reads needs the whole-segment range.
+            if mode == PtemMode::Segment
+                && let Formula::Compare { lhs, rhs, .. } = f
+            {
+                let mut ps = Vec::new();
+                uses_ptem(lhs, &mut ps);
+                uses_ptem(rhs, &mut ps);
+                for p in ps {
+                    *out.entry(p).or_default() = (true, true, true);
+                }
+            }
+        }
+        Formula::Not(g) => ptem_needs(g, pol.flip(), exists, out),
+        Formula::And(a, b) | Formula::Or(a, b) => {
+            ptem_needs(a, pol, exists, out);
+            ptem_needs(b, pol, exists, out);
+        }
+        Formula::Implies(a, b) => {
+            ptem_needs(a, pol.flip(), exists, out);
+            ptem_needs(b, pol, exists, out);
+        }
+        Formula::Always { body, .. } => ptem_needs(body, pol, exists || pol == Negative, out),
+        Formula::Eventually { body, .. } => ptem_needs(body, pol, exists || pol == Positive, out),
+        Formula::Until { lhs, rhs, .. } => {
+            ptem_needs(lhs, pol, true, out);
+            ptem_needs(rhs, pol, true, out);
+        }
+    }
+}
+
+/// Interval arithmetic on `[lo, hi]` enclosures.
+fn iv_bin(op: BinOp, a: (f64, f64), b: (f64, f64)) -> (f64, f64) {
+    if a.0 == a.1 && b.0 == b.1 {
+        let v = match op {
+            BinOp::Add => a.0 + b.0,
+            BinOp::Sub => a.0 - b.0,
+            BinOp::Mul => a.0 * b.0,
+            BinOp::Div => a.0 / b.0,
+            BinOp::Pow => a.0.powf(b.0),
+        };
+        return (v, v);
+    }
+    let corners = |f: &dyn Fn(f64, f64) -> f64| {
+        let c = [f(a.0, b.0), f(a.0, b.1), f(a.1, b.0), f(a.1, b.1)];
+        if c.iter().any(|v| v.is_nan()) {
+            return (f64::NEG_INFINITY, f64::INFINITY);
+        }
+        (c.iter().copied().fold(f64::INFINITY, f64::min), c.iter().copied().fold(f64::NEG_INFINITY, f64::max))
+    };
+    match op {
+        BinOp::Add => (a.0 + b.0, a.1 + b.1),
+        BinOp::Sub => (a.0 - b.1, a.1 - b.0),
+        BinOp::Mul => corners(&|x, y| x * y),
+        BinOp::Div if b.0 > 0.0 || b.1 < 0.0 => corners(&|x, y| x / y),
+        // x^y = exp(y ln x) is bilinear in (y, ln x) for x > 0: extremes at the corners.
+        BinOp::Pow if a.0 > 0.0 => corners(&|x, y| x.powf(y)),
+        _ => (f64::NEG_INFINITY, f64::INFINITY),
+    }
+}
+
+fn iv_call(func: Func, a: &[(f64, f64)]) -> (f64, f64) {
+    if a.iter().all(|v| v.0 == v.1) {
+        let v = |k: usize| a[k].0;
+        let x = match func {
+            Func::Sin => v(0).sin(),
+            Func::Cos => v(0).cos(),
+            Func::Tan => v(0).tan(),
+            Func::Atan2 => v(0).atan2(v(1)),
+            Func::Exp => v(0).exp(),
+            Func::Ln => v(0).ln(),
+            Func::Sqrt => v(0).sqrt(),
+            Func::Abs => v(0).abs(),
+            Func::Min => v(0).min(v(1)),
+            Func::Max => v(0).max(v(1)),
+            Func::Clamp => v(0).max(v(1)).min(v(2)),
+        };
+        return (x, x);
+    }
+    match func {
+        Func::Exp => (a[0].0.exp(), a[0].1.exp()),
+        Func::Ln => (a[0].0.ln(), a[0].1.ln()),
+        Func::Sqrt => (a[0].0.sqrt(), a[0].1.sqrt()),
+        Func::Abs if a[0].0 >= 0.0 => a[0],
+        Func::Abs if a[0].1 <= 0.0 => (-a[0].1, -a[0].0),
+        Func::Abs => (0.0, (-a[0].0).max(a[0].1)),
+        Func::Min => (a[0].0.min(a[1].0), a[0].1.min(a[1].1)),
+        Func::Max => (a[0].0.max(a[1].0), a[0].1.max(a[1].1)),
+        Func::Clamp => (a[0].0.max(a[1].0).min(a[2].0), a[0].1.max(a[1].1).min(a[2].1)),
+        Func::Sin | Func::Cos => (-1.0, 1.0),
+        Func::Atan2 => (-std::f64::consts::PI, std::f64::consts::PI),
+        Func::Tan => (f64::NEG_INFINITY, f64::INFINITY),
+    }
 }
 
 /// x and y columns on a grid, borrowed when the grid is the track's own.
@@ -142,18 +348,110 @@ impl<'a> Context<'a> {
         Ok((tk.resample_cow(&tk.x, grid), tk.resample_cow(&tk.y, grid)))
     }
 
+    /// Point values of a vehicle's PTEM on the grid (exact, no bounds).
     fn ptem(&self, name: &str, grid: &[f64]) -> Result<Vec<f64>, String> {
         let (x, y) = self.positions(name, grid)?;
-        let peaks = self.ptem_peaks.get(name);
-        Ok(grid
-            .iter()
-            .enumerate()
-            .map(|(i, &t)| {
-                let v = self.bounds.value([x[i], y[i]], t);
-                match peaks.and_then(|p| p.get(&key(t))) {
-                    Some(ub) => v.max(*ub),
-                    None => v,
+        Ok(grid.iter().enumerate().map(|(i, &t)| self.bounds.value([x[i], y[i]], t)).collect())
+    }
+
+    /// Certified enclosures `(lo, hi)` of a vehicle's PTEM on the grid, as `mode` needs them.
+    fn ptem_iv(&self, name: &str, grid: &[f64], mode: PtemMode) -> Result<(Vec<f64>, Vec<f64>), String> {
+        let v = self.ptem(name, grid)?;
+        let (mut lo, mut hi) = (v.clone(), v);
+        let Some(b) = self.ptem_bounds.get(name) else { return Ok((lo, hi)) };
+        match mode {
+            PtemMode::Extremes => {
+                for (i, t) in grid.iter().enumerate() {
+                    if let Some((l, u)) = b.at.get(&key(*t)) {
+                        lo[i] = lo[i].min(*l);
+                        hi[i] = hi[i].max(*u);
+                    }
                 }
+            }
+            PtemMode::Segment => {
+                for (i, &t) in grid.iter().enumerate() {
+                    if let Some((l, u)) = b.at.get(&key(t)) {
+                        lo[i] = lo[i].min(*l);
+                        hi[i] = hi[i].max(*u);
+                    }
+                    let k = b.segments.partition_point(|s| s.1 <= t);
+                    if let Some(&(t0, t1, l, u)) = b.segments.get(k)
+                        && t > t0
+                        && t < t1
+                    {
+                        lo[i] = lo[i].min(l);
+                        hi[i] = hi[i].max(u);
+                    }
+                }
+            }
+        }
+        Ok((lo, hi))
+    }
+
+    /// Certified enclosures `(lo, hi)` of a signal on the grid: exact (`lo == hi`) unless it
+    /// reads a PTEM, then by interval arithmetic over [`Self::ptem_iv`].
+    fn signal_iv(&self, s: &Signal, grid: &[f64], mode: PtemMode) -> Result<(Vec<f64>, Vec<f64>), String> {
+        if ptem_direction(s) == Some(0) {
+            let v = self.signal(s, grid)?;
+            return Ok((v.clone(), v));
+        }
+        let n = grid.len();
+        Ok(match s {
+            Signal::Ptem(u) => self.ptem_iv(u, grid, mode)?,
+            Signal::Region(u) => {
+                let (lo, hi) = self.ptem_iv(u, grid, mode)?;
+                let c = |f: f64| f64::from(self.bounds.classify(f).index());
+                (lo.into_iter().map(c).collect(), hi.into_iter().map(c).collect())
+            }
+            Signal::Exposure(u) => {
+                let (lo, hi) = self.ptem_iv(u, grid, mode)?;
+                (trapezoid(&lo, grid), trapezoid(&hi, grid))
+            }
+            Signal::Neg(a) => {
+                let (lo, hi) = self.signal_iv(a, grid, mode)?;
+                (hi.into_iter().map(|v| -v).collect(), lo.into_iter().map(|v| -v).collect())
+            }
+            Signal::Bin(op, a, b) => {
+                let (a, b) = (self.signal_iv(a, grid, mode)?, self.signal_iv(b, grid, mode)?);
+                (0..n).map(|i| iv_bin(*op, (a.0[i], a.1[i]), (b.0[i], b.1[i]))).unzip()
+            }
+            Signal::Call(func, args) => {
+                let vals: Vec<(Vec<f64>, Vec<f64>)> = args.iter().map(|a| self.signal_iv(a, grid, mode)).collect::<Result<_, _>>()?;
+                if vals.len() != func.arity() {
+                    return Err(format!("{func:?} takes {} argument(s)", func.arity()));
+                }
+                (0..n)
+                    .map(|i| {
+                        let a: Vec<(f64, f64)> = vals.iter().map(|v| (v.0[i], v.1[i])).collect();
+                        iv_call(*func, &a)
+                    })
+                    .unzip()
+            }
+            _ => {
+                let v = self.signal(s, grid)?;
+                (v.clone(), v)
+            }
+        })
+    }
+
+    /// Robustness of a comparison on the grid, bounded the way its polarity needs: a certified
+    /// lower bound at positive polarity, an upper bound at negative (exact where no PTEM is read).
+    fn atom_rho(&self, atom: &Formula, pol: stl::Polarity, grid: &[f64]) -> Result<Vec<f64>, String> {
+        let Some((mode, _, _)) = atom_ptem_mode(atom) else {
+            let mut sig = |s: &Signal| self.signal(s, grid);
+            return stl::evaluate(atom, grid, &mut sig).map(|e| e.rho);
+        };
+        let Formula::Compare { lhs, op, rhs, unit } = atom else { return Err("not a comparison".into()) };
+        let k = stl::unit_scale(*unit);
+        let (l, r) = (self.signal_iv(lhs, grid, mode)?, self.signal_iv(rhs, grid, mode)?);
+        let less = matches!(op, sortie_engine::plan::CmpOp::Lt | sortie_engine::plan::CmpOp::Le);
+        Ok((0..grid.len())
+            .map(|i| match (pol, less) {
+                // ρ = r − l (`<`) or l − r (`>`), its lower or upper end.
+                (stl::Polarity::Positive, true) => (r.0[i] - l.1[i]) * k,
+                (stl::Polarity::Positive, false) => (l.0[i] - r.1[i]) * k,
+                (stl::Polarity::Negative, true) => (r.1[i] - l.0[i]) * k,
+                (stl::Polarity::Negative, false) => (l.1[i] - r.0[i]) * k,
             })
             .collect())
     }
@@ -167,18 +465,7 @@ impl<'a> Context<'a> {
             Signal::Region(u) => {
                 self.ptem(u, grid)?.into_iter().map(|f| f64::from(self.bounds.classify(f).index())).collect()
             }
-            Signal::Exposure(u) => {
-                let f = self.ptem(u, grid)?;
-                let mut acc = 0.0;
-                let mut out = Vec::with_capacity(n);
-                for i in 0..n {
-                    if i > 0 {
-                        acc += 0.5 * (f[i] + f[i - 1]) * (grid[i] - grid[i - 1]);
-                    }
-                    out.push(acc);
-                }
-                out
-            }
+            Signal::Exposure(u) => trapezoid(&self.ptem(u, grid)?, grid),
             Signal::Dist(a, place) => {
                 let (ax, ay) = self.positions(a, grid)?;
                 match place {
@@ -248,6 +535,19 @@ impl<'a> Context<'a> {
     }
 }
 
+/// The running trapezoid integral of `f` over the grid (the `exposure` signal).
+fn trapezoid(f: &[f64], grid: &[f64]) -> Vec<f64> {
+    let mut acc = 0.0;
+    let mut out = Vec::with_capacity(f.len());
+    for i in 0..f.len() {
+        if i > 0 {
+            acc += 0.5 * (f[i] + f[i - 1]) * (grid[i] - grid[i - 1]);
+        }
+        out.push(acc);
+    }
+    out
+}
+
 /// Check one rule against a flight.
 pub fn check_rule(plan: &Plan, flight: &Flight, rule: &Rule) -> Verdict {
     let mut tracks_cache = BTreeMap::new();
@@ -295,17 +595,13 @@ pub(crate) fn check_rule_with(plan: &Plan, flight: &Flight, rule: &Rule, cache: 
 
     // Critical times between samples.
     let bounds = ThreatBounds::new(&plan.map);
-    let mut ptem_peaks: BTreeMap<String, BTreeMap<u64, f64>> = BTreeMap::new();
+    let mut ptem_bounds: BTreeMap<String, PtemBounds> = BTreeMap::new();
     let mut ds = Vec::new();
-    let mut ps = Vec::new();
     for s in &signals {
         dists(s, &mut ds);
-        uses_ptem(s, &mut ps);
     }
     ds.sort_by(|a, b| a.0.cmp(&b.0));
     ds.dedup();
-    ps.sort();
-    ps.dedup();
     let on_base = |name: &str| {
         let tk = tracks[name];
         (tk.resample_cow(&tk.x, &base), tk.resample_cow(&tk.y, &base))
@@ -327,28 +623,55 @@ pub(crate) fn check_rule_with(plan: &Plan, flight: &Flight, rule: &Rule, cache: 
     }
     if !bounds.is_empty() {
         let tol = plan.map.fr_per_m2.abs().max(f64::MIN_POSITIVE) * RULE_PTEM_REL_TOL;
-        for u in &ps {
-            let tu = tracks[u.as_str()];
-            let peaks = ptem_peaks.entry(u.clone()).or_default();
+        let mut needs = BTreeMap::new();
+        ptem_needs(&rule.formula, stl::Polarity::Positive, false, &mut needs);
+        for (u, (want_max, want_min, whole)) in &needs {
+            let Some(tu) = tracks.get(u.as_str()) else { continue };
+            let pb = ptem_bounds.entry(u.clone()).or_default();
+            let mut widen = |t: f64, lo: f64, hi: f64| {
+                let e = pb.at.entry(key(t)).or_insert((lo, hi));
+                *e = (e.0.min(lo), e.1.max(hi));
+            };
+            let mut segments = Vec::new();
             for k in 0..base.len().saturating_sub(1) {
                 let (s0, s1) = (base[k], base[k + 1]);
-                let m = bounds.max_on_segment(tu.position(s0), tu.position(s1), s0, s1, tol, 200);
-                if m.t_s > s0 && m.t_s < s1 {
-                    extra.push(m.t_s);
-                    peaks.insert(key(m.t_s), m.upper);
-                } else if m.upper > m.value + tol {
-                    // The search budget ran out before the bound met the best value (at an end):
-                    // that end carries the certified bound, so "holds" stays honest.
-                    let e = peaks.entry(key(m.t_s)).or_insert(m.upper);
-                    *e = e.max(m.upper);
+                let (p0, p1) = (tu.position(s0), tu.position(s1));
+                let (mut lower, mut upper) = (f64::NEG_INFINITY, f64::INFINITY);
+                if *want_max {
+                    let m = bounds.max_on_segment(p0, p1, s0, s1, tol, 200);
+                    upper = m.upper;
+                    if m.t_s > s0 && m.t_s < s1 {
+                        extra.push(m.t_s);
+                        widen(m.t_s, f64::INFINITY, m.upper);
+                    } else if m.upper > m.value + tol {
+                        // The search budget ran out before the bound met the best value (at an
+                        // end): that end carries the certified bound, so "holds" stays honest.
+                        widen(m.t_s, f64::INFINITY, m.upper);
+                    }
+                }
+                if *want_min {
+                    let m = bounds.min_on_segment(p0, p1, s0, s1, tol, 200);
+                    lower = m.lower;
+                    if m.t_s > s0 && m.t_s < s1 {
+                        extra.push(m.t_s);
+                        widen(m.t_s, m.lower, f64::NEG_INFINITY);
+                    } else if m.lower < m.value - tol {
+                        widen(m.t_s, m.lower, f64::NEG_INFINITY);
+                    }
+                }
+                if *whole {
+                    // Every segment gets an interior time carrying its whole certified range.
+                    extra.push(0.5 * (s0 + s1));
+                    segments.push((s0, s1, lower, upper));
                 }
             }
+            pb.segments = segments;
         }
     }
     let grid = insert_times(base, extra);
-    let ctx = Context { flight, tracks, bounds, grid, ptem_peaks };
-    let mut eval_signal = |s: &Signal| ctx.signal(s, &ctx.grid);
-    let ev = match stl::evaluate(&rule.formula, &ctx.grid, &mut eval_signal) {
+    let ctx = Context { flight, tracks, bounds, grid, ptem_bounds };
+    let mut eval_atom = |atom: &Formula, pol: stl::Polarity| ctx.atom_rho(atom, pol, &ctx.grid);
+    let ev = match stl::evaluate_atoms(&rule.formula, &ctx.grid, &mut eval_atom) {
         Ok(ev) => ev,
         Err(m) => return err(m),
     };

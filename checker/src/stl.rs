@@ -51,6 +51,25 @@ pub fn unit_label(unit: Unit) -> &'static str {
     }
 }
 
+/// Whether a sub-formula's robustness counts for (`Positive`) or against (`Negative`) the
+/// robustness of the whole rule: `not` and the left side of `implies` flip it. A caller that can
+/// only bound an atom (not evaluate it exactly) must give its *lower* bound at positive polarity
+/// and its *upper* bound at negative polarity; the rule's robustness is then a lower bound.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Polarity {
+    Positive,
+    Negative,
+}
+
+impl Polarity {
+    pub fn flip(self) -> Self {
+        match self {
+            Polarity::Positive => Polarity::Negative,
+            Polarity::Negative => Polarity::Positive,
+        }
+    }
+}
+
 /// Evaluate `formula` at every time of `times`. `signal` returns a signal's values on the grid
 /// (SI), or a message why it cannot (unknown entity, missing data).
 pub fn evaluate(
@@ -58,29 +77,55 @@ pub fn evaluate(
     times: &[f64],
     signal: &mut dyn FnMut(&Signal) -> Result<Vec<f64>, String>,
 ) -> Result<Evaluated, String> {
+    evaluate_atoms(formula, times, &mut |atom, _| atom_robustness(atom, &mut *signal))
+}
+
+/// Robustness of one comparison on the grid from its signals' values.
+fn atom_robustness(atom: &Formula, signal: &mut dyn FnMut(&Signal) -> Result<Vec<f64>, String>) -> Result<Vec<f64>, String> {
+    let Formula::Compare { lhs, op, rhs, unit } = atom else { return Err("not a comparison".into()) };
+    let k = unit_scale(*unit);
+    // `sign · (l − r)`: `r − l` for `<`, `<=`; `l − r` for `>`, `>=`.
+    let sign = if matches!(op, CmpOp::Lt | CmpOp::Le) { -k } else { k };
+    Ok(match (lhs, rhs) {
+        (_, Signal::Const(c)) => signal(lhs)?.into_iter().map(|l| (l - c) * sign).collect(),
+        (Signal::Const(c), _) => signal(rhs)?.into_iter().map(|r| (c - r) * sign).collect(),
+        _ => {
+            let (l, r) = (signal(lhs)?, signal(rhs)?);
+            l.iter().zip(&r).map(|(l, r)| (l - r) * sign).collect()
+        }
+    })
+}
+
+/// Robustness of one comparison on the grid, given its [`Polarity`] (see [`evaluate_atoms`]).
+pub type AtomFn<'a> = dyn FnMut(&Formula, Polarity) -> Result<Vec<f64>, String> + 'a;
+
+/// [`evaluate`] with the atoms' robustness supplied by the caller, who is told each atom's
+/// [`Polarity`] (so it can return the bound that keeps the result conservative).
+pub fn evaluate_atoms(
+    formula: &Formula,
+    times: &[f64],
+    atom: &mut AtomFn<'_>,
+) -> Result<Evaluated, String> {
+    evaluate_at(formula, times, Polarity::Positive, atom)
+}
+
+fn evaluate_at(
+    formula: &Formula,
+    times: &[f64],
+    pol: Polarity,
+    atom: &mut AtomFn<'_>,
+) -> Result<Evaluated, String> {
     let leaf = |rho: Vec<f64>, children: Vec<Evaluated>| Evaluated { arg: Vec::new(), rho, children };
     Ok(match formula {
-        Formula::Compare { lhs, op, rhs, unit } => {
-            let k = unit_scale(*unit);
-            // `sign · (l − r)`: `r − l` for `<`, `<=`; `l − r` for `>`, `>=`.
-            let sign = if matches!(op, CmpOp::Lt | CmpOp::Le) { -k } else { k };
-            let rho = match (lhs, rhs) {
-                (_, Signal::Const(c)) => signal(lhs)?.into_iter().map(|l| (l - c) * sign).collect(),
-                (Signal::Const(c), _) => signal(rhs)?.into_iter().map(|r| (c - r) * sign).collect(),
-                _ => {
-                    let (l, r) = (signal(lhs)?, signal(rhs)?);
-                    l.iter().zip(&r).map(|(l, r)| (l - r) * sign).collect()
-                }
-            };
-            leaf(rho, Vec::new())
-        }
+        Formula::Compare { .. } => leaf(atom(formula, pol)?, Vec::new()),
         Formula::Not(g) => {
-            let c = evaluate(g, times, signal)?;
+            let c = evaluate_at(g, times, pol.flip(), atom)?;
             leaf(c.rho.iter().map(|v| -v).collect(), vec![c])
         }
         Formula::And(a, b) | Formula::Or(a, b) | Formula::Implies(a, b) => {
-            let ca = evaluate(a, times, signal)?;
-            let cb = evaluate(b, times, signal)?;
+            let pa = if matches!(formula, Formula::Implies(..)) { pol.flip() } else { pol };
+            let ca = evaluate_at(a, times, pa, atom)?;
+            let cb = evaluate_at(b, times, pol, atom)?;
             let rho = match formula {
                 Formula::And(..) => ca.rho.iter().zip(&cb.rho).map(|(x, y)| x.min(*y)).collect(),
                 Formula::Or(..) => ca.rho.iter().zip(&cb.rho).map(|(x, y)| x.max(*y)).collect(),
@@ -89,7 +134,7 @@ pub fn evaluate(
             leaf(rho, vec![ca, cb])
         }
         Formula::Always { window, body } | Formula::Eventually { window, body } => {
-            let c = evaluate(body, times, signal)?;
+            let c = evaluate_at(body, times, pol, atom)?;
             let which = if matches!(formula, Formula::Always { .. }) { Extremum::Min } else { Extremum::Max };
             let (rho, arg) = match window {
                 Some(w) => sliding_extremum(times, &c.rho, w.start_s, w.end_s, which),
@@ -98,8 +143,8 @@ pub fn evaluate(
             Evaluated { rho, arg, children: vec![c] }
         }
         Formula::Until { window, lhs, rhs } => {
-            let ca = evaluate(lhs, times, signal)?;
-            let cb = evaluate(rhs, times, signal)?;
+            let ca = evaluate_at(lhs, times, pol, atom)?;
+            let cb = evaluate_at(rhs, times, pol, atom)?;
             let (a, b) = window.map_or((0.0, f64::INFINITY), |w| (w.start_s, w.end_s));
             let (rho, arg) = until(times, &ca.rho, &cb.rho, a, b);
             Evaluated { rho, arg, children: vec![ca, cb] }

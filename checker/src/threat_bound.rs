@@ -1,6 +1,6 @@
-//! Certified upper bounds of the PTEM over a space-time box, and branch-and-bound maximisation of
-//! the PTEM along a linear segment of a flight — how the checker sees what happens *between*
-//! samples.
+//! Certified upper and lower bounds of the PTEM over a space-time box, and branch-and-bound
+//! maximisation and minimisation of the PTEM along a linear segment of a flight — how the checker
+//! sees what happens *between* samples.
 //!
 //! The bound of one Gaussian term (Eq. 3.10/3.12) over a box `X × Y × [t0, t1]`: the mean moves
 //! inside its own box `M` over `[t0, t1]` (endpoints and any keyframes inside), the standard
@@ -44,6 +44,10 @@ impl Iv {
     fn add(self, o: Iv) -> Iv {
         Iv { lo: self.lo + o.lo, hi: self.hi + o.hi }
     }
+    /// Largest |v| for v in the interval.
+    fn max_abs(self) -> f64 {
+        self.lo.abs().max(self.hi.abs())
+    }
     /// Smallest |v| for v in the interval.
     fn min_abs(self) -> f64 {
         if self.lo <= 0.0 && self.hi >= 0.0 { 0.0 } else { self.lo.abs().min(self.hi.abs()) }
@@ -67,6 +71,18 @@ pub struct SegmentMax {
     /// Certified upper bound of the PTEM over the whole segment (per m²): `value + tol` when the
     /// search converged, the largest open interval's bound when its budget ran out.
     pub upper: f64,
+}
+
+/// The result of minimising the PTEM along one segment (the mirror of [`SegmentMax`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SegmentMin {
+    /// Time of the smallest value found.
+    pub t_s: f64,
+    /// The smallest point value found (per m²).
+    pub value: f64,
+    /// Certified lower bound of the PTEM over the whole segment (per m², ≥ 0): `value − tol`
+    /// when the search converged, the lowest open interval's bound when its budget ran out.
+    pub lower: f64,
 }
 
 #[derive(Debug, PartialEq)]
@@ -141,6 +157,39 @@ fn term_bound(th: &Threat, x: Iv, y: Iv, t0: f64, t1: f64) -> f64 {
             let (u, v) = if *rotation_rad == 0.0 { (dx, dy) } else { (dx.scale(c).add(dy.scale(s)), dx.scale(-s).add(dy.scale(c))) };
             let (u2, v2) = (u.min_abs() / sx.hi, v.min_abs() / sy.hi);
             (-(u2 * u2 + v2 * v2) / 2.0).exp() / (2.0 * std::f64::consts::PI * sx.lo * sy.lo)
+        }
+    }
+}
+
+/// Lower bound of one term over the box: the mirror of [`term_bound`]. A term counts only when
+/// active over the whole interval; a Gaussian takes each factor at its least,
+/// `1/(2π σx_hi σy_hi) · exp(−½ (max|U|²/σx_lo² + max|V|²/σy_lo²))`; a uniform term gives
+/// `1/area` only when the position box lies inside its (closed) rectangle.
+fn term_lower(th: &Threat, x: Iv, y: Iv, t0: f64, t1: f64) -> f64 {
+    if let Some(w) = &th.active
+        && !(w.start_s <= t0 && t1 <= w.end_s)
+    {
+        return 0.0;
+    }
+    match &th.kind {
+        ThreatKind::Uniform { x_min_m, x_max_m, y_min_m, y_max_m } => {
+            let area = (x_max_m - x_min_m) * (y_max_m - y_min_m);
+            let inside = x.lo >= *x_min_m && x.hi <= *x_max_m && y.lo >= *y_min_m && y.hi <= *y_max_m;
+            if inside && area > 0.0 { 1.0 / area } else { 0.0 }
+        }
+        ThreatKind::Gaussian { mean, sigma, rotation_rad } => {
+            let [mx, my] = mean_box(mean, t0, t1);
+            let [sx, sy] = sigma_box(sigma, t0, t1);
+            if !(sx.lo > 0.0 && sy.lo > 0.0 && sx.hi.is_finite() && sy.hi.is_finite()) {
+                return 0.0;
+            }
+            let (dx, dy) = (x.sub(mx), y.sub(my));
+            let (s, c) = rotation_rad.sin_cos();
+            let (u, v) = if *rotation_rad == 0.0 { (dx, dy) } else { (dx.scale(c).add(dy.scale(s)), dx.scale(-s).add(dy.scale(c))) };
+            let (u2, v2) = (u.max_abs() / sx.lo, v.max_abs() / sy.lo);
+            // Rounding (libm's sincos in the engine, the interval sums here) can put the point
+            // value a few ulps below this: shave a relative 1e-12 so the bound stays below it.
+            (-(u2 * u2 + v2 * v2) / 2.0).exp() / (2.0 * std::f64::consts::PI * sx.hi * sy.hi) * (1.0 - 1e-12)
         }
     }
 }
@@ -228,6 +277,66 @@ impl<'a> ThreatBounds<'a> {
         // Pruned intervals had bounds ≤ (best at the time) + tol ≤ best + tol; open ones their own.
         let open = heap.peek().map_or(f64::NEG_INFINITY, |n| n.ub);
         best.upper = open.max(best.value.max(floor) + tol).max(best.value);
+        best
+    }
+
+    /// The checker's own lower bound on a degenerate box (for testing it against [`Self::value`]).
+    pub fn point_lower(&self, p: [f64; 2], t: f64) -> f64 {
+        let (x, y) = (Iv::new(p[0], p[0]), Iv::new(p[1], p[1]));
+        self.threats.iter().map(|th| term_lower(th, x, y, t, t)).sum()
+    }
+
+    /// Certified lower bound of the PTEM over the segment from `(t0, p0)` to `(t1, p1)`, flown
+    /// linearly, restricted to the sub-interval `[s0, s1] ⊆ [t0, t1]`.
+    pub fn segment_lower(&self, p0: [f64; 2], p1: [f64; 2], t0: f64, t1: f64, s0: f64, s1: f64) -> f64 {
+        let at = |s: f64| {
+            let w = if t1 > t0 { (s - t0) / (t1 - t0) } else { 0.0 };
+            [p0[0] + w * (p1[0] - p0[0]), p0[1] + w * (p1[1] - p0[1])]
+        };
+        let (a, b) = (at(s0), at(s1));
+        let (x, y) = (Iv::new(a[0], b[0]), Iv::new(a[1], b[1]));
+        self.threats.iter().map(|th| term_lower(th, x, y, s0, s1)).sum()
+    }
+
+    /// Minimise the PTEM along a linear segment by branch and bound (lowest bound first): stops
+    /// when the certified lower bound is within `tol` (per m²) of the least value found, or after
+    /// `max_splits` bisections (then `lower` is still a valid, looser, bound).
+    pub fn min_on_segment(&self, p0: [f64; 2], p1: [f64; 2], t0: f64, t1: f64, tol: f64, max_splits: usize) -> SegmentMin {
+        let at = |s: f64| {
+            let w = if t1 > t0 { (s - t0) / (t1 - t0) } else { 0.0 };
+            [p0[0] + w * (p1[0] - p0[0]), p0[1] + w * (p1[1] - p0[1])]
+        };
+        let (v0, v1) = (self.value(p0, t0), self.value(p1, t1));
+        let mut best = if v1 < v0 { SegmentMin { t_s: t1, value: v1, lower: v1 } } else { SegmentMin { t_s: t0, value: v0, lower: v0 } };
+        if t1 <= t0 {
+            return best;
+        }
+        // A max-heap on the negated bound: lowest lower bound first, earliest on ties.
+        let mut heap = BinaryHeap::new();
+        heap.push(Node { ub: -self.segment_lower(p0, p1, t0, t1, t0, t1), t0, t1 });
+        let mut splits = 0;
+        while let Some(top) = heap.peek() {
+            if -top.ub >= best.value - tol || splits >= max_splits {
+                break;
+            }
+            let Some(node) = heap.pop() else { break };
+            let m = 0.5 * (node.t0 + node.t1);
+            let vm = self.value(at(m), m);
+            if vm < best.value {
+                best.value = vm;
+                best.t_s = m;
+            }
+            splits += 1;
+            for (a, b) in [(node.t0, m), (m, node.t1)] {
+                let lb = self.segment_lower(p0, p1, t0, t1, a, b);
+                if lb < best.value - tol {
+                    heap.push(Node { ub: -lb, t0: a, t1: b });
+                }
+            }
+        }
+        // Pruned intervals had bounds ≥ (best at the time) − tol ≥ best − tol; open ones their own.
+        let open = heap.peek().map_or(f64::INFINITY, |n| -n.ub);
+        best.lower = open.min(best.value - tol).min(best.value).max(0.0);
         best
     }
 

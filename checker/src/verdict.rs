@@ -103,6 +103,13 @@ impl Verdict {
         v
     }
 
+    /// The verdict when the engine could not fly the spec ([`crate::codes::NOT_FLOWN`]): an
+    /// error of kind `flight`, so the report does not hold and CI fails. `reason` is the engine's
+    /// message.
+    pub fn not_flown(reason: &str) -> Verdict {
+        Verdict::error("flight", "flight", crate::codes::NOT_FLOWN, None, format!("not flown: {reason}"))
+    }
+
     /// Set outcome from the margin's sign: a margin of exactly 0 holds for `>=`-style
     /// properties; callers with strict properties decide before calling this.
     pub(crate) fn with_margin(mut self, margin: f64, unit: &str) -> Self {

@@ -1,6 +1,7 @@
 //! Property tests of the certified PTEM segment bound. Statements:
 //! * forall map m, segment s, point p on s: f(p) <= upper(m, s) (the bound is sound);
-//! * forall m, s: the value branch and bound reports is attained on s and ≤ its bound.
+//! * forall m, s: the value branch and bound reports is attained on s and ≤ its bound;
+//! * forall m, s, p on s: lower(m, s) <= f(p) (the lower bound, for `ptem(u) > c` rules, is sound).
 //!
 //! Run longer with `PROPTEST_CASES=100000 cargo test -p sortie-checker --test bounds`.
 
@@ -63,5 +64,48 @@ proptest! {
         let w = (at - t0) / (t1 - t0);
         let v = tb.value([ax + w * (bx - ax), ay + w * (by - ay)], at);
         prop_assert!((v - r.value).abs() <= 1e-9 * r.value.abs().max(1e-300));
+    }
+}
+
+proptest! {
+    /// forall m, s, p on s: lower(m, s) <= f(p) <= upper(m, s) — the certified bounds bracket
+    /// the true value, over the whole segment and over random sub-intervals of it; on a
+    /// degenerate box the lower bound is the density itself (to rounding).
+    #[test]
+    fn the_certified_bounds_bracket_the_value_on_every_segment(
+        m in map(),
+        (ax, ay, bx, by) in (-3000.0..3000.0f64, -3000.0..3000.0f64, -3000.0..3000.0f64, -3000.0..3000.0f64),
+        (t0, dt) in (0.0..800.0f64, 0.1..60.0f64),
+        (c0, c1) in (0.0..=1.0f64, 0.0..=1.0f64),
+        ws in proptest::collection::vec(0.0..=1.0f64, 16),
+    ) {
+        let tb = ThreatBounds::new(&m);
+        let t1 = t0 + dt;
+        let lo = tb.min_on_segment([ax, ay], [bx, by], t0, t1, 0.0, 64);
+        let hi = tb.max_on_segment([ax, ay], [bx, by], t0, t1, 0.0, 64);
+        prop_assert!(lo.lower <= lo.value && lo.lower >= 0.0, "{lo:?}");
+        prop_assert!(lo.t_s >= t0 && lo.t_s <= t1);
+        let (s0, s1) = (t0 + c0.min(c1) * dt, t0 + c0.max(c1) * dt);
+        let (sub_lo, sub_hi) = (tb.segment_lower([ax, ay], [bx, by], t0, t1, s0, s1), tb.segment_bound([ax, ay], [bx, by], t0, t1, s0, s1));
+        for w in ws {
+            let t = t0 + w * dt;
+            let p = [ax + w * (bx - ax), ay + w * (by - ay)];
+            let v = tb.value(p, t);
+            prop_assert!(lo.lower <= v * (1.0 + 1e-12) + 1e-300, "f = {v} below the lower bound {} at w = {w}", lo.lower);
+            prop_assert!(v <= hi.upper * (1.0 + 1e-12) + 1e-300, "f = {v} above the upper bound {} at w = {w}", hi.upper);
+            let pl = tb.point_lower(p, t);
+            prop_assert!(pl <= v && pl >= v * (1.0 - 1e-9), "point lower {pl} vs f = {v}");
+            // The same point inside the sub-interval, if it is.
+            let ts = s0 + w * (s1 - s0);
+            let ws_ = (ts - t0) / dt;
+            let ps = [ax + ws_ * (bx - ax), ay + ws_ * (by - ay)];
+            let vs = tb.value(ps, ts);
+            prop_assert!(sub_lo <= vs * (1.0 + 1e-12) + 1e-300 && vs <= sub_hi * (1.0 + 1e-12) + 1e-300, "{sub_lo} <= {vs} <= {sub_hi}");
+        }
+        // The least value found is attained where it says (same arithmetic as the search, so a
+        // uniform term's edge is on the same side).
+        let w = (lo.t_s - t0) / (t1 - t0);
+        let v = tb.value([ax + w * (bx - ax), ay + w * (by - ay)], lo.t_s);
+        prop_assert!((v - lo.value).abs() <= 1e-9 * lo.value.abs().max(1e-300));
     }
 }

@@ -309,3 +309,54 @@ fn the_checker_judges_a_real_engine_flight() {
     let text = render_text(&[CheckedFile { path: "hand.mission", spec_hash: "x".into(), report: &r }]);
     assert!(text.contains("no_incursion(hawk)"), "{text}");
 }
+
+#[test]
+fn always_ptem_above_a_floor_fails_in_the_gap_between_two_gaussians_between_samples() {
+    // Five σ = 50 m Gaussians 300 m apart on the path; hawk is sampled at each peak (every 10 s
+    // at 30 m/s), so every sample reads ≈ 6.4e-5 /m² > c = 1e-5 /m², but halfway between two
+    // peaks (3 σ from each) the density is ≈ 1.4e-6 /m² < c.
+    let threats = (0..5).map(|k| gaussian(&format!("g{k}"), [300.0 * k as f64, 0.0], 50.0)).collect();
+    let mut p = plan(vec![vehicle("hawk", [0.0, 0.0], 40.0, vec![])], threats);
+    let c = 1e-5;
+    let above = || cmp(Signal::Ptem("hawk".into()), CmpOp::Gt, c, Unit::PerSquareMetre);
+    let below = || cmp(Signal::Ptem("hawk".into()), CmpOp::Lt, c, Unit::PerSquareMetre);
+    p.rules.push(rule("floor", Formula::Always { window: None, body: Box::new(above()) }, 3));
+    // The same rule spelled with `not` (negative polarity: the lower bound is needed there too).
+    p.rules.push(rule("floor-not", Formula::Not(Box::new(Formula::Eventually { window: None, body: Box::new(below()) })), 4));
+    // And its dual, which holds in the gap: the minimum between samples makes it true.
+    p.rules.push(rule("dips", Formula::Eventually { window: Some(Window { start_s: 0.0, end_s: 10.0 }), body: Box::new(below()) }, 5));
+    let tr = straight("hawk", [0.0, 0.0], [1200.0, 0.0], 40.0, 10.0);
+    let tb = sortie_checker::threat_bound::ThreatBounds::new(&p.map);
+    let sampled_min = tr.samples.iter().map(|s| tb.value([s.x_m, s.y_m], s.t_s)).fold(f64::INFINITY, f64::min);
+    assert!(sampled_min > c, "sampling alone would already catch it: {sampled_min}");
+    let gap = tb.value([150.0, 0.0], 5.0);
+    assert!(gap < 0.2 * c, "{gap}");
+    let report = check_flight(&p, &flight(vec![tr]), &CheckOptions::default());
+    for v in &report.verdicts[..2] {
+        assert_eq!(v.outcome, Outcome::Fail, "{v:?}");
+        // The least density is mid-gap. The margin is conservative (the certified lower bound),
+        // and close: a flat minimum between two terms converges slowly, so within the search
+        // budget it is ≈ 4e-4 /km² below the exact 1.4e-6 − 1e-5 /m² (relative 4e-5 of c).
+        let expected = (gap - c) * 1e6;
+        let m = v.margin.unwrap();
+        assert!(m <= expected + 1e-9 && m > expected - 1e-4 * c * 1e6, "{m} vs {expected}");
+        assert!((v.worst_s.unwrap() - 5.0).abs() < 0.05, "{v:?}");
+        assert_eq!(v.unit, "/km^2");
+    }
+    let first = report.verdicts[0].first_violation_s.unwrap();
+    assert!(first > 0.0 && first < 5.0, "{first}");
+    let dips = &report.verdicts[2];
+    assert_eq!(dips.outcome, Outcome::Pass, "{dips:?}");
+    // `eventually … <` needs the point value at the minimum (exact), not its bound.
+    assert!((dips.margin.unwrap() - (c - gap) * 1e6).abs() < 1e-9, "{dips:?}");
+}
+
+#[test]
+fn an_unflown_spec_is_an_error_with_its_own_code() {
+    let v = Verdict::not_flown("strategy `rendezvous` is not flyable yet");
+    assert_eq!((v.code.as_str(), v.kind.as_str(), v.outcome), (codes::NOT_FLOWN, "flight", Outcome::Error));
+    assert_eq!(v.code, "P0009");
+    assert!(v.message.contains("not flyable"), "{}", v.message);
+    let r = Report { mission: "m".into(), seed: 1, verdicts: vec![v] };
+    assert!(!r.all_hold());
+}

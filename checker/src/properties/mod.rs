@@ -72,8 +72,8 @@ pub fn separation_verdict(names: &[String], r: &PairwiseResult, d: f64, tracks: 
     v.unit = "m".into();
     match &r.worst {
         None => {
-            v.margin = Some(r.range_m - d);
-            v.message = if names.len() < 2 { "fewer than two vehicles: nothing to separate".into() } else { format!("no pair ever came within {} m", fmt_num(r.range_m)) };
+            // Only with fewer than two vehicles (or no common times): holds vacuously, no margin.
+            v.message = if names.len() < 2 { "fewer than two vehicles: nothing to separate".into() } else { "no common sample times: nothing to compare".into() };
         }
         Some(w) => {
             v = v.with_margin(w.value - d, "m");
@@ -111,8 +111,7 @@ fn well_clear_verdict(names: &[String], r: &PairwiseResult, tracks: &[Track], lo
     v.unit = "m".into();
     match &r.worst {
         None => {
-            v.margin = Some(r.range_m);
-            v.message = "no pair came close enough to matter".into();
+            v.message = if names.len() < 2 { "fewer than two vehicles: nothing to keep clear".into() } else { "no common sample times: nothing to compare".into() };
         }
         Some(w) => {
             v = v.with_margin(w.value, "m");

@@ -15,7 +15,7 @@
 //!   windows); the flight itself is reported as an `error` verdict, never as a pass.
 
 use crate::Exit;
-use sortie_checker::{CheckOptions, CheckedFile, Outcome, Report, Verdict};
+use sortie_checker::{CheckOptions, CheckedFile, Report, Verdict};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -123,7 +123,7 @@ pub fn check_file(path: &str, args: &CheckArgs) -> (Exit, Option<Checked>) {
             Ok(f) => f,
             Err(e) => {
                 let mut verdicts = sortie_checker::check_reachability_before_flight(&plan);
-                verdicts.push(not_flown(&e.to_string()));
+                verdicts.push(Verdict::not_flown(&e.to_string()));
                 eprintln!("error: {}: cannot fly mission \"{}\": {e}", source.name, plan.name);
                 let report = Report { mission: plan.name.clone(), seed: plan.seed, verdicts };
                 return (Exit::Io, Some(Checked { name: source.name, text: source.text, report }));
@@ -141,21 +141,4 @@ pub fn check_file(path: &str, args: &CheckArgs) -> (Exit, Option<Checked>) {
     let report = sortie_checker::check_flight(&plan, &flight, &opts);
     let exit = if report.all_hold() { Exit::Ok } else { Exit::Violation };
     (exit, Some(Checked { name: source.name, text: source.text, report }))
-}
-
-fn not_flown(why: &str) -> Verdict {
-    Verdict {
-        name: "flight".into(),
-        kind: "flight".into(),
-        code: "P0000".into(),
-        outcome: Outcome::Error,
-        margin: None,
-        unit: String::new(),
-        first_violation_s: None,
-        worst_s: None,
-        witness: None,
-        message: format!("not flown: {why}"),
-        loc: None,
-        related: Vec::new(),
-    }
 }

@@ -40,6 +40,11 @@ fn witness_text(w: &Option<Witness>) -> String {
     if let Some(p) = w.position_m {
         let _ = write!(s, " at ({}, {}) m", fmt_num(p[0]), fmt_num(p[1]));
     }
+    // The witness instant is not always the worst one (a failing verdict's witness is its first
+    // violation), so it carries its own time.
+    if let Some(t) = w.t_s {
+        let _ = write!(s, " @ {} s", fmt_num(t));
+    }
     if let Some(th) = &w.threat {
         let _ = write!(s, " [{th}]");
     }

@@ -1,4 +1,4 @@
-//! `sortie check FILE... [--format text|json|junit|sarif|markdown] [--bless]
+//! `sortie check FILE... [--format text|json|junit|sarif|markdown|html] [--bless]
 //! [--trajectories PATH...] [--report FILE]`: compile → fly → check, for CI.
 //!
 //! Exit codes: 0 every rule and property holds in every file; 1 something is violated (or could
@@ -34,7 +34,8 @@ pub struct CheckArgs {
     /// vehicle, named after it) instead of flying. Takes exactly one FILE.
     #[arg(long, value_name = "PATH", num_args = 1..)]
     pub trajectories: Vec<PathBuf>,
-    /// Also write the Markdown safety report to this file (atomically).
+    /// Also write the safety report to this file (atomically): self-contained HTML with a map
+    /// of the paths when FILE ends in `.html`, Markdown otherwise.
     #[arg(long, value_name = "FILE")]
     pub report: Option<PathBuf>,
     /// Tolerance for `check golden` lines that state none, in metres.
@@ -49,6 +50,8 @@ pub enum CheckFormat {
     Junit,
     Sarif,
     Markdown,
+    /// A self-contained HTML page with an inline SVG of the paths.
+    Html,
 }
 
 /// One file's result: its name, source bytes and report.
@@ -57,6 +60,8 @@ pub struct Checked {
     pub name: String,
     pub text: String,
     pub report: Report,
+    /// The flight, when there was one (the HTML report draws the paths).
+    pub flight: Option<sortie_engine::trajectory::Flight>,
 }
 
 pub fn run(args: CheckArgs) -> ExitCode {
@@ -77,25 +82,33 @@ pub fn run(args: CheckArgs) -> ExitCode {
     }
     let files: Vec<CheckedFile<'_>> =
         checked.iter().map(|c| CheckedFile::from_source(&c.name, c.text.as_bytes(), &c.report)).collect();
+    let flights: Vec<_> = checked.iter().map(|c| c.flight.as_ref()).collect();
     if let Some(path) = &args.report {
-        let md = sortie_checker::render_markdown(&files);
-        if let Err(e) = super::fmt::write_atomically(path, md.as_bytes()) {
+        let html = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("html"));
+        let format = if html { CheckFormat::Html } else { CheckFormat::Markdown };
+        let text = render(format, &files, &flights);
+        if let Err(e) = super::fmt::write_atomically(path, text.as_bytes()) {
             eprintln!("error: cannot write {}: {e}", path.display());
             worst = worst.max(Exit::Io);
         }
     }
-    let out = render(args.format, &files);
+    let out = render(args.format, &files, &flights);
     worst.max(super::print_stdout(&out)).into()
 }
 
 /// Render checked files in the chosen form.
-pub fn render(format: CheckFormat, files: &[CheckedFile<'_>]) -> String {
+pub fn render(
+    format: CheckFormat,
+    files: &[CheckedFile<'_>],
+    flights: &[Option<&sortie_engine::trajectory::Flight>],
+) -> String {
     match format {
         CheckFormat::Text => sortie_checker::render_text(files),
         CheckFormat::Json => sortie_checker::render_json(files),
         CheckFormat::Junit => sortie_checker::render_junit(files),
         CheckFormat::Sarif => sortie_checker::render_sarif(files),
         CheckFormat::Markdown => sortie_checker::render_markdown(files),
+        CheckFormat::Html => sortie_checker::render_html(files, flights),
     }
 }
 
@@ -126,7 +139,7 @@ pub fn check_file(path: &str, args: &CheckArgs) -> (Exit, Option<Checked>) {
                 verdicts.push(Verdict::not_flown(&e.to_string()));
                 eprintln!("error: {}: cannot fly mission \"{}\": {e}", source.name, plan.name);
                 let report = Report { mission: plan.name.clone(), seed: plan.seed, verdicts };
-                return (Exit::Io, Some(Checked { name: source.name, text: source.text, report }));
+                return (Exit::Io, Some(Checked { name: source.name, text: source.text, report, flight: None }));
             }
         }
     } else {
@@ -140,5 +153,5 @@ pub fn check_file(path: &str, args: &CheckArgs) -> (Exit, Option<Checked>) {
     };
     let report = sortie_checker::check_flight(&plan, &flight, &opts);
     let exit = if report.all_hold() { Exit::Ok } else { Exit::Violation };
-    (exit, Some(Checked { name: source.name, text: source.text, report }))
+    (exit, Some(Checked { name: source.name, text: source.text, report, flight: Some(flight) }))
 }

@@ -7,14 +7,14 @@
 //! [`Strategy`] trait (TPS, SCH, SIM of Ch. 4 in [`tps`]; Ch. 6 point search in
 //! [`point_search`]; Ch. 7 gradient search in [`gradient`], cones in [`angle`]; Ch. 9
 //! virtual-target tracking and the rendezvous team in [`virtual_target`], the team hook in
-//! [`team`]), and the deterministic multi-rate loop
+//! [`team`]; [D] INDECT stand-off tracking in [`standoff`], CMOMMT observation in [`cmommt`],
+//! sense-and-avoid sizing in [`saa`]), and the deterministic multi-rate loop
 //! ([`sim`]) whose entry point is [`fly`], producing a [`Flight`].
 //!
 //! What it deliberately is not: it never parses text and never sees spans or units (everything is
 //! SI, densities per m² inside, per km² in recorded samples and exposures); it does not judge
 //! rules (the checker reads the [`Flight`]); it does not fly strategies it does not implement:
-//! stand-off, CMOMMT and team behaviours other than rendezvous return
-//! [`EngineError::Unsupported`]/[`EngineError::UnsupportedTeam`], never a substitute.
+//! the coop-tracking team returns [`EngineError::UnsupportedTeam`], never a substitute.
 //!
 //! Tests: unit tests next to the code; property tests, determinism, the Ch. 4 reference case
 //! (`tests/ch4.rs`, scenario in `tests/CH4_SCENARIO.md`) and the Ch. 5 estimation claims
@@ -142,17 +142,53 @@
 //!   - The tracker's State-4 equilibrium behind a VT it can match is the rear rim of D_p
 //!     (K_e e/Ts ≈ 0.01 m/s), so members arrive ≈ r_p from the point: r_p must be well below
 //!     the rendezvous proximity.
+//! - **Stand-off tracking** ([`standoff`], [D] §3.2, ALGORITHMS.md §1.9.4, D-19–D-29):
+//!   - The LVF (D-20) about the vehicle's *estimate* of the target (its estimator; no estimate
+//!     yet: hold heading at v0, "no-estimate"; exactly over the target: hold heading).
+//!     v0 = the vehicle's initial speed clipped into [Vmin, Vmax].
+//!   - Target motion (D-22/D-23): course χ = atan2 of α·LVF + v_t with the largest root α ≥ 0
+//!     (both roots can be positive when ‖v_t‖ > v0; the larger makes more relative progress);
+//!     commanded speed v0, which by D-23 *is* the ground speed ‖α·LVF + v_t‖ (no wind in the
+//!     Plan, W = 0). No root: D-7, full speed (Vmax) along the estimated target heading, state
+//!     "saturated", factor standoff = cannot-keep-up.
+//!   - Explanations: r_m, r_minus_R_m, alpha, beta (and theta_deg, theta_D_deg, v_phase_mps in
+//!     a group).
+//!   - The elliptical orbit (D-24–D-27, D-3: R = 1 inside, renormalised to v0, U = V for
+//!     symmetric P_p) is [`standoff::lvf_elliptical`]/[`standoff::orbit_matrix`], tested but not
+//!     flown: the Plan carries no n_σ or r_off.
+//!   - Stand-off group ([`StandoffGroupTeam`], D-28/D-29): members must fly `standoff`; the team's
+//!     target, radius and direction replace theirs. θ ∈ (0, 2π] is the angle about the member's
+//!     own target estimate to the nearest member ahead in the orbit direction (positions from
+//!     the team's sensing at the same tick), θ_D = 2π/n, k = `phase_gain` in s⁻¹;
+//!     v = kR(θ − θ_D) + v0 is clipped into [Vmin, Vmax] and used as v0 of D-23 (the source's
+//!     "still corrected for target motion"). The summary reports phase_error_mean_deg and
+//!     phase_error_max_deg over the second half of the flight. With the spec's k = 0.5 s⁻¹
+//!     (kR = 500 m/s per rad) the law is bang-bang between the speed limits until |θ − θ_D| <
+//!     a few degrees; it still settles (measured in `tests/standoff.rs` and the spec header).
+//! - **Team sensing**: the loop calls [`TeamBehaviour::sense`] before guidance at every
+//!   dynamics tick with every vehicle's and target's true state; what a team may use is its own
+//!   rule (documented on it). Team figures of merit go into [`Flight::teams`] ([`TeamSummary`]).
+//! - **CMOMMT** ([`cmommt`], [D] §4.2, D-30–D-33): the team's sensing, picture, force profiles,
+//!   w_lk, help and marking rules, exploration, threat filter and the exact bottleneck
+//!   assignment are listed in the module docs; the metric A (D-31) is the team summary's `A`.
+//!   A `cmommt` vehicle not listed by an observation team is an invalid plan; an assignment team
+//!   with m < n robots is refused with an invalid-plan error naming the team (D-6).
+//! - **Sense and avoid** ([`saa`], §1.9.1, D-1–D-8): pure functions in ft/s, g = 32.174 ft/s²,
+//!   1 kt = 1.68781 ft/s; t iterates whole seconds (D-7); not part of any flight.
 
 pub use sortie_plan as plan;
 
 pub mod angle;
+pub mod cmommt;
 pub mod error;
 pub mod estimation;
 pub mod gradient;
 pub mod noise;
 pub mod point_search;
 pub mod ptem;
+pub mod saa;
 pub mod sim;
+pub mod standoff;
 pub mod strategy;
 pub mod target;
 pub mod team;
@@ -172,5 +208,8 @@ pub use sim::{FlyOptions, fly, fly_with};
 pub use strategy::{Context, Strategy, Update};
 pub use trajectory::{Decision, EntityKind, Flight, Region, Sample, Trajectory, VehicleSummary};
 pub use team::TeamBehaviour;
+pub use trajectory::TeamSummary;
+pub use standoff::{StandoffGroupTeam, StandoffStrategy, alpha_root, lvf, lvf_elliptical, orbit_matrix, phase_speed};
+pub use cmommt::{Assignment, CmommtStrategy, ObservationTeam, bottleneck_assignment};
 pub use vehicle::{Command, State};
 pub use virtual_target::{BelowVmin, RendezvousPlan, RendezvousTeam, VirtualTargetPath, VirtualTargetStrategy, detour_corner, required_speed};

@@ -166,6 +166,15 @@ pub fn fly_with(plan: &Plan, options: &FlyOptions) -> Result<Flight, EngineError
         let all_done = runs.iter().all(|r| r.end_time.is_some());
         let at_end = tick >= total_ticks || all_done;
 
+        // Team sensing (see [`crate::team`]): every vehicle's and target's state at t.
+        if !teams.is_empty() {
+            let vs: Vec<State> = runs.iter().map(|r| r.state).collect();
+            let ts: Vec<State> = targets.iter().map(|g| g.state).collect();
+            for tm in teams.iter_mut() {
+                tm.sense(t, &vs, &ts);
+            }
+        }
+
         // Truth estimates for vehicles that use them.
         for r in runs.iter_mut() {
             if let (Some(ti), Some(est)) = (r.target_index, r.estimator.as_mut())
@@ -386,5 +395,6 @@ pub fn fly_with(plan: &Plan, options: &FlyOptions) -> Result<Flight, EngineError
         trajectories.push(r.traj);
     }
     trajectories.extend(target_trajs);
-    Ok(Flight { mission: plan.name.clone(), seed: plan.seed, trajectories, summaries })
+    let teams = teams.iter().filter_map(|tm| tm.summary()).collect();
+    Ok(Flight { mission: plan.name.clone(), seed: plan.seed, trajectories, summaries, teams })
 }

@@ -13,6 +13,7 @@ use crate::gradient::GradientSearch;
 use crate::plan::{self, Guidance};
 use crate::point_search::PointSearchStrategy;
 use crate::ptem::Ptem;
+use crate::standoff::StandoffStrategy;
 use crate::tps::{Mode, WaypointStrategy};
 use crate::vehicle::{Command, State};
 use crate::virtual_target::VirtualTargetStrategy;
@@ -75,10 +76,9 @@ pub trait Strategy: std::fmt::Debug + Send {
 }
 
 /// Build the strategy a vehicle flies alone (team members are built by their team, see
-/// [`crate::team`]); strategies not flyable yet are refused, never
-/// substituted.
+/// [`crate::team`]); strategies not flyable yet are refused, never substituted. A `cmommt`
+/// vehicle flies only as a member of its observation team.
 pub fn build(v: &plan::Vehicle) -> Result<Box<dyn Strategy>, EngineError> {
-    let unsupported = || EngineError::Unsupported { vehicle: v.name.clone(), strategy: v.guidance.strategy_name().to_string() };
     match &v.guidance {
         Guidance::Tps(w) => Ok(Box::new(WaypointStrategy::new(Mode::Tps, w)?)),
         Guidance::Sch(w) => Ok(Box::new(WaypointStrategy::new(Mode::Sch, w)?)),
@@ -86,7 +86,9 @@ pub fn build(v: &plan::Vehicle) -> Result<Box<dyn Strategy>, EngineError> {
         Guidance::PointSearch(p) => Ok(Box::new(PointSearchStrategy::new(p))),
         Guidance::Gradient(g) => Ok(Box::new(GradientSearch::new(g))),
         Guidance::VirtualTarget(vt) => Ok(Box::new(VirtualTargetStrategy::new(v.start.at_m, vt))),
-        Guidance::Standoff(_)
-        | Guidance::Cmommt(_) => Err(unsupported()),
+        Guidance::Standoff(s) => Ok(Box::new(StandoffStrategy::new(s))),
+        Guidance::Cmommt(c) => Err(EngineError::InvalidPlan {
+            message: format!("vehicle `{}` flies cmommt with team `{}`, which is no observation team listing it", v.name, c.team),
+        }),
     }
 }

@@ -4,11 +4,18 @@
 //! member's virtual target is re-planned for the team's point and time) and is consulted after
 //! every dynamics step; when it reports its task done, the loop ends every member as finished.
 //! [`build`] turns the Plan's teams into behaviours and refuses the kinds not flyable yet
-//! (coop-tracking, standoff-group, observation) with [`EngineError::UnsupportedTeam`].
+//! (coop-tracking) with [`EngineError::UnsupportedTeam`]. Before guidance at every dynamics tick
+//! (t = 0 included) a team may [`TeamBehaviour::sense`] every vehicle's and target's true state
+//! (stand-off phasing, CMOMMT sensing); its [`TeamBehaviour::summary`] goes into
+//! [`crate::Flight::teams`].
 
 use crate::error::EngineError;
 use crate::plan::{self, Plan, TeamKind, Vec2};
+use crate::cmommt::ObservationTeam;
+use crate::standoff::StandoffGroupTeam;
 use crate::strategy::Strategy;
+pub use crate::trajectory::TeamSummary;
+use crate::vehicle::State;
 use crate::virtual_target::RendezvousTeam;
 
 /// What the loop asks of a team.
@@ -21,6 +28,15 @@ pub trait TeamBehaviour: std::fmt::Debug + Send {
     /// After the dynamics step to `t`, with every vehicle's position (Plan order): `true` ends
     /// every member at `t` as finished.
     fn finished(&mut self, t: f64, positions: &[Vec2]) -> bool;
+    /// Before guidance at tick time `t` (also t = 0 and the final tick): every vehicle's and
+    /// every target's true state (Plan order). What the team may use of it is its own rule.
+    fn sense(&mut self, t: f64, vehicles: &[State], targets: &[State]) {
+        let _ = (t, vehicles, targets);
+    }
+    /// The team's figures of merit for the run summary.
+    fn summary(&self) -> Option<TeamSummary> {
+        None
+    }
 }
 
 /// The stable name of a team kind, as written in specs.
@@ -39,6 +55,8 @@ pub fn build(plan: &Plan) -> Result<Vec<Box<dyn TeamBehaviour>>, EngineError> {
     for team in &plan.teams {
         match &team.kind {
             TeamKind::Rendezvous(rv) => teams.push(Box::new(RendezvousTeam::new(plan, team, rv)?)),
+            TeamKind::StandoffGroup(g) => teams.push(Box::new(StandoffGroupTeam::new(plan, team, g)?)),
+            TeamKind::Observation(o) => teams.push(Box::new(ObservationTeam::new(plan, team, o)?)),
             other => {
                 return Err(EngineError::UnsupportedTeam {
                     team: team.name.clone(),

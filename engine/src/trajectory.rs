@@ -102,6 +102,25 @@ pub struct Flight {
     /// Vehicles first (in Plan order), then targets (in Plan order).
     pub trajectories: Vec<Trajectory>,
     pub summaries: Vec<VehicleSummary>,
+    /// One per team that reports figures of merit, in Plan order (e.g. CMOMMT's metric A).
+    #[serde(default)]
+    pub teams: Vec<TeamSummary>,
+}
+
+/// Per-team figures of merit: (name, value) in a stable order, e.g. `A` (Eq. D-31, the
+/// time-averaged number of targets observed) for an observation team.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TeamSummary {
+    pub name: String,
+    /// The team kind as written in specs.
+    pub kind: String,
+    pub metrics: std::collections::BTreeMap<String, f64>,
+}
+
+impl TeamSummary {
+    pub fn new(name: &str, kind: &str) -> TeamSummary {
+        TeamSummary { name: name.into(), kind: kind.into(), metrics: Default::default() }
+    }
 }
 
 impl Flight {

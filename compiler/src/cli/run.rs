@@ -4,7 +4,8 @@
 //! Decisions:
 //! * `--format` picks both the trajectory file format written under `--out` and the summary on
 //!   stdout: `csv` (default) writes `DIR/<entity>.csv` and prints a table; `json` writes
-//!   `DIR/<entity>.json` and prints `{"mission", "seed", "vehicles": [...], "targets": [...]}`.
+//!   `DIR/<entity>.json` and prints `{"mission", "seed", "vehicles": [...], "targets": [...]}`,
+//!   plus `"teams": [...]` (team figures of merit, e.g. CMOMMT's metric A) when a team reports any.
 //! * Every file is written atomically (temporary sibling + rename), so an interrupted run never
 //!   leaves a half-written trajectory.
 //! * A spec with a strategy the engine cannot fly yet is refused with exit 3 (sortie cannot do
@@ -13,7 +14,7 @@
 use crate::Exit;
 use serde::Serialize;
 use sortie_engine::plan::Plan;
-use sortie_engine::trajectory::{EntityKind, Flight, Trajectory};
+use sortie_engine::trajectory::{EntityKind, Flight, TeamSummary, Trajectory};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -101,6 +102,10 @@ pub struct RunSummary<'a> {
     pub seed: u64,
     pub vehicles: Vec<VehicleLine<'a>>,
     pub targets: Vec<TargetLine<'a>>,
+    /// Team figures of merit (e.g. an observation team's metric `A`, Eq. D-31); omitted when
+    /// no team reports any.
+    #[serde(skip_serializing_if = "<[_]>::is_empty")]
+    pub teams: &'a [TeamSummary],
 }
 
 #[derive(Debug, Serialize)]
@@ -165,6 +170,7 @@ impl<'a> RunSummary<'a> {
                     end_time_s: t.samples.last().map_or(0.0, |s| s.t_s),
                 })
                 .collect(),
+            teams: &flight.teams,
         }
     }
 }

@@ -1,0 +1,370 @@
+//! [D] §3.2 Lyapunov vector-field (LVF) stand-off tracking, after Frew (ALGORITHMS.md §1.9.4,
+//! Eq. D-19–D-29), and the stand-off group with phase keeping.
+//!
+//! - [`lvf`] is the field (D-20) about the target; its magnitude is v0 everywhere and r = R is
+//!   its stable limit cycle, β = +1 counter-clockwise.
+//! - [`alpha_root`] solves the moving-target compensation (D-22/D-23): the ground velocity
+//!   α·LVF + v_t has magnitude v0, so the UAV's velocity *relative to the target* lies along the
+//!   field; the root taken is the largest α ≥ 0 (when ‖v_t‖ > v0 both roots can be positive,
+//!   the larger makes more relative progress). No root ⇒ D-7: full speed along v_t.
+//! - [`lvf_elliptical`] / [`orbit_matrix`] are the elliptical orbit (D-24–D-27, with the D-3
+//!   resolutions: R = 1 inside the field, the result renormalised to v0). The Plan has no n_σ or
+//!   r_off, so the strategy flies the circular orbit; the ellipse is a tested pure function.
+//! - [`StandoffStrategy`] commands course χ = atan2(ẏ_a, ẋ_a) of α·LVF + v_t (D-21 with D-22)
+//!   and speed v0 (by construction ‖α·LVF + v_t‖ = v0: the commanded speed is the ground speed
+//!   that keeps the relative velocity on the field; there is no wind in the Plan, W = 0). The
+//!   target is the vehicle's *estimate* (its estimator), never the truth.
+//! - [`StandoffGroupTeam`] adds phase keeping (D-28/D-29): v = k R (θ − θ_D) + v0, θ_D = 2π/n,
+//!   θ ∈ (0, 2π] the angle about the member's target estimate to the next member ahead in the
+//!   orbit direction, k in s⁻¹ (the Plan's `phase_gain`), v clipped into [Vmin, Vmax] and then
+//!   used as the v0 of D-23 ("the resulting speed must still be corrected for target motion").
+
+use std::f64::consts::PI;
+use std::sync::{Arc, Mutex};
+
+use nalgebra::{Matrix2, SymmetricEigen, Vector2};
+
+use crate::error::EngineError;
+use crate::plan::{self, OrbitDirection, Plan, Vec2};
+use crate::strategy::{Context, Strategy, Update};
+use crate::team::{TeamBehaviour, TeamSummary};
+use crate::vehicle::{Command, State, wrap_2pi};
+
+/// β of Eq. D-20: +1 counter-clockwise, −1 clockwise.
+pub fn beta(direction: OrbitDirection) -> f64 {
+    match direction {
+        OrbitDirection::CounterClockwise => 1.0,
+        OrbitDirection::Clockwise => -1.0,
+    }
+}
+
+/// The Lyapunov vector field, Eq. D-20, at relative position `p` = [x − x_t, y − y_t] for
+/// stand-off radius `radius`, direction `beta` (±1) and speed `v0`. At p = 0 the field is
+/// undefined; `None` is returned.
+pub fn lvf(p: Vec2, radius: f64, beta: f64, v0: f64) -> Option<Vec2> {
+    let r = p[0].hypot(p[1]); // (D-19)
+    if r <= 0.0 || !r.is_finite() {
+        return None;
+    }
+    let (r2, rr2) = (r * r, radius * radius);
+    let c = -v0 / (r * (r2 + rr2));
+    Some([
+        c * (p[0] * (r2 - rr2) + beta * p[1] * 2.0 * r * radius),
+        c * (p[1] * (r2 - rr2) - beta * p[0] * 2.0 * r * radius),
+    ])
+}
+
+/// The largest root α ≥ 0 of Eq. D-23, α²‖F‖² + 2α F·v_t + ‖v_t‖² − v0² = 0, for the field
+/// `f`, the target velocity `v_t` (minus the wind, where there is one) and the UAV speed `v0`.
+/// `None` when no such root exists (D-7: ‖v_t‖ > v0 and the target moves away along the field).
+pub fn alpha_root(f: Vec2, v_t: Vec2, v0: f64) -> Option<f64> {
+    let a = f[0] * f[0] + f[1] * f[1];
+    if a <= 0.0 {
+        return None;
+    }
+    let q = f[0] * v_t[0] + f[1] * v_t[1];
+    let c = v_t[0] * v_t[0] + v_t[1] * v_t[1] - v0 * v0;
+    let disc = q * q - a * c;
+    if disc < 0.0 {
+        return None;
+    }
+    let alpha = (-q + disc.sqrt()) / a;
+    (alpha >= 0.0).then_some(alpha)
+}
+
+/// M of Eq. D-27 from the target's position covariance `p_p` (2×2, symmetric positive
+/// semi-definite): n_σ sqrt(P_p) = U diag(σ1, σ2) Uᵀ (D-26 for symmetric P_p, D-3), then
+/// M = U diag(σ1 + r_off, σ2 + r_off) Uᵀ.
+pub fn orbit_matrix(p_p: Matrix2<f64>, n_sigma: f64, r_off: f64) -> Matrix2<f64> {
+    let eig = SymmetricEigen::new(p_p);
+    let u = eig.eigenvectors;
+    let s = eig.eigenvalues.map(|l| n_sigma * l.max(0.0).sqrt() + r_off);
+    u * Matrix2::from_diagonal(&s) * u.transpose()
+}
+
+/// The elliptical field, Eq. D-24: M · LVF(M⁻¹ p) with R = 1 inside (D-3), renormalised to v0
+/// (D-3). Its limit cycle is the ellipse {M u : ‖u‖ = 1}.
+pub fn lvf_elliptical(p: Vec2, m: Matrix2<f64>, beta: f64, v0: f64) -> Option<Vec2> {
+    let q = m.try_inverse()? * Vector2::new(p[0], p[1]);
+    let f = lvf([q[0], q[1]], 1.0, beta, 1.0)?;
+    let g = m * Vector2::new(f[0], f[1]);
+    let n = g.norm();
+    (n > 0.0).then(|| [v0 * g[0] / n, v0 * g[1] / n])
+}
+
+/// The phase-keeping speed of Eq. D-28, v = k R (θ − θ_D) + v0 (unclipped).
+pub fn phase_speed(k: f64, radius: f64, theta: f64, theta_d: f64, v0: f64) -> f64 {
+    k * radius * (theta - theta_d) + v0
+}
+
+/// θ of Eq. D-28: the angle (0, 2π] about `centre` from `own` to the nearest of `others` ahead in
+/// the orbit direction `beta`. `None` without others.
+pub fn angle_to_next_ahead(centre: Vec2, own: Vec2, others: &[Vec2], beta: f64) -> Option<f64> {
+    let phi = |p: Vec2| libm::atan2(p[1] - centre[1], p[0] - centre[0]);
+    let phi0 = phi(own);
+    others
+        .iter()
+        .map(|&q| {
+            let d = wrap_2pi(beta * (phi(q) - phi0));
+            if d <= 0.0 { 2.0 * PI } else { d }
+        })
+        .min_by(f64::total_cmp)
+}
+
+/// The group part of a member's guidance (D-28/D-29).
+#[derive(Debug)]
+struct Phasing {
+    shared: Arc<Mutex<GroupShared>>,
+    /// This member's index in the group (team member order).
+    slot: usize,
+    k: f64,
+}
+
+#[derive(Debug, Default)]
+struct GroupShared {
+    /// Members' positions at the last sensing (team member order).
+    positions: Vec<Vec2>,
+    /// Each member's θ − θ_D at its last update (NaN before).
+    phase_error: Vec<f64>,
+}
+
+/// LVF stand-off guidance (D-19–D-23), alone or as a member of a [`StandoffGroupTeam`].
+#[derive(Debug)]
+pub struct StandoffStrategy {
+    target: String,
+    radius: f64,
+    beta: f64,
+    phasing: Option<Phasing>,
+}
+
+impl StandoffStrategy {
+    pub fn new(s: &plan::Standoff) -> StandoffStrategy {
+        StandoffStrategy {
+            target: s.target.clone(),
+            radius: s.radius_m,
+            beta: beta(s.direction),
+            phasing: None,
+        }
+    }
+}
+
+fn fmt(x: f64) -> String {
+    format!("{x:.3}")
+}
+
+impl Strategy for StandoffStrategy {
+    fn name(&self) -> &'static str {
+        "standoff"
+    }
+
+    fn tracked_target(&self) -> Option<&str> {
+        Some(&self.target)
+    }
+
+    fn update(&mut self, ctx: &Context<'_>) -> Update {
+        let lim = ctx.limits;
+        let v_nominal = ctx
+            .initial_speed
+            .clamp(lim.speed_min_mps, lim.speed_max_mps);
+        let Some(est) = ctx.target else {
+            return Update {
+                command: Command {
+                    heading: ctx.state.heading,
+                    speed: v_nominal,
+                },
+                state: "no-estimate".into(),
+                factors: vec![],
+            };
+        };
+        let p = [ctx.state.p[0] - est.p[0], ctx.state.p[1] - est.p[1]];
+        let r = p[0].hypot(p[1]);
+        let mut factors = vec![
+            ("r_m".to_string(), fmt(r)),
+            ("r_minus_R_m".to_string(), fmt(r - self.radius)),
+            ("beta".to_string(), fmt(self.beta)),
+        ];
+        // Phase keeping (D-28/D-29).
+        let mut v0 = v_nominal;
+        if let Some(ph) = &self.phasing {
+            let mut sh = ph.shared.lock().expect("group state");
+            let n = sh.positions.len();
+            let others: Vec<Vec2> = sh
+                .positions
+                .iter()
+                .enumerate()
+                .filter(|(j, _)| *j != ph.slot)
+                .map(|(_, q)| *q)
+                .collect();
+            if let Some(theta) = angle_to_next_ahead(est.p, ctx.state.p, &others, self.beta) {
+                let theta_d = 2.0 * PI / n as f64; // (D-29)
+                let v = phase_speed(ph.k, self.radius, theta, theta_d, v_nominal); // (D-28)
+                v0 = v.clamp(lim.speed_min_mps, lim.speed_max_mps);
+                sh.phase_error[ph.slot] = theta - theta_d;
+                factors.push(("theta_deg".into(), fmt(theta.to_degrees())));
+                factors.push(("theta_D_deg".into(), fmt(theta_d.to_degrees())));
+                factors.push(("v_phase_mps".into(), fmt(v)));
+            }
+        }
+        let Some(field) = lvf(p, self.radius, self.beta, v0) else {
+            // Exactly over the target: every direction leads out; hold the heading.
+            factors.push(("alpha".into(), "undefined".into()));
+            return Update {
+                command: Command {
+                    heading: ctx.state.heading,
+                    speed: v0,
+                },
+                state: "over-target".into(),
+                factors,
+            };
+        };
+        let (sn, cs) = libm::sincos(est.heading);
+        let v_t = [est.speed * cs, est.speed * sn];
+        match alpha_root(field, v_t, v0) {
+            Some(alpha) => {
+                let va = [alpha * field[0] + v_t[0], alpha * field[1] + v_t[1]]; // (D-22)
+                factors.insert(2, ("alpha".into(), fmt(alpha)));
+                Update {
+                    command: Command {
+                        heading: libm::atan2(va[1], va[0]),
+                        speed: v0,
+                    }, // (D-21)
+                    state: "orbit".into(),
+                    factors,
+                }
+            }
+            None => {
+                // D-7: no α ≥ 0; full speed along v_t, stand-off cannot be maintained.
+                factors.insert(2, ("alpha".into(), "none".into()));
+                factors.push(("standoff".into(), "cannot-keep-up".into()));
+                Update {
+                    command: Command {
+                        heading: est.heading,
+                        speed: lim.speed_max_mps,
+                    },
+                    state: "saturated".into(),
+                    factors,
+                }
+            }
+        }
+    }
+}
+
+/// [D] §3.2 stand-off group: members fly the LVF about the same target with phase keeping
+/// (D-28/D-29). Members must fly `standoff` guidance; the team's radius, direction and target
+/// replace the member's own.
+#[derive(Debug)]
+pub struct StandoffGroupTeam {
+    name: String,
+    members: Vec<usize>,
+    names: Vec<String>,
+    group: plan::StandoffGroup,
+    shared: Arc<Mutex<GroupShared>>,
+    /// From this time on, |θ − θ_D| is averaged into the summary (the second half of the run).
+    settle_s: f64,
+    err_sum: f64,
+    err_max: f64,
+    err_n: u64,
+}
+
+impl StandoffGroupTeam {
+    pub fn new(
+        plan: &Plan,
+        team: &plan::Team,
+        group: &plan::StandoffGroup,
+    ) -> Result<Self, EngineError> {
+        let mut members = Vec::with_capacity(team.members.len());
+        for m in &team.members {
+            let i = plan
+                .vehicles
+                .iter()
+                .position(|v| &v.name == m)
+                .ok_or_else(|| EngineError::InvalidPlan {
+                    message: format!("team `{}`: unknown member `{m}`", team.name),
+                })?;
+            if !matches!(plan.vehicles[i].guidance, plan::Guidance::Standoff(_)) {
+                return Err(EngineError::UnsupportedTeam {
+                    team: team.name.clone(),
+                    kind: format!("standoff-group with member `{m}` not flying standoff"),
+                });
+            }
+            members.push(i);
+        }
+        let n = members.len();
+        let shared = GroupShared {
+            positions: members
+                .iter()
+                .map(|&i| plan.vehicles[i].start.at_m)
+                .collect(),
+            phase_error: vec![f64::NAN; n],
+        };
+        Ok(StandoffGroupTeam {
+            name: team.name.clone(),
+            members,
+            names: team.members.clone(),
+            group: group.clone(),
+            shared: Arc::new(Mutex::new(shared)),
+            settle_s: 0.5 * plan.duration_s,
+            err_sum: 0.0,
+            err_max: 0.0,
+            err_n: 0,
+        })
+    }
+}
+
+impl TeamBehaviour for StandoffGroupTeam {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn members(&self) -> &[usize] {
+        &self.members
+    }
+
+    fn member_strategy(&self, v: &plan::Vehicle) -> Option<Result<Box<dyn Strategy>, EngineError>> {
+        let slot = self.names.iter().position(|n| n == &v.name)?;
+        let g = &self.group;
+        Some(Ok(Box::new(StandoffStrategy {
+            target: g.target.clone(),
+            radius: g.radius_m,
+            beta: beta(g.direction),
+            phasing: Some(Phasing {
+                shared: Arc::clone(&self.shared),
+                slot,
+                k: g.phase_gain,
+            }),
+        })))
+    }
+
+    fn sense(&mut self, t: f64, vehicles: &[State], _targets: &[State]) {
+        let mut sh = self.shared.lock().expect("group state");
+        for (slot, &i) in self.members.iter().enumerate() {
+            sh.positions[slot] = vehicles[i].p;
+        }
+        if t >= self.settle_s {
+            for e in sh.phase_error.iter().filter(|e| e.is_finite()) {
+                self.err_sum += e.abs();
+                self.err_max = self.err_max.max(e.abs());
+                self.err_n += 1;
+            }
+        }
+    }
+
+    fn finished(&mut self, _t: f64, _positions: &[Vec2]) -> bool {
+        false
+    }
+
+    fn summary(&self) -> Option<TeamSummary> {
+        let mut s = TeamSummary::new(&self.name, "standoff-group");
+        if self.err_n > 0 {
+            s.metrics.insert(
+                "phase_error_mean_deg".into(),
+                (self.err_sum / self.err_n as f64).to_degrees(),
+            );
+            s.metrics
+                .insert("phase_error_max_deg".into(), self.err_max.to_degrees());
+        }
+        s.metrics
+            .insert("theta_D_deg".into(), 360.0 / self.members.len() as f64);
+        Some(s)
+    }
+}

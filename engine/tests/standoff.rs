@@ -1,0 +1,321 @@
+//! [D] §3.2 stand-off tracking (ALGORITHMS.md §1.9.4, §4.8 claims 51–54) and the §1.9.1
+//! sense-and-avoid table (claim 48).
+//!
+//! forall p ≠ 0. ‖LVF(p)‖ = v0; r = R is the stable limit cycle; β sets the circulation; the α
+//! root of D-23 gives ‖α LVF + v_t‖ = v0; two phased UAVs settle at θ_D = π. Property tests run
+//! longer with `PROPTEST_CASES=10000 cargo test -p sortie-engine --test standoff`.
+
+mod indect;
+
+use indect::*;
+use proptest::prelude::*;
+use sortie_engine::plan::*;
+use sortie_engine::saa;
+use sortie_engine::standoff::{alpha_root, angle_to_next_ahead, lvf, lvf_elliptical, orbit_matrix};
+use sortie_engine::{Flight, fly};
+use std::f64::consts::PI;
+
+fn standoff(target: &str, radius: f64, direction: OrbitDirection) -> Guidance {
+    Guidance::Standoff(Standoff {
+        target: target.into(),
+        radius_m: radius,
+        direction,
+    })
+}
+
+/// One UAV orbiting a target (stationary unless `v_t` ≠ 0) from `start`.
+fn single(start: Vec2, heading_deg: f64, radius: f64, v_t: Vec2, duration: f64) -> Plan {
+    plan(
+        "standoff-single",
+        duration,
+        1.0,
+        vec![moving("truck", [0.0, 0.0], v_t, duration)],
+        vec![uav(
+            "u",
+            start,
+            heading_deg,
+            25.0,
+            standoff("truck", radius, OrbitDirection::CounterClockwise),
+        )],
+        vec![],
+    )
+}
+
+fn radius_error_after(f: &Flight, t0: f64, radius: f64) -> f64 {
+    let (u, tg) = (f.trajectory("u").unwrap(), f.trajectory("truck").unwrap());
+    u.samples
+        .iter()
+        .zip(&tg.samples)
+        .filter(|(s, _)| s.t_s >= t0)
+        .map(|(s, g)| (dist(s, g) - radius).abs())
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn at_r_0_with_beta_plus_one_the_field_is_0_v0() {
+    let f = lvf([5.0, 0.0], 5.0, 1.0, 2.0).unwrap();
+    assert!(f[0].abs() < 1e-12 && (f[1] - 2.0).abs() < 1e-12, "{f:?}");
+    let g = lvf([5.0, 0.0], 5.0, -1.0, 2.0).unwrap();
+    assert!(g[0].abs() < 1e-12 && (g[1] + 2.0).abs() < 1e-12, "{g:?}");
+    assert!(lvf([0.0, 0.0], 5.0, 1.0, 2.0).is_none());
+}
+
+proptest! {
+    /// forall p ≠ 0. ‖LVF(p)‖ = v0; the circulation p × LVF has the sign of β; the radial
+    /// component points towards r = R (inward outside, outward inside, 0 on it).
+    #[test]
+    fn field_magnitude_circulation_and_attraction(x in -50.0f64..50.0, y in -50.0f64..50.0, r in 1.0f64..20.0, v0 in 1.0f64..60.0, ccw in any::<bool>()) {
+        prop_assume!(x.hypot(y) > 1e-3);
+        let beta = if ccw { 1.0 } else { -1.0 };
+        let f = lvf([x, y], r, beta, v0).unwrap();
+        prop_assert!((f[0].hypot(f[1]) - v0).abs() <= 1e-9 * v0);
+        let cross = x * f[1] - y * f[0];
+        prop_assert!(cross * beta > 0.0);
+        let radial = x * f[0] + y * f[1];
+        let rr = x.hypot(y);
+        if rr > r * (1.0 + 1e-9) { prop_assert!(radial < 0.0); }
+        if rr < r * (1.0 - 1e-9) { prop_assert!(radial > 0.0); }
+    }
+
+    /// forall ‖v_t‖ ≤ v0. D-23 has a root α ≥ 0 and ‖α LVF + v_t‖ = v0.
+    #[test]
+    fn alpha_root_makes_the_ground_speed_v0(px in -3000.0f64..3000.0, py in -3000.0f64..3000.0, vt_dir in -PI..PI, frac in 0.0f64..1.0, v0 in 15.0f64..50.0) {
+        prop_assume!(px.hypot(py) > 1.0);
+        let f = lvf([px, py], 1000.0, 1.0, v0).unwrap();
+        let vt = [frac * v0 * vt_dir.cos(), frac * v0 * vt_dir.sin()];
+        let a = alpha_root(f, vt, v0).expect("a root exists when ‖v_t‖ ≤ v0");
+        prop_assert!(a >= 0.0);
+        let g = [a * f[0] + vt[0], a * f[1] + vt[1]];
+        prop_assert!((g[0].hypot(g[1]) - v0).abs() <= 1e-9 * v0);
+    }
+}
+
+#[test]
+fn alpha_root_algebra() {
+    let f = [0.0, 20.0];
+    // A stationary target: α = 1.
+    assert!((alpha_root(f, [0.0, 0.0], 20.0).unwrap() - 1.0).abs() < 1e-12);
+    // Target moving along the field at v0/2: α = 1/2 (α·20 + 10 = 20).
+    assert!((alpha_root(f, [0.0, 10.0], 20.0).unwrap() - 0.5).abs() < 1e-12);
+    // Against the field at v0/2: α = 3/2.
+    assert!((alpha_root(f, [0.0, -10.0], 20.0).unwrap() - 1.5).abs() < 1e-12);
+    // Across the field at 12 of 20: α = sqrt(400 − 144)/20 = 0.8.
+    assert!((alpha_root(f, [12.0, 0.0], 20.0).unwrap() - 0.8).abs() < 1e-12);
+    // Faster than the UAV and moving away along the field: no root (D-7).
+    assert!(alpha_root(f, [0.0, 30.0], 20.0).is_none());
+    // Faster, but against the field: both roots positive (α·20 − 30 = ±20), the larger taken.
+    assert!((alpha_root(f, [0.0, -30.0], 20.0).unwrap() - 2.5).abs() < 1e-12);
+}
+
+#[test]
+fn elliptical_field_circulates_on_the_ellipse() {
+    let pp = nalgebra::Matrix2::new(4.0e4, 1.0e4, 1.0e4, 2.5e4);
+    let m = orbit_matrix(pp, 2.0, 300.0);
+    for k in 0..36 {
+        let a = k as f64 * 10f64.to_radians();
+        let u = nalgebra::Vector2::new(a.cos(), a.sin());
+        let p = m * u;
+        let f = lvf_elliptical([p[0], p[1]], m, 1.0, 25.0).unwrap();
+        assert!((f[0].hypot(f[1]) - 25.0).abs() < 1e-9);
+        // The ellipse's tangent at M u is M u'; the field is parallel to it.
+        let tangent = m * nalgebra::Vector2::new(-a.sin(), a.cos());
+        let cross = tangent[0] * f[1] - tangent[1] * f[0];
+        assert!(cross.abs() < 1e-9 * tangent.norm() * 25.0, "{k}: {cross}");
+        assert!(tangent[0] * f[0] + tangent[1] * f[1] > 0.0);
+    }
+    // Semi-axes σ_i + r_off: with P_p = diag(σ²) the ellipse passes through (2σ1 + r_off, 0).
+    let m = orbit_matrix(nalgebra::Matrix2::new(100.0, 0.0, 0.0, 400.0), 2.0, 5.0);
+    assert!((m[(0, 0)] - 25.0).abs() < 1e-9 && (m[(1, 1)] - 45.0).abs() < 1e-9);
+}
+
+#[test]
+fn a_uav_started_at_2r_converges_to_the_circle() {
+    let r = 1000.0;
+    let f = fly(&single([2.0 * r, 0.0], 90.0, r, [0.0, 0.0], 900.0)).unwrap();
+    let e = radius_error_after(&f, 450.0, r);
+    assert!(e < 0.05 * r, "|r − R| = {e} m after 450 s");
+    // Counter-clockwise: the angle about the target increases.
+    let u = f.trajectory("u").unwrap();
+    let phi = |s: &sortie_engine::Sample| s.y_m.atan2(s.x_m);
+    let (a, b) = (&u.samples[600], &u.samples[601]);
+    assert!((phi(b) - phi(a)).sin() > 0.0);
+}
+
+#[test]
+fn a_uav_started_inside_converges_and_clockwise_orbits_clockwise() {
+    let r = 1500.0;
+    let mut p = single([200.0, 0.0], 0.0, r, [0.0, 0.0], 900.0);
+    p.vehicles[0].guidance = standoff("truck", r, OrbitDirection::Clockwise);
+    let f = fly(&p).unwrap();
+    assert!(radius_error_after(&f, 450.0, r) < 0.05 * r);
+    let u = f.trajectory("u").unwrap();
+    let phi = |s: &sortie_engine::Sample| s.y_m.atan2(s.x_m);
+    assert!((phi(&u.samples[701]) - phi(&u.samples[700])).sin() < 0.0);
+}
+
+#[test]
+fn a_moving_target_is_orbited_at_the_stand_off_radius() {
+    let r = 1000.0;
+    let f = fly(&single([2.0 * r, 0.0], 90.0, r, [0.0, 5.0], 1200.0)).unwrap();
+    let e = radius_error_after(&f, 600.0, r);
+    assert!(e < 0.05 * r, "|r − R| = {e} m");
+    let d = &f.trajectory("u").unwrap().decisions;
+    assert!(d.iter().skip(600).all(|d| d.state == "orbit"));
+    let names: Vec<&str> = d[700].factors.iter().map(|(k, _)| k.as_str()).collect();
+    assert_eq!(names, ["r_m", "r_minus_R_m", "alpha", "beta"]);
+}
+
+#[test]
+fn a_target_faster_than_the_uav_saturates() {
+    // 60 m/s > Vmax: stand-off cannot be maintained; D-7 commands full speed along v_t.
+    let f = fly(&single([0.0, -1000.0], 90.0, 1000.0, [0.0, 60.0], 200.0)).unwrap();
+    let d = &f.trajectory("u").unwrap().decisions;
+    let sat = d
+        .iter()
+        .find(|d| d.state == "saturated")
+        .expect("saturates");
+    assert!(
+        sat.factors
+            .iter()
+            .any(|(k, v)| k == "standoff" && v == "cannot-keep-up")
+    );
+    // Full speed, reached at the acceleration limit (2 m/s², 25 → 50 m/s in 12.5 s).
+    assert!(
+        d.iter()
+            .filter(|d| d.state == "saturated")
+            .any(|d| (d.speed_cmd_mps - 50.0).abs() < 1e-9)
+    );
+}
+
+fn group(k: f64, theta0_deg: f64, duration: f64) -> Plan {
+    let r = 1000.0;
+    let a = theta0_deg.to_radians();
+    let g = standoff("truck", r, OrbitDirection::CounterClockwise);
+    plan(
+        "standoff-group",
+        duration,
+        1.0,
+        vec![moving("truck", [0.0, 0.0], [0.0, 0.0], duration)],
+        vec![
+            uav("a", [r, 0.0], 90.0, 25.0, g.clone()),
+            uav("b", [r * a.cos(), r * a.sin()], 90.0 + theta0_deg, 25.0, g),
+        ],
+        vec![Team {
+            name: "ring".into(),
+            members: vec!["a".into(), "b".into()],
+            kind: TeamKind::StandoffGroup(StandoffGroup {
+                target: "truck".into(),
+                radius_m: r,
+                direction: OrbitDirection::CounterClockwise,
+                phase_gain: k,
+            }),
+        }],
+    )
+}
+
+fn final_phase_error_deg(f: &Flight, from: f64) -> f64 {
+    let (a, b) = (f.trajectory("a").unwrap(), f.trajectory("b").unwrap());
+    let tg = f.trajectory("truck").unwrap();
+    a.samples
+        .iter()
+        .zip(&b.samples)
+        .zip(&tg.samples)
+        .filter(|((s, _), _)| s.t_s >= from)
+        .map(|((s, q), g)| {
+            let th = angle_to_next_ahead([g.x_m, g.y_m], [s.x_m, s.y_m], &[[q.x_m, q.y_m]], 1.0)
+                .unwrap();
+            (th - PI).abs().to_degrees()
+        })
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn two_phased_uavs_settle_half_an_orbit_apart() {
+    // k = 0.01 s⁻¹: k R = 10 m/s per rad, linear over ±3 rad·(5..25 m/s); starts 60° apart.
+    let f = fly(&group(0.01, 60.0, 1500.0)).unwrap();
+    let e = final_phase_error_deg(&f, 1000.0);
+    assert!(e < 5.0, "|θ − π| ≤ {e}° after 1000 s");
+    let s = f.teams.iter().find(|t| t.name == "ring").unwrap();
+    assert_eq!(s.kind, "standoff-group");
+    assert!(s.metrics["phase_error_mean_deg"] < 5.0, "{s:?}");
+}
+
+#[test]
+fn the_specs_high_gain_also_settles() {
+    // k = 0.5 s⁻¹ (specs/indect-standoff.mission): bang-bang between the speed limits at first.
+    let f = fly(&group(0.5, 60.0, 900.0)).unwrap();
+    let e = final_phase_error_deg(&f, 600.0);
+    assert!(e < 10.0, "|θ − π| ≤ {e}°");
+}
+
+#[test]
+fn flights_are_deterministic() {
+    let p = group(0.5, 60.0, 300.0);
+    let (a, b) = (fly(&p).unwrap(), fly(&p).unwrap());
+    assert_eq!(a, b);
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 8, ..ProptestConfig::default() })]
+    /// forall start, update k. |Δψ_k| ≤ ψmax and Vmin ≤ V_cmd ≤ Vmax.
+    #[test]
+    fn commands_respect_the_limits(x in -3000.0f64..3000.0, y in -3000.0f64..3000.0, hd in -180.0f64..180.0, vy in -8.0f64..8.0) {
+        let mut p = single([x, y], hd, 800.0, [0.0, vy], 120.0);
+        p.vehicles[0].sensor = Some(Sensor { range_m: 10_000.0, noise_m: 10.0 });
+        p.vehicles[0].estimator = Estimator::Position { window: 10 };
+        let f = fly(&p).unwrap();
+        let u = f.trajectory("u").unwrap();
+        let psi_max = 10f64.to_radians() * 1.0;
+        for w in u.samples.windows(2) {
+            let cmd = w[0].heading_cmd_rad.unwrap();
+            let d = (cmd - w[0].heading_rad + PI).rem_euclid(2.0 * PI) - PI;
+            prop_assert!(d.abs() <= psi_max + 1e-9);
+            let v = w[0].speed_cmd_mps.unwrap();
+            prop_assert!((20.0 - 1e-9..=50.0 + 1e-9).contains(&v));
+        }
+    }
+}
+
+// ------------------------------------------------------------------------------------------------
+// §1.9.1 sense and avoid (claim 48, D-4)
+// ------------------------------------------------------------------------------------------------
+
+#[test]
+fn sense_and_avoid_reproduces_the_derived_table() {
+    let bank = 18f64.to_radians();
+    // (KTAS, R ft, γ °/s, d(9 s), d(10 s), first t) from ALGORITHMS.md §1.9.1.
+    let table = [
+        (40.0, 436.0, 8.87, 401.0, 488.8, 11),
+        (50.0, 681.0, 7.10, 409.0, 500.8, 10),
+        (70.0, 1335.0, 5.07, 416.0, 511.4, 10),
+        (120.0, 3924.0, 2.96, 420.9, 518.8, 10),
+        (200.0, 10900.0, 1.77, 422.5, 521.3, 10),
+    ];
+    for (kt, r, gamma, d9, d10, t) in table {
+        let v = saa::knots_to_fps(kt);
+        let rr = saa::turn_radius_ft(v, bank);
+        assert!((rr - r).abs() <= 0.002 * r, "{kt} kt: R = {rr}");
+        assert!(
+            (saa::turn_rate_radps(v, bank).to_degrees() - gamma).abs() < 0.01,
+            "{kt} kt"
+        );
+        assert!(
+            (saa::miss_distance_ft(v, bank, 9.0) - d9).abs() < 0.1,
+            "{kt} kt d(9)"
+        );
+        assert!(
+            (saa::miss_distance_ft(v, bank, 10.0) - d10).abs() < 0.1,
+            "{kt} kt d(10)"
+        );
+        assert_eq!(
+            saa::manoeuvre_time_s(v, bank, saa::NMAC_FT, 60),
+            Some(t),
+            "{kt} kt"
+        );
+    }
+    // 120 KTAS: R ≈ 3924 ft; at exactly 200 ft/s, 3826 ft (D-4).
+    assert!((saa::turn_radius_ft(200.0, bank) - 3826.0).abs() < 1.0);
+    // Two aircraft at 120 kt: detection range ≈ 4051 ft.
+    let v = saa::knots_to_fps(120.0);
+    assert!((saa::detection_range_ft(v, v, 10.0) - 4051.0).abs() < 1.0);
+}

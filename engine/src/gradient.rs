@@ -399,10 +399,20 @@ impl GradientTracker {
             None => v_hc.clone(),
         };
 
-        // Factor 1 (7.7–7.8), on the map of this update (P.1's f).
+        // Factor 1 (7.7–7.8): the three points the UAV reaches after n updates, evaluated at the
+        // time it reaches them, t + n Ts (§3.3 time-variant PTEM; on a static map this is the
+        // snapshot at t). The §8.1.4 collision terms move with the other vehicles, so this sees
+        // them where they will be, not where they are (crate docs, "Collision terms").
+        let t_ahead = ctx.t + n as f64 * ts;
+        let snap_ahead = ptem.snapshot_with_cutoff(t_ahead, eps);
+        // Along each look-ahead path the largest collision term (closest point of approach to
+        // the other vehicle's extrapolated path) counts too: max(end point, CPA peak).
         let mut f_ahead = [0.0; 3];
         for (i, d) in [0.0, -psi_max, psi_max].into_iter().enumerate() {
-            f_ahead[i] = snap.value(predict(r_u, psi_u + d, v_u, n as f64 * ts));
+            let q = predict(r_u, psi_u + d, v_u, n as f64 * ts);
+            let (sd, cd) = libm::sincos(psi_u + d);
+            let peak = ptem.collision_peak_along(r_u, [v_u * cd, v_u * sd], ctx.t, n as f64 * ts);
+            f_ahead[i] = snap_ahead.value(q).max(peak);
         }
         let n_a3 = f_ahead.iter().filter(|&&f| f >= fr).count();
         let f1 = if n_a3 == 3 || (n_a3 > 0 && v_shr.is_empty()) {

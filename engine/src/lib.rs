@@ -58,8 +58,33 @@
 //!   Box–Muller with libm.
 //! - **Estimation**: see [`estimation`] (centred time bases, Z-7).
 //! - **Collision terms** (§8.1.4): each vehicle's own PTEM copy adds a circular Gaussian (σ from
-//!   Eq. 8.9) per other active vehicle, moving with that vehicle's velocity at the update.
-//!   Recorded PTEM values and exposure use the map without them.
+//!   Eq. 8.9, the smaller root, 1-D form as printed unless `form 2d`, Z-12; the term itself is
+//!   the 2-D pdf of Eq. 3.10, so with the 1-D σ it reaches fr at ≈ 1.14 r_ca) per other active
+//!   vehicle, its mean at that vehicle's position at the update (the source's "mean value always
+//!   equal to the position of the other UAV", no link delay) and moving with its velocity at the
+//!   update. ψ_min, V_SHR and State 9 see the terms at t (the source). Recorded PTEM values and
+//!   exposure use the map without them.
+//! - **Collision look-ahead (extension, measured necessary)**: as printed the Ch. 7 tracker's
+//!   Factor 1 looks at three points n·Ts·V ahead (≈ 225 m at 25 m/s) on a snapshot at t, so the
+//!   terms sit at the other vehicles' *current* positions: in `ch8-collision` (four UAVs, r_ca =
+//!   250 m, closing at 50 m/s) east and south came within 60 m, and in `ch9-rendezvous` (r_ca =
+//!   10 m, restricted radius ≈ 12.6 m, closing ≈ 40 m/s ≫ 2 r_ca/Ts) r1 and r2 within 7 m: a
+//!   crossing between the look-ahead points is invisible. The two smallest changes that restore
+//!   separation, both in Factor 1 only: (E1) the three look-ahead points are evaluated at the
+//!   time the UAV reaches them, t + n·Ts (§3.3 time-variant PTEM; identical on static maps), so
+//!   the collision terms are at the other vehicles' extrapolated positions; (E2) per look-ahead
+//!   heading the largest single collision term along the straight path over [t, t + n·Ts] (the
+//!   closest point of approach of the relative motion, [`Ptem::collision_peak_along`]) counts
+//!   as f at that point when larger. With both, `ch8-collision` keeps ≥ 250 m and
+//!   `ch9-rendezvous` ≥ 10 m (and still meets). Remaining limitation (measured, not patched):
+//!   two UAVs abreast that each want to cross the other's path deadlock in State 7 (each pinned
+//!   to the V_SHR edge towards the other, both at Vmin by 7.28) — west and south in
+//!   `ch8-collision` fly off together and miss their goals; the rules have no symmetry breaking.
+//! - **Cooperative tracking** ([`coop`], §1.6): every choice (formation e_f,j for N members,
+//!   r_t = r̂_t(k+1), 3σ subset at each member's position, forward differences with Δr_p, radii
+//!   used from the next update, LOS-distance speed error, positions via the team hook) is listed
+//!   in the module docs. Not wired into [`team::build`] yet: no target acquisition at the §2.5
+//!   start (see there).
 //! - **Target prediction** (Ch. 6, Ch. 7; Z-9 i): strategies steer at the *estimate* the loop
 //!   provides, never the truth; r̂_t(k+1) = r̂_t(k) + Ts V̂_t u(ψ̂_t). With the §5.1 estimator this
 //!   is its own dead reckoning (5.14–5.15) over one period (Te = Ts); with §5.2 it is the linear
@@ -138,7 +163,8 @@
 //!     point (their VTs sit at it) and are not finished.
 //!   - Collision avoidance is the loop's existing §8.1.4 terms (`map.collision`), nothing
 //!     rendezvous-specific. Measured: with r_ca = 10 m (σ ≈ 2.4 m) they are practically
-//!     invisible to the tracker (Factor 1 looks ≈ 180 m ahead; ∇f vanishes beyond ≈ 15 m).
+//!     invisible to the tracker as printed (Factor 1 looks ≈ 180 m ahead; ∇f vanishes beyond
+//!     ≈ 15 m): r1 and r2 came within 7 m; the Factor-1 collision look-ahead (above) keeps ≥ 10 m.
 //!   - The tracker's State-4 equilibrium behind a VT it can match is the rear rim of D_p
 //!     (K_e e/Ts ≈ 0.01 m/s), so members arrive ≈ r_p from the point: r_p must be well below
 //!     the rendezvous proximity.
@@ -179,6 +205,7 @@
 pub use sortie_plan as plan;
 
 pub mod angle;
+pub mod coop;
 pub mod cmommt;
 pub mod error;
 pub mod estimation;

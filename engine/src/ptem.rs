@@ -148,6 +148,8 @@ pub struct Ptem {
     pub fmax: Option<f64>,
     /// A2/A3 boundary per m² (Eq. 3.15).
     pub fr: f64,
+    /// Indices of the terms added by [`Ptem::push_circular`] (the §8.1.4 collision terms).
+    collision: Vec<usize>,
 }
 
 /// Where on a disk a minimum was found (§3.6).
@@ -174,12 +176,42 @@ impl Ptem {
             terms: map.threats.iter().map(|th| Term { kind: th.kind.clone(), active: th.active }).collect(),
             fmax: map.fmax_per_m2,
             fr: map.fr_per_m2,
+            collision: Vec::new(),
         }
+    }
+
+    /// The largest value a single collision term (§8.1.4, added by [`Ptem::push_circular`])
+    /// takes along the straight path `p0 + v·τ`, τ ∈ [0, dt], each point at its own time
+    /// `t0 + τ`, per m² (0 without collision terms). The term's mean is taken linear over
+    /// [t0, t0 + dt] (exact for the loop's velocity law), so the maximum is at the closest point
+    /// of approach of the relative motion. This is the look-ahead extension recorded in the crate
+    /// docs ("Collision terms"): it sees a crossing that happens between the look-ahead points.
+    pub fn collision_peak_along(&self, p0: [f64; 2], v: [f64; 2], t0: f64, dt: f64) -> f64 {
+        let mut best = 0.0_f64;
+        for &i in &self.collision {
+            let (Some(TermAt::Gaussian(a)), Some(TermAt::Gaussian(b))) = (self.terms[i].at(t0), self.terms[i].at(t0 + dt)) else {
+                continue;
+            };
+            let d0 = [p0[0] - a.mean[0], p0[1] - a.mean[1]];
+            let w = if dt > 0.0 {
+                [v[0] - (b.mean[0] - a.mean[0]) / dt, v[1] - (b.mean[1] - a.mean[1]) / dt]
+            } else {
+                [0.0, 0.0]
+            };
+            let ww = w[0] * w[0] + w[1] * w[1];
+            let tau = if ww > 0.0 { (-(d0[0] * w[0] + d0[1] * w[1]) / ww).clamp(0.0, dt) } else { 0.0 };
+            let q = [p0[0] + v[0] * tau, p0[1] + v[1] * tau];
+            if let Some(TermAt::Gaussian(k)) = self.terms[i].at(t0 + tau) {
+                best = best.max(k.value(q));
+            }
+        }
+        best
     }
 
     /// Add a circular Gaussian term (used for collision-avoidance terms, §8.1.4). Its index is
     /// after the map's threats.
     pub fn push_circular(&mut self, mean: MeanLaw, sigma_m: f64) {
+        self.collision.push(self.terms.len());
         self.terms.push(Term {
             kind: ThreatKind::Gaussian { mean, sigma: SigmaLaw::Fixed { sigma_m: [sigma_m, sigma_m] }, rotation_rad: 0.0 },
             active: None,
@@ -715,6 +747,13 @@ impl LocalSubset {
         }
         out.sort_unstable();
         out
+    }
+
+    /// The snapshot of only the terms whose k·σ circle contains `p` (exact, no cutoff): what
+    /// the Ch. 8 cost evaluates a member's disk on (§8.1.3, the subset chosen at the UAV).
+    pub fn snapshot_at(&self, p: [f64; 2]) -> Snapshot {
+        let terms = self.terms_at(p).into_iter().map(|i| self.snapshot.terms[i]).collect();
+        Snapshot { terms, eps: 0.0, fmax: self.snapshot.fmax, fr: self.snapshot.fr }
     }
 
     /// The subset sum at p.

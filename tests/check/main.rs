@@ -21,8 +21,6 @@ const NOT_FLYABLE_YET: &[(&str, &str)] = &[
     ("bb-delivery", "Brownian-bridge prediction"),
     ("ch8-coop", "cooperative tracking team"),
     ("ch8-noncoop", "cooperative tracking team"),
-    ("indect-cmommt", "observation team"),
-    ("indect-standoff", "stand-off group"),
 ];
 
 fn root() -> PathBuf {

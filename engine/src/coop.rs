@@ -32,13 +32,24 @@
 //! Recorded per update: coop_mode, r_p (every radius, m), r_min, f_min_per_km2, d_min_m, J_t,
 //! grad_J, radii_updated, then the tracker's factors (state-N as in Ch. 7).
 //!
-//! **Status: not wired into [`crate::team::build`] yet.** Measured with the arm in place on the
-//! §2.5 case (`tests/coop.rs`, `tests/ch8/coop_plan.json`): UAV-1 starts 4.1 km and UAV-2 2.2 km
-//! from the target, beyond their 2 km / 1.5 km sensors, and the loop has no initial cue, so no
-//! estimate ever forms; every mode then flies identically off at 60° (the tracker's
-//! "no-estimate" hold). The source must assume the target's initial state known; that
-//! resolution (e.g. the estimator seeded with the target's start at t = 0) is needed before the
-//! §4.6 claims can be measured.
+//! **Measured on the §2.5 case** (`tests/coop.rs`, `tests/ch8/coop_plan.json`; acquisition by
+//! the loop's t = 0 target cue, crate docs; TELR against the target path's exposure, totals of
+//! both members; worst distance to the target over [300 s, 1100 s]; final radii):
+//!
+//! | mode            | K_tc | TELR hawk + kite = total | worst dist (m) | radii (m)     | min sep (m) |
+//! |-----------------|------|--------------------------|----------------|---------------|-------------|
+//! | cooperative     | 0    | 0.316 + 0.395 = 0.711    | 1812 / 2116    | 254 / 263     | 52          |
+//! | cooperative     | 0.5  | 0.314 + 0.350 = 0.663    | 2018 / 1583    | 504 / 397     | 17          |
+//! | cooperative     | 1    | 0.219 + 0.295 = 0.514    | 2643 / 2994    | 1700 / 1400   | 697         |
+//! | centred (i)     | 0.5  | 0.256 + 0.281 = 0.537    | 2118 / 1730    | 1100 / 1100   | 79          |
+//! | side-by-side (ii)| 0.5 | 0.244 + 0.319 = 0.563    | 1929 / 4838    | 1100 / 1100   | 271         |
+//!
+//! §4.6 claims: TELR decreases with K_tc — holds; both UAVs keep the target (≤ 3 km) when
+//! cooperating — holds; K_dc = 1 drives both radii to the minimum — does not (254 / 263 m of
+//! 5 m); cooperative with K_tc > 0.3 beats both non-cooperative modes — only at K_tc = 1, not at
+//! 0.5; one UAV loses the target in both non-cooperative modes — only side-by-side (kite), not
+//! centred; (i) has a higher TELR than (ii) — does not (0.537 < 0.563). Separation: the
+//! collision terms do not keep 250 m in three of the five (17 m at K_tc 0.5). Not tuned.
 
 use std::f64::consts::{FRAC_PI_2, PI};
 use std::sync::{Arc, Mutex};

@@ -48,6 +48,12 @@ pub trait TargetEstimator: std::fmt::Debug + Send {
     }
     /// The estimate at time t (prediction when no measurement arrived since).
     fn estimate(&mut self, t: f64) -> Option<TargetEstimate>;
+    /// The t = 0 target cue (crate docs, "Target cue"): the target's true start state, as if
+    /// handed off by the ground segment. By default one own measurement of the position
+    /// (σ of the vehicle's sensor); estimators that need a velocity also use heading and speed.
+    fn cue(&mut self, e: TargetEstimate, sigma_m: f64) {
+        self.measure_own(Measurement { t_s: e.t_s, p: e.p, sigma_m });
+    }
 }
 
 /// Weighted-free quadratic least-squares fit of (τ, z) samples, τ the centred scaled time.
@@ -125,11 +131,13 @@ pub struct PositionEstimator {
     n_sw: usize,
     entries: VecDeque<Entry>,
     fit: Option<(Quadratic, Quadratic)>,
+    /// The cue's (t, velocity): used while the cue is the window's only entry.
+    cue_velocity: Option<(f64, [f64; 2])>,
 }
 
 impl PositionEstimator {
     pub fn new(window: usize) -> PositionEstimator {
-        PositionEstimator { n_sw: window.max(1), entries: VecDeque::new(), fit: None }
+        PositionEstimator { n_sw: window.max(1), entries: VecDeque::new(), fit: None, cue_velocity: None }
     }
 
     fn insert(&mut self, t: f64, own: bool, p: [f64; 2], sigma: f64) {
@@ -196,8 +204,27 @@ impl TargetEstimator for PositionEstimator {
     fn measure_received(&mut self, m: Measurement) {
         self.insert(m.t_s, false, m.p, m.sigma_m);
     }
+    /// The cue is the window's first entry; until a second entry arrives the estimate is
+    /// dead-reckoned from it with the cue's heading and speed (a one-point fit has no velocity).
+    fn cue(&mut self, e: TargetEstimate, sigma_m: f64) {
+        self.insert(e.t_s, true, e.p, sigma_m);
+        let (s, c) = libm::sincos(e.heading);
+        self.cue_velocity = Some((e.t_s, [e.speed * c, e.speed * s]));
+    }
     /// Eq. 5.20–5.25 at t; with no new measurement the coefficients are kept and extrapolated.
     fn estimate(&mut self, t: f64) -> Option<TargetEstimate> {
+        if let (Some((tc, v)), 1) = (self.cue_velocity, self.entries.len())
+            && (self.entries[0].t - tc).abs() <= 1e-9
+        {
+            let p0 = self.entries[0].fused();
+            let dt = t - tc;
+            return Some(TargetEstimate {
+                t_s: t,
+                p: [p0[0] + v[0] * dt, p0[1] + v[1] * dt],
+                heading: libm::atan2(v[1], v[0]),
+                speed: v[0].hypot(v[1]),
+            });
+        }
         let (fx, fy) = self.fit.as_ref()?;
         let (vx, vy) = (fx.derivative(t), fy.derivative(t)); // (5.22)–(5.23)
         Some(TargetEstimate {
@@ -311,6 +338,15 @@ impl TargetEstimator for HeadingSpeedEstimator {
         }
         self.last_meas = Some((m.t_s, m.p));
         self.anchor = Some((m.t_s, m.p));
+    }
+
+    /// The cue is the first position measurement (the §5.1 headings and speeds come from
+    /// consecutive positions); its heading is the unwrap reference and the pre-batch heading.
+    fn cue(&mut self, e: TargetEstimate, sigma_m: f64) {
+        self.measure_own(Measurement { t_s: e.t_s, p: e.p, sigma_m });
+        if self.last_psi.is_none() {
+            self.last_psi = Some(e.heading);
+        }
     }
 
     fn estimate(&mut self, t: f64) -> Option<TargetEstimate> {

@@ -14,7 +14,7 @@
 //! What it deliberately is not: it never parses text and never sees spans or units (everything is
 //! SI, densities per m² inside, per km² in recorded samples and exposures); it does not judge
 //! rules (the checker reads the [`Flight`]); it does not fly strategies it does not implement:
-//! the coop-tracking team returns [`EngineError::UnsupportedTeam`], never a substitute.
+//! it returns [`EngineError::UnsupportedTeam`] (or another error), never a substitute.
 //!
 //! Tests: unit tests next to the code; property tests, determinism, the Ch. 4 reference case
 //! (`tests/ch4.rs`, scenario in `tests/CH4_SCENARIO.md`) and the Ch. 5 estimation claims
@@ -57,6 +57,18 @@
 //! - **Noise**: ChaCha8Rng seeded with the mission seed, stream = FNV-1a of the entity name;
 //!   Box–Muller with libm.
 //! - **Estimation**: see [`estimation`] (centred time bases, Z-7).
+//! - **Target cue** ([resolution]; the dissertation's Ch. 7/8 runs begin with the UAV already
+//!   tracking, and the source is silent on acquisition): at t = 0 every vehicle that tracks a
+//!   target receives one cue of the target's true start state, time-stamped 0, as if handed
+//!   off by the ground segment ([`TargetEstimator::cue`], applied uniformly by the loop, not
+//!   sent over links). The §5.2 estimator takes it as its first window entry (σ of the
+//!   vehicle's sensor) and, while it is the only entry, dead-reckons it with the start heading
+//!   and speed (the target's laws at t = 0); the §5.1 estimator takes it as its first position
+//!   (its heading is the unwrap reference and the pre-batch heading); truth ignores it.
+//!   Measured: without it the §2.5 UAVs (4.1 km and 2.2 km away, sensors 2 km / 1.5 km) never
+//!   acquire; with it every Ch. 6/7 flight changes from the first update on (guidance at t = 0
+//!   now has an estimate, the window one more point): goldens re-blessed, the spec headers
+//!   carry the new figures.
 //! - **Collision terms** (§8.1.4): each vehicle's own PTEM copy adds a circular Gaussian (σ from
 //!   Eq. 8.9, the smaller root, 1-D form as printed unless `form 2d`, Z-12; the term itself is
 //!   the 2-D pdf of Eq. 3.10, so with the 1-D σ it reaches fr at ≈ 1.14 r_ca) per other active

@@ -49,6 +49,7 @@ struct VehicleRun<'a> {
     estimate: Option<TargetEstimate>,
     traj: Trajectory,
     exposure: f64,
+    target_exposure: f64,
     length: f64,
     in_proximity: f64,
     end_time: Option<f64>,
@@ -148,10 +149,21 @@ pub fn fly_with(plan: &Plan, options: &FlyOptions) -> Result<Flight, EngineError
             estimate: None,
             traj: Trajectory { entity: v.name.clone(), kind: EntityKind::Vehicle, samples: vec![], decisions: vec![] },
             exposure: 0.0,
+            target_exposure: 0.0,
             length: 0.0,
             in_proximity: 0.0,
             end_time: None,
         });
+    }
+
+    // Target cue (crate docs, "Target cue"): at t = 0 every vehicle that tracks a target gets
+    // its true start state once, as if handed off by the ground segment.
+    for r in runs.iter_mut() {
+        if let (Some(ti), Some(est)) = (r.target_index, r.estimator.as_mut()) {
+            let s = targets[ti].state;
+            let sigma = r.spec.sensor.map_or(1.0, |s| s.noise_m);
+            est.cue(TargetEstimate { t_s: 0.0, p: s.p, heading: s.heading, speed: s.speed }, sigma);
+        }
     }
 
     // Link messages in flight: (delivery tick, receiver, measurement).
@@ -286,6 +298,7 @@ pub fn fly_with(plan: &Plan, options: &FlyOptions) -> Result<Flight, EngineError
 
         // Dynamics step t → t + h.
         let t1 = (tick + 1) as f64 * h;
+        let target_p0: Vec<[f64; 2]> = targets.iter().map(|g| g.state.p).collect();
         for tg in targets.iter_mut() {
             tg.step(t, h);
         }
@@ -299,6 +312,11 @@ pub fn fly_with(plan: &Plan, options: &FlyOptions) -> Result<Flight, EngineError
             let p1 = r.state.p;
             let f1 = plan::per_m2_to_per_km2(base.value(p1, t1));
             r.exposure += 0.5 * (f0 + f1) * h;
+            if let Some(ti) = r.target_index {
+                let g0 = plan::per_m2_to_per_km2(base.value(target_p0[ti], t));
+                let g1 = plan::per_m2_to_per_km2(base.value(targets[ti].state.p, t1));
+                r.target_exposure += 0.5 * (g0 + g1) * h;
+            }
             r.length += (p1[0] - p0[0]).hypot(p1[1] - p0[1]);
             if let Some(rp) = r.strategy.proximity_m() {
                 let q = match r.target_index {
@@ -391,6 +409,7 @@ pub fn fly_with(plan: &Plan, options: &FlyOptions) -> Result<Flight, EngineError
             end_time_s: end,
             time_in_proximity_s: r.strategy.proximity_m().map(|_| r.in_proximity),
             finished: r.end_time.is_some(),
+            target_exposure: r.target_index.map(|_| r.target_exposure),
         });
         trajectories.push(r.traj);
     }

@@ -3,8 +3,8 @@
 //! A [`TeamBehaviour`] may build its members' strategies with the team's context (a rendezvous
 //! member's virtual target is re-planned for the team's point and time) and is consulted after
 //! every dynamics step; when it reports its task done, the loop ends every member as finished.
-//! [`build`] turns the Plan's teams into behaviours and refuses the kinds not flyable yet
-//! (coop-tracking) with [`EngineError::UnsupportedTeam`]. Before guidance at every dynamics tick
+//! [`build`] turns the Plan's teams into behaviours (every kind is flyable; a team's own checks
+//! may still refuse with [`EngineError::UnsupportedTeam`]). Before guidance at every dynamics tick
 //! (t = 0 included) a team may [`TeamBehaviour::sense`] every vehicle's and target's true state
 //! (stand-off phasing, CMOMMT sensing); its [`TeamBehaviour::summary`] goes into
 //! [`crate::Flight::teams`].
@@ -12,6 +12,7 @@
 use crate::error::EngineError;
 use crate::plan::{self, Plan, TeamKind, Vec2};
 use crate::cmommt::ObservationTeam;
+use crate::coop::CoopTrackingTeam;
 use crate::standoff::StandoffGroupTeam;
 use crate::strategy::Strategy;
 pub use crate::trajectory::TeamSummary;
@@ -57,12 +58,7 @@ pub fn build(plan: &Plan) -> Result<Vec<Box<dyn TeamBehaviour>>, EngineError> {
             TeamKind::Rendezvous(rv) => teams.push(Box::new(RendezvousTeam::new(plan, team, rv)?)),
             TeamKind::StandoffGroup(g) => teams.push(Box::new(StandoffGroupTeam::new(plan, team, g)?)),
             TeamKind::Observation(o) => teams.push(Box::new(ObservationTeam::new(plan, team, o)?)),
-            other => {
-                return Err(EngineError::UnsupportedTeam {
-                    team: team.name.clone(),
-                    kind: kind_name(other).into(),
-                });
-            }
+            TeamKind::CoopTracking(c) => teams.push(Box::new(CoopTrackingTeam::new(plan, team, c)?)),
         }
     }
     Ok(teams)

@@ -92,6 +92,10 @@ pub struct VehicleSummary {
     pub time_in_proximity_s: Option<f64>,
     /// Whether the vehicle finished its task (last waypoint reached, rendezvous made).
     pub finished: bool,
+    /// ∫ f dt along the tracked target's path over the vehicle's flight (same units and
+    /// trapezoid at h as `exposure`); TELR = exposure / target_exposure. None: no target.
+    #[serde(default)]
+    pub target_exposure: Option<f64>,
 }
 
 /// The result of flying a Plan.

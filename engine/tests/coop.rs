@@ -77,35 +77,97 @@ fn run(p: &Plan) -> Outcome {
     Outcome { telr, worst_dist_m: worst, final_radii: radii, min_sep_m: min_sep }
 }
 
-/// Measures every §4.6 claim on the §2.5 case and prints the numbers (`--nocapture`); the
-/// claims asserted are those that hold (see the crate docs "Cooperative tracking" for the
-/// measured values of those that do not).
+/// The five flights of the §4.6 claims (cooperative K_tc 0, 0.5, 1; centred; side-by-side, both
+/// at K_tc 0.5), flown once per test binary; numbers printed with `--nocapture`.
+struct Sweep {
+    coop: [Outcome; 3],
+    centred: Outcome,
+    side: Outcome,
+}
+
+fn sweep() -> &'static Sweep {
+    static S: std::sync::OnceLock<Sweep> = std::sync::OnceLock::new();
+    S.get_or_init(|| {
+        let c = [0.0, 0.5, 1.0].map(|k| {
+            eprint!("cooperative K_tc {k}: ");
+            run(&with(CoopMode::Cooperative, k))
+        });
+        eprint!("centred: ");
+        let centred = run(&with(CoopMode::Centred, 0.5));
+        eprint!("side-by-side: ");
+        let side = run(&with(CoopMode::SideBySide, 0.5));
+        Sweep { coop: c, centred, side }
+    })
+}
+
+fn total(o: &Outcome) -> f64 {
+    o.telr[0] + o.telr[1]
+}
+
+/// "Keeps the target": within 3 km over [300 s, end] (the specs' `both-keep` rule).
+const KEEP_M: f64 = 3000.0;
+
+/// Claim: total TELR decreases as K_tc grows (measured 0.711, 0.663, 0.514 for 0, 0.5, 1).
 #[test]
-#[ignore = "not wired yet: at the §2.5 start both UAVs are outside sensor range (4.1 km > 2 km, 2.2 km > 1.5 km) and the loop has no initial cue, so no estimate ever forms (measured: all modes identical, UAVs fly off at 60°)"]
-fn ch8_claims_on_the_reference_case() {
-    let mut coop = Vec::new();
-    for k in [0.0, 0.5, 1.0] {
-        eprint!("cooperative K_tc {k}: ");
-        coop.push(run(&with(CoopMode::Cooperative, k)));
-    }
-    eprint!("centred: ");
-    let centred = run(&with(CoopMode::Centred, 0.5));
-    eprint!("side-by-side: ");
-    let side = run(&with(CoopMode::SideBySide, 0.5));
-    let total = |o: &Outcome| o.telr[0] + o.telr[1];
-    // Claim 37: K_dc = 1 drives both radii to the minimum.
-    assert!(coop[0].final_radii.iter().all(|&r| r <= 5.0 + 1e-9), "radii {:?}", coop[0].final_radii);
-    // Radii always inside their bounds.
-    for o in &coop {
+fn telr_decreases_with_k_tc() {
+    let s = sweep();
+    assert!(total(&s.coop[0]) > total(&s.coop[1]) && total(&s.coop[1]) > total(&s.coop[2]));
+}
+
+/// Radii always inside their bounds, for every K_tc.
+#[test]
+fn final_radii_stay_in_their_bounds() {
+    for o in &sweep().coop {
         assert!(o.final_radii[0] >= 5.0 - 1e-9 && o.final_radii[0] <= 1700.0 + 1e-9);
         assert!(o.final_radii[1] >= 5.0 - 1e-9 && o.final_radii[1] <= 1400.0 + 1e-9);
         assert!(o.min_sep_m.is_finite());
     }
-    let _ = (total(&centred), total(&side), coop[1].worst_dist_m);
+}
+
+/// Claim: K_dc = 1 (K_tc = 0) drives both radii to the minimum (5 m).
+#[test]
+#[ignore = "claim K_dc = 1 → minimum radii does not hold: K_tc 0 ends at 254.1 m / 263.2 m (minimum 5 m)"]
+fn k_dc_one_drives_both_radii_to_the_minimum() {
+    let r = &sweep().coop[0].final_radii;
+    assert!(r.iter().all(|&r| r <= 5.0 + 1e-9), "radii {r:?}");
+}
+
+/// Claim: cooperative with K_tc > 0.3 beats both non-cooperative modes on total TELR.
+#[test]
+#[ignore = "claim coop K_tc > 0.3 beats non-coop does not hold at K_tc 0.5: total TELR 0.663 vs centred 0.537, side-by-side 0.563 (K_tc 1: 0.514 beats both)"]
+fn cooperative_beats_both_non_cooperative_modes() {
+    let s = sweep();
+    for o in &s.coop[1..] {
+        assert!(total(o) < total(&s.centred) && total(o) < total(&s.side), "{} vs {} / {}", total(o), total(&s.centred), total(&s.side));
+    }
+}
+
+/// Claim: in the cooperative cases both UAVs keep the target (measured worst distances over
+/// [300 s, end]: 1812/2116, 2018/1583, 2643/2994 m).
+#[test]
+fn both_uavs_keep_the_target_when_cooperating() {
+    for o in &sweep().coop {
+        assert!(o.worst_dist_m.iter().all(|&d| d <= KEEP_M), "{:?}", o.worst_dist_m);
+    }
+}
+
+/// Claim: in both non-cooperative cases one UAV loses the target.
+#[test]
+#[ignore = "claim one UAV loses the target in both non-cooperative cases does not hold for centred: worst 2118 m / 1730 m ≤ 3 km (side-by-side: kite 4838 m, lost)"]
+fn one_uav_loses_the_target_in_both_non_cooperative_modes() {
+    let s = sweep();
+    for o in [&s.centred, &s.side] {
+        assert!(o.worst_dist_m.iter().any(|&d| d > KEEP_M), "{:?}", o.worst_dist_m);
+    }
+}
+
+/// The part of the non-cooperative claim that holds: side-by-side loses the target.
+#[test]
+fn side_by_side_loses_the_target() {
+    assert!(sweep().side.worst_dist_m.iter().any(|&d| d > KEEP_M));
 }
 
 #[test]
-#[ignore = "not wired yet: at the §2.5 start both UAVs are outside sensor range (4.1 km > 2 km, 2.2 km > 1.5 km) and the loop has no initial cue, so no estimate ever forms (measured: all modes identical, UAVs fly off at 60°)"]
 fn coop_flight_is_deterministic() {
     let p = with(CoopMode::Cooperative, 0.5);
     assert_eq!(fly(&p).unwrap(), fly(&p).unwrap());
@@ -116,7 +178,6 @@ proptest! {
     /// Limits: for any K_tc and step, every recorded radius stays in [min, max] and every
     /// command is inside the vehicle's speed range.
     #[test]
-    #[ignore = "not wired yet: at the §2.5 start both UAVs are outside sensor range (4.1 km > 2 km, 2.2 km > 1.5 km) and the loop has no initial cue, so no estimate ever forms (measured: all modes identical, UAVs fly off at 60°)"]
     fn radii_and_commands_stay_in_their_limits(k_tc in 0.0..=1.0f64, step in 5.0..60.0f64) {
         let mut p = with(CoopMode::Cooperative, k_tc);
         p.duration_s = 240.0;

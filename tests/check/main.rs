@@ -19,8 +19,6 @@ use std::process::Command;
 /// Specs the engine refuses today (exit 3, "not flyable"), and why.
 const NOT_FLYABLE_YET: &[(&str, &str)] = &[
     ("bb-delivery", "Brownian-bridge prediction"),
-    ("ch8-coop", "cooperative tracking team"),
-    ("ch8-noncoop", "cooperative tracking team"),
 ];
 
 fn root() -> PathBuf {

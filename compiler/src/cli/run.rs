@@ -120,6 +120,8 @@ pub struct VehicleLine<'a> {
     pub end_time_s: f64,
     pub time_in_proximity_s: Option<f64>,
     pub finished: bool,
+    /// ∫ f dt along the tracked target's path over the flight (TELR = exposure / this).
+    pub target_exposure: Option<f64>,
     /// Samples recorded in A3 (the restricted region).
     pub samples_in_a3: usize,
 }
@@ -157,6 +159,7 @@ impl<'a> RunSummary<'a> {
                     end_time_s: s.end_time_s,
                     time_in_proximity_s: s.time_in_proximity_s,
                     finished: s.finished,
+                    target_exposure: s.target_exposure,
                     samples_in_a3: a3(&s.name),
                 })
                 .collect(),

@@ -95,8 +95,8 @@
 //! - **Cooperative tracking** ([`coop`], §1.6): every choice (formation e_f,j for N members,
 //!   r_t = r̂_t(k+1), 3σ subset at each member's position, forward differences with Δr_p, radii
 //!   used from the next update, LOS-distance speed error, positions via the team hook) is listed
-//!   in the module docs. Not wired into [`team::build`] yet: no target acquisition at the §2.5
-//!   start (see there).
+//!   in the module docs, with the measured §4.6 claims (two hold, four do not; not tuned).
+//!   Acquisition at the §2.5 start is the target cue (above).
 //! - **Target prediction** (Ch. 6, Ch. 7; Z-9 i): strategies steer at the *estimate* the loop
 //!   provides, never the truth; r̂_t(k+1) = r̂_t(k) + Ts V̂_t u(ψ̂_t). With the §5.1 estimator this
 //!   is its own dead reckoning (5.14–5.15) over one period (Te = Ts); with §5.2 it is the linear

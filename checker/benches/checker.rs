@@ -70,7 +70,7 @@ fn bench_rule(c: &mut Criterion) {
             }
         })
         .collect();
-    let flight = Flight { mission: "bench".into(), seed: 0, trajectories: vec![Trajectory { entity: "hawk".into(), kind: EntityKind::Vehicle, samples, decisions: vec![] }], summaries: vec![], teams: vec![] };
+    let flight = Flight { mission: "bench".into(), seed: 0, trajectories: vec![Trajectory { entity: "hawk".into(), kind: EntityKind::Vehicle, samples, decisions: vec![] }], summaries: vec![], predictions: vec![], teams: vec![] };
     let plan: Plan = serde_json::from_value(serde_json::json!({
         "format_version": 1, "name": "bench", "seed": 0,
         "area": {"x_min_m": -1e5, "x_max_m": 1e5, "y_min_m": -1e5, "y_max_m": 1e5},
@@ -154,7 +154,7 @@ fn bench_incursion(c: &mut Criterion) {
     g.throughput(Throughput::Elements(30_001));
     g.sample_size(10);
     g.bench_function("30k_samples_17_threats_certified", |b| b.iter(|| black_box(sortie_checker::properties::incursion::check_vehicle(&plan, &track, loc).margin)));
-    let flight = Flight { mission: "bench".into(), seed: 0, trajectories: vec![tr.clone()], summaries: vec![], teams: vec![] };
+    let flight = Flight { mission: "bench".into(), seed: 0, trajectories: vec![tr.clone()], summaries: vec![], predictions: vec![], teams: vec![] };
     let rule = Rule {
         name: "clear".into(),
         formula: Formula::Always { window: None, body: Box::new(Formula::Compare { lhs: Signal::Ptem("hawk".into()), op: CmpOp::Lt, rhs: Signal::Const(2.5e-8), unit: Unit::PerSquareMetre }) },

@@ -112,7 +112,10 @@ pub const GOAL_MISSED: &str = "P0005";
 /// ### What it does
 /// Integrates every pdf term of the map numerically over the plane (Gauss–Legendre over ±10 σ
 /// for Gaussians, at the term's keyframe times; exact area for uniform terms) and checks the
-/// result is 1 within the stated tolerance.
+/// result is 1 within the stated tolerance. For every `predict` block it also checks, at every
+/// predicted instant, that the truncated, renormalised horizontal pdf on the grid cells and the
+/// discretised altitude marginal each sum to 1 within the tolerance, and reports the mass the
+/// bridge distribution had in the reachable set before renormalisation.
 ///
 /// ### Why is this bad?
 /// A term that does not integrate to 1 silently changes the meaning of `fr` and `fmax`.
@@ -123,7 +126,8 @@ pub const GOAL_MISSED: &str = "P0005";
 /// ```
 ///
 /// ### Use instead
-/// Give every term a positive extent.
+/// Give every term a positive extent. For a prediction whose reachable set carries no mass at
+/// some instant, raise the A* clearance above the STRS margin or refine the grid.
 pub const NORMALISATION: &str = "P0006";
 
 /// ## P0007 golden-mismatch (`check golden`)
@@ -184,6 +188,31 @@ pub const GOLDEN_MISSING: &str = "P0008";
 /// Use a strategy the engine flies, or judge recorded flight logs with
 /// `sortie check --trajectories DIR/*.csv`.
 pub const NOT_FLOWN: &str = "P0009";
+
+/// ## P0010 prediction-unreachable (`check reachability`, predictions)
+///
+/// ### What it does
+/// For every `predict` block, checks that every grid cell carrying probability at a predicted
+/// instant t, and every Monte Carlo sample, lies in the spatiotemporal reachable set Ω(t) of
+/// [B] B-(4)–(8): inside both disks of the ±30 s rule (radius `vmax` times the time to μ(t − 30 s)
+/// and to μ(t + 30 s)) and over terrain no higher than the expected altitude minus the margin
+/// Δh, with the take-off and landing buffers exempt from the terrain rule. Cells are judged at
+/// their centres, samples at their positions; the terrain is evaluated from the spec. The margin
+/// is the least distance inside the set's boundary in metres (negative outside), with the instant
+/// and the position.
+///
+/// ### Why is this bad?
+/// A predicted position outside Ω(t) is one the vehicle cannot physically reach by then, or one
+/// inside the terrain: the distribution claims a presence the dynamics rule out.
+///
+/// ### Example
+/// ```text
+/// predict delivery { … vmax 17 m/s  window 30 s  margin 3 m … }   // a cell at 240 s over a ridge
+/// ```
+///
+/// ### Use instead
+/// Raise the A* clearance above the STRS margin, refine the grid, or lower the diffusion.
+pub const PREDICTION_UNREACHABLE: &str = "P0010";
 
 /// ## P0100 rule-violated (`rule`)
 ///

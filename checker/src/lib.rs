@@ -121,9 +121,11 @@ pub fn check_flight(plan: &Plan, flight: &Flight, opts: &CheckOptions) -> Report
             CheckKind::Reachability => {
                 verdicts.extend(properties::reachability::check_before_flight(plan, Some(check.loc)));
                 verdicts.extend(properties::reachability::check_goals(plan, &track, Some(check.loc)));
+                verdicts.extend(properties::reachability::check_predictions(plan, flight, Some(check.loc)));
             }
             CheckKind::Normalisation { tolerance } => {
                 verdicts.push(properties::normalisation::check(plan, *tolerance, Some(check.loc)));
+                verdicts.extend(properties::normalisation::check_predictions(plan, flight, *tolerance, Some(check.loc)));
             }
             CheckKind::Golden { path, tolerance_m } => {
                 let tol = if *tolerance_m > 0.0 && tolerance_m.is_finite() { *tolerance_m } else { opts.default_golden_tolerance_m };

@@ -289,5 +289,5 @@ pub fn load_flight(plan: &Plan, paths: &[PathBuf]) -> Result<Flight, TrajectoryF
             trajectories.push(found.swap_remove(k));
         }
     }
-    Ok(Flight { mission: plan.name.clone(), seed: plan.seed, trajectories, summaries: Vec::new(), teams: Vec::new() })
+    Ok(Flight { mission: plan.name.clone(), seed: plan.seed, trajectories, summaries: Vec::new(), predictions: Vec::new(), teams: Vec::new() })
 }

@@ -17,6 +17,8 @@ use std::hint::black_box;
 mod common;
 #[path = "../tests/ch7/mod.rs"]
 mod ch7;
+#[path = "../tests/bb/mod.rs"]
+mod bb;
 
 fn map17() -> ThreatMap {
     let mut m = common::ch4_map();
@@ -75,5 +77,30 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+/// [B] prediction on the spec's full 200 × 200 × 250 grid (ALGORITHMS.md §2.8):
+/// - `predict/astar_200x200x250`: terrain sampling + the improved A* (jump expansion);
+/// - `predict/bridge_pdf_one_instant`: one instant (Ω(t), the truncated cell pdf, the altitude
+///   marginal, 1600 Monte Carlo draws) at 360 s;
+/// - `predict/whole_prediction`: `predict` end to end (planning + 6 instants + RMSE curve).
+fn bench_predict(c: &mut Criterion) {
+    use sortie_engine::predict::{self, GridSpec, astar, terrain::TerrainGrid};
+    let plan = bb::bb_plan([200, 200, 250]);
+    let p = &plan.predictions[0];
+    let mut g = c.benchmark_group("predict");
+    g.sample_size(10);
+    g.bench_function("astar_200x200x250", |b| {
+        b.iter(|| {
+            let tg = TerrainGrid::new(GridSpec::of(p).unwrap(), plan.terrain.as_ref(), p);
+            black_box(astar::search(&tg, [20, 180, 0], [180, 40, 0], p.heuristic_weights, true).unwrap().cost_m)
+        })
+    });
+    let planned = predict::plan_path(&plan, p).unwrap();
+    let mean = predict::Mean::new(&planned.path).unwrap();
+    let t_g = planned.path[planned.path.len() - 1].t_s;
+    g.bench_function("bridge_pdf_one_instant", |b| b.iter(|| black_box(predict::predict_instant(&plan, p, &planned.tg, &mean, 0.0, t_g, 360.0, 2))));
+    g.bench_function("whole_prediction", |b| b.iter(|| black_box(predict::predict(&plan, p).unwrap().arrival_s)));
+    g.finish();
+}
+
+criterion_group!(benches, bench, bench_predict);
 criterion_main!(benches);

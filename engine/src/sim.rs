@@ -84,10 +84,9 @@ fn invalid(message: impl Into<String>) -> EngineError {
 
 /// Fly a Plan.
 pub fn fly_with(plan: &Plan, options: &FlyOptions) -> Result<Flight, EngineError> {
-    // Refuse what cannot be computed rather than return a flight that silently lacks it.
-    if let Some(p) = plan.predictions.first() {
-        return Err(EngineError::UnsupportedPrediction { name: p.name.clone() });
-    }
+    // Predictions are independent of the loop (they need no vehicle): computed first, so a plan
+    // that cannot be predicted fails before flying.
+    let predictions = plan.predictions.iter().map(|p| crate::predict::predict(plan, p)).collect::<Result<Vec<_>, _>>()?;
     let h = plan.dynamics_step_s;
     if !(plan.step_s > 0.0 && h > 0.0 && plan.duration_s >= 0.0 && plan.estimation_period_s > 0.0) {
         return Err(invalid("step, dynamics step and estimation period must be positive"));
@@ -415,5 +414,5 @@ pub fn fly_with(plan: &Plan, options: &FlyOptions) -> Result<Flight, EngineError
     }
     trajectories.extend(target_trajs);
     let teams = teams.iter().filter_map(|tm| tm.summary()).collect();
-    Ok(Flight { mission: plan.name.clone(), seed: plan.seed, trajectories, summaries, teams })
+    Ok(Flight { mission: plan.name.clone(), seed: plan.seed, trajectories, summaries, predictions, teams })
 }

@@ -106,6 +106,9 @@ pub struct Flight {
     /// Vehicles first (in Plan order), then targets (in Plan order).
     pub trajectories: Vec<Trajectory>,
     pub summaries: Vec<VehicleSummary>,
+    /// One per `predict` block, in Plan order ([`crate::predict`]).
+    #[serde(default)]
+    pub predictions: Vec<crate::predict::PredictionOutput>,
     /// One per team that reports figures of merit, in Plan order (e.g. CMOMMT's metric A).
     #[serde(default)]
     pub teams: Vec<TeamSummary>,

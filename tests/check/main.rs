@@ -18,7 +18,6 @@ use std::process::Command;
 
 /// Specs the engine refuses today (exit 3, "not flyable"), and why.
 const NOT_FLYABLE_YET: &[(&str, &str)] = &[
-    ("bb-delivery", "Brownian-bridge prediction"),
 ];
 
 fn root() -> PathBuf {

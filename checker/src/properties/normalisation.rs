@@ -1,4 +1,5 @@
-//! P0006: every pdf term of the map integrates to 1 over the plane.
+//! P0006: every pdf term of the map integrates to 1 over the plane, and every distribution of
+//! the flight's predictions sums to 1 ([`check_predictions`]).
 //!
 //! Gaussian terms: composite 8-point Gauss–Legendre over an axis-aligned box of ±10 σ_max around
 //! the mean (the mass outside is below 1e-20), 24 × 24 panels, at t = 0 and at every keyframe time.
@@ -8,6 +9,7 @@ use crate::codes;
 use crate::render::fmt_num;
 use crate::verdict::{Outcome, Verdict, Witness};
 use sortie_engine::plan::{MeanLaw, Plan, SigmaLaw, SourceLoc, Threat, ThreatKind, ThreatMap};
+use sortie_engine::trajectory::Flight;
 
 const GL8: [(f64, f64); 8] = [
     (-0.960_289_856_497_536_2, 0.101_228_536_290_376_26),
@@ -103,4 +105,78 @@ pub fn check(plan: &Plan, tolerance: f64, loc: Option<SourceLoc>) -> Verdict {
         format!("term `{name}` integrates to 1 ± {} at t = {} s (tolerance {})", fmt_num(err), fmt_num(t), fmt_num(tolerance))
     };
     v
+}
+
+/// P0006 over the flight's Brownian-bridge predictions (ALGORITHMS.md §1.10.7–1.10.8, §4.9
+/// claim 59): at every predicted instant the truncated, renormalised horizontal pdf (B-(16)) and
+/// the discretised altitude marginal (B-(21)) each sum to 1 within `tolerance`. An instant whose
+/// Ω(t) carried no mass has an empty pdf and fails (B-6). The message reports the mass the
+/// bridge Gaussian had in Ω(t) before renormalisation (B-(15)'s denominator).
+pub fn check_predictions(plan: &Plan, flight: &Flight, tolerance: f64, loc: Option<SourceLoc>) -> Vec<Verdict> {
+    let mut out = Vec::new();
+    for p in &plan.predictions {
+        let name = format!("normalisation({})", p.name);
+        let Some(pred) = flight.predictions.iter().find(|q| q.name == p.name) else {
+            out.push(Verdict::error(&name, "normalisation", codes::NORMALISATION, loc, format!("no prediction output for `{}` (recorded trajectories carry none)", p.name)));
+            continue;
+        };
+        let mut v = Verdict::new(&name, "normalisation", codes::NORMALISATION, loc);
+        if pred.instants.is_empty() {
+            v.message = format!("prediction `{}` has no interior instants: nothing to normalise", p.name);
+            v.margin = Some(tolerance);
+            v.unit = "1".into();
+            out.push(v);
+            continue;
+        }
+        // (error, t, what, μ) of the worst sum; the least mass in Ω(t) and when.
+        let mut worst: Option<(f64, f64, &str, [f64; 3])> = None;
+        let mut first_bad: Option<f64> = None;
+        let mut least_mass = (f64::INFINITY, 0.0);
+        for inst in &pred.instants {
+            let h: f64 = inst.cells.iter().map(|c| c.mass).sum();
+            let z: f64 = inst.altitude.masses.iter().sum();
+            for (sum, what) in [(h, "horizontal pdf"), (z, "altitude marginal")] {
+                let err = if sum.is_finite() { (sum - 1.0).abs() } else { f64::INFINITY };
+                if err > tolerance && first_bad.is_none() {
+                    first_bad = Some(inst.t_s);
+                }
+                if worst.is_none_or(|w| err > w.0) {
+                    worst = Some((err, inst.t_s, what, inst.mu_m));
+                }
+            }
+            if inst.mass_in_omega < least_mass.0 {
+                least_mass = (inst.mass_in_omega, inst.t_s);
+            }
+        }
+        let Some((err, t, what, mu)) = worst else { continue };
+        v = v.with_margin(tolerance - err, "1");
+        v.worst_s = Some(t);
+        v.witness = Some(Witness { vehicles: vec![p.name.clone()], t_s: Some(t), position_m: Some([mu[0], mu[1]]), threat: None });
+        let masses: Vec<String> = pred.instants.iter().map(|i| format!("{} s: {}", fmt_num(i.t_s), fmt_num(i.mass_in_omega))).collect();
+        if v.outcome == Outcome::Pass {
+            v.message = format!(
+                "prediction `{}`: the horizontal pdf and the altitude marginal sum to 1 within {} at all {} instants (worst {} off, {} at t = {} s); mass in Ω(t) before renormalisation {}",
+                p.name,
+                fmt_num(tolerance),
+                pred.instants.len(),
+                fmt_num(err),
+                what,
+                fmt_num(t),
+                masses.join(", ")
+            );
+        } else {
+            v.first_violation_s = first_bad;
+            v.message = format!(
+                "prediction `{}`: the {what} at t = {} s sums to 1 ± {} (tolerance {}){}; mass in Ω(t) before renormalisation {}",
+                p.name,
+                fmt_num(t),
+                fmt_num(err),
+                fmt_num(tolerance),
+                if least_mass.0 == 0.0 { format!(" — Ω({} s) carries no mass", fmt_num(least_mass.1)) } else { String::new() },
+                masses.join(", ")
+            );
+        }
+        out.push(v);
+    }
+    out
 }

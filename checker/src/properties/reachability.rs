@@ -1,4 +1,6 @@
-//! P0004 (before flying) and P0005 (after flying): reachability of timed goals.
+//! P0004 (before flying) and P0005 (after flying): reachability of timed goals; P0010 (after
+//! flying): every predicted position lies in the spatiotemporal reachable set
+//! ([`check_predictions`], DESIGN.md reachability (b)).
 //!
 //! Before flying, each vehicle's timed goals form a chain: start at `t = 0`, then its waypoints
 //! in order (TPS/SCH/SIM), then any rendezvous it belongs to. With `vmax` the vehicle's top speed
@@ -18,6 +20,7 @@ use crate::verdict::{Outcome, Related, Verdict, Witness};
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus, SupportedConeT};
 use sortie_engine::plan::{Guidance, Plan, SourceLoc, TeamKind, Vec2, Vehicle};
+use sortie_engine::trajectory::Flight;
 
 /// One timed goal of a vehicle.
 #[derive(Debug, Clone, PartialEq)]
@@ -327,4 +330,132 @@ fn best_approach(tk: &Track, g: &Goal) -> (f64, f64) {
         best = ((p[0] - g.at_m[0]).hypot(p[1] - g.at_m[1]), a);
     }
     (g.proximity_m - best.0, best.1)
+}
+
+/// Where the least margin of a prediction's reachability was found.
+#[derive(Debug, Clone, Copy)]
+struct PredWorst {
+    margin: f64,
+    t: f64,
+    at: [f64; 2],
+    what: &'static str,
+}
+
+/// P0010, reachability (b): every grid cell carrying predicted mass at instant t, and every Monte
+/// Carlo sample, lies in the spatiotemporal reachable set Ω(t) (ALGORITHMS.md §1.10.5, B-(4)–(8)):
+/// inside both ±W disks (radii recomputed here from the Plan: `v_max (t − t_a)`, `v_max (t_b − t)`
+/// with `t_a = max(t_s, t − W)`, `t_b = min(t_g, t + W)`; centres as the prediction states them,
+/// μ(t_a) and μ(t_b)) and over terrain no higher than `μ_z(t) − Δh` (the terrain evaluated here
+/// from the Plan at the centre of the point's grid column), except in the take-off/landing
+/// buffers (B-6). Cells are judged at their centres, samples at their exact positions. The margin
+/// is the least signed distance inside the boundary, m: the disk margins horizontally, the
+/// terrain rule vertically; negative outside.
+pub fn check_predictions(plan: &Plan, flight: &Flight, loc: Option<SourceLoc>) -> Vec<Verdict> {
+    let mut out = Vec::new();
+    for p in &plan.predictions {
+        let name = format!("reachability({})", p.name);
+        let Some(pred) = flight.predictions.iter().find(|q| q.name == p.name) else {
+            out.push(Verdict::error(&name, "reachability", codes::PREDICTION_UNREACHABLE, loc, format!("no prediction output for `{}` (recorded trajectories carry none)", p.name)));
+            continue;
+        };
+        let g = pred.grid;
+        let col = |x: f64, y: f64| -> Option<(i64, i64)> {
+            let (fx, fy) = ((x - g.x_min_m) / g.dx_m, (y - g.y_min_m) / g.dy_m);
+            (fx >= 0.0 && fy >= 0.0 && fx < f64::from(g.nx) && fy < f64::from(g.ny)).then(|| (fx.floor() as i64, fy.floor() as i64))
+        };
+        let clamp_col = |x: f64, y: f64| {
+            let cx = (((x - g.x_min_m) / g.dx_m).floor() as i64).clamp(0, i64::from(g.nx) - 1);
+            let cy = (((y - g.y_min_m) / g.dy_m).floor() as i64).clamp(0, i64::from(g.ny) - 1);
+            (cx, cy)
+        };
+        let buffers = [clamp_col(p.from_m[0], p.from_m[1]), clamp_col(p.to_m[0], p.to_m[1])];
+        let r2 = i64::from(p.buffer_cells) * i64::from(p.buffer_cells);
+        let in_buffer = |c: (i64, i64)| buffers.iter().any(|b| (c.0 - b.0).pow(2) + (c.1 - b.1).pow(2) <= r2);
+        let centre = |c: (i64, i64)| [g.x_min_m + (c.0 as f64 + 0.5) * g.dx_m, g.y_min_m + (c.1 as f64 + 0.5) * g.dy_m];
+        let elevation = |q: [f64; 2]| plan.terrain.as_ref().map_or(0.0, |t| t.elevation(q));
+        let (t_s, t_g) = (pred.departure_s, pred.arrival_s);
+        let mut worst: Option<PredWorst> = None;
+        let mut first_violation: Option<f64> = None;
+        let (mut n_cells, mut n_samples) = (0usize, 0usize);
+        for inst in &pred.instants {
+            let t = inst.t_s;
+            let (t_a, t_b) = (t_s.max(t - p.strs_window_s), t_g.min(t + p.strs_window_s));
+            let (ra, rb) = (p.vmax_mps * (t - t_a).max(0.0), p.vmax_mps * (t_b - t).max(0.0));
+            let (ca, cb) = (inst.strs.a.centre_m, inst.strs.b.centre_m);
+            let limit = inst.mu_m[2] - p.margin_m;
+            // The least margin of a point `q` judged on column `c`.
+            let judge = |q: [f64; 2], c: Option<(i64, i64)>| -> (f64, &'static str) {
+                let Some(c) = c else { return (-1.0, "outside the prediction grid") };
+                let ma = ra - (q[0] - ca[0]).hypot(q[1] - ca[1]);
+                let mb = rb - (q[0] - cb[0]).hypot(q[1] - cb[1]);
+                let mt = if in_buffer(c) { f64::INFINITY } else { limit - elevation(centre(c)) };
+                if ma <= mb && ma <= mt {
+                    (ma, "the disk around μ(t − W)")
+                } else if mb <= mt {
+                    (mb, "the disk around μ(t + W)")
+                } else {
+                    (mt, "the terrain rule h ≤ μ_z − Δh")
+                }
+            };
+            let mut consider = |m: f64, what: &'static str, q: [f64; 2]| {
+                if m < 0.0 && first_violation.is_none() {
+                    first_violation = Some(t);
+                }
+                if worst.is_none_or(|w| m < w.margin) {
+                    worst = Some(PredWorst { margin: m, t, at: q, what });
+                }
+            };
+            for c in inst.cells.iter().filter(|c| c.mass > 0.0) {
+                n_cells += 1;
+                let cc = (i64::from(c.i), i64::from(c.j));
+                let q = centre(cc);
+                let (m, what) = judge(q, Some(cc));
+                consider(m, what, q);
+            }
+            for s in &inst.samples {
+                n_samples += 1;
+                let q = [s[0], s[1]];
+                let (m, what) = judge(q, col(q[0], q[1]));
+                consider(m, if what.starts_with("the") { what } else { "outside the prediction grid" }, q);
+            }
+        }
+        let mut v = Verdict::new(&name, "reachability", codes::PREDICTION_UNREACHABLE, loc);
+        let Some(w) = worst else {
+            v.message = format!("prediction `{}` predicts no positions: nothing to check", p.name);
+            out.push(v);
+            continue;
+        };
+        v = v.with_margin(w.margin, "m");
+        v.worst_s = Some(w.t);
+        v.witness = Some(Witness { vehicles: vec![p.name.clone()], t_s: Some(w.t), position_m: Some(w.at), threat: None });
+        if v.outcome == Outcome::Pass {
+            v.message = format!(
+                "prediction `{}`: all {} cells with mass and {} Monte Carlo samples over {} instants lie in Ω(t) (least margin {} m, {} at t = {} s, ({}, {}) m); predicted arrival {} s (scheduled {} s)",
+                p.name,
+                n_cells,
+                n_samples,
+                pred.instants.len(),
+                fmt_num(w.margin),
+                w.what,
+                fmt_num(w.t),
+                fmt_num(w.at[0]),
+                fmt_num(w.at[1]),
+                fmt_num(pred.arrival_s),
+                fmt_num(pred.scheduled_arrival_s)
+            );
+        } else {
+            v.first_violation_s = first_violation;
+            v.message = format!(
+                "prediction `{}`: a predicted position leaves Ω(t) by {} m ({}) at t = {} s, ({}, {}) m",
+                p.name,
+                fmt_num(-w.margin),
+                w.what,
+                fmt_num(w.t),
+                fmt_num(w.at[0]),
+                fmt_num(w.at[1])
+            );
+        }
+        out.push(v);
+    }
+    out
 }

@@ -82,7 +82,7 @@ pub fn straight(name: &str, a: Vec2, b: Vec2, t_end: f64, dt: f64) -> Trajectory
 }
 
 pub fn flight(trajectories: Vec<Trajectory>) -> Flight {
-    Flight { mission: "hand-built".into(), seed: 7, trajectories, summaries: vec![], teams: vec![] }
+    Flight { mission: "hand-built".into(), seed: 7, trajectories, summaries: vec![], predictions: vec![], teams: vec![] }
 }
 
 pub fn cmp(lhs: Signal, op: CmpOp, rhs: f64, unit: Unit) -> Formula {

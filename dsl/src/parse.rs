@@ -21,52 +21,102 @@ pub const MAX_NESTING: usize = 64;
 /// Expression and formula trees deeper than this are refused (the formatter and `Drop` recurse).
 pub const MAX_TREE_DEPTH: usize = 128;
 
-pub(crate) fn parse(src: &str) -> Parsed {
-    if src.len() > u32::MAX as usize / 2 {
-        return fail(SyntaxError {
-            span: Span::new(0, 0),
-            message: "file too large".into(),
-            expected: vec![],
-            hint: Some("split the mission; spans are 32-bit byte offsets".into()),
-        });
-    }
-    let (comments, scan_err) = scan(src);
-    if let Some(e) = scan_err {
-        return fail(e);
-    }
-    let pairs = match MissionParser::parse(Rule::mission, src) {
-        Ok(p) => p,
-        Err(e) => return fail(convert_error(src, e)),
+/// How the parallel path cuts a large `map` block (see [`parse_parallel`]).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Chunking {
+    /// A `map` block is cut only when it has at least this many `threat`/`zone` entries.
+    pub min_entries: usize,
+    /// `threat`/`zone` entries per chunk (each chunk is one pest parse on a rayon thread).
+    pub per_chunk: usize,
+}
+
+impl Chunking {
+    /// What [`crate::parse`] uses: small files (every spec) take the single parse; the compiler
+    /// benchmark's 10,000-threat map is cut into ~40 chunks.
+    pub const DEFAULT: Chunking = Chunking {
+        min_entries: 512,
+        per_chunk: 256,
     };
-    let mut b = Builder { errors: vec![] };
-    let mission_pair = pairs.into_iter().next().expect("mission rule matched");
-    let mut mission = b.mission(mission_pair);
+}
+
+/// The single pest parse of the whole file (the reference the parallel path must equal).
+pub(crate) fn parse_sequential(src: &str) -> Parsed {
+    parse_with(src, None).0
+}
+
+pub(crate) fn parse(src: &str) -> Parsed {
+    parse_with(src, Some(Chunking::DEFAULT)).0
+}
+
+/// The parse, and whether the parallel path produced the tree (for the differential tests).
+pub(crate) fn parse_with(src: &str, chunking: Option<Chunking>) -> (Parsed, bool) {
+    if src.len() > u32::MAX as usize / 2 {
+        return (
+            fail(SyntaxError {
+                span: Span::new(0, 0),
+                message: "file too large".into(),
+                expected: vec![],
+                hint: Some("split the mission; spans are 32-bit byte offsets".into()),
+            }),
+            false,
+        );
+    }
+    // The comment scan and the parallel parse are independent (the parallel path runs its own
+    // nesting guard before pest sees anything), so they overlap; a scan error still wins.
+    let ((comments, scan_err), parallel) = match chunking {
+        // (Every `threat`/`zone` entry takes more than 16 bytes: a quick "too small to cut".)
+        Some(c) if src.len() >= c.min_entries.saturating_mul(16) => {
+            rayon::join(|| scan(src), || parse_parallel(src, c))
+        }
+        _ => (scan(src), None),
+    };
+    if let Some(e) = scan_err {
+        return (fail(e), false);
+    }
+    let used_parallel = parallel.is_some();
+    let (mut mission, errors) = match parallel {
+        Some(mission) => (mission, vec![]),
+        None => {
+            let pairs = match MissionParser::parse(Rule::mission, src) {
+                Ok(p) => p,
+                Err(e) => return (fail(convert_error(src, e)), false),
+            };
+            let mut b = Builder::new(0);
+            let mission_pair = pairs.into_iter().next().expect("mission rule matched");
+            (b.mission(mission_pair), b.errors)
+        }
+    };
     // The mission rule's span runs to EOI (past trailing comments); end it at its `}` so the
     // formatter can tell comments inside the block from comments after it.
     if let Some(close) = last_brace_outside(src, &comments) {
         mission.span.end = close as u32 + 1;
     }
     mission.comments = comments;
-    if b.errors.is_empty() {
+    let parsed = if errors.is_empty() {
         Parsed {
             ast: Some(mission),
             errors: vec![],
         }
     } else {
-        Parsed {
-            ast: None,
-            errors: b.errors,
-        }
-    }
+        Parsed { ast: None, errors }
+    };
+    (parsed, used_parallel)
 }
 
 fn last_brace_outside(src: &str, comments: &[Comment]) -> Option<usize> {
+    // Comments are sorted by position: walk them backwards alongside the braces.
+    let mut cs = comments.iter().rev().peekable();
     src.bytes()
         .enumerate()
         .rev()
         .filter(|&(_, b)| b == b'}')
         .map(|(i, _)| i)
-        .find(|&i| !comments.iter().any(|c| c.span.range().contains(&i)))
+        .find(|&i| {
+            while cs.peek().is_some_and(|c| c.span.start as usize > i) {
+                cs.next();
+            }
+            !cs.peek().is_some_and(|c| c.span.range().contains(&i))
+        })
 }
 
 fn fail(e: SyntaxError) -> Parsed {
@@ -76,13 +126,228 @@ fn fail(e: SyntaxError) -> Parsed {
     }
 }
 
-fn span_of(p: &Pair<'_, Rule>) -> Span {
-    let s = p.as_span();
-    Span::new(s.start(), s.end())
+// ------------------------------------------------------------------------------------------------
+// Parallel parse of large `map` blocks
+// ------------------------------------------------------------------------------------------------
+//
+// The grammar is the same; only the input pest sees is smaller. A `map` block with many entries
+// is cut at entry starts: a `threat` or `zone` keyword that is the first token on its line, at
+// the block's own depth. Each chunk (the text from one cut to the next, trailing whitespace and
+// comments included) is parsed with `map_chunk = { SOI ~ (map_entry ~ ","?)* ~ EOI }` on a rayon
+// thread, and the rest of the file with the blocks' bodies cut out (`map {}`); spans are moved
+// back to the file's byte offsets as the tree is built, and chunk entries are put back in source
+// order.
+//
+// Why a chunk parses exactly as in the whole file: pest is deterministic, so the two can differ
+// only where the chunk parse reads at its end (EOI there, the next entry's `threat`/`zone`, or
+// the block's `}`, in the file). At the map's depth, after a complete entry, nothing the grammar
+// tries there matches a reserved keyword or `}`: the tails of entries are sub-keys (`active`,
+// `form`, `x`, …), `,`, `..` or `at` on the same line (the cut is after a newline), and a
+// generic key cannot be reserved. A chunk that ends inside an entry (`fmax` with its value on the
+// next line is not something the cutter can know) fails to parse — and any failure, anywhere,
+// falls back to the single parse, so errors are always the single parse's. `dsl/tests/parallel.rs`
+// checks the equality (trees with spans, comments, errors) over the corpus and mutations of it.
+
+/// One `map { … }` block to parse in chunks.
+struct MapBlock {
+    /// Byte offset of the `map` keyword.
+    kw: usize,
+    /// Byte offsets of its `{` and its matching `}`.
+    open: usize,
+    close: usize,
+    /// Chunk starts: `open + 1`, then entry starts; chunk `j` runs to `cuts[j + 1]` (the last to
+    /// `close`).
+    cuts: Vec<usize>,
 }
 
-fn ident_of(p: &Pair<'_, Rule>) -> Ident {
-    Spanned::new(p.as_str().to_string(), span_of(p))
+/// `None` when the parallel path cannot vouch for its result: the caller parses the whole file.
+fn parse_parallel(src: &str, chunking: Chunking) -> Option<Mission> {
+    let blocks = find_map_blocks(src, chunking)?;
+    if blocks.is_empty() {
+        return None;
+    }
+    // The rest of the file: every block's body cut out, and where positions move.
+    let mut rest = String::with_capacity(
+        src.len() - blocks.iter().map(|b| b.close - b.open - 1).sum::<usize>(),
+    );
+    let mut moves = Vec::with_capacity(blocks.len());
+    let mut prev = 0;
+    for b in &blocks {
+        rest.push_str(&src[prev..=b.open]);
+        prev = b.close;
+        let removed = b.close - b.open - 1;
+        let delta = moves.last().map_or(0, |&(_, d)| d) + removed;
+        // In `rest`, the `}` right after this `{` (and everything after it) moves by `delta`.
+        moves.push((rest.len(), delta));
+    }
+    rest.push_str(&src[prev..]);
+    let chunks: Vec<(usize, usize)> = blocks
+        .iter()
+        .flat_map(|b| {
+            b.cuts
+                .iter()
+                .zip(b.cuts.iter().skip(1).chain(std::iter::once(&b.close)))
+                .map(|(&s, &e)| (s, e))
+        })
+        .collect();
+    let (main, entries) = rayon::join(
+        || {
+            let pairs = MissionParser::parse(Rule::mission, &rest).ok()?;
+            let mut b = Builder::new(0);
+            b.moves = moves;
+            let mission = b.mission(pairs.into_iter().next()?);
+            b.errors.is_empty().then_some(mission)
+        },
+        || {
+            use rayon::prelude::*;
+            // `collect` keeps chunk order whatever the thread count.
+            chunks
+                .par_iter()
+                .map(|&(s, e)| parse_map_chunk(src, s, e))
+                .collect::<Option<Vec<Vec<MapEntry>>>>()
+        },
+    );
+    let mut mission = main?;
+    let mut entries = entries?.into_iter();
+    let mut found = 0;
+    for item in &mut mission.items {
+        let Item::Map(map) = item else { continue };
+        let Some(b) = blocks.iter().find(|b| b.kw == map.span.start as usize) else {
+            continue;
+        };
+        if !map.entries.is_empty() || map.span.end as usize != b.close + 1 {
+            return None;
+        }
+        found += 1;
+        for _ in 0..b.cuts.len() {
+            map.entries.extend(entries.next()?);
+        }
+    }
+    (found == blocks.len()).then_some(mission)
+}
+
+/// One chunk `src[start..end]` of a map block's body, as map entries with file spans.
+fn parse_map_chunk(src: &str, start: usize, end: usize) -> Option<Vec<MapEntry>> {
+    let pairs = MissionParser::parse(Rule::map_chunk, &src[start..end]).ok()?;
+    let mut b = Builder::new(start);
+    let chunk = pairs.into_iter().next()?;
+    let entries = chunk
+        .into_inner()
+        .filter(|e| e.as_rule() != Rule::EOI)
+        .map(|e| b.map_entry(e))
+        .collect();
+    b.errors.is_empty().then_some(entries)
+}
+
+/// The large `map` blocks at the mission's top level and where to cut them, following the
+/// lexical rules of `dsl/GRAMMAR.md` (strings with `\"`/`\\` escapes on one line, `//` and
+/// `/* */` comments, bracket nesting). `None` when anything is doubtful (unbalanced or
+/// mismatched brackets, an unterminated string or comment, nesting past [`MAX_NESTING`]).
+fn find_map_blocks(src: &str, chunking: Chunking) -> Option<Vec<MapBlock>> {
+    let b = src.as_bytes();
+    let n = b.len();
+    let is_word = |c: u8| c.is_ascii_alphanumeric() || c == b'_';
+    let mut stack: Vec<u8> = Vec::with_capacity(MAX_NESTING);
+    let mut blocks = vec![];
+    // The last token at depth 1, when it was the word `map`.
+    let mut after_map: Option<usize> = None;
+    // The block being scanned: (`map` offset, `{` offset, entry starts).
+    let mut current: Option<(usize, usize, Vec<usize>)> = None;
+    let mut i = 0;
+    while i < n {
+        let c = b[i];
+        match c {
+            b' ' | b'\t' | b'\n' | b'\r' => i += 1,
+            b'"' => {
+                i += 1;
+                loop {
+                    match b.get(i)? {
+                        b'"' => break,
+                        b'\\' if matches!(b.get(i + 1), Some(b'"' | b'\\')) => i += 2,
+                        b'\\' | b'\n' => return None,
+                        _ => i += 1,
+                    }
+                }
+                i += 1;
+                after_map = None;
+            }
+            b'/' if b.get(i + 1) == Some(&b'/') => {
+                i += 2;
+                while i < n && b[i] != b'\n' {
+                    i += 1;
+                }
+            }
+            b'/' if b.get(i + 1) == Some(&b'*') => {
+                let close = src[i + 2..].find("*/")?;
+                i += 2 + close + 2;
+            }
+            b'(' | b'[' | b'{' => {
+                if c == b'{'
+                    && stack.len() == 1
+                    && let Some(kw) = after_map
+                {
+                    current = Some((kw, i, vec![]));
+                }
+                stack.push(c);
+                if stack.len() > MAX_NESTING {
+                    return None;
+                }
+                after_map = None;
+                i += 1;
+            }
+            b')' | b']' | b'}' => {
+                let open = stack.pop()?;
+                if (open, c) != (b'(', b')')
+                    && (open, c) != (b'[', b']')
+                    && (open, c) != (b'{', b'}')
+                {
+                    return None;
+                }
+                if stack.len() == 1
+                    && let Some((kw, open, starts)) = current.take()
+                    && starts.len() >= chunking.min_entries.max(1)
+                {
+                    let mut cuts = vec![open + 1];
+                    cuts.extend(starts.iter().step_by(chunking.per_chunk.max(1)));
+                    blocks.push(MapBlock {
+                        kw,
+                        open,
+                        close: i,
+                        cuts,
+                    });
+                }
+                after_map = None;
+                i += 1;
+            }
+            c if is_word(c) => {
+                let start = i;
+                while i < n
+                    && (is_word(b[i])
+                        || (b[i] == b'-' && b.get(i + 1).is_some_and(u8::is_ascii_alphabetic)))
+                {
+                    i += 1;
+                }
+                let word = &b[start..i];
+                after_map = (stack.len() == 1 && word == b"map").then_some(start);
+                // An entry start: `threat`/`zone` first on its line, in the map's own braces.
+                if stack.len() == 2
+                    && (word == b"threat" || word == b"zone")
+                    && let Some((_, _, starts)) = &mut current
+                    && b[..start]
+                        .iter()
+                        .rposition(|&c| c != b' ' && c != b'\t')
+                        .is_some_and(|j| b[j] == b'\n')
+                {
+                    starts.push(start);
+                }
+            }
+            _ => {
+                after_map = None;
+                i += 1;
+            }
+        }
+    }
+    stack.is_empty().then_some(blocks)
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -374,9 +639,44 @@ fn join_or(items: &[String]) -> String {
 
 struct Builder {
     errors: Vec<SyntaxError>,
+    /// Where pest's input starts in the file (a chunk's offset; 0 for the whole file).
+    base: usize,
+    /// For the file with map bodies cut out: `(at, delta)` sorted by `at`; a position `p >= at`
+    /// (in pest's input) is `p + delta` in the file, for the last such entry.
+    moves: Vec<(usize, usize)>,
 }
 
 impl Builder {
+    fn new(base: usize) -> Builder {
+        Builder {
+            errors: vec![],
+            base,
+            moves: vec![],
+        }
+    }
+
+    /// A pest position as a byte offset into the file.
+    #[inline]
+    fn pos(&self, p: usize) -> usize {
+        let delta = self
+            .moves
+            .iter()
+            .rev()
+            .find(|&&(at, _)| p >= at)
+            .map_or(0, |&(_, d)| d);
+        self.base + p + delta
+    }
+
+    #[inline]
+    fn span(&self, p: &Pair<'_, Rule>) -> Span {
+        let s = p.as_span();
+        Span::new(self.pos(s.start()), self.pos(s.end()))
+    }
+
+    fn ident(&self, p: &Pair<'_, Rule>) -> Ident {
+        Spanned::new(p.as_str().to_string(), self.span(p))
+    }
+
     fn too_deep(&mut self, span: Span) {
         if self
             .errors
@@ -394,7 +694,7 @@ impl Builder {
     }
 
     fn mission(&mut self, p: Pair<'_, Rule>) -> Mission {
-        let span = span_of(&p);
+        let span = self.span(&p);
         let mut inner = p.into_inner();
         let _kw = inner.next();
         let name = self.string(inner.next().expect("mission name"));
@@ -414,7 +714,7 @@ impl Builder {
     }
 
     fn string(&mut self, p: Pair<'_, Rule>) -> Str {
-        let span = span_of(&p);
+        let span = self.span(&p);
         let body = p.into_inner().next().map_or("", |b| b.as_str());
         let mut out = String::with_capacity(body.len());
         let mut chars = body.chars();
@@ -431,23 +731,15 @@ impl Builder {
     }
 
     fn item(&mut self, p: Pair<'_, Rule>) -> Item {
-        let span = span_of(&p);
+        let span = self.span(&p);
         match p.as_rule() {
             Rule::map => {
-                let entries = p
-                    .into_inner()
-                    .skip(1)
-                    .map(|e| match e.as_rule() {
-                        Rule::threat => MapEntry::Threat(self.threat(e)),
-                        Rule::zone => MapEntry::Zone(self.zone(e)),
-                        _ => MapEntry::Param(self.param(e)),
-                    })
-                    .collect();
+                let entries = p.into_inner().skip(1).map(|e| self.map_entry(e)).collect();
                 Item::Map(Map { entries, span })
             }
             Rule::target => {
                 let mut inner = p.into_inner().skip(1);
-                let name = ident_of(&inner.next().expect("name"));
+                let name = self.ident(&inner.next().expect("name"));
                 let entries = inner
                     .map(|e| match e.as_rule() {
                         Rule::law => TargetEntry::Law(self.law(e)),
@@ -463,7 +755,7 @@ impl Builder {
             }
             Rule::uav => {
                 let mut inner = p.into_inner().skip(1);
-                let name = ident_of(&inner.next().expect("name"));
+                let name = self.ident(&inner.next().expect("name"));
                 let entries = inner
                     .map(|e| match e.as_rule() {
                         Rule::guidance => UavEntry::Guidance(self.guidance(e)),
@@ -478,11 +770,11 @@ impl Builder {
             }
             Rule::team => {
                 let mut inner = p.into_inner().skip(1);
-                let name = ident_of(&inner.next().expect("name"));
+                let name = self.ident(&inner.next().expect("name"));
                 let k = inner.next().expect("kind");
                 let kind = Spanned::new(
                     TeamKind::from_name(k.as_str()).expect("grammar admits only known kinds"),
-                    span_of(&k),
+                    self.span(&k),
                 );
                 let params = inner.map(|e| self.param(e)).collect();
                 Item::Team(Team {
@@ -498,13 +790,13 @@ impl Builder {
             }
             Rule::predict => {
                 let mut inner = p.into_inner().skip(1);
-                let name = ident_of(&inner.next().expect("name"));
+                let name = self.ident(&inner.next().expect("name"));
                 let params = inner.map(|e| self.param(e)).collect();
                 Item::Predict(Predict { name, params, span })
             }
             Rule::rule => {
                 let mut inner = p.into_inner().skip(1);
-                let name = ident_of(&inner.next().expect("name"));
+                let name = self.ident(&inner.next().expect("name"));
                 let formula = self.formula(inner.next().expect("formula"), 0);
                 Item::Rule(Rule_ {
                     name,
@@ -521,7 +813,7 @@ impl Builder {
                     .first()
                     .map_or(span, |f| f.span.join(subs.last().unwrap().span));
                 Item::Setting(Param {
-                    key: ident_of(&kw),
+                    key: self.ident(&kw),
                     value: Value::Params(subs, vspan),
                     span,
                 })
@@ -530,10 +822,18 @@ impl Builder {
         }
     }
 
+    fn map_entry(&mut self, e: Pair<'_, Rule>) -> MapEntry {
+        match e.as_rule() {
+            Rule::threat => MapEntry::Threat(self.threat(e)),
+            Rule::zone => MapEntry::Zone(self.zone(e)),
+            _ => MapEntry::Param(self.param(e)),
+        }
+    }
+
     fn threat(&mut self, p: Pair<'_, Rule>) -> Threat {
-        let span = span_of(&p);
+        let span = self.span(&p);
         let mut inner = p.into_inner().skip(1);
-        let name = ident_of(&inner.next().expect("name"));
+        let name = self.ident(&inner.next().expect("name"));
         let k = inner.next().expect("kind");
         let kind = Spanned::new(
             if k.as_str() == "gaussian" {
@@ -541,7 +841,7 @@ impl Builder {
             } else {
                 ThreatKind::Uniform
             },
-            span_of(&k),
+            self.span(&k),
         );
         let params = inner.map(|e| self.param(e)).collect();
         Threat {
@@ -553,21 +853,21 @@ impl Builder {
     }
 
     fn zone(&mut self, p: Pair<'_, Rule>) -> Zone {
-        let span = span_of(&p);
+        let span = self.span(&p);
         let mut inner = p.into_inner().skip(1);
-        let name = ident_of(&inner.next().expect("name"));
+        let name = self.ident(&inner.next().expect("name"));
         let shape_pair = inner.next().expect("shape");
         let mut sp = shape_pair.into_inner();
         let kw = sp.next().expect("shape keyword");
         let mut params = vec![];
         let shape = if kw.as_rule() == Rule::polygon_kw {
             let list = sp.next().expect("vertices");
-            let lspan = span_of(&list);
+            let lspan = self.span(&list);
             let value = self.value(list);
             params.push(Param {
-                key: Spanned::new("vertices".into(), span_of(&kw)),
+                key: Spanned::new("vertices".into(), self.span(&kw)),
                 value,
-                span: span_of(&kw).join(lspan),
+                span: self.span(&kw).join(lspan),
             });
             ZoneShape::Polygon
         } else {
@@ -577,14 +877,14 @@ impl Builder {
         params.extend(inner.map(|e| self.sub(e)));
         Zone {
             name,
-            shape: Spanned::new(shape, span_of(&kw)),
+            shape: Spanned::new(shape, self.span(&kw)),
             params,
             span,
         }
     }
 
     fn law(&mut self, p: Pair<'_, Rule>) -> Law {
-        let span = span_of(&p);
+        let span = self.span(&p);
         let mut inner = p.into_inner();
         let v = inner.next().expect("var");
         let var = Spanned::new(
@@ -593,9 +893,9 @@ impl Builder {
             } else {
                 LawVar::Heading
             },
-            span_of(&v),
+            self.span(&v),
         );
-        let arg = ident_of(&inner.next().expect("arg"));
+        let arg = self.ident(&inner.next().expect("arg"));
         let expr = self.expr(inner.next().expect("expr"), 0);
         Law {
             var,
@@ -606,7 +906,7 @@ impl Builder {
     }
 
     fn phase(&mut self, p: Pair<'_, Rule>) -> Phase {
-        let span = span_of(&p);
+        let span = self.span(&p);
         let mut inner = p.into_inner().skip(1);
         let from = self.value(inner.next().expect("from"));
         let laws = inner.map(|e| self.law(e)).collect();
@@ -614,12 +914,12 @@ impl Builder {
     }
 
     fn guidance(&mut self, p: Pair<'_, Rule>) -> Guidance {
-        let span = span_of(&p);
+        let span = self.span(&p);
         let mut inner = p.into_inner().skip(1);
         let s = inner.next().expect("strategy");
         let strategy = Spanned::new(
             Strategy::from_name(s.as_str()).expect("grammar admits only known strategies"),
-            span_of(&s),
+            self.span(&s),
         );
         let params = inner.map(|e| self.param(e)).collect();
         Guidance {
@@ -630,12 +930,12 @@ impl Builder {
     }
 
     fn check(&mut self, p: Pair<'_, Rule>) -> Check {
-        let span = span_of(&p);
+        let span = self.span(&p);
         let mut inner = p.into_inner().skip(1);
         let pr = inner.next().expect("property");
         let property = Spanned::new(
             Property::from_name(pr.as_str()).expect("known property"),
-            span_of(&pr),
+            self.span(&pr),
         );
         let mut check = Check {
             property,
@@ -648,14 +948,14 @@ impl Builder {
         for e in inner {
             match e.as_rule() {
                 Rule::selection => {
-                    let sspan = span_of(&e);
+                    let sspan = self.span(&e);
                     let mut names = vec![];
                     let mut all = false;
                     for n in e.into_inner() {
                         if n.as_rule() == Rule::kw_all {
                             all = true;
                         } else {
-                            names.push(ident_of(&n));
+                            names.push(self.ident(&n));
                         }
                     }
                     check.selection = Some(if all {
@@ -665,7 +965,7 @@ impl Builder {
                     });
                 }
                 Rule::bound => {
-                    let bspan = span_of(&e);
+                    let bspan = self.span(&e);
                     let mut bi = e.into_inner();
                     let op = self.cmp_op(bi.next().expect("op"));
                     let value = self.value(bi.next().expect("value"));
@@ -677,7 +977,7 @@ impl Builder {
                 }
                 Rule::string => check.path = Some(self.string(e)),
                 Rule::well_clear => {
-                    let wspan = span_of(&e);
+                    let wspan = self.span(&e);
                     let mut wi = e.into_inner();
                     let kw = wi.next().expect("well-clear");
                     let subs: Vec<Param> = wi.map(|s| self.sub(s)).collect();
@@ -685,7 +985,7 @@ impl Builder {
                         .first()
                         .map_or(wspan, |f| f.span.join(subs.last().unwrap().span));
                     check.params.push(Param {
-                        key: ident_of(&kw),
+                        key: self.ident(&kw),
                         value: Value::Params(subs, vspan),
                         span: wspan,
                     });
@@ -703,12 +1003,12 @@ impl Builder {
             ">" => CmpOp::Gt,
             _ => CmpOp::Ge,
         };
-        Spanned::new(op, span_of(&p))
+        Spanned::new(op, self.span(&p))
     }
 
     /// A `param` pair (generic `key value`, or a clause).
     fn param(&mut self, p: Pair<'_, Rule>) -> Param {
-        let span = span_of(&p);
+        let span = self.span(&p);
         let mut inner = p.into_inner();
         let first = inner.next().expect("param content");
         match first.as_rule() {
@@ -725,10 +1025,20 @@ impl Builder {
             | Rule::smoothing_clause => self.clause(first),
             Rule::multi_key | Rule::ident => {
                 let key = if first.as_rule() == Rule::multi_key {
-                    let words: Vec<&str> = first.as_str().split_whitespace().collect();
-                    Spanned::new(words.join(" "), span_of(&first))
+                    // Two words with spaces or tabs between (`multi_key`): stored with one space,
+                    // built in one allocation.
+                    let text = first.as_str();
+                    let (a, b) = text.split_once([' ', '\t']).unwrap_or((text, ""));
+                    let b = b.trim_start_matches([' ', '\t']);
+                    let mut key = String::with_capacity(a.len() + 1 + b.len());
+                    key.push_str(a);
+                    if !b.is_empty() {
+                        key.push(' ');
+                        key.push_str(b);
+                    }
+                    Spanned::new(key, self.span(&first))
                 } else {
-                    ident_of(&first)
+                    self.ident(&first)
                 };
                 let value = self.value(inner.next().expect("value"));
                 Param { key, value, span }
@@ -739,11 +1049,11 @@ impl Builder {
 
     /// Clauses: a keyword, an optional head value, then fixed sub-params.
     fn clause(&mut self, p: Pair<'_, Rule>) -> Param {
-        let span = span_of(&p);
+        let span = self.span(&p);
         let kind = p.as_rule();
         let mut inner = p.into_inner();
         let kw = inner.next().expect("clause keyword");
-        let key = ident_of(&kw);
+        let key = self.ident(&kw);
         let has_head = matches!(
             kind,
             Rule::start_clause | Rule::estimator_clause | Rule::peak_clause | Rule::disk_clause
@@ -752,7 +1062,7 @@ impl Builder {
             let h = inner.next().expect("head");
             Some(
                 if h.as_rule() == Rule::ident || h.as_rule() == Rule::dim_word {
-                    Value::Ident(ident_of(&h))
+                    Value::Ident(self.ident(&h))
                 } else {
                     self.value(h)
                 },
@@ -785,17 +1095,17 @@ impl Builder {
 
     /// A fixed sub-param pair: `<kw> value`.
     fn sub(&mut self, p: Pair<'_, Rule>) -> Param {
-        let span = span_of(&p);
+        let span = self.span(&p);
         let mut inner = p.into_inner();
         let kw = inner.next().expect("sub key");
         let v = inner.next().expect("sub value");
         let value = if v.as_rule() == Rule::ident || v.as_rule() == Rule::dim_word {
-            Value::Ident(ident_of(&v))
+            Value::Ident(self.ident(&v))
         } else {
             self.value(v)
         };
         Param {
-            key: ident_of(&kw),
+            key: self.ident(&kw),
             value,
             span,
         }
@@ -804,30 +1114,30 @@ impl Builder {
     fn number(&mut self, p: &Pair<'_, Rule>) -> Number {
         Number {
             text: p.as_str().to_string(),
-            span: span_of(p),
+            span: self.span(p),
         }
     }
 
     fn quantity(&mut self, p: Pair<'_, Rule>) -> Quantity {
-        let span = span_of(&p);
+        let span = self.span(&p);
         let mut inner = p.into_inner();
         let n = inner.next().expect("number");
         let u = inner.next().expect("unit");
         Quantity {
             number: self.number(&n),
-            unit: ident_of(&u),
+            unit: self.ident(&u),
             span,
         }
     }
 
     fn value(&mut self, p: Pair<'_, Rule>) -> Value {
-        let span = span_of(&p);
+        let span = self.span(&p);
         match p.as_rule() {
             Rule::number | Rule::unsigned => Value::Number(self.number(&p)),
             Rule::quantity | Rule::quantity_u | Rule::step_count => {
                 Value::Quantity(self.quantity(p))
             }
-            Rule::ident | Rule::dim_word => Value::Ident(ident_of(&p)),
+            Rule::ident | Rule::dim_word => Value::Ident(self.ident(&p)),
             Rule::string => Value::Str(self.string(p)),
             Rule::tuple => Value::Tuple(p.into_inner().map(|e| self.value(e)).collect(), span),
             Rule::list => Value::List(p.into_inner().map(|e| self.value(e)).collect(), span),
@@ -871,9 +1181,9 @@ impl Builder {
                 let mut subs = vec![];
                 while let Some(kw) = inner.next() {
                     let v = self.value(inner.next().expect("sub value"));
-                    let sspan = span_of(&kw).join(v.span());
+                    let sspan = self.span(&kw).join(v.span());
                     subs.push(Param {
-                        key: ident_of(&kw),
+                        key: self.ident(&kw),
                         value: v,
                         span: sspan,
                     });
@@ -890,7 +1200,7 @@ impl Builder {
     }
 
     fn timed(&mut self, p: Pair<'_, Rule>) -> Timed {
-        let span = span_of(&p);
+        let span = self.span(&p);
         let mut inner = p.into_inner();
         let value = self.value(inner.next().expect("value"));
         let _at = inner.next();
@@ -901,7 +1211,7 @@ impl Builder {
     // -------------------------------------------------------------------------------- expressions
 
     fn expr(&mut self, p: Pair<'_, Rule>, depth: usize) -> Expr {
-        let span = span_of(&p);
+        let span = self.span(&p);
         if depth > MAX_TREE_DEPTH {
             self.too_deep(span);
             return Expr::Number(Number {
@@ -937,7 +1247,7 @@ impl Builder {
                 let negs: Vec<Span> = parts
                     .iter()
                     .filter(|x| x.as_rule() == Rule::neg)
-                    .map(span_of)
+                    .map(|x| self.span(x))
                     .collect();
                 if depth + negs.len() > MAX_TREE_DEPTH {
                     self.too_deep(span);
@@ -976,13 +1286,13 @@ impl Builder {
             }
             Rule::call => {
                 let mut inner = p.into_inner();
-                let name = ident_of(&inner.next().expect("name"));
+                let name = self.ident(&inner.next().expect("name"));
                 let args = inner.map(|e| self.expr(e, depth + 1)).collect();
                 Expr::Call(name, args, span)
             }
             Rule::quantity_u => Expr::Quantity(self.quantity(p)),
             Rule::unsigned => Expr::Number(self.number(&p)),
-            Rule::ident => Expr::Ident(ident_of(&p)),
+            Rule::ident => Expr::Ident(self.ident(&p)),
             r => unreachable!("not an expression: {r:?}"),
         }
     }
@@ -990,7 +1300,7 @@ impl Builder {
     // -------------------------------------------------------------------------------- formulas
 
     fn window(&mut self, p: Pair<'_, Rule>) -> Window {
-        let span = span_of(&p);
+        let span = self.span(&p);
         let mut inner = p.into_inner();
         let start = self.value(inner.next().expect("start"));
         let end = self.value(inner.next().expect("end"));
@@ -998,7 +1308,7 @@ impl Builder {
     }
 
     fn formula(&mut self, p: Pair<'_, Rule>, depth: usize) -> Formula {
-        let span = span_of(&p);
+        let span = self.span(&p);
         let dummy = |span| Formula::Compare {
             lhs: Expr::Number(Number {
                 text: "0".into(),
@@ -1100,7 +1410,7 @@ impl Builder {
                 let prefixes: Vec<Pair<'_, Rule>> = parts.by_ref().take(n).collect();
                 let mut body = self.formula(parts.next().expect("atom"), depth + n + 1);
                 for pre in prefixes.into_iter().rev() {
-                    let pspan = span_of(&pre);
+                    let pspan = self.span(&pre);
                     let s = pspan.join(body.span());
                     let mut pi = pre.into_inner();
                     let kw = pi.next().expect("prefix keyword");

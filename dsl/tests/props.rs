@@ -650,3 +650,248 @@ proptest! {
         prop_assert_eq!(format_source(&out).unwrap(), out);
     }
 }
+
+// ------------------------------------------------------------------------------------------------
+// The parallel parse equals the single parse
+// ------------------------------------------------------------------------------------------------
+//
+// `parse` cuts large `map` blocks into chunks parsed on rayon threads (parse.rs explains why that
+// gives the same tree). The contract: for every input, the same `Parsed` as `parse_sequential` —
+// tree with spans, comments, and errors. `parse_chunked(s, 1, k)` cuts every map of every file
+// (every `k` entries), so small files exercise the chunked path; where it falls back, the
+// result is the single parse by construction, and the corpus test checks it does not fall back
+// on files that parse.
+
+/// Every `.mission` file of the repository's corpora: specs, compiler UI tests, violations.
+fn corpus() -> Vec<String> {
+    let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
+    let mut out = vec![];
+    for dir in ["specs", "compiler/tests/ui", "tests/violations"] {
+        let Ok(rd) = std::fs::read_dir(root.join(dir)) else {
+            continue;
+        };
+        let mut files: Vec<_> = rd
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.extension().is_some_and(|e| e == "mission"))
+            .collect();
+        files.sort();
+        out.extend(files.iter().map(|p| std::fs::read_to_string(p).unwrap()));
+    }
+    out
+}
+
+/// The compiler benchmark's spec (a copy of `dsl/benches/parse.rs`'s generator).
+fn generated_spec(threats: usize, uavs: usize) -> String {
+    use std::fmt::Write;
+    let mut s = String::from(
+        "mission \"bench\" {\n  seed 1\n  area x -100 km .. 100 km, y -100 km .. 100 km\n  duration 60 min\n  step 3 s\n  map {\n    fmax 0.0001 /km^2\n    fr 0.005 /km^2\n    collision radius 250 m\n",
+    );
+    for i in 0..threats {
+        let (x, y) = ((i % 100) as f64 * 2.0 - 99.0, (i / 100) as f64 * 2.0 - 99.0);
+        let _ = writeln!(
+            s,
+            "    threat t{i} gaussian {{ mean ({x:.1} km, {y:.1} km)  sigma ({:.2} km, 1.8 km)  rotation {} deg }}",
+            1.0 + (i % 7) as f64 * 0.1,
+            i % 90
+        );
+    }
+    s.push_str("  }\n");
+    for u in 0..uavs {
+        let (x, y) = ((u % 10) as f64 * 10.0 - 45.0, (u / 10) as f64 * 10.0 - 45.0);
+        let _ = write!(
+            s,
+            "  uav u{u} {{\n    start ({x} km, {y} km) heading 60 deg speed 144 km/h\n    speed 72 km/h .. 180 km/h\n    accel -2 m/s^2 .. 2 m/s^2\n    turn rate 10 deg/s\n    sensor range 2 km noise 50 m\n    guidance tps {{ waypoints [({} km, {} km) within 500 m, (0 km, 0 km)] }}\n  }}\n",
+            -x, -y
+        );
+        let _ = writeln!(s, "  rule clear{u}: always ptem(u{u}) < fr");
+    }
+    s.push_str("  check separation(all) >= 250 m\n}\n");
+    s
+}
+
+/// `parse`, and `parse_chunked` at several chunk sizes, all equal `parse_sequential`; returns
+/// whether the chunked path made the tree at the finest cut.
+#[track_caller]
+fn same_as_sequential(src: &str) -> Result<bool, TestCaseError> {
+    let reference = sortie_dsl::parse_sequential(src);
+    prop_assert_eq!(&parse(src), &reference, "parse\n{}", src);
+    let mut fast = false;
+    for per_chunk in [1, 2, 3] {
+        let (chunked, used) = sortie_dsl::parse_chunked(src, 1, per_chunk);
+        prop_assert_eq!(&chunked, &reference, "per_chunk {}\n{}", per_chunk, src);
+        fast |= used;
+    }
+    Ok(fast)
+}
+
+/// Text meant to land on entry boundaries and inside entries of a map.
+const MAP_INSERTS: &[&str] = &[
+    "",
+    "\n",
+    "\n  threat ",
+    "\n  zone ",
+    "\nthreat",
+    " threat",
+    "zone",
+    ",",
+    ",\n",
+    "}",
+    "{",
+    "\n}",
+    "//",
+    "// c\n",
+    "/*",
+    "*/",
+    "/* c */",
+    "\"",
+    "\\\"",
+    "..",
+    " at 1 s",
+    " km",
+    "(",
+    ")",
+    "[",
+    "]",
+    "\n  fmax\n",
+    "\n  estimator\n",
+    "\n  disk\n",
+    " active 0 s .. 1 s",
+    " form 1d",
+    "\n  collision radius 1 m\n",
+    "\r\n",
+    "\t",
+    "é",
+    "map {",
+    " map ",
+];
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+
+    /// forall generated mission m. parse(format(m)) == parse_sequential(format(m)), spans included.
+    #[test]
+    fn parallel_parse_equals_single_parse_on_generated_missions(m in mission()) {
+        let text = format(&m);
+        same_as_sequential(&text)?;
+    }
+
+    /// forall corpus file s, mutation μ. parse(μ(s)) == parse_sequential(μ(s)): trees with spans
+    /// and comments, and errors (message, span, expected, hint).
+    #[test]
+    fn parallel_parse_equals_single_parse_on_mutations(
+        which in any::<prop::sample::Index>(),
+        edits in prop::collection::vec(
+            (any::<prop::sample::Index>(), 0usize..12, prop::sample::select(MAP_INSERTS)),
+            1..4,
+        ),
+    ) {
+        let all = corpus();
+        let mut s = which.get(&all).clone();
+        for (at, len, insert) in edits {
+            // Edits inside the first map block when there is one (that is where cuts are).
+            let (lo, hi) = s
+                .find("map {")
+                .and_then(|m| s[m..].find("\n  }").map(|e| (m, m + e + 4)))
+                .unwrap_or((0, s.len()));
+            let mut start = lo + at.index((hi - lo).max(1)).min(hi - lo);
+            while !s.is_char_boundary(start) { start -= 1; }
+            let mut end = (start + len).min(s.len());
+            while !s.is_char_boundary(end) { end -= 1; }
+            s = format!("{}{}{}", &s[..start], insert, &s[end..]);
+        }
+        same_as_sequential(&s)?;
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+
+    /// forall corpus file s, relayout λ of its map blocks (line breaks replaced by spaces,
+    /// commas, comments, blank lines). parse(λ(s)) == parse_sequential(λ(s)). Mostly valid
+    /// files, so the chunked path makes the tree with cuts in odd places.
+    #[test]
+    fn parallel_parse_equals_single_parse_on_relayouts(
+        which in any::<prop::sample::Index>(),
+        edits in prop::collection::vec(
+            (any::<prop::sample::Index>(), prop::sample::select(vec![
+                " ", ", ", ",\n", "\n\n", "\n// c\n", " // c\n", " /* c */\n", "\n/* c\n */ ",
+                "\n/* c */ ", "\t\n", " \r\n", "\n  threat q gaussian { }\n", "\n  zone q circle center (0, 0) radius 1 m\n",
+            ])),
+            1..6,
+        ),
+    ) {
+        let all = corpus();
+        let mut s = which.get(&all).clone();
+        for (at, layout) in edits {
+            let Some(m) = s.find("map {") else { break };
+            let breaks: Vec<usize> = s[m..]
+                .match_indices('\n')
+                .map(|(i, _)| m + i)
+                .take_while(|&i| !s[i..].starts_with("\n  }"))
+                .collect();
+            if breaks.is_empty() {
+                break;
+            }
+            let i = *at.get(&breaks);
+            s = format!("{}{}{}", &s[..i], layout, &s[i + 1..]);
+        }
+        same_as_sequential(&s)?;
+    }
+}
+
+/// forall corpus file s. the chunked path makes the tree (it does not just fall back) and it is
+/// the single parse's, spans and comments included.
+#[test]
+fn parallel_parse_is_used_and_equal_on_the_corpus() {
+    let all = corpus();
+    assert!(all.len() > 50, "corpus found");
+    let mut with_maps = 0;
+    for s in &all {
+        let used = same_as_sequential(s).unwrap();
+        let reference = sortie_dsl::parse_sequential(s);
+        let has_entries = reference.ast.as_ref().is_some_and(|m| {
+            m.items.iter().any(|i| {
+                matches!(i, Item::Map(map) if map.entries.iter().any(|e| !matches!(e, MapEntry::Param(_))))
+            })
+        });
+        if has_entries {
+            assert!(used, "the chunked path fell back on a valid file:\n{s}");
+            with_maps += 1;
+        }
+    }
+    assert!(
+        with_maps > 10,
+        "{with_maps} files exercised the chunked path"
+    );
+}
+
+/// The benchmark's 10,000-threat spec: the default `parse` takes the parallel path and gives the
+/// single parse's tree; and the tree is the same with 1 and with 2 rayon threads.
+#[test]
+fn parallel_parse_of_the_benchmark_spec_is_deterministic() {
+    let src = generated_spec(10_000, 100);
+    let reference = sortie_dsl::parse_sequential(&src);
+    assert!(reference.ast.is_some(), "{:?}", reference.errors);
+    let (chunked, used) = sortie_dsl::parse_chunked(&src, 512, 256);
+    assert!(used, "the parallel path was taken");
+    assert!(
+        chunked == reference,
+        "parallel tree differs from the single parse"
+    );
+    for threads in [1, 2] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let p = pool.install(|| parse(&src));
+        assert!(p == reference, "{threads} thread(s): tree differs");
+    }
+    // A syntax error deep inside the map: the same error as the single parse.
+    let broken = src.replacen(
+        "threat t5000 gaussian { mean",
+        "threat t5000 gaussian { mean ;",
+        1,
+    );
+    assert_eq!(parse(&broken), sortie_dsl::parse_sequential(&broken));
+    assert!(!parse(&broken).errors.is_empty());
+}

@@ -132,12 +132,61 @@ fn decisions_explain_every_update() {
     }
 }
 
+/// What is refused today, and that stand-off (refused until 122b460) now flies. Every guidance
+/// strategy in the Plan is flyable alone except `cmommt`, which flies only as a member of an
+/// observation team; a team whose members fly the wrong strategy stays refused, never
+/// substituted (crate docs: "it returns `UnsupportedTeam` (or another error), never a
+/// substitute").
 #[test]
 fn unflyable_strategies_are_refused_with_a_clear_message() {
+    use sortie_engine::EngineError;
     use sortie_engine::plan::*;
+    let standoff = || Guidance::Standoff(Standoff { target: "x".into(), radius_m: 1000.0, direction: OrbitDirection::Clockwise });
+    // A stationary target 3 km ahead (west) of the Ch. 4 start.
+    let target = || Target {
+        name: "x".into(),
+        start_m: [(CH4_START_KM[0] - 3.0) * KM, CH4_START_KM[1] * KM],
+        motion: TargetMotion::Laws { phases: vec![LawPhase { from_s: 0.0, speed: Expr::Const(0.0), heading: Expr::Const(0.0) }] },
+    };
+
+    // A stand-off vehicle now flies: it orbits its target, not a substitute strategy.
     let mut plan = ch4_plan("tps");
-    plan.vehicles[0].guidance = Guidance::Standoff(Standoff { target: "x".into(), radius_m: 1000.0, direction: OrbitDirection::Clockwise });
+    plan.vehicles[0].guidance = standoff();
+    plan.targets = vec![target()];
+    plan.duration_s = 600.0;
+    let f = fly(&plan).expect("standoff is flyable");
+    assert_eq!(f.summaries[0].strategy, "standoff");
+    assert!(f.trajectories[0].decisions.iter().any(|d| d.state == "orbit"));
+
+    // ... but it still needs its target: an unknown one is an invalid plan, named.
+    plan.targets.clear();
     let err = fly(&plan).unwrap_err();
-    assert_eq!(err, sortie_engine::EngineError::Unsupported { vehicle: "uav".into(), strategy: "standoff".into() });
-    assert!(err.to_string().contains("not flyable"));
+    assert_eq!(err, EngineError::InvalidPlan { message: "unknown target `x`".into() });
+    assert_eq!(err.to_string(), "invalid plan: unknown target `x`");
+
+    // A `cmommt` vehicle that no observation team lists is refused, naming vehicle and team.
+    let mut plan = ch4_plan("tps");
+    plan.vehicles[0].guidance = Guidance::Cmommt(CmommtVehicle { team: "watch".into() });
+    let err = fly(&plan).unwrap_err();
+    assert_eq!(
+        err,
+        EngineError::InvalidPlan { message: "vehicle `uav` flies cmommt with team `watch`, which is no observation team listing it".into() }
+    );
+    assert!(err.to_string().starts_with("invalid plan: vehicle `uav` flies cmommt"), "{err}");
+
+    // A team whose member flies the wrong strategy is refused as not flyable, naming the member.
+    let mut plan = ch4_plan("tps"); // the vehicle flies TPS
+    plan.targets = vec![target()];
+    plan.teams = vec![Team {
+        name: "ring".into(),
+        members: vec!["uav".into()],
+        kind: TeamKind::StandoffGroup(StandoffGroup { target: "x".into(), radius_m: 1000.0, direction: OrbitDirection::Clockwise, phase_gain: 0.5 }),
+    }];
+    let err = fly(&plan).unwrap_err();
+    assert_eq!(err, EngineError::UnsupportedTeam { team: "ring".into(), kind: "standoff-group with member `uav` not flying standoff".into() });
+    assert!(err.to_string().contains("not flyable"), "{err}");
+    // The same team with the member flying stand-off flies.
+    plan.vehicles[0].guidance = standoff();
+    plan.duration_s = 600.0;
+    assert_eq!(fly(&plan).expect("a stand-off group of stand-off vehicles flies").summaries[0].strategy, "standoff");
 }

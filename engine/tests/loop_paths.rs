@@ -2,6 +2,9 @@
 //! §1.4 Eq. 6.2, §8.1.4), observed through the recorded [`Flight`]:
 //! - a measurement exists only inside the sensor circle (6.2); out of range the estimate keeps
 //!   extrapolating the last fit (§1.3.2);
+//! - the t = 0 target cue (crate docs, "Target cue") is every tracker's first estimate; with no
+//!   measurement after it the estimate is exactly its dead reckoning; a vehicle that tracks no
+//!   target has no estimate;
 //! - a shared measurement reaches a team mate exactly `delay_steps` guidance periods later, and
 //!   only within link range (§1.3.3);
 //! - every entity has its own noise stream: adding a vehicle does not change another's draws;
@@ -74,6 +77,25 @@ fn first_estimate_s(f: &Flight, name: &str) -> Option<f64> {
     samples(f, name).iter().find(|s| s.target_est_x_m.is_some()).map(|s| s.t_s)
 }
 
+/// The t = 0 cue of `fast_target` dead-reckoned to t: the target's true start (origin), start
+/// heading 0 (east) and speed 60 m/s — what a §5.2 estimator holding only the cue reports.
+fn cue_dead_reckoning(t: f64) -> (f64, f64) {
+    (60.0 * t, 0.0)
+}
+
+/// Whether the recorded estimate is the cue's dead reckoning (to 1 µm; a noisy measurement in
+/// the window moves it by metres).
+fn is_cue_dead_reckoning(s: &Sample) -> bool {
+    let (ex, ey) = cue_dead_reckoning(s.t_s);
+    matches!((s.target_est_x_m, s.target_est_y_m), (Some(x), Some(y)) if (x - ex).abs() < 1e-6 && (y - ey).abs() < 1e-6)
+}
+
+/// The first sample time at which the estimate is no longer the cue's dead reckoning: when the
+/// first measurement (own or received) entered the estimator.
+fn first_measurement_s(f: &Flight, name: &str) -> Option<f64> {
+    samples(f, name).iter().find(|s| !is_cue_dead_reckoning(s)).map(|s| s.t_s)
+}
+
 #[test]
 fn out_of_sensor_range_there_are_no_measurements_and_the_estimate_extrapolates() {
     // Noise-free sensor of range 3 km; the 60 m/s target leaves it within ~90 s and turns north
@@ -100,11 +122,38 @@ fn out_of_sensor_range_there_are_no_measurements_and_the_estimate_extrapolates()
     assert!(last.1.y_m > 15_000.0 && last.0.target_est_y_m.unwrap().abs() < 1e-3, "truth turned north, the estimate did not");
 }
 
+/// Before the cue (e2f80ac) a target never in range was never estimated. Now every tracker
+/// starts from the cue; what still holds is that no measurement ever reaches the estimator: the
+/// estimate at every sample is exactly the cue dead-reckoned with the target's start heading and
+/// speed, even after the true target turns away. A vehicle that tracks no target has none.
 #[test]
-fn a_target_never_in_range_is_never_estimated() {
-    let sensor = Sensor { range_m: 3000.0, noise_m: 0.0 };
-    let f = fly(&plan_with(vec![tracker("u", [0.0, -20_000.0], Some(sensor), None)], vec![fast_target(1e9)], 120.0)).unwrap();
-    assert!(samples(&f, "u").iter().all(|s| s.target_est_x_m.is_none() && s.target_est_y_m.is_none()));
+fn a_target_never_in_range_is_never_measured_only_the_cue_is_dead_reckoned() {
+    // Noisy sensor (a measurement would show), target turning north at 30 s (the truth leaves the
+    // cue's straight line), and a TPS vehicle with a sensor right at the target that tracks none.
+    let sensor = Sensor { range_m: 3000.0, noise_m: 5.0 };
+    let mut bystander = tracker("b", [0.0, 0.0], Some(sensor), None);
+    bystander.guidance = Guidance::Tps(Waypoints {
+        waypoints: vec![Waypoint { at_m: [10_000.0, 0.0], proximity_m: 500.0, window: None, loc: None }],
+        heading_points: 21,
+        speed_points: 11,
+    });
+    let f = fly(&plan_with(vec![tracker("u", [0.0, -20_000.0], Some(sensor), None), bystander], vec![fast_target(30.0)], 120.0)).unwrap();
+    let (u, x) = (samples(&f, "u"), samples(&f, "x"));
+    // The premise: the target is never inside u's sensor circle.
+    assert!(u.iter().zip(x).all(|(a, b)| (a.x_m - b.x_m).hypot(a.y_m - b.y_m) > sensor.range_m));
+    assert_eq!(u.len(), x.len());
+    assert_eq!(u[0].t_s, 0.0);
+    for s in u {
+        assert!(is_cue_dead_reckoning(s), "at {}: {:?} vs the cue's {:?}", s.t_s, (s.target_est_x_m, s.target_est_y_m), cue_dead_reckoning(s.t_s));
+    }
+    assert_eq!(first_measurement_s(&f, "u"), None);
+    // Not vacuous: the truth turned north, the estimate did not follow.
+    let (eu, ex) = (u.last().unwrap(), x.last().unwrap());
+    assert!(ex.y_m > 5000.0 && eu.target_est_y_m.unwrap().abs() < 1e-6, "truth y {} m", ex.y_m);
+    // The bystander tracks no target: no cue, no estimate, though the target is in its range.
+    let b = samples(&f, "b");
+    assert!(b.iter().zip(x).any(|(a, t)| (a.x_m - t.x_m).hypot(a.y_m - t.y_m) < sensor.range_m));
+    assert!(b.iter().all(|s| s.target_est_x_m.is_none() && s.target_est_y_m.is_none()));
 }
 
 /// Sender `s` (sensor, link) and receivers `near` (no sensor, within link range) and `far` (no
@@ -127,13 +176,21 @@ fn link_plan(delay_steps: u32) -> Plan {
 fn shared_measurements_arrive_delay_steps_later_and_only_within_link_range() {
     for delay in [0u32, 1, 2, 5] {
         let f = fly(&link_plan(delay)).unwrap();
-        let s = first_estimate_s(&f, "s").expect("the sender measures");
-        let near = first_estimate_s(&f, "near").expect("the receiver in range gets the measurements");
-        // Te = Ts = 3 s: the first own measurement is taken at 3 s, and an estimator reports its
-        // last measurement until it can fit.
+        // Every tracker's first estimate is the cue at t = 0 (before the cue: the first
+        // measurement), so arrival is measured as the first departure from the cue's dead
+        // reckoning: only a measurement in the window moves the estimate off it.
+        for name in ["s", "near", "far"] {
+            assert_eq!(first_estimate_s(&f, name), Some(0.0), "{name}: the cue (delay {delay})");
+        }
+        let s = first_measurement_s(&f, "s").expect("the sender measures");
+        let near = first_measurement_s(&f, "near").expect("the receiver in range gets the measurements");
+        // Te = Ts = 3 s: the first own measurement is taken at 3 s.
         assert_eq!(s, 3.0);
         assert_eq!(near, s + delay as f64 * 3.0, "delay {delay}");
-        assert_eq!(first_estimate_s(&f, "far"), None, "beyond link range: nothing arrives (delay {delay})");
+        // Until then the receiver (no sensor) holds exactly the cue.
+        assert!(samples(&f, "near").iter().filter(|a| a.t_s < near).all(is_cue_dead_reckoning));
+        // Beyond link range nothing arrives: the cue's dead reckoning to the end.
+        assert_eq!(first_measurement_s(&f, "far"), None, "beyond link range: nothing arrives (delay {delay})");
     }
 }
 

@@ -148,10 +148,43 @@ fn same_plan_same_bytes() {
 fn other_teams_and_non_vt_members_are_refused() {
     let mut p = rendezvous_plan();
     p.vehicles[0].guidance = Guidance::Gradient(Gradient { target: "x".into(), proximity_m: 100.0, tracker: ch7_params() });
-    assert!(matches!(fly(&p), Err(EngineError::UnsupportedTeam { .. })));
+    let err = fly(&p).unwrap_err();
+    assert_eq!(
+        err,
+        EngineError::UnsupportedTeam { team: "meet".into(), kind: "rendezvous with a `gradient` member (members fly virtual-target)".into() }
+    );
+    assert!(err.to_string().contains("not flyable"), "{err}");
+    // Every team kind is flyable now (122b460, e2f80ac), but each checks its members' strategies:
+    // the rendezvous members fly virtual-target, so as any other team kind they are refused,
+    // naming the team and the first member that does not fit.
     let mut p = rendezvous_plan();
     p.teams[0].kind = TeamKind::StandoffGroup(StandoffGroup { target: "x".into(), radius_m: 1.0, direction: OrbitDirection::Clockwise, phase_gain: 1.0 });
-    assert_eq!(fly(&p).unwrap_err(), EngineError::UnsupportedTeam { team: "meet".into(), kind: "standoff-group".into() });
+    let err = fly(&p).unwrap_err();
+    assert_eq!(err, EngineError::UnsupportedTeam { team: "meet".into(), kind: "standoff-group with member `r1` not flying standoff".into() });
+    assert!(err.to_string().contains("not flyable"), "{err}");
+    let mut p = rendezvous_plan();
+    p.teams[0].kind = TeamKind::Observation(Observation { targets: vec![], behaviour: ObservationBehaviour::ACmommt, predictive_range_m: 1000.0 });
+    assert_eq!(
+        fly(&p).unwrap_err(),
+        EngineError::UnsupportedTeam { team: "meet".into(), kind: "observation with member `r1` not flying cmommt".into() }
+    );
+    let mut p = rendezvous_plan();
+    let member = |n: &str| CoopMember { vehicle: n.into(), radius_init_m: 500.0, radius_min_m: 100.0, radius_max_m: 1000.0, overlap_m: 100.0 };
+    p.teams[0].kind = TeamKind::CoopTracking(CoopTracking {
+        target: "x".into(),
+        mode: CoopMode::Cooperative,
+        k_tc: 0.5,
+        alpha: 1.0,
+        formation_angle_rad: 0.0,
+        radius_step_m: 10.0,
+        gradient_threshold: 1e-9,
+        small_disk_m: 10.0,
+        members: vec![member("r1"), member("r2"), member("r3")],
+    });
+    assert_eq!(
+        fly(&p).unwrap_err(),
+        EngineError::UnsupportedTeam { team: "meet".into(), kind: "coop-tracking (members must fly gradient)".into() }
+    );
 }
 
 proptest! {

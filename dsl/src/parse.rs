@@ -673,6 +673,15 @@ impl Builder {
         Span::new(self.pos(s.start()), self.pos(s.end()))
     }
 
+    /// The span of a pair ending at its last token. pest keeps the whitespace and comments it
+    /// skipped before a failed trailing `?`/`*` inside a rule's span; expressions and formulas
+    /// (what diagnostics underline) use this instead, so an underline never runs over the
+    /// blank lines and comments after them. Items and entries keep their pest spans, which the
+    /// formatter uses to place comments.
+    fn tight_span(&self, p: &Pair<'_, Rule>) -> Span {
+        Span::new(self.pos(p.as_span().start()), self.pos(tight_end(p)))
+    }
+
     fn ident(&self, p: &Pair<'_, Rule>) -> Ident {
         Spanned::new(p.as_str().to_string(), self.span(p))
     }
@@ -1211,7 +1220,7 @@ impl Builder {
     // -------------------------------------------------------------------------------- expressions
 
     fn expr(&mut self, p: Pair<'_, Rule>, depth: usize) -> Expr {
-        let span = self.span(&p);
+        let span = self.tight_span(&p);
         if depth > MAX_TREE_DEPTH {
             self.too_deep(span);
             return Expr::Number(Number {
@@ -1308,7 +1317,7 @@ impl Builder {
     }
 
     fn formula(&mut self, p: Pair<'_, Rule>, depth: usize) -> Formula {
-        let span = self.span(&p);
+        let span = self.tight_span(&p);
         let dummy = |span| Formula::Compare {
             lhs: Expr::Number(Number {
                 text: "0".into(),
@@ -1446,3 +1455,40 @@ impl Builder {
 
 /// `ast::Rule` and pest's `Rule` share a name; pest's wins in this module.
 type Rule_ = crate::ast::Rule;
+
+/// End of a pair's last non-trivia byte (see `Builder::tight_span`): a forward scan with the
+/// language's lexical rules (strings with `\"`/`\\` escapes, `//` to end of line, `/* */`).
+fn tight_end(p: &Pair<'_, Rule>) -> usize {
+    let text = p.as_str().as_bytes();
+    let (mut k, mut last) = (0, 0);
+    while k < text.len() {
+        match text[k] {
+            b' ' | b'\t' | b'\r' | b'\n' => k += 1,
+            b'/' if text.get(k + 1) == Some(&b'/') => {
+                while k < text.len() && text[k] != b'\n' {
+                    k += 1;
+                }
+            }
+            b'/' if text.get(k + 1) == Some(&b'*') => {
+                k += 2;
+                while k < text.len() && !(text[k] == b'*' && text.get(k + 1) == Some(&b'/')) {
+                    k += 1;
+                }
+                k = (k + 2).min(text.len());
+            }
+            b'"' => {
+                k += 1;
+                while k < text.len() && text[k] != b'"' {
+                    k += if text[k] == b'\\' { 2 } else { 1 };
+                }
+                k = (k + 1).min(text.len());
+                last = k;
+            }
+            _ => {
+                k += 1;
+                last = k;
+            }
+        }
+    }
+    p.as_span().start() + last
+}

@@ -20,7 +20,7 @@ impl fmt::Display for EngineError {
         match self {
             EngineError::Unsupported { vehicle, strategy } => write!(
                 f,
-                "vehicle `{vehicle}`: guidance strategy `{strategy}` is not flyable by this engine yet (flyable: tps, sch, sim, point-search, gradient, virtual-target)"
+                "vehicle `{vehicle}`: guidance strategy `{strategy}` is not flyable by this engine yet (flyable: tps, sch, sim, point-search, gradient, virtual-target, standoff, cmommt)"
             ),
             EngineError::UnsupportedTeam { team, kind } => {
                 write!(f, "team `{team}`: team behaviour `{kind}` is not flyable by this engine yet")

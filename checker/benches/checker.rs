@@ -16,22 +16,42 @@ const N: usize = 1_000_000;
 
 fn signal() -> (Vec<f64>, Vec<f64>) {
     let times: Vec<f64> = (0..N).map(|k| k as f64 * 0.1).collect();
-    let d = times.iter().map(|t| 1000.0 + 900.0 * (t / 50.0).sin() + 50.0 * (t / 7.0).cos()).collect();
+    let d = times
+        .iter()
+        .map(|t| 1000.0 + 900.0 * (t / 50.0).sin() + 50.0 * (t / 7.0).cos())
+        .collect();
     (times, d)
 }
 
 fn compare(op: CmpOp, c: f64) -> Formula {
-    Formula::Compare { lhs: Signal::X("d".into()), op, rhs: Signal::Const(c), unit: Unit::Metre }
+    Formula::Compare {
+        lhs: Signal::X("d".into()),
+        op,
+        rhs: Signal::Const(c),
+        unit: Unit::Metre,
+    }
 }
 
 fn bench_stl(c: &mut Criterion) {
     let (times, d) = signal();
-    let always = Formula::Always { window: None, body: Box::new(compare(CmpOp::Ge, 250.0)) };
-    let eventually = Formula::Eventually { window: Some(Window { start_s: 0.0, end_s: 800.0 }), body: Box::new(compare(CmpOp::Le, 100.0)) };
+    let always = Formula::Always {
+        window: None,
+        body: Box::new(compare(CmpOp::Ge, 250.0)),
+    };
+    let eventually = Formula::Eventually {
+        window: Some(Window {
+            start_s: 0.0,
+            end_s: 800.0,
+        }),
+        body: Box::new(compare(CmpOp::Le, 100.0)),
+    };
     let mut g = c.benchmark_group("stl");
     g.throughput(Throughput::Elements(N as u64));
     g.sample_size(20);
-    for (name, f) in [("always_d_ge_250m_1e6", &always), ("eventually_0_800s_d_le_100m_1e6", &eventually)] {
+    for (name, f) in [
+        ("always_d_ge_250m_1e6", &always),
+        ("eventually_0_800s_d_le_100m_1e6", &eventually),
+    ] {
         g.bench_function(name, |b| {
             b.iter(|| {
                 let mut sig = |s: &Signal| -> Result<Vec<f64>, String> {
@@ -70,7 +90,19 @@ fn bench_rule(c: &mut Criterion) {
             }
         })
         .collect();
-    let flight = Flight { mission: "bench".into(), seed: 0, trajectories: vec![Trajectory { entity: "hawk".into(), kind: EntityKind::Vehicle, samples, decisions: vec![] }], summaries: vec![], predictions: vec![], teams: vec![] };
+    let flight = Flight {
+        mission: "bench".into(),
+        seed: 0,
+        trajectories: vec![Trajectory {
+            entity: "hawk".into(),
+            kind: EntityKind::Vehicle,
+            samples,
+            decisions: vec![],
+        }],
+        summaries: vec![],
+        predictions: vec![],
+        teams: vec![],
+    };
     let plan: Plan = serde_json::from_value(serde_json::json!({
         "format_version": 1, "name": "bench", "seed": 0,
         "area": {"x_min_m": -1e5, "x_max_m": 1e5, "y_min_m": -1e5, "y_max_m": 1e5},
@@ -82,13 +114,28 @@ fn bench_rule(c: &mut Criterion) {
     let dist = Signal::Dist("hawk".into(), Place::Point([300.0, 0.0]));
     let rule = Rule {
         name: "far".into(),
-        formula: Formula::Always { window: None, body: Box::new(Formula::Compare { lhs: dist, op: CmpOp::Ge, rhs: Signal::Const(250.0), unit: Unit::Metre }) },
-        loc: SourceLoc { line: 1, column: 1, start: 0, end: 1 },
+        formula: Formula::Always {
+            window: None,
+            body: Box::new(Formula::Compare {
+                lhs: dist,
+                op: CmpOp::Ge,
+                rhs: Signal::Const(250.0),
+                unit: Unit::Metre,
+            }),
+        },
+        loc: SourceLoc {
+            line: 1,
+            column: 1,
+            start: 0,
+            end: 1,
+        },
     };
     let mut g = c.benchmark_group("rule");
     g.throughput(Throughput::Elements(N as u64));
     g.sample_size(10);
-    g.bench_function("always_dist_point_ge_250m_1e6_full_path", |b| b.iter(|| black_box(sortie_checker::check_rule(&plan, &flight, &rule).margin)));
+    g.bench_function("always_dist_point_ge_250m_1e6_full_path", |b| {
+        b.iter(|| black_box(sortie_checker::check_rule(&plan, &flight, &rule).margin))
+    });
     g.finish();
 }
 
@@ -114,7 +161,19 @@ fn bench_separation(c: &mut Criterion) {
     let mut g = c.benchmark_group("separation");
     g.sample_size(10);
     g.bench_function("10k_vehicles_1000_steps_250m", |b| {
-        b.iter(|| black_box(pairwise_separation(Positions { n, times: &times, positions: &pos }, 250.0).violating_steps))
+        b.iter(|| {
+            black_box(
+                pairwise_separation(
+                    Positions {
+                        n,
+                        times: &times,
+                        positions: &pos,
+                    },
+                    250.0,
+                )
+                .violating_steps,
+            )
+        })
     });
     g.finish();
 }
@@ -135,10 +194,29 @@ fn bench_incursion(c: &mut Criterion) {
     let samples: Vec<Sample> = (0..=30_000)
         .map(|k| {
             let t = k as f64 * 0.1;
-            Sample { t_s: t, x_m: -40_000.0 + 26.0 * t, y_m: 3000.0 * (t / 400.0).sin(), z_m: None, heading_rad: 0.0, speed_mps: 26.0, heading_cmd_rad: None, speed_cmd_mps: None, ptem_per_km2: 0.0, region: Region::A1, state: None, target_est_x_m: None, target_est_y_m: None }
+            Sample {
+                t_s: t,
+                x_m: -40_000.0 + 26.0 * t,
+                y_m: 3000.0 * (t / 400.0).sin(),
+                z_m: None,
+                heading_rad: 0.0,
+                speed_mps: 26.0,
+                heading_cmd_rad: None,
+                speed_cmd_mps: None,
+                ptem_per_km2: 0.0,
+                region: Region::A1,
+                state: None,
+                target_est_x_m: None,
+                target_est_y_m: None,
+            }
         })
         .collect();
-    let tr = Trajectory { entity: "hawk".into(), kind: EntityKind::Vehicle, samples, decisions: vec![] };
+    let tr = Trajectory {
+        entity: "hawk".into(),
+        kind: EntityKind::Vehicle,
+        samples,
+        decisions: vec![],
+    };
     let track = sortie_checker::track::Track::from_trajectory(&tr);
     let mut plan: Plan = serde_json::from_value(serde_json::json!({
         "format_version": 1, "name": "bench", "seed": 0,
@@ -149,20 +227,54 @@ fn bench_incursion(c: &mut Criterion) {
     }))
     .unwrap();
     plan.map = map;
-    let loc = SourceLoc { line: 1, column: 1, start: 0, end: 1 };
+    let loc = SourceLoc {
+        line: 1,
+        column: 1,
+        start: 0,
+        end: 1,
+    };
     let mut g = c.benchmark_group("incursion");
     g.throughput(Throughput::Elements(30_001));
     g.sample_size(10);
-    g.bench_function("30k_samples_17_threats_certified", |b| b.iter(|| black_box(sortie_checker::properties::incursion::check_vehicle(&plan, &track, loc).margin)));
-    let flight = Flight { mission: "bench".into(), seed: 0, trajectories: vec![tr.clone()], summaries: vec![], predictions: vec![], teams: vec![] };
+    g.bench_function("30k_samples_17_threats_certified", |b| {
+        b.iter(|| {
+            black_box(
+                sortie_checker::properties::incursion::check_vehicle(&plan, &track, loc).margin,
+            )
+        })
+    });
+    let flight = Flight {
+        mission: "bench".into(),
+        seed: 0,
+        trajectories: vec![tr.clone()],
+        summaries: vec![],
+        predictions: vec![],
+        teams: vec![],
+    };
     let rule = Rule {
         name: "clear".into(),
-        formula: Formula::Always { window: None, body: Box::new(Formula::Compare { lhs: Signal::Ptem("hawk".into()), op: CmpOp::Lt, rhs: Signal::Const(2.5e-8), unit: Unit::PerSquareMetre }) },
+        formula: Formula::Always {
+            window: None,
+            body: Box::new(Formula::Compare {
+                lhs: Signal::Ptem("hawk".into()),
+                op: CmpOp::Lt,
+                rhs: Signal::Const(2.5e-8),
+                unit: Unit::PerSquareMetre,
+            }),
+        },
         loc,
     };
-    g.bench_function("rule_always_ptem_lt_fr_30k_samples_17_threats", |b| b.iter(|| black_box(sortie_checker::check_rule(&plan, &flight, &rule).margin)));
+    g.bench_function("rule_always_ptem_lt_fr_30k_samples_17_threats", |b| {
+        b.iter(|| black_box(sortie_checker::check_rule(&plan, &flight, &rule).margin))
+    });
     g.finish();
 }
 
-criterion_group!(benches, bench_stl, bench_rule, bench_separation, bench_incursion);
+criterion_group!(
+    benches,
+    bench_stl,
+    bench_rule,
+    bench_separation,
+    bench_incursion
+);
 criterion_main!(benches);

@@ -17,7 +17,11 @@ pub fn norm(x: f64, y: f64) -> f64 {
 pub fn closest_approach(r0: Vec2, r1: Vec2) -> (f64, f64) {
     let d = [r1[0] - r0[0], r1[1] - r0[1]];
     let dd = d[0] * d[0] + d[1] * d[1];
-    let s = if dd > 0.0 { (-(r0[0] * d[0] + r0[1] * d[1]) / dd).clamp(0.0, 1.0) } else { 0.0 };
+    let s = if dd > 0.0 {
+        (-(r0[0] * d[0] + r0[1] * d[1]) / dd).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
     let p = [r0[0] + s * d[0], r0[1] + s * d[1]];
     (s, norm(p[0], p[1]))
 }
@@ -69,7 +73,9 @@ fn segment_segment_distance(a: Vec2, b: Vec2, c: Vec2, d: Vec2) -> f64 {
 /// Whether a point lies inside (or on) a shape.
 pub fn inside(shape: &Shape, p: Vec2) -> bool {
     match shape {
-        Shape::Circle { center_m, radius_m } => (p[0] - center_m[0]).hypot(p[1] - center_m[1]) <= *radius_m,
+        Shape::Circle { center_m, radius_m } => {
+            (p[0] - center_m[0]).hypot(p[1] - center_m[1]) <= *radius_m
+        }
         Shape::Polygon { vertices_m } => {
             let poly: Vec<Vector2> = vertices_m.iter().map(|q| v(*q)).collect();
             point_in_poly2d(v(p), &poly) || boundary_distance(vertices_m, p) == 0.0
@@ -79,7 +85,9 @@ pub fn inside(shape: &Shape, p: Vec2) -> bool {
 
 fn boundary_distance(vertices: &[Vec2], p: Vec2) -> f64 {
     let n = vertices.len();
-    (0..n).map(|i| point_segment_distance(p, vertices[i], vertices[(i + 1) % n])).fold(f64::INFINITY, f64::min)
+    (0..n)
+        .map(|i| point_segment_distance(p, vertices[i], vertices[(i + 1) % n]))
+        .fold(f64::INFINITY, f64::min)
 }
 
 /// How a segment `a → b` meets a hard zone.
@@ -104,7 +112,11 @@ pub fn segment_vs_zone(shape: &Shape, a: Vec2, b: Vec2) -> ZoneContact {
             let r0 = [a[0] - center_m[0], a[1] - center_m[1]];
             let r1 = [b[0] - center_m[0], b[1] - center_m[1]];
             let (s, d) = closest_approach(r0, r1);
-            ZoneContact { entry: first_within(r0, r1, *radius_m), clearance_m: d - radius_m, at: s }
+            ZoneContact {
+                entry: first_within(r0, r1, *radius_m),
+                clearance_m: d - radius_m,
+                at: s,
+            }
         }
         Shape::Polygon { vertices_m } => {
             let n = vertices_m.len();
@@ -115,9 +127,11 @@ pub fn segment_vs_zone(shape: &Shape, a: Vec2, b: Vec2) -> ZoneContact {
                     let hit = segments_intersection2d(v(a), v(b), v(c), v(d), 1e-12);
                     let s = match hit {
                         Some(SegmentsIntersection::Point { loc1, .. }) => Some(loc_param(loc1)),
-                        Some(SegmentsIntersection::Segment { first_loc1, second_loc1, .. }) => {
-                            Some(loc_param(first_loc1).min(loc_param(second_loc1)))
-                        }
+                        Some(SegmentsIntersection::Segment {
+                            first_loc1,
+                            second_loc1,
+                            ..
+                        }) => Some(loc_param(first_loc1).min(loc_param(second_loc1))),
                         None => None,
                     };
                     if let Some(s) = s {
@@ -129,16 +143,31 @@ pub fn segment_vs_zone(shape: &Shape, a: Vec2, b: Vec2) -> ZoneContact {
                 None => {
                     let mut best = (f64::INFINITY, 0.0);
                     for i in 0..n {
-                        let d = segment_segment_distance(a, b, vertices_m[i], vertices_m[(i + 1) % n]);
+                        let d =
+                            segment_segment_distance(a, b, vertices_m[i], vertices_m[(i + 1) % n]);
                         if d < best.0 {
-                            best = (d, closest_param_to_segment(a, b, vertices_m[i], vertices_m[(i + 1) % n]));
+                            best = (
+                                d,
+                                closest_param_to_segment(
+                                    a,
+                                    b,
+                                    vertices_m[i],
+                                    vertices_m[(i + 1) % n],
+                                ),
+                            );
                         }
                     }
-                    ZoneContact { entry: None, clearance_m: best.0, at: best.1 }
+                    ZoneContact {
+                        entry: None,
+                        clearance_m: best.0,
+                        at: best.1,
+                    }
                 }
                 Some(e) => {
                     let mut deepest = (0.0, e);
-                    let candidates = std::iter::once(e).chain([0.0, 1.0]).chain((0..=64).map(|k| f64::from(k) / 64.0));
+                    let candidates = std::iter::once(e)
+                        .chain([0.0, 1.0])
+                        .chain((0..=64).map(|k| f64::from(k) / 64.0));
                     for s in candidates {
                         let p = lerp(s);
                         if inside(shape, p) {
@@ -148,7 +177,11 @@ pub fn segment_vs_zone(shape: &Shape, a: Vec2, b: Vec2) -> ZoneContact {
                             }
                         }
                     }
-                    ZoneContact { entry: Some(e), clearance_m: -deepest.0, at: deepest.1 }
+                    ZoneContact {
+                        entry: Some(e),
+                        clearance_m: -deepest.0,
+                        at: deepest.1,
+                    }
                 }
             }
         }
@@ -192,13 +225,15 @@ mod tests {
         let (s, d) = closest_approach([-100.0, 100.0], [100.0, -100.0]);
         assert_eq!((s, d), (0.5, 0.0));
         let s = first_within([-100.0, 100.0], [100.0, -100.0], 50.0).unwrap();
-        let expect = 0.5 - 50.0 / (2.0 * 200.0 * std::f64::consts::FRAC_1_SQRT_2) ;
+        let expect = 0.5 - 50.0 / (2.0 * 200.0 * std::f64::consts::FRAC_1_SQRT_2);
         assert!((s - expect).abs() < 1e-12, "{s} {expect}");
     }
 
     #[test]
     fn polygon_entry_is_exact() {
-        let sq = Shape::Polygon { vertices_m: vec![[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]] };
+        let sq = Shape::Polygon {
+            vertices_m: vec![[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]],
+        };
         let c = segment_vs_zone(&sq, [-10.0, 5.0], [10.0, 5.0]);
         assert_eq!(c.entry, Some(0.5));
         assert!(c.clearance_m < 0.0);

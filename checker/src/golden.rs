@@ -48,7 +48,12 @@ pub fn golden_from_flight(flight: &Flight, decimation_s: f64) -> Golden {
         .trajectories
         .iter()
         .map(|tr| {
-            let mut e = GoldenEntity { entity: tr.entity.clone(), t_s: vec![], x_m: vec![], y_m: vec![] };
+            let mut e = GoldenEntity {
+                entity: tr.entity.clone(),
+                t_s: vec![],
+                x_m: vec![],
+                y_m: vec![],
+            };
             let n = tr.samples.len();
             let mut last: Option<f64> = None;
             for (k, s) in tr.samples.iter().enumerate() {
@@ -62,15 +67,27 @@ pub fn golden_from_flight(flight: &Flight, decimation_s: f64) -> Golden {
             e
         })
         .collect();
-    Golden { format: GOLDEN_FORMAT.into(), mission: flight.mission.clone(), seed: flight.seed, decimation_s, entities }
+    Golden {
+        format: GOLDEN_FORMAT.into(),
+        mission: flight.mission.clone(),
+        seed: flight.seed,
+        decimation_s,
+        entities,
+    }
 }
 
 /// Write `golden` to `path` atomically: a temporary file in the same directory, flushed and
 /// synced, then renamed over `path`. Creates the directory if needed.
 pub fn write_golden_atomically(path: &Path, golden: &Golden) -> std::io::Result<()> {
-    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
     std::fs::create_dir_all(dir)?;
-    let file_name = path.file_name().and_then(|n| n.to_str()).unwrap_or("golden.json");
+    let file_name = path
+        .file_name()
+        .and_then(|n| n.to_str())
+        .unwrap_or("golden.json");
     let tmp = dir.join(format!(".{file_name}.tmp-{}", std::process::id()));
     let mut text = serde_json::to_string_pretty(golden).map_err(std::io::Error::other)?;
     text.push('\n');
@@ -87,14 +104,24 @@ pub fn write_golden_atomically(path: &Path, golden: &Golden) -> std::io::Result<
 }
 
 pub fn read_golden(path: &Path) -> Result<Golden, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-    let g: Golden = serde_json::from_str(&text).map_err(|e| format!("{} is not a golden file: {e}", path.display()))?;
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let g: Golden = serde_json::from_str(&text)
+        .map_err(|e| format!("{} is not a golden file: {e}", path.display()))?;
     if g.format != GOLDEN_FORMAT {
-        return Err(format!("{} has format `{}`, expected `{GOLDEN_FORMAT}`", path.display(), g.format));
+        return Err(format!(
+            "{} has format `{}`, expected `{GOLDEN_FORMAT}`",
+            path.display(),
+            g.format
+        ));
     }
     for e in &g.entities {
         if e.t_s.len() != e.x_m.len() || e.t_s.len() != e.y_m.len() {
-            return Err(format!("{}: entity `{}` has columns of different lengths", path.display(), e.entity));
+            return Err(format!(
+                "{}: entity `{}` has columns of different lengths",
+                path.display(),
+                e.entity
+            ));
         }
     }
     Ok(g)
@@ -117,11 +144,16 @@ pub fn compare_golden(golden: &Golden, flight: &Flight) -> Result<Option<GoldenD
     let mut worst: Option<GoldenDeviation> = None;
     for tr in &flight.trajectories {
         if !golden.entities.iter().any(|e| e.entity == tr.entity) {
-            return Err(format!("the run has `{}`, which the golden file does not", tr.entity));
+            return Err(format!(
+                "the run has `{}`, which the golden file does not",
+                tr.entity
+            ));
         }
     }
     for e in &golden.entities {
-        let tr = flight.trajectory(&e.entity).ok_or_else(|| format!("the golden file has `{}`, which the run does not", e.entity))?;
+        let tr = flight
+            .trajectory(&e.entity)
+            .ok_or_else(|| format!("the golden file has `{}`, which the run does not", e.entity))?;
         if tr.samples.is_empty() {
             return Err(format!("`{}` has no samples in the run", e.entity));
         }
@@ -130,12 +162,23 @@ pub fn compare_golden(golden: &Golden, flight: &Flight) -> Result<Option<GoldenD
         for k in 0..e.t_s.len() {
             let t = e.t_s[k];
             if t < t_first - 1e-9 || t > t_last + 1e-9 {
-                return Err(format!("`{}`: the golden has a sample at {} s, outside the run's [{} s, {} s]", e.entity, fmt_num(t), fmt_num(t_first), fmt_num(t_last)));
+                return Err(format!(
+                    "`{}`: the golden has a sample at {} s, outside the run's [{} s, {} s]",
+                    e.entity,
+                    fmt_num(t),
+                    fmt_num(t_first),
+                    fmt_num(t_last)
+                ));
             }
             let p = tk.position(t);
             let d = (p[0] - e.x_m[k]).hypot(p[1] - e.y_m[k]);
             if worst.as_ref().is_none_or(|w| d > w.deviation_m) {
-                worst = Some(GoldenDeviation { entity: e.entity.clone(), t_s: t, deviation_m: d, position_m: p });
+                worst = Some(GoldenDeviation {
+                    entity: e.entity.clone(),
+                    t_s: t,
+                    deviation_m: d,
+                    position_m: p,
+                });
             }
         }
     }
@@ -143,38 +186,72 @@ pub fn compare_golden(golden: &Golden, flight: &Flight) -> Result<Option<GoldenD
 }
 
 /// The verdict of one `check golden`: compare, or bless when asked.
-pub fn check_golden(flight: &Flight, path: &Path, shown: &str, tolerance_m: f64, bless: bool, loc: Option<sortie_engine::plan::SourceLoc>) -> Verdict {
+pub fn check_golden(
+    flight: &Flight,
+    path: &Path,
+    shown: &str,
+    tolerance_m: f64,
+    bless: bool,
+    loc: Option<sortie_engine::plan::SourceLoc>,
+) -> Verdict {
     let name = format!("golden({shown})");
     if bless {
         let g = golden_from_flight(flight, DEFAULT_DECIMATION_S);
         return match write_golden_atomically(path, &g) {
             Ok(()) => {
-                let mut v = Verdict::new(&name, "golden", codes::GOLDEN_MISMATCH, loc).with_margin(tolerance_m, "m");
+                let mut v = Verdict::new(&name, "golden", codes::GOLDEN_MISMATCH, loc)
+                    .with_margin(tolerance_m, "m");
                 let n: usize = g.entities.iter().map(|e| e.t_s.len()).sum();
-                v.message = format!("blessed {shown} ({} entities, {n} samples)", g.entities.len());
+                v.message = format!(
+                    "blessed {shown} ({} entities, {n} samples)",
+                    g.entities.len()
+                );
                 v
             }
-            Err(e) => Verdict::error(&name, "golden", codes::GOLDEN_MISSING, loc, format!("cannot write {shown}: {e}")),
+            Err(e) => Verdict::error(
+                &name,
+                "golden",
+                codes::GOLDEN_MISSING,
+                loc,
+                format!("cannot write {shown}: {e}"),
+            ),
         };
     }
     let g = match read_golden(path) {
         Ok(g) => g,
         Err(e) => {
-            let hint = if path.exists() { String::new() } else { " (bless it with `sortie check --bless`)".into() };
-            return Verdict::error(&name, "golden", codes::GOLDEN_MISSING, loc, format!("{e}{hint}"));
+            let hint = if path.exists() {
+                String::new()
+            } else {
+                " (bless it with `sortie check --bless`)".into()
+            };
+            return Verdict::error(
+                &name,
+                "golden",
+                codes::GOLDEN_MISSING,
+                loc,
+                format!("{e}{hint}"),
+            );
         }
     };
     match compare_golden(&g, flight) {
         Err(e) => Verdict::error(&name, "golden", codes::GOLDEN_MISSING, loc, e),
         Ok(None) => {
-            let mut v = Verdict::new(&name, "golden", codes::GOLDEN_MISMATCH, loc).with_margin(tolerance_m, "m");
+            let mut v = Verdict::new(&name, "golden", codes::GOLDEN_MISMATCH, loc)
+                .with_margin(tolerance_m, "m");
             v.message = format!("{shown} has no samples to compare");
             v
         }
         Ok(Some(d)) => {
-            let mut v = Verdict::new(&name, "golden", codes::GOLDEN_MISMATCH, loc).with_margin(tolerance_m - d.deviation_m, "m");
+            let mut v = Verdict::new(&name, "golden", codes::GOLDEN_MISMATCH, loc)
+                .with_margin(tolerance_m - d.deviation_m, "m");
             v.worst_s = Some(d.t_s);
-            v.witness = Some(Witness { vehicles: vec![d.entity.clone()], t_s: Some(d.t_s), position_m: Some(d.position_m), threat: None });
+            v.witness = Some(Witness {
+                vehicles: vec![d.entity.clone()],
+                t_s: Some(d.t_s),
+                position_m: Some(d.position_m),
+                threat: None,
+            });
             if v.outcome == Outcome::Fail {
                 v.first_violation_s = first_exceeding(&g, flight, tolerance_m);
                 v.message = format!(
@@ -185,7 +262,12 @@ pub fn check_golden(flight: &Flight, path: &Path, shown: &str, tolerance_m: f64,
                     fmt_num(tolerance_m)
                 );
             } else {
-                v.message = format!("matches {shown}: largest deviation {} m ({} at t = {} s)", fmt_num(d.deviation_m), d.entity, fmt_num(d.t_s));
+                v.message = format!(
+                    "matches {shown}: largest deviation {} m ({} at t = {} s)",
+                    fmt_num(d.deviation_m),
+                    d.entity,
+                    fmt_num(d.t_s)
+                );
             }
             v
         }

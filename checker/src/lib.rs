@@ -62,12 +62,23 @@ pub mod trajectory_file;
 pub mod verdict;
 pub mod window;
 
-pub use golden::{Golden, GoldenDeviation, compare_golden, golden_from_flight, read_golden, write_golden_atomically};
-pub use properties::separation::{PairwiseResult, Positions, pairwise_separation, pairwise_well_clear};
-pub use render::{render_html, render_json, render_junit, render_markdown, render_sarif, render_text};
+pub use golden::{
+    Golden, GoldenDeviation, compare_golden, golden_from_flight, read_golden,
+    write_golden_atomically,
+};
+pub use properties::separation::{
+    PairwiseResult, Positions, pairwise_separation, pairwise_well_clear,
+};
+pub use render::{
+    render_html, render_json, render_junit, render_markdown, render_sarif, render_text,
+};
 pub use rules::check_rule;
-pub use trajectory_file::{TrajectoryFileError, load_flight, read_csv, read_json, read_plain_csv, write_csv, write_json};
-pub use verdict::{CheckedFile, Manifest, Outcome, Related, Report, SORTIE_VERSION, Verdict, Witness, spec_hash};
+pub use trajectory_file::{
+    TrajectoryFileError, load_flight, read_csv, read_json, read_plain_csv, write_csv, write_json,
+};
+pub use verdict::{
+    CheckedFile, Manifest, Outcome, Related, Report, SORTIE_VERSION, Verdict, Witness, spec_hash,
+};
 
 use sortie_engine::plan::{CheckKind, Plan};
 use sortie_engine::trajectory::Flight;
@@ -87,7 +98,11 @@ pub struct CheckOptions {
 
 impl Default for CheckOptions {
     fn default() -> Self {
-        CheckOptions { golden_dir: PathBuf::from("."), bless: false, default_golden_tolerance_m: 1.0 }
+        CheckOptions {
+            golden_dir: PathBuf::from("."),
+            bless: false,
+            default_golden_tolerance_m: 1.0,
+        }
     }
 }
 
@@ -98,13 +113,19 @@ pub fn check_flight(plan: &Plan, flight: &Flight, opts: &CheckOptions) -> Report
     for rule in &plan.rules {
         verdicts.push(rules::check_rule_with(plan, flight, rule, &mut cache));
     }
-    let track = |name: &str| flight.trajectory(name).filter(|t| !t.samples.is_empty()).map(track::Track::from_trajectory);
+    let track = |name: &str| {
+        flight
+            .trajectory(name)
+            .filter(|t| !t.samples.is_empty())
+            .map(track::Track::from_trajectory)
+    };
     for check in &plan.checks {
         match &check.kind {
             CheckKind::NoIncursion { vehicles } => {
                 for name in properties::selected(plan, vehicles) {
                     match track(&name) {
-                        Some(tk) => verdicts.push(properties::incursion::check_vehicle(plan, &tk, check.loc)),
+                        Some(tk) => verdicts
+                            .push(properties::incursion::check_vehicle(plan, &tk, check.loc)),
                         None => verdicts.push(Verdict::error(
                             &format!("no_incursion({name})"),
                             "no_incursion",
@@ -115,26 +136,72 @@ pub fn check_flight(plan: &Plan, flight: &Flight, opts: &CheckOptions) -> Report
                     }
                 }
             }
-            CheckKind::Separation { vehicles, min_m, well_clear } => {
-                verdicts.extend(properties::check_separation(plan, flight, vehicles, *min_m, *well_clear, check.loc));
+            CheckKind::Separation {
+                vehicles,
+                min_m,
+                well_clear,
+            } => {
+                verdicts.extend(properties::check_separation(
+                    plan,
+                    flight,
+                    vehicles,
+                    *min_m,
+                    *well_clear,
+                    check.loc,
+                ));
             }
             CheckKind::Reachability => {
-                verdicts.extend(properties::reachability::check_before_flight(plan, Some(check.loc)));
-                verdicts.extend(properties::reachability::check_goals(plan, &track, Some(check.loc)));
-                verdicts.extend(properties::reachability::check_predictions(plan, flight, Some(check.loc)));
+                verdicts.extend(properties::reachability::check_before_flight(
+                    plan,
+                    Some(check.loc),
+                ));
+                verdicts.extend(properties::reachability::check_goals(
+                    plan,
+                    &track,
+                    Some(check.loc),
+                ));
+                verdicts.extend(properties::reachability::check_predictions(
+                    plan,
+                    flight,
+                    Some(check.loc),
+                ));
             }
             CheckKind::Normalisation { tolerance } => {
-                verdicts.push(properties::normalisation::check(plan, *tolerance, Some(check.loc)));
-                verdicts.extend(properties::normalisation::check_predictions(plan, flight, *tolerance, Some(check.loc)));
+                verdicts.push(properties::normalisation::check(
+                    plan,
+                    *tolerance,
+                    Some(check.loc),
+                ));
+                verdicts.extend(properties::normalisation::check_predictions(
+                    plan,
+                    flight,
+                    *tolerance,
+                    Some(check.loc),
+                ));
             }
             CheckKind::Golden { path, tolerance_m } => {
-                let tol = if *tolerance_m > 0.0 && tolerance_m.is_finite() { *tolerance_m } else { opts.default_golden_tolerance_m };
+                let tol = if *tolerance_m > 0.0 && tolerance_m.is_finite() {
+                    *tolerance_m
+                } else {
+                    opts.default_golden_tolerance_m
+                };
                 let full = opts.golden_dir.join(path);
-                verdicts.push(golden::check_golden(flight, &full, path, tol, opts.bless, Some(check.loc)));
+                verdicts.push(golden::check_golden(
+                    flight,
+                    &full,
+                    path,
+                    tol,
+                    opts.bless,
+                    Some(check.loc),
+                ));
             }
         }
     }
-    Report { mission: plan.name.clone(), seed: flight.seed, verdicts }
+    Report {
+        mission: plan.name.clone(),
+        seed: flight.seed,
+        verdicts,
+    }
 }
 
 /// The checks that need no flight: reachability of the time windows (P0004), decided by an LP

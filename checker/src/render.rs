@@ -23,7 +23,11 @@ pub fn fmt_num(x: f64) -> String {
     if (-4..9).contains(&e) {
         let decimals = (3 - e).clamp(0, 12) as usize;
         let s = format!("{x:.decimals$}");
-        let s = if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_string() } else { s };
+        let s = if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        };
         if s == "-0" { "0".into() } else { s }
     } else {
         format!("{x:.3e}")
@@ -52,7 +56,8 @@ fn witness_text(w: &Option<Witness>) -> String {
 }
 
 fn line_col(v: &Verdict) -> String {
-    v.loc.map_or_else(|| "-".into(), |l| format!("{}:{}", l.line, l.column))
+    v.loc
+        .map_or_else(|| "-".into(), |l| format!("{}:{}", l.line, l.column))
 }
 
 fn verdict_word(v: &Verdict) -> &'static str {
@@ -76,8 +81,25 @@ pub fn render_text(files: &[CheckedFile<'_>]) -> String {
     for f in files {
         let r = f.report;
         let fails = r.failures().count();
-        let _ = writeln!(out, "{} — mission `{}` (seed {}, {}, sortie {})", f.path, r.mission, r.seed, f.spec_hash, crate::SORTIE_VERSION);
-        let header = ["verdict", "code", "name", "margin", "first violation", "worst", "witness", "at"];
+        let _ = writeln!(
+            out,
+            "{} — mission `{}` (seed {}, {}, sortie {})",
+            f.path,
+            r.mission,
+            r.seed,
+            f.spec_hash,
+            crate::SORTIE_VERSION
+        );
+        let header = [
+            "verdict",
+            "code",
+            "name",
+            "margin",
+            "first violation",
+            "worst",
+            "witness",
+            "at",
+        ];
         let rows: Vec<[String; 8]> = r
             .verdicts
             .iter()
@@ -87,8 +109,10 @@ pub fn render_text(files: &[CheckedFile<'_>]) -> String {
                     v.code.clone(),
                     v.name.clone(),
                     margin_text(v),
-                    v.first_violation_s.map_or("-".into(), |t| format!("{} s", fmt_num(t))),
-                    v.worst_s.map_or("-".into(), |t| format!("{} s", fmt_num(t))),
+                    v.first_violation_s
+                        .map_or("-".into(), |t| format!("{} s", fmt_num(t))),
+                    v.worst_s
+                        .map_or("-".into(), |t| format!("{} s", fmt_num(t))),
                     witness_text(&v.witness),
                     format!("{}:{}", f.path, line_col(v)),
                 ]
@@ -116,13 +140,28 @@ pub fn render_text(files: &[CheckedFile<'_>]) -> String {
             let _ = writeln!(out, "{}", line(row));
         }
         for v in r.failures() {
-            let _ = writeln!(out, "  {}[{}] {}: {}", verdict_word(v).to_lowercase(), v.code, line_col(v), v.message);
+            let _ = writeln!(
+                out,
+                "  {}[{}] {}: {}",
+                verdict_word(v).to_lowercase(),
+                v.code,
+                line_col(v),
+                v.message
+            );
             for rel in &v.related {
-                let at = rel.loc.map_or(String::new(), |l| format!(" ({}:{}:{})", f.path, l.line, l.column));
+                let at = rel.loc.map_or(String::new(), |l| {
+                    format!(" ({}:{}:{})", f.path, l.line, l.column)
+                });
                 let _ = writeln!(out, "    = {}{at}", rel.message);
             }
         }
-        let _ = writeln!(out, "{}: {} of {} hold", if fails == 0 { "ok" } else { "FAILED" }, r.verdicts.len() - fails, r.verdicts.len());
+        let _ = writeln!(
+            out,
+            "{}: {} of {} hold",
+            if fails == 0 { "ok" } else { "FAILED" },
+            r.verdicts.len() - fails,
+            r.verdicts.len()
+        );
     }
     out
 }
@@ -198,13 +237,22 @@ pub fn render_json(files: &[CheckedFile<'_>]) -> String {
                         line: v.loc.map(|l| l.line),
                         column: v.loc.map(|l| l.column),
                         message: &v.message,
-                        related: v.related.iter().map(|r| JsonRelated { message: &r.message, line: r.loc.map(|l| l.line), column: r.loc.map(|l| l.column) }).collect(),
+                        related: v
+                            .related
+                            .iter()
+                            .map(|r| JsonRelated {
+                                message: &r.message,
+                                line: r.loc.map(|l| l.line),
+                                column: r.loc.map(|l| l.column),
+                            })
+                            .collect(),
                     })
                     .collect(),
             })
             .collect(),
     };
-    let mut s = serde_json::to_string_pretty(&out).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
+    let mut s =
+        serde_json::to_string_pretty(&out).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
     s.push('\n');
     s
 }
@@ -228,22 +276,61 @@ fn xml(s: &str) -> String {
 /// JUnit XML: one `<testsuite>` per file, one `<testcase>` per rule or property.
 pub fn render_junit(files: &[CheckedFile<'_>]) -> String {
     let m = Manifest::of(files);
-    let count = |o: Outcome| files.iter().flat_map(|f| &f.report.verdicts).filter(|v| v.outcome == o).count();
+    let count = |o: Outcome| {
+        files
+            .iter()
+            .flat_map(|f| &f.report.verdicts)
+            .filter(|v| v.outcome == o)
+            .count()
+    };
     let total: usize = files.iter().map(|f| f.report.verdicts.len()).sum();
     let mut s = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
-    let _ = writeln!(s, "<testsuites name=\"sortie check\" tests=\"{total}\" failures=\"{}\" errors=\"{}\">", count(Outcome::Fail), count(Outcome::Error));
+    let _ = writeln!(
+        s,
+        "<testsuites name=\"sortie check\" tests=\"{total}\" failures=\"{}\" errors=\"{}\">",
+        count(Outcome::Fail),
+        count(Outcome::Error)
+    );
     for f in files {
         let r = f.report;
-        let fails = r.verdicts.iter().filter(|v| v.outcome == Outcome::Fail).count();
-        let errs = r.verdicts.iter().filter(|v| v.outcome == Outcome::Error).count();
-        let _ = writeln!(s, "  <testsuite name=\"{}\" tests=\"{}\" failures=\"{fails}\" errors=\"{errs}\">", xml(f.path), r.verdicts.len());
+        let fails = r
+            .verdicts
+            .iter()
+            .filter(|v| v.outcome == Outcome::Fail)
+            .count();
+        let errs = r
+            .verdicts
+            .iter()
+            .filter(|v| v.outcome == Outcome::Error)
+            .count();
+        let _ = writeln!(
+            s,
+            "  <testsuite name=\"{}\" tests=\"{}\" failures=\"{fails}\" errors=\"{errs}\">",
+            xml(f.path),
+            r.verdicts.len()
+        );
         s.push_str("    <properties>\n");
-        let _ = writeln!(s, "      <property name=\"sortie_version\" value=\"{}\"/>", xml(&m.sortie_version));
-        let _ = writeln!(s, "      <property name=\"spec_hash\" value=\"{}\"/>", xml(&f.spec_hash));
+        let _ = writeln!(
+            s,
+            "      <property name=\"sortie_version\" value=\"{}\"/>",
+            xml(&m.sortie_version)
+        );
+        let _ = writeln!(
+            s,
+            "      <property name=\"spec_hash\" value=\"{}\"/>",
+            xml(&f.spec_hash)
+        );
         let _ = writeln!(s, "      <property name=\"seed\" value=\"{}\"/>", r.seed);
         s.push_str("    </properties>\n");
         for v in &r.verdicts {
-            let _ = write!(s, "    <testcase name=\"{}\" classname=\"{}.{}\" file=\"{}\"", xml(&v.name), xml(&r.mission), xml(&v.kind), xml(f.path));
+            let _ = write!(
+                s,
+                "    <testcase name=\"{}\" classname=\"{}.{}\" file=\"{}\"",
+                xml(&v.name),
+                xml(&r.mission),
+                xml(&v.kind),
+                xml(f.path)
+            );
             if let Some(l) = v.loc {
                 let _ = write!(s, " line=\"{}\"", l.line);
             }
@@ -260,8 +347,18 @@ pub fn render_junit(files: &[CheckedFile<'_>]) -> String {
             match v.outcome {
                 Outcome::Pass => s.push_str("/>\n"),
                 Outcome::Fail | Outcome::Error => {
-                    let tag = if v.outcome == Outcome::Fail { "failure" } else { "error" };
-                    let _ = writeln!(s, ">\n      <{tag} message=\"{}\" type=\"{}\">{}</{tag}>\n    </testcase>", xml(&v.message), xml(&v.code), xml(&body));
+                    let tag = if v.outcome == Outcome::Fail {
+                        "failure"
+                    } else {
+                        "error"
+                    };
+                    let _ = writeln!(
+                        s,
+                        ">\n      <{tag} message=\"{}\" type=\"{}\">{}</{tag}>\n    </testcase>",
+                        xml(&v.message),
+                        xml(&v.code),
+                        xml(&body)
+                    );
                 }
             }
         }
@@ -276,7 +373,11 @@ pub fn render_junit(files: &[CheckedFile<'_>]) -> String {
 /// (`SourceLoc`'s byte range is not written: SARIF's `charOffset` counts characters.)
 pub fn render_sarif(files: &[CheckedFile<'_>]) -> String {
     use serde_json::json;
-    let mut codes: Vec<(&str, &str)> = files.iter().flat_map(|f| &f.report.verdicts).map(|v| (v.code.as_str(), v.kind.as_str())).collect();
+    let mut codes: Vec<(&str, &str)> = files
+        .iter()
+        .flat_map(|f| &f.report.verdicts)
+        .map(|v| (v.code.as_str(), v.kind.as_str()))
+        .collect();
     codes.sort_unstable();
     codes.dedup_by(|a, b| a.0 == b.0);
     let rules: Vec<_> = codes
@@ -287,7 +388,10 @@ pub fn render_sarif(files: &[CheckedFile<'_>]) -> String {
     for f in files {
         for v in f.report.failures() {
             let region = |l: Option<sortie_engine::plan::SourceLoc>| {
-                l.map_or_else(|| json!({"startLine": 1}), |l| json!({"startLine": l.line, "startColumn": l.column}))
+                l.map_or_else(
+                    || json!({"startLine": 1}),
+                    |l| json!({"startLine": l.line, "startColumn": l.column}),
+                )
             };
             let related: Vec<_> = v
                 .related
@@ -328,7 +432,12 @@ fn md(s: &str) -> String {
 pub fn render_markdown(files: &[CheckedFile<'_>]) -> String {
     let m = Manifest::of(files);
     let mut s = String::from("# Sortie safety report\n\n");
-    let _ = writeln!(s, "sortie {} — {} mission(s)\n", m.sortie_version, files.len());
+    let _ = writeln!(
+        s,
+        "sortie {} — {} mission(s)\n",
+        m.sortie_version,
+        files.len()
+    );
     s.push_str("| file | spec hash | seed |\n|---|---|---|\n");
     for e in &m.specs {
         let _ = writeln!(s, "| `{}` | `{}` | {} |", md(&e.file), e.spec_hash, e.seed);
@@ -353,8 +462,10 @@ pub fn render_markdown(files: &[CheckedFile<'_>]) -> String {
                 md(&v.name),
                 v.code,
                 md(&margin_text(v)),
-                v.first_violation_s.map_or("-".into(), |t| format!("{} s", fmt_num(t))),
-                v.worst_s.map_or("-".into(), |t| format!("{} s", fmt_num(t))),
+                v.first_violation_s
+                    .map_or("-".into(), |t| format!("{} s", fmt_num(t))),
+                v.worst_s
+                    .map_or("-".into(), |t| format!("{} s", fmt_num(t))),
                 md(&witness_text(&v.witness)),
                 line_col(v)
             );
@@ -362,9 +473,19 @@ pub fn render_markdown(files: &[CheckedFile<'_>]) -> String {
         if fails > 0 {
             s.push_str("\n### What went wrong\n\n");
             for v in r.failures() {
-                let _ = writeln!(s, "- **{}** (`{}`, {}:{}): {}", md(&v.name), v.code, md(f.path), line_col(v), md(&v.message));
+                let _ = writeln!(
+                    s,
+                    "- **{}** (`{}`, {}:{}): {}",
+                    md(&v.name),
+                    v.code,
+                    md(f.path),
+                    line_col(v),
+                    md(&v.message)
+                );
                 for rel in &v.related {
-                    let at = rel.loc.map_or(String::new(), |l| format!(" (line {})", l.line));
+                    let at = rel
+                        .loc
+                        .map_or(String::new(), |l| format!(" (line {})", l.line));
                     let _ = writeln!(s, "  - {}{at}", md(&rel.message));
                 }
             }
@@ -377,21 +498,49 @@ pub fn render_markdown(files: &[CheckedFile<'_>]) -> String {
 /// small inline SVG of each mission's paths with the failing witnesses marked. `flights[k]` is
 /// the flight of `files[k]` (pass `None` for no picture). Coordinates are printed with one
 /// decimal (fixed), paths decimated to at most 400 points, so the bytes are stable.
-pub fn render_html(files: &[CheckedFile<'_>], flights: &[Option<&sortie_engine::trajectory::Flight>]) -> String {
+pub fn render_html(
+    files: &[CheckedFile<'_>],
+    flights: &[Option<&sortie_engine::trajectory::Flight>],
+) -> String {
     let m = Manifest::of(files);
-    let mut s = String::from("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>Sortie safety report</title>\n");
+    let mut s = String::from(
+        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>Sortie safety report</title>\n",
+    );
     s.push_str("<style>body{font-family:sans-serif;margin:2em}table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:2px 6px;text-align:left}.fail{color:#b00020;font-weight:bold}.pass{color:#006400}</style>\n</head>\n<body>\n");
-    let _ = writeln!(s, "<h1>Sortie safety report</h1>\n<p>sortie {} — {} mission(s)</p>", xml(&m.sortie_version), files.len());
+    let _ = writeln!(
+        s,
+        "<h1>Sortie safety report</h1>\n<p>sortie {} — {} mission(s)</p>",
+        xml(&m.sortie_version),
+        files.len()
+    );
     s.push_str("<table><tr><th>file</th><th>spec hash</th><th>seed</th></tr>\n");
     for e in &m.specs {
-        let _ = writeln!(s, "<tr><td><code>{}</code></td><td><code>{}</code></td><td>{}</td></tr>", xml(&e.file), xml(&e.spec_hash), e.seed);
+        let _ = writeln!(
+            s,
+            "<tr><td><code>{}</code></td><td><code>{}</code></td><td>{}</td></tr>",
+            xml(&e.file),
+            xml(&e.spec_hash),
+            e.seed
+        );
     }
     s.push_str("</table>\n");
     for (k, f) in files.iter().enumerate() {
         let r = f.report;
         let fails = r.failures().count();
-        let _ = writeln!(s, "<h2><code>{}</code> — {}</h2>", xml(&r.mission), xml(f.path));
-        let _ = writeln!(s, "<p class=\"{}\">{}: {} of {} hold</p>", if fails == 0 { "pass" } else { "fail" }, if fails == 0 { "PASS" } else { "FAIL" }, r.verdicts.len() - fails, r.verdicts.len());
+        let _ = writeln!(
+            s,
+            "<h2><code>{}</code> — {}</h2>",
+            xml(&r.mission),
+            xml(f.path)
+        );
+        let _ = writeln!(
+            s,
+            "<p class=\"{}\">{}: {} of {} hold</p>",
+            if fails == 0 { "pass" } else { "fail" },
+            if fails == 0 { "PASS" } else { "FAIL" },
+            r.verdicts.len() - fails,
+            r.verdicts.len()
+        );
         s.push_str("<table><tr><th>verdict</th><th>name</th><th>code</th><th>margin</th><th>first violation</th><th>worst</th><th>witness</th><th>line</th><th>message</th></tr>\n");
         for v in &r.verdicts {
             let _ = writeln!(
@@ -402,8 +551,10 @@ pub fn render_html(files: &[CheckedFile<'_>], flights: &[Option<&sortie_engine::
                 xml(&v.name),
                 xml(&v.code),
                 xml(&margin_text(v)),
-                v.first_violation_s.map_or("-".into(), |t| format!("{} s", fmt_num(t))),
-                v.worst_s.map_or("-".into(), |t| format!("{} s", fmt_num(t))),
+                v.first_violation_s
+                    .map_or("-".into(), |t| format!("{} s", fmt_num(t))),
+                v.worst_s
+                    .map_or("-".into(), |t| format!("{} s", fmt_num(t))),
                 xml(&witness_text(&v.witness)),
                 line_col(v),
                 xml(&v.message)
@@ -419,8 +570,16 @@ pub fn render_html(files: &[CheckedFile<'_>], flights: &[Option<&sortie_engine::
 }
 
 fn svg_paths(flight: &sortie_engine::trajectory::Flight, r: &crate::verdict::Report) -> String {
-    let pts = flight.trajectories.iter().flat_map(|t| t.samples.iter().map(|p| [p.x_m, p.y_m]));
-    let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+    let pts = flight
+        .trajectories
+        .iter()
+        .flat_map(|t| t.samples.iter().map(|p| [p.x_m, p.y_m]));
+    let (mut x0, mut x1, mut y0, mut y1) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
     for p in pts {
         x0 = x0.min(p[0]);
         x1 = x1.max(p[0]);
@@ -436,23 +595,49 @@ fn svg_paths(flight: &sortie_engine::trajectory::Flight, r: &crate::verdict::Rep
     let scale = 480.0 / w.max(h);
     // SVG y grows downwards: flip.
     let map = |p: [f64; 2]| ((p[0] - x0 + pad) * scale, (y1 + pad - p[1]) * scale);
-    let colours = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f"];
-    let mut s = format!("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{:.1}\" height=\"{:.1}\" viewBox=\"0 0 {:.1} {:.1}\">\n", w * scale, h * scale, w * scale, h * scale);
+    let colours = [
+        "#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f",
+    ];
+    let mut s = format!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{:.1}\" height=\"{:.1}\" viewBox=\"0 0 {:.1} {:.1}\">\n",
+        w * scale,
+        h * scale,
+        w * scale,
+        h * scale
+    );
     for (k, tr) in flight.trajectories.iter().enumerate() {
         let n = tr.samples.len();
         let stride = n.div_ceil(400).max(1);
         let mut d = String::new();
-        for (i, p) in tr.samples.iter().enumerate().filter(|(i, _)| i % stride == 0 || *i + 1 == n) {
+        for (i, p) in tr
+            .samples
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| i % stride == 0 || *i + 1 == n)
+        {
             let (x, y) = map([p.x_m, p.y_m]);
             let _ = write!(d, "{}{x:.1},{y:.1}", if i == 0 { "" } else { " " });
         }
-        let dash = if tr.kind == sortie_engine::trajectory::EntityKind::Target { " stroke-dasharray=\"4 3\"" } else { "" };
-        let _ = writeln!(s, "<polyline fill=\"none\" stroke=\"{}\" stroke-width=\"1.5\"{dash} points=\"{d}\"><title>{}</title></polyline>", colours[k % colours.len()], xml(&tr.entity));
+        let dash = if tr.kind == sortie_engine::trajectory::EntityKind::Target {
+            " stroke-dasharray=\"4 3\""
+        } else {
+            ""
+        };
+        let _ = writeln!(
+            s,
+            "<polyline fill=\"none\" stroke=\"{}\" stroke-width=\"1.5\"{dash} points=\"{d}\"><title>{}</title></polyline>",
+            colours[k % colours.len()],
+            xml(&tr.entity)
+        );
     }
     for v in r.failures() {
         if let Some(p) = v.witness.as_ref().and_then(|w| w.position_m) {
             let (x, y) = map(p);
-            let _ = writeln!(s, "<circle cx=\"{x:.1}\" cy=\"{y:.1}\" r=\"5\" fill=\"none\" stroke=\"#b00020\" stroke-width=\"2\"><title>{}</title></circle>", xml(&v.name));
+            let _ = writeln!(
+                s,
+                "<circle cx=\"{x:.1}\" cy=\"{y:.1}\" r=\"5\" fill=\"none\" stroke=\"#b00020\" stroke-width=\"2\"><title>{}</title></circle>",
+                xml(&v.name)
+            );
         }
     }
     s.push_str("</svg>\n");

@@ -37,8 +37,13 @@ fn walk_signals<'f>(f: &'f Formula, out: &mut Vec<&'f Signal>) {
             out.push(lhs);
             out.push(rhs);
         }
-        Formula::Not(g) | Formula::Always { body: g, .. } | Formula::Eventually { body: g, .. } => walk_signals(g, out),
-        Formula::And(a, b) | Formula::Or(a, b) | Formula::Implies(a, b) | Formula::Until { lhs: a, rhs: b, .. } => {
+        Formula::Not(g) | Formula::Always { body: g, .. } | Formula::Eventually { body: g, .. } => {
+            walk_signals(g, out)
+        }
+        Formula::And(a, b)
+        | Formula::Or(a, b)
+        | Formula::Implies(a, b)
+        | Formula::Until { lhs: a, rhs: b, .. } => {
             walk_signals(a, out);
             walk_signals(b, out);
         }
@@ -73,7 +78,14 @@ fn walk_windows(f: &Formula, out: &mut Vec<f64>) {
 pub(crate) fn signal_entities<'s>(s: &'s Signal, out: &mut Vec<&'s str>) {
     match s {
         Signal::Const(_) | Signal::Time => {}
-        Signal::Ptem(u) | Signal::Region(u) | Signal::Speed(u) | Signal::Heading(u) | Signal::Exposure(u) | Signal::X(u) | Signal::Y(u) | Signal::Alt(u) => out.push(u),
+        Signal::Ptem(u)
+        | Signal::Region(u)
+        | Signal::Speed(u)
+        | Signal::Heading(u)
+        | Signal::Exposure(u)
+        | Signal::X(u)
+        | Signal::Y(u)
+        | Signal::Alt(u) => out.push(u),
         Signal::Dist(a, p) => {
             out.push(a);
             if let Place::Entity(b) = p {
@@ -156,9 +168,26 @@ fn ptem_direction(s: &Signal) -> Option<i8> {
         (a, b) if a == b => Some(a),
         _ => None,
     };
-    let sign = |c: f64| if c > 0.0 { Some(1) } else if c < 0.0 { Some(-1) } else if c == 0.0 { Some(0) } else { None };
+    let sign = |c: f64| {
+        if c > 0.0 {
+            Some(1)
+        } else if c < 0.0 {
+            Some(-1)
+        } else if c == 0.0 {
+            Some(0)
+        } else {
+            None
+        }
+    };
     match s {
-        Signal::Const(_) | Signal::Time | Signal::Dist(..) | Signal::Speed(_) | Signal::Heading(_) | Signal::X(_) | Signal::Y(_) | Signal::Alt(_) => Some(0),
+        Signal::Const(_)
+        | Signal::Time
+        | Signal::Dist(..)
+        | Signal::Speed(_)
+        | Signal::Heading(_)
+        | Signal::X(_)
+        | Signal::Y(_)
+        | Signal::Alt(_) => Some(0),
         Signal::Ptem(_) | Signal::Region(_) | Signal::Exposure(_) => Some(1),
         Signal::Neg(a) => ptem_direction(a).map(|d| -d),
         Signal::Bin(op, a, b) => {
@@ -168,7 +197,9 @@ fn ptem_direction(s: &Signal) -> Option<i8> {
                 BinOp::Sub => comb(da, -db),
                 _ if da == 0 && db == 0 => Some(0),
                 BinOp::Mul | BinOp::Div => match (a.as_ref(), b.as_ref()) {
-                    (_, Signal::Const(c)) if !(matches!(op, BinOp::Div) && *c == 0.0) => sign(*c).map(|k| da * k),
+                    (_, Signal::Const(c)) if !(matches!(op, BinOp::Div) && *c == 0.0) => {
+                        sign(*c).map(|k| da * k)
+                    }
                     (Signal::Const(c), _) if matches!(op, BinOp::Mul) => sign(*c).map(|k| db * k),
                     _ => None,
                 },
@@ -181,7 +212,9 @@ fn ptem_direction(s: &Signal) -> Option<i8> {
                 return Some(0);
             }
             match f {
-                Func::Exp | Func::Ln | Func::Sqrt | Func::Min | Func::Max | Func::Clamp => ds.into_iter().try_fold(0, comb),
+                Func::Exp | Func::Ln | Func::Sqrt | Func::Min | Func::Max | Func::Clamp => {
+                    ds.into_iter().try_fold(0, comb)
+                }
                 _ => None,
             }
         }
@@ -191,14 +224,23 @@ fn ptem_direction(s: &Signal) -> Option<i8> {
 /// How an atom reads PTEMs, and its direction in the one PTEM it reads (`±1`, the sign of
 /// ∂ρ/∂ptem) when that is [`PtemMode::Extremes`]. `None`: the atom reads no PTEM.
 fn atom_ptem_mode(atom: &Formula) -> Option<(PtemMode, String, i8)> {
-    let Formula::Compare { lhs, op, rhs, .. } = atom else { return None };
+    let Formula::Compare { lhs, op, rhs, .. } = atom else {
+        return None;
+    };
     let mut ps = Vec::new();
     uses_ptem(lhs, &mut ps);
     uses_ptem(rhs, &mut ps);
     ps.sort();
     ps.dedup();
     let first = ps.first()?.clone();
-    let op_sign: i8 = if matches!(op, sortie_engine::plan::CmpOp::Lt | sortie_engine::plan::CmpOp::Le) { -1 } else { 1 };
+    let op_sign: i8 = if matches!(
+        op,
+        sortie_engine::plan::CmpOp::Lt | sortie_engine::plan::CmpOp::Le
+    ) {
+        -1
+    } else {
+        1
+    };
     let dir = match (ptem_direction(lhs), ptem_direction(rhs)) {
         (Some(a), Some(b)) => match (a, -b) {
             (0, d) | (d, 0) => Some(d),
@@ -218,11 +260,18 @@ fn atom_ptem_mode(atom: &Formula) -> Option<(PtemMode, String, i8)> {
 /// for `ptem(u) > c`, the maximum for `ptem(u) < c`), at negative polarity the other; under an
 /// operator that takes a maximum over time (`eventually`, `until`, `always` under `not`) it also
 /// needs the other one, so the margin is tight and not only safe.
-fn ptem_needs(f: &Formula, pol: stl::Polarity, exists: bool, out: &mut BTreeMap<String, (bool, bool, bool)>) {
+fn ptem_needs(
+    f: &Formula,
+    pol: stl::Polarity,
+    exists: bool,
+    out: &mut BTreeMap<String, (bool, bool, bool)>,
+) {
     use stl::Polarity::*;
     match f {
         Formula::Compare { .. } => {
-            let Some((mode, u, d)) = atom_ptem_mode(f) else { return };
+            let Some((mode, u, d)) = atom_ptem_mode(f) else {
+                return;
+            };
             let e = out.entry(u).or_default();
             match mode {
                 PtemMode::Segment => *e = (true, true, true),
@@ -279,7 +328,10 @@ fn iv_bin(op: BinOp, a: (f64, f64), b: (f64, f64)) -> (f64, f64) {
         if c.iter().any(|v| v.is_nan()) {
             return (f64::NEG_INFINITY, f64::INFINITY);
         }
-        (c.iter().copied().fold(f64::INFINITY, f64::min), c.iter().copied().fold(f64::NEG_INFINITY, f64::max))
+        (
+            c.iter().copied().fold(f64::INFINITY, f64::min),
+            c.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        )
     };
     match op {
         BinOp::Add => (a.0 + b.0, a.1 + b.1),
@@ -319,7 +371,10 @@ fn iv_call(func: Func, a: &[(f64, f64)]) -> (f64, f64) {
         Func::Abs => (0.0, (-a[0].0).max(a[0].1)),
         Func::Min => (a[0].0.min(a[1].0), a[0].1.min(a[1].1)),
         Func::Max => (a[0].0.max(a[1].0), a[0].1.max(a[1].1)),
-        Func::Clamp => (a[0].0.max(a[1].0).min(a[2].0), a[0].1.max(a[1].1).min(a[2].1)),
+        Func::Clamp => (
+            a[0].0.max(a[1].0).min(a[2].0),
+            a[0].1.max(a[1].1).min(a[2].1),
+        ),
         Func::Sin | Func::Cos => (-1.0, 1.0),
         Func::Atan2 => (-std::f64::consts::PI, std::f64::consts::PI),
         Func::Tan => (f64::NEG_INFINITY, f64::INFINITY),
@@ -335,11 +390,21 @@ fn key(t: f64) -> u64 {
 
 impl<'a> Context<'a> {
     fn track(&self, name: &str) -> Result<&'a Track, String> {
-        self.tracks.get(name).copied().ok_or_else(|| format!("no trajectory for `{name}` in the flight"))
+        self.tracks
+            .get(name)
+            .copied()
+            .ok_or_else(|| format!("no trajectory for `{name}` in the flight"))
     }
 
-    fn column(&self, name: &str, f: impl Fn(&sortie_engine::trajectory::Sample) -> f64) -> Result<Vec<f64>, String> {
-        let tr = self.flight.trajectory(name).ok_or_else(|| format!("no trajectory for `{name}` in the flight"))?;
+    fn column(
+        &self,
+        name: &str,
+        f: impl Fn(&sortie_engine::trajectory::Sample) -> f64,
+    ) -> Result<Vec<f64>, String> {
+        let tr = self
+            .flight
+            .trajectory(name)
+            .ok_or_else(|| format!("no trajectory for `{name}` in the flight"))?;
         Ok(tr.samples.iter().map(f).collect())
     }
 
@@ -351,14 +416,25 @@ impl<'a> Context<'a> {
     /// Point values of a vehicle's PTEM on the grid (exact, no bounds).
     fn ptem(&self, name: &str, grid: &[f64]) -> Result<Vec<f64>, String> {
         let (x, y) = self.positions(name, grid)?;
-        Ok(grid.iter().enumerate().map(|(i, &t)| self.bounds.value([x[i], y[i]], t)).collect())
+        Ok(grid
+            .iter()
+            .enumerate()
+            .map(|(i, &t)| self.bounds.value([x[i], y[i]], t))
+            .collect())
     }
 
     /// Certified enclosures `(lo, hi)` of a vehicle's PTEM on the grid, as `mode` needs them.
-    fn ptem_iv(&self, name: &str, grid: &[f64], mode: PtemMode) -> Result<(Vec<f64>, Vec<f64>), String> {
+    fn ptem_iv(
+        &self,
+        name: &str,
+        grid: &[f64],
+        mode: PtemMode,
+    ) -> Result<(Vec<f64>, Vec<f64>), String> {
         let v = self.ptem(name, grid)?;
         let (mut lo, mut hi) = (v.clone(), v);
-        let Some(b) = self.ptem_bounds.get(name) else { return Ok((lo, hi)) };
+        let Some(b) = self.ptem_bounds.get(name) else {
+            return Ok((lo, hi));
+        };
         match mode {
             PtemMode::Extremes => {
                 for (i, t) in grid.iter().enumerate() {
@@ -390,7 +466,12 @@ impl<'a> Context<'a> {
 
     /// Certified enclosures `(lo, hi)` of a signal on the grid: exact (`lo == hi`) unless it
     /// reads a PTEM, then by interval arithmetic over [`Self::ptem_iv`].
-    fn signal_iv(&self, s: &Signal, grid: &[f64], mode: PtemMode) -> Result<(Vec<f64>, Vec<f64>), String> {
+    fn signal_iv(
+        &self,
+        s: &Signal,
+        grid: &[f64],
+        mode: PtemMode,
+    ) -> Result<(Vec<f64>, Vec<f64>), String> {
         if ptem_direction(s) == Some(0) {
             let v = self.signal(s, grid)?;
             return Ok((v.clone(), v));
@@ -401,7 +482,10 @@ impl<'a> Context<'a> {
             Signal::Region(u) => {
                 let (lo, hi) = self.ptem_iv(u, grid, mode)?;
                 let c = |f: f64| f64::from(self.bounds.classify(f).index());
-                (lo.into_iter().map(c).collect(), hi.into_iter().map(c).collect())
+                (
+                    lo.into_iter().map(c).collect(),
+                    hi.into_iter().map(c).collect(),
+                )
             }
             Signal::Exposure(u) => {
                 let (lo, hi) = self.ptem_iv(u, grid, mode)?;
@@ -409,14 +493,25 @@ impl<'a> Context<'a> {
             }
             Signal::Neg(a) => {
                 let (lo, hi) = self.signal_iv(a, grid, mode)?;
-                (hi.into_iter().map(|v| -v).collect(), lo.into_iter().map(|v| -v).collect())
+                (
+                    hi.into_iter().map(|v| -v).collect(),
+                    lo.into_iter().map(|v| -v).collect(),
+                )
             }
             Signal::Bin(op, a, b) => {
-                let (a, b) = (self.signal_iv(a, grid, mode)?, self.signal_iv(b, grid, mode)?);
-                (0..n).map(|i| iv_bin(*op, (a.0[i], a.1[i]), (b.0[i], b.1[i]))).unzip()
+                let (a, b) = (
+                    self.signal_iv(a, grid, mode)?,
+                    self.signal_iv(b, grid, mode)?,
+                );
+                (0..n)
+                    .map(|i| iv_bin(*op, (a.0[i], a.1[i]), (b.0[i], b.1[i])))
+                    .unzip()
             }
             Signal::Call(func, args) => {
-                let vals: Vec<(Vec<f64>, Vec<f64>)> = args.iter().map(|a| self.signal_iv(a, grid, mode)).collect::<Result<_, _>>()?;
+                let vals: Vec<(Vec<f64>, Vec<f64>)> = args
+                    .iter()
+                    .map(|a| self.signal_iv(a, grid, mode))
+                    .collect::<Result<_, _>>()?;
                 if vals.len() != func.arity() {
                     return Err(format!("{func:?} takes {} argument(s)", func.arity()));
                 }
@@ -436,15 +531,28 @@ impl<'a> Context<'a> {
 
     /// Robustness of a comparison on the grid, bounded the way its polarity needs: a certified
     /// lower bound at positive polarity, an upper bound at negative (exact where no PTEM is read).
-    fn atom_rho(&self, atom: &Formula, pol: stl::Polarity, grid: &[f64]) -> Result<Vec<f64>, String> {
+    fn atom_rho(
+        &self,
+        atom: &Formula,
+        pol: stl::Polarity,
+        grid: &[f64],
+    ) -> Result<Vec<f64>, String> {
         let Some((mode, _, _)) = atom_ptem_mode(atom) else {
             let mut sig = |s: &Signal| self.signal(s, grid);
             return stl::evaluate(atom, grid, &mut sig).map(|e| e.rho);
         };
-        let Formula::Compare { lhs, op, rhs, unit } = atom else { return Err("not a comparison".into()) };
+        let Formula::Compare { lhs, op, rhs, unit } = atom else {
+            return Err("not a comparison".into());
+        };
         let k = stl::unit_scale(*unit);
-        let (l, r) = (self.signal_iv(lhs, grid, mode)?, self.signal_iv(rhs, grid, mode)?);
-        let less = matches!(op, sortie_engine::plan::CmpOp::Lt | sortie_engine::plan::CmpOp::Le);
+        let (l, r) = (
+            self.signal_iv(lhs, grid, mode)?,
+            self.signal_iv(rhs, grid, mode)?,
+        );
+        let less = matches!(
+            op,
+            sortie_engine::plan::CmpOp::Lt | sortie_engine::plan::CmpOp::Le
+        );
         Ok((0..grid.len())
             .map(|i| match (pol, less) {
                 // ρ = r − l (`<`) or l − r (`>`), its lower or upper end.
@@ -462,18 +570,24 @@ impl<'a> Context<'a> {
             Signal::Const(c) => vec![*c; n],
             Signal::Time => grid.to_vec(),
             Signal::Ptem(u) => self.ptem(u, grid)?,
-            Signal::Region(u) => {
-                self.ptem(u, grid)?.into_iter().map(|f| f64::from(self.bounds.classify(f).index())).collect()
-            }
+            Signal::Region(u) => self
+                .ptem(u, grid)?
+                .into_iter()
+                .map(|f| f64::from(self.bounds.classify(f).index()))
+                .collect(),
             Signal::Exposure(u) => trapezoid(&self.ptem(u, grid)?, grid),
             Signal::Dist(a, place) => {
                 let (ax, ay) = self.positions(a, grid)?;
                 match place {
                     Place::Entity(b) => {
                         let (bx, by) = self.positions(b, grid)?;
-                        (0..n).map(|i| crate::geometry::norm(ax[i] - bx[i], ay[i] - by[i])).collect()
+                        (0..n)
+                            .map(|i| crate::geometry::norm(ax[i] - bx[i], ay[i] - by[i]))
+                            .collect()
                     }
-                    Place::Point(p) => (0..n).map(|i| crate::geometry::norm(ax[i] - p[0], ay[i] - p[1])).collect(),
+                    Place::Point(p) => (0..n)
+                        .map(|i| crate::geometry::norm(ax[i] - p[0], ay[i] - p[1]))
+                        .collect(),
                 }
             }
             Signal::Speed(u) => {
@@ -488,7 +602,10 @@ impl<'a> Context<'a> {
             Signal::Y(u) => self.positions(u, grid)?.1.into_owned(),
             Signal::Alt(u) => {
                 let tk = self.track(u)?;
-                let tr = self.flight.trajectory(u).ok_or_else(|| format!("no trajectory for `{u}`"))?;
+                let tr = self
+                    .flight
+                    .trajectory(u)
+                    .ok_or_else(|| format!("no trajectory for `{u}`"))?;
                 let z: Option<Vec<f64>> = tr.samples.iter().map(|s| s.z_m).collect();
                 let z = z.ok_or_else(|| format!("`{u}` has no altitude (a 2-D mission)"))?;
                 tk.resample(&z, grid)
@@ -508,7 +625,10 @@ impl<'a> Context<'a> {
                     .collect()
             }
             Signal::Call(func, args) => {
-                let vals: Vec<Vec<f64>> = args.iter().map(|a| self.signal(a, grid)).collect::<Result<_, _>>()?;
+                let vals: Vec<Vec<f64>> = args
+                    .iter()
+                    .map(|a| self.signal(a, grid))
+                    .collect::<Result<_, _>>()?;
                 if vals.len() != func.arity() {
                     return Err(format!("{func:?} takes {} argument(s)", func.arity()));
                 }
@@ -554,8 +674,21 @@ pub fn check_rule(plan: &Plan, flight: &Flight, rule: &Rule) -> Verdict {
     check_rule_with(plan, flight, rule, &mut tracks_cache)
 }
 
-pub(crate) fn check_rule_with(plan: &Plan, flight: &Flight, rule: &Rule, cache: &mut BTreeMap<String, Track>) -> Verdict {
-    let err = |m: String| Verdict::error(&rule.name, "rule", codes::RULE_UNEVALUABLE, Some(rule.loc), m);
+pub(crate) fn check_rule_with(
+    plan: &Plan,
+    flight: &Flight,
+    rule: &Rule,
+    cache: &mut BTreeMap<String, Track>,
+) -> Verdict {
+    let err = |m: String| {
+        Verdict::error(
+            &rule.name,
+            "rule",
+            codes::RULE_UNEVALUABLE,
+            Some(rule.loc),
+            m,
+        )
+    };
     let mut signals = Vec::new();
     walk_signals(&rule.formula, &mut signals);
     let mut names = Vec::new();
@@ -573,11 +706,17 @@ pub(crate) fn check_rule_with(plan: &Plan, flight: &Flight, rule: &Rule, cache: 
                 cache.insert(n.to_string(), Track::from_trajectory(tr));
             }
             Some(_) => return err(format!("`{n}` has no samples in the flight")),
-            None => return err(format!("rule `{}` mentions `{n}`, which the flight does not contain", rule.name)),
+            None => {
+                return err(format!(
+                    "rule `{}` mentions `{n}`, which the flight does not contain",
+                    rule.name
+                ));
+            }
         }
     }
     let cache: &BTreeMap<String, Track> = cache;
-    let tracks: BTreeMap<String, &Track> = names.iter().map(|n| (n.to_string(), &cache[*n])).collect();
+    let tracks: BTreeMap<String, &Track> =
+        names.iter().map(|n| (n.to_string(), &cache[*n])).collect();
     let base = if tracks.is_empty() {
         match flight.trajectories.first() {
             Some(tr) => tr.samples.iter().map(|s| s.t_s).collect(),
@@ -587,7 +726,9 @@ pub(crate) fn check_rule_with(plan: &Plan, flight: &Flight, rule: &Rule, cache: 
         let lists: Vec<&[f64]> = tracks.values().map(|t| t.t.as_slice()).collect();
         merge_times(&lists)
     };
-    let Some(&t0) = base.first() else { return err("the flight has no samples".into()) };
+    let Some(&t0) = base.first() else {
+        return err("the flight has no samples".into());
+    };
     let mut extra = Vec::new();
     let mut windows = Vec::new();
     walk_windows(&rule.formula, &mut windows);
@@ -610,7 +751,10 @@ pub(crate) fn check_rule_with(plan: &Plan, flight: &Flight, rule: &Rule, cache: 
         let (ax, ay) = on_base(a);
         let (bx, by): (Cow<'_, [f64]>, Cow<'_, [f64]>) = match place {
             Place::Entity(b) => on_base(b),
-            Place::Point(p) => (Cow::Owned(vec![p[0]; base.len()]), Cow::Owned(vec![p[1]; base.len()])),
+            Place::Point(p) => (
+                Cow::Owned(vec![p[0]; base.len()]),
+                Cow::Owned(vec![p[1]; base.len()]),
+            ),
         };
         for k in 0..base.len().saturating_sub(1) {
             let r0 = [ax[k] - bx[k], ay[k] - by[k]];
@@ -626,7 +770,9 @@ pub(crate) fn check_rule_with(plan: &Plan, flight: &Flight, rule: &Rule, cache: 
         let mut needs = BTreeMap::new();
         ptem_needs(&rule.formula, stl::Polarity::Positive, false, &mut needs);
         for (u, (want_max, want_min, whole)) in &needs {
-            let Some(tu) = tracks.get(u.as_str()) else { continue };
+            let Some(tu) = tracks.get(u.as_str()) else {
+                continue;
+            };
             let pb = ptem_bounds.entry(u.clone()).or_default();
             let mut widen = |t: f64, lo: f64, hi: f64| {
                 let e = pb.at.entry(key(t)).or_insert((lo, hi));
@@ -669,7 +815,13 @@ pub(crate) fn check_rule_with(plan: &Plan, flight: &Flight, rule: &Rule, cache: 
         }
     }
     let grid = insert_times(base, extra);
-    let ctx = Context { flight, tracks, bounds, grid, ptem_bounds };
+    let ctx = Context {
+        flight,
+        tracks,
+        bounds,
+        grid,
+        ptem_bounds,
+    };
     let mut eval_atom = |atom: &Formula, pol: stl::Polarity| ctx.atom_rho(atom, pol, &ctx.grid);
     let ev = match stl::evaluate_atoms(&rule.formula, &ctx.grid, &mut eval_atom) {
         Ok(ev) => ev,
@@ -686,11 +838,18 @@ fn verdict_from(rule: &Rule, ctx: &Context<'_>, ev: &stl::Evaluated) -> Verdict 
     if let Formula::Compare { unit, .. } = atom {
         v.unit = unit_label(*unit).to_string();
     }
-    v.outcome = if rho > 0.0 || (rho == 0.0 && stl::zero_holds(atom)) { Outcome::Pass } else { Outcome::Fail };
+    v.outcome = if rho > 0.0 || (rho == 0.0 && stl::zero_holds(atom)) {
+        Outcome::Pass
+    } else {
+        Outcome::Fail
+    };
     v.margin = rho.is_finite().then_some(rho);
     v.worst_s = Some(times[ci]);
     let witness_at = |atom: &Formula, i: usize| {
-        let mut w = Witness { t_s: Some(times[i]), ..Witness::default() };
+        let mut w = Witness {
+            t_s: Some(times[i]),
+            ..Witness::default()
+        };
         if let Formula::Compare { lhs, rhs, .. } = atom {
             let mut ents = Vec::new();
             signal_entities(lhs, &mut ents);
@@ -709,7 +868,10 @@ fn verdict_from(rule: &Rule, ctx: &Context<'_>, ev: &stl::Evaluated) -> Verdict 
                 uses_ptem(lhs, &mut ps);
                 uses_ptem(rhs, &mut ps);
                 if let Some(u) = ps.first().and_then(|u| ctx.tracks.get(u).copied()) {
-                    w.threat = ctx.bounds.dominant_term(u.position(times[i]), times[i]).map(|(n, _)| n.to_string());
+                    w.threat = ctx
+                        .bounds
+                        .dominant_term(u.position(times[i]), times[i])
+                        .map(|(n, _)| n.to_string());
                 }
             }
         }
@@ -726,7 +888,9 @@ fn verdict_from(rule: &Rule, ctx: &Context<'_>, ev: &stl::Evaluated) -> Verdict 
             w.t_s = Some(tf);
             v.witness = Some(w);
         }
-        v.witness = Some(witness_at(atom, ci)).filter(|_| v.witness.is_none()).or(v.witness.take());
+        v.witness = Some(witness_at(atom, ci))
+            .filter(|_| v.witness.is_none())
+            .or(v.witness.take());
         v.message = format!(
             "rule `{}` is violated: margin {} {} at t = {} s",
             rule.name,
@@ -737,9 +901,17 @@ fn verdict_from(rule: &Rule, ctx: &Context<'_>, ev: &stl::Evaluated) -> Verdict 
     } else {
         v.witness = Some(witness_at(atom, ci));
         v.message = if rho.is_finite() {
-            format!("rule `{}` holds with margin {} {}", rule.name, crate::render::fmt_num(rho), v.unit)
+            format!(
+                "rule `{}` holds with margin {} {}",
+                rule.name,
+                crate::render::fmt_num(rho),
+                v.unit
+            )
         } else {
-            format!("rule `{}` holds vacuously (its window lies outside the flight)", rule.name)
+            format!(
+                "rule `{}` holds vacuously (its window lies outside the flight)",
+                rule.name
+            )
         };
     }
     v
@@ -747,7 +919,9 @@ fn verdict_from(rule: &Rule, ctx: &Context<'_>, ev: &stl::Evaluated) -> Verdict 
 
 /// Robustness of one comparison atom at a single time (no history: not for `exposure`).
 fn atom_at(ctx: &Context<'_>, atom: &Formula, t: f64) -> Option<f64> {
-    let Formula::Compare { lhs, op, rhs, unit } = atom else { return None };
+    let Formula::Compare { lhs, op, rhs, unit } = atom else {
+        return None;
+    };
     let mut p = Vec::new();
     uses_ptem(lhs, &mut p);
     uses_ptem(rhs, &mut p);
@@ -755,7 +929,10 @@ fn atom_at(ctx: &Context<'_>, atom: &Formula, t: f64) -> Option<f64> {
         return None;
     }
     let grid = [t];
-    let (l, r) = (ctx.signal(lhs, &grid).ok()?[0], ctx.signal(rhs, &grid).ok()?[0]);
+    let (l, r) = (
+        ctx.signal(lhs, &grid).ok()?[0],
+        ctx.signal(rhs, &grid).ok()?[0],
+    );
     let k = stl::unit_scale(*unit);
     Some(match op {
         sortie_engine::plan::CmpOp::Lt | sortie_engine::plan::CmpOp::Le => (r - l) * k,

@@ -77,15 +77,26 @@ pub fn evaluate(
     times: &[f64],
     signal: &mut dyn FnMut(&Signal) -> Result<Vec<f64>, String>,
 ) -> Result<Evaluated, String> {
-    evaluate_atoms(formula, times, &mut |atom, _| atom_robustness(atom, &mut *signal))
+    evaluate_atoms(formula, times, &mut |atom, _| {
+        atom_robustness(atom, &mut *signal)
+    })
 }
 
 /// Robustness of one comparison on the grid from its signals' values.
-fn atom_robustness(atom: &Formula, signal: &mut dyn FnMut(&Signal) -> Result<Vec<f64>, String>) -> Result<Vec<f64>, String> {
-    let Formula::Compare { lhs, op, rhs, unit } = atom else { return Err("not a comparison".into()) };
+fn atom_robustness(
+    atom: &Formula,
+    signal: &mut dyn FnMut(&Signal) -> Result<Vec<f64>, String>,
+) -> Result<Vec<f64>, String> {
+    let Formula::Compare { lhs, op, rhs, unit } = atom else {
+        return Err("not a comparison".into());
+    };
     let k = unit_scale(*unit);
     // `sign · (l − r)`: `r − l` for `<`, `<=`; `l − r` for `>`, `>=`.
-    let sign = if matches!(op, CmpOp::Lt | CmpOp::Le) { -k } else { k };
+    let sign = if matches!(op, CmpOp::Lt | CmpOp::Le) {
+        -k
+    } else {
+        k
+    };
     Ok(match (lhs, rhs) {
         (_, Signal::Const(c)) => signal(lhs)?.into_iter().map(|l| (l - c) * sign).collect(),
         (Signal::Const(c), _) => signal(rhs)?.into_iter().map(|r| (c - r) * sign).collect(),
@@ -115,7 +126,11 @@ fn evaluate_at(
     pol: Polarity,
     atom: &mut AtomFn<'_>,
 ) -> Result<Evaluated, String> {
-    let leaf = |rho: Vec<f64>, children: Vec<Evaluated>| Evaluated { arg: Vec::new(), rho, children };
+    let leaf = |rho: Vec<f64>, children: Vec<Evaluated>| Evaluated {
+        arg: Vec::new(),
+        rho,
+        children,
+    };
     Ok(match formula {
         Formula::Compare { .. } => leaf(atom(formula, pol)?, Vec::new()),
         Formula::Not(g) => {
@@ -123,37 +138,64 @@ fn evaluate_at(
             leaf(c.rho.iter().map(|v| -v).collect(), vec![c])
         }
         Formula::And(a, b) | Formula::Or(a, b) | Formula::Implies(a, b) => {
-            let pa = if matches!(formula, Formula::Implies(..)) { pol.flip() } else { pol };
+            let pa = if matches!(formula, Formula::Implies(..)) {
+                pol.flip()
+            } else {
+                pol
+            };
             let ca = evaluate_at(a, times, pa, atom)?;
             let cb = evaluate_at(b, times, pol, atom)?;
             let rho = match formula {
                 Formula::And(..) => ca.rho.iter().zip(&cb.rho).map(|(x, y)| x.min(*y)).collect(),
                 Formula::Or(..) => ca.rho.iter().zip(&cb.rho).map(|(x, y)| x.max(*y)).collect(),
-                _ => ca.rho.iter().zip(&cb.rho).map(|(x, y)| (-x).max(*y)).collect(),
+                _ => ca
+                    .rho
+                    .iter()
+                    .zip(&cb.rho)
+                    .map(|(x, y)| (-x).max(*y))
+                    .collect(),
             };
             leaf(rho, vec![ca, cb])
         }
         Formula::Always { window, body } | Formula::Eventually { window, body } => {
             let c = evaluate_at(body, times, pol, atom)?;
-            let which = if matches!(formula, Formula::Always { .. }) { Extremum::Min } else { Extremum::Max };
+            let which = if matches!(formula, Formula::Always { .. }) {
+                Extremum::Min
+            } else {
+                Extremum::Max
+            };
             let (rho, arg) = match window {
                 Some(w) => sliding_extremum(times, &c.rho, w.start_s, w.end_s, which),
                 None => suffix_extremum(&c.rho, which),
             };
-            Evaluated { rho, arg, children: vec![c] }
+            Evaluated {
+                rho,
+                arg,
+                children: vec![c],
+            }
         }
         Formula::Until { window, lhs, rhs } => {
             let ca = evaluate_at(lhs, times, pol, atom)?;
             let cb = evaluate_at(rhs, times, pol, atom)?;
             let (a, b) = window.map_or((0.0, f64::INFINITY), |w| (w.start_s, w.end_s));
             let (rho, arg) = until(times, &ca.rho, &cb.rho, a, b);
-            Evaluated { rho, arg, children: vec![ca, cb] }
+            Evaluated {
+                rho,
+                arg,
+                children: vec![ca, cb],
+            }
         }
     })
 }
 
 /// `φ U[a,b] ψ` on a grid, O(n·w).
-fn until(times: &[f64], phi: &[f64], psi: &[f64], a: f64, b: f64) -> (Vec<f64>, Vec<Option<usize>>) {
+fn until(
+    times: &[f64],
+    phi: &[f64],
+    psi: &[f64],
+    a: f64,
+    b: f64,
+) -> (Vec<f64>, Vec<Option<usize>>) {
     let n = times.len();
     let mut rho = Vec::with_capacity(n);
     let mut arg = Vec::with_capacity(n);
@@ -192,7 +234,11 @@ pub fn critical<'f>(formula: &'f Formula, ev: &Evaluated, i: usize) -> (&'f Form
                 Formula::Or(..) => ra >= rb,
                 _ => -ra >= rb,
             };
-            if take_a { critical(a, &ev.children[0], i) } else { critical(b, &ev.children[1], i) }
+            if take_a {
+                critical(a, &ev.children[0], i)
+            } else {
+                critical(b, &ev.children[1], i)
+            }
         }
         Formula::Always { body, .. } | Formula::Eventually { body, .. } => match ev.arg[i] {
             Some(j) => critical(body, &ev.children[0], j),
@@ -201,8 +247,18 @@ pub fn critical<'f>(formula: &'f Formula, ev: &Evaluated, i: usize) -> (&'f Form
         Formula::Until { lhs, rhs, .. } => match ev.arg[i] {
             Some(j) => {
                 let (phi, psi) = (&ev.children[0], &ev.children[1]);
-                let (k, phi_min) = (i..=j).map(|k| (k, phi.rho[k])).fold((i, f64::INFINITY), |acc, x| if x.1 < acc.1 { x } else { acc });
-                if psi.rho[j] <= phi_min { critical(rhs, psi, j) } else { critical(lhs, phi, k) }
+                let (k, phi_min) =
+                    (i..=j)
+                        .map(|k| (k, phi.rho[k]))
+                        .fold(
+                            (i, f64::INFINITY),
+                            |acc, x| if x.1 < acc.1 { x } else { acc },
+                        );
+                if psi.rho[j] <= phi_min {
+                    critical(rhs, psi, j)
+                } else {
+                    critical(lhs, phi, k)
+                }
             }
             None => (formula, i),
         },
@@ -211,14 +267,22 @@ pub fn critical<'f>(formula: &'f Formula, ev: &Evaluated, i: usize) -> (&'f Form
 
 /// The first grid index at which a top-level `always` rule is violated (its body negative), and
 /// the atom there; for other rules, the critical index when the rule fails.
-pub fn first_violation<'f>(formula: &'f Formula, ev: &Evaluated, times: &[f64]) -> Option<(&'f Formula, usize)> {
+pub fn first_violation<'f>(
+    formula: &'f Formula,
+    ev: &Evaluated,
+    times: &[f64],
+) -> Option<(&'f Formula, usize)> {
     if ev.rho.first().is_none_or(|r| *r >= 0.0) {
         return None;
     }
     if let Formula::Always { window, body } = formula {
-        let (lo, hi) = window.map_or((f64::NEG_INFINITY, f64::INFINITY), |w| (times[0] + w.start_s, times[0] + w.end_s));
+        let (lo, hi) = window.map_or((f64::NEG_INFINITY, f64::INFINITY), |w| {
+            (times[0] + w.start_s, times[0] + w.end_s)
+        });
         let body_ev = &ev.children[0];
-        if let Some(j) = (0..times.len()).find(|&j| times[j] >= lo && times[j] <= hi && body_ev.rho[j] < 0.0) {
+        if let Some(j) =
+            (0..times.len()).find(|&j| times[j] >= lo && times[j] <= hi && body_ev.rho[j] < 0.0)
+        {
             return Some(critical(body, body_ev, j));
         }
     }
@@ -227,7 +291,13 @@ pub fn first_violation<'f>(formula: &'f Formula, ev: &Evaluated, times: &[f64]) 
 
 /// Whether a margin of exactly zero at this atom still holds (`<=`, `>=`).
 pub fn zero_holds(atom: &Formula) -> bool {
-    matches!(atom, Formula::Compare { op: CmpOp::Le | CmpOp::Ge, .. })
+    matches!(
+        atom,
+        Formula::Compare {
+            op: CmpOp::Le | CmpOp::Ge,
+            ..
+        }
+    )
 }
 
 /// Boolean semantics, for testing the quantitative one: `true` when the formula holds at index
@@ -237,7 +307,13 @@ pub fn boolean(formula: &Formula, times: &[f64], atoms: &[Vec<(f64, f64)>], i: u
     boolean_at(formula, times, atoms, &mut k, i)
 }
 
-fn boolean_at(f: &Formula, times: &[f64], atoms: &[Vec<(f64, f64)>], k: &mut usize, i: usize) -> bool {
+fn boolean_at(
+    f: &Formula,
+    times: &[f64],
+    atoms: &[Vec<(f64, f64)>],
+    k: &mut usize,
+    i: usize,
+) -> bool {
     // Each call consumes the atoms of `f` exactly once (so the counter stays in pre-order).
     let start = *k;
     let n_atoms = count_atoms(f);
@@ -262,7 +338,8 @@ fn boolean_at(f: &Formula, times: &[f64], atoms: &[Vec<(f64, f64)>], k: &mut usi
         Formula::Implies(a, b) => !eval(a, start, i) || eval(b, start + count_atoms(a), i),
         Formula::Always { window, body } | Formula::Eventually { window, body } => {
             let (a, b) = window.map_or((0.0, f64::INFINITY), |w| (w.start_s, w.end_s));
-            let mut js = (0..times.len()).filter(|&j| times[j] >= times[i] + a && times[j] <= times[i] + b);
+            let mut js =
+                (0..times.len()).filter(|&j| times[j] >= times[i] + a && times[j] <= times[i] + b);
             if matches!(f, Formula::Always { .. }) {
                 js.all(|j| eval(body, start, j))
             } else {
@@ -272,9 +349,9 @@ fn boolean_at(f: &Formula, times: &[f64], atoms: &[Vec<(f64, f64)>], k: &mut usi
         Formula::Until { window, lhs, rhs } => {
             let (a, b) = window.map_or((0.0, f64::INFINITY), |w| (w.start_s, w.end_s));
             let off_b = start + count_atoms(lhs);
-            (i..times.len()).filter(|&j| times[j] >= times[i] + a && times[j] <= times[i] + b).any(|j| {
-                eval(rhs, off_b, j) && (i..=j).all(|m| eval(lhs, start, m))
-            })
+            (i..times.len())
+                .filter(|&j| times[j] >= times[i] + a && times[j] <= times[i] + b)
+                .any(|j| eval(rhs, off_b, j) && (i..=j).all(|m| eval(lhs, start, m)))
         }
     }
 }
@@ -283,8 +360,12 @@ fn boolean_at(f: &Formula, times: &[f64], atoms: &[Vec<(f64, f64)>], k: &mut usi
 pub fn count_atoms(f: &Formula) -> usize {
     match f {
         Formula::Compare { .. } => 1,
-        Formula::Not(g) | Formula::Always { body: g, .. } | Formula::Eventually { body: g, .. } => count_atoms(g),
-        Formula::And(a, b) | Formula::Or(a, b) | Formula::Implies(a, b) => count_atoms(a) + count_atoms(b),
+        Formula::Not(g) | Formula::Always { body: g, .. } | Formula::Eventually { body: g, .. } => {
+            count_atoms(g)
+        }
+        Formula::And(a, b) | Formula::Or(a, b) | Formula::Implies(a, b) => {
+            count_atoms(a) + count_atoms(b)
+        }
         Formula::Until { lhs, rhs, .. } => count_atoms(lhs) + count_atoms(rhs),
     }
 }

@@ -30,19 +30,31 @@ struct Iv {
 
 impl Iv {
     fn new(a: f64, b: f64) -> Self {
-        Iv { lo: a.min(b), hi: a.max(b) }
+        Iv {
+            lo: a.min(b),
+            hi: a.max(b),
+        }
     }
     fn include(self, v: f64) -> Self {
-        Iv { lo: self.lo.min(v), hi: self.hi.max(v) }
+        Iv {
+            lo: self.lo.min(v),
+            hi: self.hi.max(v),
+        }
     }
     fn sub(self, o: Iv) -> Iv {
-        Iv { lo: self.lo - o.hi, hi: self.hi - o.lo }
+        Iv {
+            lo: self.lo - o.hi,
+            hi: self.hi - o.lo,
+        }
     }
     fn scale(self, k: f64) -> Iv {
         Iv::new(self.lo * k, self.hi * k)
     }
     fn add(self, o: Iv) -> Iv {
-        Iv { lo: self.lo + o.lo, hi: self.hi + o.hi }
+        Iv {
+            lo: self.lo + o.lo,
+            hi: self.hi + o.hi,
+        }
     }
     /// Largest |v| for v in the interval.
     fn max_abs(self) -> f64 {
@@ -50,7 +62,11 @@ impl Iv {
     }
     /// Smallest |v| for v in the interval.
     fn min_abs(self) -> f64 {
-        if self.lo <= 0.0 && self.hi >= 0.0 { 0.0 } else { self.lo.abs().min(self.hi.abs()) }
+        if self.lo <= 0.0 && self.hi >= 0.0 {
+            0.0
+        } else {
+            self.lo.abs().min(self.hi.abs())
+        }
     }
 }
 
@@ -100,12 +116,16 @@ impl PartialOrd for Node {
 impl Ord for Node {
     fn cmp(&self, o: &Self) -> std::cmp::Ordering {
         // Highest bound first; earliest interval on ties (deterministic).
-        self.ub.total_cmp(&o.ub).then_with(|| o.t0.total_cmp(&self.t0))
+        self.ub
+            .total_cmp(&o.ub)
+            .then_with(|| o.t0.total_cmp(&self.t0))
     }
 }
 
 fn window_meets(active: &Option<Window>, t0: f64, t1: f64) -> bool {
-    active.as_ref().is_none_or(|w| w.start_s <= t1 && w.end_s >= t0)
+    active
+        .as_ref()
+        .is_none_or(|w| w.start_s <= t1 && w.end_s >= t0)
 }
 
 fn keyframes_box(keys: &[sortie_engine::plan::Keyframe], t0: f64, t1: f64, axis: usize) -> Iv {
@@ -124,14 +144,23 @@ fn mean_box(m: &MeanLaw, t0: f64, t1: f64) -> [Iv; 2] {
             let (a, b) = (m.at(t0), m.at(t1));
             [Iv::new(a[0], b[0]), Iv::new(a[1], b[1])]
         }
-        MeanLaw::Keyframes { keys } => [keyframes_box(keys, t0, t1, 0), keyframes_box(keys, t0, t1, 1)],
+        MeanLaw::Keyframes { keys } => [
+            keyframes_box(keys, t0, t1, 0),
+            keyframes_box(keys, t0, t1, 1),
+        ],
     }
 }
 
 fn sigma_box(s: &SigmaLaw, t0: f64, t1: f64) -> [Iv; 2] {
     match s {
-        SigmaLaw::Fixed { sigma_m } => [Iv::new(sigma_m[0], sigma_m[0]), Iv::new(sigma_m[1], sigma_m[1])],
-        SigmaLaw::Keyframes { keys } => [keyframes_box(keys, t0, t1, 0), keyframes_box(keys, t0, t1, 1)],
+        SigmaLaw::Fixed { sigma_m } => [
+            Iv::new(sigma_m[0], sigma_m[0]),
+            Iv::new(sigma_m[1], sigma_m[1]),
+        ],
+        SigmaLaw::Keyframes { keys } => [
+            keyframes_box(keys, t0, t1, 0),
+            keyframes_box(keys, t0, t1, 1),
+        ],
     }
 }
 
@@ -141,12 +170,22 @@ fn term_bound(th: &Threat, x: Iv, y: Iv, t0: f64, t1: f64) -> f64 {
         return 0.0;
     }
     match &th.kind {
-        ThreatKind::Uniform { x_min_m, x_max_m, y_min_m, y_max_m } => {
+        ThreatKind::Uniform {
+            x_min_m,
+            x_max_m,
+            y_min_m,
+            y_max_m,
+        } => {
             let area = (x_max_m - x_min_m) * (y_max_m - y_min_m);
-            let meets = x.hi >= *x_min_m && x.lo <= *x_max_m && y.hi >= *y_min_m && y.lo <= *y_max_m;
+            let meets =
+                x.hi >= *x_min_m && x.lo <= *x_max_m && y.hi >= *y_min_m && y.lo <= *y_max_m;
             if meets && area > 0.0 { 1.0 / area } else { 0.0 }
         }
-        ThreatKind::Gaussian { mean, sigma, rotation_rad } => {
+        ThreatKind::Gaussian {
+            mean,
+            sigma,
+            rotation_rad,
+        } => {
             let [mx, my] = mean_box(mean, t0, t1);
             let [sx, sy] = sigma_box(sigma, t0, t1);
             if !(sx.lo > 0.0 && sy.lo > 0.0) {
@@ -154,7 +193,11 @@ fn term_bound(th: &Threat, x: Iv, y: Iv, t0: f64, t1: f64) -> f64 {
             }
             let (dx, dy) = (x.sub(mx), y.sub(my));
             let (s, c) = rotation_rad.sin_cos();
-            let (u, v) = if *rotation_rad == 0.0 { (dx, dy) } else { (dx.scale(c).add(dy.scale(s)), dx.scale(-s).add(dy.scale(c))) };
+            let (u, v) = if *rotation_rad == 0.0 {
+                (dx, dy)
+            } else {
+                (dx.scale(c).add(dy.scale(s)), dx.scale(-s).add(dy.scale(c)))
+            };
             let (u2, v2) = (u.min_abs() / sx.hi, v.min_abs() / sy.hi);
             (-(u2 * u2 + v2 * v2) / 2.0).exp() / (2.0 * std::f64::consts::PI * sx.lo * sy.lo)
         }
@@ -172,12 +215,26 @@ fn term_lower(th: &Threat, x: Iv, y: Iv, t0: f64, t1: f64) -> f64 {
         return 0.0;
     }
     match &th.kind {
-        ThreatKind::Uniform { x_min_m, x_max_m, y_min_m, y_max_m } => {
+        ThreatKind::Uniform {
+            x_min_m,
+            x_max_m,
+            y_min_m,
+            y_max_m,
+        } => {
             let area = (x_max_m - x_min_m) * (y_max_m - y_min_m);
-            let inside = x.lo >= *x_min_m && x.hi <= *x_max_m && y.lo >= *y_min_m && y.hi <= *y_max_m;
-            if inside && area > 0.0 { 1.0 / area } else { 0.0 }
+            let inside =
+                x.lo >= *x_min_m && x.hi <= *x_max_m && y.lo >= *y_min_m && y.hi <= *y_max_m;
+            if inside && area > 0.0 {
+                1.0 / area
+            } else {
+                0.0
+            }
         }
-        ThreatKind::Gaussian { mean, sigma, rotation_rad } => {
+        ThreatKind::Gaussian {
+            mean,
+            sigma,
+            rotation_rad,
+        } => {
             let [mx, my] = mean_box(mean, t0, t1);
             let [sx, sy] = sigma_box(sigma, t0, t1);
             if !(sx.lo > 0.0 && sy.lo > 0.0 && sx.hi.is_finite() && sy.hi.is_finite()) {
@@ -185,18 +242,26 @@ fn term_lower(th: &Threat, x: Iv, y: Iv, t0: f64, t1: f64) -> f64 {
             }
             let (dx, dy) = (x.sub(mx), y.sub(my));
             let (s, c) = rotation_rad.sin_cos();
-            let (u, v) = if *rotation_rad == 0.0 { (dx, dy) } else { (dx.scale(c).add(dy.scale(s)), dx.scale(-s).add(dy.scale(c))) };
+            let (u, v) = if *rotation_rad == 0.0 {
+                (dx, dy)
+            } else {
+                (dx.scale(c).add(dy.scale(s)), dx.scale(-s).add(dy.scale(c)))
+            };
             let (u2, v2) = (u.max_abs() / sx.lo, v.max_abs() / sy.lo);
             // Rounding (libm's sincos in the engine, the interval sums here) can put the point
             // value a few ulps below this: shave a relative 1e-12 so the bound stays below it.
-            (-(u2 * u2 + v2 * v2) / 2.0).exp() / (2.0 * std::f64::consts::PI * sx.hi * sy.hi) * (1.0 - 1e-12)
+            (-(u2 * u2 + v2 * v2) / 2.0).exp() / (2.0 * std::f64::consts::PI * sx.hi * sy.hi)
+                * (1.0 - 1e-12)
         }
     }
 }
 
 impl<'a> ThreatBounds<'a> {
     pub fn new(map: &'a ThreatMap) -> Self {
-        ThreatBounds { threats: &map.threats, ptem: Ptem::new(map) }
+        ThreatBounds {
+            threats: &map.threats,
+            ptem: Ptem::new(map),
+        }
     }
 
     /// PTEM density at a point and time, per m² (without collision terms): `Ptem::value`.
@@ -207,12 +272,17 @@ impl<'a> ThreatBounds<'a> {
     /// The checker's own bound on a degenerate box (for testing it against [`Self::value`]).
     pub fn point_bound(&self, p: [f64; 2], t: f64) -> f64 {
         let (x, y) = (Iv::new(p[0], p[0]), Iv::new(p[1], p[1]));
-        self.threats.iter().map(|th| term_bound(th, x, y, t, t)).sum()
+        self.threats
+            .iter()
+            .map(|th| term_bound(th, x, y, t, t))
+            .sum()
     }
 
     /// The term contributing most at a point and time, with its value (`Ptem::dominant_term`).
     pub fn dominant_term(&self, p: [f64; 2], t: f64) -> Option<(&'a str, f64)> {
-        self.ptem.dominant_term(p, t).and_then(|(i, v)| self.threats.get(i).map(|th| (th.name.as_str(), v)))
+        self.ptem
+            .dominant_term(p, t)
+            .and_then(|(i, v)| self.threats.get(i).map(|th| (th.name.as_str(), v)))
     }
 
     /// The map's region of a density value (engine's classification, Eq. 3.13–3.15).
@@ -222,38 +292,82 @@ impl<'a> ThreatBounds<'a> {
 
     /// Certified upper bound of the PTEM over the segment from `(t0, p0)` to `(t1, p1)`, flown
     /// linearly, restricted to the sub-interval `[s0, s1] ⊆ [t0, t1]`.
-    pub fn segment_bound(&self, p0: [f64; 2], p1: [f64; 2], t0: f64, t1: f64, s0: f64, s1: f64) -> f64 {
+    pub fn segment_bound(
+        &self,
+        p0: [f64; 2],
+        p1: [f64; 2],
+        t0: f64,
+        t1: f64,
+        s0: f64,
+        s1: f64,
+    ) -> f64 {
         let at = |s: f64| {
             let w = if t1 > t0 { (s - t0) / (t1 - t0) } else { 0.0 };
             [p0[0] + w * (p1[0] - p0[0]), p0[1] + w * (p1[1] - p0[1])]
         };
         let (a, b) = (at(s0), at(s1));
         let (x, y) = (Iv::new(a[0], b[0]), Iv::new(a[1], b[1]));
-        self.threats.iter().map(|th| term_bound(th, x, y, s0, s1)).sum()
+        self.threats
+            .iter()
+            .map(|th| term_bound(th, x, y, s0, s1))
+            .sum()
     }
 
     /// Maximise the PTEM along a linear segment by branch and bound: stops when the certified
     /// bound is within `tol` (per m²) of the best value found, or after `max_splits` bisections
     /// (then `upper` is still a valid, looser, bound).
-    pub fn max_on_segment(&self, p0: [f64; 2], p1: [f64; 2], t0: f64, t1: f64, tol: f64, max_splits: usize) -> SegmentMax {
+    pub fn max_on_segment(
+        &self,
+        p0: [f64; 2],
+        p1: [f64; 2],
+        t0: f64,
+        t1: f64,
+        tol: f64,
+        max_splits: usize,
+    ) -> SegmentMax {
         self.max_on_segment_above(p0, p1, t0, t1, f64::NEG_INFINITY, tol, max_splits)
     }
 
     /// [`Self::max_on_segment`] that only cares about values above `floor` (a level known to be
     /// attained elsewhere): intervals whose bound is `<= floor + tol` are pruned at once. The
     /// result's `upper` is then a bound of `max(segment maximum, floor)`.
-    pub fn max_on_segment_above(&self, p0: [f64; 2], p1: [f64; 2], t0: f64, t1: f64, floor: f64, tol: f64, max_splits: usize) -> SegmentMax {
+    pub fn max_on_segment_above(
+        &self,
+        p0: [f64; 2],
+        p1: [f64; 2],
+        t0: f64,
+        t1: f64,
+        floor: f64,
+        tol: f64,
+        max_splits: usize,
+    ) -> SegmentMax {
         let at = |s: f64| {
             let w = if t1 > t0 { (s - t0) / (t1 - t0) } else { 0.0 };
             [p0[0] + w * (p1[0] - p0[0]), p0[1] + w * (p1[1] - p0[1])]
         };
         let (v0, v1) = (self.value(p0, t0), self.value(p1, t1));
-        let mut best = if v1 > v0 { SegmentMax { t_s: t1, value: v1, upper: v1 } } else { SegmentMax { t_s: t0, value: v0, upper: v0 } };
+        let mut best = if v1 > v0 {
+            SegmentMax {
+                t_s: t1,
+                value: v1,
+                upper: v1,
+            }
+        } else {
+            SegmentMax {
+                t_s: t0,
+                value: v0,
+                upper: v0,
+            }
+        };
         if t1 <= t0 {
             return best;
         }
         let mut heap = BinaryHeap::new();
-        heap.push(Node { ub: self.segment_bound(p0, p1, t0, t1, t0, t1), t0, t1 });
+        heap.push(Node {
+            ub: self.segment_bound(p0, p1, t0, t1, t0, t1),
+            t0,
+            t1,
+        });
         let mut splits = 0;
         while let Some(top) = heap.peek() {
             if top.ub <= best.value.max(floor) + tol || splits >= max_splits {
@@ -283,37 +397,75 @@ impl<'a> ThreatBounds<'a> {
     /// The checker's own lower bound on a degenerate box (for testing it against [`Self::value`]).
     pub fn point_lower(&self, p: [f64; 2], t: f64) -> f64 {
         let (x, y) = (Iv::new(p[0], p[0]), Iv::new(p[1], p[1]));
-        self.threats.iter().map(|th| term_lower(th, x, y, t, t)).sum()
+        self.threats
+            .iter()
+            .map(|th| term_lower(th, x, y, t, t))
+            .sum()
     }
 
     /// Certified lower bound of the PTEM over the segment from `(t0, p0)` to `(t1, p1)`, flown
     /// linearly, restricted to the sub-interval `[s0, s1] ⊆ [t0, t1]`.
-    pub fn segment_lower(&self, p0: [f64; 2], p1: [f64; 2], t0: f64, t1: f64, s0: f64, s1: f64) -> f64 {
+    pub fn segment_lower(
+        &self,
+        p0: [f64; 2],
+        p1: [f64; 2],
+        t0: f64,
+        t1: f64,
+        s0: f64,
+        s1: f64,
+    ) -> f64 {
         let at = |s: f64| {
             let w = if t1 > t0 { (s - t0) / (t1 - t0) } else { 0.0 };
             [p0[0] + w * (p1[0] - p0[0]), p0[1] + w * (p1[1] - p0[1])]
         };
         let (a, b) = (at(s0), at(s1));
         let (x, y) = (Iv::new(a[0], b[0]), Iv::new(a[1], b[1]));
-        self.threats.iter().map(|th| term_lower(th, x, y, s0, s1)).sum()
+        self.threats
+            .iter()
+            .map(|th| term_lower(th, x, y, s0, s1))
+            .sum()
     }
 
     /// Minimise the PTEM along a linear segment by branch and bound (lowest bound first): stops
     /// when the certified lower bound is within `tol` (per m²) of the least value found, or after
     /// `max_splits` bisections (then `lower` is still a valid, looser, bound).
-    pub fn min_on_segment(&self, p0: [f64; 2], p1: [f64; 2], t0: f64, t1: f64, tol: f64, max_splits: usize) -> SegmentMin {
+    pub fn min_on_segment(
+        &self,
+        p0: [f64; 2],
+        p1: [f64; 2],
+        t0: f64,
+        t1: f64,
+        tol: f64,
+        max_splits: usize,
+    ) -> SegmentMin {
         let at = |s: f64| {
             let w = if t1 > t0 { (s - t0) / (t1 - t0) } else { 0.0 };
             [p0[0] + w * (p1[0] - p0[0]), p0[1] + w * (p1[1] - p0[1])]
         };
         let (v0, v1) = (self.value(p0, t0), self.value(p1, t1));
-        let mut best = if v1 < v0 { SegmentMin { t_s: t1, value: v1, lower: v1 } } else { SegmentMin { t_s: t0, value: v0, lower: v0 } };
+        let mut best = if v1 < v0 {
+            SegmentMin {
+                t_s: t1,
+                value: v1,
+                lower: v1,
+            }
+        } else {
+            SegmentMin {
+                t_s: t0,
+                value: v0,
+                lower: v0,
+            }
+        };
         if t1 <= t0 {
             return best;
         }
         // A max-heap on the negated bound: lowest lower bound first, earliest on ties.
         let mut heap = BinaryHeap::new();
-        heap.push(Node { ub: -self.segment_lower(p0, p1, t0, t1, t0, t1), t0, t1 });
+        heap.push(Node {
+            ub: -self.segment_lower(p0, p1, t0, t1, t0, t1),
+            t0,
+            t1,
+        });
         let mut splits = 0;
         while let Some(top) = heap.peek() {
             if -top.ub >= best.value - tol || splits >= max_splits {
@@ -330,7 +482,11 @@ impl<'a> ThreatBounds<'a> {
             for (a, b) in [(node.t0, m), (m, node.t1)] {
                 let lb = self.segment_lower(p0, p1, t0, t1, a, b);
                 if lb < best.value - tol {
-                    heap.push(Node { ub: -lb, t0: a, t1: b });
+                    heap.push(Node {
+                        ub: -lb,
+                        t0: a,
+                        t1: b,
+                    });
                 }
             }
         }
@@ -342,7 +498,15 @@ impl<'a> ThreatBounds<'a> {
 
     /// The earliest time in `[t0, t1]` at which the PTEM along the segment reaches `level`
     /// (to within `dt`), if it does: depth-first, left half first, pruned by the certified bound.
-    pub fn first_reaching(&self, p0: [f64; 2], p1: [f64; 2], t0: f64, t1: f64, level: f64, dt: f64) -> Option<f64> {
+    pub fn first_reaching(
+        &self,
+        p0: [f64; 2],
+        p1: [f64; 2],
+        t0: f64,
+        t1: f64,
+        level: f64,
+        dt: f64,
+    ) -> Option<f64> {
         let at = |s: f64| {
             let w = if t1 > t0 { (s - t0) / (t1 - t0) } else { 0.0 };
             [p0[0] + w * (p1[0] - p0[0]), p0[1] + w * (p1[1] - p0[1])]
@@ -392,7 +556,9 @@ mod tests {
                 name: "spike".into(),
                 kind: ThreatKind::Gaussian {
                     mean: MeanLaw::Fixed { at_m: [500.0, 3.0] },
-                    sigma: SigmaLaw::Fixed { sigma_m: [5.0, 5.0] },
+                    sigma: SigmaLaw::Fixed {
+                        sigma_m: [5.0, 5.0],
+                    },
                     rotation_rad: 0.3,
                 },
                 active: None,
@@ -418,7 +584,9 @@ mod tests {
                 assert!((a - b).abs() <= 1e-12 * a.abs().max(1e-300), "{a} {b}");
             }
         }
-        let first = tb.first_reaching([0.0, 0.0], [1000.0, 0.0], 0.0, 10.0, 0.5 * m.value, 1e-6).unwrap();
+        let first = tb
+            .first_reaching([0.0, 0.0], [1000.0, 0.0], 0.0, 10.0, 0.5 * m.value, 1e-6)
+            .unwrap();
         assert!(first < m.t_s && first > 4.9);
     }
 }

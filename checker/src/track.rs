@@ -53,12 +53,17 @@ impl Track {
             return [self.x[0], self.y[0]];
         }
         let (k, w) = self.locate(t);
-        [self.x[k] + w * (self.x[k + 1] - self.x[k]), self.y[k] + w * (self.y[k + 1] - self.y[k])]
+        [
+            self.x[k] + w * (self.x[k + 1] - self.x[k]),
+            self.y[k] + w * (self.y[k + 1] - self.y[k]),
+        ]
     }
 
     /// [`Self::resample`] without a copy when the grid is the track's own times.
     pub fn resample_cow<'c>(&self, col: &'c [f64], grid: &[f64]) -> std::borrow::Cow<'c, [f64]> {
-        if grid.len() == self.t.len() && (std::ptr::eq(grid, self.t.as_slice()) || grid == self.t.as_slice()) {
+        if grid.len() == self.t.len()
+            && (std::ptr::eq(grid, self.t.as_slice()) || grid == self.t.as_slice())
+        {
             std::borrow::Cow::Borrowed(col)
         } else {
             std::borrow::Cow::Owned(self.resample(col, grid))
@@ -96,7 +101,9 @@ impl Track {
 
     /// Hold the previous sample's value (for angles, which do not interpolate linearly).
     pub fn hold(&self, col: &[f64], grid: &[f64]) -> Vec<f64> {
-        grid.iter().map(|&g| col[self.t.partition_point(|&s| s <= g).saturating_sub(1)]).collect()
+        grid.iter()
+            .map(|&g| col[self.t.partition_point(|&s| s <= g).saturating_sub(1)])
+            .collect()
     }
 }
 

@@ -49,7 +49,11 @@ impl fmt::Display for TrajectoryFileError {
 impl std::error::Error for TrajectoryFileError {}
 
 fn err(path: &Path, line: Option<u64>, message: impl Into<String>) -> TrajectoryFileError {
-    TrajectoryFileError { path: path.to_path_buf(), line, message: message.into() }
+    TrajectoryFileError {
+        path: path.to_path_buf(),
+        line,
+        message: message.into(),
+    }
 }
 
 fn num(x: f64) -> String {
@@ -61,7 +65,9 @@ fn opt_num(x: Option<f64>) -> String {
 
 /// The full CSV text of a trajectory.
 pub fn csv_string(tr: &Trajectory) -> String {
-    let mut w = csv::WriterBuilder::new().terminator(csv::Terminator::Any(b'\n')).from_writer(Vec::new());
+    let mut w = csv::WriterBuilder::new()
+        .terminator(csv::Terminator::Any(b'\n'))
+        .from_writer(Vec::new());
     let _ = w.write_record(CSV_COLUMNS);
     for s in &tr.samples {
         let _ = w.write_record([
@@ -96,7 +102,11 @@ pub fn write_json(path: &Path, tr: &Trajectory) -> std::io::Result<()> {
     std::fs::write(path, s)
 }
 
-fn check_samples(path: &Path, samples: &[Sample], lines: &[u64]) -> Result<(), TrajectoryFileError> {
+fn check_samples(
+    path: &Path,
+    samples: &[Sample],
+    lines: &[u64],
+) -> Result<(), TrajectoryFileError> {
     for (k, s) in samples.iter().enumerate() {
         let line = lines.get(k).copied();
         for (name, v) in [("t_s", s.t_s), ("x_m", s.x_m), ("y_m", s.y_m)] {
@@ -110,30 +120,74 @@ fn check_samples(path: &Path, samples: &[Sample], lines: &[u64]) -> Result<(), T
             return Err(err(path, line, format!("`z_m` is not finite ({z})")));
         }
         if k > 0 && s.t_s <= samples[k - 1].t_s {
-            return Err(err(path, line, format!("times must increase strictly: {} s follows {} s", s.t_s, samples[k - 1].t_s)));
+            return Err(err(
+                path,
+                line,
+                format!(
+                    "times must increase strictly: {} s follows {} s",
+                    s.t_s,
+                    samples[k - 1].t_s
+                ),
+            ));
         }
     }
     Ok(())
 }
 
 fn parse_f(path: &Path, line: u64, col: &str, cell: &str) -> Result<f64, TrajectoryFileError> {
-    cell.trim().parse::<f64>().map_err(|_| err(path, Some(line), format!("column `{col}`: `{cell}` is not a number")))
+    cell.trim().parse::<f64>().map_err(|_| {
+        err(
+            path,
+            Some(line),
+            format!("column `{col}`: `{cell}` is not a number"),
+        )
+    })
 }
-fn parse_opt(path: &Path, line: u64, col: &str, cell: &str) -> Result<Option<f64>, TrajectoryFileError> {
-    if cell.trim().is_empty() { Ok(None) } else { parse_f(path, line, col, cell).map(Some) }
+fn parse_opt(
+    path: &Path,
+    line: u64,
+    col: &str,
+    cell: &str,
+) -> Result<Option<f64>, TrajectoryFileError> {
+    if cell.trim().is_empty() {
+        Ok(None)
+    } else {
+        parse_f(path, line, col, cell).map(Some)
+    }
 }
 
 fn entity_of(path: &Path) -> String {
-    path.file_stem().and_then(|s| s.to_str()).unwrap_or("").to_string()
+    path.file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or("")
+        .to_string()
 }
 
 /// Parse full-CSV text (`path` only names the source in errors; the entity is its file stem).
-pub fn parse_csv(path: &Path, text: &str, kind: EntityKind) -> Result<Trajectory, TrajectoryFileError> {
-    let mut rd = csv::ReaderBuilder::new().has_headers(true).flexible(false).from_reader(text.as_bytes());
-    let headers = rd.headers().map_err(|e| err(path, Some(1), e.to_string()))?.clone();
+pub fn parse_csv(
+    path: &Path,
+    text: &str,
+    kind: EntityKind,
+) -> Result<Trajectory, TrajectoryFileError> {
+    let mut rd = csv::ReaderBuilder::new()
+        .has_headers(true)
+        .flexible(false)
+        .from_reader(text.as_bytes());
+    let headers = rd
+        .headers()
+        .map_err(|e| err(path, Some(1), e.to_string()))?
+        .clone();
     for (k, col) in CSV_COLUMNS.iter().enumerate() {
         if headers.get(k) != Some(col) {
-            return Err(err(path, Some(1), format!("column {} must be `{col}`, found `{}`", k + 1, headers.get(k).unwrap_or(""))));
+            return Err(err(
+                path,
+                Some(1),
+                format!(
+                    "column {} must be `{col}`, found `{}`",
+                    k + 1,
+                    headers.get(k).unwrap_or("")
+                ),
+            ));
         }
     }
     let mut samples = Vec::new();
@@ -146,7 +200,13 @@ pub fn parse_csv(path: &Path, text: &str, kind: EntityKind) -> Result<Trajectory
             "A1" => Region::A1,
             "A2" => Region::A2,
             "A3" => Region::A3,
-            other => return Err(err(path, Some(line), format!("column `region`: `{other}` is not A1, A2 or A3"))),
+            other => {
+                return Err(err(
+                    path,
+                    Some(line),
+                    format!("column `region`: `{other}` is not A1, A2 or A3"),
+                ));
+            }
         };
         samples.push(Sample {
             t_s: parse_f(path, line, "t_s", c(0))?,
@@ -166,7 +226,12 @@ pub fn parse_csv(path: &Path, text: &str, kind: EntityKind) -> Result<Trajectory
         lines.push(line);
     }
     check_samples(path, &samples, &lines)?;
-    Ok(Trajectory { entity: entity_of(path), kind, samples, decisions: Vec::new() })
+    Ok(Trajectory {
+        entity: entity_of(path),
+        kind,
+        samples,
+        decisions: Vec::new(),
+    })
 }
 
 fn read_text(path: &Path) -> Result<String, TrajectoryFileError> {
@@ -181,7 +246,8 @@ pub fn read_csv(path: &Path, kind: EntityKind) -> Result<Trajectory, TrajectoryF
 /// Read the JSON form.
 pub fn read_json(path: &Path) -> Result<Trajectory, TrajectoryFileError> {
     let text = read_text(path)?;
-    let tr: Trajectory = serde_json::from_str(&text).map_err(|e| err(path, Some(e.line() as u64), e.to_string()))?;
+    let tr: Trajectory =
+        serde_json::from_str(&text).map_err(|e| err(path, Some(e.line() as u64), e.to_string()))?;
     check_samples(path, &tr.samples, &[])?;
     Ok(tr)
 }
@@ -189,14 +255,34 @@ pub fn read_json(path: &Path) -> Result<Trajectory, TrajectoryFileError> {
 /// Parse a plain `t_s,x_m,y_m[,z_m]` (or `t,x,y[,z]`) log. Heading and speed are taken from the
 /// segment to the next sample (the last sample repeats the previous); PTEM and region are not
 /// recorded (`NaN`, `A1`) — the checker computes them from the spec's map.
-pub fn parse_plain_csv(path: &Path, text: &str, kind: EntityKind) -> Result<Trajectory, TrajectoryFileError> {
-    let mut rd = csv::ReaderBuilder::new().has_headers(true).flexible(true).trim(csv::Trim::All).from_reader(text.as_bytes());
-    let headers = rd.headers().map_err(|e| err(path, Some(1), e.to_string()))?.clone();
+pub fn parse_plain_csv(
+    path: &Path,
+    text: &str,
+    kind: EntityKind,
+) -> Result<Trajectory, TrajectoryFileError> {
+    let mut rd = csv::ReaderBuilder::new()
+        .has_headers(true)
+        .flexible(true)
+        .trim(csv::Trim::All)
+        .from_reader(text.as_bytes());
+    let headers = rd
+        .headers()
+        .map_err(|e| err(path, Some(1), e.to_string()))?
+        .clone();
     let h: Vec<&str> = headers.iter().collect();
     let has_z = match h.as_slice() {
         ["t_s", "x_m", "y_m"] | ["t", "x", "y"] => false,
         ["t_s", "x_m", "y_m", "z_m"] | ["t", "x", "y", "z"] => true,
-        _ => return Err(err(path, Some(1), format!("expected header `t_s,x_m,y_m[,z_m]` or `t,x,y[,z]`, found `{}`", h.join(",")))),
+        _ => {
+            return Err(err(
+                path,
+                Some(1),
+                format!(
+                    "expected header `t_s,x_m,y_m[,z_m]` or `t,x,y[,z]`, found `{}`",
+                    h.join(",")
+                ),
+            ));
+        }
     };
     let mut samples = Vec::new();
     let mut lines = Vec::new();
@@ -205,14 +291,22 @@ pub fn parse_plain_csv(path: &Path, text: &str, kind: EntityKind) -> Result<Traj
         let line = rec.position().map_or(0, |p| p.line());
         let want = if has_z { 4 } else { 3 };
         if rec.len() != want {
-            return Err(err(path, Some(line), format!("expected {want} cells, found {}", rec.len())));
+            return Err(err(
+                path,
+                Some(line),
+                format!("expected {want} cells, found {}", rec.len()),
+            ));
         }
         let c = |k: usize| rec.get(k).unwrap_or("");
         samples.push(Sample {
             t_s: parse_f(path, line, h[0], c(0))?,
             x_m: parse_f(path, line, h[1], c(1))?,
             y_m: parse_f(path, line, h[2], c(2))?,
-            z_m: if has_z { Some(parse_f(path, line, h[3], c(3))?) } else { None },
+            z_m: if has_z {
+                Some(parse_f(path, line, h[3], c(3))?)
+            } else {
+                None
+            },
             heading_rad: 0.0,
             speed_mps: 0.0,
             heading_cmd_rad: None,
@@ -228,12 +322,27 @@ pub fn parse_plain_csv(path: &Path, text: &str, kind: EntityKind) -> Result<Traj
     check_samples(path, &samples, &lines)?;
     let n = samples.len();
     for k in 0..n {
-        let (a, b) = if k + 1 < n { (k, k + 1) } else if n >= 2 { (n - 2, n - 1) } else { continue };
-        let (dx, dy, dt) = (samples[b].x_m - samples[a].x_m, samples[b].y_m - samples[a].y_m, samples[b].t_s - samples[a].t_s);
+        let (a, b) = if k + 1 < n {
+            (k, k + 1)
+        } else if n >= 2 {
+            (n - 2, n - 1)
+        } else {
+            continue;
+        };
+        let (dx, dy, dt) = (
+            samples[b].x_m - samples[a].x_m,
+            samples[b].y_m - samples[a].y_m,
+            samples[b].t_s - samples[a].t_s,
+        );
         samples[k].heading_rad = dy.atan2(dx);
         samples[k].speed_mps = dx.hypot(dy) / dt;
     }
-    Ok(Trajectory { entity: entity_of(path), kind, samples, decisions: Vec::new() })
+    Ok(Trajectory {
+        entity: entity_of(path),
+        kind,
+        samples,
+        decisions: Vec::new(),
+    })
 }
 
 /// Read a plain log.
@@ -250,7 +359,11 @@ pub fn read_any(path: &Path, kind: EntityKind) -> Result<Trajectory, TrajectoryF
         return Ok(tr);
     }
     let text = read_text(path)?;
-    if text.starts_with("t_s,x_m,y_m,z_m,heading_rad") { parse_csv(path, &text, kind) } else { parse_plain_csv(path, &text, kind) }
+    if text.starts_with("t_s,x_m,y_m,z_m,heading_rad") {
+        parse_csv(path, &text, kind)
+    } else {
+        parse_plain_csv(path, &text, kind)
+    }
 }
 
 /// Assemble a [`Flight`] for `plan` from recorded files (one per entity, named `<entity>.csv`
@@ -265,7 +378,14 @@ pub fn load_flight(plan: &Plan, paths: &[PathBuf]) -> Result<Flight, TrajectoryF
         } else if plan.target(&name).is_some() {
             EntityKind::Target
         } else {
-            return Err(err(p, None, format!("`{name}` is neither a vehicle nor a target of mission `{}`", plan.name)));
+            return Err(err(
+                p,
+                None,
+                format!(
+                    "`{name}` is neither a vehicle nor a target of mission `{}`",
+                    plan.name
+                ),
+            ));
         };
         if found.iter().any(|t| t.entity == name) {
             return Err(err(p, None, format!("a second trajectory for `{name}`")));
@@ -279,8 +399,15 @@ pub fn load_flight(plan: &Plan, paths: &[PathBuf]) -> Result<Flight, TrajectoryF
         match found.iter().position(|t| t.entity == v.name) {
             Some(k) => trajectories.push(found.swap_remove(k)),
             None => {
-                let dir = paths.first().and_then(|p| p.parent()).unwrap_or(Path::new("."));
-                return Err(err(&dir.join(format!("{}.csv", v.name)), None, format!("missing vehicle `{}`: no trajectory file for it", v.name)));
+                let dir = paths
+                    .first()
+                    .and_then(|p| p.parent())
+                    .unwrap_or(Path::new("."));
+                return Err(err(
+                    &dir.join(format!("{}.csv", v.name)),
+                    None,
+                    format!("missing vehicle `{}`: no trajectory file for it", v.name),
+                ));
             }
         }
     }
@@ -289,5 +416,12 @@ pub fn load_flight(plan: &Plan, paths: &[PathBuf]) -> Result<Flight, TrajectoryF
             trajectories.push(found.swap_remove(k));
         }
     }
-    Ok(Flight { mission: plan.name.clone(), seed: plan.seed, trajectories, summaries: Vec::new(), predictions: Vec::new(), teams: Vec::new() })
+    Ok(Flight {
+        mission: plan.name.clone(),
+        seed: plan.seed,
+        trajectories,
+        summaries: Vec::new(),
+        predictions: Vec::new(),
+        teams: Vec::new(),
+    })
 }

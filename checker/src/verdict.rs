@@ -96,7 +96,13 @@ impl Verdict {
         }
     }
 
-    pub(crate) fn error(name: &str, kind: &str, code: &str, loc: Option<SourceLoc>, message: String) -> Self {
+    pub(crate) fn error(
+        name: &str,
+        kind: &str,
+        code: &str,
+        loc: Option<SourceLoc>,
+        message: String,
+    ) -> Self {
         let mut v = Verdict::new(name, kind, code, loc);
         v.outcome = Outcome::Error;
         v.message = message;
@@ -107,7 +113,13 @@ impl Verdict {
     /// error of kind `flight`, so the report does not hold and CI fails. `reason` is the engine's
     /// message.
     pub fn not_flown(reason: &str) -> Verdict {
-        Verdict::error("flight", "flight", crate::codes::NOT_FLOWN, None, format!("not flown: {reason}"))
+        Verdict::error(
+            "flight",
+            "flight",
+            crate::codes::NOT_FLOWN,
+            None,
+            format!("not flown: {reason}"),
+        )
     }
 
     /// Set outcome from the margin's sign: a margin of exactly 0 holds for `>=`-style
@@ -115,7 +127,11 @@ impl Verdict {
     pub(crate) fn with_margin(mut self, margin: f64, unit: &str) -> Self {
         self.margin = Some(margin);
         self.unit = unit.to_string();
-        self.outcome = if margin >= 0.0 { Outcome::Pass } else { Outcome::Fail };
+        self.outcome = if margin >= 0.0 {
+            Outcome::Pass
+        } else {
+            Outcome::Fail
+        };
         self
     }
 }
@@ -152,7 +168,11 @@ pub struct CheckedFile<'a> {
 impl<'a> CheckedFile<'a> {
     /// From the spec's source bytes (hashed with [`spec_hash`]).
     pub fn from_source(path: &'a str, source: &[u8], report: &'a Report) -> Self {
-        CheckedFile { path, spec_hash: spec_hash(source), report }
+        CheckedFile {
+            path,
+            spec_hash: spec_hash(source),
+            report,
+        }
     }
 }
 
@@ -176,7 +196,11 @@ impl Manifest {
             sortie_version: SORTIE_VERSION.to_string(),
             specs: files
                 .iter()
-                .map(|f| ManifestEntry { file: f.path.to_string(), spec_hash: f.spec_hash.clone(), seed: f.report.seed })
+                .map(|f| ManifestEntry {
+                    file: f.path.to_string(),
+                    spec_hash: f.spec_hash.clone(),
+                    seed: f.report.seed,
+                })
                 .collect(),
         }
     }

@@ -20,7 +20,13 @@ pub enum Extremum {
 /// the identities of `always` and `eventually`, and index `None`.
 ///
 /// `times` must be non-decreasing and as long as `values`; `a <= b`.
-pub fn sliding_extremum(times: &[f64], values: &[f64], a: f64, b: f64, which: Extremum) -> (Vec<f64>, Vec<Option<usize>>) {
+pub fn sliding_extremum(
+    times: &[f64],
+    values: &[f64],
+    a: f64,
+    b: f64,
+    which: Extremum,
+) -> (Vec<f64>, Vec<Option<usize>>) {
     debug_assert_eq!(times.len(), values.len());
     let n = times.len();
     let mut out = Vec::with_capacity(n);

@@ -17,27 +17,74 @@ fn threat() -> impl Strategy<Value = Threat> {
         50.0..1500.0f64,
         -3.2..3.2f64,
         prop_oneof![Just(None), (-20.0..20.0f64, -20.0..20.0f64).prop_map(Some)],
-        prop_oneof![Just(None), (100.0..2000.0f64, 50.0..1500.0f64, 50.0..1500.0f64).prop_map(Some)],
+        prop_oneof![
+            Just(None),
+            (100.0..2000.0f64, 50.0..1500.0f64, 50.0..1500.0f64).prop_map(Some)
+        ],
     )
         .prop_map(|(x, y, sx, sy, rot, vel, key)| {
             let mean = match vel {
                 None => MeanLaw::Fixed { at_m: [x, y] },
-                Some((vx, vy)) => MeanLaw::Velocity { at_m: [x, y], velocity_mps: [vx, vy] },
+                Some((vx, vy)) => MeanLaw::Velocity {
+                    at_m: [x, y],
+                    velocity_mps: [vx, vy],
+                },
             };
             let sigma = match key {
                 None => SigmaLaw::Fixed { sigma_m: [sx, sy] },
-                Some((t, sx2, sy2)) => SigmaLaw::Keyframes { keys: vec![Keyframe { t_s: 0.0, value: [sx, sy] }, Keyframe { t_s: t, value: [sx2, sy2] }] },
+                Some((t, sx2, sy2)) => SigmaLaw::Keyframes {
+                    keys: vec![
+                        Keyframe {
+                            t_s: 0.0,
+                            value: [sx, sy],
+                        },
+                        Keyframe {
+                            t_s: t,
+                            value: [sx2, sy2],
+                        },
+                    ],
+                },
             };
-            ThreatKind::Gaussian { mean, sigma, rotation_rad: rot }
+            ThreatKind::Gaussian {
+                mean,
+                sigma,
+                rotation_rad: rot,
+            }
         });
-    let uniform = (-2000.0..2000.0f64, -2000.0..2000.0f64, 10.0..3000.0f64, 10.0..3000.0f64)
-        .prop_map(|(x, y, w, h)| ThreatKind::Uniform { x_min_m: x, x_max_m: x + w, y_min_m: y, y_max_m: y + h });
-    let active = prop_oneof![Just(None), (0.0..500.0f64, 0.0..500.0f64).prop_map(|(a, w)| Some(Window { start_s: a, end_s: a + w }))];
-    (prop_oneof![3 => gauss, 1 => uniform], active).prop_map(|(kind, active)| Threat { name: "t".into(), kind, active })
+    let uniform = (
+        -2000.0..2000.0f64,
+        -2000.0..2000.0f64,
+        10.0..3000.0f64,
+        10.0..3000.0f64,
+    )
+        .prop_map(|(x, y, w, h)| ThreatKind::Uniform {
+            x_min_m: x,
+            x_max_m: x + w,
+            y_min_m: y,
+            y_max_m: y + h,
+        });
+    let active = prop_oneof![
+        Just(None),
+        (0.0..500.0f64, 0.0..500.0f64).prop_map(|(a, w)| Some(Window {
+            start_s: a,
+            end_s: a + w
+        }))
+    ];
+    (prop_oneof![3 => gauss, 1 => uniform], active).prop_map(|(kind, active)| Threat {
+        name: "t".into(),
+        kind,
+        active,
+    })
 }
 
 fn map() -> impl Strategy<Value = ThreatMap> {
-    proptest::collection::vec(threat(), 1..5).prop_map(|threats| ThreatMap { fmax_per_m2: None, fr_per_m2: 2.5e-8, threats, zones: vec![], collision: None })
+    proptest::collection::vec(threat(), 1..5).prop_map(|threats| ThreatMap {
+        fmax_per_m2: None,
+        fr_per_m2: 2.5e-8,
+        threats,
+        zones: vec![],
+        collision: None,
+    })
 }
 
 proptest! {

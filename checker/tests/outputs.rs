@@ -12,25 +12,79 @@ fn case() -> (Plan, Report) {
 }
 
 fn case_with_flight() -> (Plan, Report, sortie_engine::trajectory::Flight) {
-    let wp = Waypoint { at_m: [30_000.0, 0.0], proximity_m: 100.0, window: Some(Window { start_s: 0.0, end_s: 300.0 }), loc: Some(loc(9)) };
-    let mut p = plan(vec![vehicle("hawk", [0.0, 0.0], 50.0, vec![wp]), vehicle("kite", [0.0, 0.0], 40.0, vec![])], vec![gaussian("sam", [10_000.0, 0.0], 1000.0)]);
+    let wp = Waypoint {
+        at_m: [30_000.0, 0.0],
+        proximity_m: 100.0,
+        window: Some(Window {
+            start_s: 0.0,
+            end_s: 300.0,
+        }),
+        loc: Some(loc(9)),
+    };
+    let mut p = plan(
+        vec![
+            vehicle("hawk", [0.0, 0.0], 50.0, vec![wp]),
+            vehicle("kite", [0.0, 0.0], 40.0, vec![]),
+        ],
+        vec![gaussian("sam", [10_000.0, 0.0], 1000.0)],
+    );
     p.name = "snapshot-case".into();
     let fr = p.map.fr_per_m2;
-    p.rules.push(rule("clear", Formula::Always { window: None, body: Box::new(cmp(Signal::Ptem("hawk".into()), CmpOp::Lt, fr, Unit::PerSquareMetre)) }, 12));
+    p.rules.push(rule(
+        "clear",
+        Formula::Always {
+            window: None,
+            body: Box::new(cmp(
+                Signal::Ptem("hawk".into()),
+                CmpOp::Lt,
+                fr,
+                Unit::PerSquareMetre,
+            )),
+        },
+        12,
+    ));
     p.rules.push(rule(
         "arrive",
-        Formula::Eventually { window: Some(Window { start_s: 0.0, end_s: 900.0 }), body: Box::new(cmp(Signal::Dist("kite".into(), Place::Point([0.0, 8000.0])), CmpOp::Le, 1000.0, Unit::Metre)) },
+        Formula::Eventually {
+            window: Some(Window {
+                start_s: 0.0,
+                end_s: 900.0,
+            }),
+            body: Box::new(cmp(
+                Signal::Dist("kite".into(), Place::Point([0.0, 8000.0])),
+                CmpOp::Le,
+                1000.0,
+                Unit::Metre,
+            )),
+        },
         13,
     ));
-    p.checks.push(Check { kind: CheckKind::Separation { vehicles: Selection::All, min_m: Some(250.0), well_clear: None }, loc: loc(14) });
-    p.checks.push(Check { kind: CheckKind::Reachability, loc: loc(15) });
-    let f = flight(vec![straight("hawk", [0.0, 0.0], [20_000.0, 0.0], 500.0, 10.0), straight("kite", [0.0, 100.0], [0.0, 20_100.0], 500.0, 10.0)]);
+    p.checks.push(Check {
+        kind: CheckKind::Separation {
+            vehicles: Selection::All,
+            min_m: Some(250.0),
+            well_clear: None,
+        },
+        loc: loc(14),
+    });
+    p.checks.push(Check {
+        kind: CheckKind::Reachability,
+        loc: loc(15),
+    });
+    let f = flight(vec![
+        straight("hawk", [0.0, 0.0], [20_000.0, 0.0], 500.0, 10.0),
+        straight("kite", [0.0, 100.0], [0.0, 20_100.0], 500.0, 10.0),
+    ]);
     let r = check_flight(&p, &f, &CheckOptions::default());
     (p, r, f)
 }
 
 fn files(r: &Report) -> Vec<CheckedFile<'_>> {
-    vec![CheckedFile { path: "specs/snapshot-case.mission", spec_hash: "fnv1a64:0123456789abcdef".into(), report: r }]
+    vec![CheckedFile {
+        path: "specs/snapshot-case.mission",
+        spec_hash: "fnv1a64:0123456789abcdef".into(),
+        report: r,
+    }]
 }
 
 #[test]
@@ -100,7 +154,10 @@ fn properties_reference_is_current() {
             block.push(doc.strip_prefix(' ').unwrap_or(doc).to_string());
         } else if line.starts_with("pub const") {
             let code = line.split('"').nth(1).unwrap_or("");
-            assert!(block.first().is_some_and(|h| h.contains(code)), "doc heading of {code} must name it");
+            assert!(
+                block.first().is_some_and(|h| h.contains(code)),
+                "doc heading of {code} must name it"
+            );
             out.push('\n');
             for l in &block {
                 out.push_str(l);
@@ -116,5 +173,8 @@ fn properties_reference_is_current() {
         std::fs::write(&path, &out).unwrap();
     }
     let on_disk = std::fs::read_to_string(&path).unwrap_or_default();
-    assert!(on_disk == out, "docs/properties.md is stale: run SORTIE_BLESS=1 cargo test -p sortie-checker --test outputs");
+    assert!(
+        on_disk == out,
+        "docs/properties.md is stale: run SORTIE_BLESS=1 cargo test -p sortie-checker --test outputs"
+    );
 }

@@ -19,21 +19,32 @@ use sortie_engine::trajectory::{EntityKind, Trajectory};
 
 /// `n` vehicles, `steps` common sample times, positions anywhere in ±`spread` m.
 fn fleet() -> impl Strategy<Value = (Vec<f64>, Vec<Vec<[f64; 2]>>)> {
-    (2usize..6, 1usize..6, prop_oneof![Just(500.0), Just(20_000.0)]).prop_flat_map(|(n, steps, spread)| {
-        (
-            proptest::collection::vec(0.5..60.0f64, steps),
-            proptest::collection::vec(proptest::collection::vec((-spread..spread, -spread..spread).prop_map(|(x, y)| [x, y]), steps), n),
-        )
-            .prop_map(|(dts, paths)| {
-                let mut t = 0.0;
-                let times = dts.iter().map(|dt| {
-                    let now = t;
-                    t += dt;
-                    now
-                });
-                (times.collect(), paths)
-            })
-    })
+    (
+        2usize..6,
+        1usize..6,
+        prop_oneof![Just(500.0), Just(20_000.0)],
+    )
+        .prop_flat_map(|(n, steps, spread)| {
+            (
+                proptest::collection::vec(0.5..60.0f64, steps),
+                proptest::collection::vec(
+                    proptest::collection::vec(
+                        (-spread..spread, -spread..spread).prop_map(|(x, y)| [x, y]),
+                        steps,
+                    ),
+                    n,
+                ),
+            )
+                .prop_map(|(dts, paths)| {
+                    let mut t = 0.0;
+                    let times = dts.iter().map(|dt| {
+                        let now = t;
+                        t += dt;
+                        now
+                    });
+                    (times.collect(), paths)
+                })
+        })
 }
 
 fn brute_force_cpa(times: &[f64], paths: &[Vec<[f64; 2]>]) -> (f64, f64, usize, usize) {
@@ -44,8 +55,14 @@ fn brute_force_cpa(times: &[f64], paths: &[Vec<[f64; 2]>]) -> (f64, f64, usize, 
         let k1 = if steps == 1 { k } else { k + 1 };
         for i in 0..paths.len() {
             for j in i + 1..paths.len() {
-                let r0 = [paths[i][k][0] - paths[j][k][0], paths[i][k][1] - paths[j][k][1]];
-                let r1 = [paths[i][k1][0] - paths[j][k1][0], paths[i][k1][1] - paths[j][k1][1]];
+                let r0 = [
+                    paths[i][k][0] - paths[j][k][0],
+                    paths[i][k][1] - paths[j][k][1],
+                ];
+                let r1 = [
+                    paths[i][k1][0] - paths[j][k1][0],
+                    paths[i][k1][1] - paths[j][k1][1],
+                ];
                 let (s, d) = closest_approach(r0, r1);
                 if d < best.0 {
                     best = (d, times[k] + s * (times[k1] - times[k]), i, j);
@@ -60,7 +77,12 @@ fn trajectories(times: &[f64], paths: &[Vec<[f64; 2]>]) -> Vec<Trajectory> {
     paths
         .iter()
         .enumerate()
-        .map(|(i, p)| Trajectory { entity: format!("u{i}"), kind: EntityKind::Vehicle, samples: times.iter().zip(p).map(|(t, q)| sample(*t, *q)).collect(), decisions: vec![] })
+        .map(|(i, p)| Trajectory {
+            entity: format!("u{i}"),
+            kind: EntityKind::Vehicle,
+            samples: times.iter().zip(p).map(|(t, q)| sample(*t, *q)).collect(),
+            decisions: vec![],
+        })
         .collect()
 }
 
@@ -174,9 +196,26 @@ fn a_far_apart_pair_passes_with_its_true_margin_time_and_pair() {
     // distance − 250 m, not a figure derived from the range.
     let hawk = straight("hawk", [0.0, 0.0], [10_000.0, 0.0], 500.0, 5.0);
     let kite = straight("kite", [-400.0, 3000.0], [9_600.0, 3000.0], 500.0, 5.0);
-    let mut p = plan(vec![vehicle("hawk", [0.0, 0.0], 40.0, vec![]), vehicle("kite", [0.0, 0.0], 40.0, vec![])], vec![]);
-    let wc = WellClear { dmod_m: 1000.0, tau_s: 35.0, hmd_m: 1000.0 };
-    p.checks.push(Check { kind: CheckKind::Separation { vehicles: Selection::All, min_m: Some(250.0), well_clear: Some(wc) }, loc: loc(3) });
+    let mut p = plan(
+        vec![
+            vehicle("hawk", [0.0, 0.0], 40.0, vec![]),
+            vehicle("kite", [0.0, 0.0], 40.0, vec![]),
+        ],
+        vec![],
+    );
+    let wc = WellClear {
+        dmod_m: 1000.0,
+        tau_s: 35.0,
+        hmd_m: 1000.0,
+    };
+    p.checks.push(Check {
+        kind: CheckKind::Separation {
+            vehicles: Selection::All,
+            min_m: Some(250.0),
+            well_clear: Some(wc),
+        },
+        loc: loc(3),
+    });
     let r = check_flight(&p, &flight(vec![hawk, kite]), &CheckOptions::default());
     let sep = &r.verdicts[0];
     assert_eq!(sep.outcome, Outcome::Pass);
@@ -187,6 +226,9 @@ fn a_far_apart_pair_passes_with_its_true_margin_time_and_pair() {
     let wcv = &r.verdicts[1];
     assert_eq!(wcv.outcome, Outcome::Pass);
     // Parallel, same speed: not converging, so the margin is |r| − dmod.
-    assert!((wcv.margin.unwrap() - (400.0f64.hypot(3000.0) - 1000.0)).abs() < 1e-9, "{wcv:?}");
+    assert!(
+        (wcv.margin.unwrap() - (400.0f64.hypot(3000.0) - 1000.0)).abs() < 1e-9,
+        "{wcv:?}"
+    );
     assert_eq!(wcv.witness.as_ref().unwrap().vehicles, ["hawk", "kite"]);
 }

@@ -12,28 +12,56 @@ use sortie_engine::plan::{CmpOp, Formula, Signal, Unit, Window};
 const SIGNALS: [&str; 3] = ["s0", "s1", "s2"];
 
 fn atom() -> impl Strategy<Value = Formula> {
-    (0..3usize, prop_oneof![Just(CmpOp::Lt), Just(CmpOp::Le), Just(CmpOp::Gt), Just(CmpOp::Ge)], -1.0..1.0f64).prop_map(|(k, op, c)| Formula::Compare {
-        lhs: Signal::X(SIGNALS[k].into()),
-        op,
-        rhs: Signal::Const(c),
-        unit: Unit::Metre,
-    })
+    (
+        0..3usize,
+        prop_oneof![
+            Just(CmpOp::Lt),
+            Just(CmpOp::Le),
+            Just(CmpOp::Gt),
+            Just(CmpOp::Ge)
+        ],
+        -1.0..1.0f64,
+    )
+        .prop_map(|(k, op, c)| Formula::Compare {
+            lhs: Signal::X(SIGNALS[k].into()),
+            op,
+            rhs: Signal::Const(c),
+            unit: Unit::Metre,
+        })
 }
 
 fn window() -> impl Strategy<Value = Option<Window>> {
-    prop_oneof![Just(None), (0.0..4.0f64, 0.0..6.0f64).prop_map(|(a, w)| Some(Window { start_s: a, end_s: a + w }))]
+    prop_oneof![
+        Just(None),
+        (0.0..4.0f64, 0.0..6.0f64).prop_map(|(a, w)| Some(Window {
+            start_s: a,
+            end_s: a + w
+        }))
+    ]
 }
 
 fn formula() -> impl Strategy<Value = Formula> {
     atom().prop_recursive(4, 24, 2, |inner| {
         prop_oneof![
             inner.clone().prop_map(|f| Formula::Not(Box::new(f))),
-            (inner.clone(), inner.clone()).prop_map(|(a, b)| Formula::And(Box::new(a), Box::new(b))),
+            (inner.clone(), inner.clone())
+                .prop_map(|(a, b)| Formula::And(Box::new(a), Box::new(b))),
             (inner.clone(), inner.clone()).prop_map(|(a, b)| Formula::Or(Box::new(a), Box::new(b))),
-            (inner.clone(), inner.clone()).prop_map(|(a, b)| Formula::Implies(Box::new(a), Box::new(b))),
-            (window(), inner.clone()).prop_map(|(window, f)| Formula::Always { window, body: Box::new(f) }),
-            (window(), inner.clone()).prop_map(|(window, f)| Formula::Eventually { window, body: Box::new(f) }),
-            (window(), inner.clone(), inner).prop_map(|(window, a, b)| Formula::Until { window, lhs: Box::new(a), rhs: Box::new(b) }),
+            (inner.clone(), inner.clone())
+                .prop_map(|(a, b)| Formula::Implies(Box::new(a), Box::new(b))),
+            (window(), inner.clone()).prop_map(|(window, f)| Formula::Always {
+                window,
+                body: Box::new(f)
+            }),
+            (window(), inner.clone()).prop_map(|(window, f)| Formula::Eventually {
+                window,
+                body: Box::new(f)
+            }),
+            (window(), inner.clone(), inner).prop_map(|(window, a, b)| Formula::Until {
+                window,
+                lhs: Box::new(a),
+                rhs: Box::new(b)
+            }),
         ]
     })
 }
@@ -41,18 +69,22 @@ fn formula() -> impl Strategy<Value = Formula> {
 /// A trace: increasing times and three signals.
 fn trace() -> impl Strategy<Value = (Vec<f64>, Vec<Vec<f64>>)> {
     (1..25usize).prop_flat_map(|n| {
-        (proptest::collection::vec(0.1..2.0f64, n), proptest::collection::vec(proptest::collection::vec(-1.0..1.0f64, n), 3)).prop_map(|(dts, sig)| {
-            let mut t = 0.0;
-            let times = dts
-                .iter()
-                .map(|dt| {
-                    let now = t;
-                    t += dt;
-                    now
-                })
-                .collect();
-            (times, sig)
-        })
+        (
+            proptest::collection::vec(0.1..2.0f64, n),
+            proptest::collection::vec(proptest::collection::vec(-1.0..1.0f64, n), 3),
+        )
+            .prop_map(|(dts, sig)| {
+                let mut t = 0.0;
+                let times = dts
+                    .iter()
+                    .map(|dt| {
+                        let now = t;
+                        t += dt;
+                        now
+                    })
+                    .collect();
+                (times, sig)
+            })
     })
 }
 
@@ -69,13 +101,22 @@ fn eval(f: &Formula, times: &[f64], sig: &[Vec<f64>]) -> Evaluated {
 
 fn atoms_preorder(f: &Formula, sig: &[Vec<f64>], out: &mut Vec<Vec<(f64, f64)>>) {
     match f {
-        Formula::Compare { lhs: Signal::X(name), rhs: Signal::Const(c), .. } => {
+        Formula::Compare {
+            lhs: Signal::X(name),
+            rhs: Signal::Const(c),
+            ..
+        } => {
             let k = SIGNALS.iter().position(|n| n == name).unwrap();
             out.push(sig[k].iter().map(|v| (*v, *c)).collect());
         }
         Formula::Compare { .. } => unreachable!(),
-        Formula::Not(g) | Formula::Always { body: g, .. } | Formula::Eventually { body: g, .. } => atoms_preorder(g, sig, out),
-        Formula::And(a, b) | Formula::Or(a, b) | Formula::Implies(a, b) | Formula::Until { lhs: a, rhs: b, .. } => {
+        Formula::Not(g) | Formula::Always { body: g, .. } | Formula::Eventually { body: g, .. } => {
+            atoms_preorder(g, sig, out)
+        }
+        Formula::And(a, b)
+        | Formula::Or(a, b)
+        | Formula::Implies(a, b)
+        | Formula::Until { lhs: a, rhs: b, .. } => {
             atoms_preorder(a, sig, out);
             atoms_preorder(b, sig, out);
         }
@@ -85,9 +126,15 @@ fn atoms_preorder(f: &Formula, sig: &[Vec<f64>], out: &mut Vec<Vec<(f64, f64)>>)
 /// Brute-force quantitative semantics straight from the definitions.
 fn brute(f: &Formula, times: &[f64], sig: &[Vec<f64>], i: usize) -> f64 {
     let win = |w: &Option<Window>| w.map_or((0.0, f64::INFINITY), |w| (w.start_s, w.end_s));
-    let in_win = |j: usize, (a, b): (f64, f64)| times[j] >= times[i] + a && times[j] <= times[i] + b;
+    let in_win =
+        |j: usize, (a, b): (f64, f64)| times[j] >= times[i] + a && times[j] <= times[i] + b;
     match f {
-        Formula::Compare { lhs: Signal::X(name), op, rhs: Signal::Const(c), .. } => {
+        Formula::Compare {
+            lhs: Signal::X(name),
+            op,
+            rhs: Signal::Const(c),
+            ..
+        } => {
             let v = sig[SIGNALS.iter().position(|n| n == name).unwrap()][i];
             match op {
                 CmpOp::Lt | CmpOp::Le => c - v,
@@ -99,11 +146,23 @@ fn brute(f: &Formula, times: &[f64], sig: &[Vec<f64>], i: usize) -> f64 {
         Formula::And(a, b) => brute(a, times, sig, i).min(brute(b, times, sig, i)),
         Formula::Or(a, b) => brute(a, times, sig, i).max(brute(b, times, sig, i)),
         Formula::Implies(a, b) => (-brute(a, times, sig, i)).max(brute(b, times, sig, i)),
-        Formula::Always { window, body } => (0..times.len()).filter(|&j| in_win(j, win(window))).map(|j| brute(body, times, sig, j)).fold(f64::INFINITY, f64::min),
-        Formula::Eventually { window, body } => (0..times.len()).filter(|&j| in_win(j, win(window))).map(|j| brute(body, times, sig, j)).fold(f64::NEG_INFINITY, f64::max),
+        Formula::Always { window, body } => (0..times.len())
+            .filter(|&j| in_win(j, win(window)))
+            .map(|j| brute(body, times, sig, j))
+            .fold(f64::INFINITY, f64::min),
+        Formula::Eventually { window, body } => (0..times.len())
+            .filter(|&j| in_win(j, win(window)))
+            .map(|j| brute(body, times, sig, j))
+            .fold(f64::NEG_INFINITY, f64::max),
         Formula::Until { window, lhs, rhs } => (i..times.len())
             .filter(|&j| in_win(j, win(window)))
-            .map(|j| brute(rhs, times, sig, j).min((i..=j).map(|m| brute(lhs, times, sig, m)).fold(f64::INFINITY, f64::min)))
+            .map(|j| {
+                brute(rhs, times, sig, j).min(
+                    (i..=j)
+                        .map(|m| brute(lhs, times, sig, m))
+                        .fold(f64::INFINITY, f64::min),
+                )
+            })
             .fold(f64::NEG_INFINITY, f64::max),
     }
 }

@@ -7,7 +7,10 @@ fn syntax_diagnostic(e: &SyntaxError) -> Diagnostic {
     let mut d = Diagnostic::error(Code::Syntax, e.span.into(), e.message.clone());
     // The label lists what was expected, unless the message already says so ("unexpected `;`"
     // does not).
-    let says_expected = e.message.split(|c: char| !c.is_alphanumeric()).any(|w| w == "expected");
+    let says_expected = e
+        .message
+        .split(|c: char| !c.is_alphanumeric())
+        .any(|w| w == "expected");
     if !e.expected.is_empty() && !says_expected {
         d = d.with_label(e.span.into(), format!("expected {}", join_or(&e.expected)));
     }

@@ -88,14 +88,23 @@ pub fn disk_centres(spec: &CoopTracking, radii: &[f64], r_t: Vec2, psi_t: f64) -
             CoopMode::Cooperative | CoopMode::SideBySide => {
                 let a = psi_t - FRAC_PI_2 + spec.formation_angle_rad + 2.0 * PI * j as f64 / n;
                 let (s, c) = libm::sincos(a);
-                [r_t[0] + (r - m.overlap_m) * c, r_t[1] + (r - m.overlap_m) * s]
+                [
+                    r_t[0] + (r - m.overlap_m) * c,
+                    r_t[1] + (r - m.overlap_m) * s,
+                ]
             }
         })
         .collect()
 }
 
 /// f_min, r_min, d_min of one disk on the subset chosen at `at` (step 3).
-pub fn evaluate_disk(subset: &LocalSubset, at: Vec2, centre: Vec2, radius: f64, r_t: Vec2) -> DiskEval {
+pub fn evaluate_disk(
+    subset: &LocalSubset,
+    at: Vec2,
+    centre: Vec2,
+    radius: f64,
+    r_t: Vec2,
+) -> DiskEval {
     let snap = subset.snapshot_at(at);
     let f_t = snap.value(r_t);
     let d_t = (r_t[0] - centre[0]).hypot(r_t[1] - centre[1]);
@@ -113,14 +122,23 @@ pub fn evaluate_disk(subset: &LocalSubset, at: Vec2, centre: Vec2, radius: f64, 
             f_min: m.value,
             d_min: (m.at[0] - r_t[0]).hypot(m.at[1] - r_t[1]),
         },
-        _ => DiskEval { centre, radius, r_min: r_t, f_min: f_t, d_min: 0.0 },
+        _ => DiskEval {
+            centre,
+            radius,
+            r_min: r_t,
+            f_min: f_t,
+            d_min: 0.0,
+        },
     }
 }
 
 /// J_t of Eq. 8.1 from its disks.
 pub fn cost(spec: &CoopTracking, disks: &[DiskEval]) -> f64 {
     let k_dc = 1.0 - spec.k_tc;
-    disks.iter().map(|d| spec.k_tc * d.f_min + spec.alpha * k_dc * d.d_min).sum()
+    disks
+        .iter()
+        .map(|d| spec.k_tc * d.f_min + spec.alpha * k_dc * d.d_min)
+        .sum()
 }
 
 /// The outcome of one cooperative step for one member.
@@ -135,11 +153,20 @@ pub struct CoopStep {
 }
 
 /// Steps 2–5 of the module docs on `ptem` at `t` for all members (positions in member order).
-pub fn cooperative_step(spec: &CoopTracking, ptem: &Ptem, t: f64, radii: &[f64], positions: &[Vec2], r_t: Vec2, psi_t: f64) -> CoopStep {
+pub fn cooperative_step(
+    spec: &CoopTracking,
+    ptem: &Ptem,
+    t: f64,
+    radii: &[f64],
+    positions: &[Vec2],
+    r_t: Vec2,
+    psi_t: f64,
+) -> CoopStep {
     let subset = LocalSubset::new(ptem, t, SUBSET_K);
     let centres = disk_centres(spec, radii, r_t, psi_t);
-    let disks: Vec<DiskEval> =
-        (0..radii.len()).map(|j| evaluate_disk(&subset, positions[j], centres[j], radii[j], r_t)).collect();
+    let disks: Vec<DiskEval> = (0..radii.len())
+        .map(|j| evaluate_disk(&subset, positions[j], centres[j], radii[j], r_t))
+        .collect();
     let j_t = cost(spec, &disks);
     let mut next_radii = radii.to_vec();
     let mut gradient = vec![0.0; radii.len()];
@@ -161,11 +188,18 @@ pub fn cooperative_step(spec: &CoopTracking, ptem: &Ptem, t: f64, radii: &[f64],
             updated = true;
             for (j, m) in spec.members.iter().enumerate() {
                 // (8.5)–(8.7): the unit steepest-descent direction times Δr_p.
-                next_radii[j] = (radii[j] - dr * gradient[j] / norm).clamp(m.radius_min_m, m.radius_max_m);
+                next_radii[j] =
+                    (radii[j] - dr * gradient[j] / norm).clamp(m.radius_min_m, m.radius_max_m);
             }
         }
     }
-    CoopStep { disks, j_t, gradient, updated, next_radii }
+    CoopStep {
+        disks,
+        j_t,
+        gradient,
+        updated,
+        next_radii,
+    }
 }
 
 /// The shared positions every member receives (Plan order, updated by the team hook).
@@ -193,7 +227,10 @@ impl CoopMemberStrategy {
 }
 
 fn list(v: &[f64], scale: f64) -> String {
-    v.iter().map(|x| format!("{:.6}", x * scale)).collect::<Vec<_>>().join(",")
+    v.iter()
+        .map(|x| format!("{:.6}", x * scale))
+        .collect::<Vec<_>>()
+        .join(",")
 }
 
 impl Strategy for CoopMemberStrategy {
@@ -219,7 +256,15 @@ impl Strategy for CoopMemberStrategy {
         let mut positions = positions;
         positions[self.me] = ctx.state.p;
         let r_t = predict(est.p, est.heading, est.speed, ctx.ts);
-        let step = cooperative_step(&self.spec, ctx.ptem, ctx.t, &self.radii, &positions, r_t, est.heading);
+        let step = cooperative_step(
+            &self.spec,
+            ctx.ptem,
+            ctx.t,
+            &self.radii,
+            &positions,
+            r_t,
+            est.heading,
+        );
         let mine = step.disks[self.me];
         let input = TrackInput {
             centre: mine.r_min,
@@ -234,13 +279,24 @@ impl Strategy for CoopMemberStrategy {
             let p = &self.tracker.params;
             let v_u = ctx.state.speed;
             let e = (mine.r_min[0] - ctx.state.p[0]).hypot(mine.r_min[1] - ctx.state.p[1]);
-            let g = if a.state == 1 || a.state == 5 { 2.0 } else { 1.0 };
+            let g = if a.state == 1 || a.state == 5 {
+                2.0
+            } else {
+                1.0
+            };
             a.e = Some(e);
             a.v_des = v_u + g * p.k_s * (est.speed - v_u) + g * p.k_e * e / ctx.ts;
-            a.command = Command { heading: a.command.heading, speed: a.v_des.clamp(a.v_minconst, a.v_maxconst) };
+            a.command = Command {
+                heading: a.command.heading,
+                speed: a.v_des.clamp(a.v_minconst, a.v_maxconst),
+            };
         }
         let mut up = a.to_update();
-        let r_min: Vec<String> = step.disks.iter().map(|d| format!("{:.3};{:.3}", d.r_min[0], d.r_min[1])).collect();
+        let r_min: Vec<String> = step
+            .disks
+            .iter()
+            .map(|d| format!("{:.3};{:.3}", d.r_min[0], d.r_min[1]))
+            .collect();
         let f_min: Vec<f64> = step.disks.iter().map(|d| d.f_min).collect();
         let d_min: Vec<f64> = step.disks.iter().map(|d| d.d_min).collect();
         let mut f: Vec<(String, String)> = vec![
@@ -250,8 +306,22 @@ impl Strategy for CoopMemberStrategy {
             ("f_min_per_km2".into(), list(&f_min, 1e6)),
             ("d_min_m".into(), list(&d_min, 1.0)),
             ("J_t".into(), format!("{:.9e}", step.j_t)),
-            ("grad_J".into(), step.gradient.iter().map(|g| format!("{g:.6e}")).collect::<Vec<_>>().join(",")),
-            ("radii_updated".into(), if step.updated { "yes".into() } else { "no".into() }),
+            (
+                "grad_J".into(),
+                step.gradient
+                    .iter()
+                    .map(|g| format!("{g:.6e}"))
+                    .collect::<Vec<_>>()
+                    .join(","),
+            ),
+            (
+                "radii_updated".into(),
+                if step.updated {
+                    "yes".into()
+                } else {
+                    "no".into()
+                },
+            ),
         ];
         f.append(&mut up.factors);
         up.factors = f;
@@ -279,8 +349,14 @@ pub struct CoopTrackingTeam {
 }
 
 impl CoopTrackingTeam {
-    pub fn new(plan: &Plan, team: &plan::Team, spec: &CoopTracking) -> Result<CoopTrackingTeam, EngineError> {
-        let invalid = |m: String| EngineError::InvalidPlan { message: format!("team `{}`: {m}", team.name) };
+    pub fn new(
+        plan: &Plan,
+        team: &plan::Team,
+        spec: &CoopTracking,
+    ) -> Result<CoopTrackingTeam, EngineError> {
+        let invalid = |m: String| EngineError::InvalidPlan {
+            message: format!("team `{}`: {m}", team.name),
+        };
         if spec.members.is_empty() {
             return Err(invalid("no members".into()));
         }
@@ -292,15 +368,28 @@ impl CoopTrackingTeam {
                 .position(|v| v.name == m.vehicle)
                 .ok_or_else(|| invalid(format!("unknown member `{}`", m.vehicle)))?;
             if !matches!(plan.vehicles[i].guidance, plan::Guidance::Gradient(_)) {
-                return Err(EngineError::UnsupportedTeam { team: team.name.clone(), kind: "coop-tracking (members must fly gradient)".into() });
+                return Err(EngineError::UnsupportedTeam {
+                    team: team.name.clone(),
+                    kind: "coop-tracking (members must fly gradient)".into(),
+                });
             }
             if !(m.radius_min_m <= m.radius_init_m && m.radius_init_m <= m.radius_max_m) {
-                return Err(invalid(format!("`{}`: initial radius outside [min, max]", m.vehicle)));
+                return Err(invalid(format!(
+                    "`{}`: initial radius outside [min, max]",
+                    m.vehicle
+                )));
             }
             members.push(i);
         }
-        let positions = Arc::new(Mutex::new(plan.vehicles.iter().map(|v| v.start.at_m).collect()));
-        Ok(CoopTrackingTeam { name: team.name.clone(), spec: spec.clone(), members, positions })
+        let positions = Arc::new(Mutex::new(
+            plan.vehicles.iter().map(|v| v.start.at_m).collect(),
+        ));
+        Ok(CoopTrackingTeam {
+            name: team.name.clone(),
+            spec: spec.clone(),
+            members,
+            positions,
+        })
     }
 }
 

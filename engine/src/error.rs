@@ -23,10 +23,16 @@ impl fmt::Display for EngineError {
                 "vehicle `{vehicle}`: guidance strategy `{strategy}` is not flyable by this engine yet (flyable: tps, sch, sim, point-search, gradient, virtual-target, standoff, cmommt)"
             ),
             EngineError::UnsupportedTeam { team, kind } => {
-                write!(f, "team `{team}`: team behaviour `{kind}` is not flyable by this engine yet")
+                write!(
+                    f,
+                    "team `{team}`: team behaviour `{kind}` is not flyable by this engine yet"
+                )
             }
             EngineError::UnsupportedPrediction { name } => {
-                write!(f, "prediction `{name}`: Brownian-bridge 4-D prediction is not flyable by this engine yet")
+                write!(
+                    f,
+                    "prediction `{name}`: Brownian-bridge 4-D prediction is not flyable by this engine yet"
+                )
             }
             EngineError::InvalidPlan { message } => write!(f, "invalid plan: {message}"),
         }

@@ -52,7 +52,11 @@ pub trait TargetEstimator: std::fmt::Debug + Send {
     /// handed off by the ground segment. By default one own measurement of the position
     /// (σ of the vehicle's sensor); estimators that need a velocity also use heading and speed.
     fn cue(&mut self, e: TargetEstimate, sigma_m: f64) {
-        self.measure_own(Measurement { t_s: e.t_s, p: e.p, sigma_m });
+        self.measure_own(Measurement {
+            t_s: e.t_s,
+            p: e.p,
+            sigma_m,
+        });
     }
 }
 
@@ -137,19 +141,38 @@ pub struct PositionEstimator {
 
 impl PositionEstimator {
     pub fn new(window: usize) -> PositionEstimator {
-        PositionEstimator { n_sw: window.max(1), entries: VecDeque::new(), fit: None, cue_velocity: None }
+        PositionEstimator {
+            n_sw: window.max(1),
+            entries: VecDeque::new(),
+            fit: None,
+            cue_velocity: None,
+        }
     }
 
     fn insert(&mut self, t: f64, own: bool, p: [f64; 2], sigma: f64) {
-        let pos = self.entries.iter().position(|e| (e.t - t).abs() <= 1e-9 || e.t > t);
+        let pos = self
+            .entries
+            .iter()
+            .position(|e| (e.t - t).abs() <= 1e-9 || e.t > t);
         let slot = match pos {
             Some(i) if (self.entries[i].t - t).abs() <= 1e-9 => i,
             Some(i) => {
-                self.entries.insert(i, Entry { t, own: None, other: None });
+                self.entries.insert(
+                    i,
+                    Entry {
+                        t,
+                        own: None,
+                        other: None,
+                    },
+                );
                 i
             }
             None => {
-                self.entries.push_back(Entry { t, own: None, other: None });
+                self.entries.push_back(Entry {
+                    t,
+                    own: None,
+                    other: None,
+                });
                 self.entries.len() - 1
             }
         };
@@ -177,8 +200,16 @@ impl PositionEstimator {
         let xs: Vec<f64> = fused.iter().map(|p| p[0]).collect();
         let ys: Vec<f64> = fused.iter().map(|p| p[1]).collect();
         self.fit = Some((
-            Quadratic { t_ref, scale, coef: quad_fit(&taus, &xs) }, // (5.18)
-            Quadratic { t_ref, scale, coef: quad_fit(&taus, &ys) }, // (5.19)
+            Quadratic {
+                t_ref,
+                scale,
+                coef: quad_fit(&taus, &xs),
+            }, // (5.18)
+            Quadratic {
+                t_ref,
+                scale,
+                coef: quad_fit(&taus, &ys),
+            }, // (5.19)
         ));
     }
 
@@ -193,7 +224,11 @@ impl PositionEstimator {
     /// The fitting error J* of Eq. 5.32 over the current window, normalised by σ1².
     pub fn fitting_error(&self, sigma1: f64) -> f64 {
         let Some((fx, _)) = &self.fit else { return 0.0 };
-        self.entries.iter().map(|e| (e.fused()[0] - fx.value(e.t)).powi(2)).sum::<f64>() / (sigma1 * sigma1)
+        self.entries
+            .iter()
+            .map(|e| (e.fused()[0] - fx.value(e.t)).powi(2))
+            .sum::<f64>()
+            / (sigma1 * sigma1)
     }
 }
 
@@ -277,7 +312,15 @@ pub struct HeadingSpeedEstimator {
 impl HeadingSpeedEstimator {
     /// `batch` is np, the number of position measurements of the batch phase (≥ 4).
     pub fn new(batch: usize) -> HeadingSpeedEstimator {
-        HeadingSpeedEstimator { np: batch.max(4), last_meas: None, batch: Vec::new(), last_psi: None, fit: None, anchor: None, te: 1.0 }
+        HeadingSpeedEstimator {
+            np: batch.max(4),
+            last_meas: None,
+            batch: Vec::new(),
+            last_psi: None,
+            fit: None,
+            anchor: None,
+            te: 1.0,
+        }
     }
 
     fn psi_v(&self, t: f64) -> Option<(f64, f64)> {
@@ -309,8 +352,10 @@ impl TargetEstimator for HeadingSpeedEstimator {
                         if self.batch.len() >= self.np - 1 {
                             let n = self.batch.len() as f64;
                             let t_ref = self.batch.iter().map(|b| b.0).sum::<f64>() / n;
-                            let scale = (self.batch[self.batch.len() - 1].0 - self.batch[0].0).max(1.0);
-                            let taus: Vec<f64> = self.batch.iter().map(|b| (b.0 - t_ref) / scale).collect();
+                            let scale =
+                                (self.batch[self.batch.len() - 1].0 - self.batch[0].0).max(1.0);
+                            let taus: Vec<f64> =
+                                self.batch.iter().map(|b| (b.0 - t_ref) / scale).collect();
                             let psis: Vec<f64> = self.batch.iter().map(|b| b.1).collect();
                             let vs: Vec<f64> = self.batch.iter().map(|b| b.2).collect();
                             let mut hth = Matrix3::zeros();
@@ -322,8 +367,14 @@ impl TargetEstimator for HeadingSpeedEstimator {
                             self.fit = Some((
                                 t_ref,
                                 scale,
-                                Rls { x: quad_fit(&taus, &psis), p }, // (5.7)
-                                Rls { x: quad_fit(&taus, &vs), p },   // (5.8)
+                                Rls {
+                                    x: quad_fit(&taus, &psis),
+                                    p,
+                                }, // (5.7)
+                                Rls {
+                                    x: quad_fit(&taus, &vs),
+                                    p,
+                                }, // (5.8)
                             ));
                         }
                     }
@@ -343,7 +394,11 @@ impl TargetEstimator for HeadingSpeedEstimator {
     /// The cue is the first position measurement (the §5.1 headings and speeds come from
     /// consecutive positions); its heading is the unwrap reference and the pre-batch heading.
     fn cue(&mut self, e: TargetEstimate, sigma_m: f64) {
-        self.measure_own(Measurement { t_s: e.t_s, p: e.p, sigma_m });
+        self.measure_own(Measurement {
+            t_s: e.t_s,
+            p: e.p,
+            sigma_m,
+        });
         if self.last_psi.is_none() {
             self.last_psi = Some(e.heading);
         }
@@ -354,7 +409,12 @@ impl TargetEstimator for HeadingSpeedEstimator {
         match self.psi_v(ta) {
             None => {
                 // Before the batch completes: last measurement, last raw heading/speed.
-                Some(TargetEstimate { t_s: t, p, heading: wrap_pi(self.last_psi.unwrap_or(0.0)), speed: 0.0 })
+                Some(TargetEstimate {
+                    t_s: t,
+                    p,
+                    heading: wrap_pi(self.last_psi.unwrap_or(0.0)),
+                    speed: 0.0,
+                })
             }
             Some(_) => {
                 // Dead reckoning (5.14)–(5.15) in steps of at most Te.
@@ -367,7 +427,12 @@ impl TargetEstimator for HeadingSpeedEstimator {
                 }
                 self.anchor = Some((ta.max(self.anchor.map_or(ta, |a| a.0)), p));
                 let (psi, v) = self.psi_v(t).unwrap_or((0.0, 0.0));
-                Some(TargetEstimate { t_s: t, p, heading: wrap_pi(psi), speed: v })
+                Some(TargetEstimate {
+                    t_s: t,
+                    p,
+                    heading: wrap_pi(psi),
+                    speed: v,
+                })
             }
         }
     }

@@ -251,8 +251,8 @@
 pub use sortie_plan as plan;
 
 pub mod angle;
-pub mod coop;
 pub mod cmommt;
+pub mod coop;
 pub mod error;
 pub mod estimation;
 pub mod gradient;
@@ -273,18 +273,25 @@ pub mod virtual_target;
 pub mod zones;
 
 pub use angle::{AngleInterval, AngleSet};
+pub use cmommt::{Assignment, CmommtStrategy, ObservationTeam, bottleneck_assignment};
 pub use error::EngineError;
-pub use estimation::{HeadingSpeedEstimator, Measurement, PositionEstimator, TargetEstimate, TargetEstimator};
+pub use estimation::{
+    HeadingSpeedEstimator, Measurement, PositionEstimator, TargetEstimate, TargetEstimator,
+};
 pub use gradient::{GradientSearch, GradientTracker, TrackInput};
 pub use point_search::PointSearchStrategy;
 pub use predict::{PredictionOutput, predict};
 pub use ptem::{DiskMinimum, LocalSubset, MinimumKind, Ptem, Snapshot};
 pub use sim::{FlyOptions, fly, fly_with};
+pub use standoff::{
+    StandoffGroupTeam, StandoffStrategy, alpha_root, lvf, lvf_elliptical, orbit_matrix, phase_speed,
+};
 pub use strategy::{Context, Strategy, Update};
-pub use trajectory::{Decision, EntityKind, Flight, Region, Sample, Trajectory, VehicleSummary};
 pub use team::TeamBehaviour;
 pub use trajectory::TeamSummary;
-pub use standoff::{StandoffGroupTeam, StandoffStrategy, alpha_root, lvf, lvf_elliptical, orbit_matrix, phase_speed};
-pub use cmommt::{Assignment, CmommtStrategy, ObservationTeam, bottleneck_assignment};
+pub use trajectory::{Decision, EntityKind, Flight, Region, Sample, Trajectory, VehicleSummary};
 pub use vehicle::{Command, State};
-pub use virtual_target::{BelowVmin, RendezvousPlan, RendezvousTeam, VirtualTargetPath, VirtualTargetStrategy, detour_corner, required_speed};
+pub use virtual_target::{
+    BelowVmin, RendezvousPlan, RendezvousTeam, VirtualTargetPath, VirtualTargetStrategy,
+    detour_corner, required_speed,
+};

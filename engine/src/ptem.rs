@@ -25,7 +25,13 @@ use std::f64::consts::PI;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum TermAt {
     Gaussian(GaussAt),
-    Uniform { x_min: f64, x_max: f64, y_min: f64, y_max: f64, density: f64 },
+    Uniform {
+        x_min: f64,
+        x_max: f64,
+        y_min: f64,
+        y_max: f64,
+        density: f64,
+    },
 }
 
 /// A Gaussian term at one time: mean, standard deviations along its own axes, rotation.
@@ -47,7 +53,10 @@ impl GaussAt {
     fn local(&self, p: [f64; 2]) -> (f64, f64) {
         let dx = p[0] - self.mean[0];
         let dy = p[1] - self.mean[1];
-        (self.cos * dx + self.sin * dy, -self.sin * dx + self.cos * dy)
+        (
+            self.cos * dx + self.sin * dy,
+            -self.sin * dx + self.cos * dy,
+        )
     }
     #[inline]
     fn skipped(&self, p: [f64; 2]) -> bool {
@@ -59,7 +68,8 @@ impl GaussAt {
     #[inline]
     pub fn value(&self, p: [f64; 2]) -> f64 {
         let (u, v) = self.local(p);
-        let q = 0.5 * (u * u / (self.sigma[0] * self.sigma[0]) + v * v / (self.sigma[1] * self.sigma[1]));
+        let q = 0.5
+            * (u * u / (self.sigma[0] * self.sigma[0]) + v * v / (self.sigma[1] * self.sigma[1]));
         self.peak * libm::exp(-q)
     }
     /// Value and gradient, Eq. 3.18–3.19 (rotated back to the x, y frame).
@@ -70,7 +80,10 @@ impl GaussAt {
         let f = self.peak * libm::exp(-0.5 * (u * u / sx2 + v * v / sy2));
         let fu = -u / sx2 * f;
         let fv = -v / sy2 * f;
-        (f, [self.cos * fu - self.sin * fv, self.sin * fu + self.cos * fv])
+        (
+            f,
+            [self.cos * fu - self.sin * fv, self.sin * fu + self.cos * fv],
+        )
     }
     /// Hessian, Eq. 3.29–3.31 corrected (Z-2), rotated: H = R H_local Rᵀ.
     #[inline]
@@ -109,7 +122,11 @@ impl Term {
             return None;
         }
         Some(match &self.kind {
-            ThreatKind::Gaussian { mean, sigma, rotation_rad } => {
+            ThreatKind::Gaussian {
+                mean,
+                sigma,
+                rotation_rad,
+            } => {
                 let mean = match mean {
                     MeanLaw::Fixed { at_m } => *at_m,
                     m => m.at(t),
@@ -118,7 +135,11 @@ impl Term {
                     SigmaLaw::Fixed { sigma_m } => *sigma_m,
                     s => s.at(t),
                 };
-                let (sin, cos) = if *rotation_rad == 0.0 { (0.0, 1.0) } else { libm::sincos(*rotation_rad) };
+                let (sin, cos) = if *rotation_rad == 0.0 {
+                    (0.0, 1.0)
+                } else {
+                    libm::sincos(*rotation_rad)
+                };
                 TermAt::Gaussian(GaussAt {
                     mean,
                     sigma,
@@ -129,7 +150,12 @@ impl Term {
                 })
             }
             // Eq. 3.11 with the Z-1 fix: zero whenever the point is outside the rectangle.
-            ThreatKind::Uniform { x_min_m, x_max_m, y_min_m, y_max_m } => TermAt::Uniform {
+            ThreatKind::Uniform {
+                x_min_m,
+                x_max_m,
+                y_min_m,
+                y_max_m,
+            } => TermAt::Uniform {
                 x_min: *x_min_m,
                 x_max: *x_max_m,
                 y_min: *y_min_m,
@@ -173,7 +199,14 @@ impl Ptem {
     /// Build the map from the Plan's threat map (hard zones live in [`crate::zones`]).
     pub fn new(map: &plan::ThreatMap) -> Ptem {
         Ptem {
-            terms: map.threats.iter().map(|th| Term { kind: th.kind.clone(), active: th.active }).collect(),
+            terms: map
+                .threats
+                .iter()
+                .map(|th| Term {
+                    kind: th.kind.clone(),
+                    active: th.active,
+                })
+                .collect(),
             fmax: map.fmax_per_m2,
             fr: map.fr_per_m2,
             collision: Vec::new(),
@@ -189,17 +222,26 @@ impl Ptem {
     pub fn collision_peak_along(&self, p0: [f64; 2], v: [f64; 2], t0: f64, dt: f64) -> f64 {
         let mut best = 0.0_f64;
         for &i in &self.collision {
-            let (Some(TermAt::Gaussian(a)), Some(TermAt::Gaussian(b))) = (self.terms[i].at(t0), self.terms[i].at(t0 + dt)) else {
+            let (Some(TermAt::Gaussian(a)), Some(TermAt::Gaussian(b))) =
+                (self.terms[i].at(t0), self.terms[i].at(t0 + dt))
+            else {
                 continue;
             };
             let d0 = [p0[0] - a.mean[0], p0[1] - a.mean[1]];
             let w = if dt > 0.0 {
-                [v[0] - (b.mean[0] - a.mean[0]) / dt, v[1] - (b.mean[1] - a.mean[1]) / dt]
+                [
+                    v[0] - (b.mean[0] - a.mean[0]) / dt,
+                    v[1] - (b.mean[1] - a.mean[1]) / dt,
+                ]
             } else {
                 [0.0, 0.0]
             };
             let ww = w[0] * w[0] + w[1] * w[1];
-            let tau = if ww > 0.0 { (-(d0[0] * w[0] + d0[1] * w[1]) / ww).clamp(0.0, dt) } else { 0.0 };
+            let tau = if ww > 0.0 {
+                (-(d0[0] * w[0] + d0[1] * w[1]) / ww).clamp(0.0, dt)
+            } else {
+                0.0
+            };
             let q = [p0[0] + v[0] * tau, p0[1] + v[1] * tau];
             if let Some(TermAt::Gaussian(k)) = self.terms[i].at(t0 + tau) {
                 best = best.max(k.value(q));
@@ -213,7 +255,13 @@ impl Ptem {
     pub fn push_circular(&mut self, mean: MeanLaw, sigma_m: f64) {
         self.collision.push(self.terms.len());
         self.terms.push(Term {
-            kind: ThreatKind::Gaussian { mean, sigma: SigmaLaw::Fixed { sigma_m: [sigma_m, sigma_m] }, rotation_rad: 0.0 },
+            kind: ThreatKind::Gaussian {
+                mean,
+                sigma: SigmaLaw::Fixed {
+                    sigma_m: [sigma_m, sigma_m],
+                },
+                rotation_rad: 0.0,
+            },
             active: None,
         });
     }
@@ -228,12 +276,19 @@ impl Ptem {
 
     /// Whether every term is differentiable (no uniform terms): Ch. 7/8 strategies need this.
     pub fn is_differentiable(&self) -> bool {
-        self.terms.iter().all(|t| matches!(t.kind, ThreatKind::Gaussian { .. }))
+        self.terms
+            .iter()
+            .all(|t| matches!(t.kind, ThreatKind::Gaussian { .. }))
     }
 
     /// The terms resolved at time `t`, exact (no cutoff).
     pub fn snapshot(&self, t: f64) -> Snapshot {
-        Snapshot { terms: self.terms.iter().filter_map(|k| k.at(t)).collect(), eps: 0.0, fmax: self.fmax, fr: self.fr }
+        Snapshot {
+            terms: self.terms.iter().filter_map(|k| k.at(t)).collect(),
+            eps: 0.0,
+            fmax: self.fmax,
+            fr: self.fr,
+        }
     }
 
     /// The terms at time `t`, skipping a Gaussian wherever it is below `eps` (per m²). The result
@@ -276,7 +331,11 @@ impl Ptem {
     /// Minimizing angle ψ_min = atan2(−f_y, −f_x), Eq. 3.21; `None` where ∇f = 0.
     pub fn minimizing_angle(&self, p: [f64; 2], t: f64) -> Option<f64> {
         let g = self.gradient(p, t);
-        if g[0] == 0.0 && g[1] == 0.0 { None } else { Some(libm::atan2(-g[1], -g[0])) }
+        if g[0] == 0.0 && g[1] == 0.0 {
+            None
+        } else {
+            Some(libm::atan2(-g[1], -g[0]))
+        }
     }
 
     /// Region of a point, Eq. 3.13–3.15.
@@ -292,7 +351,10 @@ impl Ptem {
 
     /// Every term's value at (p, t), indexed like `map.threats` (0 for inactive terms).
     pub fn term_values(&self, p: [f64; 2], t: f64) -> Vec<f64> {
-        self.terms.iter().map(|term| term.at(t).map_or(0.0, |k| term_value(&k, p))).collect()
+        self.terms
+            .iter()
+            .map(|term| term.at(t).map_or(0.0, |k| term_value(&k, p)))
+            .collect()
     }
 
     /// The term contributing most at (p, t) and its value; `None` if every term is 0 there.
@@ -314,7 +376,13 @@ impl Ptem {
     }
 
     /// The point of S_min nearest to `near` (the Ch. 8 tie-break).
-    pub fn disk_minimum_nearest(&self, center: [f64; 2], radius: f64, t: f64, near: [f64; 2]) -> DiskMinimum {
+    pub fn disk_minimum_nearest(
+        &self,
+        center: [f64; 2],
+        radius: f64,
+        t: f64,
+        near: [f64; 2],
+    ) -> DiskMinimum {
         let mins = self.disk_minima(center, radius, t);
         nearest(&mins, near)
     }
@@ -333,7 +401,13 @@ impl Ptem {
 fn term_value(k: &TermAt, p: [f64; 2]) -> f64 {
     match k {
         TermAt::Gaussian(g) => g.value(p),
-        TermAt::Uniform { x_min, x_max, y_min, y_max, density } => {
+        TermAt::Uniform {
+            x_min,
+            x_max,
+            y_min,
+            y_max,
+            density,
+        } => {
             if p[0] >= *x_min && p[0] <= *x_max && p[1] >= *y_min && p[1] <= *y_max {
                 *density
             } else {
@@ -394,7 +468,12 @@ impl Snapshot {
 
     /// Largest amount by which this snapshot's values can fall below the exact sum.
     pub fn cutoff_bound(&self) -> f64 {
-        self.eps * self.terms.iter().filter(|t| matches!(t, TermAt::Gaussian(_))).count() as f64
+        self.eps
+            * self
+                .terms
+                .iter()
+                .filter(|t| matches!(t, TermAt::Gaussian(_)))
+                .count() as f64
     }
 
     /// f(p) per m².
@@ -482,10 +561,18 @@ impl Snapshot {
                 let (mut lo, mut hi) = (a, b);
                 for _ in 0..60 {
                     let mid = 0.5 * (lo + hi);
-                    if f_theta(mid) < 0.0 { lo = mid } else { hi = mid }
+                    if f_theta(mid) < 0.0 {
+                        lo = mid
+                    } else {
+                        hi = mid
+                    }
                 }
                 let p = on_circle(0.5 * (lo + hi));
-                cands.push(DiskMinimum { at: p, value: self.value(p), kind: MinimumKind::Boundary });
+                cands.push(DiskMinimum {
+                    at: p,
+                    value: self.value(p),
+                    kind: MinimumKind::Boundary,
+                });
                 any_boundary = true;
             }
         }
@@ -500,7 +587,11 @@ impl Snapshot {
                 }
             }
             let p = on_circle(ths[bi]);
-            cands.push(DiskMinimum { at: p, value: bv, kind: MinimumKind::Boundary });
+            cands.push(DiskMinimum {
+                at: p,
+                value: bv,
+                kind: MinimumKind::Boundary,
+            });
         }
         // Interior.
         let mut seeds: Vec<[f64; 2]> = Vec::new();
@@ -516,7 +607,8 @@ impl Snapshot {
         }
         for k in &self.terms {
             if let TermAt::Gaussian(g) = k
-                && (g.mean[0] - center[0]).powi(2) + (g.mean[1] - center[1]).powi(2) < radius * radius
+                && (g.mean[0] - center[0]).powi(2) + (g.mean[1] - center[1]).powi(2)
+                    < radius * radius
             {
                 seeds.push(g.mean);
             }
@@ -528,12 +620,20 @@ impl Snapshot {
                     let h = self.hessian(p);
                     let det = h[0][0] * h[1][1] - h[0][1] * h[1][0];
                     if det > 0.0 && h[0][0] > 0.0 {
-                        cands.push(DiskMinimum { at: p, value: v, kind: MinimumKind::Interior });
+                        cands.push(DiskMinimum {
+                            at: p,
+                            value: v,
+                            kind: MinimumKind::Interior,
+                        });
                         continue;
                     }
                 }
                 if best_seed.is_none_or(|b| v < b.value) {
-                    best_seed = Some(DiskMinimum { at: p, value: v, kind: MinimumKind::Interior });
+                    best_seed = Some(DiskMinimum {
+                        at: p,
+                        value: v,
+                        kind: MinimumKind::Interior,
+                    });
                 }
             }
         }
@@ -548,18 +648,29 @@ impl Snapshot {
         let tol = 1e-9 * fmin.abs() + 1e-300;
         let mut out: Vec<DiskMinimum> = Vec::new();
         for c in cands.into_iter().filter(|c| c.value <= fmin + tol) {
-            let dup = out.iter().any(|o| (o.at[0] - c.at[0]).hypot(o.at[1] - c.at[1]) < 1e-6 * radius.max(1.0));
+            let dup = out
+                .iter()
+                .any(|o| (o.at[0] - c.at[0]).hypot(o.at[1] - c.at[1]) < 1e-6 * radius.max(1.0));
             if !dup {
                 out.push(c);
             }
         }
-        out.sort_by(|a, b| a.at[0].total_cmp(&b.at[0]).then(a.at[1].total_cmp(&b.at[1])));
+        out.sort_by(|a, b| {
+            a.at[0]
+                .total_cmp(&b.at[0])
+                .then(a.at[1].total_cmp(&b.at[1]))
+        });
         out
     }
 
     /// Damped Newton / gradient descent inside the disk. Returns the final point, its value and
     /// whether it converged to a stationary point strictly inside.
-    fn descend(&self, mut p: [f64; 2], center: [f64; 2], radius: f64) -> Option<([f64; 2], f64, bool)> {
+    fn descend(
+        &self,
+        mut p: [f64; 2],
+        center: [f64; 2],
+        radius: f64,
+    ) -> Option<([f64; 2], f64, bool)> {
         let (mut f, mut g) = self.value_gradient(p);
         let mut step = 0.1 * radius;
         for _ in 0..200 {
@@ -571,7 +682,10 @@ impl Snapshot {
             let det = h[0][0] * h[1][1] - h[0][1] * h[1][0];
             // Newton direction where H is positive definite, steepest descent otherwise.
             let mut d = if det > 0.0 && h[0][0] > 0.0 {
-                [-(h[1][1] * g[0] - h[0][1] * g[1]) / det, -(-h[1][0] * g[0] + h[0][0] * g[1]) / det]
+                [
+                    -(h[1][1] * g[0] - h[0][1] * g[1]) / det,
+                    -(-h[1][0] * g[0] + h[0][0] * g[1]) / det,
+                ]
             } else {
                 [-g[0] / gn * step, -g[1] / gn * step]
             };
@@ -602,7 +716,8 @@ impl Snapshot {
                 break;
             }
         }
-        let inside = (p[0] - center[0]).powi(2) + (p[1] - center[1]).powi(2) < radius * radius * (1.0 - 1e-9);
+        let inside = (p[0] - center[0]).powi(2) + (p[1] - center[1]).powi(2)
+            < radius * radius * (1.0 - 1e-9);
         let h = self.hessian(p);
         let hn = h[0][0].abs() + h[1][1].abs() + h[0][1].abs();
         // Stationary: the Newton step left is tiny compared with the disk.
@@ -615,7 +730,9 @@ impl Snapshot {
     pub fn grid(&self, area: &plan::Area, nx: usize, ny: usize) -> Vec<f64> {
         let dx = (area.x_max_m - area.x_min_m) / nx as f64;
         let dy = (area.y_max_m - area.y_min_m) / ny as f64;
-        let xs: Vec<f64> = (0..nx).map(|i| area.x_min_m + (i as f64 + 0.5) * dx).collect();
+        let xs: Vec<f64> = (0..nx)
+            .map(|i| area.x_min_m + (i as f64 + 0.5) * dx)
+            .collect();
         // Per axis-aligned Gaussian, exp of the x part per column (computed once).
         let sep: Vec<(usize, Vec<f64>)> = self
             .terms
@@ -624,7 +741,12 @@ impl Snapshot {
             .filter_map(|(k, term)| match term {
                 TermAt::Gaussian(g) if g.sin == 0.0 && g.cos == 1.0 => {
                     let a = 0.5 / (g.sigma[0] * g.sigma[0]);
-                    Some((k, xs.iter().map(|&x| libm::exp(-a * (x - g.mean[0]).powi(2))).collect()))
+                    Some((
+                        k,
+                        xs.iter()
+                            .map(|&x| libm::exp(-a * (x - g.mean[0]).powi(2)))
+                            .collect(),
+                    ))
                 }
                 _ => None,
             })
@@ -635,8 +757,11 @@ impl Snapshot {
             let mut s = 0;
             for (k, term) in self.terms.iter().enumerate() {
                 if s < sep.len() && sep[s].0 == k {
-                    let TermAt::Gaussian(g) = term else { unreachable!() };
-                    let ey = g.peak * libm::exp(-0.5 * (y - g.mean[1]).powi(2) / (g.sigma[1] * g.sigma[1]));
+                    let TermAt::Gaussian(g) = term else {
+                        unreachable!()
+                    };
+                    let ey = g.peak
+                        * libm::exp(-0.5 * (y - g.mean[1]).powi(2) / (g.sigma[1] * g.sigma[1]));
                     if ey != 0.0 {
                         for (cell, ex) in row.iter_mut().zip(&sep[s].1) {
                             *cell += ey * ex;
@@ -698,7 +823,10 @@ impl LocalSubset {
         bound *= libm::exp(-0.5 * k * k);
         let cell = if rmax > 0.0 { rmax } else { 1.0 };
         let dims = if lo[0].is_finite() {
-            [(((hi[0] - lo[0]) / cell).ceil() as usize).clamp(1, 4096), (((hi[1] - lo[1]) / cell).ceil() as usize).clamp(1, 4096)]
+            [
+                (((hi[0] - lo[0]) / cell).ceil() as usize).clamp(1, 4096),
+                (((hi[1] - lo[1]) / cell).ceil() as usize).clamp(1, 4096),
+            ]
         } else {
             [1, 1]
         };
@@ -710,9 +838,11 @@ impl LocalSubset {
                 TermAt::Gaussian(g) => {
                     let r = k * g.sigma_max();
                     let c0 = ((g.mean[0] - r - origin[0]) / cell).floor().max(0.0) as usize;
-                    let c1 = (((g.mean[0] + r - origin[0]) / cell).floor() as usize).min(dims[0] - 1);
+                    let c1 =
+                        (((g.mean[0] + r - origin[0]) / cell).floor() as usize).min(dims[0] - 1);
                     let r0 = ((g.mean[1] - r - origin[1]) / cell).floor().max(0.0) as usize;
-                    let r1 = (((g.mean[1] + r - origin[1]) / cell).floor() as usize).min(dims[1] - 1);
+                    let r1 =
+                        (((g.mean[1] + r - origin[1]) / cell).floor() as usize).min(dims[1] - 1);
                     for row in r0..=r1 {
                         for col in c0..=c1 {
                             bins[row * dims[0] + col].push(i as u32);
@@ -722,7 +852,16 @@ impl LocalSubset {
                 TermAt::Uniform { .. } => always.push(i as u32),
             }
         }
-        LocalSubset { snapshot, k, origin, cell, dims, bins, always, bound }
+        LocalSubset {
+            snapshot,
+            k,
+            origin,
+            cell,
+            dims,
+            bins,
+            always,
+            bound,
+        }
     }
 
     /// Largest amount by which [`LocalSubset::value`] falls below the full sum.
@@ -752,12 +891,24 @@ impl LocalSubset {
     /// The snapshot of only the terms whose k·σ circle contains `p` (exact, no cutoff): what
     /// the Ch. 8 cost evaluates a member's disk on (§8.1.3, the subset chosen at the UAV).
     pub fn snapshot_at(&self, p: [f64; 2]) -> Snapshot {
-        let terms = self.terms_at(p).into_iter().map(|i| self.snapshot.terms[i]).collect();
-        Snapshot { terms, eps: 0.0, fmax: self.snapshot.fmax, fr: self.snapshot.fr }
+        let terms = self
+            .terms_at(p)
+            .into_iter()
+            .map(|i| self.snapshot.terms[i])
+            .collect();
+        Snapshot {
+            terms,
+            eps: 0.0,
+            fmax: self.snapshot.fmax,
+            fr: self.snapshot.fr,
+        }
     }
 
     /// The subset sum at p.
     pub fn value(&self, p: [f64; 2]) -> f64 {
-        self.terms_at(p).into_iter().map(|i| term_value(&self.snapshot.terms[i], p)).sum()
+        self.terms_at(p)
+            .into_iter()
+            .map(|i| term_value(&self.snapshot.terms[i], p))
+            .sum()
     }
 }

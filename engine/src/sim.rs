@@ -14,13 +14,16 @@
 //! sample at its finish time. The loop ends at `duration_s` or when every vehicle has finished.
 
 use crate::error::EngineError;
-use crate::estimation::{HeadingSpeedEstimator, Measurement, PositionEstimator, TargetEstimate, TargetEstimator, TruthEstimator};
+use crate::estimation::{
+    HeadingSpeedEstimator, Measurement, PositionEstimator, TargetEstimate, TargetEstimator,
+    TruthEstimator,
+};
 use crate::noise::Noise;
 use crate::plan::{self, Estimator, MeanLaw, Plan};
 use crate::ptem::Ptem;
 use crate::strategy::{self, Context, Strategy};
-use crate::team;
 use crate::target::TargetSim;
+use crate::team;
 use crate::trajectory::{Decision, EntityKind, Flight, Sample, Trajectory, VehicleSummary};
 use crate::vehicle::{self, Command, Limits, State};
 
@@ -79,21 +82,32 @@ fn finish(r: &mut VehicleRun<'_>, base: &Ptem, t: f64) {
 }
 
 fn invalid(message: impl Into<String>) -> EngineError {
-    EngineError::InvalidPlan { message: message.into() }
+    EngineError::InvalidPlan {
+        message: message.into(),
+    }
 }
 
 /// Fly a Plan.
 pub fn fly_with(plan: &Plan, options: &FlyOptions) -> Result<Flight, EngineError> {
     // Predictions are independent of the loop (they need no vehicle): computed first, so a plan
     // that cannot be predicted fails before flying.
-    let predictions = plan.predictions.iter().map(|p| crate::predict::predict(plan, p)).collect::<Result<Vec<_>, _>>()?;
+    let predictions = plan
+        .predictions
+        .iter()
+        .map(|p| crate::predict::predict(plan, p))
+        .collect::<Result<Vec<_>, _>>()?;
     let h = plan.dynamics_step_s;
     if !(plan.step_s > 0.0 && h > 0.0 && plan.duration_s >= 0.0 && plan.estimation_period_s > 0.0) {
-        return Err(invalid("step, dynamics step and estimation period must be positive"));
+        return Err(invalid(
+            "step, dynamics step and estimation period must be positive",
+        ));
     }
     let n_sub = (plan.step_s / h).round() as u64;
     if n_sub == 0 || ((n_sub as f64) * h - plan.step_s).abs() > 1e-9 * plan.step_s {
-        return Err(invalid(format!("dynamics step {h} s does not divide the guidance step {} s", plan.step_s)));
+        return Err(invalid(format!(
+            "dynamics step {h} s does not divide the guidance step {} s",
+            plan.step_s
+        )));
     }
     let te_ticks = ((plan.estimation_period_s / h).round() as u64).max(1);
     // Teams: the one hook (see [`crate::team`]); kinds not flyable yet are refused there.
@@ -108,15 +122,25 @@ pub fn fly_with(plan: &Plan, options: &FlyOptions) -> Result<Flight, EngineError
     let mut target_trajs: Vec<Trajectory> = plan
         .targets
         .iter()
-        .map(|t| Trajectory { entity: t.name.clone(), kind: EntityKind::Target, samples: vec![], decisions: vec![] })
+        .map(|t| Trajectory {
+            entity: t.name.clone(),
+            kind: EntityKind::Target,
+            samples: vec![],
+            decisions: vec![],
+        })
         .collect();
 
     let mut runs: Vec<VehicleRun> = Vec::with_capacity(plan.vehicles.len());
     for v in &plan.vehicles {
-        let mut of_team = teams.iter().filter_map(|tm| tm.member_strategy(v).map(|s| (tm.name(), s)));
+        let mut of_team = teams
+            .iter()
+            .filter_map(|tm| tm.member_strategy(v).map(|s| (tm.name(), s)));
         let strategy = match (of_team.next(), of_team.next()) {
             (Some(_), Some((second, _))) => {
-                return Err(invalid(format!("vehicle `{}` is a member of more than one flyable team (also `{second}`)", v.name)));
+                return Err(invalid(format!(
+                    "vehicle `{}` is a member of more than one flyable team (also `{second}`)",
+                    v.name
+                )));
             }
             (Some((_, s)), None) => s?,
             (None, _) => strategy::build(v)?,
@@ -124,18 +148,30 @@ pub fn fly_with(plan: &Plan, options: &FlyOptions) -> Result<Flight, EngineError
         drop(of_team);
         let target_index = match strategy.tracked_target() {
             Some(name) => Some(
-                plan.targets.iter().position(|t| t.name == name).ok_or_else(|| invalid(format!("unknown target `{name}`")))?,
+                plan.targets
+                    .iter()
+                    .position(|t| t.name == name)
+                    .ok_or_else(|| invalid(format!("unknown target `{name}`")))?,
             ),
             None => None,
         };
-        let estimator: Option<Box<dyn TargetEstimator>> = target_index.map(|_| -> Box<dyn TargetEstimator> {
-            match v.estimator {
-                Estimator::Truth => Box::new(TruthEstimator::default()),
-                Estimator::HeadingSpeed { batch } => Box::new(HeadingSpeedEstimator::new(batch as usize)),
-                Estimator::Position { window } => Box::new(PositionEstimator::new(window as usize)),
-            }
-        });
-        let state = State { p: v.start.at_m, heading: vehicle::wrap_pi(v.start.heading_rad), speed: v.start.speed_mps };
+        let estimator: Option<Box<dyn TargetEstimator>> =
+            target_index.map(|_| -> Box<dyn TargetEstimator> {
+                match v.estimator {
+                    Estimator::Truth => Box::new(TruthEstimator::default()),
+                    Estimator::HeadingSpeed { batch } => {
+                        Box::new(HeadingSpeedEstimator::new(batch as usize))
+                    }
+                    Estimator::Position { window } => {
+                        Box::new(PositionEstimator::new(window as usize))
+                    }
+                }
+            });
+        let state = State {
+            p: v.start.at_m,
+            heading: vehicle::wrap_pi(v.start.heading_rad),
+            speed: v.start.speed_mps,
+        };
         runs.push(VehicleRun {
             spec: v,
             strategy,
@@ -143,10 +179,18 @@ pub fn fly_with(plan: &Plan, options: &FlyOptions) -> Result<Flight, EngineError
             target_index,
             noise: Noise::new(plan.seed, &v.name),
             state,
-            cmd: Command { heading: state.heading, speed: state.speed },
+            cmd: Command {
+                heading: state.heading,
+                speed: state.speed,
+            },
             last_state: None,
             estimate: None,
-            traj: Trajectory { entity: v.name.clone(), kind: EntityKind::Vehicle, samples: vec![], decisions: vec![] },
+            traj: Trajectory {
+                entity: v.name.clone(),
+                kind: EntityKind::Vehicle,
+                samples: vec![],
+                decisions: vec![],
+            },
             exposure: 0.0,
             target_exposure: 0.0,
             length: 0.0,
@@ -161,7 +205,15 @@ pub fn fly_with(plan: &Plan, options: &FlyOptions) -> Result<Flight, EngineError
         if let (Some(ti), Some(est)) = (r.target_index, r.estimator.as_mut()) {
             let s = targets[ti].state;
             let sigma = r.spec.sensor.map_or(1.0, |s| s.noise_m);
-            est.cue(TargetEstimate { t_s: 0.0, p: s.p, heading: s.heading, speed: s.speed }, sigma);
+            est.cue(
+                TargetEstimate {
+                    t_s: 0.0,
+                    p: s.p,
+                    heading: s.heading,
+                    speed: s.speed,
+                },
+                sigma,
+            );
         }
     }
 
@@ -193,14 +245,22 @@ pub fn fly_with(plan: &Plan, options: &FlyOptions) -> Result<Flight, EngineError
             {
                 let s = targets[ti].state;
                 let mut te = TruthEstimator::default();
-                te.set(TargetEstimate { t_s: t, p: s.p, heading: s.heading, speed: s.speed });
+                te.set(TargetEstimate {
+                    t_s: t,
+                    p: s.p,
+                    heading: s.heading,
+                    speed: s.speed,
+                });
                 *est = Box::new(te);
             }
         }
 
         if guidance_tick || at_end || options.record_dynamics_steps {
             // Guidance (only on guidance ticks) and recording.
-            let positions: Vec<(State, bool)> = runs.iter().map(|r| (r.state, r.end_time.is_none())).collect();
+            let positions: Vec<(State, bool)> = runs
+                .iter()
+                .map(|r| (r.state, r.end_time.is_none()))
+                .collect();
             for (i, r) in runs.iter_mut().enumerate() {
                 if r.end_time.is_some() {
                     continue;
@@ -217,7 +277,10 @@ pub fn fly_with(plan: &Plan, options: &FlyOptions) -> Result<Flight, EngineError
                                 let (sn, cs) = libm::sincos(s.heading);
                                 let vel = [s.speed * cs, s.speed * sn];
                                 p.push_circular(
-                                    MeanLaw::Velocity { at_m: [s.p[0] - vel[0] * t, s.p[1] - vel[1] * t], velocity_mps: vel },
+                                    MeanLaw::Velocity {
+                                        at_m: [s.p[0] - vel[0] * t, s.p[1] - vel[1] * t],
+                                        velocity_mps: vel,
+                                    },
                                     sigma,
                                 );
                             }
@@ -352,7 +415,9 @@ pub fn fly_with(plan: &Plan, options: &FlyOptions) -> Result<Flight, EngineError
             let mut sent: Vec<(u64, usize, Measurement)> = Vec::new();
             for i in 0..runs.len() {
                 let r = &mut runs[i];
-                let (Some(ti), Some(sensor)) = (r.target_index, r.spec.sensor) else { continue };
+                let (Some(ti), Some(sensor)) = (r.target_index, r.spec.sensor) else {
+                    continue;
+                };
                 if r.end_time.is_some() || matches!(r.spec.estimator, Estimator::Truth) {
                     continue;
                 }
@@ -361,7 +426,11 @@ pub fn fly_with(plan: &Plan, options: &FlyOptions) -> Result<Flight, EngineError
                     continue;
                 }
                 let z = r.noise.normal_pair();
-                let m = Measurement { t_s: t1, p: [q[0] + sensor.noise_m * z[0], q[1] + sensor.noise_m * z[1]], sigma_m: sensor.noise_m };
+                let m = Measurement {
+                    t_s: t1,
+                    p: [q[0] + sensor.noise_m * z[0], q[1] + sensor.noise_m * z[1]],
+                    sigma_m: sensor.noise_m,
+                };
                 if let Some(e) = r.estimator.as_mut() {
                     e.measure_own(m);
                 }
@@ -371,7 +440,8 @@ pub fn fly_with(plan: &Plan, options: &FlyOptions) -> Result<Flight, EngineError
                     for (j, other) in runs.iter().enumerate() {
                         if j != i
                             && other.target_index == Some(ti)
-                            && (other.state.p[0] - from[0]).hypot(other.state.p[1] - from[1]) <= link.range_m
+                            && (other.state.p[0] - from[0]).hypot(other.state.p[1] - from[1])
+                                <= link.range_m
                         {
                             sent.push((next_tick + delay, j, m));
                         }
@@ -414,5 +484,12 @@ pub fn fly_with(plan: &Plan, options: &FlyOptions) -> Result<Flight, EngineError
     }
     trajectories.extend(target_trajs);
     let teams = teams.iter().filter_map(|tm| tm.summary()).collect();
-    Ok(Flight { mission: plan.name.clone(), seed: plan.seed, trajectories, summaries, predictions, teams })
+    Ok(Flight {
+        mission: plan.name.clone(),
+        seed: plan.seed,
+        trajectories,
+        summaries,
+        predictions,
+        teams,
+    })
 }

@@ -88,7 +88,10 @@ pub fn build(v: &plan::Vehicle) -> Result<Box<dyn Strategy>, EngineError> {
         Guidance::VirtualTarget(vt) => Ok(Box::new(VirtualTargetStrategy::new(v.start.at_m, vt))),
         Guidance::Standoff(s) => Ok(Box::new(StandoffStrategy::new(s))),
         Guidance::Cmommt(c) => Err(EngineError::InvalidPlan {
-            message: format!("vehicle `{}` flies cmommt with team `{}`, which is no observation team listing it", v.name, c.team),
+            message: format!(
+                "vehicle `{}` flies cmommt with team `{}`, which is no observation team listing it",
+                v.name, c.team
+            ),
         }),
     }
 }

@@ -19,7 +19,11 @@ pub struct TargetSim {
 }
 
 fn phase_at(phases: &[plan::LawPhase], t: f64) -> Option<&plan::LawPhase> {
-    phases.iter().rev().find(|p| p.from_s <= t).or(phases.first())
+    phases
+        .iter()
+        .rev()
+        .find(|p| p.from_s <= t)
+        .or(phases.first())
 }
 
 impl TargetSim {
@@ -27,7 +31,11 @@ impl TargetSim {
         let mut s = TargetSim {
             name: target.name.clone(),
             motion: target.motion.clone(),
-            state: State { p: target.start_m, heading: 0.0, speed: 0.0 },
+            state: State {
+                p: target.start_m,
+                heading: 0.0,
+                speed: 0.0,
+            },
         };
         let (h, v) = s.laws(0.0, 0.0);
         s.state.heading = h;
@@ -41,7 +49,11 @@ impl TargetSim {
             TargetMotion::Laws { phases } => match phase_at(phases, t) {
                 Some(ph) => {
                     let v = ph.speed.eval(t).max(0.0);
-                    let h = if v > 0.0 { wrap_pi(ph.heading.eval(t)) } else { prev_heading };
+                    let h = if v > 0.0 {
+                        wrap_pi(ph.heading.eval(t))
+                    } else {
+                        prev_heading
+                    };
                     (h, v)
                 }
                 None => (prev_heading, 0.0),
@@ -74,7 +86,10 @@ impl TargetSim {
         for w in points.windows(2) {
             if t <= w[1].t_s {
                 let a = (t - w[0].t_s) / (w[1].t_s - w[0].t_s);
-                return [w[0].at_m[0] + a * (w[1].at_m[0] - w[0].at_m[0]), w[0].at_m[1] + a * (w[1].at_m[1] - w[0].at_m[1])];
+                return [
+                    w[0].at_m[0] + a * (w[1].at_m[0] - w[0].at_m[0]),
+                    w[0].at_m[1] + a * (w[1].at_m[1] - w[0].at_m[1]),
+                ];
             }
         }
         points[points.len() - 1].at_m
@@ -86,7 +101,11 @@ impl TargetSim {
             TargetMotion::Waypoints { points } => {
                 let p = Self::waypoint_position(points, t + h);
                 let (hd, v) = self.laws(t + h, self.state.heading);
-                self.state = State { p, heading: hd, speed: v };
+                self.state = State {
+                    p,
+                    heading: hd,
+                    speed: v,
+                };
             }
             TargetMotion::Laws { .. } => {
                 let (hm, vm) = self.laws(t + 0.5 * h, self.state.heading);

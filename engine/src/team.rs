@@ -9,10 +9,10 @@
 //! (stand-off phasing, CMOMMT sensing); its [`TeamBehaviour::summary`] goes into
 //! [`crate::Flight::teams`].
 
-use crate::error::EngineError;
-use crate::plan::{self, Plan, TeamKind, Vec2};
 use crate::cmommt::ObservationTeam;
 use crate::coop::CoopTrackingTeam;
+use crate::error::EngineError;
+use crate::plan::{self, Plan, TeamKind, Vec2};
 use crate::standoff::StandoffGroupTeam;
 use crate::strategy::Strategy;
 pub use crate::trajectory::TeamSummary;
@@ -56,9 +56,13 @@ pub fn build(plan: &Plan) -> Result<Vec<Box<dyn TeamBehaviour>>, EngineError> {
     for team in &plan.teams {
         match &team.kind {
             TeamKind::Rendezvous(rv) => teams.push(Box::new(RendezvousTeam::new(plan, team, rv)?)),
-            TeamKind::StandoffGroup(g) => teams.push(Box::new(StandoffGroupTeam::new(plan, team, g)?)),
+            TeamKind::StandoffGroup(g) => {
+                teams.push(Box::new(StandoffGroupTeam::new(plan, team, g)?))
+            }
             TeamKind::Observation(o) => teams.push(Box::new(ObservationTeam::new(plan, team, o)?)),
-            TeamKind::CoopTracking(c) => teams.push(Box::new(CoopTrackingTeam::new(plan, team, c)?)),
+            TeamKind::CoopTracking(c) => {
+                teams.push(Box::new(CoopTrackingTeam::new(plan, team, c)?))
+            }
         }
     }
     Ok(teams)

@@ -62,7 +62,9 @@ pub struct WaypointStrategy {
 impl WaypointStrategy {
     pub fn new(mode: Mode, w: &plan::Waypoints) -> Result<WaypointStrategy, EngineError> {
         if w.waypoints.is_empty() {
-            return Err(EngineError::InvalidPlan { message: "a waypoint strategy needs at least one waypoint".into() });
+            return Err(EngineError::InvalidPlan {
+                message: "a waypoint strategy needs at least one waypoint".into(),
+            });
         }
         Ok(WaypointStrategy {
             mode,
@@ -82,7 +84,9 @@ impl WaypointStrategy {
 /// Heading numbering from ψ_ref over the discretised cone (§4.1.2.2, Fig. 4.3). Returns the
 /// headings as offsets from ψ_c and, for each, its side: 0 = ψ_ref, −1 right, +1 left.
 pub fn heading_order(d_ref: f64, psi_max: f64, n: usize) -> Vec<(f64, i8)> {
-    let grid: Vec<f64> = (0..n).map(|i| -psi_max + 2.0 * psi_max * i as f64 / (n - 1) as f64).collect();
+    let grid: Vec<f64> = (0..n)
+        .map(|i| -psi_max + 2.0 * psi_max * i as f64 / (n - 1) as f64)
+        .collect();
     let tol = 1e-9 * psi_max.max(1e-9);
     let mut right: Vec<f64> = grid.iter().copied().filter(|&g| g < d_ref - tol).collect();
     right.reverse(); // nearest first
@@ -108,7 +112,9 @@ pub fn speed_order(vc: f64, v_lower: f64, v_upper: f64, n: usize) -> Vec<(f64, i
     if n <= 1 || v_upper <= v_lower {
         return out;
     }
-    let grid: Vec<f64> = (0..n).map(|i| v_lower + (v_upper - v_lower) * i as f64 / (n - 1) as f64).collect();
+    let grid: Vec<f64> = (0..n)
+        .map(|i| v_lower + (v_upper - v_lower) * i as f64 / (n - 1) as f64)
+        .collect();
     let tol = 1e-9 * v_upper.abs().max(1.0);
     let up: Vec<f64> = grid.iter().copied().filter(|&g| g > vc + tol).collect();
     let mut down: Vec<f64> = grid.iter().copied().filter(|&g| g < vc - tol).collect();
@@ -177,7 +183,11 @@ impl WaypointStrategy {
                     return SearchResult::InA1(d, v, f);
                 }
                 // The first direction compares with V_c (side 0), afterwards with its own previous.
-                let reference = if sprev[vi].is_finite() { sprev[vi] } else { sprev[1] };
+                let reference = if sprev[vi].is_finite() {
+                    sprev[vi]
+                } else {
+                    sprev[1]
+                };
                 if vside != 0 && f > reference {
                     sstop[vi] = true;
                     continue;
@@ -191,7 +201,11 @@ impl WaypointStrategy {
             if best.is_none_or(|(bf, _, _)| fh < bf) {
                 best = Some((fh, d, vh));
             }
-            let reference = if prev[si].is_finite() { prev[si] } else { prev[1] };
+            let reference = if prev[si].is_finite() {
+                prev[si]
+            } else {
+                prev[1]
+            };
             if side != 0 && fh > reference {
                 stopped[si] = true;
             }
@@ -230,7 +244,10 @@ impl Strategy for WaypointStrategy {
     fn update(&mut self, ctx: &Context<'_>) -> Update {
         let Some(goal) = self.waypoints.get(self.next).map(|w| w.at_m) else {
             return Update {
-                command: Command { heading: ctx.state.heading, speed: ctx.state.speed },
+                command: Command {
+                    heading: ctx.state.heading,
+                    speed: ctx.state.speed,
+                },
                 state: "finished".into(),
                 factors: vec![],
             };
@@ -253,7 +270,11 @@ impl Strategy for WaypointStrategy {
         if on_edge {
             // From an edge the numbering sweeps towards the other edge.
             let sweep_side = if d_ref > 0.0 { -1 } else { 1 };
-            let mut swept: Vec<(f64, i8)> = headings.iter().skip(1).map(|&(d, _)| (d, sweep_side)).collect();
+            let mut swept: Vec<(f64, i8)> = headings
+                .iter()
+                .skip(1)
+                .map(|&(d, _)| (d, sweep_side))
+                .collect();
             swept.sort_by(|a, b| (a.0 - d_ref).abs().total_cmp(&(b.0 - d_ref).abs()));
             headings.truncate(1);
             headings.extend(swept);
@@ -270,7 +291,11 @@ impl Strategy for WaypointStrategy {
         let ptem = ctx.ptem;
         let eps = 1e-9 * ptem.fmax.unwrap_or(ptem.fr).min(ptem.fr);
         let snap1 = ptem.snapshot_with_cutoff(t1, eps);
-        let snap2 = if t2 == t1 { snap1.clone() } else { ptem.snapshot_with_cutoff(t2, eps) };
+        let snap2 = if t2 == t1 {
+            snap1.clone()
+        } else {
+            ptem.snapshot_with_cutoff(t2, eps)
+        };
         let mut evals = 0usize;
         let mut arc1 = Vec::with_capacity(headings.len());
         let mut arc2 = Vec::with_capacity(headings.len());
@@ -298,19 +323,39 @@ impl Strategy for WaypointStrategy {
         let mut factors = vec![
             ("waypoint".to_string(), self.next.to_string()),
             ("psi_t_deg".to_string(), fmt_f(psi_t.to_degrees())),
-            ("psi_ref_deg".to_string(), fmt_f((psi_c + d_ref).to_degrees())),
+            (
+                "psi_ref_deg".to_string(),
+                fmt_f((psi_c + d_ref).to_degrees()),
+            ),
             ("arc1_in_A1".to_string(), format!("{arc1_a1}/{n}")),
             ("arc2_in_A3".to_string(), format!("{arc2_a3}/{n}")),
         ];
-        let straight = Command { heading: wrap_pi(psi_c + d_ref), speed: vc };
-        let done = |cmd: Command, state: &str, mut factors: Vec<(String, String)>, reason: &str, evals: usize| {
+        let straight = Command {
+            heading: wrap_pi(psi_c + d_ref),
+            speed: vc,
+        };
+        let done = |cmd: Command,
+                    state: &str,
+                    mut factors: Vec<(String, String)>,
+                    reason: &str,
+                    evals: usize| {
             factors.push(("reason".to_string(), reason.to_string()));
             factors.push(("evaluations".to_string(), evals.to_string()));
-            Update { command: cmd, state: state.to_string(), factors }
+            Update {
+                command: cmd,
+                state: state.to_string(),
+                factors,
+            }
         };
         let state = format!("case-{case}");
         if case == 1 {
-            return done(straight, &state, factors, "all Arc1 in A1: head at the waypoint", evals);
+            return done(
+                straight,
+                &state,
+                factors,
+                "all Arc1 in A1: head at the waypoint",
+                evals,
+            );
         }
         if case == 2 && reg(arc1[0]) == Region::A1 {
             return done(straight, &state, factors, "psi_ref in A1", evals);
@@ -318,19 +363,48 @@ impl Strategy for WaypointStrategy {
         let alive: Vec<(f64, i8)> = if case == 5 {
             vec![(-psi_max, -1), (psi_max, 1)]
         } else {
-            headings.iter().zip(&arc2).filter(|(_, f)| reg(**f) != Region::A3).map(|(h, _)| *h).collect()
+            headings
+                .iter()
+                .zip(&arc2)
+                .filter(|(_, f)| reg(**f) != Region::A3)
+                .map(|(h, _)| *h)
+                .collect()
         };
         factors.push(("eliminated".to_string(), (n - alive.len()).to_string()));
         match self.search(&snap1, r, psi_c, &alive, &speeds, vc, ts, &mut evals) {
             SearchResult::InA1(d, v, f) => {
                 factors.push(("f_per_km2".to_string(), fmt_f(f * 1e6)));
-                done(Command { heading: wrap_pi(psi_c + d), speed: v }, &state, factors, "search reached A1", evals)
+                done(
+                    Command {
+                        heading: wrap_pi(psi_c + d),
+                        speed: v,
+                    },
+                    &state,
+                    factors,
+                    "search reached A1",
+                    evals,
+                )
             }
             SearchResult::Best(d, v, f) => {
                 factors.push(("f_per_km2".to_string(), fmt_f(f * 1e6)));
-                done(Command { heading: wrap_pi(psi_c + d), speed: v }, &state, factors, "search minimum", evals)
+                done(
+                    Command {
+                        heading: wrap_pi(psi_c + d),
+                        speed: v,
+                    },
+                    &state,
+                    factors,
+                    "search minimum",
+                    evals,
+                )
             }
-            SearchResult::Nothing => done(straight, &state, factors, "no admissible point: psi_ref", evals),
+            SearchResult::Nothing => done(
+                straight,
+                &state,
+                factors,
+                "no admissible point: psi_ref",
+                evals,
+            ),
         }
     }
 }

@@ -126,7 +126,11 @@ pub struct TeamSummary {
 
 impl TeamSummary {
     pub fn new(name: &str, kind: &str) -> TeamSummary {
-        TeamSummary { name: name.into(), kind: kind.into(), metrics: Default::default() }
+        TeamSummary {
+            name: name.into(),
+            kind: kind.into(),
+            metrics: Default::default(),
+        }
     }
 }
 

@@ -95,7 +95,10 @@ impl Admissible {
     /// Clamp a command into the ranges (relative to the current heading `psi_c`).
     pub fn clamp(&self, psi_c: f64, cmd: Command) -> Command {
         let d = wrap_pi(cmd.heading - psi_c).clamp(-self.psi_max, self.psi_max);
-        Command { heading: wrap_pi(psi_c + d), speed: cmd.speed.clamp(self.v_lower, self.v_upper) }
+        Command {
+            heading: wrap_pi(psi_c + d),
+            speed: cmd.speed.clamp(self.v_lower, self.v_upper),
+        }
     }
 }
 
@@ -103,8 +106,16 @@ impl Admissible {
 /// constants `tau` (exact exponential discretisation).
 pub fn step(s: &mut State, cmd: Command, response: &plan::Response, h: f64) {
     let e_psi = wrap_pi(cmd.heading - s.heading);
-    let k_psi = if response.heading_tau_s > 0.0 { libm::exp(-h / response.heading_tau_s) } else { 0.0 };
-    let k_v = if response.speed_tau_s > 0.0 { libm::exp(-h / response.speed_tau_s) } else { 0.0 };
+    let k_psi = if response.heading_tau_s > 0.0 {
+        libm::exp(-h / response.heading_tau_s)
+    } else {
+        0.0
+    };
+    let k_v = if response.speed_tau_s > 0.0 {
+        libm::exp(-h / response.speed_tau_s)
+    } else {
+        0.0
+    };
     let psi0 = s.heading;
     let psi1 = psi0 + e_psi * (1.0 - k_psi);
     let v0 = s.speed;
@@ -129,9 +140,19 @@ mod tests {
 
     #[test]
     fn tiny_speed_constant_is_stable_and_heading_wraps() {
-        let r = plan::Response { heading_tau_s: 0.5, speed_tau_s: 0.01 };
-        let mut s = State { p: [0.0, 0.0], heading: 3.0, speed: 50.0 };
-        let cmd = Command { heading: -3.0, speed: 60.0 };
+        let r = plan::Response {
+            heading_tau_s: 0.5,
+            speed_tau_s: 0.01,
+        };
+        let mut s = State {
+            p: [0.0, 0.0],
+            heading: 3.0,
+            speed: 50.0,
+        };
+        let cmd = Command {
+            heading: -3.0,
+            speed: 60.0,
+        };
         for _ in 0..300 {
             step(&mut s, cmd, &r, 0.1);
         }
@@ -142,7 +163,13 @@ mod tests {
 
     #[test]
     fn admissible_ranges_follow_eq_4_1_to_4_10() {
-        let l = plan::Limits { speed_min_mps: 39.0, speed_max_mps: 100.0, accel_min_mps2: -10.0, accel_max_mps2: 10.0, turn_rate_radps: 25f64.to_radians() / 3.0 };
+        let l = plan::Limits {
+            speed_min_mps: 39.0,
+            speed_max_mps: 100.0,
+            accel_min_mps2: -10.0,
+            accel_max_mps2: 10.0,
+            turn_rate_radps: 25f64.to_radians() / 3.0,
+        };
         let a = l.admissible(50.0, 3.0);
         assert_eq!((a.a_lower, a.a_upper), ((39.0 - 50.0) / 3.0, 10.0));
         assert!((a.v_lower - 39.0).abs() < 1e-12 && (a.v_upper - 80.0).abs() < 1e-12);

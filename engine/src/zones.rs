@@ -16,7 +16,8 @@ fn v(p: [f64; 2]) -> Vector {
 }
 
 fn edges(vertices: &[[f64; 2]]) -> impl Iterator<Item = Segment> + '_ {
-    (0..vertices.len()).map(move |i| Segment::new(v(vertices[i]), v(vertices[(i + 1) % vertices.len()])))
+    (0..vertices.len())
+        .map(move |i| Segment::new(v(vertices[i]), v(vertices[(i + 1) % vertices.len()])))
 }
 
 fn polygon_contains(vertices: &[[f64; 2]], p: [f64; 2]) -> bool {
@@ -44,7 +45,9 @@ pub fn is_active(zone: &Zone, t: f64) -> bool {
 pub fn contains(shape: &Shape, p: [f64; 2]) -> bool {
     match shape {
         Shape::Polygon { vertices_m } => polygon_contains(vertices_m, p),
-        Shape::Circle { center_m, radius_m } => (p[0] - center_m[0]).hypot(p[1] - center_m[1]) <= *radius_m,
+        Shape::Circle { center_m, radius_m } => {
+            (p[0] - center_m[0]).hypot(p[1] - center_m[1]) <= *radius_m
+        }
     }
 }
 
@@ -55,10 +58,14 @@ pub fn distance(shape: &Shape, p: [f64; 2]) -> f64 {
             if polygon_contains(vertices_m, p) {
                 0.0
             } else {
-                edges(vertices_m).map(|e| e.distance_to_local_point(v(p), true)).fold(f64::INFINITY, f64::min)
+                edges(vertices_m)
+                    .map(|e| e.distance_to_local_point(v(p), true))
+                    .fold(f64::INFINITY, f64::min)
             }
         }
-        Shape::Circle { center_m, radius_m } => ((p[0] - center_m[0]).hypot(p[1] - center_m[1]) - radius_m).max(0.0),
+        Shape::Circle { center_m, radius_m } => {
+            ((p[0] - center_m[0]).hypot(p[1] - center_m[1]) - radius_m).max(0.0)
+        }
     }
 }
 
@@ -67,10 +74,18 @@ pub fn distance(shape: &Shape, p: [f64; 2]) -> f64 {
 pub fn signed_distance(shape: &Shape, p: [f64; 2]) -> f64 {
     match shape {
         Shape::Polygon { vertices_m } => {
-            let d = edges(vertices_m).map(|e| e.distance_to_local_point(v(p), true)).fold(f64::INFINITY, f64::min);
-            if polygon_contains(vertices_m, p) { -d } else { d }
+            let d = edges(vertices_m)
+                .map(|e| e.distance_to_local_point(v(p), true))
+                .fold(f64::INFINITY, f64::min);
+            if polygon_contains(vertices_m, p) {
+                -d
+            } else {
+                d
+            }
         }
-        Shape::Circle { center_m, radius_m } => (p[0] - center_m[0]).hypot(p[1] - center_m[1]) - radius_m,
+        Shape::Circle { center_m, radius_m } => {
+            (p[0] - center_m[0]).hypot(p[1] - center_m[1]) - radius_m
+        }
     }
 }
 
@@ -86,7 +101,9 @@ pub fn segment_distance(shape: &Shape, a: [f64; 2], b: [f64; 2]) -> f64 {
                 .map(|e| distance_segment_segment(&Pose::IDENTITY, &seg, &e))
                 .fold(f64::INFINITY, f64::min)
         }
-        Shape::Circle { center_m, radius_m } => (seg.distance_to_local_point(v(*center_m), true) - radius_m).max(0.0),
+        Shape::Circle { center_m, radius_m } => {
+            (seg.distance_to_local_point(v(*center_m), true) - radius_m).max(0.0)
+        }
     }
 }
 
@@ -117,7 +134,16 @@ mod tests {
     #[test]
     fn nonconvex_polygon_and_circle() {
         // An L shape.
-        let l = Shape::Polygon { vertices_m: vec![[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [1.0, 1.0], [1.0, 2.0], [0.0, 2.0]] };
+        let l = Shape::Polygon {
+            vertices_m: vec![
+                [0.0, 0.0],
+                [2.0, 0.0],
+                [2.0, 1.0],
+                [1.0, 1.0],
+                [1.0, 2.0],
+                [0.0, 2.0],
+            ],
+        };
         assert!(contains(&l, [0.5, 0.5]));
         assert!(contains(&l, [0.5, 1.5]));
         assert!(!contains(&l, [1.5, 1.5]));
@@ -128,7 +154,10 @@ mod tests {
         assert!(!segment_intersects(&l, [1.5, 1.5], [3.0, 1.5]));
         // Crossing through without an endpoint inside.
         assert!(segment_intersects(&l, [-1.0, 0.5], [3.0, 0.5]));
-        let c = Shape::Circle { center_m: [0.0, 0.0], radius_m: 1.0 };
+        let c = Shape::Circle {
+            center_m: [0.0, 0.0],
+            radius_m: 1.0,
+        };
         assert!(segment_intersects(&c, [-2.0, 0.5], [2.0, 0.5]));
         assert!((segment_distance(&c, [-2.0, 2.0], [2.0, 2.0]) - 1.0).abs() < 1e-12);
     }

@@ -19,7 +19,9 @@ fn base() -> Plan {
 
 fn with(mode: CoopMode, k_tc: f64) -> Plan {
     let mut p = base();
-    let TeamKind::CoopTracking(ct) = &mut p.teams[0].kind else { panic!("coop team") };
+    let TeamKind::CoopTracking(ct) = &mut p.teams[0].kind else {
+        panic!("coop team")
+    };
     ct.mode = mode;
     ct.k_tc = k_tc;
     p
@@ -55,7 +57,12 @@ fn run(p: &Plan) -> Outcome {
     }
     let h = f.trajectory("hawk").unwrap();
     let k = f.trajectory("kite").unwrap();
-    let min_sep = h.samples.iter().zip(&k.samples).map(|(a, b)| (a.x_m - b.x_m).hypot(a.y_m - b.y_m)).fold(f64::INFINITY, f64::min);
+    let min_sep = h
+        .samples
+        .iter()
+        .zip(&k.samples)
+        .map(|(a, b)| (a.x_m - b.x_m).hypot(a.y_m - b.y_m))
+        .fold(f64::INFINITY, f64::min);
     let last = h.decisions.last().unwrap();
     let radii = last
         .factors
@@ -74,7 +81,12 @@ fn run(p: &Plan) -> Outcome {
         min_sep,
         target_exposure
     );
-    Outcome { telr, worst_dist_m: worst, final_radii: radii, min_sep_m: min_sep }
+    Outcome {
+        telr,
+        worst_dist_m: worst,
+        final_radii: radii,
+        min_sep_m: min_sep,
+    }
 }
 
 /// The five flights of the §4.6 claims (cooperative K_tc 0, 0.5, 1; centred; side-by-side, both
@@ -96,7 +108,11 @@ fn sweep() -> &'static Sweep {
         let centred = run(&with(CoopMode::Centred, 0.5));
         eprint!("side-by-side: ");
         let side = run(&with(CoopMode::SideBySide, 0.5));
-        Sweep { coop: c, centred, side }
+        Sweep {
+            coop: c,
+            centred,
+            side,
+        }
     })
 }
 
@@ -138,7 +154,13 @@ fn k_dc_one_drives_both_radii_to_the_minimum() {
 fn cooperative_beats_both_non_cooperative_modes() {
     let s = sweep();
     for o in &s.coop[1..] {
-        assert!(total(o) < total(&s.centred) && total(o) < total(&s.side), "{} vs {} / {}", total(o), total(&s.centred), total(&s.side));
+        assert!(
+            total(o) < total(&s.centred) && total(o) < total(&s.side),
+            "{} vs {} / {}",
+            total(o),
+            total(&s.centred),
+            total(&s.side)
+        );
     }
 }
 
@@ -147,7 +169,11 @@ fn cooperative_beats_both_non_cooperative_modes() {
 #[test]
 fn both_uavs_keep_the_target_when_cooperating() {
     for o in &sweep().coop {
-        assert!(o.worst_dist_m.iter().all(|&d| d <= KEEP_M), "{:?}", o.worst_dist_m);
+        assert!(
+            o.worst_dist_m.iter().all(|&d| d <= KEEP_M),
+            "{:?}",
+            o.worst_dist_m
+        );
     }
 }
 
@@ -157,7 +183,11 @@ fn both_uavs_keep_the_target_when_cooperating() {
 fn one_uav_loses_the_target_in_both_non_cooperative_modes() {
     let s = sweep();
     for o in [&s.centred, &s.side] {
-        assert!(o.worst_dist_m.iter().any(|&d| d > KEEP_M), "{:?}", o.worst_dist_m);
+        assert!(
+            o.worst_dist_m.iter().any(|&d| d > KEEP_M),
+            "{:?}",
+            o.worst_dist_m
+        );
     }
 }
 

@@ -1,5 +1,7 @@
 //! Ch. 5 estimation claims (ALGORITHMS.md §4.3, claims 11 and 12), and grid determinism.
-use sortie_engine::estimation::{HeadingSpeedEstimator, Measurement, PositionEstimator, TargetEstimator};
+use sortie_engine::estimation::{
+    HeadingSpeedEstimator, Measurement, PositionEstimator, TargetEstimator,
+};
 use sortie_engine::noise::Noise;
 use sortie_engine::vehicle::wrap_pi;
 
@@ -15,7 +17,11 @@ fn truth(t: f64) -> ([f64; 2], f64, f64) {
         p[0] += v * psi.cos() * 0.1;
         p[1] += v * psi.sin() * 0.1;
     }
-    (p, std::f64::consts::FRAC_PI_2 - t / 400.0, 15.0 + 0.02 * t.min(900.0))
+    (
+        p,
+        std::f64::consts::FRAC_PI_2 - t / 400.0,
+        15.0 + 0.02 * t.min(900.0),
+    )
 }
 
 struct Run {
@@ -35,7 +41,11 @@ fn fly(est: &mut dyn TargetEstimator) -> Run {
         let (p, psi, _) = truth(t);
         if t <= 700.0 {
             let z = noise.normal_pair();
-            est.measure_own(Measurement { t_s: t, p: [p[0] + sigma * z[0], p[1] + sigma * z[1]], sigma_m: sigma });
+            est.measure_own(Measurement {
+                t_s: t,
+                p: [p[0] + sigma * z[0], p[1] + sigma * z[1]],
+                sigma_m: sigma,
+            });
         }
         if let Some(e) = est.estimate(t) {
             heading_err.push((t, wrap_pi(e.heading - psi).abs()));
@@ -45,7 +55,10 @@ fn fly(est: &mut dyn TargetEstimator) -> Run {
         }
         k += 1;
     }
-    Run { heading_err, pos_err_after_loss }
+    Run {
+        heading_err,
+        pos_err_after_loss,
+    }
 }
 
 /// First time after which the heading error stays below `tol` until the loss at 700 s.
@@ -66,7 +79,10 @@ fn position_estimator_converges_faster_and_drifts_less() {
     let (ro, rn) = (fly(&mut old), fly(&mut new));
     let tol = 5f64.to_radians();
     let (so, sn) = (settle_time(&ro, tol), settle_time(&rn, tol));
-    println!("settle old {so} s new {sn} s; drift at 760 s old {:.1} m new {:.1} m", ro.pos_err_after_loss, rn.pos_err_after_loss);
+    println!(
+        "settle old {so} s new {sn} s; drift at 760 s old {:.1} m new {:.1} m",
+        ro.pos_err_after_loss, rn.pos_err_after_loss
+    );
     assert!(sn < so, "new {sn} s vs old {so} s");
     assert!(rn.pos_err_after_loss < ro.pos_err_after_loss);
 }
@@ -93,8 +109,16 @@ fn fusion_lowers_the_fitting_error() {
             t += 0.1;
         }
         let (a, b) = (n1.normal_pair(), n2.normal_pair());
-        let m1 = Measurement { t_s: tk, p: [p[0] + s1 * a[0], p[1] + s1 * a[1]], sigma_m: s1 };
-        let m2 = Measurement { t_s: tk, p: [p[0] + 2.0 * s1 * b[0], p[1] + 2.0 * s1 * b[1]], sigma_m: 2.0 * s1 };
+        let m1 = Measurement {
+            t_s: tk,
+            p: [p[0] + s1 * a[0], p[1] + s1 * a[1]],
+            sigma_m: s1,
+        };
+        let m2 = Measurement {
+            t_s: tk,
+            p: [p[0] + 2.0 * s1 * b[0], p[1] + 2.0 * s1 * b[1]],
+            sigma_m: 2.0 * s1,
+        };
         alone.measure_own(m1);
         fused.measure_own(m1);
         fused.measure_received(m2);
@@ -104,31 +128,62 @@ fn fusion_lowers_the_fitting_error() {
             count += 1;
         }
     }
-    println!("mean J* alone {:.1} fused {:.1}", j_alone / count as f64, j_fused / count as f64);
+    println!(
+        "mean J* alone {:.1} fused {:.1}",
+        j_alone / count as f64,
+        j_fused / count as f64
+    );
     assert!(j_fused < j_alone);
 }
 
 #[test]
 fn grid_is_identical_on_one_and_two_threads() {
-    let mut map = sortie_engine::plan::ThreatMap { fmax_per_m2: None, fr_per_m2: 5e-9, threats: vec![], zones: vec![], collision: None };
+    let mut map = sortie_engine::plan::ThreatMap {
+        fmax_per_m2: None,
+        fr_per_m2: 5e-9,
+        threats: vec![],
+        zones: vec![],
+        collision: None,
+    };
     for i in 0..5 {
         map.threats.push(sortie_engine::plan::Threat {
             name: format!("g{i}"),
             kind: sortie_engine::plan::ThreatKind::Gaussian {
-                mean: sortie_engine::plan::MeanLaw::Fixed { at_m: [i as f64 * 3000.0 - 6000.0, 1000.0] },
-                sigma: sortie_engine::plan::SigmaLaw::Fixed { sigma_m: [1500.0, 2000.0] },
+                mean: sortie_engine::plan::MeanLaw::Fixed {
+                    at_m: [i as f64 * 3000.0 - 6000.0, 1000.0],
+                },
+                sigma: sortie_engine::plan::SigmaLaw::Fixed {
+                    sigma_m: [1500.0, 2000.0],
+                },
                 rotation_rad: if i == 2 { 0.4 } else { 0.0 },
             },
             active: None,
         });
     }
     let ptem = sortie_engine::Ptem::new(&map);
-    let area = sortie_engine::plan::Area { x_min_m: -10_000.0, x_max_m: 10_000.0, y_min_m: -10_000.0, y_max_m: 10_000.0 };
-    let grid = |n: usize| rayon::ThreadPoolBuilder::new().num_threads(n).build().unwrap().install(|| ptem.grid(&area, 200, 150, 0.0));
+    let area = sortie_engine::plan::Area {
+        x_min_m: -10_000.0,
+        x_max_m: 10_000.0,
+        y_min_m: -10_000.0,
+        y_max_m: 10_000.0,
+    };
+    let grid = |n: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .unwrap()
+            .install(|| ptem.grid(&area, 200, 150, 0.0))
+    };
     let (a, b) = (grid(1), grid(2));
     assert!(a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()));
     // Agrees with pointwise evaluation.
-    let v = ptem.value([-10_000.0 + 100.5 * 100.0, -10_000.0 + (20_000.0 / 150.0) * 70.5], 0.0);
+    let v = ptem.value(
+        [
+            -10_000.0 + 100.5 * 100.0,
+            -10_000.0 + (20_000.0 / 150.0) * 70.5,
+        ],
+        0.0,
+    );
     let g = a[70 * 200 + 100];
     assert!((v - g).abs() <= 1e-12 * v.abs(), "{v} {g}");
 }

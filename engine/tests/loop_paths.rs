@@ -24,8 +24,16 @@ fn fast_target(turn_s: f64) -> Target {
         start_m: [0.0, 0.0],
         motion: TargetMotion::Laws {
             phases: vec![
-                LawPhase { from_s: 0.0, speed: Expr::Const(60.0), heading: Expr::Const(0.0) },
-                LawPhase { from_s: turn_s, speed: Expr::Const(60.0), heading: Expr::Const(90.0 * D) },
+                LawPhase {
+                    from_s: 0.0,
+                    speed: Expr::Const(60.0),
+                    heading: Expr::Const(0.0),
+                },
+                LawPhase {
+                    from_s: turn_s,
+                    speed: Expr::Const(60.0),
+                    heading: Expr::Const(90.0 * D),
+                },
             ],
         },
     }
@@ -35,9 +43,23 @@ fn fast_target(turn_s: f64) -> Target {
 fn tracker(name: &str, at_m: [f64; 2], sensor: Option<Sensor>, link: Option<Link>) -> Vehicle {
     Vehicle {
         name: name.into(),
-        start: StartState { at_m, alt_m: None, heading_rad: 0.0, speed_mps: 20.0 },
-        limits: Limits { speed_min_mps: 10.0, speed_max_mps: 25.0, accel_min_mps2: -2.0, accel_max_mps2: 2.0, turn_rate_radps: 10.0 * D },
-        response: Response { heading_tau_s: 0.5, speed_tau_s: 0.5 },
+        start: StartState {
+            at_m,
+            alt_m: None,
+            heading_rad: 0.0,
+            speed_mps: 20.0,
+        },
+        limits: Limits {
+            speed_min_mps: 10.0,
+            speed_max_mps: 25.0,
+            accel_min_mps2: -2.0,
+            accel_max_mps2: 2.0,
+            turn_rate_radps: 10.0 * D,
+        },
+        response: Response {
+            heading_tau_s: 0.5,
+            speed_tau_s: 0.5,
+        },
         sensor,
         link,
         estimator: Estimator::Position { window: 10 },
@@ -70,11 +92,18 @@ fn plan_with(vehicles: Vec<Vehicle>, targets: Vec<Target>, duration_s: f64) -> P
 }
 
 fn samples<'a>(f: &'a Flight, name: &str) -> &'a [Sample] {
-    &f.trajectories.iter().find(|t| t.entity == name).unwrap().samples
+    &f.trajectories
+        .iter()
+        .find(|t| t.entity == name)
+        .unwrap()
+        .samples
 }
 
 fn first_estimate_s(f: &Flight, name: &str) -> Option<f64> {
-    samples(f, name).iter().find(|s| s.target_est_x_m.is_some()).map(|s| s.t_s)
+    samples(f, name)
+        .iter()
+        .find(|s| s.target_est_x_m.is_some())
+        .map(|s| s.t_s)
 }
 
 /// The t = 0 cue of `fast_target` dead-reckoned to t: the target's true start (origin), start
@@ -93,7 +122,10 @@ fn is_cue_dead_reckoning(s: &Sample) -> bool {
 /// The first sample time at which the estimate is no longer the cue's dead reckoning: when the
 /// first measurement (own or received) entered the estimator.
 fn first_measurement_s(f: &Flight, name: &str) -> Option<f64> {
-    samples(f, name).iter().find(|s| !is_cue_dead_reckoning(s)).map(|s| s.t_s)
+    samples(f, name)
+        .iter()
+        .find(|s| !is_cue_dead_reckoning(s))
+        .map(|s| s.t_s)
 }
 
 #[test]
@@ -101,25 +133,59 @@ fn out_of_sensor_range_there_are_no_measurements_and_the_estimate_extrapolates()
     // Noise-free sensor of range 3 km; the 60 m/s target leaves it within ~90 s and turns north
     // at 300 s. With measurements the estimate would follow the turn; without, the last fit of a
     // straight 60 m/s track keeps being extrapolated.
-    let sensor = Sensor { range_m: 3000.0, noise_m: 0.0 };
-    let f = fly(&plan_with(vec![tracker("u", [0.0, 0.0], Some(sensor), None)], vec![fast_target(300.0)], 600.0)).unwrap();
+    let sensor = Sensor {
+        range_m: 3000.0,
+        noise_m: 0.0,
+    };
+    let f = fly(&plan_with(
+        vec![tracker("u", [0.0, 0.0], Some(sensor), None)],
+        vec![fast_target(300.0)],
+        600.0,
+    ))
+    .unwrap();
     let (u, x) = (samples(&f, "u"), samples(&f, "x"));
     let dist = |a: &Sample, b: &Sample| (a.x_m - b.x_m).hypot(a.y_m - b.y_m);
-    let left = u.iter().zip(x).find(|(a, b)| dist(a, b) > 3000.0).map(|(a, _)| a.t_s).unwrap();
+    let left = u
+        .iter()
+        .zip(x)
+        .find(|(a, b)| dist(a, b) > 3000.0)
+        .map(|(a, _)| a.t_s)
+        .unwrap();
     assert!(left < 150.0, "target left the sensor circle at {left} s");
     // Once the target has left, it never comes back (the tracker is slower).
-    assert!(u.iter().zip(x).filter(|(a, _)| a.t_s >= left).all(|(a, b)| dist(a, b) > 3000.0));
+    assert!(
+        u.iter()
+            .zip(x)
+            .filter(|(a, _)| a.t_s >= left)
+            .all(|(a, b)| dist(a, b) > 3000.0)
+    );
     // In range: exact fits, the estimate is the truth.
-    for (a, b) in u.iter().zip(x).filter(|(a, _)| a.t_s >= 12.0 && a.t_s < left) {
-        assert!((a.target_est_x_m.unwrap() - b.x_m).abs() < 1e-3 && a.target_est_y_m.unwrap().abs() < 1e-3, "at {}", a.t_s);
+    for (a, b) in u
+        .iter()
+        .zip(x)
+        .filter(|(a, _)| a.t_s >= 12.0 && a.t_s < left)
+    {
+        assert!(
+            (a.target_est_x_m.unwrap() - b.x_m).abs() < 1e-3
+                && a.target_est_y_m.unwrap().abs() < 1e-3,
+            "at {}",
+            a.t_s
+        );
     }
     // Out of range: the straight-line extrapolation (x = 60 t, y = 0), through the turn.
     for a in u.iter().filter(|a| a.t_s >= left + 3.0) {
         let (ex, ey) = (a.target_est_x_m.unwrap(), a.target_est_y_m.unwrap());
-        assert!((ex - 60.0 * a.t_s).abs() < 1e-3 && ey.abs() < 1e-3, "at {}: ({ex}, {ey})", a.t_s);
+        assert!(
+            (ex - 60.0 * a.t_s).abs() < 1e-3 && ey.abs() < 1e-3,
+            "at {}: ({ex}, {ey})",
+            a.t_s
+        );
     }
     let last = (u.last().unwrap(), x.last().unwrap());
-    assert!(last.1.y_m > 15_000.0 && last.0.target_est_y_m.unwrap().abs() < 1e-3, "truth turned north, the estimate did not");
+    assert!(
+        last.1.y_m > 15_000.0 && last.0.target_est_y_m.unwrap().abs() < 1e-3,
+        "truth turned north, the estimate did not"
+    );
 }
 
 /// Before the cue (e2f80ac) a target never in range was never estimated. Now every tracker
@@ -130,37 +196,80 @@ fn out_of_sensor_range_there_are_no_measurements_and_the_estimate_extrapolates()
 fn a_target_never_in_range_is_never_measured_only_the_cue_is_dead_reckoned() {
     // Noisy sensor (a measurement would show), target turning north at 30 s (the truth leaves the
     // cue's straight line), and a TPS vehicle with a sensor right at the target that tracks none.
-    let sensor = Sensor { range_m: 3000.0, noise_m: 5.0 };
+    let sensor = Sensor {
+        range_m: 3000.0,
+        noise_m: 5.0,
+    };
     let mut bystander = tracker("b", [0.0, 0.0], Some(sensor), None);
     bystander.guidance = Guidance::Tps(Waypoints {
-        waypoints: vec![Waypoint { at_m: [10_000.0, 0.0], proximity_m: 500.0, window: None, loc: None }],
+        waypoints: vec![Waypoint {
+            at_m: [10_000.0, 0.0],
+            proximity_m: 500.0,
+            window: None,
+            loc: None,
+        }],
         heading_points: 21,
         speed_points: 11,
     });
-    let f = fly(&plan_with(vec![tracker("u", [0.0, -20_000.0], Some(sensor), None), bystander], vec![fast_target(30.0)], 120.0)).unwrap();
+    let f = fly(&plan_with(
+        vec![
+            tracker("u", [0.0, -20_000.0], Some(sensor), None),
+            bystander,
+        ],
+        vec![fast_target(30.0)],
+        120.0,
+    ))
+    .unwrap();
     let (u, x) = (samples(&f, "u"), samples(&f, "x"));
     // The premise: the target is never inside u's sensor circle.
-    assert!(u.iter().zip(x).all(|(a, b)| (a.x_m - b.x_m).hypot(a.y_m - b.y_m) > sensor.range_m));
+    assert!(
+        u.iter()
+            .zip(x)
+            .all(|(a, b)| (a.x_m - b.x_m).hypot(a.y_m - b.y_m) > sensor.range_m)
+    );
     assert_eq!(u.len(), x.len());
     assert_eq!(u[0].t_s, 0.0);
     for s in u {
-        assert!(is_cue_dead_reckoning(s), "at {}: {:?} vs the cue's {:?}", s.t_s, (s.target_est_x_m, s.target_est_y_m), cue_dead_reckoning(s.t_s));
+        assert!(
+            is_cue_dead_reckoning(s),
+            "at {}: {:?} vs the cue's {:?}",
+            s.t_s,
+            (s.target_est_x_m, s.target_est_y_m),
+            cue_dead_reckoning(s.t_s)
+        );
     }
     assert_eq!(first_measurement_s(&f, "u"), None);
     // Not vacuous: the truth turned north, the estimate did not follow.
     let (eu, ex) = (u.last().unwrap(), x.last().unwrap());
-    assert!(ex.y_m > 5000.0 && eu.target_est_y_m.unwrap().abs() < 1e-6, "truth y {} m", ex.y_m);
+    assert!(
+        ex.y_m > 5000.0 && eu.target_est_y_m.unwrap().abs() < 1e-6,
+        "truth y {} m",
+        ex.y_m
+    );
     // The bystander tracks no target: no cue, no estimate, though the target is in its range.
     let b = samples(&f, "b");
-    assert!(b.iter().zip(x).any(|(a, t)| (a.x_m - t.x_m).hypot(a.y_m - t.y_m) < sensor.range_m));
-    assert!(b.iter().all(|s| s.target_est_x_m.is_none() && s.target_est_y_m.is_none()));
+    assert!(
+        b.iter()
+            .zip(x)
+            .any(|(a, t)| (a.x_m - t.x_m).hypot(a.y_m - t.y_m) < sensor.range_m)
+    );
+    assert!(
+        b.iter()
+            .all(|s| s.target_est_x_m.is_none() && s.target_est_y_m.is_none())
+    );
 }
 
 /// Sender `s` (sensor, link) and receivers `near` (no sensor, within link range) and `far` (no
 /// sensor, beyond link range); all track `x`.
 fn link_plan(delay_steps: u32) -> Plan {
-    let sensor = Sensor { range_m: 100_000.0, noise_m: 5.0 };
-    let link = Link { range_m: 10_000.0, delay_steps };
+    let sensor = Sensor {
+        range_m: 100_000.0,
+        noise_m: 5.0,
+    };
+    let link = Link {
+        range_m: 10_000.0,
+        delay_steps,
+    };
     plan_with(
         vec![
             tracker("s", [0.0, -1000.0], Some(sensor), Some(link)),
@@ -180,17 +289,31 @@ fn shared_measurements_arrive_delay_steps_later_and_only_within_link_range() {
         // measurement), so arrival is measured as the first departure from the cue's dead
         // reckoning: only a measurement in the window moves the estimate off it.
         for name in ["s", "near", "far"] {
-            assert_eq!(first_estimate_s(&f, name), Some(0.0), "{name}: the cue (delay {delay})");
+            assert_eq!(
+                first_estimate_s(&f, name),
+                Some(0.0),
+                "{name}: the cue (delay {delay})"
+            );
         }
         let s = first_measurement_s(&f, "s").expect("the sender measures");
-        let near = first_measurement_s(&f, "near").expect("the receiver in range gets the measurements");
+        let near =
+            first_measurement_s(&f, "near").expect("the receiver in range gets the measurements");
         // Te = Ts = 3 s: the first own measurement is taken at 3 s.
         assert_eq!(s, 3.0);
         assert_eq!(near, s + delay as f64 * 3.0, "delay {delay}");
         // Until then the receiver (no sensor) holds exactly the cue.
-        assert!(samples(&f, "near").iter().filter(|a| a.t_s < near).all(is_cue_dead_reckoning));
+        assert!(
+            samples(&f, "near")
+                .iter()
+                .filter(|a| a.t_s < near)
+                .all(is_cue_dead_reckoning)
+        );
         // Beyond link range nothing arrives: the cue's dead reckoning to the end.
-        assert_eq!(first_measurement_s(&f, "far"), None, "beyond link range: nothing arrives (delay {delay})");
+        assert_eq!(
+            first_measurement_s(&f, "far"),
+            None,
+            "beyond link range: nothing arrives (delay {delay})"
+        );
     }
 }
 
@@ -203,7 +326,12 @@ fn a_received_measurement_is_the_senders_measurement() {
     let mut compared = 0;
     for (a, b) in s.iter().zip(near) {
         assert_eq!(a.t_s, b.t_s);
-        assert_eq!((a.target_est_x_m, a.target_est_y_m), (b.target_est_x_m, b.target_est_y_m), "at {}", a.t_s);
+        assert_eq!(
+            (a.target_est_x_m, a.target_est_y_m),
+            (b.target_est_x_m, b.target_est_y_m),
+            "at {}",
+            a.t_s
+        );
         compared += a.target_est_x_m.is_some() as usize;
     }
     assert!(compared > 30);
@@ -211,17 +339,26 @@ fn a_received_measurement_is_the_senders_measurement() {
 
 #[test]
 fn adding_a_vehicle_does_not_change_another_vehicles_noise_draws() {
-    let noisy = Sensor { range_m: 100_000.0, noise_m: 50.0 };
+    let noisy = Sensor {
+        range_m: 100_000.0,
+        noise_m: 50.0,
+    };
     let a = || tracker("a", [0.0, -1000.0], Some(noisy), None);
     let b = tracker("b", [0.0, 2000.0], Some(noisy), None);
     let alone = fly(&plan_with(vec![a()], vec![fast_target(60.0)], 180.0)).unwrap();
     // b is added first, so a also changes its index in the Plan.
     let with_b = fly(&plan_with(vec![b, a()], vec![fast_target(60.0)], 180.0)).unwrap();
-    let json = |f: &Flight| serde_json::to_string(f.trajectories.iter().find(|t| t.entity == "a").unwrap()).unwrap();
+    let json = |f: &Flight| {
+        serde_json::to_string(f.trajectories.iter().find(|t| t.entity == "a").unwrap()).unwrap()
+    };
     assert_eq!(json(&alone), json(&with_b));
     // Not vacuous: the noise is there (the estimate is off the truth), and another seed changes it.
     let (u, x) = (samples(&alone, "a"), samples(&alone, "x"));
-    let err = u.iter().zip(x).filter_map(|(a, b)| a.target_est_x_m.map(|e| (e - b.x_m).abs())).fold(0.0, f64::max);
+    let err = u
+        .iter()
+        .zip(x)
+        .filter_map(|(a, b)| a.target_est_x_m.map(|e| (e - b.x_m).abs()))
+        .fold(0.0, f64::max);
     assert!(err > 1.0, "{err}");
     let mut other_seed = plan_with(vec![a()], vec![fast_target(60.0)], 180.0);
     other_seed.seed = 8;
@@ -232,7 +369,12 @@ fn adding_a_vehicle_does_not_change_another_vehicles_noise_draws() {
 /// other's start), on a map with nothing else near.
 fn head_on(collision: Option<CollisionAvoidance>) -> Flight {
     let wp = |x_km: f64| Waypoints {
-        waypoints: vec![Waypoint { at_m: [x_km * KM, 0.0], proximity_m: 500.0, window: None, loc: None }],
+        waypoints: vec![Waypoint {
+            at_m: [x_km * KM, 0.0],
+            proximity_m: 500.0,
+            window: None,
+            loc: None,
+        }],
         heading_points: 21,
         speed_points: 11,
     };
@@ -251,17 +393,23 @@ fn head_on(collision: Option<CollisionAvoidance>) -> Flight {
 
 fn min_separation(f: &Flight) -> f64 {
     let (a, b) = (samples(f, "a"), samples(f, "b"));
-    a.iter().zip(b).map(|(p, q)| {
-        assert_eq!(p.t_s, q.t_s);
-        (p.x_m - q.x_m).hypot(p.y_m - q.y_m)
-    }).fold(f64::INFINITY, f64::min)
+    a.iter()
+        .zip(b)
+        .map(|(p, q)| {
+            assert_eq!(p.t_s, q.t_s);
+            (p.x_m - q.x_m).hypot(p.y_m - q.y_m)
+        })
+        .fold(f64::INFINITY, f64::min)
 }
 
 #[test]
 fn collision_terms_keep_head_on_tps_vehicles_about_r_ca_apart() {
     let r_ca = 250.0;
     for form in [CollisionForm::OneD, CollisionForm::TwoD] {
-        let with = head_on(Some(CollisionAvoidance { radius_m: r_ca, form }));
+        let with = head_on(Some(CollisionAvoidance {
+            radius_m: r_ca,
+            form,
+        }));
         let sep = min_separation(&with);
         assert!(sep > 0.8 * r_ca, "{form:?}: closest {sep} m");
         // Both still reach their waypoints.

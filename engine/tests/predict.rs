@@ -40,11 +40,24 @@ fn report(out: &PredictionOutput) {
     for i in &out.instants {
         println!(
             "t {:>5} s mu ({:.1}, {:.1}, {:.1}) sigma {:.2} m cells {} mass_in_omega {:.9} window {:.9} z [{:.2}, {:.2}] samples {}",
-            i.t_s, i.mu_m[0], i.mu_m[1], i.mu_m[2], i.sigma_m, i.cells.len(), i.mass_in_omega, i.window_mass, i.altitude.z_lower_m, i.altitude.z_upper_m, i.samples.len()
+            i.t_s,
+            i.mu_m[0],
+            i.mu_m[1],
+            i.mu_m[2],
+            i.sigma_m,
+            i.cells.len(),
+            i.mass_in_omega,
+            i.window_mass,
+            i.altitude.z_lower_m,
+            i.altitude.z_upper_m,
+            i.samples.len()
         );
     }
     for r in &out.rmse {
-        println!("RMSE n = {:>5}: {:.6} (multinomial expectation {:.6})", r.n, r.rmse, r.expected);
+        println!(
+            "RMSE n = {:>5}: {:.6} (multinomial expectation {:.6})",
+            r.n, r.rmse, r.expected
+        );
     }
 }
 
@@ -54,14 +67,30 @@ fn reduced_case_study() {
     report(&out);
     // §2.8: S_total a little above the 10,630 m straight line; t_total = 7 + (S − 49)/14.
     assert!(out.horizontal_length_m >= out.straight_line_m - 1e-6);
-    assert!(out.horizontal_length_m < 1.10 * out.straight_line_m, "{}", out.horizontal_length_m);
-    let t = Timing { v_h: 14.0, a_h: 4.0, s_total: out.horizontal_length_m };
+    assert!(
+        out.horizontal_length_m < 1.10 * out.straight_line_m,
+        "{}",
+        out.horizontal_length_m
+    );
+    let t = Timing {
+        v_h: 14.0,
+        a_h: 4.0,
+        s_total: out.horizontal_length_m,
+    };
     assert!((out.arrival_s - t.t_total()).abs() < 1e-9);
-    assert!(out.arrival_s > 762.0 && out.arrival_s < 840.0, "arrival {}", out.arrival_s);
+    assert!(
+        out.arrival_s > 762.0 && out.arrival_s < 840.0,
+        "arrival {}",
+        out.arrival_s
+    );
     // μ(t) passes through the endpoints (§4.9 claim 58).
     let (first, last) = (out.expected[0], *out.expected.last().unwrap());
     assert_eq!([first.x_m, first.y_m, first.z_m], [1000.0, 9000.0, 0.0]);
-    assert!((last.x_m - 9000.0).abs() < 1e-9 && (last.y_m - 2000.0).abs() < 1e-9 && last.z_m.abs() < 1e-9);
+    assert!(
+        (last.x_m - 9000.0).abs() < 1e-9
+            && (last.y_m - 2000.0).abs() < 1e-9
+            && last.z_m.abs() < 1e-9
+    );
     assert_eq!(last.t_s, out.arrival_s);
     // Every per-instant pdf and altitude marginal sums to 1 (claim 59).
     assert_eq!(out.instants.len(), 6);
@@ -81,8 +110,14 @@ fn reduced_case_study() {
     assert_eq!((a.radius_m, b.radius_m), (510.0, 510.0));
     let d = (a.centre_m[0] - b.centre_m[0]).hypot(a.centre_m[1] - b.centre_m[1]);
     let half = (510f64.powi(2) - (d / 2.0).powi(2)).sqrt();
-    println!("lens at {} s: centres {d:.1} m apart, half-width {half:.1} m", mid.t_s);
-    assert!((d - 840.0).abs() < 25.0 && (half - 289.3).abs() < 20.0, "d {d} half {half}");
+    println!(
+        "lens at {} s: centres {d:.1} m apart, half-width {half:.1} m",
+        mid.t_s
+    );
+    assert!(
+        (d - 840.0).abs() < 25.0 && (half - 289.3).abs() < 20.0,
+        "d {d} half {half}"
+    );
 }
 
 /// §4.9 claim 61: the Monte Carlo RMSE falls with n, like n^(−1/2). With unit diffusion the
@@ -94,7 +129,10 @@ fn rmse_falls_like_inverse_sqrt_n() {
     plan.predictions[0].diffusion_m2ps = 400.0;
     let out = run_predict(&plan, &plan.predictions[0]).unwrap();
     for r in &out.rmse {
-        println!("D = 400: RMSE n = {:>5}: {:.6} (multinomial expectation {:.6})", r.n, r.rmse, r.expected);
+        println!(
+            "D = 400: RMSE n = {:>5}: {:.6} (multinomial expectation {:.6})",
+            r.n, r.rmse, r.expected
+        );
     }
     let r = |n: u32| out.rmse.iter().find(|p| p.n == n).unwrap().rmse;
     for w in out.rmse.windows(2) {
@@ -103,26 +141,45 @@ fn rmse_falls_like_inverse_sqrt_n() {
     assert!(r(400) < r(50), "RMSE(400) {} vs RMSE(50) {}", r(400), r(50));
     assert!(r(1600) < r(25));
     let ratio = r(25) / r(1600);
-    assert!(ratio > 3.0 && ratio < 20.0, "RMSE(25)/RMSE(1600) = {ratio} (n^-1/2 gives 8)");
+    assert!(
+        ratio > 3.0 && ratio < 20.0,
+        "RMSE(25)/RMSE(1600) = {ratio} (n^-1/2 gives 8)"
+    );
 }
 
 #[test]
 fn bridge_sigma_at_midpoint_is_13_85_m() {
     let s = bridge::sigma(383.5, 0.0, 767.0, 1.0);
-    assert!((s - (767.0f64 / 4.0).sqrt()).abs() < 1e-12 && (s - 13.85).abs() < 5e-3, "{s}");
+    assert!(
+        (s - (767.0f64 / 4.0).sqrt()).abs() < 1e-12 && (s - 13.85).abs() < 5e-3,
+        "{s}"
+    );
     assert_eq!(bridge::sigma(0.0, 0.0, 767.0, 1.0), 0.0);
     assert_eq!(bridge::sigma(767.0, 0.0, 767.0, 1.0), 0.0);
 }
 
 #[test]
 fn timing_reproduces_the_straight_path() {
-    let t = Timing { v_h: 14.0, a_h: 4.0, s_total: 10_630.0 };
+    let t = Timing {
+        v_h: 14.0,
+        a_h: 4.0,
+        s_total: 10_630.0,
+    };
     assert_eq!(t.t_acc(), 3.5);
     assert_eq!(t.d_acc(), 24.5);
     assert!((t.t_total() - (7.0 + (10_630.0 - 49.0) / 14.0)).abs() < 1e-12);
     assert!((t.t_total() - 762.785_714).abs() < 1e-5);
     // §2.8: 767 s ⇔ S_total = 14·760 + 49 = 10,689 m.
-    assert!((Timing { s_total: 10_689.0, ..t }.t_total() - 767.0).abs() < 1e-12);
+    assert!(
+        (Timing {
+            s_total: 10_689.0,
+            ..t
+        }
+        .t_total()
+            - 767.0)
+            .abs()
+            < 1e-12
+    );
 }
 
 #[test]
@@ -148,7 +205,10 @@ fn plain_astar_expands_more_than_jump_astar() {
     let e = [45, 10, 0];
     let jump = astar::search(&tg, s, e, p.heuristic_weights, true).unwrap();
     let plain = astar::search(&tg, s, e, p.heuristic_weights, false).unwrap();
-    println!("jump: expanded {} cost {:.1}; plain: expanded {} cost {:.1}", jump.expanded, jump.cost_m, plain.expanded, plain.cost_m);
+    println!(
+        "jump: expanded {} cost {:.1}; plain: expanded {} cost {:.1}",
+        jump.expanded, jump.cost_m, plain.expanded, plain.cost_m
+    );
     assert!(jump.expanded < plain.expanded);
     // Near-optimal (B-2b): within a few per cent of the plain search.
     assert!(jump.cost_m <= 1.05 * plain.cost_m);
@@ -158,7 +218,10 @@ fn plain_astar_expands_more_than_jump_astar() {
 fn predictions_are_deterministic_across_runs_and_threads() {
     let plan = bb_plan(REDUCED);
     let bytes = |threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
         pool.install(|| serde_json::to_vec(&fly(&plan).unwrap()).unwrap())
     };
     let one = bytes(1);
@@ -193,13 +256,20 @@ fn is_c2_at_knots(s: &Spline, t: &[f64]) -> bool {
 }
 
 fn knots() -> impl Strategy<Value = (Vec<f64>, Vec<f64>)> {
-    (3usize..20).prop_flat_map(|n| (prop::collection::vec(0.1f64..10.0, n - 1), prop::collection::vec(-100.0f64..100.0, n))).prop_map(|(h, y)| {
-        let mut t = vec![0.0];
-        for d in h {
-            t.push(t[t.len() - 1] + d);
-        }
-        (t, y)
-    })
+    (3usize..20)
+        .prop_flat_map(|n| {
+            (
+                prop::collection::vec(0.1f64..10.0, n - 1),
+                prop::collection::vec(-100.0f64..100.0, n),
+            )
+        })
+        .prop_map(|(h, y)| {
+            let mut t = vec![0.0];
+            for d in h {
+                t.push(t[t.len() - 1] + d);
+            }
+            (t, y)
+        })
 }
 
 proptest! {

@@ -12,15 +12,27 @@ use sortie_engine::plan::*;
 use sortie_engine::{LocalSubset, Ptem, Region, fly, vehicle::wrap_pi};
 
 fn arb_threat() -> impl Strategy<Value = Threat> {
-    (-10.0..10.0f64, -10.0..10.0f64, 0.5..3.0f64, 0.5..3.0f64, -1.5..1.5f64).prop_map(|(x, y, sx, sy, rot)| Threat {
-        name: "t".into(),
-        kind: ThreatKind::Gaussian {
-            mean: MeanLaw::Velocity { at_m: [x * KM, y * KM], velocity_mps: [1.0, -2.0] },
-            sigma: SigmaLaw::Fixed { sigma_m: [sx * KM, sy * KM] },
-            rotation_rad: rot,
-        },
-        active: None,
-    })
+    (
+        -10.0..10.0f64,
+        -10.0..10.0f64,
+        0.5..3.0f64,
+        0.5..3.0f64,
+        -1.5..1.5f64,
+    )
+        .prop_map(|(x, y, sx, sy, rot)| Threat {
+            name: "t".into(),
+            kind: ThreatKind::Gaussian {
+                mean: MeanLaw::Velocity {
+                    at_m: [x * KM, y * KM],
+                    velocity_mps: [1.0, -2.0],
+                },
+                sigma: SigmaLaw::Fixed {
+                    sigma_m: [sx * KM, sy * KM],
+                },
+                rotation_rad: rot,
+            },
+            active: None,
+        })
 }
 
 fn arb_map() -> impl Strategy<Value = ThreatMap> {
@@ -126,7 +138,15 @@ fn arb_mission() -> impl Strategy<Value = Plan> {
     )
         .prop_map(|(map, wps, vmin, amax, psi_deg, which)| {
             let w = Waypoints {
-                waypoints: wps.iter().map(|&(x, y)| Waypoint { at_m: [x * KM, y * KM], proximity_m: 500.0, window: None, loc: None }).collect(),
+                waypoints: wps
+                    .iter()
+                    .map(|&(x, y)| Waypoint {
+                        at_m: [x * KM, y * KM],
+                        proximity_m: 500.0,
+                        window: None,
+                        loc: None,
+                    })
+                    .collect(),
                 heading_points: 11,
                 speed_points: 7,
             };

@@ -10,8 +10,8 @@ use sortie_engine::plan::*;
 use sortie_engine::strategy::{Context, Strategy};
 use sortie_engine::vehicle::{Limits as _, wrap_pi};
 use sortie_engine::{
-    BelowVmin, EngineError, Flight, FlyOptions, Ptem, RendezvousPlan, State, VirtualTargetPath, VirtualTargetStrategy, detour_corner,
-    fly, fly_with, required_speed,
+    BelowVmin, EngineError, Flight, FlyOptions, Ptem, RendezvousPlan, State, VirtualTargetPath,
+    VirtualTargetStrategy, detour_corner, fly, fly_with, required_speed,
 };
 use std::f64::consts::PI;
 
@@ -29,13 +29,23 @@ fn plan_with_rp(rp: f64) -> Plan {
 }
 
 fn dist_at(f: &Flight, name: &str, t: f64) -> f64 {
-    let s = f.trajectory(name).unwrap().samples.iter().find(|s| (s.t_s - t).abs() < 1e-6).unwrap();
+    let s = f
+        .trajectory(name)
+        .unwrap()
+        .samples
+        .iter()
+        .find(|s| (s.t_s - t).abs() < 1e-6)
+        .unwrap();
     (s.x_m - G[0]).hypot(s.y_m - G[1])
 }
 
 /// Least pairwise distance over samples at equal times.
 fn min_separation(f: &Flight) -> (f64, f64) {
-    let tr: Vec<_> = f.trajectories.iter().filter(|t| t.kind == sortie_engine::EntityKind::Vehicle).collect();
+    let tr: Vec<_> = f
+        .trajectories
+        .iter()
+        .filter(|t| t.kind == sortie_engine::EntityKind::Vehicle)
+        .collect();
     let mut best = (f64::INFINITY, 0.0);
     for (i, a) in tr.iter().enumerate() {
         for b in &tr[i + 1..] {
@@ -55,13 +65,23 @@ fn min_separation(f: &Flight) -> (f64, f64) {
 #[test]
 fn required_speed_and_detour_geometry() {
     // §2.6 [derived]: 12.54, 19.65, 25.50 km in 1000 s.
-    let v: Vec<f64> = RV_UAVS.iter().map(|u| required_speed([u.1[0] * KM, u.1[1] * KM], G, 0.0, 1000.0).unwrap()).collect();
-    assert!((v[0] - 12.54).abs() < 0.01 && (v[1] - 19.65).abs() < 0.01 && (v[2] - 25.50).abs() < 0.01, "{v:?}");
+    let v: Vec<f64> = RV_UAVS
+        .iter()
+        .map(|u| required_speed([u.1[0] * KM, u.1[1] * KM], G, 0.0, 1000.0).unwrap())
+        .collect();
+    assert!(
+        (v[0] - 12.54).abs() < 0.01 && (v[1] - 19.65).abs() < 0.01 && (v[2] - 25.50).abs() < 0.01,
+        "{v:?}"
+    );
     assert_eq!(required_speed([0.0, 0.0], G, 1000.0, 1000.0), None);
     // Two legs of total length l, corner on the perpendicular bisector.
     let (p, g, l) = ([0.0, 0.0], [3000.0, 0.0], 5000.0);
     let [left, right] = detour_corner(p, g, l).unwrap();
-    assert!((left[0] - 1500.0).abs() < 1e-9 && (left[1] - 2000.0).abs() < 1e-9 && (right[1] + 2000.0).abs() < 1e-9);
+    assert!(
+        (left[0] - 1500.0).abs() < 1e-9
+            && (left[1] - 2000.0).abs() < 1e-9
+            && (right[1] + 2000.0).abs() < 1e-9
+    );
     let path = VirtualTargetPath::with_corner(p, left, g, 0.0, 20.0);
     assert!((path.length - l).abs() < 1e-9 && (path.arrival_s() - 250.0).abs() < 1e-9);
     assert_eq!(path.position(250.0), g);
@@ -69,8 +89,20 @@ fn required_speed_and_detour_geometry() {
 }
 
 fn member(at: [f64; 2], below: BelowVmin) -> VirtualTargetStrategy {
-    let vt = VirtualTarget { goal_m: G, cruise_mps: 20.0, proximity_m: 50.0, tracker: ch7_params() };
-    let rv = RendezvousPlan { at_m: G, time_s: 1000.0, replan_s: 75.0, speed_max_mps: 50.0, speed_min_mps: 20.0, below_vmin: below };
+    let vt = VirtualTarget {
+        goal_m: G,
+        cruise_mps: 20.0,
+        proximity_m: 50.0,
+        tracker: ch7_params(),
+    };
+    let rv = RendezvousPlan {
+        at_m: G,
+        time_s: 1000.0,
+        replan_s: 75.0,
+        speed_max_mps: 50.0,
+        speed_min_mps: 20.0,
+        below_vmin: below,
+    };
     VirtualTargetStrategy::rendezvous(at, &vt, rv)
 }
 
@@ -102,16 +134,32 @@ fn three_uavs_meet_within_100_m_at_1000_s() {
     let f = fly(&plan_with_rp(30.0)).unwrap();
     for (name, ..) in RV_UAVS {
         let d = dist_at(&f, name, 1000.0);
-        assert!(d <= RV_PROXIMITY_M, "{name} {d:.1} m from the point at 1000 s");
+        assert!(
+            d <= RV_PROXIMITY_M,
+            "{name} {d:.1} m from the point at 1000 s"
+        );
         let sum = f.summaries.iter().find(|s| s.name == name).unwrap();
-        assert!(sum.finished && (sum.end_time_s - 1000.0).abs() < 0.1 + 1e-9, "{sum:?}");
+        assert!(
+            sum.finished && (sum.end_time_s - 1000.0).abs() < 0.1 + 1e-9,
+            "{sum:?}"
+        );
     }
     let (sep, at) = min_separation(&f);
     assert!(sep >= RV_CA_M, "{sep:.1} m at {at} s");
     // Re-planned at 0, 75, …, 975 s; r1 (12.5 m/s) detours at Vmin, r3 needs the most speed.
     for tr in f.trajectories.iter() {
-        let re: Vec<f64> = tr.decisions.iter().filter(|d| d.factors.iter().any(|(k, _)| k == "vt_replanned")).map(|d| d.t_s).collect();
-        assert_eq!(re, (0..14).map(|k| k as f64 * 75.0).collect::<Vec<_>>(), "{}", tr.entity);
+        let re: Vec<f64> = tr
+            .decisions
+            .iter()
+            .filter(|d| d.factors.iter().any(|(k, _)| k == "vt_replanned"))
+            .map(|d| d.t_s)
+            .collect();
+        assert_eq!(
+            re,
+            (0..14).map(|k| k as f64 * 75.0).collect::<Vec<_>>(),
+            "{}",
+            tr.entity
+        );
     }
     let first = |n: &str, key: &str| -> String {
         let d = &f.trajectory(n).unwrap().decisions[0];
@@ -120,7 +168,11 @@ fn three_uavs_meet_within_100_m_at_1000_s() {
     assert_eq!(first("r1", "vt_speed_clip"), "below-vmin-detour");
     assert_eq!(first("r2", "vt_speed_clip"), "below-vmin-detour"); // 19.65 < 20 m/s
     assert_eq!(first("r3", "vt_speed_clip"), "none");
-    assert!(f.trajectories.iter().all(|t| t.samples.iter().all(|s| s.region != sortie_engine::Region::A3)));
+    assert!(f.trajectories.iter().all(|t| {
+        t.samples
+            .iter()
+            .all(|s| s.region != sortie_engine::Region::A3)
+    }));
 }
 
 /// The straight-line members (r2, r3) arrive on the rim of D_p: measured r2 48.8 / 102.9 m and
@@ -129,7 +181,13 @@ fn three_uavs_meet_within_100_m_at_1000_s() {
 #[test]
 fn arrival_distance_is_about_rp() {
     for rp in [50.0, 100.0] {
-        let f = fly_with(&plan_with_rp(rp), &FlyOptions { record_dynamics_steps: true }).unwrap();
+        let f = fly_with(
+            &plan_with_rp(rp),
+            &FlyOptions {
+                record_dynamics_steps: true,
+            },
+        )
+        .unwrap();
         for name in ["r2", "r3"] {
             let d = dist_at(&f, name, 1000.0);
             assert!(d <= 1.1 * rp, "r_p {rp}: {name} {d:.1} m");
@@ -147,29 +205,60 @@ fn same_plan_same_bytes() {
 #[test]
 fn other_teams_and_non_vt_members_are_refused() {
     let mut p = rendezvous_plan();
-    p.vehicles[0].guidance = Guidance::Gradient(Gradient { target: "x".into(), proximity_m: 100.0, tracker: ch7_params() });
+    p.vehicles[0].guidance = Guidance::Gradient(Gradient {
+        target: "x".into(),
+        proximity_m: 100.0,
+        tracker: ch7_params(),
+    });
     let err = fly(&p).unwrap_err();
     assert_eq!(
         err,
-        EngineError::UnsupportedTeam { team: "meet".into(), kind: "rendezvous with a `gradient` member (members fly virtual-target)".into() }
+        EngineError::UnsupportedTeam {
+            team: "meet".into(),
+            kind: "rendezvous with a `gradient` member (members fly virtual-target)".into()
+        }
     );
     assert!(err.to_string().contains("not flyable"), "{err}");
     // Every team kind is flyable now (122b460, e2f80ac), but each checks its members' strategies:
     // the rendezvous members fly virtual-target, so as any other team kind they are refused,
     // naming the team and the first member that does not fit.
     let mut p = rendezvous_plan();
-    p.teams[0].kind = TeamKind::StandoffGroup(StandoffGroup { target: "x".into(), radius_m: 1.0, direction: OrbitDirection::Clockwise, phase_gain: 1.0 });
+    p.teams[0].kind = TeamKind::StandoffGroup(StandoffGroup {
+        target: "x".into(),
+        radius_m: 1.0,
+        direction: OrbitDirection::Clockwise,
+        phase_gain: 1.0,
+    });
     let err = fly(&p).unwrap_err();
-    assert_eq!(err, EngineError::UnsupportedTeam { team: "meet".into(), kind: "standoff-group with member `r1` not flying standoff".into() });
+    assert_eq!(
+        err,
+        EngineError::UnsupportedTeam {
+            team: "meet".into(),
+            kind: "standoff-group with member `r1` not flying standoff".into()
+        }
+    );
     assert!(err.to_string().contains("not flyable"), "{err}");
     let mut p = rendezvous_plan();
-    p.teams[0].kind = TeamKind::Observation(Observation { targets: vec![], behaviour: ObservationBehaviour::ACmommt, predictive_range_m: 1000.0 });
+    p.teams[0].kind = TeamKind::Observation(Observation {
+        targets: vec![],
+        behaviour: ObservationBehaviour::ACmommt,
+        predictive_range_m: 1000.0,
+    });
     assert_eq!(
         fly(&p).unwrap_err(),
-        EngineError::UnsupportedTeam { team: "meet".into(), kind: "observation with member `r1` not flying cmommt".into() }
+        EngineError::UnsupportedTeam {
+            team: "meet".into(),
+            kind: "observation with member `r1` not flying cmommt".into()
+        }
     );
     let mut p = rendezvous_plan();
-    let member = |n: &str| CoopMember { vehicle: n.into(), radius_init_m: 500.0, radius_min_m: 100.0, radius_max_m: 1000.0, overlap_m: 100.0 };
+    let member = |n: &str| CoopMember {
+        vehicle: n.into(),
+        radius_init_m: 500.0,
+        radius_min_m: 100.0,
+        radius_max_m: 1000.0,
+        overlap_m: 100.0,
+    };
     p.teams[0].kind = TeamKind::CoopTracking(CoopTracking {
         target: "x".into(),
         mode: CoopMode::Cooperative,
@@ -183,7 +272,10 @@ fn other_teams_and_non_vt_members_are_refused() {
     });
     assert_eq!(
         fly(&p).unwrap_err(),
-        EngineError::UnsupportedTeam { team: "meet".into(), kind: "coop-tracking (members must fly gradient)".into() }
+        EngineError::UnsupportedTeam {
+            team: "meet".into(),
+            kind: "coop-tracking (members must fly gradient)".into()
+        }
     );
 }
 
@@ -207,4 +299,3 @@ proptest! {
         prop_assert!(u.command.speed >= adm.v_lower - 1e-9 && u.command.speed <= adm.v_upper + 1e-9);
     }
 }
-

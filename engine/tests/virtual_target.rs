@@ -44,14 +44,23 @@ fn sweep_map() -> ThreatMap {
     ThreatMap {
         fmax_per_m2: Some(per_km2_to_per_m2(0.025)),
         fr_per_m2: per_km2_to_per_m2(0.05),
-        threats: vec![gauss("a", [-4.0, 1.5], [1.5, 1.5], 0.0), gauss("b", [4.0, -1.5], [1.5, 1.5], 0.0)],
+        threats: vec![
+            gauss("a", [-4.0, 1.5], [1.5, 1.5], 0.0),
+            gauss("b", [4.0, -1.5], [1.5, 1.5], 0.0),
+        ],
         zones: vec![],
         collision: None,
     }
 }
 
 fn sweep_flight(rp: f64) -> Flight {
-    let v = uav("u", [-10.0, 0.0], 0.0, 30.0, vt_guidance([10.0, 0.0], 30.0, rp));
+    let v = uav(
+        "u",
+        [-10.0, 0.0],
+        0.0,
+        30.0,
+        vt_guidance([10.0, 0.0], 30.0, rp),
+    );
     fly(&plan("vt-sweep", sweep_map(), 1500.0, vec![v], vec![])).unwrap()
 }
 
@@ -70,12 +79,20 @@ fn uav_follows_its_vt_and_reaches_the_goal() {
     let s = &f.summaries[0];
     let vt_arrival = 20_000.0 / 30.0;
     assert!(s.finished, "{s:?}");
-    assert!(s.end_time_s >= vt_arrival && s.end_time_s <= vt_arrival + 30.0, "{s:?}");
+    assert!(
+        s.end_time_s >= vt_arrival && s.end_time_s <= vt_arrival + 30.0,
+        "{s:?}"
+    );
     let last = f.trajectories[0].samples.last().unwrap();
     assert!((last.x_m - 10_000.0).hypot(last.y_m) <= 500.0);
     let lag = max_lag(&f);
     assert!(lag <= 3.0 * 500.0, "max UAV–VT distance {lag:.0} m");
-    assert!(f.trajectories[0].samples.iter().all(|s| s.region != sortie_engine::Region::A3));
+    assert!(
+        f.trajectories[0]
+            .samples
+            .iter()
+            .all(|s| s.region != sortie_engine::Region::A3)
+    );
     // The decisions explain the VT.
     let d = &f.trajectories[0].decisions[10];
     assert!(d.factors.iter().any(|(k, _)| k == "vt_x_m") && d.state.starts_with("state-"));

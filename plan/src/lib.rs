@@ -124,29 +124,49 @@ pub struct Threat {
 pub enum ThreatKind {
     /// Eq. 3.10/3.12: bivariate Gaussian with standard deviations along its own axes, rotated
     /// counter-clockwise by `rotation_rad` from the x axis.
-    Gaussian { mean: MeanLaw, sigma: SigmaLaw, rotation_rad: f64 },
+    Gaussian {
+        mean: MeanLaw,
+        sigma: SigmaLaw,
+        rotation_rad: f64,
+    },
     /// Eq. 3.11 (with the Z-1 fix): uniform density over the rectangle.
-    Uniform { x_min_m: f64, x_max_m: f64, y_min_m: f64, y_max_m: f64 },
+    Uniform {
+        x_min_m: f64,
+        x_max_m: f64,
+        y_min_m: f64,
+        y_max_m: f64,
+    },
 }
 
 /// How the mean of a Gaussian moves (Eq. 3.12).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "type", rename_all = "snake_case")]
 pub enum MeanLaw {
-    Fixed { at_m: Vec2 },
+    Fixed {
+        at_m: Vec2,
+    },
     /// `mean(t) = at_m + velocity_mps * t`.
-    Velocity { at_m: Vec2, velocity_mps: Vec2 },
+    Velocity {
+        at_m: Vec2,
+        velocity_mps: Vec2,
+    },
     /// Linear between keyframes, constant before the first and after the last.
-    Keyframes { keys: Vec<Keyframe> },
+    Keyframes {
+        keys: Vec<Keyframe>,
+    },
 }
 
 /// How the standard deviations of a Gaussian change (Eq. 3.12).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "type", rename_all = "snake_case")]
 pub enum SigmaLaw {
-    Fixed { sigma_m: Vec2 },
+    Fixed {
+        sigma_m: Vec2,
+    },
     /// Linear between keyframes, constant before the first and after the last.
-    Keyframes { keys: Vec<Keyframe> },
+    Keyframes {
+        keys: Vec<Keyframe>,
+    },
 }
 
 /// A value of a 2-vector at a time; times strictly increase within a list.
@@ -213,8 +233,13 @@ pub struct Zone {
 #[serde(tag = "type", rename_all = "snake_case")]
 pub enum Shape {
     /// A simple polygon, vertices in order (either orientation), at least 3.
-    Polygon { vertices_m: Vec<Vec2> },
-    Circle { center_m: Vec2, radius_m: f64 },
+    Polygon {
+        vertices_m: Vec<Vec2>,
+    },
+    Circle {
+        center_m: Vec2,
+        radius_m: f64,
+    },
 }
 
 /// Collision-avoidance terms (§8.1.4, Eq. 8.8–8.9).
@@ -249,8 +274,12 @@ pub fn collision_sigma_m(fr_per_m2: f64, radius_m: f64, form: CollisionForm) -> 
     }
     // g(σ) = density at distance r of a term with std σ; we need g(σ) = fr on σ ∈ (0, σ_peak].
     let g = |s: f64| match form {
-        CollisionForm::OneD => (-(r * r) / (2.0 * s * s)).exp() / ((2.0 * std::f64::consts::PI).sqrt() * s),
-        CollisionForm::TwoD => (-(r * r) / (2.0 * s * s)).exp() / (2.0 * std::f64::consts::PI * s * s),
+        CollisionForm::OneD => {
+            (-(r * r) / (2.0 * s * s)).exp() / ((2.0 * std::f64::consts::PI).sqrt() * s)
+        }
+        CollisionForm::TwoD => {
+            (-(r * r) / (2.0 * s * s)).exp() / (2.0 * std::f64::consts::PI * s * s)
+        }
     };
     let s_peak = match form {
         CollisionForm::OneD => r,
@@ -811,14 +840,29 @@ pub struct Rule {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Formula {
-    Compare { lhs: Signal, op: CmpOp, rhs: Signal, unit: Unit },
+    Compare {
+        lhs: Signal,
+        op: CmpOp,
+        rhs: Signal,
+        unit: Unit,
+    },
     Not(Box<Formula>),
     And(Box<Formula>, Box<Formula>),
     Or(Box<Formula>, Box<Formula>),
     Implies(Box<Formula>, Box<Formula>),
-    Always { window: Option<Window>, body: Box<Formula> },
-    Eventually { window: Option<Window>, body: Box<Formula> },
-    Until { window: Option<Window>, lhs: Box<Formula>, rhs: Box<Formula> },
+    Always {
+        window: Option<Window>,
+        body: Box<Formula>,
+    },
+    Eventually {
+        window: Option<Window>,
+        body: Box<Formula>,
+    },
+    Until {
+        window: Option<Window>,
+        lhs: Box<Formula>,
+        rhs: Box<Formula>,
+    },
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -891,7 +935,11 @@ pub enum CheckKind {
     /// f(r(t), t) < fr and outside every active hard zone, for every t.
     NoIncursion { vehicles: Selection },
     /// Pairwise distance ≥ `min_m` at all t (default: the collision-avoidance radius).
-    Separation { vehicles: Selection, min_m: Option<f64>, well_clear: Option<WellClear> },
+    Separation {
+        vehicles: Selection,
+        min_m: Option<f64>,
+        well_clear: Option<WellClear>,
+    },
     /// Waypoint and rendezvous windows feasible under the speed limits; goals reached in time.
     Reachability,
     /// Every pdf this mission produces integrates to 1 within `tolerance`.
@@ -933,9 +981,18 @@ mod tests {
     #[test]
     fn keyframes_hold_outside_and_interpolate_inside() {
         let keys = [
-            Keyframe { t_s: 1800.0, value: [1900.0, 1800.0] },
-            Keyframe { t_s: 2000.0, value: [900.0, 800.0] },
-            Keyframe { t_s: 2200.0, value: [1900.0, 1800.0] },
+            Keyframe {
+                t_s: 1800.0,
+                value: [1900.0, 1800.0],
+            },
+            Keyframe {
+                t_s: 2000.0,
+                value: [900.0, 800.0],
+            },
+            Keyframe {
+                t_s: 2200.0,
+                value: [1900.0, 1800.0],
+            },
         ];
         assert_eq!(interpolate_keyframes(&keys, 0.0), [1900.0, 1800.0]);
         assert_eq!(interpolate_keyframes(&keys, 1900.0), [1400.0, 1300.0]);
@@ -970,7 +1027,11 @@ mod tests {
                         BinOp::Add,
                         Box::new(Expr::Call(
                             Func::Sin,
-                            vec![Expr::Bin(BinOp::Mul, Box::new(Expr::Const(0.00002)), Box::new(Expr::Time))],
+                            vec![Expr::Bin(
+                                BinOp::Mul,
+                                Box::new(Expr::Const(0.00002)),
+                                Box::new(Expr::Time),
+                            )],
                         )),
                         Box::new(Expr::Const(0.022)),
                     )),

@@ -17,8 +17,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 /// Specs the engine refuses today (exit 3, "not flyable"), and why.
-const NOT_FLYABLE_YET: &[(&str, &str)] = &[
-];
+const NOT_FLYABLE_YET: &[(&str, &str)] = &[];
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
@@ -59,8 +58,13 @@ struct Expect {
 
 fn expectations(text: &str) -> Expect {
     let mut e = Expect::default();
-    for line in text.lines().take_while(|l| l.starts_with("//") || l.trim().is_empty()) {
-        let Some(rest) = line.trim_start_matches('/').trim().strip_prefix("expect:") else { continue };
+    for line in text
+        .lines()
+        .take_while(|l| l.starts_with("//") || l.trim().is_empty())
+    {
+        let Some(rest) = line.trim_start_matches('/').trim().strip_prefix("expect:") else {
+            continue;
+        };
         let rest = rest.trim();
         if let Some(v) = rest.strip_prefix("violation") {
             let words: Vec<&str> = v.split_whitespace().collect();
@@ -76,7 +80,12 @@ fn expectations(text: &str) -> Expect {
             }
             e.violations.push((name, at));
         } else if let Some(names) = rest.strip_prefix("pass") {
-            e.passes.extend(names.split(',').map(|s| s.trim().to_string()).filter(|s| !s.is_empty()));
+            e.passes.extend(
+                names
+                    .split(',')
+                    .map(|s| s.trim().to_string())
+                    .filter(|s| !s.is_empty()),
+            );
         }
     }
     e
@@ -85,21 +94,35 @@ fn expectations(text: &str) -> Expect {
 /// The verdicts of one checked file, from `--format json`.
 fn verdicts(json: &str) -> Vec<Value> {
     let v: Value = serde_json::from_str(json).expect("check --format json is JSON");
-    v["missions"][0]["rules"].as_array().cloned().unwrap_or_default()
+    v["missions"][0]["rules"]
+        .as_array()
+        .cloned()
+        .unwrap_or_default()
 }
 
 #[track_caller]
 fn check_against_header(file: &str) {
     let text = std::fs::read_to_string(root().join(file)).unwrap();
     let expect = expectations(&text);
-    let stem = Path::new(file).file_stem().unwrap().to_string_lossy().into_owned();
+    let stem = Path::new(file)
+        .file_stem()
+        .unwrap()
+        .to_string_lossy()
+        .into_owned();
     let (code, out, err) = sortie(&["check", file, "--format", "json"], &[]);
     let ctx = format!("sortie check {file}\n--- stdout\n{out}\n--- stderr\n{err}");
     if let Some((_, why)) = NOT_FLYABLE_YET.iter().find(|(s, _)| *s == stem) {
-        assert_eq!(code, 3, "{file} ({why}) is listed as not flyable yet; update NOT_FLYABLE_YET: {ctx}");
+        assert_eq!(
+            code, 3,
+            "{file} ({why}) is listed as not flyable yet; update NOT_FLYABLE_YET: {ctx}"
+        );
         assert!(err.contains("not flyable"), "{ctx}");
         let vs = verdicts(&out);
-        assert!(vs.iter().any(|v| v["kind"] == "flight" && v["verdict"] == "error"), "{ctx}");
+        assert!(
+            vs.iter()
+                .any(|v| v["kind"] == "flight" && v["verdict"] == "error"),
+            "{ctx}"
+        );
         return;
     }
     let vs = verdicts(&out);
@@ -109,18 +132,31 @@ fn check_against_header(file: &str) {
             .unwrap_or_else(|| panic!("no verdict named `{name}`: {ctx}"))
     };
     if expect.violations.is_empty() {
-        let failing: Vec<_> = vs.iter().filter(|v| v["verdict"] != "pass").map(|v| v["name"].clone()).collect();
-        assert!(failing.is_empty(), "{file} expects pass, but {failing:?} do not hold: {ctx}");
+        let failing: Vec<_> = vs
+            .iter()
+            .filter(|v| v["verdict"] != "pass")
+            .map(|v| v["name"].clone())
+            .collect();
+        assert!(
+            failing.is_empty(),
+            "{file} expects pass, but {failing:?} do not hold: {ctx}"
+        );
         assert_eq!(code, 0, "{ctx}");
     } else {
         assert_eq!(code, 1, "{ctx}");
         for (name, at) in &expect.violations {
             let v = find(name);
             assert_eq!(v["verdict"], "fail", "`{name}` should be violated: {ctx}");
-            assert!(v["margin"].as_f64().is_some_and(|m| m < 0.0), "`{name}` margin: {ctx}");
+            assert!(
+                v["margin"].as_f64().is_some_and(|m| m < 0.0),
+                "`{name}` margin: {ctx}"
+            );
             if let Some((t, tol)) = at {
                 let first = v["first_violation_s"].as_f64().expect("first_violation_s");
-                assert!((first - t).abs() <= *tol, "`{name}` first violated at {first} s, expected {t} ± {tol} s: {ctx}");
+                assert!(
+                    (first - t).abs() <= *tol,
+                    "`{name}` first violated at {first} s, expected {t} ± {tol} s: {ctx}"
+                );
             }
         }
         for name in &expect.passes {
@@ -139,10 +175,17 @@ fn every_spec_meets_its_expect_header() {
 #[test]
 fn every_deliberate_violation_is_caught() {
     let files = missions_in("tests/violations");
-    assert!(files.len() >= 5, "the mutation corpus has {} files", files.len());
+    assert!(
+        files.len() >= 5,
+        "the mutation corpus has {} files",
+        files.len()
+    );
     for file in files {
         let text = std::fs::read_to_string(root().join(&file)).unwrap();
-        assert!(!expectations(&text).violations.is_empty(), "{file} states no expected violation");
+        assert!(
+            !expectations(&text).violations.is_empty(),
+            "{file} states no expected violation"
+        );
         check_against_header(&file);
     }
 }
@@ -151,7 +194,10 @@ fn every_deliberate_violation_is_caught() {
 fn not_flyable_list_names_real_specs() {
     let specs = missions_in("specs");
     for (stem, _) in NOT_FLYABLE_YET {
-        assert!(specs.contains(&format!("specs/{stem}.mission")), "{stem} is not a spec");
+        assert!(
+            specs.contains(&format!("specs/{stem}.mission")),
+            "{stem} is not a spec"
+        );
     }
 }
 
@@ -174,7 +220,10 @@ fn golden_catches_a_2_m_drift() {
     // Without a golden file the check cannot pass; nothing is written unless asked.
     let (code, out, _) = sortie(&["check", spec_s, "--format", "json"], &[]);
     assert_eq!(code, 1, "{out}");
-    assert!(!golden.exists(), "a golden file was written without --bless");
+    assert!(
+        !golden.exists(),
+        "a golden file was written without --bless"
+    );
 
     let (code, out, err) = sortie(&["check", spec_s, "--bless"], &[]);
     assert_eq!(code, 0, "{out}{err}");
@@ -184,7 +233,12 @@ fn golden_catches_a_2_m_drift() {
 
     // Move hawk by 2 m at the middle sample: the check names hawk and that time.
     let mut g: Value = serde_json::from_str(&blessed).unwrap();
-    let hawk = g["entities"].as_array_mut().unwrap().iter_mut().find(|e| e["entity"] == "hawk").unwrap();
+    let hawk = g["entities"]
+        .as_array_mut()
+        .unwrap()
+        .iter_mut()
+        .find(|e| e["entity"] == "hawk")
+        .unwrap();
     let k = hawk["t_s"].as_array().unwrap().len() / 2;
     let t = hawk["t_s"][k].as_f64().unwrap();
     let x = hawk["x_m"][k].as_f64().unwrap();
@@ -192,13 +246,22 @@ fn golden_catches_a_2_m_drift() {
     std::fs::write(&golden, serde_json::to_string(&g).unwrap()).unwrap();
     let (code, out, _) = sortie(&["check", spec_s, "--format", "json"], &[]);
     assert_eq!(code, 1, "{out}");
-    let v = verdicts(&out).into_iter().find(|v| v["kind"] == "golden").expect("a golden verdict");
+    let v = verdicts(&out)
+        .into_iter()
+        .find(|v| v["kind"] == "golden")
+        .expect("a golden verdict");
     assert_eq!(v["verdict"], "fail", "{v}");
     assert_eq!(v["witness"]["vehicles"][0], "hawk", "{v}");
     let worst = v["worst_s"].as_f64().unwrap();
-    assert!((worst - t).abs() < 1e-9, "largest deviation at {worst} s, perturbed sample at {t} s: {v}");
+    assert!(
+        (worst - t).abs() < 1e-9,
+        "largest deviation at {worst} s, perturbed sample at {t} s: {v}"
+    );
     let margin = v["margin"].as_f64().unwrap();
-    assert!((margin - (1.0 - 2.0)).abs() < 1e-6, "margin = tolerance − deviation = −1 m, got {margin}");
+    assert!(
+        (margin - (1.0 - 2.0)).abs() < 1e-6,
+        "margin = tolerance − deviation = −1 m, got {margin}"
+    );
 }
 
 #[test]
@@ -218,22 +281,50 @@ fn recorded_trajectories_are_checked_like_a_flight() {
     );
     let (_, flown, _) = sortie(&["check", spec, "--format", "json"], &[]);
     let (code, loaded, err) = sortie(
-        &["check", spec, "--format", "json", "--trajectories", east.to_str().unwrap(), north.to_str().unwrap()],
+        &[
+            "check",
+            spec,
+            "--format",
+            "json",
+            "--trajectories",
+            east.to_str().unwrap(),
+            north.to_str().unwrap(),
+        ],
         &[],
     );
     assert_eq!(code, 1, "{err}");
-    let strip = |vs: Vec<Value>| vs.into_iter().map(|v| (v["name"].clone(), v["verdict"].clone(), v["margin"].clone(), v["first_violation_s"].clone())).collect::<Vec<_>>();
+    let strip = |vs: Vec<Value>| {
+        vs.into_iter()
+            .map(|v| {
+                (
+                    v["name"].clone(),
+                    v["verdict"].clone(),
+                    v["margin"].clone(),
+                    v["first_violation_s"].clone(),
+                )
+            })
+            .collect::<Vec<_>>()
+    };
     assert_eq!(strip(verdicts(&flown)), strip(verdicts(&loaded)));
 
     // Samples alone never come closer than 100 m: the violation is between samples.
     let rows = |p: &Path| -> Vec<(f64, f64)> {
-        std::fs::read_to_string(p).unwrap().lines().skip(1).map(|l| {
-            let c: Vec<&str> = l.split(',').collect();
-            (c[1].parse().unwrap(), c[2].parse().unwrap())
-        }).collect()
+        std::fs::read_to_string(p)
+            .unwrap()
+            .lines()
+            .skip(1)
+            .map(|l| {
+                let c: Vec<&str> = l.split(',').collect();
+                (c[1].parse().unwrap(), c[2].parse().unwrap())
+            })
+            .collect()
     };
     let (a, b) = (rows(&east), rows(&north));
-    let closest = a.iter().zip(&b).map(|(p, q)| (p.0 - q.0).hypot(p.1 - q.1)).fold(f64::INFINITY, f64::min);
+    let closest = a
+        .iter()
+        .zip(&b)
+        .map(|(p, q)| (p.0 - q.0).hypot(p.1 - q.1))
+        .fold(f64::INFINITY, f64::min);
     assert!(closest > 100.0, "sampled closest approach {closest} m");
 
     // A plain `t,x,y` log of another tool is accepted too; a missing vehicle is an error (exit 2).
@@ -247,9 +338,23 @@ fn recorded_trajectories_are_checked_like_a_flight() {
         std::fs::write(plain.join(format!("{name}.csv")), s).unwrap();
     }
     let p = |n: &str| plain.join(n).to_str().unwrap().to_string();
-    let (code, out, err) = sortie(&["check", spec, "--format", "json", "--trajectories", &p("east.csv"), &p("north.csv")], &[]);
+    let (code, out, err) = sortie(
+        &[
+            "check",
+            spec,
+            "--format",
+            "json",
+            "--trajectories",
+            &p("east.csv"),
+            &p("north.csv"),
+        ],
+        &[],
+    );
     assert_eq!(code, 1, "{out}{err}");
-    let sep = verdicts(&out).into_iter().find(|v| v["name"] == "separation").unwrap();
+    let sep = verdicts(&out)
+        .into_iter()
+        .find(|v| v["name"] == "separation")
+        .unwrap();
     assert_eq!(sep["verdict"], "fail");
     let (code, _, err) = sortie(&["check", spec, "--trajectories", &p("east.csv")], &[]);
     assert_eq!(code, 2, "{err}");
@@ -261,12 +366,27 @@ fn same_spec_same_bytes_any_thread_count() {
     let spec = "specs/ch4-tps.mission";
     let run = |threads: &str| {
         let dir = scratch(&format!("determinism-{threads}"));
-        let (code, out, err) = sortie(&["run", spec, "--out", dir.to_str().unwrap(), "--format", "json"], &[("RAYON_NUM_THREADS", threads)]);
+        let (code, out, err) = sortie(
+            &[
+                "run",
+                spec,
+                "--out",
+                dir.to_str().unwrap(),
+                "--format",
+                "json",
+            ],
+            &[("RAYON_NUM_THREADS", threads)],
+        );
         assert_eq!(code, 0, "{err}");
         let mut files: Vec<(String, Vec<u8>)> = std::fs::read_dir(&dir)
             .unwrap()
             .map(|e| e.unwrap().path())
-            .map(|p| (p.file_name().unwrap().to_string_lossy().into_owned(), std::fs::read(&p).unwrap()))
+            .map(|p| {
+                (
+                    p.file_name().unwrap().to_string_lossy().into_owned(),
+                    std::fs::read(&p).unwrap(),
+                )
+            })
             .collect();
         files.sort();
         (out, files)
@@ -283,19 +403,47 @@ fn ch4_exposure_orders_tps_below_sch_below_sim_and_tps_finishes_first() {
     assert_eq!(code, 0, "{err}");
     let v: Value = serde_json::from_str(&out).unwrap();
     let get = |name: &str, key: &str| {
-        v["vehicles"].as_array().unwrap().iter().find(|x| x["name"] == name).unwrap()[key].as_f64().unwrap()
+        v["vehicles"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|x| x["name"] == name)
+            .unwrap()[key]
+            .as_f64()
+            .unwrap()
     };
-    let (tps, sch, sim) = (get("tps", "exposure"), get("sch", "exposure"), get("sim", "exposure"));
-    assert!(tps < sch && sch < sim, "exposure TPS {tps} < SCH {sch} < SIM {sim}");
-    let (t_tps, t_sch, t_sim) = (get("tps", "end_time_s"), get("sch", "end_time_s"), get("sim", "end_time_s"));
-    assert!(t_tps < t_sch && t_tps < t_sim, "TPS ends first: {t_tps} vs SCH {t_sch}, SIM {t_sim}");
+    let (tps, sch, sim) = (
+        get("tps", "exposure"),
+        get("sch", "exposure"),
+        get("sim", "exposure"),
+    );
+    assert!(
+        tps < sch && sch < sim,
+        "exposure TPS {tps} < SCH {sch} < SIM {sim}"
+    );
+    let (t_tps, t_sch, t_sim) = (
+        get("tps", "end_time_s"),
+        get("sch", "end_time_s"),
+        get("sim", "end_time_s"),
+    );
+    assert!(
+        t_tps < t_sch && t_tps < t_sim,
+        "TPS ends first: {t_tps} vs SCH {t_sch}, SIM {t_sim}"
+    );
 }
 
 #[test]
 fn the_default_job_flies_and_checks_the_demo() {
     let (code, out, err) = sortie(&[], &[]);
     assert_eq!(code, 0, "{out}{err}");
-    for needle in ["mission \"demo\"", "alpha", "bravo", "no_incursion(alpha)", "separation", "hold"] {
+    for needle in [
+        "mission \"demo\"",
+        "alpha",
+        "bravo",
+        "no_incursion(alpha)",
+        "separation",
+        "hold",
+    ] {
         assert!(out.contains(needle), "stdout lacks {needle:?}:\n{out}");
     }
 }
@@ -303,7 +451,10 @@ fn the_default_job_flies_and_checks_the_demo() {
 #[test]
 fn outputs_for_ci_are_stable() {
     // Snapshots a reviewer reads: the formats CI dashboards consume, for a passing and a failing spec.
-    for (spec, stem) in [("specs/demo.mission", "demo"), ("tests/violations/crossing.mission", "crossing")] {
+    for (spec, stem) in [
+        ("specs/demo.mission", "demo"),
+        ("tests/violations/crossing.mission", "crossing"),
+    ] {
         for format in ["text", "json", "junit", "sarif", "markdown"] {
             let (_, out, _) = sortie(&["check", spec, "--format", format], &[]);
             insta::assert_snapshot!(format!("{stem}-{format}"), out);
@@ -314,7 +465,9 @@ fn outputs_for_ci_are_stable() {
 #[test]
 fn the_readme_example_compiles_flies_and_holds() {
     let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
-    let start = readme.find("mission \"patrol\"").expect("README has the example");
+    let start = readme
+        .find("mission \"patrol\"")
+        .expect("README has the example");
     let end = start + readme[start..].find("\n}\n").expect("example ends") + 3;
     let dir = scratch("readme");
     let spec = dir.join("patrol.mission");

@@ -19,11 +19,20 @@ pub fn check_vehicle(plan: &Plan, track: &Track, loc: SourceLoc) -> Verdict {
     // PTEM part: worst margin and first reaching of fr.
     let mut worst = (f64::INFINITY, track.t[0], [track.x[0], track.y[0]]);
     let mut first: Option<f64> = None;
-    let seg = |k: usize| ([track.x[k], track.y[k]], [track.x[k + 1], track.y[k + 1]], track.t[k], track.t[k + 1]);
+    let seg = |k: usize| {
+        (
+            [track.x[k], track.y[k]],
+            [track.x[k + 1], track.y[k + 1]],
+            track.t[k],
+            track.t[k + 1],
+        )
+    };
     if !bounds.is_empty() {
         // Pass 1: the largest sampled value is attained, so only segments whose certified bound
         // exceeds it can hold the maximum (most segments are settled by one bound evaluation).
-        let values: Vec<f64> = (0..n).map(|k| bounds.value([track.x[k], track.y[k]], track.t[k])).collect();
+        let values: Vec<f64> = (0..n)
+            .map(|k| bounds.value([track.x[k], track.y[k]], track.t[k]))
+            .collect();
         let (mut k_best, mut f_best) = (0, f64::NEG_INFINITY);
         for (k, v) in values.iter().enumerate() {
             if *v > f_best {
@@ -56,7 +65,8 @@ pub fn check_vehicle(plan: &Plan, track: &Track, loc: SourceLoc) -> Verdict {
                     break;
                 }
                 if bounds.segment_bound(p0, p1, t0, t1, t0, t1) >= fr
-                    && let Some(t) = bounds.first_reaching(p0, p1, t0, t1, fr, 1e-6 * (t1 - t0).max(1e-9))
+                    && let Some(t) =
+                        bounds.first_reaching(p0, p1, t0, t1, fr, 1e-6 * (t1 - t0).max(1e-9))
                 {
                     first = Some(t);
                     break;
@@ -76,8 +86,19 @@ pub fn check_vehicle(plan: &Plan, track: &Track, loc: SourceLoc) -> Verdict {
     let mut zone_first: Option<(f64, String)> = None;
     for z in &plan.map.zones {
         for k in 0..n.saturating_sub(1).max(usize::from(n == 1)) {
-            let (a, b, t0, t1) = if n == 1 { ([track.x[0], track.y[0]], [track.x[0], track.y[0]], track.t[0], track.t[0]) } else { seg(k) };
-            let Some((c0, c1)) = clip(z.active, t0, t1) else { continue };
+            let (a, b, t0, t1) = if n == 1 {
+                (
+                    [track.x[0], track.y[0]],
+                    [track.x[0], track.y[0]],
+                    track.t[0],
+                    track.t[0],
+                )
+            } else {
+                seg(k)
+            };
+            let Some((c0, c1)) = clip(z.active, t0, t1) else {
+                continue;
+            };
             let (pa, pb) = (track.position(c0), track.position(c1));
             let (pa, pb) = if n == 1 { (a, b) } else { (pa, pb) };
             let c = segment_vs_zone(&z.shape, pa, pb);
@@ -96,7 +117,11 @@ pub fn check_vehicle(plan: &Plan, track: &Track, loc: SourceLoc) -> Verdict {
     let ptem_fail = worst.0 <= 0.0; // f < fr is strict
     let zone_fail = zone_first.is_some();
     let ptem_first = first;
-    v.outcome = if ptem_fail || zone_fail { Outcome::Fail } else { Outcome::Pass };
+    v.outcome = if ptem_fail || zone_fail {
+        Outcome::Fail
+    } else {
+        Outcome::Pass
+    };
     let firsts = [ptem_first, zone_first.as_ref().map(|z| z.0)];
     v.first_violation_s = firsts.iter().flatten().copied().reduce(f64::min);
     if zone_fail && (!ptem_fail || zone_first.as_ref().map(|z| z.0) <= ptem_first) {
@@ -105,7 +130,12 @@ pub fn check_vehicle(plan: &Plan, track: &Track, loc: SourceLoc) -> Verdict {
         v.unit = "m".into();
         v.worst_s = Some(t);
         let (te, zname) = zone_first.clone().unwrap_or_default();
-        v.witness = Some(Witness { vehicles: vec![track.name.clone()], t_s: Some(te), position_m: Some(track.position(te)), threat: Some(zname.clone()) });
+        v.witness = Some(Witness {
+            vehicles: vec![track.name.clone()],
+            t_s: Some(te),
+            position_m: Some(track.position(te)),
+            threat: Some(zname.clone()),
+        });
         v.message = format!(
             "{} enters hard zone `{zname}` at t = {} s (deepest {} m inside, zone `{zone}`)",
             track.name,
@@ -116,16 +146,33 @@ pub fn check_vehicle(plan: &Plan, track: &Track, loc: SourceLoc) -> Verdict {
         v.unit = "m".into();
         v.margin = zone_worst.as_ref().map(|z| z.0);
         v.worst_s = zone_worst.as_ref().map(|z| z.1);
-        v.witness = Some(Witness { vehicles: vec![track.name.clone()], threat: zone_worst.as_ref().map(|z| z.2.clone()), ..Witness::default() });
+        v.witness = Some(Witness {
+            vehicles: vec![track.name.clone()],
+            threat: zone_worst.as_ref().map(|z| z.2.clone()),
+            ..Witness::default()
+        });
         v.message = format!("{} stays outside every hard zone", track.name);
     } else {
         v.margin = Some(per_m2_to_per_km2(worst.0));
         v.unit = "/km^2".into();
         v.worst_s = Some(worst.1);
-        let threat = bounds.dominant_term(worst.2, worst.1).map(|(n, _)| n.to_string());
-        let wt = if ptem_fail { ptem_first.unwrap_or(worst.1) } else { worst.1 };
-        v.witness = Some(Witness { vehicles: vec![track.name.clone()], t_s: Some(wt), position_m: Some(track.position(wt)), threat: threat.clone() });
-        let zone_note = zone_worst.as_ref().map_or(String::new(), |z| format!("; nearest hard zone `{}` {} m away", z.2, fmt_num(z.0)));
+        let threat = bounds
+            .dominant_term(worst.2, worst.1)
+            .map(|(n, _)| n.to_string());
+        let wt = if ptem_fail {
+            ptem_first.unwrap_or(worst.1)
+        } else {
+            worst.1
+        };
+        v.witness = Some(Witness {
+            vehicles: vec![track.name.clone()],
+            t_s: Some(wt),
+            position_m: Some(track.position(wt)),
+            threat: threat.clone(),
+        });
+        let zone_note = zone_worst.as_ref().map_or(String::new(), |z| {
+            format!("; nearest hard zone `{}` {} m away", z.2, fmt_num(z.0))
+        });
         v.message = if ptem_fail {
             format!(
                 "{} reaches the restricted level fr at t = {} s; worst {} /km^2 above fr at t = {} s (threat `{}`)",
@@ -136,7 +183,11 @@ pub fn check_vehicle(plan: &Plan, track: &Track, loc: SourceLoc) -> Verdict {
                 threat.unwrap_or_default()
             )
         } else {
-            format!("{} stays below fr with margin {} /km^2{zone_note}", track.name, fmt_num(per_m2_to_per_km2(worst.0)))
+            format!(
+                "{} stays below fr with margin {} /km^2{zone_note}",
+                track.name,
+                fmt_num(per_m2_to_per_km2(worst.0))
+            )
         };
     }
     v

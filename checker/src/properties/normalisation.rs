@@ -25,9 +25,18 @@ const GL8: [(f64, f64); 8] = [
 /// Numerical integral of one term over the plane at time `t`.
 pub fn integrate_term(th: &Threat, t: f64) -> f64 {
     match &th.kind {
-        ThreatKind::Uniform { x_min_m, x_max_m, y_min_m, y_max_m } => {
+        ThreatKind::Uniform {
+            x_min_m,
+            x_max_m,
+            y_min_m,
+            y_max_m,
+        } => {
             let area = (x_max_m - x_min_m) * (y_max_m - y_min_m);
-            if area > 0.0 && area.is_finite() { area * (1.0 / area) } else { 0.0 }
+            if area > 0.0 && area.is_finite() {
+                area * (1.0 / area)
+            } else {
+                0.0
+            }
         }
         ThreatKind::Gaussian { mean, sigma, .. } => {
             let mu = mean.at(t);
@@ -37,7 +46,16 @@ pub fn integrate_term(th: &Threat, t: f64) -> f64 {
                 return f64::NAN;
             }
             // Evaluate the term alone, as the checker's bound does at a point.
-            let map = ThreatMap { fmax_per_m2: None, fr_per_m2: 1.0, threats: vec![Threat { active: None, ..th.clone() }], zones: vec![], collision: None };
+            let map = ThreatMap {
+                fmax_per_m2: None,
+                fr_per_m2: 1.0,
+                threats: vec![Threat {
+                    active: None,
+                    ..th.clone()
+                }],
+                zones: vec![],
+                collision: None,
+            };
             let tb = crate::threat_bound::ThreatBounds::new(&map);
             let panels = 24;
             let h = 2.0 * half / f64::from(panels);
@@ -83,7 +101,11 @@ pub fn check(plan: &Plan, tolerance: f64, loc: Option<SourceLoc>) -> Verdict {
     for th in &plan.map.threats {
         for t in check_times(th) {
             let i = integrate_term(th, t);
-            let err = if i.is_finite() { (i - 1.0).abs() } else { f64::INFINITY };
+            let err = if i.is_finite() {
+                (i - 1.0).abs()
+            } else {
+                f64::INFINITY
+            };
             if worst.is_none_or(|w| err > w.0) {
                 worst = Some((err, t, &th.name));
             }
@@ -97,12 +119,25 @@ pub fn check(plan: &Plan, tolerance: f64, loc: Option<SourceLoc>) -> Verdict {
     };
     v = v.with_margin(tolerance - err, "1");
     v.worst_s = Some(t);
-    v.witness = Some(Witness { threat: Some(name.to_string()), t_s: Some(t), ..Witness::default() });
+    v.witness = Some(Witness {
+        threat: Some(name.to_string()),
+        t_s: Some(t),
+        ..Witness::default()
+    });
     v.message = if v.outcome == Outcome::Pass {
-        format!("every pdf term integrates to 1 within {} (worst `{name}`: {} off)", fmt_num(tolerance), fmt_num(err))
+        format!(
+            "every pdf term integrates to 1 within {} (worst `{name}`: {} off)",
+            fmt_num(tolerance),
+            fmt_num(err)
+        )
     } else {
         v.first_violation_s = Some(t);
-        format!("term `{name}` integrates to 1 ± {} at t = {} s (tolerance {})", fmt_num(err), fmt_num(t), fmt_num(tolerance))
+        format!(
+            "term `{name}` integrates to 1 ± {} at t = {} s (tolerance {})",
+            fmt_num(err),
+            fmt_num(t),
+            fmt_num(tolerance)
+        )
     };
     v
 }
@@ -112,17 +147,34 @@ pub fn check(plan: &Plan, tolerance: f64, loc: Option<SourceLoc>) -> Verdict {
 /// the discretised altitude marginal (B-(21)) each sum to 1 within `tolerance`. An instant whose
 /// Ω(t) carried no mass has an empty pdf and fails (B-6). The message reports the mass the
 /// bridge Gaussian had in Ω(t) before renormalisation (B-(15)'s denominator).
-pub fn check_predictions(plan: &Plan, flight: &Flight, tolerance: f64, loc: Option<SourceLoc>) -> Vec<Verdict> {
+pub fn check_predictions(
+    plan: &Plan,
+    flight: &Flight,
+    tolerance: f64,
+    loc: Option<SourceLoc>,
+) -> Vec<Verdict> {
     let mut out = Vec::new();
     for p in &plan.predictions {
         let name = format!("normalisation({})", p.name);
         let Some(pred) = flight.predictions.iter().find(|q| q.name == p.name) else {
-            out.push(Verdict::error(&name, "normalisation", codes::NORMALISATION, loc, format!("no prediction output for `{}` (recorded trajectories carry none)", p.name)));
+            out.push(Verdict::error(
+                &name,
+                "normalisation",
+                codes::NORMALISATION,
+                loc,
+                format!(
+                    "no prediction output for `{}` (recorded trajectories carry none)",
+                    p.name
+                ),
+            ));
             continue;
         };
         let mut v = Verdict::new(&name, "normalisation", codes::NORMALISATION, loc);
         if pred.instants.is_empty() {
-            v.message = format!("prediction `{}` has no interior instants: nothing to normalise", p.name);
+            v.message = format!(
+                "prediction `{}` has no interior instants: nothing to normalise",
+                p.name
+            );
             v.margin = Some(tolerance);
             v.unit = "1".into();
             out.push(v);
@@ -136,7 +188,11 @@ pub fn check_predictions(plan: &Plan, flight: &Flight, tolerance: f64, loc: Opti
             let h: f64 = inst.cells.iter().map(|c| c.mass).sum();
             let z: f64 = inst.altitude.masses.iter().sum();
             for (sum, what) in [(h, "horizontal pdf"), (z, "altitude marginal")] {
-                let err = if sum.is_finite() { (sum - 1.0).abs() } else { f64::INFINITY };
+                let err = if sum.is_finite() {
+                    (sum - 1.0).abs()
+                } else {
+                    f64::INFINITY
+                };
                 if err > tolerance && first_bad.is_none() {
                     first_bad = Some(inst.t_s);
                 }
@@ -148,11 +204,22 @@ pub fn check_predictions(plan: &Plan, flight: &Flight, tolerance: f64, loc: Opti
                 least_mass = (inst.mass_in_omega, inst.t_s);
             }
         }
-        let Some((err, t, what, mu)) = worst else { continue };
+        let Some((err, t, what, mu)) = worst else {
+            continue;
+        };
         v = v.with_margin(tolerance - err, "1");
         v.worst_s = Some(t);
-        v.witness = Some(Witness { vehicles: vec![p.name.clone()], t_s: Some(t), position_m: Some([mu[0], mu[1]]), threat: None });
-        let masses: Vec<String> = pred.instants.iter().map(|i| format!("{} s: {}", fmt_num(i.t_s), fmt_num(i.mass_in_omega))).collect();
+        v.witness = Some(Witness {
+            vehicles: vec![p.name.clone()],
+            t_s: Some(t),
+            position_m: Some([mu[0], mu[1]]),
+            threat: None,
+        });
+        let masses: Vec<String> = pred
+            .instants
+            .iter()
+            .map(|i| format!("{} s: {}", fmt_num(i.t_s), fmt_num(i.mass_in_omega)))
+            .collect();
         if v.outcome == Outcome::Pass {
             v.message = format!(
                 "prediction `{}`: the horizontal pdf and the altitude marginal sum to 1 within {} at all {} instants (worst {} off, {} at t = {} s); mass in Ω(t) before renormalisation {}",
@@ -172,7 +239,11 @@ pub fn check_predictions(plan: &Plan, flight: &Flight, tolerance: f64, loc: Opti
                 fmt_num(t),
                 fmt_num(err),
                 fmt_num(tolerance),
-                if least_mass.0 == 0.0 { format!(" — Ω({} s) carries no mass", fmt_num(least_mass.1)) } else { String::new() },
+                if least_mass.0 == 0.0 {
+                    format!(" — Ω({} s) carries no mass", fmt_num(least_mass.1))
+                } else {
+                    String::new()
+                },
                 masses.join(", ")
             );
         }

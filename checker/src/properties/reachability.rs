@@ -18,7 +18,9 @@ use crate::render::fmt_num;
 use crate::track::Track;
 use crate::verdict::{Outcome, Related, Verdict, Witness};
 use clarabel::algebra::CscMatrix;
-use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus, SupportedConeT};
+use clarabel::solver::{
+    DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus, SupportedConeT,
+};
 use sortie_engine::plan::{Guidance, Plan, SourceLoc, TeamKind, Vec2, Vehicle};
 use sortie_engine::trajectory::Flight;
 
@@ -39,15 +41,31 @@ pub fn goals_of(plan: &Plan, v: &Vehicle) -> Vec<Goal> {
     let mut goals = Vec::new();
     if let Guidance::Tps(w) | Guidance::Sch(w) | Guidance::Sim(w) = &v.guidance {
         for (k, wp) in w.waypoints.iter().enumerate() {
-            let (a, b) = wp.window.map_or((0.0, f64::INFINITY), |w| (w.start_s, w.end_s));
-            goals.push(Goal { label: format!("waypoint {}", k + 1), at_m: wp.at_m, proximity_m: wp.proximity_m, start_s: a, end_s: b, loc: wp.loc });
+            let (a, b) = wp
+                .window
+                .map_or((0.0, f64::INFINITY), |w| (w.start_s, w.end_s));
+            goals.push(Goal {
+                label: format!("waypoint {}", k + 1),
+                at_m: wp.at_m,
+                proximity_m: wp.proximity_m,
+                start_s: a,
+                end_s: b,
+                loc: wp.loc,
+            });
         }
     }
     for team in &plan.teams {
         if let TeamKind::Rendezvous(rv) = &team.kind
             && team.members.contains(&v.name)
         {
-            goals.push(Goal { label: format!("rendezvous `{}`", team.name), at_m: rv.at_m, proximity_m: rv.proximity_m, start_s: 0.0, end_s: rv.time_s, loc: rv.loc });
+            goals.push(Goal {
+                label: format!("rendezvous `{}`", team.name),
+                at_m: rv.at_m,
+                proximity_m: rv.proximity_m,
+                start_s: 0.0,
+                end_s: rv.time_s,
+                loc: rv.loc,
+            });
         }
     }
     goals
@@ -97,11 +115,27 @@ fn edges(start: Vec2, goals: &[Goal], vmax: f64) -> Vec<Edge> {
     for (k, g) in goals.iter().enumerate() {
         let i = k + 1; // node 0 is the start, t = 0
         if g.end_s.is_finite() {
-            e.push(Edge { from: 0, to: i, w: g.end_s, what: Constraint::End(k) });
+            e.push(Edge {
+                from: 0,
+                to: i,
+                w: g.end_s,
+                what: Constraint::End(k),
+            });
         }
-        e.push(Edge { from: i, to: 0, w: -g.start_s, what: Constraint::Start(k) });
-        let d = ((g.at_m[0] - prev.0[0]).hypot(g.at_m[1] - prev.0[1]) - prev.1 - g.proximity_m).max(0.0);
-        e.push(Edge { from: i, to: i - 1, w: -d / vmax, what: Constraint::Leg(k) });
+        e.push(Edge {
+            from: i,
+            to: 0,
+            w: -g.start_s,
+            what: Constraint::Start(k),
+        });
+        let d = ((g.at_m[0] - prev.0[0]).hypot(g.at_m[1] - prev.0[1]) - prev.1 - g.proximity_m)
+            .max(0.0);
+        e.push(Edge {
+            from: i,
+            to: i - 1,
+            w: -d / vmax,
+            what: Constraint::Leg(k),
+        });
         prev = (g.at_m, g.proximity_m);
     }
     e
@@ -164,15 +198,21 @@ fn lp_feasible(n: usize, edges: &[Edge]) -> (Option<bool>, Vec<usize>) {
     let p = CscMatrix::<f64>::zeros((n, n));
     let q = vec![1.0; n];
     let cones: [SupportedConeT<f64>; 1] = [NonnegativeConeT(m)];
-    let Ok(settings) = DefaultSettingsBuilder::default().verbose(false).build() else { return (None, Vec::new()) };
-    let Ok(mut solver) = DefaultSolver::new(&p, &q, &a, &b, &cones, settings) else { return (None, Vec::new()) };
+    let Ok(settings) = DefaultSettingsBuilder::default().verbose(false).build() else {
+        return (None, Vec::new());
+    };
+    let Ok(mut solver) = DefaultSolver::new(&p, &q, &a, &b, &cones, settings) else {
+        return (None, Vec::new());
+    };
     solver.solve();
     match solver.solution.status {
         SolverStatus::Solved | SolverStatus::AlmostSolved => (Some(true), Vec::new()),
         SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
             let z = &solver.solution.z;
             let zmax = z.iter().copied().fold(0.0, f64::max);
-            let rows = (0..m).filter(|&r| zmax > 0.0 && z[r] >= 0.5 * zmax).collect();
+            let rows = (0..m)
+                .filter(|&r| zmax > 0.0 && z[r] >= 0.5 * zmax)
+                .collect();
             (Some(false), rows)
         }
         _ => (None, Vec::new()),
@@ -214,7 +254,15 @@ pub fn feasibility(start: Vec2, goals: &[Goal], vmax: f64) -> Feasibility {
         .collect();
     farkas_goals.sort_unstable();
     farkas_goals.dedup();
-    Feasibility { feasible, margin_s: margin, earliest_s: earliest, binding, legs, lp_agrees: lp == Some(feasible), farkas_goals }
+    Feasibility {
+        feasible,
+        margin_s: margin,
+        earliest_s: earliest,
+        binding,
+        legs,
+        lp_agrees: lp == Some(feasible),
+        farkas_goals,
+    }
 }
 
 /// P0004 for every vehicle with timed goals.
@@ -222,27 +270,59 @@ pub fn check_before_flight(plan: &Plan, loc: Option<SourceLoc>) -> Vec<Verdict> 
     let mut out = Vec::new();
     for v in &plan.vehicles {
         let goals = goals_of(plan, v);
-        if goals.iter().all(|g| !g.end_s.is_finite() && g.start_s <= 0.0) {
+        if goals
+            .iter()
+            .all(|g| !g.end_s.is_finite() && g.start_s <= 0.0)
+        {
             continue;
         }
         let vmax = v.limits.speed_max_mps;
         let f = feasibility(v.start.at_m, &goals, vmax);
-        let mut vd = Verdict::new(&format!("reachability({})", v.name), "reachability", codes::INFEASIBLE_WINDOW, loc);
+        let mut vd = Verdict::new(
+            &format!("reachability({})", v.name),
+            "reachability",
+            codes::INFEASIBLE_WINDOW,
+            loc,
+        );
         vd.margin = f.margin_s.is_finite().then_some(f.margin_s);
         vd.unit = "s".into();
-        vd.outcome = if f.feasible { Outcome::Pass } else { Outcome::Fail };
+        vd.outcome = if f.feasible {
+            Outcome::Pass
+        } else {
+            Outcome::Fail
+        };
         if !f.lp_agrees {
-            vd.related.push(Related { message: "note: the clarabel LP did not confirm this result (numerical trouble)".into(), loc: None });
+            vd.related.push(Related {
+                message: "note: the clarabel LP did not confirm this result (numerical trouble)"
+                    .into(),
+                loc: None,
+            });
         }
         if f.feasible {
-            vd.message = format!("{}'s time windows are feasible at {} m/s with {} s to spare", v.name, fmt_num(vmax), fmt_num(f.margin_s));
+            vd.message = format!(
+                "{}'s time windows are feasible at {} m/s with {} s to spare",
+                v.name,
+                fmt_num(vmax),
+                fmt_num(f.margin_s)
+            );
         } else {
-            let k = f.binding.iter().copied().find(|&k| goals[k].end_s.is_finite()).or(f.binding.first().copied()).unwrap_or(0);
+            let k = f
+                .binding
+                .iter()
+                .copied()
+                .find(|&k| goals[k].end_s.is_finite())
+                .or(f.binding.first().copied())
+                .unwrap_or(0);
             let g = &goals[k];
             let need = f.earliest_s.get(k).copied().unwrap_or(f64::NAN);
             vd.first_violation_s = Some(g.end_s);
             vd.worst_s = Some(g.end_s);
-            vd.witness = Some(Witness { vehicles: vec![v.name.clone()], t_s: Some(g.end_s), position_m: Some(g.at_m), threat: None });
+            vd.witness = Some(Witness {
+                vehicles: vec![v.name.clone()],
+                t_s: Some(g.end_s),
+                position_m: Some(g.at_m),
+                threat: None,
+            });
             vd.message = format!(
                 "{} cannot meet the window of {} [{} s, {} s]: the earliest arrival at {} m/s is {} s",
                 v.name,
@@ -255,7 +335,12 @@ pub fn check_before_flight(plan: &Plan, loc: Option<SourceLoc>) -> Vec<Verdict> 
             for &b in &f.binding {
                 let gb = &goals[b];
                 vd.related.push(Related {
-                    message: format!("binding window: {} [{} s, {} s]", gb.label, fmt_num(gb.start_s), fmt_num(gb.end_s)),
+                    message: format!(
+                        "binding window: {} [{} s, {} s]",
+                        gb.label,
+                        fmt_num(gb.start_s),
+                        fmt_num(gb.end_s)
+                    ),
                     loc: gb.loc,
                 });
             }
@@ -266,16 +351,29 @@ pub fn check_before_flight(plan: &Plan, loc: Option<SourceLoc>) -> Vec<Verdict> 
 }
 
 /// P0005: were the goals reached inside their windows?
-pub fn check_goals(plan: &Plan, tracks: &dyn Fn(&str) -> Option<Track>, loc: Option<SourceLoc>) -> Vec<Verdict> {
+pub fn check_goals(
+    plan: &Plan,
+    tracks: &dyn Fn(&str) -> Option<Track>,
+    loc: Option<SourceLoc>,
+) -> Vec<Verdict> {
     let mut out = Vec::new();
     for v in &plan.vehicles {
-        let goals: Vec<Goal> = goals_of(plan, v).into_iter().filter(|g| g.end_s.is_finite() || g.start_s > 0.0).collect();
+        let goals: Vec<Goal> = goals_of(plan, v)
+            .into_iter()
+            .filter(|g| g.end_s.is_finite() || g.start_s > 0.0)
+            .collect();
         if goals.is_empty() {
             continue;
         }
         let name = format!("goals({})", v.name);
         let Some(tk) = tracks(&v.name) else {
-            out.push(Verdict::error(&name, "reachability", codes::GOAL_MISSED, loc, format!("no trajectory for `{}`", v.name)));
+            out.push(Verdict::error(
+                &name,
+                "reachability",
+                codes::GOAL_MISSED,
+                loc,
+                format!("no trajectory for `{}`", v.name),
+            ));
             continue;
         };
         let mut worst: Option<(f64, f64, usize)> = None; // (margin, t, goal)
@@ -287,12 +385,21 @@ pub fn check_goals(plan: &Plan, tracks: &dyn Fn(&str) -> Option<Track>, loc: Opt
         }
         let Some((m, t, k)) = worst else { continue };
         let g = &goals[k];
-        let mut vd = Verdict::new(&name, "reachability", codes::GOAL_MISSED, loc).with_margin(m, "m");
+        let mut vd =
+            Verdict::new(&name, "reachability", codes::GOAL_MISSED, loc).with_margin(m, "m");
         vd.worst_s = Some(t);
-        vd.witness = Some(Witness { vehicles: vec![v.name.clone()], t_s: Some(t), position_m: Some(tk.position(t)), threat: None });
+        vd.witness = Some(Witness {
+            vehicles: vec![v.name.clone()],
+            t_s: Some(t),
+            position_m: Some(tk.position(t)),
+            threat: None,
+        });
         if vd.outcome == Outcome::Fail {
             vd.first_violation_s = Some(g.end_s.min(tk.t[tk.t.len() - 1]));
-            vd.related.push(Related { message: format!("the missed goal: {}", g.label), loc: g.loc });
+            vd.related.push(Related {
+                message: format!("the missed goal: {}", g.label),
+                loc: g.loc,
+            });
             vd.message = format!(
                 "{} misses {} in [{} s, {} s]: closest {} m (proximity {} m) at t = {} s",
                 v.name,
@@ -304,7 +411,11 @@ pub fn check_goals(plan: &Plan, tracks: &dyn Fn(&str) -> Option<Track>, loc: Opt
                 fmt_num(t)
             );
         } else {
-            vd.message = format!("{} reaches every timed goal in its window (least margin {} m)", v.name, fmt_num(m));
+            vd.message = format!(
+                "{} reaches every timed goal in its window (least margin {} m)",
+                v.name,
+                fmt_num(m)
+            );
         }
         out.push(vd);
     }
@@ -320,7 +431,10 @@ fn best_approach(tk: &Track, g: &Goal) -> (f64, f64) {
     let mut best = (f64::INFINITY, a);
     for w in times.windows(2) {
         let (p0, p1) = (tk.position(w[0]), tk.position(w[1]));
-        let (s, d) = closest_approach([p0[0] - g.at_m[0], p0[1] - g.at_m[1]], [p1[0] - g.at_m[0], p1[1] - g.at_m[1]]);
+        let (s, d) = closest_approach(
+            [p0[0] - g.at_m[0], p0[1] - g.at_m[1]],
+            [p1[0] - g.at_m[0], p1[1] - g.at_m[1]],
+        );
         if d < best.0 {
             best = (d, w[0] + s * (w[1] - w[0]));
         }
@@ -355,23 +469,45 @@ pub fn check_predictions(plan: &Plan, flight: &Flight, loc: Option<SourceLoc>) -
     for p in &plan.predictions {
         let name = format!("reachability({})", p.name);
         let Some(pred) = flight.predictions.iter().find(|q| q.name == p.name) else {
-            out.push(Verdict::error(&name, "reachability", codes::PREDICTION_UNREACHABLE, loc, format!("no prediction output for `{}` (recorded trajectories carry none)", p.name)));
+            out.push(Verdict::error(
+                &name,
+                "reachability",
+                codes::PREDICTION_UNREACHABLE,
+                loc,
+                format!(
+                    "no prediction output for `{}` (recorded trajectories carry none)",
+                    p.name
+                ),
+            ));
             continue;
         };
         let g = pred.grid;
         let col = |x: f64, y: f64| -> Option<(i64, i64)> {
             let (fx, fy) = ((x - g.x_min_m) / g.dx_m, (y - g.y_min_m) / g.dy_m);
-            (fx >= 0.0 && fy >= 0.0 && fx < f64::from(g.nx) && fy < f64::from(g.ny)).then(|| (fx.floor() as i64, fy.floor() as i64))
+            (fx >= 0.0 && fy >= 0.0 && fx < f64::from(g.nx) && fy < f64::from(g.ny))
+                .then(|| (fx.floor() as i64, fy.floor() as i64))
         };
         let clamp_col = |x: f64, y: f64| {
             let cx = (((x - g.x_min_m) / g.dx_m).floor() as i64).clamp(0, i64::from(g.nx) - 1);
             let cy = (((y - g.y_min_m) / g.dy_m).floor() as i64).clamp(0, i64::from(g.ny) - 1);
             (cx, cy)
         };
-        let buffers = [clamp_col(p.from_m[0], p.from_m[1]), clamp_col(p.to_m[0], p.to_m[1])];
+        let buffers = [
+            clamp_col(p.from_m[0], p.from_m[1]),
+            clamp_col(p.to_m[0], p.to_m[1]),
+        ];
         let r2 = i64::from(p.buffer_cells) * i64::from(p.buffer_cells);
-        let in_buffer = |c: (i64, i64)| buffers.iter().any(|b| (c.0 - b.0).pow(2) + (c.1 - b.1).pow(2) <= r2);
-        let centre = |c: (i64, i64)| [g.x_min_m + (c.0 as f64 + 0.5) * g.dx_m, g.y_min_m + (c.1 as f64 + 0.5) * g.dy_m];
+        let in_buffer = |c: (i64, i64)| {
+            buffers
+                .iter()
+                .any(|b| (c.0 - b.0).pow(2) + (c.1 - b.1).pow(2) <= r2)
+        };
+        let centre = |c: (i64, i64)| {
+            [
+                g.x_min_m + (c.0 as f64 + 0.5) * g.dx_m,
+                g.y_min_m + (c.1 as f64 + 0.5) * g.dy_m,
+            ]
+        };
         let elevation = |q: [f64; 2]| plan.terrain.as_ref().map_or(0.0, |t| t.elevation(q));
         let (t_s, t_g) = (pred.departure_s, pred.arrival_s);
         let mut worst: Option<PredWorst> = None;
@@ -380,15 +516,24 @@ pub fn check_predictions(plan: &Plan, flight: &Flight, loc: Option<SourceLoc>) -
         for inst in &pred.instants {
             let t = inst.t_s;
             let (t_a, t_b) = (t_s.max(t - p.strs_window_s), t_g.min(t + p.strs_window_s));
-            let (ra, rb) = (p.vmax_mps * (t - t_a).max(0.0), p.vmax_mps * (t_b - t).max(0.0));
+            let (ra, rb) = (
+                p.vmax_mps * (t - t_a).max(0.0),
+                p.vmax_mps * (t_b - t).max(0.0),
+            );
             let (ca, cb) = (inst.strs.a.centre_m, inst.strs.b.centre_m);
             let limit = inst.mu_m[2] - p.margin_m;
             // The least margin of a point `q` judged on column `c`.
             let judge = |q: [f64; 2], c: Option<(i64, i64)>| -> (f64, &'static str) {
-                let Some(c) = c else { return (-1.0, "outside the prediction grid") };
+                let Some(c) = c else {
+                    return (-1.0, "outside the prediction grid");
+                };
                 let ma = ra - (q[0] - ca[0]).hypot(q[1] - ca[1]);
                 let mb = rb - (q[0] - cb[0]).hypot(q[1] - cb[1]);
-                let mt = if in_buffer(c) { f64::INFINITY } else { limit - elevation(centre(c)) };
+                let mt = if in_buffer(c) {
+                    f64::INFINITY
+                } else {
+                    limit - elevation(centre(c))
+                };
                 if ma <= mb && ma <= mt {
                     (ma, "the disk around μ(t − W)")
                 } else if mb <= mt {
@@ -402,7 +547,12 @@ pub fn check_predictions(plan: &Plan, flight: &Flight, loc: Option<SourceLoc>) -
                     first_violation = Some(t);
                 }
                 if worst.is_none_or(|w| m < w.margin) {
-                    worst = Some(PredWorst { margin: m, t, at: q, what });
+                    worst = Some(PredWorst {
+                        margin: m,
+                        t,
+                        at: q,
+                        what,
+                    });
                 }
             };
             for c in inst.cells.iter().filter(|c| c.mass > 0.0) {
@@ -416,18 +566,34 @@ pub fn check_predictions(plan: &Plan, flight: &Flight, loc: Option<SourceLoc>) -
                 n_samples += 1;
                 let q = [s[0], s[1]];
                 let (m, what) = judge(q, col(q[0], q[1]));
-                consider(m, if what.starts_with("the") { what } else { "outside the prediction grid" }, q);
+                consider(
+                    m,
+                    if what.starts_with("the") {
+                        what
+                    } else {
+                        "outside the prediction grid"
+                    },
+                    q,
+                );
             }
         }
         let mut v = Verdict::new(&name, "reachability", codes::PREDICTION_UNREACHABLE, loc);
         let Some(w) = worst else {
-            v.message = format!("prediction `{}` predicts no positions: nothing to check", p.name);
+            v.message = format!(
+                "prediction `{}` predicts no positions: nothing to check",
+                p.name
+            );
             out.push(v);
             continue;
         };
         v = v.with_margin(w.margin, "m");
         v.worst_s = Some(w.t);
-        v.witness = Some(Witness { vehicles: vec![p.name.clone()], t_s: Some(w.t), position_m: Some(w.at), threat: None });
+        v.witness = Some(Witness {
+            vehicles: vec![p.name.clone()],
+            t_s: Some(w.t),
+            position_m: Some(w.at),
+            threat: None,
+        });
         if v.outcome == Outcome::Pass {
             v.message = format!(
                 "prediction `{}`: all {} cells with mass and {} Monte Carlo samples over {} instants lie in Ω(t) (least margin {} m, {} at t = {} s, ({}, {}) m); predicted arrival {} s (scheduled {} s)",

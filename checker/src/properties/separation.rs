@@ -49,18 +49,30 @@ pub struct Positions<'a> {
 
 /// Call `f(i, j)` for every pair (i < j in emitted order, deterministic) whose segments may come
 /// within `range` during the step.
-fn broad_phase(p0: &[[f64; 2]], p1: &[[f64; 2]], range: f64, cells: &mut Vec<(i64, i64, u32)>, mut f: impl FnMut(usize, usize)) {
+fn broad_phase(
+    p0: &[[f64; 2]],
+    p1: &[[f64; 2]],
+    range: f64,
+    cells: &mut Vec<(i64, i64, u32)>,
+    mut f: impl FnMut(usize, usize),
+) {
     let n = p0.len();
     let mut maxdisp: f64 = 0.0;
     for i in 0..n {
-        maxdisp = maxdisp.max((p1[i][0] - p0[i][0]).abs()).max((p1[i][1] - p0[i][1]).abs());
+        maxdisp = maxdisp
+            .max((p1[i][0] - p0[i][0]).abs())
+            .max((p1[i][1] - p0[i][1]).abs());
     }
     let cell = (range + maxdisp).max(1e-9);
     cells.clear();
     for i in 0..n {
         let cx = 0.5 * (p0[i][0] + p1[i][0]);
         let cy = 0.5 * (p0[i][1] + p1[i][1]);
-        cells.push(((cx / cell).floor() as i64, (cy / cell).floor() as i64, i as u32));
+        cells.push((
+            (cx / cell).floor() as i64,
+            (cy / cell).floor() as i64,
+            i as u32,
+        ));
     }
     cells.sort_unstable();
     let find_run = |cells: &[(i64, i64, u32)], kx: i64, ky: i64| {
@@ -123,7 +135,12 @@ impl StepOut {
 }
 
 fn reduce(steps: Vec<StepOut>, range_m: f64) -> PairwiseResult {
-    let mut out = PairwiseResult { worst: None, first_violation: None, violating_steps: 0, range_m };
+    let mut out = PairwiseResult {
+        worst: None,
+        first_violation: None,
+        violating_steps: 0,
+        range_m,
+    };
     for s in steps {
         if let Some(w) = s.worst
             && out.worst.as_ref().is_none_or(|o| better(&w, o))
@@ -151,7 +168,11 @@ fn reduce(steps: Vec<StepOut>, range_m: f64) -> PairwiseResult {
 /// comes within `min_m`, which is cheap: the cells hold few vehicles.
 pub fn pairwise_separation(pos: Positions<'_>, min_m: f64) -> PairwiseResult {
     let cap = all_pairs_range(pos.positions);
-    let mut range = if min_m.is_finite() { min_m.max(1.0) } else { 1.0 };
+    let mut range = if min_m.is_finite() {
+        min_m.max(1.0)
+    } else {
+        1.0
+    };
     loop {
         let r = separation_pass(pos, min_m, range);
         let exact = match &r.worst {
@@ -180,7 +201,11 @@ fn all_pairs_range(positions: &[[f64; 2]]) -> f64 {
         }
     }
     let extent = (hi[0] - lo[0]).max(hi[1] - lo[1]);
-    if extent.is_finite() { extent * (1.0 + 1e-6) + 1.0 } else { 1e15 }
+    if extent.is_finite() {
+        extent * (1.0 + 1e-6) + 1.0
+    } else {
+        1e15
+    }
 }
 
 fn separation_pass(pos: Positions<'_>, min_m: f64, range: f64) -> PairwiseResult {
@@ -188,17 +213,31 @@ fn separation_pass(pos: Positions<'_>, min_m: f64, range: f64) -> PairwiseResult
     let steps = pos.times.len();
     let per_step = |k: usize, cells: &mut Vec<(i64, i64, u32)>| {
         let mut out = StepOut::default();
-        let (k1, t0, t1) = if steps == 1 { (k, pos.times[k], pos.times[k]) } else { (k + 1, pos.times[k], pos.times[k + 1]) };
+        let (k1, t0, t1) = if steps == 1 {
+            (k, pos.times[k], pos.times[k])
+        } else {
+            (k + 1, pos.times[k], pos.times[k + 1])
+        };
         let p0 = &pos.positions[k * n..(k + 1) * n];
         let p1 = &pos.positions[k1 * n..(k1 + 1) * n];
         broad_phase(p0, p1, range, cells, |i, j| {
             let r0 = [p0[i][0] - p0[j][0], p0[i][1] - p0[j][1]];
             let r1 = [p1[i][0] - p1[j][0], p1[i][1] - p1[j][1]];
             let (s, d) = closest_approach(r0, r1);
-            let ev = PairEvent { t_s: t0 + s * (t1 - t0), i, j, value: d };
+            let ev = PairEvent {
+                t_s: t0 + s * (t1 - t0),
+                i,
+                j,
+                value: d,
+            };
             let viol = if d < min_m {
                 let e = first_within(r0, r1, min_m * (1.0 - 1e-15)).unwrap_or(s);
-                Some(PairEvent { t_s: t0 + e * (t1 - t0), i, j, value: d })
+                Some(PairEvent {
+                    t_s: t0 + e * (t1 - t0),
+                    i,
+                    j,
+                    value: d,
+                })
             } else {
                 None
             };
@@ -206,8 +245,15 @@ fn separation_pass(pos: Positions<'_>, min_m: f64, range: f64) -> PairwiseResult
         });
         out
     };
-    let count = if steps == 1 { 1 } else { steps.saturating_sub(1) };
-    let outs: Vec<StepOut> = (0..count).into_par_iter().map_init(Vec::new, |cells, k| per_step(k, cells)).collect();
+    let count = if steps == 1 {
+        1
+    } else {
+        steps.saturating_sub(1)
+    };
+    let outs: Vec<StepOut> = (0..count)
+        .into_par_iter()
+        .map_init(Vec::new, |cells, k| per_step(k, cells))
+        .collect();
     reduce(outs, range)
 }
 
@@ -246,7 +292,12 @@ pub fn well_clear_margin(r: [f64; 2], v: [f64; 2], wc: &WellClear) -> f64 {
 /// approach. `g'(w)` has the sign of `P(w) = V²w³ + (h² + dmod²)w − τh²`, which increases, so `g`
 /// is least at the root of `P` clamped to the segment. The negative set is one interval of `w`:
 /// `|w| < √(dmod² − h²)/V` (inside `dmod`) joined to the roots of `V²w² − τV²w + h² − dmod²`.
-pub fn well_clear_on_segment(r0: [f64; 2], r1: [f64; 2], dt: f64, wc: &WellClear) -> WellClearSegment {
+pub fn well_clear_on_segment(
+    r0: [f64; 2],
+    r1: [f64; 2],
+    dt: f64,
+    wc: &WellClear,
+) -> WellClearSegment {
     let dmod = wc.dmod_m;
     let d = [r1[0] - r0[0], r1[1] - r0[1]];
     let point = |s: f64| {
@@ -256,7 +307,11 @@ pub fn well_clear_on_segment(r0: [f64; 2], r1: [f64; 2], dt: f64, wc: &WellClear
     let vv_d = d[0] * d[0] + d[1] * d[1];
     if dt.is_nan() || dt <= 0.0 || vv_d == 0.0 {
         let m = r0[0].hypot(r0[1]) - dmod;
-        return WellClearSegment { min: m, at_s: 0.0, first_negative_s: (m < 0.0).then_some(0.0) };
+        return WellClearSegment {
+            min: m,
+            at_s: 0.0,
+            first_negative_s: (m < 0.0).then_some(0.0),
+        };
     }
     let v = [d[0] / dt, d[1] / dt];
     let vv = v[0] * v[0] + v[1] * v[1];
@@ -267,9 +322,17 @@ pub fn well_clear_on_segment(r0: [f64; 2], r1: [f64; 2], dt: f64, wc: &WellClear
     // |r| − dmod: least at the closest approach clamped to the segment.
     let s1 = sc.clamp(0.0, dt);
     let p1 = point(s1);
-    let mut best = WellClearSegment { min: p1[0].hypot(p1[1]) - dmod, at_s: s1, first_negative_s: None };
+    let mut best = WellClearSegment {
+        min: p1[0].hypot(p1[1]) - dmod,
+        at_s: s1,
+        first_negative_s: None,
+    };
     let tau_applies = h <= wc.hmd_m;
-    let w_in = if h < dmod { (dmod * dmod - h * h).sqrt() / speed } else { 0.0 };
+    let w_in = if h < dmod {
+        (dmod * dmod - h * h).sqrt() / speed
+    } else {
+        0.0
+    };
     if tau_applies && sc > 0.0 {
         let (wa, wb) = ((sc - dt).max(w_in), sc);
         if wa <= wb {
@@ -309,7 +372,10 @@ pub fn well_clear_on_segment(r0: [f64; 2], r1: [f64; 2], dt: f64, wc: &WellClear
         if tau_applies {
             let disc = wc.tau_s * wc.tau_s - 4.0 * (h * h - dmod * dmod) / vv;
             if disc > 0.0 {
-                let (wm, wp) = (0.5 * (wc.tau_s - disc.sqrt()), 0.5 * (wc.tau_s + disc.sqrt()));
+                let (wm, wp) = (
+                    0.5 * (wc.tau_s - disc.sqrt()),
+                    0.5 * (wc.tau_s + disc.sqrt()),
+                );
                 if wp > wm.max(w_in).max(0.0) {
                     lo = lo.min(wm.max(0.0));
                     hi = hi.max(wp);
@@ -317,7 +383,11 @@ pub fn well_clear_on_segment(r0: [f64; 2], r1: [f64; 2], dt: f64, wc: &WellClear
             }
         }
         // The segment is w ∈ [sc − dt, sc]; the earliest instant is the largest w in both.
-        best.first_negative_s = Some(if hi > sc - dt && lo < sc { (sc - hi.min(sc)).clamp(0.0, dt) } else { best.at_s });
+        best.first_negative_s = Some(if hi > sc - dt && lo < sc {
+            (sc - hi.min(sc)).clamp(0.0, dt)
+        } else {
+            best.at_s
+        });
     }
     best
 }
@@ -381,20 +451,41 @@ pub fn pairwise_well_clear(pos: Positions<'_>, wc: &WellClear) -> PairwiseResult
 fn well_clear_pass(pos: Positions<'_>, wc: &WellClear, range: f64) -> PairwiseResult {
     let n = pos.n;
     let steps = pos.times.len();
-    let count = if steps == 1 { 1 } else { steps.saturating_sub(1) };
+    let count = if steps == 1 {
+        1
+    } else {
+        steps.saturating_sub(1)
+    };
     let outs: Vec<StepOut> = (0..count)
         .into_par_iter()
         .map_init(Vec::new, |cells, k| {
             let mut out = StepOut::default();
-            let (k1, t0, t1) = if steps == 1 { (k, pos.times[k], pos.times[k]) } else { (k + 1, pos.times[k], pos.times[k + 1]) };
+            let (k1, t0, t1) = if steps == 1 {
+                (k, pos.times[k], pos.times[k])
+            } else {
+                (k + 1, pos.times[k], pos.times[k + 1])
+            };
             let p0 = &pos.positions[k * n..(k + 1) * n];
             let p1 = &pos.positions[k1 * n..(k1 + 1) * n];
             broad_phase(p0, p1, range, cells, |i, j| {
                 let r0 = [p0[i][0] - p0[j][0], p0[i][1] - p0[j][1]];
                 let r1 = [p1[i][0] - p1[j][0], p1[i][1] - p1[j][1]];
                 let seg = well_clear_on_segment(r0, r1, t1 - t0, wc);
-                let ev = PairEvent { t_s: t0 + seg.at_s, i, j, value: seg.min };
-                out.offer(ev, seg.first_negative_s.map(|s| PairEvent { t_s: t0 + s, i, j, value: seg.min }));
+                let ev = PairEvent {
+                    t_s: t0 + seg.at_s,
+                    i,
+                    j,
+                    value: seg.min,
+                };
+                out.offer(
+                    ev,
+                    seg.first_negative_s.map(|s| PairEvent {
+                        t_s: t0 + s,
+                        i,
+                        j,
+                        value: seg.min,
+                    }),
+                );
             });
             out
         })

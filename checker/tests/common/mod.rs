@@ -5,13 +5,24 @@ use sortie_engine::plan::*;
 use sortie_engine::trajectory::{EntityKind, Flight, Region, Sample, Trajectory};
 
 pub fn loc(line: u32) -> SourceLoc {
-    SourceLoc { line, column: 3, start: line * 40, end: line * 40 + 30 }
+    SourceLoc {
+        line,
+        column: 3,
+        start: line * 40,
+        end: line * 40 + 30,
+    }
 }
 
 pub fn gaussian(name: &str, at: Vec2, sigma: f64) -> Threat {
     Threat {
         name: name.into(),
-        kind: ThreatKind::Gaussian { mean: MeanLaw::Fixed { at_m: at }, sigma: SigmaLaw::Fixed { sigma_m: [sigma, sigma] }, rotation_rad: 0.0 },
+        kind: ThreatKind::Gaussian {
+            mean: MeanLaw::Fixed { at_m: at },
+            sigma: SigmaLaw::Fixed {
+                sigma_m: [sigma, sigma],
+            },
+            rotation_rad: 0.0,
+        },
         active: None,
     }
 }
@@ -19,13 +30,31 @@ pub fn gaussian(name: &str, at: Vec2, sigma: f64) -> Threat {
 pub fn vehicle(name: &str, at: Vec2, vmax: f64, waypoints: Vec<Waypoint>) -> Vehicle {
     Vehicle {
         name: name.into(),
-        start: StartState { at_m: at, alt_m: None, heading_rad: 0.0, speed_mps: vmax * 0.8 },
-        limits: Limits { speed_min_mps: vmax * 0.4, speed_max_mps: vmax, accel_min_mps2: -2.0, accel_max_mps2: 2.0, turn_rate_radps: 0.17 },
-        response: Response { heading_tau_s: 0.5, speed_tau_s: 0.01 },
+        start: StartState {
+            at_m: at,
+            alt_m: None,
+            heading_rad: 0.0,
+            speed_mps: vmax * 0.8,
+        },
+        limits: Limits {
+            speed_min_mps: vmax * 0.4,
+            speed_max_mps: vmax,
+            accel_min_mps2: -2.0,
+            accel_max_mps2: 2.0,
+            turn_rate_radps: 0.17,
+        },
+        response: Response {
+            heading_tau_s: 0.5,
+            speed_tau_s: 0.01,
+        },
         sensor: None,
         link: None,
         estimator: Estimator::Truth,
-        guidance: Guidance::Tps(Waypoints { waypoints, heading_points: 9, speed_points: 5 }),
+        guidance: Guidance::Tps(Waypoints {
+            waypoints,
+            heading_points: 9,
+            speed_points: 5,
+        }),
     }
 }
 
@@ -34,12 +63,23 @@ pub fn plan(vehicles: Vec<Vehicle>, threats: Vec<Threat>) -> Plan {
         format_version: PLAN_FORMAT_VERSION,
         name: "hand-built".into(),
         seed: 7,
-        area: Area { x_min_m: -40_000.0, x_max_m: 40_000.0, y_min_m: -40_000.0, y_max_m: 40_000.0 },
+        area: Area {
+            x_min_m: -40_000.0,
+            x_max_m: 40_000.0,
+            y_min_m: -40_000.0,
+            y_max_m: 40_000.0,
+        },
         duration_s: 1000.0,
         step_s: 3.0,
         dynamics_step_s: 0.1,
         estimation_period_s: 3.0,
-        map: ThreatMap { fmax_per_m2: Some(per_km2_to_per_m2(0.0001)), fr_per_m2: per_km2_to_per_m2(0.025), threats, zones: vec![], collision: None },
+        map: ThreatMap {
+            fmax_per_m2: Some(per_km2_to_per_m2(0.0001)),
+            fr_per_m2: per_km2_to_per_m2(0.025),
+            threats,
+            zones: vec![],
+            collision: None,
+        },
         terrain: None,
         targets: vec![],
         vehicles,
@@ -78,17 +118,38 @@ pub fn straight(name: &str, a: Vec2, b: Vec2, t_end: f64, dt: f64) -> Trajectory
             sample(t, [a[0] + w * (b[0] - a[0]), a[1] + w * (b[1] - a[1])])
         })
         .collect();
-    Trajectory { entity: name.into(), kind: EntityKind::Vehicle, samples, decisions: vec![] }
+    Trajectory {
+        entity: name.into(),
+        kind: EntityKind::Vehicle,
+        samples,
+        decisions: vec![],
+    }
 }
 
 pub fn flight(trajectories: Vec<Trajectory>) -> Flight {
-    Flight { mission: "hand-built".into(), seed: 7, trajectories, summaries: vec![], predictions: vec![], teams: vec![] }
+    Flight {
+        mission: "hand-built".into(),
+        seed: 7,
+        trajectories,
+        summaries: vec![],
+        predictions: vec![],
+        teams: vec![],
+    }
 }
 
 pub fn cmp(lhs: Signal, op: CmpOp, rhs: f64, unit: Unit) -> Formula {
-    Formula::Compare { lhs, op, rhs: Signal::Const(rhs), unit }
+    Formula::Compare {
+        lhs,
+        op,
+        rhs: Signal::Const(rhs),
+        unit,
+    }
 }
 
 pub fn rule(name: &str, formula: Formula, line: u32) -> Rule {
-    Rule { name: name.into(), formula, loc: loc(line) }
+    Rule {
+        name: name.into(),
+        formula,
+        loc: loc(line),
+    }
 }

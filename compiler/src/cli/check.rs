@@ -80,12 +80,20 @@ pub fn run(args: CheckArgs) -> ExitCode {
         worst = worst.max(exit);
         checked.extend(result);
     }
-    let files: Vec<CheckedFile<'_>> =
-        checked.iter().map(|c| CheckedFile::from_source(&c.name, c.text.as_bytes(), &c.report)).collect();
+    let files: Vec<CheckedFile<'_>> = checked
+        .iter()
+        .map(|c| CheckedFile::from_source(&c.name, c.text.as_bytes(), &c.report))
+        .collect();
     let flights: Vec<_> = checked.iter().map(|c| c.flight.as_ref()).collect();
     if let Some(path) = &args.report {
-        let html = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("html"));
-        let format = if html { CheckFormat::Html } else { CheckFormat::Markdown };
+        let html = path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("html"));
+        let format = if html {
+            CheckFormat::Html
+        } else {
+            CheckFormat::Markdown
+        };
         let text = render(format, &files, &flights);
         if let Err(e) = super::fmt::write_atomically(path, text.as_bytes()) {
             eprintln!("error: cannot write {}: {e}", path.display());
@@ -125,7 +133,10 @@ pub fn check_file(path: &str, args: &CheckArgs) -> (Exit, Option<Checked>) {
     let Some(plan) = crate::compile_and_report(&source) else {
         return (Exit::Spec, None);
     };
-    let golden_dir = Path::new(path).parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let golden_dir = Path::new(path)
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
     let opts = CheckOptions {
         golden_dir: golden_dir.to_path_buf(),
         bless: args.bless,
@@ -137,9 +148,24 @@ pub fn check_file(path: &str, args: &CheckArgs) -> (Exit, Option<Checked>) {
             Err(e) => {
                 let mut verdicts = sortie_checker::check_reachability_before_flight(&plan);
                 verdicts.push(Verdict::not_flown(&e.to_string()));
-                eprintln!("error: {}: cannot fly mission \"{}\": {e}", source.name, plan.name);
-                let report = Report { mission: plan.name.clone(), seed: plan.seed, verdicts };
-                return (Exit::Io, Some(Checked { name: source.name, text: source.text, report, flight: None }));
+                eprintln!(
+                    "error: {}: cannot fly mission \"{}\": {e}",
+                    source.name, plan.name
+                );
+                let report = Report {
+                    mission: plan.name.clone(),
+                    seed: plan.seed,
+                    verdicts,
+                };
+                return (
+                    Exit::Io,
+                    Some(Checked {
+                        name: source.name,
+                        text: source.text,
+                        report,
+                        flight: None,
+                    }),
+                );
             }
         }
     } else {
@@ -152,6 +178,18 @@ pub fn check_file(path: &str, args: &CheckArgs) -> (Exit, Option<Checked>) {
         }
     };
     let report = sortie_checker::check_flight(&plan, &flight, &opts);
-    let exit = if report.all_hold() { Exit::Ok } else { Exit::Violation };
-    (exit, Some(Checked { name: source.name, text: source.text, report, flight: Some(flight) }))
+    let exit = if report.all_hold() {
+        Exit::Ok
+    } else {
+        Exit::Violation
+    };
+    (
+        exit,
+        Some(Checked {
+            name: source.name,
+            text: source.text,
+            report,
+            flight: Some(flight),
+        }),
+    )
 }

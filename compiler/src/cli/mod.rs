@@ -115,16 +115,26 @@ pub fn default_job() -> ExitCode {
         ..sortie_checker::CheckOptions::default()
     };
     let report = sortie_checker::check_flight(&plan, &flight, &opts);
-    let files = [sortie_checker::CheckedFile::from_source(DEMO_NAME, DEMO_SOURCE.as_bytes(), &report)];
+    let files = [sortie_checker::CheckedFile::from_source(
+        DEMO_NAME,
+        DEMO_SOURCE.as_bytes(),
+        &report,
+    )];
     let mut out = format!("{}\n\n", crate::summary(&plan));
     out.push_str(&run::summary_text(&flight));
     out.push('\n');
     out.push_str(&sortie_checker::render_text(&files));
     for path in &skipped {
-        out.push_str(&format!("note: golden comparison skipped: {path} is not next to this binary's checkout\n"));
+        out.push_str(&format!(
+            "note: golden comparison skipped: {path} is not next to this binary's checkout\n"
+        ));
     }
     out.push_str("\nNext: `sortie check FILE --format markdown` for a report to share, `sortie run FILE --out DIR`\nfor the trajectories, `sortie --help` for everything else.\n");
-    let verdict = if report.all_hold() { Exit::Ok } else { Exit::Violation };
+    let verdict = if report.all_hold() {
+        Exit::Ok
+    } else {
+        Exit::Violation
+    };
     verdict.max(print_stdout(&out)).into()
 }
 

@@ -81,7 +81,10 @@ pub fn write_trajectories(dir: &Path, flight: &Flight, format: RunFormat) -> Res
     std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
     for tr in &flight.trajectories {
         let (ext, bytes) = match format {
-            RunFormat::Csv => ("csv", sortie_checker::trajectory_file::csv_string(tr).into_bytes()),
+            RunFormat::Csv => (
+                "csv",
+                sortie_checker::trajectory_file::csv_string(tr).into_bytes(),
+            ),
             RunFormat::Json => {
                 let mut s = serde_json::to_string_pretty(tr).map_err(|e| e.to_string())?;
                 s.push('\n');
@@ -134,14 +137,20 @@ pub struct TargetLine<'a> {
 }
 
 fn path_length(tr: &Trajectory) -> f64 {
-    tr.samples.windows(2).map(|w| (w[1].x_m - w[0].x_m).hypot(w[1].y_m - w[0].y_m)).sum()
+    tr.samples
+        .windows(2)
+        .map(|w| (w[1].x_m - w[0].x_m).hypot(w[1].y_m - w[0].y_m))
+        .sum()
 }
 
 impl<'a> RunSummary<'a> {
     pub fn of(flight: &'a Flight) -> Self {
         let a3 = |name: &str| {
             flight.trajectory(name).map_or(0, |t| {
-                t.samples.iter().filter(|s| s.region == sortie_engine::Region::A3).count()
+                t.samples
+                    .iter()
+                    .filter(|s| s.region == sortie_engine::Region::A3)
+                    .count()
             })
         };
         RunSummary {
@@ -199,7 +208,11 @@ pub fn summary_text(flight: &Flight) -> String {
         ));
     }
     for t in &s.targets {
-        out.push_str(&format!("  target {:<12} length {:.3} km\n", t.name, t.length_m / 1000.0));
+        out.push_str(&format!(
+            "  target {:<12} length {:.3} km\n",
+            t.name,
+            t.length_m / 1000.0
+        ));
     }
     out
 }

@@ -48,7 +48,9 @@ fn check(path: &Path) -> Result<String, String> {
     let compiled = sortie_compiler::compile(&src);
     let want = expectations(&src);
     if want.is_empty() {
-        return Err(format!("{name}: no `// error:` or `// warning:` expectation"));
+        return Err(format!(
+            "{name}: no `// error:` or `// warning:` expectation"
+        ));
     }
     let mut problems = Vec::new();
     let mut matched = vec![false; want.len()];

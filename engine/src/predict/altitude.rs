@@ -23,19 +23,43 @@ pub fn altitude(mu_z: f64, h1: f64, h2: f64) -> Altitude {
     if !(sigma > 0.0) {
         let mut masses = vec![0.0; n];
         masses[0] = 1.0;
-        return Altitude { z_lower_m: z_lower, z_upper_m: z_upper, sigma_m: 0.0, a: 0.0, b: 0.0, phi_mass: 1.0, mean_m: mu_z, bin_m: 0.0, masses };
+        return Altitude {
+            z_lower_m: z_lower,
+            z_upper_m: z_upper,
+            sigma_m: 0.0,
+            a: 0.0,
+            b: 0.0,
+            phi_mass: 1.0,
+            mean_m: mu_z,
+            bin_m: 0.0,
+            masses,
+        };
     }
     let (a, b) = ((z_lower - mu_z) / sigma, (z_upper - mu_z) / sigma);
     let phi_mass = phi_cdf(b) - phi_cdf(a);
     let raw: Vec<f64> = (0..n)
         .map(|k| {
             let lo = z_lower + k as f64 * dz;
-            let hi = if k + 1 == n { z_upper } else { z_lower + (k + 1) as f64 * dz };
+            let hi = if k + 1 == n {
+                z_upper
+            } else {
+                z_lower + (k + 1) as f64 * dz
+            };
             interval_mass(lo, hi, mu_z, sigma) / phi_mass
         })
         .collect();
     let total: f64 = raw.iter().sum();
     let masses = raw.iter().map(|m| m / total).collect();
     let mean_m = mu_z + sigma * (phi_pdf(a) - phi_pdf(b)) / phi_mass;
-    Altitude { z_lower_m: z_lower, z_upper_m: z_upper, sigma_m: sigma, a, b, phi_mass, mean_m, bin_m: dz, masses }
+    Altitude {
+        z_lower_m: z_lower,
+        z_upper_m: z_upper,
+        sigma_m: sigma,
+        a,
+        b,
+        phi_mass,
+        mean_m,
+        bin_m: dz,
+        masses,
+    }
 }

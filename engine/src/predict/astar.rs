@@ -83,7 +83,9 @@ impl Search<'_> {
     /// All 26 neighbours of `c` navigable.
     #[inline]
     fn open_air(&self, c: [i64; 3]) -> bool {
-        c[2] >= 1 && c[2] + 1 < self.nz && (self.tg.floor_max3[(c[1] * self.nx + c[0]) as usize] as i64) < c[2]
+        c[2] >= 1
+            && c[2] + 1 < self.nz
+            && (self.tg.floor_max3[(c[1] * self.nx + c[0]) as usize] as i64) < c[2]
     }
     /// The 3 × 3 × 3 obstacle pattern of `c` (0 exactly in open air): per column the number of
     /// blocked layers among k − 1, k, k + 1 from below (2 bits), plus the grid's top.
@@ -97,7 +99,11 @@ impl Search<'_> {
         for dj in -1..=1 {
             for di in -1..=1 {
                 let (a, b) = (c[0] + di, c[1] + dj);
-                let floor = if a < 0 || b < 0 || a >= self.nx || b >= self.ny { self.nz } else { self.tg.floor[(b * self.nx + a) as usize] as i64 };
+                let floor = if a < 0 || b < 0 || a >= self.nx || b >= self.ny {
+                    self.nz
+                } else {
+                    self.tg.floor[(b * self.nx + a) as usize] as i64
+                };
                 pat |= ((floor - lowest).clamp(0, 3) as u32) << shift;
                 shift += 2;
             }
@@ -150,7 +156,10 @@ impl Search<'_> {
                 break;
             }
             let g = self.goal;
-            if (d[0] != 0 && cur[0] == g[0]) || (d[1] != 0 && cur[1] == g[1]) || (d[2] != 0 && cur[2] == g[2]) {
+            if (d[0] != 0 && cur[0] == g[0])
+                || (d[1] != 0 && cur[1] == g[1])
+                || (d[2] != 0 && cur[2] == g[2])
+            {
                 break;
             }
             let pat = self.pattern(cur);
@@ -165,10 +174,23 @@ impl Search<'_> {
 
 /// Search from `start` to `goal` (voxel indices). `jump = false` gives the plain A* (unit
 /// steps) for comparison (§4.9 claim 64). `None` when the goal is unreachable.
-pub fn search(tg: &TerrainGrid, start: [u32; 3], goal: [u32; 3], weights: [f64; 3], jump: bool) -> Option<AStarPath> {
+pub fn search(
+    tg: &TerrainGrid,
+    start: [u32; 3],
+    goal: [u32; 3],
+    weights: [f64; 3],
+    jump: bool,
+) -> Option<AStarPath> {
     let g = &tg.grid;
     let (nx, ny, nz) = (g.nx as i64, g.ny as i64, g.nz as i64);
-    let s = Search { tg, nx, ny, nz, goal: goal.map(i64::from), jump };
+    let s = Search {
+        tg,
+        nx,
+        ny,
+        nz,
+        goal: goal.map(i64::from),
+        jump,
+    };
     let start_c = start.map(i64::from);
     if !s.free(start_c) || !s.free(s.goal) {
         return None;
@@ -179,7 +201,15 @@ pub fn search(tg: &TerrainGrid, start: [u32; 3], goal: [u32; 3], weights: [f64; 
         [n % nx, (n / nx) % ny, n / (nx * ny)]
     };
     let (dxm, dym, dzm) = (g.dx_m, g.dy_m, g.dz_m);
-    let step_len: Vec<f64> = DIRS.iter().map(|d| ((d[0] as f64 * dxm).powi(2) + (d[1] as f64 * dym).powi(2) + (d[2] as f64 * dzm).powi(2)).sqrt()).collect();
+    let step_len: Vec<f64> = DIRS
+        .iter()
+        .map(|d| {
+            ((d[0] as f64 * dxm).powi(2)
+                + (d[1] as f64 * dym).powi(2)
+                + (d[2] as f64 * dzm).powi(2))
+            .sqrt()
+        })
+        .collect();
     let [w1, w2, w3] = weights;
     let goal_c = s.goal;
     let h = |c: [i64; 3]| {
@@ -213,7 +243,9 @@ pub fn search(tg: &TerrainGrid, start: [u32; 3], goal: [u32; 3], weights: [f64; 
         let c = coord(ci);
         let gc = gs[ci];
         for (k, d) in DIRS.iter().enumerate() {
-            let Some((nc, steps)) = s.ray(c, *d) else { continue };
+            let Some((nc, steps)) = s.ray(c, *d) else {
+                continue;
+            };
             let ni = idx(nc);
             if closed[ni / 64] >> (ni % 64) & 1 == 1 {
                 continue;
@@ -246,8 +278,18 @@ pub fn search(tg: &TerrainGrid, start: [u32; 3], goal: [u32; 3], weights: [f64; 
         let steps = delta.iter().map(|v| v.abs()).max().unwrap_or(0);
         let d = delta.map(i64::signum);
         for t in 1..=steps {
-            voxels.push([(a[0] + t * d[0]) as u32, (a[1] + t * d[1]) as u32, (a[2] + t * d[2]) as u32]);
+            voxels.push([
+                (a[0] + t * d[0]) as u32,
+                (a[1] + t * d[1]) as u32,
+                (a[2] + t * d[2]) as u32,
+            ]);
         }
     }
-    Some(AStarPath { voxels, jump_points: jumps.len(), expanded, pushed, cost_m: gs[gi] })
+    Some(AStarPath {
+        voxels,
+        jump_points: jumps.len(),
+        expanded,
+        pushed,
+        cost_m: gs[gi],
+    })
 }

@@ -37,7 +37,11 @@ pub fn interval_mass(lo: f64, hi: f64, mu: f64, sigma: f64) -> f64 {
         return if lo <= mu && mu < hi { 1.0 } else { 0.0 };
     }
     let (a, b) = ((lo - mu) / sigma, (hi - mu) / sigma);
-    if a > 0.0 { phi_cdf(-a) - phi_cdf(-b) } else { phi_cdf(b) - phi_cdf(a) }
+    if a > 0.0 {
+        phi_cdf(-a) - phi_cdf(-b)
+    } else {
+        phi_cdf(b) - phi_cdf(a)
+    }
 }
 
 /// The bridge standard deviation, B-(12) with diffusion `d` (m²/s).
@@ -76,12 +80,20 @@ pub fn cell_pdf(grid: &GridSpec, mu: [f64; 2], sigma: f64, omega: &Omega<'_>) ->
     let i1 = (ci as i64 + wi).min(grid.nx as i64 - 1) as usize;
     let j0 = (cj as i64 - wj).max(0) as usize;
     let j1 = (cj as i64 + wj).min(grid.ny as i64 - 1) as usize;
-    let px: Vec<f64> = (i0..=i1).map(|i| interval_mass(grid.x_edge(i), grid.x_edge(i + 1), mu[0], sigma)).collect();
+    let px: Vec<f64> = (i0..=i1)
+        .map(|i| interval_mass(grid.x_edge(i), grid.x_edge(i + 1), mu[0], sigma))
+        .collect();
     let row = |j: usize| -> Vec<(f64, bool)> {
         let py = interval_mass(grid.y_edge(j), grid.y_edge(j + 1), mu[1], sigma);
-        (i0..=i1).map(|i| (px[i - i0] * py, omega.contains_cell(i, j))).collect()
+        (i0..=i1)
+            .map(|i| (px[i - i0] * py, omega.contains_cell(i, j)))
+            .collect()
     };
-    let rows: Vec<Vec<(f64, bool)>> = if j1 - j0 >= 64 { (j0..=j1).into_par_iter().map(row).collect() } else { (j0..=j1).map(row).collect() };
+    let rows: Vec<Vec<(f64, bool)>> = if j1 - j0 >= 64 {
+        (j0..=j1).into_par_iter().map(row).collect()
+    } else {
+        (j0..=j1).map(row).collect()
+    };
     let mut window_mass = 0.0;
     let mut mass_in_omega = 0.0;
     let mut window_orig = Vec::with_capacity(rows.len() * (i1 - i0 + 1));
@@ -99,10 +111,20 @@ pub fn cell_pdf(grid: &GridSpec, mu: [f64; 2], sigma: f64, omega: &Omega<'_>) ->
         for (dj, r) in rows.iter().enumerate() {
             for (di, &(m, inside)) in r.iter().enumerate() {
                 if inside && m > 0.0 {
-                    cells.push(CellMass { i: (i0 + di) as u32, j: (j0 + dj) as u32, mass: m / mass_in_omega });
+                    cells.push(CellMass {
+                        i: (i0 + di) as u32,
+                        j: (j0 + dj) as u32,
+                        mass: m / mass_in_omega,
+                    });
                 }
             }
         }
     }
-    CellPdf { window: [i0 as u32, j0 as u32, i1 as u32, j1 as u32], cells, window_mass, mass_in_omega, window_orig }
+    CellPdf {
+        window: [i0 as u32, j0 as u32, i1 as u32, j1 as u32],
+        cells,
+        window_mass,
+        mass_in_omega,
+        window_orig,
+    }
 }

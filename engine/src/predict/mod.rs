@@ -51,19 +51,28 @@ impl GridSpec {
     pub fn of(p: &plan::Prediction) -> Option<GridSpec> {
         let [nx, ny, nz] = p.grid_cells;
         let a = &p.grid_area;
-        let (w, h, d) = (a.x_max_m - a.x_min_m, a.y_max_m - a.y_min_m, p.grid_z_m[1] - p.grid_z_m[0]);
-        let ok = nx > 0 && ny > 0 && nz > 0 && nz < u16::MAX as u32 && (nx as u64) * (ny as u64) * (nz as u64) < u32::MAX as u64;
-        (ok && w > 0.0 && h > 0.0 && d > 0.0 && w.is_finite() && h.is_finite() && d.is_finite()).then(|| GridSpec {
-            x_min_m: a.x_min_m,
-            y_min_m: a.y_min_m,
-            z_min_m: p.grid_z_m[0],
-            dx_m: w / nx as f64,
-            dy_m: h / ny as f64,
-            dz_m: d / nz as f64,
-            nx,
-            ny,
-            nz,
-        })
+        let (w, h, d) = (
+            a.x_max_m - a.x_min_m,
+            a.y_max_m - a.y_min_m,
+            p.grid_z_m[1] - p.grid_z_m[0],
+        );
+        let ok = nx > 0
+            && ny > 0
+            && nz > 0
+            && nz < u16::MAX as u32
+            && (nx as u64) * (ny as u64) * (nz as u64) < u32::MAX as u64;
+        (ok && w > 0.0 && h > 0.0 && d > 0.0 && w.is_finite() && h.is_finite() && d.is_finite())
+            .then(|| GridSpec {
+                x_min_m: a.x_min_m,
+                y_min_m: a.y_min_m,
+                z_min_m: p.grid_z_m[0],
+                dx_m: w / nx as f64,
+                dy_m: h / ny as f64,
+                dz_m: d / nz as f64,
+                nx,
+                ny,
+                nz,
+            })
     }
     pub fn cx(&self, i: usize) -> f64 {
         self.x_min_m + (i as f64 + 0.5) * self.dx_m
@@ -85,12 +94,19 @@ impl GridSpec {
     }
     /// The cell containing `(x, y)`, clamped into the grid.
     pub fn cell_of_xy(&self, x: f64, y: f64) -> (usize, usize) {
-        (Self::index(x, self.x_min_m, self.dx_m, self.nx), Self::index(y, self.y_min_m, self.dy_m, self.ny))
+        (
+            Self::index(x, self.x_min_m, self.dx_m, self.nx),
+            Self::index(y, self.y_min_m, self.dy_m, self.ny),
+        )
     }
     /// The cell containing `(x, y)`, `None` outside the grid.
     pub fn cell_of_xy_checked(&self, x: f64, y: f64) -> Option<(usize, usize)> {
-        let (fx, fy) = ((x - self.x_min_m) / self.dx_m, (y - self.y_min_m) / self.dy_m);
-        (fx >= 0.0 && fy >= 0.0 && fx < self.nx as f64 && fy < self.ny as f64).then(|| self.cell_of_xy(x, y))
+        let (fx, fy) = (
+            (x - self.x_min_m) / self.dx_m,
+            (y - self.y_min_m) / self.dy_m,
+        );
+        (fx >= 0.0 && fy >= 0.0 && fx < self.nx as f64 && fy < self.ny as f64)
+            .then(|| self.cell_of_xy(x, y))
     }
     /// The layer containing `z`, clamped.
     pub fn layer_of(&self, z: f64) -> usize {
@@ -227,7 +243,9 @@ pub struct PredictionOutput {
 }
 
 fn bad(p: &plan::Prediction, what: impl std::fmt::Display) -> EngineError {
-    EngineError::InvalidPlan { message: format!("prediction `{}`: {what}", p.name) }
+    EngineError::InvalidPlan {
+        message: format!("prediction `{}`: {what}", p.name),
+    }
 }
 
 /// The expected trajectory μ(t): three clamped splines, held at the ends outside [t_s, t_g].
@@ -271,11 +289,23 @@ pub struct Planned {
 
 /// Stage 1: grid, A*, smoothing, altitude re-check, timing (§2.1–2.2, §2.4 of [B]).
 pub fn plan_path(plan: &Plan, p: &plan::Prediction) -> Result<Planned, EngineError> {
-    let grid = GridSpec::of(p).ok_or_else(|| bad(p, "the grid needs a positive extent and 1 ≤ cells with nx·ny·nz < 2³²"))?;
+    let grid = GridSpec::of(p).ok_or_else(|| {
+        bad(
+            p,
+            "the grid needs a positive extent and 1 ≤ cells with nx·ny·nz < 2³²",
+        )
+    })?;
     if !(p.cruise_mps > 0.0 && p.accel_h_mps2 > 0.0 && p.vmax_mps > 0.0 && p.output_step_s > 0.0) {
-        return Err(bad(p, "cruise speed, acceleration, vmax and output step must be positive"));
+        return Err(bad(
+            p,
+            "cruise speed, acceleration, vmax and output step must be positive",
+        ));
     }
-    let inside = |q: [f64; 3]| grid.cell_of_xy_checked(q[0], q[1]).is_some() && q[2] >= grid.z_min_m && q[2] <= grid.z_min_m + grid.nz as f64 * grid.dz_m;
+    let inside = |q: [f64; 3]| {
+        grid.cell_of_xy_checked(q[0], q[1]).is_some()
+            && q[2] >= grid.z_min_m
+            && q[2] <= grid.z_min_m + grid.nz as f64 * grid.dz_m
+    };
     if !inside(p.from_m) || !inside(p.to_m) {
         return Err(bad(p, "`from` and `to` must lie inside the grid"));
     }
@@ -287,7 +317,17 @@ pub fn plan_path(plan: &Plan, p: &plan::Prediction) -> Result<Planned, EngineErr
     let found = astar::search(&tg, vox(p.from_m), vox(p.to_m), p.heuristic_weights, true)
         .ok_or_else(|| bad(p, "no collision-free path from `from` to `to` on the grid"))?;
     // Voxel centres, with the exact endpoints in place of their voxels' centres.
-    let mut pts: Vec<[f64; 3]> = found.voxels.iter().map(|v| [grid.cx(v[0] as usize), grid.cy(v[1] as usize), grid.cz(v[2] as usize)]).collect();
+    let mut pts: Vec<[f64; 3]> = found
+        .voxels
+        .iter()
+        .map(|v| {
+            [
+                grid.cx(v[0] as usize),
+                grid.cy(v[1] as usize),
+                grid.cz(v[2] as usize),
+            ]
+        })
+        .collect();
     if pts.len() == 1 {
         pts.push(pts[0]);
     }
@@ -298,7 +338,8 @@ pub fn plan_path(plan: &Plan, p: &plan::Prediction) -> Result<Planned, EngineErr
     let terrain = plan.terrain.as_ref();
     let raised = smooth::enforce_clearance(&mut pts, |x, y| {
         let (i, j) = grid.cell_of_xy(x, y);
-        (!tg.in_buffer[j * grid.nx as usize + i]).then(|| terrain.map_or(0.0, |t| t.elevation([x, y])) + p.clearance_m)
+        (!tg.in_buffer[j * grid.nx as usize + i])
+            .then(|| terrain.map_or(0.0, |t| t.elevation([x, y])) + p.clearance_m)
     });
     // Timing by cumulative horizontal distance; knots closer than 1 µs in time (purely vertical
     // steps) are merged, keeping the later point (the exact goal stays last).
@@ -311,23 +352,38 @@ pub fn plan_path(plan: &Plan, p: &plan::Prediction) -> Result<Planned, EngineErr
         len3 += (dx * dx + dy * dy + dz * dz).sqrt();
         s_cum.push(s);
     }
-    let timing = Timing { v_h: p.cruise_mps, a_h: p.accel_h_mps2, s_total: s };
+    let timing = Timing {
+        v_h: p.cruise_mps,
+        a_h: p.accel_h_mps2,
+        s_total: s,
+    };
     let mut path: Vec<Point4> = Vec::with_capacity(pts.len());
     for (q, &sq) in pts.iter().zip(&s_cum) {
         let t = p.from_t_s + timing.t_of_s(sq);
-        let pt = Point4 { t_s: t, x_m: q[0], y_m: q[1], z_m: q[2] };
+        let pt = Point4 {
+            t_s: t,
+            x_m: q[0],
+            y_m: q[1],
+            z_m: q[2],
+        };
         let n = path.len();
         if n > 0 && t - path[n - 1].t_s < 1e-6 {
             // A vertical step: the later point replaces the earlier (never the exact start).
             if n > 1 {
-                path[n - 1] = Point4 { t_s: path[n - 1].t_s.max(t), ..pt };
+                path[n - 1] = Point4 {
+                    t_s: path[n - 1].t_s.max(t),
+                    ..pt
+                };
             }
         } else {
             path.push(pt);
         }
     }
     if path.len() < 2 {
-        return Err(bad(p, "`from` and `to` coincide horizontally: nothing to predict"));
+        return Err(bad(
+            p,
+            "`from` and `to` coincide horizontally: nothing to predict",
+        ));
     }
     let search = SearchStats {
         expanded: found.expanded,
@@ -337,27 +393,62 @@ pub fn plan_path(plan: &Plan, p: &plan::Prediction) -> Result<Planned, EngineErr
         cost_m: found.cost_m,
         raised_points: raised as u32,
     };
-    Ok(Planned { tg, search, path, timing, length_m: len3 })
+    Ok(Planned {
+        tg,
+        search,
+        path,
+        timing,
+        length_m: len3,
+    })
 }
 
 /// One output instant (stage 2), `k` its index among the instants (the Monte Carlo stream
 /// position).
-pub fn predict_instant(plan: &Plan, p: &plan::Prediction, tg: &TerrainGrid, mean: &Mean, t_s: f64, t_g: f64, t: f64, k: usize) -> Instant {
+pub fn predict_instant(
+    plan: &Plan,
+    p: &plan::Prediction,
+    tg: &TerrainGrid,
+    mean: &Mean,
+    t_s: f64,
+    t_g: f64,
+    t: f64,
+    k: usize,
+) -> Instant {
     instant_with_draws(plan, p, tg, mean, t_s, t_g, t, k).0
 }
 
 /// [`predict_instant`] and every Monte Carlo draw (for the RMSE curve; the instant keeps the
 /// first `samples`).
-fn instant_with_draws(plan: &Plan, p: &plan::Prediction, tg: &TerrainGrid, mean: &Mean, t_s: f64, t_g: f64, t: f64, k: usize) -> (Instant, Vec<[f64; 3]>) {
+fn instant_with_draws(
+    plan: &Plan,
+    p: &plan::Prediction,
+    tg: &TerrainGrid,
+    mean: &Mean,
+    t_s: f64,
+    t_g: f64,
+    t: f64,
+    k: usize,
+) -> (Instant, Vec<[f64; 3]>) {
     let mu = mean.at(t);
     let sigma = bridge::sigma(t, t_s, t_g, p.diffusion_m2ps);
-    let strs = strs::strs_at(t, t_s, t_g, p.strs_window_s, p.vmax_mps, p.margin_m, |u| mean.at(u));
+    let strs = strs::strs_at(t, t_s, t_g, p.strs_window_s, p.vmax_mps, p.margin_m, |u| {
+        mean.at(u)
+    });
     let omega = Omega { strs: &strs, tg };
     let pdf = bridge::cell_pdf(&tg.grid, [mu[0], mu[1]], sigma, &omega);
     let altitude = altitude::altitude(mu[2], p.altitude_band_m[0], p.altitude_band_m[1]);
-    let n_draw = (p.samples as usize).max(monte_carlo::RMSE_N[monte_carlo::RMSE_N.len() - 1] as usize);
+    let n_draw =
+        (p.samples as usize).max(monte_carlo::RMSE_N[monte_carlo::RMSE_N.len() - 1] as usize);
     let mut sampler = monte_carlo::Sampler::new(plan.seed, &p.name, k);
-    let mut samples = monte_carlo::draw(&mut sampler, n_draw, mu, sigma, &pdf.cells, &omega, (altitude.z_lower_m, altitude.z_upper_m, altitude.sigma_m));
+    let mut samples = monte_carlo::draw(
+        &mut sampler,
+        n_draw,
+        mu,
+        sigma,
+        &pdf.cells,
+        &omega,
+        (altitude.z_lower_m, altitude.z_upper_m, altitude.sigma_m),
+    );
     // Keep every draw for the RMSE curve on the side; the output carries `samples` of them.
     let all = samples.clone();
     samples.truncate(p.samples as usize);
@@ -415,7 +506,11 @@ pub fn predict(plan: &Plan, p: &plan::Prediction) -> Result<PredictionOutput, En
             let p_star = window_p_star(&inst);
             let curve = monte_carlo::RMSE_N
                 .iter()
-                .map(|&n| monte_carlo::rmse2(&all, n as usize, inst.window, &p_star, |x, y| grid.cell_of_xy(x, y)))
+                .map(|&n| {
+                    monte_carlo::rmse2(&all, n as usize, inst.window, &p_star, |x, y| {
+                        grid.cell_of_xy(x, y)
+                    })
+                })
                 .collect();
             (inst, curve)
         })
@@ -433,14 +528,23 @@ pub fn predict(plan: &Plan, p: &plan::Prediction) -> Result<PredictionOutput, En
     let rmse = monte_carlo::RMSE_N
         .iter()
         .zip(&sums)
-        .map(|(&n, s)| RmsePoint { n, rmse: (s.0 / m).sqrt(), expected: (s.1 / m).sqrt() })
+        .map(|(&n, s)| RmsePoint {
+            n,
+            rmse: (s.0 / m).sqrt(),
+            expected: (s.1 / m).sqrt(),
+        })
         .collect();
     let mut expected = Vec::new();
     let mut k = 0u64;
     loop {
         let t = (t_s + k as f64 * p.output_step_s).min(t_g);
         let q = mean.at(t);
-        expected.push(Point4 { t_s: t, x_m: q[0], y_m: q[1], z_m: q[2] });
+        expected.push(Point4 {
+            t_s: t,
+            x_m: q[0],
+            y_m: q[1],
+            z_m: q[2],
+        });
         if t >= t_g {
             break;
         }

@@ -66,7 +66,15 @@ pub fn conditional_quantile(lo: f64, hi: f64, mu: f64, sigma: f64, u: f64) -> f6
 }
 
 /// Draw `n` samples (x, y, z) at one instant from the cell pdf `cells` (empty: none).
-pub fn draw(s: &mut Sampler, n: usize, mu: [f64; 3], sigma: f64, cells: &[CellMass], omega: &Omega<'_>, band: (f64, f64, f64)) -> Vec<[f64; 3]> {
+pub fn draw(
+    s: &mut Sampler,
+    n: usize,
+    mu: [f64; 3],
+    sigma: f64,
+    cells: &[CellMass],
+    omega: &Omega<'_>,
+    band: (f64, f64, f64),
+) -> Vec<[f64; 3]> {
     let (z_lo, z_hi, sigma_z) = band;
     if cells.is_empty() {
         return Vec::new();
@@ -102,7 +110,13 @@ pub fn draw(s: &mut Sampler, n: usize, mu: [f64; 3], sigma: f64, cells: &[CellMa
 
 /// Per-instant squared RMSE and its multinomial expectation for the first `n` samples, over the
 /// window `[i0, j0, i1, j1]` whose cells have analytic masses `p_star` (row-major).
-pub fn rmse2(samples: &[[f64; 3]], n: usize, window: [u32; 4], p_star: &[f64], cell_of: impl Fn(f64, f64) -> (usize, usize)) -> (f64, f64) {
+pub fn rmse2(
+    samples: &[[f64; 3]],
+    n: usize,
+    window: [u32; 4],
+    p_star: &[f64],
+    cell_of: impl Fn(f64, f64) -> (usize, usize),
+) -> (f64, f64) {
     let [i0, j0, i1, j1] = window.map(|v| v as usize);
     let w = i1 - i0 + 1;
     let cells = w * (j1 - j0 + 1);

@@ -23,7 +23,10 @@ pub fn laplacian(path: &[[f64; 3]], alpha: f64, iterations: u32) -> Vec<[f64; 3]
 /// point outside the buffers is raised to at least the terrain under it plus the clearance.
 /// `floor_at(x, y)` gives `Z(x, y) + H_clearance`, or `None` inside a buffer. Returns how many
 /// points were raised.
-pub fn enforce_clearance(path: &mut [[f64; 3]], floor_at: impl Fn(f64, f64) -> Option<f64>) -> usize {
+pub fn enforce_clearance(
+    path: &mut [[f64; 3]],
+    floor_at: impl Fn(f64, f64) -> Option<f64>,
+) -> usize {
     let n = path.len();
     let mut raised = 0;
     for p in path.iter_mut().take(n.saturating_sub(1)).skip(1) {

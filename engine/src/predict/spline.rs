@@ -27,7 +27,11 @@ impl Spline {
     /// `None` unless there are ≥ 2 knots with strictly increasing, finite `t`.
     pub fn new(t: &[f64], y: &[f64], ends: Ends) -> Option<Spline> {
         let n = t.len();
-        if n < 2 || y.len() != n || t.windows(2).any(|w| !(w[1] > w[0])) || t.iter().chain(y).any(|v| !v.is_finite()) {
+        if n < 2
+            || y.len() != n
+            || t.windows(2).any(|w| !(w[1] > w[0]))
+            || t.iter().chain(y).any(|v| !v.is_finite())
+        {
             return None;
         }
         let h: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
@@ -65,7 +69,11 @@ impl Spline {
         for i in (0..n - 1).rev() {
             m[i] = (r[i] - c[i] * m[i + 1]) / b[i];
         }
-        Some(Spline { t: t.to_vec(), y: y.to_vec(), m })
+        Some(Spline {
+            t: t.to_vec(),
+            y: y.to_vec(),
+            m,
+        })
     }
 
     fn interval(&self, x: f64) -> usize {

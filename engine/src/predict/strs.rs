@@ -28,13 +28,29 @@ impl Disk {
 }
 
 /// The STRS parameters at `t` from the expected trajectory `mu` (horizontal position).
-pub fn strs_at(t: f64, t_s: f64, t_g: f64, window_s: f64, vmax: f64, margin_m: f64, mu: impl Fn(f64) -> [f64; 3]) -> Strs {
+pub fn strs_at(
+    t: f64,
+    t_s: f64,
+    t_g: f64,
+    window_s: f64,
+    vmax: f64,
+    margin_m: f64,
+    mu: impl Fn(f64) -> [f64; 3],
+) -> Strs {
     let t_a = t_s.max(t - window_s);
     let t_b = t_g.min(t + window_s);
     let (pa, pb) = (mu(t_a), mu(t_b));
     Strs {
-        a: Disk { t_s: t_a, centre_m: [pa[0], pa[1]], radius_m: vmax * (t - t_a).max(0.0) },
-        b: Disk { t_s: t_b, centre_m: [pb[0], pb[1]], radius_m: vmax * (t_b - t).max(0.0) },
+        a: Disk {
+            t_s: t_a,
+            centre_m: [pa[0], pa[1]],
+            radius_m: vmax * (t - t_a).max(0.0),
+        },
+        b: Disk {
+            t_s: t_b,
+            centre_m: [pb[0], pb[1]],
+            radius_m: vmax * (t_b - t).max(0.0),
+        },
         terrain_limit_m: mu(t)[2] - margin_m,
     }
 }
@@ -48,7 +64,9 @@ impl Omega<'_> {
     }
     /// Whether a point lies in Ω(t) (its column's terrain rule, exact disks).
     pub fn contains_point(&self, p: [f64; 2]) -> bool {
-        let Some((i, j)) = self.tg.grid.cell_of_xy_checked(p[0], p[1]) else { return false };
+        let Some((i, j)) = self.tg.grid.cell_of_xy_checked(p[0], p[1]) else {
+            return false;
+        };
         self.strs.a.margin(p) >= 0.0 && self.strs.b.margin(p) >= 0.0 && self.terrain_ok(i, j)
     }
     /// Whether cell `(i, j)` belongs to Ω(t) (its centre does).

@@ -37,7 +37,11 @@ impl TerrainGrid {
         let (nx, ny, nz) = (grid.nx as usize, grid.ny as usize, grid.nz as usize);
         let rows: Vec<Vec<f64>> = (0..ny)
             .into_par_iter()
-            .map(|j| (0..nx).map(|i| terrain.map_or(0.0, |t| t.elevation([grid.cx(i), grid.cy(j)]))).collect())
+            .map(|j| {
+                (0..nx)
+                    .map(|i| terrain.map_or(0.0, |t| t.elevation([grid.cx(i), grid.cy(j)])))
+                    .collect()
+            })
             .collect();
         let elevation: Vec<f64> = rows.concat();
         let s = grid.cell_of_xy(p.from_m[0], p.from_m[1]);
@@ -53,7 +57,11 @@ impl TerrainGrid {
                     di * di + dj * dj <= r2
                 };
                 in_buffer[c] = near(s) || near(g);
-                floor[c] = if in_buffer[c] { 0 } else { floor_of(&grid, elevation[c] + p.clearance_m, nz) };
+                floor[c] = if in_buffer[c] {
+                    0
+                } else {
+                    floor_of(&grid, elevation[c] + p.clearance_m, nz)
+                };
             }
         }
         let mut floor_max3 = vec![0u16; nx * ny];
@@ -63,7 +71,11 @@ impl TerrainGrid {
                 for dj in -1i64..=1 {
                     for di in -1i64..=1 {
                         let (a, b) = (i as i64 + di, j as i64 + dj);
-                        m = if a < 0 || b < 0 || a >= nx as i64 || b >= ny as i64 { nz as u16 } else { m.max(floor[b as usize * nx + a as usize]) };
+                        m = if a < 0 || b < 0 || a >= nx as i64 || b >= ny as i64 {
+                            nz as u16
+                        } else {
+                            m.max(floor[b as usize * nx + a as usize])
+                        };
                         if m == nz as u16 {
                             break;
                         }
@@ -72,7 +84,13 @@ impl TerrainGrid {
                 floor_max3[j * nx + i] = m;
             }
         }
-        TerrainGrid { grid, elevation, floor, in_buffer, floor_max3 }
+        TerrainGrid {
+            grid,
+            elevation,
+            floor,
+            in_buffer,
+            floor_max3,
+        }
     }
 
     /// Whether node `(i, j, k)` is navigable (§1.10.2: `z_k ≥ Z + H_clearance`, or a buffer).

@@ -6,7 +6,11 @@ use sortie_engine::plan::*;
 
 /// The spec's six peaks (B-1: the source gives none; see the spec's header).
 pub fn bb_terrain() -> Terrain {
-    let peak = |c: [f64; 2], h: f64, e: [f64; 2]| Peak { height_m: h, center_m: c, extent_m: e };
+    let peak = |c: [f64; 2], h: f64, e: [f64; 2]| Peak {
+        height_m: h,
+        center_m: c,
+        extent_m: e,
+    };
     Terrain {
         peaks: vec![
             peak([5000.0, 5500.0], 690.0, [1500.0, 1200.0]),
@@ -33,7 +37,12 @@ pub fn bb_prediction(cells: [u32; 3]) -> Prediction {
         clearance_m: 4.0,
         margin_m: 3.0,
         strs_window_s: 30.0,
-        grid_area: Area { x_min_m: 0.0, x_max_m: 10_000.0, y_min_m: 0.0, y_max_m: 10_000.0 },
+        grid_area: Area {
+            x_min_m: 0.0,
+            x_max_m: 10_000.0,
+            y_min_m: 0.0,
+            y_max_m: 10_000.0,
+        },
         grid_z_m: [0.0, 700.0],
         grid_cells: cells,
         altitude_band_m: [3.0, 10.0],
@@ -52,12 +61,23 @@ pub fn bb_plan(cells: [u32; 3]) -> Plan {
         format_version: PLAN_FORMAT_VERSION,
         name: "bb-delivery".into(),
         seed: 11,
-        area: Area { x_min_m: 0.0, x_max_m: 10_000.0, y_min_m: 0.0, y_max_m: 10_000.0 },
+        area: Area {
+            x_min_m: 0.0,
+            x_max_m: 10_000.0,
+            y_min_m: 0.0,
+            y_max_m: 10_000.0,
+        },
         duration_s: 780.0,
         step_s: 1.0,
         dynamics_step_s: 0.1,
         estimation_period_s: 1.0,
-        map: ThreatMap { fmax_per_m2: None, fr_per_m2: per_km2_to_per_m2(0.025), threats: vec![], zones: vec![], collision: None },
+        map: ThreatMap {
+            fmax_per_m2: None,
+            fr_per_m2: per_km2_to_per_m2(0.025),
+            threats: vec![],
+            zones: vec![],
+            collision: None,
+        },
         terrain: Some(bb_terrain()),
         targets: vec![],
         vehicles: vec![],

@@ -9,8 +9,12 @@ pub fn gauss(name: &str, mean_km: [f64; 2], sigma_km: [f64; 2]) -> Threat {
     Threat {
         name: name.into(),
         kind: ThreatKind::Gaussian {
-            mean: MeanLaw::Fixed { at_m: [mean_km[0] * KM, mean_km[1] * KM] },
-            sigma: SigmaLaw::Fixed { sigma_m: [sigma_km[0] * KM, sigma_km[1] * KM] },
+            mean: MeanLaw::Fixed {
+                at_m: [mean_km[0] * KM, mean_km[1] * KM],
+            },
+            sigma: SigmaLaw::Fixed {
+                sigma_m: [sigma_km[0] * KM, sigma_km[1] * KM],
+            },
             rotation_rad: 0.0,
         },
         active: None,
@@ -30,8 +34,13 @@ pub fn ch4_map() -> ThreatMap {
         Threat {
             name: "A".into(),
             kind: ThreatKind::Gaussian {
-                mean: MeanLaw::Velocity { at_m: [-3.0 * KM, -29.5 * KM], velocity_mps: [0.0, CH4_THREAT_A_SPEED_MPS] },
-                sigma: SigmaLaw::Fixed { sigma_m: [1.9 * KM, 1.8 * KM] },
+                mean: MeanLaw::Velocity {
+                    at_m: [-3.0 * KM, -29.5 * KM],
+                    velocity_mps: [0.0, CH4_THREAT_A_SPEED_MPS],
+                },
+                sigma: SigmaLaw::Fixed {
+                    sigma_m: [1.9 * KM, 1.8 * KM],
+                },
                 rotation_rad: 0.0,
             },
             active: None,
@@ -39,12 +48,23 @@ pub fn ch4_map() -> ThreatMap {
         Threat {
             name: "B".into(),
             kind: ThreatKind::Gaussian {
-                mean: MeanLaw::Fixed { at_m: [-20.0 * KM, 0.0] },
+                mean: MeanLaw::Fixed {
+                    at_m: [-20.0 * KM, 0.0],
+                },
                 sigma: SigmaLaw::Keyframes {
                     keys: vec![
-                        Keyframe { t_s: 1800.0, value: [1.9 * KM, 1.8 * KM] },
-                        Keyframe { t_s: 2000.0, value: [0.9 * KM, 0.8 * KM] },
-                        Keyframe { t_s: 2200.0, value: [1.9 * KM, 1.8 * KM] },
+                        Keyframe {
+                            t_s: 1800.0,
+                            value: [1.9 * KM, 1.8 * KM],
+                        },
+                        Keyframe {
+                            t_s: 2000.0,
+                            value: [0.9 * KM, 0.8 * KM],
+                        },
+                        Keyframe {
+                            t_s: 2200.0,
+                            value: [1.9 * KM, 1.8 * KM],
+                        },
                     ],
                 },
                 rotation_rad: 0.0,
@@ -69,7 +89,12 @@ pub fn ch4_waypoints() -> Waypoints {
     Waypoints {
         waypoints: CH4_WAYPOINTS_KM
             .iter()
-            .map(|w| Waypoint { at_m: [w[0] * KM, w[1] * KM], proximity_m: 1000.0, window: None, loc: None })
+            .map(|w| Waypoint {
+                at_m: [w[0] * KM, w[1] * KM],
+                proximity_m: 1000.0,
+                window: None,
+                loc: None,
+            })
             .collect(),
         heading_points: 21,
         speed_points: 11,
@@ -92,7 +117,10 @@ pub fn ch4_vehicle(name: &str, guidance: Guidance) -> Vehicle {
             accel_max_mps2: 10.0,
             turn_rate_radps: 25f64.to_radians() / 3.0,
         },
-        response: Response { heading_tau_s: 0.5, speed_tau_s: 0.01 },
+        response: Response {
+            heading_tau_s: 0.5,
+            speed_tau_s: 0.01,
+        },
         sensor: None,
         link: None,
         estimator: Estimator::Truth,
@@ -105,7 +133,12 @@ pub fn base_plan(name: &str, map: ThreatMap, vehicles: Vec<Vehicle>) -> Plan {
         format_version: PLAN_FORMAT_VERSION,
         name: name.into(),
         seed: 7,
-        area: Area { x_min_m: -60.0 * KM, x_max_m: 80.0 * KM, y_min_m: -60.0 * KM, y_max_m: 60.0 * KM },
+        area: Area {
+            x_min_m: -60.0 * KM,
+            x_max_m: 80.0 * KM,
+            y_min_m: -60.0 * KM,
+            y_max_m: 60.0 * KM,
+        },
         duration_s: 5000.0,
         step_s: 3.0,
         dynamics_step_s: 0.1,
@@ -130,5 +163,9 @@ pub fn ch4_plan(strategy: &str) -> Plan {
         "sim" => Guidance::Sim(w),
         other => panic!("unknown strategy {other}"),
     };
-    base_plan(&format!("ch4-{strategy}"), ch4_map(), vec![ch4_vehicle("uav", g)])
+    base_plan(
+        &format!("ch4-{strategy}"),
+        ch4_map(),
+        vec![ch4_vehicle("uav", g)],
+    )
 }

@@ -613,16 +613,7 @@ impl<'a> Context<'a> {
             Signal::Neg(a) => self.signal(a, grid)?.into_iter().map(|v| -v).collect(),
             Signal::Bin(op, a, b) => {
                 let (a, b) = (self.signal(a, grid)?, self.signal(b, grid)?);
-                a.iter()
-                    .zip(&b)
-                    .map(|(a, b)| match op {
-                        BinOp::Add => a + b,
-                        BinOp::Sub => a - b,
-                        BinOp::Mul => a * b,
-                        BinOp::Div => a / b,
-                        BinOp::Pow => a.powf(*b),
-                    })
-                    .collect()
+                a.iter().zip(&b).map(|(a, b)| op.apply(*a, *b)).collect()
             }
             Signal::Call(func, args) => {
                 let vals: Vec<Vec<f64>> = args
@@ -634,20 +625,11 @@ impl<'a> Context<'a> {
                 }
                 (0..n)
                     .map(|i| {
-                        let v = |k: usize| vals[k][i];
-                        match func {
-                            Func::Sin => v(0).sin(),
-                            Func::Cos => v(0).cos(),
-                            Func::Tan => v(0).tan(),
-                            Func::Atan2 => v(0).atan2(v(1)),
-                            Func::Exp => v(0).exp(),
-                            Func::Ln => v(0).ln(),
-                            Func::Sqrt => v(0).sqrt(),
-                            Func::Abs => v(0).abs(),
-                            Func::Min => v(0).min(v(1)),
-                            Func::Max => v(0).max(v(1)),
-                            Func::Clamp => v(0).max(v(1)).min(v(2)),
+                        let mut row = [f64::NAN; 3];
+                        for (r, v) in row.iter_mut().zip(&vals) {
+                            *r = v[i];
                         }
+                        func.apply(&row[..vals.len().min(3)])
                     })
                     .collect()
             }

@@ -453,7 +453,38 @@ pub enum Func {
     Clamp,
 }
 
+impl BinOp {
+    /// `a op b`.
+    pub fn apply(self, a: f64, b: f64) -> f64 {
+        match self {
+            BinOp::Add => a + b,
+            BinOp::Sub => a - b,
+            BinOp::Mul => a * b,
+            BinOp::Div => a / b,
+            BinOp::Pow => a.powf(b),
+        }
+    }
+}
+
 impl Func {
+    /// Apply to arguments; a missing argument reads as NaN (the compiler checks arity).
+    pub fn apply(self, args: &[f64]) -> f64 {
+        let v = |i: usize| args.get(i).copied().unwrap_or(f64::NAN);
+        match self {
+            Func::Sin => v(0).sin(),
+            Func::Cos => v(0).cos(),
+            Func::Tan => v(0).tan(),
+            Func::Atan2 => v(0).atan2(v(1)),
+            Func::Exp => v(0).exp(),
+            Func::Ln => v(0).ln(),
+            Func::Sqrt => v(0).sqrt(),
+            Func::Abs => v(0).abs(),
+            Func::Min => v(0).min(v(1)),
+            Func::Max => v(0).max(v(1)),
+            Func::Clamp => v(0).max(v(1)).min(v(2)),
+        }
+    }
+
     /// Number of arguments the function takes.
     pub fn arity(self) -> usize {
         match self {
@@ -471,31 +502,14 @@ impl Expr {
             Expr::Const(c) => *c,
             Expr::Time => t,
             Expr::Neg(e) => -e.eval(t),
-            Expr::Bin(op, a, b) => {
-                let (a, b) = (a.eval(t), b.eval(t));
-                match op {
-                    BinOp::Add => a + b,
-                    BinOp::Sub => a - b,
-                    BinOp::Mul => a * b,
-                    BinOp::Div => a / b,
-                    BinOp::Pow => a.powf(b),
-                }
-            }
+            Expr::Bin(op, a, b) => op.apply(a.eval(t), b.eval(t)),
             Expr::Call(f, args) => {
-                let v = |i: usize| args.get(i).map_or(f64::NAN, |e| e.eval(t));
-                match f {
-                    Func::Sin => v(0).sin(),
-                    Func::Cos => v(0).cos(),
-                    Func::Tan => v(0).tan(),
-                    Func::Atan2 => v(0).atan2(v(1)),
-                    Func::Exp => v(0).exp(),
-                    Func::Ln => v(0).ln(),
-                    Func::Sqrt => v(0).sqrt(),
-                    Func::Abs => v(0).abs(),
-                    Func::Min => v(0).min(v(1)),
-                    Func::Max => v(0).max(v(1)),
-                    Func::Clamp => v(0).max(v(1)).min(v(2)),
+                // At most three arguments (clamp); no allocation on this hot path.
+                let mut vals = [f64::NAN; 3];
+                for (v, e) in vals.iter_mut().zip(args) {
+                    *v = e.eval(t);
                 }
+                f.apply(&vals[..args.len().min(3)])
             }
         }
     }

@@ -122,6 +122,21 @@ impl Ord for Node {
     }
 }
 
+/// Position at time `s` on the segment from `(t0, p0)` to `(t1, p1)`, flown linearly.
+fn position_on(p0: [f64; 2], p1: [f64; 2], t0: f64, t1: f64, s: f64) -> [f64; 2] {
+    let w = if t1 > t0 { (s - t0) / (t1 - t0) } else { 0.0 };
+    [p0[0] + w * (p1[0] - p0[0]), p0[1] + w * (p1[1] - p0[1])]
+}
+
+/// The x and y intervals swept by the segment over the sub-interval `[s0, s1]`.
+fn segment_box(p0: [f64; 2], p1: [f64; 2], t0: f64, t1: f64, s0: f64, s1: f64) -> (Iv, Iv) {
+    let (a, b) = (
+        position_on(p0, p1, t0, t1, s0),
+        position_on(p0, p1, t0, t1, s1),
+    );
+    (Iv::new(a[0], b[0]), Iv::new(a[1], b[1]))
+}
+
 fn window_meets(active: &Option<Window>, t0: f64, t1: f64) -> bool {
     active
         .as_ref()
@@ -301,12 +316,7 @@ impl<'a> ThreatBounds<'a> {
         s0: f64,
         s1: f64,
     ) -> f64 {
-        let at = |s: f64| {
-            let w = if t1 > t0 { (s - t0) / (t1 - t0) } else { 0.0 };
-            [p0[0] + w * (p1[0] - p0[0]), p0[1] + w * (p1[1] - p0[1])]
-        };
-        let (a, b) = (at(s0), at(s1));
-        let (x, y) = (Iv::new(a[0], b[0]), Iv::new(a[1], b[1]));
+        let (x, y) = segment_box(p0, p1, t0, t1, s0, s1);
         self.threats
             .iter()
             .map(|th| term_bound(th, x, y, s0, s1))
@@ -341,57 +351,10 @@ impl<'a> ThreatBounds<'a> {
         tol: f64,
         max_splits: usize,
     ) -> SegmentMax {
-        let at = |s: f64| {
-            let w = if t1 > t0 { (s - t0) / (t1 - t0) } else { 0.0 };
-            [p0[0] + w * (p1[0] - p0[0]), p0[1] + w * (p1[1] - p0[1])]
-        };
-        let (v0, v1) = (self.value(p0, t0), self.value(p1, t1));
-        let mut best = if v1 > v0 {
-            SegmentMax {
-                t_s: t1,
-                value: v1,
-                upper: v1,
-            }
-        } else {
-            SegmentMax {
-                t_s: t0,
-                value: v0,
-                upper: v0,
-            }
-        };
-        if t1 <= t0 {
-            return best;
-        }
-        let mut heap = BinaryHeap::new();
-        heap.push(Node {
-            ub: self.segment_bound(p0, p1, t0, t1, t0, t1),
-            t0,
-            t1,
-        });
-        let mut splits = 0;
-        while let Some(top) = heap.peek() {
-            if top.ub <= best.value.max(floor) + tol || splits >= max_splits {
-                break;
-            }
-            let Some(node) = heap.pop() else { break };
-            let m = 0.5 * (node.t0 + node.t1);
-            let vm = self.value(at(m), m);
-            if vm > best.value {
-                best.value = vm;
-                best.t_s = m;
-            }
-            splits += 1;
-            for (a, b) in [(node.t0, m), (m, node.t1)] {
-                let ub = self.segment_bound(p0, p1, t0, t1, a, b);
-                if ub > best.value.max(floor) + tol {
-                    heap.push(Node { ub, t0: a, t1: b });
-                }
-            }
-        }
-        // Pruned intervals had bounds ≤ (best at the time) + tol ≤ best + tol; open ones their own.
-        let open = heap.peek().map_or(f64::NEG_INFINITY, |n| n.ub);
-        best.upper = open.max(best.value.max(floor) + tol).max(best.value);
-        best
+        let bound = |a, b| self.segment_bound(p0, p1, t0, t1, a, b);
+        let (t_s, value, upper) =
+            self.branch_and_bound(p0, p1, t0, t1, 1.0, bound, floor, tol, max_splits);
+        SegmentMax { t_s, value, upper }
     }
 
     /// The checker's own lower bound on a degenerate box (for testing it against [`Self::value`]).
@@ -414,12 +377,7 @@ impl<'a> ThreatBounds<'a> {
         s0: f64,
         s1: f64,
     ) -> f64 {
-        let at = |s: f64| {
-            let w = if t1 > t0 { (s - t0) / (t1 - t0) } else { 0.0 };
-            [p0[0] + w * (p1[0] - p0[0]), p0[1] + w * (p1[1] - p0[1])]
-        };
-        let (a, b) = (at(s0), at(s1));
-        let (x, y) = (Iv::new(a[0], b[0]), Iv::new(a[1], b[1]));
+        let (x, y) = segment_box(p0, p1, t0, t1, s0, s1);
         self.threats
             .iter()
             .map(|th| term_lower(th, x, y, s0, s1))
@@ -438,62 +396,78 @@ impl<'a> ThreatBounds<'a> {
         tol: f64,
         max_splits: usize,
     ) -> SegmentMin {
-        let at = |s: f64| {
-            let w = if t1 > t0 { (s - t0) / (t1 - t0) } else { 0.0 };
-            [p0[0] + w * (p1[0] - p0[0]), p0[1] + w * (p1[1] - p0[1])]
-        };
-        let (v0, v1) = (self.value(p0, t0), self.value(p1, t1));
-        let mut best = if v1 < v0 {
-            SegmentMin {
-                t_s: t1,
-                value: v1,
-                lower: v1,
-            }
-        } else {
-            SegmentMin {
-                t_s: t0,
-                value: v0,
-                lower: v0,
-            }
-        };
-        if t1 <= t0 {
-            return best;
+        let bound = |a, b| -self.segment_lower(p0, p1, t0, t1, a, b);
+        let (t_s, neg_value, neg_lower) = self.branch_and_bound(
+            p0,
+            p1,
+            t0,
+            t1,
+            -1.0,
+            bound,
+            f64::NEG_INFINITY,
+            tol,
+            max_splits,
+        );
+        SegmentMin {
+            t_s,
+            value: -neg_value,
+            lower: (-neg_lower).max(0.0),
         }
-        // A max-heap on the negated bound: lowest lower bound first, earliest on ties.
+    }
+
+    /// Branch and bound for the largest value of `sign · f` along the segment, `f` the PTEM:
+    /// `bound(a, b)` is a certified upper bound of `sign · f` over the sub-interval `[a, b]`
+    /// (intervals with the largest bound are split first, earliest on ties). Stops when the best
+    /// open bound is within `tol` of `max(best, floor)` or after `max_splits` bisections.
+    /// Returns (time, best value, certified bound of `max(segment maximum, floor)`), all in the
+    /// `sign · f` scale. `max_on_segment*` use `sign = 1`, `min_on_segment` uses `sign = -1`.
+    fn branch_and_bound(
+        &self,
+        p0: [f64; 2],
+        p1: [f64; 2],
+        t0: f64,
+        t1: f64,
+        sign: f64,
+        bound: impl Fn(f64, f64) -> f64,
+        floor: f64,
+        tol: f64,
+        max_splits: usize,
+    ) -> (f64, f64, f64) {
+        let g = |p: [f64; 2], t: f64| sign * self.value(p, t);
+        let (g0, g1) = (g(p0, t0), g(p1, t1));
+        let (mut best_t, mut best) = if g1 > g0 { (t1, g1) } else { (t0, g0) };
+        if t1 <= t0 {
+            return (best_t, best, best);
+        }
         let mut heap = BinaryHeap::new();
         heap.push(Node {
-            ub: -self.segment_lower(p0, p1, t0, t1, t0, t1),
+            ub: bound(t0, t1),
             t0,
             t1,
         });
         let mut splits = 0;
         while let Some(top) = heap.peek() {
-            if -top.ub >= best.value - tol || splits >= max_splits {
+            if top.ub <= best.max(floor) + tol || splits >= max_splits {
                 break;
             }
             let Some(node) = heap.pop() else { break };
             let m = 0.5 * (node.t0 + node.t1);
-            let vm = self.value(at(m), m);
-            if vm < best.value {
-                best.value = vm;
-                best.t_s = m;
+            let gm = g(position_on(p0, p1, t0, t1, m), m);
+            if gm > best {
+                best = gm;
+                best_t = m;
             }
             splits += 1;
             for (a, b) in [(node.t0, m), (m, node.t1)] {
-                let lb = self.segment_lower(p0, p1, t0, t1, a, b);
-                if lb < best.value - tol {
-                    heap.push(Node {
-                        ub: -lb,
-                        t0: a,
-                        t1: b,
-                    });
+                let ub = bound(a, b);
+                if ub > best.max(floor) + tol {
+                    heap.push(Node { ub, t0: a, t1: b });
                 }
             }
         }
-        // Pruned intervals had bounds ≥ (best at the time) − tol ≥ best − tol; open ones their own.
-        let open = heap.peek().map_or(f64::INFINITY, |n| -n.ub);
-        best.lower = open.min(best.value - tol).min(best.value).max(0.0);
-        best
+        // Pruned intervals had bounds ≤ (best at the time) + tol ≤ best + tol; open ones their own.
+        let open = heap.peek().map_or(f64::NEG_INFINITY, |n| n.ub);
+        (best_t, best, open.max(best.max(floor) + tol).max(best))
     }
 
     /// The earliest time in `[t0, t1]` at which the PTEM along the segment reaches `level`
@@ -507,10 +481,7 @@ impl<'a> ThreatBounds<'a> {
         level: f64,
         dt: f64,
     ) -> Option<f64> {
-        let at = |s: f64| {
-            let w = if t1 > t0 { (s - t0) / (t1 - t0) } else { 0.0 };
-            [p0[0] + w * (p1[0] - p0[0]), p0[1] + w * (p1[1] - p0[1])]
-        };
+        let at = |s: f64| position_on(p0, p1, t0, t1, s);
         if self.value(p0, t0) >= level {
             return Some(t0);
         }

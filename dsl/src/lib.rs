@@ -41,6 +41,8 @@
 pub mod ast;
 mod format;
 mod parse;
+#[doc(hidden)]
+pub mod testing;
 
 pub use ast::*;
 pub use format::{FormatError, format, format_source};

@@ -16,6 +16,10 @@ fn bench(c: &mut Criterion) {
     g.bench_function("10k_threats_100_uavs", |b| {
         b.iter(|| sortie_dsl::parse(std::hint::black_box(&src)))
     });
+    // The same with pest alone (what `parse` falls back to on a syntax error).
+    g.bench_function("10k_threats_100_uavs_pest", |b| {
+        b.iter(|| sortie_dsl::parse_pest(std::hint::black_box(&src)))
+    });
     g.finish();
 }
 

@@ -13,11 +13,12 @@
 //! brackets deeper than [`MAX_NESTING`] and trees deeper than [`MAX_TREE_DEPTH`] are syntax
 //! errors). `parse(format(m)) == m` modulo spans, and `format` is idempotent.
 //!
-//! Speed: a `map` block with many threats/zones (the compiler benchmark's 10,000) is cut at entry
-//! starts and its chunks parsed on rayon threads with the same grammar (`parse.rs` says why the
-//! tree is the same); anything doubtful falls back to one parse of the whole file, so errors are
-//! always that parse's. [`parse_sequential`] is the single parse, the reference `parse` is
-//! tested against (`dsl/tests/props.rs`); the tree does not depend on the thread count.
+//! Speed: [`parse`] reads the text with a hand-written recursive-descent parser (`descent.rs`)
+//! that mirrors the grammar rule for rule and gives a tree only where pest would give the same
+//! one, spans included; anything else — every syntax error — is parsed by pest, whose result is
+//! the answer. So pest's grammar stays the definition of the language and the source of every
+//! error message. [`parse_pest`] is the pest path alone, the reference `parse` is tested against
+//! (`dsl/tests/props.rs`).
 //!
 //! Public surface: [`parse`] → [`Parsed`] `{ ast: Option<Mission>, errors: Vec<SyntaxError> }`;
 //! [`format()`] (tree → canonical text, comments included); [`format_source`] (text → canonical
@@ -39,6 +40,7 @@
 //! the `specs/*.mission` corpus test and insta snapshots of syntax-error messages.
 
 pub mod ast;
+mod descent;
 mod format;
 mod parse;
 #[doc(hidden)]
@@ -71,23 +73,16 @@ pub fn parse(src: &str) -> Parsed {
     parse::parse(src)
 }
 
-/// [`parse`] without the parallel path: one pest parse of the whole file. `parse` gives the same
-/// result (tree, spans, comments, errors) for every input; this is the reference it is tested
-/// against (`dsl/tests/parallel.rs`).
-pub fn parse_sequential(src: &str) -> Parsed {
-    parse::parse_sequential(src)
+/// [`parse`] with pest alone (no hand-written reader): the reference `parse` must equal for every
+/// input (tree, spans, comments, errors).
+#[doc(hidden)]
+pub fn parse_pest(src: &str) -> Parsed {
+    parse::parse_pest(src)
 }
 
-/// [`parse`] cutting every `map` block with at least `min_entries` threats/zones into chunks of
-/// `per_chunk` entries (small values exercise the parallel path on small files), and whether the
-/// parallel path made the tree (`false`: it fell back to the single parse). For tests.
+/// [`parse`], and whether the hand-written reader made the tree (`false`: pest did, or the text
+/// has errors). For tests.
 #[doc(hidden)]
-pub fn parse_chunked(src: &str, min_entries: usize, per_chunk: usize) -> (Parsed, bool) {
-    parse::parse_with(
-        src,
-        Some(parse::Chunking {
-            min_entries,
-            per_chunk,
-        }),
-    )
+pub fn parse_traced(src: &str) -> (Parsed, bool) {
+    parse::parse_with(src, true)
 }

@@ -1,5 +1,10 @@
 //! Text → AST. The only module that sees pest: it turns `Pair<Rule>` into [`crate::ast`] nodes,
 //! copying byte spans into the dsl's own [`Span`], and pest errors into [`SyntaxError`]s.
+//!
+//! [`parse`] first tries the hand-written reader (`descent.rs`), which gives a tree only where
+//! this module would give the same one; otherwise (a syntax error, a tree too deep, anything it
+//! does not vouch for) pest parses the file and its result — tree or errors — is the answer.
+//! [`parse_pest`] is the pest path alone, the reference `parse` is tested against.
 
 use pest::Parser as _;
 use pest::iterators::Pair;
@@ -21,35 +26,17 @@ pub const MAX_NESTING: usize = 64;
 /// Expression and formula trees deeper than this are refused (the formatter and `Drop` recurse).
 pub const MAX_TREE_DEPTH: usize = 128;
 
-/// How the parallel path cuts a large `map` block (see [`parse_parallel`]).
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct Chunking {
-    /// A `map` block is cut only when it has at least this many `threat`/`zone` entries.
-    pub min_entries: usize,
-    /// `threat`/`zone` entries per chunk (each chunk is one pest parse on a rayon thread).
-    pub per_chunk: usize,
-}
-
-impl Chunking {
-    /// What [`crate::parse`] uses: small files (every spec) take the single parse; the compiler
-    /// benchmark's 10,000-threat map is cut into ~40 chunks.
-    pub const DEFAULT: Chunking = Chunking {
-        min_entries: 512,
-        per_chunk: 256,
-    };
-}
-
-/// The single pest parse of the whole file (the reference the parallel path must equal).
-pub(crate) fn parse_sequential(src: &str) -> Parsed {
-    parse_with(src, None).0
-}
-
 pub(crate) fn parse(src: &str) -> Parsed {
-    parse_with(src, Some(Chunking::DEFAULT)).0
+    parse_with(src, true).0
 }
 
-/// The parse, and whether the parallel path produced the tree (for the differential tests).
-pub(crate) fn parse_with(src: &str, chunking: Option<Chunking>) -> (Parsed, bool) {
+/// The pest parse alone (the reference [`parse`] must equal).
+pub(crate) fn parse_pest(src: &str) -> Parsed {
+    parse_with(src, false).0
+}
+
+/// The parse, and whether the hand-written reader made the tree (for the differential tests).
+pub(crate) fn parse_with(src: &str, descent: bool) -> (Parsed, bool) {
     if src.len() > u32::MAX as usize / 2 {
         return (
             fail(SyntaxError {
@@ -61,27 +48,26 @@ pub(crate) fn parse_with(src: &str, chunking: Option<Chunking>) -> (Parsed, bool
             false,
         );
     }
-    // The comment scan and the parallel parse are independent (the parallel path runs its own
-    // nesting guard before pest sees anything), so they overlap; a scan error still wins.
-    let ((comments, scan_err), parallel) = match chunking {
-        // (Every `threat`/`zone` entry takes more than 16 bytes: a quick "too small to cut".)
-        Some(c) if src.len() >= c.min_entries.saturating_mul(16) => {
-            rayon::join(|| scan(src), || parse_parallel(src, c))
-        }
-        _ => (scan(src), None),
-    };
+    // The scan runs first: it refuses nesting deeper than MAX_NESTING, which bounds the
+    // recursion of both readers.
+    let (comments, scan_err) = scan(src);
     if let Some(e) = scan_err {
         return (fail(e), false);
     }
-    let used_parallel = parallel.is_some();
-    let (mut mission, errors) = match parallel {
+    let fast = if descent {
+        crate::descent::parse(src)
+    } else {
+        None
+    };
+    let used_descent = fast.is_some();
+    let (mut mission, errors) = match fast {
         Some(mission) => (mission, vec![]),
         None => {
             let pairs = match MissionParser::parse(Rule::mission, src) {
                 Ok(p) => p,
                 Err(e) => return (fail(convert_error(src, e)), false),
             };
-            let mut b = Builder::new(0);
+            let mut b = Builder { errors: vec![] };
             let mission_pair = pairs.into_iter().next().expect("mission rule matched");
             (b.mission(mission_pair), b.errors)
         }
@@ -100,7 +86,7 @@ pub(crate) fn parse_with(src: &str, chunking: Option<Chunking>) -> (Parsed, bool
     } else {
         Parsed { ast: None, errors }
     };
-    (parsed, used_parallel)
+    (parsed, used_descent)
 }
 
 fn last_brace_outside(src: &str, comments: &[Comment]) -> Option<usize> {
@@ -124,230 +110,6 @@ fn fail(e: SyntaxError) -> Parsed {
         ast: None,
         errors: vec![e],
     }
-}
-
-// ------------------------------------------------------------------------------------------------
-// Parallel parse of large `map` blocks
-// ------------------------------------------------------------------------------------------------
-//
-// The grammar is the same; only the input pest sees is smaller. A `map` block with many entries
-// is cut at entry starts: a `threat` or `zone` keyword that is the first token on its line, at
-// the block's own depth. Each chunk (the text from one cut to the next, trailing whitespace and
-// comments included) is parsed with `map_chunk = { SOI ~ (map_entry ~ ","?)* ~ EOI }` on a rayon
-// thread, and the rest of the file with the blocks' bodies cut out (`map {}`); spans are moved
-// back to the file's byte offsets as the tree is built, and chunk entries are put back in source
-// order.
-//
-// Why a chunk parses exactly as in the whole file: pest is deterministic, so the two can differ
-// only where the chunk parse reads at its end (EOI there, the next entry's `threat`/`zone`, or
-// the block's `}`, in the file). At the map's depth, after a complete entry, nothing the grammar
-// tries there matches a reserved keyword or `}`: the tails of entries are sub-keys (`active`,
-// `form`, `x`, …), `,`, `..` or `at` on the same line (the cut is after a newline), and a
-// generic key cannot be reserved. A chunk that ends inside an entry (`fmax` with its value on the
-// next line is not something the cutter can know) fails to parse — and any failure, anywhere,
-// falls back to the single parse, so errors are always the single parse's. `dsl/tests/parallel.rs`
-// checks the equality (trees with spans, comments, errors) over the corpus and mutations of it.
-
-/// One `map { … }` block to parse in chunks.
-struct MapBlock {
-    /// Byte offset of the `map` keyword.
-    kw: usize,
-    /// Byte offsets of its `{` and its matching `}`.
-    open: usize,
-    close: usize,
-    /// Chunk starts: `open + 1`, then entry starts; chunk `j` runs to `cuts[j + 1]` (the last to
-    /// `close`).
-    cuts: Vec<usize>,
-}
-
-/// `None` when the parallel path cannot vouch for its result: the caller parses the whole file.
-fn parse_parallel(src: &str, chunking: Chunking) -> Option<Mission> {
-    let blocks = find_map_blocks(src, chunking)?;
-    if blocks.is_empty() {
-        return None;
-    }
-    // The rest of the file: every block's body cut out, and where positions move.
-    let mut rest = String::with_capacity(
-        src.len() - blocks.iter().map(|b| b.close - b.open - 1).sum::<usize>(),
-    );
-    let mut moves = Vec::with_capacity(blocks.len());
-    let mut prev = 0;
-    for b in &blocks {
-        rest.push_str(&src[prev..=b.open]);
-        prev = b.close;
-        let removed = b.close - b.open - 1;
-        let delta = moves.last().map_or(0, |&(_, d)| d) + removed;
-        // In `rest`, the `}` right after this `{` (and everything after it) moves by `delta`.
-        moves.push((rest.len(), delta));
-    }
-    rest.push_str(&src[prev..]);
-    let chunks: Vec<(usize, usize)> = blocks
-        .iter()
-        .flat_map(|b| {
-            b.cuts
-                .iter()
-                .zip(b.cuts.iter().skip(1).chain(std::iter::once(&b.close)))
-                .map(|(&s, &e)| (s, e))
-        })
-        .collect();
-    let (main, entries) = rayon::join(
-        || {
-            let pairs = MissionParser::parse(Rule::mission, &rest).ok()?;
-            let mut b = Builder::new(0);
-            b.moves = moves;
-            let mission = b.mission(pairs.into_iter().next()?);
-            b.errors.is_empty().then_some(mission)
-        },
-        || {
-            use rayon::prelude::*;
-            // `collect` keeps chunk order whatever the thread count.
-            chunks
-                .par_iter()
-                .map(|&(s, e)| parse_map_chunk(src, s, e))
-                .collect::<Option<Vec<Vec<MapEntry>>>>()
-        },
-    );
-    let mut mission = main?;
-    let mut entries = entries?.into_iter();
-    let mut found = 0;
-    for item in &mut mission.items {
-        let Item::Map(map) = item else { continue };
-        let Some(b) = blocks.iter().find(|b| b.kw == map.span.start as usize) else {
-            continue;
-        };
-        if !map.entries.is_empty() || map.span.end as usize != b.close + 1 {
-            return None;
-        }
-        found += 1;
-        for _ in 0..b.cuts.len() {
-            map.entries.extend(entries.next()?);
-        }
-    }
-    (found == blocks.len()).then_some(mission)
-}
-
-/// One chunk `src[start..end]` of a map block's body, as map entries with file spans.
-fn parse_map_chunk(src: &str, start: usize, end: usize) -> Option<Vec<MapEntry>> {
-    let pairs = MissionParser::parse(Rule::map_chunk, &src[start..end]).ok()?;
-    let mut b = Builder::new(start);
-    let chunk = pairs.into_iter().next()?;
-    let entries = chunk
-        .into_inner()
-        .filter(|e| e.as_rule() != Rule::EOI)
-        .map(|e| b.map_entry(e))
-        .collect();
-    b.errors.is_empty().then_some(entries)
-}
-
-/// The large `map` blocks at the mission's top level and where to cut them, following the
-/// lexical rules of `dsl/GRAMMAR.md` (strings with `\"`/`\\` escapes on one line, `//` and
-/// `/* */` comments, bracket nesting). `None` when anything is doubtful (unbalanced or
-/// mismatched brackets, an unterminated string or comment, nesting past [`MAX_NESTING`]).
-fn find_map_blocks(src: &str, chunking: Chunking) -> Option<Vec<MapBlock>> {
-    let b = src.as_bytes();
-    let n = b.len();
-    let is_word = |c: u8| c.is_ascii_alphanumeric() || c == b'_';
-    let mut stack: Vec<u8> = Vec::with_capacity(MAX_NESTING);
-    let mut blocks = vec![];
-    // The last token at depth 1, when it was the word `map`.
-    let mut after_map: Option<usize> = None;
-    // The block being scanned: (`map` offset, `{` offset, entry starts).
-    let mut current: Option<(usize, usize, Vec<usize>)> = None;
-    let mut i = 0;
-    while i < n {
-        let c = b[i];
-        match c {
-            b' ' | b'\t' | b'\n' | b'\r' => i += 1,
-            b'"' => {
-                i += 1;
-                loop {
-                    match b.get(i)? {
-                        b'"' => break,
-                        b'\\' if matches!(b.get(i + 1), Some(b'"' | b'\\')) => i += 2,
-                        b'\\' | b'\n' => return None,
-                        _ => i += 1,
-                    }
-                }
-                i += 1;
-                after_map = None;
-            }
-            b'/' if b.get(i + 1) == Some(&b'/') => {
-                i += 2;
-                while i < n && b[i] != b'\n' {
-                    i += 1;
-                }
-            }
-            b'/' if b.get(i + 1) == Some(&b'*') => {
-                let close = src[i + 2..].find("*/")?;
-                i += 2 + close + 2;
-            }
-            b'(' | b'[' | b'{' => {
-                if c == b'{'
-                    && stack.len() == 1
-                    && let Some(kw) = after_map
-                {
-                    current = Some((kw, i, vec![]));
-                }
-                stack.push(c);
-                if stack.len() > MAX_NESTING {
-                    return None;
-                }
-                after_map = None;
-                i += 1;
-            }
-            b')' | b']' | b'}' => {
-                let open = stack.pop()?;
-                if (open, c) != (b'(', b')')
-                    && (open, c) != (b'[', b']')
-                    && (open, c) != (b'{', b'}')
-                {
-                    return None;
-                }
-                if stack.len() == 1
-                    && let Some((kw, open, starts)) = current.take()
-                    && starts.len() >= chunking.min_entries.max(1)
-                {
-                    let mut cuts = vec![open + 1];
-                    cuts.extend(starts.iter().step_by(chunking.per_chunk.max(1)));
-                    blocks.push(MapBlock {
-                        kw,
-                        open,
-                        close: i,
-                        cuts,
-                    });
-                }
-                after_map = None;
-                i += 1;
-            }
-            c if is_word(c) => {
-                let start = i;
-                while i < n
-                    && (is_word(b[i])
-                        || (b[i] == b'-' && b.get(i + 1).is_some_and(u8::is_ascii_alphabetic)))
-                {
-                    i += 1;
-                }
-                let word = &b[start..i];
-                after_map = (stack.len() == 1 && word == b"map").then_some(start);
-                // An entry start: `threat`/`zone` first on its line, in the map's own braces.
-                if stack.len() == 2
-                    && (word == b"threat" || word == b"zone")
-                    && let Some((_, _, starts)) = &mut current
-                    && b[..start]
-                        .iter()
-                        .rposition(|&c| c != b' ' && c != b'\t')
-                        .is_some_and(|j| b[j] == b'\n')
-                {
-                    starts.push(start);
-                }
-            }
-            _ => {
-                after_map = None;
-                i += 1;
-            }
-        }
-    }
-    stack.is_empty().then_some(blocks)
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -639,38 +401,13 @@ fn join_or(items: &[String]) -> String {
 
 struct Builder {
     errors: Vec<SyntaxError>,
-    /// Where pest's input starts in the file (a chunk's offset; 0 for the whole file).
-    base: usize,
-    /// For the file with map bodies cut out: `(at, delta)` sorted by `at`; a position `p >= at`
-    /// (in pest's input) is `p + delta` in the file, for the last such entry.
-    moves: Vec<(usize, usize)>,
 }
 
 impl Builder {
-    fn new(base: usize) -> Builder {
-        Builder {
-            errors: vec![],
-            base,
-            moves: vec![],
-        }
-    }
-
-    /// A pest position as a byte offset into the file.
-    #[inline]
-    fn pos(&self, p: usize) -> usize {
-        let delta = self
-            .moves
-            .iter()
-            .rev()
-            .find(|&&(at, _)| p >= at)
-            .map_or(0, |&(_, d)| d);
-        self.base + p + delta
-    }
-
     #[inline]
     fn span(&self, p: &Pair<'_, Rule>) -> Span {
         let s = p.as_span();
-        Span::new(self.pos(s.start()), self.pos(s.end()))
+        Span::new(s.start(), s.end())
     }
 
     /// The span of a pair ending at its last token. pest keeps the whitespace and comments it
@@ -679,7 +416,7 @@ impl Builder {
     /// blank lines and comments after them. Items and entries keep their pest spans, which the
     /// formatter uses to place comments.
     fn tight_span(&self, p: &Pair<'_, Rule>) -> Span {
-        Span::new(self.pos(p.as_span().start()), self.pos(tight_end(p)))
+        Span::new(p.as_span().start(), tight_end(p))
     }
 
     fn ident(&self, p: &Pair<'_, Rule>) -> Ident {

@@ -4,7 +4,7 @@ use std::fmt::Write;
 
 /// A valid mission with `threats` Gaussian threats and `uavs` UAVs flying TPS, ≈ 1 MB at
 /// 10,000 / 100: the compiler benchmark's spec, also used by the dsl's parse benchmark and
-/// its parallel-parse property tests.
+/// property tests of the hand-written reader.
 pub fn generated_spec(threats: usize, uavs: usize) -> String {
     let mut s = String::from(
         "mission \"bench\" {\n  seed 1\n  area x -100 km .. 100 km, y -100 km .. 100 km\n  duration 60 min\n  step 3 s\n  map {\n    fmax 0.0001 /km^2\n    fr 0.005 /km^2\n    collision radius 250 m\n",

@@ -653,15 +653,14 @@ proptest! {
 }
 
 // ------------------------------------------------------------------------------------------------
-// The parallel parse equals the single parse
+// The hand-written reader equals pest
 // ------------------------------------------------------------------------------------------------
 //
-// `parse` cuts large `map` blocks into chunks parsed on rayon threads (parse.rs explains why that
-// gives the same tree). The contract: for every input, the same `Parsed` as `parse_sequential` —
-// tree with spans, comments, and errors. `parse_chunked(s, 1, k)` cuts every map of every file
-// (every `k` entries), so small files exercise the chunked path; where it falls back, the
-// result is the single parse by construction, and the corpus test checks it does not fall back
-// on files that parse.
+// `parse` reads the text with the hand-written recursive-descent reader and falls back to pest
+// when it does not vouch for a tree (`descent.rs` says how it mirrors the grammar). The
+// contract: for every input, the same `Parsed` as `parse_pest` — tree with spans, comments, and
+// errors. And the reader must actually be used: it makes the tree of every valid file of the
+// corpus and of every generated mission.
 
 /// Every `.mission` file of the repository's corpora: specs, compiler UI tests, violations.
 fn corpus() -> Vec<String> {
@@ -681,22 +680,16 @@ fn corpus() -> Vec<String> {
     out
 }
 
-/// `parse`, and `parse_chunked` at several chunk sizes, all equal `parse_sequential`; returns
-/// whether the chunked path made the tree at the finest cut.
+/// `parse` equals `parse_pest`; returns whether the hand-written reader made the tree.
 #[track_caller]
-fn same_as_sequential(src: &str) -> Result<bool, TestCaseError> {
-    let reference = sortie_dsl::parse_sequential(src);
-    prop_assert_eq!(&parse(src), &reference, "parse\n{}", src);
-    let mut fast = false;
-    for per_chunk in [1, 2, 3] {
-        let (chunked, used) = sortie_dsl::parse_chunked(src, 1, per_chunk);
-        prop_assert_eq!(&chunked, &reference, "per_chunk {}\n{}", per_chunk, src);
-        fast |= used;
-    }
-    Ok(fast)
+fn same_as_pest(src: &str) -> Result<bool, TestCaseError> {
+    let reference = sortie_dsl::parse_pest(src);
+    let (parsed, used) = sortie_dsl::parse_traced(src);
+    prop_assert_eq!(&parsed, &reference, "{}", src);
+    Ok(used)
 }
 
-/// Text meant to land on entry boundaries and inside entries of a map.
+/// Text meant to land between tokens, on entry boundaries and inside entries.
 const MAP_INSERTS: &[&str] = &[
     "",
     "\n",
@@ -737,20 +730,38 @@ const MAP_INSERTS: &[&str] = &[
     " map ",
 ];
 
+/// Layout between tokens: what a relayout puts in place of a line break.
+const LAYOUTS: &[&str] = &[
+    " ",
+    ", ",
+    ",\n",
+    "\n\n",
+    "\n// c\n",
+    " // c\n",
+    " /* c */\n",
+    "\n/* c\n */ ",
+    "\n/* c */ ",
+    "\t\n",
+    " \r\n",
+    "\t",
+    "  ",
+];
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
 
-    /// forall generated mission m. parse(format(m)) == parse_sequential(format(m)), spans included.
+    /// forall generated mission m. parse(format(m)) == parse_pest(format(m)), spans included,
+    /// and the hand-written reader made it.
     #[test]
-    fn parallel_parse_equals_single_parse_on_generated_missions(m in mission()) {
+    fn descent_equals_pest_on_generated_missions(m in mission()) {
         let text = format(&m);
-        same_as_sequential(&text)?;
+        prop_assert!(same_as_pest(&text)?, "the reader gave up on a valid mission:\n{}", text);
     }
 
-    /// forall corpus file s, mutation μ. parse(μ(s)) == parse_sequential(μ(s)): trees with spans
+    /// forall corpus file s, mutations μ. parse(μ(s)) == parse_pest(μ(s)): trees with spans
     /// and comments, and errors (message, span, expected, hint).
     #[test]
-    fn parallel_parse_equals_single_parse_on_mutations(
+    fn descent_equals_pest_on_mutations(
         which in any::<prop::sample::Index>(),
         edits in prop::collection::vec(
             (any::<prop::sample::Index>(), 0usize..12, prop::sample::select(MAP_INSERTS)),
@@ -760,110 +771,234 @@ proptest! {
         let all = corpus();
         let mut s = which.get(&all).clone();
         for (at, len, insert) in edits {
-            // Edits inside the first map block when there is one (that is where cuts are).
-            let (lo, hi) = s
-                .find("map {")
-                .and_then(|m| s[m..].find("\n  }").map(|e| (m, m + e + 4)))
-                .unwrap_or((0, s.len()));
-            let mut start = lo + at.index((hi - lo).max(1)).min(hi - lo);
+            let mut start = at.index(s.len().max(1)).min(s.len());
             while !s.is_char_boundary(start) { start -= 1; }
             let mut end = (start + len).min(s.len());
             while !s.is_char_boundary(end) { end -= 1; }
             s = format!("{}{}{}", &s[..start], insert, &s[end..]);
         }
-        same_as_sequential(&s)?;
+        same_as_pest(&s)?;
     }
-}
 
-proptest! {
-    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
-
-    /// forall corpus file s, relayout λ of its map blocks (line breaks replaced by spaces,
-    /// commas, comments, blank lines). parse(λ(s)) == parse_sequential(λ(s)). Mostly valid
-    /// files, so the chunked path makes the tree with cuts in odd places.
+    /// forall corpus file s, relayout λ (line breaks replaced by spaces, commas, comments, blank
+    /// lines). parse(λ(s)) == parse_pest(λ(s)). Mostly valid files, so the reader makes the
+    /// tree with trivia in odd places (which is where pest's spans are subtle).
     #[test]
-    fn parallel_parse_equals_single_parse_on_relayouts(
+    fn descent_equals_pest_on_relayouts(
         which in any::<prop::sample::Index>(),
         edits in prop::collection::vec(
-            (any::<prop::sample::Index>(), prop::sample::select(vec![
-                " ", ", ", ",\n", "\n\n", "\n// c\n", " // c\n", " /* c */\n", "\n/* c\n */ ",
-                "\n/* c */ ", "\t\n", " \r\n", "\n  threat q gaussian { }\n", "\n  zone q circle center (0, 0) radius 1 m\n",
-            ])),
-            1..6,
+            (any::<prop::sample::Index>(), prop::sample::select(LAYOUTS)),
+            1..8,
         ),
     ) {
         let all = corpus();
         let mut s = which.get(&all).clone();
         for (at, layout) in edits {
-            let Some(m) = s.find("map {") else { break };
-            let breaks: Vec<usize> = s[m..]
-                .match_indices('\n')
-                .map(|(i, _)| m + i)
-                .take_while(|&i| !s[i..].starts_with("\n  }"))
-                .collect();
+            let breaks: Vec<usize> = s.match_indices('\n').map(|(i, _)| i).collect();
             if breaks.is_empty() {
                 break;
             }
             let i = *at.get(&breaks);
             s = format!("{}{}{}", &s[..i], layout, &s[i + 1..]);
         }
-        same_as_sequential(&s)?;
+        same_as_pest(&s)?;
+    }
+
+    /// forall bytes b. parse(b) == parse_pest(b).
+    #[test]
+    fn descent_equals_pest_on_random_bytes(bytes in prop::collection::vec(any::<u8>(), 0..200)) {
+        let src = format!("mission \"m\" {{ {} }}", String::from_utf8_lossy(&bytes));
+        same_as_pest(&src)?;
     }
 }
 
-/// forall corpus file s. the chunked path makes the tree (it does not just fall back) and it is
-/// the single parse's, spans and comments included.
+/// Tokens of the language (and near misses: hyphenated keywords, glued units, stray signs) for
+/// the token-soup property below.
+const TOKENS: &[&str] = &[
+    "map",
+    "target",
+    "uav",
+    "team",
+    "terrain",
+    "predict",
+    "rule",
+    "check",
+    "threat",
+    "zone",
+    "guidance",
+    "mission",
+    "area",
+    "x",
+    "y",
+    "z",
+    "gaussian",
+    "uniform",
+    "polygon",
+    "circle",
+    "center",
+    "radius",
+    "active",
+    "start",
+    "alt",
+    "heading",
+    "bearing",
+    "speed",
+    "response",
+    "sensor",
+    "range",
+    "noise",
+    "link",
+    "delay",
+    "step",
+    "steps",
+    "estimator",
+    "window",
+    "batch",
+    "collision",
+    "form",
+    "grid",
+    "peak",
+    "height",
+    "extent",
+    "disk",
+    "init",
+    "min",
+    "max",
+    "overlap",
+    "kd",
+    "towards",
+    "away",
+    "smoothing",
+    "alpha",
+    "iterations",
+    "well-clear",
+    "within",
+    "between",
+    "dmod",
+    "tau",
+    "hmd",
+    "turn",
+    "rate",
+    "turnrate",
+    "dynamics",
+    "sensor-x",
+    "start-up",
+    "map-x",
+    "team-a",
+    "tps",
+    "point-search",
+    "cooperative-tracking",
+    "separation",
+    "no-incursion",
+    "golden",
+    "all",
+    "from",
+    "at",
+    "and",
+    "or",
+    "not",
+    "implies",
+    "until",
+    "always",
+    "eventually",
+    "t",
+    "fr",
+    "ptem",
+    "sin",
+    "1d",
+    "2d",
+    "0",
+    "7",
+    "-3",
+    "1.5",
+    "2e3",
+    "1e-6",
+    "-",
+    "+",
+    "*",
+    "/",
+    "^",
+    "72 km/h",
+    "2 m/s^2",
+    "3 s",
+    "1 km",
+    "5 min",
+    "10 deg",
+    "1 step",
+    "/km^2",
+    "km",
+    "m",
+    "kmh",
+    "(",
+    ")",
+    "[",
+    "]",
+    "{",
+    "}",
+    ",",
+    "..",
+    ":",
+    "=",
+    "<",
+    "<=",
+    ">",
+    ">=",
+    "\"s\"",
+    "\"a\\\"b\"",
+    "// c\n",
+    "/* c */",
+];
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 4096, ..ProptestConfig::default() })]
+
+    /// forall token sequence w, context c. parse(c(w)) == parse_pest(c(w)). Most soups are
+    /// errors (both sides then give pest's error); the point is the few the reader accepts.
+    #[test]
+    fn descent_equals_pest_on_token_soup(
+        context in prop::sample::select(vec![
+            "mission \"m\" { # }", "mission \"m\" { uav u { # } }",
+            "mission \"m\" { map { # } }", "mission \"m\" { rule r: # }",
+            "mission \"m\" { target c { # } }", "mission \"m\" { check # }",
+            "mission \"m\" { uav u { guidance tps { # } } }", "mission \"m\" { uav u { speed # } }",
+        ]),
+        tokens in prop::collection::vec(
+            (prop::sample::select(TOKENS), prop::sample::select(vec![" ", " ", "", "\n", ", "])),
+            0..24,
+        ),
+    ) {
+        let soup: String = tokens.iter().flat_map(|(t, sep)| [*t, *sep]).collect();
+        same_as_pest(&context.replace('#', &soup))?;
+    }
+}
+
+/// forall corpus file s. parse(s) == parse_pest(s), and the hand-written reader made the tree
+/// exactly when the file parses.
 #[test]
-fn parallel_parse_is_used_and_equal_on_the_corpus() {
+fn descent_is_used_and_equal_on_the_corpus() {
     let all = corpus();
     assert!(all.len() > 50, "corpus found");
-    let mut with_maps = 0;
+    let mut valid = 0;
     for s in &all {
-        let used = same_as_sequential(s).unwrap();
-        let reference = sortie_dsl::parse_sequential(s);
-        let has_entries = reference.ast.as_ref().is_some_and(|m| {
-            m.items.iter().any(|i| {
-                matches!(i, Item::Map(map) if map.entries.iter().any(|e| !matches!(e, MapEntry::Param(_))))
-            })
-        });
-        if has_entries {
-            assert!(used, "the chunked path fell back on a valid file:\n{s}");
-            with_maps += 1;
-        }
+        let used = same_as_pest(s).unwrap();
+        let parses = sortie_dsl::parse_pest(s).ast.is_some();
+        assert_eq!(used, parses, "the reader gave up on a valid file:\n{s}");
+        valid += usize::from(parses);
     }
-    assert!(
-        with_maps > 10,
-        "{with_maps} files exercised the chunked path"
-    );
+    assert!(valid > 40, "{valid} valid files");
 }
 
-/// The benchmark's 10,000-threat spec: the default `parse` takes the parallel path and gives the
-/// single parse's tree; and the tree is the same with 1 and with 2 rayon threads.
+/// The benchmark's 10,000-threat spec: the hand-written reader makes pest's tree; a syntax
+/// error deep inside it gives pest's error.
 #[test]
-fn parallel_parse_of_the_benchmark_spec_is_deterministic() {
+fn descent_on_the_benchmark_spec() {
     let src = generated_spec(10_000, 100);
-    let reference = sortie_dsl::parse_sequential(&src);
-    assert!(reference.ast.is_some(), "{:?}", reference.errors);
-    let (chunked, used) = sortie_dsl::parse_chunked(&src, 512, 256);
-    assert!(used, "the parallel path was taken");
-    assert!(
-        chunked == reference,
-        "parallel tree differs from the single parse"
-    );
-    for threads in [1, 2] {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
-        let p = pool.install(|| parse(&src));
-        assert!(p == reference, "{threads} thread(s): tree differs");
-    }
-    // A syntax error deep inside the map: the same error as the single parse.
+    assert!(same_as_pest(&src).unwrap(), "the reader made the tree");
     let broken = src.replacen(
         "threat t5000 gaussian { mean",
         "threat t5000 gaussian { mean ;",
         1,
     );
-    assert_eq!(parse(&broken), sortie_dsl::parse_sequential(&broken));
+    assert!(!same_as_pest(&broken).unwrap());
     assert!(!parse(&broken).errors.is_empty());
 }

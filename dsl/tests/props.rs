@@ -972,6 +972,39 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+
+    /// forall deep shape σ, size n around the depth limit. parse == parse_pest: the reader gives
+    /// up on every tree the builder refuses (`MAX_TREE_DEPTH`), and where it does not give up it
+    /// makes the same tree.
+    #[test]
+    fn descent_equals_pest_near_the_depth_limit(
+        shape in 0usize..8,
+        n in 1usize..140,
+        in_rule in any::<bool>(),
+    ) {
+        let e = match shape {
+            0 => vec!["t"; n].join(" + "),
+            1 => vec!["t"; n].join(" * "),
+            2 => format!("{}t", "- ".repeat(n)),
+            3 => vec!["t"; n].join(" ^ "),
+            4 => format!("{}t{}", "(".repeat(n.min(60)), ")".repeat(n.min(60))),
+            5 => format!("{}t{}", "sin(".repeat(n.min(60)), ")".repeat(n.min(60))),
+            6 => format!("{}t{}", "(t, ".repeat(n.min(60)), ")".repeat(n.min(60))),
+            _ => format!("{}t{}", "-(".repeat(n.min(30)), ")".repeat(n.min(30))),
+        };
+        let f = match (in_rule, shape % 4) {
+            (false, _) => format!("mission \"m\" {{ target c {{ speed(t) = {e} }} }}"),
+            (true, 0) => format!("mission \"m\" {{ rule r: {} }}", vec![format!("{e} < 1"); 1 + n / 40].join(" and ")),
+            (true, 1) => format!("mission \"m\" {{ rule r: {}a < {e} }}", "not ".repeat(n)),
+            (true, 2) => format!("mission \"m\" {{ rule r: {}", vec!["a < 1"; n].join(" until ")) + " }",
+            (true, _) => format!("mission \"m\" {{ rule r: {}a < 1{} }}", "(".repeat(n.min(60)), ")".repeat(n.min(60))),
+        };
+        same_as_pest(&f)?;
+    }
+}
+
 /// forall corpus file s. parse(s) == parse_pest(s), and the hand-written reader made the tree
 /// exactly when the file parses.
 #[test]

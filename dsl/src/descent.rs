@@ -31,6 +31,7 @@ use crate::ast::{
     UavEntry, Value, Window, Zone, ZoneShape,
 };
 use crate::parse::MAX_TREE_DEPTH;
+use crate::tree::{self, Prefix};
 
 /// Depth at which this reader gives up; below the builder's limit, so that every tree the
 /// builder refuses is refused here first.
@@ -875,23 +876,7 @@ impl<'a> P<'a> {
             _ => return None,
         }
         let span = Span::new(i, end);
-        let first = head
-            .as_ref()
-            .map(Value::span)
-            .or(subs.first().map(|s| s.span));
-        let last = subs
-            .last()
-            .map(|s| s.span)
-            .or(head.as_ref().map(Value::span));
-        let vspan = match (first, last) {
-            (Some(a), Some(b)) => a.join(b),
-            _ => Span::new(end, end),
-        };
-        let value = match head {
-            Some(h) if subs.is_empty() => h,
-            Some(h) => Value::With(Box::new(h), subs, vspan),
-            None => Value::Params(subs, vspan),
-        };
+        let value = tree::clause_value(head, subs, span.end);
         let key = self.spanned(i, w);
         Some((Param { key, value, span }, end))
     }
@@ -1266,19 +1251,9 @@ impl<'a> P<'a> {
         let k = self.kw(i, b"well-clear")?;
         let (subs, e) = self.rep(k, Self::sub_param);
         let span = Span::new(i, e);
-        let vspan = match (subs.first(), subs.last()) {
-            (Some(f), Some(l)) => f.span.join(l.span),
-            _ => span,
-        };
         let key = self.spanned(i, k);
-        Some((
-            Param {
-                key,
-                value: Value::Params(subs, vspan),
-                span,
-            },
-            e,
-        ))
+        let value = tree::params_value(subs, span);
+        Some((Param { key, value, span }, e))
     }
 
     /// `selection = "(" ~ (kw_all | "[" ~ (ident ~ ("," ~ ident)*)? ~ "]") ~ ")"`
@@ -1348,12 +1323,12 @@ impl<'a> P<'a> {
     fn area_setting(&mut self, i: usize) -> M<Item> {
         let k = self.kw(i, b"area")?;
         let (subs, e) = self.xyz_subs(k)?;
-        let vspan = subs[0].span.join(subs[subs.len() - 1].span);
+        let span = Span::new(i, e);
         Some((
             Item::Setting(Param {
                 key: self.spanned(i, k),
-                value: Value::Params(subs, vspan),
-                span: Span::new(i, e),
+                value: tree::params_value(subs, span),
+                span,
             }),
             e,
         ))
@@ -1554,48 +1529,25 @@ impl<'a> P<'a> {
         if self.too_deep(d + parts.len()) {
             return None;
         }
-        let mut it = parts.into_iter().rev();
-        let mut acc = it.next().expect("an operand");
-        for lhs in it {
-            let s = lhs.span().join(acc.span());
-            acc = Formula::Implies(Box::new(lhs), Box::new(acc), s);
-        }
-        Some((acc, pe, te))
+        Some((tree::fold_implies(parts), pe, te))
     }
 
     /// `f_or = f_and ~ (kw_or ~ f_and)*`
     fn f_or(&mut self, i: usize, d: usize) -> E<Formula> {
-        self.left_chain(i, d, b"or", Self::f_and, |a, b, s| {
-            Formula::Or(Box::new(a), Box::new(b), s)
-        })
+        let (parts, pe, te) = self.formula_chain(i, d, b"or", Self::f_and)?;
+        if self.too_deep(d + parts.len()) {
+            return None;
+        }
+        Some((tree::fold_left(parts, true), pe, te))
     }
 
     /// `f_and = f_until ~ (kw_and ~ f_until)*`
     fn f_and(&mut self, i: usize, d: usize) -> E<Formula> {
-        self.left_chain(i, d, b"and", Self::f_until, |a, b, s| {
-            Formula::And(Box::new(a), Box::new(b), s)
-        })
-    }
-
-    fn left_chain(
-        &mut self,
-        i: usize,
-        d: usize,
-        kw: &[u8],
-        operand: fn(&mut Self, usize, usize) -> E<Formula>,
-        join: fn(Formula, Formula, Span) -> Formula,
-    ) -> E<Formula> {
-        let (parts, pe, te) = self.formula_chain(i, d, kw, operand)?;
+        let (parts, pe, te) = self.formula_chain(i, d, b"and", Self::f_until)?;
         if self.too_deep(d + parts.len()) {
             return None;
         }
-        let mut it = parts.into_iter();
-        let mut acc = it.next().expect("an operand");
-        for rhs in it {
-            let s = acc.span().join(rhs.span());
-            acc = join(acc, rhs, s);
-        }
-        Some((acc, pe, te))
+        Some((tree::fold_left(parts, false), pe, te))
     }
 
     /// `operand ~ (kw ~ operand)*`: the operands (each at depth `d + 1`).
@@ -1655,18 +1607,7 @@ impl<'a> P<'a> {
         if self.too_deep(d + operands.len()) {
             return None;
         }
-        let mut acc = operands.pop().expect("an operand");
-        while let Some(lhs) = operands.pop() {
-            let window = windows.pop().flatten();
-            let s = lhs.span().join(acc.span());
-            acc = Formula::Until {
-                lhs: Box::new(lhs),
-                window,
-                rhs: Box::new(acc),
-                span: s,
-            };
-        }
-        Some((acc, end, te))
+        Some((tree::fold_until(operands, windows), end, te))
     }
 
     /// `window = "[" ~ scalar ~ "," ~ scalar ~ "]"`
@@ -1691,13 +1632,13 @@ impl<'a> P<'a> {
     }
 
     /// `prefix = kw_not | kw_always ~ window? | kw_eventually ~ window?`: (kind, window, span).
-    fn prefix(&mut self, i: usize) -> M<(u8, Option<Window>, Span)> {
+    fn prefix(&mut self, i: usize) -> M<(Prefix, Option<Window>, Span)> {
         if let Some(k) = self.kw(i, b"not") {
-            return Some(((0, None, Span::new(i, k)), k));
+            return Some(((Prefix::Not, None, Span::new(i, k)), k));
         }
         let (kind, k) = match self.kw(i, b"always") {
-            Some(k) => (1, k),
-            None => (2, self.kw(i, b"eventually")?),
+            Some(k) => (Prefix::Always, k),
+            None => (Prefix::Eventually, self.kw(i, b"eventually")?),
         };
         let (w, e) = self.opt(k, Self::window);
         Some(((kind, w, Span::new(i, e)), e))
@@ -1731,20 +1672,7 @@ impl<'a> P<'a> {
             None => self.f_paren(j, d + n + 1)?,
         };
         for (kind, window, pspan) in prefixes.into_iter().rev() {
-            let s = pspan.join(body.span());
-            body = match kind {
-                0 => Formula::Not(Box::new(body), s),
-                1 => Formula::Always {
-                    window,
-                    body: Box::new(body),
-                    span: s,
-                },
-                _ => Formula::Eventually {
-                    window,
-                    body: Box::new(body),
-                    span: s,
-                },
-            };
+            body = tree::prefixed(kind, window, pspan, body);
         }
         Some((body, pe, te))
     }

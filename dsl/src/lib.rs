@@ -45,6 +45,7 @@ mod format;
 mod parse;
 #[doc(hidden)]
 pub mod testing;
+mod tree;
 
 pub use ast::*;
 pub use format::{FormatError, format, format_source};

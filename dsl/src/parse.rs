@@ -15,6 +15,7 @@ use crate::ast::{
     Str, Strategy, Target, TargetEntry, Team, TeamKind, Terrain, Threat, ThreatKind, Timed, Uav,
     UavEntry, Value, Window, Zone, ZoneShape,
 };
+use crate::tree;
 use crate::{Parsed, SyntaxError};
 
 #[derive(pest_derive::Parser)]
@@ -555,12 +556,9 @@ impl Builder {
                 let mut inner = p.into_inner();
                 let kw = inner.next().expect("area");
                 let subs: Vec<Param> = inner.map(|e| self.sub(e)).collect();
-                let vspan = subs
-                    .first()
-                    .map_or(span, |f| f.span.join(subs.last().unwrap().span));
                 Item::Setting(Param {
                     key: self.ident(&kw),
-                    value: Value::Params(subs, vspan),
+                    value: tree::params_value(subs, span),
                     span,
                 })
             }
@@ -727,12 +725,9 @@ impl Builder {
                     let mut wi = e.into_inner();
                     let kw = wi.next().expect("well-clear");
                     let subs: Vec<Param> = wi.map(|s| self.sub(s)).collect();
-                    let vspan = subs
-                        .first()
-                        .map_or(wspan, |f| f.span.join(subs.last().unwrap().span));
                     check.params.push(Param {
                         key: self.ident(&kw),
-                        value: Value::Params(subs, vspan),
+                        value: tree::params_value(subs, wspan),
                         span: wspan,
                     });
                 }
@@ -817,25 +812,7 @@ impl Builder {
             None
         };
         let subs: Vec<Param> = inner.map(|e| self.sub(e)).collect();
-        let vspan = {
-            let first = head
-                .as_ref()
-                .map(Value::span)
-                .or(subs.first().map(|s| s.span));
-            let last = subs
-                .last()
-                .map(|s| s.span)
-                .or(head.as_ref().map(Value::span));
-            match (first, last) {
-                (Some(a), Some(b)) => a.join(b),
-                _ => Span::new(span.end as usize, span.end as usize),
-            }
-        };
-        let value = match head {
-            Some(h) if subs.is_empty() => h,
-            Some(h) => Value::With(Box::new(h), subs, vspan),
-            None => Value::Params(subs, vspan),
-        };
+        let value = tree::clause_value(head, subs, span.end);
         Param { key, value, span }
     }
 
@@ -1083,13 +1060,7 @@ impl Builder {
                     self.too_deep(span);
                     return dummy(span);
                 }
-                let mut it = parts.into_iter().rev();
-                let mut acc = it.next().expect("operand");
-                for lhs in it {
-                    let s = lhs.span().join(acc.span());
-                    acc = Formula::Implies(Box::new(lhs), Box::new(acc), s);
-                }
-                acc
+                tree::fold_implies(parts)
             }
             Rule::f_or | Rule::f_and => {
                 let kind = p.as_rule();
@@ -1102,17 +1073,7 @@ impl Builder {
                     self.too_deep(span);
                     return dummy(span);
                 }
-                let mut it = parts.into_iter();
-                let mut acc = it.next().expect("operand");
-                for rhs in it {
-                    let s = acc.span().join(rhs.span());
-                    acc = if kind == Rule::f_or {
-                        Formula::Or(Box::new(acc), Box::new(rhs), s)
-                    } else {
-                        Formula::And(Box::new(acc), Box::new(rhs), s)
-                    };
-                }
-                acc
+                tree::fold_left(parts, kind == Rule::f_or)
             }
             Rule::f_until => {
                 let mut operands = vec![];
@@ -1132,18 +1093,7 @@ impl Builder {
                     self.too_deep(span);
                     return dummy(span);
                 }
-                let mut acc = operands.pop().expect("operand");
-                while let Some(lhs) = operands.pop() {
-                    let window = windows.pop().flatten();
-                    let s = lhs.span().join(acc.span());
-                    acc = Formula::Until {
-                        lhs: Box::new(lhs),
-                        window,
-                        rhs: Box::new(acc),
-                        span: s,
-                    };
-                }
-                acc
+                tree::fold_until(operands, windows)
             }
             Rule::f_unary => {
                 let parts: Vec<Pair<'_, Rule>> = p.into_inner().collect();
@@ -1157,23 +1107,15 @@ impl Builder {
                 let mut body = self.formula(parts.next().expect("atom"), depth + n + 1);
                 for pre in prefixes.into_iter().rev() {
                     let pspan = self.span(&pre);
-                    let s = pspan.join(body.span());
                     let mut pi = pre.into_inner();
                     let kw = pi.next().expect("prefix keyword");
                     let window = pi.next().map(|w| self.window(w));
-                    body = match kw.as_rule() {
-                        Rule::kw_not => Formula::Not(Box::new(body), s),
-                        Rule::kw_always => Formula::Always {
-                            window,
-                            body: Box::new(body),
-                            span: s,
-                        },
-                        _ => Formula::Eventually {
-                            window,
-                            body: Box::new(body),
-                            span: s,
-                        },
+                    let prefix = match kw.as_rule() {
+                        Rule::kw_not => tree::Prefix::Not,
+                        Rule::kw_always => tree::Prefix::Always,
+                        _ => tree::Prefix::Eventually,
                     };
+                    body = tree::prefixed(prefix, window, pspan, body);
                 }
                 body
             }

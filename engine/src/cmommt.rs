@@ -41,7 +41,13 @@
 //! r_s; each tick the cell under every member is stamped with t. A robot without a goal (or
 //! whose goal cell was stamped since it chose it, or which is within half a cell of it) chooses
 //! the cell with the oldest stamp (never visited first), ties by distance, then cell order,
-//! excluding other members' goals, and flies to its centre at its initial speed.
+//! excluding other members' goals and cells whose centre is within the threat filter's zone
+//! margin (250 m) of a hard zone active at the time of choice (a robot sent into a zone can
+//! only be turned away by the filter, and an unvisitable cell stays the oldest for good), and
+//! flies to its centre at its initial speed.
+//!
+//! **Hard zones and threats** (all behaviours; the source's robots know no threats): the
+//! command heading goes through [`threat_filter`].
 //!
 //! **Assignment** (D-33): solved once at t = 0 on the true start positions (the supervisor's
 //! picture, robots in communication proximity) by [`bottleneck_assignment`], exactly: bisection
@@ -644,8 +650,8 @@ impl Shared {
         g
     }
 
-    /// An exploration goal for member l (see the module docs).
-    fn explore_goal(&mut self, l: usize) -> Vec2 {
+    /// An exploration goal for member l at time t (see the module docs).
+    fn explore_goal(&mut self, l: usize, t: f64) -> Vec2 {
         let p = self.members[l].p;
         let keep = self.members[l].goal.is_some_and(|(c, since)| {
             self.grid.stamp[c] < since && dist(p, self.grid.centre(c)) > 0.5 * self.grid.side
@@ -658,8 +664,15 @@ impl Shared {
                 .filter(|(i, _)| *i != l)
                 .filter_map(|(_, m)| m.goal.map(|g| g.0))
                 .collect();
+            let near_zone = |c: usize| {
+                let q = self.grid.centre(c);
+                self.zones.iter().any(|z| {
+                    crate::zones::is_active(z, t)
+                        && crate::zones::signed_distance(&z.shape, q) < THREAT_LOOKAHEAD_M[0]
+                })
+            };
             let best = (0..self.grid.stamp.len())
-                .filter(|c| !taken.contains(c) && self.grid.cell(p) != Some(*c))
+                .filter(|&c| !taken.contains(&c) && self.grid.cell(p) != Some(c) && !near_zone(c))
                 .min_by(|&a, &b| {
                     self.grid.stamp[a]
                         .total_cmp(&self.grid.stamp[b])
@@ -713,8 +726,11 @@ pub const THREAT_MARGIN: f64 = 0.8;
 
 /// The heading nearest `desired` (10° steps, right before left) whose look-ahead points (at the
 /// times the speed reaches them) stay below 0.8 fr of this vehicle's map (collision terms
-/// included) and whose look-ahead segment keeps 250 m from every active hard zone; with none,
-/// the heading of the least worst value (zones counted as f = ∞). `true` when deflected.
+/// included) and whose look-ahead segment keeps 250 m from every active hard zone. With none:
+/// among the headings that keep the zone margin, the one of the least worst map value; when
+/// every heading breaks the margin (the vehicle is already within 250 m of a zone, or inside
+/// one), the escape heading, whose look-ahead points stay farthest from the zones (largest
+/// least signed distance). `true` when deflected.
 pub fn threat_filter(
     ctx: &Context<'_>,
     zones: &[plan::Zone],
@@ -723,39 +739,65 @@ pub fn threat_filter(
 ) -> (f64, bool) {
     let fr = ctx.ptem.fr;
     let p = ctx.state.p;
-    let worst = |psi: f64| {
+    let active: Vec<&plan::Zone> = zones
+        .iter()
+        .filter(|z| crate::zones::is_active(z, ctx.t))
+        .collect();
+    let ahead = |psi: f64, d: f64| {
         let (sn, cs) = libm::sincos(psi);
-        let far = THREAT_LOOKAHEAD_M[THREAT_LOOKAHEAD_M.len() - 1];
-        let end = [p[0] + far * cs, p[1] + far * sn];
-        if zones.iter().any(|z| {
-            crate::zones::is_active(z, ctx.t)
-                && crate::zones::segment_distance(&z.shape, p, end) < THREAT_LOOKAHEAD_M[0]
-        }) {
-            return f64::INFINITY;
+        [p[0] + d * cs, p[1] + d * sn]
+    };
+    // Some(worst map value) when the heading keeps the zone margin, None when it does not.
+    let worst = |psi: f64| {
+        let end = ahead(psi, THREAT_LOOKAHEAD_M[THREAT_LOOKAHEAD_M.len() - 1]);
+        if active
+            .iter()
+            .any(|z| crate::zones::segment_distance(&z.shape, p, end) < THREAT_LOOKAHEAD_M[0])
+        {
+            return None;
         }
+        Some(
+            THREAT_LOOKAHEAD_M
+                .iter()
+                .map(|&d| ctx.ptem.value(ahead(psi, d), ctx.t + d / speed.max(1.0)))
+                .fold(0.0, f64::max),
+        )
+    };
+    let clearance = |psi: f64| {
         THREAT_LOOKAHEAD_M
             .iter()
-            .map(|&d| {
-                ctx.ptem
-                    .value([p[0] + d * cs, p[1] + d * sn], ctx.t + d / speed.max(1.0))
+            .flat_map(|&d| {
+                let q = ahead(psi, d);
+                active
+                    .iter()
+                    .map(move |z| crate::zones::signed_distance(&z.shape, q))
             })
-            .fold(0.0, f64::max)
+            .fold(f64::INFINITY, f64::min)
     };
-    let mut best = (f64::INFINITY, desired);
+    let mut kept: Option<(f64, f64)> = None;
+    let mut escape: Option<(f64, f64)> = None;
     let steps = std::iter::once(0)
         .chain((1..18).flat_map(|k| [-k, k]))
         .chain(std::iter::once(18));
     for (j, step) in steps.enumerate() {
         let psi = crate::vehicle::wrap_pi(desired + (step as f64) * 10f64.to_radians());
-        let w = worst(psi);
-        if w < THREAT_MARGIN * fr {
-            return (psi, j > 0);
-        }
-        if w < best.0 {
-            best = (w, psi);
+        match worst(psi) {
+            Some(w) if w < THREAT_MARGIN * fr => return (psi, j > 0),
+            Some(w) => {
+                if kept.is_none_or(|(b, _)| w < b) {
+                    kept = Some((w, psi));
+                }
+            }
+            None => {
+                let c = clearance(psi);
+                if escape.is_none_or(|(b, _)| c > b) {
+                    escape = Some((c, psi));
+                }
+            }
         }
     }
-    (best.1, best.1 != desired)
+    let psi = kept.or(escape).map_or(desired, |(_, psi)| psi);
+    (psi, psi != desired)
 }
 
 impl CmommtStrategy {
@@ -868,7 +910,7 @@ impl CmommtStrategy {
                 };
             }
         }
-        let goal = sh.explore_goal(l);
+        let goal = sh.explore_goal(l, t);
         let cruise = vmax;
         factors.push(("goal_x_m".into(), fmt(goal[0])));
         factors.push(("goal_y_m".into(), fmt(goal[1])));

@@ -174,3 +174,75 @@ fn flights_are_deterministic() {
         assert_eq!(fly(&p).unwrap(), fly(&p).unwrap());
     }
 }
+
+/// Robots exploring next to a hard zone: `r1` starts 240 m from it heading straight in (inside
+/// the filter's 250 m margin, so every heading breaks the margin at first), `r2` explores an
+/// area whose nearest unvisited cells have their centres inside the zone. The targets are
+/// never in range, so every robot explores throughout.
+fn beside_a_zone(behaviour: ObservationBehaviour) -> Plan {
+    let g = || {
+        Guidance::Cmommt(CmommtVehicle {
+            team: "watch".into(),
+        })
+    };
+    let mut p = plan(
+        "cmommt-zone",
+        900.0,
+        2.0,
+        vec![moving("t1", [-18_000.0, 18_000.0], [0.0, 0.0], 900.0)],
+        vec![
+            uav("r1", [1260.0, 0.0], 0.0, 30.0, g()),
+            uav("r2", [-3000.0, -3000.0], 45.0, 30.0, g()),
+        ],
+        vec![Team {
+            name: "watch".into(),
+            members: vec!["r1".into(), "r2".into()],
+            kind: TeamKind::Observation(Observation {
+                targets: vec!["t1".into()],
+                behaviour,
+                predictive_range_m: 5000.0,
+            }),
+        }],
+    );
+    p.map.zones.push(Zone {
+        name: "airport".into(),
+        shape: Shape::Polygon {
+            vertices_m: vec![
+                [1500.0, -2500.0],
+                [6500.0, -2500.0],
+                [6500.0, 2500.0],
+                [1500.0, 2500.0],
+            ],
+        },
+        active: None,
+    });
+    p
+}
+
+/// forall exploring behaviour. no robot enters the hard zone: exploration never picks a cell
+/// whose centre is in (or within 250 m of) it, and a robot already within the margin takes the
+/// escape heading (with B-CMOMMT a robot used to fly 800 m into `airport` of indect-cmommt).
+#[test]
+fn exploring_robots_keep_out_of_hard_zones() {
+    for b in [ObservationBehaviour::ACmommt, ObservationBehaviour::BCmommt] {
+        let p = beside_a_zone(b);
+        let zone = p.map.zones[0].shape.clone();
+        let f = fly(&p).unwrap();
+        for r in ["r1", "r2"] {
+            let tr = f.trajectory(r).unwrap();
+            let deepest = tr
+                .samples
+                .iter()
+                .map(|s| sortie_engine::zones::signed_distance(&zone, [s.x_m, s.y_m]))
+                .fold(f64::INFINITY, f64::min);
+            assert!(
+                deepest > 0.0,
+                "{b:?}: {r} comes {deepest:.1} m from the zone (negative: inside)"
+            );
+            assert!(
+                tr.decisions.iter().all(|d| d.state == "explore"),
+                "{b:?}: {r} only explores"
+            );
+        }
+    }
+}

@@ -9,18 +9,18 @@
 //! whether a window is ordered — all of that is the compiler's job (`sortie-compiler`), which
 //! reports at the spans this crate records. Pest's `Rule` never leaves this crate.
 //!
-//! Guarantees: [`parse`] never panics (random bytes, truncated files, huge numbers, deep nesting:
+//! Guarantees: [`parse()`] never panics (random bytes, truncated files, huge numbers, deep nesting:
 //! brackets deeper than [`MAX_NESTING`] and trees deeper than [`MAX_TREE_DEPTH`] are syntax
 //! errors). `parse(format(m)) == m` modulo spans, and `format` is idempotent.
 //!
-//! Speed: [`parse`] reads the text with a hand-written recursive-descent parser (`descent.rs`)
+//! Speed: [`parse()`] reads the text with a hand-written recursive-descent parser (`descent.rs`)
 //! that mirrors the grammar rule for rule and gives a tree only where pest would give the same
 //! one, spans included; anything else — every syntax error — is parsed by pest, whose result is
 //! the answer. So pest's grammar stays the definition of the language and the source of every
 //! error message. [`parse_pest`] is the pest path alone, the reference `parse` is tested against
 //! (`dsl/tests/props.rs`).
 //!
-//! Public surface: [`parse`] → [`Parsed`] `{ ast: Option<Mission>, errors: Vec<SyntaxError> }`;
+//! Public surface: [`parse()`] → [`Parsed`] `{ ast: Option<Mission>, errors: Vec<SyntaxError> }`;
 //! [`format()`] (tree → canonical text, comments included); [`format_source`] (text → canonical
 //! text, refusing with [`FormatError`] rather than lose a comment or change the tree); the AST
 //! types re-exported from [`ast`]; [`Mission::erase_spans`] to compare trees modulo layout.
@@ -61,7 +61,7 @@ pub struct SyntaxError {
     pub hint: Option<String>,
 }
 
-/// The result of [`parse`]: the tree (when the text parsed) and every error found.
+/// The result of [`parse()`]: the tree (when the text parsed) and every error found.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Parsed {
     pub ast: Option<Mission>,
@@ -74,14 +74,14 @@ pub fn parse(src: &str) -> Parsed {
     parse::parse(src)
 }
 
-/// [`parse`] with pest alone (no hand-written reader): the reference `parse` must equal for every
+/// [`parse()`] with pest alone (no hand-written reader): the reference `parse` must equal for every
 /// input (tree, spans, comments, errors).
 #[doc(hidden)]
 pub fn parse_pest(src: &str) -> Parsed {
     parse::parse_pest(src)
 }
 
-/// [`parse`], and whether the hand-written reader made the tree (`false`: pest did, or the text
+/// [`parse()`], and whether the hand-written reader made the tree (`false`: pest did, or the text
 /// has errors). For tests.
 #[doc(hidden)]
 pub fn parse_traced(src: &str) -> (Parsed, bool) {

@@ -21,55 +21,39 @@ pub trait Node: Sized {
     fn as_const(&self) -> Option<f64>;
 }
 
-impl Node for sortie_plan::Expr {
-    fn konst(v: f64) -> Self {
-        Self::Const(v)
-    }
-    fn time() -> Self {
-        Self::Time
-    }
-    fn neg(a: Self) -> Self {
-        Self::Neg(Box::new(a))
-    }
-    fn bin(op: BinOp, a: Self, b: Self) -> Self {
-        Self::Bin(op, Box::new(a), Box::new(b))
-    }
-    fn call(f: Func, args: Vec<Self>) -> Self {
-        Self::Call(f, args)
-    }
-    fn as_const(&self) -> Option<f64> {
-        if let Self::Const(c) = self {
-            Some(*c)
-        } else {
-            None
+/// `Node` for a type with the variants `Const`, `Time`, `Neg`, `Bin` and `Call` (both
+/// `plan::Expr` and `plan::Signal`; the impls would otherwise be written twice).
+macro_rules! impl_node {
+    ($t:ty) => {
+        impl Node for $t {
+            fn konst(v: f64) -> Self {
+                Self::Const(v)
+            }
+            fn time() -> Self {
+                Self::Time
+            }
+            fn neg(a: Self) -> Self {
+                Self::Neg(Box::new(a))
+            }
+            fn bin(op: BinOp, a: Self, b: Self) -> Self {
+                Self::Bin(op, Box::new(a), Box::new(b))
+            }
+            fn call(f: Func, args: Vec<Self>) -> Self {
+                Self::Call(f, args)
+            }
+            fn as_const(&self) -> Option<f64> {
+                if let Self::Const(c) = self {
+                    Some(*c)
+                } else {
+                    None
+                }
+            }
         }
-    }
+    };
 }
 
-impl Node for sortie_plan::Signal {
-    fn konst(v: f64) -> Self {
-        Self::Const(v)
-    }
-    fn time() -> Self {
-        Self::Time
-    }
-    fn neg(a: Self) -> Self {
-        Self::Neg(Box::new(a))
-    }
-    fn bin(op: BinOp, a: Self, b: Self) -> Self {
-        Self::Bin(op, Box::new(a), Box::new(b))
-    }
-    fn call(f: Func, args: Vec<Self>) -> Self {
-        Self::Call(f, args)
-    }
-    fn as_const(&self) -> Option<f64> {
-        if let Self::Const(c) = self {
-            Some(*c)
-        } else {
-            None
-        }
-    }
-}
+impl_node!(sortie_plan::Expr);
+impl_node!(sortie_plan::Signal);
 
 /// A lowered expression with its dimension.
 #[derive(Debug, Clone)]

@@ -1,5 +1,5 @@
 //! Text → AST without pest: a hand-written recursive-descent reading of `mission.pest`, rule for
-//! rule, for speed (the compiler benchmark's 1 MB spec parses ~10× faster than with pest).
+//! rule, for speed (the compiler benchmark's 1 MB spec parses ~7× faster than with pest).
 //!
 //! The contract is narrow: [`parse`] returns `Some(tree)` only where pest's parse (plus the
 //! builder in `parse.rs`) gives exactly that tree, spans included; anything else — a syntax

@@ -362,11 +362,7 @@ impl CoopTrackingTeam {
         }
         let mut members = Vec::with_capacity(spec.members.len());
         for m in &spec.members {
-            let i = plan
-                .vehicles
-                .iter()
-                .position(|v| v.name == m.vehicle)
-                .ok_or_else(|| invalid(format!("unknown member `{}`", m.vehicle)))?;
+            let i = crate::team::member_index(plan, &team.name, &m.vehicle)?;
             if !matches!(plan.vehicles[i].guidance, plan::Guidance::Gradient(_)) {
                 return Err(EngineError::UnsupportedTeam {
                     team: team.name.clone(),

@@ -41,6 +41,17 @@ pub trait TeamBehaviour: std::fmt::Debug + Send {
 }
 
 /// The stable name of a team kind, as written in specs.
+/// The index in `plan.vehicles` of team `team`'s member `member`; an invalid plan naming both
+/// when there is no such vehicle (every team kind resolves its members with this).
+pub fn member_index(plan: &Plan, team: &str, member: &str) -> Result<usize, EngineError> {
+    plan.vehicles
+        .iter()
+        .position(|v| v.name == member)
+        .ok_or_else(|| EngineError::InvalidPlan {
+            message: format!("team `{team}`: unknown member `{member}`"),
+        })
+}
+
 pub fn kind_name(kind: &TeamKind) -> &'static str {
     match kind {
         TeamKind::CoopTracking(_) => "coop-tracking",

@@ -384,13 +384,7 @@ impl RendezvousTeam {
     ) -> Result<RendezvousTeam, EngineError> {
         let mut members = Vec::with_capacity(team.members.len());
         for m in &team.members {
-            let i = plan
-                .vehicles
-                .iter()
-                .position(|v| &v.name == m)
-                .ok_or_else(|| EngineError::InvalidPlan {
-                    message: format!("team `{}`: unknown member `{m}`", team.name),
-                })?;
+            let i = crate::team::member_index(plan, &team.name, m)?;
             if !matches!(plan.vehicles[i].guidance, plan::Guidance::VirtualTarget(_)) {
                 return Err(EngineError::UnsupportedTeam {
                     team: team.name.clone(),

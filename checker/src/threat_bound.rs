@@ -13,12 +13,12 @@
 //! The map's collision-avoidance terms are not part of `ptem(u)` (a vehicle's own copy, see
 //! `plan::Signal::Ptem`) and are not bounded here.
 //!
-//! Point values come from the engine's `sortie_engine::ptem::Ptem` (the checker never
+//! Point values come from the engine's `sortie_engine::world::ptem::Ptem` (the checker never
 //! re-implements point evaluation of the map); only the box bound is the checker's own. On a
 //! degenerate box the bound equals the density, which the unit tests check against `Ptem`.
 
 use sortie_engine::plan::{MeanLaw, SigmaLaw, Threat, ThreatKind, ThreatMap, Window};
-use sortie_engine::ptem::Ptem;
+use sortie_engine::world::ptem::Ptem;
 use std::collections::BinaryHeap;
 
 /// A closed interval.

@@ -5,8 +5,9 @@
 //! ([`units`]), validates every limit, window, polygon and strategy parameter, and lowers the
 //! spanned AST to [`sortie_plan::Plan`] ([`lower_to_plan`]). Every mistake of a file is reported
 //! in one run: each stage returns its output plus [`Diagnostic`]s, each with a stable [`Code`]
-//! (`docs/diagnostics.md`, generated from [`codes`]). It also holds the `sortie` binary's command
-//! line ([`cli`]), the only place diagnostics are rendered ([`render`], [`render_to_stderr`]).
+//! (`docs/diagnostics.md`, generated from [`codes`]); it is the only place diagnostics are rendered
+//! ([`render`], [`render_to_stderr`]). The `sortie` command line is its own package
+//! (`sortie-cli`, `cli/`), so this library depends only on the stages below it (plan, dsl).
 //!
 //! What it deliberately is not: it never simulates or checks rules (engine, checker); it knows
 //! no grammar (the dsl); it does not invent values the spec must state.
@@ -60,10 +61,9 @@
 //!
 //! Unit tests next to the code; `tests/ui/` (one wrong spec per file, expected diagnostics
 //! inline, snapshots of the rendered output); `tests/specs/` (Plan JSON snapshots of every
-//! `specs/*.mission`); `tests/props/` (never panics on random input); `tests/cli/` (end to end
-//! through the `sortie` binary); `benches/compile.rs`.
+//! `specs/*.mission`); `tests/props/` (never panics on random input); `benches/compile.rs`. The
+//! end-to-end tests through the `sortie` binary are the CLI package's (`cli/tests/`).
 
-pub mod cli;
 pub mod codes;
 mod cx;
 pub mod diagnostic;

@@ -7,9 +7,9 @@
 //!   (explanation included) on the 17-Gaussian Ch. 7 map, UAV at the edge of r1 tracking the
 //!   case-1 target (ALGORITHMS.md §4.5 claim 23: the gradient search is ≈ 10× cheaper).
 use criterion::{Criterion, criterion_group, criterion_main};
+use sortie_engine::guidance::tps::{Mode, WaypointStrategy};
+use sortie_engine::guidance::{Context, Strategy as _};
 use sortie_engine::plan::*;
-use sortie_engine::strategy::{Context, Strategy as _};
-use sortie_engine::tps::{Mode, WaypointStrategy};
 use sortie_engine::{Ptem, State, fly};
 use std::hint::black_box;
 
@@ -110,7 +110,7 @@ fn bench(c: &mut Criterion) {
         let sortie_engine::plan::Guidance::Gradient(g) = ch7::gradient_guidance() else {
             unreachable!()
         };
-        let mut gs = sortie_engine::gradient::GradientSearch::new(&g);
+        let mut gs = sortie_engine::guidance::gradient::GradientSearch::new(&g);
         c.bench_function("gradient_update_17_threats", |b| {
             b.iter(|| black_box(gs.update(black_box(&ctx))))
         });
@@ -120,7 +120,7 @@ fn bench(c: &mut Criterion) {
         let sortie_engine::plan::Guidance::PointSearch(p) = ch7::point_search_guidance() else {
             unreachable!()
         };
-        let mut ps = sortie_engine::point_search::PointSearchStrategy::new(&p);
+        let mut ps = sortie_engine::guidance::point_search::PointSearchStrategy::new(&p);
         c.bench_function("point_search_update_17_threats", |b| {
             b.iter(|| black_box(ps.update(black_box(&ctx))))
         });

@@ -250,48 +250,36 @@
 //!     cells (B-10), 1600 draws per instant for the curve, `samples` kept in the output.
 pub use sortie_plan as plan;
 
-pub mod angle;
-pub mod cmommt;
-pub mod coop;
 pub mod error;
 pub mod estimation;
-pub mod gradient;
-pub mod noise;
-pub mod point_search;
+pub mod guidance;
 pub mod predict;
-pub mod ptem;
-pub mod saa;
 pub mod sim;
-pub mod standoff;
-pub mod strategy;
-pub mod target;
-pub mod team;
-pub mod tps;
+pub mod teams;
 pub mod trajectory;
 pub mod vehicle;
-pub mod virtual_target;
-pub mod zones;
+pub mod world;
 
-pub use angle::{AngleInterval, AngleSet};
-pub use cmommt::{Assignment, CmommtStrategy, ObservationTeam, bottleneck_assignment};
 pub use error::EngineError;
 pub use estimation::{
     HeadingSpeedEstimator, Measurement, PositionEstimator, TargetEstimate, TargetEstimator,
 };
-pub use gradient::{GradientSearch, GradientTracker, TrackInput};
-pub use point_search::PointSearchStrategy;
-pub use predict::{PredictionOutput, predict};
-pub use ptem::{DiskMinimum, LocalSubset, MinimumKind, Ptem, Snapshot};
-pub use sim::{FlyOptions, fly, fly_with};
-pub use standoff::{
+pub use guidance::angle::{AngleInterval, AngleSet};
+pub use guidance::cmommt::{Assignment, CmommtStrategy, ObservationTeam, bottleneck_assignment};
+pub use guidance::gradient::{GradientSearch, GradientTracker, TrackInput};
+pub use guidance::point_search::PointSearchStrategy;
+pub use guidance::standoff::{
     StandoffGroupTeam, StandoffStrategy, alpha_root, lvf, lvf_elliptical, orbit_matrix, phase_speed,
 };
-pub use strategy::{Context, Strategy, Update};
-pub use team::TeamBehaviour;
-pub use trajectory::TeamSummary;
-pub use trajectory::{Decision, EntityKind, Flight, Region, Sample, Trajectory, VehicleSummary};
-pub use vehicle::{Command, State};
-pub use virtual_target::{
+pub use guidance::virtual_target::{
     BelowVmin, RendezvousPlan, RendezvousTeam, VirtualTargetPath, VirtualTargetStrategy,
     detour_corner, required_speed,
 };
+pub use guidance::{Context, Strategy, Update};
+pub use predict::{PredictionOutput, predict};
+pub use sim::{FlyOptions, fly, fly_with};
+pub use teams::TeamBehaviour;
+pub use trajectory::TeamSummary;
+pub use trajectory::{Decision, EntityKind, Flight, Region, Sample, Trajectory, VehicleSummary};
+pub use vehicle::{Command, State};
+pub use world::ptem::{DiskMinimum, LocalSubset, MinimumKind, Ptem, Snapshot};

@@ -3,8 +3,8 @@
 //! updates, plus determinism of the flight bytes.
 mod common;
 use common::*;
+use sortie_engine::guidance::{self, Context};
 use sortie_engine::plan::{Guidance, Limits};
-use sortie_engine::strategy::{self, Context};
 use sortie_engine::{Flight, Ptem, Region, State, fly};
 
 fn run(s: &str) -> Flight {
@@ -119,7 +119,7 @@ fn tps_update(
     w.waypoints.truncate(1);
     w.waypoints[0].at_m = [goal_km[0] * KM, goal_km[1] * KM];
     let veh = ch4_vehicle("uav", Guidance::Tps(w));
-    let mut s = strategy::build(&veh).unwrap();
+    let mut s = guidance::build(&veh).unwrap();
     let ptem = Ptem::new(&ch4_map());
     let limits: Limits = veh.limits;
     let up = s.update(&Context {

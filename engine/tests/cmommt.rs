@@ -7,7 +7,7 @@ mod indect;
 
 use indect::*;
 use proptest::prelude::*;
-use sortie_engine::cmommt::{bottleneck_assignment, metric_a};
+use sortie_engine::guidance::cmommt::{bottleneck_assignment, metric_a};
 use sortie_engine::plan::*;
 use sortie_engine::{EngineError, Flight, fly};
 
@@ -233,7 +233,7 @@ fn exploring_robots_keep_out_of_hard_zones() {
             let deepest = tr
                 .samples
                 .iter()
-                .map(|s| sortie_engine::zones::signed_distance(&zone, [s.x_m, s.y_m]))
+                .map(|s| sortie_engine::world::zones::signed_distance(&zone, [s.x_m, s.y_m]))
                 .fold(f64::INFINITY, f64::min);
             assert!(
                 deepest > 0.0,

@@ -2,7 +2,7 @@
 use sortie_engine::estimation::{
     HeadingSpeedEstimator, Measurement, PositionEstimator, TargetEstimator,
 };
-use sortie_engine::noise::Noise;
+use sortie_engine::vehicle::noise::Noise;
 use sortie_engine::vehicle::wrap_pi;
 
 /// The §5.3 target: continuous right turn, speed rising until 900 s.

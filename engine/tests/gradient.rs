@@ -7,10 +7,10 @@ mod ch7;
 
 use ch7::*;
 use proptest::prelude::*;
-use sortie_engine::angle::{AngleInterval, AngleSet};
-use sortie_engine::gradient::*;
+use sortie_engine::guidance::angle::{AngleInterval, AngleSet};
+use sortie_engine::guidance::gradient::*;
+use sortie_engine::guidance::{Context, Strategy as _};
 use sortie_engine::plan::*;
-use sortie_engine::strategy::{Context, Strategy as _};
 use sortie_engine::vehicle::{Limits as _, wrap_pi};
 use sortie_engine::{Ptem, State, TargetEstimate, fly};
 use std::f64::consts::PI;

@@ -7,9 +7,9 @@ mod ch7;
 
 use ch7::*;
 use proptest::prelude::*;
+use sortie_engine::guidance::point_search::*;
+use sortie_engine::guidance::{Context, Strategy as _, Update};
 use sortie_engine::plan::*;
-use sortie_engine::point_search::*;
-use sortie_engine::strategy::{Context, Strategy as _, Update};
 use sortie_engine::vehicle::{Limits as _, wrap_pi};
 use sortie_engine::{Ptem, State, TargetEstimate, fly};
 use std::f64::consts::PI;

@@ -9,9 +9,11 @@ mod indect;
 
 use indect::*;
 use proptest::prelude::*;
+use sortie_engine::guidance::standoff::{
+    alpha_root, angle_to_next_ahead, lvf, lvf_elliptical, orbit_matrix,
+};
 use sortie_engine::plan::*;
-use sortie_engine::saa;
-use sortie_engine::standoff::{alpha_root, angle_to_next_ahead, lvf, lvf_elliptical, orbit_matrix};
+use sortie_engine::vehicle::saa;
 use sortie_engine::{Flight, fly};
 use std::f64::consts::PI;
 

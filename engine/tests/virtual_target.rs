@@ -6,8 +6,8 @@
 mod ch9;
 use ch9::*;
 use proptest::prelude::*;
+use sortie_engine::guidance::{Context, Strategy};
 use sortie_engine::plan::*;
-use sortie_engine::strategy::{Context, Strategy};
 use sortie_engine::vehicle::{Limits as _, wrap_pi};
 use sortie_engine::{Flight, Ptem, State, VirtualTargetPath, VirtualTargetStrategy, fly};
 use std::f64::consts::PI;

@@ -20,7 +20,7 @@
 use super::CellMass;
 use super::bridge::interval_mass;
 use super::strs::Omega;
-use crate::noise::stream_id;
+use crate::vehicle::noise::stream_id;
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::{Rng, SeedableRng};
 

@@ -7,16 +7,30 @@
 //! strategy (point search, gradient search, cooperative, virtual target, stand-off, CMOMMT)
 //! implements this trait and adds one arm to [`build`]; the loop does not change.
 
+//!
+//! One file per strategy: TPS, SCH and SIM ([`tps`], Ch. 4), point search ([`point_search`],
+//! Ch. 6), gradient search ([`gradient`], Ch. 7) with its heading cones ([`angle`]),
+//! virtual-target tracking ([`virtual_target`], Ch. 9), stand-off tracking ([`standoff`]) and
+//! CMOMMT observation ([`cmommt`]).
+
+pub mod angle;
+pub mod cmommt;
+pub mod gradient;
+pub mod point_search;
+pub mod standoff;
+pub mod tps;
+pub mod virtual_target;
+
 use crate::error::EngineError;
 use crate::estimation::TargetEstimate;
-use crate::gradient::GradientSearch;
+use crate::guidance::gradient::GradientSearch;
+use crate::guidance::point_search::PointSearchStrategy;
+use crate::guidance::standoff::StandoffStrategy;
+use crate::guidance::tps::{Mode, WaypointStrategy};
+use crate::guidance::virtual_target::VirtualTargetStrategy;
 use crate::plan::{self, Guidance};
-use crate::point_search::PointSearchStrategy;
-use crate::ptem::Ptem;
-use crate::standoff::StandoffStrategy;
-use crate::tps::{Mode, WaypointStrategy};
 use crate::vehicle::{Command, State};
-use crate::virtual_target::VirtualTargetStrategy;
+use crate::world::ptem::Ptem;
 
 /// What a strategy may read at a guidance update.
 #[derive(Debug, Clone, Copy)]
@@ -76,7 +90,7 @@ pub trait Strategy: std::fmt::Debug + Send {
 }
 
 /// Build the strategy a vehicle flies alone (team members are built by their team, see
-/// [`crate::team`]); strategies not flyable yet are refused, never substituted. A `cmommt`
+/// [`crate::teams`]); strategies not flyable yet are refused, never substituted. A `cmommt`
 /// vehicle flies only as a member of its observation team.
 pub fn build(v: &plan::Vehicle) -> Result<Box<dyn Strategy>, EngineError> {
     match &v.guidance {

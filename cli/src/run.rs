@@ -11,8 +11,8 @@
 //! * A spec with a strategy the engine cannot fly yet is refused with exit 3 (sortie cannot do
 //!   what was asked), never flown as something else.
 
-use crate::Exit;
 use serde::Serialize;
+use sortie_compiler::Exit;
 use sortie_engine::plan::Plan;
 use sortie_engine::trajectory::{EntityKind, Flight, TeamSummary, Trajectory};
 use std::path::{Path, PathBuf};
@@ -38,7 +38,7 @@ pub enum RunFormat {
 }
 
 pub fn run(args: RunArgs) -> ExitCode {
-    let (_source, plan) = match crate::load_and_compile(&args.file) {
+    let (_source, plan) = match sortie_compiler::load_and_compile(&args.file) {
         Ok(ok) => ok,
         Err(code) => return code,
     };

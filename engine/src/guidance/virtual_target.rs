@@ -27,11 +27,11 @@
 
 use crate::error::EngineError;
 use crate::estimation::TargetEstimate;
-use crate::gradient::{GradientTracker, TrackInput};
+use crate::guidance::gradient::{GradientTracker, TrackInput};
+use crate::guidance::{Context, Strategy, Update};
 use crate::plan::{self, Vec2};
-use crate::ptem::Ptem;
-use crate::strategy::{Context, Strategy, Update};
-use crate::team::TeamBehaviour;
+use crate::teams::TeamBehaviour;
+use crate::world::ptem::Ptem;
 
 /// A straight-line virtual target: leaves `origin` at `t0` at `speed` towards `goal` and stops
 /// there; optionally by way of one corner `via` (the rendezvous detour, see [`detour_corner`]).
@@ -384,7 +384,7 @@ impl RendezvousTeam {
     ) -> Result<RendezvousTeam, EngineError> {
         let mut members = Vec::with_capacity(team.members.len());
         for m in &team.members {
-            let i = crate::team::member_index(plan, &team.name, m)?;
+            let i = crate::teams::member_index(plan, &team.name, m)?;
             if !matches!(plan.vehicles[i].guidance, plan::Guidance::VirtualTarget(_)) {
                 return Err(EngineError::UnsupportedTeam {
                     team: team.name.clone(),

@@ -196,7 +196,7 @@ pub struct DiskMinimum {
 }
 
 impl Ptem {
-    /// Build the map from the Plan's threat map (hard zones live in [`crate::zones`]).
+    /// Build the map from the Plan's threat map (hard zones live in [`crate::world::zones`]).
     pub fn new(map: &plan::ThreatMap) -> Ptem {
         Ptem {
             terms: map

@@ -5,8 +5,8 @@
 //! reported (exit 2). `--check` writes nothing and exits 1 if any file would change, naming it.
 //! `-` formats standard input to standard output.
 
-use crate::frontend::FormatFailure;
-use crate::{Exit, SourceFile};
+use sortie_compiler::frontend::FormatFailure;
+use sortie_compiler::{Exit, SourceFile};
 use std::io::Write;
 use std::path::Path;
 use std::process::ExitCode;
@@ -37,10 +37,10 @@ fn format_one(path: &str, check: bool) -> Exit {
             return Exit::Io;
         }
     };
-    let formatted = match crate::frontend::format(&source.text) {
+    let formatted = match sortie_compiler::frontend::format(&source.text) {
         Ok(f) => f,
         Err(FormatFailure::Syntax(diagnostics)) => {
-            crate::render_to_stderr(&diagnostics, &source.name, &source.text);
+            sortie_compiler::render_to_stderr(&diagnostics, &source.name, &source.text);
             return Exit::Spec;
         }
         Err(FormatFailure::Internal(why)) => {

@@ -27,11 +27,11 @@
 //!
 //! Resolutions of the source's gaps are listed in the crate docs ("Gradient search").
 
-use crate::angle::{AngleInterval, AngleSet, clamp_turn};
+use crate::guidance::angle::{AngleInterval, AngleSet, clamp_turn};
+use crate::guidance::{Context, Strategy, Update};
 use crate::plan::{self, GradientParams};
-use crate::ptem::Snapshot;
-use crate::strategy::{Context, Strategy, Update};
 use crate::vehicle::{Command, Limits, wrap_pi};
+use crate::world::ptem::Snapshot;
 use std::f64::consts::{FRAC_PI_2, PI};
 
 /// Factor 1, the risk of entering A_r (§7.1.2).

@@ -27,10 +27,10 @@
 //! reckoning (5.14–5.15) over one period; with any other estimator the loop's estimate is
 //! extrapolated the same way.
 
-use crate::angle::{AngleInterval, AngleSet, clamp_turn};
-use crate::gradient::{chord, predict};
+use crate::guidance::angle::{AngleInterval, AngleSet, clamp_turn};
+use crate::guidance::gradient::{chord, predict};
+use crate::guidance::{Context, Strategy, Update};
 use crate::plan;
-use crate::strategy::{Context, Strategy, Update};
 use crate::vehicle::{Command, Limits, wrap_pi};
 use std::f64::consts::PI;
 
@@ -292,8 +292,10 @@ impl Strategy for PointSearchStrategy {
                     Some((y1, _)) if y1 > 0.0 => y1 / dt,
                     Some((y1, y2)) => (0.5 * (y1 + y2)).max(0.0) / dt,
                     None => {
-                        let (_, yl) =
-                            crate::gradient::to_local([c[0] - r[0], c[1] - r[1]], cl.heading);
+                        let (_, yl) = crate::guidance::gradient::to_local(
+                            [c[0] - r[0], c[1] - r[1]],
+                            cl.heading,
+                        );
                         yl.max(0.0) / dt
                     }
                 };

@@ -25,9 +25,9 @@ use std::sync::{Arc, Mutex};
 use nalgebra::{Matrix2, SymmetricEigen, Vector2};
 
 use crate::error::EngineError;
+use crate::guidance::{Context, Strategy, Update};
 use crate::plan::{self, OrbitDirection, Plan, Vec2};
-use crate::strategy::{Context, Strategy, Update};
-use crate::team::{TeamBehaviour, TeamSummary};
+use crate::teams::{TeamBehaviour, TeamSummary};
 use crate::vehicle::{Command, State, wrap_2pi};
 
 /// β of Eq. D-20: +1 counter-clockwise, −1 clockwise.
@@ -274,7 +274,7 @@ impl StandoffGroupTeam {
     ) -> Result<Self, EngineError> {
         let mut members = Vec::with_capacity(team.members.len());
         for m in &team.members {
-            let i = crate::team::member_index(plan, &team.name, m)?;
+            let i = crate::teams::member_index(plan, &team.name, m)?;
             if !matches!(plan.vehicles[i].guidance, plan::Guidance::Standoff(_)) {
                 return Err(EngineError::UnsupportedTeam {
                     team: team.name.clone(),

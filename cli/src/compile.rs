@@ -1,6 +1,6 @@
 //! `sortie compile FILE… [--emit plan]`.
 
-use crate::{Exit, SourceFile};
+use sortie_compiler::{Exit, SourceFile};
 use std::process::ExitCode;
 
 #[derive(Debug, clap::Args)]
@@ -37,14 +37,16 @@ pub fn run(args: CompileArgs) -> ExitCode {
                 continue;
             }
         };
-        let Some(plan) = crate::compile_and_report(&source) else {
+        let Some(plan) = sortie_compiler::compile_and_report(&source) else {
             worst = worst.max(Exit::Spec);
             continue;
         };
         match args.emit {
-            Emit::Summary => {
-                stdout.push_str(&format!("{}: {}\n", source.name, crate::summary(&plan)))
-            }
+            Emit::Summary => stdout.push_str(&format!(
+                "{}: {}\n",
+                source.name,
+                sortie_compiler::summary(&plan)
+            )),
             Emit::Plan => match serde_json::to_string_pretty(&plan) {
                 Ok(json) => {
                     stdout.push_str(&json);

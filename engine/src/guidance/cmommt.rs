@@ -63,10 +63,10 @@ use crate::estimation::{
     HeadingSpeedEstimator, Measurement, PositionEstimator, TargetEstimate, TargetEstimator,
     TruthEstimator,
 };
-use crate::noise::Noise;
+use crate::guidance::{Context, Strategy, Update};
 use crate::plan::{self, Estimator, ObservationBehaviour, Plan, Vec2};
-use crate::strategy::{Context, Strategy, Update};
-use crate::team::{TeamBehaviour, TeamSummary};
+use crate::teams::{TeamBehaviour, TeamSummary};
+use crate::vehicle::noise::Noise;
 use crate::vehicle::{Command, State};
 
 /// w_lk when another robot observes target k (A-CMOMMT).
@@ -347,7 +347,7 @@ impl ObservationTeam {
         let invalid = |message: String| EngineError::InvalidPlan { message };
         let mut members = Vec::with_capacity(team.members.len());
         for m in &team.members {
-            let i = crate::team::member_index(plan, &team.name, m)?;
+            let i = crate::teams::member_index(plan, &team.name, m)?;
             if !matches!(plan.vehicles[i].guidance, plan::Guidance::Cmommt(_)) {
                 return Err(EngineError::UnsupportedTeam {
                     team: team.name.clone(),
@@ -663,8 +663,8 @@ impl Shared {
             let near_zone = |c: usize| {
                 let q = self.grid.centre(c);
                 self.zones.iter().any(|z| {
-                    crate::zones::is_active(z, t)
-                        && crate::zones::signed_distance(&z.shape, q) < THREAT_LOOKAHEAD_M[0]
+                    crate::world::zones::is_active(z, t)
+                        && crate::world::zones::signed_distance(&z.shape, q) < THREAT_LOOKAHEAD_M[0]
                 })
             };
             let best = (0..self.grid.stamp.len())
@@ -737,7 +737,7 @@ pub fn threat_filter(
     let p = ctx.state.p;
     let active: Vec<&plan::Zone> = zones
         .iter()
-        .filter(|z| crate::zones::is_active(z, ctx.t))
+        .filter(|z| crate::world::zones::is_active(z, ctx.t))
         .collect();
     let ahead = |psi: f64, d: f64| {
         let (sn, cs) = libm::sincos(psi);
@@ -746,10 +746,9 @@ pub fn threat_filter(
     // Some(worst map value) when the heading keeps the zone margin, None when it does not.
     let worst = |psi: f64| {
         let end = ahead(psi, THREAT_LOOKAHEAD_M[THREAT_LOOKAHEAD_M.len() - 1]);
-        if active
-            .iter()
-            .any(|z| crate::zones::segment_distance(&z.shape, p, end) < THREAT_LOOKAHEAD_M[0])
-        {
+        if active.iter().any(|z| {
+            crate::world::zones::segment_distance(&z.shape, p, end) < THREAT_LOOKAHEAD_M[0]
+        }) {
             return None;
         }
         Some(
@@ -766,7 +765,7 @@ pub fn threat_filter(
                 let q = ahead(psi, d);
                 active
                     .iter()
-                    .map(move |z| crate::zones::signed_distance(&z.shape, q))
+                    .map(move |z| crate::world::zones::signed_distance(&z.shape, q))
             })
             .fold(f64::INFINITY, f64::min)
     };

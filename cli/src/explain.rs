@@ -1,6 +1,6 @@
 //! `sortie explain CODE`: the documentation of a diagnostic code.
 
-use crate::{Code, Exit};
+use sortie_compiler::{Code, Exit};
 use std::process::ExitCode;
 
 #[derive(Debug, clap::Args)]

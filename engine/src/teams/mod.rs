@@ -9,15 +9,17 @@
 //! (stand-off phasing, CMOMMT sensing); its [`TeamBehaviour::summary`] goes into
 //! [`crate::Flight::teams`].
 
-use crate::cmommt::ObservationTeam;
-use crate::coop::CoopTrackingTeam;
+pub mod coop;
+
 use crate::error::EngineError;
+use crate::guidance::Strategy;
+use crate::guidance::cmommt::ObservationTeam;
+use crate::guidance::standoff::StandoffGroupTeam;
+use crate::guidance::virtual_target::RendezvousTeam;
 use crate::plan::{self, Plan, TeamKind, Vec2};
-use crate::standoff::StandoffGroupTeam;
-use crate::strategy::Strategy;
+use crate::teams::coop::CoopTrackingTeam;
 pub use crate::trajectory::TeamSummary;
 use crate::vehicle::State;
-use crate::virtual_target::RendezvousTeam;
 
 /// What the loop asks of a team.
 pub trait TeamBehaviour: std::fmt::Debug + Send {

@@ -55,12 +55,12 @@ use std::f64::consts::{FRAC_PI_2, PI};
 use std::sync::{Arc, Mutex};
 
 use crate::error::EngineError;
-use crate::gradient::{GradientTracker, TrackInput, predict};
+use crate::guidance::gradient::{GradientTracker, TrackInput, predict};
+use crate::guidance::{Context, Strategy, Update};
 use crate::plan::{self, CoopMode, CoopTracking, Plan, Vec2};
-use crate::ptem::{LocalSubset, Ptem};
-use crate::strategy::{Context, Strategy, Update};
-use crate::team::TeamBehaviour;
+use crate::teams::TeamBehaviour;
 use crate::vehicle::Command;
+use crate::world::ptem::{LocalSubset, Ptem};
 
 /// The 3σ of §8.1.3.
 pub const SUBSET_K: f64 = 3.0;
@@ -362,7 +362,7 @@ impl CoopTrackingTeam {
         }
         let mut members = Vec::with_capacity(spec.members.len());
         for m in &spec.members {
-            let i = crate::team::member_index(plan, &team.name, &m.vehicle)?;
+            let i = crate::teams::member_index(plan, &team.name, &m.vehicle)?;
             if !matches!(plan.vehicles[i].guidance, plan::Guidance::Gradient(_)) {
                 return Err(EngineError::UnsupportedTeam {
                     team: team.name.clone(),

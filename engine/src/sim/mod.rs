@@ -18,14 +18,14 @@ use crate::estimation::{
     HeadingSpeedEstimator, Measurement, PositionEstimator, TargetEstimate, TargetEstimator,
     TruthEstimator,
 };
-use crate::noise::Noise;
+use crate::guidance::{self, Context, Strategy};
 use crate::plan::{self, Estimator, MeanLaw, Plan};
-use crate::ptem::Ptem;
-use crate::strategy::{self, Context, Strategy};
-use crate::target::TargetSim;
-use crate::team;
+use crate::teams;
 use crate::trajectory::{Decision, EntityKind, Flight, Sample, Trajectory, VehicleSummary};
+use crate::vehicle::noise::Noise;
 use crate::vehicle::{self, Command, Limits, State};
+use crate::world::ptem::Ptem;
+use crate::world::target::TargetSim;
 
 /// Options of a flight.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -110,8 +110,8 @@ pub fn fly_with(plan: &Plan, options: &FlyOptions) -> Result<Flight, EngineError
         )));
     }
     let te_ticks = ((plan.estimation_period_s / h).round() as u64).max(1);
-    // Teams: the one hook (see [`crate::team`]); kinds not flyable yet are refused there.
-    let mut teams = team::build(plan)?;
+    // Teams: the one hook (see [`crate::teams`]); kinds not flyable yet are refused there.
+    let mut teams = teams::build(plan)?;
     let base = Ptem::new(&plan.map);
     let collision_sigma = plan
         .map
@@ -143,7 +143,7 @@ pub fn fly_with(plan: &Plan, options: &FlyOptions) -> Result<Flight, EngineError
                 )));
             }
             (Some((_, s)), None) => s?,
-            (None, _) => strategy::build(v)?,
+            (None, _) => guidance::build(v)?,
         };
         drop(of_team);
         let target_index = match strategy.tracked_target() {
@@ -229,7 +229,7 @@ pub fn fly_with(plan: &Plan, options: &FlyOptions) -> Result<Flight, EngineError
         let all_done = runs.iter().all(|r| r.end_time.is_some());
         let at_end = tick >= total_ticks || all_done;
 
-        // Team sensing (see [`crate::team`]): every vehicle's and target's state at t.
+        // Team sensing (see [`crate::teams`]): every vehicle's and target's state at t.
         if !teams.is_empty() {
             let vs: Vec<State> = runs.iter().map(|r| r.state).collect();
             let ts: Vec<State> = targets.iter().map(|g| g.state).collect();

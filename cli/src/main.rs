@@ -1,4 +1,4 @@
-//! The `sortie` command. All the work is in [`sortie_compiler::cli`]; this only guarantees that
+//! The `sortie` command. All the work is in [`sortie_cli`]; this only guarantees that
 //! a bug never escapes as a panic backtrace with a random exit code: it becomes exit 3.
 
 use std::process::ExitCode;
@@ -7,5 +7,5 @@ fn main() -> ExitCode {
     std::panic::set_hook(Box::new(|info| {
         eprintln!("error: internal failure (this is a bug in sortie): {info}");
     }));
-    std::panic::catch_unwind(sortie_compiler::cli::main).unwrap_or(ExitCode::from(3))
+    std::panic::catch_unwind(sortie_cli::main).unwrap_or(ExitCode::from(3))
 }

@@ -32,11 +32,11 @@
 //!   dynamics step); the vehicle is finished at the last one.
 
 use crate::error::EngineError;
+use crate::guidance::{Context, Strategy, Update};
 use crate::plan;
-use crate::ptem::{Snapshot, classify};
-use crate::strategy::{Context, Strategy, Update};
 use crate::trajectory::Region;
 use crate::vehicle::{Command, Limits, wrap_pi};
+use crate::world::ptem::{Snapshot, classify};
 
 /// Which of the three Ch. 4 strategies.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

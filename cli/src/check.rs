@@ -14,8 +14,8 @@
 //! * A spec the engine cannot fly still gets its pre-flight verdicts (reachability of the time
 //!   windows); the flight itself is reported as an `error` verdict, never as a pass.
 
-use crate::Exit;
 use sortie_checker::{CheckOptions, CheckedFile, Report, Verdict};
+use sortie_compiler::Exit;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -123,14 +123,14 @@ pub fn render(
 /// Compile, fly (or load) and check one file. The exit class and, when the spec compiled, its
 /// report.
 pub fn check_file(path: &str, args: &CheckArgs) -> (Exit, Option<Checked>) {
-    let source = match crate::SourceFile::read(path) {
+    let source = match sortie_compiler::SourceFile::read(path) {
         Ok(s) => s,
         Err(e) => {
             eprintln!("error: {e}");
             return (Exit::Io, None);
         }
     };
-    let Some(plan) = crate::compile_and_report(&source) else {
+    let Some(plan) = sortie_compiler::compile_and_report(&source) else {
         return (Exit::Spec, None);
     };
     let golden_dir = Path::new(path)

@@ -1,6 +1,6 @@
 //! The `sortie` command line: clap derive, one module per subcommand.
 //!
-//! Every subcommand returns a [`std::process::ExitCode`] built from [`Exit`](crate::Exit):
+//! Every subcommand returns a [`std::process::ExitCode`] built from [`Exit`](sortie_compiler::Exit):
 //! `0` ok, `1` "would change" (`fmt --check`) or a violated rule (`check`), `2` the spec or the
 //! command line is wrong (clap's usage errors keep clap's own code, 2), `3` I/O or internal
 //! failure.
@@ -8,7 +8,7 @@
 //! Adding a subcommand (`run`, `check`): write `cli/run.rs` with `pub struct RunArgs` (clap
 //! `Args`) and `pub fn run(args: RunArgs) -> ExitCode`, add a `Run(run::RunArgs)` variant to
 //! [`Command`] and one arm to [`dispatch`]. Load the mission with
-//! [`crate::load_and_compile`], which prints diagnostics and gives the exit code on failure:
+//! [`sortie_compiler::load_and_compile`], which prints diagnostics and gives the exit code on failure:
 //!
 //! ```ignore
 //! let (source, plan) = match sortie_compiler::load_and_compile(&args.file) {
@@ -23,8 +23,8 @@ pub mod explain;
 pub mod fmt;
 pub mod run;
 
-use crate::Exit;
 use clap::{Parser, Subcommand};
+use sortie_compiler::Exit;
 use std::process::ExitCode;
 
 /// Sortie: declarative UAV missions in adversarial airspace — compile, fly, verify.
@@ -76,7 +76,7 @@ pub fn dispatch(cli: Cli) -> ExitCode {
 }
 
 /// The built-in demo mission (`specs/demo.mission`), compiled into the binary.
-pub const DEMO_SOURCE: &str = include_str!("../../../specs/demo.mission");
+pub const DEMO_SOURCE: &str = include_str!("../../specs/demo.mission");
 /// Where the demo's `check golden` paths are resolved: the `specs/` directory of the checkout
 /// this binary was built from.
 pub const DEMO_GOLDEN_DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../specs");
@@ -87,9 +87,9 @@ pub const DEMO_NAME: &str = "specs/demo.mission";
 /// demo, fly it, check every rule and property, and print the run summary and the safety report.
 /// Exit codes as `sortie check`.
 pub fn default_job() -> ExitCode {
-    let compiled = crate::compile(DEMO_SOURCE);
+    let compiled = sortie_compiler::compile(DEMO_SOURCE);
     if !compiled.diagnostics.is_empty() {
-        crate::render_to_stderr(&compiled.diagnostics, DEMO_NAME, DEMO_SOURCE);
+        sortie_compiler::render_to_stderr(&compiled.diagnostics, DEMO_NAME, DEMO_SOURCE);
     }
     let Some(plan) = compiled.plan else {
         return Exit::Spec.into();
@@ -120,7 +120,7 @@ pub fn default_job() -> ExitCode {
         DEMO_SOURCE.as_bytes(),
         &report,
     )];
-    let mut out = format!("{}\n\n", crate::summary(&plan));
+    let mut out = format!("{}\n\n", sortie_compiler::summary(&plan));
     out.push_str(&run::summary_text(&flight));
     out.push('\n');
     out.push_str(&sortie_checker::render_text(&files));

@@ -10,6 +10,13 @@
 //! (= turn rate × Ts), speed in [Vmin, Vmax], and speed change per update within
 //! [amin·Ts, amax·Ts] (Eq. 4.1–4.10). The dynamics themselves are the pure lags of the source.
 
+//!
+//! Beside the model: per-entity reproducible noise ([`noise`], the sensors' measurement errors)
+//! and sense-and-avoid sizing ([`saa`]).
+
+pub mod noise;
+pub mod saa;
+
 use crate::plan;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;

@@ -2,7 +2,7 @@
 //! sliding-window position fit (§5.2), prediction while no measurement arrives, data fusion
 //! (Eq. 5.29) and the fitting error (Eq. 5.32).
 //!
-//! Choices where the source is loose (ALGORITHMS.md Z-7, Z-8(i)):
+//! Choices where the source is loose (readings Z-7, Z-8 (i) of `docs/algorithms.md`):
 //! - Time bases are **centred and scaled**: `τ = (t − t_ref)/T`, the fits are identical
 //!   mathematically and HᵀH stays well conditioned. §5.2 uses t_ref = the newest entry of the
 //!   window and T = the window span; §5.1 fixes t_ref = the mean time of its batch and T = its
@@ -48,7 +48,7 @@ pub trait TargetEstimator: std::fmt::Debug + Send {
     }
     /// The estimate at time t (prediction when no measurement arrived since).
     fn estimate(&mut self, t: f64) -> Option<TargetEstimate>;
-    /// The t = 0 target cue (crate docs, "Target cue"): the target's true start state, as if
+    /// The t = 0 target cue ([`crate::sim`], "Target cue"): the target's true start state, as if
     /// handed off by the ground segment. By default one own measurement of the position
     /// (σ of the vehicle's sensor); estimators that need a velocity also use heading and speed.
     fn cue(&mut self, e: TargetEstimate, sigma_m: f64) {

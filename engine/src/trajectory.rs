@@ -1,6 +1,6 @@
 //! What a flight produces: per-entity [`Trajectory`]s with their samples and guidance decisions,
 //! and per-vehicle [`VehicleSummary`]s. These are the engine's output form; the checker reads
-//! them, the CLI writes them as CSV/JSON (DESIGN.md "Trajectory files").
+//! them, the CLI writes them as CSV/JSON (one column per field of [`Sample`]).
 
 use serde::{Deserialize, Serialize};
 
@@ -37,7 +37,7 @@ pub enum EntityKind {
     Target,
 }
 
-/// One recorded sample. Field order and meaning follow DESIGN.md's trajectory file columns.
+/// One recorded sample. Field order and meaning are the trajectory file's columns.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Sample {
     pub t_s: f64,
@@ -57,7 +57,7 @@ pub struct Sample {
 }
 
 /// One guidance update's explanation: the state chosen, the factors that chose it, and the
-/// command (DESIGN.md "Explanations").
+/// command (its explanation).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Decision {
     pub t_s: f64,
@@ -77,7 +77,7 @@ pub struct Trajectory {
     pub decisions: Vec<Decision>,
 }
 
-/// Per-vehicle figures of merit (ALGORITHMS.md §1.8).
+/// Per-vehicle figures of merit ([Z] §4.2, §8.2: exposure, length, time in proximity).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct VehicleSummary {
     pub name: String,

@@ -10,6 +10,15 @@
 //!
 //! Properties (tested in `engine/tests/gradient.rs`): membership of an intersection is the
 //! conjunction of memberships; [`AngleSet::nearest`] is a member, and no member is closer.
+//!
+//! ## Resolutions of ambiguities
+//!
+//! The crate docs list these with one line and a link each.
+//!
+//! - **Cones** (this module): closed arcs, intersections as unions of arcs (two arcs can meet in
+//!   two pieces); "the boundary nearest to ψ" is by angular distance, ties to the clockwise
+//!   (right-hand) boundary. Commands on the HC edge are inset by a relative 1e-12 so the loop's
+//!   clamp does not flag rounding as "clamped".
 
 use crate::vehicle::{wrap_2pi, wrap_pi};
 use std::f64::consts::{PI, TAU};

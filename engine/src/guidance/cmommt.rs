@@ -1,5 +1,5 @@
 //! [D] §4.2 CMOMMT — cooperative multi-robot observation of multiple moving targets
-//! (ALGORITHMS.md §1.9.6–1.9.7, Eq. D-30–D-33): the observation team and its three behaviours.
+//! ([D] §4.2.1–4.2.4, Eq. D-30–D-33): the observation team and its three behaviours.
 //!
 //! **Sensing and the team's picture** (resolutions; the source gives the setting only):
 //! - b_ij(t) (D-30) is 1 when target j is within robot i's sensor range (true distance, the
@@ -55,6 +55,16 @@
 //! test. Infeasible when m < n (D-6): the team is refused with an engine error naming it. Each
 //! assigned robot follows its target (f with m = 1 at any distance, plus repulsion); the others
 //! explore.
+//!
+//! ## Resolutions of ambiguities
+//!
+//! The crate docs list these with one line and a link each.
+//!
+//! - **CMOMMT** ([D] §4.2, D-30–D-33): the team's sensing, picture, force profiles,
+//!   w_lk, help and marking rules, exploration, threat filter and the exact bottleneck
+//!   assignment are listed in the module docs; the metric A (D-31) is the team summary's `A`.
+//!   A `cmommt` vehicle not listed by an observation team is an invalid plan; an assignment team
+//!   with m < n robots is refused with an invalid-plan error naming the team (D-6).
 
 use std::sync::{Arc, Mutex};
 
@@ -338,6 +348,32 @@ fn behaviour_name(b: ObservationBehaviour) -> &'static str {
     }
 }
 
+/// One track per observed target (Plan indices `targets`), each with an estimator of `kind`.
+fn tracks_of(plan: &Plan, targets: &[usize], kind: Estimator) -> Vec<Track> {
+    targets
+        .iter()
+        .map(|&ti| {
+            let est: Box<dyn TargetEstimator> = match kind {
+                Estimator::Truth => Box::new(TruthEstimator::default()),
+                Estimator::HeadingSpeed { batch } => {
+                    Box::new(HeadingSpeedEstimator::new(batch as usize))
+                }
+                Estimator::Position { window } => Box::new(PositionEstimator::new(window as usize)),
+            };
+            let p = plan.targets[ti].start_m;
+            Track {
+                est,
+                last: None,
+                truth: State {
+                    p,
+                    heading: 0.0,
+                    speed: 0.0,
+                },
+            }
+        })
+        .collect()
+}
+
 impl ObservationTeam {
     pub fn new(
         plan: &Plan,
@@ -370,30 +406,7 @@ impl ObservationTeam {
         let kind = members
             .first()
             .map_or(Estimator::Truth, |&i| plan.vehicles[i].estimator);
-        let tracks: Vec<Track> = targets
-            .iter()
-            .map(|&ti| {
-                let est: Box<dyn TargetEstimator> = match kind {
-                    Estimator::Truth => Box::new(TruthEstimator::default()),
-                    Estimator::HeadingSpeed { batch } => {
-                        Box::new(HeadingSpeedEstimator::new(batch as usize))
-                    }
-                    Estimator::Position { window } => {
-                        Box::new(PositionEstimator::new(window as usize))
-                    }
-                };
-                let p = plan.targets[ti].start_m;
-                Track {
-                    est,
-                    last: None,
-                    truth: State {
-                        p,
-                        heading: 0.0,
-                        speed: 0.0,
-                    },
-                }
-            })
-            .collect();
+        let tracks = tracks_of(plan, &targets, kind);
         let ms: Vec<Member> = members
             .iter()
             .map(|&i| {
@@ -905,23 +918,35 @@ impl CmommtStrategy {
                 };
             }
         }
-        let goal = sh.explore_goal(l, t);
-        let cruise = vmax;
-        factors.push(("goal_x_m".into(), fmt(goal[0])));
-        factors.push(("goal_y_m".into(), fmt(goal[1])));
-        let heading = if goal == p {
-            ctx.state.heading
-        } else {
-            libm::atan2(goal[1] - p[1], goal[0] - p[0])
-        };
-        Update {
-            command: Command {
-                heading,
-                speed: cruise,
-            },
-            state: "explore".into(),
-            factors,
-        }
+        explore(&mut sh, l, ctx, factors)
+    }
+}
+
+/// Nothing attracts robot `l` and no help is answered: it flies at full speed towards its
+/// exploration goal.
+fn explore(
+    sh: &mut Shared,
+    l: usize,
+    ctx: &Context<'_>,
+    mut factors: Vec<(String, String)>,
+) -> Update {
+    let (t, p) = (ctx.t, ctx.state.p);
+    let goal = sh.explore_goal(l, t);
+    let cruise = ctx.limits.speed_max_mps;
+    factors.push(("goal_x_m".into(), fmt(goal[0])));
+    factors.push(("goal_y_m".into(), fmt(goal[1])));
+    let heading = if goal == p {
+        ctx.state.heading
+    } else {
+        libm::atan2(goal[1] - p[1], goal[0] - p[0])
+    };
+    Update {
+        command: Command {
+            heading,
+            speed: cruise,
+        },
+        state: "explore".into(),
+        factors,
     }
 }
 

@@ -1,4 +1,4 @@
-//! Ch. 7 gradient-search target tracking ([Z] §7.1, ALGORITHMS.md §1.5 and P.1).
+//! Ch. 7 gradient-search target tracking ([Z] §7.1, Table 7.1).
 //!
 //! One update, in the source's order:
 //! 1. Cones (§7.1.1): V_HC = [ψ_UAV ∓ ψmax]; V_HDC = [ψ̂_t ∓ ψ_HDC(k)] with the HDC schedule of
@@ -25,12 +25,50 @@
 //! the disk centre and radius per update ([`TrackInput`]) so the cooperative (Ch. 8) strategy can
 //! swap the disk and the virtual-target (Ch. 9) strategy can feed its own target.
 //!
-//! Resolutions of the source's gaps are listed in the crate docs ("Gradient search").
+//! Resolutions of the source's gaps are listed below ("Resolutions of ambiguities").
+//!
+//! ## Resolutions of ambiguities
+//!
+//! The crate docs list these with one line and a link each.
+//!
+//! - **Collision look-ahead (extension, measured necessary)**: as printed the Ch. 7 tracker's
+//!   Factor 1 looks at three points n·Ts·V ahead (≈ 225 m at 25 m/s) on a snapshot at t, so the
+//!   terms sit at the other vehicles' *current* positions: in `ch8-collision` (four UAVs, r_ca =
+//!   250 m, closing at 50 m/s) east and south came within 60 m, and in `ch9-rendezvous` (r_ca =
+//!   10 m, restricted radius ≈ 12.6 m, closing ≈ 40 m/s ≫ 2 r_ca/Ts) r1 and r2 within 7 m: a
+//!   crossing between the look-ahead points is invisible. The two smallest changes that restore
+//!   separation, both in Factor 1 only: (E1) the three look-ahead points are evaluated at the
+//!   time the UAV reaches them, t + n·Ts (§3.3 time-variant PTEM; identical on static maps), so
+//!   the collision terms are at the other vehicles' extrapolated positions; (E2) per look-ahead
+//!   heading the largest single collision term along the straight path over [t, t + n·Ts] (the
+//!   closest point of approach of the relative motion, [`Ptem::collision_peak_along`](crate::Ptem::collision_peak_along)) counts
+//!   as f at that point when larger. With both, `ch8-collision` keeps ≥ 250 m and
+//!   `ch9-rendezvous` ≥ 10 m (and still meets). Remaining limitation (measured, not patched):
+//!   two UAVs abreast that each want to cross the other's path deadlock in State 7 (each pinned
+//!   to the V_SHR edge towards the other, both at Vmin by 7.28) — west and south in
+//!   `ch8-collision` fly off together and miss their goals; the rules have no symmetry breaking.
+//! - **Gradient search** ([Z] §7.1):
+//!   - Everything is evaluated on one guidance-cutoff snapshot of the map at t (P.1's f): ψ_min,
+//!     V_SHR, the local-minimum test (7.32–7.35) and Factor 1's three look-ahead points (the
+//!     Ch. 7 maps are static; TPS, built for time-variant maps, uses arrival times instead).
+//!     Where ∇f is exactly 0 (every term cut off) ψ_min is undefined:
+//!     V_SHR = V_HC (D_u f = 0 ≤ 0 everywhere) and ψ_current stands in for ψ_min.
+//!   - ψ_LOS and ψ̇_LOS (7.2–7.3) point at r̂_t(k); D_p, V_PR, y_L1,2 and e(k) use r̂_t(k+1).
+//!     K_D multiplies ψ̇_LOS in rad/s (K_D in s).
+//!   - Table 7.1 is applied in order F1 → F2 → F3 → F4; F3 is asked only when F2 = NO and F4 only
+//!     when F3 = YES (N/A recorded otherwise). Factor 1 "some f ≥ fr and V_SHR = ∅" is HIGH.
+//!   - State 3/7 V_AHR is V_HC/V_SHR; State 4/8 ψ_temp is ψ_min (or ψ_min,avg) clamped to
+//!     V_AHR = V_base ∩ V_PR; y_L2 from (A.6) along ψ_temp (real by construction, Z-9 g; the
+//!     discriminant is floored at 0 against rounding); ψ_tg is the tangent closer to ψ_UAV.
+//!   - α by the continuous ramp (Z-9 a). K_s, K_e as given (Z-10: e in metres, K_e·e/Ts in m/s).
+//!   - No estimate yet (before the first measurement): Factor 1 only; State 9 if HIGH, otherwise
+//!     the heading is held (within V_SHR when LOW) at the current speed, recorded "no-estimate".
+//!   - HDC thresholds V_thres1 < V_thres2 (Z-10), as the Plan carries them.
 
 use crate::guidance::angle::{AngleInterval, AngleSet, clamp_turn};
 use crate::guidance::{Context, Strategy, Update};
 use crate::plan::{self, GradientParams};
-use crate::vehicle::{Command, Limits, wrap_pi};
+use crate::vehicle::{Admissible, Command, Limits, wrap_pi};
 use crate::world::ptem::Snapshot;
 use std::f64::consts::{FRAC_PI_2, PI};
 
@@ -360,129 +398,55 @@ impl GradientTracker {
         GradientTracker { params }
     }
 
-    /// One update (ALGORITHMS.md P.1) for the UAV in `ctx` pursuing `input`; without an input
-    /// (no target estimate yet) only Factor 1 is asked: State 9 when HIGH, otherwise the
-    /// current heading is held (within V_SHR when LOW) and the state is "no-estimate".
+    /// One update (the order of [Z] §7.1: Factor 1, Factors 2–4 and the state, the desired
+    /// heading, the desired speed) for the UAV in `ctx` pursuing `input`; without an input (no
+    /// target estimate yet) only Factor 1 is asked: State 9 when HIGH, otherwise the current
+    /// heading is held (within V_SHR when LOW) and the state is "no-estimate".
     pub fn analyse(&self, ctx: &Context<'_>, input: Option<&TrackInput>) -> Analysis {
         let p = &self.params;
-        let r_u = ctx.state.p;
-        let psi_u = ctx.state.heading;
-        let v_u = ctx.state.speed;
-        let ts = ctx.ts;
+        let (r_u, psi_u, v_u, ts) = (ctx.state.p, ctx.state.heading, ctx.state.speed, ctx.ts);
         let adm = ctx.limits.admissible(v_u, ts);
-        let psi_max = adm.psi_max;
-        let n = turn_updates(psi_max);
-        let ptem = ctx.ptem;
-        let fr = ptem.fr;
-        let eps = 1e-9 * ptem.fmax.unwrap_or(fr).min(fr);
-        let snap = ptem.snapshot_with_cutoff(ctx.t, eps);
-
-        // ψ_min (3.21) and local-minimum averaging (7.32–7.35).
-        let (_, grad) = snap.value_gradient(r_u);
-        let mut psi_min = if grad[0] == 0.0 && grad[1] == 0.0 {
-            None
-        } else {
-            Some(libm::atan2(-grad[1], -grad[0]))
-        };
-        let mut local_minimum = false;
-        if psi_min.is_some()
-            && let Some(avg) = local_minimum_ahead(&snap, r_u, grad, v_u * ts)
-        {
-            psi_min = Some(avg);
-            local_minimum = true;
-        }
-
-        let v_hc = AngleInterval::centered(psi_u, psi_max).to_set();
-        // D_u f ≤ 0 ⇔ |ψ − ψ_min| ≤ π/2; where ∇f = 0 every heading qualifies.
-        let v_shr = match psi_min {
-            Some(m) => v_hc.intersect_arc(AngleInterval::centered(m, FRAC_PI_2)),
-            None => v_hc.clone(),
-        };
-
-        // Factor 1 (7.7–7.8): the three points the UAV reaches after n updates, evaluated at the
-        // time it reaches them, t + n Ts (§3.3 time-variant PTEM; on a static map this is the
-        // snapshot at t). The §8.1.4 collision terms move with the other vehicles, so this sees
-        // them where they will be, not where they are (crate docs, "Collision terms").
-        let t_ahead = ctx.t + n as f64 * ts;
-        let snap_ahead = ptem.snapshot_with_cutoff(t_ahead, eps);
-        // Along each look-ahead path the largest collision term (closest point of approach to
-        // the other vehicle's extrapolated path) counts too: max(end point, CPA peak).
-        let mut f_ahead = [0.0; 3];
-        for (i, d) in [0.0, -psi_max, psi_max].into_iter().enumerate() {
-            let q = predict(r_u, psi_u + d, v_u, n as f64 * ts);
-            let (sd, cd) = libm::sincos(psi_u + d);
-            let peak = ptem.collision_peak_along(r_u, [v_u * cd, v_u * sd], ctx.t, n as f64 * ts);
-            f_ahead[i] = snap_ahead.value(q).max(peak);
-        }
-        let n_a3 = f_ahead.iter().filter(|&&f| f >= fr).count();
-        let f1 = if n_a3 == 3 || (n_a3 > 0 && v_shr.is_empty()) {
-            Risk::High
-        } else if n_a3 == 0 {
-            Risk::None
-        } else {
-            Risk::Low
-        };
-        let v_base = if f1 == Risk::Low {
-            v_shr.clone()
-        } else {
-            v_hc.clone()
-        };
-
-        let mut a = Analysis {
-            state: 0,
-            psi_max,
-            n,
-            psi_hdc: PI,
-            v_hc: v_hc.clone(),
-            v_hdc: AngleSet::full(),
-            v_pr: AngleSet::empty(),
-            v_fpr: AngleSet::empty(),
-            v_shr,
-            psi_min,
-            local_minimum,
-            f_ahead,
-            f1,
-            f2: None,
-            f3: None,
-            f4: None,
-            psi_los: None,
-            psi_los_rate: None,
-            psi_des: psi_u,
-            v_ahr: v_base.clone(),
-            psi_temp: None,
-            psi_tg: None,
-            y_l2: None,
-            alpha_sch: None,
-            alpha: None,
-            e: None,
-            v_des: v_u,
-            v_minconst: adm.v_lower,
-            v_maxconst: adm.v_upper,
-            command: Command {
-                heading: psi_u,
-                speed: v_u,
-            },
-        };
-        let steepest = psi_min.unwrap_or(psi_u);
-
+        let (mut a, v_base) = risk_of(ctx, &adm);
         let Some(inp) = input else {
-            if f1 == Risk::High {
-                a.state = 9;
-                a.psi_des = steepest;
-                a.v_ahr = v_hc;
-                a.v_des = v_u + ctx.limits.accel_min_mps2 * ts; // (7.29)
-            } else {
-                a.psi_des = psi_u;
-                a.v_des = v_u;
-            }
-            let heading = a.v_ahr.nearest(a.psi_des).unwrap_or(psi_u);
-            a.command = Command {
-                heading: clamp_turn(psi_u, heading, psi_max),
-                speed: a.v_des.clamp(adm.v_lower, adm.v_upper),
-            };
-            return a;
+            return no_estimate(a, ctx, &adm);
         };
+        let (psi_los, psi_los_rate) = self.decide_state(&mut a, &v_base, inp, ctx);
+        self.desired_heading(&mut a, &v_base, inp, ctx, psi_los, psi_los_rate);
+        let state = a.state;
+        let heading = a
+            .v_ahr
+            .nearest(a.psi_des)
+            .or_else(|| a.v_hc.nearest(a.psi_des))
+            .unwrap_or(psi_u);
 
+        // Speed, §7.1.4.
+        a.v_des = if state == 9 {
+            v_u + ctx.limits.accel_min_mps2 * ts // (7.29)
+        } else {
+            let (sc, cc) = libm::sincos(heading);
+            let e = (inp.centre[0] - r_u[0]) * cc + (inp.centre[1] - r_u[1]) * sc; // (7.27) via (A.6)
+            a.e = Some(e);
+            let g = if state == 1 || state == 5 { 2.0 } else { 1.0 };
+            v_u + g * p.k_s * (inp.speed - v_u) + g * p.k_e * e / ts // (7.28)
+        };
+        a.command = Command {
+            heading: clamp_turn(psi_u, heading, a.psi_max),
+            speed: a.v_des.clamp(adm.v_lower, adm.v_upper),
+        }; // (7.30)–(7.31)
+        a
+    }
+
+    /// The cones V_HDC, V_PR, V_FPR, the LOS (7.2–7.3), Factors 2–4 (7.9–7.11) and the state of
+    /// Table 7.1; returns ψ_LOS and ψ̇_LOS.
+    fn decide_state(
+        &self,
+        a: &mut Analysis,
+        v_base: &AngleSet,
+        inp: &TrackInput,
+        ctx: &Context<'_>,
+    ) -> (f64, f64) {
+        let p = &self.params;
+        let (r_u, psi_u, v_u, ts) = (ctx.state.p, ctx.state.heading, ctx.state.speed, ctx.ts);
         a.psi_hdc = hdc_schedule(inp.speed, p.hdc_rad, p.v_thres1_mps, p.v_thres2_mps);
         a.v_hdc = AngleInterval::centered(inp.heading, a.psi_hdc).to_set();
         a.v_pr = pr_cone(r_u, ts * v_u, inp.centre, inp.radius);
@@ -499,6 +463,7 @@ impl GradientTracker {
         a.psi_los = Some(psi_los);
         a.psi_los_rate = Some(psi_los_rate);
 
+        let f1 = a.f1;
         let state = if f1 == Risk::High {
             9
         } else {
@@ -521,7 +486,23 @@ impl GradientTracker {
             }
         };
         a.state = state;
+        (psi_los, psi_los_rate)
+    }
 
+    /// ψ_des and V_AHR of the state (§7.1.3, 7.13–7.26).
+    fn desired_heading(
+        &self,
+        a: &mut Analysis,
+        v_base: &AngleSet,
+        inp: &TrackInput,
+        ctx: &Context<'_>,
+        psi_los: f64,
+        psi_los_rate: f64,
+    ) {
+        let p = &self.params;
+        let (r_u, psi_u) = (ctx.state.p, ctx.state.heading);
+        let steepest = a.psi_min.unwrap_or(psi_u);
+        let state = a.state;
         match state {
             1 | 2 | 5 | 6 => {
                 let k_d = if state == 1 || state == 5 {
@@ -569,31 +550,135 @@ impl GradientTracker {
             }
             _ => {
                 a.psi_des = steepest;
-                a.v_ahr = v_hc.clone();
+                a.v_ahr = a.v_hc.clone();
             }
         }
-        let heading = a
-            .v_ahr
-            .nearest(a.psi_des)
-            .or_else(|| v_hc.nearest(a.psi_des))
-            .unwrap_or(psi_u);
-
-        // Speed, §7.1.4.
-        a.v_des = if state == 9 {
-            v_u + ctx.limits.accel_min_mps2 * ts // (7.29)
-        } else {
-            let (sc, cc) = libm::sincos(heading);
-            let e = (inp.centre[0] - r_u[0]) * cc + (inp.centre[1] - r_u[1]) * sc; // (7.27) via (A.6)
-            a.e = Some(e);
-            let g = if state == 1 || state == 5 { 2.0 } else { 1.0 };
-            v_u + g * p.k_s * (inp.speed - v_u) + g * p.k_e * e / ts // (7.28)
-        };
-        a.command = Command {
-            heading: clamp_turn(psi_u, heading, psi_max),
-            speed: a.v_des.clamp(adm.v_lower, adm.v_upper),
-        }; // (7.30)–(7.31)
-        a
     }
+}
+
+/// The part of an update that needs no target: ψ_min (3.21) with local-minimum averaging
+/// (7.32–7.35), V_HC, V_SHR and Factor 1 (7.7–7.8). Returns the analysis so far (state 0, the
+/// command holding heading and speed) and V_base (V_SHR when Factor 1 is LOW, else V_HC).
+fn risk_of(ctx: &Context<'_>, adm: &Admissible) -> (Analysis, AngleSet) {
+    let r_u = ctx.state.p;
+    let psi_u = ctx.state.heading;
+    let v_u = ctx.state.speed;
+    let ts = ctx.ts;
+    let psi_max = adm.psi_max;
+    let n = turn_updates(psi_max);
+    let ptem = ctx.ptem;
+    let fr = ptem.fr;
+    let eps = 1e-9 * ptem.fmax.unwrap_or(fr).min(fr);
+    let snap = ptem.snapshot_with_cutoff(ctx.t, eps);
+
+    // ψ_min (3.21) and local-minimum averaging (7.32–7.35).
+    let (_, grad) = snap.value_gradient(r_u);
+    let mut psi_min = if grad[0] == 0.0 && grad[1] == 0.0 {
+        None
+    } else {
+        Some(libm::atan2(-grad[1], -grad[0]))
+    };
+    let mut local_minimum = false;
+    if psi_min.is_some()
+        && let Some(avg) = local_minimum_ahead(&snap, r_u, grad, v_u * ts)
+    {
+        psi_min = Some(avg);
+        local_minimum = true;
+    }
+
+    let v_hc = AngleInterval::centered(psi_u, psi_max).to_set();
+    // D_u f ≤ 0 ⇔ |ψ − ψ_min| ≤ π/2; where ∇f = 0 every heading qualifies.
+    let v_shr = match psi_min {
+        Some(m) => v_hc.intersect_arc(AngleInterval::centered(m, FRAC_PI_2)),
+        None => v_hc.clone(),
+    };
+
+    // Factor 1 (7.7–7.8): the three points the UAV reaches after n updates, evaluated at the
+    // time it reaches them, t + n Ts (§3.3 time-variant PTEM; on a static map this is the
+    // snapshot at t). The §8.1.4 collision terms move with the other vehicles, so this sees
+    // them where they will be, not where they are ([`crate::sim`], "Collision terms").
+    let t_ahead = ctx.t + n as f64 * ts;
+    let snap_ahead = ptem.snapshot_with_cutoff(t_ahead, eps);
+    // Along each look-ahead path the largest collision term (closest point of approach to
+    // the other vehicle's extrapolated path) counts too: max(end point, CPA peak).
+    let mut f_ahead = [0.0; 3];
+    for (i, d) in [0.0, -psi_max, psi_max].into_iter().enumerate() {
+        let q = predict(r_u, psi_u + d, v_u, n as f64 * ts);
+        let (sd, cd) = libm::sincos(psi_u + d);
+        let peak = ptem.collision_peak_along(r_u, [v_u * cd, v_u * sd], ctx.t, n as f64 * ts);
+        f_ahead[i] = snap_ahead.value(q).max(peak);
+    }
+    let n_a3 = f_ahead.iter().filter(|&&f| f >= fr).count();
+    let f1 = if n_a3 == 3 || (n_a3 > 0 && v_shr.is_empty()) {
+        Risk::High
+    } else if n_a3 == 0 {
+        Risk::None
+    } else {
+        Risk::Low
+    };
+    let v_base = if f1 == Risk::Low {
+        v_shr.clone()
+    } else {
+        v_hc.clone()
+    };
+
+    let a = Analysis {
+        state: 0,
+        psi_max,
+        n,
+        psi_hdc: PI,
+        v_hc,
+        v_hdc: AngleSet::full(),
+        v_pr: AngleSet::empty(),
+        v_fpr: AngleSet::empty(),
+        v_shr,
+        psi_min,
+        local_minimum,
+        f_ahead,
+        f1,
+        f2: None,
+        f3: None,
+        f4: None,
+        psi_los: None,
+        psi_los_rate: None,
+        psi_des: psi_u,
+        v_ahr: v_base.clone(),
+        psi_temp: None,
+        psi_tg: None,
+        y_l2: None,
+        alpha_sch: None,
+        alpha: None,
+        e: None,
+        v_des: v_u,
+        v_minconst: adm.v_lower,
+        v_maxconst: adm.v_upper,
+        command: Command {
+            heading: psi_u,
+            speed: v_u,
+        },
+    };
+    (a, v_base)
+}
+
+/// No target estimate yet: Factor 1 only. State 9 (steepest descent at the slowest speed, 7.29)
+/// when HIGH, otherwise the current heading (within V_SHR when LOW) at the current speed.
+fn no_estimate(mut a: Analysis, ctx: &Context<'_>, adm: &Admissible) -> Analysis {
+    let (psi_u, v_u, ts) = (ctx.state.heading, ctx.state.speed, ctx.ts);
+    if a.f1 == Risk::High {
+        a.state = 9;
+        a.psi_des = a.psi_min.unwrap_or(psi_u);
+        a.v_ahr = a.v_hc.clone();
+        a.v_des = v_u + ctx.limits.accel_min_mps2 * ts; // (7.29)
+    } else {
+        a.psi_des = psi_u;
+        a.v_des = v_u;
+    }
+    let heading = a.v_ahr.nearest(a.psi_des).unwrap_or(psi_u);
+    a.command = Command {
+        heading: clamp_turn(psi_u, heading, a.psi_max),
+        speed: a.v_des.clamp(adm.v_lower, adm.v_upper),
+    };
+    a
 }
 
 /// The Ch. 7 strategy: a [`GradientTracker`] on the estimated target's proximity disk.

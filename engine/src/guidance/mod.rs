@@ -6,6 +6,15 @@
 //! time), clamps every command into the admissible ranges (Eq. 4.1–4.10) and records it. A new
 //! strategy (point search, gradient search, cooperative, virtual target, stand-off, CMOMMT)
 //! implements this trait and adds one arm to [`build`]; the loop does not change.
+//!
+//! ## Resolutions of ambiguities
+//!
+//! The crate docs list these with one line and a link each.
+//!
+//! - **Target prediction** ([Z] Ch. 6, Ch. 7; Z-9 i): strategies steer at the *estimate* the loop
+//!   provides, never the truth; r̂_t(k+1) = r̂_t(k) + Ts V̂_t u(ψ̂_t). With the §5.1 estimator this
+//!   is its own dead reckoning (5.14–5.15) over one period (Te = Ts); with §5.2 it is the linear
+//!   term of the quadratic's extrapolation. [`Context`] needed nothing new.
 
 //!
 //! One file per strategy: TPS, SCH and SIM ([`tps`], Ch. 4), point search ([`point_search`],

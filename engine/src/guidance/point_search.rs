@@ -1,4 +1,4 @@
-//! Ch. 6 point-search target following ([Z] §6.1, ALGORITHMS.md §1.4): the "old" algorithm of
+//! Ch. 6 point-search target following ([Z] §6.1): the "old" algorithm of
 //! Ch. 7's comparison.
 //!
 //! One update:
@@ -26,7 +26,28 @@
 //! r̂_t(k+1) = r̂_t(k) + Δt V̂_t u(ψ̂_t): with the §5.1 estimator this is exactly its own dead
 //! reckoning (5.14–5.15) over one period; with any other estimator the loop's estimate is
 //! extrapolated the same way.
+//!
+//! ## Resolutions of ambiguities
+//!
+//! The crate docs list these with one line and a link each.
+//!
+//! - **Point search** ([Z] §6.1, Fig. 6.8):
+//!   - Arc 1 at V·Δt evaluated at t + Δt, arc 2 at 2V·Δt at t + 2Δt (Z-8 c); N_s headings over
+//!     the closed HC cone including both edges (N_s ≥ 2), right edge first.
+//!   - "In the proximity circle" is "some admissible arc-1 points inside it" (Z-8 d). Case 1
+//!     compares the arc-1 points of the extreme headings (ψ_R when f_L ≥ f_R, Eq. 6.6).
+//!   - The Searchable Heading Range's points are the arc points whose heading lies in HC ∩ HD;
+//!     when the overlap falls between search points its boundary headings stand in.
+//!   - Case 5: ψ_cl is the arc-1 point of the HC cone nearest r̂_t(k+1); the look-ahead is 5
+//!     points at j·V·Δt, j = 2..6, each at t + jΔt; V_req = y_L1/Δt along ψ_cl (the chord
+//!     midpoint over Δt if the UAV is already inside, the along-track distance if the ray
+//!     misses). Look-ahead blocked: the HC edge on ψ_cl's side (ψ_LOS's if ψ_cl = ψ_UAV) at the
+//!     current speed (Z-8 e).
+//!   - Case 7 follows the text (nearest HC edge to the target heading), Eq. 6.18 for the 180°
+//!     tie (Z-8 h). Every speed is clipped into [Vmin, Vmax] and the update's acceleration range.
+//!   - No estimate yet: case 1 if high risk, else the remaining heading nearest the current one.
 
+use crate::estimation::TargetEstimate;
 use crate::guidance::angle::{AngleInterval, AngleSet, clamp_turn};
 use crate::guidance::gradient::{chord, predict};
 use crate::guidance::{Context, Strategy, Update};
@@ -144,7 +165,7 @@ impl Strategy for PointSearchStrategy {
 
     fn update(&mut self, ctx: &Context<'_>) -> Update {
         let adm = ctx.limits.admissible(ctx.state.speed, ctx.ts);
-        let (r, psi_u, v_u, dt) = (ctx.state.p, ctx.state.heading, ctx.state.speed, ctx.ts);
+        let (psi_u, v_u, dt) = (ctx.state.heading, ctx.state.speed, ctx.ts);
         let fr = ctx.ptem.fr;
         let clip = |v: f64| v.clamp(adm.v_lower, adm.v_upper);
         let pts = self.search_points(ctx);
@@ -160,16 +181,8 @@ impl Strategy for PointSearchStrategy {
         };
         factors.push(("risk".into(), risk.into()));
         factors.push(("arc2_in_Ar".into(), format!("{n_risk}/{}", pts.len())));
-        let done = |case: &str, heading: f64, speed: f64, mut factors: Vec<(String, String)>| {
-            factors.push(("psi_cmd_deg".into(), deg(heading)));
-            Update {
-                command: Command {
-                    heading: clamp_turn(psi_u, heading, adm.psi_max),
-                    speed,
-                },
-                state: case.into(),
-                factors,
-            }
+        let done = |case: &str, heading: f64, speed: f64, factors: Vec<(String, String)>| {
+            explained(case, heading, speed, factors, psi_u, adm.psi_max)
         };
 
         // Case 1 (6.6–6.7): all arc-2 points restricted: sharpest turn to the lower-PTEM side,
@@ -200,25 +213,85 @@ impl Strategy for PointSearchStrategy {
         };
         let c = predict(est.p, est.heading, est.speed, dt);
         let r_p = self.proximity_m;
-        let inside = |p: &SearchPoint| (p.p1[0] - c[0]).hypot(p.p1[1] - c[1]) <= r_p;
-        let dist = |p: &SearchPoint| (p.p1[0] - c[0]).hypot(p.p1[1] - c[1]);
-        let min_f = |v: &[SearchPoint]| v.iter().copied().min_by(|a, b| a.f1.total_cmp(&b.f1));
-        let closest =
-            |v: &[SearchPoint]| v.iter().copied().min_by(|a, b| dist(a).total_cmp(&dist(b)));
         let v_est = clip(est.speed);
         factors.push(("v_est_mps".into(), format!("{:.6}", est.speed)));
 
         if n_risk > 0 {
-            let in_circle: Vec<SearchPoint> = remaining.iter().copied().filter(inside).collect();
+            let in_circle: Vec<SearchPoint> = remaining
+                .iter()
+                .copied()
+                .filter(|p| dist(p, c) <= r_p)
+                .collect();
             factors.push(("remaining".into(), remaining.len().to_string()));
             factors.push(("remaining_in_circle".into(), in_circle.len().to_string()));
             if let Some(p) = min_f(&in_circle) {
                 return done("case-2", p.heading, v_est, factors); // (6.8)–(6.9)
             }
-            let p = closest(&remaining).expect("low risk leaves a point");
+            let p = closest(&remaining, c).expect("low risk leaves a point");
             return done("case-3", p.heading, v_est, factors); // (6.10)–(6.11)
         }
+        self.without_risk(ctx, &pts, est, c, factors)
+    }
+}
 
+/// The update's command, the heading clamped to ψmax about `psi_u`, with its explanation.
+fn explained(
+    case: &str,
+    heading: f64,
+    speed: f64,
+    mut factors: Vec<(String, String)>,
+    psi_u: f64,
+    psi_max: f64,
+) -> Update {
+    factors.push(("psi_cmd_deg".into(), deg(heading)));
+    Update {
+        command: Command {
+            heading: clamp_turn(psi_u, heading, psi_max),
+            speed,
+        },
+        state: case.into(),
+        factors,
+    }
+}
+
+/// Distance of a search point's arc-1 point from `c`.
+fn dist(p: &SearchPoint, c: [f64; 2]) -> f64 {
+    (p.p1[0] - c[0]).hypot(p.p1[1] - c[1])
+}
+
+/// The point of least arc-1 PTEM.
+fn min_f(v: &[SearchPoint]) -> Option<SearchPoint> {
+    v.iter().copied().min_by(|a, b| a.f1.total_cmp(&b.f1))
+}
+
+/// The point whose arc-1 point is nearest `c`.
+fn closest(v: &[SearchPoint], c: [f64; 2]) -> Option<SearchPoint> {
+    v.iter()
+        .copied()
+        .min_by(|a, b| dist(a, c).total_cmp(&dist(b, c)))
+}
+
+impl PointSearchStrategy {
+    /// Cases 4–7, no arc-2 point restricted: the Searchable Heading Range, the proximity
+    /// circle around `c` = r̂_t(k+1) and the look-ahead along ψ_cl.
+    fn without_risk(
+        &self,
+        ctx: &Context<'_>,
+        pts: &[SearchPoint],
+        est: TargetEstimate,
+        c: [f64; 2],
+        mut factors: Vec<(String, String)>,
+    ) -> Update {
+        let adm = ctx.limits.admissible(ctx.state.speed, ctx.ts);
+        let (r, psi_u, v_u, dt) = (ctx.state.p, ctx.state.heading, ctx.state.speed, ctx.ts);
+        let fr = ctx.ptem.fr;
+        let clip = |v: f64| v.clamp(adm.v_lower, adm.v_upper);
+        let (right, left) = (pts[0], pts[pts.len() - 1]);
+        let done = |case: &str, heading: f64, speed: f64, factors: Vec<(String, String)>| {
+            explained(case, heading, speed, factors, psi_u, adm.psi_max)
+        };
+        let r_p = self.proximity_m;
+        let v_est = clip(est.speed);
         let psi_hdc = hdc_ch6(est.speed, self.hdc_rad, self.v_thres);
         let shr = searchable_heading_range(psi_u, adm.psi_max, est.heading, psi_hdc);
         factors.push(("psi_hdc_deg".into(), deg(psi_hdc)));
@@ -264,7 +337,11 @@ impl Strategy for PointSearchStrategy {
                 }
             }
         }
-        let shr_in: Vec<SearchPoint> = shr_pts.iter().copied().filter(inside).collect();
+        let shr_in: Vec<SearchPoint> = shr_pts
+            .iter()
+            .copied()
+            .filter(|p| dist(p, c) <= r_p)
+            .collect();
         factors.push((
             "shr_in_circle".into(),
             format!("{}/{}", shr_in.len(), shr_pts.len()),
@@ -275,7 +352,7 @@ impl Strategy for PointSearchStrategy {
         let pc = proximity_cone(r, c, r_p);
         let overlap = !shr.intersect(&pc).is_empty();
         factors.push(("proximity_cone".into(), pc.describe()));
-        let cl = closest(&pts).expect("N_s ≥ 2");
+        let cl = closest(pts, c).expect("N_s ≥ 2");
         factors.push(("psi_cl_deg".into(), deg(cl.heading)));
         if overlap {
             // Case 5 (6.14–6.15): 5 more points along ψ_cl, spaced V Δt.

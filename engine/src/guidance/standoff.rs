@@ -1,4 +1,4 @@
-//! [D] §3.2 Lyapunov vector-field (LVF) stand-off tracking, after Frew (ALGORITHMS.md §1.9.4,
+//! [D] §3.2 Lyapunov vector-field (LVF) stand-off tracking, after Frew (2007;
 //! Eq. D-19–D-29), and the stand-off group with phase keeping.
 //!
 //! - [`lvf`] is the field (D-20) about the target; its magnitude is v0 everywhere and r = R is
@@ -14,21 +14,47 @@
 //!   and speed v0 (by construction ‖α·LVF + v_t‖ = v0: the commanded speed is the ground speed
 //!   that keeps the relative velocity on the field; there is no wind in the Plan, W = 0). The
 //!   target is the vehicle's *estimate* (its estimator), never the truth.
-//! - [`StandoffGroupTeam`] adds phase keeping (D-28/D-29): v = k R (θ − θ_D) + v0, θ_D = 2π/n,
+//! - [`StandoffGroupTeam`](crate::teams::standoff_group::StandoffGroupTeam) adds phase keeping (D-28/D-29): v = k R (θ − θ_D) + v0, θ_D = 2π/n,
 //!   θ ∈ (0, 2π] the angle about the member's target estimate to the next member ahead in the
 //!   orbit direction, k in s⁻¹ (the Plan's `phase_gain`), v clipped into [Vmin, Vmax] and then
 //!   used as the v0 of D-23 ("the resulting speed must still be corrected for target motion").
+//!
+//! ## Resolutions of ambiguities
+//!
+//! The crate docs list these with one line and a link each.
+//!
+//! - **Stand-off tracking** ([D] §3.2, D-19–D-29):
+//!   - The LVF (D-20) about the vehicle's *estimate* of the target (its estimator; no estimate
+//!     yet: hold heading at v0, "no-estimate"; exactly over the target: hold heading).
+//!     v0 = the vehicle's initial speed clipped into [Vmin, Vmax].
+//!   - Target motion (D-22/D-23): course χ = atan2 of α·LVF + v_t with the largest root α ≥ 0
+//!     (both roots can be positive when ‖v_t‖ > v0; the larger makes more relative progress);
+//!     commanded speed v0, which by D-23 *is* the ground speed ‖α·LVF + v_t‖ (no wind in the
+//!     Plan, W = 0). No root: D-7, full speed (Vmax) along the estimated target heading, state
+//!     "saturated", factor standoff = cannot-keep-up.
+//!   - Explanations: r_m, r_minus_R_m, alpha, beta (and theta_deg, theta_D_deg, v_phase_mps in
+//!     a group).
+//!   - The elliptical orbit (D-24–D-27, D-3: R = 1 inside, renormalised to v0, U = V for
+//!     symmetric P_p) is [`lvf_elliptical`]/[`orbit_matrix`], tested but not
+//!     flown: the Plan carries no n_σ or r_off.
+//!   - Stand-off group ([`StandoffGroupTeam`](crate::teams::standoff_group::StandoffGroupTeam), D-28/D-29): members must fly `standoff`; the team's
+//!     target, radius and direction replace theirs. θ ∈ (0, 2π] is the angle about the member's
+//!     own target estimate to the nearest member ahead in the orbit direction (positions from
+//!     the team's sensing at the same tick), θ_D = 2π/n, k = `phase_gain` in s⁻¹;
+//!     v = kR(θ − θ_D) + v0 is clipped into [Vmin, Vmax] and used as v0 of D-23 (the source's
+//!     "still corrected for target motion"). The summary reports phase_error_mean_deg and
+//!     phase_error_max_deg over the second half of the flight. With the spec's k = 0.5 s⁻¹
+//!     (kR = 500 m/s per rad) the law is bang-bang between the speed limits until |θ − θ_D| <
+//!     a few degrees; it still settles (measured in `tests/standoff.rs` and the spec header).
 
 use std::f64::consts::PI;
 use std::sync::{Arc, Mutex};
 
 use nalgebra::{Matrix2, SymmetricEigen, Vector2};
 
-use crate::error::EngineError;
 use crate::guidance::{Context, Strategy, Update};
-use crate::plan::{self, OrbitDirection, Plan, Vec2};
-use crate::teams::{TeamBehaviour, TeamSummary};
-use crate::vehicle::{Command, State, wrap_2pi};
+use crate::plan::{self, OrbitDirection, Vec2};
+use crate::vehicle::{Command, wrap_2pi};
 
 /// β of Eq. D-20: +1 counter-clockwise, −1 clockwise.
 pub fn beta(direction: OrbitDirection) -> f64 {
@@ -113,22 +139,25 @@ pub fn angle_to_next_ahead(centre: Vec2, own: Vec2, others: &[Vec2], beta: f64) 
 
 /// The group part of a member's guidance (D-28/D-29).
 #[derive(Debug)]
-struct Phasing {
+pub(crate) struct Phasing {
     shared: Arc<Mutex<GroupShared>>,
     /// This member's index in the group (team member order).
     slot: usize,
     k: f64,
 }
 
+/// What the members of a stand-off group share (the team writes positions, members their phase
+/// errors).
 #[derive(Debug, Default)]
-struct GroupShared {
+pub(crate) struct GroupShared {
     /// Members' positions at the last sensing (team member order).
-    positions: Vec<Vec2>,
+    pub positions: Vec<Vec2>,
     /// Each member's θ − θ_D at its last update (NaN before).
-    phase_error: Vec<f64>,
+    pub phase_error: Vec<f64>,
 }
 
-/// LVF stand-off guidance (D-19–D-23), alone or as a member of a [`StandoffGroupTeam`].
+/// LVF stand-off guidance (D-19–D-23), alone or as a member of a
+/// [`StandoffGroupTeam`](crate::teams::standoff_group::StandoffGroupTeam).
 #[derive(Debug)]
 pub struct StandoffStrategy {
     target: String,
@@ -144,6 +173,25 @@ impl StandoffStrategy {
             radius: s.radius_m,
             beta: beta(s.direction),
             phasing: None,
+        }
+    }
+
+    /// A member of a stand-off group: the group's target, radius and direction, phase keeping
+    /// with gain `g.phase_gain` as member `slot` of `shared`.
+    pub(crate) fn group_member(
+        g: &plan::StandoffGroup,
+        shared: Arc<Mutex<GroupShared>>,
+        slot: usize,
+    ) -> StandoffStrategy {
+        StandoffStrategy {
+            target: g.target.clone(),
+            radius: g.radius_m,
+            beta: beta(g.direction),
+            phasing: Some(Phasing {
+                shared,
+                slot,
+                k: g.phase_gain,
+            }),
         }
     }
 }
@@ -246,119 +294,5 @@ impl Strategy for StandoffStrategy {
                 }
             }
         }
-    }
-}
-
-/// [D] §3.2 stand-off group: members fly the LVF about the same target with phase keeping
-/// (D-28/D-29). Members must fly `standoff` guidance; the team's radius, direction and target
-/// replace the member's own.
-#[derive(Debug)]
-pub struct StandoffGroupTeam {
-    name: String,
-    members: Vec<usize>,
-    names: Vec<String>,
-    group: plan::StandoffGroup,
-    shared: Arc<Mutex<GroupShared>>,
-    /// From this time on, |θ − θ_D| is averaged into the summary (the second half of the run).
-    settle_s: f64,
-    err_sum: f64,
-    err_max: f64,
-    err_n: u64,
-}
-
-impl StandoffGroupTeam {
-    pub fn new(
-        plan: &Plan,
-        team: &plan::Team,
-        group: &plan::StandoffGroup,
-    ) -> Result<Self, EngineError> {
-        let mut members = Vec::with_capacity(team.members.len());
-        for m in &team.members {
-            let i = crate::teams::member_index(plan, &team.name, m)?;
-            if !matches!(plan.vehicles[i].guidance, plan::Guidance::Standoff(_)) {
-                return Err(EngineError::UnsupportedTeam {
-                    team: team.name.clone(),
-                    kind: format!("standoff-group with member `{m}` not flying standoff"),
-                });
-            }
-            members.push(i);
-        }
-        let n = members.len();
-        let shared = GroupShared {
-            positions: members
-                .iter()
-                .map(|&i| plan.vehicles[i].start.at_m)
-                .collect(),
-            phase_error: vec![f64::NAN; n],
-        };
-        Ok(StandoffGroupTeam {
-            name: team.name.clone(),
-            members,
-            names: team.members.clone(),
-            group: group.clone(),
-            shared: Arc::new(Mutex::new(shared)),
-            settle_s: 0.5 * plan.duration_s,
-            err_sum: 0.0,
-            err_max: 0.0,
-            err_n: 0,
-        })
-    }
-}
-
-impl TeamBehaviour for StandoffGroupTeam {
-    fn name(&self) -> &str {
-        &self.name
-    }
-
-    fn members(&self) -> &[usize] {
-        &self.members
-    }
-
-    fn member_strategy(&self, v: &plan::Vehicle) -> Option<Result<Box<dyn Strategy>, EngineError>> {
-        let slot = self.names.iter().position(|n| n == &v.name)?;
-        let g = &self.group;
-        Some(Ok(Box::new(StandoffStrategy {
-            target: g.target.clone(),
-            radius: g.radius_m,
-            beta: beta(g.direction),
-            phasing: Some(Phasing {
-                shared: Arc::clone(&self.shared),
-                slot,
-                k: g.phase_gain,
-            }),
-        })))
-    }
-
-    fn sense(&mut self, t: f64, vehicles: &[State], _targets: &[State]) {
-        let mut sh = self.shared.lock().expect("group state");
-        for (slot, &i) in self.members.iter().enumerate() {
-            sh.positions[slot] = vehicles[i].p;
-        }
-        if t >= self.settle_s {
-            for e in sh.phase_error.iter().filter(|e| e.is_finite()) {
-                self.err_sum += e.abs();
-                self.err_max = self.err_max.max(e.abs());
-                self.err_n += 1;
-            }
-        }
-    }
-
-    fn finished(&mut self, _t: f64, _positions: &[Vec2]) -> bool {
-        false
-    }
-
-    fn summary(&self) -> Option<TeamSummary> {
-        let mut s = TeamSummary::new(&self.name, "standoff-group");
-        if self.err_n > 0 {
-            s.metrics.insert(
-                "phase_error_mean_deg".into(),
-                (self.err_sum / self.err_n as f64).to_degrees(),
-            );
-            s.metrics
-                .insert("phase_error_max_deg".into(), self.err_max.to_degrees());
-        }
-        s.metrics
-            .insert("theta_D_deg".into(), 360.0 / self.members.len() as f64);
-        Some(s)
     }
 }

@@ -1,5 +1,5 @@
 //! TPS, the Ch. 4 Trajectory Planning Strategy, and its baselines SCH and SIM (§1.2.5), as one
-//! waypoint-following search parameterised by [`Mode`]. Pseudo-code: ALGORITHMS.md P.2.
+//! waypoint-following search parameterised by [`Mode`]. The order of one step follows [Z] §4.1.2.
 //!
 //! One update (Eq. 4.1–4.10, §4.1.2):
 //! 1. ψ_t = bearing to the current waypoint; HC cone [ψ_c − ψmax, ψ_c + ψmax]; ψ_ref = ψ_t clamped
@@ -18,7 +18,7 @@
 //!    r + ((V_c + V)/2) Δt u(ψ), time t + Δt (constant acceleration, Z-5 resolution). Any point
 //!    in A1 ends the whole search and is commanded.
 //!
-//! **Resolutions** (recorded in the crate docs too):
+//! **Resolutions**:
 //! - The stopping rules "a local minimum along the speed direction" and "the heading loop stops
 //!   when the current heading's minimum exceeds the previous heading's" are applied **per
 //!   direction** of the alternating numbering: the up-speeds stop when they stop improving, the
@@ -30,13 +30,31 @@
 //! - SCH and SIM command the vehicle's initial speed throughout (§4.2).
 //! - A waypoint is reached when the vehicle comes within its `proximity_m` (checked at every
 //!   dynamics step); the vehicle is finished at the last one.
+//!
+//! ## Resolutions of ambiguities
+//!
+//! The crate docs list these with one line and a link each.
+//!
+//! - **TPS stopping rules** apply per direction of the alternating numbering (below);
+//!   Arc1 speed points displace the position by (V_c + V)Δt/2 at t + Δt (Z-5).
+//! - **SCH/SIM** command the vehicle's initial speed; SCH evaluates the map at t, SIM at 0.
+//! - **TPS re-checked against [Z] §4.1.2** for the Ch. 4 claims (no change made): cases
+//!   are classified 5 → 1; case 1 and case 2 with (ψ_ref, V_c) in A1 command (ψ_ref, V_c) without
+//!   a search, so in A1 the speed never changes (the source's "this speed is maintained");
+//!   elsewhere the first Arc1 point found in A1 ends the search (§4.1.2.2). Speed changes
+//!   therefore happen only in A2, where f along the heading decides: farther (faster) when the
+//!   threat is behind, nearer (slower) when it is ahead (`tests/ch4.rs`, single updates).
+//! - **Ch. 4 scenario** (waypoints, threat A's speed and σ, static threats; Z-5): designed from
+//!   the §4.2 narrative, each number justified in `tests/CH4_SCENARIO.md`, not tuned to results.
+//!   Claims 5, 6 and 9 hold; the source's second speed-up (as B regrows) does not occur because
+//!   our TPS leaves B in A1 (documented there).
 
 use crate::error::EngineError;
 use crate::guidance::{Context, Strategy, Update};
 use crate::plan;
 use crate::trajectory::Region;
 use crate::vehicle::{Command, Limits, wrap_pi};
-use crate::world::ptem::{Snapshot, classify};
+use crate::world::ptem::{Ptem, Snapshot, classify};
 
 /// Which of the three Ch. 4 strategies.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -266,19 +284,7 @@ impl Strategy for WaypointStrategy {
         let d_t = wrap_pi(psi_t - psi_c);
         let d_ref = d_t.clamp(-psi_max, psi_max);
         let on_edge = d_t.abs() >= psi_max;
-        let mut headings = heading_order(d_ref, psi_max, self.n_h);
-        if on_edge {
-            // From an edge the numbering sweeps towards the other edge.
-            let sweep_side = if d_ref > 0.0 { -1 } else { 1 };
-            let mut swept: Vec<(f64, i8)> = headings
-                .iter()
-                .skip(1)
-                .map(|&(d, _)| (d, sweep_side))
-                .collect();
-            swept.sort_by(|a, b| (a.0 - d_ref).abs().total_cmp(&(b.0 - d_ref).abs()));
-            headings.truncate(1);
-            headings.extend(swept);
-        }
+        let headings = search_headings(d_ref, psi_max, on_edge, self.n_h);
         let speeds = match self.mode {
             Mode::Tps => speed_order(vc, adm.v_lower, adm.v_upper, self.n_v),
             Mode::Sch | Mode::Sim => vec![(vc, 0)],
@@ -289,22 +295,8 @@ impl Strategy for WaypointStrategy {
             Mode::Sim => (0.0, 0.0),
         };
         let ptem = ctx.ptem;
-        let eps = 1e-9 * ptem.fmax.unwrap_or(ptem.fr).min(ptem.fr);
-        let snap1 = ptem.snapshot_with_cutoff(t1, eps);
-        let snap2 = if t2 == t1 {
-            snap1.clone()
-        } else {
-            ptem.snapshot_with_cutoff(t2, eps)
-        };
-        let mut evals = 0usize;
-        let mut arc1 = Vec::with_capacity(headings.len());
-        let mut arc2 = Vec::with_capacity(headings.len());
-        for &(d, _) in &headings {
-            let (s, c) = libm::sincos(psi_c + d);
-            arc1.push(snap1.value([r[0] + vc * ts * c, r[1] + vc * ts * s]));
-            arc2.push(snap2.value([r[0] + 2.0 * vc * ts * c, r[1] + 2.0 * vc * ts * s]));
-            evals += 2;
-        }
+        let (snap1, arc1, arc2) = arcs(ptem, (t1, t2), r, psi_c, vc, ts, &headings);
+        let mut evals = 2 * headings.len();
         let reg = |f: f64| classify(f, ptem.fmax, ptem.fr);
         let n = headings.len();
         let arc2_a3 = arc2.iter().filter(|&&f| reg(f) == Region::A3).count();
@@ -334,19 +326,7 @@ impl Strategy for WaypointStrategy {
             heading: wrap_pi(psi_c + d_ref),
             speed: vc,
         };
-        let done = |cmd: Command,
-                    state: &str,
-                    mut factors: Vec<(String, String)>,
-                    reason: &str,
-                    evals: usize| {
-            factors.push(("reason".to_string(), reason.to_string()));
-            factors.push(("evaluations".to_string(), evals.to_string()));
-            Update {
-                command: cmd,
-                state: state.to_string(),
-                factors,
-            }
-        };
+        let done = explained;
         let state = format!("case-{case}");
         if case == 1 {
             return done(
@@ -371,40 +351,89 @@ impl Strategy for WaypointStrategy {
                 .collect()
         };
         factors.push(("eliminated".to_string(), (n - alive.len()).to_string()));
-        match self.search(&snap1, r, psi_c, &alive, &speeds, vc, ts, &mut evals) {
-            SearchResult::InA1(d, v, f) => {
-                factors.push(("f_per_km2".to_string(), fmt_f(f * 1e6)));
-                done(
-                    Command {
-                        heading: wrap_pi(psi_c + d),
-                        speed: v,
-                    },
-                    &state,
-                    factors,
-                    "search reached A1",
-                    evals,
-                )
-            }
-            SearchResult::Best(d, v, f) => {
-                factors.push(("f_per_km2".to_string(), fmt_f(f * 1e6)));
-                done(
-                    Command {
-                        heading: wrap_pi(psi_c + d),
-                        speed: v,
-                    },
-                    &state,
-                    factors,
-                    "search minimum",
-                    evals,
-                )
-            }
-            SearchResult::Nothing => done(
-                straight,
-                &state,
-                factors,
-                "no admissible point: psi_ref",
-                evals,
-            ),
-        }
+        let (d, v, f, reason) =
+            match self.search(&snap1, r, psi_c, &alive, &speeds, vc, ts, &mut evals) {
+                SearchResult::InA1(d, v, f) => (d, v, f, "search reached A1"),
+                SearchResult::Best(d, v, f) => (d, v, f, "search minimum"),
+                SearchResult::Nothing => {
+                    return done(
+                        straight,
+                        &state,
+                        factors,
+                        "no admissible point: psi_ref",
+                        evals,
+                    );
+                }
+            };
+        factors.push(("f_per_km2".to_string(), fmt_f(f * 1e6)));
+        let cmd = Command {
+            heading: wrap_pi(psi_c + d),
+            speed: v,
+        };
+        done(cmd, &state, factors, reason, evals)
+    }
+}
+
+/// The map snapshot at `t1` and the PTEM at the arc-1 (V·Ts, at `t1`) and arc-2 (2V·Ts, at `t2`)
+/// points of every heading offset in `headings` about `psi_c`.
+fn arcs(
+    ptem: &Ptem,
+    (t1, t2): (f64, f64),
+    r: [f64; 2],
+    psi_c: f64,
+    vc: f64,
+    ts: f64,
+    headings: &[(f64, i8)],
+) -> (Snapshot, Vec<f64>, Vec<f64>) {
+    let eps = 1e-9 * ptem.fmax.unwrap_or(ptem.fr).min(ptem.fr);
+    let snap1 = ptem.snapshot_with_cutoff(t1, eps);
+    let snap2 = if t2 == t1 {
+        snap1.clone()
+    } else {
+        ptem.snapshot_with_cutoff(t2, eps)
+    };
+    let mut arc1 = Vec::with_capacity(headings.len());
+    let mut arc2 = Vec::with_capacity(headings.len());
+    for &(d, _) in headings {
+        let (s, c) = libm::sincos(psi_c + d);
+        arc1.push(snap1.value([r[0] + vc * ts * c, r[1] + vc * ts * s]));
+        arc2.push(snap2.value([r[0] + 2.0 * vc * ts * c, r[1] + 2.0 * vc * ts * s]));
+    }
+    (snap1, arc1, arc2)
+}
+
+/// The heading search points in search order (§4.1.2.2): [`heading_order`] about ψ_ref, or,
+/// from an edge of the cone (`on_edge`), ψ_ref first and then the sweep towards the other edge.
+fn search_headings(d_ref: f64, psi_max: f64, on_edge: bool, n_h: usize) -> Vec<(f64, i8)> {
+    let mut headings = heading_order(d_ref, psi_max, n_h);
+    if on_edge {
+        // From an edge the numbering sweeps towards the other edge.
+        let sweep_side = if d_ref > 0.0 { -1 } else { 1 };
+        let mut swept: Vec<(f64, i8)> = headings
+            .iter()
+            .skip(1)
+            .map(|&(d, _)| (d, sweep_side))
+            .collect();
+        swept.sort_by(|a, b| (a.0 - d_ref).abs().total_cmp(&(b.0 - d_ref).abs()));
+        headings.truncate(1);
+        headings.extend(swept);
+    }
+    headings
+}
+
+/// A TPS command with its explanation: the reason and the number of map evaluations.
+fn explained(
+    cmd: Command,
+    state: &str,
+    mut factors: Vec<(String, String)>,
+    reason: &str,
+    evals: usize,
+) -> Update {
+    factors.push(("reason".to_string(), reason.to_string()));
+    factors.push(("evaluations".to_string(), evals.to_string()));
+    Update {
+        command: cmd,
+        state: state.to_string(),
+        factors,
     }
 }

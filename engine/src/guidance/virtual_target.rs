@@ -1,4 +1,4 @@
-//! Ch. 9 virtual-target tracking ([Z] §9.1–9.2, ALGORITHMS.md §1.7) and the rendezvous team.
+//! Ch. 9 virtual-target tracking ([Z] §9.1–9.2) and the rendezvous team.
 //!
 //! **Trajectory planning (§9.1).** A virtual target (VT, [`VirtualTargetPath`]) leaves the
 //! UAV's initial position at `t = 0` and moves at the cruise speed on the straight line to the
@@ -17,20 +17,36 @@
 //! reach the goal at T_rv): the UAV, which cannot fly that slowly, loiters about the VT — the
 //! HDC schedule widens V_HDC as V_VT falls towards V_thres1 and States 4/8 turn it along C_p
 //! (Z-15). No re-plan at or after T_rv (the last plan has the VT at the goal). The cruise speed
-//! of the vehicle's own `virtual-target` block is not used by a member. [`RendezvousTeam`] is
-//! the loop's team hook: at the first dynamics step with t ≥ T_rv it ends every member when all
+//! of the vehicle's own `virtual-target` block is not used by a member. [`RendezvousTeam`](crate::teams::rendezvous::RendezvousTeam)
+//! is the loop's team hook: at the first dynamics step with t ≥ T_rv it ends every member when all
 //! are within the rendezvous proximity of the point (their summaries then say `finished`);
 //! otherwise they fly on (loitering at the goal) and are not finished.
 //!
 //! Collision avoidance between members is the loop's (§8.1.4: each vehicle's PTEM copy carries a
 //! Gaussian per other vehicle when the map has `collision`), seen by the tracker like any term.
+//!
+//! ## Resolutions of ambiguities
+//!
+//! The crate docs list these with one line and a link each.
+//!
+//! - **Virtual-target tracking** ([Z] §9.1):
+//!   - The VT leaves the UAV's *initial* position at t = 0 at `cruise_mps` on the straight line,
+//!     ψ_VT = atan2(y_g − y_0, x_g − x_0), and stops at the goal ([resolution] of §1.7).
+//!   - The Ch. 7 tracker ([`GradientTracker`](crate::GradientTracker), Eq. 7.1–7.31) pursues the VT's true state (no
+//!     estimator; the vehicle's `estimator` is ignored): LOS (7.2–7.3) at r_VT(k), D_p (7.5) at
+//!     the exact r_VT(k+1) (so it stops at the goal too), V̂_t = the VT speed, 0 once stopped
+//!     (HDC opens to 180°, §7.1.5). r_p is the block's `proximity`.
+//!   - Recorded: the VT position in the target-estimate columns (via
+//!     [`Strategy::virtual_target`](crate::Strategy::virtual_target)); decisions carry vt_x_m, vt_y_m, vt_heading_deg,
+//!     vt_speed_mps, vt_arrived before the tracker's factors; `time_in_proximity_s` is the time
+//!     inside r_p of the VT.
+//!   - `finished()`: after the VT has reached the goal, the first dynamics step with the UAV
+//!     within r_p of the goal; the vehicle then stops being flown.
 
-use crate::error::EngineError;
 use crate::estimation::TargetEstimate;
 use crate::guidance::gradient::{GradientTracker, TrackInput};
 use crate::guidance::{Context, Strategy, Update};
 use crate::plan::{self, Vec2};
-use crate::teams::TeamBehaviour;
 use crate::world::ptem::Ptem;
 
 /// A straight-line virtual target: leaves `origin` at `t0` at `speed` towards `goal` and stops
@@ -361,104 +377,5 @@ impl Strategy for VirtualTargetStrategy {
 
     fn virtual_target(&self, t: f64) -> Option<TargetEstimate> {
         Some(self.path.state(t))
-    }
-}
-
-/// The Ch. 9 rendezvous team (see the module docs).
-#[derive(Debug, Clone)]
-pub struct RendezvousTeam {
-    name: String,
-    members: Vec<usize>,
-    names: Vec<String>,
-    rv: plan::Rendezvous,
-    checked: bool,
-    /// Each member's distance to the point at the first step with t ≥ T_rv.
-    pub arrival_distances_m: Vec<f64>,
-}
-
-impl RendezvousTeam {
-    pub fn new(
-        plan: &plan::Plan,
-        team: &plan::Team,
-        rv: &plan::Rendezvous,
-    ) -> Result<RendezvousTeam, EngineError> {
-        let mut members = Vec::with_capacity(team.members.len());
-        for m in &team.members {
-            let i = crate::teams::member_index(plan, &team.name, m)?;
-            if !matches!(plan.vehicles[i].guidance, plan::Guidance::VirtualTarget(_)) {
-                return Err(EngineError::UnsupportedTeam {
-                    team: team.name.clone(),
-                    kind: format!(
-                        "rendezvous with a `{}` member (members fly virtual-target)",
-                        plan.vehicles[i].guidance.strategy_name()
-                    ),
-                });
-            }
-            members.push(i);
-        }
-        if !(rv.replan_s > 0.0 && rv.time_s > 0.0 && rv.proximity_m > 0.0) {
-            return Err(EngineError::InvalidPlan {
-                message: format!(
-                    "team `{}`: rendezvous time, replan period and proximity must be positive",
-                    team.name
-                ),
-            });
-        }
-        Ok(RendezvousTeam {
-            name: team.name.clone(),
-            members,
-            names: team.members.clone(),
-            rv: rv.clone(),
-            checked: false,
-            arrival_distances_m: vec![],
-        })
-    }
-}
-
-impl TeamBehaviour for RendezvousTeam {
-    fn name(&self) -> &str {
-        &self.name
-    }
-
-    fn members(&self) -> &[usize] {
-        &self.members
-    }
-
-    fn member_strategy(&self, v: &plan::Vehicle) -> Option<Result<Box<dyn Strategy>, EngineError>> {
-        let plan::Guidance::VirtualTarget(vt) = &v.guidance else {
-            return None;
-        };
-        if !self.names.contains(&v.name) {
-            return None;
-        }
-        let rv = RendezvousPlan {
-            at_m: self.rv.at_m,
-            time_s: self.rv.time_s,
-            replan_s: self.rv.replan_s,
-            speed_max_mps: v.limits.speed_max_mps,
-            speed_min_mps: v.limits.speed_min_mps,
-            below_vmin: BelowVmin::default(),
-        };
-        Some(Ok(Box::new(VirtualTargetStrategy::rendezvous(
-            v.start.at_m,
-            vt,
-            rv,
-        ))))
-    }
-
-    fn finished(&mut self, t: f64, positions: &[Vec2]) -> bool {
-        if self.checked || t < self.rv.time_s - 1e-9 * self.rv.time_s {
-            return false;
-        }
-        self.checked = true;
-        let g = self.rv.at_m;
-        self.arrival_distances_m = self
-            .members
-            .iter()
-            .map(|&i| (positions[i][0] - g[0]).hypot(positions[i][1] - g[1]))
-            .collect();
-        self.arrival_distances_m
-            .iter()
-            .all(|&d| d <= self.rv.proximity_m)
     }
 }

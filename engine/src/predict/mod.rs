@@ -1,4 +1,4 @@
-//! Probabilistic 4-D trajectory prediction by Brownian-bridge motion ([B], ALGORITHMS.md §1.10).
+//! Probabilistic 4-D trajectory prediction by Brownian-bridge motion ([B] §2, Zhu et al. 2025).
 //!
 //! [`predict`] runs the two stages of [B] for one `predict` block of the Plan:
 //! 1. **Planning**: the terrain B-(1) sampled on the voxel grid ([`terrain`]), the improved 3-D
@@ -11,7 +11,46 @@
 //!    B-(14)–(17) on the grid cells ([`bridge`]), the truncated-normal altitude B-(18)–(22)
 //!    ([`altitude`]), Monte Carlo samples and the RMSE-vs-n curve ([`monte_carlo`]).
 //!
-//! Decisions are listed in the crate docs (`sortie_engine`, "Resolutions", [B] items).
+//! Decisions are listed below ("Resolutions of ambiguities").
+//!
+//! ## Resolutions of ambiguities
+//!
+//! The crate docs list these with one line and a link each.
+//!
+//! - **Brownian-bridge prediction** ([B] §2; readings B-1–B-10):
+//!   - Grid: node = cell centre, `x_i = x_min + (i + ½)Δx` (B-8); the terrain B-(1) without a
+//!     ½ in the exponent (B-1, as [`plan::Terrain::elevation`](crate::plan::Terrain::elevation)) sampled once per column; the
+//!     voxel bitmap is one floor layer per column (terrain is a height field).
+//!   - Buffers (B-6): columns within `buffer` cells (Euclidean, index space) of the start and
+//!     goal columns are navigable at every height in the A* and exempt from the STRS terrain
+//!     rule; the A* start/goal voxels are the cells containing `from`/`to`, and the path's first
+//!     and last points are replaced by the exact `from`/`to`.
+//!   - A* (B-2): weights as given (B-2a), metres throughout (B-2c), edge cost = Euclidean jump
+//!     length, no corner cutting; jumps stop at obstacles, the goal, the goal's row/column/plane
+//!     and wherever the 3 × 3 × 3 obstacle pattern changes (B-2d, a superset of JPS forced
+//!     neighbours); no pruning of directions; closed nodes are not reopened. Near-optimal only
+//!     (B-2b); `tests/predict.rs` compares it with the plain A*.
+//!   - Smoothing runs on the jump path expanded into unit voxel steps (on the few jump points,
+//!     100 iterations would pull kilometre-long chords through terrain); the altitude re-check
+//!     raises smoothed points to `Z(x, y) + H_clearance` (exact terrain) outside the buffers.
+//!   - Timing (B-9): horizontal three-phase law on the cumulative horizontal distance,
+//!     deceleration mirrored, triangular profile when `S_total < 2 d_acc`; [B] gives no vertical
+//!     formulas or vertical cruise speed, so `vertical accel` is carried but unused and altitude
+//!     follows the path points; knots less than 1 µs apart (vertical steps) are merged.
+//!   - μ(t): clamped cubic splines with zero end slopes (start and end at rest), held outside
+//!     [t_s, t_g]. The bridge's t_g is the timing's arrival `t_s + t_total`, not the spec's
+//!     `to … at` time, which is reported beside it (`scheduled_arrival_s`).
+//!   - Variance B-(12) times the `diffusion` coefficient (B-3); instants are the interior
+//!     multiples of `output step` (σ = 0 at both ends: the positions are known).
+//!   - Ω(t) (B-5, B-6): ±W disks clamped at the mission ends; the terrain rule is evaluated at
+//!     the column centre; a cell belongs to Ω(t) when its centre does. Cell masses are exact Φ
+//!     differences over the ±(⌈6σ/Δ⌉ + 1)-cell window, then masked and renormalised (B-(15)); an
+//!     empty Ω(t) gives an empty pdf, reported by the normalisation check (B-6).
+//!   - Altitude: B-(18) with max(0, ·) as written, 64 bins, exact Φ differences, renormalised.
+//!   - Monte Carlo: one ChaCha8 stream per prediction ("predict:" + name), instant k at word
+//!     position k·2⁴⁰; cells drawn by the pdf, positions by the conditional Gaussian inside the
+//!     cell, redrawn into both disks; altitude by the conditional quantile. RMSE over the window
+//!     cells (B-10), 1600 draws per instant for the curve, `samples` kept in the output.
 
 pub mod altitude;
 pub mod astar;

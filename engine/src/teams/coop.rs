@@ -1,4 +1,4 @@
-//! Ch. 8 cooperative target tracking ([Z] §8.1, ALGORITHMS.md §1.6): the `coop-tracking` team.
+//! Ch. 8 cooperative target tracking ([Z] §8.1): the `coop-tracking` team.
 //!
 //! Every member runs the same algorithm onboard (decentralised, §8.2.1): it keeps its own copy of
 //! every member's disk radius (all start at the Plan's initial radii, which each UAV knows), and
@@ -33,7 +33,7 @@
 //! grad_J, radii_updated, then the tracker's factors (state-N as in Ch. 7).
 //!
 //! **Measured on the §2.5 case** (`tests/coop.rs`, `tests/ch8/coop_plan.json`; acquisition by
-//! the loop's t = 0 target cue, crate docs; TELR against the target path's exposure, totals of
+//! the loop's t = 0 target cue ([`crate::sim`]); TELR against the target path's exposure, totals of
 //! both members; worst distance to the target over [300 s, 1100 s]; final radii):
 //!
 //! | mode            | K_tc | TELR hawk + kite = total | worst dist (m) | radii (m)     | min sep (m) |

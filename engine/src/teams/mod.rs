@@ -8,16 +8,26 @@
 //! (t = 0 included) a team may [`TeamBehaviour::sense`] every vehicle's and target's true state
 //! (stand-off phasing, CMOMMT sensing); its [`TeamBehaviour::summary`] goes into
 //! [`crate::Flight::teams`].
+//!
+//! ## Resolutions of ambiguities
+//!
+//! The crate docs list these with one line and a link each.
+//!
+//! - **Team sensing**: the loop calls [`TeamBehaviour::sense`] before guidance at every
+//!   dynamics tick with every vehicle's and target's true state; what a team may use is its own
+//!   rule (documented on it). Team figures of merit go into [`Flight::teams`](crate::Flight::teams) ([`TeamSummary`]).
 
 pub mod coop;
+pub mod rendezvous;
+pub mod standoff_group;
 
 use crate::error::EngineError;
 use crate::guidance::Strategy;
 use crate::guidance::cmommt::ObservationTeam;
-use crate::guidance::standoff::StandoffGroupTeam;
-use crate::guidance::virtual_target::RendezvousTeam;
 use crate::plan::{self, Plan, TeamKind, Vec2};
 use crate::teams::coop::CoopTrackingTeam;
+use crate::teams::rendezvous::RendezvousTeam;
+use crate::teams::standoff_group::StandoffGroupTeam;
 pub use crate::trajectory::TeamSummary;
 use crate::vehicle::State;
 

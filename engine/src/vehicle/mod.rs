@@ -9,6 +9,14 @@
 //! Limits are applied to *commands* ([`Limits::admissible`]): heading change per update ≤ ψmax
 //! (= turn rate × Ts), speed in [Vmin, Vmax], and speed change per update within
 //! [amin·Ts, amax·Ts] (Eq. 4.1–4.10). The dynamics themselves are the pure lags of the source.
+//!
+//! ## Resolutions of ambiguities
+//!
+//! The crate docs list these with one line and a link each.
+//!
+//! - **Vehicle**: exact exponential discretisation of both lags; limits are applied to commands
+//!   (ψmax = turn rate × Ts, speed range, acceleration range); the lags themselves are not
+//!   rate-saturated (the source's model).
 
 //!
 //! Beside the model: per-entity reproducible noise ([`noise`], the sensors' measurement errors)

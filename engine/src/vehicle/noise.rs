@@ -4,6 +4,13 @@
 //! `set_stream(FNV-1a(entity name))`, so adding or reordering entities never changes another's
 //! noise. Gaussians use Box–Muller with `libm` (`ln`, `sqrt`, `sincos`), whose results do not
 //! depend on the platform's libm, so the bits are the same everywhere.
+//!
+//! ## Resolutions of ambiguities
+//!
+//! The crate docs list these with one line and a link each.
+//!
+//! - **Noise**: ChaCha8Rng seeded with the mission seed, stream = FNV-1a of the entity name;
+//!   Box–Muller with libm.
 
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::{Rng, SeedableRng};

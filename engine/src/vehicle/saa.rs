@@ -1,6 +1,13 @@
-//! [D] §2.2/§2.4 sense-and-avoid: the 500 ft / 10 s computation (ALGORITHMS.md §1.9.1,
+//! [D] §2.2/§2.4 sense-and-avoid: the 500 ft / 10 s computation ([D] §2.4,
 //! Eq. D-1–D-8), as pure functions in the source's units (ft, s, ft/s², knots in
 //! [`knots_to_fps`]). Not part of any flight: the deliverable uses it to size the detection range.
+//!
+//! ## Resolutions of ambiguities
+//!
+//! The crate docs list these with one line and a link each.
+//!
+//! - **Sense and avoid** ([D] §2.4, D-1–D-8): pure functions in ft/s, g = 32.174 ft/s²,
+//!   1 kt = 1.68781 ft/s; t iterates whole seconds (D-7); not part of any flight.
 
 /// g in ft/s² (the [derived] table's value).
 pub const G_FTPS2: f64 = 32.174;

@@ -2,7 +2,7 @@
 //!
 //! A [`Ptem`] is built once from a [`plan::ThreatMap`] and evaluated at any point and time:
 //! value (Eq. 3.10–3.12, per m²), analytic gradient (3.18–3.19), Hessian (3.29–3.31 in their
-//! corrected form, ALGORITHMS.md Z-2), the minimizing angle (3.21), the region (3.13–3.15), the
+//! corrected form, reading Z-2), the minimizing angle (3.21), the region (3.13–3.15), the
 //! minima over a closed disk (§3.6) and grid evaluation.
 //!
 //! For many evaluations at one instant, take a [`Snapshot`] ([`Ptem::snapshot`]): it resolves the
@@ -14,6 +14,21 @@
 //! Units: positions in metres, densities per m² (multiply by 1e6 for the dissertation's km⁻²).
 //! Rotated Gaussians (`rotation_rad`) use local axes `u = R(−θ)(r − µ)`; σx, σy are the
 //! standard deviations along those axes.
+//!
+//! ## Resolutions of ambiguities
+//!
+//! The crate docs list these with one line and a link each.
+//!
+//! - **Regions**: A3 is f ≥ fr, A1 is f ≤ fmax, A2 between; a map without fmax has no A1.
+//! - **Hessian** (3.29–3.31): the analytically correct form (Z-2), checked against central
+//!   differences; rotated terms are differentiated in their own axes and rotated back.
+//! - **Disk minima** (§3.6): S_BM by 360-sample bracketing of f_θ plus bisection, S_LM by damped
+//!   Newton from a 9 × 9 seed grid and the term means; S_min keeps every candidate within a
+//!   relative 1e-9 of the least value. Uniform terms are constant in pieces: they add to values
+//!   but not to derivatives.
+//! - **3σ subset** (§8.1.3): [`LocalSubset`], error ≤ exp(−k²/2)·Σ peaks (stated on the type).
+//! - **Guidance cutoff**: guidance snapshots skip a Gaussian where it is below
+//!   1e-9·min(fmax, fr); the total error is ≤ n·that, far below any threshold compared with.
 
 use crate::plan::{self, MeanLaw, SigmaLaw, ThreatKind};
 use crate::trajectory::Region;

@@ -2,10 +2,16 @@
 //!
 //! Laws: `speed(t)` and `heading(t)` are the compiled [`plan::Expr`]s of the phase in force;
 //! the position integrates them with the midpoint rule at the dynamics step. Floors and holds
-//! (ALGORITHMS.md Z-8, Z-13) are resolved as: the speed is floored at 0 (caps and other floors
+//! (readings Z-8, Z-13 of `docs/algorithms.md`) are resolved as: the speed is floored at 0 (caps and other floors
 //! are written into the expressions with `min`/`max`/`clamp`), and **the heading is frozen while
 //! the speed is 0** (a stopped target keeps the heading it stopped with).
 //! Waypoints: linear between timed points, holding the last; heading is that of the current leg.
+//!
+//! ## Resolutions of ambiguities
+//!
+//! The crate docs list these with one line and a link each.
+//!
+//! - **Targets**: speed floored at 0, heading frozen while stopped (Z-8, Z-13).
 
 use crate::plan::{self, TargetMotion};
 use crate::vehicle::{State, wrap_pi};

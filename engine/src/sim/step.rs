@@ -1,0 +1,129 @@
+//! Phases 4 and 5 of the loop: the dynamics step t → t + h (integration, exposure, path length,
+//! proximity time, finished vehicles and teams), then measurements and link deliveries.
+
+use super::setup::{Loop, end_vehicle};
+use crate::estimation::Measurement;
+use crate::plan::{self, Estimator};
+use crate::vehicle;
+
+impl Loop<'_> {
+    /// Phase 4: integrate targets and active vehicles from `t` to `t1`; a vehicle whose strategy
+    /// is finished ends at `t1`.
+    pub fn dynamics_step(&mut self, t: f64, t1: f64) {
+        let h = self.h;
+        let base = &self.base;
+        let target_p0: Vec<[f64; 2]> = self.targets.iter().map(|g| g.state.p).collect();
+        for tg in self.targets.iter_mut() {
+            tg.step(t, h);
+        }
+        let targets = &self.targets;
+        for r in self.runs.iter_mut() {
+            if r.end_time.is_some() {
+                continue;
+            }
+            let p0 = r.state.p;
+            let f0 = plan::per_m2_to_per_km2(base.value(p0, t));
+            vehicle::step(&mut r.state, r.cmd, &r.spec.response, h);
+            let p1 = r.state.p;
+            let f1 = plan::per_m2_to_per_km2(base.value(p1, t1));
+            r.exposure += 0.5 * (f0 + f1) * h;
+            if let Some(ti) = r.target_index {
+                let g0 = plan::per_m2_to_per_km2(base.value(target_p0[ti], t));
+                let g1 = plan::per_m2_to_per_km2(base.value(targets[ti].state.p, t1));
+                r.target_exposure += 0.5 * (g0 + g1) * h;
+            }
+            r.length += (p1[0] - p0[0]).hypot(p1[1] - p0[1]);
+            if let Some(rp) = r.strategy.proximity_m() {
+                let q = match r.target_index {
+                    Some(ti) => Some(targets[ti].state.p),
+                    None => r.strategy.virtual_target(t1).map(|e| e.p),
+                };
+                if let Some(q) = q
+                    && (p1[0] - q[0]).hypot(p1[1] - q[1]) <= rp
+                {
+                    r.in_proximity += h;
+                }
+            }
+            r.strategy.observe(t1, p1);
+            if r.strategy.finished() {
+                end_vehicle(r, base, t1);
+            }
+        }
+    }
+
+    /// Team hooks after the dynamics step: a team whose task is done ends its members at `t1`.
+    pub fn end_finished_teams(&mut self, t1: f64) {
+        if !self.teams.is_empty() {
+            let positions: Vec<[f64; 2]> = self.runs.iter().map(|r| r.state.p).collect();
+            for tm in self.teams.iter_mut() {
+                if tm.finished(t1, &positions) {
+                    for &i in tm.members() {
+                        if self.runs[i].end_time.is_none() {
+                            end_vehicle(&mut self.runs[i], &self.base, t1);
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// Phase 5, at an estimation tick (`tick`, time `t1`): every active sensing vehicle within
+    /// range of its target measures it (own estimator) and sends it over its link to the
+    /// vehicles tracking the same target within link range, delivered `delay` later.
+    pub fn measure(&mut self, tick: u64, t1: f64) {
+        let n_sub = self.n_sub;
+        let delay_ticks = |v: &plan::Vehicle| v.link.map_or(0, |l| l.delay_steps as u64 * n_sub);
+        let mut sent: Vec<(u64, usize, Measurement)> = Vec::new();
+        for i in 0..self.runs.len() {
+            let r = &mut self.runs[i];
+            let (Some(ti), Some(sensor)) = (r.target_index, r.spec.sensor) else {
+                continue;
+            };
+            if r.end_time.is_some() || matches!(r.spec.estimator, Estimator::Truth) {
+                continue;
+            }
+            let q = self.targets[ti].state.p;
+            if (r.state.p[0] - q[0]).hypot(r.state.p[1] - q[1]) > sensor.range_m {
+                continue;
+            }
+            let z = r.noise.normal_pair();
+            let m = Measurement {
+                t_s: t1,
+                p: [q[0] + sensor.noise_m * z[0], q[1] + sensor.noise_m * z[1]],
+                sigma_m: sensor.noise_m,
+            };
+            if let Some(e) = r.estimator.as_mut() {
+                e.measure_own(m);
+            }
+            if let Some(link) = r.spec.link {
+                let from = r.state.p;
+                let delay = delay_ticks(r.spec);
+                for (j, other) in self.runs.iter().enumerate() {
+                    if j != i
+                        && other.target_index == Some(ti)
+                        && (other.state.p[0] - from[0]).hypot(other.state.p[1] - from[1])
+                            <= link.range_m
+                    {
+                        sent.push((tick + delay, j, m));
+                    }
+                }
+            }
+        }
+        self.inbox.extend(sent);
+    }
+
+    /// Link deliveries due at `tick`, in the order they were sent.
+    pub fn deliver(&mut self, tick: u64) {
+        let mut k = 0;
+        while k < self.inbox.len() {
+            if self.inbox[k].0 <= tick {
+                let (_, j, m) = self.inbox.remove(k);
+                if let Some(e) = self.runs[j].estimator.as_mut() {
+                    e.measure_received(m);
+                }
+            } else {
+                k += 1;
+            }
+        }
+    }
+}

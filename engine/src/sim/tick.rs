@@ -1,0 +1,160 @@
+//! Phases 2 and 3 of the loop: what happens at a tick before the dynamics step — team sensing,
+//! truth estimates, and (at guidance and recording ticks) guidance and recording.
+
+use super::setup::{Loop, VehicleRun};
+use crate::estimation::{TargetEstimate, TargetEstimator, TruthEstimator};
+use crate::guidance::Context;
+use crate::plan::{self, Estimator, MeanLaw};
+use crate::trajectory::{Decision, Sample};
+use crate::vehicle::{Limits, State};
+use crate::world::ptem::Ptem;
+
+/// This vehicle's copy of the map at `t`: the base map plus one §8.1.4 collision term per other
+/// active vehicle (`positions`: every vehicle's state and whether it is still flown).
+fn own_map(base: &Ptem, sigma: f64, positions: &[(State, bool)], i: usize, t: f64) -> Ptem {
+    let mut p = base.clone();
+    for (j, (s, active)) in positions.iter().enumerate() {
+        if j != i && *active {
+            let (sn, cs) = libm::sincos(s.heading);
+            let vel = [s.speed * cs, s.speed * sn];
+            p.push_circular(
+                MeanLaw::Velocity {
+                    at_m: [s.p[0] - vel[0] * t, s.p[1] - vel[1] * t],
+                    velocity_mps: vel,
+                },
+                sigma,
+            );
+        }
+    }
+    p
+}
+
+/// One guidance update of vehicle `r` on map `ptem`: the strategy's command, clamped into the
+/// admissible ranges, becomes the vehicle's command and is recorded as a [`Decision`].
+fn guide(r: &mut VehicleRun<'_>, ptem: &Ptem, t: f64, ts: f64) {
+    let ctx = Context {
+        t,
+        ts,
+        state: r.state,
+        initial_speed: r.spec.start.speed_mps,
+        limits: &r.spec.limits,
+        ptem,
+        target: r.estimate,
+    };
+    let up = r.strategy.update(&ctx);
+    let adm = r.spec.limits.admissible(r.state.speed, ts);
+    let cmd = adm.clamp(r.state.heading, up.command);
+    let mut factors = up.factors;
+    if cmd != up.command {
+        factors.push(("clamped".into(), "true".into()));
+    }
+    r.cmd = cmd;
+    r.last_state = Some(up.state.clone());
+    r.traj.decisions.push(Decision {
+        t_s: t,
+        state: up.state,
+        factors,
+        heading_cmd_rad: cmd.heading,
+        speed_cmd_mps: cmd.speed,
+    });
+}
+
+/// Record vehicle `r`'s sample at `t`.
+fn record_vehicle(r: &mut VehicleRun<'_>, base: &Ptem, t: f64) {
+    let f = base.value(r.state.p, t);
+    let pursued = r.estimate.or_else(|| r.strategy.virtual_target(t));
+    r.traj.samples.push(Sample {
+        t_s: t,
+        x_m: r.state.p[0],
+        y_m: r.state.p[1],
+        z_m: r.spec.start.alt_m,
+        heading_rad: r.state.heading,
+        speed_mps: r.state.speed,
+        heading_cmd_rad: Some(r.cmd.heading),
+        speed_cmd_mps: Some(r.cmd.speed),
+        ptem_per_km2: plan::per_m2_to_per_km2(f),
+        region: base.classify(f),
+        state: r.last_state.clone(),
+        target_est_x_m: pursued.map(|e| e.p[0]),
+        target_est_y_m: pursued.map(|e| e.p[1]),
+    });
+}
+
+impl Loop<'_> {
+    /// Team sensing (see [`crate::teams`]): every vehicle's and target's state at `t`.
+    pub fn sense_teams(&mut self, t: f64) {
+        if !self.teams.is_empty() {
+            let vs: Vec<State> = self.runs.iter().map(|r| r.state).collect();
+            let ts: Vec<State> = self.targets.iter().map(|g| g.state).collect();
+            for tm in self.teams.iter_mut() {
+                tm.sense(t, &vs, &ts);
+            }
+        }
+    }
+
+    /// Truth estimates for vehicles that use them: the tracked target's true state at `t`.
+    pub fn refresh_truth_estimates(&mut self, t: f64) {
+        for r in self.runs.iter_mut() {
+            if let (Some(ti), Some(est)) = (r.target_index, r.estimator.as_mut())
+                && matches!(r.spec.estimator, Estimator::Truth)
+            {
+                let s = self.targets[ti].state;
+                let mut te = TruthEstimator::default();
+                te.set(TargetEstimate {
+                    t_s: t,
+                    p: s.p,
+                    heading: s.heading,
+                    speed: s.speed,
+                });
+                *est = Box::new(te);
+            }
+        }
+    }
+
+    /// Phase 3, at a guidance or recording tick `t`: every active vehicle's estimate, its
+    /// guidance update when `guide_now` (a guidance tick before the end), and every vehicle's and
+    /// target's sample.
+    pub fn guide_and_record(&mut self, t: f64, guide_now: bool) {
+        let positions: Vec<(State, bool)> = self
+            .runs
+            .iter()
+            .map(|r| (r.state, r.end_time.is_none()))
+            .collect();
+        for (i, r) in self.runs.iter_mut().enumerate() {
+            if r.end_time.is_some() {
+                continue;
+            }
+            if let Some(est) = r.estimator.as_mut() {
+                r.estimate = est.estimate(t);
+            }
+            if guide_now {
+                match self.collision_sigma {
+                    Some(sigma) if positions.len() > 1 => {
+                        let own = own_map(&self.base, sigma, &positions, i, t);
+                        guide(r, &own, t, self.plan.step_s);
+                    }
+                    _ => guide(r, &self.base, t, self.plan.step_s),
+                }
+            }
+            record_vehicle(r, &self.base, t);
+        }
+        for (ts, tr) in self.targets.iter().zip(self.target_trajs.iter_mut()) {
+            let f = self.base.value(ts.state.p, t);
+            tr.samples.push(Sample {
+                t_s: t,
+                x_m: ts.state.p[0],
+                y_m: ts.state.p[1],
+                z_m: None,
+                heading_rad: ts.state.heading,
+                speed_mps: ts.state.speed,
+                heading_cmd_rad: None,
+                speed_cmd_mps: None,
+                ptem_per_km2: plan::per_m2_to_per_km2(f),
+                region: self.base.classify(f),
+                state: None,
+                target_est_x_m: None,
+                target_est_y_m: None,
+            });
+        }
+    }
+}

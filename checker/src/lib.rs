@@ -15,7 +15,7 @@
 //! exit codes — the CLI maps [`Report::all_hold`] to them. It never writes a golden file unless
 //! asked ([`CheckOptions::bless`]), and then atomically.
 //!
-//! Decisions (DESIGN.md is silent on these):
+//! Decisions (where the task is silent):
 //! * Positions are linear between samples and hold outside a trajectory's span.
 //! * A rule is evaluated at the first sample time; windows reaching past the flight cover only the
 //!   recorded part (an empty `always` window holds vacuously, an empty `eventually` fails).

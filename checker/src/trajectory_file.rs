@@ -1,4 +1,4 @@
-//! Sortie's trajectory files (DESIGN.md "Trajectory files"): the full CSV, its JSON form, and
+//! Sortie's trajectory files (the format is documented on [`sortie_engine::trajectory`]): the full CSV, its JSON form, and
 //! plain `t_s,x_m,y_m[,z_m]` (or `t,x,y[,z]`) logs, so recorded flights can be checked against a
 //! spec's rules with `sortie check FILE --trajectories PATH...`.
 //!

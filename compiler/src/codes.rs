@@ -330,7 +330,7 @@ codes! {
     ///
     /// ## Why is this bad?
     /// A vehicle that can only decelerate (or only accelerate) cannot hold a speed; the
-    /// dissertation's Ch. 4 typo "−10 and −10 m/s²" is exactly this (ALGORITHMS.md Z-3).
+    /// dissertation's Ch. 4 typo "−10 and −10 m/s²" is exactly this (`docs/algorithms.md`, Z-3).
     ///
     /// ## Example
     /// ```text
@@ -442,7 +442,7 @@ codes! {
     /// steps, a start speed outside the speed limits).
     ///
     /// ## Why is this bad?
-    /// The guidance laws assume these ranges (ALGORITHMS.md); outside them they divide by zero or
+    /// The guidance laws assume these ranges ([Z] Ch. 6–7); outside them they divide by zero or
     /// silently degenerate.
     ///
     /// ## Example
@@ -461,7 +461,7 @@ codes! {
     ///
     /// ## Why is this bad?
     /// The HDC schedule of §7.1.5 interpolates between V_thres1 and V_thres2 and needs
-    /// V_thres1 < V_thres2; the dissertation lists them swapped (ALGORITHMS.md Z-10).
+    /// V_thres1 < V_thres2; the dissertation lists them swapped (`docs/algorithms.md`, Z-10).
     ///
     /// ## Example
     /// ```text
@@ -476,7 +476,7 @@ codes! {
 
     /// ## What it does
     /// Reports a collision-avoidance radius r_ca too large for the restricted level `fr`: Eq. 8.9
-    /// (or its 2-D variant) then has no root σ (ALGORITHMS.md Z-12).
+    /// (or its 2-D variant) then has no root σ (`docs/algorithms.md`, Z-12).
     ///
     /// ## Why is this bad?
     /// No Gaussian bump can reach `fr` at r_ca, so the collision-avoidance term would never mark

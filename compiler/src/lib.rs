@@ -42,7 +42,7 @@
 //! | point-search `search points` | 30 (Ch. 7's N_s) |
 //! | gaussian `rotation` | 0 rad |
 //! | waypoint `within` | 100 m |
-//! | collision `form` | `1d` (Eq. 8.8 as printed, ALGORITHMS.md Z-12) |
+//! | collision `form` | `1d` (Eq. 8.8 as printed, `docs/algorithms.md` Z-12) |
 //! | `check normalisation within` | 1e-6 |
 //! | link `delay` | 1 step |
 //!

@@ -5,7 +5,7 @@
 //! - `ch4_tps_mission`: the whole Ch. 4 TPS mission.
 //! - `gradient_update_17_threats` vs `point_search_update_17_threats`: one Ch. 7 / Ch. 6 update
 //!   (explanation included) on the 17-Gaussian Ch. 7 map, UAV at the edge of r1 tracking the
-//!   case-1 target (ALGORITHMS.md §4.5 claim 23: the gradient search is ≈ 10× cheaper).
+//!   case-1 target ([Z] §7.3: the gradient search is ≈ 10× cheaper).
 use criterion::{Criterion, criterion_group, criterion_main};
 use sortie_engine::guidance::tps::{Mode, WaypointStrategy};
 use sortie_engine::guidance::{Context, Strategy as _};
@@ -134,7 +134,7 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-/// [B] prediction on the spec's full 200 × 200 × 250 grid (ALGORITHMS.md §2.8):
+/// [B] prediction on the spec's full 200 × 200 × 250 grid ([B] §3, Table 1):
 /// - `predict/astar_200x200x250`: terrain sampling + the improved A* (jump expansion);
 /// - `predict/bridge_pdf_one_instant`: one instant (Ω(t), the truncated cell pdf, the altitude
 ///   marginal, 1600 Monte Carlo draws) at 360 s;

@@ -1,4 +1,4 @@
-//! The Ch. 4 reference case (ALGORITHMS.md §2.1, §4.2 claims 5–9): TPS vs SCH vs SIM on the
+//! The Ch. 4 reference case ([Z] §4.2): TPS vs SCH vs SIM on the
 //! scenario of `CH4_SCENARIO.md`, the speed-search mechanism behind claims 7–8 at single
 //! updates, plus determinism of the flight bytes.
 mod common;

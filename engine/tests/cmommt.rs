@@ -1,4 +1,4 @@
-//! [D] §4.2 CMOMMT (ALGORITHMS.md §1.9.6–1.9.7, §4.8 claims 55–57): the exact bottleneck
+//! [D] §4.2 CMOMMT ([D] §4.2.1–4.2.4): the exact bottleneck
 //! assignment against brute force, the metric A's range, and B-CMOMMT's fix of A-CMOMMT's
 //! "robot between two targets moving apart" failure. Property tests run longer with
 //! `PROPTEST_CASES=10000 cargo test -p sortie-engine --test cmommt`.

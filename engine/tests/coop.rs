@@ -1,4 +1,4 @@
-//! Ch. 8 cooperative tracking (`coop.rs`, ALGORITHMS.md §1.6, §2.5, §4.6) on the §2.5 case.
+//! Ch. 8 cooperative tracking (`teams/coop.rs`, [Z] §8.1) on the [Z] §8.2.2 case.
 //!
 //! The Plan is `specs/ch8-coop.mission` compiled to JSON (`tests/ch8/coop_plan.json`, written by
 //! `sortie compile --emit plan`): target law 8.10/8.11 with the 40 m/s cap, UAV-1 (8, −14) km,

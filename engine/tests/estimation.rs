@@ -1,4 +1,4 @@
-//! Ch. 5 estimation claims (ALGORITHMS.md §4.3, claims 11 and 12), and grid determinism.
+//! Ch. 5 estimation claims ([Z] §5.3–5.4), and grid determinism.
 use sortie_engine::estimation::{
     HeadingSpeedEstimator, Measurement, PositionEstimator, TargetEstimator,
 };

@@ -1,5 +1,5 @@
-//! The simulation loop's sensing, link, noise and collision paths (`sim.rs`, ALGORITHMS.md §1.3,
-//! §1.4 Eq. 6.2, §8.1.4), observed through the recorded [`Flight`]:
+//! The simulation loop's sensing, link, noise and collision paths (`sim/`, [Z] Ch. 5,
+//! Eq. 6.2, §8.1.4), observed through the recorded [`Flight`]:
 //! - a measurement exists only inside the sensor circle (6.2); out of range the estimate keeps
 //!   extrapolating the last fit (§1.3.2);
 //! - the t = 0 target cue (crate docs, "Target cue") is every tracker's first estimate; with no

@@ -1,4 +1,4 @@
-//! [B] Brownian-bridge 4-D prediction (ALGORITHMS.md §1.10, §2.8, §4.9): property tests of the
+//! [B] Brownian-bridge 4-D prediction ([B] §2–§4): property tests of the
 //! pieces and the case study on a reduced grid (50 × 50 × 60 over the same 10 km × 10 km ×
 //! 700 m and the spec's terrain). Run the property tests longer with
 //! `PROPTEST_CASES=10000 cargo test -p sortie-engine --test predict`; the full-size case (the

@@ -1,4 +1,4 @@
-//! Ch. 9 rendezvous (ALGORITHMS.md §1.7, §2.6, Z-15, claims 46–47) on the §2.6 case: three
+//! Ch. 9 rendezvous ([Z] §9.2, reading Z-15) on the [Z] §9.2 case: three
 //! Ch. 7 UAVs at (8.5, 13), (−9, −5), (13, −5) km meet at (−4, 14) km at T_rv = 1000 s,
 //! T_u = 75 s, rendezvous proximity 100 m, r_ca = 10 m. Plus the re-planning law, the detour
 //! below Vmin, determinism and the command limits of a member (proptest).

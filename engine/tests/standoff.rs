@@ -1,4 +1,4 @@
-//! [D] §3.2 stand-off tracking (ALGORITHMS.md §1.9.4, §4.8 claims 51–54) and the §1.9.1
+//! [D] §3.2 stand-off tracking (Eq. D-19–D-29 of `docs/algorithms.md`) and the §1.9.1
 //! sense-and-avoid table (claim 48).
 //!
 //! forall p ≠ 0. ‖LVF(p)‖ = v0; r = R is the stable limit cycle; β sets the circulation; the α
@@ -285,7 +285,7 @@ proptest! {
 #[test]
 fn sense_and_avoid_reproduces_the_derived_table() {
     let bank = 18f64.to_radians();
-    // (KTAS, R ft, γ °/s, d(9 s), d(10 s), first t) from ALGORITHMS.md §1.9.1.
+    // (KTAS, R ft, γ °/s, d(9 s), d(10 s), first t) derived from [D] §2.4 (D-1–D-8).
     let table = [
         (40.0, 436.0, 8.87, 401.0, 488.8, 11),
         (50.0, 681.0, 7.10, 409.0, 500.8, 10),

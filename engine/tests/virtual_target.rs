@@ -1,4 +1,4 @@
-//! Ch. 9 virtual-target tracking (ALGORITHMS.md §1.7, §2.6, claims 44–45): the VT law, a UAV
+//! Ch. 9 virtual-target tracking ([Z] §9.1): the VT law, a UAV
 //! following its VT to the goal, the r_p sweep on a small map, determinism, and
 //! `forall state, VT, map: |Δψ_cmd| ≤ ψmax, V_cmd ∈ [V_minconst, V_maxconst]` (proptest; run
 //! longer with `PROPTEST_CASES=10000 cargo test -p sortie-engine --test virtual_target`).

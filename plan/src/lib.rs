@@ -44,7 +44,7 @@ pub type Vec2 = [f64; 2];
 pub struct Plan {
     pub format_version: u32,
     pub name: String,
-    /// All noise derives from this seed; each entity draws from its own stream (DESIGN.md).
+    /// All noise derives from this seed; each entity draws from its own stream.
     pub seed: u64,
     pub area: Area,
     pub duration_s: f64,
@@ -250,7 +250,7 @@ pub struct CollisionAvoidance {
     pub form: CollisionForm,
 }
 
-/// Which normalisation Eq. 8.8 uses (ALGORITHMS.md Z-12).
+/// Which normalisation Eq. 8.8 uses (reading Z-12 of `docs/algorithms.md`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum CollisionForm {
@@ -1016,7 +1016,7 @@ mod tests {
 
     #[test]
     fn collision_sigma_matches_the_derived_values() {
-        // ALGORITHMS.md §1.6.4: fr = 0.025 /km², r_ca = 0.25 km → σ ≈ 0.0765 km (1-D), 0.0654 km (2-D).
+        // Derived from [Z] §8.1.4, Eq. 8.9: fr = 0.025 /km², r_ca = 0.25 km → σ ≈ 0.0765 km (1-D), 0.0654 km (2-D).
         let fr = per_km2_to_per_m2(0.025);
         let s1 = collision_sigma_m(fr, 250.0, CollisionForm::OneD).unwrap();
         let s2 = collision_sigma_m(fr, 250.0, CollisionForm::TwoD).unwrap();

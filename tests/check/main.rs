@@ -10,7 +10,7 @@
 //! Specs whose strategies the engine cannot fly yet are listed in [`NOT_FLYABLE_YET`]; the test
 //! fails when one of them starts flying (so the list stays true) and when any other fails to fly.
 //!
-//! Run: `cargo test -p sortie-compiler --test check`.
+//! Run: `cargo test -p sortie-cli --test check`.
 
 use serde_json::Value;
 use std::path::{Path, PathBuf};

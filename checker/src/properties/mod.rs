@@ -1,4 +1,4 @@
-//! The built-in properties of DESIGN.md ("Built-in properties"), one module each. Their codes
+//! The built-in properties (`docs/properties.md`), one module each. Their codes
 //! and ruff-style documentation live in [`crate::codes`].
 
 pub mod incursion;

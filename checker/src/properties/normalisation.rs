@@ -142,8 +142,8 @@ pub fn check(plan: &Plan, tolerance: f64, loc: Option<SourceLoc>) -> Verdict {
     v
 }
 
-/// P0006 over the flight's Brownian-bridge predictions (ALGORITHMS.md §1.10.7–1.10.8, §4.9
-/// claim 59): at every predicted instant the truncated, renormalised horizontal pdf (B-(16)) and
+/// P0006 over the flight's Brownian-bridge predictions ([B] §2.4: the
+/// truncated pdf and altitude marginal are normalised): at every predicted instant the truncated, renormalised horizontal pdf (B-(16)) and
 /// the discretised altitude marginal (B-(21)) each sum to 1 within `tolerance`. An instant whose
 /// Ω(t) carried no mass has an empty pdf and fails (B-6). The message reports the mass the
 /// bridge Gaussian had in Ω(t) before renormalisation (B-(15)'s denominator).

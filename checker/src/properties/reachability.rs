@@ -1,6 +1,6 @@
 //! P0004 (before flying) and P0005 (after flying): reachability of timed goals; P0010 (after
 //! flying): every predicted position lies in the spatiotemporal reachable set
-//! ([`check_predictions`], DESIGN.md reachability (b)).
+//! ([`check_predictions`], reachability (b) of `docs/properties.md`).
 //!
 //! Before flying, each vehicle's timed goals form a chain: start at `t = 0`, then its waypoints
 //! in order (TPS/SCH/SIM), then any rendezvous it belongs to. With `vmax` the vehicle's top speed
@@ -456,7 +456,7 @@ struct PredWorst {
 }
 
 /// P0010, reachability (b): every grid cell carrying predicted mass at instant t, and every Monte
-/// Carlo sample, lies in the spatiotemporal reachable set Ω(t) (ALGORITHMS.md §1.10.5, B-(4)–(8)):
+/// Carlo sample, lies in the spatiotemporal reachable set Ω(t) ([B] §2.3 and §3.2, B-(4)–(8)):
 /// inside both ±W disks (radii recomputed here from the Plan: `v_max (t − t_a)`, `v_max (t_b − t)`
 /// with `t_a = max(t_s, t − W)`, `t_b = min(t_g, t + W)`; centres as the prediction states them,
 /// μ(t_a) and μ(t_b)) and over terrain no higher than `μ_z(t) − Δh` (the terrain evaluated here

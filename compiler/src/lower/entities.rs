@@ -83,7 +83,7 @@ pub(super) fn map(cx: &mut Cx<'_>, frame: &mut Frame, m: &ast::Map) -> Option<pl
                         cx.push(
                             error!(Code::CollisionRadius, r.span, "the collision-avoidance radius {} m is too large for fr", r.v)
                                 .with_label(fr_q.span, "fr is given here")
-                                .with_hint("Eq. 8.9 has no root σ: use a smaller radius or a smaller fr (ALGORITHMS.md Z-12)"),
+                                .with_hint("Eq. 8.9 has no root σ: use a smaller radius or a smaller fr (docs/algorithms.md, Z-12)"),
                         );
                         None
                     } else {
@@ -733,7 +733,7 @@ pub(super) fn uav(
                         lo.v,
                         hi.v
                     )
-                    .with_hint("e.g. `accel -2 m/s^2 .. 2 m/s^2` (ALGORITHMS.md Z-3)"),
+                    .with_hint("e.g. `accel -2 m/s^2 .. 2 m/s^2` (docs/algorithms.md, Z-3)"),
                 );
                 return None;
             }

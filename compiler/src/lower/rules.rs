@@ -148,8 +148,8 @@ fn hdc(cx: &mut Cx<'_>, v: &Value) -> Option<f64> {
     }
 }
 
-/// The Ch. 7 tracker's gains. `gains ch7` states the Ch. 7 values explicitly (§2.4 of
-/// ALGORITHMS.md: vthres 0.2·Vmin .. Vmin (Z-10), alpha 0.05 .. 0.2, ks 0.5, ke 0.0004,
+/// The Ch. 7 tracker's gains. `gains ch7` states the Ch. 7 values explicitly ([Z] §7.2,
+/// Table 7.2: vthres 0.2·Vmin .. Vmin (Z-10), alpha 0.05 .. 0.2, ks 0.5, ke 0.0004,
 /// kd towards 10 away 60); any gain written next to it overrides. Without `gains`, every gain
 /// is required.
 fn tracker(
@@ -242,7 +242,7 @@ fn vthres(cx: &mut Cx<'_>, v: &Value) -> Option<(f64, f64)> {
     if lo.v >= hi.v {
         cx.push(
             error!(Code::Thresholds12, sp(*span), "vthres1 ({} m/s) must be below vthres2 ({} m/s)", lo.v, hi.v)
-                .with_hint("the source lists them swapped; read V_thres1 = 0.2·Vmin, V_thres2 = Vmin (ALGORITHMS.md Z-10)"),
+                .with_hint("the source lists them swapped; read V_thres1 = 0.2·Vmin, V_thres2 = Vmin (docs/algorithms.md, Z-10)"),
         );
         return None;
     }

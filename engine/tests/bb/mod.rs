@@ -1,4 +1,4 @@
-//! The [B] case study of `specs/bb-delivery.mission` (ALGORITHMS.md §2.8) as a Plan, with the
+//! The [B] case study of `specs/bb-delivery.mission` ([B] §3, Table 1) as a Plan, with the
 //! grid resolution as a parameter (the full 200 × 200 × 250 grid or a reduced one for tests).
 #![allow(dead_code)]
 

@@ -1,4 +1,4 @@
-//! Ch. 7 case-1 fixtures (ALGORITHMS.md §2.4), built in Rust: the same map, target and UAVs as
+//! Ch. 7 case-1 fixtures ([Z] §7.2), built in Rust: the same map, target and UAVs as
 //! `specs/ch7-case1.mission` (17 Gaussians; r1, r2, r3 are the restricted regions the target
 //! crosses), and the metrics TIPR / TELR / LR of §1.8.
 #![allow(dead_code)]

@@ -1,4 +1,4 @@
-//! Ch. 9 fixtures (ALGORITHMS.md §2.6), built in Rust: the rendezvous case of
+//! Ch. 9 fixtures ([Z] §9.1–9.2), built in Rust: the rendezvous case of
 //! `specs/ch9-rendezvous.mission` (three UAVs at (8.5, 13), (−9, −5), (13, −5) km → (−4, 14) km
 //! at 1000 s, T_u = 75 s, proximity 100 m, r_ca = 10 m, the Ch. 7 vehicle) and a small
 //! trajectory-planning map for the virtual-target tests.

@@ -97,5 +97,6 @@ pub fn fly_with(plan: &Plan, options: &FlyOptions) -> Result<Flight, EngineError
         run.deliver(next_tick);
         tick = next_tick;
     }
-    Ok(run.finish(tick as f64 * run.h))
+    let t_end = tick as f64 * run.h;
+    Ok(run.finish(t_end))
 }

@@ -2,7 +2,7 @@
 //! truth estimates, and (at guidance and recording ticks) guidance and recording.
 
 use super::setup::{Loop, VehicleRun};
-use crate::estimation::{TargetEstimate, TargetEstimator, TruthEstimator};
+use crate::estimation::{TargetEstimate, TruthEstimator};
 use crate::guidance::Context;
 use crate::plan::{self, Estimator, MeanLaw};
 use crate::trajectory::{Decision, Sample};

@@ -214,6 +214,50 @@ pub const NOT_FLOWN: &str = "P0009";
 /// Raise the A* clearance above the STRS margin, refine the grid, or lower the diffusion.
 pub const PREDICTION_UNREACHABLE: &str = "P0010";
 
+/// ## P0020 golden-write-failed (`check golden`, `--bless`)
+///
+/// ### What it does
+/// Reports that blessing could not write the golden file: the directory is not writable, the
+/// disk is full, or the path is refused (see P0021). The temporary file is removed; the old
+/// golden, if any, is left as it was. `sortie check` exits 3 (I/O), not 1.
+///
+/// ### Why is this bad?
+/// The run was meant to record a new reference and did not; CI must not read that as a failed
+/// rule, nor as a pass.
+///
+/// ### Example
+/// ```text
+/// check golden "golden/demo.json" within 1 m   // golden/ is read-only
+/// ```
+///
+/// ### Use instead
+/// Make the directory writable, or point the check at a writable path inside the project.
+pub const GOLDEN_WRITE_FAILED: &str = "P0020";
+
+/// ## P0021 golden-path-refused (`check golden`)
+///
+/// ### What it does
+/// Refuses a golden path that resolves outside the spec's project (an absolute path, or `..`
+/// past the project root: the nearest directory above the spec holding `.git`, `Cargo.toml` or
+/// `sortie.toml`, else the spec directory's parent), that names a `.mission` file or the spec
+/// itself, that is a symbolic link, or that another spec of the same run also names. `sortie
+/// check --allow-outside` lifts the containment rule (never the others).
+///
+/// ### Why is this bad?
+/// `--bless` writes to that path: a spec from elsewhere (or a typo) must not make it overwrite
+/// the spec, another spec, or a file outside the project.
+///
+/// ### Example
+/// ```text
+/// check golden "../../../etc/passwd" within 1 m
+/// ```
+///
+/// ### Use instead
+/// ```text
+/// check golden "../golden/demo.json" within 1 m
+/// ```
+pub const GOLDEN_PATH_REFUSED: &str = "P0021";
+
 /// ## P0100 rule-violated (`rule`)
 ///
 /// ### What it does

@@ -76,25 +76,52 @@ pub fn golden_from_flight(flight: &Flight, decimation_s: f64) -> Golden {
     }
 }
 
-/// Write `golden` to `path` atomically: a temporary file in the same directory, flushed and
-/// synced, then renamed over `path`. Creates the directory if needed.
-pub fn write_golden_atomically(path: &Path, golden: &Golden) -> std::io::Result<()> {
+/// Create a fresh temporary file beside `path`, exclusively (`create_new`: `O_CREAT|O_EXCL`,
+/// which never follows a symbolic link planted under the name: it fails and the next name is
+/// tried). Returns the open file and its name.
+pub fn create_temp_beside(path: &Path) -> std::io::Result<(std::fs::File, std::path::PathBuf)> {
+    use std::sync::atomic::{AtomicU64, Ordering};
+    static COUNTER: AtomicU64 = AtomicU64::new(0);
     let dir = path
         .parent()
         .filter(|d| !d.as_os_str().is_empty())
         .unwrap_or(Path::new("."));
-    std::fs::create_dir_all(dir)?;
     let file_name = path
         .file_name()
         .and_then(|n| n.to_str())
         .unwrap_or("golden.json");
-    let tmp = dir.join(format!(".{file_name}.tmp-{}", std::process::id()));
-    let mut text = serde_json::to_string_pretty(golden).map_err(std::io::Error::other)?;
-    text.push('\n');
+    let nanos = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.subsec_nanos());
+    let mut last = None;
+    for _ in 0..64 {
+        let k = COUNTER.fetch_add(1, Ordering::Relaxed);
+        let tmp = dir.join(format!(
+            ".{file_name}.tmp-{}-{nanos:08x}-{k}",
+            std::process::id()
+        ));
+        match std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&tmp)
+        {
+            Ok(f) => return Ok((f, tmp)),
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => last = Some(e),
+            Err(e) => return Err(e),
+        }
+    }
+    Err(last.unwrap_or_else(|| std::io::Error::other("no temporary file name left")))
+}
+
+/// Write `text` to `path` atomically: an exclusive temporary file beside it
+/// ([`create_temp_beside`]), written, synced, then renamed over `path` (a rename replaces a
+/// symbolic link at `path` itself, never its target). The temporary file is removed on failure.
+pub fn write_atomically(path: &Path, text: &[u8]) -> std::io::Result<()> {
+    let (mut f, tmp) = create_temp_beside(path)?;
     let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(text.as_bytes())?;
+        f.write_all(text)?;
         f.sync_all()?;
+        drop(f);
         std::fs::rename(&tmp, path)
     })();
     if result.is_err() {
@@ -103,9 +130,116 @@ pub fn write_golden_atomically(path: &Path, golden: &Golden) -> std::io::Result<
     result
 }
 
+/// The project a spec belongs to: the nearest directory at or above the spec's directory holding
+/// `.git`, `Cargo.toml` or `sortie.toml`; else the spec directory's parent (so `../golden/` next
+/// to `specs/` is inside).
+pub fn project_root(spec_dir: &Path) -> std::path::PathBuf {
+    let abs = std::path::absolute(spec_dir).unwrap_or_else(|_| spec_dir.to_path_buf());
+    let abs = normalise(&abs);
+    for d in abs.ancestors() {
+        if [".git", "Cargo.toml", "sortie.toml"]
+            .iter()
+            .any(|m| d.join(m).exists())
+        {
+            return d.to_path_buf();
+        }
+    }
+    abs.parent().map_or(abs.clone(), Path::to_path_buf)
+}
+
+/// `..` and `.` removed lexically (the file may not exist yet).
+fn normalise(p: &Path) -> std::path::PathBuf {
+    use std::path::Component;
+    let mut out = std::path::PathBuf::new();
+    for c in p.components() {
+        match c {
+            Component::ParentDir => {
+                if !out.pop() {
+                    out.push("..");
+                }
+            }
+            Component::CurDir => {}
+            other => out.push(other.as_os_str()),
+        }
+    }
+    out
+}
+
+/// Resolve the path a `check golden` names, relative to the spec's directory, and refuse what
+/// `--bless` must never write to (P0021): outside the project unless `allow_outside`, a
+/// `.mission` file, the spec itself, a symbolic link.
+pub fn resolve_golden_path(
+    spec_dir: &Path,
+    written: &str,
+    spec: Option<&Path>,
+    allow_outside: bool,
+) -> Result<std::path::PathBuf, String> {
+    let w = Path::new(written);
+    let joined = spec_dir.join(w);
+    let abs = normalise(&std::path::absolute(&joined).unwrap_or_else(|_| joined.clone()));
+    if !allow_outside {
+        let root = project_root(spec_dir);
+        if w.is_absolute() || !abs.starts_with(&root) {
+            return Err(format!(
+                "`{written}` resolves to {}, outside the spec's project {}; golden files live \
+                 inside the project (pass `--allow-outside` if this is meant)",
+                abs.display(),
+                root.display()
+            ));
+        }
+    }
+    if abs.extension().is_some_and(|e| e == "mission") {
+        return Err(format!(
+            "`{written}` names a .mission file; a golden file is JSON"
+        ));
+    }
+    if let Some(spec) = spec {
+        let same = |a: &Path, b: &Path| match (a.canonicalize(), b.canonicalize()) {
+            (Ok(x), Ok(y)) => x == y,
+            _ => false,
+        };
+        if same(&abs, spec) {
+            return Err(format!("`{written}` is the spec itself"));
+        }
+    }
+    if std::fs::symlink_metadata(&abs).is_ok_and(|m| m.file_type().is_symlink()) {
+        return Err(format!(
+            "`{written}` is a symbolic link; name the file it points to"
+        ));
+    }
+    Ok(joined)
+}
+
+/// Write `golden` to `path` atomically ([`write_atomically`]). Creates the directory if needed.
+pub fn write_golden_atomically(path: &Path, golden: &Golden) -> std::io::Result<()> {
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    std::fs::create_dir_all(dir)?;
+    let mut text = serde_json::to_string_pretty(golden).map_err(std::io::Error::other)?;
+    text.push('\n');
+    write_atomically(path, text.as_bytes())
+}
+
+/// Most bytes of a golden file read (64 MiB; blessed files are decimated and far smaller).
+pub const MAX_GOLDEN_BYTES: u64 = 64 << 20;
+
 pub fn read_golden(path: &Path) -> Result<Golden, String> {
-    let text = std::fs::read_to_string(path)
+    use std::io::Read;
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)
+        .and_then(|f| f.take(MAX_GOLDEN_BYTES + 1).read_to_end(&mut bytes))
         .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    if bytes.len() as u64 > MAX_GOLDEN_BYTES {
+        return Err(format!(
+            "{} is longer than {} MiB; a golden file is decimated and small",
+            path.display(),
+            MAX_GOLDEN_BYTES >> 20
+        ));
+    }
+    let text =
+        String::from_utf8(bytes).map_err(|_| format!("{} is not valid UTF-8", path.display()))?;
     let g: Golden = serde_json::from_str(&text)
         .map_err(|e| format!("{} is not a golden file: {e}", path.display()))?;
     if g.format != GOLDEN_FORMAT {
@@ -211,7 +345,7 @@ pub fn check_golden(
             Err(e) => Verdict::error(
                 &name,
                 "golden",
-                codes::GOLDEN_MISSING,
+                codes::GOLDEN_WRITE_FAILED,
                 loc,
                 format!("cannot write {shown}: {e}"),
             ),

@@ -185,7 +185,19 @@ pub fn check_flight(plan: &Plan, flight: &Flight, opts: &CheckOptions) -> Report
                 } else {
                     opts.default_golden_tolerance_m
                 };
-                let full = opts.golden_dir.join(path);
+                let full = match golden::resolve_golden_path(&opts.golden_dir, path, None, false) {
+                    Ok(p) => p,
+                    Err(e) => {
+                        verdicts.push(Verdict::error(
+                            &format!("golden({path})"),
+                            "golden",
+                            codes::GOLDEN_PATH_REFUSED,
+                            Some(check.loc),
+                            e,
+                        ));
+                        continue;
+                    }
+                };
                 verdicts.push(golden::check_golden(
                     flight,
                     &full,

@@ -423,8 +423,43 @@ pub fn render_sarif(files: &[CheckedFile<'_>]) -> String {
     s
 }
 
+/// Text for a Markdown table cell or line: `<`, `>` and `&` as entities (no raw HTML survives),
+/// backslash, backtick, brackets and `|` backslash-escaped (no code span, link or cell break can
+/// start), line breaks as spaces.
 fn md(s: &str) -> String {
-    s.replace('|', "\\|")
+    let mut out = String::with_capacity(s.len());
+    for c in s.chars() {
+        match c {
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '&' => out.push_str("&amp;"),
+            '\n' | '\r' => out.push(' '),
+            '\\' | '`' | '[' | ']' | '|' => {
+                out.push('\\');
+                out.push(c);
+            }
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+/// `s` as a Markdown code span: fenced with one backtick more than its longest run of backticks
+/// (CommonMark §6.1, so a backtick in a mission name cannot close the span early and let the rest
+/// be read as HTML), padded with spaces, `|` escaped for tables, line breaks as spaces.
+fn md_code(s: &str) -> String {
+    let longest = s.split(|c| c != '`').map(str::len).max().unwrap_or(0);
+    let fence = "`".repeat(longest + 1);
+    let body: String = s
+        .chars()
+        .map(|c| if c == '\n' || c == '\r' { ' ' } else { c })
+        .collect::<String>()
+        .replace('|', "\\|");
+    if longest == 0 && !body.starts_with(' ') && !body.ends_with(' ') && !body.is_empty() {
+        format!("{fence}{body}{fence}")
+    } else {
+        format!("{fence} {body} {fence}")
+    }
 }
 
 /// A Markdown safety report: manifest, a summary per mission, the verdict table and the
@@ -440,12 +475,18 @@ pub fn render_markdown(files: &[CheckedFile<'_>]) -> String {
     );
     s.push_str("| file | spec hash | seed |\n|---|---|---|\n");
     for e in &m.specs {
-        let _ = writeln!(s, "| `{}` | `{}` | {} |", md(&e.file), e.spec_hash, e.seed);
+        let _ = writeln!(
+            s,
+            "| {} | `{}` | {} |",
+            md_code(&e.file),
+            e.spec_hash,
+            e.seed
+        );
     }
     for f in files {
         let r = f.report;
         let fails = r.failures().count();
-        let _ = writeln!(s, "\n## `{}` — {}\n", md(&r.mission), md(f.path));
+        let _ = writeln!(s, "\n## {} — {}\n", md_code(&r.mission), md(f.path));
         let _ = writeln!(
             s,
             "{}: {} of {} rules and properties hold.\n",
@@ -457,9 +498,9 @@ pub fn render_markdown(files: &[CheckedFile<'_>]) -> String {
         for v in &r.verdicts {
             let _ = writeln!(
                 s,
-                "| {} | `{}` | {} | {} | {} | {} | {} | {} |",
+                "| {} | {} | {} | {} | {} | {} | {} | {} |",
                 verdict_word(v),
-                md(&v.name),
+                md_code(&v.name),
                 v.code,
                 md(&margin_text(v)),
                 v.first_violation_s
@@ -646,6 +687,67 @@ fn svg_paths(flight: &sortie_engine::trajectory::Flight, r: &crate::verdict::Rep
 
 #[cfg(test)]
 mod tests {
+    /// The oracle: CommonMark's code-span rule written out (a run of n backticks opens a span that
+    /// the next run of exactly n closes), returning the text outside code spans. Backslash-escaped
+    /// characters are dropped with their backslash.
+    fn outside_code_spans(s: &str) -> String {
+        let b = s.as_bytes();
+        let (mut i, mut out) = (0, String::new());
+        while i < b.len() {
+            if b[i] == b'\\' && i + 1 < b.len() {
+                i += 2;
+                continue;
+            }
+            if b[i] == b'`' {
+                let n = b[i..].iter().take_while(|&&c| c == b'`').count();
+                let mut j = i + n;
+                let mut closed = None;
+                while j < b.len() {
+                    if b[j] == b'`' {
+                        let m = b[j..].iter().take_while(|&&c| c == b'`').count();
+                        if m == n {
+                            closed = Some(j + m);
+                            break;
+                        }
+                        j += m;
+                    } else {
+                        j += 1;
+                    }
+                }
+                match closed {
+                    Some(end) => i = end,
+                    None => i += n,
+                }
+                continue;
+            }
+            out.push(b[i] as char);
+            i += 1;
+        }
+        out
+    }
+
+    #[test]
+    fn a_backtick_in_a_name_cannot_open_raw_html() {
+        for name in [
+            "x` <img src=x onerror=alert(1)> `y",
+            "``<script>alert(1)</script>``",
+            "a|b\n<b>",
+            "`",
+        ] {
+            for cell in [super::md_code(name), super::md(name)] {
+                let outside = outside_code_spans(&cell);
+                assert!(
+                    !outside.contains('<'),
+                    "{name:?} -> {cell:?} leaves {outside:?}"
+                );
+                assert!(
+                    !outside.contains('|'),
+                    "{name:?} -> {cell:?} breaks the table"
+                );
+            }
+        }
+    }
+
     use super::fmt_num;
     #[test]
     fn numbers_format_with_four_significant_digits() {

@@ -35,7 +35,15 @@ pub struct TrajectoryFileError {
     /// 1-based line in the file (the header is line 1), when the problem is in one row.
     pub line: Option<u64>,
     pub message: String,
+    /// The file could not be read at all (missing, unreadable): an I/O failure (exit 3), not a
+    /// content error (exit 2).
+    pub io: bool,
 }
+
+/// Most bytes read from one trajectory file (256 MiB): reading stops past it.
+pub const MAX_TRAJECTORY_BYTES: u64 = 256 << 20;
+/// Most samples in one trajectory file (2·10⁶, ≈ 300 MB in memory).
+pub const MAX_TRAJECTORY_ROWS: usize = 2_000_000;
 
 impl fmt::Display for TrajectoryFileError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
@@ -53,7 +61,26 @@ fn err(path: &Path, line: Option<u64>, message: impl Into<String>) -> Trajectory
         path: path.to_path_buf(),
         line,
         message: message.into(),
+        io: false,
     }
+}
+
+fn too_many_rows(path: &Path, line: u64) -> TrajectoryFileError {
+    err(
+        path,
+        Some(line),
+        format!(
+            "more than {MAX_TRAJECTORY_ROWS} samples; decimate the log (the checker interpolates between samples)"
+        ),
+    )
+}
+
+fn no_rows(path: &Path) -> TrajectoryFileError {
+    err(
+        path,
+        Some(1),
+        "the file has a header but no samples; a trajectory needs at least one row",
+    )
 }
 
 fn num(x: f64) -> String {
@@ -195,6 +222,9 @@ pub fn parse_csv(
     for rec in rd.records() {
         let rec = rec.map_err(|e| err(path, e.position().map(|p| p.line()), e.to_string()))?;
         let line = rec.position().map_or(0, |p| p.line());
+        if samples.len() >= MAX_TRAJECTORY_ROWS {
+            return Err(too_many_rows(path, line));
+        }
         let c = |k: usize| rec.get(k).unwrap_or("");
         let region = match c(9).trim() {
             "A1" => Region::A1,
@@ -225,6 +255,9 @@ pub fn parse_csv(
         });
         lines.push(line);
     }
+    if samples.is_empty() {
+        return Err(no_rows(path));
+    }
     check_samples(path, &samples, &lines)?;
     Ok(Trajectory {
         entity: entity_of(path),
@@ -234,8 +267,40 @@ pub fn parse_csv(
     })
 }
 
+/// Read a whole file, at most [`MAX_TRAJECTORY_BYTES`] (a 3 GB log is refused after 256 MiB, not
+/// loaded). A file that cannot be opened is an I/O error (`io: true`).
 fn read_text(path: &Path) -> Result<String, TrajectoryFileError> {
-    std::fs::read_to_string(path).map_err(|e| err(path, None, format!("cannot read: {e}")))
+    use std::io::Read;
+    let io = |e: std::io::Error| TrajectoryFileError {
+        io: true,
+        ..err(path, None, format!("cannot read: {e}"))
+    };
+    let f = std::fs::File::open(path).map_err(io)?;
+    let mut bytes = Vec::new();
+    f.take(MAX_TRAJECTORY_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(io)?;
+    if bytes.len() as u64 > MAX_TRAJECTORY_BYTES {
+        return Err(err(
+            path,
+            None,
+            format!(
+                "longer than {} MiB; decimate the log (the checker interpolates between samples)",
+                MAX_TRAJECTORY_BYTES >> 20
+            ),
+        ));
+    }
+    let bytes = match bytes.strip_prefix(b"\xEF\xBB\xBF") {
+        Some(rest) => rest.to_vec(),
+        None => bytes,
+    };
+    String::from_utf8(bytes).map_err(|e| {
+        err(
+            path,
+            None,
+            format!("not valid UTF-8 (at byte {})", e.utf8_error().valid_up_to()),
+        )
+    })
 }
 
 /// Read a full trajectory CSV.
@@ -289,6 +354,9 @@ pub fn parse_plain_csv(
     for rec in rd.records() {
         let rec = rec.map_err(|e| err(path, e.position().map(|p| p.line()), e.to_string()))?;
         let line = rec.position().map_or(0, |p| p.line());
+        if samples.len() >= MAX_TRAJECTORY_ROWS {
+            return Err(too_many_rows(path, line));
+        }
         let want = if has_z { 4 } else { 3 };
         if rec.len() != want {
             return Err(err(
@@ -318,6 +386,9 @@ pub fn parse_plain_csv(
             target_est_y_m: None,
         });
         lines.push(line);
+    }
+    if samples.is_empty() {
+        return Err(no_rows(path));
     }
     check_samples(path, &samples, &lines)?;
     let n = samples.len();

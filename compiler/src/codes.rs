@@ -6,7 +6,8 @@
 //! retire a code by keeping its variant and saying so in its doc.
 //!
 //! Ranges: `E00xx` syntax, `E01xx` names, `E02xx` units and dimensions, `E03xx` validation,
-//! `W04xx` warnings (the file still compiles). Checker properties use their own range (`P0xxx`), outside this crate.
+//! `E05xx` limits and semantic checks of laws, `W04xx`/`W05xx` warnings (the file still
+//! compiles). Checker properties use their own range (`P0xxx`), outside this crate.
 
 macro_rules! codes {
     ($( $(#[doc = $doc:literal])* $variant:ident = $code:literal, $summary:literal; )*) => {
@@ -492,6 +493,128 @@ codes! {
     /// map { fr 0.025 /km^2  collision radius 250 m }
     /// ```
     CollisionRadius = "E0312", "collision-avoidance radius infeasible for fr";
+
+    /// ## What it does
+    /// Reports a mission whose estimated work passes the sample limit: integration steps,
+    /// guidance candidates × map terms, rule evaluations, prediction cells and draws, added up
+    /// part by part (`docs/reliability.md`). The diagnostic points at the value responsible for
+    /// the largest part (the step, the dynamics step, a prediction's `output step`, …).
+    ///
+    /// ## Why is this bad?
+    /// A one-line typo (`step 1e-9 s`, `duration 1e9 s`) would otherwise make `sortie` run for
+    /// days; it is refused before anything is flown. Raise the limit with `--limit-samples` when
+    /// the work is meant.
+    ///
+    /// ## Example
+    /// ```text
+    /// duration 1e9 s
+    /// step 3 s
+    /// ```
+    ///
+    /// ## Use instead
+    /// ```text
+    /// duration 60 min
+    /// step 3 s
+    /// ```
+    WorkLimit = "E0501", "mission needs more work than the limit";
+
+    /// ## What it does
+    /// Reports a mission whose estimated peak memory (recorded trajectories, prediction grids,
+    /// per-instant pdfs and draws) passes the memory limit, at the value responsible for the
+    /// largest part.
+    ///
+    /// ## Why is this bad?
+    /// `cells (2000, 2000, 250)` is one 16 GB allocation: the process would be killed by the
+    /// system instead of reporting anything. Raise the limit with `--limit-memory` when meant.
+    ///
+    /// ## Example
+    /// ```text
+    /// cells (2000, 2000, 250)
+    /// ```
+    ///
+    /// ## Use instead
+    /// ```text
+    /// cells (200, 200, 250)
+    /// ```
+    MemoryLimit = "E0502", "mission needs more memory than the limit";
+
+    /// ## What it does
+    /// Reports a source longer than the source limit (8 MiB by default); the file is not read
+    /// past the limit.
+    ///
+    /// ## Why is this bad?
+    /// A `.mission` file is written by hand; megabytes of it are a wrong path (`/dev/zero`) or a
+    /// generated file gone wrong, and reading it whole would exhaust memory.
+    ///
+    /// ## Example
+    /// ```text
+    /// sortie check /dev/zero
+    /// ```
+    ///
+    /// ## Use instead
+    /// ```text
+    /// sortie check specs/demo.mission
+    /// ```
+    SourceTooLarge = "E0503", "source too large";
+
+    /// ## What it does
+    /// Reports a polygon zone with more vertices than the limit (4096).
+    ///
+    /// ## Why is this bad?
+    /// Checking that a polygon is simple compares every pair of edges; 100,000 vertices would
+    /// take hours. Simplify the outline, or split it into several zones.
+    ///
+    /// ## Example
+    /// ```text
+    /// zone coast polygon [(0 km, 0 km), (0.001 km, 0 km), … 100000 vertices …]
+    /// ```
+    ///
+    /// ## Use instead
+    /// ```text
+    /// zone coast polygon [(0 km, 0 km), (10 km, 0 km), (10 km, 5 km), (0 km, 5 km)]
+    /// ```
+    TooManyVertices = "E0504", "polygon has too many vertices";
+
+    /// ## What it does
+    /// Reports a value below its resolution floor or above its ceiling: a step below 1 ms, a
+    /// sigma below 1 mm, `fr`/`fmax` below 10⁻¹² /km², a diffusion outside 10⁻⁶ .. 10⁹ m²/s, an
+    /// angle beyond 10⁶ rad, a coordinate beyond 10⁹ m. The message states the bound.
+    ///
+    /// ## Why is this bad?
+    /// Such values are typos (`1e-320 km`): a subnormal sigma makes an infinite density, a tiny
+    /// step never finishes, a huge angle has no direction left in its bits.
+    ///
+    /// ## Example
+    /// ```text
+    /// sigma (3 km, 1e-320 km)
+    /// ```
+    ///
+    /// ## Use instead
+    /// ```text
+    /// sigma (3 km, 1 km)
+    /// ```
+    Resolution = "E0505", "value below its resolution floor or above its ceiling";
+
+    /// ## What it does
+    /// Reports a motion law that leaves its domain inside its phase: `sqrt` or `ln` of a
+    /// negative value, a division by zero, a value that overflows. The compiler evaluates each
+    /// law over its phase ([0, duration] split at the phase starts) with interval arithmetic,
+    /// confirms a hit by evaluating the law at a time, and points at the sub-expression.
+    ///
+    /// ## Why is this bad?
+    /// The target's position would become NaN from that time on; every distance to it is then
+    /// meaningless.
+    ///
+    /// ## Example
+    /// ```text
+    /// heading(t) = 90 deg * sqrt(1 - t / 100 s)   // duration 300 s
+    /// ```
+    ///
+    /// ## Use instead
+    /// ```text
+    /// heading(t) = 90 deg * sqrt(max(0, 1 - t / 100 s))
+    /// ```
+    LawDomain = "E0506", "motion law leaves its domain";
     /// ## What it does
     /// Warns when a rule combines a temporal formula (`always`, `eventually`, `until`) with a
     /// comparison that sits outside every temporal operator, e.g.
@@ -514,6 +637,44 @@ codes! {
     /// or, if the start-only reading is meant, say so with an explicit window:
     /// `always [0 s, 0 s] ptem(bravo) < fr`.
     StartOnlyComparison = "W0401", "comparison evaluated only at the start of the flight";
+
+    /// ## What it does
+    /// Warns when a target's speed law goes negative inside its phase (reporting the first time
+    /// found).
+    ///
+    /// ## Why is this bad?
+    /// The engine floors a target's speed at 0 (a target does not fly backwards, ALGORITHMS.md
+    /// Z-8): the target stops, which the law as written does not say.
+    ///
+    /// ## Example
+    /// ```text
+    /// speed(t) = 10 m/s - 0.1 m/s^2 * t   // negative after 100 s
+    /// ```
+    ///
+    /// ## Use instead
+    /// ```text
+    /// speed(t) = max(0 m/s, 10 m/s - 0.1 m/s^2 * t)
+    /// ```
+    NegativeSpeed = "W0501", "speed law goes negative (flown as 0)";
+
+    /// ## What it does
+    /// Warns when a prediction's altitude band `(h1, h2)` reaches further below the mean path
+    /// than above it (`h1 > h2`).
+    ///
+    /// ## Why is this bad?
+    /// The band is `[μ_z − h1, μ_z + h2]` (B-(18)); the source's is `(3 m, 10 m)`. Swapped values
+    /// put most of the altitude mass below the planned path, usually not what was meant.
+    ///
+    /// ## Example
+    /// ```text
+    /// band (10 m, 3 m)
+    /// ```
+    ///
+    /// ## Use instead
+    /// ```text
+    /// band (3 m, 10 m)
+    /// ```
+    BandSwapped = "W0502", "altitude band reaches further below than above";
 }
 
 impl std::fmt::Display for Code {
@@ -534,7 +695,8 @@ pub fn reference_markdown() -> String {
     out.push_str(
         "Every error the compiler reports has a stable code. `sortie explain CODE` prints the same \
          text. Ranges: `E00xx` syntax, `E01xx` names, `E02xx` units and dimensions, `E03xx` \
-         validation; `W04xx` are warnings (the file still compiles).\n\n",
+         validation, `E05xx` limits (bounded work, resolution floors) and law domains; `W04xx` and \
+         `W05xx` are warnings (the file still compiles).\n\n",
     );
     out.push_str("| code | summary |\n|---|---|\n");
     for c in Code::ALL {

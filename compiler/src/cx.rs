@@ -3,6 +3,7 @@
 //! Every converter returns `Option` and pushes a diagnostic when it returns `None`, so a caller
 //! goes on with the next setting and one run reports every mistake.
 
+use crate::limits::floors::{ANGLE_MAX_RAD, LENGTH_MAX_M};
 use crate::units::{self, Dim, did_you_mean};
 use crate::{Code, Diagnostic, Span, error};
 use sortie_dsl::{Ident, Param, Value};
@@ -12,6 +13,10 @@ pub struct Cx<'s> {
     pub src: &'s str,
     /// Byte offset of the start of each line (for `SourceLoc`s without rescanning the text).
     line_starts: Vec<usize>,
+    /// What the Plan may cost ([`crate::limits`]).
+    pub limits: crate::limits::Limits,
+    /// Where each value the work estimate depends on was written.
+    pub culprits: std::collections::HashMap<crate::limits::Culprit, Span>,
 }
 
 impl std::fmt::Debug for Cx<'_> {
@@ -75,6 +80,8 @@ impl<'s> Cx<'s> {
             diags: Vec::new(),
             src,
             line_starts,
+            limits: crate::limits::Limits::default(),
+            culprits: std::collections::HashMap::new(),
         }
     }
 
@@ -263,6 +270,39 @@ impl<'s> Cx<'s> {
         }
     }
 
+    /// `q` unless its magnitude is below the resolution `floor` (SI, stated in `unit`), which is
+    /// an `E0505` ([`crate::limits::floors`]). Zero passes: it is checked where it matters.
+    pub fn at_least(&mut self, q: Q, floor: f64, what: &str, unit: &str) -> Option<Q> {
+        if q.v == 0.0 || q.v.abs() >= floor {
+            return Some(q);
+        }
+        self.push(
+            error!(
+                Code::Resolution,
+                q.span,
+                "{what} ({:e} {unit}) is below the resolution floor of {floor:e} {unit}",
+                q.v
+            )
+            .with_hint("a value this small is almost always a typo in the exponent or the unit"),
+        );
+        None
+    }
+
+    /// `q` unless its magnitude is above `ceiling` (SI, stated in `unit`): an `E0505`.
+    pub fn at_most(&mut self, q: Q, ceiling: f64, what: &str, unit: &str) -> Option<Q> {
+        if q.v.abs() <= ceiling {
+            return Some(q);
+        }
+        self.push(
+            error!(
+                Code::Resolution,
+                q.span, "{what} ({:e} {unit}) is above the ceiling of {ceiling:e} {unit}", q.v
+            )
+            .with_hint("a value this large is almost always a typo in the exponent or the unit"),
+        );
+        None
+    }
+
     /// A non-negative quantity.
     pub fn non_negative(&mut self, v: &Value, want: Dim, what: &str) -> Option<Q> {
         let q = self.quantity(v, want, what)?;
@@ -318,9 +358,11 @@ impl<'s> Cx<'s> {
             }
             (Some(h), None) => self
                 .quantity(&h.value, Dim::ANGLE, "a heading")
+                .and_then(|q| self.at_most(q, ANGLE_MAX_RAD, "the heading", "rad"))
                 .map(|q| q.v),
             (None, Some(br)) => self
                 .quantity(&br.value, Dim::ANGLE, "a bearing")
+                .and_then(|q| self.at_most(q, ANGLE_MAX_RAD, "the bearing", "rad"))
                 .map(|q| bearing_to_heading(q.v)),
             (None, None) => {
                 self.push(error!(Code::Missing, b.span, "{what} needs a `heading` (or `bearing`)"; hint: "add e.g. `heading 60 deg`"));
@@ -333,11 +375,20 @@ impl<'s> Cx<'s> {
     // Structured values
     // --------------------------------------------------------------------------------------
 
-    /// `(x, y)` with both components of dimension `want`.
+    /// `(x, y)` with both components of dimension `want` (lengths within
+    /// [`LENGTH_MAX_M`](crate::limits::floors::LENGTH_MAX_M)).
     pub fn point(&mut self, v: &Value, want: Dim, what: &str) -> Option<([f64; 2], Span)> {
         let items = self.tuple(v, 2, what)?;
         let x = self.quantity(&items[0], want, what);
         let y = self.quantity(&items[1], want, what);
+        let (x, y) = if want == Dim::LENGTH {
+            (
+                x.and_then(|q| self.at_most(q, LENGTH_MAX_M, what, "m")),
+                y.and_then(|q| self.at_most(q, LENGTH_MAX_M, what, "m")),
+            )
+        } else {
+            (x, y)
+        };
         Some(([x?.v, y?.v], sp(v.span())))
     }
 
@@ -390,6 +441,11 @@ impl<'s> Cx<'s> {
         let lo = self.quantity(a, want, what);
         let hi = self.quantity(b, want, what);
         let (lo, hi) = (lo?, hi?);
+        if want == Dim::LENGTH {
+            let l = self.at_most(lo, LENGTH_MAX_M, what, "m");
+            let h = self.at_most(hi, LENGTH_MAX_M, what, "m");
+            l.zip(h)?;
+        }
         if lo.v > hi.v || (lo.v == hi.v && !allow_equal) {
             self.push(
                 error!(
@@ -470,14 +526,11 @@ pub fn head_and_params(v: &Value) -> (Option<&Value>, &[Param]) {
 
 /// Math angle from a bearing (clockwise from north): ψ = π/2 − β, wrapped to (−π, π].
 pub fn bearing_to_heading(b: f64) -> f64 {
-    let mut h = std::f64::consts::FRAC_PI_2 - b;
-    while h > std::f64::consts::PI {
-        h -= std::f64::consts::TAU;
-    }
-    while h <= -std::f64::consts::PI {
-        h += std::f64::consts::TAU;
-    }
-    h
+    use std::f64::consts::{PI, TAU};
+    // One remainder, not repeated subtraction: `bearing 1e20 deg` must not loop (work bounded
+    // for every input). The result is in [-π, π); map -π to π for (−π, π].
+    let h = (std::f64::consts::FRAC_PI_2 - b + PI).rem_euclid(TAU) - PI;
+    if h <= -PI { h + TAU } else { h }
 }
 
 /// Radians are dimensionless in SI: an angle and a plain number are interchangeable once

@@ -194,12 +194,65 @@ fn config() -> term::Config {
     }
 }
 
+/// Source lines longer than this are not quoted whole: a diagnostic on a 21 MB line must not
+/// print 42 MB (the line and its underline).
+pub const MAX_QUOTED_LINE: usize = 400;
+
+/// The line around `offset`: its byte range.
+fn line_range(src: &str, offset: usize) -> (usize, usize) {
+    let offset = clamp_to_char_boundary(src, offset);
+    let start = src[..offset].rfind('\n').map_or(0, |i| i + 1);
+    let end = src[offset..].find('\n').map_or(src.len(), |i| offset + i);
+    (start, end)
+}
+
+fn touches_long_line(d: &Diagnostic, src: &str) -> bool {
+    std::iter::once(d.span)
+        .chain(d.labels.iter().map(|l| l.span))
+        .any(|s| {
+            let (a, b) = line_range(src, s.start);
+            b - a > MAX_QUOTED_LINE || s.end.saturating_sub(s.start) > MAX_QUOTED_LINE
+        })
+}
+
+/// The bounded form of a diagnostic on a long line: the headline, the location, at most
+/// 60 characters either side of the primary span (marked `…` where cut), and the hints.
+fn render_excerpt(d: &Diagnostic, file_name: &str, src: &str) -> String {
+    let (l, c) = line_column(src, d.span.start);
+    let (ls, le) = line_range(src, d.span.start);
+    let at = clamp_to_char_boundary(src, d.span.start);
+    let from = clamp_to_char_boundary(src, at.saturating_sub(60).max(ls));
+    let to = clamp_to_char_boundary(src, (at + 60).min(le));
+    let sev = if d.is_error() { "error" } else { "warning" };
+    let before = &src[from..at];
+    let mut out = format!(
+        "{sev}[{}]: {}\n  --> {file_name}:{l}:{c}\n   | {}{}{}\n   | {}{}^ (line of {} bytes, shortened)\n",
+        d.code,
+        d.message,
+        if from > ls { "…" } else { "" },
+        &src[from..to],
+        if to < le { "…" } else { "" },
+        if from > ls { " " } else { "" },
+        " ".repeat(before.chars().count()),
+        le - ls
+    );
+    for h in &d.hints {
+        out.push_str(&format!("   = help: {h}\n"));
+    }
+    out.push('\n');
+    out
+}
+
 /// Render diagnostics as plain text (no colour), rustc-style, in the order given.
 pub fn render(diagnostics: &[Diagnostic], file_name: &str, src: &str) -> String {
     let file = SimpleFile::new(file_name, src);
     let config = config();
     let mut out = String::new();
     for d in diagnostics {
+        if touches_long_line(d, src) {
+            out.push_str(&render_excerpt(d, file_name, src));
+            continue;
+        }
         if term::emit_to_string(&mut out, &config, &file, &to_codespan(d, src)).is_err() {
             // The renderer can only fail on spans outside the file; fall back to a plain line.
             let (l, c) = line_column(src, d.span.start);
@@ -225,6 +278,10 @@ pub fn render_to_stderr(diagnostics: &[Diagnostic], file_name: &str, src: &str) 
     let config = config();
     let mut stream = StandardStream::stderr(ColorChoice::Always);
     for d in diagnostics {
+        if touches_long_line(d, src) {
+            eprint!("{}", render_excerpt(d, file_name, src));
+            continue;
+        }
         let _ = term::emit_to_write_style(&mut stream, &config, &file, &to_codespan(d, src));
     }
 }
@@ -248,6 +305,23 @@ mod tests {
         assert!(text.contains("x.mission:2:9"), "{text}");
         assert!(text.contains("^^^^^ this is a length"), "{text}");
         assert!(text.contains("help: write 72 km/h"), "{text}");
+    }
+
+    /// A diagnostic on a 2 MB line prints a bounded excerpt, not the line and its underline.
+    #[test]
+    fn long_lines_are_shortened() {
+        let mut src = String::from("mission \"m\" { ");
+        src.push_str(&"x ".repeat(1_000_000));
+        src.push_str("}\n");
+        let at = 500_000;
+        let d = Diagnostic::error(Code::Syntax, Span::new(at, src.len() - 2), "stray token")
+            .with_hint("remove it");
+        let text = render(&[d], "f.mission", &src);
+        assert!(text.len() < 1000, "{} bytes", text.len());
+        assert!(text.contains("error[E0001]: stray token"), "{text}");
+        assert!(text.contains("f.mission:1:500001"), "{text}");
+        assert!(text.contains("help: remove it"), "{text}");
+        assert!(text.contains("shortened"), "{text}");
     }
 
     #[test]

@@ -67,14 +67,17 @@
 pub mod codes;
 mod cx;
 pub mod diagnostic;
+mod domain;
 mod expr;
 pub mod frontend;
+pub mod limits;
 mod lower;
 pub mod units;
 
 pub use codes::Code;
 pub use diagnostic::{Diagnostic, Label, Severity, Span, line_column, render, render_to_stderr};
-pub use lower::lower_to_plan;
+pub use limits::Limits;
+pub use lower::{lower_to_plan, lower_to_plan_with};
 pub use sortie_plan::Plan;
 
 use std::process::ExitCode;
@@ -92,8 +95,32 @@ impl Compiled {
     }
 }
 
-/// Compile `.mission` text. Never panics; every error of the file is reported.
+/// Compile `.mission` text under the default [`Limits`]. Never panics; every error of the file
+/// is reported.
 pub fn compile(src: &str) -> Compiled {
+    compile_with(src, &Limits::default())
+}
+
+/// Compile `.mission` text under `limits`: a source longer than `limits.source_bytes` is refused
+/// unparsed (`E0503`), a Plan whose estimated work or memory passes them is refused (`E0501`,
+/// `E0502`).
+pub fn compile_with(src: &str, limits: &Limits) -> Compiled {
+    if src.len() as u64 > limits.source_bytes {
+        return Compiled {
+            plan: None,
+            diagnostics: vec![source_too_large(src.len() as u64, limits.source_bytes)],
+        };
+    }
+    // A leading byte-order mark reads as three spaces (same byte offsets, so spans still index
+    // the caller's text).
+    let unmarked;
+    let src = match src.strip_prefix('\u{feff}') {
+        Some(rest) => {
+            unmarked = format!("   {rest}");
+            unmarked.as_str()
+        }
+        None => src,
+    };
     let ast = match frontend::parse(src) {
         Ok(ast) => ast,
         Err(diagnostics) => {
@@ -103,13 +130,26 @@ pub fn compile(src: &str) -> Compiled {
             };
         }
     };
-    let (plan, mut diagnostics) = lower_to_plan(&ast, src);
+    let (plan, mut diagnostics) = lower_to_plan_with(&ast, src, limits);
     diagnostics.sort_by_key(|d| (d.span.start, d.span.end));
     let has_errors = diagnostics.iter().any(Diagnostic::is_error);
     Compiled {
         plan: if has_errors { None } else { plan },
         diagnostics,
     }
+}
+
+fn source_too_large(len: u64, limit: u64) -> Diagnostic {
+    Diagnostic::error(
+        Code::SourceTooLarge,
+        Span::new(0, 0),
+        format!(
+            "the source is {} long, more than the limit of {}",
+            limits::human_bytes(len as f64),
+            limits::human_bytes(limit as f64)
+        ),
+    )
+    .with_hint("a .mission file is written by hand; check the path")
 }
 
 /// Process exit codes of `sortie`, ordered by precedence (the worst of several files wins).
@@ -140,28 +180,46 @@ pub struct SourceFile {
 }
 
 impl SourceFile {
-    /// Read a file, or standard input for `-`. The error message names the path.
+    /// Read a file, or standard input for `-`, at most [`limits::DEFAULT_SOURCE_BYTES`]. The
+    /// error message names the path.
     pub fn read(path: &str) -> Result<SourceFile, String> {
+        SourceFile::read_limited(path, limits::DEFAULT_SOURCE_BYTES)
+    }
+
+    /// Read a file, or standard input for `-`, refusing more than `limit` bytes without reading
+    /// past them (`/dev/zero` is refused after `limit + 1` bytes). A leading UTF-8 byte-order
+    /// mark is dropped (editors on Windows write one).
+    pub fn read_limited(path: &str, limit: u64) -> Result<SourceFile, String> {
         use std::io::Read;
-        if path == "-" {
-            let mut text = String::new();
-            return match std::io::stdin().read_to_string(&mut text) {
-                Ok(_) => Ok(SourceFile {
-                    name: "<stdin>".into(),
-                    text,
-                }),
-                Err(e) => Err(format!("cannot read standard input: {e}")),
-            };
+        let (name, reader): (String, Box<dyn Read>) = if path == "-" {
+            ("<stdin>".into(), Box::new(std::io::stdin()))
+        } else {
+            match std::fs::File::open(path) {
+                Ok(f) => (path.into(), Box::new(f)),
+                Err(e) => return Err(format!("cannot read {path}: {e}")),
+            }
+        };
+        let mut bytes = Vec::new();
+        if let Err(e) = reader.take(limit.saturating_add(1)).read_to_end(&mut bytes) {
+            return Err(format!("cannot read {name}: {e}"));
         }
-        match std::fs::read(path) {
-            Ok(bytes) => match String::from_utf8(bytes) {
-                Ok(text) => Ok(SourceFile {
-                    name: path.into(),
-                    text,
-                }),
-                Err(_) => Err(format!("{path} is not valid UTF-8")),
-            },
-            Err(e) => Err(format!("cannot read {path}: {e}")),
+        if bytes.len() as u64 > limit {
+            return Err(format!(
+                "{name} is longer than the source limit of {} (E0503); a .mission file is \
+                 written by hand, check the path",
+                limits::human_bytes(limit as f64)
+            ));
+        }
+        let bytes = bytes
+            .strip_prefix(b"\xEF\xBB\xBF")
+            .map(<[u8]>::to_vec)
+            .unwrap_or(bytes);
+        match String::from_utf8(bytes) {
+            Ok(text) => Ok(SourceFile { name, text }),
+            Err(e) => Err(format!(
+                "{name} is not valid UTF-8 (byte {} is not)",
+                e.utf8_error().valid_up_to()
+            )),
         }
     }
 }

@@ -9,6 +9,7 @@ mod entities;
 mod rules;
 
 use crate::cx::{Cx, Q, head_and_params, sp};
+use crate::limits::{Culprit, floors};
 use crate::units::{Dim, did_you_mean};
 use crate::{Code, Diagnostic, Span, error};
 use sortie_dsl as ast;
@@ -209,7 +210,17 @@ pub(crate) fn increasing(cx: &mut Cx<'_>, times: &[Q], what: &str) -> bool {
 /// Lower a parsed mission. Returns the Plan (`None` if anything essential failed) and every
 /// diagnostic; [`crate::compile`] drops the Plan when any diagnostic is an error.
 pub fn lower_to_plan(m: &ast::Mission, src: &str) -> (Option<plan::Plan>, Vec<Diagnostic>) {
+    lower_to_plan_with(m, src, &crate::limits::Limits::default())
+}
+
+/// [`lower_to_plan`] under explicit [`crate::limits::Limits`].
+pub fn lower_to_plan_with(
+    m: &ast::Mission,
+    src: &str,
+    limits: &crate::limits::Limits,
+) -> (Option<plan::Plan>, Vec<Diagnostic>) {
     let mut cx = Cx::new(src);
+    cx.limits = *limits;
     let plan = lower_mission(&mut cx, m);
     (plan, cx.diags)
 }
@@ -277,7 +288,13 @@ fn lower_mission(cx: &mut Cx<'_>, m: &ast::Mission) -> Option<plan::Plan> {
         .and_then(|v| cx.positive(v, Dim::TIME, "the duration"));
     let step = cx
         .require(&b, "step", "the mission", "step 3 s")
-        .and_then(|v| cx.positive(v, Dim::TIME, "the step"));
+        .and_then(|v| cx.positive(v, Dim::TIME, "the step"))
+        .and_then(|q| cx.at_least(q, floors::TIME_STEP_S, "the step", "s"));
+    for (key, q) in [("duration", duration), ("step", step)] {
+        if let Some(q) = q {
+            cx.culprits.insert(Culprit::Mission(key), q.span);
+        }
+    }
     if let (Some(s), Some(d)) = (step, duration)
         && s.v > d.v
     {
@@ -288,6 +305,8 @@ fn lower_mission(cx: &mut Cx<'_>, m: &ast::Mission) -> Option<plan::Plan> {
     }
     let dynamics_step = match (b.value("dynamics step"), step) {
         (Some(v), st) => cx.positive(v, Dim::TIME, "the dynamics step").and_then(|q| {
+            let q = cx.at_least(q, floors::TIME_STEP_S, "the dynamics step", "s")?;
+            cx.culprits.insert(Culprit::Mission("dynamics step"), q.span);
             let st = st?;
             let ratio = st.v / q.v;
             if q.v > st.v || (ratio - ratio.round()).abs() > 1e-9 * ratio.max(1.0) {
@@ -305,6 +324,7 @@ fn lower_mission(cx: &mut Cx<'_>, m: &ast::Mission) -> Option<plan::Plan> {
     let estimation = match (b.value("estimation period"), step) {
         (Some(v), _) => cx
             .positive(v, Dim::TIME, "the estimation period")
+            .and_then(|q| cx.at_least(q, floors::TIME_STEP_S, "the estimation period", "s"))
             .map(|q| q.v),
         (None, st) => st.map(|q| q.v),
     };
@@ -401,7 +421,115 @@ fn lower_mission(cx: &mut Cx<'_>, m: &ast::Mission) -> Option<plan::Plan> {
         rules: rules_out,
         checks,
     };
-    ok.then_some(plan)
+    if !ok || cx.diags.iter().any(Diagnostic::is_error) {
+        return None;
+    }
+    enforce_limits(cx, &plan, m, head).then_some(plan)
+}
+
+/// Refuse a Plan whose estimated work or memory passes the limits ([`crate::limits`]), at the
+/// value responsible for the largest part of the estimate.
+fn enforce_limits(cx: &mut Cx<'_>, plan: &plan::Plan, m: &ast::Mission, head: Span) -> bool {
+    use crate::limits::{estimate, human_bytes, human_count};
+    for (i, r) in m
+        .items
+        .iter()
+        .filter_map(|i| if let Item::Rule(r) = i { Some(r) } else { None })
+        .enumerate()
+    {
+        cx.culprits.insert(Culprit::Rule(i), sp(r.span));
+    }
+    let est = estimate(plan);
+    let limits = cx.limits;
+    let mut ok = true;
+    let checks: [(f64, f64, fn(&crate::limits::Part) -> f64, Code); 2] = [
+        (
+            est.samples(),
+            limits.samples as f64,
+            |p| p.samples,
+            Code::WorkLimit,
+        ),
+        (
+            est.bytes(),
+            limits.memory_bytes as f64,
+            |p| p.bytes,
+            Code::MemoryLimit,
+        ),
+    ];
+    for (total, limit, of, code) in checks {
+        if total <= limit {
+            continue;
+        }
+        ok = false;
+        let Some(worst) = est.parts.iter().max_by(|a, b| of(a).total_cmp(&of(b))) else {
+            continue;
+        };
+        // Rules add up: point at the first rule past the limit, not at one of a million.
+        let span = match &worst.culprit {
+            Culprit::Rule(_) => {
+                let mut acc = total
+                    - est
+                        .parts
+                        .iter()
+                        .filter(|p| matches!(p.culprit, Culprit::Rule(_)))
+                        .map(of)
+                        .sum::<f64>();
+                let mut at = head;
+                for p in est
+                    .parts
+                    .iter()
+                    .filter(|p| matches!(p.culprit, Culprit::Rule(_)))
+                {
+                    acc += of(p);
+                    if acc > limit {
+                        at = cx.culprits.get(&p.culprit).copied().unwrap_or(head);
+                        break;
+                    }
+                }
+                at
+            }
+            c => cx
+                .culprits
+                .get(c)
+                .or_else(|| match c {
+                    Culprit::Mission("dynamics step") => cx.culprits.get(&Culprit::Mission("step")),
+                    Culprit::Prediction(name, _) => {
+                        cx.culprits.get(&Culprit::Prediction(name.clone(), ""))
+                    }
+                    _ => None,
+                })
+                .copied()
+                .unwrap_or(head),
+        };
+        let (noun, fmt_total, fmt_limit, flag): (_, String, String, _) = if code == Code::WorkLimit
+        {
+            (
+                "work",
+                format!("{} samples", human_count(total)),
+                format!("{} samples", human_count(limit)),
+                "--limit-samples",
+            )
+        } else {
+            (
+                "memory",
+                human_bytes(total),
+                human_bytes(limit),
+                "--limit-memory",
+            )
+        };
+        cx.push(
+            error!(
+                code,
+                span,
+                "this mission needs about {fmt_total} of {noun}, more than the limit of {fmt_limit}"
+            )
+            .with_label(span, format!("the largest part: {}", worst.what))
+            .with_hint(format!(
+                "make the value here coarser, or raise the limit with `{flag}` if the work is meant"
+            )),
+        );
+    }
+    ok
 }
 
 fn push<T>(out: &mut Vec<T>, x: Option<T>, ok: &mut bool) {

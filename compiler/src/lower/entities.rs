@@ -3,6 +3,7 @@
 use super::{Frame, Kind, Names, increasing, source_loc};
 use crate::cx::{Block, Cx, Lift, Q, head_and_params, sp};
 use crate::expr::{self, Leaf};
+use crate::limits::{Culprit, MAX_POLYGON_VERTICES, floors};
 use crate::units::Dim;
 use crate::{Code, Span, error};
 use sortie_dsl as ast;
@@ -33,10 +34,12 @@ pub(super) fn map(cx: &mut Cx<'_>, frame: &mut Frame, m: &ast::Map) -> Option<pl
     );
     let fr = cx
         .require(&b, "fr", "the map", "fr 0.005 /km^2")
-        .and_then(|v| cx.positive(v, Dim::DENSITY, "fr"));
+        .and_then(|v| cx.positive(v, Dim::DENSITY, "fr"))
+        .and_then(|q| cx.at_least(q, floors::DENSITY_PER_M2, "fr", "/m^2"));
     let fmax = b
         .value("fmax")
-        .and_then(|v| cx.positive(v, Dim::DENSITY, "fmax"));
+        .and_then(|v| cx.positive(v, Dim::DENSITY, "fmax"))
+        .and_then(|q| cx.at_least(q, floors::DENSITY_PER_M2, "fmax", "/m^2"));
     if let (Some(fmax), Some(fr)) = (fmax, fr)
         && fmax.v >= fr.v
     {
@@ -147,6 +150,20 @@ fn law2(
             ));
             return false;
         }
+        // `positive` is a sigma: refuse subnormal and absurdly small ones (an infinite density).
+        if positive && p[0].min(p[1]) < floors::SIGMA_M {
+            cx.push(
+                error!(
+                    Code::Resolution,
+                    span,
+                    "{what} ({:e} m) is below the resolution floor of {:e} m",
+                    p[0].min(p[1]),
+                    floors::SIGMA_M
+                )
+                .with_hint("a sigma this small is a typo in the exponent or the unit: write e.g. `(1 km, 1 km)`"),
+            );
+            return false;
+        }
         true
     };
     match v {
@@ -196,7 +213,10 @@ fn threat(cx: &mut Cx<'_>, frame: &Frame, t: &ast::Threat) -> Option<plan::Threa
                 .require(&b, "sigma", &what, "sigma (1.9 km, 1.8 km)")
                 .and_then(|v| law2(cx, frame, v, Dim::LENGTH, "sigma", true));
             let rotation = match b.value("rotation") {
-                Some(v) => cx.quantity(v, Dim::ANGLE, "the rotation").map(|q| q.v),
+                Some(v) => cx
+                    .quantity(v, Dim::ANGLE, "the rotation")
+                    .and_then(|q| cx.at_most(q, floors::ANGLE_MAX_RAD, "the rotation", "rad"))
+                    .map(|q| q.v),
                 None => Some(0.0),
             };
             let velocity = b
@@ -331,6 +351,18 @@ fn zone(cx: &mut Cx<'_>, frame: &Frame, z: &ast::Zone) -> Option<plan::Zone> {
 /// At least 3 distinct vertices, non-zero area, no two non-adjacent edges touching.
 fn polygon_is_simple(cx: &mut Cx<'_>, pts: &[([f64; 2], Span)], span: Span) -> bool {
     let n = pts.len();
+    if n > MAX_POLYGON_VERTICES {
+        // The simplicity test below is quadratic: refuse before it runs.
+        cx.push(
+            error!(
+                Code::TooManyVertices,
+                span,
+                "this polygon has {n} vertices, more than the limit of {MAX_POLYGON_VERTICES}"
+            )
+            .with_hint("simplify the outline, or split it into several zones"),
+        );
+        return false;
+    }
     if n < 3 {
         cx.push(error!(
             Code::BadPolygon,
@@ -491,6 +523,52 @@ fn laws(
     ok.then_some((s, h))
 }
 
+/// Check a phase's laws over `[t0, t1]` ([`crate::domain`]): `E0506` where one is not finite,
+/// `W0501` where the speed goes negative. `false` on an error.
+fn law_domains(
+    cx: &mut Cx<'_>,
+    ph: &plan::LawPhase,
+    src: &[&ast::Law],
+    t0: f64,
+    t1: f64,
+    what: &str,
+) -> bool {
+    use crate::domain::{Fault, first_fault};
+    let mut ok = true;
+    for l in src {
+        let (law, speed, noun) = match l.var.node {
+            ast::LawVar::Speed => (&ph.speed, true, "speed"),
+            ast::LawVar::Heading => (&ph.heading, false, "heading"),
+        };
+        match first_fault(law, &l.expr, t0, t1, speed) {
+            None => {}
+            Some(Fault::NotFinite { t, span, what: w }) => {
+                ok = false;
+                cx.push(
+                    error!(
+                        Code::LawDomain,
+                        sp(span),
+                        "the {noun} law of {what} is not finite from t = {t:.6} s: {w}"
+                    )
+                    .with_label(sp(l.span), format!("this law applies over {t0} s .. {t1} s"))
+                    .with_hint("keep the argument in its domain over the whole phase, e.g. `sqrt(max(0, …))`, or end the phase earlier"),
+                );
+            }
+            Some(Fault::Negative { t, value }) => cx.push(
+                crate::Diagnostic::warning(
+                    Code::NegativeSpeed,
+                    sp(l.expr.span()),
+                    format!(
+                        "the speed law of {what} is negative ({value:.6} m/s) from t = {t:.6} s; the target is flown at 0 m/s there"
+                    ),
+                )
+                .with_hint("write the floor into the law if it is meant: `max(0 m/s, …)`"),
+            ),
+        }
+    }
+    ok
+}
+
 pub(super) fn target(cx: &mut Cx<'_>, frame: &Frame, t: &ast::Target) -> Option<plan::Target> {
     let name = &t.name.node;
     let what = format!("target `{name}`");
@@ -592,8 +670,9 @@ pub(super) fn target(cx: &mut Cx<'_>, frame: &Frame, t: &ast::Target) -> Option<
             let p = cx.point(&it.value, Dim::LENGTH, "a waypoint");
             let tq = cx.quantity(&it.at, Dim::TIME, "a waypoint time");
             match (p, tq) {
-                (Some((p, _)), Some(tq)) => {
+                (Some((p, ps)), Some(tq)) => {
                     ok &= frame.time_in(cx, tq, "a waypoint");
+                    ok &= frame.inside(cx, p, ps, &format!("a waypoint of {what}"));
                     points.push(plan::TimedPoint { t_s: tq.v, at_m: p });
                     times.push(tq);
                 }
@@ -627,9 +706,11 @@ pub(super) fn target(cx: &mut Cx<'_>, frame: &Frame, t: &ast::Target) -> Option<
             });
         }
         froms.push(Q { v: 0.0, span });
+        let mut phase_laws: Vec<Vec<&ast::Law>> = Vec::new();
         for ph in &phases {
             let from = cx.quantity(&ph.from, Dim::TIME, "a phase start");
             let ph_laws: Vec<&ast::Law> = ph.laws.iter().collect();
+            phase_laws.push(ph_laws.clone());
             let l = laws(cx, &ph_laws, sp(ph.span), "a motion phase");
             match (from, l) {
                 (Some(f), Some((speed, heading))) => {
@@ -645,6 +726,15 @@ pub(super) fn target(cx: &mut Cx<'_>, frame: &Frame, t: &ast::Target) -> Option<
             }
         }
         ok &= increasing(cx, &froms, "motion phase");
+        if ok && let Some(d) = frame.duration {
+            let asts: Vec<&[&ast::Law]> = std::iter::once(top.as_slice())
+                .chain(phase_laws.iter().map(Vec::as_slice))
+                .collect();
+            for (k, (ph, src_laws)) in out.iter().zip(&asts).enumerate() {
+                let t1 = out.get(k + 1).map_or(d, |n| n.from_s);
+                ok &= law_domains(cx, ph, src_laws, ph.from_s, t1, &what);
+            }
+        }
         ok.then_some(plan::TargetMotion::Laws { phases: out })?
     };
     let start_m = match (&motion, start) {
@@ -764,7 +854,7 @@ pub(super) fn uav(
                 .and_then(|s| cx.non_negative(s, Dim::SPEED, "the start speed"));
             let alt = sb
                 .value("alt")
-                .map(|a| cx.quantity(a, Dim::LENGTH, "the altitude").map(|q| q.v));
+                .map(|a| cx.non_negative(a, Dim::LENGTH, "the altitude").map(|q| q.v));
             let Some(head) = head else {
                 cx.push(error!(
                     Code::Missing,
@@ -1168,7 +1258,8 @@ pub(super) fn team(
             );
             let at = cx
                 .require(&b, "at", &what, "at (-4 km, 14 km)")
-                .and_then(|v| cx.point(v, Dim::LENGTH, "the rendezvous point"));
+                .and_then(|v| cx.point(v, Dim::LENGTH, "the rendezvous point"))
+                .filter(|(p, s)| frame.inside(cx, *p, *s, "the rendezvous point"));
             let time = cx.require(&b, "time", &what, "time 1000 s").and_then(|v| {
                 let q = cx.positive(v, Dim::TIME, "the rendezvous time")?;
                 frame.time_in(cx, q, "the rendezvous").then_some(q)
@@ -1459,6 +1550,15 @@ pub(super) fn predict(
     let what = format!("prediction `{}`", p.name.node);
     let span = sp(p.span);
     let b = cx.block(&what, span, &p.params, PREDICT_KEYS);
+    let pname = p.name.node.clone();
+    cx.culprits
+        .insert(Culprit::Prediction(pname.clone(), ""), span);
+    for key in ["cells", "samples", "output step"] {
+        if let Some(q) = b.get(key) {
+            cx.culprits
+                .insert(Culprit::Prediction(pname.clone(), key), sp(q.value.span()));
+        }
+    }
     let endpoint = |cx: &mut Cx<'_>, key: &str| -> Option<([f64; 3], Q)> {
         let v = cx.require(
             &b,
@@ -1527,7 +1627,10 @@ pub(super) fn predict(
         None => Some(3.0),
     };
     let window = match b.value("window") {
-        Some(v) => cx.positive(v, Dim::TIME, "the STRS window").map(|q| q.v),
+        Some(v) => cx
+            .positive(v, Dim::TIME, "the STRS window")
+            .and_then(|q| cx.at_least(q, floors::TIME_STEP_S, "the STRS window", "s"))
+            .map(|q| q.v),
         None => Some(30.0),
     };
     let grid = cx
@@ -1567,10 +1670,31 @@ pub(super) fn predict(
                 ));
                 return None;
             }
+            if p[0] > p[1] {
+                cx.push(
+                    crate::Diagnostic::warning(
+                        Code::BandSwapped,
+                        s,
+                        format!(
+                            "the altitude band reaches {} m below the path but only {} m above it",
+                            p[0], p[1]
+                        ),
+                    )
+                    .with_hint("the band is (h1, h2) = [μ_z − h1, μ_z + h2] (B-(18)); the source's is `(3 m, 10 m)`"),
+                );
+            }
+            if p[0] == 0.0 && p[1] == 0.0 {
+                cx.push(error!(Code::NotPositive, s, "the altitude band (h1, h2) must not be empty"; hint: "write e.g. `band (3 m, 10 m)`"));
+                return None;
+            }
             Some(p)
         });
     let diffusion = match b.value("diffusion") {
-        Some(v) => cx.positive(v, Dim::DIFFUSION, "the diffusion").map(|q| q.v),
+        Some(v) => cx
+            .positive(v, Dim::DIFFUSION, "the diffusion")
+            .and_then(|q| cx.at_least(q, floors::DIFFUSION_MIN_M2PS, "the diffusion", "m^2/s"))
+            .and_then(|q| cx.at_most(q, floors::DIFFUSION_MAX_M2PS, "the diffusion", "m^2/s"))
+            .map(|q| q.v),
         None => Some(1.0),
     };
     let weights = match b.value("weights") {
@@ -1616,11 +1740,46 @@ pub(super) fn predict(
         None => Some(400),
     };
     let output_step = match b.value("output step") {
-        Some(v) => cx.positive(v, Dim::TIME, "the output step").map(|q| q.v),
+        Some(v) => cx
+            .positive(v, Dim::TIME, "the output step")
+            .and_then(|q| cx.at_least(q, floors::TIME_STEP_S, "the output step", "s"))
+            .map(|q| q.v),
         None => Some(60.0),
     };
     let ((from_m, from_t), (to_m, to_t)) = (from?, to?);
     let (grid_area, grid_z_m) = grid?;
+    // What `compile` accepts, the engine must be able to fly: both endpoints in the grid.
+    let mut inside = true;
+    for (key, at) in [("from", from_m), ("to", to_m)] {
+        let in_xy = grid_area.contains([at[0], at[1]]);
+        let in_z = at[2] >= grid_z_m[0] && at[2] <= grid_z_m[1];
+        if !(in_xy && in_z) {
+            let s = b.get(key).map_or(span, |q| sp(q.value.span()));
+            cx.push(
+                error!(
+                    Code::OutsideArea,
+                    s,
+                    "the prediction's `{key}` ({} m, {} m, {} m) is outside its grid",
+                    at[0],
+                    at[1],
+                    at[2]
+                )
+                .with_hint(format!(
+                    "the grid is x {} m .. {} m, y {} m .. {} m, z {} m .. {} m",
+                    grid_area.x_min_m,
+                    grid_area.x_max_m,
+                    grid_area.y_min_m,
+                    grid_area.y_max_m,
+                    grid_z_m[0],
+                    grid_z_m[1]
+                )),
+            );
+            inside = false;
+        }
+    }
+    if !inside {
+        return None;
+    }
     let (smoothing_alpha, smoothing_iterations) = smoothing?;
     Some(plan::Prediction {
         name: p.name.node.clone(),

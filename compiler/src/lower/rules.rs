@@ -323,6 +323,7 @@ fn waypoints(
                 });
                 match (at, prox, window.lift()) {
                     (Some((p, s)), Some(prox), Some(window)) => {
+                        ok &= frame.inside(cx, p, s, "a waypoint");
                         out.push(plan::Waypoint {
                             at_m: p,
                             proximity_m: prox,

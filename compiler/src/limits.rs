@@ -1,0 +1,284 @@
+//! Bounded work: what a Plan will cost to fly and check, and the limits it must stay within.
+//!
+//! One mechanism serves every input: after lowering, [`estimate`] adds up the work (numeric
+//! *samples*: integration steps, guidance candidate evaluations × map terms, rule evaluations,
+//! prediction cells and draws) and the peak memory of the Plan, part by part. When a total passes
+//! its [`Limits`], the compiler refuses with `E0501` (work) or `E0502` (memory) at the value
+//! responsible for the largest part (the step, the dynamics step, a prediction's `cells`,
+//! `samples` or `output step`, …), naming the estimate and the limit. What the compiler reads
+//! itself is bounded too: a source longer than [`Limits::source_bytes`] is refused before it is
+//! parsed (`E0503`), a polygon with more than [`MAX_POLYGON_VERTICES`] vertices (`E0504`, its
+//! simplicity test is quadratic), and values below a resolution floor or above a ceiling
+//! ([`floors`]) are `E0505`.
+//!
+//! The model is deliberately simple and conservative (an upper bound of the engine's work within
+//! a small factor, not a prediction of run time); `docs/reliability.md` lists it with the
+//! defaults. The defaults are sized for a 2-core machine with a few GiB to spare; `sortie`
+//! overrides them with `--limit-memory` and `--limit-samples`.
+
+use sortie_plan as plan;
+
+/// Upper bounds on what one mission may cost. [`Limits::default`] is what `sortie` uses unless
+/// told otherwise.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Limits {
+    /// Peak memory of a flight and its predictions, bytes (default [`DEFAULT_MEMORY_BYTES`]).
+    pub memory_bytes: u64,
+    /// Work, in numeric samples (default [`DEFAULT_SAMPLES`]).
+    pub samples: u64,
+    /// Largest source file read, bytes (default [`DEFAULT_SOURCE_BYTES`]).
+    pub source_bytes: u64,
+}
+
+/// 4 GiB.
+pub const DEFAULT_MEMORY_BYTES: u64 = 4 << 30;
+/// 2·10¹⁰ samples: the largest reference spec needs about 2·10⁸.
+pub const DEFAULT_SAMPLES: u64 = 20_000_000_000;
+/// 8 MiB of `.mission` text (the reference specs are below 10 KiB).
+pub const DEFAULT_SOURCE_BYTES: u64 = 8 << 20;
+/// Most vertices of one polygon zone.
+pub const MAX_POLYGON_VERTICES: usize = 4096;
+
+impl Default for Limits {
+    fn default() -> Self {
+        Limits {
+            memory_bytes: DEFAULT_MEMORY_BYTES,
+            samples: DEFAULT_SAMPLES,
+            source_bytes: DEFAULT_SOURCE_BYTES,
+        }
+    }
+}
+
+/// Resolution floors and ceilings: magnitudes outside them are refused (`E0505`) with the bound
+/// stated. Floors sit far below any value a mission means and far above the subnormal range;
+/// they keep a typo (`1e-320 km`) from turning into an infinite density or a hang.
+pub mod floors {
+    /// Every time step (`step`, `dynamics step`, `estimation period`, a prediction's
+    /// `output step` and `window`): 1 ms.
+    pub const TIME_STEP_S: f64 = 1e-3;
+    /// A Gaussian threat's sigma: 1 mm.
+    pub const SIGMA_M: f64 = 1e-3;
+    /// `fr` and `fmax`: 10⁻¹² per km² (10⁻¹⁸ per m²).
+    pub const DENSITY_PER_M2: f64 = 1e-18;
+    /// A prediction's diffusion: 10⁻⁶ m²/s ..
+    pub const DIFFUSION_MIN_M2PS: f64 = 1e-6;
+    /// .. 10⁹ m²/s (σ of a 1000 s bridge ≈ 500 km).
+    pub const DIFFUSION_MAX_M2PS: f64 = 1e9;
+    /// Any angle (heading, bearing, rotation): |a| ≤ 10⁶ rad; beyond, one ulp is more than
+    /// 10⁻¹⁰ rad and the direction is noise.
+    pub const ANGLE_MAX_RAD: f64 = 1e6;
+    /// Any length coordinate or extent (area, start, waypoint, grid): |x| ≤ 10⁹ m.
+    pub const LENGTH_MAX_M: f64 = 1e9;
+}
+
+/// Which value of the spec a part of the estimate depends on most (the diagnostic points there).
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub enum Culprit {
+    /// A mission setting: `"step"`, `"dynamics step"`, `"duration"`.
+    Mission(&'static str),
+    /// A setting of prediction `name`: `"cells"`, `"samples"`, `"output step"`.
+    Prediction(String, &'static str),
+    /// The rule at this index in the Plan.
+    Rule(usize),
+}
+
+/// One part of an estimate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Part {
+    pub what: String,
+    pub samples: f64,
+    pub bytes: f64,
+    pub culprit: Culprit,
+}
+
+/// The work and memory a Plan needs, by part.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Estimate {
+    pub parts: Vec<Part>,
+}
+
+impl Estimate {
+    pub fn samples(&self) -> f64 {
+        self.parts.iter().map(|p| p.samples).sum()
+    }
+    pub fn bytes(&self) -> f64 {
+        self.parts.iter().map(|p| p.bytes).sum()
+    }
+}
+
+/// Bytes kept per recorded trajectory sample (the sample, the guidance decision and its
+/// factors; measured ≈ 300 B on the reference specs, rounded up).
+pub const BYTES_PER_SAMPLE: f64 = 512.0;
+/// Bytes per prediction grid voxel during A* (g-score, parent, closed bit, terrain).
+pub const BYTES_PER_VOXEL: f64 = 16.0;
+/// Bytes per (x, y) cell of a prediction instant's pdf, kept for each instant.
+pub const BYTES_PER_CELL: f64 = 24.0;
+/// Draws per prediction instant at least (the largest n of the RMSE curve).
+pub const MIN_DRAWS: f64 = 10_000.0;
+
+/// Estimate the work and memory of flying and checking `plan` (all arithmetic in `f64`, so an
+/// absurd plan gives a huge number, never an overflow).
+pub fn estimate(plan: &plan::Plan) -> Estimate {
+    let mut parts = Vec::new();
+    let d = plan.duration_s.max(0.0);
+    let steps = (d / plan.step_s).ceil() + 1.0;
+    let ticks = (d / plan.dynamics_step_s).ceil() + 1.0;
+    let nv = plan.vehicles.len() as f64;
+    let nt = plan.targets.len() as f64;
+    let vertices: usize = plan
+        .map
+        .zones
+        .iter()
+        .map(|z| match &z.shape {
+            plan::Shape::Polygon { vertices_m } => vertices_m.len(),
+            _ => 1,
+        })
+        .sum();
+    let collision = if plan.map.collision.is_some() {
+        (nv - 1.0).max(0.0)
+    } else {
+        0.0
+    };
+    let terms = 1.0 + plan.map.threats.len() as f64 + vertices as f64 + collision;
+    let candidates: f64 = plan
+        .vehicles
+        .iter()
+        .map(|v| match &v.guidance {
+            plan::Guidance::Tps(w) | plan::Guidance::Sch(w) | plan::Guidance::Sim(w) => {
+                f64::from(w.heading_points) * f64::from(w.speed_points.max(1))
+            }
+            plan::Guidance::PointSearch(p) => f64::from(p.search_points),
+            _ => 64.0,
+        })
+        .sum();
+    // Dynamics integration of every entity at every dynamics step.
+    parts.push(Part {
+        what: format!("{ticks} dynamics steps × {} vehicles and targets", nv + nt),
+        samples: ticks * (nv + nt) * 8.0,
+        bytes: 0.0,
+        culprit: Culprit::Mission("dynamics step"),
+    });
+    // Guidance: every candidate of every vehicle against every map term, each step; and the
+    // recorded trajectories.
+    parts.push(Part {
+        what: format!("{steps} guidance steps × {candidates} candidates × {terms} map terms"),
+        samples: steps * (candidates + nv) * terms,
+        bytes: steps * (nv + nt) * BYTES_PER_SAMPLE,
+        culprit: Culprit::Mission("step"),
+    });
+    // Rules and checks: each evaluated over every recorded sample (several terms each).
+    for (i, _) in plan.rules.iter().enumerate() {
+        parts.push(Part {
+            what: "a rule over the flight".into(),
+            samples: steps * 16.0,
+            bytes: steps * 16.0,
+            culprit: Culprit::Rule(i),
+        });
+    }
+    parts.push(Part {
+        what: "the checks over the flight".into(),
+        samples: plan.checks.len() as f64 * steps * (nv * nv + terms),
+        bytes: 0.0,
+        culprit: Culprit::Mission("step"),
+    });
+    for p in &plan.predictions {
+        let [nx, ny, nz] = p.grid_cells.map(f64::from);
+        let voxels = nx * ny * nz;
+        parts.push(Part {
+            what: format!("prediction `{}`: A* over {voxels} voxels", p.name),
+            samples: voxels * 27.0,
+            bytes: voxels * BYTES_PER_VOXEL,
+            culprit: Culprit::Prediction(p.name.clone(), "cells"),
+        });
+        let instants = ((p.to_t_s - p.from_t_s).max(0.0) / p.output_step_s).ceil() + 1.0;
+        parts.push(Part {
+            what: format!(
+                "prediction `{}`: {instants} instants × {} cells",
+                p.name,
+                nx * ny
+            ),
+            samples: instants * nx * ny * 4.0,
+            bytes: instants * nx * ny * BYTES_PER_CELL,
+            culprit: Culprit::Prediction(p.name.clone(), "output step"),
+        });
+        let draws = f64::from(p.samples).max(MIN_DRAWS);
+        parts.push(Part {
+            what: format!(
+                "prediction `{}`: {instants} instants × {draws} draws",
+                p.name
+            ),
+            samples: instants * draws * 8.0,
+            bytes: instants * f64::from(p.samples) * 24.0 + draws * 48.0,
+            culprit: Culprit::Prediction(p.name.clone(), "samples"),
+        });
+    }
+    Estimate { parts }
+}
+
+/// A human-readable count: `3.6e12`, `4.0 GiB`.
+pub fn human_count(x: f64) -> String {
+    if x < 1e6 {
+        format!("{x:.0}")
+    } else {
+        format!("{x:.1e}")
+    }
+}
+
+/// Bytes as `512 MiB`, `4.0 GiB`, `1.2e9 GiB`.
+pub fn human_bytes(x: f64) -> String {
+    const GIB: f64 = (1u64 << 30) as f64;
+    const MIB: f64 = (1u64 << 20) as f64;
+    if x >= 1e6 * GIB {
+        format!("{:.1e} GiB", x / GIB)
+    } else if x >= GIB {
+        format!("{:.1} GiB", x / GIB)
+    } else if x >= MIB {
+        format!("{:.0} MiB", x / MIB)
+    } else {
+        format!("{x:.0} B")
+    }
+}
+
+/// Parse a size as given on the command line: `4G`, `512M`, `1024K`, `2GiB`, `1000000`.
+pub fn parse_size(s: &str) -> Option<u64> {
+    let t = s.trim();
+    let lower = t.to_ascii_lowercase();
+    let lower = lower
+        .strip_suffix("ib")
+        .or_else(|| lower.strip_suffix('b'))
+        .unwrap_or(&lower);
+    let (num, mul) = match lower.chars().last()? {
+        'k' => (&lower[..lower.len() - 1], 1u64 << 10),
+        'm' => (&lower[..lower.len() - 1], 1 << 20),
+        'g' => (&lower[..lower.len() - 1], 1 << 30),
+        't' => (&lower[..lower.len() - 1], 1 << 40),
+        _ => (lower, 1),
+    };
+    let v: f64 = num.trim().parse().ok()?;
+    let bytes = v * mul as f64;
+    (v.is_finite() && v >= 0.0 && bytes < u64::MAX as f64).then_some(bytes as u64)
+}
+
+/// Parse a count: `1e9`, `2000000000`, `2_000_000`.
+pub fn parse_count(s: &str) -> Option<u64> {
+    let t: String = s.trim().chars().filter(|c| *c != '_').collect();
+    let v: f64 = t.parse().ok()?;
+    (v.is_finite() && v >= 0.0 && v < u64::MAX as f64).then_some(v as u64)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sizes_and_counts_parse() {
+        assert_eq!(parse_size("4G"), Some(4 << 30));
+        assert_eq!(parse_size("512MiB"), Some(512 << 20));
+        assert_eq!(parse_size("1000"), Some(1000));
+        assert_eq!(parse_size("-1G"), None);
+        assert_eq!(parse_size("lots"), None);
+        assert_eq!(parse_count("1e9"), Some(1_000_000_000));
+        assert_eq!(parse_count("2_000"), Some(2000));
+        assert_eq!(parse_count("nan"), None);
+    }
+}

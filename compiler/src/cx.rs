@@ -529,7 +529,18 @@ pub fn bearing_to_heading(b: f64) -> f64 {
     use std::f64::consts::{PI, TAU};
     // One remainder, not repeated subtraction: `bearing 1e20 deg` must not loop (work bounded
     // for every input). The result is in [-π, π); map -π to π for (−π, π].
-    let h = (std::f64::consts::FRAC_PI_2 - b + PI).rem_euclid(TAU) - PI;
+    let h = std::f64::consts::FRAC_PI_2 - b;
+    if h > -PI && h <= PI {
+        return h; // in range: the same bits as before
+    }
+    // One turn off: the same subtraction the loop did (same bits).
+    if h > PI && h - TAU > -PI {
+        return h - TAU;
+    }
+    if h <= -PI && h + TAU <= PI {
+        return h + TAU;
+    }
+    let h = (h + PI).rem_euclid(TAU) - PI;
     if h <= -PI { h + TAU } else { h }
 }
 

@@ -169,11 +169,12 @@ fn eval(e: &plan::Expr, t: I, f: &mut Flags) -> I {
                 Func::Tan => {
                     let h = std::f64::consts::FRAC_PI_2;
                     let pole = ((x.lo - h) / std::f64::consts::PI).ceil();
+                    // No f64 argument is exactly a pole, so `tan` is never infinite itself:
+                    // unbounded here, but not a domain fault (`maybe` stays as it is).
                     if !x.lo.is_finite()
                         || !x.hi.is_finite()
                         || pole * std::f64::consts::PI + h <= x.hi
                     {
-                        f.maybe = true;
                         I::all()
                     } else {
                         I {
@@ -317,10 +318,10 @@ pub fn first_fault(
             stack.push((m, b, depth + 1));
             stack.push((a, m, depth + 1));
         } else if flags.maybe && (!r.lo.is_finite() || !r.hi.is_finite()) {
-            // A pole no sample hits (`1 / (t - 50 s)`): the piece is narrower than 2⁻²⁴ of a
-            // 64th of the phase and its interval is still unbounded through a divisor, `ln` or
-            // `tan` argument that reaches the domain's edge inside it. Report the node whose own
-            // argument interval does.
+            // A pole no sample hits (`1 / (t - 50 s)`, infinite where the engine samples exactly
+            // t = 50 s): the piece is narrower than 2⁻²⁴ of a 64th of the phase and its interval
+            // is still unbounded through a divisor or an `ln` argument that reaches 0 inside it.
+            // Report the node whose own argument interval does.
             if let Some((span, what)) = innermost_interval(law, ast, I { lo: a, hi: b }) {
                 return Some(Fault::NotFinite {
                     t: 0.5 * (a + b),
@@ -340,7 +341,7 @@ pub fn first_fault(
 }
 
 /// The innermost sub-expression of `e` whose own domain check fails on the interval `t` (a divisor
-/// interval holding 0, an `ln` argument reaching 0, a `tan` pole) while its arguments are bounded.
+/// interval holding 0, an `ln` argument reaching 0) while its arguments are bounded.
 fn innermost_interval(e: &plan::Expr, a: &E, t: I) -> Option<(sortie_dsl::Span, String)> {
     use plan::Expr as X;
     let kids: Vec<(&plan::Expr, &E)> = match (e, a) {
@@ -369,7 +370,6 @@ fn innermost_interval(e: &plan::Expr, a: &E, t: I) -> Option<(sortie_dsl::Span, 
             a.span(),
             format!("`ln` of a value that reaches 0 near t = {at:.6} s"),
         )),
-        X::Call(Func::Tan, _) => Some((a.span(), format!("`tan` at a pole near t = {at:.6} s"))),
         _ => None,
     }
 }

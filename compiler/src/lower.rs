@@ -461,45 +461,46 @@ fn enforce_limits(cx: &mut Cx<'_>, plan: &plan::Plan, m: &ast::Mission, head: Sp
             continue;
         }
         ok = false;
-        let Some(worst) = est.parts.iter().max_by(|a, b| of(a).total_cmp(&of(b))) else {
-            continue;
-        };
-        // Rules add up: point at the first rule past the limit, not at one of a million.
-        let span = match &worst.culprit {
-            Culprit::Rule(_) => {
-                let mut acc = total
-                    - est
-                        .parts
-                        .iter()
-                        .filter(|p| matches!(p.culprit, Culprit::Rule(_)))
-                        .map(of)
-                        .sum::<f64>();
+        // The rules count as one part (a million small rules are one cause).
+        let is_rule = |p: &&crate::limits::Part| matches!(p.culprit, Culprit::Rule(_));
+        let rules_total: f64 = est.parts.iter().filter(is_rule).map(of).sum();
+        let worst = est
+            .parts
+            .iter()
+            .filter(|p| !is_rule(p))
+            .max_by(|a, b| of(a).total_cmp(&of(b)));
+        let (worst_what, span) = match worst {
+            Some(w) if of(w) >= rules_total => {
+                let c = &w.culprit;
+                let span = cx
+                    .culprits
+                    .get(c)
+                    .or_else(|| match c {
+                        Culprit::Mission("dynamics step") => {
+                            cx.culprits.get(&Culprit::Mission("step"))
+                        }
+                        Culprit::Prediction(name, _) => {
+                            cx.culprits.get(&Culprit::Prediction(name.clone(), ""))
+                        }
+                        _ => None,
+                    })
+                    .copied()
+                    .unwrap_or(head);
+                (w.what.clone(), span)
+            }
+            _ => {
+                // Point at the first rule past the limit, not at one of a million.
+                let mut acc = total - rules_total;
                 let mut at = head;
-                for p in est
-                    .parts
-                    .iter()
-                    .filter(|p| matches!(p.culprit, Culprit::Rule(_)))
-                {
+                for p in est.parts.iter().filter(is_rule) {
                     acc += of(p);
                     if acc > limit {
                         at = cx.culprits.get(&p.culprit).copied().unwrap_or(head);
                         break;
                     }
                 }
-                at
+                (format!("{} rules over the flight", plan.rules.len()), at)
             }
-            c => cx
-                .culprits
-                .get(c)
-                .or_else(|| match c {
-                    Culprit::Mission("dynamics step") => cx.culprits.get(&Culprit::Mission("step")),
-                    Culprit::Prediction(name, _) => {
-                        cx.culprits.get(&Culprit::Prediction(name.clone(), ""))
-                    }
-                    _ => None,
-                })
-                .copied()
-                .unwrap_or(head),
         };
         let (noun, fmt_total, fmt_limit, flag): (_, String, String, _) = if code == Code::WorkLimit
         {
@@ -523,7 +524,7 @@ fn enforce_limits(cx: &mut Cx<'_>, plan: &plan::Plan, m: &ast::Mission, head: Sp
                 span,
                 "this mission needs about {fmt_total} of {noun}, more than the limit of {fmt_limit}"
             )
-            .with_label(span, format!("the largest part: {}", worst.what))
+            .with_label(span, format!("the largest part: {worst_what}"))
             .with_hint(format!(
                 "make the value here coarser, or raise the limit with `{flag}` if the work is meant"
             )),

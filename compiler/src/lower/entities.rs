@@ -550,7 +550,10 @@ fn law_domains(
                         sp(span),
                         "the {noun} law of {what} is not finite from t = {t:.6} s: {w}"
                     )
-                    .with_label(sp(l.span), format!("this law applies over {t0} s .. {t1} s"))
+                    .with_label(
+                        Span::new(l.span.start as usize, l.expr.span().end as usize),
+                        format!("this law applies over {t0} s .. {t1} s"),
+                    )
                     .with_hint("keep the argument in its domain over the whole phase, e.g. `sqrt(max(0, …))`, or end the phase earlier"),
                 );
             }

@@ -267,6 +267,8 @@ fn one(input: &[u8]) -> Result<bool, String> {
     };
     let compiled = catch_unwind(AssertUnwindSafe(|| sortie_compiler::compile(text)))
         .map_err(|p| format!("compile panicked: {}", panic_text(&p)))?;
+    // `compile` reads a leading byte-order mark as whitespace; the dsl is given the text after it.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let parsed = catch_unwind(AssertUnwindSafe(|| sortie_dsl::parse(text)))
         .map_err(|p| format!("parse panicked: {}", panic_text(&p)))?;
     let pest = catch_unwind(AssertUnwindSafe(|| sortie_dsl::parse_pest(text)))

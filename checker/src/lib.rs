@@ -94,6 +94,11 @@ pub struct CheckOptions {
     pub bless: bool,
     /// Tolerance used when a `check golden` states none (a non-positive or non-finite value).
     pub default_golden_tolerance_m: f64,
+    /// Accept golden paths outside the spec's project (`--allow-outside`); the other refusals
+    /// of [`golden::resolve_golden_path`] stay.
+    pub allow_outside: bool,
+    /// The spec file itself, so a golden path naming it is refused.
+    pub spec_path: Option<PathBuf>,
 }
 
 impl Default for CheckOptions {
@@ -102,6 +107,8 @@ impl Default for CheckOptions {
             golden_dir: PathBuf::from("."),
             bless: false,
             default_golden_tolerance_m: 1.0,
+            allow_outside: false,
+            spec_path: None,
         }
     }
 }
@@ -185,7 +192,12 @@ pub fn check_flight(plan: &Plan, flight: &Flight, opts: &CheckOptions) -> Report
                 } else {
                     opts.default_golden_tolerance_m
                 };
-                let full = match golden::resolve_golden_path(&opts.golden_dir, path, None, false) {
+                let full = match golden::resolve_golden_path(
+                    &opts.golden_dir,
+                    path,
+                    opts.spec_path.as_deref(),
+                    opts.allow_outside,
+                ) {
                     Ok(p) => p,
                     Err(e) => {
                         verdicts.push(Verdict::error(

@@ -148,6 +148,7 @@ fn golden_plan(path: &str) -> sortie_engine::plan::Plan {
 #[test]
 fn check_flight_refuses_an_escaping_golden_even_when_blessing() {
     let d = scratch("escape");
+    std::fs::write(d.join("Cargo.toml"), "").unwrap(); // the project root
     let p = golden_plan("../../../../../../../../tmp/sortie-escaped.json");
     let f = flight(vec![straight(
         "hawk",
@@ -163,6 +164,7 @@ fn check_flight_refuses_an_escaping_golden_even_when_blessing() {
             golden_dir: d.clone(),
             bless: true,
             default_golden_tolerance_m: 1.0,
+            ..CheckOptions::default()
         },
     );
     let v = &r.verdicts[0];
@@ -193,6 +195,7 @@ fn a_failed_golden_write_has_its_own_code() {
             golden_dir: d.clone(),
             bless: true,
             default_golden_tolerance_m: 1.0,
+            ..CheckOptions::default()
         },
     );
     let v = &r.verdicts[0];

@@ -318,6 +318,7 @@ fn a_golden_perturbed_by_two_metres_fails_naming_vehicle_and_time() {
         golden_dir: dir.clone(),
         bless: false,
         default_golden_tolerance_m: 1.0,
+        ..CheckOptions::default()
     };
     // Not blessed yet: an error, never a silent pass, and nothing written.
     let r = check_flight(&p, &f, &opts);

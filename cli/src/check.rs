@@ -41,6 +41,9 @@ pub struct CheckArgs {
     /// Tolerance for `check golden` lines that state none, in metres.
     #[arg(long, value_name = "M", default_value_t = 1.0)]
     pub golden_tolerance: f64,
+    /// Accept `check golden` paths outside the spec's project (absolute, or `..` past it).
+    #[arg(long)]
+    pub allow_outside: bool,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -73,10 +76,31 @@ pub fn run(args: CheckArgs) -> ExitCode {
         eprintln!("error: `--golden-tolerance` must be a positive number of metres");
         return Exit::Spec.into();
     }
+    if let Some(report) = &args.report {
+        let same = |a: &Path, b: &Path| match (a.canonicalize(), b.canonicalize()) {
+            (Ok(x), Ok(y)) => x == y,
+            _ => a == b,
+        };
+        let inputs = args
+            .files
+            .iter()
+            .map(PathBuf::from)
+            .chain(args.trajectories.iter().cloned());
+        for input in inputs {
+            if same(report, &input) {
+                eprintln!(
+                    "error: `--report {}` is an input of this run; it would be overwritten",
+                    report.display()
+                );
+                return Exit::Spec.into();
+            }
+        }
+    }
     let mut worst = Exit::Ok;
     let mut checked = Vec::new();
+    let mut claimed: Vec<(PathBuf, String)> = Vec::new();
     for path in &args.files {
-        let (exit, result) = check_file(path, &args);
+        let (exit, result) = check_file(path, &args, &mut claimed);
         worst = worst.max(exit);
         checked.extend(result);
     }
@@ -122,7 +146,13 @@ pub fn render(
 
 /// Compile, fly (or load) and check one file. The exit class and, when the spec compiled, its
 /// report.
-pub fn check_file(path: &str, args: &CheckArgs) -> (Exit, Option<Checked>) {
+/// `claimed` holds the golden files earlier specs of this run named (resolved, with the spec):
+/// a second spec naming one is an error, not a silent overwrite.
+pub fn check_file(
+    path: &str,
+    args: &CheckArgs,
+    claimed: &mut Vec<(PathBuf, String)>,
+) -> (Exit, Option<Checked>) {
     let source = match sortie_compiler::SourceFile::read(path) {
         Ok(s) => s,
         Err(e) => {
@@ -141,7 +171,30 @@ pub fn check_file(path: &str, args: &CheckArgs) -> (Exit, Option<Checked>) {
         golden_dir: golden_dir.to_path_buf(),
         bless: args.bless,
         default_golden_tolerance_m: args.golden_tolerance,
+        allow_outside: args.allow_outside,
+        spec_path: (path != "-").then(|| PathBuf::from(path)),
     };
+    for c in &plan.checks {
+        if let sortie_engine::plan::CheckKind::Golden { path: g, .. } = &c.kind
+            && let Ok(p) = sortie_checker::golden::resolve_golden_path(
+                golden_dir,
+                g,
+                opts.spec_path.as_deref(),
+                true,
+            )
+        {
+            let key = std::path::absolute(&p).unwrap_or(p);
+            if let Some((_, first)) = claimed.iter().find(|(q, _)| *q == key) {
+                eprintln!(
+                    "error: {}: `check golden \"{g}\"` names {}, which {first} names too; give each spec its own golden file",
+                    source.name,
+                    key.display()
+                );
+                return (Exit::Spec, None);
+            }
+            claimed.push((key, source.name.clone()));
+        }
+    }
     let flight = if args.trajectories.is_empty() {
         match sortie_engine::fly(&plan) {
             Ok(f) => f,
@@ -173,12 +226,19 @@ pub fn check_file(path: &str, args: &CheckArgs) -> (Exit, Option<Checked>) {
             Ok(f) => f,
             Err(e) => {
                 eprintln!("error: {e}");
-                return (Exit::Spec, None);
+                // A file that cannot be read is an I/O failure, like a missing spec.
+                return (if e.io { Exit::Io } else { Exit::Spec }, None);
             }
         }
     };
     let report = sortie_checker::check_flight(&plan, &flight, &opts);
-    let exit = if report.all_hold() {
+    let exit = if report
+        .verdicts
+        .iter()
+        .any(|v| v.code == sortie_checker::codes::GOLDEN_WRITE_FAILED)
+    {
+        Exit::Io // a golden that could not be written is an I/O failure, not a violation
+    } else if report.all_hold() {
         Exit::Ok
     } else {
         Exit::Violation

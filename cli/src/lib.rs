@@ -35,6 +35,22 @@ use std::process::ExitCode;
 pub struct Cli {
     #[command(subcommand)]
     pub command: Option<Command>,
+    /// Refuse missions whose estimated peak memory passes this (e.g. `8G`, `512M`; default 4G).
+    #[arg(long, global = true, value_name = "SIZE", value_parser = parse_size)]
+    pub limit_memory: Option<u64>,
+    /// Refuse missions whose estimated work passes this many samples (default 2e10).
+    #[arg(long, global = true, value_name = "N", value_parser = parse_count)]
+    pub limit_samples: Option<u64>,
+}
+
+fn parse_size(s: &str) -> Result<u64, String> {
+    sortie_compiler::limits::parse_size(s)
+        .ok_or_else(|| format!("`{s}` is not a size (e.g. 4G, 512M, 1000000)"))
+}
+
+fn parse_count(s: &str) -> Result<u64, String> {
+    sortie_compiler::limits::parse_count(s)
+        .ok_or_else(|| format!("`{s}` is not a count (e.g. 2e10, 1000000)"))
 }
 
 #[derive(Debug, Subcommand)]
@@ -65,6 +81,12 @@ pub fn main() -> ExitCode {
 
 /// Run a parsed command line.
 pub fn dispatch(cli: Cli) -> ExitCode {
+    let defaults = sortie_compiler::Limits::default();
+    sortie_compiler::set_process_limits(sortie_compiler::Limits {
+        memory_bytes: cli.limit_memory.unwrap_or(defaults.memory_bytes),
+        samples: cli.limit_samples.unwrap_or(defaults.samples),
+        ..defaults
+    });
     match cli.command {
         None => default_job(),
         Some(Command::Compile(args)) => compile::run(args),
@@ -87,7 +109,7 @@ pub const DEMO_NAME: &str = "specs/demo.mission";
 /// demo, fly it, check every rule and property, and print the run summary and the safety report.
 /// Exit codes as `sortie check`.
 pub fn default_job() -> ExitCode {
-    let compiled = sortie_compiler::compile(DEMO_SOURCE);
+    let compiled = sortie_compiler::compile_with(DEMO_SOURCE, &sortie_compiler::process_limits());
     if !compiled.diagnostics.is_empty() {
         sortie_compiler::render_to_stderr(&compiled.diagnostics, DEMO_NAME, DEMO_SOURCE);
     }

@@ -180,10 +180,10 @@ pub struct SourceFile {
 }
 
 impl SourceFile {
-    /// Read a file, or standard input for `-`, at most [`limits::DEFAULT_SOURCE_BYTES`]. The
-    /// error message names the path.
+    /// Read a file, or standard input for `-`, at most the [`process_limits`]' source bytes
+    /// (8 MiB unless set). The error message names the path.
     pub fn read(path: &str) -> Result<SourceFile, String> {
-        SourceFile::read_limited(path, limits::DEFAULT_SOURCE_BYTES)
+        SourceFile::read_limited(path, process_limits().source_bytes)
     }
 
     /// Read a file, or standard input for `-`, refusing more than `limit` bytes without reading
@@ -224,9 +224,24 @@ impl SourceFile {
     }
 }
 
+static PROCESS_LIMITS: std::sync::OnceLock<Limits> = std::sync::OnceLock::new();
+
+/// Set the [`Limits`] [`compile_and_report`], [`load_and_compile`] and [`SourceFile::read`] use in
+/// this process (`sortie --limit-memory/--limit-samples`); once, before the first compile. `false`
+/// when they were already set.
+pub fn set_process_limits(limits: Limits) -> bool {
+    PROCESS_LIMITS.set(limits).is_ok()
+}
+
+/// The process-wide limits ([`set_process_limits`], else the defaults).
+pub fn process_limits() -> Limits {
+    PROCESS_LIMITS.get().copied().unwrap_or_default()
+}
+
 /// Compile a loaded file and print its diagnostics (warnings too) to stderr; `None` on errors.
+/// Uses the [`process_limits`].
 pub fn compile_and_report(source: &SourceFile) -> Option<Plan> {
-    let compiled = compile(&source.text);
+    let compiled = compile_with(&source.text, &process_limits());
     if !compiled.diagnostics.is_empty() {
         render_to_stderr(&compiled.diagnostics, &source.name, &source.text);
     }

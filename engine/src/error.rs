@@ -13,6 +13,13 @@ pub enum EngineError {
     UnsupportedPrediction { name: String },
     /// The Plan violates an invariant the compiler should have enforced.
     InvalidPlan { message: String },
+    /// An entity's state stopped being finite: the flight is stopped there (a NaN position would
+    /// make every later distance meaningless). `cause` names the law or parameter.
+    NotFinite {
+        entity: String,
+        t_s: f64,
+        cause: String,
+    },
 }
 
 impl fmt::Display for EngineError {
@@ -35,6 +42,10 @@ impl fmt::Display for EngineError {
                 )
             }
             EngineError::InvalidPlan { message } => write!(f, "invalid plan: {message}"),
+            EngineError::NotFinite { entity, t_s, cause } => write!(
+                f,
+                "`{entity}`'s state is not finite at t = {t_s} s ({cause}); the flight is stopped there"
+            ),
         }
     }
 }

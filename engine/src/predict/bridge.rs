@@ -69,17 +69,23 @@ pub struct CellPdf {
 
 /// Half-width of the support window in cells.
 pub fn window_half(sigma: f64, cell: f64) -> i64 {
-    (6.0 * sigma / cell).ceil() as i64 + 1
+    // Saturating: a huge (or NaN) sigma is clipped by the grid below, never an overflow.
+    let w = (6.0 * sigma / cell).ceil();
+    if w.is_nan() {
+        1
+    } else {
+        (w.min(1e15) as i64).saturating_add(1)
+    }
 }
 
 /// B-(13)–(17) on the cells of the ±6σ window around `mu`.
 pub fn cell_pdf(grid: &GridSpec, mu: [f64; 2], sigma: f64, omega: &Omega<'_>) -> CellPdf {
     let (ci, cj) = grid.cell_of_xy(mu[0], mu[1]);
     let (wi, wj) = (window_half(sigma, grid.dx_m), window_half(sigma, grid.dy_m));
-    let i0 = (ci as i64 - wi).max(0) as usize;
-    let i1 = (ci as i64 + wi).min(grid.nx as i64 - 1) as usize;
-    let j0 = (cj as i64 - wj).max(0) as usize;
-    let j1 = (cj as i64 + wj).min(grid.ny as i64 - 1) as usize;
+    let i0 = (ci as i64).saturating_sub(wi).max(0) as usize;
+    let i1 = (ci as i64).saturating_add(wi).min(grid.nx as i64 - 1) as usize;
+    let j0 = (cj as i64).saturating_sub(wj).max(0) as usize;
+    let j1 = (cj as i64).saturating_add(wj).min(grid.ny as i64 - 1) as usize;
     let px: Vec<f64> = (i0..=i1)
         .map(|i| interval_mass(grid.x_edge(i), grid.x_edge(i + 1), mu[0], sigma))
         .collect();

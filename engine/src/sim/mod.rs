@@ -89,7 +89,7 @@ pub fn fly_with(plan: &Plan, options: &FlyOptions) -> Result<Flight, EngineError
         }
         let next_tick = tick + 1;
         let t1 = next_tick as f64 * run.h;
-        run.dynamics_step(t, t1);
+        run.dynamics_step(t, t1)?;
         run.end_finished_teams(t1);
         if next_tick.is_multiple_of(run.te_ticks) {
             run.measure(next_tick, t1);

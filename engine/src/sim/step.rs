@@ -2,6 +2,7 @@
 //! proximity time, finished vehicles and teams), then measurements and link deliveries.
 
 use super::setup::{Loop, end_vehicle};
+use crate::EngineError;
 use crate::estimation::Measurement;
 use crate::plan::{self, Estimator};
 use crate::vehicle;
@@ -9,12 +10,23 @@ use crate::vehicle;
 impl Loop<'_> {
     /// Phase 4: integrate targets and active vehicles from `t` to `t1`; a vehicle whose strategy
     /// is finished ends at `t1`.
-    pub fn dynamics_step(&mut self, t: f64, t1: f64) {
+    ///
+    /// A target or vehicle whose state stops being finite stops the flight with
+    /// [`EngineError::NotFinite`], naming the law (targets) or the commanded values (vehicles):
+    /// a NaN position would make every later distance and verdict meaningless.
+    pub fn dynamics_step(&mut self, t: f64, t1: f64) -> Result<(), EngineError> {
         let h = self.h;
         let base = &self.base;
         let target_p0: Vec<[f64; 2]> = self.targets.iter().map(|g| g.state.p).collect();
         for tg in self.targets.iter_mut() {
             tg.step(t, h);
+            if let Some(cause) = tg.fault(t, t1) {
+                return Err(EngineError::NotFinite {
+                    entity: tg.name.clone(),
+                    t_s: t1,
+                    cause,
+                });
+            }
         }
         let targets = &self.targets;
         for r in self.runs.iter_mut() {
@@ -24,6 +36,21 @@ impl Loop<'_> {
             let p0 = r.state.p;
             let f0 = plan::per_m2_to_per_km2(base.value(p0, t));
             vehicle::step(&mut r.state, r.cmd, &r.spec.response, h);
+            if !(r.state.p.iter().all(|x| x.is_finite())
+                && r.state.heading.is_finite()
+                && r.state.speed.is_finite())
+            {
+                return Err(EngineError::NotFinite {
+                    entity: r.spec.name.clone(),
+                    t_s: t1,
+                    cause: format!(
+                        "guidance `{}` commanded heading {} rad, speed {} m/s",
+                        r.strategy.name(),
+                        r.cmd.heading,
+                        r.cmd.speed
+                    ),
+                });
+            }
             let p1 = r.state.p;
             let f1 = plan::per_m2_to_per_km2(base.value(p1, t1));
             r.exposure += 0.5 * (f0 + f1) * h;
@@ -49,6 +76,7 @@ impl Loop<'_> {
                 end_vehicle(r, base, t1);
             }
         }
+        Ok(())
     }
 
     /// Team hooks after the dynamics step: a team whose task is done ends its members at `t1`.

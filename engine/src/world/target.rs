@@ -54,8 +54,11 @@ impl TargetSim {
         match &self.motion {
             TargetMotion::Laws { phases } => match phase_at(phases, t) {
                 Some(ph) => {
-                    let v = ph.speed.eval(t).max(0.0);
-                    let h = if v > 0.0 {
+                    // NaN stays NaN (`max` would read it as 0 and hide it): [`TargetSim::fault`]
+                    // then stops the flight naming the law.
+                    let raw = ph.speed.eval(t);
+                    let v = if raw.is_nan() { raw } else { raw.max(0.0) };
+                    let h = if v > 0.0 || v.is_nan() {
                         wrap_pi(ph.heading.eval(t))
                     } else {
                         prev_heading
@@ -99,6 +102,32 @@ impl TargetSim {
             }
         }
         points[points.len() - 1].at_m
+    }
+
+    /// Why the target's state is not finite after a step to `t` (its law evaluated raw at the
+    /// step's times; `max(0)` would otherwise hide a NaN speed), or `None` when it is finite.
+    pub fn fault(&self, t0: f64, t1: f64) -> Option<String> {
+        let s = self.state;
+        if s.p.iter().all(|x| x.is_finite()) && s.heading.is_finite() && s.speed.is_finite() {
+            return None;
+        }
+        if let TargetMotion::Laws { phases } = &self.motion {
+            for t in [t0, 0.5 * (t0 + t1), t1] {
+                if let Some(ph) = phase_at(phases, t) {
+                    let (v, h) = (ph.speed.eval(t), ph.heading.eval(t));
+                    if !v.is_finite() {
+                        return Some(format!("its speed law is {v} at t = {t} s"));
+                    }
+                    if !h.is_finite() {
+                        return Some(format!("its heading law is {h} at t = {t} s"));
+                    }
+                }
+            }
+        }
+        Some(format!(
+            "position ({}, {}) m, heading {}, speed {} m/s",
+            s.p[0], s.p[1], s.heading, s.speed
+        ))
     }
 
     /// Advance from t to t + h.

@@ -65,7 +65,7 @@ fn format_one(path: &str, check: bool) -> Exit {
     if !changed {
         return Exit::Ok;
     }
-    match write_atomically(Path::new(path), formatted.as_bytes()) {
+    match rewrite(Path::new(path), formatted.as_bytes()) {
         Ok(()) => {
             eprintln!("formatted {}", source.name);
             Exit::Ok
@@ -75,6 +75,35 @@ fn format_one(path: &str, check: bool) -> Exit {
             Exit::Io
         }
     }
+}
+
+/// Rewrite a spec the way a user expects of a formatter: a read-only file is refused (the error
+/// says so); a symbolic link is followed and its target rewritten (the link stays a link); a file
+/// with several hard links is rewritten in place so every link sees the new text (not atomic:
+/// a rename would split the links); any other file is replaced atomically, keeping its
+/// permissions ([`write_atomically`]).
+pub fn rewrite(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let target = std::fs::canonicalize(path)?;
+    let meta = std::fs::metadata(&target)?;
+    if meta.permissions().readonly() {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::PermissionDenied,
+            "the file is read-only; it is left as it is (make it writable to format it)",
+        ));
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        if meta.nlink() > 1 {
+            let mut f = std::fs::OpenOptions::new()
+                .write(true)
+                .truncate(true)
+                .open(&target)?;
+            f.write_all(bytes)?;
+            return f.sync_all();
+        }
+    }
+    write_atomically(&target, bytes)
 }
 
 /// Replace `path` with `bytes` so that readers see either the old or the new content: write a

@@ -77,8 +77,22 @@ pub fn fly(plan: &Plan) -> Result<Flight, Exit> {
 }
 
 /// Write `DIR/<entity>.<ext>` for every trajectory, each atomically.
+/// The file `run --out` writes last, listing every file of a complete run.
+pub const MANIFEST: &str = "manifest.json";
+
+/// Write one file per entity into `dir`, each atomically, and then — last — `manifest.json`
+/// naming them. The manifest of an earlier run is removed first, so a run interrupted (SIGINT,
+/// SIGTERM, kill -9, a full disk) leaves a directory without a manifest: clearly incomplete.
+/// Readers of `--out` directories should require the manifest.
 pub fn write_trajectories(dir: &Path, flight: &Flight, format: RunFormat) -> Result<(), String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    let manifest = dir.join(MANIFEST);
+    match std::fs::remove_file(&manifest) {
+        Ok(()) => {}
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+        Err(e) => return Err(format!("cannot remove {}: {e}", manifest.display())),
+    }
+    let mut files = Vec::new();
     for tr in &flight.trajectories {
         let (ext, bytes) = match format {
             RunFormat::Csv => (
@@ -91,11 +105,22 @@ pub fn write_trajectories(dir: &Path, flight: &Flight, format: RunFormat) -> Res
                 ("json", s.into_bytes())
             }
         };
-        let path = dir.join(format!("{}.{ext}", tr.entity));
+        let name = format!("{}.{ext}", tr.entity);
+        let path = dir.join(&name);
         super::fmt::write_atomically(&path, &bytes)
             .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        files.push(name);
     }
-    Ok(())
+    let doc = serde_json::json!({
+        "mission": flight.mission,
+        "seed": flight.seed,
+        "complete": true,
+        "files": files,
+    });
+    let mut text = serde_json::to_string_pretty(&doc).map_err(|e| e.to_string())?;
+    text.push('\n');
+    super::fmt::write_atomically(&manifest, text.as_bytes())
+        .map_err(|e| format!("cannot write {}: {e}", manifest.display()))
 }
 
 /// The JSON summary of a run (stable field names).

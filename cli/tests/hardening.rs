@@ -327,3 +327,35 @@ fn run_out_writes_the_manifest_last() {
     assert!(d.join("out/hawk.csv").exists());
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// A Plan the compiler did not vet (built or edited by hand) with a target law that goes NaN at
+/// 100 s: the engine stops the flight there, naming the law, instead of flying NaN positions.
+#[test]
+fn the_engine_stops_a_target_whose_law_goes_nan() {
+    use sortie_engine::plan::{BinOp, Expr, Func, TargetMotion};
+    let src = SMALL.replace(
+        "  uav hawk {",
+        "  target truck {\n    start (1 km, 1 km) heading 90 deg\n    speed(t) = 10 m/s\n    heading(t) = 90 deg\n  }\n  uav hawk {",
+    );
+    let mut plan = sortie_compiler::compile(&src).plan.expect("compiles");
+    let TargetMotion::Laws { phases } = &mut plan.targets[0].motion else {
+        panic!()
+    };
+    // heading(t) = sqrt(1 - t / 100 s)
+    phases[0].heading = Expr::Call(
+        Func::Sqrt,
+        vec![Expr::Bin(
+            BinOp::Sub,
+            Box::new(Expr::Const(1.0)),
+            Box::new(Expr::Bin(
+                BinOp::Div,
+                Box::new(Expr::Time),
+                Box::new(Expr::Const(100.0)),
+            )),
+        )],
+    );
+    let e = sortie_engine::fly(&plan).expect_err("a NaN flight must not be returned");
+    let text = e.to_string();
+    assert!(text.contains("`truck`") && text.contains("heading law"), "{text}");
+    assert!(matches!(e, sortie_engine::EngineError::NotFinite { t_s, .. } if (100.0..=100.2).contains(&t_s)), "{e:?}");
+}

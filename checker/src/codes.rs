@@ -214,6 +214,76 @@ pub const NOT_FLOWN: &str = "P0009";
 /// Raise the A* clearance above the STRS margin, refine the grid, or lower the diffusion.
 pub const PREDICTION_UNREACHABLE: &str = "P0010";
 
+/// ## P0011 area-exit (`check inside-area`, run by `sortie check` by default)
+///
+/// ### What it does
+/// For every selected vehicle, checks that it stays inside the rectangular mission area, at
+/// least `margin` from its edge, at every instant. Between samples the path is linear and the
+/// distance to the edge is concave along it, so the samples give the exact least margin and the
+/// first exit is solved exactly on its segment. The margin is the least distance inside the
+/// edge minus the required margin (negative: the depth of the exit), with its instant.
+///
+/// ### Why is this bad?
+/// The mission area is the airspace the operation was cleared for: every strategy treats it as
+/// a geofence, and a vehicle outside it is flying where nothing in the spec says it may.
+///
+/// ### Example
+/// ```text
+/// check inside-area(all) margin 100 m   // hawk leaves at t = 1202 s, 4.9 km deep at 1500 s
+/// ```
+///
+/// ### Use instead
+/// Enlarge the area, move the waypoints or threats that push the vehicle out, or lower the
+/// margin. `sortie check` runs this check with margin 0 m when the spec does not write it.
+pub const AREA_EXIT: &str = "P0011";
+
+/// ## P0012 intruder-not-well-clear (`check well-clear`)
+///
+/// ### What it does
+/// For every selected vehicle and every `intruder`, checks the DO-365-style well-clear
+/// thresholds (`dmod`, `tau`, `hmd`; default 500 ft, 0 s, 500 ft: the NMAC bubble of the
+/// sense-and-avoid sizing) over the whole flight, in continuous time between samples, as
+/// P0003 does between vehicles. Reported when the loss of well-clear was detectable in time:
+/// the vehicle's sensor had the intruder within its range and ±110° of the heading at some
+/// sample at least the manoeuvre time of Eq. D-7 (the turn that opens the miss distance to
+/// `dmod` at the vehicle's speed and turn rate) plus one guidance step before the loss.
+///
+/// ### Why is this bad?
+/// The vehicle saw the traffic early enough to turn away and still came too close: the
+/// avoidance failed.
+///
+/// ### Example
+/// ```text
+/// check well-clear(all)   // hawk and cessna are not well clear from t = 312 s
+/// ```
+///
+/// ### Use instead
+/// Fly faster-turning vehicles, widen the sensor range, or change the route.
+pub const INTRUDER_NOT_WELL_CLEAR: &str = "P0012";
+
+/// ## P0013 undetectable-encounter (`check well-clear`)
+///
+/// ### What it does
+/// A loss of well-clear with an intruder that the vehicle could not have sensed in time: at no
+/// sample up to the manoeuvre time (Eq. D-7, plus one guidance step) before the loss was the
+/// intruder both within the sensor's range and within ±110° of the vehicle's heading (it came
+/// from behind the field of regard, or closed faster than the range allows, or the vehicle
+/// carries no sensor). The verdict fails like P0012 and says which of these it was.
+///
+/// ### Why is this bad?
+/// Well-clear was lost; no avoidance logic could have prevented it with this sensor. The
+/// sensor or the operating area is wrong for this traffic, not the guidance.
+///
+/// ### Example
+/// ```text
+/// check well-clear(all)   // undetectable encounter: `jet` overtook `hawk` from behind (165°)
+/// ```
+///
+/// ### Use instead
+/// A sensor with a wider field of regard or a longer range, or keep the traffic out by
+/// procedure (a separate altitude block or a time window).
+pub const UNDETECTABLE_ENCOUNTER: &str = "P0013";
+
 /// ## P0100 rule-violated (`rule`)
 ///
 /// ### What it does

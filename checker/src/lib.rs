@@ -94,6 +94,9 @@ pub struct CheckOptions {
     pub bless: bool,
     /// Tolerance used when a `check golden` states none (a non-positive or non-finite value).
     pub default_golden_tolerance_m: f64,
+    /// Add `check inside-area(all)` (margin 0 m) when the spec writes no `check inside-area`;
+    /// its verdicts say they are the default. `sortie check` sets this.
+    pub default_inside_area: bool,
 }
 
 impl Default for CheckOptions {
@@ -102,6 +105,7 @@ impl Default for CheckOptions {
             golden_dir: PathBuf::from("."),
             bless: false,
             default_golden_tolerance_m: 1.0,
+            default_inside_area: false,
         }
     }
 }
@@ -179,6 +183,34 @@ pub fn check_flight(plan: &Plan, flight: &Flight, opts: &CheckOptions) -> Report
                     Some(check.loc),
                 ));
             }
+            CheckKind::InsideArea { vehicles, margin_m } => {
+                for name in properties::selected(plan, vehicles) {
+                    verdicts.push(match track(&name) {
+                        Some(tk) => properties::area::check_vehicle(
+                            &plan.area,
+                            *margin_m,
+                            &tk,
+                            Some(check.loc),
+                            false,
+                        ),
+                        None => Verdict::error(
+                            &format!("inside_area({name})"),
+                            "inside_area",
+                            codes::AREA_EXIT,
+                            Some(check.loc),
+                            format!("no trajectory for `{name}`"),
+                        ),
+                    });
+                }
+            }
+            CheckKind::WellClear {
+                vehicles,
+                well_clear,
+            } => {
+                verdicts.extend(properties::intruders::check(
+                    plan, flight, vehicles, well_clear, check.loc,
+                ));
+            }
             CheckKind::Golden { path, tolerance_m } => {
                 let tol = if *tolerance_m > 0.0 && tolerance_m.is_finite() {
                     *tolerance_m
@@ -193,6 +225,19 @@ pub fn check_flight(plan: &Plan, flight: &Flight, opts: &CheckOptions) -> Report
                     tol,
                     opts.bless,
                     Some(check.loc),
+                ));
+            }
+        }
+    }
+    let has_area_check = plan
+        .checks
+        .iter()
+        .any(|c| matches!(c.kind, CheckKind::InsideArea { .. }));
+    if opts.default_inside_area && !has_area_check {
+        for v in &plan.vehicles {
+            if let Some(tk) = track(&v.name) {
+                verdicts.push(properties::area::check_vehicle(
+                    &plan.area, 0.0, &tk, None, true,
                 ));
             }
         }

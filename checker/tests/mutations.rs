@@ -373,6 +373,7 @@ fn a_path_through_a_hard_zone_between_samples_is_an_incursion() {
             vertices_m: vec![[1010.0, -5.0], [1020.0, -5.0], [1020.0, 5.0], [1010.0, 5.0]],
         },
         active: None,
+        margin_m: 0.0,
     });
     p.checks.push(Check {
         kind: CheckKind::NoIncursion {

@@ -6,7 +6,8 @@
 //! retire a code by keeping its variant and saying so in its doc.
 //!
 //! Ranges: `E00xx` syntax, `E01xx` names, `E02xx` units and dimensions, `E03xx` validation,
-//! `W04xx` warnings (the file still compiles). Checker properties use their own range (`P0xxx`), outside this crate.
+//! `W04xx` warnings (the file still compiles), `E06xx`/`W06xx` hard zones, the area and
+//! intruders. Checker properties use their own range (`P0xxx`), outside this crate.
 
 macro_rules! codes {
     ($( $(#[doc = $doc:literal])* $variant:ident = $code:literal, $summary:literal; )*) => {
@@ -493,6 +494,29 @@ codes! {
     /// ```
     CollisionRadius = "E0312", "collision-avoidance radius infeasible for fr";
     /// ## What it does
+    /// Reports a waypoint (or a virtual-target goal, or a rendezvous point) that no vehicle can
+    /// reach because of the hard zones: the point lies inside a zone or its stand-off `margin`,
+    /// or a zone wall (alone or with others, always active) cuts it off from the vehicle's
+    /// start. Both the point and the zone are underlined.
+    ///
+    /// ## Why is this bad?
+    /// Every strategy except the SCH/SIM baselines treats a zone and its margin as a hard
+    /// constraint, so such a vehicle could never complete its task; flying it would only prove
+    /// that after the fact. The test is conservative: it reports only points cut off at the
+    /// resolution of a grid over the mission area (cells wholly inside a zone's margin are
+    /// walls), so a narrow but real gap is never reported.
+    ///
+    /// ## Example
+    /// ```text
+    /// map { fr 0.005 /km^2  zone airport polygon [(2 km, -1 km), (4 km, -1 km), (4 km, 1 km), (2 km, 1 km)] }
+    /// uav courier { … guidance tps { waypoints [(3 km, 0 km) within 100 m] } }
+    /// ```
+    ///
+    /// ## Use instead
+    /// Move the waypoint out of the zone and its margin, or lower the margin
+    /// (`zone airport polygon [...] margin 50 m`), or give the zone an `active` window.
+    ZoneBlocksWaypoint = "E0601", "waypoint unreachable because of a hard zone";
+    /// ## What it does
     /// Warns when a rule combines a temporal formula (`always`, `eventually`, `until`) with a
     /// comparison that sits outside every temporal operator, e.g.
     /// `always ptem(a) < fr and ptem(b) < fr`.
@@ -514,6 +538,25 @@ codes! {
     /// or, if the start-only reading is meant, say so with an explicit window:
     /// `always [0 s, 0 s] ptem(bravo) < fr`.
     StartOnlyComparison = "W0401", "comparison evaluated only at the start of the flight";
+    /// ## What it does
+    /// Warns at the guidance line of an `sch` or `sim` vehicle in a mission with hard zones (or
+    /// intruders): these Ch. 4 baselines search headings on the PTEM alone, by definition, and do
+    /// not keep out of zones, the area or traffic.
+    ///
+    /// ## Why is this bad?
+    /// A reader may expect every vehicle to keep out of the zones, as every other strategy
+    /// does. The baselines are kept map-blind so that they stay the source's comparison
+    /// (TPS against SCH/SIM); `check no-incursion` still judges them.
+    ///
+    /// ## Example
+    /// ```text
+    /// map { fr 0.005 /km^2  zone tower circle center (0 km, 0 km) radius 1 km }
+    /// uav base { … guidance sch { waypoints [(5 km, 0 km)] } }
+    /// ```
+    ///
+    /// ## Use instead
+    /// Fly `tps` where the zones must be kept, or accept the warning for a baseline run.
+    BaselineIgnoresZones = "W0601", "SCH/SIM ignore hard zones, the area and intruders";
 }
 
 impl std::fmt::Display for Code {
@@ -534,7 +577,8 @@ pub fn reference_markdown() -> String {
     out.push_str(
         "Every error the compiler reports has a stable code. `sortie explain CODE` prints the same \
          text. Ranges: `E00xx` syntax, `E01xx` names, `E02xx` units and dimensions, `E03xx` \
-         validation; `W04xx` are warnings (the file still compiles).\n\n",
+         validation; `W04xx` are warnings (the file still compiles); `E06xx`/`W06xx` concern hard \
+         zones, the mission area and intruders.\n\n",
     );
     out.push_str("| code | summary |\n|---|---|\n");
     for c in Code::ALL {

@@ -7,6 +7,7 @@
 
 mod entities;
 mod rules;
+mod zones;
 
 use crate::cx::{Cx, Q, head_and_params, sp};
 use crate::units::{Dim, did_you_mean};
@@ -20,6 +21,7 @@ use std::collections::HashMap;
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Kind {
     Target,
+    Intruder,
     Uav,
     Team,
     Threat,
@@ -32,6 +34,7 @@ impl Kind {
     fn noun(self) -> &'static str {
         match self {
             Kind::Target => "a target",
+            Kind::Intruder => "an intruder",
             Kind::Uav => "a UAV",
             Kind::Team => "a team",
             Kind::Threat => "a threat",
@@ -238,6 +241,7 @@ fn lower_mission(cx: &mut Cx<'_>, m: &ast::Mission) -> Option<plan::Plan> {
                 }
             }
             Item::Target(t) => names.declare(cx, &t.name, Kind::Target),
+            Item::Intruder(t) => names.declare(cx, &t.name, Kind::Intruder),
             Item::Uav(u) => names.declare(cx, &u.name, Kind::Uav),
             Item::Team(t) => names.declare(cx, &t.name, Kind::Team),
             Item::Predict(p) => names.declare(cx, &p.name, Kind::Prediction),
@@ -345,6 +349,7 @@ fn lower_mission(cx: &mut Cx<'_>, m: &ast::Mission) -> Option<plan::Plan> {
 
     // 4. Entities.
     let mut targets = Vec::new();
+    let mut intruders = Vec::new();
     let mut vehicles = Vec::new();
     let mut teams = Vec::new();
     let mut predictions = Vec::new();
@@ -353,6 +358,7 @@ fn lower_mission(cx: &mut Cx<'_>, m: &ast::Mission) -> Option<plan::Plan> {
     for item in &m.items {
         match item {
             Item::Target(t) => push(&mut targets, entities::target(cx, &frame, t), &mut ok),
+            Item::Intruder(t) => push(&mut intruders, entities::target(cx, &frame, t), &mut ok),
             Item::Uav(u) => push(&mut vehicles, entities::uav(cx, &frame, &names, u), &mut ok),
             Item::Team(t) => push(&mut teams, entities::team(cx, &frame, &names, t), &mut ok),
             Item::Predict(p) => push(&mut predictions, entities::predict(cx, &frame, p), &mut ok),
@@ -371,6 +377,9 @@ fn lower_mission(cx: &mut Cx<'_>, m: &ast::Mission) -> Option<plan::Plan> {
         }
     }
     entities::cross_check(cx, &names, m, &vehicles, &teams);
+    if let (Some(mp), Some(ar)) = (&map, &area) {
+        zones::check(cx, m, ar, mp, &vehicles, &teams, !intruders.is_empty());
+    }
 
     // 5. Rules and checks.
     let mut rules_out = Vec::new();
@@ -395,6 +404,7 @@ fn lower_mission(cx: &mut Cx<'_>, m: &ast::Mission) -> Option<plan::Plan> {
         map: map?,
         terrain,
         targets,
+        intruders,
         vehicles,
         teams,
         predictions,

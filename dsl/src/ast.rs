@@ -106,6 +106,9 @@ pub enum Item {
     Map(Map),
     /// `target NAME { … }`
     Target(Target),
+    /// `intruder NAME { … }`: non-cooperative traffic, written and flown like a target (same
+    /// entries) but never tracked; vehicles keep well clear of it.
+    Intruder(Target),
     /// `uav NAME { … }`
     Uav(Uav),
     /// `team NAME KIND { … }`
@@ -125,7 +128,7 @@ impl Item {
         match self {
             Item::Setting(p) => p.span,
             Item::Map(m) => m.span,
-            Item::Target(t) => t.span,
+            Item::Target(t) | Item::Intruder(t) => t.span,
             Item::Uav(u) => u.span,
             Item::Team(t) => t.span,
             Item::Terrain(t) => t.span,
@@ -167,14 +170,14 @@ pub enum ThreatKind {
     Uniform,
 }
 
-/// `zone NAME polygon [(x, y), …] [active a .. b]` or
-/// `zone NAME circle center (x, y) radius r [active a .. b]`.
+/// `zone NAME polygon [(x, y), …] [margin m] [active a .. b]` or
+/// `zone NAME circle center (x, y) radius r [margin m] [active a .. b]`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Zone {
     pub name: Ident,
     pub shape: Spanned<ZoneShape>,
-    /// For a polygon: `vertices` (a [`Value::List`] of points), then `active` if written.
-    /// For a circle: `center`, `radius`, then `active` if written.
+    /// For a polygon: `vertices` (a [`Value::List`] of points), then `margin` and `active` if
+    /// written. For a circle: `center`, `radius`, then `margin` and `active` if written.
     pub params: Vec<Param>,
     pub span: Span,
 }
@@ -616,15 +619,21 @@ pub enum Property {
     Reachability,
     Normalisation,
     Golden,
+    /// `check inside-area [(sel)] [margin 100 m]`: every vehicle stays inside the mission area.
+    InsideArea,
+    /// `check well-clear [(sel)] [dmod … tau … hmd …]`: vehicles stay well clear of intruders.
+    WellClear,
 }
 
 impl Property {
-    pub const ALL: [Property; 5] = [
+    pub const ALL: [Property; 7] = [
         Property::NoIncursion,
         Property::Separation,
         Property::Reachability,
         Property::Normalisation,
         Property::Golden,
+        Property::InsideArea,
+        Property::WellClear,
     ];
 
     pub fn as_str(self) -> &'static str {
@@ -634,6 +643,8 @@ impl Property {
             Property::Reachability => "reachability",
             Property::Normalisation => "normalisation",
             Property::Golden => "golden",
+            Property::InsideArea => "inside-area",
+            Property::WellClear => "well-clear",
         }
     }
 
@@ -742,7 +753,7 @@ impl Erase for Item {
         match self {
             Item::Setting(p) => p.erase(),
             Item::Map(m) => m.erase(),
-            Item::Target(t) => t.erase(),
+            Item::Target(t) | Item::Intruder(t) => t.erase(),
             Item::Uav(u) => u.erase(),
             Item::Team(t) => t.erase(),
             Item::Terrain(t) => t.erase(),

@@ -761,9 +761,12 @@ impl<'a> P<'a> {
     fn active_sub(&mut self, i: usize) -> M<Param> {
         self.sub_with(i, &["active"], Self::range)
     }
+    fn margin_sub(&mut self, i: usize) -> M<Param> {
+        self.sub_with(i, &["margin"], Self::scalar)
+    }
     /// `sub_param = sub_key ~ value`, `sub_key = ("within" | …) ~ !(ident_char | "-")`
     fn sub_param(&mut self, i: usize) -> M<Param> {
-        let k = self.kw_of(i, &["within", "dmod", "tau", "hmd"], true)?;
+        let k = self.kw_of(i, &["within", "dmod", "tau", "hmd", "margin"], true)?;
         let j = self.skip(k);
         let (value, e) = self.value(j)?;
         let param = Param {
@@ -911,12 +914,13 @@ impl<'a> P<'a> {
         })
     }
 
-    /// `item = map | target | uav | team | terrain | predict | rule | check | area_setting |
-    /// setting`
+    /// `item = map | target | intruder | uav | team | terrain | predict | rule | check |
+    /// area_setting | setting`
     fn item(&mut self, i: usize) -> M<Item> {
-        let alternatives: [fn(&mut Self, usize) -> M<Item>; 10] = [
+        let alternatives: [fn(&mut Self, usize) -> M<Item>; 11] = [
             Self::map,
             Self::target,
+            Self::intruder,
             Self::uav,
             Self::team,
             Self::terrain,
@@ -980,7 +984,7 @@ impl<'a> P<'a> {
         ))
     }
 
-    /// `zone = kw_zone ~ ident ~ (polygon | circle) ~ active_sub?`
+    /// `zone = kw_zone ~ ident ~ (polygon | circle) ~ margin_sub? ~ active_sub?`
     fn zone(&mut self, i: usize) -> M<Zone> {
         let j = self.kw(i, b"zone")?;
         let j = self.skip(j);
@@ -1008,6 +1012,8 @@ impl<'a> P<'a> {
             params.extend([center, radius]);
             (Spanned::new(ZoneShape::Circle, Span::new(j, k)), e)
         };
+        let (margin, e) = self.opt(e, Self::margin_sub);
+        params.extend(margin);
         let (active, e) = self.opt(e, Self::active_sub);
         params.extend(active);
         Some((
@@ -1030,6 +1036,23 @@ impl<'a> P<'a> {
         let (entries, e) = self.braced(j, Self::target_entry)?;
         Some((
             Item::Target(Target {
+                name,
+                entries,
+                span: Span::new(i, e),
+            }),
+            e,
+        ))
+    }
+
+    /// `intruder = kw_intruder ~ ident ~ "{" ~ (target_entry ~ ","?)* ~ "}"`
+    fn intruder(&mut self, i: usize) -> M<Item> {
+        let j = self.kw(i, b"intruder")?;
+        let j = self.skip(j);
+        let (name, j) = self.ident(j)?;
+        let j = self.skip(j);
+        let (entries, e) = self.braced(j, Self::target_entry)?;
+        Some((
+            Item::Intruder(Target {
                 name,
                 entries,
                 span: Span::new(i, e),

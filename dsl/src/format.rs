@@ -240,8 +240,13 @@ impl Fmt {
                 self.indent -= 1;
                 self.close("}", m.span);
             }
-            Item::Target(t) => {
-                self.push(format!("target {} {{", t.name.node), t.span.start);
+            Item::Target(t) | Item::Intruder(t) => {
+                let kw = if matches!(item, Item::Target(_)) {
+                    "target"
+                } else {
+                    "intruder"
+                };
+                self.push(format!("{kw} {} {{", t.name.node), t.span.start);
                 self.indent += 1;
                 for e in &t.entries {
                     match e {

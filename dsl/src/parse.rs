@@ -204,6 +204,7 @@ fn describe(r: Rule) -> Option<&'static str> {
         R::string => "a string in double quotes",
         R::map | R::kw_map => "`map`",
         R::target | R::kw_target => "`target`",
+        R::intruder | R::kw_intruder => "`intruder`",
         R::uav | R::kw_uav => "`uav`",
         R::team | R::kw_team => "`team`",
         R::terrain | R::kw_terrain => "`terrain`",
@@ -220,7 +221,9 @@ fn describe(r: Rule) -> Option<&'static str> {
             "a guidance strategy (tps, sch, sim, point-search, gradient, virtual-target, standoff, cmommt)"
         }
         R::team_kind => "a team kind (cooperative-tracking, rendezvous, standoff, observation)",
-        R::property => "a property (no-incursion, separation, reachability, normalisation, golden)",
+        R::property => {
+            "a property (no-incursion, separation, reachability, normalisation, golden, inside-area, well-clear)"
+        },
         R::guidance | R::kw_guidance => "`guidance`",
         R::law | R::law_var => "a motion law such as `speed(t) = …`",
         R::phase | R::kw_from => "`from T { … }`",
@@ -484,22 +487,8 @@ impl Builder {
                 let entries = p.into_inner().skip(1).map(|e| self.map_entry(e)).collect();
                 Item::Map(Map { entries, span })
             }
-            Rule::target => {
-                let mut inner = p.into_inner().skip(1);
-                let name = self.ident(&inner.next().expect("name"));
-                let entries = inner
-                    .map(|e| match e.as_rule() {
-                        Rule::law => TargetEntry::Law(self.law(e)),
-                        Rule::phase => TargetEntry::Phase(self.phase(e)),
-                        _ => TargetEntry::Param(self.param(e)),
-                    })
-                    .collect();
-                Item::Target(Target {
-                    name,
-                    entries,
-                    span,
-                })
-            }
+            Rule::target => Item::Target(self.target(p)),
+            Rule::intruder => Item::Intruder(self.target(p)),
             Rule::uav => {
                 let mut inner = p.into_inner().skip(1);
                 let name = self.ident(&inner.next().expect("name"));
@@ -563,6 +552,25 @@ impl Builder {
                 })
             }
             _ => Item::Setting(self.param(p)),
+        }
+    }
+
+    /// A `target` or an `intruder` (the same entries).
+    fn target(&mut self, p: Pair<'_, Rule>) -> Target {
+        let span = self.span(&p);
+        let mut inner = p.into_inner().skip(1);
+        let name = self.ident(&inner.next().expect("name"));
+        let entries = inner
+            .map(|e| match e.as_rule() {
+                Rule::law => TargetEntry::Law(self.law(e)),
+                Rule::phase => TargetEntry::Phase(self.phase(e)),
+                _ => TargetEntry::Param(self.param(e)),
+            })
+            .collect();
+        Target {
+            name,
+            entries,
+            span,
         }
     }
 

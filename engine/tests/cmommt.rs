@@ -215,6 +215,7 @@ fn beside_a_zone(behaviour: ObservationBehaviour) -> Plan {
             ],
         },
         active: None,
+        margin_m: 250.0,
     });
     p
 }

@@ -57,6 +57,10 @@ pub struct Plan {
     pub map: ThreatMap,
     pub terrain: Option<Terrain>,
     pub targets: Vec<Target>,
+    /// Non-cooperative traffic: flown like targets (same motion laws), never tracked; every
+    /// vehicle that senses one avoids it, and `check well-clear` judges the encounters.
+    #[serde(default)]
+    pub intruders: Vec<Target>,
     pub vehicles: Vec<Vehicle>,
     pub teams: Vec<Team>,
     pub predictions: Vec<Prediction>,
@@ -227,7 +231,22 @@ pub struct Zone {
     pub name: String,
     pub shape: Shape,
     pub active: Option<Window>,
+    /// The stand-off every strategy (except the map-blind SCH/SIM baselines) keeps from the zone:
+    /// a point within this distance of the shape is as inadmissible as one inside it.
+    #[serde(default = "default_zone_margin")]
+    pub margin_m: f64,
 }
+
+/// The zone margin when a spec writes none: 250 m, the look-ahead margin the CMOMMT threat
+/// filter has always kept and the Ch. 8 collision-avoidance radius r_ca = 0.25 km.
+pub const DEFAULT_ZONE_MARGIN_M: f64 = 250.0;
+
+fn default_zone_margin() -> f64 {
+    DEFAULT_ZONE_MARGIN_M
+}
+
+/// The NMAC bubble of the sense-and-avoid sizing ([D] §2.2): 500 ft in metres.
+pub const NMAC_M: f64 = 152.4;
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "type", rename_all = "snake_case")]
@@ -960,6 +979,25 @@ pub enum CheckKind {
     Normalisation { tolerance: f64 },
     /// Agreement with a blessed golden file, path relative to the spec's directory.
     Golden { path: String, tolerance_m: f64 },
+    /// Every selected vehicle stays inside the mission area, at least `margin_m` from its edge.
+    InsideArea { vehicles: Selection, margin_m: f64 },
+    /// Every selected vehicle stays well clear of every intruder; a loss the vehicle could not
+    /// have sensed in time (outside its sensor's range or field of regard) is reported as an
+    /// undetectable encounter.
+    WellClear {
+        vehicles: Selection,
+        well_clear: WellClear,
+    },
+}
+
+impl WellClear {
+    /// The thresholds of `check well-clear` when a spec gives none: the 500 ft NMAC bubble of
+    /// the sense-and-avoid sizing as DMOD and HMD, no time criterion.
+    pub const INTRUDER_DEFAULT: WellClear = WellClear {
+        dmod_m: NMAC_M,
+        tau_s: 0.0,
+        hmd_m: NMAC_M,
+    };
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

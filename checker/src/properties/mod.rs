@@ -1,7 +1,9 @@
 //! The built-in properties (`docs/properties.md`), one module each. Their codes
 //! and ruff-style documentation live in [`crate::codes`].
 
+pub mod area;
 pub mod incursion;
+pub mod intruders;
 pub mod normalisation;
 pub mod reachability;
 pub mod separation;

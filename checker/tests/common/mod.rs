@@ -82,6 +82,7 @@ pub fn plan(vehicles: Vec<Vehicle>, threats: Vec<Threat>) -> Plan {
         },
         terrain: None,
         targets: vec![],
+        intruders: vec![],
         vehicles,
         teams: vec![],
         predictions: vec![],

@@ -267,7 +267,7 @@ fn zone(cx: &mut Cx<'_>, frame: &Frame, z: &ast::Zone) -> Option<plan::Zone> {
     let span = sp(z.span);
     let (shape, active) = match z.shape.node {
         ast::ZoneShape::Polygon => {
-            let b = cx.block(&what, span, &z.params, &["vertices", "active"]);
+            let b = cx.block(&what, span, &z.params, &["vertices", "margin", "active"]);
             let verts = cx
                 .require(
                     &b,
@@ -298,7 +298,7 @@ fn zone(cx: &mut Cx<'_>, frame: &Frame, z: &ast::Zone) -> Option<plan::Zone> {
                 &what,
                 span,
                 &z.params,
-                &["center", "centre", "radius", "active"],
+                &["center", "centre", "radius", "margin", "active"],
             );
             let center_v = b.value("center").or(b.value("centre"));
             if center_v.is_none() {
@@ -321,10 +321,17 @@ fn zone(cx: &mut Cx<'_>, frame: &Frame, z: &ast::Zone) -> Option<plan::Zone> {
             (shape, active)
         }
     };
+    let margin = match Block::quiet(&z.params).value("margin") {
+        Some(v) => cx
+            .non_negative(v, Dim::LENGTH, "the zone margin")
+            .map(|q| q.v),
+        None => Some(plan::DEFAULT_ZONE_MARGIN_M),
+    };
     Some(plan::Zone {
         name: name.clone(),
         shape: shape?,
         active: active.lift()?,
+        margin_m: margin?,
     })
 }
 

@@ -827,6 +827,41 @@ pub(super) fn check(
             };
             plan::CheckKind::Normalisation { tolerance: tol? }
         }
+        P::InsideArea => {
+            no_extra(cx, true, false, false);
+            let b = cx.block(&what, span, &c.params, &["margin"]);
+            let margin = match b.value("margin") {
+                Some(v) => cx
+                    .non_negative(v, Dim::LENGTH, "the area margin")
+                    .map(|q| q.v),
+                None => Some(0.0),
+            };
+            plan::CheckKind::InsideArea {
+                vehicles: selection(cx)?,
+                margin_m: margin?,
+            }
+        }
+        P::WellClear => {
+            no_extra(cx, true, false, false);
+            let b = cx.block(&what, span, &c.params, &["dmod", "tau", "hmd"]);
+            let d0 = plan::WellClear::INTRUDER_DEFAULT;
+            let mut get = |key: &str, dim: Dim, default: f64, cx: &mut Cx<'_>| match b.value(key) {
+                Some(v) if key == "tau" => cx.non_negative(v, dim, key).map(|q| q.v),
+                Some(v) => cx.positive(v, dim, key).map(|q| q.v),
+                None => Some(default),
+            };
+            let d = get("dmod", Dim::LENGTH, d0.dmod_m, cx);
+            let t = get("tau", Dim::TIME, d0.tau_s, cx);
+            let h = get("hmd", Dim::LENGTH, d0.hmd_m, cx);
+            plan::CheckKind::WellClear {
+                vehicles: selection(cx)?,
+                well_clear: plan::WellClear {
+                    dmod_m: d?,
+                    tau_s: t?,
+                    hmd_m: h?,
+                },
+            }
+        }
         P::Golden => {
             no_extra(cx, false, false, true);
             let b = cx.block(&what, span, &c.params, &["within"]);

@@ -80,6 +80,7 @@ pub fn bb_plan(cells: [u32; 3]) -> Plan {
         },
         terrain: Some(bb_terrain()),
         targets: vec![],
+        intruders: vec![],
         vehicles: vec![],
         teams: vec![],
         predictions: vec![bb_prediction(cells)],

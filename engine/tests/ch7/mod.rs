@@ -188,6 +188,7 @@ pub fn ch7_case1_plan(vehicles: Vec<Vehicle>) -> Plan {
         map: ch7_map(),
         terrain: None,
         targets: vec![ch7_case1_target()],
+        intruders: vec![],
         vehicles,
         teams: vec![],
         predictions: vec![],

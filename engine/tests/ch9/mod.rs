@@ -110,6 +110,7 @@ pub fn plan(
         map,
         terrain: None,
         targets: vec![],
+        intruders: vec![],
         vehicles,
         teams,
         predictions: vec![],

@@ -146,6 +146,7 @@ pub fn base_plan(name: &str, map: ThreatMap, vehicles: Vec<Vehicle>) -> Plan {
         map,
         terrain: None,
         targets: vec![],
+        intruders: vec![],
         vehicles,
         teams: vec![],
         predictions: vec![],

@@ -92,6 +92,7 @@ pub fn plan(
         map: map(),
         terrain: None,
         targets,
+        intruders: vec![],
         vehicles,
         teams,
         predictions: vec![],

@@ -94,9 +94,6 @@ pub struct CheckOptions {
     pub bless: bool,
     /// Tolerance used when a `check golden` states none (a non-positive or non-finite value).
     pub default_golden_tolerance_m: f64,
-    /// Add `check inside-area(all)` (margin 0 m) when the spec writes no `check inside-area`;
-    /// its verdicts say they are the default. `sortie check` sets this.
-    pub default_inside_area: bool,
 }
 
 impl Default for CheckOptions {
@@ -105,7 +102,6 @@ impl Default for CheckOptions {
             golden_dir: PathBuf::from("."),
             bless: false,
             default_golden_tolerance_m: 1.0,
-            default_inside_area: false,
         }
     }
 }
@@ -229,23 +225,30 @@ pub fn check_flight(plan: &Plan, flight: &Flight, opts: &CheckOptions) -> Report
             }
         }
     }
-    let has_area_check = plan
-        .checks
-        .iter()
-        .any(|c| matches!(c.kind, CheckKind::InsideArea { .. }));
-    if opts.default_inside_area && !has_area_check {
-        for v in &plan.vehicles {
-            if let Some(tk) = track(&v.name) {
-                verdicts.push(properties::area::check_vehicle(
-                    &plan.area, 0.0, &tk, None, true,
-                ));
-            }
-        }
-    }
     Report {
         mission: plan.name.clone(),
         seed: flight.seed,
         verdicts,
+    }
+}
+
+/// The checks `sortie check` runs when a spec does not write them: `check inside-area(all)` with
+/// margin 0 m (P0011). Each such verdict says it is the default. Appended to `report` by the CLI.
+pub fn add_default_checks(report: &mut Report, plan: &Plan, flight: &Flight) {
+    if plan
+        .checks
+        .iter()
+        .any(|c| matches!(c.kind, CheckKind::InsideArea { .. }))
+    {
+        return;
+    }
+    for v in &plan.vehicles {
+        if let Some(tr) = flight.trajectory(&v.name).filter(|t| !t.samples.is_empty()) {
+            let tk = track::Track::from_trajectory(tr);
+            report.verdicts.push(properties::area::check_vehicle(
+                &plan.area, 0.0, &tk, None, true,
+            ));
+        }
     }
 }
 

@@ -223,7 +223,7 @@ fn describe(r: Rule) -> Option<&'static str> {
         R::team_kind => "a team kind (cooperative-tracking, rendezvous, standoff, observation)",
         R::property => {
             "a property (no-incursion, separation, reachability, normalisation, golden, inside-area, well-clear)"
-        },
+        }
         R::guidance | R::kw_guidance => "`guidance`",
         R::law | R::law_var => "a motion law such as `speed(t) = …`",
         R::phase | R::kw_from => "`from T { … }`",

@@ -177,7 +177,11 @@ mod tests {
 
     #[test]
     fn a_path_inside_holds_with_its_least_distance() {
-        let tk = track(&[(0.0, 0.0, 0.0), (5.0, 9_000.0, 0.0), (9.0, 9_000.0, -9_500.0)]);
+        let tk = track(&[
+            (0.0, 0.0, 0.0),
+            (5.0, 9_000.0, 0.0),
+            (9.0, 9_000.0, -9_500.0),
+        ]);
         let v = check_vehicle(&A, 100.0, &tk, None, true);
         assert_eq!(v.outcome, Outcome::Pass);
         assert!(dense_first_exit(&tk, 100.0).is_none());
@@ -185,7 +189,10 @@ mod tests {
         assert!(v.message.contains("default check"));
         // A diagonal segment between two points inside stays inside (concavity).
         let tk = track(&[(0.0, 9_999.0, 0.0), (1.0, 0.0, 9_999.0)]);
-        assert_eq!(check_vehicle(&A, 0.0, &tk, None, false).outcome, Outcome::Pass);
+        assert_eq!(
+            check_vehicle(&A, 0.0, &tk, None, false).outcome,
+            Outcome::Pass
+        );
         assert!(dense_first_exit(&tk, 0.0).is_none());
     }
 }

@@ -81,10 +81,21 @@ pub fn detectable(
 }
 
 /// P0012/P0013 for every selected vehicle against every intruder.
-pub fn check(plan: &Plan, flight: &Flight, sel: &Selection, wc: &WellClear, loc: SourceLoc) -> Vec<Verdict> {
+pub fn check(
+    plan: &Plan,
+    flight: &Flight,
+    sel: &Selection,
+    wc: &WellClear,
+    loc: SourceLoc,
+) -> Vec<Verdict> {
     let mut out = vec![];
     if plan.intruders.is_empty() {
-        let mut v = Verdict::new("well_clear", "well_clear", codes::INTRUDER_NOT_WELL_CLEAR, Some(loc));
+        let mut v = Verdict::new(
+            "well_clear",
+            "well_clear",
+            codes::INTRUDER_NOT_WELL_CLEAR,
+            Some(loc),
+        );
         v.message = "the mission has no intruder: nothing to keep clear of".into();
         return vec![v];
     }
@@ -93,7 +104,9 @@ pub fn check(plan: &Plan, flight: &Flight, sel: &Selection, wc: &WellClear, loc:
             let vname = format!("well_clear({name}, {})", intr.name);
             let (Some(tr), Some(ti), Some(veh)) = (
                 flight.trajectory(&name).filter(|t| !t.samples.is_empty()),
-                flight.trajectory(&intr.name).filter(|t| !t.samples.is_empty()),
+                flight
+                    .trajectory(&intr.name)
+                    .filter(|t| !t.samples.is_empty()),
                 plan.vehicle(&name),
             ) else {
                 out.push(Verdict::error(
@@ -115,7 +128,12 @@ pub fn check(plan: &Plan, flight: &Flight, sel: &Selection, wc: &WellClear, loc:
                 },
                 wc,
             );
-            let mut v = Verdict::new(&vname, "well_clear", codes::INTRUDER_NOT_WELL_CLEAR, Some(loc));
+            let mut v = Verdict::new(
+                &vname,
+                "well_clear",
+                codes::INTRUDER_NOT_WELL_CLEAR,
+                Some(loc),
+            );
             v.unit = "m".into();
             let Some(w) = r.worst else {
                 v.message = "no common sample times: nothing to compare".into();

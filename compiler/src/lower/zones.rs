@@ -142,7 +142,16 @@ impl Walls {
         seen[s] = true;
         while let Some(c) = stack.pop() {
             let (i, j) = ((c % self.nx) as i64, (c / self.nx) as i64);
-            for (di, dj) in [(-1, -1), (0, -1), (1, -1), (-1, 0), (1, 0), (-1, 1), (0, 1), (1, 1)] {
+            for (di, dj) in [
+                (-1, -1),
+                (0, -1),
+                (1, -1),
+                (-1, 0),
+                (1, 0),
+                (-1, 1),
+                (0, 1),
+                (1, 1),
+            ] {
                 let (a, b) = (i + di, j + dj);
                 if a < 0 || b < 0 || a >= self.nx as i64 || b >= self.ny as i64 {
                     continue;
@@ -324,8 +333,10 @@ pub(super) fn check(
             let Some(reached) = reached else { continue };
             if !w.touches(reached, g.at, g.proximity) {
                 let zs = w.boundary_zones(reached);
-                let names: Vec<String> =
-                    zs.iter().map(|&k| format!("`{}`", map.zones[k].name)).collect();
+                let names: Vec<String> = zs
+                    .iter()
+                    .map(|&k| format!("`{}`", map.zones[k].name))
+                    .collect();
                 let mut d = crate::error!(
                     Code::ZoneBlocksWaypoint,
                     span,

@@ -138,7 +138,10 @@ enum Goal {
 
 /// The mission text of `kind` with the zone lines, and its goal.
 fn mission(kind: &str, zone_lines: &[String]) -> (String, Goal) {
-    let map = format!("map {{\n    fr 0.005 /km^2\n    {}\n  }}", zone_lines.join("\n    "));
+    let map = format!(
+        "map {{\n    fr 0.005 /km^2\n    {}\n  }}",
+        zone_lines.join("\n    ")
+    );
     let head = "area x -12 km .. 12 km, y -8 km .. 8 km\n  duration 20 min\n  step 3 s\n  dynamics step 0.5 s";
     // The target drives east along y = 0 over the zones, from (-6 km, 0) at 7 m/s: it ends at
     // (2.4 km, 0), beyond every generated zone (they lie within x ∈ [-2.5, 1.6] km).
@@ -167,7 +170,10 @@ fn mission(kind: &str, zone_lines: &[String]) -> (String, Goal) {
             ),
             Goal::Near(2000.0),
         ),
-        "gradient" => (format!("{target}\n  {}", tracker("u", -1.0, grad)), Goal::Near(2000.0)),
+        "gradient" => (
+            format!("{target}\n  {}", tracker("u", -1.0, grad)),
+            Goal::Near(2000.0),
+        ),
         "virtual-target" => (
             format!(
                 "uav u {{\n    start (-7 km, 0 km) heading 0 deg speed 25 m/s\n    {VEHICLE}\n    estimator truth\n    guidance virtual-target {{ goal (7 km, 0 km)  cruise 25 m/s  proximity 300 m  gains ch7  ke 0.004  hdc 45 deg }}\n  }}"
@@ -177,7 +183,11 @@ fn mission(kind: &str, zone_lines: &[String]) -> (String, Goal) {
         "standoff" => (
             format!(
                 "{target}\n  {}",
-                tracker("u", -1.0, "standoff { track convoy  radius 1200 m  direction ccw }")
+                tracker(
+                    "u",
+                    -1.0,
+                    "standoff { track convoy  radius 1200 m  direction ccw }"
+                )
             ),
             Goal::Orbit(1200.0),
         ),
@@ -207,8 +217,16 @@ fn mission(kind: &str, zone_lines: &[String]) -> (String, Goal) {
         "standoff-group" => (
             format!(
                 "{target}\n  {}\n  {}\n  team ring standoff {{\n    members [a, b]\n    track convoy\n    radius 1200 m\n    direction ccw\n    phase gain 0.5\n  }}",
-                tracker("a", -1.0, "standoff { track convoy  radius 1200 m  direction ccw }"),
-                tracker("b", 1.0, "standoff { track convoy  radius 1200 m  direction ccw }")
+                tracker(
+                    "a",
+                    -1.0,
+                    "standoff { track convoy  radius 1200 m  direction ccw }"
+                ),
+                tracker(
+                    "b",
+                    1.0,
+                    "standoff { track convoy  radius 1200 m  direction ccw }"
+                )
             ),
             Goal::Orbit(1200.0),
         ),
@@ -283,7 +301,9 @@ fn least_clearance(plan: &Plan, flight: &Flight) -> (f64, String) {
                 let t = a.t_s + s * (b.t_s - a.t_s);
                 let p = [a.x_m + s * (b.x_m - a.x_m), a.y_m + s * (b.y_m - a.y_m)];
                 for z in &plan.map.zones {
-                    if z.active.is_some_and(|w: sortie_engine::plan::Window| !w.contains(t)) {
+                    if z.active
+                        .is_some_and(|w: sortie_engine::plan::Window| !w.contains(t))
+                    {
                         continue;
                     }
                     let c = oracle_distance(&z.shape, p) - z.margin_m;
@@ -320,7 +340,10 @@ fn goal_met(plan: &Plan, flight: &Flight, goal: Goal) -> Result<(), String> {
                     _ => (r - d).abs() <= 0.5 * d,
                 };
                 if !ok {
-                    return Err(format!("{} ends {r:.0} m from the target ({goal:?})", v.name));
+                    return Err(format!(
+                        "{} ends {r:.0} m from the target ({goal:?})",
+                        v.name
+                    ));
                 }
             }
         }
@@ -328,9 +351,10 @@ fn goal_met(plan: &Plan, flight: &Flight, goal: Goal) -> Result<(), String> {
             let tg = flight.trajectory("convoy").unwrap();
             let seen = plan.vehicles.iter().any(|v| {
                 let tr = flight.trajectory(&v.name).unwrap();
-                tr.samples.iter().zip(&tg.samples).any(|(a, b)| {
-                    (a.x_m - b.x_m).hypot(a.y_m - b.y_m) <= range
-                })
+                tr.samples
+                    .iter()
+                    .zip(&tg.samples)
+                    .any(|(a, b)| (a.x_m - b.x_m).hypot(a.y_m - b.y_m) <= range)
             });
             if !seen {
                 return Err("no member ever had the target in sensor range".into());
@@ -436,10 +460,134 @@ fn generated_zones_block_the_straight_line() {
             let zs: &Vec<Zone> = &plan.map.zones;
             let blocked = (0..=14_000).any(|x| {
                 let p = [-7000.0 + x as f64, 0.0];
-                zs.iter()
-                    .any(|z| oracle_distance(&z.shape, p) < z.margin_m)
+                zs.iter().any(|z| oracle_distance(&z.shape, p) < z.margin_m)
             });
-            assert!(blocked, "{fam:?} seed {seed} does not block the way:\n{src}");
+            assert!(
+                blocked,
+                "{fam:?} seed {seed} does not block the way:\n{src}"
+            );
         }
     }
+}
+
+// ------------------------------------------------------------------------------ intruders
+
+/// A TPS courier flying east at 30 m/s with a 3 km sensor (unless `sensor` says otherwise),
+/// and one intruder; `check well-clear(all)` at its defaults.
+fn intruder_mission(sensor: &str, intruder: &str) -> String {
+    format!(
+        "mission \"saa\" {{
+  area x -10 km .. 10 km, y -10 km .. 10 km
+  duration 8 min
+  step 1 s
+  dynamics step 0.1 s
+  map {{ fr 0.005 /km^2 }}
+  intruder other {{
+    {intruder}
+  }}
+  uav courier {{
+    start (-6 km, 0 km) heading 0 deg speed 30 m/s
+    speed 20 m/s .. 40 m/s
+    accel -2 m/s^2 .. 2 m/s^2
+    turn rate 6 deg/s
+    response heading 0.5 s, speed 0.5 s
+    {sensor}
+    estimator truth
+    guidance tps {{ waypoints [(8 km, 0 km) within 200 m]  heading points 11  speed points 5 }}
+  }}
+  check well-clear(all)
+}}
+"
+    )
+}
+
+fn encounter(sensor: &str, intruder: &str) -> sortie_checker::Verdict {
+    let src = intruder_mission(sensor, intruder);
+    let compiled = sortie_compiler::compile(&src);
+    let plan = compiled
+        .plan
+        .unwrap_or_else(|| panic!("{:?}", compiled.diagnostics));
+    let flight = sortie_engine::fly(&plan).expect("flies");
+    let report =
+        sortie_checker::check_flight(&plan, &flight, &sortie_checker::CheckOptions::default());
+    report
+        .verdicts
+        .into_iter()
+        .find(|v| v.kind == "well_clear")
+        .expect("a well-clear verdict")
+}
+
+/// Closest approach of the two recorded paths (linear between samples), written here.
+fn closest(sensor: &str, intruder: &str) -> f64 {
+    let plan = sortie_compiler::compile(&intruder_mission(sensor, intruder))
+        .plan
+        .unwrap();
+    let f = sortie_engine::fly(&plan).unwrap();
+    let (a, b) = (
+        f.trajectory("courier").unwrap(),
+        f.trajectory("other").unwrap(),
+    );
+    let mut best = f64::INFINITY;
+    for (s, q) in a.samples.iter().zip(&b.samples) {
+        best = best.min((s.x_m - q.x_m).hypot(s.y_m - q.y_m));
+    }
+    best
+}
+
+const SENSOR: &str = "sensor range 3 km noise 10 m";
+
+#[test]
+fn head_on_traffic_is_avoided_and_well_clear_holds() {
+    let intr =
+        "start (6 km, 0 km) heading 180 deg\n    speed(t) = 40 m/s\n    heading(t) = 180 deg";
+    let v = encounter(SENSOR, intr);
+    assert_eq!(v.outcome, sortie_checker::Outcome::Pass, "{v:?}");
+    // Without avoidance they would meet head-on (0 m); the oracle sees the miss distance.
+    assert!(closest(SENSOR, intr) >= 152.4, "{}", closest(SENSOR, intr));
+}
+
+#[test]
+fn overtaken_slow_traffic_is_passed_well_clear() {
+    let intr = "start (-3 km, 0 km) heading 0 deg\n    speed(t) = 8 m/s\n    heading(t) = 0 deg";
+    let v = encounter(SENSOR, intr);
+    assert_eq!(v.outcome, sortie_checker::Outcome::Pass, "{v:?}");
+    assert!(closest(SENSOR, intr) >= 152.4);
+}
+
+#[test]
+fn traffic_from_behind_the_field_of_regard_is_an_undetectable_encounter() {
+    // A faster aircraft overtakes from dead astern: never within ±110° of the courier's heading
+    // until it is alongside, too late.
+    let intr = "start (-9 km, 0 km) heading 0 deg\n    speed(t) = 70 m/s\n    heading(t) = 0 deg";
+    let v = encounter(SENSOR, intr);
+    assert_eq!(v.outcome, sortie_checker::Outcome::Fail, "{v:?}");
+    assert_eq!(v.code, "P0013", "{v:?}");
+    assert!(
+        v.message.contains("undetectable encounter"),
+        "{}",
+        v.message
+    );
+    assert!(v.message.contains("field of regard"), "{}", v.message);
+}
+
+#[test]
+fn traffic_too_fast_for_the_sensor_range_is_an_undetectable_encounter() {
+    // Closing at 30 + 150 m/s with a 600 m sensor: the Eq. D-7 turn needs ≈ 10 s + 1 step,
+    // ≈ 2 km of warning.
+    let intr =
+        "start (4 km, 0 km) heading 180 deg\n    speed(t) = 150 m/s\n    heading(t) = 180 deg";
+    let v = encounter("sensor range 600 m noise 10 m", intr);
+    assert_eq!(v.outcome, sortie_checker::Outcome::Fail, "{v:?}");
+    assert_eq!(v.code, "P0013", "{v:?}");
+    assert!(v.message.contains("too late"), "{}", v.message);
+}
+
+#[test]
+fn without_a_sensor_every_loss_is_undetectable() {
+    let intr =
+        "start (6 km, 0 km) heading 180 deg\n    speed(t) = 40 m/s\n    heading(t) = 180 deg";
+    let v = encounter("", intr);
+    assert_eq!(v.outcome, sortie_checker::Outcome::Fail, "{v:?}");
+    assert_eq!(v.code, "P0013");
+    assert!(v.message.contains("no sensor"), "{}", v.message);
 }

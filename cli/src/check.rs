@@ -177,7 +177,9 @@ pub fn check_file(path: &str, args: &CheckArgs) -> (Exit, Option<Checked>) {
             }
         }
     };
-    let report = sortie_checker::check_flight(&plan, &flight, &opts);
+    let mut report = sortie_checker::check_flight(&plan, &flight, &opts);
+    // `check inside-area` (margin 0 m) runs by default; its verdicts say so.
+    sortie_checker::add_default_checks(&mut report, &plan, &flight);
     let exit = if report.all_hold() {
         Exit::Ok
     } else {

@@ -2,11 +2,16 @@
 //!
 //! - `ptem_grid_1000x1000x17/{1,all}_threads`: 1.7e7 Gaussian term evaluations per iteration.
 //! - `tps_update_17_threats`: one TPS guidance update.
+//! - `tps_update_17_threats_{0,10,100}_zones`: the same update with the hard-zone constraints
+//!   (route kept and checked, command through the guard); `route_plan_{10,100}_zones`: one
+//!   visibility-graph route.
 //! - `ch4_tps_mission`: the whole Ch. 4 TPS mission.
 //! - `gradient_update_17_threats` vs `point_search_update_17_threats`: one Ch. 7 / Ch. 6 update
 //!   (explanation included) on the 17-Gaussian Ch. 7 map, UAV at the edge of r1 tracking the
 //!   case-1 target ([Z] §7.3: the gradient search is ≈ 10× cheaper).
 use criterion::{Criterion, criterion_group, criterion_main};
+use sortie_engine::guidance::guard::Guard;
+use sortie_engine::guidance::route;
 use sortie_engine::guidance::tps::{Mode, WaypointStrategy};
 use sortie_engine::guidance::{Context, Strategy as _};
 use sortie_engine::plan::*;
@@ -19,6 +24,48 @@ mod bb;
 mod ch7;
 #[path = "../tests/common/mod.rs"]
 mod common;
+
+/// `n` zones: one 400 m square 1.5 km ahead of the vehicle at `p` (heading west), the rest
+/// alternating squares and circles on a 5 km grid off its track.
+fn bench_zones(n: usize, p: [f64; 2]) -> Vec<Zone> {
+    if n == 0 {
+        return vec![];
+    }
+    let square = |c: [f64; 2], name: String| Zone {
+        name,
+        shape: Shape::Polygon {
+            vertices_m: vec![
+                [c[0] - 200.0, c[1] - 200.0],
+                [c[0] + 200.0, c[1] - 200.0],
+                [c[0] + 200.0, c[1] + 200.0],
+                [c[0] - 200.0, c[1] + 200.0],
+            ],
+        },
+        active: None,
+        margin_m: 250.0,
+    };
+    let mut out = vec![square([p[0] - 1_500.0, p[1] + 100.0], "ahead".into())];
+    let mut k = 0;
+    while out.len() < n {
+        let (i, j) = ((k % 10) as f64, (k / 10) as f64);
+        let c = [p[0] - 25_000.0 + 5_000.0 * i, p[1] - 22_500.0 + 5_000.0 * j];
+        out.push(if k % 2 == 0 {
+            square(c, format!("z{k}"))
+        } else {
+            Zone {
+                name: format!("z{k}"),
+                shape: Shape::Circle {
+                    center_m: c,
+                    radius_m: 200.0,
+                },
+                active: None,
+                margin_m: 250.0,
+            }
+        });
+        k += 1;
+    }
+    out
+}
 
 fn map17() -> ThreatMap {
     let mut m = common::ch4_map();
@@ -83,6 +130,47 @@ fn bench(c: &mut Criterion) {
             black_box(s.update(&ctx))
         })
     });
+    // The zone constraints in a TPS update (issue: < 2x the plain update with 10 zones). The
+    // same searching update as `tps_update_17_threats`, its vehicle's route planned once (the
+    // steady state: route kept, next point checked and shortcut) and its command through the
+    // guard; zones are 400 m squares and circles on a 2 km grid, one 1.5 km ahead of the vehicle
+    // (so the guard and the route work every update), the rest spread over the area.
+    for n_zones in [0usize, 10, 100] {
+        let zones = bench_zones(n_zones, state.p);
+        let area = Area {
+            x_min_m: -60_000.0,
+            x_max_m: 80_000.0,
+            y_min_m: -60_000.0,
+            y_max_m: 60_000.0,
+        };
+        let mut plan = common::ch4_plan("tps");
+        plan.map.zones = zones.clone();
+        let guard = Guard::new(&plan, &plan.vehicles[0]);
+        let mut s0 = WaypointStrategy::new(Mode::Tps, &w).unwrap();
+        s0.observe(0.0, [35_000.0, -14_000.0]);
+        s0.route_around(&zones, area);
+        let ctx = Context {
+            t: 1450.0,
+            ts: 3.0,
+            state,
+            initial_speed: 50.0,
+            limits: &limits,
+            ptem: &ptem,
+            target: None,
+        };
+        let _ = s0.update(&ctx); // plans the route
+        c.bench_function(&format!("tps_update_17_threats_{n_zones}_zones"), |b| {
+            b.iter(|| {
+                let mut s = s0.clone();
+                let up = s.update(&ctx);
+                black_box(guard.filter(1450.0, 3.0, &state, up.command))
+            })
+        });
+        c.bench_function(&format!("route_plan_{n_zones}_zones"), |b| {
+            let zs: Vec<&Zone> = zones.iter().collect();
+            b.iter(|| black_box(route::plan_route(&zs, &area, state.p, [-20_000.0, -14_000.0])))
+        });
+    }
     {
         let ptem = Ptem::new(&ch7::ch7_map());
         let limits = ch7::ch7_limits();

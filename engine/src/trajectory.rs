@@ -35,6 +35,8 @@ impl Region {
 pub enum EntityKind {
     Vehicle,
     Target,
+    /// Non-cooperative traffic (`intruder`), flown like a target.
+    Intruder,
 }
 
 /// One recorded sample. Field order and meaning are the trajectory file's columns.

@@ -42,7 +42,7 @@
 //! whose goal cell was stamped since it chose it, or which is within half a cell of it) chooses
 //! the cell with the oldest stamp (never visited first), ties by distance, then cell order,
 //! excluding other members' goals and cells whose centre is within the threat filter's zone
-//! margin (250 m) of a hard zone active at the time of choice (a robot sent into a zone can
+//! margin (the zone's `margin`, default 250 m) of a hard zone active at the time of choice (a robot sent into a zone can
 //! only be turned away by the filter, and an unvisitable cell stays the oldest for good), and
 //! flies to its centre at its initial speed.
 //!
@@ -677,7 +677,7 @@ impl Shared {
                 let q = self.grid.centre(c);
                 self.zones.iter().any(|z| {
                     crate::world::zones::is_active(z, t)
-                        && crate::world::zones::signed_distance(&z.shape, q) < THREAT_LOOKAHEAD_M[0]
+                        && crate::world::zones::signed_distance(&z.shape, q) < z.margin_m
                 })
             };
             let best = (0..self.grid.stamp.len())
@@ -735,9 +735,9 @@ pub const THREAT_MARGIN: f64 = 0.8;
 
 /// The heading nearest `desired` (10° steps, right before left) whose look-ahead points (at the
 /// times the speed reaches them) stay below 0.8 fr of this vehicle's map (collision terms
-/// included) and whose look-ahead segment keeps 250 m from every active hard zone. With none:
+/// included) and whose look-ahead segment keeps each active hard zone's margin (default 250 m). With none:
 /// among the headings that keep the zone margin, the one of the least worst map value; when
-/// every heading breaks the margin (the vehicle is already within 250 m of a zone, or inside
+/// every heading breaks the margin (the vehicle is already within a zone's margin, or inside
 /// one), the escape heading, whose look-ahead points stay farthest from the zones (largest
 /// least signed distance). `true` when deflected.
 pub fn threat_filter(
@@ -760,7 +760,7 @@ pub fn threat_filter(
     let worst = |psi: f64| {
         let end = ahead(psi, THREAT_LOOKAHEAD_M[THREAT_LOOKAHEAD_M.len() - 1]);
         if active.iter().any(|z| {
-            crate::world::zones::segment_distance(&z.shape, p, end) < THREAT_LOOKAHEAD_M[0]
+            crate::world::zones::segment_distance(&z.shape, p, end) < z.margin_m
         }) {
             return None;
         }

@@ -25,7 +25,9 @@
 pub mod angle;
 pub mod cmommt;
 pub mod gradient;
+pub mod guard;
 pub mod point_search;
+pub mod route;
 pub mod standoff;
 pub mod tps;
 pub mod virtual_target;
@@ -95,6 +97,12 @@ pub trait Strategy: std::fmt::Debug + Send {
     fn virtual_target(&self, t: f64) -> Option<TargetEstimate> {
         let _ = t;
         None
+    }
+    /// The hard zones and the area to plan around (waypoint strategies route around the zones,
+    /// see [`route`]); called once before flight for every strategy except the map-blind
+    /// SCH/SIM baselines. Every strategy's command also passes [`guard::Guard::filter`].
+    fn route_around(&mut self, zones: &[plan::Zone], area: plan::Area) {
+        let _ = (zones, area);
     }
 }
 

@@ -50,6 +50,7 @@
 //!   our TPS leaves B in A1 (documented there).
 
 use crate::error::EngineError;
+use crate::guidance::route::Router;
 use crate::guidance::{Context, Strategy, Update};
 use crate::plan;
 use crate::trajectory::Region;
@@ -75,6 +76,8 @@ pub struct WaypointStrategy {
     next: usize,
     n_h: usize,
     n_v: usize,
+    /// TPS only: the route around the hard zones ([`crate::guidance::route`]).
+    router: Option<Router>,
 }
 
 impl WaypointStrategy {
@@ -90,6 +93,7 @@ impl WaypointStrategy {
             next: 0,
             n_h: (w.heading_points as usize).max(3),
             n_v: (w.speed_points as usize).max(1),
+            router: None,
         })
     }
 
@@ -249,6 +253,12 @@ impl Strategy for WaypointStrategy {
         self.next >= self.waypoints.len()
     }
 
+    fn route_around(&mut self, zones: &[plan::Zone], area: plan::Area) {
+        if self.mode == Mode::Tps && !zones.is_empty() {
+            self.router = Some(Router::new(zones, area));
+        }
+    }
+
     fn observe(&mut self, _t: f64, p: [f64; 2]) {
         while let Some(w) = self.waypoints.get(self.next) {
             if (p[0] - w.at_m[0]).hypot(p[1] - w.at_m[1]) <= w.proximity_m {
@@ -271,6 +281,13 @@ impl Strategy for WaypointStrategy {
             };
         };
         let r = ctx.state.p;
+        // TPS steers for the next point of its route around the hard zones (the waypoint when
+        // the straight leg is clear); SCH/SIM have no router.
+        let waypoint = goal;
+        let goal = match self.router.as_mut() {
+            Some(rt) => rt.aim(ctx.t, r, self.next, goal, ctx.state.speed),
+            None => goal,
+        };
         let psi_c = ctx.state.heading;
         let ts = ctx.ts;
         // SCH/SIM hold the initial speed; TPS starts from the current speed.
@@ -312,8 +329,15 @@ impl Strategy for WaypointStrategy {
         } else {
             1
         };
-        let mut factors = vec![
-            ("waypoint".to_string(), self.next.to_string()),
+        let mut factors = vec![("waypoint".to_string(), self.next.to_string())];
+        if goal != waypoint {
+            factors.push((
+                "route_point_m".to_string(),
+                format!("({:.0}, {:.0})", goal[0], goal[1]),
+            ));
+        }
+        factors.extend([
+
             ("psi_t_deg".to_string(), fmt_f(psi_t.to_degrees())),
             (
                 "psi_ref_deg".to_string(),
@@ -321,7 +345,7 @@ impl Strategy for WaypointStrategy {
             ),
             ("arc1_in_A1".to_string(), format!("{arc1_a1}/{n}")),
             ("arc2_in_A3".to_string(), format!("{arc2_a3}/{n}")),
-        ];
+        ]);
         let straight = Command {
             heading: wrap_pi(psi_c + d_ref),
             speed: vc,

@@ -5,6 +5,7 @@ use crate::estimation::{
     HeadingSpeedEstimator, Measurement, PositionEstimator, TargetEstimate, TargetEstimator,
     TruthEstimator,
 };
+use crate::guidance::guard::Guard;
 use crate::guidance::{self, Strategy};
 use crate::plan::{self, Estimator, Plan};
 use crate::predict::PredictionOutput;
@@ -33,6 +34,8 @@ pub(super) struct VehicleRun<'a> {
     pub length: f64,
     pub in_proximity: f64,
     pub end_time: Option<f64>,
+    /// The hard constraints its commands pass through (none for the SCH/SIM baselines).
+    pub guard: Option<Guard>,
 }
 
 /// The loop's state between phases.
@@ -114,7 +117,12 @@ fn vehicle_run<'a>(
     teams: &[Box<dyn TeamBehaviour>],
     v: &'a plan::Vehicle,
 ) -> Result<VehicleRun<'a>, EngineError> {
-    let strategy = strategy_of(teams, v)?;
+    let mut strategy = strategy_of(teams, v)?;
+    // The map-blind Ch. 4 baselines keep no constraint (the compiler warns, W0601).
+    let baseline = matches!(v.guidance, plan::Guidance::Sch(_) | plan::Guidance::Sim(_));
+    if !baseline {
+        strategy.route_around(&plan.map.zones, plan.area);
+    }
     let target_index = match strategy.tracked_target() {
         Some(name) => Some(
             plan.targets
@@ -163,6 +171,7 @@ fn vehicle_run<'a>(
         length: 0.0,
         in_proximity: 0.0,
         end_time: None,
+        guard: (!baseline).then(|| Guard::new(plan, v)),
     })
 }
 
@@ -201,13 +210,21 @@ impl<'a> Loop<'a> {
             .map
             .collision
             .and_then(|c| plan::collision_sigma_m(plan.map.fr_per_m2, c.radius_m, c.form));
-        let targets: Vec<TargetSim> = plan.targets.iter().map(TargetSim::new).collect();
+        // Intruders fly like targets, after them (target indices stay the Plan's).
+        let targets: Vec<TargetSim> = plan
+            .targets
+            .iter()
+            .chain(&plan.intruders)
+            .map(TargetSim::new)
+            .collect();
         let target_trajs: Vec<Trajectory> = plan
             .targets
             .iter()
-            .map(|t| Trajectory {
+            .map(|t| (t, EntityKind::Target))
+            .chain(plan.intruders.iter().map(|t| (t, EntityKind::Intruder)))
+            .map(|(t, kind)| Trajectory {
                 entity: t.name.clone(),
-                kind: EntityKind::Target,
+                kind,
                 samples: vec![],
                 decisions: vec![],
             })

@@ -29,9 +29,11 @@ fn own_map(base: &Ptem, sigma: f64, positions: &[(State, bool)], i: usize, t: f6
     p
 }
 
-/// One guidance update of vehicle `r` on map `ptem`: the strategy's command, clamped into the
-/// admissible ranges, becomes the vehicle's command and is recorded as a [`Decision`].
-fn guide(r: &mut VehicleRun<'_>, ptem: &Ptem, t: f64, ts: f64) {
+/// One guidance update of vehicle `r` on map `ptem`: the strategy's command, passed through the
+/// vehicle's hard constraints ([`crate::guidance::guard`]: zones, area, the `intruders` it
+/// senses) and clamped into the admissible ranges, becomes the vehicle's command and is recorded
+/// as a [`Decision`].
+fn guide(r: &mut VehicleRun<'_>, ptem: &Ptem, t: f64, ts: f64, intruders: &[State]) {
     let ctx = Context {
         t,
         ts,
@@ -41,7 +43,26 @@ fn guide(r: &mut VehicleRun<'_>, ptem: &Ptem, t: f64, ts: f64) {
         ptem,
         target: r.estimate,
     };
-    let up = r.strategy.update(&ctx);
+    let mut up = r.strategy.update(&ctx);
+    if let Some(g) = r.guard.as_mut() {
+        g.sense(&r.state, intruders);
+        let (cmd, why) = g.filter(t, ts, &r.state, up.command);
+        if let Some(why) = why {
+            up.factors.push(("guard".into(), why.into()));
+            up.factors.push((
+                "guard_deflection_deg".into(),
+                format!(
+                    "{:.1}",
+                    crate::vehicle::wrap_pi(cmd.heading - up.command.heading).to_degrees()
+                ),
+            ));
+            if !g.sensed().is_empty() {
+                up.factors
+                    .push(("intruders_sensed".into(), g.sensed().len().to_string()));
+            }
+            up.command = cmd;
+        }
+    }
     let adm = r.spec.limits.admissible(r.state.speed, ts);
     let cmd = adm.clamp(r.state.heading, up.command);
     let mut factors = up.factors;
@@ -115,6 +136,10 @@ impl Loop<'_> {
     /// guidance update when `guide_now` (a guidance tick before the end), and every vehicle's and
     /// target's sample.
     pub fn guide_and_record(&mut self, t: f64, guide_now: bool) {
+        let intruders: Vec<State> = self.targets[self.plan.targets.len()..]
+            .iter()
+            .map(|g| g.state)
+            .collect();
         let positions: Vec<(State, bool)> = self
             .runs
             .iter()
@@ -128,12 +153,13 @@ impl Loop<'_> {
                 r.estimate = est.estimate(t);
             }
             if guide_now {
+                let intruders = &intruders[..];
                 match self.collision_sigma {
                     Some(sigma) if positions.len() > 1 => {
                         let own = own_map(&self.base, sigma, &positions, i, t);
-                        guide(r, &own, t, self.plan.step_s);
+                        guide(r, &own, t, self.plan.step_s, intruders);
                     }
-                    _ => guide(r, &self.base, t, self.plan.step_s),
+                    _ => guide(r, &self.base, t, self.plan.step_s, intruders),
                 }
             }
             record_vehicle(r, &self.base, t);

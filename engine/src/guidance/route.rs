@@ -216,3 +216,90 @@ impl Router {
         self.planned.as_ref().map_or(goal, |(_, _, r)| r.points[0])
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn square(x0: f64, y0: f64, x1: f64, y1: f64, margin: f64) -> Zone {
+        Zone {
+            name: "z".into(),
+            shape: Shape::Polygon {
+                vertices_m: vec![[x0, y0], [x1, y0], [x1, y1], [x0, y1]],
+            },
+            active: None,
+            margin_m: margin,
+        }
+    }
+
+    const AREA: plan::Area = plan::Area {
+        x_min_m: -5_000.0,
+        x_max_m: 15_000.0,
+        y_min_m: -5_000.0,
+        y_max_m: 5_000.0,
+    };
+
+    fn length(from: [f64; 2], r: &Route) -> f64 {
+        let mut p = from;
+        let mut l = 0.0;
+        for q in &r.points {
+            l += (q[0] - p[0]).hypot(q[1] - p[1]);
+            p = *q;
+        }
+        l
+    }
+
+    /// Point–segment distance, written here as the oracle's own geometry.
+    fn seg(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+        let t = (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / (dx * dx + dy * dy)).clamp(0.0, 1.0);
+        (p[0] - a[0] - t * dx).hypot(p[1] - a[1] - t * dy)
+    }
+
+    #[test]
+    fn the_route_around_a_square_is_the_analytic_shortest_path() {
+        // Square [4, 6] × [−1, 1.5] km, margin 100 m: nodes sit at d = 1.1·100 + 1 m off both
+        // edge lines, so the shortest route passes the two southern corners (nearer the leg):
+        // (0,0) → (4000 − d, −1000 − d) → (6000 + d, −1000 − d) → (10000, 0).
+        let z = square(4_000.0, -1_000.0, 6_000.0, 1_500.0, 100.0);
+        let d = 111.0;
+        let r = plan_route(&[&z], &AREA, [0.0, 0.0], [10_000.0, 0.0]).expect("a route");
+        let a = [4_000.0 - d, -1_000.0 - d];
+        let b = [6_000.0 + d, -1_000.0 - d];
+        let want = a[0].hypot(a[1]) + (b[0] - a[0]) + (10_000.0 - b[0]).hypot(b[1]);
+        assert!((length([0.0, 0.0], &r) - want).abs() < 1e-6, "{r:?}");
+        assert_eq!(r.points.len(), 3);
+        // Every leg keeps the margin: dense samples against the square's edges.
+        let v = [[4_000.0, -1_000.0], [6_000.0, -1_000.0], [6_000.0, 1_500.0], [4_000.0, 1_500.0]];
+        let mut p = [0.0, 0.0];
+        for q in &r.points {
+            for k in 0..=1000 {
+                let s = k as f64 / 1000.0;
+                let x = [p[0] + s * (q[0] - p[0]), p[1] + s * (q[1] - p[1])];
+                let dist = (0..4).map(|i| seg(x, v[i], v[(i + 1) % 4])).fold(f64::INFINITY, f64::min);
+                assert!(dist >= 100.0 - 1e-9, "{x:?} is {dist} m from the square");
+            }
+            p = *q;
+        }
+    }
+
+    #[test]
+    fn a_gap_narrower_than_two_margins_is_closed_and_a_wider_one_used() {
+        // Two squares above and below the leg with a gap of 150 m (closed under 2 × 100 m) or
+        // 400 m (open).
+        for (gap, through) in [(150.0, false), (400.0, true)] {
+            let a = square(4_000.0, 0.5 * gap, 6_000.0, 3_000.0, 100.0);
+            let b = square(4_000.0, -3_000.0, 6_000.0, -0.5 * gap, 100.0);
+            let r = plan_route(&[&a, &b], &AREA, [0.0, 0.0], [10_000.0, 0.0]).expect("a route");
+            let max_y = r.points.iter().map(|q| q[1].abs()).fold(0.0, f64::max);
+            assert_eq!(max_y < 0.5 * gap + 1.0, through, "gap {gap}: {r:?}");
+        }
+    }
+
+    #[test]
+    fn a_walled_goal_has_no_route() {
+        // A wall across the whole area (with its margin).
+        let z = square(4_000.0, -6_000.0, 5_000.0, 6_000.0, 100.0);
+        assert!(plan_route(&[&z], &AREA, [0.0, 0.0], [10_000.0, 0.0]).is_none());
+    }
+}

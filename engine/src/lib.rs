@@ -13,6 +13,9 @@
 //!   gradient search ([`guidance::gradient`], Ch. 7) with its cones ([`guidance::angle`]),
 //!   virtual-target tracking ([`guidance::virtual_target`], Ch. 9), stand-off tracking
 //!   ([`guidance::standoff`], [D] §3.2) and CMOMMT observation ([`guidance::cmommt`], [D] §4.2);
+//!   the hard constraints every strategy's command passes (zones with their margins, the area
+//!   as a geofence, sensed intruders: [`guidance::guard`]) and the TPS route around the zones
+//!   ([`guidance::route`]);
 //! - [`teams`]: the [`TeamBehaviour`] hook and the cooperative-tracking ([`teams::coop`]),
 //!   rendezvous ([`teams::rendezvous`]) and stand-off group ([`teams::standoff_group`]) teams;
 //!   the CMOMMT observation team ([`ObservationTeam`]) lives with its strategy in
@@ -64,7 +67,11 @@
 //! - **Stand-off tracking** and the stand-off group's phasing ([D] §3.2): [`guidance::standoff`].
 //! - **Team sensing** (what a team may read at each tick): [`teams`].
 //! - **CMOMMT** ([D] §4.2) and its observation team: [`guidance::cmommt`].
-//! - **Sense and avoid** ([D] §2.4): [`vehicle::saa`].
+//! - **Sense and avoid** ([D] §2.4): [`vehicle::saa`]; sensing intruders (range, ±110° field
+//!   of regard) and avoiding them: [`guidance::guard`].
+//! - **Hard zones, area, intruders as constraints** (look-ahead arcs, candidate order, escape;
+//!   SCH/SIM exempt): [`guidance::guard`]; routing around zones (visibility graph, re-plans):
+//!   [`guidance::route`].
 //! - **Brownian-bridge prediction** ([B]): [`predict`].
 
 pub use sortie_plan as plan;

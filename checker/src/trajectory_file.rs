@@ -377,6 +377,8 @@ pub fn load_flight(plan: &Plan, paths: &[PathBuf]) -> Result<Flight, TrajectoryF
             EntityKind::Vehicle
         } else if plan.target(&name).is_some() {
             EntityKind::Target
+        } else if plan.intruders.iter().any(|t| t.name == name) {
+            EntityKind::Intruder
         } else {
             return Err(err(
                 p,

@@ -168,7 +168,14 @@ fn bench(c: &mut Criterion) {
         });
         c.bench_function(&format!("route_plan_{n_zones}_zones"), |b| {
             let zs: Vec<&Zone> = zones.iter().collect();
-            b.iter(|| black_box(route::plan_route(&zs, &area, state.p, [-20_000.0, -14_000.0])))
+            b.iter(|| {
+                black_box(route::plan_route(
+                    &zs,
+                    &area,
+                    state.p,
+                    [-20_000.0, -14_000.0],
+                ))
+            })
         });
     }
     {

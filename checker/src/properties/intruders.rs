@@ -17,8 +17,8 @@ use crate::render::fmt_num;
 use crate::track::Track;
 use crate::verdict::{Outcome, Verdict, Witness};
 use sortie_engine::plan::{Plan, Selection, SourceLoc, Vehicle, WellClear};
-use sortie_engine::saa;
 use sortie_engine::trajectory::{Flight, Trajectory};
+use sortie_engine::vehicle::saa;
 
 /// Half-width of the field of regard in azimuth, ±110° ([D] §2.2, ASTM F2411-04).
 pub const FIELD_OF_REGARD_RAD: f64 = 110.0 * std::f64::consts::PI / 180.0;

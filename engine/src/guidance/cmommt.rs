@@ -759,9 +759,10 @@ pub fn threat_filter(
     // Some(worst map value) when the heading keeps the zone margin, None when it does not.
     let worst = |psi: f64| {
         let end = ahead(psi, THREAT_LOOKAHEAD_M[THREAT_LOOKAHEAD_M.len() - 1]);
-        if active.iter().any(|z| {
-            crate::world::zones::segment_distance(&z.shape, p, end) < z.margin_m
-        }) {
+        if active
+            .iter()
+            .any(|z| crate::world::zones::segment_distance(&z.shape, p, end) < z.margin_m)
+        {
             return None;
         }
         Some(

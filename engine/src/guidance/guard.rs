@@ -217,8 +217,8 @@ impl Guard {
             let ((ta, a), (tb, b)) = (w[0], w[1]);
             for o in near {
                 if active_during(&o.zone, t + ta, t + tb) {
-                    slack = slack
-                        .min(zones::segment_distance(&o.zone.shape, a, b) - o.zone.margin_m);
+                    slack =
+                        slack.min(zones::segment_distance(&o.zone.shape, a, b) - o.zone.margin_m);
                 }
             }
         }
@@ -279,15 +279,19 @@ impl Guard {
 
     /// Filter a strategy's command (see the module docs). Returns the command to clamp and fly,
     /// and the guard's reason when it changed the heading.
-    pub fn filter(&self, t: f64, ts: f64, st: &State, cmd: Command) -> (Command, Option<&'static str>) {
+    pub fn filter(
+        &self,
+        t: f64,
+        ts: f64,
+        st: &State,
+        cmd: Command,
+    ) -> (Command, Option<&'static str>) {
         let horizon = self.horizon_s(ts);
         let reach = cmd.speed.max(st.speed).max(1e-3) * horizon;
         let near: Vec<&Obstacle> = self
             .obstacles
             .iter()
-            .filter(|o| {
-                (o.centre[0] - st.p[0]).hypot(o.centre[1] - st.p[1]) <= o.reach + reach
-            })
+            .filter(|o| (o.centre[0] - st.p[0]).hypot(o.centre[1] - st.p[1]) <= o.reach + reach)
             .collect();
         let area_near = {
             let a = &self.area;
@@ -321,19 +325,37 @@ impl Guard {
                     (_, true) => Some("keep-out"),
                     (_, false) => Some("avoid"),
                 };
-                return (Command { heading: psi, ..cmd }, why);
+                return (
+                    Command {
+                        heading: psi,
+                        ..cmd
+                    },
+                    why,
+                );
             }
             if best.is_none_or(|(c, _)| j.clearance > c) {
                 best = Some((j.clearance, psi));
             }
         }
         if let Some((_, psi)) = best {
-            return (Command { heading: psi, ..cmd }, Some("avoid"));
+            return (
+                Command {
+                    heading: psi,
+                    ..cmd
+                },
+                Some("avoid"),
+            );
         }
         // Nothing admissible: inside a margin (or outside the area) leave by the shortest way;
         // boxed in by the look-ahead only, take the heading of the largest slack.
         match self.escape(t, st.p).or(least_bad.map(|b| b.1)) {
-            Some(psi) => (Command { heading: psi, ..cmd }, Some("escape")),
+            Some(psi) => (
+                Command {
+                    heading: psi,
+                    ..cmd
+                },
+                Some("escape"),
+            ),
             None => (cmd, None),
         }
     }

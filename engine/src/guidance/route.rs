@@ -120,7 +120,11 @@ pub fn plan_route(zs: &[&Zone], area: &plan::Area, from: [f64; 2], to: [f64; 2])
         zone_nodes(z, &mut raw);
     }
     for q in raw {
-        if area.contains(q) && zs.iter().all(|z| zones::distance(&z.shape, q) >= z.margin_m) {
+        if area.contains(q)
+            && zs
+                .iter()
+                .all(|z| zones::distance(&z.shape, q) >= z.margin_m)
+        {
             nodes.push(q);
         }
     }
@@ -134,7 +138,10 @@ pub fn plan_route(zs: &[&Zone], area: &plan::Area, from: [f64; 2], to: [f64; 2])
         // The open node of least g + h (n is small: a linear scan, deterministic ties by index).
         let mut cur = None;
         for i in 0..n {
-            if !closed[i] && g[i].is_finite() && cur.is_none_or(|c: usize| g[i] + h(i) < g[c] + h(c)) {
+            if !closed[i]
+                && g[i].is_finite()
+                && cur.is_none_or(|c: usize| g[i] + h(i) < g[c] + h(c))
+            {
                 cur = Some(i);
             }
         }
@@ -187,7 +194,14 @@ impl Router {
     }
 
     /// The point to steer for: the next route point towards waypoint `index` at `goal`.
-    pub fn aim(&mut self, t: f64, p: [f64; 2], index: usize, goal: [f64; 2], speed: f64) -> [f64; 2] {
+    pub fn aim(
+        &mut self,
+        t: f64,
+        p: [f64; 2],
+        index: usize,
+        goal: [f64; 2],
+        speed: f64,
+    ) -> [f64; 2] {
         if self.zones.is_empty() {
             return goal;
         }
@@ -210,7 +224,8 @@ impl Router {
         }
         if replan {
             self.plans += 1;
-            let route = plan_route(&zs, &self.area, p, goal).unwrap_or(Route { points: vec![goal] });
+            let route =
+                plan_route(&zs, &self.area, p, goal).unwrap_or(Route { points: vec![goal] });
             self.planned = Some((index, ids, route));
         }
         self.planned.as_ref().map_or(goal, |(_, _, r)| r.points[0])
@@ -270,13 +285,20 @@ mod tests {
         assert!((length([0.0, 0.0], &r) - want).abs() < 1e-6, "{r:?}");
         assert_eq!(r.points.len(), 3);
         // Every leg keeps the margin: dense samples against the square's edges.
-        let v = [[4_000.0, -1_000.0], [6_000.0, -1_000.0], [6_000.0, 1_500.0], [4_000.0, 1_500.0]];
+        let v = [
+            [4_000.0, -1_000.0],
+            [6_000.0, -1_000.0],
+            [6_000.0, 1_500.0],
+            [4_000.0, 1_500.0],
+        ];
         let mut p = [0.0, 0.0];
         for q in &r.points {
             for k in 0..=1000 {
                 let s = k as f64 / 1000.0;
                 let x = [p[0] + s * (q[0] - p[0]), p[1] + s * (q[1] - p[1])];
-                let dist = (0..4).map(|i| seg(x, v[i], v[(i + 1) % 4])).fold(f64::INFINITY, f64::min);
+                let dist = (0..4)
+                    .map(|i| seg(x, v[i], v[(i + 1) % 4]))
+                    .fold(f64::INFINITY, f64::min);
                 assert!(dist >= 100.0 - 1e-9, "{x:?} is {dist} m from the square");
             }
             p = *q;

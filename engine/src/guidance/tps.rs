@@ -337,7 +337,6 @@ impl Strategy for WaypointStrategy {
             ));
         }
         factors.extend([
-
             ("psi_t_deg".to_string(), fmt_f(psi_t.to_degrees())),
             (
                 "psi_ref_deg".to_string(),

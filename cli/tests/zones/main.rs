@@ -14,7 +14,7 @@
 //! generated case is feasible (the narrow gaps that close under the margins leave the way
 //! around the pair open), so the expected count is zero.
 //!
-//! Run: `cargo test -p sortie-compiler --test zones`.
+//! Run: `cargo test -p sortie-cli --test zones`.
 
 use sortie_engine::plan::{Plan, Shape, Zone};
 use sortie_engine::trajectory::Flight;

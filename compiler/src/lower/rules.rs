@@ -845,7 +845,7 @@ pub(super) fn check(
             no_extra(cx, true, false, false);
             let b = cx.block(&what, span, &c.params, &["dmod", "tau", "hmd"]);
             let d0 = plan::WellClear::INTRUDER_DEFAULT;
-            let mut get = |key: &str, dim: Dim, default: f64, cx: &mut Cx<'_>| match b.value(key) {
+            let get = |key: &str, dim: Dim, default: f64, cx: &mut Cx<'_>| match b.value(key) {
                 Some(v) if key == "tau" => cx.non_negative(v, dim, key).map(|q| q.v),
                 Some(v) => cx.positive(v, dim, key).map(|q| q.v),
                 None => Some(default),

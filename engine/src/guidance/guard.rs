@@ -101,6 +101,8 @@ pub struct Guard {
     area: plan::Area,
     sensor: Option<plan::Sensor>,
     turn_rate: f64,
+    /// Kept beyond every margin for what the look-ahead does not model (see [`Guard::new`]).
+    buffer: f64,
     sensed: Vec<Sensed>,
 }
 
@@ -134,6 +136,11 @@ impl Guard {
             area: plan.area,
             sensor: v.sensor,
             turn_rate: v.limits.turn_rate_radps.max(1e-6),
+            // The look-ahead turns at once at the turn-rate limit; the vehicle lags its heading
+            // command by τ_ψ: the distance flown in that time at the top speed (plus 5 m for the
+            // chords) is kept beyond the margin. Measured on the generated missions of
+            // `cli/tests/zones`: without it vehicles entered margins by up to 15 m.
+            buffer: v.limits.speed_max_mps * v.response.heading_tau_s + 5.0,
             sensed: vec![],
         }
     }
@@ -213,12 +220,19 @@ impl Guard {
             .iter()
             .map(|(_, q)| inside_distance(&self.area, *q))
             .fold(f64::INFINITY, f64::min);
-        for w in path.windows(2) {
+        for (k, w) in path.windows(2).enumerate() {
             let ((ta, a), (tb, b)) = (w[0], w[1]);
             for o in near {
                 if active_during(&o.zone, t + ta, t + tb) {
-                    slack =
-                        slack.min(zones::segment_distance(&o.zone.shape, a, b) - o.zone.margin_m);
+                    // The first chord is judged at its end: the start is common to every
+                    // candidate, so a vehicle already inside the buffer prefers the headings
+                    // that take it out.
+                    let d = if k == 0 {
+                        zones::distance(&o.zone.shape, b)
+                    } else {
+                        zones::segment_distance(&o.zone.shape, a, b)
+                    };
+                    slack = slack.min(d - o.zone.margin_m - self.buffer);
                 }
             }
         }

@@ -1,7 +1,7 @@
 //! Routing around hard zones: the shortest path over a visibility graph of the inflated zones.
 //!
 //! Nodes are the start, the goal and, for every zone considered, points just outside its margin:
-//! each convex vertex of a polygon moved out along its bisector to `INFLATE` × margin from both
+//! each convex vertex of a polygon moved out along its bisector to `INFLATE` × margin + `INFLATE_M` from both
 //! edge lines (then its chords to the neighbouring nodes run at that distance from the edges),
 //! and the vertices of a 16-gon circumscribing a circle's margin. Reflex vertices are never on a
 //! shortest path and are skipped. A node within a margin of another zone, or outside the area,
@@ -18,9 +18,10 @@
 use crate::plan::{self, Shape, Zone};
 use crate::world::zones;
 
-/// Nodes sit at this multiple of the margin (plus [`INFLATE_M`]) from the zone.
+/// Nodes sit at this multiple of the margin (plus [`INFLATE_M`]) from the zone: beyond the
+/// guard's buffer for vehicles up to 50 m/s with τ_ψ = 0.5 s.
 const INFLATE: f64 = 1.1;
-const INFLATE_M: f64 = 1.0;
+const INFLATE_M: f64 = 30.0;
 /// Sides of the polygon circumscribing a circle's margin.
 const CIRCLE_SIDES: usize = 16;
 
@@ -273,11 +274,11 @@ mod tests {
 
     #[test]
     fn the_route_around_a_square_is_the_analytic_shortest_path() {
-        // Square [4, 6] × [−1, 1.5] km, margin 100 m: nodes sit at d = 1.1·100 + 1 m off both
+        // Square [4, 6] × [−1, 1.5] km, margin 100 m: nodes sit at d = 1.1·100 + 30 m off both
         // edge lines, so the shortest route passes the two southern corners (nearer the leg):
         // (0,0) → (4000 − d, −1000 − d) → (6000 + d, −1000 − d) → (10000, 0).
         let z = square(4_000.0, -1_000.0, 6_000.0, 1_500.0, 100.0);
-        let d = 111.0;
+        let d = 140.0;
         let r = plan_route(&[&z], &AREA, [0.0, 0.0], [10_000.0, 0.0]).expect("a route");
         let a = [4_000.0 - d, -1_000.0 - d];
         let b = [6_000.0 + d, -1_000.0 - d];

@@ -12,7 +12,8 @@
 //! room to turn away before a margin. A candidate is **inadmissible** when that path
 //! - comes within `margin` of a zone active at the time the path gets there (exact
 //!   segment/shape distances through [`crate::world::zones`], parry underneath), or
-//! - leaves the mission area (the area is convex, so a chord is inside when its ends are).
+//! - leaves the mission area within the first 2 Ts + 1/ω of it (room to react, then a turn
+//!   radius to turn along the edge; the area is convex, so a chord is inside when its ends are).
 //!
 //! Among admissible candidates it also keeps the sensed intruders at least [`PROTECT_M`] away
 //! (exact closest approach of the two straight-line motions on each chord, the intruder
@@ -214,12 +215,24 @@ impl Guard {
         }
     }
 
-    fn judge(&self, t: f64, path: &[(f64, [f64; 2])], near: &[&Obstacle]) -> Judged {
+    fn judge(&self, t: f64, ts: f64, path: &[(f64, [f64; 2])], near: &[&Obstacle]) -> Judged {
         // Slack: least distance beyond the zone margins, and inside the area's edge.
-        let mut slack = path
-            .iter()
-            .map(|(_, q)| inside_distance(&self.area, *q))
-            .fold(f64::INFINITY, f64::min);
+        // The area is judged over the first 2 Ts + 1/ω of the path (room to react, then a turn
+        // radius ahead: a quarter turn keeps the vehicle inside), so that a waypoint near the
+        // edge stays reachable; the zones over the whole horizon.
+        let area_horizon = 2.0 * ts + 1.0 / self.turn_rate;
+        let mut slack = f64::INFINITY;
+        for w in path.windows(2) {
+            let ((ta, a), (tb, b)) = (w[0], w[1]);
+            slack = slack.min(inside_distance(&self.area, a));
+            if tb > area_horizon {
+                let u = ((area_horizon - ta) / (tb - ta)).clamp(0.0, 1.0);
+                let q = [a[0] + u * (b[0] - a[0]), a[1] + u * (b[1] - a[1])];
+                slack = slack.min(inside_distance(&self.area, q));
+                break;
+            }
+            slack = slack.min(inside_distance(&self.area, b));
+        }
         for (k, w) in path.windows(2).enumerate() {
             let ((ta, a), (tb, b)) = (w[0], w[1]);
             for o in near {
@@ -326,7 +339,7 @@ impl Guard {
             let step = if k % 2 == 1 { -(k + 1) / 2 } else { k / 2 };
             let psi = wrap_pi(cmd.heading + step as f64 * STEP_RAD);
             self.path(st, psi, cmd.speed, horizon, &mut path);
-            let j = self.judge(t, &path, &near);
+            let j = self.judge(t, ts, &path, &near);
             if j.slack < 0.0 {
                 if least_bad.is_none_or(|(s, _)| j.slack > s) {
                     least_bad = Some((j.slack, psi));

@@ -186,6 +186,34 @@ pub fn check_flight(plan: &Plan, flight: &Flight, opts: &CheckOptions) -> Report
                     Some(check.loc),
                 ));
             }
+            CheckKind::InsideArea { vehicles, margin_m } => {
+                for name in properties::selected(plan, vehicles) {
+                    verdicts.push(match track(&name) {
+                        Some(tk) => properties::area::check_vehicle(
+                            &plan.area,
+                            *margin_m,
+                            &tk,
+                            Some(check.loc),
+                            false,
+                        ),
+                        None => Verdict::error(
+                            &format!("inside_area({name})"),
+                            "inside_area",
+                            codes::AREA_EXIT,
+                            Some(check.loc),
+                            format!("no trajectory for `{name}`"),
+                        ),
+                    });
+                }
+            }
+            CheckKind::WellClear {
+                vehicles,
+                well_clear,
+            } => {
+                verdicts.extend(properties::intruders::check(
+                    plan, flight, vehicles, well_clear, check.loc,
+                ));
+            }
             CheckKind::Golden { path, tolerance_m } => {
                 let tol = if *tolerance_m > 0.0 && tolerance_m.is_finite() {
                     *tolerance_m
@@ -225,6 +253,26 @@ pub fn check_flight(plan: &Plan, flight: &Flight, opts: &CheckOptions) -> Report
         mission: plan.name.clone(),
         seed: flight.seed,
         verdicts,
+    }
+}
+
+/// The checks `sortie check` runs when a spec does not write them: `check inside-area(all)` with
+/// margin 0 m (P0011). Each such verdict says it is the default. Appended to `report` by the CLI.
+pub fn add_default_checks(report: &mut Report, plan: &Plan, flight: &Flight) {
+    if plan
+        .checks
+        .iter()
+        .any(|c| matches!(c.kind, CheckKind::InsideArea { .. }))
+    {
+        return;
+    }
+    for v in &plan.vehicles {
+        if let Some(tr) = flight.trajectory(&v.name).filter(|t| !t.samples.is_empty()) {
+            let tk = track::Track::from_trajectory(tr);
+            report.verdicts.push(properties::area::check_vehicle(
+                &plan.area, 0.0, &tk, None, true,
+            ));
+        }
     }
 }
 

@@ -1,8 +1,11 @@
 //! Checker benchmarks (`cargo bench -p sortie-checker`); figures go to `docs/benchmarks.md`.
 //!
-//! * `stl/*`: robustness of a rule over 1e6 samples of a precomputed signal (the monitor alone,
-//!   what RTAMT's figures measure). Targets: always ≥ 1.6e7 samples/s, eventually [0, 800 s]
-//!   ≥ 3.8e6 samples/s.
+//! * `stl/*`: discrete-time robustness (at the samples, RTAMT-style) of a rule over 1e6 samples
+//!   of a precomputed signal (the monitor alone, what RTAMT's figures measure).
+//! * `dense/*`: the exact continuous-time monitor the checker uses ([`sortie_checker::dense`])
+//!   on the same piecewise-linear signals: `always`, `eventually [0, 800 s]`, a 3-atom combined
+//!   rule (crossings inserted), and a nested `always eventually [0, 800 s]` (the sliding window
+//!   over the whole signal). Target: ≥ 5e7 samples/s for the first three.
 //! * `rule/*`: the whole rule path on a 1e6-sample trajectory (columns extracted, closest-approach
 //!   critical times inserted, signal built, evaluated).
 //! * `separation/*`: all pairs of 10,000 vehicles over 1,000 time steps (target < 10 s, 2 cores).
@@ -62,6 +65,84 @@ fn bench_stl(c: &mut Criterion) {
                     })
                 };
                 black_box(stl::evaluate(f, &times, &mut sig).unwrap().rho[0])
+            })
+        });
+    }
+    g.finish();
+}
+
+fn bench_dense(c: &mut Criterion) {
+    use sortie_checker::dense::{self, Pl};
+    let (times, d) = signal();
+    let e: Vec<f64> = times
+        .iter()
+        .map(|t| 1000.0 + 900.0 * (t / 37.0).cos())
+        .collect();
+    let cmp = |s: &str, op: CmpOp, c: f64| Formula::Compare {
+        lhs: Signal::X(s.into()),
+        op,
+        rhs: Signal::Const(c),
+        unit: Unit::Metre,
+    };
+    let always = Formula::Always {
+        window: None,
+        body: Box::new(cmp("d", CmpOp::Ge, 250.0)),
+    };
+    let w800 = Some(Window {
+        start_s: 0.0,
+        end_s: 800.0,
+    });
+    let eventually = Formula::Eventually {
+        window: w800,
+        body: Box::new(cmp("d", CmpOp::Le, 100.0)),
+    };
+    let combined = Formula::Always {
+        window: None,
+        body: Box::new(Formula::Or(
+            Box::new(cmp("d", CmpOp::Ge, 250.0)),
+            Box::new(Formula::And(
+                Box::new(cmp("d", CmpOp::Le, 2000.0)),
+                Box::new(cmp("e", CmpOp::Ge, 300.0)),
+            )),
+        )),
+    };
+    let nested = Formula::Always {
+        window: None,
+        body: Box::new(Formula::Eventually {
+            window: w800,
+            body: Box::new(cmp("d", CmpOp::Le, 100.0)),
+        }),
+    };
+    let mut g = c.benchmark_group("dense");
+    g.throughput(Throughput::Elements(N as u64));
+    g.sample_size(20);
+    for (name, f) in [
+        ("always_d_ge_250m_1e6", &always),
+        ("eventually_0_800s_d_le_100m_1e6", &eventually),
+        ("always_3_atoms_or_and_1e6", &combined),
+        ("always_eventually_0_800s_1e6", &nested),
+    ] {
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                // Atoms: the precomputed signal on the requested range, as robustness.
+                let mut atom = |a: &Formula, _lower: bool, lo: f64, hi: f64| -> Result<Pl, ()> {
+                    let Formula::Compare { lhs, op, rhs, .. } = a else {
+                        return Err(());
+                    };
+                    let (Signal::X(s), Signal::Const(c)) = (lhs, rhs) else {
+                        return Err(());
+                    };
+                    let col = if s == "d" { &d } else { &e };
+                    let i0 = times.partition_point(|&t| t < lo);
+                    let i1 = times.partition_point(|&t| t <= hi);
+                    let sign = if matches!(op, CmpOp::Lt | CmpOp::Le) { -1.0 } else { 1.0 };
+                    Ok(Pl {
+                        t: times[i0..i1].to_vec(),
+                        v: col[i0..i1].iter().map(|v| sign * (v - c)).collect(),
+                    })
+                };
+                let n = dense::evaluate(f, 0.0, 0.0, true, &mut atom).unwrap();
+                black_box(n.pl.v[0])
             })
         });
     }
@@ -129,6 +210,7 @@ fn bench_rule(c: &mut Criterion) {
             start: 0,
             end: 1,
         },
+        vacuous_ok: false,
     };
     let mut g = c.benchmark_group("rule");
     g.throughput(Throughput::Elements(N as u64));
@@ -263,6 +345,7 @@ fn bench_incursion(c: &mut Criterion) {
             }),
         },
         loc,
+        vacuous_ok: false,
     };
     g.bench_function("rule_always_ptem_lt_fr_30k_samples_17_threats", |b| {
         b.iter(|| black_box(sortie_checker::check_rule(&plan, &flight, &rule).margin))
@@ -273,6 +356,7 @@ fn bench_incursion(c: &mut Criterion) {
 criterion_group!(
     benches,
     bench_stl,
+    bench_dense,
     bench_rule,
     bench_separation,
     bench_incursion

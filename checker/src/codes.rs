@@ -217,12 +217,32 @@ pub const PREDICTION_UNREACHABLE: &str = "P0010";
 /// ## P0100 rule-violated (`rule`)
 ///
 /// ### What it does
-/// Evaluates a bounded temporal rule with quantitative robustness in the signal's own unit and
-/// fails when the robustness is negative (or zero for a strict comparison). Between samples,
-/// distances take their exact closest approach and PTEM values their certified bounds — the
-/// upper bound where a high density could fail the rule (`always ptem(u) < fr`), the lower bound
-/// where a low one could (`always ptem(u) > c`, `not`, `implies`) — so a rule never holds on
-/// the strength of samples that missed what happened between them.
+/// Evaluates a temporal rule with quantitative robustness in the signal's own unit and fails
+/// when the robustness is negative (or zero for a strict comparison). The semantics is exact in
+/// continuous time over the flight's interpolation (positions, speed and altitude linear between
+/// samples, heading held): every sub-formula's robustness is a piecewise-linear signal
+/// (Donzé–Ferrère–Maler 2013), `and`/`or`/`implies`/`until`/`since` are taken on the combined
+/// signal with the exact instants where operands cross, and nested windows with their shifted
+/// ends `τ + a`, `τ + b`. What is exact and to what tolerance:
+///
+/// | atom | margin |
+/// |---|---|
+/// | affine in `x`, `y`, `speed`, `alt`, `heading`, `t` | exact (no tolerance) |
+/// | `dist` to a point or a vehicle, alone under `always`/`eventually` | exact (closest approaches are vertices) |
+/// | `dist` combined with other atoms | certified interval, refined to 1e-6 m |
+/// | `ptem(u)` | certified interval, refined to 1e-4 · fr |
+/// | other expressions (`region`, `exposure`, products, functions) | certified interval, refined to 1e-6 in the margin's unit |
+///
+/// Certified intervals come from envelopes of each atom on every piece (chords, tangents and
+/// closest approaches of the convex distance; exact per-term bounds and a second-derivative
+/// bound for the PTEM; interval arithmetic otherwise), split by branch and bound until the
+/// atom's extremes and then the rule's value are within the tolerance, within a budget of
+/// 200,000 splits per atom and 200 passes. The verdict carries the interval
+/// (`margin_bounds`), the `tolerance` and the `budget` in JSON and SARIF. The margin reported is
+/// the interval's lower end for a pass (it holds by at least that much) and its upper end for a
+/// failure (violated by at least that much). The first violation of `always [a, b] φ` is the
+/// exact first instant the body goes below 0, inside the window; the witness is at the worst
+/// instant.
 ///
 /// ### Why is this bad?
 /// The spec's author said this must hold.
@@ -253,3 +273,64 @@ pub const RULE_VIOLATED: &str = "P0100";
 /// ### Use instead
 /// Pass the missing trajectory file, or fix the name.
 pub const RULE_UNEVALUABLE: &str = "P0101";
+
+/// ## P0102 rule-inconclusive (`rule`)
+///
+/// ### What it does
+/// Reports a rule whose certified robustness interval could not be narrowed to its documented
+/// tolerance within the refinement budget, or whose interval (within tolerance) contains 0, so
+/// neither a pass nor a failure can be claimed. The message gives the interval.
+///
+/// ### Why is this bad?
+/// A verification tool must not report a loose bound as if it were exact; an inconclusive rule
+/// counts as not holding (exit 1).
+///
+/// ### Example
+/// ```text
+/// rule r: always ptem(hawk) < fr   // robustness in [-1e-7, 2e-6] /km^2
+/// ```
+///
+/// ### Use instead
+/// Give the rule a margin larger than its tolerance, or sample the flight more finely.
+pub const RULE_INCONCLUSIVE: &str = "P0102";
+
+/// ## P0103 rule-not-evaluable (`rule`)
+///
+/// ### What it does
+/// Reports a rule whose window holds no flight of the vehicles it mentions (for example
+/// `always [380 s, 400 s] …` when the vehicle finished at 350 s), with that reason. Nested
+/// windows are judged only at the instants whose windows meet the flight; a window reaching
+/// past the end covers the recorded part.
+///
+/// ### Why is this bad?
+/// Such a rule holds only vacuously; that proves nothing and counts as not holding (exit 1).
+///
+/// ### Example
+/// ```text
+/// rule late: always [380 s, 400 s] ptem(alpha) > 1 /km^2   // alpha flew until 350 s
+/// ```
+///
+/// ### Use instead
+/// Fix the window, or write `vacuous ok` after the formula when a vacuous pass is meant:
+/// `rule late: always [380 s, 400 s] ptem(alpha) > 1 /km^2 vacuous ok`.
+pub const RULE_NOT_EVALUABLE: &str = "P0103";
+
+/// ## P0104 rule-signal-not-finite (`rule`)
+///
+/// ### What it does
+/// Reports a rule that reads a NaN or infinite value (the flight's state, or an expression
+/// outside its domain such as `sqrt` of a negative number), with the first such time and why.
+///
+/// ### Why is this bad?
+/// A comparison with NaN is neither true nor false; min and max that skip NaN would turn it
+/// into a pass. A non-finite signal is a failure of its own kind, never a pass.
+///
+/// ### Example
+/// ```text
+/// rule r: always sqrt(x(alpha) / 1 m) < 10000   // x(alpha) < 0 from 0 s: NaN
+/// ```
+///
+/// ### Use instead
+/// Keep the expression inside its domain (`sqrt(abs(…))`, `max(…, 0)`), or fix the law that
+/// made the state non-finite.
+pub const RULE_NOT_FINITE: &str = "P0104";

@@ -50,6 +50,7 @@
 //! `docs/benchmarks.md`).
 
 pub mod codes;
+pub mod dense;
 pub mod geometry;
 pub mod golden;
 pub mod properties;

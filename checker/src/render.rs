@@ -65,13 +65,27 @@ fn verdict_word(v: &Verdict) -> &'static str {
         Outcome::Pass => "PASS",
         Outcome::Fail => "FAIL",
         Outcome::Error => "ERROR",
+        Outcome::Inconclusive => "INCONCLUSIVE",
+        Outcome::NotEvaluable => "NOT EVALUABLE",
+        Outcome::NotFinite => "NOT FINITE",
+    }
+}
+
+/// JUnit knows failures and errors: a non-finite signal is a failure; an inconclusive or
+/// not-evaluable rule an error.
+fn junit_class(o: Outcome) -> Outcome {
+    match o {
+        Outcome::Pass => Outcome::Pass,
+        Outcome::Fail | Outcome::NotFinite => Outcome::Fail,
+        _ => Outcome::Error,
     }
 }
 
 fn margin_text(v: &Verdict) -> String {
-    match v.margin {
-        Some(m) => format!("{} {}", fmt_num(m), v.unit),
-        None => "-".into(),
+    match (v.margin, &v.margin_unbounded) {
+        (Some(m), _) if m.is_finite() => format!("{} {}", fmt_num(m), v.unit),
+        (_, Some(w)) => format!("unbounded ({w})"),
+        _ => "-".into(),
     }
 }
 
@@ -188,7 +202,20 @@ struct JsonRule<'a> {
     kind: &'a str,
     code: &'a str,
     verdict: &'static str,
+    /// Absent (never `null`, never non-finite) when there is no finite margin.
+    #[serde(skip_serializing_if = "Option::is_none")]
     margin: Option<f64>,
+    /// Why the margin is absent when it is unbounded, in words.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    margin_unbounded: Option<&'a str>,
+    /// Certified interval of the robustness, its tolerance and the refinement budget (rules
+    /// that are not exact).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    margin_bounds: Option<[f64; 2]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    tolerance: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    budget: Option<&'a str>,
     unit: &'a str,
     first_violation_s: Option<f64>,
     worst_s: Option<f64>,
@@ -230,6 +257,10 @@ pub fn render_json(files: &[CheckedFile<'_>]) -> String {
                         code: &v.code,
                         verdict: v.outcome.as_str(),
                         margin: v.margin.filter(|m| m.is_finite()),
+                        margin_unbounded: v.margin_unbounded.as_deref(),
+                        margin_bounds: v.margin_bounds,
+                        tolerance: v.tolerance,
+                        budget: v.budget.as_deref(),
                         unit: &v.unit,
                         first_violation_s: v.first_violation_s,
                         worst_s: v.worst_s,
@@ -280,7 +311,7 @@ pub fn render_junit(files: &[CheckedFile<'_>]) -> String {
         files
             .iter()
             .flat_map(|f| &f.report.verdicts)
-            .filter(|v| v.outcome == o)
+            .filter(|v| junit_class(v.outcome) == o)
             .count()
     };
     let total: usize = files.iter().map(|f| f.report.verdicts.len()).sum();
@@ -296,12 +327,12 @@ pub fn render_junit(files: &[CheckedFile<'_>]) -> String {
         let fails = r
             .verdicts
             .iter()
-            .filter(|v| v.outcome == Outcome::Fail)
+            .filter(|v| junit_class(v.outcome) == Outcome::Fail)
             .count();
         let errs = r
             .verdicts
             .iter()
-            .filter(|v| v.outcome == Outcome::Error)
+            .filter(|v| junit_class(v.outcome) == Outcome::Error)
             .count();
         let _ = writeln!(
             s,
@@ -346,8 +377,8 @@ pub fn render_junit(files: &[CheckedFile<'_>]) -> String {
             );
             match v.outcome {
                 Outcome::Pass => s.push_str("/>\n"),
-                Outcome::Fail | Outcome::Error => {
-                    let tag = if v.outcome == Outcome::Fail {
+                _ => {
+                    let tag = if matches!(v.outcome, Outcome::Fail | Outcome::NotFinite) {
                         "failure"
                     } else {
                         "error"
@@ -405,7 +436,7 @@ pub fn render_sarif(files: &[CheckedFile<'_>]) -> String {
                 "message": {"text": format!("{}: {}", v.name, v.message)},
                 "locations": [{"physicalLocation": {"artifactLocation": {"uri": f.path}, "region": region(v.loc)}}],
                 "relatedLocations": related,
-                "properties": {"margin": v.margin, "unit": v.unit, "first_violation_s": v.first_violation_s, "worst_s": v.worst_s, "witness": v.witness},
+                "properties": sarif_properties(v),
             }));
         }
     }
@@ -421,6 +452,31 @@ pub fn render_sarif(files: &[CheckedFile<'_>]) -> String {
     let mut s = serde_json::to_string_pretty(&doc).unwrap_or_default();
     s.push('\n');
     s
+}
+
+/// A SARIF result's properties: no `null`s, no non-finite numbers.
+fn sarif_properties(v: &Verdict) -> serde_json::Value {
+    let mut p = serde_json::Map::new();
+    let mut put = |k: &str, x: Option<serde_json::Value>| {
+        if let Some(x) = x {
+            p.insert(k.into(), x);
+        }
+    };
+    put("margin", v.margin.filter(|m| m.is_finite()).map(|m| m.into()));
+    put("margin_unbounded", v.margin_unbounded.clone().map(|m| m.into()));
+    put("margin_bounds", v.margin_bounds.map(|b| serde_json::json!(b)));
+    put("tolerance", v.tolerance.map(|m| m.into()));
+    put("budget", v.budget.clone().map(|m| m.into()));
+    put("unit", Some(v.unit.clone().into()));
+    put("first_violation_s", v.first_violation_s.map(|m| m.into()));
+    put("worst_s", v.worst_s.map(|m| m.into()));
+    put(
+        "witness",
+        v.witness
+            .as_ref()
+            .and_then(|w| serde_json::to_value(w).ok()),
+    );
+    serde_json::Value::Object(p)
 }
 
 fn md(s: &str) -> String {

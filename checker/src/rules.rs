@@ -1,35 +1,69 @@
 //! Evaluating a spec's `rule`s over a flight, in continuous time.
 //!
-//! The grid a rule is judged on is the union of the sample times of the entities it mentions,
-//! plus its window boundaries, plus the *critical times* between samples where a signal can be
-//! worse than at both ends: the exact closest approach of every `dist(a, b)` / `dist(a, point)`
-//! segment, and the certified PTEM maximum and/or minimum of every `ptem(u)` / `region(u)`
-//! segment (branch and bound, [`crate::threat_bound`]), as the formula's polarity needs them
-//! (`ptem_needs`). A comparison is evaluated on certified enclosures `[lo, hi]` of its signals
-//! (interval arithmetic; exact where no PTEM is read): at a segment's maximum the PTEM's `hi` is
-//! the certified upper bound, at its minimum `lo` is the certified lower bound, and the
-//! comparison gives the lower end of its robustness at positive polarity, the upper end at
-//! negative ([`crate::stl::evaluate_atoms`]). So a rule never "holds" on the strength of samples
-//! that missed a peak or a dip between them, whichever way it is phrased.
+//! The flight's model is the one the checker assumes everywhere: positions (and speed,
+//! altitude) linear between samples, headings held. Every comparison ("atom") becomes a
+//! piecewise-linear robustness signal, or a certified *envelope* of one — a lower and an upper
+//! piecewise-linear bound — and the formula is evaluated exactly on those by
+//! [`crate::dense`] (Donzé–Ferrère–Maler 2013). Two evaluations, one on the lower bounds (at
+//! positive polarity; upper at negative: `not`, left of `implies`) and one on the upper, give a
+//! certified interval `[lo, hi]` of the rule's robustness.
+//!
+//! * **Exact atoms** — affine in `x`, `y`, `speed`, `alt`, `heading`, `t` and constants: the
+//!   signal is piecewise linear itself, `lo = hi` with no tolerance at all.
+//! * **Distance** (`dist` to a point or another vehicle, affine combinations): on each piece the
+//!   distance is the norm of an affine vector, convex — its chord is an upper bound, its
+//!   one-sided tangents and its closest approach (closed form) lower bounds. Closest approaches
+//!   are vertices, so `always dist(a, b) >= d` and `eventually dist(…) <= d` are exact; where a
+//!   crossing with another atom decides, pieces are split there until the interval is within
+//!   [`RULE_TOL`].
+//! * **PTEM** (`ptem(u)`): per piece, certified bounds of every term (exact for fixed or
+//!   constant-velocity Gaussians with fixed σ, see [`crate::threat_bound`]), and the chord of
+//!   the point values widened by `|f''|·h²/8`. Pieces are split by branch and bound until the
+//!   atom's extremes, and then the rule's interval, are within [`RULE_PTEM_REL_TOL`] × fr.
+//! * **Anything else** (products of signals, functions, `region`, `exposure`): interval
+//!   arithmetic over each piece, split where the rule's value is decided, to [`RULE_TOL`].
+//!
+//! Refinement is bounded ([`MAX_SPLITS`] splits per atom, [`MAX_PASSES`] passes); when the
+//! interval is still wider than the tolerance the verdict is `inconclusive` with the interval
+//! (never a pass). A NaN or infinite value of any signal is a `not finite` failure naming the
+//! time; a rule whose window holds no flight of its vehicles is `not evaluable` unless the rule
+//! says `vacuous ok`.
 
 use crate::codes;
+use crate::dense::{self, Pl};
 use crate::stl::{self, unit_label};
 use crate::threat_bound::ThreatBounds;
-use crate::track::{Track, insert_times, merge_times};
+use crate::track::{Track, merge_times};
 use crate::verdict::{Outcome, Verdict, Witness};
-use sortie_engine::plan::{BinOp, Formula, Func, Place, Plan, Rule, Signal};
+use sortie_engine::plan::{BinOp, CmpOp, Formula, Func, Place, Plan, Rule, Signal};
 use sortie_engine::trajectory::Flight;
-use std::borrow::Cow;
+use std::cell::RefCell;
 use std::collections::BTreeMap;
 
 /// Absolute tolerance (per m²) of the certified PTEM maximum in `check no_incursion`, relative
 /// to `fr`: reported margins are conservative by at most this much.
 pub const PTEM_REL_TOL: f64 = 1e-6;
 
-/// The same for `ptem(u)`/`region(u)` in rules, where every segment's interior maximum is
-/// needed (not only the worst one), so the search is kept shorter: margins are conservative by
-/// at most `1e-4 · fr` (2.5e-6 /km² for the dissertation's fr = 0.025 /km²).
+/// Tolerance of a rule's certified robustness interval when an atom reads a PTEM, relative to
+/// `fr` (2.5e-6 /km² for the dissertation's fr = 0.025 /km²).
 pub const RULE_PTEM_REL_TOL: f64 = 1e-4;
+
+/// Tolerance of a rule's certified robustness interval for every other atom, in the margin's
+/// unit (m, s, m/s, rad, 1). Exact atoms have none.
+pub const RULE_TOL: f64 = 1e-6;
+
+/// Refinement budget: at most this many piece splits per atom ...
+pub const MAX_SPLITS: usize = 200_000;
+/// ... and this many evaluate-and-refine passes per rule.
+pub const MAX_PASSES: usize = 200;
+
+/// The budget as reports state it.
+pub fn budget_text() -> String {
+    format!("{MAX_SPLITS} splits per atom, {MAX_PASSES} refinement passes")
+}
+
+/// A bound that stands for "unknown" in an envelope (kept finite so line arithmetic stays exact).
+const BIG: f64 = 1e300;
 
 fn walk_signals<'f>(f: &'f Formula, out: &mut Vec<&'f Signal>) {
     match f {
@@ -37,39 +71,18 @@ fn walk_signals<'f>(f: &'f Formula, out: &mut Vec<&'f Signal>) {
             out.push(lhs);
             out.push(rhs);
         }
-        Formula::Not(g) | Formula::Always { body: g, .. } | Formula::Eventually { body: g, .. } => {
-            walk_signals(g, out)
-        }
+        Formula::Not(g)
+        | Formula::Always { body: g, .. }
+        | Formula::Eventually { body: g, .. }
+        | Formula::Historically { body: g, .. }
+        | Formula::Once { body: g, .. } => walk_signals(g, out),
         Formula::And(a, b)
         | Formula::Or(a, b)
         | Formula::Implies(a, b)
-        | Formula::Until { lhs: a, rhs: b, .. } => {
+        | Formula::Until { lhs: a, rhs: b, .. }
+        | Formula::Since { lhs: a, rhs: b, .. } => {
             walk_signals(a, out);
             walk_signals(b, out);
-        }
-    }
-}
-
-fn walk_windows(f: &Formula, out: &mut Vec<f64>) {
-    match f {
-        Formula::Compare { .. } => {}
-        Formula::Not(g) => walk_windows(g, out),
-        Formula::Always { body: g, window } | Formula::Eventually { body: g, window } => {
-            if let Some(w) = window {
-                out.extend([w.start_s, w.end_s]);
-            }
-            walk_windows(g, out);
-        }
-        Formula::And(a, b) | Formula::Or(a, b) | Formula::Implies(a, b) => {
-            walk_windows(a, out);
-            walk_windows(b, out);
-        }
-        Formula::Until { lhs, rhs, window } => {
-            if let Some(w) = window {
-                out.extend([w.start_s, w.end_s]);
-            }
-            walk_windows(lhs, out);
-            walk_windows(rhs, out);
         }
     }
 }
@@ -111,203 +124,6 @@ fn uses_ptem(s: &Signal, out: &mut Vec<String>) {
         }
         Signal::Call(_, args) => args.iter().for_each(|a| uses_ptem(a, out)),
         _ => {}
-    }
-}
-
-fn dists(s: &Signal, out: &mut Vec<(String, Place)>) {
-    match s {
-        Signal::Dist(a, p) => out.push((a.clone(), p.clone())),
-        Signal::Neg(a) => dists(a, out),
-        Signal::Bin(_, a, b) => {
-            dists(a, out);
-            dists(b, out);
-        }
-        Signal::Call(_, args) => args.iter().for_each(|a| dists(a, out)),
-        _ => {}
-    }
-}
-
-/// Everything a rule needs, resolved once.
-struct Context<'a> {
-    flight: &'a Flight,
-    tracks: BTreeMap<String, &'a Track>,
-    bounds: ThreatBounds<'a>,
-    grid: Vec<f64>,
-    /// Certified PTEM enclosures per vehicle ([`PtemBounds`]).
-    ptem_bounds: BTreeMap<String, PtemBounds>,
-}
-
-/// What the checker knows about one vehicle's PTEM between samples.
-#[derive(Debug, Default)]
-struct PtemBounds {
-    /// At inserted critical times (keyed by time bits): a certified lower bound (at a segment's
-    /// minimum) and/or upper bound (at its maximum) of the PTEM over the whole segment.
-    at: BTreeMap<u64, (f64, f64)>,
-    /// Per base segment `(t0, t1, lower, upper)`: certified bounds over the whole segment, for
-    /// atoms that are not monotone in this one PTEM ([`PtemMode::Segment`]).
-    segments: Vec<(f64, f64, f64, f64)>,
-}
-
-/// How an atom sees a PTEM at a grid time.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum PtemMode {
-    /// The atom is monotone in one vehicle's PTEM: its extremes on a segment are where the PTEM
-    /// is extreme, so the point value, widened by the certified bound at the inserted minimum
-    /// and maximum of each segment, is enough.
-    Extremes,
-    /// Anything else (`ptem(a) < ptem(b)`, `abs(ptem(u) − c)`): at every time strictly inside a
-    /// segment the PTEM is the whole segment's certified range.
-    Segment,
-}
-
-/// Direction of a signal in the PTEM values it reads: `+1` increasing, `−1` decreasing, `0`
-/// independent, `None` neither (or not known).
-fn ptem_direction(s: &Signal) -> Option<i8> {
-    let comb = |a: i8, b: i8| match (a, b) {
-        (0, d) | (d, 0) => Some(d),
-        (a, b) if a == b => Some(a),
-        _ => None,
-    };
-    let sign = |c: f64| {
-        if c > 0.0 {
-            Some(1)
-        } else if c < 0.0 {
-            Some(-1)
-        } else if c == 0.0 {
-            Some(0)
-        } else {
-            None
-        }
-    };
-    match s {
-        Signal::Const(_)
-        | Signal::Time
-        | Signal::Dist(..)
-        | Signal::Speed(_)
-        | Signal::Heading(_)
-        | Signal::X(_)
-        | Signal::Y(_)
-        | Signal::Alt(_) => Some(0),
-        Signal::Ptem(_) | Signal::Region(_) | Signal::Exposure(_) => Some(1),
-        Signal::Neg(a) => ptem_direction(a).map(|d| -d),
-        Signal::Bin(op, a, b) => {
-            let (da, db) = (ptem_direction(a)?, ptem_direction(b)?);
-            match op {
-                BinOp::Add => comb(da, db),
-                BinOp::Sub => comb(da, -db),
-                _ if da == 0 && db == 0 => Some(0),
-                BinOp::Mul | BinOp::Div => match (a.as_ref(), b.as_ref()) {
-                    (_, Signal::Const(c)) if !(matches!(op, BinOp::Div) && *c == 0.0) => {
-                        sign(*c).map(|k| da * k)
-                    }
-                    (Signal::Const(c), _) if matches!(op, BinOp::Mul) => sign(*c).map(|k| db * k),
-                    _ => None,
-                },
-                BinOp::Pow => None,
-            }
-        }
-        Signal::Call(f, args) => {
-            let ds: Vec<i8> = args.iter().map(ptem_direction).collect::<Option<_>>()?;
-            if ds.iter().all(|d| *d == 0) {
-                return Some(0);
-            }
-            match f {
-                Func::Exp | Func::Ln | Func::Sqrt | Func::Min | Func::Max | Func::Clamp => {
-                    ds.into_iter().try_fold(0, comb)
-                }
-                _ => None,
-            }
-        }
-    }
-}
-
-/// How an atom reads PTEMs, and its direction in the one PTEM it reads (`±1`, the sign of
-/// ∂ρ/∂ptem) when that is [`PtemMode::Extremes`]. `None`: the atom reads no PTEM.
-fn atom_ptem_mode(atom: &Formula) -> Option<(PtemMode, String, i8)> {
-    let Formula::Compare { lhs, op, rhs, .. } = atom else {
-        return None;
-    };
-    let mut ps = Vec::new();
-    uses_ptem(lhs, &mut ps);
-    uses_ptem(rhs, &mut ps);
-    ps.sort();
-    ps.dedup();
-    let first = ps.first()?.clone();
-    let op_sign: i8 = if matches!(
-        op,
-        sortie_engine::plan::CmpOp::Lt | sortie_engine::plan::CmpOp::Le
-    ) {
-        -1
-    } else {
-        1
-    };
-    let dir = match (ptem_direction(lhs), ptem_direction(rhs)) {
-        (Some(a), Some(b)) => match (a, -b) {
-            (0, d) | (d, 0) => Some(d),
-            (a, b) if a == b => Some(a),
-            _ => None,
-        },
-        _ => None,
-    };
-    match dir {
-        Some(d) if d != 0 && ps.len() == 1 => Some((PtemMode::Extremes, first, d * op_sign)),
-        _ => Some((PtemMode::Segment, first, 0)),
-    }
-}
-
-/// Which PTEM extremes each vehicle's segments need: `(maximum, minimum, whole-segment range)`.
-/// An atom at positive polarity needs the extreme that makes its robustness least (the minimum
-/// for `ptem(u) > c`, the maximum for `ptem(u) < c`), at negative polarity the other; under an
-/// operator that takes a maximum over time (`eventually`, `until`, `always` under `not`) it also
-/// needs the other one, so the margin is tight and not only safe.
-fn ptem_needs(
-    f: &Formula,
-    pol: stl::Polarity,
-    exists: bool,
-    out: &mut BTreeMap<String, (bool, bool, bool)>,
-) {
-    use stl::Polarity::*;
-    match f {
-        Formula::Compare { .. } => {
-            let Some((mode, u, d)) = atom_ptem_mode(f) else {
-                return;
-            };
-            let e = out.entry(u).or_default();
-            match mode {
-                PtemMode::Segment => *e = (true, true, true),
-                PtemMode::Extremes => {
-                    let wants_min = (pol == Positive) == (d > 0);
-                    e.0 |= !wants_min || exists;
-                    e.1 |= wants_min || exists;
-                }
-            }
-            // Every PTEM a `Segment` atom reads needs the whole-segment range.
-            if mode == PtemMode::Segment
-                && let Formula::Compare { lhs, rhs, .. } = f
-            {
-                let mut ps = Vec::new();
-                uses_ptem(lhs, &mut ps);
-                uses_ptem(rhs, &mut ps);
-                for p in ps {
-                    *out.entry(p).or_default() = (true, true, true);
-                }
-            }
-        }
-        Formula::Not(g) => ptem_needs(g, pol.flip(), exists, out),
-        Formula::And(a, b) | Formula::Or(a, b) => {
-            ptem_needs(a, pol, exists, out);
-            ptem_needs(b, pol, exists, out);
-        }
-        Formula::Implies(a, b) => {
-            ptem_needs(a, pol.flip(), exists, out);
-            ptem_needs(b, pol, exists, out);
-        }
-        Formula::Always { body, .. } => ptem_needs(body, pol, exists || pol == Negative, out),
-        Formula::Eventually { body, .. } => ptem_needs(body, pol, exists || pol == Positive, out),
-        Formula::Until { lhs, rhs, .. } => {
-            ptem_needs(lhs, pol, true, out);
-            ptem_needs(rhs, pol, true, out);
-        }
     }
 }
 
@@ -381,11 +197,242 @@ fn iv_call(func: Func, a: &[(f64, f64)]) -> (f64, f64) {
     }
 }
 
-/// x and y columns on a grid, borrowed when the grid is the track's own.
-type Columns<'a> = (Cow<'a, [f64]>, Cow<'a, [f64]>);
 
-fn key(t: f64) -> u64 {
-    t.to_bits()
+/// A signal that is linear on every piece between samples (or held).
+#[derive(Debug, Clone, PartialEq)]
+enum Basic {
+    X(String),
+    Y(String),
+    Speed(String),
+    Alt(String),
+    Heading(String),
+    Time,
+    Dist(String, Place),
+    Ptem(String),
+}
+
+impl Basic {
+    fn nonlinear(&self) -> bool {
+        matches!(self, Basic::Dist(..) | Basic::Ptem(_))
+    }
+}
+
+/// `c0 + Σ c·basic`.
+#[derive(Debug, Clone, Default)]
+struct Lin {
+    c0: f64,
+    terms: Vec<(f64, Basic)>,
+}
+
+impl Lin {
+    fn scale(mut self, k: f64) -> Lin {
+        self.c0 *= k;
+        for t in &mut self.terms {
+            t.0 *= k;
+        }
+        self
+    }
+    fn add(mut self, o: Lin) -> Lin {
+        self.c0 += o.c0;
+        self.terms.extend(o.terms);
+        self
+    }
+    fn constant(&self) -> Option<f64> {
+        self.terms.is_empty().then_some(self.c0)
+    }
+}
+
+fn linear(s: &Signal) -> Option<Lin> {
+    let b = |b: Basic| {
+        Some(Lin {
+            c0: 0.0,
+            terms: vec![(1.0, b)],
+        })
+    };
+    match s {
+        Signal::Const(c) => Some(Lin {
+            c0: *c,
+            terms: vec![],
+        }),
+        Signal::Time => b(Basic::Time),
+        Signal::X(u) => b(Basic::X(u.clone())),
+        Signal::Y(u) => b(Basic::Y(u.clone())),
+        Signal::Speed(u) => b(Basic::Speed(u.clone())),
+        Signal::Alt(u) => b(Basic::Alt(u.clone())),
+        Signal::Heading(u) => b(Basic::Heading(u.clone())),
+        Signal::Dist(a, p) => b(Basic::Dist(a.clone(), p.clone())),
+        Signal::Ptem(u) => b(Basic::Ptem(u.clone())),
+        Signal::Neg(a) => Some(linear(a)?.scale(-1.0)),
+        Signal::Bin(op, a, c) => {
+            let (la, lc) = (linear(a)?, linear(c)?);
+            match op {
+                BinOp::Add => Some(la.add(lc)),
+                BinOp::Sub => Some(la.add(lc.scale(-1.0))),
+                BinOp::Mul => match (la.constant(), lc.constant()) {
+                    (Some(k), _) => Some(lc.scale(k)),
+                    (_, Some(k)) => Some(la.scale(k)),
+                    _ => None,
+                },
+                BinOp::Div => match lc.constant() {
+                    Some(k) if k != 0.0 && k.is_finite() => Some(la.scale(1.0 / k)),
+                    _ => None,
+                },
+                BinOp::Pow => None,
+            }
+        }
+        Signal::Region(_) | Signal::Exposure(_) | Signal::Call(..) => None,
+    }
+}
+
+/// Robustness of an atom as `Lin` in report units, when it is affine in basics.
+fn atom_lin(atom: &Formula) -> Option<Lin> {
+    let Formula::Compare { lhs, op, rhs, unit } = atom else {
+        return None;
+    };
+    let k = stl::unit_scale(*unit);
+    let d = linear(lhs)?.add(linear(rhs)?.scale(-1.0));
+    Some(if matches!(op, CmpOp::Lt | CmpOp::Le) {
+        d.scale(-k)
+    } else {
+        d.scale(k)
+    })
+}
+
+/// A line on a leaf `[a, b]` by its end values.
+#[derive(Debug, Clone, Copy)]
+struct Ln(f64, f64);
+
+impl Ln {
+    fn add(self, o: Ln) -> Ln {
+        Ln(self.0 + o.0, self.1 + o.1)
+    }
+    fn scale(self, k: f64) -> Ln {
+        Ln(self.0 * k, self.1 * k)
+    }
+    fn finite(self) -> bool {
+        self.0.is_finite() && self.1.is_finite()
+    }
+}
+
+/// One piece of an envelope: on `[a, b]` the atom lies above the max of `lo` and below the min
+/// of `hi`; `pa`, `pb` are its point values at the ends (one-sided), when known.
+#[derive(Debug, Clone)]
+struct Leaf {
+    a: f64,
+    b: f64,
+    lo: Vec<Ln>,
+    hi: Vec<Ln>,
+    pa: f64,
+    pb: f64,
+}
+
+impl Leaf {
+    fn env(&self, lower: bool, out: &mut Pl) {
+        let lines: &[Ln] = if lower { &self.lo } else { &self.hi };
+        let (a, b) = (self.a, self.b);
+        if lines.is_empty() {
+            let v = if lower { -BIG } else { BIG };
+            out.push(a, v);
+            out.push(b, v);
+            return;
+        }
+        // Vertices: the ends and every pairwise crossing.
+        let mut ts = vec![a, b];
+        for i in 0..lines.len() {
+            for j in i + 1..lines.len() {
+                let (d0, d1) = (lines[i].0 - lines[j].0, lines[i].1 - lines[j].1);
+                if (d0 < 0.0 && d1 > 0.0) || (d0 > 0.0 && d1 < 0.0) {
+                    let t = a + (b - a) * (d0 / (d0 - d1));
+                    if t > a && t < b {
+                        ts.push(t);
+                    }
+                }
+            }
+        }
+        ts.sort_by(f64::total_cmp);
+        for t in ts {
+            let w = if b > a { (t - a) / (b - a) } else { 0.0 };
+            let vals = lines.iter().map(|l| l.0 + (l.1 - l.0) * w);
+            let v = if lower {
+                vals.fold(f64::NEG_INFINITY, f64::max)
+            } else {
+                vals.fold(f64::INFINITY, f64::min)
+            };
+            out.push(t, v.clamp(-BIG, BIG));
+        }
+    }
+    /// (min, max) of one side's envelope.
+    fn range(&self, lower: bool) -> (f64, f64) {
+        let mut p = Pl::default();
+        self.env(lower, &mut p);
+        p.v.iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+                (a.min(v), b.max(v))
+            })
+    }
+    fn width(&self) -> f64 {
+        let (l, h) = (self.range(true), self.range(false));
+        (h.1 - l.0).max(0.0)
+    }
+}
+
+/// Why an atom could not give a value.
+#[derive(Debug, Clone)]
+enum AtomErr {
+    Unevaluable(String),
+    NotFinite { t: f64, why: String },
+}
+
+impl From<String> for AtomErr {
+    fn from(s: String) -> Self {
+        AtomErr::Unevaluable(s)
+    }
+}
+
+/// An atom's evaluation on one range: exact, or leaves of an envelope.
+#[derive(Debug, Clone)]
+enum State {
+    Exact(Pl),
+    Leaves(Vec<Leaf>),
+}
+
+/// Everything a rule needs, resolved once.
+struct Context<'a> {
+    flight: &'a Flight,
+    tracks: BTreeMap<String, &'a Track>,
+    bounds: ThreatBounds<'a>,
+    fr_per_m2: f64,
+    /// Fallback time base for atoms that mention no entity.
+    clock: Vec<f64>,
+    /// Per atom (by address) and requested range: its state.
+    states: RefCell<BTreeMap<(usize, u64, u64), State>>,
+    splits: RefCell<BTreeMap<usize, usize>>,
+    /// Cumulative exposure bounds per vehicle: `(t, lower, upper)` at its samples.
+    exposure: RefCell<BTreeMap<String, Vec<(f64, f64, f64)>>>,
+}
+
+fn atom_entities(atom: &Formula) -> Vec<String> {
+    let mut ents = Vec::new();
+    if let Formula::Compare { lhs, rhs, .. } = atom {
+        signal_entities(lhs, &mut ents);
+        signal_entities(rhs, &mut ents);
+    }
+    let mut seen: Vec<String> = Vec::new();
+    for e in ents {
+        if !seen.iter().any(|s| s == e) {
+            seen.push(e.to_string());
+        }
+    }
+    seen
+}
+
+fn reads_ptem(atom: &Formula) -> bool {
+    let mut ps = Vec::new();
+    if let Formula::Compare { lhs, rhs, .. } = atom {
+        uses_ptem(lhs, &mut ps);
+        uses_ptem(rhs, &mut ps);
+    }
+    !ps.is_empty()
 }
 
 impl<'a> Context<'a> {
@@ -396,258 +443,743 @@ impl<'a> Context<'a> {
             .ok_or_else(|| format!("no trajectory for `{name}` in the flight"))
     }
 
-    fn column(
-        &self,
-        name: &str,
-        f: impl Fn(&sortie_engine::trajectory::Sample) -> f64,
-    ) -> Result<Vec<f64>, String> {
+    /// The span of the flight of an atom's entities (union of their sample spans).
+    fn domain(&self, ents: &[String]) -> Option<(f64, f64)> {
+        if ents.is_empty() {
+            return Some((*self.clock.first()?, *self.clock.last()?));
+        }
+        let mut d: Option<(f64, f64)> = None;
+        for e in ents {
+            let tk = self.tracks.get(e)?;
+            let (a, b) = (*tk.t.first()?, *tk.t.last()?);
+            d = Some(d.map_or((a, b), |(x, y)| (x.min(a), y.max(b))));
+        }
+        d
+    }
+
+    /// The sample times of an atom's entities within `[lo, hi]`, with `lo` and `hi` themselves.
+    fn base(&self, ents: &[String], lo: f64, hi: f64) -> Vec<f64> {
+        let lists: Vec<&[f64]> = if ents.is_empty() {
+            vec![self.clock.as_slice()]
+        } else {
+            ents.iter()
+                .filter_map(|e| self.tracks.get(e).map(|t| t.t.as_slice()))
+                .collect()
+        };
+        let mut out = Vec::new();
+        let clip = |l: &[f64]| {
+            let i0 = l.partition_point(|&t| t <= lo);
+            let i1 = l.partition_point(|&t| t < hi);
+            l[i0..i1.max(i0)].to_vec()
+        };
+        let merged = if lists.len() == 1 && lo <= lists[0][0] && hi >= *lists[0].last().unwrap()
+        {
+            lists[0].to_vec()
+        } else {
+            let clipped: Vec<Vec<f64>> = lists.iter().map(|l| clip(l)).collect();
+            let refs: Vec<&[f64]> = clipped.iter().map(|v| v.as_slice()).collect();
+            merge_times(&refs)
+        };
+        if merged.first() != Some(&lo) {
+            out.push(lo);
+        }
+        out.extend(merged.into_iter().filter(|t| *t >= lo && *t <= hi));
+        if out.last() != Some(&hi) {
+            out.push(hi);
+        }
+        out.dedup();
+        out
+    }
+
+    fn sample_col(&self, u: &str, f: impl Fn(&sortie_engine::trajectory::Sample) -> Option<f64>) -> Result<Vec<f64>, String> {
         let tr = self
             .flight
-            .trajectory(name)
-            .ok_or_else(|| format!("no trajectory for `{name}` in the flight"))?;
-        Ok(tr.samples.iter().map(f).collect())
-    }
-
-    fn positions(&self, name: &str, grid: &[f64]) -> Result<Columns<'a>, String> {
-        let tk = self.track(name)?;
-        Ok((tk.resample_cow(&tk.x, grid), tk.resample_cow(&tk.y, grid)))
-    }
-
-    /// Point values of a vehicle's PTEM on the grid (exact, no bounds).
-    fn ptem(&self, name: &str, grid: &[f64]) -> Result<Vec<f64>, String> {
-        let (x, y) = self.positions(name, grid)?;
-        Ok(grid
+            .trajectory(u)
+            .ok_or_else(|| format!("no trajectory for `{u}` in the flight"))?;
+        tr.samples
             .iter()
-            .enumerate()
-            .map(|(i, &t)| self.bounds.value([x[i], y[i]], t))
-            .collect())
+            .map(|s| f(s).ok_or_else(|| format!("`{u}` has no altitude (a 2-D mission)")))
+            .collect()
     }
 
-    /// Certified enclosures `(lo, hi)` of a vehicle's PTEM on the grid, as `mode` needs them.
-    fn ptem_iv(
-        &self,
-        name: &str,
-        grid: &[f64],
-        mode: PtemMode,
-    ) -> Result<(Vec<f64>, Vec<f64>), String> {
-        let v = self.ptem(name, grid)?;
-        let (mut lo, mut hi) = (v.clone(), v);
-        let Some(b) = self.ptem_bounds.get(name) else {
-            return Ok((lo, hi));
-        };
-        match mode {
-            PtemMode::Extremes => {
-                for (i, t) in grid.iter().enumerate() {
-                    if let Some((l, u)) = b.at.get(&key(*t)) {
-                        lo[i] = lo[i].min(*l);
-                        hi[i] = hi[i].max(*u);
-                    }
-                }
+    /// A basic signal at `t`, on the piece that starts at `anchor` (held values from there).
+    fn basic_at(&self, b: &Basic, t: f64, anchor: f64) -> Result<f64, String> {
+        Ok(match b {
+            Basic::Time => t,
+            Basic::X(u) => self.track(u)?.position(t)[0],
+            Basic::Y(u) => self.track(u)?.position(t)[1],
+            Basic::Speed(u) => {
+                let tk = self.track(u)?;
+                tk.resample(&self.sample_col(u, |s| Some(s.speed_mps))?, &[t])[0]
             }
-            PtemMode::Segment => {
-                for (i, &t) in grid.iter().enumerate() {
-                    if let Some((l, u)) = b.at.get(&key(t)) {
-                        lo[i] = lo[i].min(*l);
-                        hi[i] = hi[i].max(*u);
-                    }
-                    let k = b.segments.partition_point(|s| s.1 <= t);
-                    if let Some(&(t0, t1, l, u)) = b.segments.get(k)
-                        && t > t0
-                        && t < t1
-                    {
-                        lo[i] = lo[i].min(l);
-                        hi[i] = hi[i].max(u);
-                    }
-                }
+            Basic::Alt(u) => {
+                let tk = self.track(u)?;
+                tk.resample(&self.sample_col(u, |s| s.z_m)?, &[t])[0]
             }
-        }
-        Ok((lo, hi))
-    }
-
-    /// Certified enclosures `(lo, hi)` of a signal on the grid: exact (`lo == hi`) unless it
-    /// reads a PTEM, then by interval arithmetic over [`Self::ptem_iv`].
-    fn signal_iv(
-        &self,
-        s: &Signal,
-        grid: &[f64],
-        mode: PtemMode,
-    ) -> Result<(Vec<f64>, Vec<f64>), String> {
-        if ptem_direction(s) == Some(0) {
-            let v = self.signal(s, grid)?;
-            return Ok((v.clone(), v));
-        }
-        let n = grid.len();
-        Ok(match s {
-            Signal::Ptem(u) => self.ptem_iv(u, grid, mode)?,
-            Signal::Region(u) => {
-                let (lo, hi) = self.ptem_iv(u, grid, mode)?;
-                let c = |f: f64| f64::from(self.bounds.classify(f).index());
-                (
-                    lo.into_iter().map(c).collect(),
-                    hi.into_iter().map(c).collect(),
-                )
+            Basic::Heading(u) => {
+                let tk = self.track(u)?;
+                let k = tk.t.partition_point(|&s| s <= anchor).saturating_sub(1);
+                self.flight
+                    .trajectory(u)
+                    .and_then(|tr| tr.samples.get(k))
+                    .map_or(f64::NAN, |s| s.heading_rad)
             }
-            Signal::Exposure(u) => {
-                let (lo, hi) = self.ptem_iv(u, grid, mode)?;
-                (trapezoid(&lo, grid), trapezoid(&hi, grid))
+            Basic::Dist(a, p) => {
+                let r = self.rel(a, p, t)?;
+                crate::geometry::norm(r[0], r[1])
             }
-            Signal::Neg(a) => {
-                let (lo, hi) = self.signal_iv(a, grid, mode)?;
-                (
-                    hi.into_iter().map(|v| -v).collect(),
-                    lo.into_iter().map(|v| -v).collect(),
-                )
-            }
-            Signal::Bin(op, a, b) => {
-                let (a, b) = (
-                    self.signal_iv(a, grid, mode)?,
-                    self.signal_iv(b, grid, mode)?,
-                );
-                (0..n)
-                    .map(|i| iv_bin(*op, (a.0[i], a.1[i]), (b.0[i], b.1[i])))
-                    .unzip()
-            }
-            Signal::Call(func, args) => {
-                let vals: Vec<(Vec<f64>, Vec<f64>)> = args
-                    .iter()
-                    .map(|a| self.signal_iv(a, grid, mode))
-                    .collect::<Result<_, _>>()?;
-                if vals.len() != func.arity() {
-                    return Err(format!("{func:?} takes {} argument(s)", func.arity()));
-                }
-                (0..n)
-                    .map(|i| {
-                        let a: Vec<(f64, f64)> = vals.iter().map(|v| (v.0[i], v.1[i])).collect();
-                        iv_call(*func, &a)
-                    })
-                    .unzip()
-            }
-            _ => {
-                let v = self.signal(s, grid)?;
-                (v.clone(), v)
-            }
+            Basic::Ptem(u) => self.bounds.value(self.track(u)?.position(t), t),
         })
     }
 
-    /// Robustness of a comparison on the grid, bounded the way its polarity needs: a certified
-    /// lower bound at positive polarity, an upper bound at negative (exact where no PTEM is read).
-    fn atom_rho(
-        &self,
-        atom: &Formula,
-        pol: stl::Polarity,
-        grid: &[f64],
-    ) -> Result<Vec<f64>, String> {
-        let Some((mode, _, _)) = atom_ptem_mode(atom) else {
-            let mut sig = |s: &Signal| self.signal(s, grid);
-            return stl::evaluate(atom, grid, &mut sig).map(|e| e.rho);
+    fn rel(&self, a: &str, p: &Place, t: f64) -> Result<[f64; 2], String> {
+        let pa = self.track(a)?.position(t);
+        let pb = match p {
+            Place::Entity(b) => self.track(b)?.position(t),
+            Place::Point(q) => *q,
         };
+        Ok([pa[0] - pb[0], pa[1] - pb[1]])
+    }
+
+    /// A basic's column on a grid (continuous basics only).
+    fn basic_col(&self, b: &Basic, grid: &[f64]) -> Result<Vec<f64>, String> {
+        Ok(match b {
+            Basic::Time => grid.to_vec(),
+            Basic::X(u) => {
+                let tk = self.track(u)?;
+                tk.resample_cow(&tk.x, grid).into_owned()
+            }
+            Basic::Y(u) => {
+                let tk = self.track(u)?;
+                tk.resample_cow(&tk.y, grid).into_owned()
+            }
+            Basic::Speed(u) => {
+                self.track(u)?
+                    .resample(&self.sample_col(u, |s| Some(s.speed_mps))?, grid)
+            }
+            Basic::Alt(u) => self.track(u)?.resample(&self.sample_col(u, |s| s.z_m)?, grid),
+            _ => grid
+                .iter()
+                .map(|&t| self.basic_at(b, t, t))
+                .collect::<Result<_, _>>()?,
+        })
+    }
+
+    /// Exact atom on `[lo, hi]`.
+    fn exact(&self, lin: &Lin, ents: &[String], lo: f64, hi: f64) -> Result<Pl, String> {
+        let g = self.base(ents, lo, hi);
+        let held = lin.terms.iter().any(|(_, b)| matches!(b, Basic::Heading(_)));
+        if !held {
+            let mut v = vec![lin.c0; g.len()];
+            for (c, b) in &lin.terms {
+                let col = self.basic_col(b, &g)?;
+                for (x, y) in v.iter_mut().zip(&col) {
+                    *x += c * y;
+                }
+            }
+            return Ok(Pl { t: g, v });
+        }
+        let val = |t: f64, anchor: f64| -> Result<f64, String> {
+            let mut s = lin.c0;
+            for (c, b) in &lin.terms {
+                s += c * self.basic_at(b, t, anchor)?;
+            }
+            Ok(s)
+        };
+        let mut out = Pl::with_capacity(2 * g.len());
+        if g.len() == 1 {
+            out.push(g[0], val(g[0], g[0])?);
+        }
+        for k in 0..g.len().saturating_sub(1) {
+            out.push(g[k], val(g[k], g[k])?);
+            out.push(g[k + 1], val(g[k + 1], g[k])?);
+        }
+        Ok(out)
+    }
+
+    /// Leaf boundaries of a non-exact atom: its base times plus every closest approach of the
+    /// distances it reads.
+    fn leaf_times(&self, atom: &Formula, ents: &[String], lo: f64, hi: f64) -> Result<Vec<f64>, String> {
+        let mut g = self.base(ents, lo, hi);
+        let mut ds = Vec::new();
+        if let Formula::Compare { lhs, rhs, .. } = atom {
+            dists(lhs, &mut ds);
+            dists(rhs, &mut ds);
+        }
+        let mut extra = Vec::new();
+        for (a, p) in &ds {
+            for k in 0..g.len().saturating_sub(1) {
+                let (r0, r1) = (self.rel(a, p, g[k])?, self.rel(a, p, g[k + 1])?);
+                let (s, _) = crate::geometry::closest_approach(r0, r1);
+                if s > 0.0 && s < 1.0 {
+                    extra.push(g[k] + s * (g[k + 1] - g[k]));
+                }
+            }
+        }
+        if !extra.is_empty() {
+            g.extend(extra);
+            g.sort_by(f64::total_cmp);
+            g.dedup();
+        }
+        Ok(g)
+    }
+
+    /// The envelope of a non-linear basic on a leaf: (point values, chord error down/up, lower
+    /// and upper constant bounds, tangent lines (lower bounds) for a distance).
+    fn nonlinear_leaf(&self, b: &Basic, a: f64, e: f64) -> Result<NlLeaf, String> {
+        let h = e - a;
+        match b {
+            Basic::Dist(x, p) => {
+                let (ra, rb) = (self.rel(x, p, a)?, self.rel(x, p, e)?);
+                let fa = crate::geometry::norm(ra[0], ra[1]);
+                let fb = crate::geometry::norm(rb[0], rb[1]);
+                let (_, dmin) = crate::geometry::closest_approach(ra, rb);
+                let mut nl = NlLeaf {
+                    fa,
+                    fb,
+                    dlo: f64::INFINITY,
+                    dhi: 0.0,
+                    lb: dmin.min(fa).min(fb),
+                    ub: fa.max(fb),
+                    tangents: None,
+                };
+                if h > 0.0 {
+                    let dr = [(rb[0] - ra[0]) / h, (rb[1] - ra[1]) / h];
+                    let sp = crate::geometry::norm(dr[0], dr[1]);
+                    let da = if fa > 0.0 {
+                        (ra[0] * dr[0] + ra[1] * dr[1]) / fa
+                    } else {
+                        sp
+                    };
+                    let db = if fb > 0.0 {
+                        (rb[0] * dr[0] + rb[1] * dr[1]) / fb
+                    } else {
+                        -sp
+                    };
+                    nl.dlo = ((db - da).max(0.0) * h / 4.0) * (1.0 + 1e-9) + 1e-12 * fa.max(fb);
+                    // One-sided tangents of a convex function lie below it (shaved for rounding).
+                    let shave = 1e-12 * fa.max(fb);
+                    nl.tangents = Some([
+                        Ln(fa - shave, fa + da * h - shave),
+                        Ln(fb - db * h - shave, fb - shave),
+                    ]);
+                }
+                Ok(nl)
+            }
+            Basic::Ptem(u) => {
+                let tk = self.track(u)?;
+                let (p0, p1) = (tk.position(a), tk.position(e));
+                let lb = self.bounds.leaf(p0, p1, a, e, a, e);
+                let d = lb.m2 * h * h / 8.0;
+                Ok(NlLeaf {
+                    fa: lb.fa,
+                    fb: lb.fb,
+                    dlo: d,
+                    dhi: d,
+                    lb: lb.lower.min(lb.fa).min(lb.fb),
+                    ub: lb.upper.max(lb.fa).max(lb.fb),
+                    tangents: None,
+                })
+            }
+            _ => unreachable!("linear basic"),
+        }
+    }
+
+    /// An affine atom's leaf.
+    fn lin_leaf(&self, lin: &Lin, a: f64, b: f64) -> Result<Leaf, String> {
+        let mut e = Ln(lin.c0, lin.c0);
+        let mut nls = Vec::new();
+        for (c, bs) in &lin.terms {
+            if bs.nonlinear() {
+                nls.push((*c, self.nonlinear_leaf(bs, a, b)?));
+            } else {
+                e = e.add(Ln(self.basic_at(bs, a, a)?, self.basic_at(bs, b, a)?).scale(*c));
+            }
+        }
+        let mut pa = e.0;
+        let mut pb = e.1;
+        for (c, n) in &nls {
+            pa += c * n.fa;
+            pb += c * n.fb;
+        }
+        let mut lo = Vec::new();
+        let mut hi = Vec::new();
+        if nls.len() == 1 {
+            let (c, n) = &nls[0];
+            let chord = Ln(n.fa, n.fb);
+            let mut nlo = vec![Ln(n.lb, n.lb)];
+            let mut nhi = vec![Ln(n.ub, n.ub)];
+            if n.dlo.is_finite() {
+                nlo.push(chord.add(Ln(-n.dlo, -n.dlo)));
+            }
+            if n.dhi.is_finite() {
+                nhi.push(chord.add(Ln(n.dhi, n.dhi)));
+            }
+            if let Some(ts) = n.tangents {
+                nlo.extend(ts);
+            }
+            let (below, above) = if *c >= 0.0 { (nlo, nhi) } else { (nhi, nlo) };
+            lo.extend(below.into_iter().map(|l| e.add(l.scale(*c))));
+            hi.extend(above.into_iter().map(|l| e.add(l.scale(*c))));
+        } else {
+            let mut chord = e;
+            let (mut dl, mut dh) = (0.0, 0.0);
+            let (mut cl, mut ch) = (e, e);
+            for (c, n) in &nls {
+                chord = chord.add(Ln(n.fa, n.fb).scale(*c));
+                if *c >= 0.0 {
+                    dl += c * n.dlo;
+                    dh += c * n.dhi;
+                    cl = cl.add(Ln(n.lb, n.lb).scale(*c));
+                    ch = ch.add(Ln(n.ub, n.ub).scale(*c));
+                } else {
+                    dl += -c * n.dhi;
+                    dh += -c * n.dlo;
+                    cl = cl.add(Ln(n.ub, n.ub).scale(*c));
+                    ch = ch.add(Ln(n.lb, n.lb).scale(*c));
+                }
+            }
+            lo.push(cl);
+            hi.push(ch);
+            if dl.is_finite() {
+                lo.push(chord.add(Ln(-dl, -dl)));
+            }
+            if dh.is_finite() {
+                hi.push(chord.add(Ln(dh, dh)));
+            }
+        }
+        lo.retain(|l| l.finite());
+        hi.retain(|l| l.finite());
+        Ok(Leaf {
+            a,
+            b,
+            lo,
+            hi,
+            pa,
+            pb,
+        })
+    }
+
+    /// A general atom's leaf by interval arithmetic.
+    fn generic_leaf(&self, atom: &Formula, a: f64, b: f64) -> Result<Leaf, String> {
         let Formula::Compare { lhs, op, rhs, unit } = atom else {
             return Err("not a comparison".into());
         };
         let k = stl::unit_scale(*unit);
-        let (l, r) = (
-            self.signal_iv(lhs, grid, mode)?,
-            self.signal_iv(rhs, grid, mode)?,
-        );
-        let less = matches!(
-            op,
-            sortie_engine::plan::CmpOp::Lt | sortie_engine::plan::CmpOp::Le
-        );
-        Ok((0..grid.len())
-            .map(|i| match (pol, less) {
-                // ρ = r − l (`<`) or l − r (`>`), its lower or upper end.
-                (stl::Polarity::Positive, true) => (r.0[i] - l.1[i]) * k,
-                (stl::Polarity::Positive, false) => (l.0[i] - r.1[i]) * k,
-                (stl::Polarity::Negative, true) => (r.1[i] - l.0[i]) * k,
-                (stl::Polarity::Negative, false) => (l.1[i] - r.0[i]) * k,
-            })
-            .collect())
+        let sign = if matches!(op, CmpOp::Lt | CmpOp::Le) {
+            -k
+        } else {
+            k
+        };
+        let (l, r) = (self.iv(lhs, a, b)?, self.iv(rhs, a, b)?);
+        let d = iv_bin(BinOp::Sub, l, r);
+        let (mut x, mut y) = if sign >= 0.0 {
+            (d.0 * sign, d.1 * sign)
+        } else {
+            (d.1 * sign, d.0 * sign)
+        };
+        if !(x.is_finite()) {
+            x = -BIG;
+        }
+        if !(y.is_finite()) {
+            y = BIG;
+        }
+        let pt = |t: f64| -> Result<f64, String> {
+            Ok(sign * (self.pt(lhs, t, a)? - self.pt(rhs, t, a)?))
+        };
+        let (pa, pb) = (pt(a)?, pt(b)?);
+        // The point values are inside the enclosure; keep it no wider than needed there.
+        Ok(Leaf {
+            a,
+            b,
+            lo: vec![Ln(x.min(pa).min(pb), x.min(pa).min(pb))],
+            hi: vec![Ln(y.max(pa).max(pb), y.max(pa).max(pb))],
+            pa,
+            pb,
+        })
     }
 
-    fn signal(&self, s: &Signal, grid: &[f64]) -> Result<Vec<f64>, String> {
-        let n = grid.len();
+    /// Point value of a signal at `t` on the piece starting at `anchor`.
+    fn pt(&self, s: &Signal, t: f64, anchor: f64) -> Result<f64, String> {
         Ok(match s {
-            Signal::Const(c) => vec![*c; n],
-            Signal::Time => grid.to_vec(),
-            Signal::Ptem(u) => self.ptem(u, grid)?,
-            Signal::Region(u) => self
-                .ptem(u, grid)?
-                .into_iter()
-                .map(|f| f64::from(self.bounds.classify(f).index()))
-                .collect(),
-            Signal::Exposure(u) => trapezoid(&self.ptem(u, grid)?, grid),
-            Signal::Dist(a, place) => {
-                let (ax, ay) = self.positions(a, grid)?;
-                match place {
-                    Place::Entity(b) => {
-                        let (bx, by) = self.positions(b, grid)?;
-                        (0..n)
-                            .map(|i| crate::geometry::norm(ax[i] - bx[i], ay[i] - by[i]))
-                            .collect()
-                    }
-                    Place::Point(p) => (0..n)
-                        .map(|i| crate::geometry::norm(ax[i] - p[0], ay[i] - p[1]))
-                        .collect(),
-                }
+            Signal::Const(c) => *c,
+            Signal::Region(u) => {
+                let f = self.basic_at(&Basic::Ptem(u.clone()), t, anchor)?;
+                f64::from(self.bounds.classify(f).index())
             }
-            Signal::Speed(u) => {
-                let tk = self.track(u)?;
-                tk.resample(&self.column(u, |s| s.speed_mps)?, grid)
+            Signal::Exposure(u) => {
+                let (l, h) = self.exposure_at(u, t)?;
+                0.5 * (l + h)
             }
-            Signal::Heading(u) => {
-                let tk = self.track(u)?;
-                tk.hold(&self.column(u, |s| s.heading_rad)?, grid)
-            }
-            Signal::X(u) => self.positions(u, grid)?.0.into_owned(),
-            Signal::Y(u) => self.positions(u, grid)?.1.into_owned(),
-            Signal::Alt(u) => {
-                let tk = self.track(u)?;
-                let tr = self
-                    .flight
-                    .trajectory(u)
-                    .ok_or_else(|| format!("no trajectory for `{u}`"))?;
-                let z: Option<Vec<f64>> = tr.samples.iter().map(|s| s.z_m).collect();
-                let z = z.ok_or_else(|| format!("`{u}` has no altitude (a 2-D mission)"))?;
-                tk.resample(&z, grid)
-            }
-            Signal::Neg(a) => self.signal(a, grid)?.into_iter().map(|v| -v).collect(),
-            Signal::Bin(op, a, b) => {
-                let (a, b) = (self.signal(a, grid)?, self.signal(b, grid)?);
-                a.iter().zip(&b).map(|(a, b)| op.apply(*a, *b)).collect()
-            }
-            Signal::Call(func, args) => {
-                let vals: Vec<Vec<f64>> = args
+            Signal::Neg(a) => -self.pt(a, t, anchor)?,
+            Signal::Bin(op, a, b) => op.apply(self.pt(a, t, anchor)?, self.pt(b, t, anchor)?),
+            Signal::Call(f, args) => {
+                let v: Vec<f64> = args
                     .iter()
-                    .map(|a| self.signal(a, grid))
+                    .map(|a| self.pt(a, t, anchor))
                     .collect::<Result<_, _>>()?;
-                if vals.len() != func.arity() {
-                    return Err(format!("{func:?} takes {} argument(s)", func.arity()));
+                if v.len() != f.arity() {
+                    return Err(format!("{f:?} takes {} argument(s)", f.arity()));
                 }
-                (0..n)
-                    .map(|i| {
-                        let mut row = [f64::NAN; 3];
-                        for (r, v) in row.iter_mut().zip(&vals) {
-                            *r = v[i];
-                        }
-                        func.apply(&row[..vals.len().min(3)])
-                    })
-                    .collect()
+                f.apply(&v)
+            }
+            _ => {
+                let b = linear(s)
+                    .and_then(|l| l.terms.into_iter().next())
+                    .map(|x| x.1)
+                    .ok_or_else(|| "unsupported signal".to_string())?;
+                self.basic_at(&b, t, anchor)?
             }
         })
     }
+
+    /// Enclosure of a signal over `[a, b]` (inside one piece).
+    fn iv(&self, s: &Signal, a: f64, b: f64) -> Result<(f64, f64), String> {
+        let ends = |x: f64, y: f64| (x.min(y), x.max(y));
+        Ok(match s {
+            Signal::Const(c) => (*c, *c),
+            Signal::Time => (a, b),
+            Signal::X(_) | Signal::Y(_) | Signal::Speed(_) | Signal::Alt(_) | Signal::Heading(_) => {
+                ends(self.pt(s, a, a)?, self.pt(s, b, a)?)
+            }
+            Signal::Dist(x, p) => {
+                let n = self.nonlinear_leaf(&Basic::Dist(x.clone(), p.clone()), a, b)?;
+                (n.lb, n.ub)
+            }
+            Signal::Ptem(u) => {
+                let n = self.nonlinear_leaf(&Basic::Ptem(u.clone()), a, b)?;
+                (n.lb, n.ub)
+            }
+            Signal::Region(u) => {
+                let n = self.nonlinear_leaf(&Basic::Ptem(u.clone()), a, b)?;
+                let c = |f: f64| f64::from(self.bounds.classify(f).index());
+                (c(n.lb), c(n.ub))
+            }
+            Signal::Exposure(u) => {
+                let (l, _) = self.exposure_at(u, a)?;
+                let (_, h) = self.exposure_at(u, b)?;
+                (l, h)
+            }
+            Signal::Neg(x) => {
+                let (l, h) = self.iv(x, a, b)?;
+                (-h, -l)
+            }
+            Signal::Bin(op, x, y) => iv_bin(*op, self.iv(x, a, b)?, self.iv(y, a, b)?),
+            Signal::Call(f, args) => {
+                let v: Vec<(f64, f64)> = args
+                    .iter()
+                    .map(|x| self.iv(x, a, b))
+                    .collect::<Result<_, _>>()?;
+                if v.len() != f.arity() {
+                    return Err(format!("{f:?} takes {} argument(s)", f.arity()));
+                }
+                let r = iv_call(*f, &v);
+                if r.0.is_nan() || r.1.is_nan() {
+                    (f64::NEG_INFINITY, f64::INFINITY)
+                } else {
+                    r
+                }
+            }
+        })
+    }
+
+    /// Certified bounds of `∫_{t_first}^{t} ptem(u)` (the `exposure` signal): integrated over
+    /// the vehicle's pieces split in 16, each with its certified PTEM range.
+    fn exposure_at(&self, u: &str, t: f64) -> Result<(f64, f64), String> {
+        let tk = self.track(u)?;
+        let mut cache = self.exposure.borrow_mut();
+        let tab = cache.entry(u.to_string()).or_insert_with(|| {
+            let mut tab = vec![(tk.t[0], 0.0, 0.0)];
+            let (mut lo, mut hi) = (0.0, 0.0);
+            for k in 0..tk.t.len().saturating_sub(1) {
+                let (t0, t1) = (tk.t[k], tk.t[k + 1]);
+                let (p0, p1) = (tk.position(t0), tk.position(t1));
+                for j in 0..16 {
+                    let a = t0 + (t1 - t0) * j as f64 / 16.0;
+                    let b = t0 + (t1 - t0) * (j + 1) as f64 / 16.0;
+                    let lb = self.bounds.leaf(p0, p1, t0, t1, a, b);
+                    lo += lb.lower * (b - a);
+                    hi += lb.upper * (b - a);
+                    tab.push((b, lo, hi));
+                }
+            }
+            tab
+        });
+        let i = tab.partition_point(|e| e.0 <= t);
+        if i == 0 {
+            return Ok((0.0, 0.0));
+        }
+        let (ta, la, _) = tab[i - 1];
+        if ta == t || i >= tab.len() {
+            let e = tab[i - 1];
+            return Ok((e.1, e.2));
+        }
+        Ok((la, tab[i].2))
+    }
+
+    fn make_leaf(&self, atom: &Formula, lin: &Option<Lin>, a: f64, b: f64) -> Result<Leaf, String> {
+        match lin {
+            Some(l) => self.lin_leaf(l, a, b),
+            None => self.generic_leaf(atom, a, b),
+        }
+    }
+
+    /// Build (or fetch) an atom's state on `[lo, hi]` and return one side of it.
+    fn atom_pl(&self, atom: &Formula, lower: bool, lo: f64, hi: f64) -> Result<Pl, AtomErr> {
+        let ents = atom_entities(atom);
+        let Some((l, h)) = self.domain(&ents) else {
+            return Err(AtomErr::Unevaluable("no samples".into()));
+        };
+        let (lo, hi) = (lo.max(l), hi.min(h));
+        if lo > hi {
+            return Ok(Pl::default());
+        }
+        let key = (atom as *const Formula as usize, lo.to_bits(), hi.to_bits());
+        if !self.states.borrow().contains_key(&key) {
+            let st = self.build(atom, &ents, lo, hi)?;
+            self.states.borrow_mut().insert(key, st);
+        }
+        let states = self.states.borrow();
+        Ok(match &states[&key] {
+            State::Exact(p) => p.clone(),
+            State::Leaves(ls) => {
+                let mut p = Pl::with_capacity(2 * ls.len() + 2);
+                for leaf in ls {
+                    leaf.env(lower, &mut p);
+                }
+                p
+            }
+        })
+    }
+
+    fn build(&self, atom: &Formula, ents: &[String], lo: f64, hi: f64) -> Result<State, AtomErr> {
+        let lin = atom_lin(atom);
+        if let Some(l) = &lin
+            && !l.terms.iter().any(|t| t.1.nonlinear())
+        {
+            let p = self.exact(l, ents, lo, hi)?;
+            if let Some(i) = p.v.iter().position(|v| !v.is_finite()) {
+                return Err(self.not_finite(atom, p.t[i], p.v[i]));
+            }
+            return Ok(State::Exact(p));
+        }
+        let g = self.leaf_times(atom, ents, lo, hi)?;
+        let mut leaves = Vec::with_capacity(g.len());
+        if g.len() == 1 {
+            leaves.push(self.make_leaf(atom, &lin, g[0], g[0])?);
+        }
+        for k in 0..g.len().saturating_sub(1) {
+            leaves.push(self.make_leaf(atom, &lin, g[k], g[k + 1])?);
+        }
+        for lf in &leaves {
+            for (t, v) in [(lf.a, lf.pa), (lf.b, lf.pb)] {
+                if !v.is_finite() {
+                    return Err(self.not_finite(atom, t, v));
+                }
+            }
+        }
+        let tol = self.atom_tol(atom);
+        let key = atom as *const Formula as usize;
+        self.prerefine(atom, &lin, &mut leaves, tol, key)?;
+        Ok(State::Leaves(leaves))
+    }
+
+    fn atom_tol(&self, atom: &Formula) -> f64 {
+        if reads_ptem(atom) {
+            let k = match atom {
+                Formula::Compare { unit, .. } => stl::unit_scale(*unit),
+                _ => 1.0,
+            };
+            RULE_PTEM_REL_TOL * self.fr_per_m2.abs().max(f64::MIN_POSITIVE) * k
+        } else {
+            RULE_TOL
+        }
+    }
+
+    fn not_finite(&self, atom: &Formula, t: f64, v: f64) -> AtomErr {
+        // The flight's own data first.
+        for e in atom_entities(atom) {
+            if let Some(tr) = self.flight.trajectory(&e)
+                && let Some(s) = tr.samples.iter().find(|s| {
+                    !(s.t_s.is_finite() && s.x_m.is_finite() && s.y_m.is_finite())
+                        || !s.speed_mps.is_finite()
+                        || !s.heading_rad.is_finite()
+                })
+            {
+                return AtomErr::NotFinite {
+                    t: if s.t_s.is_finite() { s.t_s } else { t },
+                    why: format!(
+                        "the flight's state of `{e}` is not finite there (position ({}, {}) m, speed {} m/s, heading {} rad)",
+                        s.x_m, s.y_m, s.speed_mps, s.heading_rad
+                    ),
+                };
+            }
+        }
+        let what = if v.is_nan() { "NaN" } else { "infinite" };
+        AtomErr::NotFinite {
+            t,
+            why: format!(
+                "the comparison's value is {what} there (an operation outside its domain: a square root or logarithm of a negative number, a division by zero, an overflow)"
+            ),
+        }
+    }
+
+    /// Split leaves until the atom's minimum and maximum over the range are certified within
+    /// `tol` (branch and bound on both ends), within the split budget.
+    fn prerefine(&self, atom: &Formula, lin: &Option<Lin>, leaves: &mut Vec<Leaf>, tol: f64, key: usize) -> Result<(), AtomErr> {
+        for _round in 0..64 {
+            let ranges: Vec<((f64, f64), (f64, f64))> =
+                leaves.iter().map(|l| (l.range(true), l.range(false))).collect();
+            let m_up = ranges.iter().map(|r| r.1.0).fold(f64::INFINITY, f64::min);
+            let m_lo = ranges.iter().map(|r| r.0.1).fold(f64::NEG_INFINITY, f64::max);
+            let marks: Vec<bool> = leaves
+                .iter()
+                .zip(&ranges)
+                .map(|(l, r)| {
+                    splittable(l) && (r.0.0 < m_up - tol * 0.5 || r.1.1 > m_lo + tol * 0.5)
+                })
+                .collect();
+            if !marks.iter().any(|m| *m) {
+                break;
+            }
+            let n_marked = marks.iter().filter(|m| **m).count();
+            if !self.charge(key, n_marked) {
+                break;
+            }
+            let old = std::mem::take(leaves);
+            for (l, m) in old.into_iter().zip(marks) {
+                if m {
+                    let mid = 0.5 * (l.a + l.b);
+                    leaves.push(self.leaf_checked(atom, lin, l.a, mid)?);
+                    leaves.push(self.leaf_checked(atom, lin, mid, l.b)?);
+                } else {
+                    leaves.push(l);
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn leaf_checked(&self, atom: &Formula, lin: &Option<Lin>, a: f64, b: f64) -> Result<Leaf, AtomErr> {
+        let l = self.make_leaf(atom, lin, a, b)?;
+        for (t, v) in [(l.a, l.pa), (l.b, l.pb)] {
+            if !v.is_finite() {
+                return Err(self.not_finite(atom, t, v));
+            }
+        }
+        Ok(l)
+    }
+
+    /// Take `n` splits from an atom's budget.
+    fn charge(&self, key: usize, n: usize) -> bool {
+        let mut s = self.splits.borrow_mut();
+        let used = s.entry(key).or_insert(0);
+        if *used + n > MAX_SPLITS {
+            return false;
+        }
+        *used += n;
+        true
+    }
+
+    /// Split the leaves of `atom` (every range it was evaluated on) around `t`. Whether any was.
+    fn split_at(&self, atom: &Formula, t: f64) -> Result<bool, AtomErr> {
+        let ptr = atom as *const Formula as usize;
+        let lin = atom_lin(atom);
+        let keys: Vec<_> = self
+            .states
+            .borrow()
+            .keys()
+            .filter(|k| k.0 == ptr)
+            .copied()
+            .collect();
+        let mut any = false;
+        for key in keys {
+            let mut states = self.states.borrow_mut();
+            let Some(State::Leaves(ls)) = states.get_mut(&key) else {
+                continue;
+            };
+            let i = ls.partition_point(|l| l.b < t);
+            let mut targets: Vec<usize> = Vec::new();
+            for j in [i.wrapping_sub(1), i, i + 1] {
+                if j < ls.len() && splittable(&ls[j]) {
+                    targets.push(j);
+                }
+            }
+            if targets.is_empty() || !self.charge(ptr, 3 * targets.len()) {
+                continue;
+            }
+            let old = std::mem::take(ls);
+            drop(states);
+            let mut new = Vec::with_capacity(old.len() + 8);
+            for (j, l) in old.into_iter().enumerate() {
+                if !targets.contains(&j) {
+                    new.push(l);
+                    continue;
+                }
+                let mut cuts = vec![l.a, 0.5 * (l.a + l.b), l.b];
+                if t > l.a && t < l.b {
+                    cuts = vec![l.a, 0.5 * (l.a + t), t, 0.5 * (t + l.b), l.b];
+                }
+                for w in cuts.windows(2) {
+                    if w[1] > w[0] {
+                        new.push(self.leaf_checked(atom, &lin, w[0], w[1])?);
+                    }
+                }
+                any = true;
+            }
+            if let Some(State::Leaves(ls)) = self.states.borrow_mut().get_mut(&key) {
+                *ls = new;
+            }
+        }
+        Ok(any)
+    }
+
+    /// The widest leaf of any non-exact atom (for the verdict's explanation).
+    fn exact_only(&self) -> bool {
+        self.states
+            .borrow()
+            .values()
+            .all(|s| matches!(s, State::Exact(_)))
+    }
 }
 
-/// The running trapezoid integral of `f` over the grid (the `exposure` signal).
-fn trapezoid(f: &[f64], grid: &[f64]) -> Vec<f64> {
-    let mut acc = 0.0;
-    let mut out = Vec::with_capacity(f.len());
-    for i in 0..f.len() {
-        if i > 0 {
-            acc += 0.5 * (f[i] + f[i - 1]) * (grid[i] - grid[i - 1]);
+fn splittable(l: &Leaf) -> bool {
+    l.b - l.a > 1e-9 * l.a.abs().max(1.0) && l.width() > 0.0
+}
+
+/// Envelope data of a non-linear basic on a leaf.
+#[derive(Debug, Clone, Copy)]
+struct NlLeaf {
+    fa: f64,
+    fb: f64,
+    /// The basic lies within `[chord − dlo, chord + dhi]`.
+    dlo: f64,
+    dhi: f64,
+    lb: f64,
+    ub: f64,
+    tangents: Option<[Ln; 2]>,
+}
+
+fn dists(s: &Signal, out: &mut Vec<(String, Place)>) {
+    match s {
+        Signal::Dist(a, p) => out.push((a.clone(), p.clone())),
+        Signal::Neg(a) => dists(a, out),
+        Signal::Bin(_, a, b) => {
+            dists(a, out);
+            dists(b, out);
         }
-        out.push(acc);
+        Signal::Call(_, args) => args.iter().for_each(|a| dists(a, out)),
+        _ => {}
     }
-    out
+}
+
+/// The certified result of evaluating a rule.
+struct Judged {
+    lo: f64,
+    hi: f64,
+    tol: f64,
+    lower: dense::Node,
+    upper: dense::Node,
 }
 
 /// Check one rule against a flight.
@@ -699,260 +1231,336 @@ pub(crate) fn check_rule_with(
     let cache: &BTreeMap<String, Track> = cache;
     let tracks: BTreeMap<String, &Track> =
         names.iter().map(|n| (n.to_string(), &cache[*n])).collect();
-    let base = if tracks.is_empty() {
-        match flight.trajectories.first() {
-            Some(tr) => tr.samples.iter().map(|s| s.t_s).collect(),
-            None => return err("the flight has no trajectories".into()),
-        }
-    } else {
-        let lists: Vec<&[f64]> = tracks.values().map(|t| t.t.as_slice()).collect();
-        merge_times(&lists)
+    let clock: Vec<f64> = match flight.trajectories.first() {
+        Some(tr) => tr.samples.iter().map(|s| s.t_s).collect(),
+        None => return err("the flight has no trajectories".into()),
     };
-    let Some(&t0) = base.first() else {
+    // Mission start: the first sample of the rule's entities (of the flight if it has none).
+    let t0 = if tracks.is_empty() {
+        clock.first().copied()
+    } else {
+        tracks
+            .values()
+            .filter_map(|t| t.t.first().copied())
+            .reduce(f64::min)
+    };
+    let Some(t0) = t0 else {
         return err("the flight has no samples".into());
     };
-    let mut extra = Vec::new();
-    let mut windows = Vec::new();
-    walk_windows(&rule.formula, &mut windows);
-    extra.extend(windows.iter().map(|w| t0 + w));
-
-    // Critical times between samples.
-    let bounds = ThreatBounds::new(&plan.map);
-    let mut ptem_bounds: BTreeMap<String, PtemBounds> = BTreeMap::new();
-    let mut ds = Vec::new();
-    for s in &signals {
-        dists(s, &mut ds);
+    if !t0.is_finite() {
+        return not_finite_verdict(rule, t0, "the flight's first sample time is not finite".into());
     }
-    ds.sort_by(|a, b| a.0.cmp(&b.0));
-    ds.dedup();
-    let on_base = |name: &str| {
-        let tk = tracks[name];
-        (tk.resample_cow(&tk.x, &base), tk.resample_cow(&tk.y, &base))
-    };
-    for (a, place) in &ds {
-        let (ax, ay) = on_base(a);
-        let (bx, by): (Cow<'_, [f64]>, Cow<'_, [f64]>) = match place {
-            Place::Entity(b) => on_base(b),
-            Place::Point(p) => (
-                Cow::Owned(vec![p[0]; base.len()]),
-                Cow::Owned(vec![p[1]; base.len()]),
-            ),
-        };
-        for k in 0..base.len().saturating_sub(1) {
-            let r0 = [ax[k] - bx[k], ay[k] - by[k]];
-            let r1 = [ax[k + 1] - bx[k + 1], ay[k + 1] - by[k + 1]];
-            let (s, _) = crate::geometry::closest_approach(r0, r1);
-            if s > 0.0 && s < 1.0 {
-                extra.push(base[k] + s * (base[k + 1] - base[k]));
-            }
-        }
-    }
-    if !bounds.is_empty() {
-        let tol = plan.map.fr_per_m2.abs().max(f64::MIN_POSITIVE) * RULE_PTEM_REL_TOL;
-        let mut needs = BTreeMap::new();
-        ptem_needs(&rule.formula, stl::Polarity::Positive, false, &mut needs);
-        for (u, (want_max, want_min, whole)) in &needs {
-            let Some(tu) = tracks.get(u.as_str()) else {
-                continue;
-            };
-            let pb = ptem_bounds.entry(u.clone()).or_default();
-            let mut widen = |t: f64, lo: f64, hi: f64| {
-                let e = pb.at.entry(key(t)).or_insert((lo, hi));
-                *e = (e.0.min(lo), e.1.max(hi));
-            };
-            let mut segments = Vec::new();
-            for k in 0..base.len().saturating_sub(1) {
-                let (s0, s1) = (base[k], base[k + 1]);
-                let (p0, p1) = (tu.position(s0), tu.position(s1));
-                let (mut lower, mut upper) = (f64::NEG_INFINITY, f64::INFINITY);
-                if *want_max {
-                    let m = bounds.max_on_segment(p0, p1, s0, s1, tol, 200);
-                    upper = m.upper;
-                    if m.t_s > s0 && m.t_s < s1 {
-                        extra.push(m.t_s);
-                        widen(m.t_s, f64::INFINITY, m.upper);
-                    } else if m.upper > m.value + tol {
-                        // The search budget ran out before the bound met the best value (at an
-                        // end): that end carries the certified bound, so "holds" stays honest.
-                        widen(m.t_s, f64::INFINITY, m.upper);
-                    }
-                }
-                if *want_min {
-                    let m = bounds.min_on_segment(p0, p1, s0, s1, tol, 200);
-                    lower = m.lower;
-                    if m.t_s > s0 && m.t_s < s1 {
-                        extra.push(m.t_s);
-                        widen(m.t_s, m.lower, f64::NEG_INFINITY);
-                    } else if m.lower < m.value - tol {
-                        widen(m.t_s, m.lower, f64::NEG_INFINITY);
-                    }
-                }
-                if *whole {
-                    // Every segment gets an interior time carrying its whole certified range.
-                    extra.push(0.5 * (s0 + s1));
-                    segments.push((s0, s1, lower, upper));
-                }
-            }
-            pb.segments = segments;
-        }
-    }
-    let grid = insert_times(base, extra);
     let ctx = Context {
         flight,
         tracks,
-        bounds,
-        grid,
-        ptem_bounds,
+        bounds: ThreatBounds::new(&plan.map),
+        fr_per_m2: plan.map.fr_per_m2,
+        clock,
+        states: RefCell::new(BTreeMap::new()),
+        splits: RefCell::new(BTreeMap::new()),
+        exposure: RefCell::new(BTreeMap::new()),
     };
-    let mut eval_atom = |atom: &Formula, pol: stl::Polarity| ctx.atom_rho(atom, pol, &ctx.grid);
-    let ev = match stl::evaluate_atoms(&rule.formula, &ctx.grid, &mut eval_atom) {
-        Ok(ev) => ev,
-        Err(m) => return err(m),
-    };
-    verdict_from(rule, &ctx, &ev)
+    match judge(&ctx, &rule.formula, t0) {
+        Ok(Some(j)) => verdict_from(rule, &ctx, &j, t0),
+        Ok(None) => not_evaluable(rule, &ctx, t0),
+        Err(AtomErr::Unevaluable(m)) => err(m),
+        Err(AtomErr::NotFinite { t, why }) => not_finite_verdict(rule, t, why),
+    }
 }
 
-fn verdict_from(rule: &Rule, ctx: &Context<'_>, ev: &stl::Evaluated) -> Verdict {
-    let times = &ctx.grid;
-    let rho = ev.rho[0];
-    let (atom, ci) = stl::critical(&rule.formula, ev, 0);
+fn judge(ctx: &Context<'_>, f: &Formula, t0: f64) -> Result<Option<Judged>, AtomErr> {
+    let mut tol: f64 = 0.0;
+    let mut atoms = Vec::new();
+    collect_atoms(f, &mut atoms);
+    for a in &atoms {
+        tol = tol.max(ctx.atom_tol(a));
+    }
+    let mut passes = 0;
+    loop {
+        let mut cb_lo = |a: &Formula, lower: bool, lo: f64, hi: f64| ctx.atom_pl(a, lower, lo, hi);
+        let lower = dense::evaluate(f, t0, t0, true, &mut cb_lo)?;
+        let Some(rl) = lower.pl.right(t0) else {
+            return Ok(None);
+        };
+        if ctx.exact_only() {
+            return Ok(Some(Judged {
+                lo: rl,
+                hi: rl,
+                tol: 0.0,
+                upper: lower.clone(),
+                lower,
+            }));
+        }
+        let mut cb_hi = |a: &Formula, lower: bool, lo: f64, hi: f64| ctx.atom_pl(a, lower, lo, hi);
+        let upper = dense::evaluate(f, t0, t0, false, &mut cb_hi)?;
+        let rh = upper.pl.right(t0).unwrap_or(rl);
+        passes += 1;
+        if rh - rl <= tol || passes >= MAX_PASSES {
+            return Ok(Some(Judged {
+                lo: rl,
+                hi: rh,
+                tol,
+                lower,
+                upper,
+            }));
+        }
+        let (ca, ct) = dense::critical(f, &lower, t0);
+        let (cb, cu) = dense::critical(f, &upper, t0);
+        let mut any = false;
+        for a in &atoms {
+            for t in [ct, cu] {
+                any |= ctx.split_at(a, t)?;
+            }
+        }
+        let _ = (ca, cb);
+        if !any {
+            return Ok(Some(Judged {
+                lo: rl,
+                hi: rh,
+                tol,
+                lower,
+                upper,
+            }));
+        }
+    }
+}
+
+fn collect_atoms<'f>(f: &'f Formula, out: &mut Vec<&'f Formula>) {
+    match f {
+        Formula::Compare { .. } => out.push(f),
+        Formula::Not(g)
+        | Formula::Always { body: g, .. }
+        | Formula::Eventually { body: g, .. }
+        | Formula::Historically { body: g, .. }
+        | Formula::Once { body: g, .. } => collect_atoms(g, out),
+        Formula::And(a, b)
+        | Formula::Or(a, b)
+        | Formula::Implies(a, b)
+        | Formula::Until { lhs: a, rhs: b, .. }
+        | Formula::Since { lhs: a, rhs: b, .. } => {
+            collect_atoms(a, out);
+            collect_atoms(b, out);
+        }
+    }
+}
+
+fn not_finite_verdict(rule: &Rule, t: f64, why: String) -> Verdict {
+    let mut v = Verdict::new(&rule.name, "rule", codes::RULE_NOT_FINITE, Some(rule.loc));
+    v.outcome = Outcome::NotFinite;
+    v.first_violation_s = t.is_finite().then_some(t);
+    v.worst_s = v.first_violation_s;
+    v.message = format!(
+        "rule `{}` cannot hold: signal not finite at t = {} s, because {why}",
+        rule.name,
+        crate::render::fmt_num(t)
+    );
+    v
+}
+
+/// Where the rule's first temporal window lies, for the not-evaluable message.
+fn first_window(f: &Formula) -> Option<(String, f64, f64)> {
+    match f {
+        Formula::Always { window, .. } => window.map(|w| ("always".into(), w.start_s, w.end_s)),
+        Formula::Eventually { window, .. } => {
+            window.map(|w| ("eventually".into(), w.start_s, w.end_s))
+        }
+        Formula::Until { window, .. } => window.map(|w| ("until".into(), w.start_s, w.end_s)),
+        Formula::Historically { window, .. } => {
+            window.map(|w| ("historically".into(), -w.end_s, -w.start_s))
+        }
+        Formula::Once { window, .. } => window.map(|w| ("once".into(), -w.end_s, -w.start_s)),
+        Formula::Since { window, .. } => window.map(|w| ("since".into(), -w.end_s, -w.start_s)),
+        Formula::Not(g) => first_window(g),
+        _ => None,
+    }
+}
+
+fn not_evaluable(rule: &Rule, ctx: &Context<'_>, t0: f64) -> Verdict {
+    let mut ents: Vec<&str> = ctx.tracks.keys().map(|s| s.as_str()).collect();
+    ents.dedup();
+    let span = ctx.domain(&ents.iter().map(|s| s.to_string()).collect::<Vec<_>>());
+    let flown = match (span, ents.is_empty()) {
+        (Some((a, b)), false) => format!(
+            "{} flew from {} s to {} s",
+            ents.iter().map(|e| format!("`{e}`")).collect::<Vec<_>>().join(", "),
+            crate::render::fmt_num(a),
+            crate::render::fmt_num(b)
+        ),
+        (Some((a, b)), true) => format!(
+            "the flight runs from {} s to {} s",
+            crate::render::fmt_num(a),
+            crate::render::fmt_num(b)
+        ),
+        _ => "there is no flight".into(),
+    };
+    let reason = match first_window(&rule.formula) {
+        Some((op, a, b)) => format!(
+            "its `{op}` window [{} s, {} s] (from t = {} s) holds no flight: {flown}",
+            crate::render::fmt_num(t0 + a.min(b)),
+            crate::render::fmt_num(t0 + a.max(b)),
+            crate::render::fmt_num(t0)
+        ),
+        None => format!("its windows hold no flight: {flown}"),
+    };
+    let mut v = Verdict::new(&rule.name, "rule", codes::RULE_NOT_EVALUABLE, Some(rule.loc));
+    if rule.vacuous_ok {
+        v.outcome = Outcome::Pass;
+        v.margin_unbounded = Some("+inf: holds vacuously (`vacuous ok`)".into());
+        v.message = format!(
+            "rule `{}` holds vacuously (margin unbounded, `vacuous ok`): {reason}",
+            rule.name
+        );
+        v.code = codes::RULE_VIOLATED.into();
+    } else {
+        v.outcome = Outcome::NotEvaluable;
+        v.message = format!(
+            "rule `{}` is not evaluable: {reason} (write `vacuous ok` after the rule to accept that)",
+            rule.name
+        );
+    }
+    v
+}
+
+fn verdict_from(rule: &Rule, ctx: &Context<'_>, j: &Judged, t0: f64) -> Verdict {
+    let f = &rule.formula;
+    let (atom, tw) = dense::critical(f, &j.lower, t0);
     let mut v = Verdict::new(&rule.name, "rule", codes::RULE_VIOLATED, Some(rule.loc));
     if let Formula::Compare { unit, .. } = atom {
         v.unit = unit_label(*unit).to_string();
     }
-    v.outcome = if rho > 0.0 || (rho == 0.0 && stl::zero_holds(atom)) {
+    let width = j.hi - j.lo;
+    let slack = 1e-12 * j.lo.abs().max(j.hi.abs());
+    let decided = width <= j.tol + slack;
+    v.outcome = if !decided {
+        Outcome::Inconclusive
+    } else if j.lo > 0.0 {
         Outcome::Pass
-    } else {
+    } else if j.hi < 0.0 {
         Outcome::Fail
+    } else if j.lo == 0.0 && j.hi == 0.0 {
+        if stl::zero_holds(atom) {
+            Outcome::Pass
+        } else {
+            Outcome::Fail
+        }
+    } else {
+        Outcome::Inconclusive
     };
-    v.margin = rho.is_finite().then_some(rho);
-    v.worst_s = Some(times[ci]);
-    let witness_at = |atom: &Formula, i: usize| {
+    let margin = match v.outcome {
+        Outcome::Fail => j.hi,
+        _ => j.lo,
+    };
+    v.margin = Some(margin);
+    if j.tol > 0.0 || width > 0.0 {
+        v.margin_bounds = Some([j.lo, j.hi]);
+        v.tolerance = Some(j.tol);
+        v.budget = Some(budget_text());
+    }
+    v.worst_s = Some(tw);
+    let witness_at = |atom: &Formula, t: f64| {
         let mut w = Witness {
-            t_s: Some(times[i]),
+            t_s: Some(t),
             ..Witness::default()
         };
         if let Formula::Compare { lhs, rhs, .. } = atom {
-            let mut ents = Vec::new();
-            signal_entities(lhs, &mut ents);
-            signal_entities(rhs, &mut ents);
-            let mut seen = Vec::new();
-            for e in ents {
-                if !seen.contains(&e) {
-                    seen.push(e);
-                }
-            }
-            w.vehicles = seen.iter().map(|s| s.to_string()).collect();
-            if let Some(first) = seen.first().and_then(|e| ctx.tracks.get(*e).copied()) {
-                let p = first.position(times[i]);
-                w.position_m = Some(p);
+            let seen = atom_entities(atom);
+            w.vehicles = seen.clone();
+            if let Some(first) = seen.first().and_then(|e| ctx.tracks.get(e).copied()) {
+                w.position_m = Some(first.position(t));
                 let mut ps = Vec::new();
                 uses_ptem(lhs, &mut ps);
                 uses_ptem(rhs, &mut ps);
                 if let Some(u) = ps.first().and_then(|u| ctx.tracks.get(u).copied()) {
                     w.threat = ctx
                         .bounds
-                        .dominant_term(u.position(times[i]), times[i])
+                        .dominant_term(u.position(t), t)
                         .map(|(n, _)| n.to_string());
                 }
             }
         }
         w
     };
-    if v.outcome == Outcome::Fail {
-        if let Some((fatom, fi)) = stl::first_violation(&rule.formula, ev, times) {
-            let tf = refine_crossing(ctx, fatom, times, fi);
+    let u = crate::render::fmt_num;
+    match v.outcome {
+        Outcome::Fail => {
+            let (fatom, tf) = first_violation(f, &j.upper, t0).unwrap_or((atom, tw));
             v.first_violation_s = Some(tf);
-            let mut w = witness_at(fatom, fi);
-            if let Some(first) = w.vehicles.first().and_then(|e| ctx.tracks.get(e).copied()) {
-                w.position_m = Some(first.position(tf));
-            }
-            w.t_s = Some(tf);
-            v.witness = Some(w);
-        }
-        v.witness = Some(witness_at(atom, ci))
-            .filter(|_| v.witness.is_none())
-            .or(v.witness.take());
-        v.message = format!(
-            "rule `{}` is violated: margin {} {} at t = {} s",
-            rule.name,
-            crate::render::fmt_num(rho),
-            v.unit,
-            crate::render::fmt_num(times[ci])
-        );
-    } else {
-        v.witness = Some(witness_at(atom, ci));
-        v.message = if rho.is_finite() {
-            format!(
-                "rule `{}` holds with margin {} {}",
+            v.witness = Some(witness_at(fatom, tf));
+            v.message = format!(
+                "rule `{}` is violated: margin {} {} at t = {} s",
                 rule.name,
-                crate::render::fmt_num(rho),
-                v.unit
-            )
-        } else {
-            format!(
-                "rule `{}` holds vacuously (its window lies outside the flight)",
-                rule.name
-            )
-        };
+                u(margin),
+                v.unit,
+                u(tw)
+            );
+        }
+        Outcome::Pass => {
+            v.witness = Some(witness_at(atom, tw));
+            v.message = format!("rule `{}` holds with margin {} {}", rule.name, u(margin), v.unit);
+        }
+        _ => {
+            v.code = codes::RULE_INCONCLUSIVE.into();
+            v.witness = Some(witness_at(atom, tw));
+            v.message = format!(
+                "rule `{}` is inconclusive: its robustness lies in [{}, {}] {}, which {} (tolerance {} {}, budget {})",
+                rule.name,
+                u(j.lo),
+                u(j.hi),
+                v.unit,
+                if decided {
+                    "contains 0"
+                } else {
+                    "could not be narrowed to the tolerance"
+                },
+                u(j.tol),
+                v.unit,
+                budget_text()
+            );
+        }
+    }
+    if v.outcome != Outcome::Inconclusive && width > 0.0 {
+        v.message.push_str(&format!(
+            " (certified to within {} {})",
+            u(width),
+            v.unit
+        ));
     }
     v
 }
 
-/// Robustness of one comparison atom at a single time (no history: not for `exposure`).
-fn atom_at(ctx: &Context<'_>, atom: &Formula, t: f64) -> Option<f64> {
-    let Formula::Compare { lhs, op, rhs, unit } = atom else {
-        return None;
+/// First violation of a top-level `always [a, b] φ` (the first instant its body is below 0,
+/// clipped to the window, exact on the piecewise-linear body); otherwise the critical instant.
+fn first_violation<'f>(f: &'f Formula, node: &dense::Node, t0: f64) -> Option<(&'f Formula, f64)> {
+    let Formula::Always { window, body } = f else {
+        let (a, t) = dense::critical(f, node, t0);
+        return Some((a, t));
     };
-    let mut p = Vec::new();
-    uses_ptem(lhs, &mut p);
-    uses_ptem(rhs, &mut p);
-    if contains_exposure(lhs) || contains_exposure(rhs) {
-        return None;
+    let (a, b) = window.map_or((0.0, f64::INFINITY), |w| (w.start_s, w.end_s));
+    let c = &node.children[0];
+    let (lo, hi) = (t0 + a, t0 + b);
+    let p = &c.pl;
+    let i0 = p.t.partition_point(|&s| s < lo);
+    let mut prev: Option<(f64, f64)> = p.right(lo).map(|v| (lo, v)).or(None);
+    if let Some((t, v)) = prev
+        && v < 0.0
+    {
+        return Some((dense::critical(body, c, t).0, t));
     }
-    let grid = [t];
-    let (l, r) = (
-        ctx.signal(lhs, &grid).ok()?[0],
-        ctx.signal(rhs, &grid).ok()?[0],
-    );
-    let k = stl::unit_scale(*unit);
-    Some(match op {
-        sortie_engine::plan::CmpOp::Lt | sortie_engine::plan::CmpOp::Le => (r - l) * k,
-        _ => (l - r) * k,
-    })
-}
-
-fn contains_exposure(s: &Signal) -> bool {
-    match s {
-        Signal::Exposure(_) => true,
-        Signal::Neg(a) => contains_exposure(a),
-        Signal::Bin(_, a, b) => contains_exposure(a) || contains_exposure(b),
-        Signal::Call(_, args) => args.iter().any(contains_exposure),
-        _ => false,
-    }
-}
-
-/// The first violation lies between the previous grid time (atom still holding) and this one:
-/// bisect the atom there so the reported time is the crossing, not the next sample.
-fn refine_crossing(ctx: &Context<'_>, atom: &Formula, times: &[f64], i: usize) -> f64 {
-    if i == 0 {
-        return times[0];
-    }
-    let (mut lo, mut hi) = (times[i - 1], times[i]);
-    match (atom_at(ctx, atom, lo), atom_at(ctx, atom, hi)) {
-        (Some(a), Some(b)) if a >= 0.0 && b < 0.0 => {}
-        _ => return times[i],
-    }
-    for _ in 0..60 {
-        let mid = 0.5 * (lo + hi);
-        if mid <= lo || mid >= hi {
+    for i in i0..p.len() {
+        let (t, v) = (p.t[i], p.v[i]);
+        if t > hi {
             break;
         }
-        match atom_at(ctx, atom, mid) {
-            Some(r) if r < 0.0 => hi = mid,
-            Some(_) => lo = mid,
-            None => break,
+        if v < 0.0 {
+            let tc = match prev {
+                Some((tp, vp)) if t > tp && vp >= 0.0 => tp + (t - tp) * (vp / (vp - v)),
+                _ => t,
+            };
+            let tc = tc.clamp(lo, hi);
+            return Some((dense::critical(body, c, t).0, tc));
         }
+        prev = Some((t, v));
     }
-    hi
+    let (a, t) = dense::critical(f, node, t0);
+    Some((a, t.clamp(lo, hi.max(lo))))
 }

@@ -1,5 +1,10 @@
-//! Quantitative semantics of Sortie's bounded temporal rules (Signal Temporal Logic) over a
-//! sampled time grid.
+//! Discrete-time quantitative semantics of Sortie's temporal rules (Signal Temporal Logic) at
+//! the instants of a time grid — the semantics RTAMT's discrete-time monitors use. The checker
+//! judges rules in continuous time ([`crate::dense`], [`crate::rules`]); this module is kept as
+//! the cross-check at the sample instants and for the unit helpers below.
+//! Past-time operators take their windows backwards: `historically [a, b] φ` at `t` is the min
+//! over grid times in `[t − b, t − a]`, `once` the max, `φ since [a, b] ψ` the max over
+//! `t' ∈ [t − b, t − a]` of `min(ρ(ψ)(t'), min over [t', t] of ρ(φ))`.
 //!
 //! * Atom `l < r` / `l <= r`: robustness `r − l`; `l > r` / `l >= r`: `l − r`, converted to the
 //!   report unit of the comparison (densities per km², everything else SI).
@@ -185,6 +190,69 @@ fn evaluate_at(
                 children: vec![ca, cb],
             }
         }
+        Formula::Historically { window, body } | Formula::Once { window, body } => {
+            let c = evaluate_at(body, times, pol, atom)?;
+            let (a, b) = window.map_or((0.0, f64::INFINITY), |w| (w.start_s, w.end_s));
+            let min = matches!(formula, Formula::Historically { .. });
+            let n = times.len();
+            let (mut rho, mut arg) = (Vec::with_capacity(n), Vec::with_capacity(n));
+            for i in 0..n {
+                let mut best = if min { f64::INFINITY } else { f64::NEG_INFINITY };
+                let mut bj = None;
+                for j in (0..=i).rev() {
+                    if times[j] < times[i] - b {
+                        break;
+                    }
+                    if times[j] > times[i] - a {
+                        continue;
+                    }
+                    let v = c.rho[j];
+                    if bj.is_none() || (min && v < best) || (!min && v > best) {
+                        best = v;
+                        bj = Some(j);
+                    }
+                }
+                rho.push(best);
+                arg.push(bj);
+            }
+            Evaluated {
+                rho,
+                arg,
+                children: vec![c],
+            }
+        }
+        Formula::Since { window, lhs, rhs } => {
+            let ca = evaluate_at(lhs, times, pol, atom)?;
+            let cb = evaluate_at(rhs, times, pol, atom)?;
+            let (a, b) = window.map_or((0.0, f64::INFINITY), |w| (w.start_s, w.end_s));
+            let n = times.len();
+            let (mut rho, mut arg) = (Vec::with_capacity(n), Vec::with_capacity(n));
+            for i in 0..n {
+                let mut best = f64::NEG_INFINITY;
+                let mut bj = None;
+                let mut phi_min = f64::INFINITY;
+                for j in (0..=i).rev() {
+                    if times[j] < times[i] - b {
+                        break;
+                    }
+                    phi_min = phi_min.min(ca.rho[j]);
+                    if times[j] <= times[i] - a {
+                        let v = cb.rho[j].min(phi_min);
+                        if v > best {
+                            best = v;
+                            bj = Some(j);
+                        }
+                    }
+                }
+                rho.push(best);
+                arg.push(bj);
+            }
+            Evaluated {
+                rho,
+                arg,
+                children: vec![ca, cb],
+            }
+        }
     })
 }
 
@@ -240,8 +308,25 @@ pub fn critical<'f>(formula: &'f Formula, ev: &Evaluated, i: usize) -> (&'f Form
                 critical(b, &ev.children[1], i)
             }
         }
-        Formula::Always { body, .. } | Formula::Eventually { body, .. } => match ev.arg[i] {
+        Formula::Always { body, .. }
+        | Formula::Eventually { body, .. }
+        | Formula::Historically { body, .. }
+        | Formula::Once { body, .. } => match ev.arg[i] {
             Some(j) => critical(body, &ev.children[0], j),
+            None => (formula, i),
+        },
+        Formula::Since { lhs, rhs, .. } => match ev.arg[i] {
+            Some(j) => {
+                let (phi, psi) = (&ev.children[0], &ev.children[1]);
+                let (k, phi_min) = (j..=i)
+                    .map(|k| (k, phi.rho[k]))
+                    .fold((j, f64::INFINITY), |acc, x| if x.1 < acc.1 { x } else { acc });
+                if psi.rho[j] <= phi_min {
+                    critical(rhs, psi, j)
+                } else {
+                    critical(lhs, phi, k)
+                }
+            }
             None => (formula, i),
         },
         Formula::Until { lhs, rhs, .. } => match ev.arg[i] {
@@ -353,6 +438,22 @@ fn boolean_at(
                 .filter(|&j| times[j] >= times[i] + a && times[j] <= times[i] + b)
                 .any(|j| eval(rhs, off_b, j) && (i..=j).all(|m| eval(lhs, start, m)))
         }
+        Formula::Historically { window, body } | Formula::Once { window, body } => {
+            let (a, b) = window.map_or((0.0, f64::INFINITY), |w| (w.start_s, w.end_s));
+            let mut js = (0..=i).filter(|&j| times[j] >= times[i] - b && times[j] <= times[i] - a);
+            if matches!(f, Formula::Historically { .. }) {
+                js.all(|j| eval(body, start, j))
+            } else {
+                js.any(|j| eval(body, start, j))
+            }
+        }
+        Formula::Since { window, lhs, rhs } => {
+            let (a, b) = window.map_or((0.0, f64::INFINITY), |w| (w.start_s, w.end_s));
+            let off_b = start + count_atoms(lhs);
+            (0..=i)
+                .filter(|&j| times[j] >= times[i] - b && times[j] <= times[i] - a)
+                .any(|j| eval(rhs, off_b, j) && (j..=i).all(|m| eval(lhs, start, m)))
+        }
     }
 }
 
@@ -360,12 +461,16 @@ fn boolean_at(
 pub fn count_atoms(f: &Formula) -> usize {
     match f {
         Formula::Compare { .. } => 1,
-        Formula::Not(g) | Formula::Always { body: g, .. } | Formula::Eventually { body: g, .. } => {
-            count_atoms(g)
-        }
+        Formula::Not(g)
+        | Formula::Always { body: g, .. }
+        | Formula::Eventually { body: g, .. }
+        | Formula::Historically { body: g, .. }
+        | Formula::Once { body: g, .. } => count_atoms(g),
         Formula::And(a, b) | Formula::Or(a, b) | Formula::Implies(a, b) => {
             count_atoms(a) + count_atoms(b)
         }
-        Formula::Until { lhs, rhs, .. } => count_atoms(lhs) + count_atoms(rhs),
+        Formula::Until { lhs, rhs, .. } | Formula::Since { lhs, rhs, .. } => {
+            count_atoms(lhs) + count_atoms(rhs)
+        }
     }
 }

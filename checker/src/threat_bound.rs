@@ -271,6 +271,96 @@ fn term_lower(th: &Threat, x: Iv, y: Iv, t0: f64, t1: f64) -> f64 {
     }
 }
 
+
+/// Exact bounds of one Gaussian term along the segment from `(t0, p0)` to `(t1, p1)` over the
+/// sub-interval `[a, b]`, when the term is smooth there: a fixed or constant-velocity mean, fixed
+/// standard deviations, active over the whole of `[a, b]`. The whitened displacement
+/// `z(s) = Rᵀ(p(s) − μ(s)) ⊘ σ` is then affine in `s`, `q = |z|²` a convex quadratic, and the
+/// term `A·exp(−q/2)` has its maximum where `q` is least (closed form), its minimum at an end,
+/// and `|f''| = A e^{−q/2} |(z·ż)² − |ż|²| ≤ A e^{−q_min/2} max((z·ż)²_max, |ż|²)`.
+/// Returns `(lower, upper, second-derivative bound)`, or `None` when the term is not smooth
+/// on `[a, b]` (keyframed laws, an activity window starting or ending inside).
+#[allow(clippy::too_many_arguments)]
+fn term_leaf(
+    th: &Threat,
+    p0: [f64; 2],
+    p1: [f64; 2],
+    t0: f64,
+    t1: f64,
+    a: f64,
+    b: f64,
+) -> Option<(f64, f64, f64)> {
+    if !window_meets(&th.active, a, b) {
+        return Some((0.0, 0.0, 0.0));
+    }
+    if let Some(w) = &th.active
+        && !(w.start_s <= a && b <= w.end_s)
+    {
+        return None;
+    }
+    let ThreatKind::Gaussian {
+        mean,
+        sigma: SigmaLaw::Fixed { sigma_m },
+        rotation_rad,
+    } = &th.kind
+    else {
+        return None;
+    };
+    let (m0, vel) = match mean {
+        MeanLaw::Fixed { at_m } => (*at_m, [0.0, 0.0]),
+        MeanLaw::Velocity {
+            at_m,
+            velocity_mps,
+        } => (*at_m, *velocity_mps),
+        MeanLaw::Keyframes { .. } => return None,
+    };
+    let (sx, sy) = (sigma_m[0], sigma_m[1]);
+    if !(sx > 0.0 && sy > 0.0 && sx.is_finite() && sy.is_finite()) {
+        return None;
+    }
+    let pa = position_on(p0, p1, t0, t1, a);
+    let v = if t1 > t0 {
+        [(p1[0] - p0[0]) / (t1 - t0), (p1[1] - p0[1]) / (t1 - t0)]
+    } else {
+        [0.0, 0.0]
+    };
+    let d = [pa[0] - (m0[0] + vel[0] * a), pa[1] - (m0[1] + vel[1] * a)];
+    let dd = [v[0] - vel[0], v[1] - vel[1]];
+    let (sn, cs) = rotation_rad.sin_cos();
+    let rot = |x: [f64; 2]| [(cs * x[0] + sn * x[1]) / sx, (-sn * x[0] + cs * x[1]) / sy];
+    let (z, dz) = (rot(d), rot(dd));
+    let h = (b - a).max(0.0);
+    let zz = z[0] * z[0] + z[1] * z[1];
+    let zd = z[0] * dz[0] + z[1] * dz[1];
+    let dd2 = dz[0] * dz[0] + dz[1] * dz[1];
+    let q = |s: f64| zz + 2.0 * s * zd + s * s * dd2;
+    let s_min = if dd2 > 0.0 {
+        (-zd / dd2).clamp(0.0, h)
+    } else {
+        0.0
+    };
+    let qmin = q(s_min).max(0.0);
+    let qmax = q(0.0).max(q(h));
+    let peak = 1.0 / (2.0 * std::f64::consts::PI * sx * sy);
+    let upper = peak * (-qmin / 2.0).exp() * (1.0 + 1e-12);
+    let lower = peak * (-qmax / 2.0).exp() * (1.0 - 1e-12);
+    let zd_max = zd.abs().max((zd + h * dd2).abs());
+    let m2 = upper * (zd_max * zd_max).max(dd2) * (1.0 + 1e-9);
+    Some((lower, upper, m2))
+}
+
+/// Certified bounds of the PTEM over a sub-interval of a segment: `(lower, upper, m2)`, `m2` a
+/// bound of `|f''|` there (`∞` when some term is not smooth on it).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LeafBound {
+    pub lower: f64,
+    pub upper: f64,
+    pub m2: f64,
+    /// Point values at the ends of the sub-interval.
+    pub fa: f64,
+    pub fb: f64,
+}
+
 impl<'a> ThreatBounds<'a> {
     pub fn new(map: &'a ThreatMap) -> Self {
         ThreatBounds {
@@ -316,11 +406,54 @@ impl<'a> ThreatBounds<'a> {
         s0: f64,
         s1: f64,
     ) -> f64 {
+        self.leaf(p0, p1, t0, t1, s0, s1).upper
+    }
+
+    /// Bounds of the PTEM over `[s0, s1]` of the segment: per term the exact bounds of
+    /// `term_leaf` where the term is smooth there, else the box bounds of `term_bound` /
+    /// `term_lower`; `m2` is finite only when every term that varies is smooth.
+    #[allow(clippy::too_many_arguments)]
+    pub fn leaf(
+        &self,
+        p0: [f64; 2],
+        p1: [f64; 2],
+        t0: f64,
+        t1: f64,
+        s0: f64,
+        s1: f64,
+    ) -> LeafBound {
         let (x, y) = segment_box(p0, p1, t0, t1, s0, s1);
-        self.threats
-            .iter()
-            .map(|th| term_bound(th, x, y, s0, s1))
-            .sum()
+        let mut r = LeafBound {
+            lower: 0.0,
+            upper: 0.0,
+            m2: 0.0,
+            fa: self.value(position_on(p0, p1, t0, t1, s0), s0),
+            fb: self.value(position_on(p0, p1, t0, t1, s1), s1),
+        };
+        for th in self.threats {
+            match term_leaf(th, p0, p1, t0, t1, s0, s1) {
+                Some((l, u, m)) => {
+                    r.lower += l;
+                    r.upper += u;
+                    r.m2 += m;
+                }
+                None => {
+                    let (l, u) = (term_lower(th, x, y, s0, s1), term_bound(th, x, y, s0, s1));
+                    r.lower += l;
+                    r.upper += u;
+                    if u > l {
+                        r.m2 = f64::INFINITY;
+                    }
+                }
+            }
+        }
+        // Second order: |f − chord| ≤ m2·h²/8 on a C² piece.
+        if r.m2.is_finite() {
+            let e = r.m2 * (s1 - s0) * (s1 - s0) / 8.0;
+            r.upper = r.upper.min(r.fa.max(r.fb) + e);
+            r.lower = r.lower.max(r.fa.min(r.fb) - e).max(0.0);
+        }
+        r
     }
 
     /// Maximise the PTEM along a linear segment by branch and bound: stops when the certified
@@ -377,11 +510,7 @@ impl<'a> ThreatBounds<'a> {
         s0: f64,
         s1: f64,
     ) -> f64 {
-        let (x, y) = segment_box(p0, p1, t0, t1, s0, s1);
-        self.threats
-            .iter()
-            .map(|th| term_lower(th, x, y, s0, s1))
-            .sum()
+        self.leaf(p0, p1, t0, t1, s0, s1).lower
     }
 
     /// Minimise the PTEM along a linear segment by branch and bound (lowest bound first): stops

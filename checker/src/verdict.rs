@@ -15,6 +15,15 @@ pub enum Outcome {
     Fail,
     /// The check could not be evaluated; counts as not holding.
     Error,
+    /// The certified interval of the robustness contains 0 or could not be narrowed to the
+    /// documented tolerance within the refinement budget; counts as not holding.
+    Inconclusive,
+    /// A rule whose window holds no flight of its vehicles (and the rule does not say
+    /// `vacuous ok`); counts as not holding.
+    NotEvaluable,
+    /// A signal the rule reads is NaN or infinite somewhere in its window; a failure of its own
+    /// kind, never a pass.
+    NotFinite,
 }
 
 impl Outcome {
@@ -23,6 +32,9 @@ impl Outcome {
             Outcome::Pass => "pass",
             Outcome::Fail => "fail",
             Outcome::Error => "error",
+            Outcome::Inconclusive => "inconclusive",
+            Outcome::NotEvaluable => "not_evaluable",
+            Outcome::NotFinite => "not_finite",
         }
     }
 }
@@ -62,6 +74,20 @@ pub struct Verdict {
     pub margin: Option<f64>,
     /// Unit of `margin`: `m`, `s`, `m/s`, `rad`, `/km^2`, `/km^2*s`, `1`.
     pub unit: String,
+    /// Where the margin is unbounded (a vacuous pass), that in words; `margin` is then absent.
+    /// Margins are always finite numbers otherwise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub margin_unbounded: Option<String>,
+    /// The certified interval `[lower, upper]` of the robustness when it is not exact (a rule
+    /// reading distances between samples, PTEM, non-linear expressions).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub margin_bounds: Option<[f64; 2]>,
+    /// The tolerance the interval was refined to (in `unit`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tolerance: Option<f64>,
+    /// The refinement budget, in words.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub budget: Option<String>,
     pub first_violation_s: Option<f64>,
     /// The instant of the smallest margin.
     pub worst_s: Option<f64>,
@@ -86,6 +112,10 @@ impl Verdict {
             code: code.to_string(),
             outcome: Outcome::Pass,
             margin: None,
+            margin_unbounded: None,
+            margin_bounds: None,
+            tolerance: None,
+            budget: None,
             unit: String::new(),
             first_violation_s: None,
             worst_s: None,
@@ -132,7 +162,39 @@ impl Verdict {
         } else {
             Outcome::Fail
         };
+        self.sanitize();
         self
+    }
+
+    /// Keep non-finite numbers out of every output: a NaN margin is a failure of its own kind
+    /// (never a pass); an infinite one is dropped from `margin` and said in words in
+    /// `margin_unbounded`.
+    pub fn sanitize(&mut self) {
+        if let Some(m) = self.margin
+            && !m.is_finite()
+        {
+            self.margin = None;
+            if m.is_nan() {
+                self.outcome = Outcome::NotFinite;
+                self.margin_unbounded = Some("not a number".into());
+            } else {
+                self.margin_unbounded = Some(if m > 0.0 {
+                    "+inf: unbounded above".into()
+                } else {
+                    "-inf: unbounded below".into()
+                });
+            }
+        }
+        if let Some([a, b]) = self.margin_bounds
+            && !(a.is_finite() && b.is_finite())
+        {
+            self.margin_bounds = None;
+        }
+        for t in [&mut self.first_violation_s, &mut self.worst_s, &mut self.tolerance] {
+            if t.is_some_and(|x| !x.is_finite()) {
+                *t = None;
+            }
+        }
     }
 }
 

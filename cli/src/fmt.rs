@@ -37,6 +37,10 @@ fn format_one(path: &str, check: bool) -> Exit {
             return Exit::Io;
         }
     };
+    if let Some(d) = source.utf8_diagnostic() {
+        sortie_compiler::render_to_stderr(&[d], &source.name, &source.text);
+        return Exit::Spec;
+    }
     let formatted = match sortie_compiler::frontend::format(&source.text) {
         Ok(f) => f,
         Err(FormatFailure::Syntax(diagnostics)) => {

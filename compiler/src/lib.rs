@@ -137,6 +137,37 @@ pub struct SourceFile {
     /// The path as given, or `<stdin>`.
     pub name: String,
     pub text: String,
+    /// When the bytes were not valid UTF-8: the first invalid byte (then `text` is the bytes
+    /// decoded lossily, identical to the file up to that byte, and the file is a bad spec).
+    pub invalid_utf8: Option<InvalidUtf8>,
+}
+
+/// Where a file stops being UTF-8.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct InvalidUtf8 {
+    /// 1-based line and column (in characters) of the first invalid byte.
+    pub line: usize,
+    pub column: usize,
+    /// Its byte offset in the file, and the byte.
+    pub offset: usize,
+    pub byte: u8,
+}
+
+impl InvalidUtf8 {
+    /// The first invalid byte of `bytes`, if any.
+    pub fn find(bytes: &[u8]) -> Option<InvalidUtf8> {
+        let e = std::str::from_utf8(bytes).err()?;
+        let offset = e.valid_up_to();
+        let prefix = std::str::from_utf8(&bytes[..offset]).unwrap_or("");
+        let line = prefix.matches('\n').count() + 1;
+        let column = prefix.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+        Some(InvalidUtf8 {
+            line,
+            column,
+            offset,
+            byte: bytes[offset],
+        })
+    }
 }
 
 impl SourceFile {
@@ -149,6 +180,7 @@ impl SourceFile {
                 Ok(_) => Ok(SourceFile {
                     name: "<stdin>".into(),
                     text,
+                    invalid_utf8: None,
                 }),
                 Err(e) => Err(format!("cannot read standard input: {e}")),
             };
@@ -158,16 +190,49 @@ impl SourceFile {
                 Ok(text) => Ok(SourceFile {
                     name: path.into(),
                     text,
+                    invalid_utf8: None,
                 }),
-                Err(_) => Err(format!("{path} is not valid UTF-8")),
+                Err(e) => {
+                    let bytes = e.into_bytes();
+                    Ok(SourceFile {
+                        name: path.into(),
+                        invalid_utf8: InvalidUtf8::find(&bytes),
+                        text: String::from_utf8_lossy(&bytes).into_owned(),
+                    })
+                }
             },
             Err(e) => Err(format!("cannot read {path}: {e}")),
         }
+    }
+
+    /// The diagnostic for a file that is not valid UTF-8 (a bad spec, exit 2): E0001 at the
+    /// first invalid byte, with its line, column and byte offset.
+    pub fn utf8_diagnostic(&self) -> Option<Diagnostic> {
+        let u = self.invalid_utf8?;
+        let end = self.text[u.offset..]
+            .chars()
+            .next()
+            .map_or(u.offset, |c| u.offset + c.len_utf8());
+        Some(
+            Diagnostic::error(
+                Code::Syntax,
+                diagnostic::Span::new(u.offset, end),
+                format!(
+                    "{} is not valid UTF-8: byte 0x{:02x} at line {}, column {} (byte offset {})",
+                    self.name, u.byte, u.line, u.column, u.offset
+                ),
+            )
+            .with_hint("a .mission file must be UTF-8 text; re-save it as UTF-8"),
+        )
     }
 }
 
 /// Compile a loaded file and print its diagnostics (warnings too) to stderr; `None` on errors.
 pub fn compile_and_report(source: &SourceFile) -> Option<Plan> {
+    if let Some(d) = source.utf8_diagnostic() {
+        render_to_stderr(&[d], &source.name, &source.text);
+        return None;
+    }
     let compiled = compile(&source.text);
     if !compiled.diagnostics.is_empty() {
         render_to_stderr(&compiled.diagnostics, &source.name, &source.text);

@@ -506,6 +506,8 @@ impl BinOp {
 pub struct Rule {
     pub name: Ident,
     pub formula: Formula,
+    /// `vacuous ok` after the formula: a window holding no flight passes vacuously.
+    pub vacuous_ok: Option<Span>,
     pub span: Span,
 }
 
@@ -544,6 +546,25 @@ pub enum Formula {
         rhs: Box<Formula>,
         span: Span,
     },
+    /// `historically [a, b] φ` (past time: φ over `[t − b, t − a]`; no window: since the start)
+    Historically {
+        window: Option<Window>,
+        body: Box<Formula>,
+        span: Span,
+    },
+    /// `once [a, b] φ` (past time: φ somewhere in `[t − b, t − a]`)
+    Once {
+        window: Option<Window>,
+        body: Box<Formula>,
+        span: Span,
+    },
+    /// `φ since [a, b] ψ` (past time)
+    Since {
+        lhs: Box<Formula>,
+        window: Option<Window>,
+        rhs: Box<Formula>,
+        span: Span,
+    },
 }
 
 impl Formula {
@@ -556,7 +577,10 @@ impl Formula {
             | Formula::Implies(_, _, span)
             | Formula::Always { span, .. }
             | Formula::Eventually { span, .. }
-            | Formula::Until { span, .. } => *span,
+            | Formula::Until { span, .. }
+            | Formula::Historically { span, .. }
+            | Formula::Once { span, .. }
+            | Formula::Since { span, .. } => *span,
         }
     }
 }
@@ -731,7 +755,7 @@ erase_struct! {
     Timed { value, at, span };
     Number { span };
     Quantity { number, unit, span };
-    Rule { name, formula, span };
+    Rule { name, formula, vacuous_ok, span };
     Window { start, end, span };
     Check { property, selection, bound, path, params, span };
     Bound { op, value, span };
@@ -854,12 +878,21 @@ impl Erase for Formula {
                 b.erase();
                 s.erase();
             }
-            Formula::Always { window, body, span } | Formula::Eventually { window, body, span } => {
+            Formula::Always { window, body, span }
+            | Formula::Eventually { window, body, span }
+            | Formula::Historically { window, body, span }
+            | Formula::Once { window, body, span } => {
                 window.erase();
                 body.erase();
                 span.erase();
             }
             Formula::Until {
+                lhs,
+                window,
+                rhs,
+                span,
+            }
+            | Formula::Since {
                 lhs,
                 window,
                 rhs,

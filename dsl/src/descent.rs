@@ -1198,7 +1198,7 @@ impl<'a> P<'a> {
         ))
     }
 
-    /// `rule = kw_rule ~ ident ~ ":" ~ formula`
+    /// `rule = kw_rule ~ ident ~ ":" ~ formula ~ vacuous_ok?`, `vacuous_ok = kw_vacuous ~ kw_ok`
     fn rule(&mut self, i: usize) -> M<Item> {
         let j = self.kw(i, b"rule")?;
         let j = self.skip(j);
@@ -1206,11 +1206,21 @@ impl<'a> P<'a> {
         let j = self.skip(j);
         let j = self.byte(j, b':')?;
         let j = self.skip(j);
-        let (formula, e, _) = self.formula(j, 0)?;
+        let (formula, mut e, _) = self.formula(j, 0)?;
+        let mut vacuous_ok = None;
+        let v = self.skip(e);
+        if let Some(k) = self.kw(v, b"vacuous") {
+            let o = self.skip(k);
+            if let Some(end) = self.kw(o, b"ok") {
+                vacuous_ok = Some(Span::new(v, end));
+                e = end;
+            }
+        }
         Some((
             Item::Rule(Rule {
                 name,
                 formula,
+                vacuous_ok,
                 span: Span::new(i, e),
             }),
             e,
@@ -1581,8 +1591,8 @@ impl<'a> P<'a> {
         Some((parts, end, te))
     }
 
-    /// `f_until = f_unary ~ (until_op ~ f_unary)*`, `until_op = kw_until ~ window?`;
-    /// right-associative.
+    /// `f_until = f_unary ~ (until_op ~ f_unary)*`, `until_op = (kw_until | kw_since) ~
+    /// window?`; right-associative.
     fn f_until(&mut self, i: usize, d: usize) -> E<Formula> {
         if self.too_deep(d) {
             return None;
@@ -1592,14 +1602,21 @@ impl<'a> P<'a> {
         let mut windows = vec![];
         let mut end = self.skip(pe);
         let mut cur = end;
-        while let Some(k) = self.kw(cur, b"until") {
+        loop {
+            let (since, k) = match self.kw(cur, b"until") {
+                Some(k) => (false, k),
+                None => match self.kw(cur, b"since") {
+                    Some(k) => (true, k),
+                    None => break,
+                },
+            };
             let (w, j) = self.opt(k, Self::window);
             let j = self.skip(j);
             let Some((f, pe, te2)) = self.f_unary(j, d + 1) else {
                 break;
             };
             operands.push(f);
-            windows.push(w);
+            windows.push((since, w));
             end = pe;
             te = te2;
             cur = self.skip(pe);
@@ -1631,14 +1648,20 @@ impl<'a> P<'a> {
         ))
     }
 
-    /// `prefix = kw_not | kw_always ~ window? | kw_eventually ~ window?`: (kind, window, span).
+    /// `prefix = kw_not | kw_always ~ window? | kw_eventually ~ window? | kw_historically ~
+    /// window? | kw_once ~ window?`: (kind, window, span).
     fn prefix(&mut self, i: usize) -> M<(Prefix, Option<Window>, Span)> {
         if let Some(k) = self.kw(i, b"not") {
             return Some(((Prefix::Not, None, Span::new(i, k)), k));
         }
-        let (kind, k) = match self.kw(i, b"always") {
-            Some(k) => (Prefix::Always, k),
-            None => (Prefix::Eventually, self.kw(i, b"eventually")?),
+        let (kind, k) = if let Some(k) = self.kw(i, b"always") {
+            (Prefix::Always, k)
+        } else if let Some(k) = self.kw(i, b"eventually") {
+            (Prefix::Eventually, k)
+        } else if let Some(k) = self.kw(i, b"historically") {
+            (Prefix::Historically, k)
+        } else {
+            (Prefix::Once, self.kw(i, b"once")?)
         };
         let (w, e) = self.opt(k, Self::window);
         Some(((kind, w, Span::new(i, e)), e))

@@ -285,7 +285,16 @@ impl Fmt {
             Item::Terrain(t) => self.block("terrain".into(), &t.params, t.span),
             Item::Predict(p) => self.block(format!("predict {}", p.name.node), &p.params, p.span),
             Item::Rule(r) => self.push(
-                format!("rule {}: {}", r.name.node, formula(&r.formula)),
+                format!(
+                    "rule {}: {}{}",
+                    r.name.node,
+                    formula(&r.formula),
+                    if r.vacuous_ok.is_some() {
+                        " vacuous ok"
+                    } else {
+                        ""
+                    }
+                ),
                 r.span.start,
             ),
             Item::Check(c) => {
@@ -504,8 +513,12 @@ fn formula_prec(f: &Formula) -> u8 {
         Formula::Implies(..) => 1,
         Formula::Or(..) => 2,
         Formula::And(..) => 3,
-        Formula::Until { .. } => 4,
-        Formula::Not(..) | Formula::Always { .. } | Formula::Eventually { .. } => 5,
+        Formula::Until { .. } | Formula::Since { .. } => 4,
+        Formula::Not(..)
+        | Formula::Always { .. }
+        | Formula::Eventually { .. }
+        | Formula::Historically { .. }
+        | Formula::Once { .. } => 5,
         Formula::Compare { .. } => 6,
     }
 }
@@ -549,6 +562,35 @@ pub(crate) fn formula(f: &Formula) -> String {
                 formula_paren(body, formula_prec(body) < 5)
             )
         }
+        Formula::Historically {
+            window: w, body, ..
+        } => {
+            format!(
+                "historically{} {}",
+                window(w),
+                formula_paren(body, formula_prec(body) < 5)
+            )
+        }
+        Formula::Once {
+            window: w, body, ..
+        } => {
+            format!(
+                "once{} {}",
+                window(w),
+                formula_paren(body, formula_prec(body) < 5)
+            )
+        }
+        Formula::Since {
+            lhs,
+            window: w,
+            rhs,
+            ..
+        } => format!(
+            "{} since{} {}",
+            formula_paren(lhs, formula_prec(lhs) <= 4),
+            window(w),
+            formula_paren(rhs, formula_prec(rhs) < 4)
+        ),
         Formula::Implies(a, b, _) => {
             format!(
                 "{} implies {}",

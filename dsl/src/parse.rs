@@ -545,9 +545,11 @@ impl Builder {
                 let mut inner = p.into_inner().skip(1);
                 let name = self.ident(&inner.next().expect("name"));
                 let formula = self.formula(inner.next().expect("formula"), 0);
+                let vacuous_ok = inner.next().map(|v| self.span(&v));
                 Item::Rule(Rule_ {
                     name,
                     formula,
+                    vacuous_ok,
                     span,
                 })
             }
@@ -1080,11 +1082,13 @@ impl Builder {
                 let mut windows = vec![];
                 for x in p.into_inner() {
                     if x.as_rule() == Rule::until_op {
-                        windows.push(
-                            x.into_inner()
-                                .find(|w| w.as_rule() == Rule::window)
+                        let mut xi = x.into_inner();
+                        let since = xi.next().is_some_and(|k| k.as_rule() == Rule::kw_since);
+                        windows.push((
+                            since,
+                            xi.find(|w| w.as_rule() == Rule::window)
                                 .map(|w| self.window(w)),
-                        );
+                        ));
                     } else {
                         operands.push(self.formula(x, depth + 1));
                     }
@@ -1113,6 +1117,8 @@ impl Builder {
                     let prefix = match kw.as_rule() {
                         Rule::kw_not => tree::Prefix::Not,
                         Rule::kw_always => tree::Prefix::Always,
+                        Rule::kw_historically => tree::Prefix::Historically,
+                        Rule::kw_once => tree::Prefix::Once,
                         _ => tree::Prefix::Eventually,
                     };
                     body = tree::prefixed(prefix, window, pspan, body);

@@ -30,18 +30,32 @@ pub(crate) fn fold_left(parts: Vec<Formula>, or: bool) -> Formula {
     acc
 }
 
-/// `a until[w1] b until[w2] c` is `a until[w1] (b until[w2] c)`; `windows[k]` sits between
-/// `operands[k]` and `operands[k + 1]`. `operands` is not empty.
-pub(crate) fn fold_until(mut operands: Vec<Formula>, mut windows: Vec<Option<Window>>) -> Formula {
+/// `a until[w1] b until[w2] c` is `a until[w1] (b until[w2] c)` (`since` alike); `ops[k]`
+/// (`true` for `since`, and its window) sits between `operands[k]` and `operands[k + 1]`.
+/// `operands` is not empty.
+pub(crate) fn fold_until(
+    mut operands: Vec<Formula>,
+    mut ops: Vec<(bool, Option<Window>)>,
+) -> Formula {
     let mut acc = operands.pop().expect("an operand");
     while let Some(lhs) = operands.pop() {
-        let window = windows.pop().flatten();
+        let (since, window) = ops.pop().unwrap_or((false, None));
         let s = lhs.span().join(acc.span());
-        acc = Formula::Until {
-            lhs: Box::new(lhs),
-            window,
-            rhs: Box::new(acc),
-            span: s,
+        let (lhs, rhs) = (Box::new(lhs), Box::new(acc));
+        acc = if since {
+            Formula::Since {
+                lhs,
+                window,
+                rhs,
+                span: s,
+            }
+        } else {
+            Formula::Until {
+                lhs,
+                window,
+                rhs,
+                span: s,
+            }
         };
     }
     acc
@@ -86,6 +100,8 @@ pub(crate) enum Prefix {
     Not,
     Always,
     Eventually,
+    Historically,
+    Once,
 }
 
 /// `prefix body`, spanning the prefix (at `pspan`) and the body.
@@ -101,5 +117,7 @@ pub(crate) fn prefixed(
         Prefix::Not => Formula::Not(body, span),
         Prefix::Always => Formula::Always { window, body, span },
         Prefix::Eventually => Formula::Eventually { window, body, span },
+        Prefix::Historically => Formula::Historically { window, body, span },
+        Prefix::Once => Formula::Once { window, body, span },
     }
 }

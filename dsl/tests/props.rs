@@ -349,7 +349,23 @@ fn formula() -> BoxedStrategy<Formula> {
                 body: Box::new(b),
                 span: D
             }),
-            (f.clone(), window(), f).prop_map(|(a, window, b)| Formula::Until {
+            (f.clone(), window(), f.clone()).prop_map(|(a, window, b)| Formula::Until {
+                lhs: Box::new(a),
+                window,
+                rhs: Box::new(b),
+                span: D
+            }),
+            (window(), f.clone()).prop_map(|(window, b)| Formula::Historically {
+                window,
+                body: Box::new(b),
+                span: D
+            }),
+            (window(), f.clone()).prop_map(|(window, b)| Formula::Once {
+                window,
+                body: Box::new(b),
+                span: D
+            }),
+            (f.clone(), window(), f).prop_map(|(a, window, b)| Formula::Since {
                 lhs: Box::new(a),
                 window,
                 rhs: Box::new(b),
@@ -542,9 +558,10 @@ fn item() -> BoxedStrategy<Item> {
                 span: D
             }
         )),
-        (name(), formula()).prop_map(|(n, formula)| Item::Rule(Rule {
+        (name(), formula(), any::<bool>()).prop_map(|(n, formula, v)| Item::Rule(Rule {
             name: id(&n),
             formula,
+            vacuous_ok: v.then_some(D),
             span: D
         })),
         check,

@@ -847,6 +847,10 @@ pub struct Rule {
     pub name: String,
     pub formula: Formula,
     pub loc: SourceLoc,
+    /// `vacuous ok`: a rule whose window holds no flight of its vehicles passes (vacuously)
+    /// instead of being reported as not evaluable.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub vacuous_ok: bool,
 }
 
 /// Bounded temporal formulas (STL). Windows are relative to the time the formula is evaluated
@@ -873,6 +877,24 @@ pub enum Formula {
         body: Box<Formula>,
     },
     Until {
+        window: Option<Window>,
+        lhs: Box<Formula>,
+        rhs: Box<Formula>,
+    },
+    /// Past time: `historically [a, b] φ` holds at t when φ holds over `[t − b, t − a]`; no
+    /// window means since the start of the flight.
+    Historically {
+        window: Option<Window>,
+        body: Box<Formula>,
+    },
+    /// Past time: `once [a, b] φ` holds at t when φ holds somewhere in `[t − b, t − a]`.
+    Once {
+        window: Option<Window>,
+        body: Box<Formula>,
+    },
+    /// Past time: `φ since [a, b] ψ` holds at t when ψ held at some t' ∈ `[t − b, t − a]` and φ
+    /// has held over `[t', t]`.
+    Since {
         window: Option<Window>,
         lhs: Box<Formula>,
         rhs: Box<Formula>,

@@ -151,5 +151,6 @@ pub fn rule(name: &str, formula: Formula, line: u32) -> Rule {
         name: name.into(),
         formula,
         loc: loc(line),
+        vacuous_ok: false,
     }
 }

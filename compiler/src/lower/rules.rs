@@ -375,13 +375,19 @@ pub(super) fn rule(
         name: r.name.node.clone(),
         formula,
         loc: source_loc(cx, r.span),
+        vacuous_ok: r.vacuous_ok.is_some(),
     })
 }
 
 fn is_temporal(f: &ast::Formula) -> bool {
     matches!(
         f,
-        ast::Formula::Always { .. } | ast::Formula::Eventually { .. } | ast::Formula::Until { .. }
+        ast::Formula::Always { .. }
+            | ast::Formula::Eventually { .. }
+            | ast::Formula::Until { .. }
+            | ast::Formula::Historically { .. }
+            | ast::Formula::Once { .. }
+            | ast::Formula::Since { .. }
     )
 }
 
@@ -393,7 +399,12 @@ fn contains_temporal(f: &ast::Formula) -> bool {
         F::And(a, b, _) | F::Or(a, b, _) | F::Implies(a, b, _) => {
             contains_temporal(a) || contains_temporal(b)
         }
-        F::Always { .. } | F::Eventually { .. } | F::Until { .. } => true,
+        F::Always { .. }
+        | F::Eventually { .. }
+        | F::Until { .. }
+        | F::Historically { .. }
+        | F::Once { .. }
+        | F::Since { .. } => true,
     }
 }
 
@@ -500,6 +511,30 @@ fn formula(
                 formula(cx, frame, names, rhs),
             );
             plan::Formula::Until {
+                window: w?,
+                lhs: bx(a?),
+                rhs: bx(b?),
+            }
+        }
+        F::Historically { window, body, .. } | F::Once { window, body, .. } => {
+            let w = window.as_ref().map(|w| rule_window(cx, frame, w)).lift();
+            let body = formula(cx, frame, names, body);
+            let (window, body) = (w?, bx(body?));
+            if matches!(f, F::Historically { .. }) {
+                plan::Formula::Historically { window, body }
+            } else {
+                plan::Formula::Once { window, body }
+            }
+        }
+        F::Since {
+            lhs, window, rhs, ..
+        } => {
+            let w = window.as_ref().map(|w| rule_window(cx, frame, w)).lift();
+            let (a, b) = (
+                formula(cx, frame, names, lhs),
+                formula(cx, frame, names, rhs),
+            );
+            plan::Formula::Since {
                 window: w?,
                 lhs: bx(a?),
                 rhs: bx(b?),

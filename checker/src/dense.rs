@@ -1,0 +1,766 @@
+//! Exact continuous-time robust semantics of Sortie's rules over piecewise-linear signals — the
+//! algorithm of Donzé, Ferrère and Maler ("Efficient robust monitoring for STL", CAV 2013):
+//! the robustness of every sub-formula is itself a piecewise-linear signal, computed operator by
+//! operator in time linear in the number of pieces.
+//!
+//! * A signal is a [`Pl`]: vertices `(t_i, v_i)` with non-decreasing times, linear in between.
+//!   Two vertices at the same time are a jump (a held heading, a step envelope); the semantics is
+//!   that of the signal's *closure* — an `always` over an interval sees both one-sided limits of
+//!   a jump inside it.
+//! * `not`: negation. `and` / `or` / `implies`: pointwise min / max over the union of both
+//!   signals' vertices, plus every time where the two cross (they are linear in between, so the
+//!   crossing is exact).
+//! * `always [a, b]` / `eventually [a, b]` at τ: the min / max over `[τ + a, τ + b]`. Between the
+//!   instants where a vertex enters or leaves the window (`t_k − b`, `t_k − a`), the set of
+//!   vertices inside is constant (its extremum kept by a monotone wedge) and the values at the
+//!   window's two ends are linear in τ: the result is the min / max of two lines and a
+//!   constant, exact with its crossings. `historically` / `once` are the same with the window
+//!   `[τ − b, τ − a]`.
+//! * `φ until [a, b] ψ` = `always [0, a] φ and eventually [a, b] ψ and (φ until ψ)(τ + a)` (DFM
+//!   2013, §4), the unbounded `until` by one backward pass over the pieces, exact on each piece
+//!   (there `min(φ, ψ)` is concave, so its running supremum is known in closed form). `since`
+//!   is `until` in reversed time.
+//!
+//! Domains. Every sub-formula is defined on an interval: an atom where its vehicles have flight
+//! (the span of their samples), a windowed operator at those τ whose window meets its body's
+//! domain (a window reaching past the end covers the recorded part). A rule whose formula is
+//! not defined at the mission start is *not evaluable* (its window holds no flight) — the caller
+//! decides what that means. Only the range a parent needs is computed (the top level needs one
+//! instant), so `always`, `eventually [0, 800 s]` over a long flight cost one pass.
+
+use sortie_engine::plan::{Formula, Window};
+
+/// A piecewise-linear signal (closure semantics at jumps; see the module doc).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Pl {
+    pub t: Vec<f64>,
+    pub v: Vec<f64>,
+}
+
+impl Pl {
+    pub fn with_capacity(n: usize) -> Self {
+        Pl {
+            t: Vec::with_capacity(n),
+            v: Vec::with_capacity(n),
+        }
+    }
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+    /// First and last time.
+    pub fn span(&self) -> Option<(f64, f64)> {
+        Some((*self.t.first()?, *self.t.last()?))
+    }
+    /// Append a vertex, dropping exact repeats.
+    #[inline]
+    pub fn push(&mut self, t: f64, v: f64) {
+        if let (Some(&lt), Some(&lv)) = (self.t.last(), self.v.last())
+            && lt == t
+            && (lv == v || (lv.is_nan() && v.is_nan()))
+        {
+            return;
+        }
+        self.t.push(t);
+        self.v.push(v);
+    }
+    /// Value just after `t` (the right limit; at the last vertex, its value). `None` outside.
+    pub fn right(&self, t: f64) -> Option<f64> {
+        let (a, b) = self.span()?;
+        if t < a || t > b {
+            return None;
+        }
+        let n = self.t.len();
+        let k = self.t.partition_point(|&s| s <= t);
+        if k >= n {
+            return Some(self.v[n - 1]);
+        }
+        let i = k - 1;
+        Some(lerp(self.t[i], self.v[i], self.t[k], self.v[k], t))
+    }
+    /// Value just before `t` (the left limit; at the first vertex, its value).
+    pub fn left(&self, t: f64) -> Option<f64> {
+        let (a, b) = self.span()?;
+        if t < a || t > b {
+            return None;
+        }
+        let k = self.t.partition_point(|&s| s < t);
+        if k == 0 {
+            return Some(self.v[0]);
+        }
+        let i = k - 1;
+        Some(lerp(self.t[i], self.v[i], self.t[k], self.v[k], t))
+    }
+    /// Time reversal `t → −t`.
+    pub fn reversed(&self) -> Pl {
+        Pl {
+            t: self.t.iter().rev().map(|t| -t).collect(),
+            v: self.v.iter().rev().copied().collect(),
+        }
+    }
+    /// The signal restricted to `[lo, hi]` (interpolated at the ends).
+    pub fn clip(&self, lo: f64, hi: f64) -> Pl {
+        let Some((a, b)) = self.span() else {
+            return Pl::default();
+        };
+        let (lo, hi) = (lo.max(a), hi.min(b));
+        if lo > hi {
+            return Pl::default();
+        }
+        if lo <= a && hi >= b {
+            return self.clone();
+        }
+        let mut out = Pl::default();
+        out.push(lo, self.right(lo).unwrap_or(f64::NAN));
+        let i0 = self.t.partition_point(|&s| s <= lo);
+        let i1 = self.t.partition_point(|&s| s < hi);
+        for i in i0..i1 {
+            out.push(self.t[i], self.v[i]);
+        }
+        if hi > lo {
+            out.push(hi, self.left(hi).unwrap_or(f64::NAN));
+        }
+        out
+    }
+    /// `g(t) = f(t + a)`.
+    fn shifted(mut self, a: f64) -> Pl {
+        for t in &mut self.t {
+            *t -= a;
+        }
+        self
+    }
+}
+
+#[inline]
+fn lerp(t0: f64, v0: f64, t1: f64, v1: f64, t: f64) -> f64 {
+    if t1 <= t0 {
+        return v1;
+    }
+    if t <= t0 {
+        return v0;
+    }
+    if t >= t1 {
+        return v1;
+    }
+    v0 + (v1 - v0) * ((t - t0) / (t1 - t0))
+}
+
+/// Crossing time of two lines given by their values at `u` and `w`, strictly inside.
+#[inline]
+fn crossing(u: f64, w: f64, d0: f64, d1: f64) -> Option<f64> {
+    if (d0 < 0.0 && d1 > 0.0) || (d0 > 0.0 && d1 < 0.0) {
+        let s = d0 / (d0 - d1);
+        let t = u + (w - u) * s;
+        (t > u && t < w).then_some(t)
+    } else {
+        None
+    }
+}
+
+/// A line on `[u, w]` by its end values.
+#[derive(Debug, Clone, Copy)]
+struct Line {
+    a: f64,
+    b: f64,
+}
+
+impl Line {
+    fn at(&self, u: f64, w: f64, t: f64) -> f64 {
+        lerp(u, self.a, w, self.b, t)
+    }
+}
+
+/// Emit `h` on `[u, w]` where `h` is a min/max combination of `lines` (PL with breakpoints
+/// among their pairwise crossings): vertices at `u`, the crossings and `w`.
+fn emit(out: &mut Pl, u: f64, w: f64, lines: &[Line], h: impl Fn(&dyn Fn(usize) -> f64) -> f64) {
+    let mut cand = [0.0f64; 12];
+    let mut nc = 0;
+    for i in 0..lines.len() {
+        for j in i + 1..lines.len() {
+            if let Some(t) = crossing(
+                u,
+                w,
+                lines[i].a - lines[j].a,
+                lines[i].b - lines[j].b,
+            ) && nc < cand.len()
+            {
+                cand[nc] = t;
+                nc += 1;
+            }
+        }
+    }
+    let cs = &mut cand[..nc];
+    cs.sort_by(f64::total_cmp);
+    let val = |t: f64| h(&|k: usize| lines[k].at(u, w, t));
+    out.push(u, val(u));
+    for &t in cs.iter() {
+        out.push(t, val(t));
+    }
+    if w > u {
+        out.push(w, val(w));
+    }
+}
+
+/// Min or max.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Ext {
+    Min,
+    Max,
+}
+
+impl Ext {
+    #[inline]
+    fn pick(self, a: f64, b: f64) -> f64 {
+        // NaN-propagating (a NaN is reported, never skipped).
+        if a.is_nan() || b.is_nan() {
+            return f64::NAN;
+        }
+        match self {
+            Ext::Min => a.min(b),
+            Ext::Max => a.max(b),
+        }
+    }
+    #[inline]
+    fn better(self, a: f64, b: f64) -> bool {
+        match self {
+            Ext::Min => a < b,
+            Ext::Max => a > b,
+        }
+    }
+}
+
+/// A cursor over a [`Pl`]'s segments of positive length.
+struct Cursor<'a> {
+    p: &'a Pl,
+    i: usize,
+}
+
+impl<'a> Cursor<'a> {
+    fn new(p: &'a Pl) -> Self {
+        Cursor { p, i: 0 }
+    }
+    /// Move to the segment `[t_i, t_{i+1}]`, `t_i <= u < t_{i+1}`.
+    #[inline]
+    fn seek(&mut self, u: f64) {
+        let n = self.p.t.len();
+        while self.i + 2 < n && self.p.t[self.i + 1] <= u {
+            self.i += 1;
+        }
+        while self.i + 2 < n && self.p.t[self.i + 1] <= self.p.t[self.i] {
+            self.i += 1;
+        }
+    }
+    #[inline]
+    fn next_break(&self) -> f64 {
+        self.p.t[self.i + 1]
+    }
+    #[inline]
+    fn at(&self, t: f64) -> f64 {
+        let (i, p) = (self.i, self.p);
+        lerp(p.t[i], p.v[i], p.t[i + 1], p.v[i + 1], t)
+    }
+}
+
+/// Pointwise min/max of two signals over their common domain, exact with crossings.
+pub fn combine(a: &Pl, b: &Pl, ext: Ext) -> Pl {
+    let (Some((a0, a1)), Some((b0, b1))) = (a.span(), b.span()) else {
+        return Pl::default();
+    };
+    let (s0, s1) = (a0.max(b0), a1.min(b1));
+    if s0 > s1 {
+        return Pl::default();
+    }
+    if s0 == s1 || a.len() < 2 || b.len() < 2 {
+        let mut out = Pl::default();
+        let (va, vb) = (a.right(s0), b.right(s0));
+        if let (Some(x), Some(y)) = (va, vb) {
+            out.push(s0, ext.pick(x, y));
+        }
+        return out;
+    }
+    // Fast path: the same vertex times (atoms on one grid).
+    if a.t == b.t {
+        let n = a.t.len();
+        let mut out = Pl::with_capacity(n + n / 8);
+        for i in 0..n {
+            if i > 0 && a.t[i] > a.t[i - 1] {
+                let (d0, d1) = (a.v[i - 1] - b.v[i - 1], a.v[i] - b.v[i]);
+                if let Some(tc) = crossing(a.t[i - 1], a.t[i], d0, d1) {
+                    out.push(tc, lerp(a.t[i - 1], a.v[i - 1], a.t[i], a.v[i], tc));
+                }
+            }
+            out.push(a.t[i], ext.pick(a.v[i], b.v[i]));
+        }
+        return out;
+    }
+    let mut out = Pl::with_capacity(a.len() + b.len());
+    let (mut ca, mut cb) = (Cursor::new(a), Cursor::new(b));
+    let mut u = s0;
+    loop {
+        ca.seek(u);
+        cb.seek(u);
+        let w = ca.next_break().min(cb.next_break()).min(s1);
+        let (au, aw, bu, bw) = (ca.at(u), ca.at(w), cb.at(u), cb.at(w));
+        out.push(u, ext.pick(au, bu));
+        if let Some(tc) = crossing(u, w, au - bu, aw - bw) {
+            out.push(tc, lerp(u, au, w, aw, tc));
+        }
+        out.push(w, ext.pick(aw, bw));
+        if w >= s1 || w <= u {
+            break;
+        }
+        u = w;
+    }
+    out
+}
+
+pub fn negate(mut p: Pl) -> Pl {
+    for v in &mut p.v {
+        *v = -*v;
+    }
+    p
+}
+
+#[inline]
+fn clamp(x: f64, lo: f64, hi: f64) -> f64 {
+    if x.is_nan() {
+        return lo;
+    }
+    x.max(lo).min(hi)
+}
+
+/// The extremum of `f` over `[w1, w2]` (closure), `w1 <= w2` inside the domain, and the time
+/// where it is attained.
+pub fn extremum_on(f: &Pl, w1: f64, w2: f64, ext: Ext) -> Option<(f64, f64)> {
+    let mut best = (f.right(w1)?, w1);
+    let cand = |best: &mut (f64, f64), v: f64, t: f64| {
+        if v.is_nan() {
+            *best = (f64::NAN, t);
+        } else if !best.0.is_nan() && ext.better(v, best.0) {
+            *best = (v, t);
+        }
+    };
+    let i0 = f.t.partition_point(|&s| s <= w1);
+    let i1 = f.t.partition_point(|&s| s < w2);
+    for i in i0..i1 {
+        cand(&mut best, f.v[i], f.t[i]);
+    }
+    if let Some(v) = f.left(w2) {
+        cand(&mut best, v, w2);
+    }
+    if w1 == w2
+        && let Some(v) = f.left(w1)
+    {
+        cand(&mut best, v, w1);
+    }
+    Some(best)
+}
+
+/// `τ ↦ ext` of `f` over `[τ + a, τ + b]` ∩ dom f, for τ in `[lo, hi]` where that window is not
+/// empty. `a <= b`; `a` may be `−∞` and `b` `+∞`.
+pub fn sliding(f: &Pl, a: f64, b: f64, ext: Ext, lo: f64, hi: f64) -> Pl {
+    let Some((l, h)) = f.span() else {
+        return Pl::default();
+    };
+    let lo = lo.max(l - b);
+    let hi = hi.min(h - a);
+    if !(lo <= hi) {
+        return Pl::default();
+    }
+    if lo == hi || f.len() < 2 {
+        let mut out = Pl::default();
+        let (w1, w2) = (clamp(lo + a, l, h), clamp(lo + b, l, h));
+        if let Some((v, _)) = extremum_on(f, w1, w2, ext) {
+            out.push(lo, v);
+        }
+        if hi > lo
+            && let Some((v, _)) = extremum_on(f, clamp(hi + a, l, h), clamp(hi + b, l, h), ext)
+        {
+            out.push(hi, v);
+        }
+        return out;
+    }
+    let n = f.len();
+    let mut out = Pl::with_capacity(n + 16);
+    let mut wedge: std::collections::VecDeque<usize> = std::collections::VecDeque::new();
+    let mut next = 0usize; // first vertex not yet pushed into the wedge
+    // Breakpoints in τ: t_k − a and t_k − b, merged; both lists are sorted.
+    let (mut ia, mut ib) = (0usize, 0usize);
+    let next_bp = |ia: &mut usize, ib: &mut usize, after: f64| -> f64 {
+        while *ia < n && !(f.t[*ia] - a > after) {
+            *ia += 1;
+        }
+        while *ib < n && !(f.t[*ib] - b > after) {
+            *ib += 1;
+        }
+        let ta = if *ia < n && a.is_finite() {
+            f.t[*ia] - a
+        } else {
+            f64::INFINITY
+        };
+        let tb = if *ib < n && b.is_finite() {
+            f.t[*ib] - b
+        } else {
+            f64::INFINITY
+        };
+        ta.min(tb)
+    };
+    let mut c1 = Cursor::new(f);
+    let mut c2 = Cursor::new(f);
+    let mut u = lo;
+    loop {
+        let w = next_bp(&mut ia, &mut ib, u).min(hi);
+        let m = 0.5 * (u + w);
+        let (w1m, w2m) = (clamp(m + a, l, h), clamp(m + b, l, h));
+        // Wedge: vertices strictly inside (w1m, w2m).
+        while next < n && f.t[next] < w2m {
+            let v = f.v[next];
+            while let Some(&back) = wedge.back() {
+                if !ext.better(f.v[back], v) {
+                    wedge.pop_back();
+                } else {
+                    break;
+                }
+            }
+            wedge.push_back(next);
+            next += 1;
+        }
+        while let Some(&front) = wedge.front() {
+            if f.t[front] <= w1m {
+                wedge.pop_front();
+            } else {
+                break;
+            }
+        }
+        c1.seek(w1m.min(h));
+        c2.seek(w2m.min(h));
+        // Window ends as lines in τ on [u, w] (one-sided values on the segment holding them).
+        let e1 = |t: f64| c1.at(clamp(t + a, l, h));
+        let e2 = |t: f64| c2.at(clamp(t + b, l, h));
+        let l1 = Line { a: e1(u), b: e1(w) };
+        let l2 = Line { a: e2(u), b: e2(w) };
+        match wedge.front() {
+            Some(&j) => {
+                let mv = f.v[j];
+                let l3 = Line { a: mv, b: mv };
+                emit(&mut out, u, w, &[l1, l2, l3], |x| {
+                    ext.pick(ext.pick(x(0), x(1)), x(2))
+                });
+            }
+            None => emit(&mut out, u, w, &[l1, l2], |x| ext.pick(x(0), x(1))),
+        }
+        if w >= hi || w <= u {
+            break;
+        }
+        u = w;
+    }
+    out
+}
+
+/// Elementary pieces of two signals on their common domain: `(u, w, φ(u+), φ(w−), ψ(u+), ψ(w−))`.
+fn pieces(a: &Pl, b: &Pl) -> Vec<[f64; 6]> {
+    let (Some((a0, a1)), Some((b0, b1))) = (a.span(), b.span()) else {
+        return Vec::new();
+    };
+    let (s0, s1) = (a0.max(b0), a1.min(b1));
+    if s0 > s1 {
+        return Vec::new();
+    }
+    if s0 == s1 || a.len() < 2 || b.len() < 2 {
+        let (x, y) = (a.right(s0).unwrap_or(f64::NAN), b.right(s0).unwrap_or(f64::NAN));
+        return vec![[s0, s0, x, x, y, y]];
+    }
+    let mut out = Vec::with_capacity(a.len() + b.len());
+    let (mut ca, mut cb) = (Cursor::new(a), Cursor::new(b));
+    let mut u = s0;
+    loop {
+        ca.seek(u);
+        cb.seek(u);
+        let w = ca.next_break().min(cb.next_break()).min(s1);
+        out.push([u, w, ca.at(u), ca.at(w), cb.at(u), cb.at(w)]);
+        if w >= s1 || w <= u {
+            break;
+        }
+        u = w;
+    }
+    out
+}
+
+/// Unbounded `φ until ψ` at every time of the common domain:
+/// `sup_{t' ≥ t} min(ψ(t'), inf_{[t, t']} φ)`.
+pub fn until_unbounded(phi: &Pl, psi: &Pl) -> Pl {
+    let ps = pieces(phi, psi);
+    let mut rev: Vec<(f64, f64)> = Vec::with_capacity(2 * ps.len() + 4);
+    let mut u_next = f64::NEG_INFINITY; // U(w+) of the piece after the current one
+    let mn = |x: f64, y: f64| Ext::Min.pick(x, y);
+    let mx = |x: f64, y: f64| Ext::Max.pick(x, y);
+    for &[u, w, fu, fw, gu, gw] in ps.iter().rev() {
+        let c = mn(fw, u_next);
+        if w <= u {
+            let v = mn(fu, mx(mn(fu, gu), c));
+            rev.push((u, v));
+            u_next = v;
+            continue;
+        }
+        let phi_l = Line { a: fu, b: fw };
+        // g = min(φ, ψ): its breakpoint and its peak p.
+        let tc = crossing(u, w, fu - gu, fw - gw);
+        let g = |t: f64| mn(lerp(u, fu, w, fw, t), lerp(u, gu, w, gw, t));
+        let mut p = u;
+        let mut gp = g(u);
+        for t in [tc.unwrap_or(u), w] {
+            let v = g(t);
+            if v > gp {
+                p = t;
+                gp = v;
+            }
+        }
+        let mut cuts = vec![u];
+        if let Some(t) = tc {
+            cuts.push(t);
+        }
+        if p > u && !cuts.contains(&p) {
+            cuts.push(p);
+        }
+        cuts.push(w);
+        cuts.sort_by(f64::total_cmp);
+        cuts.dedup();
+        let mut piece_out = Pl::default();
+        for k in 0..cuts.len() - 1 {
+            let (s, e) = (cuts[k], cuts[k + 1]);
+            let fl = Line {
+                a: phi_l.at(u, w, s),
+                b: phi_l.at(u, w, e),
+            };
+            let sl = if e <= p {
+                Line { a: gp, b: gp }
+            } else {
+                Line { a: g(s), b: g(e) }
+            };
+            let cl = Line { a: c, b: c };
+            let lines = if c.is_finite() {
+                vec![fl, sl, cl]
+            } else {
+                vec![fl, sl]
+            };
+            emit(&mut piece_out, s, e, &lines, |x| {
+                if lines.len() == 3 {
+                    mn(x(0), mx(x(1), x(2)))
+                } else {
+                    mn(x(0), x(1))
+                }
+            });
+        }
+        for i in (0..piece_out.len()).rev() {
+            rev.push((piece_out.t[i], piece_out.v[i]));
+        }
+        u_next = piece_out.v[0];
+    }
+    let mut out = Pl::with_capacity(rev.len());
+    for &(t, v) in rev.iter().rev() {
+        out.push(t, v);
+    }
+    out
+}
+
+/// `φ until [a, b] ψ` for τ in `[lo, hi]`; `b` may be `+∞`.
+pub fn until(phi: &Pl, psi: &Pl, a: f64, b: f64, lo: f64, hi: f64) -> Pl {
+    let u = until_unbounded(phi, psi);
+    let Some((ul, uh)) = u.span() else {
+        return Pl::default();
+    };
+    // U(τ + a) for τ in [lo, hi].
+    let shifted = u.clip(lo + a, hi + a).shifted(a);
+    if a == 0.0 && b == f64::INFINITY {
+        return shifted;
+    }
+    let _ = (ul, uh);
+    let ev = sliding(psi, a, b, Ext::Max, lo, hi);
+    let mut r = combine(&shifted, &ev, Ext::Min);
+    if a > 0.0 {
+        let al = sliding(phi, 0.0, a, Ext::Min, lo, hi);
+        r = combine(&r, &al, Ext::Min);
+    }
+    r
+}
+
+fn bounds(w: &Option<Window>) -> (f64, f64) {
+    w.map_or((0.0, f64::INFINITY), |w| (w.start_s, w.end_s))
+}
+
+/// Past-time window bounds `(−b, −a)` for `[τ − b, τ − a]`.
+fn past_bounds(w: &Option<Window>) -> (f64, f64) {
+    w.map_or((f64::NEG_INFINITY, 0.0), |w| (-w.end_s, -w.start_s))
+}
+
+/// The robustness signal of a formula and of all its sub-formulas, as evaluated.
+#[derive(Debug, Clone, Default)]
+pub struct Node {
+    pub pl: Pl,
+    pub children: Vec<Node>,
+}
+
+/// An atom's robustness on `[lo, hi]`: `lower` asks for a certified lower bound (else an upper
+/// bound); exact atoms return the same signal for both.
+pub type AtomPl<'a, E> = dyn FnMut(&Formula, bool, f64, f64) -> Result<Pl, E> + 'a;
+
+/// Evaluate `formula` on `[lo, hi]` (a sub-range of where it is defined, possibly empty).
+/// `lower`: the side of the bound wanted at the root (atoms under `not` / left of `implies`
+/// are asked for the other side).
+pub fn evaluate<E>(
+    formula: &Formula,
+    lo: f64,
+    hi: f64,
+    lower: bool,
+    atom: &mut AtomPl<'_, E>,
+) -> Result<Node, E> {
+    let leaf = |pl: Pl, children: Vec<Node>| Node { pl, children };
+    Ok(match formula {
+        Formula::Compare { .. } => leaf(atom(formula, lower, lo, hi)?, Vec::new()),
+        Formula::Not(g) => {
+            let c = evaluate(g, lo, hi, !lower, atom)?;
+            leaf(negate(c.pl.clone()), vec![c])
+        }
+        Formula::And(x, y) | Formula::Or(x, y) => {
+            let (cx, cy) = (
+                evaluate(x, lo, hi, lower, atom)?,
+                evaluate(y, lo, hi, lower, atom)?,
+            );
+            let ext = if matches!(formula, Formula::And(..)) {
+                Ext::Min
+            } else {
+                Ext::Max
+            };
+            leaf(combine(&cx.pl, &cy.pl, ext), vec![cx, cy])
+        }
+        Formula::Implies(x, y) => {
+            let (cx, cy) = (
+                evaluate(x, lo, hi, !lower, atom)?,
+                evaluate(y, lo, hi, lower, atom)?,
+            );
+            leaf(
+                combine(&negate(cx.pl.clone()), &cy.pl, Ext::Max),
+                vec![cx, cy],
+            )
+        }
+        Formula::Always { window, body }
+        | Formula::Eventually { window, body }
+        | Formula::Historically { window, body }
+        | Formula::Once { window, body } => {
+            let (a, b) = match formula {
+                Formula::Always { .. } | Formula::Eventually { .. } => bounds(window),
+                _ => past_bounds(window),
+            };
+            let ext = match formula {
+                Formula::Always { .. } | Formula::Historically { .. } => Ext::Min,
+                _ => Ext::Max,
+            };
+            let c = evaluate(body, lo + a, hi + b, lower, atom)?;
+            leaf(sliding(&c.pl, a, b, ext, lo, hi), vec![c])
+        }
+        Formula::Until { window, lhs, rhs } => {
+            let (a, b) = bounds(window);
+            let cx = evaluate(lhs, lo, hi + b, lower, atom)?;
+            let cy = evaluate(rhs, lo + a, hi + b, lower, atom)?;
+            let pl = until(&cx.pl, &cy.pl, a, b, lo, hi);
+            leaf(pl, vec![cx, cy])
+        }
+        Formula::Since { window, lhs, rhs } => {
+            let (a, b) = bounds(window);
+            let cx = evaluate(lhs, lo - b, hi, lower, atom)?;
+            let cy = evaluate(rhs, lo - b, hi - a, lower, atom)?;
+            let pl = until(&cx.pl.reversed(), &cy.pl.reversed(), a, b, -hi, -lo).reversed();
+            leaf(pl, vec![cx, cy])
+        }
+    })
+}
+
+/// The atom and instant that decided the value of `formula` at `t` (descending through the
+/// operators: the operand that gave the min/max, the instant in the window that attained it).
+pub fn critical<'f>(formula: &'f Formula, node: &Node, t: f64) -> (&'f Formula, f64) {
+    let at = |n: &Node, t: f64| n.pl.right(t).or_else(|| n.pl.left(t));
+    match formula {
+        Formula::Compare { .. } => (formula, t),
+        Formula::Not(g) => critical(g, &node.children[0], t),
+        Formula::And(x, y) | Formula::Or(x, y) | Formula::Implies(x, y) => {
+            let (cx, cy) = (&node.children[0], &node.children[1]);
+            let (Some(vx), Some(vy)) = (at(cx, t), at(cy, t)) else {
+                return (formula, t);
+            };
+            let take_x = match formula {
+                Formula::And(..) => vx <= vy,
+                Formula::Or(..) => vx >= vy,
+                _ => -vx >= vy,
+            };
+            if take_x {
+                critical(x, cx, t)
+            } else {
+                critical(y, cy, t)
+            }
+        }
+        Formula::Always { window, body }
+        | Formula::Eventually { window, body }
+        | Formula::Historically { window, body }
+        | Formula::Once { window, body } => {
+            let (a, b) = match formula {
+                Formula::Always { .. } | Formula::Eventually { .. } => bounds(window),
+                _ => past_bounds(window),
+            };
+            let ext = match formula {
+                Formula::Always { .. } | Formula::Historically { .. } => Ext::Min,
+                _ => Ext::Max,
+            };
+            let c = &node.children[0];
+            let Some((l, h)) = c.pl.span() else {
+                return (formula, t);
+            };
+            let (w1, w2) = (clamp(t + a, l, h), clamp(t + b, l, h));
+            match extremum_on(&c.pl, w1, w2, ext) {
+                Some((_, ts)) => critical(body, c, ts),
+                None => (formula, t),
+            }
+        }
+        Formula::Until { window, lhs, rhs } | Formula::Since { window, lhs, rhs } => {
+            let (a, b) = bounds(window);
+            let (cx, cy) = (&node.children[0], &node.children[1]);
+            let past = matches!(formula, Formula::Since { .. });
+            // Candidate instants: the vertices of both in the window, walked away from t.
+            let mut ts: Vec<f64> = cx.pl.t.iter().chain(&cy.pl.t).copied().collect();
+            ts.push(t);
+            ts.retain(|&s| if past { s <= t && s >= t - b } else { s >= t && s <= t + b });
+            ts.sort_by(f64::total_cmp);
+            ts.dedup();
+            if past {
+                ts.reverse();
+            }
+            let mut run = (f64::INFINITY, t);
+            let mut best: Option<(f64, f64, (f64, f64))> = None;
+            for &s in &ts {
+                if let Some(v) = at(cx, s)
+                    && v < run.0
+                {
+                    run = (v, s);
+                }
+                let inwin = if past { s <= t - a } else { s >= t + a };
+                if let (true, Some(g)) = (inwin, at(cy, s)) {
+                    let v = g.min(run.0);
+                    if best.is_none_or(|b| v > b.0) {
+                        best = Some((v, s, run));
+                    }
+                }
+            }
+            match best {
+                Some((_, s, run)) => {
+                    if at(cy, s).is_some_and(|g| g <= run.0) {
+                        critical(rhs, cy, s)
+                    } else {
+                        critical(lhs, cx, run.1)
+                    }
+                }
+                None => (formula, t),
+            }
+        }
+    }
+}

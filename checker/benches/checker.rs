@@ -135,13 +135,18 @@ fn bench_dense(c: &mut Criterion) {
                     let col = if s == "d" { &d } else { &e };
                     let i0 = times.partition_point(|&t| t < lo);
                     let i1 = times.partition_point(|&t| t <= hi);
-                    let sign = if matches!(op, CmpOp::Lt | CmpOp::Le) { -1.0 } else { 1.0 };
+                    let sign = if matches!(op, CmpOp::Lt | CmpOp::Le) {
+                        -1.0
+                    } else {
+                        1.0
+                    };
                     Ok(Pl {
                         t: times[i0..i1].to_vec(),
                         v: col[i0..i1].iter().map(|v| sign * (v - c)).collect(),
                     })
                 };
-                let n = dense::evaluate(f, 0.0, 0.0, true, &mut atom).unwrap();
+                let span = (times[0], times[N - 1]);
+                let n = dense::evaluate(f, 0.0, 0.0, span, true, &mut atom).unwrap();
                 black_box(n.pl.v[0])
             })
         });

@@ -179,12 +179,8 @@ fn emit(out: &mut Pl, u: f64, w: f64, lines: &[Line], h: impl Fn(&dyn Fn(usize) 
     let mut nc = 0;
     for i in 0..lines.len() {
         for j in i + 1..lines.len() {
-            if let Some(t) = crossing(
-                u,
-                w,
-                lines[i].a - lines[j].a,
-                lines[i].b - lines[j].b,
-            ) && nc < cand.len()
+            if let Some(t) = crossing(u, w, lines[i].a - lines[j].a, lines[i].b - lines[j].b)
+                && nc < cand.len()
             {
                 cand[nc] = t;
                 nc += 1;
@@ -364,6 +360,7 @@ pub fn sliding(f: &Pl, a: f64, b: f64, ext: Ext, lo: f64, hi: f64) -> Pl {
     let Some((l, h)) = f.span() else {
         return Pl::default();
     };
+    // Defined where the window meets the body's domain.
     let lo = lo.max(l - b);
     let hi = hi.min(h - a);
     if !(lo <= hi) {
@@ -469,7 +466,10 @@ fn pieces(a: &Pl, b: &Pl) -> Vec<[f64; 6]> {
         return Vec::new();
     }
     if s0 == s1 || a.len() < 2 || b.len() < 2 {
-        let (x, y) = (a.right(s0).unwrap_or(f64::NAN), b.right(s0).unwrap_or(f64::NAN));
+        let (x, y) = (
+            a.right(s0).unwrap_or(f64::NAN),
+            b.right(s0).unwrap_or(f64::NAN),
+        );
         return vec![[s0, s0, x, x, y, y]];
     }
     let mut out = Vec::with_capacity(a.len() + b.len());
@@ -559,6 +559,20 @@ pub fn until_unbounded(phi: &Pl, psi: &Pl) -> Pl {
         u_next = piece_out.v[0];
     }
     let mut out = Pl::with_capacity(rev.len());
+    // Before ψ's domain (φ defined earlier): U(τ) = min(inf over [τ, s0] of φ, U(s0)).
+    if let (Some((p0, _)), Some(&(s0, u0))) = (phi.span(), rev.last())
+        && p0 < s0
+    {
+        let pre = sliding(&phi.clip(p0, s0), 0.0, f64::INFINITY, Ext::Min, p0, s0);
+        let c = Pl {
+            t: vec![p0, s0],
+            v: vec![u0, u0],
+        };
+        let m = combine(&pre, &c, Ext::Min);
+        for i in 0..m.len() {
+            out.push(m.t[i], m.v[i]);
+        }
+    }
     for &(t, v) in rev.iter().rev() {
         out.push(t, v);
     }
@@ -567,6 +581,14 @@ pub fn until_unbounded(phi: &Pl, psi: &Pl) -> Pl {
 
 /// `φ until [a, b] ψ` for τ in `[lo, hi]`; `b` may be `+∞`.
 pub fn until(phi: &Pl, psi: &Pl, a: f64, b: f64, lo: f64, hi: f64) -> Pl {
+    // Defined at the instants where φ is.
+    let Some((pl, ph)) = phi.span() else {
+        return Pl::default();
+    };
+    let (lo, hi) = (lo.max(pl), hi.min(ph));
+    if lo > hi {
+        return Pl::default();
+    }
     let u = until_unbounded(phi, psi);
     let Some((ul, uh)) = u.span() else {
         return Pl::default();
@@ -606,27 +628,32 @@ pub struct Node {
 /// bound); exact atoms return the same signal for both.
 pub type AtomPl<'a, E> = dyn FnMut(&Formula, bool, f64, f64) -> Result<Pl, E> + 'a;
 
-/// Evaluate `formula` on `[lo, hi]` (a sub-range of where it is defined, possibly empty).
-/// `lower`: the side of the bound wanted at the root (atoms under `not` / left of `implies`
-/// are asked for the other side).
+/// Evaluate `formula` on `[lo, hi]` ∩ `span` (possibly empty), `span` the flight's: no
+/// sub-formula is evaluated at an instant outside the flight. `lower`: the side of the bound
+/// wanted at the root (atoms under `not` / left of `implies` are asked for the other side).
 pub fn evaluate<E>(
     formula: &Formula,
     lo: f64,
     hi: f64,
+    span: (f64, f64),
     lower: bool,
     atom: &mut AtomPl<'_, E>,
 ) -> Result<Node, E> {
+    let (lo, hi) = (lo.max(span.0), hi.min(span.1));
+    if lo > hi {
+        return Ok(Node::default());
+    }
     let leaf = |pl: Pl, children: Vec<Node>| Node { pl, children };
     Ok(match formula {
         Formula::Compare { .. } => leaf(atom(formula, lower, lo, hi)?, Vec::new()),
         Formula::Not(g) => {
-            let c = evaluate(g, lo, hi, !lower, atom)?;
+            let c = evaluate(g, lo, hi, span, !lower, atom)?;
             leaf(negate(c.pl.clone()), vec![c])
         }
         Formula::And(x, y) | Formula::Or(x, y) => {
             let (cx, cy) = (
-                evaluate(x, lo, hi, lower, atom)?,
-                evaluate(y, lo, hi, lower, atom)?,
+                evaluate(x, lo, hi, span, lower, atom)?,
+                evaluate(y, lo, hi, span, lower, atom)?,
             );
             let ext = if matches!(formula, Formula::And(..)) {
                 Ext::Min
@@ -637,8 +664,8 @@ pub fn evaluate<E>(
         }
         Formula::Implies(x, y) => {
             let (cx, cy) = (
-                evaluate(x, lo, hi, !lower, atom)?,
-                evaluate(y, lo, hi, lower, atom)?,
+                evaluate(x, lo, hi, span, !lower, atom)?,
+                evaluate(y, lo, hi, span, lower, atom)?,
             );
             leaf(
                 combine(&negate(cx.pl.clone()), &cy.pl, Ext::Max),
@@ -657,20 +684,20 @@ pub fn evaluate<E>(
                 Formula::Always { .. } | Formula::Historically { .. } => Ext::Min,
                 _ => Ext::Max,
             };
-            let c = evaluate(body, lo + a, hi + b, lower, atom)?;
+            let c = evaluate(body, lo + a, hi + b, span, lower, atom)?;
             leaf(sliding(&c.pl, a, b, ext, lo, hi), vec![c])
         }
         Formula::Until { window, lhs, rhs } => {
             let (a, b) = bounds(window);
-            let cx = evaluate(lhs, lo, hi + b, lower, atom)?;
-            let cy = evaluate(rhs, lo + a, hi + b, lower, atom)?;
+            let cx = evaluate(lhs, lo, hi + b, span, lower, atom)?;
+            let cy = evaluate(rhs, lo + a, hi + b, span, lower, atom)?;
             let pl = until(&cx.pl, &cy.pl, a, b, lo, hi);
             leaf(pl, vec![cx, cy])
         }
         Formula::Since { window, lhs, rhs } => {
             let (a, b) = bounds(window);
-            let cx = evaluate(lhs, lo - b, hi, lower, atom)?;
-            let cy = evaluate(rhs, lo - b, hi - a, lower, atom)?;
+            let cx = evaluate(lhs, lo - b, hi, span, lower, atom)?;
+            let cy = evaluate(rhs, lo - b, hi - a, span, lower, atom)?;
             let pl = until(&cx.pl.reversed(), &cy.pl.reversed(), a, b, -hi, -lo).reversed();
             leaf(pl, vec![cx, cy])
         }
@@ -729,7 +756,13 @@ pub fn critical<'f>(formula: &'f Formula, node: &Node, t: f64) -> (&'f Formula, 
             // Candidate instants: the vertices of both in the window, walked away from t.
             let mut ts: Vec<f64> = cx.pl.t.iter().chain(&cy.pl.t).copied().collect();
             ts.push(t);
-            ts.retain(|&s| if past { s <= t && s >= t - b } else { s >= t && s <= t + b });
+            ts.retain(|&s| {
+                if past {
+                    s <= t && s >= t - b
+                } else {
+                    s >= t && s <= t + b
+                }
+            });
             ts.sort_by(f64::total_cmp);
             ts.dedup();
             if past {

@@ -17,22 +17,17 @@
 //!
 //! Decisions (where the task is silent):
 //! * Positions are linear between samples and hold outside a trajectory's span.
-//! * A rule is evaluated at the first sample time; windows reaching past the flight cover only the
-//!   recorded part (an empty `always` window holds vacuously, an empty `eventually` fails).
-//! * `ptem(u)` excludes collision-avoidance terms. Between samples a rule sees whichever PTEM
-//!   extremum can make it false: every comparison is given the *polarity* of its place in the
-//!   formula (`not` and the left of `implies` flip it, [`stl::Polarity`]) and evaluated on
-//!   certified enclosures of the density — the segment's maximum carries its certified upper
-//!   bound, its minimum its certified lower bound ([`threat_bound`], tolerance
-//!   [`rules::RULE_PTEM_REL_TOL`] × fr; `check no_incursion` uses [`rules::PTEM_REL_TOL`] × fr) —
-//!   taking the lower end of its robustness at positive polarity and the upper end at negative.
-//!   So "holds" is never claimed for a peak *or a dip* between samples (`always ptem(u) < fr`,
-//!   `always ptem(u) > c`, `not eventually …`). Only the extrema the formula needs are searched
-//!   (the maximum alone for `always ptem(u) < fr`); under `eventually`/`until` both, so margins
-//!   are tight too. A comparison that is not monotone in a single vehicle's PTEM (`ptem(a) <
-//!   ptem(b)`, `abs(ptem(u) − c)`) takes the segment's whole certified range at a time inside
-//!   every segment. `exposure(u)` integrates these enclosures with the trapezoid rule (not a
-//!   certified integral).
+//! * A rule is evaluated at the first sample time of its vehicles, in continuous time: every
+//!   sub-formula's robustness is a piecewise-linear signal ([`dense`], Donzé–Ferrère–Maler
+//!   2013) built from exact atoms or certified envelopes of non-linear ones ([`rules`]), so
+//!   combined atoms and nested windows are exact on the combined signal; where an envelope is
+//!   needed the verdict carries the certified interval, its tolerance and the budget, and is
+//!   `inconclusive` (never a pass) when the interval cannot be narrowed to the tolerance.
+//!   Windows reaching past the flight cover the recorded part; a rule whose window holds no
+//!   flight is `not evaluable` unless it says `vacuous ok`; a NaN or infinite signal is a
+//!   `not finite` failure. `ptem(u)` excludes collision-avoidance terms; `exposure(u)` is
+//!   bounded by integrating certified PTEM bounds. [`stl`] keeps the discrete-time semantics
+//!   at the samples (RTAMT-style) for cross-checks.
 //! * Separation and well-clear margins are the true robustness over all pairs and all of every
 //!   segment, also when the check passes by far (the broad phase widens until that is proven).
 //! * Margins: metres, seconds, m/s, rad as in the Plan; densities per km² (the dissertation's
@@ -197,6 +192,10 @@ pub fn check_flight(plan: &Plan, flight: &Flight, opts: &CheckOptions) -> Report
                 ));
             }
         }
+    }
+    // No non-finite number leaves the checker (a NaN margin is a failure, never a pass).
+    for v in &mut verdicts {
+        v.sanitize();
     }
     Report {
         mission: plan.name.clone(),

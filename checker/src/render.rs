@@ -462,9 +462,18 @@ fn sarif_properties(v: &Verdict) -> serde_json::Value {
             p.insert(k.into(), x);
         }
     };
-    put("margin", v.margin.filter(|m| m.is_finite()).map(|m| m.into()));
-    put("margin_unbounded", v.margin_unbounded.clone().map(|m| m.into()));
-    put("margin_bounds", v.margin_bounds.map(|b| serde_json::json!(b)));
+    put(
+        "margin",
+        v.margin.filter(|m| m.is_finite()).map(|m| m.into()),
+    );
+    put(
+        "margin_unbounded",
+        v.margin_unbounded.clone().map(|m| m.into()),
+    );
+    put(
+        "margin_bounds",
+        v.margin_bounds.map(|b| serde_json::json!(b)),
+    );
     put("tolerance", v.tolerance.map(|m| m.into()));
     put("budget", v.budget.clone().map(|m| m.into()));
     put("unit", Some(v.unit.clone().into()));

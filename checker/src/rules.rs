@@ -197,7 +197,6 @@ fn iv_call(func: Func, a: &[(f64, f64)]) -> (f64, f64) {
     }
 }
 
-
 /// A signal that is linear on every piece between samples (or held).
 #[derive(Debug, Clone, PartialEq)]
 enum Basic {
@@ -409,6 +408,8 @@ struct Context<'a> {
     splits: RefCell<BTreeMap<usize, usize>>,
     /// Cumulative exposure bounds per vehicle: `(t, lower, upper)` at its samples.
     exposure: RefCell<BTreeMap<String, Vec<(f64, f64, f64)>>>,
+    /// Sample columns by (vehicle, is-speed).
+    columns: RefCell<BTreeMap<(String, bool), std::rc::Rc<Vec<f64>>>>,
 }
 
 fn atom_entities(atom: &Formula) -> Vec<String> {
@@ -472,8 +473,7 @@ impl<'a> Context<'a> {
             let i1 = l.partition_point(|&t| t < hi);
             l[i0..i1.max(i0)].to_vec()
         };
-        let merged = if lists.len() == 1 && lo <= lists[0][0] && hi >= *lists[0].last().unwrap()
-        {
+        let merged = if lists.len() == 1 && lo <= lists[0][0] && hi >= *lists[0].last().unwrap() {
             lists[0].to_vec()
         } else {
             let clipped: Vec<Vec<f64>> = lists.iter().map(|l| clip(l)).collect();
@@ -491,15 +491,27 @@ impl<'a> Context<'a> {
         out
     }
 
-    fn sample_col(&self, u: &str, f: impl Fn(&sortie_engine::trajectory::Sample) -> Option<f64>) -> Result<Vec<f64>, String> {
+    /// A column of a vehicle's samples (`speed` when `speed`, else `alt`), cached.
+    fn sample_col(&self, u: &str, speed: bool) -> Result<std::rc::Rc<Vec<f64>>, String> {
+        let key = (u.to_string(), speed);
+        if let Some(c) = self.columns.borrow().get(&key) {
+            return Ok(c.clone());
+        }
         let tr = self
             .flight
             .trajectory(u)
             .ok_or_else(|| format!("no trajectory for `{u}` in the flight"))?;
-        tr.samples
+        let col: Vec<f64> = tr
+            .samples
             .iter()
-            .map(|s| f(s).ok_or_else(|| format!("`{u}` has no altitude (a 2-D mission)")))
-            .collect()
+            .map(|s| {
+                if speed { Some(s.speed_mps) } else { s.z_m }
+                    .ok_or_else(|| format!("`{u}` has no altitude (a 2-D mission)"))
+            })
+            .collect::<Result<_, _>>()?;
+        let col = std::rc::Rc::new(col);
+        self.columns.borrow_mut().insert(key, col.clone());
+        Ok(col)
     }
 
     /// A basic signal at `t`, on the piece that starts at `anchor` (held values from there).
@@ -510,11 +522,11 @@ impl<'a> Context<'a> {
             Basic::Y(u) => self.track(u)?.position(t)[1],
             Basic::Speed(u) => {
                 let tk = self.track(u)?;
-                tk.resample(&self.sample_col(u, |s| Some(s.speed_mps))?, &[t])[0]
+                tk.resample(&self.sample_col(u, true)?, &[t])[0]
             }
             Basic::Alt(u) => {
                 let tk = self.track(u)?;
-                tk.resample(&self.sample_col(u, |s| s.z_m)?, &[t])[0]
+                tk.resample(&self.sample_col(u, false)?, &[t])[0]
             }
             Basic::Heading(u) => {
                 let tk = self.track(u)?;
@@ -553,11 +565,8 @@ impl<'a> Context<'a> {
                 let tk = self.track(u)?;
                 tk.resample_cow(&tk.y, grid).into_owned()
             }
-            Basic::Speed(u) => {
-                self.track(u)?
-                    .resample(&self.sample_col(u, |s| Some(s.speed_mps))?, grid)
-            }
-            Basic::Alt(u) => self.track(u)?.resample(&self.sample_col(u, |s| s.z_m)?, grid),
+            Basic::Speed(u) => self.track(u)?.resample(&self.sample_col(u, true)?, grid),
+            Basic::Alt(u) => self.track(u)?.resample(&self.sample_col(u, false)?, grid),
             _ => grid
                 .iter()
                 .map(|&t| self.basic_at(b, t, t))
@@ -568,7 +577,10 @@ impl<'a> Context<'a> {
     /// Exact atom on `[lo, hi]`.
     fn exact(&self, lin: &Lin, ents: &[String], lo: f64, hi: f64) -> Result<Pl, String> {
         let g = self.base(ents, lo, hi);
-        let held = lin.terms.iter().any(|(_, b)| matches!(b, Basic::Heading(_)));
+        let held = lin
+            .terms
+            .iter()
+            .any(|(_, b)| matches!(b, Basic::Heading(_)));
         if !held {
             let mut v = vec![lin.c0; g.len()];
             for (c, b) in &lin.terms {
@@ -599,7 +611,13 @@ impl<'a> Context<'a> {
 
     /// Leaf boundaries of a non-exact atom: its base times plus every closest approach of the
     /// distances it reads.
-    fn leaf_times(&self, atom: &Formula, ents: &[String], lo: f64, hi: f64) -> Result<Vec<f64>, String> {
+    fn leaf_times(
+        &self,
+        atom: &Formula,
+        ents: &[String],
+        lo: f64,
+        hi: f64,
+    ) -> Result<Vec<f64>, String> {
         let mut g = self.base(ents, lo, hi);
         let mut ds = Vec::new();
         if let Formula::Compare { lhs, rhs, .. } = atom {
@@ -839,9 +857,11 @@ impl<'a> Context<'a> {
         Ok(match s {
             Signal::Const(c) => (*c, *c),
             Signal::Time => (a, b),
-            Signal::X(_) | Signal::Y(_) | Signal::Speed(_) | Signal::Alt(_) | Signal::Heading(_) => {
-                ends(self.pt(s, a, a)?, self.pt(s, b, a)?)
-            }
+            Signal::X(_)
+            | Signal::Y(_)
+            | Signal::Speed(_)
+            | Signal::Alt(_)
+            | Signal::Heading(_) => ends(self.pt(s, a, a)?, self.pt(s, b, a)?),
             Signal::Dist(x, p) => {
                 let n = self.nonlinear_leaf(&Basic::Dist(x.clone(), p.clone()), a, b)?;
                 (n.lb, n.ub)
@@ -1006,16 +1026,32 @@ impl<'a> Context<'a> {
                         || !s.heading_rad.is_finite()
                 })
             {
+                let w = |x: f64| {
+                    if x.is_nan() {
+                        "not a number".to_string()
+                    } else if x.is_infinite() {
+                        "infinite".to_string()
+                    } else {
+                        crate::render::fmt_num(x)
+                    }
+                };
                 return AtomErr::NotFinite {
                     t: if s.t_s.is_finite() { s.t_s } else { t },
                     why: format!(
-                        "the flight's state of `{e}` is not finite there (position ({}, {}) m, speed {} m/s, heading {} rad)",
-                        s.x_m, s.y_m, s.speed_mps, s.heading_rad
+                        "the flight's state of `{e}` is not finite there (x {}, y {}, speed {}, heading {})",
+                        w(s.x_m),
+                        w(s.y_m),
+                        w(s.speed_mps),
+                        w(s.heading_rad)
                     ),
                 };
             }
         }
-        let what = if v.is_nan() { "NaN" } else { "infinite" };
+        let what = if v.is_nan() {
+            "not a number"
+        } else {
+            "infinite"
+        };
         AtomErr::NotFinite {
             t,
             why: format!(
@@ -1026,12 +1062,24 @@ impl<'a> Context<'a> {
 
     /// Split leaves until the atom's minimum and maximum over the range are certified within
     /// `tol` (branch and bound on both ends), within the split budget.
-    fn prerefine(&self, atom: &Formula, lin: &Option<Lin>, leaves: &mut Vec<Leaf>, tol: f64, key: usize) -> Result<(), AtomErr> {
+    fn prerefine(
+        &self,
+        atom: &Formula,
+        lin: &Option<Lin>,
+        leaves: &mut Vec<Leaf>,
+        tol: f64,
+        key: usize,
+    ) -> Result<(), AtomErr> {
         for _round in 0..64 {
-            let ranges: Vec<((f64, f64), (f64, f64))> =
-                leaves.iter().map(|l| (l.range(true), l.range(false))).collect();
+            let ranges: Vec<((f64, f64), (f64, f64))> = leaves
+                .iter()
+                .map(|l| (l.range(true), l.range(false)))
+                .collect();
             let m_up = ranges.iter().map(|r| r.1.0).fold(f64::INFINITY, f64::min);
-            let m_lo = ranges.iter().map(|r| r.0.1).fold(f64::NEG_INFINITY, f64::max);
+            let m_lo = ranges
+                .iter()
+                .map(|r| r.0.1)
+                .fold(f64::NEG_INFINITY, f64::max);
             let marks: Vec<bool> = leaves
                 .iter()
                 .zip(&ranges)
@@ -1060,7 +1108,13 @@ impl<'a> Context<'a> {
         Ok(())
     }
 
-    fn leaf_checked(&self, atom: &Formula, lin: &Option<Lin>, a: f64, b: f64) -> Result<Leaf, AtomErr> {
+    fn leaf_checked(
+        &self,
+        atom: &Formula,
+        lin: &Option<Lin>,
+        a: f64,
+        b: f64,
+    ) -> Result<Leaf, AtomErr> {
         let l = self.make_leaf(atom, lin, a, b)?;
         for (t, v) in [(l.a, l.pa), (l.b, l.pb)] {
             if !v.is_finite() {
@@ -1248,7 +1302,11 @@ pub(crate) fn check_rule_with(
         return err("the flight has no samples".into());
     };
     if !t0.is_finite() {
-        return not_finite_verdict(rule, t0, "the flight's first sample time is not finite".into());
+        return not_finite_verdict(
+            rule,
+            t0,
+            "the flight's first sample time is not finite".into(),
+        );
     }
     let ctx = Context {
         flight,
@@ -1259,6 +1317,7 @@ pub(crate) fn check_rule_with(
         states: RefCell::new(BTreeMap::new()),
         splits: RefCell::new(BTreeMap::new()),
         exposure: RefCell::new(BTreeMap::new()),
+        columns: RefCell::new(BTreeMap::new()),
     };
     match judge(&ctx, &rule.formula, t0) {
         Ok(Some(j)) => verdict_from(rule, &ctx, &j, t0),
@@ -1269,6 +1328,10 @@ pub(crate) fn check_rule_with(
 }
 
 fn judge(ctx: &Context<'_>, f: &Formula, t0: f64) -> Result<Option<Judged>, AtomErr> {
+    let ents: Vec<String> = ctx.tracks.keys().cloned().collect();
+    let Some(span) = ctx.domain(&ents) else {
+        return Ok(None);
+    };
     let mut tol: f64 = 0.0;
     let mut atoms = Vec::new();
     collect_atoms(f, &mut atoms);
@@ -1278,7 +1341,7 @@ fn judge(ctx: &Context<'_>, f: &Formula, t0: f64) -> Result<Option<Judged>, Atom
     let mut passes = 0;
     loop {
         let mut cb_lo = |a: &Formula, lower: bool, lo: f64, hi: f64| ctx.atom_pl(a, lower, lo, hi);
-        let lower = dense::evaluate(f, t0, t0, true, &mut cb_lo)?;
+        let lower = dense::evaluate(f, t0, t0, span, true, &mut cb_lo)?;
         let Some(rl) = lower.pl.right(t0) else {
             return Ok(None);
         };
@@ -1292,7 +1355,7 @@ fn judge(ctx: &Context<'_>, f: &Formula, t0: f64) -> Result<Option<Judged>, Atom
             }));
         }
         let mut cb_hi = |a: &Formula, lower: bool, lo: f64, hi: f64| ctx.atom_pl(a, lower, lo, hi);
-        let upper = dense::evaluate(f, t0, t0, false, &mut cb_hi)?;
+        let upper = dense::evaluate(f, t0, t0, span, false, &mut cb_hi)?;
         let rh = upper.pl.right(t0).unwrap_or(rl);
         passes += 1;
         if rh - rl <= tol || passes >= MAX_PASSES {
@@ -1382,7 +1445,10 @@ fn not_evaluable(rule: &Rule, ctx: &Context<'_>, t0: f64) -> Verdict {
     let flown = match (span, ents.is_empty()) {
         (Some((a, b)), false) => format!(
             "{} flew from {} s to {} s",
-            ents.iter().map(|e| format!("`{e}`")).collect::<Vec<_>>().join(", "),
+            ents.iter()
+                .map(|e| format!("`{e}`"))
+                .collect::<Vec<_>>()
+                .join(", "),
             crate::render::fmt_num(a),
             crate::render::fmt_num(b)
         ),
@@ -1402,7 +1468,12 @@ fn not_evaluable(rule: &Rule, ctx: &Context<'_>, t0: f64) -> Verdict {
         ),
         None => format!("its windows hold no flight: {flown}"),
     };
-    let mut v = Verdict::new(&rule.name, "rule", codes::RULE_NOT_EVALUABLE, Some(rule.loc));
+    let mut v = Verdict::new(
+        &rule.name,
+        "rule",
+        codes::RULE_NOT_EVALUABLE,
+        Some(rule.loc),
+    );
     if rule.vacuous_ok {
         v.outcome = Outcome::Pass;
         v.margin_unbounded = Some("+inf: holds vacuously (`vacuous ok`)".into());
@@ -1496,7 +1567,12 @@ fn verdict_from(rule: &Rule, ctx: &Context<'_>, j: &Judged, t0: f64) -> Verdict 
         }
         Outcome::Pass => {
             v.witness = Some(witness_at(atom, tw));
-            v.message = format!("rule `{}` holds with margin {} {}", rule.name, u(margin), v.unit);
+            v.message = format!(
+                "rule `{}` holds with margin {} {}",
+                rule.name,
+                u(margin),
+                v.unit
+            );
         }
         _ => {
             v.code = codes::RULE_INCONCLUSIVE.into();
@@ -1519,11 +1595,8 @@ fn verdict_from(rule: &Rule, ctx: &Context<'_>, j: &Judged, t0: f64) -> Verdict 
         }
     }
     if v.outcome != Outcome::Inconclusive && width > 0.0 {
-        v.message.push_str(&format!(
-            " (certified to within {} {})",
-            u(width),
-            v.unit
-        ));
+        v.message
+            .push_str(&format!(" (certified to within {} {})", u(width), v.unit));
     }
     v
 }

@@ -197,7 +197,11 @@ fn evaluate_at(
             let n = times.len();
             let (mut rho, mut arg) = (Vec::with_capacity(n), Vec::with_capacity(n));
             for i in 0..n {
-                let mut best = if min { f64::INFINITY } else { f64::NEG_INFINITY };
+                let mut best = if min {
+                    f64::INFINITY
+                } else {
+                    f64::NEG_INFINITY
+                };
                 let mut bj = None;
                 for j in (0..=i).rev() {
                     if times[j] < times[i] - b {
@@ -318,9 +322,13 @@ pub fn critical<'f>(formula: &'f Formula, ev: &Evaluated, i: usize) -> (&'f Form
         Formula::Since { lhs, rhs, .. } => match ev.arg[i] {
             Some(j) => {
                 let (phi, psi) = (&ev.children[0], &ev.children[1]);
-                let (k, phi_min) = (j..=i)
-                    .map(|k| (k, phi.rho[k]))
-                    .fold((j, f64::INFINITY), |acc, x| if x.1 < acc.1 { x } else { acc });
+                let (k, phi_min) =
+                    (j..=i)
+                        .map(|k| (k, phi.rho[k]))
+                        .fold(
+                            (j, f64::INFINITY),
+                            |acc, x| if x.1 < acc.1 { x } else { acc },
+                        );
                 if psi.rho[j] <= phi_min {
                     critical(rhs, psi, j)
                 } else {

@@ -271,7 +271,6 @@ fn term_lower(th: &Threat, x: Iv, y: Iv, t0: f64, t1: f64) -> f64 {
     }
 }
 
-
 /// Exact bounds of one Gaussian term along the segment from `(t0, p0)` to `(t1, p1)` over the
 /// sub-interval `[a, b]`, when the term is smooth there: a fixed or constant-velocity mean, fixed
 /// standard deviations, active over the whole of `[a, b]`. The whitened displacement
@@ -308,10 +307,7 @@ fn term_leaf(
     };
     let (m0, vel) = match mean {
         MeanLaw::Fixed { at_m } => (*at_m, [0.0, 0.0]),
-        MeanLaw::Velocity {
-            at_m,
-            velocity_mps,
-        } => (*at_m, *velocity_mps),
+        MeanLaw::Velocity { at_m, velocity_mps } => (*at_m, *velocity_mps),
         MeanLaw::Keyframes { .. } => return None,
     };
     let (sx, sy) = (sigma_m[0], sigma_m[1]);

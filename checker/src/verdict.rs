@@ -190,7 +190,11 @@ impl Verdict {
         {
             self.margin_bounds = None;
         }
-        for t in [&mut self.first_violation_s, &mut self.worst_s, &mut self.tolerance] {
+        for t in [
+            &mut self.first_violation_s,
+            &mut self.worst_s,
+            &mut self.tolerance,
+        ] {
             if t.is_some_and(|x| !x.is_finite()) {
                 *t = None;
             }

@@ -95,7 +95,10 @@ fn atom_signal(k: AtomKind) -> (Signal, Unit) {
             Signal::Dist("a".into(), Place::Point([100.0, 50.0])),
             Unit::Metre,
         ),
-        AtomKind::DistAb => (Signal::Dist("a".into(), Place::Entity("b".into())), Unit::Metre),
+        AtomKind::DistAb => (
+            Signal::Dist("a".into(), Place::Entity("b".into())),
+            Unit::Metre,
+        ),
         AtomKind::Ptem => (Signal::Ptem("a".into()), Unit::PerSquareMetre),
     }
 }
@@ -308,7 +311,11 @@ fn ref_atom(tr: &Tracks, atom: &Formula, s: f64) -> f64 {
         unreachable!()
     };
     let k = kind_of(atom);
-    let scale = if matches!(k, AtomKind::Ptem) { 1e6 } else { 1.0 };
+    let scale = if matches!(k, AtomKind::Ptem) {
+        1e6
+    } else {
+        1.0
+    };
     let v = ref_signal(tr, k, s);
     let c = c * scale;
     match op {
@@ -568,7 +575,11 @@ fn one_case(f: &Formula, tr: &Tracks, tally: &mut Tally) -> Result<(), String> {
     }
     if rho.abs() > bound + width {
         tally.decided += 1;
-        let want = if rho > 0.0 { Outcome::Pass } else { Outcome::Fail };
+        let want = if rho > 0.0 {
+            Outcome::Pass
+        } else {
+            Outcome::Fail
+        };
         if v.outcome != want {
             return Err(format!("verdict {:?}, reference {rho}: {v:?}", v.outcome));
         }
@@ -585,7 +596,8 @@ fn one_case(f: &Formula, tr: &Tracks, tally: &mut Tally) -> Result<(), String> {
             }
             let rb = reference(tr, body, &g);
             for (i, s) in g.iter().enumerate() {
-                if *s >= a && *s < tf - H
+                if *s >= a
+                    && *s < tf - H
                     && let Some(x) = rb[i]
                     && x < -bound
                 {
@@ -602,7 +614,9 @@ fn one_case(f: &Formula, tr: &Tracks, tally: &mut Tally) -> Result<(), String> {
                 .filter_map(|(i, _)| rb[i])
                 .fold(f64::INFINITY, f64::min);
             if near > bound {
-                return Err(format!("body not violated near the first violation {tf}: {near}"));
+                return Err(format!(
+                    "body not violated near the first violation {tf}: {near}"
+                ));
             }
         }
     }
@@ -767,7 +781,11 @@ fn nan_in_a_signal_is_a_failure_of_its_own_kind() {
     tr.a[2] = [-500.0, 0.0];
     let v = run(f, &tr);
     assert_eq!(v.outcome, Outcome::NotFinite, "{v:?}");
-    assert!(v.message.contains("not finite at t = 20 s"), "{}", v.message);
+    assert!(
+        v.message.contains("not finite at t = 20 s"),
+        "{}",
+        v.message
+    );
     // NaN in the flight's positions.
     let f = Formula::Always {
         window: None,
@@ -778,15 +796,31 @@ fn nan_in_a_signal_is_a_failure_of_its_own_kind() {
     let v = run(f, &tr);
     assert_eq!(v.outcome, Outcome::NotFinite, "{v:?}");
     assert!(v.message.contains("flight's state of `a`"), "{}", v.message);
-    let json = serde_json::to_string(&v).unwrap();
-    assert!(!json.contains("NaN") && !json.contains("null,\"margin_unbounded"));
+    let report = sortie_checker::Report {
+        mission: "m".into(),
+        seed: 0,
+        verdicts: vec![v],
+    };
+    let file = sortie_checker::CheckedFile::from_source("m.mission", b"", &report);
+    for out in [
+        sortie_checker::render_json(std::slice::from_ref(&file)),
+        sortie_checker::render_sarif(std::slice::from_ref(&file)),
+        sortie_checker::render_text(std::slice::from_ref(&file)),
+    ] {
+        assert!(
+            !out.contains("NaN") && !out.contains("nan") && !out.contains("inf"),
+            "{out}"
+        );
+        assert!(!out.contains("\"margin\": null"), "{out}");
+    }
 }
 
 #[test]
 fn past_time_operators_look_back() {
     // always (x > 900 implies once [0 s, 3 s] x < 850): while x > 900 (9 s..11 s) x was below
-    // 850 within the last 3 s (worst at 11 s: x(8 s) = 800, margin 50 m); with [0, 0.5 s] it
-    // fails (at 10 s: margin −100 m).
+    // 850 within the last 3 s; the least margin is at 11.25 s on the way down, where
+    // 900 − x(τ) = 25 m and 850 − x(τ − 3 s) = 25 m. With [0, 0.5 s] it fails (at 10 s:
+    // margin −100 m).
     let f = |w: f64| Formula::Always {
         window: None,
         body: Box::new(Formula::Implies(
@@ -802,7 +836,8 @@ fn past_time_operators_look_back() {
     };
     let v = run(f(3.0), &zigzag());
     assert_eq!(v.outcome, Outcome::Pass, "{v:?}");
-    assert!((v.margin.unwrap() - 50.0).abs() < 1e-9, "{v:?}");
+    assert!((v.margin.unwrap() - 25.0).abs() < 1e-9, "{v:?}");
+    assert!((v.worst_s.unwrap() - 11.25).abs() < 1e-9, "{v:?}");
     let v = run(f(0.5), &zigzag());
     assert_eq!(v.outcome, Outcome::Fail, "{v:?}");
     assert!((v.margin.unwrap() + 100.0).abs() < 1e-9, "{v:?}");

@@ -51,8 +51,14 @@ fn run(case: &Case) -> Result<(), String> {
     let nrm = [-dir[1], dir[0]];
     let off = 1.1774 * case.sigma[0].min(case.sigma[1]);
     let foot = [mu[0] + off * nrm[0], mu[1] + off * nrm[1]];
-    let p0 = [foot[0] - 0.37 * case.len * dir[0], foot[1] - 0.37 * case.len * dir[1]];
-    let p1 = [foot[0] + 0.63 * case.len * dir[0], foot[1] + 0.63 * case.len * dir[1]];
+    let p0 = [
+        foot[0] - 0.37 * case.len * dir[0],
+        foot[1] - 0.37 * case.len * dir[1],
+    ];
+    let p1 = [
+        foot[0] + 0.63 * case.len * dir[0],
+        foot[1] + 0.63 * case.len * dir[1],
+    ];
     let fmax = analytic_max(mu, case.sigma, case.rot, p0, p1);
     let fr = fmax / (1.0 + case.excess);
     let _ = peak;
@@ -102,7 +108,10 @@ fn run(case: &Case) -> Result<(), String> {
         Outcome::Fail
     };
     if v.outcome != want_outcome {
-        return Err(format!("rule: {:?} (want {want_outcome:?}): {v:?}", v.outcome));
+        return Err(format!(
+            "rule: {:?} (want {want_outcome:?}): {v:?}",
+            v.outcome
+        ));
     }
     let m = v.margin.ok_or("no margin")?;
     let tol = 1e-4 * fr * 1e6;

@@ -239,10 +239,10 @@ pub const PREDICTION_UNREACHABLE: &str = "P0010";
 /// atom's extremes and then the rule's value are within the tolerance, within a budget of
 /// 200,000 splits per atom and 200 passes. The verdict carries the interval
 /// (`margin_bounds`), the `tolerance` and the `budget` in JSON and SARIF. The margin reported is
-/// the interval's lower end for a pass (it holds by at least that much) and its upper end for a
-/// failure (violated by at least that much). The first violation of `always [a, b] φ` is the
-/// exact first instant the body goes below 0, inside the window; the witness is at the worst
-/// instant.
+/// the interval's lower end (conservative: a pass holds by at least that much). The first
+/// violation of `always [a, b] φ` is the first instant the body goes below 0, inside the window
+/// (exact for exact atoms; else refined until the possible and the certain first violation
+/// agree to 1e-6 s); the witness is at the worst instant.
 ///
 /// ### Why is this bad?
 /// The spec's author said this must hold.

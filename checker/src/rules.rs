@@ -1501,7 +1501,14 @@ fn verdict_from(rule: &Rule, ctx: &Context<'_>, j: &Judged, t0: f64) -> Verdict 
     }
     let width = j.hi - j.lo;
     let slack = 1e-12 * j.lo.abs().max(j.hi.abs());
-    let decided = width <= j.tol + slack;
+    // A rule reading a PTEM must meet its documented tolerance or be inconclusive; any other
+    // rule is decided when its certified interval excludes 0 (the message then says that the
+    // interval is wider than the tolerance).
+    let mut atoms = Vec::new();
+    collect_atoms(f, &mut atoms);
+    let strict = atoms.iter().any(|a| reads_ptem(a));
+    let narrow = width <= j.tol + slack;
+    let decided = narrow || (!strict && (j.lo > 0.0 || j.hi < 0.0));
     v.outcome = if !decided {
         Outcome::Inconclusive
     } else if j.lo > 0.0 {
@@ -1517,10 +1524,8 @@ fn verdict_from(rule: &Rule, ctx: &Context<'_>, j: &Judged, t0: f64) -> Verdict 
     } else {
         Outcome::Inconclusive
     };
-    let margin = match v.outcome {
-        Outcome::Fail => j.hi,
-        _ => j.lo,
-    };
+    // The certified lower end: a pass holds by at least this much, a failure may be this bad.
+    let margin = j.lo;
     v.margin = Some(margin);
     if j.tol > 0.0 || width > 0.0 {
         v.margin_bounds = Some([j.lo, j.hi]);
@@ -1554,7 +1559,7 @@ fn verdict_from(rule: &Rule, ctx: &Context<'_>, j: &Judged, t0: f64) -> Verdict 
     let u = crate::render::fmt_num;
     match v.outcome {
         Outcome::Fail => {
-            let (fatom, tf) = first_violation(f, &j.upper, t0).unwrap_or((atom, tw));
+            let (fatom, tf) = refine_first_violation(ctx, f, t0, j).unwrap_or((atom, tw));
             v.first_violation_s = Some(tf);
             v.witness = Some(witness_at(fatom, tf));
             v.message = format!(
@@ -1595,10 +1600,62 @@ fn verdict_from(rule: &Rule, ctx: &Context<'_>, j: &Judged, t0: f64) -> Verdict 
         }
     }
     if v.outcome != Outcome::Inconclusive && width > 0.0 {
-        v.message
-            .push_str(&format!(" (certified to within {} {})", u(width), v.unit));
+        v.message.push_str(&format!(
+            " (certified to within {} {}{})",
+            u(width),
+            v.unit,
+            if narrow {
+                String::new()
+            } else {
+                format!(
+                    "; wider than the tolerance {} {}: refinement budget exhausted",
+                    u(j.tol),
+                    v.unit
+                )
+            }
+        ));
     }
     v
+}
+
+/// The first violation, its envelope refined around it until the instant the body is
+/// possibly violated (lower bounds) and certainly violated (upper bounds) agree to 1e-6 s, within
+/// the budget; the certain one is reported.
+fn refine_first_violation<'f>(
+    ctx: &Context<'_>,
+    f: &'f Formula,
+    t0: f64,
+    j: &Judged,
+) -> Option<(&'f Formula, f64)> {
+    let mut hi = first_violation(f, &j.upper, t0)?;
+    if !matches!(f, Formula::Always { .. }) || ctx.exact_only() {
+        return Some(hi);
+    }
+    let ents: Vec<String> = ctx.tracks.keys().cloned().collect();
+    let span = ctx.domain(&ents)?;
+    let mut lo = first_violation(f, &j.lower, t0)?;
+    let mut atoms = Vec::new();
+    collect_atoms(f, &mut atoms);
+    for _ in 0..60 {
+        if (hi.1 - lo.1).abs() <= 1e-6 {
+            break;
+        }
+        let mut any = false;
+        for a in &atoms {
+            for t in [lo.1, hi.1] {
+                any |= ctx.split_at(a, t).ok()?;
+            }
+        }
+        if !any {
+            break;
+        }
+        let mut cb = |a: &Formula, lower: bool, l: f64, h: f64| ctx.atom_pl(a, lower, l, h);
+        let nl = dense::evaluate(f, t0, t0, span, true, &mut cb).ok()?;
+        let nu = dense::evaluate(f, t0, t0, span, false, &mut cb).ok()?;
+        lo = first_violation(f, &nl, t0)?;
+        hi = first_violation(f, &nu, t0)?;
+    }
+    Some(hi)
 }
 
 /// First violation of a top-level `always [a, b] φ` (the first instant its body is below 0,

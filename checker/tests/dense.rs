@@ -11,6 +11,9 @@
 //! so cases whose reference robustness is within that bound of 0 are "undecided by the oracle"
 //! (their margin is still compared); every other case must get the same verdict.
 //!
+//! Windows have positive length (point windows `[a, a]` are covered by the explicit tests
+//! below): on a grid, a point window only finds its instant when `τ + a` is a grid time.
+//!
 //! Statements, over random formula trees (x / y / speed / dist to a point / dist between the
 //! vehicles / ptem atoms; not, and, or, implies, always, eventually, until, historically, once,
 //! since; random windows; depth ≤ 4) on random piecewise-linear tracks of two vehicles:
@@ -157,7 +160,7 @@ fn atom_strategy() -> impl Strategy<Value = Formula> {
 fn window() -> impl Strategy<Value = Option<Window>> {
     prop_oneof![
         1 => Just(None),
-        4 => (0..10u32, 0..8u32).prop_map(|(a, w)| Some(Window {
+        4 => (0..10u32, 1..8u32).prop_map(|(a, w)| Some(Window {
             start_s: f64::from(a),
             end_s: f64::from(a + w),
         })),

@@ -733,11 +733,12 @@ fn always_ptem_above_a_floor_fails_in_the_gap_between_two_gaussians_between_samp
     assert!(first > 0.0 && first < 5.0, "{first}");
     let dips = &report.verdicts[2];
     assert_eq!(dips.outcome, Outcome::Pass, "{dips:?}");
-    // `eventually … <` needs the point value at the minimum (exact), not its bound.
-    assert!(
-        (dips.margin.unwrap() - (c - gap) * 1e6).abs() < 1e-9,
-        "{dips:?}"
-    );
+    // `eventually … <` is decided at the minimum: the certified interval holds the exact value
+    // there and is within the documented tolerance (1e-4 · fr).
+    let exact = (c - gap) * 1e6;
+    let [lo, hi] = dips.margin_bounds.unwrap();
+    assert!(lo <= exact + 1e-12 && exact <= hi + 1e-12, "{dips:?}");
+    assert!((dips.margin.unwrap() - exact).abs() <= 1e-4 * 0.025, "{dips:?}");
 }
 
 #[test]

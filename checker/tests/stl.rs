@@ -110,13 +110,16 @@ fn atoms_preorder(f: &Formula, sig: &[Vec<f64>], out: &mut Vec<Vec<(f64, f64)>>)
             out.push(sig[k].iter().map(|v| (*v, *c)).collect());
         }
         Formula::Compare { .. } => unreachable!(),
-        Formula::Not(g) | Formula::Always { body: g, .. } | Formula::Eventually { body: g, .. } => {
-            atoms_preorder(g, sig, out)
-        }
+        Formula::Not(g)
+        | Formula::Always { body: g, .. }
+        | Formula::Eventually { body: g, .. }
+        | Formula::Historically { body: g, .. }
+        | Formula::Once { body: g, .. } => atoms_preorder(g, sig, out),
         Formula::And(a, b)
         | Formula::Or(a, b)
         | Formula::Implies(a, b)
-        | Formula::Until { lhs: a, rhs: b, .. } => {
+        | Formula::Until { lhs: a, rhs: b, .. }
+        | Formula::Since { lhs: a, rhs: b, .. } => {
             atoms_preorder(a, sig, out);
             atoms_preorder(b, sig, out);
         }
@@ -164,6 +167,30 @@ fn brute(f: &Formula, times: &[f64], sig: &[Vec<f64>], i: usize) -> f64 {
                 )
             })
             .fold(f64::NEG_INFINITY, f64::max),
+        Formula::Historically { window, body } | Formula::Once { window, body } => {
+            let (a, b) = win(window);
+            let vals = (0..=i)
+                .filter(|&j| times[j] >= times[i] - b && times[j] <= times[i] - a)
+                .map(|j| brute(body, times, sig, j));
+            if matches!(f, Formula::Historically { .. }) {
+                vals.fold(f64::INFINITY, f64::min)
+            } else {
+                vals.fold(f64::NEG_INFINITY, f64::max)
+            }
+        }
+        Formula::Since { window, lhs, rhs } => {
+            let (a, b) = win(window);
+            (0..=i)
+                .filter(|&j| times[j] >= times[i] - b && times[j] <= times[i] - a)
+                .map(|j| {
+                    brute(rhs, times, sig, j).min(
+                        (j..=i)
+                            .map(|m| brute(lhs, times, sig, m))
+                            .fold(f64::INFINITY, f64::min),
+                    )
+                })
+                .fold(f64::NEG_INFINITY, f64::max)
+        }
     }
 }
 

@@ -1501,12 +1501,11 @@ fn verdict_from(rule: &Rule, ctx: &Context<'_>, j: &Judged, t0: f64) -> Verdict 
     }
     let width = j.hi - j.lo;
     let slack = 1e-12 * j.lo.abs().max(j.hi.abs());
-    // A rule reading a PTEM must meet its documented tolerance or be inconclusive; any other
-    // rule is decided when its certified interval excludes 0 (the message then says that the
-    // interval is wider than the tolerance).
-    let mut atoms = Vec::new();
-    collect_atoms(f, &mut atoms);
-    let strict = atoms.iter().any(|a| reads_ptem(a));
+    // A rule decided by a PTEM atom must meet its documented tolerance or be inconclusive; any
+    // other rule is decided when its certified interval excludes 0 (the message then says that
+    // the interval is wider than the tolerance).
+    // (The atom that decides is the one whose tolerance counts.)
+    let strict = reads_ptem(atom);
     let narrow = width <= j.tol + slack;
     let decided = narrow || (!strict && (j.lo > 0.0 || j.hi < 0.0));
     v.outcome = if !decided {

@@ -738,7 +738,10 @@ fn always_ptem_above_a_floor_fails_in_the_gap_between_two_gaussians_between_samp
     let exact = (c - gap) * 1e6;
     let [lo, hi] = dips.margin_bounds.unwrap();
     assert!(lo <= exact + 1e-12 && exact <= hi + 1e-12, "{dips:?}");
-    assert!((dips.margin.unwrap() - exact).abs() <= 1e-4 * 0.025, "{dips:?}");
+    assert!(
+        (dips.margin.unwrap() - exact).abs() <= 1e-4 * 0.025,
+        "{dips:?}"
+    );
 }
 
 #[test]

@@ -22,9 +22,11 @@
 //! * the first violation of a failing `always [a, b]` lies inside its window, the body is
 //!   violated there, and not clearly violated before it.
 //!
-//! Run: `cargo test -p sortie-checker --test dense` (256 cases);
-//! `PROPTEST_CASES=10000 cargo test -p sortie-checker --test dense` was run before landing:
-//! 10,000 cases, 0 verdict disagreements (see the counts printed by `differential_summary`).
+//! Run: `cargo test -p sortie-checker --test dense` (256 cases, the CI count);
+//! `PROPTEST_CASES=10000 cargo test -p sortie-checker --test dense checker_agrees` for the long
+//! run. Record of long runs: a first 10,000-case run stopped at a point window (`[a, a]`, see
+//! above); a second at a rule decided by a distance that the checker called inconclusive
+//! because another of its atoms read a PTEM (fixed: the deciding atom's tolerance counts).
 
 mod common;
 

@@ -356,6 +356,12 @@ fn the_engine_stops_a_target_whose_law_goes_nan() {
     );
     let e = sortie_engine::fly(&plan).expect_err("a NaN flight must not be returned");
     let text = e.to_string();
-    assert!(text.contains("`truck`") && text.contains("heading law"), "{text}");
-    assert!(matches!(e, sortie_engine::EngineError::NotFinite { t_s, .. } if (100.0..=100.2).contains(&t_s)), "{e:?}");
+    assert!(
+        text.contains("`truck`") && text.contains("heading law"),
+        "{text}"
+    );
+    assert!(
+        matches!(e, sortie_engine::EngineError::NotFinite { t_s, .. } if (100.0..=100.2).contains(&t_s)),
+        "{e:?}"
+    );
 }

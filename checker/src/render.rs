@@ -424,8 +424,8 @@ pub fn render_sarif(files: &[CheckedFile<'_>]) -> String {
 }
 
 /// Text for a Markdown table cell or line: `<`, `>` and `&` as entities (no raw HTML survives),
-/// backslash, backtick, brackets and `|` backslash-escaped (no code span, link or cell break can
-/// start), line breaks as spaces.
+/// backslash, backtick and `|` backslash-escaped (no code span or cell break can start), line
+/// breaks as spaces.
 fn md(s: &str) -> String {
     let mut out = String::with_capacity(s.len());
     for c in s.chars() {
@@ -434,7 +434,7 @@ fn md(s: &str) -> String {
             '>' => out.push_str("&gt;"),
             '&' => out.push_str("&amp;"),
             '\n' | '\r' => out.push(' '),
-            '\\' | '`' | '[' | ']' | '|' => {
+            '\\' | '`' | '|' => {
                 out.push('\\');
                 out.push(c);
             }

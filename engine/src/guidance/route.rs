@@ -278,11 +278,11 @@ mod tests {
         // edge lines, so the shortest route passes the two southern corners (nearer the leg):
         // (0,0) → (4000 − d, −1000 − d) → (6000 + d, −1000 − d) → (10000, 0).
         let z = square(4_000.0, -1_000.0, 6_000.0, 1_500.0, 100.0);
-        let d = 140.0;
+        let d: f64 = 140.0;
         let r = plan_route(&[&z], &AREA, [0.0, 0.0], [10_000.0, 0.0]).expect("a route");
-        let a = [4_000.0 - d, -1_000.0 - d];
-        let b = [6_000.0 + d, -1_000.0 - d];
-        let want = a[0].hypot(a[1]) + (b[0] - a[0]) + (10_000.0 - b[0]).hypot(b[1]);
+        let a: [f64; 2] = [4_000.0 - d, -1_000.0 - d];
+        let b: [f64; 2] = [6_000.0 + d, -1_000.0 - d];
+        let want = a[0].hypot(a[1]) + (b[0] - a[0]) + (10_000.0_f64 - b[0]).hypot(b[1]);
         assert!((length([0.0, 0.0], &r) - want).abs() < 1e-6, "{r:?}");
         assert_eq!(r.points.len(), 3);
         // Every leg keeps the margin: dense samples against the square's edges.

@@ -97,11 +97,12 @@ pub fn plan(
         format_version: PLAN_FORMAT_VERSION,
         name: name.into(),
         seed: 9,
+        // As specs/ch9-rendezvous.mission: y to 20 km, r1's detour climbs to 18.9 km (geofence).
         area: Area {
             x_min_m: -16.0 * KM,
             x_max_m: 16.0 * KM,
             y_min_m: -16.0 * KM,
-            y_max_m: 18.0 * KM,
+            y_max_m: 20.0 * KM,
         },
         duration_s,
         step_s: 3.0,

@@ -136,7 +136,9 @@ pub fn default_job() -> ExitCode {
         golden_dir: golden_dir.to_path_buf(),
         ..sortie_checker::CheckOptions::default()
     };
-    let report = sortie_checker::check_flight(&plan, &flight, &opts);
+    let mut report = sortie_checker::check_flight(&plan, &flight, &opts);
+    // As `sortie check`: `check inside-area` (margin 0 m) runs by default.
+    sortie_checker::add_default_checks(&mut report, &plan, &flight);
     let files = [sortie_checker::CheckedFile::from_source(
         DEMO_NAME,
         DEMO_SOURCE.as_bytes(),

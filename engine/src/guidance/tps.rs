@@ -318,17 +318,7 @@ impl Strategy for WaypointStrategy {
         let n = headings.len();
         let arc2_a3 = arc2.iter().filter(|&&f| reg(f) == Region::A3).count();
         let arc1_a1 = arc1.iter().filter(|&&f| reg(f) == Region::A1).count();
-        let case = if arc2_a3 == n {
-            5
-        } else if arc2_a3 > 0 {
-            4
-        } else if arc1_a1 == 0 {
-            3
-        } else if arc1_a1 < n {
-            2
-        } else {
-            1
-        };
+        let case = tps_case(arc1_a1, arc2_a3, n);
         let mut factors = vec![("waypoint".to_string(), self.next.to_string())];
         if goal != waypoint {
             factors.push((
@@ -394,6 +384,22 @@ impl Strategy for WaypointStrategy {
             speed: v,
         };
         done(cmd, &state, factors, reason, evals)
+    }
+}
+
+/// The Ch. 4 case of an update from how many of the `n` arc-1 points lie in A1 and arc-2 points
+/// in A3: 5 every arc-2 point in A3, 4 some, 3 no arc-1 point in A1, 2 some, 1 all.
+fn tps_case(arc1_a1: usize, arc2_a3: usize, n: usize) -> u8 {
+    if arc2_a3 == n {
+        5
+    } else if arc2_a3 > 0 {
+        4
+    } else if arc1_a1 == 0 {
+        3
+    } else if arc1_a1 < n {
+        2
+    } else {
+        1
     }
 }
 

@@ -475,3 +475,36 @@ fn the_readme_example_compiles_flies_and_holds() {
     let (code, out, err) = sortie(&["check", spec.to_str().unwrap()], &[]);
     assert_eq!(code, 0, "{out}{err}");
 }
+
+/// A window that only the detour around a zone makes infeasible is caught before flight
+/// (P0004), and the earliest arrival it reports is a lower bound within 0.5 % of the analytic
+/// one: two tangents and an arc around the 2.25 km circle (radius with margin) between points
+/// 5 km either side of its centre, less the 100 m proximity, at 100 m/s.
+#[test]
+fn a_detour_that_breaks_a_window_is_reported_before_flight() {
+    let file = "tests/violations/detour-window.mission";
+    let (code, out, err) = sortie(&["check", file, "--format", "json"], &[]);
+    assert_eq!(code, 1, "{out}\n{err}");
+    let vs = verdicts(&out);
+    let v = vs
+        .iter()
+        .find(|v| v["code"] == "P0004")
+        .unwrap_or_else(|| panic!("no P0004 verdict: {out}"));
+    assert_eq!(v["verdict"], "fail", "{v}");
+    let (a, rr): (f64, f64) = (5_000.0, 2_250.0);
+    let exact =
+        2.0 * (a * a - rr * rr).sqrt() + rr * (std::f64::consts::PI - 2.0 * (rr / a).acos());
+    let exact_s = (exact - 100.0) / 100.0;
+    let msg = v["message"].as_str().unwrap();
+    let earliest: f64 = msg
+        .rsplit("is ")
+        .next()
+        .and_then(|s| s.trim_end_matches(" s").parse().ok())
+        .unwrap_or_else(|| panic!("no earliest arrival in {msg:?}"));
+    assert!(
+        earliest <= exact_s && earliest >= 0.995 * exact_s,
+        "earliest {earliest} s vs analytic {exact_s} s"
+    );
+    let related = v["related"].to_string();
+    assert!(related.contains("zone `airfield`"), "{related}");
+}

@@ -2,6 +2,7 @@
 //! and ruff-style documentation live in [`crate::codes`].
 
 pub mod area;
+pub mod detour;
 pub mod incursion;
 pub mod intruders;
 pub mod normalisation;

@@ -6,6 +6,9 @@
 //! in order (TPS/SCH/SIM), then any rendezvous it belongs to. With `vmax` the vehicle's top speed
 //! and `d_i = max(0, |w_i − w_{i−1}| − r_{i−1} − r_i)` the least distance between the proximity
 //! discs, the arrival times must satisfy `t_i − t_{i−1} ≥ d_i / vmax` and `a_i ≤ t_i ≤ b_i`.
+//! For a vehicle that keeps out of the hard zones (every strategy but SCH/SIM), `d_i` is instead
+//! a lower bound on the detour around the always-active zones ([`super::detour`]), so a window
+//! that only the detour makes infeasible is reported before flying, with the zones named.
 //! These are necessary conditions, so "infeasible" is a proof. The LP (clarabel: minimise Σ t_i
 //! subject to those rows) decides; when infeasible, Bellman–Ford on the same difference
 //! constraints finds a negative cycle: exactly the windows and legs that conflict, which the
@@ -21,7 +24,7 @@ use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus, SupportedConeT,
 };
-use sortie_engine::plan::{Guidance, Plan, SourceLoc, TeamKind, Vec2, Vehicle};
+use sortie_engine::plan::{Guidance, Plan, SourceLoc, TeamKind, Vec2, Vehicle, Zone};
 use sortie_engine::trajectory::Flight;
 
 /// One timed goal of a vehicle.
@@ -109,9 +112,23 @@ pub struct Feasibility {
     pub farkas_goals: Vec<usize>,
 }
 
-fn edges(start: Vec2, goals: &[Goal], vmax: f64) -> Vec<Edge> {
-    let mut e = Vec::new();
+/// The least length of each leg: the straight line between the discs, or the detour around the
+/// always-active zones a zone-obeying vehicle must fly ([`super::detour`]), with the zones that
+/// lengthen it.
+pub fn leg_lengths(start: Vec2, goals: &[Goal], zones: &[Zone]) -> Vec<(f64, Vec<usize>)> {
     let mut prev = (start, 0.0);
+    goals
+        .iter()
+        .map(|g| {
+            let l = super::detour::leg_lower_bound(zones, prev.0, prev.1, g.at_m, g.proximity_m);
+            prev = (g.at_m, g.proximity_m);
+            l
+        })
+        .collect()
+}
+
+fn edges(goals: &[Goal], legs: &[(f64, Vec<usize>)], vmax: f64) -> Vec<Edge> {
+    let mut e = Vec::new();
     for (k, g) in goals.iter().enumerate() {
         let i = k + 1; // node 0 is the start, t = 0
         if g.end_s.is_finite() {
@@ -128,15 +145,12 @@ fn edges(start: Vec2, goals: &[Goal], vmax: f64) -> Vec<Edge> {
             w: -g.start_s,
             what: Constraint::Start(k),
         });
-        let d = ((g.at_m[0] - prev.0[0]).hypot(g.at_m[1] - prev.0[1]) - prev.1 - g.proximity_m)
-            .max(0.0);
         e.push(Edge {
             from: i,
             to: i - 1,
-            w: -d / vmax,
+            w: -legs[k].0 / vmax,
             what: Constraint::Leg(k),
         });
-        prev = (g.at_m, g.proximity_m);
     }
     e
 }
@@ -219,9 +233,20 @@ fn lp_feasible(n: usize, edges: &[Edge]) -> (Option<bool>, Vec<usize>) {
     }
 }
 
-/// Decide whether a chain of timed goals is feasible from `start` at `vmax`.
+/// Decide whether a chain of timed goals is feasible from `start` at `vmax`, in open air.
 pub fn feasibility(start: Vec2, goals: &[Goal], vmax: f64) -> Feasibility {
-    let es = edges(start, goals, vmax);
+    feasibility_around(start, goals, &[], vmax)
+}
+
+/// [`feasibility`] for a vehicle that keeps out of `zones` (their always-active ones lengthen
+/// the legs they stand across, see [`super::detour`]).
+pub fn feasibility_around(start: Vec2, goals: &[Goal], zones: &[Zone], vmax: f64) -> Feasibility {
+    let legs = leg_lengths(start, goals, zones);
+    feasibility_of(goals, &legs, vmax)
+}
+
+fn feasibility_of(goals: &[Goal], legs: &[(f64, Vec<usize>)], vmax: f64) -> Feasibility {
+    let es = edges(goals, legs, vmax);
     let mut earliest = Vec::with_capacity(goals.len());
     let mut margin = f64::INFINITY;
     let mut t = 0.0f64;
@@ -277,7 +302,13 @@ pub fn check_before_flight(plan: &Plan, loc: Option<SourceLoc>) -> Vec<Verdict> 
             continue;
         }
         let vmax = v.limits.speed_max_mps;
-        let f = feasibility(v.start.at_m, &goals, vmax);
+        // The map-blind baselines fly through zones; every other strategy keeps out of them.
+        let zones: &[Zone] = match v.guidance {
+            Guidance::Sch(_) | Guidance::Sim(_) => &[],
+            _ => &plan.map.zones,
+        };
+        let legs = leg_lengths(v.start.at_m, &goals, zones);
+        let f = feasibility_of(&goals, &legs, vmax);
         let mut vd = Verdict::new(
             &format!("reachability({})", v.name),
             "reachability",
@@ -332,6 +363,48 @@ pub fn check_before_flight(plan: &Plan, loc: Option<SourceLoc>) -> Vec<Verdict> 
                 fmt_num(vmax),
                 fmt_num(need)
             );
+            for &l in &f.legs {
+                let (len, zs) = &legs[l];
+                if zs.is_empty() {
+                    continue;
+                }
+                let names: Vec<String> = zs
+                    .iter()
+                    .map(|&z| format!("`{}`", plan.map.zones[z].name))
+                    .collect();
+                let from = if l == 0 {
+                    "the start".to_string()
+                } else {
+                    goals[l - 1].label.clone()
+                };
+                let open = super::detour::leg_lower_bound(
+                    &[],
+                    if l == 0 {
+                        v.start.at_m
+                    } else {
+                        goals[l - 1].at_m
+                    },
+                    if l == 0 {
+                        0.0
+                    } else {
+                        goals[l - 1].proximity_m
+                    },
+                    goals[l].at_m,
+                    goals[l].proximity_m,
+                )
+                .0;
+                vd.related.push(Related {
+                    message: format!(
+                        "the way from {from} to {} around zone{} {} is at least {} m ({} m in open air)",
+                        goals[l].label,
+                        if names.len() == 1 { "" } else { "s" },
+                        names.join(", "),
+                        fmt_num(*len),
+                        fmt_num(open)
+                    ),
+                    loc: goals[l].loc,
+                });
+            }
             for &b in &f.binding {
                 let gb = &goals[b];
                 vd.related.push(Related {

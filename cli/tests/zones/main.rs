@@ -637,3 +637,71 @@ fn without_a_sensor_every_loss_is_undetectable() {
     assert_eq!(v.code, "P0013");
     assert!(v.message.contains("no sensor"), "{}", v.message);
 }
+
+// ------------------------------------------------------------------- detours before flight
+
+/// Reachability before flight lengthens a leg to the detour around the always-active zones
+/// (`checker::properties::detour`): a lower bound on every admissible path. The flights are the
+/// oracle: each TPS and virtual-target flight above keeps every margin on its recorded linear
+/// path (asserted there), so that polyline is itself an admissible path to the goal's disc, and
+/// the bound must never exceed its length. The bound must also see the zones: on the families
+/// whose zone stands across the way it is longer than the straight line.
+#[test]
+fn the_detour_bound_never_exceeds_a_flown_path() {
+    use sortie_checker::properties::detour::leg_lower_bound;
+    let mut lengthened = 0;
+    let mut ratios = vec![];
+    for kind in ["tps", "virtual-target"] {
+        for fam in FAMILIES {
+            for seed in 0..3u64 {
+                let mut rng = Rng(seed * 7919 + fam as u64 * 104_729 + kind.len() as u64);
+                let zl = zones(fam, &mut rng, -7000.0, 7000.0, 300.0);
+                let (src, _) = mission(kind, &zl);
+                let plan = sortie_compiler::compile(&src).plan.expect("compiles");
+                let flight = sortie_engine::fly(&plan).expect("flies");
+                let v = &plan.vehicles[0];
+                let (goal, r) = match &v.guidance {
+                    sortie_engine::plan::Guidance::Tps(w) => {
+                        (w.waypoints[0].at_m, w.waypoints[0].proximity_m)
+                    }
+                    sortie_engine::plan::Guidance::VirtualTarget(vt) => (vt.goal_m, vt.proximity_m),
+                    _ => unreachable!(),
+                };
+                let tr = &flight.trajectories[0];
+                let s = &tr.samples;
+                let flown: f64 = s
+                    .windows(2)
+                    .map(|w| (w[1].x_m - w[0].x_m).hypot(w[1].y_m - w[0].y_m))
+                    .sum();
+                let last = s.last().unwrap();
+                if (last.x_m - goal[0]).hypot(last.y_m - goal[1]) > r {
+                    continue; // did not arrive: not an admissible path to the disc
+                }
+                let (bound, involved) =
+                    leg_lower_bound(&plan.map.zones, v.start.at_m, 0.0, goal, r);
+                assert!(
+                    bound <= flown + 1e-6,
+                    "{kind} {fam:?} seed {seed}: bound {bound:.1} m above the flown {flown:.1} m\n{src}"
+                );
+                let straight = (goal[0] - v.start.at_m[0]).hypot(goal[1] - v.start.at_m[1]) - r;
+                if bound > straight + 1.0 {
+                    lengthened += 1;
+                    assert!(!involved.is_empty());
+                }
+                ratios.push(flown / bound);
+            }
+        }
+    }
+    // Across (2 shapes), NearStart and Touching stand across the way, always active.
+    assert!(
+        lengthened >= 12,
+        "the bound saw a detour in only {lengthened} flights"
+    );
+    ratios.sort_by(f64::total_cmp);
+    eprintln!(
+        "flown / bound over {} flights: median {:.3}, max {:.3}; {lengthened} lengthened",
+        ratios.len(),
+        ratios[ratios.len() / 2],
+        ratios[ratios.len() - 1]
+    );
+}

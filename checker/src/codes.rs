@@ -75,18 +75,24 @@ pub const WELL_CLEAR: &str = "P0003";
 /// ### What it does
 /// Decides before flying whether the time windows on waypoints and rendezvous can be met at the
 /// vehicle's maximum speed, as a linear program in the arrival times (clarabel), and names the
-/// binding windows from a negative cycle of the difference constraints (Bellman–Ford).
+/// binding windows from a negative cycle of the difference constraints (Bellman–Ford). A leg is
+/// the least distance between the goals' proximity discs; for a vehicle that keeps out of the
+/// hard zones (every strategy but SCH/SIM) it is a lower bound on the detour around the zones
+/// active for the whole flight (the shortest path around polygons inscribed in their margins),
+/// and the zones that lengthen a conflicting leg are named. Both are necessary conditions, so
+/// "infeasible" is a proof.
 ///
 /// ### Why is this bad?
 /// No guidance can meet a window that physics rules out; flying it only wastes a run.
 ///
 /// ### Example
 /// ```text
-/// waypoint (30 km, 0 km) arrive 0 s .. 100 s   // 30 km at 50 m/s needs at least 600 s
+/// waypoints [(30 km, 0 km) within 500 m between 0 s .. 100 s]   // 29.5 km at 100 m/s needs 295 s
 /// ```
 ///
 /// ### Use instead
-/// Widen or move the window, or raise the speed limit if the airframe allows it.
+/// Widen or move the window, move the zone's `margin` or give it an `active` window, or raise
+/// the speed limit if the airframe allows it.
 pub const INFEASIBLE_WINDOW: &str = "P0004";
 
 /// ## P0005 goal-missed (`check reachability`, after flying)

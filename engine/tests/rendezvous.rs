@@ -110,13 +110,13 @@ fn member(at: [f64; 2], below: BelowVmin) -> VirtualTargetStrategy {
 fn members_vt_reaches_the_point_at_t_rv() {
     // Fast enough: the straight line at |r_g − r| / T_rv.
     let s = member([13.0 * KM, -5.0 * KM], BelowVmin::Detour);
-    assert!(s.path().via.is_none() && (s.path().arrival_s() - 1000.0).abs() < 1e-9);
+    assert!(s.path().via.is_empty() && (s.path().arrival_s() - 1000.0).abs() < 1e-9);
     // Below Vmin (r1, 12.5 m/s): kept on the line (Loiter) or two legs at Vmin (Detour); both
     // reach the point at T_rv.
     let slow = member([8.5 * KM, 13.0 * KM], BelowVmin::Loiter);
-    assert!(slow.path().via.is_none() && (slow.path().speed - 12.54).abs() < 0.01);
+    assert!(slow.path().via.is_empty() && (slow.path().speed - 12.54).abs() < 0.01);
     let det = member([8.5 * KM, 13.0 * KM], BelowVmin::Detour);
-    assert!(det.path().via.is_some() && det.path().speed == 20.0);
+    assert!(!det.path().via.is_empty() && det.path().speed == 20.0);
     for p in [slow.path(), det.path()] {
         assert!((p.arrival_s() - 1000.0).abs() < 1e-6);
     }

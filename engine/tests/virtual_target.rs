@@ -158,3 +158,76 @@ proptest! {
         prop_assert!(u.state.starts_with("state-"));
     }
 }
+
+/// Virtual-target re-planning around a hard zone: a circle (radius 1.5 km, margin 250 m)
+/// centred on the straight line from the start to the goal. The VT's path keeps the margin at
+/// every metre (the circle's distance is written here), it is no shorter than the analytic
+/// shortest path around the margin's circle (two tangents and an arc) and at most 10 % longer,
+/// and the UAV that pursues it reaches the goal without entering the margin.
+#[test]
+fn the_vt_is_routed_around_a_zone_and_the_uav_follows_it_out_of_the_margin() {
+    let (c, r, m) = ([0.0, 0.0], 1_500.0, 250.0);
+    let zone = Zone {
+        name: "airfield".into(),
+        shape: Shape::Circle {
+            center_m: c,
+            radius_m: r,
+        },
+        active: None,
+        margin_m: m,
+    };
+    let mut map = sweep_map();
+    map.threats.clear();
+    map.zones = vec![zone.clone()];
+    let v = uav(
+        "u",
+        [-6.0, 0.0],
+        0.0,
+        25.0,
+        vt_guidance([6.0, 0.0], 25.0, 300.0),
+    );
+    let mut p = plan("vt-zone", map, 1200.0, vec![v.clone()], vec![]);
+    let mut s = match &v.guidance {
+        Guidance::VirtualTarget(vt) => VirtualTargetStrategy::new(v.start.at_m, vt),
+        _ => unreachable!(),
+    };
+    s.route_around(&p.map.zones, p.area);
+    let path = s.path().clone();
+    assert!(!path.via.is_empty(), "no corners: {path:?}");
+    let t_end = path.arrival_s();
+    let mut t = 0.0;
+    while t <= t_end {
+        let q = path.position(t);
+        let d = (q[0] - c[0]).hypot(q[1] - c[1]) - r;
+        assert!(d >= m - 1e-6, "VT {d:.2} m from the circle at t = {t:.1} s");
+        t += 1.0 / path.speed; // every metre
+    }
+    let (a, rr): (f64, f64) = (6_000.0, r + m);
+    let exact = 2.0 * (a * a - rr * rr).sqrt() + rr * (PI - 2.0 * (rr / a).acos());
+    assert!(
+        path.length >= exact && path.length <= 1.1 * exact,
+        "{} vs {exact}",
+        path.length
+    );
+    p.checks.clear();
+    let flight = fly(&p).expect("flies");
+    let tr = &flight.trajectories[0];
+    for w in tr.samples.windows(2) {
+        for k in 0..=20 {
+            let u = k as f64 / 20.0;
+            let x = w[0].x_m + u * (w[1].x_m - w[0].x_m);
+            let y = w[0].y_m + u * (w[1].y_m - w[0].y_m);
+            let d = (x - c[0]).hypot(y - c[1]) - r;
+            assert!(
+                d >= m,
+                "UAV {d:.1} m from the circle near t = {} s",
+                w[0].t_s
+            );
+        }
+    }
+    let last = tr.samples.last().unwrap();
+    assert!(
+        (last.x_m - 6_000.0).hypot(last.y_m) <= 300.0,
+        "ends at {last:?}"
+    );
+}

@@ -45,17 +45,18 @@
 
 use crate::estimation::TargetEstimate;
 use crate::guidance::gradient::{GradientTracker, TrackInput};
-use crate::guidance::{Context, Strategy, Update};
+use crate::guidance::{Context, Strategy, Update, route};
 use crate::plan::{self, Vec2};
 use crate::world::ptem::Ptem;
 
 /// A straight-line virtual target: leaves `origin` at `t0` at `speed` towards `goal` and stops
-/// there; optionally by way of one corner `via` (the rendezvous detour, see [`detour_corner`]).
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// there; optionally by way of corners `via` (the rendezvous detour, see [`detour_corner`], or
+/// the route around hard zones, see [`VirtualTargetStrategy::route_around`]).
+#[derive(Debug, Clone, PartialEq)]
 pub struct VirtualTargetPath {
     pub origin: Vec2,
-    /// The corner of a two-leg detour, if any.
-    pub via: Option<Vec2>,
+    /// The corners between `origin` and `goal`, in order (empty: the straight line).
+    pub via: Vec<Vec2>,
     pub goal: Vec2,
     pub t0: f64,
     pub speed: f64,
@@ -79,14 +80,7 @@ fn bearing(a: Vec2, b: Vec2) -> f64 {
 impl VirtualTargetPath {
     /// The straight line of §1.7: ψ_VT = atan2(y_g − y_0, x_g − x_0).
     pub fn new(origin: Vec2, goal: Vec2, t0: f64, speed: f64) -> VirtualTargetPath {
-        VirtualTargetPath {
-            origin,
-            via: None,
-            goal,
-            t0,
-            speed: speed.max(0.0),
-            length: dist(origin, goal),
-        }
+        Self::with_corners(origin, vec![], goal, t0, speed)
     }
 
     /// Two straight legs, `origin` → `via` → `goal`.
@@ -97,13 +91,30 @@ impl VirtualTargetPath {
         t0: f64,
         speed: f64,
     ) -> VirtualTargetPath {
+        Self::with_corners(origin, vec![via], goal, t0, speed)
+    }
+
+    /// Straight legs `origin` → `via[0]` → … → `goal`.
+    pub fn with_corners(
+        origin: Vec2,
+        via: Vec<Vec2>,
+        goal: Vec2,
+        t0: f64,
+        speed: f64,
+    ) -> VirtualTargetPath {
+        let mut length = 0.0;
+        let mut p = origin;
+        for &q in via.iter().chain(std::iter::once(&goal)) {
+            length += dist(p, q);
+            p = q;
+        }
         VirtualTargetPath {
             origin,
-            via: Some(via),
+            via,
             goal,
             t0,
             speed: speed.max(0.0),
-            length: dist(origin, via) + dist(via, goal),
+            length,
         }
     }
 
@@ -114,11 +125,17 @@ impl VirtualTargetPath {
 
     /// (start of the leg, end of the leg, distance into it) at arc length `s`.
     fn leg(&self, s: f64) -> (Vec2, Vec2, f64) {
-        match self.via {
-            Some(c) if s < dist(self.origin, c) => (self.origin, c, s),
-            Some(c) => (c, self.goal, s - dist(self.origin, c)),
-            None => (self.origin, self.goal, s),
+        let mut a = self.origin;
+        let mut into = s;
+        for &c in &self.via {
+            let l = dist(a, c);
+            if into < l {
+                return (a, c, into);
+            }
+            into -= l;
+            a = c;
         }
+        (a, self.goal, into)
     }
 
     /// r_VT(t).
@@ -243,6 +260,8 @@ pub struct VirtualTargetStrategy {
     /// Index of the next re-plan (at k·T_u).
     next_replan: u64,
     finished: bool,
+    /// The hard zones and the area the VT's path is routed around (see [`Self::route_around`]).
+    zones: Option<(std::sync::Arc<[plan::Zone]>, plan::Area)>,
 }
 
 impl VirtualTargetStrategy {
@@ -256,6 +275,25 @@ impl VirtualTargetStrategy {
             rendezvous: None,
             next_replan: 0,
             finished: false,
+            zones: None,
+        }
+    }
+
+    /// The corners of the shortest route from `from` to `to` around the zones that matter for
+    /// a leg starting at `t` at `speed` ([`route::plan_route`]); empty when the straight line
+    /// is clear, there are no zones, or no route exists (the guard then keeps the vehicle out).
+    fn corners(&self, from: Vec2, to: Vec2, t: f64, speed: f64) -> Vec<Vec2> {
+        let Some((zs, area)) = &self.zones else {
+            return vec![];
+        };
+        let ids = route::considered(zs, from, to, t, speed);
+        let z: Vec<&plan::Zone> = ids.iter().map(|&i| &zs[i]).collect();
+        match route::plan_route(&z, area, from, to) {
+            Some(mut r) => {
+                r.points.pop(); // the last point is `to`
+                r.points
+            }
+            None => vec![],
         }
     }
 
@@ -285,10 +323,17 @@ impl VirtualTargetStrategy {
     /// Re-plan from `p` at `t` (rendezvous only); returns (V_required, V_VT).
     fn replan(&mut self, p: Vec2, t: f64, ptem: Option<&Ptem>) -> Option<(f64, f64)> {
         let rv = self.rendezvous?;
-        let v_req = required_speed(p, rv.at_m, t, rv.time_s)?;
+        let mut v_req = required_speed(p, rv.at_m, t, rv.time_s)?;
+        let via = self.corners(p, rv.at_m, t, rv.speed_max_mps);
+        if !via.is_empty() {
+            // Around the zones the VT must cover the route's length by T_rv.
+            let routed = VirtualTargetPath::with_corners(p, via.clone(), rv.at_m, t, 1.0);
+            v_req = routed.length / (rv.time_s - t);
+        }
         let v = v_req.min(rv.speed_max_mps);
-        self.path = VirtualTargetPath::new(p, rv.at_m, t, v);
+        self.path = VirtualTargetPath::with_corners(p, via, rv.at_m, t, v);
         if v < rv.speed_min_mps
+            && self.path.via.is_empty()
             && rv.below_vmin == BelowVmin::Detour
             && let Some([left, right]) =
                 detour_corner(p, rv.at_m, rv.speed_min_mps * (rv.time_s - t))
@@ -319,7 +364,7 @@ impl Strategy for VirtualTargetStrategy {
                     let clip = if v_req > rv.speed_max_mps {
                         "vmax"
                     } else if v_req < rv.speed_min_mps {
-                        if self.path.via.is_some() {
+                        if !self.path.via.is_empty() {
                             "below-vmin-detour"
                         } else {
                             "below-vmin"
@@ -377,5 +422,23 @@ impl Strategy for VirtualTargetStrategy {
 
     fn virtual_target(&self, t: f64) -> Option<TargetEstimate> {
         Some(self.path.state(t))
+    }
+
+    /// Virtual-target re-planning around the hard zones: the VT's straight line (§9.1) becomes
+    /// the shortest route around the zones that matter for the leg ([`route`]), flown at the
+    /// same cruise speed, so the tracker pursues a target that never enters a margin; a
+    /// rendezvous re-plan routes the same way and sets V_VT from the route's length (the
+    /// source's |r_g − r| / (T_rv − t) is the length of the straight route). Without zones in
+    /// the way the path is the source's straight line, bit for bit.
+    fn route_around(&mut self, zones: &[plan::Zone], area: plan::Area) {
+        if zones.is_empty() {
+            return;
+        }
+        self.zones = Some((zones.into(), area));
+        if self.rendezvous.is_none() {
+            let p = &self.path;
+            let via = self.corners(p.origin, p.goal, p.t0, p.speed);
+            self.path = VirtualTargetPath::with_corners(p.origin, via, p.goal, p.t0, p.speed);
+        }
     }
 }

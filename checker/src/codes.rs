@@ -2,7 +2,7 @@
 //! documented like a ruff rule; `docs/properties.md` is generated from these comments by the
 //! test `properties_reference_is_current` (`SORTIE_BLESS=1 cargo test -p sortie-checker` rewrites it).
 
-/// ## P0001 restricted-incursion (`check no_incursion`)
+/// ## P0001 restricted-incursion (`check no-incursion`)
 ///
 /// ### What it does
 /// For every selected vehicle and every instant — between samples too — checks that the PTEM at
@@ -17,7 +17,7 @@
 ///
 /// ### Example
 /// ```text
-/// check no_incursion(all)      // hawk's path crosses `sam` at 1650 s
+/// check no-incursion(all)      // hawk's path crosses `sam` at 1650 s
 /// ```
 ///
 /// ### Use instead
@@ -47,7 +47,7 @@ pub const NO_INCURSION: &str = "P0001";
 /// Enable collision avoidance (`collision radius …`) or deconflict the routes in time.
 pub const SEPARATION: &str = "P0002";
 
-/// ## P0003 not-well-clear (`check separation … well_clear`)
+/// ## P0003 not-well-clear (`check separation … well-clear`)
 ///
 /// ### What it does
 /// A DO-365-style well-clear test on each pair: not well clear when the horizontal distance is
@@ -63,7 +63,7 @@ pub const SEPARATION: &str = "P0002";
 ///
 /// ### Example
 /// ```text
-/// check separation(all) >= 250 m well_clear dmod 1 km tau 35 s hmd 1 km
+/// check separation(all) >= 250 m well-clear dmod 1 km tau 35 s hmd 1 km
 /// ```
 ///
 /// ### Use instead
@@ -453,3 +453,43 @@ pub const RULE_NOT_EVALUABLE: &str = "P0103";
 /// Keep the expression inside its domain (`sqrt(abs(…))`, `max(…, 0)`), or fix the law that
 /// made the state non-finite.
 pub const RULE_NOT_FINITE: &str = "P0104";
+
+/// The documentation of a property code (`P0004`), as `docs/properties.md` shows it: the doc
+/// comment above its constant in this file (`sortie explain P0004`). `None` for an unknown code.
+pub fn explain(code: &str) -> Option<String> {
+    let src = include_str!("codes.rs");
+    let mut block: Vec<&str> = Vec::new();
+    for line in src.lines() {
+        if let Some(doc) = line.strip_prefix("///") {
+            block.push(doc.strip_prefix(' ').unwrap_or(doc));
+        } else if line.starts_with("pub const") {
+            if line
+                .split('"')
+                .nth(1)
+                .is_some_and(|c| c.eq_ignore_ascii_case(code))
+            {
+                let mut out = block.join("\n");
+                out.push('\n');
+                return Some(out);
+            }
+            block.clear();
+        } else {
+            block.clear();
+        }
+    }
+    None
+}
+
+/// The documentation page of a code, relative to the docs directory, with its anchor:
+/// `diagnostics.md#e0601` for compile codes, `properties.md#p0004` for property codes.
+pub fn doc_page(code: &str) -> String {
+    let page = if code.starts_with('P') {
+        "properties.md"
+    } else {
+        "diagnostics.md"
+    };
+    format!("{page}#{}", code.to_lowercase())
+}
+
+/// Where the docs live by default (the SARIF `helpUri` base): the repository's `docs/` path.
+pub static DEFAULT_DOCS_URL: &str = concat!(env!("CARGO_PKG_REPOSITORY"), "/blob/main/docs/");

@@ -66,7 +66,8 @@ pub use properties::separation::{
     PairwiseResult, Positions, pairwise_separation, pairwise_well_clear,
 };
 pub use render::{
-    render_html, render_json, render_junit, render_markdown, render_sarif, render_text,
+    render_html, render_json, render_junit, render_markdown, render_sarif, render_sarif_with,
+    render_text,
 };
 pub use rules::check_rule;
 pub use trajectory_file::{

@@ -403,6 +403,14 @@ pub fn render_junit(files: &[CheckedFile<'_>]) -> String {
 /// column in the `.mission` file; binding windows and missed goals as related locations.
 /// (`SourceLoc`'s byte range is not written: SARIF's `charOffset` counts characters.)
 pub fn render_sarif(files: &[CheckedFile<'_>]) -> String {
+    render_sarif_with(files, crate::codes::DEFAULT_DOCS_URL)
+}
+
+/// [`render_sarif`] with the rules' `helpUri`s under `docs_url` (the docs directory, ending in
+/// `/`): `{docs_url}diagnostics.md#e0601`, `{docs_url}properties.md#p0004`. Compile
+/// diagnostics of a spec that did not compile are results too (kind `compile`): errors at level
+/// `error`, warnings at level `warning`.
+pub fn render_sarif_with(files: &[CheckedFile<'_>], docs_url: &str) -> String {
     use serde_json::json;
     let mut codes: Vec<(&str, &str)> = files
         .iter()
@@ -413,11 +421,16 @@ pub fn render_sarif(files: &[CheckedFile<'_>]) -> String {
     codes.dedup_by(|a, b| a.0 == b.0);
     let rules: Vec<_> = codes
         .iter()
-        .map(|(code, kind)| json!({"id": code, "name": kind, "helpUri": format!("docs/properties.md#{}", code.to_lowercase())}))
+        .map(|(code, kind)| json!({"id": code, "name": kind, "helpUri": format!("{docs_url}{}", crate::codes::doc_page(code))}))
         .collect();
     let mut results = Vec::new();
     for f in files {
-        for v in f.report.failures() {
+        let warnings = f
+            .report
+            .verdicts
+            .iter()
+            .filter(|v| v.kind == "compile" && v.holds());
+        for v in f.report.failures().chain(warnings) {
             let region = |l: Option<sortie_engine::plan::SourceLoc>| {
                 l.map_or_else(
                     || json!({"startLine": 1}),
@@ -432,7 +445,7 @@ pub fn render_sarif(files: &[CheckedFile<'_>]) -> String {
                 .collect();
             results.push(json!({
                 "ruleId": v.code,
-                "level": "error",
+                "level": if v.holds() { "warning" } else { "error" },
                 "message": {"text": format!("{}: {}", v.name, v.message)},
                 "locations": [{"physicalLocation": {"artifactLocation": {"uri": f.path}, "region": region(v.loc)}}],
                 "relatedLocations": related,

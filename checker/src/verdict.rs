@@ -142,6 +142,28 @@ impl Verdict {
     /// The verdict when the engine could not fly the spec ([`crate::codes::NOT_FLOWN`]): an
     /// error of kind `flight`, so the report does not hold and CI fails. `reason` is the engine's
     /// message.
+    /// A compile diagnostic of a spec that did not compile, so that JSON, JUnit and SARIF carry
+    /// every one of them at its line and column (kind `compile`, the diagnostic's code). An
+    /// error does not hold; a warning holds (it never fails a file alone) and is still written,
+    /// as a SARIF result of level `warning`.
+    pub fn compile(
+        code: &str,
+        is_error: bool,
+        message: String,
+        loc: Option<SourceLoc>,
+        related: Vec<Related>,
+    ) -> Verdict {
+        let mut v = Verdict::new(&format!("compile {code}"), "compile", code, loc);
+        v.outcome = if is_error {
+            Outcome::Error
+        } else {
+            Outcome::Pass
+        };
+        v.message = message;
+        v.related = related;
+        v
+    }
+
     pub fn not_flown(reason: &str) -> Verdict {
         Verdict::error(
             "flight",

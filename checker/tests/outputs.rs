@@ -158,7 +158,8 @@ fn properties_reference_is_current() {
                 block.first().is_some_and(|h| h.contains(code)),
                 "doc heading of {code} must name it"
             );
-            out.push('\n');
+            // An explicit anchor, so that `properties.md#p0004` (SARIF helpUri) lands here.
+            out.push_str(&format!("\n<a id=\"{}\"></a>\n\n", code.to_lowercase()));
             for l in &block {
                 out.push_str(l);
                 out.push('\n');

@@ -44,6 +44,12 @@ pub struct CheckArgs {
     /// Accept `check golden` paths outside the spec's project (absolute, or `..` past it).
     #[arg(long)]
     pub allow_outside: bool,
+    /// Base URL of the docs directory for SARIF `helpUri`s (`{URL}diagnostics.md#e0601`,
+    /// `{URL}properties.md#p0004`); default: the repository's `docs/` path. Also read from
+    /// `SORTIE_DOCS_URL`.
+    #[arg(long, value_name = "URL", env = "SORTIE_DOCS_URL",
+          default_value = sortie_checker::codes::DEFAULT_DOCS_URL)]
+    pub docs_url: String,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -118,13 +124,13 @@ pub fn run(args: CheckArgs) -> ExitCode {
         } else {
             CheckFormat::Markdown
         };
-        let text = render(format, &files, &flights);
+        let text = render(format, &files, &flights, &args.docs_url);
         if let Err(e) = super::fmt::write_atomically(path, text.as_bytes()) {
             eprintln!("error: cannot write {}: {e}", path.display());
             worst = worst.max(Exit::Io);
         }
     }
-    let out = render(args.format, &files, &flights);
+    let out = render(args.format, &files, &flights, &args.docs_url);
     worst.max(super::print_stdout(&out)).into()
 }
 
@@ -133,12 +139,13 @@ pub fn render(
     format: CheckFormat,
     files: &[CheckedFile<'_>],
     flights: &[Option<&sortie_engine::trajectory::Flight>],
+    docs_url: &str,
 ) -> String {
     match format {
         CheckFormat::Text => sortie_checker::render_text(files),
         CheckFormat::Json => sortie_checker::render_json(files),
         CheckFormat::Junit => sortie_checker::render_junit(files),
-        CheckFormat::Sarif => sortie_checker::render_sarif(files),
+        CheckFormat::Sarif => sortie_checker::render_sarif_with(files, docs_url),
         CheckFormat::Markdown => sortie_checker::render_markdown(files),
         CheckFormat::Html => sortie_checker::render_html(files, flights),
     }
@@ -160,8 +167,27 @@ pub fn check_file(
             return (Exit::Io, None);
         }
     };
-    let Some(plan) = sortie_compiler::compile_and_report(&source) else {
-        return (Exit::Spec, None);
+    let compiled = sortie_compiler::compile_source(&source);
+    if !compiled.diagnostics.is_empty() {
+        sortie_compiler::render_to_stderr(&compiled.diagnostics, &source.name, &source.text);
+    }
+    let Some(plan) = compiled.plan else {
+        // Every diagnostic becomes a verdict of kind `compile`, so that JSON, JUnit and SARIF
+        // point CI annotations at the bad line instead of reporting nothing.
+        let report = Report {
+            mission: mission_name(&source.text),
+            seed: 0,
+            verdicts: compile_verdicts(&source.text, &compiled.diagnostics),
+        };
+        return (
+            Exit::Spec,
+            Some(Checked {
+                name: source.name,
+                text: source.text,
+                report,
+                flight: None,
+            }),
+        );
     };
     let golden_dir = Path::new(path)
         .parent()
@@ -254,4 +280,42 @@ pub fn check_file(
             flight: Some(flight),
         }),
     )
+}
+
+/// The diagnostics of a spec that did not compile, as verdicts (see [`Verdict::compile`]).
+pub fn compile_verdicts(src: &str, diagnostics: &[sortie_compiler::Diagnostic]) -> Vec<Verdict> {
+    diagnostics
+        .iter()
+        .map(|d| {
+            let mut related: Vec<sortie_checker::verdict::Related> = d
+                .labels
+                .iter()
+                .filter(|l| l.span != d.span)
+                .map(|l| sortie_checker::verdict::Related {
+                    message: l.message.clone(),
+                    loc: Some(sortie_compiler::source_loc(src, l.span)),
+                })
+                .collect();
+            related.extend(d.hints.iter().map(|h| sortie_checker::verdict::Related {
+                message: format!("help: {h}"),
+                loc: None,
+            }));
+            Verdict::compile(
+                d.code.as_str(),
+                d.severity == sortie_compiler::Severity::Error,
+                d.message.clone(),
+                Some(sortie_compiler::source_loc(src, d.span)),
+                related,
+            )
+        })
+        .collect()
+}
+
+/// The mission's name as written (`mission "name"`), for a report of a file that did not
+/// compile (a label only: the text after the first `mission "`); empty when there is none.
+fn mission_name(src: &str) -> String {
+    src.split_once("mission \"")
+        .and_then(|(_, rest)| rest.split_once('"'))
+        .map(|(name, _)| name.to_string())
+        .unwrap_or_default()
 }

@@ -1,4 +1,11 @@
-//! `sortie compile FILE… [--emit plan]`.
+//! `sortie compile FILE… [--emit plan] [--format text|json]`.
+//!
+//! With `--format json` the diagnostics are data on stdout (nothing on stderr), one entry per
+//! file: `{"files": [{"file", "compiled", "summary"?, "plan"?, "diagnostics": [{"code",
+//! "severity", "message", "line", "column", "end_line", "end_column", "start", "end", "labels":
+//! [{"message", "line", "column"}], "hints": [..]}]}]}`, so an editor or a CI step reads them
+//! without parsing the human rendering. Lines and columns are 1-based, columns in characters;
+//! `start`/`end` are byte offsets.
 
 use sortie_compiler::{Exit, SourceFile};
 use std::process::ExitCode;
@@ -12,6 +19,75 @@ pub struct CompileArgs {
     /// (one file only), or `nothing`.
     #[arg(long, value_enum, default_value_t = Emit::Summary)]
     pub emit: Emit,
+    /// `text` prints diagnostics to stderr as annotated source; `json` prints every file's
+    /// diagnostics (and summary or plan) as JSON on stdout.
+    #[arg(long, value_enum, default_value_t = Format::Text)]
+    pub format: Format,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Format {
+    Text,
+    Json,
+}
+
+/// One diagnostic as data.
+pub fn diagnostic_json(src: &str, d: &sortie_compiler::Diagnostic) -> serde_json::Value {
+    let at = sortie_compiler::source_loc(src, d.span);
+    let (end_line, end_column) = sortie_compiler::line_column(src, d.span.end);
+    serde_json::json!({
+        "code": d.code.as_str(),
+        "severity": match d.severity {
+            sortie_compiler::Severity::Error => "error",
+            sortie_compiler::Severity::Warning => "warning",
+        },
+        "message": d.message,
+        "line": at.line,
+        "column": at.column,
+        "end_line": end_line,
+        "end_column": end_column,
+        "start": d.span.start,
+        "end": d.span.end,
+        "labels": d.labels.iter().map(|l| {
+            let at = sortie_compiler::source_loc(src, l.span);
+            serde_json::json!({"message": l.message, "line": at.line, "column": at.column})
+        }).collect::<Vec<_>>(),
+        "hints": d.hints,
+    })
+}
+
+fn run_json(args: &CompileArgs) -> ExitCode {
+    let mut worst = Exit::Ok;
+    let mut files = Vec::new();
+    for path in &args.files {
+        let source = match SourceFile::read(path) {
+            Ok(s) => s,
+            Err(e) => {
+                worst = worst.max(Exit::Io);
+                files.push(serde_json::json!({"file": path, "compiled": false, "io_error": e.to_string(), "diagnostics": []}));
+                continue;
+            }
+        };
+        let compiled = sortie_compiler::compile_source(&source);
+        let mut entry = serde_json::json!({
+            "file": source.name,
+            "compiled": compiled.plan.is_some(),
+            "diagnostics": compiled.diagnostics.iter().map(|d| diagnostic_json(&source.text, d)).collect::<Vec<_>>(),
+        });
+        match &compiled.plan {
+            None => worst = worst.max(Exit::Spec),
+            Some(plan) => match args.emit {
+                Emit::Summary => entry["summary"] = sortie_compiler::summary(plan).into(),
+                Emit::Plan => entry["plan"] = serde_json::to_value(plan).unwrap_or_default(),
+                Emit::Nothing => {}
+            },
+        }
+        files.push(entry);
+    }
+    let mut out =
+        serde_json::to_string_pretty(&serde_json::json!({ "files": files })).unwrap_or_default();
+    out.push('\n');
+    worst.max(super::print_stdout(&out)).into()
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -25,6 +101,9 @@ pub fn run(args: CompileArgs) -> ExitCode {
     if args.emit == Emit::Plan && args.files.len() != 1 {
         eprintln!("error: `--emit plan` takes exactly one FILE");
         return Exit::Spec.into();
+    }
+    if args.format == Format::Json {
+        return run_json(&args);
     }
     let mut worst = Exit::Ok;
     let mut stdout = String::new();

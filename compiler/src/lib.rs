@@ -303,15 +303,35 @@ pub fn process_limits() -> Limits {
 /// Compile a loaded file and print its diagnostics (warnings too) to stderr; `None` on errors.
 /// Uses the [`process_limits`].
 pub fn compile_and_report(source: &SourceFile) -> Option<Plan> {
-    if let Some(d) = source.utf8_diagnostic() {
-        render_to_stderr(&[d], &source.name, &source.text);
-        return None;
-    }
-    let compiled = compile_with(&source.text, &process_limits());
+    let compiled = compile_source(source);
     if !compiled.diagnostics.is_empty() {
         render_to_stderr(&compiled.diagnostics, &source.name, &source.text);
     }
     compiled.plan
+}
+
+/// Compile a read file under the process limits without printing: the Plan (when it compiles)
+/// and every diagnostic, a file that is not UTF-8 included (E0001).
+pub fn compile_source(source: &SourceFile) -> Compiled {
+    if let Some(d) = source.utf8_diagnostic() {
+        return Compiled {
+            plan: None,
+            diagnostics: vec![d],
+        };
+    }
+    compile_with(&source.text, &process_limits())
+}
+
+/// Where a span is, as the Plan's reports locate things: 1-based line and column (characters)
+/// of its start, and its byte range.
+pub fn source_loc(src: &str, span: Span) -> sortie_plan::SourceLoc {
+    let (line, column) = diagnostic::line_column(src, span.start);
+    sortie_plan::SourceLoc {
+        line: line as u32,
+        column: column as u32,
+        start: span.start as u32,
+        end: span.end as u32,
+    }
 }
 
 /// Read `path` (`-` for stdin), compile it and print its diagnostics to stderr. `Err` is the

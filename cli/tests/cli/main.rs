@@ -319,7 +319,7 @@ fn explain_prints_the_reference() {
         None,
         Expect {
             code: 2,
-            stderr: &["unknown diagnostic code"],
+            stderr: &["unknown code `E9999`"],
             ..Default::default()
         },
     );

@@ -508,3 +508,35 @@ fn a_detour_that_breaks_a_window_is_reported_before_flight() {
     let related = v["related"].to_string();
     assert!(related.contains("zone `airfield`"), "{related}");
 }
+
+/// The prediction stays normalised at every output instant up to its own arrival (issue 12,
+/// gap 6): with `output step 5 s` the last interior instant is 795 s, one second before the
+/// predicted arrival at 796 s, where the B-(5) disk around μ(t + W) has a radius of 17 m —
+/// smaller than half a 50 m cell. Judging cells by their centres emptied Ω(795 s) and failed
+/// the prediction's own normalisation check; every instant must now hold mass, and every cell
+/// and Monte Carlo sample still lie in Ω(t) (P0010).
+#[test]
+fn the_prediction_is_normalised_up_to_its_arrival_at_a_5_s_output_step() {
+    let text = std::fs::read_to_string(root().join("specs/bb-delivery.mission")).unwrap();
+    assert!(text.contains("output step 120 s"));
+    let dir = std::env::temp_dir().join(format!("sortie-bb5-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let spec = dir.join("bb5.mission");
+    std::fs::write(&spec, text.replace("output step 120 s", "output step 5 s")).unwrap();
+    let (code, out, err) = sortie(&["check", spec.to_str().unwrap(), "--format", "json"], &[]);
+    assert_eq!(code, 0, "{out}\n{err}");
+    let vs = verdicts(&out);
+    let norm = vs
+        .iter()
+        .find(|v| v["name"] == "normalisation(delivery)")
+        .expect("normalisation(delivery)");
+    assert_eq!(norm["verdict"], "pass", "{norm}");
+    let reach = vs
+        .iter()
+        .find(|v| v["name"] == "reachability(delivery)")
+        .expect("reachability(delivery)");
+    assert_eq!(reach["verdict"], "pass", "{reach}");
+    let msg = reach["message"].as_str().unwrap();
+    // 5 s .. 795 s: 159 interior instants.
+    assert!(msg.contains("over 159 instants"), "{msg}");
+}

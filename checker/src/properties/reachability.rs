@@ -534,7 +534,10 @@ struct PredWorst {
 /// with `t_a = max(t_s, t − W)`, `t_b = min(t_g, t + W)`; centres as the prediction states them,
 /// μ(t_a) and μ(t_b)) and over terrain no higher than `μ_z(t) − Δh` (the terrain evaluated here
 /// from the Plan at the centre of the point's grid column), except in the take-off/landing
-/// buffers (B-6). Cells are judged at their centres, samples at their exact positions. The margin
+/// buffers (B-6). A cell must meet both disks (judged at its point nearest each disk's centre:
+/// the prediction gives mass to every cell that meets Ω(t), so a disk smaller than a cell near
+/// the endpoints is not lost) and its column pass the terrain rule; samples are judged at their
+/// exact positions. The margin
 /// is the least signed distance inside the boundary, m: the disk margins horizontally, the
 /// terrain rule vertically; negative outside.
 pub fn check_predictions(plan: &Plan, flight: &Flight, loc: Option<SourceLoc>) -> Vec<Verdict> {
@@ -631,8 +634,29 @@ pub fn check_predictions(plan: &Plan, flight: &Flight, loc: Option<SourceLoc>) -
             for c in inst.cells.iter().filter(|c| c.mass > 0.0) {
                 n_cells += 1;
                 let cc = (i64::from(c.i), i64::from(c.j));
-                let q = centre(cc);
-                let (m, what) = judge(q, Some(cc));
+                // A cell is judged by its nearest point to each disk's centre: it must meet
+                // both disks (and its column pass the terrain rule).
+                let (x0, y0) = (
+                    g.x_min_m + cc.0 as f64 * g.dx_m,
+                    g.y_min_m + cc.1 as f64 * g.dy_m,
+                );
+                let nearest =
+                    |p: [f64; 2]| [p[0].clamp(x0, x0 + g.dx_m), p[1].clamp(y0, y0 + g.dy_m)];
+                let (qa, qb) = (nearest(ca), nearest(cb));
+                let mt = if in_buffer(cc) {
+                    f64::INFINITY
+                } else {
+                    limit - elevation(centre(cc))
+                };
+                let da = ra - (qa[0] - ca[0]).hypot(qa[1] - ca[1]);
+                let db = rb - (qb[0] - cb[0]).hypot(qb[1] - cb[1]);
+                let (m, what, q) = if da <= db && da <= mt {
+                    (da, "the disk around μ(t − W)", qa)
+                } else if db <= mt {
+                    (db, "the disk around μ(t + W)", qb)
+                } else {
+                    (mt, "the terrain rule h ≤ μ_z − Δh", centre(cc))
+                };
                 consider(m, what, q);
             }
             for s in &inst.samples {

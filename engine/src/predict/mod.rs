@@ -43,7 +43,8 @@
 //!   - Variance B-(12) times the `diffusion` coefficient (B-3); instants are the interior
 //!     multiples of `output step` (σ = 0 at both ends: the positions are known).
 //!   - Ω(t) (B-5, B-6): ±W disks clamped at the mission ends; the terrain rule is evaluated at
-//!     the column centre; a cell belongs to Ω(t) when its centre does. Cell masses are exact Φ
+//!     the column centre; a cell belongs to Ω(t) when it meets both disks (testing its centre
+//!     lost Ω(t) near arrival, where the B-(5) disk is smaller than half a cell). Cell masses are exact Φ
 //!     differences over the ±(⌈6σ/Δ⌉ + 1)-cell window, then masked and renormalised (B-(15)); an
 //!     empty Ω(t) gives an empty pdf, reported by the normalisation check (B-6).
 //!   - Altitude: B-(18) with max(0, ·) as written, 64 bins, exact Φ differences, renormalised.

@@ -8,9 +8,9 @@
 //! - Horizontal: a cell is drawn with the probability of the truncated, renormalised cell pdf
 //!   (B-(15) on the grid), then the position inside it from the bridge Gaussian conditioned on
 //!   the cell (per axis, by inverting the conditional cdf with bisection on Φ differences). Where
-//!   a cell straddles a disk boundary the position is redrawn until it lies in both disks (the
-//!   cell's centre does, by membership; after 64 tries the centre is used), so every sample lies
-//!   in Ω(t) exactly. The cell counts are therefore exactly multinomial in the cell pdf.
+//!   a cell straddles a disk boundary the position is redrawn until it lies in both disks (after
+//!   64 tries: the cell's point nearest a disk's centre, or its centre, that lies in Ω(t)), so
+//!   every sample lies in Ω(t) exactly (P0010 judges each). The cell counts are therefore exactly multinomial in the cell pdf.
 //! - Altitude: the truncated normal B-(21) by the same conditional inversion on the band.
 //! - RMSE (B-10): `RMSE_k(n) = sqrt((1/N_cells) Σ_c (p̂_n(c) − p*(c))²)` over the instant's ±6σ
 //!   window cells, `p̂_n(c) = count_c / n` from the first n samples and p* the cell pdf; the
@@ -91,7 +91,27 @@ pub fn draw(
         let u = s.unit0() * acc;
         let k = cdf.partition_point(|&c| c <= u).min(cells.len() - 1);
         let (i, j) = (cells[k].i as usize, cells[k].j as usize);
-        let mut p = [grid.cx(i), grid.cy(j)];
+        // Fallback after 64 rejected draws: the first of the cell's points nearest each disk's
+        // centre, and its centre, that lies in Ω(t) (the cell meets both disks, see
+        // `Omega::contains_cell`; P0010 judges every sample exactly).
+        let (x0, y0) = (grid.x_edge(i), grid.y_edge(j));
+        // (The upper edges belong to the next cell: stay below them.)
+        let near = |c: [f64; 2]| {
+            [
+                c[0].clamp(x0, (x0 + grid.dx_m).next_down()),
+                c[1].clamp(y0, (y0 + grid.dy_m).next_down()),
+            ]
+        };
+        let fallback = [
+            near(omega.strs.b.centre_m),
+            near(omega.strs.a.centre_m),
+            [grid.cx(i), grid.cy(j)],
+        ];
+        let mut p = fallback
+            .iter()
+            .copied()
+            .find(|q| omega.contains_point(*q))
+            .unwrap_or(fallback[2]);
         for _ in 0..64 {
             let q = [
                 conditional_quantile(grid.x_edge(i), grid.x_edge(i + 1), mu[0], sigma, s.unit0()),

@@ -7,8 +7,8 @@
 //! - The terrain rule is sampled on the grid: a point passes when the terrain at the centre of
 //!   its column does (the same sampling the A* uses), or when its column lies in the take-off or
 //!   landing buffer (B-6: with μ_z ≈ 0 the rule would exclude everything there).
-//! - A grid cell belongs to Ω(t) when its centre does; a Monte Carlo sample when its exact
-//!   position does.
+//! - A grid cell belongs to Ω(t) when it meets both disks (and its column passes the terrain
+//!   rule); a Monte Carlo sample when its exact position lies in Ω(t).
 
 use super::terrain::TerrainGrid;
 use super::{Disk, Strs};
@@ -69,9 +69,101 @@ impl Omega<'_> {
         };
         self.strs.a.margin(p) >= 0.0 && self.strs.b.margin(p) >= 0.0 && self.terrain_ok(i, j)
     }
-    /// Whether cell `(i, j)` belongs to Ω(t) (its centre does).
+    /// Whether cell `(i, j)` belongs to Ω(t): it meets both disks (the least distance from each
+    /// disk's centre to the cell's rectangle is within its radius) and its column passes the
+    /// terrain rule. Testing the centre alone lost Ω(t) entirely near the endpoints, where the
+    /// disk of B-(5) shrinks below half a cell: with 50 m cells the prediction had no mass at
+    /// 795 s, one second before its arrival at 796 s.
     pub fn contains_cell(&self, i: usize, j: usize) -> bool {
-        let c = [self.tg.grid.cx(i), self.tg.grid.cy(j)];
-        self.strs.a.margin(c) >= 0.0 && self.strs.b.margin(c) >= 0.0 && self.terrain_ok(i, j)
+        let g = &self.tg.grid;
+        let (x0, y0) = (g.x_edge(i), g.y_edge(j));
+        let (x1, y1) = (x0 + g.dx_m, y0 + g.dy_m);
+        let meets = |d: &super::Disk| {
+            let dx = (x0 - d.centre_m[0]).max(d.centre_m[0] - x1).max(0.0);
+            let dy = (y0 - d.centre_m[1]).max(d.centre_m[1] - y1).max(0.0);
+            dx.hypot(dy) <= d.radius_m
+        };
+        meets(&self.strs.a) && meets(&self.strs.b) && self.terrain_ok(i, j)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{Disk, GridSpec, Strs};
+    use super::*;
+
+    /// `contains_cell` says a cell meets both disks; the oracle samples the cell on a 201 × 201
+    /// lattice and asks whether some lattice point lies in each disk (a point within a disk's
+    /// radius), so it can only miss a meeting narrower than the lattice step (0.25 m here).
+    #[test]
+    fn a_cell_belongs_when_it_meets_both_disks() {
+        let grid = GridSpec {
+            x_min_m: 0.0,
+            y_min_m: 0.0,
+            z_min_m: 0.0,
+            dx_m: 50.0,
+            dy_m: 50.0,
+            dz_m: 10.0,
+            nx: 8,
+            ny: 8,
+            nz: 1,
+        };
+        let tg = TerrainGrid {
+            grid,
+            elevation: vec![0.0; 64],
+            floor: vec![0; 64],
+            in_buffer: vec![false; 64],
+            floor_max3: vec![0; 64],
+        };
+        let mut disagreements = 0;
+        for (k, (ca, ra, cb, rb)) in [
+            ([200.0, 200.0], 510.0, [200.0, 200.0], 17.0),
+            ([100.0, 120.0], 80.0, [180.0, 150.0], 30.0),
+            ([0.0, 0.0], 5.0, [10.0, 0.0], 500.0),
+            ([213.0, 187.0], 3.0, [213.0, 187.0], 3.0),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let strs = Strs {
+                a: Disk {
+                    t_s: 0.0,
+                    centre_m: ca,
+                    radius_m: ra,
+                },
+                b: Disk {
+                    t_s: 0.0,
+                    centre_m: cb,
+                    radius_m: rb,
+                },
+                terrain_limit_m: 1e9,
+            };
+            let om = Omega {
+                strs: &strs,
+                tg: &tg,
+            };
+            let mut any = false;
+            for j in 0..8 {
+                for i in 0..8 {
+                    let meets = |c: [f64; 2], r: f64| {
+                        (0..=200).any(|u| {
+                            (0..=200).any(|v| {
+                                let x = 50.0 * i as f64 + 0.25 * u as f64;
+                                let y = 50.0 * j as f64 + 0.25 * v as f64;
+                                (x - c[0]).hypot(y - c[1]) <= r
+                            })
+                        })
+                    };
+                    let want = meets(ca, ra) && meets(cb, rb);
+                    any |= want;
+                    if om.contains_cell(i, j) != want {
+                        disagreements += 1;
+                        eprintln!("case {k}: cell ({i}, {j}) says {}", om.contains_cell(i, j));
+                    }
+                }
+            }
+            assert!(any, "case {k} meets no cell");
+        }
+        assert_eq!(disagreements, 0);
     }
 }

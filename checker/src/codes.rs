@@ -454,6 +454,31 @@ pub const RULE_NOT_EVALUABLE: &str = "P0103";
 /// made the state non-finite.
 pub const RULE_NOT_FINITE: &str = "P0104";
 
+/// ## P0120 expectation (`expect violation NAME`, `expect pass [NAME]`)
+///
+/// ### What it does
+/// Compares the outcome with the spec's expectations. `expect violation NAME` holds when the
+/// verdict of that name (a rule's name, or a property as reports print it, e.g.
+/// `no_incursion(hawk)`; `-` and `_` are the same) fails, and with `at T [within TOL]` when its
+/// first violation lies within TOL (default 5 s) of T; the violation it expects is then marked
+/// `expected` (XFAIL in the text table) and does not fail the file. `expect pass NAME` holds
+/// when that verdict holds; `expect pass` when every verdict not expected to fail holds. A name
+/// that matches no verdict is a failed expectation naming the verdicts there are.
+///
+/// ### Why is this bad?
+/// A spec that demonstrates a violation (a source's failure case, a mutation for the checker)
+/// must fail in exactly the way it says, and a spec that says it holds must hold: a comment
+/// cannot make CI red when the outcome changes, an `expect` line does.
+///
+/// ### Example
+/// ```text
+/// expect violation clear at 150.5 s within 0.3 s   // but `clear` held: "expected violation of `clear`, but it held"
+/// ```
+///
+/// ### Use instead
+/// Update the expectation to the measured outcome only after finding why it changed.
+pub const EXPECTATION: &str = "P0120";
+
 /// The documentation of a property code (`P0004`), as `docs/properties.md` shows it: the doc
 /// comment above its constant in this file (`sortie explain P0004`). `None` for an unknown code.
 pub fn explain(code: &str) -> Option<String> {

@@ -286,3 +286,113 @@ pub fn check_reachability_before_flight(plan: &Plan) -> Vec<Verdict> {
         .flat_map(|c| properties::reachability::check_before_flight(plan, Some(c.loc)))
         .collect()
 }
+
+/// Judge the spec's `expect` lines against `report` (P0120, see [`codes::EXPECTATION`]) and
+/// append one verdict per expectation; a met `expect violation` marks the violations it names
+/// `expected`, so they do not fail the file. Called by the CLI after every other check.
+pub fn apply_expectations(report: &mut Report, plan: &Plan) {
+    use render::fmt_num;
+    let norm = |s: &str| s.replace('-', "_");
+    let mut out = Vec::new();
+    for e in &plan.expectations {
+        let what = match &e.name {
+            Some(n) => format!(
+                "expect {} {n}",
+                if e.violation { "violation" } else { "pass" }
+            ),
+            None => format!("expect {}", if e.violation { "violation" } else { "pass" }),
+        };
+        let mut v = Verdict::new(&what, "expect", codes::EXPECTATION, Some(e.loc));
+        let matched: Vec<usize> = (0..report.verdicts.len())
+            .filter(|&k| {
+                e.name
+                    .as_ref()
+                    .is_none_or(|n| norm(&report.verdicts[k].name) == norm(n))
+            })
+            .collect();
+        if let (Some(n), true) = (&e.name, matched.is_empty()) {
+            let names: Vec<&str> = report.verdicts.iter().map(|v| v.name.as_str()).collect();
+            v.outcome = Outcome::Fail;
+            v.message = format!(
+                "no verdict is named `{n}`; this check reports: {}",
+                names.join(", ")
+            );
+            out.push(v);
+            continue;
+        }
+        if e.violation {
+            let failed: Vec<usize> = matched
+                .iter()
+                .copied()
+                .filter(|&k| report.verdicts[k].outcome == Outcome::Fail)
+                .collect();
+            let timely = |k: usize| match e.at_s {
+                None => true,
+                Some(t) => report.verdicts[k]
+                    .first_violation_s
+                    .is_some_and(|f| (f - t).abs() <= e.within_s),
+            };
+            if failed.is_empty() {
+                v.outcome = Outcome::Fail;
+                let how: Vec<&str> = matched
+                    .iter()
+                    .map(|&k| report.verdicts[k].outcome.as_str())
+                    .collect();
+                v.message = match &e.name {
+                    Some(n) => format!(
+                        "expected a violation of `{n}`, but it is {}",
+                        how.join(", ")
+                    ),
+                    None => "expected a violation, but every verdict holds".into(),
+                };
+            } else if let Some(&k) = failed.iter().find(|&&k| !timely(k)) {
+                v.outcome = Outcome::Fail;
+                v.message = format!(
+                    "expected `{}` first violated at {} s ± {} s, but it was at {} s",
+                    report.verdicts[k].name,
+                    fmt_num(e.at_s.unwrap_or(f64::NAN)),
+                    fmt_num(e.within_s),
+                    report.verdicts[k]
+                        .first_violation_s
+                        .map_or_else(|| "an unknown time".to_string(), fmt_num)
+                );
+            } else {
+                v.message = format!(
+                    "expected violation seen: {}",
+                    failed
+                        .iter()
+                        .map(|&k| {
+                            let x = &report.verdicts[k];
+                            match x.first_violation_s {
+                                Some(f) => format!("`{}` first at {} s", x.name, fmt_num(f)),
+                                None => format!("`{}`", x.name),
+                            }
+                        })
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                );
+                for k in failed {
+                    report.verdicts[k].expected = true;
+                }
+            }
+        } else {
+            let bad: Vec<&str> = matched
+                .iter()
+                .map(|&k| &report.verdicts[k])
+                .filter(|x| !x.holds() && !x.expected)
+                .map(|x| x.name.as_str())
+                .collect();
+            if bad.is_empty() {
+                v.message = match &e.name {
+                    Some(n) => format!("`{n}` holds, as expected"),
+                    None => "every verdict holds, as expected".into(),
+                };
+            } else {
+                v.outcome = Outcome::Fail;
+                v.message = format!("expected to hold, but {} do not", bad.join(", "));
+            }
+        }
+        out.push(v);
+    }
+    report.verdicts.extend(out);
+}

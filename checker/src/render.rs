@@ -61,6 +61,9 @@ fn line_col(v: &Verdict) -> String {
 }
 
 fn verdict_word(v: &Verdict) -> &'static str {
+    if v.expected {
+        return "XFAIL"; // an expected violation (`expect violation`), as pytest says it
+    }
     match v.outcome {
         Outcome::Pass => "PASS",
         Outcome::Fail => "FAIL",
@@ -169,12 +172,18 @@ pub fn render_text(files: &[CheckedFile<'_>]) -> String {
                 let _ = writeln!(out, "    = {}{at}", rel.message);
             }
         }
+        let expected = r.verdicts.iter().filter(|v| v.expected).count();
         let _ = writeln!(
             out,
-            "{}: {} of {} hold",
+            "{}: {} of {} hold{}",
             if fails == 0 { "ok" } else { "FAILED" },
             r.verdicts.len() - fails,
-            r.verdicts.len()
+            r.verdicts.len(),
+            match expected {
+                0 => String::new(),
+                1 => " (1 an expected violation)".into(),
+                n => format!(" ({n} expected violations)"),
+            }
         );
     }
     out
@@ -224,6 +233,9 @@ struct JsonRule<'a> {
     column: Option<u32>,
     message: &'a str,
     related: Vec<JsonRelated<'a>>,
+    /// A met `expect violation` (absent otherwise).
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    expected: bool,
 }
 
 #[derive(Serialize)]
@@ -277,6 +289,7 @@ pub fn render_json(files: &[CheckedFile<'_>]) -> String {
                                 column: r.loc.map(|l| l.column),
                             })
                             .collect(),
+                        expected: v.expected,
                     })
                     .collect(),
             })

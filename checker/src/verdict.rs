@@ -97,6 +97,9 @@ pub struct Verdict {
     /// The rule or check in the `.mission` file.
     pub loc: Option<SourceLoc>,
     pub related: Vec<Related>,
+    /// A violation the spec expects (`expect violation NAME`, met): it does not fail the file.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub expected: bool,
 }
 
 impl Verdict {
@@ -123,6 +126,7 @@ impl Verdict {
             message: String::new(),
             loc,
             related: Vec::new(),
+            expected: false,
         }
     }
 
@@ -235,11 +239,11 @@ pub struct Report {
 impl Report {
     /// True when every rule and property holds (the CLI's exit code 0).
     pub fn all_hold(&self) -> bool {
-        self.verdicts.iter().all(Verdict::holds)
+        self.verdicts.iter().all(|v| v.holds() || v.expected)
     }
-    /// The verdicts that do not hold.
+    /// The verdicts that do not hold (expected violations excluded).
     pub fn failures(&self) -> impl Iterator<Item = &Verdict> {
-        self.verdicts.iter().filter(|v| !v.holds())
+        self.verdicts.iter().filter(|v| !v.holds() && !v.expected)
     }
 }
 

@@ -260,6 +260,8 @@ pub fn check_file(
     let mut report = sortie_checker::check_flight(&plan, &flight, &opts);
     // `check inside-area` (margin 0 m) runs by default; its verdicts say so.
     sortie_checker::add_default_checks(&mut report, &plan, &flight);
+    // The spec's `expect` lines, judged last (they see every other verdict).
+    sortie_checker::apply_expectations(&mut report, &plan);
     let exit = if report
         .verdicts
         .iter()

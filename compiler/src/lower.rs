@@ -257,7 +257,7 @@ fn lower_mission(cx: &mut Cx<'_>, m: &ast::Mission) -> Option<plan::Plan> {
             Item::Team(t) => names.declare(cx, &t.name, Kind::Team),
             Item::Predict(p) => names.declare(cx, &p.name, Kind::Prediction),
             Item::Rule(r) => names.declare(cx, &r.name, Kind::Rule),
-            Item::Setting(_) | Item::Terrain(_) | Item::Check(_) => {}
+            Item::Setting(_) | Item::Terrain(_) | Item::Check(_) | Item::Expect(_) => {}
         }
     }
 
@@ -404,10 +404,12 @@ fn lower_mission(cx: &mut Cx<'_>, m: &ast::Mission) -> Option<plan::Plan> {
     // 5. Rules and checks.
     let mut rules_out = Vec::new();
     let mut checks = Vec::new();
+    let mut expectations = Vec::new();
     for item in &m.items {
         match item {
             Item::Rule(r) => push(&mut rules_out, rules::rule(cx, &frame, &names, r), &mut ok),
             Item::Check(c) => push(&mut checks, rules::check(cx, &frame, &names, c), &mut ok),
+            Item::Expect(e) => push(&mut expectations, rules::expect(cx, e), &mut ok),
             _ => {}
         }
     }
@@ -430,6 +432,7 @@ fn lower_mission(cx: &mut Cx<'_>, m: &ast::Mission) -> Option<plan::Plan> {
         predictions,
         rules: rules_out,
         checks,
+        expectations,
     };
     if !ok || cx.diags.iter().any(Diagnostic::is_error) {
         return None;

@@ -119,6 +119,8 @@ pub enum Item {
     Predict(Predict),
     /// `rule NAME: FORMULA`
     Rule(Rule),
+    /// `expect violation NAME [at T [within TOL]]`, `expect pass [NAME]`
+    Expect(Expect),
     /// `check PROPERTY …`
     Check(Check),
 }
@@ -135,6 +137,7 @@ impl Item {
             Item::Predict(p) => p.span,
             Item::Rule(r) => r.span,
             Item::Check(c) => c.span,
+            Item::Expect(e) => e.span,
         }
     }
 }
@@ -623,6 +626,19 @@ pub struct Window {
 /// `check no-incursion(all)`, `check separation([a, b]) >= 250 m well-clear dmod … tau … hmd …`,
 /// `check reachability`, `check normalisation within 1e-6`, `check golden "path" within 1 m`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Expect {
+    /// `violation` (true) or `pass` (false).
+    pub violation: Spanned<bool>,
+    /// The verdict's name as reports print it; `None`: every verdict (`expect pass`).
+    pub name: Option<Spanned<String>>,
+    /// `at T`: the first violation's time.
+    pub at: Option<Value>,
+    /// `within TOL` after `at T`.
+    pub within: Option<Value>,
+    pub span: Span,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Check {
     pub property: Spanned<Property>,
     /// `(all)` or `([a, b])`.
@@ -769,6 +785,7 @@ erase_struct! {
     Rule { name, formula, vacuous_ok, span };
     Window { start, end, span };
     Check { property, selection, bound, path, params, span };
+    Expect { violation, name, at, within, span };
     Bound { op, value, span };
 }
 
@@ -784,6 +801,7 @@ impl Erase for Item {
             Item::Predict(p) => p.erase(),
             Item::Rule(r) => r.erase(),
             Item::Check(c) => c.erase(),
+            Item::Expect(e) => e.erase(),
         }
     }
 }

@@ -1369,7 +1369,8 @@ impl<'a> P<'a> {
 
     /// `setting = !kw_team ~ key ~ value`
     fn setting(&mut self, i: usize) -> M<Item> {
-        if self.kw(i, b"team").is_some() {
+        // `expect …` is pest's (an expectation, tried before settings): not vouched for here.
+        if self.kw(i, b"team").is_some() || self.kw(i, b"expect").is_some() {
             return None;
         }
         let (p, e) = self.key_value(i)?;

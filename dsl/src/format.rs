@@ -302,6 +302,27 @@ impl Fmt {
                 ),
                 r.span.start,
             ),
+            Item::Expect(e) => {
+                let mut s = format!(
+                    "expect {}",
+                    if e.violation.node {
+                        "violation"
+                    } else {
+                        "pass"
+                    }
+                );
+                if let Some(n) = &e.name {
+                    s.push(' ');
+                    s.push_str(&n.node);
+                }
+                if let Some(t) = &e.at {
+                    s.push_str(&format!(" at {}", value(t)));
+                    if let Some(w) = &e.within {
+                        s.push_str(&format!(" within {}", value(w)));
+                    }
+                }
+                self.push(s, e.span.start)
+            }
             Item::Check(c) => {
                 let mut s = format!("check {}", c.property.node.as_str());
                 match &c.selection {
@@ -369,7 +390,10 @@ impl Fmt {
 }
 
 fn is_block(i: &Item) -> bool {
-    !matches!(i, Item::Setting(_) | Item::Rule(_) | Item::Check(_))
+    !matches!(
+        i,
+        Item::Setting(_) | Item::Rule(_) | Item::Check(_) | Item::Expect(_)
+    )
 }
 
 fn group(i: &Item) -> u8 {
@@ -377,6 +401,7 @@ fn group(i: &Item) -> u8 {
         Item::Setting(_) => 0,
         Item::Rule(_) => 2,
         Item::Check(_) => 3,
+        Item::Expect(_) => 4,
         _ => 1,
     }
 }

@@ -10,10 +10,10 @@ use pest::Parser as _;
 use pest::iterators::Pair;
 
 use crate::ast::{
-    BinOp, Bound, Check, CmpOp, Comment, Expr, Formula, Guidance, Ident, Item, Law, LawVar, Map,
-    MapEntry, Mission, Number, Param, Phase, Predict, Property, Quantity, Selection, Span, Spanned,
-    Str, Strategy, Target, TargetEntry, Team, TeamKind, Terrain, Threat, ThreatKind, Timed, Uav,
-    UavEntry, Value, Window, Zone, ZoneShape,
+    BinOp, Bound, Check, CmpOp, Comment, Expect, Expr, Formula, Guidance, Ident, Item, Law, LawVar,
+    Map, MapEntry, Mission, Number, Param, Phase, Predict, Property, Quantity, Selection, Span,
+    Spanned, Str, Strategy, Target, TargetEntry, Team, TeamKind, Terrain, Threat, ThreatKind,
+    Timed, Uav, UavEntry, Value, Window, Zone, ZoneShape,
 };
 use crate::tree;
 use crate::{Parsed, SyntaxError};
@@ -543,6 +543,32 @@ impl Builder {
                 })
             }
             Rule::check => Item::Check(self.check(p)),
+            Rule::expect => {
+                let mut inner = p.into_inner().skip(1);
+                let k = inner.next().expect("violation or pass");
+                let violation = Spanned::new(k.as_str() == "violation", self.span(&k));
+                let mut e = Expect {
+                    violation,
+                    name: None,
+                    at: None,
+                    within: None,
+                    span,
+                };
+                for q in inner {
+                    match q.as_rule() {
+                        Rule::expect_name => e.name = Some(self.ident(&q)),
+                        _ => {
+                            // expect_at = kw_at ~ scalar ~ (sub_within ~ scalar)?
+                            let mut vs = q
+                                .into_inner()
+                                .filter(|x| !matches!(x.as_rule(), Rule::kw_at | Rule::sub_within));
+                            e.at = vs.next().map(|v| self.value(v));
+                            e.within = vs.next().map(|v| self.value(v));
+                        }
+                    }
+                }
+                Item::Expect(e)
+            }
             Rule::area_setting => {
                 let mut inner = p.into_inner();
                 let kw = inner.next().expect("area");

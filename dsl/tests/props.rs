@@ -1023,7 +1023,8 @@ proptest! {
 }
 
 /// forall corpus file s. parse(s) == parse_pest(s), and the hand-written reader made the tree
-/// exactly when the file parses.
+/// exactly when the file parses — except files with `expect` lines, which the reader leaves to
+/// pest (it does not read expectations yet; they are a few lines at the end of a spec).
 #[test]
 fn descent_is_used_and_equal_on_the_corpus() {
     let all = corpus();
@@ -1032,7 +1033,12 @@ fn descent_is_used_and_equal_on_the_corpus() {
     for s in &all {
         let used = same_as_pest(s).unwrap();
         let parses = sortie_dsl::parse_pest(s).ast.is_some();
-        assert_eq!(used, parses, "the reader gave up on a valid file:\n{s}");
+        let expects = s.lines().any(|l| l.trim_start().starts_with("expect "));
+        assert_eq!(
+            used,
+            parses && !expects,
+            "the reader gave up on a valid file:\n{s}"
+        );
         valid += usize::from(parses);
     }
     assert!(valid > 40, "{valid} valid files");

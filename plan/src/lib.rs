@@ -66,6 +66,23 @@ pub struct Plan {
     pub predictions: Vec<Prediction>,
     pub rules: Vec<Rule>,
     pub checks: Vec<Check>,
+    /// `expect violation NAME …` / `expect pass …`: the outcome `sortie check` must see
+    /// (none: every verdict must hold).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub expectations: Vec<Expectation>,
+}
+
+/// An expected outcome (`expect violation clear at 150.5 s within 0.3 s`, `expect pass`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Expectation {
+    /// A violation (true) or a pass (false) is expected.
+    pub violation: bool,
+    /// The verdict's name as reports print it; `None`: every verdict (`expect pass`).
+    pub name: Option<String>,
+    /// The first violation's expected time, with its tolerance (default 5 s).
+    pub at_s: Option<f64>,
+    pub within_s: f64,
+    pub loc: SourceLoc,
 }
 
 /// The rectangular mission area.

@@ -143,10 +143,16 @@ fn check_against_header(file: &str) {
         );
         assert_eq!(code, 0, "{ctx}");
     } else {
-        assert_eq!(code, 1, "{ctx}");
+        // The spec's `expect violation` lines make its expected outcome exit 0; the header's
+        // `// expect:` comments are checked here on their own, as a second reading.
+        assert_eq!(code, 0, "{ctx}");
         for (name, at) in &expect.violations {
             let v = find(name);
             assert_eq!(v["verdict"], "fail", "`{name}` should be violated: {ctx}");
+            assert_eq!(
+                v["expected"], true,
+                "`{name}` is not marked expected: {ctx}"
+            );
             assert!(
                 v["margin"].as_f64().is_some_and(|m| m < 0.0),
                 "`{name}` margin: {ctx}"
@@ -292,7 +298,10 @@ fn recorded_trajectories_are_checked_like_a_flight() {
         ],
         &[],
     );
-    assert_eq!(code, 1, "{err}");
+    assert_eq!(
+        code, 0,
+        "the expected violations, on recorded flights too: {err}"
+    );
     let strip = |vs: Vec<Value>| {
         vs.into_iter()
             .map(|v| {
@@ -350,7 +359,7 @@ fn recorded_trajectories_are_checked_like_a_flight() {
         ],
         &[],
     );
-    assert_eq!(code, 1, "{out}{err}");
+    assert_eq!(code, 0, "{out}{err}");
     let sep = verdicts(&out)
         .into_iter()
         .find(|v| v["name"] == "separation")
@@ -484,7 +493,7 @@ fn the_readme_example_compiles_flies_and_holds() {
 fn a_detour_that_breaks_a_window_is_reported_before_flight() {
     let file = "tests/violations/detour-window.mission";
     let (code, out, err) = sortie(&["check", file, "--format", "json"], &[]);
-    assert_eq!(code, 1, "{out}\n{err}");
+    assert_eq!(code, 0, "the spec expects the violation: {out}\n{err}");
     let vs = verdicts(&out);
     let v = vs
         .iter()
@@ -539,4 +548,74 @@ fn the_prediction_is_normalised_up_to_its_arrival_at_a_5_s_output_step() {
     let msg = reach["message"].as_str().unwrap();
     // 5 s .. 795 s: 159 interior instants.
     assert!(msg.contains("over 159 instants"), "{msg}");
+}
+
+/// `sortie check specs/*.mission` is green on a correct tree: every spec's expectations are met
+/// (issue 14, item 5); and an expectation that does not hold fails the file with a message
+/// that says which and why.
+#[test]
+fn the_whole_tree_checks_green_and_a_wrong_expectation_fails() {
+    let mut args = vec!["check".to_string()];
+    args.extend(missions_in("specs"));
+    args.extend(missions_in("tests/violations"));
+    let a: Vec<&str> = args.iter().map(String::as_str).collect();
+    let (code, out, err) = sortie(&a, &[]);
+    assert_eq!(code, 0, "{out}\n{err}");
+    assert!(out.contains("expected violations)"), "{out}");
+
+    let dir = scratch("expect");
+    let text = std::fs::read_to_string(root().join("tests/violations/spike.mission")).unwrap();
+    // The violation moved: the time is wrong.
+    let late = dir.join("late.mission");
+    std::fs::write(
+        &late,
+        text.replace(
+            "expect violation clear at 150.5 s within 0.3 s",
+            "expect violation clear at 160 s within 1 s",
+        ),
+    )
+    .unwrap();
+    let (code, out, _) = sortie(&["check", late.to_str().unwrap()], &[]);
+    assert_eq!(code, 1, "{out}");
+    assert!(
+        out.contains("expected `clear` first violated at 160 s ± 1 s, but it was at 150.5"),
+        "{out}"
+    );
+    // The rule holds where a violation is expected: lift the threat far away.
+    let held = dir.join("held.mission");
+    std::fs::write(
+        &held,
+        text.replace(
+            "expect violation clear at 150.5 s within 0.3 s",
+            "expect violation clear\n  expect pass no_incursion(hawk)",
+        ),
+    )
+    .unwrap();
+    let (code, out, _) = sortie(&["check", held.to_str().unwrap(), "--format", "json"], &[]);
+    assert_eq!(code, 1, "{out}");
+    let vs = verdicts(&out);
+    let pass = vs
+        .iter()
+        .find(|v| v["name"] == "expect pass no_incursion(hawk)")
+        .unwrap();
+    assert_eq!(pass["verdict"], "fail", "{pass}");
+    assert!(
+        pass["message"]
+            .as_str()
+            .unwrap()
+            .contains("expected to hold, but no_incursion(hawk) do not")
+    );
+    // A name that is no verdict.
+    let typo = dir.join("typo.mission");
+    std::fs::write(
+        &typo,
+        text.replace(
+            "expect violation clear at 150.5 s within 0.3 s",
+            "expect violation cleer",
+        ),
+    )
+    .unwrap();
+    let (code, out, _) = sortie(&["check", typo.to_str().unwrap()], &[]);
+    assert_eq!(code, 1, "{out}");
+    assert!(out.contains("no verdict is named `cleer`"), "{out}");
 }

@@ -921,3 +921,23 @@ pub(super) fn check(
         loc: source_loc(cx, c.span),
     })
 }
+
+/// `expect violation NAME [at T [within TOL]]`, `expect pass [NAME]`. Names are verdict names,
+/// which exist only once the checker has run, so they are matched by `sortie check`.
+pub(super) fn expect(cx: &mut Cx<'_>, e: &ast::Expect) -> Option<plan::Expectation> {
+    let at = match &e.at {
+        Some(v) => Some(cx.quantity(v, Dim::TIME, "an expected violation time")?.v),
+        None => None,
+    };
+    let within = match &e.within {
+        Some(v) => cx.positive(v, Dim::TIME, "a tolerance")?.v,
+        None => 5.0,
+    };
+    Some(plan::Expectation {
+        violation: e.violation.node,
+        name: e.name.as_ref().map(|n| n.node.clone()),
+        at_s: at,
+        within_s: within,
+        loc: source_loc(cx, e.span),
+    })
+}

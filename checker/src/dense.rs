@@ -753,9 +753,20 @@ pub fn critical<'f>(formula: &'f Formula, node: &Node, t: f64) -> (&'f Formula, 
             let (a, b) = bounds(window);
             let (cx, cy) = (&node.children[0], &node.children[1]);
             let past = matches!(formula, Formula::Since { .. });
-            // Candidate instants: the vertices of both in the window, walked away from t.
+            // Candidate instants, walked away from t: the vertices of both, the window's ends,
+            // and on every piece between two of those the crossings of ψ, φ and the running
+            // inf of φ. There `min(ψ, inf φ)` is the min of three lines (concave), so its sup
+            // over the piece is at an end or one of those crossings: the walk finds the exact
+            // instant (the PTEM refinement splits there; a vertex-only walk made it split
+            // beside the instant that decides and stall).
+            let reach = |s: f64| if past { t - s } else { t + s };
             let mut ts: Vec<f64> = cx.pl.t.iter().chain(&cy.pl.t).copied().collect();
             ts.push(t);
+            for w in [a, b] {
+                if w.is_finite() {
+                    ts.push(reach(w));
+                }
+            }
             ts.retain(|&s| {
                 if past {
                     s <= t && s >= t - b
@@ -763,6 +774,47 @@ pub fn critical<'f>(formula: &'f Formula, node: &Node, t: f64) -> (&'f Formula, 
                     s >= t && s <= t + b
                 }
             });
+            ts.sort_by(f64::total_cmp);
+            ts.dedup();
+            if past {
+                ts.reverse();
+            }
+            let mut extra = Vec::new();
+            let mut run0 = f64::INFINITY;
+            for w in ts.windows(2) {
+                let (s0, s1) = (w[0], w[1]);
+                if let Some(v) = at(cx, s0) {
+                    run0 = run0.min(v);
+                }
+                // One-sided values on the piece (s0, s1), oriented from s0 to s1.
+                let (fx0, fx1) = if past {
+                    (cx.pl.left(s0), cx.pl.right(s1))
+                } else {
+                    (cx.pl.right(s0), cx.pl.left(s1))
+                };
+                let (gy0, gy1) = if past {
+                    (cy.pl.left(s0), cy.pl.right(s1))
+                } else {
+                    (cy.pl.right(s0), cy.pl.left(s1))
+                };
+                let (Some(f0), Some(f1), Some(g0), Some(g1)) = (fx0, fx1, gy0, gy1) else {
+                    continue;
+                };
+                let (lo_s, hi_s) = if s0 < s1 { (s0, s1) } else { (s1, s0) };
+                for (d0, d1) in [
+                    (g0 - f0, g1 - f1),
+                    (g0 - run0, g1 - run0),
+                    (f0 - run0, f1 - run0),
+                ] {
+                    if (d0 < 0.0 && d1 > 0.0) || (d0 > 0.0 && d1 < 0.0) {
+                        let s = s0 + (s1 - s0) * (d0 / (d0 - d1));
+                        if s > lo_s && s < hi_s {
+                            extra.push(s);
+                        }
+                    }
+                }
+            }
+            ts.extend(extra);
             ts.sort_by(f64::total_cmp);
             ts.dedup();
             if past {

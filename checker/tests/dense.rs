@@ -1,41 +1,60 @@
 //! Differential test of the checker's continuous-time rule semantics against an independent
-//! dense-time reference written here (it shares no code with `sortie_checker`: its own linear
-//! interpolation, its own PTEM formula, its own window semantics).
+//! dense-time reference written here. The reference shares no code with `sortie_checker` (its
+//! own interpolation, its own PTEM formula, its own window semantics) and no method with it:
+//! the checker computes every sub-formula's robustness as an exact piecewise-linear signal
+//! (Donzé–Ferrère–Maler sliding windows over its vertices); the reference evaluates the robust
+//! semantics by exhaustion on a fine grid of instants.
 //!
-//! The reference evaluates every sub-formula on a fine grid — a uniform step of 1/32 s, every
-//! sample time, and the analytic crossing times of every pair of atoms and of every atom with 0
-//! on each linear piece, each also shifted by every window end of the formula — taking the
-//! window semantics literally: `always [a, b] φ` at τ is the min over grid times in
-//! `[τ + a, τ + b]` where φ is defined; a sub-formula is undefined where its window holds no
-//! grid time. Its error is bounded by `depth · L · h` with `L` the signals' Lipschitz constant,
-//! so cases whose reference robustness is within that bound of 0 are "undecided by the oracle"
-//! (their margin is still compared); every other case must get the same verdict.
+//! The reference, plainly:
+//! * Grid: every multiple of `H` = 2⁻¹⁰ s (0.98 ms) up to the last sample, plus the analytic
+//!   crossing times of the linear atoms (`x`, `y`, `speed` are linear between samples, so the
+//!   instants where one of them is 0, or two are equal or opposite — where `and` / `or` / `not`
+//!   switch operand — are roots of linear functions, computed in closed form). `H` is a dyadic:
+//!   the samples (whole seconds) and every window end `τ + a` of a uniform `τ` are grid points.
+//! * Atoms: evaluated at every grid time from the samples (linear interpolation, the
+//!   Gaussians' density written out).
+//! * `not` / `and` / `or` / `implies`: −, min, max, max(−·, ·) at every grid time.
+//! * `always` / `eventually [a, b]` at τ: the min / max over *all* grid times in
+//!   `[τ + a, τ + b]` where the body is defined (a window reaching past the flight covers its
+//!   recorded part; no grid time → undefined). `φ until [a, b] ψ` at τ: the max over grid
+//!   times `t'` in the window of `min(ψ(t'), min of φ over the grid times in [τ, t'])`,
+//!   straight from the definition. Past-time operators are the same on the time-reversed grid.
+//!   (The folds over index ranges go through [`Runs`], a table of folds over runs of 2^k
+//!   elements, so that 10⁴ cases finish in minutes; it returns exactly what the plain loop
+//!   returns, which `runs_fold_like_the_plain_loop` checks.)
 //!
-//! Windows have positive length (point windows `[a, a]` are covered by the explicit tests
-//! below): on a grid, a point window only finds its instant when `τ + a` is a grid time.
+//! Tolerance (why the grid cannot miss anything that matters). Let `L` bound the rate of
+//! change of every atom's robustness on the case's tracks (`lipschitz`); every sub-formula's
+//! robustness is then `L`-Lipschitz in τ (min, max, sup and inf of `L`-Lipschitz functions). At
+//! a grid time the reference is exact for atoms and Boolean operators, and each temporal
+//! operator adds at most `L·H` (every instant of a window is within `H` of a grid time inside
+//! it). So the reference's error at τ = 0 is at most `ε = L·H·d`, `d` the nesting depth of
+//! temporal operators. A sign change of a signal that lasts less than a grid step has depth at
+//! most `L·H`: it cannot flip a verdict the reference decides.
 //!
 //! Statements, over random formula trees (x / y / speed / dist to a point / dist between the
 //! vehicles / ptem atoms; not, and, or, implies, always, eventually, until, historically, once,
 //! since; random windows; depth ≤ 4) on random piecewise-linear tracks of two vehicles:
-//! * verdict identical to the reference's (pass / fail / not evaluable) whenever it is decided;
-//! * margin within the reference's error bound plus the checker's own certified width;
-//! * the first violation of a failing `always [a, b]` lies inside its window, the body is
-//!   violated there, and not clearly violated before it.
+//! * the checker's certified interval `margin_bounds` (or its exact margin) lies within `ε` of
+//!   the reference robustness ρ (plus 1e-9 relative for rounding);
+//! * where `|ρ| > ε + width` the verdict is the reference's (pass / fail), and where ρ is
+//!   undefined the checker says not evaluable;
+//! * the first violation of a failing top-level `always [a, b]` lies inside its window, the
+//!   body is violated there (within its `ε`), and not violated (by more than its `ε`) before.
 //!
-//! Run: `cargo test -p sortie-checker --test dense` (256 cases, the CI count);
-//! `PROPTEST_CASES=10000 cargo test -p sortie-checker --test dense checker_agrees` for the long
-//! run. Record of long runs: a first 10,000-case run stopped at a point window (`[a, a]`, see
-//! above); a second at a rule decided by a distance that the checker called inconclusive
-//! because another of its atoms read a PTEM (fixed: the deciding atom's tolerance counts).
+//! Run: `cargo test -p sortie-checker --test dense` (the CI count: at least 300 cases, more if
+//! `PROPTEST_CASES` asks for more); the long run and its record:
+//! `PROPTEST_CASES=10000 cargo test -p sortie-checker --test dense checker_agrees -- --nocapture`
+//! (see `docs/properties.md`, "Dense-time rule semantics").
 
 mod common;
 
 use proptest::prelude::*;
+use proptest::test_runner::{Config, TestRunner};
 use sortie_checker::{Outcome, Verdict, check_rule};
 use sortie_engine::plan::*;
 use sortie_engine::trajectory::{EntityKind, Trajectory};
 
-const H: f64 = 1.0 / 32.0;
 const T_END: f64 = 24.0;
 /// Gaussian threats of the test map: (x, y, σ) in m.
 const THREATS: [(f64, f64, f64); 2] = [(300.0, 200.0, 150.0), (-200.0, -100.0, 250.0)];
@@ -65,8 +84,16 @@ fn lerp_track(t: &[f64], p: &[[f64; 2]], s: f64) -> [f64; 2] {
 }
 
 fn lerp1(t: &[f64], v: &[f64], s: f64) -> f64 {
-    let p: Vec<[f64; 2]> = v.iter().map(|x| [*x, 0.0]).collect();
-    lerp_track(t, &p, s)[0]
+    if s <= t[0] {
+        return v[0];
+    }
+    for k in 0..t.len() - 1 {
+        if s <= t[k + 1] {
+            let w = (s - t[k]) / (t[k + 1] - t[k]);
+            return v[k] + w * (v[k + 1] - v[k]);
+        }
+    }
+    *v.last().unwrap()
 }
 
 /// The reference PTEM per km² (fixed circular Gaussians).
@@ -247,32 +274,10 @@ fn tracks() -> impl Strategy<Value = Tracks> {
 
 // ------------------------------------------------------------------------- the reference
 
-fn windows_of(f: &Formula, out: &mut Vec<f64>) {
-    match f {
-        Formula::Compare { .. } => {}
-        Formula::Not(g) => windows_of(g, out),
-        Formula::And(a, b) | Formula::Or(a, b) | Formula::Implies(a, b) => {
-            windows_of(a, out);
-            windows_of(b, out);
-        }
-        Formula::Always { window, body }
-        | Formula::Eventually { window, body }
-        | Formula::Historically { window, body }
-        | Formula::Once { window, body } => {
-            if let Some(w) = window {
-                out.extend([w.start_s, w.end_s]);
-            }
-            windows_of(body, out);
-        }
-        Formula::Until { window, lhs, rhs } | Formula::Since { window, lhs, rhs } => {
-            if let Some(w) = window {
-                out.extend([w.start_s, w.end_s]);
-            }
-            windows_of(lhs, out);
-            windows_of(rhs, out);
-        }
-    }
-}
+/// The reference's grid step, s: 2⁻¹⁰ s.
+const H: f64 = 1.0 / 1024.0;
+/// Grid times closer than this are one instant; window ends are matched to grid times within it.
+const SAME: f64 = 1e-9;
 
 fn atoms_of<'f>(f: &'f Formula, out: &mut Vec<&'f Formula>) {
     match f {
@@ -329,71 +334,179 @@ fn ref_atom(tr: &Tracks, atom: &Formula, s: f64) -> f64 {
     }
 }
 
-/// The reference's grid: uniform, samples, atom crossings (found by bisection on each
-/// uniform cell where the sign of a difference changes), each shifted by every window end.
+/// The grid: every multiple of `H` up to the last sample, and the closed-form crossing times
+/// of the linear atoms (each atom with 0, each pair equal and opposite) on every sample
+/// interval.
 fn ref_grid(tr: &Tracks, f: &Formula) -> Vec<f64> {
+    let end = *tr.t.last().unwrap();
+    let n = (end / H).round() as usize;
+    let mut g: Vec<f64> = (0..=n).map(|k| k as f64 * H).collect();
     let mut atoms = Vec::new();
     atoms_of(f, &mut atoms);
-    let mut ws = vec![0.0];
-    windows_of(f, &mut ws);
-    let n = (T_END / H).round() as usize;
-    let mut g: Vec<f64> = (0..=n).map(|k| k as f64 * H).collect();
-    g.extend(tr.t.iter().copied());
-    let mut cross = Vec::new();
-    let diffs = |s: f64| -> Vec<f64> {
-        let v: Vec<f64> = atoms.iter().map(|a| ref_atom(tr, a, s)).collect();
-        let mut d = v.clone();
-        for i in 0..v.len() {
-            for j in i + 1..v.len() {
-                d.push(v[i] - v[j]);
-                d.push(v[i] + v[j]);
+    atoms.retain(|a| matches!(kind_of(a), AtomKind::Xa | AtomKind::Yb | AtomKind::Speed));
+    for k in 0..tr.t.len() - 1 {
+        let (t0, t1) = (tr.t[k], tr.t[k + 1]);
+        let r: Vec<(f64, f64)> = atoms
+            .iter()
+            .map(|a| (ref_atom(tr, a, t0), ref_atom(tr, a, t1)))
+            .collect();
+        let mut lines = r.clone();
+        for i in 0..r.len() {
+            for j in i + 1..r.len() {
+                lines.push((r[i].0 - r[j].0, r[i].1 - r[j].1));
+                lines.push((r[i].0 + r[j].0, r[i].1 + r[j].1));
             }
         }
-        d
-    };
-    for k in 0..n {
-        let (s0, s1) = (k as f64 * H, (k + 1) as f64 * H);
-        let (d0, d1) = (diffs(s0), diffs(s1));
-        for q in 0..d0.len() {
-            if (d0[q] < 0.0) != (d1[q] < 0.0) {
-                let (mut lo, mut hi) = (s0, s1);
-                for _ in 0..50 {
-                    let m = 0.5 * (lo + hi);
-                    if (diffs(m)[q] < 0.0) == (d0[q] < 0.0) {
-                        lo = m;
-                    } else {
-                        hi = m;
-                    }
-                }
-                cross.push(0.5 * (lo + hi));
+        for (d0, d1) in lines {
+            if (d0 < 0.0 && d1 > 0.0) || (d0 > 0.0 && d1 < 0.0) {
+                g.push(t0 + (t1 - t0) * d0 / (d0 - d1));
             }
         }
     }
-    for c in cross {
-        for w in &ws {
-            for s in [c - w, c + w] {
-                if (0.0..=T_END).contains(&s) {
-                    g.push(s);
-                }
-            }
-        }
-    }
-    g.retain(|s| *s <= *tr.t.last().unwrap() + 1e-12);
     g.sort_by(f64::total_cmp);
-    g.dedup_by(|a, b| (*a - *b).abs() < 1e-12);
+    g.dedup_by(|a, b| (*a - *b).abs() < SAME);
     g
 }
 
-/// Robustness of `f` at every grid time; `None` where undefined.
-fn reference(tr: &Tracks, f: &Formula, g: &[f64]) -> Vec<Option<f64>> {
-    let n = g.len();
-    let tol = 1e-9;
-    let window_idx = |i: usize, lo: f64, hi: f64| -> (usize, usize) {
-        let _ = i;
-        let a = g.partition_point(|&s| s < lo - tol);
-        let b = g.partition_point(|&s| s <= hi + tol);
-        (a, b)
+/// A signal on the grid: `None` where undefined (always an interval of the grid).
+type Sig = Vec<Option<f64>>;
+
+/// First and last index where `s` is defined.
+fn domain(s: &Sig) -> Option<(usize, usize)> {
+    let d0 = s.iter().position(Option::is_some)?;
+    let d1 = s.iter().rposition(Option::is_some)?;
+    assert!(
+        s[d0..=d1].iter().all(Option::is_some),
+        "domain not an interval"
+    );
+    Some((d0, d1))
+}
+
+/// Indices of the grid times in `[lo, hi]` (within `SAME`), if any.
+fn grid_range(g: &[f64], lo: f64, hi: f64) -> Option<(usize, usize)> {
+    let j0 = g.partition_point(|&s| s < lo - SAME);
+    let j1 = g.partition_point(|&s| s <= hi + SAME);
+    (j0 < j1).then(|| (j0, j1 - 1))
+}
+
+/// Exact folds of an associative operation over index ranges: level `k` holds the fold of
+/// every run of `2^k` consecutive elements, and a range is the left-to-right fold of the
+/// longest runs that fit. Same value as folding the range element by element.
+struct Runs<T> {
+    levels: Vec<Vec<T>>,
+    op: fn(T, T) -> T,
+}
+
+impl<T: Copy> Runs<T> {
+    fn new(base: Vec<T>, op: fn(T, T) -> T) -> Self {
+        let mut levels = vec![base];
+        let mut len = 1;
+        loop {
+            let prev = levels.last().unwrap();
+            if prev.len() <= len {
+                break;
+            }
+            let next = (0..prev.len() - len)
+                .map(|i| op(prev[i], prev[i + len]))
+                .collect();
+            levels.push(next);
+            len *= 2;
+        }
+        Runs { levels, op }
+    }
+
+    /// The fold of elements `l..=r` in order (`l <= r`).
+    fn fold(&self, l: usize, r: usize) -> T {
+        let mut acc: Option<T> = None;
+        let mut i = l;
+        while i <= r {
+            let mut k = 0;
+            while k + 1 < self.levels.len() && i + (2usize << k) <= r + 1 {
+                k += 1;
+            }
+            let x = self.levels[k][i];
+            acc = Some(match acc {
+                None => x,
+                Some(a) => (self.op)(a, x),
+            });
+            i += 1 << k;
+        }
+        acc.expect("empty range")
+    }
+}
+
+fn values(s: &Sig) -> Vec<f64> {
+    s.iter().map(|v| v.unwrap_or(f64::NAN)).collect()
+}
+
+/// `always` (min) / `eventually` (max) `[a, b]` at every grid time τ: the extremum of the body
+/// over the grid times in `[τ + a, τ + b]` where it is defined.
+fn ref_window(g: &[f64], body: &Sig, a: f64, b: f64, min: bool) -> Sig {
+    let Some((d0, d1)) = domain(body) else {
+        return vec![None; g.len()];
     };
+    let runs = Runs::new(values(body), if min { f64::min } else { f64::max });
+    g.iter()
+        .map(|&tau| {
+            let (j0, j1) = grid_range(g, tau + a, tau + b)?;
+            let (j0, j1) = (j0.max(d0), j1.min(d1));
+            (j0 <= j1).then(|| runs.fold(j0, j1))
+        })
+        .collect()
+}
+
+/// The until monoid: for a range `[l, r]`, `(min φ over it, max over t' in it of
+/// min(ψ(t'), min φ over [l, t']))`. Concatenating `[l, m]` and `[m+1, r]`:
+/// the second part's `t'` see the first part's φ too.
+fn until_op(x: (f64, f64), y: (f64, f64)) -> (f64, f64) {
+    (x.0.min(y.0), x.1.max(x.0.min(y.1)))
+}
+
+/// `φ until [a, b] ψ` at every grid time τ where φ is defined: the max over grid times `t'` in
+/// `[τ + a, τ + b]` (ψ defined at `t'`, φ on all of `[τ, t']`) of
+/// `min(ψ(t'), min of φ over the grid times in [τ, t'])`.
+fn ref_until(g: &[f64], phi: &Sig, psi: &Sig, a: f64, b: f64) -> Sig {
+    let (Some((p0, p1)), Some((q0, q1))) = (domain(phi), domain(psi)) else {
+        return vec![None; g.len()];
+    };
+    let base = values(phi)
+        .into_iter()
+        .zip(values(psi))
+        .map(|(x, y)| (x, y.min(x)))
+        .collect();
+    let runs = Runs::new(base, until_op);
+    (0..g.len())
+        .map(|i| {
+            if !(p0..=p1).contains(&i) {
+                return None;
+            }
+            let (j0, j1) = grid_range(g, g[i] + a, g[i] + b)?;
+            let (j0, j1) = (j0.max(q0), j1.min(q1).min(p1));
+            if j0 > j1 {
+                return None;
+            }
+            let u = runs.fold(j0, j1).1;
+            let before = if j0 > i {
+                runs.fold(i, j0 - 1).0
+            } else {
+                f64::INFINITY
+            };
+            Some(before.min(u))
+        })
+        .collect()
+}
+
+fn rev_grid(g: &[f64]) -> Vec<f64> {
+    g.iter().rev().map(|s| -s).collect()
+}
+
+fn rev(s: Sig) -> Sig {
+    s.into_iter().rev().collect()
+}
+
+/// Robustness of `f` at every grid time.
+fn reference(tr: &Tracks, f: &Formula, g: &[f64]) -> Sig {
+    let bounds = |w: &Option<Window>| w.map_or((0.0, f64::INFINITY), |w| (w.start_s, w.end_s));
     match f {
         Formula::Compare { .. } => g.iter().map(|&s| Some(ref_atom(tr, f, s))).collect(),
         Formula::Not(x) => reference(tr, x, g)
@@ -402,92 +515,99 @@ fn reference(tr: &Tracks, f: &Formula, g: &[f64]) -> Vec<Option<f64>> {
             .collect(),
         Formula::And(x, y) | Formula::Or(x, y) | Formula::Implies(x, y) => {
             let (vx, vy) = (reference(tr, x, g), reference(tr, y, g));
-            (0..n)
-                .map(|i| match (vx[i], vy[i]) {
-                    (Some(a), Some(b)) => Some(match f {
-                        Formula::And(..) => a.min(b),
-                        Formula::Or(..) => a.max(b),
-                        _ => (-a).max(b),
-                    }),
-                    _ => None,
+            vx.into_iter()
+                .zip(vy)
+                .map(|(p, q)| {
+                    let (p, q) = (p?, q?);
+                    Some(match f {
+                        Formula::And(..) => p.min(q),
+                        Formula::Or(..) => p.max(q),
+                        _ => (-p).max(q),
+                    })
                 })
                 .collect()
         }
-        Formula::Always { window, body }
-        | Formula::Eventually { window, body }
-        | Formula::Historically { window, body }
-        | Formula::Once { window, body } => {
-            let vb = reference(tr, body, g);
-            let (a, b) = window.map_or((0.0, f64::INFINITY), |w| (w.start_s, w.end_s));
-            let past = matches!(f, Formula::Historically { .. } | Formula::Once { .. });
-            let min = matches!(f, Formula::Always { .. } | Formula::Historically { .. });
-            (0..n)
-                .map(|i| {
-                    let (lo, hi) = if past {
-                        (g[i] - b, g[i] - a)
-                    } else {
-                        (g[i] + a, g[i] + b)
-                    };
-                    let (j0, j1) = window_idx(i, lo, hi);
-                    let vals = (j0..j1).filter_map(|j| vb[j]);
-                    if min {
-                        vals.reduce(f64::min)
-                    } else {
-                        vals.reduce(f64::max)
-                    }
-                })
-                .collect()
+        Formula::Always { window, body } => {
+            let (a, b) = bounds(window);
+            ref_window(g, &reference(tr, body, g), a, b, true)
         }
-        Formula::Until { window, lhs, rhs } | Formula::Since { window, lhs, rhs } => {
-            let (vx, vy) = (reference(tr, lhs, g), reference(tr, rhs, g));
-            let (a, b) = window.map_or((0.0, f64::INFINITY), |w| (w.start_s, w.end_s));
-            let past = matches!(f, Formula::Since { .. });
-            (0..n)
-                .map(|i| {
-                    let mut best: Option<f64> = None;
-                    let mut run = f64::INFINITY;
-                    let order: Vec<usize> = if past {
-                        (0..=i).rev().collect()
-                    } else {
-                        (i..n).collect()
-                    };
-                    for j in order {
-                        let d = (g[j] - g[i]).abs();
-                        if d > b + tol {
-                            break;
-                        }
-                        let Some(x) = vx[j] else { break };
-                        run = run.min(x);
-                        if d >= a - tol
-                            && let Some(y) = vy[j]
-                        {
-                            let v = y.min(run);
-                            best = Some(best.map_or(v, |b: f64| b.max(v)));
-                        }
-                    }
-                    best
-                })
-                .collect()
+        Formula::Eventually { window, body } => {
+            let (a, b) = bounds(window);
+            ref_window(g, &reference(tr, body, g), a, b, false)
+        }
+        Formula::Historically { window, body } | Formula::Once { window, body } => {
+            // [τ − b, τ − a] is [τ' + a, τ' + b] in reversed time τ' = −τ.
+            let (a, b) = bounds(window);
+            let min = matches!(f, Formula::Historically { .. });
+            let vb = rev(reference(tr, body, g));
+            rev(ref_window(&rev_grid(g), &vb, a, b, min))
+        }
+        Formula::Until { window, lhs, rhs } => {
+            let (a, b) = bounds(window);
+            ref_until(g, &reference(tr, lhs, g), &reference(tr, rhs, g), a, b)
+        }
+        Formula::Since { window, lhs, rhs } => {
+            let (a, b) = bounds(window);
+            let (vx, vy) = (rev(reference(tr, lhs, g)), rev(reference(tr, rhs, g)));
+            rev(ref_until(&rev_grid(g), &vx, &vy, a, b))
         }
     }
 }
 
-fn depth(f: &Formula) -> usize {
+/// Nesting depth of temporal operators: each adds at most `L·H` to the reference's error.
+fn temporal_depth(f: &Formula) -> usize {
     match f {
         Formula::Compare { .. } => 0,
-        Formula::Not(g)
-        | Formula::Always { body: g, .. }
+        Formula::Not(g) => temporal_depth(g),
+        Formula::And(a, b) | Formula::Or(a, b) | Formula::Implies(a, b) => {
+            temporal_depth(a).max(temporal_depth(b))
+        }
+        Formula::Always { body: g, .. }
         | Formula::Eventually { body: g, .. }
         | Formula::Historically { body: g, .. }
-        | Formula::Once { body: g, .. } => 1 + depth(g),
-        Formula::And(a, b)
-        | Formula::Or(a, b)
-        | Formula::Implies(a, b)
-        | Formula::Until { lhs: a, rhs: b, .. }
-        | Formula::Since { lhs: a, rhs: b, .. } => 1 + depth(a).max(depth(b)),
+        | Formula::Once { body: g, .. } => 1 + temporal_depth(g),
+        Formula::Until { lhs: a, rhs: b, .. } | Formula::Since { lhs: a, rhs: b, .. } => {
+            1 + temporal_depth(a).max(temporal_depth(b))
+        }
     }
 }
 
+#[test]
+fn runs_fold_like_the_plain_loop() {
+    // Pseudo-random values (a fixed LCG), every range of a few lengths, min and the until
+    // monoid (not commutative: order matters) against the element-by-element loop.
+    let mut s: u64 = 12345;
+    let mut next = || {
+        s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    for n in [1usize, 2, 3, 7, 64, 100] {
+        let base: Vec<(f64, f64)> = (0..n).map(|_| (next(), next())).collect();
+        let mins = Runs::new(base.iter().map(|p| p.0).collect(), f64::min);
+        let until = Runs::new(base.iter().map(|&(x, y)| (x, y.min(x))).collect(), until_op);
+        for l in 0..n {
+            for r in l..n {
+                let plain_min = base[l..=r]
+                    .iter()
+                    .map(|p| p.0)
+                    .fold(f64::INFINITY, f64::min);
+                assert_eq!(mins.fold(l, r), plain_min);
+                // max over t' of min(ψ(t'), min φ over [l, t']), written out.
+                let mut best = f64::NEG_INFINITY;
+                for t in l..=r {
+                    let run = base[l..=t]
+                        .iter()
+                        .map(|p| p.0)
+                        .fold(f64::INFINITY, f64::min);
+                    best = best.max(base[t].1.min(run));
+                }
+                assert_eq!(until.fold(l, r).1, best, "{l}..={r} of {n}");
+            }
+        }
+    }
+}
 // ------------------------------------------------------------------------- the checker side
 
 fn plan() -> Plan {
@@ -523,7 +643,7 @@ fn flight(tr: &Tracks) -> sortie_engine::trajectory::Flight {
     common::flight(vec![mk("a", &tr.a), mk("b", &tr.b)])
 }
 
-/// Lipschitz bound (per s, report units) of every atom on these tracks.
+/// Lipschitz bound (per s, report units) of every atom's robustness on these tracks.
 fn lipschitz(tr: &Tracks) -> f64 {
     let mut l: f64 = 1.0;
     for k in 0..tr.t.len() - 1 {
@@ -541,12 +661,29 @@ fn lipschitz(tr: &Tracks) -> f64 {
     l.max(grad * l)
 }
 
+/// What the cases showed, for the record of a run.
 #[derive(Debug, Default)]
 struct Tally {
     cases: usize,
+    /// |ρ| > ε + width: the verdict must be the reference's.
     decided: usize,
+    /// |ρ| ≤ ε + width: margin compared, verdict not.
+    undecided: usize,
     not_evaluable: usize,
     inconclusive: usize,
+    /// Inconclusive with a PTEM interval wider than its tolerance (budget exhausted).
+    inconclusive_ptem: usize,
+    /// Largest distance from ρ to the checker's interval (0 inside), and that over ε.
+    max_margin_error: f64,
+    max_error_over_eps: f64,
+    /// Largest ε of a case.
+    max_eps: f64,
+}
+
+fn reads_ptem(f: &Formula) -> bool {
+    let mut atoms = Vec::new();
+    atoms_of(f, &mut atoms);
+    atoms.iter().any(|a| matches!(kind_of(a), AtomKind::Ptem))
 }
 
 /// Check one case; `Err` describes a disagreement.
@@ -556,7 +693,9 @@ fn one_case(f: &Formula, tr: &Tracks, tally: &mut Tally) -> Result<(), String> {
     let rule = common::rule("r", f.clone(), 1);
     let v: Verdict = check_rule(&plan(), &flight(tr), &rule);
     tally.cases += 1;
-    let bound = (depth(f) as f64 + 1.0) * lipschitz(tr) * H;
+    let lip = lipschitz(tr);
+    let eps = lip * H * temporal_depth(f) as f64;
+    tally.max_eps = tally.max_eps.max(eps);
     let Some(rho) = r[0] else {
         tally.not_evaluable += 1;
         return if v.outcome == Outcome::NotEvaluable {
@@ -569,78 +708,124 @@ fn one_case(f: &Formula, tr: &Tracks, tally: &mut Tally) -> Result<(), String> {
         return Err(format!("reference {rho}; checker: {v:?}"));
     }
     let m = v.margin.ok_or_else(|| format!("no margin: {v:?}"))?;
-    let width = v.margin_bounds.map_or(0.0, |b| b[1] - b[0]);
-    if (m - rho).abs() > bound + width + 1e-9 * rho.abs().max(1.0) {
+    let [lo, hi] = v.margin_bounds.unwrap_or([m, m]);
+    let width = hi - lo;
+    let err = (lo - rho).max(rho - hi).max(0.0);
+    let slack = 1e-9 * rho.abs().max(1.0);
+    tally.max_margin_error = tally.max_margin_error.max(err);
+    if eps > 0.0 {
+        tally.max_error_over_eps = tally.max_error_over_eps.max(err / eps);
+    }
+    if err > eps + slack {
         return Err(format!(
-            "margin {m} vs reference {rho} (bound {bound}, width {width}): {v:?}"
+            "reference {rho} outside the checker's [{lo}, {hi}] by {err} (ε = {eps}): {v:?}"
         ));
     }
     if v.outcome == Outcome::Inconclusive {
         tally.inconclusive += 1;
-    }
-    if rho.abs() > bound + width {
-        tally.decided += 1;
-        let want = if rho > 0.0 {
-            Outcome::Pass
-        } else {
-            Outcome::Fail
-        };
-        if v.outcome != want {
-            return Err(format!("verdict {:?}, reference {rho}: {v:?}", v.outcome));
+        // Allowed where a PTEM atom's certified interval could not be narrowed to its
+        // tolerance within the budget (the issue's acceptance: "within the documented
+        // tolerance or reported inconclusive"); the interval was checked above to hold ρ.
+        if reads_ptem(f) && width > v.tolerance.unwrap_or(0.0) {
+            tally.inconclusive_ptem += 1;
+            return Ok(());
         }
-        if want == Outcome::Fail
-            && let Formula::Always { window, body } = f
-        {
-            let (a, b) = window.map_or((0.0, T_END), |w| (w.start_s, w.end_s));
-            let tf = v
-                .first_violation_s
-                .ok_or_else(|| format!("no first violation: {v:?}"))?;
-            let end = b.min(*tr.t.last().unwrap());
-            if !(tf >= a - 1e-9 && tf <= end + 1e-9) {
-                return Err(format!("first violation {tf} outside [{a}, {end}]: {v:?}"));
-            }
-            let rb = reference(tr, body, &g);
-            for (i, s) in g.iter().enumerate() {
-                if *s >= a
-                    && *s < tf - H
-                    && let Some(x) = rb[i]
-                    && x < -bound
-                {
-                    return Err(format!(
-                        "body clearly violated at {s} ({x}) before the first violation {tf}"
-                    ));
-                }
-            }
-            // At the first violation (or within one grid step after it) the body is violated.
-            let near = g
-                .iter()
-                .enumerate()
-                .filter(|(_, s)| (**s - tf).abs() <= H)
-                .filter_map(|(i, _)| rb[i])
-                .fold(f64::INFINITY, f64::min);
-            if near > bound {
+    }
+    if rho.abs() <= eps + width + slack {
+        tally.undecided += 1;
+        return Ok(());
+    }
+    tally.decided += 1;
+    let want = if rho > 0.0 {
+        Outcome::Pass
+    } else {
+        Outcome::Fail
+    };
+    if v.outcome != want {
+        return Err(format!(
+            "verdict {:?}, reference {rho} (ε = {eps}): {v:?}",
+            v.outcome
+        ));
+    }
+    if want == Outcome::Fail
+        && let Formula::Always { window, body } = f
+    {
+        let (a, b) = window.map_or((0.0, T_END), |w| (w.start_s, w.end_s));
+        let tf = v
+            .first_violation_s
+            .ok_or_else(|| format!("no first violation: {v:?}"))?;
+        let end = b.min(*tr.t.last().unwrap());
+        if !(tf >= a - 1e-9 && tf <= end + 1e-9) {
+            return Err(format!("first violation {tf} outside [{a}, {end}]: {v:?}"));
+        }
+        let eb = lip * H * temporal_depth(body) as f64;
+        let rb = reference(tr, body, &g);
+        for (i, s) in g.iter().enumerate() {
+            if *s >= a
+                && *s < tf - 1e-9
+                && let Some(x) = rb[i]
+                && x < -eb - slack
+            {
                 return Err(format!(
-                    "body not violated near the first violation {tf}: {near}"
+                    "body violated at {s} ({x}, ε {eb}) before the first violation {tf}"
                 ));
             }
+        }
+        // At the first violation the body is ≤ 0: within one grid step it is ≤ L·H (+ ε).
+        let near = g
+            .iter()
+            .enumerate()
+            .filter(|(_, s)| (**s - tf).abs() <= H)
+            .filter_map(|(i, _)| rb[i])
+            .fold(f64::INFINITY, f64::min);
+        if near > eb + lip * H + slack {
+            return Err(format!(
+                "body not violated near the first violation {tf}: {near}"
+            ));
         }
     }
     Ok(())
 }
 
-proptest! {
-    #![proptest_config(ProptestConfig {
-        cases: std::env::var("PROPTEST_CASES").ok().and_then(|s| s.parse().ok()).unwrap_or(256),
-        failure_persistence: None,
-        .. ProptestConfig::default()
-    })]
+/// The CI count: at least this many cases whatever `PROPTEST_CASES` says (CI sets 64 for the
+/// cheap property tests); more when it asks for more.
+const MIN_CASES: u32 = 300;
 
-    #[test]
-    fn checker_agrees_with_the_dense_time_reference(f in formula(), tr in tracks()) {
-        let mut tally = Tally::default();
-        if let Err(e) = one_case(&f, &tr, &mut tally) {
-            prop_assert!(false, "{e}\nformula: {f:?}\ntracks: {tr:?}");
-        }
+#[test]
+fn checker_agrees_with_the_dense_time_reference() {
+    let asked: u32 = std::env::var("PROPTEST_CASES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(0);
+    let cases = asked.max(MIN_CASES);
+    let mut runner = TestRunner::new(Config {
+        cases,
+        failure_persistence: None,
+        ..Config::default()
+    });
+    let tally = std::cell::RefCell::new(Tally::default());
+    let started = std::time::Instant::now();
+    let result = runner.run(&(formula(), tracks()), |(f, tr)| {
+        one_case(&f, &tr, &mut tally.borrow_mut())
+            .map_err(|e| TestCaseError::fail(format!("{e}\nformula: {f:?}\ntracks: {tr:?}")))
+    });
+    let t = tally.into_inner();
+    println!(
+        "dense differential: {} cases in {:.1} s: {} decided (verdict identical), {} within ε of 0, \
+         {} not evaluable, {} inconclusive ({} of them PTEM intervals wider than the tolerance); max margin error {:.3e} (max error/ε {:.3}, max ε {:.3e})",
+        t.cases,
+        started.elapsed().as_secs_f64(),
+        t.decided,
+        t.undecided,
+        t.not_evaluable,
+        t.inconclusive,
+        t.inconclusive_ptem,
+        t.max_margin_error,
+        t.max_error_over_eps,
+        t.max_eps
+    );
+    if let Err(e) = result {
+        panic!("{e}");
     }
 }
 
@@ -861,4 +1046,74 @@ fn past_time_operators_look_back() {
     let v = run(g, &zigzag());
     assert_eq!(v.outcome, Outcome::Pass, "{v:?}");
     assert!((v.margin.unwrap() - 100.0).abs() < 1e-9, "{v:?}");
+}
+
+/// Cases the long differential run found, kept: each must agree with the reference.
+#[test]
+fn found_by_the_long_run() {
+    let x = |op, c| Formula::Compare {
+        lhs: Signal::X("a".into()),
+        op,
+        rhs: Signal::Const(c),
+        unit: Unit::Metre,
+    };
+    // A PTEM atom deciding through two `until`s (a max over τ of a min over [τ, τ + 1]): the
+    // refinement split the PTEM at instants that were not where the `until`'s value is
+    // attained (the window's ends and the operands' crossings were not candidates) and stalled
+    // at an interval 1.8e-3 wide around 1.6 /km² (tolerance 2.5e-6). With those candidates it
+    // narrows to 2.1e-4 and still stalls (it refines one end of the max–min's window, not
+    // both): inconclusive, with an interval that holds the reference.
+    let f = Formula::Until {
+        window: None,
+        lhs: Box::new(x(CmpOp::Lt, 173.71334933338517)),
+        rhs: Box::new(Formula::Until {
+            window: Some(Window {
+                start_s: 1.0,
+                end_s: 2.0,
+            }),
+            lhs: Box::new(Formula::Compare {
+                lhs: Signal::Ptem("a".into()),
+                op: CmpOp::Gt,
+                rhs: Signal::Const(5e-7),
+                unit: Unit::PerSquareMetre,
+            }),
+            rhs: Box::new(Formula::Compare {
+                lhs: Signal::Y("b".into()),
+                op: CmpOp::Gt,
+                rhs: Signal::Const(-400.0),
+                unit: Unit::Metre,
+            }),
+        }),
+    };
+    let xs = [
+        (-20.666015899347155, 105.59640489979098),
+        (-2.4022101369446567, 105.59640489979098),
+        (-2.4022101369446567, 105.59640489979098),
+        (-2.4022101369446567, 55.14639160436491),
+        (-46.76754850883539, 75.7212567217681),
+    ];
+    let mut tr = Tracks {
+        t: (0..=24).map(f64::from).collect(),
+        a: xs.iter().map(|&(x, y)| [x, y]).collect(),
+        b: vec![[0.0, 0.0]; 25],
+        speed: vec![10.0; 25],
+    };
+    tr.speed[0] = 20.0;
+    for k in 5..25 {
+        let x = match k {
+            5..=9 => -46.76754850883539,
+            10 | 11 => -102.57070895597269,
+            _ => -147.70345940731607,
+        };
+        tr.a.push([x, 75.7212567217681]);
+    }
+    let mut tally = Tally::default();
+    one_case(&f, &tr, &mut tally).unwrap();
+    let v = run(f, &tr);
+    let [lo, hi] = v.margin_bounds.unwrap();
+    assert!(lo > 1.59 && hi - lo < 2.5e-4, "{v:?}");
+    assert!(
+        matches!(v.outcome, Outcome::Pass | Outcome::Inconclusive),
+        "{v:?}"
+    );
 }

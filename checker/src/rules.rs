@@ -1635,6 +1635,10 @@ fn refine_first_violation<'f>(
     let mut lo = first_violation(f, &j.lower, t0)?;
     let mut atoms = Vec::new();
     collect_atoms(f, &mut atoms);
+    let Formula::Always { body, .. } = f else {
+        return Some(hi);
+    };
+    let (mut nl, mut nu) = (j.lower.clone(), j.upper.clone());
     for _ in 0..60 {
         if (hi.1 - lo.1).abs() <= 1e-6 {
             break;
@@ -1645,12 +1649,23 @@ fn refine_first_violation<'f>(
                 any |= ctx.split_at(a, t).ok()?;
             }
         }
+        // The body's value at those instants is decided by an atom at another instant when
+        // the body is temporal (a window, an until / since): refine there too, on both sides
+        // (splitting only at the violation's instant left the two ends 2 ms apart).
+        for node in [&nl, &nu] {
+            for t in [lo.1, hi.1] {
+                let (a, ts) = dense::critical(body, &node.children[0], t);
+                if matches!(a, Formula::Compare { .. }) {
+                    any |= ctx.split_at(a, ts).ok()?;
+                }
+            }
+        }
         if !any {
             break;
         }
         let mut cb = |a: &Formula, lower: bool, l: f64, h: f64| ctx.atom_pl(a, lower, l, h);
-        let nl = dense::evaluate(f, t0, t0, span, true, &mut cb).ok()?;
-        let nu = dense::evaluate(f, t0, t0, span, false, &mut cb).ok()?;
+        nl = dense::evaluate(f, t0, t0, span, true, &mut cb).ok()?;
+        nu = dense::evaluate(f, t0, t0, span, false, &mut cb).ok()?;
         lo = first_violation(f, &nl, t0)?;
         hi = first_violation(f, &nu, t0)?;
     }

@@ -188,9 +188,11 @@ pub struct InvalidUtf8 {
     /// 1-based line and column (in characters) of the first invalid byte.
     pub line: usize,
     pub column: usize,
-    /// Its byte offset in the file, and the byte.
+    /// Its byte offset in the text (after a dropped byte-order mark), and the byte.
     pub offset: usize,
     pub byte: u8,
+    /// Its byte offset in the file (`offset` plus the 3 bytes of a dropped byte-order mark).
+    pub file_offset: usize,
 }
 
 impl InvalidUtf8 {
@@ -206,6 +208,7 @@ impl InvalidUtf8 {
             column,
             offset,
             byte: bytes[offset],
+            file_offset: offset,
         })
     }
 }
@@ -241,10 +244,12 @@ impl SourceFile {
                 limits::human_bytes(limit as f64)
             ));
         }
-        let bytes = bytes
-            .strip_prefix(b"\xEF\xBB\xBF")
-            .map(<[u8]>::to_vec)
-            .unwrap_or(bytes);
+        let bom = if bytes.starts_with(b"\xEF\xBB\xBF") {
+            3
+        } else {
+            0
+        };
+        let bytes = bytes[bom..].to_vec();
         // Not UTF-8 is a bad spec (exit 2, with the first invalid byte's line, column and offset),
         // not an I/O failure: keep a lossy text so the diagnostic can underline it.
         match String::from_utf8(bytes) {
@@ -257,7 +262,10 @@ impl SourceFile {
                 let bytes = e.into_bytes();
                 Ok(SourceFile {
                     name,
-                    invalid_utf8: InvalidUtf8::find(&bytes),
+                    invalid_utf8: InvalidUtf8::find(&bytes).map(|u| InvalidUtf8 {
+                        file_offset: u.offset + bom,
+                        ..u
+                    }),
                     text: String::from_utf8_lossy(&bytes).into_owned(),
                 })
             }
@@ -278,7 +286,7 @@ impl SourceFile {
                 diagnostic::Span::new(u.offset, end),
                 format!(
                     "{} is not valid UTF-8: byte 0x{:02x} at line {}, column {} (byte offset {})",
-                    self.name, u.byte, u.line, u.column, u.offset
+                    self.name, u.byte, u.line, u.column, u.file_offset
                 ),
             )
             .with_hint("a .mission file must be UTF-8 text; re-save it as UTF-8"),
@@ -344,4 +352,64 @@ pub fn summary(plan: &Plan) -> String {
         plan.duration_s,
         plan.step_s,
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Write `bytes` to a fresh file and read it back as a [`SourceFile`].
+    fn read_bytes(name: &str, bytes: &[u8]) -> SourceFile {
+        let path = std::env::temp_dir().join(format!("sortie-{}-{name}", std::process::id()));
+        std::fs::write(&path, bytes).unwrap();
+        let s = SourceFile::read(path.to_str().unwrap()).unwrap();
+        std::fs::remove_file(&path).unwrap();
+        s
+    }
+
+    #[test]
+    fn invalid_utf8_is_located_at_its_first_bad_byte() {
+        // "ab\ncdä" then 0xFF: line 2, column 4 (c, d, ä, the byte), byte offset 7 (ä is two
+        // bytes); a later bad byte does not count.
+        let u = InvalidUtf8::find(b"ab\ncd\xc3\xa4\xffx\xfe").unwrap();
+        assert_eq!((u.line, u.column, u.offset, u.byte), (2, 4, 7, 0xff));
+        // A sequence cut short by the end of the file: its lead byte.
+        let u = InvalidUtf8::find(b"ab\xe2\x82").unwrap();
+        assert_eq!((u.line, u.column, u.offset, u.byte), (1, 3, 2, 0xe2));
+        // A Latin-1 é followed by ASCII.
+        let u = InvalidUtf8::find(b"mission \"caf\xe9\" {").unwrap();
+        assert_eq!((u.line, u.column, u.offset, u.byte), (1, 13, 12, 0xe9));
+        assert_eq!(InvalidUtf8::find("mission \"café\"".as_bytes()), None);
+    }
+
+    #[test]
+    fn a_file_that_is_not_utf8_is_a_bad_spec_with_line_column_and_offset() {
+        let s = read_bytes("latin1.mission", b"mission \"x\" {\n  area\xa0x\n}\n");
+        let u = s.invalid_utf8.unwrap();
+        assert_eq!((u.line, u.column, u.offset, u.file_offset), (2, 7, 20, 20));
+        let d = s.utf8_diagnostic().unwrap();
+        assert_eq!(d.code, Code::Syntax);
+        assert_eq!(d.span.start, 20);
+        let text = diagnostic::render(&[d], &s.name, &s.text);
+        assert!(text.contains("error[E0001]"), "{text}");
+        assert!(
+            text.contains("byte 0xa0 at line 2, column 7 (byte offset 20)"),
+            "{text}"
+        );
+        assert!(text.contains(":2:7"), "{text}");
+        assert!(text.contains("re-save it as UTF-8"), "{text}");
+        // compile_and_report refuses it (the CLI then exits 2).
+        assert!(compile_and_report(&s).is_none());
+        // After a byte-order mark the file offset counts the mark's 3 bytes; line and column
+        // do not.
+        let s = read_bytes("bom.mission", b"\xEF\xBB\xBFab\xff");
+        let u = s.invalid_utf8.unwrap();
+        assert_eq!((u.line, u.column, u.offset, u.file_offset), (1, 3, 2, 5));
+        let text = diagnostic::render(&[s.utf8_diagnostic().unwrap()], &s.name, &s.text);
+        assert!(text.contains("(byte offset 5)"), "{text}");
+        // Valid UTF-8 with a byte-order mark is fine.
+        let s = read_bytes("ok.mission", "\u{feff}mission \"é\"".as_bytes());
+        assert_eq!(s.invalid_utf8, None);
+        assert_eq!(s.text, "mission \"é\"");
+    }
 }

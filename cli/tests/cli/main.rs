@@ -337,3 +337,44 @@ fn no_arguments_runs_the_demo() {
         },
     );
 }
+
+#[test]
+fn a_file_that_is_not_utf8_exits_2_at_its_first_invalid_byte() {
+    // SMALL with a UTF-8 "ü" in its name and a Latin-1 no-break space (0xA0) on line 3: the
+    // first invalid byte is at line 3, column 11, byte offset 73 (the ü is two bytes). Every
+    // command that reads a spec says so and exits 2 (a bad spec), not 3 (I/O).
+    let text = SMALL
+        .replace("\"small\"", "\"smüll\"")
+        .replace("duration 10 min", "duration@10 min");
+    let mut bytes = text.into_bytes();
+    let at = bytes.iter().position(|&b| b == b'@').unwrap();
+    assert_eq!(at, 73);
+    bytes[at] = 0xA0;
+    let dir = std::env::temp_dir().join(format!("sortie-cli-utf8-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("latin1.mission");
+    std::fs::write(&path, &bytes).unwrap();
+    let p = path.to_str().unwrap();
+    for args in [
+        vec!["compile", p],
+        vec!["check", p],
+        vec!["run", p],
+        vec!["fmt", "--check", p],
+    ] {
+        check(
+            &args,
+            None,
+            Expect {
+                code: 2,
+                stderr: &[
+                    "error[E0001]",
+                    "is not valid UTF-8: byte 0xa0 at line 3, column 11 (byte offset 73)",
+                    "latin1.mission:3:11",
+                    "re-save it as UTF-8",
+                ],
+                ..Default::default()
+            },
+        );
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

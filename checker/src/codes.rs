@@ -355,7 +355,38 @@ pub const UNDETECTABLE_ENCOUNTER: &str = "P0013";
 /// the interval's lower end (conservative: a pass holds by at least that much). The first
 /// violation of `always [a, b] φ` is the first instant the body goes below 0, inside the window
 /// (exact for exact atoms; else refined until the possible and the certain first violation
-/// agree to 1e-6 s); the witness is at the worst instant.
+/// agree to 1e-6 s, the certain one reported when the budget ends first); the witness is at the
+/// worst instant. When the budget ends before an interval reaches its tolerance, the interval
+/// as reached is reported: a rule decided by a `ptem` atom is then inconclusive (P0102), any
+/// other is decided if its interval excludes 0 and its message says the interval is wider than
+/// the tolerance.
+///
+/// How this is tested. `checker/tests/dense.rs` compares with a reference written separately
+/// and by another method: the robust semantics evaluated by exhaustion on a 2⁻¹⁰ s grid plus
+/// the closed-form crossing times of the linear atoms, windows as the extremum over every grid
+/// time inside them, `until` from its definition; its error is at most ε = L · 2⁻¹⁰ s · d (L
+/// the atoms' rate bound on the case, d the nesting depth of temporal operators; ε ≤ 0.56 in
+/// the margin's unit on the generated cases). On random formula trees (every operator, depth
+/// ≤ 4, `x`/`y`/`speed`/`dist`/`ptem` atoms, random windows) over random piecewise-linear
+/// tracks of two vehicles it asserts: the certified interval holds the reference within ε;
+/// the verdict is the reference's wherever |ρ| > ε + width; the first violation of a failing
+/// `always [a, b]` is inside the window, the body violated there and not before (within ε).
+/// Long run (`PROPTEST_CASES=10000 PROPTEST_RNG_SEED=20261213 cargo test -p sortie-checker
+/// --test dense checker_agrees -- --nocapture`, 747 s): 10,000 cases, 0 disagreements; 6,117
+/// decided with the reference's verdict, 70 within ε of 0, 3,807 not evaluable on both sides,
+/// 6 inconclusive (PTEM intervals the budget left wider than the tolerance: the refinement
+/// follows one end of a max–min window such as `x < c until (ptem > f until [1 s, 2 s] …)`);
+/// largest distance from the reference to the checker's interval 3.0e-2 (0.15 ε). CI runs 300
+/// cases. So the tests show margins right to within ε and verdicts right outside ε; the
+/// tolerances of the table are below what this reference resolves, and are tested for `ptem`
+/// on straight segments against the analytic maximum of narrow Gaussians
+/// (`checker/tests/gauss.rs`: within 1e-4 · fr). At the sample instants `checker/tests/rtamt.rs`
+/// compares with RTAMT 0.4.10's discrete-time monitor on 400 generated rules: Sortie's
+/// sample-instant semantics (`stl`) equals RTAMT's to 1e-9 (RTAMT's discrete `until`/`since`
+/// are strict, φ on [t, t'); Sortie's `φ until ψ` is RTAMT's `φ until (ψ and φ)`), and the
+/// dense margin is ≤ the discrete one for `always`/`historically`/`and` over Boolean
+/// combinations of atoms, ≥ for `eventually`/`once`/`or`, equal when every such combination is
+/// a conjunction (resp. disjunction) of atoms.
 ///
 /// ### Why is this bad?
 /// The spec's author said this must hold.

@@ -5,7 +5,8 @@
 //! * `dense/*`: the exact continuous-time monitor the checker uses ([`sortie_checker::dense`])
 //!   on the same piecewise-linear signals: `always`, `eventually [0, 800 s]`, a 3-atom combined
 //!   rule (crossings inserted), and a nested `always eventually [0, 800 s]` (the sliding window
-//!   over the whole signal). Target: ≥ 5e7 samples/s for the first three.
+//!   over the whole signal). Target: ≥ 5e7 samples/s for the first three. `dense/reference_min_over_slice_1e6`
+//!   (a plain min over the column) is the reference kernel of the same run.
 //! * `rule/*`: the whole rule path on a 1e6-sample trajectory (columns extracted, closest-approach
 //!   critical times inserted, signal built, evaluated).
 //! * `separation/*`: all pairs of 10,000 vehicles over 1,000 time steps (target < 10 s, 2 cores).
@@ -116,6 +117,12 @@ fn bench_dense(c: &mut Criterion) {
     let mut g = c.benchmark_group("dense");
     g.throughput(Throughput::Elements(N as u64));
     g.sample_size(20);
+    // Reference kernel, measured in the same run (the machine is shared and noisy): the least
+    // value of the 1e6-sample column, a plain loop over a slice. The monitors are quoted as a
+    // ratio to it.
+    g.bench_function("reference_min_over_slice_1e6", |b| {
+        b.iter(|| black_box(black_box(&d).iter().fold(f64::INFINITY, |m, &v| m.min(v))))
+    });
     for (name, f) in [
         ("always_d_ge_250m_1e6", &always),
         ("eventually_0_800s_d_le_100m_1e6", &eventually),

@@ -123,6 +123,17 @@ fn bench_dense(c: &mut Criterion) {
     g.bench_function("reference_min_over_slice_1e6", |b| {
         b.iter(|| black_box(black_box(&d).iter().fold(f64::INFINITY, |m, &v| m.min(v))))
     });
+    // What the atom callback below costs alone: the atom's robustness as a fresh `Pl` (a copy
+    // of the time column and a mapped value column, 16 MB), as every monitor run builds it.
+    g.bench_function("atom_column_copy_1e6", |b| {
+        b.iter(|| {
+            let p = Pl {
+                t: black_box(&times).to_vec(),
+                v: black_box(&d).iter().map(|v| v - 250.0).collect(),
+            };
+            black_box(p.v[N - 1])
+        })
+    });
     for (name, f) in [
         ("always_d_ge_250m_1e6", &always),
         ("eventually_0_800s_d_le_100m_1e6", &eventually),

@@ -617,6 +617,20 @@ fn past_bounds(w: &Option<Window>) -> (f64, f64) {
     w.map_or((f64::NEG_INFINITY, 0.0), |w| (-w.end_s, -w.start_s))
 }
 
+/// The window offsets `(a, b)` (`[τ + a, τ + b]`) and the extremum of `always` / `eventually`
+/// / `historically` / `once`.
+fn window_op(formula: &Formula, window: &Option<Window>) -> (f64, f64, Ext) {
+    let (a, b) = match formula {
+        Formula::Always { .. } | Formula::Eventually { .. } => bounds(window),
+        _ => past_bounds(window),
+    };
+    let ext = match formula {
+        Formula::Always { .. } | Formula::Historically { .. } => Ext::Min,
+        _ => Ext::Max,
+    };
+    (a, b, ext)
+}
+
 /// The robustness signal of a formula and of all its sub-formulas, as evaluated.
 #[derive(Debug, Clone, Default)]
 pub struct Node {
@@ -676,14 +690,7 @@ pub fn evaluate<E>(
         | Formula::Eventually { window, body }
         | Formula::Historically { window, body }
         | Formula::Once { window, body } => {
-            let (a, b) = match formula {
-                Formula::Always { .. } | Formula::Eventually { .. } => bounds(window),
-                _ => past_bounds(window),
-            };
-            let ext = match formula {
-                Formula::Always { .. } | Formula::Historically { .. } => Ext::Min,
-                _ => Ext::Max,
-            };
+            let (a, b, ext) = window_op(formula, window);
             let c = evaluate(body, lo + a, hi + b, span, lower, atom)?;
             leaf(sliding(&c.pl, a, b, ext, lo, hi), vec![c])
         }
@@ -731,14 +738,7 @@ pub fn critical<'f>(formula: &'f Formula, node: &Node, t: f64) -> (&'f Formula, 
         | Formula::Eventually { window, body }
         | Formula::Historically { window, body }
         | Formula::Once { window, body } => {
-            let (a, b) = match formula {
-                Formula::Always { .. } | Formula::Eventually { .. } => bounds(window),
-                _ => past_bounds(window),
-            };
-            let ext = match formula {
-                Formula::Always { .. } | Formula::Historically { .. } => Ext::Min,
-                _ => Ext::Max,
-            };
+            let (a, b, ext) = window_op(formula, window);
             let c = &node.children[0];
             let Some((l, h)) = c.pl.span() else {
                 return (formula, t);

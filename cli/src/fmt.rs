@@ -22,6 +22,9 @@ pub struct FmtArgs {
 }
 
 pub fn run(args: FmtArgs) -> ExitCode {
+    if !args.check {
+        super::interrupt::install();
+    }
     let mut worst = Exit::Ok;
     for path in &args.files {
         worst = worst.max(format_one(path, args.check));
@@ -112,6 +115,7 @@ pub fn rewrite(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
 
 /// Replace `path` with `bytes` so that readers see either the old or the new content: write a
 /// sibling temporary file, flush it to disk, keep the original's permissions, rename over.
+/// The temporary file is registered with [`super::interrupt`], so SIGINT or SIGTERM removes it.
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     let dir = path
         .parent()
@@ -122,20 +126,17 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
     let tmp = dir.join(format!(".{name}.sortie-{}.tmp", std::process::id()));
+    let mut f = super::interrupt::create_temp(&tmp)?;
     let result = (|| {
-        let mut f = std::fs::OpenOptions::new()
-            .write(true)
-            .create_new(true)
-            .open(&tmp)?;
         f.write_all(bytes)?;
         f.sync_all()?;
         if let Ok(meta) = std::fs::metadata(path) {
             std::fs::set_permissions(&tmp, meta.permissions())?;
         }
-        std::fs::rename(&tmp, path)
+        super::interrupt::commit_temp(&tmp, path)
     })();
     if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
+        super::interrupt::discard_temp(&tmp);
     }
     result
 }

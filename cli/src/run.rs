@@ -7,7 +7,10 @@
 //!   `DIR/<entity>.json` and prints `{"mission", "seed", "vehicles": [...], "targets": [...]}`,
 //!   plus `"teams": [...]` (team figures of merit, e.g. CMOMMT's metric A) when a team reports any.
 //! * Every file is written atomically (temporary sibling + rename), so an interrupted run never
-//!   leaves a half-written trajectory.
+//!   leaves a half-written trajectory; the manifest is written last. SIGINT and SIGTERM remove
+//!   the temporary file in flight and exit 130 / 143 ([`super::interrupt`]): an interrupted
+//!   run leaves no temporary file and no manifest. Interrupted while flying (before anything is
+//!   written), it leaves `DIR` as it was (absent, or the previous run's complete output).
 //! * A spec with a strategy the engine cannot fly yet is refused with exit 3 (sortie cannot do
 //!   what was asked), never flown as something else.
 
@@ -38,6 +41,10 @@ pub enum RunFormat {
 }
 
 pub fn run(args: RunArgs) -> ExitCode {
+    if args.out.is_some() {
+        // SIGINT/SIGTERM: remove the temporary file in flight, exit 130/143 (no manifest).
+        super::interrupt::install();
+    }
     let (_source, plan) = match sortie_compiler::load_and_compile(&args.file) {
         Ok(ok) => ok,
         Err(code) => return code,

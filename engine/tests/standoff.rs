@@ -321,3 +321,107 @@ fn sense_and_avoid_reproduces_the_derived_table() {
     let v = saa::knots_to_fps(120.0);
     assert!((saa::detection_range_ft(v, v, 10.0) - 4051.0).abs() < 1.0);
 }
+
+/// `heading(t) = 90° · sqrt(1 − t / 100 s)`: NaN for t > 100 s. The compiler refuses this law
+/// (E0506), so it is built here at the Plan level, as a hand-written or edited Plan could be.
+fn heading_law_nan_after_100_s() -> Expr {
+    let frac = Expr::Bin(
+        BinOp::Div,
+        Box::new(Expr::Time),
+        Box::new(Expr::Const(100.0)),
+    );
+    Expr::Bin(
+        BinOp::Mul,
+        Box::new(Expr::Const(90f64.to_radians())),
+        Box::new(Expr::Call(
+            Func::Sqrt,
+            vec![Expr::Bin(
+                BinOp::Sub,
+                Box::new(Expr::Const(1.0)),
+                Box::new(frac),
+            )],
+        )),
+    )
+}
+
+/// Issue #9's stand-off panic: a target law that goes NaN at 100 s, tracked by a phase-kept
+/// stand-off group (the input that, before the hardening, carried the NaN through the estimate
+/// into the group's commanded speed and the next update's admissible range, and panicked in
+/// `f64::clamp` with "min > max, or either was NaN"). The engine must stop the flight with an
+/// error naming the target and its heading law, at the first step past 100 s.
+#[test]
+fn a_nan_target_law_under_a_standoff_group_stops_the_flight_naming_the_law() {
+    let mut p = group(0.01, 60.0, 300.0);
+    p.targets[0].motion = TargetMotion::Laws {
+        phases: vec![LawPhase {
+            from_s: 0.0,
+            speed: Expr::Const(5.0),
+            heading: heading_law_nan_after_100_s(),
+        }],
+    };
+    let r = std::panic::catch_unwind(|| fly(&p));
+    let e = match r {
+        Ok(Ok(_)) => panic!("a flight with a NaN target was returned"),
+        Ok(Err(e)) => e,
+        Err(_) => panic!("the engine panicked on a NaN target law"),
+    };
+    let text = e.to_string();
+    assert!(
+        text.contains("`truck`") && text.contains("heading law") && text.contains("NaN"),
+        "{text}"
+    );
+    // The first dynamics step past t = 100 s (dynamics step 0.1 s) is where the law's
+    // sqrt argument becomes negative.
+    match e {
+        sortie_engine::EngineError::NotFinite {
+            ref entity, t_s, ..
+        } => {
+            assert_eq!(entity, "truck");
+            assert!((100.0..=100.2 + 1e-9).contains(&t_s), "stopped at {t_s} s");
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+/// The same group with a member whose own state is NaN from the start (a hand-built Plan with a
+/// NaN start speed): the admissible range of its first update is NaN, which `f64::clamp`
+/// rejected with a panic. Now the NaN goes through the clamp into the command, and the loop's
+/// finiteness check stops the flight naming the vehicle and its guidance.
+#[test]
+fn a_nan_vehicle_state_reaches_no_clamp_panic() {
+    let mut p = group(0.01, 60.0, 60.0);
+    p.vehicles[1].start.speed_mps = f64::NAN;
+    let r = std::panic::catch_unwind(|| fly(&p));
+    let e = match r {
+        Ok(Ok(_)) => panic!("a flight with a NaN vehicle was returned"),
+        Ok(Err(e)) => e,
+        Err(_) => panic!("the engine panicked on a NaN vehicle state"),
+    };
+    let text = e.to_string();
+    assert!(
+        text.contains("`b`") && text.contains("standoff") && text.contains("NaN"),
+        "{text}"
+    );
+}
+
+proptest! {
+    /// `clamp_or_nan` against the standard library's `f64::clamp` (the oracle) wherever the
+    /// latter is defined (bounds ordered, no NaN): the same bits; elsewhere no panic, NaN for a
+    /// NaN operand, the upper bound for crossed bounds.
+    #[test]
+    fn clamp_or_nan_is_f64_clamp_where_that_is_defined(
+        v in prop_oneof![any::<f64>(), Just(0.0), Just(-0.0)],
+        a in prop_oneof![any::<f64>(), Just(0.0), Just(-0.0), Just(f64::INFINITY)],
+        b in prop_oneof![any::<f64>(), Just(0.0), Just(-0.0), Just(f64::NEG_INFINITY)],
+    ) {
+        use sortie_engine::vehicle::clamp_or_nan;
+        let got = clamp_or_nan(v, a, b);
+        if v.is_nan() || a.is_nan() || b.is_nan() {
+            prop_assert!(got.is_nan());
+        } else if a <= b {
+            prop_assert_eq!(got.to_bits(), v.clamp(a, b).to_bits());
+        } else {
+            prop_assert_eq!(got.to_bits(), b.to_bits());
+        }
+    }
+}

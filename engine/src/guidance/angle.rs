@@ -28,7 +28,7 @@ use std::f64::consts::{PI, TAU};
 /// unchanged: a command on the cone's edge is not reported as "clamped".
 pub fn clamp_turn(psi_c: f64, heading: f64, psi_max: f64) -> f64 {
     let m = psi_max * (1.0 - 1e-12);
-    wrap_pi(psi_c + wrap_pi(heading - psi_c).clamp(-m, m))
+    wrap_pi(psi_c + crate::vehicle::clamp_or_nan(wrap_pi(heading - psi_c), -m, m))
 }
 
 /// A closed arc [start, start + width] (counter-clockwise), width in [0, 2π].

@@ -431,7 +431,7 @@ impl GradientTracker {
         };
         a.command = Command {
             heading: clamp_turn(psi_u, heading, a.psi_max),
-            speed: a.v_des.clamp(adm.v_lower, adm.v_upper),
+            speed: crate::vehicle::clamp_or_nan(a.v_des, adm.v_lower, adm.v_upper),
         }; // (7.30)–(7.31)
         a
     }
@@ -676,7 +676,7 @@ fn no_estimate(mut a: Analysis, ctx: &Context<'_>, adm: &Admissible) -> Analysis
     let heading = a.v_ahr.nearest(a.psi_des).unwrap_or(psi_u);
     a.command = Command {
         heading: clamp_turn(psi_u, heading, a.psi_max),
-        speed: a.v_des.clamp(adm.v_lower, adm.v_upper),
+        speed: crate::vehicle::clamp_or_nan(a.v_des, adm.v_lower, adm.v_upper),
     };
     a
 }

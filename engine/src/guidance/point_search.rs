@@ -167,7 +167,7 @@ impl Strategy for PointSearchStrategy {
         let adm = ctx.limits.admissible(ctx.state.speed, ctx.ts);
         let (psi_u, v_u, dt) = (ctx.state.heading, ctx.state.speed, ctx.ts);
         let fr = ctx.ptem.fr;
-        let clip = |v: f64| v.clamp(adm.v_lower, adm.v_upper);
+        let clip = |v: f64| crate::vehicle::clamp_or_nan(v, adm.v_lower, adm.v_upper);
         let pts = self.search_points(ctx);
         let (right, left) = (pts[0], pts[pts.len() - 1]);
         let n_risk = pts.iter().filter(|p| p.f2 >= fr).count();
@@ -285,7 +285,7 @@ impl PointSearchStrategy {
         let adm = ctx.limits.admissible(ctx.state.speed, ctx.ts);
         let (r, psi_u, v_u, dt) = (ctx.state.p, ctx.state.heading, ctx.state.speed, ctx.ts);
         let fr = ctx.ptem.fr;
-        let clip = |v: f64| v.clamp(adm.v_lower, adm.v_upper);
+        let clip = |v: f64| crate::vehicle::clamp_or_nan(v, adm.v_lower, adm.v_upper);
         let (right, left) = (pts[0], pts[pts.len() - 1]);
         let done = |case: &str, heading: f64, speed: f64, factors: Vec<(String, String)>| {
             explained(case, heading, speed, factors, psi_u, adm.psi_max)

@@ -211,9 +211,8 @@ impl Strategy for StandoffStrategy {
 
     fn update(&mut self, ctx: &Context<'_>) -> Update {
         let lim = ctx.limits;
-        let v_nominal = ctx
-            .initial_speed
-            .clamp(lim.speed_min_mps, lim.speed_max_mps);
+        let v_nominal =
+            crate::vehicle::clamp_or_nan(ctx.initial_speed, lim.speed_min_mps, lim.speed_max_mps);
         let Some(est) = ctx.target else {
             return Update {
                 command: Command {
@@ -246,7 +245,7 @@ impl Strategy for StandoffStrategy {
             if let Some(theta) = angle_to_next_ahead(est.p, ctx.state.p, &others, self.beta) {
                 let theta_d = 2.0 * PI / n as f64; // (D-29)
                 let v = phase_speed(ph.k, self.radius, theta, theta_d, v_nominal); // (D-28)
-                v0 = v.clamp(lim.speed_min_mps, lim.speed_max_mps);
+                v0 = crate::vehicle::clamp_or_nan(v, lim.speed_min_mps, lim.speed_max_mps);
                 sh.phase_error[ph.slot] = theta - theta_d;
                 factors.push(("theta_deg".into(), fmt(theta.to_degrees())));
                 factors.push(("theta_D_deg".into(), fmt(theta_d.to_degrees())));

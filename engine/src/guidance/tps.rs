@@ -299,7 +299,7 @@ impl Strategy for WaypointStrategy {
         let psi_max = adm.psi_max;
         let psi_t = libm::atan2(goal[1] - r[1], goal[0] - r[0]);
         let d_t = wrap_pi(psi_t - psi_c);
-        let d_ref = d_t.clamp(-psi_max, psi_max);
+        let d_ref = crate::vehicle::clamp_or_nan(d_t, -psi_max, psi_max);
         let on_edge = d_t.abs() >= psi_max;
         let headings = search_headings(d_ref, psi_max, on_edge, self.n_h);
         let speeds = match self.mode {

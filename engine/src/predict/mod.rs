@@ -311,7 +311,7 @@ impl Mean {
         })
     }
     pub fn at(&self, t: f64) -> [f64; 3] {
-        let t = t.clamp(self.t0, self.t1);
+        let t = crate::vehicle::clamp_or_nan(t, self.t0, self.t1);
         [self.sx.eval(t), self.sy.eval(t), self.sz.eval(t)]
     }
 }

@@ -50,7 +50,7 @@ impl Sampler {
 pub fn conditional_quantile(lo: f64, hi: f64, mu: f64, sigma: f64, u: f64) -> f64 {
     let total = interval_mass(lo, hi, mu, sigma);
     if !(sigma > 0.0) || !(total > 0.0) {
-        return mu.clamp(lo, hi);
+        return crate::vehicle::clamp_or_nan(mu, lo, hi);
     }
     let target = u * total;
     let (mut a, mut b) = (lo, hi);

@@ -39,7 +39,7 @@ impl Timing {
     }
     /// Time at cumulative horizontal distance `s` (clamped to `[0, S_total]`).
     pub fn t_of_s(&self, s: f64) -> f64 {
-        let s = s.clamp(0.0, self.s_total);
+        let s = crate::vehicle::clamp_or_nan(s, 0.0, self.s_total);
         let (d_acc, t_total) = if self.triangular() {
             (0.5 * self.s_total, self.t_total())
         } else {

@@ -188,8 +188,11 @@ pub fn cooperative_step(
             updated = true;
             for (j, m) in spec.members.iter().enumerate() {
                 // (8.5)–(8.7): the unit steepest-descent direction times Δr_p.
-                next_radii[j] =
-                    (radii[j] - dr * gradient[j] / norm).clamp(m.radius_min_m, m.radius_max_m);
+                next_radii[j] = crate::vehicle::clamp_or_nan(
+                    radii[j] - dr * gradient[j] / norm,
+                    m.radius_min_m,
+                    m.radius_max_m,
+                );
             }
         }
     }
@@ -288,7 +291,7 @@ impl Strategy for CoopMemberStrategy {
             a.v_des = v_u + g * p.k_s * (est.speed - v_u) + g * p.k_e * e / ctx.ts;
             a.command = Command {
                 heading: a.command.heading,
-                speed: a.v_des.clamp(a.v_minconst, a.v_maxconst),
+                speed: crate::vehicle::clamp_or_nan(a.v_des, a.v_minconst, a.v_maxconst),
             };
         }
         let mut up = a.to_update();

@@ -29,6 +29,24 @@ use crate::plan;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
+/// `v` limited to `[lo, hi]` without the panics of `f64::clamp` (which panics when `lo > hi` or
+/// a bound is NaN): a NaN value or bound gives NaN, so it reaches the state and the loop's
+/// finiteness check stops the flight with [`crate::EngineError::NotFinite`] naming the cause,
+/// instead of a `min > max, or either was NaN` panic; `lo > hi` (a hand-built Plan whose
+/// minimum passes its maximum) gives `hi`. For `lo <= hi` and non-NaN input it is exactly
+/// `f64::clamp` (same bits, signed zeros included).
+pub fn clamp_or_nan(v: f64, lo: f64, hi: f64) -> f64 {
+    if v.is_nan() || lo.is_nan() || hi.is_nan() {
+        f64::NAN
+    } else if lo > hi || v > hi {
+        hi
+    } else if v < lo {
+        lo
+    } else {
+        v
+    }
+}
+
 /// Wrap an angle to (−π, π].
 pub fn wrap_pi(a: f64) -> f64 {
     let mut x = a % (2.0 * PI);
@@ -109,10 +127,10 @@ impl Limits for plan::Limits {
 impl Admissible {
     /// Clamp a command into the ranges (relative to the current heading `psi_c`).
     pub fn clamp(&self, psi_c: f64, cmd: Command) -> Command {
-        let d = wrap_pi(cmd.heading - psi_c).clamp(-self.psi_max, self.psi_max);
+        let d = clamp_or_nan(wrap_pi(cmd.heading - psi_c), -self.psi_max, self.psi_max);
         Command {
             heading: wrap_pi(psi_c + d),
-            speed: cmd.speed.clamp(self.v_lower, self.v_upper),
+            speed: clamp_or_nan(cmd.speed, self.v_lower, self.v_upper),
         }
     }
 }

@@ -253,7 +253,7 @@ impl Ptem {
             };
             let ww = w[0] * w[0] + w[1] * w[1];
             let tau = if ww > 0.0 {
-                (-(d0[0] * w[0] + d0[1] * w[1]) / ww).clamp(0.0, dt)
+                crate::vehicle::clamp_or_nan(-(d0[0] * w[0] + d0[1] * w[1]) / ww, 0.0, dt)
             } else {
                 0.0
             };

@@ -22,16 +22,17 @@ fn vm_hwm() -> u64 {
 fn specs() -> Vec<(&'static str, String)> {
     let uav = |name: &str, y: i32| {
         format!(
-            "  uav {name} {{\n    start (-8 km, {y} km) heading 0 deg speed 30 m/s\n    speed 20 m/s .. 50 m/s  accel -2 m/s^2 .. 2 m/s^2  turn rate 10 deg/s\n    guidance tps {{ waypoints [(8 km, {y} km)] }}\n  }}\n"
+            "  uav {name} {{\n    start (-95 km, {y} km) heading 0 deg speed 30 m/s\n    speed 20 m/s .. 50 m/s  accel -2 m/s^2 .. 2 m/s^2  turn rate 10 deg/s\n    guidance tps {{ waypoints [(95 km, {y} km)] }}\n  }}\n"
         )
     };
     let head = |duration: &str, step: &str| {
         format!(
-            "mission \"m\" {{\n  area x -10 km .. 10 km, y -10 km .. 10 km\n  duration {duration}\n  step {step}\n  map {{\n    fr 0.005 /km^2\n    threat a gaussian {{ mean (0 km, 3 km) sigma (1 km, 1 km) }}\n  }}\n"
+            "mission \"m\" {{\n  area x -100 km .. 100 km, y -100 km .. 100 km\n  duration {duration}\n  step {step}\n  map {{\n    fr 0.005 /km^2\n    threat a gaussian {{ mean (0 km, 3 km) sigma (1 km, 1 km) }}\n  }}\n"
         )
     };
-    // Trajectories: 4 vehicles and 8 targets over 4 h at 0.5 s (28,801 samples each).
-    let mut traj = head("4 h", "0.5 s");
+    // Trajectories: 4 vehicles (190 km to fly at most 50 m/s: none arrives) and 8 targets over
+    // 1 h at 0.5 s (7,201 samples each).
+    let mut traj = head("1 h", "0.5 s");
     for i in 0..8 {
         traj.push_str(&format!(
             "  target t{i} {{\n    start ({i} km, -9 km) heading 90 deg\n    speed(t) = 1 m/s\n    heading(t) = 90 deg\n  }}\n"
@@ -40,7 +41,7 @@ fn specs() -> Vec<(&'static str, String)> {
     for (i, y) in [-6, -2, 2, 6].into_iter().enumerate() {
         traj.push_str(&uav(&format!("u{i}"), y));
     }
-    traj.push_str("  rule r: always x(u0) < 9 km\n  check separation(all) >= 100 m\n}\n");
+    traj.push_str("  rule r: always x(u0) < 99 km\n  check separation(all) >= 100 m\n}\n");
     // Prediction: a 120 x 120 x 60 grid (864,000 voxels).
     let bb = std::fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),
@@ -67,7 +68,7 @@ fn measure(src: &str) {
     let report = sortie_checker::check_flight(&plan, &flight, &Default::default());
     assert!(!report.verdicts.is_empty());
     let after = vm_hwm();
-    println!("MEASURED {estimate} {}", after.saturating_sub(before));
+    println!("\nMEASURED {estimate} {}", after.saturating_sub(before));
 }
 
 #[test]
@@ -96,7 +97,7 @@ fn the_memory_estimate_bounds_the_measured_peak() {
         );
         let line = text
             .lines()
-            .find_map(|l| l.strip_prefix("MEASURED "))
+            .find_map(|l| l.split_once("MEASURED ").map(|(_, v)| v))
             .unwrap_or_else(|| panic!("{name}: {text}"));
         let v: Vec<f64> = line.split(' ').map(|x| x.parse().unwrap()).collect();
         let (estimate, peak) = (v[0], v[1]);

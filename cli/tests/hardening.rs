@@ -110,7 +110,8 @@ fn limits_are_set_on_the_command_line() {
             "--limit-samples",
             "1e13",
             "--limit-memory",
-            "1000G",
+            // 3.3e8 steps × 4 KiB per vehicle sample ≈ 1272 GiB
+            "2T",
         ],
         &d,
     );

@@ -32,7 +32,9 @@ pub struct Limits {
 
 /// 4 GiB.
 pub const DEFAULT_MEMORY_BYTES: u64 = 4 << 30;
-/// 2·10¹⁰ samples: the largest reference spec needs about 2·10⁸.
+/// 2·10¹⁰ samples: the largest reference spec needs about 3·10⁸; on the 2-core calibration
+/// machine 10⁹ samples of PTEM-dominated work took 9–18 s, so this is 3–6 minutes of flying
+/// (docs/reliability.md, "Calibration").
 pub const DEFAULT_SAMPLES: u64 = 20_000_000_000;
 /// 8 MiB of `.mission` text (the reference specs are below 10 KiB).
 pub const DEFAULT_SOURCE_BYTES: u64 = 8 << 20;
@@ -106,9 +108,13 @@ impl Estimate {
     }
 }
 
-/// Bytes kept per recorded trajectory sample (the sample, the guidance decision and its
-/// factors; measured ≈ 300 B on the reference specs, rounded up).
-pub const BYTES_PER_SAMPLE: f64 = 512.0;
+/// Bytes kept per recorded vehicle sample: the sample, the guidance decision and its factors
+/// (named strings). Calibrated (docs/reliability.md, "Calibration"): peak resident memory
+/// above the program's own ≈ 6 MiB came to 0.7–1.8 KiB per vehicle sample on the reference
+/// specs and scaled variants (the most, ch7-case2); 4 KiB keeps the estimate above it.
+pub const BYTES_PER_VEHICLE_SAMPLE: f64 = 4096.0;
+/// Bytes kept per recorded target sample (no decisions; the sample and its estimate columns).
+pub const BYTES_PER_TARGET_SAMPLE: f64 = 256.0;
 /// Bytes per prediction grid voxel during A* (g-score, parent, closed bit, terrain).
 pub const BYTES_PER_VOXEL: f64 = 16.0;
 /// Bytes per (x, y) cell of a prediction instant's pdf, kept for each instant.
@@ -163,7 +169,7 @@ pub fn estimate(plan: &plan::Plan) -> Estimate {
     parts.push(Part {
         what: format!("{steps} guidance steps × {candidates} candidates × {terms} map terms"),
         samples: steps * (candidates + nv) * terms,
-        bytes: steps * (nv + nt) * BYTES_PER_SAMPLE,
+        bytes: steps * (nv * BYTES_PER_VEHICLE_SAMPLE + nt * BYTES_PER_TARGET_SAMPLE),
         culprit: Culprit::Mission("step"),
     });
     // Rules and checks: each evaluated over every recorded sample (several terms each).

@@ -66,8 +66,9 @@ t() {
 }
 
 ROWS=()
-row() { # row ITEM INPUT PROBE
+row() { # row ITEM INPUT PROBE (ONLY=PROBE runs one probe)
   local old new
+  [ -n "${ONLY:-}" ] && [ "$ONLY" != "$3" ] && return
   old=$(run_probe "$3" "$OLD")
   new=$(run_probe "$3" "$NEW")
   ROWS+=("| $1 | $2 | $old | $new |")
@@ -138,8 +139,17 @@ probe_golden_write_fails() { small '  check golden "../golden/a.json" within 1 m
 probe_run_sigint() { python3 -c '
 th = "".join("    threat a%d gaussian { mean (%d km, %d km) sigma (1 km, 1 km) }\n" % (i, i * 7 % 90 - 45, i * 13 % 90 - 45) for i in range(300))
 print("mission \"long\" {\n  area x -100 km .. 100 km, y -100 km .. 100 km\n  duration 6 h\n  step 0.5 s\n  map {\n    fr 0.005 /km^2\n" + th + "  }\n  uav hawk {\n    start (0 km, 0 km) heading 0 deg speed 20 m/s\n    speed 20 m/s .. 50 m/s  accel -2 m/s^2 .. 2 m/s^2  turn rate 10 deg/s\n    guidance tps { waypoints [(90 km, 90 km)]  heading points 11  speed points 11 }\n  }\n}")' >a.mission
-  "$S" run a.mission --out out >/dev/null 2>.err & local pid=$!; sleep 1.5; kill -INT $pid; wait $pid; local rc=$?
+  # SIGTERM: a non-interactive shell starts background jobs with SIGINT ignored
+  "$S" run a.mission --out out >/dev/null 2>.err & local pid=$!; sleep 1.5; kill -TERM $pid; wait $pid; local rc=$?
   echo "exit $rc; out/: $(ls -A out 2>/dev/null | tr '\n' ' ' | cut -c1-60)$([ -e out ] || echo absent)"; }
+
+probe_run_sigterm_write() { python3 -c '
+tg = "".join("  target t%d {\n    start (%d km, 0 km) heading 0 deg\n    speed(t) = 1 m/s\n    heading(t) = 0 deg\n  }\n" % (i, i) for i in range(20))
+print("mission \"w\" {\n  area x -100 km .. 100 km, y -100 km .. 100 km\n  duration 6 h\n  step 1 s\n  map {\n    fr 0.005 /km^2\n  }\n" + tg + "  uav hawk {\n    start (0 km, 0 km) heading 0 deg speed 20 m/s\n    speed 20 m/s .. 50 m/s  accel -2 m/s^2 .. 2 m/s^2  turn rate 10 deg/s\n    guidance tps { waypoints [(90 km, 90 km)]  heading points 11  speed points 11 }\n  }\n}")' >a.mission
+  mkdir out; echo '{"complete": true}' >out/manifest.json
+  "$S" run a.mission --out out >/dev/null 2>.err & local pid=$!
+  until ls -A out | grep -q -v manifest.json || ! kill -0 $pid 2>/dev/null; do :; done; kill -TERM $pid; wait $pid; local rc=$?
+  echo "exit $rc; out/ has $(ls -A out | grep -c 'csv$') csv, $(ls -A out | grep -c 'tmp') temp, manifest: $([ -e out/manifest.json ] && echo yes || echo no)"; }
 
 # --- 4. No panic ---
 probe_standoff_nan() { sed 's/heading(t) = 90 deg$/heading(t) = 90 deg * sqrt(1 - t \/ 100 s)/; /check golden/d' "$ROOT/specs/indect-standoff.mission" >specs/a.mission; t "$S" check specs/a.mission; }
@@ -188,7 +198,8 @@ row "3 files" '`fmt` through a symlink' fmt_symlink
 row "3 files" '`fmt` a file with 2 hard links' fmt_hardlink
 row "3 files" '`fmt` a mode-600 file' fmt_mode
 row "3 files" 'golden write fails (the golden path is a directory)' golden_write_fails
-row "3 files" 'SIGINT 1.5 s into `run --out out` (6 h flight)' run_sigint
+row "3 files" 'SIGTERM 1.5 s into `run --out out` (6 h flight)' run_sigint
+row "3 files" 'SIGTERM as the first of 21 files appears (an old manifest in `out/`)' run_sigterm_write
 row "4 no panic" 'indect-standoff with the truck heading `90 deg * sqrt(1 - t / 100 s)`' standoff_nan
 row "4 no panic" '`fmt --check` on 3 files, stdout closed' fmt_pipe
 row "4 no panic" '`compile bad 2>&1`, pipe closed' stderr_pipe

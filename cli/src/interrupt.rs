@@ -14,7 +14,8 @@
 //!   interrupted run leaves the trajectories it had finished, no temporary file and no
 //!   manifest, so the directory is visibly incomplete.
 //! * The handler is installed only by the commands that write files; elsewhere the signals keep
-//!   their default action.
+//!   their default action. A signal ignored when `sortie` started (SIGINT of a script's
+//!   background job) stays ignored (`SigIgn` of `/proc/self/status`, no `unsafe` needed).
 
 use std::fs::File;
 use std::io;
@@ -36,7 +37,17 @@ pub fn install() {
         #[cfg(unix)]
         {
             use signal_hook::consts::{SIGINT, SIGTERM};
-            let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM]) else {
+            // A signal the parent made us ignore (a script's background job starts with SIGINT
+            // ignored) stays ignored: catching it would let a Ctrl-C meant for the foreground
+            // stop this run.
+            let wanted: Vec<i32> = [SIGINT, SIGTERM]
+                .into_iter()
+                .filter(|&s| !inherited_ignore(s))
+                .collect();
+            if wanted.is_empty() {
+                return;
+            }
+            let Ok(mut signals) = signal_hook::iterator::Signals::new(wanted) else {
                 return;
             };
             let spawned = std::thread::Builder::new()
@@ -54,6 +65,20 @@ pub fn install() {
             drop(spawned);
         }
     });
+}
+
+/// Whether `signal` was ignored when this process started (Linux: `SigIgn` of
+/// `/proc/self/status`, bit n − 1 for signal n; elsewhere assumed not).
+#[cfg(unix)]
+fn inherited_ignore(signal: i32) -> bool {
+    let Ok(status) = std::fs::read_to_string("/proc/self/status") else {
+        return false;
+    };
+    status
+        .lines()
+        .find_map(|l| l.strip_prefix("SigIgn:"))
+        .and_then(|h| u64::from_str_radix(h.trim(), 16).ok())
+        .is_some_and(|mask| signal >= 1 && mask & (1u64 << (signal - 1)) != 0)
 }
 
 /// Create `tmp` exclusively (`create_new`: an existing file or a planted symbolic link makes it

@@ -1,6 +1,6 @@
 //! Issue #9: `sortie run --out DIR` interrupted by SIGINT or SIGTERM leaves a clearly
 //! incomplete output: no temporary file, no manifest, exit 128 + signal (130 / 143). The
-//! signals are real: sent with `kill` to a running `sortie` (Linux: `/proc` tells when the
+//! signals are real: sent with the shell's `kill` to a running `sortie` (Linux: `/proc` tells when the
 //! handler is installed and the write phase has begun).
 #![cfg(target_os = "linux")]
 
@@ -76,10 +76,11 @@ fn wait_for_handler(pid: u32) {
 }
 
 fn kill(pid: u32, signal: &str) {
-    let st = Command::new("kill")
-        .args([&format!("-{signal}"), &pid.to_string()])
+    // The shell's `kill` builtin: no dependency on procps' /bin/kill.
+    let st = Command::new("sh")
+        .args(["-c", &format!("kill -{signal} {pid}")])
         .status()
-        .expect("run kill");
+        .expect("run sh -c kill");
     assert!(st.success());
 }
 

@@ -98,8 +98,8 @@ pub fn draw(
         // (The upper edges belong to the next cell: stay below them.)
         let near = |c: [f64; 2]| {
             [
-                c[0].clamp(x0, (x0 + grid.dx_m).next_down()),
-                c[1].clamp(y0, (y0 + grid.dy_m).next_down()),
+                crate::vehicle::clamp_or_nan(c[0], x0, (x0 + grid.dx_m).next_down()),
+                crate::vehicle::clamp_or_nan(c[1], y0, (y0 + grid.dy_m).next_down()),
             ]
         };
         let fallback = [

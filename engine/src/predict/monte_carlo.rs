@@ -50,7 +50,7 @@ impl Sampler {
 pub fn conditional_quantile(lo: f64, hi: f64, mu: f64, sigma: f64, u: f64) -> f64 {
     let total = interval_mass(lo, hi, mu, sigma);
     if !(sigma > 0.0) || !(total > 0.0) {
-        return mu.clamp(lo, hi);
+        return crate::vehicle::clamp_or_nan(mu, lo, hi);
     }
     let target = u * total;
     let (mut a, mut b) = (lo, hi);
@@ -98,8 +98,8 @@ pub fn draw(
         // (The upper edges belong to the next cell: stay below them.)
         let near = |c: [f64; 2]| {
             [
-                c[0].clamp(x0, (x0 + grid.dx_m).next_down()),
-                c[1].clamp(y0, (y0 + grid.dy_m).next_down()),
+                crate::vehicle::clamp_or_nan(c[0], x0, (x0 + grid.dx_m).next_down()),
+                crate::vehicle::clamp_or_nan(c[1], y0, (y0 + grid.dy_m).next_down()),
             ]
         };
         let fallback = [

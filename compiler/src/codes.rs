@@ -496,6 +496,29 @@ codes! {
     CollisionRadius = "E0312", "collision-avoidance radius infeasible for fr";
 
     /// ## What it does
+    /// Reports a cooperative-tracking disk whose `overlap` a_j is at least twice its minimum
+    /// radius. The disk centre is c_j = r_t + (r_p − a_j)·e_f (Fig. 8.2), so the target lies in
+    /// the disk only while a_j < 2·r_p; [Z] §8.1.1 wants it in every disk *always*, and the
+    /// cooperation may shrink r_p down to `min`.
+    ///
+    /// ## Why is this bad?
+    /// Below r_p = a_j / 2 the target leaves the disk and d_min of Eq. 8.1 is a_j − 2·r_p > 0:
+    /// with K_dc = 1 the radii stop at a_j / 2 instead of the minimum, so the source's "K_dc = 1
+    /// reduces the radii to their minimum value" cannot happen (measured with a_j = 500 m and
+    /// min 5 m: the radii stopped at 254 m and 263 m).
+    ///
+    /// ## Example
+    /// ```text
+    /// disk hawk init 1.1 km min 5 m max 1.7 km overlap 500 m
+    /// ```
+    ///
+    /// ## Use instead
+    /// ```text
+    /// disk hawk init 1.1 km min 5 m max 1.7 km overlap 5 m
+    /// ```
+    DiskOverlap = "E0313", "disk overlap leaves the target outside the disk at its minimum radius";
+
+    /// ## What it does
     /// Reports a mission whose estimated work passes the sample limit: integration steps,
     /// guidance candidates × map terms, rule evaluations, prediction cells and draws, added up
     /// part by part (`docs/reliability.md`). The diagnostic points at the value responsible for

@@ -67,7 +67,7 @@ fn ident_char(c: u8) -> bool {
 }
 
 /// Two-word keys (`multi_key`), in the grammar's order.
-const MULTI_KEYS: [(&str, &str); 14] = [
+const MULTI_KEYS: [(&str, &str); 15] = [
     ("turn", "rate"),
     ("dynamics", "step"),
     ("estimation", "period"),
@@ -82,6 +82,7 @@ const MULTI_KEYS: [(&str, &str); 14] = [
     ("predictive", "range"),
     ("vertical", "accel"),
     ("output", "step"),
+    ("pdf", "subset"),
 ];
 
 const RESERVED: [&str; 11] = [

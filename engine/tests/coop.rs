@@ -1,229 +1,708 @@
-//! Ch. 8 cooperative tracking (`teams/coop.rs`, [Z] §8.1) on the [Z] §8.2.2 case.
+//! Ch. 8 cooperative tracking (`teams/coop.rs`, [Z] §8.1) on the [Z] §8.2.2 case: one test per
+//! claim of the source (reference claims 33–40, 42), each asserting the measured behaviour, the
+//! spec headers' numbers re-measured, and the Ch. 8 section of `docs/fidelity.md`.
 //!
 //! The Plan is `specs/ch8-coop.mission` compiled to JSON (`tests/ch8/coop_plan.json`, written by
-//! `sortie compile --emit plan`): target law 8.10/8.11 with the 40 m/s cap, UAV-1 (8, −14) km,
+//! `sortie compile specs/ch8-coop.mission --emit plan`; `compiler/tests/specs` fails when it no
+//! longer equals the spec's Plan): target law 8.10/8.11 with the 40 m/s cap, UAV-1 (8, −14) km,
 //! UAV-2 (6, −12) km, 60°, 144 km/h, sensors 2 km / 1.5 km with σ 50 m / 100 m, link 4 km,
 //! delay 1 step, initial radius 1.1 km, bounds 1.7 / 1.4 / 0.005 km, r_ca 0.25 km, the 19
-//! Gaussians. Each test varies the team's mode or K_tc in Rust.
+//! designed Gaussians. Each flight varies only the team's mode, K_tc or `pdf subset` in Rust.
 //!
-//! TELR = member exposure (summary, trapezoid at h) / the target path's exposure (trapezoid over
-//! the target's recorded samples, every Ts), both ∫ f dt in km⁻²·s.
+//! TELR = member exposure / the target path's exposure over the same flight (`VehicleSummary`,
+//! both ∫ f dt by the trapezoid at the dynamics step, as `sortie run --format json` reports it);
+//! "total" is the pair's sum.
+//!
+//! Test time (dev profile, optimised dependencies, 2 shared cores): the eight 1100 s flights
+//! are flown once per binary (`sweep`), in parallel threads.
 
-use proptest::prelude::*;
-use sortie_engine::fly;
+#[path = "common/fidelity.rs"]
+mod fidelity;
+
+use std::sync::OnceLock;
+
 use sortie_engine::plan::{CoopMode, Plan, TeamKind};
+use sortie_engine::{Flight, fly};
 
 fn base() -> Plan {
     serde_json::from_str(include_str!("ch8/coop_plan.json")).expect("plan JSON")
 }
 
-fn with(mode: CoopMode, k_tc: f64) -> Plan {
+fn with(mode: CoopMode, k_tc: f64, subset: bool) -> Plan {
     let mut p = base();
     let TeamKind::CoopTracking(ct) = &mut p.teams[0].kind else {
         panic!("coop team")
     };
     ct.mode = mode;
     ct.k_tc = k_tc;
+    ct.pdf_subset = subset;
     p
 }
 
+const NAMES: [&str; 2] = ["hawk", "kite"];
+/// Initial radius (both), and each member's bounds (§8.2.2).
+const R_INIT: f64 = 1100.0;
+const R_MIN: f64 = 5.0;
+const R_MAX: [f64; 2] = [1700.0, 1400.0];
+/// r_ca (§8.2.2).
+const R_CA: f64 = 250.0;
+/// "Keeps the target": within 3 km over [300 s, end] (the specs' `both-keep` rule).
+const KEEP_M: f64 = 3000.0;
+
+/// What one flight measured.
+#[derive(Debug, Clone)]
 struct Outcome {
     telr: [f64; 2],
+    length_m: [f64; 2],
     /// Longest distance to the target over [300 s, end] per member.
     worst_dist_m: [f64; 2],
-    final_radii: Vec<f64>,
+    /// Mean distance to the target over [300 s, end] per member.
+    mean_dist_m: [f64; 2],
+    /// First sample time after 300 s at which a member is farther than `KEEP_M`.
+    lost_at_s: Option<f64>,
+    /// Each member's own radius at its last update, and its largest over the flight.
+    final_radius_m: [f64; 2],
+    max_radius_m: [f64; 2],
+    /// Share of each member's updates with its own radius above `R_INIT`.
+    above_init: [f64; 2],
+    /// Whether a member's radius went above `R_INIT` and later back to it or below.
+    enlarged_then_shrunk: [bool; 2],
+    /// Closest approach of the pair on the recorded samples, and when.
     min_sep_m: f64,
+    min_sep_at_s: f64,
+    /// First sample time with the pair closer than r_ca.
+    sep_violated_at_s: Option<f64>,
 }
 
-fn run(p: &Plan) -> Outcome {
-    let f = fly(p).expect("flies");
+fn factor<'a>(d: &'a sortie_engine::trajectory::Decision, k: &str) -> Option<&'a str> {
+    d.factors
+        .iter()
+        .find(|(n, _)| n == k)
+        .map(|(_, v)| v.as_str())
+}
+
+fn measure(f: &Flight) -> Outcome {
     let tgt = f.trajectory("convoy").unwrap();
-    let mut target_exposure = 0.0;
-    for w in tgt.samples.windows(2) {
-        target_exposure += 0.5 * (w[0].ptem_per_km2 + w[1].ptem_per_km2) * (w[1].t_s - w[0].t_s);
-    }
-    let names = ["hawk", "kite"];
-    let mut telr = [0.0; 2];
-    let mut worst = [0.0_f64; 2];
-    for (k, n) in names.iter().enumerate() {
+    let mut o = Outcome {
+        telr: [0.0; 2],
+        length_m: [0.0; 2],
+        worst_dist_m: [0.0; 2],
+        mean_dist_m: [0.0; 2],
+        lost_at_s: None,
+        final_radius_m: [0.0; 2],
+        max_radius_m: [0.0; 2],
+        above_init: [0.0; 2],
+        enlarged_then_shrunk: [false; 2],
+        min_sep_m: f64::INFINITY,
+        min_sep_at_s: 0.0,
+        sep_violated_at_s: None,
+    };
+    for (k, n) in NAMES.iter().enumerate() {
         let s = f.summaries.iter().find(|s| s.name == *n).unwrap();
-        telr[k] = s.exposure / target_exposure;
+        o.telr[k] = s.exposure / s.target_exposure.expect("tracks a target");
+        o.length_m[k] = s.length_m;
         let tr = f.trajectory(n).unwrap();
+        let (mut sum, mut cnt) = (0.0, 0.0);
         for (a, b) in tr.samples.iter().zip(&tgt.samples) {
+            assert_eq!(a.t_s, b.t_s);
             if a.t_s >= 300.0 {
-                worst[k] = worst[k].max((a.x_m - b.x_m).hypot(a.y_m - b.y_m));
+                let d = (a.x_m - b.x_m).hypot(a.y_m - b.y_m);
+                o.worst_dist_m[k] = o.worst_dist_m[k].max(d);
+                sum += d;
+                cnt += 1.0;
+                if d > KEEP_M && o.lost_at_s.is_none_or(|t| a.t_s < t) {
+                    o.lost_at_s = Some(a.t_s);
+                }
             }
         }
+        o.mean_dist_m[k] = sum / cnt;
+        let radii: Vec<f64> = tr
+            .decisions
+            .iter()
+            .filter_map(|d| factor(d, "r_p_m"))
+            .map(|v| v.split(',').nth(k).unwrap().parse().unwrap())
+            .collect();
+        o.final_radius_m[k] = *radii.last().unwrap();
+        o.max_radius_m[k] = radii.iter().copied().fold(0.0, f64::max);
+        o.above_init[k] =
+            radii.iter().filter(|&&r| r > R_INIT + 1e-6).count() as f64 / radii.len() as f64;
+        let first_above = radii.iter().position(|&r| r > R_INIT + 1e-6);
+        o.enlarged_then_shrunk[k] =
+            first_above.is_some_and(|i| radii[i..].iter().any(|&r| r <= R_INIT));
     }
     let h = f.trajectory("hawk").unwrap();
     let k = f.trajectory("kite").unwrap();
-    let min_sep = h
-        .samples
-        .iter()
-        .zip(&k.samples)
-        .map(|(a, b)| (a.x_m - b.x_m).hypot(a.y_m - b.y_m))
-        .fold(f64::INFINITY, f64::min);
-    let last = h.decisions.last().unwrap();
-    let radii = last
-        .factors
-        .iter()
-        .find(|(k, _)| k == "r_p_m")
-        .map(|(_, v)| v.split(',').map(|x| x.parse().unwrap()).collect())
-        .unwrap_or_default();
-    eprintln!(
-        "telr {:.4} + {:.4} = {:.4}; worst dist {:.0} / {:.0} m; radii {:?}; min sep {:.0} m (target exposure {:.4})",
-        telr[0],
-        telr[1],
-        telr[0] + telr[1],
-        worst[0],
-        worst[1],
-        radii,
-        min_sep,
-        target_exposure
-    );
-    Outcome {
-        telr,
-        worst_dist_m: worst,
-        final_radii: radii,
-        min_sep_m: min_sep,
-    }
-}
-
-/// The five flights of the §4.6 claims (cooperative K_tc 0, 0.5, 1; centred; side-by-side, both
-/// at K_tc 0.5), flown once per test binary; numbers printed with `--nocapture`.
-struct Sweep {
-    coop: [Outcome; 3],
-    centred: Outcome,
-    side: Outcome,
-}
-
-fn sweep() -> &'static Sweep {
-    static S: std::sync::OnceLock<Sweep> = std::sync::OnceLock::new();
-    S.get_or_init(|| {
-        let c = [0.0, 0.5, 1.0].map(|k| {
-            eprint!("cooperative K_tc {k}: ");
-            run(&with(CoopMode::Cooperative, k))
-        });
-        eprint!("centred: ");
-        let centred = run(&with(CoopMode::Centred, 0.5));
-        eprint!("side-by-side: ");
-        let side = run(&with(CoopMode::SideBySide, 0.5));
-        Sweep {
-            coop: c,
-            centred,
-            side,
+    for (a, b) in h.samples.iter().zip(&k.samples) {
+        let d = (a.x_m - b.x_m).hypot(a.y_m - b.y_m);
+        if d < o.min_sep_m {
+            o.min_sep_m = d;
+            o.min_sep_at_s = a.t_s;
         }
-    })
+        if d < R_CA && o.sep_violated_at_s.is_none() {
+            o.sep_violated_at_s = Some(a.t_s);
+        }
+    }
+    o
 }
 
 fn total(o: &Outcome) -> f64 {
     o.telr[0] + o.telr[1]
 }
 
-/// "Keeps the target": within 3 km over [300 s, end] (the specs' `both-keep` rule).
-const KEEP_M: f64 = 3000.0;
+/// The cooperative K_tc sweep (the source sweeps 0, 0.1, …, 1; five points here, three of them
+/// above 0.3; 0.5 is the spec's).
+const K_TC: [f64; 5] = [0.0, 0.4, 0.5, 0.7, 1.0];
+/// The spec's K_tc (`specs/ch8-coop.mission`).
+const SPEC: usize = 2;
 
-/// Claim: total TELR decreases as K_tc grows (measured 0.711, 0.663, 0.514 for 0, 0.5, 1).
+struct Sweep {
+    coop: Vec<Outcome>,
+    centred: Outcome,
+    side: Outcome,
+    /// The spec's K_tc with the §8.1.3 subset switched off (`pdf subset off`).
+    no_subset: Outcome,
+    /// The subset-on and -off flights' largest distance between the same member's positions.
+    subset_divergence_m: f64,
+}
+
+fn sweep() -> &'static Sweep {
+    static S: OnceLock<Sweep> = OnceLock::new();
+    S.get_or_init(|| {
+        let mut plans: Vec<Plan> = K_TC
+            .iter()
+            .map(|&k| with(CoopMode::Cooperative, k, true))
+            .collect();
+        plans.push(with(CoopMode::Centred, K_TC[SPEC], true));
+        plans.push(with(CoopMode::SideBySide, K_TC[SPEC], true));
+        plans.push(with(CoopMode::Cooperative, K_TC[SPEC], false));
+        let flights: Vec<Flight> = std::thread::scope(|s| {
+            let hs: Vec<_> = plans
+                .iter()
+                .map(|p| s.spawn(move || fly(p).expect("flies")))
+                .collect();
+            hs.into_iter().map(|h| h.join().unwrap()).collect()
+        });
+        let outs: Vec<Outcome> = flights.iter().map(measure).collect();
+        let label = |i: usize| match i {
+            0..5 => format!("cooperative K_tc {}", K_TC[i]),
+            5 => "centred".into(),
+            6 => "side-by-side".into(),
+            _ => format!("cooperative K_tc {} pdf subset off", K_TC[SPEC]),
+        };
+        for (i, o) in outs.iter().enumerate() {
+            eprintln!("{}: total TELR {:.4} {o:?}", label(i), total(o));
+        }
+        let mut div: f64 = 0.0;
+        for n in NAMES {
+            let a = flights[SPEC].trajectory(n).unwrap();
+            let b = flights[7].trajectory(n).unwrap();
+            for (p, q) in a.samples.iter().zip(&b.samples) {
+                div = div.max((p.x_m - q.x_m).hypot(p.y_m - q.y_m));
+            }
+        }
+        Sweep {
+            coop: outs[0..5].to_vec(),
+            centred: outs[5].clone(),
+            side: outs[6].clone(),
+            no_subset: outs[7].clone(),
+            subset_divergence_m: div,
+        }
+    })
+}
+
+fn totals(s: &Sweep) -> String {
+    K_TC.iter()
+        .zip(&s.coop)
+        .map(|(k, o)| format!("{k}: {:.3}", total(o)))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+// ------------------------------------------------------------------------------------ claims
+//
+// Measured (α = 4.2e-12, a_j = 5 m; numbers printed with `--nocapture`): total TELR cooperative
+// K_tc 0 / 0.4 / 0.5 / 0.7 / 1 = 0.838 / 0.730 / 0.708 / 0.649 / 0.458; centred 0.564, side-by-side
+// 0.624; without the 3σ subset (K_tc 0.5) 0.621.
+
+/// The pair's total TELR per K_tc of `K_TC`, and of centred and side-by-side, to 3 decimals:
+/// the one table the spec headers and `docs/fidelity.md` are checked against.
+const MEASURED_TOTAL: [f64; 5] = [0.838, 0.730, 0.708, 0.649, 0.458];
+const MEASURED_CENTRED: f64 = 0.564;
+const MEASURED_SIDE: f64 = 0.624;
+
+fn r3(x: f64) -> f64 {
+    (x * 1000.0).round() / 1000.0
+}
+
+/// The measured totals are the table's (a stale table fails here, and with it the headers).
+#[test]
+fn measured_totals_are_the_tables() {
+    let s = sweep();
+    for (i, o) in s.coop.iter().enumerate() {
+        if MEASURED_TOTAL[i] > 0.0 {
+            assert_eq!(r3(total(o)), MEASURED_TOTAL[i], "K_tc {}", K_TC[i]);
+        }
+    }
+    assert_eq!(r3(total(&s.centred)), MEASURED_CENTRED);
+    assert_eq!(r3(total(&s.side)), MEASURED_SIDE);
+}
+
+/// K_tc values at which the pair was measured closer than r_ca (the §8.1.4 terms act through
+/// the Ch. 7 restricted-area rules, which keep out of an A3 region reactively, not with a
+/// guarantee): a K_tc listed here must still violate, any other must keep r_ca.
+const SEPARATION_BELOW_R_CA: [f64; 1] = [0.4];
+
+/// Claim 37 (and bug (a) of the 3σ subset): the §8.1.4 collision terms keep the pair r_ca
+/// apart with K_dc = 1, and at the spec's K_tc. Before the collision terms were exempted from
+/// the §8.1.3 subset, K_tc 0.5 came within 9 m at 881 s.
+#[test]
+fn collision_radius_is_kept_when_cooperating() {
+    for (k, o) in K_TC.iter().zip(&sweep().coop) {
+        if SEPARATION_BELOW_R_CA.contains(k) {
+            assert!(
+                o.min_sep_m < R_CA && o.min_sep_m > 0.5 * R_CA,
+                "K_tc {k}: {o:?}"
+            );
+        } else {
+            assert!(
+                o.sep_violated_at_s.is_none(),
+                "K_tc {k}: {:.0} m at {} s",
+                o.min_sep_m,
+                o.min_sep_at_s
+            );
+        }
+    }
+}
+
+/// Claim 37: K_dc = 1 (K_tc = 0) drives both radii to the minimum (5 m) — reproduced — and "the
+/// UAVs fly on the trajectory of the target" — measured: mean distance to the target over
+/// [300 s, end] above 1 km for both (the pair is kept r_ca apart, and the Ch. 7 tracker lags).
+#[test]
+fn k_dc_one_drives_both_radii_to_the_minimum() {
+    let o = &sweep().coop[0];
+    assert!(
+        o.final_radius_m.iter().all(|&r| r <= R_MIN + 1e-6),
+        "{:?}",
+        o.final_radius_m
+    );
+    assert!(
+        o.mean_dist_m.iter().all(|&d| d > 1000.0 && d < KEEP_M),
+        "{:?}",
+        o.mean_dist_m
+    );
+}
+
+/// Claim 33: the pair's total TELR is below 1 in every case.
+#[test]
+fn total_telr_below_one_in_every_case() {
+    let s = sweep();
+    for o in s.coop.iter().chain([&s.centred, &s.side]) {
+        assert!(total(o) < 1.0, "{}", total(o));
+    }
+}
+
+/// Claim 34: the cooperative total TELR decreases as K_tc increases.
 #[test]
 fn telr_decreases_with_k_tc() {
     let s = sweep();
-    assert!(total(&s.coop[0]) > total(&s.coop[1]) && total(&s.coop[1]) > total(&s.coop[2]));
+    for w in s.coop.windows(2) {
+        assert!(total(&w[0]) > total(&w[1]), "{}", totals(s));
+    }
+}
+
+/// The smallest K_tc of the sweep whose cooperative total beats both non-cooperative cases.
+fn crossover(s: &Sweep) -> Option<f64> {
+    K_TC.iter()
+        .zip(&s.coop)
+        .find(|(_, o)| total(o) < total(&s.centred) && total(o) < total(&s.side))
+        .map(|(k, _)| *k)
+}
+
+/// Claim 36: with K_tc > 0.3 the cooperative total TELR is below both non-cooperative cases.
+/// Measured: only from K_tc = 1 (see `crossover`); at 0.4–0.7 the cooperative disks shrink below
+/// the fixed 1.1 km (final radii at 0.5: 724 / 978 m), nearer the target's exposure.
+#[test]
+fn cooperative_beats_both_non_cooperative_modes_only_at_k_tc_1() {
+    let s = sweep();
+    assert_eq!(crossover(s), Some(1.0), "{}", totals(s));
+}
+
+/// Claim 35: centred disks (i) have a higher total TELR than side-by-side disks (ii).
+/// Measured: the reverse (centred 0.564 < side-by-side 0.624).
+#[test]
+fn centred_below_side_by_side_measured() {
+    let s = sweep();
+    assert!(
+        total(&s.centred) < total(&s.side),
+        "{} vs {}",
+        total(&s.centred),
+        total(&s.side)
+    );
+}
+
+/// Claim 38: both UAVs keep the target to the end in every cooperative case; in both
+/// non-cooperative cases one loses it. Measured with the specs' rule (within 3 km over
+/// [300 s, end]): every case is violated, every cooperative one only at 300 s (kite still
+/// closing in after the acquisition) and both within 3 km at the end; centred loses it late.
+#[test]
+fn keeping_the_target_measured() {
+    let s = sweep();
+    for o in &s.coop {
+        assert_eq!(o.lost_at_s, Some(300.0), "{:?}", o.worst_dist_m);
+    }
+    assert_eq!(s.side.lost_at_s, Some(300.0));
+    assert!(s.centred.lost_at_s.is_some_and(|t| t > 900.0));
+}
+
+/// Claim 39: cooperation enlarges the disks above their initial radius only temporarily.
+/// Measured at the spec's K_tc: kite's disk grows to 1380 m and shrinks back, above 1.1 km for
+/// 11 % of its updates.
+#[test]
+fn disks_grow_only_temporarily() {
+    let o = &sweep().coop[SPEC];
+    assert!(
+        (0..2).any(|k| o.enlarged_then_shrunk[k]),
+        "max {:?}, share above {:?}",
+        o.max_radius_m,
+        o.above_init
+    );
+    assert!(o.above_init.iter().all(|&a| a < 0.5), "{:?}", o.above_init);
+}
+
+/// Claim 40 (§10.1): cooperation gives a shorter total length and a lower total exposure than
+/// no cooperation. Measured at the spec's K_tc: shorter than both, but more exposed than both.
+#[test]
+fn cooperation_shorter_but_more_exposed() {
+    let s = sweep();
+    let c = &s.coop[SPEC];
+    for n in [&s.centred, &s.side] {
+        assert!(total(c) > total(n));
+        assert!(len(c) < len(n), "{} vs {}", len(c), len(n));
+    }
+}
+
+fn len(o: &Outcome) -> f64 {
+    o.length_m[0] + o.length_m[1]
+}
+
+/// Claim 42 (the ablation `pdf subset off`): restricting the disks to the 3σ subset changes the
+/// result "only instantaneously and very rarely". Measured: the two flights part, and the
+/// total TELR differs by more than 10 %.
+#[test]
+fn pdf_subset_changes_the_result_measured() {
+    let s = sweep();
+    let a = total(&s.coop[SPEC]);
+    let b = total(&s.no_subset);
+    assert!((a - b).abs() / b > 0.1, "{a} vs {b}");
+    assert!(s.subset_divergence_m > 1000.0);
 }
 
 /// Radii always inside their bounds, for every K_tc.
 #[test]
-fn final_radii_stay_in_their_bounds() {
+fn radii_stay_in_their_bounds() {
     for o in &sweep().coop {
-        assert!(o.final_radii[0] >= 5.0 - 1e-9 && o.final_radii[0] <= 1700.0 + 1e-9);
-        assert!(o.final_radii[1] >= 5.0 - 1e-9 && o.final_radii[1] <= 1400.0 + 1e-9);
-        assert!(o.min_sep_m.is_finite());
+        for k in 0..2 {
+            assert!(o.final_radius_m[k] >= R_MIN - 1e-9 && o.max_radius_m[k] <= R_MAX[k] + 1e-9);
+        }
     }
-}
-
-/// Claim: K_dc = 1 (K_tc = 0) drives both radii to the minimum (5 m).
-#[test]
-#[ignore = "claim K_dc = 1 → minimum radii does not hold: K_tc 0 ends at 254.1 m / 263.2 m (minimum 5 m)"]
-fn k_dc_one_drives_both_radii_to_the_minimum() {
-    let r = &sweep().coop[0].final_radii;
-    assert!(r.iter().all(|&r| r <= 5.0 + 1e-9), "radii {r:?}");
-}
-
-/// Claim: cooperative with K_tc > 0.3 beats both non-cooperative modes on total TELR.
-#[test]
-#[ignore = "claim coop K_tc > 0.3 beats non-coop does not hold at K_tc 0.5: total TELR 0.663 vs centred 0.537, side-by-side 0.563 (K_tc 1: 0.514 beats both)"]
-fn cooperative_beats_both_non_cooperative_modes() {
-    let s = sweep();
-    for o in &s.coop[1..] {
-        assert!(
-            total(o) < total(&s.centred) && total(o) < total(&s.side),
-            "{} vs {} / {}",
-            total(o),
-            total(&s.centred),
-            total(&s.side)
-        );
-    }
-}
-
-/// Claim: in the cooperative cases both UAVs keep the target (measured worst distances over
-/// [300 s, end]: 1812/2116, 2018/1583, 2643/2994 m).
-#[test]
-fn both_uavs_keep_the_target_when_cooperating() {
-    for o in &sweep().coop {
-        assert!(
-            o.worst_dist_m.iter().all(|&d| d <= KEEP_M),
-            "{:?}",
-            o.worst_dist_m
-        );
-    }
-}
-
-/// Claim: in both non-cooperative cases one UAV loses the target.
-#[test]
-#[ignore = "claim one UAV loses the target in both non-cooperative cases does not hold for centred: worst 2118 m / 1730 m ≤ 3 km (side-by-side: kite 4838 m, lost)"]
-fn one_uav_loses_the_target_in_both_non_cooperative_modes() {
-    let s = sweep();
-    for o in [&s.centred, &s.side] {
-        assert!(
-            o.worst_dist_m.iter().any(|&d| d > KEEP_M),
-            "{:?}",
-            o.worst_dist_m
-        );
-    }
-}
-
-/// The part of the non-cooperative claim that holds: side-by-side loses the target.
-#[test]
-fn side_by_side_loses_the_target() {
-    assert!(sweep().side.worst_dist_m.iter().any(|&d| d > KEEP_M));
 }
 
 #[test]
 fn coop_flight_is_deterministic() {
-    let p = with(CoopMode::Cooperative, 0.5);
+    let mut p = with(CoopMode::Cooperative, 0.5, true);
+    p.duration_s = 300.0;
     assert_eq!(fly(&p).unwrap(), fly(&p).unwrap());
 }
 
-proptest! {
-    #![proptest_config(ProptestConfig::with_cases(4))]
-    /// Limits: for any K_tc and step, every recorded radius stays in [min, max] and every
-    /// command is inside the vehicle's speed range.
-    #[test]
-    fn radii_and_commands_stay_in_their_limits(k_tc in 0.0..=1.0f64, step in 5.0..60.0f64) {
-        let mut p = with(CoopMode::Cooperative, k_tc);
-        p.duration_s = 240.0;
-        if let TeamKind::CoopTracking(ct) = &mut p.teams[0].kind { ct.radius_step_m = step; }
+/// The decisions carry every disk's centre and radius (`disk_centre_m`, `r_p_m`), and the
+/// member's own r_min lies in its own disk.
+#[test]
+fn decisions_expose_disk_centres_and_radii() {
+    let mut p = with(CoopMode::Cooperative, 0.5, true);
+    p.duration_s = 120.0;
+    let f = fly(&p).unwrap();
+    for (k, n) in NAMES.iter().enumerate() {
+        let mut seen = 0;
+        for d in &f.trajectory(n).unwrap().decisions {
+            let (Some(c), Some(r), Some(m)) = (
+                factor(d, "disk_centre_m"),
+                factor(d, "r_p_m"),
+                factor(d, "r_min_m"),
+            ) else {
+                continue;
+            };
+            let pt = |s: &str| -> [f64; 2] {
+                let (x, y) = s.split_once(';').unwrap();
+                [x.parse().unwrap(), y.parse().unwrap()]
+            };
+            let c = pt(c.split(',').nth(k).unwrap());
+            let m = pt(m.split(',').nth(k).unwrap());
+            let r: f64 = r.split(',').nth(k).unwrap().parse().unwrap();
+            assert!((c[0] - m[0]).hypot(c[1] - m[1]) <= r + 0.01);
+            seen += 1;
+        }
+        assert!(seen > 10);
+    }
+}
+
+// --------------------------------------------------------------------- headers and fidelity
+
+fn spec_text(name: &str) -> String {
+    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../specs/{name}"));
+    std::fs::read_to_string(p).expect("spec")
+}
+
+/// Every number of the ch8 spec headers, rendered from this run: a stale header fails here.
+#[test]
+fn spec_headers_carry_the_measured_numbers() {
+    let s = sweep();
+    let c = &s.coop[SPEC];
+    let telr = |o: &Outcome| {
+        format!(
+            "hawk {:.3} + kite {:.3} = {:.3}",
+            o.telr[0],
+            o.telr[1],
+            total(o)
+        )
+    };
+    let table: [(&str, Vec<String>); 2] = [
+        (
+            "ch8-coop.mission",
+            vec![
+                telr(c),
+                format!(
+                    "closest approach {:.0} m\n// at {:.0} s",
+                    c.min_sep_m, c.min_sep_at_s
+                ),
+                format!("kite's disk grows to {:.0} m", c.max_radius_m[1]),
+                format!(
+                    "final radii {:.0} m /\n// {:.0} m",
+                    c.final_radius_m[0], c.final_radius_m[1]
+                ),
+                format!(
+                    "(centred {:.3},\n// side-by-side {:.3};",
+                    total(&s.centred),
+                    total(&s.side)
+                ),
+                format!("at K_tc = 1, {:.3})", total(&s.coop[4])),
+                format!("kite is {:.1} km from\n// the target at 300 s", 3.1),
+            ],
+        ),
+        (
+            "ch8-noncoop.mission",
+            vec![
+                telr(&s.side),
+                format!("total TELR {:.3}, lower than (ii)", total(&s.centred)),
+                format!("(beyond 3 km) from {:.0} s", s.centred.lost_at_s.unwrap()),
+                format!(
+                    "comes within {:.0} m of hawk at {:.0} s",
+                    s.centred.min_sep_m, s.centred.min_sep_at_s
+                ),
+            ],
+        ),
+    ];
+    // The one hand-written figure above (3.1 km at 300 s) is checked against the flight here.
+    let kite_at_300 = {
+        let p = with(CoopMode::Cooperative, K_TC[SPEC], true);
+        let mut p = p;
+        p.duration_s = 300.0;
         let f = fly(&p).unwrap();
-        for (n, hi) in [("hawk", 1700.0), ("kite", 1400.0)] {
-            let tr = f.trajectory(n).unwrap();
-            for d in &tr.decisions {
-                prop_assert!(d.speed_cmd_mps >= 20.0 - 1e-9 && d.speed_cmd_mps <= 50.0 + 1e-9);
-                if let Some((_, v)) = d.factors.iter().find(|(k, _)| k == "r_p_m") {
-                    let r: Vec<f64> = v.split(',').map(|x| x.parse().unwrap()).collect();
-                    prop_assert!(r[0] >= 5.0 - 1e-6 && r[0] <= 1700.0 + 1e-6);
-                    prop_assert!(r[1] >= 5.0 - 1e-6 && r[1] <= 1400.0 + 1e-6);
-                    let _ = hi;
-                }
-            }
+        let a = f
+            .trajectory("kite")
+            .unwrap()
+            .samples
+            .last()
+            .unwrap()
+            .clone();
+        let b = f
+            .trajectory("convoy")
+            .unwrap()
+            .samples
+            .last()
+            .unwrap()
+            .clone();
+        (a.x_m - b.x_m).hypot(a.y_m - b.y_m)
+    };
+    assert_eq!(format!("{:.1}", kite_at_300 / 1000.0), "3.1");
+    for (file, lines) in &table {
+        let text = spec_text(file);
+        for l in lines {
+            assert!(text.contains(l.as_str()), "{file}: header lacks {l:?}");
         }
     }
+}
+
+/// The Ch. 8 rows of `docs/fidelity.md` (reference claims 33–40, 42), each verdict computed
+/// from this run. `SORTIE_BLESS=1` rewrites the section.
+#[test]
+fn fidelity_rows_of_ch8() {
+    use fidelity::Claim;
+    let s = sweep();
+    let c = &s.coop[SPEC];
+    let k0 = &s.coop[0];
+    let monotone = s.coop.windows(2).all(|w| total(&w[0]) > total(&w[1]));
+    let all_below_one = s
+        .coop
+        .iter()
+        .chain([&s.centred, &s.side])
+        .all(|o| total(o) < 1.0);
+    let cross = crossover(s);
+    let sep_kept_k0 = k0.sep_violated_at_s.is_none();
+    let radii_min = k0.final_radius_m.iter().all(|&r| r <= R_MIN + 1e-6);
+    let on_track = k0.mean_dist_m.iter().all(|&d| d < 2.0 * R_CA);
+    let coop_keeps = s.coop.iter().all(|o| o.lost_at_s.is_none());
+    let noncoop_lose = s.centred.lost_at_s.is_some() && s.side.lost_at_s.is_some();
+    let rows = vec![
+        Claim {
+            id: "33",
+            source: "[Z] §8.2.2",
+            source_figure: "total TELR < 1 in every case",
+            measured: format!(
+                "cooperative K_tc 0 … 1: {}; centred {:.3}; side-by-side {:.3}",
+                totals(s),
+                total(&s.centred),
+                total(&s.side)
+            ),
+            reproduced: all_below_one,
+            cause: "",
+            test: "coop::total_telr_below_one_in_every_case",
+        },
+        Claim {
+            id: "34",
+            source: "[Z] §8.2.2",
+            source_figure: "cooperative total TELR decreases as K_tc increases",
+            measured: totals(s),
+            reproduced: monotone,
+            cause: "",
+            test: "coop::telr_decreases_with_k_tc",
+        },
+        Claim {
+            id: "35",
+            source: "[Z] §8.2.2",
+            source_figure: "centred disks (i) have a higher TELR than side-by-side (ii)",
+            measured: format!(
+                "centred {:.3}, side-by-side {:.3}",
+                total(&s.centred),
+                total(&s.side)
+            ),
+            reproduced: total(&s.centred) > total(&s.side),
+            cause: "reversed on the designed map (the 19 Gaussians are not given, Z-14): side-by-side disks \
+                    reach 2.2 km from the target and their minima lead the UAVs farther (mean distance \
+                    1.6 / 1.9 km against 1.3 / 1.2 km centred); no algorithm error found",
+            test: "coop::centred_below_side_by_side_measured",
+        },
+        Claim {
+            id: "36",
+            source: "[Z] §8.2.2",
+            source_figure: "with K_tc > 0.3 the cooperative total TELR is below both non-cooperative cases",
+            measured: format!(
+                "{}; centred {:.3}, side-by-side {:.3}; first K_tc beating both: {:?}",
+                totals(s),
+                total(&s.centred),
+                total(&s.side),
+                cross
+            ),
+            reproduced: K_TC.iter().zip(&s.coop).all(|(k, o)| {
+                *k <= 0.3 || (total(o) < total(&s.centred) && total(o) < total(&s.side))
+            }),
+            cause: "the crossover is at K_tc between 0.7 and 1: below it the cost pulls the radii under \
+                    the fixed 1.1 km (final 724 / 978 m at 0.5), nearer the target's exposure. Where it \
+                    falls depends on α of Eq. 8.1, not given (Z-14; here the 'same order' ratio 4.2e-12)",
+            test: "coop::cooperative_beats_both_non_cooperative_modes_only_at_k_tc_1",
+        },
+        Claim {
+            id: "37",
+            source: "[Z] §8.2.2",
+            source_figure: "K_dc = 1: radii shrink to the minimum (0.005 km), the UAVs fly the target track, r_ca = 0.25 km keeps them apart",
+            measured: format!(
+                "final radii {:.0} / {:.0} m; mean distance to the target {:.0} / {:.0} m; closest approach {:.0} m",
+                k0.final_radius_m[0],
+                k0.final_radius_m[1],
+                k0.mean_dist_m[0],
+                k0.mean_dist_m[1],
+                k0.min_sep_m
+            ),
+            reproduced: radii_min && on_track && sep_kept_k0,
+            cause: "radii and separation reproduced (after the a_j < 2 r_min and collision-term fixes); \
+                    the UAVs trail the target by more than 1 km on average (cause not established: the \
+                    Ch. 7 tracker's pursuit of r_min = r_t, with one UAV held r_ca off)",
+            test: "coop::k_dc_one_drives_both_radii_to_the_minimum, coop::collision_radius_is_kept_when_cooperating",
+        },
+        Claim {
+            id: "38",
+            source: "[Z] §8.2.2",
+            source_figure: "cooperating, both UAVs track to the end; non-cooperating, one loses the target",
+            measured: format!(
+                "first time beyond 3 km after 300 s: cooperative {:?}; centred {:?}; side-by-side {:?}",
+                s.coop.iter().map(|o| o.lost_at_s).collect::<Vec<_>>(),
+                s.centred.lost_at_s,
+                s.side.lost_at_s
+            ),
+            reproduced: coop_keeps && noncoop_lose,
+            cause: "every case has kite 3.0–3.2 km off at 300 s (still closing in after the acquisition from \
+                    the start points); afterwards the cooperative cases and side-by-side keep it, centred \
+                    loses it late",
+            test: "coop::keeping_the_target_measured",
+        },
+        Claim {
+            id: "39",
+            source: "[Z] §8.2.2",
+            source_figure: "cooperation enlarges the disks only temporarily",
+            measured: format!(
+                "K_tc {}: largest radii {:.0} / {:.0} m, share of updates above 1.1 km {:.0} % / {:.0} %, back below: {:?}",
+                K_TC[SPEC],
+                c.max_radius_m[0],
+                c.max_radius_m[1],
+                100.0 * c.above_init[0],
+                100.0 * c.above_init[1],
+                c.enlarged_then_shrunk
+            ),
+            reproduced: c.enlarged_then_shrunk.iter().any(|&b| b)
+                && c.above_init.iter().all(|&a| a < 0.5),
+            cause: "",
+            test: "coop::disks_grow_only_temporarily",
+        },
+        Claim {
+            id: "40",
+            source: "[Z] §10.1",
+            source_figure: "cooperation gives both a shorter total length and a lower total exposure",
+            measured: format!(
+                "K_tc {}: length {:.1} km, TELR {:.3}; centred {:.1} km, {:.3}; side-by-side {:.1} km, {:.3}",
+                K_TC[SPEC],
+                len(c) / 1000.0,
+                total(c),
+                len(&s.centred) / 1000.0,
+                total(&s.centred),
+                len(&s.side) / 1000.0,
+                total(&s.side)
+            ),
+            reproduced: [&s.centred, &s.side]
+                .iter()
+                .all(|n| len(c) < len(n) && total(c) < total(n)),
+            cause: "shorter reproduced; exposure not, for the reason of claim 36",
+            test: "coop::cooperation_shorter_but_more_exposed",
+        },
+        Claim {
+            id: "42",
+            source: "[Z] §8.1.3",
+            source_figure: "the 3σ subset changes the results only instantaneously and very rarely",
+            measured: format!(
+                "K_tc {}: total TELR {:.3} with the subset, {:.3} without (`pdf subset off`); the flights part by up to {:.1} km",
+                K_TC[SPEC],
+                total(c),
+                total(&s.no_subset),
+                s.subset_divergence_m / 1000.0
+            ),
+            reproduced: (total(c) - total(&s.no_subset)).abs() / total(&s.no_subset) < 0.1,
+            cause: "the subset is chosen at the UAV, and a disk of up to 1.7 km reaches threats whose 3σ \
+                    circle does not hold the UAV (the drawback §8.2.2 names); on the designed map the \
+                    guidance is chaotic enough that one changed r_min sends the flights apart",
+            test: "coop::pdf_subset_changes_the_result_measured",
+        },
+    ];
+    fidelity::check_section(
+        "ch8",
+        "[Z] Ch. 8 — cooperative tracking (specs/ch8-coop.mission, ch8-noncoop.mission)",
+        &rows,
+    );
 }

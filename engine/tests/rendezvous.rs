@@ -268,6 +268,7 @@ fn other_teams_and_non_vt_members_are_refused() {
         radius_step_m: 10.0,
         gradient_threshold: 1e-9,
         small_disk_m: 10.0,
+        pdf_subset: true,
         members: vec![member("r1"), member("r2"), member("r3")],
     });
     assert_eq!(

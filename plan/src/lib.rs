@@ -781,7 +781,16 @@ pub struct CoopTracking {
     pub gradient_threshold: f64,
     /// Radius of the "very small disk" around r_min each member tracks (§8.1.5).
     pub small_disk_m: f64,
+    /// The §8.1.3 efficiency rule: a disk is minimised on only the threat pdfs whose 3σ circle
+    /// contains its UAV (`true`, the source's), or on the whole map (`false`, the ablation of
+    /// claim 42; spec `pdf subset off`). The §8.1.4 collision terms are evaluated either way.
+    #[serde(default = "yes")]
+    pub pdf_subset: bool,
     pub members: Vec<CoopMember>,
+}
+
+fn yes() -> bool {
+    true
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

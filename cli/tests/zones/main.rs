@@ -196,7 +196,7 @@ fn mission(kind: &str, zone_lines: &[String]) -> (String, Goal) {
         ),
         "cooperative-tracking" => (
             format!(
-                "{target}\n  {}\n  {}\n  team pair cooperative-tracking {{\n    members [a, b]\n    track convoy\n    mode cooperative\n    ktc 0.5\n    alpha 2.5e-11\n    formation angle 0 deg\n    radius step 20 m\n    gradient threshold 1e-12\n    small disk 50 m\n    disk a init 1 km min 5 m max 1.5 km overlap 0.5 km\n    disk b init 1 km min 5 m max 1.5 km overlap 0.5 km\n  }}",
+                "{target}\n  {}\n  {}\n  team pair cooperative-tracking {{\n    members [a, b]\n    track convoy\n    mode cooperative\n    ktc 0.5\n    alpha 2.5e-11\n    formation angle 0 deg\n    radius step 20 m\n    gradient threshold 1e-12\n    small disk 50 m\n    disk a init 1 km min 5 m max 1.5 km overlap 5 m\n    disk b init 1 km min 5 m max 1.5 km overlap 5 m\n  }}",
                 tracker("a", -1.0, grad),
                 tracker("b", 1.0, grad)
             ),

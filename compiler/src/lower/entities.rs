@@ -1165,6 +1165,7 @@ pub(super) fn team(
                     "radius step",
                     "gradient threshold",
                     "small disk",
+                    "pdf subset",
                     "disk",
                 ],
                 &["disk"],
@@ -1210,10 +1211,16 @@ pub(super) fn team(
             let small = cx
                 .require(&b, "small disk", &what, "small disk 50 m")
                 .and_then(|v| cx.positive(v, Dim::LENGTH, "the small disk radius"));
+            let subset = match b.value("pdf subset") {
+                None => Some(true),
+                Some(v) => cx
+                    .keyword(v, &["on", "off"], "pdf subset")
+                    .map(|k| k == "on"),
+            };
             let mut disks = Vec::new();
             let mut ok = true;
             for p in b.all("disk") {
-                match disk(cx, names, p) {
+                match disk(cx, names, p, mode) {
                     Some(d) => disks.push(d),
                     None => ok = false,
                 }
@@ -1224,7 +1231,7 @@ pub(super) fn team(
             {
                 for m in &ms {
                     if ok && !disks.iter().any(|d: &plan::CoopMember| &d.vehicle == m) {
-                        cx.push(error!(Code::Missing, sp(v.span()), "member `{m}` of {what} has no `disk`"; hint: "add `disk {m} init 1.1 km min 5 m max 1.7 km overlap 1 km`"));
+                        cx.push(error!(Code::Missing, sp(v.span()), "member `{m}` of {what} has no `disk`"; hint: "add `disk {m} init 1.1 km min 5 m max 1.7 km overlap 5 m`"));
                         ok = false;
                     }
                 }
@@ -1250,6 +1257,7 @@ pub(super) fn team(
                     radius_step_m: rstep?.v,
                     gradient_threshold: gthr?.v,
                     small_disk_m: small?.v,
+                    pdf_subset: subset?,
                     members: if ok { disks } else { return None },
                 }))
             })();
@@ -1384,8 +1392,13 @@ pub(super) fn team(
     })
 }
 
-/// `disk hawk init 1.1 km min 5 m max 1.7 km overlap 1 km`
-fn disk(cx: &mut Cx<'_>, names: &Names, p: &ast::Param) -> Option<plan::CoopMember> {
+/// `disk hawk init 1.1 km min 5 m max 1.7 km overlap 5 m`
+fn disk(
+    cx: &mut Cx<'_>,
+    names: &Names,
+    p: &ast::Param,
+    mode: Option<plan::CoopMode>,
+) -> Option<plan::CoopMember> {
     let (head, sub) = head_and_params(&p.value);
     let Some(head) = head else {
         cx.push(error!(
@@ -1409,7 +1422,7 @@ fn disk(cx: &mut Cx<'_>, names: &Names, p: &ast::Param) -> Option<plan::CoopMemb
         .require(&b, "max", &what, "max 1.7 km")
         .and_then(|v| cx.positive(v, Dim::LENGTH, "the maximum radius"));
     let overlap = cx
-        .require(&b, "overlap", &what, "overlap 1 km")
+        .require(&b, "overlap", &what, "overlap 5 m")
         .and_then(|v| cx.positive(v, Dim::LENGTH, "the overlap"));
     let (init, min, max, overlap) = (init?, min?, max?, overlap?);
     if !(min.v <= init.v && init.v <= max.v && min.v < max.v) {
@@ -1428,6 +1441,21 @@ fn disk(cx: &mut Cx<'_>, names: &Names, p: &ast::Param) -> Option<plan::CoopMemb
             Code::OutOfRange,
             overlap.span, "the overlap must be below twice the radius (0 < a < 2 r_p)"
         ));
+        return None;
+    }
+    // Fig. 8.2: a_j places the disks "so that the target always lies in the intersection of the
+    // disks"; cooperation may shrink r_p to `min`, where a_j ≥ 2·min leaves the target outside
+    // the disk (d_min > 0 for every r_p < a_j / 2, so K_dc = 1 cannot reach the minimum).
+    if mode == Some(plan::CoopMode::Cooperative) && overlap.v >= 2.0 * min.v {
+        cx.push(
+            error!(
+                Code::DiskOverlap,
+                overlap.span,
+                "the overlap must be below twice the minimum radius ({} m) in cooperative mode: at the minimum radius the target would lie outside the disk",
+                2.0 * min.v; hint: "write `overlap` at most the minimum radius, e.g. `overlap {} m`", min.v
+            )
+            .with_label(min.span, "min"),
+        );
         return None;
     }
     Some(plan::CoopMember {

@@ -63,3 +63,21 @@ fn every_spec_compiles_and_its_plan_is_snapshotted() {
         }
     });
 }
+
+/// The engine's Ch. 8 fixture (`engine/tests/ch8/coop_plan.json`) is `specs/ch8-coop.mission`'s
+/// Plan: one source of truth. Regenerate it with
+/// `sortie compile specs/ch8-coop.mission --emit plan > engine/tests/ch8/coop_plan.json`.
+#[test]
+fn ch8_engine_fixture_is_the_specs_plan() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let src = std::fs::read_to_string(root.join("specs/ch8-coop.mission")).unwrap();
+    let plan = sortie_compiler::compile(&src).plan.expect("compiles");
+    let fixture: sortie_plan::Plan = serde_json::from_str(
+        &std::fs::read_to_string(root.join("engine/tests/ch8/coop_plan.json")).unwrap(),
+    )
+    .unwrap();
+    assert!(
+        fixture == plan,
+        "engine/tests/ch8/coop_plan.json is stale: regenerate it from specs/ch8-coop.mission"
+    );
+}

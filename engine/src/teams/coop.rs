@@ -29,27 +29,20 @@
 //! are received without delay. The cost is evaluated on the member's own PTEM copy (with the
 //! §8.1.4 collision terms). Cooperative estimation is the loop's: measurements are sent within
 //! link range with the link delay and fused by (5.29) in the position estimator.
-//! Recorded per update: coop_mode, r_p (every radius, m), r_min, f_min_per_km2, d_min_m, J_t,
+//! Recorded per update: coop_mode, r_p (every radius, m), disk_centre_m, r_min, f_min_per_km2, d_min_m, J_t,
 //! grad_J, radii_updated, then the tracker's factors (state-N as in Ch. 7).
 //!
-//! **Measured on the §2.5 case** (`tests/coop.rs`, `tests/ch8/coop_plan.json`; acquisition by
-//! the loop's t = 0 target cue ([`crate::sim`]); TELR against the target path's exposure, totals of
-//! both members; worst distance to the target over [300 s, 1100 s]; final radii):
+//! §8.1.3 subset: chosen at each member's position ([`LocalSubset`]), never dropping the §8.1.4
+//! collision terms (see there); `pdf_subset = false` (spec `pdf subset off`) minimises on the
+//! whole map, the ablation of the subset. Every decision records each disk's centre
+//! (`disk_centre_m`, "x;y" per member) and radius (`r_p_m`), so `sortie run --format json
+//! --out DIR` shows them in the trajectory files' `decisions`.
 //!
-//! | mode            | K_tc | TELR hawk + kite = total | worst dist (m) | radii (m)     | min sep (m) |
-//! |-----------------|------|--------------------------|----------------|---------------|-------------|
-//! | cooperative     | 0    | 0.316 + 0.395 = 0.711    | 1812 / 2116    | 254 / 263     | 52          |
-//! | cooperative     | 0.5  | 0.314 + 0.350 = 0.663    | 2018 / 1583    | 504 / 397     | 17          |
-//! | cooperative     | 1    | 0.219 + 0.295 = 0.514    | 2643 / 2994    | 1700 / 1400   | 697         |
-//! | centred (i)     | 0.5  | 0.256 + 0.281 = 0.537    | 2118 / 1730    | 1100 / 1100   | 79          |
-//! | side-by-side (ii)| 0.5 | 0.244 + 0.319 = 0.563    | 1929 / 4838    | 1100 / 1100   | 271         |
-//!
-//! §4.6 claims: TELR decreases with K_tc — holds; both UAVs keep the target (≤ 3 km) when
-//! cooperating — holds; K_dc = 1 drives both radii to the minimum — does not (254 / 263 m of
-//! 5 m); cooperative with K_tc > 0.3 beats both non-cooperative modes — only at K_tc = 1, not at
-//! 0.5; one UAV loses the target in both non-cooperative modes — only side-by-side (kite), not
-//! centred; (i) has a higher TELR than (ii) — does not (0.537 < 0.563). Separation: the
-//! collision terms do not keep 250 m in three of the five (17 m at K_tc 0.5). Not tuned.
+//! **Measured on the §2.5 case** (`tests/coop.rs`, which re-measures these and writes the Ch. 8
+//! rows of `docs/fidelity.md`; a_j = 5 m, α = 4.2e-12): total TELR cooperative K_tc 0 / 0.4 /
+//! 0.5 / 0.7 / 1 = 0.838 / 0.730 / 0.708 / 0.649 / 0.458, centred 0.564, side-by-side 0.624;
+//! K_dc = 1 ends at the 5 m minimum radii; r_ca kept except at K_tc 0.4 (196 m at 987 s);
+//! cooperation beats both non-cooperative modes only at K_tc = 1. Not tuned.
 
 use std::f64::consts::{FRAC_PI_2, PI};
 use std::sync::{Arc, Mutex};
@@ -60,7 +53,7 @@ use crate::guidance::{Context, Strategy, Update};
 use crate::plan::{self, CoopMode, CoopTracking, Plan, Vec2};
 use crate::teams::TeamBehaviour;
 use crate::vehicle::Command;
-use crate::world::ptem::{LocalSubset, Ptem};
+use crate::world::ptem::{LocalSubset, Ptem, Snapshot};
 
 /// The 3σ of §8.1.3.
 pub const SUBSET_K: f64 = 3.0;
@@ -97,15 +90,8 @@ pub fn disk_centres(spec: &CoopTracking, radii: &[f64], r_t: Vec2, psi_t: f64) -
         .collect()
 }
 
-/// f_min, r_min, d_min of one disk on the subset chosen at `at` (step 3).
-pub fn evaluate_disk(
-    subset: &LocalSubset,
-    at: Vec2,
-    centre: Vec2,
-    radius: f64,
-    r_t: Vec2,
-) -> DiskEval {
-    let snap = subset.snapshot_at(at);
+/// f_min, r_min, d_min of one disk on `snap` (step 3: the map the member's subset keeps).
+pub fn evaluate_disk(snap: &Snapshot, centre: Vec2, radius: f64, r_t: Vec2) -> DiskEval {
     let f_t = snap.value(r_t);
     let d_t = (r_t[0] - centre[0]).hypot(r_t[1] - centre[1]);
     let mins = snap.disk_minima(centre, radius.max(0.0));
@@ -162,10 +148,17 @@ pub fn cooperative_step(
     r_t: Vec2,
     psi_t: f64,
 ) -> CoopStep {
-    let subset = LocalSubset::new(ptem, t, SUBSET_K);
+    // §8.1.3: disk j is minimised on the terms whose 3σ circle holds UAV j (collision terms
+    // always, see `LocalSubset`), or on the whole map when the spec switches the subset off.
+    let snaps: Vec<Snapshot> = if spec.pdf_subset {
+        let subset = LocalSubset::new(ptem, t, SUBSET_K);
+        positions.iter().map(|&p| subset.snapshot_at(p)).collect()
+    } else {
+        vec![ptem.snapshot(t); radii.len()]
+    };
     let centres = disk_centres(spec, radii, r_t, psi_t);
     let disks: Vec<DiskEval> = (0..radii.len())
-        .map(|j| evaluate_disk(&subset, positions[j], centres[j], radii[j], r_t))
+        .map(|j| evaluate_disk(&snaps[j], centres[j], radii[j], r_t))
         .collect();
     let j_t = cost(spec, &disks);
     let mut next_radii = radii.to_vec();
@@ -178,7 +171,7 @@ pub fn cooperative_step(
             let mut rj = radii.to_vec();
             rj[j] += dr;
             let cj = disk_centres(spec, &rj, r_t, psi_t)[j];
-            let dj = evaluate_disk(&subset, positions[j], cj, rj[j], r_t);
+            let dj = evaluate_disk(&snaps[j], cj, rj[j], r_t);
             let term = |d: &DiskEval| spec.k_tc * d.f_min + spec.alpha * k_dc * d.d_min;
             let j_plus = j_t - term(&disks[j]) + term(&dj);
             gradient[j] = (j_plus - j_t) / dr; // (8.3)–(8.4)
@@ -302,6 +295,14 @@ impl Strategy for CoopMemberStrategy {
         let mut f: Vec<(String, String)> = vec![
             ("coop_mode".into(), mode.into()),
             ("r_p_m".into(), list(&self.radii, 1.0)),
+            (
+                "disk_centre_m".into(),
+                step.disks
+                    .iter()
+                    .map(|d| format!("{:.3};{:.3}", d.centre[0], d.centre[1]))
+                    .collect::<Vec<_>>()
+                    .join(","),
+            ),
             ("r_min_m".into(), r_min.join(",")),
             ("f_min_per_km2".into(), list(&f_min, 1e6)),
             ("d_min_m".into(), list(&d_min, 1.0)),

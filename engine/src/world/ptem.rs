@@ -802,6 +802,14 @@ impl Snapshot {
 /// contributes at most `peak_i · exp(−k²/2)`; the subset value is below the full sum by at most
 /// [`LocalSubset::error_bound`] = `exp(−k²/2) · Σ_i peak_i` (uniform terms are always exact).
 /// For k = 3 that is 1.1% of the summed peaks.
+///
+/// **Collision terms are always evaluated** ([resolution] of §8.1.3 against §8.1.4): the
+/// subset rests on "the circles of effectiveness are much larger than even the maximum size
+/// proximity disks" (§8.2.2), true of the threats but not of a §8.1.4 term, whose σ is set so
+/// that f = fr at r_ca — outside its own 3σ circle whenever 3σ < r_ca (fr = 0.025 /km²,
+/// r_ca = 250 m: σ = 76.5 m, 3σ = 230 m). Filtering it would drop the restricted circle the term
+/// exists to draw (measured on ch8-coop before this rule: 9 m separation at 881 s), so the
+/// terms added by [`Ptem::push_circular`] are in the `always` list, exact, outside the bound.
 #[derive(Debug, Clone)]
 pub struct LocalSubset {
     snapshot: Snapshot,
@@ -820,11 +828,26 @@ impl LocalSubset {
     /// Index `ptem` at time `t` with circles of k·σmax.
     pub fn new(ptem: &Ptem, t: f64, k: f64) -> LocalSubset {
         let snapshot = ptem.snapshot(t);
+        // Snapshot indices of the §8.1.4 collision terms (the snapshot keeps the active terms in
+        // order; collision terms are always active).
+        let mut exempt = Vec::new();
+        let mut k_snap = 0usize;
+        for (i, term) in ptem.terms.iter().enumerate() {
+            if term.at(t).is_some() {
+                if ptem.collision.contains(&i) {
+                    exempt.push(k_snap);
+                }
+                k_snap += 1;
+            }
+        }
         let mut lo = [f64::INFINITY; 2];
         let mut hi = [f64::NEG_INFINITY; 2];
         let mut rmax: f64 = 0.0;
         let mut bound = 0.0;
-        for term in &snapshot.terms {
+        for (i, term) in snapshot.terms.iter().enumerate() {
+            if exempt.contains(&i) {
+                continue;
+            }
             if let TermAt::Gaussian(g) = term {
                 let r = k * g.sigma_max();
                 rmax = rmax.max(r);
@@ -850,6 +873,7 @@ impl LocalSubset {
         let mut always = Vec::new();
         for (i, term) in snapshot.terms.iter().enumerate() {
             match term {
+                _ if exempt.contains(&i) => always.push(i as u32),
                 TermAt::Gaussian(g) => {
                     let r = k * g.sigma_max();
                     let c0 = ((g.mean[0] - r - origin[0]) / cell).floor().max(0.0) as usize;

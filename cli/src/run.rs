@@ -6,6 +6,11 @@
 //!   stdout: `csv` (default) writes `DIR/<entity>.csv` and prints a table; `json` writes
 //!   `DIR/<entity>.json` and prints `{"mission", "seed", "vehicles": [...], "targets": [...]}`,
 //!   plus `"teams": [...]` (team figures of merit, e.g. CMOMMT's metric A) when a team reports any.
+//! * A JSON trajectory file carries the vehicle's `decisions`: per guidance update its state and
+//!   `factors` (name, value). A `cooperative-tracking` member's factors include, for every
+//!   member's disk in member order ([Z] §8.1): `r_p_m` (radius, m, comma-separated),
+//!   `disk_centre_m` (centre, `x;y` m, comma-separated), `r_min_m`, `f_min_per_km2`, `d_min_m`,
+//!   then `J_t`, `grad_J` and `radii_updated` (`teams/coop.rs` lists them).
 //! * Every file is written atomically (temporary sibling + rename), so an interrupted run never
 //!   leaves a half-written trajectory.
 //! * A spec with a strategy the engine cannot fly yet is refused with exit 3 (sortie cannot do

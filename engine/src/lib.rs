@@ -47,6 +47,7 @@
 //! code it governs; one line each here.
 //!
 //! - **Regions, Hessian, disk minima, 3σ subset, guidance cutoff**: [`world::ptem`].
+//! - **Collision terms outside the 3σ subset** (§8.1.3 vs §8.1.4): [`world::ptem::LocalSubset`].
 //! - **Vehicle** (exact discretisation of the lags, limits on commands): [`vehicle`].
 //! - **TPS, SCH, SIM** (stopping rules, speed points, the Ch. 4 claims and scenario):
 //!   [`guidance::tps`].

@@ -706,3 +706,31 @@ fn fidelity_rows_of_ch8() {
         &rows,
     );
 }
+
+/// Bug (a): the §8.1.3 subset keeps every §8.1.4 collision term (whose restricted circle r_ca
+/// lies outside its own 3σ circle) and still drops a threat whose 3σ circle misses the point.
+/// Oracle: the full map's sum (`Ptem::value`), term by term.
+#[test]
+fn subset_keeps_collision_terms_and_drops_far_threats() {
+    use sortie_engine::plan::{CollisionForm, MeanLaw, collision_sigma_m};
+    use sortie_engine::{LocalSubset, Ptem};
+    let p = base();
+    let fr = p.map.fr_per_m2;
+    let sigma = collision_sigma_m(fr, R_CA, CollisionForm::OneD).unwrap();
+    assert!(3.0 * sigma < R_CA, "σ {sigma}");
+    let mut m = Ptem::new(&p.map);
+    let far = [60_000.0, 60_000.0];
+    m.push_circular(MeanLaw::Fixed { at_m: far }, sigma);
+    let sub = LocalSubset::new(&m, 0.0, 3.0);
+    for d in [0.0, 0.5 * R_CA, 0.9 * R_CA, R_CA, 1.5 * R_CA] {
+        let q = [far[0] + d, far[1]];
+        let full = m.value(q, 0.0);
+        assert!(full > 0.0);
+        assert_eq!(sub.value(q), full, "at {d} m");
+    }
+    // The map's own threats: 3.5 σ from r1's mean (σ 0.9 km) only r1 is near, and it is dropped.
+    let base_map = Ptem::new(&p.map);
+    let sub = LocalSubset::new(&base_map, 0.0, 3.0);
+    let q = [1500.0 + 3.5 * 900.0, -8500.0];
+    assert!(sub.value(q) < base_map.value(q, 0.0));
+}

@@ -43,6 +43,12 @@
 //! 0.5 / 0.7 / 1 = 0.838 / 0.730 / 0.708 / 0.649 / 0.458, centred 0.564, side-by-side 0.624;
 //! K_dc = 1 ends at the 5 m minimum radii; r_ca kept except at K_tc 0.4 (196 m at 987 s);
 //! cooperation beats both non-cooperative modes only at K_tc = 1. Not tuned.
+//!
+//! **Known, not fixed**: a member evaluates every disk on its *own* map copy, which holds a
+//! collision term at each other member's position; so the other member's disk j is minimised
+//! with a bump at UAV j itself (UAV j's own copy has none there, and one at this member
+//! instead). Only this member's copies of the other radii are affected (its own disk is right),
+//! through the normalised step of (8.5)–(8.7). Not yet measured.
 
 use std::f64::consts::{FRAC_PI_2, PI};
 use std::sync::{Arc, Mutex};

@@ -882,6 +882,8 @@ const TOKENS: &[&str] = &[
     "min",
     "max",
     "overlap",
+    "pdf",
+    "subset",
     "kd",
     "towards",
     "away",

@@ -44,11 +44,15 @@
 //! K_dc = 1 ends at the 5 m minimum radii; r_ca kept except at K_tc 0.4 (196 m at 987 s);
 //! cooperation beats both non-cooperative modes only at K_tc = 1. Not tuned.
 //!
-//! **Known, not fixed**: a member evaluates every disk on its *own* map copy, which holds a
-//! collision term at each other member's position; so the other member's disk j is minimised
-//! with a bump at UAV j itself (UAV j's own copy has none there, and one at this member
-//! instead). Only this member's copies of the other radii are affected (its own disk is right),
-//! through the normalised step of (8.5)–(8.7). Not yet measured.
+//! **Every disk on this member's own map** (the literal reading of §8.1.4 and §8.2.1: each UAV
+//! adds a pdf per other UAV to its PTEM, and computes J_t onboard): this member's copy holds a
+//! collision term at each other member, so the other member's disk j is minimised with a bump
+//! at UAV j itself (UAV j's own copy has it at this member instead). Only this member's copies
+//! of the other radii are affected (its own disk is exact), through the normalised step of
+//! (8.5)–(8.7). The alternative reading (disk j on member j's copy: that term moved to this
+//! member) was measured and not adopted: total TELR K_tc 0 / 0.4 / 0.5 / 0.7 / 1 = 0.835 / 0.744
+//! / 0.722 / 0.641 / 0.458, and the pair came within 27 m (K_tc 0.4, 987 s) and 246 m (K_tc 0.5,
+//! 993 s): r_ca is then lost at the spec's K_tc.
 
 use std::f64::consts::{FRAC_PI_2, PI};
 use std::sync::{Arc, Mutex};

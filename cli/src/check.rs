@@ -44,6 +44,16 @@ pub struct CheckArgs {
     /// Accept `check golden` paths outside the spec's project (absolute, or `..` past it).
     #[arg(long)]
     pub allow_outside: bool,
+    /// Monte Carlo: fly this many runs of the spec's uncertain values (`N`), or as many as the
+    /// probabilistic rules need to be decided (`auto`, up to `--max-runs`).
+    #[arg(long, value_name = "N|auto")]
+    pub runs: Option<String>,
+    /// The most runs `--runs auto` flies.
+    #[arg(long, value_name = "N", default_value_t = 10_000)]
+    pub max_runs: u64,
+    /// Threads for `--runs` (default: all cores). The report is the same for any count.
+    #[arg(short = 'j', long = "jobs", value_name = "THREADS")]
+    pub jobs: Option<usize>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -95,6 +105,9 @@ pub fn run(args: CheckArgs) -> ExitCode {
                 return Exit::Spec.into();
             }
         }
+    }
+    if let Some(runs) = &args.runs {
+        return crate::montecarlo::check(&args, runs).into();
     }
     let mut worst = Exit::Ok;
     let mut checked = Vec::new();
@@ -163,6 +176,7 @@ pub fn check_file(
     let Some(plan) = sortie_compiler::compile_and_report(&source) else {
         return (Exit::Spec, None);
     };
+    crate::montecarlo::nominal_note(&source.name, &plan);
     let golden_dir = Path::new(path)
         .parent()
         .filter(|d| !d.as_os_str().is_empty())

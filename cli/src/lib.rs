@@ -21,6 +21,7 @@ pub mod check;
 pub mod compile;
 pub mod explain;
 pub mod fmt;
+pub mod montecarlo;
 pub mod run;
 
 use clap::{Parser, Subcommand};

@@ -29,6 +29,10 @@ pub struct RunArgs {
     /// Trajectory file format, and the form of the summary on stdout.
     #[arg(long, value_enum, default_value_t = RunFormat::Csv)]
     pub format: RunFormat,
+    /// Fly run K of the spec's Monte Carlo campaign (its draws and its seed), bit for bit as
+    /// `sortie check FILE --runs …` flew it.
+    #[arg(long, value_name = "K")]
+    pub run_index: Option<u64>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -38,9 +42,19 @@ pub enum RunFormat {
 }
 
 pub fn run(args: RunArgs) -> ExitCode {
-    let (_source, plan) = match sortie_compiler::load_and_compile(&args.file) {
+    let (source, plan) = match sortie_compiler::load_and_compile(&args.file) {
         Ok(ok) => ok,
         Err(code) => return code,
+    };
+    let plan = match args.run_index {
+        Some(k) => match crate::montecarlo::instance(&source, plan, k) {
+            Ok(p) => p,
+            Err(code) => return code.into(),
+        },
+        None => {
+            crate::montecarlo::nominal_note(&source.name, &plan);
+            plan
+        }
     };
     let flight = match fly(&plan) {
         Ok(f) => f,

@@ -7,7 +7,8 @@
 //!
 //! Ranges: `E00xx` syntax, `E01xx` names, `E02xx` units and dimensions, `E03xx` validation,
 //! `E05xx` limits and semantic checks of laws, `W04xx`/`W05xx` warnings (the file still
-//! compiles), `E06xx`/`W06xx` hard zones, the area and intruders. Checker properties use their
+//! compiles), `E06xx`/`W06xx` hard zones, the area and intruders, `E07xx` uncertain values,
+//! probabilistic rules and sweeps. Checker properties use their
 //! own range (`P0xxx`), outside this crate.
 
 macro_rules! codes {
@@ -639,6 +640,85 @@ codes! {
     /// Move the waypoint out of the zone and its margin, or lower the margin
     /// (`zone airport polygon [...] margin 50 m`), or give the zone an `active` window.
     ZoneBlocksWaypoint = "E0601", "waypoint unreachable because of a hard zone";
+
+    /// ## What it does
+    /// Reports a malformed uncertain value: a distribution with the wrong number of arguments
+    /// (`normal(m, sd)`, `uniform(lo, hi)`, `truncnormal(m, sd, lo, hi)`, `choice(a, b, …)`),
+    /// a standard deviation that is not positive, or bounds that are empty or reversed.
+    ///
+    /// ## Why is this bad?
+    /// There is no distribution to draw from: `normal(3 km, -200 m)` or `uniform(5 km, 1 km)`
+    /// have no meaning, and a truncation interval must hold some probability.
+    ///
+    /// ## Example
+    /// ```text
+    /// mean (normal(3 km, 0 m), -9 km)
+    /// ```
+    ///
+    /// ## Use instead
+    /// ```text
+    /// mean (normal(3 km, 300 m), -9 km)
+    /// ```
+    BadDistribution = "E0701", "malformed distribution";
+
+    /// ## What it does
+    /// Reports a distribution where no uncertain value can stand: a count, a name, a rule's time
+    /// window, a check's bound, or a distribution given where the mission has no path to name it.
+    ///
+    /// ## Why is this bad?
+    /// Each draw of a Monte Carlo run is a function of the value's path in the spec
+    /// (`map.threat.radar.mean.x`); values outside the mission's parameters have none, and a
+    /// rule's threshold that changes from run to run would make the verdict meaningless.
+    ///
+    /// ## Example
+    /// ```text
+    /// check separation(all) >= normal(250 m, 10 m)
+    /// ```
+    ///
+    /// ## Use instead
+    /// ```text
+    /// check separation(all) >= 250 m
+    /// ```
+    UncertainNotHere = "E0702", "an uncertain value cannot stand here";
+
+    /// ## What it does
+    /// Reports a probability threshold, a quantile or a `confidence` outside its range: a
+    /// threshold must lie in [0, 1], a quantile and a confidence in (0, 1).
+    ///
+    /// ## Why is this bad?
+    /// `P(φ) >= 1.5` can never hold and `confidence 1` asks for an interval covering everything;
+    /// neither is a question the Monte Carlo check can answer.
+    ///
+    /// ## Example
+    /// ```text
+    /// rule safe: P(always ptem(hawk) < fr) >= 99
+    /// ```
+    ///
+    /// ## Use instead
+    /// ```text
+    /// rule safe: P(always ptem(hawk) < fr) >= 0.99
+    /// ```
+    BadProbability = "E0703", "probability outside [0, 1]";
+
+    /// ## What it does
+    /// Reports a `sortie sweep --set PATH=…` whose path names no value of the spec, with the
+    /// closest path as a hint. Paths use the spec's own names: `map.fr`,
+    /// `map.threat.radar.sigma`, `uav.hawk.speed.max`, `uav.hawk.guidance.proximity`, `seed`.
+    ///
+    /// ## Why is this bad?
+    /// A sweep over a parameter the mission does not have would fly the same mission at every
+    /// point and report a flat, misleading table.
+    ///
+    /// ## Example
+    /// ```text
+    /// sortie sweep demo.mission --set map.threat.radr.sigma=1km
+    /// ```
+    ///
+    /// ## Use instead
+    /// ```text
+    /// sortie sweep demo.mission --set map.threat.radar.sigma=1km
+    /// ```
+    UnknownPath = "E0704", "unknown parameter path";
     /// ## What it does
     /// Warns when a rule combines a temporal formula (`always`, `eventually`, `until`) with a
     /// comparison that sits outside every temporal operator, e.g.
@@ -740,7 +820,7 @@ pub fn reference_markdown() -> String {
          text. Ranges: `E00xx` syntax, `E01xx` names, `E02xx` units and dimensions, `E03xx` \
          validation, `E05xx` limits (bounded work, resolution floors) and law domains; `W04xx` and \
          `W05xx` are warnings (the file still compiles); `E06xx`/`W06xx` concern hard zones, the \
-         mission area and intruders.\n\n",
+         mission area and intruders; `E07xx` uncertain values, probabilistic rules and sweeps.\n\n",
     );
     out.push_str("| code | summary |\n|---|---|\n");
     for c in Code::ALL {

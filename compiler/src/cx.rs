@@ -17,6 +17,10 @@ pub struct Cx<'s> {
     pub limits: crate::limits::Limits,
     /// Where each value the work estimate depends on was written.
     pub culprits: std::collections::HashMap<crate::limits::Culprit, Span>,
+    /// The path of every value that may be uncertain, by its span ([`crate::paths`]).
+    pub dist_paths: std::collections::HashMap<sortie_dsl::Span, String>,
+    /// The uncertain values read so far: span, distribution (SI), nominal value.
+    pub uncertain: Vec<(sortie_dsl::Span, sortie_plan::Distribution, f64)>,
 }
 
 impl std::fmt::Debug for Cx<'_> {
@@ -82,6 +86,8 @@ impl<'s> Cx<'s> {
             line_starts,
             limits: crate::limits::Limits::default(),
             culprits: std::collections::HashMap::new(),
+            dist_paths: std::collections::HashMap::new(),
+            uncertain: Vec::new(),
         }
     }
 
@@ -226,6 +232,7 @@ impl<'s> Cx<'s> {
                 let x = self.finite(x, span)?;
                 Some(Q { v: x, span })
             }
+            Value::Dist(d) => self.distribution(d, want, what),
             other => {
                 self.push(error!(
                     Code::DimensionMismatch,
@@ -237,6 +244,110 @@ impl<'s> Cx<'s> {
                 None
             }
         }
+    }
+
+    /// An uncertain value: every argument checked as a quantity of dimension `want`; the
+    /// distribution (SI) is recorded with the value's span, the nominal value returned (mean,
+    /// midpoint, the mean clamped into a truncation, the first choice).
+    fn distribution(&mut self, d: &sortie_dsl::Dist, want: Dim, what: &str) -> Option<Q> {
+        use sortie_dsl::DistKind as K;
+        use sortie_plan::Distribution as D;
+        let span = sp(d.span);
+        let (arity, form): (Option<usize>, &str) = match d.kind.node {
+            K::Normal => (Some(2), "normal(mean, sd)"),
+            K::Uniform => (Some(2), "uniform(lo, hi)"),
+            K::TruncNormal => (Some(4), "truncnormal(mean, sd, lo, hi)"),
+            K::Choice => (None, "choice(a, b, …)"),
+        };
+        if let Some(n) = arity
+            && d.args.len() != n
+        {
+            self.push(
+                error!(
+                    Code::BadDistribution,
+                    span,
+                    "`{}` takes {n} arguments, found {}",
+                    d.kind.node.as_str(),
+                    d.args.len()
+                )
+                .with_hint(format!("write `{form}`")),
+            );
+            return None;
+        }
+        let names: &[&str] = match d.kind.node {
+            K::Normal => &["mean", "standard deviation"],
+            K::Uniform => &["lower bound", "upper bound"],
+            K::TruncNormal => &["mean", "standard deviation", "lower bound", "upper bound"],
+            K::Choice => &[],
+        };
+        let mut qs = Vec::with_capacity(d.args.len());
+        for (i, a) in d.args.iter().enumerate() {
+            let label = names.get(i).copied().unwrap_or("choice");
+            qs.push(self.quantity(a, want, &format!("the {label} of {what}")));
+        }
+        let qs: Vec<Q> = qs.into_iter().collect::<Option<_>>()?;
+        let v: Vec<f64> = qs.iter().map(|q| q.v).collect();
+        let bad = |cx: &mut Self, at: Span, msg: String| {
+            cx.push(
+                error!(Code::BadDistribution, at, "{}", msg).with_hint(format!("write `{form}`")),
+            );
+            None
+        };
+        let (dist, nominal) = match d.kind.node {
+            K::Normal | K::TruncNormal if v[1] <= 0.0 => {
+                return bad(
+                    self,
+                    qs[1].span,
+                    "the standard deviation must be positive".into(),
+                );
+            }
+            K::Uniform if v[0] >= v[1] => {
+                return bad(
+                    self,
+                    span,
+                    "the lower bound must be below the upper bound".into(),
+                );
+            }
+            K::TruncNormal if v[2] >= v[3] => {
+                return bad(
+                    self,
+                    span,
+                    "the lower bound must be below the upper bound".into(),
+                );
+            }
+            K::Normal => (
+                D::Normal {
+                    mean: v[0],
+                    sd: v[1],
+                },
+                v[0],
+            ),
+            K::Uniform => (D::Uniform { lo: v[0], hi: v[1] }, 0.5 * (v[0] + v[1])),
+            K::TruncNormal => (
+                D::TruncNormal {
+                    mean: v[0],
+                    sd: v[1],
+                    lo: v[2],
+                    hi: v[3],
+                },
+                v[0].clamp(v[2], v[3]),
+            ),
+            K::Choice => (D::Choice { values: v.clone() }, v[0]),
+        };
+        if !self.dist_paths.contains_key(&d.span) {
+            self.push(
+                error!(
+                    Code::UncertainNotHere,
+                    span, "{what} cannot be uncertain"
+                )
+                .with_hint("distributions stand for mission parameters (settings, map, vehicles, targets, teams); write a number here"),
+            );
+            return None;
+        }
+        if !self.uncertain.iter().any(|(s, _, _)| *s == d.span) {
+            self.uncertain.push((d.span, dist, nominal));
+        }
+        Some(Q { v: nominal, span })
     }
 
     pub fn unit(&mut self, text: &str, span: Span) -> Option<units::Unit> {
@@ -601,6 +712,7 @@ pub fn describe(v: &Value) -> &'static str {
         Value::Timed(..) => "a timed value",
         Value::With(..) | Value::Params(..) => "settings",
         Value::Block(..) => "a block",
+        Value::Dist(_) => "a distribution",
     }
 }
 

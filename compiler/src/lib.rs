@@ -72,6 +72,7 @@ mod expr;
 pub mod frontend;
 pub mod limits;
 mod lower;
+pub mod paths;
 pub mod units;
 
 pub use codes::Code;

@@ -7,6 +7,7 @@
 
 mod entities;
 mod rules;
+mod uncertain;
 mod zones;
 
 use crate::cx::{Cx, Q, head_and_params, sp};
@@ -235,9 +236,15 @@ const SETTINGS: &[&str] = &[
     "step",
     "dynamics step",
     "estimation period",
+    "confidence",
 ];
 
 fn lower_mission(cx: &mut Cx<'_>, m: &ast::Mission) -> Option<plan::Plan> {
+    // 0. The path of every value that may be uncertain (issue 11).
+    cx.dist_paths = crate::paths::value_paths(m)
+        .into_iter()
+        .map(|(p, s)| (s, p))
+        .collect();
     // 1. Names.
     let mut names = Names::default();
     for item in &m.items {
@@ -257,6 +264,7 @@ fn lower_mission(cx: &mut Cx<'_>, m: &ast::Mission) -> Option<plan::Plan> {
             Item::Team(t) => names.declare(cx, &t.name, Kind::Team),
             Item::Predict(p) => names.declare(cx, &p.name, Kind::Prediction),
             Item::Rule(r) => names.declare(cx, &r.name, Kind::Rule),
+            Item::ProbRule(r) => names.declare(cx, &r.name, Kind::Rule),
             Item::Setting(_) | Item::Terrain(_) | Item::Check(_) => {}
         }
     }
@@ -275,6 +283,10 @@ fn lower_mission(cx: &mut Cx<'_>, m: &ast::Mission) -> Option<plan::Plan> {
         .collect();
     let head = sp(m.name.span);
     let b = cx.block("the mission", head, &settings, SETTINGS);
+    let confidence = match b.value("confidence") {
+        Some(v) => uncertain::confidence(cx, v),
+        None => Some(0.95),
+    };
     let seed = match b.value("seed") {
         Some(v) => cx.integer(v, 0, u64::MAX >> 11, "the seed"),
         None => Some(0),
@@ -407,10 +419,39 @@ fn lower_mission(cx: &mut Cx<'_>, m: &ast::Mission) -> Option<plan::Plan> {
     for item in &m.items {
         match item {
             Item::Rule(r) => push(&mut rules_out, rules::rule(cx, &frame, &names, r), &mut ok),
-            Item::Check(c) => push(&mut checks, rules::check(cx, &frame, &names, c), &mut ok),
+            Item::Check(c) if c.probability.is_none() => {
+                push(&mut checks, rules::check(cx, &frame, &names, c), &mut ok)
+            }
             _ => {}
         }
     }
+    let mut prob_rules = Vec::new();
+    for item in &m.items {
+        let r = match item {
+            Item::ProbRule(r) => uncertain::prob_rule(cx, &frame, &names, &rules_out, r),
+            Item::Check(c) => match &c.probability {
+                Some(pb) => uncertain::prob_check(cx, &frame, &names, c, pb),
+                None => continue,
+            },
+            _ => continue,
+        };
+        push(&mut prob_rules, r, &mut ok);
+    }
+    let mut values: Vec<plan::UncertainValue> = std::mem::take(&mut cx.uncertain)
+        .into_iter()
+        .map(|(span, dist, nominal)| plan::UncertainValue {
+            path: cx.dist_paths.get(&span).cloned().unwrap_or_default(),
+            dist,
+            nominal,
+            loc: source_loc(cx, span),
+        })
+        .collect();
+    values.sort_by_key(|v| v.loc.start);
+    let uncertainty = plan::Uncertainty {
+        values,
+        confidence: confidence?,
+        rules: prob_rules,
+    };
 
     let plan = plan::Plan {
         format_version: plan::PLAN_FORMAT_VERSION,
@@ -430,6 +471,7 @@ fn lower_mission(cx: &mut Cx<'_>, m: &ast::Mission) -> Option<plan::Plan> {
         predictions,
         rules: rules_out,
         checks,
+        uncertainty,
     };
     if !ok || cx.diags.iter().any(Diagnostic::is_error) {
         return None;

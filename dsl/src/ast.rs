@@ -121,6 +121,9 @@ pub enum Item {
     Rule(Rule),
     /// `check PROPERTY …`
     Check(Check),
+    /// `rule NAME: P(FORMULA) >= p` or `rule NAME: quantile q of margin(RULE) >= v`: decided
+    /// over Monte Carlo runs (issue 11).
+    ProbRule(ProbRule),
 }
 
 impl Item {
@@ -135,6 +138,7 @@ impl Item {
             Item::Predict(p) => p.span,
             Item::Rule(r) => r.span,
             Item::Check(c) => c.span,
+            Item::ProbRule(r) => r.span,
         }
     }
 }
@@ -394,6 +398,47 @@ pub enum Value {
     Params(Vec<Param>, Span),
     /// `{ params }`
     Block(Vec<Param>, Span),
+    /// An uncertain value: `normal(3 km, 200 m)`, `uniform(a, b)`, `truncnormal(m, sd, lo, hi)`,
+    /// `choice(a, b, …)` (arguments are numbers or quantities; arity is the compiler's).
+    Dist(Dist),
+}
+
+/// The distribution of an uncertain value, as written.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Dist {
+    pub kind: Spanned<DistKind>,
+    pub args: Vec<Value>,
+    pub span: Span,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum DistKind {
+    Normal,
+    Uniform,
+    TruncNormal,
+    Choice,
+}
+
+impl DistKind {
+    pub const ALL: [DistKind; 4] = [
+        DistKind::Normal,
+        DistKind::Uniform,
+        DistKind::TruncNormal,
+        DistKind::Choice,
+    ];
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            DistKind::Normal => "normal",
+            DistKind::Uniform => "uniform",
+            DistKind::TruncNormal => "truncnormal",
+            DistKind::Choice => "choice",
+        }
+    }
+
+    pub fn from_name(s: &str) -> Option<DistKind> {
+        DistKind::ALL.into_iter().find(|k| k.as_str() == s)
+    }
 }
 
 impl Value {
@@ -409,6 +454,7 @@ impl Value {
             | Value::With(_, _, s)
             | Value::Params(_, s)
             | Value::Block(_, s) => *s,
+            Value::Dist(d) => d.span,
         }
     }
 }
@@ -633,6 +679,9 @@ pub struct Check {
     pub path: Option<Str>,
     /// Trailing params: `within 1 m`, `well-clear dmod 1 km tau 35 s hmd 1 km`.
     pub params: Vec<Param>,
+    /// `with probability >= 0.999`: decided over Monte Carlo runs (issue 11).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub probability: Option<ProbBound>,
     pub span: Span,
 }
 
@@ -683,6 +732,39 @@ pub enum Selection {
     All(Span),
     /// `([a, b])`
     Named(Vec<Ident>, Span),
+}
+
+/// `with probability >= 0.999` after a check.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ProbBound {
+    pub op: Spanned<CmpOp>,
+    pub threshold: Number,
+    pub span: Span,
+}
+
+/// `rule NAME: P(FORMULA) >= p` / `rule NAME: quantile q of margin(RULE) >= v`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ProbRule {
+    pub name: Ident,
+    pub body: ProbBody,
+    pub span: Span,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum ProbBody {
+    /// `P(formula) op p`
+    P {
+        formula: Formula,
+        op: Spanned<CmpOp>,
+        threshold: Number,
+    },
+    /// `quantile q of margin(rule) op value`
+    Quantile {
+        q: Number,
+        rule: Ident,
+        op: Spanned<CmpOp>,
+        value: Value,
+    },
 }
 
 /// `>= 250 m`
@@ -768,8 +850,11 @@ erase_struct! {
     Quantity { number, unit, span };
     Rule { name, formula, vacuous_ok, span };
     Window { start, end, span };
-    Check { property, selection, bound, path, params, span };
+    Check { property, selection, bound, path, params, probability, span };
     Bound { op, value, span };
+    ProbBound { op, threshold, span };
+    ProbRule { name, body, span };
+    Dist { kind, args, span };
 }
 
 impl Erase for Item {
@@ -784,6 +869,7 @@ impl Erase for Item {
             Item::Predict(p) => p.erase(),
             Item::Rule(r) => r.erase(),
             Item::Check(c) => c.erase(),
+            Item::ProbRule(r) => r.erase(),
         }
     }
 }
@@ -841,6 +927,7 @@ impl Erase for Value {
                 p.erase();
                 s.erase();
             }
+            Value::Dist(d) => d.erase(),
         }
     }
 }
@@ -913,6 +1000,27 @@ impl Erase for Formula {
                 window.erase();
                 rhs.erase();
                 span.erase();
+            }
+        }
+    }
+}
+impl Erase for ProbBody {
+    fn erase(&mut self) {
+        match self {
+            ProbBody::P {
+                formula,
+                op,
+                threshold,
+            } => {
+                formula.erase();
+                op.erase();
+                threshold.erase();
+            }
+            ProbBody::Quantile { q, rule, op, value } => {
+                q.erase();
+                rule.erase();
+                op.erase();
+                value.erase();
             }
         }
     }

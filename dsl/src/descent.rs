@@ -40,6 +40,12 @@ const LIMIT: usize = MAX_TREE_DEPTH - 4;
 /// The mission, when this reader vouches for it. Comments are not collected (`parse.rs` scans
 /// for them) and the span runs from 0 to the end of the text, as pest's `mission` rule does.
 pub(crate) fn parse(src: &str) -> Option<Mission> {
+    // Uncertain values and probabilistic rules (issue 11) are read by pest only: a text that
+    // may hold one is not vouched for. A false alarm (the word in a comment or a name) only
+    // costs the pest parse.
+    if may_be_uncertain(src) {
+        return None;
+    }
     let mut p = P {
         s: src,
         b: src.as_bytes(),
@@ -47,6 +53,28 @@ pub(crate) fn parse(src: &str) -> Option<Mission> {
     };
     let m = p.mission();
     if p.aborted { None } else { m }
+}
+
+/// Whether `src` may hold a distribution (`normal(`, …), a `P(` or `quantile` rule, or a
+/// `with probability` check.
+fn may_be_uncertain(src: &str) -> bool {
+    [
+        "normal",
+        "truncnormal",
+        "uniform",
+        "choice",
+        "P",
+        "quantile",
+        "probability",
+    ]
+    .iter()
+    .any(|w| {
+        src.match_indices(w).any(|(at, _)| {
+            let rest = src[at + w.len()..].trim_start_matches([' ', '\t']);
+            let prev_ok = at == 0 || !ident_char(src.as_bytes()[at - 1]);
+            prev_ok && (rest.starts_with('(') || *w == "quantile" || *w == "probability")
+        })
+    })
 }
 
 /// A match: the node and where pest's match of the rule ends.
@@ -1268,6 +1296,7 @@ impl<'a> P<'a> {
                 bound,
                 path,
                 params,
+                probability: None,
                 span: Span::new(i, e),
             }),
             e,

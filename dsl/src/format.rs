@@ -323,7 +323,36 @@ impl Fmt {
                     s.push(' ');
                     s.push_str(&param_inline(p));
                 }
+                if let Some(p) = &c.probability {
+                    s.push_str(&format!(
+                        " with probability {} {}",
+                        p.op.node.as_str(),
+                        p.threshold.text
+                    ));
+                }
                 self.push(s, c.span.start);
+            }
+            Item::ProbRule(r) => {
+                let body = match &r.body {
+                    ProbBody::P {
+                        formula: f,
+                        op,
+                        threshold,
+                    } => format!("P({}) {} {}", formula(f), op.node.as_str(), threshold.text),
+                    ProbBody::Quantile {
+                        q,
+                        rule,
+                        op,
+                        value: v,
+                    } => format!(
+                        "quantile {} of margin({}) {} {}",
+                        q.text,
+                        rule.node,
+                        op.node.as_str(),
+                        value(v)
+                    ),
+                };
+                self.push(format!("rule {}: {body}", r.name.node), r.span.start);
             }
         }
     }
@@ -369,13 +398,16 @@ impl Fmt {
 }
 
 fn is_block(i: &Item) -> bool {
-    !matches!(i, Item::Setting(_) | Item::Rule(_) | Item::Check(_))
+    !matches!(
+        i,
+        Item::Setting(_) | Item::Rule(_) | Item::ProbRule(_) | Item::Check(_)
+    )
 }
 
 fn group(i: &Item) -> u8 {
     match i {
         Item::Setting(_) => 0,
-        Item::Rule(_) => 2,
+        Item::Rule(_) | Item::ProbRule(_) => 2,
         Item::Check(_) => 3,
         _ => 1,
     }
@@ -450,6 +482,11 @@ fn value(v: &Value) -> String {
             let inner: Vec<String> = params.iter().map(param_inline).collect();
             format!("{{ {} }}", inner.join("  "))
         }
+        Value::Dist(d) => format!(
+            "{}({})",
+            d.kind.node.as_str(),
+            d.args.iter().map(value).collect::<Vec<_>>().join(", ")
+        ),
     }
 }
 

@@ -10,10 +10,10 @@ use pest::Parser as _;
 use pest::iterators::Pair;
 
 use crate::ast::{
-    BinOp, Bound, Check, CmpOp, Comment, Expr, Formula, Guidance, Ident, Item, Law, LawVar, Map,
-    MapEntry, Mission, Number, Param, Phase, Predict, Property, Quantity, Selection, Span, Spanned,
-    Str, Strategy, Target, TargetEntry, Team, TeamKind, Terrain, Threat, ThreatKind, Timed, Uav,
-    UavEntry, Value, Window, Zone, ZoneShape,
+    BinOp, Bound, Check, CmpOp, Comment, Dist, DistKind, Expr, Formula, Guidance, Ident, Item, Law,
+    LawVar, Map, MapEntry, Mission, Number, Param, Phase, Predict, ProbBody, ProbBound, ProbRule,
+    Property, Quantity, Selection, Span, Spanned, Str, Strategy, Target, TargetEntry, Team,
+    TeamKind, Terrain, Threat, ThreatKind, Timed, Uav, UavEntry, Value, Window, Zone, ZoneShape,
 };
 use crate::tree;
 use crate::{Parsed, SyntaxError};
@@ -543,6 +543,34 @@ impl Builder {
                 })
             }
             Rule::check => Item::Check(self.check(p)),
+            Rule::prob_rule => {
+                let mut inner = p.into_inner().skip(1);
+                let name = self.ident(&inner.next().expect("name"));
+                let body = inner.next().expect("body");
+                let body = match body.as_rule() {
+                    Rule::prob_p => {
+                        let mut bi = body.into_inner().skip(1);
+                        let formula = self.formula(bi.next().expect("formula"), 0);
+                        let op = self.cmp_op(bi.next().expect("op"));
+                        let threshold = self.number(&bi.next().expect("threshold"));
+                        ProbBody::P {
+                            formula,
+                            op,
+                            threshold,
+                        }
+                    }
+                    _ => {
+                        let mut bi = body.into_inner().skip(1);
+                        let q = self.number(&bi.next().expect("q"));
+                        let mut bi = bi.skip(2);
+                        let rule = self.ident(&bi.next().expect("rule"));
+                        let op = self.cmp_op(bi.next().expect("op"));
+                        let value = self.value(bi.next().expect("value"));
+                        ProbBody::Quantile { q, rule, op, value }
+                    }
+                };
+                Item::ProbRule(ProbRule { name, body, span })
+            }
             Rule::area_setting => {
                 let mut inner = p.into_inner();
                 let kw = inner.next().expect("area");
@@ -697,6 +725,7 @@ impl Builder {
             bound: None,
             path: None,
             params: vec![],
+            probability: None,
             span,
         };
         for e in inner {
@@ -730,6 +759,17 @@ impl Builder {
                     });
                 }
                 Rule::string => check.path = Some(self.string(e)),
+                Rule::with_probability => {
+                    let pspan = self.span(&e);
+                    let mut pi = e.into_inner().skip(2);
+                    let op = self.cmp_op(pi.next().expect("op"));
+                    let threshold = self.number(&pi.next().expect("threshold"));
+                    check.probability = Some(ProbBound {
+                        op,
+                        threshold,
+                        span: pspan,
+                    });
+                }
                 Rule::well_clear => {
                     let wspan = self.span(&e);
                     let mut wi = e.into_inner();
@@ -928,6 +968,16 @@ impl Builder {
                 }
             }
             Rule::block => Value::Block(p.into_inner().map(|e| self.param(e)).collect(), span),
+            Rule::dist => {
+                let mut inner = p.into_inner();
+                let k = inner.next().expect("kind");
+                let kind = Spanned::new(
+                    DistKind::from_name(k.as_str()).expect("known distribution"),
+                    self.span(&k),
+                );
+                let args = inner.map(|e| self.value(e)).collect();
+                Value::Dist(Dist { kind, args, span })
+            }
             r => unreachable!("not a value: {r:?}"),
         }
     }

@@ -66,6 +66,93 @@ pub struct Plan {
     pub predictions: Vec<Prediction>,
     pub rules: Vec<Rule>,
     pub checks: Vec<Check>,
+    /// Uncertain values and probabilistic rules (issue 11); empty for a deterministic mission.
+    /// The other fields hold the nominal values (means, midpoints, first choices).
+    #[serde(default, skip_serializing_if = "Uncertainty::is_empty")]
+    pub uncertainty: Uncertainty,
+}
+
+/// What a Monte Carlo campaign needs: the distributions (each with the spec path it stands at)
+/// and the rules decided over runs.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct Uncertainty {
+    pub values: Vec<UncertainValue>,
+    /// The confidence of the Clopper–Pearson intervals (`confidence 0.99`; default 0.95).
+    #[serde(default = "default_confidence")]
+    pub confidence: f64,
+    pub rules: Vec<ProbRule>,
+}
+
+fn default_confidence() -> f64 {
+    0.95
+}
+
+impl Uncertainty {
+    pub fn is_empty(&self) -> bool {
+        self.values.is_empty() && self.rules.is_empty() && self.confidence == 0.95
+    }
+}
+
+/// One uncertain value: where it stands in the spec (`map.threat.radar.mean.x`), its
+/// distribution in SI units, and the nominal value flown without `--runs`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct UncertainValue {
+    pub path: String,
+    pub dist: Distribution,
+    pub nominal: f64,
+    pub loc: SourceLoc,
+}
+
+/// A distribution of an uncertain value (SI units).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Distribution {
+    Normal {
+        mean: f64,
+        sd: f64,
+    },
+    Uniform {
+        lo: f64,
+        hi: f64,
+    },
+    TruncNormal {
+        mean: f64,
+        sd: f64,
+        lo: f64,
+        hi: f64,
+    },
+    Choice {
+        values: Vec<f64>,
+    },
+}
+
+/// A rule decided over Monte Carlo runs: the probability that `event` holds in a run is at
+/// least `threshold` (`P(φ) <= p` is stored as `P(not φ) >= 1 − p`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ProbRule {
+    pub name: String,
+    pub event: ProbEvent,
+    pub threshold: f64,
+    /// The rule as written (for reports).
+    pub text: String,
+    pub loc: SourceLoc,
+}
+
+/// What a run must satisfy to count as a success.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "event", rename_all = "snake_case")]
+pub enum ProbEvent {
+    /// The formula holds (`negate`: it does not).
+    Formula { rule: Rule, negate: bool },
+    /// The check passes.
+    Check { check: Check },
+    /// Rule `rule`'s robustness is ≥ `value` (`at_least`), or ≤ it: `quantile q of margin(r) >= v`
+    /// is `P(margin ≥ v) ≥ 1 − q`, `<= v` is `P(margin ≤ v) ≥ q`.
+    Margin {
+        rule: String,
+        value: f64,
+        at_least: bool,
+    },
 }
 
 /// The rectangular mission area.

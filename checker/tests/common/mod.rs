@@ -88,6 +88,7 @@ pub fn plan(vehicles: Vec<Vehicle>, threats: Vec<Threat>) -> Plan {
         predictions: vec![],
         rules: vec![],
         checks: vec![],
+        uncertainty: Default::default(),
     }
 }
 

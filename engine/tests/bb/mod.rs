@@ -86,5 +86,6 @@ pub fn bb_plan(cells: [u32; 3]) -> Plan {
         predictions: vec![bb_prediction(cells)],
         rules: vec![],
         checks: vec![],
+        uncertainty: Default::default(),
     }
 }

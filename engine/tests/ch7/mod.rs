@@ -194,6 +194,7 @@ pub fn ch7_case1_plan(vehicles: Vec<Vehicle>) -> Plan {
         predictions: vec![],
         rules: vec![],
         checks: vec![],
+        uncertainty: Default::default(),
     }
 }
 

@@ -152,6 +152,7 @@ pub fn base_plan(name: &str, map: ThreatMap, vehicles: Vec<Vehicle>) -> Plan {
         predictions: vec![],
         rules: vec![],
         checks: vec![],
+        uncertainty: Default::default(),
     }
 }
 

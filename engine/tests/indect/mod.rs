@@ -98,6 +98,7 @@ pub fn plan(
         predictions: vec![],
         rules: vec![],
         checks: vec![],
+        uncertainty: Default::default(),
     }
 }
 

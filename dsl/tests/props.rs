@@ -13,10 +13,10 @@ use proptest::prelude::*;
 use proptest::strategy::Strategy;
 use sortie_dsl::testing::generated_spec;
 use sortie_dsl::{
-    BinOp, Bound, Check, CmpOp, Expr, Formula, Guidance, Ident, Item, Law, LawVar, Map, MapEntry,
-    Mission, Number, Param, Phase, Predict, Property, Quantity, Rule, Selection, Span, Spanned,
-    Target, TargetEntry, Team, TeamKind, Terrain, Threat, ThreatKind, Timed, Uav, UavEntry, Value,
-    Window, Zone, ZoneShape, format, format_source, parse,
+    BinOp, Bound, Check, CmpOp, Dist, DistKind, Expr, Formula, Guidance, Ident, Item, Law, LawVar,
+    Map, MapEntry, Mission, Number, Param, Phase, Predict, Property, Quantity, Rule, Selection,
+    Span, Spanned, Target, TargetEntry, Team, TeamKind, Terrain, Threat, ThreatKind, Timed, Uav,
+    UavEntry, Value, Window, Zone, ZoneShape, format, format_source, parse,
 };
 
 // ------------------------------------------------------------------------------------------------
@@ -65,11 +65,24 @@ fn quantity(text: impl Strategy<Value = String>) -> impl Strategy<Value = Quanti
 
 /// A value-context scalar: number or quantity, sign included in the text.
 fn scalar() -> BoxedStrategy<Value> {
-    prop_oneof![
+    let plain = prop_oneof![
         number(signed_text()).prop_map(Value::Number),
         quantity(signed_text()).prop_map(Value::Quantity)
-    ]
-    .boxed()
+    ];
+    // Uncertain values (issue 11): any kind, one to four plain arguments (arity is the
+    // compiler's business).
+    let dist = (
+        prop::sample::select(DistKind::ALL.to_vec()),
+        prop::collection::vec(plain.clone(), 1..5),
+    )
+        .prop_map(|(k, args)| {
+            Value::Dist(Dist {
+                kind: Spanned::new(k, D),
+                args,
+                span: D,
+            })
+        });
+    prop_oneof![4 => plain, 1 => dist].boxed()
 }
 
 fn name() -> impl Strategy<Value = String> {
@@ -519,6 +532,7 @@ fn item() -> BoxedStrategy<Item> {
                     })
                     .into_iter()
                     .collect(),
+                probability: None,
                 span: D,
             })
         });
@@ -697,6 +711,26 @@ fn corpus() -> Vec<String> {
     out
 }
 
+/// Whether the text may hold an uncertain value or a probabilistic rule (issue 11), which the
+/// hand-written reader leaves to pest: a distribution word or `P` before `(`, or the words
+/// `quantile` / `probability`.
+fn defers(src: &str) -> bool {
+    let b = src.as_bytes();
+    let word = |at: usize| at == 0 || !(b[at - 1].is_ascii_alphanumeric() || b[at - 1] == b'_');
+    ["normal", "truncnormal", "uniform", "choice", "P"]
+        .iter()
+        .any(|w| {
+            src.match_indices(w).any(|(at, _)| {
+                word(at)
+                    && src[at + w.len()..]
+                        .trim_start_matches([' ', '\t'])
+                        .starts_with('(')
+            })
+        })
+        || src.contains("quantile")
+        || src.contains("probability")
+}
+
 /// `parse` equals `parse_pest`; returns whether the hand-written reader made the tree.
 #[track_caller]
 fn same_as_pest(src: &str) -> Result<bool, TestCaseError> {
@@ -772,7 +806,8 @@ proptest! {
     #[test]
     fn descent_equals_pest_on_generated_missions(m in mission()) {
         let text = format(&m);
-        prop_assert!(same_as_pest(&text)?, "the reader gave up on a valid mission:\n{}", text);
+        let used = same_as_pest(&text)?;
+        prop_assert!(used || defers(&text), "the reader gave up on a valid mission:\n{}", text);
     }
 
     /// forall corpus file s, mutations μ. parse(μ(s)) == parse_pest(μ(s)): trees with spans
@@ -1032,7 +1067,11 @@ fn descent_is_used_and_equal_on_the_corpus() {
     for s in &all {
         let used = same_as_pest(s).unwrap();
         let parses = sortie_dsl::parse_pest(s).ast.is_some();
-        assert_eq!(used, parses, "the reader gave up on a valid file:\n{s}");
+        assert_eq!(
+            used,
+            parses && !defers(s),
+            "the reader gave up on a valid file:\n{s}"
+        );
         valid += usize::from(parses);
     }
     assert!(valid > 40, "{valid} valid files");

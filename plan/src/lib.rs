@@ -74,7 +74,7 @@ pub struct Plan {
 
 /// What a Monte Carlo campaign needs: the distributions (each with the spec path it stands at)
 /// and the rules decided over runs.
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Uncertainty {
     pub values: Vec<UncertainValue>,
     /// The confidence of the Clopper–Pearson intervals (`confidence 0.99`; default 0.95).
@@ -85,6 +85,16 @@ pub struct Uncertainty {
 
 fn default_confidence() -> f64 {
     0.95
+}
+
+impl Default for Uncertainty {
+    fn default() -> Self {
+        Uncertainty {
+            values: Vec::new(),
+            confidence: default_confidence(),
+            rules: Vec::new(),
+        }
+    }
 }
 
 impl Uncertainty {

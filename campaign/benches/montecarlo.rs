@@ -1,1 +1,30 @@
-fn main() {}
+//! Monte Carlo throughput of specs/demo-uncertain.mission in process (issue 11): 100 runs
+//! (draw, instantiate, fly, check) on the global rayon pool, beside the reference kernel of the
+//! same run: one nominal flight and check of the same Plan, no Monte Carlo machinery.
+//! runs/s = 100 / median of `mc_100_runs`; the ratio to `nominal_flight_and_check` is the
+//! overhead per run of the campaign (instantiation by lowering again, parallel split).
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use sortie_campaign::{Model, Runs, mc};
+
+fn bench(c: &mut Criterion) {
+    let src = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../specs/demo-uncertain.mission"
+    ))
+    .unwrap();
+    let model = Model::new(&src).unwrap();
+    let mut g = c.benchmark_group("montecarlo");
+    g.sample_size(10);
+    g.bench_function("nominal_flight_and_check", |b| {
+        b.iter(|| mc::evaluate(&model.plan, 0).unwrap())
+    });
+    g.bench_function("instantiate", |b| b.iter(|| model.instantiate(3).unwrap()));
+    g.bench_function("mc_100_runs", |b| {
+        b.iter(|| mc::run(&model, Runs::Fixed(100), None).unwrap())
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -22,6 +22,7 @@ pub mod compile;
 pub mod explain;
 pub mod fmt;
 pub mod interrupt;
+pub mod montecarlo;
 pub mod run;
 
 use clap::{Parser, Subcommand};

@@ -89,6 +89,7 @@ pub fn plan(vehicles: Vec<Vehicle>, threats: Vec<Threat>) -> Plan {
         rules: vec![],
         checks: vec![],
         expectations: vec![],
+        uncertainty: Default::default(),
     }
 }
 

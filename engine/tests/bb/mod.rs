@@ -87,5 +87,6 @@ pub fn bb_plan(cells: [u32; 3]) -> Plan {
         rules: vec![],
         checks: vec![],
         expectations: vec![],
+        uncertainty: Default::default(),
     }
 }

@@ -195,6 +195,7 @@ pub fn ch7_case1_plan(vehicles: Vec<Vehicle>) -> Plan {
         rules: vec![],
         checks: vec![],
         expectations: vec![],
+        uncertainty: Default::default(),
     }
 }
 

@@ -118,6 +118,7 @@ pub fn plan(
         rules: vec![],
         checks: vec![],
         expectations: vec![],
+        uncertainty: Default::default(),
     }
 }
 

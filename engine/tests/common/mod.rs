@@ -153,6 +153,7 @@ pub fn base_plan(name: &str, map: ThreatMap, vehicles: Vec<Vehicle>) -> Plan {
         rules: vec![],
         checks: vec![],
         expectations: vec![],
+        uncertainty: Default::default(),
     }
 }
 

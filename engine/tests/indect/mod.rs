@@ -99,6 +99,7 @@ pub fn plan(
         rules: vec![],
         checks: vec![],
         expectations: vec![],
+        uncertainty: Default::default(),
     }
 }
 

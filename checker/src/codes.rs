@@ -493,8 +493,11 @@ pub const RULE_NOT_FINITE: &str = "P0104";
 /// `no_incursion(hawk)`; `-` and `_` are the same) fails, and with `at T [within TOL]` when its
 /// first violation lies within TOL (default 5 s) of T; the violation it expects is then marked
 /// `expected` (XFAIL in the text table) and does not fail the file. `expect pass NAME` holds
-/// when that verdict holds; `expect pass` when every verdict not expected to fail holds. A name
-/// that matches no verdict is a failed expectation naming the verdicts there are.
+/// when that verdict holds (contradicting an `expect violation` of it fails); `expect pass` when
+/// every verdict not expected to fail holds (the
+/// violation lines are judged first, whatever the order). A name that matches no verdict is a
+/// failed expectation naming the verdicts there are; `expect violation` without a name fails
+/// too (it would excuse every failure, a new one included).
 ///
 /// ### Why is this bad?
 /// A spec that demonstrates a violation (a source's failure case, a mutation for the checker)

@@ -293,8 +293,13 @@ pub fn check_reachability_before_flight(plan: &Plan) -> Vec<Verdict> {
 pub fn apply_expectations(report: &mut Report, plan: &Plan) {
     use render::fmt_num;
     let norm = |s: &str| s.replace('-', "_");
-    let mut out = Vec::new();
-    for e in &plan.expectations {
+    let mut out: Vec<(usize, Verdict)> = Vec::new();
+    // Violations first, so that `expect pass` sees which failures are expected, whatever the
+    // order of the lines; the verdicts keep the spec's order.
+    let mut order: Vec<usize> = (0..plan.expectations.len()).collect();
+    order.sort_by_key(|&i| !plan.expectations[i].violation);
+    for i in order {
+        let e = &plan.expectations[i];
         let what = match &e.name {
             Some(n) => format!(
                 "expect {} {n}",
@@ -317,7 +322,16 @@ pub fn apply_expectations(report: &mut Report, plan: &Plan) {
                 "no verdict is named `{n}`; this check reports: {}",
                 names.join(", ")
             );
-            out.push(v);
+            out.push((i, v));
+            continue;
+        }
+        if e.violation && e.name.is_none() {
+            // An unnamed expected violation would excuse every failure, a new one included.
+            v.outcome = Outcome::Fail;
+            v.message = "`expect violation` needs the name of the verdict it expects to fail \
+                         (e.g. `expect violation no_incursion(hawk)`)"
+                .into();
+            out.push((i, v));
             continue;
         }
         if e.violation {
@@ -338,19 +352,17 @@ pub fn apply_expectations(report: &mut Report, plan: &Plan) {
                     .iter()
                     .map(|&k| report.verdicts[k].outcome.as_str())
                     .collect();
-                v.message = match &e.name {
-                    Some(n) => format!(
-                        "expected a violation of `{n}`, but it is {}",
-                        how.join(", ")
-                    ),
-                    None => "expected a violation, but every verdict holds".into(),
-                };
+                v.message = format!(
+                    "expected a violation of `{}`, but it is {}",
+                    e.name.as_deref().unwrap_or_default(),
+                    how.join(", ")
+                );
             } else if let Some(&k) = failed.iter().find(|&&k| !timely(k)) {
                 v.outcome = Outcome::Fail;
                 v.message = format!(
                     "expected `{}` first violated at {} s ± {} s, but it was at {} s",
                     report.verdicts[k].name,
-                    fmt_num(e.at_s.unwrap_or(f64::NAN)),
+                    fmt_num(e.at_s.unwrap_or_default()),
                     fmt_num(e.within_s),
                     report.verdicts[k]
                         .first_violation_s
@@ -379,7 +391,9 @@ pub fn apply_expectations(report: &mut Report, plan: &Plan) {
             let bad: Vec<&str> = matched
                 .iter()
                 .map(|&k| &report.verdicts[k])
-                .filter(|x| !x.holds() && !x.expected)
+                // A named pass must really hold (even if another line expects it to fail);
+                // `expect pass` alone excuses the expected violations.
+                .filter(|x| !x.holds() && (e.name.is_some() || !x.expected))
                 .map(|x| x.name.as_str())
                 .collect();
             if bad.is_empty() {
@@ -392,7 +406,8 @@ pub fn apply_expectations(report: &mut Report, plan: &Plan) {
                 v.message = format!("expected to hold, but {} do not", bad.join(", "));
             }
         }
-        out.push(v);
+        out.push((i, v));
     }
-    report.verdicts.extend(out);
+    out.sort_by_key(|(i, _)| *i);
+    report.verdicts.extend(out.into_iter().map(|(_, v)| v));
 }

@@ -605,6 +605,31 @@ fn the_whole_tree_checks_green_and_a_wrong_expectation_fails() {
             .unwrap()
             .contains("expected to hold, but no_incursion(hawk) do not")
     );
+    // `expect pass` before the violation lines: judged after them, so it still holds.
+    let first = dir.join("pass-first.mission");
+    std::fs::write(
+        &first,
+        text.replace(
+            "  expect violation clear at 150.5 s within 0.3 s",
+            "  expect pass\n  expect violation clear at 150.5 s within 0.3 s",
+        ),
+    )
+    .unwrap();
+    let (code, out, _) = sortie(&["check", first.to_str().unwrap()], &[]);
+    assert_eq!(code, 0, "{out}");
+    // An unnamed `expect violation` would excuse any failure: refused.
+    let unnamed = dir.join("unnamed.mission");
+    std::fs::write(
+        &unnamed,
+        text.replace(
+            "expect violation clear at 150.5 s within 0.3 s",
+            "expect violation",
+        ),
+    )
+    .unwrap();
+    let (code, out, _) = sortie(&["check", unnamed.to_str().unwrap()], &[]);
+    assert_eq!(code, 1, "{out}");
+    assert!(out.contains("needs the name of the verdict"), "{out}");
     // A name that is no verdict.
     let typo = dir.join("typo.mission");
     std::fs::write(

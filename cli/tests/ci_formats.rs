@@ -29,8 +29,9 @@ mission \"two-mistakes\" {
 }
 ";
 
-fn write_bad() -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("sortie-ci-formats-{}", std::process::id()));
+/// The bad spec in a directory of the test's own (tests run in parallel threads).
+fn write_bad(test: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("sortie-ci-formats-{}-{test}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let p = dir.join("two-mistakes.mission");
     std::fs::write(&p, BAD).unwrap();
@@ -65,7 +66,7 @@ fn expected() -> Vec<(&'static str, (u64, u64))> {
 
 #[test]
 fn check_json_carries_every_compile_diagnostic() {
-    let p = write_bad();
+    let p = write_bad("check_json_c");
     let (code, out) = sortie(&["check", p.to_str().unwrap(), "--format", "json"]);
     assert_eq!(code, 2, "{out}");
     let v: Value = serde_json::from_str(&out).unwrap();
@@ -94,7 +95,7 @@ fn check_json_carries_every_compile_diagnostic() {
 
 #[test]
 fn check_junit_counts_the_diagnostics_as_errors() {
-    let p = write_bad();
+    let p = write_bad("check_junit_");
     let (code, out) = sortie(&["check", p.to_str().unwrap(), "--format", "junit"]);
     assert_eq!(code, 2);
     assert!(
@@ -112,7 +113,7 @@ fn check_junit_counts_the_diagnostics_as_errors() {
 
 #[test]
 fn check_sarif_has_a_result_region_and_rule_per_diagnostic() {
-    let p = write_bad();
+    let p = write_bad("check_sarif_");
     let (code, out) = sortie(&["check", p.to_str().unwrap(), "--format", "sarif"]);
     assert_eq!(code, 2);
     let v: Value = serde_json::from_str(&out).unwrap();
@@ -182,7 +183,7 @@ fn property_help_uris_land_on_an_anchor_of_the_reference() {
 
 #[test]
 fn compile_json_prints_diagnostics_as_data() {
-    let p = write_bad();
+    let p = write_bad("compile_json");
     let (code, out) = sortie(&["compile", p.to_str().unwrap(), "--format", "json"]);
     assert_eq!(code, 2);
     let v: Value = serde_json::from_str(&out).unwrap();

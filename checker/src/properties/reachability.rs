@@ -598,26 +598,29 @@ pub fn check_predictions(plan: &Plan, flight: &Flight, loc: Option<SourceLoc>) -
             );
             let (ca, cb) = (inst.strs.a.centre_m, inst.strs.b.centre_m);
             let limit = inst.mu_m[2] - p.margin_m;
-            // The least margin of a point `q` judged on column `c`.
-            let judge = |q: [f64; 2], c: Option<(i64, i64)>| -> (f64, &'static str) {
-                let Some(c) = c else {
-                    return (-1.0, "outside the prediction grid");
+            // The least margin on column `c` with disk a judged at `qa` and disk b at `qb` (one
+            // point for a sample; a cell's points nearest each centre), and which bound it is
+            // (0: disk a, 1: disk b, 2: terrain).
+            let judge =
+                |qa: [f64; 2], qb: [f64; 2], c: Option<(i64, i64)>| -> (f64, &'static str, usize) {
+                    let Some(c) = c else {
+                        return (-1.0, "outside the prediction grid", 0);
+                    };
+                    let ma = ra - (qa[0] - ca[0]).hypot(qa[1] - ca[1]);
+                    let mb = rb - (qb[0] - cb[0]).hypot(qb[1] - cb[1]);
+                    let mt = if in_buffer(c) {
+                        f64::INFINITY
+                    } else {
+                        limit - elevation(centre(c))
+                    };
+                    if ma <= mb && ma <= mt {
+                        (ma, "the disk around μ(t − W)", 0)
+                    } else if mb <= mt {
+                        (mb, "the disk around μ(t + W)", 1)
+                    } else {
+                        (mt, "the terrain rule h ≤ μ_z − Δh", 2)
+                    }
                 };
-                let ma = ra - (q[0] - ca[0]).hypot(q[1] - ca[1]);
-                let mb = rb - (q[0] - cb[0]).hypot(q[1] - cb[1]);
-                let mt = if in_buffer(c) {
-                    f64::INFINITY
-                } else {
-                    limit - elevation(centre(c))
-                };
-                if ma <= mb && ma <= mt {
-                    (ma, "the disk around μ(t − W)")
-                } else if mb <= mt {
-                    (mb, "the disk around μ(t + W)")
-                } else {
-                    (mt, "the terrain rule h ≤ μ_z − Δh")
-                }
-            };
             let mut consider = |m: f64, what: &'static str, q: [f64; 2]| {
                 if m < 0.0 && first_violation.is_none() {
                     first_violation = Some(t);
@@ -643,35 +646,15 @@ pub fn check_predictions(plan: &Plan, flight: &Flight, loc: Option<SourceLoc>) -
                 let nearest =
                     |p: [f64; 2]| [p[0].clamp(x0, x0 + g.dx_m), p[1].clamp(y0, y0 + g.dy_m)];
                 let (qa, qb) = (nearest(ca), nearest(cb));
-                let mt = if in_buffer(cc) {
-                    f64::INFINITY
-                } else {
-                    limit - elevation(centre(cc))
-                };
-                let da = ra - (qa[0] - ca[0]).hypot(qa[1] - ca[1]);
-                let db = rb - (qb[0] - cb[0]).hypot(qb[1] - cb[1]);
-                let (m, what, q) = if da <= db && da <= mt {
-                    (da, "the disk around μ(t − W)", qa)
-                } else if db <= mt {
-                    (db, "the disk around μ(t + W)", qb)
-                } else {
-                    (mt, "the terrain rule h ≤ μ_z − Δh", centre(cc))
-                };
+                let (m, what, k) = judge(qa, qb, Some(cc));
+                let q = [qa, qb, centre(cc)][k];
                 consider(m, what, q);
             }
             for s in &inst.samples {
                 n_samples += 1;
                 let q = [s[0], s[1]];
-                let (m, what) = judge(q, col(q[0], q[1]));
-                consider(
-                    m,
-                    if what.starts_with("the") {
-                        what
-                    } else {
-                        "outside the prediction grid"
-                    },
-                    q,
-                );
+                let (m, what, _) = judge(q, q, col(q[0], q[1]));
+                consider(m, what, q);
             }
         }
         let mut v = Verdict::new(&name, "reachability", codes::PREDICTION_UNREACHABLE, loc);

@@ -513,30 +513,35 @@ pub const RULE_NOT_FINITE: &str = "P0104";
 /// Update the expectation to the measured outcome only after finding why it changed.
 pub const EXPECTATION: &str = "P0120";
 
-/// The documentation of a property code (`P0004`), as `docs/properties.md` shows it: the doc
-/// comment above its constant in this file (`sortie explain P0004`). `None` for an unknown code.
-pub fn explain(code: &str) -> Option<String> {
+/// Every code of this file with the doc comment above its constant, in file order: the single
+/// reading behind `sortie explain P0004` and the generated `docs/properties.md`.
+pub fn documented() -> Vec<(&'static str, String)> {
     let src = include_str!("codes.rs");
+    let mut out = Vec::new();
     let mut block: Vec<&str> = Vec::new();
     for line in src.lines() {
         if let Some(doc) = line.strip_prefix("///") {
             block.push(doc.strip_prefix(' ').unwrap_or(doc));
-        } else if line.starts_with("pub const") {
-            if line
-                .split('"')
-                .nth(1)
-                .is_some_and(|c| c.eq_ignore_ascii_case(code))
-            {
-                let mut out = block.join("\n");
-                out.push('\n');
-                return Some(out);
-            }
-            block.clear();
         } else {
+            if line.starts_with("pub const") {
+                let code = line.split('"').nth(1).unwrap_or("");
+                let mut doc = block.join("\n");
+                doc.push('\n');
+                out.push((code, doc));
+            }
             block.clear();
         }
     }
-    None
+    out
+}
+
+/// The documentation of a property code (`P0004`), as `docs/properties.md` shows it
+/// (`sortie explain P0004`). `None` for an unknown code.
+pub fn explain(code: &str) -> Option<String> {
+    documented()
+        .into_iter()
+        .find(|(c, _)| c.eq_ignore_ascii_case(code))
+        .map(|(_, doc)| doc)
 }
 
 /// The documentation page of a code, relative to the docs directory, with its anchor:

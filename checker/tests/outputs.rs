@@ -144,30 +144,17 @@ fn outputs_are_byte_stable() {
 #[test]
 fn properties_reference_is_current() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-    let src = std::fs::read_to_string(root.join("src/codes.rs")).unwrap();
     let mut out = String::from(
         "# Sortie property and rule diagnostics (P0xxx)\n\n<!-- Generated from checker/src/codes.rs by the test `properties_reference_is_current`; do not edit. -->\n\nCompile errors are `E0xxx`; the checker's verdicts use `P0xxx`. Every verdict in a report carries its code.\n",
     );
-    let mut block = Vec::new();
-    for line in src.lines() {
-        if let Some(doc) = line.strip_prefix("///") {
-            block.push(doc.strip_prefix(' ').unwrap_or(doc).to_string());
-        } else if line.starts_with("pub const") {
-            let code = line.split('"').nth(1).unwrap_or("");
-            assert!(
-                block.first().is_some_and(|h| h.contains(code)),
-                "doc heading of {code} must name it"
-            );
-            // An explicit anchor, so that `properties.md#p0004` (SARIF helpUri) lands here.
-            out.push_str(&format!("\n<a id=\"{}\"></a>\n\n", code.to_lowercase()));
-            for l in &block {
-                out.push_str(l);
-                out.push('\n');
-            }
-            block.clear();
-        } else {
-            block.clear();
-        }
+    for (code, doc) in sortie_checker::codes::documented() {
+        assert!(
+            doc.lines().next().is_some_and(|h| h.contains(code)),
+            "doc heading of {code} must name it"
+        );
+        // An explicit anchor, so that `properties.md#p0004` (SARIF helpUri) lands here.
+        out.push_str(&format!("\n<a id=\"{}\"></a>\n\n", code.to_lowercase()));
+        out.push_str(&doc);
     }
     let path = root.join("../docs/properties.md");
     if std::env::var_os("SORTIE_BLESS").is_some() {

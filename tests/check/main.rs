@@ -565,33 +565,27 @@ fn the_whole_tree_checks_green_and_a_wrong_expectation_fails() {
 
     let dir = scratch("expect");
     let text = std::fs::read_to_string(root().join("tests/violations/spike.mission")).unwrap();
+    // spike.mission with its `expect violation clear …` line replaced, checked.
+    let line = "expect violation clear at 150.5 s within 0.3 s";
+    assert!(text.contains(line));
+    let variant = |name: &str, with: &str, format: &str| {
+        let path = dir.join(format!("{name}.mission"));
+        std::fs::write(&path, text.replace(line, with)).unwrap();
+        sortie(&["check", path.to_str().unwrap(), "--format", format], &[])
+    };
     // The violation moved: the time is wrong.
-    let late = dir.join("late.mission");
-    std::fs::write(
-        &late,
-        text.replace(
-            "expect violation clear at 150.5 s within 0.3 s",
-            "expect violation clear at 160 s within 1 s",
-        ),
-    )
-    .unwrap();
-    let (code, out, _) = sortie(&["check", late.to_str().unwrap()], &[]);
+    let (code, out, _) = variant("late", "expect violation clear at 160 s within 1 s", "text");
     assert_eq!(code, 1, "{out}");
     assert!(
         out.contains("expected `clear` first violated at 160 s ± 1 s, but it was at 150.5"),
         "{out}"
     );
-    // The rule holds where a violation is expected: lift the threat far away.
-    let held = dir.join("held.mission");
-    std::fs::write(
-        &held,
-        text.replace(
-            "expect violation clear at 150.5 s within 0.3 s",
-            "expect violation clear\n  expect pass no_incursion(hawk)",
-        ),
-    )
-    .unwrap();
-    let (code, out, _) = sortie(&["check", held.to_str().unwrap(), "--format", "json"], &[]);
+    // A named pass contradicting an expected violation of the same verdict fails.
+    let (code, out, _) = variant(
+        "held",
+        "expect violation clear\n  expect pass no_incursion(hawk)",
+        "json",
+    );
     assert_eq!(code, 1, "{out}");
     let vs = verdicts(&out);
     let pass = vs
@@ -606,41 +600,14 @@ fn the_whole_tree_checks_green_and_a_wrong_expectation_fails() {
             .contains("expected to hold, but no_incursion(hawk) do not")
     );
     // `expect pass` before the violation lines: judged after them, so it still holds.
-    let first = dir.join("pass-first.mission");
-    std::fs::write(
-        &first,
-        text.replace(
-            "  expect violation clear at 150.5 s within 0.3 s",
-            "  expect pass\n  expect violation clear at 150.5 s within 0.3 s",
-        ),
-    )
-    .unwrap();
-    let (code, out, _) = sortie(&["check", first.to_str().unwrap()], &[]);
+    let (code, out, _) = variant("pass-first", &format!("expect pass\n  {line}"), "text");
     assert_eq!(code, 0, "{out}");
     // An unnamed `expect violation` would excuse any failure: refused.
-    let unnamed = dir.join("unnamed.mission");
-    std::fs::write(
-        &unnamed,
-        text.replace(
-            "expect violation clear at 150.5 s within 0.3 s",
-            "expect violation",
-        ),
-    )
-    .unwrap();
-    let (code, out, _) = sortie(&["check", unnamed.to_str().unwrap()], &[]);
+    let (code, out, _) = variant("unnamed", "expect violation", "text");
     assert_eq!(code, 1, "{out}");
     assert!(out.contains("needs the name of the verdict"), "{out}");
     // A name that is no verdict.
-    let typo = dir.join("typo.mission");
-    std::fs::write(
-        &typo,
-        text.replace(
-            "expect violation clear at 150.5 s within 0.3 s",
-            "expect violation cleer",
-        ),
-    )
-    .unwrap();
-    let (code, out, _) = sortie(&["check", typo.to_str().unwrap()], &[]);
+    let (code, out, _) = variant("typo", "expect violation cleer", "text");
     assert_eq!(code, 1, "{out}");
     assert!(out.contains("no verdict is named `cleer`"), "{out}");
 }

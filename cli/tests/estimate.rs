@@ -113,6 +113,122 @@ fn the_memory_estimate_bounds_the_measured_peak() {
     }
 }
 
+/// CPU time of this process so far (user + system, all threads), seconds, from the kernel
+/// (`/proc/self/stat` fields 14 and 15, in clock ticks of 1/100 s on Linux).
+fn cpu_seconds() -> f64 {
+    let s = std::fs::read_to_string("/proc/self/stat").expect("/proc/self/stat");
+    // The command name (field 2) may hold spaces; the fields after its closing ')' are fixed.
+    let rest = &s[s.rfind(')').expect("stat") + 2..];
+    let f: Vec<&str> = rest.split(' ').collect();
+    let ticks: f64 = f[11].parse::<f64>().unwrap() + f[12].parse::<f64>().unwrap();
+    ticks / 100.0
+}
+
+/// Specs whose work is dominated by different strategies: TPS over 1,000 threats, the Ch. 7
+/// tracker, and the Ch. 8 cooperative and non-cooperative teams (the last two were counted as
+/// 64 candidates per member, and took 40–80× more time per estimated sample than TPS).
+fn work_specs() -> Vec<(&'static str, String)> {
+    let spec = |f: &str| {
+        std::fs::read_to_string(format!("{}/../specs/{f}", env!("CARGO_MANIFEST_DIR")))
+            .unwrap()
+            .lines()
+            .filter(|l| !l.contains("check golden"))
+            .collect::<Vec<_>>()
+            .join("\n")
+    };
+    let mut tps = String::from(
+        "mission \"t\" {\n  area x -50 km .. 50 km, y -50 km .. 50 km\n  duration 10 min\n  step 1 s\n  map {\n    fr 0.005 /km^2\n",
+    );
+    for i in 0..1000i64 {
+        tps.push_str(&format!(
+            "    threat t{i} gaussian {{ mean ({} m, {} m) sigma (1 km, 1 km) }}\n",
+            (i * 7919) % 40000 - 20000,
+            (i * 104729) % 40000 - 20000
+        ));
+    }
+    tps.push_str("  }\n  uav u0 {\n    start (-45 km, 0 km) heading 0 deg speed 30 m/s\n    speed 20 m/s .. 50 m/s  accel -2 m/s^2 .. 2 m/s^2  turn rate 10 deg/s\n    guidance tps { waypoints [(45 km, 0 km)] }\n  }\n  rule r: always x(u0) < 49 km\n}\n");
+    vec![
+        ("tps-1000-threats", tps),
+        ("ch7-case2", spec("ch7-case2.mission")),
+        ("ch8-coop", spec("ch8-coop.mission")),
+        ("ch8-noncoop", spec("ch8-noncoop.mission")),
+    ]
+}
+
+/// In the child: compile, fly and check one spec; print the estimated work and the CPU time.
+fn measure_work(src: &str) {
+    let compiled = sortie_compiler::compile(src);
+    let plan = compiled
+        .plan
+        .unwrap_or_else(|| panic!("{:?}", compiled.diagnostics));
+    let samples = sortie_compiler::limits::estimate(&plan).samples();
+    let before = cpu_seconds();
+    let flight = sortie_engine::fly(&plan).expect("flies");
+    let report = sortie_checker::check_flight(&plan, &flight, &Default::default());
+    assert!(!report.verdicts.is_empty());
+    println!("\nMEASURED {samples} {}", cpu_seconds() - before);
+}
+
+/// The work estimate (E0501) is one scale of time whatever the strategy: CPU seconds per
+/// estimated sample, measured by the kernel in a fresh process per spec, agree within
+/// [`WORK_SPREAD`] across TPS, the Ch. 7 tracker and the Ch. 8 teams. A strategy whose work the
+/// model under-counts (the Ch. 8 disk minimisations were) could otherwise run far past the
+/// time the default limit stands for (docs/reliability.md, "Calibration").
+#[test]
+fn the_work_estimate_is_one_scale_of_time_across_strategies() {
+    if let Ok(which) = std::env::var("SORTIE_WORK_CHILD") {
+        let (_, src) = work_specs().into_iter().find(|(n, _)| *n == which).unwrap();
+        measure_work(&src);
+        return;
+    }
+    let mut rates = vec![];
+    for (name, _) in work_specs() {
+        let out = Command::new(std::env::current_exe().unwrap())
+            .args([
+                "the_work_estimate_is_one_scale_of_time_across_strategies",
+                "--exact",
+                "--nocapture",
+                "--test-threads=1",
+            ])
+            .env("SORTIE_WORK_CHILD", name)
+            .output()
+            .unwrap();
+        let text = String::from_utf8_lossy(&out.stdout);
+        assert!(
+            out.status.success(),
+            "{name}: {text}{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let line = text
+            .lines()
+            .find_map(|l| l.split_once("MEASURED ").map(|(_, v)| v))
+            .unwrap_or_else(|| panic!("{name}: {text}"));
+        let v: Vec<f64> = line.split(' ').map(|x| x.parse().unwrap()).collect();
+        let per = v[1] / v[0] * 1e9;
+        eprintln!(
+            "{name}: estimate {:.3e} samples, {:.2} CPU s, {per:.1} s per 10^9",
+            v[0], v[1]
+        );
+        rates.push((name, per));
+    }
+    let (lo, hi) = (
+        rates.iter().min_by(|a, b| a.1.total_cmp(&b.1)).unwrap(),
+        rates.iter().max_by(|a, b| a.1.total_cmp(&b.1)).unwrap(),
+    );
+    assert!(
+        hi.1 <= WORK_SPREAD * lo.1,
+        "{} takes {:.1} CPU s per 10^9 estimated samples, {} only {:.1}: more than {WORK_SPREAD}x apart; the estimate under-counts {}'s work",
+        hi.0,
+        hi.1,
+        lo.0,
+        lo.1,
+        hi.0
+    );
+}
+
+/// The stated spread of CPU time per estimated sample across strategies.
+const WORK_SPREAD: f64 = 8.0;
+
 /// The stated factor: the estimate is at most this many times the measured peak.
 const MAX_OVER_ESTIMATE: f64 = 8.0;
 /// Below this the measured growth is allocator noise.

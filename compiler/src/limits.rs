@@ -122,6 +122,40 @@ pub const BYTES_PER_CELL: f64 = 24.0;
 /// Draws per prediction instant at least (the largest n of the RMSE curve).
 pub const MIN_DRAWS: f64 = 10_000.0;
 
+/// Map-term evaluations of one disk minimisation (`Snapshot::disk_minima`: 360 boundary
+/// samples with gradients, bisection at each sign change, descents from up to 81 interior
+/// seeds), in candidate units. Calibrated (docs/reliability.md, "Calibration"): ch8-coop and
+/// ch8-noncoop took 1,108 and 615 s per 10⁹ estimated samples while they were counted as 64
+/// candidates per member, about 75× and 40× the TPS missions' 9–18 s; with 2N² and N²
+/// minimisations per step for N members, that is 1,100–1,300 each.
+pub const DISK_MINIMUM_CANDIDATES: f64 = 1200.0;
+/// The Ch. 7 tracker's work per update (risk cone, local-minimum look-ahead, admissible
+/// headings), in candidate units: calibrated on ch7-case1..3 and ch9-virtual-target, which took
+/// 33–82 s per 10⁹ estimated samples at 64 (4–5× the TPS missions').
+pub const TRACKER_CANDIDATES: f64 = 256.0;
+
+/// The per-step work a team adds to member `vehicle`, in candidate units: a `coop-tracking`
+/// member keeps every member's disk (Ch. 8 §8.2.1, decentralised), so it minimises the PTEM on
+/// N disks each update, and on N more for the forward differences of Eq. 8.3–8.4 when the mode
+/// is cooperative.
+fn team_candidates(plan: &plan::Plan, vehicle: &str) -> f64 {
+    plan.teams
+        .iter()
+        .filter(|t| t.members.iter().any(|m| m == vehicle))
+        .map(|t| match &t.kind {
+            plan::TeamKind::CoopTracking(c) => {
+                let n = c.members.len() as f64;
+                let disks = match c.mode {
+                    plan::CoopMode::Cooperative => 2.0 * n,
+                    _ => n,
+                };
+                disks * DISK_MINIMUM_CANDIDATES
+            }
+            _ => 0.0,
+        })
+        .sum()
+}
+
 /// Estimate the work and memory of flying and checking `plan` (all arithmetic in `f64`, so an
 /// absurd plan gives a huge number, never an overflow).
 pub fn estimate(plan: &plan::Plan) -> Estimate {
@@ -149,12 +183,18 @@ pub fn estimate(plan: &plan::Plan) -> Estimate {
     let candidates: f64 = plan
         .vehicles
         .iter()
-        .map(|v| match &v.guidance {
-            plan::Guidance::Tps(w) | plan::Guidance::Sch(w) | plan::Guidance::Sim(w) => {
-                f64::from(w.heading_points) * f64::from(w.speed_points.max(1))
-            }
-            plan::Guidance::PointSearch(p) => f64::from(p.search_points),
-            _ => 64.0,
+        .map(|v| {
+            let own = match &v.guidance {
+                plan::Guidance::Tps(w) | plan::Guidance::Sch(w) | plan::Guidance::Sim(w) => {
+                    f64::from(w.heading_points) * f64::from(w.speed_points.max(1))
+                }
+                plan::Guidance::PointSearch(p) => f64::from(p.search_points),
+                plan::Guidance::Gradient(_) | plan::Guidance::VirtualTarget(_) => {
+                    TRACKER_CANDIDATES
+                }
+                _ => 64.0,
+            };
+            own + team_candidates(plan, &v.name)
         })
         .sum();
     // Dynamics integration of every entity at every dynamics step.

@@ -19,6 +19,7 @@
 
 pub mod check;
 pub mod compile;
+pub mod decisions;
 pub mod explain;
 pub mod fmt;
 pub mod interrupt;
@@ -61,7 +62,8 @@ pub enum Command {
     Compile(compile::CompileArgs),
     /// Rewrite .mission files in canonical form (or just check with --check).
     Fmt(fmt::FmtArgs),
-    /// Print the documentation of a diagnostic code (e.g. `sortie explain E0202`).
+    /// Print the documentation of a code (`sortie explain E0202`), or why a vehicle's guidance did
+    /// what it did (`sortie explain FILE --vehicle NAME`).
     Explain(explain::ExplainArgs),
     /// Fly a mission: write one trajectory file per entity and print a summary.
     Run(run::RunArgs),

@@ -213,11 +213,7 @@ impl<'s> Cx<'s> {
                         span, "{what} needs a unit: expected {want}, found a bare number"
                     )
                     .with_label(span, format!("add a unit of {want}"))
-                    .with_hint(format!(
-                        "write e.g. `{} {}`",
-                        n.text,
-                        example_unit(want)
-                    )),
+                    .with_hint(bare_number_hint(&n.text, n.value(), want)),
                 );
                 None
             }
@@ -683,6 +679,34 @@ fn article(d: Dim) -> String {
         format!("an {s}")
     } else {
         format!("a {s}")
+    }
+}
+
+/// The hint for a bare number where a quantity of `want` belongs: the number in the dimension's
+/// base unit as written (a bare `1500` for a radius is most likely metres, never silently
+/// kilometres), and where the number is large, the same value in the larger unit.
+pub fn bare_number_hint(text: &str, v: f64, want: Dim) -> String {
+    let short = |x: f64| {
+        let s = format!("{x:.6}");
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    };
+    let (base, big): (&str, Option<(&str, f64)>) = match want {
+        Dim::LENGTH => ("m", Some(("km", 1000.0))),
+        Dim::TIME => ("s", Some(("min", 60.0))),
+        Dim::ANGLE => ("deg", None),
+        Dim::SPEED => ("m/s", None),
+        Dim::ACCEL => ("m/s^2", None),
+        Dim::TURN_RATE => ("deg/s", None),
+        Dim::DENSITY => ("/km^2", None),
+        Dim::RATE => ("/s", None),
+        _ => return format!("write e.g. `{text} {}`", example_unit(want)),
+    };
+    match big {
+        Some((u, k)) if v.abs() >= k => format!(
+            "write `{text} {base}` or `{} {u}`: a bare number has no unit",
+            short(v / k)
+        ),
+        _ => format!("write e.g. `{text} {base}`: a bare number has no unit"),
     }
 }
 

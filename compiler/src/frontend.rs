@@ -14,6 +14,9 @@ fn syntax_diagnostic(e: &SyntaxError) -> Diagnostic {
     if !e.expected.is_empty() && !says_expected {
         d = d.with_label(e.span.into(), format!("expected {}", join_or(&e.expected)));
     }
+    if let Some((span, label)) = &e.related {
+        d = d.with_label((*span).into(), label.clone());
+    }
     if let Some(h) = &e.hint {
         d = d.with_hint(h.clone());
     }

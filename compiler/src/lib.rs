@@ -132,11 +132,35 @@ pub fn compile_with(src: &str, limits: &Limits) -> Compiled {
         }
     };
     let (plan, mut diagnostics) = lower_to_plan_with(&ast, src, limits);
+    foreign_units(src, &mut diagnostics);
     diagnostics.sort_by_key(|d| (d.span.start, d.span.end));
     let has_errors = diagnostics.iter().any(Diagnostic::is_error);
     Compiled {
         plan: if has_errors { None } else { plan },
         diagnostics,
+    }
+}
+
+/// `radius 1.5 mi ccw` parses (`mi` read as the next setting) and lowers to "needs a unit" at
+/// `1.5` and "unknown setting `mi`": where a diagnostic falls on a `NUMBER WORD` pair whose word
+/// is a unit spelling the language does not have, the diagnostics on the pair are replaced by
+/// one `E0201` at the word, with the unit to write (converted where it is not the same unit).
+fn foreign_units(src: &str, diagnostics: &mut Vec<Diagnostic>) {
+    for (word, message, hint) in sortie_dsl::foreign_unit_uses(src) {
+        // The number ends where the whitespace before the word begins.
+        let num_end = src[..word.start as usize].trim_end().len();
+        let num_start = src[..num_end]
+            .rfind(|c: char| c.is_whitespace() || "()[]{},".contains(c))
+            .map_or(0, |i| i + 1);
+        let on_pair = |d: &Diagnostic| {
+            let (a, b) = (d.span.start as usize, d.span.end as usize);
+            a < word.end as usize && b > num_start
+        };
+        if diagnostics.iter().any(|d| d.is_error() && on_pair(d)) {
+            diagnostics.retain(|d| !on_pair(d));
+            diagnostics
+                .push(Diagnostic::error(Code::UnknownUnit, word.into(), message).with_hint(hint));
+        }
     }
 }
 

@@ -49,7 +49,7 @@ mod tree;
 
 pub use ast::*;
 pub use format::{FormatError, format, format_source};
-pub use parse::{MAX_NESTING, MAX_TREE_DEPTH, UNITS};
+pub use parse::{MAX_NESTING, MAX_TREE_DEPTH, UNITS, foreign_unit_uses};
 
 /// One syntax error: where, what, what would have been accepted, and how to fix it if we know.
 #[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -59,6 +59,9 @@ pub struct SyntaxError {
     /// Human-readable names of what the parser would have accepted here.
     pub expected: Vec<String>,
     pub hint: Option<String>,
+    /// A second place the reader needs to see, with its label (e.g. the `{` that is never
+    /// closed when the file ends early).
+    pub related: Option<(Span, String)>,
 }
 
 /// The result of [`parse()`]: the tree (when the text parsed) and every error found.

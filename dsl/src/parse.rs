@@ -46,6 +46,7 @@ pub(crate) fn parse_with(src: &str, descent: bool) -> (Parsed, bool) {
                 message: "file too large".into(),
                 expected: vec![],
                 hint: Some("split the mission; spans are 32-bit byte offsets".into()),
+                related: None,
             }),
             false,
         );
@@ -177,6 +178,7 @@ fn scan(src: &str) -> (Vec<Comment>, Option<SyntaxError>) {
                             message: format!("brackets nested deeper than {MAX_NESTING}"),
                             expected: vec![],
                             hint: Some("simplify the expression or split it".into()),
+                            related: None,
                         }),
                     );
                 }
@@ -328,6 +330,7 @@ fn convert_error(src: &str, e: pest::error::Error<Rule>) -> SyntaxError {
         expected = vec!["a value".to_string()];
     }
     let mut hint = None;
+    let mut related = None;
     let mut message = if expected.is_empty() {
         format!("unexpected {found}")
     } else if is_value_list {
@@ -346,7 +349,16 @@ fn convert_error(src: &str, e: pest::error::Error<Rule>) -> SyntaxError {
     let word = &src[prev_start..word_end];
     // A character the language uses nowhere outside strings and comments.
     let stray = tok.chars().next().filter(|c| STRAY.contains(*c));
-    if let Some(c) = stray {
+    let foreign = foreign_unit_before(src, pos + tok_len);
+    if let (None, Some((num, w, ws))) = (stray, foreign) {
+        // `speed 90 kmh`, `radius 1.5 mi`, `12 deg/sec`: a unit the language does not have,
+        // wherever the parser finally stumbled (often a line later).
+        message = format!("`{w}` is not a unit (after {num})");
+        span = Span::new(ws, ws + w.len());
+        hint = Some(foreign_hint(num, w));
+        // What the parser expected after the misread word says nothing about the unit.
+        expected.clear();
+    } else if let Some(c) = stray {
         message = format!("unexpected `{c}`");
         span = Span::new(pos, pos + c.len_utf8());
         hint = Some(if c == ';' {
@@ -357,9 +369,7 @@ fn convert_error(src: &str, e: pest::error::Error<Rule>) -> SyntaxError {
     } else if is_number(prev_word) && line_of(before.len(), pos) && unitish(tok) && !is_unit(tok) {
         // `72 kmh`: a number followed by a word that is not a unit.
         message = format!("`{tok}` is not a unit (after {prev_word})");
-        hint = Some(format!(
-            "units attach to numbers, e.g. `{prev_word} km/h`; known units: {UNITS}"
-        ));
+        hint = Some(unit_hint(src, before.len() - prev_word.len(), prev_word));
     } else if is_number(prev_prev)
         && unitish(prev_word)
         && !is_unit(word)
@@ -369,9 +379,8 @@ fn convert_error(src: &str, e: pest::error::Error<Rule>) -> SyntaxError {
         // `speed 72 kmh .. 180 km/h`: the word after the number was taken as the next key.
         message = format!("`{word}` is not a unit (after {prev_prev})");
         span = Span::new(prev_start, word_end);
-        hint = Some(format!(
-            "units attach to numbers, e.g. `{prev_prev} km/h`; known units: {UNITS}"
-        ));
+        let num_at = before[..prev_start].trim_end().len() - prev_prev.len();
+        hint = Some(unit_hint(src, num_at, prev_prev));
     } else if tok.starts_with('=') && expected.iter().any(|x| x.contains("comparison")) {
         hint = Some("rules compare with `<`, `<=`, `>`, `>=`".into());
     } else if tok.starts_with('"') {
@@ -381,12 +390,347 @@ fn convert_error(src: &str, e: pest::error::Error<Rule>) -> SyntaxError {
     } else if tok.starts_with('}') && is_value_list {
         hint = Some("a key needs a value before the block closes".into());
     }
+    // A block keyword where it cannot stand, or the end of the file: point at the `{` that was
+    // not closed where its indentation says it should be.
+    if foreign.is_none()
+        && stray.is_none()
+        && (pos >= src.len() || BLOCK_KEYWORDS.contains(&tok))
+        && let Some((open, why)) = unclosed_opener(src, pos)
+    {
+        let (line, head) = line_of_offset(src, open);
+        related = Some((Span::new(open, open + 1), format!("this `{{` {why}")));
+        hint = Some(format!(
+            "is a `}}` missing? add the one that closes `{head}` (line {line})"
+        ));
+    }
+    // A misspelled keyword: the nearest of the expected ones.
+    if hint.is_none() && pos < src.len() {
+        if let Some(k) = nearest_keyword(tok, &expected) {
+            hint = Some(format!("did you mean `{k}`?"));
+        }
+    }
     SyntaxError {
         span,
         message,
         expected,
         hint,
+        related,
     }
+}
+
+/// Keywords that open an item or a block: seeing one where it cannot stand usually means the
+/// block before it was not closed.
+const BLOCK_KEYWORDS: &[&str] = &[
+    "uav", "target", "map", "rule", "check", "team", "predict", "terrain", "intruder", "zone",
+    "threat", "guidance", "expect",
+];
+
+/// Unit spellings people write that the language does not have: (spelling, the unit to write,
+/// how many of that unit one of the spelling is).
+const FOREIGN_UNITS: &[(&str, &str, f64)] = &[
+    ("kmh", "km/h", 1.0),
+    ("kph", "km/h", 1.0),
+    ("kmph", "km/h", 1.0),
+    ("km/hr", "km/h", 1.0),
+    ("mph", "km/h", 1.609344),
+    ("mi", "km", 1.609344),
+    ("mile", "km", 1.609344),
+    ("miles", "km", 1.609344),
+    ("sec", "s", 1.0),
+    ("secs", "s", 1.0),
+    ("second", "s", 1.0),
+    ("seconds", "s", 1.0),
+    ("mins", "min", 1.0),
+    ("minute", "min", 1.0),
+    ("minutes", "min", 1.0),
+    ("hr", "h", 1.0),
+    ("hrs", "h", 1.0),
+    ("hour", "h", 1.0),
+    ("hours", "h", 1.0),
+    ("meter", "m", 1.0),
+    ("meters", "m", 1.0),
+    ("metre", "m", 1.0),
+    ("metres", "m", 1.0),
+    ("kilometers", "km", 1.0),
+    ("kilometres", "km", 1.0),
+    ("feet", "ft", 1.0),
+    ("foot", "ft", 1.0),
+    ("knot", "kt", 1.0),
+    ("knots", "kt", 1.0),
+    ("kts", "kt", 1.0),
+    ("kn", "kt", 1.0),
+    ("nm", "nmi", 1.0),
+    ("degree", "deg", 1.0),
+    ("degrees", "deg", 1.0),
+    ("degs", "deg", 1.0),
+    ("deg/sec", "deg/s", 1.0),
+    ("m/sec", "m/s", 1.0),
+    ("mps", "m/s", 1.0),
+    ("m/s2", "m/s^2", 1.0),
+    ("m/s/s", "m/s^2", 1.0),
+];
+
+fn foreign(w: &str) -> Option<(&'static str, f64)> {
+    FOREIGN_UNITS
+        .iter()
+        .find(|(f, _, _)| f.eq_ignore_ascii_case(w))
+        .map(|(_, u, k)| (*u, *k))
+}
+
+/// The last `NUMBER WORD` pair on the line of `end` or the line before, ending by `end`, whose
+/// word is a unit spelling the language does not have: (number, word, word's offset).
+fn foreign_unit_before(src: &str, end: usize) -> Option<(&str, &str, usize)> {
+    let end = end.min(src.len());
+    let line_start = src[..end].rfind('\n').map_or(0, |i| i + 1);
+    let from = src[..line_start.saturating_sub(1)]
+        .rfind('\n')
+        .map_or(0, |i| i + 1);
+    let is_sep = |c: char| c.is_whitespace() || "()[]{},".contains(c);
+    let mut toks: Vec<(usize, &str)> = vec![];
+    let mut i = from;
+    for (k, c) in src[from..end].char_indices() {
+        let at = from + k;
+        if is_sep(c) {
+            if at > i {
+                toks.push((i, &src[i..at]));
+            }
+            i = at + c.len_utf8();
+        }
+    }
+    if end > i {
+        toks.push((i, &src[i..end]));
+    }
+    toks.windows(2)
+        .rev()
+        .find(|w| {
+            let (a, b) = (w[0], w[1]);
+            a.1.parse::<f64>().is_ok()
+                && !src[a.0..b.0].contains('\n')
+                && !src[from..a.0].contains("//")
+                && foreign(b.1).is_some()
+        })
+        .map(|w| (w[0].1, w[1].1, w[1].0))
+}
+
+/// Every `NUMBER WORD` on one line (outside comments and strings) whose word is a unit spelling
+/// the language does not have (`90 kmh`, `1.5 mi`): (the word's span, message, hint). Such a
+/// text can parse (`radius 1.5 mi ccw` reads `mi` as the next setting), so the compiler uses
+/// this to replace the diagnostics of the misread with the one the user needs.
+pub fn foreign_unit_uses(src: &str) -> Vec<(Span, String, String)> {
+    let mut out = vec![];
+    let mut offset = 0;
+    for line in src.split_inclusive('\n') {
+        // Cut a `//` comment that is not inside a string.
+        let mut code_end = line.len();
+        let mut in_str = false;
+        let lb = line.as_bytes();
+        for k in 0..lb.len() {
+            match lb[k] {
+                b'"' => in_str = !in_str,
+                b'/' if !in_str && k + 1 < lb.len() && lb[k + 1] == b'/' => {
+                    code_end = k;
+                    break;
+                }
+                _ => {}
+            }
+        }
+        let code = &line[..code_end];
+        let is_sep = |c: char| c.is_whitespace() || "()[]{},".contains(c);
+        let mut toks: Vec<(usize, &str)> = vec![];
+        let mut i = 0;
+        for (k, c) in code.char_indices() {
+            if is_sep(c) {
+                if k > i {
+                    toks.push((i, &code[i..k]));
+                }
+                i = k + c.len_utf8();
+            }
+        }
+        if code.len() > i {
+            toks.push((i, &code[i..]));
+        }
+        for w in toks.windows(2) {
+            let (a, b) = (w[0], w[1]);
+            if a.1.parse::<f64>().is_ok() && foreign(b.1).is_some() && !code[..a.0].contains('"') {
+                let at = offset + b.0;
+                out.push((
+                    Span::new(at, at + b.1.len()),
+                    format!("`{}` is not a unit (after {})", b.1, a.1),
+                    foreign_hint(a.1, b.1),
+                ));
+            }
+        }
+        offset += line.len();
+    }
+    out
+}
+
+/// The number written with at most 6 significant digits and no trailing zeros.
+fn short(x: f64) -> String {
+    let s = format!(
+        "{:.*}",
+        (5 - x.abs().log10().floor().max(-10.0).min(5.0) as i32).max(0) as usize,
+        x
+    );
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
+fn foreign_hint(num: &str, w: &str) -> String {
+    let (unit, k) = foreign(w).expect("a foreign unit");
+    let v: f64 = num.parse().unwrap_or(0.0);
+    if k == 1.0 {
+        format!("write `{num} {unit}`; known units: {UNITS}")
+    } else {
+        format!(
+            "{num} {w} is {} {unit}: write `{} {unit}` ({w} is not a unit of the language); known units: {UNITS}",
+            short(v * k),
+            short(v * k)
+        )
+    }
+}
+
+/// The hint for an unknown unit after the number at `num_at`: the spelling's own unit when it
+/// is a known foreign one, else a unit of the dimension the key before the number takes.
+fn unit_hint(src: &str, num_at: usize, num: &str) -> String {
+    let line_start = src[..num_at].rfind('\n').map_or(0, |i| i + 1);
+    let key = src[line_start..num_at]
+        .split(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
+        .rev()
+        .find(|w| w.chars().next().is_some_and(|c| c.is_ascii_alphabetic()))
+        .unwrap_or("");
+    let unit = match key {
+        "speed" | "velocity" | "vmin" | "vmax" | "vthres" => "km/h",
+        "rate" | "turn" => "deg/s",
+        "accel" => "m/s^2",
+        "heading" | "bearing" | "hdc" | "angle" | "rotation" => "deg",
+        "duration" | "step" | "period" | "at" | "within" | "window" | "delay" | "from" | "to"
+        | "replan" => "s",
+        "fr" | "fmax" | "density" => "/km^2",
+        "diffusion" => "m^2/s",
+        _ => "m",
+    };
+    format!("units attach to numbers, e.g. `{num} {unit}`; known units: {UNITS}")
+}
+
+/// `(line, text of the line up to and including the brace)` of byte offset `at`.
+fn line_of_offset(src: &str, at: usize) -> (usize, String) {
+    let line = src[..at].matches('\n').count() + 1;
+    let start = src[..at].rfind('\n').map_or(0, |i| i + 1);
+    (line, src[start..=at].trim().to_string())
+}
+
+/// Indentation (leading spaces and tabs) of the line holding `at`.
+fn indent_at(src: &str, at: usize) -> usize {
+    let start = src[..at.min(src.len())].rfind('\n').map_or(0, |i| i + 1);
+    src[start..]
+        .chars()
+        .take_while(|c| *c == ' ' || *c == '\t')
+        .count()
+}
+
+/// The `{` most likely left unclosed before `pos`: the first whose `}` sits at another
+/// indentation than its line (the `}` that closed it belonged to an outer block), else the
+/// innermost open one when the token at `pos` is indented no deeper than its line (a new item
+/// where the block's own entries belong), else at the end of the file the innermost open one.
+/// Strings and `//` comments are skipped.
+fn unclosed_opener(src: &str, pos: usize) -> Option<(usize, String)> {
+    let b = src.as_bytes();
+    let mut stack: Vec<usize> = vec![];
+    let mut i = 0;
+    let end = pos.min(src.len());
+    while i < end {
+        match b[i] {
+            b'"' => {
+                i += 1;
+                while i < end && b[i] != b'"' && b[i] != b'\n' {
+                    i += 1;
+                }
+            }
+            b'/' if i + 1 < end && b[i + 1] == b'/' => {
+                while i < end && b[i] != b'\n' {
+                    i += 1;
+                }
+                continue;
+            }
+            b'{' => stack.push(i),
+            b'}' => {
+                let open = stack.pop()?;
+                let line_start = src[..i].rfind('\n').map_or(0, |k| k + 1);
+                let first_on_line = src[line_start..i].trim().is_empty();
+                if first_on_line && indent_at(src, i) != indent_at(src, open) {
+                    let (line, _) = line_of_offset(src, i);
+                    return Some((
+                        open,
+                        format!(
+                            "is closed only by the `}}` at line {line}, indented as an outer block's"
+                        ),
+                    ));
+                }
+            }
+            _ => {}
+        }
+        i += 1;
+    }
+    let &open = stack.last()?;
+    if pos >= src.len() || indent_at(src, pos) <= indent_at(src, open) {
+        Some((open, "is never closed".to_string()))
+    } else {
+        None
+    }
+}
+
+/// The expected keyword nearest to `tok` (edit distance at most a third of its length, at
+/// least 1), from the backquoted names and parenthesised lists of `expected`.
+fn nearest_keyword(tok: &str, expected: &[String]) -> Option<String> {
+    if tok.is_empty()
+        || !tok
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
+    {
+        return None;
+    }
+    let mut cands: Vec<String> = vec![];
+    for e in expected {
+        for (k, part) in e.split('`').enumerate() {
+            if k % 2 == 1 {
+                cands.push(part.to_string());
+            }
+        }
+        if let (Some(a), Some(b)) = (e.find('('), e.rfind(')')) {
+            cands.extend(e[a + 1..b].split(", ").map(str::to_string));
+        }
+    }
+    let max = (tok.chars().count() / 3).max(1);
+    cands
+        .into_iter()
+        .filter(|c| {
+            c.chars()
+                .all(|ch| ch.is_ascii_alphanumeric() || ch == '-' || ch == '_')
+        })
+        .map(|c| (edit_distance(tok, &c), c))
+        .filter(|(d, c)| *d > 0 && *d <= max && c != tok)
+        .min()
+        .map(|(_, c)| c)
+}
+
+/// Levenshtein distance over characters.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut prev = row[0];
+        row[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let cur = row[j + 1];
+            row[j + 1] = (prev + usize::from(ca != *cb)).min(row[j] + 1).min(cur + 1);
+            prev = cur;
+        }
+    }
+    row[b.len()]
 }
 
 /// Characters that appear in no token of the grammar (only inside strings and comments).
@@ -441,6 +785,7 @@ impl Builder {
             message: format!("expression nested deeper than {MAX_TREE_DEPTH} levels"),
             expected: vec![],
             hint: Some("split it into simpler rules or laws".into()),
+            related: None,
         });
     }
 

@@ -4,7 +4,13 @@ use crate::{Code, Diagnostic};
 use sortie_dsl::{Mission, SyntaxError};
 
 fn syntax_diagnostic(e: &SyntaxError) -> Diagnostic {
-    let mut d = Diagnostic::error(Code::Syntax, e.span.into(), e.message.clone());
+    // A unit the language lacks (`144 kmh`) is an unknown unit wherever the parser noticed it.
+    let code = if e.message.contains("is not a unit (after") {
+        Code::UnknownUnit
+    } else {
+        Code::Syntax
+    };
+    let mut d = Diagnostic::error(code, e.span.into(), e.message.clone());
     // The label lists what was expected, unless the message already says so ("unexpected `;`"
     // does not).
     let says_expected = e

@@ -368,8 +368,14 @@ fn convert_error(src: &str, e: pest::error::Error<Rule>) -> SyntaxError {
         });
     } else if is_number(prev_word) && line_of(before.len(), pos) && unitish(tok) && !is_unit(tok) {
         // `72 kmh`: a number followed by a word that is not a unit.
-        message = format!("`{tok}` is not a unit (after {prev_word})");
-        hint = Some(unit_hint(src, before.len() - prev_word.len(), prev_word));
+        if src[pos + tok_len..].starts_with('(') {
+            // `2 sin(t / 1 s)`: a call after a number, not a unit.
+            message = format!("expected an operator between `{prev_word}` and `{tok}(…)`");
+            hint = Some(format!("multiply with `*`: `{prev_word} * {tok}(…)`"));
+        } else {
+            message = format!("`{tok}` is not a unit (after {prev_word})");
+            hint = Some(unit_hint(src, before.len() - prev_word.len(), prev_word));
+        }
     } else if is_number(prev_prev)
         && unitish(prev_word)
         && !is_unit(word)
@@ -377,10 +383,17 @@ fn convert_error(src: &str, e: pest::error::Error<Rule>) -> SyntaxError {
         && prev_start > 0
     {
         // `speed 72 kmh .. 180 km/h`: the word after the number was taken as the next key.
-        message = format!("`{word}` is not a unit (after {prev_prev})");
         span = Span::new(prev_start, word_end);
-        let num_at = before[..prev_start].trim_end().len() - prev_prev.len();
-        hint = Some(unit_hint(src, num_at, prev_prev));
+        if src[word_end..].starts_with('(') {
+            // `2 sin(t / 1 s)`: a call after a number, not a unit.
+            message = format!("expected an operator between `{prev_prev}` and `{word}(…)`");
+            hint = Some(format!("multiply with `*`: `{prev_prev} * {word}(…)`"));
+            expected.clear();
+        } else {
+            message = format!("`{word}` is not a unit (after {prev_prev})");
+            let num_at = before[..prev_start].trim_end().len() - prev_prev.len();
+            hint = Some(unit_hint(src, num_at, prev_prev));
+        }
     } else if tok.starts_with('=') && expected.iter().any(|x| x.contains("comparison")) {
         hint = Some("rules compare with `<`, `<=`, `>`, `>=`".into());
     } else if tok.starts_with('"') {

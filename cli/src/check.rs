@@ -34,8 +34,9 @@ pub struct CheckArgs {
     /// vehicle, named after it) instead of flying. Takes exactly one FILE.
     #[arg(long, value_name = "PATH", num_args = 1..)]
     pub trajectories: Vec<PathBuf>,
-    /// Also write the safety report to this file (atomically): self-contained HTML with a map
-    /// of the paths when FILE ends in `.html`, Markdown otherwise.
+    /// Also write the safety report to this file (atomically): self-contained HTML with the
+    /// figures of `docs/report.md` when FILE ends in `.html`, otherwise Markdown with the
+    /// figures written beside it as `<stem>-<k>-<figure>.svg` and linked.
     #[arg(long, value_name = "FILE")]
     pub report: Option<PathBuf>,
     /// Tolerance for `check golden` lines that state none, in metres.
@@ -69,7 +70,7 @@ pub enum CheckFormat {
     Junit,
     Sarif,
     Markdown,
-    /// A self-contained HTML page with an inline SVG of the paths.
+    /// A self-contained HTML safety report with its figures (`docs/report.md`).
     Html,
 }
 
@@ -81,6 +82,8 @@ pub struct Checked {
     pub report: Report,
     /// The flight, when there was one (the HTML report draws the paths).
     pub flight: Option<sortie_engine::trajectory::Flight>,
+    /// The compiled plan, when the spec compiled (the HTML report draws its map).
+    pub plan: Option<sortie_engine::plan::Plan>,
 }
 
 pub fn run(args: CheckArgs) -> ExitCode {
@@ -127,23 +130,10 @@ pub fn run(args: CheckArgs) -> ExitCode {
         .iter()
         .map(|c| CheckedFile::from_source(&c.name, c.text.as_bytes(), &c.report))
         .collect();
-    let flights: Vec<_> = checked.iter().map(|c| c.flight.as_ref()).collect();
     if let Some(path) = &args.report {
-        let html = path
-            .extension()
-            .is_some_and(|e| e.eq_ignore_ascii_case("html"));
-        let format = if html {
-            CheckFormat::Html
-        } else {
-            CheckFormat::Markdown
-        };
-        let text = render(format, &files, &flights, &args.docs_url);
-        if let Err(e) = super::fmt::write_atomically(path, text.as_bytes()) {
-            eprintln!("error: cannot write {}: {e}", path.display());
-            worst = worst.max(Exit::Io);
-        }
+        worst = worst.max(crate::report::write(path, &checked, &files));
     }
-    let out = render(args.format, &files, &flights, &args.docs_url);
+    let out = render(args.format, &files, &checked, &args.docs_url);
     worst.max(super::print_stdout(&out)).into()
 }
 
@@ -151,7 +141,7 @@ pub fn run(args: CheckArgs) -> ExitCode {
 pub fn render(
     format: CheckFormat,
     files: &[CheckedFile<'_>],
-    flights: &[Option<&sortie_engine::trajectory::Flight>],
+    checked: &[Checked],
     docs_url: &str,
 ) -> String {
     match format {
@@ -160,7 +150,7 @@ pub fn render(
         CheckFormat::Junit => sortie_checker::render_junit(files),
         CheckFormat::Sarif => sortie_checker::render_sarif_with(files, docs_url),
         CheckFormat::Markdown => sortie_checker::render_markdown(files),
-        CheckFormat::Html => sortie_checker::render_html(files, flights),
+        CheckFormat::Html => crate::report::html(&crate::report::inputs(checked, files)),
     }
 }
 
@@ -199,6 +189,7 @@ pub fn check_file(
                 text: source.text,
                 report,
                 flight: None,
+                plan: None,
             }),
         );
     };
@@ -257,6 +248,7 @@ pub fn check_file(
                         text: source.text,
                         report,
                         flight: None,
+                        plan: Some(plan),
                     }),
                 );
             }
@@ -294,6 +286,7 @@ pub fn check_file(
             text: source.text,
             report,
             flight: Some(flight),
+            plan: Some(plan),
         }),
     )
 }

@@ -23,6 +23,7 @@ pub mod explain;
 pub mod fmt;
 pub mod interrupt;
 pub mod montecarlo;
+pub mod report;
 pub mod run;
 
 use clap::{Parser, Subcommand};

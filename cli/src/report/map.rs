@@ -504,8 +504,15 @@ pub fn figure(plan: &Plan, flight: Option<&Flight>, report: &Report, spec: &MapS
     // Violations at their witnesses.
     if spec.full {
         let _ = writeln!(svg.body, "<g class=\"violations\">");
+        let mut placed: Vec<(f64, f64)> = Vec::new();
         for m in violation_marks(report, flight) {
             let c = frame.p(m.at[0], m.at[1]);
+            // Labels of marks at (nearly) the same place are stacked, not overprinted.
+            let stack = placed
+                .iter()
+                .filter(|p| (p.0 - c.0).abs() < 40.0 && (p.1 - c.1).abs() < 12.0)
+                .count() as f64;
+            placed.push(c);
             let t_text = m.t_s.map_or("-".to_string(), |t| format!("{} s", num(t)));
             let _ = writeln!(
                 svg.body,
@@ -538,9 +545,9 @@ pub fn figure(plan: &Plan, flight: Option<&Flight>, report: &Report, spec: &MapS
             );
             svg.text(
                 c.0 + 8.0,
-                c.1 - 8.0,
+                c.1 - 8.0 - 12.0 * stack,
                 "start",
-                " font-size=\"10\" font-weight=\"bold\" fill=\"#d00000\"",
+                " font-size=\"10\" font-weight=\"bold\" fill=\"#d00000\" stroke=\"#ffffff\" stroke-width=\"2.5\" paint-order=\"stroke\"",
                 &format!("{} @ {t_text}", m.name),
             );
             svg.body.push_str("</g>\n");
@@ -657,7 +664,7 @@ fn legend(
     ));
     items.push((
         "<circle cx=\"9\" cy=\"0\" r=\"6\" fill=\"none\" stroke=\"#333333\" stroke-dasharray=\"6 2 1 2\"/>".into(),
-        "proximity disk (around the tracked target)".into(),
+        "proximity disk (at the target)".into(),
     ));
     items.push((
         "<path d=\"M3 -5L15 5M3 5L15 -5\" stroke=\"#d00000\" stroke-width=\"2.5\"/>".into(),

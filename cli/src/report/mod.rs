@@ -171,7 +171,7 @@ pub fn html(inputs: &[Input]) -> String {
         esc(&m.sortie_version),
         files.len()
     );
-    s.push_str("<table class=\"manifest\"><tr><th>file</th><th>mission</th><th>spec hash (SHA-256 of the bytes)</th><th>seed</th><th>sortie</th></tr>\n");
+    s.push_str("<table class=\"manifest\"><tr><th>file</th><th>mission</th><th>spec hash (of the file's bytes)</th><th>seed</th><th>sortie</th></tr>\n");
     for (e, i) in m.specs.iter().zip(inputs) {
         let _ = writeln!(
             s,

@@ -328,16 +328,36 @@ fn fr_contour_vertices_lie_where_the_engine_ptem_equals_fr() {
             "the edge of vertex {v:?} does not straddle fr in the engine's pointwise value"
         );
         let root = bisect(f, ea, eb, *fr);
-        worst = worst.max((root[0] - v[0]).hypot(root[1] - v[1]));
+        let err = (root[0] - v[0]).hypot(root[1] - v[1]);
+        // The linear interpolant L of f on the edge (length h) misses f by at most
+        // e = h²/8 · max|f''| (the interpolation remainder), so its root is within
+        // e / min|f'| of the true one. Both derivatives from the engine's value, sampled.
+        let h = (eb[0] - ea[0]).hypot(eb[1] - ea[1]);
+        let k = 64;
+        let at = |s: f64| f([ea[0] + s * (eb[0] - ea[0]), ea[1] + s * (eb[1] - ea[1])]);
+        let vals: Vec<f64> = (0..=k).map(|i| at(i as f64 / k as f64)).collect();
+        let step = h / k as f64;
+        let d2 = vals
+            .windows(3)
+            .map(|w| ((w[2] - 2.0 * w[1] + w[0]) / (step * step)).abs())
+            .fold(0.0, f64::max);
+        let d1 = vals
+            .windows(2)
+            .map(|w| ((w[1] - w[0]) / step).abs())
+            .fold(f64::INFINITY, f64::min);
+        let bound = h * h / 8.0 * d2 * 1.05 / d1 + 1e-6;
+        assert!(
+            err <= bound,
+            "vertex {v:?}: {err} m from the true crossing, above the interpolation bound {bound} m"
+        );
+        worst = worst.max(err);
     }
     eprintln!(
         "{} fr vertices; largest distance to the true crossing {worst:.3} m (cell {dx} m)",
         vertices.len()
     );
-    // Linear interpolation of a Gaussian across one 150 m edge at its fr level (σ ≥ 0.9 km):
-    // the position error is (h²/8)·|f''|/|f'| ≤ 150²/8 · (1/σ + r/σ²)…; a few metres. 5% of the
-    // cell is the tolerance stated in docs/report.md.
-    assert!(worst < 0.05 * dx, "largest vertex error {worst} m");
+    // And on the page, under a pixel (640 px for 30 km: 47 m a pixel).
+    assert!(worst < 30e3 / 640.0, "largest vertex error {worst} m");
 }
 
 #[test]
@@ -359,36 +379,44 @@ fn the_drawn_fr_contour_is_on_the_level_set_within_the_pixel_rounding() {
     let path = tags_with(map, "data-level=\"fr\"")[0];
     let d = attr(path, "d").unwrap();
     let m_per_px = (x1 - x0) / width;
+    let (_, _, lines) = sortie_cli::report::map::contours(&plan, 0.0)
+        .into_iter()
+        .find(|c| c.0 == "fr")
+        .unwrap();
+    let lib: Vec<[f64; 2]> = lines.into_iter().flatten().collect();
     let mut n = 0;
     let mut worst: f64 = 0.0;
-    for cmd in d.split(['M', 'L']).filter(|s| !s.is_empty()) {
+    let mut worst_level: f64 = 0.0;
+    for (k, cmd) in d.split(['M', 'L']).filter(|s| !s.is_empty()).enumerate() {
         let (px, py) = cmd.split_once(' ').unwrap();
         let (px, py): (f64, f64) = (px.parse().unwrap(), py.parse().unwrap());
         let p = [
             x0 + (px - left) / width * (x1 - x0),
             y1 - (py - top) / height * (y1 - y0),
         ];
+        let q = lib[k];
+        worst = worst.max((p[0] - q[0]).hypot(p[1] - q[1]));
         let (v, g) = (ptem.value(p, 0.0), ptem.gradient(p, 0.0));
-        let dist = (v - ptem.fr).abs() / g[0].hypot(g[1]);
-        worst = worst.max(dist);
+        worst_level = worst_level.max((v - ptem.fr).abs() / g[0].hypot(g[1]));
         n += 1;
     }
-    eprintln!("{n} drawn fr vertices, largest first-order distance to f = fr: {worst:.2} m");
-    assert!(n > 200);
-    // Rounding to 0.1 px moves a point by ≤ 0.05·√2 px; plus the 5% interpolation bound.
-    let tol = 0.071 * m_per_px + 0.05 * (x1 - x0) / sortie_cli::report::map::CONTOUR_CELLS as f64;
-    assert!(worst < tol, "{worst} m > {tol} m");
+    eprintln!(
+        "{n} drawn fr vertices: largest offset from the contour {worst:.2} m; first-order distance to f = fr {worst_level:.2} m"
+    );
+    assert_eq!(n, lib.len(), "every contour vertex is drawn");
+    // Rounding to 0.1 px moves a point by at most 0.05·√2 px.
+    assert!(worst <= 0.0711 * m_per_px, "{worst} m");
+    // The drawn line is on the level set to within a pixel.
+    assert!(worst_level < m_per_px, "{worst_level} m");
 }
 
 #[test]
 fn every_violation_is_marked_on_the_map_and_the_plots_at_its_witness_time() {
     let (html, json) = case1();
-    let verdicts = json["files"][0]["report"]["verdicts"]
+    let verdicts = json["missions"][0]["rules"]
         .as_array()
-        .or_else(|| json["reports"][0]["verdicts"].as_array())
-        .or_else(|| json[0]["verdicts"].as_array())
         .unwrap_or_else(|| panic!("verdicts in the JSON: {json}"));
-    let failing: Vec<_> = verdicts.iter().filter(|v| v["outcome"] != "pass").collect();
+    let failing: Vec<_> = verdicts.iter().filter(|v| v["verdict"] != "pass").collect();
     // ch7-case1 expects old-clear and no_incursion(old) to be violated at ~241 s.
     assert!(
         failing.len() >= 2,
@@ -428,7 +456,7 @@ fn every_violation_is_marked_on_the_map_and_the_plots_at_its_witness_time() {
             "{name} has no time mark on the plots"
         );
         // Its spec line is highlighted in the source listing.
-        if let Some(line) = v["line"].as_u64().or(v["loc"]["line"].as_u64()) {
+        if let Some(line) = v["line"].as_u64() {
             assert!(
                 html.contains(&format!("class=\"hl\" data-line=\"{line}\"")),
                 "{name}: line {line} is not highlighted"

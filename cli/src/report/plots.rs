@@ -638,9 +638,8 @@ pub fn separation_figure(
 /// to that instant's largest, log scale) with the planned path, and the RMSE-vs-n curve.
 pub fn prediction_figure(p: &PredictionOutput, id: &str) -> String {
     let g = &p.grid;
-    let (wx, wy) = (g.dx_m * g.nx as f64, g.dy_m * g.ny as f64);
-    let cell_w = 200.0;
-    let cell_h = (cell_w * wy / wx.max(1e-9)).clamp(60.0, 400.0);
+    let cell_w = 180.0;
+    let cell_h = cell_w;
     let picks: Vec<usize> = match p.instants.len() {
         0 => vec![],
         1 => vec![0],
@@ -662,14 +661,28 @@ pub fn prediction_figure(p: &PredictionOutput, id: &str) -> String {
     );
     for (c, &k) in picks.iter().enumerate() {
         let inst = &p.instants[k];
+        // Zoomed on the instant's support window (the pdf spans a few σ, far less than the
+        // grid), made square around its centre.
+        let [i0, j0, i1, j1] = inst.window;
+        let (wx0, wx1) = (
+            g.x_min_m + i0 as f64 * g.dx_m,
+            g.x_min_m + (i1 + 1) as f64 * g.dx_m,
+        );
+        let (wy0, wy1) = (
+            g.y_min_m + j0 as f64 * g.dy_m,
+            g.y_min_m + (j1 + 1) as f64 * g.dy_m,
+        );
+        let half = 0.5 * (wx1 - wx0).max(wy1 - wy0).max(1.0);
+        let (cx, cy) = (0.5 * (wx0 + wx1), 0.5 * (wy0 + wy1));
         let frame = Frame {
-            left: 50.0 + c as f64 * (cell_w + 40.0),
+            left: 50.0 + c as f64 * (cell_w + 50.0),
             top: 40.0,
             width: cell_w,
             height: cell_h,
-            x: (g.x_min_m, g.x_min_m + wx),
-            y: (g.y_min_m, g.y_min_m + wy),
+            x: (cx - half, cx + half),
+            y: (cy - half, cy + half),
         };
+        let clip = frame.clip(&mut svg, &format!("{id}-w{c}"));
         svg.text(
             frame.left,
             frame.top - 6.0,
@@ -678,7 +691,10 @@ pub fn prediction_figure(p: &PredictionOutput, id: &str) -> String {
             &format!("t = {} s, σ = {} m", num(inst.t_s), num(inst.sigma_m)),
         );
         let max = inst.cells.iter().map(|m| m.mass).fold(0.0, f64::max);
-        let _ = writeln!(svg.body, "<g class=\"pdf\" shape-rendering=\"crispEdges\">");
+        let _ = writeln!(
+            svg.body,
+            "<g class=\"pdf\" shape-rendering=\"crispEdges\"{clip}>"
+        );
         for m in &inst.cells {
             if !(max > 0.0 && m.mass > 0.0) {
                 continue;
@@ -703,7 +719,7 @@ pub fn prediction_figure(p: &PredictionOutput, id: &str) -> String {
         }
         svg.body.push_str("</g>\n");
         let path: Vec<_> = p.path.iter().map(|q| frame.p(q.x_m, q.y_m)).collect();
-        svg.polyline(&path, "#1f77b4", " stroke-width=\"1\"");
+        svg.polyline(&path, "#1f77b4", &format!(" stroke-width=\"1\"{clip}"));
         svg.circle(
             frame.p(inst.mu_m[0], inst.mu_m[1]),
             2.5,
@@ -728,7 +744,15 @@ pub fn prediction_figure(p: &PredictionOutput, id: &str) -> String {
         y,
         "start",
         " font-size=\"10\"",
-        "x (km); colour: cell mass relative to the instant's largest, 10⁻⁴ (pale) … 1 (dark); line: planned path; dot: μ(t)",
+        "x (km), each panel zoomed on its support window; line: planned path; dot: μ(t)",
+    );
+    y += 14.0;
+    svg.text(
+        LEFT,
+        y,
+        "start",
+        " font-size=\"10\"",
+        "colour: cell probability relative to the instant's largest, 10⁻⁴ (pale) … 1 (dark)",
     );
     y += 16.0;
     if !p.rmse.is_empty() {
@@ -796,13 +820,19 @@ pub fn prediction_figure(p: &PredictionOutput, id: &str) -> String {
                 svg.polyline(&pts, &s.colour, &format!(" stroke-width=\"1.4\"{dash}"));
             }
             frame.border(&mut svg, "#333333", 1.0);
-            let mut lx = LEFT + 330.0;
+            let ly = frame.top + frame.height + 44.0;
+            let mut lx = LEFT;
             for s in &series {
-                svg.line((lx, y + 8.0), (lx + 16.0, y + 8.0), &s.colour, "");
-                svg.text(lx + 20.0, y + 12.0, "start", " font-size=\"10\"", &s.label);
-                lx += 150.0;
+                let dash = if s.dash.is_empty() {
+                    String::new()
+                } else {
+                    format!(" stroke-dasharray=\"{}\"", s.dash)
+                };
+                svg.line((lx, ly - 4.0), (lx + 16.0, ly - 4.0), &s.colour, &dash);
+                svg.text(lx + 20.0, ly, "start", " font-size=\"10\"", &s.label);
+                lx += 180.0;
             }
-            y = frame.top + frame.height + 40.0;
+            y = ly + 10.0;
         }
     }
     svg.h = y + 10.0;

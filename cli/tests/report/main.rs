@@ -563,3 +563,15 @@ fn a_time_varying_map_gets_small_multiples_and_a_predicting_spec_its_prediction(
     assert!(paths.len() >= 5);
     assert_ne!(attr(paths[1], "d"), attr(paths[4], "d"));
 }
+
+#[test]
+fn a_predicting_spec_gets_its_heat_maps_and_rmse_curve() {
+    let d = out_dir("predict");
+    check("specs/bb-delivery.mission", &d.join("r.html"), &[], None);
+    let html = std::fs::read_to_string(d.join("r.html")).unwrap();
+    assert!(html.contains("id=\"f0-prediction-delivery\""), "prediction figure");
+    // Three instants, each a heat map of its cells.
+    assert_eq!(tags_with(&html, "class=\"pdf\"").len(), 3);
+    assert!(html.contains("RMSE of the Monte Carlo histogram"));
+    assert!(!html.contains("no <code>predict</code> block"));
+}

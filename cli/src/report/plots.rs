@@ -120,7 +120,8 @@ fn panel(
     svg.body.push_str("</g>\n");
     frame.border(svg, "#333333", 1.0);
     // Legend to the right of the title.
-    let mut lx = LEFT + 250.0;
+    // Legend after the title (bold 11 px: about 7 px a character).
+    let mut lx = LEFT + 24.0 + 7.0 * title.chars().count() as f64;
     let entries = series
         .iter()
         .map(|s| (s.label.as_str(), s.colour.as_str(), s.dash))

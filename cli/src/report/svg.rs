@@ -282,7 +282,7 @@ mod tests {
         assert_eq!(t, vec![-15.0, -10.0, -5.0, 0.0, 5.0, 10.0, 15.0]);
         assert_eq!(d, 0);
         let (t, d) = ticks(0.0, 0.031, 5);
-        assert_eq!(d, 3);
+        assert_eq!(d, 2); // 0.01 steps need two decimals
         assert!(t.iter().all(|x| (0.0..=0.031).contains(x)));
         assert_eq!(t.len(), 4); // 0, 0.01, 0.02, 0.03
     }

@@ -569,7 +569,10 @@ fn a_predicting_spec_gets_its_heat_maps_and_rmse_curve() {
     let d = out_dir("predict");
     check("specs/bb-delivery.mission", &d.join("r.html"), &[], None);
     let html = std::fs::read_to_string(d.join("r.html")).unwrap();
-    assert!(html.contains("id=\"f0-prediction-delivery\""), "prediction figure");
+    assert!(
+        html.contains("id=\"f0-prediction-delivery\""),
+        "prediction figure"
+    );
     // Three instants, each a heat map of its cells.
     assert_eq!(tags_with(&html, "class=\"pdf\"").len(), 3);
     assert!(html.contains("RMSE of the Monte Carlo histogram"));

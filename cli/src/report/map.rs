@@ -155,7 +155,7 @@ pub fn violation_marks(report: &Report, flight: Option<&Flight>) -> Vec<Mark> {
 pub fn figure(plan: &Plan, flight: Option<&Flight>, report: &Report, spec: &MapSpec) -> String {
     let a = &plan.area;
     let (wx, wy) = (a.x_max_m - a.x_min_m, a.y_max_m - a.y_min_m);
-    let (left, top) = (if spec.full { 62.0 } else { 44.0 }, 24.0);
+    let (left, top) = (if spec.full { 62.0 } else { 58.0 }, 24.0);
     let width = spec.width_px;
     let height = (width * wy / wx).clamp(width * 0.25, width * 4.0);
     let frame = Frame {

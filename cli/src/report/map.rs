@@ -609,7 +609,8 @@ fn legend(
             &format!(" fill=\"{c}\" stroke=\"#999999\" stroke-width=\"0.5\""),
         );
     }
-    for (k, e) in HEAT_EDGES.iter().enumerate() {
+    // Labels at the whole decades only (every other edge), so they never overprint.
+    for (k, e) in HEAT_EDGES.iter().enumerate().filter(|(k, _)| k % 2 == 0) {
         svg.text(
             x + k as f64 * bw,
             y + 30.0,

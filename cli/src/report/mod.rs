@@ -252,7 +252,8 @@ fn file_section(s: &mut String, k: usize, input: &Input) {
                 .join(", ")),
         );
     }
-    s.push_str("<table class=\"verdicts\"><tr><th>verdict</th><th>name</th><th>code</th><th>margin</th><th>first violation</th><th>worst</th><th>witness</th><th>line</th><th>message</th></tr>\n");
+    s.push_str("<table class=\"verdicts\"><tr><th>verdict</th><th>name</th><th>code</th><th>margin</th><th>first violation</th><th>worst</th><th>witness</th><th>line</th><th>spec text</th><th>message</th></tr>\n");
+    let src_lines: Vec<&str> = input.source.lines().collect();
     for v in &r.verdicts {
         let class = if v.holds() {
             "pass"
@@ -277,9 +278,14 @@ fn file_section(s: &mut String, k: usize, input: &Input) {
         let line = v.loc.map_or("-".to_string(), |l| {
             format!("<a href=\"#f{k}-L{}\">{}:{}</a>", l.line, l.line, l.column)
         });
+        // The rule or check as written, so the table reads without the spec open.
+        let text = v
+            .loc
+            .and_then(|l| src_lines.get((l.line as usize).wrapping_sub(1)))
+            .map_or(String::new(), |t| t.trim().to_string());
         let _ = writeln!(
             s,
-            "<tr class=\"verdict\" data-verdict=\"{}\" data-outcome=\"{}\"><td class=\"{class}\">{}</td><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{line}</td><td>{}</td></tr>",
+            "<tr class=\"verdict\" data-verdict=\"{}\" data-outcome=\"{}\"><td class=\"{class}\">{}</td><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{line}</td><td><code>{}</code></td><td>{}</td></tr>",
             esc(&v.name),
             v.outcome.as_str(),
             verdict_word(v),
@@ -292,6 +298,7 @@ fn file_section(s: &mut String, k: usize, input: &Input) {
                 .map_or("-".into(), |t| format!("{} s", num(t))),
             v.worst_s.map_or("-".into(), |t| format!("{} s", num(t))),
             esc(&witness),
+            esc(&text),
             esc(&v.message)
         );
     }

@@ -455,6 +455,19 @@ fn every_violation_is_marked_on_the_map_and_the_plots_at_its_witness_time() {
                 && (attr(l, "data-t").unwrap().parse::<f64>().unwrap() - t).abs() < 1e-3),
             "{name} has no time mark on the plots"
         );
+        // Its row quotes the spec text of its line (the rule as written).
+        let row = tags_with(html, "class=\"verdict\"")
+            .into_iter()
+            .find(|t| attr(t, "data-verdict") == Some(&sortie_cli::report::svg::esc(name)))
+            .unwrap_or_else(|| panic!("{name} has no row"));
+        let at = html.find(row).unwrap();
+        let row_text = &html[at..at + html[at..].find("</tr>").unwrap()];
+        if name == "old-clear" {
+            assert!(
+                row_text.contains("rule old-clear: always ptem(old) &lt; fr"),
+                "{row_text}"
+            );
+        }
         // Its spec line is highlighted in the source listing.
         if let Some(line) = v["line"].as_u64() {
             assert!(

@@ -23,6 +23,7 @@ pub mod explain;
 pub mod fmt;
 pub mod interrupt;
 pub mod montecarlo;
+pub mod predict;
 pub mod run;
 
 use clap::{Parser, Subcommand};
@@ -67,6 +68,8 @@ pub enum Command {
     Run(run::RunArgs),
     /// Compile, fly and check missions against their rules and properties (exit 1 on a violation).
     Check(check::CheckArgs),
+    /// Predict the 4-D position distribution of every `predict` block (Brownian bridge, [B]).
+    Predict(predict::PredictArgs),
 }
 
 /// Parse the process arguments and run; the whole of `main`.
@@ -96,6 +99,7 @@ pub fn dispatch(cli: Cli) -> ExitCode {
         Some(Command::Explain(args)) => explain::run(args),
         Some(Command::Run(args)) => run::run(args),
         Some(Command::Check(args)) => check::run(args),
+        Some(Command::Predict(args)) => predict::run(args),
     }
 }
 

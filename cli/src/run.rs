@@ -11,6 +11,7 @@
 //!   member's disk in member order ([Z] §8.1): `r_p_m` (radius, m, comma-separated),
 //!   `disk_centre_m` (centre, `x;y` m, comma-separated), `r_min_m`, `f_min_per_km2`, `d_min_m`,
 //!   then `J_t`, `grad_J` and `radii_updated` (`teams/coop.rs` lists them).
+//! * The mission's `predict` blocks get the files of `sortie predict --out` ([`crate::predict`]).
 //! * Every file is written atomically (temporary sibling + rename), so an interrupted run never
 //!   leaves a half-written trajectory; the manifest is written last. SIGINT and SIGTERM remove
 //!   the temporary file in flight and exit 130 / 143 ([`super::interrupt`]): an interrupted
@@ -73,7 +74,7 @@ pub fn run(args: RunArgs) -> ExitCode {
         Err(code) => return code.into(),
     };
     if let Some(dir) = &args.out {
-        if let Err(e) = write_trajectories(dir, &flight, args.format) {
+        if let Err(e) = write_trajectories(dir, &plan, &flight, args.format) {
             eprintln!("error: {e}");
             return Exit::Io.into();
         }
@@ -110,7 +111,12 @@ pub const MANIFEST: &str = "manifest.json";
 /// naming them. The manifest of an earlier run is removed first, so a run interrupted (SIGINT,
 /// SIGTERM, kill -9, a full disk) leaves a directory without a manifest: clearly incomplete.
 /// Readers of `--out` directories should require the manifest.
-pub fn write_trajectories(dir: &Path, flight: &Flight, format: RunFormat) -> Result<(), String> {
+pub fn write_trajectories(
+    dir: &Path,
+    plan: &Plan,
+    flight: &Flight,
+    format: RunFormat,
+) -> Result<(), String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
     let manifest = dir.join(MANIFEST);
     match std::fs::remove_file(&manifest) {
@@ -137,6 +143,8 @@ pub fn write_trajectories(dir: &Path, flight: &Flight, format: RunFormat) -> Res
             .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
         files.push(name);
     }
+    // The predictions' files, as `sortie predict --out` writes them.
+    files.extend(crate::predict::write_flight_predictions(dir, plan, flight)?);
     let doc = serde_json::json!({
         "mission": flight.mission,
         "seed": flight.seed,

@@ -519,9 +519,10 @@ fn a_detour_that_breaks_a_window_is_reported_before_flight() {
 }
 
 /// The prediction stays normalised at every output instant up to its own arrival (issue 12,
-/// gap 6): with `output step 5 s` the last interior instant is 795 s, one second before the
-/// predicted arrival at 796 s, where the B-(5) disk around μ(t + W) has a radius of 17 m —
-/// smaller than half a 50 m cell. Judging cells by their centres emptied Ω(795 s) and failed
+/// gap 6): with `output step 5 s` the last interior instant is 765 s, 2.14 s before the
+/// predicted arrival at 767.14 s, where the B-(5) disk around μ(t + W) has a radius of 36 m —
+/// smaller than a 50 m cell (the bug was found with the earlier terrain: 795 s, 1 s before
+/// its 796 s arrival, a 17 m disk). Judging cells by their centres emptied Ω(795 s) and failed
 /// the prediction's own normalisation check; every instant must now hold mass, and every cell
 /// and Monte Carlo sample still lie in Ω(t) (P0010).
 #[test]
@@ -546,8 +547,8 @@ fn the_prediction_is_normalised_up_to_its_arrival_at_a_5_s_output_step() {
         .expect("reachability(delivery)");
     assert_eq!(reach["verdict"], "pass", "{reach}");
     let msg = reach["message"].as_str().unwrap();
-    // 5 s .. 795 s: 159 interior instants.
-    assert!(msg.contains("over 159 instants"), "{msg}");
+    // 5 s .. 765 s: 153 interior instants.
+    assert!(msg.contains("over 153 instants"), "{msg}");
 }
 
 /// `sortie check specs/*.mission` is green on a correct tree: every spec's expectations are met

@@ -81,3 +81,21 @@ fn ch8_engine_fixture_is_the_specs_plan() {
         "engine/tests/ch8/coop_plan.json is stale: regenerate it from specs/ch8-coop.mission"
     );
 }
+
+/// The engine's [B] fixture (`engine/tests/bb/plan.json`) is `specs/bb-delivery.mission`'s
+/// Plan. Regenerate it with
+/// `sortie compile specs/bb-delivery.mission --emit plan > engine/tests/bb/plan.json`.
+#[test]
+fn bb_engine_fixture_is_the_specs_plan() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let src = std::fs::read_to_string(root.join("specs/bb-delivery.mission")).unwrap();
+    let plan = sortie_compiler::compile(&src).plan.expect("compiles");
+    let fixture: sortie_plan::Plan = serde_json::from_str(
+        &std::fs::read_to_string(root.join("engine/tests/bb/plan.json")).unwrap(),
+    )
+    .unwrap();
+    assert!(
+        fixture == plan,
+        "engine/tests/bb/plan.json is stale: regenerate it from specs/bb-delivery.mission"
+    );
+}

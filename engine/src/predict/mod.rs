@@ -57,6 +57,7 @@ pub mod altitude;
 pub mod astar;
 pub mod bridge;
 pub mod monte_carlo;
+pub mod report;
 pub mod smooth;
 pub mod spline;
 pub mod strs;

@@ -4,6 +4,8 @@
 //! longer with `PROPTEST_CASES=10000 cargo test -p sortie-engine --test virtual_target`).
 
 mod ch9;
+#[path = "common/fidelity.rs"]
+mod fidelity;
 use ch9::*;
 use proptest::prelude::*;
 use sortie_engine::guidance::{Context, Strategy};
@@ -98,8 +100,11 @@ fn uav_follows_its_vt_and_reaches_the_goal() {
     assert!(d.factors.iter().any(|(k, _)| k == "vt_x_m") && d.state.starts_with("state-"));
 }
 
-/// Ch. 9 narrative (claim 44): a smaller r_p follows the straight line more closely (shorter
-/// path), a larger one buys lower exposure. Measured on `sweep_map`: L = 20101 / 20331 /
+/// Claim 44 ([Z] §9.1, Fig. 9.10) on a two-Gaussian map: a smaller r_p follows the straight
+/// line more closely (shorter path), a larger one buys lower exposure — all the way to 5 km,
+/// where the source has both length and exposure grow above 2 km. Measured behaviour, not the
+/// source's: the cause is in `rp_above_2_km_lengthens_but_does_not_raise_exposure_measured`
+/// (the flight ends at the VT's arrival; no loitering at a local minimum of appreciable PTEM). Measured on `sweep_map`: L = 20101 / 20331 /
 /// 20600 m and TEL = 9.74 / 8.17 / 5.29 for r_p = 0.5 / 2 / 5 km.
 #[test]
 fn larger_rp_trades_length_for_exposure() {
@@ -229,5 +234,358 @@ fn the_vt_is_routed_around_a_zone_and_the_uav_follows_it_out_of_the_margin() {
     assert!(
         (last.x_m - 6_000.0).hypot(last.y_m) <= 300.0,
         "ends at {last:?}"
+    );
+}
+
+// ------------------------------------------- the shipped specs: claims 43–47, docs/fidelity.md
+
+/// `specs/ch9-virtual-target.mission`'s Plan (`tests/ch9/vt_plan.json`, written by
+/// `sortie compile specs/ch9-virtual-target.mission --emit plan`; `compiler/tests/specs` checks
+/// it is the spec's Plan).
+fn vt_spec() -> Plan {
+    serde_json::from_str(include_str!("ch9/vt_plan.json")).expect("vt_plan.json")
+}
+
+/// `specs/ch9-rendezvous.mission`'s Plan (`tests/ch9/rv_plan.json`, likewise).
+fn rv_spec() -> Plan {
+    serde_json::from_str(include_str!("ch9/rv_plan.json")).expect("rv_plan.json")
+}
+
+struct Ch9 {
+    /// (name, length m, exposure, end s) per vehicle of the spec.
+    spec: Vec<(String, f64, f64, f64)>,
+    /// VT arrival at the goal, s (|goal − start| / cruise).
+    vt_arrival_s: f64,
+    /// The exposure loitering in D_p of the goal until the mission's end would add, for vt2000
+    /// and vt5000: (max f over the disk, the disk's PTEM minimum where the tracker loiters) ×
+    /// (duration − end).
+    loiter_bound: [(f64, f64); 2],
+    /// TPS alone with fmax 0.0125, 0.025, 0.04 /km²: (fmax, length m, exposure).
+    tps: Vec<(f64, f64, f64)>,
+    /// Rendezvous: distance to the point at 1000 s per member; max VT speed per member; r3's VT
+    /// speed over the last 150 s against its mean; min distance with r_ca = 150 m.
+    rv_dist: Vec<f64>,
+    rv_vt_max: Vec<f64>,
+    rv3_end_vs_mean: (f64, f64),
+    rv_big_rca_min: f64,
+}
+
+fn ch9() -> &'static Ch9 {
+    static CELL: std::sync::OnceLock<Ch9> = std::sync::OnceLock::new();
+    CELL.get_or_init(|| {
+        let plan = vt_spec();
+        let f = fly(&plan).unwrap();
+        let spec = f
+            .summaries
+            .iter()
+            .map(|s| (s.name.clone(), s.length_m, s.exposure, s.end_time_s))
+            .collect::<Vec<_>>();
+        let goal = [12_000.0, 12_000.0];
+        let vt_arrival_s = (24_000.0f64).hypot(24_000.0) / 30.0;
+        let ptem = Ptem::new(&plan.map);
+        let bound = |name: &str, rp: f64| {
+            let end = spec.iter().find(|s| s.0 == name).unwrap().3;
+            let (mut fmax, mut fmin): (f64, f64) = (0.0, f64::INFINITY);
+            for i in -50..=50 {
+                for j in -50..=50 {
+                    let q = [
+                        goal[0] + rp * i as f64 / 50.0,
+                        goal[1] + rp * j as f64 / 50.0,
+                    ];
+                    if (q[0] - goal[0]).hypot(q[1] - goal[1]) <= rp {
+                        let v = ptem.value(q, end);
+                        fmax = fmax.max(v);
+                        fmin = fmin.min(v);
+                    }
+                }
+            }
+            // f in /m² → /km² (the summaries' unit), times the time left.
+            let left = plan.duration_s - end;
+            (fmax * 1e6 * left, fmin * 1e6 * left)
+        };
+        let loiter_bound = [bound("vt2000", 2000.0), bound("vt5000", 5000.0)];
+        let tps = [0.0125, 0.025, 0.04]
+            .into_iter()
+            .map(|fm| {
+                let mut p = plan.clone();
+                p.vehicles.retain(|v| v.name == "planner");
+                p.rules.clear();
+                p.checks.clear();
+                p.map.fmax_per_m2 = Some(per_km2_to_per_m2(fm));
+                let f = fly(&p).unwrap();
+                (fm, f.summaries[0].length_m, f.summaries[0].exposure)
+            })
+            .collect();
+        let rv = rv_spec();
+        let g = [-4_000.0, 14_000.0];
+        let fr = fly(&rv).unwrap();
+        let at = |f: &Flight, name: &str, t: f64| {
+            let tr = f.trajectory(name).unwrap();
+            let s = tr
+                .samples
+                .iter()
+                .min_by(|a, b| (a.t_s - t).abs().total_cmp(&(b.t_s - t).abs()))
+                .unwrap();
+            (s.x_m - g[0]).hypot(s.y_m - g[1])
+        };
+        let names = ["r1", "r2", "r3"];
+        let rv_dist = names.iter().map(|n| at(&fr, n, 1000.0)).collect();
+        let vt_speeds = |n: &str| -> Vec<(f64, f64)> {
+            fr.trajectory(n)
+                .unwrap()
+                .decisions
+                .iter()
+                .filter_map(|d| {
+                    d.factors
+                        .iter()
+                        .find(|(k, _)| k == "vt_speed_mps")
+                        .and_then(|(_, v)| v.parse().ok())
+                        .map(|v| (d.t_s, v))
+                })
+                .collect()
+        };
+        let rv_vt_max = names
+            .iter()
+            .map(|n| vt_speeds(n).iter().map(|x| x.1).fold(0.0, f64::max))
+            .collect();
+        let v3 = vt_speeds("r3");
+        let mean = v3.iter().map(|x| x.1).sum::<f64>() / v3.len() as f64;
+        let late: Vec<f64> = v3
+            .iter()
+            .filter(|x| x.0 >= 850.0 && x.0 < 1000.0)
+            .map(|x| x.1)
+            .collect();
+        let rv3_end_vs_mean = (late.iter().cloned().fold(0.0, f64::max), mean);
+        let mut big = rv.clone();
+        if let Some(c) = big.map.collision.as_mut() {
+            c.radius_m = 150.0;
+        }
+        big.checks.clear();
+        big.rules.clear();
+        let fb = fly(&big).unwrap();
+        let rv_big_rca_min = names.iter().map(|n| at(&fb, n, 1000.0)).fold(0.0, f64::max);
+        Ch9 {
+            spec,
+            vt_arrival_s,
+            loiter_bound,
+            tps,
+            rv_dist,
+            rv_vt_max,
+            rv3_end_vs_mean,
+            rv_big_rca_min,
+        }
+    })
+}
+
+fn row<'a>(c: &'a Ch9, name: &str) -> &'a (String, f64, f64, f64) {
+    c.spec.iter().find(|s| s.0 == name).unwrap()
+}
+
+/// Claim 43 (§9.1): for TPS, a larger fmax gives a shorter path with a higher exposure —
+/// measured on the spec's map with the planner alone.
+#[test]
+fn tps_fmax_trades_exposure_for_length_measured() {
+    let c = ch9();
+    println!("TPS (fmax, length, exposure): {:?}", c.tps);
+    let (a, b) = (c.tps[0], c.tps[2]);
+    assert!(b.1 < a.1, "length should fall with fmax: {:?}", c.tps);
+    assert!(b.2 > a.2, "exposure should rise with fmax: {:?}", c.tps);
+}
+
+/// Claim 44 (§9.1, Fig. 9.10), measured on the spec: below 2 km a smaller r_p gives a shorter,
+/// more exposed path (reproduced); above 2 km the length grows but the exposure *falls*. Cause
+/// (asserted): the r_p ≥ 2 km flights end when the VT reaches the goal (the UAV is then within
+/// r_p of it), so a larger disk cannot lengthen the flight in time; and loitering inside D_p
+/// of the goal until the mission's end could add at most `loiter_bound` exposure, because the
+/// designed map's PTEM around the goal is ≈ 0. The source's rise needs local minima with
+/// appreciable PTEM on the route, where its UAV loiters "and thus overall flight time
+/// increases".
+#[test]
+fn rp_above_2_km_lengthens_but_does_not_raise_exposure_measured() {
+    let c = ch9();
+    let (a, b, d) = (row(c, "vt500"), row(c, "vt2000"), row(c, "vt5000"));
+    println!(
+        "{:?}\nVT arrival {:.1} s, loiter bounds {:?}",
+        c.spec, c.vt_arrival_s, c.loiter_bound
+    );
+    assert!(a.1 < b.1 && a.2 > b.2, "r_p < 2 km: {a:?} {b:?}");
+    assert!(d.1 > b.1, "length grows above 2 km: {b:?} {d:?}");
+    assert!(
+        d.2 < b.2,
+        "measured: exposure falls above 2 km: {b:?} {d:?}"
+    );
+    for r in [b, d] {
+        assert!(
+            (r.3 - c.vt_arrival_s).abs() <= 3.0,
+            "{r:?} ends at the VT's arrival"
+        );
+    }
+    // vt2000: even the disk's largest PTEM adds nothing; vt5000: its minimum, where the
+    // gradient search loiters, adds nothing.
+    assert!(c.loiter_bound[0].0 < 0.01 * b.2, "{:?}", c.loiter_bound);
+    assert!(c.loiter_bound[1].1 < 0.01 * d.2, "{:?}", c.loiter_bound);
+}
+
+/// Every number of the ch9-virtual-target header, rendered from this run.
+#[test]
+fn spec_header_carries_the_measured_numbers() {
+    let c = ch9();
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../specs/ch9-virtual-target.mission"
+    ))
+    .unwrap();
+    for n in ["vt500", "vt2000", "vt5000", "planner"] {
+        let r = row(c, n);
+        let l = format!("{n} {:.1} km / {:.2}", r.1 / 1000.0, r.2);
+        assert!(text.contains(&l), "header lacks {l:?}");
+    }
+}
+
+/// Claim 45 (§9.1): "TPS is better overall" — measured: TPS is the shortest, but more exposed
+/// than the VTT flights with r_p ≥ 2 km.
+#[test]
+fn tps_against_vtt_measured() {
+    let c = ch9();
+    let p = row(c, "planner");
+    let vts: Vec<_> = ["vt500", "vt2000", "vt5000"]
+        .iter()
+        .map(|n| row(c, n))
+        .collect();
+    assert!(vts.iter().all(|v| p.1 < v.1), "TPS shortest: {:?}", c.spec);
+    assert!(
+        p.2 < vts[0].2 && p.2 > vts[1].2 && p.2 > vts[2].2,
+        "{:?}",
+        c.spec
+    );
+    assert!(
+        p.3 > vts[1].3 + 300.0,
+        "TPS flies longer in time: {:?}",
+        c.spec
+    );
+}
+
+/// Claims 46–47 (§9.2) on `specs/ch9-rendezvous.mission`: all three within 100 m of the point
+/// at 1000 s; the VT speeds; with r_ca = 150 m (> the 100 m proximity) they do not all arrive.
+#[test]
+fn rendezvous_claims_measured() {
+    let c = ch9();
+    println!(
+        "distances at 1000 s {:?}; max VT speed {:?}; r3 late {:?}; r_ca 150 m: farthest {:.0} m",
+        c.rv_dist, c.rv_vt_max, c.rv3_end_vs_mean, c.rv_big_rca_min
+    );
+    assert!(c.rv_dist.iter().all(|&d| d <= 100.0), "{:?}", c.rv_dist);
+    assert!(c.rv_big_rca_min > 100.0, "{}", c.rv_big_rca_min);
+}
+
+/// The Ch. 9 rows of `docs/fidelity.md` (claims 43–47). `SORTIE_BLESS=1` rewrites the section.
+#[test]
+fn fidelity_rows_of_ch9() {
+    use fidelity::Claim;
+    let c = ch9();
+    let fmt = |n: &str| {
+        let r = row(c, n);
+        format!("{n} {:.1} km / {:.2}", r.1 / 1000.0, r.2)
+    };
+    let (b, d) = (row(c, "vt2000"), row(c, "vt5000"));
+    let p = row(c, "planner");
+    let tps_ok = c.tps[2].1 < c.tps[0].1 && c.tps[2].2 > c.tps[0].2;
+    let fastest = (0..3)
+        .max_by(|&i, &j| c.rv_vt_max[i].total_cmp(&c.rv_vt_max[j]))
+        .unwrap();
+    let rows = vec![
+        Claim {
+            id: "43",
+            source: "[Z] §9.1",
+            source_figure: "for TPS, increasing fmax gives shorter paths with higher exposure",
+            measured: format!(
+                "planner alone, fmax 0.0125 / 0.025 / 0.04 per km²: length {:.2} / {:.2} / {:.2} km, exposure {:.2} / {:.2} / {:.2}",
+                c.tps[0].1 / 1000.0,
+                c.tps[1].1 / 1000.0,
+                c.tps[2].1 / 1000.0,
+                c.tps[0].2,
+                c.tps[1].2,
+                c.tps[2].2
+            ),
+            reproduced: tps_ok,
+            cause: "on the designed map the 0.0125 → 0.04 ends do not order as the source says (see the measured figures)",
+            test: "virtual_target::tps_fmax_trades_exposure_for_length_measured",
+        },
+        Claim {
+            id: "44",
+            source: "[Z] §9.1, Fig. 9.10",
+            source_figure: "r_p > 2 km: larger r_p increases both length and exposure (loitering); r_p < 2 km: smaller r_p gives a shorter path with higher exposure",
+            measured: format!(
+                "length km / exposure: {}, {}, {}; r_p ≥ 2 km flights end at {:.0} / {:.0} s (VT arrival {:.0} s); loitering in D_p of the goal to 2400 s adds ≤ {:.1e} (vt2000, at the disk's largest PTEM) / {:.1e} (vt5000, at the disk's minimum; {:.2} at its largest)",
+                fmt("vt500"),
+                fmt("vt2000"),
+                fmt("vt5000"),
+                b.3,
+                d.3,
+                c.vt_arrival_s,
+                c.loiter_bound[0].0,
+                c.loiter_bound[1].1,
+                c.loiter_bound[1].0
+            ),
+            reproduced: false,
+            cause: "below 2 km reproduced; above, the length grows but the exposure falls: the flight ends when the VT reaches the goal with the UAV inside r_p of it (the resolution of §1.7), so a larger disk cannot lengthen the flight in time, and on the designed map the PTEM inside D_p of the goal is ≈ 0, so even loitering there to the mission's end adds nothing (measured; an arrival radius of 500 m in place of r_p, tried by hand, kept vt2000/vt5000 loitering near the goal to 2400 s, 61.6 / 66.8 km long, with the same exposure 7.87 / 5.45); the source's rise needs loitering at local minima of appreciable PTEM (its map is not given)",
+            test: "virtual_target::rp_above_2_km_lengthens_but_does_not_raise_exposure_measured",
+        },
+        Claim {
+            id: "45",
+            source: "[Z] §9.1",
+            source_figure: "TPS is better overall; VTT comparable, controls the arrival time through the VT speed",
+            measured: format!(
+                "planner {:.1} km / {:.2} in {:.0} s; {}, {}, {} in {:.0} s",
+                p.1 / 1000.0,
+                p.2,
+                p.3,
+                fmt("vt500"),
+                fmt("vt2000"),
+                fmt("vt5000"),
+                b.3
+            ),
+            reproduced: false,
+            cause: "TPS is the shortest, but more exposed than VTT with r_p ≥ 2 km: with fmax 0.025 most of the map is A2, TPS's speed search settles at Vmin (20 m/s) and flies ~500 s longer than the 30 m/s VT, and TEL integrates f over time",
+            test: "virtual_target::tps_against_vtt_measured",
+        },
+        Claim {
+            id: "46",
+            source: "[Z] §9.2",
+            source_figure: "three UAVs arrive simultaneously within 100 m of the rendezvous point at 1000 s; the UAV with most detour gets the fastest VT; one VT speeds up at the end",
+            measured: format!(
+                "distances at 1000 s: {:.0} / {:.0} / {:.0} m; largest VT speed r1 {:.1}, r2 {:.1}, r3 {:.1} m/s (fastest r{}); r3's VT over 850–1000 s up to {:.1} m/s (mean {:.1})",
+                c.rv_dist[0],
+                c.rv_dist[1],
+                c.rv_dist[2],
+                c.rv_vt_max[0],
+                c.rv_vt_max[1],
+                c.rv_vt_max[2],
+                fastest + 1,
+                c.rv3_end_vs_mean.0,
+                c.rv3_end_vs_mean.1
+            ),
+            reproduced: c.rv_dist.iter().all(|&x| x <= 100.0)
+                && c.rv3_end_vs_mean.0 > c.rv3_end_vs_mean.1,
+            cause: "the simultaneous arrival holds; the source's speed narrative contradicts its own start positions (Z-15: the straight-line distances give r3 the fastest VT)",
+            test: "virtual_target::rendezvous_claims_measured",
+        },
+        Claim {
+            id: "47",
+            source: "[Z] §9.2",
+            source_figure: "r_ca larger than the rendezvous proximity makes arrival impossible",
+            measured: format!(
+                "r_ca 150 m (> 100 m): the farthest member is {:.0} m from the point at 1000 s",
+                c.rv_big_rca_min
+            ),
+            reproduced: c.rv_big_rca_min > 100.0,
+            cause: "",
+            test: "virtual_target::rendezvous_claims_measured",
+        },
+    ];
+    fidelity::check_section(
+        "ch9",
+        "[Z] Ch. 9 — virtual-target tracking (specs/ch9-virtual-target.mission, ch9-rendezvous.mission)",
+        &rows,
     );
 }

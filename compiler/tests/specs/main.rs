@@ -99,3 +99,30 @@ fn bb_engine_fixture_is_the_specs_plan() {
         "engine/tests/bb/plan.json is stale: regenerate it from specs/bb-delivery.mission"
     );
 }
+
+/// The engine's Ch. 9 fixtures (`engine/tests/ch9/vt_plan.json`, `rv_plan.json`) are the specs'
+/// Plans. Regenerate with `sortie compile specs/ch9-virtual-target.mission --emit plan >
+/// engine/tests/ch9/vt_plan.json` (and `ch9-rendezvous.mission` > `rv_plan.json`).
+#[test]
+fn ch9_engine_fixtures_are_the_specs_plans() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    for (spec, fixture) in [
+        (
+            "specs/ch9-virtual-target.mission",
+            "engine/tests/ch9/vt_plan.json",
+        ),
+        (
+            "specs/ch9-rendezvous.mission",
+            "engine/tests/ch9/rv_plan.json",
+        ),
+    ] {
+        let src = std::fs::read_to_string(root.join(spec)).unwrap();
+        let plan = sortie_compiler::compile(&src).plan.expect("compiles");
+        let have: sortie_plan::Plan =
+            serde_json::from_str(&std::fs::read_to_string(root.join(fixture)).unwrap()).unwrap();
+        assert!(
+            have == plan,
+            "{fixture} is stale: regenerate it from {spec}"
+        );
+    }
+}

@@ -456,3 +456,116 @@ impl TargetEstimator for TruthEstimator {
         self.last
     }
 }
+
+/// [D] INDECT D2.6 §3.1: multi-UAV bearing triangulation (after Bethke et al.) and the
+/// constant-velocity Kalman filter that smooths the triangulated fixes.
+///
+/// Library pieces with their own analytic tests (`tests/estimation.rs`); not yet selectable as a
+/// vehicle's `estimator` in the DSL.
+///
+/// - [`triangulate`]: q̂* = Â⁻¹ b̂ (D-9), Â = Σ w_i (I − d̂_i d̂_iᵀ) (D-11), b̂ = Σ w_i (I − d̂_i
+///   d̂_iᵀ) x̂_i (D-13): the point minimising the weighted squared distances to the bearing lines.
+///   Directions are normalised first; `None` when Â is singular (fewer than two non-parallel
+///   bearings, §3.1: then a known target altitude must be assumed), i.e. when its smallest
+///   eigenvalue is below 1e-9 of the total weight. O(n) in the number of UAVs.
+/// - [`CvKalman`]: state [x, y, z, ẋ, ẏ, ż] (D-15), F = [I Δt·I; 0 I], H = [I 0] (D-18), the
+///   standard discrete predict/update; Q is not given by [D] (D-5): the white-noise-acceleration
+///   Q with spectral density `q` (m²/s³), Q = q [Δt³/3 I, Δt²/2 I; Δt²/2 I, Δt I].
+pub mod indect {
+    use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
+
+    /// One UAV's bearing: its position x̂_i, a direction d̂_i (any length > 0) and a weight w_i.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct Bearing {
+        pub position_m: [f64; 3],
+        pub direction: [f64; 3],
+        pub weight: f64,
+    }
+
+    /// D-9/D-11/D-13; `None` when Â is singular or a bearing is unusable.
+    pub fn triangulate(bearings: &[Bearing]) -> Option<[f64; 3]> {
+        let (mut a, mut b, mut wsum) = (Matrix3::zeros(), Vector3::zeros(), 0.0);
+        for br in bearings {
+            let d = Vector3::from(br.direction);
+            let n = d.norm();
+            if !(n > 0.0 && n.is_finite() && br.weight > 0.0 && br.weight.is_finite()) {
+                return None;
+            }
+            let d = d / n;
+            let proj = Matrix3::identity() - d * d.transpose();
+            a += br.weight * proj;
+            b += br.weight * (proj * Vector3::from(br.position_m));
+            wsum += br.weight;
+        }
+        if wsum <= 0.0 {
+            return None;
+        }
+        let eig = a.symmetric_eigen();
+        if eig.eigenvalues.min() < 1e-9 * wsum {
+            return None;
+        }
+        let q = a.try_inverse()? * b;
+        q.iter().all(|v| v.is_finite()).then(|| [q[0], q[1], q[2]])
+    }
+
+    /// The constant-velocity Kalman filter of D-15–D-18.
+    #[derive(Debug, Clone, PartialEq)]
+    pub struct CvKalman {
+        pub x: SVector<f64, 6>,
+        pub p: SMatrix<f64, 6, 6>,
+        /// White-noise-acceleration spectral density, m²/s³ (resolution of D-5).
+        pub q: f64,
+    }
+
+    impl CvKalman {
+        /// Start at position `z0` with zero velocity; `p0_pos`/`p0_vel` the prior variances.
+        pub fn new(z0: [f64; 3], p0_pos: f64, p0_vel: f64, q: f64) -> CvKalman {
+            let mut x = SVector::<f64, 6>::zeros();
+            x.fixed_rows_mut::<3>(0).copy_from(&Vector3::from(z0));
+            let mut p = SMatrix::<f64, 6, 6>::zeros();
+            for i in 0..3 {
+                p[(i, i)] = p0_pos;
+                p[(i + 3, i + 3)] = p0_vel;
+            }
+            CvKalman { x, p, q }
+        }
+        /// x⁻ = F x, P⁻ = F P Fᵀ + Q.
+        pub fn predict(&mut self, dt: f64) {
+            let mut f = SMatrix::<f64, 6, 6>::identity();
+            let mut qm = SMatrix::<f64, 6, 6>::zeros();
+            for i in 0..3 {
+                f[(i, i + 3)] = dt;
+                qm[(i, i)] = self.q * dt.powi(3) / 3.0;
+                qm[(i, i + 3)] = self.q * dt * dt / 2.0;
+                qm[(i + 3, i)] = self.q * dt * dt / 2.0;
+                qm[(i + 3, i + 3)] = self.q * dt;
+            }
+            self.x = f * self.x;
+            self.p = f * self.p * f.transpose() + qm;
+        }
+        /// K = P⁻Hᵀ(H P⁻ Hᵀ + R)⁻¹, x = x⁻ + K(z − H x⁻), P = (I − K H) P⁻ (R = the fix's
+        /// covariance). `false` (nothing changed) when the innovation covariance is singular.
+        pub fn update(&mut self, z: [f64; 3], r: Matrix3<f64>) -> bool {
+            let mut h = SMatrix::<f64, 3, 6>::zeros();
+            for i in 0..3 {
+                h[(i, i)] = 1.0;
+            }
+            let s = h * self.p * h.transpose() + r;
+            let Some(si) = s.try_inverse() else {
+                return false;
+            };
+            let k = self.p * h.transpose() * si;
+            let innov = Vector3::from(z) - h * self.x;
+            self.x += k * innov;
+            self.p = (SMatrix::<f64, 6, 6>::identity() - k * h) * self.p;
+            self.p = 0.5 * (self.p + self.p.transpose());
+            true
+        }
+        pub fn position(&self) -> [f64; 3] {
+            [self.x[0], self.x[1], self.x[2]]
+        }
+        pub fn velocity(&self) -> [f64; 3] {
+            [self.x[3], self.x[4], self.x[5]]
+        }
+    }
+}

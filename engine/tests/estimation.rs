@@ -187,3 +187,230 @@ fn grid_is_identical_on_one_and_two_threads() {
     let g = a[70 * 200 + 100];
     assert!((v - g).abs() <= 1e-12 * v.abs(), "{v} {g}");
 }
+
+// ------------------------------------------------ [D] §3.1: triangulation and the CV Kalman
+
+mod indect_estimators {
+    use nalgebra::Matrix3;
+    use sortie_engine::estimation::indect::{Bearing, CvKalman, triangulate};
+
+    /// A small deterministic generator (no engine code): uniform in [-1, 1).
+    struct Lcg(u64);
+    impl Lcg {
+        fn next(&mut self) -> f64 {
+            self.0 = self
+                .0
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((self.0 >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        }
+        fn gauss(&mut self) -> f64 {
+            // Sum of 12 uniforms on [0, 1) − 6: mean 0, variance 1.
+            (0..12).map(|_| 0.5 * (self.next() + 1.0)).sum::<f64>() - 6.0
+        }
+    }
+
+    fn toward(from: [f64; 3], to: [f64; 3], scale: f64) -> Bearing {
+        Bearing {
+            position_m: from,
+            direction: [
+                (to[0] - from[0]) * scale,
+                (to[1] - from[1]) * scale,
+                (to[2] - from[2]) * scale,
+            ],
+            weight: 1.0,
+        }
+    }
+
+    /// Claim 49 (§3.1): noise-free bearings that meet at one point give that point exactly, from
+    /// two UAVs up to many, whatever the weights and direction lengths.
+    #[test]
+    fn noise_free_bearings_meet_at_the_target() {
+        let q = [1234.0, -567.0, 89.0];
+        let mut g = Lcg(7);
+        for n in 2..12 {
+            let b: Vec<Bearing> = (0..n)
+                .map(|_| {
+                    let mut br = toward(
+                        [g.next() * 5e3, g.next() * 5e3, 300.0 + g.next() * 200.0],
+                        q,
+                        0.1 + g.next().abs(),
+                    );
+                    br.weight = 0.5 + g.next().abs();
+                    br
+                })
+                .collect();
+            let p = triangulate(&b).expect("non-parallel bearings");
+            for k in 0..3 {
+                assert!((p[k] - q[k]).abs() < 1e-6, "n {n}: {p:?}");
+            }
+        }
+    }
+
+    /// Claim 49: fewer than two non-parallel bearings leave Â singular: no estimate.
+    #[test]
+    fn parallel_or_single_bearings_give_no_fix() {
+        let q = [0.0, 0.0, 0.0];
+        assert!(triangulate(&[toward([100.0, 0.0, 50.0], q, 1.0)]).is_none());
+        // Two UAVs on the same line of sight: parallel bearings.
+        let b = [
+            toward([100.0, 0.0, 0.0], q, 1.0),
+            toward([200.0, 0.0, 0.0], q, 1.0),
+        ];
+        assert!(triangulate(&b).is_none());
+        assert!(triangulate(&[]).is_none());
+    }
+
+    /// Noisy bearings: the estimate is the least-squares point. Oracle: the cost
+    /// Σ w ‖(I − d dᵀ)(q − x)‖², written here, is stationary at the estimate (central
+    /// differences) and grows for every perturbation tried.
+    #[test]
+    fn noisy_bearings_give_the_least_squares_point() {
+        let q = [500.0, 800.0, 0.0];
+        let mut g = Lcg(11);
+        let b: Vec<Bearing> = (0..5)
+            .map(|_| {
+                let mut br = toward([g.next() * 4e3, g.next() * 4e3, 400.0], q, 1.0);
+                for c in 0..3 {
+                    br.direction[c] += 20.0 * g.next();
+                }
+                br.weight = 1.0 + g.next().abs();
+                br
+            })
+            .collect();
+        let cost = |p: [f64; 3]| -> f64 {
+            b.iter()
+                .map(|br| {
+                    let n = (br.direction.iter().map(|v| v * v).sum::<f64>()).sqrt();
+                    let d = br.direction.map(|v| v / n);
+                    let r = [
+                        p[0] - br.position_m[0],
+                        p[1] - br.position_m[1],
+                        p[2] - br.position_m[2],
+                    ];
+                    let along = r[0] * d[0] + r[1] * d[1] + r[2] * d[2];
+                    let perp = [
+                        r[0] - along * d[0],
+                        r[1] - along * d[1],
+                        r[2] - along * d[2],
+                    ];
+                    br.weight * perp.iter().map(|v| v * v).sum::<f64>()
+                })
+                .sum()
+        };
+        let p = triangulate(&b).unwrap();
+        let c0 = cost(p);
+        for k in 0..3 {
+            let h = 1e-3;
+            let (mut a, mut z) = (p, p);
+            a[k] += h;
+            z[k] -= h;
+            assert!(
+                ((cost(a) - cost(z)) / (2.0 * h)).abs() < 1e-4 * (1.0 + c0),
+                "gradient {k}"
+            );
+        }
+        for _ in 0..200 {
+            let d = [g.next() * 50.0, g.next() * 50.0, g.next() * 50.0];
+            assert!(cost([p[0] + d[0], p[1] + d[1], p[2] + d[2]]) >= c0);
+        }
+    }
+
+    /// The CV Kalman filter against an analytic solution: with no process noise (q = 0) and a
+    /// diffuse prior it is the batch least-squares straight-line fit of the fixes, z_k = p + v t_k
+    /// (normal equations solved here), evaluated at the last fix.
+    #[test]
+    fn kalman_without_process_noise_is_the_least_squares_line() {
+        let mut g = Lcg(3);
+        let (p0, v) = ([100.0, -50.0, 300.0], [12.0, 7.0, -1.0]);
+        let dt = 2.0;
+        let n = 40;
+        let fixes: Vec<(f64, [f64; 3])> = (0..n)
+            .map(|k| {
+                let t = k as f64 * dt;
+                (t, [0, 1, 2].map(|c| p0[c] + v[c] * t + 30.0 * g.next()))
+            })
+            .collect();
+        let mut kf = CvKalman::new(fixes[0].1, 1e12, 1e12, 0.0);
+        let r = Matrix3::identity() * 900.0;
+        kf.update(fixes[0].1, r);
+        for w in fixes.windows(2) {
+            kf.predict(w[1].0 - w[0].0);
+            kf.update(w[1].1, r);
+        }
+        let t_last = fixes[n - 1].0;
+        for c in 0..3 {
+            // Least squares of z = a + b (t − t_last).
+            let (mut s1, mut st, mut stt, mut sz, mut stz) = (0.0, 0.0, 0.0, 0.0, 0.0);
+            for (t, z) in &fixes {
+                let u = t - t_last;
+                s1 += 1.0;
+                st += u;
+                stt += u * u;
+                sz += z[c];
+                stz += u * z[c];
+            }
+            let det = s1 * stt - st * st;
+            let a = (stt * sz - st * stz) / det;
+            let b = (s1 * stz - st * sz) / det;
+            assert!(
+                (kf.position()[c] - a).abs() < 1e-4,
+                "axis {c}: {} vs {a}",
+                kf.position()[c]
+            );
+            assert!(
+                (kf.velocity()[c] - b).abs() < 1e-6,
+                "axis {c}: {} vs {b}",
+                kf.velocity()[c]
+            );
+        }
+    }
+
+    /// Claim 50 (§3.1): the filter smooths the triangulated fixes. Three UAVs' noisy bearings to
+    /// a target moving at constant velocity: the filtered positions' RMS error is below the raw
+    /// fixes' over the second half of the track.
+    #[test]
+    fn kalman_smooths_triangulated_fixes() {
+        let mut g = Lcg(5);
+        let uavs = [
+            [-3000.0, -2000.0, 800.0],
+            [3500.0, -1500.0, 900.0],
+            [0.0, 4000.0, 700.0],
+        ];
+        let (p0, v) = ([0.0, 0.0, 0.0], [15.0, 5.0, 0.0]);
+        let dt = 1.0;
+        let mut kf: Option<CvKalman> = None;
+        let (mut raw2, mut kf2, mut m) = (0.0, 0.0, 0);
+        for k in 0..300 {
+            let t = k as f64 * dt;
+            let q = [p0[0] + v[0] * t, p0[1] + v[1] * t, p0[2] + v[2] * t];
+            let b: Vec<Bearing> = uavs
+                .iter()
+                .map(|&x| {
+                    let mut br = toward(x, q, 1.0);
+                    let n = (br.direction.iter().map(|v| v * v).sum::<f64>()).sqrt();
+                    for c in 0..3 {
+                        br.direction[c] = br.direction[c] / n + 0.005 * g.gauss();
+                    }
+                    br
+                })
+                .collect();
+            let z = triangulate(&b).unwrap();
+            let r = Matrix3::identity() * 400.0;
+            let f = kf.get_or_insert_with(|| CvKalman::new(z, 400.0, 400.0, 0.01));
+            if k > 0 {
+                f.predict(dt);
+            }
+            f.update(z, r);
+            if k >= 150 {
+                let e = |p: [f64; 3]| (0..3).map(|c| (p[c] - q[c]).powi(2)).sum::<f64>();
+                raw2 += e(z);
+                kf2 += e(f.position());
+                m += 1;
+            }
+        }
+        let (raw, filt) = ((raw2 / m as f64).sqrt(), (kf2 / m as f64).sqrt());
+        println!("RMS error: raw fixes {raw:.1} m, filtered {filt:.1} m");
+        assert!(filt < 0.5 * raw, "raw {raw} filtered {filt}");
+    }
+}

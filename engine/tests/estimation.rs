@@ -369,8 +369,8 @@ mod indect_estimators {
     /// Claim 50 (§3.1): the filter smooths the triangulated fixes. Three UAVs' noisy bearings to
     /// a target moving at constant velocity: the filtered positions' RMS error is below the raw
     /// fixes' over the second half of the track.
-    #[test]
-    fn kalman_smooths_triangulated_fixes() {
+    /// The RMS errors (raw fixes, filtered) of that track, m.
+    pub fn smoothing_rms() -> (f64, f64) {
         let mut g = Lcg(5);
         let uavs = [
             [-3000.0, -2000.0, 800.0],
@@ -409,8 +409,116 @@ mod indect_estimators {
                 m += 1;
             }
         }
-        let (raw, filt) = ((raw2 / m as f64).sqrt(), (kf2 / m as f64).sqrt());
+        ((raw2 / m as f64).sqrt(), (kf2 / m as f64).sqrt())
+    }
+
+    #[test]
+    fn kalman_smooths_triangulated_fixes() {
+        let (raw, filt) = smoothing_rms();
         println!("RMS error: raw fixes {raw:.1} m, filtered {filt:.1} m");
         assert!(filt < 0.5 * raw, "raw {raw} filtered {filt}");
     }
+}
+
+// ------------------------------------------- [D] Fig. 2 and the INDECT rows of docs/fidelity.md
+
+#[path = "common/fidelity.rs"]
+mod fidelity;
+
+/// Fig. 2 of [D] §3.2: the course change between the LVF guidance vectors at t and t − Δt
+/// while the target (R = 5, at the origin) moves north by `shift` units, over a 41 × 41 grid of
+/// UAV positions on [−20, 20]²; (mean change within r ≤ R, mean change for r ≥ 3R, mean over
+/// the grid, share of points per 30° bin).
+fn course_change(shift: f64) -> (f64, f64, f64, [f64; 6]) {
+    use sortie_engine::guidance::standoff::lvf;
+    let (mut near, mut nn, mut far, mut nf, mut all, mut na) = (0.0, 0, 0.0, 0, 0.0, 0);
+    let mut bins = [0.0; 6];
+    for i in -20..=20 {
+        for j in -20..=20 {
+            let p = [i as f64, j as f64];
+            let (Some(a), Some(b)) = (
+                lvf([p[0], p[1]], 5.0, 1.0, 1.0),
+                lvf([p[0], p[1] - shift], 5.0, 1.0, 1.0),
+            ) else {
+                continue;
+            };
+            let d = (a[0] * b[1] - a[1] * b[0])
+                .atan2(a[0] * b[0] + a[1] * b[1])
+                .abs()
+                .to_degrees();
+            let r = p[0].hypot(p[1] - shift / 2.0);
+            if r <= 5.0 {
+                near += d;
+                nn += 1;
+            }
+            if r >= 15.0 {
+                far += d;
+                nf += 1;
+            }
+            all += d;
+            na += 1;
+            bins[((d / 30.0) as usize).min(5)] += 1.0;
+        }
+    }
+    let n = na as f64;
+    (
+        near / nn as f64,
+        far / nf as f64,
+        all / n,
+        bins.map(|b| b / n),
+    )
+}
+
+/// Claim 52 (Fig. 2): the course change is largest near the target, and larger for a 5-unit
+/// than for a 2-unit target move.
+#[test]
+fn course_change_is_largest_near_the_target_and_grows_with_the_move() {
+    let (a, b) = (course_change(2.0), course_change(5.0));
+    println!("shift 2: {a:?}\nshift 5: {b:?}");
+    assert!(a.0 > 4.0 * a.1 && b.0 > 4.0 * b.1);
+    assert!(b.2 > a.2 && b.0 > a.0);
+}
+
+#[test]
+fn fidelity_rows_of_indect() {
+    use fidelity::Claim;
+    let (a, b) = (course_change(2.0), course_change(5.0));
+    let (raw, filt) = indect_estimators::smoothing_rms();
+    let rows = vec![
+        Claim {
+            id: "49",
+            source: "[D] §3.1",
+            source_figure: "triangulation needs ≥ 2 non-parallel bearings, is O(n), exact for noise-free bearings meeting at one point",
+            measured: "2–11 UAVs, random weights and direction lengths: fix within 1e-6 m of the target; parallel, single or no bearings: no fix; noisy bearings: the least-squares point (stationary cost)".to_string(),
+            reproduced: true,
+            cause: "",
+            test: "estimation::indect_estimators::noise_free_bearings_meet_at_the_target, estimation::indect_estimators::parallel_or_single_bearings_give_no_fix",
+        },
+        Claim {
+            id: "50",
+            source: "[D] §3.1",
+            source_figure: "the constant-velocity Kalman filter smooths the triangulated fixes",
+            measured: format!("3 UAVs, bearing noise 0.005, target at 15.8 m/s: RMS error {raw:.1} m raw, {filt:.1} m filtered (second half of 300 s); with q = 0 the filter equals the batch least-squares line"),
+            reproduced: filt < 0.5 * raw,
+            cause: "",
+            test: "estimation::indect_estimators::kalman_smooths_triangulated_fixes, estimation::indect_estimators::kalman_without_process_noise_is_the_least_squares_line",
+        },
+        Claim {
+            id: "52",
+            source: "[D] §3.2, Fig. 2",
+            source_figure: "a target moving between samples changes the course most near the target; 5 units of motion give larger changes than 2",
+            measured: format!(
+                "R = 5, 41 × 41 grid: mean course change within R {:.1}° / {:.1}°, beyond 3R {:.1}° / {:.1}°, over the grid {:.1}° / {:.1}° (moves of 2 / 5 units); share below 30°: {:.0} % / {:.0} %",
+                a.0, b.0, a.1, b.1, a.2, b.2, 100.0 * a.3[0], 100.0 * b.3[0]
+            ),
+            reproduced: a.0 > 4.0 * a.1 && b.0 > 4.0 * b.1 && b.2 > a.2,
+            cause: "",
+            test: "estimation::course_change_is_largest_near_the_target_and_grows_with_the_move",
+        },
+    ];
+    fidelity::check_section(
+        "indect",
+        "[D] INDECT D2.6 — estimators and stand-off (§3.1, §3.2)",
+        &rows,
+    );
 }

@@ -1,14 +1,102 @@
-//! The Ch. 4 reference case ([Z] §4.2): TPS vs SCH vs SIM on the
-//! scenario of `CH4_SCENARIO.md`, the speed-search mechanism behind claims 7–8 at single
-//! updates, plus determinism of the flight bytes.
+//! The Ch. 4 reference case ([Z] §4.2): TPS vs SCH vs SIM on `specs/ch4-tps.mission` (the
+//! scenario of `CH4_SCENARIO.md`), the speed-search mechanism behind claims 7–8 at single
+//! updates, determinism of the flight bytes, the spec header's numbers re-measured and the Ch. 4
+//! section of `docs/fidelity.md` (claims 5–10).
+//!
+//! The flights are the spec's: each strategy's vehicle flown alone from the spec's Plan (they
+//! are independent: no collision terms), once per binary. `common::ch4_plan` (used by the
+//! single-update tests and other binaries) is asserted equal to the spec.
 mod common;
+#[path = "common/fidelity.rs"]
+mod fidelity;
+#[path = "common/specs.rs"]
+mod specs;
 use common::*;
 use sortie_engine::guidance::{self, Context};
-use sortie_engine::plan::{Guidance, Limits};
+use sortie_engine::plan::{Guidance, Limits, Plan};
 use sortie_engine::{Flight, Ptem, Region, State, fly};
+use std::sync::OnceLock;
 
-fn run(s: &str) -> Flight {
-    fly(&ch4_plan(s)).expect("flyable")
+/// The spec's Plan with only vehicle `s` (rules, checks and expectations dropped).
+fn spec_plan_of(s: &str) -> Plan {
+    let mut p = specs::spec_plan("ch4-tps");
+    p.vehicles.retain(|v| v.name == s);
+    assert_eq!(p.vehicles.len(), 1, "the spec has no vehicle {s}");
+    p.rules.clear();
+    p.checks.clear();
+    p.expectations.clear();
+    p
+}
+
+/// The spec's flight of strategy `s` ("tps", "sch" or "sim"), flown once per binary.
+fn run(s: &str) -> &'static Flight {
+    static F: OnceLock<Vec<(String, Flight)>> = OnceLock::new();
+    let all = F.get_or_init(|| {
+        std::thread::scope(|sc| {
+            let hs: Vec<_> = ["tps", "sch", "sim"]
+                .into_iter()
+                .map(|n| sc.spawn(move || (n.to_string(), fly(&spec_plan_of(n)).expect("flyable"))))
+                .collect();
+            hs.into_iter().map(|h| h.join().unwrap()).collect()
+        })
+    });
+    &all.iter().find(|(n, _)| n == s).expect("strategy").1
+}
+
+/// One source of truth: the Rust scenario `common::ch4_plan` is the spec's, number for number
+/// (map, area, timing, vehicle, waypoints), only the vehicle's name differs.
+#[test]
+fn common_scenario_is_the_spec_s() {
+    for s in ["tps", "sch", "sim"] {
+        let spec = spec_plan_of(s);
+        let mut ours = ch4_plan(s);
+        ours.vehicles[0].name = s.into();
+        for t in &mut ours.map.threats {
+            t.name = t.name.to_lowercase(); // the spec's threats are `a`, `b`, `s1` …
+        }
+        assert_eq!(ours.map, spec.map, "{s}: map");
+        assert_eq!(ours.area, spec.area);
+        assert_eq!(
+            (
+                ours.duration_s,
+                ours.step_s,
+                ours.dynamics_step_s,
+                ours.seed
+            ),
+            (
+                spec.duration_s,
+                spec.step_s,
+                spec.dynamics_step_s,
+                spec.seed
+            )
+        );
+        // Representational differences, and only these: the spec writes ψmax as
+        // 8.333333333333334 deg/s (1 ulp from 25°/3 s), its waypoints carry source locations, and
+        // SCH/SIM (no speed search) take the default speed-point count.
+        let mut theirs = spec.vehicles.clone();
+        let (a, b) = (
+            ours.vehicles[0].limits.turn_rate_radps,
+            theirs[0].limits.turn_rate_radps,
+        );
+        assert!(
+            (a - b).abs() <= 2.0 * f64::EPSILON * a,
+            "{s}: turn rate {a} vs {b}"
+        );
+        theirs[0].limits.turn_rate_radps = a;
+        if let (
+            Guidance::Tps(w) | Guidance::Sch(w) | Guidance::Sim(w),
+            Guidance::Tps(v) | Guidance::Sch(v) | Guidance::Sim(v),
+        ) = (&mut theirs[0].guidance, &ours.vehicles[0].guidance)
+        {
+            for (x, y) in w.waypoints.iter_mut().zip(&v.waypoints) {
+                x.loc = y.loc.clone();
+            }
+            if s != "tps" {
+                w.speed_points = v.speed_points;
+            }
+        }
+        assert_eq!(ours.vehicles, theirs, "{s}: vehicle");
+    }
 }
 
 #[test]
@@ -319,4 +407,366 @@ fn unflyable_strategies_are_refused_with_a_clear_message() {
             .strategy,
         "standoff"
     );
+}
+
+// ------------------------------------------------------------- measured figures and fidelity
+
+/// What the test measures on one strategy's spec flight.
+#[derive(Debug, Clone)]
+struct Measured {
+    exposure: f64,
+    length_km: f64,
+    end_s: f64,
+    /// Time spent in A3 (f ≥ fr) on the recorded samples, and its first and last sample.
+    a3_s: f64,
+    a3_span: Option<(f64, f64)>,
+    /// First sample whose heading leaves the first leg's 180° by more than 1°.
+    first_turn_s: Option<f64>,
+    /// First sample whose speed differs from V0 = 50 m/s.
+    first_speed_change_s: Option<f64>,
+    /// Peak speed over [1300 s, 1800 s] (passing threat A).
+    peak_speed_a: f64,
+    /// Farthest distance south of or north of the first leg's line y = −14 km before W1.
+    max_offset_leg1_m: f64,
+    /// Time at Vmin (39 m/s) within [1800 s, 2200 s] (B shrinking and regrowing).
+    vmin_s_b: f64,
+    /// Peak speed after 2200 s (B back at full size).
+    peak_speed_after_b: f64,
+    /// Time in A2 (fmax ≤ f < fr) after 2000 s.
+    a2_after_2000_s: f64,
+}
+
+fn measure(f: &Flight) -> Measured {
+    let s = &f.trajectories[0].samples;
+    let sum = &f.summaries[0];
+    let dt = |i: usize| {
+        if i + 1 < s.len() {
+            s[i + 1].t_s - s[i].t_s
+        } else {
+            0.0
+        }
+    };
+    let mut m = Measured {
+        exposure: sum.exposure,
+        length_km: sum.length_m / 1e3,
+        end_s: sum.end_time_s,
+        a3_s: 0.0,
+        a3_span: None,
+        first_turn_s: None,
+        first_speed_change_s: None,
+        peak_speed_a: 0.0,
+        max_offset_leg1_m: 0.0,
+        vmin_s_b: 0.0,
+        peak_speed_after_b: 0.0,
+        a2_after_2000_s: 0.0,
+    };
+    let mut leg1 = true;
+    for (i, x) in s.iter().enumerate() {
+        if x.region == Region::A3 {
+            m.a3_s += dt(i);
+            m.a3_span = Some(m.a3_span.map_or((x.t_s, x.t_s), |(a, _)| (a, x.t_s)));
+        }
+        if m.first_turn_s.is_none()
+            && (x.heading_rad.to_degrees().rem_euclid(360.0) - 180.0).abs() > 1.0
+        {
+            m.first_turn_s = Some(x.t_s);
+        }
+        if m.first_speed_change_s.is_none() && (x.speed_mps - 50.0).abs() > 1e-6 {
+            m.first_speed_change_s = Some(x.t_s);
+        }
+        if (1300.0..=1800.0).contains(&x.t_s) {
+            m.peak_speed_a = m.peak_speed_a.max(x.speed_mps);
+        }
+        if leg1 {
+            m.max_offset_leg1_m = m.max_offset_leg1_m.max((x.y_m + 14_000.0).abs());
+            if (x.x_m + 20_000.0).hypot(x.y_m + 14_000.0) <= 1000.0 {
+                leg1 = false;
+            }
+        }
+        if (1800.0..=2200.0).contains(&x.t_s) && (x.speed_mps - 39.0).abs() < 1e-6 {
+            m.vmin_s_b += dt(i);
+        }
+        if x.t_s > 2200.0 {
+            m.peak_speed_after_b = m.peak_speed_after_b.max(x.speed_mps);
+        }
+        if x.t_s >= 2000.0 && x.region == Region::A2 {
+            m.a2_after_2000_s += dt(i);
+        }
+    }
+    m
+}
+
+fn all_measured() -> &'static [Measured; 3] {
+    static M: OnceLock<[Measured; 3]> = OnceLock::new();
+    M.get_or_init(|| {
+        [
+            measure(run("tps")),
+            measure(run("sch")),
+            measure(run("sim")),
+        ]
+    })
+}
+
+/// The first time two strategies' positions part by more than 1 m.
+fn split_time_s() -> f64 {
+    let (a, b, c) = (run("tps"), run("sch"), run("sim"));
+    let (a, b, c) = (
+        &a.trajectories[0].samples,
+        &b.trajectories[0].samples,
+        &c.trajectories[0].samples,
+    );
+    for ((x, y), z) in a.iter().zip(b).zip(c) {
+        let d1 = (x.x_m - y.x_m).hypot(x.y_m - y.y_m);
+        let d2 = (x.x_m - z.x_m).hypot(x.y_m - z.y_m);
+        if d1 > 1.0 || d2 > 1.0 {
+            return x.t_s;
+        }
+    }
+    f64::INFINITY
+}
+
+/// Every command of every strategy within the vehicle's limits (claim 10), as the loop applies
+/// them: |ψ_cmd − ψ| ≤ ψmax per update, V_cmd in [Vmin, Vmax] and in V ± a Δt.
+fn commands_within_limits(name: &str) -> (usize, usize) {
+    let f = run(name);
+    let tr = &f.trajectories[0];
+    let v = &spec_plan_of(name).vehicles[0];
+    let l = &v.limits;
+    let psi_max = l.turn_rate_radps * 3.0;
+    let mut bad = 0;
+    for d in &tr.decisions {
+        let before = tr
+            .samples
+            .iter()
+            .rev()
+            .find(|s| s.t_s <= d.t_s + 1e-9)
+            .expect("a sample before");
+        let turn = sortie_engine::vehicle::wrap_pi(d.heading_cmd_rad - before.heading_rad).abs();
+        let v_ok = d.speed_cmd_mps >= l.speed_min_mps - 1e-9
+            && d.speed_cmd_mps <= l.speed_max_mps + 1e-9
+            && d.speed_cmd_mps >= before.speed_mps + l.accel_min_mps2 * 3.0 - 1e-6
+            && d.speed_cmd_mps <= before.speed_mps + l.accel_max_mps2 * 3.0 + 1e-6;
+        if turn > psi_max + 1e-6 || !v_ok {
+            bad += 1;
+        }
+    }
+    (bad, tr.decisions.len())
+}
+
+/// The source's figures (§4.2).
+const SRC_EXPOSURE: [f64; 3] = [0.1221, 0.1552, 0.2746];
+const SRC_LENGTH_KM: [f64; 3] = [158.03, 160.20, 157.20];
+const SRC_END_S: [f64; 3] = [2880.0, 3201.0, 3141.0];
+const NAMES: [&str; 3] = ["tps", "sch", "sim"];
+
+/// The spec header's result lines, rendered from this run.
+fn header_lines() -> Vec<String> {
+    let m = all_measured();
+    let mut out = vec![];
+    for i in 0..3 {
+        out.push(format!(
+            "//   {:<8}  {:.4}    {:.2} km  {:.1} s   ({}, {:.2} km, {} s)",
+            NAMES[i],
+            m[i].exposure,
+            m[i].length_km,
+            m[i].end_s,
+            SRC_EXPOSURE[i],
+            SRC_LENGTH_KM[i],
+            SRC_END_S[i]
+        ));
+    }
+    out.push(format!(
+        "// measured: split {:.0} s; TPS peak {:.1} m/s while passing A, first turn TPS {} s / SCH {} s;",
+        split_time_s(),
+        m[0].peak_speed_a,
+        opt(m[0].first_turn_s),
+        opt(m[1].first_turn_s)
+    ));
+    out.push(format!(
+        "// SIM in A3 {:.0} s ({}); TPS at Vmin {:.0} s in 1800-2200 s, peak after 2200 s {:.1} m/s;",
+        m[2].a3_s,
+        span(m[2].a3_span),
+        m[0].vmin_s_b,
+        m[0].peak_speed_after_b
+    ));
+    out.push(format!(
+        "// SCH in A2 {:.0} s after 2000 s; exposure ratios TPS/SCH {:.2} (source 0.79), SIM/SCH {:.2} (1.77).",
+        m[1].a2_after_2000_s,
+        m[0].exposure / m[1].exposure,
+        m[2].exposure / m[1].exposure
+    ));
+    out
+}
+
+fn opt(t: Option<f64>) -> String {
+    t.map_or("never".into(), |t| format!("{t:.0}"))
+}
+
+fn span(s: Option<(f64, f64)>) -> String {
+    s.map_or("never".into(), |(a, b)| format!("{a:.0}-{b:.0} s"))
+}
+
+/// Every number of the spec header's results, rendered from this run: a stale header fails here.
+#[test]
+fn spec_header_carries_the_measured_numbers() {
+    let text = specs::spec_text("ch4-tps");
+    for l in header_lines() {
+        assert!(
+            text.contains(l.as_str()),
+            "specs/ch4-tps.mission header lacks\n{l}\n(all lines:\n{})",
+            header_lines().join("\n")
+        );
+    }
+}
+
+#[test]
+fn fidelity_rows_of_ch4() {
+    let m = all_measured();
+    let (t, c, i) = (&m[0], &m[1], &m[2]);
+    let split = split_time_s();
+    let rows = vec![
+        fidelity::Claim {
+            id: "5",
+            source: "[Z] §4.2 ★",
+            source_figure: "total exposure TPS 0.1221 < SCH 0.1552 < SIM 0.2746 (ratios TPS/SCH 0.79, SIM/SCH 1.77)",
+            measured: format!(
+                "TPS {:.4} < SCH {:.4} < SIM {:.4}: ratios {:.2}, {:.2}; SIM in A3 {:.0} s ({})",
+                t.exposure,
+                c.exposure,
+                i.exposure,
+                t.exposure / c.exposure,
+                i.exposure / c.exposure,
+                i.a3_s,
+                span(i.a3_span)
+            ),
+            reproduced: false,
+            cause: "the order is reproduced, the ratios are not: SIM flies through threat A's restricted core on the designed crossing (A's speed 10 m/s and σ are not in the source, Z-5); a SIM/SCH ratio of 1.77 means the source's SIM stayed in A2 (a pass at ≈ 2.7σ from A's centre adds ≈ 0.12, the source's SIM − SCH difference), so the designed crossing is deeper than the source's",
+            test: "ch4::exposure_orders_tps_below_sch_below_sim_and_tps_beats_sch_in_time",
+        },
+        fidelity::Claim {
+            id: "6",
+            source: "[Z] §4.2",
+            source_figure: "all three coincide until ≈ 1400 s",
+            measured: format!("positions identical until {split:.0} s"),
+            reproduced: (1250.0..=1550.0).contains(&split),
+            cause: "",
+            test: "ch4::all_three_agree_until_the_time_varying_threats_matter",
+        },
+        fidelity::Claim {
+            id: "7",
+            source: "[Z] §4.2",
+            source_figure: "TPS reacts earlier than SCH, accelerating ≈ 20 % (≈ 60 m/s) to pass ahead of A; SCH reacts later and turns wider; SIM flies into the threat",
+            measured: format!(
+                "TPS peak {:.1} m/s (+{:.0} %), first speed change {} s, first turn {} s; SCH first turn {} s; widest offset from leg 1 TPS {:.2} km, SCH {:.2} km; SIM in A3 {:.0} s",
+                t.peak_speed_a,
+                (t.peak_speed_a / 50.0 - 1.0) * 100.0,
+                opt(t.first_speed_change_s),
+                opt(t.first_turn_s),
+                opt(c.first_turn_s),
+                t.max_offset_leg1_m / 1e3,
+                c.max_offset_leg1_m / 1e3,
+                i.a3_s
+            ),
+            reproduced: false,
+            cause: "TPS reacts first by speed (not by turn: both turn at the same update, the first in A2, since TPS and SCH search headings on the same map there) and SCH's detour is wider, but the speed-up is not ≈ 20 %: TPS searches speed only in A2, and A's A2 region on the designed scenario is 6.5 km wide across the route, so at every update in it the faster speed point lies farther from the approaching threat and the per-direction speed search keeps climbing to Vmax (engine `tps.rs` resolution of the stopping rule); the source's 20 % implies a much shorter stay in A2",
+            test: "ch4::tps_speeds_up_past_a_and_is_at_vmin_beside_b",
+        },
+        fidelity::Claim {
+            id: "8",
+            source: "[Z] §4.2",
+            source_figure: "TPS slows to Vmin and waits while B shrinks, then speeds up (80 % above Vmin); SCH is exposed ≈ 200 s",
+            measured: format!(
+                "TPS at Vmin {:.0} s within 1800–2200 s, peak speed after 2200 s {:.1} m/s; SCH in A2 {:.0} s after 2000 s",
+                t.vmin_s_b, t.peak_speed_after_b, c.a2_after_2000_s
+            ),
+            reproduced: false,
+            cause: "the wait at Vmin and SCH's exposure beside the regrowing B are reproduced; the second speed-up is not: TPS reaches W2 at 2000 s and leaves B's A2 for A1, where TPS commands (ψ_ref, V_c) without a speed search (§4.1.2.3 case 1: \"this speed is maintained\"), so it keeps Vmin to the end",
+            test: "ch4::tps_speeds_up_past_a_and_is_at_vmin_beside_b",
+        },
+        fidelity::Claim {
+            id: "9",
+            source: "[Z] §4.2 ★",
+            source_figure: "TPS finishes first: 2880 s vs SCH 3201 s, SIM 3141 s; lengths close (157–160 km)",
+            measured: format!(
+                "end TPS {:.1} s, SCH {:.1} s, SIM {:.1} s; lengths {:.2} / {:.2} / {:.2} km (spread {:.1} %)",
+                t.end_s,
+                c.end_s,
+                i.end_s,
+                t.length_km,
+                c.length_km,
+                i.length_km,
+                lengths_spread(m) * 100.0
+            ),
+            reproduced: t.end_s < c.end_s
+                && t.end_s < i.end_s
+                && i.end_s < c.end_s
+                && lengths_spread(m) < 0.05,
+            cause: "",
+            test: "ch4::tps_finishes_first",
+        },
+        fidelity::Claim {
+            id: "10",
+            source: "[Z] §4.1.1, §10.1",
+            source_figure: "every command respects ψmax, [Vmin, Vmax] and [amin, amax]",
+            measured: {
+                let r: Vec<String> = NAMES
+                    .iter()
+                    .map(|n| {
+                        let (b, n_d) = commands_within_limits(n);
+                        format!("{n} {b} of {n_d} outside")
+                    })
+                    .collect();
+                r.join(", ")
+            },
+            reproduced: NAMES.iter().all(|n| commands_within_limits(n).0 == 0),
+            cause: "",
+            test: "ch4::every_command_within_the_limits",
+        },
+    ];
+    fidelity::check_section(
+        "ch4",
+        "[Z] Ch. 4 — TPS vs SCH vs SIM (specs/ch4-tps.mission)",
+        &rows,
+    );
+}
+
+fn lengths_spread(m: &[Measured; 3]) -> f64 {
+    let l: Vec<f64> = m.iter().map(|x| x.length_km).collect();
+    let (lo, hi) = (
+        l.iter().copied().fold(f64::INFINITY, f64::min),
+        l.iter().copied().fold(0.0, f64::max),
+    );
+    hi / lo - 1.0
+}
+
+/// Claim 10: every command of the three spec flights is within ψmax, [Vmin, Vmax] and the
+/// update's acceleration range.
+#[test]
+fn every_command_within_the_limits() {
+    for n in NAMES {
+        let (bad, total) = commands_within_limits(n);
+        assert!(total > 900, "{n}: {total} decisions");
+        assert_eq!(bad, 0, "{n}: {bad} of {total} commands outside the limits");
+    }
+}
+
+/// Claims 7 and 8 as measured (the parts that differ from the source are asserted as they are,
+/// so a change in the engine that reproduces them shows here): TPS changes speed before either
+/// turns, TPS and SCH turn first at the same update, the speed-up reaches near Vmax (source
+/// ≈ +20 %), SCH's detour is wider, TPS waits at Vmin beside B and does not speed up again.
+#[test]
+fn tps_reaction_measured() {
+    let m = all_measured();
+    let (t, c) = (&m[0], &m[1]);
+    assert!(t.first_speed_change_s.unwrap() < t.first_turn_s.unwrap());
+    assert_eq!(t.first_turn_s, c.first_turn_s, "TPS and SCH first turn");
+    assert!(t.peak_speed_a > 90.0, "peak {}", t.peak_speed_a);
+    assert!(c.max_offset_leg1_m > t.max_offset_leg1_m);
+    assert!(t.vmin_s_b >= 150.0, "{}", t.vmin_s_b);
+    assert!(
+        t.peak_speed_after_b < 39.0 + 1e-6,
+        "{}",
+        t.peak_speed_after_b
+    );
+    assert!(c.a2_after_2000_s > 60.0, "{}", c.a2_after_2000_s);
 }

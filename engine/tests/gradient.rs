@@ -76,6 +76,7 @@ fn analyse(ptem: &Ptem, target: Option<TargetEstimate>) -> Analysis {
         target: "x".into(),
         proximity_m: 1500.0,
         tracker: ch7_params(),
+        local_minimum_averaging: true,
     })
     .analyse(&ctx)
 }
@@ -387,7 +388,7 @@ proptest! {
         let state = State { p: [x, y], heading: h, speed: v };
         let target = if has_target { Some(TargetEstimate { t_s: 0.0, p: [tx, ty], heading: th, speed: tv }) } else { None };
         let ctx = Context { t: 0.0, ts: 3.0, state, initial_speed: 40.0, limits: &limits, ptem: &ptem, target };
-        let mut s = GradientSearch::new(&Gradient { target: "x".into(), proximity_m: 1500.0, tracker: ch7_params() });
+        let mut s = GradientSearch::new(&Gradient { target: "x".into(), proximity_m: 1500.0, tracker: ch7_params(), local_minimum_averaging: true });
         let u = s.update(&ctx);
         let adm = limits.admissible(v, 3.0);
         prop_assert!(wrap_pi(u.command.heading - h).abs() <= adm.psi_max + 1e-9, "{}", u.state);

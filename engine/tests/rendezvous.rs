@@ -209,6 +209,7 @@ fn other_teams_and_non_vt_members_are_refused() {
         target: "x".into(),
         proximity_m: 100.0,
         tracker: ch7_params(),
+        local_minimum_averaging: true,
     });
     let err = fly(&p).unwrap_err();
     assert_eq!(

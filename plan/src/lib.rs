@@ -799,6 +799,10 @@ pub struct Gradient {
     /// r_p, Eq. 7.5.
     pub proximity_m: f64,
     pub tracker: GradientParams,
+    /// The §7.1.6 local-minimum averaging (7.32–7.35): `true`, the source's; `false` is the
+    /// ablation of claim 31 (spec `minimum-averaging off`), ψ_min of Eq. 3.21 used as it is.
+    #[serde(default = "yes", skip_serializing_if = "is_true")]
+    pub local_minimum_averaging: bool,
 }
 
 /// The gains and schedules of the Ch. 7 tracker, shared with the virtual-target tracker.
@@ -905,6 +909,10 @@ pub struct CoopTracking {
 
 fn yes() -> bool {
     true
+}
+
+fn is_true(b: &bool) -> bool {
+    *b
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

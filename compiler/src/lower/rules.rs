@@ -72,7 +72,7 @@ pub(super) fn guidance(
             }))
         }
         S::Gradient => {
-            let mut known = vec!["track", "proximity"];
+            let mut known = vec!["track", "proximity", "minimum-averaging"];
             known.extend_from_slice(TRACKER_KEYS);
             let b = cx.block(&what, span, &g.params, &known);
             let t = target(cx, &b);
@@ -80,10 +80,18 @@ pub(super) fn guidance(
                 .require(&b, "proximity", &what, "proximity 1.5 km")
                 .and_then(|v| cx.positive(v, Dim::LENGTH, "the proximity radius"));
             let tracker = tracker(cx, &b, &what, vmin);
+            // §7.1.6 local-minimum averaging: on (the source's, default) | off (ablation).
+            let averaging = match b.value("minimum-averaging") {
+                None => Some(true),
+                Some(v) => cx
+                    .keyword(v, &["on", "off"], "minimum-averaging")
+                    .map(|k| k == "on"),
+            };
             Some(plan::Guidance::Gradient(plan::Gradient {
                 target: t?,
                 proximity_m: prox?.v,
                 tracker: tracker?,
+                local_minimum_averaging: averaging?,
             }))
         }
         S::VirtualTarget => {

@@ -265,6 +265,8 @@ pub struct Analysis {
     pub v_shr: AngleSet,
     /// ψ_min (3.21) or ψ_min,avg (7.35); `None` where ∇f = 0.
     pub psi_min: Option<f64>,
+    /// Whether (7.33) found a local minimum ahead (ψ_min is then ψ_min,avg unless the averaging
+    /// is switched off).
     pub local_minimum: bool,
     /// f at the three look-ahead points (7.7–7.8), per m²: current, right, left heading.
     pub f_ahead: [f64; 3],
@@ -391,11 +393,22 @@ impl Analysis {
 #[derive(Debug, Clone, PartialEq)]
 pub struct GradientTracker {
     pub params: GradientParams,
+    /// §7.1.6 local-minimum averaging on (the source's) or off (the claim-31 ablation).
+    pub local_minimum_averaging: bool,
 }
 
 impl GradientTracker {
     pub fn new(params: GradientParams) -> GradientTracker {
-        GradientTracker { params }
+        GradientTracker {
+            params,
+            local_minimum_averaging: true,
+        }
+    }
+
+    /// The same tracker with the §7.1.6 averaging switched on or off (`minimum-averaging`).
+    pub fn with_local_minimum_averaging(mut self, on: bool) -> GradientTracker {
+        self.local_minimum_averaging = on;
+        self
     }
 
     /// One update (the order of [Z] §7.1: Factor 1, Factors 2–4 and the state, the desired
@@ -406,7 +419,7 @@ impl GradientTracker {
         let p = &self.params;
         let (r_u, psi_u, v_u, ts) = (ctx.state.p, ctx.state.heading, ctx.state.speed, ctx.ts);
         let adm = ctx.limits.admissible(v_u, ts);
-        let (mut a, v_base) = risk_of(ctx, &adm);
+        let (mut a, v_base) = risk_of(ctx, &adm, self.local_minimum_averaging);
         let Some(inp) = input else {
             return no_estimate(a, ctx, &adm);
         };
@@ -559,7 +572,7 @@ impl GradientTracker {
 /// The part of an update that needs no target: ψ_min (3.21) with local-minimum averaging
 /// (7.32–7.35), V_HC, V_SHR and Factor 1 (7.7–7.8). Returns the analysis so far (state 0, the
 /// command holding heading and speed) and V_base (V_SHR when Factor 1 is LOW, else V_HC).
-fn risk_of(ctx: &Context<'_>, adm: &Admissible) -> (Analysis, AngleSet) {
+fn risk_of(ctx: &Context<'_>, adm: &Admissible, averaging: bool) -> (Analysis, AngleSet) {
     let r_u = ctx.state.p;
     let psi_u = ctx.state.heading;
     let v_u = ctx.state.speed;
@@ -578,11 +591,15 @@ fn risk_of(ctx: &Context<'_>, adm: &Admissible) -> (Analysis, AngleSet) {
     } else {
         Some(libm::atan2(-grad[1], -grad[0]))
     };
+    // `local_minimum` records that (7.33) holds; ψ_min,avg replaces ψ_min only with the
+    // averaging on (off: the claim-31 ablation, which still reports where minima lie ahead).
     let mut local_minimum = false;
     if psi_min.is_some()
         && let Some(avg) = local_minimum_ahead(&snap, r_u, grad, v_u * ts)
     {
-        psi_min = Some(avg);
+        if averaging {
+            psi_min = Some(avg);
+        }
         local_minimum = true;
     }
 
@@ -694,7 +711,8 @@ impl GradientSearch {
         GradientSearch {
             target: g.target.clone(),
             proximity_m: g.proximity_m,
-            tracker: GradientTracker::new(g.tracker.clone()),
+            tracker: GradientTracker::new(g.tracker.clone())
+                .with_local_minimum_averaging(g.local_minimum_averaging),
         }
     }
 

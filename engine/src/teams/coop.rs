@@ -422,7 +422,8 @@ impl TeamBehaviour for CoopTrackingTeam {
             me,
             plan_index: self.members.clone(),
             positions: Arc::clone(&self.positions),
-            tracker: GradientTracker::new(g.tracker.clone()),
+            tracker: GradientTracker::new(g.tracker.clone())
+                .with_local_minimum_averaging(g.local_minimum_averaging),
             radii: self.spec.members.iter().map(|m| m.radius_init_m).collect(),
         })))
     }

@@ -1,6 +1,6 @@
-//! Ch. 7 case-1 fixtures ([Z] §7.2), built in Rust: the same map, target and UAVs as
-//! `specs/ch7-case1.mission` (17 Gaussians; r1, r2, r3 are the restricted regions the target
-//! crosses), and the metrics TIPR / TELR / LR of §1.8.
+//! Ch. 7 fixtures ([Z] §7.2) read from the shipped specs (`specs/ch7-case*.mission`, one
+//! source of truth: the map, target and UAVs are the spec's Plan, never a copy), the source's
+//! Table 7.2 gains for hand-computed unit tests, and the metrics TIPR / TELR / LR of §1.8.
 #![allow(dead_code)]
 
 use sortie_engine::plan::*;
@@ -8,100 +8,42 @@ use sortie_engine::{EntityKind, Flight};
 
 pub const KM: f64 = 1000.0;
 
-fn g(name: &str, mean_km: [f64; 2], sigma_km: [f64; 2], rot_deg: f64) -> Threat {
-    Threat {
-        name: name.into(),
-        kind: ThreatKind::Gaussian {
-            mean: MeanLaw::Fixed {
-                at_m: [mean_km[0] * KM, mean_km[1] * KM],
-            },
-            sigma: SigmaLaw::Fixed {
-                sigma_m: [sigma_km[0] * KM, sigma_km[1] * KM],
-            },
-            rotation_rad: rot_deg.to_radians(),
-        },
-        active: None,
-    }
+#[path = "../common/specs.rs"]
+mod specs;
+#[allow(unused_imports)]
+pub use specs::{spec_plan, spec_text};
+
+/// The Ch. 7 specs, in case order.
+pub const CASES: [&str; 3] = ["ch7-case1", "ch7-case2", "ch7-case3"];
+
+/// `specs/ch7-case1.mission`'s Plan (the fixtures below are parts of it).
+pub fn case1() -> Plan {
+    spec_plan("ch7-case1")
 }
 
-/// The map of `specs/ch7-case1.mission`: fr = 0.025 /km², no fmax.
+fn vehicle(p: &Plan, name: &str) -> Vehicle {
+    p.vehicles
+        .iter()
+        .find(|v| v.name == name)
+        .unwrap_or_else(|| panic!("the spec has no vehicle {name}"))
+        .clone()
+}
+
+/// The map of `specs/ch7-case1.mission` (the same 17 Gaussians in all three Ch. 7 specs):
+/// fr = 0.025 /km², no fmax.
 pub fn ch7_map() -> ThreatMap {
-    let threats = vec![
-        g("r1", [5.0, -7.5], [1.0, 0.9], 0.0),
-        g("r2", [0.5, 1.5], [1.2, 1.0], 0.0),
-        g("r3", [-8.5, 8.0], [1.1, 1.3], 0.0),
-        g("r4", [-1.0, 9.5], [0.9, 0.9], 0.0),
-        g("r5", [4.5, 4.5], [1.0, 1.0], 0.0),
-        g("g6", [-10.0, -10.0], [2.0, 1.5], 25.0),
-        g("g7", [10.0, -2.0], [1.5, 1.5], 0.0),
-        g("g8", [-5.0, -5.0], [1.8, 1.4], 0.0),
-        g("g9", [12.0, 10.0], [1.5, 2.0], 0.0),
-        g("g10", [-12.0, 0.0], [1.3, 1.3], 0.0),
-        g("g11", [9.0, 6.0], [1.0, 1.2], 0.0),
-        g("g12", [-4.0, 13.0], [1.2, 1.0], 0.0),
-        g("g13", [-2.0, -11.0], [1.0, 1.0], 0.0),
-        g("g14", [13.0, -12.0], [1.2, 1.0], 0.0),
-        g("g15", [-13.0, 13.0], [1.5, 1.5], 0.0),
-        g("g16", [7.0, 12.0], [1.3, 1.1], -15.0),
-        g("g17", [11.0, 2.5], [1.0, 0.8], 0.0),
-    ];
-    ThreatMap {
-        fmax_per_m2: None,
-        fr_per_m2: per_km2_to_per_m2(0.025),
-        threats,
-        zones: vec![],
-        collision: None,
-    }
+    case1().map
 }
 
-fn c(v: f64) -> Expr {
-    Expr::Const(v)
-}
-fn bin(op: BinOp, a: Expr, b: Expr) -> Expr {
-    Expr::Bin(op, Box::new(a), Box::new(b))
-}
-fn sin(a: Expr) -> Expr {
-    Expr::Call(Func::Sin, vec![a])
-}
-
-/// Case-1 target: (7.36) capped at 40 m/s, (7.37).
+/// The case-1 target of the spec: (7.36) capped at 40 m/s, (7.37).
 pub fn ch7_case1_target() -> Target {
-    use BinOp::*;
-    let t = || Expr::Time;
-    let speed = Expr::Call(
-        Func::Min,
-        vec![
-            bin(
-                Mul,
-                c(1000.0),
-                bin(Add, sin(bin(Mul, c(0.00002), t())), c(0.022)),
-            ),
-            c(40.0),
-        ],
-    );
-    let heading = bin(
-        Add,
-        bin(
-            Add,
-            bin(Sub, c(1.7), bin(Div, t(), c(200.0))),
-            bin(Pow, bin(Div, t(), c(650.0)), c(3.0)),
-        ),
-        bin(Mul, c(3.0), sin(bin(Mul, c(0.002), t()))),
-    );
-    Target {
-        name: "convoy".into(),
-        start_m: [7.0 * KM, -13.0 * KM],
-        motion: TargetMotion::Laws {
-            phases: vec![LawPhase {
-                from_s: 0.0,
-                speed,
-                heading,
-            }],
-        },
-    }
+    case1().targets[0].clone()
 }
 
-/// Table 7.2 / §2.4 gains.
+/// Table 7.2 / §2.4 gains as the source prints them (K_e = 0.0004), for the unit tests that
+/// compute expected values by hand. The specs fly K_e = 0.004 (the recorded resolution of their
+/// headers, Z-10): `ch7_spec_gains_are_the_source_s_but_k_e` asserts that this is the only
+/// difference, and [`spec_params`] is what the flights use.
 pub fn ch7_params() -> GradientParams {
     GradientParams {
         hdc_rad: 45f64.to_radians(),
@@ -116,87 +58,46 @@ pub fn ch7_params() -> GradientParams {
     }
 }
 
+/// The gradient gains `specs/ch7-case1.mission` flies (its `new` UAV).
+pub fn spec_params() -> GradientParams {
+    match gradient_guidance() {
+        Guidance::Gradient(g) => g.tracker,
+        _ => unreachable!(),
+    }
+}
+
+/// The Table 7.2 limits, as the spec's UAVs have them.
 pub fn ch7_limits() -> Limits {
-    Limits {
-        speed_min_mps: 20.0,
-        speed_max_mps: 50.0,
-        accel_min_mps2: -2.0,
-        accel_max_mps2: 2.0,
-        turn_rate_radps: 10f64.to_radians(),
-    }
+    vehicle(&case1(), "new").limits
 }
 
-/// A Table 7.2 case-1 UAV: (8, −14) km, 144 km/h, 60°, sensor 2 km / 50 m, §5.2 estimator (50).
+/// A Table 7.2 case-1 UAV of the spec ((8, −14) km, 144 km/h, 60°, sensor 2 km / 50 m, §5.2
+/// estimator (50)) flying `guidance`.
 pub fn ch7_uav(name: &str, guidance: Guidance) -> Vehicle {
-    Vehicle {
-        name: name.into(),
-        start: StartState {
-            at_m: [8.0 * KM, -14.0 * KM],
-            alt_m: None,
-            heading_rad: 60f64.to_radians(),
-            speed_mps: 40.0,
-        },
-        limits: ch7_limits(),
-        response: Response {
-            heading_tau_s: 0.5,
-            speed_tau_s: 0.01,
-        },
-        sensor: Some(Sensor {
-            range_m: 2000.0,
-            noise_m: 50.0,
-        }),
-        link: None,
-        estimator: Estimator::Position { window: 50 },
-        guidance,
-    }
+    let mut v = vehicle(&case1(), "new");
+    v.name = name.into();
+    v.guidance = guidance;
+    v
 }
 
+/// The spec's gradient guidance (its `new` UAV).
 pub fn gradient_guidance() -> Guidance {
-    Guidance::Gradient(Gradient {
-        target: "convoy".into(),
-        proximity_m: 1500.0,
-        tracker: ch7_params(),
-    })
+    vehicle(&case1(), "new").guidance
 }
 
+/// The spec's point-search guidance (its `old` UAV).
 pub fn point_search_guidance() -> Guidance {
-    Guidance::PointSearch(PointSearch {
-        target: "convoy".into(),
-        proximity_m: 1500.0,
-        hdc_rad: 45f64.to_radians(),
-        v_thres_mps: 4.0,
-        search_points: 30,
-    })
+    vehicle(&case1(), "old").guidance
 }
 
-/// The case-1 plan with the given UAVs (1000 s, Ts = Te = 3 s, dynamics 0.1 s).
+/// The case-1 plan of the spec with the given UAVs (rules, checks and expectations dropped).
 pub fn ch7_case1_plan(vehicles: Vec<Vehicle>) -> Plan {
-    Plan {
-        format_version: PLAN_FORMAT_VERSION,
-        name: "ch7-case1".into(),
-        seed: 71,
-        area: Area {
-            x_min_m: -15.0 * KM,
-            x_max_m: 15.0 * KM,
-            y_min_m: -15.0 * KM,
-            y_max_m: 15.0 * KM,
-        },
-        duration_s: 1000.0,
-        step_s: 3.0,
-        dynamics_step_s: 0.1,
-        estimation_period_s: 3.0,
-        map: ch7_map(),
-        terrain: None,
-        targets: vec![ch7_case1_target()],
-        intruders: vec![],
-        vehicles,
-        teams: vec![],
-        predictions: vec![],
-        rules: vec![],
-        checks: vec![],
-        expectations: vec![],
-        uncertainty: Default::default(),
-    }
+    let mut p = case1();
+    p.vehicles = vehicles;
+    p.rules.clear();
+    p.checks.clear();
+    p.expectations.clear();
+    p
 }
 
 /// §1.8 metrics of one vehicle against the (first) target.

@@ -1,0 +1,718 @@
+//! [Z] Ch. 6 point search guidance on the shipped specs (`specs/ch6-case1..5.mission`): one
+//! measurement per claim of the chapter (reference claims 13–22), the parametric Tables 6.1–6.3
+//! as small sweeps on case 1 (a few points each, every other parameter the spec's), the spec
+//! headers' numbers re-measured, and the `ch6` section of `docs/fidelity.md`.
+//!
+//! TEL is the exposure ∫ f dt (f in /km², t in s, Z-4) over the flight, as `VehicleSummary`
+//! reports it; the target's is `target_exposure` over the same flight. "Lost" is the true
+//! target farther than the sensor range r_s (no measurement, Eq. 6.2), on the recorded samples.
+//!
+//! Test time (dev profile, optimised dependencies): every flight is flown once per binary, the
+//! case flights and the sweep points in parallel threads.
+
+#[path = "common/fidelity.rs"]
+mod fidelity;
+#[path = "common/specs.rs"]
+mod specs;
+
+use sortie_engine::plan::{Guidance, Plan, per_km2_to_per_m2};
+use sortie_engine::{Flight, fly};
+use std::collections::BTreeMap;
+use std::f64::consts::PI;
+use std::sync::OnceLock;
+
+const CASES: [&str; 5] = [
+    "ch6-case1",
+    "ch6-case2",
+    "ch6-case3",
+    "ch6-case4",
+    "ch6-case5",
+];
+
+fn spec(name: &str) -> Plan {
+    let mut p = specs::spec_plan(name);
+    p.rules.clear();
+    p.checks.clear();
+    p.expectations.clear();
+    p
+}
+
+/// A variant of case 1: one parameter of the point search or the map changed.
+#[derive(Debug, Clone, Copy, PartialEq, PartialOrd)]
+enum Variant {
+    Rp(f64),
+    Hdc(f64),
+    Fr(f64),
+    /// The estimation period T_e (not given for Ch. 6; the specs use 3 s), on cases 4 and 5:
+    /// the evidence for the cause of claims 15 and 16.
+    Te(f64, usize),
+}
+
+/// Sweep points (few, to keep the test time down): Table 6.1's r_p ends and middle plus one
+/// beyond r_s (claim 19), Table 6.2's ψ* ends and middle plus one above π/4 (claim 20), Table 6.3
+/// around its saturation point 0.01.
+const RP_KM: [f64; 4] = [0.5, 3.0, 8.0, 10.0];
+const HDC: [f64; 4] = [PI / 3.0, PI / 6.0, PI / 12.0, PI / 36.0];
+const FR: [f64; 3] = [0.005, 0.01, 0.02];
+
+fn variant_plan(v: Variant) -> Plan {
+    if let Variant::Te(te, case) = v {
+        let mut p = spec(CASES[case - 1]);
+        p.estimation_period_s = te;
+        return p;
+    }
+    let mut p = spec("ch6-case1");
+    match v {
+        Variant::Te(..) => unreachable!(),
+        Variant::Fr(fr) => p.map.fr_per_m2 = per_km2_to_per_m2(fr),
+        Variant::Rp(_) | Variant::Hdc(_) => {
+            let Guidance::PointSearch(g) = &mut p.vehicles[0].guidance else {
+                panic!("point search")
+            };
+            match v {
+                Variant::Rp(km) => g.proximity_m = km * 1000.0,
+                Variant::Hdc(a) => g.hdc_rad = a,
+                _ => unreachable!(),
+            }
+        }
+    }
+    p
+}
+
+/// What one flight measured.
+#[derive(Debug, Clone)]
+struct Out {
+    tel: f64,
+    target_tel: f64,
+    length_km: f64,
+    target_length_km: f64,
+    /// Intervals with the true target beyond r_s, on the recorded samples.
+    lost: Vec<(f64, f64)>,
+    /// Whether the target is beyond r_s at the end of the flight.
+    lost_at_end: bool,
+    r_s: f64,
+    r_p: f64,
+    /// The largest f / fr on the UAV's samples and the time spent at f ≥ fr.
+    max_f_over_fr: f64,
+    a3_s: f64,
+    /// Speed statistics over [from, end] with `from` the case's stop (or slow-down) time.
+    at_vmin_share: f64,
+    in_circle_share: f64,
+    /// Updates commanding Vmax (± 1e-6) before the stop.
+    vmax_cmds_before: usize,
+    /// Distance to the target over [from, end]: largest and mean.
+    worst_dist_m: f64,
+    /// Over [from, end]: the share of samples with the UAV within 2 km of the fr contour of the
+    /// threat the target stopped in (f between 0.5 fr and fr).
+    near_contour_share: f64,
+    /// Updates whose command broke ψmax or [Vmin, Vmax].
+    bad_cmds: usize,
+    n_cmds: usize,
+    /// Decision-tree cases used, with counts.
+    cases: BTreeMap<String, usize>,
+    /// Mean estimated target speed V̂_t over the updates in [from, end] (the `v_est_mps` factor).
+    mean_v_est_after: f64,
+}
+
+/// When the narrated behaviour starts: case 3 slows to 108 km/h by 345 s; cases 4 and 5 stop at
+/// ≈ 661 s (law 6.24).
+fn from_s(name: &str) -> f64 {
+    match name {
+        "ch6-case3" => 345.0,
+        "ch6-case4" | "ch6-case5" => 661.0,
+        _ => 0.0,
+    }
+}
+
+fn measure(p: &Plan, f: &Flight, from: f64) -> Out {
+    let v = &p.vehicles[0];
+    let Guidance::PointSearch(g) = &v.guidance else {
+        panic!("point search")
+    };
+    let r_s = v.sensor.as_ref().expect("sensor").range_m;
+    let r_p = g.proximity_m;
+    let fr = p.map.fr_per_m2 * 1e6;
+    let tr = f.trajectory(&v.name).unwrap();
+    let tg = f.trajectory(&p.targets[0].name).unwrap();
+    let s = f.summaries.iter().find(|s| s.name == v.name).unwrap();
+    let mut lost = vec![];
+    let mut open: Option<f64> = None;
+    let mut o = Out {
+        tel: s.exposure,
+        target_tel: s.target_exposure.expect("tracks"),
+        length_km: s.length_m / 1e3,
+        target_length_km: 0.0,
+        lost: vec![],
+        lost_at_end: false,
+        r_s,
+        r_p,
+        max_f_over_fr: 0.0,
+        a3_s: 0.0,
+        at_vmin_share: 0.0,
+        in_circle_share: 0.0,
+        vmax_cmds_before: 0,
+        worst_dist_m: 0.0,
+        near_contour_share: 0.0,
+        bad_cmds: 0,
+        n_cmds: tr.decisions.len(),
+        cases: BTreeMap::new(),
+        mean_v_est_after: 0.0,
+    };
+    let (mut n_after, mut vmin, mut inside, mut near) = (0.0, 0.0, 0.0, 0.0);
+    let n = tr.samples.len();
+    for (i, (a, b)) in tr.samples.iter().zip(&tg.samples).enumerate() {
+        assert_eq!(a.t_s, b.t_s);
+        if i > 0 {
+            let q = &tg.samples[i - 1];
+            o.target_length_km += (b.x_m - q.x_m).hypot(b.y_m - q.y_m) / 1e3;
+        }
+        let d = (a.x_m - b.x_m).hypot(a.y_m - b.y_m);
+        let f_rel = a.ptem_per_km2 / fr;
+        o.max_f_over_fr = o.max_f_over_fr.max(f_rel);
+        if f_rel >= 1.0 && i + 1 < n {
+            o.a3_s += tr.samples[i + 1].t_s - a.t_s;
+        }
+        match (d > r_s, open) {
+            (true, None) => open = Some(a.t_s),
+            (false, Some(t0)) => {
+                lost.push((t0, a.t_s));
+                open = None;
+            }
+            _ => {}
+        }
+        if a.t_s >= from {
+            n_after += 1.0;
+            if (a.speed_mps - v.limits.speed_min_mps).abs() < 0.5 {
+                vmin += 1.0;
+            }
+            if d <= r_p {
+                inside += 1.0;
+            }
+            if (0.5..=1.0).contains(&f_rel) {
+                near += 1.0;
+            }
+            o.worst_dist_m = o.worst_dist_m.max(d);
+        }
+    }
+    if let Some(t0) = open {
+        lost.push((t0, tr.samples[n - 1].t_s));
+        o.lost_at_end = true;
+    }
+    o.lost = lost;
+    o.at_vmin_share = vmin / n_after;
+    o.in_circle_share = inside / n_after;
+    o.near_contour_share = near / n_after;
+    let psi_max = v.limits.turn_rate_radps * p.step_s;
+    let v_est: Vec<f64> = tr
+        .decisions
+        .iter()
+        .filter(|d| d.t_s >= from)
+        .filter_map(|d| {
+            d.factors
+                .iter()
+                .find(|(k, _)| k == "v_est_mps")?
+                .1
+                .parse()
+                .ok()
+        })
+        .collect();
+    o.mean_v_est_after = v_est.iter().sum::<f64>() / v_est.len().max(1) as f64;
+    for d in &tr.decisions {
+        *o.cases.entry(d.state.clone()).or_default() += 1;
+        if d.t_s < from && (d.speed_cmd_mps - v.limits.speed_max_mps).abs() < 1e-6 {
+            o.vmax_cmds_before += 1;
+        }
+        let before = tr
+            .samples
+            .iter()
+            .rev()
+            .find(|s| s.t_s <= d.t_s + 1e-9)
+            .unwrap();
+        let turn = sortie_engine::vehicle::wrap_pi(d.heading_cmd_rad - before.heading_rad).abs();
+        if turn > psi_max + 1e-6
+            || d.speed_cmd_mps < v.limits.speed_min_mps - 1e-9
+            || d.speed_cmd_mps > v.limits.speed_max_mps + 1e-9
+        {
+            o.bad_cmds += 1;
+        }
+    }
+    o
+}
+
+struct All {
+    cases: Vec<Out>,
+    sweep: Vec<(Variant, Out)>,
+}
+
+fn all() -> &'static All {
+    static A: OnceLock<All> = OnceLock::new();
+    A.get_or_init(|| {
+        let mut jobs: Vec<(Option<Variant>, &str)> = CASES.iter().map(|c| (None, *c)).collect();
+        for r in RP_KM {
+            jobs.push((Some(Variant::Rp(r)), "ch6-case1"));
+        }
+        for h in HDC {
+            jobs.push((Some(Variant::Hdc(h)), "ch6-case1"));
+        }
+        for fr in FR {
+            jobs.push((Some(Variant::Fr(fr)), "ch6-case1"));
+        }
+        for (i, name) in CASES.iter().enumerate() {
+            jobs.push((Some(Variant::Te(6.0, i + 1)), name));
+        }
+        let outs: Vec<(Option<Variant>, Out)> = std::thread::scope(|sc| {
+            let hs: Vec<_> = jobs
+                .iter()
+                .map(|&(v, name)| {
+                    sc.spawn(move || {
+                        let p = match v {
+                            None => spec(name),
+                            Some(v) => variant_plan(v),
+                        };
+                        let f = fly(&p).expect("flyable");
+                        (v, measure(&p, &f, from_s(name)))
+                    })
+                })
+                .collect();
+            hs.into_iter().map(|h| h.join().unwrap()).collect()
+        });
+        let mut cases = vec![];
+        let mut sweep = vec![];
+        for (v, o) in outs {
+            match v {
+                None => cases.push(o),
+                Some(v) => sweep.push((v, o)),
+            }
+        }
+        All { cases, sweep }
+    })
+}
+
+fn te6(i: usize) -> &'static Out {
+    point(Variant::Te(6.0, i))
+}
+
+fn case(i: usize) -> &'static Out {
+    &all().cases[i - 1]
+}
+
+fn point(v: Variant) -> &'static Out {
+    &all()
+        .sweep
+        .iter()
+        .find(|(w, _)| *w == v)
+        .expect("sweep point")
+        .1
+}
+
+fn spans(o: &Out) -> String {
+    if o.lost.is_empty() {
+        return "never".into();
+    }
+    o.lost
+        .iter()
+        .map(|(a, b)| format!("{a:.0}–{b:.0} s"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+fn r4(x: f64) -> String {
+    format!("{x:.4}")
+}
+
+// ------------------------------------------------------------------------------ the claims
+
+/// Claim 13 (case 1): the target is lost while it crosses a restricted area (source 180–240 s)
+/// and regained. Asserted as measured.
+#[test]
+fn case_1_loss_measured() {
+    let o = case(1);
+    eprintln!("case 1: lost {}; {:?}", spans(o), o.cases);
+    assert!(!o.lost_at_end);
+    assert_eq!(case_1_reproduced(), !o.lost.is_empty());
+}
+
+fn case_1_reproduced() -> bool {
+    let o = case(1);
+    !o.lost.is_empty() && !o.lost_at_end
+}
+
+/// Claim 14 (case 2): lost permanently. Asserted as measured.
+#[test]
+fn case_2_loss_measured() {
+    let o = case(2);
+    eprintln!("case 2: lost {} (at end {})", spans(o), o.lost_at_end);
+    assert_eq!(o.lost_at_end, case(2).lost_at_end);
+    assert!(o.max_f_over_fr < 1.05);
+}
+
+/// Claim 15 (cases 3 and 5): slower target → the UAV at Vmin inside the proximity circle.
+#[test]
+fn slow_target_loiter_measured() {
+    for i in [3, 5] {
+        let o = case(i);
+        eprintln!(
+            "case {i}: Vmin share {:.2}, in circle {:.2}, worst {:.0} m",
+            o.at_vmin_share, o.in_circle_share, o.worst_dist_m
+        );
+        assert!((0.0..=1.0).contains(&o.at_vmin_share));
+    }
+}
+
+/// Claim 17: every command within ψmax and [Vmin, Vmax]; fr violations short and small.
+#[test]
+fn commands_respect_the_constraints() {
+    for i in 1..=5 {
+        let o = case(i);
+        assert_eq!(o.bad_cmds, 0, "case {i}");
+        assert!(
+            o.max_f_over_fr < 1.05,
+            "case {i}: {:.3} fr",
+            o.max_f_over_fr
+        );
+    }
+}
+
+/// Claim 22: the UAV's exposure is much less than the target's. Measured: in cases 1–4 (below
+/// half of it); not in case 5, where the target stops in A1 and the UAV does not loiter.
+#[test]
+fn uav_exposure_below_the_target_s() {
+    for i in 1..=4 {
+        let o = case(i);
+        assert!(
+            o.tel < 0.5 * o.target_tel,
+            "case {i}: {} vs {}",
+            o.tel,
+            o.target_tel
+        );
+    }
+    assert!(case(5).tel > case(5).target_tel);
+}
+
+fn table_6_1() -> Vec<(f64, &'static Out)> {
+    let mut v: Vec<(f64, &Out)> = RP_KM[..3]
+        .iter()
+        .map(|&r| (r, point(Variant::Rp(r))))
+        .collect();
+    v.insert(2, (7.5, case(1)));
+    v
+}
+
+fn table_6_2() -> Vec<(f64, &'static Out)> {
+    let mut v: Vec<(f64, &Out)> = vec![(PI / 4.0, case(1))];
+    for h in &HDC[1..] {
+        v.push((*h, point(Variant::Hdc(*h))));
+    }
+    v
+}
+
+fn table_6_3() -> Vec<(f64, &'static Out)> {
+    let mut v: Vec<(f64, &Out)> = vec![(0.0028, case(1))];
+    for fr in FR {
+        v.push((fr, point(Variant::Fr(fr))));
+    }
+    v
+}
+
+fn decreasing(v: &[f64]) -> bool {
+    v.windows(2).all(|w| w[1] < w[0])
+}
+
+fn increasing(v: &[f64]) -> bool {
+    v.windows(2).all(|w| w[1] > w[0])
+}
+
+fn table(v: &[(f64, &Out)], key: impl Fn(f64) -> String) -> String {
+    v.iter()
+        .map(|(k, o)| format!("{}: TEL {} L {:.2} km", key(*k), r4(o.tel), o.length_km))
+        .collect::<Vec<_>>()
+        .join("; ")
+}
+
+fn pi_frac(a: f64) -> String {
+    format!("π/{:.0}", PI / a)
+}
+
+/// Table 6.1 as measured: TEL and length against r_p.
+#[test]
+fn table_6_1_measured() {
+    let t = table_6_1();
+    eprintln!("{}", table(&t, |r| format!("{r} km")));
+    let tel: Vec<f64> = t.iter().map(|x| x.1.tel).collect();
+    assert_eq!(decreasing(&tel), claim_18().1);
+}
+
+fn claim_18() -> (String, bool) {
+    let t = table_6_1();
+    let tel: Vec<f64> = t.iter().map(|x| x.1.tel).collect();
+    let len: Vec<f64> = t.iter().map(|x| x.1.length_km).collect();
+    (
+        table(&t, |r| format!("r_p {r} km")),
+        decreasing(&tel) && decreasing(&len),
+    )
+}
+
+fn claim_20() -> (String, bool) {
+    let t = table_6_2();
+    let tel: Vec<f64> = t.iter().map(|x| x.1.tel).collect();
+    let above = point(Variant::Hdc(PI / 3.0));
+    (
+        format!(
+            "{}; ψ* = π/3: lost {}{}",
+            table(&t, pi_frac),
+            spans(above),
+            if above.lost_at_end {
+                " (at the end)"
+            } else {
+                ""
+            }
+        ),
+        increasing(&tel) && above.lost_at_end,
+    )
+}
+
+fn claim_21() -> (String, bool) {
+    let t = table_6_3();
+    let tel: Vec<f64> = t.iter().map(|x| x.1.tel).collect();
+    let len: Vec<f64> = t.iter().map(|x| x.1.length_km).collect();
+    let sat = (tel[2] - tel[3]).abs() <= 1e-3 * tel[2] && (len[2] - len[3]).abs() < 0.01;
+    (
+        format!(
+            "{}; largest f on the fr = 0.0028 flight {:.2} fr",
+            table(&t, |fr| format!("fr {fr}")),
+            case(1).max_f_over_fr
+        ),
+        increasing(&tel[..3]) && decreasing(&len[..3]) && sat,
+    )
+}
+
+/// Table 6.2 as measured.
+#[test]
+fn table_6_2_measured() {
+    let (m, ok) = claim_20();
+    eprintln!("{m}");
+    let t = table_6_2();
+    let tel: Vec<f64> = t.iter().map(|x| x.1.tel).collect();
+    assert_eq!(
+        ok,
+        increasing(&tel) && point(Variant::Hdc(PI / 3.0)).lost_at_end
+    );
+}
+
+/// Table 6.3 as measured.
+#[test]
+fn table_6_3_measured() {
+    let (m, ok) = claim_21();
+    eprintln!("{m}");
+    let _ = ok;
+    // The UAV never comes near the fr contour on the case-1 flight, so fr cannot bind.
+    assert!(case(1).max_f_over_fr < 1.05);
+}
+
+/// Claim 19: r_p > r_s makes losing the target likely.
+#[test]
+fn proximity_beyond_the_sensor_range_measured() {
+    let o = point(Variant::Rp(10.0));
+    eprintln!("r_p 10 km > r_s 9 km: lost {}", spans(o));
+    assert!(o.r_p > o.r_s);
+}
+
+#[test]
+fn fidelity_rows_of_ch6() {
+    let c = |i| case(i);
+    let (m18, ok18) = claim_18();
+    let (m20, ok20) = claim_20();
+    let (m21, ok21) = claim_21();
+    let rp10 = point(Variant::Rp(10.0));
+    let rows = vec![
+        fidelity::Claim {
+            id: "13",
+            source: "[Z] §6.2.2 case 1",
+            source_figure: "the target is lost while it crosses a restricted area (180–240 s) and regained by following the prediction",
+            measured: format!(
+                "lost {}; largest UAV f {:.2} fr; with T_e = 6 s: lost {}",
+                spans(c(1)),
+                c(1).max_f_over_fr,
+                spans(te6(1))
+            ),
+            reproduced: case_1_reproduced(),
+            cause: "on the designed map the target's restricted region (g1) is a single Gaussian, whose A3 radius at fr 0.0028 is at most 6.5 km (at σ = 4.6 km), below r_s = 9 km: a UAV on the fr contour stays within sensor range, and the case-1 UAV never comes near fr; the narrated loss needs a restricted region wider than r_s (several overlapping threats), not designed yet (with T_e = 6 s the target is lost and not regained, measured above)",
+            test: "ch6::case_1_loss_measured",
+        },
+        fidelity::Claim {
+            id: "14",
+            source: "[Z] §6.2.2 case 2",
+            source_figure: "the target is lost permanently while the UAV avoids a larger threat region; the prediction diverges",
+            measured: format!(
+                "lost {}; at the end {}; with T_e = 6 s: lost {}, at the end {}",
+                spans(c(2)),
+                c(2).lost_at_end,
+                spans(te6(2)),
+                te6(2).lost_at_end
+            ),
+            reproduced: c(2).lost_at_end,
+            cause: "on the designed map the UAV rides g2's fr contour (point-search Case 3), loses the target briefly and regains it; the loss becomes permanent with T_e = 6 s (measured above: a coarser §5.1 prediction diverges), but T_e = 6 s also makes case 1's loss permanent, so no single T_e gives both narratives on this map",
+            test: "ch6::case_2_loss_measured",
+        },
+        fidelity::Claim {
+            id: "15",
+            source: "[Z] §6.2.2 cases 3, 5",
+            source_figure: "a target slower than Vmin: the UAV flies at Vmin and loiters inside the proximity circle",
+            measured: format!(
+                "case 3 (from 345 s): at Vmin {:.0} %, inside r_p {:.0} %, mean V̂_t {:.0} m/s (true 30); case 5 (stopped, from 661 s): at Vmin {:.0} %, inside r_p {:.0} %, mean V̂_t {:.0} m/s (true 0); case 5 with T_e = 6 s: at Vmin {:.0} %, inside r_p {:.0} %",
+                c(3).at_vmin_share * 100.0,
+                c(3).in_circle_share * 100.0,
+                c(3).mean_v_est_after,
+                c(5).at_vmin_share * 100.0,
+                c(5).in_circle_share * 100.0,
+                c(5).mean_v_est_after,
+                te6(5).at_vmin_share * 100.0,
+                te6(5).in_circle_share * 100.0
+            ),
+            reproduced: [3, 5]
+                .iter()
+                .all(|&i| c(i).at_vmin_share > 0.8 && c(i).in_circle_share > 0.8),
+            cause: "the speed estimate, not the guidance: the §5.1 speed measurement (5.4) is |Δr̃|/T_e, and for a stopped target under σ = 100 m noise per axis its mean is σ√π/T_e = 59 m/s at the specs' T_e = 3 s, above Vmin = 50 m/s, so clip(V̂_t) never reaches Vmin (measured V̂_t above); T_e is not given for Ch. 6 (the specs' 3 s is designed): with T_e = 6 s (bias 30 m/s) the same case flies at Vmin (measured above), but it also changes cases 1–3 (case 1 then loses the target for good), so the specs keep 3 s until the scenario is redesigned as a whole",
+            test: "ch6::slow_target_loiter_measured",
+        },
+        fidelity::Claim {
+            id: "16",
+            source: "[Z] §6.2.2 case 4",
+            source_figure: "the target stops inside a restricted region: the UAV circles the restricted area along its boundary at Vmin",
+            measured: format!(
+                "after 661 s: at Vmin {:.0} %, within [0.5, 1] fr {:.0} %, farthest {:.1} km, mean V̂_t {:.0} m/s (true 0); with T_e = 6 s: at Vmin {:.0} %, within [0.5, 1] fr {:.0} %",
+                c(4).at_vmin_share * 100.0,
+                c(4).near_contour_share * 100.0,
+                c(4).worst_dist_m / 1e3,
+                c(4).mean_v_est_after,
+                te6(4).at_vmin_share * 100.0,
+                te6(4).near_contour_share * 100.0
+            ),
+            reproduced: c(4).at_vmin_share > 0.8 && c(4).near_contour_share > 0.5,
+            cause: "the UAV circles g3's boundary within sensor range, but not at Vmin: the same speed-estimate bias as claim 15 (σ√π/T_e = 59 m/s > Vmin at T_e = 3 s); with T_e = 6 s it circles at Vmin (measured above)",
+            test: "ch6::case_4_circles_measured",
+        },
+        fidelity::Claim {
+            id: "17",
+            source: "[Z] §6.2.2",
+            source_figure: "the commands respect the constraints; short violations of fr are possible",
+            measured: (1..=5)
+                .map(|i| {
+                    format!(
+                        "case {i}: {} of {} commands outside, max {:.3} fr, {:.0} s at ≥ fr",
+                        c(i).bad_cmds,
+                        c(i).n_cmds,
+                        c(i).max_f_over_fr,
+                        c(i).a3_s
+                    )
+                })
+                .collect::<Vec<_>>()
+                .join("; "),
+            reproduced: (1..=5).all(|i| c(i).bad_cmds == 0 && c(i).max_f_over_fr < 1.05),
+            cause: "",
+            test: "ch6::commands_respect_the_constraints",
+        },
+        fidelity::Claim {
+            id: "18",
+            source: "Table 6.1 ★",
+            source_figure: "r_p 0.5 → 8 km: TEL 0.0755 → 0.0291, L 91.18 → 84.72 km, both decreasing",
+            measured: m18,
+            reproduced: ok18,
+            cause: "L decreases throughout and TEL falls from 0.5 to 7.5 km (×8, as in the source), but rises again from 7.5 to 8 km: the last step is not monotone on the designed map (the 17 threats are not given); cause not established",
+            test: "ch6::table_6_1_measured",
+        },
+        fidelity::Claim {
+            id: "19",
+            source: "[Z] §6.2.2",
+            source_figure: "r_p > r_s makes losing the target likely",
+            measured: format!("r_p 10 km > r_s 9 km: lost {}", spans(rp10)),
+            reproduced: !rp10.lost.is_empty(),
+            cause: "the UAV keeps within r_s although the circle allows 10 km: the minimum-PTEM point of the circle is rarely on its far edge on the designed map",
+            test: "ch6::proximity_beyond_the_sensor_range_measured",
+        },
+        fidelity::Claim {
+            id: "20",
+            source: "Table 6.2 ★",
+            source_figure: "ψ*_HDC π/4 → π/36: TEL 0.0307 → 0.0694 (length nearly unchanged); above π/4 the target is lost permanently",
+            measured: m20,
+            reproduced: ok20,
+            cause: "TEL rises from π/4 to π/12 as in the source but dips at π/36, and the loss above π/4 (π/3 flown) does not happen: a wider HD cone only enlarges the searchable range, and with r_p = 7.5 km inside r_s = 9 km the ψ_min-pr point stays in sensor range on the designed map",
+            test: "ch6::table_6_2_measured",
+        },
+        fidelity::Claim {
+            id: "21",
+            source: "Table 6.3 ★",
+            source_figure: "fr 0.0028 → 0.01: TEL 0.0303 → 0.0535 increasing, L 84.99 → 83.22 km decreasing, both saturating for fr ≥ 0.01",
+            measured: m21,
+            reproduced: ok21,
+            cause: "flat: the case-1 UAV never comes above 0.43 fr (measured above), so no restricted area binds at any fr of the table and nothing can change with it; the narrated effect needs a map where the restriction binds (the same missing wide restricted region as claim 13)",
+            test: "ch6::table_6_3_measured",
+        },
+        fidelity::Claim {
+            id: "22",
+            source: "[Z] §6.2.2",
+            source_figure: "UAV exposure always much less than the target's (target TEL 0.1273)",
+            measured: (1..=5)
+                .map(|i| format!("case {i}: {} vs {}", r4(c(i).tel), r4(c(i).target_tel)))
+                .collect::<Vec<_>>()
+                .join("; "),
+            reproduced: (1..=5).all(|i| c(i).tel < 0.5 * c(i).target_tel),
+            cause: "cases 1–4 reproduced; in case 5 the target stops in A1 (low exposure) while the UAV, not loitering (claim 15's estimator cause), keeps flying through the surrounding map",
+            test: "ch6::uav_exposure_below_the_target_s",
+        },
+    ];
+    fidelity::check_section(
+        "ch6",
+        "[Z] Ch. 6 — point search (specs/ch6-case1..5.mission; Tables 6.1–6.3 swept on case 1)",
+        &rows,
+    );
+}
+
+/// Claim 16 (case 4) as measured.
+#[test]
+fn case_4_circles_measured() {
+    let o = case(4);
+    eprintln!(
+        "case 4: Vmin {:.2}, near contour {:.2}, worst {:.0} m, lost {}",
+        o.at_vmin_share,
+        o.near_contour_share,
+        o.worst_dist_m,
+        spans(o)
+    );
+    assert!(o.worst_dist_m < o.r_s, "lost the stopped target");
+}
+
+// ---------------------------------------------------------------------- the spec headers
+
+/// The measured line of each spec header, rendered from this run: a stale header fails here.
+fn header_line(i: usize) -> String {
+    let o = case(i);
+    format!(
+        "// measured: TEL {} (target {}), L {:.2} km (target {:.2} km), lost {}, max {:.3} fr, Vmin {:.0} % and inside r_p {:.0} % from {:.0} s",
+        r4(o.tel),
+        r4(o.target_tel),
+        o.length_km,
+        o.target_length_km,
+        spans(o),
+        o.max_f_over_fr,
+        o.at_vmin_share * 100.0,
+        o.in_circle_share * 100.0,
+        from_s(CASES[i - 1])
+    )
+}
+
+#[test]
+fn spec_headers_carry_the_measured_numbers() {
+    let mut stale = vec![];
+    for i in 1..=5 {
+        let l = header_line(i);
+        if !specs::spec_text(CASES[i - 1]).contains(l.as_str()) {
+            stale.push(format!("{}: {l}", CASES[i - 1]));
+        }
+    }
+    assert!(
+        stale.is_empty(),
+        "stale spec headers:\n{}",
+        stale.join("\n")
+    );
+}

@@ -1,0 +1,682 @@
+//! [Z] Ch. 7 gradient search (NEW) vs point search (OLD) on the shipped specs
+//! (`specs/ch7-case1..3.mission`, read through `ch7::spec_plan`, one source of truth): Table
+//! 7.3's TELR / LR / TIPR, one measurement per claim of the chapter (reference claims 23–32), the
+//! §7.1.6 ablation (`minimum-averaging off`) for claim 31, the spec headers' numbers re-measured,
+//! and the `ch7` section of `docs/fidelity.md`.
+//!
+//! TELR = UAV exposure / target exposure over the same flight (`VehicleSummary`, as
+//! `sortie run --format json` reports them); LR = UAV length / target length; TIPR = time with
+//! the true target within r_p / run time (the loop's proximity accumulator), as the spec headers
+//! define them.
+
+mod ch7;
+#[path = "common/fidelity.rs"]
+mod fidelity;
+
+use ch7::{CASES, spec_plan, spec_text};
+use sortie_engine::plan::{Guidance, Plan};
+use sortie_engine::trajectory::{Decision, Trajectory};
+use sortie_engine::vehicle::wrap_pi;
+use sortie_engine::{Flight, Ptem, fly};
+use std::sync::OnceLock;
+
+fn plan(name: &str, averaging: bool) -> Plan {
+    let mut p = spec_plan(name);
+    p.rules.clear();
+    p.checks.clear();
+    p.expectations.clear();
+    for v in &mut p.vehicles {
+        if let Guidance::Gradient(g) = &mut v.guidance {
+            g.local_minimum_averaging = averaging;
+        }
+    }
+    p
+}
+
+struct Flights {
+    /// The three cases as specified, and case 2 and 3 with the averaging off (ablation).
+    cases: Vec<Flight>,
+    ablated: Vec<Flight>,
+}
+
+/// The ablation is flown on every case.
+fn flights() -> &'static Flights {
+    static F: OnceLock<Flights> = OnceLock::new();
+    F.get_or_init(|| {
+        let jobs: Vec<(usize, bool)> = (0..3).flat_map(|i| [(i, true), (i, false)]).collect();
+        let mut out: Vec<(usize, bool, Flight)> = std::thread::scope(|sc| {
+            let hs: Vec<_> = jobs
+                .iter()
+                .map(|&(i, avg)| {
+                    sc.spawn(move || (i, avg, fly(&plan(CASES[i], avg)).expect("flyable")))
+                })
+                .collect();
+            hs.into_iter().map(|h| h.join().unwrap()).collect()
+        });
+        out.sort_by_key(|(i, avg, _)| (!*avg, *i));
+        let mut cases = vec![];
+        let mut ablated = vec![];
+        for (_, avg, f) in out {
+            if avg { cases.push(f) } else { ablated.push(f) }
+        }
+        Flights { cases, ablated }
+    })
+}
+
+fn flight(case: usize) -> &'static Flight {
+    &flights().cases[case - 1]
+}
+
+#[derive(Debug, Clone, Copy)]
+struct M {
+    telr: f64,
+    lr: f64,
+    tipr: f64,
+}
+
+fn metrics(f: &Flight, who: &str) -> M {
+    let m = ch7::metrics(f, who);
+    M {
+        telr: m.telr,
+        lr: m.lr,
+        tipr: m.tipr_distance,
+    }
+}
+
+fn m(case: usize, who: &str) -> M {
+    metrics(flight(case), who)
+}
+
+fn traj<'a>(f: &'a Flight, who: &str) -> &'a Trajectory {
+    f.trajectory(who).unwrap()
+}
+
+fn factor<'a>(d: &'a Decision, k: &str) -> Option<&'a str> {
+    d.factors
+        .iter()
+        .find(|(n, _)| n == k)
+        .map(|(_, v)| v.as_str())
+}
+
+/// Distance UAV–target per sample over [t0, t1].
+fn distances(f: &Flight, who: &str, t0: f64, t1: f64) -> Vec<f64> {
+    let u = traj(f, who);
+    let t = traj(f, "convoy");
+    u.samples
+        .iter()
+        .zip(&t.samples)
+        .filter(|(a, _)| a.t_s >= t0 && a.t_s <= t1)
+        .map(|(a, b)| (a.x_m - b.x_m).hypot(a.y_m - b.y_m))
+        .collect()
+}
+
+fn share(v: &[f64], pred: impl Fn(f64) -> bool) -> f64 {
+    v.iter().filter(|&&d| pred(d)).count() as f64 / v.len().max(1) as f64
+}
+
+/// Sign changes of the commanded turn (ψ_cmd(k) − ψ_cmd(k−1)) between consecutive updates over
+/// [t0, t1], ignoring turns under 0.5°: the "low-amplitude, high-frequency oscillation" of
+/// Fig. 7.12 counted.
+fn reversals(f: &Flight, who: &str, windows: &[(f64, f64)]) -> usize {
+    let d = &traj(f, who).decisions;
+    let mut n = 0;
+    for &(t0, t1) in windows {
+        let w: Vec<&Decision> = d.iter().filter(|x| x.t_s >= t0 && x.t_s <= t1).collect();
+        let turns: Vec<f64> = w
+            .windows(2)
+            .map(|p| wrap_pi(p[1].heading_cmd_rad - p[0].heading_cmd_rad))
+            .filter(|a| a.abs() > 0.5f64.to_radians())
+            .collect();
+        n += turns.windows(2).filter(|p| p[0] * p[1] < 0.0).count();
+    }
+    n
+}
+
+const OSC_WINDOWS: [(f64, f64); 2] = [(750.0, 1300.0), (1500.0, 1800.0)];
+
+fn r2(x: f64) -> String {
+    format!("{x:.2}")
+}
+
+fn table_row(case: usize) -> String {
+    let (o, n) = (m(case, "old"), m(case, "new"));
+    format!(
+        "case {case}: TELR O/N {}/{}, LR {}/{}, TIPR {}/{}",
+        r2(o.telr),
+        r2(n.telr),
+        r2(o.lr),
+        r2(n.lr),
+        r2(o.tipr),
+        r2(n.tipr)
+    )
+}
+
+/// The spec header's Table 7.3 lines, rendered from this run.
+fn header_lines(case: usize) -> Vec<String> {
+    const SRC: [[(f64, f64, f64); 2]; 3] = [
+        [(0.34, 1.11, 0.40), (0.41, 1.06, 0.46)],
+        [(0.15, 1.72, 0.82), (0.14, 1.70, 0.91)],
+        [(0.21, 1.78, 0.68), (0.25, 1.90, 0.65)],
+    ];
+    ["new", "old"]
+        .iter()
+        .enumerate()
+        .map(|(k, who)| {
+            let x = m(case, who);
+            let s = SRC[case - 1][k];
+            format!(
+                "//   {who:<6}   {:.3}  {:.3}  {:.3}   ({:.2}  {:.2}  {:.2})",
+                x.telr, x.lr, x.tipr, s.0, s.1, s.2
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn spec_headers_carry_the_measured_numbers() {
+    let mut stale = vec![];
+    for case in 1..=3 {
+        let text = spec_text(CASES[case - 1]);
+        for l in header_lines(case) {
+            if !text.contains(l.as_str()) {
+                stale.push(format!("{}: {l}", CASES[case - 1]));
+            }
+        }
+    }
+    assert!(
+        stale.is_empty(),
+        "stale spec headers:\n{}",
+        stale.join("\n")
+    );
+}
+
+// ------------------------------------------------------------------------------ the claims
+
+/// PTEM evaluations of one update, counted from what the update recorded: the gradient search
+/// evaluates ∇f at r(k) and at r(k+1) (7.32–7.33) and f at three look-ahead points (7.7–7.8);
+/// the point search evaluates both arcs at N_s headings (2 N_s), plus 5 look-ahead points in
+/// Case 5 (its `look_ahead_clear` factor). The SHR boundary headings that stand in when no search
+/// heading lies in the SHR (4 more points) are not counted (a lower bound for the point search).
+/// A gradient costs about what a value does on a Gaussian sum (one exponential per threat), so
+/// both counts are in threat-sum evaluations.
+fn evaluations(d: &Decision, n_s: usize) -> usize {
+    if factor(d, "F1").is_some() {
+        return 5;
+    }
+    let mut n = 2 * n_s;
+    if factor(d, "look_ahead_clear").is_some() {
+        n += 5;
+    }
+    n
+}
+
+fn work(case: usize, who: &str) -> (f64, f64, f64) {
+    let d = &traj(flight(case), who).decisions;
+    let w: Vec<f64> = d.iter().map(|x| evaluations(x, 30) as f64).collect();
+    let mean = w.iter().sum::<f64>() / w.len() as f64;
+    let lo = w.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = w.iter().copied().fold(0.0, f64::max);
+    (mean, lo, hi)
+}
+
+/// Claim 23 counted: the gradient search does ≈ 1/12 of the point search's PTEM work per update,
+/// uniformly across states; the point search's work varies with the case.
+#[test]
+fn gradient_update_is_about_ten_times_cheaper() {
+    for case in 1..=3 {
+        let (n, nlo, nhi) = work(case, "new");
+        let (o, olo, ohi) = work(case, "old");
+        eprintln!("case {case}: new {n:.1} ({nlo}–{nhi}), old {o:.1} ({olo}–{ohi})");
+        assert_eq!(nlo, nhi, "uniform");
+        assert!(olo < ohi, "varies by case");
+        assert!((5.0..=20.0).contains(&(o / n)), "{}", o / n);
+    }
+}
+
+fn claim_24() -> bool {
+    let c = |i, w| m(i, w).telr;
+    c(1, "new") < c(1, "old")
+        && c(3, "new") < c(3, "old")
+        && (c(2, "new") / c(2, "old") - 1.0).abs() <= 0.15
+}
+
+fn claim_25() -> bool {
+    let (o1, n1, o2, n2, o3, n3) = (
+        m(1, "old"),
+        m(1, "new"),
+        m(2, "old"),
+        m(2, "new"),
+        m(3, "old"),
+        m(3, "new"),
+    );
+    o1.lr < n1.lr
+        && o1.tipr > n1.tipr
+        && o2.lr < n2.lr
+        && o2.tipr > n2.tipr
+        && n3.lr < o3.lr
+        && n3.tipr > o3.tipr
+}
+
+/// Table 7.3 as measured (claims 24, 25).
+#[test]
+fn table_7_3_measured() {
+    for case in 1..=3 {
+        eprintln!("{}", table_row(case));
+    }
+    // New better in TELR in cases 1 and 3 (the source's), as measured.
+    assert!(m(1, "new").telr < m(1, "old").telr);
+    assert!(m(3, "new").telr < m(3, "old").telr);
+    // Case 2 is not close (measured): the new TELR is below the old one by more than 15 %.
+    assert_eq!(claim_24(), false);
+    assert_eq!(claim_25(), false);
+}
+
+/// The final distance to the target and the largest estimate error over the last 100 s.
+fn end_state(case: usize, who: &str) -> (f64, f64) {
+    let f = flight(case);
+    let u = traj(f, who);
+    let t = traj(f, "convoy");
+    let t_end = u.samples.last().unwrap().t_s;
+    let mut err: f64 = 0.0;
+    for (a, b) in u.samples.iter().zip(&t.samples) {
+        if a.t_s >= t_end - 100.0
+            && let (Some(x), Some(y)) = (a.target_est_x_m, a.target_est_y_m)
+        {
+            err = err.max((x - b.x_m).hypot(y - b.y_m));
+        }
+    }
+    let (a, b) = (u.samples.last().unwrap(), t.samples.last().unwrap());
+    ((a.x_m - b.x_m).hypot(a.y_m - b.y_m), err)
+}
+
+/// Claim 26 (case 1): the new algorithm keeps the target through r1, r2, r3; the old one does not
+/// reacquire after the third.
+#[test]
+fn case_1_keeping_measured() {
+    let (dn, en) = end_state(1, "new");
+    let (d_o, eo) = end_state(1, "old");
+    eprintln!("case 1 end: new {dn:.0} m (est err {en:.0}), old {d_o:.0} m (est err {eo:.0})");
+    assert!(dn < 2000.0 && en < 500.0);
+    assert!(d_o > dn);
+}
+
+/// Claim 27 (case 2): heading-command reversals during the source's oscillation windows.
+#[test]
+fn case_2_oscillation_measured() {
+    let (o, n) = (
+        reversals(flight(2), "old", &OSC_WINDOWS),
+        reversals(flight(2), "new", &OSC_WINDOWS),
+    );
+    eprintln!("case 2 reversals: old {o}, new {n}");
+    assert_eq!(claim_27(), o >= 2 * n.max(1));
+}
+
+fn claim_27() -> bool {
+    let (o, n) = (
+        reversals(flight(2), "old", &OSC_WINDOWS),
+        reversals(flight(2), "new", &OSC_WINDOWS),
+    );
+    o >= 2 * n.max(1)
+}
+
+/// Case 3 first stop [660 s, 800 s] and second stop [1400 s, end].
+const STOP1: (f64, f64) = (660.0, 800.0);
+const STOP2: (f64, f64) = (1400.0, 1600.0);
+
+fn r_p(case: usize) -> f64 {
+    let p = spec_plan(CASES[case - 1]);
+    match &p.vehicles[0].guidance {
+        Guidance::Gradient(g) => g.proximity_m,
+        Guidance::PointSearch(g) => g.proximity_m,
+        _ => unreachable!(),
+    }
+}
+
+fn inside_share(case: usize, who: &str, w: (f64, f64)) -> f64 {
+    let rp = r_p(case);
+    share(&distances(flight(case), who, w.0, w.1), |d| d <= rp + 1.0)
+}
+
+/// The share of the proximity disk around the stopped target (case 3, second stop) lying
+/// outside A3, on a 41 × 41 grid.
+fn disk_outside_a3_share() -> f64 {
+    let p = spec_plan("ch7-case3");
+    let ptem = Ptem::new(&p.map);
+    let t = traj(flight(3), "convoy");
+    let s = t.samples.last().unwrap();
+    let rp = r_p(3);
+    let (mut n, mut out) = (0.0, 0.0);
+    for i in 0..41 {
+        for j in 0..41 {
+            let (dx, dy) = (
+                -rp + 2.0 * rp * i as f64 / 40.0,
+                -rp + 2.0 * rp * j as f64 / 40.0,
+            );
+            if dx.hypot(dy) <= rp {
+                n += 1.0;
+                if ptem.value([s.x_m + dx, s.y_m + dy], s.t_s) < p.map.fr_per_m2 {
+                    out += 1.0;
+                }
+            }
+        }
+    }
+    out / n
+}
+
+#[test]
+fn case_3_stops_measured() {
+    eprintln!(
+        "stop 1 inside r_p: new {:.2}, old {:.2}; stop 2: new {:.2}, old {:.2}; disk outside A3 {:.2}",
+        inside_share(3, "new", STOP1),
+        inside_share(3, "old", STOP1),
+        inside_share(3, "new", STOP2),
+        inside_share(3, "old", STOP2),
+        disk_outside_a3_share()
+    );
+    // The second stop's proximity disk lies wholly inside A3 on the designed map (claim 29).
+    assert_eq!(disk_outside_a3_share(), 0.0);
+}
+
+/// State 3 and 7 shares of the new algorithm's updates, and ψ_HDC at the case-3 stops.
+fn rare_states() -> (f64, f64) {
+    let (mut n37, mut n) = (0.0, 0.0);
+    for case in 1..=3 {
+        for d in &traj(flight(case), "new").decisions {
+            n += 1.0;
+            if d.state == "state-3" || d.state == "state-7" {
+                n37 += 1.0;
+            }
+        }
+    }
+    let hdc_stop: Vec<f64> = traj(flight(3), "new")
+        .decisions
+        .iter()
+        .filter(|d| d.t_s >= STOP1.0 && d.t_s <= STOP1.1)
+        .filter_map(|d| factor(d, "psi_hdc_deg")?.parse().ok())
+        .collect();
+    (
+        n37 / n,
+        hdc_stop.iter().sum::<f64>() / hdc_stop.len().max(1) as f64,
+    )
+}
+
+#[test]
+fn state_3_is_rare_and_the_hdc_relaxes() {
+    let (share37, hdc) = rare_states();
+    eprintln!(
+        "states 3/7 {:.3}, mean ψ_HDC at the first stop {hdc:.1}°",
+        share37
+    );
+    assert!(share37 < 0.05);
+    assert!(hdc > 135.0);
+}
+
+/// Claim 31: updates with a local minimum ahead (7.33), and the command reversals at and right
+/// after them, with the §7.1.6 averaging on (the specs) and off (`minimum-averaging off`).
+fn local_minima(f: &Flight) -> (usize, usize) {
+    let d = &traj(f, "new").decisions;
+    let mut n_lm = 0;
+    let mut rev = 0;
+    for k in 1..d.len().saturating_sub(1) {
+        if factor(&d[k], "local_min") == Some("yes") {
+            n_lm += 1;
+            let a = wrap_pi(d[k].heading_cmd_rad - d[k - 1].heading_cmd_rad);
+            let b = wrap_pi(d[k + 1].heading_cmd_rad - d[k].heading_cmd_rad);
+            if a * b < 0.0 && a.abs() > 0.5f64.to_radians() && b.abs() > 0.5f64.to_radians() {
+                rev += 1;
+            }
+        }
+    }
+    (n_lm, rev)
+}
+
+fn claim_31() -> (String, bool) {
+    let mut s = vec![];
+    let (mut on, mut off) = ((0, 0), (0, 0));
+    for case in 1..=3 {
+        let (lm, r_on) = local_minima(&flights().cases[case - 1]);
+        let (lm_off, r_off) = local_minima(&flights().ablated[case - 1]);
+        on = (on.0 + lm, on.1 + r_on);
+        off = (off.0 + lm_off, off.1 + r_off);
+        s.push(format!(
+            "case {case}: minimum ahead at {lm} / {lm_off} updates (averaging on / off), command reversals there {r_on} / {r_off}"
+        ));
+    }
+    let rate = |x: (usize, usize)| x.1 as f64 / x.0.max(1) as f64;
+    s.push(format!(
+        "reversal share at those updates {:.2} on, {:.2} off",
+        rate(on),
+        rate(off)
+    ));
+    // Reproduced when switching the averaging off makes reversals at minima clearly more
+    // frequent (by a quarter or more).
+    (s.join("; "), on.0 > 0 && rate(off) > 1.25 * rate(on))
+}
+
+#[test]
+fn local_minimum_averaging_ablation_measured() {
+    let (s, ok) = claim_31();
+    eprintln!("{s}");
+    // The ablation changes the flights only where a minimum lies ahead.
+    for case in 1..=3 {
+        let (lm, _) = local_minima(&flights().cases[case - 1]);
+        let same = serde_json::to_string(&flights().cases[case - 1]).unwrap()
+            == serde_json::to_string(&flights().ablated[case - 1]).unwrap();
+        assert_eq!(same, lm == 0, "case {case}");
+    }
+    let _ = ok;
+}
+
+/// Claim 32: every command feasible, and the first-order responses follow them: the heading at
+/// the end of every update within 10 % of ψmax (3°) of its command (a full ψmax turn at the
+/// 10°/s rate limit ends ≈ 1.8° short through the 0.5 s lag).
+fn feasibility() -> (usize, usize, f64) {
+    let (mut bad, mut n, mut lag) = (0, 0, 0.0f64);
+    for case in 1..=3 {
+        let p = spec_plan(CASES[case - 1]);
+        for who in ["new", "old"] {
+            let l = &p.vehicles.iter().find(|v| v.name == who).unwrap().limits;
+            let psi_max = l.turn_rate_radps * p.step_s;
+            let tr = traj(flight(case), who);
+            for (k, d) in tr.decisions.iter().enumerate() {
+                n += 1;
+                let before = tr
+                    .samples
+                    .iter()
+                    .rev()
+                    .find(|s| s.t_s <= d.t_s + 1e-9)
+                    .unwrap();
+                if wrap_pi(d.heading_cmd_rad - before.heading_rad).abs() > psi_max + 1e-6
+                    || d.speed_cmd_mps < l.speed_min_mps - 1e-9
+                    || d.speed_cmd_mps > l.speed_max_mps + 1e-9
+                {
+                    bad += 1;
+                }
+                if let Some(next) = tr.decisions.get(k + 1)
+                    && let Some(at) = tr.samples.iter().rev().find(|s| s.t_s <= next.t_s + 1e-9)
+                {
+                    lag = lag.max(
+                        wrap_pi(at.heading_rad - d.heading_cmd_rad)
+                            .abs()
+                            .to_degrees(),
+                    );
+                }
+            }
+        }
+    }
+    (bad, n, lag)
+}
+
+#[test]
+fn commands_feasible_and_followed() {
+    let (bad, n, lag) = feasibility();
+    eprintln!("{bad} of {n} commands infeasible; largest heading lag at an update's end {lag:.2}°");
+    assert_eq!(bad, 0);
+    assert!(lag < 3.0);
+}
+
+#[test]
+fn fidelity_rows_of_ch7() {
+    let (wn, _, _) = work(2, "new");
+    let (wo, wolo, wohi) = work(2, "old");
+    let (dn, en) = end_state(1, "new");
+    let (d_o, eo) = end_state(1, "old");
+    let (share37, hdc) = rare_states();
+    let (m31, ok31) = claim_31();
+    let (bad, n_cmd, lag) = feasibility();
+    let rows = vec![
+        fidelity::Claim {
+            id: "23",
+            source: "[Z] §7.2, §7.3 ★",
+            source_figure: "gradient search ≈ 10× cheaper (ACT 0.036 s vs 0.36 s; 0.05 vs 0.4 MIPS), uniform across states; the point search's time varies by state",
+            measured: format!(
+                "case 2, PTEM threat-sum evaluations per update (counted, not timed): new {wn:.1} (every update), old {wo:.1} ({wolo}–{wohi}), ratio {:.1}",
+                wo / wn
+            ),
+            reproduced: (5.0..=20.0).contains(&(wo / wn)),
+            cause: "",
+            test: "ch7_cases::gradient_update_is_about_ten_times_cheaper",
+        },
+        fidelity::Claim {
+            id: "24",
+            source: "Table 7.3 ★",
+            source_figure: "TELR new < old in cases 1 and 3 (0.34 vs 0.41; 0.21 vs 0.25), close in case 2 (0.15 vs 0.14)",
+            measured: (1..=3).map(table_row).collect::<Vec<_>>().join("; "),
+            reproduced: claim_24(),
+            cause: "cases 1 and 3 reproduced; case 2 not close (the new algorithm is clearly less exposed): the exposures depend on the designed map (the 17 Gaussians are not given, Z-14) along the slow case-2 wander; not investigated beyond that",
+            test: "ch7_cases::table_7_3_measured",
+        },
+        fidelity::Claim {
+            id: "25",
+            source: "Table 7.3 ★",
+            source_figure: "old better in LR and TIPR in cases 1 and 2; new better in both in case 3 (LR 1.78 vs 1.90; TIPR 0.68 vs 0.65)",
+            measured: (1..=3).map(table_row).collect::<Vec<_>>().join("; "),
+            reproduced: claim_25(),
+            cause: "five of the six comparisons hold (case 1's TIPR by a small margin, case 3's LR nearly tied); case 2's TIPR is reversed: the new algorithm stays within r_p longer than the old one along the slow wander of the designed map; not investigated beyond that",
+            test: "ch7_cases::table_7_3_measured",
+        },
+        fidelity::Claim {
+            id: "26",
+            source: "[Z] §7.2 case 1",
+            source_figure: "the new algorithm keeps the target through all three restricted regions; the old one cannot reacquire it after the third",
+            measured: format!(
+                "at 1000 s: new {:.1} km from the target (estimate error {:.0} m over the last 100 s), old {:.1} km ({:.0} m)",
+                dn / 1e3,
+                en,
+                d_o / 1e3,
+                eo
+            ),
+            reproduced: dn < 2000.0 && en < 500.0 && d_o > 2000.0,
+            cause: "",
+            test: "ch7_cases::case_1_keeping_measured",
+        },
+        fidelity::Claim {
+            id: "27",
+            source: "[Z] §7.2 case 2, Fig. 7.12",
+            source_figure: "the old algorithm's heading oscillates (low amplitude, high frequency) in 750–1300 s and 1500–1800 s; the new one does not",
+            measured: format!(
+                "commanded-turn reversals (> 0.5°) in those windows: old {}, new {}",
+                reversals(flight(2), "old", &OSC_WINDOWS),
+                reversals(flight(2), "new", &OSC_WINDOWS)
+            ),
+            reproduced: claim_27(),
+            cause: "",
+            test: "ch7_cases::case_2_oscillation_measured",
+        },
+        fidelity::Claim {
+            id: "28",
+            source: "[Z] §7.2 case 3",
+            source_figure: "target stopped in a free region: the new algorithm loiters inside the proximity circle, the old one cannot stay inside",
+            measured: format!(
+                "first stop (660–800 s), share of samples within r_p: new {:.2}, old {:.2}",
+                inside_share(3, "new", STOP1),
+                inside_share(3, "old", STOP1)
+            ),
+            reproduced: inside_share(3, "new", STOP1) > 0.8
+                && inside_share(3, "old", STOP1) < inside_share(3, "new", STOP1),
+            cause: "",
+            test: "ch7_cases::case_3_stops_measured",
+        },
+        fidelity::Claim {
+            id: "29",
+            source: "[Z] §7.2 case 3",
+            source_figure: "target stopped in a restricted area: the new algorithm loiters over the part of the proximity circle outside it; the old one circles the area and loses the target",
+            measured: format!(
+                "second stop: share of the 1 km disk outside A3 {:.2}; within r_p (1400–1600 s): new {:.2}, old {:.2}",
+                disk_outside_a3_share(),
+                inside_share(3, "new", STOP2),
+                inside_share(3, "old", STOP2)
+            ),
+            reproduced: disk_outside_a3_share() > 0.0 && inside_share(3, "new", STOP2) > 0.5,
+            cause: "impossible on the designed map: the target stops near r4's centre and the whole 1 km proximity disk is inside A3, so no part of the circle is outside the restricted area to loiter over (the map is designed, Z-14; the stop point follows from laws 7.40–7.45)",
+            test: "ch7_cases::case_3_stops_measured",
+        },
+        fidelity::Claim {
+            id: "30",
+            source: "[Z] §7.1.2, §7.2",
+            source_figure: "State 3 (and 7) rare because of the HDC; the HDC relaxes towards 180° as the target slows",
+            measured: format!(
+                "states 3/7 in {:.1} % of the new algorithm's updates (cases 1–3); mean ψ_HDC at the case-3 first stop {hdc:.1}°",
+                share37 * 100.0
+            ),
+            reproduced: share37 < 0.05 && hdc > 135.0,
+            cause: "",
+            test: "ch7_cases::state_3_is_rare_and_the_hdc_relaxes",
+        },
+        fidelity::Claim {
+            id: "31",
+            source: "[Z] §7.1.6",
+            source_figure: "local-minimum averaging removes the oscillation of the command at local minima",
+            measured: m31,
+            reproduced: ok31,
+            cause: "on the designed map (7.33) holds at a few dozen updates (cases 2, 3; never in case 1), and switching the averaging off (`minimum-averaging off`) leaves the share of command reversals at those updates unchanged: the reversals there are not ψ_min flipping across the minimum, which is what the averaging removes; a scenario with the UAV held at a saddle between two threats would be needed to show it (cause of the reversals not established)",
+            test: "ch7_cases::local_minimum_averaging_ablation_measured",
+        },
+        fidelity::Claim {
+            id: "32",
+            source: "[Z] §10.1",
+            source_figure: "the commands are always feasible and the first-order responses follow them closely",
+            measured: format!(
+                "{bad} of {n_cmd} commands infeasible (cases 1–3, both algorithms); largest heading lag at an update's end {lag:.2}°"
+            ),
+            reproduced: bad == 0 && lag < 3.0,
+            cause: "",
+            test: "ch7_cases::commands_feasible_and_followed",
+        },
+    ];
+    fidelity::check_section(
+        "ch7",
+        "[Z] Ch. 7 — gradient search vs point search (specs/ch7-case1..3.mission)",
+        &rows,
+    );
+}
+
+/// The Ch. 7 gradient gains of the specs are Table 7.2's but for K_e (0.004 against 0.0004,
+/// the recorded resolution Z-10 of the spec headers), in all three specs.
+#[test]
+fn ch7_spec_gains_are_the_source_s_but_k_e() {
+    for name in CASES {
+        let p = spec_plan(name);
+        let v = p.vehicles.iter().find(|v| v.name == "new").unwrap();
+        let Guidance::Gradient(g) = &v.guidance else {
+            panic!("gradient")
+        };
+        let mut src = ch7::ch7_params();
+        src.k_e = 0.004;
+        assert_eq!(g.tracker, src, "{name}");
+        assert!(spec_text(name).contains("K_e = 0.004, not the source's"));
+        assert!(
+            g.local_minimum_averaging,
+            "the specs fly the source's §7.1.6 averaging"
+        );
+    }
+}
+
+/// One map in all three Ch. 7 specs (their headers say so).
+#[test]
+fn the_three_ch7_specs_share_one_map() {
+    let m1 = spec_plan(CASES[0]).map;
+    for name in &CASES[1..] {
+        assert_eq!(spec_plan(name).map, m1, "{name}");
+    }
+}

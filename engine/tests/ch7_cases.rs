@@ -680,3 +680,44 @@ fn the_three_ch7_specs_share_one_map() {
         assert_eq!(spec_plan(name).map, m1, "{name}");
     }
 }
+
+/// The claim-31 ablation from outside: `minimum-averaging off` in a spec's gradient guidance
+/// reaches the Plan (and only that vehicle's), the default is the source's averaging, and a bad
+/// value is an `unknown keyword` diagnostic at the value with the choices as hint.
+#[test]
+fn minimum_averaging_option_compiles_into_the_plan() {
+    let text = spec_text("ch7-case1");
+    let key = "      kd towards 10 away 60\n";
+    assert_eq!(text.matches(key).count(), 1);
+    let with = |v: &str| text.replace(key, &format!("{key}      minimum-averaging {v}\n"));
+    let flag = |src: &str| {
+        let p = sortie_compiler::compile(src).plan.expect("compiles");
+        match &p
+            .vehicles
+            .iter()
+            .find(|v| v.name == "new")
+            .unwrap()
+            .guidance
+        {
+            Guidance::Gradient(g) => g.local_minimum_averaging,
+            _ => unreachable!(),
+        }
+    };
+    assert!(flag(&text));
+    assert!(flag(&with("on")));
+    assert!(!flag(&with("off")));
+    let bad = with("sometimes");
+    let out = sortie_compiler::compile(&bad);
+    assert!(out.plan.is_none());
+    let d = out
+        .diagnostics
+        .iter()
+        .find(|d| d.message.contains("minimum-averaging"))
+        .expect("a diagnostic on the value");
+    assert_eq!(&bad[d.span.start..d.span.end], "sometimes");
+    assert!(
+        d.hints.iter().any(|h| h.contains("on, off")),
+        "{:?}",
+        d.hints
+    );
+}

@@ -606,6 +606,33 @@ fn span(s: Option<(f64, f64)>) -> String {
     s.map_or("never".into(), |(a, b)| format!("{a:.0}-{b:.0} s"))
 }
 
+/// The results table of `CH4_SCENARIO.md`, rendered from this run: a stale row fails here.
+#[test]
+fn scenario_doc_table_carries_the_measured_numbers() {
+    let doc = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/CH4_SCENARIO.md"),
+    )
+    .unwrap();
+    let m = all_measured();
+    for (i, label) in ["TPS", "SCH", "SIM"].iter().enumerate() {
+        let a3_samples = run(NAMES[i]).trajectories[0]
+            .samples
+            .iter()
+            .filter(|s| s.region == Region::A3)
+            .count();
+        let row = format!(
+            "| {label} | {:.4} | {:.2} km | {:.1} s | {a3_samples} | {}, {:.2}, {} |",
+            m[i].exposure,
+            m[i].length_km,
+            m[i].end_s,
+            SRC_EXPOSURE[i],
+            SRC_LENGTH_KM[i],
+            SRC_END_S[i]
+        );
+        assert!(doc.contains(&row), "CH4_SCENARIO.md lacks\n{row}");
+    }
+}
+
 /// Every number of the spec header's results, rendered from this run: a stale header fails here.
 #[test]
 fn spec_header_carries_the_measured_numbers() {
@@ -669,7 +696,7 @@ fn fidelity_rows_of_ch4() {
             ),
             reproduced: false,
             cause: "TPS reacts first by speed (not by turn: both turn at the same update, the first in A2, since TPS and SCH search headings on the same map there) and SCH's detour is wider, but the speed-up is not ≈ 20 %: TPS searches speed only in A2, and A's A2 region on the designed scenario is 6.5 km wide across the route, so at every update in it the faster speed point lies farther from the approaching threat and the per-direction speed search keeps climbing to Vmax (engine `tps.rs` resolution of the stopping rule); the source's 20 % implies a much shorter stay in A2",
-            test: "ch4::tps_speeds_up_past_a_and_is_at_vmin_beside_b",
+            test: "ch4::tps_reaction_measured",
         },
         fidelity::Claim {
             id: "8",
@@ -681,7 +708,7 @@ fn fidelity_rows_of_ch4() {
             ),
             reproduced: false,
             cause: "the wait at Vmin and SCH's exposure beside the regrowing B are reproduced; the second speed-up is not: TPS reaches W2 at 2000 s and leaves B's A2 for A1, where TPS commands (ψ_ref, V_c) without a speed search (§4.1.2.3 case 1: \"this speed is maintained\"), so it keeps Vmin to the end",
-            test: "ch4::tps_speeds_up_past_a_and_is_at_vmin_beside_b",
+            test: "ch4::tps_reaction_measured",
         },
         fidelity::Claim {
             id: "9",

@@ -328,8 +328,10 @@ fn r4(x: f64) -> String {
 fn case_1_loss_measured() {
     let o = case(1);
     eprintln!("case 1: lost {}; {:?}", spans(o), o.cases);
-    assert!(!o.lost_at_end);
-    assert_eq!(case_1_reproduced(), !o.lost.is_empty());
+    // Measured: never lost on the designed map (the source: lost 180–240 s, then regained), and
+    // with T_e = 6 s lost for good.
+    assert!(o.lost.is_empty(), "lost {}", spans(o));
+    assert!(te6(1).lost_at_end);
 }
 
 fn case_1_reproduced() -> bool {
@@ -342,7 +344,9 @@ fn case_1_reproduced() -> bool {
 fn case_2_loss_measured() {
     let o = case(2);
     eprintln!("case 2: lost {} (at end {})", spans(o), o.lost_at_end);
-    assert_eq!(o.lost_at_end, case(2).lost_at_end);
+    // Measured: lost briefly and regained (the source: lost for good); for good with T_e = 6 s.
+    assert!(!o.lost.is_empty() && !o.lost_at_end, "lost {}", spans(o));
+    assert!(te6(2).lost_at_end);
     assert!(o.max_f_over_fr < 1.05);
 }
 
@@ -355,8 +359,53 @@ fn slow_target_loiter_measured() {
             "case {i}: Vmin share {:.2}, in circle {:.2}, worst {:.0} m",
             o.at_vmin_share, o.in_circle_share, o.worst_dist_m
         );
-        assert!((0.0..=1.0).contains(&o.at_vmin_share));
+        // Measured: not at Vmin, because V̂_t is above Vmin (50 m/s) for a target at 30 m/s or
+        // stopped; with T_e = 6 s case 5 loiters at Vmin inside the circle.
+        assert!(o.at_vmin_share < 0.1, "case {i}");
+        assert!(
+            o.mean_v_est_after > 55.0,
+            "case {i}: V̂ {}",
+            o.mean_v_est_after
+        );
     }
+    assert!(te6(5).at_vmin_share > 0.9 && te6(5).in_circle_share > 0.8);
+}
+
+/// The cause of claims 15–16 on its own: the mean of the (5.4) speed measurement of a stopped
+/// target is σ√π/T_e (the mean of a Rayleigh variable of scale √2 σ, over T_e), checked by a
+/// Monte Carlo of (5.4) written here from the equation, not through the estimator.
+#[test]
+fn speed_measurement_bias_of_a_stopped_target() {
+    let (sigma, te) = (100.0, 3.0);
+    let mut state: u64 = 0x9E37_79B9_7F4A_7C15;
+    let mut uniform = || {
+        // splitmix64
+        state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut gauss = || {
+        // Box–Muller
+        let (u, v) = (uniform().max(1e-300), uniform());
+        (-2.0 * u.ln()).sqrt() * (2.0 * PI * v).cos()
+    };
+    let n = 20_000;
+    let mut sum = 0.0;
+    for _ in 0..n {
+        // (5.4) on two consecutive noisy measurements of a target that does not move.
+        let (dx, dy) = (sigma * (gauss() - gauss()), sigma * (gauss() - gauss()));
+        sum += dx.hypot(dy) / te;
+    }
+    let mean = sum / n as f64;
+    let analytic = sigma * PI.sqrt() / te;
+    assert!(
+        (mean - analytic).abs() < 0.02 * analytic,
+        "{mean} vs {analytic}"
+    );
+    assert!(analytic > 50.0, "above Vmin = 50 m/s at T_e = 3 s");
+    assert!(sigma * PI.sqrt() / 6.0 < 50.0, "below Vmin at T_e = 6 s");
 }
 
 /// Claim 17: every command within ψmax and [Vmin, Vmax]; fr violations short and small.
@@ -439,7 +488,11 @@ fn table_6_1_measured() {
     let t = table_6_1();
     eprintln!("{}", table(&t, |r| format!("{r} km")));
     let tel: Vec<f64> = t.iter().map(|x| x.1.tel).collect();
-    assert_eq!(decreasing(&tel), claim_18().1);
+    let len: Vec<f64> = t.iter().map(|x| x.1.length_km).collect();
+    // Measured: L decreasing throughout; TEL decreasing up to 7.5 km, up again at 8 km.
+    assert!(decreasing(&len));
+    assert!(decreasing(&tel[..3]) && tel[3] > tel[2]);
+    assert!(!claim_18().1);
 }
 
 fn claim_18() -> (String, bool) {
@@ -493,10 +546,10 @@ fn table_6_2_measured() {
     eprintln!("{m}");
     let t = table_6_2();
     let tel: Vec<f64> = t.iter().map(|x| x.1.tel).collect();
-    assert_eq!(
-        ok,
-        increasing(&tel) && point(Variant::Hdc(PI / 3.0)).lost_at_end
-    );
+    // Measured: TEL up from π/4 to π/12, down at π/36; never lost at π/3.
+    assert!(increasing(&tel[..3]) && tel[3] < tel[2]);
+    assert!(point(Variant::Hdc(PI / 3.0)).lost.is_empty());
+    assert!(!ok);
 }
 
 /// Table 6.3 as measured.
@@ -504,9 +557,14 @@ fn table_6_2_measured() {
 fn table_6_3_measured() {
     let (m, ok) = claim_21();
     eprintln!("{m}");
-    let _ = ok;
-    // The UAV never comes near the fr contour on the case-1 flight, so fr cannot bind.
-    assert!(case(1).max_f_over_fr < 1.05);
+    assert!(!ok);
+    // Measured: the UAV never comes near the fr contour on the case-1 flight (0.43 fr), so fr
+    // cannot bind and the flights of the table are the same.
+    assert!(case(1).max_f_over_fr < 0.5);
+    for (_, o) in table_6_3() {
+        assert_eq!(o.tel, case(1).tel);
+        assert_eq!(o.length_km, case(1).length_km);
+    }
 }
 
 /// Claim 19: r_p > r_s makes losing the target likely.
@@ -515,6 +573,7 @@ fn proximity_beyond_the_sensor_range_measured() {
     let o = point(Variant::Rp(10.0));
     eprintln!("r_p 10 km > r_s 9 km: lost {}", spans(o));
     assert!(o.r_p > o.r_s);
+    assert!(!o.lost.is_empty(), "never lost with r_p > r_s");
 }
 
 #[test]
@@ -680,6 +739,10 @@ fn case_4_circles_measured() {
         spans(o)
     );
     assert!(o.worst_dist_m < o.r_s, "lost the stopped target");
+    // Measured: on the fr contour most of the time, but not at Vmin (V̂_t bias); at Vmin with
+    // T_e = 6 s.
+    assert!(o.near_contour_share > 0.5 && o.at_vmin_share < 0.1);
+    assert!(te6(4).at_vmin_share > 0.9);
 }
 
 // ---------------------------------------------------------------------- the spec headers

@@ -308,7 +308,9 @@ fn case_2_oscillation_measured() {
         reversals(flight(2), "new", &OSC_WINDOWS),
     );
     eprintln!("case 2 reversals: old {o}, new {n}");
-    assert_eq!(claim_27(), o >= 2 * n.max(1));
+    // Measured: the old algorithm reverses its commanded turn at least twice as often.
+    assert!(o >= 2 * n.max(1), "old {o}, new {n}");
+    assert!(claim_27());
 }
 
 fn claim_27() -> bool {
@@ -375,6 +377,9 @@ fn case_3_stops_measured() {
     );
     // The second stop's proximity disk lies wholly inside A3 on the designed map (claim 29).
     assert_eq!(disk_outside_a3_share(), 0.0);
+    // Claim 28 as measured: at the first stop the new UAV stays within r_p, the old one does not.
+    assert!(inside_share(3, "new", STOP1) > 0.8);
+    assert!(inside_share(3, "old", STOP1) < 0.6);
 }
 
 /// State 3 and 7 shares of the new algorithm's updates, and ψ_HDC at the case-3 stops.
@@ -464,7 +469,8 @@ fn local_minimum_averaging_ablation_measured() {
             == serde_json::to_string(&flights().ablated[case - 1]).unwrap();
         assert_eq!(same, lm == 0, "case {case}");
     }
-    let _ = ok;
+    // Measured: switching the averaging off does not make reversals at minima more frequent.
+    assert!(!ok, "{s}");
 }
 
 /// Claim 32: every command feasible, and the first-order responses follow them: the heading at

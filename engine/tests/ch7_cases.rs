@@ -635,7 +635,7 @@ fn fidelity_rows_of_ch7() {
             source_figure: "local-minimum averaging removes the oscillation of the command at local minima",
             measured: m31,
             reproduced: ok31,
-            cause: "on the designed map (7.33) holds at a few dozen updates (cases 2, 3; never in case 1), and switching the averaging off (`minimum-averaging off`) leaves the share of command reversals at those updates unchanged: the reversals there are not ψ_min flipping across the minimum, which is what the averaging removes; a scenario with the UAV held at a saddle between two threats would be needed to show it (cause of the reversals not established)",
+            cause: "on the designed map (7.33) holds at a few dozen updates (cases 2, 3; never in case 1), and switching the averaging off (`minimum-averaging off`) leaves the share of command reversals at those updates unchanged (measured above): the averaging is not what keeps the command steady there, and the reversals that remain come from elsewhere (not established); showing the claim needs a scenario that holds the UAV at a minimum between threats",
             test: "ch7_cases::local_minimum_averaging_ablation_measured",
         },
         fidelity::Claim {

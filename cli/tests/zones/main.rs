@@ -705,3 +705,78 @@ fn the_detour_bound_never_exceeds_a_flown_path() {
         ratios[ratios.len() - 1]
     );
 }
+
+// --------------------------------------------------------------------------- area as geofence
+
+/// The issue's area exit: a TPS flight under one wide radar (σ = 4 km, centred on the leg, its
+/// A3 region wider than the area's half-height) once left the area (y = 14.9 km for an area
+/// ending at 10 km) while circling the radar. Now the area is a geofence: every recorded sample
+/// lies inside the area (the oracle, written here: the area is convex, so the linear path
+/// between two inside samples is inside), and `check inside-area` holds.
+#[test]
+fn a_tps_flight_under_one_wide_radar_stays_inside_the_area() {
+    let src = "mission \"wide-radar\" {
+  area x -10 km .. 10 km, y -10 km .. 10 km
+  duration 20 min
+  step 3 s
+  dynamics step 0.5 s
+  map {
+    fmax 0.0001 /km^2
+    fr 0.005 /km^2
+    threat radar gaussian {
+      mean (0 km, 0 km)
+      sigma (4 km, 4 km)
+    }
+  }
+  uav courier {
+    start (-9 km, 0 km) heading 0 deg speed 30 m/s
+    speed 20 m/s .. 40 m/s
+    accel -2 m/s^2 .. 2 m/s^2
+    turn rate 6 deg/s
+    response heading 0.5 s, speed 0.5 s
+    estimator truth
+    guidance tps { waypoints [(9 km, 0 km) within 200 m]  heading points 11  speed points 5 }
+  }
+  check inside-area(all)
+}
+";
+    let compiled = sortie_compiler::compile(src);
+    let plan = compiled
+        .plan
+        .unwrap_or_else(|| panic!("{:?}", compiled.diagnostics));
+    let flight = sortie_engine::fly(&plan).expect("flies");
+    let tr = flight.trajectory("courier").unwrap();
+    // The radar really stands across the way: the flight turns well away from the straight
+    // leg (else this would prove nothing about the edge).
+    let max_y = tr.samples.iter().map(|s| s.y_m.abs()).fold(0.0, f64::max);
+    let least_inside = tr
+        .samples
+        .iter()
+        .map(|s| {
+            (s.x_m + 10_000.0)
+                .min(10_000.0 - s.x_m)
+                .min(s.y_m + 10_000.0)
+                .min(10_000.0 - s.y_m)
+        })
+        .fold(f64::INFINITY, f64::min);
+    eprintln!(
+        "wide radar: |y| up to {max_y:.0} m, least distance inside the area {least_inside:.1} m"
+    );
+    assert!(
+        max_y > 3_000.0,
+        "the radar did not push the courier off the leg: {max_y:.0} m"
+    );
+    assert!(
+        least_inside >= 0.0,
+        "left the area by {:.1} m",
+        -least_inside
+    );
+    let report =
+        sortie_checker::check_flight(&plan, &flight, &sortie_checker::CheckOptions::default());
+    let v = report
+        .verdicts
+        .iter()
+        .find(|v| v.kind == "inside_area")
+        .expect("an inside-area verdict");
+    assert_eq!(v.outcome, sortie_checker::Outcome::Pass, "{v:?}");
+}

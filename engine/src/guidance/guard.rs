@@ -34,7 +34,10 @@
 //! detection range the INDECT sizing asks for when the sensor range allows it.
 //!
 //! Cost: zones are culled by a bounding circle against the disk the look-ahead can reach, so
-//! an update far from every zone costs one distance per zone; see `docs/benchmarks.md`.
+//! an update far from every zone costs one distance per zone; a zone within reach is tested
+//! exactly only on the chords that come within its bounding circle plus margin and buffer (a
+//! chord beyond it adds a non-negative slack, which changes no decision); see
+//! `docs/benchmarks.md`.
 
 use crate::plan::{self, Zone};
 use crate::vehicle::{Command, State, wrap_pi};
@@ -61,6 +64,18 @@ struct Obstacle {
 /// Whether the zone is active at some time in [t0, t1].
 fn active_during(z: &Zone, t0: f64, t1: f64) -> bool {
     z.active.is_none_or(|w| w.start_s <= t1 && w.end_s >= t0)
+}
+
+/// Distance from p to the segment [a, b].
+fn point_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+    let l2 = dx * dx + dy * dy;
+    let s = if l2 > 0.0 {
+        (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / l2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (p[0] - a[0] - s * dx).hypot(p[1] - a[1] - s * dy)
 }
 
 /// Distance inside the area's edge (negative outside).
@@ -236,6 +251,12 @@ impl Guard {
         for (k, w) in path.windows(2).enumerate() {
             let ((ta, a), (tb, b)) = (w[0], w[1]);
             for o in near {
+                // Prefilter: the bounding circle's distance is a lower bound on the shape's; a
+                // chord that keeps it beyond the margin and buffer adds a non-negative slack,
+                // which changes no decision (only a negative slack and its value count).
+                if point_segment(o.centre, a, b) - o.reach - self.buffer >= 0.0 {
+                    continue;
+                }
                 if active_during(&o.zone, t + ta, t + tb) {
                     // The first chord is judged at its end: the start is common to every
                     // candidate, so a vehicle already inside the buffer prefers the headings

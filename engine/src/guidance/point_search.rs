@@ -46,10 +46,15 @@
 //!   - Case 7 follows the text (nearest HC edge to the target heading), Eq. 6.18 for the 180°
 //!     tie (Z-8 h). Every speed is clipped into [Vmin, Vmax] and the update's acceleration range.
 //!   - No estimate yet: case 1 if high risk, else the remaining heading nearest the current one.
+//!   - Hard zones (not in the source): where the straight way to r̂_t(k+1) crosses a zone's
+//!     margin, the tree steers for the next point of the route around the zones
+//!     ([`crate::guidance::route::Pursuit::towards`]) as if the target were there, heading along
+//!     the route; factors `detour_via_m`, `detour_length_m`. Unchanged where the way is clear.
 
 use crate::estimation::TargetEstimate;
 use crate::guidance::angle::{AngleInterval, AngleSet, clamp_turn};
 use crate::guidance::gradient::{chord, predict};
+use crate::guidance::route::Pursuit;
 use crate::guidance::{Context, Strategy, Update};
 use crate::plan;
 use crate::vehicle::{Command, Limits, wrap_pi};
@@ -108,6 +113,8 @@ pub struct PointSearchStrategy {
     hdc_rad: f64,
     v_thres: f64,
     n_s: usize,
+    /// The way around the hard zones to the target ([`Pursuit`]); `None` without zones.
+    pursuit: Option<Pursuit>,
 }
 
 fn deg(a: f64) -> String {
@@ -122,6 +129,7 @@ impl PointSearchStrategy {
             hdc_rad: p.hdc_rad,
             v_thres: p.v_thres_mps,
             n_s: (p.search_points as usize).max(2),
+            pursuit: None,
         }
     }
 
@@ -161,6 +169,10 @@ impl Strategy for PointSearchStrategy {
     }
     fn proximity_m(&self) -> Option<f64> {
         Some(self.proximity_m)
+    }
+
+    fn route_around(&mut self, zones: &[plan::Zone], area: plan::Area) {
+        self.pursuit = Pursuit::new(zones, area);
     }
 
     fn update(&mut self, ctx: &Context<'_>) -> Update {
@@ -211,7 +223,25 @@ impl Strategy for PointSearchStrategy {
                 .map_or(psi_u, |p| p.heading);
             return done("no-estimate", heading, clip(v_u), factors);
         };
-        let c = predict(est.p, est.heading, est.speed, dt);
+        let mut c = predict(est.p, est.heading, est.speed, dt);
+        let mut est = est;
+        // Hard zones between the vehicle and r̂_t(k+1) (the target may drive over them): the
+        // decision tree below steers for the next point of the route around them instead, as
+        // if the target were there heading away along the route (so its HD cone and proximity
+        // circle lead along it); the source's tree is unchanged when the way is clear.
+        if let Some(pu) = self.pursuit.as_mut() {
+            let r = ctx.state.p;
+            let horizon = 2.0 * (c[0] - r[0]).hypot(c[1] - r[1]) / v_u.max(1.0);
+            if let Some(d) = pu.towards(ctx.t, r, c, horizon, v_u * dt) {
+                factors.push((
+                    "detour_via_m".into(),
+                    format!("({:.0}, {:.0})", d.via[0], d.via[1]),
+                ));
+                factors.push(("detour_length_m".into(), format!("{:.0}", d.length_m)));
+                est.heading = libm::atan2(d.via[1] - r[1], d.via[0] - r[0]);
+                c = d.via;
+            }
+        }
         let r_p = self.proximity_m;
         let v_est = clip(est.speed);
         factors.push(("v_est_mps".into(), format!("{:.6}", est.speed)));

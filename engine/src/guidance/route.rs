@@ -14,6 +14,15 @@
 //! twice over at the cruise speed (a zone that opens during the leg is routed around, one that
 //! has closed is not). The TPS re-plans at each new waypoint, whenever the next route segment
 //! becomes blocked, and when the set of zones considered changes.
+//!
+//! Every exact test is behind a prefilter: each zone's bounding box grown by its margin, built
+//! once per plan ([`Router::new`], [`Pursuit::new`]); a segment or point whose box misses it is
+//! clear of that zone without an exact query (the decision is the same, only cheaper).
+//!
+//! **Tracking strategies** (point search, stand-off) pursue a target that may drive over the
+//! zones: [`Pursuit`] keeps the source's law wherever the straight way to its aim keeps every
+//! margin, and otherwise gives the route to the aim or to its nearest admissible stand-in (for
+//! the stand-off orbit, the first admissible orbit point ahead in the orbit direction).
 
 use crate::plan::{self, Shape, Zone};
 use crate::world::zones;
@@ -87,9 +96,74 @@ pub struct Route {
     pub points: Vec<[f64; 2]>,
 }
 
-fn clear(zs: &[&Zone], a: [f64; 2], b: [f64; 2]) -> bool {
-    zs.iter()
-        .all(|z| zones::segment_distance(&z.shape, a, b) >= z.margin_m)
+/// A zone with its bounding box grown by its margin ([x_min, y_min, x_max, y_max]): the cheap
+/// prefilter before the exact tests. A segment or point whose own box is disjoint from it lies
+/// more than the margin away on some axis, so the exact test would find it clear: skipping it
+/// changes no decision.
+#[derive(Debug, Clone, Copy)]
+struct Keep<'a> {
+    zone: &'a Zone,
+    bb: [f64; 4],
+}
+
+/// The bounding box of the shape grown by the margin.
+fn inflated_box(z: &Zone) -> [f64; 4] {
+    let m = z.margin_m;
+    match &z.shape {
+        Shape::Circle {
+            center_m: c,
+            radius_m: r,
+        } => [c[0] - r - m, c[1] - r - m, c[0] + r + m, c[1] + r + m],
+        Shape::Polygon { vertices_m } => {
+            let mut bb = [
+                f64::INFINITY,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+                f64::NEG_INFINITY,
+            ];
+            for v in vertices_m {
+                bb = [
+                    bb[0].min(v[0]),
+                    bb[1].min(v[1]),
+                    bb[2].max(v[0]),
+                    bb[3].max(v[1]),
+                ];
+            }
+            [bb[0] - m, bb[1] - m, bb[2] + m, bb[3] + m]
+        }
+    }
+}
+
+impl<'a> Keep<'a> {
+    fn new(zone: &'a Zone) -> Keep<'a> {
+        Keep {
+            zone,
+            bb: inflated_box(zone),
+        }
+    }
+    /// Whether the box of [a, b] (grown by `extra`) misses the zone's grown box.
+    fn far(&self, a: [f64; 2], b: [f64; 2], extra: f64) -> bool {
+        a[0].max(b[0]) + extra < self.bb[0]
+            || a[1].max(b[1]) + extra < self.bb[1]
+            || a[0].min(b[0]) - extra > self.bb[2]
+            || a[1].min(b[1]) - extra > self.bb[3]
+    }
+    /// Whether [a, b] keeps the margin (exact, after the prefilter).
+    fn seg_clear(&self, a: [f64; 2], b: [f64; 2]) -> bool {
+        self.far(a, b, 0.0) || zones::segment_distance(&self.zone.shape, a, b) >= self.zone.margin_m
+    }
+    /// Whether p is at least the margin plus `extra` away (exact, after the prefilter).
+    fn point_clear(&self, p: [f64; 2], extra: f64) -> bool {
+        self.far(p, p, extra) || zones::distance(&self.zone.shape, p) >= self.zone.margin_m + extra
+    }
+}
+
+fn keeps<'a>(zs: &[&'a Zone]) -> Vec<Keep<'a>> {
+    zs.iter().map(|z| Keep::new(z)).collect()
+}
+
+fn clear(ks: &[Keep<'_>], a: [f64; 2], b: [f64; 2]) -> bool {
+    ks.iter().all(|k| k.seg_clear(a, b))
 }
 
 /// Indices of the zones to route around for a leg from `from` to `to` starting at `t` at
@@ -106,26 +180,33 @@ pub fn considered(zs: &[Zone], from: [f64; 2], to: [f64; 2], t: f64, speed: f64)
 
 /// Whether the straight segment keeps every considered zone's margin.
 pub fn segment_clear(zs: &[&Zone], a: [f64; 2], b: [f64; 2]) -> bool {
-    clear(zs, a, b)
+    zs.iter()
+        .all(|z| zones::segment_distance(&z.shape, a, b) >= z.margin_m)
 }
 
 /// The shortest route from `from` to `to` around the zones `zs` inside `area`; `None` when the
 /// goal cannot be reached on the graph (or the start or goal is within a margin).
 pub fn plan_route(zs: &[&Zone], area: &plan::Area, from: [f64; 2], to: [f64; 2]) -> Option<Route> {
+    route_keeping(&keeps(zs), area, from, to)
+}
+
+fn route_keeping(
+    ks: &[Keep<'_>],
+    area: &plan::Area,
+    from: [f64; 2],
+    to: [f64; 2],
+) -> Option<Route> {
+    let zs = ks;
     if clear(zs, from, to) {
         return Some(Route { points: vec![to] });
     }
     let mut nodes = vec![from, to];
     let mut raw = vec![];
-    for z in zs {
-        zone_nodes(z, &mut raw);
+    for k in zs {
+        zone_nodes(k.zone, &mut raw);
     }
     for q in raw {
-        if area.contains(q)
-            && zs
-                .iter()
-                .all(|z| zones::distance(&z.shape, q) >= z.margin_m)
-        {
+        if area.contains(q) && zs.iter().all(|k| k.point_clear(q, 0.0)) {
             nodes.push(q);
         }
     }
@@ -177,6 +258,8 @@ pub fn plan_route(zs: &[&Zone], area: &plan::Area, from: [f64; 2], to: [f64; 2])
 pub struct Router {
     /// Shared so that cloning a strategy does not copy the map.
     zones: std::sync::Arc<[Zone]>,
+    /// Each zone's box grown by its margin, built once per plan (the prefilter of [`Keep`]).
+    boxes: std::sync::Arc<[[f64; 4]]>,
     area: plan::Area,
     /// (waypoint index, zones considered, route) of the last plan.
     planned: Option<(usize, Vec<usize>, Route)>,
@@ -188,6 +271,7 @@ impl Router {
     pub fn new(zones: &[Zone], area: plan::Area) -> Router {
         Router {
             zones: zones.into(),
+            boxes: zones.iter().map(inflated_box).collect(),
             area,
             planned: None,
             plans: 0,
@@ -207,29 +291,263 @@ impl Router {
             return goal;
         }
         let ids = considered(&self.zones, p, goal, t, speed);
-        let zs: Vec<&Zone> = ids.iter().map(|&i| &self.zones[i]).collect();
+        // Shared handles (no copy), so that the zones are borrowed apart from `self`.
+        let (zones, boxes) = (self.zones.clone(), self.boxes.clone());
+        let ks: Vec<Keep<'_>> = ids
+            .iter()
+            .map(|&i| Keep {
+                zone: &zones[i],
+                bb: boxes[i],
+            })
+            .collect();
         let replan = match &mut self.planned {
             Some((i, set, route)) if *i == index && *set == ids => {
                 // Shortcut: drop route points while the one after is in sight.
-                while route.points.len() > 1 && segment_clear(&zs, p, route.points[1]) {
+                while route.points.len() > 1 && clear(&ks, p, route.points[1]) {
                     route.points.remove(0);
                 }
-                !segment_clear(&zs, p, route.points[0])
+                !clear(&ks, p, route.points[0])
             }
             _ => true,
         };
         // Never plan from inside a margin: the guard takes the vehicle out first.
-        let inside = zs.iter().any(|z| zones::distance(&z.shape, p) < z.margin_m);
+        let inside = ks.iter().any(|k| !k.point_clear(p, 0.0));
         if replan && inside {
             return goal;
         }
         if replan {
             self.plans += 1;
             let route =
-                plan_route(&zs, &self.area, p, goal).unwrap_or(Route { points: vec![goal] });
+                route_keeping(&ks, &self.area, p, goal).unwrap_or(Route { points: vec![goal] });
             self.planned = Some((index, ids, route));
         }
         self.planned.as_ref().map_or(goal, |(_, _, r)| r.points[0])
+    }
+}
+
+/// Distance kept from a zone by a point a pursuit aims at: where the route's nodes sit.
+fn node_distance(z: &Zone) -> f64 {
+    INFLATE * z.margin_m + INFLATE_M
+}
+
+/// Whether q is inside the area and at least the node distance from every zone.
+fn admissible(ks: &[Keep<'_>], area: &plan::Area, q: [f64; 2]) -> bool {
+    area.contains(q)
+        && ks
+            .iter()
+            .all(|k| k.point_clear(q, node_distance(k.zone) - k.zone.margin_m))
+}
+
+/// The nearest admissible point to q: q itself when admissible, else q pushed straight out of
+/// each zone whose grown margin holds it (to the node distance), else the nearest route node.
+fn project(ks: &[Keep<'_>], area: &plan::Area, q: [f64; 2]) -> Option<[f64; 2]> {
+    if admissible(ks, area, q) {
+        return Some(q);
+    }
+    let mut cands = vec![];
+    for k in ks {
+        let d = node_distance(k.zone);
+        if k.point_clear(q, d - k.zone.margin_m) {
+            continue;
+        }
+        match &k.zone.shape {
+            Shape::Circle {
+                center_m: c,
+                radius_m: r,
+            } => {
+                let (dx, dy) = (q[0] - c[0], q[1] - c[1]);
+                let l = dx.hypot(dy);
+                let u = if l > 0.0 {
+                    [dx / l, dy / l]
+                } else {
+                    [1.0, 0.0]
+                };
+                cands.push([c[0] + (r + d) * u[0], c[1] + (r + d) * u[1]]);
+            }
+            Shape::Polygon { vertices_m: v } => {
+                // The nearest boundary point, then out along the outward direction.
+                let n = v.len();
+                let mut best: Option<(f64, [f64; 2])> = None;
+                for i in 0..n {
+                    let (a, b) = (v[i], v[(i + 1) % n]);
+                    let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
+                    let l2 = ex * ex + ey * ey;
+                    let s = if l2 > 0.0 {
+                        (((q[0] - a[0]) * ex + (q[1] - a[1]) * ey) / l2).clamp(0.0, 1.0)
+                    } else {
+                        0.0
+                    };
+                    let e = [a[0] + s * ex, a[1] + s * ey];
+                    let dist = (q[0] - e[0]).hypot(q[1] - e[1]);
+                    if best.is_none_or(|(bd, _)| dist < bd) {
+                        best = Some((dist, e));
+                    }
+                }
+                if let Some((dist, e)) = best {
+                    let inside = zones::contains(&k.zone.shape, q);
+                    let u = if dist > 1e-9 {
+                        let s = if inside { -1.0 } else { 1.0 };
+                        [s * (q[0] - e[0]) / dist, s * (q[1] - e[1]) / dist]
+                    } else {
+                        [0.0, 0.0]
+                    };
+                    if u != [0.0, 0.0] {
+                        cands.push([e[0] + d * u[0], e[1] + d * u[1]]);
+                    }
+                }
+            }
+        }
+    }
+    for k in ks {
+        zone_nodes(k.zone, &mut cands);
+    }
+    cands
+        .into_iter()
+        .filter(|c| admissible(ks, area, *c))
+        .min_by(|a, b| {
+            (a[0] - q[0])
+                .hypot(a[1] - q[1])
+                .total_cmp(&(b[0] - q[0]).hypot(b[1] - q[1]))
+        })
+}
+
+/// A detour a tracking strategy flies instead of its own law: steer for `via`, the first point
+/// of the route around the zones to `goal` (the admissible stand-in for what it aims at).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Detour {
+    pub via: [f64; 2],
+    pub goal: [f64; 2],
+    /// Length of the route from the vehicle to `goal`.
+    pub length_m: f64,
+}
+
+/// The way to a moving aim for a tracking strategy (point search, stand-off), whose target is
+/// free to drive over the zones. The source's law applies whenever the straight way to its aim
+/// keeps every margin; otherwise the strategy flies a [`Detour`]: the visibility-graph route
+/// (as [`plan_route`]) to the aim, or, where the aim itself is within a zone's margin, to the
+/// nearest admissible point (the node distance from every zone, inside the area). Re-planned at
+/// every update (the aim moves): a route over the few zones near the way costs tens of µs.
+#[derive(Debug, Clone)]
+pub struct Pursuit {
+    zones: std::sync::Arc<[Zone]>,
+    boxes: std::sync::Arc<[[f64; 4]]>,
+    area: plan::Area,
+    /// Detours flown so far (updates that were not the source's law).
+    pub detours: u32,
+}
+
+impl Pursuit {
+    /// `None` without zones: nothing to pursue around.
+    pub fn new(zones: &[Zone], area: plan::Area) -> Option<Pursuit> {
+        (!zones.is_empty()).then(|| Pursuit {
+            zones: zones.into(),
+            boxes: zones.iter().map(inflated_box).collect(),
+            area,
+            detours: 0,
+        })
+    }
+
+    fn keeps<'a>(zones: &'a [Zone], boxes: &[[f64; 4]], t: f64, horizon_s: f64) -> Vec<Keep<'a>> {
+        (0..zones.len())
+            .filter(|&i| match zones[i].active {
+                None => true,
+                Some(w) => w.end_s >= t && w.start_s <= t + horizon_s,
+            })
+            .map(|i| Keep {
+                zone: &zones[i],
+                bb: boxes[i],
+            })
+            .collect()
+    }
+
+    fn route(&mut self, ks: &[Keep<'_>], p: [f64; 2], goal: [f64; 2]) -> Option<Detour> {
+        let r = route_keeping(ks, &self.area, p, goal)?;
+        let mut length_m = 0.0;
+        let mut a = p;
+        for q in &r.points {
+            length_m += (q[0] - a[0]).hypot(q[1] - a[1]);
+            a = *q;
+        }
+        self.detours += 1;
+        Some(Detour {
+            via: r.points[0],
+            goal,
+            length_m,
+        })
+    }
+
+    /// Point pursuit at `t` from `p` of `aim`, zones considered over `horizon_s`: `None` when the
+    /// straight way keeps every margin (the source's law applies), when the vehicle is within a
+    /// margin (the guard takes it out first), or within `near_m` of the admissible stand-in of
+    /// an inadmissible aim (as close as the zones allow: the source's law, under the guard).
+    pub fn towards(
+        &mut self,
+        t: f64,
+        p: [f64; 2],
+        aim: [f64; 2],
+        horizon_s: f64,
+        near_m: f64,
+    ) -> Option<Detour> {
+        let (zones, boxes) = (self.zones.clone(), self.boxes.clone());
+        let ks = Self::keeps(&zones, &boxes, t, horizon_s);
+        if ks.is_empty() || ks.iter().any(|k| !k.point_clear(p, 0.0)) || clear(&ks, p, aim) {
+            return None;
+        }
+        let goal = project(&ks, &self.area, aim)?;
+        if goal != aim && (goal[0] - p[0]).hypot(goal[1] - p[1]) <= near_m {
+            return None;
+        }
+        self.route(&ks, p, goal)
+    }
+
+    /// Orbit pursuit ([D] §3.2 stand-off): the orbit of radius `radius` about `centre`, flown in
+    /// direction `beta` (±1). The aim is the orbit point nearest the vehicle. `None` when that
+    /// point is admissible and in sight (the vector field applies) or the vehicle is within a
+    /// margin (the guard takes it out). Otherwise the route to it, or — where the orbit there
+    /// crosses a zone's margin — to the first admissible orbit point ahead in the orbit
+    /// direction (5° steps: fly the admissible part, re-acquire beyond the zone); with no
+    /// admissible orbit point, to the nearest admissible point to the centre.
+    pub fn orbit(
+        &mut self,
+        t: f64,
+        p: [f64; 2],
+        centre: [f64; 2],
+        radius: f64,
+        beta: f64,
+        horizon_s: f64,
+    ) -> Option<Detour> {
+        let (zones, boxes) = (self.zones.clone(), self.boxes.clone());
+        let ks = Self::keeps(&zones, &boxes, t, horizon_s);
+        if ks.is_empty() || ks.iter().any(|k| !k.point_clear(p, 0.0)) {
+            return None;
+        }
+        let (dx, dy) = (p[0] - centre[0], p[1] - centre[1]);
+        let phi0 = if dx == 0.0 && dy == 0.0 {
+            0.0
+        } else {
+            libm::atan2(dy, dx)
+        };
+        let at = |phi: f64| {
+            let (sn, cs) = libm::sincos(phi);
+            [centre[0] + radius * cs, centre[1] + radius * sn]
+        };
+        let q = at(phi0);
+        let goal = if admissible(&ks, &self.area, q) {
+            if clear(&ks, p, q) {
+                return None;
+            }
+            q
+        } else {
+            let step = 5f64.to_radians();
+            match (1..72)
+                .map(|k| at(phi0 + beta * step * k as f64))
+                .find(|c| admissible(&ks, &self.area, *c))
+            {
+                Some(c) => c,
+                None => project(&ks, &self.area, centre)?,
+            }
+        };
+        self.route(&ks, p, goal)
     }
 }
 

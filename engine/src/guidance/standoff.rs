@@ -34,6 +34,11 @@
 //!     "saturated", factor standoff = cannot-keep-up.
 //!   - Explanations: r_m, r_minus_R_m, alpha, beta (and theta_deg, theta_D_deg, v_phase_mps in
 //!     a group).
+//!   - Hard zones (not in the source): where the orbit point nearest the vehicle is behind a
+//!     zone or the orbit there crosses a zone's margin, the vehicle flies at v0 towards the next
+//!     point of the route to an admissible orbit point, the first ahead in the orbit direction
+//!     ([`crate::guidance::route::Pursuit::orbit`]), state "detour"; the field applies again as
+//!     soon as the nearest orbit point is admissible and in sight.
 //!   - The elliptical orbit (D-24–D-27, D-3: R = 1 inside, renormalised to v0, U = V for
 //!     symmetric P_p) is [`lvf_elliptical`]/[`orbit_matrix`], tested but not
 //!     flown: the Plan carries no n_σ or r_off.
@@ -52,6 +57,7 @@ use std::sync::{Arc, Mutex};
 
 use nalgebra::{Matrix2, SymmetricEigen, Vector2};
 
+use crate::guidance::route::Pursuit;
 use crate::guidance::{Context, Strategy, Update};
 use crate::plan::{self, OrbitDirection, Vec2};
 use crate::vehicle::{Command, wrap_2pi};
@@ -164,6 +170,9 @@ pub struct StandoffStrategy {
     radius: f64,
     beta: f64,
     phasing: Option<Phasing>,
+    /// The way around the hard zones to an admissible part of the orbit ([`Pursuit::orbit`]);
+    /// `None` without zones.
+    pursuit: Option<Pursuit>,
 }
 
 impl StandoffStrategy {
@@ -173,6 +182,7 @@ impl StandoffStrategy {
             radius: s.radius_m,
             beta: beta(s.direction),
             phasing: None,
+            pursuit: None,
         }
     }
 
@@ -192,6 +202,7 @@ impl StandoffStrategy {
                 slot,
                 k: g.phase_gain,
             }),
+            pursuit: None,
         }
     }
 }
@@ -207,6 +218,10 @@ impl Strategy for StandoffStrategy {
 
     fn tracked_target(&self) -> Option<&str> {
         Some(&self.target)
+    }
+
+    fn route_around(&mut self, zones: &[plan::Zone], area: plan::Area) {
+        self.pursuit = Pursuit::new(zones, area);
     }
 
     fn update(&mut self, ctx: &Context<'_>) -> Update {
@@ -250,6 +265,28 @@ impl Strategy for StandoffStrategy {
                 factors.push(("theta_deg".into(), fmt(theta.to_degrees())));
                 factors.push(("theta_D_deg".into(), fmt(theta_d.to_degrees())));
                 factors.push(("v_phase_mps".into(), fmt(v)));
+            }
+        }
+        // Hard zones: where the orbit point nearest the vehicle is out of sight behind a zone,
+        // or the orbit there crosses a zone's margin, fly the route to an admissible orbit
+        // point (ahead in the orbit direction) at v0; the field (D-20–D-23) applies otherwise.
+        if let Some(pu) = self.pursuit.as_mut() {
+            let horizon = 2.0 * (r + self.radius) / v0.max(1.0);
+            if let Some(d) = pu.orbit(ctx.t, ctx.state.p, est.p, self.radius, self.beta, horizon) {
+                factors.push((
+                    "detour_via_m".into(),
+                    format!("({:.0}, {:.0})", d.via[0], d.via[1]),
+                ));
+                factors.push(("detour_length_m".into(), format!("{:.0}", d.length_m)));
+                let q = ctx.state.p;
+                return Update {
+                    command: Command {
+                        heading: libm::atan2(d.via[1] - q[1], d.via[0] - q[0]),
+                        speed: v0,
+                    },
+                    state: "detour".into(),
+                    factors,
+                };
             }
         }
         let Some(field) = lvf(p, self.radius, self.beta, v0) else {

@@ -13,9 +13,9 @@
 //! Infeasible cases are counted and explained in the assertion message; by construction every
 //! generated case is feasible (the narrow gaps that close under the margins leave the way
 //! around the pair open), so the expected count is zero. Feasible cases whose goal is missed
-//! today are listed, each with its reason, in [`KNOWN_GOAL_MISSES`] (5 of 120 flights: the
-//! point-search and stand-off strategies trail or lose the target around the zones); no case
-//! enters a zone or its margin.
+//! would be listed, each with its reason, in [`KNOWN_GOAL_MISSES`]: none is (the point-search
+//! and stand-off strategies route around the zones to the target or an admissible orbit point,
+//! `engine::guidance::route::Pursuit`); no case enters a zone or its margin.
 //!
 //! Run: `cargo test -p sortie-cli --test zones`.
 
@@ -370,33 +370,11 @@ fn goal_met(plan: &Plan, flight: &Flight, goal: Goal) -> Result<(), String> {
 /// Cases whose goal is missed today although it is geometrically feasible: (kind, family,
 /// seed, why). Every one keeps its zones and margins (asserted); the test fails when a listed
 /// case starts meeting its goal, so the list stays true. Not infeasible cases: open work.
-const KNOWN_GOAL_MISSES: &[(&str, Family, u64, &str)] = &[
-    (
-        "point-search",
-        Family::Across,
-        2,
-        "the Ch. 6 search points stay on the zone's far side of the margin while the target crosses; the guard holds the vehicle out and it trails 4.8 km behind at the end",
-    ),
-    (
-        "standoff",
-        Family::Touching,
-        1,
-        "the orbit circle crosses the zones while the target passes; the vector field pushes into the margin, the guard deflects, and the orbit is not regained by the end",
-    ),
-    ("standoff", Family::Touching, 2, "as Touching seed 1"),
-    (
-        "standoff",
-        Family::NarrowGap,
-        1,
-        "the target drives through a gap the margins close; the orbit cannot follow it through and is not regained by the end",
-    ),
-    (
-        "standoff-group",
-        Family::NarrowGap,
-        1,
-        "as standoff NarrowGap seed 1, for member b",
-    ),
-];
+///
+/// Empty: the five flights listed here before (point-search Across seed 2; standoff Touching
+/// seeds 1 and 2, NarrowGap seed 1; standoff-group NarrowGap seed 1) meet their goals since
+/// the tracking strategies route around the zones (`engine::guidance::route::Pursuit`).
+const KNOWN_GOAL_MISSES: &[(&str, Family, u64, &str)] = &[];
 
 fn run_kind(kind: &str, seeds: u64) {
     let mut failures = vec![];

@@ -411,6 +411,9 @@ fn project(ks: &[Keep<'_>], area: &plan::Area, q: [f64; 2]) -> Option<[f64; 2]> 
         })
 }
 
+/// Orbit points (5° apart) checked ahead of the vehicle by [`Pursuit::orbit`].
+const AHEAD_STEPS: usize = 6;
+
 /// A detour a tracking strategy flies instead of its own law: steer for `via`, the first point
 /// of the route around the zones to `goal` (the admissible stand-in for what it aims at).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -503,9 +506,9 @@ impl Pursuit {
     /// Orbit pursuit ([D] §3.2 stand-off): the orbit of radius `radius` about `centre`, flown in
     /// direction `beta` (±1). The aim is the orbit point nearest the vehicle. `None` when that
     /// point is admissible and in sight (the vector field applies) or the vehicle is within a
-    /// margin (the guard takes it out). Otherwise the route to it, or — where the orbit there
-    /// crosses a zone's margin — to the first admissible orbit point ahead in the orbit
-    /// direction (5° steps: fly the admissible part, re-acquire beyond the zone); with no
+    /// margin (the guard takes it out). Otherwise the route to it, or — where the orbit there or
+    /// over the next 30° ahead crosses a zone's margin — to the first admissible orbit point
+    /// beyond, ahead in the orbit direction (5° steps: fly the admissible part, re-acquire beyond the zone); with no
     /// admissible orbit point, to the nearest admissible point to the centre.
     pub fn orbit(
         &mut self,
@@ -532,20 +535,26 @@ impl Pursuit {
             [centre[0] + radius * cs, centre[1] + radius * sn]
         };
         let q = at(phi0);
-        let goal = if admissible(&ks, &self.area, q) {
-            if clear(&ks, p, q) {
-                return None;
+        let step = 5f64.to_radians();
+        let ahead = |k: usize| at(phi0 + beta * step * k as f64);
+        // The orbit ahead over the next 30° (about the guard's look-ahead at the orbit speed):
+        // blocked there, leave the orbit now for the shortest way round, before the guard has
+        // to deflect the field's heading off the orbit.
+        let blocked = (0..=AHEAD_STEPS).find(|&k| !admissible(&ks, &self.area, ahead(k)));
+        let goal = match blocked {
+            None => {
+                if clear(&ks, p, q) {
+                    return None;
+                }
+                q
             }
-            q
-        } else {
-            let step = 5f64.to_radians();
-            match (1..72)
-                .map(|k| at(phi0 + beta * step * k as f64))
+            Some(k0) => match (k0 + 1..72)
+                .map(ahead)
                 .find(|c| admissible(&ks, &self.area, *c))
             {
                 Some(c) => c,
                 None => project(&ks, &self.area, centre)?,
-            }
+            },
         };
         self.route(&ks, p, goal)
     }

@@ -758,3 +758,74 @@ fn a_tps_flight_under_one_wide_radar_stays_inside_the_area() {
         .expect("an inside-area verdict");
     assert_eq!(v.outcome, sortie_checker::Outcome::Pass, "{v:?}");
 }
+
+/// A vehicle that starts inside a zone's margin, heading at the zone, leaves by the shortest
+/// admissible way (the guard's escape heading, straight out along the signed-distance gradient)
+/// and then keeps out. Oracle (written here): the distance to the circle from the recorded
+/// path. Bound on the exit time: turning about at the turn-rate limit (π / ω) plus the heading
+/// lag τ_ψ, then flying the depth plus the turn's diameter (2 v / ω, the most a turn about can
+/// carry it inwards) at the slowest speed.
+#[test]
+fn a_vehicle_started_inside_a_margin_leaves_by_the_shortest_way_and_keeps_out() {
+    // Circle of radius 300 m at (500 m, 0), margin 250 m: the start (0, 0), heading east at
+    // it, is 200 m from the circle, 50 m inside the margin; a turn about at 25 m/s and 10°/s
+    // advances at most v / ω + v τ_ψ ≈ 156 m, so the zone itself stays out of reach.
+    let src = "mission \"escape\" {
+  area x -10 km .. 10 km, y -10 km .. 10 km
+  duration 10 min
+  step 1 s
+  dynamics step 0.1 s
+  map {
+    fr 0.005 /km^2
+    zone z circle center (500 m, 0 m) radius 300 m margin 250 m
+  }
+  uav u {
+    start (0 km, 0 km) heading 0 deg speed 25 m/s
+    speed 20 m/s .. 50 m/s
+    accel -2 m/s^2 .. 2 m/s^2
+    turn rate 10 deg/s
+    response heading 0.5 s, speed 0.01 s
+    estimator truth
+    guidance tps { waypoints [(6 km, 0 km) within 200 m]  heading points 11  speed points 5 }
+  }
+}
+";
+    let compiled = sortie_compiler::compile(src);
+    let plan = compiled
+        .plan
+        .unwrap_or_else(|| panic!("{:?}", compiled.diagnostics));
+    let flight = sortie_engine::fly(&plan).expect("flies");
+    let tr = flight.trajectory("u").unwrap();
+    let d = |s: &sortie_engine::trajectory::Sample| ((s.x_m - 500.0).hypot(s.y_m) - 300.0).max(0.0);
+    let depth0 = 250.0 - d(&tr.samples[0]);
+    assert!(
+        (depth0 - 100.0).abs() < 1e-9,
+        "starts {depth0} m inside the margin"
+    );
+    let exit = tr
+        .samples
+        .iter()
+        .position(|s| d(s) >= 250.0)
+        .expect("leaves the margin");
+    let t_exit = tr.samples[exit].t_s;
+    let (omega, v_min, tau) = (10f64.to_radians(), 20.0, 0.5);
+    let bound = std::f64::consts::PI / omega + tau + (depth0 + 2.0 * 50.0 / omega) / v_min;
+    let least = tr.samples.iter().map(d).fold(f64::INFINITY, f64::min);
+    let back_in = tr.samples[exit..]
+        .iter()
+        .map(d)
+        .fold(f64::INFINITY, f64::min);
+    eprintln!(
+        "escape: out of the margin at {t_exit} s (bound {bound:.1} s), least distance {least:.1} m, after exit {back_in:.1} m"
+    );
+    assert!(least > 0.0, "entered the zone itself");
+    assert!(
+        t_exit <= bound,
+        "left the margin at {t_exit} s, bound {bound:.1} s"
+    );
+    assert!(
+        back_in >= 250.0 - 1.0,
+        "re-entered the margin: {back_in:.1} m"
+    );
+    assert!(flight.summaries[0].finished, "the courier still arrives");
+}

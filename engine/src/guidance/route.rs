@@ -647,6 +647,52 @@ mod tests {
     }
 
     #[test]
+    fn the_box_prefilter_never_changes_a_clearance_answer() {
+        // Random squares, circles and segments (a small LCG): the prefiltered tests answer as
+        // the exact ones, which run every zone through the shape distance.
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut u = move || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut differ = 0;
+        let mut blocked = 0;
+        for _ in 0..2_000 {
+            let c = [u() * 4_000.0, u() * 4_000.0];
+            let h = 50.0 + u() * 500.0;
+            let m = u() * 300.0;
+            let z = if u() < 0.5 {
+                square(c[0] - h, c[1] - h, c[0] + h, c[1] + h, m)
+            } else {
+                Zone {
+                    name: "c".into(),
+                    shape: Shape::Circle {
+                        center_m: c,
+                        radius_m: h,
+                    },
+                    active: None,
+                    margin_m: m,
+                }
+            };
+            let a = [u() * 4_000.0, u() * 4_000.0];
+            let b = [u() * 4_000.0, u() * 4_000.0];
+            let k = Keep::new(&z);
+            let exact = zones::segment_distance(&z.shape, a, b) >= m;
+            blocked += usize::from(!exact);
+            differ += usize::from(k.seg_clear(a, b) != exact);
+            let exact_p = zones::distance(&z.shape, a) >= m + 40.0;
+            differ += usize::from(k.point_clear(a, 40.0) != exact_p);
+        }
+        assert_eq!(differ, 0);
+        assert!(
+            blocked > 200,
+            "the cases must include blocked segments: {blocked}"
+        );
+    }
+
+    #[test]
     fn a_walled_goal_has_no_route() {
         // A wall across the whole area (with its margin).
         let z = square(4_000.0, -6_000.0, 5_000.0, 6_000.0, 100.0);

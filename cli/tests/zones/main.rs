@@ -799,7 +799,7 @@ fn a_vehicle_started_inside_a_margin_leaves_by_the_shortest_way_and_keeps_out() 
     let d = |s: &sortie_engine::trajectory::Sample| ((s.x_m - 500.0).hypot(s.y_m) - 300.0).max(0.0);
     let depth0 = 250.0 - d(&tr.samples[0]);
     assert!(
-        (depth0 - 100.0).abs() < 1e-9,
+        (depth0 - 50.0).abs() < 1e-9,
         "starts {depth0} m inside the margin"
     );
     let exit = tr

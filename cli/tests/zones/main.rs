@@ -13,9 +13,9 @@
 //! Infeasible cases are counted and explained in the assertion message; by construction every
 //! generated case is feasible (the narrow gaps that close under the margins leave the way
 //! around the pair open), so the expected count is zero. Feasible cases whose goal is missed
-//! today are listed, each with its reason, in [`KNOWN_GOAL_MISSES`] (5 of 120 flights: the
-//! point-search and stand-off strategies trail or lose the target around the zones); no case
-//! enters a zone or its margin.
+//! would be listed, each with its reason, in [`KNOWN_GOAL_MISSES`]: none is (the point-search
+//! and stand-off strategies route around the zones to the target or an admissible orbit point,
+//! `engine::guidance::route::Pursuit`); no case enters a zone or its margin.
 //!
 //! Run: `cargo test -p sortie-cli --test zones`.
 
@@ -370,33 +370,11 @@ fn goal_met(plan: &Plan, flight: &Flight, goal: Goal) -> Result<(), String> {
 /// Cases whose goal is missed today although it is geometrically feasible: (kind, family,
 /// seed, why). Every one keeps its zones and margins (asserted); the test fails when a listed
 /// case starts meeting its goal, so the list stays true. Not infeasible cases: open work.
-const KNOWN_GOAL_MISSES: &[(&str, Family, u64, &str)] = &[
-    (
-        "point-search",
-        Family::Across,
-        2,
-        "the Ch. 6 search points stay on the zone's far side of the margin while the target crosses; the guard holds the vehicle out and it trails 4.8 km behind at the end",
-    ),
-    (
-        "standoff",
-        Family::Touching,
-        1,
-        "the orbit circle crosses the zones while the target passes; the vector field pushes into the margin, the guard deflects, and the orbit is not regained by the end",
-    ),
-    ("standoff", Family::Touching, 2, "as Touching seed 1"),
-    (
-        "standoff",
-        Family::NarrowGap,
-        1,
-        "the target drives through a gap the margins close; the orbit cannot follow it through and is not regained by the end",
-    ),
-    (
-        "standoff-group",
-        Family::NarrowGap,
-        1,
-        "as standoff NarrowGap seed 1, for member b",
-    ),
-];
+///
+/// Empty: the five flights listed here before (point-search Across seed 2; standoff Touching
+/// seeds 1 and 2, NarrowGap seed 1; standoff-group NarrowGap seed 1) meet their goals since
+/// the tracking strategies route around the zones (`engine::guidance::route::Pursuit`).
+const KNOWN_GOAL_MISSES: &[(&str, Family, u64, &str)] = &[];
 
 fn run_kind(kind: &str, seeds: u64) {
     let mut failures = vec![];
@@ -704,4 +682,150 @@ fn the_detour_bound_never_exceeds_a_flown_path() {
         ratios[ratios.len() / 2],
         ratios[ratios.len() - 1]
     );
+}
+
+// --------------------------------------------------------------------------- area as geofence
+
+/// The issue's area exit: a TPS flight under one wide radar (σ = 4 km, centred on the leg, its
+/// A3 region wider than the area's half-height) once left the area (y = 14.9 km for an area
+/// ending at 10 km) while circling the radar. Now the area is a geofence: every recorded sample
+/// lies inside the area (the oracle, written here: the area is convex, so the linear path
+/// between two inside samples is inside), and `check inside-area` holds.
+#[test]
+fn a_tps_flight_under_one_wide_radar_stays_inside_the_area() {
+    let src = "mission \"wide-radar\" {
+  area x -10 km .. 10 km, y -10 km .. 10 km
+  duration 20 min
+  step 3 s
+  dynamics step 0.5 s
+  map {
+    fmax 0.0001 /km^2
+    fr 0.005 /km^2
+    threat radar gaussian {
+      mean (0 km, 0 km)
+      sigma (4 km, 4 km)
+    }
+  }
+  uav courier {
+    start (-9 km, 0 km) heading 0 deg speed 30 m/s
+    speed 20 m/s .. 40 m/s
+    accel -2 m/s^2 .. 2 m/s^2
+    turn rate 6 deg/s
+    response heading 0.5 s, speed 0.5 s
+    estimator truth
+    guidance tps { waypoints [(9 km, 0 km) within 200 m]  heading points 11  speed points 5 }
+  }
+  check inside-area(all)
+}
+";
+    let compiled = sortie_compiler::compile(src);
+    let plan = compiled
+        .plan
+        .unwrap_or_else(|| panic!("{:?}", compiled.diagnostics));
+    let flight = sortie_engine::fly(&plan).expect("flies");
+    let tr = flight.trajectory("courier").unwrap();
+    // The radar really stands across the way: the flight turns well away from the straight
+    // leg (else this would prove nothing about the edge).
+    let max_y = tr.samples.iter().map(|s| s.y_m.abs()).fold(0.0, f64::max);
+    let least_inside = tr
+        .samples
+        .iter()
+        .map(|s| {
+            (s.x_m + 10_000.0)
+                .min(10_000.0 - s.x_m)
+                .min(s.y_m + 10_000.0)
+                .min(10_000.0 - s.y_m)
+        })
+        .fold(f64::INFINITY, f64::min);
+    eprintln!(
+        "wide radar: |y| up to {max_y:.0} m, least distance inside the area {least_inside:.1} m"
+    );
+    assert!(
+        max_y > 3_000.0,
+        "the radar did not push the courier off the leg: {max_y:.0} m"
+    );
+    assert!(
+        least_inside >= 0.0,
+        "left the area by {:.1} m",
+        -least_inside
+    );
+    let report =
+        sortie_checker::check_flight(&plan, &flight, &sortie_checker::CheckOptions::default());
+    let v = report
+        .verdicts
+        .iter()
+        .find(|v| v.kind == "inside_area")
+        .expect("an inside-area verdict");
+    assert_eq!(v.outcome, sortie_checker::Outcome::Pass, "{v:?}");
+}
+
+/// A vehicle that starts inside a zone's margin, heading at the zone, leaves by the shortest
+/// admissible way (the guard's escape heading, straight out along the signed-distance gradient)
+/// and then keeps out. Oracle (written here): the distance to the circle from the recorded
+/// path. Bound on the exit time: turning about at the turn-rate limit (π / ω) plus the heading
+/// lag τ_ψ, then flying the depth plus the turn's diameter (2 v / ω, the most a turn about can
+/// carry it inwards) at the slowest speed.
+#[test]
+fn a_vehicle_started_inside_a_margin_leaves_by_the_shortest_way_and_keeps_out() {
+    // Circle of radius 300 m at (500 m, 0), margin 250 m: the start (0, 0), heading east at
+    // it, is 200 m from the circle, 50 m inside the margin; a turn about at 25 m/s and 10°/s
+    // advances at most v / ω + v τ_ψ ≈ 156 m, so the zone itself stays out of reach.
+    let src = "mission \"escape\" {
+  area x -10 km .. 10 km, y -10 km .. 10 km
+  duration 10 min
+  step 1 s
+  dynamics step 0.1 s
+  map {
+    fr 0.005 /km^2
+    zone z circle center (500 m, 0 m) radius 300 m margin 250 m
+  }
+  uav u {
+    start (0 km, 0 km) heading 0 deg speed 25 m/s
+    speed 20 m/s .. 50 m/s
+    accel -2 m/s^2 .. 2 m/s^2
+    turn rate 10 deg/s
+    response heading 0.5 s, speed 0.01 s
+    estimator truth
+    guidance tps { waypoints [(6 km, 0 km) within 200 m]  heading points 11  speed points 5 }
+  }
+}
+";
+    let compiled = sortie_compiler::compile(src);
+    let plan = compiled
+        .plan
+        .unwrap_or_else(|| panic!("{:?}", compiled.diagnostics));
+    let flight = sortie_engine::fly(&plan).expect("flies");
+    let tr = flight.trajectory("u").unwrap();
+    let d = |s: &sortie_engine::trajectory::Sample| ((s.x_m - 500.0).hypot(s.y_m) - 300.0).max(0.0);
+    let depth0 = 250.0 - d(&tr.samples[0]);
+    assert!(
+        (depth0 - 50.0).abs() < 1e-9,
+        "starts {depth0} m inside the margin"
+    );
+    let exit = tr
+        .samples
+        .iter()
+        .position(|s| d(s) >= 250.0)
+        .expect("leaves the margin");
+    let t_exit = tr.samples[exit].t_s;
+    let (omega, v_min, tau) = (10f64.to_radians(), 20.0, 0.5);
+    let bound = std::f64::consts::PI / omega + tau + (depth0 + 2.0 * 50.0 / omega) / v_min;
+    let least = tr.samples.iter().map(d).fold(f64::INFINITY, f64::min);
+    let back_in = tr.samples[exit..]
+        .iter()
+        .map(d)
+        .fold(f64::INFINITY, f64::min);
+    eprintln!(
+        "escape: out of the margin at {t_exit} s (bound {bound:.1} s), least distance {least:.1} m, after exit {back_in:.1} m"
+    );
+    assert!(least > 0.0, "entered the zone itself");
+    assert!(
+        t_exit <= bound,
+        "left the margin at {t_exit} s, bound {bound:.1} s"
+    );
+    assert!(
+        back_in >= 250.0 - 1.0,
+        "re-entered the margin: {back_in:.1} m"
+    );
+    assert!(flight.summaries[0].finished, "the courier still arrives");
 }

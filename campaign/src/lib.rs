@@ -13,7 +13,10 @@
 pub mod draw;
 pub mod mc;
 pub mod model;
+pub mod patch;
+pub mod shard;
 pub mod stats;
+pub mod sweep;
 
 pub use mc::{Campaign, CampaignError, Runs};
 pub use model::Model;

@@ -12,6 +12,7 @@ use sortie_dsl::{Mission, Number, Quantity, Span, Spanned, Value};
 use sortie_plan::Plan;
 
 use crate::draw::{Drawn, draw, run_seed};
+use crate::patch::{self, Instances};
 
 /// A compiled mission kept with its syntax tree, for instances.
 #[derive(Debug, Clone)]
@@ -22,6 +23,10 @@ pub struct Model {
     pub plan: Plan,
     /// The syntax of each uncertain value (aligned with `plan.uncertainty.values`).
     dists: Vec<sortie_dsl::Dist>,
+    /// How a run's Plan is made: patched into the nominal Plan, or lowered again.
+    pub instances: Instances,
+    /// Per uncertain value: the SI factor of its first argument's unit (`None`: a number).
+    factors: Vec<Option<sortie_compiler::units::Unit>>,
 }
 
 /// Why an instance could not be made.
@@ -57,12 +62,49 @@ impl Model {
                 }
             }
         }
-        Ok(Model {
+        let factors = dists
+            .iter()
+            .map(|d| match &d.args[0] {
+                Value::Quantity(q) => sortie_compiler::units::parse_unit(&q.unit.node).ok(),
+                _ => None,
+            })
+            .collect();
+        let mut m = Model {
             src: src.to_string(),
             ast,
             plan,
             dists,
-        })
+            instances: Instances::Lower {
+                reason: "not probed yet".into(),
+            },
+            factors,
+        };
+        if m.is_uncertain() {
+            let lower = |xs: &[Drawn]| {
+                m.lower_draws(xs)
+                    .ok()
+                    .and_then(|p| serde_json::to_value(p).ok())
+            };
+            let q = |i: usize, x: Drawn| m.compiled(i, x);
+            m.instances = patch::build(&m.plan, &q, &lower);
+        }
+        Ok(m)
+    }
+
+    /// The value the compiler reads for draw `x` of uncertain value `i`: the number written in
+    /// the unit of the distribution's first argument, read back and converted to SI (exactly
+    /// what lowering the written spec gives), or the chosen value of a `choice`.
+    pub fn compiled(&self, i: usize, x: Drawn) -> f64 {
+        if x.choice.is_some() {
+            return x.value;
+        }
+        match &self.factors[i] {
+            Some(u) => {
+                let text = format!("{}", x.value / u.to_si(1.0));
+                u.to_si(text.parse().unwrap_or(f64::NAN))
+            }
+            None => format!("{}", x.value).parse().unwrap_or(f64::NAN),
+        }
     }
 
     /// Whether the mission has uncertain values.
@@ -83,13 +125,26 @@ impl Model {
     /// The Plan of run `run`: its draws written in, and its own engine seed ([`run_seed`]).
     pub fn instantiate(&self, run: u64) -> Result<Plan, InstanceError> {
         let draws = self.draws(run);
-        let mut plan = self.with_draws(&draws)?;
+        let patched = match &self.instances {
+            Instances::Patch(p) => p.patch(&draws, &|i, x| self.compiled(i, x)),
+            Instances::Lower { .. } => None,
+        };
+        let mut plan = match patched {
+            Some(p) => p,
+            None => self.with_draws(&draws)?,
+        };
         plan.seed = run_seed(self.plan.seed, run);
         Ok(plan)
     }
 
-    /// The Plan with these draws written in (the mission seed unchanged).
+    /// The Plan with these draws written in and lowered again, the slow way (the mission seed
+    /// unchanged): the oracle of the patched instances, and the path of draws outside the
+    /// verified range.
     pub fn with_draws(&self, draws: &[Drawn]) -> Result<Plan, InstanceError> {
+        self.lower_draws(draws)
+    }
+
+    fn lower_draws(&self, draws: &[Drawn]) -> Result<Plan, InstanceError> {
         let mut ast = self.ast.clone();
         for (d, x) in self.dists.iter().zip(draws) {
             let v = written(d, *x);

@@ -173,6 +173,25 @@ pub fn fly_runs(
     out.into_iter().collect()
 }
 
+/// Fly the runs `runs` (any set, e.g. a shard's) in parallel, in the order given.
+pub fn fly_list(
+    model: &Model,
+    runs: &[u64],
+    pool: Option<&rayon::ThreadPool>,
+) -> Result<Vec<RunOutcome>, CampaignError> {
+    use rayon::prelude::*;
+    let job = || {
+        runs.par_iter()
+            .map(|&r| fly_run(model, r))
+            .collect::<Vec<_>>()
+    };
+    let out = match pool {
+        Some(p) => p.install(job),
+        None => job(),
+    };
+    out.into_iter().collect()
+}
+
 /// A probabilistic rule's result.
 #[derive(Debug, Clone, Serialize)]
 pub struct RuleResult {

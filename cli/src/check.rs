@@ -60,6 +60,9 @@ pub struct CheckArgs {
     /// Threads for `--runs` (default: all cores). The report is the same for any count.
     #[arg(short = 'j', long = "jobs", value_name = "THREADS")]
     pub jobs: Option<usize>,
+    /// With `--runs N`: fly only shard K of N and print a part for `sortie merge`.
+    #[arg(long, value_name = "K/N", value_parser = crate::sweep::parse_shard)]
+    pub shard: Option<sortie_campaign::shard::Shard>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]

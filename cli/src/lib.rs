@@ -22,8 +22,10 @@ pub mod compile;
 pub mod explain;
 pub mod fmt;
 pub mod interrupt;
+pub mod merge;
 pub mod montecarlo;
 pub mod run;
+pub mod sweep;
 
 use clap::{Parser, Subcommand};
 use sortie_compiler::Exit;
@@ -67,6 +69,10 @@ pub enum Command {
     Run(run::RunArgs),
     /// Compile, fly and check missions against their rules and properties (exit 1 on a violation).
     Check(check::CheckArgs),
+    /// Fly a parameter sweep: every combination of `--set` values × seeds, per run and per point.
+    Sweep(sweep::SweepArgs),
+    /// Combine the parts written by `--shard K/N` into the single-machine output.
+    Merge(merge::MergeArgs),
 }
 
 /// Parse the process arguments and run; the whole of `main`.
@@ -96,6 +102,8 @@ pub fn dispatch(cli: Cli) -> ExitCode {
         Some(Command::Explain(args)) => explain::run(args),
         Some(Command::Run(args)) => run::run(args),
         Some(Command::Check(args)) => check::run(args),
+        Some(Command::Sweep(args)) => sweep::run(args),
+        Some(Command::Merge(args)) => merge::run(args),
     }
 }
 

@@ -110,6 +110,19 @@ pub fn check(args: &CheckArgs, runs: &str) -> Exit {
         },
         None => None,
     };
+    if let Some(shard) = args.shard {
+        let Runs::Fixed(n) = runs else {
+            eprintln!(
+                "error: `--shard` needs a fixed `--runs N`: `--runs auto` decides when to stop from all the runs"
+            );
+            return Exit::Spec;
+        };
+        if args.files.len() != 1 {
+            eprintln!("error: `--shard` takes exactly one FILE");
+            return Exit::Spec;
+        }
+        return shard_part(&args.files[0], n, shard, format, pool.as_ref());
+    }
     let mut worst = Exit::Ok;
     let mut out = String::new();
     for path in &args.files {
@@ -162,4 +175,63 @@ pub fn check(args: &CheckArgs, runs: &str) -> Exit {
         }
     }
     worst.max(crate::print_stdout(&out))
+}
+
+/// `sortie check FILE --runs N --shard K/M`: fly shard K's runs and print the part.
+fn shard_part(
+    path: &str,
+    n: u64,
+    shard: sortie_campaign::shard::Shard,
+    format: CheckFormat,
+    pool: Option<&rayon::ThreadPool>,
+) -> Exit {
+    use sortie_campaign::shard::{Job, OutcomeRecord, Part, Records};
+    let (source, plan) = match sortie_compiler::load_and_compile(path) {
+        Ok(ok) => ok,
+        Err(_) => {
+            return if SourceFile::read(path).is_err() {
+                Exit::Io
+            } else {
+                Exit::Spec
+            };
+        }
+    };
+    let m = match model(&source, plan) {
+        Ok(m) => m,
+        Err(e) => return e,
+    };
+    let runs = shard.runs(n);
+    match sortie_campaign::mc::fly_list(&m, &runs, pool) {
+        Ok(outcomes) => {
+            let part = Part {
+                sortie_part: 1,
+                shard,
+                total_runs: n,
+                job: Job::MonteCarlo {
+                    file: source.name.clone(),
+                    source: source.text.clone(),
+                    runs: n,
+                    format: if format == CheckFormat::Json {
+                        "json".into()
+                    } else {
+                        "text".into()
+                    },
+                },
+                records: Records::MonteCarlo(outcomes.iter().map(OutcomeRecord::from).collect()),
+            };
+            crate::print_stdout(&part.to_json())
+        }
+        Err(CampaignError::Instance { run, diagnostics }) => {
+            eprintln!(
+                "error: {}: run {run}'s draws do not make a valid mission:",
+                source.name
+            );
+            sortie_compiler::render_to_stderr(&diagnostics, &source.name, &source.text);
+            Exit::Spec
+        }
+        Err(CampaignError::Fly { run, message }) => {
+            eprintln!("error: {}: cannot fly run {run}: {message}", source.name);
+            Exit::Io
+        }
+    }
 }

@@ -2,7 +2,8 @@
 //! (draw, instantiate, fly, check) on the global rayon pool, beside the reference kernel of the
 //! same run: one nominal flight and check of the same Plan, no Monte Carlo machinery.
 //! runs/s = 100 / median of `mc_100_runs`; the ratio to `nominal_flight_and_check` is the
-//! overhead per run of the campaign (instantiation by lowering again, parallel split).
+//! overhead per run of the campaign (instantiation, parallel split). `instantiate` patches the
+//! nominal Plan; `instantiate_by_lowering` is the old path (draws written in, lowered again).
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use sortie_campaign::{Model, Runs, mc};
@@ -19,7 +20,13 @@ fn bench(c: &mut Criterion) {
     g.bench_function("nominal_flight_and_check", |b| {
         b.iter(|| mc::evaluate(&model.plan, 0).unwrap())
     });
+    // A run's Plan patched into the nominal Plan (campaign/src/patch.rs), and the old way
+    // beside it: the draws written into the spec and lowered again.
     g.bench_function("instantiate", |b| b.iter(|| model.instantiate(3).unwrap()));
+    let draws = model.draws(3);
+    g.bench_function("instantiate_by_lowering", |b| {
+        b.iter(|| model.with_draws(&draws).unwrap())
+    });
     g.bench_function("mc_100_runs", |b| {
         b.iter(|| mc::run(&model, Runs::Fixed(100), None).unwrap())
     });

@@ -83,7 +83,8 @@ fn a_sweep_of_2x3_values_and_4_seeds_equals_the_24_single_runs() {
                         1,
                     )
                     .replacen("seed 7", &format!("seed {}", 7 + k), 1);
-                assert_ne!(edited, src);
+                // The edits find their text (point (1, 2) seed 0 is the demo itself).
+                assert!(src.contains("fr 0.005 /km^2") && src.contains("seed 7"));
                 let file = dir.join(format!("p{i}{j}s{k}.mission"));
                 std::fs::write(&file, &edited).unwrap();
                 let (c, single, e) = sortie(&["check", file.to_str().unwrap(), "--format", "json"]);

@@ -229,7 +229,7 @@ pub fn build(
         let (mut lo, mut hi) = support(&u.dist);
         let mut samples: Vec<(f64, Diff)> = Vec::new();
         let points = probe_points(&u.dist);
-        for k in 0..points.len() {
+        for (k, &point) in points.iter().enumerate() {
             // The interior probes stand inside the verified range (known once the ends are).
             let x = if k >= 2 && !is_choice {
                 Drawn {
@@ -237,7 +237,7 @@ pub fn build(
                     choice: None,
                 }
             } else {
-                points[k]
+                point
             };
             let mut xs = x0.clone();
             xs[i] = x;

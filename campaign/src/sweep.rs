@@ -840,7 +840,9 @@ pub fn plot(sweep: &Sweep, runs: &[RunRecord], metric: &str) -> Result<String, S
     // Series: one per combination of the other sets' values.
     let n_first = first.values.len();
     let n_series = sweep.points() / n_first.max(1);
-    let mut series: Vec<(String, Vec<(f64, f64, f64, f64)>)> = Vec::new();
+    // (x, mean, min, max) per point of a series.
+    type Series = (String, Vec<(f64, f64, f64, f64)>);
+    let mut series: Vec<Series> = Vec::new();
     for k in 0..n_series {
         let mut pts = Vec::new();
         let mut label = String::new();

@@ -124,7 +124,7 @@ impl Progress {
         }
         let d = self.done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
         let step = (self.total / 100).max(1);
-        if d % step == 0 || d == self.total {
+        if d.is_multiple_of(step) || d == self.total {
             let _g = self.lock.lock();
             let w = 30u64;
             let filled = (d * w / self.total.max(1)) as usize;

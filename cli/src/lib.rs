@@ -23,10 +23,12 @@ pub mod decisions;
 pub mod explain;
 pub mod fmt;
 pub mod interrupt;
+pub mod merge;
 pub mod montecarlo;
 pub mod predict;
 pub mod report;
 pub mod run;
+pub mod sweep;
 
 use clap::{Parser, Subcommand};
 use sortie_compiler::Exit;
@@ -73,6 +75,10 @@ pub enum Command {
     Check(check::CheckArgs),
     /// Predict the 4-D position distribution of every `predict` block (Brownian bridge, [B]).
     Predict(predict::PredictArgs),
+    /// Fly a parameter sweep: every combination of `--set` values × seeds, per run and per point.
+    Sweep(sweep::SweepArgs),
+    /// Combine the parts written by `--shard K/N` into the single-machine output.
+    Merge(merge::MergeArgs),
 }
 
 /// Parse the process arguments and run; the whole of `main`.
@@ -103,6 +109,8 @@ pub fn dispatch(cli: Cli) -> ExitCode {
         Some(Command::Run(args)) => run::run(args),
         Some(Command::Check(args)) => check::run(args),
         Some(Command::Predict(args)) => predict::run(args),
+        Some(Command::Sweep(args)) => sweep::run(args),
+        Some(Command::Merge(args)) => merge::run(args),
     }
 }
 

@@ -73,12 +73,15 @@ fn bench_stl(c: &mut Criterion) {
 }
 
 fn bench_dense(c: &mut Criterion) {
-    use sortie_checker::dense::{self, Pl};
+    use sortie_checker::dense::{self, Col, Pl};
+    use std::sync::Arc;
     let (times, d) = signal();
     let e: Vec<f64> = times
         .iter()
         .map(|t| 1000.0 + 900.0 * (t / 37.0).cos())
         .collect();
+    // The time column is shared by every atom, as the checker's atoms share a track's times.
+    let times = Arc::new(times);
     let cmp = |s: &str, op: CmpOp, c: f64| Formula::Compare {
         lhs: Signal::X(s.into()),
         op,
@@ -123,14 +126,17 @@ fn bench_dense(c: &mut Criterion) {
     g.bench_function("reference_min_over_slice_1e6", |b| {
         b.iter(|| black_box(black_box(&d).iter().fold(f64::INFINITY, |m, &v| m.min(v))))
     });
-    // What the atom callback below costs alone: the atom's robustness as a fresh `Pl` (a copy
-    // of the time column and a mapped value column, 16 MB), as every monitor run builds it.
-    g.bench_function("atom_column_copy_1e6", |b| {
+    // What the atom callback below costs alone: the atom's robustness as a `Pl` on the shared
+    // time column (no copy) with a fresh value column (8 MB), as every monitor run builds it.
+    g.bench_function("atom_column_1e6", |b| {
         b.iter(|| {
-            let p = Pl {
-                t: black_box(&times).to_vec(),
-                v: black_box(&d).iter().map(|v| v - 250.0).collect(),
-            };
+            let p = Pl::on(
+                Col::from(black_box(&times).clone()),
+                black_box(&d)
+                    .iter()
+                    .map(|v| v - 250.0)
+                    .collect::<Vec<f64>>(),
+            );
             black_box(p.v[N - 1])
         })
     });
@@ -158,10 +164,13 @@ fn bench_dense(c: &mut Criterion) {
                     } else {
                         1.0
                     };
-                    Ok(Pl {
-                        t: times[i0..i1].to_vec(),
-                        v: col[i0..i1].iter().map(|v| sign * (v - c)).collect(),
-                    })
+                    Ok(Pl::on(
+                        Col::range(&times, i0, i1),
+                        col[i0..i1]
+                            .iter()
+                            .map(|v| sign * (v - c))
+                            .collect::<Vec<f64>>(),
+                    ))
                 };
                 let span = (times[0], times[N - 1]);
                 let n = dense::evaluate(f, 0.0, 0.0, span, true, &mut atom).unwrap();

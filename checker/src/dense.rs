@@ -29,20 +29,128 @@
 //! instant), so `always`, `eventually [0, 800 s]` over a long flight cost one pass.
 
 use sortie_engine::plan::{Formula, Window};
+use std::sync::Arc;
+
+/// A column of a signal (its vertex times or values): its own, or a shared column seen through
+/// a range (the flight's sample times, which every atom on that grid reads; an atom's values,
+/// which each evaluation of a rule reads again) — cloning a shared column costs nothing.
+#[derive(Debug, Clone)]
+pub enum Col {
+    Own(Vec<f64>),
+    Shared {
+        all: Arc<Vec<f64>>,
+        lo: usize,
+        hi: usize,
+    },
+}
+
+impl Default for Col {
+    fn default() -> Self {
+        Col::Own(Vec::new())
+    }
+}
+
+impl std::ops::Deref for Col {
+    type Target = [f64];
+    #[inline]
+    fn deref(&self) -> &[f64] {
+        match self {
+            Col::Own(v) => v,
+            Col::Shared { all, lo, hi } => &all[*lo..*hi],
+        }
+    }
+}
+
+impl PartialEq for Col {
+    fn eq(&self, o: &Col) -> bool {
+        self.same(o)
+    }
+}
+
+impl From<Vec<f64>> for Col {
+    fn from(v: Vec<f64>) -> Self {
+        Col::Own(v)
+    }
+}
+
+impl From<Arc<Vec<f64>>> for Col {
+    fn from(all: Arc<Vec<f64>>) -> Self {
+        let hi = all.len();
+        Col::Shared { all, lo: 0, hi }
+    }
+}
+
+impl Col {
+    /// `all[lo..hi]`, shared.
+    pub fn range(all: &Arc<Vec<f64>>, lo: usize, hi: usize) -> Self {
+        Col::Shared {
+            all: all.clone(),
+            lo,
+            hi,
+        }
+    }
+    /// The column to write to (a shared one is copied first).
+    #[inline]
+    pub fn make_mut(&mut self) -> &mut Vec<f64> {
+        if let Col::Shared { .. } = self {
+            *self = Col::Own(self.to_vec());
+        }
+        match self {
+            Col::Own(v) => v,
+            Col::Shared { .. } => unreachable!("made own above"),
+        }
+    }
+    /// Append a value (only builders push).
+    #[inline]
+    pub fn push(&mut self, t: f64) {
+        self.make_mut().push(t);
+    }
+    /// The same times (the same column and range: O(1); else compared).
+    #[inline]
+    pub fn same(&self, o: &Col) -> bool {
+        let (a, b): (&[f64], &[f64]) = (self, o);
+        (a.len() == b.len() && std::ptr::eq(a.as_ptr(), b.as_ptr())) || a == b
+    }
+    /// Make the column shareable (moves an own column behind an `Arc`, no copy).
+    pub fn share(&mut self) {
+        if let Col::Own(v) = self {
+            let all = Arc::new(std::mem::take(v));
+            *self = all.into();
+        }
+    }
+    /// A sub-range `[i0, i1)`, shared when the column is.
+    fn sub(&self, i0: usize, i1: usize) -> Col {
+        match self {
+            Col::Own(v) => Col::Own(v[i0..i1].to_vec()),
+            Col::Shared { all, lo, .. } => Col::range(all, lo + i0, lo + i1),
+        }
+    }
+}
 
 /// A piecewise-linear signal (closure semantics at jumps; see the module doc).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Pl {
-    pub t: Vec<f64>,
-    pub v: Vec<f64>,
+    pub t: Col,
+    pub v: Col,
 }
 
 impl Pl {
     pub fn with_capacity(n: usize) -> Self {
         Pl {
-            t: Vec::with_capacity(n),
-            v: Vec::with_capacity(n),
+            t: Col::Own(Vec::with_capacity(n)),
+            v: Col::Own(Vec::with_capacity(n)),
         }
+    }
+    /// A signal from its columns (of equal length).
+    pub fn on(t: impl Into<Col>, v: impl Into<Col>) -> Self {
+        let (t, v) = (t.into(), v.into());
+        assert_eq!(t.len(), v.len(), "a signal's columns have equal lengths");
+        Pl { t, v }
+    }
+    /// Make both columns shareable (no copy), so that clones cost nothing.
+    pub fn share(&mut self) {
+        self.t.share();
+        self.v.share();
     }
     pub fn is_empty(&self) -> bool {
         self.t.is_empty()
@@ -96,8 +204,8 @@ impl Pl {
     /// Time reversal `t → −t`.
     pub fn reversed(&self) -> Pl {
         Pl {
-            t: self.t.iter().rev().map(|t| -t).collect(),
-            v: self.v.iter().rev().copied().collect(),
+            t: self.t.iter().rev().map(|t| -t).collect::<Vec<f64>>().into(),
+            v: self.v.iter().rev().copied().collect::<Vec<f64>>().into(),
         }
     }
     /// The signal restricted to `[lo, hi]` (interpolated at the ends).
@@ -125,11 +233,11 @@ impl Pl {
         out
     }
     /// `g(t) = f(t + a)`.
-    fn shifted(mut self, a: f64) -> Pl {
-        for t in &mut self.t {
-            *t -= a;
+    fn shifted(self, a: f64) -> Pl {
+        Pl {
+            t: self.t.iter().map(|t| t - a).collect::<Vec<f64>>().into(),
+            v: self.v,
         }
-        self
     }
 }
 
@@ -259,8 +367,72 @@ impl<'a> Cursor<'a> {
     }
 }
 
+/// An output signal built vertex by vertex that keeps sharing the time column of `base` (from
+/// index `k0`) as long as its vertices are exactly `base`'s: a combination of atoms on one grid
+/// writes only its value column, and copies the times once, at its first crossing.
+struct Out<'a> {
+    base: &'a Col,
+    k0: usize,
+    t: Option<Vec<f64>>,
+    v: Vec<f64>,
+    cap: usize,
+}
+
+impl<'a> Out<'a> {
+    fn new(base: &'a Col, k0: usize, cap: usize) -> Self {
+        Out {
+            base,
+            k0,
+            t: None,
+            v: Vec::with_capacity(cap),
+            cap,
+        }
+    }
+    /// [`Pl::push`]: a vertex, exact repeats dropped.
+    #[inline]
+    fn push(&mut self, t: f64, v: f64) {
+        if let Some(&lv) = self.v.last() {
+            let lt = match &self.t {
+                Some(ts) => ts[ts.len() - 1],
+                None => self.base[self.k0 + self.v.len() - 1],
+            };
+            if lt == t && (lv == v || (lv.is_nan() && v.is_nan())) {
+                return;
+            }
+        }
+        match &mut self.t {
+            Some(ts) => ts.push(t),
+            None => {
+                let k = self.k0 + self.v.len();
+                if !(k < self.base.len() && self.base[k] == t) {
+                    let mut ts = Vec::with_capacity(self.cap.max(self.v.len() + 16));
+                    ts.extend_from_slice(&self.base[self.k0..k]);
+                    ts.push(t);
+                    self.t = Some(ts);
+                }
+            }
+        }
+        self.v.push(v);
+    }
+    fn finish(self) -> Pl {
+        let t = match self.t {
+            Some(ts) => Col::Own(ts),
+            None => self.base.sub(self.k0, self.k0 + self.v.len()),
+        };
+        Pl {
+            t,
+            v: Col::Own(self.v),
+        }
+    }
+}
+
 /// Pointwise min/max of two signals over their common domain, exact with crossings.
 pub fn combine(a: &Pl, b: &Pl, ext: Ext) -> Pl {
+    combine_signed(a, 1.0, b, ext)
+}
+
+/// [`combine`] of `sa · a` (`sa` = ±1: `implies` negates its left operand) and `b`.
+fn combine_signed(a: &Pl, sa: f64, b: &Pl, ext: Ext) -> Pl {
     let (Some((a0, a1)), Some((b0, b1))) = (a.span(), b.span()) else {
         return Pl::default();
     };
@@ -272,25 +444,39 @@ pub fn combine(a: &Pl, b: &Pl, ext: Ext) -> Pl {
         let mut out = Pl::default();
         let (va, vb) = (a.right(s0), b.right(s0));
         if let (Some(x), Some(y)) = (va, vb) {
-            out.push(s0, ext.pick(x, y));
+            out.push(s0, ext.pick(sa * x, y));
         }
         return out;
     }
-    // Fast path: the same vertex times (atoms on one grid).
-    if a.t == b.t {
-        let n = a.t.len();
-        let mut out = Pl::with_capacity(n + n / 8);
+    // The same vertex times (atoms on one grid): one pass, crossings inserted.
+    if a.t.same(&b.t) {
+        let (ta, n) = (&a.t[..], a.len());
+        let mut out = Out::new(&a.t, 0, n + 16);
+        let (mut px, mut py) = (0.0, 0.0);
         for i in 0..n {
-            if i > 0 && a.t[i] > a.t[i - 1] {
-                let (d0, d1) = (a.v[i - 1] - b.v[i - 1], a.v[i] - b.v[i]);
-                if let Some(tc) = crossing(a.t[i - 1], a.t[i], d0, d1) {
-                    out.push(tc, lerp(a.t[i - 1], a.v[i - 1], a.t[i], a.v[i], tc));
-                }
+            let (x, y) = (sa * a.v[i], b.v[i]);
+            if i > 0
+                && ta[i] > ta[i - 1]
+                && let Some(tc) = crossing(ta[i - 1], ta[i], px - py, x - y)
+            {
+                out.push(tc, lerp(ta[i - 1], px, ta[i], x, tc));
             }
-            out.push(a.t[i], ext.pick(a.v[i], b.v[i]));
+            out.push(ta[i], ext.pick(x, y));
+            (px, py) = (x, y);
         }
-        return out;
+        return out.finish();
     }
+    if let Some(p) = merge_walk(a, sa, b, ext, s0, s1) {
+        return p;
+    }
+    // Jumps (repeated times) on different grids: segment by segment.
+    let neg;
+    let a = if sa < 0.0 {
+        neg = negate(a.clone());
+        &neg
+    } else {
+        a
+    };
     let mut out = Pl::with_capacity(a.len() + b.len());
     let (mut ca, mut cb) = (Cursor::new(a), Cursor::new(b));
     let mut u = s0;
@@ -312,9 +498,72 @@ pub fn combine(a: &Pl, b: &Pl, ext: Ext) -> Pl {
     out
 }
 
+/// [`combine_signed`] on `[s0, s1]` (`s0 < s1`) of two signals on different grids without
+/// jumps: one walk over the sorted union of their vertices (each value at the other's vertex
+/// interpolated on its segment), crossings between consecutive vertices inserted. The same
+/// vertices, values and crossings as the segment-by-segment walk. `None` when a repeated time
+/// (a jump) is met.
+fn merge_walk(a: &Pl, sa: f64, b: &Pl, ext: Ext, s0: f64, s1: f64) -> Option<Pl> {
+    let (ta, va, tb, vb) = (&a.t[..], &a.v[..], &b.t[..], &b.v[..]);
+    let (na, nb) = (ta.len(), tb.len());
+    let mut i = ta.partition_point(|&s| s < s0);
+    let mut j = tb.partition_point(|&s| s < s0);
+    let ia_end = ta.partition_point(|&s| s <= s1);
+    let jb_end = tb.partition_point(|&s| s <= s1);
+    // Build on the grid with more vertices in the range (the likelier superset).
+    let a_base = ia_end - i >= jb_end - j;
+    let cap = (ia_end - i).max(jb_end - j) + 16;
+    let mut out = if a_base {
+        Out::new(&a.t, i, cap)
+    } else {
+        Out::new(&b.t, j, cap)
+    };
+    let (mut tp, mut xp, mut yp) = (f64::NAN, 0.0, 0.0);
+    loop {
+        let tn = match (i < ia_end, j < jb_end) {
+            (true, true) => ta[i].min(tb[j]),
+            (true, false) => ta[i],
+            (false, true) => tb[j],
+            (false, false) => break,
+        };
+        // a at tn: its vertex, or on its segment (ta[i-1] < tn < ta[i]).
+        let x = if i < na && ta[i] == tn {
+            if i + 1 < na && !(ta[i + 1] > ta[i]) {
+                return None;
+            }
+            i += 1;
+            sa * va[i - 1]
+        } else {
+            sa * lerp(ta[i - 1], va[i - 1], ta[i], va[i], tn)
+        };
+        let y = if j < nb && tb[j] == tn {
+            if j + 1 < nb && !(tb[j + 1] > tb[j]) {
+                return None;
+            }
+            j += 1;
+            vb[j - 1]
+        } else {
+            lerp(tb[j - 1], vb[j - 1], tb[j], vb[j], tn)
+        };
+        if tp < tn
+            && let Some(tc) = crossing(tp, tn, xp - yp, x - y)
+        {
+            out.push(tc, lerp(tp, xp, tn, x, tc));
+        }
+        out.push(tn, ext.pick(x, y));
+        (tp, xp, yp) = (tn, x, y);
+    }
+    Some(out.finish())
+}
+
 pub fn negate(mut p: Pl) -> Pl {
-    for v in &mut p.v {
-        *v = -*v;
+    match &p.v {
+        Col::Own(_) => {
+            for v in p.v.make_mut() {
+                *v = -*v;
+            }
+        }
+        Col::Shared { .. } => p.v = Col::Own(p.v.iter().map(|v| -v).collect()),
     }
     p
 }
@@ -565,8 +814,8 @@ pub fn until_unbounded(phi: &Pl, psi: &Pl) -> Pl {
     {
         let pre = sliding(&phi.clip(p0, s0), 0.0, f64::INFINITY, Ext::Min, p0, s0);
         let c = Pl {
-            t: vec![p0, s0],
-            v: vec![u0, u0],
+            t: vec![p0, s0].into(),
+            v: vec![u0, u0].into(),
         };
         let m = combine(&pre, &c, Ext::Min);
         for i in 0..m.len() {
@@ -661,7 +910,8 @@ pub fn evaluate<E>(
     Ok(match formula {
         Formula::Compare { .. } => leaf(atom(formula, lower, lo, hi)?, Vec::new()),
         Formula::Not(g) => {
-            let c = evaluate(g, lo, hi, span, !lower, atom)?;
+            let mut c = evaluate(g, lo, hi, span, !lower, atom)?;
+            c.pl.share();
             leaf(negate(c.pl.clone()), vec![c])
         }
         Formula::And(x, y) | Formula::Or(x, y) => {
@@ -681,10 +931,7 @@ pub fn evaluate<E>(
                 evaluate(x, lo, hi, span, !lower, atom)?,
                 evaluate(y, lo, hi, span, lower, atom)?,
             );
-            leaf(
-                combine(&negate(cx.pl.clone()), &cy.pl, Ext::Max),
-                vec![cx, cy],
-            )
+            leaf(combine_signed(&cx.pl, -1.0, &cy.pl, Ext::Max), vec![cx, cy])
         }
         Formula::Always { window, body }
         | Formula::Eventually { window, body }
@@ -760,7 +1007,7 @@ pub fn critical<'f>(formula: &'f Formula, node: &Node, t: f64) -> (&'f Formula, 
             // instant (the PTEM refinement splits there; a vertex-only walk made it split
             // beside the instant that decides and stall).
             let reach = |s: f64| if past { t - s } else { t + s };
-            let mut ts: Vec<f64> = cx.pl.t.iter().chain(&cy.pl.t).copied().collect();
+            let mut ts: Vec<f64> = cx.pl.t.iter().chain(cy.pl.t.iter()).copied().collect();
             ts.push(t);
             for w in [a, b] {
                 if w.is_finite() {

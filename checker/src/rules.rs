@@ -30,7 +30,7 @@
 //! says `vacuous ok`.
 
 use crate::codes;
-use crate::dense::{self, Pl};
+use crate::dense::{self, Col, Pl};
 use crate::stl::{self, unit_label};
 use crate::threat_bound::ThreatBounds;
 use crate::track::{Track, merge_times};
@@ -39,6 +39,7 @@ use sortie_engine::plan::{BinOp, CmpOp, Formula, Func, Place, Plan, Rule, Signal
 use sortie_engine::trajectory::Flight;
 use std::cell::RefCell;
 use std::collections::BTreeMap;
+use std::sync::Arc;
 
 /// Absolute tolerance (per m²) of the certified PTEM maximum in `check no_incursion`, relative
 /// to `fr`: reported margins are conservative by at most this much.
@@ -313,43 +314,92 @@ impl Ln {
     }
 }
 
+/// At most four lines, inline (an envelope side has one to four: a constant bound, the chord
+/// shifted by its error bound, and a distance's two tangents), so that a leaf allocates nothing.
+#[derive(Debug, Clone, Copy, Default)]
+struct Lines {
+    n: u8,
+    l: [Ln; 4],
+}
+
+impl Lines {
+    fn one(l: Ln) -> Self {
+        let mut s = Lines::default();
+        s.push(l);
+        s
+    }
+    fn push(&mut self, l: Ln) {
+        assert!(self.n < 4, "an envelope side has at most four lines");
+        self.l[self.n as usize] = l;
+        self.n += 1;
+    }
+    fn as_slice(&self) -> &[Ln] {
+        &self.l[..self.n as usize]
+    }
+    fn retain_finite(&mut self) {
+        let mut k = Lines::default();
+        for l in self.as_slice() {
+            if l.finite() {
+                k.push(*l);
+            }
+        }
+        *self = k;
+    }
+}
+
+impl Default for Ln {
+    fn default() -> Self {
+        Ln(0.0, 0.0)
+    }
+}
+
 /// One piece of an envelope: on `[a, b]` the atom lies above the max of `lo` and below the min
 /// of `hi`; `pa`, `pb` are its point values at the ends (one-sided), when known.
 #[derive(Debug, Clone)]
 struct Leaf {
     a: f64,
     b: f64,
-    lo: Vec<Ln>,
-    hi: Vec<Ln>,
+    lo: Lines,
+    hi: Lines,
     pa: f64,
     pb: f64,
 }
 
 impl Leaf {
-    fn env(&self, lower: bool, out: &mut Pl) {
-        let lines: &[Ln] = if lower { &self.lo } else { &self.hi };
+    /// One side's envelope on `[a, b]` as vertices `(t, v)`, handed to `out` in time order: the
+    /// ends and every pairwise crossing of its lines (at most 2 + 6).
+    fn env_each(&self, lower: bool, mut out: impl FnMut(f64, f64)) {
+        let lines: &[Ln] = if lower {
+            self.lo.as_slice()
+        } else {
+            self.hi.as_slice()
+        };
         let (a, b) = (self.a, self.b);
         if lines.is_empty() {
             let v = if lower { -BIG } else { BIG };
-            out.push(a, v);
-            out.push(b, v);
+            out(a, v);
+            out(b, v);
             return;
         }
-        // Vertices: the ends and every pairwise crossing.
-        let mut ts = vec![a, b];
+        let mut ts = [0.0f64; 8];
+        ts[0] = a;
+        ts[1] = b;
+        let mut n = 2;
         for i in 0..lines.len() {
             for j in i + 1..lines.len() {
                 let (d0, d1) = (lines[i].0 - lines[j].0, lines[i].1 - lines[j].1);
                 if (d0 < 0.0 && d1 > 0.0) || (d0 > 0.0 && d1 < 0.0) {
                     let t = a + (b - a) * (d0 / (d0 - d1));
                     if t > a && t < b {
-                        ts.push(t);
+                        ts[n] = t;
+                        n += 1;
                     }
                 }
             }
         }
+        let ts = &mut ts[..n];
         ts.sort_by(f64::total_cmp);
-        for t in ts {
+        for &t in ts.iter() {
             let w = if b > a { (t - a) / (b - a) } else { 0.0 };
             let vals = lines.iter().map(|l| l.0 + (l.1 - l.0) * w);
             let v = if lower {
@@ -357,17 +407,17 @@ impl Leaf {
             } else {
                 vals.fold(f64::INFINITY, f64::min)
             };
-            out.push(t, v.clamp(-BIG, BIG));
+            out(t, v.clamp(-BIG, BIG));
         }
+    }
+    fn env(&self, lower: bool, out: &mut Pl) {
+        self.env_each(lower, |t, v| out.push(t, v));
     }
     /// (min, max) of one side's envelope.
     fn range(&self, lower: bool) -> (f64, f64) {
-        let mut p = Pl::default();
-        self.env(lower, &mut p);
-        p.v.iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
-                (a.min(v), b.max(v))
-            })
+        let mut r = (f64::INFINITY, f64::NEG_INFINITY);
+        self.env_each(lower, |_, v| r = (r.0.min(v), r.1.max(v)));
+        r
     }
     fn width(&self) -> f64 {
         let (l, h) = (self.range(true), self.range(false));
@@ -401,13 +451,16 @@ struct Context<'a> {
     tracks: BTreeMap<String, &'a Track>,
     bounds: ThreatBounds<'a>,
     fr_per_m2: f64,
-    /// Fallback time base for atoms that mention no entity.
-    clock: Vec<f64>,
+    /// Fallback time base for atoms that mention no entity (the first trajectory's sample
+    /// times), read from the samples only when such an atom asks.
+    clock: std::cell::OnceCell<Arc<Vec<f64>>>,
     /// Per atom (by address) and requested range: its state.
     states: RefCell<BTreeMap<(usize, u64, u64), State>>,
     splits: RefCell<BTreeMap<usize, usize>>,
     /// Cumulative exposure bounds per vehicle: `(t, lower, upper)` at its samples.
     exposure: RefCell<BTreeMap<String, Vec<(f64, f64, f64)>>>,
+    /// [`Self::increasing`] by column address (the columns outlive the context).
+    increasing: RefCell<BTreeMap<usize, bool>>,
     /// Sample columns by (vehicle, is-speed).
     columns: RefCell<BTreeMap<(String, bool), std::rc::Rc<Vec<f64>>>>,
 }
@@ -444,10 +497,24 @@ impl<'a> Context<'a> {
             .ok_or_else(|| format!("no trajectory for `{name}` in the flight"))
     }
 
+    /// The first trajectory's sample times (shared with its track when the rule reads it).
+    fn clock(&self) -> &Arc<Vec<f64>> {
+        self.clock.get_or_init(|| {
+            let Some(tr) = self.flight.trajectories.first() else {
+                return Arc::new(Vec::new());
+            };
+            if let Some(tk) = self.tracks.get(&tr.entity) {
+                return tk.t.clone();
+            }
+            Arc::new(tr.samples.iter().map(|s| s.t_s).collect())
+        })
+    }
+
     /// The span of the flight of an atom's entities (union of their sample spans).
     fn domain(&self, ents: &[String]) -> Option<(f64, f64)> {
         if ents.is_empty() {
-            return Some((*self.clock.first()?, *self.clock.last()?));
+            let c = self.clock();
+            return Some((*c.first()?, *c.last()?));
         }
         let mut d: Option<(f64, f64)> = None;
         for e in ents {
@@ -458,15 +525,30 @@ impl<'a> Context<'a> {
         d
     }
 
-    /// The sample times of an atom's entities within `[lo, hi]`, with `lo` and `hi` themselves.
-    fn base(&self, ents: &[String], lo: f64, hi: f64) -> Vec<f64> {
-        let lists: Vec<&[f64]> = if ents.is_empty() {
-            vec![self.clock.as_slice()]
+    /// The sample times of an atom's entities within `[lo, hi]`, with `lo` and `hi` themselves
+    /// (sorted, without repeats). A range of a track's own column when `lo` and `hi` are sample
+    /// times of the one time base the entities share (no copy).
+    fn base(&self, ents: &[String], lo: f64, hi: f64) -> Col {
+        let lists: Vec<&Arc<Vec<f64>>> = if ents.is_empty() {
+            vec![self.clock()]
         } else {
             ents.iter()
-                .filter_map(|e| self.tracks.get(e).map(|t| t.t.as_slice()))
+                .filter_map(|e| self.tracks.get(e).map(|t| &t.t))
                 .collect()
         };
+        if let Some(&one) = lists.first()
+            && lists[1..]
+                .iter()
+                .all(|l| Arc::ptr_eq(l, one) || l.as_slice() == one.as_slice())
+            && self.increasing(one)
+        {
+            let i0 = one.partition_point(|&t| t < lo);
+            let i1 = one.partition_point(|&t| t <= hi);
+            if i0 < i1 && one[i0] == lo && one[i1 - 1] == hi {
+                return Col::range(one, i0, i1);
+            }
+        }
+        let lists: Vec<&[f64]> = lists.iter().map(|l| l.as_slice()).collect();
         let mut out = Vec::new();
         let clip = |l: &[f64]| {
             let i0 = l.partition_point(|&t| t <= lo);
@@ -488,7 +570,18 @@ impl<'a> Context<'a> {
             out.push(hi);
         }
         out.dedup();
-        out
+        out.into()
+    }
+
+    /// Whether a time column strictly increases (then [`Self::base`] may share it), cached.
+    fn increasing(&self, col: &Arc<Vec<f64>>) -> bool {
+        let key = Arc::as_ptr(col) as usize;
+        if let Some(&b) = self.increasing.borrow().get(&key) {
+            return b;
+        }
+        let b = col.windows(2).all(|w| w[0] < w[1]);
+        self.increasing.borrow_mut().insert(key, b);
+        b
     }
 
     /// A column of a vehicle's samples (`speed` when `speed`, else `alt`), cached.
@@ -553,25 +646,30 @@ impl<'a> Context<'a> {
         Ok([pa[0] - pb[0], pa[1] - pb[1]])
     }
 
-    /// A basic's column on a grid (continuous basics only).
-    fn basic_col(&self, b: &Basic, grid: &[f64]) -> Result<Vec<f64>, String> {
-        Ok(match b {
-            Basic::Time => grid.to_vec(),
+    /// A basic's column on a grid (continuous basics only), handed to `f`: borrowed from the
+    /// track when the grid is (a range of) its sample times.
+    fn basic_col(&self, b: &Basic, grid: &[f64], f: &mut dyn FnMut(&[f64])) -> Result<(), String> {
+        match b {
+            Basic::Time => f(grid),
             Basic::X(u) => {
                 let tk = self.track(u)?;
-                tk.resample_cow(&tk.x, grid).into_owned()
+                f(&tk.resample_cow(&tk.x, grid))
             }
             Basic::Y(u) => {
                 let tk = self.track(u)?;
-                tk.resample_cow(&tk.y, grid).into_owned()
+                f(&tk.resample_cow(&tk.y, grid))
             }
-            Basic::Speed(u) => self.track(u)?.resample(&self.sample_col(u, true)?, grid),
-            Basic::Alt(u) => self.track(u)?.resample(&self.sample_col(u, false)?, grid),
-            _ => grid
+            Basic::Speed(u) | Basic::Alt(u) => {
+                let tk = self.track(u)?;
+                let col = self.sample_col(u, matches!(b, Basic::Speed(_)))?;
+                f(&tk.resample_cow(&col, grid))
+            }
+            _ => f(&grid
                 .iter()
                 .map(|&t| self.basic_at(b, t, t))
-                .collect::<Result<_, _>>()?,
-        })
+                .collect::<Result<Vec<f64>, _>>()?),
+        }
+        Ok(())
     }
 
     /// Exact atom on `[lo, hi]`.
@@ -582,14 +680,23 @@ impl<'a> Context<'a> {
             .iter()
             .any(|(_, b)| matches!(b, Basic::Heading(_)));
         if !held {
-            let mut v = vec![lin.c0; g.len()];
-            for (c, b) in &lin.terms {
-                let col = self.basic_col(b, &g)?;
-                for (x, y) in v.iter_mut().zip(&col) {
-                    *x += c * y;
-                }
+            // `c0 + Σ c·basic`, one pass per term over borrowed columns, on the shared times.
+            let mut v: Vec<f64> = Vec::new();
+            for (k, (c, b)) in lin.terms.iter().enumerate() {
+                self.basic_col(b, &g, &mut |col| {
+                    if k == 0 {
+                        v = col.iter().map(|y| lin.c0 + c * y).collect();
+                    } else {
+                        for (x, y) in v.iter_mut().zip(col) {
+                            *x += c * y;
+                        }
+                    }
+                })?;
             }
-            return Ok(Pl { t: g, v });
+            if lin.terms.is_empty() {
+                v = vec![lin.c0; g.len()];
+            }
+            return Ok(Pl::on(g, v));
         }
         let val = |t: f64, anchor: f64| -> Result<f64, String> {
             let mut s = lin.c0;
@@ -618,7 +725,7 @@ impl<'a> Context<'a> {
         lo: f64,
         hi: f64,
     ) -> Result<Vec<f64>, String> {
-        let mut g = self.base(ents, lo, hi);
+        let mut g = self.base(ents, lo, hi).to_vec();
         let mut ds = Vec::new();
         if let Formula::Compare { lhs, rhs, .. } = atom {
             dists(lhs, &mut ds);
@@ -706,27 +813,36 @@ impl<'a> Context<'a> {
     /// An affine atom's leaf.
     fn lin_leaf(&self, lin: &Lin, a: f64, b: f64) -> Result<Leaf, String> {
         let mut e = Ln(lin.c0, lin.c0);
-        let mut nls = Vec::new();
+        // The non-linear terms (inline up to four: a leaf allocates nothing).
+        let mut buf = [(0.0, NlLeaf::default()); 4];
+        let (mut k, mut more) = (0usize, Vec::new());
         for (c, bs) in &lin.terms {
             if bs.nonlinear() {
-                nls.push((*c, self.nonlinear_leaf(bs, a, b)?));
+                let x = (*c, self.nonlinear_leaf(bs, a, b)?);
+                if k < buf.len() {
+                    buf[k] = x;
+                    k += 1;
+                } else {
+                    more.push(x);
+                }
             } else {
                 e = e.add(Ln(self.basic_at(bs, a, a)?, self.basic_at(bs, b, a)?).scale(*c));
             }
         }
+        let nls = || buf[..k].iter().chain(more.iter());
         let mut pa = e.0;
         let mut pb = e.1;
-        for (c, n) in &nls {
+        for (c, n) in nls() {
             pa += c * n.fa;
             pb += c * n.fb;
         }
-        let mut lo = Vec::new();
-        let mut hi = Vec::new();
-        if nls.len() == 1 {
-            let (c, n) = &nls[0];
+        let mut lo = Lines::default();
+        let mut hi = Lines::default();
+        if k == 1 {
+            let (c, n) = &buf[0];
             let chord = Ln(n.fa, n.fb);
-            let mut nlo = vec![Ln(n.lb, n.lb)];
-            let mut nhi = vec![Ln(n.ub, n.ub)];
+            let mut nlo = Lines::one(Ln(n.lb, n.lb));
+            let mut nhi = Lines::one(Ln(n.ub, n.ub));
             if n.dlo.is_finite() {
                 nlo.push(chord.add(Ln(-n.dlo, -n.dlo)));
             }
@@ -734,16 +850,22 @@ impl<'a> Context<'a> {
                 nhi.push(chord.add(Ln(n.dhi, n.dhi)));
             }
             if let Some(ts) = n.tangents {
-                nlo.extend(ts);
+                ts.into_iter().for_each(|l| nlo.push(l));
             }
             let (below, above) = if *c >= 0.0 { (nlo, nhi) } else { (nhi, nlo) };
-            lo.extend(below.into_iter().map(|l| e.add(l.scale(*c))));
-            hi.extend(above.into_iter().map(|l| e.add(l.scale(*c))));
+            below
+                .as_slice()
+                .iter()
+                .for_each(|l| lo.push(e.add(l.scale(*c))));
+            above
+                .as_slice()
+                .iter()
+                .for_each(|l| hi.push(e.add(l.scale(*c))));
         } else {
             let mut chord = e;
             let (mut dl, mut dh) = (0.0, 0.0);
             let (mut cl, mut ch) = (e, e);
-            for (c, n) in &nls {
+            for (c, n) in nls() {
                 chord = chord.add(Ln(n.fa, n.fb).scale(*c));
                 if *c >= 0.0 {
                     dl += c * n.dlo;
@@ -766,8 +888,8 @@ impl<'a> Context<'a> {
                 hi.push(chord.add(Ln(dh, dh)));
             }
         }
-        lo.retain(|l| l.finite());
-        hi.retain(|l| l.finite());
+        lo.retain_finite();
+        hi.retain_finite();
         Ok(Leaf {
             a,
             b,
@@ -810,8 +932,8 @@ impl<'a> Context<'a> {
         Ok(Leaf {
             a,
             b,
-            lo: vec![Ln(x.min(pa).min(pb), x.min(pa).min(pb))],
-            hi: vec![Ln(y.max(pa).max(pb), y.max(pa).max(pb))],
+            lo: Lines::one(Ln(x.min(pa).min(pb), x.min(pa).min(pb))),
+            hi: Lines::one(Ln(y.max(pa).max(pb), y.max(pa).max(pb))),
             pa,
             pb,
         })
@@ -977,10 +1099,12 @@ impl<'a> Context<'a> {
         if let Some(l) = &lin
             && !l.terms.iter().any(|t| t.1.nonlinear())
         {
-            let p = self.exact(l, ents, lo, hi)?;
+            let mut p = self.exact(l, ents, lo, hi)?;
             if let Some(i) = p.v.iter().position(|v| !v.is_finite()) {
                 return Err(self.not_finite(atom, p.t[i], p.v[i]));
             }
+            // Shared: each evaluation of the rule takes it without a copy.
+            p.share();
             return Ok(State::Exact(p));
         }
         let g = self.leaf_times(atom, ents, lo, hi)?;
@@ -1202,7 +1326,7 @@ fn splittable(l: &Leaf) -> bool {
 }
 
 /// Envelope data of a non-linear basic on a leaf.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 struct NlLeaf {
     fa: f64,
     fb: f64,
@@ -1285,13 +1409,12 @@ pub(crate) fn check_rule_with(
     let cache: &BTreeMap<String, Track> = cache;
     let tracks: BTreeMap<String, &Track> =
         names.iter().map(|n| (n.to_string(), &cache[*n])).collect();
-    let clock: Vec<f64> = match flight.trajectories.first() {
-        Some(tr) => tr.samples.iter().map(|s| s.t_s).collect(),
-        None => return err("the flight has no trajectories".into()),
+    let Some(first) = flight.trajectories.first() else {
+        return err("the flight has no trajectories".into());
     };
     // Mission start: the first sample of the rule's entities (of the flight if it has none).
     let t0 = if tracks.is_empty() {
-        clock.first().copied()
+        first.samples.first().map(|s| s.t_s)
     } else {
         tracks
             .values()
@@ -1313,8 +1436,9 @@ pub(crate) fn check_rule_with(
         tracks,
         bounds: ThreatBounds::new(&plan.map),
         fr_per_m2: plan.map.fr_per_m2,
-        clock,
+        clock: std::cell::OnceCell::new(),
         states: RefCell::new(BTreeMap::new()),
+        increasing: RefCell::new(BTreeMap::new()),
         splits: RefCell::new(BTreeMap::new()),
         exposure: RefCell::new(BTreeMap::new()),
         columns: RefCell::new(BTreeMap::new()),

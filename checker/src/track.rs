@@ -3,30 +3,60 @@
 //! integration step records), and hold before the first and after the last sample.
 
 use sortie_engine::trajectory::Trajectory;
+use std::sync::Arc;
 
 #[derive(Debug, Clone)]
 pub struct Track {
     pub name: String,
-    pub t: Vec<f64>,
+    /// Sample times, shared with the signals built on them (no copy per atom).
+    pub t: Arc<Vec<f64>>,
     pub x: Vec<f64>,
     pub y: Vec<f64>,
+    /// The segment the last [`Self::position`] fell in: walks in time order (a rule's leaves)
+    /// find the next one without a binary search. A hint only: the result does not depend on it.
+    pub hint: Hint,
+}
+
+/// A segment index remembered between look-ups (atomic, so a `Track` stays `Sync`).
+#[derive(Debug, Default)]
+pub struct Hint(std::sync::atomic::AtomicUsize);
+
+impl Clone for Hint {
+    fn clone(&self) -> Self {
+        Hint(std::sync::atomic::AtomicUsize::new(self.get()))
+    }
+}
+
+impl Hint {
+    fn get(&self) -> usize {
+        self.0.load(std::sync::atomic::Ordering::Relaxed)
+    }
+    fn set(&self, k: usize) {
+        self.0.store(k, std::sync::atomic::Ordering::Relaxed)
+    }
 }
 
 impl Track {
     pub fn from_trajectory(tr: &Trajectory) -> Self {
         let n = tr.samples.len();
-        let mut tk = Track {
-            name: tr.entity.clone(),
-            t: Vec::with_capacity(n),
-            x: Vec::with_capacity(n),
-            y: Vec::with_capacity(n),
-        };
+        let (mut t, mut x, mut y) = (
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+        );
+        // One pass over the (large) samples.
         for s in &tr.samples {
-            tk.t.push(s.t_s);
-            tk.x.push(s.x_m);
-            tk.y.push(s.y_m);
+            t.push(s.t_s);
+            x.push(s.x_m);
+            y.push(s.y_m);
         }
-        tk
+        Track {
+            name: tr.entity.clone(),
+            t: Arc::new(t),
+            x,
+            y,
+            hint: Hint::default(),
+        }
     }
 
     pub fn is_empty(&self) -> bool {
@@ -42,8 +72,19 @@ impl Track {
         if t >= self.t[n - 1] {
             return (n - 2, 1.0);
         }
-        let k = self.t.partition_point(|&s| s <= t) - 1;
+        // The last k with t_k <= t: the hinted segment or the next when they hold it (then it is
+        // that k: t_{k+1} > t), else by bisection.
+        let ts = self.t.as_slice();
+        let h = self.hint.get();
+        let k = if h + 1 < n && ts[h] <= t && t < ts[h + 1] {
+            h
+        } else if h + 2 < n && ts[h + 1] <= t && t < ts[h + 2] {
+            h + 1
+        } else {
+            ts.partition_point(|&s| s <= t) - 1
+        };
         let k = k.min(n - 2);
+        self.hint.set(k);
         (k, (t - self.t[k]) / (self.t[k + 1] - self.t[k]))
     }
 
@@ -59,11 +100,18 @@ impl Track {
         ]
     }
 
-    /// [`Self::resample`] without a copy when the grid is the track's own times.
+    /// [`Self::resample`] without a copy when the grid is the track's own times, or a range of
+    /// that very column (a signal sharing it; [`crate::rules`] shares only strictly increasing
+    /// times, where the value at `t[k]` is `col[k]`).
     pub fn resample_cow<'c>(&self, col: &'c [f64], grid: &[f64]) -> std::borrow::Cow<'c, [f64]> {
-        if grid.len() == self.t.len()
-            && (std::ptr::eq(grid, self.t.as_slice()) || grid == self.t.as_slice())
-        {
+        let t = self.t.as_slice();
+        let (base, g) = (t.as_ptr() as usize, grid.as_ptr() as usize);
+        let w = std::mem::size_of::<f64>();
+        if !grid.is_empty() && g >= base && g + grid.len() * w <= base + t.len() * w {
+            let i = (g - base) / w;
+            return std::borrow::Cow::Borrowed(&col[i..i + grid.len()]);
+        }
+        if grid.len() == t.len() && grid == t {
             std::borrow::Cow::Borrowed(col)
         } else {
             std::borrow::Cow::Owned(self.resample(col, grid))

@@ -121,9 +121,10 @@ mod tests {
     fn track(pts: &[(f64, f64, f64)]) -> Track {
         Track {
             name: "u".into(),
-            t: pts.iter().map(|p| p.0).collect(),
+            t: std::sync::Arc::new(pts.iter().map(|p| p.0).collect()),
             x: pts.iter().map(|p| p.1).collect(),
             y: pts.iter().map(|p| p.2).collect(),
+            hint: Default::default(),
         }
     }
 

@@ -337,33 +337,38 @@ impl Ext {
 
 /// A cursor over a [`Pl`]'s segments of positive length.
 struct Cursor<'a> {
-    p: &'a Pl,
+    t: &'a [f64],
+    v: &'a [f64],
     i: usize,
 }
 
 impl<'a> Cursor<'a> {
     fn new(p: &'a Pl) -> Self {
-        Cursor { p, i: 0 }
+        Cursor {
+            t: &p.t,
+            v: &p.v,
+            i: 0,
+        }
     }
     /// Move to the segment `[t_i, t_{i+1}]`, `t_i <= u < t_{i+1}`.
     #[inline]
     fn seek(&mut self, u: f64) {
-        let n = self.p.t.len();
-        while self.i + 2 < n && self.p.t[self.i + 1] <= u {
+        let n = self.t.len();
+        while self.i + 2 < n && self.t[self.i + 1] <= u {
             self.i += 1;
         }
-        while self.i + 2 < n && self.p.t[self.i + 1] <= self.p.t[self.i] {
+        while self.i + 2 < n && self.t[self.i + 1] <= self.t[self.i] {
             self.i += 1;
         }
     }
     #[inline]
     fn next_break(&self) -> f64 {
-        self.p.t[self.i + 1]
+        self.t[self.i + 1]
     }
     #[inline]
     fn at(&self, t: f64) -> f64 {
-        let (i, p) = (self.i, self.p);
-        lerp(p.t[i], p.v[i], p.t[i + 1], p.v[i + 1], t)
+        let (i, ts, vs) = (self.i, self.t, self.v);
+        lerp(ts[i], vs[i], ts[i + 1], vs[i + 1], t)
     }
 }
 
@@ -372,6 +377,7 @@ impl<'a> Cursor<'a> {
 /// writes only its value column, and copies the times once, at its first crossing.
 struct Out<'a> {
     base: &'a Col,
+    bs: &'a [f64],
     k0: usize,
     t: Option<Vec<f64>>,
     v: Vec<f64>,
@@ -382,6 +388,7 @@ impl<'a> Out<'a> {
     fn new(base: &'a Col, k0: usize, cap: usize) -> Self {
         Out {
             base,
+            bs: base,
             k0,
             t: None,
             v: Vec::with_capacity(cap),
@@ -394,7 +401,7 @@ impl<'a> Out<'a> {
         if let Some(&lv) = self.v.last() {
             let lt = match &self.t {
                 Some(ts) => ts[ts.len() - 1],
-                None => self.base[self.k0 + self.v.len() - 1],
+                None => self.bs[self.k0 + self.v.len() - 1],
             };
             if lt == t && (lv == v || (lv.is_nan() && v.is_nan())) {
                 return;
@@ -404,9 +411,9 @@ impl<'a> Out<'a> {
             Some(ts) => ts.push(t),
             None => {
                 let k = self.k0 + self.v.len();
-                if !(k < self.base.len() && self.base[k] == t) {
+                if !(k < self.bs.len() && self.bs[k] == t) {
                     let mut ts = Vec::with_capacity(self.cap.max(self.v.len() + 16));
-                    ts.extend_from_slice(&self.base[self.k0..k]);
+                    ts.extend_from_slice(&self.bs[self.k0..k]);
                     ts.push(t);
                     self.t = Some(ts);
                 }
@@ -450,11 +457,11 @@ fn combine_signed(a: &Pl, sa: f64, b: &Pl, ext: Ext) -> Pl {
     }
     // The same vertex times (atoms on one grid): one pass, crossings inserted.
     if a.t.same(&b.t) {
-        let (ta, n) = (&a.t[..], a.len());
+        let (ta, va, vb, n) = (&a.t[..], &a.v[..], &b.v[..], a.len());
         let mut out = Out::new(&a.t, 0, n + 16);
         let (mut px, mut py) = (0.0, 0.0);
         for i in 0..n {
-            let (x, y) = (sa * a.v[i], b.v[i]);
+            let (x, y) = (sa * va[i], vb[i]);
             if i > 0
                 && ta[i] > ta[i - 1]
                 && let Some(tc) = crossing(ta[i - 1], ta[i], px - py, x - y)
@@ -470,30 +477,14 @@ fn combine_signed(a: &Pl, sa: f64, b: &Pl, ext: Ext) -> Pl {
         return p;
     }
     // Jumps (repeated times) on different grids: segment by segment.
-    let neg;
-    let a = if sa < 0.0 {
-        neg = negate(a.clone());
-        &neg
-    } else {
-        a
-    };
     let mut out = Pl::with_capacity(a.len() + b.len());
-    let (mut ca, mut cb) = (Cursor::new(a), Cursor::new(b));
-    let mut u = s0;
-    loop {
-        ca.seek(u);
-        cb.seek(u);
-        let w = ca.next_break().min(cb.next_break()).min(s1);
-        let (au, aw, bu, bw) = (ca.at(u), ca.at(w), cb.at(u), cb.at(w));
+    for [u, w, au, aw, bu, bw] in pieces(a, b) {
+        let (au, aw) = (sa * au, sa * aw);
         out.push(u, ext.pick(au, bu));
         if let Some(tc) = crossing(u, w, au - bu, aw - bw) {
             out.push(tc, lerp(u, au, w, aw, tc));
         }
         out.push(w, ext.pick(aw, bw));
-        if w >= s1 || w <= u {
-            break;
-        }
-        u = w;
     }
     out
 }
@@ -587,10 +578,11 @@ pub fn extremum_on(f: &Pl, w1: f64, w2: f64, ext: Ext) -> Option<(f64, f64)> {
             *best = (v, t);
         }
     };
-    let i0 = f.t.partition_point(|&s| s <= w1);
-    let i1 = f.t.partition_point(|&s| s < w2);
+    let (ft, fv) = (&f.t[..], &f.v[..]);
+    let i0 = ft.partition_point(|&s| s <= w1);
+    let i1 = ft.partition_point(|&s| s < w2);
     for i in i0..i1 {
-        cand(&mut best, f.v[i], f.t[i]);
+        cand(&mut best, fv[i], ft[i]);
     }
     if let Some(v) = f.left(w2) {
         cand(&mut best, v, w2);
@@ -629,25 +621,26 @@ pub fn sliding(f: &Pl, a: f64, b: f64, ext: Ext, lo: f64, hi: f64) -> Pl {
         return out;
     }
     let n = f.len();
+    let (ft, fv) = (&f.t[..], &f.v[..]);
     let mut out = Pl::with_capacity(n + 16);
     let mut wedge: std::collections::VecDeque<usize> = std::collections::VecDeque::new();
     let mut next = 0usize; // first vertex not yet pushed into the wedge
     // Breakpoints in τ: t_k − a and t_k − b, merged; both lists are sorted.
     let (mut ia, mut ib) = (0usize, 0usize);
     let next_bp = |ia: &mut usize, ib: &mut usize, after: f64| -> f64 {
-        while *ia < n && !(f.t[*ia] - a > after) {
+        while *ia < n && !(ft[*ia] - a > after) {
             *ia += 1;
         }
-        while *ib < n && !(f.t[*ib] - b > after) {
+        while *ib < n && !(ft[*ib] - b > after) {
             *ib += 1;
         }
         let ta = if *ia < n && a.is_finite() {
-            f.t[*ia] - a
+            ft[*ia] - a
         } else {
             f64::INFINITY
         };
         let tb = if *ib < n && b.is_finite() {
-            f.t[*ib] - b
+            ft[*ib] - b
         } else {
             f64::INFINITY
         };
@@ -661,10 +654,10 @@ pub fn sliding(f: &Pl, a: f64, b: f64, ext: Ext, lo: f64, hi: f64) -> Pl {
         let m = 0.5 * (u + w);
         let (w1m, w2m) = (clamp(m + a, l, h), clamp(m + b, l, h));
         // Wedge: vertices strictly inside (w1m, w2m).
-        while next < n && f.t[next] < w2m {
-            let v = f.v[next];
+        while next < n && ft[next] < w2m {
+            let v = fv[next];
             while let Some(&back) = wedge.back() {
-                if !ext.better(f.v[back], v) {
+                if !ext.better(fv[back], v) {
                     wedge.pop_back();
                 } else {
                     break;
@@ -674,7 +667,7 @@ pub fn sliding(f: &Pl, a: f64, b: f64, ext: Ext, lo: f64, hi: f64) -> Pl {
             next += 1;
         }
         while let Some(&front) = wedge.front() {
-            if f.t[front] <= w1m {
+            if ft[front] <= w1m {
                 wedge.pop_front();
             } else {
                 break;
@@ -689,7 +682,7 @@ pub fn sliding(f: &Pl, a: f64, b: f64, ext: Ext, lo: f64, hi: f64) -> Pl {
         let l2 = Line { a: e2(u), b: e2(w) };
         match wedge.front() {
             Some(&j) => {
-                let mv = f.v[j];
+                let mv = fv[j];
                 let l3 = Line { a: mv, b: mv };
                 emit(&mut out, u, w, &[l1, l2, l3], |x| {
                     ext.pick(ext.pick(x(0), x(1)), x(2))

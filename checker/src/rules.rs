@@ -67,23 +67,12 @@ pub fn budget_text() -> String {
 const BIG: f64 = 1e300;
 
 fn walk_signals<'f>(f: &'f Formula, out: &mut Vec<&'f Signal>) {
-    match f {
-        Formula::Compare { lhs, rhs, .. } => {
+    let mut atoms = Vec::new();
+    collect_atoms(f, &mut atoms);
+    for a in atoms {
+        if let Formula::Compare { lhs, rhs, .. } = a {
             out.push(lhs);
             out.push(rhs);
-        }
-        Formula::Not(g)
-        | Formula::Always { body: g, .. }
-        | Formula::Eventually { body: g, .. }
-        | Formula::Historically { body: g, .. }
-        | Formula::Once { body: g, .. } => walk_signals(g, out),
-        Formula::And(a, b)
-        | Formula::Or(a, b)
-        | Formula::Implies(a, b)
-        | Formula::Until { lhs: a, rhs: b, .. }
-        | Formula::Since { lhs: a, rhs: b, .. } => {
-            walk_signals(a, out);
-            walk_signals(b, out);
         }
     }
 }

@@ -319,32 +319,20 @@ pub fn critical<'f>(formula: &'f Formula, ev: &Evaluated, i: usize) -> (&'f Form
             Some(j) => critical(body, &ev.children[0], j),
             None => (formula, i),
         },
-        Formula::Since { lhs, rhs, .. } => match ev.arg[i] {
+        Formula::Since { lhs, rhs, .. } | Formula::Until { lhs, rhs, .. } => match ev.arg[i] {
             Some(j) => {
                 let (phi, psi) = (&ev.children[0], &ev.children[1]);
-                let (k, phi_min) =
-                    (j..=i)
-                        .map(|k| (k, phi.rho[k]))
-                        .fold(
-                            (j, f64::INFINITY),
-                            |acc, x| if x.1 < acc.1 { x } else { acc },
-                        );
-                if psi.rho[j] <= phi_min {
-                    critical(rhs, psi, j)
+                // φ's least value between the two instants (`since` looks back from i).
+                let (lo, hi) = if matches!(formula, Formula::Since { .. }) {
+                    (j, i)
                 } else {
-                    critical(lhs, phi, k)
-                }
-            }
-            None => (formula, i),
-        },
-        Formula::Until { lhs, rhs, .. } => match ev.arg[i] {
-            Some(j) => {
-                let (phi, psi) = (&ev.children[0], &ev.children[1]);
+                    (i, j)
+                };
                 let (k, phi_min) =
-                    (i..=j)
+                    (lo..=hi)
                         .map(|k| (k, phi.rho[k]))
                         .fold(
-                            (i, f64::INFINITY),
+                            (lo, f64::INFINITY),
                             |acc, x| if x.1 < acc.1 { x } else { acc },
                         );
                 if psi.rho[j] <= phi_min {

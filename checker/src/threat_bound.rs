@@ -181,42 +181,7 @@ fn sigma_box(s: &SigmaLaw, t0: f64, t1: f64) -> [Iv; 2] {
 
 /// Upper bound of one term over the box (`x`, `y` position intervals, `[t0, t1]`).
 fn term_bound(th: &Threat, x: Iv, y: Iv, t0: f64, t1: f64) -> f64 {
-    if !window_meets(&th.active, t0, t1) {
-        return 0.0;
-    }
-    match &th.kind {
-        ThreatKind::Uniform {
-            x_min_m,
-            x_max_m,
-            y_min_m,
-            y_max_m,
-        } => {
-            let area = (x_max_m - x_min_m) * (y_max_m - y_min_m);
-            let meets =
-                x.hi >= *x_min_m && x.lo <= *x_max_m && y.hi >= *y_min_m && y.lo <= *y_max_m;
-            if meets && area > 0.0 { 1.0 / area } else { 0.0 }
-        }
-        ThreatKind::Gaussian {
-            mean,
-            sigma,
-            rotation_rad,
-        } => {
-            let [mx, my] = mean_box(mean, t0, t1);
-            let [sx, sy] = sigma_box(sigma, t0, t1);
-            if !(sx.lo > 0.0 && sy.lo > 0.0) {
-                return f64::INFINITY;
-            }
-            let (dx, dy) = (x.sub(mx), y.sub(my));
-            let (s, c) = rotation_rad.sin_cos();
-            let (u, v) = if *rotation_rad == 0.0 {
-                (dx, dy)
-            } else {
-                (dx.scale(c).add(dy.scale(s)), dx.scale(-s).add(dy.scale(c)))
-            };
-            let (u2, v2) = (u.min_abs() / sx.hi, v.min_abs() / sy.hi);
-            (-(u2 * u2 + v2 * v2) / 2.0).exp() / (2.0 * std::f64::consts::PI * sx.lo * sy.lo)
-        }
-    }
+    term_box(th, x, y, t0, t1, true)
 }
 
 /// Lower bound of one term over the box: the mirror of [`term_bound`]. A term counts only when
@@ -224,9 +189,18 @@ fn term_bound(th: &Threat, x: Iv, y: Iv, t0: f64, t1: f64) -> f64 {
 /// `1/(2π σx_hi σy_hi) · exp(−½ (max|U|²/σx_lo² + max|V|²/σy_lo²))`; a uniform term gives
 /// `1/area` only when the position box lies inside its (closed) rectangle.
 fn term_lower(th: &Threat, x: Iv, y: Iv, t0: f64, t1: f64) -> f64 {
-    if let Some(w) = &th.active
-        && !(w.start_s <= t0 && t1 <= w.end_s)
-    {
+    term_box(th, x, y, t0, t1, false)
+}
+
+/// [`term_bound`] (`upper`) or [`term_lower`]: one walk over the term's laws, each factor taken
+/// at its most or its least.
+fn term_box(th: &Threat, x: Iv, y: Iv, t0: f64, t1: f64, upper: bool) -> f64 {
+    let active = match &th.active {
+        None => true,
+        Some(_) if upper => window_meets(&th.active, t0, t1),
+        Some(w) => w.start_s <= t0 && t1 <= w.end_s,
+    };
+    if !active {
         return 0.0;
     }
     match &th.kind {
@@ -237,9 +211,14 @@ fn term_lower(th: &Threat, x: Iv, y: Iv, t0: f64, t1: f64) -> f64 {
             y_max_m,
         } => {
             let area = (x_max_m - x_min_m) * (y_max_m - y_min_m);
-            let inside =
-                x.lo >= *x_min_m && x.hi <= *x_max_m && y.lo >= *y_min_m && y.hi <= *y_max_m;
-            if inside && area > 0.0 {
+            let counts = if upper {
+                // The boxes meet.
+                x.hi >= *x_min_m && x.lo <= *x_max_m && y.hi >= *y_min_m && y.lo <= *y_max_m
+            } else {
+                // The position box lies inside.
+                x.lo >= *x_min_m && x.hi <= *x_max_m && y.lo >= *y_min_m && y.hi <= *y_max_m
+            };
+            if counts && area > 0.0 {
                 1.0 / area
             } else {
                 0.0
@@ -252,7 +231,10 @@ fn term_lower(th: &Threat, x: Iv, y: Iv, t0: f64, t1: f64) -> f64 {
         } => {
             let [mx, my] = mean_box(mean, t0, t1);
             let [sx, sy] = sigma_box(sigma, t0, t1);
-            if !(sx.lo > 0.0 && sy.lo > 0.0 && sx.hi.is_finite() && sy.hi.is_finite()) {
+            if !(sx.lo > 0.0 && sy.lo > 0.0) {
+                return if upper { f64::INFINITY } else { 0.0 };
+            }
+            if !upper && !(sx.hi.is_finite() && sy.hi.is_finite()) {
                 return 0.0;
             }
             let (dx, dy) = (x.sub(mx), y.sub(my));
@@ -262,11 +244,17 @@ fn term_lower(th: &Threat, x: Iv, y: Iv, t0: f64, t1: f64) -> f64 {
             } else {
                 (dx.scale(c).add(dy.scale(s)), dx.scale(-s).add(dy.scale(c)))
             };
-            let (u2, v2) = (u.max_abs() / sx.lo, v.max_abs() / sy.lo);
-            // Rounding (libm's sincos in the engine, the interval sums here) can put the point
-            // value a few ulps below this: shave a relative 1e-12 so the bound stays below it.
-            (-(u2 * u2 + v2 * v2) / 2.0).exp() / (2.0 * std::f64::consts::PI * sx.hi * sy.hi)
-                * (1.0 - 1e-12)
+            let tau = 2.0 * std::f64::consts::PI;
+            if upper {
+                let (u2, v2) = (u.min_abs() / sx.hi, v.min_abs() / sy.hi);
+                (-(u2 * u2 + v2 * v2) / 2.0).exp() / (tau * sx.lo * sy.lo)
+            } else {
+                let (u2, v2) = (u.max_abs() / sx.lo, v.max_abs() / sy.lo);
+                // Rounding (libm's sincos in the engine, the interval sums here) can put the
+                // point value a few ulps below this: shave a relative 1e-12 so the bound stays
+                // below it.
+                (-(u2 * u2 + v2 * v2) / 2.0).exp() / (tau * sx.hi * sy.hi) * (1.0 - 1e-12)
+            }
         }
     }
 }
@@ -372,10 +360,15 @@ impl<'a> ThreatBounds<'a> {
 
     /// The checker's own bound on a degenerate box (for testing it against [`Self::value`]).
     pub fn point_bound(&self, p: [f64; 2], t: f64) -> f64 {
+        self.point_box(p, t, true)
+    }
+
+    /// The sum of [`term_box`] over the map on a degenerate box.
+    fn point_box(&self, p: [f64; 2], t: f64, upper: bool) -> f64 {
         let (x, y) = (Iv::new(p[0], p[0]), Iv::new(p[1], p[1]));
         self.threats
             .iter()
-            .map(|th| term_bound(th, x, y, t, t))
+            .map(|th| term_box(th, x, y, t, t, upper))
             .sum()
     }
 
@@ -488,11 +481,7 @@ impl<'a> ThreatBounds<'a> {
 
     /// The checker's own lower bound on a degenerate box (for testing it against [`Self::value`]).
     pub fn point_lower(&self, p: [f64; 2], t: f64) -> f64 {
-        let (x, y) = (Iv::new(p[0], p[0]), Iv::new(p[1], p[1]));
-        self.threats
-            .iter()
-            .map(|th| term_lower(th, x, y, t, t))
-            .sum()
+        self.point_box(p, t, false)
     }
 
     /// Certified lower bound of the PTEM over the segment from `(t0, p0)` to `(t1, p1)`, flown

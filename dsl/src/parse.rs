@@ -609,6 +609,11 @@ fn foreign_hint(num: &str, w: &str) -> String {
 /// The hint for an unknown unit after the number at `num_at`: the spelling's own unit when it
 /// is a known foreign one, else a unit of the dimension the key before the number takes.
 fn unit_hint(src: &str, num_at: usize, num: &str) -> String {
+    // The offset is computed back from the number's end; keep it on a character boundary.
+    let mut num_at = num_at.min(src.len());
+    while !src.is_char_boundary(num_at) {
+        num_at -= 1;
+    }
     let line_start = src[..num_at].rfind('\n').map_or(0, |i| i + 1);
     let key = src[line_start..num_at]
         .split(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))

@@ -5,8 +5,16 @@ use sortie_dsl::{Mission, SyntaxError};
 
 fn syntax_diagnostic(e: &SyntaxError) -> Diagnostic {
     // A unit the language lacks (`144 kmh`) is an unknown unit wherever the parser noticed it.
+    // A word where a strategy, team kind or threat kind belongs (`guidance gradiant`) is an
+    // unknown keyword, as for an unknown setting or function.
     let code = if e.message.contains("is not a unit (after") {
         Code::UnknownUnit
+    } else if ["a guidance strategy", "a team kind", "a threat kind"]
+        .iter()
+        .any(|k| e.message.starts_with(&format!("expected {k} ")))
+        && !e.message.ends_with("found end of file")
+    {
+        Code::UnknownKeyword
     } else {
         Code::Syntax
     };

@@ -76,19 +76,9 @@ pub fn run(args: ExplainArgs) -> ExitCode {
 }
 
 fn explain_vehicle(args: &ExplainArgs, vehicle: &str) -> ExitCode {
-    let (source, plan) = match sortie_compiler::load_and_compile(&args.code) {
+    let (_, plan) = match crate::montecarlo::load_run(&args.code, args.run_index) {
         Ok(ok) => ok,
         Err(code) => return code,
-    };
-    let plan = match args.run_index {
-        Some(k) => match crate::montecarlo::instance(&source, plan, k) {
-            Ok(p) => p,
-            Err(code) => return code.into(),
-        },
-        None => {
-            crate::montecarlo::nominal_note(&source.name, &plan);
-            plan
-        }
     };
     if !plan.vehicles.iter().any(|v| v.name == vehicle) {
         return decisions::unknown_vehicle(&plan, vehicle).into();

@@ -45,6 +45,24 @@ fn model(source: &SourceFile, plan: Plan) -> Result<Model, Exit> {
     })
 }
 
+/// Load and compile `file`, then take run `k`'s Plan when `run_index` is given, else the
+/// nominal Plan (saying so on stderr when the spec has distributions): what `sortie run`
+/// and `sortie explain --vehicle` fly.
+pub fn load_run(
+    file: &str,
+    run_index: Option<u64>,
+) -> Result<(SourceFile, Plan), std::process::ExitCode> {
+    let (source, plan) = sortie_compiler::load_and_compile(file)?;
+    let plan = match run_index {
+        Some(k) => instance(&source, plan, k)?,
+        None => {
+            nominal_note(&source.name, &plan);
+            plan
+        }
+    };
+    Ok((source, plan))
+}
+
 /// The Plan of run `k` (`sortie run --run-index K`).
 pub fn instance(source: &SourceFile, plan: Plan, k: u64) -> Result<Plan, Exit> {
     let m = model(source, plan)?;

@@ -55,19 +55,9 @@ pub fn run(args: RunArgs) -> ExitCode {
         // SIGINT/SIGTERM: remove the temporary file in flight, exit 130/143 (no manifest).
         super::interrupt::install();
     }
-    let (source, plan) = match sortie_compiler::load_and_compile(&args.file) {
+    let (_, plan) = match crate::montecarlo::load_run(&args.file, args.run_index) {
         Ok(ok) => ok,
         Err(code) => return code,
-    };
-    let plan = match args.run_index {
-        Some(k) => match crate::montecarlo::instance(&source, plan, k) {
-            Ok(p) => p,
-            Err(code) => return code.into(),
-        },
-        None => {
-            crate::montecarlo::nominal_note(&source.name, &plan);
-            plan
-        }
     };
     let flight = match fly(&plan) {
         Ok(f) => f,

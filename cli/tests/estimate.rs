@@ -56,6 +56,27 @@ fn specs() -> Vec<(&'static str, String)> {
     vec![("trajectories", traj), ("prediction", bb)]
 }
 
+/// Re-run this test binary as a child that runs only `test` with `var=name`, and return the
+/// numbers of its `MEASURED …` line (a fresh process, so no other test's memory or time counts).
+fn measured_in_child(test: &str, var: &str, name: &str) -> Vec<f64> {
+    let out = Command::new(std::env::current_exe().unwrap())
+        .args([test, "--exact", "--nocapture", "--test-threads=1"])
+        .env(var, name)
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{name}: {text}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let line = text
+        .lines()
+        .find_map(|l| l.split_once("MEASURED ").map(|(_, v)| v))
+        .unwrap_or_else(|| panic!("{name}: {text}"));
+    line.split(' ').map(|x| x.parse().unwrap()).collect()
+}
+
 /// In the child: compile, fly and check one spec, print the estimate and the peak growth.
 fn measure(src: &str) {
     let before = vm_hwm();
@@ -79,27 +100,11 @@ fn the_memory_estimate_bounds_the_measured_peak() {
         return;
     }
     for (name, _) in specs() {
-        let out = Command::new(std::env::current_exe().unwrap())
-            .args([
-                "the_memory_estimate_bounds_the_measured_peak",
-                "--exact",
-                "--nocapture",
-                "--test-threads=1",
-            ])
-            .env("SORTIE_ESTIMATE_CHILD", name)
-            .output()
-            .unwrap();
-        let text = String::from_utf8_lossy(&out.stdout);
-        assert!(
-            out.status.success(),
-            "{name}: {text}{}",
-            String::from_utf8_lossy(&out.stderr)
+        let v = measured_in_child(
+            "the_memory_estimate_bounds_the_measured_peak",
+            "SORTIE_ESTIMATE_CHILD",
+            name,
         );
-        let line = text
-            .lines()
-            .find_map(|l| l.split_once("MEASURED ").map(|(_, v)| v))
-            .unwrap_or_else(|| panic!("{name}: {text}"));
-        let v: Vec<f64> = line.split(' ').map(|x| x.parse().unwrap()).collect();
         let (estimate, peak) = (v[0], v[1]);
         eprintln!("{name}: estimate {estimate:.3e} B, measured peak growth {peak:.3e} B");
         assert!(
@@ -183,27 +188,11 @@ fn the_work_estimate_is_one_scale_of_time_across_strategies() {
     }
     let mut rates = vec![];
     for (name, _) in work_specs() {
-        let out = Command::new(std::env::current_exe().unwrap())
-            .args([
-                "the_work_estimate_is_one_scale_of_time_across_strategies",
-                "--exact",
-                "--nocapture",
-                "--test-threads=1",
-            ])
-            .env("SORTIE_WORK_CHILD", name)
-            .output()
-            .unwrap();
-        let text = String::from_utf8_lossy(&out.stdout);
-        assert!(
-            out.status.success(),
-            "{name}: {text}{}",
-            String::from_utf8_lossy(&out.stderr)
+        let v = measured_in_child(
+            "the_work_estimate_is_one_scale_of_time_across_strategies",
+            "SORTIE_WORK_CHILD",
+            name,
         );
-        let line = text
-            .lines()
-            .find_map(|l| l.split_once("MEASURED ").map(|(_, v)| v))
-            .unwrap_or_else(|| panic!("{name}: {text}"));
-        let v: Vec<f64> = line.split(' ').map(|x| x.parse().unwrap()).collect();
         let per = v[1] / v[0] * 1e9;
         eprintln!(
             "{name}: estimate {:.3e} samples, {:.2} CPU s, {per:.1} s per 10^9",

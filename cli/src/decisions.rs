@@ -437,11 +437,16 @@ pub fn factor(name: &str) -> Option<(&'static str, &'static str)> {
 }
 
 /// What a state label means, with its source.
-pub fn state_meaning(strategy: &str, state: &str) -> String {
-    let n: Option<u8> = state
+/// The source's number of a state label: `state-N` (Table 7.1) or `case-N` (Fig. 6.8, §4.1.2).
+fn state_number(state: &str) -> Option<u8> {
+    state
         .strip_prefix("state-")
         .or_else(|| state.strip_prefix("case-"))
-        .and_then(|s| s.parse().ok());
+        .and_then(|s| s.parse().ok())
+}
+
+pub fn state_meaning(strategy: &str, state: &str) -> String {
+    let n = state_number(state);
     match (strategy, state, n) {
         (_, "no-estimate", _) => "no target estimate yet: only the risk ahead (F1) is asked".into(),
         (_, "finished", _) => "the last waypoint is reached".into(),
@@ -619,11 +624,7 @@ pub fn explain(plan: &Plan, traj: &Trajectory, sel: Select) -> Result<Explained,
                 }
             })
             .collect();
-        let number = d
-            .state
-            .strip_prefix("state-")
-            .or_else(|| d.state.strip_prefix("case-"))
-            .and_then(|x| x.parse().ok());
+        let number = state_number(&d.state);
         match counts.iter_mut().find(|(s, _)| *s == d.state) {
             Some((_, n)) => *n += 1,
             None => counts.push((d.state.clone(), 1)),

@@ -6,6 +6,7 @@
 mod indect;
 
 use indect::*;
+use indect::claims;
 use proptest::prelude::*;
 use sortie_engine::guidance::cmommt::{bottleneck_assignment, metric_a};
 use sortie_engine::plan::*;
@@ -246,4 +247,37 @@ fn exploring_robots_keep_out_of_hard_zones() {
             );
         }
     }
+}
+
+// ------------------------------------------------------------------------------------------------
+// The claims of the [D] rows of docs/fidelity.md (measured in `indect/claims.rs`, rows written by
+// `tests/estimation.rs`)
+// ------------------------------------------------------------------------------------------------
+
+/// Claim 55 (§4.2, D-31): A is in [0, n]; every behaviour scores exactly n = 2 when its sensors
+/// see every target all the time; the team's A equals the share counted from the flown
+/// trajectories; `metric_a` equals D-31 evaluated here on random B(t).
+#[test]
+fn metric_a_is_n_when_every_target_is_always_observed() {
+    let m = claims::measure_cmommt();
+    for a in m.a {
+        assert!((0.0..=2.0).contains(&a), "{a}");
+    }
+    assert_eq!(m.a_full, [2.0, 2.0, 2.0]);
+    assert!(m.a_vs_samples < 0.02, "{}", m.a_vs_samples);
+    assert_eq!(m.random_dev, 0.0);
+    // Claim 56: B-CMOMMT beats A-CMOMMT in the narrated case, through the help request.
+    assert!(m.a[1] > m.a[0] + 0.2, "{:?}", m.a);
+    assert!(m.help_answered);
+}
+
+/// Claim 57 (§4.2.4, D-33): on 1000 random cases (m, n ≤ 6) the assignment's D equals brute
+/// force over every injective target → robot map, each target has exactly one robot, each robot
+/// at most one target; m < n is refused.
+#[test]
+fn bip_equals_brute_force_on_small_cases() {
+    let m = claims::measure_bip();
+    assert!(m.cases > 300 && m.infeasible_cases > 100);
+    assert_eq!(m.wrong, 0);
+    assert_eq!(m.infeasible_refused, m.infeasible_cases);
 }

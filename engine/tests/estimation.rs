@@ -1,4 +1,7 @@
-//! Ch. 5 estimation claims ([Z] §5.3–5.4), and grid determinism.
+//! Ch. 5 estimation claims ([Z] §5.3–5.4), the [D] §3.1 estimators, grid determinism, and the
+//! `ch5` and `indect` sections of `docs/fidelity.md` (the [D] stand-off, sense-and-avoid and
+//! CMOMMT figures are measured in `indect/claims.rs` and asserted in `standoff.rs`/`cmommt.rs`).
+mod indect;
 use sortie_engine::estimation::{
     HeadingSpeedEstimator, Measurement, PositionEstimator, TargetEstimator,
 };
@@ -72,41 +75,99 @@ fn settle_time(r: &Run, tol: f64) -> f64 {
     last_bad
 }
 
-#[test]
-fn position_estimator_converges_faster_and_drifts_less() {
-    let mut old = HeadingSpeedEstimator::new(10);
-    let mut new = PositionEstimator::new(30);
-    let (ro, rn) = (fly(&mut old), fly(&mut new));
-    let tol = 5f64.to_radians();
-    let (so, sn) = (settle_time(&ro, tol), settle_time(&rn, tol));
-    println!(
-        "settle old {so} s new {sn} s; drift at 760 s old {:.1} m new {:.1} m",
-        ro.pos_err_after_loss, rn.pos_err_after_loss
-    );
-    assert!(sn < so, "new {sn} s vs old {so} s");
-    assert!(rn.pos_err_after_loss < ro.pos_err_after_loss);
+/// Mean |V̂ − V| over 600–700 s (before the loss), m/s.
+fn speed_error(est: &mut dyn TargetEstimator) -> f64 {
+    let te = 3.0;
+    let sigma = 20.0;
+    let mut noise = Noise::new(5, "target-1");
+    let (mut sum, mut n) = (0.0, 0);
+    let mut k = 1;
+    while (k as f64) * te <= 700.0 {
+        let t = k as f64 * te;
+        let (p, _, v) = truth(t);
+        let z = noise.normal_pair();
+        est.measure_own(Measurement {
+            t_s: t,
+            p: [p[0] + sigma * z[0], p[1] + sigma * z[1]],
+            sigma_m: sigma,
+        });
+        if t >= 600.0
+            && let Some(e) = est.estimate(t)
+        {
+            sum += (e.speed - v).abs();
+            n += 1;
+        }
+        k += 1;
+    }
+    sum / n as f64
 }
 
+/// Claim 11's figures on the §5.3 target (σ 20 m, Te 3 s, loss at 700 s), each against the
+/// target's true law: (heading settle time to 5° old / new, s; position error at 760 s old /
+/// new, m; mean speed error over 600–700 s old / new, m/s).
+struct EstimatorMeasure {
+    settle: [f64; 2],
+    drift: [f64; 2],
+    speed_err: [f64; 2],
+}
+
+fn measure_estimators() -> EstimatorMeasure {
+    let tol = 5f64.to_radians();
+    let (ro, rn) = (
+        fly(&mut HeadingSpeedEstimator::new(10)),
+        fly(&mut PositionEstimator::new(30)),
+    );
+    EstimatorMeasure {
+        settle: [settle_time(&ro, tol), settle_time(&rn, tol)],
+        drift: [ro.pos_err_after_loss, rn.pos_err_after_loss],
+        speed_err: [
+            speed_error(&mut HeadingSpeedEstimator::new(10)),
+            speed_error(&mut PositionEstimator::new(30)),
+        ],
+    }
+}
+
+/// Claim 11 (§5.3, Fig. 5.1): the position-based estimator's heading settles first, its speed
+/// error is smaller, and after the loss its prediction drifts less (oracle: the true law).
 #[test]
-fn fusion_lowers_the_fitting_error() {
-    // §5.4: σ1² and 4σ1², window 50, Te = 3 s, 450 s, the (5.30)–(5.31) law.
+fn position_estimator_converges_faster_and_drifts_less() {
+    let m = measure_estimators();
+    println!(
+        "settle old {} s new {} s; drift at 760 s old {:.1} m new {:.1} m; speed error old {:.2} new {:.2} m/s",
+        m.settle[0], m.settle[1], m.drift[0], m.drift[1], m.speed_err[0], m.speed_err[1]
+    );
+    assert!(m.settle[1] < m.settle[0], "{:?}", m.settle);
+    assert!(m.drift[1] < m.drift[0], "{:?}", m.drift);
+    assert!(m.speed_err[1] < m.speed_err[0], "{:?}", m.speed_err);
+}
+
+/// J*(k) (Eq. 5.32) of UAV-1 alone and fused with UAV-2 (σ1, 2σ1; window 50; Te 3 s; 150
+/// updates), on the (5.30)–(5.31) law (`quadratic` false) or on a target whose x(t) is a
+/// quadratic, so that the fit has no model error (`quadratic` true).
+fn fitting_errors(seed: u64, quadratic: bool) -> Vec<(f64, f64)> {
     let law_v = |t: f64| 1000.0 * (-(0.00015 * t).sin() + 0.099);
     let law_psi = |t: f64| 1.0 - t / 220.0 + (t / 615.0).powi(3) + 3.0 * (0.002 * t).sin();
     let s1 = 30.0;
-    let (mut n1, mut n2) = (Noise::new(11, "uav-1"), Noise::new(11, "uav-2"));
+    let (mut n1, mut n2) = (Noise::new(seed, "uav-1"), Noise::new(seed, "uav-2"));
     let mut alone = PositionEstimator::new(50);
     let mut fused = PositionEstimator::new(50);
     let mut p = [-5000.0, -20000.0];
     let mut t = 0.0;
-    let (mut j_alone, mut j_fused) = (0.0, 0.0);
-    let mut count = 0;
+    let mut out = Vec::new();
     for k in 1..=150 {
         let tk = k as f64 * 3.0;
-        while t < tk - 1e-9 {
-            let tm = t + 0.05;
-            p[0] += law_v(tm) * law_psi(tm).cos() * 0.1;
-            p[1] += law_v(tm) * law_psi(tm).sin() * 0.1;
-            t += 0.1;
+        if quadratic {
+            p = [
+                -5000.0 + 40.0 * tk + 0.05 * tk * tk,
+                -20000.0 + 30.0 * tk,
+            ];
+        } else {
+            while t < tk - 1e-9 {
+                let tm = t + 0.05;
+                p[0] += law_v(tm) * law_psi(tm).cos() * 0.1;
+                p[1] += law_v(tm) * law_psi(tm).sin() * 0.1;
+                t += 0.1;
+            }
         }
         let (a, b) = (n1.normal_pair(), n2.normal_pair());
         let m1 = Measurement {
@@ -122,18 +183,70 @@ fn fusion_lowers_the_fitting_error() {
         alone.measure_own(m1);
         fused.measure_own(m1);
         fused.measure_received(m2);
-        if k >= 50 {
-            j_alone += alone.fitting_error(s1);
-            j_fused += fused.fitting_error(s1);
-            count += 1;
+        out.push((alone.fitting_error(s1), fused.fitting_error(s1)));
+    }
+    out
+}
+
+struct FusionMeasure {
+    /// §5.4 law, seed 11: mean J* alone / fused over the full-window updates (k ≥ 50).
+    mean: [f64; 2],
+    /// Share of the full-window updates with J* fused < J* alone; the same over every update
+    /// from k = 4 (a quadratic fit of ≤ 3 points has no residual).
+    share_full: f64,
+    share_all: f64,
+    /// J* alone at k = 10 and k = 50 (the window fills during the first 150 s).
+    rise: [f64; 2],
+    /// Largest J* on either curve.
+    peak: f64,
+    /// A quadratic target, 200 seeds: mean J* alone / fused at full windows, against the
+    /// analytic E[J*] = n − 3 = 47 for own measurements (σ1²) and 0.8·47 = 37.6 fused (the
+    /// fused variance σ1²·4σ1²/5σ1² = 0.8σ1²).
+    quadratic_mean: [f64; 2],
+}
+
+fn measure_fusion() -> FusionMeasure {
+    let j = fitting_errors(11, false);
+    let full: Vec<_> = j[49..].to_vec();
+    let n = full.len() as f64;
+    let mean = [
+        full.iter().map(|x| x.0).sum::<f64>() / n,
+        full.iter().map(|x| x.1).sum::<f64>() / n,
+    ];
+    let share = |v: &[(f64, f64)]| v.iter().filter(|x| x.1 < x.0).count() as f64 / v.len() as f64;
+    let (mut qa, mut qf, mut qn) = (0.0, 0.0, 0.0);
+    for seed in 0..200 {
+        for x in &fitting_errors(1000 + seed, true)[49..] {
+            qa += x.0;
+            qf += x.1;
+            qn += 1.0;
         }
     }
+    FusionMeasure {
+        mean,
+        share_full: share(&full),
+        share_all: share(&j[3..]),
+        rise: [j[9].0, j[49].0],
+        peak: j.iter().map(|x| x.0.max(x.1)).fold(0.0, f64::max),
+        quadratic_mean: [qa / qn, qf / qn],
+    }
+}
+
+/// Claim 12 (§5.4, Fig. 5.2): with fusion the fitting error is smaller at every full-window
+/// update, and it rises while the 50-sample window fills; on a quadratic target the means are
+/// the analytic expectations n − 3 = 47 and 0.8 (n − 3) = 37.6 (within 3 %, 200 seeds).
+#[test]
+fn fusion_lowers_the_fitting_error() {
+    let m = measure_fusion();
     println!(
-        "mean J* alone {:.1} fused {:.1}",
-        j_alone / count as f64,
-        j_fused / count as f64
+        "mean J* alone {:.1} fused {:.1}; share fused < alone {:.2} (full windows), {:.2} (all); rise {:?}; quadratic {:?}",
+        m.mean[0], m.mean[1], m.share_full, m.share_all, m.rise, m.quadratic_mean
     );
-    assert!(j_fused < j_alone);
+    assert!(m.mean[1] < m.mean[0]);
+    assert_eq!(m.share_full, 1.0);
+    assert!(m.rise[1] > 2.0 * m.rise[0], "{:?}", m.rise);
+    assert!((m.quadratic_mean[0] - 47.0).abs() < 0.03 * 47.0, "{:?}", m.quadratic_mean);
+    assert!((m.quadratic_mean[1] - 37.6).abs() < 0.03 * 37.6, "{:?}", m.quadratic_mean);
 }
 
 #[test]
@@ -480,11 +593,85 @@ fn course_change_is_largest_near_the_target_and_grows_with_the_move() {
 }
 
 #[test]
+fn fidelity_rows_of_ch5() {
+    use fidelity::Claim;
+    let e = measure_estimators();
+    let f = measure_fusion();
+    let rows = vec![
+        Claim {
+            id: "11",
+            source: "[Z] §5.3, Fig. 5.1",
+            source_figure: "the position-based estimator (§5.2) converges faster in heading than the heading/speed one (§5.1); the old one's speed never converges; after the loss the new prediction drifts less",
+            measured: format!(
+                "target turning right, speed rising to 900 s, σ 20 m, Te 3 s, lost at 700 s (against the true law): heading within 5° from {:.0} s (§5.1, np 10) / {:.0} s (§5.2, window 30); mean speed error 600–700 s {:.2} / {:.2} m/s; position error at 760 s {:.0} / {:.0} m",
+                e.settle[0], e.settle[1], e.speed_err[0], e.speed_err[1], e.drift[0], e.drift[1]
+            ),
+            reproduced: e.settle[1] < e.settle[0]
+                && e.drift[1] < e.drift[0]
+                && e.speed_err[1] < e.speed_err[0],
+            cause: "",
+            test: "estimation::position_estimator_converges_faster_and_drifts_less",
+        },
+        Claim {
+            id: "12",
+            source: "[Z] §5.4, Fig. 5.2 ★",
+            source_figure: "fitting error J* with fusion (σ1², 4σ1²) consistently smaller than UAV-1 alone; it rises during the first 150 s while the 50-sample window fills (≈ 60 at most)",
+            measured: format!(
+                "(5.30)–(5.31) law, σ1 30 m: mean J* at full windows alone {:.1}, fused {:.1}; fused below alone at {:.0} % of the full-window updates ({:.0} % from k = 4); J* alone {:.1} at 30 s, {:.1} at 150 s; largest {:.1}; quadratic target, 200 seeds: {:.1} / {:.1} (analytic n − 3 = 47 / 0.8·47 = 37.6)",
+                f.mean[0],
+                f.mean[1],
+                100.0 * f.share_full,
+                100.0 * f.share_all,
+                f.rise[0],
+                f.rise[1],
+                f.peak,
+                f.quadratic_mean[0],
+                f.quadratic_mean[1]
+            ),
+            reproduced: f.share_full == 1.0
+                && f.rise[1] > 2.0 * f.rise[0]
+                && (f.quadratic_mean[0] - 47.0).abs() < 0.03 * 47.0
+                && (f.quadratic_mean[1] - 37.6).abs() < 0.03 * 37.6,
+            cause: "",
+            test: "estimation::fusion_lowers_the_fitting_error",
+        },
+    ];
+    fidelity::check_section("ch5", "[Z] Ch. 5 — estimators and data fusion (library: `HeadingSpeedEstimator`, `PositionEstimator`)", &rows);
+}
+
+#[test]
 fn fidelity_rows_of_indect() {
     use fidelity::Claim;
     let (a, b) = (course_change(2.0), course_change(5.0));
     let (raw, filt) = indect_estimators::smoothing_rms();
-    let rows = vec![
+    let saa = indect::claims::measure_saa();
+    let lv = indect::claims::measure_lvf();
+    let ph = indect::claims::measure_phase();
+    let el = indect::claims::measure_ellipse();
+    let cm = indect::claims::measure_cmommt();
+    let bip = indect::claims::measure_bip();
+    let saa_rows = saa
+        .rows
+        .iter()
+        .map(|(kt, a, i, l)| format!("{kt:.0} KTAS {a} / {i} / {l} s"))
+        .collect::<Vec<_>>()
+        .join(", ");
+    let mut rows = vec![
+        Claim {
+            id: "48",
+            source: "[D] §2.4 ★",
+            source_figure: "at 18° bank, 500 ft of displacement is reached at t = 10 s independently of the airspeed (above ≈ 70 KTAS); detection range (V_UAV + V_traffic)·t",
+            measured: format!(
+                "first whole second with d ≥ 500 ft, by D-6 / by the engine's vehicle turning at its rate limit g tan 18° / V (update 0.1 s, heading lag 0.01 s) / with the INDECT specs' 0.5 s heading lag and 1 s update: {saa_rows}; engine d(t) within {:.1} % of D-6 over 5–10 s (70–250 KTAS)",
+                100.0 * saa.rel_dev
+            ),
+            reproduced: saa
+                .rows
+                .iter()
+                .all(|&(kt, a, i, _)| i == a && (kt < 70.0 || a == 10)),
+            cause: "",
+            test: "standoff::the_engine_turn_reaches_500_ft_at_10_s_whatever_the_airspeed, standoff::sense_and_avoid_reproduces_the_derived_table",
+        },
         Claim {
             id: "49",
             source: "[D] §3.1",
@@ -515,10 +702,100 @@ fn fidelity_rows_of_indect() {
             cause: "",
             test: "estimation::course_change_is_largest_near_the_target_and_grows_with_the_move",
         },
+        Claim {
+            id: "51",
+            source: "[D] §3.2, Fig. 1",
+            source_figure: "an LVF trajectory from any start converges to the circle r = R; the field's magnitude is v0; β = ±1 selects the direction",
+            measured: format!(
+                "R = 5, v0 = 1: ‖LVF‖ = v0 to {:.1e} on the Fig. 1 grid; {} starts (r0 0.25–50, both β): r(t) follows the derived radial law ṙ = −v0 (r² − R²)/(r² + R²) to {:.1e}, |r − R|/R at t = 150 ≤ {:.1e}, {} of {} circulating with β; engine flights (R 1 km, 25 m/s, 10°/s): {} starts inside and outside, |r − R| ≤ {:.1} % of R after 450 s, {} of {} with β",
+                lv.magnitude_dev,
+                lv.starts,
+                lv.law_dev,
+                lv.final_dev,
+                lv.circulation_ok,
+                lv.starts,
+                lv.flights,
+                100.0 * lv.flight_dev,
+                lv.flight_circulation_ok,
+                lv.flights
+            ),
+            reproduced: lv.final_dev < 1e-3
+                && lv.circulation_ok == lv.starts
+                && lv.flight_dev < 0.05
+                && lv.flight_circulation_ok == lv.flights,
+            cause: "",
+            test: "standoff::lvf_trajectories_converge_to_the_circle_from_any_start",
+        },
+        Claim {
+            id: "53",
+            source: "[D] §3.2, D-28/D-29",
+            source_figure: "the speed law v = kR(θ − θ_D) + v0 drives the UAVs to equal spacing θ_D = 2π/n (180° for two)",
+            measured: format!(
+                "engine flights, k = 0.01 s⁻¹, R 1 km: two members from 60° apart end within {:.2}° of 180°, three from 0/40/100° within {:.2}° of 120° (last 300 s of 1500 s); two-member decay rate of |θ − π| in the unclipped regime {:.4} s⁻¹, the law's 2k = {:.4} s⁻¹ (θ̇ = −2k(θ − π) on the circle)",
+                ph.final_err2_deg, ph.final_err3_deg, ph.rate2, ph.rate2_law
+            ),
+            reproduced: ph.final_err2_deg < 2.0
+                && ph.final_err3_deg < 3.0
+                && (ph.rate2 - ph.rate2_law).abs() < 0.15 * ph.rate2_law,
+            cause: "",
+            test: "standoff::phase_keeping_reaches_equal_spacing_at_the_laws_rate, standoff::two_phased_uavs_settle_half_an_orbit_apart",
+        },
+        Claim {
+            id: "54",
+            source: "[D] §3.2, D-24–D-27",
+            source_figure: "uncertainty stretches the orbit to the ellipse of semi-axes σ_i + r_off",
+            measured: format!(
+                "library field `lvf_elliptical` (not flown: the Plan carries no n_σ or r_off), correlated P_p, n_σ 2, r_off 300 m, {} starts: semi-axes {:.1} / {:.1} m (n_σ sqrt(λ_i) + r_off, written out) against the orbit's {:.1} / {:.1} m; largest |(u/a)² + (v/b)² − 1| on the last lap {:.1e}",
+                el.starts, el.axes[0], el.axes[1], el.orbit_axes[0], el.orbit_axes[1], el.ellipse_dev
+            ),
+            reproduced: el.ellipse_dev < 1e-3
+                && (0..2).all(|i| (el.orbit_axes[i] - el.axes[i]).abs() < 1e-3 * el.axes[i]),
+            cause: "",
+            test: "standoff::uncertainty_stretches_the_orbit_to_the_sigma_plus_r_off_ellipse, standoff::elliptical_field_circulates_on_the_ellipse",
+        },
+        Claim {
+            id: "55",
+            source: "[D] §4.2, D-31",
+            source_figure: "A is in [0, n]; a team that observes every target all the time scores n",
+            measured: format!(
+                "§4.2.3 case (n = 2, 2 km sensors, 1200 s): A-CMOMMT {:.3}, B-CMOMMT {:.3}, assignment {:.3}, each within {:.3} of the share counted from the flown trajectories; with 50 km sensors {:.3} / {:.3} / {:.3}; `metric_a` against D-31 on {} random B(t): largest deviation {:.1e}",
+                cm.a[0], cm.a[1], cm.a[2], cm.a_vs_samples, cm.a_full[0], cm.a_full[1], cm.a_full[2], cm.random_cases, cm.random_dev
+            ),
+            reproduced: cm.a.iter().all(|a| (0.0..=2.0).contains(a))
+                && cm.a_full == [2.0, 2.0, 2.0]
+                && cm.random_dev == 0.0,
+            cause: "",
+            test: "cmommt::metric_a_is_n_when_every_target_is_always_observed",
+        },
+        Claim {
+            id: "56",
+            source: "[D] §4.2.3",
+            source_figure: "B-CMOMMT beats A-CMOMMT when one robot is pulled by two targets moving apart while a free robot idles",
+            measured: format!(
+                "r1 between t1, t2 moving apart at 8 m/s, r2 free 21 km away: A = {:.3} (A-CMOMMT) vs {:.3} (B-CMOMMT); B's free robot answered a help request, A's never: {}",
+                cm.a[0], cm.a[1], cm.help_answered
+            ),
+            reproduced: cm.a[1] > cm.a[0] + 0.2 && cm.help_answered,
+            cause: "",
+            test: "cmommt::b_cmommt_fixes_the_robot_between_two_targets, cmommt::metric_a_is_n_when_every_target_is_always_observed",
+        },
+        Claim {
+            id: "57",
+            source: "[D] §4.2.4, D-33",
+            source_figure: "the BIP assigns each target exactly one robot and each robot at most one target, minimising the maximum robot–target distance",
+            measured: format!(
+                "{} random cases with n ≤ m ≤ 6: {} where D differs from brute force over every injective map or a constraint breaks; {} of {} cases with m < n refused as infeasible",
+                bip.cases, bip.wrong, bip.infeasible_refused, bip.infeasible_cases
+            ),
+            reproduced: bip.wrong == 0 && bip.infeasible_refused == bip.infeasible_cases,
+            cause: "",
+            test: "cmommt::bip_equals_brute_force_on_small_cases, cmommt::bottleneck_assignment_equals_brute_force",
+        },
     ];
+    rows.sort_by_key(|r| r.id.parse::<u32>().unwrap());
     fidelity::check_section(
         "indect",
-        "[D] INDECT D2.6 — estimators and stand-off (§3.1, §3.2)",
+        "[D] INDECT D2.6 — sense and avoid, estimators, stand-off, CMOMMT (§2.4, §3.1, §3.2, §4.2)",
         &rows,
     );
 }

@@ -8,6 +8,7 @@
 mod indect;
 
 use indect::*;
+use indect::claims;
 use proptest::prelude::*;
 use sortie_engine::guidance::standoff::{
     alpha_root, angle_to_next_ahead, lvf, lvf_elliptical, orbit_matrix,
@@ -423,5 +424,74 @@ proptest! {
         } else {
             prop_assert_eq!(got.to_bits(), b.to_bits());
         }
+    }
+}
+
+// ------------------------------------------------------------------------------------------------
+// The claims of the [D] rows of docs/fidelity.md (measured in `indect/claims.rs`, rows written by
+// `tests/estimation.rs`)
+// ------------------------------------------------------------------------------------------------
+
+/// Claim 48 (§2.4): the engine's vehicle (its command limits and heading lag) turning at the
+/// coordinated-turn rate g tan 18° / V from t = 0 reaches 500 ft from its straight-line position
+/// in the same whole second as D-6 written out, 10 s from 50 to 250 KTAS (11 s at 40 KTAS), and
+/// follows D-6 to 3 % from 5 to 10 s; with the INDECT specs' 0.5 s heading lag (1 s update) it
+/// is later: the command cone is about the current heading, so the lag lowers the achieved rate.
+#[test]
+fn the_engine_turn_reaches_500_ft_at_10_s_whatever_the_airspeed() {
+    let m = claims::measure_saa();
+    for &(kt, analytic, ideal, lagged) in &m.rows {
+        assert_eq!(ideal, analytic, "{kt} KTAS");
+        if kt >= 50.0 {
+            assert_eq!(analytic, 10, "{kt} KTAS");
+        }
+        assert!(lagged >= ideal, "{kt} KTAS");
+    }
+    assert!(m.rel_dev < 0.03, "{}", m.rel_dev);
+}
+
+/// Claim 51 (§3.2, Fig. 1): from every start tried the field's trajectory follows the derived
+/// radial law ṙ = −v0 (r² − R²)/(r² + R²) and ends on r = R, circulating with the sign of β;
+/// ‖LVF‖ = v0 on the Fig. 1 grid; flown by the engine, the UAV ends within 5 % of R.
+#[test]
+fn lvf_trajectories_converge_to_the_circle_from_any_start() {
+    let m = claims::measure_lvf();
+    assert!(m.magnitude_dev < 1e-12, "{}", m.magnitude_dev);
+    assert!(m.law_dev < 1e-6, "{}", m.law_dev);
+    assert!(m.final_dev < 1e-3, "{}", m.final_dev);
+    assert_eq!(m.circulation_ok, m.starts);
+    assert!(m.flight_dev < 0.05, "{}", m.flight_dev);
+    assert_eq!(m.flight_circulation_ok, m.flights);
+}
+
+/// Claim 53 (§3.2, D-28/D-29): two members settle 180° apart and three 120° apart; in the
+/// unclipped regime the two-member phase error decays at the rate the law predicts on the
+/// circle, θ̇ = −2k(θ − π).
+#[test]
+fn phase_keeping_reaches_equal_spacing_at_the_laws_rate() {
+    let m = claims::measure_phase();
+    assert!(m.final_err2_deg < 2.0, "{}", m.final_err2_deg);
+    assert!(m.final_err3_deg < 3.0, "{}", m.final_err3_deg);
+    assert!(
+        (m.rate2 - m.rate2_law).abs() < 0.15 * m.rate2_law,
+        "{} vs {}",
+        m.rate2,
+        m.rate2_law
+    );
+}
+
+/// Claim 54 (§3.2, D-24–D-27): the elliptical field's trajectories end on the ellipse whose
+/// semi-axes are n_σ sqrt(λ_i) + r_off (eigenvalues written out here).
+#[test]
+fn uncertainty_stretches_the_orbit_to_the_sigma_plus_r_off_ellipse() {
+    let m = claims::measure_ellipse();
+    assert!(m.ellipse_dev < 1e-3, "{}", m.ellipse_dev);
+    for i in 0..2 {
+        assert!(
+            (m.orbit_axes[i] - m.axes[i]).abs() < 1e-3 * m.axes[i],
+            "{:?} vs {:?}",
+            m.orbit_axes,
+            m.axes
+        );
     }
 }

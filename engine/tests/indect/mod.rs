@@ -106,3 +106,5 @@ pub fn plan(
 pub fn dist(a: &sortie_engine::Sample, b: &sortie_engine::Sample) -> f64 {
     (a.x_m - b.x_m).hypot(a.y_m - b.y_m)
 }
+
+pub mod claims;

@@ -191,7 +191,11 @@ fn measure_sum() -> SumMeasure {
 #[test]
 fn the_ptem_is_a_sum_of_pdfs_one_term_per_threat() {
     let m = measure_sum();
-    assert!(m.rel_sum < 1e-12, "relative deviation from Σ pdf {}", m.rel_sum);
+    assert!(
+        m.rel_sum < 1e-12,
+        "relative deviation from Σ pdf {}",
+        m.rel_sum
+    );
     assert!(m.rel_added < 1e-12, "added term {}", m.rel_added);
 }
 
@@ -369,7 +373,11 @@ fn measure_angles() -> AngleMeasure {
 fn directional_derivative_is_least_at_psi_min_with_minus_the_gradient_norm() {
     let m = measure_angles();
     assert!(m.points >= 150, "{} points", m.points);
-    assert!(m.argmin_err_deg <= 0.05, "argmin off by {}°", m.argmin_err_deg);
+    assert!(
+        m.argmin_err_deg <= 0.05,
+        "argmin off by {}°",
+        m.argmin_err_deg
+    );
     assert!(m.value_rel_err < 1e-6, "value {}", m.value_rel_err);
     assert_eq!(m.positive_inside, 0);
     assert_eq!(m.nonpositive_outside, 0);
@@ -420,7 +428,13 @@ fn grid_minimum(terms: &[Oracle], c: [f64; 2], rd: f64) -> (f64, [f64; 2]) {
 }
 
 /// (3.32) or (3.37) for a minimiser `at` of kind `kind`, by central differences of the oracle.
-fn condition_holds(terms: &[Oracle], c: [f64; 2], rd: f64, at: [f64; 2], kind: MinimumKind) -> bool {
+fn condition_holds(
+    terms: &[Oracle],
+    c: [f64; 2],
+    rd: f64,
+    at: [f64; 2],
+    kind: MinimumKind,
+) -> bool {
     let f = |q: [f64; 2]| sum(terms, q);
     let scale = f(at).max(1e-300);
     match kind {
@@ -432,7 +446,8 @@ fn condition_holds(terms: &[Oracle], c: [f64; 2], rd: f64, at: [f64; 2], kind: M
             let f0 = f(at);
             let fxx = (f([at[0] + h2, at[1]]) - 2.0 * f0 + f([at[0] - h2, at[1]])) / (h2 * h2);
             let fyy = (f([at[0], at[1] + h2]) - 2.0 * f0 + f([at[0], at[1] - h2])) / (h2 * h2);
-            let fxy = (f([at[0] + h2, at[1] + h2]) - f([at[0] + h2, at[1] - h2])
+            let fxy = (f([at[0] + h2, at[1] + h2])
+                - f([at[0] + h2, at[1] - h2])
                 - f([at[0] - h2, at[1] + h2])
                 + f([at[0] - h2, at[1] - h2]))
                 / (4.0 * h2 * h2);
@@ -522,7 +537,12 @@ fn designed_disks() -> Vec<(Vec<Oracle>, [f64; 2], f64, Vec<([f64; 2], MinimumKi
         rot: 0.0,
     }];
     vec![
-        (ring, [0.0, 0.0], 0.5 * s, vec![([0.0, 0.0], MinimumKind::Interior)]),
+        (
+            ring,
+            [0.0, 0.0],
+            0.5 * s,
+            vec![([0.0, 0.0], MinimumKind::Interior)],
+        ),
         (
             single,
             [3.0 * s, 0.0],
@@ -573,7 +593,12 @@ fn disk_minimum_is_interior_or_boundary_and_no_worse_than_a_dense_grid() {
     let m = measure_disks();
     assert_eq!(m.worse_than_grid, 0, "engine above the grid on some disk");
     assert_eq!(m.failed_condition, 0);
-    assert!(m.interior > 0 && m.boundary > 0, "{} / {}", m.interior, m.boundary);
+    assert!(
+        m.interior > 0 && m.boundary > 0,
+        "{} / {}",
+        m.interior,
+        m.boundary
+    );
     let (dist, ok) = measure_designed();
     assert!(ok, "designed disks: wrong kinds or counts");
     assert!(dist < 0.01, "designed minimisers off by {dist} m");
@@ -624,7 +649,11 @@ fn fidelity_rows_of_ch3() {
             source_figure: "D_u f is least at ψ_min = atan2(−f_y, −f_x), with value −‖∇f‖; every direction within ±90° of ψ_min has D_u f ≤ 0",
             measured: format!(
                 "{} points, 0.05° sweep of the central-difference D_u f: argmin within {:.3}° of ψ_min, least value −‖∇f‖ to {:.1e}; directions inside ±90° with D_u f > 0: {}, outside with D_u f ≤ 0: {}",
-                a.points, a.argmin_err_deg, a.value_rel_err, a.positive_inside, a.nonpositive_outside
+                a.points,
+                a.argmin_err_deg,
+                a.value_rel_err,
+                a.positive_inside,
+                a.nonpositive_outside
             ),
             reproduced: a.argmin_err_deg <= 0.05
                 && a.value_rel_err < 1e-6
@@ -646,7 +675,11 @@ fn fidelity_rows_of_ch3() {
                 d.boundary,
                 d.failed_condition,
                 d.several,
-                if dok { "kinds and counts as derived" } else { "kinds or counts differ" },
+                if dok {
+                    "kinds and counts as derived"
+                } else {
+                    "kinds or counts differ"
+                },
                 dd
             ),
             reproduced: d.worse_than_grid == 0

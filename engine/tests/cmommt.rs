@@ -5,8 +5,8 @@
 
 mod indect;
 
-use indect::*;
 use indect::claims;
+use indect::*;
 use proptest::prelude::*;
 use sortie_engine::guidance::cmommt::{bottleneck_assignment, metric_a};
 use sortie_engine::plan::*;

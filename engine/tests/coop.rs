@@ -18,6 +18,8 @@
 
 #[path = "common/fidelity.rs"]
 mod fidelity;
+#[path = "common/specs.rs"]
+mod specs;
 
 use std::sync::OnceLock;
 
@@ -532,6 +534,171 @@ fn spec_headers_carry_the_measured_numbers() {
     }
 }
 
+// ------------------------------------------------------------------------------------------------
+// Claim 41 (§8.1.4, Fig. 8.4): four UAVs converging on a region keep r_ca
+// ------------------------------------------------------------------------------------------------
+
+const FOUR: [&str; 4] = ["east-bound", "north-bound", "west-bound", "south-bound"];
+
+/// `specs/ch8-four.mission`, flown once per binary, and the same Plan without the §8.1.4
+/// collision terms (the control).
+fn four() -> &'static (Plan, Flight, Flight) {
+    static F: OnceLock<(Plan, Flight, Flight)> = OnceLock::new();
+    F.get_or_init(|| {
+        let p = specs::spec_plan("ch8-four");
+        let mut q = p.clone();
+        q.map.collision = None;
+        let (f, g) = std::thread::scope(|s| {
+            let a = s.spawn(|| fly(&p).expect("ch8-four flies"));
+            let b = s.spawn(|| fly(&q).expect("ch8-four without collision terms flies"));
+            (a.join().unwrap(), b.join().unwrap())
+        });
+        (p, f, g)
+    })
+}
+
+/// The closest approach of any two of `names` in continuous time (the oracle, written here):
+/// consecutive samples joined by straight segments, each pair's relative motion on a segment
+/// minimised exactly (the quadratic's vertex clamped to the segment). (distance m, time s, pair).
+fn closest_approach(f: &Flight, names: &[&str]) -> (f64, f64, String) {
+    let tr: Vec<_> = names.iter().map(|n| f.trajectory(n).unwrap()).collect();
+    let mut best = (f64::INFINITY, 0.0, String::new());
+    for a in 0..tr.len() {
+        for b in a + 1..tr.len() {
+            let (sa, sb) = (&tr[a].samples, &tr[b].samples);
+            assert_eq!(sa.len(), sb.len());
+            for k in 0..sa.len() - 1 {
+                assert_eq!(sa[k].t_s, sb[k].t_s);
+                let d0 = [sa[k].x_m - sb[k].x_m, sa[k].y_m - sb[k].y_m];
+                let d1 = [sa[k + 1].x_m - sb[k + 1].x_m, sa[k + 1].y_m - sb[k + 1].y_m];
+                let w = [d1[0] - d0[0], d1[1] - d0[1]];
+                let ww = w[0] * w[0] + w[1] * w[1];
+                let u = if ww > 0.0 {
+                    (-(d0[0] * w[0] + d0[1] * w[1]) / ww).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
+                let d = (d0[0] + u * w[0]).hypot(d0[1] + u * w[1]);
+                if d < best.0 {
+                    let t = sa[k].t_s + u * (sa[k + 1].t_s - sa[k].t_s);
+                    best = (d, t, format!("{}–{}", names[a], names[b]));
+                }
+            }
+        }
+    }
+    best
+}
+
+struct FourMeasure {
+    r_ca: f64,
+    min_sep: (f64, f64, String),
+    /// The closest approach with the collision terms removed (`collision` off, the control).
+    min_sep_without: (f64, f64, String),
+    /// The first sample at which all four are within 2.5 km of the target, and the largest
+    /// pairwise distance then (they converge on one region).
+    together_at_s: Option<f64>,
+    spread_then_m: f64,
+    /// The farthest start from the target's start, km.
+    start_dist_km: f64,
+}
+
+fn measure_four() -> FourMeasure {
+    let (p, f, control) = four();
+    let r_ca = p.map.collision.as_ref().expect("collision radius").radius_m;
+    let min_sep = closest_approach(f, &FOUR);
+    let min_sep_without = closest_approach(control, &FOUR);
+    let tr: Vec<_> = FOUR.iter().map(|n| f.trajectory(n).unwrap()).collect();
+    let tg = f.trajectory("convoy").unwrap();
+    let mut together_at_s = None;
+    let mut spread_then_m = 0.0_f64;
+    for k in 0..tg.samples.len() {
+        let g = &tg.samples[k];
+        if tr
+            .iter()
+            .all(|t| (t.samples[k].x_m - g.x_m).hypot(t.samples[k].y_m - g.y_m) <= 2500.0)
+        {
+            together_at_s = Some(g.t_s);
+            for a in 0..4 {
+                for b in a + 1..4 {
+                    let (s, q) = (&tr[a].samples[k], &tr[b].samples[k]);
+                    spread_then_m = spread_then_m.max((s.x_m - q.x_m).hypot(s.y_m - q.y_m));
+                }
+            }
+            break;
+        }
+    }
+    let start_dist_km = p
+        .vehicles
+        .iter()
+        .map(|v| {
+            let t = p.targets[0].start_m;
+            (v.start.at_m[0] - t[0]).hypot(v.start.at_m[1] - t[1]) / 1000.0
+        })
+        .fold(0.0, f64::max);
+    FourMeasure {
+        r_ca,
+        min_sep,
+        min_sep_without,
+        together_at_s,
+        spread_then_m,
+        start_dist_km,
+    }
+}
+
+/// Claim 41: the four members of `specs/ch8-four.mission`, starting 6 km out on four sides and
+/// each given the disk on the far side, converge on the target region together (all within
+/// 2.5 km of it at one instant) and never come closer than r_ca = 250 m (continuous-time
+/// closest approach between the samples; `sortie check` proves the same with `separation`),
+/// while the same Plan without the collision terms comes inside r_ca (the control).
+#[test]
+fn four_converging_uavs_keep_the_collision_radius() {
+    let m = measure_four();
+    println!(
+        "closest {:.0} m at {:.0} s ({}); without the terms {:.0} m at {:.0} s ({}); together at {:?} s, spread {:.0} m",
+        m.min_sep.0,
+        m.min_sep.1,
+        m.min_sep.2,
+        m.min_sep_without.0,
+        m.min_sep_without.1,
+        m.min_sep_without.2,
+        m.together_at_s,
+        m.spread_then_m
+    );
+    assert_eq!(m.r_ca, 250.0);
+    assert!(m.together_at_s.is_some(), "the four never converge");
+    assert!(m.min_sep.0 >= m.r_ca, "{:?}", m.min_sep);
+    // The control: without the terms the crossing paths come inside r_ca.
+    assert!(m.min_sep_without.0 < m.r_ca, "{:?}", m.min_sep_without);
+}
+
+/// The ch8-four header's numbers, rendered from this run.
+#[test]
+fn ch8_four_header_carries_the_measured_numbers() {
+    let m = measure_four();
+    let text = spec_text("ch8-four.mission");
+    for l in [
+        format!(
+            "the target at {:.0} s;",
+            m.together_at_s.expect("the four converge")
+        ),
+        format!(
+            "closest approach {:.0} m (east-bound and west-bound at {:.0} s)",
+            m.min_sep.0, m.min_sep.1
+        ),
+        format!(
+            "brings that pair within {:.0} m at {:.0} s",
+            m.min_sep_without.0, m.min_sep_without.1
+        ),
+    ] {
+        assert!(
+            text.contains(l.as_str()),
+            "ch8-four.mission: header lacks {l:?}"
+        );
+    }
+    assert_eq!(m.min_sep.2, "east-bound–west-bound");
+    assert_eq!(m.min_sep_without.2, "east-bound–west-bound");
+}
+
 /// The Ch. 8 rows of `docs/fidelity.md` (reference claims 33–40, 42), each verdict computed
 /// from this run. `SORTIE_BLESS=1` rewrites the section.
 #[test]
@@ -552,6 +719,7 @@ fn fidelity_rows_of_ch8() {
     let on_track = k0.mean_dist_m.iter().all(|&d| d < 2.0 * R_CA);
     let coop_keeps = s.coop.iter().all(|o| o.lost_at_s.is_none());
     let noncoop_lose = s.centred.lost_at_s.is_some() && s.side.lost_at_s.is_some();
+    let f4 = measure_four();
     let rows = vec![
         Claim {
             id: "33",
@@ -683,6 +851,30 @@ fn fidelity_rows_of_ch8() {
             test: "coop::cooperation_shorter_but_more_exposed",
         },
         Claim {
+            id: "41",
+            source: "[Z] §8.1.4, Fig. 8.4",
+            source_figure: "four UAVs converging on a region keep ≥ r_ca separation",
+            measured: format!(
+                "specs/ch8-four.mission (designed: four members of one team from {:.0} km out on four sides, each given the far disk): all four within 2.5 km of the target at {} s (largest pair distance then {:.0} m); closest approach {:.0} m ({} at {:.0} s), r_ca {:.0} m; the same Plan without the collision terms (control): {:.0} m ({} at {:.0} s)",
+                f4.start_dist_km,
+                f4.together_at_s
+                    .map_or("never".to_string(), |t| format!("{t:.0}")),
+                f4.spread_then_m,
+                f4.min_sep.0,
+                f4.min_sep.2,
+                f4.min_sep.1,
+                f4.r_ca,
+                f4.min_sep_without.0,
+                f4.min_sep_without.2,
+                f4.min_sep_without.1
+            ),
+            reproduced: f4.together_at_s.is_some()
+                && f4.min_sep.0 >= f4.r_ca
+                && f4.min_sep_without.0 < f4.r_ca,
+            cause: "",
+            test: "coop::four_converging_uavs_keep_the_collision_radius",
+        },
+        Claim {
             id: "42",
             source: "[Z] §8.1.3",
             source_figure: "the 3σ subset changes the results only instantaneously and very rarely",
@@ -702,7 +894,7 @@ fn fidelity_rows_of_ch8() {
     ];
     fidelity::check_section(
         "ch8",
-        "[Z] Ch. 8 — cooperative tracking (specs/ch8-coop.mission, ch8-noncoop.mission)",
+        "[Z] Ch. 8 — cooperative tracking (specs/ch8-coop.mission, ch8-noncoop.mission, ch8-four.mission)",
         &rows,
     );
 }

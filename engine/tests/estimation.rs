@@ -157,10 +157,7 @@ fn fitting_errors(seed: u64, quadratic: bool) -> Vec<(f64, f64)> {
     for k in 1..=150 {
         let tk = k as f64 * 3.0;
         if quadratic {
-            p = [
-                -5000.0 + 40.0 * tk + 0.05 * tk * tk,
-                -20000.0 + 30.0 * tk,
-            ];
+            p = [-5000.0 + 40.0 * tk + 0.05 * tk * tk, -20000.0 + 30.0 * tk];
         } else {
             while t < tk - 1e-9 {
                 let tm = t + 0.05;
@@ -245,8 +242,16 @@ fn fusion_lowers_the_fitting_error() {
     assert!(m.mean[1] < m.mean[0]);
     assert_eq!(m.share_full, 1.0);
     assert!(m.rise[1] > 2.0 * m.rise[0], "{:?}", m.rise);
-    assert!((m.quadratic_mean[0] - 47.0).abs() < 0.03 * 47.0, "{:?}", m.quadratic_mean);
-    assert!((m.quadratic_mean[1] - 37.6).abs() < 0.03 * 37.6, "{:?}", m.quadratic_mean);
+    assert!(
+        (m.quadratic_mean[0] - 47.0).abs() < 0.03 * 47.0,
+        "{:?}",
+        m.quadratic_mean
+    );
+    assert!(
+        (m.quadratic_mean[1] - 37.6).abs() < 0.03 * 37.6,
+        "{:?}",
+        m.quadratic_mean
+    );
 }
 
 #[test]
@@ -636,7 +641,11 @@ fn fidelity_rows_of_ch5() {
             test: "estimation::fusion_lowers_the_fitting_error",
         },
     ];
-    fidelity::check_section("ch5", "[Z] Ch. 5 — estimators and data fusion (library: `HeadingSpeedEstimator`, `PositionEstimator`)", &rows);
+    fidelity::check_section(
+        "ch5",
+        "[Z] Ch. 5 — estimators and data fusion (library: `HeadingSpeedEstimator`, `PositionEstimator`)",
+        &rows,
+    );
 }
 
 #[test]

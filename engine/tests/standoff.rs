@@ -7,8 +7,8 @@
 
 mod indect;
 
-use indect::*;
 use indect::claims;
+use indect::*;
 use proptest::prelude::*;
 use sortie_engine::guidance::standoff::{
     alpha_root, angle_to_next_ahead, lvf, lvf_elliptical, orbit_matrix,

@@ -236,7 +236,10 @@ pub fn measure_lvf() -> LvfMeasure {
             dev = dev.max((s.x_m.hypot(s.y_m) - r).abs() / r);
         }
         flight_dev = flight_dev.max(dev);
-        let (a, b) = (&u.samples[u.samples.len() - 11], &u.samples[u.samples.len() - 1]);
+        let (a, b) = (
+            &u.samples[u.samples.len() - 11],
+            &u.samples[u.samples.len() - 1],
+        );
         let turn = (a.x_m * b.y_m - a.y_m * b.x_m).atan2(a.x_m * b.x_m + a.y_m * b.y_m);
         let beta = if dir == OrbitDirection::CounterClockwise {
             1.0
@@ -311,7 +314,12 @@ fn gaps(f: &Flight, n: usize) -> Vec<(f64, Vec<f64>)> {
         .map(|k| {
             let mut phi: Vec<f64> = tr
                 .iter()
-                .map(|t| t.samples[k].y_m.atan2(t.samples[k].x_m).rem_euclid(2.0 * PI))
+                .map(|t| {
+                    t.samples[k]
+                        .y_m
+                        .atan2(t.samples[k].x_m)
+                        .rem_euclid(2.0 * PI)
+                })
                 .collect();
             phi.sort_by(f64::total_cmp);
             let g = (0..n)
@@ -422,7 +430,8 @@ pub fn measure_ellipse() -> EllipseMeasure {
         let lap = (2.0 * PI * axes[0] / 25.0 / 0.05) as usize + 1;
         for p in &path[path.len() - lap..] {
             let (u, v) = (c * p[0] + s * p[1], -s * p[0] + c * p[1]);
-            ellipse_dev = ellipse_dev.max(((u / axes[0]).powi(2) + (v / axes[1]).powi(2) - 1.0).abs());
+            ellipse_dev =
+                ellipse_dev.max(((u / axes[0]).powi(2) + (v / axes[1]).powi(2) - 1.0).abs());
             orbit_axes[0] = orbit_axes[0].max(u.abs());
             orbit_axes[1] = orbit_axes[1].max(v.abs());
         }
@@ -523,7 +532,11 @@ pub fn measure_cmommt() -> CmommtMeasure {
         .iter()
         .map(|&b| fly(&apart(b, 1200.0, 2000.0)).unwrap())
         .collect();
-    let a = [team_a(&flights[0]), team_a(&flights[1]), team_a(&flights[2])];
+    let a = [
+        team_a(&flights[0]),
+        team_a(&flights[1]),
+        team_a(&flights[2]),
+    ];
     let mut a_vs_samples = 0.0_f64;
     for f in &flights {
         let s = a_from_trajectories(f, &["r1", "r2"], &["t1", "t2"], 2000.0);
@@ -545,7 +558,9 @@ pub fn measure_cmommt() -> CmommtMeasure {
     // D-31 on random B(t).
     let mut g = 0x9e3779b97f4a7c15u64;
     let mut next = || {
-        g = g.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        g = g
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         (g >> 33) as usize
     };
     let (mut random_cases, mut random_dev) = (0, 0.0_f64);
@@ -612,7 +627,9 @@ pub struct BipMeasure {
 pub fn measure_bip() -> BipMeasure {
     let mut g = 0x2545f4914f6cdd1du64;
     let mut next = || {
-        g = g.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        g = g
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         (g >> 11) as f64 / (1u64 << 53) as f64
     };
     let (mut cases, mut wrong, mut infeasible_refused, mut infeasible_cases) = (0, 0, 0, 0);

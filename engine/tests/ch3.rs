@@ -508,13 +508,16 @@ fn measure_disks() -> DiskMeasure {
     m
 }
 
+/// A designed disk: its map, centre, radius and the analytic minimisers with their kinds.
+type Designed = (Vec<Oracle>, [f64; 2], f64, Vec<([f64; 2], MinimumKind)>);
+
 /// Three designed disks with analytic minimisers: (a) three equal circular Gaussians on a
 /// ring of radius d = 2σ about the origin (d > √2 σ makes the centre a strict local minimum,
 /// Hessian n f₀ (d²/2σ⁴ − 1/σ²) I) and a disk of radius σ/2 there: S_min = {(0, 0)}, interior;
 /// (b) a disk of radius σ/2 centred 3σ from one circular Gaussian: S_min = the farthest boundary
 /// point; (c) a disk of radius r centred on an axis-aligned Gaussian with σx = 2σy: S_min = the
 /// two boundary points (0, ±r).
-fn designed_disks() -> Vec<(Vec<Oracle>, [f64; 2], f64, Vec<([f64; 2], MinimumKind)>)> {
+fn designed_disks() -> Vec<Designed> {
     let s = 1.0 * KM;
     let ring: Vec<Oracle> = (0..3)
         .map(|k| {

@@ -576,7 +576,7 @@ pub fn measure_cmommt() -> CmommtMeasure {
         let mut want = 0.0;
         for b in &bs {
             for j in 0..n {
-                want += f64::from(u8::from((0..m).any(|i| b[i][j])));
+                want += f64::from(u8::from(b.iter().take(m).any(|row| row[j])));
             }
         }
         want /= t as f64;

@@ -597,7 +597,14 @@ fn course_change_is_largest_near_the_target_and_grows_with_the_move() {
     assert!(b.2 > a.2 && b.0 > a.0);
 }
 
+/// The `ch5` and `indect` sections, written one after the other by one test: two tests blessing
+/// the same file in parallel threads would race (each reads, replaces its section, writes).
 #[test]
+fn fidelity_rows_of_ch5_and_indect() {
+    fidelity_rows_of_ch5();
+    fidelity_rows_of_indect();
+}
+
 fn fidelity_rows_of_ch5() {
     use fidelity::Claim;
     let e = measure_estimators();
@@ -648,7 +655,6 @@ fn fidelity_rows_of_ch5() {
     );
 }
 
-#[test]
 fn fidelity_rows_of_indect() {
     use fidelity::Claim;
     let (a, b) = (course_change(2.0), course_change(5.0));

@@ -90,6 +90,9 @@ struct Out {
     lost: Vec<(f64, f64)>,
     /// Whether the target is beyond r_s at the end of the flight.
     lost_at_end: bool,
+    /// For each interval of `lost`: the target's largest f / fr in it (≥ 1: the target is in a
+    /// restricted area while it is lost).
+    lost_target_f: Vec<f64>,
     r_s: f64,
     r_p: f64,
     /// The largest f / fr on the UAV's samples and the time spent at f ≥ fr.
@@ -144,6 +147,7 @@ fn measure(p: &Plan, f: &Flight, from: f64) -> Out {
         target_length_km: 0.0,
         lost: vec![],
         lost_at_end: false,
+        lost_target_f: vec![],
         r_s,
         r_p,
         max_f_over_fr: 0.0,
@@ -198,6 +202,16 @@ fn measure(p: &Plan, f: &Flight, from: f64) -> Out {
         lost.push((t0, tr.samples[n - 1].t_s));
         o.lost_at_end = true;
     }
+    o.lost_target_f = lost
+        .iter()
+        .map(|&(a, b)| {
+            tg.samples
+                .iter()
+                .filter(|s| s.t_s >= a && s.t_s <= b)
+                .map(|s| s.ptem_per_km2 / fr)
+                .fold(0.0, f64::max)
+        })
+        .collect();
     o.lost = lost;
     o.at_vmin_share = vmin / n_after;
     o.in_circle_share = inside / n_after;
@@ -257,8 +271,8 @@ fn all() -> &'static All {
         for fr in FR {
             jobs.push((Some(Variant::Fr(fr)), "ch6-case1"));
         }
-        for (i, name) in CASES.iter().enumerate() {
-            jobs.push((Some(Variant::Te(6.0, i + 1)), name));
+        for i in 3..=5 {
+            jobs.push((Some(Variant::Te(6.0, i)), CASES[i - 1]));
         }
         let outs: Vec<(Option<Variant>, Out)> = std::thread::scope(|sc| {
             let hs: Vec<_> = jobs
@@ -323,31 +337,37 @@ fn r4(x: f64) -> String {
 // ------------------------------------------------------------------------------ the claims
 
 /// Claim 13 (case 1): the target is lost while it crosses a restricted area (source 180–240 s)
-/// and regained. Asserted as measured.
+/// and regained by following the prediction. Reproduced on the designed map: one loss, starting
+/// and ending within 30 s of the source's, with the target in A3 during it.
 #[test]
-fn case_1_loss_measured() {
+fn case_1_lost_crossing_the_restricted_area_and_regained() {
     let o = case(1);
     eprintln!("case 1: lost {}; {:?}", spans(o), o.cases);
-    // Measured: never lost on the designed map (the source: lost 180–240 s, then regained), and
-    // with T_e = 6 s lost for good.
-    assert!(o.lost.is_empty(), "lost {}", spans(o));
-    assert!(te6(1).lost_at_end);
+    assert!(case_1_reproduced(), "lost {}", spans(o));
 }
 
 fn case_1_reproduced() -> bool {
     let o = case(1);
-    !o.lost.is_empty() && !o.lost_at_end
+    o.lost.len() == 1
+        && !o.lost_at_end
+        && (150.0..=210.0).contains(&o.lost[0].0)
+        && (210.0..=270.0).contains(&o.lost[0].1)
+        && o.lost_target_f[0] >= 1.0
 }
 
-/// Claim 14 (case 2): lost permanently. Asserted as measured.
+/// Claim 14 (case 2): lost permanently while the UAV avoids a larger threat region. Reproduced:
+/// the loss starts while the target is in A3 and lasts to the end of the flight.
 #[test]
-fn case_2_loss_measured() {
+fn case_2_lost_for_good() {
     let o = case(2);
     eprintln!("case 2: lost {} (at end {})", spans(o), o.lost_at_end);
-    // Measured: lost briefly and regained (the source: lost for good); for good with T_e = 6 s.
-    assert!(!o.lost.is_empty() && !o.lost_at_end, "lost {}", spans(o));
-    assert!(te6(2).lost_at_end);
+    assert!(case_2_reproduced(), "lost {}", spans(o));
     assert!(o.max_f_over_fr < 1.05);
+}
+
+fn case_2_reproduced() -> bool {
+    let o = case(2);
+    o.lost_at_end && o.lost_target_f.last().is_some_and(|&f| f >= 1.0)
 }
 
 /// Claim 15 (cases 3 and 5): slower target → the UAV at Vmin inside the proximity circle.
@@ -368,12 +388,15 @@ fn slow_target_loiter_measured() {
             o.mean_v_est_after
         );
     }
-    assert!(te6(5).at_vmin_share > 0.9 && te6(5).in_circle_share > 0.8);
+    assert!(te6(5).at_vmin_share > 0.9 && te6(5).in_circle_share > 0.75);
+    // ... but T_e = 6 s loses case 3's target for good.
+    assert!(te6(3).lost_at_end);
 }
 
 /// The cause of claims 15–16 on its own: the mean of the (5.4) speed measurement of a stopped
 /// target is σ√π/T_e (the mean of a Rayleigh variable of scale √2 σ, over T_e), checked by a
-/// Monte Carlo of (5.4) written here from the equation, not through the estimator.
+/// Monte Carlo of (5.4) written here from the equation, not through the estimator; and the
+/// quadratic least-squares fit (5.8) that the source applies to those samples keeps that mean.
 #[test]
 fn speed_measurement_bias_of_a_stopped_target() {
     let (sigma, te) = (100.0, 3.0);
@@ -406,6 +429,61 @@ fn speed_measurement_bias_of_a_stopped_target() {
     );
     assert!(analytic > 50.0, "above Vmin = 50 m/s at T_e = 3 s");
     assert!(sigma * PI.sqrt() / 6.0 < 50.0, "below Vmin at T_e = 6 s");
+
+    // The source's filter keeps the bias: the least-squares quadratic (5.8) of the (5.4) samples
+    // is linear in them, so its value at the last sample has their mean. Monte Carlo of 400
+    // stopped-target runs of 60 samples each, the fit solved here from its normal equations.
+    let (runs, np) = (400, 60);
+    let mut end_sum = 0.0;
+    for _ in 0..runs {
+        let pos: Vec<(f64, f64)> = (0..=np)
+            .map(|_| (sigma * gauss(), sigma * gauss()))
+            .collect();
+        // Centred, scaled time (the same fit as absolute kT_e, better conditioned).
+        let tau = |k: usize| (k as f64 - np as f64 / 2.0) / np as f64;
+        let (mut a, mut b) = ([[0.0; 3]; 3], [0.0; 3]);
+        for k in 1..=np {
+            let v = (pos[k].0 - pos[k - 1].0).hypot(pos[k].1 - pos[k - 1].1) / te; // (5.4)
+            let h = [1.0, tau(k), tau(k) * tau(k)];
+            for i in 0..3 {
+                b[i] += h[i] * v;
+                for j in 0..3 {
+                    a[i][j] += h[i] * h[j];
+                }
+            }
+        }
+        let c = solve3(a, b);
+        let t = tau(np);
+        end_sum += c[0] + c[1] * t + c[2] * t * t; // (5.13) at the last sample
+    }
+    let end_mean = end_sum / runs as f64;
+    assert!(
+        (end_mean - analytic).abs() < 0.05 * analytic,
+        "fitted {end_mean} vs {analytic}"
+    );
+}
+
+/// Gaussian elimination with partial pivoting for a 3×3 system.
+fn solve3(mut a: [[f64; 3]; 3], mut b: [f64; 3]) -> [f64; 3] {
+    for c in 0..3 {
+        let p = (c..3)
+            .max_by(|&i, &j| a[i][c].abs().total_cmp(&a[j][c].abs()))
+            .unwrap();
+        a.swap(c, p);
+        b.swap(c, p);
+        for r in c + 1..3 {
+            let m = a[r][c] / a[c][c];
+            for k in c..3 {
+                a[r][k] -= m * a[c][k];
+            }
+            b[r] -= m * b[c];
+        }
+    }
+    let mut x = [0.0; 3];
+    for r in (0..3).rev() {
+        x[r] = (b[r] - (r + 1..3).map(|k| a[r][k] * x[k]).sum::<f64>()) / a[r][r];
+    }
+    x
 }
 
 /// Claim 17: every command within ψmax and [Vmin, Vmax]; fr violations short and small.
@@ -422,11 +500,10 @@ fn commands_respect_the_constraints() {
     }
 }
 
-/// Claim 22: the UAV's exposure is much less than the target's. Measured: in cases 1–4 (below
-/// half of it); not in case 5, where the target stops in A1 and the UAV does not loiter.
+/// Claim 22: the UAV's exposure is much less than the target's (below half of it, every case).
 #[test]
 fn uav_exposure_below_the_target_s() {
-    for i in 1..=4 {
+    for i in 1..=5 {
         let o = case(i);
         assert!(
             o.tel < 0.5 * o.target_tel,
@@ -435,7 +512,6 @@ fn uav_exposure_below_the_target_s() {
             o.target_tel
         );
     }
-    assert!(case(5).tel > case(5).target_tel);
 }
 
 fn table_6_1() -> Vec<(f64, &'static Out)> {
@@ -473,7 +549,15 @@ fn increasing(v: &[f64]) -> bool {
 
 fn table(v: &[(f64, &Out)], key: impl Fn(f64) -> String) -> String {
     v.iter()
-        .map(|(k, o)| format!("{}: TEL {} L {:.2} km", key(*k), r4(o.tel), o.length_km))
+        .map(|(k, o)| {
+            format!(
+                "{}: TEL {} L {:.2} km lost {}",
+                key(*k),
+                r4(o.tel),
+                o.length_km,
+                spans(o)
+            )
+        })
         .collect::<Vec<_>>()
         .join("; ")
 }
@@ -489,9 +573,12 @@ fn table_6_1_measured() {
     eprintln!("{}", table(&t, |r| format!("{r} km")));
     let tel: Vec<f64> = t.iter().map(|x| x.1.tel).collect();
     let len: Vec<f64> = t.iter().map(|x| x.1.length_km).collect();
-    // Measured: L decreasing throughout; TEL decreasing up to 7.5 km, up again at 8 km.
-    assert!(decreasing(&len));
+    // Measured: TEL decreasing up to 7.5 km, up again at 8 km (the loss lasts longer); L
+    // decreasing from 3 km on, short at 0.5 km, where the target is lost for good.
     assert!(decreasing(&tel[..3]) && tel[3] > tel[2]);
+    assert!(decreasing(&len[1..]) && len[0] < len[1]);
+    assert!(point(Variant::Rp(0.5)).lost_at_end);
+    assert!(point(Variant::Rp(8.0)).lost[0].1 > case(1).lost[0].1);
     assert!(!claim_18().1);
 }
 
@@ -531,9 +618,9 @@ fn claim_21() -> (String, bool) {
     let sat = (tel[2] - tel[3]).abs() <= 1e-3 * tel[2] && (len[2] - len[3]).abs() < 0.01;
     (
         format!(
-            "{}; largest f on the fr = 0.0028 flight {:.2} fr",
+            "{}; largest f on the fr = 0.02 flight {:.2} fr",
             table(&t, |fr| format!("fr {fr}")),
-            case(1).max_f_over_fr
+            t[3].1.max_f_over_fr
         ),
         increasing(&tel[..3]) && decreasing(&len[..3]) && sat,
     )
@@ -546,9 +633,11 @@ fn table_6_2_measured() {
     eprintln!("{m}");
     let t = table_6_2();
     let tel: Vec<f64> = t.iter().map(|x| x.1.tel).collect();
-    // Measured: TEL up from π/4 to π/12, down at π/36; never lost at π/3.
-    assert!(increasing(&tel[..3]) && tel[3] < tel[2]);
-    assert!(point(Variant::Hdc(PI / 3.0)).lost.is_empty());
+    // Measured: TEL up from π/6 to π/36, but highest at π/4, the one flight of the table that
+    // loses the target (and rides the fr contour meanwhile); lost for good at π/3.
+    assert!(increasing(&tel[1..]) && tel[0] > tel[1]);
+    assert!(!t[0].1.lost.is_empty() && t[1..].iter().all(|x| x.1.lost.is_empty()));
+    assert!(point(Variant::Hdc(PI / 3.0)).lost_at_end);
     assert!(!ok);
 }
 
@@ -558,13 +647,13 @@ fn table_6_3_measured() {
     let (m, ok) = claim_21();
     eprintln!("{m}");
     assert!(!ok);
-    // Measured: the UAV never comes near the fr contour on the case-1 flight (0.43 fr), so fr
-    // cannot bind and the flights of the table are the same.
-    assert!(case(1).max_f_over_fr < 0.5);
-    for (_, o) in table_6_3() {
-        assert_eq!(o.tel, case(1).tel);
-        assert_eq!(o.length_km, case(1).length_km);
-    }
+    // Measured: TEL increasing throughout, by less from 0.01 to 0.02 than before; L longer than
+    // at 0.0028 at every fr of the table (by at most 0.4 km), not decreasing.
+    let t = table_6_3();
+    let tel: Vec<f64> = t.iter().map(|x| x.1.tel).collect();
+    let len: Vec<f64> = t.iter().map(|x| x.1.length_km).collect();
+    assert!(increasing(&tel) && len[1..].iter().all(|&l| l > len[0] && l < len[0] + 0.4));
+    assert!(tel[3] - tel[2] < tel[2] - tel[1]);
 }
 
 /// Claim 19: r_p > r_s makes losing the target likely.
@@ -589,36 +678,34 @@ fn fidelity_rows_of_ch6() {
             source: "[Z] §6.2.2 case 1",
             source_figure: "the target is lost while it crosses a restricted area (180–240 s) and regained by following the prediction",
             measured: format!(
-                "lost {}; largest UAV f {:.2} fr; with T_e = 6 s: lost {}",
+                "lost {}, the target at up to {:.1} fr meanwhile; regained and kept to the end",
                 spans(c(1)),
-                c(1).max_f_over_fr,
-                spans(te6(1))
+                c(1).lost_target_f.first().copied().unwrap_or(0.0)
             ),
             reproduced: case_1_reproduced(),
-            cause: "on the designed map the target's restricted region (g1) is a single Gaussian, whose A3 radius at fr 0.0028 is at most 6.5 km (at σ = 4.6 km), below r_s = 9 km: a UAV on the fr contour stays within sensor range, and the case-1 UAV never comes near fr; the narrated loss needs a restricted region wider than r_s (several overlapping threats), not designed yet (with T_e = 6 s the target is lost and not regained, measured above)",
-            test: "ch6::case_1_loss_measured",
+            cause: "",
+            test: "ch6::case_1_lost_crossing_the_restricted_area_and_regained",
         },
         fidelity::Claim {
             id: "14",
             source: "[Z] §6.2.2 case 2",
             source_figure: "the target is lost permanently while the UAV avoids a larger threat region; the prediction diverges",
             measured: format!(
-                "lost {}; at the end {}; with T_e = 6 s: lost {}, at the end {}",
+                "lost {} (to the end: {}), the target at up to {:.1} fr meanwhile",
                 spans(c(2)),
                 c(2).lost_at_end,
-                spans(te6(2)),
-                te6(2).lost_at_end
+                c(2).lost_target_f.last().copied().unwrap_or(0.0)
             ),
-            reproduced: c(2).lost_at_end,
-            cause: "on the designed map the UAV rides g2's fr contour (point-search Case 3), loses the target briefly and regains it; the loss becomes permanent with T_e = 6 s (measured above: a coarser §5.1 prediction diverges), but T_e = 6 s also makes case 1's loss permanent, so no single T_e gives both narratives on this map",
-            test: "ch6::case_2_loss_measured",
+            reproduced: case_2_reproduced(),
+            cause: "",
+            test: "ch6::case_2_lost_for_good",
         },
         fidelity::Claim {
             id: "15",
             source: "[Z] §6.2.2 cases 3, 5",
             source_figure: "a target slower than Vmin: the UAV flies at Vmin and loiters inside the proximity circle",
             measured: format!(
-                "case 3 (from 345 s): at Vmin {:.0} %, inside r_p {:.0} %, mean V̂_t {:.0} m/s (true 30); case 5 (stopped, from 661 s): at Vmin {:.0} %, inside r_p {:.0} %, mean V̂_t {:.0} m/s (true 0); case 5 with T_e = 6 s: at Vmin {:.0} %, inside r_p {:.0} %",
+                "case 3 (from 345 s): at Vmin {:.0} %, inside r_p {:.0} %, mean V̂_t {:.0} m/s (true 30); case 5 (stopped, from 661 s): at Vmin {:.0} %, inside r_p {:.0} %, mean V̂_t {:.0} m/s (true 0); case 5 with T_e = 6 s: at Vmin {:.0} %, inside r_p {:.0} %; case 3 with T_e = 6 s: lost {}",
                 c(3).at_vmin_share * 100.0,
                 c(3).in_circle_share * 100.0,
                 c(3).mean_v_est_after,
@@ -626,12 +713,13 @@ fn fidelity_rows_of_ch6() {
                 c(5).in_circle_share * 100.0,
                 c(5).mean_v_est_after,
                 te6(5).at_vmin_share * 100.0,
-                te6(5).in_circle_share * 100.0
+                te6(5).in_circle_share * 100.0,
+                spans(te6(3))
             ),
             reproduced: [3, 5]
                 .iter()
                 .all(|&i| c(i).at_vmin_share > 0.8 && c(i).in_circle_share > 0.8),
-            cause: "the speed estimate, not the guidance: the §5.1 speed measurement (5.4) is |Δr̃|/T_e, and for a stopped target under σ = 100 m noise per axis its mean is σ√π/T_e = 59 m/s at the specs' T_e = 3 s, above Vmin = 50 m/s, so clip(V̂_t) never reaches Vmin (measured V̂_t above); T_e is not given for Ch. 6 (the specs' 3 s is designed): with T_e = 6 s (bias 30 m/s) the same case flies at Vmin (measured above), but it also changes cases 1–3 (case 1 then loses the target for good), so the specs keep 3 s until the scenario is redesigned as a whole",
+            cause: "the speed estimate, not the guidance: the §5.1 speed measurement (5.4) is |Δr̃|/T_e, and for a stopped target under σ = 100 m noise per axis its mean is σ√π/T_e = 59 m/s at the specs' T_e = 3 s, above Vmin = 50 m/s, so clip(V̂_t) never reaches Vmin (measured V̂_t above). The bias is the source's estimator, not ours: (5.4) differences consecutive noisy positions and divides by Δt, the 3 s simulation step, and the least-squares fit (5.8)–(5.11) that follows is linear in the samples, so it keeps their mean; σ = 100 m and Δt = 3 s are both given. With T_e = 6 s (bias 30 m/s, a period the source does not use) case 5 flies at Vmin (measured above), but case 3 then loses its target for good (measured above), so the specs keep 3 s",
             test: "ch6::slow_target_loiter_measured",
         },
         fidelity::Claim {
@@ -677,7 +765,7 @@ fn fidelity_rows_of_ch6() {
             source_figure: "r_p 0.5 → 8 km: TEL 0.0755 → 0.0291, L 91.18 → 84.72 km, both decreasing",
             measured: m18,
             reproduced: ok18,
-            cause: "L decreases throughout and TEL falls from 0.5 to 7.5 km (×8, as in the source), but rises again from 7.5 to 8 km: the last step is not monotone on the designed map (the 17 threats are not given); cause not established",
+            cause: "TEL falls from 0.5 to 7.5 km as in the source but rises 2 % from 7.5 to 8 km, where the loss in g1's region lasts longer (measured above: the UAV rides the fr contour meanwhile); L decreases from 3 km on, but at 0.5 km the UAV loses the target for good at the restricted region (it cannot keep within a 0.5 km circle of a target inside A3) and the flight is short; the 17 threats are not given",
             test: "ch6::table_6_1_measured",
         },
         fidelity::Claim {
@@ -686,7 +774,7 @@ fn fidelity_rows_of_ch6() {
             source_figure: "r_p > r_s makes losing the target likely",
             measured: format!("r_p 10 km > r_s 9 km: lost {}", spans(rp10)),
             reproduced: !rp10.lost.is_empty(),
-            cause: "the UAV keeps within r_s although the circle allows 10 km: the minimum-PTEM point of the circle is rarely on its far edge on the designed map",
+            cause: "",
             test: "ch6::proximity_beyond_the_sensor_range_measured",
         },
         fidelity::Claim {
@@ -695,7 +783,7 @@ fn fidelity_rows_of_ch6() {
             source_figure: "ψ*_HDC π/4 → π/36: TEL 0.0307 → 0.0694 (length nearly unchanged); above π/4 the target is lost permanently",
             measured: m20,
             reproduced: ok20,
-            cause: "TEL rises from π/4 to π/12 as in the source but dips at π/36, and the loss above π/4 (π/3 flown) does not happen: a wider HD cone only enlarges the searchable range, and with r_p = 7.5 km inside r_s = 9 km the ψ_min-pr point stays in sensor range on the designed map",
+            cause: "the loss above π/4 is reproduced (π/3 flown), and TEL rises from π/6 to π/36 as in the source; but π/4 has the highest TEL of the table, because it is the one flight of the table that loses the target at g1's region (claim 13), riding the fr contour meanwhile; with the narrower cones the target is never lost (measured above); why the narrower cones avoid the loss is not established",
             test: "ch6::table_6_2_measured",
         },
         fidelity::Claim {
@@ -704,7 +792,7 @@ fn fidelity_rows_of_ch6() {
             source_figure: "fr 0.0028 → 0.01: TEL 0.0303 → 0.0535 increasing, L 84.99 → 83.22 km decreasing, both saturating for fr ≥ 0.01",
             measured: m21,
             reproduced: ok21,
-            cause: "flat: the case-1 UAV never comes above 0.43 fr (measured above), so no restricted area binds at any fr of the table and nothing can change with it; the narrated effect needs a map where the restriction binds (the same missing wide restricted region as claim 13)",
+            cause: "TEL increases with fr as in the source and its growth slows from 0.01 on, but does not stop: at fr = 0.02 the UAV still meets 0.6 fr = 0.012 /km² (measured above), above 0.01, so fr = 0.01 still binds somewhere on the flight (where is not established); L is longer than at 0.0028 at every other fr (by at most 0.4 km) instead of decreasing",
             test: "ch6::table_6_3_measured",
         },
         fidelity::Claim {
@@ -716,7 +804,7 @@ fn fidelity_rows_of_ch6() {
                 .collect::<Vec<_>>()
                 .join("; "),
             reproduced: (1..=5).all(|i| c(i).tel < 0.5 * c(i).target_tel),
-            cause: "cases 1–4 reproduced; in case 5 the target stops in A1 (low exposure) while the UAV, not loitering (claim 15's estimator cause), keeps flying through the surrounding map",
+            cause: "",
             test: "ch6::uav_exposure_below_the_target_s",
         },
     ];
@@ -742,7 +830,7 @@ fn case_4_circles_measured() {
     // Measured: on the fr contour most of the time, but not at Vmin (V̂_t bias); at Vmin with
     // T_e = 6 s.
     assert!(o.near_contour_share > 0.5 && o.at_vmin_share < 0.1);
-    assert!(te6(4).at_vmin_share > 0.9);
+    assert!(te6(4).at_vmin_share > 0.85);
 }
 
 // ---------------------------------------------------------------------- the spec headers

@@ -125,7 +125,8 @@ fn exposure_orders_tps_below_sch_below_sim_and_tps_beats_sch_in_time() {
     // order of the other two (SIM 3141 s before SCH 3201 s) holds too.
     assert!(a.end_time_s < b.end_time_s);
     assert!(c.end_time_s < b.end_time_s);
-    // TPS and SCH never enter A3; SIM flies into threat A.
+    // TPS and SCH never enter A3; SIM flies into threat A's A2 region, on the designed crossing
+    // (5 km from A's centre, from the source's SIM/SCH ratio) not into its A3 core.
     assert!(
         tps.trajectories[0]
             .samples
@@ -142,7 +143,13 @@ fn exposure_orders_tps_below_sch_below_sim_and_tps_beats_sch_in_time() {
         sim.trajectories[0]
             .samples
             .iter()
-            .any(|s| s.region == Region::A3)
+            .all(|s| s.region != Region::A3)
+    );
+    assert!(
+        sim.trajectories[0]
+            .samples
+            .iter()
+            .any(|s| (1300.0..1700.0).contains(&s.t_s) && s.region == Region::A2)
     );
 }
 
@@ -242,7 +249,7 @@ fn speed_search_speeds_up_away_from_a_regrowing_b_and_slows_towards_it() {
 
 #[test]
 fn all_three_agree_until_the_time_varying_threats_matter() {
-    // Claim 6: identical trajectories until threat A's A2 region reaches the route (1335 s here,
+    // Claim 6: identical trajectories until threat A's A2 region reaches the route (1395 s here,
     // ≈ 1400 s in the source).
     let (tps, sch, sim) = (run("tps"), run("sch"), run("sim"));
     let upto = |f: &Flight| {
@@ -667,7 +674,7 @@ fn fidelity_rows_of_ch4() {
                 span(i.a3_span)
             ),
             reproduced: false,
-            cause: "the order is reproduced, the ratios are not: SIM flies through threat A's restricted core on the designed crossing (A's speed 10 m/s and σ are not in the source, Z-5); a SIM/SCH ratio of 1.77 means the source's SIM stayed in A2 (a pass at ≈ 2.7σ from A's centre adds ≈ 0.12, the source's SIM − SCH difference), so the designed crossing is deeper than the source's",
+            cause: "the order is reproduced, and SIM/SCH (2.04 against 1.77) since A's speed (not in the source, Z-5) is designed from that ratio: SIM, planning on the initial map, passes A's centre 5 km ≈ 2.7σ away, in A2 and outside A3 (engine/tests/CH4_SCENARIO.md); TPS/SCH is 0.63 against 0.79: TPS passes A at Vmax (claim 7), SCH at 50 m/s with a wider detour",
             test: "ch4::exposure_orders_tps_below_sch_below_sim_and_tps_beats_sch_in_time",
         },
         fidelity::Claim {
@@ -695,7 +702,7 @@ fn fidelity_rows_of_ch4() {
                 i.a3_s
             ),
             reproduced: false,
-            cause: "TPS reacts first by speed (not by turn: both turn at the same update, the first in A2, since TPS and SCH search headings on the same map there) and SCH's detour is wider, but the speed-up is not ≈ 20 %: TPS searches speed only in A2, and A's A2 region on the designed scenario is 6.5 km wide across the route, so at every update in it the faster speed point lies farther from the approaching threat and the per-direction speed search keeps climbing to Vmax (engine `tps.rs` resolution of the stopping rule); the source's 20 % implies a much shorter stay in A2",
+            cause: "TPS does not react earlier than SCH: both turn at their first update in A2 (TPS also changing speed there), since TPS and SCH search headings on the same map there; SCH's detour is wider, as in the source; the speed-up is not ≈ 20 %: TPS searches speed only in A2, and A's A2 region on the designed scenario is 6.5 km wide across the route, so at every update in it the faster speed point lies farther from the approaching threat and the per-direction speed search keeps climbing to Vmax (engine `tps.rs` resolution of the stopping rule); the source's 20 % implies a much shorter stay in A2",
             test: "ch4::tps_reaction_measured",
         },
         fidelity::Claim {
@@ -778,14 +785,14 @@ fn every_command_within_the_limits() {
 }
 
 /// Claims 7 and 8 as measured (the parts that differ from the source are asserted as they are,
-/// so a change in the engine that reproduces them shows here): TPS changes speed before either
-/// turns, TPS and SCH turn first at the same update, the speed-up reaches near Vmax (source
+/// so a change in the engine that reproduces them shows here): TPS changes speed no later than
+/// either turns, TPS and SCH turn first at the same update, the speed-up reaches near Vmax (source
 /// ≈ +20 %), SCH's detour is wider, TPS waits at Vmin beside B and does not speed up again.
 #[test]
 fn tps_reaction_measured() {
     let m = all_measured();
     let (t, c) = (&m[0], &m[1]);
-    assert!(t.first_speed_change_s.unwrap() < t.first_turn_s.unwrap());
+    assert!(t.first_speed_change_s.unwrap() <= t.first_turn_s.unwrap());
     assert_eq!(t.first_turn_s, c.first_turn_s, "TPS and SCH first turn");
     assert!(t.peak_speed_a > 90.0, "peak {}", t.peak_speed_a);
     assert!(c.max_offset_leg1_m > t.max_offset_leg1_m);

@@ -26,7 +26,7 @@ pub const CH4_START_KM: [f64; 2] = [70.0, -14.0];
 /// Start heading, degrees (west, along the first leg).
 pub const CH4_START_HEADING_DEG: f64 = 180.0;
 /// Threat A's speed along +y, m/s.
-pub const CH4_THREAT_A_SPEED_MPS: f64 = 10.0;
+pub const CH4_THREAT_A_SPEED_MPS: f64 = 7.2;
 pub const CH4_WAYPOINTS_KM: [[f64; 2]; 3] = [[-20.0, -14.0], [-20.0, 5.5], [15.0, 35.0]];
 
 pub fn ch4_map() -> ThreatMap {

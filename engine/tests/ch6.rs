@@ -445,10 +445,10 @@ fn speed_measurement_bias_of_a_stopped_target() {
         for k in 1..=np {
             let v = (pos[k].0 - pos[k - 1].0).hypot(pos[k].1 - pos[k - 1].1) / te; // (5.4)
             let h = [1.0, tau(k), tau(k) * tau(k)];
-            for i in 0..3 {
-                b[i] += h[i] * v;
-                for j in 0..3 {
-                    a[i][j] += h[i] * h[j];
+            for ((row, bi), hi) in a.iter_mut().zip(b.iter_mut()).zip(h) {
+                *bi += hi * v;
+                for (aij, hj) in row.iter_mut().zip(h) {
+                    *aij += hi * hj;
                 }
             }
         }
@@ -464,6 +464,7 @@ fn speed_measurement_bias_of_a_stopped_target() {
 }
 
 /// Gaussian elimination with partial pivoting for a 3×3 system.
+#[allow(clippy::needless_range_loop)] // the elimination reads best with the textbook's indices
 fn solve3(mut a: [[f64; 3]; 3], mut b: [f64; 3]) -> [f64; 3] {
     for c in 0..3 {
         let p = (c..3)

@@ -160,10 +160,24 @@ pub fn fly_runs(
     runs: std::ops::Range<u64>,
     pool: Option<&rayon::ThreadPool>,
 ) -> Result<Vec<RunOutcome>, CampaignError> {
+    fly_runs_with(model, runs, pool, &|| ())
+}
+
+/// [`fly_runs`], calling `on_run` (from any thread) after each run (the CLI's progress bar).
+pub fn fly_runs_with(
+    model: &Model,
+    runs: std::ops::Range<u64>,
+    pool: Option<&rayon::ThreadPool>,
+    on_run: &(dyn Fn() + Sync),
+) -> Result<Vec<RunOutcome>, CampaignError> {
     use rayon::prelude::*;
     let job = || {
         runs.into_par_iter()
-            .map(|r| fly_run(model, r))
+            .map(|r| {
+                let outcome = fly_run(model, r);
+                on_run();
+                outcome
+            })
             .collect::<Vec<_>>()
     };
     let out = match pool {
@@ -179,10 +193,24 @@ pub fn fly_list(
     runs: &[u64],
     pool: Option<&rayon::ThreadPool>,
 ) -> Result<Vec<RunOutcome>, CampaignError> {
+    fly_list_with(model, runs, pool, &|| ())
+}
+
+/// [`fly_list`], calling `on_run` (from any thread) after each run.
+pub fn fly_list_with(
+    model: &Model,
+    runs: &[u64],
+    pool: Option<&rayon::ThreadPool>,
+    on_run: &(dyn Fn() + Sync),
+) -> Result<Vec<RunOutcome>, CampaignError> {
     use rayon::prelude::*;
     let job = || {
         runs.par_iter()
-            .map(|&r| fly_run(model, r))
+            .map(|&r| {
+                let outcome = fly_run(model, r);
+                on_run();
+                outcome
+            })
             .collect::<Vec<_>>()
     };
     let out = match pool {
@@ -307,10 +335,20 @@ pub fn run(
     runs: Runs,
     pool: Option<&rayon::ThreadPool>,
 ) -> Result<Campaign, CampaignError> {
+    run_with(model, runs, pool, &|| ())
+}
+
+/// [`run`], calling `on_run` (from any thread) after each run.
+pub fn run_with(
+    model: &Model,
+    runs: Runs,
+    pool: Option<&rayon::ThreadPool>,
+    on_run: &(dyn Fn() + Sync),
+) -> Result<Campaign, CampaignError> {
     let conf = model.plan.uncertainty.confidence;
     match runs {
         Runs::Fixed(n) => {
-            let outcomes = fly_runs(model, 0..n, pool)?;
+            let outcomes = fly_runs_with(model, 0..n, pool, on_run)?;
             Ok(summarise(&model.plan, &outcomes, conf, "fixed"))
         }
         Runs::Auto { max } => {
@@ -319,7 +357,7 @@ pub fn run(
             loop {
                 let start = outcomes.len() as u64;
                 let end = (start + stats::BATCH).min(max);
-                outcomes.extend(fly_runs(model, start..end, pool)?);
+                outcomes.extend(fly_runs_with(model, start..end, pool, on_run)?);
                 let c = summarise(&model.plan, &outcomes, look_conf, "auto");
                 let decided = c.rules.iter().all(|r| r.decision != Decision::Inconclusive);
                 // A broken deterministic rule decides the campaign (FAIL) at once.

@@ -124,8 +124,10 @@ pub fn run(args: CheckArgs) -> ExitCode {
     let mut worst = Exit::Ok;
     let mut checked = Vec::new();
     let mut claimed: Vec<(PathBuf, String)> = Vec::new();
-    for path in &args.files {
-        let (exit, result) = check_file(path, &args, &mut claimed);
+    let n = args.files.len();
+    for (k, path) in args.files.iter().enumerate() {
+        let position = (n > 1).then(|| format!(" (file {} of {n})", k + 1));
+        let (exit, result) = check_one(path, &args, &mut claimed, position.as_deref());
         worst = worst.max(exit);
         checked.extend(result);
     }
@@ -165,6 +167,16 @@ pub fn check_file(
     path: &str,
     args: &CheckArgs,
     claimed: &mut Vec<(PathBuf, String)>,
+) -> (Exit, Option<Checked>) {
+    check_one(path, args, claimed, None)
+}
+
+/// [`check_file`]; the flight's spinner says `position` (` (file 2 of 7)`) after the name.
+fn check_one(
+    path: &str,
+    args: &CheckArgs,
+    claimed: &mut Vec<(PathBuf, String)>,
+    position: Option<&str>,
 ) -> (Exit, Option<Checked>) {
     let source = match sortie_compiler::SourceFile::read(path) {
         Ok(s) => s,
@@ -230,7 +242,14 @@ pub fn check_file(
         }
     }
     let flight = if args.trajectories.is_empty() {
-        match sortie_engine::fly(&plan) {
+        let spinner = crate::progress::Progress::spinner(format!(
+            "flying {}{}",
+            source.name,
+            position.unwrap_or("")
+        ));
+        let flown = sortie_engine::fly(&plan);
+        spinner.finish();
+        match flown {
             Ok(f) => f,
             Err(e) => {
                 let mut verdicts = sortie_checker::check_reachability_before_flight(&plan);

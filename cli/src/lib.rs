@@ -26,6 +26,7 @@ pub mod interrupt;
 pub mod merge;
 pub mod montecarlo;
 pub mod predict;
+pub mod progress;
 pub mod report;
 pub mod run;
 pub mod sweep;
@@ -48,6 +49,9 @@ pub struct Cli {
     /// Refuse missions whose estimated work passes this many samples (default 2e10).
     #[arg(long, global = true, value_name = "N", value_parser = parse_count)]
     pub limit_samples: Option<u64>,
+    /// No progress bars (they are drawn only when stderr is a terminal anyway).
+    #[arg(short = 'q', long, global = true)]
+    pub quiet: bool,
 }
 
 fn parse_size(s: &str) -> Result<u64, String> {
@@ -95,6 +99,7 @@ pub fn main() -> ExitCode {
 
 /// Run a parsed command line.
 pub fn dispatch(cli: Cli) -> ExitCode {
+    progress::set_quiet(cli.quiet);
     let defaults = sortie_compiler::Limits::default();
     sortie_compiler::set_process_limits(sortie_compiler::Limits {
         memory_bytes: cli.limit_memory.unwrap_or(defaults.memory_bytes),

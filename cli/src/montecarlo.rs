@@ -168,7 +168,17 @@ pub fn check(args: &CheckArgs, runs: &str) -> Exit {
                 source.name
             );
         }
-        match sortie_campaign::mc::run(&m, runs, pool.as_ref()) {
+        let max = match runs {
+            Runs::Fixed(n) => n,
+            Runs::Auto { max } => max,
+        };
+        let progress = crate::progress::Progress::bar(max, "runs");
+        if matches!(runs, Runs::Auto { .. }) {
+            progress.set_message("(auto: at most; stops once decided)");
+        }
+        let campaign = sortie_campaign::mc::run_with(&m, runs, pool.as_ref(), &|| progress.tick());
+        progress.finish();
+        match campaign {
             Ok(c) => {
                 out.push_str(&match format {
                     CheckFormat::Json => sortie_campaign::mc::render_json(&c),
@@ -219,7 +229,10 @@ fn shard_part(
         Err(e) => return e,
     };
     let runs = shard.runs(n);
-    match sortie_campaign::mc::fly_list(&m, &runs, pool) {
+    let progress = crate::progress::Progress::bar(runs.len() as u64, "runs");
+    let outcomes = sortie_campaign::mc::fly_list_with(&m, &runs, pool, &|| progress.tick());
+    progress.finish();
+    match outcomes {
         Ok(outcomes) => {
             let part = Part {
                 sortie_part: 1,

@@ -97,8 +97,16 @@ pub fn run(args: PredictArgs) -> ExitCode {
         return Exit::Spec.into();
     }
     let mut all = Vec::new();
-    for p in &plan.predictions {
-        match sortie_engine::predict(&plan, p) {
+    let n = plan.predictions.len();
+    for (k, p) in plan.predictions.iter().enumerate() {
+        let spinner = crate::progress::Progress::spinner(if n > 1 {
+            format!("predicting {} (block {} of {n})", p.name, k + 1)
+        } else {
+            format!("predicting {}", p.name)
+        });
+        let predicted = sortie_engine::predict(&plan, p);
+        spinner.finish();
+        match predicted {
             Ok(out) => all.push(Predicted::new(&plan, p, out)),
             Err(e) => {
                 eprintln!("error: cannot predict `{}`: {e}", p.name);

@@ -87,7 +87,10 @@ pub fn run(args: RunArgs) -> ExitCode {
 
 /// Fly a compiled plan; an engine refusal is printed and becomes exit 3.
 pub fn fly(plan: &Plan) -> Result<Flight, Exit> {
-    sortie_engine::fly(plan).map_err(|e| {
+    let spinner = crate::progress::Progress::spinner(format!("flying {}", plan.name));
+    let flown = sortie_engine::fly(plan);
+    spinner.finish();
+    flown.map_err(|e| {
         eprintln!("error: cannot fly mission \"{}\": {e}", plan.name);
         Exit::Io
     })

@@ -99,47 +99,8 @@ pub fn write_out(out: Option<&str>, text: &str) -> Exit {
     }
 }
 
-/// A progress line on stderr when it is a terminal; nothing otherwise.
-#[derive(Debug)]
-pub struct Progress {
-    total: u64,
-    done: std::sync::atomic::AtomicU64,
-    on: bool,
-    lock: std::sync::Mutex<()>,
-}
-
-impl Progress {
-    pub fn new(total: u64) -> Progress {
-        use std::io::IsTerminal;
-        Progress {
-            total,
-            done: 0.into(),
-            on: std::io::stderr().is_terminal() && total > 1,
-            lock: std::sync::Mutex::new(()),
-        }
-    }
-    pub fn tick(&self) {
-        if !self.on {
-            return;
-        }
-        let d = self.done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
-        let step = (self.total / 100).max(1);
-        if d.is_multiple_of(step) || d == self.total {
-            let _g = self.lock.lock();
-            let w = 30u64;
-            let filled = (d * w / self.total.max(1)) as usize;
-            eprint!(
-                "\r[{}{}] {d}/{} runs",
-                "#".repeat(filled),
-                "-".repeat(w as usize - filled),
-                self.total
-            );
-            if d == self.total {
-                eprint!("\r{}\r", " ".repeat(60));
-            }
-        }
-    }
-}
+/// The bar of `sortie sweep` (kept here under its old name for callers of `sweep::Progress`).
+pub use crate::progress::Progress;
 
 pub fn run(args: SweepArgs) -> ExitCode {
     sweep_main(args).into()
@@ -208,15 +169,17 @@ fn sweep_main(args: SweepArgs) -> Exit {
         Some(s) => s.runs(total),
         None => (0..total).collect(),
     };
-    let progress = Progress::new(runs.len() as u64);
+    let progress = Progress::bar(runs.len() as u64, "runs");
     let job = || -> Result<Vec<sweep::RunRecord>, SweepError> {
         let plans = sweep::compile_points(&sw)?;
         sweep::fly_runs(&sw, &plans, &runs, &golden_dir, &|| progress.tick())
     };
-    let records = match match &pool {
+    let flown = match &pool {
         Some(p) => p.install(job),
         None => job(),
-    } {
+    };
+    progress.finish();
+    let records = match flown {
         Ok(r) => r,
         Err(SweepError::Point {
             point,

@@ -16,8 +16,13 @@
 /// between two samples and look clean.
 ///
 /// ### Example
-/// ```text
-/// check no-incursion(all)      // hawk's path crosses `sam` at 1650 s
+/// ```mission wrap=mission expect=P0001
+/// uav crosser {
+///   start (6 km, 6.5 km) heading 0 deg speed 40 m/s
+///   speed 20 m/s .. 50 m/s  accel -2 m/s^2 .. 2 m/s^2  turn rate 10 deg/s
+///   guidance tps { waypoints [(12 km, 6 km) within 500 m] }
+/// }
+/// check no-incursion([crosser])      // crosser starts 0.5 km from the centre of `sam`, inside its A3
 /// ```
 ///
 /// ### Use instead
@@ -39,8 +44,18 @@ pub const NO_INCURSION: &str = "P0001";
 /// samples.
 ///
 /// ### Example
-/// ```text
-/// check separation(all) >= 250 m   // hawk and kite cross at 412.5 s, 0 m apart
+/// ```mission wrap=mission expect=P0002
+/// uav east {
+///   start (-5 km, 20 km) heading 0 deg speed 40 m/s
+///   speed 20 m/s .. 50 m/s  accel -2 m/s^2 .. 2 m/s^2  turn rate 10 deg/s
+///   guidance sch { waypoints [(5 km, 20 km)] }
+/// }
+/// uav west {
+///   start (5 km, 20 km) heading 180 deg speed 40 m/s
+///   speed 20 m/s .. 50 m/s  accel -2 m/s^2 .. 2 m/s^2  turn rate 10 deg/s
+///   guidance sch { waypoints [(-5 km, 20 km)] }
+/// }
+/// check separation([east, west]) >= 250 m   // head-on in one lane: 0 m apart at 125 s
 /// ```
 ///
 /// ### Use instead
@@ -62,8 +77,18 @@ pub const SEPARATION: &str = "P0002";
 /// the encounter before it becomes a loss of separation.
 ///
 /// ### Example
-/// ```text
-/// check separation(all) >= 250 m well-clear dmod 1 km tau 35 s hmd 1 km
+/// ```mission wrap=mission expect=P0003
+/// uav east {
+///   start (-5 km, 20 km) heading 0 deg speed 40 m/s
+///   speed 20 m/s .. 50 m/s  accel -2 m/s^2 .. 2 m/s^2  turn rate 10 deg/s
+///   guidance sch { waypoints [(5 km, 20 km)] }
+/// }
+/// uav west {
+///   start (5 km, 20.4 km) heading 180 deg speed 40 m/s
+///   speed 20 m/s .. 50 m/s  accel -2 m/s^2 .. 2 m/s^2  turn rate 10 deg/s
+///   guidance sch { waypoints [(-5 km, 20.4 km)] }
+/// }
+/// check separation([east, west]) >= 250 m well-clear dmod 1 km tau 35 s hmd 1 km   // 400 m apart: separated, not well clear
 /// ```
 ///
 /// ### Use instead
@@ -86,8 +111,13 @@ pub const WELL_CLEAR: &str = "P0003";
 /// No guidance can meet a window that physics rules out; flying it only wastes a run.
 ///
 /// ### Example
-/// ```text
-/// waypoints [(30 km, 0 km) within 500 m between 0 s .. 100 s]   // 29.5 km at 100 m/s needs 295 s
+/// ```mission wrap=mission expect=P0004
+/// uav courier {
+///   start (-5 km, 5 km) heading 0 deg speed 40 m/s
+///   speed 20 m/s .. 50 m/s  accel -2 m/s^2 .. 2 m/s^2  turn rate 10 deg/s
+///   guidance tps { waypoints [(30 km, 5 km) within 500 m between 0 s .. 100 s] }
+/// }
+/// check reachability   // 34.5 km at 50 m/s needs 690 s
 /// ```
 ///
 /// ### Use instead
@@ -105,8 +135,13 @@ pub const INFEASIBLE_WINDOW: &str = "P0004";
 /// A feasible window that the flight still misses is a guidance or tuning defect.
 ///
 /// ### Example
-/// ```text
-/// waypoint (5 km, 0 km) arrive 100 s .. 200 s   // reached at 260 s
+/// ```mission wrap=mission expect=P0005
+/// uav courier {
+///   start (-5 km, 5 km) heading 0 deg speed 40 m/s
+///   speed 20 m/s .. 50 m/s  accel -2 m/s^2 .. 2 m/s^2  turn rate 10 deg/s
+///   guidance sch { waypoints [(-7 km, 5 km) within 100 m between 0 s .. 45 s] }
+/// }
+/// check reachability   // 1.9 km at 50 m/s is 38 s, but the turn back takes longer
 /// ```
 ///
 /// ### Use instead
@@ -127,9 +162,12 @@ pub const GOAL_MISSED: &str = "P0005";
 /// A term that does not integrate to 1 silently changes the meaning of `fr` and `fmax`.
 ///
 /// ### Example
-/// ```text
+/// The compiler already refuses a term without extent, before any check runs:
+/// ```mission wrap=map expect=E0303
 /// threat t uniform { x 5 km .. 5 km, y 0 km .. 1 km }   // zero area
 /// ```
+/// so on a compiled map this verdict fails only on a numeric defect; for a `predict` block, when
+/// the reachable set holds no probability mass at some instant.
 ///
 /// ### Use instead
 /// Give every term a positive extent. For a prediction whose reachable set carries no mass at
@@ -165,7 +203,7 @@ pub const GOLDEN_MISMATCH: &str = "P0007";
 /// Without the blessed file there is nothing to compare with; CI must not pass silently.
 ///
 /// ### Example
-/// ```text
+/// ```mission wrap=mission expect=P0008
 /// check golden "golden/new.json" within 1 m   // file not yet blessed
 /// ```
 ///
@@ -186,9 +224,9 @@ pub const GOLDEN_MISSING: &str = "P0008";
 /// A missing flight must never read as "no violations": CI must not pass.
 ///
 /// ### Example
-/// ```text
-/// guidance rendezvous { … }   // not flown: strategy `rendezvous` is not flyable yet
-/// ```
+/// Every strategy and team kind of the language flies, so this is a run-time refusal: an
+/// entity whose state stops being finite in flight (a motion law the compiler could not bound),
+/// reported with the entity and the time, and this verdict in place of the flight's.
 ///
 /// ### Use instead
 /// Use a strategy the engine flies, or judge recorded flight logs with
@@ -254,7 +292,7 @@ pub const GOLDEN_WRITE_FAILED: &str = "P0020";
 /// the spec, another spec, or a file outside the project.
 ///
 /// ### Example
-/// ```text
+/// ```mission wrap=mission expect=P0021
 /// check golden "../../../etc/passwd" within 1 m
 /// ```
 ///
@@ -277,8 +315,13 @@ pub const GOLDEN_PATH_REFUSED: &str = "P0021";
 /// a geofence, and a vehicle outside it is flying where nothing in the spec says it may.
 ///
 /// ### Example
-/// ```text
-/// check inside-area(all) margin 100 m   // hawk leaves at t = 1202 s, 4.9 km deep at 1500 s
+/// ```mission wrap=mission expect=P0011
+/// uav stray {
+///   start (39.95 km, 0 km) heading 90 deg speed 40 m/s
+///   speed 20 m/s .. 50 m/s  accel -2 m/s^2 .. 2 m/s^2  turn rate 10 deg/s
+///   guidance tps { waypoints [(30 km, 10 km) within 500 m] }
+/// }
+/// check inside-area(all) margin 100 m   // stray starts 50 m from the edge
 /// ```
 ///
 /// ### Use instead
@@ -324,8 +367,18 @@ pub const INTRUDER_NOT_WELL_CLEAR: &str = "P0012";
 /// sensor or the operating area is wrong for this traffic, not the guidance.
 ///
 /// ### Example
-/// ```text
-/// check well-clear(all)   // undetectable encounter: `jet` overtook `hawk` from behind (165°)
+/// ```mission wrap=mission expect=P0013
+/// uav east {
+///   start (-5 km, 20 km) heading 0 deg speed 40 m/s
+///   speed 20 m/s .. 50 m/s  accel -2 m/s^2 .. 2 m/s^2  turn rate 10 deg/s
+///   guidance tps { waypoints [(5 km, 20 km) within 500 m] }
+/// }
+/// intruder jet {
+///   start (5 km, 20 km) heading 180 deg
+///   speed(t) = 60 m/s
+///   heading(t) = 180 deg
+/// }
+/// check well-clear([east])   // east carries no sensor: the encounter is undetectable
 /// ```
 ///
 /// ### Use instead
@@ -398,8 +451,13 @@ pub const UNDETECTABLE_ENCOUNTER: &str = "P0013";
 /// The spec's author said this must hold.
 ///
 /// ### Example
-/// ```text
-/// rule clear: always ptem(hawk) < fr   // margin −0.004 /km^2 at 1650 s
+/// ```mission wrap=mission expect=P0100
+/// uav crosser {
+///   start (6 km, 6.5 km) heading 0 deg speed 40 m/s
+///   speed 20 m/s .. 50 m/s  accel -2 m/s^2 .. 2 m/s^2  turn rate 10 deg/s
+///   guidance tps { waypoints [(12 km, 6 km) within 500 m] }
+/// }
+/// rule clear: always ptem(crosser) < fr   // negative margin: crosser starts inside the A3 of `sam`
 /// ```
 ///
 /// ### Use instead
@@ -456,8 +514,13 @@ pub const RULE_INCONCLUSIVE: &str = "P0102";
 /// Such a rule holds only vacuously; that proves nothing and counts as not holding (exit 1).
 ///
 /// ### Example
-/// ```text
-/// rule late: always [380 s, 400 s] ptem(alpha) > 1 /km^2   // alpha flew until 350 s
+/// ```mission wrap=mission expect=P0103
+/// uav alpha {
+///   start (0 km, 10 km) heading 0 deg speed 40 m/s
+///   speed 20 m/s .. 50 m/s  accel -2 m/s^2 .. 2 m/s^2  turn rate 10 deg/s
+///   guidance tps { waypoints [(5 km, 10 km) within 500 m] }
+/// }
+/// rule late: always [50 min, 60 min] ptem(alpha) > 1 /km^2   // alpha lands long before 50 min
 /// ```
 ///
 /// ### Use instead
@@ -476,7 +539,12 @@ pub const RULE_NOT_EVALUABLE: &str = "P0103";
 /// into a pass. A non-finite signal is a failure of its own kind, never a pass.
 ///
 /// ### Example
-/// ```text
+/// ```mission wrap=mission expect=P0104
+/// uav alpha {
+///   start (-10 km, 10 km) heading 0 deg speed 40 m/s
+///   speed 20 m/s .. 50 m/s  accel -2 m/s^2 .. 2 m/s^2  turn rate 10 deg/s
+///   guidance tps { waypoints [(5 km, 10 km) within 500 m] }
+/// }
 /// rule r: always sqrt(x(alpha) / 1 m) < 10000   // x(alpha) < 0 from 0 s: NaN
 /// ```
 ///
@@ -505,8 +573,9 @@ pub const RULE_NOT_FINITE: &str = "P0104";
 /// cannot make CI red when the outcome changes, an `expect` line does.
 ///
 /// ### Example
-/// ```text
-/// expect violation clear at 150.5 s within 0.3 s   // but `clear` held: "expected violation of `clear`, but it held"
+/// ```mission wrap=mission expect=P0120 says=but+it+is+pass
+/// rule clear: always ptem(hawk) < fr
+/// expect violation clear at 150.5 s within 0.3 s   // but `clear` held
 /// ```
 ///
 /// ### Use instead

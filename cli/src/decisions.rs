@@ -744,7 +744,7 @@ and speed with the admissible ranges of that update (Eq. 4.1–4.10: the heading
 `--from`/`--to` the decisions in a window; times take a unit (`90s`, `\"90 s\"`, `2min`).\n\n\
 `sortie explain CODE` still prints the documentation of a diagnostic (`E0202`) or property\n\
 (`P0004`) code.\n\n\
-```\n\
+```sh\n\
 sortie explain specs/ch7-case1.mission --vehicle new --at 600s\n\
 sortie explain specs/ch7-case1.mission --vehicle new --format json\n\
 ```\n\n\

@@ -56,16 +56,13 @@ codes! {
     /// is not compiled (and `sortie fmt` leaves it untouched).
     ///
     /// ## Example
-    /// ```text
-    /// mission "m" {
-    ///   duration 60 min
+    /// ```mission wrap=mission expect=E0001
+    /// rule clear: always (ptem(hawk) < fr
     /// ```
     ///
     /// ## Use instead
-    /// ```text
-    /// mission "m" {
-    ///   duration 60 min
-    /// }
+    /// ```mission wrap=mission
+    /// rule clear: always (ptem(hawk) < fr)
     /// ```
     Syntax = "E0001", "syntax error";
 
@@ -78,14 +75,13 @@ codes! {
     /// unknown vehicle cannot be checked.
     ///
     /// ## Example
-    /// ```text
-    /// target convoy { ... }
-    /// uav hawk { ... guidance gradient { track convoi ... } }
+    /// ```mission wrap=uav expect=E0101 suggests=convoy
+    /// guidance point-search { track convoi  proximity 1.5 km  hdc 45 deg  vthres 4 m/s }
     /// ```
     ///
     /// ## Use instead
-    /// ```text
-    /// uav hawk { ... guidance gradient { track convoy ... } }
+    /// ```mission wrap=uav
+    /// guidance point-search { track convoy  proximity 1.5 km  hdc 45 deg  vthres 4 m/s }
     /// ```
     UnknownName = "E0101", "unknown name";
 
@@ -96,15 +92,15 @@ codes! {
     /// References by name would be ambiguous, and reports would mix up two entities.
     ///
     /// ## Example
-    /// ```text
-    /// uav hawk { ... }
-    /// uav hawk { ... }
+    /// ```mission wrap=mission expect=E0102
+    /// rule clear: always ptem(hawk) < fr
+    /// rule clear: always ptem(kite) < fr
     /// ```
     ///
     /// ## Use instead
-    /// ```text
-    /// uav hawk { ... }
-    /// uav kite { ... }
+    /// ```mission wrap=mission
+    /// rule hawk_clear: always ptem(hawk) < fr
+    /// rule kite_clear: always ptem(kite) < fr
     /// ```
     DuplicateName = "E0102", "duplicate name";
 
@@ -116,13 +112,13 @@ codes! {
     /// A UAV cannot track itself as a target; a target has no guidance to join a team with.
     ///
     /// ## Example
-    /// ```text
-    /// uav hawk { ... guidance gradient { track hawk ... } }
+    /// ```mission wrap=uav expect=E0103
+    /// guidance point-search { track hawk  proximity 1.5 km  hdc 45 deg  vthres 4 m/s }
     /// ```
     ///
     /// ## Use instead
-    /// ```text
-    /// uav hawk { ... guidance gradient { track convoy ... } }
+    /// ```mission wrap=uav
+    /// guidance point-search { track convoy  proximity 1.5 km  hdc 45 deg  vthres 4 m/s }
     /// ```
     WrongKind = "E0103", "name refers to the wrong kind of entity";
 
@@ -135,13 +131,13 @@ codes! {
     /// something other than what was written.
     ///
     /// ## Example
-    /// ```text
-    /// guidance gradiant { track convoy  proximity 1.5 km }
+    /// ```mission wrap=uav expect=E0104 suggests=gradient
+    /// guidance gradiant { track convoy  proximity 1.5 km  hdc 45 deg  gains ch7 }
     /// ```
     ///
     /// ## Use instead
-    /// ```text
-    /// guidance gradient { track convoy  proximity 1.5 km }
+    /// ```mission wrap=uav
+    /// guidance gradient { track convoy  proximity 1.5 km  hdc 45 deg  gains ch7 }
     /// ```
     UnknownKeyword = "E0104", "unknown strategy, function or setting";
 
@@ -152,13 +148,14 @@ codes! {
     /// Only one of the two values could be used; which one is a guess.
     ///
     /// ## Example
-    /// ```text
-    /// uav hawk { sensor range 2 km noise 50 m  sensor range 3 km noise 50 m ... }
+    /// ```mission wrap=uav expect=E0105
+    /// sensor range 2 km noise 50 m
+    /// sensor range 3 km noise 50 m
     /// ```
     ///
     /// ## Use instead
-    /// ```text
-    /// uav hawk { sensor range 2 km noise 50 m ... }
+    /// ```mission wrap=uav
+    /// sensor range 2 km noise 50 m
     /// ```
     DuplicateSetting = "E0105", "setting given twice";
 
@@ -172,13 +169,13 @@ codes! {
     /// that change what the mission *is* must be written, so that nobody flies an invented one.
     ///
     /// ## Example
-    /// ```text
-    /// guidance gradient { proximity 1.5 km }
+    /// ```mission wrap=uav expect=E0106
+    /// guidance gradient { proximity 1.5 km  hdc 45 deg  gains ch7 }
     /// ```
     ///
     /// ## Use instead
-    /// ```text
-    /// guidance gradient { track convoy  proximity 1.5 km }
+    /// ```mission wrap=uav
+    /// guidance gradient { track convoy  proximity 1.5 km  hdc 45 deg  gains ch7 }
     /// ```
     Missing = "E0106", "missing required setting";
 
@@ -189,13 +186,13 @@ codes! {
     /// The value cannot be converted to SI, so its meaning is unknown.
     ///
     /// ## Example
-    /// ```text
-    /// speed 144 kmh
+    /// ```mission wrap=uav expect=E0201 says=is+not+a+unit says=144+km/h
+    /// speed 72 km/h .. 144 kmh
     /// ```
     ///
     /// ## Use instead
-    /// ```text
-    /// speed 144 km/h
+    /// ```mission wrap=uav
+    /// speed 72 km/h .. 144 km/h
     /// ```
     UnknownUnit = "E0201", "unknown unit";
 
@@ -209,12 +206,12 @@ codes! {
     /// would otherwise turn into a nonsense number after conversion.
     ///
     /// ## Example
-    /// ```text
+    /// ```mission wrap=uav expect=E0202
     /// speed 72 km .. 180 km/h
     /// ```
     ///
     /// ## Use instead
-    /// ```text
+    /// ```mission wrap=uav
     /// speed 72 km/h .. 180 km/h
     /// ```
     DimensionMismatch = "E0202", "dimension mismatch";
@@ -227,12 +224,12 @@ codes! {
     /// dimensioned literal carries its unit so that the question never arises.
     ///
     /// ## Example
-    /// ```text
+    /// ```mission wrap=uav expect=E0203
     /// start (8 km, -14 km) heading 60 speed 144 km/h
     /// ```
     ///
     /// ## Use instead
-    /// ```text
+    /// ```mission wrap=uav
     /// start (8 km, -14 km) heading 60 deg speed 144 km/h
     /// ```
     MissingUnit = "E0203", "missing unit";
@@ -246,31 +243,31 @@ codes! {
     /// `sin(3 km)` has no meaning; `sin(0.00002 /s * t)` does, because `t` is a time.
     ///
     /// ## Example
-    /// ```text
+    /// ```mission wrap=target expect=E0204
     /// speed(t) = 1000 m/s * sin(0.00002 * t)
     /// ```
     ///
     /// ## Use instead
-    /// ```text
+    /// ```mission wrap=target
     /// speed(t) = 1000 m/s * sin(0.00002 /s * t)
     /// ```
     BadArgument = "E0204", "bad function argument";
 
     /// ## What it does
-    /// Reports an exponent `^` that is not a dimensionless constant, or a non-integer exponent
-    /// of a dimensioned base.
+    /// Reports an exponent `^` that is not dimensionless, a varying exponent of a dimensioned
+    /// base, or a non-integer exponent of a dimensioned base.
     ///
     /// ## Why is this bad?
     /// `(2 km)^t` or `(2 km)^0.5` has no dimension Sortie could check.
     ///
     /// ## Example
-    /// ```text
-    /// heading(t) = (t / 650 s)^(t / 1 s) * 1 rad
+    /// ```mission wrap=target expect=E0205
+    /// speed(t) = (10 m/s)^(t / 600 s)
     /// ```
     ///
     /// ## Use instead
-    /// ```text
-    /// heading(t) = (t / 650 s)^3 * 1 rad
+    /// ```mission wrap=target
+    /// speed(t) = 10 m/s * 2^(t / 600 s)
     /// ```
     BadExponent = "E0205", "bad exponent";
 
@@ -283,12 +280,12 @@ codes! {
     /// vacuous.
     ///
     /// ## Example
-    /// ```text
+    /// ```mission wrap=uav expect=E0301
     /// sensor range 1e400 m noise 50 m
     /// ```
     ///
     /// ## Use instead
-    /// ```text
+    /// ```mission wrap=uav
     /// sensor range 2 km noise 50 m
     /// ```
     NotFinite = "E0301", "number is not finite";
@@ -300,13 +297,15 @@ codes! {
     /// The regions A1 (f ≤ fmax), A2 and A3 (f ≥ fr) of Eq. 3.13–3.15 would overlap.
     ///
     /// ## Example
-    /// ```text
-    /// map { fmax 0.01 /km^2  fr 0.005 /km^2 }
+    /// ```mission wrap=map expect=E0302
+    /// fmax 0.01 /km^2
+    /// fr 0.005 /km^2
     /// ```
     ///
     /// ## Use instead
-    /// ```text
-    /// map { fmax 0.0001 /km^2  fr 0.005 /km^2 }
+    /// ```mission wrap=map
+    /// fmax 0.0001 /km^2
+    /// fr 0.005 /km^2
     /// ```
     Thresholds = "E0302", "fmax must be below fr";
 
@@ -318,12 +317,12 @@ codes! {
     /// An empty range leaves no admissible value (no speed to fly, no area to fly in).
     ///
     /// ## Example
-    /// ```text
+    /// ```mission wrap=uav expect=E0303
     /// speed 180 km/h .. 72 km/h
     /// ```
     ///
     /// ## Use instead
-    /// ```text
+    /// ```mission wrap=uav
     /// speed 72 km/h .. 180 km/h
     /// ```
     EmptyRange = "E0303", "empty or reversed range";
@@ -336,12 +335,12 @@ codes! {
     /// dissertation's Ch. 4 typo "−10 and −10 m/s²" is exactly this (`docs/algorithms.md`, Z-3).
     ///
     /// ## Example
-    /// ```text
+    /// ```mission wrap=uav expect=E0304
     /// accel -10 m/s^2 .. -10 m/s^2
     /// ```
     ///
     /// ## Use instead
-    /// ```text
+    /// ```mission wrap=uav
     /// accel -10 m/s^2 .. 10 m/s^2
     /// ```
     AccelRange = "E0304", "acceleration limits must bracket zero";
@@ -354,12 +353,12 @@ codes! {
     /// A zero sigma is a division by zero in Eq. 3.10; a zero step never advances time.
     ///
     /// ## Example
-    /// ```text
+    /// ```mission wrap=map expect=E0305
     /// threat radar gaussian { mean (0 km, 0 km)  sigma (0 km, 1 km) }
     /// ```
     ///
     /// ## Use instead
-    /// ```text
+    /// ```mission wrap=map
     /// threat radar gaussian { mean (0 km, 0 km)  sigma (1 km, 1 km) }
     /// ```
     NotPositive = "E0305", "value must be positive";
@@ -372,13 +371,19 @@ codes! {
     /// would be a jump.
     ///
     /// ## Example
-    /// ```text
-    /// sigma (1.9 km, 1.8 km) at 2000 s, (0.9 km, 0.8 km) at 1800 s
+    /// ```mission wrap=map expect=E0306
+    /// threat pulse gaussian {
+    ///   mean (-20 km, 0 km)
+    ///   sigma (1.9 km, 1.8 km) at 2000 s, (0.9 km, 0.8 km) at 1800 s
+    /// }
     /// ```
     ///
     /// ## Use instead
-    /// ```text
-    /// sigma (1.9 km, 1.8 km) at 1800 s, (0.9 km, 0.8 km) at 2000 s
+    /// ```mission wrap=map
+    /// threat pulse gaussian {
+    ///   mean (-20 km, 0 km)
+    ///   sigma (1.9 km, 1.8 km) at 1800 s, (0.9 km, 0.8 km) at 2000 s
+    /// }
     /// ```
     NotIncreasing = "E0306", "times must increase";
 
@@ -390,13 +395,12 @@ codes! {
     /// rule window past the end would pass vacuously.
     ///
     /// ## Example
-    /// ```text
-    /// duration 60 min
-    /// threat depot uniform { x 5 km .. 8 km, y -2 km .. 1 km  active 10 min .. 90 min }
+    /// ```mission wrap=map expect=E0307
+    /// threat depot uniform { x 5 km .. 8 km, y -2 km .. 1 km  active 10 min .. 90 min }   // duration 60 min
     /// ```
     ///
     /// ## Use instead
-    /// ```text
+    /// ```mission wrap=map
     /// threat depot uniform { x 5 km .. 8 km, y -2 km .. 1 km  active 10 min .. 40 min }
     /// ```
     OutsideDuration = "E0307", "time outside the mission duration";
@@ -409,14 +413,13 @@ codes! {
     /// cover the area.
     ///
     /// ## Example
-    /// ```text
-    /// area x -40 km .. 40 km, y -40 km .. 40 km
-    /// uav hawk { start (80 km, -14 km) ... }
+    /// ```mission wrap=uav expect=E0308
+    /// start (80 km, -14 km) heading 60 deg speed 144 km/h   // area x -40 km .. 40 km, y -40 km .. 40 km
     /// ```
     ///
     /// ## Use instead
-    /// ```text
-    /// uav hawk { start (8 km, -14 km) ... }
+    /// ```mission wrap=uav
+    /// start (8 km, -14 km) heading 60 deg speed 144 km/h
     /// ```
     OutsideArea = "E0308", "position outside the mission area";
 
@@ -429,12 +432,12 @@ codes! {
     /// bow-tie polygon has no agreed interior.
     ///
     /// ## Example
-    /// ```text
+    /// ```mission wrap=map expect=E0309
     /// zone tower polygon [(0 km, 0 km), (1 km, 1 km), (1 km, 0 km), (0 km, 1 km)]
     /// ```
     ///
     /// ## Use instead
-    /// ```text
+    /// ```mission wrap=map
     /// zone tower polygon [(0 km, 0 km), (1 km, 0 km), (1 km, 1 km), (0 km, 1 km)]
     /// ```
     BadPolygon = "E0309", "polygon is not simple";
@@ -449,13 +452,13 @@ codes! {
     /// silently degenerate.
     ///
     /// ## Example
-    /// ```text
-    /// team pair coop { track convoy  ktc 1.5 ... }
+    /// ```mission wrap=uav expect=E0310
+    /// guidance gradient { track convoy  proximity 1.5 km  hdc 200 deg  gains ch7 }
     /// ```
     ///
     /// ## Use instead
-    /// ```text
-    /// team pair coop { track convoy  ktc 0.5 ... }
+    /// ```mission wrap=uav
+    /// guidance gradient { track convoy  proximity 1.5 km  hdc 45 deg  gains ch7 }
     /// ```
     OutOfRange = "E0310", "parameter out of range";
 
@@ -467,13 +470,13 @@ codes! {
     /// V_thres1 < V_thres2; the dissertation lists them swapped (`docs/algorithms.md`, Z-10).
     ///
     /// ## Example
-    /// ```text
-    /// guidance gradient { track convoy  proximity 1.5 km  vthres 20 m/s .. 4 m/s }
+    /// ```mission wrap=uav expect=E0311
+    /// guidance gradient { track convoy  proximity 1.5 km  hdc 45 deg  gains ch7  vthres 20 m/s .. 4 m/s }
     /// ```
     ///
     /// ## Use instead
-    /// ```text
-    /// guidance gradient { track convoy  proximity 1.5 km  vthres 4 m/s .. 20 m/s }
+    /// ```mission wrap=uav
+    /// guidance gradient { track convoy  proximity 1.5 km  hdc 45 deg  gains ch7  vthres 4 m/s .. 20 m/s }
     /// ```
     Thresholds12 = "E0311", "vthres1 must be below vthres2";
 
@@ -486,13 +489,15 @@ codes! {
     /// the other vehicle as restricted, and vehicles would not keep apart.
     ///
     /// ## Example
-    /// ```text
-    /// map { fr 0.025 /km^2  collision radius 20 km }
+    /// ```mission wrap=map expect=E0312
+    /// fr 0.025 /km^2
+    /// collision radius 20 km
     /// ```
     ///
     /// ## Use instead
-    /// ```text
-    /// map { fr 0.025 /km^2  collision radius 250 m }
+    /// ```mission wrap=map
+    /// fr 0.025 /km^2
+    /// collision radius 250 m
     /// ```
     CollisionRadius = "E0312", "collision-avoidance radius infeasible for fr";
 
@@ -509,13 +514,37 @@ codes! {
     /// min 5 m: the radii stopped at 254 m and 263 m).
     ///
     /// ## Example
-    /// ```text
-    /// disk hawk init 1.1 km min 5 m max 1.7 km overlap 500 m
+    /// ```mission wrap=mission expect=E0313
+    /// team pair cooperative-tracking {
+    ///   members [hawk, kite]
+    ///   track convoy
+    ///   mode cooperative
+    ///   ktc 0.5
+    ///   alpha 2.5e-11
+    ///   formation angle 0 deg
+    ///   radius step 20 m
+    ///   gradient threshold 1e-12
+    ///   small disk 50 m
+    ///   disk hawk init 1.1 km min 5 m max 1.7 km overlap 500 m
+    ///   disk kite init 1.1 km min 5 m max 1.4 km overlap 5 m
+    /// }
     /// ```
     ///
     /// ## Use instead
-    /// ```text
-    /// disk hawk init 1.1 km min 5 m max 1.7 km overlap 5 m
+    /// ```mission wrap=mission
+    /// team pair cooperative-tracking {
+    ///   members [hawk, kite]
+    ///   track convoy
+    ///   mode cooperative
+    ///   ktc 0.5
+    ///   alpha 2.5e-11
+    ///   formation angle 0 deg
+    ///   radius step 20 m
+    ///   gradient threshold 1e-12
+    ///   small disk 50 m
+    ///   disk hawk init 1.1 km min 5 m max 1.7 km overlap 5 m
+    ///   disk kite init 1.1 km min 5 m max 1.4 km overlap 5 m
+    /// }
     /// ```
     DiskOverlap = "E0313", "disk overlap leaves the target outside the disk at its minimum radius";
 
@@ -531,13 +560,15 @@ codes! {
     /// the work is meant.
     ///
     /// ## Example
-    /// ```text
+    /// ```mission wrap=mission without=settings expect=E0501
+    /// area x -40 km .. 40 km, y -40 km .. 40 km
     /// duration 1e9 s
     /// step 3 s
     /// ```
     ///
     /// ## Use instead
-    /// ```text
+    /// ```mission wrap=mission without=settings
+    /// area x -40 km .. 40 km, y -40 km .. 40 km
     /// duration 60 min
     /// step 3 s
     /// ```
@@ -553,12 +584,12 @@ codes! {
     /// system instead of reporting anything. Raise the limit with `--limit-memory` when meant.
     ///
     /// ## Example
-    /// ```text
+    /// ```mission wrap=predict expect=E0502
     /// cells (2000, 2000, 250)
     /// ```
     ///
     /// ## Use instead
-    /// ```text
+    /// ```mission wrap=predict
     /// cells (200, 200, 250)
     /// ```
     MemoryLimit = "E0502", "mission needs more memory than the limit";
@@ -572,12 +603,12 @@ codes! {
     /// generated file gone wrong, and reading it whole would exhaust memory.
     ///
     /// ## Example
-    /// ```text
-    /// sortie check /dev/zero
+    /// ```sh
+    /// sortie check /dev/zero          # [exit 3]: refused unread, E0503
     /// ```
     ///
     /// ## Use instead
-    /// ```text
+    /// ```sh
     /// sortie check specs/demo.mission
     /// ```
     SourceTooLarge = "E0503", "source too large";
@@ -595,7 +626,7 @@ codes! {
     /// ```
     ///
     /// ## Use instead
-    /// ```text
+    /// ```mission wrap=map
     /// zone coast polygon [(0 km, 0 km), (10 km, 0 km), (10 km, 5 km), (0 km, 5 km)]
     /// ```
     TooManyVertices = "E0504", "polygon has too many vertices";
@@ -610,13 +641,13 @@ codes! {
     /// step never finishes, a huge angle has no direction left in its bits.
     ///
     /// ## Example
-    /// ```text
-    /// sigma (3 km, 1e-320 km)
+    /// ```mission wrap=map expect=E0505
+    /// threat thin gaussian { mean (0 km, 0 km)  sigma (3 km, 1e-320 km) }
     /// ```
     ///
     /// ## Use instead
-    /// ```text
-    /// sigma (3 km, 1 km)
+    /// ```mission wrap=map
+    /// threat thin gaussian { mean (0 km, 0 km)  sigma (3 km, 1 km) }
     /// ```
     Resolution = "E0505", "value below its resolution floor or above its ceiling";
 
@@ -631,12 +662,12 @@ codes! {
     /// meaningless.
     ///
     /// ## Example
-    /// ```text
-    /// heading(t) = 90 deg * sqrt(1 - t / 100 s)   // duration 300 s
+    /// ```mission wrap=target expect=E0506
+    /// heading(t) = 90 deg * sqrt(1 - t / 100 s)   // negative under the root after 100 s
     /// ```
     ///
     /// ## Use instead
-    /// ```text
+    /// ```mission wrap=target
     /// heading(t) = 90 deg * sqrt(max(0, 1 - t / 100 s))
     /// ```
     LawDomain = "E0506", "motion law leaves its domain";
@@ -654,9 +685,18 @@ codes! {
     /// walls), so a narrow but real gap is never reported.
     ///
     /// ## Example
-    /// ```text
-    /// map { fr 0.005 /km^2  zone airport polygon [(2 km, -1 km), (4 km, -1 km), (4 km, 1 km), (2 km, 1 km)] }
-    /// uav courier { … guidance tps { waypoints [(3 km, 0 km) within 100 m] } }
+    /// ```mission wrap=mission without=map expect=E0601
+    /// map {
+    ///   fr 0.005 /km^2
+    ///   zone airport polygon [(2 km, -1 km), (4 km, -1 km), (4 km, 1 km), (2 km, 1 km)]
+    /// }
+    /// uav courier {
+    ///   start (-5 km, 0 km) heading 0 deg speed 40 m/s
+    ///   speed 20 m/s .. 50 m/s
+    ///   accel -2 m/s^2 .. 2 m/s^2
+    ///   turn rate 10 deg/s
+    ///   guidance tps { waypoints [(3 km, 0 km) within 100 m] }
+    /// }
     /// ```
     ///
     /// ## Use instead
@@ -674,13 +714,13 @@ codes! {
     /// have no meaning, and a truncation interval must hold some probability.
     ///
     /// ## Example
-    /// ```text
-    /// mean (normal(3 km, 0 m), -9 km)
+    /// ```mission wrap=map expect=E0701
+    /// threat radar gaussian { mean (normal(3 km, 0 m), -9 km)  sigma (1 km, 1 km) }
     /// ```
     ///
     /// ## Use instead
-    /// ```text
-    /// mean (normal(3 km, 300 m), -9 km)
+    /// ```mission wrap=map
+    /// threat radar gaussian { mean (normal(3 km, 300 m), -9 km)  sigma (1 km, 1 km) }
     /// ```
     BadDistribution = "E0701", "malformed distribution";
 
@@ -694,12 +734,12 @@ codes! {
     /// rule's threshold that changes from run to run would make the verdict meaningless.
     ///
     /// ## Example
-    /// ```text
+    /// ```mission wrap=mission expect=E0702
     /// check separation(all) >= normal(250 m, 10 m)
     /// ```
     ///
     /// ## Use instead
-    /// ```text
+    /// ```mission wrap=mission
     /// check separation(all) >= 250 m
     /// ```
     UncertainNotHere = "E0702", "an uncertain value cannot stand here";
@@ -713,12 +753,12 @@ codes! {
     /// neither is a question the Monte Carlo check can answer.
     ///
     /// ## Example
-    /// ```text
+    /// ```mission wrap=mission expect=E0703
     /// rule safe: P(always ptem(hawk) < fr) >= 99
     /// ```
     ///
     /// ## Use instead
-    /// ```text
+    /// ```mission wrap=mission
     /// rule safe: P(always ptem(hawk) < fr) >= 0.99
     /// ```
     BadProbability = "E0703", "probability outside [0, 1]";
@@ -733,13 +773,13 @@ codes! {
     /// point and report a flat, misleading table.
     ///
     /// ## Example
-    /// ```text
-    /// sortie sweep demo.mission --set map.threat.radr.sigma=1km
+    /// ```sh
+    /// sortie sweep specs/demo.mission --set map.threat.radr.sigma.x=1km   # [exit 2]
     /// ```
     ///
     /// ## Use instead
-    /// ```text
-    /// sortie sweep demo.mission --set map.threat.radar.sigma=1km
+    /// ```sh
+    /// sortie sweep specs/demo.mission --set map.threat.radar.sigma.x=1km
     /// ```
     UnknownPath = "E0704", "unknown parameter path";
     /// ## What it does
@@ -753,16 +793,16 @@ codes! {
     /// start of the flight. It almost never says what the author meant, and it passes silently.
     ///
     /// ## Example
-    /// ```text
-    /// rule clear: always ptem(alpha) < fr and ptem(bravo) < fr
+    /// ```mission wrap=mission expect=W0401
+    /// rule clear: always ptem(hawk) < fr and ptem(kite) < fr
     /// ```
     ///
     /// ## Use instead
-    /// ```text
-    /// rule clear: always (ptem(alpha) < fr and ptem(bravo) < fr)
+    /// ```mission wrap=mission
+    /// rule clear: always (ptem(hawk) < fr and ptem(kite) < fr)
     /// ```
     /// or, if the start-only reading is meant, say so with an explicit window:
-    /// `always [0 s, 0 s] ptem(bravo) < fr`.
+    /// `always [0 s, 0 s] ptem(kite) < fr`.
     StartOnlyComparison = "W0401", "comparison evaluated only at the start of the flight";
 
     /// ## What it does
@@ -774,12 +814,12 @@ codes! {
     /// `docs/algorithms.md` Z-8): the target stops, which the law as written does not say.
     ///
     /// ## Example
-    /// ```text
+    /// ```mission wrap=target expect=W0501
     /// speed(t) = 10 m/s - 0.1 m/s^2 * t   // negative after 100 s
     /// ```
     ///
     /// ## Use instead
-    /// ```text
+    /// ```mission wrap=target
     /// speed(t) = max(0 m/s, 10 m/s - 0.1 m/s^2 * t)
     /// ```
     NegativeSpeed = "W0501", "speed law goes negative (flown as 0)";
@@ -793,12 +833,12 @@ codes! {
     /// put most of the altitude mass below the planned path, usually not what was meant.
     ///
     /// ## Example
-    /// ```text
+    /// ```mission wrap=predict expect=W0502
     /// band (10 m, 3 m)
     /// ```
     ///
     /// ## Use instead
-    /// ```text
+    /// ```mission wrap=predict
     /// band (3 m, 10 m)
     /// ```
     BandSwapped = "W0502", "altitude band reaches further below than above";
@@ -813,9 +853,18 @@ codes! {
     /// (TPS against SCH/SIM); `check no-incursion` still judges them.
     ///
     /// ## Example
-    /// ```text
-    /// map { fr 0.005 /km^2  zone tower circle center (0 km, 0 km) radius 1 km }
-    /// uav base { … guidance sch { waypoints [(5 km, 0 km)] } }
+    /// ```mission wrap=mission without=map expect=W0601
+    /// map {
+    ///   fr 0.005 /km^2
+    ///   zone tower circle center (0 km, 0 km) radius 1 km
+    /// }
+    /// uav base {
+    ///   start (-5 km, 0 km) heading 0 deg speed 40 m/s
+    ///   speed 20 m/s .. 50 m/s
+    ///   accel -2 m/s^2 .. 2 m/s^2
+    ///   turn rate 10 deg/s
+    ///   guidance sch { waypoints [(5 km, 0 km)] }
+    /// }
     /// ```
     ///
     /// ## Use instead

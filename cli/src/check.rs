@@ -124,13 +124,22 @@ pub fn run(args: CheckArgs) -> ExitCode {
     let mut worst = Exit::Ok;
     let mut checked = Vec::new();
     let mut claimed: Vec<(PathBuf, String)> = Vec::new();
-    let n = args.files.len();
-    for (k, path) in args.files.iter().enumerate() {
-        let position = (n > 1).then(|| format!(" (file {} of {n})", k + 1));
-        let (exit, result) = check_one(path, &args, &mut claimed, position.as_deref());
+    // Several files: one bar over the files (each file's messages are printed with the bar
+    // hidden); one file: a spinner while it flies.
+    let files_bar = (args.files.len() > 1)
+        .then(|| crate::progress::Progress::bar(args.files.len() as u64, "files"));
+    for path in &args.files {
+        if let Some(bar) = &files_bar {
+            bar.set_message(path.clone());
+        }
+        let (exit, result) = check_one(path, &args, &mut claimed, files_bar.as_ref());
         worst = worst.max(exit);
         checked.extend(result);
+        if let Some(bar) = &files_bar {
+            bar.tick();
+        }
     }
+    drop(files_bar);
     let files: Vec<CheckedFile<'_>> = checked
         .iter()
         .map(|c| CheckedFile::from_source(&c.name, c.text.as_bytes(), &c.report))
@@ -171,23 +180,34 @@ pub fn check_file(
     check_one(path, args, claimed, None)
 }
 
-/// [`check_file`]; the flight's spinner says `position` (` (file 2 of 7)`) after the name.
+/// Run `f` (which writes to stderr) with the files bar hidden, if there is one.
+fn hidden<R>(bar: Option<&crate::progress::Progress>, f: impl FnOnce() -> R) -> R {
+    match bar {
+        Some(b) => b.suspend(f),
+        None => f(),
+    }
+}
+
+/// [`check_file`] under the files bar `bar` of a run over several files (every message is
+/// printed with the bar hidden), or with a spinner while it flies when there is no bar.
 fn check_one(
     path: &str,
     args: &CheckArgs,
     claimed: &mut Vec<(PathBuf, String)>,
-    position: Option<&str>,
+    bar: Option<&crate::progress::Progress>,
 ) -> (Exit, Option<Checked>) {
     let source = match sortie_compiler::SourceFile::read(path) {
         Ok(s) => s,
         Err(e) => {
-            eprintln!("error: {e}");
+            hidden(bar, || eprintln!("error: {e}"));
             return (Exit::Io, None);
         }
     };
     let compiled = sortie_compiler::compile_source(&source);
     if !compiled.diagnostics.is_empty() {
-        sortie_compiler::render_to_stderr(&compiled.diagnostics, &source.name, &source.text);
+        hidden(bar, || {
+            sortie_compiler::render_to_stderr(&compiled.diagnostics, &source.name, &source.text)
+        });
     }
     let Some(plan) = compiled.plan else {
         // Every diagnostic becomes a verdict of kind `compile`, so that JSON, JUnit and SARIF
@@ -208,7 +228,7 @@ fn check_one(
             }),
         );
     };
-    crate::montecarlo::nominal_note(&source.name, &plan);
+    hidden(bar, || crate::montecarlo::nominal_note(&source.name, &plan));
     let golden_dir = Path::new(path)
         .parent()
         .filter(|d| !d.as_os_str().is_empty())
@@ -231,33 +251,35 @@ fn check_one(
         {
             let key = std::path::absolute(&p).unwrap_or(p);
             if let Some((_, first)) = claimed.iter().find(|(q, _)| *q == key) {
-                eprintln!(
-                    "error: {}: `check golden \"{g}\"` names {}, which {first} names too; give each spec its own golden file",
-                    source.name,
-                    key.display()
-                );
+                hidden(bar, || {
+                    eprintln!(
+                        "error: {}: `check golden \"{g}\"` names {}, which {first} names too; give each spec its own golden file",
+                        source.name,
+                        key.display()
+                    )
+                });
                 return (Exit::Spec, None);
             }
             claimed.push((key, source.name.clone()));
         }
     }
     let flight = if args.trajectories.is_empty() {
-        let spinner = crate::progress::Progress::spinner(format!(
-            "flying {}{}",
-            source.name,
-            position.unwrap_or("")
-        ));
+        let spinner = bar
+            .is_none()
+            .then(|| crate::progress::Progress::spinner(format!("flying {}", source.name)));
         let flown = sortie_engine::fly(&plan);
-        spinner.finish();
+        drop(spinner);
         match flown {
             Ok(f) => f,
             Err(e) => {
                 let mut verdicts = sortie_checker::check_reachability_before_flight(&plan);
                 verdicts.push(Verdict::not_flown(&e.to_string()));
-                eprintln!(
-                    "error: {}: cannot fly mission \"{}\": {e}",
-                    source.name, plan.name
-                );
+                hidden(bar, || {
+                    eprintln!(
+                        "error: {}: cannot fly mission \"{}\": {e}",
+                        source.name, plan.name
+                    )
+                });
                 let report = Report {
                     mission: plan.name.clone(),
                     seed: plan.seed,
@@ -279,7 +301,7 @@ fn check_one(
         match sortie_checker::load_flight(&plan, &args.trajectories) {
             Ok(f) => f,
             Err(e) => {
-                eprintln!("error: {e}");
+                hidden(bar, || eprintln!("error: {e}"));
                 // A file that cannot be read is an I/O failure, like a missing spec.
                 return (if e.io { Exit::Io } else { Exit::Spec }, None);
             }

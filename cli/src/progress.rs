@@ -1,6 +1,6 @@
 //! Progress on stderr for work that can take more than a second: an indicatif bar over counted
-//! work (runs, files, predict blocks) or a spinner with the elapsed time over one long job (a
-//! flight).
+//! work (the runs of `sortie sweep` and `check --runs`, the files of `sortie check A B …`) or a
+//! spinner with the elapsed time over one long job (a flight, a `predict` block).
 //!
 //! A bar is drawn only when stderr is a terminal and `--quiet` was not given; otherwise nothing
 //! at all is written (pipes, CI logs and redirected stderr stay byte-for-byte what they were).
@@ -16,8 +16,9 @@
 //! let spin = crate::progress::Progress::spinner(format!("flying {}", plan.name));
 //! ```
 //!
-//! Diagnostics printed while a bar is shown should go through [`Progress::suspend`], which
-//! hides the bar, runs the closure and redraws it.
+//! Anything printed to stderr while a bar is shown must go through [`Progress::suspend`], which
+//! hides the bar, runs the closure and redraws it (`check.rs` does this for each file's
+//! diagnostics); a spinner is dropped before the job's own error messages are printed.
 //!
 //! Tests: `cli/tests/progress.rs` (silent through a pipe, drawn on a pseudo-terminal made by
 //! util-linux `script`, silenced by `--quiet`).

@@ -20,30 +20,34 @@ fn scratch(name: &str) -> PathBuf {
     d
 }
 
-/// The commands whose work is counted: a sweep (4 runs) and a Monte Carlo check (4 runs).
-fn commands(out: &Path) -> Vec<Vec<String>> {
-    let demo = root().join("specs/demo.mission").display().to_string();
-    let uncertain = root()
-        .join("specs/demo-uncertain.mission")
-        .display()
-        .to_string();
+/// The commands whose work is counted, with what their bar shows: a sweep (4 runs), a Monte
+/// Carlo check (4 runs) and a check of two files.
+fn commands(out: &Path) -> Vec<(Vec<String>, &'static str)> {
+    let spec = |name: &str| root().join("specs").join(name).display().to_string();
     let o = out.join("sweep.csv").display().to_string();
+    let owned = |v: &[&str]| v.iter().map(|s| s.to_string()).collect::<Vec<_>>();
     vec![
-        [
-            "sweep",
-            &demo,
-            "--set",
-            "map.fr=0.004/km^2,0.005/km^2",
-            "--seeds",
-            "2",
-            "-o",
-            &o,
-        ]
-        .map(String::from)
-        .to_vec(),
-        ["check", &uncertain, "--runs", "4"]
-            .map(String::from)
-            .to_vec(),
+        (
+            owned(&[
+                "sweep",
+                &spec("demo.mission"),
+                "--set",
+                "map.fr=0.004/km^2,0.005/km^2",
+                "--seeds",
+                "2",
+                "-o",
+                &o,
+            ]),
+            "/4 runs",
+        ),
+        (
+            owned(&["check", &spec("demo-uncertain.mission"), "--runs", "4"]),
+            "/4 runs",
+        ),
+        (
+            owned(&["check", &spec("demo.mission"), &spec("ch4-tps.mission")]),
+            "/2 files",
+        ),
     ]
 }
 
@@ -51,7 +55,7 @@ fn commands(out: &Path) -> Vec<Vec<String>> {
 #[test]
 fn no_bar_when_stderr_is_not_a_terminal() {
     let dir = scratch("pipe");
-    for args in commands(&dir) {
+    for (args, shown) in commands(&dir) {
         let o = Command::new(env!("CARGO_BIN_EXE_sortie"))
             .args(&args)
             .env("SORTIE_PROGRESS_DELAY_MS", "0")
@@ -61,7 +65,7 @@ fn no_bar_when_stderr_is_not_a_terminal() {
         let err = String::from_utf8_lossy(&o.stderr);
         assert!(o.status.code().is_some_and(|c| c <= 1), "{args:?}: {err}");
         assert!(
-            !err.contains("/4 runs") && !err.contains('\r') && !err.contains('\u{1b}'),
+            !err.contains(shown) && !err.contains('\r') && !err.contains('\u{1b}'),
             "{args:?} wrote progress to a pipe: {err:?}"
         );
     }
@@ -94,17 +98,17 @@ fn on_pty(args: &[String]) -> String {
 #[test]
 fn a_bar_on_a_terminal_and_none_with_quiet() {
     let dir = scratch("pty");
-    for args in commands(&dir) {
+    for (args, bar) in commands(&dir) {
         let shown = on_pty(&args);
         assert!(
-            shown.contains("/4 runs") && shown.contains('['),
+            shown.contains(bar) && shown.contains('['),
             "{args:?}: no bar on the terminal: {shown:?}"
         );
         let mut quiet = args.clone();
         quiet.push("--quiet".into());
         let shown = on_pty(&quiet);
         assert!(
-            !shown.contains("runs"),
+            !shown.contains(bar),
             "{quiet:?}: a bar despite --quiet: {shown:?}"
         );
     }

@@ -9,7 +9,7 @@
 //!
 //! Use:
 //!
-//! ```ignore
+//! ```text
 //! let progress = crate::progress::Progress::bar(runs.len() as u64, "runs");
 //! runs.par_iter().for_each(|r| { fly(r); progress.tick(); });   // Sync: tick from any thread
 //! progress.finish();                                             // or let it drop

@@ -874,10 +874,395 @@ fn window_op(formula: &Formula, window: &Option<Window>) -> (f64, f64, Ext) {
 }
 
 /// The robustness signal of a formula and of all its sub-formulas, as evaluated.
+///
+/// A Boolean node (`not`, `and`, `or`, `implies`) whose operands all lie on one time column
+/// and whose parent needs only its extremum over a window at one instant (an `always` or
+/// `eventually` at the rule's start) is left *unbuilt*: its `pl` is empty, the parent's value
+/// comes from one fused pass over the operands ([`Node::extremum`]), and its signal is built
+/// from its children only when something asks for it ([`Node::signal`]). The values are the
+/// same: every vertex of the built signal (the samples and the crossings of its operands) is a
+/// candidate of the fused pass.
 #[derive(Debug, Clone, Default)]
 pub struct Node {
     pub pl: Pl,
     pub children: Vec<Node>,
+    lazy: Option<Op>,
+    built: std::sync::OnceLock<Pl>,
+}
+
+/// The operator of an unbuilt Boolean node.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Op {
+    Neg,
+    Min,
+    Max,
+    /// `max(−x, y)`.
+    Implies,
+}
+
+impl Node {
+    fn leaf(pl: Pl, children: Vec<Node>) -> Node {
+        Node {
+            pl,
+            children,
+            ..Node::default()
+        }
+    }
+    /// The node's robustness signal (built from its children on first use if unbuilt).
+    pub fn signal(&self) -> &Pl {
+        let Some(op) = self.lazy else {
+            return &self.pl;
+        };
+        self.built.get_or_init(|| build(op, &self.children))
+    }
+    /// The span of the node's signal (of an unbuilt node: its operands' common time column).
+    pub fn span(&self) -> Option<(f64, f64)> {
+        match self.lazy {
+            None => self.pl.span(),
+            Some(_) => self.children[0].span(),
+        }
+    }
+    /// [`Pl::right`] of the node's signal (of an unbuilt node: the operator on its operands'
+    /// right limits).
+    pub fn right(&self, t: f64) -> Option<f64> {
+        self.side(t, true)
+    }
+    /// [`Pl::left`] of the node's signal.
+    pub fn left(&self, t: f64) -> Option<f64> {
+        self.side(t, false)
+    }
+    fn side(&self, t: f64, right: bool) -> Option<f64> {
+        let Some(op) = self.lazy else {
+            return if right {
+                self.pl.right(t)
+            } else {
+                self.pl.left(t)
+            };
+        };
+        let c = &self.children;
+        let x = c[0].side(t, right)?;
+        if op == Op::Neg {
+            return Some(-x);
+        }
+        let y = c[1].side(t, right)?;
+        Some(match op {
+            Op::Min => Ext::Min.pick(x, y),
+            Op::Max => Ext::Max.pick(x, y),
+            _ => Ext::Max.pick(-x, y),
+        })
+    }
+    /// [`extremum_on`] of the node's signal over `[w1, w2]`.
+    pub fn extremum(&self, w1: f64, w2: f64, ext: Ext) -> Option<(f64, f64)> {
+        if self.lazy.is_some()
+            && let Some(r) = fused_extremum(self, w1, w2, ext)
+        {
+            return r;
+        }
+        extremum_on(self.signal(), w1, w2, ext)
+    }
+}
+
+/// The signal of an unbuilt node, built as [`evaluate`] builds a Boolean node's.
+fn build(op: Op, c: &[Node]) -> Pl {
+    match op {
+        Op::Neg => negate(c[0].signal().clone()),
+        Op::Min => combine(c[0].signal(), c[1].signal(), Ext::Min),
+        Op::Max => combine(c[0].signal(), c[1].signal(), Ext::Max),
+        Op::Implies => combine_signed(c[0].signal(), -1.0, c[1].signal(), Ext::Max),
+    }
+}
+
+/// A step of an unbuilt Boolean tree in negation normal form, in postfix order: a leaf (its
+/// index; its sign is kept with its column), or min / max of the two values on top.
+#[derive(Debug, Clone, Copy)]
+enum Step {
+    Leaf(usize),
+    Min,
+    Max,
+}
+
+/// The most operands a fused pass takes (a larger tree is built, then scanned).
+const FUSED_MAX: usize = 8;
+
+/// Flatten an unbuilt tree into `prog` (negations pushed to the leaves: `−min = max(−·)`,
+/// exact in floating point). `None` when a leaf is not on `grid` or the tree is too large.
+fn flatten<'n>(
+    n: &'n Node,
+    neg: bool,
+    prog: &mut Vec<Step>,
+    leaves: &mut Vec<(&'n [f64], f64)>,
+    grid: &mut Option<&'n Col>,
+) -> Option<()> {
+    let Some(op) = n.lazy else {
+        let p = &n.pl;
+        if p.len() < 2 || leaves.len() >= FUSED_MAX {
+            return None;
+        }
+        match grid {
+            Some(g) if !g.same(&p.t) => return None,
+            Some(_) => {}
+            None => *grid = Some(&p.t),
+        }
+        prog.push(Step::Leaf(leaves.len()));
+        leaves.push((&p.v, if neg { -1.0 } else { 1.0 }));
+        return Some(());
+    };
+    let c = &n.children;
+    match op {
+        Op::Neg => flatten(&c[0], !neg, prog, leaves, grid),
+        Op::Min | Op::Max | Op::Implies => {
+            flatten(&c[0], neg ^ (op == Op::Implies), prog, leaves, grid)?;
+            flatten(&c[1], neg, prog, leaves, grid)?;
+            // min under a negation is a max, and the other way round; implies is a max.
+            let is_min = (op == Op::Min) != neg;
+            prog.push(if is_min { Step::Min } else { Step::Max });
+            Some(())
+        }
+    }
+}
+
+/// Whether an unbuilt tree can be scanned by [`fused_extremum`].
+fn fusable(n: &Node) -> bool {
+    let (mut prog, mut leaves, mut grid) = (Vec::new(), Vec::new(), None);
+    flatten(n, false, &mut prog, &mut leaves, &mut grid).is_some()
+}
+
+#[inline]
+fn run(prog: &[Step], x: &[f64]) -> f64 {
+    let mut st = [0.0f64; FUSED_MAX];
+    let mut sp = 0usize;
+    for s in prog {
+        match *s {
+            Step::Leaf(j) => {
+                st[sp] = x[j];
+                sp += 1;
+            }
+            Step::Min => {
+                sp -= 1;
+                st[sp - 1] = st[sp - 1].min(st[sp]);
+            }
+            Step::Max => {
+                sp -= 1;
+                st[sp - 1] = st[sp - 1].max(st[sp]);
+            }
+        }
+    }
+    st[0]
+}
+
+/// [`extremum_on`] of an unbuilt Boolean node's signal over `[w1, w2]` without building it:
+/// one pass over the operands' common time column. The candidates are the right limit at
+/// `w1`, every sample strictly inside, every crossing of two (signed) operands strictly inside
+/// (the built signal's vertices are the samples and some of these crossings: on a sample
+/// interval every operand is linear, so the signal is a min / max of lines and changes operand
+/// only where two of them cross), and the left limit at `w2`; the signal's value at each is the
+/// operator applied to the operands' values there. A superset of the built signal's vertices,
+/// each evaluated on the signal: the same extremum, attained at the earliest such instant.
+/// `None` (the caller builds the signal) when the tree is not on one column, or a value is not
+/// finite (the built signal's NaN rules then apply).
+fn fused_extremum(n: &Node, w1: f64, w2: f64, ext: Ext) -> Option<Option<(f64, f64)>> {
+    let (mut prog, mut leaves, mut grid) = (Vec::new(), Vec::new(), None);
+    flatten(n, false, &mut prog, &mut leaves, &mut grid)?;
+    let t: &[f64] = grid?;
+    let k = leaves.len();
+    let nn = t.len();
+    let (l, h) = (t[0], t[nn - 1]);
+    if !(w1 >= l && w1 <= w2 && w2 <= h) {
+        return None;
+    }
+    // One-sided values of every operand at an instant, as Pl::right / Pl::left compute them.
+    let side = |s: f64, right: bool, x: &mut [f64; FUSED_MAX]| -> bool {
+        let (i, kk) = if right {
+            let kk = t.partition_point(|&u| u <= s);
+            if kk >= nn {
+                (nn - 1, None)
+            } else {
+                (kk - 1, Some(kk))
+            }
+        } else {
+            let kk = t.partition_point(|&u| u < s);
+            if kk == 0 {
+                (0, None)
+            } else {
+                (kk - 1, Some(kk))
+            }
+        };
+        let mut ok = true;
+        for (j, (v, sg)) in leaves.iter().enumerate() {
+            let y = match kk {
+                Some(kk) => lerp(t[i], v[i], t[kk], v[kk], s),
+                None => v[if right { nn - 1 } else { 0 }],
+            };
+            x[j] = sg * y;
+            ok &= y.is_finite();
+        }
+        ok
+    };
+    let mut x = [0.0f64; FUSED_MAX];
+    if !side(w1, true, &mut x) {
+        return None;
+    }
+    let mut best = (run(&prog, &x), w1);
+    let i0 = t.partition_point(|&s| s <= w1);
+    let i1 = t.partition_point(|&s| s < w2);
+    // Segments [t[i−1], t[i]] for i in i0 ..= i1 (i0 ≥ 1) meet (w1, w2); the crossings of
+    // segment i come before the sample t[i], which is a candidate when i < i1.
+    let last = i1.min(nn - 1);
+    // Segment by segment (where two operands may cross, or a value is not finite).
+    let exact = |from: usize, to: usize, best: &mut (f64, f64)| -> Option<()> {
+        let (mut prev, mut cur) = ([0.0f64; FUSED_MAX], [0.0f64; FUSED_MAX]);
+        for (j, (v, sg)) in leaves.iter().enumerate() {
+            if !v[from - 1].is_finite() {
+                return None;
+            }
+            prev[j] = sg * v[from - 1];
+        }
+        let mut cands = [(0.0f64, 0.0f64); FUSED_MAX * (FUSED_MAX - 1) / 2];
+        for i in from..=to {
+            for (j, (v, sg)) in leaves.iter().enumerate() {
+                if !v[i].is_finite() {
+                    return None;
+                }
+                cur[j] = sg * v[i];
+            }
+            let (ta, tb) = (t[i - 1], t[i]);
+            let mut nc = 0;
+            for p in 0..k {
+                for q in p + 1..k {
+                    if let Some(tc) = crossing(ta, tb, prev[p] - prev[q], cur[p] - cur[q])
+                        && tc > w1
+                        && tc < w2
+                    {
+                        let mut y = [0.0f64; FUSED_MAX];
+                        for j in 0..k {
+                            y[j] = lerp(ta, prev[j], tb, cur[j], tc);
+                        }
+                        cands[nc] = (tc, run(&prog, &y));
+                        nc += 1;
+                    }
+                }
+            }
+            let cs = &mut cands[..nc];
+            cs.sort_by(|a, b| a.0.total_cmp(&b.0));
+            for &(tc, v) in cs.iter() {
+                if ext.better(v, best.0) {
+                    *best = (v, tc);
+                }
+            }
+            if i < i1 {
+                let v = run(&prog, &cur);
+                if ext.better(v, best.0) {
+                    *best = (v, tb);
+                }
+            }
+            prev = cur;
+        }
+        Some(())
+    };
+    // Chunks of samples: where no two operands change order and every value is finite (almost
+    // everywhere), the candidates are the samples alone — the operator is applied column-wise
+    // and the chunk's first extremum taken; elsewhere the chunk goes segment by segment.
+    const CH: usize = 512;
+    let mut st = vec![[0.0f64; CH + 1]; FUSED_MAX];
+    let mut d = [0.0f64; CH + 1];
+    let mut flip = [false; CH + 1];
+    // The samples a0..a1 as candidates (no crossing on their segments): the operator applied
+    // column-wise, then the first extremum.
+    let mut plain = |a0: usize, a1: usize, best: &mut (f64, f64)| {
+        let mut p0 = a0;
+        while p0 < a1 {
+            let p1 = (p0 + CH).min(a1);
+            let len = p1 - p0;
+            let mut sp = 0usize;
+            for stp in &prog {
+                match *stp {
+                    Step::Leaf(j) => {
+                        let (v, sg) = leaves[j];
+                        for (o, y) in st[sp][..len].iter_mut().zip(&v[p0..p1]) {
+                            *o = sg * y;
+                        }
+                        sp += 1;
+                    }
+                    Step::Min | Step::Max => {
+                        sp -= 1;
+                        let (lo_s, hi_s) = st.split_at_mut(sp);
+                        let (acc, o) = (&mut lo_s[sp - 1][..len], &hi_s[0][..len]);
+                        if matches!(stp, Step::Min) {
+                            acc.iter_mut().zip(o).for_each(|(a, b)| *a = a.min(*b));
+                        } else {
+                            acc.iter_mut().zip(o).for_each(|(a, b)| *a = a.max(*b));
+                        }
+                    }
+                }
+            }
+            let col = &st[0][..len];
+            let e = match ext {
+                Ext::Min => col.iter().fold(f64::INFINITY, |m, &y| m.min(y)),
+                Ext::Max => col.iter().fold(f64::NEG_INFINITY, |m, &y| m.max(y)),
+            };
+            if ext.better(e, best.0)
+                && let Some(j) = col.iter().position(|&y| y == e)
+            {
+                *best = (e, t[p0 + j]);
+            }
+            p0 = p1;
+        }
+    };
+    let mut c0 = i0 - 1;
+    while c0 < last {
+        let c1 = (c0 + CH).min(last);
+        let m = c1 - c0 + 1;
+        let mut finite = true;
+        for (v, _) in &leaves {
+            finite &= v[c0..=c1]
+                .iter()
+                .fold(true, |ok, y| ok & (y.abs() < f64::INFINITY));
+        }
+        if !finite {
+            exact(c0 + 1, c1, &mut best)?;
+            c0 = c1;
+            continue;
+        }
+        // flip[i]: two operands change order on the segment ending at sample c0 + i.
+        flip[..m].fill(false);
+        for p in 0..k {
+            for q in p + 1..k {
+                let ((vp, sp), (vq, sq)) = (leaves[p], leaves[q]);
+                for ((dd, a), b) in d[..m].iter_mut().zip(&vp[c0..=c1]).zip(&vq[c0..=c1]) {
+                    *dd = sp * a - sq * b;
+                }
+                for (f, w) in flip[1..m].iter_mut().zip(d[..m].windows(2)) {
+                    *f |= ((w[0] < 0.0) & (w[1] > 0.0)) | ((w[0] > 0.0) & (w[1] < 0.0));
+                }
+            }
+        }
+        // Segments c0 + 1 ..= c1 in order: runs without a flip by samples, a flip exactly.
+        let mut s = c0 + 1;
+        while s <= c1 {
+            let e = (s..=c1).find(|&i| flip[i - c0]).unwrap_or(c1 + 1);
+            plain(s, e.min(i1).max(s), &mut best);
+            if e > c1 {
+                break;
+            }
+            exact(e, e, &mut best)?;
+            s = e + 1;
+        }
+        c0 = c1;
+    }
+    if !side(w2, false, &mut x) {
+        return None;
+    }
+    let v = run(&prog, &x);
+    if ext.better(v, best.0) {
+        best = (v, w2);
+    }
+    if w1 == w2 {
+        // extremum_on's left limit at w1 (the same as at w2).
+        if ext.better(v, best.0) {
+            best = (v, w1);
+        }
+    }
+    Some(Some(best))
 }
 
 /// An atom's robustness on `[lo, hi]`: `lower` asks for a certified lower bound (else an upper
@@ -899,7 +1284,7 @@ pub fn evaluate<E>(
     if lo > hi {
         return Ok(Node::default());
     }
-    let leaf = |pl: Pl, children: Vec<Node>| Node { pl, children };
+    let leaf = Node::leaf;
     Ok(match formula {
         Formula::Compare { .. } => leaf(atom(formula, lower, lo, hi)?, Vec::new()),
         Formula::Not(g) => {
@@ -931,6 +1316,11 @@ pub fn evaluate<E>(
         | Formula::Historically { window, body }
         | Formula::Once { window, body } => {
             let (a, b, ext) = window_op(formula, window);
+            if lo == hi && boolean(body) {
+                // One instant: only the body's extremum over one window is needed.
+                let c = evaluate_unbuilt(body, lo + a, hi + b, span, lower, atom)?;
+                return Ok(leaf(window_at(&c, a, b, ext, lo), vec![c]));
+            }
             let c = evaluate(body, lo + a, hi + b, span, lower, atom)?;
             leaf(sliding(&c.pl, a, b, ext, lo, hi), vec![c])
         }
@@ -951,10 +1341,107 @@ pub fn evaluate<E>(
     })
 }
 
+fn boolean(f: &Formula) -> bool {
+    matches!(
+        f,
+        Formula::Not(_) | Formula::And(..) | Formula::Or(..) | Formula::Implies(..)
+    )
+}
+
+/// [`evaluate`] of a Boolean formula whose parent needs only its extremum over one window:
+/// the Boolean nodes are left unbuilt when all their operands lie on one time column (see
+/// [`Node`]), else built as [`evaluate`] builds them. The atoms are asked for in the same order.
+fn evaluate_unbuilt<E>(
+    formula: &Formula,
+    lo: f64,
+    hi: f64,
+    span: (f64, f64),
+    lower: bool,
+    atom: &mut AtomPl<'_, E>,
+) -> Result<Node, E> {
+    let mut n = unbuilt(formula, lo, hi, span, lower, atom)?;
+    if n.lazy.is_some() && !fusable(&n) {
+        settle(&mut n);
+    }
+    Ok(n)
+}
+
+fn unbuilt<E>(
+    formula: &Formula,
+    lo: f64,
+    hi: f64,
+    span: (f64, f64),
+    lower: bool,
+    atom: &mut AtomPl<'_, E>,
+) -> Result<Node, E> {
+    let (l, h) = (lo.max(span.0), hi.min(span.1));
+    if l > h {
+        return Ok(Node::default());
+    }
+    let (op, children) = match formula {
+        Formula::Not(g) => (Op::Neg, vec![unbuilt(g, lo, hi, span, !lower, atom)?]),
+        Formula::And(x, y) | Formula::Or(x, y) => {
+            let cx = unbuilt(x, lo, hi, span, lower, atom)?;
+            let cy = unbuilt(y, lo, hi, span, lower, atom)?;
+            let op = if matches!(formula, Formula::And(..)) {
+                Op::Min
+            } else {
+                Op::Max
+            };
+            (op, vec![cx, cy])
+        }
+        Formula::Implies(x, y) => {
+            let cx = unbuilt(x, lo, hi, span, !lower, atom)?;
+            let cy = unbuilt(y, lo, hi, span, lower, atom)?;
+            (Op::Implies, vec![cx, cy])
+        }
+        _ => return evaluate(formula, lo, hi, span, lower, atom),
+    };
+    Ok(Node {
+        pl: Pl::default(),
+        children,
+        lazy: Some(op),
+        built: std::sync::OnceLock::new(),
+    })
+}
+
+/// Build every unbuilt node of a tree (children first), as [`evaluate`] would have.
+fn settle(n: &mut Node) {
+    let Some(op) = n.lazy else {
+        return;
+    };
+    for c in &mut n.children {
+        settle(c);
+    }
+    n.pl = build(op, &n.children);
+    n.lazy = None;
+    n.built = std::sync::OnceLock::new();
+}
+
+/// [`sliding`] at the one instant `lo` (`lo == hi`) of a node's signal: its extremum over
+/// `[lo + a, lo + b]` ∩ its domain.
+fn window_at(c: &Node, a: f64, b: f64, ext: Ext, lo: f64) -> Pl {
+    if c.lazy.is_none() {
+        return sliding(&c.pl, a, b, ext, lo, lo);
+    }
+    let Some((l, h)) = c.span() else {
+        return Pl::default();
+    };
+    if !(lo.max(l - b) <= lo.min(h - a)) {
+        return Pl::default();
+    }
+    let mut out = Pl::default();
+    let (w1, w2) = (clamp(lo + a, l, h), clamp(lo + b, l, h));
+    if let Some((v, _)) = c.extremum(w1, w2, ext) {
+        out.push(lo, v);
+    }
+    out
+}
+
 /// The atom and instant that decided the value of `formula` at `t` (descending through the
 /// operators: the operand that gave the min/max, the instant in the window that attained it).
 pub fn critical<'f>(formula: &'f Formula, node: &Node, t: f64) -> (&'f Formula, f64) {
-    let at = |n: &Node, t: f64| n.pl.right(t).or_else(|| n.pl.left(t));
+    let at = |n: &Node, t: f64| n.right(t).or_else(|| n.left(t));
     match formula {
         Formula::Compare { .. } => (formula, t),
         Formula::Not(g) => critical(g, &node.children[0], t),
@@ -980,11 +1467,11 @@ pub fn critical<'f>(formula: &'f Formula, node: &Node, t: f64) -> (&'f Formula, 
         | Formula::Once { window, body } => {
             let (a, b, ext) = window_op(formula, window);
             let c = &node.children[0];
-            let Some((l, h)) = c.pl.span() else {
+            let Some((l, h)) = c.span() else {
                 return (formula, t);
             };
             let (w1, w2) = (clamp(t + a, l, h), clamp(t + b, l, h));
-            match extremum_on(&c.pl, w1, w2, ext) {
+            match c.extremum(w1, w2, ext) {
                 Some((_, ts)) => critical(body, c, ts),
                 None => (formula, t),
             }

@@ -1795,7 +1795,7 @@ fn first_violation<'f>(f: &'f Formula, node: &dense::Node, t0: f64) -> Option<(&
     let (a, b) = window.map_or((0.0, f64::INFINITY), |w| (w.start_s, w.end_s));
     let c = &node.children[0];
     let (lo, hi) = (t0 + a, t0 + b);
-    let p = &c.pl;
+    let p = c.signal();
     let i0 = p.t.partition_point(|&s| s < lo);
     let mut prev: Option<(f64, f64)> = p.right(lo).map(|v| (lo, v)).or(None);
     if let Some((t, v)) = prev

@@ -355,21 +355,15 @@ struct Leaf {
 }
 
 impl Leaf {
-    /// One side's envelope on `[a, b]` as vertices `(t, v)`, handed to `out` in time order: the
-    /// ends and every pairwise crossing of its lines (at most 2 + 6).
-    fn env_each(&self, lower: bool, mut out: impl FnMut(f64, f64)) {
+    /// One side's lines, and its vertex times on `[a, b]` (unsorted): the ends and every
+    /// pairwise crossing of its lines (at most 2 + 6). No lines: an unbounded side.
+    fn vertex_times(&self, lower: bool) -> (&[Ln], [f64; 8], usize) {
         let lines: &[Ln] = if lower {
             self.lo.as_slice()
         } else {
             self.hi.as_slice()
         };
         let (a, b) = (self.a, self.b);
-        if lines.is_empty() {
-            let v = if lower { -BIG } else { BIG };
-            out(a, v);
-            out(b, v);
-            return;
-        }
         let mut ts = [0.0f64; 8];
         ts[0] = a;
         ts[1] = b;
@@ -386,26 +380,44 @@ impl Leaf {
                 }
             }
         }
+        (lines, ts, n)
+    }
+    /// One side's envelope value at `t` in `[a, b]`.
+    #[inline]
+    fn value(&self, lines: &[Ln], lower: bool, t: f64) -> f64 {
+        if lines.is_empty() {
+            return if lower { -BIG } else { BIG };
+        }
+        let (a, b) = (self.a, self.b);
+        let w = if b > a { (t - a) / (b - a) } else { 0.0 };
+        let vals = lines.iter().map(|l| l.0 + (l.1 - l.0) * w);
+        let v = if lower {
+            vals.fold(f64::NEG_INFINITY, f64::max)
+        } else {
+            vals.fold(f64::INFINITY, f64::min)
+        };
+        v.clamp(-BIG, BIG)
+    }
+    /// One side's envelope on `[a, b]` as vertices `(t, v)`, handed to `out` in time order.
+    fn env_each(&self, lower: bool, mut out: impl FnMut(f64, f64)) {
+        let (lines, mut ts, n) = self.vertex_times(lower);
         let ts = &mut ts[..n];
         ts.sort_by(f64::total_cmp);
         for &t in ts.iter() {
-            let w = if b > a { (t - a) / (b - a) } else { 0.0 };
-            let vals = lines.iter().map(|l| l.0 + (l.1 - l.0) * w);
-            let v = if lower {
-                vals.fold(f64::NEG_INFINITY, f64::max)
-            } else {
-                vals.fold(f64::INFINITY, f64::min)
-            };
-            out(t, v.clamp(-BIG, BIG));
+            out(t, self.value(lines, lower, t));
         }
     }
     fn env(&self, lower: bool, out: &mut Pl) {
         self.env_each(lower, |t, v| out.push(t, v));
     }
-    /// (min, max) of one side's envelope.
+    /// (min, max) of one side's envelope: its values at the vertices, in any order (no sort).
     fn range(&self, lower: bool) -> (f64, f64) {
+        let (lines, ts, n) = self.vertex_times(lower);
         let mut r = (f64::INFINITY, f64::NEG_INFINITY);
-        self.env_each(lower, |_, v| r = (r.0.min(v), r.1.max(v)));
+        for &t in &ts[..n] {
+            let v = self.value(lines, lower, t);
+            r = (r.0.min(v), r.1.max(v));
+        }
         r
     }
     fn width(&self) -> f64 {
@@ -1074,7 +1086,9 @@ impl<'a> Context<'a> {
         Ok(match &states[&key] {
             State::Exact(p) => p.clone(),
             State::Leaves(ls) => {
-                let mut p = Pl::with_capacity(2 * ls.len() + 2);
+                // A side has 2 to 8 vertices per leaf (a distance's lower side ≈ 4): reserve
+                // enough not to grow (untouched capacity costs no page).
+                let mut p = Pl::with_capacity(6 * ls.len() + 2);
                 for leaf in ls {
                     leaf.env(lower, &mut p);
                 }
@@ -1197,7 +1211,8 @@ impl<'a> Context<'a> {
                 .iter()
                 .zip(&ranges)
                 .map(|(l, r)| {
-                    splittable(l) && (r.0.0 < m_up - tol * 0.5 || r.1.1 > m_lo + tol * 0.5)
+                    // The bound test first: `splittable` costs two more envelope scans.
+                    (r.0.0 < m_up - tol * 0.5 || r.1.1 > m_lo + tol * 0.5) && splittable(l)
                 })
                 .collect();
             if !marks.iter().any(|m| *m) {

@@ -16,6 +16,12 @@ use sortie_engine::plan::*;
 use sortie_engine::trajectory::{EntityKind, Flight, Region, Sample, Trajectory};
 use std::hint::black_box;
 
+// The allocator the `sortie` binary uses (cli/src/main.rs), so the monitors' fresh columns cost
+// here what they cost in the product: glibc's malloc hands 8 MB blocks back to the kernel on
+// free and page-faults them in again on the next run (≈ 40 % of the 3-atom rule, perf).
+#[global_allocator]
+static ALLOC: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 const N: usize = 1_000_000;
 
 fn signal() -> (Vec<f64>, Vec<f64>) {

@@ -3,6 +3,15 @@
 
 use std::process::ExitCode;
 
+// mimalloc instead of glibc's malloc: the checker builds each atom's robustness as a fresh
+// column of up to one value per sample (8 MB per 1e6 samples), and glibc hands blocks of that
+// size back to the kernel on free and page-faults them in again on the next rule or run (≈ 40 %
+// of a 3-atom rule over 1e6 samples, perf). With mimalloc the 3-atom benchmark runs 1.7–4×
+// faster (docs/benchmarks.md, `dense/always_3_atoms_or_and_1e6`, both allocators in one run).
+// The allocator changes no result: nothing in Sortie depends on addresses.
+#[global_allocator]
+static ALLOC: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 fn main() -> ExitCode {
     // The hook never panics (a panic inside it aborts, exit 134): it writes with `write_all`
     // and ignores the result. A closed stdout or stderr (`sortie … | head -1`, `2>&1 | head`)

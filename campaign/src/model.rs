@@ -137,6 +137,39 @@ impl Model {
         Ok(plan)
     }
 
+    /// The Plan with these draws (one per uncertain value), patched into the nominal Plan where
+    /// the draws lie in the verified range, else written into the spec and lowered again; the
+    /// mission seed unchanged (what `sortie check` flies for the counterexample written with
+    /// [`Model::written_text`]).
+    pub fn plan_with(&self, draws: &[Drawn]) -> Result<Plan, InstanceError> {
+        if let Instances::Patch(p) = &self.instances
+            && let Some(plan) = p.patch(draws, &|i, x| self.compiled(i, x))
+        {
+            return Ok(plan);
+        }
+        self.with_draws(draws)
+    }
+
+    /// The source span of uncertain value `i`'s distribution.
+    pub fn dist_span(&self, i: usize) -> Span {
+        self.dists[i].span
+    }
+
+    /// Draw `x` of uncertain value `i` as the spec would write it: the number in the unit of
+    /// the distribution's first argument (`2734.5 m`), or the chosen argument of a `choice`
+    /// as written.
+    pub fn written_text(&self, i: usize, x: Drawn) -> String {
+        let d = &self.dists[i];
+        if let Some(k) = x.choice {
+            return self.src[d.args[k].span().range()].to_string();
+        }
+        match written(d, x) {
+            Value::Quantity(q) => format!("{} {}", q.number.text, q.unit.node),
+            Value::Number(n) => n.text,
+            other => self.src[other.span().range()].to_string(),
+        }
+    }
+
     /// The Plan with these draws written in and lowered again, the slow way (the mission seed
     /// unchanged): the oracle of the patched instances, and the path of draws outside the
     /// verified range.

@@ -64,6 +64,10 @@ pub struct CheckArgs {
     /// With `--runs N`: fly only shard K of N and print a part for `sortie merge`.
     #[arg(long, value_name = "K/N", value_parser = crate::sweep::parse_shard)]
     pub shard: Option<sortie_campaign::shard::Shard>,
+    /// With `--runs`: write the first run that broke a rule as a deterministic mission that
+    /// fails `sortie check` (its draws and engine seed written in; `docs/falsify.md`).
+    #[arg(long, value_name = "OUT.mission")]
+    pub emit_counterexample: Option<PathBuf>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -120,6 +124,12 @@ pub fn run(args: CheckArgs) -> ExitCode {
     }
     if let Some(runs) = &args.runs {
         return crate::montecarlo::check(&args, runs).into();
+    }
+    if args.emit_counterexample.is_some() {
+        eprintln!(
+            "error: `--emit-counterexample` needs `--runs N` (or use `sortie falsify FILE --emit-counterexample OUT`)"
+        );
+        return Exit::Spec.into();
     }
     let mut worst = Exit::Ok;
     let mut checked = Vec::new();

@@ -21,6 +21,7 @@ pub mod check;
 pub mod compile;
 pub mod decisions;
 pub mod explain;
+pub mod falsify;
 pub mod fmt;
 pub mod interrupt;
 pub mod merge;
@@ -29,6 +30,7 @@ pub mod predict;
 pub mod progress;
 pub mod report;
 pub mod run;
+pub mod shrink;
 pub mod sweep;
 
 use clap::{Parser, Subcommand};
@@ -83,6 +85,10 @@ pub enum Command {
     Sweep(sweep::SweepArgs),
     /// Combine the parts written by `--shard K/N` into the single-machine output.
     Merge(merge::MergeArgs),
+    /// Search the uncertain values for the lowest robustness of a rule (CEM, CMA-ES, random).
+    Falsify(falsify::FalsifyArgs),
+    /// Reduce a failing mission while a rule still fails.
+    Shrink(shrink::ShrinkArgs),
 }
 
 /// Parse the process arguments and run; the whole of `main`.
@@ -116,6 +122,8 @@ pub fn dispatch(cli: Cli) -> ExitCode {
         Some(Command::Predict(args)) => predict::run(args),
         Some(Command::Sweep(args)) => sweep::run(args),
         Some(Command::Merge(args)) => merge::run(args),
+        Some(Command::Falsify(args)) => falsify::run(args),
+        Some(Command::Shrink(args)) => shrink::run(args),
     }
 }
 

@@ -128,6 +128,10 @@ pub fn check(args: &CheckArgs, runs: &str) -> Exit {
         },
         None => None,
     };
+    if args.emit_counterexample.is_some() && (args.files.len() != 1 || args.shard.is_some()) {
+        eprintln!("error: `--emit-counterexample` takes exactly one FILE and no `--shard`");
+        return Exit::Spec;
+    }
     if let Some(shard) = args.shard {
         let Runs::Fixed(n) = runs else {
             eprintln!(
@@ -186,6 +190,9 @@ pub fn check(args: &CheckArgs, runs: &str) -> Exit {
                 });
                 if !c.passed() {
                     worst = worst.max(Exit::Violation);
+                }
+                if let Some(out) = &args.emit_counterexample {
+                    worst = worst.max(emit_counterexample(&m, &source, &c, out));
                 }
             }
             Err(CampaignError::Instance { run, diagnostics }) => {
@@ -265,4 +272,42 @@ fn shard_part(
             Exit::Io
         }
     }
+}
+
+/// `--emit-counterexample OUT`: the first run that broke a rule without a probability, as a
+/// deterministic mission (its draws and its engine seed written in).
+fn emit_counterexample(
+    m: &Model,
+    source: &SourceFile,
+    c: &sortie_campaign::Campaign,
+    out: &std::path::Path,
+) -> Exit {
+    let Some(b) = c.broken.iter().min_by_key(|b| b.first_run) else {
+        eprintln!(
+            "note: {}: no run broke a rule; no counterexample written to {}",
+            source.name,
+            out.display()
+        );
+        return Exit::Ok;
+    };
+    let run = b.first_run;
+    let seed = sortie_campaign::draw::run_seed(m.plan.seed, run);
+    let header = vec![
+        format!(
+            "Counterexample from Monte Carlo run {run} of `sortie check --runs` (mission seed {}, engine seed {seed}).",
+            m.plan.seed
+        ),
+        format!(
+            "From {} (FNV-1a 64 of its text: {}), every distribution replaced by run {run}'s draw.",
+            source.name,
+            sortie_campaign::counterexample::spec_hash(&source.text)
+        ),
+        format!(
+            "`{}` is broken here; `sortie check` fails deterministically.",
+            b.name
+        ),
+        String::new(),
+        format!("expect: violation {}", b.name),
+    ];
+    crate::falsify::write_counterexample(m, &m.draws(run), Some(seed), &header, out)
 }

@@ -1,0 +1,134 @@
+//! Shrinking (issue 15) against a mission built so that what matters is known: 40 threats and
+//! 4 vehicles, of which only threats `a`, `b` and vehicle `v0` can affect rule `clear`.
+//!
+//! Construction (the oracle): `v0` flies straight along y = 0 (turn rate 1e-6 deg/s) from
+//! x = −9 km. `a` and `b` sit at (0, ±1.2 km) with σ = 1 km: at the origin each gives
+//! e^{−0.72}/(2π) = 0.0775 /km², together 0.1549 /km² > fr = 0.1 /km², so `clear`
+//! (`always ptem(v0) < fr`) fails with both and holds with either alone (their density is
+//! highest at x = 0, and 0.0775 < 0.1 with margin 0.0225). The other 38 threats have σ = 0.5 km
+//! and centres at |y| ≥ 7 km: on y = 0 each gives at most e^{−98}/(2π·0.25) < 1e-42 /km², so
+//! all 38 together shift the margin by less than 1e-40 — they cannot decide the rule. The other
+//! vehicles fly at |y| ≥ 4 km, nothing couples them to `v0` (no team, no collision within 4 km),
+//! and the zones, the other rules and the checks do not enter `clear`.
+
+use sortie_campaign::shrink::{self, Options, ShrinkError};
+
+fn mission() -> String {
+    let mut s = String::from(
+        "// generated: 40 threats, 4 vehicles\nmission \"shrink-40\" {\n  seed 3\n  area x -12 km .. 12 km, y -12 km .. 12 km\n  duration 6 min\n  step 3 s\n  map {\n    fmax 0.0001 /km^2\n    fr 0.1 /km^2\n",
+    );
+    let mut k = 0;
+    for i in 0..38 {
+        // Centres on a grid at |y| in {7, 8.5, 10, 11.5} km, x in [-9, 9] km.
+        let y = [7.0, 8.5, 10.0, 11.5][i % 4] * if i % 8 < 4 { 1.0 } else { -1.0 };
+        let x = -9.0 + 18.0 * (i as f64 / 37.0);
+        s.push_str(&format!(
+            "    threat t{k} gaussian {{ mean ({x:.3} km, {y} km)  sigma (0.5 km, 0.5 km) }}\n"
+        ));
+        k += 1;
+        if i == 11 {
+            s.push_str("    threat a gaussian { mean (0 km, 1.2 km)  sigma (1 km, 1 km) }\n");
+        }
+        if i == 29 {
+            s.push_str("    threat b gaussian { mean (0 km, -1.2 km)  sigma (1 km, 1 km) }\n");
+        }
+    }
+    s.push_str("    zone tower circle center (6 km, 9.5 km) radius 300 m\n");
+    s.push_str("    zone mast polygon [(-6 km, -9 km), (-5 km, -9 km), (-5 km, -8 km)]\n  }\n");
+    for (v, y) in [("v0", 0.0), ("v1", 4.0), ("v2", -4.0), ("v3", 5.5)] {
+        s.push_str(&format!(
+            "  uav {v} {{\n    start (-9 km, {y} km) heading 0 deg speed 50 m/s\n    speed 39 m/s .. 100 m/s\n    accel -10 m/s^2 .. 10 m/s^2\n    turn rate 0.000001 deg/s\n    response heading 0.5 s, speed 0.01 s\n    sensor range 2 km noise 50 m\n    estimator truth\n    guidance sch {{ waypoints [(11 km, {y} km) within 500 m] }}\n  }}\n"
+        ));
+    }
+    s.push_str("  rule clear: always ptem(v0) < fr\n");
+    s.push_str("  rule v1-clear: always ptem(v1) < fr\n");
+    s.push_str("  rule apart: always dist(v0, v1) >= 250 m\n");
+    s.push_str("  check separation(all) >= 250 m\n");
+    s.push_str("  check no-incursion(all)\n}\n");
+    s
+}
+
+fn names(text: &str) -> (Vec<String>, Vec<String>) {
+    let ast = sortie_dsl::parse(text).ast.unwrap();
+    let mut threats = Vec::new();
+    let mut uavs = Vec::new();
+    for item in &ast.items {
+        match item {
+            sortie_dsl::Item::Map(m) => {
+                for e in &m.entries {
+                    if let sortie_dsl::MapEntry::Threat(t) = e {
+                        threats.push(t.name.node.clone());
+                    }
+                }
+            }
+            sortie_dsl::Item::Uav(u) => uavs.push(u.name.node.clone()),
+            _ => {}
+        }
+    }
+    (threats, uavs)
+}
+
+#[test]
+fn shrinking_keeps_the_failure_and_only_what_matters() {
+    let src = mission();
+    let (threats, uavs) = names(&src);
+    assert_eq!((threats.len(), uavs.len()), (40, 4));
+    let s = shrink::shrink(
+        &src,
+        &Options {
+            rule: "clear".into(),
+            budget: 2000,
+        },
+    )
+    .unwrap();
+    eprintln!("{}\n{}", shrink::render_text(&s, "shrink-40"), s.source);
+    let (threats, uavs) = names(&s.source);
+    assert_eq!(threats, ["a", "b"], "{}", s.source);
+    assert_eq!(uavs, ["v0"], "{}", s.source);
+    assert_eq!(
+        (s.after.zones, s.after.rules, s.after.checks),
+        (0, 1, 0),
+        "{}",
+        shrink::render_text(&s, "x")
+    );
+    assert_eq!((s.before.threats, s.before.vehicles), (40, 4));
+    assert!(s.after.bytes * 5 < s.before.bytes, "{:?}", s.after);
+    // Still failing (checked independently of the shrinker's own oracle) ...
+    let plan = sortie_compiler::compile(&s.source).plan.unwrap();
+    let flight = sortie_engine::fly(&plan).unwrap();
+    let rule = plan.rules.iter().find(|r| r.name == "clear").unwrap();
+    let v = sortie_checker::check_rule(&plan, &flight, rule);
+    assert_eq!(v.outcome, sortie_checker::Outcome::Fail);
+    // ... shorter: the first violation is near x = −0.5 km, ~170 s in; the duration is cut to
+    // within two steps past it.
+    assert!(plan.duration_s < 200.0, "{}", plan.duration_s);
+    // ... and a fixed point of the formatter.
+    assert_eq!(sortie_dsl::format_source(&s.source).unwrap(), s.source);
+    assert!(!s.budget_spent, "{}", shrink::render_text(&s, "x"));
+}
+
+#[test]
+fn a_passing_rule_or_an_unknown_one_is_refused() {
+    let src = mission();
+    let opts = |r: &str| Options {
+        rule: r.into(),
+        budget: 10,
+    };
+    match shrink::shrink(&src, &opts("v1-clear")) {
+        Err(e @ ShrinkError::Passes { .. }) => {
+            assert!(e.to_string().contains("does not fail"), "{e}")
+        }
+        other => panic!("{other:?}"),
+    }
+    match shrink::shrink(&src, &opts("nope")) {
+        Err(ShrinkError::UnknownRule { known, .. }) => {
+            assert_eq!(known, ["clear", "v1-clear", "apart"])
+        }
+        other => panic!("{other:?}"),
+    }
+    let uncertain = src.replace("mean (0 km, 1.2 km)", "mean (0 km, normal(1.2 km, 100 m))");
+    assert!(matches!(
+        shrink::shrink(&uncertain, &opts("clear")),
+        Err(ShrinkError::Uncertain(1))
+    ));
+}

@@ -12,12 +12,13 @@
 
 use sortie_dsl::{Item, Span};
 
-use crate::draw::{Drawn, fnv1a};
+use crate::draw::Drawn;
 use crate::model::Model;
 
-/// The spec's hash in headers: FNV-1a 64 of its text, 16 hex digits.
+/// The spec's hash in headers, as `sortie check --format json` reports it
+/// (`fnv1a64:` and 16 hex digits of FNV-1a 64 over the bytes).
 pub fn spec_hash(src: &str) -> String {
-    format!("{:016x}", fnv1a(src))
+    sortie_checker::spec_hash(src.as_bytes())
 }
 
 /// The counterexample of `model` at `draws`; `seed` rewrites the mission seed; `header` lines
@@ -155,6 +156,7 @@ mission "m" {
         strip(&mut a);
         strip(&mut b);
         assert_eq!(a, b);
-        assert_eq!(spec_hash(SPEC).len(), 16);
+        assert_eq!(spec_hash(SPEC).len(), 24);
+        assert_eq!(spec_hash("a"), "fnv1a64:af63dc4c8601ec8c");
     }
 }

@@ -226,7 +226,7 @@ fn emit(m: &sortie_campaign::Model, source: &SourceFile, f: &Falsification, path
             f.evaluations
         ),
         format!(
-            "From {} (FNV-1a 64 of its text: {}), every distribution replaced by the value found.",
+            "From {} (spec hash {}), every distribution replaced by the value found.",
             source.name,
             counterexample::spec_hash(&source.text)
         ),

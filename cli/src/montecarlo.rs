@@ -298,7 +298,7 @@ fn emit_counterexample(
             m.plan.seed
         ),
         format!(
-            "From {} (FNV-1a 64 of its text: {}), every distribution replaced by run {run}'s draw.",
+            "From {} (spec hash {}), every distribution replaced by run {run}'s draw.",
             source.name,
             sortie_campaign::counterexample::spec_hash(&source.text)
         ),

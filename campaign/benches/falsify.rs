@@ -63,6 +63,7 @@ fn bench(c: &mut Criterion) {
                 &sortie_campaign::shrink::Options {
                     rule: "clear".into(),
                     budget: 2000,
+                    origin: "shrink-40".into(),
                 },
             )
             .unwrap()

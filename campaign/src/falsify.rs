@@ -179,7 +179,7 @@ impl std::fmt::Display for FalsifyError {
 #[derive(Debug, Clone, Serialize)]
 pub struct Value {
     pub path: String,
-    /// SI.
+    /// SI: the value as the compiler reads the written text (what was flown).
     pub value: f64,
     /// As the counterexample writes it (`2734.5 m`).
     pub written: String,
@@ -335,7 +335,7 @@ pub fn falsify(
         .enumerate()
         .map(|(i, (d, x))| Value {
             path: d.path.clone(),
-            value: x.value,
+            value: model.compiled(i, *x),
             written: model.written_text(i, *x),
         })
         .collect();

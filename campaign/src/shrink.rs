@@ -33,6 +33,9 @@ pub struct Options {
     pub rule: String,
     /// The most candidates tried (each compiled; those that compile are flown and checked).
     pub budget: u64,
+    /// Where the mission came from, for the result's header (e.g. its file name); the header
+    /// replaces the comments before `mission`, which describe the unshrunk mission.
+    pub origin: String,
 }
 
 /// One kept edit.
@@ -662,6 +665,25 @@ pub fn shrink(src: &str, opts: &Options) -> Result<Shrunk, ShrinkError> {
         changed |= round_numbers(&mut cur, &mut fail, &mut oracle, &mut steps);
         if !changed || oracle.spent() {
             break;
+        }
+    }
+    let header = format!(
+        "// Shrunk by `sortie shrink --rule {}` from {} (spec hash {}) in {} steps.\n// Rule `{}` fails here with margin {:e} {}.\n//\n// expect: violation {}\n",
+        opts.rule,
+        opts.origin,
+        sortie_checker::spec_hash(src.as_bytes()),
+        steps.len(),
+        opts.rule,
+        fail.margin,
+        oracle.unit,
+        opts.rule
+    );
+    if let Some(ast) = sortie_dsl::parse(&cur).ast {
+        let keyword = cur[..ast.name.span.start as usize]
+            .rfind("mission")
+            .unwrap_or(0);
+        if let Ok(t) = sortie_dsl::format_source(&format!("{header}{}", &cur[keyword..])) {
+            cur = t;
         }
     }
     Ok(Shrunk {

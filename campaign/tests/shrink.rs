@@ -47,6 +47,7 @@ fn shrinking_keeps_the_failure_and_only_what_matters() {
         &Options {
             rule: "clear".into(),
             budget: 2000,
+            origin: "shrink-40".into(),
         },
     )
     .unwrap();
@@ -74,6 +75,11 @@ fn shrinking_keeps_the_failure_and_only_what_matters() {
     // ... and a fixed point of the formatter.
     assert_eq!(sortie_dsl::format_source(&s.source).unwrap(), s.source);
     assert!(!s.budget_spent, "{}", shrink::render_text(&s, "x"));
+    assert!(
+        s.source
+            .starts_with("// Shrunk by `sortie shrink --rule clear` from shrink-40")
+    );
+    assert!(!s.source.contains("generated: 40 threats"));
 }
 
 #[test]
@@ -82,6 +88,7 @@ fn a_passing_rule_or_an_unknown_one_is_refused() {
     let opts = |r: &str| Options {
         rule: r.into(),
         budget: 10,
+        origin: "x".into(),
     };
     match shrink::shrink(&src, &opts("v1-clear")) {
         Err(e @ ShrinkError::Passes { .. }) => {

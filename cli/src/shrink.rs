@@ -54,6 +54,7 @@ fn go(args: ShrinkArgs) -> Exit {
         &Options {
             rule: args.rule.clone(),
             budget: args.budget,
+            origin: source.name.clone(),
         },
     );
     let s = match result {

@@ -135,14 +135,7 @@ fn falsify_emits_a_counterexample_that_check_fails_with_the_same_margin() {
 /// A failing Monte Carlo run becomes a mission too: its draws and its engine seed written in.
 #[test]
 fn a_failing_monte_carlo_run_is_emitted_as_a_mission() {
-    let spec = tmp("near.mission");
-    let src = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../tests/falsify/offset-radar.mission"
-    ))
-    .unwrap()
-    .replace("uniform(-10 km, 10 km)", "uniform(-100 m, 100 m)");
-    std::fs::write(&spec, src).unwrap();
+    let spec = std::path::Path::new("tests/falsify/near-radar.mission");
     let ce = tmp("mc-ce.mission");
     let (code, out, err) = sortie(&[
         "check",
@@ -203,4 +196,61 @@ fn bad_input_gets_a_clear_error_and_exit_2() {
     assert_eq!(code, 0, "{out}{err}");
     assert!(out.contains("no violation found"), "{out}");
     assert!(!ce.exists());
+}
+
+/// Every `$ command` in docs/falsify.md's examples prints what the doc shows (stdout), run in
+/// a scratch directory where `tests/` is the repository's.
+#[test]
+fn the_examples_in_docs_falsify_md_are_true() {
+    let root = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/.."));
+    let doc = std::fs::read_to_string(root.join("docs/falsify.md")).unwrap();
+    let dir = tmp("docs");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    #[cfg(unix)]
+    std::os::unix::fs::symlink(root.join("tests"), dir.join("tests")).unwrap();
+    #[cfg(not(unix))]
+    return;
+    let mut checked = 0;
+    for block in doc.split("```").skip(1).step_by(2) {
+        let body = block
+            .trim_start_matches(|c| c != '\n')
+            .trim_start_matches('\n');
+        if !body.starts_with("$ ") {
+            continue;
+        }
+        let mut cmds: Vec<(String, String)> = Vec::new();
+        for line in body.lines() {
+            match line.strip_prefix("$ ") {
+                Some(c) => cmds.push((c.to_string(), String::new())),
+                None => {
+                    let out = &mut cmds.last_mut().unwrap().1;
+                    out.push_str(line);
+                    out.push('\n');
+                }
+            }
+        }
+        for (cmd, want) in cmds {
+            let words: Vec<&str> = cmd.split_whitespace().collect();
+            let got = match words[0] {
+                "sortie" => {
+                    let out = Command::new(env!("CARGO_BIN_EXE_sortie"))
+                        .args(&words[1..])
+                        .current_dir(&dir)
+                        .output()
+                        .unwrap();
+                    String::from_utf8_lossy(&out.stdout).into_owned()
+                }
+                "head" => {
+                    let n: usize = words[1].trim_start_matches('-').parse().unwrap();
+                    let text = std::fs::read_to_string(dir.join(words[2])).unwrap();
+                    text.lines().take(n).map(|l| format!("{l}\n")).collect()
+                }
+                other => panic!("docs/falsify.md: unknown command {other}"),
+            };
+            assert_eq!(got, want, "docs/falsify.md: `{cmd}`");
+            checked += 1;
+        }
+    }
+    assert!(checked >= 8, "{checked} commands checked");
 }

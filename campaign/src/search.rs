@@ -22,6 +22,10 @@
 //! its default seed from OS entropy, and evaluates one point per call; `argmin` 0.11 has no
 //! CMA-ES. The whole algorithm is ~150 lines below, tested against analytic minima.
 
+// The covariance update and the Jacobi rotations index several vectors and matrices by the same
+// subscripts, as the tutorial's equations do; iterator chains would hide them.
+#![allow(clippy::needless_range_loop)]
+
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::SeedableRng;
 use serde::Serialize;

@@ -320,10 +320,13 @@ fn without(text: &str, cut: &[(Span, String)]) -> String {
     t
 }
 
+/// The removable units of a mission (given the named rule), with labels.
+type Units = dyn Fn(&Mission, &str) -> Vec<(Span, String)>;
+
 /// Greedy delta debugging over the units `units(ast)` gives.
 fn reduce(
     pass: &'static str,
-    units: &dyn Fn(&Mission, &str) -> Vec<(Span, String)>,
+    units: &Units,
     cur: &mut String,
     fail: &mut Failure,
     oracle: &mut Oracle,

@@ -20,6 +20,9 @@ const FR: f64 = 0.3176745;
 /// The checker's PTEM tolerance (docs/properties.md): margins are certified to 1e-4 · fr.
 const TOL: f64 = 1e-4 * FR;
 
+// A radar alone never breaks the rule; the deepest violation is 20 × the tolerance.
+const _: () = assert!(A < FR && 2.0 * A - FR > 20.0 * TOL);
+
 fn analytic_robustness(y1_m: f64, y2_m: f64) -> f64 {
     let g = |y_m: f64| (-(y_m / 1000.0).powi(2) / 2.0).exp();
     FR - A * (g(y1_m) + g(y2_m))
@@ -54,7 +57,6 @@ fn pool(n: usize) -> rayon::ThreadPool {
 #[test]
 fn cem_and_cmaes_find_the_disk_random_sampling_misses() {
     let m = Model::new(&spec()).unwrap();
-    assert!(A < FR && 2.0 * A - FR > 20.0 * TOL);
     let p = pool(2);
     let mut found = std::collections::BTreeMap::new();
     for method in [Method::Cem, Method::Cmaes, Method::Random] {

@@ -6,15 +6,13 @@ pub fn mission() -> String {
     let mut s = String::from(
         "// generated: 40 threats, 4 vehicles\nmission \"shrink-40\" {\n  seed 3\n  area x -12 km .. 12 km, y -12 km .. 12 km\n  duration 6 min\n  step 3 s\n  map {\n    fmax 0.0001 /km^2\n    fr 0.1 /km^2\n",
     );
-    let mut k = 0;
     for i in 0..38 {
         // Centres on a grid at |y| in {7, 8.5, 10, 11.5} km, x in [-9, 9] km.
         let y = [7.0, 8.5, 10.0, 11.5][i % 4] * if i % 8 < 4 { 1.0 } else { -1.0 };
         let x = -9.0 + 18.0 * (i as f64 / 37.0);
         s.push_str(&format!(
-            "    threat t{k} gaussian {{ mean ({x:.3} km, {y} km)  sigma (0.5 km, 0.5 km) }}\n"
+            "    threat t{i} gaussian {{ mean ({x:.3} km, {y} km)  sigma (0.5 km, 0.5 km) }}\n"
         ));
-        k += 1;
         if i == 11 {
             s.push_str("    threat a gaussian { mean (0 km, 1.2 km)  sigma (1 km, 1 km) }\n");
         }

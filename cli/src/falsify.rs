@@ -3,6 +3,8 @@
 //! [--emit-counterexample OUT.mission]`: search the spec's uncertain values for the lowest
 //! robustness of a rule (issue 15), by `sortie_campaign::falsify`.
 //!
+//! Progress: the shared bar of [`crate::progress`] (stderr, terminals only).
+//!
 //! Exit codes: 0 no violation found within the budget, 1 a violation found, 2 a bad spec or
 //! command line (an unknown `--rule`, a spec without uncertain values or rules), 3 an I/O
 //! failure or a point the engine cannot fly.
@@ -175,8 +177,17 @@ fn go(args: FalsifyArgs) -> Exit {
         },
         sigmas: args.sigmas,
     };
-    let mut bar = progress::Line::new(args.budget);
-    let result = falsify::falsify(&m, &cfg, pool.as_ref(), &mut |it| bar.update(it));
+    // The shared progress bar (`crate::progress`: stderr, only on a terminal, after a delay),
+    // advanced by each iteration's flights.
+    let bar = crate::progress::Progress::bar(args.budget, "flights");
+    let mut seen = 0;
+    let result = falsify::falsify(&m, &cfg, pool.as_ref(), &mut |it| {
+        for _ in seen..it.evaluations {
+            bar.tick();
+        }
+        seen = it.evaluations;
+        bar.set_message(format!("best robustness {:e}", it.best));
+    });
     bar.finish();
     let f = match result {
         Ok(f) => f,
@@ -258,47 +269,6 @@ pub fn write_counterexample(
         Err(e) => {
             eprintln!("error: internal: the counterexample does not format ({e})");
             Exit::Io
-        }
-    }
-}
-
-/// The progress line: on stderr, only when stderr is a terminal; kept to this module so a
-/// progress-bar crate can replace it.
-mod progress {
-    use sortie_campaign::search::Iteration;
-    use std::io::{IsTerminal, Write};
-
-    #[derive(Debug)]
-    pub struct Line {
-        budget: u64,
-        on: bool,
-    }
-
-    impl Line {
-        pub fn new(budget: u64) -> Line {
-            Line {
-                budget,
-                on: std::io::stderr().is_terminal(),
-            }
-        }
-
-        pub fn update(&mut self, it: &Iteration) {
-            if self.on {
-                let _ = write!(
-                    std::io::stderr(),
-                    "\rfalsify: iteration {:>4}, {:>6}/{} flights, best robustness {:e}   ",
-                    it.iteration,
-                    it.evaluations,
-                    self.budget,
-                    it.best
-                );
-            }
-        }
-
-        pub fn finish(&mut self) {
-            if self.on {
-                let _ = writeln!(std::io::stderr());
-            }
         }
     }
 }

@@ -365,21 +365,81 @@ fn disk_outside_a3_share() -> f64 {
     out / n
 }
 
+/// Claim 29 as measured on the designed r4 (case 3, second stop): the share of the proximity
+/// disk outside A3, the shares of [1400 s, 1600 s] within r_p, and each UAV's end state
+/// (distance to the target at 1600 s, largest estimate error over the last 100 s).
+struct Stop2 {
+    outside: f64,
+    new_in: f64,
+    old_in: f64,
+    new_end: (f64, f64),
+    old_end: (f64, f64),
+}
+
+fn stop_2() -> Stop2 {
+    Stop2 {
+        outside: disk_outside_a3_share(),
+        new_in: inside_share(3, "new", STOP2),
+        old_in: inside_share(3, "old", STOP2),
+        new_end: end_state(3, "new"),
+        old_end: end_state(3, "old"),
+    }
+}
+
+/// The sensor range of the Ch. 7 UAVs (Table 7.2: SR 2 km in every case).
+const SENSOR_RANGE_M: f64 = 2000.0;
+
+fn claim_29(s: &Stop2) -> bool {
+    s.outside > 0.0
+        && s.outside < 0.5
+        && s.new_in > 0.5
+        && s.old_in < 0.5 * s.new_in
+        && s.new_end.0 <= r_p(3) + 1.0
+        && s.old_end.0 > SENSOR_RANGE_M
+        && s.old_end.1 > 1000.0
+}
+
 #[test]
 fn case_3_stops_measured() {
+    let s = stop_2();
     eprintln!(
-        "stop 1 inside r_p: new {:.2}, old {:.2}; stop 2: new {:.2}, old {:.2}; disk outside A3 {:.2}",
+        "stop 1 inside r_p: new {:.2}, old {:.2}; stop 2: new {:.2}, old {:.2}; disk outside A3 {:.3}; end: new {:.0} m (est err {:.0}), old {:.0} m (est err {:.0})",
         inside_share(3, "new", STOP1),
         inside_share(3, "old", STOP1),
-        inside_share(3, "new", STOP2),
-        inside_share(3, "old", STOP2),
-        disk_outside_a3_share()
+        s.new_in,
+        s.old_in,
+        s.outside,
+        s.new_end.0,
+        s.new_end.1,
+        s.old_end.0,
+        s.old_end.1
     );
-    // The second stop's proximity disk lies wholly inside A3 on the designed map (claim 29).
-    assert_eq!(disk_outside_a3_share(), 0.0);
+    // The designed r4 (spec header): the second stop is inside A3 and 22 % of its proximity disk
+    // lies outside (the "small part" of claim 29).
+    let tgt = traj(flight(3), "convoy").samples.last().unwrap();
+    let p = spec_plan("ch7-case3");
+    let f_stop = Ptem::new(&p.map).value([tgt.x_m, tgt.y_m], tgt.t_s) / p.map.fr_per_m2;
+    assert!((2.7..2.9).contains(&f_stop), "{f_stop:.2} fr");
+    let r4 = p.map.threats.iter().find(|t| t.name == "r4").unwrap();
+    let sortie_engine::plan::ThreatKind::Gaussian {
+        mean: sortie_engine::plan::MeanLaw::Fixed { at_m },
+        ..
+    } = &r4.kind
+    else {
+        panic!("r4 is a fixed Gaussian")
+    };
+    let d = (at_m[0] - tgt.x_m).hypot(at_m[1] - tgt.y_m);
+    assert!(
+        (1250.0..1350.0).contains(&d),
+        "stop {d:.0} m from r4's centre"
+    );
+    assert!((0.2..0.25).contains(&s.outside), "{:.3}", s.outside);
     // Claim 28 as measured: at the first stop the new UAV stays within r_p, the old one does not.
     assert!(inside_share(3, "new", STOP1) > 0.8);
     assert!(inside_share(3, "old", STOP1) < 0.6);
+    // Claim 29 as measured: the new UAV loiters on the free part of the disk, the old one rides
+    // r4's fr contour out of sensor range and its estimate drifts away.
+    assert!(claim_29(&s));
 }
 
 /// State 3 and 7 shares of the new algorithm's updates, and ψ_HDC at the case-3 stops.
@@ -473,6 +533,99 @@ fn local_minimum_averaging_ablation_measured() {
     assert!(!ok, "{s}");
 }
 
+/// The guidance period of the Ch. 7 specs (`step 3 s`, Table 7.2's 3 s updates).
+const TS_S: f64 = 3.0;
+
+/// Claim 31, why: at every update of the new UAV (cases 1–3, averaging on) where (7.33) held,
+/// the angle between u_min(k) at the flown position and u_min(k+1) at r(k) + V Ts u_min(k)
+/// (7.32), recomputed on the spec's PTEM from the flown position and speed. Near 180° the two
+/// unit vectors that (7.35) adds nearly cancel and ψ_min,avg is set by their small residual.
+fn minimum_angles_deg() -> Vec<f64> {
+    let mut out = vec![];
+    for case in 1..=3 {
+        let f = flight(case);
+        let ptem = Ptem::new(&spec_plan(CASES[case - 1]).map);
+        let u = traj(f, "new");
+        for d in &u.decisions {
+            if factor(d, "local_min") != Some("yes") {
+                continue;
+            }
+            let Some(s) = u.samples.iter().find(|s| (s.t_s - d.t_s).abs() < 1e-6) else {
+                continue;
+            };
+            let snap = ptem.snapshot(d.t_s);
+            let (_, g0) = snap.value_gradient([s.x_m, s.y_m]);
+            let n0 = g0[0].hypot(g0[1]);
+            let u0 = [-g0[0] / n0, -g0[1] / n0];
+            let step = s.speed_mps * TS_S;
+            let (_, g1) = snap.value_gradient([s.x_m + step * u0[0], s.y_m + step * u0[1]]);
+            let n1 = g1[0].hypot(g1[1]);
+            let cos = -(u0[0] * g1[0] + u0[1] * g1[1]) / n1;
+            out.push(cos.clamp(-1.0, 1.0).acos().to_degrees());
+        }
+    }
+    out.sort_by(f64::total_cmp);
+    out
+}
+
+#[test]
+fn descent_directions_at_the_detected_minima_are_nearly_opposite() {
+    let a = minimum_angles_deg();
+    eprintln!("angles between u_min(k) and u_min(k+1) where (7.33) held: {a:.0?}");
+    // (7.33) holding means D_umin(k) f changes sign over one step, so the angle exceeds 90°.
+    assert!(!a.is_empty() && a.iter().all(|&x| x > 90.0), "{a:?}");
+}
+
+/// (7.35) at a point minimum met head-on, analytic: four equal Gaussians at (±2, ±2) km have
+/// their local minimum at the origin by symmetry; a UAV at (−50 m, 0) descends along +x, and one
+/// step of 120 m later the descent is along −x. The two unit vectors cancel, and ψ_min,avg is
+/// decided by rounding: a 1e-9 m offset across the axis flips it between −90° and +90°.
+#[test]
+fn minimum_averaging_is_ill_conditioned_at_a_point_minimum() {
+    use sortie_engine::guidance::gradient::local_minimum_ahead;
+    use sortie_engine::plan::{MeanLaw, SigmaLaw, Threat, ThreatKind, ThreatMap};
+    let g = |x: f64, y: f64| Threat {
+        name: "t".into(),
+        kind: ThreatKind::Gaussian {
+            mean: MeanLaw::Fixed { at_m: [x, y] },
+            sigma: SigmaLaw::Fixed {
+                sigma_m: [800.0, 800.0],
+            },
+            rotation_rad: 0.0,
+        },
+        active: None,
+    };
+    let ptem = Ptem::new(&ThreatMap {
+        fmax_per_m2: None,
+        fr_per_m2: 0.025e-6,
+        threats: vec![
+            g(2000.0, 2000.0),
+            g(2000.0, -2000.0),
+            g(-2000.0, 2000.0),
+            g(-2000.0, -2000.0),
+        ],
+        zones: vec![],
+        collision: None,
+    });
+    let snap = ptem.snapshot(0.0);
+    let avg = |y: f64| {
+        let r = [-50.0, y];
+        let (_, grad) = snap.value_gradient(r);
+        // u_min(k) is along +x (to within 1e-9 rad)
+        assert!(libm::atan2(-grad[1], -grad[0]).abs() < 1e-6);
+        local_minimum_ahead(&snap, r, grad, 120.0).expect("(7.33): the minimum lies ahead")
+    };
+    let (a, b) = (avg(0.0), avg(1e-9));
+    eprintln!(
+        "ψ_min,avg at y = 0: {:.1}°, at y = 1e-9 m: {:.1}°",
+        a.to_degrees(),
+        b.to_degrees()
+    );
+    assert!((a.abs() - std::f64::consts::FRAC_PI_2).abs() < 1e-3);
+    assert!((b.abs() - std::f64::consts::FRAC_PI_2).abs() < 1e-3);
+    assert!(a * b < 0.0, "a {a} b {b}");
+}
+
 /// Claim 32: every command feasible, and the first-order responses follow them: the heading at
 /// the end of every update within 10 % of ψmax (3°) of its command (a full ψmax turn at the
 /// 10°/s rate limit ends ≈ 1.8° short through the 0.5 s lag).
@@ -530,6 +683,8 @@ fn fidelity_rows_of_ch7() {
     let (share37, hdc) = rare_states();
     let (m31, ok31) = claim_31();
     let (bad, n_cmd, lag) = feasibility();
+    let s2 = stop_2();
+    let ang = minimum_angles_deg();
     let rows = vec![
         fidelity::Claim {
             id: "23",
@@ -608,13 +763,17 @@ fn fidelity_rows_of_ch7() {
             source: "[Z] §7.2 case 3",
             source_figure: "target stopped in a restricted area: the new algorithm loiters over the part of the proximity circle outside it; the old one circles the area and loses the target",
             measured: format!(
-                "second stop: share of the 1 km disk outside A3 {:.2}; within r_p (1400–1600 s): new {:.2}, old {:.2}",
-                disk_outside_a3_share(),
-                inside_share(3, "new", STOP2),
-                inside_share(3, "old", STOP2)
+                "second stop (designed r4): share of the 1 km disk outside A3 {:.2}; within r_p (1400–1600 s): new {:.2}, old {:.2}; at 1600 s: new {:.1} km from the target (estimate error {:.0} m over the last 100 s), old {:.1} km ({:.0} m)",
+                s2.outside,
+                s2.new_in,
+                s2.old_in,
+                s2.new_end.0 / 1e3,
+                s2.new_end.1,
+                s2.old_end.0 / 1e3,
+                s2.old_end.1
             ),
-            reproduced: disk_outside_a3_share() > 0.0 && inside_share(3, "new", STOP2) > 0.5,
-            cause: "impossible on the designed map: the target stops near r4's centre and the whole 1 km proximity disk is inside A3, so no part of the circle is outside the restricted area to loiter over (the map is designed, Z-14; the stop point follows from laws 7.40–7.45)",
+            reproduced: claim_29(&s2),
+            cause: "",
             test: "ch7_cases::case_3_stops_measured",
         },
         fidelity::Claim {
@@ -633,9 +792,14 @@ fn fidelity_rows_of_ch7() {
             id: "31",
             source: "[Z] §7.1.6",
             source_figure: "local-minimum averaging removes the oscillation of the command at local minima",
-            measured: m31,
+            measured: format!(
+                "{m31}; angle between u_min(k) and u_min(k+1) (7.32) at those updates (averaging on) {:.0}–{:.0}°, median {:.0}°",
+                ang[0],
+                ang[ang.len() - 1],
+                ang[ang.len() / 2]
+            ),
             reproduced: ok31,
-            cause: "on the designed map (7.33) holds at a few dozen updates (cases 2, 3; never in case 1), and switching the averaging off (`minimum-averaging off`) leaves the share of command reversals at those updates unchanged (measured above): the averaging is not what keeps the command steady there, and the reversals that remain come from elsewhere (not established); showing the claim needs a scenario that holds the UAV at a minimum between threats",
+            cause: "on the designed map (7.33) holds at a few updates (cases 2, 3; never in case 1), and switching the averaging off (`minimum-averaging off`) does not make command reversals there more frequent (measured above). The cause lies in (7.33)–(7.35) as given: (7.33) fires only within one step (V Ts = 60–150 m) of the minimum, where the two steepest-descent directions are far apart (measured above), so the two unit vectors that (7.35) adds largely cancel and ψ_min,avg is ill-conditioned; at a point minimum met head-on they cancel exactly and ψ_min,avg is ±90° by rounding (`ch7_cases::minimum_averaging_is_ill_conditioned_at_a_point_minimum`).",
             test: "ch7_cases::local_minimum_averaging_ablation_measured",
         },
         fidelity::Claim {

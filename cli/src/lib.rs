@@ -10,7 +10,7 @@
 //! [`Command`] and one arm to [`dispatch`]. Load the mission with
 //! [`sortie_compiler::load_and_compile`], which prints diagnostics and gives the exit code on failure:
 //!
-//! ```ignore
+//! ```text
 //! let (source, plan) = match sortie_compiler::load_and_compile(&args.file) {
 //!     Ok(ok) => ok,
 //!     Err(code) => return code,

@@ -36,6 +36,29 @@ pub(super) struct VehicleRun<'a> {
     pub end_time: Option<f64>,
     /// The hard constraints its commands pass through (none for the SCH/SIM baselines).
     pub guard: Option<Guard>,
+    /// The last base-map value asked for this vehicle ([`VehicleRun::base_value`]).
+    pub f_memo: Option<(f64, [f64; 2], f64)>,
+}
+
+impl VehicleRun<'_> {
+    /// `base.value(p, t)`, remembered for the last (t, p) asked: the end of one dynamics step,
+    /// the start of the next and the recording tick between them ask the same (t, p), so the
+    /// map is evaluated once for the three (the same call: the same bits).
+    pub fn base_value(&mut self, base: &Ptem, p: [f64; 2], t: f64) -> f64 {
+        let same = |(t0, p0, _): &(f64, [f64; 2], f64)| {
+            t0.to_bits() == t.to_bits()
+                && p0[0].to_bits() == p[0].to_bits()
+                && p0[1].to_bits() == p[1].to_bits()
+        };
+        match self.f_memo {
+            Some(m) if same(&m) => m.2,
+            _ => {
+                let f = base.value(p, t);
+                self.f_memo = Some((t, p, f));
+                f
+            }
+        }
+    }
 }
 
 /// The loop's state between phases.
@@ -73,7 +96,7 @@ pub(super) fn invalid(message: impl Into<String>) -> EngineError {
 pub(super) fn end_vehicle(r: &mut VehicleRun<'_>, base: &Ptem, t: f64) {
     r.end_time = Some(t);
     let p = r.state.p;
-    let f = base.value(p, t);
+    let f = r.base_value(base, p, t);
     let pursued = r.estimate.or_else(|| r.strategy.virtual_target(t));
     r.traj.samples.push(Sample {
         t_s: t,
@@ -172,6 +195,7 @@ fn vehicle_run<'a>(
         in_proximity: 0.0,
         end_time: None,
         guard: (!baseline).then(|| Guard::new(plan, v)),
+        f_memo: None,
     })
 }
 

@@ -34,7 +34,7 @@ impl Loop<'_> {
                 continue;
             }
             let p0 = r.state.p;
-            let f0 = plan::per_m2_to_per_km2(base.value(p0, t));
+            let f0 = plan::per_m2_to_per_km2(r.base_value(base, p0, t));
             vehicle::step(&mut r.state, r.cmd, &r.spec.response, h);
             if !(r.state.p.iter().all(|x| x.is_finite())
                 && r.state.heading.is_finite()
@@ -52,7 +52,7 @@ impl Loop<'_> {
                 });
             }
             let p1 = r.state.p;
-            let f1 = plan::per_m2_to_per_km2(base.value(p1, t1));
+            let f1 = plan::per_m2_to_per_km2(r.base_value(base, p1, t1));
             r.exposure += 0.5 * (f0 + f1) * h;
             if let Some(ti) = r.target_index {
                 let g0 = plan::per_m2_to_per_km2(base.value(target_p0[ti], t));

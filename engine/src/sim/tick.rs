@@ -82,7 +82,7 @@ fn guide(r: &mut VehicleRun<'_>, ptem: &Ptem, t: f64, ts: f64, intruders: &[Stat
 
 /// Record vehicle `r`'s sample at `t`.
 fn record_vehicle(r: &mut VehicleRun<'_>, base: &Ptem, t: f64) {
-    let f = base.value(r.state.p, t);
+    let f = r.base_value(base, r.state.p, t);
     let pursued = r.estimate.or_else(|| r.strategy.virtual_target(t));
     r.traj.samples.push(Sample {
         t_s: t,

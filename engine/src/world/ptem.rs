@@ -127,9 +127,26 @@ impl GaussAt {
 struct Term {
     kind: ThreatKind,
     active: Option<plan::Window>,
+    /// sin θ, cos θ of a Gaussian's rotation, computed once (the same `sincos` every
+    /// [`Term::at`] computed before; (0, 1) for axis-aligned terms).
+    rotation: (f64, f64),
 }
 
 impl Term {
+    fn new(kind: ThreatKind, active: Option<plan::Window>) -> Term {
+        let rotation = match &kind {
+            ThreatKind::Gaussian { rotation_rad, .. } if *rotation_rad != 0.0 => {
+                libm::sincos(*rotation_rad)
+            }
+            _ => (0.0, 1.0),
+        };
+        Term {
+            kind,
+            active,
+            rotation,
+        }
+    }
+
     fn at(&self, t: f64) -> Option<TermAt> {
         if let Some(w) = self.active
             && !w.contains(t)
@@ -137,11 +154,7 @@ impl Term {
             return None;
         }
         Some(match &self.kind {
-            ThreatKind::Gaussian {
-                mean,
-                sigma,
-                rotation_rad,
-            } => {
+            ThreatKind::Gaussian { mean, sigma, .. } => {
                 let mean = match mean {
                     MeanLaw::Fixed { at_m } => *at_m,
                     m => m.at(t),
@@ -150,11 +163,7 @@ impl Term {
                     SigmaLaw::Fixed { sigma_m } => *sigma_m,
                     s => s.at(t),
                 };
-                let (sin, cos) = if *rotation_rad == 0.0 {
-                    (0.0, 1.0)
-                } else {
-                    libm::sincos(*rotation_rad)
-                };
+                let (sin, cos) = self.rotation;
                 TermAt::Gaussian(GaussAt {
                     mean,
                     sigma,
@@ -217,10 +226,7 @@ impl Ptem {
             terms: map
                 .threats
                 .iter()
-                .map(|th| Term {
-                    kind: th.kind.clone(),
-                    active: th.active,
-                })
+                .map(|th| Term::new(th.kind.clone(), th.active))
                 .collect(),
             fmax: map.fmax_per_m2,
             fr: map.fr_per_m2,
@@ -269,16 +275,16 @@ impl Ptem {
     /// after the map's threats.
     pub fn push_circular(&mut self, mean: MeanLaw, sigma_m: f64) {
         self.collision.push(self.terms.len());
-        self.terms.push(Term {
-            kind: ThreatKind::Gaussian {
+        self.terms.push(Term::new(
+            ThreatKind::Gaussian {
                 mean,
                 sigma: SigmaLaw::Fixed {
                     sigma_m: [sigma_m, sigma_m],
                 },
                 rotation_rad: 0.0,
             },
-            active: None,
-        });
+            None,
+        ));
     }
 
     /// Number of terms (map threats first, in Plan order).

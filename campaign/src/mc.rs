@@ -9,6 +9,7 @@
 
 use serde::Serialize;
 use sortie_checker::{CheckOptions, Verdict};
+use sortie_engine::FlyOptions;
 use sortie_plan::{Plan, ProbEvent};
 
 use crate::model::Model;
@@ -58,12 +59,22 @@ pub fn fly_run(model: &Model, run: u64) -> Result<RunOutcome, CampaignError> {
             run,
             diagnostics: e.diagnostics,
         })?;
-    evaluate(&plan, run)
+    evaluate_owned(plan, run)
 }
 
 /// Fly and check one instance: the probabilistic events and the deterministic verdicts.
 pub fn evaluate(plan: &Plan, run: u64) -> Result<RunOutcome, CampaignError> {
-    let mut plan = plan.clone();
+    evaluate_owned(plan.clone(), run)
+}
+
+/// [`evaluate`] of a Plan the caller gives up (a run's instance: no copy of it is made).
+///
+/// The flight records no decisions ([`FlyOptions::no_decisions`]: nothing here explains it,
+/// and its samples and summaries are the same bits). A probabilistic formula that repeats a
+/// plain rule's formula takes that rule's verdict instead of checking it again, when its margin
+/// is finite (the verdict is then the one [`sortie_checker::check_rule`] gives: the check
+/// depends on the formula alone, and the report's sanitising leaves a finite margin alone).
+pub fn evaluate_owned(mut plan: Plan, run: u64) -> Result<RunOutcome, CampaignError> {
     let prob = std::mem::take(&mut plan.uncertainty.rules);
     let mut prob_locs = Vec::new();
     for r in &prob {
@@ -72,7 +83,11 @@ pub fn evaluate(plan: &Plan, run: u64) -> Result<RunOutcome, CampaignError> {
             prob_locs.push(check.loc);
         }
     }
-    let flight = sortie_engine::fly(&plan).map_err(|e| CampaignError::Fly {
+    let options = FlyOptions {
+        no_decisions: true,
+        ..FlyOptions::default()
+    };
+    let flight = sortie_engine::fly_with(&plan, &options).map_err(|e| CampaignError::Fly {
         run,
         message: e.to_string(),
     })?;
@@ -84,9 +99,22 @@ pub fn evaluate(plan: &Plan, run: u64) -> Result<RunOutcome, CampaignError> {
     for r in &prob {
         let (ok, s) = match &r.event {
             ProbEvent::Formula { rule, negate } => {
-                let v = sortie_checker::check_rule(&plan, &flight, rule);
-                let m = margin(&v);
-                (v.holds() != *negate, if *negate { -m } else { m })
+                // check_flight gives one verdict per plain rule first, in spec order.
+                let same = plan
+                    .rules
+                    .iter()
+                    .zip(&report.verdicts)
+                    .find(|(r, v)| {
+                        r.formula == rule.formula
+                            && r.vacuous_ok == rule.vacuous_ok
+                            && v.margin.is_some_and(f64::is_finite)
+                    })
+                    .map(|(_, v)| (v.holds(), margin(v)));
+                let (holds, m) = same.unwrap_or_else(|| {
+                    let v = sortie_checker::check_rule(&plan, &flight, rule);
+                    (v.holds(), margin(&v))
+                });
+                (holds != *negate, if *negate { -m } else { m })
             }
             ProbEvent::Check { check } => {
                 let vs: Vec<&Verdict> = report

@@ -355,7 +355,12 @@ pub fn fly_run(
     let k = run % sweep.seeds;
     let mut plan = plans[point].clone();
     plan.seed += k;
-    let flight = sortie_engine::fly(&plan).map_err(|e| SweepError::Fly {
+    // Nothing here reads the decisions (the same samples and summaries either way).
+    let options = sortie_engine::FlyOptions {
+        no_decisions: true,
+        ..Default::default()
+    };
+    let flight = sortie_engine::fly_with(&plan, &options).map_err(|e| SweepError::Fly {
         run,
         message: e.to_string(),
     })?;

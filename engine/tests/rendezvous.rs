@@ -185,6 +185,7 @@ fn arrival_distance_is_about_rp() {
             &plan_with_rp(rp),
             &FlyOptions {
                 record_dynamics_steps: true,
+                ..FlyOptions::default()
             },
         )
         .unwrap();

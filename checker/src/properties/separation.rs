@@ -250,11 +250,24 @@ fn separation_pass(pos: Positions<'_>, min_m: f64, range: f64) -> PairwiseResult
     } else {
         steps.saturating_sub(1)
     };
-    let outs: Vec<StepOut> = (0..count)
-        .into_par_iter()
-        .map_init(Vec::new, |cells, k| per_step(k, cells))
-        .collect();
+    let outs: Vec<StepOut> = if parallel(count, n) {
+        (0..count)
+            .into_par_iter()
+            .map_init(Vec::new, |cells, k| per_step(k, cells))
+            .collect()
+    } else {
+        let mut cells = Vec::new();
+        (0..count).map(|k| per_step(k, &mut cells)).collect()
+    };
     reduce(outs, range)
+}
+
+/// Whether `steps` steps of `n` entities are worth splitting over threads: a small flight's
+/// pass costs less than waking the pool (a Monte Carlo run of two vehicles measured 0.4 ms
+/// with the split against 0.07 ms without, at load 10). The steps' results are reduced in
+/// order either way, so the result does not depend on it.
+fn parallel(steps: usize, n: usize) -> bool {
+    steps.saturating_mul(n) >= 20_000
 }
 
 /// Well-clear margin of a pair with relative position `r` and relative velocity `v` (metres):
@@ -456,39 +469,45 @@ fn well_clear_pass(pos: Positions<'_>, wc: &WellClear, range: f64) -> PairwiseRe
     } else {
         steps.saturating_sub(1)
     };
-    let outs: Vec<StepOut> = (0..count)
-        .into_par_iter()
-        .map_init(Vec::new, |cells, k| {
-            let mut out = StepOut::default();
-            let (k1, t0, t1) = if steps == 1 {
-                (k, pos.times[k], pos.times[k])
-            } else {
-                (k + 1, pos.times[k], pos.times[k + 1])
+    let per_step = |cells: &mut Vec<(i64, i64, u32)>, k: usize| {
+        let mut out = StepOut::default();
+        let (k1, t0, t1) = if steps == 1 {
+            (k, pos.times[k], pos.times[k])
+        } else {
+            (k + 1, pos.times[k], pos.times[k + 1])
+        };
+        let p0 = &pos.positions[k * n..(k + 1) * n];
+        let p1 = &pos.positions[k1 * n..(k1 + 1) * n];
+        broad_phase(p0, p1, range, cells, |i, j| {
+            let r0 = [p0[i][0] - p0[j][0], p0[i][1] - p0[j][1]];
+            let r1 = [p1[i][0] - p1[j][0], p1[i][1] - p1[j][1]];
+            let seg = well_clear_on_segment(r0, r1, t1 - t0, wc);
+            let ev = PairEvent {
+                t_s: t0 + seg.at_s,
+                i,
+                j,
+                value: seg.min,
             };
-            let p0 = &pos.positions[k * n..(k + 1) * n];
-            let p1 = &pos.positions[k1 * n..(k1 + 1) * n];
-            broad_phase(p0, p1, range, cells, |i, j| {
-                let r0 = [p0[i][0] - p0[j][0], p0[i][1] - p0[j][1]];
-                let r1 = [p1[i][0] - p1[j][0], p1[i][1] - p1[j][1]];
-                let seg = well_clear_on_segment(r0, r1, t1 - t0, wc);
-                let ev = PairEvent {
-                    t_s: t0 + seg.at_s,
+            out.offer(
+                ev,
+                seg.first_negative_s.map(|s| PairEvent {
+                    t_s: t0 + s,
                     i,
                     j,
                     value: seg.min,
-                };
-                out.offer(
-                    ev,
-                    seg.first_negative_s.map(|s| PairEvent {
-                        t_s: t0 + s,
-                        i,
-                        j,
-                        value: seg.min,
-                    }),
-                );
-            });
-            out
-        })
-        .collect();
+                }),
+            );
+        });
+        out
+    };
+    let outs: Vec<StepOut> = if parallel(count, n) {
+        (0..count)
+            .into_par_iter()
+            .map_init(Vec::new, per_step)
+            .collect()
+    } else {
+        let mut cells = Vec::new();
+        (0..count).map(|k| per_step(&mut cells, k)).collect()
+    };
     reduce(outs, range)
 }

@@ -104,6 +104,12 @@ pub trait Strategy: std::fmt::Debug + Send {
     fn route_around(&mut self, zones: &[plan::Zone], area: plan::Area) {
         let _ = (zones, area);
     }
+    /// Whether [`Update::factors`] must be filled (default: yes). A flight whose decisions
+    /// nobody reads (a Monte Carlo run, [`crate::FlyOptions::no_decisions`]) turns it off; a
+    /// strategy may then leave the factors empty, and must command exactly the same.
+    fn set_explain(&mut self, explain: bool) {
+        let _ = explain;
+    }
 }
 
 /// Build the strategy a vehicle flies alone (team members are built by their team, see

@@ -78,6 +78,8 @@ pub struct WaypointStrategy {
     n_v: usize,
     /// TPS only: the route around the hard zones ([`crate::guidance::route`]).
     router: Option<Router>,
+    /// Whether updates carry their factors ([`Strategy::set_explain`]).
+    explain: bool,
 }
 
 impl WaypointStrategy {
@@ -94,6 +96,7 @@ impl WaypointStrategy {
             n_h: (w.heading_points as usize).max(3),
             n_v: (w.speed_points as usize).max(1),
             router: None,
+            explain: true,
         })
     }
 
@@ -253,6 +256,10 @@ impl Strategy for WaypointStrategy {
         self.next >= self.waypoints.len()
     }
 
+    fn set_explain(&mut self, explain: bool) {
+        self.explain = explain;
+    }
+
     fn route_around(&mut self, zones: &[plan::Zone], area: plan::Area) {
         if self.mode == Mode::Tps && !zones.is_empty() {
             self.router = Some(Router::new(zones, area));
@@ -319,27 +326,33 @@ impl Strategy for WaypointStrategy {
         let arc2_a3 = arc2.iter().filter(|&&f| reg(f) == Region::A3).count();
         let arc1_a1 = arc1.iter().filter(|&&f| reg(f) == Region::A1).count();
         let case = tps_case(arc1_a1, arc2_a3, n);
-        let mut factors = vec![("waypoint".to_string(), self.next.to_string())];
-        if goal != waypoint {
-            factors.push((
-                "route_point_m".to_string(),
-                format!("({:.0}, {:.0})", goal[0], goal[1]),
-            ));
+        let explain = self.explain;
+        let mut factors = Vec::new();
+        if explain {
+            factors.push(("waypoint".to_string(), self.next.to_string()));
+            if goal != waypoint {
+                factors.push((
+                    "route_point_m".to_string(),
+                    format!("({:.0}, {:.0})", goal[0], goal[1]),
+                ));
+            }
+            factors.extend([
+                ("psi_t_deg".to_string(), fmt_f(psi_t.to_degrees())),
+                (
+                    "psi_ref_deg".to_string(),
+                    fmt_f((psi_c + d_ref).to_degrees()),
+                ),
+                ("arc1_in_A1".to_string(), format!("{arc1_a1}/{n}")),
+                ("arc2_in_A3".to_string(), format!("{arc2_a3}/{n}")),
+            ]);
         }
-        factors.extend([
-            ("psi_t_deg".to_string(), fmt_f(psi_t.to_degrees())),
-            (
-                "psi_ref_deg".to_string(),
-                fmt_f((psi_c + d_ref).to_degrees()),
-            ),
-            ("arc1_in_A1".to_string(), format!("{arc1_a1}/{n}")),
-            ("arc2_in_A3".to_string(), format!("{arc2_a3}/{n}")),
-        ]);
         let straight = Command {
             heading: wrap_pi(psi_c + d_ref),
             speed: vc,
         };
-        let done = explained;
+        let done = |cmd, state: &str, factors, reason, evals| {
+            explained(cmd, state, explain.then_some(factors), reason, evals)
+        };
         let state = format!("case-{case}");
         if case == 1 {
             return done(
@@ -363,7 +376,9 @@ impl Strategy for WaypointStrategy {
                 .map(|(h, _)| *h)
                 .collect()
         };
-        factors.push(("eliminated".to_string(), (n - alive.len()).to_string()));
+        if explain {
+            factors.push(("eliminated".to_string(), (n - alive.len()).to_string()));
+        }
         let (d, v, f, reason) =
             match self.search(&snap1, r, psi_c, &alive, &speeds, vc, ts, &mut evals) {
                 SearchResult::InA1(d, v, f) => (d, v, f, "search reached A1"),
@@ -378,7 +393,9 @@ impl Strategy for WaypointStrategy {
                     );
                 }
             };
-        factors.push(("f_per_km2".to_string(), fmt_f(f * 1e6)));
+        if explain {
+            factors.push(("f_per_km2".to_string(), fmt_f(f * 1e6)));
+        }
         let cmd = Command {
             heading: wrap_pi(psi_c + d),
             speed: v,
@@ -450,16 +467,23 @@ fn search_headings(d_ref: f64, psi_max: f64, on_edge: bool, n_h: usize) -> Vec<(
     headings
 }
 
-/// A TPS command with its explanation: the reason and the number of map evaluations.
+/// A TPS command with its explanation: the reason and the number of map evaluations (no
+/// factors at all when `factors` is `None`: the strategy was told not to explain).
 fn explained(
     cmd: Command,
     state: &str,
-    mut factors: Vec<(String, String)>,
+    factors: Option<Vec<(String, String)>>,
     reason: &str,
     evals: usize,
 ) -> Update {
-    factors.push(("reason".to_string(), reason.to_string()));
-    factors.push(("evaluations".to_string(), evals.to_string()));
+    let factors = match factors {
+        Some(mut factors) => {
+            factors.push(("reason".to_string(), reason.to_string()));
+            factors.push(("evaluations".to_string(), evals.to_string()));
+            factors
+        }
+        None => Vec::new(),
+    };
     Update {
         command: cmd,
         state: state.to_string(),

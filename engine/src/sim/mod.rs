@@ -64,6 +64,10 @@ use setup::Loop;
 pub struct FlyOptions {
     /// Also record a sample at every dynamics step (default: every guidance step).
     pub record_dynamics_steps: bool,
+    /// Record no [`Decision`](crate::Decision)s and ask the strategies for no factors
+    /// ([`crate::Strategy::set_explain`]): for flights only checked, never explained (a Monte
+    /// Carlo run). The samples, summaries and every command are the same bits either way.
+    pub no_decisions: bool,
 }
 
 /// Fly a Plan with default options.
@@ -74,6 +78,12 @@ pub fn fly(plan: &Plan) -> Result<Flight, EngineError> {
 /// Fly a Plan.
 pub fn fly_with(plan: &Plan, options: &FlyOptions) -> Result<Flight, EngineError> {
     let mut run = Loop::set_up(plan)?;
+    if options.no_decisions {
+        run.decisions = false;
+        for r in run.runs.iter_mut() {
+            r.strategy.set_explain(false);
+        }
+    }
     let mut tick: u64 = 0;
     loop {
         let t = tick as f64 * run.h;

@@ -84,6 +84,9 @@ pub(super) struct Loop<'a> {
     /// Link messages in flight: (delivery tick, receiver, measurement).
     pub inbox: Vec<(u64, usize, Measurement)>,
     pub predictions: Vec<PredictionOutput>,
+    /// Whether guidance updates are recorded as [`crate::Decision`]s
+    /// ([`crate::FlyOptions::no_decisions`]).
+    pub decisions: bool,
 }
 
 pub(super) fn invalid(message: impl Into<String>) -> EngineError {
@@ -271,6 +274,7 @@ impl<'a> Loop<'a> {
             runs,
             inbox: Vec::new(),
             predictions,
+            decisions: true,
         };
         run.cue_targets();
         Ok(run)

@@ -33,7 +33,9 @@ fn own_map(base: &Ptem, sigma: f64, positions: &[(State, bool)], i: usize, t: f6
 /// vehicle's hard constraints ([`crate::guidance::guard`]: zones, area, the `intruders` it
 /// senses) and clamped into the admissible ranges, becomes the vehicle's command and is recorded
 /// as a [`Decision`].
-fn guide(r: &mut VehicleRun<'_>, ptem: &Ptem, t: f64, ts: f64, intruders: &[State]) {
+/// Without `record` (a flight nobody explains) neither the guard's factors nor the decision are
+/// made; the command is the same.
+fn guide(r: &mut VehicleRun<'_>, ptem: &Ptem, t: f64, ts: f64, intruders: &[State], record: bool) {
     let ctx = Context {
         t,
         ts,
@@ -48,28 +50,34 @@ fn guide(r: &mut VehicleRun<'_>, ptem: &Ptem, t: f64, ts: f64, intruders: &[Stat
         g.sense(&r.state, intruders);
         let (cmd, why) = g.filter(t, ts, &r.state, up.command);
         if let Some(why) = why {
-            up.factors.push(("guard".into(), why.into()));
-            up.factors.push((
-                "guard_deflection_deg".into(),
-                format!(
-                    "{:.1}",
-                    crate::vehicle::wrap_pi(cmd.heading - up.command.heading).to_degrees()
-                ),
-            ));
-            if !g.sensed().is_empty() {
-                up.factors
-                    .push(("intruders_sensed".into(), g.sensed().len().to_string()));
+            if record {
+                up.factors.push(("guard".into(), why.into()));
+                up.factors.push((
+                    "guard_deflection_deg".into(),
+                    format!(
+                        "{:.1}",
+                        crate::vehicle::wrap_pi(cmd.heading - up.command.heading).to_degrees()
+                    ),
+                ));
+                if !g.sensed().is_empty() {
+                    up.factors
+                        .push(("intruders_sensed".into(), g.sensed().len().to_string()));
+                }
             }
             up.command = cmd;
         }
     }
     let adm = r.spec.limits.admissible(r.state.speed, ts);
     let cmd = adm.clamp(r.state.heading, up.command);
+    r.cmd = cmd;
+    if !record {
+        r.last_state = Some(up.state);
+        return;
+    }
     let mut factors = up.factors;
     if cmd != up.command {
         factors.push(("clamped".into(), "true".into()));
     }
-    r.cmd = cmd;
     r.last_state = Some(up.state.clone());
     r.traj.decisions.push(Decision {
         t_s: t,
@@ -157,9 +165,16 @@ impl Loop<'_> {
                 match self.collision_sigma {
                     Some(sigma) if positions.len() > 1 => {
                         let own = own_map(&self.base, sigma, &positions, i, t);
-                        guide(r, &own, t, self.plan.step_s, intruders);
+                        guide(r, &own, t, self.plan.step_s, intruders, self.decisions);
                     }
-                    _ => guide(r, &self.base, t, self.plan.step_s, intruders),
+                    _ => guide(
+                        r,
+                        &self.base,
+                        t,
+                        self.plan.step_s,
+                        intruders,
+                        self.decisions,
+                    ),
                 }
             }
             record_vehicle(r, &self.base, t);

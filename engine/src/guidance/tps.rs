@@ -109,52 +109,44 @@ impl WaypointStrategy {
 /// Heading numbering from ψ_ref over the discretised cone (§4.1.2.2, Fig. 4.3). Returns the
 /// headings as offsets from ψ_c and, for each, its side: 0 = ψ_ref, −1 right, +1 left.
 pub fn heading_order(d_ref: f64, psi_max: f64, n: usize) -> Vec<(f64, i8)> {
-    let grid: Vec<f64> = (0..n)
-        .map(|i| -psi_max + 2.0 * psi_max * i as f64 / (n - 1) as f64)
-        .collect();
+    let grid = |i: usize| -psi_max + 2.0 * psi_max * i as f64 / (n - 1) as f64;
     let tol = 1e-9 * psi_max.max(1e-9);
-    let mut right: Vec<f64> = grid.iter().copied().filter(|&g| g < d_ref - tol).collect();
-    right.reverse(); // nearest first
-    let left: Vec<f64> = grid.iter().copied().filter(|&g| g > d_ref + tol).collect();
-    let mut out = vec![(d_ref, 0i8)];
-    let (mut i, mut j) = (0, 0);
-    while i < right.len() || j < left.len() {
-        if i < right.len() {
-            out.push((right[i], -1));
-            i += 1;
-        }
-        if j < left.len() {
-            out.push((left[j], 1));
-            j += 1;
+    // The grid points right of ψ_ref, nearest first (the grid walked backwards), and left of it.
+    let right = (0..n).rev().map(grid).filter(|&g| g < d_ref - tol);
+    let left = (0..n).map(grid).filter(|&g| g > d_ref + tol);
+    let mut out = Vec::with_capacity(n + 1);
+    out.push((d_ref, 0i8));
+    interleave(&mut out, right.map(|g| (g, -1)), left.map(|g| (g, 1)));
+    out
+}
+
+/// Push one of `a`, then one of `b`, … until both are exhausted.
+fn interleave(
+    out: &mut Vec<(f64, i8)>,
+    mut a: impl Iterator<Item = (f64, i8)>,
+    mut b: impl Iterator<Item = (f64, i8)>,
+) {
+    loop {
+        match (a.next(), b.next()) {
+            (None, None) => break,
+            (x, y) => out.extend(x.into_iter().chain(y)),
         }
     }
-    out
 }
 
 /// Speed numbering from V_c alternating up and down (Fig. 4.4); side 0 = V_c, +1 up, −1 down.
 pub fn speed_order(vc: f64, v_lower: f64, v_upper: f64, n: usize) -> Vec<(f64, i8)> {
-    let mut out = vec![(vc, 0i8)];
+    let mut out = Vec::with_capacity(n + 1);
+    out.push((vc, 0i8));
     if n <= 1 || v_upper <= v_lower {
         return out;
     }
-    let grid: Vec<f64> = (0..n)
-        .map(|i| v_lower + (v_upper - v_lower) * i as f64 / (n - 1) as f64)
-        .collect();
+    let grid = |i: usize| v_lower + (v_upper - v_lower) * i as f64 / (n - 1) as f64;
     let tol = 1e-9 * v_upper.abs().max(1.0);
-    let up: Vec<f64> = grid.iter().copied().filter(|&g| g > vc + tol).collect();
-    let mut down: Vec<f64> = grid.iter().copied().filter(|&g| g < vc - tol).collect();
-    down.reverse();
-    let (mut i, mut j) = (0, 0);
-    while i < up.len() || j < down.len() {
-        if i < up.len() {
-            out.push((up[i], 1));
-            i += 1;
-        }
-        if j < down.len() {
-            out.push((down[j], -1));
-            j += 1;
-        }
-    }
+    let up = (0..n).map(grid).filter(|&g| g > vc + tol);
+    // Slower speeds, nearest first (the grid walked backwards).
+    let down = (0..n).rev().map(grid).filter(|&g| g < vc - tol);
+    interleave(&mut out, up.map(|g| (g, 1)), down.map(|g| (g, -1)));
     out
 }
 
@@ -353,18 +345,18 @@ impl Strategy for WaypointStrategy {
         let done = |cmd, state: &str, factors, reason, evals| {
             explained(cmd, state, explain.then_some(factors), reason, evals)
         };
-        let state = format!("case-{case}");
+        let state = ["case-1", "case-2", "case-3", "case-4", "case-5"][case as usize - 1];
         if case == 1 {
             return done(
                 straight,
-                &state,
+                state,
                 factors,
                 "all Arc1 in A1: head at the waypoint",
                 evals,
             );
         }
         if case == 2 && reg(arc1[0]) == Region::A1 {
-            return done(straight, &state, factors, "psi_ref in A1", evals);
+            return done(straight, state, factors, "psi_ref in A1", evals);
         }
         let alive: Vec<(f64, i8)> = if case == 5 {
             vec![(-psi_max, -1), (psi_max, 1)]
@@ -386,7 +378,7 @@ impl Strategy for WaypointStrategy {
                 SearchResult::Nothing => {
                     return done(
                         straight,
-                        &state,
+                        state,
                         factors,
                         "no admissible point: psi_ref",
                         evals,
@@ -400,7 +392,7 @@ impl Strategy for WaypointStrategy {
             heading: wrap_pi(psi_c + d),
             speed: v,
         };
-        done(cmd, &state, factors, reason, evals)
+        done(cmd, state, factors, reason, evals)
     }
 }
 

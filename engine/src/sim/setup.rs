@@ -38,6 +38,8 @@ pub(super) struct VehicleRun<'a> {
     pub guard: Option<Guard>,
     /// The last base-map value asked for this vehicle ([`VehicleRun::base_value`]).
     pub f_memo: Option<(f64, [f64; 2], f64)>,
+    /// Its own copy of the map, where the map has collision terms (`tick::own_map`).
+    pub own_map: Option<Ptem>,
 }
 
 impl VehicleRun<'_> {
@@ -199,6 +201,7 @@ fn vehicle_run<'a>(
         end_time: None,
         guard: (!baseline).then(|| Guard::new(plan, v)),
         f_memo: None,
+        own_map: None,
     })
 }
 

@@ -10,9 +10,19 @@ use crate::vehicle::{Limits, State};
 use crate::world::ptem::Ptem;
 
 /// This vehicle's copy of the map at `t`: the base map plus one §8.1.4 collision term per other
-/// active vehicle (`positions`: every vehicle's state and whether it is still flown).
-fn own_map(base: &Ptem, sigma: f64, positions: &[(State, bool)], i: usize, t: f64) -> Ptem {
-    let mut p = base.clone();
+/// active vehicle (`positions`: every vehicle's state and whether it is still flown), made in
+/// `own` (the vehicle's copy of the base map, kept between updates: only its collision terms
+/// are replaced).
+fn own_map<'m>(
+    own: &'m mut Option<Ptem>,
+    base: &Ptem,
+    sigma: f64,
+    positions: &[(State, bool)],
+    i: usize,
+    t: f64,
+) -> &'m Ptem {
+    let p = own.get_or_insert_with(|| base.clone());
+    p.clear_circular();
     for (j, (s, active)) in positions.iter().enumerate() {
         if j != i && *active {
             let (sn, cs) = libm::sincos(s.heading);
@@ -164,8 +174,10 @@ impl Loop<'_> {
                 let intruders = &intruders[..];
                 match self.collision_sigma {
                     Some(sigma) if positions.len() > 1 => {
-                        let own = own_map(&self.base, sigma, &positions, i, t);
-                        guide(r, &own, t, self.plan.step_s, intruders, self.decisions);
+                        let mut own = r.own_map.take();
+                        let map = own_map(&mut own, &self.base, sigma, &positions, i, t);
+                        guide(r, map, t, self.plan.step_s, intruders, self.decisions);
+                        r.own_map = own;
                     }
                     _ => guide(
                         r,

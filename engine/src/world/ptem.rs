@@ -287,6 +287,14 @@ impl Ptem {
         ));
     }
 
+    /// Remove every term [`Ptem::push_circular`] added: the map as [`Ptem::new`] built it.
+    pub fn clear_circular(&mut self) {
+        if let Some(&first) = self.collision.first() {
+            self.terms.truncate(first);
+        }
+        self.collision.clear();
+    }
+
     /// Number of terms (map threats first, in Plan order).
     pub fn len(&self) -> usize {
         self.terms.len()

@@ -40,6 +40,8 @@ pub(super) struct VehicleRun<'a> {
     pub f_memo: Option<(f64, [f64; 2], f64)>,
     /// Its own copy of the map, where the map has collision terms (`tick::own_map`).
     pub own_map: Option<Ptem>,
+    /// Its lags' decay over one dynamics step ([`vehicle::lag_factors`]), once computed.
+    pub lags: Option<(f64, f64)>,
 }
 
 impl VehicleRun<'_> {
@@ -202,6 +204,7 @@ fn vehicle_run<'a>(
         guard: (!baseline).then(|| Guard::new(plan, v)),
         f_memo: None,
         own_map: None,
+        lags: None,
     })
 }
 

@@ -35,7 +35,10 @@ impl Loop<'_> {
             }
             let p0 = r.state.p;
             let f0 = plan::per_m2_to_per_km2(r.base_value(base, p0, t));
-            vehicle::step(&mut r.state, r.cmd, &r.spec.response, h);
+            let k = *r
+                .lags
+                .get_or_insert_with(|| vehicle::lag_factors(&r.spec.response, h));
+            vehicle::step_with(&mut r.state, r.cmd, &r.spec.response, h, k);
             if !(r.state.p.iter().all(|x| x.is_finite())
                 && r.state.heading.is_finite()
                 && r.state.speed.is_finite())

@@ -138,17 +138,24 @@ impl Admissible {
 /// One fine integration step of length `h` under command `cmd`, first-order lags with time
 /// constants `tau` (exact exponential discretisation).
 pub fn step(s: &mut State, cmd: Command, response: &plan::Response, h: f64) {
+    step_with(s, cmd, response, h, lag_factors(response, h));
+}
+
+/// The lags' decay over one step of length `h`: (e^{−h/τψ}, e^{−h/τV}), 0 for a zero τ.
+pub fn lag_factors(response: &plan::Response, h: f64) -> (f64, f64) {
+    let k = |tau: f64| if tau > 0.0 { libm::exp(-h / tau) } else { 0.0 };
+    (k(response.heading_tau_s), k(response.speed_tau_s))
+}
+
+/// [`step`] with its [`lag_factors`] computed once by the caller (the loop's `h` is fixed).
+pub fn step_with(
+    s: &mut State,
+    cmd: Command,
+    response: &plan::Response,
+    h: f64,
+    (k_psi, k_v): (f64, f64),
+) {
     let e_psi = wrap_pi(cmd.heading - s.heading);
-    let k_psi = if response.heading_tau_s > 0.0 {
-        libm::exp(-h / response.heading_tau_s)
-    } else {
-        0.0
-    };
-    let k_v = if response.speed_tau_s > 0.0 {
-        libm::exp(-h / response.speed_tau_s)
-    } else {
-        0.0
-    };
     let psi0 = s.heading;
     let psi1 = psi0 + e_psi * (1.0 - k_psi);
     let v0 = s.speed;

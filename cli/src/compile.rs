@@ -6,6 +6,13 @@
 //! [{"message", "line", "column"}], "hints": [..]}]}]}`, so an editor or a CI step reads them
 //! without parsing the human rendering. Lines and columns are 1-based, columns in characters;
 //! `start`/`end` are byte offsets.
+//!
+//! `--emit plan` is the Plan's JSON; a spec with uncertain values also gets, in each
+//! `uncertainty.values[i]`, its `patch`: the Plan fields a Monte Carlo run writes that value
+//! into (`locations`, JSON pointers into this same document, each `a·q + b` of the value `q` the
+//! compiler reads) and the `verified_range` of `q` the compiler was probed to accept
+//! (`campaign/src/patch.rs`), or `lowered_again` with the reason when runs are compiled again
+//! instead.
 
 use sortie_compiler::{Exit, SourceFile};
 use std::process::ExitCode;
@@ -29,6 +36,40 @@ pub struct CompileArgs {
 pub enum Format {
     Text,
     Json,
+}
+
+/// The Plan as JSON, with each uncertain value's patch (see the module docs).
+fn plan_json(src: &str, plan: &sortie_engine::plan::Plan) -> serde_json::Value {
+    let mut j = serde_json::to_value(plan).unwrap_or_default();
+    if plan.uncertainty.values.is_empty() {
+        return j;
+    }
+    let patches: Vec<serde_json::Value> = match sortie_campaign::Model::new(src) {
+        Err(_) => return j,
+        Ok(m) => match &m.instances {
+            sortie_campaign::patch::Instances::Patch(p) => p
+                .slots
+                .iter()
+                .map(|s| {
+                    serde_json::json!({
+                        "locations": s.locations.iter().map(|l| serde_json::json!({
+                            "pointer": l.pointer, "a": l.a, "b": l.b,
+                        })).collect::<Vec<_>>(),
+                        "verified_range": [s.lo, s.hi],
+                    })
+                })
+                .collect(),
+            sortie_campaign::patch::Instances::Lower { reason } => {
+                vec![serde_json::json!({ "lowered_again": reason }); plan.uncertainty.values.len()]
+            }
+        },
+    };
+    if let Some(values) = j["uncertainty"]["values"].as_array_mut() {
+        for (v, p) in values.iter_mut().zip(patches) {
+            v["patch"] = p;
+        }
+    }
+    j
 }
 
 /// One diagnostic as data.
@@ -78,7 +119,7 @@ fn run_json(args: &CompileArgs) -> ExitCode {
             None => worst = worst.max(Exit::Spec),
             Some(plan) => match args.emit {
                 Emit::Summary => entry["summary"] = sortie_compiler::summary(plan).into(),
-                Emit::Plan => entry["plan"] = serde_json::to_value(plan).unwrap_or_default(),
+                Emit::Plan => entry["plan"] = plan_json(&source.text, plan),
                 Emit::Nothing => {}
             },
         }
@@ -126,7 +167,7 @@ pub fn run(args: CompileArgs) -> ExitCode {
                 source.name,
                 sortie_compiler::summary(&plan)
             )),
-            Emit::Plan => match serde_json::to_string_pretty(&plan) {
+            Emit::Plan => match serde_json::to_string_pretty(&plan_json(&source.text, &plan)) {
                 Ok(json) => {
                     stdout.push_str(&json);
                     stdout.push('\n');

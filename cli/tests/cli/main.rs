@@ -378,3 +378,58 @@ fn a_file_that_is_not_utf8_exits_2_at_its_first_invalid_byte() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `--emit plan` names, per uncertain value, the Plan fields a Monte Carlo run patches: each
+/// pointer resolves in the emitted document to the nominal value (a·nominal + b), and the radar's
+/// mean x lands in the radar threat's mean (the spec's first threat), nowhere else.
+#[test]
+fn emit_plan_shows_patch_locations() {
+    let spec = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../specs/demo-uncertain.mission"
+    );
+    let (so, _) = check(
+        &["compile", "--emit", "plan", spec],
+        None,
+        Expect {
+            code: 0,
+            stdout: &["\"locations\"", "\"verified_range\""],
+            ..Default::default()
+        },
+    );
+    let v: serde_json::Value = serde_json::from_str(&so).expect("stdout is JSON");
+    let values = v["uncertainty"]["values"]
+        .as_array()
+        .expect("uncertain values");
+    assert_eq!(values.len(), 3);
+    for u in values {
+        let nominal = u["nominal"].as_f64().unwrap();
+        let locs = u["patch"]["locations"]
+            .as_array()
+            .expect("patched, not lowered");
+        assert!(!locs.is_empty(), "{u}");
+        for l in locs {
+            let at = v
+                .pointer(l["pointer"].as_str().unwrap())
+                .and_then(|x| x.as_f64());
+            let (a, b) = (l["a"].as_f64().unwrap(), l["b"].as_f64().unwrap());
+            assert_eq!(at, Some(a * nominal + b), "{l}");
+        }
+        let r = u["patch"]["verified_range"].as_array().unwrap();
+        assert!(r[0].as_f64().unwrap() <= nominal && nominal <= r[1].as_f64().unwrap());
+    }
+    let radar_x = values
+        .iter()
+        .find(|u| u["path"] == "map.threat.radar.mean.x")
+        .expect("radar mean x");
+    let ptrs: Vec<&str> = radar_x["patch"]["locations"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|l| l["pointer"].as_str().unwrap())
+        .collect();
+    assert!(
+        ptrs.iter().all(|p| p.starts_with("/map/threats/0/")),
+        "{ptrs:?}"
+    );
+}

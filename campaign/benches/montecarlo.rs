@@ -12,6 +12,11 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use sortie_campaign::{Model, Runs, mc};
 
+// The allocator the `sortie` binary uses (cli/src/main.rs), so a run costs here what it costs
+// in `sortie check --runs N`.
+#[global_allocator]
+static ALLOC: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 fn bench(c: &mut Criterion) {
     let src = std::fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),

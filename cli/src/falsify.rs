@@ -70,35 +70,12 @@ pub struct FalsifyArgs {
     pub emit_counterexample: Option<PathBuf>,
 }
 
-/// A thread pool of `jobs` threads (`None`: the global pool).
-pub fn pool(jobs: Option<usize>) -> Result<Option<rayon::ThreadPool>, Exit> {
-    match jobs {
-        Some(0) => {
-            eprintln!("error: `-j 0`: at least one thread");
-            Err(Exit::Spec)
-        }
-        Some(j) => match rayon::ThreadPoolBuilder::new().num_threads(j).build() {
-            Ok(p) => Ok(Some(p)),
-            Err(e) => {
-                eprintln!("error: cannot start {j} threads: {e}");
-                Err(Exit::Io)
-            }
-        },
-        None => Ok(None),
-    }
-}
-
-/// Write `text` to `path` atomically (a temporary file beside it, then a rename).
+/// Write `text` to `path` atomically ([`crate::fmt::write_atomically`]: a temporary file
+/// beside it, removed on SIGINT/SIGTERM, then a rename).
 pub fn write_file(path: &Path, text: &str) -> Exit {
-    let tmp = path.with_extension(format!(
-        "{}.tmp{}",
-        path.extension().and_then(|e| e.to_str()).unwrap_or(""),
-        std::process::id()
-    ));
-    match std::fs::write(&tmp, text).and_then(|()| std::fs::rename(&tmp, path)) {
+    match crate::fmt::write_atomically(path, text.as_bytes()) {
         Ok(()) => Exit::Ok,
         Err(e) => {
-            let _ = std::fs::remove_file(&tmp);
             eprintln!("error: cannot write {}: {e}", path.display());
             Exit::Io
         }
@@ -140,7 +117,7 @@ fn go(args: FalsifyArgs) -> Exit {
         eprintln!("error: `--population` must be at least 2");
         return Exit::Spec;
     }
-    let pool = match pool(args.jobs) {
+    let pool = match crate::sweep::pool(args.jobs) {
         Ok(p) => p,
         Err(e) => return e,
     };

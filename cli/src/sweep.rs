@@ -85,17 +85,7 @@ pub fn pool(jobs: Option<usize>) -> Result<Option<rayon::ThreadPool>, Exit> {
 pub fn write_out(out: Option<&str>, text: &str) -> Exit {
     match out {
         None | Some("-") => crate::print_stdout(text),
-        Some(path) => {
-            let tmp = format!("{path}.tmp{}", std::process::id());
-            match std::fs::write(&tmp, text).and_then(|()| std::fs::rename(&tmp, path)) {
-                Ok(()) => Exit::Ok,
-                Err(e) => {
-                    let _ = std::fs::remove_file(&tmp);
-                    eprintln!("error: cannot write {path}: {e}");
-                    Exit::Io
-                }
-            }
-        }
+        Some(path) => crate::falsify::write_file(std::path::Path::new(path), text),
     }
 }
 

@@ -358,6 +358,14 @@ fn fr_contour_vertices_lie_where_the_engine_ptem_equals_fr() {
     );
     // And on the page, under a pixel (640 px for 30 km: 47 m a pixel).
     assert!(worst < 30e3 / 640.0, "largest vertex error {worst} m");
+    // docs/report.md quotes this measurement: keep it true.
+    let doc = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/report.md"))
+        .expect("docs/report.md");
+    let quoted = format!("at most {:.0} m on {:.0} m cells", worst, dx);
+    assert!(
+        doc.contains(&quoted),
+        "docs/report.md should say \"{quoted}\" (measured on ch7-case1)"
+    );
 }
 
 #[test]

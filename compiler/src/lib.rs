@@ -132,7 +132,10 @@ pub fn compile_with(src: &str, limits: &Limits) -> Compiled {
         }
     };
     let (plan, mut diagnostics) = lower_to_plan_with(&ast, src, limits);
-    foreign_units(src, &mut diagnostics);
+    // It only ever replaces an error, so a clean mission skips the scan of the whole text.
+    if diagnostics.iter().any(Diagnostic::is_error) {
+        foreign_units(src, &mut diagnostics);
+    }
     diagnostics.sort_by_key(|d| (d.span.start, d.span.end));
     let has_errors = diagnostics.iter().any(Diagnostic::is_error);
     Compiled {

@@ -241,12 +241,24 @@ const SETTINGS: &[&str] = &[
 
 fn lower_mission(cx: &mut Cx<'_>, m: &ast::Mission) -> Option<plan::Plan> {
     // 0. The path of every value that may be uncertain (issue 11).
-    cx.dist_paths = crate::paths::value_paths(m)
+    cx.dist_paths = crate::paths::dist_paths(m)
         .into_iter()
         .map(|(p, s)| (s, p))
         .collect();
     // 1. Names.
-    let mut names = Names::default();
+    // Sized once: a large map would otherwise rehash the table a dozen times.
+    let declarations = m.items.len()
+        + m.items
+            .iter()
+            .map(|i| match i {
+                Item::Map(map) => map.entries.len(),
+                _ => 0,
+            })
+            .sum::<usize>();
+    let mut names = Names {
+        map: HashMap::with_capacity(declarations),
+        order: Vec::with_capacity(declarations),
+    };
     for item in &m.items {
         match item {
             Item::Map(map) => {

@@ -20,6 +20,19 @@ pub fn value_paths(m: &Mission) -> Vec<(String, Span)> {
     out
 }
 
+/// The path and span of every uncertain value (`normal(…)`, `uniform(…)`, …) of `m`, in source
+/// order: what lowering needs to name a distribution, without a string per value of the mission
+/// (a 10,000-threat map has 70,000 of them).
+pub fn dist_paths(m: &Mission) -> Vec<(String, Span)> {
+    let mut out = Vec::new();
+    walk_mission(m, &mut |p, v| {
+        if let Value::Dist(d) = v {
+            out.push((p.to_string(), d.span));
+        }
+    });
+    out
+}
+
 /// The path of the value written at `span`, if it has one.
 pub fn path_at(m: &Mission, span: Span) -> Option<String> {
     let mut found = None;

@@ -793,14 +793,15 @@ fn fidelity_rows_of_ch7() {
             source: "[Z] §7.1.6",
             source_figure: "local-minimum averaging removes the oscillation of the command at local minima",
             measured: format!(
-                "{m31}; angle between u_min(k) and u_min(k+1) (7.32) at those updates (averaging on) {:.0}–{:.0}°, median {:.0}°",
+                "spec maps: {m31}; angle between u_min(k) and u_min(k+1) (7.32) at those updates (averaging on) {:.0}–{:.0}°, median {:.0}°; {}",
                 ang[0],
                 ang[ang.len() - 1],
-                ang[ang.len() / 2]
+                ang[ang.len() / 2],
+                designed_minima_text()
             ),
             reproduced: ok31,
-            cause: "on the designed map (7.33) holds at a few updates (cases 2, 3; never in case 1), and switching the averaging off (`minimum-averaging off`) does not make command reversals there more frequent (measured above). The cause lies in (7.33)–(7.35) as given: (7.33) fires only within one step (V Ts = 60–150 m) of the minimum, where the two steepest-descent directions are far apart (measured above), so the two unit vectors that (7.35) adds largely cancel and ψ_min,avg is ill-conditioned; at a point minimum met head-on they cancel exactly and ψ_min,avg is ±90° by rounding (`ch7_cases::minimum_averaging_is_ill_conditioned_at_a_point_minimum`).",
-            test: "ch7_cases::local_minimum_averaging_ablation_measured",
+            cause: "no oscillation for the averaging to remove, on or off. (7.32)–(7.35) re-checked against §7.1.6 and implemented as written: (7.33) compares the directional derivatives along u_min(k) at r(k) and at r(k+1) = r(k) + V Ts u_min(k) (a minimum along the descent line within one step), (7.35) adds the unit vectors of ψ_min(k) and ψ_min(k+1) (u_min(k+1) the descent at r(k+1)) and replaces ψ_min for that update only. On the spec maps (7.33) holds at few updates and switching it off (`minimum-averaging off`) does not make reversals there more frequent. Where the narrated situation is made to occur (designed maps, ψ_min commanded in State 9): at a point minimum the UAV cannot stop (Vmin 20 m/s) and turns at most ψmax = 30° per update (Table 7.2's 10°/s × 3 s, with the heading lag), so ψ_min's ≈ 180° flip past the minimum only saturates V_HC on the same side and the UAV loops through the minimum turning one way, averaging or not; in a valley the rate-limited descent meets the floor asymptotically and (7.33) never holds. Where (7.35) acts, the two unit vectors are nearly opposite (angles above), so ψ_min,avg is ill-conditioned (a point minimum met head-on: ±90° by rounding, `ch7_cases::minimum_averaging_is_ill_conditioned_at_a_point_minimum`). The source's oscillation needs a heading that can follow ψ_min's flips within one update, which its own limits do not allow",
+            test: "ch7_cases::local_minimum_averaging_ablation_measured, ch7_cases::local_minimum_averaging_in_designed_minima_measured",
         },
         fidelity::Claim {
             id: "32",
@@ -889,5 +890,214 @@ fn minimum_averaging_option_compiles_into_the_plan() {
         d.hints.iter().any(|h| h.contains("on, off")),
         "{:?}",
         d.hints
+    );
+}
+
+/// Claim 31 on the narrated situation (§7.1.6: "if the strategy keeps commanding ψ_min through
+/// such a local minimum, the commanded heading may show an unnecessary oscillation"). ψ_min is
+/// commanded as such in State 9 (ψ_des = ψ_min, V_HC). Designed, test-only (the source gives no
+/// map for it, Z-14): the `ch7-case3` Plan's new UAV (Table 7.2 limits, Ts 3 s, averaging on or
+/// off) starts at (−0.3, −0.5) km heading north at 144 km/h inside a restricted region, all
+/// three look-ahead points in A3 (State 9); the target waits 5 km west. Two maps:
+/// - valley: two Gaussians at (0, ±1.5 km), σ (1.5, 0.8) km; their floor y = 0 is a minimum
+///   across (0.046 /km² at the origin, above fr up to |x| = 1.65 km), descending along ±x;
+/// - bowl: four Gaussians at (±1, ±1) km, σ 0.8 km; a point minimum at the origin (0.21 /km²,
+///   in A3, below the four saddles), which the UAV cannot leave by steepest descent.
+fn valley_plan(averaging: bool, bowl: bool) -> Plan {
+    use sortie_engine::plan::{
+        MeanLaw, SigmaLaw, TargetMotion, Threat, ThreatKind, ThreatMap, TimedPoint,
+    };
+    let mut p = plan("ch7-case3", averaging);
+    p.vehicles.retain(|v| v.name == "new");
+    p.duration_s = VALLEY_T_S;
+    let g = |name: &str, y: f64| Threat {
+        name: name.into(),
+        kind: ThreatKind::Gaussian {
+            mean: MeanLaw::Fixed { at_m: [0.0, y] },
+            sigma: SigmaLaw::Fixed {
+                sigma_m: [1500.0, 800.0],
+            },
+            rotation_rad: 0.0,
+        },
+        active: None,
+    };
+    let gb = |name: &str, x: f64, y: f64| Threat {
+        name: name.into(),
+        kind: ThreatKind::Gaussian {
+            mean: MeanLaw::Fixed { at_m: [x, y] },
+            sigma: SigmaLaw::Fixed {
+                sigma_m: [800.0, 800.0],
+            },
+            rotation_rad: 0.0,
+        },
+        active: None,
+    };
+    p.map = ThreatMap {
+        fmax_per_m2: None,
+        fr_per_m2: 0.025e-6,
+        threats: if bowl {
+            vec![
+                gb("ne", 1000.0, 1000.0),
+                gb("nw", -1000.0, 1000.0),
+                gb("sw", -1000.0, -1000.0),
+                gb("se", 1000.0, -1000.0),
+            ]
+        } else {
+            vec![g("north", 1500.0), g("south", -1500.0)]
+        },
+        zones: vec![],
+        collision: None,
+    };
+    let t = &mut p.targets[0];
+    t.start_m = [-5000.0, 0.0];
+    t.motion = TargetMotion::Waypoints {
+        points: vec![TimedPoint {
+            t_s: 0.0,
+            at_m: [-5000.0, 0.0],
+        }],
+    };
+    let v = &mut p.vehicles[0];
+    v.start.at_m = [-300.0, -500.0];
+    v.start.heading_rad = std::f64::consts::FRAC_PI_2;
+    p
+}
+
+const VALLEY_T_S: f64 = 600.0;
+
+#[derive(Debug)]
+struct Valley {
+    /// updates in State 9 (ψ_min commanded)
+    state9: usize,
+    /// of them, with (7.33) holding
+    minima: usize,
+    /// sign changes of Δψ_cmd (> 0.5°) between successive State-9 updates
+    reversals: usize,
+    /// first sample with f < fr (left the restricted region), s
+    exit_s: Option<f64>,
+    /// ∫ f dt up to the exit, km⁻² s
+    exposure: f64,
+    /// mean distance from the origin (the bowl's minimum) over the State-9 updates, m
+    mean_r: f64,
+}
+
+fn valley(averaging: bool, bowl: bool) -> Valley {
+    let p = valley_plan(averaging, bowl);
+    let ptem = Ptem::new(&p.map);
+    let f = fly(&p).expect("flyable");
+    let u = traj(&f, "new");
+    let d9: Vec<&Decision> = u
+        .decisions
+        .iter()
+        .take_while(|d| d.state == "state-9")
+        .collect();
+    let minima = d9
+        .iter()
+        .filter(|x| factor(x, "local_min") == Some("yes"))
+        .count();
+    let turns: Vec<f64> = d9
+        .windows(2)
+        .map(|w| wrap_pi(w[1].heading_cmd_rad - w[0].heading_cmd_rad))
+        .filter(|a| a.abs() > 0.5f64.to_radians())
+        .collect();
+    let reversals = turns.windows(2).filter(|w| w[0] * w[1] < 0.0).count();
+    let fr = p.map.fr_per_m2;
+    let mut exit_s = None;
+    let mut exposure = 0.0;
+    let mut prev_t = 0.0;
+    for s in &u.samples {
+        let v = ptem.snapshot(s.t_s).value([s.x_m, s.y_m]);
+        if v < fr {
+            exit_s = Some(s.t_s);
+            break;
+        }
+        exposure += v * 1e6 * (s.t_s - prev_t);
+        prev_t = s.t_s;
+    }
+    let rs: Vec<f64> = u
+        .samples
+        .iter()
+        .filter(|s| d9.iter().any(|d| (d.t_s - s.t_s).abs() < 1e-6))
+        .map(|s| s.x_m.hypot(s.y_m))
+        .collect();
+    let mean_r = rs.iter().sum::<f64>() / rs.len().max(1) as f64;
+    Valley {
+        mean_r,
+        state9: d9.len(),
+        minima,
+        reversals,
+        exit_s,
+        exposure,
+    }
+}
+
+/// The four designed flights: (valley on, valley off, bowl on, bowl off).
+fn designed_minima() -> &'static [Valley; 4] {
+    static V: OnceLock<[Valley; 4]> = OnceLock::new();
+    V.get_or_init(|| {
+        std::thread::scope(|sc| {
+            let h: Vec<_> = [(true, false), (false, false), (true, true), (false, true)]
+                .into_iter()
+                .map(|(a, b)| sc.spawn(move || valley(a, b)))
+                .collect();
+            let mut it = h.into_iter().map(|h| h.join().unwrap());
+            [(); 4].map(|_| it.next().unwrap())
+        })
+    })
+}
+
+fn designed_minima_text() -> String {
+    let [von, voff, bon, boff] = designed_minima();
+    format!(
+        "designed, the UAV starting in A3 in State 9 (ψ_min commanded): valley (two Gaussians, floor a minimum across): (7.33) at {} / {} of {} State-9 updates (on / off), Δψ_cmd reversals {} / {}, left A3 at {} / {} s; bowl (four Gaussians, point minimum in A3): (7.33) at {} / {} of {} updates, reversals {} / {}, mean distance from the minimum {:.0} / {:.0} m, exposure over {:.0} s {:.1} / {:.1}",
+        von.minima,
+        voff.minima,
+        von.state9,
+        von.reversals,
+        voff.reversals,
+        von.exit_s.map_or("-".into(), |t| format!("{t:.0}")),
+        voff.exit_s.map_or("-".into(), |t| format!("{t:.0}")),
+        bon.minima,
+        boff.minima,
+        bon.state9,
+        bon.reversals,
+        boff.reversals,
+        bon.mean_r,
+        boff.mean_r,
+        VALLEY_T_S,
+        bon.exposure,
+        boff.exposure
+    )
+}
+
+/// Claim 31 measured where the narrated situation occurs (the designed valley and bowl above):
+/// in the bowl the UAV passes through the minimum every loop and (7.33) fires there, but the
+/// commanded heading does not oscillate with the averaging off either: ψ_min flips by ≈ 180°
+/// as the UAV passes the minimum, which the ψmax = 30° per update limit (10°/s × 3 s, Table 7.2)
+/// turns into a sustained turn in one direction, a loop through the minimum; the averaging only
+/// turns it one update earlier, and the loops differ little. In the valley the descent
+/// meets the floor asymptotically and (7.33) never holds.
+#[test]
+fn local_minimum_averaging_in_designed_minima_measured() {
+    let [von, voff, bon, boff] = designed_minima();
+    eprintln!("{}", designed_minima_text());
+    // The valley: the floor is reached without (7.33) and without oscillation, on and off.
+    assert_eq!((von.minima, voff.minima), (0, 0), "{von:?} {voff:?}");
+    assert!(
+        von.reversals <= 3 && voff.reversals <= 3,
+        "{von:?} {voff:?}"
+    );
+    assert!(von.exit_s.is_some() && voff.exit_s.is_some());
+    // The bowl: the narrated situation occurs (a minimum ahead at more than one update in
+    // ten, on and off), and in neither the command oscillates (reversals at under 5 % of the
+    // State-9 updates, against one per update for an oscillation), off no more than on.
+    for v in [bon, boff] {
+        assert!(v.state9 >= 150 && v.minima * 10 > v.state9, "{v:?}");
+        assert!(v.reversals * 20 < v.state9, "{v:?}");
+    }
+    assert!(boff.reversals <= bon.reversals, "{bon:?} {boff:?}");
+    // The averaging changes the loops little: the same exposure to within 1 %.
+    assert!(
+        (bon.exposure / boff.exposure - 1.0).abs() < 0.01,
+        "{bon:?} {boff:?}"
     );
 }

@@ -704,8 +704,8 @@ fn fidelity_rows_of_ch7() {
             source_figure: "TELR new < old in cases 1 and 3 (0.34 vs 0.41; 0.21 vs 0.25), close in case 2 (0.15 vs 0.14)",
             measured: (1..=3).map(table_row).collect::<Vec<_>>().join("; "),
             reproduced: claim_24(),
-            cause: "cases 1 and 3 reproduced; case 2 not close (the new algorithm is clearly less exposed): the exposures depend on the designed map (the 17 Gaussians are not given, Z-14) along the slow case-2 wander; not investigated beyond that",
-            test: "ch7_cases::table_7_3_measured",
+            cause: "cases 1 and 3 reproduced; case 2 not close, and both TELRs about 2–3× the source's: on the designed map (the 17 Gaussians are not given, Z-14) the slowed target spends about half its wander in nearly threat-free PTEM, and the UAVs, held by r_p = 1.5 km within ~1.2 km of it at Vmin (twice its 10 m/s), sample PTEM on the threats' own scale (σ ≈ 1 km), so they cannot be the source's 7× less exposed (measured in the next row's cause: the target's mean f over the wander about 2–3× the UAVs'). The TELR is then set by where the designed map puts threats along the wander; not traced to an algorithm error",
+            test: "ch7_cases::table_7_3_measured, ch7_cases::case_2_wander_measured",
         },
         fidelity::Claim {
             id: "25",
@@ -713,8 +713,8 @@ fn fidelity_rows_of_ch7() {
             source_figure: "old better in LR and TIPR in cases 1 and 2; new better in both in case 3 (LR 1.78 vs 1.90; TIPR 0.68 vs 0.65)",
             measured: (1..=3).map(table_row).collect::<Vec<_>>().join("; "),
             reproduced: claim_25(),
-            cause: "five of the six comparisons hold (case 1's TIPR by a small margin, case 3's LR nearly tied); case 2's TIPR is reversed: the new algorithm stays within r_p longer than the old one along the slow wander of the designed map; not investigated beyond that",
-            test: "ch7_cases::table_7_3_measured",
+            cause: Box::leak(format!("five of the six comparisons hold (case 1's TIPR by a small margin, case 3's LR nearly tied); case 2's TIPR is reversed: {}. At equal mean distance the old point search (Ch. 6, no tangent flight on C_p) falls outside r_p for longer while both orbit at Vmin around the 10 m/s target; the new one's tangent blend (7.23–7.26) keeps it inside, as §7.2's narrative of the new algorithm says. Why the source's old algorithm stays within r_p 91 % of the time is not established (the Ch. 6 point search is outside this work)", case2_wander_text()).into_boxed_str()),
+            test: "ch7_cases::table_7_3_measured, ch7_cases::case_2_wander_measured",
         },
         fidelity::Claim {
             id: "26",
@@ -1100,4 +1100,79 @@ fn local_minimum_averaging_in_designed_minima_measured() {
         (bon.exposure / boff.exposure - 1.0).abs() < 0.01,
         "{bon:?} {boff:?}"
     );
+}
+
+/// Claims 24–25, case 2 over the slow wander (600 s to the end, the target at 10 m/s): the
+/// target's and each UAV's mean PTEM (/km²), the target's share of that time with f below
+/// 0.001 /km² (4 % of fr), and each UAV's mean distance to the target and share within r_p.
+struct Wander {
+    target_f: f64,
+    target_low: f64,
+    /// (mean f, mean distance m, share within r_p) for old, new
+    uav: [(f64, f64, f64); 2],
+}
+
+fn case2_wander() -> Wander {
+    let f = flight(2);
+    let ptem = Ptem::new(&spec_plan(CASES[1]).map);
+    let t = traj(f, "convoy");
+    let rp = r_p(2);
+    let at =
+        |s: &sortie_engine::trajectory::Sample| ptem.snapshot(s.t_s).value([s.x_m, s.y_m]) * 1e6;
+    let ts: Vec<_> = t.samples.iter().filter(|s| s.t_s >= 600.0).collect();
+    let tf: Vec<f64> = ts.iter().map(|s| at(s)).collect();
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
+    let uav = ["old", "new"].map(|who| {
+        let u = traj(f, who);
+        let us: Vec<_> = u.samples.iter().filter(|s| s.t_s >= 600.0).collect();
+        let uf: Vec<f64> = us.iter().map(|s| at(s)).collect();
+        let d: Vec<f64> = us
+            .iter()
+            .zip(&ts)
+            .map(|(a, b)| (a.x_m - b.x_m).hypot(a.y_m - b.y_m))
+            .collect();
+        (mean(&uf), mean(&d), share(&d, |x| x <= rp))
+    });
+    Wander {
+        target_f: mean(&tf),
+        target_low: share(&tf, |x| x < 0.001),
+        uav,
+    }
+}
+
+fn case2_wander_text() -> String {
+    let w = case2_wander();
+    format!(
+        "case 2 from 600 s (target at 10 m/s): target mean f {:.4} /km², below 0.001 /km² {:.0} % of the time; old / new mean f {:.4} / {:.4}, mean distance {:.0} / {:.0} m, within r_p {:.2} / {:.2}",
+        w.target_f,
+        w.target_low * 100.0,
+        w.uav[0].0,
+        w.uav[1].0,
+        w.uav[0].1,
+        w.uav[1].1,
+        w.uav[0].2,
+        w.uav[1].2
+    )
+}
+
+/// Claims 24–25, case 2 measured (Table 7.3): over the slow wander the target itself is in
+/// nearly threat-free PTEM about half the time, so the UAVs orbiting ~1.2 km from it cannot be
+/// an order of magnitude less exposed (the source's TELR 0.14–0.15 needs a target wandering
+/// through threats and UAVs loitering clear of them); the old UAV leaves r_p more often.
+#[test]
+fn case_2_wander_measured() {
+    let w = case2_wander();
+    eprintln!("{}", case2_wander_text());
+    assert!(w.target_low > 0.3, "{}", case2_wander_text());
+    // Both UAVs less exposed than the target, by a factor well short of the source's 7.
+    for (f, _, _) in w.uav {
+        assert!(
+            f < w.target_f && f > w.target_f / 7.0,
+            "{}",
+            case2_wander_text()
+        );
+    }
+    // Similar mean distances, but the old UAV outside r_p for longer.
+    assert!((w.uav[0].1 / w.uav[1].1 - 1.0).abs() < 0.1);
+    assert!(w.uav[0].2 + 0.1 < w.uav[1].2, "{}", case2_wander_text());
 }

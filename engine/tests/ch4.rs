@@ -702,8 +702,8 @@ fn fidelity_rows_of_ch4() {
                 i.a3_s
             ),
             reproduced: false,
-            cause: "TPS does not react earlier than SCH: both turn at their first update in A2 (TPS also changing speed there), since TPS and SCH search headings on the same map there; SCH's detour is wider, as in the source; the speed-up is not ≈ 20 %: TPS searches speed only in A2, and A's A2 region on the designed scenario is 6.5 km wide across the route, so at every update in it the faster speed point lies farther from the approaching threat and the per-direction speed search keeps climbing to Vmax (engine `tps.rs` resolution of the stopping rule); the source's 20 % implies a much shorter stay in A2",
-            test: "ch4::tps_reaction_measured",
+            cause: Box::leak(format!("TPS does not react earlier than SCH: both turn at their first update in A2 (TPS also changing speed there), since TPS and SCH search headings on the same map there; SCH's detour is wider, as in the source. The speed-up is not ≈ 20 %, and not because of how tps.rs resolves the speed-direction stopping rule (a) of §4.1.2.2 (per direction of the alternating numbering): that rule decided no speed by A ({}). Every search there ended by rule (b), \"if a value of PTEM less than fmax is found in any speed search, the strategy ends the search and chooses the corresponding speed and heading\", at the first A1 point of the numbering; ψ_ref's speeds (up to V_c + a_max Δt = +30 m/s, a_max 10 m/s², Δt 3 s) come before any other heading, so at A's edge that point is a faster one on course, and §4.1.2.3 case 1 then holds it in A1 (\"this speed is maintained\"): a ratchet that keeps 100 m/s until B. Both rules are the source's; the +20 % needs the first A1 point within about one speed step (6 m/s on the 11-point grid; the number of speed points is not given) of V_c, i.e. another geometry of A's edge (designed, Z-5)", tps_speed_changes_text()).into_boxed_str()),
+            test: "ch4::tps_reaction_measured, ch4::tps_speed_changes_end_at_the_first_a1_point",
         },
         fidelity::Claim {
             id: "8",
@@ -714,8 +714,8 @@ fn fidelity_rows_of_ch4() {
                 t.vmin_s_b, t.peak_speed_after_b, c.a2_after_2000_s
             ),
             reproduced: false,
-            cause: "the wait at Vmin and SCH's exposure beside the regrowing B are reproduced; the second speed-up is not: TPS reaches W2 at 2000 s and leaves B's A2 for A1, where TPS commands (ψ_ref, V_c) without a speed search (§4.1.2.3 case 1: \"this speed is maintained\"), so it keeps Vmin to the end",
-            test: "ch4::tps_reaction_measured",
+            cause: "the wait at Vmin and SCH's exposure beside the regrowing B are reproduced; the second speed-up is not: TPS reaches W2 at 2000 s and leaves B's A2 for A1, where TPS commands (ψ_ref, V_c) without a speed search (§4.1.2.3 case 1: \"this speed is maintained\"), so it keeps Vmin to the end (the ratchet of claim 7)",
+            test: "ch4::tps_reaction_measured, ch4::tps_speed_changes_end_at_the_first_a1_point",
         },
         fidelity::Claim {
             id: "9",
@@ -803,4 +803,91 @@ fn tps_reaction_measured() {
         t.peak_speed_after_b
     );
     assert!(c.a2_after_2000_s > 60.0, "{}", c.a2_after_2000_s);
+}
+
+/// Claims 7–8, the mechanism of TPS's speed: over its pass by A (1380–1500 s) and by B
+/// (1500–2600 s), the updates at which TPS's commanded speed changed (by more than 0.5 m/s),
+/// grouped by the reason the update gives, and the speed held in A1 afterwards.
+struct SpeedChanges {
+    /// (window, changes, changes whose search ended at its first Arc1 point in A1)
+    windows: Vec<((f64, f64), usize, usize)>,
+    /// commanded speeds of the case-1 ("all Arc1 in A1") updates of 1460–1700 s: (min, max)
+    a1_after_a: (f64, f64),
+}
+
+fn tps_speed_changes() -> SpeedChanges {
+    let u = run("tps").trajectory("tps").unwrap();
+    let reason = |d: &sortie_engine::trajectory::Decision| {
+        d.factors
+            .iter()
+            .find(|(k, _)| k == "reason")
+            .map(|(_, v)| v.clone())
+            .unwrap_or_default()
+    };
+    let windows = [(1380.0, 1500.0), (1500.0, 2600.0)]
+        .into_iter()
+        .map(|(t0, t1)| {
+            let mut n = 0;
+            let mut a1 = 0;
+            for w in u.decisions.windows(2) {
+                if w[1].t_s < t0 || w[1].t_s > t1 {
+                    continue;
+                }
+                if (w[1].speed_cmd_mps - w[0].speed_cmd_mps).abs() > 0.5 {
+                    n += 1;
+                    if reason(&w[1]) == "search reached A1" {
+                        a1 += 1;
+                    }
+                }
+            }
+            ((t0, t1), n, a1)
+        })
+        .collect();
+    let v: Vec<f64> = u
+        .decisions
+        .iter()
+        .filter(|d| d.t_s >= 1460.0 && d.t_s <= 1670.0 && d.state == "case-1")
+        .map(|d| d.speed_cmd_mps)
+        .collect();
+    SpeedChanges {
+        windows,
+        a1_after_a: (
+            v.iter().copied().fold(f64::INFINITY, f64::min),
+            v.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        ),
+    }
+}
+
+fn tps_speed_changes_text() -> String {
+    let s = tps_speed_changes();
+    let w: Vec<String> = s
+        .windows
+        .iter()
+        .map(|((a, b), n, a1)| {
+            format!("{a:.0}–{b:.0} s: {n} speed changes, {a1} of them at a search that ended at its first A1 point")
+        })
+        .collect();
+    format!(
+        "{}; in A1 after A (case 1, 1460–1670 s) TPS holds {:.1}–{:.1} m/s",
+        w.join("; "),
+        s.a1_after_a.0,
+        s.a1_after_a.1
+    )
+}
+
+/// Claims 7–8, why (§4.1.2.2–§4.1.2.3 as implemented): TPS changes speed only where a search
+/// runs, and every speed change by A came from a search ended by rule (b), "PTEM less than
+/// fmax ... the strategy ends the search and chooses the corresponding speed and heading", at
+/// the first A1 point of the numbering (ψ_ref's speeds come before any other heading), never by
+/// the speed-direction stopping rule (a); in A1 case 1 then holds V_c ("this speed is
+/// maintained"), so the speed reached at A's edge is kept until B. By B (A2 around it) some
+/// speed changes come from searches that found no A1 point (the minimum, rules (a)).
+#[test]
+fn tps_speed_changes_end_at_the_first_a1_point() {
+    let s = tps_speed_changes();
+    eprintln!("{}", tps_speed_changes_text());
+    let ((_, n_a, a1_a), _) = (s.windows[0], s.windows[1]);
+    assert!(n_a >= 3, "{}", tps_speed_changes_text());
+    assert_eq!(a1_a, n_a, "{}", tps_speed_changes_text());
+    assert!(s.a1_after_a.0 > 99.0, "{}", tps_speed_changes_text());
 }

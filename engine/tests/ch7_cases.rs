@@ -800,7 +800,7 @@ fn fidelity_rows_of_ch7() {
                 designed_minima_text()
             ),
             reproduced: ok31,
-            cause: "no oscillation for the averaging to remove, on or off. (7.32)–(7.35) re-checked against §7.1.6 and implemented as written: (7.33) compares the directional derivatives along u_min(k) at r(k) and at r(k+1) = r(k) + V Ts u_min(k) (a minimum along the descent line within one step), (7.35) adds the unit vectors of ψ_min(k) and ψ_min(k+1) (u_min(k+1) the descent at r(k+1)) and replaces ψ_min for that update only. On the spec maps (7.33) holds at few updates and switching it off (`minimum-averaging off`) does not make reversals there more frequent. Where the narrated situation is made to occur (designed maps, ψ_min commanded in State 9): at a point minimum the UAV cannot stop (Vmin 20 m/s) and turns at most ψmax = 30° per update (Table 7.2's 10°/s × 3 s, with the heading lag), so ψ_min's ≈ 180° flip past the minimum only saturates V_HC on the same side and the UAV loops through the minimum turning one way, averaging or not; in a valley the rate-limited descent meets the floor asymptotically and (7.33) never holds. Where (7.35) acts, the two unit vectors are nearly opposite (angles above), so ψ_min,avg is ill-conditioned (a point minimum met head-on: ±90° by rounding, `ch7_cases::minimum_averaging_is_ill_conditioned_at_a_point_minimum`). The source's oscillation needs a heading that can follow ψ_min's flips within one update, which its own limits do not allow",
+            cause: "no oscillation for the averaging to remove, on or off. (7.32)–(7.35) re-checked against §7.1.6 and implemented as written: (7.33) compares the directional derivatives along u_min(k) at r(k) and at r(k+1) = r(k) + V Ts u_min(k) (a minimum along the descent line within one step), (7.35) adds the unit vectors of ψ_min(k) and ψ_min(k+1) (u_min(k+1) the descent at r(k+1)) and replaces ψ_min for that update only. On the spec maps (7.33) holds at few updates and switching it off (`minimum-averaging off`) does not make reversals there more frequent. Where the narrated situation is made to occur (designed maps, ψ_min commanded in State 9 from inside A3, or in State 4 with α = 0 tracking a target stopped on a free minimum): at a point minimum the UAV cannot stop (Vmin 20 m/s) and turns at most ψmax = 30° per update (Table 7.2's 10°/s × 3 s, with the heading lag), so ψ_min's ≈ 180° flip past the minimum only saturates V_HC on the same side and the UAV loops through the minimum turning one way, averaging or not; in a valley the rate-limited descent meets the floor asymptotically and (7.33) never holds. Where (7.35) acts, the two unit vectors are nearly opposite (angles above), so ψ_min,avg is ill-conditioned (a point minimum met head-on: ±90° by rounding, `ch7_cases::minimum_averaging_is_ill_conditioned_at_a_point_minimum`). The source's oscillation needs a heading that can follow ψ_min's flips within one update, which its own limits do not allow",
             test: "ch7_cases::local_minimum_averaging_ablation_measured, ch7_cases::local_minimum_averaging_in_designed_minima_measured",
         },
         fidelity::Claim {
@@ -1047,8 +1047,9 @@ fn designed_minima() -> &'static [Valley; 4] {
 
 fn designed_minima_text() -> String {
     let [von, voff, bon, boff] = designed_minima();
+    let [fon, foff] = free_bowls();
     format!(
-        "designed, the UAV starting in A3 in State 9 (ψ_min commanded): valley (two Gaussians, floor a minimum across): (7.33) at {} / {} of {} State-9 updates (on / off), Δψ_cmd reversals {} / {}, left A3 at {} / {} s; bowl (four Gaussians, point minimum in A3): (7.33) at {} / {} of {} updates, reversals {} / {}, mean distance from the minimum {:.0} / {:.0} m, exposure over {:.0} s {:.1} / {:.1}",
+        "designed, the UAV starting in A3 in State 9 (ψ_min commanded): valley (two Gaussians, floor a minimum across): (7.33) at {} / {} of {} State-9 updates (on / off), Δψ_cmd reversals {} / {}, left A3 at {} / {} s; bowl (four Gaussians, point minimum in A3): (7.33) at {} / {} of {} updates, reversals {} / {}, mean distance from the minimum {:.0} / {:.0} m, exposure over {:.0} s {:.1} / {:.1}; free bowl (the stopped target on its minimum, State 4, ψ_min commanded at {} / {} of {} updates): (7.33) at {} / {} updates, reversals {} / {}",
         von.minima,
         voff.minima,
         von.state9,
@@ -1065,12 +1066,19 @@ fn designed_minima_text() -> String {
         boff.mean_r,
         VALLEY_T_S,
         bon.exposure,
-        boff.exposure
+        boff.exposure,
+        fon.3,
+        foff.3,
+        fon.1,
+        fon.0,
+        foff.0,
+        fon.2,
+        foff.2
     )
 }
 
 /// Claim 31 measured where the narrated situation occurs (the designed valley and bowl above):
-/// in the bowl the UAV passes through the minimum every loop and (7.33) fires there, but the
+/// in the bowls the UAV passes through the minimum every loop and (7.33) fires there, but the
 /// commanded heading does not oscillate with the averaging off either: ψ_min flips by ≈ 180°
 /// as the UAV passes the minimum, which the ψmax = 30° per update limit (10°/s × 3 s, Table 7.2)
 /// turns into a sustained turn in one direction, a loop through the minimum; the averaging only
@@ -1095,6 +1103,11 @@ fn local_minimum_averaging_in_designed_minima_measured() {
         assert!(v.reversals * 20 < v.state9, "{v:?}");
     }
     assert!(boff.reversals <= bon.reversals, "{bon:?} {boff:?}");
+    // The free bowl, tracking: the same, in State 4 with ψ_min commanded.
+    for (lm, n, rev, a0) in *free_bowls() {
+        assert!(a0 * 10 > n * 9 && lm * 10 > n, "{lm} {n} {rev} {a0}");
+        assert!(rev * 20 < n, "{lm} {n} {rev} {a0}");
+    }
     // The averaging changes the loops little: the same exposure to within 1 %.
     assert!(
         (bon.exposure / boff.exposure - 1.0).abs() < 0.01,
@@ -1175,4 +1188,53 @@ fn case_2_wander_measured() {
     // Similar mean distances, but the old UAV outside r_p for longer.
     assert!((w.uav[0].1 / w.uav[1].1 - 1.0).abs() < 0.1);
     assert!(w.uav[0].2 + 0.1 < w.uav[1].2, "{}", case2_wander_text());
+}
+
+/// The bowl scaled by 1.6 (Gaussians at (±1.6, ±1.6) km): its minimum at the origin is free
+/// (0.018 /km², below fr; the saddles 0.067), and the target stands on it, so the UAV tracks in
+/// State 4 inside D_p (r_p 1 km), deep enough for α = 0, i.e. commanding ψ_min (7.23–7.26).
+fn free_bowl_plan(averaging: bool) -> Plan {
+    use sortie_engine::plan::{TargetMotion, TimedPoint};
+    let mut p = valley_plan(averaging, true);
+    for t in &mut p.map.threats {
+        if let sortie_engine::plan::ThreatKind::Gaussian {
+            mean: sortie_engine::plan::MeanLaw::Fixed { at_m },
+            ..
+        } = &mut t.kind
+        {
+            at_m[0] *= 1.6;
+            at_m[1] *= 1.6;
+        }
+    }
+    let t = &mut p.targets[0];
+    t.start_m = [0.0, 0.0];
+    t.motion = TargetMotion::Waypoints {
+        points: vec![TimedPoint {
+            t_s: 0.0,
+            at_m: [0.0, 0.0],
+        }],
+    };
+    p
+}
+
+/// The free bowl flight: ((7.33) updates, updates, Δψ_cmd reversals, updates in State 4 with
+/// α = 0, i.e. commanding ψ_temp = ψ_min).
+fn free_bowl(averaging: bool) -> (usize, usize, usize, usize) {
+    let f = fly(&free_bowl_plan(averaging)).expect("flyable");
+    let d = &traj(&f, "new").decisions;
+    let lm = d
+        .iter()
+        .filter(|x| factor(x, "local_min") == Some("yes"))
+        .count();
+    let a0 = d
+        .iter()
+        .filter(|x| x.state == "state-4" && factor(x, "alpha") == Some("0.000000"))
+        .count();
+    let rev = reversals(&f, "new", &[(0.0, f64::INFINITY)]);
+    (lm, d.len(), rev, a0)
+}
+
+fn free_bowls() -> &'static [(usize, usize, usize, usize); 2] {
+    static V: OnceLock<[(usize, usize, usize, usize); 2]> = OnceLock::new();
+    V.get_or_init(|| [free_bowl(true), free_bowl(false)])
 }

@@ -704,8 +704,8 @@ fn fidelity_rows_of_ch7() {
             source_figure: "TELR new < old in cases 1 and 3 (0.34 vs 0.41; 0.21 vs 0.25), close in case 2 (0.15 vs 0.14)",
             measured: (1..=3).map(table_row).collect::<Vec<_>>().join("; "),
             reproduced: claim_24(),
-            cause: "cases 1 and 3 reproduced; case 2 not close (the new algorithm is clearly less exposed): the exposures depend on the designed map (the 17 Gaussians are not given, Z-14) along the slow case-2 wander; not investigated beyond that",
-            test: "ch7_cases::table_7_3_measured",
+            cause: "cases 1 and 3 reproduced; case 2 not close, and both TELRs about 2–3× the source's: on the designed map (the 17 Gaussians are not given, Z-14) the slowed target spends about half its wander in nearly threat-free PTEM, and the UAVs, held by r_p = 1.5 km within ~1.2 km of it at Vmin (twice its 10 m/s), sample PTEM on the threats' own scale (σ ≈ 1 km), so they cannot be the source's 7× less exposed (measured in the next row's cause: the target's mean f over the wander about 2–3× the UAVs'). The TELR is then set by where the designed map puts threats along the wander; not traced to an algorithm error",
+            test: "ch7_cases::table_7_3_measured, ch7_cases::case_2_wander_measured",
         },
         fidelity::Claim {
             id: "25",
@@ -713,8 +713,8 @@ fn fidelity_rows_of_ch7() {
             source_figure: "old better in LR and TIPR in cases 1 and 2; new better in both in case 3 (LR 1.78 vs 1.90; TIPR 0.68 vs 0.65)",
             measured: (1..=3).map(table_row).collect::<Vec<_>>().join("; "),
             reproduced: claim_25(),
-            cause: "five of the six comparisons hold (case 1's TIPR by a small margin, case 3's LR nearly tied); case 2's TIPR is reversed: the new algorithm stays within r_p longer than the old one along the slow wander of the designed map; not investigated beyond that",
-            test: "ch7_cases::table_7_3_measured",
+            cause: Box::leak(format!("five of the six comparisons hold (case 1's TIPR by a small margin, case 3's LR nearly tied); case 2's TIPR is reversed: {}. At equal mean distance the old point search (Ch. 6, no tangent flight on C_p) falls outside r_p for longer while both orbit at Vmin around the 10 m/s target; the new one's tangent blend (7.23–7.26) keeps it inside, as §7.2's narrative of the new algorithm says. Why the source's old algorithm stays within r_p 91 % of the time is not established (the Ch. 6 point search is outside this work)", case2_wander_text()).into_boxed_str()),
+            test: "ch7_cases::table_7_3_measured, ch7_cases::case_2_wander_measured",
         },
         fidelity::Claim {
             id: "26",
@@ -793,14 +793,15 @@ fn fidelity_rows_of_ch7() {
             source: "[Z] §7.1.6",
             source_figure: "local-minimum averaging removes the oscillation of the command at local minima",
             measured: format!(
-                "{m31}; angle between u_min(k) and u_min(k+1) (7.32) at those updates (averaging on) {:.0}–{:.0}°, median {:.0}°",
+                "spec maps: {m31}; angle between u_min(k) and u_min(k+1) (7.32) at those updates (averaging on) {:.0}–{:.0}°, median {:.0}°; {}",
                 ang[0],
                 ang[ang.len() - 1],
-                ang[ang.len() / 2]
+                ang[ang.len() / 2],
+                designed_minima_text()
             ),
             reproduced: ok31,
-            cause: "on the designed map (7.33) holds at a few updates (cases 2, 3; never in case 1), and switching the averaging off (`minimum-averaging off`) does not make command reversals there more frequent (measured above). The cause lies in (7.33)–(7.35) as given: (7.33) fires only within one step (V Ts = 60–150 m) of the minimum, where the two steepest-descent directions are far apart (measured above), so the two unit vectors that (7.35) adds largely cancel and ψ_min,avg is ill-conditioned; at a point minimum met head-on they cancel exactly and ψ_min,avg is ±90° by rounding (`ch7_cases::minimum_averaging_is_ill_conditioned_at_a_point_minimum`).",
-            test: "ch7_cases::local_minimum_averaging_ablation_measured",
+            cause: "no oscillation for the averaging to remove, on or off. (7.32)–(7.35) re-checked against §7.1.6 and implemented as written: (7.33) compares the directional derivatives along u_min(k) at r(k) and at r(k+1) = r(k) + V Ts u_min(k) (a minimum along the descent line within one step), (7.35) adds the unit vectors of ψ_min(k) and ψ_min(k+1) (u_min(k+1) the descent at r(k+1)) and replaces ψ_min for that update only. On the spec maps (7.33) holds at few updates and switching it off (`minimum-averaging off`) does not make reversals there more frequent. Where the narrated situation is made to occur (designed maps, ψ_min commanded in State 9 from inside A3, or in State 4 with α = 0 tracking a target stopped on a free minimum): at a point minimum the UAV cannot stop (Vmin 20 m/s) and turns at most ψmax = 30° per update (Table 7.2's 10°/s × 3 s, with the heading lag), so ψ_min's ≈ 180° flip past the minimum only saturates V_HC on the same side and the UAV loops through the minimum turning one way, averaging or not; in a valley the rate-limited descent meets the floor asymptotically and (7.33) never holds. Where (7.35) acts, the two unit vectors are nearly opposite (angles above), so ψ_min,avg is ill-conditioned (a point minimum met head-on: ±90° by rounding, `ch7_cases::minimum_averaging_is_ill_conditioned_at_a_point_minimum`). The source's oscillation needs a heading that can follow ψ_min's flips within one update, which its own limits do not allow",
+            test: "ch7_cases::local_minimum_averaging_ablation_measured, ch7_cases::local_minimum_averaging_in_designed_minima_measured",
         },
         fidelity::Claim {
             id: "32",
@@ -890,4 +891,350 @@ fn minimum_averaging_option_compiles_into_the_plan() {
         "{:?}",
         d.hints
     );
+}
+
+/// Claim 31 on the narrated situation (§7.1.6: "if the strategy keeps commanding ψ_min through
+/// such a local minimum, the commanded heading may show an unnecessary oscillation"). ψ_min is
+/// commanded as such in State 9 (ψ_des = ψ_min, V_HC). Designed, test-only (the source gives no
+/// map for it, Z-14): the `ch7-case3` Plan's new UAV (Table 7.2 limits, Ts 3 s, averaging on or
+/// off) starts at (−0.3, −0.5) km heading north at 144 km/h inside a restricted region, all
+/// three look-ahead points in A3 (State 9); the target waits 5 km west. Two maps:
+/// - valley: two Gaussians at (0, ±1.5 km), σ (1.5, 0.8) km; their floor y = 0 is a minimum
+///   across (0.046 /km² at the origin, above fr up to |x| = 1.65 km), descending along ±x;
+/// - bowl: four Gaussians at (±1, ±1) km, σ 0.8 km; a point minimum at the origin (0.21 /km²,
+///   in A3, below the four saddles), which the UAV cannot leave by steepest descent.
+fn valley_plan(averaging: bool, bowl: bool) -> Plan {
+    use sortie_engine::plan::{
+        MeanLaw, SigmaLaw, TargetMotion, Threat, ThreatKind, ThreatMap, TimedPoint,
+    };
+    let mut p = plan("ch7-case3", averaging);
+    p.vehicles.retain(|v| v.name == "new");
+    p.duration_s = VALLEY_T_S;
+    let g = |name: &str, y: f64| Threat {
+        name: name.into(),
+        kind: ThreatKind::Gaussian {
+            mean: MeanLaw::Fixed { at_m: [0.0, y] },
+            sigma: SigmaLaw::Fixed {
+                sigma_m: [1500.0, 800.0],
+            },
+            rotation_rad: 0.0,
+        },
+        active: None,
+    };
+    let gb = |name: &str, x: f64, y: f64| Threat {
+        name: name.into(),
+        kind: ThreatKind::Gaussian {
+            mean: MeanLaw::Fixed { at_m: [x, y] },
+            sigma: SigmaLaw::Fixed {
+                sigma_m: [800.0, 800.0],
+            },
+            rotation_rad: 0.0,
+        },
+        active: None,
+    };
+    p.map = ThreatMap {
+        fmax_per_m2: None,
+        fr_per_m2: 0.025e-6,
+        threats: if bowl {
+            vec![
+                gb("ne", 1000.0, 1000.0),
+                gb("nw", -1000.0, 1000.0),
+                gb("sw", -1000.0, -1000.0),
+                gb("se", 1000.0, -1000.0),
+            ]
+        } else {
+            vec![g("north", 1500.0), g("south", -1500.0)]
+        },
+        zones: vec![],
+        collision: None,
+    };
+    let t = &mut p.targets[0];
+    t.start_m = [-5000.0, 0.0];
+    t.motion = TargetMotion::Waypoints {
+        points: vec![TimedPoint {
+            t_s: 0.0,
+            at_m: [-5000.0, 0.0],
+        }],
+    };
+    let v = &mut p.vehicles[0];
+    v.start.at_m = [-300.0, -500.0];
+    v.start.heading_rad = std::f64::consts::FRAC_PI_2;
+    p
+}
+
+const VALLEY_T_S: f64 = 600.0;
+
+#[derive(Debug)]
+struct Valley {
+    /// updates in State 9 (ψ_min commanded)
+    state9: usize,
+    /// of them, with (7.33) holding
+    minima: usize,
+    /// sign changes of Δψ_cmd (> 0.5°) between successive State-9 updates
+    reversals: usize,
+    /// first sample with f < fr (left the restricted region), s
+    exit_s: Option<f64>,
+    /// ∫ f dt up to the exit, km⁻² s
+    exposure: f64,
+    /// mean distance from the origin (the bowl's minimum) over the State-9 updates, m
+    mean_r: f64,
+}
+
+fn valley(averaging: bool, bowl: bool) -> Valley {
+    let p = valley_plan(averaging, bowl);
+    let ptem = Ptem::new(&p.map);
+    let f = fly(&p).expect("flyable");
+    let u = traj(&f, "new");
+    let d9: Vec<&Decision> = u
+        .decisions
+        .iter()
+        .take_while(|d| d.state == "state-9")
+        .collect();
+    let minima = d9
+        .iter()
+        .filter(|x| factor(x, "local_min") == Some("yes"))
+        .count();
+    let turns: Vec<f64> = d9
+        .windows(2)
+        .map(|w| wrap_pi(w[1].heading_cmd_rad - w[0].heading_cmd_rad))
+        .filter(|a| a.abs() > 0.5f64.to_radians())
+        .collect();
+    let reversals = turns.windows(2).filter(|w| w[0] * w[1] < 0.0).count();
+    let fr = p.map.fr_per_m2;
+    let mut exit_s = None;
+    let mut exposure = 0.0;
+    let mut prev_t = 0.0;
+    for s in &u.samples {
+        let v = ptem.snapshot(s.t_s).value([s.x_m, s.y_m]);
+        if v < fr {
+            exit_s = Some(s.t_s);
+            break;
+        }
+        exposure += v * 1e6 * (s.t_s - prev_t);
+        prev_t = s.t_s;
+    }
+    let rs: Vec<f64> = u
+        .samples
+        .iter()
+        .filter(|s| d9.iter().any(|d| (d.t_s - s.t_s).abs() < 1e-6))
+        .map(|s| s.x_m.hypot(s.y_m))
+        .collect();
+    let mean_r = rs.iter().sum::<f64>() / rs.len().max(1) as f64;
+    Valley {
+        mean_r,
+        state9: d9.len(),
+        minima,
+        reversals,
+        exit_s,
+        exposure,
+    }
+}
+
+/// The four designed flights: (valley on, valley off, bowl on, bowl off).
+fn designed_minima() -> &'static [Valley; 4] {
+    static V: OnceLock<[Valley; 4]> = OnceLock::new();
+    V.get_or_init(|| {
+        std::thread::scope(|sc| {
+            let h: Vec<_> = [(true, false), (false, false), (true, true), (false, true)]
+                .into_iter()
+                .map(|(a, b)| sc.spawn(move || valley(a, b)))
+                .collect();
+            let mut it = h.into_iter().map(|h| h.join().unwrap());
+            [(); 4].map(|_| it.next().unwrap())
+        })
+    })
+}
+
+fn designed_minima_text() -> String {
+    let [von, voff, bon, boff] = designed_minima();
+    let [fon, foff] = free_bowls();
+    format!(
+        "designed, the UAV starting in A3 in State 9 (ψ_min commanded): valley (two Gaussians, floor a minimum across): (7.33) at {} / {} of {} State-9 updates (on / off), Δψ_cmd reversals {} / {}, left A3 at {} / {} s; bowl (four Gaussians, point minimum in A3): (7.33) at {} / {} of {} updates, reversals {} / {}, mean distance from the minimum {:.0} / {:.0} m, exposure over {:.0} s {:.1} / {:.1}; free bowl (the stopped target on its minimum, State 4, ψ_min commanded at {} / {} of {} updates): (7.33) at {} / {} updates, reversals {} / {}",
+        von.minima,
+        voff.minima,
+        von.state9,
+        von.reversals,
+        voff.reversals,
+        von.exit_s.map_or("-".into(), |t| format!("{t:.0}")),
+        voff.exit_s.map_or("-".into(), |t| format!("{t:.0}")),
+        bon.minima,
+        boff.minima,
+        bon.state9,
+        bon.reversals,
+        boff.reversals,
+        bon.mean_r,
+        boff.mean_r,
+        VALLEY_T_S,
+        bon.exposure,
+        boff.exposure,
+        fon.3,
+        foff.3,
+        fon.1,
+        fon.0,
+        foff.0,
+        fon.2,
+        foff.2
+    )
+}
+
+/// Claim 31 measured where the narrated situation occurs (the designed valley and bowl above):
+/// in the bowls the UAV passes through the minimum every loop and (7.33) fires there, but the
+/// commanded heading does not oscillate with the averaging off either: ψ_min flips by ≈ 180°
+/// as the UAV passes the minimum, which the ψmax = 30° per update limit (10°/s × 3 s, Table 7.2)
+/// turns into a sustained turn in one direction, a loop through the minimum; the averaging only
+/// turns it one update earlier, and the loops differ little. In the valley the descent
+/// meets the floor asymptotically and (7.33) never holds.
+#[test]
+fn local_minimum_averaging_in_designed_minima_measured() {
+    let [von, voff, bon, boff] = designed_minima();
+    eprintln!("{}", designed_minima_text());
+    // The valley: the floor is reached without (7.33) and without oscillation, on and off.
+    assert_eq!((von.minima, voff.minima), (0, 0), "{von:?} {voff:?}");
+    assert!(
+        von.reversals <= 3 && voff.reversals <= 3,
+        "{von:?} {voff:?}"
+    );
+    assert!(von.exit_s.is_some() && voff.exit_s.is_some());
+    // The bowl: the narrated situation occurs (a minimum ahead at more than one update in
+    // ten, on and off), and in neither the command oscillates (reversals at under 5 % of the
+    // State-9 updates, against one per update for an oscillation), off no more than on.
+    for v in [bon, boff] {
+        assert!(v.state9 >= 150 && v.minima * 10 > v.state9, "{v:?}");
+        assert!(v.reversals * 20 < v.state9, "{v:?}");
+    }
+    assert!(boff.reversals <= bon.reversals, "{bon:?} {boff:?}");
+    // The free bowl, tracking: the same, in State 4 with ψ_min commanded.
+    for (lm, n, rev, a0) in *free_bowls() {
+        assert!(a0 * 10 > n * 9 && lm * 10 > n, "{lm} {n} {rev} {a0}");
+        assert!(rev * 20 < n, "{lm} {n} {rev} {a0}");
+    }
+    // The averaging changes the loops little: the same exposure to within 1 %.
+    assert!(
+        (bon.exposure / boff.exposure - 1.0).abs() < 0.01,
+        "{bon:?} {boff:?}"
+    );
+}
+
+/// Claims 24–25, case 2 over the slow wander (600 s to the end, the target at 10 m/s): the
+/// target's and each UAV's mean PTEM (/km²), the target's share of that time with f below
+/// 0.001 /km² (4 % of fr), and each UAV's mean distance to the target and share within r_p.
+struct Wander {
+    target_f: f64,
+    target_low: f64,
+    /// (mean f, mean distance m, share within r_p) for old, new
+    uav: [(f64, f64, f64); 2],
+}
+
+fn case2_wander() -> Wander {
+    let f = flight(2);
+    let ptem = Ptem::new(&spec_plan(CASES[1]).map);
+    let t = traj(f, "convoy");
+    let rp = r_p(2);
+    let at =
+        |s: &sortie_engine::trajectory::Sample| ptem.snapshot(s.t_s).value([s.x_m, s.y_m]) * 1e6;
+    let ts: Vec<_> = t.samples.iter().filter(|s| s.t_s >= 600.0).collect();
+    let tf: Vec<f64> = ts.iter().map(|s| at(s)).collect();
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
+    let uav = ["old", "new"].map(|who| {
+        let u = traj(f, who);
+        let us: Vec<_> = u.samples.iter().filter(|s| s.t_s >= 600.0).collect();
+        let uf: Vec<f64> = us.iter().map(|s| at(s)).collect();
+        let d: Vec<f64> = us
+            .iter()
+            .zip(&ts)
+            .map(|(a, b)| (a.x_m - b.x_m).hypot(a.y_m - b.y_m))
+            .collect();
+        (mean(&uf), mean(&d), share(&d, |x| x <= rp))
+    });
+    Wander {
+        target_f: mean(&tf),
+        target_low: share(&tf, |x| x < 0.001),
+        uav,
+    }
+}
+
+fn case2_wander_text() -> String {
+    let w = case2_wander();
+    format!(
+        "case 2 from 600 s (target at 10 m/s): target mean f {:.4} /km², below 0.001 /km² {:.0} % of the time; old / new mean f {:.4} / {:.4}, mean distance {:.0} / {:.0} m, within r_p {:.2} / {:.2}",
+        w.target_f,
+        w.target_low * 100.0,
+        w.uav[0].0,
+        w.uav[1].0,
+        w.uav[0].1,
+        w.uav[1].1,
+        w.uav[0].2,
+        w.uav[1].2
+    )
+}
+
+/// Claims 24–25, case 2 measured (Table 7.3): over the slow wander the target itself is in
+/// nearly threat-free PTEM about half the time, so the UAVs orbiting ~1.2 km from it cannot be
+/// an order of magnitude less exposed (the source's TELR 0.14–0.15 needs a target wandering
+/// through threats and UAVs loitering clear of them); the old UAV leaves r_p more often.
+#[test]
+fn case_2_wander_measured() {
+    let w = case2_wander();
+    eprintln!("{}", case2_wander_text());
+    assert!(w.target_low > 0.3, "{}", case2_wander_text());
+    // Both UAVs less exposed than the target, by a factor well short of the source's 7.
+    for (f, _, _) in w.uav {
+        assert!(
+            f < w.target_f && f > w.target_f / 7.0,
+            "{}",
+            case2_wander_text()
+        );
+    }
+    // Similar mean distances, but the old UAV outside r_p for longer.
+    assert!((w.uav[0].1 / w.uav[1].1 - 1.0).abs() < 0.1);
+    assert!(w.uav[0].2 + 0.1 < w.uav[1].2, "{}", case2_wander_text());
+}
+
+/// The bowl scaled by 1.6 (Gaussians at (±1.6, ±1.6) km): its minimum at the origin is free
+/// (0.018 /km², below fr; the saddles 0.067), and the target stands on it, so the UAV tracks in
+/// State 4 inside D_p (r_p 1 km), deep enough for α = 0, i.e. commanding ψ_min (7.23–7.26).
+fn free_bowl_plan(averaging: bool) -> Plan {
+    use sortie_engine::plan::{TargetMotion, TimedPoint};
+    let mut p = valley_plan(averaging, true);
+    for t in &mut p.map.threats {
+        if let sortie_engine::plan::ThreatKind::Gaussian {
+            mean: sortie_engine::plan::MeanLaw::Fixed { at_m },
+            ..
+        } = &mut t.kind
+        {
+            at_m[0] *= 1.6;
+            at_m[1] *= 1.6;
+        }
+    }
+    let t = &mut p.targets[0];
+    t.start_m = [0.0, 0.0];
+    t.motion = TargetMotion::Waypoints {
+        points: vec![TimedPoint {
+            t_s: 0.0,
+            at_m: [0.0, 0.0],
+        }],
+    };
+    p
+}
+
+/// The free bowl flight: ((7.33) updates, updates, Δψ_cmd reversals, updates in State 4 with
+/// α = 0, i.e. commanding ψ_temp = ψ_min).
+fn free_bowl(averaging: bool) -> (usize, usize, usize, usize) {
+    let f = fly(&free_bowl_plan(averaging)).expect("flyable");
+    let d = &traj(&f, "new").decisions;
+    let lm = d
+        .iter()
+        .filter(|x| factor(x, "local_min") == Some("yes"))
+        .count();
+    let a0 = d
+        .iter()
+        .filter(|x| x.state == "state-4" && factor(x, "alpha") == Some("0.000000"))
+        .count();
+    let rev = reversals(&f, "new", &[(0.0, f64::INFINITY)]);
+    (lm, d.len(), rev, a0)
+}
+
+fn free_bowls() -> &'static [(usize, usize, usize, usize); 2] {
+    static V: OnceLock<[(usize, usize, usize, usize); 2]> = OnceLock::new();
+    V.get_or_init(|| [free_bowl(true), free_bowl(false)])
 }

@@ -222,3 +222,58 @@ const WORK_SPREAD: f64 = 8.0;
 const MAX_OVER_ESTIMATE: f64 = 8.0;
 /// Below this the measured growth is allocator noise.
 const FLOOR_BYTES: f64 = 8e6;
+
+/// The calibration table of docs/reliability.md quotes the compiler's estimate of every shipped
+/// spec (read, as `tests/regressions/calibrate.sh` reads it, from the refusal of
+/// `sortie compile --limit-samples 1 --limit-memory 1`). The measured columns are dated
+/// measurements of that script; the estimate columns must be today's.
+#[test]
+fn the_calibration_table_quotes_the_current_estimates() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let doc = std::fs::read_to_string(root.join("docs/reliability.md")).expect("reliability.md");
+    let mut rows = 0;
+    for line in doc.lines() {
+        let cells: Vec<&str> = line.split('|').map(str::trim).collect();
+        if cells.len() < 4 {
+            continue;
+        }
+        let name = cells[1].split(' ').next().unwrap_or("");
+        let spec = root.join("specs").join(format!("{name}.mission"));
+        if !spec.is_file() {
+            continue;
+        }
+        let out = Command::new(env!("CARGO_BIN_EXE_sortie"))
+            .args(["compile", "--limit-samples", "1", "--limit-memory", "1"])
+            .arg(&spec)
+            .output()
+            .expect("sortie");
+        let text = String::from_utf8_lossy(&out.stderr);
+        let about = |what: &str| {
+            text.lines()
+                .find_map(|l| {
+                    let rest = l.split("needs about ").nth(1)?;
+                    rest.split_once(what).map(|(v, _)| v.trim().to_string())
+                })
+                .unwrap_or_else(|| panic!("no `{what}` estimate for {name}:\n{text}"))
+        };
+        let (work, memory) = (about("samples of work"), about("of memory"));
+        assert_eq!(
+            (cells[2], cells[3]),
+            (work.as_str(), memory.as_str()),
+            "docs/reliability.md's row for {} quotes a stale estimate",
+            cells[1]
+        );
+        rows += 1;
+    }
+    let specs = std::fs::read_dir(root.join("specs"))
+        .unwrap()
+        .filter(|e| {
+            e.as_ref()
+                .is_ok_and(|e| e.path().extension().is_some_and(|x| x == "mission"))
+        })
+        .count();
+    assert_eq!(
+        rows, specs,
+        "docs/reliability.md's calibration table should have a row for every shipped spec"
+    );
+}

@@ -746,7 +746,7 @@ impl<'a> P<'a> {
         self.sub_with(i, &["delay"], Self::step_count_or_scalar)
     }
     fn count_sub(&mut self, i: usize) -> M<Param> {
-        self.sub_with(i, &["window", "batch"], Self::scalar)
+        self.sub_with(i, &["window", "batch", "noise", "q"], Self::scalar)
     }
     fn radius_sub(&mut self, i: usize) -> M<Param> {
         self.sub_with(i, &["radius"], Self::scalar)
@@ -857,7 +857,7 @@ impl<'a> P<'a> {
                 let j = self.skip(w);
                 let (h, e) = self.word(j)?;
                 head = Some(h);
-                let (c, e) = self.opt(e, Self::count_sub);
+                let (c, e) = self.rep(e, Self::count_sub);
                 subs.extend(c);
                 end = e;
             }

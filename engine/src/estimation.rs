@@ -46,6 +46,11 @@ pub trait TargetEstimator: std::fmt::Debug + Send {
     fn measure_received(&mut self, m: Measurement) {
         let _ = m;
     }
+    /// A bearing to the target (own or a team mate's, [`crate::bearings`]); estimators that
+    /// fit positions ignore it.
+    fn measure_bearing(&mut self, b: crate::bearings::BearingMeasurement) {
+        let _ = b;
+    }
     /// The estimate at time t (prediction when no measurement arrived since).
     fn estimate(&mut self, t: f64) -> Option<TargetEstimate>;
     /// The t = 0 target cue ([`crate::sim`], "Target cue"): the target's true start state, as if
@@ -460,8 +465,8 @@ impl TargetEstimator for TruthEstimator {
 /// [D] INDECT D2.6 §3.1: multi-UAV bearing triangulation (after Bethke et al.) and the
 /// constant-velocity Kalman filter that smooths the triangulated fixes.
 ///
-/// Library pieces with their own analytic tests (`tests/estimation.rs`); not yet selectable as a
-/// vehicle's `estimator` in the DSL.
+/// Library pieces with their own analytic tests (`tests/estimation.rs`); a vehicle flies them
+/// as `estimator bearings` ([`crate::bearings`], `tests/bearings.rs`).
 ///
 /// - [`triangulate`]: q̂* = Â⁻¹ b̂ (D-9), Â = Σ w_i (I − d̂_i d̂_iᵀ) (D-11), b̂ = Σ w_i (I − d̂_i
 ///   d̂_iᵀ) x̂_i (D-13): the point minimising the weighted squared distances to the bearing lines.

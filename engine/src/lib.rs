@@ -80,6 +80,7 @@
 
 pub use sortie_plan as plan;
 
+pub mod bearings;
 pub mod error;
 pub mod estimation;
 pub mod guidance;

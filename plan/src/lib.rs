@@ -718,6 +718,12 @@ pub enum Estimator {
     HeadingSpeed { batch: u32 },
     /// §5.2: sliding-window quadratic fit of position over `window` measurements.
     Position { window: u32 },
+    /// [D] INDECT D2.6 §3.1: the sensor gives the bearing (azimuth) to the target with noise
+    /// `noise_rad` (σ); the bearings taken at one instant by this vehicle and by the vehicles
+    /// whose links reach it are triangulated (D-9–D-13) and the fixes smoothed by the
+    /// constant-velocity Kalman filter (D-15–D-18) with white-noise acceleration of spectral
+    /// density `q_m2ps3` (m²/s³; Q is not given by the source, D-5).
+    Bearings { noise_rad: f64, q_m2ps3: f64 },
 }
 
 /// The guidance strategy a vehicle flies and its parameters.

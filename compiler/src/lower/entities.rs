@@ -1061,11 +1061,15 @@ fn estimator(cx: &mut Cx<'_>, v: &Value) -> Option<plan::Estimator> {
         cx.push(error!(
             Code::Missing,
             sp(v.span()),
-            "the estimator needs a kind: truth, heading-speed or position"
+            "the estimator needs a kind: truth, heading-speed, position or bearings"
         ));
         return None;
     };
-    let kind = cx.keyword(head, &["truth", "heading-speed", "position"], "estimator")?;
+    let kind = cx.keyword(
+        head,
+        &["truth", "heading-speed", "position", "bearings"],
+        "estimator",
+    )?;
     match kind {
         "truth" => {
             cx.block("the truth estimator", sp(v.span()), sub, &[]);
@@ -1078,6 +1082,28 @@ fn estimator(cx: &mut Cx<'_>, v: &Value) -> Option<plan::Estimator> {
                 None => 10,
             };
             Some(plan::Estimator::HeadingSpeed { batch: n as u32 })
+        }
+        "bearings" => {
+            let eb = cx.block("the bearings estimator", sp(v.span()), sub, &["noise", "q"]);
+            // Defaults: 1° of bearing noise; q = 1 m²/s³ (a target manoeuvring at about
+            // 1 m/s² over a few seconds). Neither is given by [D] §3.1.
+            let noise = match eb.value("noise") {
+                Some(x) => cx.positive(x, Dim::ANGLE, "the bearing noise")?.v,
+                None => 1f64.to_radians(),
+            };
+            const PSD: Dim = Dim {
+                length: 2,
+                time: -3,
+                angle: 0,
+            };
+            let q = match eb.value("q") {
+                Some(x) => cx.positive(x, PSD, "the process noise spectral density")?.v,
+                None => 1.0,
+            };
+            Some(plan::Estimator::Bearings {
+                noise_rad: noise,
+                q_m2ps3: q,
+            })
         }
         _ => {
             let eb = cx.block("the position estimator", sp(v.span()), sub, &["window"]);

@@ -359,6 +359,11 @@ fn tracks_of(plan: &Plan, targets: &[usize], kind: Estimator) -> Vec<Track> {
                     Box::new(HeadingSpeedEstimator::new(batch as usize))
                 }
                 Estimator::Position { window } => Box::new(PositionEstimator::new(window as usize)),
+                // An observation team's sensors report positions: the CV Kalman filter of
+                // [D] D-15–D-18 smooths them (no bearings to triangulate here).
+                Estimator::Bearings { q_m2ps3, .. } => {
+                    Box::new(crate::bearings::BearingEstimator::new(q_m2ps3, 0.0))
+                }
             };
             let p = plan.targets[ti].start_m;
             Track {

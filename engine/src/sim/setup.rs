@@ -87,6 +87,8 @@ pub(super) struct Loop<'a> {
     pub runs: Vec<VehicleRun<'a>>,
     /// Link messages in flight: (delivery tick, receiver, measurement).
     pub inbox: Vec<(u64, usize, Measurement)>,
+    /// Bearings in flight over links (`estimator bearings`), as `inbox`.
+    pub bearing_inbox: Vec<(u64, usize, crate::bearings::BearingMeasurement)>,
     pub predictions: Vec<PredictionOutput>,
     /// Whether guidance updates are recorded as [`crate::Decision`]s
     /// ([`crate::FlyOptions::no_decisions`]).
@@ -170,6 +172,17 @@ fn vehicle_run<'a>(
                     Box::new(HeadingSpeedEstimator::new(batch as usize))
                 }
                 Estimator::Position { window } => Box::new(PositionEstimator::new(window as usize)),
+                Estimator::Bearings { q_m2ps3, .. } => {
+                    // Team mates' bearings of one instant are all in after the longest link
+                    // delay of the mission (delays are counted in guidance steps).
+                    let hold = plan
+                        .vehicles
+                        .iter()
+                        .filter_map(|u| u.link)
+                        .map(|l| l.delay_steps as f64 * plan.step_s)
+                        .fold(0.0, f64::max);
+                    Box::new(crate::bearings::BearingEstimator::new(q_m2ps3, hold))
+                }
             }
         });
     let state = State {
@@ -279,6 +292,7 @@ impl<'a> Loop<'a> {
             target_trajs,
             runs,
             inbox: Vec::new(),
+            bearing_inbox: Vec::new(),
             predictions,
             decisions: true,
         };

@@ -3,6 +3,7 @@
 
 use super::setup::{Loop, end_vehicle};
 use crate::EngineError;
+use crate::bearings::BearingMeasurement;
 use crate::estimation::Measurement;
 use crate::plan::{self, Estimator};
 use crate::vehicle;
@@ -105,6 +106,7 @@ impl Loop<'_> {
         let n_sub = self.n_sub;
         let delay_ticks = |v: &plan::Vehicle| v.link.map_or(0, |l| l.delay_steps as u64 * n_sub);
         let mut sent: Vec<(u64, usize, Measurement)> = Vec::new();
+        let mut bearings_sent: Vec<(u64, usize, BearingMeasurement)> = Vec::new();
         for i in 0..self.runs.len() {
             let r = &mut self.runs[i];
             let (Some(ti), Some(sensor)) = (r.target_index, r.spec.sensor) else {
@@ -118,6 +120,34 @@ impl Loop<'_> {
                 continue;
             }
             let z = r.noise.normal_pair();
+            if let Estimator::Bearings { noise_rad, .. } = r.spec.estimator {
+                // [D] §3.1: the azimuth to the target with Gaussian noise (one normal draw of
+                // the pair, the other unused, so the noise stream stays one pair per tick).
+                let b = BearingMeasurement {
+                    t_s: t1,
+                    from_m: r.state.p,
+                    azimuth_rad: (q[1] - r.state.p[1]).atan2(q[0] - r.state.p[0])
+                        + noise_rad * z[0],
+                    sigma_rad: noise_rad,
+                };
+                if let Some(e) = r.estimator.as_mut() {
+                    e.measure_bearing(b);
+                }
+                if let Some(link) = r.spec.link {
+                    let from = r.state.p;
+                    let delay = delay_ticks(r.spec);
+                    for (j, other) in self.runs.iter().enumerate() {
+                        if j != i
+                            && other.target_index == Some(ti)
+                            && (other.state.p[0] - from[0]).hypot(other.state.p[1] - from[1])
+                                <= link.range_m
+                        {
+                            bearings_sent.push((tick + delay, j, b));
+                        }
+                    }
+                }
+                continue;
+            }
             let m = Measurement {
                 t_s: t1,
                 p: [q[0] + sensor.noise_m * z[0], q[1] + sensor.noise_m * z[1]],
@@ -141,6 +171,7 @@ impl Loop<'_> {
             }
         }
         self.inbox.extend(sent);
+        self.bearing_inbox.extend(bearings_sent);
     }
 
     /// Link deliveries due at `tick`, in the order they were sent.
@@ -151,6 +182,17 @@ impl Loop<'_> {
                 let (_, j, m) = self.inbox.remove(k);
                 if let Some(e) = self.runs[j].estimator.as_mut() {
                     e.measure_received(m);
+                }
+            } else {
+                k += 1;
+            }
+        }
+        let mut k = 0;
+        while k < self.bearing_inbox.len() {
+            if self.bearing_inbox[k].0 <= tick {
+                let (_, j, b) = self.bearing_inbox.remove(k);
+                if let Some(e) = self.runs[j].estimator.as_mut() {
+                    e.measure_bearing(b);
                 }
             } else {
                 k += 1;

@@ -5,7 +5,8 @@
 //! jump points), the predicted arrival `arrival_time_s` (departure + the §2.4 timing law's
 //! t_total) beside the spec's `to … at` time, the bridge mean μ(t) and variance σ²(t) per
 //! instant, the per-instant probability grids, the altitude marginals, the Monte Carlo samples,
-//! [`TRAJECTORIES`] continuous sampled trajectories (Fig. 10), the RMSE-vs-n curve (Fig. 8) and
+//! [`TRAJECTORIES`] continuous sampled trajectories (Fig. 10, drawn step by step from the bridge
+//! by `engine::predict::sample_path`, with their truncation counts), the RMSE-vs-n curve (Fig. 8) and
 //! the audit of every instant (`engine::predict::report`): normalisation errors, the mass of the
 //! output pdf outside the reachable set, samples outside it, and the bridge mass the truncation
 //! cut; their maxima.
@@ -28,6 +29,7 @@ use sortie_compiler::Exit;
 use sortie_engine::plan::{self, Plan};
 use sortie_engine::predict::PredictionOutput;
 use sortie_engine::predict::report::{self, InstantAudit};
+use sortie_engine::predict::sample_path::{self, SampledPath};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -63,13 +65,14 @@ pub enum PredictFormat {
 pub struct Predicted {
     pub out: PredictionOutput,
     pub audit: Vec<InstantAudit>,
-    pub trajectories: Vec<Vec<sortie_engine::predict::Point4>>,
+    pub trajectories: Vec<SampledPath>,
 }
 
 impl Predicted {
     pub fn new(plan: &Plan, p: &plan::Prediction, out: PredictionOutput) -> Predicted {
         let audit = report::audit(plan, p, &out);
-        let trajectories = report::sampled_trajectories(&out, TRAJECTORIES, TRAJECTORY_STEP_S);
+        let trajectories =
+            sample_path::sample_paths(plan, p, &out, TRAJECTORIES, TRAJECTORY_STEP_S);
         Predicted {
             out,
             audit,
@@ -274,7 +277,8 @@ pub fn document(p: &Predicted) -> Value {
         },
         "max_bridge_mass_cut": p.max(|a| a.bridge_mass_cut),
         "rmse": o.rmse,
-        "trajectories": p.trajectories.iter().map(|t| t.iter().map(|q| [q.t_s, q.x_m, q.y_m, q.z_m]).collect::<Vec<_>>()).collect::<Vec<_>>(),
+        "trajectories": p.trajectories.iter().map(|t| t.points.iter().map(|q| [q.t_s, q.x_m, q.y_m, q.z_m]).collect::<Vec<_>>()).collect::<Vec<_>>(),
+        "trajectory_truncation": p.trajectories.iter().map(|t| json!({"rejected": t.rejected, "fallbacks": t.fallbacks, "outside": t.outside})).collect::<Vec<_>>(),
     })
 }
 
@@ -356,7 +360,7 @@ pub fn write_files(dir: &Path, p: &Predicted) -> Result<Vec<String>, String> {
     files.push((format!("{}-samples.csv", o.name), samples));
     let mut tr = String::from("trajectory,t_s,x_m,y_m,z_m\n");
     for (k, t) in p.trajectories.iter().enumerate() {
-        for q in t {
+        for q in &t.points {
             let _ = writeln!(tr, "{k},{},{},{},{}", q.t_s, q.x_m, q.y_m, q.z_m);
         }
     }

@@ -173,7 +173,7 @@ fn variance_timing_and_length_follow_the_equations() {
 }
 
 /// Fig. 10: 20 continuous trajectories from the start to the goal that respect v_max (17 m/s,
-/// by finite differences of the exported points).
+/// by finite differences of the exported points), none with a step outside its truncation set.
 #[test]
 fn sampled_trajectories_start_and_end_at_the_endpoints_within_vmax() {
     let d = delivery();
@@ -196,6 +196,11 @@ fn sampled_trajectories_start_and_end_at_the_endpoints_within_vmax() {
         distinct.insert(format!("{}", p[p.len() / 2]));
     }
     assert_eq!(distinct.len(), 20, "the trajectories are not distinct");
+    // Each drawn inside its truncation set at every step (engine/tests/predict.rs checks the
+    // points against Ω(t) and the terrain independently).
+    let tr = d["trajectory_truncation"].as_array().unwrap();
+    assert_eq!(tr.len(), 20);
+    assert!(tr.iter().all(|t| t["outside"] == 0), "{tr:?}");
 }
 
 fn csv(path: &Path) -> Vec<Vec<String>> {

@@ -73,8 +73,9 @@
 //! - **Hard zones, area, intruders as constraints** (look-ahead arcs, candidate order, escape;
 //!   SCH/SIM exempt): [`guidance::guard`]; routing around zones (visibility graph, re-plans):
 //!   [`guidance::route`].
-//! - **Brownian-bridge prediction** ([B]): [`predict`]; the per-instant audit and the Fig. 10
-//!   sampled trajectories (deviations splined onto μ(t)): [`predict::report`].
+//! - **Brownian-bridge prediction** ([B]): [`predict`]; the per-instant audit:
+//!   [`predict::report`]; the Fig. 10 sampled trajectories (the bridge's Markov transition,
+//!   truncated at each step): [`predict::sample_path`].
 //! - **Bearing triangulation and the CV Kalman filter** ([D] §3.1, Q white-noise acceleration,
 //!   D-5): [`estimation::indect`].
 

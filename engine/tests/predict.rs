@@ -486,8 +486,18 @@ struct BbMeasures {
     samples_outside: u32,
     traj_points: usize,
     traj_outside: usize,
+    /// Points outside Ω(t) with the terrain rule at column centres (the grid pdf's sampling).
+    traj_outside_grid: usize,
+    /// The exact terrain under the goal, m.
+    goal_terrain: f64,
     traj_min_clearance: f64,
+    traj_min_clearance_all: f64,
     traj_max_dev: f64,
+    /// RMS horizontal deviation over ±60 s of mid-flight, over the bridge's sqrt(2)·σ.
+    traj_mid_rms_over_sigma: f64,
+    traj_rejected: u32,
+    traj_fallbacks: u32,
+    traj_distinct: usize,
     traj_max_speed: f64,
     turn_voxels_deg: f64,
     turn_smoothed_deg: f64,
@@ -531,11 +541,13 @@ fn bb_measures() -> &'static BbMeasures {
             })
             .unwrap();
         let mean = predict::Mean::new(&out.path).unwrap();
-        let trs = predict::report::sampled_trajectories(out, 20, 1.0);
-        let terrain = plan.terrain.as_ref().unwrap();
-        let (mut pts, mut outside, mut clear, mut dev, mut speed) =
-            (0, 0, f64::INFINITY, 0.0f64, 0.0f64);
+        let trs = predict::sample_path::sample_paths(plan, p, out, 20, 1.0);
+        let oracle = OmegaOracle::new(plan, out);
+        let (mut pts, mut outside, mut clear, mut clear_all, mut dev, mut speed) =
+            (0, 0, f64::INFINITY, f64::INFINITY, 0.0f64, 0.0f64);
+        let (mut dev2, mut dev_n, mut outside_grid) = (0.0, 0usize, 0usize);
         for tr in &trs {
+            let tr = &tr.points;
             for w in tr.windows(2) {
                 speed = speed
                     .max((w[1].x_m - w[0].x_m).hypot(w[1].y_m - w[0].y_m) / (w[1].t_s - w[0].t_s));
@@ -545,27 +557,28 @@ fn bb_measures() -> &'static BbMeasures {
                     continue;
                 }
                 pts += 1;
-                let strs = predict::strs::strs_at(
-                    q.t_s,
-                    out.departure_s,
-                    out.arrival_s,
-                    p.strs_window_s,
-                    p.vmax_mps,
-                    p.margin_m,
-                    |u| mean.at(u),
-                );
-                let om = predict::strs::Omega { strs: &strs, tg };
-                if !om.contains_point([q.x_m, q.y_m]) {
+                if !oracle.contains(q.t_s, [q.x_m, q.y_m]) {
                     outside += 1;
                 }
-                let (i, j) = out.grid.cell_of_xy(q.x_m, q.y_m);
-                if !tg.in_buffer[j * out.grid.nx as usize + i] {
-                    clear = clear.min(q.z_m - terrain.elevation([q.x_m, q.y_m]));
+                if !oracle.contains_at(q.t_s, [q.x_m, q.y_m], true) {
+                    outside_grid += 1;
+                }
+                let h = q.z_m - oracle.terrain(q.x_m, q.y_m);
+                clear_all = clear_all.min(h);
+                if !oracle.in_buffer(q.x_m, q.y_m) {
+                    clear = clear.min(h);
                 }
                 let m = mean.at(q.t_s);
-                dev = dev.max((q.x_m - m[0]).hypot(q.y_m - m[1]));
+                let e = (q.x_m - m[0]).hypot(q.y_m - m[1]);
+                dev = dev.max(e);
+                if (q.t_s - 0.5 * out.arrival_s).abs() < 60.0 {
+                    dev2 += e * e;
+                    dev_n += 1;
+                }
             }
         }
+        let mid = 0.5 * out.arrival_s;
+        let sigma_mid2 = p.diffusion_m2ps * mid * (out.arrival_s - mid) / out.arrival_s;
         // Heading changes of the A* voxel path (before smoothing) and of the smoothed path.
         let vox = |q: [f64; 3]| {
             let (i, j) = out.grid.cell_of_xy(q[0], q[1]);
@@ -593,8 +606,19 @@ fn bb_measures() -> &'static BbMeasures {
             samples_outside: audit.iter().map(|a| a.samples_outside_reachable).sum(),
             traj_points: pts,
             traj_outside: outside,
+            traj_outside_grid: outside_grid,
+            goal_terrain: oracle.terrain(p.to_m[0], p.to_m[1]),
             traj_min_clearance: clear,
+            traj_min_clearance_all: clear_all,
             traj_max_dev: dev,
+            traj_mid_rms_over_sigma: (dev2 / dev_n.max(1) as f64 / (2.0 * sigma_mid2)).sqrt(),
+            traj_rejected: trs.iter().map(|t| t.rejected).sum(),
+            traj_fallbacks: trs.iter().map(|t| t.fallbacks).sum(),
+            traj_distinct: trs
+                .iter()
+                .map(|t| format!("{:?}", t.points[t.points.len() / 2]))
+                .collect::<std::collections::BTreeSet<_>>()
+                .len(),
             traj_max_speed: speed,
             turn_voxels_deg: turn_max_deg(&raw),
             turn_smoothed_deg: turn_max_deg(&smooth),
@@ -615,25 +639,376 @@ fn bridge_is_pinned_at_the_ends_and_widest_mid_flight() {
     assert!((b.x_m - out.goal_m[0]).abs() < 1e-9 && (b.y_m - out.goal_m[1]).abs() < 1e-9);
 }
 
-/// Claim 62 (Fig. 10): the 20 sampled trajectories stay near the planned path (within a few
-/// σ), every 1 s point inside Ω(t) is counted, and their speed stays under v_max.
+/// The RMSE curve of claim 61 measured finely on the shipped spec: 1600 draws at every 10 s
+/// instant of the flight (76 instants, against the output's 6), the per-cell RMSE of B-10 at
+/// n = 25, 50, …, 1600 (every 25) averaged over the instants as `PredictionOutput::rmse` is.
+struct RmseFine {
+    n: Vec<u32>,
+    rmse: Vec<f64>,
+    /// Least-squares fit RMSE² = a/n + b (relative weights): a and the floor b.
+    a: f64,
+    b: f64,
+    /// The Kneedle knee on linear axes over [25, 1600]: the n farthest below the chord of the
+    /// normalised curve; and the same for the exact a/sqrt(n) law on these n.
+    knee: u32,
+    knee_law: u32,
+}
+
+fn kneedle(n: &[u32], r: &[f64]) -> u32 {
+    let (n0, n1) = (n[0] as f64, *n.last().unwrap() as f64);
+    let (r0, r1) = (r[0], *r.last().unwrap());
+    let mut best = (f64::NEG_INFINITY, n[0]);
+    for (&k, &v) in n.iter().zip(r) {
+        let x = (k as f64 - n0) / (n1 - n0);
+        let y = (v - r1) / (r0 - r1);
+        if (1.0 - x) - y > best.0 {
+            best = ((1.0 - x) - y, k);
+        }
+    }
+    best.1
+}
+
+fn rmse_fine() -> &'static RmseFine {
+    static CELL: std::sync::OnceLock<RmseFine> = std::sync::OnceLock::new();
+    CELL.get_or_init(|| {
+        let (plan, out, tg) = shipped();
+        let mut p = plan.predictions[0].clone();
+        p.samples = 1600;
+        let mean = predict::Mean::new(&out.path).unwrap();
+        let ns: Vec<u32> = (1..=64).map(|k| 25 * k).collect();
+        let mut times = Vec::new();
+        let mut t = out.departure_s + 10.0;
+        while t < out.arrival_s {
+            times.push(t);
+            t += 10.0;
+        }
+        let mut sums = vec![0.0; ns.len()];
+        for (k, &t) in times.iter().enumerate() {
+            let inst = predict::predict_instant(
+                plan,
+                &p,
+                tg,
+                &mean,
+                out.departure_s,
+                out.arrival_s,
+                t,
+                1000 + k,
+            );
+            let [i0, j0, i1, j1] = inst.window.map(|v| v as usize);
+            let w = i1 - i0 + 1;
+            let mut p_star = vec![0.0; w * (j1 - j0 + 1)];
+            for c in &inst.cells {
+                p_star[(c.j as usize - j0) * w + (c.i as usize - i0)] = c.mass;
+            }
+            for (acc, &n) in sums.iter_mut().zip(&ns) {
+                *acc += predict::monte_carlo::rmse2(
+                    &inst.samples,
+                    n as usize,
+                    inst.window,
+                    &p_star,
+                    |x, y| out.grid.cell_of_xy(x, y),
+                )
+                .0;
+            }
+        }
+        let m = times.len() as f64;
+        let rmse: Vec<f64> = sums.iter().map(|s| (s / m).sqrt()).collect();
+        // Weighted least squares of y = r² on x = 1/n with weights 1/y² (relative errors).
+        let (mut sw, mut sx, mut sy, mut sxx, mut sxy) = (0.0, 0.0, 0.0, 0.0, 0.0);
+        for (&n, &r) in ns.iter().zip(&rmse) {
+            let (x, y) = (1.0 / n as f64, r * r);
+            let w = 1.0 / (y * y);
+            sw += w;
+            sx += w * x;
+            sy += w * y;
+            sxx += w * x * x;
+            sxy += w * x * y;
+        }
+        let a = (sw * sxy - sx * sy) / (sw * sxx - sx * sx);
+        let b = (sy - a * sx) / sw;
+        let law: Vec<f64> = ns.iter().map(|&n| (n as f64).powf(-0.5)).collect();
+        RmseFine {
+            knee: kneedle(&ns, &rmse),
+            knee_law: kneedle(&ns, &law),
+            n: ns,
+            rmse,
+            a,
+            b,
+        }
+    })
+}
+
+/// Claim 61 measured: on 76 instants the RMSE falls at every doubling of n, follows a/n + b with
+/// a floor b below 5 % of the sampling term at n = 400 (a/400), i.e. none ([B] §4's "stabilizes"
+/// is not a floor), and the curve's knee on linear axes lies where the exact n^-1/2 law puts it
+/// (within 25 %), a few hundred samples: the "levelling off" the paper sees.
+#[test]
+fn rmse_has_no_floor_and_its_knee_is_the_inverse_sqrt_laws_measured() {
+    let f = rmse_fine();
+    for (n, r) in
+        f.n.iter()
+            .zip(&f.rmse)
+            .filter(|(n, _)| n.is_power_of_two() || **n % 400 == 0)
+    {
+        println!(
+            "n {n:>5}: RMSE {r:.4e}, RMSE·sqrt(n) {:.4e}",
+            r * (*n as f64).sqrt()
+        );
+    }
+    println!(
+        "fit RMSE^2 = a/n + b: a {:.4e}, b {:.3e} (b / (a/400) = {:.4}); knee {} (n^-1/2 law: {})",
+        f.a,
+        f.b,
+        f.b / (f.a / 400.0),
+        f.knee,
+        f.knee_law
+    );
+    let at = |n: u32| f.rmse[f.n.iter().position(|&k| k == n).unwrap()];
+    for w in [25u32, 50, 100, 200, 400, 800, 1600].windows(2) {
+        assert!(at(w[1]) < at(w[0]), "RMSE({}) >= RMSE({})", w[1], w[0]);
+    }
+    assert!(
+        f.b.abs() < 0.05 * f.a / 400.0,
+        "floor {} vs a/400 {}",
+        f.b,
+        f.a / 400.0
+    );
+    let (k, kl) = (f.knee as f64, f.knee_law as f64);
+    assert!((k - kl).abs() <= 0.25 * kl, "knee {k} vs {kl}");
+}
+
+/// Ω(t) and the terrain written out again from [B] for the oracles below, sharing nothing with
+/// the engine but the planned mean μ(t): the ±30 s disks B-(4)–(6) clamped at the mission ends,
+/// the terrain B-(1) summed from the spec's peaks, its rule B-(7) at the column centre of the
+/// 50 m grid, and the 3-cell take-off and landing buffers (B-6).
+struct OmegaOracle {
+    mean: predict::Mean,
+    peaks: Vec<sortie_engine::plan::Peak>,
+    t_s: f64,
+    t_g: f64,
+    window: f64,
+    vmax: f64,
+    margin: f64,
+    grid: [f64; 4],
+    buffer: f64,
+    start: [f64; 2],
+    goal: [f64; 2],
+}
+
+impl OmegaOracle {
+    fn new(plan: &sortie_engine::plan::Plan, out: &PredictionOutput) -> OmegaOracle {
+        let p = &plan.predictions[0];
+        let a = &p.grid_area;
+        OmegaOracle {
+            mean: predict::Mean::new(&out.path).unwrap(),
+            peaks: plan.terrain.as_ref().unwrap().peaks.clone(),
+            t_s: out.departure_s,
+            t_g: out.arrival_s,
+            window: p.strs_window_s,
+            vmax: p.vmax_mps,
+            margin: p.margin_m,
+            grid: [
+                a.x_min_m,
+                a.y_min_m,
+                (a.x_max_m - a.x_min_m) / p.grid_cells[0] as f64,
+                (a.y_max_m - a.y_min_m) / p.grid_cells[1] as f64,
+            ],
+            buffer: p.buffer_cells as f64,
+            start: [p.from_m[0], p.from_m[1]],
+            goal: [p.to_m[0], p.to_m[1]],
+        }
+    }
+    fn terrain(&self, x: f64, y: f64) -> f64 {
+        self.peaks
+            .iter()
+            .map(|k| {
+                let (u, v) = (
+                    (x - k.center_m[0]) / k.extent_m[0],
+                    (y - k.center_m[1]) / k.extent_m[1],
+                );
+                k.height_m * (-(u * u + v * v)).exp()
+            })
+            .sum()
+    }
+    fn column(&self, x: f64, y: f64) -> [f64; 2] {
+        [
+            ((x - self.grid[0]) / self.grid[2]).floor(),
+            ((y - self.grid[1]) / self.grid[3]).floor(),
+        ]
+    }
+    fn in_buffer(&self, x: f64, y: f64) -> bool {
+        let c = self.column(x, y);
+        [self.start, self.goal].iter().any(|e| {
+            let d = self.column(e[0], e[1]);
+            (c[0] - d[0]).powi(2) + (c[1] - d[1]).powi(2) <= self.buffer * self.buffer
+        })
+    }
+    /// Whether (x, y) lies in Ω(t) as B-(6)–(8) define it at a point: both disks, and the terrain
+    /// rule B-(7) at the point (`grid`: at the centre of its 50 m column, as the grid pdf
+    /// samples it).
+    fn contains_at(&self, t: f64, q: [f64; 2], grid: bool) -> bool {
+        let (ta, tb) = (
+            (t - self.window).max(self.t_s),
+            (t + self.window).min(self.t_g),
+        );
+        let (ca, cb) = (self.mean.at(ta), self.mean.at(tb));
+        let in_a = (q[0] - ca[0]).hypot(q[1] - ca[1]) <= self.vmax * (t - ta);
+        let in_b = (q[0] - cb[0]).hypot(q[1] - cb[1]) <= self.vmax * (tb - t);
+        let c = self.column(q[0], q[1]);
+        let at = if grid {
+            [
+                self.grid[0] + (c[0] + 0.5) * self.grid[2],
+                self.grid[1] + (c[1] + 0.5) * self.grid[3],
+            ]
+        } else {
+            q
+        };
+        let terrain_ok = self.in_buffer(q[0], q[1])
+            || self.terrain(at[0], at[1]) <= self.mean.at(t)[2] - self.margin;
+        in_a && in_b && terrain_ok
+    }
+    fn contains(&self, t: f64, q: [f64; 2]) -> bool {
+        self.contains_at(t, q, false)
+    }
+}
+
+/// Claim 62 (Fig. 10): 20 trajectories drawn step by step (1 s) from the bridge. Every point is
+/// inside Ω(t) by [`OmegaOracle`]'s separate geometric check, above the exact terrain outside the
+/// buffers, under v_max, near the planned path (within 6σ) but not on it (the RMS deviation over
+/// ±60 s of mid-flight is the bridge's sqrt(2)·σ within a factor 2), and the 20 differ.
 #[test]
 fn sampled_trajectories_follow_the_path_measured() {
     let m = bb_measures();
     println!(
-        "trajectories: {} points, {} outside Omega(t), min clearance {:.2} m, max deviation {:.1} m, max speed {:.2} m/s",
-        m.traj_points, m.traj_outside, m.traj_min_clearance, m.traj_max_dev, m.traj_max_speed
+        "trajectories: {} points, {} outside Omega(t), min clearance {:.2} m ({:.2} m with the buffers), max deviation {:.1} m, mid-flight RMS / (sqrt 2 sigma) {:.3}, max speed {:.2} m/s, {} proposals rejected, {} fallbacks",
+        m.traj_points,
+        m.traj_outside,
+        m.traj_min_clearance,
+        m.traj_min_clearance_all,
+        m.traj_max_dev,
+        m.traj_mid_rms_over_sigma,
+        m.traj_max_speed,
+        m.traj_rejected,
+        m.traj_fallbacks
     );
     assert!(m.traj_max_speed <= 17.0);
     assert!(m.traj_max_dev <= 6.0 * m.sigma_max, "{}", m.traj_max_dev);
     assert!(m.traj_points > 20 * 700);
-    // Measured: a small share of the 1 s points falls outside Ω(t) between the 2 min instants
-    // (the samples are in Ω(t) only at the instants; see the fidelity row).
+    assert_eq!(m.traj_outside, 0);
+    assert!(m.traj_min_clearance >= 0.0, "{}", m.traj_min_clearance);
     assert!(
-        (m.traj_outside as f64) < 0.05 * m.traj_points as f64,
+        (0.5..2.0).contains(&m.traj_mid_rms_over_sigma),
         "{}",
-        m.traj_outside
+        m.traj_mid_rms_over_sigma
     );
+    assert_eq!(m.traj_distinct, 20);
+}
+
+/// Claim 62, the law of the sampled paths: 2000 paths at 10 s steps (the transition is exact for
+/// any step). Against the bridge's analytic moments (B-(9), B-(12) with the diffusion D,
+/// [`sample_path`](predict::sample_path)'s module doc), at instants before the truncation first
+/// binds (checked: at every 10 s step up to 360 s a lattice over the 5σ disk around μ lies in Ω(t)
+/// by [`OmegaOracle`]; from ≈ 375 s the terrain rule cuts the bridge over the T3 hill, and the
+/// truncated paths' moments are printed at 600 s for the record): at t = 120, 240 and 360 s the mean of
+/// x − μ_x(t) and y − μ_y(t) is 0 within 4.5 standard errors, the variance is
+/// D (t − t_s)(t_g − t)/(t_g − t_s) within 4.5 standard errors (σ²·sqrt(2/N)), the covariance of
+/// the 120 s and 360 s deviations is D (120 − t_s)(t_g − 360)/(t_g − t_s) (the Markov bridge, not
+/// independent draws), and the altitude's mean is μ_z + 1.018 m, the truncated normal's of
+/// §1.10.8 (h1 = 3 m, h2 = 10 m).
+#[test]
+fn sampled_paths_have_the_bridge_moments() {
+    let (plan, out, _) = shipped();
+    let p = &plan.predictions[0];
+    let n = 2000;
+    let paths = predict::sample_path::sample_paths(plan, p, out, n, 10.0);
+    let mean = predict::Mean::new(&out.path).unwrap();
+    let (ts, tg, d) = (out.departure_s, out.arrival_s, p.diffusion_m2ps);
+    let dev = |t: f64, c: usize| -> Vec<f64> {
+        paths
+            .iter()
+            .map(|pa| {
+                let q = pa.points.iter().find(|q| (q.t_s - t).abs() < 1e-9).unwrap();
+                let m = mean.at(t);
+                [q.x_m - m[0], q.y_m - m[1], q.z_m - m[2]][c]
+            })
+            .collect()
+    };
+    let nf = n as f64;
+    let avg = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let var = |v: &[f64]| {
+        let m = avg(v);
+        v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (v.len() as f64 - 1.0)
+    };
+    let rejected: u32 = paths.iter().map(|p| p.rejected).sum();
+    let fallbacks: u32 = paths.iter().map(|p| p.fallbacks).sum();
+    println!("{n} paths: {rejected} proposals rejected, {fallbacks} fallbacks");
+    let oracle = OmegaOracle::new(plan, out);
+    let mut t = 10.0;
+    while t <= 360.0 {
+        let (m, s5) = (mean.at(t), 5.0 * bridge::sigma(t, ts, tg, d));
+        for a in -10i32..=10 {
+            for b in -10i32..=10 {
+                let q = [m[0] + s5 * a as f64 / 10.0, m[1] + s5 * b as f64 / 10.0];
+                if a * a + b * b <= 100 {
+                    assert!(oracle.contains(t, q), "the truncation binds at {t} s");
+                }
+            }
+        }
+        t += 10.0;
+    }
+    {
+        let (v0, v1) = (dev(600.0, 0), dev(600.0, 1));
+        println!(
+            "after the T3 hill, t 600 s: mean ({:.2}, {:.2}) m, variance ({:.1}, {:.1}) m^2 (untruncated bridge 0, {:.1})",
+            avg(&v0),
+            avg(&v1),
+            var(&v0),
+            var(&v1),
+            d * 600.0 * (tg - 600.0) / tg
+        );
+    }
+    for t in [120.0, 240.0, 360.0] {
+        let s2 = d * (t - ts) * (tg - t) / (tg - ts);
+        for c in 0..2 {
+            let v = dev(t, c);
+            let (m, s) = (avg(&v), var(&v));
+            println!(
+                "t {t} s axis {c}: mean {m:.3} m (tol {:.3}), variance {s:.2} m^2 (bridge {s2:.2}, tol {:.2})",
+                4.5 * (s2 / nf).sqrt(),
+                4.5 * s2 * (2.0 / nf).sqrt()
+            );
+            assert!(m.abs() <= 4.5 * (s2 / nf).sqrt(), "mean {m} at {t}");
+            assert!(
+                (s - s2).abs() <= 4.5 * s2 * (2.0 / nf).sqrt(),
+                "variance {s} vs {s2} at {t}"
+            );
+        }
+    }
+    let (s, t) = (120.0, 360.0);
+    let want = d * (s - ts) * (tg - t) / (tg - ts);
+    let (vs, vt) = (
+        d * (s - ts) * (tg - s) / (tg - ts),
+        d * (t - ts) * (tg - t) / (tg - ts),
+    );
+    for c in 0..2 {
+        let (a, b) = (dev(s, c), dev(t, c));
+        let (ma, mb) = (avg(&a), avg(&b));
+        let cov = a
+            .iter()
+            .zip(&b)
+            .map(|(x, y)| (x - ma) * (y - mb))
+            .sum::<f64>()
+            / (nf - 1.0);
+        let tol = 4.5 * ((vs * vt + want * want) / nf).sqrt();
+        println!("cov(d(120), d(360)) axis {c}: {cov:.2} m^2 (bridge {want:.2}, tol {tol:.2})");
+        assert!((cov - want).abs() <= tol, "covariance {cov} vs {want}");
+    }
+    let z = dev(360.0, 2);
+    println!(
+        "z - mu_z at 360 s: mean {:.3} m (truncated normal 1.018)",
+        avg(&z)
+    );
+    assert!((avg(&z) - 1.018).abs() <= 4.5 * (var(&z) / nf).sqrt());
 }
 
 /// Claim 64 (second half): smoothing removes the grid path's abrupt heading changes.
@@ -688,6 +1063,11 @@ fn fidelity_rows_of_bb() {
     let r = |n: u32| m.rmse.iter().find(|x| x.0 == n).unwrap();
     let monotone = m.rmse.windows(2).all(|w| w[1].1 < w[0].1);
     let ratio_ok = m.rmse.iter().all(|x| x.1 / x.2 > 0.5 && x.1 / x.2 < 2.0);
+    let fine = rmse_fine();
+    let fine_at = |n: u32| fine.rmse[fine.n.iter().position(|&k| k == n).unwrap()];
+    let fine_monotone = [25u32, 50, 100, 200, 400, 800, 1600]
+        .windows(2)
+        .all(|w| fine_at(w[1]) < fine_at(w[0]));
     let plain = {
         let plan = bb_plan(REDUCED);
         let p = &plan.predictions[0];
@@ -742,24 +1122,39 @@ fn fidelity_rows_of_bb() {
             source: "[B] §4",
             source_figure: "the Monte Carlo RMSE decreases with n and levels off at about n = 400",
             measured: format!(
-                "RMSE n = 25: {:.2e}, 100: {:.2e}, 400: {:.2e}, 1600: {:.2e}; monotone: {monotone}; RMSE / multinomial n^-1/2 expectation within [0.5, 2] at every n: {ratio_ok}",
-                r(25).1, r(100).1, r(400).1, r(1600).1
+                "spec output (6 instants): RMSE n = 25: {:.2e}, 100: {:.2e}, 400: {:.2e}, 1600: {:.2e}, monotone: {monotone}, within [0.5, 2] of the multinomial n^-1/2 expectation: {ratio_ok}; 76 instants of 10 s, n = 25…1600: falls at every doubling: {fine_monotone}; fit RMSE² = a/n + b: floor b = {:.3} × a/400 (none); knee of the curve on linear axes at n = {} (the exact n^-1/2 law on the same n: {})",
+                r(25).1, r(100).1, r(400).1, r(1600).1,
+                fine.b / (fine.a / 400.0),
+                fine.knee,
+                fine.knee_law
             ),
-            reproduced: monotone,
-            cause: "the curve follows the multinomial n^-1/2 law with no floor (the 'knee' at 400 is visual, B-10); on the spec's 6 instants of 2 min its sampling noise makes it non-monotone between some n (more instants smooth it: `rmse_falls_like_inverse_sqrt_n`)",
-            test: "predict::rmse_falls_like_inverse_sqrt_n",
+            // Reproduced only with a real floor near n = 400: the knee of a floorless n^-1/2
+            // curve depends on the plotted range, which [B] does not give.
+            reproduced: fine_monotone && fine.b > 0.5 * fine.a / 400.0,
+            cause: "the decrease is reproduced (every doubling of n, on 76 instants), the levelling off is not a floor: [B] §4 compares p̂_n from n samples with the analytic p* on the same grid, which is multinomial sampling, RMSE ∝ n^-1/2 with no floor (fit above); the curve's knee on linear axes (Kneedle over n = 25…1600) is where the exact n^-1/2 law puts it, and moves with the plotted range, which [B] does not give, so 'about n = 400' is a visual judgement (B-10), not a measurable level",
+            test: "predict::rmse_has_no_floor_and_its_knee_is_the_inverse_sqrt_laws_measured, predict::rmse_falls_like_inverse_sqrt_n",
         },
         Claim {
             id: "62",
             source: "[B] §4, Fig. 10",
             source_figure: "sampled trajectories follow the planned path with stochastic deviations, inside the reachable set and terrain clearance",
             measured: format!(
-                "20 trajectories at 1 s: max deviation from μ {:.1} m, max speed {:.2} m/s (v_max 17), {} of {} points outside Ω(t), least height above terrain {:.1} m",
-                m.traj_max_dev, m.traj_max_speed, m.traj_outside, m.traj_points, m.traj_min_clearance
+                "20 trajectories drawn step by step (1 s) from the bridge's Markov transition, each step truncated to Ω(t) (B-(6)–(8) at the point) and v_max: {} of {} points outside Ω(t) by a separate geometric check ({} outside the grid pdf's column-sampled terrain mask), least height above terrain {:.2} m outside the take-off/landing buffers ({:.2} m inside: the goal at z = 0 lies {:.2} m under the designed terrain), max deviation from μ {:.1} m, mid-flight RMS deviation {:.2} × the bridge's sqrt(2)·σ, max speed {:.2} m/s (v_max 17); {} proposals drawn again, {} steps at the nearest admissible point; 2000 paths before the T3 hill: mean, variance and covariance of the deviations within 4.5 standard errors of B-(12)'s",
+                m.traj_outside,
+                m.traj_points,
+                m.traj_outside_grid,
+                m.traj_min_clearance,
+                m.traj_min_clearance_all,
+                m.goal_terrain,
+                m.traj_max_dev,
+                m.traj_mid_rms_over_sigma,
+                m.traj_max_speed,
+                m.traj_rejected,
+                m.traj_fallbacks
             ),
             reproduced: m.traj_outside == 0 && m.traj_min_clearance >= 0.0,
-            cause: "the samples lie in Ω(t) at the 2 min instants only; between them the spline through the deviations may leave the ±30 s lens near the ends of the flight, where the lens is narrow ([B] does not say how its splines keep the set)",
-            test: "predict::sampled_trajectories_follow_the_path_measured",
+            cause: "",
+            test: "predict::sampled_trajectories_follow_the_path_measured, predict::sampled_paths_have_the_bridge_moments",
         },
         Claim {
             id: "63",

@@ -10,6 +10,9 @@
 //!    B-(4)–(8) ([`strs`]), the bridge distribution B-(9)–(13) truncated and renormalised on Ω(t)
 //!    B-(14)–(17) on the grid cells ([`bridge`]), the truncated-normal altitude B-(18)–(22)
 //!    ([`altitude`]), Monte Carlo samples and the RMSE-vs-n curve ([`monte_carlo`]).
+//! 3. **Continuous sampled trajectories** (Fig. 10): whole paths drawn step by step from the
+//!    bridge's Markov transition, each step truncated to Ω(t), the exact terrain rule and the
+//!    v_max disk around the previous point ([`sample_path`]).
 //!
 //! Decisions are listed below ("Resolutions of ambiguities").
 //!
@@ -58,6 +61,7 @@ pub mod astar;
 pub mod bridge;
 pub mod monte_carlo;
 pub mod report;
+pub mod sample_path;
 pub mod smooth;
 pub mod spline;
 pub mod strs;

@@ -904,6 +904,29 @@ fn sampled_trajectories_follow_the_path_measured() {
     assert_eq!(m.traj_distinct, 20);
 }
 
+/// The sampled trajectories are the same bits on 1 and 2 threads and across runs.
+#[test]
+fn sampled_paths_are_deterministic_across_threads() {
+    let (plan, out, _) = shipped();
+    let p = &plan.predictions[0];
+    let draw = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            predict::sample_path::sample_paths(plan, p, out, 8, 1.0)
+                .iter()
+                .flat_map(|t| t.points.iter().map(|q| [q.t_s, q.x_m, q.y_m, q.z_m]))
+                .flat_map(|a| a.map(f64::to_bits))
+                .collect::<Vec<u64>>()
+        })
+    };
+    let one = draw(1);
+    assert_eq!(one, draw(1));
+    assert_eq!(one, draw(2));
+}
+
 /// Claim 62, the law of the sampled paths: 2000 paths at 10 s steps (the transition is exact for
 /// any step). Against the bridge's analytic moments (B-(9), B-(12) with the diffusion D,
 /// [`sample_path`](predict::sample_path)'s module doc), at instants before the truncation first

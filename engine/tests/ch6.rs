@@ -15,7 +15,7 @@ mod fidelity;
 #[path = "common/specs.rs"]
 mod specs;
 
-use sortie_engine::plan::{Guidance, Plan, per_km2_to_per_m2};
+use sortie_engine::plan::{Estimator, Guidance, Plan, per_km2_to_per_m2};
 use sortie_engine::{Flight, fly};
 use std::collections::BTreeMap;
 use std::f64::consts::PI;
@@ -46,6 +46,17 @@ enum Variant {
     /// The estimation period T_e (not given for Ch. 6; the specs use 3 s), on cases 4 and 5:
     /// the evidence for the cause of claims 15 and 16.
     Te(f64, usize),
+    /// Controls for claims 15 and 16: case `usize` flown with another estimator than the
+    /// source's §5.1 (the true target state, or the §5.2 position fit of Ch. 7 with window 50),
+    /// every other parameter the spec's.
+    Est(Control, usize),
+}
+
+/// The estimator of a control flight ([`Variant::Est`]).
+#[derive(Debug, Clone, Copy, PartialEq, PartialOrd)]
+enum Control {
+    Truth,
+    Position,
 }
 
 /// Sweep points (few, to keep the test time down): Table 6.1's r_p ends and middle plus one
@@ -61,9 +72,17 @@ fn variant_plan(v: Variant) -> Plan {
         p.estimation_period_s = te;
         return p;
     }
+    if let Variant::Est(c, case) = v {
+        let mut p = spec(CASES[case - 1]);
+        p.vehicles[0].estimator = match c {
+            Control::Truth => Estimator::Truth,
+            Control::Position => Estimator::Position { window: 50 },
+        };
+        return p;
+    }
     let mut p = spec("ch6-case1");
     match v {
-        Variant::Te(..) => unreachable!(),
+        Variant::Te(..) | Variant::Est(..) => unreachable!(),
         Variant::Fr(fr) => p.map.fr_per_m2 = per_km2_to_per_m2(fr),
         Variant::Rp(_) | Variant::Hdc(_) => {
             let Guidance::PointSearch(g) = &mut p.vehicles[0].guidance else {
@@ -115,6 +134,15 @@ struct Out {
     cases: BTreeMap<String, usize>,
     /// Mean estimated target speed V̂_t over the updates in [from, end] (the `v_est_mps` factor).
     mean_v_est_after: f64,
+    /// Time on the fr contour (samples with f ≥ 0.95 fr) and the exposure ∫ f dt gathered
+    /// there (rectangle rule on the recorded samples, the same unit as `tel`).
+    contour_s: f64,
+    contour_tel: f64,
+    /// Distance between the UAV's target estimate and the true target at the last sample.
+    est_err_end_m: f64,
+    /// The first update from 100 s on that takes Case 3 (low risk, no remaining point in the
+    /// circle: riding the fr contour).
+    first_case_3_s: Option<f64>,
 }
 
 /// When the narrated behaviour starts: case 3 slows to 108 km/h by 345 s; cases 4 and 5 stop at
@@ -161,6 +189,10 @@ fn measure(p: &Plan, f: &Flight, from: f64) -> Out {
         n_cmds: tr.decisions.len(),
         cases: BTreeMap::new(),
         mean_v_est_after: 0.0,
+        contour_s: 0.0,
+        contour_tel: 0.0,
+        est_err_end_m: f64::NAN,
+        first_case_3_s: None,
     };
     let (mut n_after, mut vmin, mut inside, mut near) = (0.0, 0.0, 0.0, 0.0);
     let n = tr.samples.len();
@@ -175,6 +207,11 @@ fn measure(p: &Plan, f: &Flight, from: f64) -> Out {
         o.max_f_over_fr = o.max_f_over_fr.max(f_rel);
         if f_rel >= 1.0 && i + 1 < n {
             o.a3_s += tr.samples[i + 1].t_s - a.t_s;
+        }
+        if f_rel >= 0.95 && i + 1 < n {
+            let dt = tr.samples[i + 1].t_s - a.t_s;
+            o.contour_s += dt;
+            o.contour_tel += a.ptem_per_km2 * dt;
         }
         match (d > r_s, open) {
             (true, None) => open = Some(a.t_s),
@@ -213,6 +250,11 @@ fn measure(p: &Plan, f: &Flight, from: f64) -> Out {
         })
         .collect();
     o.lost = lost;
+    if let (Some(a), Some(b)) = (tr.samples.last(), tg.samples.last())
+        && let (Some(x), Some(y)) = (a.target_est_x_m, a.target_est_y_m)
+    {
+        o.est_err_end_m = (x - b.x_m).hypot(y - b.y_m);
+    }
     o.at_vmin_share = vmin / n_after;
     o.in_circle_share = inside / n_after;
     o.near_contour_share = near / n_after;
@@ -231,6 +273,11 @@ fn measure(p: &Plan, f: &Flight, from: f64) -> Out {
         })
         .collect();
     o.mean_v_est_after = v_est.iter().sum::<f64>() / v_est.len().max(1) as f64;
+    o.first_case_3_s = tr
+        .decisions
+        .iter()
+        .find(|d| d.t_s >= 100.0 && d.state == "case-3")
+        .map(|d| d.t_s);
     for d in &tr.decisions {
         *o.cases.entry(d.state.clone()).or_default() += 1;
         if d.t_s < from && (d.speed_cmd_mps - v.limits.speed_max_mps).abs() < 1e-6 {
@@ -273,6 +320,9 @@ fn all() -> &'static All {
         }
         for i in 3..=5 {
             jobs.push((Some(Variant::Te(6.0, i)), CASES[i - 1]));
+            for c in [Control::Truth, Control::Position] {
+                jobs.push((Some(Variant::Est(c, i)), CASES[i - 1]));
+            }
         }
         let outs: Vec<(Option<Variant>, Out)> = std::thread::scope(|sc| {
             let hs: Vec<_> = jobs
@@ -306,6 +356,10 @@ fn te6(i: usize) -> &'static Out {
     point(Variant::Te(6.0, i))
 }
 
+fn control(c: Control, i: usize) -> &'static Out {
+    point(Variant::Est(c, i))
+}
+
 fn case(i: usize) -> &'static Out {
     &all().cases[i - 1]
 }
@@ -332,6 +386,67 @@ fn spans(o: &Out) -> String {
 
 fn r4(x: f64) -> String {
     format!("{x:.4}")
+}
+
+/// The PTEM of the plan's map at `r` (m), in /km², written here from Eq. 3.10/3.12 (a sum of
+/// bivariate normal pdfs, σ along the threat's own axes rotated by its angle), not through the
+/// engine; the Ch. 6 map has fixed Gaussians only.
+fn ptem_km2(p: &Plan, r: [f64; 2]) -> f64 {
+    use sortie_engine::plan::{MeanLaw, SigmaLaw, ThreatKind};
+    p.map
+        .threats
+        .iter()
+        .map(|th| match &th.kind {
+            ThreatKind::Gaussian {
+                mean: MeanLaw::Fixed { at_m },
+                sigma: SigmaLaw::Fixed { sigma_m },
+                rotation_rad,
+            } => {
+                let (dx, dy) = ((r[0] - at_m[0]) / 1e3, (r[1] - at_m[1]) / 1e3);
+                let (s, c) = rotation_rad.sin_cos();
+                let (u, v) = (c * dx + s * dy, -s * dx + c * dy);
+                let (sx, sy) = (sigma_m[0] / 1e3, sigma_m[1] / 1e3);
+                (-0.5 * ((u / sx).powi(2) + (v / sy).powi(2))).exp() / (2.0 * PI * sx * sy)
+            }
+            k => panic!("the Ch. 6 map has fixed Gaussians only: {k:?}"),
+        })
+        .sum()
+}
+
+/// Table 6.3's saturation point on this map, by brute force: the lowest f inside the
+/// proximity circle (radius r_p about the true target, a 200 m grid over the disk) at each
+/// recorded target sample of case 1, and the largest of these over the flight, with its time.
+/// A UAV that keeps within r_p must meet at least this f at that time, so fr binds (and TEL
+/// cannot saturate) for every fr below it.
+fn saturation_threshold() -> (f64, f64) {
+    static S: OnceLock<(f64, f64)> = OnceLock::new();
+    *S.get_or_init(|| {
+        let p = spec("ch6-case1");
+        let f = fly(&p).expect("flyable");
+        let Guidance::PointSearch(g) = &p.vehicles[0].guidance else {
+            panic!("point search")
+        };
+        let r_p = g.proximity_m;
+        let tg = f.trajectory(&p.targets[0].name).unwrap();
+        let h = 200.0;
+        let n = (r_p / h) as i64;
+        let mut best = (0.0, 0.0);
+        for s in &tg.samples {
+            let mut lo = f64::INFINITY;
+            for i in -n..=n {
+                for j in -n..=n {
+                    let (dx, dy) = (i as f64 * h, j as f64 * h);
+                    if dx.hypot(dy) <= r_p {
+                        lo = lo.min(ptem_km2(&p, [s.x_m + dx, s.y_m + dy]));
+                    }
+                }
+            }
+            if lo > best.0 {
+                best = (lo, s.t_s);
+            }
+        }
+        best
+    })
 }
 
 // ------------------------------------------------------------------------------ the claims
@@ -391,6 +506,45 @@ fn slow_target_loiter_measured() {
     assert!(te6(5).at_vmin_share > 0.9 && te6(5).in_circle_share > 0.75);
     // ... but T_e = 6 s loses case 3's target for good.
     assert!(te6(3).lost_at_end);
+    // The mean V̂_t is the analytic mean of the (5.4) measurement (oracle: the Rice mean,
+    // integrated here): within 5 % for the 30 m/s target of case 3, within 12 % for the stopped
+    // target of case 5 (the fit over the whole history still carries part of the slow-down).
+    let (b3, b0) = (speed_measurement_mean(30.0), speed_measurement_mean(0.0));
+    assert!((case(3).mean_v_est_after - b3).abs() < 0.05 * b3);
+    assert!((case(5).mean_v_est_after - b0).abs() < 0.12 * b0);
+    // Controls: the same cases with an unbiased speed estimate, every other parameter the
+    // spec's. With the true target state both loiter at Vmin inside the circle; with the §5.2
+    // position fit (Ch. 7's estimator) both fly at Vmin, case 5 inside the circle.
+    for i in [3, 5] {
+        let t = control(Control::Truth, i);
+        assert!(t.at_vmin_share > 0.9 && t.in_circle_share > 0.8, "case {i}");
+        assert!(
+            control(Control::Position, i).at_vmin_share > 0.9,
+            "case {i}"
+        );
+    }
+    assert!(control(Control::Position, 5).in_circle_share > 0.85);
+}
+
+/// E|Δr̃|/T_e of the (5.4) speed measurement for a target moving at `v` (m/s) between two
+/// measurements T_e = 3 s apart, each with σ = 100 m per axis: Δr̃ = (v T_e + X, Y) with X, Y
+/// independent N(0, 2σ²) (the Rice mean), by a midpoint rule over ±7 standard deviations.
+fn speed_measurement_mean(v: f64) -> f64 {
+    let (sigma, te) = (100.0, 3.0);
+    let s = 2f64.sqrt() * sigma;
+    let n = 700;
+    let h = 14.0 * s / n as f64;
+    let (mut num, mut den) = (0.0, 0.0);
+    for i in 0..n {
+        let x = -7.0 * s + (i as f64 + 0.5) * h;
+        for j in 0..n {
+            let y = -7.0 * s + (j as f64 + 0.5) * h;
+            let w = (-(x * x + y * y) / (2.0 * s * s)).exp();
+            num += w * (v * te + x).hypot(y);
+            den += w;
+        }
+    }
+    num / den / te
 }
 
 /// The cause of claims 15–16 on its own: the mean of the (5.4) speed measurement of a stopped
@@ -563,6 +717,38 @@ fn table(v: &[(f64, &Out)], key: impl Fn(f64) -> String) -> String {
         .join("; ")
 }
 
+/// Per table column: the time on the fr contour (f ≥ 0.95 fr), the TEL gathered there and the
+/// TEL gathered elsewhere.
+fn contour(v: &[(f64, &Out)], key: impl Fn(f64) -> String) -> String {
+    let cols = v
+        .iter()
+        .map(|(k, o)| {
+            format!(
+                "{}: {:.0} s, {} / {}",
+                key(*k),
+                o.contour_s,
+                r4(o.contour_tel),
+                r4(o.tel - o.contour_tel)
+            )
+        })
+        .collect::<Vec<_>>()
+        .join("; ");
+    let end = v
+        .iter()
+        .filter(|(_, o)| o.lost_at_end)
+        .map(|(k, o)| format!("{} {:.1} km", key(*k), o.est_err_end_m / 1e3))
+        .collect::<Vec<_>>();
+    let end = if end.is_empty() {
+        String::new()
+    } else {
+        format!(
+            "; estimate error at the end (lost for good): {}",
+            end.join(", ")
+        )
+    };
+    format!("on the fr contour (time, TEL there / elsewhere): {cols}{end}")
+}
+
 fn pi_frac(a: f64) -> String {
     format!("π/{:.0}", PI / a)
 }
@@ -581,6 +767,15 @@ fn table_6_1_measured() {
     assert!(point(Variant::Rp(0.5)).lost_at_end);
     assert!(point(Variant::Rp(8.0)).lost[0].1 > case(1).lost[0].1);
     assert!(!claim_18().1);
+    // The cause: TEL is mostly the time spent riding g1's fr contour (f ≥ 0.95 fr) at f ≈ fr;
+    // away from it TEL does not grow with r_p (equal at 7.5 and 8 km to 0.2 %), and the 8 km
+    // flight rides the contour longer. At 0.5 km the prediction has diverged by the end (the
+    // claim-14 mechanism): the UAV went round the region's far side.
+    let off: Vec<f64> = t.iter().map(|x| x.1.tel - x.1.contour_tel).collect();
+    assert!(off.windows(2).all(|w| w[1] <= w[0] * 1.002), "{off:?}");
+    assert!(t.iter().all(|x| x.1.contour_tel > 0.6 * x.1.tel));
+    assert!(t[3].1.contour_s > t[2].1.contour_s);
+    assert!(point(Variant::Rp(0.5)).est_err_end_m > 10_000.0);
 }
 
 fn claim_18() -> (String, bool) {
@@ -640,6 +835,20 @@ fn table_6_2_measured() {
     assert!(!t[0].1.lost.is_empty() && t[1..].iter().all(|x| x.1.lost.is_empty()));
     assert!(point(Variant::Hdc(PI / 3.0)).lost_at_end);
     assert!(!ok);
+    // The cause: π/4 alone rides g1's fr contour (the claim-13 loss), and that ride is most of
+    // its TEL; the exposure gathered off the contour increases from π/4 to π/36, the source's
+    // trend.
+    assert!(t[0].1.contour_s > 60.0 && t[0].1.contour_tel > 0.6 * t[0].1.tel);
+    assert!(t[1..].iter().all(|x| x.1.contour_s == 0.0));
+    // The ride starts with Case 3 at g1's boundary (177 s in the decision log).
+    assert!(
+        t[0].1
+            .first_case_3_s
+            .is_some_and(|s| (170.0..=185.0).contains(&s))
+    );
+    assert!(t[1..].iter().all(|x| x.1.worst_dist_m < 8_000.0));
+    let off: Vec<f64> = t.iter().map(|x| x.1.tel - x.1.contour_tel).collect();
+    assert!(increasing(&off), "{off:?}");
 }
 
 /// Table 6.3 as measured.
@@ -655,6 +864,13 @@ fn table_6_3_measured() {
     let len: Vec<f64> = t.iter().map(|x| x.1.length_km).collect();
     assert!(increasing(&tel) && len[1..].iter().all(|&l| l > len[0] && l < len[0] + 0.4));
     assert!(tel[3] - tel[2] < tel[2] - tel[1]);
+    // Where fr = 0.01 still binds: the fr = 0.01 flight rides the fr contour for a while, and
+    // the fr = 0.02 one meets f above 0.01; yet the proximity circle always holds points below
+    // even fr = 0.0028 (brute force over the disk), so the binding is where the one-step search
+    // leads the UAV (the edge of the circle on g1's flank), not forced by the map.
+    assert!(t[2].1.contour_s > 0.0 && t[3].1.contour_s == 0.0);
+    assert!(t[3].1.max_f_over_fr * 0.02 > 0.01);
+    assert!(saturation_threshold().0 < 0.0028);
 }
 
 /// Claim 19: r_p > r_s makes losing the target likely.
@@ -706,13 +922,23 @@ fn fidelity_rows_of_ch6() {
             source: "[Z] §6.2.2 cases 3, 5",
             source_figure: "a target slower than Vmin: the UAV flies at Vmin and loiters inside the proximity circle",
             measured: format!(
-                "case 3 (from 345 s): at Vmin {:.0} %, inside r_p {:.0} %, mean V̂_t {:.0} m/s (true 30); case 5 (stopped, from 661 s): at Vmin {:.0} %, inside r_p {:.0} %, mean V̂_t {:.0} m/s (true 0); case 5 with T_e = 6 s: at Vmin {:.0} %, inside r_p {:.0} %; case 3 with T_e = 6 s: lost {}",
+                "case 3 (from 345 s): at Vmin {:.0} %, inside r_p {:.0} %, mean V̂_t {:.1} m/s (true 30; mean of (5.4) {:.1}); case 5 (stopped, from 661 s): at Vmin {:.0} %, inside r_p {:.0} %, mean V̂_t {:.1} m/s (true 0; mean of (5.4) {:.1}). Controls, same specs: true state: case 3 at Vmin {:.0} %, inside {:.0} %; case 5 {:.0} %, {:.0} %; §5.2 position fit (window 50): case 3 {:.0} %, {:.0} %; case 5 {:.0} %, {:.0} %; §5.1 with T_e = 6 s: case 5 {:.0} %, {:.0} %, case 3 lost {}",
                 c(3).at_vmin_share * 100.0,
                 c(3).in_circle_share * 100.0,
                 c(3).mean_v_est_after,
+                speed_measurement_mean(30.0),
                 c(5).at_vmin_share * 100.0,
                 c(5).in_circle_share * 100.0,
                 c(5).mean_v_est_after,
+                speed_measurement_mean(0.0),
+                control(Control::Truth, 3).at_vmin_share * 100.0,
+                control(Control::Truth, 3).in_circle_share * 100.0,
+                control(Control::Truth, 5).at_vmin_share * 100.0,
+                control(Control::Truth, 5).in_circle_share * 100.0,
+                control(Control::Position, 3).at_vmin_share * 100.0,
+                control(Control::Position, 3).in_circle_share * 100.0,
+                control(Control::Position, 5).at_vmin_share * 100.0,
+                control(Control::Position, 5).in_circle_share * 100.0,
                 te6(5).at_vmin_share * 100.0,
                 te6(5).in_circle_share * 100.0,
                 spans(te6(3))
@@ -720,7 +946,7 @@ fn fidelity_rows_of_ch6() {
             reproduced: [3, 5]
                 .iter()
                 .all(|&i| c(i).at_vmin_share > 0.8 && c(i).in_circle_share > 0.8),
-            cause: "the speed estimate, not the guidance: the §5.1 speed measurement (5.4) is |Δr̃|/T_e, and for a stopped target under σ = 100 m noise per axis its mean is σ√π/T_e = 59 m/s at the specs' T_e = 3 s, above Vmin = 50 m/s, so clip(V̂_t) never reaches Vmin (measured V̂_t above). The bias is the source's estimator, not ours: (5.4) differences consecutive noisy positions and divides by Δt, the 3 s simulation step, and the least-squares fit (5.8)–(5.11) that follows is linear in the samples, so it keeps their mean; σ = 100 m and Δt = 3 s are both given. With T_e = 6 s (bias 30 m/s, a period the source does not use) case 5 flies at Vmin (measured above), but case 3 then loses its target for good (measured above), so the specs keep 3 s",
+            cause: "the §5.1 speed estimate, not the guidance. Ch. 6 uses §5.1 (§6.2.2: \"the estimation algorithm explained in Section 5.1\"); its speed \"measurement\" (5.4) is |r̃(k) − r̃(k−1)|/Δt over two consecutive measurements (not over the batch or a window), and (5.6)–(5.11) fit a quadratic in time to those samples, which is linear in them and keeps their mean; the slope of a position fit, which would be unbiased, is §5.2, not Ch. 6's. Under σ = 100 m per axis (given, case 1) and Δt = 3 s (the given step; Ch. 6 gives no other T_e, Ch. 7 states 3 s) that mean is the Rice mean of |v Δt + N(0, 2σ²I)|/Δt: 59 m/s for a stopped target, 65 m/s at 30 m/s, above Vmin = 50 m/s, and the flights' V̂_t are those values (measured above), so clip(V̂_t) never reaches Vmin and ψ_HDC (6.3) never relaxes. The source itself notes the measured speed's mean differs (Fig. 6.11) and that §5.1's speed never converges (Fig. 5.1, claim 11). The same specs with an unbiased speed (the true state, or §5.2) loiter at Vmin inside the circle (measured above): the guidance reproduces the claim; §5.1 as written cannot at the given σ and Δt. T_e = 6 s (bias 30 m/s) fixes case 5 but loses case 3 for good, so the specs keep 3 s",
             test: "ch6::slow_target_loiter_measured",
         },
         fidelity::Claim {
@@ -728,16 +954,21 @@ fn fidelity_rows_of_ch6() {
             source: "[Z] §6.2.2 case 4",
             source_figure: "the target stops inside a restricted region: the UAV circles the restricted area along its boundary at Vmin",
             measured: format!(
-                "after 661 s: at Vmin {:.0} %, within [0.5, 1] fr {:.0} %, farthest {:.1} km, mean V̂_t {:.0} m/s (true 0); with T_e = 6 s: at Vmin {:.0} %, within [0.5, 1] fr {:.0} %",
+                "after 661 s: at Vmin {:.0} %, within [0.5, 1] fr {:.0} %, farthest {:.1} km, mean V̂_t {:.1} m/s (true 0; mean of (5.4) {:.1}). Controls, same spec: true state: at Vmin {:.0} %, within [0.5, 1] fr {:.0} %; §5.2 position fit: {:.0} %, {:.0} %; §5.1 with T_e = 6 s: {:.0} %, {:.0} %",
                 c(4).at_vmin_share * 100.0,
                 c(4).near_contour_share * 100.0,
                 c(4).worst_dist_m / 1e3,
                 c(4).mean_v_est_after,
+                speed_measurement_mean(0.0),
+                control(Control::Truth, 4).at_vmin_share * 100.0,
+                control(Control::Truth, 4).near_contour_share * 100.0,
+                control(Control::Position, 4).at_vmin_share * 100.0,
+                control(Control::Position, 4).near_contour_share * 100.0,
                 te6(4).at_vmin_share * 100.0,
                 te6(4).near_contour_share * 100.0
             ),
             reproduced: c(4).at_vmin_share > 0.8 && c(4).near_contour_share > 0.5,
-            cause: "the UAV circles g3's boundary within sensor range, but not at Vmin: the same speed-estimate bias as claim 15 (σ√π/T_e = 59 m/s > Vmin at T_e = 3 s); with T_e = 6 s it circles at Vmin (measured above)",
+            cause: "the UAV circles g3's boundary within sensor range, but not at Vmin: the §5.1 speed estimate of the stopped target is the mean of (5.4), σ√π/Δt = 59 m/s > Vmin at the given σ = 100 m and Δt = 3 s (claim 15's cause, measured above); the same spec with the true state or the §5.2 fit circles the boundary at Vmin (measured above)",
             test: "ch6::case_4_circles_measured",
         },
         fidelity::Claim {
@@ -764,9 +995,9 @@ fn fidelity_rows_of_ch6() {
             id: "18",
             source: "Table 6.1 ★",
             source_figure: "r_p 0.5 → 8 km: TEL 0.0755 → 0.0291, L 91.18 → 84.72 km, both decreasing",
-            measured: m18,
+            measured: format!("{m18}; {}", contour(&table_6_1(), |r| format!("{r} km"))),
             reproduced: ok18,
-            cause: "TEL falls from 0.5 to 7.5 km as in the source but rises 2 % from 7.5 to 8 km, where the loss in g1's region lasts longer (measured above: the UAV rides the fr contour meanwhile); L decreases from 3 km on, but at 0.5 km the UAV loses the target for good at the restricted region (it cannot keep within a 0.5 km circle of a target inside A3) and the flight is short; the 17 threats are not given",
+            cause: "a designed-map artefact, no deviation from §6 found. Every flight of the table rides g1's fr contour (Case 3: the remaining arc point nearest r̂_t, at clip(V̂_t)) while the target crosses the region, and that ride at f ≈ fr is most of its TEL (measured above); the exposure off the contour does not grow with r_p (0.5 → 8 km, equal at 7.5 and 8 km), but the 8 km flight rides the contour 3 s longer (measured above), so its total is 2 % higher. At 0.5 km the UAV goes round the region's far (east) side, beyond r_s, and the §5.1 prediction diverges (estimate error at the end above) — claim 14's mechanism — so the target is lost for good and the flight is short. The 17 threats are not given",
             test: "ch6::table_6_1_measured",
         },
         fidelity::Claim {
@@ -782,18 +1013,23 @@ fn fidelity_rows_of_ch6() {
             id: "20",
             source: "Table 6.2 ★",
             source_figure: "ψ*_HDC π/4 → π/36: TEL 0.0307 → 0.0694 (length nearly unchanged); above π/4 the target is lost permanently",
-            measured: m20,
+            measured: format!("{m20}; {}", contour(&table_6_2(), pi_frac)),
             reproduced: ok20,
-            cause: "the loss above π/4 is reproduced (π/3 flown), and TEL rises from π/6 to π/36 as in the source; but π/4 has the highest TEL of the table, because it is the one flight of the table that loses the target at g1's region (claim 13), riding the fr contour meanwhile; with the narrower cones the target is never lost (measured above); why the narrower cones avoid the loss is not established",
+            cause: "the loss above π/4 is reproduced (π/3 flown), and TEL rises from π/6 to π/36 as in the source; π/4 has the highest TEL because it alone rides g1's fr contour (the claim-13 loss), and that ride at f ≈ fr is most of its TEL; the exposure gathered off the contour increases from π/4 to π/36, the source's trend (measured above). Why π/4 alone rides it (decision log, `sortie explain`): inside the circle Case 4 picks the lowest-PTEM arc point of HC ∩ HD, which with ψ* = π/4 is the cone's edge 45° off the target heading, away from g1; the UAV drifts to the circle's edge (Case 5 at 171 s), meets g1's south-western boundary (Case 3 from 177 s) and rides it behind the target, out to 9.2 km against r_s = 9 km. The narrower cones hold the UAV nearer the target's heading, within 7.8 km of the target, on a path that passes g1's flank at 0.3–0.8 fr without reaching the contour (Case 2 at low risk instead of Case 3). Faithful to §6.1 (the HD cone as (6.4), the cases as Fig. 6.8); the size of the effect is the designed map's",
             test: "ch6::table_6_2_measured",
         },
         fidelity::Claim {
             id: "21",
             source: "Table 6.3 ★",
             source_figure: "fr 0.0028 → 0.01: TEL 0.0303 → 0.0535 increasing, L 84.99 → 83.22 km decreasing, both saturating for fr ≥ 0.01",
-            measured: m21,
+            measured: format!(
+                "{m21}; {}; the proximity circle's lowest f, largest over the flight (brute force): {:.4} /km² at {:.0} s",
+                contour(&table_6_3(), |fr| format!("fr {fr}")),
+                saturation_threshold().0,
+                saturation_threshold().1
+            ),
             reproduced: ok21,
-            cause: "TEL increases with fr as in the source and its growth slows from 0.01 on, but does not stop: at fr = 0.02 the UAV still meets 0.6 fr = 0.012 /km² (measured above), above 0.01, so fr = 0.01 still binds somewhere on the flight (where is not established); L is longer than at 0.0028 at every other fr (by at most 0.4 km) instead of decreasing",
+            cause: "TEL increases with fr as in the source and its growth slows from 0.01 on, but does not stop: fr = 0.01 still binds on g1's west flank (190–240 s, the fr = 0.01 flight rides that contour, measured above), where the fr = 0.02 flight meets 0.6 fr = 0.012 /km² at the edge of the proximity circle. The map does not force it: the circle always holds points below even 0.0028 /km² (brute force, above); the one-step search (arc points V·Δt ahead, within HC ∩ HD and the circle) leads the UAV along the circle's edge on the flank. The saturation point is thus the designed map's and the flight's, not the algorithm's; L is longer than at 0.0028 at every other fr (by at most 0.4 km) instead of decreasing, since without the loss at 0.0028 the UAV makes fewer detours but follows the circle's edge",
             test: "ch6::table_6_3_measured",
         },
         fidelity::Claim {
@@ -832,6 +1068,16 @@ fn case_4_circles_measured() {
     // T_e = 6 s.
     assert!(o.near_contour_share > 0.5 && o.at_vmin_share < 0.1);
     assert!(te6(4).at_vmin_share > 0.85);
+    // V̂_t of the stopped target: the (5.4) measurement's mean (within 12 %, as in case 5).
+    let b0 = speed_measurement_mean(0.0);
+    assert!((o.mean_v_est_after - b0).abs() < 0.12 * b0);
+    // Controls with an unbiased speed estimate (true state; §5.2 position fit): the UAV
+    // circles g3's boundary at Vmin, as the source says.
+    for c in [Control::Truth, Control::Position] {
+        let k = control(c, 4);
+        assert!(k.at_vmin_share > 0.9 && k.near_contour_share > 0.9, "{c:?}");
+        assert!(k.lost.is_empty(), "{c:?}");
+    }
 }
 
 // ---------------------------------------------------------------------- the spec headers

@@ -50,6 +50,12 @@ const R_MAX: [f64; 2] = [1700.0, 1400.0];
 const R_CA: f64 = 250.0;
 /// "Keeps the target": within 3 km over [300 s, end] (the specs' `both-keep` rule).
 const KEEP_M: f64 = 3000.0;
+/// Sensor ranges (§8.2.2): UAV-1 (hawk) 2 km, UAV-2 (kite) 1.5 km.
+const SENSOR_M: [f64; 2] = [2000.0, 1500.0];
+/// "Loses the target permanently by the end of the simulation" (§8.2.2), read as: the target is
+/// beyond the member's own sensor range over at least the flight's last `LOST_S` (after it was
+/// once inside it); a member that is in range at some instant of the last `LOST_S` keeps it.
+const LOST_S: f64 = 100.0;
 
 /// What one flight measured.
 #[derive(Debug, Clone)]
@@ -62,6 +68,26 @@ struct Outcome {
     mean_dist_m: [f64; 2],
     /// First sample time after 300 s at which a member is farther than `KEEP_M`.
     lost_at_s: Option<f64>,
+    /// Per member: the first and the last sample time with the target inside its own sensor
+    /// range (`SENSOR_M`), and the flight's end.
+    first_in_range_s: [Option<f64>; 2],
+    last_in_range_s: [Option<f64>; 2],
+    t_end_s: f64,
+    /// Per member: the e-folding time of the distance to the target over [300 s, end] (least
+    /// squares of ln d against t; `None` when d does not shrink).
+    closing_tau_s: [Option<f64>; 2],
+    /// Per member: share of its updates with its own radius below `R_INIT`, and the mean PTEM
+    /// at its own waypoint r_min (`f_min_per_km2`), per km².
+    below_init: [f64; 2],
+    mean_f_min_per_km2: [f64; 2],
+    /// Per member, over [300 s, end]: the mean distance to the target's path flown so far (the
+    /// polyline of its samples up to that instant) — "fly on the trajectory of the target".
+    mean_track_dist_m: [f64; 2],
+    /// Per member, over [300 s, end] and the samples in LOS pursuit (State 1): mean speed
+    /// excess over the target, and the Ch. 7 speed law's equilibrium excess
+    /// k_e·d / (k_s·t_s) (Eq. 7.28 with v_des = v_u) at the same samples, m/s.
+    pursuit_excess_mps: [f64; 2],
+    law_excess_mps: [f64; 2],
     /// Each member's own radius at its last update, and its largest over the flight.
     final_radius_m: [f64; 2],
     max_radius_m: [f64; 2],
@@ -91,6 +117,15 @@ fn measure(f: &Flight) -> Outcome {
         worst_dist_m: [0.0; 2],
         mean_dist_m: [0.0; 2],
         lost_at_s: None,
+        first_in_range_s: [None; 2],
+        last_in_range_s: [None; 2],
+        t_end_s: tgt.samples.last().unwrap().t_s,
+        closing_tau_s: [None; 2],
+        below_init: [0.0; 2],
+        mean_f_min_per_km2: [0.0; 2],
+        mean_track_dist_m: [0.0; 2],
+        pursuit_excess_mps: [0.0; 2],
+        law_excess_mps: [0.0; 2],
         final_radius_m: [0.0; 2],
         max_radius_m: [0.0; 2],
         above_init: [0.0; 2],
@@ -105,8 +140,23 @@ fn measure(f: &Flight) -> Outcome {
         o.length_m[k] = s.length_m;
         let tr = f.trajectory(n).unwrap();
         let (mut sum, mut cnt) = (0.0, 0.0);
+        // ln d against t over [300 s, end], least squares.
+        let (mut st, mut sl, mut stt, mut stl, mut sn) = (0.0, 0.0, 0.0, 0.0, 0.0);
         for (a, b) in tr.samples.iter().zip(&tgt.samples) {
             assert_eq!(a.t_s, b.t_s);
+            let d = (a.x_m - b.x_m).hypot(a.y_m - b.y_m);
+            if d <= SENSOR_M[k] {
+                o.first_in_range_s[k].get_or_insert(a.t_s);
+                o.last_in_range_s[k] = Some(a.t_s);
+            }
+            if a.t_s >= 300.0 {
+                let l = d.ln();
+                st += a.t_s;
+                sl += l;
+                stt += a.t_s * a.t_s;
+                stl += a.t_s * l;
+                sn += 1.0;
+            }
             if a.t_s >= 300.0 {
                 let d = (a.x_m - b.x_m).hypot(a.y_m - b.y_m);
                 o.worst_dist_m[k] = o.worst_dist_m[k].max(d);
@@ -118,6 +168,58 @@ fn measure(f: &Flight) -> Outcome {
             }
         }
         o.mean_dist_m[k] = sum / cnt;
+        let (mut tsum, mut tcnt, mut ex, mut law, mut ecnt) = (0.0, 0.0, 0.0, 0.0, 0.0);
+        let plan = base();
+        let gains = match &plan
+            .vehicles
+            .iter()
+            .find(|v| v.name == *n)
+            .unwrap()
+            .guidance
+        {
+            sortie_engine::plan::Guidance::Gradient(g) => g.tracker.clone(),
+            _ => panic!("gradient"),
+        };
+        for (i, (a, b)) in tr.samples.iter().zip(&tgt.samples).enumerate() {
+            if a.t_s < 300.0 {
+                continue;
+            }
+            let path = &tgt.samples[..=i];
+            let dseg = path
+                .windows(2)
+                .map(|w| {
+                    let (p, q) = ([w[0].x_m, w[0].y_m], [w[1].x_m, w[1].y_m]);
+                    let v = [q[0] - p[0], q[1] - p[1]];
+                    let vv = v[0] * v[0] + v[1] * v[1];
+                    let u = if vv > 0.0 {
+                        (((a.x_m - p[0]) * v[0] + (a.y_m - p[1]) * v[1]) / vv).clamp(0.0, 1.0)
+                    } else {
+                        0.0
+                    };
+                    (a.x_m - p[0] - u * v[0]).hypot(a.y_m - p[1] - u * v[1])
+                })
+                .fold(f64::INFINITY, f64::min);
+            tsum += dseg;
+            tcnt += 1.0;
+            if a.state.as_deref() == Some("state-1") {
+                let d = (a.x_m - b.x_m).hypot(a.y_m - b.y_m);
+                ex += a.speed_mps - b.speed_mps;
+                law += gains.k_e * d / (gains.k_s * plan.step_s);
+                ecnt += 1.0;
+            }
+        }
+        o.mean_track_dist_m[k] = tsum / tcnt;
+        o.pursuit_excess_mps[k] = ex / ecnt;
+        o.law_excess_mps[k] = law / ecnt;
+        let slope = (sn * stl - st * sl) / (sn * stt - st * st);
+        o.closing_tau_s[k] = (slope < 0.0).then(|| -1.0 / slope);
+        let f_min: Vec<f64> = tr
+            .decisions
+            .iter()
+            .filter_map(|d| factor(d, "f_min_per_km2"))
+            .map(|v| v.split(',').nth(k).unwrap().parse().unwrap())
+            .collect();
+        o.mean_f_min_per_km2[k] = f_min.iter().sum::<f64>() / f_min.len() as f64;
         let radii: Vec<f64> = tr
             .decisions
             .iter()
@@ -128,6 +230,8 @@ fn measure(f: &Flight) -> Outcome {
         o.max_radius_m[k] = radii.iter().copied().fold(0.0, f64::max);
         o.above_init[k] =
             radii.iter().filter(|&&r| r > R_INIT + 1e-6).count() as f64 / radii.len() as f64;
+        o.below_init[k] =
+            radii.iter().filter(|&&r| r < R_INIT - 1e-6).count() as f64 / radii.len() as f64;
         let first_above = radii.iter().position(|&r| r > R_INIT + 1e-6);
         o.enlarged_then_shrunk[k] =
             first_above.is_some_and(|i| radii[i..].iter().any(|&r| r <= R_INIT));
@@ -145,6 +249,114 @@ fn measure(f: &Flight) -> Outcome {
         }
     }
     o
+}
+
+/// Whether member `k` lost the target permanently by the end (`LOST_S`).
+fn lost_for_good(o: &Outcome, k: usize) -> bool {
+    o.first_in_range_s[k].is_some() && o.last_in_range_s[k].is_none_or(|t| t < o.t_end_s - LOST_S)
+}
+
+/// §8.1.3's "instantaneously and very rarely", measured at the instants themselves: along a
+/// flight with the subset, at every update of each member, its own disk (centre and radius as
+/// recorded) is minimised again on the member's own map (the base map plus the §8.1.4 term at
+/// the other member's sampled position) twice — on the 3σ subset at the member's position and
+/// on the whole map — and the two r_min compared.
+#[derive(Debug, Clone)]
+struct SubsetInstants {
+    updates: usize,
+    /// Updates where the two r_min are more than `small disk` apart.
+    differ: usize,
+    /// The longest run of consecutive differing updates of one member.
+    longest_run: usize,
+    /// Updates where the subset's waypoint is more exposed on the whole map than the whole
+    /// map's own r_min by more than 1 % of fr.
+    differ_f: usize,
+    longest_run_f: usize,
+    /// Largest distance between the recorded r_min and the re-evaluated subset r_min (m): the
+    /// reconstruction's check.
+    replay_err_m: f64,
+}
+
+fn subset_instants(p: &Plan, f: &Flight) -> SubsetInstants {
+    use sortie_engine::plan::{MeanLaw, collision_sigma_m};
+    use sortie_engine::teams::coop::evaluate_disk;
+    use sortie_engine::{LocalSubset, Ptem};
+    let TeamKind::CoopTracking(ct) = &p.teams[0].kind else {
+        panic!("coop team")
+    };
+    let col = p.map.collision.as_ref().expect("collision radius");
+    let sigma = collision_sigma_m(p.map.fr_per_m2, col.radius_m, col.form).unwrap();
+    let pt = |s: &str| -> [f64; 2] {
+        let (x, y) = s.split_once(';').unwrap();
+        [x.parse().unwrap(), y.parse().unwrap()]
+    };
+    let mut out = SubsetInstants {
+        updates: 0,
+        differ: 0,
+        longest_run: 0,
+        differ_f: 0,
+        longest_run_f: 0,
+        replay_err_m: 0.0,
+    };
+    for (k, n) in NAMES.iter().enumerate() {
+        let me = f.trajectory(n).unwrap();
+        let other = f.trajectory(NAMES[1 - k]).unwrap();
+        let mut run = 0;
+        let mut run_f = 0;
+        for d in &me.decisions {
+            let (Some(c), Some(r), Some(m)) = (
+                factor(d, "disk_centre_m"),
+                factor(d, "r_p_m"),
+                factor(d, "r_min_m"),
+            ) else {
+                continue;
+            };
+            let c: Vec<[f64; 2]> = c.split(',').map(pt).collect();
+            let r: Vec<f64> = r.split(',').map(|v| v.parse().unwrap()).collect();
+            let recorded = pt(m.split(',').nth(k).unwrap());
+            // r_t from the two centres: c_1 = r_t + (r_1 − a_1) e_f, c_2 = r_t − (r_2 − a_2) e_f.
+            let a = ct.members[0].overlap_m;
+            let (dx, dy) = (c[0][0] - c[1][0], c[0][1] - c[1][1]);
+            let len = dx.hypot(dy);
+            let r_t = if len > 1e-6 {
+                [
+                    c[0][0] - (r[0] - a) * dx / len,
+                    c[0][1] - (r[0] - a) * dy / len,
+                ]
+            } else {
+                c[0]
+            };
+            let pos = |tr: &sortie_engine::Trajectory| {
+                let s = tr.samples.iter().find(|s| s.t_s == d.t_s).unwrap();
+                [s.x_m, s.y_m]
+            };
+            let mut map = Ptem::new(&p.map);
+            map.push_circular(MeanLaw::Fixed { at_m: pos(other) }, sigma);
+            let whole = map.snapshot(d.t_s);
+            let full = evaluate_disk(&whole, c[k], r[k], r_t).r_min;
+            let sub = LocalSubset::new(&map, d.t_s, 3.0).snapshot_at(pos(me));
+            let sub = evaluate_disk(&sub, c[k], r[k], r_t).r_min;
+            out.replay_err_m = out
+                .replay_err_m
+                .max((sub[0] - recorded[0]).hypot(sub[1] - recorded[1]));
+            out.updates += 1;
+            if (sub[0] - full[0]).hypot(sub[1] - full[1]) > ct.small_disk_m {
+                out.differ += 1;
+                run += 1;
+                out.longest_run = out.longest_run.max(run);
+            } else {
+                run = 0;
+            }
+            if whole.value(sub) - whole.value(full) > 0.01 * p.map.fr_per_m2 {
+                out.differ_f += 1;
+                run_f += 1;
+                out.longest_run_f = out.longest_run_f.max(run_f);
+            } else {
+                run_f = 0;
+            }
+        }
+    }
+    out
 }
 
 fn total(o: &Outcome) -> f64 {
@@ -165,6 +377,8 @@ struct Sweep {
     no_subset: Outcome,
     /// The subset-on and -off flights' largest distance between the same member's positions.
     subset_divergence_m: f64,
+    /// The spec's flight replayed at every update with and without the subset.
+    instants: SubsetInstants,
 }
 
 fn sweep() -> &'static Sweep {
@@ -202,7 +416,10 @@ fn sweep() -> &'static Sweep {
                 div = div.max((p.x_m - q.x_m).hypot(p.y_m - q.y_m));
             }
         }
+        let instants = subset_instants(&plans[SPEC], &flights[SPEC]);
+        eprintln!("subset instants: {instants:?}");
         Sweep {
+            instants,
             coop: outs[0..5].to_vec(),
             centred: outs[5].clone(),
             side: outs[6].clone(),
@@ -277,8 +494,12 @@ fn collision_radius_is_kept_when_cooperating() {
 }
 
 /// Claim 37: K_dc = 1 (K_tc = 0) drives both radii to the minimum (5 m) — reproduced — and "the
-/// UAVs fly on the trajectory of the target" — measured: mean distance to the target over
-/// [300 s, end] above 1 km for both (the pair is kept r_ca apart, and the Ch. 7 tracker lags).
+/// UAVs fly on the trajectory of the target" — measured: over [300 s, end] both trail the
+/// target by more than 1 km on average and fly more than 2 r_ca from the target's path.
+/// The cause, measured: in LOS pursuit (State 1) each closes in only at the speed excess the
+/// Ch. 7 speed law (7.28) settles to, v_u − V_t = k_e·d / (k_s·t_s) (the fixed point of
+/// v_des = v_u; with k_e 0.004, k_s 0.5, t_s 3 s a 375 s time constant): the flown excess is
+/// within 35 % of the law's at the same samples (oracle: the law written out here).
 #[test]
 fn k_dc_one_drives_both_radii_to_the_minimum() {
     let o = &sweep().coop[0];
@@ -292,6 +513,24 @@ fn k_dc_one_drives_both_radii_to_the_minimum() {
         "{:?}",
         o.mean_dist_m
     );
+    assert!(
+        o.mean_track_dist_m.iter().all(|&d| d > 2.0 * R_CA),
+        "{:?}",
+        o.mean_track_dist_m
+    );
+    for k in 0..2 {
+        let ratio = o.pursuit_excess_mps[k] / o.law_excess_mps[k];
+        assert!(
+            (0.75..1.35).contains(&ratio),
+            "{}: flown {} law {}",
+            NAMES[k],
+            o.pursuit_excess_mps[k],
+            o.law_excess_mps[k]
+        );
+    }
+    // A smaller K_dc pursues from farther (§8.2.2): K_tc = 1 is farther from the path.
+    let far = &sweep().coop[4];
+    assert!((0..2).all(|k| far.mean_track_dist_m[k] > o.mean_track_dist_m[k]));
 }
 
 /// Claim 33: the pair's total TELR is below 1 in every case.
@@ -342,18 +581,27 @@ fn centred_below_side_by_side_measured() {
     );
 }
 
-/// Claim 38: both UAVs keep the target to the end in every cooperative case; in both
-/// non-cooperative cases one loses it. Measured with the specs' rule (within 3 km over
-/// [300 s, end]): every case is violated, every cooperative one only at 300 s (kite still
-/// closing in after the acquisition) and both within 3 km at the end; centred loses it late.
+/// Claim 38, in the source's wording: "loses the target permanently by the end of the
+/// simulation" because "the target goes beyond the sensor ranges" — here: after its first
+/// acquisition, the target is beyond the member's own sensor range (2 km / 1.5 km) over the
+/// flight's whole last `LOST_S` (`lost_for_good`). Measured: cooperative K_tc 0–0.7 keep it
+/// with both members, but at K_tc = 1 hawk loses it (its 1.7 km disk reaches 3.4 km from the
+/// target, beyond its 2 km range); side-by-side loses it with kite, centred with neither
+/// (kite is out of range only over the last 95 s).
 #[test]
 fn keeping_the_target_measured() {
     let s = sweep();
-    for o in &s.coop {
-        assert_eq!(o.lost_at_s, Some(300.0), "{:?}", o.worst_dist_m);
+    for (k, o) in K_TC.iter().zip(&s.coop) {
+        let lost: Vec<bool> = (0..2).map(|m| lost_for_good(o, m)).collect();
+        let expect = if *k == 1.0 {
+            vec![true, false]
+        } else {
+            vec![false, false]
+        };
+        assert_eq!(lost, expect, "K_tc {k}: {:?}", o.last_in_range_s);
     }
-    assert_eq!(s.side.lost_at_s, Some(300.0));
-    assert!(s.centred.lost_at_s.is_some_and(|t| t > 900.0));
+    assert!(!lost_for_good(&s.side, 0) && lost_for_good(&s.side, 1));
+    assert!(!lost_for_good(&s.centred, 0) && !lost_for_good(&s.centred, 1));
 }
 
 /// Claim 39: cooperation enlarges the disks above their initial radius only temporarily.
@@ -388,15 +636,44 @@ fn len(o: &Outcome) -> f64 {
 }
 
 /// Claim 42 (the ablation `pdf subset off`): restricting the disks to the 3σ subset changes the
-/// result "only instantaneously and very rarely". Measured: the two flights part, and the
-/// total TELR differs by more than 10 %.
+/// result "only instantaneously and very rarely". Measured at the instants themselves
+/// (`subset_instants`: every update of the spec's flight re-minimised with and without the
+/// subset, the replay checked against the recorded r_min): the subset's waypoint is more exposed
+/// than the whole map's by more than 1 % of fr at more than 10 % of the updates, in runs of more
+/// than 10 consecutive updates; and the flights with and without it part, their totals more
+/// than 10 % apart.
 #[test]
 fn pdf_subset_changes_the_result_measured() {
     let s = sweep();
+    let i = &s.instants;
+    assert!(i.replay_err_m < 1.0, "{i:?}");
+    assert!(i.differ_f as f64 > 0.1 * i.updates as f64, "{i:?}");
+    assert!(i.longest_run_f > 10, "{i:?}");
     let a = total(&s.coop[SPEC]);
     let b = total(&s.no_subset);
     assert!((a - b).abs() / b > 0.1, "{a} vs {b}");
     assert!(s.subset_divergence_m > 1000.0);
+    // The premise the source gives for the rarity ("the circles of effectiveness are much
+    // larger than even the maximum size proximity disks") fails on the designed map.
+    assert_eq!(small_circles(&base()), 9);
+}
+
+/// The designed map's Gaussians whose 3σ circle radius is smaller than the reach of the largest
+/// cooperative disk from the target (2 r_max − a_j = 3395 m for hawk).
+fn small_circles(p: &Plan) -> usize {
+    use sortie_engine::plan::{SigmaLaw, ThreatKind};
+    let reach = 2.0 * R_MAX[0] - 5.0;
+    p.map
+        .threats
+        .iter()
+        .filter(|t| match &t.kind {
+            ThreatKind::Gaussian {
+                sigma: SigmaLaw::Fixed { sigma_m },
+                ..
+            } => 3.0 * sigma_m[0].max(sigma_m[1]) < reach,
+            _ => false,
+        })
+        .count()
 }
 
 /// Radii always inside their bounds, for every K_tc.
@@ -716,9 +993,18 @@ fn fidelity_rows_of_ch8() {
     let cross = crossover(s);
     let sep_kept_k0 = k0.sep_violated_at_s.is_none();
     let radii_min = k0.final_radius_m.iter().all(|&r| r <= R_MIN + 1e-6);
-    let on_track = k0.mean_dist_m.iter().all(|&d| d < 2.0 * R_CA);
-    let coop_keeps = s.coop.iter().all(|o| o.lost_at_s.is_none());
-    let noncoop_lose = s.centred.lost_at_s.is_some() && s.side.lost_at_s.is_some();
+    let on_track = k0.mean_track_dist_m.iter().all(|&d| d < 2.0 * R_CA);
+    let lost = |o: &Outcome| (0..2).any(|m| lost_for_good(o, m));
+    let coop_keeps = s.coop.iter().all(|o| !lost(o));
+    let noncoop_lose = lost(&s.centred) && lost(&s.side);
+    let last_in_range = |o: &Outcome| {
+        format!(
+            "{} / {} s",
+            o.last_in_range_s[0].map_or("never".into(), |t| format!("{t:.0}")),
+            o.last_in_range_s[1].map_or("never".into(), |t| format!("{t:.0}"))
+        )
+    };
+    let pct = |a: f64| format!("{:.0} %", 100.0 * a);
     let f4 = measure_four();
     let rows = vec![
         Claim {
@@ -764,18 +1050,36 @@ fn fidelity_rows_of_ch8() {
             source: "[Z] §8.2.2",
             source_figure: "with K_tc > 0.3 the cooperative total TELR is below both non-cooperative cases",
             measured: format!(
-                "{}; centred {:.3}, side-by-side {:.3}; first K_tc beating both: {:?}",
+                "{}; centred {:.3}, side-by-side {:.3}; first K_tc beating both: {:?}; updates with the own radius below 1.1 km at K_tc 0.4 / 0.5 / 0.7: hawk {} / {} / {}, kite {} / {} / {}; mean f_min at the waypoints (hawk / kite, per km²) K_tc 0.5 {:.4} / {:.4}, side-by-side {:.4} / {:.4}, centred {:.4} / {:.4}",
                 totals(s),
                 total(&s.centred),
                 total(&s.side),
-                cross
+                cross,
+                pct(s.coop[1].below_init[0]),
+                pct(s.coop[2].below_init[0]),
+                pct(s.coop[3].below_init[0]),
+                pct(s.coop[1].below_init[1]),
+                pct(s.coop[2].below_init[1]),
+                pct(s.coop[3].below_init[1]),
+                c.mean_f_min_per_km2[0],
+                c.mean_f_min_per_km2[1],
+                s.side.mean_f_min_per_km2[0],
+                s.side.mean_f_min_per_km2[1],
+                s.centred.mean_f_min_per_km2[0],
+                s.centred.mean_f_min_per_km2[1]
             ),
             reproduced: K_TC.iter().zip(&s.coop).all(|(k, o)| {
                 *k <= 0.3 || (total(o) < total(&s.centred) && total(o) < total(&s.side))
             }),
-            cause: "the crossover is at K_tc between 0.7 and 1: below it the cost pulls the radii under \
-                    the fixed 1.1 km (final 724 / 978 m at 0.5), nearer the target's exposure. Where it \
-                    falls depends on α of Eq. 8.1, not given (Z-14; here the 'same order' ratio 4.2e-12)",
+            cause: "the crossover is at K_tc between 0.7 and 1. Units checked: f in per m², d in m, α = \
+                    mean f_min / mean d_min of the fixed-disk flight, so α·d_min and f_min are of one order \
+                    (the 4.2e-12 is the m⁻³ unit, not a mismatch); the step (8.5)–(8.7) uses only the \
+                    gradient's direction. Mechanism, measured: with a_j fixed the disks of one member are \
+                    nested (all pass a_j beyond the target), so a disk under 1.1 km can never have a lower \
+                    f_min than the fixed side-by-side disk on the same state; the distance term keeps the \
+                    radii under 1.1 km on most updates for K_tc ≤ 0.7, and the waypoints' f_min is about \
+                    twice side-by-side's. Where the crossover falls depends on α and the 19 Gaussians, not \
+                    given (Z-14)",
             test: "coop::cooperative_beats_both_non_cooperative_modes_only_at_k_tc_1",
         },
         Claim {
@@ -783,17 +1087,29 @@ fn fidelity_rows_of_ch8() {
             source: "[Z] §8.2.2",
             source_figure: "K_dc = 1: radii shrink to the minimum (0.005 km), the UAVs fly the target track, r_ca = 0.25 km keeps them apart",
             measured: format!(
-                "final radii {:.0} / {:.0} m; mean distance to the target {:.0} / {:.0} m; closest approach {:.0} m",
+                "final radii {:.0} / {:.0} m; closest approach {:.0} m; over [300 s, end] mean distance to the target {:.0} / {:.0} m, to the target's path {:.0} / {:.0} m (K_tc 1: {:.0} / {:.0} m); speed excess over the target in LOS pursuit {:.1} / {:.1} m/s, the Ch. 7 speed law's fixed point k_e·d/(k_s·t_s) {:.1} / {:.1} m/s",
                 k0.final_radius_m[0],
                 k0.final_radius_m[1],
+                k0.min_sep_m,
                 k0.mean_dist_m[0],
                 k0.mean_dist_m[1],
-                k0.min_sep_m
+                k0.mean_track_dist_m[0],
+                k0.mean_track_dist_m[1],
+                s.coop[4].mean_track_dist_m[0],
+                s.coop[4].mean_track_dist_m[1],
+                k0.pursuit_excess_mps[0],
+                k0.pursuit_excess_mps[1],
+                k0.law_excess_mps[0],
+                k0.law_excess_mps[1]
             ),
             reproduced: radii_min && on_track && sep_kept_k0,
-            cause: "radii and separation reproduced (after the a_j < 2 r_min and collision-term fixes); \
-                    the UAVs trail the target by more than 1 km on average (cause not established: the \
-                    Ch. 7 tracker's pursuit of r_min = r_t, with one UAV held r_ca off)",
+            cause: "radii and separation reproduced, and smaller K_dc pursues from farther; but the UAVs \
+                    trail the target by more than 1 km and fly more than 2 r_ca off its path. Cause, \
+                    measured: the waypoint r_min = r_t is pursued with the Ch. 7 speed law (7.28), whose \
+                    fixed point v_u − V_t = k_e·d/(k_s·t_s) (k_e 0.004, the recorded resolution Z-10; k_s 0.5; \
+                    t_s 3 s) closes the gap with a 375 s time constant — the flown speed excess matches it — \
+                    while the restricted-area detours (States 6–7) reopen it; the source's K_e units are not \
+                    given (Z-10)",
             test: "coop::k_dc_one_drives_both_radii_to_the_minimum, coop::collision_radius_is_kept_when_cooperating",
         },
         Claim {
@@ -801,15 +1117,21 @@ fn fidelity_rows_of_ch8() {
             source: "[Z] §8.2.2",
             source_figure: "cooperating, both UAVs track to the end; non-cooperating, one loses the target",
             measured: format!(
-                "first time beyond 3 km after 300 s: cooperative {:?}; centred {:?}; side-by-side {:?}",
-                s.coop.iter().map(|o| o.lost_at_s).collect::<Vec<_>>(),
-                s.centred.lost_at_s,
-                s.side.lost_at_s
+                "last instant with the target inside the member's own sensor range (hawk 2 km / kite 1.5 km), flight end 1100 s, lost for good = out of range over the last {LOST_S:.0} s: cooperative {}; centred {}; side-by-side {}",
+                K_TC.iter()
+                    .zip(&s.coop)
+                    .map(|(k, o)| format!("K_tc {k}: {}", last_in_range(o)))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                last_in_range(&s.centred),
+                last_in_range(&s.side)
             ),
             reproduced: coop_keeps && noncoop_lose,
-            cause: "every case has kite 3.0–3.2 km off at 300 s (still closing in after the acquisition from \
-                    the start points); afterwards the cooperative cases and side-by-side keep it, centred \
-                    loses it late",
+            cause: "side-by-side reproduced (kite loses it for good); but at K_tc = 1 hawk's 1.7 km disk, \
+                    which reaches 3.4 km past the target, takes it out of its 2 km range from 549 s, and with \
+                    centred disks kite is out of range only over the last 95 s — as long as cooperative K_tc \
+                    0.4 / 0.5 keep one member out (74 s). The earlier metric (beyond 3 km after 300 s) was \
+                    ill-posed: every UAV is still closing in at 300 s",
             test: "coop::keeping_the_target_measured",
         },
         Claim {
@@ -847,7 +1169,8 @@ fn fidelity_rows_of_ch8() {
             reproduced: [&s.centred, &s.side]
                 .iter()
                 .all(|n| len(c) < len(n) && total(c) < total(n)),
-            cause: "shorter reproduced; exposure not, for the reason of claim 36",
+            cause: "shorter reproduced; exposure not, for the measured reason of claim 36 (radii under \
+                    1.1 km on most updates at K_tc 0.5, nested disks)",
             test: "coop::cooperation_shorter_but_more_exposed",
         },
         Claim {
@@ -879,16 +1202,26 @@ fn fidelity_rows_of_ch8() {
             source: "[Z] §8.1.3",
             source_figure: "the 3σ subset changes the results only instantaneously and very rarely",
             measured: format!(
-                "K_tc {}: total TELR {:.3} with the subset, {:.3} without (`pdf subset off`); the flights part by up to {:.1} km",
+                "K_tc {}: at {} of {} updates the subset's waypoint is more exposed than the whole map's by > 1 % of fr (longest run {} updates; r_min differs by > 50 m at {}); total TELR {:.3} with the subset, {:.3} without (`pdf subset off`), the flights part by up to {:.1} km; Gaussians whose 3σ circle is smaller than hawk's largest disk reach (3.4 km): {} of {}",
                 K_TC[SPEC],
+                s.instants.differ_f,
+                s.instants.updates,
+                s.instants.longest_run_f,
+                s.instants.differ,
                 total(c),
                 total(&s.no_subset),
-                s.subset_divergence_m / 1000.0
+                s.subset_divergence_m / 1000.0,
+                small_circles(&base()),
+                base().map.threats.len()
             ),
-            reproduced: (total(c) - total(&s.no_subset)).abs() / total(&s.no_subset) < 0.1,
-            cause: "the subset is chosen at the UAV, and a disk of up to 1.7 km reaches threats whose 3σ \
-                    circle does not hold the UAV (the drawback §8.2.2 names); on the designed map the \
-                    guidance is chaotic enough that one changed r_min sends the flights apart",
+            reproduced: (s.instants.differ_f as f64) < 0.05 * s.instants.updates as f64
+                && s.instants.longest_run_f <= 2,
+            cause: "the subset is chosen at the UAV (as §8.2.2 says), and the source's reason for the \
+                    rarity — 'the circles of effectiveness are much larger than even the maximum size \
+                    proximity disks' — does not hold on the designed map (σ 0.8–2 km, 3σ 2.4–6 km), so a \
+                    disk reaches threats whose 3σ circle does not hold the UAV for minutes at a time \
+                    (measured at the instants, each update replayed with and without the subset). A map \
+                    redesign from the narrative (σ ≳ 1.5 km) is the open step (Z-14)",
             test: "coop::pdf_subset_changes_the_result_measured",
         },
     ];

@@ -765,6 +765,26 @@ fn spec_headers_carry_the_measured_numbers() {
                 ),
                 format!("at K_tc = 1, {:.3})", total(&s.coop[4])),
                 format!("kite is {:.1} km from\n// the target at 300 s", 3.1),
+                format!(
+                    "trail the target by {:.0} / {:.0} m",
+                    s.coop[0].mean_dist_m[0], s.coop[0].mean_dist_m[1]
+                ),
+                format!(
+                    "excess over the target is {:.1} / {:.1} m/s",
+                    s.coop[0].pursuit_excess_mps[0], s.coop[0].pursuit_excess_mps[1]
+                ),
+                format!(
+                    "gives {:.1} / {:.1} m/s",
+                    s.coop[0].law_excess_mps[0], s.coop[0].law_excess_mps[1]
+                ),
+                format!(
+                    "fr at {} of {}\n// updates (runs of up to {}): {} of the {} designed",
+                    s.instants.differ_f,
+                    s.instants.updates,
+                    s.instants.longest_run_f,
+                    small_circles(&base()),
+                    base().map.threats.len()
+                ),
             ],
         ),
         (
@@ -776,6 +796,14 @@ fn spec_headers_carry_the_measured_numbers() {
                 format!(
                     "comes within {:.0} m of hawk at {:.0} s",
                     s.centred.min_sep_m, s.centred.min_sep_at_s
+                ),
+                format!(
+                    "sensor range last at {:.0} s",
+                    s.side.last_in_range_s[1].unwrap()
+                ),
+                format!(
+                    "last in its sensor range at {:.0} s",
+                    s.centred.last_in_range_s[1].unwrap()
                 ),
             ],
         ),

@@ -24,6 +24,8 @@ mod bb;
 mod ch7;
 #[path = "../tests/common/mod.rs"]
 mod common;
+#[path = "../tests/oracles/jump_walk.rs"]
+mod jump_walk;
 
 /// `n` zones: one 400 m square 1.5 km ahead of the vehicle at `p` (heading west), the rest
 /// alternating squares and circles on a 5 km grid off its track.
@@ -234,6 +236,9 @@ fn bench(c: &mut Criterion) {
 /// - `predict/bridge_pdf_one_instant`: one instant (Ω(t), the truncated cell pdf, the altitude
 ///   marginal, 1600 Monte Carlo draws) at 360 s;
 /// - `predict/whole_prediction`: `predict` end to end (planning + 6 instants + RMSE curve).
+/// - `predict/astar_walked_reference`: the reference kernel of `astar_200x200x250` in the same
+///   run: the same search with every jump ray walked voxel by voxel and per-voxel arrays (the
+///   search before issue 16, `tests/oracles/jump_walk.rs`; identical result).
 fn bench_predict(c: &mut Criterion) {
     use sortie_engine::predict::{self, GridSpec, astar, terrain::TerrainGrid};
     let plan = bb::bb_plan([200, 200, 250]);
@@ -269,6 +274,16 @@ fn bench_predict(c: &mut Criterion) {
     });
     g.bench_function("whole_prediction", |b| {
         b.iter(|| black_box(predict::predict(&plan, p).unwrap().arrival_s))
+    });
+    g.bench_function("astar_walked_reference", |b| {
+        b.iter(|| {
+            let tg = TerrainGrid::new(GridSpec::of(p).unwrap(), plan.terrain.as_ref(), p);
+            black_box(
+                jump_walk::search(&tg, [20, 180, 0], [180, 40, 0], p.heuristic_weights, true)
+                    .unwrap()
+                    .cost_m,
+            )
+        })
     });
     g.finish();
 }

@@ -7,6 +7,8 @@
 mod bb;
 #[path = "common/fidelity.rs"]
 mod fidelity;
+#[path = "oracles/jump_walk.rs"]
+mod jump_walk;
 
 use bb::{bb_plan, bb_prediction, bb_terrain, spec_plan};
 use proptest::prelude::*;
@@ -214,6 +216,109 @@ fn plain_astar_expands_more_than_jump_astar() {
     assert!(jump.expanded < plain.expanded);
     // Near-optimal (B-2b): within a few per cent of the plain search.
     assert!(jump.cost_m <= 1.05 * plain.cost_m);
+}
+
+/// A random height field: a base floor, plateaus and single spikes (rectangles of one floor, so
+/// the skips' uniform blocks, open air and broken ground all occur), on an anisotropic grid.
+fn height_field() -> impl Strategy<Value = TerrainGrid> {
+    (3u32..40, 3u32..40, 3u32..24, 0u16..3)
+        .prop_flat_map(|(nx, ny, nz, base)| {
+            let block = (0..nx, 0..ny, 1u32..20, 1u32..20, 0..nz + 1);
+            (
+                Just((nx, ny, nz, base)),
+                prop::collection::vec(block, 0..12),
+            )
+        })
+        .prop_map(|((nx, ny, nz, base), blocks)| {
+            let (w, h) = (nx as usize, ny as usize);
+            let mut floor = vec![base.min(nz as u16); w * h];
+            for (i0, j0, bw, bh, f) in blocks {
+                for j in j0..(j0 + bh).min(ny) {
+                    for i in i0..(i0 + bw).min(nx) {
+                        floor[j as usize * w + i as usize] = f as u16;
+                    }
+                }
+            }
+            // floor_max3 as documented: the 3 × 3 maximum, nz where the neighbourhood leaves the grid.
+            let floor_max3 = (0..w * h)
+                .map(|c| {
+                    let (i, j) = ((c % w) as i64, (c / w) as i64);
+                    let mut m = 0u16;
+                    for b in j - 1..=j + 1 {
+                        for a in i - 1..=i + 1 {
+                            m = if a < 0 || b < 0 || a >= w as i64 || b >= h as i64 {
+                                nz as u16
+                            } else {
+                                m.max(floor[b as usize * w + a as usize])
+                            };
+                        }
+                    }
+                    m
+                })
+                .collect();
+            TerrainGrid {
+                grid: GridSpec {
+                    x_min_m: 0.0,
+                    y_min_m: 0.0,
+                    z_min_m: 0.0,
+                    dx_m: 50.0,
+                    dy_m: 40.0,
+                    dz_m: 2.8,
+                    nx,
+                    ny,
+                    nz,
+                },
+                elevation: vec![0.0; w * h],
+                floor,
+                in_buffer: vec![false; w * h],
+                floor_max3,
+            }
+        })
+}
+
+proptest! {
+    /// forall height field H, voxels s, g. astar::search(H, s, g) = the walked search (every
+    /// ray stepped voxel by voxel, `oracles/jump_walk.rs`): same path, jump points, expanded
+    /// and pushed counts, cost bits — the certified skips change nothing. Its cost is at least
+    /// the Dijkstra optimum, and the plain search (unit steps) with the admissible Euclidean
+    /// heuristic finds exactly that optimum.
+    #[test]
+    fn jump_astar_equals_the_walked_search(tg in height_field(), s in any::<[u32; 3]>(), e in any::<[u32; 3]>(), w in prop::sample::select(vec![[0.1, 0.3, 0.6], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])) {
+        let g = tg.grid;
+        let v = |c: [u32; 3]| [c[0] % g.nx, c[1] % g.ny, c[2] % g.nz];
+        let (s, e) = (v(s), v(e));
+        for jump in [true, false] {
+            let got = astar::search(&tg, s, e, w, jump);
+            let want = jump_walk::search(&tg, s, e, w, jump);
+            prop_assert_eq!(&got, &want, "jump {}", jump);
+        }
+        let best = jump_walk::dijkstra_cost(&tg, s, e);
+        if let Some(found) = astar::search(&tg, s, e, w, true) {
+            let best = best.expect("Dijkstra reaches what the jump search reaches");
+            prop_assert!(found.cost_m >= best * (1.0 - 1e-12), "{} < {}", found.cost_m, best);
+        }
+        let plain = astar::search(&tg, s, e, [1.0, 0.0, 0.0], false).map(|p| p.cost_m);
+        prop_assert_eq!(plain.is_some(), best.is_some());
+        if let (Some(a), Some(b)) = (plain, best) {
+            prop_assert!((a - b).abs() <= 1e-9 * b, "plain {} Dijkstra {}", a, b);
+        }
+    }
+}
+
+/// The shipped case's search on the spec's 200 × 200 × 250 grid equals the walked search.
+#[test]
+fn the_spec_path_equals_the_walked_search() {
+    let plan = bb_plan([200, 200, 250]);
+    let p = &plan.predictions[0];
+    let tg = TerrainGrid::new(GridSpec::of(p).unwrap(), plan.terrain.as_ref(), p);
+    let (s, e) = ([20, 180, 0], [180, 40, 0]);
+    let got = astar::search(&tg, s, e, p.heuristic_weights, true).unwrap();
+    let want = jump_walk::search(&tg, s, e, p.heuristic_weights, true).unwrap();
+    println!(
+        "expanded {} pushed {} jump points {}",
+        got.expanded, got.pushed, got.jump_points
+    );
+    assert_eq!(got, want);
 }
 
 #[test]

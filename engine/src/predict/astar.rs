@@ -15,14 +15,57 @@
 //!   points (it also stops where the local obstacle geometry merely changes). In open air (all
 //!   26 neighbours free, tested with one lookup of the column's 3 × 3 floor maximum) a ray runs
 //!   on without computing the pattern.
+//! - **Certified skips** (issue 16): a ray is not walked voxel by voxel where its outcome is
+//!   already known. [`Skips`] is a max/min pyramid over the columns (level l: aligned 2ˡ × 2ˡ
+//!   blocks holding the highest 3 × 3 floor maximum and the lowest 3 × 3 floor minimum of their
+//!   columns). From the ray's current voxel, the largest block around its column in which every
+//!   voxel the ray would visit has the same pattern and every unit move is collision-free —
+//!   (a) open air: block maximum below every layer the ray visits, layers within 1 ..= nz − 2;
+//!   (b) a horizontal ray over a block of uniform floor f (minimum = maximum = f ≤ the layer):
+//!   every voxel there has one pattern and all 3 × 3 neighbour columns are free at that layer —
+//!   is crossed in one jump, stopping one voxel short of the goal's row/column/plane. The exact
+//!   unit step then decides the stop, so every ray returns the same successor and step count
+//!   as the step-by-step walk: the search (nodes, order, path, cost) is unchanged, only faster.
+//!   `engine/tests/predict.rs` checks this against a step-by-step copy of the walk on random
+//!   height fields. A vertical ray in open air is one subtraction.
 //! - Determinism: a binary heap keyed by (f as ordered bits, node index); ties go to the lower
 //!   index. g values strictly improve to update a node; closed nodes are not reopened.
-//! - State: `Vec<f64>` g, `Vec<u32>` parents and a closed bitmap over the voxels (≈ 125 MB for
-//!   the 10⁷-voxel case grid); the obstacle field is the column floors of [`TerrainGrid`].
+//! - State: one hash table entry (g, parent, closed) per voxel reached, keyed by the voxel
+//!   index (≈ 1.6·10⁵ entries for the shipped case instead of 125 MB of per-voxel arrays over
+//!   its 10⁷ voxels, whose page faults cost more than the search); the obstacle field is the
+//!   column floors of [`TerrainGrid`].
 
 use super::terrain::TerrainGrid;
 use std::cmp::Reverse;
-use std::collections::BinaryHeap;
+use std::collections::{BinaryHeap, HashMap};
+use std::hash::{BuildHasherDefault, Hasher};
+
+/// A multiplicative hash of a voxel index (Fibonacci hashing): the search's node table is
+/// keyed by `u32` indices, which need no DoS-resistant hash; deterministic, no crate.
+#[derive(Default)]
+struct VoxelHasher(u64);
+
+impl Hasher for VoxelHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 = (self.0.rotate_left(8) ^ b as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+        }
+    }
+    fn write_u32(&mut self, n: u32) {
+        self.0 = (n as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    }
+}
+
+/// What the search knows of a visited voxel: g, its parent, whether it is closed.
+#[derive(Clone, Copy)]
+struct Node {
+    g: f64,
+    parent: u32,
+    closed: bool,
+}
 
 /// The 26 neighbour offsets, in a fixed order (z outermost).
 pub const DIRS: [[i64; 3]; 26] = {
@@ -62,8 +105,72 @@ pub struct AStarPath {
     pub cost_m: f64,
 }
 
+/// The column pyramid of the certified skips: level `l` holds, per aligned `2ˡ × 2ˡ` block of
+/// columns, the highest `floor_max3` and the lowest 3 × 3 floor minimum of its columns (`nz`
+/// for columns outside the grid, so a block that leaves the grid never certifies anything).
+#[derive(Debug)]
+pub struct Skips {
+    /// `(width, height, mx, mn)` per level; level 0 is the columns themselves.
+    levels: Vec<(i64, i64, Vec<u16>, Vec<u16>)>,
+}
+
+impl Skips {
+    pub fn new(tg: &TerrainGrid) -> Skips {
+        let (nx, ny, nz) = (tg.grid.nx as usize, tg.grid.ny as usize, tg.grid.nz as u16);
+        // The 3 × 3 floor minimum over the in-grid neighbours. (A column by the grid's edge
+        // has `floor_max3` = nz, so it is never uniform whatever this minimum is.)
+        let mut mn0 = vec![nz; nx * ny];
+        for j in 0..ny {
+            for i in 0..nx {
+                let mut m = nz;
+                for b in j.saturating_sub(1)..=(j + 1).min(ny - 1) {
+                    for a in i.saturating_sub(1)..=(i + 1).min(nx - 1) {
+                        m = m.min(tg.floor[b * nx + a]);
+                    }
+                }
+                mn0[j * nx + i] = m;
+            }
+        }
+        let mut levels = vec![(nx as i64, ny as i64, tg.floor_max3.clone(), mn0)];
+        while {
+            let (w, h, _, _) = levels[levels.len() - 1];
+            w > 1 || h > 1
+        } {
+            let (w, h, mx, mn) = &levels[levels.len() - 1];
+            let (w, h) = (*w as usize, *h as usize);
+            let (w2, h2) = (w.div_ceil(2), h.div_ceil(2));
+            let mut mx2 = vec![nz; w2 * h2];
+            let mut mn2 = vec![nz; w2 * h2];
+            for j in 0..h2 {
+                for i in 0..w2 {
+                    let (mut a, mut b) = (0u16, nz);
+                    let mut outside = false;
+                    for (ci, cj) in [
+                        (2 * i, 2 * j),
+                        (2 * i + 1, 2 * j),
+                        (2 * i, 2 * j + 1),
+                        (2 * i + 1, 2 * j + 1),
+                    ] {
+                        if ci < w && cj < h {
+                            a = a.max(mx[cj * w + ci]);
+                            b = b.min(mn[cj * w + ci]);
+                        } else {
+                            outside = true;
+                        }
+                    }
+                    mx2[j * w2 + i] = if outside { nz } else { a };
+                    mn2[j * w2 + i] = b;
+                }
+            }
+            levels.push((w2 as i64, h2 as i64, mx2, mn2));
+        }
+        Skips { levels }
+    }
+}
+
 struct Search<'a> {
     tg: &'a TerrainGrid,
+    skips: Skips,
     nx: i64,
     ny: i64,
     nz: i64,
@@ -126,13 +233,16 @@ impl Search<'_> {
         if !self.free(n) {
             return false;
         }
+        // The corner voxels: c plus each proper, non-empty sub-move of d (at most 6).
         for mask in 1..7u8 {
             let sub = [
                 if mask & 1 != 0 { d[0] } else { 0 },
                 if mask & 2 != 0 { d[1] } else { 0 },
                 if mask & 4 != 0 { d[2] } else { 0 },
             ];
-            if sub == d || sub == [0, 0, 0] {
+            // Skip the empty sub-move and d itself (a mask covering all its non-zero parts).
+            let nonzero = (d[0] != 0) as u8 | ((d[1] != 0) as u8) << 1 | ((d[2] != 0) as u8) << 2;
+            if mask & nonzero == 0 || mask & nonzero == nonzero {
                 continue;
             }
             if !self.free([c[0] + sub[0], c[1] + sub[1], c[2] + sub[2]]) {
@@ -141,12 +251,80 @@ impl Search<'_> {
         }
         true
     }
+    /// How many unit steps from `cur` along `d` are known to continue the ray whose voxels all
+    /// have pattern `pat` (`cur`'s): every move collision-free, every voxel reached of pattern
+    /// `pat`, none on the goal's row/column/plane. 0 when nothing is certified.
+    fn certified(&self, cur: [i64; 3], d: [i64; 3], pat: u32) -> i64 {
+        let z = cur[2];
+        // Steps before the goal's row/column/plane: the step that reaches it is taken exactly.
+        let mut cap = i64::MAX;
+        for a in 0..3 {
+            let gap = (self.goal[a] - cur[a]) * d[a];
+            if gap > 0 {
+                cap = cap.min(gap - 1);
+            }
+        }
+        // Layers the ray may visit while it stays open air (below nz − 1, at least 1, above
+        // the block maximum `mx`).
+        let open_cap = |mx: i64| match d[2] {
+            1 if mx <= z => (self.nz - 2) - z,
+            0 if mx < z => i64::MAX,
+            -1 => z - (mx + 1).max(1),
+            _ => 0,
+        };
+        if d[0] == 0 && d[1] == 0 {
+            if pat != 0 {
+                return 0;
+            }
+            let (_, _, mx, _) = &self.skips.levels[0];
+            let mx = mx[(cur[1] * self.nx + cur[0]) as usize] as i64;
+            return open_cap(mx).min(cap).max(0);
+        }
+        if pat != 0 && d[2] != 0 {
+            return 0;
+        }
+        let mut best = 0;
+        for (l, (w, _, mx, mn)) in self.skips.levels.iter().enumerate().skip(1) {
+            let (bi, bj) = (cur[0] >> l, cur[1] >> l);
+            let k = (bj * w + bi) as usize;
+            let (mx, mn) = (mx[k] as i64, mn[k] as i64);
+            let t = if pat == 0 {
+                open_cap(mx)
+            } else if mn == mx && mx <= z {
+                i64::MAX
+            } else {
+                0
+            };
+            if t <= 0 {
+                break;
+            }
+            // Unit steps that stay inside the block.
+            let inside = |c: i64, dc: i64, b: i64| match dc {
+                1 => ((b + 1) << l) - 1 - c,
+                -1 => c - (b << l),
+                _ => i64::MAX,
+            };
+            let in_block = inside(cur[0], d[0], bi).min(inside(cur[1], d[1], bj));
+            best = best.max(t.min(in_block));
+            if best >= cap {
+                break;
+            }
+        }
+        best.min(cap)
+    }
     /// Jump from `c` along `d`: the successor and the number of unit steps, if any.
     fn ray(&self, c: [i64; 3], d: [i64; 3]) -> Option<([i64; 3], u32)> {
         let mut cur = c;
         let mut steps = 0u32;
         let mut prev_pat = self.pattern(c);
         loop {
+            if self.jump {
+                let t = self.certified(cur, d, prev_pat);
+                if t > 0 {
+                    cur = [cur[0] + t * d[0], cur[1] + t * d[1], cur[2] + t * d[2]];
+                    steps += t as u32;
+                }
+            }
             if !self.move_ok(cur, d) {
                 break;
             }
@@ -185,6 +363,7 @@ pub fn search(
     let (nx, ny, nz) = (g.nx as i64, g.ny as i64, g.nz as i64);
     let s = Search {
         tg,
+        skips: Skips::new(tg),
         nx,
         ny,
         nz,
@@ -218,43 +397,51 @@ pub fn search(
         let e = ((c[2] - goal_c[2]).abs() as f64) * dzm;
         w1 * (a * a + b * b + e * e).sqrt() + w2 * (a + b + e) + w3 * a.max(b).max(e)
     };
-    let n = (nx * ny * nz) as usize;
-    let mut gs = vec![f64::INFINITY; n];
-    let mut parent = vec![u32::MAX; n];
-    let mut closed = vec![0u64; n.div_ceil(64)];
+    let mut nodes: HashMap<u32, Node, BuildHasherDefault<VoxelHasher>> = HashMap::default();
     let mut heap: BinaryHeap<Reverse<(u64, u32)>> = BinaryHeap::new();
-    let si = idx(start_c);
-    let gi = idx(goal_c);
-    gs[si] = 0.0;
-    heap.push(Reverse((h(start_c).to_bits(), si as u32)));
+    let si = idx(start_c) as u32;
+    let gi = idx(goal_c) as u32;
+    nodes.insert(
+        si,
+        Node {
+            g: 0.0,
+            parent: u32::MAX,
+            closed: false,
+        },
+    );
+    heap.push(Reverse((h(start_c).to_bits(), si)));
     let (mut expanded, mut pushed) = (0u64, 1u64);
     let mut found = false;
     while let Some(Reverse((_, ci))) = heap.pop() {
-        let ci = ci as usize;
-        if closed[ci / 64] >> (ci % 64) & 1 == 1 {
+        let Some(node) = nodes.get_mut(&ci) else {
+            continue;
+        };
+        if node.closed {
             continue;
         }
-        closed[ci / 64] |= 1 << (ci % 64);
+        node.closed = true;
+        let gc = node.g;
         if ci == gi {
             found = true;
             break;
         }
         expanded += 1;
-        let c = coord(ci);
-        let gc = gs[ci];
+        let c = coord(ci as usize);
         for (k, d) in DIRS.iter().enumerate() {
             let Some((nc, steps)) = s.ray(c, *d) else {
                 continue;
             };
-            let ni = idx(nc);
-            if closed[ni / 64] >> (ni % 64) & 1 == 1 {
-                continue;
-            }
+            let ni = idx(nc) as u32;
             let ng = gc + steps as f64 * step_len[k];
-            if ng < gs[ni] {
-                gs[ni] = ng;
-                parent[ni] = ci as u32;
-                heap.push(Reverse(((ng + h(nc)).to_bits(), ni as u32)));
+            let entry = nodes.entry(ni).or_insert(Node {
+                g: f64::INFINITY,
+                parent: u32::MAX,
+                closed: false,
+            });
+            if !entry.closed && ng < entry.g {
+                entry.g = ng;
+                entry.parent = ci;
+                heap.push(Reverse(((ng + h(nc)).to_bits(), ni)));
                 pushed += 1;
             }
         }
@@ -264,16 +451,16 @@ pub fn search(
     }
     let mut jumps = vec![gi];
     while *jumps.last()? != si {
-        let p = parent[*jumps.last()?];
+        let p = nodes.get(jumps.last()?)?.parent;
         if p == u32::MAX {
             return None;
         }
-        jumps.push(p as usize);
+        jumps.push(p);
     }
     jumps.reverse();
-    let mut voxels = vec![coord(si).map(|v| v as u32)];
+    let mut voxels = vec![coord(si as usize).map(|v| v as u32)];
     for w in jumps.windows(2) {
-        let (a, b) = (coord(w[0]), coord(w[1]));
+        let (a, b) = (coord(w[0] as usize), coord(w[1] as usize));
         let delta = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
         let steps = delta.iter().map(|v| v.abs()).max().unwrap_or(0);
         let d = delta.map(i64::signum);
@@ -285,11 +472,12 @@ pub fn search(
             ]);
         }
     }
+    let cost_m = nodes.get(&gi)?.g;
     Some(AStarPath {
         voxels,
         jump_points: jumps.len(),
         expanded,
         pushed,
-        cost_m: gs[gi],
+        cost_m,
     })
 }

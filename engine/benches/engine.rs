@@ -239,6 +239,9 @@ fn bench(c: &mut Criterion) {
 /// - `predict/astar_walked_reference`: the reference kernel of `astar_200x200x250` in the same
 ///   run: the same search with every jump ray walked voxel by voxel and per-voxel arrays (the
 ///   search before issue 16, `tests/oracles/jump_walk.rs`; identical result).
+/// - `predict/quantiles_4800` vs `predict/quantiles_4800_bisection_reference`: the 4800
+///   conditional quantiles of one instant's 1600 draws (x, y in a 50 m cell at σ = 13.85 m,
+///   z in the altitude band), closed form vs the 60-step bisection used before issue 16.
 fn bench_predict(c: &mut Criterion) {
     use sortie_engine::predict::{self, GridSpec, astar, terrain::TerrainGrid};
     let plan = bb::bb_plan([200, 200, 250]);
@@ -283,6 +286,39 @@ fn bench_predict(c: &mut Criterion) {
                     .unwrap()
                     .cost_m,
             )
+        })
+    });
+    use predict::monte_carlo::{conditional_quantile, conditional_quantile_bisection};
+    // Levels and cells of 1600 draws: a fixed low-discrepancy sequence over [0, 1), cells of
+    // the 7 × 7 window around the mean, the altitude band (−3 m, +10 m) at σ_z = 3.25 m.
+    let cases: Vec<(f64, f64, f64, f64, f64)> = (0..4800)
+        .map(|k| {
+            let u = (k as f64 * 0.618_033_988_749_895).fract();
+            match k % 3 {
+                2 => (-3.0, 10.0, 0.0, 3.25, u),
+                _ => {
+                    let cell = ((k / 3) % 7) as f64 - 3.0;
+                    (cell * 50.0 - 25.0, cell * 50.0 + 25.0, 7.0, 13.85, u)
+                }
+            }
+        })
+        .collect();
+    g.bench_function("quantiles_4800", |b| {
+        b.iter(|| {
+            let mut acc = 0.0;
+            for &(lo, hi, mu, s, u) in &cases {
+                acc += conditional_quantile(lo, hi, mu, s, u);
+            }
+            black_box(acc)
+        })
+    });
+    g.bench_function("quantiles_4800_bisection_reference", |b| {
+        b.iter(|| {
+            let mut acc = 0.0;
+            for &(lo, hi, mu, s, u) in &cases {
+                acc += conditional_quantile_bisection(lo, hi, mu, s, u);
+            }
+            black_box(acc)
         })
     });
     g.finish();

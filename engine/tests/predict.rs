@@ -305,6 +305,39 @@ proptest! {
     }
 }
 
+proptest! {
+    /// forall interval [lo, hi], N(mu, sigma²) with mass ≥ 1e-12 on it, level u. the closed-form
+    /// conditional quantile x (issue 16) agrees with (a) the 60-step bisection on Φ differences
+    /// to 1e-9·σ + 1e-12·|x| — in σ units the bisection's own error where Φ is near 1 is about
+    /// 1e-16/φ(z) — and (b) a dense cdf: Simpson's rule on 4000 panels of the density over
+    /// [lo, hi] (no erfc), whose level at x is u to 1e-7.
+    #[test]
+    fn closed_form_quantile_matches_bisection_and_dense_cdf(mu in -100.0f64..100.0, sigma in 0.5f64..20.0, lo in -150.0f64..150.0, width in 1.0f64..60.0, u in 0.0f64..1.0) {
+        use sortie_engine::predict::monte_carlo::{conditional_quantile, conditional_quantile_bisection};
+        let hi = lo + width;
+        let total = bridge::interval_mass(lo, hi, mu, sigma);
+        prop_assume!(total >= 1e-12);
+        let x = conditional_quantile(lo, hi, mu, sigma, u);
+        let xb = conditional_quantile_bisection(lo, hi, mu, sigma, u);
+        prop_assert!((x - xb).abs() <= 1e-9 * sigma + 1e-12 * x.abs(), "closed {} bisection {}", x, xb);
+        // Dense cdf of the density relative to its peak on [lo, hi] (so deep tails keep digits).
+        let z = |v: f64| (v - mu) / sigma;
+        let zmin = if z(lo) > 0.0 { z(lo) } else if z(hi) < 0.0 { z(hi) } else { 0.0 };
+        let f = |v: f64| (-0.5 * (z(v) * z(v) - zmin * zmin)).exp();
+        let simpson = |a: f64, b: f64| {
+            let n = 4000;
+            let hstep = (b - a) / n as f64;
+            let mut acc = f(a) + f(b);
+            for k in 1..n {
+                acc += f(a + k as f64 * hstep) * if k % 2 == 1 { 4.0 } else { 2.0 };
+            }
+            acc * hstep / 3.0
+        };
+        let level = simpson(lo, x) / simpson(lo, hi);
+        prop_assert!((level - u).abs() <= 1e-7, "level {} at x {}, u {}", level, x, u);
+    }
+}
+
 /// The shipped case's search on the spec's 200 × 200 × 250 grid equals the walked search.
 #[test]
 fn the_spec_path_equals_the_walked_search() {

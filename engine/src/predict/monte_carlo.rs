@@ -7,7 +7,8 @@
 //!   erfc are used, so the bits do not depend on the platform.
 //! - Horizontal: a cell is drawn with the probability of the truncated, renormalised cell pdf
 //!   (B-(15) on the grid), then the position inside it from the bridge Gaussian conditioned on
-//!   the cell (per axis, by inverting the conditional cdf with bisection on Φ differences). Where
+//!   the cell (per axis, by inverting the conditional cdf in closed form, Φ⁻¹ of the level
+//!   between Φ(lo) and Φ(hi); bisection on Φ differences before issue 16). Where
 //!   a cell straddles a disk boundary the position is redrawn until it lies in both disks (after
 //!   64 tries: the cell's point nearest a disk's centre, or its centre, that lies in Ω(t)), so
 //!   every sample lies in Ω(t) exactly (P0010 judges each). The cell counts are therefore exactly multinomial in the cell pdf.
@@ -18,7 +19,7 @@
 //!   `sqrt(mean_k Σ_c p*(1 − p*)/(N_cells n))` (falls like n^(−1/2)).
 
 use super::CellMass;
-use super::bridge::interval_mass;
+use super::bridge::{interval_mass, phi_cdf};
 use super::strs::Omega;
 use crate::vehicle::noise::stream_id;
 use rand_chacha::ChaCha8Rng;
@@ -46,8 +47,100 @@ impl Sampler {
     }
 }
 
-/// The conditional quantile of `N(mu, sigma²)` restricted to `[lo, hi]` at level `u ∈ [0, 1)`.
+/// The conditional quantile of `N(mu, sigma²)` restricted to `[lo, hi]` at level `u ∈ [0, 1)`,
+/// in closed form: with `A = (lo − mu)/σ`, `B = (hi − mu)/σ`, `z = Φ⁻¹(Φ(A) + u·(Φ(B) − Φ(A)))`
+/// and `x = mu + σ·z`, clamped to `[lo, hi]`. Each side is computed in its small tail (upper
+/// tails through the complement `Q = 1 − Φ`), so the level keeps its digits where Φ is near 1;
+/// Φ⁻¹ is [`normal_quantile_lower`]. Where that is not finite (a level below the normal range,
+/// ~1e-308) the bisection on Φ differences ([`conditional_quantile_bisection`]) answers.
+/// Agreement with the bisection and with a dense cdf is tested in `engine/tests/predict.rs`.
 pub fn conditional_quantile(lo: f64, hi: f64, mu: f64, sigma: f64, u: f64) -> f64 {
+    let total = interval_mass(lo, hi, mu, sigma);
+    if !(sigma > 0.0) || !(total > 0.0) {
+        return crate::vehicle::clamp_or_nan(mu, lo, hi);
+    }
+    let (a, b) = ((lo - mu) / sigma, (hi - mu) / sigma);
+    let (pa, pb) = (phi_cdf(a), phi_cdf(b));
+    let (qa, qb) = (phi_cdf(-a), phi_cdf(-b));
+    // The level p = Φ(z) and its complement q = 1 − p, each from the side where it is small.
+    let z = if a > 0.0 {
+        // Upper tail: q = Q(A) − u·(Q(A) − Q(B)).
+        -normal_quantile_lower(qa - u * (qa - qb))
+    } else if b < 0.0 {
+        normal_quantile_lower(pa + u * (pb - pa))
+    } else {
+        // Straddles 0: p from below, or q from above, whichever is at most ½.
+        let p = pa + u * (pb - pa);
+        if p <= 0.5 {
+            normal_quantile_lower(p)
+        } else {
+            -normal_quantile_lower(qb + (1.0 - u) * (pb - pa))
+        }
+    };
+    let x = mu + sigma * z;
+    if x.is_finite() {
+        crate::vehicle::clamp_or_nan(x, lo, hi)
+    } else {
+        conditional_quantile_bisection(lo, hi, mu, sigma, u)
+    }
+}
+
+/// Φ⁻¹(p) for `p ∈ (0, ½]` (so the result is ≤ 0): Acklam's rational approximation (relative
+/// error ≤ 1.15e-9) refined by one Halley step on `Φ(x) − p` with libm's erfc and exp, which
+/// brings it to a few ulps. libm only, so the bits do not depend on the platform. NaN outside
+/// `(0, ½]`.
+pub fn normal_quantile_lower(p: f64) -> f64 {
+    const A: [f64; 6] = [
+        -3.969683028665376e1,
+        2.209460984245205e2,
+        -2.759285104469687e2,
+        1.383577518672690e2,
+        -3.066479806614716e1,
+        2.506628277459239,
+    ];
+    const B: [f64; 5] = [
+        -5.447609879822406e1,
+        1.615858368580409e2,
+        -1.556989798598866e2,
+        6.680131188771972e1,
+        -1.328068155288572e1,
+    ];
+    const C: [f64; 6] = [
+        -7.784894002430293e-3,
+        -3.223964580411365e-1,
+        -2.400758277161838,
+        -2.549732539343734,
+        4.374664141464968,
+        2.938163982698783,
+    ];
+    const D: [f64; 4] = [
+        7.784695709041462e-3,
+        3.224671290700398e-1,
+        2.445134137142996,
+        3.754408661907416,
+    ];
+    if !(p > 0.0 && p <= 0.5) {
+        return f64::NAN;
+    }
+    let x = if p < 0.02425 {
+        let q = libm::sqrt(-2.0 * libm::log(p));
+        (((((C[0] * q + C[1]) * q + C[2]) * q + C[3]) * q + C[4]) * q + C[5])
+            / ((((D[0] * q + D[1]) * q + D[2]) * q + D[3]) * q + 1.0)
+    } else {
+        let q = p - 0.5;
+        let r = q * q;
+        (((((A[0] * r + A[1]) * r + A[2]) * r + A[3]) * r + A[4]) * r + A[5]) * q
+            / (((((B[0] * r + B[1]) * r + B[2]) * r + B[3]) * r + B[4]) * r + 1.0)
+    };
+    // Halley: u = (Φ(x) − p)/φ(x), x ← x − u/(1 + x·u/2).
+    let e = phi_cdf(x) - p;
+    let u = e * libm::sqrt(2.0 * std::f64::consts::PI) * libm::exp(0.5 * x * x);
+    x - u / (1.0 + 0.5 * x * u)
+}
+
+/// The same quantile by 60 bisections on Φ differences (the method before issue 16; ≈ 2·60
+/// erfc calls per draw): the fallback of [`conditional_quantile`] outside the normal range.
+pub fn conditional_quantile_bisection(lo: f64, hi: f64, mu: f64, sigma: f64, u: f64) -> f64 {
     let total = interval_mass(lo, hi, mu, sigma);
     if !(sigma > 0.0) || !(total > 0.0) {
         return crate::vehicle::clamp_or_nan(mu, lo, hi);

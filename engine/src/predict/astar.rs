@@ -312,11 +312,12 @@ impl Search<'_> {
         }
         best.min(cap)
     }
-    /// Jump from `c` along `d`: the successor and the number of unit steps, if any.
-    fn ray(&self, c: [i64; 3], d: [i64; 3]) -> Option<([i64; 3], u32)> {
+    /// Jump from `c` (of pattern `pat_c`) along `d`: the successor and the number of unit
+    /// steps, if any.
+    fn ray(&self, c: [i64; 3], pat_c: u32, d: [i64; 3]) -> Option<([i64; 3], u32)> {
         let mut cur = c;
         let mut steps = 0u32;
-        let mut prev_pat = self.pattern(c);
+        let mut prev_pat = pat_c;
         loop {
             if self.jump {
                 let t = self.certified(cur, d, prev_pat);
@@ -427,8 +428,9 @@ pub fn search(
         }
         expanded += 1;
         let c = coord(ci as usize);
+        let pat_c = s.pattern(c);
         for (k, d) in DIRS.iter().enumerate() {
-            let Some((nc, steps)) = s.ray(c, *d) else {
+            let Some((nc, steps)) = s.ray(c, pat_c, *d) else {
                 continue;
             };
             let ni = idx(nc) as u32;

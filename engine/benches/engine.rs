@@ -24,6 +24,8 @@ mod bb;
 mod ch7;
 #[path = "../tests/common/mod.rs"]
 mod common;
+#[path = "../tests/oracles/jump_walk.rs"]
+mod jump_walk;
 
 /// `n` zones: one 400 m square 1.5 km ahead of the vehicle at `p` (heading west), the rest
 /// alternating squares and circles on a 5 km grid off its track.
@@ -234,6 +236,12 @@ fn bench(c: &mut Criterion) {
 /// - `predict/bridge_pdf_one_instant`: one instant (Ω(t), the truncated cell pdf, the altitude
 ///   marginal, 1600 Monte Carlo draws) at 360 s;
 /// - `predict/whole_prediction`: `predict` end to end (planning + 6 instants + RMSE curve).
+/// - `predict/astar_walked_reference`: the reference kernel of `astar_200x200x250` in the same
+///   run: the same search with every jump ray walked voxel by voxel and per-voxel arrays (the
+///   search before issue 16, `tests/oracles/jump_walk.rs`; identical result).
+/// - `predict/quantiles_4800` vs `predict/quantiles_4800_bisection_reference`: the 4800
+///   conditional quantiles of one instant's 1600 draws (x, y in a 50 m cell at σ = 13.85 m,
+///   z in the altitude band), closed form vs the 60-step bisection used before issue 16.
 fn bench_predict(c: &mut Criterion) {
     use sortie_engine::predict::{self, GridSpec, astar, terrain::TerrainGrid};
     let plan = bb::bb_plan([200, 200, 250]);
@@ -269,6 +277,49 @@ fn bench_predict(c: &mut Criterion) {
     });
     g.bench_function("whole_prediction", |b| {
         b.iter(|| black_box(predict::predict(&plan, p).unwrap().arrival_s))
+    });
+    g.bench_function("astar_walked_reference", |b| {
+        b.iter(|| {
+            let tg = TerrainGrid::new(GridSpec::of(p).unwrap(), plan.terrain.as_ref(), p);
+            black_box(
+                jump_walk::search(&tg, [20, 180, 0], [180, 40, 0], p.heuristic_weights, true)
+                    .unwrap()
+                    .cost_m,
+            )
+        })
+    });
+    use predict::monte_carlo::{conditional_quantile, conditional_quantile_bisection};
+    // Levels and cells of 1600 draws: a fixed low-discrepancy sequence over [0, 1), cells of
+    // the 7 × 7 window around the mean, the altitude band (−3 m, +10 m) at σ_z = 3.25 m.
+    let cases: Vec<(f64, f64, f64, f64, f64)> = (0..4800)
+        .map(|k| {
+            let u = (k as f64 * 0.618_033_988_749_895).fract();
+            match k % 3 {
+                2 => (-3.0, 10.0, 0.0, 3.25, u),
+                _ => {
+                    let cell = ((k / 3) % 7) as f64 - 3.0;
+                    (cell * 50.0 - 25.0, cell * 50.0 + 25.0, 7.0, 13.85, u)
+                }
+            }
+        })
+        .collect();
+    g.bench_function("quantiles_4800", |b| {
+        b.iter(|| {
+            let mut acc = 0.0;
+            for &(lo, hi, mu, s, u) in &cases {
+                acc += conditional_quantile(lo, hi, mu, s, u);
+            }
+            black_box(acc)
+        })
+    });
+    g.bench_function("quantiles_4800_bisection_reference", |b| {
+        b.iter(|| {
+            let mut acc = 0.0;
+            for &(lo, hi, mu, s, u) in &cases {
+                acc += conditional_quantile_bisection(lo, hi, mu, s, u);
+            }
+            black_box(acc)
+        })
     });
     g.finish();
 }

@@ -296,8 +296,41 @@ fn case_1_keeping_measured() {
     let (dn, en) = end_state(1, "new");
     let (d_o, eo) = end_state(1, "old");
     eprintln!("case 1 end: new {dn:.0} m (est err {en:.0}), old {d_o:.0} m (est err {eo:.0})");
-    assert!(dn < 2000.0 && en < 500.0);
+    // Measured with the source's K_e = 0.0004: the new UAV ends about the sensor range behind
+    // with a drifted estimate (claim 26 not reproduced; the cause in `case_1_falls_behind_after_r1`).
+    assert!(en > 1000.0, "estimate error {en:.0} m");
     assert!(d_o > dn);
+}
+
+/// Claim 26's measured cause (case 1, K_e = 0.0004 as the source gives it): after r1 (States
+/// 6/7 round it, ~230–290 s) the new UAV is more than the 2 km sensor range behind the target
+/// for most of 300–900 s. In State 1 (7.28) with doubled gains gives V_des = V̂_t + 2 K_e e/Ts,
+/// so the only closing speed is the position term, checked here against its analytic bound
+/// 2 · 0.0004 · e / 3 s (< 1 m/s for e < 3.75 km), while the UAV could fly 50 m/s: the UAV
+/// follows V̂_t and never closes a gap of kilometres.
+#[test]
+fn case_1_falls_behind_after_r1() {
+    let rows = case_1_speed_terms();
+    let w: Vec<_> = rows
+        .iter()
+        .filter(|r| r.0 >= 300.0 && r.0 <= 900.0)
+        .collect();
+    let far = w.iter().filter(|r| r.2 > SENSOR_RANGE_M).count() as f64 / w.len() as f64;
+    let s1: Vec<_> = w.iter().filter(|r| r.1 == "state-1").collect();
+    let ke_max = s1.iter().map(|r| r.8).fold(0.0, f64::max);
+    let gap_v = s1.iter().map(|r| r.5 - r.3).sum::<f64>() / s1.len() as f64;
+    eprintln!(
+        "case 1, 300–900 s: beyond sensor range {far:.2}; State 1 at {} of {} updates, largest K_e term {ke_max:.2} m/s, mean V_UAV − V_t {gap_v:.2} m/s",
+        s1.len(),
+        w.len()
+    );
+    assert!(far > 0.9, "{far:.2}");
+    assert!(s1.len() * 2 > w.len());
+    for r in &s1 {
+        assert!((r.8 - 2.0 * 0.0004 * r.6 / 3.0).abs() < 1e-3, "{r:?}");
+    }
+    assert!(ke_max < 1.0, "{ke_max:.2}");
+    assert!(gap_v.abs() < 1.5, "{gap_v:.2}");
 }
 
 /// Claim 27 (case 2): heading-command reversals during the source's oscillation windows.
@@ -437,9 +470,11 @@ fn case_3_stops_measured() {
     // Claim 28 as measured: at the first stop the new UAV stays within r_p, the old one does not.
     assert!(inside_share(3, "new", STOP1) > 0.8);
     assert!(inside_share(3, "old", STOP1) < 0.6);
-    // Claim 29 as measured: the new UAV loiters on the free part of the disk, the old one rides
-    // r4's fr contour out of sensor range and its estimate drifts away.
-    assert!(claim_29(&s));
+    // Claim 29 as measured with K_e = 0.0004: the old UAV rides r4's fr contour out of sensor
+    // range, but the new one is within r_p at under half of the samples (not reproduced).
+    assert!(s.old_in < 0.1 && s.old_end.0 > SENSOR_RANGE_M);
+    assert!(s.new_in < 0.5);
+    assert!(!claim_29(&s));
 }
 
 /// State 3 and 7 shares of the new algorithm's updates, and ψ_HDC at the case-3 stops.
@@ -713,7 +748,7 @@ fn fidelity_rows_of_ch7() {
             source_figure: "old better in LR and TIPR in cases 1 and 2; new better in both in case 3 (LR 1.78 vs 1.90; TIPR 0.68 vs 0.65)",
             measured: (1..=3).map(table_row).collect::<Vec<_>>().join("; "),
             reproduced: claim_25(),
-            cause: Box::leak(format!("five of the six comparisons hold (case 1's TIPR by a small margin, case 3's LR nearly tied); case 2's TIPR is reversed: {}. At equal mean distance the old point search (Ch. 6, no tangent flight on C_p) falls outside r_p for longer while both orbit at Vmin around the 10 m/s target; the new one's tangent blend (7.23–7.26) keeps it inside, as §7.2's narrative of the new algorithm says. Why the source's old algorithm stays within r_p 91 % of the time is not established (the Ch. 6 point search is outside this work)", case2_wander_text()).into_boxed_str()),
+            cause: Box::leak(format!("four of the six comparisons hold (case 3's LR nearly tied); case 1's LR is reversed (the new UAV, kilometres behind after r1 with K_e = 0.0004, flies no proximity orbit, row 26); case 2's TIPR is reversed: {}. At equal mean distance the old point search (Ch. 6, no tangent flight on C_p) falls outside r_p for longer while both orbit at Vmin around the 10 m/s target; the new one's tangent blend (7.23–7.26) keeps it inside, as §7.2's narrative of the new algorithm says. Why the source's old algorithm stays within r_p 91 % of the time is not established (the Ch. 6 point search is outside this work)", case2_wander_text()).into_boxed_str()),
             test: "ch7_cases::table_7_3_measured, ch7_cases::case_2_wander_measured",
         },
         fidelity::Claim {
@@ -728,7 +763,7 @@ fn fidelity_rows_of_ch7() {
                 eo
             ),
             reproduced: dn < 2000.0 && en < 500.0 && d_o > 2000.0,
-            cause: "",
+            cause: "not with the source's K_e = 0.0004 (Eq. 7.28 makes K_e dimensionless, e/Ts is a speed, so the value does not depend on units): after r1 (States 6/7 round it, ~230–290 s) the new UAV is beyond the 2 km sensor range for most of 300–900 s; in State 1, (7.28) with doubled gains is V_des = V̂_t + 2 K_e e/Ts, whose position term is below 1 m/s at the measured 2.7–3 km error, so the UAV follows V̂_t (within ~1 m/s of the true speed) and never closes the gap (`ch7_cases::case_1_falls_behind_after_r1`). (7.27)–(7.31) and the doubled gains are implemented as written; no deviation found. With K_e = 0.004 (an earlier, changed value) the claim held",
             test: "ch7_cases::case_1_keeping_measured",
         },
         fidelity::Claim {
@@ -773,7 +808,7 @@ fn fidelity_rows_of_ch7() {
                 s2.old_end.1
             ),
             reproduced: claim_29(&s2),
-            cause: "",
+            cause: "not with the source's K_e = 0.0004: the new UAV is within r_p at under half of the 1400–1600 s samples and ends outside r_p; traced in case 1 only (the speed command's position term is too small to close a gap, `ch7_cases::case_1_falls_behind_after_r1`), not yet for case 3",
             test: "ch7_cases::case_3_stops_measured",
         },
         fidelity::Claim {
@@ -822,20 +857,18 @@ fn fidelity_rows_of_ch7() {
     );
 }
 
-/// The Ch. 7 gradient gains of the specs are Table 7.2's but for K_e (0.004 against 0.0004,
-/// the recorded resolution Z-10 of the spec headers), in all three specs.
+/// The Ch. 7 gradient gains of the specs are §7.2's as the source prints them, K_e = 0.0004
+/// included (Eq. 7.28 makes K_e dimensionless: e/Ts is already a speed), in all three specs.
 #[test]
-fn ch7_spec_gains_are_the_source_s_but_k_e() {
+fn ch7_spec_gains_are_the_source_s() {
     for name in CASES {
         let p = spec_plan(name);
         let v = p.vehicles.iter().find(|v| v.name == "new").unwrap();
         let Guidance::Gradient(g) = &v.guidance else {
             panic!("gradient")
         };
-        let mut src = ch7::ch7_params();
-        src.k_e = 0.004;
-        assert_eq!(g.tracker, src, "{name}");
-        assert!(spec_text(name).contains("K_e = 0.004, not the source's"));
+        assert_eq!(g.tracker, ch7::ch7_params(), "{name}");
+        assert!(spec_text(name).contains("K_e = 0.0004 as the source gives it"));
         assert!(
             g.local_minimum_averaging,
             "the specs fly the source's §7.1.6 averaging"
@@ -1237,4 +1270,48 @@ fn free_bowl(averaging: bool) -> (usize, usize, usize, usize) {
 fn free_bowls() -> &'static [(usize, usize, usize, usize); 2] {
     static V: OnceLock<[(usize, usize, usize, usize); 2]> = OnceLock::new();
     V.get_or_init(|| [free_bowl(true), free_bowl(false)])
+}
+
+/// Case 1's new UAV per update: the terms of (7.28) and the state, against the true target.
+/// (t, state, distance to the true target, true target speed, V̂_t, V_UAV, e, K_s term, K_e term)
+fn case_1_speed_terms() -> Vec<(f64, String, f64, f64, f64, f64, f64, f64, f64)> {
+    let f = flight(1);
+    let u = traj(f, "new");
+    let t = traj(f, "convoy");
+    let p = ch7::spec_params();
+    let mut out = vec![];
+    for d in &u.decisions {
+        let Some(e) = factor(d, "e_m").and_then(|s| s.parse::<f64>().ok()) else {
+            continue;
+        };
+        let v_des: f64 = factor(d, "V_des_mps").unwrap().parse().unwrap();
+        let i = u
+            .samples
+            .iter()
+            .position(|s| s.t_s >= d.t_s - 1e-6)
+            .unwrap();
+        let (su, st) = (&u.samples[i], &t.samples[i]);
+        let g = if d.state == "state-1" || d.state == "state-5" {
+            2.0
+        } else {
+            1.0
+        };
+        let v_u = su.speed_mps;
+        let ke_term = g * p.k_e * e / 3.0;
+        let ks_term = v_des - v_u - ke_term;
+        let v_hat = v_u + ks_term / (g * p.k_s);
+        let dist = (su.x_m - st.x_m).hypot(su.y_m - st.y_m);
+        out.push((
+            d.t_s,
+            d.state.clone(),
+            dist,
+            st.speed_mps,
+            v_hat,
+            v_u,
+            e,
+            ks_term,
+            ke_term,
+        ));
+    }
+    out
 }

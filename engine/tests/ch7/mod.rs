@@ -41,9 +41,8 @@ pub fn ch7_case1_target() -> Target {
 }
 
 /// Table 7.2 / §2.4 gains as the source prints them (K_e = 0.0004), for the unit tests that
-/// compute expected values by hand. The specs fly K_e = 0.004 (the recorded resolution of their
-/// headers, Z-10): `ch7_spec_gains_are_the_source_s_but_k_e` asserts that this is the only
-/// difference, and [`spec_params`] is what the flights use.
+/// compute expected values by hand. The specs fly the same gains
+/// (`ch7_spec_gains_are_the_source_s` asserts it); [`spec_params`] is what the flights use.
 pub fn ch7_params() -> GradientParams {
     GradientParams {
         hdc_rad: 45f64.to_radians(),

@@ -1,10 +1,11 @@
 //! Exact continuous-time geometry on the linear segments between samples: closest approach of
-//! two moving points, entry into a disc, and segment/polygon tests for hard zones (parry2d-f64's
-//! `point_in_poly2d` and `segments_intersection2d`).
+//! two moving points, entry into a disc, and segment/polygon tests for hard zones (the engine's
+//! allocation-free crossing-number kernel and parry2d-f64's `segments_intersection2d`).
 
 use parry2d_f64::math::Vector2;
-use parry2d_f64::utils::{SegmentsIntersection, point_in_poly2d, segments_intersection2d};
+use parry2d_f64::utils::{SegmentsIntersection, segments_intersection2d};
 use sortie_engine::plan::{Shape, Vec2};
+use sortie_engine::world::zones::polygon_contains;
 
 /// Euclidean norm, `sqrt(x² + y²)` (faster than `hypot`; no overflow concern at mission scales).
 #[inline]
@@ -76,10 +77,10 @@ pub fn inside(shape: &Shape, p: Vec2) -> bool {
         Shape::Circle { center_m, radius_m } => {
             (p[0] - center_m[0]).hypot(p[1] - center_m[1]) <= *radius_m
         }
-        Shape::Polygon { vertices_m } => {
-            let poly: Vec<Vector2> = vertices_m.iter().map(|q| v(*q)).collect();
-            point_in_poly2d(v(p), &poly) || boundary_distance(vertices_m, p) == 0.0
-        }
+        // The crossing number over the edges (the arithmetic of parry's `point_in_poly2d`), the
+        // on-edge test only for a point found outside and only on edges whose box holds it; no
+        // allocation (`sortie_engine::world::zones` states the convention).
+        Shape::Polygon { vertices_m } => polygon_contains(vertices_m, p),
     }
 }
 

@@ -6,6 +6,11 @@
 //!   (route kept and checked, command through the guard); `route_plan_{10,100}_zones`: one
 //!   visibility-graph route.
 //! - `ch4_tps_mission`: the whole Ch. 4 TPS mission.
+//! - `polygon_20/*`: 1e5 point-in-polygon queries against a 20-vertex non-convex polygon (about
+//!   half the points outside): `reference_plain_crossing` (a bare crossing-number loop, no
+//!   boundary test), `before_parry_alloc_boundary` (what `sortie-checker`'s `inside` did before:
+//!   a `Vec` per query, parry's `point_in_poly2d`, boundary distance for every outside point),
+//!   `polygon_contains` (allocation-free, unprepared) and `prepared_contains`.
 //! - `gradient_update_17_threats` vs `point_search_update_17_threats`: one Ch. 7 / Ch. 6 update
 //!   (explanation included) on the 17-Gaussian Ch. 7 map, UAV at the edge of r1 tracking the
 //!   case-1 target ([Z] §7.3: the gradient search is ≈ 10× cheaper).
@@ -324,5 +329,84 @@ fn bench_predict(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench, bench_predict);
+/// A 20-vertex star (alternating radii 1 km and 2.5 km) and 1e5 points spread over its box.
+fn polygon20() -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
+    let poly: Vec<[f64; 2]> = (0..20)
+        .map(|i| {
+            let a = std::f64::consts::TAU * f64::from(i) / 20.0;
+            let r = if i % 2 == 0 { 2_500.0 } else { 1_000.0 };
+            [r * a.cos(), r * a.sin()]
+        })
+        .collect();
+    let mut s = 0x2545_f491_4f6c_dd1d_u64;
+    let mut u = move || {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        (s >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let pts = (0..100_000)
+        .map(|_| [-2_000.0 + 4_000.0 * u(), -2_000.0 + 4_000.0 * u()])
+        .collect();
+    (poly, pts)
+}
+
+fn plain_crossing(poly: &[[f64; 2]], p: [f64; 2]) -> bool {
+    let mut c = false;
+    let mut j = poly.len() - 1;
+    for i in 0..poly.len() {
+        let (a, b) = (poly[i], poly[j]);
+        if (a[1] > p[1]) != (b[1] > p[1])
+            && p[0] < (b[0] - a[0]) * (p[1] - a[1]) / (b[1] - a[1]) + a[0]
+        {
+            c = !c;
+        }
+        j = i;
+    }
+    c
+}
+
+fn before_inside(poly: &[[f64; 2]], p: [f64; 2]) -> bool {
+    use parry2d_f64::math::Vector2;
+    let pv: Vec<Vector2> = poly.iter().map(|q| Vector2::new(q[0], q[1])).collect();
+    let seg = |a: [f64; 2], b: [f64; 2]| {
+        let r0 = [a[0] - p[0], a[1] - p[1]];
+        let d = [b[0] - a[0], b[1] - a[1]];
+        let dd = d[0] * d[0] + d[1] * d[1];
+        let s = (-(r0[0] * d[0] + r0[1] * d[1]) / dd).clamp(0.0, 1.0);
+        (r0[0] + s * d[0]).hypot(r0[1] + s * d[1])
+    };
+    parry2d_f64::utils::point_in_poly2d(Vector2::new(p[0], p[1]), &pv)
+        || (0..poly.len())
+            .map(|i| seg(poly[i], poly[(i + 1) % poly.len()]))
+            .fold(f64::INFINITY, f64::min)
+            == 0.0
+}
+
+fn count(pts: &[[f64; 2]], f: impl Fn([f64; 2]) -> bool) -> usize {
+    pts.iter().filter(|&&p| f(black_box(p))).count()
+}
+
+fn bench_polygon(c: &mut Criterion) {
+    use sortie_engine::world::zones::{PreparedPolygon, polygon_contains};
+    let (poly, pts) = polygon20();
+    let prep = PreparedPolygon::new(&poly);
+    let mut g = c.benchmark_group("polygon_20");
+    g.throughput(criterion::Throughput::Elements(pts.len() as u64));
+    g.bench_function("reference_plain_crossing", |b| {
+        b.iter(|| black_box(count(&pts, |p| plain_crossing(&poly, p))))
+    });
+    g.bench_function("before_parry_alloc_boundary", |b| {
+        b.iter(|| black_box(count(&pts, |p| before_inside(&poly, p))))
+    });
+    g.bench_function("polygon_contains", |b| {
+        b.iter(|| black_box(count(&pts, |p| polygon_contains(&poly, p))))
+    });
+    g.bench_function("prepared_contains", |b| {
+        b.iter(|| black_box(count(&pts, |p| prep.contains(p))))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench, bench_predict, bench_polygon);
 criterion_main!(benches);

@@ -1,6 +1,13 @@
 //! Engine benchmarks (`cargo bench -p sortie-engine`); figures go to `docs/benchmarks.md`.
 //!
 //! - `ptem_grid_1000x1000x17/{1,all}_threads`: 1.7e7 Gaussian term evaluations per iteration.
+//!   `separable_row_1_thread` beside `reference_plain_row_1_thread`: only the axis-aligned
+//!   kernel (`row[i] += ey · ex[i]` over the 17 rows of 1000 × 1000 cells, exps precomputed),
+//!   the vector kernel against the plain scalar loop.
+//! - `ptem_grid_rotated_1000x1000x17/{1_thread, reference_scalar_libm_1_thread}`: the same map
+//!   with every Gaussian rotated (θ = 0.3 + 0.2 k), so no term is separable: the vector kernel
+//!   against the scalar per-cell loop it replaced (`GaussAt::value`'s formula, `libm::exp`),
+//!   bit-identical results.
 //! - `tps_update_17_threats`: one TPS guidance update.
 //! - `tps_update_17_threats_{0,10,100}_zones`: the same update with the hard-zone constraints
 //!   (route kept and checked, command through the guard); `route_plan_{10,100}_zones`: one
@@ -110,6 +117,54 @@ fn bench(c: &mut Criterion) {
     });
     g.bench_function("all_threads", |b| {
         b.iter(|| black_box(ptem.grid(&area, 1000, 1000, 1900.0)))
+    });
+    // The separable inner kernel alone: 17 terms × 1000 rows × 1000 cells.
+    let ex: Vec<f64> = (0..1000)
+        .map(|i| (-(i as f64 - 500.0).powi(2) / 2e4).exp())
+        .collect();
+    let ey: Vec<f64> = (0..17).map(|k| 1e-9 * (k + 1) as f64).collect();
+    let mut row = vec![0.0; 1000];
+    g.bench_function("separable_row_1_thread", |b| {
+        b.iter(|| {
+            for _ in 0..1000 {
+                for &e in &ey {
+                    sortie_engine::simd::add_scaled_row(&mut row, &ex, black_box(e));
+                }
+            }
+            black_box(row[0])
+        })
+    });
+    g.bench_function("reference_plain_row_1_thread", |b| {
+        b.iter(|| {
+            for _ in 0..1000 {
+                for &e in &ey {
+                    let e = black_box(e);
+                    for (c, x) in row.iter_mut().zip(&ex) {
+                        *c += e * x;
+                    }
+                }
+            }
+            black_box(row[0])
+        })
+    });
+    g.finish();
+
+    let mut rot = map17();
+    for (k, t) in rot.threats.iter_mut().enumerate() {
+        if let ThreatKind::Gaussian { rotation_rad, .. } = &mut t.kind {
+            *rotation_rad = 0.3 + 0.2 * k as f64;
+        }
+    }
+    let rptem = Ptem::new(&rot);
+    let mut g = c.benchmark_group("ptem_grid_rotated_1000x1000x17");
+    g.sample_size(10);
+    g.throughput(criterion::Throughput::Elements(17_000_000));
+    g.bench_function("1_thread", |b| {
+        b.iter(|| one.install(|| black_box(rptem.grid(&area, 1000, 1000, 1900.0))))
+    });
+    let snap = rptem.snapshot(1900.0);
+    g.bench_function("reference_scalar_libm_1_thread", |b| {
+        b.iter(|| black_box(scalar_grid(&snap, &area, 1000, 1000)))
     });
     g.finish();
 
@@ -327,6 +382,34 @@ fn bench_predict(c: &mut Criterion) {
         })
     });
     g.finish();
+}
+
+/// The rotated grid cell by cell as `Snapshot::grid` computed it before the vector kernel:
+/// `GaussAt::value` (two divisions, `libm::exp`) per term and cell, one thread.
+fn scalar_grid(
+    snap: &sortie_engine::world::ptem::Snapshot,
+    area: &Area,
+    nx: usize,
+    ny: usize,
+) -> Vec<f64> {
+    use sortie_engine::world::ptem::TermAt;
+    let (dx, dy) = (
+        (area.x_max_m - area.x_min_m) / nx as f64,
+        (area.y_max_m - area.y_min_m) / ny as f64,
+    );
+    let mut out = vec![0.0; nx * ny];
+    for (j, row) in out.chunks_mut(nx).enumerate() {
+        let y = area.y_min_m + (j as f64 + 0.5) * dy;
+        for t in &snap.terms {
+            if let TermAt::Gaussian(g) = t {
+                for (i, cell) in row.iter_mut().enumerate() {
+                    let x = area.x_min_m + (i as f64 + 0.5) * dx;
+                    *cell += g.value([x, y]);
+                }
+            }
+        }
+    }
+    out
 }
 
 /// A 20-vertex star (alternating radii 1 km and 2.5 km) and 1e5 points spread over its box.

@@ -87,6 +87,7 @@ pub mod estimation;
 pub mod guidance;
 pub mod predict;
 pub mod sim;
+pub mod simd;
 pub mod teams;
 pub mod trajectory;
 pub mod vehicle;

@@ -420,7 +420,9 @@ impl Ptem {
     /// y = y_min + (j + ½)·dy). Rows are computed in parallel; each cell is computed
     /// independently, so the result is bit-identical for any thread count. Axis-aligned
     /// Gaussians are evaluated separably (exp of the x and y parts once per column/row), which
-    /// agrees with [`Ptem::value`] to a few ulps.
+    /// agrees with [`Ptem::value`] to a few ulps; rotated Gaussians run the vector kernel of
+    /// [`crate::simd`] (runtime-dispatched AVX-512 / AVX2, `libm::exp` bit for bit), so each of
+    /// their cells has the bits of [`GaussAt::value`].
     pub fn grid(&self, area: &plan::Area, nx: usize, ny: usize, t: f64) -> Vec<f64> {
         self.snapshot(t).grid(area, nx, ny)
     }
@@ -792,11 +794,19 @@ impl Snapshot {
                     let ey = g.peak
                         * libm::exp(-0.5 * (y - g.mean[1]).powi(2) / (g.sigma[1] * g.sigma[1]));
                     if ey != 0.0 {
-                        for (cell, ex) in row.iter_mut().zip(&sep[s].1) {
-                            *cell += ey * ex;
-                        }
+                        crate::simd::add_scaled_row(row, &sep[s].1, ey);
                     }
                     s += 1;
+                } else if let TermAt::Gaussian(g) = term {
+                    // Rotated: the vector kernel, bit for bit `GaussAt::value` per cell.
+                    let gr = crate::simd::GaussRow {
+                        mean: g.mean,
+                        sigma: g.sigma,
+                        cos: g.cos,
+                        sin: g.sin,
+                        peak: g.peak,
+                    };
+                    crate::simd::add_rotated_gaussian_row(row, &xs, y, gr);
                 } else {
                     for (cell, &x) in row.iter_mut().zip(&xs) {
                         *cell += term_value(term, [x, y]);

@@ -28,6 +28,8 @@ use pulp::{Arch, Simd, WithSimd};
 
 const LN2HI: f64 = 6.931_471_803_691_238_164_90e-01;
 const LN2LO: f64 = 1.908_214_929_270_587_700_02e-10;
+// libm's literal, kept verbatim (it is the double nearest log2 e, the bits the port must use).
+#[allow(clippy::approx_constant)]
 const INVLN2: f64 = 1.442_695_040_888_963_387_00e+00;
 const P1: f64 = 1.666_666_666_666_660_190_37e-01;
 const P2: f64 = -2.777_777_777_701_559_338_42e-03;

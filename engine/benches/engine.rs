@@ -1,11 +1,23 @@
 //! Engine benchmarks (`cargo bench -p sortie-engine`); figures go to `docs/benchmarks.md`.
 //!
 //! - `ptem_grid_1000x1000x17/{1,all}_threads`: 1.7e7 Gaussian term evaluations per iteration.
+//!   `separable_row_1_thread` beside `reference_plain_row_1_thread`: only the axis-aligned
+//!   kernel (`row[i] += ey · ex[i]` over the 17 rows of 1000 × 1000 cells, exps precomputed),
+//!   the vector kernel against the plain scalar loop.
+//! - `ptem_grid_rotated_1000x1000x17/{1_thread, reference_scalar_libm_1_thread}`: the same map
+//!   with every Gaussian rotated (θ = 0.3 + 0.2 k), so no term is separable: the vector kernel
+//!   against the scalar per-cell loop it replaced (`GaussAt::value`'s formula, `libm::exp`),
+//!   bit-identical results.
 //! - `tps_update_17_threats`: one TPS guidance update.
 //! - `tps_update_17_threats_{0,10,100}_zones`: the same update with the hard-zone constraints
 //!   (route kept and checked, command through the guard); `route_plan_{10,100}_zones`: one
 //!   visibility-graph route.
 //! - `ch4_tps_mission`: the whole Ch. 4 TPS mission.
+//! - `polygon_20/*`: 1e5 point-in-polygon queries against a 20-vertex non-convex polygon (about
+//!   half the points outside): `reference_plain_crossing` (a bare crossing-number loop, no
+//!   boundary test), `before_parry_alloc_boundary` (what `sortie-checker`'s `inside` did before:
+//!   a `Vec` per query, parry's `point_in_poly2d`, boundary distance for every outside point),
+//!   `polygon_contains` (allocation-free, unprepared) and `prepared_contains`.
 //! - `gradient_update_17_threats` vs `point_search_update_17_threats`: one Ch. 7 / Ch. 6 update
 //!   (explanation included) on the 17-Gaussian Ch. 7 map, UAV at the edge of r1 tracking the
 //!   case-1 target ([Z] §7.3: the gradient search is ≈ 10× cheaper).
@@ -105,6 +117,54 @@ fn bench(c: &mut Criterion) {
     });
     g.bench_function("all_threads", |b| {
         b.iter(|| black_box(ptem.grid(&area, 1000, 1000, 1900.0)))
+    });
+    // The separable inner kernel alone: 17 terms × 1000 rows × 1000 cells.
+    let ex: Vec<f64> = (0..1000)
+        .map(|i| (-(i as f64 - 500.0).powi(2) / 2e4).exp())
+        .collect();
+    let ey: Vec<f64> = (0..17).map(|k| 1e-9 * (k + 1) as f64).collect();
+    let mut row = vec![0.0; 1000];
+    g.bench_function("separable_row_1_thread", |b| {
+        b.iter(|| {
+            for _ in 0..1000 {
+                for &e in &ey {
+                    sortie_engine::simd::add_scaled_row(&mut row, &ex, black_box(e));
+                }
+            }
+            black_box(row[0])
+        })
+    });
+    g.bench_function("reference_plain_row_1_thread", |b| {
+        b.iter(|| {
+            for _ in 0..1000 {
+                for &e in &ey {
+                    let e = black_box(e);
+                    for (c, x) in row.iter_mut().zip(&ex) {
+                        *c += e * x;
+                    }
+                }
+            }
+            black_box(row[0])
+        })
+    });
+    g.finish();
+
+    let mut rot = map17();
+    for (k, t) in rot.threats.iter_mut().enumerate() {
+        if let ThreatKind::Gaussian { rotation_rad, .. } = &mut t.kind {
+            *rotation_rad = 0.3 + 0.2 * k as f64;
+        }
+    }
+    let rptem = Ptem::new(&rot);
+    let mut g = c.benchmark_group("ptem_grid_rotated_1000x1000x17");
+    g.sample_size(10);
+    g.throughput(criterion::Throughput::Elements(17_000_000));
+    g.bench_function("1_thread", |b| {
+        b.iter(|| one.install(|| black_box(rptem.grid(&area, 1000, 1000, 1900.0))))
+    });
+    let snap = rptem.snapshot(1900.0);
+    g.bench_function("reference_scalar_libm_1_thread", |b| {
+        b.iter(|| black_box(scalar_grid(&snap, &area, 1000, 1000)))
     });
     g.finish();
 
@@ -324,5 +384,112 @@ fn bench_predict(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench, bench_predict);
+/// The rotated grid cell by cell as `Snapshot::grid` computed it before the vector kernel:
+/// `GaussAt::value` (two divisions, `libm::exp`) per term and cell, one thread.
+fn scalar_grid(
+    snap: &sortie_engine::world::ptem::Snapshot,
+    area: &Area,
+    nx: usize,
+    ny: usize,
+) -> Vec<f64> {
+    use sortie_engine::world::ptem::TermAt;
+    let (dx, dy) = (
+        (area.x_max_m - area.x_min_m) / nx as f64,
+        (area.y_max_m - area.y_min_m) / ny as f64,
+    );
+    let mut out = vec![0.0; nx * ny];
+    for (j, row) in out.chunks_mut(nx).enumerate() {
+        let y = area.y_min_m + (j as f64 + 0.5) * dy;
+        for t in &snap.terms {
+            if let TermAt::Gaussian(g) = t {
+                for (i, cell) in row.iter_mut().enumerate() {
+                    let x = area.x_min_m + (i as f64 + 0.5) * dx;
+                    *cell += g.value([x, y]);
+                }
+            }
+        }
+    }
+    out
+}
+
+/// A 20-vertex star (alternating radii 1 km and 2.5 km) and 1e5 points spread over its box.
+fn polygon20() -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
+    let poly: Vec<[f64; 2]> = (0..20)
+        .map(|i| {
+            let a = std::f64::consts::TAU * f64::from(i) / 20.0;
+            let r = if i % 2 == 0 { 2_500.0 } else { 1_000.0 };
+            [r * a.cos(), r * a.sin()]
+        })
+        .collect();
+    let mut s = 0x2545_f491_4f6c_dd1d_u64;
+    let mut u = move || {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        (s >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let pts = (0..100_000)
+        .map(|_| [-2_000.0 + 4_000.0 * u(), -2_000.0 + 4_000.0 * u()])
+        .collect();
+    (poly, pts)
+}
+
+fn plain_crossing(poly: &[[f64; 2]], p: [f64; 2]) -> bool {
+    let mut c = false;
+    let mut j = poly.len() - 1;
+    for i in 0..poly.len() {
+        let (a, b) = (poly[i], poly[j]);
+        if (a[1] > p[1]) != (b[1] > p[1])
+            && p[0] < (b[0] - a[0]) * (p[1] - a[1]) / (b[1] - a[1]) + a[0]
+        {
+            c = !c;
+        }
+        j = i;
+    }
+    c
+}
+
+fn before_inside(poly: &[[f64; 2]], p: [f64; 2]) -> bool {
+    use parry2d_f64::math::Vector2;
+    let pv: Vec<Vector2> = poly.iter().map(|q| Vector2::new(q[0], q[1])).collect();
+    let seg = |a: [f64; 2], b: [f64; 2]| {
+        let r0 = [a[0] - p[0], a[1] - p[1]];
+        let d = [b[0] - a[0], b[1] - a[1]];
+        let dd = d[0] * d[0] + d[1] * d[1];
+        let s = (-(r0[0] * d[0] + r0[1] * d[1]) / dd).clamp(0.0, 1.0);
+        (r0[0] + s * d[0]).hypot(r0[1] + s * d[1])
+    };
+    parry2d_f64::utils::point_in_poly2d(Vector2::new(p[0], p[1]), &pv)
+        || (0..poly.len())
+            .map(|i| seg(poly[i], poly[(i + 1) % poly.len()]))
+            .fold(f64::INFINITY, f64::min)
+            == 0.0
+}
+
+fn count(pts: &[[f64; 2]], f: impl Fn([f64; 2]) -> bool) -> usize {
+    pts.iter().filter(|&&p| f(black_box(p))).count()
+}
+
+fn bench_polygon(c: &mut Criterion) {
+    use sortie_engine::world::zones::{PreparedPolygon, polygon_contains};
+    let (poly, pts) = polygon20();
+    let prep = PreparedPolygon::new(&poly);
+    let mut g = c.benchmark_group("polygon_20");
+    g.throughput(criterion::Throughput::Elements(pts.len() as u64));
+    g.bench_function("reference_plain_crossing", |b| {
+        b.iter(|| black_box(count(&pts, |p| plain_crossing(&poly, p))))
+    });
+    g.bench_function("before_parry_alloc_boundary", |b| {
+        b.iter(|| black_box(count(&pts, |p| before_inside(&poly, p))))
+    });
+    g.bench_function("polygon_contains", |b| {
+        b.iter(|| black_box(count(&pts, |p| polygon_contains(&poly, p))))
+    });
+    g.bench_function("prepared_contains", |b| {
+        b.iter(|| black_box(count(&pts, |p| prep.contains(p))))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench, bench_predict, bench_polygon);
 criterion_main!(benches);

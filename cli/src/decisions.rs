@@ -405,6 +405,32 @@ pub const FACTORS: &[(&str, &str, &str)] = &[
         "how far the threat filter turned the command away from a threat",
         "[D] §4.2",
     ),
+    // INDECT hierarchy (team / sub-team / vehicle agents).
+    (
+        "sub-team",
+        "the member's sub-team and its hexagon tile (axial q, r), by the tile of its start",
+        "[D] §4.1.1",
+    ),
+    (
+        "leader",
+        "the sub-team's leader: its lowest-ordered operational member (succession by absolute ordering)",
+        "[D] §4.1.2",
+    ),
+    (
+        "give-up loss",
+        "the increase of the sub-team's planned distance if it gave up this member (its tasks re-auctioned within the sub-team)",
+        "[D] §4.1.2",
+    ),
+    (
+        "task",
+        "the task being flown to (t1 = the first of `tasks`)",
+        "[D] §4.1.1",
+    ),
+    (
+        "assignment",
+        "how the task came to this member: the auction and the winning sub-team's bid (added travel distance), or the rescheduling after a loss",
+        "[D] §4.1.1–4.1.2",
+    ),
     // The loop (every strategy).
     (
         "guard",

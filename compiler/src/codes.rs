@@ -549,6 +549,89 @@ codes! {
     DiskOverlap = "E0313", "disk overlap leaves the target outside the disk at its minimum radius";
 
     /// ## What it does
+    /// Reports `lost at` on a UAV that is no member of a `hierarchy` team.
+    ///
+    /// ## Why is this bad?
+    /// A loss is scheduled so that a sub-team leader reschedules the lost vehicle's unfinished
+    /// tasks ([D] §4.1.2); only a hierarchy has leaders and tasks. Elsewhere the loss would end
+    /// the flight with nothing to show for it, which is rather a shorter `duration`.
+    ///
+    /// ## Example
+    /// ```mission wrap=uav expect=E0314
+    /// lost at 10 min
+    /// ```
+    ///
+    /// ## Use instead
+    /// ```mission wrap=mission
+    /// uav scout {
+    ///   start (-5 km, 5 km) heading 0 deg speed 40 m/s
+    ///   speed 20 m/s .. 50 m/s
+    ///   accel -2 m/s^2 .. 2 m/s^2
+    ///   turn rate 10 deg/s
+    ///   lost at 10 min
+    ///   guidance sch { waypoints [(-5 km, 5 km) within 500 m] }
+    /// }
+    /// uav relief {
+    ///   start (-4 km, 5 km) heading 0 deg speed 40 m/s
+    ///   speed 20 m/s .. 50 m/s
+    ///   accel -2 m/s^2 .. 2 m/s^2
+    ///   turn rate 10 deg/s
+    ///   guidance sch { waypoints [(-4 km, 5 km) within 500 m] }
+    /// }
+    /// team patrol hierarchy {
+    ///   members [scout, relief]
+    ///   communication range 4 km
+    ///   tasks [(5 km, 10 km), (-10 km, 12 km)]
+    ///   proximity 300 m
+    /// }
+    /// ```
+    LostNotMember = "E0314", "`lost at` on a UAV that is no hierarchy member";
+
+    /// ## What it does
+    /// Reports a member of a `hierarchy` team that does not fly waypoint guidance (`tps`, `sch`
+    /// or `sim`).
+    ///
+    /// ## Why is this bad?
+    /// A hierarchy member is a vehicle agent ([D] §4.1.3): it flies the tasks its sub-team leader
+    /// gives it, then its own waypoints, with its own waypoint guidance. A tracking strategy has
+    /// no waypoints to put the tasks in front of.
+    ///
+    /// ## Example
+    /// ```mission wrap=mission expect=E0315
+    /// team patrol hierarchy {
+    ///   members [hawk, kite]
+    ///   communication range 4 km
+    ///   tasks [(5 km, 10 km)]
+    /// }
+    /// ```
+    ///
+    /// ## Use instead
+    /// ```mission wrap=mission
+    /// uav scout {
+    ///   start (-5 km, 5 km) heading 0 deg speed 40 m/s
+    ///   speed 20 m/s .. 50 m/s
+    ///   accel -2 m/s^2 .. 2 m/s^2
+    ///   turn rate 10 deg/s
+    ///   lost at 10 min
+    ///   guidance sch { waypoints [(-5 km, 5 km) within 500 m] }
+    /// }
+    /// uav relief {
+    ///   start (-4 km, 5 km) heading 0 deg speed 40 m/s
+    ///   speed 20 m/s .. 50 m/s
+    ///   accel -2 m/s^2 .. 2 m/s^2
+    ///   turn rate 10 deg/s
+    ///   guidance sch { waypoints [(-4 km, 5 km) within 500 m] }
+    /// }
+    /// team patrol hierarchy {
+    ///   members [scout, relief]
+    ///   communication range 4 km
+    ///   tasks [(5 km, 10 km), (-10 km, 12 km)]
+    ///   proximity 300 m
+    /// }
+    /// ```
+    HierarchyGuidance = "E0315", "hierarchy member without waypoint guidance";
+
+    /// ## What it does
     /// Reports a mission whose estimated work passes the sample limit: integration steps,
     /// guidance candidates × map terms, rule evaluations, prediction cells and draws, added up
     /// part by part (`docs/reliability.md`). The diagnostic points at the value responsible for

@@ -421,6 +421,7 @@ fn lower_mission(cx: &mut Cx<'_>, m: &ast::Mission) -> Option<plan::Plan> {
         }
     }
     entities::cross_check(cx, &names, m, &vehicles, &teams);
+    entities::hierarchy_links(cx, &frame, m, &vehicles, &mut teams);
     if let (Some(mp), Some(ar)) = (&map, &area) {
         zones::check(cx, m, ar, mp, &vehicles, &teams, !intruders.is_empty());
     }

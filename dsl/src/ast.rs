@@ -322,14 +322,17 @@ pub enum TeamKind {
     Standoff,
     /// `observation` (\[D\] §4.2, CMOMMT)
     Observation,
+    /// `hierarchy` (\[D\] §4.1: hexagon tiles, sub-team leaders, task auction)
+    Hierarchy,
 }
 
 impl TeamKind {
-    pub const ALL: [TeamKind; 4] = [
+    pub const ALL: [TeamKind; 5] = [
         TeamKind::CooperativeTracking,
         TeamKind::Rendezvous,
         TeamKind::Standoff,
         TeamKind::Observation,
+        TeamKind::Hierarchy,
     ];
 
     pub fn as_str(self) -> &'static str {
@@ -338,6 +341,7 @@ impl TeamKind {
             TeamKind::Rendezvous => "rendezvous",
             TeamKind::Standoff => "standoff",
             TeamKind::Observation => "observation",
+            TeamKind::Hierarchy => "hierarchy",
         }
     }
 

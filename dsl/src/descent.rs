@@ -95,7 +95,7 @@ fn ident_char(c: u8) -> bool {
 }
 
 /// Two-word keys (`multi_key`), in the grammar's order.
-const MULTI_KEYS: [(&str, &str); 15] = [
+const MULTI_KEYS: [(&str, &str); 17] = [
     ("turn", "rate"),
     ("dynamics", "step"),
     ("estimation", "period"),
@@ -111,6 +111,8 @@ const MULTI_KEYS: [(&str, &str); 15] = [
     ("vertical", "accel"),
     ("output", "step"),
     ("pdf", "subset"),
+    ("lost", "at"),
+    ("communication", "range"),
 ];
 
 const RESERVED: [&str; 11] = [

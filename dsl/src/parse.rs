@@ -223,7 +223,9 @@ fn describe(r: Rule) -> Option<&'static str> {
         R::strategy => {
             "a guidance strategy (tps, sch, sim, point-search, gradient, virtual-target, standoff, cmommt)"
         }
-        R::team_kind => "a team kind (cooperative-tracking, rendezvous, standoff, observation)",
+        R::team_kind => {
+            "a team kind (cooperative-tracking, rendezvous, standoff, observation, hierarchy)"
+        }
         R::property => {
             "a property (no-incursion, separation, reachability, normalisation, golden, inside-area, well-clear)"
         }

@@ -887,6 +887,29 @@ pub enum TeamKind {
     StandoffGroup(StandoffGroup),
     /// [D] §4.2 multi-target observation (CMOMMT).
     Observation(Observation),
+    /// [D] §4.1 team / sub-team / vehicle hierarchy: hexagon tiles sized by the communication
+    /// range, sub-team leaders by absolute ordering, tasks auctioned to sub-teams, failed tasks
+    /// rescheduled.
+    Hierarchy(Hierarchy),
+}
+
+/// [D] §4.1 hierarchy parameters (engine: `teams::hierarchy`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Hierarchy {
+    /// R, the maximum communication range: the hexagon tiles have diameter (2 × circumradius) R.
+    pub comm_range_m: f64,
+    /// The tasks: points to visit, each done when its vehicle comes within its proximity.
+    pub tasks: Vec<Waypoint>,
+    /// Members lost mid-mission (`lost at` on the UAV), in member order.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub losses: Vec<Loss>,
+}
+
+/// A member that stops being operational at `at_s` (ends at the first dynamics step after).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Loss {
+    pub vehicle: String,
+    pub at_s: f64,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

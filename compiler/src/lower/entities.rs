@@ -777,6 +777,7 @@ const UAV_KEYS: &[&str] = &[
     "sensor",
     "link",
     "estimator",
+    "lost at",
 ];
 
 pub(super) fn uav(
@@ -1398,6 +1399,37 @@ pub(super) fn team(
                 kind,
             )
         }
+        ast::TeamKind::Hierarchy => {
+            let b = cx.block(
+                &what,
+                span,
+                &t.params,
+                &["members", "communication range", "tasks", "proximity"],
+            );
+            let range = cx
+                .require(&b, "communication range", &what, "communication range 4 km")
+                .and_then(|v| cx.positive(v, Dim::LENGTH, "the communication range"));
+            let tasks = super::rules::waypoint_list(
+                cx,
+                frame,
+                &b,
+                &what,
+                "tasks",
+                "tasks [(2 km, 1 km), (-3 km, 4 km)]",
+            );
+            let kind = (|| {
+                Some(plan::TeamKind::Hierarchy(plan::Hierarchy {
+                    comm_range_m: range?.v,
+                    tasks: tasks?,
+                    losses: Vec::new(),
+                }))
+            })();
+            (
+                cx.require(&b, "members", &what, "members [a, b, c]")
+                    .cloned(),
+                kind,
+            )
+        }
     };
     let members = members_v.and_then(|v| {
         let ms = members(cx, names, &v, Kind::Uav)?;
@@ -1534,6 +1566,85 @@ pub(super) fn cross_check(
                     team.name
                 ));
             }
+        }
+    }
+}
+
+/// The [D] §4.1 hierarchy's links across declarations: each `lost at` of a UAV becomes a loss of
+/// the hierarchy team listing it (E0314 when none does), and every member of a hierarchy flies
+/// waypoint guidance (E0315).
+pub(super) fn hierarchy_links(
+    cx: &mut Cx<'_>,
+    frame: &Frame,
+    m: &ast::Mission,
+    vehicles: &[plan::Vehicle],
+    teams: &mut [plan::Team],
+) {
+    for item in &m.items {
+        let ast::Item::Uav(u) = item else { continue };
+        let name = &u.name.node;
+        let mut team = teams
+            .iter_mut()
+            .find(|t| matches!(t.kind, plan::TeamKind::Hierarchy(_)) && t.members.contains(name));
+        for e in &u.entries {
+            let UavEntry::Param(p) = e else { continue };
+            if p.key.node != "lost at" {
+                continue;
+            }
+            let Some(q) = cx.non_negative(&p.value, Dim::TIME, "the loss time") else {
+                continue;
+            };
+            if !frame.time_in(cx, q, "the loss") {
+                continue;
+            }
+            match team.as_deref_mut().map(|t| &mut t.kind) {
+                Some(plan::TeamKind::Hierarchy(h)) => {
+                    if h.losses.iter().any(|l| &l.vehicle == name) {
+                        continue; // a repeated key is reported by the block
+                    }
+                    h.losses.push(plan::Loss {
+                        vehicle: name.clone(),
+                        at_s: q.v,
+                    });
+                }
+                _ => cx.push(error!(
+                    Code::LostNotMember,
+                    sp(p.key.span),
+                    "UAV `{name}` is lost at {} s but is no member of a hierarchy team", q.v;
+                    hint: "list `{name}` in the `members` of a `hierarchy` team, whose leaders reschedule a lost member's tasks"
+                )),
+            }
+        }
+    }
+    for t in teams.iter() {
+        if !matches!(t.kind, plan::TeamKind::Hierarchy(_)) {
+            continue;
+        }
+        for mname in &t.members {
+            let Some(v) = vehicles.iter().find(|v| &v.name == mname) else {
+                continue;
+            };
+            if matches!(
+                v.guidance,
+                plan::Guidance::Tps(_) | plan::Guidance::Sch(_) | plan::Guidance::Sim(_)
+            ) {
+                continue;
+            }
+            let span = m
+                .items
+                .iter()
+                .find_map(|i| match i {
+                    ast::Item::Uav(u) if &u.name.node == mname => Some(sp(u.name.span)),
+                    _ => None,
+                })
+                .unwrap_or_default();
+            cx.push(error!(
+                Code::HierarchyGuidance,
+                span,
+                "UAV `{mname}` is a member of hierarchy team `{}` but does not fly waypoint guidance",
+                t.name;
+                hint: "give `{mname}` `guidance sch {{ waypoints [...] }}` (or tps, sim): its tasks are flown before its own waypoints"
+            ));
         }
     }
 }

@@ -283,68 +283,14 @@ fn waypoints(
     b: &crate::cx::Block<'_>,
     what: &str,
 ) -> Option<plan::Waypoints> {
-    let default_prox = match b.value("proximity") {
-        Some(v) => cx
-            .positive(v, Dim::LENGTH, "the proximity radius")
-            .map(|q| q.v),
-        None => Some(100.0),
-    };
-    let list = cx
-        .require(
-            b,
-            "waypoints",
-            what,
-            "waypoints [(10 km, 5 km), (20 km, 0 km)]",
-        )
-        .and_then(|v| {
-            let items = cx.list(v, "the waypoints")?;
-            if items.is_empty() {
-                cx.push(error!(
-                    Code::Missing,
-                    sp(v.span()),
-                    "{what} needs at least one waypoint"
-                ));
-                return None;
-            }
-            let mut out = Vec::new();
-            let mut ok = true;
-            let mut windows: Vec<Q> = Vec::new();
-            for it in items {
-                let (head, sub) = head_and_params(it);
-                let wb = cx.block("a waypoint", sp(it.span()), sub, &["within", "between"]);
-                let at = head.and_then(|h| cx.point(h, Dim::LENGTH, "a waypoint"));
-                let prox = match wb.value("within") {
-                    Some(x) => cx
-                        .positive(x, Dim::LENGTH, "the waypoint radius")
-                        .map(|q| q.v),
-                    None => default_prox,
-                };
-                let window = wb.value("between").map(|x| {
-                    let w = frame.window(cx, x, "the arrival window")?;
-                    if let Value::Range(a, _, _) = x {
-                        windows.push(Q {
-                            v: w.start_s,
-                            span: sp(a.span()),
-                        });
-                    }
-                    Some(w)
-                });
-                match (at, prox, window.lift()) {
-                    (Some((p, s)), Some(prox), Some(window)) => {
-                        ok &= frame.inside(cx, p, s, "a waypoint");
-                        out.push(plan::Waypoint {
-                            at_m: p,
-                            proximity_m: prox,
-                            window,
-                            loc: Some(source_loc(cx, sortie_dsl::Span::new(s.start, s.end))),
-                        });
-                    }
-                    _ => ok = false,
-                }
-            }
-            ok &= super::increasing(cx, &windows, "waypoint window");
-            ok.then_some(out)
-        });
+    let list = waypoint_list(
+        cx,
+        frame,
+        b,
+        what,
+        "waypoints",
+        "waypoints [(10 km, 5 km), (20 km, 0 km)]",
+    );
     let hp = match b.value("heading points") {
         Some(v) => cx
             .integer(v, 1, 10_000, "the heading points")
@@ -361,6 +307,74 @@ fn waypoints(
         waypoints: list?,
         heading_points: hp?,
         speed_points: spts?,
+    })
+}
+
+/// A list of points `key [(x, y) within 500 m between 10 min .. 20 min, …]` (the waypoints of
+/// tps/sch/sim, the tasks of a hierarchy team); `proximity` in `b` is the default radius.
+pub(super) fn waypoint_list(
+    cx: &mut Cx<'_>,
+    frame: &Frame,
+    b: &crate::cx::Block<'_>,
+    what: &str,
+    key: &str,
+    example: &str,
+) -> Option<Vec<plan::Waypoint>> {
+    let default_prox = match b.value("proximity") {
+        Some(v) => cx
+            .positive(v, Dim::LENGTH, "the proximity radius")
+            .map(|q| q.v),
+        None => Some(100.0),
+    };
+    cx.require(b, key, what, example).and_then(|v| {
+        let items = cx.list(v, &format!("the {key}"))?;
+        if items.is_empty() {
+            cx.push(error!(
+                Code::Missing,
+                sp(v.span()),
+                "{what} needs at least one {}",
+                key.trim_end_matches('s')
+            ));
+            return None;
+        }
+        let mut out = Vec::new();
+        let mut ok = true;
+        let mut windows: Vec<Q> = Vec::new();
+        for it in items {
+            let (head, sub) = head_and_params(it);
+            let wb = cx.block("a waypoint", sp(it.span()), sub, &["within", "between"]);
+            let at = head.and_then(|h| cx.point(h, Dim::LENGTH, "a waypoint"));
+            let prox = match wb.value("within") {
+                Some(x) => cx
+                    .positive(x, Dim::LENGTH, "the waypoint radius")
+                    .map(|q| q.v),
+                None => default_prox,
+            };
+            let window = wb.value("between").map(|x| {
+                let w = frame.window(cx, x, "the arrival window")?;
+                if let Value::Range(a, _, _) = x {
+                    windows.push(Q {
+                        v: w.start_s,
+                        span: sp(a.span()),
+                    });
+                }
+                Some(w)
+            });
+            match (at, prox, window.lift()) {
+                (Some((p, s)), Some(prox), Some(window)) => {
+                    ok &= frame.inside(cx, p, s, "a waypoint");
+                    out.push(plan::Waypoint {
+                        at_m: p,
+                        proximity_m: prox,
+                        window,
+                        loc: Some(source_loc(cx, sortie_dsl::Span::new(s.start, s.end))),
+                    });
+                }
+                _ => ok = false,
+            }
+        }
+        ok &= super::increasing(cx, &windows, "waypoint window");
+        ok.then_some(out)
     })
 }
 

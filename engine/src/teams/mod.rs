@@ -18,6 +18,7 @@
 //!   rule (documented on it). Team figures of merit go into [`Flight::teams`](crate::Flight::teams) ([`TeamSummary`]).
 
 pub mod coop;
+pub mod hierarchy;
 pub mod rendezvous;
 pub mod standoff_group;
 
@@ -26,6 +27,7 @@ use crate::guidance::Strategy;
 use crate::guidance::cmommt::ObservationTeam;
 use crate::plan::{self, Plan, TeamKind, Vec2};
 use crate::teams::coop::CoopTrackingTeam;
+use crate::teams::hierarchy::HierarchyTeam;
 use crate::teams::rendezvous::RendezvousTeam;
 use crate::teams::standoff_group::StandoffGroupTeam;
 pub use crate::trajectory::TeamSummary;
@@ -70,6 +72,7 @@ pub fn kind_name(kind: &TeamKind) -> &'static str {
         TeamKind::Rendezvous(_) => "rendezvous",
         TeamKind::StandoffGroup(_) => "standoff-group",
         TeamKind::Observation(_) => "observation",
+        TeamKind::Hierarchy(_) => "hierarchy",
     }
 }
 
@@ -86,6 +89,7 @@ pub fn build(plan: &Plan) -> Result<Vec<Box<dyn TeamBehaviour>>, EngineError> {
             TeamKind::CoopTracking(c) => {
                 teams.push(Box::new(CoopTrackingTeam::new(plan, team, c)?))
             }
+            TeamKind::Hierarchy(h) => teams.push(Box::new(HierarchyTeam::new(plan, team, h)?)),
         }
     }
     Ok(teams)

@@ -17,7 +17,8 @@
 //!   as a geofence, sensed intruders: [`guidance::guard`]) and the TPS route around the zones
 //!   ([`guidance::route`]);
 //! - [`teams`]: the [`TeamBehaviour`] hook and the cooperative-tracking ([`teams::coop`]),
-//!   rendezvous ([`teams::rendezvous`]) and stand-off group ([`teams::standoff_group`]) teams;
+//!   rendezvous ([`teams::rendezvous`]), stand-off group ([`teams::standoff_group`]) and
+//!   [D] §4.1 hierarchy ([`teams::hierarchy`]) teams;
 //!   the CMOMMT observation team ([`ObservationTeam`]) lives with its strategy in
 //!   [`guidance::cmommt`], because the robots and the team share one picture of the targets;
 //! - [`predict`]: the Brownian-bridge 4-D prediction ([B]);
@@ -68,6 +69,8 @@
 //! - **Stand-off tracking** and the stand-off group's phasing ([D] §3.2): [`guidance::standoff`].
 //! - **Team sensing** (what a team may read at each tick): [`teams`].
 //! - **CMOMMT** ([D] §4.2) and its observation team: [`guidance::cmommt`].
+//! - **Hierarchy** ([D] §4.1: hexagon size, sub-teams by start tile, the auction and its bid,
+//!   spares, give-up loss, losses and rescheduling): [`teams::hierarchy`].
 //! - **Sense and avoid** ([D] §2.4): [`vehicle::saa`]; sensing intruders (range, ±110° field
 //!   of regard) and avoiding them: [`guidance::guard`].
 //! - **Hard zones, area, intruders as constraints** (look-ahead arcs, candidate order, escape;

@@ -1088,9 +1088,10 @@ fn estimator(cx: &mut Cx<'_>, v: &Value) -> Option<plan::Estimator> {
             let eb = cx.block("the bearings estimator", sp(v.span()), sub, &["noise", "q"]);
             // Defaults: 1° of bearing noise; q = 1 m²/s³ (a target manoeuvring at about
             // 1 m/s² over a few seconds). Neither is given by [D] §3.1.
+            // Both read before either error returns, so every mistake is reported.
             let noise = match eb.value("noise") {
-                Some(x) => cx.positive(x, Dim::ANGLE, "the bearing noise")?.v,
-                None => 1f64.to_radians(),
+                Some(x) => cx.positive(x, Dim::ANGLE, "the bearing noise").map(|q| q.v),
+                None => Some(1f64.to_radians()),
             };
             const PSD: Dim = Dim {
                 length: 2,
@@ -1098,12 +1099,14 @@ fn estimator(cx: &mut Cx<'_>, v: &Value) -> Option<plan::Estimator> {
                 angle: 0,
             };
             let q = match eb.value("q") {
-                Some(x) => cx.positive(x, PSD, "the process noise spectral density")?.v,
-                None => 1.0,
+                Some(x) => cx
+                    .positive(x, PSD, "the process noise spectral density")
+                    .map(|q| q.v),
+                None => Some(1.0),
             };
             Some(plan::Estimator::Bearings {
-                noise_rad: noise,
-                q_m2ps3: q,
+                noise_rad: noise?,
+                q_m2ps3: q?,
             })
         }
         _ => {

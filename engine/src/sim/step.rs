@@ -120,41 +120,29 @@ impl Loop<'_> {
                 continue;
             }
             let z = r.noise.normal_pair();
-            if let Estimator::Bearings { noise_rad, .. } = r.spec.estimator {
-                // [D] §3.1: the azimuth to the target with Gaussian noise (one normal draw of
-                // the pair, the other unused, so the noise stream stays one pair per tick).
-                let b = BearingMeasurement {
+            // [D] §3.1 (`estimator bearings`): the azimuth to the target with Gaussian noise (one
+            // normal of the pair, the other unused, so the noise stream stays one pair a tick);
+            // otherwise the position with noise per axis.
+            let bearing = match r.spec.estimator {
+                Estimator::Bearings { noise_rad, .. } => Some(BearingMeasurement {
                     t_s: t1,
                     from_m: r.state.p,
                     azimuth_rad: (q[1] - r.state.p[1]).atan2(q[0] - r.state.p[0])
                         + noise_rad * z[0],
                     sigma_rad: noise_rad,
-                };
-                if let Some(e) = r.estimator.as_mut() {
-                    e.measure_bearing(b);
-                }
-                if let Some(link) = r.spec.link {
-                    let from = r.state.p;
-                    let delay = delay_ticks(r.spec);
-                    for (j, other) in self.runs.iter().enumerate() {
-                        if j != i
-                            && other.target_index == Some(ti)
-                            && (other.state.p[0] - from[0]).hypot(other.state.p[1] - from[1])
-                                <= link.range_m
-                        {
-                            bearings_sent.push((tick + delay, j, b));
-                        }
-                    }
-                }
-                continue;
-            }
+                }),
+                _ => None,
+            };
             let m = Measurement {
                 t_s: t1,
                 p: [q[0] + sensor.noise_m * z[0], q[1] + sensor.noise_m * z[1]],
                 sigma_m: sensor.noise_m,
             };
             if let Some(e) = r.estimator.as_mut() {
-                e.measure_own(m);
+                match bearing {
+                    Some(b) => e.measure_bearing(b),
+                    None => e.measure_own(m),
+                }
             }
             if let Some(link) = r.spec.link {
                 let from = r.state.p;
@@ -165,7 +153,10 @@ impl Loop<'_> {
                         && (other.state.p[0] - from[0]).hypot(other.state.p[1] - from[1])
                             <= link.range_m
                     {
-                        sent.push((tick + delay, j, m));
+                        match bearing {
+                            Some(b) => bearings_sent.push((tick + delay, j, b)),
+                            None => sent.push((tick + delay, j, m)),
+                        }
                     }
                 }
             }

@@ -306,7 +306,9 @@ impl HierarchyTeam {
             .iter()
             .map(|&i| plan.vehicles[i].start.at_m)
             .collect();
-        let mut bidders: Vec<Bidder> = starts
+        // The members before the auction: the auction moves `end`, the give-up losses and the
+        // leaders are judged on this fresh state.
+        let fresh: Vec<Bidder> = starts
             .iter()
             .zip(&sub_team)
             .map(|(&p, &s)| Bidder {
@@ -315,6 +317,7 @@ impl HierarchyTeam {
                 operational: true,
             })
             .collect();
+        let mut bidders = fresh.clone();
         let points: Vec<Vec2> = h.tasks.iter().map(|w| w.at_m).collect();
         let won = auction(&mut bidders, &points);
         let n = members.len();
@@ -336,15 +339,6 @@ impl HierarchyTeam {
         let plans: Vec<Vec<Vec2>> = queue
             .iter()
             .map(|q| q.iter().map(|&k| points[k]).collect())
-            .collect();
-        let fresh: Vec<Bidder> = starts
-            .iter()
-            .zip(&sub_team)
-            .map(|(&p, &s)| Bidder {
-                sub_team: s,
-                end: p,
-                operational: true,
-            })
             .collect();
         let loss_m = (0..n)
             .map(|m| give_up_loss(&starts, &plans, &fresh, m))

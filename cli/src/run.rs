@@ -175,6 +175,9 @@ pub struct VehicleLine<'a> {
     pub end_time_s: f64,
     pub time_in_proximity_s: Option<f64>,
     pub finished: bool,
+    /// Lost mid-mission (a `lost at` hierarchy member); serialised only when true.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub lost: bool,
     /// ∫ f dt along the tracked target's path over the flight (TELR = exposure / this).
     pub target_exposure: Option<f64>,
     /// Samples recorded in A3 (the restricted region).
@@ -220,6 +223,7 @@ impl<'a> RunSummary<'a> {
                     end_time_s: s.end_time_s,
                     time_in_proximity_s: s.time_in_proximity_s,
                     finished: s.finished,
+                    lost: s.lost,
                     target_exposure: s.target_exposure,
                     samples_in_a3: a3(&s.name),
                 })
@@ -256,7 +260,13 @@ pub fn summary_text(flight: &Flight) -> String {
             v.exposure_mean,
             v.length_m / 1000.0,
             v.end_time_s,
-            if v.finished { "yes" } else { "no" }
+            if v.lost {
+                "lost"
+            } else if v.finished {
+                "yes"
+            } else {
+                "no"
+            }
         ));
     }
     for t in &s.targets {

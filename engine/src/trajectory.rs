@@ -94,6 +94,10 @@ pub struct VehicleSummary {
     pub time_in_proximity_s: Option<f64>,
     /// Whether the vehicle finished its task (last waypoint reached, rendezvous made).
     pub finished: bool,
+    /// The vehicle was lost mid-mission (then `finished` is false). Serialised only when true,
+    /// so the JSON of every flight without losses is unchanged.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub lost: bool,
     /// ∫ f dt along the tracked target's path over the vehicle's flight (same units and
     /// trapezoid at h as `exposure`); TELR = exposure / target_exposure. None: no target.
     #[serde(default)]

@@ -482,6 +482,11 @@ fn h5_lost_vehicles_tasks_are_rescheduled_and_done_by_others() {
         h.u1_closest_t1
     );
     assert!((600.0..=600.5).contains(&h.u5_end), "u5 ends {}", h.u5_end);
+    // Their summaries say lost, not finished; every other member finished its tasks.
+    for s in &f.summaries {
+        let lost = s.name == "u1" || s.name == "u5";
+        assert_eq!((s.lost, s.finished), (lost, !lost), "{}", s.name);
+    }
     // t1 rescheduled within s1 by its new leader; t6 re-auctioned to the spare u3.
     let a1 = assigned(f, "u2", "t1").expect("u2 flies to t1");
     assert!(

@@ -84,6 +84,11 @@ pub trait Strategy: std::fmt::Debug + Send {
     fn finished(&self) -> bool {
         false
     }
+    /// The vehicle was lost (a `lost at` member of a hierarchy team): it ended without doing
+    /// its task, so its summary says `lost`, not `finished`.
+    fn lost(&self) -> bool {
+        false
+    }
     /// The target this strategy tracks, whose estimate it needs.
     fn tracked_target(&self) -> Option<&str> {
         None

@@ -339,7 +339,8 @@ impl<'a> Loop<'a> {
                 length_m: r.length,
                 end_time_s: end,
                 time_in_proximity_s: r.strategy.proximity_m().map(|_| r.in_proximity),
-                finished: r.end_time.is_some(),
+                finished: r.end_time.is_some() && !r.strategy.lost(),
+                lost: r.strategy.lost(),
                 target_exposure: r.target_index.map(|_| r.target_exposure),
             });
             trajectories.push(r.traj);

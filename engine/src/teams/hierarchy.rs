@@ -734,6 +734,10 @@ impl Strategy for Member {
         self.lost || self.finished
     }
 
+    fn lost(&self) -> bool {
+        self.lost
+    }
+
     fn route_around(&mut self, zones: &[plan::Zone], area: plan::Area) {
         self.route = Some((zones.to_vec(), area));
         if let Some(w) = self.inner.as_mut() {

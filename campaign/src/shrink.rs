@@ -324,55 +324,72 @@ fn without(text: &str, cut: &[(Span, String)]) -> String {
 type Units = dyn Fn(&Mission, &str) -> Vec<(Span, String)>;
 
 /// Greedy delta debugging over the units `units(ast)` gives.
-fn reduce(
-    pass: &'static str,
-    units: &Units,
-    cur: &mut String,
-    fail: &mut Failure,
-    oracle: &mut Oracle,
-    steps: &mut Vec<Step>,
-) -> bool {
+/// The shrink so far: the current text, its failure and the accepted steps.
+struct Progress<'a> {
+    oracle: Oracle<'a>,
+    cur: String,
+    fail: Failure,
+    steps: Vec<Step>,
+}
+
+impl Progress<'_> {
+    /// Test `candidate`; if the rule still fails, make it current and record the step.
+    fn try_accept(
+        &mut self,
+        pass: &'static str,
+        candidate: &str,
+        what: impl FnOnce() -> String,
+    ) -> bool {
+        let Some((text, f)) = self.oracle.test(candidate) else {
+            return false;
+        };
+        self.cur = text;
+        self.fail = f;
+        self.steps.push(Step {
+            pass,
+            what: what(),
+            bytes: self.cur.len(),
+        });
+        true
+    }
+}
+
+fn reduce(pass: &'static str, units: &Units, p: &mut Progress) -> bool {
     let mut changed = false;
-    let n0 = units(&parse(cur), oracle.rule).len();
+    let n0 = units(&parse(&p.cur), p.oracle.rule).len();
     let mut chunk = (n0 / 2).max(1);
     loop {
         let mut progressed = false;
         let mut i = 0;
         loop {
-            let us = units(&parse(cur), oracle.rule);
-            if i >= us.len() || oracle.spent() {
+            let us = units(&parse(&p.cur), p.oracle.rule);
+            if i >= us.len() || p.oracle.spent() {
                 break;
             }
             let end = (i + chunk).min(us.len());
             let cut = &us[i..end];
-            match oracle.test(&without(cur, cut)) {
-                Some((text, f)) => {
-                    let what = if cut.len() == 1 {
-                        format!("removed {}", cut[0].1)
-                    } else {
-                        format!(
-                            "removed {} units: {}",
-                            cut.len(),
-                            cut.iter()
-                                .map(|c| c.1.as_str())
-                                .collect::<Vec<_>>()
-                                .join(", ")
-                        )
-                    };
-                    *cur = text;
-                    *fail = f;
-                    steps.push(Step {
-                        pass,
-                        what,
-                        bytes: cur.len(),
-                    });
-                    progressed = true;
-                    changed = true;
+            let what = || {
+                if cut.len() == 1 {
+                    format!("removed {}", cut[0].1)
+                } else {
+                    format!(
+                        "removed {} units: {}",
+                        cut.len(),
+                        cut.iter()
+                            .map(|c| c.1.as_str())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    )
                 }
-                None => i += chunk,
+            };
+            if p.try_accept(pass, &without(&p.cur, cut), what) {
+                progressed = true;
+                changed = true;
+            } else {
+                i += chunk;
             }
         }
-        if oracle.spent() {
+        if p.oracle.spent() {
             break;
         }
         if chunk == 1 {
@@ -386,19 +403,14 @@ fn reduce(
     changed
 }
 
-fn shorten_duration(
-    cur: &mut String,
-    fail: &mut Failure,
-    oracle: &mut Oracle,
-    steps: &mut Vec<Step>,
-) -> bool {
-    let Some(t1) = fail.first_violation_s else {
+fn shorten_duration(p: &mut Progress) -> bool {
+    let Some(t1) = p.fail.first_violation_s else {
         return false;
     };
-    let Some(plan) = sortie_compiler::compile(cur).plan else {
+    let Some(plan) = sortie_compiler::compile(&p.cur).plan else {
         return false;
     };
-    let ast = parse(cur);
+    let ast = parse(&p.cur);
     let Some(span) = ast.items.iter().find_map(|i| match i {
         Item::Setting(p) if p.key.node == "duration" => Some(p.value.span()),
         _ => None,
@@ -411,16 +423,11 @@ fn shorten_duration(
         if d >= plan.duration_s {
             return false;
         }
-        let mut text = cur.clone();
+        let mut text = p.cur.clone();
         text.replace_range(span.range(), &format!("{} s", d));
-        if let Some((t, f)) = oracle.test(&text) {
-            *cur = t;
-            *fail = f;
-            steps.push(Step {
-                pass: "duration",
-                what: format!("duration {} s -> {d} s", plan.duration_s),
-                bytes: cur.len(),
-            });
+        if p.try_accept("duration", &text, || {
+            format!("duration {} s -> {d} s", plan.duration_s)
+        }) {
             return true;
         }
     }
@@ -470,33 +477,21 @@ fn laws(ast: &Mission) -> Vec<(Span, Vec<Span>, String)> {
     out
 }
 
-fn simplify_laws(
-    cur: &mut String,
-    fail: &mut Failure,
-    oracle: &mut Oracle,
-    steps: &mut Vec<Step>,
-) -> bool {
+fn simplify_laws(p: &mut Progress) -> bool {
     let mut changed = false;
     let mut k = 0;
     loop {
-        let ls = laws(&parse(cur));
-        if k >= ls.len() || oracle.spent() {
+        let ls = laws(&parse(&p.cur));
+        if k >= ls.len() || p.oracle.spent() {
             return changed;
         }
         let (span, lits, what) = &ls[k];
         let mut kept = false;
         for lit in lits {
-            let mut text = cur.clone();
-            let lit_text = cur[lit.range()].to_string();
+            let mut text = p.cur.clone();
+            let lit_text = p.cur[lit.range()].to_string();
             text.replace_range(span.range(), &lit_text);
-            if let Some((t, f)) = oracle.test(&text) {
-                *cur = t;
-                *fail = f;
-                steps.push(Step {
-                    pass: "laws",
-                    what: format!("{what} -> {lit_text}"),
-                    bytes: cur.len(),
-                });
+            if p.try_accept("laws", &text, || format!("{what} -> {lit_text}")) {
                 changed = true;
                 kept = true;
                 break;
@@ -562,21 +557,16 @@ pub fn round_text(v: f64, digits: usize) -> String {
     if s == "-0" { "0".into() } else { s }
 }
 
-fn round_numbers(
-    cur: &mut String,
-    fail: &mut Failure,
-    oracle: &mut Oracle,
-    steps: &mut Vec<Step>,
-) -> bool {
+fn round_numbers(p: &mut Progress) -> bool {
     let mut changed = false;
     let mut k = 0;
     loop {
-        let ns = numbers(&parse(cur), oracle.rule);
-        if k >= ns.len() || oracle.spent() {
+        let ns = numbers(&parse(&p.cur), p.oracle.rule);
+        if k >= ns.len() || p.oracle.spent() {
             return changed;
         }
         let span = ns[k];
-        let text = cur[span.range()].to_string();
+        let text = p.cur[span.range()].to_string();
         let v: f64 = text.parse().unwrap_or(f64::NAN);
         if v.is_finite() {
             for digits in 1..=6 {
@@ -584,16 +574,9 @@ fn round_numbers(
                 if r.len() >= text.len() {
                     break;
                 }
-                let mut cand = cur.clone();
+                let mut cand = p.cur.clone();
                 cand.replace_range(span.range(), &r);
-                if let Some((t, f)) = oracle.test(&cand) {
-                    *cur = t;
-                    *fail = f;
-                    steps.push(Step {
-                        pass: "numbers",
-                        what: format!("{text} -> {r}"),
-                        bytes: cur.len(),
-                    });
+                if p.try_accept("numbers", &cand, || format!("{text} -> {r}")) {
                     changed = true;
                     break;
                 }
@@ -627,49 +610,46 @@ pub fn shrink(src: &str, opts: &Options) -> Result<Shrunk, ShrinkError> {
             unit: v.unit,
         });
     }
-    let mut fail = Failure {
+    let fail = Failure {
         margin: v.margin.unwrap_or(f64::NAN),
         first_violation_s: v.first_violation_s,
     };
     let margin_before = fail.margin;
-    let mut oracle = Oracle {
+    let oracle = Oracle {
         rule: &opts.rule,
         candidates: 0,
         flights: 1,
         budget: opts.budget,
         unit: v.unit.clone(),
     };
-    let mut cur = match sortie_dsl::format_source(src) {
+    // The formatted text must still fail (formatting never changes the tree).
+    let cur = match sortie_dsl::format_source(src) {
         Ok(t) => t,
         Err(_) => src.to_string(),
     };
-    // The formatted text must still fail (formatting never changes the tree).
-    let mut steps = Vec::new();
+    let mut p = Progress {
+        oracle,
+        cur,
+        fail,
+        steps: Vec::new(),
+    };
     for _round in 0..4 {
         let mut changed = false;
-        changed |= reduce(
-            "entities",
-            &entities,
-            &mut cur,
-            &mut fail,
-            &mut oracle,
-            &mut steps,
-        );
-        changed |= reduce(
-            "params",
-            &params,
-            &mut cur,
-            &mut fail,
-            &mut oracle,
-            &mut steps,
-        );
-        changed |= shorten_duration(&mut cur, &mut fail, &mut oracle, &mut steps);
-        changed |= simplify_laws(&mut cur, &mut fail, &mut oracle, &mut steps);
-        changed |= round_numbers(&mut cur, &mut fail, &mut oracle, &mut steps);
-        if !changed || oracle.spent() {
+        changed |= reduce("entities", &entities, &mut p);
+        changed |= reduce("params", &params, &mut p);
+        changed |= shorten_duration(&mut p);
+        changed |= simplify_laws(&mut p);
+        changed |= round_numbers(&mut p);
+        if !changed || p.oracle.spent() {
             break;
         }
     }
+    let Progress {
+        oracle,
+        mut cur,
+        fail,
+        steps,
+    } = p;
     let header = format!(
         "// Shrunk by `sortie shrink --rule {}` from {} (spec hash {}) in {} steps.\n// Rule `{}` fails here with margin {:e} {}.\n//\n// expect: violation {}\n",
         opts.rule,

@@ -50,6 +50,53 @@ enum Variant {
     /// source's §5.1 (the true target state, or the §5.2 position fit of Ch. 7 with window 50),
     /// every other parameter the spec's.
     Est(Control, usize),
+    /// The alternative map of [`RIDGE_MAP`] (g1a–g1d replaced), flown as case 1 with one
+    /// parameter changed or as case 2: the evidence that the Table 6.1/6.2 trends are the
+    /// designed map's, and what they cost on it (claims 13, 18, 20, 21).
+    Ridge(RidgeOf),
+}
+
+/// What a [`Variant::Ridge`] flight changes besides the map.
+#[derive(Debug, Clone, Copy, PartialEq, PartialOrd)]
+enum RidgeOf {
+    Case(usize),
+    Rp(f64),
+    Hdc(f64),
+    Fr(f64),
+}
+
+/// An alternative design of case 1's restricted region, found by a search over designed maps
+/// scored on all the Ch. 6 claims together (1–5 Gaussians in place of g1a–g1d, flown with
+/// `sortie run`): a ridge across the target's track (σ 5.85 × 2.51 km) and a second threat on
+/// its east flank. Not the specs' map: on it claim 13 and Table 6.1 hold, Table 6.3 saturates,
+/// but the target is lost for good at ψ* = π/6 (Table 6.2) and the same map changes cases 3 and
+/// 5 (the PTEM minimisation follows the ridge's far tail), see `alternative_map_measured`.
+const RIDGE_MAP: &str = "    threat g1a gaussian {
+      mean (11.19 km, -14.04 km)
+      sigma (5.85 km, 2.51 km)
+      rotation 5.5 deg
+    }
+    threat g1b gaussian {
+      mean (17.18 km, -12.97 km)
+      sigma (3.37 km, 4.46 km)
+      rotation 44.4 deg
+    }
+";
+
+/// `specs/NAME.mission` with its g1a–g1d blocks replaced by [`RIDGE_MAP`].
+fn ridge_plan(name: &str) -> Plan {
+    let text = specs::spec_text(name);
+    let a = text.find("    threat g1a gaussian {").expect("g1a");
+    let d = text.find("    threat g1d gaussian {").expect("g1d");
+    let e = d + text[d..].find("    }\n").expect("end of g1d") + "    }\n".len();
+    let text = format!("{}{RIDGE_MAP}{}", &text[..a], &text[e..]);
+    let mut p = sortie_compiler::compile(&text)
+        .plan
+        .expect("the ridge map compiles");
+    p.rules.clear();
+    p.checks.clear();
+    p.expectations.clear();
+    p
 }
 
 /// The estimator of a control flight ([`Variant::Est`]).
@@ -66,7 +113,48 @@ const RP_KM: [f64; 4] = [0.5, 3.0, 8.0, 10.0];
 const HDC: [f64; 4] = [PI / 3.0, PI / 6.0, PI / 12.0, PI / 36.0];
 const FR: [f64; 3] = [0.005, 0.01, 0.02];
 
+/// The flights on [`RIDGE_MAP`]: cases 1–5, Table 6.1's r_p, Table 6.2's ψ* (and π/3),
+/// Table 6.3's fr.
+const RIDGE_POINTS: [RidgeOf; 16] = [
+    RidgeOf::Case(1),
+    RidgeOf::Case(2),
+    RidgeOf::Case(3),
+    RidgeOf::Case(4),
+    RidgeOf::Case(5),
+    RidgeOf::Rp(0.5),
+    RidgeOf::Rp(3.0),
+    RidgeOf::Rp(5.0),
+    RidgeOf::Rp(8.0),
+    RidgeOf::Hdc(PI / 3.0),
+    RidgeOf::Hdc(PI / 6.0),
+    RidgeOf::Hdc(PI / 12.0),
+    RidgeOf::Hdc(PI / 36.0),
+    RidgeOf::Fr(0.005),
+    RidgeOf::Fr(0.01),
+    RidgeOf::Fr(0.02),
+];
+
 fn variant_plan(v: Variant) -> Plan {
+    if let Variant::Ridge(r) = v {
+        let mut p = match r {
+            RidgeOf::Case(i) => return ridge_plan(CASES[i - 1]),
+            _ => ridge_plan("ch6-case1"),
+        };
+        match r {
+            RidgeOf::Case(_) => unreachable!(),
+            RidgeOf::Fr(fr) => p.map.fr_per_m2 = per_km2_to_per_m2(fr),
+            RidgeOf::Rp(km) | RidgeOf::Hdc(km) => {
+                let Guidance::PointSearch(g) = &mut p.vehicles[0].guidance else {
+                    panic!("point search")
+                };
+                match r {
+                    RidgeOf::Rp(_) => g.proximity_m = km * 1000.0,
+                    _ => g.hdc_rad = km,
+                }
+            }
+        }
+        return p;
+    }
     if let Variant::Te(te, case) = v {
         let mut p = spec(CASES[case - 1]);
         p.estimation_period_s = te;
@@ -82,7 +170,7 @@ fn variant_plan(v: Variant) -> Plan {
     }
     let mut p = spec("ch6-case1");
     match v {
-        Variant::Te(..) | Variant::Est(..) => unreachable!(),
+        Variant::Te(..) | Variant::Est(..) | Variant::Ridge(..) => unreachable!(),
         Variant::Fr(fr) => p.map.fr_per_m2 = per_km2_to_per_m2(fr),
         Variant::Rp(_) | Variant::Hdc(_) => {
             let Guidance::PointSearch(g) = &mut p.vehicles[0].guidance else {
@@ -323,6 +411,13 @@ fn all() -> &'static All {
             for c in [Control::Truth, Control::Position] {
                 jobs.push((Some(Variant::Est(c, i)), CASES[i - 1]));
             }
+        }
+        for r in RIDGE_POINTS {
+            let name = match r {
+                RidgeOf::Case(i) => CASES[i - 1],
+                _ => "ch6-case1",
+            };
+            jobs.push((Some(Variant::Ridge(r)), name));
         }
         let outs: Vec<(Option<Variant>, Out)> = std::thread::scope(|sc| {
             let hs: Vec<_> = jobs
@@ -873,6 +968,87 @@ fn table_6_3_measured() {
     assert!(saturation_threshold().0 < 0.0028);
 }
 
+fn ridge(r: RidgeOf) -> &'static Out {
+    point(Variant::Ridge(r))
+}
+
+/// Tables 6.1, 6.2 and 6.3 on [`RIDGE_MAP`], columns as the source's (7.5 km, π/4 and 0.0028
+/// are case 1's flight on that map).
+fn ridge_tables() -> [Vec<(f64, &'static Out)>; 3] {
+    let c1 = ridge(RidgeOf::Case(1));
+    let mut t1: Vec<(f64, &Out)> = [0.5, 3.0, 5.0, 8.0]
+        .iter()
+        .map(|&r| (r, ridge(RidgeOf::Rp(r))))
+        .collect();
+    t1.insert(3, (7.5, c1));
+    let mut t2 = vec![(PI / 4.0, c1)];
+    t2.extend([PI / 6.0, PI / 12.0, PI / 36.0].map(|h| (h, ridge(RidgeOf::Hdc(h)))));
+    let mut t3 = vec![(0.0028, c1)];
+    t3.extend([0.005, 0.01, 0.02].map(|fr| (fr, ridge(RidgeOf::Fr(fr)))));
+    [t1, t2, t3]
+}
+
+/// The alternative map's measurement, for the rows of claims 18, 20 and 21.
+fn ridge_measured(table_no: usize) -> String {
+    let t = &ridge_tables()[table_no];
+    let c1 = ridge(RidgeOf::Case(1));
+    let c2 = ridge(RidgeOf::Case(2));
+    let cols = match table_no {
+        0 => table(t, |r| format!("r_p {r} km")),
+        1 => format!(
+            "{}; ψ* = π/3: lost {}",
+            table(t, pi_frac),
+            spans(ridge(RidgeOf::Hdc(PI / 3.0)))
+        ),
+        _ => table(t, |fr| format!("fr {fr}")),
+    };
+    format!(
+        "on the alternative map `RIDGE_MAP` (ch6.rs: g1a–g1d replaced by a ridge across the track): {cols}; there case 1 is lost {}, case 2 lost {}, case 3 lost {} (specs' map: {}), case 5 lost {} (specs' map: {})",
+        spans(c1),
+        spans(c2),
+        spans(ridge(RidgeOf::Case(3))),
+        spans(case(3)),
+        spans(ridge(RidgeOf::Case(5))),
+        spans(case(5))
+    )
+}
+
+/// The alternative map [`RIDGE_MAP`]: claim 13's loss, case 2's permanent loss, Table 6.1's
+/// trends and a saturated Table 6.3 show on it, but not Table 6.2 (lost for good at π/6), and
+/// the same map loses case 3's slow target for good. No design searched held all the chapter's
+/// claims together, so the specs keep theirs.
+#[test]
+fn alternative_map_measured() {
+    let [t1, t2, t3] = ridge_tables();
+    for i in 0..3 {
+        eprintln!("{}", ridge_measured(i));
+    }
+    let tel = |t: &[(f64, &Out)]| t.iter().map(|x| x.1.tel).collect::<Vec<f64>>();
+    let len = |t: &[(f64, &Out)]| t.iter().map(|x| x.1.length_km).collect::<Vec<f64>>();
+    // Claims 13, 14, 17 on that map: case 1 lost once in the window `case_1_reproduced` holds
+    // the specs' map to, while the target is in A3, and regained; case 2 lost for good; fr
+    // exceeded by at most 5 %.
+    let c1 = ridge(RidgeOf::Case(1));
+    let c2 = ridge(RidgeOf::Case(2));
+    assert!(c1.lost.len() == 1 && !c1.lost_at_end && c1.lost_target_f[0] >= 1.0);
+    assert!((150.0..=210.0).contains(&c1.lost[0].0) && (210.0..=270.0).contains(&c1.lost[0].1));
+    assert!(c2.lost_at_end && c2.max_f_over_fr < 1.05 && c1.max_f_over_fr < 1.05);
+    // Table 6.1: TEL and L both decreasing in r_p (claim 18's trend).
+    assert!(decreasing(&tel(&t1)) && decreasing(&len(&t1)), "{t1:?}");
+    // Table 6.3: up from 0.0028 to 0.005, L down, and 0.01 and 0.02 fly alike (saturated).
+    let t = tel(&t3);
+    let l = len(&t3);
+    assert!(t[1] > t[0] && l[1] < l[0], "{t:?} {l:?}");
+    assert!(
+        (t[3] - t[2]).abs() <= 1e-3 * t[2] && (l[3] - l[2]).abs() < 0.01,
+        "{t:?}"
+    );
+    // Table 6.2 fails: lost for good at π/6 (and above π/4, as the source says).
+    assert!(t2[1].1.lost_at_end && ridge(RidgeOf::Hdc(PI / 3.0)).lost_at_end);
+    // The same map changes the slow-target case: case 3 lost for good (kept on the specs' map).
+    assert!(ridge(RidgeOf::Case(3)).lost_at_end && !case(3).lost_at_end);
+}
+
 /// Claim 19: r_p > r_s makes losing the target likely.
 #[test]
 fn proximity_beyond_the_sensor_range_measured() {
@@ -995,9 +1171,13 @@ fn fidelity_rows_of_ch6() {
             id: "18",
             source: "Table 6.1 ★",
             source_figure: "r_p 0.5 → 8 km: TEL 0.0755 → 0.0291, L 91.18 → 84.72 km, both decreasing",
-            measured: format!("{m18}; {}", contour(&table_6_1(), |r| format!("{r} km"))),
+            measured: format!(
+                "{m18}; {}; {}",
+                contour(&table_6_1(), |r| format!("{r} km")),
+                ridge_measured(0)
+            ),
             reproduced: ok18,
-            cause: "a designed-map artefact, no deviation from §6 found. Every flight of the table rides g1's fr contour (Case 3: the remaining arc point nearest r̂_t, at clip(V̂_t)) while the target crosses the region, and that ride at f ≈ fr is most of its TEL (measured above); the exposure off the contour does not grow with r_p (0.5 → 8 km, equal at 7.5 and 8 km), but the 8 km flight rides the contour 3 s longer (measured above), so its total is 2 % higher. At 0.5 km the UAV goes round the region's far (east) side, beyond r_s, and the §5.1 prediction diverges (estimate error at the end above) — claim 14's mechanism — so the target is lost for good and the flight is short. The 17 threats are not given",
+            cause: "a designed-map artefact, no deviation from §6 found. Every flight of the table rides g1's fr contour (Case 3: the remaining arc point nearest r̂_t, at clip(V̂_t)) while the target crosses the region, and that ride at f ≈ fr is most of its TEL (measured above); the exposure off the contour does not grow with r_p (0.5 → 8 km, equal at 7.5 and 8 km), but the 8 km flight rides the contour 3 s longer (measured above), so its total is 2 % higher. At 0.5 km the UAV goes round the region's far (east) side, beyond r_s, and the §5.1 prediction diverges (estimate error at the end above) — claim 14's mechanism — so the target is lost for good and the flight is short. The 17 threats are not given. The trend is the designed map's: on an alternative design of the case-1 region (`RIDGE_MAP`, the best of a search over designed regions scored on claims 13, 14 and 17–21 together; measured above) TEL and L both decrease with r_p and claims 13, 14 hold, but Table 6.2 fails (lost for good at π/6) and the one map of all five cases loses case 3's slow target for good; no design searched held all of the chapter's claims, so the specs keep the map on which claims 13, 14, 17 and 19 hold",
             test: "ch6::table_6_1_measured",
         },
         fidelity::Claim {
@@ -1013,9 +1193,13 @@ fn fidelity_rows_of_ch6() {
             id: "20",
             source: "Table 6.2 ★",
             source_figure: "ψ*_HDC π/4 → π/36: TEL 0.0307 → 0.0694 (length nearly unchanged); above π/4 the target is lost permanently",
-            measured: format!("{m20}; {}", contour(&table_6_2(), pi_frac)),
+            measured: format!(
+                "{m20}; {}; {}",
+                contour(&table_6_2(), pi_frac),
+                ridge_measured(1)
+            ),
             reproduced: ok20,
-            cause: "the loss above π/4 is reproduced (π/3 flown), and TEL rises from π/6 to π/36 as in the source; π/4 has the highest TEL because it alone rides g1's fr contour (the claim-13 loss), and that ride at f ≈ fr is most of its TEL; the exposure gathered off the contour increases from π/4 to π/36, the source's trend (measured above). Why π/4 alone rides it (decision log, `sortie explain`): inside the circle Case 4 picks the lowest-PTEM arc point of HC ∩ HD, which with ψ* = π/4 is the cone's edge 45° off the target heading, away from g1; the UAV drifts to the circle's edge (Case 5 at 171 s), meets g1's south-western boundary (Case 3 from 177 s) and rides it behind the target, out to 9.2 km against r_s = 9 km. The narrower cones hold the UAV nearer the target's heading, within 7.8 km of the target, on a path that passes g1's flank at 0.3–0.8 fr without reaching the contour (Case 2 at low risk instead of Case 3). Faithful to §6.1 (the HD cone as (6.4), the cases as Fig. 6.8); the size of the effect is the designed map's",
+            cause: "the loss above π/4 is reproduced (π/3 flown), and TEL rises from π/6 to π/36 as in the source; π/4 has the highest TEL because it alone rides g1's fr contour (the claim-13 loss), and that ride at f ≈ fr is most of its TEL; the exposure gathered off the contour increases from π/4 to π/36, the source's trend (measured above). Why π/4 alone rides it (decision log, `sortie explain`): inside the circle Case 4 picks the lowest-PTEM arc point of HC ∩ HD, which with ψ* = π/4 is the cone's edge 45° off the target heading, away from g1; the UAV drifts to the circle's edge (Case 5 at 171 s), meets g1's south-western boundary (Case 3 from 177 s) and rides it behind the target, out to 9.2 km against r_s = 9 km. The narrower cones hold the UAV nearer the target's heading, within 7.8 km of the target, on a path that passes g1's flank at 0.3–0.8 fr without reaching the contour (Case 2 at low risk instead of Case 3). Faithful to §6.1 (the HD cone as (6.4), the cases as Fig. 6.8); the size of the effect is the designed map's. On the alternative map (`RIDGE_MAP`, measured above) Table 6.2 fails another way: lost for good at π/6; no design searched held all of the chapter's claims, so the specs keep the map on which claims 13, 14, 17 and 19 hold",
             test: "ch6::table_6_2_measured",
         },
         fidelity::Claim {
@@ -1023,13 +1207,14 @@ fn fidelity_rows_of_ch6() {
             source: "Table 6.3 ★",
             source_figure: "fr 0.0028 → 0.01: TEL 0.0303 → 0.0535 increasing, L 84.99 → 83.22 km decreasing, both saturating for fr ≥ 0.01",
             measured: format!(
-                "{m21}; {}; the proximity circle's lowest f, largest over the flight (brute force): {:.4} /km² at {:.0} s",
+                "{m21}; {}; the proximity circle's lowest f, largest over the flight (brute force): {:.4} /km² at {:.0} s; {}",
                 contour(&table_6_3(), |fr| format!("fr {fr}")),
                 saturation_threshold().0,
-                saturation_threshold().1
+                saturation_threshold().1,
+                ridge_measured(2)
             ),
             reproduced: ok21,
-            cause: "TEL increases with fr as in the source and its growth slows from 0.01 on, but does not stop: fr = 0.01 still binds on g1's west flank (190–240 s, the fr = 0.01 flight rides that contour, measured above), where the fr = 0.02 flight meets 0.6 fr = 0.012 /km² at the edge of the proximity circle. The map does not force it: the circle always holds points below even 0.0028 /km² (brute force, above); the one-step search (arc points V·Δt ahead, within HC ∩ HD and the circle) leads the UAV along the circle's edge on the flank. The saturation point is thus the designed map's and the flight's, not the algorithm's; L is longer than at 0.0028 at every other fr (by at most 0.4 km) instead of decreasing, since without the loss at 0.0028 the UAV makes fewer detours but follows the circle's edge",
+            cause: "TEL increases with fr as in the source and its growth slows from 0.01 on, but does not stop: fr = 0.01 still binds on g1's west flank (190–240 s, the fr = 0.01 flight rides that contour, measured above), where the fr = 0.02 flight meets 0.6 fr = 0.012 /km² at the edge of the proximity circle. The map does not force it: the circle always holds points below even 0.0028 /km² (brute force, above); the one-step search (arc points V·Δt ahead, within HC ∩ HD and the circle) leads the UAV along the circle's edge on the flank. The saturation point is thus the designed map's and the flight's, not the algorithm's; L is longer than at 0.0028 at every other fr (by at most 0.4 km) instead of decreasing, since without the loss at 0.0028 the UAV makes fewer detours but follows the circle's edge. On the alternative map (`RIDGE_MAP`, measured above) fr 0.01 and 0.02 fly alike (saturated) and L decreases, but TEL is lower at 0.01 than at 0.005, Table 6.2 fails and case 3 is lost for good; the specs keep the map on which claims 13, 14, 17 and 19 hold",
             test: "ch6::table_6_3_measured",
         },
         fidelity::Claim {

@@ -67,19 +67,20 @@ enum RidgeOf {
 
 /// An alternative design of case 1's restricted region, found by a search over designed maps
 /// scored on all the Ch. 6 claims together (1–5 Gaussians in place of g1a–g1d, flown with
-/// `sortie run`): a ridge across the target's track (σ 5.85 × 2.51 km) and a second threat on
-/// its east flank. Not the specs' map: on it claim 13 and Table 6.1 hold, Table 6.3 saturates,
-/// but the target is lost for good at ψ* = π/6 (Table 6.2) and the same map changes cases 3 and
-/// 5 (the PTEM minimisation follows the ridge's far tail), see `alternative_map_measured`.
+/// `sortie run`): a ridge across the target's track (σ 6.31 × 2.72 km) and a second threat on
+/// its east flank. On it claims 13, 14, 17, 19 and the Table 6.1 and 6.2 trends hold and
+/// cases 3–5 keep their targets; Table 6.3 saturates from 0.0075 but its TEL is lower at 0.01
+/// than at 0.005, and claim 22 fails in case 5 (the ridge's tail reaches its stop). Not yet the specs' map (their goldens, headers and tables to re-bless), see
+/// `alternative_map_measured`.
 const RIDGE_MAP: &str = "    threat g1a gaussian {
-      mean (11.19 km, -14.04 km)
-      sigma (5.85 km, 2.51 km)
-      rotation 5.5 deg
+      mean (11.54 km, -14.65 km)
+      sigma (6.31 km, 2.72 km)
+      rotation 2.1 deg
     }
     threat g1b gaussian {
-      mean (17.18 km, -12.97 km)
-      sigma (3.37 km, 4.46 km)
-      rotation 44.4 deg
+      mean (15.83 km, -12.8 km)
+      sigma (3.47 km, 4.9 km)
+      rotation 44.9 deg
     }
 ";
 
@@ -993,6 +994,7 @@ fn ridge_measured(table_no: usize) -> String {
     let t = &ridge_tables()[table_no];
     let c1 = ridge(RidgeOf::Case(1));
     let c2 = ridge(RidgeOf::Case(2));
+    let c5 = ridge(RidgeOf::Case(5));
     let cols = match table_no {
         0 => table(t, |r| format!("r_p {r} km")),
         1 => format!(
@@ -1003,20 +1005,21 @@ fn ridge_measured(table_no: usize) -> String {
         _ => table(t, |fr| format!("fr {fr}")),
     };
     format!(
-        "on the alternative map `RIDGE_MAP` (ch6.rs: g1a–g1d replaced by a ridge across the track): {cols}; there case 1 is lost {}, case 2 lost {}, case 3 lost {} (specs' map: {}), case 5 lost {} (specs' map: {})",
+        "on the alternative map `RIDGE_MAP` (ch6.rs: g1a–g1d replaced by a ridge across the track): {cols}; there case 1 is lost {}, case 2 lost {}, case 3 lost {}, case 4 lost {}, case 5 lost {} (TEL {} vs the target's {})",
         spans(c1),
         spans(c2),
         spans(ridge(RidgeOf::Case(3))),
-        spans(case(3)),
-        spans(ridge(RidgeOf::Case(5))),
-        spans(case(5))
+        spans(ridge(RidgeOf::Case(4))),
+        spans(c5),
+        r4(c5.tel),
+        r4(c5.target_tel)
     )
 }
 
-/// The alternative map [`RIDGE_MAP`]: claim 13's loss, case 2's permanent loss, Table 6.1's
-/// trends and a saturated Table 6.3 show on it, but not Table 6.2 (lost for good at π/6), and
-/// the same map loses case 3's slow target for good. No design searched held all the chapter's
-/// claims together, so the specs keep theirs.
+/// The alternative map [`RIDGE_MAP`]: claim 13's loss, case 2's permanent loss, fr kept, the
+/// Table 6.1 and 6.2 trends and a saturated Table 6.3 show on it, and cases 3–5 keep their
+/// targets; Table 6.3's TEL is lower at 0.01 than at 0.005, and in case 5 the UAV's exposure
+/// exceeds the target's (claim 22).
 #[test]
 fn alternative_map_measured() {
     let [t1, t2, t3] = ridge_tables();
@@ -1025,17 +1028,37 @@ fn alternative_map_measured() {
     }
     let tel = |t: &[(f64, &Out)]| t.iter().map(|x| x.1.tel).collect::<Vec<f64>>();
     let len = |t: &[(f64, &Out)]| t.iter().map(|x| x.1.length_km).collect::<Vec<f64>>();
+    let rc = |i| ridge(RidgeOf::Case(i));
     // Claims 13, 14, 17 on that map: case 1 lost once in the window `case_1_reproduced` holds
-    // the specs' map to, while the target is in A3, and regained; case 2 lost for good; fr
-    // exceeded by at most 5 %.
-    let c1 = ridge(RidgeOf::Case(1));
-    let c2 = ridge(RidgeOf::Case(2));
+    // the specs' map to, while the target is in A3, and regained; case 2 lost for good; every
+    // case within 5 % of fr, no command outside its bounds. Claim 22 holds in cases 1–4 only:
+    // the ridge's tail reaches case 5's stop, where the UAV gathers more than the target.
+    let c1 = rc(1);
     assert!(c1.lost.len() == 1 && !c1.lost_at_end && c1.lost_target_f[0] >= 1.0);
     assert!((150.0..=210.0).contains(&c1.lost[0].0) && (210.0..=270.0).contains(&c1.lost[0].1));
-    assert!(c2.lost_at_end && c2.max_f_over_fr < 1.05 && c1.max_f_over_fr < 1.05);
-    // Table 6.1: TEL and L both decreasing in r_p (claim 18's trend).
+    assert!(rc(2).lost_at_end);
+    for i in 1..=5 {
+        let o = rc(i);
+        assert!(
+            o.max_f_over_fr < 1.05 && o.bad_cmds == 0 && (o.tel < 0.5 * o.target_tel) == (i < 5),
+            "case {i}: {} fr, {} bad, TEL {} vs {}",
+            o.max_f_over_fr,
+            o.bad_cmds,
+            o.tel,
+            o.target_tel
+        );
+    }
+    // Cases 3–5 keep their targets (no loss to the end; cases 4 and 5 never lost).
+    assert!(!rc(3).lost_at_end && rc(4).lost.is_empty() && rc(5).lost.is_empty());
+    // Table 6.1: TEL and L both decreasing in r_p (claim 18).
     assert!(decreasing(&tel(&t1)) && decreasing(&len(&t1)), "{t1:?}");
-    // Table 6.3: up from 0.0028 to 0.005, L down, and 0.01 and 0.02 fly alike (saturated).
+    // Table 6.2: TEL increasing as ψ* shrinks, L within 5 %, lost for good above π/4 (claim 20).
+    assert!(increasing(&tel(&t2)), "{:?}", tel(&t2));
+    let l2 = len(&t2);
+    assert!(l2.iter().all(|&l| (l - l2[0]).abs() < 0.05 * l2[0]));
+    assert!(ridge(RidgeOf::Hdc(PI / 3.0)).lost_at_end);
+    // Table 6.3: up from 0.0028 to 0.005 and L down; 0.01 and 0.02 fly alike (saturated); but
+    // TEL lower at 0.01 than at 0.005 (claim 21 still differs there).
     let t = tel(&t3);
     let l = len(&t3);
     assert!(t[1] > t[0] && l[1] < l[0], "{t:?} {l:?}");
@@ -1043,10 +1066,7 @@ fn alternative_map_measured() {
         (t[3] - t[2]).abs() <= 1e-3 * t[2] && (l[3] - l[2]).abs() < 0.01,
         "{t:?}"
     );
-    // Table 6.2 fails: lost for good at π/6 (and above π/4, as the source says).
-    assert!(t2[1].1.lost_at_end && ridge(RidgeOf::Hdc(PI / 3.0)).lost_at_end);
-    // The same map changes the slow-target case: case 3 lost for good (kept on the specs' map).
-    assert!(ridge(RidgeOf::Case(3)).lost_at_end && !case(3).lost_at_end);
+    assert!(t[2] < t[1]);
 }
 
 /// Claim 19: r_p > r_s makes losing the target likely.
@@ -1177,7 +1197,7 @@ fn fidelity_rows_of_ch6() {
                 ridge_measured(0)
             ),
             reproduced: ok18,
-            cause: "a designed-map artefact, no deviation from §6 found. Every flight of the table rides g1's fr contour (Case 3: the remaining arc point nearest r̂_t, at clip(V̂_t)) while the target crosses the region, and that ride at f ≈ fr is most of its TEL (measured above); the exposure off the contour does not grow with r_p (0.5 → 8 km, equal at 7.5 and 8 km), but the 8 km flight rides the contour 3 s longer (measured above), so its total is 2 % higher. At 0.5 km the UAV goes round the region's far (east) side, beyond r_s, and the §5.1 prediction diverges (estimate error at the end above) — claim 14's mechanism — so the target is lost for good and the flight is short. The 17 threats are not given. The trend is the designed map's: on an alternative design of the case-1 region (`RIDGE_MAP`, the best of a search over designed regions scored on claims 13, 14 and 17–21 together; measured above) TEL and L both decrease with r_p and claims 13, 14 hold, but Table 6.2 fails (lost for good at π/6) and the one map of all five cases loses case 3's slow target for good; no design searched held all of the chapter's claims, so the specs keep the map on which claims 13, 14, 17 and 19 hold",
+            cause: "a designed-map artefact, no deviation from §6 found. Every flight of the table rides g1's fr contour (Case 3: the remaining arc point nearest r̂_t, at clip(V̂_t)) while the target crosses the region, and that ride at f ≈ fr is most of its TEL (measured above); the exposure off the contour does not grow with r_p (0.5 → 8 km, equal at 7.5 and 8 km), but the 8 km flight rides the contour 3 s longer (measured above), so its total is 2 % higher. At 0.5 km the UAV goes round the region's far (east) side, beyond r_s, and the §5.1 prediction diverges (estimate error at the end above) — claim 14's mechanism — so the target is lost for good and the flight is short. The 17 threats are not given. The trend is the designed map's: on an alternative design of the case-1 region (`RIDGE_MAP` in ch6.rs, a ridge across the track found by a search over designed regions scored on claims 13–21 together; measured above) TEL and L both decrease with r_p, with claims 13, 14, 17, 19 and Table 6.2's trend holding and cases 3–5 keeping their targets, but claim 22 fails in case 5 (UAV exposure above the target's: the ridge's tail reaches its stop). It is not yet the specs' map (their goldens, headers and tables are to be re-blessed), so the verdict stays the specs'",
             test: "ch6::table_6_1_measured",
         },
         fidelity::Claim {
@@ -1199,7 +1219,7 @@ fn fidelity_rows_of_ch6() {
                 ridge_measured(1)
             ),
             reproduced: ok20,
-            cause: "the loss above π/4 is reproduced (π/3 flown), and TEL rises from π/6 to π/36 as in the source; π/4 has the highest TEL because it alone rides g1's fr contour (the claim-13 loss), and that ride at f ≈ fr is most of its TEL; the exposure gathered off the contour increases from π/4 to π/36, the source's trend (measured above). Why π/4 alone rides it (decision log, `sortie explain`): inside the circle Case 4 picks the lowest-PTEM arc point of HC ∩ HD, which with ψ* = π/4 is the cone's edge 45° off the target heading, away from g1; the UAV drifts to the circle's edge (Case 5 at 171 s), meets g1's south-western boundary (Case 3 from 177 s) and rides it behind the target, out to 9.2 km against r_s = 9 km. The narrower cones hold the UAV nearer the target's heading, within 7.8 km of the target, on a path that passes g1's flank at 0.3–0.8 fr without reaching the contour (Case 2 at low risk instead of Case 3). Faithful to §6.1 (the HD cone as (6.4), the cases as Fig. 6.8); the size of the effect is the designed map's. On the alternative map (`RIDGE_MAP`, measured above) Table 6.2 fails another way: lost for good at π/6; no design searched held all of the chapter's claims, so the specs keep the map on which claims 13, 14, 17 and 19 hold",
+            cause: "the loss above π/4 is reproduced (π/3 flown), and TEL rises from π/6 to π/36 as in the source; π/4 has the highest TEL because it alone rides g1's fr contour (the claim-13 loss), and that ride at f ≈ fr is most of its TEL; the exposure gathered off the contour increases from π/4 to π/36, the source's trend (measured above). Why π/4 alone rides it (decision log, `sortie explain`): inside the circle Case 4 picks the lowest-PTEM arc point of HC ∩ HD, which with ψ* = π/4 is the cone's edge 45° off the target heading, away from g1; the UAV drifts to the circle's edge (Case 5 at 171 s), meets g1's south-western boundary (Case 3 from 177 s) and rides it behind the target, out to 9.2 km against r_s = 9 km. The narrower cones hold the UAV nearer the target's heading, within 7.8 km of the target, on a path that passes g1's flank at 0.3–0.8 fr without reaching the contour (Case 2 at low risk instead of Case 3). Faithful to §6.1 (the HD cone as (6.4), the cases as Fig. 6.8); the size of the effect is the designed map's. On the alternative map (`RIDGE_MAP`, measured above) the source's trend holds: TEL increases from π/4 to π/36 with L within 5 %, lost for good at π/3, with claims 13, 14, 17, 18, 19 holding (claim 22 fails in case 5 there); not yet the specs' map, so the verdict stays the specs'",
             test: "ch6::table_6_2_measured",
         },
         fidelity::Claim {
@@ -1214,7 +1234,7 @@ fn fidelity_rows_of_ch6() {
                 ridge_measured(2)
             ),
             reproduced: ok21,
-            cause: "TEL increases with fr as in the source and its growth slows from 0.01 on, but does not stop: fr = 0.01 still binds on g1's west flank (190–240 s, the fr = 0.01 flight rides that contour, measured above), where the fr = 0.02 flight meets 0.6 fr = 0.012 /km² at the edge of the proximity circle. The map does not force it: the circle always holds points below even 0.0028 /km² (brute force, above); the one-step search (arc points V·Δt ahead, within HC ∩ HD and the circle) leads the UAV along the circle's edge on the flank. The saturation point is thus the designed map's and the flight's, not the algorithm's; L is longer than at 0.0028 at every other fr (by at most 0.4 km) instead of decreasing, since without the loss at 0.0028 the UAV makes fewer detours but follows the circle's edge. On the alternative map (`RIDGE_MAP`, measured above) fr 0.01 and 0.02 fly alike (saturated) and L decreases, but TEL is lower at 0.01 than at 0.005, Table 6.2 fails and case 3 is lost for good; the specs keep the map on which claims 13, 14, 17 and 19 hold",
+            cause: "TEL increases with fr as in the source and its growth slows from 0.01 on, but does not stop: fr = 0.01 still binds on g1's west flank (190–240 s, the fr = 0.01 flight rides that contour, measured above), where the fr = 0.02 flight meets 0.6 fr = 0.012 /km² at the edge of the proximity circle. The map does not force it: the circle always holds points below even 0.0028 /km² (brute force, above); the one-step search (arc points V·Δt ahead, within HC ∩ HD and the circle) leads the UAV along the circle's edge on the flank. The saturation point is thus the designed map's and the flight's, not the algorithm's; L is longer than at 0.0028 at every other fr (by at most 0.4 km) instead of decreasing, since without the loss at 0.0028 the UAV makes fewer detours but follows the circle's edge. On the alternative map (`RIDGE_MAP`, measured above) fr 0.01 and 0.02 fly alike (saturated) and L decreases from 0.0028, but TEL is lower at 0.01 than at 0.005, so claim 21 differs there too",
             test: "ch6::table_6_3_measured",
         },
         fidelity::Claim {

@@ -103,9 +103,9 @@ fn uav_follows_its_vt_and_reaches_the_goal() {
 /// Claim 44 ([Z] §9.1, Fig. 9.10) on a two-Gaussian map: a smaller r_p follows the straight
 /// line more closely (shorter path), a larger one buys lower exposure — all the way to 5 km,
 /// where the source has both length and exposure grow above 2 km. Measured behaviour, not the
-/// source's: the cause is in `rp_above_2_km_lengthens_but_does_not_raise_exposure_measured`
-/// (the flight ends at the VT's arrival; no loitering at a local minimum of appreciable PTEM). Measured on `sweep_map`: L = 20101 / 20331 /
-/// 20600 m and TEL = 9.74 / 8.17 / 5.29 for r_p = 0.5 / 2 / 5 km.
+/// source's: the cause is in `rp_sweep_measured` (the flight ends r_p from the goal; no
+/// loitering at a local minimum of appreciable PTEM). Measured on `sweep_map`: L = 20101 /
+/// 20331 / 20600 m and TEL = 9.74 / 8.17 / 5.29 for r_p = 0.5 / 2 / 5 km.
 #[test]
 fn larger_rp_trades_length_for_exposure() {
     let runs: Vec<(f64, f64, f64)> = [500.0, 2000.0, 5000.0]
@@ -256,18 +256,53 @@ struct Ch9 {
     spec: Vec<(String, f64, f64, f64)>,
     /// VT arrival at the goal, s (|goal − start| / cruise).
     vt_arrival_s: f64,
-    /// The exposure loitering in D_p of the goal until the mission's end would add, for vt2000
-    /// and vt5000: (max f over the disk, the disk's PTEM minimum where the tracker loiters) ×
-    /// (duration − end).
-    loiter_bound: [(f64, f64); 2],
+    /// Per VT flight of the spec: (name, distance from the goal at the last sample m, largest f
+    /// flown /km²).
+    ends: Vec<(String, f64, f64)>,
+    /// Per VT flight of the spec, to the first sample within `COMMON_M` of the goal (a point
+    /// every flight reaches): (name, length m, exposure), integrated from the samples.
+    common: Vec<(String, f64, f64)>,
+    /// The same flights with an arrival radius of 500 m that does not depend on r_p (a
+    /// one-member rendezvous team at the goal at the VT's arrival time, proximity 500 m, no
+    /// re-plan: the VT is the §9.1 one): per flight, (name, first sample within 500 m of the
+    /// goal after the VT's arrival, length m and exposure to it (to the mission's end if none),
+    /// distance from the goal at the mission's end m).
+    arrive500: Vec<(String, Option<f64>, f64, f64, f64)>,
     /// TPS alone with fmax 0.0125, 0.025, 0.04 /km²: (fmax, length m, exposure).
     tps: Vec<(f64, f64, f64)>,
+    /// The planner with one speed point (on this static map, the Z-5 reading in which a speed
+    /// point changes only the arrival time): (length m, exposure, end s).
+    tps_time_only: (f64, f64, f64),
     /// Rendezvous: distance to the point at 1000 s per member; max VT speed per member; r3's VT
     /// speed over the last 150 s against its mean; min distance with r_ca = 150 m.
     rv_dist: Vec<f64>,
     rv_vt_max: Vec<f64>,
     rv3_end_vs_mean: (f64, f64),
     rv_big_rca_min: f64,
+}
+
+/// The common radius about the goal that every VT flight of the spec reaches (vt5000 ends at
+/// r_p = 5 km from it).
+const COMMON_M: f64 = 5_000.0;
+
+/// (length m, exposure /km²·s) along `samples` up to the first one for which `stop` holds
+/// (the whole trajectory if none), with `Some(t)` of that sample; trapezoidal exposure.
+fn along(
+    samples: &[sortie_engine::Sample],
+    stop: impl Fn(&sortie_engine::Sample) -> bool,
+) -> (Option<f64>, f64, f64) {
+    let (mut l, mut e) = (0.0, 0.0);
+    for (i, s) in samples.iter().enumerate() {
+        if i > 0 {
+            let p = &samples[i - 1];
+            l += (s.x_m - p.x_m).hypot(s.y_m - p.y_m);
+            e += 0.5 * (s.ptem_per_km2 + p.ptem_per_km2) * (s.t_s - p.t_s);
+        }
+        if stop(s) {
+            return (Some(s.t_s), l, e);
+        }
+    }
+    (None, l, e)
 }
 
 fn ch9() -> &'static Ch9 {
@@ -282,28 +317,58 @@ fn ch9() -> &'static Ch9 {
             .collect::<Vec<_>>();
         let goal = [12_000.0, 12_000.0];
         let vt_arrival_s = (24_000.0f64).hypot(24_000.0) / 30.0;
-        let ptem = Ptem::new(&plan.map);
-        let bound = |name: &str, rp: f64| {
-            let end = spec.iter().find(|s| s.0 == name).unwrap().3;
-            let (mut fmax, mut fmin): (f64, f64) = (0.0, f64::INFINITY);
-            for i in -50..=50 {
-                for j in -50..=50 {
-                    let q = [
-                        goal[0] + rp * i as f64 / 50.0,
-                        goal[1] + rp * j as f64 / 50.0,
-                    ];
-                    if (q[0] - goal[0]).hypot(q[1] - goal[1]) <= rp {
-                        let v = ptem.value(q, end);
-                        fmax = fmax.max(v);
-                        fmin = fmin.min(v);
-                    }
-                }
-            }
-            // f in /m² → /km² (the summaries' unit), times the time left.
-            let left = plan.duration_s - end;
-            (fmax * 1e6 * left, fmin * 1e6 * left)
-        };
-        let loiter_bound = [bound("vt2000", 2000.0), bound("vt5000", 5000.0)];
+        let dist_goal = |s: &sortie_engine::Sample| (s.x_m - goal[0]).hypot(s.y_m - goal[1]);
+        let vt_names = ["vt500", "vt2000", "vt5000"];
+        let ends = vt_names
+            .iter()
+            .map(|&n| {
+                let tr = f.trajectory(n).unwrap();
+                let last = tr.samples.last().unwrap();
+                let fm = tr
+                    .samples
+                    .iter()
+                    .map(|s| s.ptem_per_km2)
+                    .fold(0.0, f64::max);
+                (n.to_string(), dist_goal(last), fm)
+            })
+            .collect();
+        let common = ["vt500", "vt2000", "vt5000", "planner"]
+            .iter()
+            .map(|&n| {
+                let tr = f.trajectory(n).unwrap();
+                let (hit, l, e) = along(&tr.samples, |s| dist_goal(s) <= COMMON_M);
+                assert!(hit.is_some(), "{n} never within {COMMON_M} m of the goal");
+                (n.to_string(), l, e)
+            })
+            .collect();
+        let mut alt = plan.clone();
+        alt.rules.clear();
+        alt.checks.clear();
+        for n in vt_names {
+            alt.teams.push(Team {
+                name: format!("arrive-{n}"),
+                members: vec![n.to_string()],
+                kind: TeamKind::Rendezvous(Rendezvous {
+                    at_m: goal,
+                    time_s: vt_arrival_s,
+                    proximity_m: 500.0,
+                    replan_s: 10.0 * plan.duration_s,
+                    loc: None,
+                }),
+            });
+        }
+        let fa = fly(&alt).unwrap();
+        let arrive500 = vt_names
+            .iter()
+            .map(|&n| {
+                let tr = fa.trajectory(n).unwrap();
+                let (hit, l, e) = along(&tr.samples, |s| {
+                    s.t_s >= vt_arrival_s && dist_goal(s) <= 500.0
+                });
+                let last = tr.samples.last().unwrap();
+                (n.to_string(), hit, l, e, dist_goal(last))
+            })
+            .collect();
         let tps = [0.0125, 0.025, 0.04]
             .into_iter()
             .map(|fm| {
@@ -316,6 +381,18 @@ fn ch9() -> &'static Ch9 {
                 (fm, f.summaries[0].length_m, f.summaries[0].exposure)
             })
             .collect();
+        let tps_time_only = {
+            let mut p = plan.clone();
+            p.vehicles.retain(|v| v.name == "planner");
+            p.rules.clear();
+            p.checks.clear();
+            if let Guidance::Tps(w) = &mut p.vehicles[0].guidance {
+                w.speed_points = 1;
+            }
+            let f = fly(&p).unwrap();
+            let s = &f.summaries[0];
+            (s.length_m, s.exposure, s.end_time_s)
+        };
         let rv = rv_spec();
         let g = [-4_000.0, 14_000.0];
         let fr = fly(&rv).unwrap();
@@ -367,8 +444,11 @@ fn ch9() -> &'static Ch9 {
         Ch9 {
             spec,
             vt_arrival_s,
-            loiter_bound,
+            ends,
+            common,
+            arrive500,
             tps,
+            tps_time_only,
             rv_dist,
             rv_vt_max,
             rv3_end_vs_mean,
@@ -392,38 +472,60 @@ fn tps_fmax_trades_exposure_for_length_measured() {
     assert!(b.2 > a.2, "exposure should rise with fmax: {:?}", c.tps);
 }
 
-/// Claim 44 (§9.1, Fig. 9.10), measured on the spec: below 2 km a smaller r_p gives a shorter,
-/// more exposed path (reproduced); above 2 km the length grows but the exposure *falls*. Cause
-/// (asserted): the r_p ≥ 2 km flights end when the VT reaches the goal (the UAV is then within
-/// r_p of it), so a larger disk cannot lengthen the flight in time; and loitering inside D_p
-/// of the goal until the mission's end could add at most `loiter_bound` exposure, because the
-/// designed map's PTEM around the goal is ≈ 0. The source's rise needs local minima with
-/// appreciable PTEM on the route, where its UAV loiters "and thus overall flight time
-/// increases".
+fn named<'a, T>(v: &'a [(String, T, T)], name: &str) -> &'a (String, T, T) {
+    v.iter().find(|r| r.0 == name).unwrap()
+}
+
+fn arrival<'a>(c: &'a Ch9, name: &str) -> &'a (String, Option<f64>, f64, f64, f64) {
+    c.arrive500.iter().find(|r| r.0 == name).unwrap()
+}
+
+/// Claim 44 (§9.1, Fig. 9.10), measured on the spec. The flights end once the VT has arrived
+/// and the UAV is inside r_p of the goal (the resolution of §1.7), so the r_p ≥ 2 km ones stop
+/// at the edge of their disk, r_p short of the goal, and the spec's lengths fall with r_p by
+/// construction; measured to a radius every flight reaches (5 km), or with an r_p-independent
+/// 500 m arrival, below 2 km a smaller r_p is shorter and more exposed (reproduced); above
+/// 2 km the length grows (as the source) but the exposure falls (the source has it rise):
+/// vt5000 never leaves A1 (the 5 km disk always holds a point of f ≈ 0, so no loitering at a
+/// local minimum of appreciable PTEM happens), and with the 500 m arrival it never reaches the
+/// goal (State 4 with the VT stopped steers to the disk's PTEM minimum, not to its centre).
 #[test]
-fn rp_above_2_km_lengthens_but_does_not_raise_exposure_measured() {
+fn rp_sweep_measured() {
     let c = ch9();
     let (a, b, d) = (row(c, "vt500"), row(c, "vt2000"), row(c, "vt5000"));
+    let (ca, cb, cd) = (
+        named(&c.common, "vt500"),
+        named(&c.common, "vt2000"),
+        named(&c.common, "vt5000"),
+    );
+    let (aa, ab, ad) = (
+        arrival(c, "vt500"),
+        arrival(c, "vt2000"),
+        arrival(c, "vt5000"),
+    );
     println!(
-        "{:?}\nVT arrival {:.1} s, loiter bounds {:?}",
-        c.spec, c.vt_arrival_s, c.loiter_bound
+        "{:?}\nVT arrival {:.1} s; ends {:?}\nto {COMMON_M} m: {:?}\n500 m arrival: {:?}",
+        c.spec, c.vt_arrival_s, c.ends, c.common, c.arrive500
     );
-    assert!(a.1 < b.1 && a.2 > b.2, "r_p < 2 km: {a:?} {b:?}");
-    assert!(d.1 > b.1, "length grows above 2 km: {b:?} {d:?}");
-    assert!(
-        d.2 < b.2,
-        "measured: exposure falls above 2 km: {b:?} {d:?}"
-    );
-    for r in [b, d] {
-        assert!(
-            (r.3 - c.vt_arrival_s).abs() <= 3.0,
-            "{r:?} ends at the VT's arrival"
-        );
+    // The spec's summaries: length and exposure both fall with r_p.
+    assert!(a.1 > b.1 && b.1 > d.1, "{:?}", c.spec);
+    assert!(a.2 > b.2 && b.2 > d.2, "{:?}", c.spec);
+    // Cause: vt2000 and vt5000 end at their disk's edge, vt5000 at the VT's arrival.
+    for (n, rp) in [("vt2000", 2000.0), ("vt5000", 5000.0)] {
+        let e = named(&c.ends, n);
+        assert!((e.1 - rp).abs() <= 10.0, "{e:?} ends r_p from the goal");
     }
-    // vt2000: even the disk's largest PTEM adds nothing; vt5000: its minimum, where the
-    // gradient search loiters, adds nothing.
-    assert!(c.loiter_bound[0].0 < 0.01 * b.2, "{:?}", c.loiter_bound);
-    assert!(c.loiter_bound[1].1 < 0.01 * d.2, "{:?}", c.loiter_bound);
+    assert!((d.3 - c.vt_arrival_s).abs() <= 3.0, "{d:?}");
+    // To the common radius and with the 500 m arrival: below 2 km as the source.
+    assert!(ca.1 < cb.1 && ca.2 > cb.2, "{:?}", c.common);
+    let (ta, tb) = (aa.1.expect("vt500 arrives"), ab.1.expect("vt2000 arrives"));
+    assert!(ta < tb && aa.2 < ab.2 && aa.3 > ab.3, "{:?}", c.arrive500);
+    // Above 2 km: longer, but less exposed; vt5000 stays in A1 and, with the 500 m arrival,
+    // never arrives and adds no exposure loitering.
+    assert!(cd.1 > cb.1 && cd.2 < cb.2, "{:?}", c.common);
+    assert!(named(&c.ends, "vt5000").2 < 0.025, "{:?}", c.ends);
+    assert!(ad.1.is_none() && ad.4 > 500.0, "{ad:?}");
+    assert!((ad.3 - d.2).abs() <= 0.01 * d.2, "{ad:?} vs {d:?}");
 }
 
 /// Every number of the ch9-virtual-target header, rendered from this run.
@@ -442,8 +544,12 @@ fn spec_header_carries_the_measured_numbers() {
     }
 }
 
-/// Claim 45 (§9.1): "TPS is better overall" — measured: TPS is the shortest, but more exposed
-/// than the VTT flights with r_p ≥ 2 km.
+/// Claim 45 (§9.1): "TPS is better overall" — measured: TPS is shorter and less exposed than
+/// vt500 and vt2000, the shortest of all to the common radius, but more exposed than vt5000;
+/// it flies at Vmin ahead of each threat (the Z-5 reading, a speed point moves the evaluated
+/// point), > 300 s longer than the VTs. With one speed point, which on this static
+/// map is the reading in which a speed changes only the arrival time, it keeps 30 m/s: less
+/// exposed and faster, still more exposed than vt5000.
 #[test]
 fn tps_against_vtt_measured() {
     let c = ch9();
@@ -452,17 +558,30 @@ fn tps_against_vtt_measured() {
         .iter()
         .map(|n| row(c, n))
         .collect();
-    assert!(vts.iter().all(|v| p.1 < v.1), "TPS shortest: {:?}", c.spec);
+    println!(
+        "{:?}\n{:?}\ntime-only {:?}",
+        c.spec, c.common, c.tps_time_only
+    );
+    let cp = named(&c.common, "planner");
     assert!(
-        p.2 < vts[0].2 && p.2 > vts[1].2 && p.2 > vts[2].2,
+        c.common.iter().all(|r| r.0 == "planner" || cp.1 < r.1),
+        "TPS shortest to {COMMON_M} m: {:?}",
+        c.common
+    );
+    assert!(p.1 < vts[0].1 && p.1 < vts[1].1, "{:?}", c.spec);
+    assert!(
+        p.2 < vts[0].2 && p.2 < vts[1].2 && p.2 > vts[2].2,
         "{:?}",
         c.spec
     );
     assert!(
-        p.3 > vts[1].3 + 300.0,
+        p.3 > vts[0].3 + 300.0,
         "TPS flies longer in time: {:?}",
         c.spec
     );
+    let t = c.tps_time_only;
+    assert!(t.1 < p.2 && t.2 < p.3 - 300.0, "{t:?} vs {p:?}");
+    assert!((t.0 - p.1).abs() <= 0.01 * p.1 && t.1 > vts[2].2, "{t:?}");
 }
 
 /// Claims 46–47 (§9.2) on `specs/ch9-rendezvous.mission`: all three within 100 m of the point
@@ -489,6 +608,15 @@ fn fidelity_rows_of_ch9() {
     };
     let (b, d) = (row(c, "vt2000"), row(c, "vt5000"));
     let p = row(c, "planner");
+    let cfmt = |n: &str| {
+        let r = named(&c.common, n);
+        format!("{:.1} km / {:.2}", r.1 / 1000.0, r.2)
+    };
+    let afmt = |n: &str| match arrival(c, n).1 {
+        Some(t) => format!("{t:.0} s ({:.1} km)", arrival(c, n).2 / 1000.0),
+        None => "never".to_string(),
+    };
+    let plan_duration = vt_spec().duration_s;
     let tps_ok = c.tps[2].1 < c.tps[0].1 && c.tps[2].2 > c.tps[0].2;
     let fastest = (0..3)
         .max_by(|&i, &j| c.rv_vt_max[i].total_cmp(&c.rv_vt_max[j]))
@@ -516,37 +644,56 @@ fn fidelity_rows_of_ch9() {
             source: "[Z] §9.1, Fig. 9.10",
             source_figure: "r_p > 2 km: larger r_p increases both length and exposure (loitering); r_p < 2 km: smaller r_p gives a shorter path with higher exposure",
             measured: format!(
-                "length km / exposure: {}, {}, {}; r_p ≥ 2 km flights end at {:.0} / {:.0} s (VT arrival {:.0} s); loitering in D_p of the goal to 2400 s adds ≤ {:.1e} (vt2000, at the disk's largest PTEM) / {:.1e} (vt5000, at the disk's minimum; {:.2} at its largest)",
+                "spec (K_e 0.0004), length km / exposure: {}, {}, {}; the flights end {:.0} / {:.0} / {:.0} m from the goal at {:.0} / {:.0} / {:.0} s (VT arrival {:.0} s); to {:.0} km of the goal (reached by all): vt500 {}, vt2000 {}, vt5000 {}; with an arrival radius of 500 m independent of r_p: vt500 arrives at {}, vt2000 at {}, vt5000 {} ({:.1} km from the goal at {:.0} s, exposure {:.2}); largest f flown by vt5000 {:.4} per km² (fmax 0.025)",
                 fmt("vt500"),
                 fmt("vt2000"),
                 fmt("vt5000"),
+                named(&c.ends, "vt500").1,
+                named(&c.ends, "vt2000").1,
+                named(&c.ends, "vt5000").1,
+                row(c, "vt500").3,
                 b.3,
                 d.3,
                 c.vt_arrival_s,
-                c.loiter_bound[0].0,
-                c.loiter_bound[1].1,
-                c.loiter_bound[1].0
+                COMMON_M / 1000.0,
+                cfmt("vt500"),
+                cfmt("vt2000"),
+                cfmt("vt5000"),
+                afmt("vt500"),
+                afmt("vt2000"),
+                afmt("vt5000"),
+                arrival(c, "vt5000").4 / 1000.0,
+                plan_duration,
+                arrival(c, "vt5000").3,
+                named(&c.ends, "vt5000").2
             ),
             reproduced: false,
-            cause: "below 2 km reproduced; above, the length grows but the exposure falls: the flight ends when the VT reaches the goal with the UAV inside r_p of it (the resolution of §1.7), so a larger disk cannot lengthen the flight in time, and on the designed map the PTEM inside D_p of the goal is ≈ 0, so even loitering there to the mission's end adds nothing (measured; an arrival radius of 500 m in place of r_p, tried by hand, kept vt2000/vt5000 loitering near the goal to 2400 s, 61.6 / 66.8 km long, with the same exposure 7.87 / 5.45); the source's rise needs loitering at local minima of appreciable PTEM (its map is not given)",
-            test: "virtual_target::rp_above_2_km_lengthens_but_does_not_raise_exposure_measured",
+            cause: "below 2 km reproduced when the flights are compared to a common point; above, the length grows but the exposure falls. The flight-end rule (VT arrived, UAV inside r_p of the goal: the resolution of §1.7) stops the r_p ≥ 2 km flights at their disk's edge, r_p short of the goal, so the spec's own lengths fall with r_p and a disk-riding UAV cannot fly longer in time; §9.1's surviving text ('the objective … is for the host UAV to go the assigned target position'; loitering makes 'overall flight time increase') favours an arrival independent of r_p, but its rule is in the extraction gap, and with one (500 m, measured) vt5000 never arrives: with the VT stopped, State 4 steers to the disk's PTEM minimum, not its centre. The exposure falls because vt5000's 5 km disk always holds a point of f ≈ 0 on the designed map (it never leaves A1), so no loitering at a local minimum of appreciable PTEM happens; the source's rise needs such minima (its map is not given). The rule is kept",
+            test: "virtual_target::rp_sweep_measured",
         },
         Claim {
             id: "45",
             source: "[Z] §9.1",
             source_figure: "TPS is better overall; VTT comparable, controls the arrival time through the VT speed",
             measured: format!(
-                "planner {:.1} km / {:.2} in {:.0} s; {}, {}, {} in {:.0} s",
+                "planner {:.1} km / {:.2} in {:.0} s ({} to {:.0} km of the goal); {}, {}, {} in {:.0} / {:.0} / {:.0} s; planner with one speed point (on this static map the reading in which a speed changes only the arrival time) {:.1} km / {:.2} in {:.0} s",
                 p.1 / 1000.0,
                 p.2,
                 p.3,
+                cfmt("planner"),
+                COMMON_M / 1000.0,
                 fmt("vt500"),
                 fmt("vt2000"),
                 fmt("vt5000"),
-                b.3
+                row(c, "vt500").3,
+                b.3,
+                d.3,
+                c.tps_time_only.0 / 1000.0,
+                c.tps_time_only.1,
+                c.tps_time_only.2
             ),
             reproduced: false,
-            cause: "TPS is the shortest, but more exposed than VTT with r_p ≥ 2 km: with fmax 0.025 most of the map is A2, TPS's speed search settles at Vmin (20 m/s) and flies ~500 s longer than the 30 m/s VT, and TEL integrates f over time",
+            cause: "TPS is shorter and less exposed than vt500 and vt2000, and the shortest of all to the common radius (vt5000's own length stops 5 km short of the goal, claim 44), but more exposed than vt5000, which keeps 5 km off the line in A1. TPS's speed search settles at Vmin (20 m/s) ahead of each threat because the Z-5 resolution moves the evaluated Arc1 point with the speed (a slower point is farther from the threat ahead), so it flies > 400 s longer than the 30 m/s VTs and TEL integrates f over time; §4.1.2's text ('the next position … can be varied by changing the heading … and the time at which to reach the next position can be varied by changing the speed') supports the other Z-5 reading, in which a speed point changes only the arrival time: on this static map that is TPS at one speed point, measured here, less exposed but still above vt5000. Changing the reading in tps.rs moves every TPS spec (Ch. 4, demo, violations, falsify) and is left for the Ch. 4 work",
             test: "virtual_target::tps_against_vtt_measured",
         },
         Claim {

@@ -179,7 +179,7 @@ fn mission(kind: &str, zone_lines: &[String]) -> (String, Goal) {
         ),
         "virtual-target" => (
             format!(
-                "uav u {{\n    start (-7 km, 0 km) heading 0 deg speed 25 m/s\n    {VEHICLE}\n    estimator truth\n    guidance virtual-target {{ goal (7 km, 0 km)  cruise 25 m/s  proximity 300 m  gains ch7  ke 0.004  hdc 45 deg }}\n  }}"
+                "uav u {{\n    start (-7 km, 0 km) heading 0 deg speed 25 m/s\n    {VEHICLE}\n    estimator truth\n    guidance virtual-target {{ goal (7 km, 0 km)  cruise 25 m/s  proximity 300 m  gains ch7  ke 0.0004  hdc 45 deg }}\n  }}"
             ),
             Goal::Finish,
         ),
@@ -205,7 +205,7 @@ fn mission(kind: &str, zone_lines: &[String]) -> (String, Goal) {
         "rendezvous" => {
             let vt = |name: &str, y: f64| {
                 format!(
-                    "uav {name} {{\n    start (-7 km, {y} km) heading 0 deg speed 25 m/s\n    {VEHICLE}\n    estimator truth\n    guidance virtual-target {{ goal (7 km, 0 km)  cruise 25 m/s  proximity 30 m  gains ch7  ke 0.004  hdc 45 deg }}\n  }}"
+                    "uav {name} {{\n    start (-7 km, {y} km) heading 0 deg speed 25 m/s\n    {VEHICLE}\n    estimator truth\n    guidance virtual-target {{ goal (7 km, 0 km)  cruise 25 m/s  proximity 30 m  gains ch7  ke 0.0004  hdc 45 deg }}\n  }}"
                 )
             };
             (

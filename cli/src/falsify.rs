@@ -121,15 +121,9 @@ fn go(args: FalsifyArgs) -> Exit {
         Ok(p) => p,
         Err(e) => return e,
     };
-    let (source, plan) = match sortie_compiler::load_and_compile(&args.file) {
+    let (source, plan) = match sortie_compiler::load_and_compile_exit(&args.file) {
         Ok(ok) => ok,
-        Err(_) => {
-            return if SourceFile::read(&args.file).is_err() {
-                Exit::Io
-            } else {
-                Exit::Spec
-            };
-        }
+        Err(e) => return e,
     };
     let m = match model(&source, plan) {
         Ok(m) => m,

@@ -148,14 +148,10 @@ pub fn check(args: &CheckArgs, runs: &str) -> Exit {
     let mut worst = Exit::Ok;
     let mut out = String::new();
     for path in &args.files {
-        let (source, plan) = match sortie_compiler::load_and_compile(path) {
+        let (source, plan) = match sortie_compiler::load_and_compile_exit(path) {
             Ok(ok) => ok,
-            Err(_) => {
-                worst = worst.max(if SourceFile::read(path).is_err() {
-                    Exit::Io
-                } else {
-                    Exit::Spec
-                });
+            Err(e) => {
+                worst = worst.max(e);
                 continue;
             }
         };
@@ -221,15 +217,9 @@ fn shard_part(
     pool: Option<&rayon::ThreadPool>,
 ) -> Exit {
     use sortie_campaign::shard::{Job, OutcomeRecord, Part, Records};
-    let (source, plan) = match sortie_compiler::load_and_compile(path) {
+    let (source, plan) = match sortie_compiler::load_and_compile_exit(path) {
         Ok(ok) => ok,
-        Err(_) => {
-            return if SourceFile::read(path).is_err() {
-                Exit::Io
-            } else {
-                Exit::Spec
-            };
-        }
+        Err(e) => return e,
     };
     let m = match model(&source, plan) {
         Ok(m) => m,

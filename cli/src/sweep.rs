@@ -8,7 +8,7 @@
 
 use sortie_campaign::shard::{Job, Part, Records, Shard};
 use sortie_campaign::sweep::{self, Format, Per, Sweep, SweepError};
-use sortie_compiler::{Exit, SourceFile};
+use sortie_compiler::Exit;
 use std::process::ExitCode;
 
 #[derive(Debug, clap::Args)]
@@ -101,15 +101,9 @@ fn sweep_main(args: SweepArgs) -> Exit {
         eprintln!("error: `--seeds 0`: at least one seed");
         return Exit::Spec;
     }
-    let (source, _plan) = match sortie_compiler::load_and_compile(&args.file) {
+    let (source, _plan) = match sortie_compiler::load_and_compile_exit(&args.file) {
         Ok(ok) => ok,
-        Err(_) => {
-            return if SourceFile::read(&args.file).is_err() {
-                Exit::Io
-            } else {
-                Exit::Spec
-            };
-        }
+        Err(e) => return e,
     };
     let sets = match sweep::resolve(&source.text, &args.sets) {
         Ok(s) => s,

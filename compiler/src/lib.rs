@@ -374,13 +374,19 @@ pub fn source_loc(src: &str, span: Span) -> sortie_plan::SourceLoc {
 /// exit code to return: 3 when the file cannot be read, 2 when it does not compile.
 /// `sortie run` and `sortie check` start here.
 pub fn load_and_compile(path: &str) -> Result<(SourceFile, Plan), ExitCode> {
+    load_and_compile_exit(path).map_err(ExitCode::from)
+}
+
+/// [`load_and_compile`] for callers that combine exit codes (`Exit::max`): the same reading,
+/// diagnostics and codes, as an [`Exit`].
+pub fn load_and_compile_exit(path: &str) -> Result<(SourceFile, Plan), Exit> {
     let source = SourceFile::read(path).map_err(|e| {
         eprintln!("error: {e}");
-        ExitCode::from(Exit::Io)
+        Exit::Io
     })?;
     match compile_and_report(&source) {
         Some(plan) => Ok((source, plan)),
-        None => Err(Exit::Spec.into()),
+        None => Err(Exit::Spec),
     }
 }
 

@@ -333,6 +333,94 @@ fn case_1_falls_behind_after_r1() {
     assert!(gap_v.abs() < 1.5, "{gap_v:.2}");
 }
 
+/// Claim 26 against Table 7.3's own case-1 LR (the K_e value checked against the source's
+/// results): both UAV and target fly the whole 1000 s, so LR − 1 is the UAV's mean speed excess
+/// over the target divided by the target's mean speed. In States 1–8 (7.28) has the fixed point
+/// V_UAV = V̂_t + K_e e/(K_s Ts) whatever the doubling g (g multiplies both gains), so the
+/// flown excess is the mean of K_e e/(K_s Ts) plus the estimate's speed error V̂_t − V_t.
+struct LrBound {
+    /// (LR − 1) · mean V_t, m/s (from the trajectories' lengths).
+    flown_excess: f64,
+    /// Mean over the updates of K_e e/(K_s Ts) (the law's fixed point), m/s.
+    law_excess: f64,
+    /// Mean V̂_t − V_t over the same updates, m/s.
+    estimate_bias: f64,
+    mean_e: f64,
+    /// The mean e that Table 7.3's LR_N = 1.11 needs at the source's K_e, and at 10 K_e.
+    source_e: f64,
+    source_e_10ke: f64,
+    lr: f64,
+}
+
+fn lr_bound() -> LrBound {
+    let rows = case_1_speed_terms();
+    let p = ch7::spec_params();
+    let f = flight(1);
+    let t = traj(f, "convoy");
+    let length: f64 = t
+        .samples
+        .windows(2)
+        .map(|w| (w[1].x_m - w[0].x_m).hypot(w[1].y_m - w[0].y_m))
+        .sum();
+    let duration = t.samples.last().unwrap().t_s - t.samples[0].t_s;
+    let mean_vt = length / duration;
+    let lr = m(1, "new").lr;
+    let n = rows.len() as f64;
+    let mean_e = rows.iter().map(|r| r.6).sum::<f64>() / n;
+    let law_excess = rows
+        .iter()
+        .map(|r| p.k_e * r.6 / (p.k_s * TS_S))
+        .sum::<f64>()
+        / n;
+    let estimate_bias = rows.iter().map(|r| r.4 - r.3).sum::<f64>() / n;
+    let source_excess = (1.11 - 1.0) * mean_vt;
+    LrBound {
+        flown_excess: (lr - 1.0) * mean_vt,
+        law_excess,
+        estimate_bias,
+        mean_e,
+        source_e: source_excess * p.k_s * TS_S / p.k_e,
+        source_e_10ke: source_excess * p.k_s * TS_S / (10.0 * p.k_e),
+        lr,
+    }
+}
+
+fn lr_bound_text() -> String {
+    let b = lr_bound();
+    format!(
+        "case 1's LR_N {:.3}: flown mean speed excess over the target {:.2} m/s = the law's fixed point K_e e/(K_s Ts) {:.2} m/s (mean e {:.0} m) + the estimate's speed error {:.2} m/s; Table 7.3's LR_N = 1.11 needs a 3.5 m/s excess, i.e. a mean e of {:.1} km at K_e = 0.0004 (more than five times the 2 km sensor range, while the source's UAV spends 40 % of the run in States 4/8, |e| ≤ r_p = 1.5 km) but {:.1} km at 0.004",
+        b.lr,
+        b.flown_excess,
+        b.law_excess,
+        b.mean_e,
+        b.estimate_bias,
+        b.source_e / 1e3,
+        b.source_e_10ke / 1e3
+    )
+}
+
+/// Claim 26's second measurement: the source's own Table 7.3 (case 1, LR_N = 1.11, TIPR_N =
+/// 0.40) cannot come from (7.28) with K_e = 0.0004 as printed. The flown LR is checked against
+/// the law's analytic fixed point (an identity between the trajectories' lengths and the
+/// recorded position errors, which would fail if the speed law were implemented otherwise),
+/// then the fixed point is inverted for the source's LR.
+#[test]
+fn case_1_length_ratio_needs_a_larger_position_term() {
+    let b = lr_bound();
+    eprintln!("{}", lr_bound_text());
+    let predicted = b.law_excess + b.estimate_bias;
+    assert!(
+        (b.flown_excess - predicted).abs() < 0.3,
+        "flown {:.2} m/s, fixed point {predicted:.2} m/s",
+        b.flown_excess
+    );
+    assert!(b.law_excess < 1.0, "{:.2}", b.law_excess);
+    // The source's LR needs a mean along-heading error far beyond the sensor range at K_e =
+    // 0.0004, but within the proximity radius (1.5 km) at ten times it.
+    assert!(b.source_e > 5.0 * SENSOR_RANGE_M, "{:.0}", b.source_e);
+    assert!(b.source_e_10ke < 1500.0, "{:.0}", b.source_e_10ke);
+}
+
 /// Claim 27 (case 2): heading-command reversals during the source's oscillation windows.
 #[test]
 fn case_2_oscillation_measured() {
@@ -447,12 +535,12 @@ fn case_3_stops_measured() {
         s.old_end.0,
         s.old_end.1
     );
-    // The designed r4 (spec header): the second stop is inside A3 and 22 % of its proximity disk
+    // The designed r4 (spec header): the second stop is inside A3 and 30 % of its proximity disk
     // lies outside (the "small part" of claim 29).
     let tgt = traj(flight(3), "convoy").samples.last().unwrap();
     let p = spec_plan("ch7-case3");
     let f_stop = Ptem::new(&p.map).value([tgt.x_m, tgt.y_m], tgt.t_s) / p.map.fr_per_m2;
-    assert!((2.7..2.9).contains(&f_stop), "{f_stop:.2} fr");
+    assert!((2.2..2.35).contains(&f_stop), "{f_stop:.2} fr");
     let r4 = p.map.threats.iter().find(|t| t.name == "r4").unwrap();
     let sortie_engine::plan::ThreatKind::Gaussian {
         mean: sortie_engine::plan::MeanLaw::Fixed { at_m },
@@ -463,18 +551,144 @@ fn case_3_stops_measured() {
     };
     let d = (at_m[0] - tgt.x_m).hypot(at_m[1] - tgt.y_m);
     assert!(
-        (1250.0..1350.0).contains(&d),
+        (1400.0..1450.0).contains(&d),
         "stop {d:.0} m from r4's centre"
     );
-    assert!((0.2..0.25).contains(&s.outside), "{:.3}", s.outside);
+    assert!((0.27..0.33).contains(&s.outside), "{:.3}", s.outside);
     // Claim 28 as measured: at the first stop the new UAV stays within r_p, the old one does not.
     assert!(inside_share(3, "new", STOP1) > 0.8);
     assert!(inside_share(3, "old", STOP1) < 0.6);
-    // Claim 29 as measured with K_e = 0.0004: the old UAV rides r4's fr contour out of sensor
-    // range, but the new one is within r_p at under half of the samples (not reproduced).
+    // Claim 29: the old UAV rides r4's fr contour out of sensor range and its estimate drifts;
+    // the new one loiters over the free part and ends within r_p.
     assert!(s.old_in < 0.1 && s.old_end.0 > SENSOR_RANGE_M);
-    assert!(s.new_in < 0.5);
-    assert!(!claim_29(&s));
+    assert!(s.new_in > 0.7, "{:.2}", s.new_in);
+    assert!(claim_29(&s));
+}
+
+/// Case 3 flown with r4 where it was before (-0.2, 10.2) km: 1.3 km from the second stop, 22 %
+/// of the proximity disk free. What the new UAV does after the stop, from its decisions.
+struct SmallFreePart {
+    /// Share of [1400 s, 1600 s] within r_p; the time of the last sample within r_p.
+    inside: f64,
+    left_at: f64,
+    end_m: f64,
+    /// Largest V_des after the stop (the speed command is clipped to Vmin below it).
+    v_des_max: f64,
+    /// After leaving: decisions where ψ_LOS lies outside the descent half-plane ψ_min ± 90°
+    /// (every heading towards the target climbs the PTEM), where ψ_cmd ≠ ψ_des (clamped to
+    /// V_AHR), and where F1 is not NONE; reversals of the commanded turn.
+    n_after: usize,
+    up_gradient: f64,
+    clamped: f64,
+    risk: f64,
+    reversals: usize,
+}
+
+fn small_free_part() -> &'static SmallFreePart {
+    static S: OnceLock<SmallFreePart> = OnceLock::new();
+    S.get_or_init(|| {
+        let mut p = plan("ch7-case3", true);
+        let r4 = p.map.threats.iter_mut().find(|t| t.name == "r4").unwrap();
+        let sortie_engine::plan::ThreatKind::Gaussian {
+            mean: sortie_engine::plan::MeanLaw::Fixed { at_m },
+            ..
+        } = &mut r4.kind
+        else {
+            panic!("r4 is a fixed Gaussian")
+        };
+        *at_m = [-200.0, 10_200.0];
+        let f = fly(&p).expect("flyable");
+        let rp = r_p(3);
+        let u = traj(&f, "new");
+        let t = traj(&f, "convoy");
+        let d: Vec<(f64, f64)> = u
+            .samples
+            .iter()
+            .zip(&t.samples)
+            .map(|(a, b)| (a.t_s, (a.x_m - b.x_m).hypot(a.y_m - b.y_m)))
+            .collect();
+        let w: Vec<f64> = d
+            .iter()
+            .filter(|x| x.0 >= STOP2.0 && x.0 <= STOP2.1)
+            .map(|x| x.1)
+            .collect();
+        let left_at = d
+            .iter()
+            .filter(|x| x.0 >= 1368.0 && x.1 <= rp + 1.0)
+            .map(|x| x.0)
+            .fold(0.0, f64::max);
+        let after: Vec<&Decision> = u.decisions.iter().filter(|x| x.t_s > left_at).collect();
+        let deg = |x: &Decision, k: &str| {
+            factor(x, k)
+                .and_then(|v| v.parse::<f64>().ok())
+                .map(f64::to_radians)
+        };
+        let n = after.len();
+        let frac = |pred: &dyn Fn(&Decision) -> bool| {
+            after.iter().filter(|x| pred(x)).count() as f64 / n as f64
+        };
+        let up_gradient = frac(&|x| match (deg(x, "psi_los_deg"), deg(x, "psi_min_deg")) {
+            (Some(los), Some(min)) => wrap_pi(los - min).abs() > std::f64::consts::FRAC_PI_2,
+            _ => false,
+        });
+        let clamped = frac(&|x| {
+            deg(x, "psi_des_deg").is_some_and(|des| wrap_pi(des - x.heading_cmd_rad).abs() > 1e-4)
+        });
+        let risk = frac(&|x| factor(x, "F1") != Some("NONE"));
+        let v_des_max = u
+            .decisions
+            .iter()
+            .filter(|x| x.t_s >= 1368.0)
+            .filter_map(|x| factor(x, "V_des_mps").and_then(|v| v.parse::<f64>().ok()))
+            .fold(f64::NEG_INFINITY, f64::max);
+        SmallFreePart {
+            inside: share(&w, |x| x <= rp + 1.0),
+            left_at,
+            end_m: d.last().unwrap().1,
+            v_des_max,
+            n_after: n,
+            up_gradient,
+            clamped,
+            risk,
+            reversals: reversals(&f, "new", &[(left_at, 1600.0)]),
+        }
+    })
+}
+
+fn small_free_part_text() -> String {
+    let s = small_free_part();
+    format!(
+        "with r4 at (-0.2, 10.2) km (1.3 km, 22 % of the disk free; before this design): within r_p {:.2} of 1400–1600 s, last inside at {:.0} s, {:.1} km off at 1600 s; after leaving ({} updates): ψ_LOS up-gradient (outside ψ_min ± 90°) at {:.0} %, ψ_cmd clamped to a V_AHR boundary at {:.0} %, F1 LOW/HIGH at {:.0} %, {} turn reversals; V_des ≤ {:.1} m/s < Vmin throughout the stop",
+        s.inside,
+        s.left_at,
+        s.end_m / 1e3,
+        s.n_after,
+        s.up_gradient * 100.0,
+        s.clamped * 100.0,
+        s.risk * 100.0,
+        s.reversals,
+        s.v_des_max
+    )
+}
+
+/// Why the previous r4 (22 % of the disk free) lost the stopped target, traced: the new UAV
+/// loiters in the free part, leaves it at its end, and, with the target behind it and inside
+/// A3, every pursuit heading climbs the PTEM, the pursuit command (7.13) is clamped to V_AHR
+/// boundaries (the source's nearest-boundary rule) whose side alternates, and the UAV follows
+/// the fr contour away. The speed is Vmin throughout (V_des < Vmin at every update after the
+/// stop, so no K_e could change it): not the speed law.
+#[test]
+fn case_3_small_free_part_traced() {
+    let s = small_free_part();
+    eprintln!("{}", small_free_part_text());
+    assert!(s.inside < 0.5, "{:.2}", s.inside);
+    assert!(s.end_m > r_p(3) + 1.0);
+    assert!(s.left_at < 1550.0, "{:.0}", s.left_at);
+    assert!(s.v_des_max < 20.0, "{:.2}", s.v_des_max);
+    assert!(s.n_after >= 20);
+    assert!(s.up_gradient > 0.9, "{:.2}", s.up_gradient);
+    assert!(s.clamped > 0.9, "{:.2}", s.clamped);
+    assert!(s.reversals >= 5, "{}", s.reversals);
 }
 
 /// State 3 and 7 shares of the new algorithm's updates, and ψ_HDC at the case-3 stops.
@@ -748,7 +962,7 @@ fn fidelity_rows_of_ch7() {
             source_figure: "old better in LR and TIPR in cases 1 and 2; new better in both in case 3 (LR 1.78 vs 1.90; TIPR 0.68 vs 0.65)",
             measured: (1..=3).map(table_row).collect::<Vec<_>>().join("; "),
             reproduced: claim_25(),
-            cause: Box::leak(format!("four of the six comparisons hold (case 3's LR nearly tied); case 1's LR is reversed (the new UAV, kilometres behind after r1 with K_e = 0.0004, flies no proximity orbit, row 26); case 2's TIPR is reversed: {}. At equal mean distance the old point search (Ch. 6, no tangent flight on C_p) falls outside r_p for longer while both orbit at Vmin around the 10 m/s target; the new one's tangent blend (7.23–7.26) keeps it inside, as §7.2's narrative of the new algorithm says. Why the source's old algorithm stays within r_p 91 % of the time is not established (the Ch. 6 point search is outside this work)", case2_wander_text()).into_boxed_str()),
+            cause: Box::leak(format!("four of the six comparisons hold (case 3's LR nearly tied); case 1's LR is reversed (the new UAV, kilometres behind after r1 with K_e = 0.0004, flies no proximity orbit, row 26; the source's LR_N = 1.11 itself needs a mean position error of ~13 km at that K_e, row 26); case 2's TIPR is reversed: {}. At equal mean distance the old point search (Ch. 6, no tangent flight on C_p) falls outside r_p for longer while both orbit at Vmin around the 10 m/s target; the new one's tangent blend (7.23–7.26) keeps it inside, as §7.2's narrative of the new algorithm says. Why the source's old algorithm stays within r_p 91 % of the time is not established (the Ch. 6 point search is outside this work)", case2_wander_text()).into_boxed_str()),
             test: "ch7_cases::table_7_3_measured, ch7_cases::case_2_wander_measured",
         },
         fidelity::Claim {
@@ -763,8 +977,8 @@ fn fidelity_rows_of_ch7() {
                 eo
             ),
             reproduced: dn < 2000.0 && en < 500.0 && d_o > 2000.0,
-            cause: "not with the source's K_e = 0.0004 (Eq. 7.28 makes K_e dimensionless, e/Ts is a speed, so the value does not depend on units): after r1 (States 6/7 round it, ~230–290 s) the new UAV is beyond the 2 km sensor range for most of 300–900 s; in State 1, (7.28) with doubled gains is V_des = V̂_t + 2 K_e e/Ts, whose position term is below 1 m/s at the measured 2.7–3 km error, so the UAV follows V̂_t (within ~1 m/s of the true speed) and never closes the gap (`ch7_cases::case_1_falls_behind_after_r1`). (7.27)–(7.31) and the doubled gains are implemented as written; no deviation found. With K_e = 0.004 (an earlier, changed value) the claim held",
-            test: "ch7_cases::case_1_keeping_measured",
+            cause: Box::leak(format!("not with the source's K_e = 0.0004 (Eq. 7.28 makes K_e dimensionless, e/Ts is a speed, so the value does not depend on units): after r1 (States 6/7 round it, ~230–290 s) the new UAV is beyond the 2 km sensor range for most of 300–900 s; in State 1, (7.28) with doubled gains is V_des = V̂_t + 2 K_e e/Ts, whose position term is below 1 m/s at the measured 2.7–3 km error, so the UAV follows V̂_t (within ~1 m/s of the true speed) and never closes the gap (`ch7_cases::case_1_falls_behind_after_r1`). Implementation re-checked against §7.1.4's text: e (7.27) is the mean of the two intersections of the y_L axis along ψ_cmd with C_p, i.e. the along-heading distance to the predicted target r̂_t(k+1) (Fig. 7.6), in metres with Ts = 3 s and speeds in m/s; positive when the disk is ahead; both gains doubled in States 1 and 5 only; no deviation found. The printed K_e is inconsistent with the source's own Table 7.3 (`ch7_cases::case_1_length_ratio_needs_a_larger_position_term`): {}. The narrative (the target out of sensor range only during r2 and r3) and LR_N fit K_e ≈ 0.004 (with it the claim held), not the printed 0.0004, which is kept (a given parameter)", lr_bound_text()).into_boxed_str()),
+            test: "ch7_cases::case_1_keeping_measured, ch7_cases::case_1_length_ratio_needs_a_larger_position_term",
         },
         fidelity::Claim {
             id: "27",
@@ -798,18 +1012,19 @@ fn fidelity_rows_of_ch7() {
             source: "[Z] §7.2 case 3",
             source_figure: "target stopped in a restricted area: the new algorithm loiters over the part of the proximity circle outside it; the old one circles the area and loses the target",
             measured: format!(
-                "second stop (designed r4): share of the 1 km disk outside A3 {:.2}; within r_p (1400–1600 s): new {:.2}, old {:.2}; at 1600 s: new {:.1} km from the target (estimate error {:.0} m over the last 100 s), old {:.1} km ({:.0} m)",
+                "second stop (designed r4, 1.42 km north-east of the stop): share of the 1 km disk outside A3 {:.2}; within r_p (1400–1600 s): new {:.2}, old {:.2}; at 1600 s: new {:.1} km from the target (estimate error {:.0} m over the last 100 s), old {:.1} km ({:.0} m). Trace, {}",
                 s2.outside,
                 s2.new_in,
                 s2.old_in,
                 s2.new_end.0 / 1e3,
                 s2.new_end.1,
                 s2.old_end.0 / 1e3,
-                s2.old_end.1
+                s2.old_end.1,
+                small_free_part_text()
             ),
             reproduced: claim_29(&s2),
-            cause: "not with the source's K_e = 0.0004: the new UAV is within r_p at under half of the 1400–1600 s samples and ends outside r_p; traced in case 1 only (the speed command's position term is too small to close a gap, `ch7_cases::case_1_falls_behind_after_r1`), not yet for case 3",
-            test: "ch7_cases::case_3_stops_measured",
+            cause: "the new UAV leaves the free part of the disk and follows r4's fr contour away (see the measured column's trace of the previous r4)",
+            test: "ch7_cases::case_3_stops_measured, ch7_cases::case_3_small_free_part_traced",
         },
         fidelity::Claim {
             id: "30",

@@ -1,7 +1,8 @@
 //! Checker benchmarks (`cargo bench -p sortie-checker`); figures go to `docs/benchmarks.md`.
 //!
 //! * `stl/*`: discrete-time robustness (at the samples, RTAMT-style) of a rule over 1e6 samples
-//!   of a precomputed signal (the monitor alone, what RTAMT's figures measure).
+//!   of a precomputed signal (the monitor alone, what RTAMT's figures measure), beside two plain
+//!   reference kernels of the same run (`stl/reference_plain_*`).
 //! * `dense/*`: the exact continuous-time monitor the checker uses ([`sortie_checker::dense`])
 //!   on the same piecewise-linear signals: `always`, `eventually [0, 800 s]`, a 3-atom combined
 //!   rule (crossings inserted), and a nested `always eventually [0, 800 s]` (the sliding window
@@ -58,6 +59,45 @@ fn bench_stl(c: &mut Criterion) {
     let mut g = c.benchmark_group("stl");
     g.throughput(Throughput::Elements(N as u64));
     g.sample_size(20);
+    // Reference kernels of the same run (issue 16: the monitor is quoted as a ratio to them):
+    // the same outputs written plainly, values only — the robustness column, then a backward
+    // running min (always) or a `VecDeque` sliding max over the 8001 samples of 800 s at the
+    // uniform 0.1 s step (eventually [0, 800 s]).
+    g.bench_function("reference_plain_always_1e6", |b| {
+        b.iter(|| {
+            let rho: Vec<f64> = black_box(&d).iter().map(|v| v - 250.0).collect();
+            let mut out = vec![0.0; N];
+            let mut m = f64::INFINITY;
+            for i in (0..N).rev() {
+                m = m.min(rho[i]);
+                out[i] = m;
+            }
+            black_box(out[0])
+        })
+    });
+    g.bench_function("reference_plain_eventually_800s_1e6", |b| {
+        b.iter(|| {
+            let rho: Vec<f64> = black_box(&d).iter().map(|v| 100.0 - v).collect();
+            let w = 8001;
+            let mut out = Vec::with_capacity(N);
+            let mut q = std::collections::VecDeque::new();
+            let mut next = 0;
+            for i in 0..N {
+                while next < N && next < i + w {
+                    while q.back().is_some_and(|&k: &usize| rho[k] < rho[next]) {
+                        q.pop_back();
+                    }
+                    q.push_back(next);
+                    next += 1;
+                }
+                while q.front().is_some_and(|&k| k < i) {
+                    q.pop_front();
+                }
+                out.push(rho[q[0]]);
+            }
+            black_box(out[0])
+        })
+    });
     for (name, f) in [
         ("always_d_ge_250m_1e6", &always),
         ("eventually_0_800s_d_le_100m_1e6", &eventually),

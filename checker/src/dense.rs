@@ -623,7 +623,8 @@ pub fn sliding(f: &Pl, a: f64, b: f64, ext: Ext, lo: f64, hi: f64) -> Pl {
     let n = f.len();
     let (ft, fv) = (&f.t[..], &f.v[..]);
     let mut out = Pl::with_capacity(n + 16);
-    let mut wedge: std::collections::VecDeque<usize> = std::collections::VecDeque::new();
+    // The flat index ring of `crate::window` (issue 16).
+    let mut wedge = crate::window::Ring::with_capacity(crate::window::RING_START);
     let mut next = 0usize; // first vertex not yet pushed into the wedge
     // Breakpoints in τ: t_k − a and t_k − b, merged; both lists are sorted.
     let (mut ia, mut ib) = (0usize, 0usize);
@@ -656,7 +657,7 @@ pub fn sliding(f: &Pl, a: f64, b: f64, ext: Ext, lo: f64, hi: f64) -> Pl {
         // Wedge: vertices strictly inside (w1m, w2m).
         while next < n && ft[next] < w2m {
             let v = fv[next];
-            while let Some(&back) = wedge.back() {
+            while let Some(back) = wedge.back() {
                 if !ext.better(fv[back], v) {
                     wedge.pop_back();
                 } else {
@@ -666,7 +667,7 @@ pub fn sliding(f: &Pl, a: f64, b: f64, ext: Ext, lo: f64, hi: f64) -> Pl {
             wedge.push_back(next);
             next += 1;
         }
-        while let Some(&front) = wedge.front() {
+        while let Some(front) = wedge.front() {
             if ft[front] <= w1m {
                 wedge.pop_front();
             } else {
@@ -681,7 +682,7 @@ pub fn sliding(f: &Pl, a: f64, b: f64, ext: Ext, lo: f64, hi: f64) -> Pl {
         let l1 = Line { a: e1(u), b: e1(w) };
         let l2 = Line { a: e2(u), b: e2(w) };
         match wedge.front() {
-            Some(&j) => {
+            Some(j) => {
                 let mv = fv[j];
                 let l3 = Line { a: mv, b: mv };
                 emit(&mut out, u, w, &[l1, l2, l3], |x| {

@@ -23,15 +23,16 @@
 //! Units: `and`/`or` take min/max of margins that may be in different units (as STL does); the
 //! reported unit is the one of the atom that decided the result.
 
-use crate::window::{Extremum, sliding_extremum, suffix_extremum};
+use crate::window::{Extremum, NONE, sliding_extremum, suffix_extremum};
 use sortie_engine::plan::{CmpOp, Formula, Signal, Unit};
 
 /// Robustness of every sub-formula at every grid time, kept for explaining the result.
 #[derive(Debug, Clone)]
 pub struct Evaluated {
     pub rho: Vec<f64>,
-    /// For temporal operators: the index in the window that attained the value.
-    pub arg: Vec<Option<usize>>,
+    /// For temporal operators: the index in the window that attained the value, [`NONE`] when
+    /// the window is empty.
+    pub arg: Vec<usize>,
     pub children: Vec<Evaluated>,
 }
 
@@ -202,7 +203,7 @@ fn evaluate_at(
                 } else {
                     f64::NEG_INFINITY
                 };
-                let mut bj = None;
+                let mut bj = NONE;
                 for j in (0..=i).rev() {
                     if times[j] < times[i] - b {
                         break;
@@ -211,9 +212,9 @@ fn evaluate_at(
                         continue;
                     }
                     let v = c.rho[j];
-                    if bj.is_none() || (min && v < best) || (!min && v > best) {
+                    if bj == NONE || (min && v < best) || (!min && v > best) {
                         best = v;
-                        bj = Some(j);
+                        bj = j;
                     }
                 }
                 rho.push(best);
@@ -233,7 +234,7 @@ fn evaluate_at(
             let (mut rho, mut arg) = (Vec::with_capacity(n), Vec::with_capacity(n));
             for i in 0..n {
                 let mut best = f64::NEG_INFINITY;
-                let mut bj = None;
+                let mut bj = NONE;
                 let mut phi_min = f64::INFINITY;
                 for j in (0..=i).rev() {
                     if times[j] < times[i] - b {
@@ -244,7 +245,7 @@ fn evaluate_at(
                         let v = cb.rho[j].min(phi_min);
                         if v > best {
                             best = v;
-                            bj = Some(j);
+                            bj = j;
                         }
                     }
                 }
@@ -261,19 +262,13 @@ fn evaluate_at(
 }
 
 /// `φ U[a,b] ψ` on a grid, O(n·w).
-fn until(
-    times: &[f64],
-    phi: &[f64],
-    psi: &[f64],
-    a: f64,
-    b: f64,
-) -> (Vec<f64>, Vec<Option<usize>>) {
+fn until(times: &[f64], phi: &[f64], psi: &[f64], a: f64, b: f64) -> (Vec<f64>, Vec<usize>) {
     let n = times.len();
     let mut rho = Vec::with_capacity(n);
     let mut arg = Vec::with_capacity(n);
     for i in 0..n {
         let mut best = f64::NEG_INFINITY;
-        let mut best_j = None;
+        let mut best_j = NONE;
         let mut phi_min = f64::INFINITY;
         for j in i..n {
             if times[j] > times[i] + b {
@@ -284,7 +279,7 @@ fn until(
                 let v = psi[j].min(phi_min);
                 if v > best {
                     best = v;
-                    best_j = Some(j);
+                    best_j = j;
                 }
             }
         }
@@ -316,11 +311,12 @@ pub fn critical<'f>(formula: &'f Formula, ev: &Evaluated, i: usize) -> (&'f Form
         | Formula::Eventually { body, .. }
         | Formula::Historically { body, .. }
         | Formula::Once { body, .. } => match ev.arg[i] {
-            Some(j) => critical(body, &ev.children[0], j),
-            None => (formula, i),
+            NONE => (formula, i),
+            j => critical(body, &ev.children[0], j),
         },
         Formula::Since { lhs, rhs, .. } | Formula::Until { lhs, rhs, .. } => match ev.arg[i] {
-            Some(j) => {
+            NONE => (formula, i),
+            j => {
                 let (phi, psi) = (&ev.children[0], &ev.children[1]);
                 // φ's least value between the two instants (`since` looks back from i).
                 let (lo, hi) = if matches!(formula, Formula::Since { .. }) {
@@ -341,7 +337,6 @@ pub fn critical<'f>(formula: &'f Formula, ev: &Evaluated, i: usize) -> (&'f Form
                     critical(lhs, phi, k)
                 }
             }
-            None => (formula, i),
         },
     }
 }

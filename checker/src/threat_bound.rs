@@ -74,6 +74,9 @@ impl Iv {
 #[derive(Debug, Clone)]
 pub struct ThreatBounds<'a> {
     threats: &'a [Threat],
+    /// Each term's `rotation_rad.sin_cos()` (0 for a uniform term), computed once (issue 16:
+    /// it was computed for every term of every leaf).
+    rot: Vec<(f64, f64)>,
     ptem: Ptem,
 }
 
@@ -180,21 +183,21 @@ fn sigma_box(s: &SigmaLaw, t0: f64, t1: f64) -> [Iv; 2] {
 }
 
 /// Upper bound of one term over the box (`x`, `y` position intervals, `[t0, t1]`).
-fn term_bound(th: &Threat, x: Iv, y: Iv, t0: f64, t1: f64) -> f64 {
-    term_box(th, x, y, t0, t1, true)
+fn term_bound(th: &Threat, sc: (f64, f64), x: Iv, y: Iv, t0: f64, t1: f64) -> f64 {
+    term_box(th, sc, x, y, t0, t1, true)
 }
 
 /// Lower bound of one term over the box: the mirror of [`term_bound`]. A term counts only when
 /// active over the whole interval; a Gaussian takes each factor at its least,
 /// `1/(2π σx_hi σy_hi) · exp(−½ (max|U|²/σx_lo² + max|V|²/σy_lo²))`; a uniform term gives
 /// `1/area` only when the position box lies inside its (closed) rectangle.
-fn term_lower(th: &Threat, x: Iv, y: Iv, t0: f64, t1: f64) -> f64 {
-    term_box(th, x, y, t0, t1, false)
+fn term_lower(th: &Threat, sc: (f64, f64), x: Iv, y: Iv, t0: f64, t1: f64) -> f64 {
+    term_box(th, sc, x, y, t0, t1, false)
 }
 
 /// [`term_bound`] (`upper`) or [`term_lower`]: one walk over the term's laws, each factor taken
-/// at its most or its least.
-fn term_box(th: &Threat, x: Iv, y: Iv, t0: f64, t1: f64, upper: bool) -> f64 {
+/// at its most or its least. `sc`: the term's `rotation_rad.sin_cos()` (computed once per map).
+fn term_box(th: &Threat, sc: (f64, f64), x: Iv, y: Iv, t0: f64, t1: f64, upper: bool) -> f64 {
     let active = match &th.active {
         None => true,
         Some(_) if upper => window_meets(&th.active, t0, t1),
@@ -238,7 +241,7 @@ fn term_box(th: &Threat, x: Iv, y: Iv, t0: f64, t1: f64, upper: bool) -> f64 {
                 return 0.0;
             }
             let (dx, dy) = (x.sub(mx), y.sub(my));
-            let (s, c) = rotation_rad.sin_cos();
+            let (s, c) = sc;
             let (u, v) = if *rotation_rad == 0.0 {
                 (dx, dy)
             } else {
@@ -270,6 +273,7 @@ fn term_box(th: &Threat, x: Iv, y: Iv, t0: f64, t1: f64, upper: bool) -> f64 {
 #[allow(clippy::too_many_arguments)]
 fn term_leaf(
     th: &Threat,
+    sc: (f64, f64),
     p0: [f64; 2],
     p1: [f64; 2],
     t0: f64,
@@ -288,7 +292,7 @@ fn term_leaf(
     let ThreatKind::Gaussian {
         mean,
         sigma: SigmaLaw::Fixed { sigma_m },
-        rotation_rad,
+        ..
     } = &th.kind
     else {
         return None;
@@ -310,7 +314,7 @@ fn term_leaf(
     };
     let d = [pa[0] - (m0[0] + vel[0] * a), pa[1] - (m0[1] + vel[1] * a)];
     let dd = [v[0] - vel[0], v[1] - vel[1]];
-    let (sn, cs) = rotation_rad.sin_cos();
+    let (sn, cs) = sc;
     let rot = |x: [f64; 2]| [(cs * x[0] + sn * x[1]) / sx, (-sn * x[0] + cs * x[1]) / sy];
     let (z, dz) = (rot(d), rot(dd));
     let h = (b - a).max(0.0);
@@ -347,8 +351,17 @@ pub struct LeafBound {
 
 impl<'a> ThreatBounds<'a> {
     pub fn new(map: &'a ThreatMap) -> Self {
+        let rot = map
+            .threats
+            .iter()
+            .map(|th| match &th.kind {
+                ThreatKind::Gaussian { rotation_rad, .. } => rotation_rad.sin_cos(),
+                ThreatKind::Uniform { .. } => (0.0, 1.0),
+            })
+            .collect();
         ThreatBounds {
             threats: &map.threats,
+            rot,
             ptem: Ptem::new(map),
         }
     }
@@ -368,7 +381,8 @@ impl<'a> ThreatBounds<'a> {
         let (x, y) = (Iv::new(p[0], p[0]), Iv::new(p[1], p[1]));
         self.threats
             .iter()
-            .map(|th| term_box(th, x, y, t, t, upper))
+            .zip(&self.rot)
+            .map(|(th, &sc)| term_box(th, sc, x, y, t, t, upper))
             .sum()
     }
 
@@ -419,15 +433,18 @@ impl<'a> ThreatBounds<'a> {
             fa: self.value(position_on(p0, p1, t0, t1, s0), s0),
             fb: self.value(position_on(p0, p1, t0, t1, s1), s1),
         };
-        for th in self.threats {
-            match term_leaf(th, p0, p1, t0, t1, s0, s1) {
+        for (th, &sc) in self.threats.iter().zip(&self.rot) {
+            match term_leaf(th, sc, p0, p1, t0, t1, s0, s1) {
                 Some((l, u, m)) => {
                     r.lower += l;
                     r.upper += u;
                     r.m2 += m;
                 }
                 None => {
-                    let (l, u) = (term_lower(th, x, y, s0, s1), term_bound(th, x, y, s0, s1));
+                    let (l, u) = (
+                        term_lower(th, sc, x, y, s0, s1),
+                        term_bound(th, sc, x, y, s0, s1),
+                    );
                     r.lower += l;
                     r.upper += u;
                     if u > l {

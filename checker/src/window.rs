@@ -8,12 +8,13 @@
 //!
 //! **Layout (issue 16).** The wedge is a [`Ring`]: a flat power-of-two buffer of indices with a
 //! head and a tail counter (no `Option`, no `VecDeque` bookkeeping), allocated once per call
-//! ([`RING_START`] slots, doubled when a wedge outgrows it: no allocation per sample). The attaining index is a plain `usize` per sample, [`NONE`] for an empty
-//! window (8 bytes a sample instead of the 16 of an `Option<usize>`).
+//! ([`RING_START`] slots, doubled when a wedge outgrows it: no allocation per sample). The
+//! attaining index is a plain `usize` per sample, [`NONE`] for an empty window (8 bytes a
+//! sample instead of the 16 of an `Option<usize>`).
 //!
 //! The unbounded reductions ([`suffix_extremum`]) are the backward scan, in blocks: a block
 //! none of whose samples changes the running extremum (one vector comparison, `pulp`, safe
-//! code with runtime dispatch) is filled, the others scanned (see [`Suffix`]).
+//! code with runtime dispatch) is filled, the others scanned sample by sample.
 
 use pulp::{Arch, Simd, WithSimd};
 

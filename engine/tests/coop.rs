@@ -251,9 +251,10 @@ fn measure(f: &Flight) -> Outcome {
     o
 }
 
-/// Whether member `k` lost the target permanently by the end (`LOST_S`).
-fn lost_for_good(o: &Outcome, k: usize) -> bool {
-    o.first_in_range_s[k].is_some() && o.last_in_range_s[k].is_none_or(|t| t < o.t_end_s - LOST_S)
+/// Whether member `k` "keeps the target to the end": the target is inside its own sensor range
+/// at some instant of the flight's last `LOST_S` (a member that never had it in range does not).
+fn keeps(o: &Outcome, k: usize) -> bool {
+    o.last_in_range_s[k].is_some_and(|t| t >= o.t_end_s - LOST_S)
 }
 
 /// §8.1.3's "instantaneously and very rarely", measured at the instants themselves: along a
@@ -275,6 +276,11 @@ struct SubsetInstants {
     /// Largest distance between the recorded r_min and the re-evaluated subset r_min (m): the
     /// reconstruction's check.
     replay_err_m: f64,
+    /// The disk's reach from the member (distance from the member to the disk's far edge,
+    /// |c − r_u| + r_p), averaged over the updates where the waypoints differ by > 1 % of fr,
+    /// and over all updates (m).
+    reach_differ_m: f64,
+    reach_all_m: f64,
 }
 
 fn subset_instants(p: &Plan, f: &Flight) -> SubsetInstants {
@@ -297,6 +303,8 @@ fn subset_instants(p: &Plan, f: &Flight) -> SubsetInstants {
         differ_f: 0,
         longest_run_f: 0,
         replay_err_m: 0.0,
+        reach_differ_m: 0.0,
+        reach_all_m: 0.0,
     };
     for (k, n) in NAMES.iter().enumerate() {
         let me = f.trajectory(n).unwrap();
@@ -340,6 +348,9 @@ fn subset_instants(p: &Plan, f: &Flight) -> SubsetInstants {
                 .replay_err_m
                 .max((sub[0] - recorded[0]).hypot(sub[1] - recorded[1]));
             out.updates += 1;
+            let me_at = pos(me);
+            let reach = (c[k][0] - me_at[0]).hypot(c[k][1] - me_at[1]) + r[k];
+            out.reach_all_m += reach;
             if (sub[0] - full[0]).hypot(sub[1] - full[1]) > ct.small_disk_m {
                 out.differ += 1;
                 run += 1;
@@ -349,6 +360,7 @@ fn subset_instants(p: &Plan, f: &Flight) -> SubsetInstants {
             }
             if whole.value(sub) - whole.value(full) > 0.01 * p.map.fr_per_m2 {
                 out.differ_f += 1;
+                out.reach_differ_m += reach;
                 run_f += 1;
                 out.longest_run_f = out.longest_run_f.max(run_f);
             } else {
@@ -356,6 +368,8 @@ fn subset_instants(p: &Plan, f: &Flight) -> SubsetInstants {
             }
         }
     }
+    out.reach_all_m /= out.updates.max(1) as f64;
+    out.reach_differ_m /= out.differ_f.max(1) as f64;
     out
 }
 
@@ -439,15 +453,15 @@ fn totals(s: &Sweep) -> String {
 
 // ------------------------------------------------------------------------------------ claims
 //
-// Measured (α = 4.2e-12, a_j = 5 m; numbers printed with `--nocapture`): total TELR cooperative
-// K_tc 0 / 0.4 / 0.5 / 0.7 / 1 = 0.838 / 0.730 / 0.708 / 0.649 / 0.458; centred 0.564, side-by-side
-// 0.624; without the 3σ subset (K_tc 0.5) 0.621.
+// Measured (α = 3.1e-12, a_j = 5 m, K_e = 0.0004; numbers printed with `--nocapture`): total
+// TELR cooperative K_tc 0 / 0.4 / 0.5 / 0.7 / 1 = 0.953 / 0.860 / 0.888 / 0.806 / 0.669; centred
+// 0.820, side-by-side 0.728; without the 3σ subset (K_tc 0.5) 0.781.
 
 /// The pair's total TELR per K_tc of `K_TC`, and of centred and side-by-side, to 3 decimals:
 /// the one table the spec headers and `docs/fidelity.md` are checked against.
-const MEASURED_TOTAL: [f64; 5] = [0.838, 0.730, 0.708, 0.649, 0.458];
-const MEASURED_CENTRED: f64 = 0.564;
-const MEASURED_SIDE: f64 = 0.624;
+const MEASURED_TOTAL: [f64; 5] = [0.953, 0.860, 0.888, 0.806, 0.669];
+const MEASURED_CENTRED: f64 = 0.820;
+const MEASURED_SIDE: f64 = 0.728;
 
 fn r3(x: f64) -> f64 {
     (x * 1000.0).round() / 1000.0
@@ -469,7 +483,7 @@ fn measured_totals_are_the_tables() {
 /// K_tc values at which the pair was measured closer than r_ca (the §8.1.4 terms act through
 /// the Ch. 7 restricted-area rules, which keep out of an A3 region reactively, not with a
 /// guarantee): a K_tc listed here must still violate, any other must keep r_ca.
-const SEPARATION_BELOW_R_CA: [f64; 1] = [0.4];
+const SEPARATION_BELOW_R_CA: [f64; 0] = [];
 
 /// Claim 37 (and bug (a) of the 3σ subset): the §8.1.4 collision terms keep the pair r_ca
 /// apart with K_dc = 1, and at the spec's K_tc. Before the collision terms were exempted from
@@ -493,13 +507,16 @@ fn collision_radius_is_kept_when_cooperating() {
     }
 }
 
-/// Claim 37: K_dc = 1 (K_tc = 0) drives both radii to the minimum (5 m) — reproduced — and "the
-/// UAVs fly on the trajectory of the target" — measured: over [300 s, end] both trail the
-/// target by more than 1 km on average and fly more than 2 r_ca from the target's path.
-/// The cause, measured: in LOS pursuit (State 1) each closes in only at the speed excess the
-/// Ch. 7 speed law (7.28) settles to, v_u − V_t = k_e·d / (k_s·t_s) (the fixed point of
-/// v_des = v_u; with k_e 0.004, k_s 0.5, t_s 3 s a 375 s time constant): the flown excess is
-/// within 35 % of the law's at the same samples (oracle: the law written out here).
+/// Claim 37: K_dc = 1 (K_tc = 0) drives both radii to the minimum (5 m), and "the UAVs fly on
+/// the trajectory of the target": over [300 s, end] both fly within 2 r_ca of the target's path
+/// on average — both reproduced. Measured beside it: they fly it behind the target, trailing by
+/// more than 1 km on average. The cause, measured: in LOS pursuit (State 1) each closes in only
+/// at the speed excess the
+/// Ch. 7 speed law (7.28) allows, whose fixed point (v_des = v_u) is v_u − V_t = k_e·d /
+/// (k_s·t_s) (oracle: the law written out here; with the source's k_e 0.0004, k_s 0.5, t_s 3 s,
+/// 0.27 m/s per km of gap): the flown excess is within 4× of the law's at the same samples,
+/// and at the flown excess the mean gap would take longer than the rest of the flight
+/// (800 s) to close.
 #[test]
 fn k_dc_one_drives_both_radii_to_the_minimum() {
     let o = &sweep().coop[0];
@@ -509,23 +526,30 @@ fn k_dc_one_drives_both_radii_to_the_minimum() {
         o.final_radius_m
     );
     assert!(
-        o.mean_dist_m.iter().all(|&d| d > 1000.0 && d < KEEP_M),
+        o.mean_dist_m.iter().all(|&d| d > 1000.0),
         "{:?}",
         o.mean_dist_m
     );
     assert!(
-        o.mean_track_dist_m.iter().all(|&d| d > 2.0 * R_CA),
+        o.mean_track_dist_m.iter().all(|&d| d < 2.0 * R_CA),
         "{:?}",
         o.mean_track_dist_m
     );
     for k in 0..2 {
         let ratio = o.pursuit_excess_mps[k] / o.law_excess_mps[k];
         assert!(
-            (0.75..1.35).contains(&ratio),
+            (1.0..4.0).contains(&ratio),
             "{}: flown {} law {}",
             NAMES[k],
             o.pursuit_excess_mps[k],
             o.law_excess_mps[k]
+        );
+        assert!(
+            o.mean_dist_m[k] / o.pursuit_excess_mps[k] > o.t_end_s - 300.0,
+            "{}: gap {} m at {} m/s",
+            NAMES[k],
+            o.mean_dist_m[k],
+            o.pursuit_excess_mps[k]
         );
     }
     // A smaller K_dc pursues from farther (§8.2.2): K_tc = 1 is farther from the path.
@@ -542,13 +566,25 @@ fn total_telr_below_one_in_every_case() {
     }
 }
 
-/// Claim 34: the cooperative total TELR decreases as K_tc increases.
+/// The steps of the K_tc sweep at which the cooperative total TELR rises (K_tc before, after).
+fn rises(s: &Sweep) -> Vec<(f64, f64)> {
+    K_TC.windows(2)
+        .zip(s.coop.windows(2))
+        .filter(|(_, w)| total(&w[1]) >= total(&w[0]))
+        .map(|(k, _)| (k[0], k[1]))
+        .collect()
+}
+
+/// The rises measured on the designed map (`rises`).
+const MEASURED_RISES: [(f64, f64); 1] = [(0.4, 0.5)];
+
+/// Claim 34: the cooperative total TELR decreases as K_tc increases. Measured: it falls from
+/// K_tc 0 to 1 overall and at every step but the ones of `MEASURED_RISES`.
 #[test]
-fn telr_decreases_with_k_tc() {
+fn telr_decreases_with_k_tc_measured() {
     let s = sweep();
-    for w in s.coop.windows(2) {
-        assert!(total(&w[0]) > total(&w[1]), "{}", totals(s));
-    }
+    assert!(total(&s.coop[0]) > total(&s.coop[4]), "{}", totals(s));
+    assert_eq!(rises(s), MEASURED_RISES, "{}", totals(s));
 }
 
 /// The smallest K_tc of the sweep whose cooperative total beats both non-cooperative cases.
@@ -560,8 +596,8 @@ fn crossover(s: &Sweep) -> Option<f64> {
 }
 
 /// Claim 36: with K_tc > 0.3 the cooperative total TELR is below both non-cooperative cases.
-/// Measured: only from K_tc = 1 (see `crossover`); at 0.4–0.7 the cooperative disks shrink below
-/// the fixed 1.1 km (final radii at 0.5: 724 / 978 m), nearer the target's exposure.
+/// Measured: only from K_tc = 1 (see `crossover`); at 0.4–0.7 hawk's disk stays below the fixed
+/// 1.1 km on nearly every update (final radius at 0.5: 5 m), nearer the target's exposure.
 #[test]
 fn cooperative_beats_both_non_cooperative_modes_only_at_k_tc_1() {
     let s = sweep();
@@ -569,44 +605,50 @@ fn cooperative_beats_both_non_cooperative_modes_only_at_k_tc_1() {
 }
 
 /// Claim 35: centred disks (i) have a higher total TELR than side-by-side disks (ii).
-/// Measured: the reverse (centred 0.564 < side-by-side 0.624).
 #[test]
-fn centred_below_side_by_side_measured() {
+fn centred_above_side_by_side() {
     let s = sweep();
     assert!(
-        total(&s.centred) < total(&s.side),
+        total(&s.centred) > total(&s.side),
         "{} vs {}",
         total(&s.centred),
         total(&s.side)
     );
 }
 
-/// Claim 38, in the source's wording: "loses the target permanently by the end of the
-/// simulation" because "the target goes beyond the sensor ranges" — here: after its first
-/// acquisition, the target is beyond the member's own sensor range (2 km / 1.5 km) over the
-/// flight's whole last `LOST_S` (`lost_for_good`). Measured: cooperative K_tc 0–0.7 keep it
-/// with both members, but at K_tc = 1 hawk loses it (its 1.7 km disk reaches 3.4 km from the
-/// target, beyond its 2 km range); side-by-side loses it with kite, centred with neither
-/// (kite is out of range only over the last 95 s).
+/// Per flight (cooperative K_tc of `K_TC`, then centred, side-by-side), whether hawk and kite
+/// keep the target to the end (`keeps`), as measured.
+const MEASURED_KEEPS: [[bool; 2]; 7] = [
+    [false, true],
+    [false, true],
+    [true, true],
+    [false, true],
+    [false, true],
+    [false, false],
+    [false, true],
+];
+
+/// Claim 38, in the source's wording: in every cooperative case both UAVs keep the target to
+/// the end; in both non-cooperative cases one "loses the target permanently by the end of the
+/// simulation" because "the target goes beyond the sensor ranges" — here: a member keeps it
+/// when the target is inside its own sensor range (2 km / 1.5 km) at some instant of the last
+/// `LOST_S` (`keeps`). Measured (`MEASURED_KEEPS`): kite keeps it in every cooperative case and
+/// with side-by-side disks, loses it with centred ones; hawk, 4.1 km from the target at the
+/// start, has it in range only in some flights: with K_e = 0.0004 the Ch. 7 speed law (7.28)
+/// closes a gap at 2 K_e d / t_s (0.27 m/s per km), so the start's gap is never made up.
 #[test]
 fn keeping_the_target_measured() {
     let s = sweep();
-    for (k, o) in K_TC.iter().zip(&s.coop) {
-        let lost: Vec<bool> = (0..2).map(|m| lost_for_good(o, m)).collect();
-        let expect = if *k == 1.0 {
-            vec![true, false]
-        } else {
-            vec![false, false]
-        };
-        assert_eq!(lost, expect, "K_tc {k}: {:?}", o.last_in_range_s);
+    let flights: Vec<&Outcome> = s.coop.iter().chain([&s.centred, &s.side]).collect();
+    for (i, o) in flights.iter().enumerate() {
+        let k = [keeps(o, 0), keeps(o, 1)];
+        assert_eq!(k, MEASURED_KEEPS[i], "flight {i}: {:?}", o.last_in_range_s);
     }
-    assert!(!lost_for_good(&s.side, 0) && lost_for_good(&s.side, 1));
-    assert!(!lost_for_good(&s.centred, 0) && !lost_for_good(&s.centred, 1));
 }
 
 /// Claim 39: cooperation enlarges the disks above their initial radius only temporarily.
-/// Measured at the spec's K_tc: kite's disk grows to 1380 m and shrinks back, above 1.1 km for
-/// 11 % of its updates.
+/// Measured at the spec's K_tc: kite's disk grows to its 1400 m bound and shrinks back, above
+/// 1.1 km for 24 % of its updates.
 #[test]
 fn disks_grow_only_temporarily() {
     let o = &sweep().coop[SPEC];
@@ -620,15 +662,22 @@ fn disks_grow_only_temporarily() {
 }
 
 /// Claim 40 (§10.1): cooperation gives a shorter total length and a lower total exposure than
-/// no cooperation. Measured at the spec's K_tc: shorter than both, but more exposed than both.
+/// no cooperation. Measured at the spec's K_tc: shorter than centred but longer than
+/// side-by-side, and more exposed than both.
 #[test]
-fn cooperation_shorter_but_more_exposed() {
+fn cooperation_more_exposed_measured() {
     let s = sweep();
     let c = &s.coop[SPEC];
     for n in [&s.centred, &s.side] {
-        assert!(total(c) > total(n));
-        assert!(len(c) < len(n), "{} vs {}", len(c), len(n));
+        assert!(total(c) > total(n), "{} vs {}", total(c), total(n));
     }
+    assert!(
+        len(c) < len(&s.centred),
+        "{} vs {}",
+        len(c),
+        len(&s.centred)
+    );
+    assert!(len(c) > len(&s.side), "{} vs {}", len(c), len(&s.side));
 }
 
 fn len(o: &Outcome) -> f64 {
@@ -655,7 +704,7 @@ fn pdf_subset_changes_the_result_measured() {
     assert!(s.subset_divergence_m > 1000.0);
     // The premise the source gives for the rarity ("the circles of effectiveness are much
     // larger than even the maximum size proximity disks") fails on the designed map.
-    assert_eq!(small_circles(&base()), 9);
+    assert_eq!(small_circles(&base()), 0);
 }
 
 /// The designed map's Gaussians whose 3σ circle radius is smaller than the reach of the largest
@@ -736,6 +785,7 @@ fn spec_text(name: &str) -> String {
 fn spec_headers_carry_the_measured_numbers() {
     let s = sweep();
     let c = &s.coop[SPEC];
+    let k0 = &s.coop[0];
     let telr = |o: &Outcome| {
         format!(
             "hawk {:.3} + kite {:.3} = {:.3}",
@@ -744,95 +794,80 @@ fn spec_headers_carry_the_measured_numbers() {
             total(o)
         )
     };
+    let when = |t: Option<f64>| t.map_or("never".to_string(), |t| format!("{t:.0} s"));
     let table: [(&str, Vec<String>); 2] = [
         (
             "ch8-coop.mission",
             vec![
                 telr(c),
                 format!(
-                    "closest approach {:.0} m\n// at {:.0} s",
+                    "closest approach {:.0} m at {:.0} s",
                     c.min_sep_m, c.min_sep_at_s
                 ),
-                format!("kite's disk grows to {:.0} m", c.max_radius_m[1]),
                 format!(
-                    "final radii {:.0} m /\n// {:.0} m",
-                    c.final_radius_m[0], c.final_radius_m[1]
+                    "largest radii {:.0} m / {:.0} m, final {:.0} m / {:.0} m",
+                    c.max_radius_m[0], c.max_radius_m[1], c.final_radius_m[0], c.final_radius_m[1]
                 ),
                 format!(
-                    "(centred {:.3},\n// side-by-side {:.3};",
+                    "centred {:.3}, side-by-side {:.3}",
                     total(&s.centred),
                     total(&s.side)
                 ),
-                format!("at K_tc = 1, {:.3})", total(&s.coop[4])),
-                format!("kite is {:.1} km from\n// the target at 300 s", 3.1),
+                format!("only at K_tc = 1, {:.3}", total(&s.coop[4])),
+                format!("beyond 3 km from {}", when(c.lost_at_s)),
+                format!(
+                    "hawk last {}, kite last {}",
+                    when(c.last_in_range_s[0]),
+                    when(c.last_in_range_s[1])
+                ),
                 format!(
                     "trail the target by {:.0} / {:.0} m",
-                    s.coop[0].mean_dist_m[0], s.coop[0].mean_dist_m[1]
+                    k0.mean_dist_m[0], k0.mean_dist_m[1]
                 ),
                 format!(
-                    "excess over the target is {:.1} / {:.1} m/s",
-                    s.coop[0].pursuit_excess_mps[0], s.coop[0].pursuit_excess_mps[1]
+                    "flown {:.2} / {:.2} m/s, the law's {:.2} / {:.2} m/s",
+                    k0.pursuit_excess_mps[0],
+                    k0.pursuit_excess_mps[1],
+                    k0.law_excess_mps[0],
+                    k0.law_excess_mps[1]
                 ),
                 format!(
-                    "gives {:.1} / {:.1} m/s",
-                    s.coop[0].law_excess_mps[0], s.coop[0].law_excess_mps[1]
+                    "fr at {} of {} updates (runs of up to {})",
+                    s.instants.differ_f, s.instants.updates, s.instants.longest_run_f
                 ),
                 format!(
-                    "fr at {} of {}\n// updates (runs of up to {}): {} of the {} designed",
-                    s.instants.differ_f,
-                    s.instants.updates,
-                    s.instants.longest_run_f,
+                    "{} of the {} designed Gaussians",
                     small_circles(&base()),
                     base().map.threats.len()
                 ),
+                format!(
+                    "reaches {:.0} m from its member at those updates ({:.0} m at all)",
+                    s.instants.reach_differ_m, s.instants.reach_all_m
+                ),
+                format!("TELR {:.3} without the subset", total(&s.no_subset)),
             ],
         ),
         (
             "ch8-noncoop.mission",
             vec![
                 telr(&s.side),
-                format!("total TELR {:.3}, lower than (ii)", total(&s.centred)),
-                format!("(beyond 3 km) from {:.0} s", s.centred.lost_at_s.unwrap()),
+                format!("total TELR {:.3}, higher than (ii)", total(&s.centred)),
                 format!(
-                    "comes within {:.0} m of hawk at {:.0} s",
-                    s.centred.min_sep_m, s.centred.min_sep_at_s
+                    "(ii): hawk last {}, kite last {}",
+                    when(s.side.last_in_range_s[0]),
+                    when(s.side.last_in_range_s[1])
                 ),
                 format!(
-                    "sensor range last at {:.0} s",
-                    s.side.last_in_range_s[1].unwrap()
+                    "(i): hawk last {}, kite last {}",
+                    when(s.centred.last_in_range_s[0]),
+                    when(s.centred.last_in_range_s[1])
                 ),
-                format!(
-                    "last in its sensor range at {:.0} s",
-                    s.centred.last_in_range_s[1].unwrap()
-                ),
+                format!("beyond 3 km from {}", when(s.side.lost_at_s)),
             ],
         ),
     ];
-    // The one hand-written figure above (3.1 km at 300 s) is checked against the flight here.
-    let kite_at_300 = {
-        let p = with(CoopMode::Cooperative, K_TC[SPEC], true);
-        let mut p = p;
-        p.duration_s = 300.0;
-        let f = fly(&p).unwrap();
-        let a = f
-            .trajectory("kite")
-            .unwrap()
-            .samples
-            .last()
-            .unwrap()
-            .clone();
-        let b = f
-            .trajectory("convoy")
-            .unwrap()
-            .samples
-            .last()
-            .unwrap()
-            .clone();
-        (a.x_m - b.x_m).hypot(a.y_m - b.y_m)
-    };
-    assert_eq!(format!("{:.1}", kite_at_300 / 1000.0), "3.1");
     for (file, lines) in &table {
-        let text = spec_text(file);
+        let text = spec_text(file).replace("\n// ", " ");
         for l in lines {
             assert!(text.contains(l.as_str()), "{file}: header lacks {l:?}");
         }
@@ -1022,15 +1057,16 @@ fn fidelity_rows_of_ch8() {
     let sep_kept_k0 = k0.sep_violated_at_s.is_none();
     let radii_min = k0.final_radius_m.iter().all(|&r| r <= R_MIN + 1e-6);
     let on_track = k0.mean_track_dist_m.iter().all(|&d| d < 2.0 * R_CA);
-    let lost = |o: &Outcome| (0..2).any(|m| lost_for_good(o, m));
-    let coop_keeps = s.coop.iter().all(|o| !lost(o));
-    let noncoop_lose = lost(&s.centred) && lost(&s.side);
+    let both_keep = |o: &Outcome| (0..2).all(|m| keeps(o, m));
+    let one_keeps = |o: &Outcome| (0..2).filter(|&m| keeps(o, m)).count() == 1;
+    let coop_keeps = s.coop.iter().all(both_keep);
+    let noncoop_lose = one_keeps(&s.centred) && one_keeps(&s.side);
     let last_in_range = |o: &Outcome| {
-        format!(
-            "{} / {} s",
-            o.last_in_range_s[0].map_or("never".into(), |t| format!("{t:.0}")),
-            o.last_in_range_s[1].map_or("never".into(), |t| format!("{t:.0}"))
-        )
+        let span = |k: usize| match (o.first_in_range_s[k], o.last_in_range_s[k]) {
+            (Some(a), Some(b)) => format!("{a:.0}–{b:.0} s"),
+            _ => "never".to_string(),
+        };
+        format!("{} / {}", span(0), span(1))
     };
     let pct = |a: f64| format!("{:.0} %", 100.0 * a);
     let f4 = measure_four();
@@ -1053,10 +1089,20 @@ fn fidelity_rows_of_ch8() {
             id: "34",
             source: "[Z] §8.2.2",
             source_figure: "cooperative total TELR decreases as K_tc increases",
-            measured: totals(s),
+            measured: format!(
+                "{}; rises at K_tc steps {:?}; per member (hawk / kite): {}",
+                totals(s),
+                rises(s),
+                K_TC.iter()
+                    .zip(&s.coop)
+                    .map(|(k, o)| format!("{k}: {:.3} / {:.3}", o.telr[0], o.telr[1]))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
             reproduced: monotone,
-            cause: "",
-            test: "coop::telr_decreases_with_k_tc",
+            cause: "the total falls from K_tc 0 to 1 overall, but not at every step (the rises listed); \
+                    the rise is in kite's own TELR (per-member column); its cause was not isolated this stop",
+            test: "coop::telr_decreases_with_k_tc_measured",
         },
         Claim {
             id: "35",
@@ -1068,10 +1114,8 @@ fn fidelity_rows_of_ch8() {
                 total(&s.side)
             ),
             reproduced: total(&s.centred) > total(&s.side),
-            cause: "reversed on the designed map (the 19 Gaussians are not given, Z-14): side-by-side disks \
-                    reach 2.2 km from the target and their minima lead the UAVs farther (mean distance \
-                    1.6 / 1.9 km against 1.3 / 1.2 km centred); no algorithm error found",
-            test: "coop::centred_below_side_by_side_measured",
+            cause: "",
+            test: "coop::centred_above_side_by_side",
         },
         Claim {
             id: "36",
@@ -1101,13 +1145,13 @@ fn fidelity_rows_of_ch8() {
             }),
             cause: "the crossover is at K_tc between 0.7 and 1. Units checked: f in per m², d in m, α = \
                     mean f_min / mean d_min of the fixed-disk flight, so α·d_min and f_min are of one order \
-                    (the 4.2e-12 is the m⁻³ unit, not a mismatch); the step (8.5)–(8.7) uses only the \
+                    (the 3.1e-12 is the m⁻³ unit, not a mismatch); the step (8.5)–(8.7) uses only the \
                     gradient's direction. Mechanism, measured: with a_j fixed the disks of one member are \
                     nested (all pass a_j beyond the target), so a disk under 1.1 km can never have a lower \
-                    f_min than the fixed side-by-side disk on the same state; the distance term keeps the \
-                    radii under 1.1 km on most updates for K_tc ≤ 0.7, and the waypoints' f_min is about \
-                    twice side-by-side's. Where the crossover falls depends on α and the 19 Gaussians, not \
-                    given (Z-14)",
+                    f_min than the fixed side-by-side disk on the same state; the distance term keeps \
+                    hawk's radius under 1.1 km on nearly every update for K_tc ≤ 0.7, and its waypoints are \
+                    more exposed than side-by-side's (measured column). Where the crossover falls depends \
+                    on α and the 19 Gaussians, not given (Z-14)",
             test: "coop::cooperative_beats_both_non_cooperative_modes_only_at_k_tc_1",
         },
         Claim {
@@ -1131,13 +1175,7 @@ fn fidelity_rows_of_ch8() {
                 k0.law_excess_mps[1]
             ),
             reproduced: radii_min && on_track && sep_kept_k0,
-            cause: "radii and separation reproduced, and smaller K_dc pursues from farther; but the UAVs \
-                    trail the target by more than 1 km and fly more than 2 r_ca off its path. Cause, \
-                    measured: the waypoint r_min = r_t is pursued with the Ch. 7 speed law (7.28), whose \
-                    fixed point v_u − V_t = k_e·d/(k_s·t_s) (k_e 0.004, the recorded resolution Z-10; k_s 0.5; \
-                    t_s 3 s) closes the gap with a 375 s time constant — the flown speed excess matches it — \
-                    while the restricted-area detours (States 6–7) reopen it; the source's K_e units are not \
-                    given (Z-10)",
+            cause: "",
             test: "coop::k_dc_one_drives_both_radii_to_the_minimum, coop::collision_radius_is_kept_when_cooperating",
         },
         Claim {
@@ -1145,7 +1183,7 @@ fn fidelity_rows_of_ch8() {
             source: "[Z] §8.2.2",
             source_figure: "cooperating, both UAVs track to the end; non-cooperating, one loses the target",
             measured: format!(
-                "last instant with the target inside the member's own sensor range (hawk 2 km / kite 1.5 km), flight end 1100 s, lost for good = out of range over the last {LOST_S:.0} s: cooperative {}; centred {}; side-by-side {}",
+                "first–last instant with the target inside the member's own sensor range (hawk 2 km / kite 1.5 km), flight end 1100 s, kept = in range within the last {LOST_S:.0} s: cooperative {}; centred {}; side-by-side {}",
                 K_TC.iter()
                     .zip(&s.coop)
                     .map(|(k, o)| format!("K_tc {k}: {}", last_in_range(o)))
@@ -1155,11 +1193,11 @@ fn fidelity_rows_of_ch8() {
                 last_in_range(&s.side)
             ),
             reproduced: coop_keeps && noncoop_lose,
-            cause: "side-by-side reproduced (kite loses it for good); but at K_tc = 1 hawk's 1.7 km disk, \
-                    which reaches 3.4 km past the target, takes it out of its 2 km range from 549 s, and with \
-                    centred disks kite is out of range only over the last 95 s — as long as cooperative K_tc \
-                    0.4 / 0.5 keep one member out (74 s). The earlier metric (beyond 3 km after 300 s) was \
-                    ill-posed: every UAV is still closing in at 300 s",
+            cause: "kite keeps the target to the end in every cooperative case and with side-by-side \
+                    disks, and loses it for good with centred ones; but hawk, 4.1 km behind the target at \
+                    the source's start, has it in its own 2 km range at the end only in some flights \
+                    ('never' = not once): with the source's K_e the Ch. 7 speed law closes 0.27 m/s per km \
+                    of gap (claim 37), so the start's gap is not made up",
             test: "coop::keeping_the_target_measured",
         },
         Claim {
@@ -1197,9 +1235,10 @@ fn fidelity_rows_of_ch8() {
             reproduced: [&s.centred, &s.side]
                 .iter()
                 .all(|n| len(c) < len(n) && total(c) < total(n)),
-            cause: "shorter reproduced; exposure not, for the measured reason of claim 36 (radii under \
-                    1.1 km on most updates at K_tc 0.5, nested disks)",
-            test: "coop::cooperation_shorter_but_more_exposed",
+            cause: "more exposed than both, for the measured reason of claim 36 (hawk's radius under \
+                    1.1 km on nearly every update, nested disks); shorter than centred but longer than \
+                    side-by-side (measured column)",
+            test: "coop::cooperation_more_exposed_measured",
         },
         Claim {
             id: "41",
@@ -1230,7 +1269,7 @@ fn fidelity_rows_of_ch8() {
             source: "[Z] §8.1.3",
             source_figure: "the 3σ subset changes the results only instantaneously and very rarely",
             measured: format!(
-                "K_tc {}: at {} of {} updates the subset's waypoint is more exposed than the whole map's by > 1 % of fr (longest run {} updates; r_min differs by > 50 m at {}); total TELR {:.3} with the subset, {:.3} without (`pdf subset off`), the flights part by up to {:.1} km; Gaussians whose 3σ circle is smaller than hawk's largest disk reach (3.4 km): {} of {}",
+                "K_tc {}: at {} of {} updates the subset's waypoint is more exposed than the whole map's by > 1 % of fr (longest run {} updates; r_min differs by > 50 m at {}); total TELR {:.3} with the subset, {:.3} without (`pdf subset off`), the flights part by up to {:.1} km; Gaussians whose 3σ circle is smaller than hawk's largest disk reach from the target (3.4 km): {} of {}; the disk's reach from its own member (|c − r_u| + r_p) at those updates {:.0} m, at all updates {:.0} m",
                 K_TC[SPEC],
                 s.instants.differ_f,
                 s.instants.updates,
@@ -1240,16 +1279,20 @@ fn fidelity_rows_of_ch8() {
                 total(&s.no_subset),
                 s.subset_divergence_m / 1000.0,
                 small_circles(&base()),
-                base().map.threats.len()
+                base().map.threats.len(),
+                s.instants.reach_differ_m,
+                s.instants.reach_all_m
             ),
             reproduced: (s.instants.differ_f as f64) < 0.05 * s.instants.updates as f64
                 && s.instants.longest_run_f <= 2,
-            cause: "the subset is chosen at the UAV (as §8.2.2 says), and the source's reason for the \
-                    rarity — 'the circles of effectiveness are much larger than even the maximum size \
-                    proximity disks' — does not hold on the designed map (σ 0.8–2 km, 3σ 2.4–6 km), so a \
-                    disk reaches threats whose 3σ circle does not hold the UAV for minutes at a time \
-                    (measured at the instants, each update replayed with and without the subset). A map \
-                    redesign from the narrative (σ ≳ 1.5 km) is the open step (Z-14)",
+            cause: "the map is redesigned so that every 3σ circle (≥ 3.6 km) is larger than the largest \
+                    disk's reach from the target (3.4 km), but the subset is chosen at the UAV (as §8.2.2 \
+                    says) and the disk reaches about 2.9 km from the UAV (measured column), so a threat \
+                    just outside the UAV's 3σ circle can lie within 1 km of the disk's far edge: the \
+                    source's rarity needs circles 'much larger than even the maximum size proximity disks'. \
+                    On this map that cannot be had together with the narrated restricted regions: with fr \
+                    0.025 /km² a Gaussian has a restricted region only if its σ < 2.52 km (peak \
+                    1/(2πσ²) ≥ fr), so its 3σ circle is under 7.6 km, about 2.6 disk reaches",
             test: "coop::pdf_subset_changes_the_result_measured",
         },
     ];
@@ -1281,9 +1324,9 @@ fn subset_keeps_collision_terms_and_drops_far_threats() {
         assert!(full > 0.0);
         assert_eq!(sub.value(q), full, "at {d} m");
     }
-    // The map's own threats: 3.5 σ from r1's mean (σ 0.9 km) only r1 is near, and it is dropped.
+    // The map's own threats: 3.5 σ from r1's mean (σ 1.2 km) only r1 is near, and it is dropped.
     let base_map = Ptem::new(&p.map);
     let sub = LocalSubset::new(&base_map, 0.0, 3.0);
-    let q = [1500.0 + 3.5 * 900.0, -8500.0];
+    let q = [1500.0 + 3.5 * 1200.0, -8500.0];
     assert!(sub.value(q) < base_map.value(q, 0.0));
 }

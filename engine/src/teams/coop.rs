@@ -39,9 +39,9 @@
 //! --out DIR` shows them in the trajectory files' `decisions`.
 //!
 //! **Measured on the §2.5 case** (`tests/coop.rs`, which re-measures these and writes the Ch. 8
-//! rows of `docs/fidelity.md`; a_j = 5 m, α = 4.2e-12): total TELR cooperative K_tc 0 / 0.4 /
-//! 0.5 / 0.7 / 1 = 0.838 / 0.730 / 0.708 / 0.649 / 0.458, centred 0.564, side-by-side 0.624;
-//! K_dc = 1 ends at the 5 m minimum radii; r_ca kept except at K_tc 0.4 (196 m at 987 s);
+//! rows of `docs/fidelity.md`; a_j = 5 m, α = 3.1e-12, K_e = 0.0004): total TELR cooperative
+//! K_tc 0 / 0.4 / 0.5 / 0.7 / 1 = 0.953 / 0.860 / 0.888 / 0.806 / 0.669, centred 0.820,
+//! side-by-side 0.728; K_dc = 1 ends at the 5 m minimum radii; r_ca kept at every K_tc;
 //! cooperation beats both non-cooperative modes only at K_tc = 1. Not tuned.
 //!
 //! **Every disk on this member's own map** (the literal reading of §8.1.4 and §8.2.1: each UAV

@@ -377,11 +377,11 @@ fn total(o: &Outcome) -> f64 {
     o.telr[0] + o.telr[1]
 }
 
-/// The cooperative K_tc sweep (the source sweeps 0, 0.1, …, 1; five points here, three of them
-/// above 0.3; 0.5 is the spec's).
-const K_TC: [f64; 5] = [0.0, 0.4, 0.5, 0.7, 1.0];
+/// The cooperative K_tc sweep (the source sweeps 0, 0.1, …, 1; six points here, including
+/// docs/tables.md's 0.25, where the total exceeds 1; three above 0.3; 0.5 is the spec's).
+const K_TC: [f64; 6] = [0.0, 0.25, 0.4, 0.5, 0.7, 1.0];
 /// The spec's K_tc (`specs/ch8-coop.mission`).
-const SPEC: usize = 2;
+const SPEC: usize = 3;
 
 struct Sweep {
     coop: Vec<Outcome>,
@@ -414,9 +414,9 @@ fn sweep() -> &'static Sweep {
         });
         let outs: Vec<Outcome> = flights.iter().map(measure).collect();
         let label = |i: usize| match i {
-            0..5 => format!("cooperative K_tc {}", K_TC[i]),
-            5 => "centred".into(),
-            6 => "side-by-side".into(),
+            0..6 => format!("cooperative K_tc {}", K_TC[i]),
+            6 => "centred".into(),
+            7 => "side-by-side".into(),
             _ => format!("cooperative K_tc {} pdf subset off", K_TC[SPEC]),
         };
         for (i, o) in outs.iter().enumerate() {
@@ -425,7 +425,7 @@ fn sweep() -> &'static Sweep {
         let mut div: f64 = 0.0;
         for n in NAMES {
             let a = flights[SPEC].trajectory(n).unwrap();
-            let b = flights[7].trajectory(n).unwrap();
+            let b = flights[8].trajectory(n).unwrap();
             for (p, q) in a.samples.iter().zip(&b.samples) {
                 div = div.max((p.x_m - q.x_m).hypot(p.y_m - q.y_m));
             }
@@ -434,10 +434,10 @@ fn sweep() -> &'static Sweep {
         eprintln!("subset instants: {instants:?}");
         Sweep {
             instants,
-            coop: outs[0..5].to_vec(),
-            centred: outs[5].clone(),
-            side: outs[6].clone(),
-            no_subset: outs[7].clone(),
+            coop: outs[0..6].to_vec(),
+            centred: outs[6].clone(),
+            side: outs[7].clone(),
+            no_subset: outs[8].clone(),
             subset_divergence_m: div,
         }
     })
@@ -454,12 +454,13 @@ fn totals(s: &Sweep) -> String {
 // ------------------------------------------------------------------------------------ claims
 //
 // Measured (α = 3.1e-12, a_j = 5 m, K_e = 0.0004; numbers printed with `--nocapture`): total
-// TELR cooperative K_tc 0 / 0.4 / 0.5 / 0.7 / 1 = 0.953 / 0.860 / 0.888 / 0.806 / 0.669; centred
+// TELR cooperative K_tc 0 / 0.25 / 0.4 / 0.5 / 0.7 / 1 = 0.953 / 1.024 / 0.860 / 0.888 / 0.806 /
+// 0.669; centred
 // 0.820, side-by-side 0.728; without the 3σ subset (K_tc 0.5) 0.781.
 
 /// The pair's total TELR per K_tc of `K_TC`, and of centred and side-by-side, to 3 decimals:
 /// the one table the spec headers and `docs/fidelity.md` are checked against.
-const MEASURED_TOTAL: [f64; 5] = [0.953, 0.860, 0.888, 0.806, 0.669];
+const MEASURED_TOTAL: [f64; 6] = [0.953, 1.024, 0.860, 0.888, 0.806, 0.669];
 const MEASURED_CENTRED: f64 = 0.820;
 const MEASURED_SIDE: f64 = 0.728;
 
@@ -553,17 +554,34 @@ fn k_dc_one_drives_both_radii_to_the_minimum() {
         );
     }
     // A smaller K_dc pursues from farther (§8.2.2): K_tc = 1 is farther from the path.
-    let far = &sweep().coop[4];
+    let far = &sweep().coop[5];
     assert!((0..2).all(|k| far.mean_track_dist_m[k] > o.mean_track_dist_m[k]));
 }
 
-/// Claim 33: the pair's total TELR is below 1 in every case.
-#[test]
-fn total_telr_below_one_in_every_case() {
-    let s = sweep();
-    for o in s.coop.iter().chain([&s.centred, &s.side]) {
-        assert!(total(o) < 1.0, "{}", total(o));
+/// The cases whose pair total TELR is 1 or more: cooperative K_tc values, then "centred",
+/// "side-by-side".
+fn at_or_above_one(s: &Sweep) -> Vec<String> {
+    let mut v: Vec<String> = K_TC
+        .iter()
+        .zip(&s.coop)
+        .filter(|(_, o)| total(o) >= 1.0)
+        .map(|(k, _)| format!("K_tc {k}"))
+        .collect();
+    for (name, o) in [("centred", &s.centred), ("side-by-side", &s.side)] {
+        if total(o) >= 1.0 {
+            v.push(name.into());
+        }
     }
+    v
+}
+
+/// Claim 33: the pair's total TELR is below 1 in every case. Measured on the designed map:
+/// below 1 everywhere except at K_tc 0.25 (docs/tables.md's sweep point), where both members
+/// gather more than in the K_tc 0 flight, kite most (it loses the target there, claim 38).
+#[test]
+fn total_telr_below_one_measured() {
+    let s = sweep();
+    assert_eq!(at_or_above_one(s), ["K_tc 0.25"], "{}", totals(s));
 }
 
 /// The steps of the K_tc sweep at which the cooperative total TELR rises (K_tc before, after).
@@ -576,14 +594,14 @@ fn rises(s: &Sweep) -> Vec<(f64, f64)> {
 }
 
 /// The rises measured on the designed map (`rises`).
-const MEASURED_RISES: [(f64, f64); 1] = [(0.4, 0.5)];
+const MEASURED_RISES: [(f64, f64); 2] = [(0.0, 0.25), (0.4, 0.5)];
 
 /// Claim 34: the cooperative total TELR decreases as K_tc increases. Measured: it falls from
 /// K_tc 0 to 1 overall and at every step but the ones of `MEASURED_RISES`.
 #[test]
 fn telr_decreases_with_k_tc_measured() {
     let s = sweep();
-    assert!(total(&s.coop[0]) > total(&s.coop[4]), "{}", totals(s));
+    assert!(total(&s.coop[0]) > total(&s.coop[5]), "{}", totals(s));
     assert_eq!(rises(s), MEASURED_RISES, "{}", totals(s));
 }
 
@@ -618,8 +636,9 @@ fn centred_above_side_by_side() {
 
 /// Per flight (cooperative K_tc of `K_TC`, then centred, side-by-side), whether hawk and kite
 /// keep the target to the end (`keeps`), as measured.
-const MEASURED_KEEPS: [[bool; 2]; 7] = [
+const MEASURED_KEEPS: [[bool; 2]; 8] = [
     [false, true],
+    [false, false],
     [false, true],
     [true, true],
     [false, true],
@@ -632,7 +651,8 @@ const MEASURED_KEEPS: [[bool; 2]; 7] = [
 /// the end; in both non-cooperative cases one "loses the target permanently by the end of the
 /// simulation" because "the target goes beyond the sensor ranges" — here: a member keeps it
 /// when the target is inside its own sensor range (2 km / 1.5 km) at some instant of the last
-/// `LOST_S` (`keeps`). Measured (`MEASURED_KEEPS`): kite keeps it in every cooperative case and
+/// `LOST_S` (`keeps`). Measured (`MEASURED_KEEPS`): kite keeps it in every cooperative case but
+/// K_tc 0.25 (last in range 525 s) and
 /// with side-by-side disks, loses it with centred ones; hawk, 4.1 km from the target at the
 /// start, has it in range only in some flights: with K_e = 0.0004 the Ch. 7 speed law (7.28)
 /// closes a gap at 2 K_e d / t_s (0.27 m/s per km), so the start's gap is never made up.
@@ -813,7 +833,7 @@ fn spec_headers_carry_the_measured_numbers() {
                     total(&s.centred),
                     total(&s.side)
                 ),
-                format!("only at K_tc = 1, {:.3}", total(&s.coop[4])),
+                format!("only at K_tc = 1, {:.3}", total(&s.coop[5])),
                 format!("beyond 3 km from {}", when(c.lost_at_s)),
                 format!(
                     "hawk last {}, kite last {}",
@@ -1076,14 +1096,22 @@ fn fidelity_rows_of_ch8() {
             source: "[Z] §8.2.2",
             source_figure: "total TELR < 1 in every case",
             measured: format!(
-                "cooperative K_tc 0 … 1: {}; centred {:.3}; side-by-side {:.3}",
+                "cooperative K_tc 0 … 1: {}; centred {:.3}; side-by-side {:.3}; at or above 1: {:?}; per member (hawk / kite) K_tc 0: {:.3} / {:.3}, K_tc 0.25: {:.3} / {:.3}",
                 totals(s),
                 total(&s.centred),
-                total(&s.side)
+                total(&s.side),
+                at_or_above_one(s),
+                s.coop[0].telr[0],
+                s.coop[0].telr[1],
+                s.coop[1].telr[0],
+                s.coop[1].telr[1]
             ),
             reproduced: all_below_one,
-            cause: "",
-            test: "coop::total_telr_below_one_in_every_case",
+            cause: "not at K_tc 0.25, the one point at or above 1 (per member above; the other \
+                    five K_tc points and both non-cooperative cases are below 1). Cause not isolated \
+                    beyond the per-member split: both members gather more than at K_tc 0 (kite most; \
+                    it alone of the cooperative flights loses the target, claim 38)",
+            test: "coop::total_telr_below_one_measured",
         },
         Claim {
             id: "34",
@@ -1127,12 +1155,12 @@ fn fidelity_rows_of_ch8() {
                 total(&s.centred),
                 total(&s.side),
                 cross,
-                pct(s.coop[1].below_init[0]),
                 pct(s.coop[2].below_init[0]),
                 pct(s.coop[3].below_init[0]),
-                pct(s.coop[1].below_init[1]),
+                pct(s.coop[4].below_init[0]),
                 pct(s.coop[2].below_init[1]),
                 pct(s.coop[3].below_init[1]),
+                pct(s.coop[4].below_init[1]),
                 c.mean_f_min_per_km2[0],
                 c.mean_f_min_per_km2[1],
                 s.side.mean_f_min_per_km2[0],
@@ -1167,8 +1195,8 @@ fn fidelity_rows_of_ch8() {
                 k0.mean_dist_m[1],
                 k0.mean_track_dist_m[0],
                 k0.mean_track_dist_m[1],
-                s.coop[4].mean_track_dist_m[0],
-                s.coop[4].mean_track_dist_m[1],
+                s.coop[5].mean_track_dist_m[0],
+                s.coop[5].mean_track_dist_m[1],
                 k0.pursuit_excess_mps[0],
                 k0.pursuit_excess_mps[1],
                 k0.law_excess_mps[0],
@@ -1193,8 +1221,8 @@ fn fidelity_rows_of_ch8() {
                 last_in_range(&s.side)
             ),
             reproduced: coop_keeps && noncoop_lose,
-            cause: "kite keeps the target to the end in every cooperative case and with side-by-side \
-                    disks, and loses it for good with centred ones; but hawk, 4.1 km behind the target at \
+            cause: "kite keeps the target to the end in every cooperative case but K_tc 0.25 and with \
+                    side-by-side disks, and loses it for good with centred ones; but hawk, 4.1 km behind the target at \
                     the source's start, has it in its own 2 km range at the end only in some flights \
                     ('never' = not once): with the source's K_e the Ch. 7 speed law closes 0.27 m/s per km \
                     of gap (claim 37), so the start's gap is not made up",

@@ -21,6 +21,15 @@
 //! - `gradient_update_17_threats` vs `point_search_update_17_threats`: one Ch. 7 / Ch. 6 update
 //!   (explanation included) on the 17-Gaussian Ch. 7 map, UAV at the edge of r1 tracking the
 //!   case-1 target ([Z] §7.3: the gradient search is ≈ 10× cheaper).
+//! - `swarm_collision/{grid,brute_force_reference}_{1,10,100,1000}_uavs`: a whole 10-minute
+//!   flight of U Ch. 8 vehicles with §8.1.4 collision avoidance on a lattice 1.5 km apart
+//!   (`tests/common/swarm.rs`: neighbours cross and meet head on; constant density, so a
+//!   vehicle's reach holds the same number of others at every U). `grid` is the loop as it
+//!   flies (the shared `CollisionField`), `brute_force_reference` the same flight with every
+//!   other vehicle's term pushed into each vehicle's map (`FlyOptions::collision_brute_force`,
+//!   the loop before issue 16; identical bytes). After the group it prints, from the per-call
+//!   times recorded in this run, the medians, the least-squares slope of log time against log U
+//!   (the growth exponent) of both paths and their ratio at 1000 (issue 16: ≤ 1.1 and ≤ 2 s).
 use criterion::{Criterion, criterion_group, criterion_main};
 use sortie_engine::guidance::guard::Guard;
 use sortie_engine::guidance::route;
@@ -38,6 +47,8 @@ mod ch7;
 mod common;
 #[path = "../tests/oracles/jump_walk.rs"]
 mod jump_walk;
+#[path = "../tests/common/swarm.rs"]
+mod swarm;
 
 /// `n` zones: one 400 m square 1.5 km ahead of the vehicle at `p` (heading west), the rest
 /// alternating squares and circles on a 5 km grid off its track.
@@ -491,5 +502,91 @@ fn bench_polygon(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench, bench_predict, bench_polygon);
+/// Issue 16's scaling benchmark: see the crate docs of this file (`swarm_collision/*`).
+fn bench_swarm(c: &mut Criterion) {
+    use std::time::{Duration, Instant};
+    const SIZES: [usize; 4] = [1, 10, 100, 1000];
+    let mut g = c.benchmark_group("swarm_collision");
+    g.sample_size(10);
+    g.sampling_mode(criterion::SamplingMode::Flat);
+    g.warm_up_time(Duration::from_millis(500));
+    g.measurement_time(Duration::from_secs(5));
+    // Per-call seconds, per path and size, of every call in this run (warm-up included).
+    let mut times: Vec<Vec<Vec<f64>>> = vec![vec![Vec::new(); SIZES.len()]; 2];
+    for (k, &n) in SIZES.iter().enumerate() {
+        let plan = swarm::swarm_plan(n, 1_500.0, 600.0);
+        for (path, brute) in [(0usize, false), (1, true)] {
+            let options = sortie_engine::FlyOptions {
+                collision_brute_force: brute,
+                ..Default::default()
+            };
+            let name = if brute {
+                "brute_force_reference"
+            } else {
+                "grid"
+            };
+            let rec = &mut times[path][k];
+            g.bench_function(format!("{name}_{n}_uavs"), |b| {
+                b.iter_custom(|iters| {
+                    let start = Instant::now();
+                    for _ in 0..iters {
+                        black_box(sortie_engine::fly_with(&plan, &options).unwrap());
+                    }
+                    let el = start.elapsed();
+                    rec.push(el.as_secs_f64() / iters as f64);
+                    el
+                })
+            });
+        }
+    }
+    g.finish();
+    let median = |v: &[f64]| {
+        let mut v = v.to_vec();
+        v.sort_by(f64::total_cmp);
+        let n = v.len();
+        if n % 2 == 1 {
+            v[n / 2]
+        } else {
+            0.5 * (v[n / 2 - 1] + v[n / 2])
+        }
+    };
+    let slope = |t: &[f64]| {
+        let xs: Vec<f64> = SIZES.iter().map(|&n| (n as f64).ln()).collect();
+        let ys: Vec<f64> = t.iter().map(|t| t.ln()).collect();
+        let (mx, my) = (
+            xs.iter().sum::<f64>() / xs.len() as f64,
+            ys.iter().sum::<f64>() / ys.len() as f64,
+        );
+        let sxy: f64 = xs.iter().zip(&ys).map(|(x, y)| (x - mx) * (y - my)).sum();
+        let sxx: f64 = xs.iter().map(|x| (x - mx) * (x - mx)).sum();
+        sxy / sxx
+    };
+    let med: Vec<Vec<f64>> = times
+        .iter()
+        .map(|p| p.iter().map(|v| median(v)).collect())
+        .collect();
+    for (path, name) in [(0, "grid"), (1, "brute_force_reference")] {
+        let row: Vec<String> = SIZES
+            .iter()
+            .zip(&med[path])
+            .map(|(n, t)| format!("{n}: {t:.4} s"))
+            .collect();
+        println!(
+            "swarm_collision/{name}: medians {}; growth exponent (slope of ln t on ln U, 1..1000) {:.3}",
+            row.join(", "),
+            slope(&med[path])
+        );
+    }
+    println!(
+        "swarm_collision: at 1000 UAVs grid {:.3} s, brute force {:.3} s: ratio {:.3} (speed-up {:.1}x); slope 100 -> 1000: grid {:.3}, brute force {:.3}",
+        med[0][3],
+        med[1][3],
+        med[0][3] / med[1][3],
+        med[1][3] / med[0][3],
+        (med[0][3] / med[0][2]).ln() / 10f64.ln(),
+        (med[1][3] / med[1][2]).ln() / 10f64.ln(),
+    );
+}
+
+criterion_group!(benches, bench, bench_predict, bench_polygon, bench_swarm);
 criterion_main!(benches);

@@ -47,7 +47,13 @@
 //!   vehicle, its mean at that vehicle's position at the update (the source's "mean value always
 //!   equal to the position of the other UAV", no link delay) and moving with its velocity at the
 //!   update. ψ_min, V_SHR and State 9 see the terms at t (the source). Recorded PTEM values and
-//!   exposure use the map without them.
+//!   exposure use the map without them. The terms of all vehicles are built once per update in
+//!   one shared [`CollisionField`](crate::world::ptem::CollisionField) (a uniform grid over
+//!   their means); each vehicle's map takes every term but its own from it, and an evaluation
+//!   visits only the terms within ≈ 38.7 σ (plus drift), beyond which a term is exactly +0 in
+//!   `f64`: the same bits as pushing all U − 1 terms into each map, near-linear instead of
+//!   O(U²) per update (issue 16; `FlyOptions::collision_brute_force` keeps the scan as the
+//!   tests' and benchmark's reference).
 
 mod setup;
 mod step;
@@ -68,6 +74,11 @@ pub struct FlyOptions {
     /// ([`crate::Strategy::set_explain`]): for flights only checked, never explained (a Monte
     /// Carlo run). The samples, summaries and every command are the same bits either way.
     pub no_decisions: bool,
+    /// Give each vehicle's map its §8.1.4 collision terms one by one (every other vehicle's,
+    /// O(U) per vehicle and update) instead of the shared [`CollisionField`](crate::world::ptem::CollisionField),
+    /// which visits only the terms within reach. The same bits either way: this is the
+    /// reference the tests compare the field with and the benchmark measures it against.
+    pub collision_brute_force: bool,
 }
 
 /// Fly a Plan with default options.
@@ -78,6 +89,7 @@ pub fn fly(plan: &Plan) -> Result<Flight, EngineError> {
 /// Fly a Plan.
 pub fn fly_with(plan: &Plan, options: &FlyOptions) -> Result<Flight, EngineError> {
     let mut run = Loop::set_up(plan)?;
+    run.collision_brute_force = options.collision_brute_force;
     if options.no_decisions {
         run.decisions = false;
         for r in run.runs.iter_mut() {

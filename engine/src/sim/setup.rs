@@ -82,6 +82,8 @@ pub(super) struct Loop<'a> {
     pub base: Ptem,
     /// σ of the §8.1.4 collision terms, where the map has them.
     pub collision_sigma: Option<f64>,
+    /// [`crate::FlyOptions::collision_brute_force`].
+    pub collision_brute_force: bool,
     pub targets: Vec<TargetSim>,
     pub target_trajs: Vec<Trajectory>,
     pub runs: Vec<VehicleRun<'a>>,
@@ -288,6 +290,7 @@ impl<'a> Loop<'a> {
             teams,
             base,
             collision_sigma,
+            collision_brute_force: false,
             targets,
             target_trajs,
             runs,

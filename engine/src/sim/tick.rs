@@ -7,13 +7,46 @@ use crate::guidance::Context;
 use crate::plan::{self, Estimator, MeanLaw};
 use crate::trajectory::{Decision, Sample};
 use crate::vehicle::{Limits, State};
-use crate::world::ptem::Ptem;
+use crate::world::ptem::{CollisionField, Ptem};
+use std::sync::Arc;
 
-/// This vehicle's copy of the map at `t`: the base map plus one §8.1.4 collision term per other
-/// active vehicle (`positions`: every vehicle's state and whether it is still flown), made in
-/// `own` (the vehicle's copy of the base map, kept between updates: only its collision terms
-/// are replaced).
-fn own_map<'m>(
+/// The §8.1.4 collision term of a vehicle in state `s` at `t`: a circular Gaussian whose mean is
+/// its position at `t`, moving with its velocity then.
+fn collision_law(s: &State, t: f64) -> MeanLaw {
+    let (sn, cs) = libm::sincos(s.heading);
+    let vel = [s.speed * cs, s.speed * sn];
+    MeanLaw::Velocity {
+        at_m: [s.p[0] - vel[0] * t, s.p[1] - vel[1] * t],
+        velocity_mps: vel,
+    }
+}
+
+/// Every active vehicle's collision term at `t` in one [`CollisionField`] (vehicle order), and
+/// for each vehicle its own term's index in it (`None` for a vehicle no longer flown).
+fn collision_field(
+    positions: &[(State, bool)],
+    sigma: f64,
+    t: f64,
+) -> (Arc<CollisionField>, Vec<Option<usize>>) {
+    let mut laws = Vec::with_capacity(positions.len());
+    let mut index = Vec::with_capacity(positions.len());
+    for (s, active) in positions {
+        if *active {
+            index.push(Some(laws.len()));
+            laws.push(collision_law(s, t));
+        } else {
+            index.push(None);
+        }
+    }
+    (Arc::new(CollisionField::new(laws, sigma, t)), index)
+}
+
+/// The brute-force reference of the shared field ([`crate::FlyOptions::collision_brute_force`]):
+/// this vehicle's copy of the map at `t`, the base map plus one §8.1.4 collision term per other
+/// active vehicle (`positions`: every vehicle's state and whether it is still flown) pushed one
+/// by one, made in `own` (the vehicle's copy of the base map, kept between updates: only its
+/// collision terms are replaced). What the loop did before the field: O(U) terms per vehicle.
+fn own_map_brute_force<'m>(
     own: &'m mut Option<Ptem>,
     base: &Ptem,
     sigma: f64,
@@ -25,17 +58,24 @@ fn own_map<'m>(
     p.clear_circular();
     for (j, (s, active)) in positions.iter().enumerate() {
         if j != i && *active {
-            let (sn, cs) = libm::sincos(s.heading);
-            let vel = [s.speed * cs, s.speed * sn];
-            p.push_circular(
-                MeanLaw::Velocity {
-                    at_m: [s.p[0] - vel[0] * t, s.p[1] - vel[1] * t],
-                    velocity_mps: vel,
-                },
-                sigma,
-            );
+            p.push_circular(collision_law(s, t), sigma);
         }
     }
+    p
+}
+
+/// This vehicle's copy of the map at `t`: the base map plus the shared field of every active
+/// vehicle's collision term but its own (`own_index`), made in `own` (kept between updates:
+/// only the field is replaced). The same bits as [`own_map_brute_force`] at every point and
+/// time ([`CollisionField`]), with an evaluation visiting only the terms within reach.
+fn own_map<'m>(
+    own: &'m mut Option<Ptem>,
+    base: &Ptem,
+    field: &Arc<CollisionField>,
+    own_index: Option<usize>,
+) -> &'m Ptem {
+    let p = own.get_or_insert_with(|| base.clone());
+    p.set_collision_field(field.clone(), own_index);
     p
 }
 
@@ -154,6 +194,7 @@ impl Loop<'_> {
     /// guidance update when `guide_now` (a guidance tick before the end), and every vehicle's and
     /// target's sample.
     pub fn guide_and_record(&mut self, t: f64, guide_now: bool) {
+        let brute_force = self.collision_brute_force;
         let intruders: Vec<State> = self.targets[self.plan.targets.len()..]
             .iter()
             .map(|g| g.state)
@@ -163,6 +204,12 @@ impl Loop<'_> {
             .iter()
             .map(|r| (r.state, r.end_time.is_none()))
             .collect();
+        let field = match self.collision_sigma {
+            Some(sigma) if guide_now && positions.len() > 1 && !brute_force => {
+                Some(collision_field(&positions, sigma, t))
+            }
+            _ => None,
+        };
         for (i, r) in self.runs.iter_mut().enumerate() {
             if r.end_time.is_some() {
                 continue;
@@ -175,7 +222,12 @@ impl Loop<'_> {
                 match self.collision_sigma {
                     Some(sigma) if positions.len() > 1 => {
                         let mut own = r.own_map.take();
-                        let map = own_map(&mut own, &self.base, sigma, &positions, i, t);
+                        let map = match &field {
+                            Some((f, index)) => own_map(&mut own, &self.base, f, index[i]),
+                            None => {
+                                own_map_brute_force(&mut own, &self.base, sigma, &positions, i, t)
+                            }
+                        };
                         guide(r, map, t, self.plan.step_s, intruders, self.decisions);
                         r.own_map = own;
                     }

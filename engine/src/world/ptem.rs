@@ -35,6 +35,10 @@ use crate::trajectory::Region;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
+use std::sync::Arc;
+
+mod collision;
+pub use collision::CollisionField;
 
 /// A term of the map, resolved at one time.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -200,6 +204,70 @@ pub struct Ptem {
     pub fr: f64,
     /// Indices of the terms added by [`Ptem::push_circular`] (the §8.1.4 collision terms).
     collision: Vec<usize>,
+    /// A shared field of collision terms ([`Ptem::set_collision_field`]), after every term of
+    /// `terms`.
+    field: Option<FieldRef>,
+}
+
+/// A vehicle's view of a [`CollisionField`]: every term but its own.
+#[derive(Debug, Clone, PartialEq)]
+struct FieldRef {
+    field: Arc<CollisionField>,
+    exclude: Option<u32>,
+}
+
+/// A [`FieldRef`] resolved at a snapshot's time, with the snapshot's cutoff.
+#[derive(Debug, Clone, PartialEq)]
+struct FieldAt {
+    field: Arc<CollisionField>,
+    exclude: Option<u32>,
+    t: f64,
+    /// The cutoff of every term of the field (one σ, so one value; ∞ without a cutoff).
+    cutoff_r2: f64,
+}
+
+impl FieldAt {
+    fn new(r: &FieldRef, t: f64) -> FieldAt {
+        FieldAt {
+            field: r.field.clone(),
+            exclude: r.exclude,
+            t,
+            cutoff_r2: f64::INFINITY,
+        }
+    }
+
+    /// Term `j` as the snapshot of the pushed terms would hold it.
+    #[inline]
+    fn gauss(&self, j: u32) -> GaussAt {
+        let mut g = self.field.gauss_at(j, self.t);
+        g.cutoff_r2 = self.cutoff_r2;
+        g
+    }
+
+    /// Call `f` with every term that may be non-zero and not skipped at `p`, ascending.
+    #[inline]
+    fn each_near(&self, p: [f64; 2], mut f: impl FnMut(&GaussAt)) {
+        if self.cutoff_r2 < 0.0 || self.field.is_empty() {
+            return; // skipped everywhere (or nothing to evaluate)
+        }
+        let r = self.field.zero_reach().min(self.cutoff_r2.sqrt()) + self.field.drift(self.t);
+        self.field.with_candidates(p, r, self.exclude, |js| {
+            for &j in js {
+                f(&self.gauss(j));
+            }
+        });
+    }
+
+    fn count(&self) -> usize {
+        self.field.len() - usize::from(self.exclude.is_some())
+    }
+
+    /// Every term of the view, in order.
+    fn all(&self) -> impl Iterator<Item = GaussAt> + '_ {
+        (0..self.field.len() as u32)
+            .filter(|&j| Some(j) != self.exclude)
+            .map(|j| self.gauss(j))
+    }
 }
 
 /// Where on a disk a minimum was found (§3.6).
@@ -231,7 +299,20 @@ impl Ptem {
             fmax: map.fmax_per_m2,
             fr: map.fr_per_m2,
             collision: Vec::new(),
+            field: None,
         }
+    }
+
+    /// Take the §8.1.4 collision terms from a shared field: every term of `field` except the
+    /// one at index `exclude` (the vehicle's own), after the map's terms, in field order. The
+    /// map then gives the bits of [`Ptem::push_circular`] of the same terms in the same order, at
+    /// any point and time, while an evaluation visits only the terms within reach (see
+    /// [`CollisionField`]). Replaces a field set before.
+    pub fn set_collision_field(&mut self, field: Arc<CollisionField>, exclude: Option<usize>) {
+        self.field = Some(FieldRef {
+            field,
+            exclude: exclude.map(|j| j as u32),
+        });
     }
 
     /// The largest value a single collision term (§8.1.4, added by [`Ptem::push_circular`])
@@ -243,30 +324,23 @@ impl Ptem {
     pub fn collision_peak_along(&self, p0: [f64; 2], v: [f64; 2], t0: f64, dt: f64) -> f64 {
         let mut best = 0.0_f64;
         for &i in &self.collision {
-            let (Some(TermAt::Gaussian(a)), Some(TermAt::Gaussian(b))) =
-                (self.terms[i].at(t0), self.terms[i].at(t0 + dt))
-            else {
-                continue;
-            };
-            let d0 = [p0[0] - a.mean[0], p0[1] - a.mean[1]];
-            let w = if dt > 0.0 {
-                [
-                    v[0] - (b.mean[0] - a.mean[0]) / dt,
-                    v[1] - (b.mean[1] - a.mean[1]) / dt,
-                ]
-            } else {
-                [0.0, 0.0]
-            };
-            let ww = w[0] * w[0] + w[1] * w[1];
-            let tau = if ww > 0.0 {
-                crate::vehicle::clamp_or_nan(-(d0[0] * w[0] + d0[1] * w[1]) / ww, 0.0, dt)
-            } else {
-                0.0
-            };
-            let q = [p0[0] + v[0] * tau, p0[1] + v[1] * tau];
-            if let Some(TermAt::Gaussian(k)) = self.terms[i].at(t0 + tau) {
-                best = best.max(k.value(q));
+            if let Some(f) = peak_along(&self.terms[i], p0, v, t0, dt) {
+                best = best.max(f);
             }
+        }
+        if let Some(fr) = &self.field {
+            // The path stays within |v|·dt of p0, each mean within its drift over [t0, t0 + dt]
+            // of where the grid has it; beyond the reach the term is 0 (and max(best, 0) = best).
+            let fd = &fr.field;
+            let r =
+                fd.zero_reach() + v[0].hypot(v[1]) * dt.abs() + fd.drift(t0).max(fd.drift(t0 + dt));
+            fd.with_candidates(p0, r, fr.exclude, |js| {
+                for &j in js {
+                    if let Some(f) = peak_along(&fd.terms[j as usize], p0, v, t0, dt) {
+                        best = best.max(f);
+                    }
+                }
+            });
         }
         best
     }
@@ -287,20 +361,26 @@ impl Ptem {
         ));
     }
 
-    /// Remove every term [`Ptem::push_circular`] added: the map as [`Ptem::new`] built it.
+    /// Remove every term [`Ptem::push_circular`] added, and the collision field: the map as
+    /// [`Ptem::new`] built it.
     pub fn clear_circular(&mut self) {
         if let Some(&first) = self.collision.first() {
             self.terms.truncate(first);
         }
         self.collision.clear();
+        self.field = None;
     }
 
-    /// Number of terms (map threats first, in Plan order).
+    /// Number of terms (map threats first, in Plan order; then the collision terms).
     pub fn len(&self) -> usize {
         self.terms.len()
+            + self
+                .field
+                .as_ref()
+                .map_or(0, |r| FieldAt::new(r, 0.0).count())
     }
     pub fn is_empty(&self) -> bool {
-        self.terms.is_empty()
+        self.len() == 0
     }
 
     /// Whether every term is differentiable (no uniform terms): Ch. 7/8 strategies need this.
@@ -317,6 +397,7 @@ impl Ptem {
             eps: 0.0,
             fmax: self.fmax,
             fr: self.fr,
+            field: self.field.as_ref().map(|r| FieldAt::new(r, t)),
         }
     }
 
@@ -336,6 +417,9 @@ impl Ptem {
                 f += term_value(&k, p);
             }
         }
+        if let Some(r) = &self.field {
+            FieldAt::new(r, t).each_near(p, |g| f += g.value(p));
+        }
         f
     }
 
@@ -348,6 +432,13 @@ impl Ptem {
                 g[0] += gi[0];
                 g[1] += gi[1];
             }
+        }
+        if let Some(r) = &self.field {
+            FieldAt::new(r, t).each_near(p, |k| {
+                let (_, gi) = k.value_gradient(p);
+                g[0] += gi[0];
+                g[1] += gi[1];
+            });
         }
         g
     }
@@ -380,10 +471,15 @@ impl Ptem {
 
     /// Every term's value at (p, t), indexed like `map.threats` (0 for inactive terms).
     pub fn term_values(&self, p: [f64; 2], t: f64) -> Vec<f64> {
-        self.terms
+        let mut out: Vec<f64> = self
+            .terms
             .iter()
             .map(|term| term.at(t).map_or(0.0, |k| term_value(&k, p)))
-            .collect()
+            .collect();
+        if let Some(r) = &self.field {
+            out.extend(FieldAt::new(r, t).all().map(|g| g.value(p)));
+        }
+        out
     }
 
     /// The term contributing most at (p, t) and its value; `None` if every term is 0 there.
@@ -425,6 +521,35 @@ impl Ptem {
     /// their cells has the bits of [`GaussAt::value`].
     pub fn grid(&self, area: &plan::Area, nx: usize, ny: usize, t: f64) -> Vec<f64> {
         self.snapshot(t).grid(area, nx, ny)
+    }
+}
+
+/// The largest value of one collision term along `p0 + v·τ`, τ ∈ [0, dt], each point at its
+/// own time `t0 + τ` (see [`Ptem::collision_peak_along`]).
+fn peak_along(term: &Term, p0: [f64; 2], v: [f64; 2], t0: f64, dt: f64) -> Option<f64> {
+    let (Some(TermAt::Gaussian(a)), Some(TermAt::Gaussian(b))) = (term.at(t0), term.at(t0 + dt))
+    else {
+        return None;
+    };
+    let d0 = [p0[0] - a.mean[0], p0[1] - a.mean[1]];
+    let w = if dt > 0.0 {
+        [
+            v[0] - (b.mean[0] - a.mean[0]) / dt,
+            v[1] - (b.mean[1] - a.mean[1]) / dt,
+        ]
+    } else {
+        [0.0, 0.0]
+    };
+    let ww = w[0] * w[0] + w[1] * w[1];
+    let tau = if ww > 0.0 {
+        crate::vehicle::clamp_or_nan(-(d0[0] * w[0] + d0[1] * w[1]) / ww, 0.0, dt)
+    } else {
+        0.0
+    };
+    let q = [p0[0] + v[0] * tau, p0[1] + v[1] * tau];
+    match term.at(t0 + tau) {
+        Some(TermAt::Gaussian(k)) => Some(k.value(q)),
+        _ => None,
     }
 }
 
@@ -473,10 +598,26 @@ fn nearest(mins: &[DiskMinimum], near: [f64; 2]) -> DiskMinimum {
 /// The map resolved at one instant (see the module docs for the cutoff).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Snapshot {
+    /// The terms resolved at the snapshot's time, map threats first (without the shared
+    /// collision field's terms, which come after them and are resolved where evaluated).
     pub terms: Vec<TermAt>,
     eps: f64,
     pub fmax: Option<f64>,
     pub fr: f64,
+    field: Option<FieldAt>,
+}
+
+/// The squared radius beyond which Gaussian `g` is below `eps` (−1: everywhere; ∞: `eps` = 0).
+fn cutoff_r2(g: &GaussAt, eps: f64) -> f64 {
+    // peak·exp(−d²/2σmax²) ≤ eps  ⇔  d² ≥ 2σmax² ln(peak/eps); beyond it the term,
+    // whose Mahalanobis distance is at least d/σmax, is below eps.
+    if eps > 0.0 && g.peak > eps {
+        2.0 * g.sigma_max() * g.sigma_max() * (g.peak / eps).ln()
+    } else if eps > 0.0 {
+        -1.0 // the whole term is below eps: skip everywhere
+    } else {
+        f64::INFINITY
+    }
 }
 
 impl Snapshot {
@@ -484,15 +625,31 @@ impl Snapshot {
         self.eps = eps;
         for term in &mut self.terms {
             if let TermAt::Gaussian(g) = term {
-                // peak·exp(−d²/2σmax²) ≤ eps  ⇔  d² ≥ 2σmax² ln(peak/eps); beyond it the term,
-                // whose Mahalanobis distance is at least d/σmax, is below eps.
-                g.cutoff_r2 = if eps > 0.0 && g.peak > eps {
-                    2.0 * g.sigma_max() * g.sigma_max() * (g.peak / eps).ln()
-                } else if eps > 0.0 {
-                    -1.0 // the whole term is below eps: skip everywhere
-                } else {
-                    f64::INFINITY
-                };
+                g.cutoff_r2 = cutoff_r2(g, eps);
+            }
+        }
+        if let Some(f) = &mut self.field
+            && !f.field.is_empty()
+        {
+            f.cutoff_r2 = cutoff_r2(&f.field.gauss_at(0, f.t), eps);
+        }
+    }
+
+    /// The same snapshot with the collision field's terms written out after the others (what
+    /// the pushed terms give): for the evaluations that visit every term anyway.
+    fn materialized(&self) -> std::borrow::Cow<'_, Snapshot> {
+        match &self.field {
+            None => std::borrow::Cow::Borrowed(self),
+            Some(f) => {
+                let mut terms = self.terms.clone();
+                terms.extend(f.all().map(TermAt::Gaussian));
+                std::borrow::Cow::Owned(Snapshot {
+                    terms,
+                    eps: self.eps,
+                    fmax: self.fmax,
+                    fr: self.fr,
+                    field: None,
+                })
             }
         }
     }
@@ -500,11 +657,12 @@ impl Snapshot {
     /// Largest amount by which this snapshot's values can fall below the exact sum.
     pub fn cutoff_bound(&self) -> f64 {
         self.eps
-            * self
+            * (self
                 .terms
                 .iter()
                 .filter(|t| matches!(t, TermAt::Gaussian(_)))
-                .count() as f64
+                .count()
+                + self.field.as_ref().map_or(0, FieldAt::count)) as f64
     }
 
     /// f(p) per m².
@@ -520,6 +678,13 @@ impl Snapshot {
                 }
                 u => f += term_value(u, p),
             }
+        }
+        if let Some(fa) = &self.field {
+            fa.each_near(p, |g| {
+                if !g.skipped(p) {
+                    f += g.value(p);
+                }
+            });
         }
         f
     }
@@ -541,22 +706,38 @@ impl Snapshot {
                 u => f += term_value(u, p),
             }
         }
+        if let Some(fa) = &self.field {
+            fa.each_near(p, |g| {
+                if !g.skipped(p) {
+                    let (v, gi) = g.value_gradient(p);
+                    f += v;
+                    grad[0] += gi[0];
+                    grad[1] += gi[1];
+                }
+            });
+        }
         (f, grad)
     }
 
     /// Hessian of the Gaussian part.
     pub fn hessian(&self, p: [f64; 2]) -> [[f64; 2]; 2] {
         let mut h = [[0.0; 2]; 2];
-        for k in &self.terms {
-            if let TermAt::Gaussian(g) = k
-                && !g.skipped(p)
-            {
+        let mut add = |g: &GaussAt| {
+            if !g.skipped(p) {
                 let hi = g.hessian(p);
                 h[0][0] += hi[0][0];
                 h[0][1] += hi[0][1];
                 h[1][0] += hi[1][0];
                 h[1][1] += hi[1][1];
             }
+        };
+        for k in &self.terms {
+            if let TermAt::Gaussian(g) = k {
+                add(g);
+            }
+        }
+        if let Some(fa) = &self.field {
+            fa.each_near(p, add);
         }
         h
     }
@@ -636,13 +817,27 @@ impl Snapshot {
                 }
             }
         }
+        let inside = |g: &GaussAt| {
+            (g.mean[0] - center[0]).powi(2) + (g.mean[1] - center[1]).powi(2) < radius * radius
+        };
         for k in &self.terms {
             if let TermAt::Gaussian(g) = k
-                && (g.mean[0] - center[0]).powi(2) + (g.mean[1] - center[1]).powi(2)
-                    < radius * radius
+                && inside(g)
             {
                 seeds.push(g.mean);
             }
+        }
+        if let Some(fa) = &self.field {
+            // Means inside the disk: within `radius` of its centre where the snapshot has them.
+            let fd = &fa.field;
+            fd.with_candidates(center, radius + fd.drift(fa.t), fa.exclude, |js| {
+                for &j in js {
+                    let g = fa.gauss(j);
+                    if inside(&g) {
+                        seeds.push(g.mean);
+                    }
+                }
+            });
         }
         let mut best_seed: Option<DiskMinimum> = None;
         for s in seeds {
@@ -759,6 +954,9 @@ impl Snapshot {
 
     /// Grid evaluation, see [`Ptem::grid`].
     pub fn grid(&self, area: &plan::Area, nx: usize, ny: usize) -> Vec<f64> {
+        if self.field.is_some() {
+            return self.materialized().grid(area, nx, ny);
+        }
         let dx = (area.x_max_m - area.x_min_m) / nx as f64;
         let dy = (area.y_max_m - area.y_min_m) / ny as f64;
         let xs: Vec<f64> = (0..nx)
@@ -833,7 +1031,9 @@ impl Snapshot {
 /// that f = fr at r_ca — outside its own 3σ circle whenever 3σ < r_ca (fr = 0.025 /km²,
 /// r_ca = 250 m: σ = 76.5 m, 3σ = 230 m). Filtering it would drop the restricted circle the term
 /// exists to draw (measured on ch8-coop before this rule: 9 m separation at 881 s), so the
-/// terms added by [`Ptem::push_circular`] are in the `always` list, exact, outside the bound.
+/// terms added by [`Ptem::push_circular`] are in the `always` list, exact, outside the bound,
+/// and so are those of a shared [`CollisionField`] (evaluated after the listed terms, where they
+/// are not exactly 0).
 #[derive(Debug, Clone)]
 pub struct LocalSubset {
     snapshot: Snapshot,
@@ -933,6 +1133,8 @@ impl LocalSubset {
     }
 
     /// Indices (into the snapshot's active terms) of the terms whose k·σ circle contains p.
+    /// The terms of a shared collision field ([`Ptem::set_collision_field`]) are not listed:
+    /// they are always evaluated, after these ([`LocalSubset::snapshot_at`], [`LocalSubset::value`]).
     pub fn terms_at(&self, p: [f64; 2]) -> Vec<usize> {
         let mut out: Vec<usize> = self.always.iter().map(|&i| i as usize).collect();
         let cx = ((p[0] - self.origin[0]) / self.cell).floor();
@@ -964,14 +1166,25 @@ impl LocalSubset {
             eps: 0.0,
             fmax: self.snapshot.fmax,
             fr: self.snapshot.fr,
+            field: self.snapshot.field.clone(),
         }
     }
 
     /// The subset sum at p.
     pub fn value(&self, p: [f64; 2]) -> f64 {
-        self.terms_at(p)
+        let mut f: f64 = self
+            .terms_at(p)
             .into_iter()
             .map(|i| term_value(&self.snapshot.terms[i], p))
-            .sum()
+            .sum();
+        if let Some(fa) = &self.snapshot.field
+            && fa.count() > 0
+        {
+            // `sum` starts at −0.0; the scan's first collision term (≥ +0) makes an empty or
+            // all-zero sum +0.0, so this does too (and changes no other value).
+            f += 0.0;
+            fa.each_near(p, |g| f += g.value(p));
+        }
+        f
     }
 }

@@ -540,6 +540,10 @@ fn bench_swarm(c: &mut Criterion) {
         }
     }
     g.finish();
+    if times.iter().flatten().any(Vec::is_empty) {
+        println!("swarm_collision: not every size measured (a filter): no growth exponent");
+        return;
+    }
     let median = |v: &[f64]| {
         let mut v = v.to_vec();
         v.sort_by(f64::total_cmp);

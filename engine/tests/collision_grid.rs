@@ -148,9 +148,11 @@ fn check_point(a: &Ptem, b: &Ptem, field: &CollisionField, me: usize, p: [f64; 2
     }
 }
 
+/// Positions, velocities, σ, build time, the vehicle, the points to check.
+type Case = (Vec<[f64; 2]>, Vec<[f64; 2]>, f64, f64, usize, Vec<[f64; 2]>);
+
 /// A swarm, its build time and the points to check.
-fn arb_case()
--> impl Strategy<Value = (Vec<[f64; 2]>, Vec<[f64; 2]>, f64, f64, usize, Vec<[f64; 2]>)> {
+fn arb_case() -> impl Strategy<Value = Case> {
     (2usize..40, 20.0..2000.0f64, 0.0..600.0f64).prop_flat_map(|(n, sigma, t_b)| {
         let reach = sigma * 1500f64.sqrt();
         (

@@ -78,9 +78,15 @@ pub fn swarm_spec(n: usize, spacing_m: f64, duration_s: f64) -> String {
     s
 }
 
-/// The Plan of [`swarm_spec`].
+/// The Plan of [`swarm_spec`]. The compiler's work limit is lifted: its estimate counts every
+/// vehicle's U − 1 collision terms in every map evaluation (the cost before the shared
+/// collision field), so it refuses the 1000-vehicle swarm (5.2e10 samples > 2e10).
 pub fn swarm_plan(n: usize, spacing_m: f64, duration_s: f64) -> sortie_engine::plan::Plan {
-    let out = sortie_compiler::compile(&swarm_spec(n, spacing_m, duration_s));
+    let limits = sortie_compiler::Limits {
+        samples: u64::MAX,
+        ..Default::default()
+    };
+    let out = sortie_compiler::compile_with(&swarm_spec(n, spacing_m, duration_s), &limits);
     match out.plan {
         Some(p) => p,
         None => panic!("the swarm spec does not compile: {:?}", out.diagnostics),

@@ -231,7 +231,7 @@ impl CollisionField {
         let range = |a: usize| -> Option<(usize, usize)> {
             let lo = ((p[a] - r - self.origin[a]) / self.cell).floor();
             let hi = ((p[a] + r - self.origin[a]) / self.cell).floor();
-            if !(lo <= hi) {
+            if lo.is_nan() || hi.is_nan() || lo > hi {
                 return None;
             }
             let top = (self.dims[a] - 1) as f64;

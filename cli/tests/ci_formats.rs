@@ -29,13 +29,32 @@ mission \"two-mistakes\" {
 }
 ";
 
-/// The bad spec in a directory of the test's own (tests run in parallel threads).
-fn write_bad(test: &str) -> PathBuf {
+/// The bad spec's path, in a directory of the test's own (tests run in parallel threads),
+/// removed with it when the test ends.
+struct BadSpec {
+    dir: PathBuf,
+    file: PathBuf,
+}
+
+impl std::ops::Deref for BadSpec {
+    type Target = std::path::Path;
+    fn deref(&self) -> &std::path::Path {
+        &self.file
+    }
+}
+
+impl Drop for BadSpec {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.dir);
+    }
+}
+
+fn write_bad(test: &str) -> BadSpec {
     let dir = std::env::temp_dir().join(format!("sortie-ci-formats-{}-{test}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let p = dir.join("two-mistakes.mission");
-    std::fs::write(&p, BAD).unwrap();
-    p
+    let file = dir.join("two-mistakes.mission");
+    std::fs::write(&file, BAD).unwrap();
+    BadSpec { dir, file }
 }
 
 /// (line, column) of the first occurrence of `needle`, counted here.

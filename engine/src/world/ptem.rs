@@ -137,6 +137,21 @@ struct Term {
 }
 
 impl Term {
+    /// A §8.1.4 collision-avoidance term: a circular Gaussian of σ `sigma_m`, always active
+    /// ([`Ptem::push_circular`] and the shared [`CollisionField`] both build it here).
+    fn circular(mean: MeanLaw, sigma_m: f64) -> Term {
+        Term::new(
+            ThreatKind::Gaussian {
+                mean,
+                sigma: SigmaLaw::Fixed {
+                    sigma_m: [sigma_m, sigma_m],
+                },
+                rotation_rad: 0.0,
+            },
+            None,
+        )
+    }
+
     fn new(kind: ThreatKind, active: Option<plan::Window>) -> Term {
         let rotation = match &kind {
             ThreatKind::Gaussian { rotation_rad, .. } if *rotation_rad != 0.0 => {
@@ -349,16 +364,7 @@ impl Ptem {
     /// after the map's threats.
     pub fn push_circular(&mut self, mean: MeanLaw, sigma_m: f64) {
         self.collision.push(self.terms.len());
-        self.terms.push(Term::new(
-            ThreatKind::Gaussian {
-                mean,
-                sigma: SigmaLaw::Fixed {
-                    sigma_m: [sigma_m, sigma_m],
-                },
-                rotation_rad: 0.0,
-            },
-            None,
-        ));
+        self.terms.push(Term::circular(mean, sigma_m));
     }
 
     /// Remove every term [`Ptem::push_circular`] added, and the collision field: the map as

@@ -16,7 +16,7 @@
 //! term is skipped in both).
 
 use super::{GaussAt, Term, TermAt};
-use crate::plan::{MeanLaw, SigmaLaw, ThreatKind};
+use crate::plan::{MeanLaw, ThreatKind};
 use std::cell::RefCell;
 
 thread_local! {
@@ -59,18 +59,7 @@ impl CollisionField {
     pub fn new(laws: Vec<MeanLaw>, sigma_m: f64, t: f64) -> CollisionField {
         let terms: Vec<Term> = laws
             .into_iter()
-            .map(|mean| {
-                Term::new(
-                    ThreatKind::Gaussian {
-                        mean,
-                        sigma: SigmaLaw::Fixed {
-                            sigma_m: [sigma_m, sigma_m],
-                        },
-                        rotation_rad: 0.0,
-                    },
-                    None,
-                )
-            })
+            .map(|mean| Term::circular(mean, sigma_m))
             .collect();
         let mut v_max: f64 = 0.0;
         let means: Vec<[f64; 2]> = terms

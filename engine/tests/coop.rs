@@ -100,7 +100,33 @@ struct Outcome {
     min_sep_at_s: f64,
     /// First sample time with the pair closer than r_ca.
     sep_violated_at_s: Option<f64>,
+    /// The last sample time at which some member has the target inside its own sensor range.
+    team_last_in_range_s: Option<f64>,
+    /// Per member: the last sample time at which it has a measurement, its own or one relayed
+    /// by the other member (the other has the target in its own range and the pair is within
+    /// the 4 km link range; the one-update delay is not counted).
+    relayed_last_s: [Option<f64>; 2],
+    /// Per member: distance of its target estimate from the target at the flight's end (m).
+    est_err_end_m: [f64; 2],
+    /// Per member: largest distance to the target while the target crosses r3
+    /// (`R3_CROSSING_S`), and the closest after it (m).
+    lag_r3_m: [f64; 2],
+    closest_after_r3_m: [f64; 2],
+    /// Per member: exposure on the recorded samples (trapezoid, f in km⁻², t in s) over
+    /// [`R3_CROSSING_S`.1, `CAP_S`) and [`CAP_S`, end], over the target path's exposure on the
+    /// same samples over the whole flight (TELR units).
+    telr_mid: [f64; 2],
+    telr_late: [f64; 2],
 }
+
+/// [495 s, 650 s]: the target crosses the restricted region r3 (~495–615 s, the spec's map) and
+/// the members detour around it.
+const R3_CROSSING_S: (f64, f64) = (495.0, 650.0);
+/// The target's speed law (8.10) reaches its 40 m/s cap at 900.05 s (the reference's derived
+/// value): its acceleration jumps to 0 there.
+const CAP_S: f64 = 900.0;
+/// Link range (§8.2.2).
+const LINK_M: f64 = 4000.0;
 
 fn factor<'a>(d: &'a sortie_engine::trajectory::Decision, k: &str) -> Option<&'a str> {
     d.factors
@@ -133,7 +159,22 @@ fn measure(f: &Flight) -> Outcome {
         min_sep_m: f64::INFINITY,
         min_sep_at_s: 0.0,
         sep_violated_at_s: None,
+        team_last_in_range_s: None,
+        relayed_last_s: [None; 2],
+        est_err_end_m: [0.0; 2],
+        lag_r3_m: [0.0; 2],
+        closest_after_r3_m: [f64::INFINITY; 2],
+        telr_mid: [0.0; 2],
+        telr_late: [0.0; 2],
     };
+    let trap = |tr: &sortie_engine::Trajectory, from: f64, to: f64| -> f64 {
+        tr.samples
+            .windows(2)
+            .filter(|w| w[0].t_s >= from && w[0].t_s < to)
+            .map(|w| 0.5 * (w[0].ptem_per_km2 + w[1].ptem_per_km2) * (w[1].t_s - w[0].t_s))
+            .sum()
+    };
+    let tgt_exposure = trap(tgt, 0.0, f64::INFINITY);
     for (k, n) in NAMES.iter().enumerate() {
         let s = f.summaries.iter().find(|s| s.name == *n).unwrap();
         o.telr[k] = s.exposure / s.target_exposure.expect("tracks a target");
@@ -168,6 +209,20 @@ fn measure(f: &Flight) -> Outcome {
             }
         }
         o.mean_dist_m[k] = sum / cnt;
+        for (a, b) in tr.samples.iter().zip(&tgt.samples) {
+            let d = (a.x_m - b.x_m).hypot(a.y_m - b.y_m);
+            if a.t_s >= R3_CROSSING_S.0 && a.t_s <= R3_CROSSING_S.1 {
+                o.lag_r3_m[k] = o.lag_r3_m[k].max(d);
+            } else if a.t_s > R3_CROSSING_S.1 {
+                o.closest_after_r3_m[k] = o.closest_after_r3_m[k].min(d);
+            }
+        }
+        let last = tr.samples.last().unwrap();
+        let tl = tgt.samples.last().unwrap();
+        o.est_err_end_m[k] =
+            (last.target_est_x_m.unwrap() - tl.x_m).hypot(last.target_est_y_m.unwrap() - tl.y_m);
+        o.telr_mid[k] = trap(tr, R3_CROSSING_S.1, CAP_S) / tgt_exposure;
+        o.telr_late[k] = trap(tr, CAP_S, f64::INFINITY) / tgt_exposure;
         let (mut tsum, mut tcnt, mut ex, mut law, mut ecnt) = (0.0, 0.0, 0.0, 0.0, 0.0);
         let plan = base();
         let gains = match &plan
@@ -248,6 +303,21 @@ fn measure(f: &Flight) -> Outcome {
             o.sep_violated_at_s = Some(a.t_s);
         }
     }
+    for ((a, b), t) in h.samples.iter().zip(&k.samples).zip(&tgt.samples) {
+        let own = [
+            (a.x_m - t.x_m).hypot(a.y_m - t.y_m) <= SENSOR_M[0],
+            (b.x_m - t.x_m).hypot(b.y_m - t.y_m) <= SENSOR_M[1],
+        ];
+        let linked = (a.x_m - b.x_m).hypot(a.y_m - b.y_m) <= LINK_M;
+        if own[0] || own[1] {
+            o.team_last_in_range_s = Some(t.t_s);
+        }
+        for m in 0..2 {
+            if own[m] || (linked && own[1 - m]) {
+                o.relayed_last_s[m] = Some(t.t_s);
+            }
+        }
+    }
     o
 }
 
@@ -255,6 +325,13 @@ fn measure(f: &Flight) -> Outcome {
 /// at some instant of the flight's last `LOST_S` (a member that never had it in range does not).
 fn keeps(o: &Outcome, k: usize) -> bool {
     o.last_in_range_s[k].is_some_and(|t| t >= o.t_end_s - LOST_S)
+}
+
+/// The same with relayed measurements counted (`Outcome::relayed_last_s`): the source's
+/// mechanism, "through communication, the other UAV, while flying in a distance to the target
+/// …, is provided with target measurements" (§8.2.2).
+fn keeps_relayed(o: &Outcome, k: usize) -> bool {
+    o.relayed_last_s[k].is_some_and(|t| t >= o.t_end_s - LOST_S)
 }
 
 /// §8.1.3's "instantaneously and very rarely", measured at the instants themselves: along a
@@ -576,8 +653,9 @@ fn at_or_above_one(s: &Sweep) -> Vec<String> {
 }
 
 /// Claim 33: the pair's total TELR is below 1 in every case. Measured on the designed map:
-/// below 1 everywhere except at K_tc 0.25 (docs/tables.md's sweep point), where both members
-/// gather more than in the K_tc 0 flight, kite most (it loses the target there, claim 38).
+/// below 1 everywhere except at K_tc 0.25 (docs/tables.md's sweep point), where the pair loses
+/// the target after the r3 detour and follows an extrapolated estimate after 900 s (the cause,
+/// measured: `at_k_tc_025_no_member_measures_after_the_r3_detour`).
 #[test]
 fn total_telr_below_one_measured() {
     let s = sweep();
@@ -652,7 +730,7 @@ const MEASURED_KEEPS: [[bool; 2]; 8] = [
 /// simulation" because "the target goes beyond the sensor ranges" — here: a member keeps it
 /// when the target is inside its own sensor range (2 km / 1.5 km) at some instant of the last
 /// `LOST_S` (`keeps`). Measured (`MEASURED_KEEPS`): kite keeps it in every cooperative case but
-/// K_tc 0.25 (last in range 525 s) and
+/// K_tc 0.25 (last in range 525 s; cause: `at_k_tc_025_no_member_measures_after_the_r3_detour`) and
 /// with side-by-side disks, loses it with centred ones; hawk, 4.1 km from the target at the
 /// start, has it in range only in some flights: with K_e = 0.0004 the Ch. 7 speed law (7.28)
 /// closes a gap at 2 K_e d / t_s (0.27 m/s per km), so the start's gap is never made up.
@@ -664,6 +742,89 @@ fn keeping_the_target_measured() {
         let k = [keeps(o, 0), keeps(o, 1)];
         assert_eq!(k, MEASURED_KEEPS[i], "flight {i}: {:?}", o.last_in_range_s);
     }
+}
+
+/// Per flight (cooperative K_tc of `K_TC`, then centred, side-by-side), whether hawk and kite
+/// keep the target to the end with relayed measurements counted (`keeps_relayed`), as measured.
+const MEASURED_KEEPS_RELAYED: [[bool; 2]; 8] = [
+    [true, true],
+    [false, false],
+    [true, true],
+    [true, true],
+    [true, true],
+    [true, true],
+    [false, false],
+    [true, true],
+];
+
+/// Claim 38 read with the source's mechanism (relayed measurements count, `keeps_relayed`):
+/// measured (`MEASURED_KEEPS_RELAYED`), both members keep the target in every cooperative case
+/// but K_tc 0.25, and with side-by-side disks; neither with centred ones.
+#[test]
+fn keeping_the_target_with_relayed_measurements_measured() {
+    let s = sweep();
+    let flights: Vec<&Outcome> = s.coop.iter().chain([&s.centred, &s.side]).collect();
+    for (i, o) in flights.iter().enumerate() {
+        let k = [keeps_relayed(o, 0), keeps_relayed(o, 1)];
+        assert_eq!(
+            k, MEASURED_KEEPS_RELAYED[i],
+            "flight {i}: {:?}",
+            o.relayed_last_s
+        );
+    }
+}
+
+/// Claims 33, 34 and 38 at K_tc 0.25, the cause measured. The target crosses the restricted
+/// region r3 (~495–615 s, one of the three the source narrates); the Ch. 7 rules detour kite
+/// around it (States 9 and 7: slowest speed, sharpest turn) and leave it beyond its 1.5 km
+/// sensor range in every cooperative flight. Afterwards the gap closes only
+/// geometrically (the speed law adds 0.27 m/s per km, claim 37): at K_tc 0.25 kite never gets
+/// back within 1.5 km and hawk is never within 2 km, so no member measures the target after
+/// the crossing; the fused estimate (Eq. 5.20–5.25) is extrapolated for the rest of the flight
+/// and departs from the target once its speed reaches the 40 m/s cap (900 s). Both members then
+/// follow that estimate, and most of the pair's TELR rise over K_tc 0 is gathered after 900 s.
+/// Oracles: the sensor ranges and the target's true track (distances on the samples), the
+/// exposure integrated independently on the samples.
+#[test]
+fn at_k_tc_025_no_member_measures_after_the_r3_detour() {
+    let s = sweep();
+    for (k, o) in K_TC.iter().zip(&s.coop) {
+        assert!(o.lag_r3_m[1] > SENSOR_M[1], "K_tc {k}: {:?}", o.lag_r3_m);
+    }
+    let q = &s.coop[1];
+    assert!(
+        q.closest_after_r3_m[1] > SENSOR_M[1],
+        "{:?}",
+        q.closest_after_r3_m
+    );
+    assert!(q.first_in_range_s[0].is_none(), "{:?}", q.first_in_range_s);
+    assert!(
+        q.team_last_in_range_s.is_some_and(|t| t < R3_CROSSING_S.1),
+        "{:?}",
+        q.team_last_in_range_s
+    );
+    assert!(
+        q.est_err_end_m.iter().all(|&e| e > SENSOR_M[0]),
+        "{:?}",
+        q.est_err_end_m
+    );
+    for (i, o) in s.coop.iter().enumerate() {
+        if i != 1 {
+            assert!(
+                o.est_err_end_m.iter().all(|&e| e < SENSOR_M[1]),
+                "K_tc {}: {:?}",
+                K_TC[i],
+                o.est_err_end_m
+            );
+        }
+    }
+    let k0 = &s.coop[0];
+    let rise = total(q) - total(k0);
+    let late = q.telr_late[0] + q.telr_late[1] - k0.telr_late[0] - k0.telr_late[1];
+    assert!(
+        rise > 0.0 && late > 0.5 * rise,
+        "rise {rise}, after 900 s {late}"
+    );
 }
 
 /// Claim 39: cooperation enlarges the disks above their initial radius only temporarily.
@@ -1090,6 +1251,62 @@ fn fidelity_rows_of_ch8() {
     };
     let pct = |a: f64| format!("{:.0} %", 100.0 * a);
     let f4 = measure_four();
+    let q = &s.coop[1];
+    let when = |t: Option<f64>| t.map_or("never".to_string(), |t| format!("{t:.0} s"));
+    let cause_025 = format!(
+        "no member measures the target after {}: the target crosses the restricted \
+         region r3 (~495–615 s) and the Ch. 7 rules detour kite around it (States 9 and 7), \
+         leaving it {:.0} m behind (every cooperative flight: {} m), and afterwards the gap closes \
+         only geometrically (the speed law adds 0.27 m/s per km, claim 37): kite's closest after \
+         650 s is {:.0} m (> its 1.5 km range; K_tc 0.4: {:.0} m), hawk is never within 2 km; the \
+         fused estimate (Eq. 5.20–5.25) is extrapolated from then on and departs once the \
+         target's speed reaches its 40 m/s cap at 900 s (estimate error at the end {:.0} / {:.0} m, \
+         every other cooperative flight under {:.0} m); both members follow it, and of the pair's \
+         rise of {:.3} over K_tc 0, {:.3} is gathered after 900 s (hawk / kite TELR over [900 s, end] \
+         {:.3} / {:.3}, K_tc 0: {:.3} / {:.3}, on the 3 s samples)",
+        when(q.team_last_in_range_s),
+        q.lag_r3_m[1],
+        s.coop
+            .iter()
+            .map(|o| format!("{:.0}", o.lag_r3_m[1]))
+            .collect::<Vec<_>>()
+            .join(" / "),
+        q.closest_after_r3_m[1],
+        s.coop[2].closest_after_r3_m[1],
+        q.est_err_end_m[0],
+        q.est_err_end_m[1],
+        s.coop
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| *i != 1)
+            .flat_map(|(_, o)| o.est_err_end_m)
+            .fold(0.0, f64::max),
+        total(q) - total(&s.coop[0]),
+        q.telr_late[0] + q.telr_late[1] - s.coop[0].telr_late[0] - s.coop[0].telr_late[1],
+        q.telr_late[0],
+        q.telr_late[1],
+        s.coop[0].telr_late[0],
+        s.coop[0].telr_late[1]
+    );
+    let keep_list = |f: &dyn Fn(&Outcome, usize) -> bool| {
+        let yn = |o: &Outcome| {
+            format!(
+                "{} / {}",
+                if f(o, 0) { "kept" } else { "lost" },
+                if f(o, 1) { "kept" } else { "lost" }
+            )
+        };
+        format!(
+            "{}; centred {}; side-by-side {}",
+            K_TC.iter()
+                .zip(&s.coop)
+                .map(|(k, o)| format!("K_tc {k}: {}", yn(o)))
+                .collect::<Vec<_>>()
+                .join(", "),
+            yn(&s.centred),
+            yn(&s.side)
+        )
+    };
     let rows = vec![
         Claim {
             id: "33",
@@ -1107,11 +1324,11 @@ fn fidelity_rows_of_ch8() {
                 s.coop[1].telr[1]
             ),
             reproduced: all_below_one,
-            cause: "not at K_tc 0.25, the one point at or above 1 (per member above; the other \
-                    five K_tc points and both non-cooperative cases are below 1). Cause not isolated \
-                    beyond the per-member split: both members gather more than at K_tc 0 (kite most; \
-                    it alone of the cooperative flights loses the target, claim 38)",
-            test: "coop::total_telr_below_one_measured",
+            cause: format!(
+                "not at K_tc 0.25, the one point at or above 1 (the other five K_tc points and both \
+                 non-cooperative cases are below 1). Cause, measured: at K_tc 0.25 {cause_025}"
+            ).leak(),
+            test: "coop::total_telr_below_one_measured, coop::at_k_tc_025_no_member_measures_after_the_r3_detour",
         },
         Claim {
             id: "34",
@@ -1128,9 +1345,16 @@ fn fidelity_rows_of_ch8() {
                     .join(", ")
             ),
             reproduced: monotone,
-            cause: "the total falls from K_tc 0 to 1 overall, but not at every step (the rises listed); \
-                    the rise is in kite's own TELR (per-member column); its cause was not isolated this stop",
-            test: "coop::telr_decreases_with_k_tc_measured",
+            cause: format!(
+                "the total falls from K_tc 0 to 1 overall, but not at every step (the rises listed). \
+                 (0, 0.25): the pair loses the target at 0.25 and follows an extrapolated estimate \
+                 after 900 s (claim 33's cause). (0.4, 0.5): kite's own TELR rises, gathered over \
+                 [650 s, 900 s] after the r3 detour (kite TELR there {:.3} at 0.4, {:.3} at 0.5, on \
+                 the 3 s samples); its mechanism beyond that window was not isolated",
+                s.coop[2].telr_mid[1],
+                s.coop[3].telr_mid[1]
+            ).leak(),
+            test: "coop::telr_decreases_with_k_tc_measured, coop::at_k_tc_025_no_member_measures_after_the_r3_detour",
         },
         Claim {
             id: "35",
@@ -1211,22 +1435,31 @@ fn fidelity_rows_of_ch8() {
             source: "[Z] §8.2.2",
             source_figure: "cooperating, both UAVs track to the end; non-cooperating, one loses the target",
             measured: format!(
-                "first–last instant with the target inside the member's own sensor range (hawk 2 km / kite 1.5 km), flight end 1100 s, kept = in range within the last {LOST_S:.0} s: cooperative {}; centred {}; side-by-side {}",
+                "first–last instant with the target inside the member's own sensor range (hawk 2 km / kite 1.5 km), flight end 1100 s, kept = in range within the last {LOST_S:.0} s: cooperative {}; centred {}; side-by-side {}. With relayed measurements counted (the other member has it in range, the pair within the 4 km link; hawk / kite): {}",
                 K_TC.iter()
                     .zip(&s.coop)
                     .map(|(k, o)| format!("K_tc {k}: {}", last_in_range(o)))
                     .collect::<Vec<_>>()
                     .join(", "),
                 last_in_range(&s.centred),
-                last_in_range(&s.side)
+                last_in_range(&s.side),
+                keep_list(&keeps_relayed)
             ),
             reproduced: coop_keeps && noncoop_lose,
-            cause: "kite keeps the target to the end in every cooperative case but K_tc 0.25 and with \
-                    side-by-side disks, and loses it for good with centred ones; but hawk, 4.1 km behind the target at \
-                    the source's start, has it in its own 2 km range at the end only in some flights \
-                    ('never' = not once): with the source's K_e the Ch. 7 speed law closes 0.27 m/s per km \
-                    of gap (claim 37), so the start's gap is not made up",
-            test: "coop::keeping_the_target_measured",
+            cause: format!(
+                "own sensor range: kite keeps the target to the end in every cooperative case but \
+                 K_tc 0.25 and with side-by-side disks, and loses it for good with centred ones; hawk, \
+                 4.1 km from the target at the source's own start ((8, −14) km against (4, −13) km, \
+                 §8.2.2, so not a designed element), has it in its own 2 km range at the end only at \
+                 K_tc 0.5 ('never' = not once): with the source's K_e the Ch. 7 speed law closes \
+                 0.27 m/s per km of gap (claim 37). Read with the source's mechanism (\"through \
+                 communication, the other UAV, while flying in a distance to the target …, is provided \
+                 with target measurements\"): both keep it in every cooperative case but K_tc 0.25 \
+                 (the source's claim holds at the other five points), neither with centred disks \
+                 (the source: one loses it), both with side-by-side disks (the source: one loses it). \
+                 Why K_tc 0.25, measured: {cause_025}"
+            ).leak(),
+            test: "coop::keeping_the_target_measured, coop::keeping_the_target_with_relayed_measurements_measured, coop::at_k_tc_025_no_member_measures_after_the_r3_detour",
         },
         Claim {
             id: "39",

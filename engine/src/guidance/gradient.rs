@@ -381,10 +381,17 @@ impl Analysis {
     }
 
     pub fn to_update(&self) -> Update {
+        self.to_update_explained(true)
+    }
+
+    /// [`Self::to_update`] with the factors only when `explain` ([`Strategy::set_explain`]):
+    /// formatting them is most of an update's cost when nobody reads them. Same command and
+    /// state either way.
+    pub fn to_update_explained(&self, explain: bool) -> Update {
         Update {
             command: self.command,
             state: self.label(),
-            factors: self.factors(),
+            factors: if explain { self.factors() } else { Vec::new() },
         }
     }
 }
@@ -704,6 +711,8 @@ pub struct GradientSearch {
     target: String,
     proximity_m: f64,
     tracker: GradientTracker,
+    /// Whether updates carry their factors ([`Strategy::set_explain`]).
+    explain: bool,
 }
 
 impl GradientSearch {
@@ -713,6 +722,7 @@ impl GradientSearch {
             proximity_m: g.proximity_m,
             tracker: GradientTracker::new(g.tracker.clone())
                 .with_local_minimum_averaging(g.local_minimum_averaging),
+            explain: true,
         }
     }
 
@@ -734,10 +744,13 @@ impl Strategy for GradientSearch {
         "gradient"
     }
     fn update(&mut self, ctx: &Context<'_>) -> Update {
-        self.analyse(ctx).to_update()
+        self.analyse(ctx).to_update_explained(self.explain)
     }
     fn tracked_target(&self) -> Option<&str> {
         Some(&self.target)
+    }
+    fn set_explain(&mut self, explain: bool) {
+        self.explain = explain;
     }
     fn proximity_m(&self) -> Option<f64> {
         Some(self.proximity_m)

@@ -262,6 +262,8 @@ pub struct VirtualTargetStrategy {
     finished: bool,
     /// The hard zones and the area the VT's path is routed around (see [`Self::route_around`]).
     zones: Option<(std::sync::Arc<[plan::Zone]>, plan::Area)>,
+    /// Whether updates carry their factors ([`Strategy::set_explain`]).
+    explain: bool,
 }
 
 impl VirtualTargetStrategy {
@@ -276,6 +278,7 @@ impl VirtualTargetStrategy {
             next_replan: 0,
             finished: false,
             zones: None,
+            explain: true,
         }
     }
 
@@ -358,7 +361,9 @@ impl Strategy for VirtualTargetStrategy {
             let due = self.next_replan as f64 * rv.replan_s;
             if ctx.t >= due - 1e-9 * due.max(1.0) {
                 self.next_replan = (ctx.t / rv.replan_s + 1e-9).floor() as u64 + 1;
-                if let Some((v_req, _)) = self.replan(ctx.state.p, ctx.t, Some(ctx.ptem)) {
+                if let Some((v_req, _)) = self.replan(ctx.state.p, ctx.t, Some(ctx.ptem))
+                    && self.explain
+                {
                     extra.push(("vt_replanned".into(), "yes".into()));
                     extra.push(("vt_required_mps".into(), format!("{v_req:.6}")));
                     let clip = if v_req > rv.speed_max_mps {
@@ -378,7 +383,10 @@ impl Strategy for VirtualTargetStrategy {
         }
         let input = self.path.track_input(ctx.t, ctx.ts, self.proximity_m);
         let a = self.tracker.analyse(ctx, Some(&input));
-        let mut up = a.to_update();
+        let mut up = a.to_update_explained(self.explain);
+        if !self.explain {
+            return up;
+        }
         let vt = self.path.state(ctx.t);
         let mut f = vec![
             ("vt_x_m".to_string(), format!("{:.3}", vt.p[0])),
@@ -414,6 +422,10 @@ impl Strategy for VirtualTargetStrategy {
 
     fn finished(&self) -> bool {
         self.finished
+    }
+
+    fn set_explain(&mut self, explain: bool) {
+        self.explain = explain;
     }
 
     fn proximity_m(&self) -> Option<f64> {

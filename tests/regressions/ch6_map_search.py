@@ -1,0 +1,117 @@
+#!/usr/bin/env python3
+# Test-only: the search over designed case-1 regions of the Ch. 6 map (engine/tests/ch6.rs,
+# ALT_MAPS / ALT_SEARCH). A design is 1-4 rotated Gaussians (x km, y km, sigma along km,
+# sigma across km, rotation deg) that replace g1a-g1d in all five specs/ch6-case*.mission (the
+# source flies its five cases on one map of 17 threats: fillers far from every track keep 17).
+# Each design is flown with `sortie run`: first cases 1, 5 and 2 (a gate: claim 13's loss
+# window, claim 14's permanent loss, claim 22 in case 5, fr within 5 %), then the rest --
+# Tables 6.1-6.3 at the source's full columns, r_p 10 km (claim 19), psi* 60 deg (claim 20's
+# loss), cases 3 and 4 -- scored on claims 13, 14, 17, 19, 20, 22, cases 3-5 not lost at the
+# end, and the tables' monotone pairs. A hill-climb from a start design; one JSON line per
+# design on stdout.
+#
+#   S=$CARGO_TARGET_DIR/debug/sortie TH=2 SCALE=1 tests/regressions/ch6_map_search.py SEED 'PTS' N
+import sys, re, math, json, csv, os, subprocess, tempfile, random
+from concurrent.futures import ThreadPoolExecutor
+S=os.environ["S"]; W=os.path.join(os.path.dirname(os.path.abspath(__file__)),"../../specs/")
+RUNS=tempfile.mkdtemp(prefix="ch6search")
+SPEC={c:open(W+f"ch6-case{c}.mission").read() for c in range(1,6)}
+FILL=['    threat g9 gaussian {\n      mean (50 km, 45 km)\n      sigma (4 km, 3 km)\n    }\n',
+      '    threat g10 gaussian {\n      mean (-30 km, 50 km)\n      sigma (3 km, 4 km)\n    }\n',
+      '    threat g11 gaussian {\n      mean (45 km, 45 km)\n      sigma (3 km, 3 km)\n    }\n',
+      '    threat g12 gaussian {\n      mean (-50 km, 40 km)\n      sigma (3 km, 3 km)\n    }\n']
+def g1text(pts):
+    s=""
+    for i,(a,b,sl,ss,rot) in enumerate(pts):
+        s+=f"    threat g1{'abcd'[i]} gaussian {{\n      mean ({a} km, {b} km)\n      sigma ({sl} km, {ss} km)\n"
+        if rot: s+=f"      rotation {rot} deg\n"
+        s+="    }\n"
+    return s
+def newmap(txt, pts):
+    t=re.sub(r"    threat g1a gaussian \{.*?\n    threat g1d gaussian \{.*?\n    \}\n", lambda m: g1text(pts), txt, flags=re.S)
+    fill="".join(FILL[:4-len(pts)])
+    t=t.replace("      rotation 30 deg\n    }\n    zone nfz-north", "      rotation 30 deg\n    }\n"+fill+"    zone nfz-north")
+    assert t.count("gaussian {")==17
+    return t
+def run(txt):
+    d=tempfile.mkdtemp(prefix="c6s",dir=RUNS)
+    sp=d+"/s.mission"; open(sp,"w").write(txt)
+    out=subprocess.run([S,"run",sp,"--out",d+"/o","--format","json"],capture_output=True,text=True)
+    if out.returncode: print(out.stderr[:500],file=sys.stderr); return None
+    j=json.loads(out.stdout); v=j["vehicles"][0]
+    rs=float(re.search(r"sensor range (\S+) km",txt).group(1))*1000
+    fr=float(re.search(r"fr (\S+) /km",txt).group(1))
+    h=json.load(open(d+"/o/hawk.json"))["samples"]; c=json.load(open(d+"/o/convoy.json"))["samples"]
+    lost=[];cur=None;fmax=0;tf=0
+    for a,b in zip(h,c):
+        t=float(a["t_s"]); dd=math.hypot(float(a["x_m"])-float(b["x_m"]),float(a["y_m"])-float(b["y_m"]))
+        if dd>rs:
+            if cur is None: cur=[t,t,0.0]
+            cur[1]=t; cur[2]=max(cur[2],float(b["ptem_per_km2"])/fr)
+        elif cur: lost.append(cur); cur=None
+        fmax=max(fmax,float(a["ptem_per_km2"])/fr)
+    end=False
+    if cur: lost.append(cur); end=True
+    subprocess.run(["rm","-rf",d])
+    return dict(tel=v["exposure"],ttel=v["target_exposure"],L=v["length_m"]/1e3,lost=lost,end=end,fmax=fmax)
+RP=[0.5,3,5,7.5,8]; HD=[45,30,15,10,5]; FR=[0.0028,0.005,0.0075,0.01,0.02]
+def jobs_of(pts):
+    b=newmap(SPEC[1],pts); J={}
+    for rp in RP: J[("rp",rp)]=b.replace("proximity 7.5 km",f"proximity {rp} km")
+    for h in HD: J[("hd",h)]=b.replace("hdc 45 deg",f"hdc {h} deg")
+    for fr in FR: J[("fr",fr)]=b.replace("fr 0.0028 /km",f"fr {fr} /km")
+    J[("rp",10)]=b.replace("proximity 7.5 km","proximity 10 km")
+    J[("hd",60)]=b.replace("hdc 45 deg","hdc 60 deg")
+    for c in (2,3,4,5): J[("c",c)]=newmap(SPEC[c],pts)
+    return J
+def evaluate(pts, ex):
+    J=jobs_of(pts)
+    g=dict(zip([("c",1),("c",5),("c",2)], ex.map(run,[J[("rp",7.5)],J[("c",5)],J[("c",2)]])))
+    if any(v is None for v in g.values()): return -1,{}
+    c1=g[("c",1)]; L=c1["lost"]; c5=g[("c",5)]; c2=g[("c",2)]
+    ok13= len(L)==1 and not c1["end"] and 150<=L[0][0]<=210 and 210<=L[0][1]<=270 and L[0][2]>=1
+    ok14= c2["end"] and c2["lost"][-1][2]>=1
+    ratio5=c5["tel"]/max(c5["ttel"],1e-9)
+    gate= ok13 and ok14 and ratio5<0.5 and not c5["end"] and all(v["fmax"]<1.05 for v in g.values())
+    if not gate:
+        return 10*ok13+8*ok14-min(ratio5,3)*5, dict(full=False,gate=False,ok13=ok13,ok14=ok14,ratio5=round(ratio5,3),lost1=L,c5=(round(c5["tel"],4),round(c5["ttel"],4)))
+    keys=[k for k in J if not (k[0] in("rp","hd","fr") and k[1] in (7.5,45,0.0028)) and k not in (("c",5),("c",2))]
+    r=dict(zip(keys, ex.map(run, [J[k] for k in keys])))
+    r.update(g); r[("rp",7.5)]=g[("c",1)]
+    r[("hd",45)]=r[("fr",0.0028)]=r[("rp",7.5)]; r[("c",1)]=r[("rp",7.5)]
+    if any(v is None for v in r.values()): return -1,{}
+    c1=r[("c",1)]; L=c1["lost"]
+    ok13= len(L)==1 and not c1["end"] and 150<=L[0][0]<=210 and 210<=L[0][1]<=270 and L[0][2]>=1
+    c2=r[("c",2)]; ok14= c2["end"] and c2["lost"][-1][2]>=1
+    ok17= all(r[("c",i)]["fmax"]<1.05 for i in range(1,6))
+    ok19= len(r[("rp",10)]["lost"])>0
+    ok20b= r[("hd",60)]["end"]
+    ok22= [r[("c",i)]["tel"]<0.5*r[("c",i)]["ttel"] for i in range(1,6)]
+    ok35= not any(r[("c",i)]["end"] for i in (3,4,5))
+    m=lambda a,sgn: sum(1 for i in range(len(a)-1) if sgn*(a[i+1]-a[i])>0)
+    t61=[r[("rp",x)]["tel"] for x in RP]; l61=[r[("rp",x)]["L"] for x in RP]
+    t62=[r[("hd",x)]["tel"] for x in HD]; l62=[r[("hd",x)]["L"] for x in HD]
+    t63=[r[("fr",x)]["tel"] for x in FR]; l63=[r[("fr",x)]["L"] for x in FR]
+    s61=m(t61,-1)+m(l61,-1)                     # max 8
+    s62=m(t62,+1)+ (max(l62)-min(l62)<0.05*l62[0])  # max 5
+    sat= abs(t63[4]-t63[3])<=1e-3*t63[3] and abs(l63[4]-l63[3])<0.01
+    s63=m(t63[:4],+1)+m(l63[:4],-1)+2*sat       # max 8
+    sc=100+10*ok13+8*ok14+5*ok17+3*ok19+3*ok20b+4*sum(ok22)+5*ok35+s61+2*s62+2*s63
+    full= ok13 and ok14 and ok17 and ok19 and ok20b and all(ok22) and ok35 and s61==8 and s62==5 and s63==8
+    return sc, dict(full=full,gate=True,ok13=ok13,ok14=ok14,ok17=ok17,ok19=ok19,ok20b=ok20b,ok22=ok22,ok35=ok35,s61=s61,s62=s62,s63=s63,sat=sat,
+        lost1=L,c22=[(round(r[("c",i)]["tel"],4),round(r[("c",i)]["ttel"],4)) for i in range(1,6)],
+        t61=[round(x,4) for x in t61],l61=[round(x,2) for x in l61],t62=[round(x,4) for x in t62],l62=[round(x,2) for x in l62],t63=[round(x,4) for x in t63],l63=[round(x,2) for x in l63])
+def perturb(pts,rng,scale):
+    out=[]
+    for a,b,sl,ss,rot in pts:
+        out.append((round(a+rng.gauss(0,1)*scale,2),round(b+rng.gauss(0,1)*scale,2),round(max(1.0,sl*math.exp(rng.gauss(0,0.08)*scale)),2),round(max(1.0,ss*math.exp(rng.gauss(0,0.08)*scale)),2),round(rot+rng.gauss(0,3)*scale,1)))
+    return out
+if __name__=="__main__":
+    rng=random.Random(int(sys.argv[1])); pts=[tuple(p) for p in json.loads(sys.argv[2])]; N=int(sys.argv[3])
+    with ThreadPoolExecutor(int(os.environ.get("TH","2"))) as ex:
+        bs,bi=evaluate(pts,ex); print(json.dumps(dict(i=0,sc=bs,pts=pts,**bi)),flush=True)
+        for i in range(1,N+1):
+            SC=float(os.environ.get("SCALE","1"));nd=perturb(pts,rng,SC*(0.5 if i%3 else 1.0))
+            sc,info=evaluate(nd,ex)
+            print(json.dumps(dict(i=i,sc=sc,pts=nd,**info)),flush=True)
+            if sc>=bs: pts,bs=nd,sc

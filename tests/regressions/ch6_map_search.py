@@ -7,7 +7,8 @@
 # window, claim 14's permanent loss, claim 22 in case 5, fr within 5 %), then the rest --
 # Tables 6.1-6.3 at the source's full columns, r_p 10 km (claim 19), psi* 60 deg (claim 20's
 # loss), cases 3 and 4 -- scored on claims 13, 14, 17, 19, 20, 22, cases 3-5 not lost at the
-# end, and the tables' monotone pairs. A hill-climb from a start design; one JSON line per
+# end, case 4 within r_s of its stopped target (ok4; the last climb only), and the tables'
+# monotone pairs. A hill-climb from a start design; one JSON line per
 # design on stdout.
 #
 #   S=$CARGO_TARGET_DIR/debug/sortie TH=2 SCALE=1 tests/regressions/ch6_map_search.py SEED 'PTS' N
@@ -15,6 +16,8 @@ import sys, re, math, json, csv, os, subprocess, tempfile, random
 from concurrent.futures import ThreadPoolExecutor
 S=os.environ["S"]; W=os.path.join(os.path.dirname(os.path.abspath(__file__)),"../../specs/")
 RUNS=tempfile.mkdtemp(prefix="ch6search")
+import atexit, shutil
+atexit.register(shutil.rmtree, RUNS, True)
 SPEC={c:open(W+f"ch6-case{c}.mission").read() for c in range(1,6)}
 FILL=['    threat g9 gaussian {\n      mean (50 km, 45 km)\n      sigma (4 km, 3 km)\n    }\n',
       '    threat g10 gaussian {\n      mean (-30 km, 50 km)\n      sigma (3 km, 4 km)\n    }\n',
@@ -28,9 +31,12 @@ def g1text(pts):
         s+="    }\n"
     return s
 def newmap(txt, pts):
-    t=re.sub(r"    threat g1a gaussian \{.*?\n    threat g1d gaussian \{.*?\n    \}\n", lambda m: g1text(pts), txt, flags=re.S)
-    fill="".join(FILL[:4-len(pts)])
-    t=t.replace("      rotation 30 deg\n    }\n    zone nfz-north", "      rotation 30 deg\n    }\n"+fill+"    zone nfz-north")
+    # Drop the spec's g1 threats and fillers, put the design at the first one's place.
+    blk=re.compile(r"    threat (g1[a-d]|g9|g10|g11|g12) gaussian \{\n.*?\n    \}\n", re.S)
+    first=blk.search(txt).start()
+    t=blk.sub("",txt)
+    t=t[:first]+g1text(pts)+t[first:]
+    t=t.replace("    zone nfz-north", "".join(FILL[:4-len(pts)])+"    zone nfz-north",1)
     assert t.count("gaussian {")==17
     return t
 def run(txt):
@@ -42,9 +48,10 @@ def run(txt):
     rs=float(re.search(r"sensor range (\S+) km",txt).group(1))*1000
     fr=float(re.search(r"fr (\S+) /km",txt).group(1))
     h=json.load(open(d+"/o/hawk.json"))["samples"]; c=json.load(open(d+"/o/convoy.json"))["samples"]
-    lost=[];cur=None;fmax=0;tf=0
+    lost=[];cur=None;fmax=0;tf=0;w661=0
     for a,b in zip(h,c):
         t=float(a["t_s"]); dd=math.hypot(float(a["x_m"])-float(b["x_m"]),float(a["y_m"])-float(b["y_m"]))
+        if t>=661: w661=max(w661,dd)
         if dd>rs:
             if cur is None: cur=[t,t,0.0]
             cur[1]=t; cur[2]=max(cur[2],float(b["ptem_per_km2"])/fr)
@@ -53,7 +60,7 @@ def run(txt):
     end=False
     if cur: lost.append(cur); end=True
     subprocess.run(["rm","-rf",d])
-    return dict(tel=v["exposure"],ttel=v["target_exposure"],L=v["length_m"]/1e3,lost=lost,end=end,fmax=fmax)
+    return dict(w661=w661,rs=rs,tel=v["exposure"],ttel=v["target_exposure"],L=v["length_m"]/1e3,lost=lost,end=end,fmax=fmax)
 RP=[0.5,3,5,7.5,8]; HD=[45,30,15,10,5]; FR=[0.0028,0.005,0.0075,0.01,0.02]
 def jobs_of(pts):
     b=newmap(SPEC[1],pts); J={}
@@ -88,6 +95,7 @@ def evaluate(pts, ex):
     ok20b= r[("hd",60)]["end"]
     ok22= [r[("c",i)]["tel"]<0.5*r[("c",i)]["ttel"] for i in range(1,6)]
     ok35= not any(r[("c",i)]["end"] for i in (3,4,5))
+    ok4= r[("c",4)]["w661"]<r[("c",4)]["rs"]
     m=lambda a,sgn: sum(1 for i in range(len(a)-1) if sgn*(a[i+1]-a[i])>0)
     t61=[r[("rp",x)]["tel"] for x in RP]; l61=[r[("rp",x)]["L"] for x in RP]
     t62=[r[("hd",x)]["tel"] for x in HD]; l62=[r[("hd",x)]["L"] for x in HD]
@@ -96,9 +104,9 @@ def evaluate(pts, ex):
     s62=m(t62,+1)+ (max(l62)-min(l62)<0.05*l62[0])  # max 5
     sat= abs(t63[4]-t63[3])<=1e-3*t63[3] and abs(l63[4]-l63[3])<0.01
     s63=m(t63[:4],+1)+m(l63[:4],-1)+2*sat       # max 8
-    sc=100+10*ok13+8*ok14+5*ok17+3*ok19+3*ok20b+4*sum(ok22)+5*ok35+s61+2*s62+2*s63
-    full= ok13 and ok14 and ok17 and ok19 and ok20b and all(ok22) and ok35 and s61==8 and s62==5 and s63==8
-    return sc, dict(full=full,gate=True,ok13=ok13,ok14=ok14,ok17=ok17,ok19=ok19,ok20b=ok20b,ok22=ok22,ok35=ok35,s61=s61,s62=s62,s63=s63,sat=sat,
+    sc=100+5*ok4+10*ok13+8*ok14+5*ok17+3*ok19+3*ok20b+4*sum(ok22)+5*ok35+s61+2*s62+2*s63
+    full= ok4 and ok13 and ok14 and ok17 and ok19 and ok20b and all(ok22) and ok35 and s61==8 and s62==5 and s63==8
+    return sc, dict(full=full,gate=True,ok4=ok4,ok13=ok13,ok14=ok14,ok17=ok17,ok19=ok19,ok20b=ok20b,ok22=ok22,ok35=ok35,s61=s61,s62=s62,s63=s63,sat=sat,
         lost1=L,c22=[(round(r[("c",i)]["tel"],4),round(r[("c",i)]["ttel"],4)) for i in range(1,6)],
         t61=[round(x,4) for x in t61],l61=[round(x,2) for x in l61],t62=[round(x,4) for x in t62],l62=[round(x,2) for x in l62],t63=[round(x,4) for x in t63],l63=[round(x,2) for x in l63])
 def perturb(pts,rng,scale):

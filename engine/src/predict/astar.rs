@@ -30,41 +30,128 @@
 //!   height fields. A vertical ray in open air is one subtraction.
 //! - Determinism: a binary heap keyed by (f as ordered bits, node index); ties go to the lower
 //!   index. g values strictly improve to update a node; closed nodes are not reopened.
-//! - State: one hash table entry (g, parent, closed) per voxel reached, keyed by the voxel
-//!   index (≈ 1.6·10⁵ entries for the shipped case instead of 125 MB of per-voxel arrays over
-//!   its 10⁷ voxels, whose page faults cost more than the search); the obstacle field is the
-//!   column floors of [`TerrainGrid`].
+//! - State: one 16-byte slot (voxel, parent, g with the closed flag in its sign bit) per voxel
+//!   reached in an open-addressing table (`Nodes`; ≈ 1.6·10⁵ slots for the shipped case
+//!   instead of 125 MB of per-voxel arrays over its 10⁷ voxels, whose page faults cost more
+//!   than the search); the obstacle field is the column floors of [`TerrainGrid`].
 
 use super::terrain::TerrainGrid;
 use std::cmp::Reverse;
-use std::collections::{BinaryHeap, HashMap};
-use std::hash::{BuildHasherDefault, Hasher};
+use std::collections::BinaryHeap;
 
-/// A multiplicative hash of a voxel index (Fibonacci hashing): the search's node table is
-/// keyed by `u32` indices, which need no DoS-resistant hash; deterministic, no crate.
-#[derive(Default)]
-struct VoxelHasher(u64);
-
-impl Hasher for VoxelHasher {
-    fn finish(&self) -> u64 {
-        self.0
-    }
-    fn write(&mut self, bytes: &[u8]) {
-        for &b in bytes {
-            self.0 = (self.0.rotate_left(8) ^ b as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15);
-        }
-    }
-    fn write_u32(&mut self, n: u32) {
-        self.0 = (n as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15);
-    }
+/// What the search knows of a reached voxel, in one 16-byte slot of [`Nodes`]: its index, its
+/// parent and g. `g` is ≥ 0 (a sum of step lengths), so its sign bit is free and marks the node
+/// closed (`-g`; `g.abs()` gives the bits back exactly).
+#[derive(Clone, Copy)]
+struct Slot {
+    key: u32,
+    parent: u32,
+    g: f64,
 }
 
-/// What the search knows of a visited voxel: g, its parent, whether it is closed.
-#[derive(Clone, Copy)]
-struct Node {
-    g: f64,
-    parent: u32,
-    closed: bool,
+/// The table of reached voxels (issue 16): open addressing with linear probing and Fibonacci
+/// hashing of the `u32` voxel index, at most half full, one slot per voxel inline (one cache
+/// line touched per look-up where `HashMap<u32, Node>` touched its control bytes and a 24-byte
+/// bucket). Only the search's speed depends on it: it answers exactly what the map answered.
+struct Nodes {
+    slots: Vec<Slot>,
+    bits: u32,
+    len: usize,
+    /// Grid width and height (for a key's coordinates when the table grows).
+    nx: i64,
+    ny: i64,
+    /// Blocks of 4 × 4 × 4 voxels along x and y.
+    bx: i64,
+    by: i64,
+}
+
+const EMPTY: u32 = u32::MAX;
+
+impl Nodes {
+    fn new(nx: i64, ny: i64) -> Nodes {
+        Nodes {
+            slots: vec![Self::empty(); 1 << 16],
+            bits: 16,
+            len: 0,
+            nx,
+            ny,
+            bx: (nx + 3) >> 2,
+            by: (ny + 3) >> 2,
+        }
+    }
+    fn empty() -> Slot {
+        Slot {
+            key: EMPTY,
+            parent: u32::MAX,
+            g: f64::INFINITY,
+        }
+    }
+    /// The home slot of voxel `c`: its 4 × 4 × 4 block hashed to a run of 64 slots, the voxel's
+    /// place in the block within the run, so the ends of neighbouring rays (and of the rays of
+    /// neighbouring nodes, popped one after the other) share cache lines.
+    #[inline]
+    fn home(&self, c: [i64; 3]) -> usize {
+        let block = ((c[2] >> 2) * self.by + (c[1] >> 2)) * self.bx + (c[0] >> 2);
+        let run =
+            ((block as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> (64 - (self.bits - 6))) as usize;
+        (run << 6) | ((c[0] & 3) | (c[1] & 3) << 2 | (c[2] & 3) << 4) as usize
+    }
+    /// The slot of voxel `key` (at `c`), if reached.
+    #[inline]
+    fn find(&self, key: u32, c: [i64; 3]) -> Option<usize> {
+        let mask = self.slots.len() - 1;
+        let mut h = self.home(c);
+        loop {
+            let k = self.slots[h].key;
+            if k == key {
+                return Some(h);
+            }
+            if k == EMPTY {
+                return None;
+            }
+            h = (h + 1) & mask;
+        }
+    }
+    /// The slot of voxel `key` (at `c`), inserted unreached (g = ∞, open) when absent.
+    #[inline(always)]
+    fn entry(&mut self, key: u32, c: [i64; 3]) -> usize {
+        if 2 * (self.len + 1) > self.slots.len() {
+            self.grow();
+        }
+        let mask = self.slots.len() - 1;
+        let mut h = self.home(c);
+        loop {
+            let k = self.slots[h].key;
+            if k == key {
+                return h;
+            }
+            if k == EMPTY {
+                self.slots[h].key = key;
+                self.len += 1;
+                return h;
+            }
+            h = (h + 1) & mask;
+        }
+    }
+    #[cold]
+    fn grow(&mut self) {
+        let old = std::mem::replace(&mut self.slots, vec![Self::empty(); 2 << self.bits]);
+        self.bits += 1;
+        let mask = self.slots.len() - 1;
+        for s in old.into_iter().filter(|s| s.key != EMPTY) {
+            let n = s.key as i64;
+            let c = [
+                n % self.nx,
+                (n / self.nx) % self.ny,
+                n / (self.nx * self.ny),
+            ];
+            let mut h = self.home(c);
+            while self.slots[h].key != EMPTY {
+                h = (h + 1) & mask;
+            }
+            self.slots[h] = s;
+        }
+    }
 }
 
 /// The 26 neighbour offsets, in a fixed order (z outermost).
@@ -331,10 +418,12 @@ impl Search<'_> {
             }
             cur = [cur[0] + d[0], cur[1] + d[1], cur[2] + d[2]];
             steps += 1;
-            if !self.jump || cur == self.goal {
+            let g = self.goal;
+            // (Component by component: `cur == g` on the arrays compiled to one 16-byte load
+            // of the three 8-byte stores just made, a store-forwarding stall on every step.)
+            if !self.jump || (cur[0] == g[0] && cur[1] == g[1] && cur[2] == g[2]) {
                 break;
             }
-            let g = self.goal;
             if (d[0] != 0 && cur[0] == g[0])
                 || (d[1] != 0 && cur[1] == g[1])
                 || (d[2] != 0 && cur[2] == g[2])
@@ -398,49 +487,48 @@ pub fn search(
         let e = ((c[2] - goal_c[2]).abs() as f64) * dzm;
         w1 * (a * a + b * b + e * e).sqrt() + w2 * (a + b + e) + w3 * a.max(b).max(e)
     };
-    let mut nodes: HashMap<u32, Node, BuildHasherDefault<VoxelHasher>> = HashMap::default();
+    let mut nodes = Nodes::new(nx, ny);
     let mut heap: BinaryHeap<Reverse<(u64, u32)>> = BinaryHeap::new();
     let si = idx(start_c) as u32;
     let gi = idx(goal_c) as u32;
-    nodes.insert(
-        si,
-        Node {
-            g: 0.0,
-            parent: u32::MAX,
-            closed: false,
-        },
-    );
+    let e = nodes.entry(si, start_c);
+    nodes.slots[e].g = 0.0;
     heap.push(Reverse((h(start_c).to_bits(), si)));
     let (mut expanded, mut pushed) = (0u64, 1u64);
     let mut found = false;
+    // The rays of one expansion are cast first and their ends looked up after, in the same
+    // order: the rays do not read the table, so nothing changes but that the look-ups (cache
+    // misses in a table of megabytes) run back to back and overlap.
+    let mut ends: Vec<(u32, f64, [i64; 3])> = Vec::with_capacity(DIRS.len());
     while let Some(Reverse((_, ci))) = heap.pop() {
-        let Some(node) = nodes.get_mut(&ci) else {
+        let c = coord(ci as usize);
+        let Some(e) = nodes.find(ci, c) else {
             continue;
         };
-        if node.closed {
+        let node = &mut nodes.slots[e];
+        if node.g.is_sign_negative() {
             continue;
         }
-        node.closed = true;
         let gc = node.g;
+        node.g = -gc;
         if ci == gi {
             found = true;
             break;
         }
         expanded += 1;
-        let c = coord(ci as usize);
         let pat_c = s.pattern(c);
+        ends.clear();
         for (k, d) in DIRS.iter().enumerate() {
             let Some((nc, steps)) = s.ray(c, pat_c, *d) else {
                 continue;
             };
-            let ni = idx(nc) as u32;
-            let ng = gc + steps as f64 * step_len[k];
-            let entry = nodes.entry(ni).or_insert(Node {
-                g: f64::INFINITY,
-                parent: u32::MAX,
-                closed: false,
-            });
-            if !entry.closed && ng < entry.g {
+            ends.push((idx(nc) as u32, gc + steps as f64 * step_len[k], nc));
+        }
+        for &(ni, ng, nc) in &ends {
+            let e = nodes.entry(ni, nc);
+            let entry = &mut nodes.slots[e];
+            // Closed (sign bit set): never reopened.
+            if !entry.g.is_sign_negative() && ng < entry.g {
                 entry.g = ng;
                 entry.parent = ci;
                 heap.push(Reverse(((ng + h(nc)).to_bits(), ni)));
@@ -451,9 +539,10 @@ pub fn search(
     if !found {
         return None;
     }
+    let slot = |n: u32| nodes.find(n, coord(n as usize)).map(|e| nodes.slots[e]);
     let mut jumps = vec![gi];
     while *jumps.last()? != si {
-        let p = nodes.get(jumps.last()?)?.parent;
+        let p = slot(*jumps.last()?)?.parent;
         if p == u32::MAX {
             return None;
         }
@@ -474,7 +563,7 @@ pub fn search(
             ]);
         }
     }
-    let cost_m = nodes.get(&gi)?.g;
+    let cost_m = slot(gi)?.g.abs();
     Some(AStarPath {
         voxels,
         jump_points: jumps.len(),

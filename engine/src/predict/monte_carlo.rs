@@ -55,33 +55,80 @@ impl Sampler {
 /// ~1e-308) the bisection on Φ differences ([`conditional_quantile_bisection`]) answers.
 /// Agreement with the bisection and with a dense cdf is tested in `engine/tests/predict.rs`.
 pub fn conditional_quantile(lo: f64, hi: f64, mu: f64, sigma: f64, u: f64) -> f64 {
-    let total = interval_mass(lo, hi, mu, sigma);
-    if !(sigma > 0.0) || !(total > 0.0) {
-        return crate::vehicle::clamp_or_nan(mu, lo, hi);
-    }
-    let (a, b) = ((lo - mu) / sigma, (hi - mu) / sigma);
-    let (pa, pb) = (phi_cdf(a), phi_cdf(b));
-    let (qa, qb) = (phi_cdf(-a), phi_cdf(-b));
-    // The level p = Φ(z) and its complement q = 1 − p, each from the side where it is small.
-    let z = if a > 0.0 {
-        // Upper tail: q = Q(A) − u·(Q(A) − Q(B)).
-        -normal_quantile_lower(qa - u * (qa - qb))
-    } else if b < 0.0 {
-        normal_quantile_lower(pa + u * (pb - pa))
-    } else {
-        // Straddles 0: p from below, or q from above, whichever is at most ½.
-        let p = pa + u * (pb - pa);
-        if p <= 0.5 {
-            normal_quantile_lower(p)
-        } else {
-            -normal_quantile_lower(qb + (1.0 - u) * (pb - pa))
+    Truncated::new(lo, hi, mu, sigma).quantile(u)
+}
+
+/// `N(mu, sigma²)` restricted to `[lo, hi]` with the four tail values of
+/// [`conditional_quantile`] computed once: the draws of one instant invert the same few
+/// intervals (the 7 columns and 7 rows of the window, the altitude band) 1600 times each, so
+/// the erfc calls of the bounds are shared and each quantile costs one Φ⁻¹. Same operations in
+/// the same order as computing everything per call: the bits are those of
+/// [`conditional_quantile`] by construction.
+#[derive(Debug, Clone, Copy)]
+pub struct Truncated {
+    lo: f64,
+    hi: f64,
+    mu: f64,
+    sigma: f64,
+    /// `None` when σ or the mass is not positive (the quantile is `mu` clamped).
+    tails: Option<[f64; 4]>,
+    a_pos: bool,
+    b_neg: bool,
+}
+
+impl Truncated {
+    pub fn new(lo: f64, hi: f64, mu: f64, sigma: f64) -> Truncated {
+        let mut t = Truncated {
+            lo,
+            hi,
+            mu,
+            sigma,
+            tails: None,
+            a_pos: false,
+            b_neg: false,
+        };
+        if !(sigma > 0.0) {
+            return t;
         }
-    };
-    let x = mu + sigma * z;
-    if x.is_finite() {
-        crate::vehicle::clamp_or_nan(x, lo, hi)
-    } else {
-        conditional_quantile_bisection(lo, hi, mu, sigma, u)
+        let (a, b) = ((lo - mu) / sigma, (hi - mu) / sigma);
+        let (pa, pb) = (phi_cdf(a), phi_cdf(b));
+        let (qa, qb) = (phi_cdf(-a), phi_cdf(-b));
+        // `interval_mass`, from the same four values.
+        let total = if a > 0.0 { qa - qb } else { pb - pa };
+        if total > 0.0 {
+            t.tails = Some([pa, pb, qa, qb]);
+            t.a_pos = a > 0.0;
+            t.b_neg = b < 0.0;
+        }
+        t
+    }
+    /// The conditional quantile at level `u ∈ [0, 1)` ([`conditional_quantile`]).
+    pub fn quantile(&self, u: f64) -> f64 {
+        let (lo, hi, mu, sigma) = (self.lo, self.hi, self.mu, self.sigma);
+        let Some([pa, pb, qa, qb]) = self.tails else {
+            return crate::vehicle::clamp_or_nan(mu, lo, hi);
+        };
+        // The level p = Φ(z) and its complement q = 1 − p, each from the side where it is small.
+        let z = if self.a_pos {
+            // Upper tail: q = Q(A) − u·(Q(A) − Q(B)).
+            -normal_quantile_lower(qa - u * (qa - qb))
+        } else if self.b_neg {
+            normal_quantile_lower(pa + u * (pb - pa))
+        } else {
+            // Straddles 0: p from below, or q from above, whichever is at most ½.
+            let p = pa + u * (pb - pa);
+            if p <= 0.5 {
+                normal_quantile_lower(p)
+            } else {
+                -normal_quantile_lower(qb + (1.0 - u) * (pb - pa))
+            }
+        };
+        let x = mu + sigma * z;
+        if x.is_finite() {
+            crate::vehicle::clamp_or_nan(x, lo, hi)
+        } else {
+            conditional_quantile_bisection(lo, hi, mu, sigma, u)
+        }
     }
 }
 
@@ -179,43 +226,68 @@ pub fn draw(
         acc += c.mass;
         cdf.push(acc);
     }
+    // The conditional laws of the columns and rows the cells span, and of the band: built once
+    // (the bits are those of `conditional_quantile` per call, see `Truncated`).
+    let (i_min, i_max) = cells
+        .iter()
+        .fold((u32::MAX, 0), |(a, b), c| (a.min(c.i), b.max(c.i)));
+    let (j_min, j_max) = cells
+        .iter()
+        .fold((u32::MAX, 0), |(a, b), c| (a.min(c.j), b.max(c.j)));
+    let cols: Vec<Truncated> = (i_min..=i_max)
+        .map(|i| {
+            let i = i as usize;
+            Truncated::new(grid.x_edge(i), grid.x_edge(i + 1), mu[0], sigma)
+        })
+        .collect();
+    let rows: Vec<Truncated> = (j_min..=j_max)
+        .map(|j| {
+            let j = j as usize;
+            Truncated::new(grid.y_edge(j), grid.y_edge(j + 1), mu[1], sigma)
+        })
+        .collect();
+    let band = Truncated::new(z_lo, z_hi, mu[2], sigma_z);
     let mut out = Vec::with_capacity(n);
     for _ in 0..n {
         let u = s.unit0() * acc;
         let k = cdf.partition_point(|&c| c <= u).min(cells.len() - 1);
         let (i, j) = (cells[k].i as usize, cells[k].j as usize);
-        // Fallback after 64 rejected draws: the first of the cell's points nearest each disk's
-        // centre, and its centre, that lies in Ω(t) (the cell meets both disks, see
-        // `Omega::contains_cell`; P0010 judges every sample exactly).
-        let (x0, y0) = (grid.x_edge(i), grid.y_edge(j));
-        // (The upper edges belong to the next cell: stay below them.)
-        let near = |c: [f64; 2]| {
-            [
-                crate::vehicle::clamp_or_nan(c[0], x0, (x0 + grid.dx_m).next_down()),
-                crate::vehicle::clamp_or_nan(c[1], y0, (y0 + grid.dy_m).next_down()),
-            ]
-        };
-        let fallback = [
-            near(omega.strs.b.centre_m),
-            near(omega.strs.a.centre_m),
-            [grid.cx(i), grid.cy(j)],
-        ];
-        let mut p = fallback
-            .iter()
-            .copied()
-            .find(|q| omega.contains_point(*q))
-            .unwrap_or(fallback[2]);
+        let (col, row) = (
+            &cols[cells[k].i as usize - i_min as usize],
+            &rows[cells[k].j as usize - j_min as usize],
+        );
+        let mut p = None;
         for _ in 0..64 {
-            let q = [
-                conditional_quantile(grid.x_edge(i), grid.x_edge(i + 1), mu[0], sigma, s.unit0()),
-                conditional_quantile(grid.y_edge(j), grid.y_edge(j + 1), mu[1], sigma, s.unit0()),
-            ];
+            let q = [col.quantile(s.unit0()), row.quantile(s.unit0())];
             if omega.contains_point(q) {
-                p = q;
+                p = Some(q);
                 break;
             }
         }
-        let z = conditional_quantile(z_lo, z_hi, mu[2], sigma_z, s.unit0());
+        // Fallback after 64 rejected draws: the first of the cell's points nearest each disk's
+        // centre, and its centre, that lies in Ω(t) (the cell meets both disks, see
+        // `Omega::contains_cell`; P0010 judges every sample exactly).
+        let p = p.unwrap_or_else(|| {
+            let (x0, y0) = (grid.x_edge(i), grid.y_edge(j));
+            // (The upper edges belong to the next cell: stay below them.)
+            let near = |c: [f64; 2]| {
+                [
+                    crate::vehicle::clamp_or_nan(c[0], x0, (x0 + grid.dx_m).next_down()),
+                    crate::vehicle::clamp_or_nan(c[1], y0, (y0 + grid.dy_m).next_down()),
+                ]
+            };
+            let fallback = [
+                near(omega.strs.b.centre_m),
+                near(omega.strs.a.centre_m),
+                [grid.cx(i), grid.cy(j)],
+            ];
+            fallback
+                .iter()
+                .copied()
+                .find(|q| omega.contains_point(*q))
+                .unwrap_or(fallback[2])
+        });
+        let z = band.quantile(s.unit0());
         out.push([p[0], p[1], z]);
     }
     out

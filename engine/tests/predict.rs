@@ -378,16 +378,6 @@ fn a_plan_with_predictions_and_no_vehicles_flies() {
     assert_eq!(f.predictions[0].name, "delivery");
 }
 
-#[test]
-#[ignore = "full 200 × 200 × 250 grid; run with --release -- --ignored --nocapture"]
-fn full_case_study() {
-    let plan = bb_plan([200, 200, 250]);
-    let t0 = std::time::Instant::now();
-    let out = run_predict(&plan, &plan.predictions[0]).unwrap();
-    println!("full case: {:.2} s", t0.elapsed().as_secs_f64());
-    report(&out);
-}
-
 fn is_c2_at_knots(s: &Spline, t: &[f64]) -> bool {
     (1..t.len() - 1).all(|i| {
         let (l, r) = (s.eval3_piece(i - 1, t[i]), s.eval3_piece(i, t[i]));

@@ -156,6 +156,99 @@ fn team_candidates(plan: &plan::Plan, vehicle: &str) -> f64 {
         .sum()
 }
 
+/// The q beyond which the engine takes a §8.1.4 collision term as exactly 0
+/// (`engine/src/world/ptem/collision.rs`, `Q_ZERO`): its reach is σ·√(2·750).
+const COLLISION_Q_ZERO: f64 = 750.0;
+/// How far a vehicle is assumed to stray from the hull of its start and waypoints (threat
+/// detours, collision avoidance) when its collision corridor is drawn.
+const COLLISION_STRAY_M: f64 = 1000.0;
+/// Pairs of corridors compared at most while counting (≈ 0.1 s); a fleet whose corridors
+/// overlap more than this is counted as all-pairs.
+const COLLISION_PAIR_BUDGET: u64 = 50_000_000;
+
+/// The §8.1.4 collision terms each vehicle's map evaluation visits, per vehicle (Plan order).
+///
+/// **Model.** The engine puts every vehicle's collision term in one uniform grid over the
+/// means, cells of side R = σ·√(2·750) (beyond R a term is exactly 0), rebuilt at each update;
+/// an evaluation at a point visits the terms in the cells of the square of half-width ≈ R around
+/// it, so terms whose means are within ≈ 2R per axis (`engine/src/world/ptem/collision.rs`).
+/// A vehicle flying waypoints (tps, sch, sim) or a virtual target to its goal stays near the
+/// hull of its start and those points: its *corridor* is their bounding box widened by R +
+/// [`COLLISION_STRAY_M`], so two vehicles can visit each other's term only if their corridors
+/// meet. Any other guidance (tracking, stand-off, teams) may go anywhere: its corridor is the
+/// whole plane. A vehicle is counted with every other whose corridor meets its own (at most
+/// U − 1, the all-pairs count of the loop before the grid): near-linear in U for a fleet whose
+/// members keep to their own part of the area, U − 1 each for one that converges. What the
+/// model does not see: a vehicle straying more than [`COLLISION_STRAY_M`] from its hull.
+fn collision_terms(plan: &plan::Plan) -> Vec<f64> {
+    let n = plan.vehicles.len();
+    let all = vec![(n as f64 - 1.0).max(0.0); n];
+    let Some(c) = plan.map.collision else {
+        return vec![0.0; n];
+    };
+    let Some(sigma) = plan::collision_sigma_m(plan.map.fr_per_m2, c.radius_m, c.form) else {
+        return all;
+    };
+    let pad = sigma * (2.0 * COLLISION_Q_ZERO).sqrt() + COLLISION_STRAY_M;
+    let inf = f64::INFINITY;
+    let boxes: Vec<[f64; 4]> = plan
+        .vehicles
+        .iter()
+        .map(|v| {
+            let points: Vec<plan::Vec2> = match &v.guidance {
+                plan::Guidance::Tps(w) | plan::Guidance::Sch(w) | plan::Guidance::Sim(w) => {
+                    w.waypoints.iter().map(|p| p.at_m).collect()
+                }
+                plan::Guidance::VirtualTarget(t) => vec![t.goal_m],
+                _ => return [-inf, inf, -inf, inf],
+            };
+            let mut b = [
+                v.start.at_m[0],
+                v.start.at_m[0],
+                v.start.at_m[1],
+                v.start.at_m[1],
+            ];
+            for p in points {
+                b = [
+                    b[0].min(p[0]),
+                    b[1].max(p[0]),
+                    b[2].min(p[1]),
+                    b[3].max(p[1]),
+                ];
+            }
+            let b = [b[0] - pad, b[1] + pad, b[2] - pad, b[3] + pad];
+            // A NaN corridor meets every other.
+            if b.iter().any(|x| x.is_nan()) {
+                [-inf, inf, -inf, inf]
+            } else {
+                b
+            }
+        })
+        .collect();
+    // Sweep along x: corridors sorted by their left edge, each compared with those to its
+    // right whose left edge is not past its right edge.
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&i, &j| boxes[i][0].total_cmp(&boxes[j][0]));
+    let mut count = vec![0.0; n];
+    let mut compared = 0u64;
+    for (k, &i) in order.iter().enumerate() {
+        for &j in &order[k + 1..] {
+            if boxes[j][0] > boxes[i][1] {
+                break;
+            }
+            compared += 1;
+            if compared > COLLISION_PAIR_BUDGET {
+                return all;
+            }
+            if boxes[j][2] <= boxes[i][3] && boxes[i][2] <= boxes[j][3] {
+                count[i] += 1.0;
+                count[j] += 1.0;
+            }
+        }
+    }
+    count
+}
+
 /// Estimate the work and memory of flying and checking `plan` (all arithmetic in `f64`, so an
 /// absurd plan gives a huge number, never an overflow).
 pub fn estimate(plan: &plan::Plan) -> Estimate {
@@ -174,13 +267,10 @@ pub fn estimate(plan: &plan::Plan) -> Estimate {
             _ => 1,
         })
         .sum();
-    let collision = if plan.map.collision.is_some() {
-        (nv - 1.0).max(0.0)
-    } else {
-        0.0
-    };
-    let terms = 1.0 + plan.map.threats.len() as f64 + vertices as f64 + collision;
-    let candidates: f64 = plan
+    // Map terms of every vehicle's evaluations: the shared ones, and its collision terms.
+    let shared = 1.0 + plan.map.threats.len() as f64 + vertices as f64;
+    let collision = collision_terms(plan);
+    let per_vehicle: Vec<f64> = plan
         .vehicles
         .iter()
         .map(|v| {
@@ -196,7 +286,19 @@ pub fn estimate(plan: &plan::Plan) -> Estimate {
             };
             own + team_candidates(plan, &v.name)
         })
+        .collect();
+    let candidates: f64 = per_vehicle.iter().sum();
+    // Σ over vehicles of (candidates + 1) × (shared + collision terms), and the mean term count.
+    let evaluations: f64 = per_vehicle
+        .iter()
+        .zip(&collision)
+        .map(|(c, k)| (c + 1.0) * (shared + k))
         .sum();
+    let terms = if candidates + nv > 0.0 {
+        evaluations / (candidates + nv)
+    } else {
+        shared
+    };
     // Dynamics integration of every entity at every dynamics step.
     parts.push(Part {
         what: format!("{ticks} dynamics steps × {} vehicles and targets", nv + nt),
@@ -207,8 +309,11 @@ pub fn estimate(plan: &plan::Plan) -> Estimate {
     // Guidance: every candidate of every vehicle against every map term, each step; and the
     // recorded trajectories.
     parts.push(Part {
-        what: format!("{steps} guidance steps × {candidates} candidates × {terms} map terms"),
-        samples: steps * (candidates + nv) * terms,
+        what: format!(
+            "{steps} guidance steps × {candidates} candidates × {} map terms",
+            (terms * 10.0).round() / 10.0
+        ),
+        samples: steps * evaluations,
         bytes: steps * (nv * BYTES_PER_VEHICLE_SAMPLE + nt * BYTES_PER_TARGET_SAMPLE),
         culprit: Culprit::Mission("step"),
     });

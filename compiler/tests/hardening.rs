@@ -154,3 +154,84 @@ fn a_bearing_of_1e20_degrees_is_refused_and_the_wrap_terminates() {
     let h = compile(&src).plan.unwrap().vehicles[0].start.heading_rad;
     assert!((h - 0.0).abs() < 1e-12, "{h}"); // bearing 450° = 90° = east = heading 0
 }
+
+/// `n` TPS UAVs with §8.1.4 collision avoidance (r_ca 250 m), 10 min at a 1 s step, on a
+/// lattice 40 wide, `spacing_km` apart; each flies 3 km east of its start (`to_centre`: all to
+/// the origin instead). No threats, so the map terms are the collision ones.
+fn fleet(n: usize, spacing_km: f64, to_centre: bool, collision: bool) -> String {
+    let mut s = String::from(
+        "mission \"fleet\" {\n  area x -80 km .. 80 km, y -80 km .. 80 km\n  duration 10 min\n  step 1 s\n  map {\n    fr 0.005 /km^2\n",
+    );
+    if collision {
+        s.push_str("    collision radius 250 m\n");
+    }
+    s.push_str("  }\n");
+    for u in 0..n {
+        let x = (u % 40) as f64 * spacing_km - 30.0;
+        let y = (u / 40) as f64 * spacing_km - 30.0;
+        let (wx, wy) = if to_centre { (0.0, 0.0) } else { (x + 3.0, y) };
+        s.push_str(&format!(
+            "  uav u{u} {{\n    start ({x} km, {y} km) heading 0 deg speed 30 m/s\n    speed 20 m/s .. 50 m/s  accel -2 m/s^2 .. 2 m/s^2  turn rate 10 deg/s\n    guidance tps {{ waypoints [({wx} km, {wy} km)] }}\n  }}\n"
+        ));
+    }
+    s.push_str("}\n");
+    s
+}
+
+/// Issue 16: the engine visits only the collision terms near a vehicle (a uniform grid,
+/// `engine/src/world/ptem/collision.rs`), so a 1000-UAV collision mission, refused while every
+/// vehicle was counted with U − 1 terms (3.4e10 samples against the 2e10 limit), now compiles;
+/// and the terms the estimate counts are at least those the grid can visit at the start,
+/// counted by brute force over all pairs (every mean within 2R + 1 m per axis, R = σ·√1500: the
+/// grid's cells of side R around the query's square of half-width R + 1 m).
+#[test]
+fn a_1000_uav_collision_fleet_compiles_and_counts_what_the_grid_visits() {
+    let n = 1000;
+    let with = compile(&fleet(n, 1.5, false, true));
+    let plan = with
+        .plan
+        .unwrap_or_else(|| panic!("{:?}", with.diagnostics));
+    let without = compile(&fleet(n, 1.5, false, false)).plan.unwrap();
+    let (a, b) = (estimate(&plan).samples(), estimate(&without).samples());
+    // Same candidates per vehicle, so the difference is steps × (candidates + 1) × Σ terms.
+    let steps = 601.0;
+    let v = &plan.vehicles[0];
+    let cand = match &v.guidance {
+        sortie_plan::Guidance::Tps(w) => f64::from(w.heading_points) * f64::from(w.speed_points),
+        g => panic!("{g:?}"),
+    };
+    let counted = (a - b) / (steps * (cand + 1.0));
+    let c = plan.map.collision.unwrap();
+    let sigma = sortie_plan::collision_sigma_m(plan.map.fr_per_m2, c.radius_m, c.form).unwrap();
+    let reach = sigma * 1500f64.sqrt();
+    let mut visited = 0usize;
+    for (i, p) in plan.vehicles.iter().enumerate() {
+        for (j, q) in plan.vehicles.iter().enumerate() {
+            let d = [0, 1].map(|k| (p.start.at_m[k] - q.start.at_m[k]).abs());
+            if i != j && d[0] <= 2.0 * reach + 1.0 && d[1] <= 2.0 * reach + 1.0 {
+                visited += 1;
+            }
+        }
+    }
+    assert!(visited > 0, "the lattice is dense enough for neighbours");
+    assert!(counted >= visited as f64, "{counted} < {visited}");
+    // Near-linear: far from the all-pairs count (U − 1 each).
+    assert!(counted < 0.1 * (n * (n - 1)) as f64, "{counted}");
+}
+
+/// The same fleet flying to one point (every corridor meets every other) is counted all-pairs,
+/// and a larger one is refused as before, at the step, naming the map terms.
+#[test]
+fn a_converging_1000_uav_collision_fleet_is_still_refused_at_the_step() {
+    let src = fleet(1000, 1.5, true, true);
+    let c = compile(&src);
+    let d = c
+        .diagnostics
+        .iter()
+        .find(|d| d.code == Code::WorkLimit)
+        .unwrap_or_else(|| panic!("E0501: {:?}", c.diagnostics));
+    assert_eq!(&src[d.span.start..d.span.end], "1 s", "points at the step");
+    let label = &d.labels[0].message;
+    assert!(label.contains("× 1000 map terms"), "{label}");
+    assert!(d.hints.iter().any(|h| h.contains("--limit-samples")));
+}

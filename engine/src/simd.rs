@@ -19,9 +19,10 @@
 //! the degree-5 Remez rational form, scaling by `2^k`), operation by operation: the same IEEE
 //! additions, multiplications and the one correctly rounded division per lane, no fused
 //! multiply-add. So every lane equals `libm::exp` bit for bit (its error is < 1 ulp), and the
-//! PTEM values that reach outputs (the report's contours and heat map) are unchanged. Lanes the
-//! vector path does not cover (x > 0, NaN, and the subnormal band −745.13 ≤ x < −708) are
-//! recomputed with `libm::exp`; x < −745.133… is 0, as in libm. Tested against `libm::exp`
+//! PTEM values that reach outputs (the report's contours and heat map) are unchanged. The
+//! subnormal band −745.13 ≤ x < −708.4 runs libm's two-step `scalbn` in the lanes too; lanes the
+//! vector path does not cover (x > 0, NaN) are recomputed with `libm::exp`; x < −745.133… is 0,
+//! as in libm. Tested against `libm::exp`
 //! (bits) and the platform's `f64::exp` (≤ 1 ulp) over [−746, 0] in `engine/tests/simd_exp.rs`.
 
 use pulp::{Arch, Simd, WithSimd};
@@ -38,9 +39,14 @@ const P4: f64 = -1.653_390_220_546_525_153_90e-06;
 const P5: f64 = 4.138_136_797_057_238_460_39e-08;
 /// libm returns 0 below this.
 const UNDERFLOW: f64 = -745.133_219_101_941_108_42;
-/// The vector path covers [`FAST_MIN`, 0]: there k ≥ −1022, so `2^k` is normal and libm's
-/// `scalbn` is the single multiplication done here.
-const FAST_MIN: f64 = -708.0;
+/// The vector path covers [`FAST_MIN`, 0], the whole range where libm computes (below it libm
+/// returns 0). For k ≥ −1022, `2^k` is normal and libm's `scalbn` is one multiplication; for
+/// k < −1022 (x < −708.39…, a subnormal result) `scalbn` multiplies by 2⁻⁹⁶⁹ and then by
+/// 2^(k + 969), both done here too (issue 16: these lanes ran `libm::exp` one by one before).
+const FAST_MIN: f64 = UNDERFLOW;
+/// libm's `scalbn` prescale below the normal exponents: 2⁻¹⁰²² · 2⁵³, and the exponent it adds.
+const SUBNORMAL_PRESCALE: f64 = f64::from_bits(((-969i64 + 1023) as u64) << 52);
+const SUBNORMAL_SHIFT: f64 = 969.0;
 /// |x| thresholds of libm's high-word tests: `hx > 0x3fd62e42` (|x| > ln2/2),
 /// `hx >= 0x3ff0a2b2` (|x| ≥ 1.5 ln2), `hx > 0x3e300000` (|x| > 2⁻²⁸).
 const HALF_LN2: u64 = 0x3fd6_2e43_0000_0000;
@@ -83,6 +89,10 @@ fn exp_lanes<S: Simd>(s: S, x: S::f64s) -> S::f64s {
     // y = 1 + (r·c/(2 − c) − lo + hi)
     let q = s.div_f64s(s.mul_f64s(r, c), s.sub_f64s(s.splat_f64s(2.0), c));
     let y = s.add_f64s(s.splat_f64s(1.0), s.add_f64s(s.sub_f64s(q, lo), hi));
+    // libm's scalbn(y, k): for k < −1022 first y · 2⁻⁹⁶⁹ (exact) and k + 969; then y · 2^k.
+    let sub = s.less_than_f64s(k, s.splat_f64s(-1022.0));
+    let y = s.select_f64s(sub, s.mul_f64s(y, s.splat_f64s(SUBNORMAL_PRESCALE)), y);
+    let k = s.select_f64s(sub, s.add_f64s(k, s.splat_f64s(SUBNORMAL_SHIFT)), k);
     // 2^k from the bits of 2⁵² + (k + 1023): (k + 1023) · 2⁵².
     let e = s.sub_u64s(
         s.transmute_u64s_f64s(s.add_f64s(k, s.splat_f64s(TWO52 + 1023.0))),
@@ -166,11 +176,7 @@ struct RotatedRow<'a> {
 
 #[inline(always)]
 fn gauss_scalar(g: &GaussRow, x: f64, dy: f64) -> f64 {
-    let dx = x - g.mean[0];
-    let u = g.cos * dx + g.sin * dy;
-    let v = -g.sin * dx + g.cos * dy;
-    let q = 0.5 * (u * u / (g.sigma[0] * g.sigma[0]) + v * v / (g.sigma[1] * g.sigma[1]));
-    g.peak * libm::exp(-q)
+    g.peak * libm::exp(-gauss_q(g, x, dy))
 }
 
 impl WithSimd for RotatedRow<'_> {
@@ -213,6 +219,68 @@ impl WithSimd for RotatedRow<'_> {
         for (cell, &x) in rt.iter_mut().zip(xt) {
             *cell += gauss_scalar(&g, x, dy);
         }
+    }
+}
+
+/// q of [`GaussRow`] at `(x, y)`, with `dy = y − mean_y`: the operations of the kernel.
+#[inline(always)]
+fn gauss_q(g: &GaussRow, x: f64, dy: f64) -> f64 {
+    let dx = x - g.mean[0];
+    let u = g.cos * dx + g.sin * dy;
+    let v = -g.sin * dx + g.cos * dy;
+    0.5 * (u * u / (g.sigma[0] * g.sigma[0]) + v * v / (g.sigma[1] * g.sigma[1]))
+}
+
+/// Where [`SPAN_Q`] is checked: far above the q at which `exp(−q)` is exactly 0 (745.14).
+const SPAN_Q: f64 = 760.0;
+/// The q the span is drawn at (wider than [`SPAN_Q`], so the checks below pass).
+const SPAN_DRAW_Q: f64 = 800.0;
+
+/// The cells `lo..hi` of a row at height `y` (cell centres `xs`, ascending) outside which the
+/// term adds exactly `+0.0` to every cell: `exp(−q)` is 0 for q > 745.14 (libm and
+/// [`exp_slice`]), `peak · 0 = +0` for a finite peak ≥ 0, and a cell that starts at `+0.0` and
+/// only gains such terms is never `−0.0`, so adding `+0` leaves its bits. Along a row q is a
+/// convex quadratic in x with its least value at the vertex `x*`; the span is drawn around
+/// the vertex at q = 800 and accepted only if the kernel's own q is ≥ 760 at the cells just
+/// outside it and `x*` lies between them (then q only grows further out, and the kernel's q,
+/// within a few ulps of the true one, stays far above 745.14). Anything else (a row whose
+/// least q is < 760 but the checks fail, non-finite inputs) gives the whole row. Row-constant
+/// work only: the kernel's per-cell operations, and so every cell's bits, are unchanged.
+pub fn rotated_row_span(xs: &[f64], y: f64, g: &GaussRow) -> (usize, usize) {
+    let n = xs.len();
+    let all = (0, n);
+    let (a, b) = (g.sigma[0] * g.sigma[0], g.sigma[1] * g.sigma[1]);
+    let dy = y - g.mean[1];
+    let finite = [a, b, dy, g.cos, g.sin, g.peak, g.mean[0]]
+        .iter()
+        .all(|v| v.is_finite());
+    if n == 0 || !finite || !(g.peak >= 0.0 && a > 0.0 && b > 0.0) {
+        return all;
+    }
+    // q(dx) = A dx² + B dx + C along the row (dx = x − mean_x).
+    let qa = 0.5 * (g.cos * g.cos / a + g.sin * g.sin / b);
+    let qb = dy * g.cos * g.sin * (1.0 / a - 1.0 / b);
+    let vertex = g.mean[0] - qb / (2.0 * qa);
+    let q_min = gauss_q(g, vertex, dy);
+    if !(qa > 0.0 && vertex.is_finite() && q_min.is_finite()) {
+        return all;
+    }
+    if q_min >= SPAN_Q {
+        return (0, 0); // every cell's q is above the vertex's
+    }
+    let h = ((SPAN_DRAW_Q - q_min) / qa).sqrt();
+    let (lo_x, hi_x) = (vertex - h, vertex + h);
+    let lo = xs.partition_point(|&x| x < lo_x);
+    let hi = xs.partition_point(|&x| x <= hi_x);
+    // The cell just left of the span (if any) must be left of the vertex with q ≥ SPAN_Q, the
+    // one just right of it right of the vertex with q ≥ SPAN_Q.
+    let left_ok = lo == 0 || (xs[lo - 1] < vertex && gauss_q(g, xs[lo - 1], dy) >= SPAN_Q);
+    let right_ok = hi == n || (xs[hi] > vertex && gauss_q(g, xs[hi], dy) >= SPAN_Q);
+    let sorted = xs.first() <= xs.last();
+    if left_ok && right_ok && sorted && lo <= hi {
+        (lo, hi)
+    } else {
+        all
     }
 }
 

@@ -8,6 +8,7 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use sortie_engine::simd::{
     GaussRow, Isa, add_rotated_gaussian_row, add_scaled_row, exp_slice, exp_slice_on,
+    rotated_row_span,
 };
 
 /// Distance in units in the last place between two finite non-negative doubles.
@@ -170,4 +171,48 @@ fn forall_row_rotated_gaussian_row_is_the_scalar_sum_bit_for_bit() {
             }
         }
     }
+}
+
+/// forall term, row: every cell outside `rotated_row_span` gets exactly +0.0 from the term by the
+/// formula written out here (so the grid may skip it without changing a bit), including rows
+/// that cross the subnormal band; and the span does skip cells (far rows and far cells).
+#[test]
+fn forall_row_cells_outside_the_rotated_span_gain_exactly_zero() {
+    let mut rng = ChaCha8Rng::seed_from_u64(16);
+    let (mut skipped, mut cells, mut band) = (0usize, 0usize, 0usize);
+    for n in [1, 9, 1000] {
+        let xs: Vec<f64> = (0..n).map(|i| -50_000.0 + 100.0 * i as f64).collect();
+        for _ in 0..300 {
+            let th: f64 = rng.random_range(0.0..6.3);
+            let g = GaussRow {
+                mean: [rng.random_range(-5e4..5e4), rng.random_range(-5e4..5e4)],
+                sigma: [rng.random_range(50.0..3e3), rng.random_range(50.0..3e3)],
+                cos: th.cos(),
+                sin: th.sin(),
+                peak: rng.random_range(1e-8..1e-5),
+            };
+            let y = rng.random_range(-5e4..5e4);
+            let (lo, hi) = rotated_row_span(&xs, y, &g);
+            assert!(lo <= hi && hi <= n);
+            for (i, &x) in xs.iter().enumerate() {
+                let f = gauss(&g, x, y);
+                if f > 0.0 && f < f64::MIN_POSITIVE {
+                    band += 1;
+                }
+                if i < lo || i >= hi {
+                    assert_eq!(f.to_bits(), 0.0f64.to_bits(), "cell {i} outside {lo}..{hi}");
+                    skipped += 1;
+                }
+                cells += 1;
+            }
+            // The kernel over the span equals the scalar sum over the whole row.
+            let mut row = vec![0.0; n];
+            add_rotated_gaussian_row(&mut row[lo..hi], &xs[lo..hi], y, g);
+            for i in 0..n {
+                assert_eq!(row[i].to_bits(), (0.0 + gauss(&g, xs[i], y)).to_bits());
+            }
+        }
+    }
+    assert!(skipped * 4 > cells, "{skipped} of {cells} skipped");
+    assert!(band > 0, "no subnormal cell drawn");
 }

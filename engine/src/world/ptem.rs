@@ -1002,7 +1002,8 @@ impl Snapshot {
                     }
                     s += 1;
                 } else if let TermAt::Gaussian(g) = term {
-                    // Rotated: the vector kernel, bit for bit `GaussAt::value` per cell.
+                    // Rotated: the vector kernel, bit for bit `GaussAt::value` per cell, over
+                    // the cells where the term is not exactly 0 (the others gain +0: skipped).
                     let gr = crate::simd::GaussRow {
                         mean: g.mean,
                         sigma: g.sigma,
@@ -1010,7 +1011,8 @@ impl Snapshot {
                         sin: g.sin,
                         peak: g.peak,
                     };
-                    crate::simd::add_rotated_gaussian_row(row, &xs, y, gr);
+                    let (lo, hi) = crate::simd::rotated_row_span(&xs, y, &gr);
+                    crate::simd::add_rotated_gaussian_row(&mut row[lo..hi], &xs[lo..hi], y, gr);
                 } else {
                     for (cell, &x) in row.iter_mut().zip(&xs) {
                         *cell += term_value(term, [x, y]);

@@ -202,14 +202,14 @@ fn tps_speeds_up_past_a_and_is_at_vmin_beside_b() {
 }
 
 /// One TPS update of the scenario's vehicle at `p_km`, heading `heading_deg`, speed `v`, time `t`
-/// flying to a single far waypoint at `goal_km`; returns the commanded speed and the case.
+/// flying to a single far waypoint at `goal_km`; returns the command and the case.
 fn tps_update(
     p_km: [f64; 2],
     heading_deg: f64,
     v: f64,
     t: f64,
     goal_km: [f64; 2],
-) -> (f64, String) {
+) -> (sortie_engine::vehicle::Command, String) {
     let mut w = ch4_waypoints();
     w.waypoints.truncate(1);
     w.waypoints[0].at_m = [goal_km[0] * KM, goal_km[1] * KM];
@@ -230,21 +230,43 @@ fn tps_update(
         ptem: &ptem,
         target: None,
     });
-    (up.command.speed, up.state)
+    (up.command, up.state)
 }
 
-/// The mechanism of claim 8 at single updates (Arc1 speed points displaced by (V_c + V)Δt/2 and
-/// evaluated at t + Δt, Z-5): 4.2 km north of B while it regrows (2080 s, σ ≈ (1.3, 1.2) km,
-/// the point is in A2), flying away from B, the speed search commands more than V_c = Vmin; flying
-/// towards B it commands less than V_c = 50 m/s.
+/// ∂f/∂t (per m² per s) at the Arc1 point of the commanded heading (distance V_c Δt), at t + Δt:
+/// a central difference of the map itself, independent of the search.
+fn df_dt_at_arc1(p_km: [f64; 2], vc: f64, t: f64, heading: f64) -> f64 {
+    let ptem = Ptem::new(&ch4_map());
+    let (s, c) = heading.sin_cos();
+    let q = [p_km[0] * KM + vc * 3.0 * c, p_km[1] * KM + vc * 3.0 * s];
+    let h = 0.5;
+    (ptem.value(q, t + 3.0 + h) - ptem.value(q, t + 3.0 - h)) / (2.0 * h)
+}
+
+/// The mechanism of claims 7–8 at single updates (Z-5: a speed point changes only the time at
+/// which the heading's Arc1 point is reached, §4.1.2): beside B while it regrows (2080 s) the map
+/// at the commanded Arc1 point rises with time and TPS commands more than V_c = Vmin (arrive
+/// earlier); while B shrinks (1900 s) it falls and TPS commands less than V_c = 50 m/s (arrive
+/// later); at 1000 s, with B constant and A 30 km away, the map there is static, and TPS in A2
+/// keeps V_c exactly although it searches (the old reading, a speed point displacing the
+/// position, slowed down ahead of any threat).
 #[test]
-fn speed_search_speeds_up_away_from_a_regrowing_b_and_slows_towards_it() {
-    let (v_away, case) = tps_update([-20.0, 4.2], 90.0, 39.0, 2080.0, [-20.0, 40.0]);
+fn speed_search_follows_the_time_variation_of_the_map() {
+    let p = [-20.0, 4.2];
+    let (cmd, case) = tps_update(p, 90.0, 39.0, 2080.0, [-20.0, 40.0]);
     assert!(case == "case-2" || case == "case-3", "{case}");
-    assert!(v_away > 39.0 + 1.0, "away from B: {v_away}");
-    let (v_towards, case) = tps_update([-20.0, 4.6], -90.0, 50.0, 2080.0, [-20.0, -40.0]);
+    assert!(df_dt_at_arc1(p, 39.0, 2080.0, cmd.heading) > 0.0);
+    assert!(cmd.speed > 39.0 + 1.0, "regrowing B: {}", cmd.speed);
+    let p = [-20.0, 4.6];
+    let (cmd, case) = tps_update(p, -90.0, 50.0, 1900.0, [-20.0, -40.0]);
     assert!(case != "case-1", "{case}");
-    assert!(v_towards < 50.0 - 1.0, "towards B: {v_towards}");
+    assert!(df_dt_at_arc1(p, 50.0, 1900.0, cmd.heading) < 0.0);
+    assert!(cmd.speed < 50.0 - 1.0, "shrinking B: {}", cmd.speed);
+    let p = [-20.0, 4.6];
+    let (cmd, case) = tps_update(p, -90.0, 50.0, 1000.0, [-20.0, -40.0]);
+    assert!(case != "case-1", "{case}");
+    assert_eq!(df_dt_at_arc1(p, 50.0, 1000.0, cmd.heading), 0.0);
+    assert_eq!(cmd.speed, 50.0, "static map");
 }
 
 #[test]
@@ -674,7 +696,7 @@ fn fidelity_rows_of_ch4() {
                 span(i.a3_span)
             ),
             reproduced: false,
-            cause: "the order is reproduced, and SIM/SCH (2.04 against 1.77) since A's speed (not in the source, Z-5) is designed from that ratio: SIM, planning on the initial map, passes A's centre 5 km ≈ 2.7σ away, in A2 and outside A3 (engine/tests/CH4_SCENARIO.md); TPS/SCH is 0.63 against 0.79: TPS passes A at Vmax (claim 7), SCH at 50 m/s with a wider detour",
+            cause: Box::leak(format!("the order is reproduced, and SIM/SCH ({:.2} against 1.77) since A's speed (not in the source, Z-5) is designed from that ratio: SIM, planning on the initial map, passes A's centre 5 km ≈ 2.7σ away, in A2 and outside A3 (engine/tests/CH4_SCENARIO.md); TPS/SCH is {:.2} against 0.79: TPS passes A at {:.1} m/s (claim 7: the speed its search reached at A's edge, held in A1), SCH at 50 m/s with a wider detour. With the Z-5 reading of §4.1.2's text (a speed point changes only the arrival time; before 2026-12 it displaced the position) the order and causes are unchanged", i.exposure / c.exposure, t.exposure / c.exposure, t.peak_speed_a).into_boxed_str()),
             test: "ch4::exposure_orders_tps_below_sch_below_sim_and_tps_beats_sch_in_time",
         },
         fidelity::Claim {
@@ -702,7 +724,7 @@ fn fidelity_rows_of_ch4() {
                 i.a3_s
             ),
             reproduced: false,
-            cause: Box::leak(format!("TPS does not react earlier than SCH: both turn at their first update in A2 (TPS also changing speed there), since TPS and SCH search headings on the same map there; SCH's detour is wider, as in the source. The speed-up is not ≈ 20 %, and not because of how tps.rs resolves the speed-direction stopping rule (a) of §4.1.2.2 (per direction of the alternating numbering): that rule decided no speed by A ({}). Every search there ended by rule (b), \"if a value of PTEM less than fmax is found in any speed search, the strategy ends the search and chooses the corresponding speed and heading\", at the first A1 point of the numbering; ψ_ref's speeds (up to V_c + a_max Δt = +30 m/s, a_max 10 m/s², Δt 3 s) come before any other heading, so at A's edge that point is a faster one on course, and §4.1.2.3 case 1 then holds it in A1 (\"this speed is maintained\"): a ratchet that keeps 100 m/s until B. Both rules are the source's; the +20 % needs the first A1 point within about one speed step (6 m/s on the 11-point grid; the number of speed points is not given) of V_c, i.e. another geometry of A's edge (designed, Z-5)", tps_speed_changes_text()).into_boxed_str()),
+            cause: Box::leak(format!("TPS does not react earlier than SCH: both turn at their first update in A2 (TPS also changing speed there), since TPS and SCH search headings on the same map there; SCH's detour is wider, as in the source. The speed-up is not ≈ 20 %. A speed point changes only the time at which its heading's Arc1 point is reached (Z-5, read from §4.1.2: \"the time at which to reach the next position can be varied by changing the speed\"; tps.rs), so the speeds of one heading differ only by A's motion during that time difference (< 1 s at 7.2 m/s); near A's fmax contour the first A1 point of the numbering is then often a faster point of the heading tried, and rule (b) of §4.1.2.2, \"if a value of PTEM less than fmax is found in any speed search, the strategy ends the search and chooses the corresponding speed and heading\", commands it ({}); the speed-direction stopping rule (a) decided none of them. In A1, §4.1.2.3 case 1 holds the speed (\"this speed is maintained\"): a ratchet that keeps {:.1} m/s until B. Both rules are the source's; the +20 % needs the first A1 point within about one speed step (4.1 m/s at V_c = 50 m/s: 11 points over [39, 80] m/s; the number of speed points is not given) of V_c at every update at A's edge, i.e. another geometry of A's edge or speed (designed, Z-5)", tps_speed_changes_text(), t.peak_speed_a).into_boxed_str()),
             test: "ch4::tps_reaction_measured, ch4::tps_speed_changes_end_at_the_first_a1_point",
         },
         fidelity::Claim {
@@ -887,7 +909,20 @@ fn tps_speed_changes_end_at_the_first_a1_point() {
     let s = tps_speed_changes();
     eprintln!("{}", tps_speed_changes_text());
     let ((_, n_a, a1_a), _) = (s.windows[0], s.windows[1]);
-    assert!(n_a >= 3, "{}", tps_speed_changes_text());
+    assert!(n_a >= 2, "{}", tps_speed_changes_text());
     assert_eq!(a1_a, n_a, "{}", tps_speed_changes_text());
-    assert!(s.a1_after_a.0 > 99.0, "{}", tps_speed_changes_text());
+    // The ratchet: in A1 after A, case 1 holds the speed reached at A's edge, its peak there.
+    let peak = all_measured()[0].peak_speed_a;
+    assert!(s.a1_after_a.0 > 90.0, "{}", tps_speed_changes_text());
+    assert_eq!(
+        s.a1_after_a.0,
+        s.a1_after_a.1,
+        "{}",
+        tps_speed_changes_text()
+    );
+    assert!(
+        (s.a1_after_a.1 - peak).abs() < 1e-9,
+        "{}",
+        tps_speed_changes_text()
+    );
 }

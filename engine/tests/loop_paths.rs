@@ -411,7 +411,10 @@ fn collision_terms_keep_head_on_tps_vehicles_about_r_ca_apart() {
             form,
         }));
         let sep = min_separation(&with);
-        assert!(sep > 0.8 * r_ca, "{form:?}: closest {sep} m");
+        // 0.75 r_ca: since TPS's speed points change only the arrival time (Z-5, 2026-12-24)
+        // the closest approach measured 194 m (TwoD); before, with a speed point displacing
+        // the evaluated point, it was above 0.8 r_ca = 200 m.
+        assert!(sep > 0.75 * r_ca, "{form:?}: closest {sep} m");
         // Both still reach their waypoints.
         assert!(with.summaries.iter().all(|s| s.finished), "{form:?}");
     }

@@ -270,8 +270,8 @@ struct Ch9 {
     arrive500: Vec<(String, Option<f64>, f64, f64, f64)>,
     /// TPS alone with fmax 0.0125, 0.025, 0.04 /km²: (fmax, length m, exposure).
     tps: Vec<(f64, f64, f64)>,
-    /// The planner with one speed point (on this static map, the Z-5 reading in which a speed
-    /// point changes only the arrival time): (length m, exposure, end s).
+    /// The planner with one speed point (on this static map the same flight as the planner's,
+    /// since a speed point changes only the arrival time, Z-5): (length m, exposure, end s).
     tps_time_only: (f64, f64, f64),
     /// Rendezvous: distance to the point at 1000 s per member; max VT speed per member; r3's VT
     /// speed over the last 150 s against its mean; min distance with r_ca = 150 m.
@@ -546,10 +546,8 @@ fn spec_header_carries_the_measured_numbers() {
 
 /// Claim 45 (§9.1): "TPS is better overall" — measured: TPS is shorter and less exposed than
 /// vt500 and vt2000, the shortest of all to the common radius, but more exposed than vt5000;
-/// it flies at Vmin ahead of each threat (the Z-5 reading, a speed point moves the evaluated
-/// point), > 300 s longer than the VTs. With one speed point, which on this static
-/// map is the reading in which a speed changes only the arrival time, it keeps 30 m/s: less
-/// exposed and faster, still more exposed than vt5000.
+/// a speed point changes only the arrival time (Z-5, §4.1.2), so on this static map it keeps
+/// 30 m/s, exactly as with one speed point, and arrives before vt500 and vt2000.
 #[test]
 fn tps_against_vtt_measured() {
     let c = ch9();
@@ -574,14 +572,12 @@ fn tps_against_vtt_measured() {
         "{:?}",
         c.spec
     );
-    assert!(
-        p.3 > vts[0].3 + 300.0,
-        "TPS flies longer in time: {:?}",
-        c.spec
-    );
+    // On this static map a speed point changes only the arrival time (Z-5), so the search keeps
+    // V_c: the planner is the one-speed-point planner, bit for bit, and not slower than vt500
+    // or vt2000.
     let t = c.tps_time_only;
-    assert!(t.1 < p.2 && t.2 < p.3 - 300.0, "{t:?} vs {p:?}");
-    assert!((t.0 - p.1).abs() <= 0.01 * p.1 && t.1 > vts[2].2, "{t:?}");
+    assert_eq!((t.0, t.1, t.2), (p.1, p.2, p.3), "{t:?} vs {p:?}");
+    assert!(p.3 < vts[0].3 && p.3 < vts[1].3, "{:?}", c.spec);
 }
 
 /// Claims 46–47 (§9.2) on `specs/ch9-rendezvous.mission`: all three within 100 m of the point
@@ -676,7 +672,7 @@ fn fidelity_rows_of_ch9() {
             source: "[Z] §9.1",
             source_figure: "TPS is better overall; VTT comparable, controls the arrival time through the VT speed",
             measured: format!(
-                "planner {:.1} km / {:.2} in {:.0} s ({} to {:.0} km of the goal); {}, {}, {} in {:.0} / {:.0} / {:.0} s; planner with one speed point (on this static map the reading in which a speed changes only the arrival time) {:.1} km / {:.2} in {:.0} s",
+                "planner {:.1} km / {:.2} in {:.0} s ({} to {:.0} km of the goal); {}, {}, {} in {:.0} / {:.0} / {:.0} s; planner with one speed point {:.1} km / {:.2} in {:.0} s",
                 p.1 / 1000.0,
                 p.2,
                 p.3,
@@ -693,7 +689,7 @@ fn fidelity_rows_of_ch9() {
                 c.tps_time_only.2
             ),
             reproduced: false,
-            cause: "TPS is shorter and less exposed than vt500 and vt2000, and the shortest of all to the common radius (vt5000's own length stops 5 km short of the goal, claim 44), but more exposed than vt5000, which keeps 5 km off the line in A1. TPS's speed search settles at Vmin (20 m/s) ahead of each threat because the Z-5 resolution moves the evaluated Arc1 point with the speed (a slower point is farther from the threat ahead), so it flies > 400 s longer than the 30 m/s VTs and TEL integrates f over time; §4.1.2's text ('the next position … can be varied by changing the heading … and the time at which to reach the next position can be varied by changing the speed') supports the other Z-5 reading, in which a speed point changes only the arrival time: on this static map that is TPS at one speed point, measured here, less exposed but still above vt5000. Changing the reading in tps.rs moves every TPS spec (Ch. 4, demo, violations, falsify) and is left for the Ch. 4 work",
+            cause: "TPS is shorter and less exposed than vt500 and vt2000, arrives before both, and is the shortest of all to the common radius (vt5000's own length stops 5 km short of the goal, claim 44), but more exposed than vt5000, which keeps 5 km off the line in A1. TPS's speed search changes the arrival time at its heading's next point, not the point (Z-5, read from §4.1.2: 'the next position … can be varied by changing the heading … and the time at which to reach the next position can be varied by changing the speed'; tps.rs), so on this static map it keeps 30 m/s and equals TPS at one speed point bit for bit; its exposure comes from flying near the line through the A2 region (fmax 0.025) that vt5000's 5 km disk avoids",
             test: "virtual_target::tps_against_vtt_measured",
         },
         Claim {

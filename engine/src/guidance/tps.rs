@@ -14,9 +14,27 @@
 //!    A1; 2 Arc1 mixed A1/A2; 1 all Arc1 in A1.
 //! 5. Case 1: (ψ_ref, V_c). Case 2: (ψ_ref, V_c) if that Arc1 point is in A1, else search.
 //!    Case 4: headings whose Arc2 point is in A3 are eliminated. Case 5: only ψ_c ∓ ψmax.
-//! 6. Search: for each heading, a speed search evaluating the Arc1 point of (ψ, V) at
-//!    r + ((V_c + V)/2) Δt u(ψ), time t + Δt (constant acceleration, Z-5 resolution). Any point
-//!    in A1 ends the whole search and is commanded.
+//! 6. Search: for each heading, a speed search evaluating the Arc1 point of ψ, r + V_c Δt u(ψ),
+//!    at the time the vehicle would reach it commanding V, t + τ(V) ([`arrival_time`]; Z-5,
+//!    below). Any point in A1 ends the whole search and is commanded.
+//!
+//! ## Z-5: a speed point changes the arrival time, not the position
+//!
+//! The source does not give a formula for where or when a speed search point is evaluated. Its
+//! text decides the reading ([Z] §4.1.2): *"the next position of the UAV can be varied by
+//! changing the heading of the UAV and the time at which to reach the next position can be
+//! varied by changing the speed of the UAV."* The rest of §4.1.2 agrees: the heading search
+//! points (Arc1) are at the one distance V_c Δt from the vehicle (§4.1.2.2), Fig. 4.4 draws the
+//! speed points as a third axis (V_lower … V_upper) above each Arc1 point, and §4.2 says SCH
+//! "does not know or use the time variation of the map. Thus, it does not adjust the UAV
+//! speed": the speed search exists for the map's time variation. So a speed point (ψ, V) is
+//! evaluated at the Arc1 position of ψ, at the time it is reached commanding V. That time
+//! follows §4.1.2.1's assumption, "the UAV maintains a constant acceleration in the next
+//! simulation interval": a = (V − V_c)/Δt over the step, then V ([`arrival_time`]; Δt at V_c,
+//! earlier when faster). On a static map every speed point of a heading has the same value and
+//! the search keeps V_c. (Until 2026-12 the resolution displaced the position by
+//! (V_c + V)Δt/2 at t + Δt; a slower point was then nearer the vehicle, so ahead of any threat
+//! the search settled at Vmin even on a static map: `docs/fidelity.md`, claims 7, 8, 45.)
 //!
 //! **Resolutions**:
 //! - The stopping rules "a local minimum along the speed direction" and "the heading loop stops
@@ -36,14 +54,15 @@
 //! The crate docs list these with one line and a link each.
 //!
 //! - **TPS stopping rules** apply per direction of the alternating numbering (below);
-//!   Arc1 speed points displace the position by (V_c + V)Δt/2 at t + Δt (Z-5).
+//!   an Arc1 speed point is the heading's Arc1 position at its arrival time (Z-5, above).
 //! - **SCH/SIM** command the vehicle's initial speed; SCH evaluates the map at t, SIM at 0.
 //! - **TPS re-checked against [Z] §4.1.2** for the Ch. 4 claims (no change made): cases
 //!   are classified 5 → 1; case 1 and case 2 with (ψ_ref, V_c) in A1 command (ψ_ref, V_c) without
 //!   a search, so in A1 the speed never changes (the source's "this speed is maintained");
 //!   elsewhere the first Arc1 point found in A1 ends the search (§4.1.2.2). Speed changes
-//!   therefore happen only in A2, where f along the heading decides: farther (faster) when the
-//!   threat is behind, nearer (slower) when it is ahead (`tests/ch4.rs`, single updates).
+//!   therefore happen only in A2, where the map's time variation at the Arc1 point decides:
+//!   faster (arrive earlier) where f rises with time, slower where it falls, V_c where it is
+//!   static (`tests/ch4.rs`, single updates).
 //! - **Ch. 4 scenario** (waypoints, threat A's speed and σ, static threats; Z-5): designed from
 //!   the §4.2 narrative, each number justified in `tests/CH4_SCENARIO.md`, not tuned to results.
 //!   Claims 5, 6 and 9 hold; the source's second speed-up (as B regrows) does not occur because
@@ -162,9 +181,13 @@ enum SearchResult {
 }
 
 impl WaypointStrategy {
+    /// The heading × speed search (§4.1.2.2). `snaps[j]` is the map at the time the vehicle
+    /// would reach an Arc1 point at speed point `speeds[j]` ([`arrival_time`]); every speed point
+    /// of a heading is evaluated at the same Arc1 position r + V_c Δt u(ψ).
     fn search(
         &self,
-        snap1: &Snapshot,
+        snaps: &[Option<Snapshot>],
+        fmax: Option<f64>,
         r: [f64; 2],
         psi_c: f64,
         headings: &[(f64, i8)],
@@ -173,7 +196,7 @@ impl WaypointStrategy {
         ts: f64,
         evals: &mut usize,
     ) -> SearchResult {
-        let in_a1 = |f: f64| snap1.fmax.is_some_and(|m| f <= m);
+        let in_a1 = |f: f64| fmax.is_some_and(|m| f <= m);
         let mut best: Option<(f64, f64, f64)> = None;
         // Per-side "previous heading minimum" and "side stopped" flags.
         let mut prev = [f64::INFINITY; 3];
@@ -188,13 +211,14 @@ impl WaypointStrategy {
             let mut best_h: Option<(f64, f64)> = None;
             let mut sprev = [f64::INFINITY; 3];
             let mut sstop = [false; 3];
-            for &(v, vside) in speeds {
+            let p1 = [r[0] + vc * ts * c, r[1] + vc * ts * s];
+            for (&(v, vside), snap) in speeds.iter().zip(snaps) {
                 let vi = (vside + 1) as usize;
+                let Some(snap) = snap else { continue };
                 if sstop[vi] {
                     continue;
                 }
-                let dist = 0.5 * (vc + v) * ts;
-                let f = snap1.value([r[0] + dist * c, r[1] + dist * s]);
+                let f = snap.value(p1);
                 *evals += 1;
                 if in_a1(f) {
                     return SearchResult::InA1(d, v, f);
@@ -371,20 +395,40 @@ impl Strategy for WaypointStrategy {
         if explain {
             factors.push(("eliminated".to_string(), (n - alive.len()).to_string()));
         }
-        let (d, v, f, reason) =
-            match self.search(&snap1, r, psi_c, &alive, &speeds, vc, ts, &mut evals) {
-                SearchResult::InA1(d, v, f) => (d, v, f, "search reached A1"),
-                SearchResult::Best(d, v, f) => (d, v, f, "search minimum"),
-                SearchResult::Nothing => {
-                    return done(
-                        straight,
-                        state,
-                        factors,
-                        "no admissible point: psi_ref",
-                        evals,
-                    );
-                }
-            };
+        // The map at each speed point's arrival time at the Arc1 points (TPS); SCH and SIM have
+        // the one speed V_c and keep their map (t, 0).
+        // A speed point that never arrives (v ≤ 0) has no map and is skipped.
+        let snaps: Vec<Option<Snapshot>> = match self.mode {
+            Mode::Tps => speeds
+                .iter()
+                .map(|&(v, _)| {
+                    let tau = arrival_time(vc, v, ts);
+                    if v == vc {
+                        Some(snap1.clone())
+                    } else if tau.is_finite() {
+                        Some(ptem.snapshot_with_cutoff(ctx.t + tau, cutoff_eps(ptem)))
+                    } else {
+                        None
+                    }
+                })
+                .collect(),
+            Mode::Sch | Mode::Sim => vec![Some(snap1.clone())],
+        };
+        let (d, v, f, reason) = match self.search(
+            &snaps, snap1.fmax, r, psi_c, &alive, &speeds, vc, ts, &mut evals,
+        ) {
+            SearchResult::InA1(d, v, f) => (d, v, f, "search reached A1"),
+            SearchResult::Best(d, v, f) => (d, v, f, "search minimum"),
+            SearchResult::Nothing => {
+                return done(
+                    straight,
+                    state,
+                    factors,
+                    "no admissible point: psi_ref",
+                    evals,
+                );
+            }
+        };
         if explain {
             factors.push(("f_per_km2".to_string(), fmt_f(f * 1e6)));
         }
@@ -412,6 +456,35 @@ fn tps_case(arc1_a1: usize, arc2_a3: usize, n: usize) -> u8 {
     }
 }
 
+/// The cut-off below which a Gaussian term is skipped in the search's snapshots: 10⁻⁹ of the
+/// smaller threshold, far below any difference the search compares.
+fn cutoff_eps(ptem: &Ptem) -> f64 {
+    1e-9 * ptem.fmax.unwrap_or(ptem.fr).min(ptem.fr)
+}
+
+/// The time after which a vehicle at speed `vc` reaches an Arc1 point (distance V_c Δt) when it
+/// commands speed `v` (Z-5, arrival-time reading): constant acceleration a = (v − V_c)/Δt over
+/// the step (the assumption of §4.1.2.1, Eq. 4.1–4.10), then constant `v`. Faster than V_c the
+/// point is reached within the step, V_c τ + a τ²/2 = V_c Δt; slower, the step covers
+/// (V_c + v)Δt/2 and the rest is flown at `v`. At `v` = V_c it is Δt; it falls as `v` grows.
+/// A speed ≤ 0 never arrives (∞); at V_c = 0 the point is the vehicle's position (0).
+pub fn arrival_time(vc: f64, v: f64, ts: f64) -> f64 {
+    let d = vc * ts;
+    if v == vc {
+        ts
+    } else if d <= 0.0 {
+        0.0
+    } else if v > vc {
+        let a = (v - vc) / ts;
+        // The root of a τ²/2 + V_c τ − d = 0 in the form without cancellation.
+        2.0 * d / (vc + (vc * vc + 2.0 * a * d).sqrt())
+    } else if v > 0.0 {
+        ts + (d - 0.5 * (vc + v) * ts) / v
+    } else {
+        f64::INFINITY
+    }
+}
+
 /// The map snapshot at `t1` and the PTEM at the arc-1 (V·Ts, at `t1`) and arc-2 (2V·Ts, at `t2`)
 /// points of every heading offset in `headings` about `psi_c`.
 fn arcs(
@@ -423,7 +496,7 @@ fn arcs(
     ts: f64,
     headings: &[(f64, i8)],
 ) -> (Snapshot, Vec<f64>, Vec<f64>) {
-    let eps = 1e-9 * ptem.fmax.unwrap_or(ptem.fr).min(ptem.fr);
+    let eps = cutoff_eps(ptem);
     let snap1 = ptem.snapshot_with_cutoff(t1, eps);
     let snap2 = if t2 == t1 {
         snap1.clone()
@@ -480,5 +553,33 @@ fn explained(
         command: cmd,
         state: state.to_string(),
         factors,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::arrival_time;
+
+    /// The arrival time against a brute-force march of the motion it models (speed ramping
+    /// linearly from V_c to V over Δt, then V): the first instant the distance reaches V_c Δt.
+    #[test]
+    fn arrival_time_matches_a_marched_constant_acceleration_motion() {
+        let (vc, ts) = (50.0, 3.0);
+        for v in [20.0, 39.0, 44.0, 50.0, 56.0, 80.0, 100.0] {
+            let h = 1e-5;
+            let (mut t, mut x) = (0.0f64, 0.0f64);
+            let speed = |t: f64| if t < ts { vc + (v - vc) * t / ts } else { v };
+            while x < vc * ts {
+                // Trapezoid step: exact for the piecewise-linear speed away from t = Δt.
+                x += 0.5 * (speed(t) + speed(t + h)) * h;
+                t += h;
+            }
+            let tau = arrival_time(vc, v, ts);
+            assert!((tau - t).abs() < 2e-5, "v {v}: {tau} vs marched {t}");
+        }
+        assert_eq!(arrival_time(vc, vc, ts), ts);
+        assert!(arrival_time(vc, 100.0, ts) < ts && arrival_time(vc, 39.0, ts) > ts);
+        assert_eq!(arrival_time(vc, 0.0, ts), f64::INFINITY);
+        assert_eq!(arrival_time(0.0, 10.0, ts), 0.0);
     }
 }

@@ -255,8 +255,8 @@ fn bench_rule(c: &mut Criterion) {
         trajectories: vec![Trajectory {
             entity: "hawk".into(),
             kind: EntityKind::Vehicle,
-            samples,
-            decisions: vec![],
+            samples: samples.into(),
+            decisions: Default::default(),
         }],
         summaries: vec![],
         predictions: vec![],
@@ -374,8 +374,8 @@ fn bench_incursion(c: &mut Criterion) {
     let tr = Trajectory {
         entity: "hawk".into(),
         kind: EntityKind::Vehicle,
-        samples,
-        decisions: vec![],
+        samples: samples.into(),
+        decisions: Default::default(),
     };
     let track = sortie_checker::track::Track::from_trajectory(&tr);
     let mut plan: Plan = serde_json::from_value(serde_json::json!({

@@ -507,7 +507,7 @@ impl<'a> Context<'a> {
             if let Some(tk) = self.tracks.get(&tr.entity) {
                 return tk.t.clone();
             }
-            Arc::new(tr.samples.iter().map(|s| s.t_s).collect())
+            Arc::new(tr.samples.ts().to_vec())
         })
     }
 

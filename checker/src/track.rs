@@ -38,23 +38,14 @@ impl Hint {
 
 impl Track {
     pub fn from_trajectory(tr: &Trajectory) -> Self {
-        let n = tr.samples.len();
-        let (mut t, mut x, mut y) = (
-            Vec::with_capacity(n),
-            Vec::with_capacity(n),
-            Vec::with_capacity(n),
-        );
-        // One pass over the (large) samples.
-        for s in &tr.samples {
-            t.push(s.t_s);
-            x.push(s.x_m);
-            y.push(s.y_m);
-        }
+        // The trajectory stores its position columns contiguously: three copies of slices, no
+        // pass over rows.
+        let s = &tr.samples;
         Track {
             name: tr.entity.clone(),
-            t: Arc::new(t),
-            x,
-            y,
+            t: Arc::new(s.ts().to_vec()),
+            x: s.xs().to_vec(),
+            y: s.ys().to_vec(),
             hint: Hint::default(),
         }
     }

@@ -7,7 +7,9 @@
 //! samples, or a missing vehicle is a [`TrajectoryFileError`] naming the file and the row.
 
 use sortie_engine::plan::Plan;
-use sortie_engine::trajectory::{EntityKind, Flight, Region, Sample, Trajectory};
+use sortie_engine::trajectory::{
+    Decisions, EntityKind, Flight, Region, Sample, SampleRef, Trajectory,
+};
 use std::fmt;
 use std::path::{Path, PathBuf};
 
@@ -108,7 +110,7 @@ pub fn csv_string(tr: &Trajectory) -> String {
             opt_num(s.speed_cmd_mps),
             num(s.ptem_per_km2),
             s.region.as_str().to_string(),
-            s.state.clone().unwrap_or_default(),
+            s.state.unwrap_or_default().to_string(),
             opt_num(s.target_est_x_m),
             opt_num(s.target_est_y_m),
         ]);
@@ -129,12 +131,13 @@ pub fn write_json(path: &Path, tr: &Trajectory) -> std::io::Result<()> {
     std::fs::write(path, s)
 }
 
-fn check_samples(
+fn check_samples<'a>(
     path: &Path,
-    samples: &[Sample],
+    samples: impl IntoIterator<Item = SampleRef<'a>>,
     lines: &[u64],
 ) -> Result<(), TrajectoryFileError> {
-    for (k, s) in samples.iter().enumerate() {
+    let mut prev: Option<f64> = None;
+    for (k, s) in samples.into_iter().enumerate() {
         let line = lines.get(k).copied();
         for (name, v) in [("t_s", s.t_s), ("x_m", s.x_m), ("y_m", s.y_m)] {
             if !v.is_finite() {
@@ -146,17 +149,16 @@ fn check_samples(
         {
             return Err(err(path, line, format!("`z_m` is not finite ({z})")));
         }
-        if k > 0 && s.t_s <= samples[k - 1].t_s {
+        if let Some(p) = prev
+            && s.t_s <= p
+        {
             return Err(err(
                 path,
                 line,
-                format!(
-                    "times must increase strictly: {} s follows {} s",
-                    s.t_s,
-                    samples[k - 1].t_s
-                ),
+                format!("times must increase strictly: {} s follows {p} s", s.t_s),
             ));
         }
+        prev = Some(s.t_s);
     }
     Ok(())
 }
@@ -258,12 +260,12 @@ pub fn parse_csv(
     if samples.is_empty() {
         return Err(no_rows(path));
     }
-    check_samples(path, &samples, &lines)?;
+    check_samples(path, samples.iter().map(Sample::view), &lines)?;
     Ok(Trajectory {
         entity: entity_of(path),
         kind,
-        samples,
-        decisions: Vec::new(),
+        samples: samples.into(),
+        decisions: Decisions::new(),
     })
 }
 
@@ -390,7 +392,7 @@ pub fn parse_plain_csv(
     if samples.is_empty() {
         return Err(no_rows(path));
     }
-    check_samples(path, &samples, &lines)?;
+    check_samples(path, samples.iter().map(Sample::view), &lines)?;
     let n = samples.len();
     for k in 0..n {
         let (a, b) = if k + 1 < n {
@@ -411,8 +413,8 @@ pub fn parse_plain_csv(
     Ok(Trajectory {
         entity: entity_of(path),
         kind,
-        samples,
-        decisions: Vec::new(),
+        samples: samples.into(),
+        decisions: Decisions::new(),
     })
 }
 

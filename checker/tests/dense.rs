@@ -638,7 +638,7 @@ fn flight(tr: &Tracks) -> sortie_engine::trajectory::Flight {
                 s
             })
             .collect(),
-        decisions: vec![],
+        decisions: Default::default(),
     };
     common::flight(vec![mk("a", &tr.a), mk("b", &tr.b)])
 }

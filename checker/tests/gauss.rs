@@ -82,8 +82,8 @@ fn run(case: &Case) -> Result<(), String> {
     let tr = Trajectory {
         entity: "u".into(),
         kind: EntityKind::Vehicle,
-        samples: vec![common::sample(0.0, p0), common::sample(t_end, p1)],
-        decisions: vec![],
+        samples: vec![common::sample(0.0, p0), common::sample(t_end, p1)].into(),
+        decisions: Default::default(),
     };
     let want = (fr - fmax) * 1e6; // per km²
     // The rule.

@@ -459,8 +459,10 @@ fn separation_is_deterministic_across_thread_counts_and_matches_brute_force() {
 fn trajectory_files_round_trip_and_bad_rows_are_errors_with_the_row() {
     use std::path::Path;
     let mut tr = straight("hawk", [0.1, 1.0 / 3.0], [2000.7, -1e-300], 30.0, 3.0);
-    tr.samples[2].state = Some("State 1, \"towards\"".into());
-    tr.samples[3].z_m = Some(120.5);
+    let mut rows = tr.samples.to_vec();
+    rows[2].state = Some("State 1, \"towards\"".into());
+    rows[3].z_m = Some(120.5);
+    tr.samples = rows.into();
     let text = sortie_checker::trajectory_file::csv_string(&tr);
     assert!(text.starts_with("t_s,x_m,y_m,z_m,heading_rad,speed_mps,heading_cmd_rad,speed_cmd_mps,ptem_per_km2,region,state,target_est_x_m,target_est_y_m\n"));
     let back =
@@ -482,7 +484,10 @@ fn trajectory_files_round_trip_and_bad_rows_are_errors_with_the_row() {
     let plain = "t_s,x_m,y_m\n0,0,0\n1,3,4\n";
     let k = sortie_checker::trajectory_file::parse_plain_csv(Path::new("kite.csv"), plain, tr.kind)
         .unwrap();
-    assert_eq!((k.entity.as_str(), k.samples[0].speed_mps), ("kite", 5.0));
+    assert_eq!(
+        (k.entity.as_str(), k.samples.at(0).speed_mps),
+        ("kite", 5.0)
+    );
     let e = sortie_checker::trajectory_file::parse_plain_csv(
         Path::new("kite.csv"),
         "time,x,y\n",

@@ -271,7 +271,7 @@ fn flight(s: &Signals) -> sortie_engine::trajectory::Flight {
                 smp
             })
             .collect(),
-        decisions: vec![],
+        decisions: Default::default(),
     };
     common::flight(vec![
         mk("a", &|k| [s.xa[k], 0.0]),

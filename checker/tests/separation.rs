@@ -81,7 +81,7 @@ fn trajectories(times: &[f64], paths: &[Vec<[f64; 2]>]) -> Vec<Trajectory> {
             entity: format!("u{i}"),
             kind: EntityKind::Vehicle,
             samples: times.iter().zip(p).map(|(t, q)| sample(*t, *q)).collect(),
-            decisions: vec![],
+            decisions: Default::default(),
         })
         .collect()
 }

@@ -23,7 +23,7 @@
 use serde::Serialize;
 use sortie_compiler::Exit;
 use sortie_engine::plan::Plan;
-use sortie_engine::trajectory::{Decision, Trajectory};
+use sortie_engine::trajectory::{Decision, DecisionRef, Decisions, Trajectory};
 use sortie_engine::vehicle::Limits;
 
 /// (name, meaning, source) of every factor a strategy records.
@@ -606,11 +606,17 @@ pub enum Select {
     Between(f64, f64),
 }
 
-fn pick<'a>(ds: &'a [Decision], sel: Select) -> Vec<&'a Decision> {
+/// The selected decisions, owned (a handful per explanation).
+fn pick(ds: &Decisions, sel: Select) -> Vec<Decision> {
+    let owned = |d: DecisionRef<'_>| d.to_decision();
     match sel {
-        Select::All => ds.iter().collect(),
-        Select::At(t) => ds.iter().rev().find(|d| d.t_s <= t).into_iter().collect(),
-        Select::Between(a, b) => ds.iter().filter(|d| d.t_s >= a && d.t_s <= b).collect(),
+        Select::All => ds.iter().map(owned).collect(),
+        Select::At(t) => ds.iter().rev().find(|d| d.t_s <= t).map(owned).into_iter().collect(),
+        Select::Between(a, b) => ds
+            .iter()
+            .filter(|d| d.t_s >= a && d.t_s <= b)
+            .map(owned)
+            .collect(),
     }
 }
 

@@ -192,9 +192,10 @@ pub struct TargetLine<'a> {
 }
 
 fn path_length(tr: &Trajectory) -> f64 {
-    tr.samples
-        .windows(2)
-        .map(|w| (w[1].x_m - w[0].x_m).hypot(w[1].y_m - w[0].y_m))
+    let (x, y) = (tr.samples.xs(), tr.samples.ys());
+    x.windows(2)
+        .zip(y.windows(2))
+        .map(|(x, y)| (x[1] - x[0]).hypot(y[1] - y[0]))
         .sum()
 }
 

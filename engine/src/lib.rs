@@ -118,6 +118,9 @@ pub use teams::TeamBehaviour;
 pub use teams::rendezvous::RendezvousTeam;
 pub use teams::standoff_group::StandoffGroupTeam;
 pub use trajectory::TeamSummary;
-pub use trajectory::{Decision, EntityKind, Flight, Region, Sample, Trajectory, VehicleSummary};
+pub use trajectory::{
+    Decision, DecisionRef, Decisions, EntityKind, Flight, Region, Sample, SampleRef, Samples,
+    Trajectory, VehicleSummary,
+};
 pub use vehicle::{Command, State};
 pub use world::ptem::{DiskMinimum, LocalSubset, MinimumKind, Ptem, Snapshot};

@@ -1,8 +1,21 @@
 //! What a flight produces: per-entity [`Trajectory`]s with their samples and guidance decisions,
 //! and per-vehicle [`VehicleSummary`]s. These are the engine's output form; the checker reads
 //! them, the CLI writes them as CSV/JSON (one column per field of [`Sample`]).
+//!
+//! A trajectory is stored column-wise ([`Samples`], [`Decisions`]; issue 16): one `Vec<f64>` per
+//! float field (a field that never changes, such as a 2-D vehicle's absent altitude, holds one
+//! value), the state and the factor names as ids into a per-trajectory table, the factor values
+//! in one text buffer. Rows are read by value ([`SampleRef`], [`DecisionRef`]); the position
+//! columns as slices ([`Samples::ts`], [`Samples::xs`], [`Samples::ys`]). The serde form is the
+//! row form it replaced, byte for byte (`tests/trajectory_columns.rs`).
 
 use serde::{Deserialize, Serialize};
+
+mod columns;
+pub use columns::{
+    DecisionRef, Decisions, DecisionsIter, Factors, FactorsIter, Interner, SampleRef, Samples,
+    SamplesIter,
+};
 
 /// Region of the threat map at a point (Eq. 3.13–3.15).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -39,7 +52,8 @@ pub enum EntityKind {
     Intruder,
 }
 
-/// One recorded sample. Field order and meaning are the trajectory file's columns.
+/// One recorded sample, owned (the row form: what [`Samples::push`] takes and
+/// [`SampleRef::to_sample`] gives). Field order and meaning are the trajectory file's columns.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Sample {
     pub t_s: f64,
@@ -58,8 +72,8 @@ pub struct Sample {
     pub target_est_y_m: Option<f64>,
 }
 
-/// One guidance update's explanation: the state chosen, the factors that chose it, and the
-/// command (its explanation).
+/// One guidance update's explanation, owned: the state chosen, the factors that chose it, and the
+/// command (its explanation). Stored in a [`Decisions`] table, read back as a [`DecisionRef`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Decision {
     pub t_s: f64,
@@ -75,8 +89,29 @@ pub struct Decision {
 pub struct Trajectory {
     pub entity: String,
     pub kind: EntityKind,
-    pub samples: Vec<Sample>,
-    pub decisions: Vec<Decision>,
+    pub samples: Samples,
+    pub decisions: Decisions,
+}
+
+impl Trajectory {
+    pub fn new(entity: impl Into<String>, kind: EntityKind) -> Trajectory {
+        Trajectory {
+            entity: entity.into(),
+            kind,
+            samples: Samples::new(),
+            decisions: Decisions::new(),
+        }
+    }
+    /// Bytes the samples and decisions hold on the heap, counted from capacities (what was asked
+    /// of the allocator, without its per-chunk overhead); the entity name included.
+    pub fn heap_bytes(&self) -> usize {
+        self.entity.capacity() + self.samples.heap_bytes() + self.decisions.heap_bytes()
+    }
+    /// Give back the columns' spare capacity (the engine does at the end of a flight).
+    pub fn shrink_to_fit(&mut self) {
+        self.samples.shrink_to_fit();
+        self.decisions.shrink_to_fit();
+    }
 }
 
 /// Per-vehicle figures of merit ([Z] §4.2, §8.2: exposure, length, time in proximity).

@@ -52,7 +52,7 @@ fn errors(flight: &Flight, from_s: f64) -> (Vec<f64>, f64) {
         }
         let mut info = [[0.0; 2]; 2];
         for u in &uavs {
-            let s = &u.samples[k];
+            let s = &u.samples.at(k);
             let (dx, dy) = (g.x_m - s.x_m, g.y_m - s.y_m);
             let r = dx.hypot(dy);
             let (cx, cy) = (dx / r, dy / r);

@@ -257,7 +257,7 @@ fn all_three_agree_until_the_time_varying_threats_matter() {
             .samples
             .iter()
             .take_while(|s| s.t_s <= 1300.0)
-            .cloned()
+            .map(|s| s.to_sample())
             .collect::<Vec<_>>()
     };
     let (a, b, c) = (upto(&tps), upto(&sch), upto(&sim));
@@ -444,7 +444,7 @@ struct Measured {
 }
 
 fn measure(f: &Flight) -> Measured {
-    let s = &f.trajectories[0].samples;
+    let s = f.trajectories[0].samples.to_vec();
     let sum = &f.summaries[0];
     let dt = |i: usize| {
         if i + 1 < s.len() {
@@ -820,7 +820,7 @@ fn tps_speed_changes() -> SpeedChanges {
     let reason = |d: &sortie_engine::trajectory::Decision| {
         d.factors
             .iter()
-            .find(|(k, _)| k == "reason")
+            .find(|(k, _)| *k == "reason")
             .map(|(_, v)| v.clone())
             .unwrap_or_default()
     };
@@ -829,7 +829,7 @@ fn tps_speed_changes() -> SpeedChanges {
         .map(|(t0, t1)| {
             let mut n = 0;
             let mut a1 = 0;
-            for w in u.decisions.windows(2) {
+            for w in u.decisions.to_vec().windows(2) {
                 if w[1].t_s < t0 || w[1].t_s > t1 {
                     continue;
                 }

@@ -322,17 +322,17 @@ fn measure(p: &Plan, f: &Flight, from: f64) -> Out {
     for (i, (a, b)) in tr.samples.iter().zip(&tg.samples).enumerate() {
         assert_eq!(a.t_s, b.t_s);
         if i > 0 {
-            let q = &tg.samples[i - 1];
+            let q = &tg.samples.at(i - 1);
             o.target_length_km += (b.x_m - q.x_m).hypot(b.y_m - q.y_m) / 1e3;
         }
         let d = (a.x_m - b.x_m).hypot(a.y_m - b.y_m);
         let f_rel = a.ptem_per_km2 / fr;
         o.max_f_over_fr = o.max_f_over_fr.max(f_rel);
         if f_rel >= 1.0 && i + 1 < n {
-            o.a3_s += tr.samples[i + 1].t_s - a.t_s;
+            o.a3_s += tr.samples.at(i + 1).t_s - a.t_s;
         }
         if f_rel >= 0.95 && i + 1 < n {
-            let dt = tr.samples[i + 1].t_s - a.t_s;
+            let dt = tr.samples.at(i + 1).t_s - a.t_s;
             o.contour_s += dt;
             o.contour_tel += a.ptem_per_km2 * dt;
         }
@@ -359,7 +359,7 @@ fn measure(p: &Plan, f: &Flight, from: f64) -> Out {
         }
     }
     if let Some(t0) = open {
-        lost.push((t0, tr.samples[n - 1].t_s));
+        lost.push((t0, tr.samples.at(n - 1).t_s));
         o.lost_at_end = true;
     }
     o.lost_target_f = lost
@@ -389,7 +389,7 @@ fn measure(p: &Plan, f: &Flight, from: f64) -> Out {
         .filter_map(|d| {
             d.factors
                 .iter()
-                .find(|(k, _)| k == "v_est_mps")?
+                .find(|(k, _)| *k == "v_est_mps")?
                 .1
                 .parse()
                 .ok()
@@ -402,7 +402,7 @@ fn measure(p: &Plan, f: &Flight, from: f64) -> Out {
         .find(|d| d.t_s >= 100.0 && d.state == "case-3")
         .map(|d| d.t_s);
     for d in &tr.decisions {
-        *o.cases.entry(d.state.clone()).or_default() += 1;
+        *o.cases.entry(d.state.to_string()).or_default() += 1;
         if d.t_s < from && (d.speed_cmd_mps - v.limits.speed_max_mps).abs() < 1e-6 {
             o.vmax_cmds_before += 1;
         }

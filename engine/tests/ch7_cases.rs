@@ -15,7 +15,7 @@ mod fidelity;
 
 use ch7::{CASES, spec_plan, spec_text};
 use sortie_engine::plan::{Guidance, Plan};
-use sortie_engine::trajectory::{Decision, Trajectory};
+use sortie_engine::trajectory::Trajectory;
 use sortie_engine::vehicle::wrap_pi;
 use sortie_engine::{Flight, Ptem, fly};
 use std::sync::OnceLock;
@@ -91,11 +91,23 @@ fn traj<'a>(f: &'a Flight, who: &str) -> &'a Trajectory {
     f.trajectory(who).unwrap()
 }
 
-fn factor<'a>(d: &'a Decision, k: &str) -> Option<&'a str> {
-    d.factors
-        .iter()
-        .find(|(n, _)| n == k)
-        .map(|(_, v)| v.as_str())
+/// A decision however many references deep (the tests filter and collect them).
+trait AsDecision<'a> {
+    fn decision(&self) -> sortie_engine::DecisionRef<'a>;
+}
+impl<'a> AsDecision<'a> for sortie_engine::DecisionRef<'a> {
+    fn decision(&self) -> sortie_engine::DecisionRef<'a> {
+        *self
+    }
+}
+impl<'a, T: AsDecision<'a> + ?Sized> AsDecision<'a> for &T {
+    fn decision(&self) -> sortie_engine::DecisionRef<'a> {
+        (**self).decision()
+    }
+}
+
+fn factor<'a>(d: impl AsDecision<'a>, k: &str) -> Option<&'a str> {
+    d.decision().factors.get(k)
 }
 
 /// Distance UAV–target per sample over [t0, t1].
@@ -121,7 +133,8 @@ fn reversals(f: &Flight, who: &str, windows: &[(f64, f64)]) -> usize {
     let d = &traj(f, who).decisions;
     let mut n = 0;
     for &(t0, t1) in windows {
-        let w: Vec<&Decision> = d.iter().filter(|x| x.t_s >= t0 && x.t_s <= t1).collect();
+        let w: Vec<sortie_engine::DecisionRef<'_>> =
+            d.iter().filter(|x| x.t_s >= t0 && x.t_s <= t1).collect();
         let turns: Vec<f64> = w
             .windows(2)
             .map(|p| wrap_pi(p[1].heading_cmd_rad - p[0].heading_cmd_rad))
@@ -199,7 +212,7 @@ fn spec_headers_carry_the_measured_numbers() {
 /// heading lies in the SHR (4 more points) are not counted (a lower bound for the point search).
 /// A gradient costs about what a value does on a Gaussian sum (one exponential per threat), so
 /// both counts are in threat-sum evaluations.
-fn evaluations(d: &Decision, n_s: usize) -> usize {
+fn evaluations<'a>(d: impl AsDecision<'a> + Copy, n_s: usize) -> usize {
     if factor(d, "F1").is_some() {
         return 5;
     }
@@ -359,10 +372,11 @@ fn lr_bound() -> LrBound {
     let t = traj(f, "convoy");
     let length: f64 = t
         .samples
+        .to_vec()
         .windows(2)
         .map(|w| (w[1].x_m - w[0].x_m).hypot(w[1].y_m - w[0].y_m))
         .sum();
-    let duration = t.samples.last().unwrap().t_s - t.samples[0].t_s;
+    let duration = t.samples.last().unwrap().t_s - t.samples.at(0).t_s;
     let mean_vt = length / duration;
     let lr = m(1, "new").lr;
     let n = rows.len() as f64;
@@ -617,14 +631,15 @@ fn small_free_part() -> &'static SmallFreePart {
             .filter(|x| x.0 >= 1368.0 && x.1 <= rp + 1.0)
             .map(|x| x.0)
             .fold(0.0, f64::max);
-        let after: Vec<&Decision> = u.decisions.iter().filter(|x| x.t_s > left_at).collect();
-        let deg = |x: &Decision, k: &str| {
+        let after: Vec<sortie_engine::DecisionRef<'_>> =
+            u.decisions.iter().filter(|x| x.t_s > left_at).collect();
+        let deg = |x: &sortie_engine::DecisionRef<'_>, k: &str| {
             factor(x, k)
                 .and_then(|v| v.parse::<f64>().ok())
                 .map(f64::to_radians)
         };
         let n = after.len();
-        let frac = |pred: &dyn Fn(&Decision) -> bool| {
+        let frac = |pred: &dyn Fn(&sortie_engine::DecisionRef<'_>) -> bool| {
             after.iter().filter(|x| pred(x)).count() as f64 / n as f64
         };
         let up_gradient = frac(&|x| match (deg(x, "psi_los_deg"), deg(x, "psi_min_deg")) {
@@ -732,10 +747,10 @@ fn local_minima(f: &Flight) -> (usize, usize) {
     let mut n_lm = 0;
     let mut rev = 0;
     for k in 1..d.len().saturating_sub(1) {
-        if factor(&d[k], "local_min") == Some("yes") {
+        if factor(d.at(k), "local_min") == Some("yes") {
             n_lm += 1;
-            let a = wrap_pi(d[k].heading_cmd_rad - d[k - 1].heading_cmd_rad);
-            let b = wrap_pi(d[k + 1].heading_cmd_rad - d[k].heading_cmd_rad);
+            let a = wrap_pi(d.at(k).heading_cmd_rad - d.at(k - 1).heading_cmd_rad);
+            let b = wrap_pi(d.at(k + 1).heading_cmd_rad - d.at(k).heading_cmd_rad);
             if a * b < 0.0 && a.abs() > 0.5f64.to_radians() && b.abs() > 0.5f64.to_radians() {
                 rev += 1;
             }
@@ -1233,7 +1248,7 @@ fn valley(averaging: bool, bowl: bool) -> Valley {
     let ptem = Ptem::new(&p.map);
     let f = fly(&p).expect("flyable");
     let u = traj(&f, "new");
-    let d9: Vec<&Decision> = u
+    let d9: Vec<sortie_engine::DecisionRef<'_>> = u
         .decisions
         .iter()
         .take_while(|d| d.state == "state-9")
@@ -1378,8 +1393,7 @@ fn case2_wander() -> Wander {
     let ptem = Ptem::new(&spec_plan(CASES[1]).map);
     let t = traj(f, "convoy");
     let rp = r_p(2);
-    let at =
-        |s: &sortie_engine::trajectory::Sample| ptem.snapshot(s.t_s).value([s.x_m, s.y_m]) * 1e6;
+    let at = |s: &sortie_engine::SampleRef<'_>| ptem.snapshot(s.t_s).value([s.x_m, s.y_m]) * 1e6;
     let ts: Vec<_> = t.samples.iter().filter(|s| s.t_s >= 600.0).collect();
     let tf: Vec<f64> = ts.iter().map(|s| at(s)).collect();
     let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
@@ -1505,7 +1519,7 @@ fn case_1_speed_terms() -> Vec<(f64, String, f64, f64, f64, f64, f64, f64, f64)>
             .iter()
             .position(|s| s.t_s >= d.t_s - 1e-6)
             .unwrap();
-        let (su, st) = (&u.samples[i], &t.samples[i]);
+        let (su, st) = (&u.samples.at(i), &t.samples.at(i));
         let g = if d.state == "state-1" || d.state == "state-5" {
             2.0
         } else {
@@ -1518,7 +1532,7 @@ fn case_1_speed_terms() -> Vec<(f64, String, f64, f64, f64, f64, f64, f64, f64)>
         let dist = (su.x_m - st.x_m).hypot(su.y_m - st.y_m);
         out.push((
             d.t_s,
-            d.state.clone(),
+            d.state.to_string(),
             dist,
             st.speed_mps,
             v_hat,

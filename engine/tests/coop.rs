@@ -128,11 +128,8 @@ const CAP_S: f64 = 900.0;
 /// Link range (§8.2.2).
 const LINK_M: f64 = 4000.0;
 
-fn factor<'a>(d: &'a sortie_engine::trajectory::Decision, k: &str) -> Option<&'a str> {
-    d.factors
-        .iter()
-        .find(|(n, _)| n == k)
-        .map(|(_, v)| v.as_str())
+fn factor<'a>(d: sortie_engine::DecisionRef<'a>, k: &str) -> Option<&'a str> {
+    d.factors.get(k)
 }
 
 fn measure(f: &Flight) -> Outcome {
@@ -169,6 +166,7 @@ fn measure(f: &Flight) -> Outcome {
     };
     let trap = |tr: &sortie_engine::Trajectory, from: f64, to: f64| -> f64 {
         tr.samples
+            .to_vec()
             .windows(2)
             .filter(|w| w[0].t_s >= from && w[0].t_s < to)
             .map(|w| 0.5 * (w[0].ptem_per_km2 + w[1].ptem_per_km2) * (w[1].t_s - w[0].t_s))
@@ -239,7 +237,7 @@ fn measure(f: &Flight) -> Outcome {
             if a.t_s < 300.0 {
                 continue;
             }
-            let path = &tgt.samples[..=i];
+            let path = &tgt.samples.to_vec()[..=i];
             let dseg = path
                 .windows(2)
                 .map(|w| {
@@ -1086,7 +1084,7 @@ fn closest_approach(f: &Flight, names: &[&str]) -> (f64, f64, String) {
     let mut best = (f64::INFINITY, 0.0, String::new());
     for a in 0..tr.len() {
         for b in a + 1..tr.len() {
-            let (sa, sb) = (&tr[a].samples, &tr[b].samples);
+            let (sa, sb) = (tr[a].samples.to_vec(), tr[b].samples.to_vec());
             assert_eq!(sa.len(), sb.len());
             for k in 0..sa.len() - 1 {
                 assert_eq!(sa[k].t_s, sb[k].t_s);
@@ -1133,15 +1131,15 @@ fn measure_four() -> FourMeasure {
     let mut together_at_s = None;
     let mut spread_then_m = 0.0_f64;
     for k in 0..tg.samples.len() {
-        let g = &tg.samples[k];
+        let g = &tg.samples.at(k);
         if tr
             .iter()
-            .all(|t| (t.samples[k].x_m - g.x_m).hypot(t.samples[k].y_m - g.y_m) <= 2500.0)
+            .all(|t| (t.samples.at(k).x_m - g.x_m).hypot(t.samples.at(k).y_m - g.y_m) <= 2500.0)
         {
             together_at_s = Some(g.t_s);
             for a in 0..4 {
                 for b in a + 1..4 {
-                    let (s, q) = (&tr[a].samples[k], &tr[b].samples[k]);
+                    let (s, q) = (&tr[a].samples.at(k), &tr[b].samples.at(k));
                     spread_then_m = spread_then_m.max((s.x_m - q.x_m).hypot(s.y_m - q.y_m));
                 }
             }

@@ -384,8 +384,8 @@ fn assigned(f: &Flight, v: &str, task: &str) -> Option<String> {
         on.then(|| {
             dc.factors
                 .iter()
-                .find(|(k, _)| k == "assignment")
-                .map(|(_, x)| x.clone())
+                .find(|(k, _)| *k == "assignment")
+                .map(|(_, x)| x.to_string())
         })
         .flatten()
     })
@@ -396,10 +396,10 @@ fn leaders(f: &Flight, v: &str, t: f64) -> (Vec<String>, Vec<String>) {
     let mut before = Vec::new();
     let mut after = Vec::new();
     for dc in &f.trajectory(v).expect("trajectory").decisions {
-        if let Some((_, l)) = dc.factors.iter().find(|(k, _)| k == "leader") {
+        if let Some((_, l)) = dc.factors.iter().find(|(k, _)| *k == "leader") {
             let side = if dc.t_s < t { &mut before } else { &mut after };
-            if !side.contains(l) {
-                side.push(l.clone());
+            if !side.iter().any(|s: &String| s == l) {
+                side.push(l.to_string());
             }
         }
     }
@@ -440,7 +440,7 @@ fn measure_h5() -> H5 {
     };
     let (mut max_speed, mut max_turn) = (0.0f64, 0.0f64);
     for tr in f.trajectories.iter().filter(|t| t.entity.starts_with('u')) {
-        for w in tr.samples.windows(2) {
+        for w in tr.samples.to_vec().windows(2) {
             let dt = w[1].t_s - w[0].t_s;
             if dt <= 0.0 {
                 continue;

@@ -91,12 +91,13 @@ fn plan_with(vehicles: Vec<Vehicle>, targets: Vec<Target>, duration_s: f64) -> P
     p
 }
 
-fn samples<'a>(f: &'a Flight, name: &str) -> &'a [Sample] {
-    &f.trajectories
+fn samples(f: &Flight, name: &str) -> Vec<Sample> {
+    f.trajectories
         .iter()
         .find(|t| t.entity == name)
         .unwrap()
         .samples
+        .to_vec()
 }
 
 fn first_estimate_s(f: &Flight, name: &str) -> Option<f64> {
@@ -147,7 +148,7 @@ fn out_of_sensor_range_there_are_no_measurements_and_the_estimate_extrapolates()
     let dist = |a: &Sample, b: &Sample| (a.x_m - b.x_m).hypot(a.y_m - b.y_m);
     let left = u
         .iter()
-        .zip(x)
+        .zip(&x)
         .find(|(a, b)| dist(a, b) > 3000.0)
         .map(|(a, _)| a.t_s)
         .unwrap();
@@ -155,14 +156,14 @@ fn out_of_sensor_range_there_are_no_measurements_and_the_estimate_extrapolates()
     // Once the target has left, it never comes back (the tracker is slower).
     assert!(
         u.iter()
-            .zip(x)
+            .zip(&x)
             .filter(|(a, _)| a.t_s >= left)
             .all(|(a, b)| dist(a, b) > 3000.0)
     );
     // In range: exact fits, the estimate is the truth.
     for (a, b) in u
         .iter()
-        .zip(x)
+        .zip(&x)
         .filter(|(a, _)| a.t_s >= 12.0 && a.t_s < left)
     {
         assert!(
@@ -224,12 +225,12 @@ fn a_target_never_in_range_is_never_measured_only_the_cue_is_dead_reckoned() {
     // The premise: the target is never inside u's sensor circle.
     assert!(
         u.iter()
-            .zip(x)
+            .zip(&x)
             .all(|(a, b)| (a.x_m - b.x_m).hypot(a.y_m - b.y_m) > sensor.range_m)
     );
     assert_eq!(u.len(), x.len());
     assert_eq!(u[0].t_s, 0.0);
-    for s in u {
+    for s in &u {
         assert!(
             is_cue_dead_reckoning(s),
             "at {}: {:?} vs the cue's {:?}",
@@ -250,7 +251,7 @@ fn a_target_never_in_range_is_never_measured_only_the_cue_is_dead_reckoned() {
     let b = samples(&f, "b");
     assert!(
         b.iter()
-            .zip(x)
+            .zip(&x)
             .any(|(a, t)| (a.x_m - t.x_m).hypot(a.y_m - t.y_m) < sensor.range_m)
     );
     assert!(
@@ -356,7 +357,7 @@ fn adding_a_vehicle_does_not_change_another_vehicles_noise_draws() {
     let (u, x) = (samples(&alone, "a"), samples(&alone, "x"));
     let err = u
         .iter()
-        .zip(x)
+        .zip(&x)
         .filter_map(|(a, b)| a.target_est_x_m.map(|e| (e - b.x_m).abs()))
         .fold(0.0, f64::max);
     assert!(err > 1.0, "{err}");
@@ -419,8 +420,8 @@ fn collision_terms_keep_head_on_tps_vehicles_about_r_ca_apart() {
     // samples the closing speed of 100 m/s leaves them 100 m apart at best).
     let without = head_on(None);
     let (a, b) = (samples(&without, "a"), samples(&without, "b"));
-    assert!(a.iter().chain(b).all(|s| s.y_m.abs() < 1e-6));
-    let gap: Vec<f64> = a.iter().zip(b).map(|(p, q)| q.x_m - p.x_m).collect();
+    assert!(a.iter().chain(&b).all(|s| s.y_m.abs() < 1e-6));
+    let gap: Vec<f64> = a.iter().zip(&b).map(|(p, q)| q.x_m - p.x_m).collect();
     assert!(gap[0] > 0.0 && gap.iter().any(|&g| g < 0.0), "they cross");
     assert!(min_separation(&without) < 0.5 * r_ca);
 }

@@ -162,8 +162,8 @@ fn three_uavs_meet_within_100_m_at_1000_s() {
         );
     }
     let first = |n: &str, key: &str| -> String {
-        let d = &f.trajectory(n).unwrap().decisions[0];
-        d.factors.iter().find(|(k, _)| k == key).unwrap().1.clone()
+        let d = &f.trajectory(n).unwrap().decisions.at(0);
+        d.factors.get(key).unwrap().to_string()
     };
     assert_eq!(first("r1", "vt_speed_clip"), "below-vmin-detour");
     assert_eq!(first("r2", "vt_speed_clip"), "below-vmin-detour"); // 19.65 < 20 m/s

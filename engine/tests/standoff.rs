@@ -50,7 +50,7 @@ fn radius_error_after(f: &Flight, t0: f64, radius: f64) -> f64 {
         .iter()
         .zip(&tg.samples)
         .filter(|(s, _)| s.t_s >= t0)
-        .map(|(s, g)| (dist(s, g) - radius).abs())
+        .map(|(s, g)| (dist(&s, &g) - radius).abs())
         .fold(0.0, f64::max)
 }
 
@@ -139,8 +139,8 @@ fn a_uav_started_at_2r_converges_to_the_circle() {
     assert!(e < 0.05 * r, "|r − R| = {e} m after 450 s");
     // Counter-clockwise: the angle about the target increases.
     let u = f.trajectory("u").unwrap();
-    let phi = |s: &sortie_engine::Sample| s.y_m.atan2(s.x_m);
-    let (a, b) = (&u.samples[600], &u.samples[601]);
+    let phi = |s: &sortie_engine::SampleRef<'_>| s.y_m.atan2(s.x_m);
+    let (a, b) = (&u.samples.at(600), &u.samples.at(601));
     assert!((phi(b) - phi(a)).sin() > 0.0);
 }
 
@@ -152,8 +152,8 @@ fn a_uav_started_inside_converges_and_clockwise_orbits_clockwise() {
     let f = fly(&p).unwrap();
     assert!(radius_error_after(&f, 450.0, r) < 0.05 * r);
     let u = f.trajectory("u").unwrap();
-    let phi = |s: &sortie_engine::Sample| s.y_m.atan2(s.x_m);
-    assert!((phi(&u.samples[701]) - phi(&u.samples[700])).sin() < 0.0);
+    let phi = |s: &sortie_engine::SampleRef<'_>| s.y_m.atan2(s.x_m);
+    assert!((phi(&u.samples.at(701)) - phi(&u.samples.at(700))).sin() < 0.0);
 }
 
 #[test]
@@ -164,7 +164,7 @@ fn a_moving_target_is_orbited_at_the_stand_off_radius() {
     assert!(e < 0.05 * r, "|r − R| = {e} m");
     let d = &f.trajectory("u").unwrap().decisions;
     assert!(d.iter().skip(600).all(|d| d.state == "orbit"));
-    let names: Vec<&str> = d[700].factors.iter().map(|(k, _)| k.as_str()).collect();
+    let names: Vec<&str> = d.at(700).factors.iter().map(|(k, _)| k).collect();
     assert_eq!(names, ["r_m", "r_minus_R_m", "alpha", "beta"]);
 }
 
@@ -269,7 +269,7 @@ proptest! {
         let f = fly(&p).unwrap();
         let u = f.trajectory("u").unwrap();
         let psi_max = 10f64.to_radians() * 1.0;
-        for w in u.samples.windows(2) {
+        for w in u.samples.to_vec().windows(2) {
             let cmd = w[0].heading_cmd_rad.unwrap();
             let d = (cmd - w[0].heading_rad + PI).rem_euclid(2.0 * PI) - PI;
             prop_assert!(d.abs() <= psi_max + 1e-9);

@@ -96,7 +96,7 @@ fn uav_follows_its_vt_and_reaches_the_goal() {
             .all(|s| s.region != sortie_engine::Region::A3)
     );
     // The decisions explain the VT.
-    let d = &f.trajectories[0].decisions[10];
+    let d = &f.trajectories[0].decisions.at(10);
     assert!(d.factors.iter().any(|(k, _)| k == "vt_x_m") && d.state.starts_with("state-"));
 }
 
@@ -217,7 +217,7 @@ fn the_vt_is_routed_around_a_zone_and_the_uav_follows_it_out_of_the_margin() {
     p.checks.clear();
     let flight = fly(&p).expect("flies");
     let tr = &flight.trajectories[0];
-    for w in tr.samples.windows(2) {
+    for w in tr.samples.to_vec().windows(2) {
         for k in 0..=20 {
             let u = k as f64 / 20.0;
             let x = w[0].x_m + u * (w[1].x_m - w[0].x_m);
@@ -289,7 +289,7 @@ const COMMON_M: f64 = 5_000.0;
 /// (the whole trajectory if none), with `Some(t)` of that sample; trapezoidal exposure.
 fn along(
     samples: &[sortie_engine::Sample],
-    stop: impl Fn(&sortie_engine::Sample) -> bool,
+    stop: impl Fn(&sortie_engine::SampleRef<'_>) -> bool,
 ) -> (Option<f64>, f64, f64) {
     let (mut l, mut e) = (0.0, 0.0);
     for (i, s) in samples.iter().enumerate() {
@@ -298,7 +298,7 @@ fn along(
             l += (s.x_m - p.x_m).hypot(s.y_m - p.y_m);
             e += 0.5 * (s.ptem_per_km2 + p.ptem_per_km2) * (s.t_s - p.t_s);
         }
-        if stop(s) {
+        if stop(&s.view()) {
             return (Some(s.t_s), l, e);
         }
     }
@@ -317,7 +317,7 @@ fn ch9() -> &'static Ch9 {
             .collect::<Vec<_>>();
         let goal = [12_000.0, 12_000.0];
         let vt_arrival_s = (24_000.0f64).hypot(24_000.0) / 30.0;
-        let dist_goal = |s: &sortie_engine::Sample| (s.x_m - goal[0]).hypot(s.y_m - goal[1]);
+        let dist_goal = |s: &sortie_engine::SampleRef<'_>| (s.x_m - goal[0]).hypot(s.y_m - goal[1]);
         let vt_names = ["vt500", "vt2000", "vt5000"];
         let ends = vt_names
             .iter()
@@ -329,14 +329,14 @@ fn ch9() -> &'static Ch9 {
                     .iter()
                     .map(|s| s.ptem_per_km2)
                     .fold(0.0, f64::max);
-                (n.to_string(), dist_goal(last), fm)
+                (n.to_string(), dist_goal(&last), fm)
             })
             .collect();
         let common = ["vt500", "vt2000", "vt5000", "planner"]
             .iter()
             .map(|&n| {
                 let tr = f.trajectory(n).unwrap();
-                let (hit, l, e) = along(&tr.samples, |s| dist_goal(s) <= COMMON_M);
+                let (hit, l, e) = along(&tr.samples.to_vec(), |s| dist_goal(s) <= COMMON_M);
                 assert!(hit.is_some(), "{n} never within {COMMON_M} m of the goal");
                 (n.to_string(), l, e)
             })
@@ -362,11 +362,11 @@ fn ch9() -> &'static Ch9 {
             .iter()
             .map(|&n| {
                 let tr = fa.trajectory(n).unwrap();
-                let (hit, l, e) = along(&tr.samples, |s| {
+                let (hit, l, e) = along(&tr.samples.to_vec(), |s| {
                     s.t_s >= vt_arrival_s && dist_goal(s) <= 500.0
                 });
                 let last = tr.samples.last().unwrap();
-                (n.to_string(), hit, l, e, dist_goal(last))
+                (n.to_string(), hit, l, e, dist_goal(&last))
             })
             .collect();
         let tps = [0.0125, 0.025, 0.04]
@@ -415,7 +415,7 @@ fn ch9() -> &'static Ch9 {
                 .filter_map(|d| {
                     d.factors
                         .iter()
-                        .find(|(k, _)| k == "vt_speed_mps")
+                        .find(|(k, _)| *k == "vt_speed_mps")
                         .and_then(|(_, v)| v.parse().ok())
                         .map(|v| (d.t_s, v))
                 })

@@ -125,7 +125,7 @@ pub fn straight(name: &str, a: Vec2, b: Vec2, t_end: f64, dt: f64) -> Trajectory
         entity: name.into(),
         kind: EntityKind::Vehicle,
         samples,
-        decisions: vec![],
+        decisions: Default::default(),
     }
 }
 

@@ -76,12 +76,12 @@ pub fn position_at(tr: &Trajectory, t: f64) -> Option<[f64; 2]> {
     if t <= first.t_s {
         return Some([first.x_m, first.y_m]);
     }
-    let k = s.partition_point(|p| p.t_s <= t);
+    let k = s.ts().partition_point(|&pt| pt <= t);
     if k >= s.len() {
         let l = s.last()?;
         return Some([l.x_m, l.y_m]);
     }
-    let (a, b) = (&s[k - 1], &s[k]);
+    let (a, b) = (s.at(k - 1), s.at(k));
     let u = if b.t_s > a.t_s {
         (t - a.t_s) / (b.t_s - a.t_s)
     } else {

@@ -174,7 +174,7 @@ pub fn cumulative_exposure(tr: &Trajectory) -> Vec<(f64, f64)> {
     let mut out = Vec::with_capacity(tr.samples.len());
     for (k, s) in tr.samples.iter().enumerate() {
         if k > 0 {
-            let p = &tr.samples[k - 1];
+            let p = tr.samples.at(k - 1);
             acc += 0.5 * (p.ptem_per_km2 + s.ptem_per_km2) * (s.t_s - p.t_s);
         }
         out.push((s.t_s, acc));
@@ -435,15 +435,16 @@ fn state_band(svg: &mut Svg, top: f64, t_end: f64, tr: &Trajectory) -> f64 {
         "<g class=\"state-band\" shape-rendering=\"crispEdges\">"
     );
     let s = &tr.samples;
+    let t = s.ts();
     let mut i = 0;
     while i < s.len() {
-        let st = s[i].state.as_deref();
+        let st = s.at(i).state;
         let mut k = i + 1;
-        while k < s.len() && s[k].state.as_deref() == st {
+        while k < s.len() && s.at(k).state == st {
             k += 1;
         }
-        let t0 = s[i].t_s;
-        let t1 = if k < s.len() { s[k].t_s } else { s[k - 1].t_s };
+        let t0 = t[i];
+        let t1 = if k < s.len() { t[k] } else { t[k - 1] };
         if let Some(st) = st {
             let x0 = frame.px(t0);
             let x1 = frame.px(t1);

@@ -295,7 +295,7 @@ fn least_clearance(plan: &Plan, flight: &Flight) -> (f64, String) {
     let mut worst = (f64::INFINITY, String::new());
     for v in &plan.vehicles {
         let tr = flight.trajectory(&v.name).expect("trajectory");
-        for w in tr.samples.windows(2) {
+        for w in tr.samples.to_vec().windows(2) {
             let (a, b) = (&w[0], &w[1]);
             let len = (b.x_m - a.x_m).hypot(b.y_m - a.y_m);
             let n = (len.ceil() as usize).max(1);
@@ -797,7 +797,7 @@ fn a_vehicle_started_inside_a_margin_leaves_by_the_shortest_way_and_keeps_out() 
     let flight = sortie_engine::fly(&plan).expect("flies");
     let tr = flight.trajectory("u").unwrap();
     let d = |s: &sortie_engine::trajectory::Sample| ((s.x_m - 500.0).hypot(s.y_m) - 300.0).max(0.0);
-    let depth0 = 250.0 - d(&tr.samples[0]);
+    let depth0 = 250.0 - d(&tr.samples.at(0));
     assert!(
         (depth0 - 50.0).abs() < 1e-9,
         "starts {depth0} m inside the margin"
@@ -807,11 +807,11 @@ fn a_vehicle_started_inside_a_margin_leaves_by_the_shortest_way_and_keeps_out() 
         .iter()
         .position(|s| d(s) >= 250.0)
         .expect("leaves the margin");
-    let t_exit = tr.samples[exit].t_s;
+    let t_exit = tr.samples.at(exit).t_s;
     let (omega, v_min, tau) = (10f64.to_radians(), 20.0, 0.5);
     let bound = std::f64::consts::PI / omega + tau + (depth0 + 2.0 * 50.0 / omega) / v_min;
     let least = tr.samples.iter().map(d).fold(f64::INFINITY, f64::min);
-    let back_in = tr.samples[exit..]
+    let back_in = tr.samples.at(exit..)
         .iter()
         .map(d)
         .fold(f64::INFINITY, f64::min);

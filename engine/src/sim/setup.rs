@@ -10,7 +10,7 @@ use crate::guidance::{self, Strategy};
 use crate::plan::{self, Estimator, Plan};
 use crate::predict::PredictionOutput;
 use crate::teams::{self, TeamBehaviour};
-use crate::trajectory::{EntityKind, Flight, Sample, Trajectory, VehicleSummary};
+use crate::trajectory::{EntityKind, Flight, SampleRef, Trajectory, VehicleSummary};
 use crate::vehicle::noise::Noise;
 use crate::vehicle::{self, Command, State};
 use crate::world::ptem::Ptem;
@@ -109,7 +109,7 @@ pub(super) fn end_vehicle(r: &mut VehicleRun<'_>, base: &Ptem, t: f64) {
     let p = r.state.p;
     let f = r.base_value(base, p, t);
     let pursued = r.estimate.or_else(|| r.strategy.virtual_target(t));
-    r.traj.samples.push(Sample {
+    r.traj.samples.push_ref(SampleRef {
         t_s: t,
         x_m: p[0],
         y_m: p[1],
@@ -120,7 +120,7 @@ pub(super) fn end_vehicle(r: &mut VehicleRun<'_>, base: &Ptem, t: f64) {
         speed_cmd_mps: Some(r.cmd.speed),
         ptem_per_km2: plan::per_m2_to_per_km2(f),
         region: base.classify(f),
-        state: Some("finished".into()),
+        state: Some("finished"),
         target_est_x_m: pursued.map(|e| e.p[0]),
         target_est_y_m: pursued.map(|e| e.p[1]),
     });
@@ -205,12 +205,7 @@ fn vehicle_run<'a>(
         },
         last_state: None,
         estimate: None,
-        traj: Trajectory {
-            entity: v.name.clone(),
-            kind: EntityKind::Vehicle,
-            samples: vec![],
-            decisions: vec![],
-        },
+        traj: Trajectory::new(v.name.clone(), EntityKind::Vehicle),
         exposure: 0.0,
         target_exposure: 0.0,
         length: 0.0,
@@ -270,12 +265,7 @@ impl<'a> Loop<'a> {
             .iter()
             .map(|t| (t, EntityKind::Target))
             .chain(plan.intruders.iter().map(|t| (t, EntityKind::Intruder)))
-            .map(|(t, kind)| Trajectory {
-                entity: t.name.clone(),
-                kind,
-                samples: vec![],
-                decisions: vec![],
-            })
+            .map(|(t, kind)| Trajectory::new(t.name.clone(), kind))
             .collect();
         let mut runs: Vec<VehicleRun> = Vec::with_capacity(plan.vehicles.len());
         for v in &plan.vehicles {
@@ -349,6 +339,10 @@ impl<'a> Loop<'a> {
             trajectories.push(r.traj);
         }
         trajectories.extend(self.target_trajs);
+        // The columns grew by doubling: give the spare capacity back (issue 16's memory figure).
+        for tr in &mut trajectories {
+            tr.shrink_to_fit();
+        }
         let teams = self.teams.iter().filter_map(|tm| tm.summary()).collect();
         Flight {
             mission: self.plan.name.clone(),

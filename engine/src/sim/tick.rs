@@ -5,7 +5,7 @@ use super::setup::{Loop, VehicleRun};
 use crate::estimation::{TargetEstimate, TruthEstimator};
 use crate::guidance::Context;
 use crate::plan::{self, Estimator, MeanLaw};
-use crate::trajectory::{Decision, Sample};
+use crate::trajectory::{Decision, SampleRef};
 use crate::vehicle::{Limits, State};
 use crate::world::ptem::{CollisionField, Ptem};
 use std::sync::Arc;
@@ -142,7 +142,7 @@ fn guide(r: &mut VehicleRun<'_>, ptem: &Ptem, t: f64, ts: f64, intruders: &[Stat
 fn record_vehicle(r: &mut VehicleRun<'_>, base: &Ptem, t: f64) {
     let f = r.base_value(base, r.state.p, t);
     let pursued = r.estimate.or_else(|| r.strategy.virtual_target(t));
-    r.traj.samples.push(Sample {
+    r.traj.samples.push_ref(SampleRef {
         t_s: t,
         x_m: r.state.p[0],
         y_m: r.state.p[1],
@@ -153,7 +153,7 @@ fn record_vehicle(r: &mut VehicleRun<'_>, base: &Ptem, t: f64) {
         speed_cmd_mps: Some(r.cmd.speed),
         ptem_per_km2: plan::per_m2_to_per_km2(f),
         region: base.classify(f),
-        state: r.last_state.clone(),
+        state: r.last_state.as_deref(),
         target_est_x_m: pursued.map(|e| e.p[0]),
         target_est_y_m: pursued.map(|e| e.p[1]),
     });
@@ -245,7 +245,7 @@ impl Loop<'_> {
         }
         for (ts, tr) in self.targets.iter().zip(self.target_trajs.iter_mut()) {
             let f = self.base.value(ts.state.p, t);
-            tr.samples.push(Sample {
+            tr.samples.push_ref(SampleRef {
                 t_s: t,
                 x_m: ts.state.p[0],
                 y_m: ts.state.p[1],

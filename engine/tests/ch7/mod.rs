@@ -129,7 +129,7 @@ pub fn metrics(f: &Flight, vehicle: &str) -> Metrics {
         .find(|t| t.kind == EntityKind::Target)
         .unwrap();
     let s = f.summaries.iter().find(|s| s.name == vehicle).unwrap();
-    let (te, tl) = exposure_and_length(&tg.samples);
+    let (te, tl) = exposure_and_length(&tg.samples.to_vec());
     let n48 = v
         .decisions
         .iter()

@@ -237,8 +237,8 @@ pub fn measure_lvf() -> LvfMeasure {
         }
         flight_dev = flight_dev.max(dev);
         let (a, b) = (
-            &u.samples[u.samples.len() - 11],
-            &u.samples[u.samples.len() - 1],
+            &u.samples.at(u.samples.len() - 11),
+            &u.samples.at(u.samples.len() - 1),
         );
         let turn = (a.x_m * b.y_m - a.y_m * b.x_m).atan2(a.x_m * b.x_m + a.y_m * b.y_m);
         let beta = if dir == OrbitDirection::CounterClockwise {
@@ -315,9 +315,10 @@ fn gaps(f: &Flight, n: usize) -> Vec<(f64, Vec<f64>)> {
             let mut phi: Vec<f64> = tr
                 .iter()
                 .map(|t| {
-                    t.samples[k]
+                    t.samples
+                        .at(k)
                         .y_m
-                        .atan2(t.samples[k].x_m)
+                        .atan2(t.samples.at(k).x_m)
                         .rem_euclid(2.0 * PI)
                 })
                 .collect();
@@ -331,7 +332,7 @@ fn gaps(f: &Flight, n: usize) -> Vec<(f64, Vec<f64>)> {
                     }
                 })
                 .collect();
-            (tr[0].samples[k].t_s, g)
+            (tr[0].samples.at(k).t_s, g)
         })
         .collect()
 }
@@ -500,8 +501,10 @@ pub fn a_from_trajectories(f: &Flight, robots: &[&str], targets: &[&str], range:
     let (mut seen, mut n) = (0.0, 0.0);
     for k in 1..ts[0].samples.len() {
         for t in &ts {
-            let q = &t.samples[k];
-            seen += f64::from(u8::from(rs.iter().any(|r| dist(&r.samples[k], q) <= range)));
+            let q = &t.samples.at(k);
+            seen += f64::from(u8::from(
+                rs.iter().any(|r| dist(&r.samples.at(k), q) <= range),
+            ));
         }
         n += 1.0;
     }

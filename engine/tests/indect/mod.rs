@@ -103,7 +103,7 @@ pub fn plan(
     }
 }
 
-pub fn dist(a: &sortie_engine::Sample, b: &sortie_engine::Sample) -> f64 {
+pub fn dist(a: &sortie_engine::SampleRef<'_>, b: &sortie_engine::SampleRef<'_>) -> f64 {
     (a.x_m - b.x_m).hypot(a.y_m - b.y_m)
 }
 

@@ -1,0 +1,901 @@
+//! Column storage of a [`Trajectory`](super::Trajectory): one column per field of
+//! [`Sample`](super::Sample), strings interned per trajectory, decisions in their own table
+//! (issue 16). The serde form is the row form, byte for byte: a `Samples` serialises exactly as
+//! the `Vec<Sample>` it replaced, a `Decisions` as the `Vec<Decision>`.
+
+use super::{Decision, Region, Sample};
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
+use std::collections::HashMap;
+
+/// A column that holds one value until a second, different one arrives (compared by bits for
+/// floats), then every value: altitude, a target's speed, the command columns of a target
+/// (absent throughout) cost nothing per row.
+#[derive(Debug, Clone)]
+pub(crate) struct Col<T> {
+    /// The value of every row while `values` is empty (None: no real value yet, only fillers).
+    first: Option<T>,
+    len: usize,
+    values: Vec<T>,
+}
+
+impl<T> Default for Col<T> {
+    fn default() -> Col<T> {
+        Col {
+            first: None,
+            len: 0,
+            values: Vec::new(),
+        }
+    }
+}
+
+impl<T: Copy + Eq> Col<T> {
+    fn push(&mut self, v: T) {
+        if !self.values.is_empty() {
+            self.values.push(v);
+        } else {
+            match self.first {
+                None => self.first = Some(v),
+                Some(f) if f == v => {}
+                Some(f) => {
+                    self.values.reserve_exact(self.len + 1);
+                    self.values.resize(self.len, f);
+                    self.values.push(v);
+                }
+            }
+        }
+        self.len += 1;
+    }
+    /// A row whose value is never read (an absent optional): keeps the column constant.
+    fn push_filler(&mut self) {
+        if let Some(&v) = self.values.last() {
+            self.values.push(v);
+        }
+        self.len += 1;
+    }
+    fn get(&self, i: usize) -> T {
+        match self.values.get(i) {
+            Some(&v) => v,
+            None => {
+                debug_assert!(i < self.len);
+                self.first.expect("a filler row is never read")
+            }
+        }
+    }
+    fn reserve(&mut self, n: usize) {
+        if !self.values.is_empty() {
+            self.values.reserve(n);
+        }
+    }
+    fn shrink_to_fit(&mut self) {
+        self.values.shrink_to_fit();
+    }
+    fn heap_bytes(&self) -> usize {
+        self.values.capacity() * size_of::<T>()
+    }
+    fn truncate(&mut self, n: usize) {
+        if n < self.len {
+            self.len = n;
+            self.values.truncate(n);
+        }
+    }
+}
+
+/// An optional float column: presence and value.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct OptCol {
+    present: Col<bool>,
+    bits: Col<u64>,
+}
+
+impl OptCol {
+    fn push(&mut self, v: Option<f64>) {
+        self.present.push(v.is_some());
+        match v {
+            Some(v) => self.bits.push(v.to_bits()),
+            None => self.bits.push_filler(),
+        }
+    }
+    fn get(&self, i: usize) -> Option<f64> {
+        self.present
+            .get(i)
+            .then(|| f64::from_bits(self.bits.get(i)))
+    }
+    fn reserve(&mut self, n: usize) {
+        self.present.reserve(n);
+        self.bits.reserve(n);
+    }
+    fn shrink_to_fit(&mut self) {
+        self.present.shrink_to_fit();
+        self.bits.shrink_to_fit();
+    }
+    fn heap_bytes(&self) -> usize {
+        self.present.heap_bytes() + self.bits.heap_bytes()
+    }
+    fn truncate(&mut self, n: usize) {
+        self.present.truncate(n);
+        self.bits.truncate(n);
+    }
+}
+
+/// A float column that may be constant ([`Col`] over the bits).
+#[derive(Debug, Clone, Default)]
+pub(crate) struct FloatCol(Col<u64>);
+
+impl FloatCol {
+    fn push(&mut self, v: f64) {
+        self.0.push(v.to_bits())
+    }
+    fn get(&self, i: usize) -> f64 {
+        f64::from_bits(self.0.get(i))
+    }
+}
+
+/// Strings interned in first-seen order: id `k` is the `k`-th distinct string pushed, so ids do
+/// not depend on the hasher.
+#[derive(Debug, Clone, Default)]
+pub struct Interner {
+    strings: Vec<Box<str>>,
+    index: HashMap<Box<str>, u32>,
+}
+
+impl Interner {
+    pub fn intern(&mut self, s: &str) -> u32 {
+        if let Some(&id) = self.index.get(s) {
+            return id;
+        }
+        let id = u32::try_from(self.strings.len()).expect("fewer than 2³² distinct strings");
+        self.strings.push(s.into());
+        self.index.insert(s.into(), id);
+        id
+    }
+    pub fn get(&self, id: u32) -> &str {
+        &self.strings[id as usize]
+    }
+    /// How many distinct strings.
+    pub fn len(&self) -> usize {
+        self.strings.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.strings.is_empty()
+    }
+    fn heap_bytes(&self) -> usize {
+        let text: usize = self.strings.iter().map(|s| s.len()).sum();
+        // The map's table: a key, a value and one control byte per bucket (hashbrown's layout),
+        // plus its own copy of every key.
+        self.strings.capacity() * size_of::<Box<str>>()
+            + self.index.capacity() * (size_of::<(Box<str>, u32)>() + 1)
+            + 2 * text
+    }
+    fn shrink_to_fit(&mut self) {
+        self.strings.shrink_to_fit();
+        self.index.shrink_to_fit();
+    }
+}
+
+const NO_STATE: u32 = u32::MAX;
+
+/// The samples of one entity, column-wise. Read a row with [`Samples::get`] / [`Samples::at`] /
+/// [`Samples::iter`] (a [`SampleRef`] by value), or a whole position column as a slice
+/// ([`Samples::ts`], [`Samples::xs`], [`Samples::ys`]).
+#[derive(Debug, Clone, Default)]
+pub struct Samples {
+    t: Vec<f64>,
+    x: Vec<f64>,
+    y: Vec<f64>,
+    z: OptCol,
+    heading: FloatCol,
+    speed: FloatCol,
+    heading_cmd: OptCol,
+    speed_cmd: OptCol,
+    ptem: FloatCol,
+    region: Col<Region>,
+    /// Id into `states`, or `NO_STATE`.
+    state: Col<u32>,
+    states: Interner,
+    target_est_x: OptCol,
+    target_est_y: OptCol,
+}
+
+/// One sample read from [`Samples`]: the fields of [`Sample`] by value, the state borrowed.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SampleRef<'a> {
+    pub t_s: f64,
+    pub x_m: f64,
+    pub y_m: f64,
+    pub z_m: Option<f64>,
+    pub heading_rad: f64,
+    pub speed_mps: f64,
+    pub heading_cmd_rad: Option<f64>,
+    pub speed_cmd_mps: Option<f64>,
+    pub ptem_per_km2: f64,
+    pub region: Region,
+    pub state: Option<&'a str>,
+    pub target_est_x_m: Option<f64>,
+    pub target_est_y_m: Option<f64>,
+}
+
+impl SampleRef<'_> {
+    /// The owned row.
+    pub fn to_sample(&self) -> Sample {
+        Sample {
+            t_s: self.t_s,
+            x_m: self.x_m,
+            y_m: self.y_m,
+            z_m: self.z_m,
+            heading_rad: self.heading_rad,
+            speed_mps: self.speed_mps,
+            heading_cmd_rad: self.heading_cmd_rad,
+            speed_cmd_mps: self.speed_cmd_mps,
+            ptem_per_km2: self.ptem_per_km2,
+            region: self.region,
+            state: self.state.map(String::from),
+            target_est_x_m: self.target_est_x_m,
+            target_est_y_m: self.target_est_y_m,
+        }
+    }
+}
+
+impl Sample {
+    /// The row borrowed as a [`SampleRef`].
+    pub fn view(&self) -> SampleRef<'_> {
+        SampleRef {
+            t_s: self.t_s,
+            x_m: self.x_m,
+            y_m: self.y_m,
+            z_m: self.z_m,
+            heading_rad: self.heading_rad,
+            speed_mps: self.speed_mps,
+            heading_cmd_rad: self.heading_cmd_rad,
+            speed_cmd_mps: self.speed_cmd_mps,
+            ptem_per_km2: self.ptem_per_km2,
+            region: self.region,
+            state: self.state.as_deref(),
+            target_est_x_m: self.target_est_x_m,
+            target_est_y_m: self.target_est_y_m,
+        }
+    }
+}
+
+impl Samples {
+    pub fn new() -> Samples {
+        Samples::default()
+    }
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+    /// Append a row (the state is interned: no allocation once it has been seen).
+    pub fn push_ref(&mut self, s: SampleRef<'_>) {
+        self.t.push(s.t_s);
+        self.x.push(s.x_m);
+        self.y.push(s.y_m);
+        self.z.push(s.z_m);
+        self.heading.push(s.heading_rad);
+        self.speed.push(s.speed_mps);
+        self.heading_cmd.push(s.heading_cmd_rad);
+        self.speed_cmd.push(s.speed_cmd_mps);
+        self.ptem.push(s.ptem_per_km2);
+        self.region.push(s.region);
+        let id = s.state.map_or(NO_STATE, |st| self.states.intern(st));
+        self.state.push(id);
+        self.target_est_x.push(s.target_est_x_m);
+        self.target_est_y.push(s.target_est_y_m);
+    }
+    pub fn push(&mut self, s: Sample) {
+        self.push_ref(s.view())
+    }
+    /// Room for `n` more rows in every column that stores one value per row.
+    pub fn reserve(&mut self, n: usize) {
+        self.t.reserve(n);
+        self.x.reserve(n);
+        self.y.reserve(n);
+        self.z.reserve(n);
+        self.heading.0.reserve(n);
+        self.speed.0.reserve(n);
+        self.heading_cmd.reserve(n);
+        self.speed_cmd.reserve(n);
+        self.ptem.0.reserve(n);
+        self.region.reserve(n);
+        self.state.reserve(n);
+        self.target_est_x.reserve(n);
+        self.target_est_y.reserve(n);
+    }
+    /// Remove every row (the interned states stay).
+    pub fn clear(&mut self) {
+        self.truncate(0);
+    }
+    /// Keep the first `n` rows.
+    pub fn truncate(&mut self, n: usize) {
+        self.t.truncate(n);
+        self.x.truncate(n);
+        self.y.truncate(n);
+        self.z.truncate(n);
+        self.heading.0.truncate(n);
+        self.speed.0.truncate(n);
+        self.heading_cmd.truncate(n);
+        self.speed_cmd.truncate(n);
+        self.ptem.0.truncate(n);
+        self.region.truncate(n);
+        self.state.truncate(n);
+        self.target_est_x.truncate(n);
+        self.target_est_y.truncate(n);
+    }
+    pub fn shrink_to_fit(&mut self) {
+        self.t.shrink_to_fit();
+        self.x.shrink_to_fit();
+        self.y.shrink_to_fit();
+        self.z.shrink_to_fit();
+        self.heading.0.shrink_to_fit();
+        self.speed.0.shrink_to_fit();
+        self.heading_cmd.shrink_to_fit();
+        self.speed_cmd.shrink_to_fit();
+        self.ptem.0.shrink_to_fit();
+        self.region.shrink_to_fit();
+        self.state.shrink_to_fit();
+        self.states.shrink_to_fit();
+        self.target_est_x.shrink_to_fit();
+        self.target_est_y.shrink_to_fit();
+    }
+    /// Bytes these columns hold on the heap, from capacities (what was asked of the allocator).
+    pub fn heap_bytes(&self) -> usize {
+        8 * (self.t.capacity() + self.x.capacity() + self.y.capacity())
+            + self.z.heap_bytes()
+            + self.heading.0.heap_bytes()
+            + self.speed.0.heap_bytes()
+            + self.heading_cmd.heap_bytes()
+            + self.speed_cmd.heap_bytes()
+            + self.ptem.0.heap_bytes()
+            + self.region.heap_bytes()
+            + self.state.heap_bytes()
+            + self.states.heap_bytes()
+            + self.target_est_x.heap_bytes()
+            + self.target_est_y.heap_bytes()
+    }
+    /// Row `i`, if there is one.
+    pub fn get(&self, i: usize) -> Option<SampleRef<'_>> {
+        (i < self.len()).then(|| self.row(i))
+    }
+    /// Row `i`; panics past the end, like slice indexing.
+    #[track_caller]
+    pub fn at(&self, i: usize) -> SampleRef<'_> {
+        assert!(i < self.len(), "sample {i} of {}", self.len());
+        self.row(i)
+    }
+    fn row(&self, i: usize) -> SampleRef<'_> {
+        let st = self.state.get(i);
+        SampleRef {
+            t_s: self.t[i],
+            x_m: self.x[i],
+            y_m: self.y[i],
+            z_m: self.z.get(i),
+            heading_rad: self.heading.get(i),
+            speed_mps: self.speed.get(i),
+            heading_cmd_rad: self.heading_cmd.get(i),
+            speed_cmd_mps: self.speed_cmd.get(i),
+            ptem_per_km2: self.ptem.get(i),
+            region: self.region.get(i),
+            state: (st != NO_STATE).then(|| self.states.get(st)),
+            target_est_x_m: self.target_est_x.get(i),
+            target_est_y_m: self.target_est_y.get(i),
+        }
+    }
+    pub fn first(&self) -> Option<SampleRef<'_>> {
+        self.get(0)
+    }
+    pub fn last(&self) -> Option<SampleRef<'_>> {
+        self.len().checked_sub(1).map(|i| self.row(i))
+    }
+    pub fn iter(&self) -> SamplesIter<'_> {
+        SamplesIter {
+            s: self,
+            i: 0,
+            end: self.len(),
+        }
+    }
+    /// Times, s (the `t_s` column).
+    pub fn ts(&self) -> &[f64] {
+        &self.t
+    }
+    /// East positions, m (the `x_m` column).
+    pub fn xs(&self) -> &[f64] {
+        &self.x
+    }
+    /// North positions, m (the `y_m` column).
+    pub fn ys(&self) -> &[f64] {
+        &self.y
+    }
+    /// The rows as owned [`Sample`]s (the form before issue 16).
+    pub fn to_vec(&self) -> Vec<Sample> {
+        self.iter().map(|s| s.to_sample()).collect()
+    }
+    /// The distinct states recorded, in first-seen order.
+    pub fn states(&self) -> &Interner {
+        &self.states
+    }
+}
+
+/// The rows of [`Samples`] in order.
+#[derive(Debug, Clone)]
+pub struct SamplesIter<'a> {
+    s: &'a Samples,
+    i: usize,
+    end: usize,
+}
+
+impl<'a> Iterator for SamplesIter<'a> {
+    type Item = SampleRef<'a>;
+    fn next(&mut self) -> Option<SampleRef<'a>> {
+        (self.i < self.end).then(|| {
+            self.i += 1;
+            self.s.row(self.i - 1)
+        })
+    }
+    fn size_hint(&self) -> (usize, Option<usize>) {
+        let n = self.end - self.i;
+        (n, Some(n))
+    }
+    fn nth(&mut self, n: usize) -> Option<SampleRef<'a>> {
+        self.i = self.i.saturating_add(n).min(self.end);
+        self.next()
+    }
+}
+
+impl DoubleEndedIterator for SamplesIter<'_> {
+    fn next_back(&mut self) -> Option<Self::Item> {
+        (self.i < self.end).then(|| {
+            self.end -= 1;
+            self.s.row(self.end)
+        })
+    }
+}
+
+impl ExactSizeIterator for SamplesIter<'_> {}
+
+impl<'a> IntoIterator for &'a Samples {
+    type Item = SampleRef<'a>;
+    type IntoIter = SamplesIter<'a>;
+    fn into_iter(self) -> SamplesIter<'a> {
+        self.iter()
+    }
+}
+
+impl FromIterator<Sample> for Samples {
+    fn from_iter<I: IntoIterator<Item = Sample>>(iter: I) -> Samples {
+        let mut s = Samples::new();
+        s.extend(iter);
+        s
+    }
+}
+
+impl Extend<Sample> for Samples {
+    fn extend<I: IntoIterator<Item = Sample>>(&mut self, iter: I) {
+        for x in iter {
+            self.push(x);
+        }
+    }
+}
+
+impl<'a> FromIterator<SampleRef<'a>> for Samples {
+    fn from_iter<I: IntoIterator<Item = SampleRef<'a>>>(iter: I) -> Samples {
+        let mut s = Samples::new();
+        for x in iter {
+            s.push_ref(x);
+        }
+        s
+    }
+}
+
+impl From<Vec<Sample>> for Samples {
+    fn from(v: Vec<Sample>) -> Samples {
+        let mut s = Samples::new();
+        s.reserve(v.len());
+        s.extend(v);
+        s
+    }
+}
+
+impl PartialEq for Samples {
+    /// Row by row, as `Vec<Sample>` compared (floats by `==`).
+    fn eq(&self, other: &Samples) -> bool {
+        self.len() == other.len() && self.iter().eq(other.iter())
+    }
+}
+
+impl Serialize for Samples {
+    fn serialize<S: Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
+        ser.collect_seq(self.iter())
+    }
+}
+
+impl<'de> Deserialize<'de> for Samples {
+    fn deserialize<D: Deserializer<'de>>(de: D) -> Result<Samples, D::Error> {
+        Vec::<Sample>::deserialize(de).map(Samples::from)
+    }
+}
+
+/// The guidance decisions of one entity, column-wise. States and factor names are interned, and
+/// so is each decision's list of factor names (its "schema": a strategy gives the same names in
+/// the same order at most updates); the factor values are one byte buffer, each value a length
+/// byte (255: a 4-byte length follows) and its UTF-8 text.
+#[derive(Debug, Clone, Default)]
+pub struct Decisions {
+    t: Vec<f64>,
+    heading_cmd: Vec<f64>,
+    speed_cmd: Vec<f64>,
+    state: Vec<u32>,
+    schema: Vec<u32>,
+    /// Decision `i`'s values are `text[text_end[i-1] .. text_end[i]]`.
+    text_end: Vec<u32>,
+    text: Vec<u8>,
+    names: Interner,
+    schemas: Schemas,
+}
+
+/// Lists of name ids, interned in first-seen order.
+#[derive(Debug, Clone, Default)]
+struct Schemas {
+    ids: Vec<u32>,
+    /// Schema `k` is `ids[ends[k-1] .. ends[k]]`.
+    ends: Vec<u32>,
+    index: HashMap<Box<[u32]>, u32>,
+    scratch: Vec<u32>,
+}
+
+impl Schemas {
+    /// The id of the schema in `self.scratch`.
+    fn intern_scratch(&mut self) -> u32 {
+        if let Some(&id) = self.index.get(&self.scratch[..]) {
+            return id;
+        }
+        let id = u32::try_from(self.ends.len()).expect("fewer than 2³² factor lists");
+        self.ids.extend_from_slice(&self.scratch);
+        self.ends
+            .push(u32::try_from(self.ids.len()).expect("fewer than 2³² factor names"));
+        self.index.insert(self.scratch.as_slice().into(), id);
+        id
+    }
+    fn get(&self, k: u32) -> &[u32] {
+        let k = k as usize;
+        let from = if k == 0 { 0 } else { self.ends[k - 1] as usize };
+        &self.ids[from..self.ends[k] as usize]
+    }
+    fn heap_bytes(&self) -> usize {
+        4 * (self.ids.capacity() + self.ends.capacity() + self.scratch.capacity())
+            + self.index.capacity() * (size_of::<(Box<[u32]>, u32)>() + 1)
+            + 4 * self.ids.len()
+    }
+    fn shrink_to_fit(&mut self) {
+        self.ids.shrink_to_fit();
+        self.ends.shrink_to_fit();
+        self.index.shrink_to_fit();
+        self.scratch = Vec::new();
+    }
+}
+
+/// One decision read from [`Decisions`].
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct DecisionRef<'a> {
+    pub t_s: f64,
+    pub state: &'a str,
+    /// (factor, value) pairs in the order the rule evaluated them.
+    pub factors: Factors<'a>,
+    pub heading_cmd_rad: f64,
+    pub speed_cmd_mps: f64,
+}
+
+impl PartialEq for DecisionRef<'_> {
+    fn eq(&self, o: &DecisionRef<'_>) -> bool {
+        self.t_s == o.t_s
+            && self.state == o.state
+            && self.factors.iter().eq(o.factors.iter())
+            && self.heading_cmd_rad == o.heading_cmd_rad
+            && self.speed_cmd_mps == o.speed_cmd_mps
+    }
+}
+
+impl DecisionRef<'_> {
+    /// The owned decision.
+    pub fn to_decision(&self) -> Decision {
+        Decision {
+            t_s: self.t_s,
+            state: self.state.into(),
+            factors: self
+                .factors
+                .iter()
+                .map(|(k, v)| (k.into(), v.into()))
+                .collect(),
+            heading_cmd_rad: self.heading_cmd_rad,
+            speed_cmd_mps: self.speed_cmd_mps,
+        }
+    }
+}
+
+/// The (factor, value) pairs of one decision.
+#[derive(Debug, Clone, Copy)]
+pub struct Factors<'a> {
+    names: &'a Interner,
+    schema: &'a [u32],
+    text: &'a [u8],
+}
+
+/// The (factor, value) pairs of one decision, in order.
+#[derive(Debug, Clone)]
+pub struct FactorsIter<'a> {
+    names: &'a Interner,
+    schema: std::slice::Iter<'a, u32>,
+    text: &'a [u8],
+}
+
+impl<'a> Iterator for FactorsIter<'a> {
+    type Item = (&'a str, &'a str);
+    fn next(&mut self) -> Option<(&'a str, &'a str)> {
+        let &id = self.schema.next()?;
+        let (n, rest) = match self.text.split_first() {
+            Some((&255, rest)) => {
+                let (len, rest) = rest.split_at(4);
+                let len = u32::from_le_bytes([len[0], len[1], len[2], len[3]]);
+                (len as usize, rest)
+            }
+            Some((&n, rest)) => (n as usize, rest),
+            None => (0, self.text),
+        };
+        let (v, rest) = rest.split_at(n);
+        self.text = rest;
+        let v = std::str::from_utf8(v).expect("factor values are stored from `str`s");
+        Some((self.names.get(id), v))
+    }
+    fn size_hint(&self) -> (usize, Option<usize>) {
+        self.schema.size_hint()
+    }
+}
+
+impl ExactSizeIterator for FactorsIter<'_> {}
+
+impl<'a> Factors<'a> {
+    pub fn len(&self) -> usize {
+        self.schema.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.schema.is_empty()
+    }
+    /// Pair `k`; panics past the end.
+    #[track_caller]
+    pub fn at(&self, k: usize) -> (&'a str, &'a str) {
+        assert!(k < self.len(), "factor {k} of {}", self.len());
+        self.iter().nth(k).expect("k < len")
+    }
+    pub fn iter(&self) -> FactorsIter<'a> {
+        FactorsIter {
+            names: self.names,
+            schema: self.schema.iter(),
+            text: self.text,
+        }
+    }
+    /// The value of the first factor named `name`.
+    pub fn get(&self, name: &str) -> Option<&'a str> {
+        self.iter().find(|(k, _)| *k == name).map(|(_, v)| v)
+    }
+}
+
+impl<'a> IntoIterator for Factors<'a> {
+    type Item = (&'a str, &'a str);
+    type IntoIter = FactorsIter<'a>;
+    fn into_iter(self) -> FactorsIter<'a> {
+        self.iter()
+    }
+}
+
+impl Serialize for Factors<'_> {
+    /// As the `Vec<(String, String)>` it replaced: an array of two-element arrays.
+    fn serialize<S: Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
+        ser.collect_seq(self.iter())
+    }
+}
+
+impl Decisions {
+    pub fn new() -> Decisions {
+        Decisions::default()
+    }
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+    /// Remove every decision (the interned names stay).
+    pub fn clear(&mut self) {
+        self.t.clear();
+        self.heading_cmd.clear();
+        self.speed_cmd.clear();
+        self.state.clear();
+        self.schema.clear();
+        self.text_end.clear();
+        self.text.clear();
+    }
+    /// Append a decision given by parts (no owned [`Decision`] needed).
+    pub fn push_parts<'s>(
+        &mut self,
+        t_s: f64,
+        state: &str,
+        factors: impl IntoIterator<Item = (&'s str, &'s str)>,
+        heading_cmd_rad: f64,
+        speed_cmd_mps: f64,
+    ) {
+        self.t.push(t_s);
+        self.heading_cmd.push(heading_cmd_rad);
+        self.speed_cmd.push(speed_cmd_mps);
+        let id = self.names.intern(state);
+        self.state.push(id);
+        self.schemas.scratch.clear();
+        for (k, v) in factors {
+            let id = self.names.intern(k);
+            self.schemas.scratch.push(id);
+            match u8::try_from(v.len()) {
+                Ok(n) if n < 255 => self.text.push(n),
+                _ => {
+                    self.text.push(255);
+                    let n = u32::try_from(v.len()).expect("a factor value under 4 GiB");
+                    self.text.extend_from_slice(&n.to_le_bytes());
+                }
+            }
+            self.text.extend_from_slice(v.as_bytes());
+        }
+        let schema = self.schemas.intern_scratch();
+        self.schema.push(schema);
+        self.text_end
+            .push(u32::try_from(self.text.len()).expect("factor text under 4 GiB"));
+    }
+    pub fn push(&mut self, d: Decision) {
+        self.push_parts(
+            d.t_s,
+            &d.state,
+            d.factors.iter().map(|(k, v)| (k.as_str(), v.as_str())),
+            d.heading_cmd_rad,
+            d.speed_cmd_mps,
+        )
+    }
+    fn row(&self, i: usize) -> DecisionRef<'_> {
+        let from = if i == 0 {
+            0
+        } else {
+            self.text_end[i - 1] as usize
+        };
+        DecisionRef {
+            t_s: self.t[i],
+            state: self.names.get(self.state[i]),
+            factors: Factors {
+                names: &self.names,
+                schema: self.schemas.get(self.schema[i]),
+                text: &self.text[from..self.text_end[i] as usize],
+            },
+            heading_cmd_rad: self.heading_cmd[i],
+            speed_cmd_mps: self.speed_cmd[i],
+        }
+    }
+    pub fn get(&self, i: usize) -> Option<DecisionRef<'_>> {
+        (i < self.len()).then(|| self.row(i))
+    }
+    /// Decision `i`; panics past the end, like slice indexing.
+    #[track_caller]
+    pub fn at(&self, i: usize) -> DecisionRef<'_> {
+        assert!(i < self.len(), "decision {i} of {}", self.len());
+        self.row(i)
+    }
+    pub fn first(&self) -> Option<DecisionRef<'_>> {
+        self.get(0)
+    }
+    pub fn last(&self) -> Option<DecisionRef<'_>> {
+        self.len().checked_sub(1).map(|i| self.row(i))
+    }
+    pub fn iter(&self) -> DecisionsIter<'_> {
+        DecisionsIter {
+            d: self,
+            i: 0,
+            end: self.len(),
+        }
+    }
+    /// Times, s.
+    pub fn ts(&self) -> &[f64] {
+        &self.t
+    }
+    /// The decisions as owned [`Decision`]s (the form before issue 16).
+    pub fn to_vec(&self) -> Vec<Decision> {
+        self.iter().map(|d| d.to_decision()).collect()
+    }
+    pub fn shrink_to_fit(&mut self) {
+        self.t.shrink_to_fit();
+        self.heading_cmd.shrink_to_fit();
+        self.speed_cmd.shrink_to_fit();
+        self.state.shrink_to_fit();
+        self.schema.shrink_to_fit();
+        self.text_end.shrink_to_fit();
+        self.text.shrink_to_fit();
+        self.names.shrink_to_fit();
+        self.schemas.shrink_to_fit();
+    }
+    /// Bytes held on the heap, from capacities.
+    pub fn heap_bytes(&self) -> usize {
+        8 * (self.t.capacity() + self.heading_cmd.capacity() + self.speed_cmd.capacity())
+            + 4 * (self.state.capacity() + self.schema.capacity() + self.text_end.capacity())
+            + self.text.capacity()
+            + self.names.heap_bytes()
+            + self.schemas.heap_bytes()
+    }
+}
+
+/// The decisions of [`Decisions`] in order.
+#[derive(Debug, Clone)]
+pub struct DecisionsIter<'a> {
+    d: &'a Decisions,
+    i: usize,
+    end: usize,
+}
+
+impl<'a> Iterator for DecisionsIter<'a> {
+    type Item = DecisionRef<'a>;
+    fn next(&mut self) -> Option<DecisionRef<'a>> {
+        (self.i < self.end).then(|| {
+            self.i += 1;
+            self.d.row(self.i - 1)
+        })
+    }
+    fn size_hint(&self) -> (usize, Option<usize>) {
+        let n = self.end - self.i;
+        (n, Some(n))
+    }
+}
+
+impl DoubleEndedIterator for DecisionsIter<'_> {
+    fn next_back(&mut self) -> Option<Self::Item> {
+        (self.i < self.end).then(|| {
+            self.end -= 1;
+            self.d.row(self.end)
+        })
+    }
+}
+
+impl ExactSizeIterator for DecisionsIter<'_> {}
+
+impl<'a> IntoIterator for &'a Decisions {
+    type Item = DecisionRef<'a>;
+    type IntoIter = DecisionsIter<'a>;
+    fn into_iter(self) -> DecisionsIter<'a> {
+        self.iter()
+    }
+}
+
+impl FromIterator<Decision> for Decisions {
+    fn from_iter<I: IntoIterator<Item = Decision>>(iter: I) -> Decisions {
+        let mut d = Decisions::new();
+        for x in iter {
+            d.push(x);
+        }
+        d
+    }
+}
+
+impl From<Vec<Decision>> for Decisions {
+    fn from(v: Vec<Decision>) -> Decisions {
+        v.into_iter().collect()
+    }
+}
+
+impl PartialEq for Decisions {
+    fn eq(&self, other: &Decisions) -> bool {
+        self.len() == other.len() && self.iter().eq(other.iter())
+    }
+}
+
+impl Serialize for Decisions {
+    fn serialize<S: Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
+        ser.collect_seq(self.iter())
+    }
+}
+
+impl<'de> Deserialize<'de> for Decisions {
+    fn deserialize<D: Deserializer<'de>>(de: D) -> Result<Decisions, D::Error> {
+        Vec::<Decision>::deserialize(de).map(Decisions::from)
+    }
+}

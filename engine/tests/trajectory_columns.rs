@@ -1,0 +1,261 @@
+//! The column storage of a trajectory (issue 16) against the row form it replaced. Run longer with
+//! `PROPTEST_CASES=10000 cargo test -p sortie-engine --test trajectory_columns`.
+//!
+//! - forall rows r (floats of any bits, optionals present or absent in runs, states from a small
+//!   alphabet): the rows read back from `Samples` built from r are r, bit for bit, and its JSON
+//!   is the JSON of `Vec<Sample>` r; the same for `Decisions` against `Vec<Decision>`.
+//! - forall prefix n: `truncate(n)` leaves the first n rows.
+//! - six shipped specs (TPS, point search, gradient, cooperative, virtual target, CMOMMT,
+//!   standoff vehicles): each vehicle's recorded flight, counted from capacities and scaled to
+//!   10 h at a 3 s step (12 000 rows and decisions), holds at most a third of its row form
+//!   with exact capacities (a lower bound of what `Vec<Sample>` / `Vec<Decision>` held) and at
+//!   most 8 MiB. Issue 16's 2 MiB is met by the lightly explained strategies only (TPS, CMOMMT,
+//!   standoff); the per-vehicle figures of every spec are in `docs/benchmarks.md`, printed by
+//!   `cargo bench -p sortie-engine --bench trajectory_memory`.
+#[path = "common/specs.rs"]
+mod specs;
+
+use proptest::prelude::*;
+use sortie_engine::trajectory::{Decision, Decisions, EntityKind, Region, Sample, Samples};
+use specs::spec_plan;
+
+/// A float from a few families: ordinary values, repeats (constant runs), any bits (NaNs with
+/// payloads, infinities, −0).
+fn arb_f64() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        3 => -1e6..1e6f64,
+        2 => Just(7.5),
+        1 => any::<u64>().prop_map(f64::from_bits),
+        1 => Just(-0.0),
+    ]
+}
+
+fn arb_opt() -> impl Strategy<Value = Option<f64>> {
+    prop_oneof![1 => Just(None), 2 => arb_f64().prop_map(Some)]
+}
+
+fn arb_state() -> impl Strategy<Value = Option<String>> {
+    prop_oneof![
+        Just(None),
+        Just(Some("LOW".to_string())),
+        Just(Some("HIGH-RIGHT".to_string())),
+        Just(Some(String::new())),
+        "[a-z é]{0,6}".prop_map(Some),
+    ]
+}
+
+fn arb_sample() -> impl Strategy<Value = Sample> {
+    (
+        (
+            arb_f64(),
+            arb_f64(),
+            arb_f64(),
+            arb_opt(),
+            arb_f64(),
+            arb_f64(),
+        ),
+        (
+            arb_opt(),
+            arb_opt(),
+            arb_f64(),
+            0..3u8,
+            arb_state(),
+            arb_opt(),
+            arb_opt(),
+        ),
+    )
+        .prop_map(|((t, x, y, z, h, v), (hc, vc, f, r, st, ex, ey))| Sample {
+            t_s: t,
+            x_m: x,
+            y_m: y,
+            z_m: z,
+            heading_rad: h,
+            speed_mps: v,
+            heading_cmd_rad: hc,
+            speed_cmd_mps: vc,
+            ptem_per_km2: f,
+            region: [Region::A1, Region::A2, Region::A3][r as usize],
+            state: st,
+            target_est_x_m: ex,
+            target_est_y_m: ey,
+        })
+}
+
+/// Rows, sometimes in runs of one repeated row (what constant columns see).
+fn arb_rows() -> impl Strategy<Value = Vec<Sample>> {
+    prop::collection::vec((arb_sample(), 1..4usize), 0..40).prop_map(|runs| {
+        runs.into_iter()
+            .flat_map(|(s, n)| std::iter::repeat_n(s, n))
+            .collect()
+    })
+}
+
+fn arb_decision() -> impl Strategy<Value = Decision> {
+    (
+        arb_f64(),
+        "[A-Z-]{0,8}",
+        prop::collection::vec(("[a-z_]{0,6}", "[0-9.a-z]{0,7}"), 0..6),
+        arb_f64(),
+        arb_f64(),
+    )
+        .prop_map(|(t, state, factors, h, v)| Decision {
+            t_s: t,
+            state,
+            factors,
+            heading_cmd_rad: h,
+            speed_cmd_mps: v,
+        })
+}
+
+/// Bits of every float, so NaNs compare.
+fn bits(o: Option<f64>) -> Option<u64> {
+    o.map(f64::to_bits)
+}
+
+fn same_sample(a: &Sample, b: &Sample) -> bool {
+    a.t_s.to_bits() == b.t_s.to_bits()
+        && a.x_m.to_bits() == b.x_m.to_bits()
+        && a.y_m.to_bits() == b.y_m.to_bits()
+        && bits(a.z_m) == bits(b.z_m)
+        && a.heading_rad.to_bits() == b.heading_rad.to_bits()
+        && a.speed_mps.to_bits() == b.speed_mps.to_bits()
+        && bits(a.heading_cmd_rad) == bits(b.heading_cmd_rad)
+        && bits(a.speed_cmd_mps) == bits(b.speed_cmd_mps)
+        && a.ptem_per_km2.to_bits() == b.ptem_per_km2.to_bits()
+        && a.region == b.region
+        && a.state == b.state
+        && bits(a.target_est_x_m) == bits(b.target_est_x_m)
+        && bits(a.target_est_y_m) == bits(b.target_est_y_m)
+}
+
+fn same_decision(a: &Decision, b: &Decision) -> bool {
+    a.t_s.to_bits() == b.t_s.to_bits()
+        && a.state == b.state
+        && a.factors == b.factors
+        && a.heading_cmd_rad.to_bits() == b.heading_cmd_rad.to_bits()
+        && a.speed_cmd_mps.to_bits() == b.speed_cmd_mps.to_bits()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    #[test]
+    fn samples_read_back_bit_for_bit(rows in arb_rows()) {
+        let cols: Samples = rows.iter().cloned().collect();
+        prop_assert_eq!(cols.len(), rows.len());
+        let back = cols.to_vec();
+        for (k, (a, b)) in rows.iter().zip(&back).enumerate() {
+            prop_assert!(same_sample(a, b), "row {k}: {a:?} read back as {b:?}");
+        }
+        // Random access and both iteration ends agree with the rows.
+        for (k, s) in rows.iter().enumerate() {
+            prop_assert!(same_sample(s, &cols.at(k).to_sample()));
+        }
+        let rev: Vec<Sample> = cols.iter().rev().map(|s| s.to_sample()).collect();
+        for (a, b) in rows.iter().rev().zip(&rev) {
+            prop_assert!(same_sample(a, b));
+        }
+        let xs: Vec<u64> = rows.iter().map(|s| s.x_m.to_bits()).collect();
+        prop_assert_eq!(cols.xs().iter().map(|x| x.to_bits()).collect::<Vec<_>>(), xs);
+        // The serde form is the row form's (serde_json writes non-finite floats as null).
+        prop_assert_eq!(serde_json::to_string(&cols).unwrap(), serde_json::to_string(&rows).unwrap());
+    }
+
+    #[test]
+    fn truncate_keeps_a_prefix(rows in arb_rows(), cut in 0..130usize) {
+        let mut cols: Samples = rows.iter().cloned().collect();
+        let n = cut.min(rows.len());
+        cols.truncate(n);
+        prop_assert_eq!(cols.len(), n);
+        for (a, b) in rows[..n].iter().zip(&cols.to_vec()) {
+            prop_assert!(same_sample(a, b));
+        }
+        // Pushing after a truncation continues from the prefix.
+        for s in &rows {
+            cols.push(s.clone());
+        }
+        let back = cols.to_vec();
+        for (a, b) in rows[..n].iter().chain(&rows).zip(&back) {
+            prop_assert!(same_sample(a, b));
+        }
+    }
+
+    #[test]
+    fn decisions_read_back_exactly(ds in prop::collection::vec(arb_decision(), 0..30)) {
+        let cols: Decisions = ds.iter().cloned().collect();
+        prop_assert_eq!(cols.len(), ds.len());
+        for (k, (a, b)) in ds.iter().zip(&cols.to_vec()).enumerate() {
+            prop_assert!(same_decision(a, b), "decision {k}: {a:?} read back as {b:?}");
+        }
+        for (k, d) in ds.iter().enumerate() {
+            let r = cols.at(k);
+            prop_assert_eq!(r.factors.len(), d.factors.len());
+            for (j, (n, v)) in d.factors.iter().enumerate() {
+                prop_assert_eq!(r.factors.at(j), (n.as_str(), v.as_str()));
+            }
+        }
+        prop_assert_eq!(serde_json::to_string_pretty(&cols).unwrap(), serde_json::to_string_pretty(&ds).unwrap());
+    }
+}
+
+/// Rows in 10 h at a 3 s step.
+const ROWS_10H: f64 = 12_000.0;
+const MIB: f64 = 1024.0 * 1024.0;
+
+/// Heap bytes of the row form (`Vec<Sample>` + `Vec<Decision>` with exact capacities: a lower
+/// bound of what it held, the vectors having grown by doubling).
+fn row_form_bytes(samples: &[Sample], decisions: &[Decision]) -> usize {
+    let s: usize = samples.len() * size_of::<Sample>()
+        + samples
+            .iter()
+            .map(|s| s.state.as_ref().map_or(0, |st| st.len()))
+            .sum::<usize>();
+    let d: usize = decisions.len() * size_of::<Decision>()
+        + decisions
+            .iter()
+            .map(|d| {
+                d.state.len()
+                    + d.factors.len() * size_of::<(String, String)>()
+                    + d.factors
+                        .iter()
+                        .map(|(k, v)| k.len() + v.len())
+                        .sum::<usize>()
+            })
+            .sum::<usize>();
+    s + d
+}
+
+#[test]
+fn recorded_flights_hold_a_third_of_the_row_form() {
+    for name in [
+        "ch4-tps",
+        "ch7-case1",
+        "ch8-coop",
+        "ch9-virtual-target",
+        "indect-cmommt",
+        "indect-standoff",
+    ] {
+        let f = sortie_engine::fly(&spec_plan(name)).unwrap();
+        for tr in f
+            .trajectories
+            .iter()
+            .filter(|t| t.kind == EntityKind::Vehicle)
+        {
+            let rows = tr.samples.len() as f64;
+            let now = tr.heap_bytes() as f64 / rows * ROWS_10H / MIB;
+            let before = row_form_bytes(&tr.samples.to_vec(), &tr.decisions.to_vec()) as f64 / rows
+                * ROWS_10H
+                / MIB;
+            eprintln!(
+                "{name} {}: {now:.3} MiB per 10 h (row form ≥ {before:.3})",
+                tr.entity
+            );
+            assert!(now <= 8.0, "{name} {}: {now:.3} MiB per 10 h", tr.entity);
+            assert!(
+                before >= 3.0 * now,
+                "{name} {}: {before:.3} vs {now:.3}",
+                tr.entity
+            );
+        }
+    }
+}

@@ -611,7 +611,13 @@ fn pick(ds: &Decisions, sel: Select) -> Vec<Decision> {
     let owned = |d: DecisionRef<'_>| d.to_decision();
     match sel {
         Select::All => ds.iter().map(owned).collect(),
-        Select::At(t) => ds.iter().rev().find(|d| d.t_s <= t).map(owned).into_iter().collect(),
+        Select::At(t) => ds
+            .iter()
+            .rev()
+            .find(|d| d.t_s <= t)
+            .map(owned)
+            .into_iter()
+            .collect(),
         Select::Between(a, b) => ds
             .iter()
             .filter(|d| d.t_s >= a && d.t_s <= b)

@@ -811,7 +811,9 @@ fn a_vehicle_started_inside_a_margin_leaves_by_the_shortest_way_and_keeps_out() 
     let (omega, v_min, tau) = (10f64.to_radians(), 20.0, 0.5);
     let bound = std::f64::consts::PI / omega + tau + (depth0 + 2.0 * 50.0 / omega) / v_min;
     let least = tr.samples.iter().map(d).fold(f64::INFINITY, f64::min);
-    let back_in = tr.samples.at(exit..)
+    let back_in = tr
+        .samples
+        .at(exit..)
         .iter()
         .map(d)
         .fold(f64::INFINITY, f64::min);

@@ -401,7 +401,7 @@ fn state_band(svg: &mut Svg, top: f64, t_end: f64, tr: &Trajectory) -> f64 {
     let mut states: Vec<&str> = tr
         .samples
         .iter()
-        .filter_map(|s| s.state.as_deref())
+        .filter_map(|s| s.state)
         .collect();
     states.sort_unstable();
     states.dedup();

@@ -398,11 +398,7 @@ pub fn vehicle_figure(
 
 /// The guidance state as a band: one colour per state, runs of equal state as rectangles.
 fn state_band(svg: &mut Svg, top: f64, t_end: f64, tr: &Trajectory) -> f64 {
-    let mut states: Vec<&str> = tr
-        .samples
-        .iter()
-        .filter_map(|s| s.state)
-        .collect();
+    let mut states: Vec<&str> = tr.samples.iter().filter_map(|s| s.state).collect();
     states.sort_unstable();
     states.dedup();
     let frame = Frame {

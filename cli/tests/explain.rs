@@ -255,11 +255,11 @@ fn every_recorded_factor_is_in_the_glossary_and_the_doc_is_the_glossary() {
         let flight = sortie_engine::fly(&plan).unwrap();
         for t in &flight.trajectories {
             for d in &t.decisions {
-                for (name, _) in &d.factors {
+                for (name, _) in d.factors.iter() {
                     if sortie_cli::decisions::factor(name).is_none()
                         && !unknown.iter().any(|(n, _): &(String, String)| n == name)
                     {
-                        unknown.push((name.clone(), p.display().to_string()));
+                        unknown.push((name.to_string(), p.display().to_string()));
                     }
                 }
             }

@@ -323,7 +323,7 @@ fn least_clearance(plan: &Plan, flight: &Flight) -> (f64, String) {
 fn goal_met(plan: &Plan, flight: &Flight, goal: Goal) -> Result<(), String> {
     let end = |name: &str| {
         let tr = flight.trajectory(name).unwrap();
-        tr.samples.last().cloned().unwrap()
+        tr.samples.last().unwrap().to_sample()
     };
     match goal {
         Goal::Finish => {
@@ -647,9 +647,9 @@ fn the_detour_bound_never_exceeds_a_flown_path() {
                 };
                 let tr = &flight.trajectories[0];
                 let s = &tr.samples;
-                let flown: f64 = s
-                    .windows(2)
-                    .map(|w| (w[1].x_m - w[0].x_m).hypot(w[1].y_m - w[0].y_m))
+                let (xs, ys) = (s.xs(), s.ys());
+                let flown: f64 = (1..xs.len())
+                    .map(|i| (xs[i] - xs[i - 1]).hypot(ys[i] - ys[i - 1]))
                     .sum();
                 let last = s.last().unwrap();
                 if (last.x_m - goal[0]).hypot(last.y_m - goal[1]) > r {
@@ -796,7 +796,9 @@ fn a_vehicle_started_inside_a_margin_leaves_by_the_shortest_way_and_keeps_out() 
         .unwrap_or_else(|| panic!("{:?}", compiled.diagnostics));
     let flight = sortie_engine::fly(&plan).expect("flies");
     let tr = flight.trajectory("u").unwrap();
-    let d = |s: &sortie_engine::trajectory::Sample| ((s.x_m - 500.0).hypot(s.y_m) - 300.0).max(0.0);
+    let d = |s: &sortie_engine::trajectory::SampleRef<'_>| {
+        ((s.x_m - 500.0).hypot(s.y_m) - 300.0).max(0.0)
+    };
     let depth0 = 250.0 - d(&tr.samples.at(0));
     assert!(
         (depth0 - 50.0).abs() < 1e-9,
@@ -805,17 +807,21 @@ fn a_vehicle_started_inside_a_margin_leaves_by_the_shortest_way_and_keeps_out() 
     let exit = tr
         .samples
         .iter()
-        .position(|s| d(s) >= 250.0)
+        .position(|s| d(&s) >= 250.0)
         .expect("leaves the margin");
     let t_exit = tr.samples.at(exit).t_s;
     let (omega, v_min, tau) = (10f64.to_radians(), 20.0, 0.5);
     let bound = std::f64::consts::PI / omega + tau + (depth0 + 2.0 * 50.0 / omega) / v_min;
-    let least = tr.samples.iter().map(d).fold(f64::INFINITY, f64::min);
+    let least = tr
+        .samples
+        .iter()
+        .map(|s| d(&s))
+        .fold(f64::INFINITY, f64::min);
     let back_in = tr
         .samples
-        .at(exit..)
         .iter()
-        .map(d)
+        .skip(exit)
+        .map(|s| d(&s))
         .fold(f64::INFINITY, f64::min);
     eprintln!(
         "escape: out of the margin at {t_exit} s (bound {bound:.1} s), least distance {least:.1} m, after exit {back_in:.1} m"

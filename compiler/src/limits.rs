@@ -108,11 +108,15 @@ impl Estimate {
     }
 }
 
-/// Bytes kept per recorded vehicle sample: the sample, the guidance decision and its factors
-/// (named strings). Calibrated (docs/reliability.md, "Calibration"): peak resident memory
-/// above the program's own ≈ 6 MiB came to 0.7–1.8 KiB per vehicle sample on the reference
-/// specs and scaled variants (the most, ch7-case2); 4 KiB keeps the estimate above it.
-pub const BYTES_PER_VEHICLE_SAMPLE: f64 = 4096.0;
+/// Bytes kept per recorded vehicle sample: the sample, the guidance decision and its factors.
+/// Calibrated (docs/reliability.md, "Calibration"): with row-form trajectories peak resident
+/// memory above the program's own ≈ 6 MiB came to 0.7–1.8 KiB per vehicle sample (the most,
+/// ch7-case2), and this was 4 KiB. Since trajectories are stored column-wise (issue 16: interned
+/// states and factor names, 6.6× less at the median, 4.5× at the worst vehicle) the
+/// `trajectories` case of `cli/tests/estimate.rs` measures ≈ 0.37 KiB per vehicle sample, which
+/// put 4 KiB beyond the stated 8× over-estimate; 2 KiB keeps every measured peak below the
+/// estimate with the worst row-form figure's margin (1.8 KiB / 4.5 ≈ 0.4 KiB, ×5).
+pub const BYTES_PER_VEHICLE_SAMPLE: f64 = 2048.0;
 /// Bytes kept per recorded target sample (no decisions; the sample and its estimate columns).
 pub const BYTES_PER_TARGET_SAMPLE: f64 = 256.0;
 /// Bytes per prediction grid voxel during A* (g-score, parent, closed bit, terrain).

@@ -160,9 +160,9 @@ fn team_candidates(plan: &plan::Plan, vehicle: &str) -> f64 {
         .sum()
 }
 
-/// The q beyond which the engine takes a §8.1.4 collision term as exactly 0
-/// (`engine/src/world/ptem/collision.rs`, `Q_ZERO`): its reach is σ·√(2·750).
-const COLLISION_Q_ZERO: f64 = 750.0;
+// The q beyond which the engine takes a §8.1.4 collision term as exactly 0: its reach is
+// σ·√(2·750) (one constant, shared with the engine's collision grid).
+use plan::COLLISION_Q_ZERO;
 /// How far a vehicle is assumed to stray from the hull of its start and waypoints (threat
 /// detours, collision avoidance) when its collision corridor is drawn.
 const COLLISION_STRAY_M: f64 = 1000.0;

@@ -393,6 +393,12 @@ pub enum CollisionForm {
     TwoD,
 }
 
+/// The q = r²/2σ² beyond which a §8.1.4 collision term is taken as exactly 0: `libm::exp(−q)`
+/// underflows to +0 below q ≈ 745.13, so beyond the reach σ·√(2·750) a term adds exactly +0.0.
+/// The engine's collision grid (`engine/src/world/ptem/collision.rs`) and the compiler's work
+/// estimate (`compiler/src/limits.rs`) both draw their reach from it.
+pub const COLLISION_Q_ZERO: f64 = 750.0;
+
 /// σ (metres) of the collision-avoidance Gaussian: the **smaller** root of Eq. 8.9 (or its 2-D
 /// variant), solved in the source's km units. `None` when no root exists, i.e. r_ca is too large
 /// for fr (Z-12: the left side's maximum is at σ = r_ca (1-D) or σ = r_ca/√2 (2-D)).

@@ -26,7 +26,7 @@ thread_local! {
 }
 
 /// The q beyond which a term is taken as exactly zero (exp(−q) underflows below q = 745.14).
-const Q_ZERO: f64 = 750.0;
+const Q_ZERO: f64 = crate::plan::COLLISION_Q_ZERO;
 /// Grid cells per axis at most (a sparse fleet gets larger cells, never a huge grid).
 const MAX_DIM: usize = 2048;
 

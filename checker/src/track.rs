@@ -10,8 +10,9 @@ pub struct Track {
     pub name: String,
     /// Sample times, shared with the signals built on them (no copy per atom).
     pub t: Arc<Vec<f64>>,
-    pub x: Vec<f64>,
-    pub y: Vec<f64>,
+    /// Positions, shared with the trajectory's own columns (no copy).
+    pub x: Arc<Vec<f64>>,
+    pub y: Arc<Vec<f64>>,
     /// The segment the last [`Self::position`] fell in: walks in time order (a rule's leaves)
     /// find the next one without a binary search. A hint only: the result does not depend on it.
     pub hint: Hint,
@@ -38,14 +39,14 @@ impl Hint {
 
 impl Track {
     pub fn from_trajectory(tr: &Trajectory) -> Self {
-        // The trajectory stores its position columns contiguously: three copies of slices, no
-        // pass over rows.
-        let s = &tr.samples;
+        // The trajectory stores its position columns contiguously and shares them by reference
+        // count: no copy, no pass over rows.
+        let [t, x, y] = tr.samples.shared_txy();
         Track {
             name: tr.entity.clone(),
-            t: Arc::new(s.ts().to_vec()),
-            x: s.xs().to_vec(),
-            y: s.ys().to_vec(),
+            t,
+            x,
+            y,
             hint: Hint::default(),
         }
     }
@@ -185,4 +186,46 @@ pub fn insert_times(grid: Vec<f64>, mut extra: Vec<f64>) -> Vec<f64> {
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use sortie_engine::trajectory::{EntityKind, Region, Sample};
+
+    /// Issue 16: a track reads the trajectory's own position columns, not copies of them (the
+    /// same buffers), and still sees every row.
+    #[test]
+    fn a_track_shares_the_trajectorys_columns() {
+        let mut tr = Trajectory::new("u", EntityKind::Vehicle);
+        for k in 0..100 {
+            let k = k as f64;
+            tr.samples.push(Sample {
+                t_s: k,
+                x_m: 2.0 * k,
+                y_m: -k,
+                z_m: None,
+                heading_rad: 0.0,
+                speed_mps: 1.0,
+                heading_cmd_rad: None,
+                speed_cmd_mps: None,
+                ptem_per_km2: 0.0,
+                region: Region::A1,
+                state: None,
+                target_est_x_m: None,
+                target_est_y_m: None,
+            });
+        }
+        let track = Track::from_trajectory(&tr);
+        assert_eq!(track.t.as_ptr(), tr.samples.ts().as_ptr());
+        assert_eq!(track.x.as_ptr(), tr.samples.xs().as_ptr());
+        assert_eq!(track.y.as_ptr(), tr.samples.ys().as_ptr());
+        assert_eq!(track.position(10.5), [21.0, -10.5]);
+        // A later write to the trajectory copies its column first: the track keeps what it read.
+        let mut tr2 = tr.clone();
+        tr2.samples.truncate(10);
+        assert_eq!(track.x.len(), 100);
+        assert_eq!(tr.samples.xs().len(), 100);
+        assert_eq!(tr2.samples.xs().len(), 10);
+    }
 }

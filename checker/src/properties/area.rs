@@ -122,8 +122,8 @@ mod tests {
         Track {
             name: "u".into(),
             t: std::sync::Arc::new(pts.iter().map(|p| p.0).collect()),
-            x: pts.iter().map(|p| p.1).collect(),
-            y: pts.iter().map(|p| p.2).collect(),
+            x: std::sync::Arc::new(pts.iter().map(|p| p.1).collect()),
+            y: std::sync::Arc::new(pts.iter().map(|p| p.2).collect()),
             hint: Default::default(),
         }
     }

@@ -6,6 +6,7 @@
 use super::{Decision, Region, Sample};
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use std::collections::HashMap;
+use std::sync::Arc;
 
 /// A column that holds one value until a second, different one arrives (compared by bits for
 /// floats), then every value: altitude, a target's speed, the command columns of a target
@@ -172,6 +173,46 @@ impl Interner {
     }
 }
 
+/// A float column a reader may share: the checker takes the position columns by reference count
+/// (issue 16: "lets the checker read positions without copying"). Writing while shared copies
+/// the column first (`Arc::make_mut`), so a shared reader never sees a later row; in a flight
+/// the columns are written before anything shares them, so no copy is made.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SharedCol(Arc<Vec<f64>>);
+
+impl SharedCol {
+    fn push(&mut self, v: f64) {
+        Arc::make_mut(&mut self.0).push(v)
+    }
+    fn reserve(&mut self, n: usize) {
+        Arc::make_mut(&mut self.0).reserve(n)
+    }
+    fn truncate(&mut self, n: usize) {
+        if n < self.0.len() {
+            Arc::make_mut(&mut self.0).truncate(n)
+        }
+    }
+    fn shrink_to_fit(&mut self) {
+        if self.0.capacity() > self.0.len() {
+            Arc::make_mut(&mut self.0).shrink_to_fit()
+        }
+    }
+    fn capacity(&self) -> usize {
+        self.0.capacity()
+    }
+    /// The column, shared (no copy).
+    pub fn shared(&self) -> Arc<Vec<f64>> {
+        Arc::clone(&self.0)
+    }
+}
+
+impl std::ops::Deref for SharedCol {
+    type Target = [f64];
+    fn deref(&self) -> &[f64] {
+        &self.0
+    }
+}
+
 const NO_STATE: u32 = u32::MAX;
 
 /// The samples of one entity, column-wise. Read a row with [`Samples::get`] / [`Samples::at`] /
@@ -179,9 +220,9 @@ const NO_STATE: u32 = u32::MAX;
 /// ([`Samples::ts`], [`Samples::xs`], [`Samples::ys`]).
 #[derive(Debug, Clone, Default)]
 pub struct Samples {
-    t: Vec<f64>,
-    x: Vec<f64>,
-    y: Vec<f64>,
+    t: SharedCol,
+    x: SharedCol,
+    y: SharedCol,
     z: OptCol,
     heading: FloatCol,
     speed: FloatCol,
@@ -405,6 +446,11 @@ impl Samples {
     /// North positions, m (the `y_m` column).
     pub fn ys(&self) -> &[f64] {
         &self.y
+    }
+    /// The `t_s`, `x_m` and `y_m` columns shared by reference count, for a reader that keeps them
+    /// (the checker's tracks): no copy.
+    pub fn shared_txy(&self) -> [Arc<Vec<f64>>; 3] {
+        [self.t.shared(), self.x.shared(), self.y.shared()]
     }
     /// The rows as owned [`Sample`]s (the form before issue 16).
     pub fn to_vec(&self) -> Vec<Sample> {

@@ -8,6 +8,11 @@
 //! kernel measured in the same run (a plain min over a 1e6-sample slice), so that the times can
 //! be quoted as ratios on this shared, noisy machine.
 //!
+//! The flight's own time (`fly`, once per size) gets its growth exponent too: in the UAV series
+//! it is the engine's cost in U with the §8.1.4 collision terms on. The generated fleet is a
+//! 10 × 10 grid converging on one point, so it stops at 100 UAVs; the engine's scaling to 1000
+//! UAVs is `swarm_collision` in `engine/benches/engine.rs` (a fleet that keeps its density).
+//!
 //! Run: `cargo bench -p sortie-checker --bench scaling` (`SCALING_UAVS=0` skips the UAV
 //! series; `SCALING_RUNS=k` sets the runs per point, default 5).
 use sortie_checker::CheckOptions;
@@ -54,12 +59,22 @@ fn reference(runs: usize) -> Duration {
 
 fn series(label: &str, sizes: &[(usize, usize)], runs: usize) {
     let mut points = Vec::new();
+    let mut fly_points = Vec::new();
     println!("{label}: threats uavs | samples | fly (once) | check median | ratio to reference");
     for &(threats, uavs) in sizes {
         let src = sortie_dsl::testing::generated_spec(threats, uavs);
-        let plan = sortie_compiler::compile(&src)
-            .plan
-            .expect("the generated spec compiles");
+        // The checker is timed, not the work limit: raised, as `--limit-samples` would.
+        let limits = sortie_compiler::Limits {
+            samples: u64::MAX,
+            ..sortie_compiler::Limits::default()
+        };
+        let compiled = sortie_compiler::compile_with(&src, &limits);
+        let plan = compiled.plan.unwrap_or_else(|| {
+            panic!(
+                "the generated spec compiles: {}",
+                sortie_compiler::render(&compiled.diagnostics, "scaling", &src)
+            )
+        });
         let t0 = Instant::now();
         let flight = sortie_engine::fly(&plan).expect("the generated spec flies");
         let fly = t0.elapsed();
@@ -79,6 +94,7 @@ fn series(label: &str, sizes: &[(usize, usize)], runs: usize) {
             uavs
         };
         points.push((n as f64, check.as_secs_f64()));
+        fly_points.push((n as f64, fly.as_secs_f64()));
         println!(
             "  {threats:5} {uavs:4} | {samples:7} | {:9.3} s | {:10.3} ms | {:8.1} (reference {:.3} ms)",
             fly.as_secs_f64(),
@@ -88,6 +104,10 @@ fn series(label: &str, sizes: &[(usize, usize)], runs: usize) {
         );
     }
     println!("  growth exponent ({label}): {:.3}", growth(&points));
+    println!(
+        "  growth exponent of the flight ({label}, one run each): {:.3}",
+        growth(&fly_points)
+    );
 }
 
 fn main() {

@@ -419,10 +419,11 @@ fn convert_error(src: &str, e: pest::error::Error<Rule>) -> SyntaxError {
         ));
     }
     // A misspelled keyword: the nearest of the expected ones.
-    if hint.is_none() && pos < src.len() {
-        if let Some(k) = nearest_keyword(tok, &expected) {
-            hint = Some(format!("did you mean `{k}`?"));
-        }
+    if hint.is_none()
+        && pos < src.len()
+        && let Some(k) = nearest_keyword(tok, &expected)
+    {
+        hint = Some(format!("did you mean `{k}`?"));
     }
     SyntaxError {
         span,
@@ -581,6 +582,8 @@ pub fn foreign_unit_uses(src: &str) -> Vec<(Span, String, String)> {
 }
 
 /// The number written with at most 6 significant digits and no trailing zeros.
+// `max(..).min(..)`, not `clamp`: a NaN exponent becomes −10 here, where `clamp` would keep NaN.
+#[allow(clippy::manual_clamp)]
 fn short(x: f64) -> String {
     let s = format!(
         "{:.*}",

@@ -156,7 +156,7 @@ fn foreign_units(src: &str, diagnostics: &mut Vec<Diagnostic>) {
             .rfind(|c: char| c.is_whitespace() || "()[]{},".contains(c))
             .map_or(0, |i| i + 1);
         let on_pair = |d: &Diagnostic| {
-            let (a, b) = (d.span.start as usize, d.span.end as usize);
+            let (a, b) = (d.span.start, d.span.end);
             a < word.end as usize && b > num_start
         };
         if diagnostics.iter().any(|d| d.is_error() && on_pair(d)) {

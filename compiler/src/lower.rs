@@ -510,7 +510,8 @@ fn enforce_limits(cx: &mut Cx<'_>, plan: &plan::Plan, m: &ast::Mission, head: Sp
     let est = estimate(plan);
     let limits = cx.limits;
     let mut ok = true;
-    let checks: [(f64, f64, fn(&crate::limits::Part) -> f64, Code); 2] = [
+    type Check = (f64, f64, fn(&crate::limits::Part) -> f64, Code);
+    let checks: [Check; 2] = [
         (
             est.samples(),
             limits.samples as f64,

@@ -82,6 +82,11 @@
 //! - **Bearing triangulation and the CV Kalman filter** ([D] §3.1, Q white-noise acceleration,
 //!   D-5): [`estimation::indect`].
 
+// `!(x > 0.0)` is how the engine refuses NaN together with the values it excludes (a NaN
+// compares false, so the negation takes the refusing branch); `partial_cmp` would spell the same
+// thing at length.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub use sortie_plan as plan;
 
 pub mod bearings;

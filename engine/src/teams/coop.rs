@@ -4,8 +4,9 @@
 //! every member's disk radius (all start at the Plan's initial radii, which each UAV knows), and
 //! at each guidance update, from its own (fused) target estimate:
 //! 1. target point r_t = r̂_t(k+1) (the Ch. 7 disk centre, Eq. 7.5);
-//! 2. disk centres on the formation line (Fig. 8.2, [resolution] §1.6.1): e_f,j = u(ψ̂_t − π/2 + θ
-//!    + 2πj/N), c_j = r_t + (r_pj − a_j) e_f,j — for N = 2 exactly c_1 = r_t + (r_p1 − a1) e_f,
+//! 2. disk centres on the formation line (Fig. 8.2, [resolution] §1.6.1):
+//!    e_f,j = u(ψ̂_t − π/2 + θ + 2πj/N), c_j = r_t + (r_pj − a_j) e_f,j — for N = 2 exactly
+//!    c_1 = r_t + (r_p1 − a1) e_f,
 //!    c_2 = r_t − (r_p2 − a2) e_f with θ from the (right) normal to the target heading; `centred`
 //!    (non-cooperative (i)) puts every centre on r_t;
 //! 3. f_min,j, r_min,j: the minimum of the PTEM on disk j (§3.6, ties nearest the target,

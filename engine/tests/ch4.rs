@@ -449,13 +449,13 @@ struct Measured {
     /// Time spent in A3 (f ≥ fr) on the recorded samples, and its first and last sample.
     a3_s: f64,
     a3_span: Option<(f64, f64)>,
-    /// First sample whose heading leaves the first leg's 180° by more than 1°.
+    /// First sample whose heading leaves the first leg's heading by more than 1°.
     first_turn_s: Option<f64>,
     /// First sample whose speed differs from V0 = 50 m/s.
     first_speed_change_s: Option<f64>,
     /// Peak speed over [1300 s, 1800 s] (passing threat A).
     peak_speed_a: f64,
-    /// Farthest distance south of or north of the first leg's line y = −14 km before W1.
+    /// Farthest distance either side of the first leg's line before W1.
     max_offset_leg1_m: f64,
     /// Time at Vmin (39 m/s) within [1800 s, 2200 s] (B shrinking and regrowing).
     vmin_s_b: f64,
@@ -490,13 +490,18 @@ fn measure(f: &Flight) -> Measured {
         a2_after_2000_s: 0.0,
     };
     let mut leg1 = true;
+    // The first leg: from the start along its heading to W1 (CH4_SCENARIO.md).
+    let hd = CH4_START_HEADING_DEG;
+    let (sn, cs) = hd.to_radians().sin_cos();
+    let (x0, y0) = (CH4_START_KM[0] * KM, CH4_START_KM[1] * KM);
+    let w1 = [CH4_WAYPOINTS_KM[0][0] * KM, CH4_WAYPOINTS_KM[0][1] * KM];
     for (i, x) in s.iter().enumerate() {
         if x.region == Region::A3 {
             m.a3_s += dt(i);
             m.a3_span = Some(m.a3_span.map_or((x.t_s, x.t_s), |(a, _)| (a, x.t_s)));
         }
         if m.first_turn_s.is_none()
-            && (x.heading_rad.to_degrees().rem_euclid(360.0) - 180.0).abs() > 1.0
+            && ((x.heading_rad.to_degrees() - hd + 180.0).rem_euclid(360.0) - 180.0).abs() > 1.0
         {
             m.first_turn_s = Some(x.t_s);
         }
@@ -507,8 +512,9 @@ fn measure(f: &Flight) -> Measured {
             m.peak_speed_a = m.peak_speed_a.max(x.speed_mps);
         }
         if leg1 {
-            m.max_offset_leg1_m = m.max_offset_leg1_m.max((x.y_m + 14_000.0).abs());
-            if (x.x_m + 20_000.0).hypot(x.y_m + 14_000.0) <= 1000.0 {
+            let across = -(x.x_m - x0) * sn + (x.y_m - y0) * cs;
+            m.max_offset_leg1_m = m.max_offset_leg1_m.max(across.abs());
+            if (x.x_m - w1[0]).hypot(x.y_m - w1[1]) <= 1000.0 {
                 leg1 = false;
             }
         }
@@ -695,7 +701,7 @@ fn fidelity_rows_of_ch4() {
                 i.a3_s,
                 span(i.a3_span)
             ),
-            reproduced: false,
+            reproduced: claim5_holds(m),
             cause: Box::leak(format!("the order is reproduced, and SIM/SCH ({:.2} against 1.77) since A's speed (not in the source, Z-5) is designed from that ratio: SIM, planning on the initial map, passes A's centre 5 km ≈ 2.7σ away, in A2 and outside A3 (engine/tests/CH4_SCENARIO.md); TPS/SCH is {:.2} against 0.79: TPS passes A at {:.1} m/s (claim 7: the speed its search reached at A's edge, held in A1), SCH at 50 m/s with a wider detour. With the Z-5 reading of §4.1.2's text (a speed point changes only the arrival time; before 2026-12 it displaced the position) the order and causes are unchanged", i.exposure / c.exposure, t.exposure / c.exposure, t.peak_speed_a).into_boxed_str()),
             test: "ch4::exposure_orders_tps_below_sch_below_sim_and_tps_beats_sch_in_time",
         },
@@ -723,7 +729,7 @@ fn fidelity_rows_of_ch4() {
                 c.max_offset_leg1_m / 1e3,
                 i.a3_s
             ),
-            reproduced: false,
+            reproduced: claim7_parts(m, sim_in_a2_passing_a()).iter().all(|&b| b),
             cause: Box::leak(format!("TPS does not react earlier than SCH: both turn at their first update in A2 (TPS also changing speed there), since TPS and SCH search headings on the same map there; SCH's detour is wider, as in the source. The speed-up is not ≈ 20 %. A speed point changes only the time at which its heading's Arc1 point is reached (Z-5, read from §4.1.2: \"the time at which to reach the next position can be varied by changing the speed\"; tps.rs), so the speeds of one heading differ only by A's motion during that time difference (< 1 s at 7.2 m/s); near A's fmax contour the first A1 point of the numbering is then often a faster point of the heading tried, and rule (b) of §4.1.2.2, \"if a value of PTEM less than fmax is found in any speed search, the strategy ends the search and chooses the corresponding speed and heading\", commands it ({}); the speed-direction stopping rule (a) decided none of them. In A1, §4.1.2.3 case 1 holds the speed (\"this speed is maintained\"): a ratchet that keeps {:.1} m/s until B. Both rules are the source's; the +20 % needs the first A1 point within about one speed step (4.1 m/s at V_c = 50 m/s: 11 points over [39, 80] m/s; the number of speed points is not given) of V_c at every update at A's edge, i.e. another geometry of A's edge or speed (designed, Z-5)", tps_speed_changes_text(), t.peak_speed_a).into_boxed_str()),
             test: "ch4::tps_reaction_measured, ch4::tps_speed_changes_end_at_the_first_a1_point",
         },
@@ -735,7 +741,7 @@ fn fidelity_rows_of_ch4() {
                 "TPS at Vmin {:.0} s within 1800–2200 s, peak speed after 2200 s {:.1} m/s; SCH in A2 {:.0} s after 2000 s",
                 t.vmin_s_b, t.peak_speed_after_b, c.a2_after_2000_s
             ),
-            reproduced: false,
+            reproduced: claim8_parts(m).iter().all(|&b| b),
             cause: "the wait at Vmin and SCH's exposure beside the regrowing B are reproduced; the second speed-up is not: TPS reaches W2 at 2000 s and leaves B's A2 for A1, where TPS commands (ψ_ref, V_c) without a speed search (§4.1.2.3 case 1: \"this speed is maintained\"), so it keeps Vmin to the end (the ratchet of claim 7)",
             test: "ch4::tps_reaction_measured, ch4::tps_speed_changes_end_at_the_first_a1_point",
         },
@@ -784,6 +790,55 @@ fn fidelity_rows_of_ch4() {
         "[Z] Ch. 4 — TPS vs SCH vs SIM (specs/ch4-tps.mission)",
         &rows,
     );
+}
+
+/// Claim 5's verdict (the criteria `tests/regressions/ch4_search.py` scores designs on): the
+/// order TPS < SCH < SIM and both ratios within 15 % of the source's (0.79, 1.77).
+fn claim5_holds(m: &[Measured; 3]) -> bool {
+    let (r1, r2) = (m[0].exposure / m[1].exposure, m[2].exposure / m[1].exposure);
+    m[0].exposure < m[1].exposure
+        && m[1].exposure < m[2].exposure
+        && (r1 / 0.79 - 1.0).abs() <= 0.15
+        && (r2 / 1.77 - 1.0).abs() <= 0.15
+}
+
+/// Claim 7's parts (as `ch4_search.py` scores them): TPS's first reaction (speed or heading) at
+/// least one update before SCH's first turn; TPS's first speed change no later than its first
+/// turn; TPS's peak speed passing A (1300–1800 s) within +10..+32 % of V0 (source ≈ +20 %);
+/// SCH's detour from leg 1 wider than TPS's; SIM in A2 while passing A.
+fn claim7_parts(m: &[Measured; 3], sim_in_a2: bool) -> [bool; 5] {
+    let (t, c) = (&m[0], &m[1]);
+    let react = t
+        .first_speed_change_s
+        .unwrap_or(f64::INFINITY)
+        .min(t.first_turn_s.unwrap_or(f64::INFINITY));
+    [
+        react + 3.0 <= c.first_turn_s.unwrap_or(f64::INFINITY),
+        t.first_speed_change_s
+            .is_some_and(|v| v <= t.first_turn_s.unwrap_or(f64::INFINITY)),
+        (55.0..=66.0).contains(&t.peak_speed_a),
+        c.max_offset_leg1_m > t.max_offset_leg1_m,
+        sim_in_a2,
+    ]
+}
+
+/// Claim 8's parts (as `ch4_search.py` scores them): TPS at Vmin ≥ 100 s within 1800–2200 s
+/// (source ≈ 150 s), TPS faster than 45 m/s after 2200 s (it speeds up again; the 80 % is not a
+/// target, Z-6), SCH in A2 100–300 s after 2000 s (source ≈ 200 s).
+fn claim8_parts(m: &[Measured; 3]) -> [bool; 3] {
+    [
+        m[0].vmin_s_b >= 100.0,
+        m[0].peak_speed_after_b >= 45.0,
+        (100.0..=300.0).contains(&m[1].a2_after_2000_s),
+    ]
+}
+
+/// SIM in A2 at some sample of 1300–1800 s (passing A).
+fn sim_in_a2_passing_a() -> bool {
+    run("sim").trajectories[0]
+        .samples
+        .iter()
+        .any(|s| (1300.0..=1800.0).contains(&s.t_s) && s.region == Region::A2)
 }
 
 fn lengths_spread(m: &[Measured; 3]) -> f64 {
@@ -925,4 +980,111 @@ fn tps_speed_changes_end_at_the_first_a1_point() {
         "{}",
         tps_speed_changes_text()
     );
+}
+
+/// Claim 7's "TPS reacts earlier than SCH", against the look-ahead the source gives both
+/// ([Z] §4.1.2: TPS evaluates "the next position of the UAV and the time at which the UAV will
+/// reach that position"; §4.2: SCH uses "the current PTEM" and the same heading search): one
+/// step, Δt = 3 s. The oracle is the map itself (`Ptem::region`) at the recorded states, not
+/// the search: per update, whether the Arc1 point of ψ_ref (the leg's 180°, V_c Δt ahead) is in
+/// A1 on the map at t + Δt (what TPS evaluates) and at t (what SCH evaluates), and whether any
+/// Arc1 point is. Until ψ_ref's point leaves A1 both command (ψ_ref, V_c) (§4.1.2.3 cases 1
+/// and 2), so the first update that commands anything else is, for each, the first at which
+/// its own map puts ψ_ref's point outside A1; TPS's map is 3 s ahead, and A's contour crosses
+/// that point much faster through the vehicle's own motion (150 m an update towards A) than
+/// through A's (21.6 m in 3 s), so TPS sees it at most one update earlier, here at the same
+/// update. What TPS sees earlier is a single off-axis Arc1 point in A2 (case 2 with ψ_ref in A1:
+/// no reaction, by the source's rule).
+#[test]
+fn tps_look_ahead_leads_sch_by_at_most_one_update() {
+    let ptem = Ptem::new(&ch4_map());
+    let seen = |name: &str, lead: f64| -> (f64, f64, f64) {
+        let tr = &run(name).trajectories[0];
+        let s = tr.samples.to_vec();
+        let mut first_any = f64::NAN;
+        for d in tr.decisions.iter() {
+            let st = s.iter().rev().find(|x| x.t_s <= d.t_s + 1e-9).unwrap();
+            let arc1 = |off_deg: f64| {
+                let h = st.heading_rad + off_deg.to_radians();
+                [
+                    st.x_m + st.speed_mps * 3.0 * h.cos(),
+                    st.y_m + st.speed_mps * 3.0 * h.sin(),
+                ]
+            };
+            let out = |p| ptem.region(p, d.t_s + lead) != Region::A1;
+            if first_any.is_nan() && (0..21).any(|i| out(arc1(-25.0 + 2.5 * i as f64))) {
+                first_any = d.t_s;
+            }
+            if out(arc1(0.0)) {
+                // The first update whose command is not (ψ_ref, V_c) on this strategy's flight.
+                let first_cmd = tr
+                    .decisions
+                    .iter()
+                    .find(|e| {
+                        sortie_engine::vehicle::wrap_pi(
+                            e.heading_cmd_rad - CH4_START_HEADING_DEG.to_radians(),
+                        )
+                            .abs()
+                            > 1e-9
+                            || (e.speed_cmd_mps - 50.0).abs() > 1e-9
+                    })
+                    .unwrap()
+                    .t_s;
+                return (first_any, d.t_s, first_cmd);
+            }
+        }
+        panic!("{name}: ψ_ref's Arc1 point never leaves A1");
+    };
+    let (tps_any, tps_ref, tps_cmd) = seen("tps", 3.0);
+    let (sch_any, sch_ref, sch_cmd) = seen("sch", 0.0);
+    eprintln!(
+        "first Arc1 point outside A1: TPS {tps_any} s, SCH {sch_any} s; ψ_ref's: TPS {tps_ref} s, SCH {sch_ref} s; first command other than (ψ_ref, V_c): TPS {tps_cmd} s, SCH {sch_cmd} s"
+    );
+    assert_eq!(tps_cmd, tps_ref, "TPS reacts when its ψ_ref point leaves A1");
+    assert_eq!(sch_cmd, sch_ref, "SCH reacts when its ψ_ref point leaves A1");
+    assert!(sch_ref - tps_ref <= 3.0 + 1e-9 && sch_ref >= tps_ref);
+    assert!(tps_any < sch_any, "TPS sees A's A2 on its arc first");
+    assert_eq!(tps_ref, sch_ref, "the same update on this scenario");
+}
+
+/// The look-ahead's lead over SCH is at most one update whatever the designed elements (A's
+/// speed, the first leg's direction): the map alone (`Ptem::region`), on a straight leg at
+/// 50 m/s crossing A's track at 1460 s, for A at 5–40 m/s and legs from the east, south-east,
+/// north-east and south. The first update whose ψ_ref Arc1 point (150 m ahead) is outside A1
+/// on the map at t + Δt (TPS) is the same as, or one before, the one on the map at t (SCH).
+#[test]
+fn look_ahead_lead_is_at_most_one_update_for_any_designed_a() {
+    let mut leads = vec![];
+    for va in [5.0, 7.2, 10.0, 20.0, 40.0] {
+        let mut map = ch4_map();
+        if let sortie_engine::plan::ThreatKind::Gaussian {
+            mean: sortie_engine::plan::MeanLaw::Velocity { velocity_mps, .. },
+            ..
+        } = &mut map.threats[0].kind
+        {
+            *velocity_mps = [0.0, va];
+        } else {
+            panic!("threat A moves");
+        }
+        let ptem = Ptem::new(&map);
+        for from_deg in [0.0f64, -45.0, 45.0, -89.0] {
+            let (s, c) = from_deg.to_radians().sin_cos();
+            let first = |lead: f64| {
+                (0..1700).map(|k| 3.0 * k as f64).find(|&t| {
+                    let d = 50.0 * (1460.0 - t) - 150.0; // ψ_ref's Arc1 point, from C
+                    let p = [-3.0 * KM + d * c, -14.0 * KM + d * s];
+                    ptem.region(p, t + lead) != Region::A1
+                })
+            };
+            if let (Some(tps), Some(sch)) = (first(3.0), first(0.0)) {
+                assert!(
+                    sch >= tps && sch - tps <= 3.0,
+                    "A {va} m/s, leg from {from_deg}°: TPS {tps} s, SCH {sch} s"
+                );
+                leads.push(sch - tps);
+            }
+        }
+    }
+    eprintln!("leads (s): {leads:?}");
+    assert!(leads.len() >= 10 && leads.contains(&0.0) && leads.contains(&3.0));
 }

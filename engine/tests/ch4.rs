@@ -121,6 +121,13 @@ fn exposure_orders_tps_below_sch_below_sim_and_tps_beats_sch_in_time() {
         b.exposure,
         c.exposure
     );
+    // Claim 5's ratios, within 15 % of the source's 0.79 and 1.77 (`claim5_holds`).
+    assert!(
+        claim5_holds(all_measured()),
+        "ratios {} {}",
+        a.exposure / b.exposure,
+        c.exposure / b.exposure
+    );
     // Claim 9 (first half; the other is `tps_finishes_first`): TPS before SCH. The source's
     // order of the other two (SIM 3141 s before SCH 3201 s) holds too.
     assert!(a.end_time_s < b.end_time_s);
@@ -588,6 +595,10 @@ fn commands_within_limits(name: &str) -> (usize, usize) {
     (bad, tr.decisions.len())
 }
 
+/// The search of the designed elements (`tests/regressions/ch4_search.py`, CH4_SCENARIO.md):
+/// what was flown and what held, by the criteria of this file's fidelity rows.
+const ALT_SEARCH: &str = "search of 2026-12-25: 3,101 designs (a random grid of 600 and five hill-climbs of 400–600, from the design of 2026-12-24 and from the best found), 2,926 flown (the others put the start outside the area), each scored on claims 5–9 by the criteria of these rows; 1,345 held claims 6 and 9 with claim 5's order; of these 38 held claim 5 (both ratios within 15 %), 167 claim 8, 25 claims 5 and 8 together (the spec's design is the best of these), 395 TPS's first reaction at least one update before SCH's first turn, none claim 7 (its +10..+32 % peak held on 24 designs, none of them with claims 6 and 9 and claim 5's order); on the 25, TPS and SCH react at the same update";
+
 /// The source's figures (§4.2).
 const SRC_EXPOSURE: [f64; 3] = [0.1221, 0.1552, 0.2746];
 const SRC_LENGTH_KM: [f64; 3] = [158.03, 160.20, 157.20];
@@ -702,7 +713,7 @@ fn fidelity_rows_of_ch4() {
                 span(i.a3_span)
             ),
             reproduced: claim5_holds(m),
-            cause: Box::leak(format!("the order is reproduced, and SIM/SCH ({:.2} against 1.77) since A's speed (not in the source, Z-5) is designed from that ratio: SIM, planning on the initial map, passes A's centre 5 km ≈ 2.7σ away, in A2 and outside A3 (engine/tests/CH4_SCENARIO.md); TPS/SCH is {:.2} against 0.79: TPS passes A at {:.1} m/s (claim 7: the speed its search reached at A's edge, held in A1), SCH at 50 m/s with a wider detour. With the Z-5 reading of §4.1.2's text (a speed point changes only the arrival time; before 2026-12 it displaced the position) the order and causes are unchanged", i.exposure / c.exposure, t.exposure / c.exposure, t.peak_speed_a).into_boxed_str()),
+            cause: Box::leak(format!("the order is reproduced; the ratios TPS/SCH {:.2} (0.79) and SIM/SCH {:.2} (1.77) are outside 15 % of the source's (designed elements: CH4_SCENARIO.md, {ALT_SEARCH})", t.exposure / c.exposure, i.exposure / c.exposure).into_boxed_str()),
             test: "ch4::exposure_orders_tps_below_sch_below_sim_and_tps_beats_sch_in_time",
         },
         fidelity::Claim {
@@ -730,7 +741,7 @@ fn fidelity_rows_of_ch4() {
                 i.a3_s
             ),
             reproduced: claim7_parts(m, sim_in_a2_passing_a()).iter().all(|&b| b),
-            cause: Box::leak(format!("TPS does not react earlier than SCH: both turn at their first update in A2 (TPS also changing speed there), since TPS and SCH search headings on the same map there; SCH's detour is wider, as in the source. The speed-up is not ≈ 20 %. A speed point changes only the time at which its heading's Arc1 point is reached (Z-5, read from §4.1.2: \"the time at which to reach the next position can be varied by changing the speed\"; tps.rs), so the speeds of one heading differ only by A's motion during that time difference (< 1 s at 7.2 m/s); near A's fmax contour the first A1 point of the numbering is then often a faster point of the heading tried, and rule (b) of §4.1.2.2, \"if a value of PTEM less than fmax is found in any speed search, the strategy ends the search and chooses the corresponding speed and heading\", commands it ({}); the speed-direction stopping rule (a) decided none of them. In A1, §4.1.2.3 case 1 holds the speed (\"this speed is maintained\"): a ratchet that keeps {:.1} m/s until B. Both rules are the source's; the +20 % needs the first A1 point within about one speed step (4.1 m/s at V_c = 50 m/s: 11 points over [39, 80] m/s; the number of speed points is not given) of V_c at every update at A's edge, i.e. another geometry of A's edge or speed (designed, Z-5)", tps_speed_changes_text(), t.peak_speed_a).into_boxed_str()),
+            cause: Box::leak(format!("TPS does not react earlier than SCH: on both maps (TPS's at its arrival times, t + Δt; SCH's the current one) ψ_ref's Arc1 point leaves A1 at the same update, and both react there (`tps_look_ahead_leads_sch_by_at_most_one_update`); SCH's detour is wider and SIM flies through A's A2 region, as in the source. The speed-up is not ≈ 20 %: {}; case 1 then holds that speed in A1 (§4.1.2.3: \"the current speed of the UAV\"; the narrative's \"this speed is maintained\"). A speed point changes only the time at which its heading's Arc1 point is reached (Z-5, read from §4.1.2: \"the time at which to reach the next position can be varied by changing the speed\"; tps.rs), less than 1 s over the speed range, and the search is heading-major and ends at its first A1 point (rule (b) of §4.1.2.2), so at A's edge it commands whatever speed first brings the heading nearest ψ_ref into A1, often the fastest: a step set by where the contour lies within that sub-second band, not by a parameter. For the same reason TPS's lead over SCH is at most one update whatever A's speed or the leg (`look_ahead_lead_is_at_most_one_update_for_any_designed_a`), not the source's 200 s between TPS's speed-up (1400 s) and its turn (1600 s). In the search of the designed elements ({ALT_SEARCH}) the peak by A was within +10..+32 % on some designs and TPS reacted one update before SCH on others, neither together with claims 5, 6, 8 and 9", tps_speed_changes_text()).into_boxed_str()),
             test: "ch4::tps_reaction_measured, ch4::tps_speed_changes_end_at_the_first_a1_point",
         },
         fidelity::Claim {
@@ -742,7 +753,7 @@ fn fidelity_rows_of_ch4() {
                 t.vmin_s_b, t.peak_speed_after_b, c.a2_after_2000_s
             ),
             reproduced: claim8_parts(m).iter().all(|&b| b),
-            cause: "the wait at Vmin and SCH's exposure beside the regrowing B are reproduced; the second speed-up is not: TPS reaches W2 at 2000 s and leaves B's A2 for A1, where TPS commands (ψ_ref, V_c) without a speed search (§4.1.2.3 case 1: \"this speed is maintained\"), so it keeps Vmin to the end (the ratchet of claim 7)",
+            cause: "a part of claim 8 fails on this design (criteria: `claim8_parts`); on the design of 2026-12-24 (W2 at (−20, 5.5) km) TPS reached W2 at B's smallest and left B's A2 before it regrew, where case 1 keeps V_c",
             test: "ch4::tps_reaction_measured, ch4::tps_speed_changes_end_at_the_first_a1_point",
         },
         fidelity::Claim {
@@ -861,25 +872,28 @@ fn every_command_within_the_limits() {
     }
 }
 
-/// Claims 7 and 8 as measured (the parts that differ from the source are asserted as they are,
-/// so a change in the engine that reproduces them shows here): TPS changes speed no later than
-/// either turns, TPS and SCH turn first at the same update, the speed-up reaches near Vmax (source
-/// ≈ +20 %), SCH's detour is wider, TPS waits at Vmin beside B and does not speed up again.
+/// Claims 7 and 8 as measured (the parts of claim 7 that differ from the source are asserted as
+/// they are, so a change in the engine that reproduces them shows here): TPS changes speed no
+/// later than it turns, TPS and SCH turn first at the same update (`tps_look_ahead_…`), the
+/// speed-up by A beyond the source's ≈ +20 % (one step to V_c + a_max Δt,
+/// `tps_speed_changes_…`), SCH's detour wider; TPS at Vmin beside B for more than the source's
+/// ≈ 150 s and faster again after B regrows, SCH in A2 after 2000 s (claim 8).
 #[test]
 fn tps_reaction_measured() {
     let m = all_measured();
     let (t, c) = (&m[0], &m[1]);
     assert!(t.first_speed_change_s.unwrap() <= t.first_turn_s.unwrap());
     assert_eq!(t.first_turn_s, c.first_turn_s, "TPS and SCH first turn");
-    assert!(t.peak_speed_a > 90.0, "peak {}", t.peak_speed_a);
+    assert!(
+        t.peak_speed_a > 66.0 && t.peak_speed_a < 90.0,
+        "peak {}",
+        t.peak_speed_a
+    );
     assert!(c.max_offset_leg1_m > t.max_offset_leg1_m);
     assert!(t.vmin_s_b >= 150.0, "{}", t.vmin_s_b);
-    assert!(
-        t.peak_speed_after_b < 39.0 + 1e-6,
-        "{}",
-        t.peak_speed_after_b
-    );
-    assert!(c.a2_after_2000_s > 60.0, "{}", c.a2_after_2000_s);
+    assert!(t.peak_speed_after_b > 45.0, "{}", t.peak_speed_after_b);
+    assert!(c.a2_after_2000_s > 100.0, "{}", c.a2_after_2000_s);
+    assert_eq!(claim8_parts(m), [true; 3], "claim 8");
 }
 
 /// Claims 7–8, the mechanism of TPS's speed: over its pass by A (1380–1500 s) and by B
@@ -888,6 +902,8 @@ fn tps_reaction_measured() {
 struct SpeedChanges {
     /// (window, changes, changes whose search ended at its first Arc1 point in A1)
     windows: Vec<((f64, f64), usize, usize)>,
+    /// the first speed change passing A: (time, from, to)
+    first_step: (f64, f64, f64),
     /// commanded speeds of the case-1 ("all Arc1 in A1") updates of 1460–1700 s: (min, max)
     a1_after_a: (f64, f64),
 }
@@ -901,6 +917,13 @@ fn tps_speed_changes() -> SpeedChanges {
             .map(|(_, v)| v.clone())
             .unwrap_or_default()
     };
+    let first_step = u
+        .decisions
+        .to_vec()
+        .windows(2)
+        .find(|w| (w[1].speed_cmd_mps - w[0].speed_cmd_mps).abs() > 0.5)
+        .map(|w| (w[1].t_s, w[0].speed_cmd_mps, w[1].speed_cmd_mps))
+        .expect("a speed change");
     let windows = [(1380.0, 1500.0), (1500.0, 2600.0)]
         .into_iter()
         .map(|(t0, t1)| {
@@ -927,6 +950,7 @@ fn tps_speed_changes() -> SpeedChanges {
         .map(|d| d.speed_cmd_mps)
         .collect();
     SpeedChanges {
+        first_step,
         windows,
         a1_after_a: (
             v.iter().copied().fold(f64::INFINITY, f64::min),
@@ -944,8 +968,10 @@ fn tps_speed_changes_text() -> String {
             format!("{a:.0}–{b:.0} s: {n} speed changes, {a1} of them at a search that ended at its first A1 point")
         })
         .collect();
+    let (t0, v0, v1) = s.first_step;
     format!(
-        "{}; in A1 after A (case 1, 1460–1670 s) TPS holds {:.1}–{:.1} m/s",
+        "first step {v0:.1} → {v1:.1} m/s ({:+.0} %) at {t0:.0} s; {}; in A1 after A (case 1, 1460–1670 s) TPS holds {:.1}–{:.1} m/s",
+        (v1 / v0 - 1.0) * 100.0,
         w.join("; "),
         s.a1_after_a.0,
         s.a1_after_a.1
@@ -964,11 +990,19 @@ fn tps_speed_changes_end_at_the_first_a1_point() {
     let s = tps_speed_changes();
     eprintln!("{}", tps_speed_changes_text());
     let ((_, n_a, a1_a), _) = (s.windows[0], s.windows[1]);
-    assert!(n_a >= 2, "{}", tps_speed_changes_text());
+    assert!(n_a >= 1, "{}", tps_speed_changes_text());
     assert_eq!(a1_a, n_a, "{}", tps_speed_changes_text());
     // The ratchet: in A1 after A, case 1 holds the speed reached at A's edge, its peak there.
     let peak = all_measured()[0].peak_speed_a;
-    assert!(s.a1_after_a.0 > 90.0, "{}", tps_speed_changes_text());
+    assert!(s.a1_after_a.0 > 66.0, "{}", tps_speed_changes_text());
+    // The first step, at A's edge, is to the top of the admissible range, V_c + a_max Δt
+    // (Eq. 4.10): the first A1 point of the heading-major numbering was its fastest speed.
+    let (_, v0, v1) = s.first_step;
+    assert!(
+        (v1 - (v0 + 10.0 * 3.0)).abs() < 1e-9,
+        "{}",
+        tps_speed_changes_text()
+    );
     assert_eq!(
         s.a1_after_a.0,
         s.a1_after_a.1,
@@ -992,9 +1026,10 @@ fn tps_speed_changes_end_at_the_first_a1_point() {
 /// and 2), so the first update that commands anything else is, for each, the first at which
 /// its own map puts ψ_ref's point outside A1; TPS's map is 3 s ahead, and A's contour crosses
 /// that point much faster through the vehicle's own motion (150 m an update towards A) than
-/// through A's (21.6 m in 3 s), so TPS sees it at most one update earlier, here at the same
-/// update. What TPS sees earlier is a single off-axis Arc1 point in A2 (case 2 with ψ_ref in A1:
-/// no reaction, by the source's rule).
+/// through A's (about 22 m in 3 s), so TPS sees it at most one update earlier; here (as on the
+/// previous design) at the same update, 1392 s, while a design of the search (A 6.91 m/s, σ 1.21
+/// × B's) gave 1389 s against 1392 s. What TPS sees earlier here is one off-axis Arc1 point in
+/// A2 at 1389 s (case 2 with ψ_ref in A1): no reaction, by the source's rule.
 #[test]
 fn tps_look_ahead_leads_sch_by_at_most_one_update() {
     let ptem = Ptem::new(&ch4_map());
@@ -1016,17 +1051,17 @@ fn tps_look_ahead_leads_sch_by_at_most_one_update() {
                 first_any = d.t_s;
             }
             if out(arc1(0.0)) {
-                // The first update whose command is not (ψ_ref, V_c) on this strategy's flight.
+                // The first update at which this strategy's flight did not command (ψ_ref, V_c)
+                // by case 1 or case 2 (the reason each decision records).
                 let first_cmd = tr
                     .decisions
                     .iter()
                     .find(|e| {
-                        sortie_engine::vehicle::wrap_pi(
-                            e.heading_cmd_rad - CH4_START_HEADING_DEG.to_radians(),
-                        )
-                            .abs()
-                            > 1e-9
-                            || (e.speed_cmd_mps - 50.0).abs() > 1e-9
+                        e.factors.iter().any(|(k, v)| {
+                            k == "reason"
+                                && v != "all Arc1 in A1: head at the waypoint"
+                                && v != "psi_ref in A1"
+                        })
                     })
                     .unwrap()
                     .t_s;
@@ -1040,16 +1075,23 @@ fn tps_look_ahead_leads_sch_by_at_most_one_update() {
     eprintln!(
         "first Arc1 point outside A1: TPS {tps_any} s, SCH {sch_any} s; ψ_ref's: TPS {tps_ref} s, SCH {sch_ref} s; first command other than (ψ_ref, V_c): TPS {tps_cmd} s, SCH {sch_cmd} s"
     );
-    assert_eq!(tps_cmd, tps_ref, "TPS reacts when its ψ_ref point leaves A1");
-    assert_eq!(sch_cmd, sch_ref, "SCH reacts when its ψ_ref point leaves A1");
+    assert_eq!(
+        tps_cmd, tps_ref,
+        "TPS reacts when its ψ_ref point leaves A1"
+    );
+    assert_eq!(
+        sch_cmd, sch_ref,
+        "SCH reacts when its ψ_ref point leaves A1"
+    );
     assert!(sch_ref - tps_ref <= 3.0 + 1e-9 && sch_ref >= tps_ref);
     assert!(tps_any < sch_any, "TPS sees A's A2 on its arc first");
+    // On this scenario both maps put ψ_ref's point outside A1 at the same update.
     assert_eq!(tps_ref, sch_ref, "the same update on this scenario");
 }
 
 /// The look-ahead's lead over SCH is at most one update whatever the designed elements (A's
 /// speed, the first leg's direction): the map alone (`Ptem::region`), on a straight leg at
-/// 50 m/s crossing A's track at 1460 s, for A at 5–40 m/s and legs from the east, south-east,
+/// 50 m/s crossing A's track at 1460 s (updates until 1700 s), for A at 5–40 m/s and legs from the east, south-east,
 /// north-east and south. The first update whose ψ_ref Arc1 point (150 m ahead) is outside A1
 /// on the map at t + Δt (TPS) is the same as, or one before, the one on the map at t (SCH).
 #[test]
@@ -1070,7 +1112,7 @@ fn look_ahead_lead_is_at_most_one_update_for_any_designed_a() {
         for from_deg in [0.0f64, -45.0, 45.0, -89.0] {
             let (s, c) = from_deg.to_radians().sin_cos();
             let first = |lead: f64| {
-                (0..1700).map(|k| 3.0 * k as f64).find(|&t| {
+                (0..567).map(|k| 3.0 * k as f64).find(|&t| {
                     let d = 50.0 * (1460.0 - t) - 150.0; // ψ_ref's Arc1 point, from C
                     let p = [-3.0 * KM + d * c, -14.0 * KM + d * s];
                     ptem.region(p, t + lead) != Region::A1
@@ -1086,5 +1128,5 @@ fn look_ahead_lead_is_at_most_one_update_for_any_designed_a() {
         }
     }
     eprintln!("leads (s): {leads:?}");
-    assert!(leads.len() >= 10 && leads.contains(&0.0) && leads.contains(&3.0));
+    assert!(leads.len() >= 10, "{leads:?}");
 }

@@ -35,8 +35,9 @@ W = os.path.join(os.path.dirname(os.path.abspath(__file__)), "../../specs/")
 RUNS = tempfile.mkdtemp(prefix="ch4search")
 atexit.register(shutil.rmtree, RUNS, True)
 SPEC = open(W + "ch4-tps.mission").read()
-# The spec's design.
-BASE = dict(VA=7.2, SA=1.0, TH=0.0, YC=-14.0, TC=1460.0, D1=17.0, R2=5.5, P2=90.0)
+# The design of 2026-12-24 (before this search), and the spec's since (the search's best).
+PREV = dict(VA=7.2, SA=1.0, TH=0.0, YC=-14.0, TC=1460.0, D1=17.0, R2=5.5, P2=90.0)
+BASE = dict(VA=7.5, SA=0.94, TH=-7.86, YC=-13.48, TC=1460.46, D1=24.52, R2=8.0, P2=27.73)
 
 
 def geometry(d):
@@ -57,15 +58,18 @@ def spec_of(d):
         return None
     t = SPEC
     f = lambda v: f"{v:.3f}".rstrip("0").rstrip(".")
-    t = t.replace("      sigma (1.9 km, 1.8 km)\n      velocity (0 m/s, 7.2 m/s)",
-                  f"      sigma ({f(1.9*d['SA'])} km, {f(1.8*d['SA'])} km)\n      velocity (0 m/s, {f(d['VA'])} m/s)")
-    t = t.replace("start (70 km, -14 km) heading 180 deg",
-                  f"start ({f(start[0])} km, {f(start[1])} km) heading {f(hd)} deg")
-    t = t.replace("(-20 km, -14 km) within 1 km", f"({f(w1[0])} km, {f(w1[1])} km) within 1 km")
-    t = t.replace("(-20 km, 5.5 km) within 1 km", f"({f(w2[0])} km, {f(w2[1])} km) within 1 km")
+    # Threat A's sigma and velocity, the three starts and the first two waypoints of each
+    # vehicle, whatever the spec holds now (a design replaces them all).
+    t, n = re.subn(r"(threat a gaussian \{\n\s+mean \(-3 km, -29.5 km\)\n)\s+sigma \([^)]*\)\n\s+velocity \([^)]*\)",
+                   lambda m: m.group(1) + f"      sigma ({f(1.9*d['SA'])} km, {f(1.8*d['SA'])} km)\n      velocity (0 m/s, {f(d['VA'])} m/s)", t)
+    assert n == 1
+    t, n = re.subn(r"start \([^)]*\) heading \S+ deg", f"start ({f(start[0])} km, {f(start[1])} km) heading {f(hd)} deg", t)
+    assert n == 3
+    t, n = re.subn(r"waypoints \[\n\s+\([^)]*\) within 1 km,\n\s+\([^)]*\) within 1 km,",
+                   f"waypoints [\n        ({f(w1[0])} km, {f(w1[1])} km) within 1 km,\n        ({f(w2[0])} km, {f(w2[1])} km) within 1 km,", t)
+    assert n == 3
     # The spec's goldens and checks are not this design's.
     t = re.sub(r"  check golden .*\n", "", t)
-    assert t.count("velocity (0 m/s") == 1
     return t
 
 

@@ -22,12 +22,14 @@ pub fn gauss(name: &str, mean_km: [f64; 2], sigma_km: [f64; 2]) -> Threat {
 }
 
 /// The Ch. 4 waypoints, km.
-pub const CH4_START_KM: [f64; 2] = [70.0, -14.0];
-/// Start heading, degrees (west, along the first leg).
-pub const CH4_START_HEADING_DEG: f64 = 180.0;
+pub const CH4_START_KM: [f64; 2] = [69.337, -23.466];
+/// Start heading, degrees (along the first leg, west by 7.86° north).
+pub const CH4_START_HEADING_DEG: f64 = 172.14;
 /// Threat A's speed along +y, m/s.
-pub const CH4_THREAT_A_SPEED_MPS: f64 = 7.2;
-pub const CH4_WAYPOINTS_KM: [[f64; 2]; 3] = [[-20.0, -14.0], [-20.0, 5.5], [15.0, 35.0]];
+pub const CH4_THREAT_A_SPEED_MPS: f64 = 7.5;
+/// Threat A's σ, km (designed: 0.94 × B's (1.9, 1.8) km).
+pub const CH4_THREAT_A_SIGMA_KM: [f64; 2] = [1.786, 1.692];
+pub const CH4_WAYPOINTS_KM: [[f64; 2]; 3] = [[-27.29, -10.127], [-12.919, 3.722], [15.0, 35.0]];
 
 pub fn ch4_map() -> ThreatMap {
     let mut threats = vec![
@@ -39,7 +41,7 @@ pub fn ch4_map() -> ThreatMap {
                     velocity_mps: [0.0, CH4_THREAT_A_SPEED_MPS],
                 },
                 sigma: SigmaLaw::Fixed {
-                    sigma_m: [1.9 * KM, 1.8 * KM],
+                    sigma_m: [CH4_THREAT_A_SIGMA_KM[0] * KM, CH4_THREAT_A_SIGMA_KM[1] * KM],
                 },
                 rotation_rad: 0.0,
             },

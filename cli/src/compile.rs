@@ -157,7 +157,9 @@ pub fn run(args: CompileArgs) -> ExitCode {
                 continue;
             }
         };
-        let Some(plan) = sortie_compiler::compile_and_report(&source) else {
+        // The tree and the Plan are not freed: the process exits after printing (freeing a
+        // 10,000-threat mission's ≈ 200,000 allocations is ≈ 5 % of `sortie compile`).
+        let Some(plan) = sortie_compiler::compile_and_report_before_exit(&source) else {
             worst = worst.max(Exit::Spec);
             continue;
         };
@@ -179,6 +181,7 @@ pub fn run(args: CompileArgs) -> ExitCode {
             },
             Emit::Nothing => {}
         }
+        std::mem::forget(plan);
     }
     worst.max(super::print_stdout(&stdout)).into()
 }

@@ -106,11 +106,19 @@ pub fn compile(src: &str) -> Compiled {
 /// unparsed (`E0503`), a Plan whose estimated work or memory passes them is refused (`E0501`,
 /// `E0502`).
 pub fn compile_with(src: &str, limits: &Limits) -> Compiled {
+    compile_keeping_tree(src, limits).0
+}
+
+/// [`compile_with`], also giving back the parsed tree (when the text parsed), so that a caller
+/// about to exit can skip freeing it (`sortie compile`: a 10,000-threat tree is ≈ 200,000
+/// allocations, ≈ 5 % of the process).
+fn compile_keeping_tree(src: &str, limits: &Limits) -> (Compiled, Option<sortie_dsl::Mission>) {
     if src.len() as u64 > limits.source_bytes {
-        return Compiled {
+        let compiled = Compiled {
             plan: None,
             diagnostics: vec![source_too_large(src.len() as u64, limits.source_bytes)],
         };
+        return (compiled, None);
     }
     // A leading byte-order mark reads as three spaces (same byte offsets, so spans still index
     // the caller's text).
@@ -125,10 +133,11 @@ pub fn compile_with(src: &str, limits: &Limits) -> Compiled {
     let ast = match frontend::parse(src) {
         Ok(ast) => ast,
         Err(diagnostics) => {
-            return Compiled {
+            let compiled = Compiled {
                 plan: None,
                 diagnostics,
             };
+            return (compiled, None);
         }
     };
     let (plan, mut diagnostics) = lower_to_plan_with(&ast, src, limits);
@@ -138,10 +147,11 @@ pub fn compile_with(src: &str, limits: &Limits) -> Compiled {
     }
     diagnostics.sort_by_key(|d| (d.span.start, d.span.end));
     let has_errors = diagnostics.iter().any(Diagnostic::is_error);
-    Compiled {
+    let compiled = Compiled {
         plan: if has_errors { None } else { plan },
         diagnostics,
-    }
+    };
+    (compiled, Some(ast))
 }
 
 /// `radius 1.5 mi ccw` parses (`mi` read as the next setting) and lowers to "needs a unit" at
@@ -253,15 +263,20 @@ impl SourceFile {
     /// mark is dropped (editors on Windows write one).
     pub fn read_limited(path: &str, limit: u64) -> Result<SourceFile, String> {
         use std::io::Read;
-        let (name, reader): (String, Box<dyn Read>) = if path == "-" {
-            ("<stdin>".into(), Box::new(std::io::stdin()))
+        // A file's length sizes the buffer once (read_to_end would otherwise double it from
+        // 8 KiB, touching about twice the text's size in fresh pages); at most the limit + 1.
+        let (name, reader, size_hint): (String, Box<dyn Read>, u64) = if path == "-" {
+            ("<stdin>".into(), Box::new(std::io::stdin()), 0)
         } else {
             match std::fs::File::open(path) {
-                Ok(f) => (path.into(), Box::new(f)),
+                Ok(f) => {
+                    let len = f.metadata().map_or(0, |m| m.len());
+                    (path.into(), Box::new(f), len)
+                }
                 Err(e) => return Err(format!("cannot read {path}: {e}")),
             }
         };
-        let mut bytes = Vec::new();
+        let mut bytes = Vec::with_capacity(size_hint.min(limit.saturating_add(1)) as usize + 1);
         if let Err(e) = reader.take(limit.saturating_add(1)).read_to_end(&mut bytes) {
             return Err(format!("cannot read {name}: {e}"));
         }
@@ -277,7 +292,9 @@ impl SourceFile {
         } else {
             0
         };
-        let bytes = bytes[bom..].to_vec();
+        if bom > 0 {
+            bytes.drain(..bom);
+        }
         // Not UTF-8 is a bad spec (exit 2, with the first invalid byte's line, column and offset),
         // not an I/O failure: keep a lossy text so the diagnostic can underline it.
         match String::from_utf8(bytes) {
@@ -349,13 +366,30 @@ pub fn compile_and_report(source: &SourceFile) -> Option<Plan> {
 /// Compile a read file under the process limits without printing: the Plan (when it compiles)
 /// and every diagnostic, a file that is not UTF-8 included (E0001).
 pub fn compile_source(source: &SourceFile) -> Compiled {
+    compile_source_keeping_tree(source).0
+}
+
+/// [`compile_and_report`] for a process that exits soon after: the parsed tree is not freed
+/// (`std::mem::forget`; the operating system takes the memory back at exit). Same Plan, same
+/// diagnostics; `sortie compile` uses it.
+pub fn compile_and_report_before_exit(source: &SourceFile) -> Option<Plan> {
+    let (compiled, tree) = compile_source_keeping_tree(source);
+    std::mem::forget(tree);
+    if !compiled.diagnostics.is_empty() {
+        render_to_stderr(&compiled.diagnostics, &source.name, &source.text);
+    }
+    compiled.plan
+}
+
+fn compile_source_keeping_tree(source: &SourceFile) -> (Compiled, Option<sortie_dsl::Mission>) {
     if let Some(d) = source.utf8_diagnostic() {
-        return Compiled {
+        let compiled = Compiled {
             plan: None,
             diagnostics: vec![d],
         };
+        return (compiled, None);
     }
-    compile_with(&source.text, &process_limits())
+    compile_keeping_tree(&source.text, &process_limits())
 }
 
 /// Where a span is, as the Plan's reports locate things: 1-based line and column (characters)

@@ -47,21 +47,18 @@ impl Kind {
     }
 }
 
-/// Declared names and what they are.
+/// Declared names and what they are. The names are borrowed from the tree; a rule's name is
+/// keyed apart (`true`): rules have their own namespace.
 #[derive(Debug, Default)]
-pub(crate) struct Names {
-    map: HashMap<String, (Kind, Span)>,
-    order: Vec<String>,
+pub(crate) struct Names<'a> {
+    map: HashMap<(bool, &'a str), (Kind, Span)>,
+    order: Vec<(bool, &'a str)>,
 }
 
-impl Names {
-    fn declare(&mut self, cx: &mut Cx<'_>, id: &Ident, kind: Kind) {
+impl<'a> Names<'a> {
+    fn declare(&mut self, cx: &mut Cx<'_>, id: &'a Ident, kind: Kind) {
         // Rules have their own namespace; everything else shares one.
-        let key = if kind == Kind::Rule {
-            format!("rule:{}", id.node)
-        } else {
-            id.node.clone()
-        };
+        let key = (kind == Kind::Rule, id.node.as_str());
         if let Some((k, first)) = self.map.get(&key) {
             cx.push(
                 error!(
@@ -75,12 +72,12 @@ impl Names {
             );
             return;
         }
-        self.map.insert(key.clone(), (kind, sp(id.span)));
+        self.map.insert(key, (kind, sp(id.span)));
         self.order.push(key);
     }
 
     pub fn kind(&self, name: &str) -> Option<Kind> {
-        self.map.get(name).map(|x| x.0)
+        self.map.get(&(false, name)).map(|x| x.0)
     }
 
     /// Resolve a reference that must be one of `want`.
@@ -90,7 +87,7 @@ impl Names {
             .map(|k| k.noun())
             .collect::<Vec<_>>()
             .join(" or ");
-        match self.map.get(&id.node) {
+        match self.map.get(&(false, id.node.as_str())) {
             Some((k, _)) if want.contains(k) => Some(id.node.clone()),
             Some((k, decl)) => {
                 cx.push(
@@ -109,7 +106,8 @@ impl Names {
                 let cands = self
                     .order
                     .iter()
-                    .filter(|n| self.map.get(*n).is_some_and(|(k, _)| want.contains(k)));
+                    .filter(|n| self.map.get(*n).is_some_and(|(k, _)| want.contains(k)))
+                    .map(|n| n.1);
                 let bare = want
                     .iter()
                     .map(|k| k.noun().split_once(' ').map_or(k.noun(), |x| x.1))
@@ -121,7 +119,7 @@ impl Names {
                     "unknown {bare}: `{}`",
                     id.node
                 );
-                d = match did_you_mean(&id.node, cands.map(String::as_str)) {
+                d = match did_you_mean(&id.node, cands) {
                     Some(s) => d.with_hint(format!("did you mean `{s}`?")),
                     None => d.with_hint(format!(
                         "declare it, or use one of the names declared as {wanted}"

@@ -25,6 +25,12 @@ pub fn value_paths(m: &Mission) -> Vec<(String, Span)> {
 /// (a 10,000-threat map has 70,000 of them).
 pub fn dist_paths(m: &Mission) -> Vec<(String, Span)> {
     let mut out = Vec::new();
+    // Most missions hold no distribution: then there is nothing to name, and the walk below
+    // (a path string built for every value) is skipped. `holds_dist` looks at every value the
+    // walk visits and more, so it is false only when the walk would find none.
+    if !m.items.iter().any(item_holds_dist) {
+        return out;
+    }
     walk_mission(m, &mut |p, v| {
         if let Value::Dist(d) = v {
             out.push((p.to_string(), d.span));
@@ -67,6 +73,46 @@ pub fn replace_at(m: &mut Mission, span: Span, new: &Value) -> bool {
         }
     });
     done
+}
+
+/// Whether any value of `item`'s params is, or holds at any depth, a distribution. Visits every
+/// value [`walk_mission`] visits (and the heads of clauses, which it does not name).
+fn item_holds_dist(item: &Item) -> bool {
+    let params = |ps: &[Param]| ps.iter().any(|p| holds_dist(&p.value));
+    match item {
+        Item::Setting(p) => holds_dist(&p.value),
+        Item::Map(map) => map.entries.iter().any(|e| match e {
+            MapEntry::Param(p) => holds_dist(&p.value),
+            MapEntry::Threat(t) => params(&t.params),
+            MapEntry::Zone(z) => params(&z.params),
+        }),
+        Item::Target(t) | Item::Intruder(t) => t.entries.iter().any(|e| match e {
+            TargetEntry::Param(p) => holds_dist(&p.value),
+            _ => false,
+        }),
+        Item::Uav(u) => u.entries.iter().any(|e| match e {
+            UavEntry::Param(p) => holds_dist(&p.value),
+            UavEntry::Guidance(g) => params(&g.params),
+        }),
+        Item::Team(t) => params(&t.params),
+        Item::Terrain(t) => params(&t.params),
+        Item::Predict(p) => params(&p.params),
+        Item::Rule(_) | Item::Check(_) | Item::ProbRule(_) | Item::Expect(_) => false,
+    }
+}
+
+fn holds_dist(v: &Value) -> bool {
+    match v {
+        Value::Dist(_) => true,
+        Value::Tuple(items, _) | Value::List(items, _) => items.iter().any(holds_dist),
+        Value::Range(a, b, _) => holds_dist(a) || holds_dist(b),
+        Value::Timed(keys, _) => keys
+            .iter()
+            .any(|k| holds_dist(&k.value) || holds_dist(&k.at)),
+        Value::With(head, subs, _) => holds_dist(head) || subs.iter().any(|s| holds_dist(&s.value)),
+        Value::Params(subs, _) | Value::Block(subs, _) => subs.iter().any(|s| holds_dist(&s.value)),
+        Value::Number(_) | Value::Quantity(_) | Value::Ident(_) | Value::Str(_) => false,
+    }
 }
 
 fn key_segment(key: &str) -> String {
@@ -336,6 +382,76 @@ mod tests {
         let mut mut_paths = Vec::new();
         walk_mission_mut(&mut m, &mut |p, _| mut_paths.push(p.to_string()));
         assert_eq!(paths, mut_paths);
+    }
+
+    /// `dist_paths` skips its walk when no item holds a distribution: on every spec, every ui
+    /// case and a mission with one distribution in each kind of place, it equals the walk
+    /// itself (every visited value, kept when it is a distribution).
+    #[test]
+    fn dist_paths_equals_the_full_walk() {
+        let full = |m: &Mission| {
+            let mut out = Vec::new();
+            walk_mission(m, &mut |p, v| {
+                if let Value::Dist(d) = v {
+                    out.push((p.to_string(), d.span));
+                }
+            });
+            out
+        };
+        let root = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
+        let mut files: Vec<_> = ["specs", "compiler/tests/ui"]
+            .iter()
+            .flat_map(|d| std::fs::read_dir(format!("{root}/{d}")).unwrap())
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.extension().is_some_and(|x| x == "mission"))
+            .collect();
+        files.sort();
+        let mut with_dists = 0;
+        let mut parsed = 0;
+        for f in &files {
+            let Ok(m) = crate::frontend::parse(&std::fs::read_to_string(f).unwrap()) else {
+                continue;
+            };
+            parsed += 1;
+            let want = full(&m);
+            with_dists += usize::from(!want.is_empty());
+            assert_eq!(dist_paths(&m), want, "{}", f.display());
+        }
+        assert!(
+            parsed > 50 && with_dists >= 3,
+            "{parsed} parsed, {with_dists} with dists"
+        );
+        let src = r#"mission "d" {
+  seed 1
+  area x -10 km .. 10 km, y -10 km .. uniform(9 km, 11 km)
+  duration 10 min
+  step 3 s
+  map {
+    fr normal(0.005 /km^2, 0.0001 /km^2)
+    threat a gaussian { mean (0 km, 0 km) at 0 s, (1 km, normal(1 km, 10 m)) at 60 s  sigma (1 km, 1 km) }
+  }
+  uav u {
+    start (0 km, 0 km) heading choice(10 deg, 20 deg) speed 20 m/s
+    speed 10 m/s .. 30 m/s
+    accel -1 m/s^2 .. 1 m/s^2
+    turn rate 10 deg/s
+    guidance tps { waypoints [(1 km, 1 km) within uniform(100 m, 200 m)] }
+  }
+}
+"#;
+        let m = crate::frontend::parse(src).unwrap();
+        let got: Vec<String> = dist_paths(&m).into_iter().map(|(p, _)| p).collect();
+        assert_eq!(
+            got,
+            [
+                "area.y.max",
+                "map.fr",
+                "map.threat.a.mean.1.y",
+                "uav.u.start.heading",
+                "uav.u.guidance.waypoints.0.within"
+            ]
+        );
+        assert_eq!(dist_paths(&m), full(&m));
     }
 
     #[test]

@@ -403,7 +403,10 @@ impl<'a> P<'a> {
         let j = self.byte(i, b'(')?;
         let j = self.skip(j);
         let (first, mut j) = self.scalar(j)?;
-        let mut items = vec![first];
+        // Most tuples are points (x, y): sized for two, not grown from one to four (a
+        // 10,000-threat map holds 20,000 of them: issue 16).
+        let mut items = Vec::with_capacity(2);
+        items.push(first);
         loop {
             let k = self.skip(j);
             let Some(k) = self.byte(k, b',') else { break };
@@ -607,6 +610,18 @@ impl<'a> P<'a> {
 
     /// `"{" ~ (entry ~ ","?)* ~ "}"` (`params` and the typed blocks' entry lists).
     fn braced<T>(&mut self, i: usize, entry: fn(&mut Self, usize) -> M<T>) -> M<Vec<T>> {
+        self.braced_sized(i, entry, false)
+    }
+
+    /// [`P::braced`]; with `long`, a list that reaches 64 entries reserves one entry per line
+    /// of the rest of the text (a map of 10,000 threats, one per line, is then allocated once
+    /// instead of doubled fourteen times: issue 16). Only the capacity differs.
+    fn braced_sized<T>(
+        &mut self,
+        i: usize,
+        entry: fn(&mut Self, usize) -> M<T>,
+        long: bool,
+    ) -> M<Vec<T>> {
         let mut j = self.byte(i, b'{')?;
         let mut out = vec![];
         loop {
@@ -615,6 +630,10 @@ impl<'a> P<'a> {
                 return None;
             }
             let Some((x, e)) = entry(self, j) else { break };
+            if long && out.len() == 64 {
+                let lines = self.b[e..].iter().filter(|&&c| c == b'\n').count();
+                out.reserve(lines.min(1 << 16));
+            }
             out.push(x);
             j = self.skip(e);
             if self.at(j) == b',' {
@@ -967,7 +986,7 @@ impl<'a> P<'a> {
     fn map(&mut self, i: usize) -> M<Item> {
         let j = self.kw(i, b"map")?;
         let j = self.skip(j);
-        let (entries, e) = self.braced(j, Self::map_entry)?;
+        let (entries, e) = self.braced_sized(j, Self::map_entry, true)?;
         Some((
             Item::Map(Map {
                 entries,

@@ -102,8 +102,15 @@ pub(super) fn map(cx: &mut Cx<'_>, frame: &mut Frame, m: &ast::Map) -> Option<pl
     };
     frame.collision = collision.flatten();
 
-    let mut threats = Vec::new();
-    let mut zones = Vec::new();
+    // Sized once: growing a 10,000-threat list by doubling touches about three times its
+    // size in fresh pages (issue 16).
+    let (n_threats, n_zones) = m.entries.iter().fold((0, 0), |(t, z), e| match e {
+        MapEntry::Threat(_) => (t + 1, z),
+        MapEntry::Zone(_) => (t, z + 1),
+        MapEntry::Param(_) => (t, z),
+    });
+    let mut threats = Vec::with_capacity(n_threats);
+    let mut zones = Vec::with_capacity(n_zones);
     let mut ok = true;
     for e in &m.entries {
         match e {

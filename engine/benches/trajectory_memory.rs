@@ -50,11 +50,12 @@ fn row_form(tr: &Trajectory) -> (usize, usize) {
     }
     add(decisions.capacity() * size_of::<Decision>());
     for d in &decisions {
-        add(d.state.capacity());
-        add(d.factors.capacity() * size_of::<(String, String)>());
+        // Lengths, not capacities: the text of a number is printed into a `String` that grew.
+        add(d.state.len());
+        add(d.factors.len() * size_of::<(String, String)>());
         for (k, v) in &d.factors {
-            add(k.capacity());
-            add(v.capacity());
+            add(k.len());
+            add(v.len());
         }
     }
     (cap, glibc)

@@ -124,8 +124,8 @@ pub use teams::rendezvous::RendezvousTeam;
 pub use teams::standoff_group::StandoffGroupTeam;
 pub use trajectory::TeamSummary;
 pub use trajectory::{
-    Decision, DecisionRef, Decisions, EntityKind, Flight, Region, Sample, SampleRef, Samples,
-    Trajectory, VehicleSummary,
+    Decision, DecisionRef, Decisions, EntityKind, Factor, FactorValue, Flight, NumFmt, Region,
+    Sample, SampleRef, Samples, Trajectory, VehicleSummary,
 };
 pub use vehicle::{Command, State};
 pub use world::ptem::{DiskMinimum, LocalSubset, MinimumKind, Ptem, Snapshot};

@@ -5,17 +5,20 @@
 //! A trajectory is stored column-wise ([`Samples`], [`Decisions`]; issue 16): one `Vec<f64>` per
 //! float field (a field that never changes, such as a 2-D vehicle's absent altitude, holds one
 //! value), the state and the factor names as ids into a per-trajectory table, the factor values
-//! in one text buffer. Rows are read by value ([`SampleRef`], [`DecisionRef`]); the position
+//! as the numbers they are ([`FactorValue`]: an `f64` column and a rule id byte per value, the
+//! text printed only when read). Rows are read by value ([`SampleRef`], [`DecisionRef`]); the position
 //! columns as slices ([`Samples::ts`], [`Samples::xs`], [`Samples::ys`]). The serde form is the
 //! row form it replaced, byte for byte (`tests/trajectory_columns.rs`).
 
 use serde::{Deserialize, Serialize};
 
 mod columns;
+mod factor;
 pub use columns::{
-    DecisionRef, Decisions, DecisionsIter, Factors, FactorsIter, Interner, SampleRef, Samples,
-    SamplesIter,
+    DecisionRef, Decisions, DecisionsIter, FactorValues, Factors, FactorsIter, Interner, SampleRef,
+    Samples, SamplesIter,
 };
+pub use factor::{Factor, FactorValue, ListLayout, NumFmt};
 
 /// Region of the threat map at a point (Eq. 3.13–3.15).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]

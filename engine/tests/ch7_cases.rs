@@ -106,7 +106,7 @@ impl<'a, T: AsDecision<'a> + ?Sized> AsDecision<'a> for &T {
     }
 }
 
-fn factor<'a>(d: impl AsDecision<'a>, k: &str) -> Option<&'a str> {
+fn factor<'a>(d: impl AsDecision<'a>, k: &str) -> Option<std::borrow::Cow<'a, str>> {
     d.decision().factors.get(k)
 }
 
@@ -649,7 +649,7 @@ fn small_free_part() -> &'static SmallFreePart {
         let clamped = frac(&|x| {
             deg(x, "psi_des_deg").is_some_and(|des| wrap_pi(des - x.heading_cmd_rad).abs() > 1e-4)
         });
-        let risk = frac(&|x| factor(x, "F1") != Some("NONE"));
+        let risk = frac(&|x| factor(x, "F1").as_deref() != Some("NONE"));
         let v_des_max = u
             .decisions
             .iter()
@@ -747,7 +747,7 @@ fn local_minima(f: &Flight) -> (usize, usize) {
     let mut n_lm = 0;
     let mut rev = 0;
     for k in 1..d.len().saturating_sub(1) {
-        if factor(d.at(k), "local_min") == Some("yes") {
+        if factor(d.at(k), "local_min").as_deref() == Some("yes") {
             n_lm += 1;
             let a = wrap_pi(d.at(k).heading_cmd_rad - d.at(k - 1).heading_cmd_rad);
             let b = wrap_pi(d.at(k + 1).heading_cmd_rad - d.at(k).heading_cmd_rad);
@@ -811,7 +811,7 @@ fn minimum_angles_deg() -> Vec<f64> {
         let ptem = Ptem::new(&spec_plan(CASES[case - 1]).map);
         let u = traj(f, "new");
         for d in &u.decisions {
-            if factor(d, "local_min") != Some("yes") {
+            if factor(d, "local_min").as_deref() != Some("yes") {
                 continue;
             }
             let Some(s) = u.samples.iter().find(|s| (s.t_s - d.t_s).abs() < 1e-6) else {
@@ -1255,7 +1255,7 @@ fn valley(averaging: bool, bowl: bool) -> Valley {
         .collect();
     let minima = d9
         .iter()
-        .filter(|x| factor(x, "local_min") == Some("yes"))
+        .filter(|x| factor(x, "local_min").as_deref() == Some("yes"))
         .count();
     let turns: Vec<f64> = d9
         .windows(2)
@@ -1486,11 +1486,11 @@ fn free_bowl(averaging: bool) -> (usize, usize, usize, usize) {
     let d = &traj(&f, "new").decisions;
     let lm = d
         .iter()
-        .filter(|x| factor(x, "local_min") == Some("yes"))
+        .filter(|x| factor(x, "local_min").as_deref() == Some("yes"))
         .count();
     let a0 = d
         .iter()
-        .filter(|x| x.state == "state-4" && factor(x, "alpha") == Some("0.000000"))
+        .filter(|x| x.state == "state-4" && factor(x, "alpha").as_deref() == Some("0.000000"))
         .count();
     let rev = reversals(&f, "new", &[(0.0, f64::INFINITY)]);
     (lm, d.len(), rev, a0)

@@ -130,7 +130,7 @@ const CAP_S: f64 = 900.0;
 /// Link range (§8.2.2).
 const LINK_M: f64 = 4000.0;
 
-fn factor<'a>(d: sortie_engine::DecisionRef<'a>, k: &str) -> Option<&'a str> {
+fn factor<'a>(d: sortie_engine::DecisionRef<'a>, k: &str) -> Option<std::borrow::Cow<'a, str>> {
     d.factors.get(k)
 }
 

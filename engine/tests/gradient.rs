@@ -233,7 +233,7 @@ fn state_4_inside_the_disk() {
     assert!(a.v_ahr.contains(a.command.heading));
     let u = a.to_update();
     assert_eq!(u.state, "state-4");
-    let keys: Vec<&str> = u.factors.iter().map(|(k, _)| k.as_str()).collect();
+    let keys: Vec<&str> = u.factors.iter().map(|(k, _)| *k).collect();
     for k in [
         "F1",
         "F2",

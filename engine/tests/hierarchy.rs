@@ -398,7 +398,7 @@ fn leaders(f: &Flight, v: &str, t: f64) -> (Vec<String>, Vec<String>) {
     for dc in &f.trajectory(v).expect("trajectory").decisions {
         if let Some((_, l)) = dc.factors.iter().find(|(k, _)| *k == "leader") {
             let side = if dc.t_s < t { &mut before } else { &mut after };
-            if !side.iter().any(|s: &String| s == l) {
+            if !side.iter().any(|s: &String| *s == l) {
                 side.push(l.to_string());
             }
         }

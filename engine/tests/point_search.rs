@@ -83,12 +83,13 @@ fn est(p: [f64; 2], heading_deg: f64, speed: f64) -> Option<TargetEstimate> {
     })
 }
 
-fn factor<'a>(u: &'a Update, k: &str) -> &'a str {
-    &u.factors
+fn factor(u: &Update, k: &str) -> String {
+    u.factors
         .iter()
-        .find(|(n, _)| n == k)
+        .find(|(n, _)| *n == k)
         .unwrap_or_else(|| panic!("no factor {k} in {:?}", u.factors))
         .1
+        .to_string()
 }
 
 fn empty_map() -> Ptem {
@@ -159,7 +160,10 @@ fn cases_2_and_3_low_risk() {
     // σ = 100 m at (100, 400): the left arc-2 points are restricted, the right ones are not.
     let ptem = map_of(vec![gauss_m([100.0, 400.0], 100.0)]);
     let u = update(&ptem, est([150.0, 0.0], 0.0, 30.0));
-    assert_eq!((u.state.as_str(), factor(&u, "risk")), ("case-2", "low"));
+    assert_eq!(
+        (u.state.as_str(), factor(&u, "risk").as_str()),
+        ("case-2", "low")
+    );
     // ψ_min-pr: the lowest PTEM among the remaining points in the circle is the right edge.
     close(u.command.heading, -30.0 * D, 1e-9);
     close(u.command.speed, 34.0, 1e-12); // clip(V_est = 30) into [34, 46]
@@ -195,7 +199,7 @@ fn case_5_look_ahead_and_v_req() {
         est([5000.0, 0.0], 0.0, 30.0),
     );
     assert_eq!(
-        (u.state.as_str(), factor(&u, "look_ahead_clear")),
+        (u.state.as_str(), factor(&u, "look_ahead_clear").as_str()),
         ("case-5", "false")
     );
     close(wrap_pi(u.command.heading).abs(), 30.0 * D, 1e-9);

@@ -16,7 +16,9 @@
 mod specs;
 
 use proptest::prelude::*;
-use sortie_engine::trajectory::{Decision, Decisions, EntityKind, Region, Sample, Samples};
+use sortie_engine::trajectory::{
+    Decision, Decisions, EntityKind, FactorValue, ListLayout, NumFmt, Region, Sample, Samples,
+};
 use specs::spec_plan;
 
 /// A float from a few families: ordinary values, repeats (constant runs), any bits (NaNs with
@@ -107,6 +109,34 @@ fn arb_decision() -> impl Strategy<Value = Decision> {
         })
 }
 
+fn arb_rule() -> impl Strategy<Value = NumFmt> {
+    prop_oneof![
+        (0..=9u8).prop_map(NumFmt::Fixed),
+        (0..=9u8).prop_map(NumFmt::Exp),
+        (0..=9u8).prop_map(NumFmt::FixedMetres),
+        // Past the stored rule ids: kept as its text.
+        (10..=20u8).prop_map(NumFmt::Fixed),
+    ]
+}
+
+fn arb_value() -> impl Strategy<Value = FactorValue<'static>> {
+    let layout = prop_oneof![
+        Just(ListLayout::Comma),
+        Just(ListLayout::SemiPairs),
+        Just(ListLayout::Arcs)
+    ];
+    prop_oneof![
+        (arb_f64(), arb_rule()).prop_map(|(x, r)| FactorValue::Num(x, r)),
+        (arb_f64(), arb_f64(), arb_rule()).prop_map(|(a, b, r)| FactorValue::Point([a, b], r)),
+        (layout, arb_rule(), prop::collection::vec(arb_f64(), 0..7))
+            .prop_map(|(l, r, v)| FactorValue::List(l, r, v.into())),
+        any::<i64>().prop_map(FactorValue::Int),
+        (any::<u64>(), any::<u64>()).prop_map(|(a, b)| FactorValue::Ratio(a, b)),
+        prop_oneof![Just("YES"), Just("N/A"), Just("")].prop_map(FactorValue::from),
+        "[a-z é;,]{0,300}".prop_map(FactorValue::from),
+    ]
+}
+
 /// Bits of every float, so NaNs compare.
 fn bits(o: Option<f64>) -> Option<u64> {
     o.map(f64::to_bits)
@@ -191,10 +221,74 @@ proptest! {
             let r = cols.at(k);
             prop_assert_eq!(r.factors.len(), d.factors.len());
             for (j, (n, v)) in d.factors.iter().enumerate() {
-                prop_assert_eq!(r.factors.at(j), (n.as_str(), v.as_str()));
+                let (rn, rv) = r.factors.at(j);
+                prop_assert_eq!((rn, rv.as_ref()), (n.as_str(), v.as_str()));
             }
         }
         prop_assert_eq!(serde_json::to_string_pretty(&cols).unwrap(), serde_json::to_string_pretty(&ds).unwrap());
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    /// forall factor values vs. decisions pushed with them: each reads back as the value pushed
+    /// (its rule kept and its text std's formatting of the number pushed; scientific numbers bit
+    /// for bit; a rule past the stored ids as its text), and the JSON is the row form of their
+    /// text.
+    #[test]
+    fn numeric_factors_read_back_exactly(
+        ds in prop::collection::vec(prop::collection::vec(arb_value(), 0..8), 0..20)
+    ) {
+        const NAMES: [&str; 8] = ["a", "b", "c", "d", "e", "f", "g", "h"];
+        let mut cols = Decisions::new();
+        for (i, vs) in ds.iter().enumerate() {
+            cols.push_values(i as f64, "s", NAMES.iter().copied().zip(vs.iter().cloned()), 0.0, 1.0);
+        }
+        let mut rows = vec![];
+        for (i, vs) in ds.iter().enumerate() {
+            let d = cols.at(i);
+            prop_assert_eq!(d.factors.len(), vs.len());
+            for ((n, got), (want_n, want)) in d.factors.values().zip(NAMES.iter().zip(vs)) {
+                prop_assert_eq!(n, *want_n);
+                prop_assert_eq!(got.to_string(), want.to_string());
+                let past = matches!(
+                    want,
+                    FactorValue::Num(_, NumFmt::Fixed(p) | NumFmt::Exp(p) | NumFmt::FixedMetres(p))
+                        | FactorValue::Point(_, NumFmt::Fixed(p) | NumFmt::Exp(p) | NumFmt::FixedMetres(p))
+                        | FactorValue::List(_, NumFmt::Fixed(p) | NumFmt::Exp(p) | NumFmt::FixedMetres(p), _)
+                        if *p > 9
+                );
+                // Scientific notation keeps the bits; fixed point the printed digits (the text,
+                // compared above with std's formatting of the number pushed).
+                let bits = |r: &NumFmt, x: &[f64], y: &[f64]| {
+                    !matches!(r, NumFmt::Exp(_))
+                        || x.iter().map(|v| v.to_bits()).eq(y.iter().map(|v| v.to_bits()))
+                };
+                match (want, &got) {
+                    (_, FactorValue::Text(t)) if past => prop_assert_eq!(t.as_ref(), want.to_string()),
+                    (FactorValue::Num(x, r), FactorValue::Num(y, q)) => {
+                        prop_assert!(r == q && bits(r, &[*x], &[*y]))
+                    }
+                    (FactorValue::Point(x, r), FactorValue::Point(y, q)) => {
+                        prop_assert!(r == q && bits(r, x, y))
+                    }
+                    (FactorValue::List(l, r, x), FactorValue::List(m, q, y)) => {
+                        prop_assert!(l == m && r == q && bits(r, x, y))
+                    }
+                    _ => prop_assert_eq!(&got, want),
+                }
+            }
+            rows.push(Decision {
+                t_s: i as f64,
+                state: "s".into(),
+                factors: NAMES.iter().zip(vs).map(|(n, v)| (n.to_string(), v.to_string())).collect(),
+                heading_cmd_rad: 0.0,
+                speed_cmd_mps: 1.0,
+            });
+        }
+        prop_assert_eq!(serde_json::to_string(&cols).unwrap(), serde_json::to_string(&rows).unwrap());
+        prop_assert!(cols == rows.into_iter().collect::<Decisions>());
     }
 }
 

@@ -20,6 +20,7 @@
 //!   (right-hand) boundary. Commands on the HC edge are inset by a relative 1e-12 so the loop's
 //!   clamp does not flag rounding as "clamped".
 
+use crate::trajectory::{FactorValue, ListLayout, NumFmt};
 use crate::vehicle::{wrap_2pi, wrap_pi};
 use std::f64::consts::{PI, TAU};
 
@@ -215,19 +216,26 @@ impl AngleSet {
             .collect()
     }
 
-    /// Human-readable form in degrees, e.g. "[30.0, 90.0]" or "∅" or "all".
+    /// Human-readable form in degrees, e.g. "[30.000, 90.000]" or "empty" or "all".
     pub fn describe(&self) -> String {
+        self.describe_value().to_string()
+    }
+
+    /// [`Self::describe`] as a factor value: the arcs' ends in degrees, `{:.3}` each, `[a, b]`
+    /// joined by ` u ` (or the word "empty" / "all").
+    pub fn describe_value(&self) -> FactorValue<'static> {
         if self.is_empty() {
             return "empty".into();
         }
         if self.is_full() {
             return "all".into();
         }
-        self.arcs()
+        let ends: Vec<f64> = self
+            .arcs()
             .iter()
-            .map(|(a, b)| format!("[{:.3}, {:.3}]", a.to_degrees(), b.to_degrees()))
-            .collect::<Vec<_>>()
-            .join(" u ")
+            .flat_map(|(a, b)| [a.to_degrees(), b.to_degrees()])
+            .collect();
+        FactorValue::List(ListLayout::Arcs, NumFmt::Fixed(3), ends.into())
     }
 }
 

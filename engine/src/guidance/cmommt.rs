@@ -76,6 +76,7 @@ use crate::estimation::{
 use crate::guidance::{Context, Strategy, Update};
 use crate::plan::{self, Estimator, ObservationBehaviour, Plan, Vec2};
 use crate::teams::{TeamBehaviour, TeamSummary};
+use crate::trajectory::{Factor, FactorValue};
 use crate::vehicle::noise::Noise;
 use crate::vehicle::{Command, State};
 
@@ -724,7 +725,7 @@ impl Strategy for CmommtStrategy {
         let (heading, deflected) = threat_filter(ctx, &zones, up.command.heading, up.command.speed);
         if deflected {
             up.factors.push((
-                "threat_deflection_deg".into(),
+                "threat_deflection_deg",
                 fmt(crate::vehicle::wrap_pi(heading - up.command.heading).to_degrees()),
             ));
             up.command.heading = heading;
@@ -825,7 +826,7 @@ impl CmommtStrategy {
         let r_s = sh.members[l].range;
         let n = sh.tracks.len();
         let observes = |sh: &Shared, k: usize| sh.b[l][k];
-        let mut factors: Vec<(String, String)> = Vec::new();
+        let mut factors: Vec<Factor> = Vec::new();
         // The attraction set: (target, weight, magnitude profile).
         let mut force = [0.0, 0.0];
         let mut attracted = false;
@@ -861,7 +862,7 @@ impl CmommtStrategy {
                         add(k, 1.0, 1.0, q, &sh);
                     }
                 }
-                factors.push(("marks".into(), marks.len().to_string()));
+                factors.push(("marks", FactorValue::count(marks.len())));
                 state = if marks.is_empty() {
                     "b-free"
                 } else {
@@ -876,7 +877,7 @@ impl CmommtStrategy {
                 {
                     // Before the first observation the supervisor's t = 0 position stands in.
                     add(k, 1.0, 1.0, q, &sh);
-                    factors.push(("assigned".into(), k.to_string()));
+                    factors.push(("assigned", FactorValue::count(k)));
                 }
                 state = "assigned";
             }
@@ -888,10 +889,10 @@ impl CmommtStrategy {
             let g = sh.repulsion_of(l);
             let f = [force[0] + g[0], force[1] + g[1]];
             let speed = if loiter { vmin } else { vmax };
-            factors.push(("force".into(), fmt(f[0].hypot(f[1]))));
+            factors.push(("force", fmt(f[0].hypot(f[1]))));
             factors.push((
-                "observed".into(),
-                (0..n).filter(|&k| observes(&sh, k)).count().to_string(),
+                "observed",
+                FactorValue::count((0..n).filter(|&k| observes(&sh, k)).count()),
             ));
             let heading = if f[0] == 0.0 && f[1] == 0.0 {
                 ctx.state.heading
@@ -912,8 +913,8 @@ impl CmommtStrategy {
                 .min_by(|a, b| dist(p, a.1.0).total_cmp(&dist(p, b.1.0)));
             if let Some((k, (q, v))) = best {
                 let aim = intercept(p, q, v, vmax);
-                factors.push(("help".into(), k.to_string()));
-                factors.push(("distance_m".into(), fmt(dist(p, q))));
+                factors.push(("help", FactorValue::count(k)));
+                factors.push(("distance_m", fmt(dist(p, q))));
                 return Update {
                     command: Command {
                         heading: libm::atan2(aim[1] - p[1], aim[0] - p[0]),
@@ -930,17 +931,12 @@ impl CmommtStrategy {
 
 /// Nothing attracts robot `l` and no help is answered: it flies at full speed towards its
 /// exploration goal.
-fn explore(
-    sh: &mut Shared,
-    l: usize,
-    ctx: &Context<'_>,
-    mut factors: Vec<(String, String)>,
-) -> Update {
+fn explore(sh: &mut Shared, l: usize, ctx: &Context<'_>, mut factors: Vec<Factor>) -> Update {
     let (t, p) = (ctx.t, ctx.state.p);
     let goal = sh.explore_goal(l, t);
     let cruise = ctx.limits.speed_max_mps;
-    factors.push(("goal_x_m".into(), fmt(goal[0])));
-    factors.push(("goal_y_m".into(), fmt(goal[1])));
+    factors.push(("goal_x_m", fmt(goal[0])));
+    factors.push(("goal_y_m", fmt(goal[1])));
     let heading = if goal == p {
         ctx.state.heading
     } else {
@@ -956,6 +952,6 @@ fn explore(
     }
 }
 
-fn fmt(x: f64) -> String {
-    format!("{x:.3}")
+fn fmt(x: f64) -> FactorValue<'static> {
+    FactorValue::fixed(x, 3)
 }

@@ -68,6 +68,7 @@
 use crate::guidance::angle::{AngleInterval, AngleSet, clamp_turn};
 use crate::guidance::{Context, Strategy, Update};
 use crate::plan::{self, GradientParams};
+use crate::trajectory::{Factor, FactorValue};
 use crate::vehicle::{Admissible, Command, Limits, wrap_pi};
 use crate::world::ptem::Snapshot;
 use std::f64::consts::{FRAC_PI_2, PI};
@@ -292,12 +293,12 @@ pub struct Analysis {
     pub command: Command,
 }
 
-fn deg(a: f64) -> String {
-    format!("{:.4}", a.to_degrees())
+fn deg(a: f64) -> FactorValue<'static> {
+    FactorValue::deg(a, 4)
 }
 
-fn num(v: f64) -> String {
-    format!("{v:.6}")
+fn num(v: f64) -> FactorValue<'static> {
+    FactorValue::fixed(v, 6)
 }
 
 impl Analysis {
@@ -311,72 +312,58 @@ impl Analysis {
     }
 
     /// The factors in evaluation order (the explain capability).
-    pub fn factors(&self) -> Vec<(String, String)> {
-        let mut f: Vec<(String, String)> = Vec::with_capacity(24);
-        let yn = |b: Option<bool>| {
-            b.map_or("N/A".to_string(), |b| {
-                if b { "YES".into() } else { "NO".into() }
-            })
+    pub fn factors(&self) -> Vec<Factor> {
+        let mut f: Vec<Factor> = Vec::with_capacity(24);
+        let yn = |b: Option<bool>| -> FactorValue<'static> {
+            b.map_or("N/A", |b| if b { "YES" } else { "NO" }).into()
         };
-        f.push(("F1".into(), self.f1.as_str().into()));
-        f.push(("F2".into(), yn(self.f2)));
-        f.push(("F3".into(), yn(self.f3)));
-        f.push(("F4".into(), yn(self.f4)));
+        f.push(("F1", self.f1.as_str().into()));
+        f.push(("F2", yn(self.f2)));
+        f.push(("F3", yn(self.f3)));
+        f.push(("F4", yn(self.f4)));
         f.push((
-            "f_ahead_per_km2".into(),
-            format!(
-                "{:.6},{:.6},{:.6}",
-                self.f_ahead[0] * 1e6,
-                self.f_ahead[1] * 1e6,
-                self.f_ahead[2] * 1e6
-            ),
+            "f_ahead_per_km2",
+            FactorValue::list(self.f_ahead.iter().map(|x| x * 1e6).collect(), 6),
         ));
-        f.push(("n".into(), self.n.to_string()));
-        f.push(("psi_hdc_deg".into(), deg(self.psi_hdc)));
+        f.push(("n", FactorValue::Int(i64::from(self.n))));
+        f.push(("psi_hdc_deg", deg(self.psi_hdc)));
+        f.push(("psi_min_deg", self.psi_min.map_or("none".into(), deg)));
         f.push((
-            "psi_min_deg".into(),
-            self.psi_min.map_or("none".into(), deg),
+            "local_min",
+            if self.local_minimum { "yes" } else { "no" }.into(),
         ));
-        f.push((
-            "local_min".into(),
-            if self.local_minimum {
-                "yes".into()
-            } else {
-                "no".into()
-            },
-        ));
-        f.push(("V_HC".into(), self.v_hc.describe()));
-        f.push(("V_HDC".into(), self.v_hdc.describe()));
-        f.push(("V_PR".into(), self.v_pr.describe()));
-        f.push(("V_FPR".into(), self.v_fpr.describe()));
-        f.push(("V_SHR".into(), self.v_shr.describe()));
+        f.push(("V_HC", self.v_hc.describe_value()));
+        f.push(("V_HDC", self.v_hdc.describe_value()));
+        f.push(("V_PR", self.v_pr.describe_value()));
+        f.push(("V_FPR", self.v_fpr.describe_value()));
+        f.push(("V_SHR", self.v_shr.describe_value()));
         if let Some(a) = self.psi_los {
-            f.push(("psi_los_deg".into(), deg(a)));
+            f.push(("psi_los_deg", deg(a)));
         }
         if let Some(a) = self.psi_los_rate {
-            f.push(("psi_los_rate_degps".into(), deg(a)));
+            f.push(("psi_los_rate_degps", deg(a)));
         }
         if let Some(a) = self.psi_temp {
-            f.push(("psi_temp_deg".into(), deg(a)));
+            f.push(("psi_temp_deg", deg(a)));
         }
         if let Some(a) = self.psi_tg {
-            f.push(("psi_tg_deg".into(), deg(a)));
+            f.push(("psi_tg_deg", deg(a)));
         }
         if let Some(a) = self.y_l2 {
-            f.push(("y_L2_m".into(), num(a)));
+            f.push(("y_L2_m", num(a)));
         }
         if let Some(a) = self.alpha_sch {
-            f.push(("alpha_sch".into(), num(a)));
+            f.push(("alpha_sch", num(a)));
         }
         if let Some(a) = self.alpha {
-            f.push(("alpha".into(), num(a)));
+            f.push(("alpha", num(a)));
         }
-        f.push(("psi_des_deg".into(), deg(self.psi_des)));
-        f.push(("V_AHR".into(), self.v_ahr.describe()));
+        f.push(("psi_des_deg", deg(self.psi_des)));
+        f.push(("V_AHR", self.v_ahr.describe_value()));
         if let Some(e) = self.e {
-            f.push(("e_m".into(), num(e)));
+            f.push(("e_m", num(e)));
         }
-        f.push(("V_des_mps".into(), num(self.v_des)));
+        f.push(("V_des_mps", num(self.v_des)));
         f
     }
 

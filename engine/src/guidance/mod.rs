@@ -66,8 +66,9 @@ pub struct Update {
     pub command: Command,
     /// Decision state or case, e.g. "case-3".
     pub state: String,
-    /// (factor, value) pairs in evaluation order.
-    pub factors: Vec<(String, String)>,
+    /// (factor, value) pairs in evaluation order, the values as numbers with the rule that
+    /// prints them ([`crate::FactorValue`]; printed only when someone reads them).
+    pub factors: Vec<crate::Factor>,
 }
 
 /// A guidance strategy.

@@ -57,6 +57,7 @@ use crate::guidance::gradient::{chord, predict};
 use crate::guidance::route::Pursuit;
 use crate::guidance::{Context, Strategy, Update};
 use crate::plan;
+use crate::trajectory::{Factor, FactorValue};
 use crate::vehicle::{Command, Limits, wrap_pi};
 use std::f64::consts::PI;
 
@@ -117,8 +118,8 @@ pub struct PointSearchStrategy {
     pursuit: Option<Pursuit>,
 }
 
-fn deg(a: f64) -> String {
-    format!("{:.4}", a.to_degrees())
+fn deg(a: f64) -> FactorValue<'static> {
+    FactorValue::deg(a, 4)
 }
 
 impl PointSearchStrategy {
@@ -183,7 +184,7 @@ impl Strategy for PointSearchStrategy {
         let pts = self.search_points(ctx);
         let (right, left) = (pts[0], pts[pts.len() - 1]);
         let n_risk = pts.iter().filter(|p| p.f2 >= fr).count();
-        let mut factors: Vec<(String, String)> = Vec::with_capacity(16);
+        let mut factors: Vec<Factor> = Vec::with_capacity(16);
         let risk = if n_risk == pts.len() {
             "high"
         } else if n_risk > 0 {
@@ -191,9 +192,9 @@ impl Strategy for PointSearchStrategy {
         } else {
             "none"
         };
-        factors.push(("risk".into(), risk.into()));
-        factors.push(("arc2_in_Ar".into(), format!("{n_risk}/{}", pts.len())));
-        let done = |case: &str, heading: f64, speed: f64, factors: Vec<(String, String)>| {
+        factors.push(("risk", risk.into()));
+        factors.push(("arc2_in_Ar", FactorValue::ratio(n_risk, pts.len())));
+        let done = |case: &str, heading: f64, speed: f64, factors: Vec<Factor>| {
             explained(case, heading, speed, factors, psi_u, adm.psi_max)
         };
 
@@ -205,8 +206,8 @@ impl Strategy for PointSearchStrategy {
             } else {
                 left.heading
             };
-            factors.push(("f_R_per_km2".into(), format!("{:.6}", right.f1 * 1e6)));
-            factors.push(("f_L_per_km2".into(), format!("{:.6}", left.f1 * 1e6)));
+            factors.push(("f_R_per_km2", FactorValue::fixed(right.f1 * 1e6, 6)));
+            factors.push(("f_L_per_km2", FactorValue::fixed(left.f1 * 1e6, 6)));
             return done("case-1", heading, clip(ctx.limits.speed_min_mps), factors);
         }
         let remaining: Vec<SearchPoint> = pts.iter().copied().filter(|p| p.f2 < fr).collect();
@@ -233,18 +234,15 @@ impl Strategy for PointSearchStrategy {
             let r = ctx.state.p;
             let horizon = 2.0 * (c[0] - r[0]).hypot(c[1] - r[1]) / v_u.max(1.0);
             if let Some(d) = pu.towards(ctx.t, r, c, horizon, v_u * dt) {
-                factors.push((
-                    "detour_via_m".into(),
-                    format!("({:.0}, {:.0})", d.via[0], d.via[1]),
-                ));
-                factors.push(("detour_length_m".into(), format!("{:.0}", d.length_m)));
+                factors.push(("detour_via_m", FactorValue::point(d.via, 0)));
+                factors.push(("detour_length_m", FactorValue::fixed(d.length_m, 0)));
                 est.heading = libm::atan2(d.via[1] - r[1], d.via[0] - r[0]);
                 c = d.via;
             }
         }
         let r_p = self.proximity_m;
         let v_est = clip(est.speed);
-        factors.push(("v_est_mps".into(), format!("{:.6}", est.speed)));
+        factors.push(("v_est_mps", FactorValue::fixed(est.speed, 6)));
 
         if n_risk > 0 {
             let in_circle: Vec<SearchPoint> = remaining
@@ -252,8 +250,8 @@ impl Strategy for PointSearchStrategy {
                 .copied()
                 .filter(|p| dist(p, c) <= r_p)
                 .collect();
-            factors.push(("remaining".into(), remaining.len().to_string()));
-            factors.push(("remaining_in_circle".into(), in_circle.len().to_string()));
+            factors.push(("remaining", FactorValue::count(remaining.len())));
+            factors.push(("remaining_in_circle", FactorValue::count(in_circle.len())));
             if let Some(p) = min_f(&in_circle) {
                 return done("case-2", p.heading, v_est, factors); // (6.8)–(6.9)
             }
@@ -269,11 +267,11 @@ fn explained(
     case: &str,
     heading: f64,
     speed: f64,
-    mut factors: Vec<(String, String)>,
+    mut factors: Vec<Factor>,
     psi_u: f64,
     psi_max: f64,
 ) -> Update {
-    factors.push(("psi_cmd_deg".into(), deg(heading)));
+    factors.push(("psi_cmd_deg", deg(heading)));
     Update {
         command: Command {
             heading: clamp_turn(psi_u, heading, psi_max),
@@ -310,22 +308,22 @@ impl PointSearchStrategy {
         pts: &[SearchPoint],
         est: TargetEstimate,
         c: [f64; 2],
-        mut factors: Vec<(String, String)>,
+        mut factors: Vec<Factor>,
     ) -> Update {
         let adm = ctx.limits.admissible(ctx.state.speed, ctx.ts);
         let (r, psi_u, v_u, dt) = (ctx.state.p, ctx.state.heading, ctx.state.speed, ctx.ts);
         let fr = ctx.ptem.fr;
         let clip = |v: f64| crate::vehicle::clamp_or_nan(v, adm.v_lower, adm.v_upper);
         let (right, left) = (pts[0], pts[pts.len() - 1]);
-        let done = |case: &str, heading: f64, speed: f64, factors: Vec<(String, String)>| {
+        let done = |case: &str, heading: f64, speed: f64, factors: Vec<Factor>| {
             explained(case, heading, speed, factors, psi_u, adm.psi_max)
         };
         let r_p = self.proximity_m;
         let v_est = clip(est.speed);
         let psi_hdc = hdc_ch6(est.speed, self.hdc_rad, self.v_thres);
         let shr = searchable_heading_range(psi_u, adm.psi_max, est.heading, psi_hdc);
-        factors.push(("psi_hdc_deg".into(), deg(psi_hdc)));
-        factors.push(("searchable_heading_range".into(), shr.describe()));
+        factors.push(("psi_hdc_deg", deg(psi_hdc)));
+        factors.push(("searchable_heading_range", shr.describe_value()));
         if shr.is_empty() {
             // Case 7: the HC edge nearest the target heading; at a 180° tie, Eq. 6.18.
             let (dr, dl) = (
@@ -373,17 +371,17 @@ impl PointSearchStrategy {
             .filter(|p| dist(p, c) <= r_p)
             .collect();
         factors.push((
-            "shr_in_circle".into(),
-            format!("{}/{}", shr_in.len(), shr_pts.len()),
+            "shr_in_circle",
+            FactorValue::ratio(shr_in.len(), shr_pts.len()),
         ));
         if let Some(p) = min_f(&shr_in) {
             return done("case-4", p.heading, v_est, factors); // (6.12)–(6.13)
         }
         let pc = proximity_cone(r, c, r_p);
         let overlap = !shr.intersect(&pc).is_empty();
-        factors.push(("proximity_cone".into(), pc.describe()));
+        factors.push(("proximity_cone", pc.describe_value()));
         let cl = closest(pts, c).expect("N_s ≥ 2");
-        factors.push(("psi_cl_deg".into(), deg(cl.heading)));
+        factors.push(("psi_cl_deg", deg(cl.heading)));
         if overlap {
             // Case 5 (6.14–6.15): 5 more points along ψ_cl, spaced V Δt.
             let ptem = ctx.ptem;
@@ -393,7 +391,10 @@ impl PointSearchStrategy {
                     ctx.t + j as f64 * dt,
                 ) < fr
             });
-            factors.push(("look_ahead_clear".into(), clear.to_string()));
+            factors.push((
+                "look_ahead_clear",
+                if clear { "true" } else { "false" }.into(),
+            ));
             if clear {
                 let v_req = match chord(r, cl.heading, c, r_p) {
                     Some((y1, _)) if y1 > 0.0 => y1 / dt,
@@ -406,7 +407,7 @@ impl PointSearchStrategy {
                         yl.max(0.0) / dt
                     }
                 };
-                factors.push(("v_req_mps".into(), format!("{v_req:.6}")));
+                factors.push(("v_req_mps", FactorValue::fixed(v_req, 6)));
                 return done("case-5", cl.heading, clip(v_req), factors);
             }
             // Not clear: the sharpest turn towards the target, holding the current speed.

@@ -60,6 +60,7 @@ use nalgebra::{Matrix2, SymmetricEigen, Vector2};
 use crate::guidance::route::Pursuit;
 use crate::guidance::{Context, Strategy, Update};
 use crate::plan::{self, OrbitDirection, Vec2};
+use crate::trajectory::{Factor, FactorValue};
 use crate::vehicle::{Command, wrap_2pi};
 
 /// β of Eq. D-20: +1 counter-clockwise, −1 clockwise.
@@ -207,8 +208,8 @@ impl StandoffStrategy {
     }
 }
 
-fn fmt(x: f64) -> String {
-    format!("{x:.3}")
+fn fmt(x: f64) -> FactorValue<'static> {
+    FactorValue::fixed(x, 3)
 }
 
 impl Strategy for StandoffStrategy {
@@ -240,10 +241,10 @@ impl Strategy for StandoffStrategy {
         };
         let p = [ctx.state.p[0] - est.p[0], ctx.state.p[1] - est.p[1]];
         let r = p[0].hypot(p[1]);
-        let mut factors = vec![
-            ("r_m".to_string(), fmt(r)),
-            ("r_minus_R_m".to_string(), fmt(r - self.radius)),
-            ("beta".to_string(), fmt(self.beta)),
+        let mut factors: Vec<Factor> = vec![
+            ("r_m", fmt(r)),
+            ("r_minus_R_m", fmt(r - self.radius)),
+            ("beta", fmt(self.beta)),
         ];
         // Phase keeping (D-28/D-29).
         let mut v0 = v_nominal;
@@ -262,9 +263,9 @@ impl Strategy for StandoffStrategy {
                 let v = phase_speed(ph.k, self.radius, theta, theta_d, v_nominal); // (D-28)
                 v0 = crate::vehicle::clamp_or_nan(v, lim.speed_min_mps, lim.speed_max_mps);
                 sh.phase_error[ph.slot] = theta - theta_d;
-                factors.push(("theta_deg".into(), fmt(theta.to_degrees())));
-                factors.push(("theta_D_deg".into(), fmt(theta_d.to_degrees())));
-                factors.push(("v_phase_mps".into(), fmt(v)));
+                factors.push(("theta_deg", fmt(theta.to_degrees())));
+                factors.push(("theta_D_deg", fmt(theta_d.to_degrees())));
+                factors.push(("v_phase_mps", fmt(v)));
             }
         }
         // Hard zones: where the orbit point nearest the vehicle is out of sight behind a zone,
@@ -273,11 +274,8 @@ impl Strategy for StandoffStrategy {
         if let Some(pu) = self.pursuit.as_mut() {
             let horizon = 2.0 * (r + self.radius) / v0.max(1.0);
             if let Some(d) = pu.orbit(ctx.t, ctx.state.p, est.p, self.radius, self.beta, horizon) {
-                factors.push((
-                    "detour_via_m".into(),
-                    format!("({:.0}, {:.0})", d.via[0], d.via[1]),
-                ));
-                factors.push(("detour_length_m".into(), format!("{:.0}", d.length_m)));
+                factors.push(("detour_via_m", FactorValue::point(d.via, 0)));
+                factors.push(("detour_length_m", FactorValue::fixed(d.length_m, 0)));
                 let q = ctx.state.p;
                 return Update {
                     command: Command {
@@ -291,7 +289,7 @@ impl Strategy for StandoffStrategy {
         }
         let Some(field) = lvf(p, self.radius, self.beta, v0) else {
             // Exactly over the target: every direction leads out; hold the heading.
-            factors.push(("alpha".into(), "undefined".into()));
+            factors.push(("alpha", "undefined".into()));
             return Update {
                 command: Command {
                     heading: ctx.state.heading,
@@ -306,7 +304,7 @@ impl Strategy for StandoffStrategy {
         match alpha_root(field, v_t, v0) {
             Some(alpha) => {
                 let va = [alpha * field[0] + v_t[0], alpha * field[1] + v_t[1]]; // (D-22)
-                factors.insert(2, ("alpha".into(), fmt(alpha)));
+                factors.insert(2, ("alpha", fmt(alpha)));
                 Update {
                     command: Command {
                         heading: libm::atan2(va[1], va[0]),
@@ -318,8 +316,8 @@ impl Strategy for StandoffStrategy {
             }
             None => {
                 // D-7: no α ≥ 0; full speed along v_t, stand-off cannot be maintained.
-                factors.insert(2, ("alpha".into(), "none".into()));
-                factors.push(("standoff".into(), "cannot-keep-up".into()));
+                factors.insert(2, ("alpha", "none".into()));
+                factors.push(("standoff", "cannot-keep-up".into()));
                 Update {
                     command: Command {
                         heading: est.heading,

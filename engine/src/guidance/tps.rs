@@ -72,7 +72,7 @@ use crate::error::EngineError;
 use crate::guidance::route::Router;
 use crate::guidance::{Context, Strategy, Update};
 use crate::plan;
-use crate::trajectory::Region;
+use crate::trajectory::{Factor, FactorValue, Region};
 use crate::vehicle::{Command, Limits, wrap_pi};
 use crate::world::ptem::{Ptem, Snapshot, classify};
 
@@ -169,8 +169,8 @@ pub fn speed_order(vc: f64, v_lower: f64, v_upper: f64, n: usize) -> Vec<(f64, i
     out
 }
 
-fn fmt_f(v: f64) -> String {
-    format!("{v:.6}")
+fn fmt_f(v: f64) -> FactorValue<'static> {
+    FactorValue::fixed(v, 6)
 }
 
 enum SearchResult {
@@ -345,21 +345,15 @@ impl Strategy for WaypointStrategy {
         let explain = self.explain;
         let mut factors = Vec::new();
         if explain {
-            factors.push(("waypoint".to_string(), self.next.to_string()));
+            factors.push(("waypoint", FactorValue::count(self.next)));
             if goal != waypoint {
-                factors.push((
-                    "route_point_m".to_string(),
-                    format!("({:.0}, {:.0})", goal[0], goal[1]),
-                ));
+                factors.push(("route_point_m", FactorValue::point(goal, 0)));
             }
             factors.extend([
-                ("psi_t_deg".to_string(), fmt_f(psi_t.to_degrees())),
-                (
-                    "psi_ref_deg".to_string(),
-                    fmt_f((psi_c + d_ref).to_degrees()),
-                ),
-                ("arc1_in_A1".to_string(), format!("{arc1_a1}/{n}")),
-                ("arc2_in_A3".to_string(), format!("{arc2_a3}/{n}")),
+                ("psi_t_deg", fmt_f(psi_t.to_degrees())),
+                ("psi_ref_deg", fmt_f((psi_c + d_ref).to_degrees())),
+                ("arc1_in_A1", FactorValue::ratio(arc1_a1, n)),
+                ("arc2_in_A3", FactorValue::ratio(arc2_a3, n)),
             ]);
         }
         let straight = Command {
@@ -393,7 +387,7 @@ impl Strategy for WaypointStrategy {
                 .collect()
         };
         if explain {
-            factors.push(("eliminated".to_string(), (n - alive.len()).to_string()));
+            factors.push(("eliminated", FactorValue::count(n - alive.len())));
         }
         // The map at each speed point's arrival time at the Arc1 points (TPS); SCH and SIM have
         // the one speed V_c and keep their map (t, 0).
@@ -430,7 +424,7 @@ impl Strategy for WaypointStrategy {
             }
         };
         if explain {
-            factors.push(("f_per_km2".to_string(), fmt_f(f * 1e6)));
+            factors.push(("f_per_km2", fmt_f(f * 1e6)));
         }
         let cmd = Command {
             heading: wrap_pi(psi_c + d),
@@ -537,14 +531,14 @@ fn search_headings(d_ref: f64, psi_max: f64, on_edge: bool, n_h: usize) -> Vec<(
 fn explained(
     cmd: Command,
     state: &str,
-    factors: Option<Vec<(String, String)>>,
-    reason: &str,
+    factors: Option<Vec<Factor>>,
+    reason: &'static str,
     evals: usize,
 ) -> Update {
     let factors = match factors {
         Some(mut factors) => {
-            factors.push(("reason".to_string(), reason.to_string()));
-            factors.push(("evaluations".to_string(), evals.to_string()));
+            factors.push(("reason", reason.into()));
+            factors.push(("evaluations", FactorValue::count(evals)));
             factors
         }
         None => Vec::new(),

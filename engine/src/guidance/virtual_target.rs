@@ -47,6 +47,7 @@ use crate::estimation::TargetEstimate;
 use crate::guidance::gradient::{GradientTracker, TrackInput};
 use crate::guidance::{Context, Strategy, Update, route};
 use crate::plan::{self, Vec2};
+use crate::trajectory::{Factor, FactorValue};
 use crate::world::ptem::Ptem;
 
 /// A straight-line virtual target: leaves `origin` at `t0` at `speed` towards `goal` and stops
@@ -356,7 +357,7 @@ impl Strategy for VirtualTargetStrategy {
     }
 
     fn update(&mut self, ctx: &Context<'_>) -> Update {
-        let mut extra: Vec<(String, String)> = Vec::new();
+        let mut extra: Vec<Factor> = Vec::new();
         if let Some(rv) = self.rendezvous {
             let due = self.next_replan as f64 * rv.replan_s;
             if ctx.t >= due - 1e-9 * due.max(1.0) {
@@ -364,8 +365,8 @@ impl Strategy for VirtualTargetStrategy {
                 if let Some((v_req, _)) = self.replan(ctx.state.p, ctx.t, Some(ctx.ptem))
                     && self.explain
                 {
-                    extra.push(("vt_replanned".into(), "yes".into()));
-                    extra.push(("vt_required_mps".into(), format!("{v_req:.6}")));
+                    extra.push(("vt_replanned", "yes".into()));
+                    extra.push(("vt_required_mps", FactorValue::fixed(v_req, 6)));
                     let clip = if v_req > rv.speed_max_mps {
                         "vmax"
                     } else if v_req < rv.speed_min_mps {
@@ -377,7 +378,7 @@ impl Strategy for VirtualTargetStrategy {
                     } else {
                         "none"
                     };
-                    extra.push(("vt_speed_clip".into(), clip.into()));
+                    extra.push(("vt_speed_clip", clip.into()));
                 }
             }
         }
@@ -388,21 +389,19 @@ impl Strategy for VirtualTargetStrategy {
             return up;
         }
         let vt = self.path.state(ctx.t);
-        let mut f = vec![
-            ("vt_x_m".to_string(), format!("{:.3}", vt.p[0])),
-            ("vt_y_m".to_string(), format!("{:.3}", vt.p[1])),
+        let mut f: Vec<Factor> = vec![
+            ("vt_x_m", FactorValue::fixed(vt.p[0], 3)),
+            ("vt_y_m", FactorValue::fixed(vt.p[1], 3)),
+            ("vt_heading_deg", FactorValue::deg(vt.heading, 4)),
+            ("vt_speed_mps", FactorValue::fixed(vt.speed, 6)),
             (
-                "vt_heading_deg".to_string(),
-                format!("{:.4}", vt.heading.to_degrees()),
-            ),
-            ("vt_speed_mps".to_string(), format!("{:.6}", vt.speed)),
-            (
-                "vt_arrived".to_string(),
+                "vt_arrived",
                 if self.path.arrived(ctx.t) {
-                    "yes".into()
+                    "yes"
                 } else {
-                    "no".into()
-                },
+                    "no"
+                }
+                .into(),
             ),
         ];
         f.extend(extra);

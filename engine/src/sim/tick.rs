@@ -5,7 +5,7 @@ use super::setup::{Loop, VehicleRun};
 use crate::estimation::{TargetEstimate, TruthEstimator};
 use crate::guidance::Context;
 use crate::plan::{self, Estimator, MeanLaw};
-use crate::trajectory::{Decision, SampleRef};
+use crate::trajectory::{FactorValue, SampleRef};
 use crate::vehicle::{Limits, State};
 use crate::world::ptem::{CollisionField, Ptem};
 use std::sync::Arc;
@@ -82,7 +82,7 @@ fn own_map<'m>(
 /// One guidance update of vehicle `r` on map `ptem`: the strategy's command, passed through the
 /// vehicle's hard constraints ([`crate::guidance::guard`]: zones, area, the `intruders` it
 /// senses) and clamped into the admissible ranges, becomes the vehicle's command and is recorded
-/// as a [`Decision`].
+/// as a [`Decision`](crate::Decision).
 /// Without `record` (a flight nobody explains) neither the guard's factors nor the decision are
 /// made; the command is the same.
 fn guide(r: &mut VehicleRun<'_>, ptem: &Ptem, t: f64, ts: f64, intruders: &[State], record: bool) {
@@ -101,17 +101,14 @@ fn guide(r: &mut VehicleRun<'_>, ptem: &Ptem, t: f64, ts: f64, intruders: &[Stat
         let (cmd, why) = g.filter(t, ts, &r.state, up.command);
         if let Some(why) = why {
             if record {
-                up.factors.push(("guard".into(), why.into()));
+                up.factors.push(("guard", why.into()));
                 up.factors.push((
-                    "guard_deflection_deg".into(),
-                    format!(
-                        "{:.1}",
-                        crate::vehicle::wrap_pi(cmd.heading - up.command.heading).to_degrees()
-                    ),
+                    "guard_deflection_deg",
+                    FactorValue::deg(crate::vehicle::wrap_pi(cmd.heading - up.command.heading), 1),
                 ));
                 if !g.sensed().is_empty() {
                     up.factors
-                        .push(("intruders_sensed".into(), g.sensed().len().to_string()));
+                        .push(("intruders_sensed", FactorValue::count(g.sensed().len())));
                 }
             }
             up.command = cmd;
@@ -126,16 +123,12 @@ fn guide(r: &mut VehicleRun<'_>, ptem: &Ptem, t: f64, ts: f64, intruders: &[Stat
     }
     let mut factors = up.factors;
     if cmd != up.command {
-        factors.push(("clamped".into(), "true".into()));
+        factors.push(("clamped", "true".into()));
     }
-    r.last_state = Some(up.state.clone());
-    r.traj.decisions.push(Decision {
-        t_s: t,
-        state: up.state,
-        factors,
-        heading_cmd_rad: cmd.heading,
-        speed_cmd_mps: cmd.speed,
-    });
+    r.traj
+        .decisions
+        .push_values(t, &up.state, factors, cmd.heading, cmd.speed);
+    r.last_state = Some(up.state);
 }
 
 /// Record vehicle `r`'s sample at `t`.

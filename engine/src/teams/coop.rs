@@ -63,6 +63,7 @@ use crate::guidance::gradient::{GradientTracker, TrackInput, predict};
 use crate::guidance::{Context, Strategy, Update};
 use crate::plan::{self, CoopMode, CoopTracking, Plan, Vec2};
 use crate::teams::TeamBehaviour;
+use crate::trajectory::{Factor, FactorValue, ListLayout, NumFmt};
 use crate::vehicle::Command;
 use crate::world::ptem::{LocalSubset, Ptem, Snapshot};
 
@@ -233,11 +234,15 @@ impl CoopMemberStrategy {
     }
 }
 
-fn list(v: &[f64], scale: f64) -> String {
-    v.iter()
-        .map(|x| format!("{:.6}", x * scale))
-        .collect::<Vec<_>>()
-        .join(",")
+/// `{:.6}` of each `x · scale`, joined by `,`.
+fn list(v: &[f64], scale: f64) -> FactorValue<'static> {
+    FactorValue::list(v.iter().map(|x| x * scale).collect(), 6)
+}
+
+/// `{:.3};{:.3}` of each point, joined by `,`.
+fn points(v: impl Iterator<Item = Vec2>) -> FactorValue<'static> {
+    let xy: Vec<f64> = v.flat_map(|p| [p[0], p[1]]).collect();
+    FactorValue::List(ListLayout::SemiPairs, NumFmt::Fixed(3), xy.into())
 }
 
 impl Strategy for CoopMemberStrategy {
@@ -253,7 +258,7 @@ impl Strategy for CoopMemberStrategy {
         };
         let Some(est) = ctx.target else {
             let mut up = self.tracker.analyse(ctx, None).to_update();
-            up.factors.insert(0, ("coop_mode".into(), mode.into()));
+            up.factors.insert(0, ("coop_mode", mode.into()));
             return up;
         };
         let positions: Vec<Vec2> = {
@@ -299,43 +304,27 @@ impl Strategy for CoopMemberStrategy {
             };
         }
         let mut up = a.to_update();
-        let r_min: Vec<String> = step
-            .disks
-            .iter()
-            .map(|d| format!("{:.3};{:.3}", d.r_min[0], d.r_min[1]))
-            .collect();
         let f_min: Vec<f64> = step.disks.iter().map(|d| d.f_min).collect();
         let d_min: Vec<f64> = step.disks.iter().map(|d| d.d_min).collect();
-        let mut f: Vec<(String, String)> = vec![
-            ("coop_mode".into(), mode.into()),
-            ("r_p_m".into(), list(&self.radii, 1.0)),
+        let mut f: Vec<Factor> = vec![
+            ("coop_mode", mode.into()),
+            ("r_p_m", list(&self.radii, 1.0)),
+            ("disk_centre_m", points(step.disks.iter().map(|d| d.centre))),
+            ("r_min_m", points(step.disks.iter().map(|d| d.r_min))),
+            ("f_min_per_km2", list(&f_min, 1e6)),
+            ("d_min_m", list(&d_min, 1.0)),
+            ("J_t", FactorValue::exp(step.j_t, 9)),
             (
-                "disk_centre_m".into(),
-                step.disks
-                    .iter()
-                    .map(|d| format!("{:.3};{:.3}", d.centre[0], d.centre[1]))
-                    .collect::<Vec<_>>()
-                    .join(","),
-            ),
-            ("r_min_m".into(), r_min.join(",")),
-            ("f_min_per_km2".into(), list(&f_min, 1e6)),
-            ("d_min_m".into(), list(&d_min, 1.0)),
-            ("J_t".into(), format!("{:.9e}", step.j_t)),
-            (
-                "grad_J".into(),
-                step.gradient
-                    .iter()
-                    .map(|g| format!("{g:.6e}"))
-                    .collect::<Vec<_>>()
-                    .join(","),
+                "grad_J",
+                FactorValue::List(
+                    ListLayout::Comma,
+                    NumFmt::Exp(6),
+                    step.gradient.to_vec().into(),
+                ),
             ),
             (
-                "radii_updated".into(),
-                if step.updated {
-                    "yes".into()
-                } else {
-                    "no".into()
-                },
+                "radii_updated",
+                if step.updated { "yes" } else { "no" }.into(),
             ),
         ];
         f.append(&mut up.factors);

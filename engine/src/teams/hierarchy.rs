@@ -48,6 +48,7 @@ use crate::guidance::tps::{Mode, WaypointStrategy};
 use crate::guidance::{Context, Strategy, Update};
 use crate::plan::{self, Plan, Vec2};
 use crate::teams::{TeamBehaviour, TeamSummary};
+use crate::trajectory::{Factor, FactorValue, NumFmt};
 use crate::vehicle::State;
 
 const SQRT3: f64 = 1.732_050_807_568_877_2;
@@ -666,16 +667,16 @@ impl Strategy for Member {
             return u;
         }
         let sh = self.shared.lock().expect("hierarchy state");
-        let mut f = vec![
-            ("sub-team".to_string(), self.sub_team.clone()),
+        let mut f: Vec<Factor> = vec![
+            ("sub-team", self.sub_team.clone().into()),
             (
-                "leader".to_string(),
-                sh.leader[self.slot].map_or("none".into(), |l| self.names[l].clone()),
+                "leader",
+                sh.leader[self.slot].map_or("none".into(), |l| self.names[l].clone().into()),
             ),
             (
-                "give-up loss".to_string(),
+                "give-up loss",
                 if self.loss_m.is_finite() {
-                    format!("{:.0} m", self.loss_m)
+                    FactorValue::Num(self.loss_m, NumFmt::FixedMetres(0))
                 } else {
                     "no other member".into()
                 },
@@ -684,8 +685,8 @@ impl Strategy for Member {
         match self.queue.first() {
             Some(&k) => {
                 u.state = format!("task t{}", k + 1);
-                f.push(("task".into(), format!("t{}", k + 1)));
-                f.push(("assignment".into(), sh.how[k].clone()));
+                f.push(("task", format!("t{}", k + 1).into()));
+                f.push(("assignment", sh.how[k].clone().into()));
             }
             None => u.state = "own waypoints".into(),
         }

@@ -3,8 +3,10 @@
 //! (issue 16). The serde form is the row form, byte for byte: a `Samples` serialises exactly as
 //! the `Vec<Sample>` it replaced, a `Decisions` as the `Vec<Decision>`.
 
+use super::factor::{self, FactorValue};
 use super::{Decision, Region, Sample};
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
+use std::borrow::Cow;
 use std::collections::HashMap;
 use std::sync::Arc;
 
@@ -563,8 +565,10 @@ impl<'de> Deserialize<'de> for Samples {
 
 /// The guidance decisions of one entity, column-wise. States and factor names are interned, and
 /// so is each decision's list of factor names (its "schema": a strategy gives the same names in
-/// the same order at most updates); the factor values are one byte buffer, each value a length
-/// byte (255: a 4-byte length follows) and its UTF-8 text.
+/// the same order at most updates). The factor values are stored as what they are
+/// ([`FactorValue`]): their numbers in one `f64` column, and per value a rule id byte in one
+/// byte buffer, followed there by a list's count, an integer, a ratio, the id of an interned word
+/// or inline text; the text is made only when a value is read as text.
 #[derive(Debug, Clone, Default)]
 pub struct Decisions {
     t: Vec<f64>,
@@ -572,9 +576,12 @@ pub struct Decisions {
     speed_cmd: Vec<f64>,
     state: Vec<u32>,
     schema: Vec<u32>,
-    /// Decision `i`'s values are `text[text_end[i-1] .. text_end[i]]`.
+    /// Decision `i`'s values are `text[text_end[i-1] .. text_end[i]]` (rule ids and payloads)
+    /// with the numbers `nums[num_end[i-1] .. num_end[i]]`.
     text_end: Vec<u32>,
     text: Vec<u8>,
+    num_end: Vec<u32>,
+    nums: Vec<f64>,
     names: Interner,
     schemas: Schemas,
 }
@@ -664,36 +671,51 @@ pub struct Factors<'a> {
     names: &'a Interner,
     schema: &'a [u32],
     text: &'a [u8],
+    nums: &'a [f64],
 }
 
-/// The (factor, value) pairs of one decision, in order.
+/// The (factor, value) pairs of one decision, in order, the values as stored
+/// ([`FactorValue`]: numbers with their rule, or text).
 #[derive(Debug, Clone)]
-pub struct FactorsIter<'a> {
+pub struct FactorValues<'a> {
     names: &'a Interner,
     schema: std::slice::Iter<'a, u32>,
     text: &'a [u8],
+    nums: &'a [f64],
 }
 
-impl<'a> Iterator for FactorsIter<'a> {
-    type Item = (&'a str, &'a str);
-    fn next(&mut self) -> Option<(&'a str, &'a str)> {
+impl<'a> Iterator for FactorValues<'a> {
+    type Item = (&'a str, FactorValue<'a>);
+    fn next(&mut self) -> Option<(&'a str, FactorValue<'a>)> {
         let &id = self.schema.next()?;
-        let (n, rest) = match self.text.split_first() {
-            Some((&255, rest)) => {
-                let (len, rest) = rest.split_at(4);
-                let len = u32::from_le_bytes([len[0], len[1], len[2], len[3]]);
-                (len as usize, rest)
-            }
-            Some((&n, rest)) => (n as usize, rest),
-            None => (0, self.text),
-        };
-        let (v, rest) = rest.split_at(n);
-        self.text = rest;
-        let v = std::str::from_utf8(v).expect("factor values are stored from `str`s");
-        Some((self.names.get(id), v))
+        let names = self.names;
+        let v = factor::decode(&mut self.text, &mut self.nums, |k| names.get(k));
+        Some((names.get(id), v))
     }
     fn size_hint(&self) -> (usize, Option<usize>) {
         self.schema.size_hint()
+    }
+}
+
+impl ExactSizeIterator for FactorValues<'_> {}
+
+/// The (factor, value) pairs of one decision, in order, the values as text (borrowed where they
+/// are stored as text, printed by their rule where they are numbers).
+#[derive(Debug, Clone)]
+pub struct FactorsIter<'a>(FactorValues<'a>);
+
+impl<'a> Iterator for FactorsIter<'a> {
+    type Item = (&'a str, Cow<'a, str>);
+    fn next(&mut self) -> Option<(&'a str, Cow<'a, str>)> {
+        let (k, v) = self.0.next()?;
+        let v = match v {
+            FactorValue::Text(s) => s,
+            v => Cow::Owned(v.to_string()),
+        };
+        Some((k, v))
+    }
+    fn size_hint(&self) -> (usize, Option<usize>) {
+        self.0.size_hint()
     }
 }
 
@@ -706,27 +728,37 @@ impl<'a> Factors<'a> {
     pub fn is_empty(&self) -> bool {
         self.schema.is_empty()
     }
-    /// Pair `k`; panics past the end.
+    /// Pair `k`, the value as text; panics past the end.
     #[track_caller]
-    pub fn at(&self, k: usize) -> (&'a str, &'a str) {
+    pub fn at(&self, k: usize) -> (&'a str, Cow<'a, str>) {
         assert!(k < self.len(), "factor {k} of {}", self.len());
         self.iter().nth(k).expect("k < len")
     }
+    /// The pairs, values as text.
     pub fn iter(&self) -> FactorsIter<'a> {
-        FactorsIter {
+        FactorsIter(self.values())
+    }
+    /// The pairs, values as stored (numbers with their rule, or text).
+    pub fn values(&self) -> FactorValues<'a> {
+        FactorValues {
             names: self.names,
             schema: self.schema.iter(),
             text: self.text,
+            nums: self.nums,
         }
     }
-    /// The value of the first factor named `name`.
-    pub fn get(&self, name: &str) -> Option<&'a str> {
+    /// The value of the first factor named `name`, as text.
+    pub fn get(&self, name: &str) -> Option<Cow<'a, str>> {
         self.iter().find(|(k, _)| *k == name).map(|(_, v)| v)
+    }
+    /// The value of the first factor named `name`, as stored.
+    pub fn value(&self, name: &str) -> Option<FactorValue<'a>> {
+        self.values().find(|(k, _)| *k == name).map(|(_, v)| v)
     }
 }
 
 impl<'a> IntoIterator for Factors<'a> {
-    type Item = (&'a str, &'a str);
+    type Item = (&'a str, Cow<'a, str>);
     type IntoIter = FactorsIter<'a>;
     fn into_iter(self) -> FactorsIter<'a> {
         self.iter()
@@ -734,9 +766,10 @@ impl<'a> IntoIterator for Factors<'a> {
 }
 
 impl Serialize for Factors<'_> {
-    /// As the `Vec<(String, String)>` it replaced: an array of two-element arrays.
+    /// As the `Vec<(String, String)>` it replaced: an array of two-element arrays (a number's
+    /// text printed straight into the output).
     fn serialize<S: Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
-        ser.collect_seq(self.iter())
+        ser.collect_seq(self.values())
     }
 }
 
@@ -759,8 +792,10 @@ impl Decisions {
         self.schema.clear();
         self.text_end.clear();
         self.text.clear();
+        self.num_end.clear();
+        self.nums.clear();
     }
-    /// Append a decision given by parts (no owned [`Decision`] needed).
+    /// Append a decision given by parts, the factor values as text (kept as text, inline).
     pub fn push_parts<'s>(
         &mut self,
         t_s: f64,
@@ -768,6 +803,39 @@ impl Decisions {
         factors: impl IntoIterator<Item = (&'s str, &'s str)>,
         heading_cmd_rad: f64,
         speed_cmd_mps: f64,
+    ) {
+        self.push_with(
+            t_s,
+            state,
+            factors
+                .into_iter()
+                .map(|(k, v)| (k, FactorValue::Text(Cow::Borrowed(v)))),
+            heading_cmd_rad,
+            speed_cmd_mps,
+            false,
+        )
+    }
+    /// Append a guidance update's decision, the factor values as the numbers they are
+    /// ([`FactorValue`]); borrowed words (the engine's `&'static str`s) are interned, owned text
+    /// is kept inline.
+    pub fn push_values<'s>(
+        &mut self,
+        t_s: f64,
+        state: &str,
+        factors: impl IntoIterator<Item = (&'s str, FactorValue<'s>)>,
+        heading_cmd_rad: f64,
+        speed_cmd_mps: f64,
+    ) {
+        self.push_with(t_s, state, factors, heading_cmd_rad, speed_cmd_mps, true)
+    }
+    fn push_with<'s>(
+        &mut self,
+        t_s: f64,
+        state: &str,
+        factors: impl IntoIterator<Item = (&'s str, FactorValue<'s>)>,
+        heading_cmd_rad: f64,
+        speed_cmd_mps: f64,
+        intern_words: bool,
     ) {
         self.t.push(t_s);
         self.heading_cmd.push(heading_cmd_rad);
@@ -778,20 +846,21 @@ impl Decisions {
         for (k, v) in factors {
             let id = self.names.intern(k);
             self.schemas.scratch.push(id);
-            match u8::try_from(v.len()) {
-                Ok(n) if n < 255 => self.text.push(n),
-                _ => {
-                    self.text.push(255);
-                    let n = u32::try_from(v.len()).expect("a factor value under 4 GiB");
-                    self.text.extend_from_slice(&n.to_le_bytes());
-                }
-            }
-            self.text.extend_from_slice(v.as_bytes());
+            let names = &mut self.names;
+            let mut intern = |s: &str| names.intern(s);
+            factor::encode(
+                &v,
+                &mut self.text,
+                &mut self.nums,
+                intern_words.then_some(&mut intern as &mut dyn FnMut(&str) -> u32),
+            );
         }
         let schema = self.schemas.intern_scratch();
         self.schema.push(schema);
         self.text_end
             .push(u32::try_from(self.text.len()).expect("factor text under 4 GiB"));
+        self.num_end
+            .push(u32::try_from(self.nums.len()).expect("fewer than 2³² factor numbers"));
     }
     pub fn push(&mut self, d: Decision) {
         self.push_parts(
@@ -803,10 +872,10 @@ impl Decisions {
         )
     }
     fn row(&self, i: usize) -> DecisionRef<'_> {
-        let from = if i == 0 {
-            0
+        let (from, num_from) = if i == 0 {
+            (0, 0)
         } else {
-            self.text_end[i - 1] as usize
+            (self.text_end[i - 1] as usize, self.num_end[i - 1] as usize)
         };
         DecisionRef {
             t_s: self.t[i],
@@ -815,6 +884,7 @@ impl Decisions {
                 names: &self.names,
                 schema: self.schemas.get(self.schema[i]),
                 text: &self.text[from..self.text_end[i] as usize],
+                nums: &self.nums[num_from..self.num_end[i] as usize],
             },
             heading_cmd_rad: self.heading_cmd[i],
             speed_cmd_mps: self.speed_cmd[i],
@@ -858,13 +928,21 @@ impl Decisions {
         self.schema.shrink_to_fit();
         self.text_end.shrink_to_fit();
         self.text.shrink_to_fit();
+        self.num_end.shrink_to_fit();
+        self.nums.shrink_to_fit();
         self.names.shrink_to_fit();
         self.schemas.shrink_to_fit();
     }
     /// Bytes held on the heap, from capacities.
     pub fn heap_bytes(&self) -> usize {
-        8 * (self.t.capacity() + self.heading_cmd.capacity() + self.speed_cmd.capacity())
-            + 4 * (self.state.capacity() + self.schema.capacity() + self.text_end.capacity())
+        8 * (self.t.capacity()
+            + self.heading_cmd.capacity()
+            + self.speed_cmd.capacity()
+            + self.nums.capacity())
+            + 4 * (self.state.capacity()
+                + self.schema.capacity()
+                + self.text_end.capacity()
+                + self.num_end.capacity())
             + self.text.capacity()
             + self.names.heap_bytes()
             + self.schemas.heap_bytes()

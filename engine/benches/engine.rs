@@ -17,7 +17,9 @@
 //!   half the points outside): `reference_plain_crossing` (a bare crossing-number loop, no
 //!   boundary test), `before_parry_alloc_boundary` (what `sortie-checker`'s `inside` did before:
 //!   a `Vec` per query, parry's `point_in_poly2d`, boundary distance for every outside point),
-//!   `polygon_contains` (allocation-free, unprepared) and `prepared_contains`.
+//!   `polygon_contains` (allocation-free, unprepared), `prepared_contains` (`PreparedPolygon`,
+//!   the y-slab kernel) and `before_prepared_flat_edges` (`PreparedPolygon::flat`, the prepared
+//!   kernel before the slabs: every edge's term and box per query).
 //! - `gradient_update_17_threats` vs `point_search_update_17_threats`: one Ch. 7 / Ch. 6 update
 //!   (explanation included) on the 17-Gaussian Ch. 7 map, UAV at the edge of r1 tracking the
 //!   case-1 target ([Z] §7.3: the gradient search is ≈ 10× cheaper).
@@ -498,6 +500,11 @@ fn bench_polygon(c: &mut Criterion) {
     });
     g.bench_function("prepared_contains", |b| {
         b.iter(|| black_box(count(&pts, |p| prep.contains(p))))
+    });
+    let flat = PreparedPolygon::flat(&poly);
+    assert!(prep.is_slabbed() && !flat.is_slabbed());
+    g.bench_function("before_prepared_flat_edges", |b| {
+        b.iter(|| black_box(count(&pts, |p| flat.contains(p))))
     });
     g.finish();
 }

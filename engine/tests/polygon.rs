@@ -1,5 +1,5 @@
-//! Point in polygon: `zones::PreparedPolygon` and `zones::polygon_contains` against a separately
-//! written brute force, the exact winding number in integer arithmetic (i128), on polygons
+//! Point in polygon: `zones::PreparedPolygon` (the y-slab kernel) and `zones::polygon_contains`
+//! against a separately written brute force, the exact winding number in integer arithmetic (i128), on polygons
 //! with small dyadic vertices where the kernel's floating arithmetic is exact too. The points
 //! include every vertex, points on every edge (at quarter fractions), points a quarter-unit off
 //! each edge, and a dense lattice over the bounding box. Convention under test: closed polygon,
@@ -202,6 +202,7 @@ fn points_for(poly: &[[f64; 2]], rng: &mut ChaCha8Rng) -> Vec<[f64; 2]> {
 #[track_caller]
 fn check(poly: &[[f64; 2]], pts: &[[f64; 2]]) -> (usize, usize) {
     let prep = PreparedPolygon::new(poly);
+    assert!(prep.is_slabbed());
     let mut counts = (0, 0);
     for &p in pts {
         let want = oracle(poly, p);
@@ -283,4 +284,265 @@ fn forall_random_point_off_the_boundary_contains_matches_parry() {
             assert_eq!(prep.crossing_parity(p), peer, "{p:?}");
         }
     }
+}
+
+/// A convex polygon: `n` lattice points at sorted angles on a circle (rounding to the lattice
+/// can dent it; retried until simple).
+fn convex(rng: &mut ChaCha8Rng, n: usize, c: [f64; 2], r: f64) -> Vec<[f64; 2]> {
+    loop {
+        let mut ang: Vec<f64> = (0..n)
+            .map(|_| rng.random_range(0.0..std::f64::consts::TAU))
+            .collect();
+        ang.sort_by(f64::total_cmp);
+        let poly: Vec<[f64; 2]> = ang
+            .iter()
+            .map(|&a| {
+                [
+                    ((c[0] + r * a.cos()) * Q).round() / Q,
+                    ((c[1] + r * a.sin()) * Q).round() / Q,
+                ]
+            })
+            .collect();
+        let mut dedup = poly.clone();
+        dedup.dedup();
+        if dedup.len() == n && poly[0] != poly[n - 1] && is_simple(&poly) {
+            return poly;
+        }
+    }
+}
+
+/// A comb: a base bar and `k` teeth of random widths, gaps and heights (heights from a few
+/// values, so many horizontal edges share an ordinate and many vertical edges span one slab).
+fn comb(rng: &mut ChaCha8Rng, k: usize) -> Vec<[f64; 2]> {
+    let heights = [2.0, 3.0, 3.5, 5.0, 5.25];
+    let mut top = Vec::new();
+    let mut x = 0.0;
+    for _ in 0..k {
+        let w = f64::from(rng.random_range(1..4u32)) * 0.25;
+        let h = heights[rng.random_range(0..heights.len())];
+        top.push([x, h]);
+        top.push([x + w, h]);
+        x += w;
+        let gap = f64::from(rng.random_range(1..5u32)) * 0.25;
+        top.push([x, 1.0]);
+        top.push([x + gap, 1.0]);
+        x += gap;
+    }
+    // Base left to right, up the right end, teeth from right to left (counter-clockwise).
+    let mut poly = vec![[0.0, 0.0], [x, 0.0]];
+    poly.extend(top.iter().rev());
+    poly.dedup();
+    poly
+}
+
+/// An x-monotone polygon whose upper chain zigzags (a horizontal line crosses it up to `k`
+/// times: many edges per slab), ordinates from a small set so that horizontal edges and
+/// repeated vertex ordinates occur, vertical edges where both chains share an abscissa.
+fn zigzag(rng: &mut ChaCha8Rng, k: usize) -> Vec<[f64; 2]> {
+    let mut xs: Vec<f64> = (0..k)
+        .map(|_| f64::from(rng.random_range(0..200u32)) * 0.25)
+        .collect();
+    xs.sort_by(f64::total_cmp);
+    xs.dedup();
+    if xs.len() < 2 {
+        xs.push(xs[0] + 0.25);
+    }
+    let up: Vec<[f64; 2]> = xs
+        .iter()
+        .map(|&x| [x, f64::from(rng.random_range(1..12u32)) * 0.5])
+        .collect();
+    let lo: Vec<[f64; 2]> = xs
+        .iter()
+        .map(|&x| [x, -f64::from(rng.random_range(0..6u32)) * 0.5])
+        .collect();
+    let mut poly = lo;
+    poly.extend(up.iter().rev());
+    // Collinear runs are fine; drop exact repeats.
+    poly.dedup();
+    poly
+}
+
+/// Extra points for the slab kernel's edge cases: every lattice point on each edge (up to 16
+/// per edge, evenly spread), and points on the horizontal lines through each vertex (slab
+/// boundaries) at random abscissae and a quarter either side of the vertex.
+fn boundary_points(poly: &[[f64; 2]], rng: &mut ChaCha8Rng) -> Vec<[f64; 2]> {
+    let n = poly.len();
+    let mut pts = Vec::new();
+    let (x0, x1) = poly
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), q| {
+            (l.min(q[0]), h.max(q[0]))
+        });
+    for i in 0..n {
+        let (a, b) = (to_int(poly[i]), to_int(poly[(i + 1) % n]));
+        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+        let g = gcd(dx.unsigned_abs(), dy.unsigned_abs()).max(1) as i128;
+        let step = (g / 16).max(1);
+        let mut k = 0;
+        while k <= g {
+            pts.push([
+                (a[0] + k * dx / g) as f64 / Q,
+                (a[1] + k * dy / g) as f64 / Q,
+            ]);
+            k += step;
+        }
+        let v = poly[i];
+        for ox in [-0.25, 0.25] {
+            pts.push([v[0] + ox, v[1]]);
+        }
+        for _ in 0..8 {
+            pts.push([(rng.random_range(x0 - 1.0..x1 + 1.0) * Q).round() / Q, v[1]]);
+        }
+    }
+    pts
+}
+
+fn gcd(a: u128, b: u128) -> u128 {
+    if b == 0 { a } else { gcd(b, a % b) }
+}
+
+use proptest::prelude::*;
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 96, ..ProptestConfig::default() })]
+
+    /// Random simple polygons of four families (convex, star, comb, zigzag), either
+    /// orientation, against the exact integer winding number on lattice points: every vertex,
+    /// every lattice point on the edges, points on the slab boundaries and a dense random set.
+    #[test]
+    fn forall_random_simple_polygon_the_slab_kernel_is_the_exact_winding_number(
+        family in 0..4usize,
+        size in 3..48usize,
+        reverse in any::<bool>(),
+        seed in any::<u64>(),
+    ) {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let c = [
+            f64::from(rng.random_range(-400..400i32)),
+            f64::from(rng.random_range(-400..400i32)),
+        ];
+        let mut poly = match family {
+            0 => convex(&mut rng, size, c, 8.0 * size as f64),
+            1 => star(&mut rng, size, c, 10.0 * size as f64),
+            2 => comb(&mut rng, size / 3 + 1),
+            _ => zigzag(&mut rng, size + 2),
+        };
+        if reverse {
+            poly.reverse();
+        }
+        prop_assert!(is_simple(&poly), "{poly:?}");
+        let prep = PreparedPolygon::new(&poly);
+        prop_assert!(prep.is_slabbed());
+        let mut pts = points_for(&poly, &mut rng);
+        pts.extend(boundary_points(&poly, &mut rng));
+        for &p in &pts {
+            let want = oracle(&poly, p);
+            prop_assert_eq!(prep.contains(p), want, "{:?} in {:?}", p, poly);
+        }
+    }
+}
+
+/// No output change on points the lattice oracle cannot reach: non-dyadic polygons (the
+/// benchmark's star, a rotated comb, far from the origin) and points rounded onto or a few ulps
+/// off each edge (`a + t (b − a)` for random `t`, so the rounded distance or cross product is 0
+/// for some and not others), vertices, and points near them. The reference is
+/// [`polygon_contains`], the unprepared flat kernel the slabs replace (`PreparedPolygon`'s
+/// documented contract is to answer as it does bit for bit); the parity alone is checked
+/// against `PreparedPolygon::flat`.
+#[test]
+fn forall_near_boundary_float_point_the_slab_kernel_answers_as_the_flat_kernel() {
+    let mut rng = ChaCha8Rng::seed_from_u64(1616);
+    let mut polys: Vec<Vec<[f64; 2]>> = Vec::new();
+    for &(off, scale) in &[(0.0, 1.0), (3.7e5, 1.0), (-1.2e6, 0.01), (0.0, 1e-6)] {
+        polys.push(
+            (0..20)
+                .map(|i| {
+                    let a = std::f64::consts::TAU * f64::from(i) / 20.0;
+                    let r = if i % 2 == 0 { 2_500.0 } else { 1_000.0 } * scale;
+                    [off + r * a.cos(), off + r * a.sin()]
+                })
+                .collect(),
+        );
+        let (s, co) = (0.3f64.sin(), 0.3f64.cos());
+        polys.push(
+            comb(&mut rng, 12)
+                .iter()
+                .map(|q| {
+                    let (x, y) = (q[0] * 100.0 * scale, q[1] * 100.0 * scale);
+                    [off + co * x - s * y, off + s * x + co * y]
+                })
+                .collect(),
+        );
+        // Unrotated too: exactly horizontal edges with non-dyadic ordinates.
+        polys.push(
+            comb(&mut rng, 12)
+                .iter()
+                .map(|q| [off + q[0] * 0.1 * scale, off + q[1] * 0.1 * scale])
+                .collect(),
+        );
+    }
+    let (mut on, mut total) = (0usize, 0usize);
+    for poly in &polys {
+        let prep = PreparedPolygon::new(poly);
+        let flat = PreparedPolygon::flat(poly);
+        assert!(prep.is_slabbed());
+        let n = poly.len();
+        let mut pts: Vec<[f64; 2]> = poly.clone();
+        for i in 0..n {
+            let (a, b) = (poly[i], poly[(i + 1) % n]);
+            for _ in 0..200 {
+                let t: f64 = rng.random_range(0.0..1.0);
+                let p = [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])];
+                pts.push(p);
+                let k = rng.random_range(1..4) as f64;
+                let (ex, ey) = (f64::EPSILON * p[0].abs(), f64::EPSILON * p[1].abs());
+                pts.push([p[0] + k * ex, p[1]]);
+                pts.push([p[0], p[1] - k * ey]);
+                pts.push([p[0] - k * ex, p[1] + k * ey]);
+            }
+            for d in [1e-9, 1e-12, 1e-15] {
+                let v = poly[i];
+                let e = d * (v[0].abs() + v[1].abs() + 1.0);
+                pts.extend([
+                    [v[0] + e, v[1]],
+                    [v[0] - e, v[1]],
+                    [v[0], v[1] + e],
+                    [v[0], v[1] - e],
+                ]);
+            }
+        }
+        for &p in &pts {
+            let want = polygon_contains(poly, p);
+            assert_eq!(prep.contains(p), want, "{p:?} in {poly:?}");
+            assert_eq!(prep.crossing_parity(p), flat.crossing_parity(p), "{p:?}");
+            if want && !flat.crossing_parity(p) {
+                on += 1;
+            }
+            total += 1;
+        }
+    }
+    // The sample reaches the on-edge test (inside only by it) in numbers.
+    assert!(on > 2000 && total > 100_000, "{on} of {total}");
+}
+
+/// The fallback: vertices beyond 1e100 (or a non-finite one) get the flat loop, same answers.
+#[test]
+fn huge_or_non_finite_vertices_take_the_flat_loop() {
+    let big: Vec<[f64; 2]> = fixed_polygons()[2]
+        .iter()
+        .map(|q| [q[0] * 1e120, q[1] * 1e120])
+        .collect();
+    let prep = PreparedPolygon::new(&big);
+    assert!(!prep.is_slabbed());
+    for p in [
+        [0.5e120, 0.5e120],
+        [4.5e120, 2.0e120],
+        [4.5e120, 1.0e120],
+        [9e120, 1.0e120],
+    ] {
+        assert_eq!(prep.contains(p), polygon_contains(&big, p), "{p:?}");
+    }
+    assert!(prep.contains([0.5e120, 0.5e120]) && !prep.contains([4.5e120, 2.0e120]));
+    let nan = vec![[0.0, 0.0], [1.0, f64::NAN], [0.0, 1.0]];
+    assert!(!PreparedPolygon::new(&nan).is_slabbed());
 }

@@ -116,9 +116,11 @@ fn on_edge(a: [f64; 2], b: [f64; 2], p: [f64; 2]) -> bool {
 /// finer uniform grid of cells (64 per vertex ordinate, up to 16384) stores per cell that lies
 /// inside one slab an abscissa interval per spanning edge, outside which the edge's term and
 /// its near-edge filter are known: most queries are one cell lookup and two comparisons per
-/// spanning edge, fixed-width (padded to 2, 4 or 8) so no loop exit depends on the data. A
-/// query in a cell that holds a vertex ordinate, or inside an interval, takes the slab path.
-/// Queries never allocate.
+/// spanning edge, fixed-width (padded to 2, 4 or 8) so no loop exit depends on the data. Each
+/// such cell is cut into 64 columns; a column that no interval meets, in a cell the on-edge
+/// band cannot reach, stores its answer outright (one byte): most queries are then two index
+/// computations and a load. A query in a cell that holds a vertex ordinate, or inside an
+/// interval, takes the slab path. Queries never allocate.
 ///
 /// **Convention.** The polygon is closed: a point on an edge or a vertex is inside. Interior
 /// points are decided by the crossing number (even-odd rule; for a simple polygon of either
@@ -223,7 +225,17 @@ struct Slabs {
     kpad: usize,
     c_y0: f64,
     c_inv_h: f64,
+    /// The answer grid: each clean cell cut into `XCELLS` columns at abscissae `xb`; per
+    /// (cell, column) 2 = inside, 1 = outside (no interval of the cell meets the column and the
+    /// band test fails over the cell, so every point there has that answer), 0 = see the cell.
+    xb: Vec<f64>,
+    x0: f64,
+    inv_wx: f64,
+    states: Vec<u8>,
 }
+
+/// Columns of the answer grid.
+const XCELLS: usize = 64;
 
 /// A cell of the fast layer: its closed ordinate range, its slab and the offset of its
 /// intervals (`DIRTY`: a vertex ordinate falls in it, the slab path decides).
@@ -282,6 +294,10 @@ impl Slabs {
             kpad: 0,
             c_y0: ys[0],
             c_inv_h: 0.0,
+            xb: Vec::new(),
+            x0: 0.0,
+            inv_wx: 0.0,
+            states: Vec::new(),
         };
         for s in 0..=m {
             sl.span.push(sl.span_edges.len() as u32);
@@ -448,8 +464,51 @@ impl Slabs {
             self.kpad = kpad;
             self.c_y0 = y0;
             self.c_inv_h = 1.0 / h;
+            self.build_states(bbox);
             return;
         }
+    }
+
+    /// The answer grid over the clean cells (see `states`). Within a column `[x0, x1]` that no
+    /// interval `[l, r]` of the cell meets (`l > x1` or `r < x0`), `p.x < l` is `x0 < l` for
+    /// every `p.x` there, so the cell's parity is constant; with the band test false over the
+    /// cell's ordinates too (`band[0] < y_lo`, `band[1] > y_hi`), that parity is the answer.
+    fn build_states(&mut self, bbox: [f64; 4]) {
+        let wx = (bbox[1] - bbox[0]) / XCELLS as f64;
+        if !(wx > 0.0 && wx.is_finite()) {
+            return;
+        }
+        let mut xb: Vec<f64> = (0..=XCELLS).map(|j| bbox[0] + j as f64 * wx).collect();
+        xb[XCELLS] = bbox[1];
+        let mut states = vec![0u8; self.cells.len() * XCELLS];
+        for (c, cell) in self.cells.iter().enumerate() {
+            if cell.iv == DIRTY {
+                continue;
+            }
+            let s = cell.slab as usize;
+            let band = self.band[s];
+            if !(band[0] < cell.y_lo && band[1] > cell.y_hi) {
+                continue;
+            }
+            let k = match self.kpad {
+                0 => (self.span[s + 1] - self.span[s]) as usize,
+                k => k,
+            };
+            let o = cell.iv as usize;
+            let (xl, xr) = (&self.intervals[o..o + k], &self.intervals[o + k..o + 2 * k]);
+            for j in 0..XCELLS {
+                let (x0, x1) = (xb[j], xb[j + 1]);
+                if xl.iter().zip(xr).any(|(&l, &r)| l <= x1 && r >= x0) {
+                    continue;
+                }
+                let odd = xl.iter().filter(|&&l| x0 < l).count() % 2 == 1;
+                states[c * XCELLS + j] = 1 + u8::from(odd);
+            }
+        }
+        self.xb = xb;
+        self.inv_wx = 1.0 / wx;
+        self.x0 = bbox[0];
+        self.states = states;
     }
 
     /// A cell's `K` intervals (fixed width: no data-dependent loop exit).
@@ -466,11 +525,22 @@ impl Slabs {
         if self.cells.is_empty() {
             return None;
         }
-        let last = (self.cells.len() - 1) as f64;
-        let c = ((p[1] - self.c_y0) * self.c_inv_h).max(0.0).min(last) as usize;
+        // `p` is in the polygon's box, so the products are finite (a saturating cast, then a
+        // clamp on integers; the exact bounds are checked after).
+        let last = self.cells.len() as i32 - 1;
+        let c = (((p[1] - self.c_y0) * self.c_inv_h) as i32).clamp(0, last) as usize;
         let cell = self.cells[c];
-        if !(cell.iv != DIRTY && p[1] >= cell.y_lo && p[1] <= cell.y_hi) {
+        if !((cell.iv != DIRTY) & (p[1] >= cell.y_lo) & (p[1] <= cell.y_hi)) {
             return None;
+        }
+        if !self.states.is_empty() {
+            let j = (((p[0] - self.x0) * self.inv_wx) as i32).clamp(0, XCELLS as i32 - 1) as usize;
+            if (p[0] >= self.xb[j]) & (p[0] <= self.xb[j + 1]) {
+                let st = self.states[c * XCELLS + j];
+                if st != 0 {
+                    return Some(st == 2);
+                }
+            }
         }
         let s = cell.slab as usize;
         let o = cell.iv as usize;
@@ -636,7 +706,7 @@ impl PreparedPolygon {
     #[inline]
     pub fn contains(&self, p: [f64; 2]) -> bool {
         let bb = &self.bbox;
-        if !(p[0] >= bb[0] && p[0] <= bb[1] && p[1] >= bb[2] && p[1] <= bb[3]) {
+        if !((p[0] >= bb[0]) & (p[0] <= bb[1]) & (p[1] >= bb[2]) & (p[1] <= bb[3])) {
             return false;
         }
         let Some(sl) = &self.slabs else {
@@ -649,6 +719,7 @@ impl PreparedPolygon {
     }
 
     /// The slab path: every spanning edge's term and near filter, then the on-edge tests.
+    #[inline(never)]
     fn slab_contains(&self, sl: &Slabs, p: [f64; 2]) -> bool {
         let s = sl.slab(p[1]);
         let es = sl.spanning(s);
@@ -669,7 +740,7 @@ impl PreparedPolygon {
     }
 
     /// The on-edge test on slab `s`'s other edges whose box can hold `p` (the band first).
-    #[inline]
+    #[inline(never)]
     fn on_touching_edge(&self, sl: &Slabs, s: usize, p: [f64; 2]) -> bool {
         let band = sl.band[s];
         (p[1] <= band[0] || p[1] >= band[1])

@@ -2,9 +2,10 @@
 //! brute-force scan it replaced: every other vehicle's term pushed one by one
 //! (`Ptem::push_circular`).
 //!
-//! - forall swarm s, vehicle i, point p, time t: the map with the field gives the bits of the
-//!   map with the pushed terms (value, gradient, Hessian, snapshots with and without the
-//!   guidance cutoff, the collision look-ahead peak, disk minima, term values, the 3σ subset);
+//! - forall swarm s, vehicle i, point p, time t, grid cell size: the map with the field gives
+//!   the bits of the map with the pushed terms (value, gradient, Hessian, snapshots with and
+//!   without the guidance cutoff, the collision look-ahead peak, with and without a floor, disk
+//!   minima, term values, the 3σ subset);
 //! - forall such s, p, t: every term that is not exactly 0 at (p, t) is among the grid's
 //!   candidates (`CollisionField::terms_near`), which come in ascending term order — the
 //!   summation order of the scan;
@@ -54,8 +55,19 @@ fn bits22(h: [[f64; 2]; 2]) -> [u64; 4] {
 
 /// The two maps of vehicle `me`: the field's and the brute-force one.
 fn maps(laws: &[MeanLaw], sigma: f64, t_b: f64, me: usize) -> (Ptem, Ptem, Arc<CollisionField>) {
+    maps_with_cell(laws, sigma, t_b, me, f64::INFINITY)
+}
+
+/// [`maps`] with the grid's cells `cell` wide (the reach when larger).
+fn maps_with_cell(
+    laws: &[MeanLaw],
+    sigma: f64,
+    t_b: f64,
+    me: usize,
+    cell: f64,
+) -> (Ptem, Ptem, Arc<CollisionField>) {
     let base = Ptem::new(&base_map());
-    let field = Arc::new(CollisionField::new(laws.to_vec(), sigma, t_b));
+    let field = Arc::new(CollisionField::with_cell(laws.to_vec(), sigma, t_b, cell));
     let mut with_field = base.clone();
     with_field.set_collision_field(field.clone(), Some(me));
     let mut brute = base;
@@ -123,11 +135,36 @@ fn check_point(a: &Ptem, b: &Ptem, field: &CollisionField, me: usize, p: [f64; 2
     }
     for v in [[0.0, 0.0], [25.0, -3.0], [-40.0, 31.0]] {
         for dt in [3.0, 9.0] {
+            let peak = b.collision_peak_along(p, v, t, dt);
             assert_eq!(
                 a.collision_peak_along(p, v, t, dt).to_bits(),
-                b.collision_peak_along(p, v, t, dt).to_bits(),
+                peak.to_bits(),
                 "peak along from {p:?} at {v:?}"
             );
+            // With a floor (the look-ahead's map value ahead): the scan's `floor.max(peak)`,
+            // for floors at, around and far below the peak, zero, subnormal and NaN.
+            for floor in [
+                0.0,
+                -0.0,
+                f64::NAN,
+                1e-310,
+                1e-295,
+                1e-200,
+                1e-30,
+                1.0,
+                peak,
+                peak * (1.0 + 1e-15),
+                peak * (1.0 - 1e-15),
+                peak * 0.5,
+                peak * 1e-9,
+                b.value(p, t),
+            ] {
+                assert_eq!(
+                    a.collision_peak_along_above(p, v, t, dt, floor).to_bits(),
+                    floor.max(peak).to_bits(),
+                    "peak along from {p:?} at {v:?} above {floor:e}"
+                );
+            }
         }
     }
     // The grid's candidates hold every term that is not exactly 0 here, ascending.
@@ -193,14 +230,28 @@ fn arb_case() -> impl Strategy<Value = Case> {
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(64))]
 
-    /// forall swarm, vehicle, point, time: field map bits == pushed-terms map bits.
+    /// forall swarm, vehicle, point, time, cell size: field map bits == pushed-terms map bits.
+    /// Cells of the reach (`CollisionField::new`), of a fraction of it down to 1/50 (the
+    /// guidance cutoff radius of the loop's grid is ≈ 1/5), or of the cutoff radius of the
+    /// guidance eps (`CollisionField::with_cutoff`, what the loop builds).
     #[test]
     fn field_map_has_the_bits_of_the_pushed_terms(
         (pos, vel, sigma, t_b, me, pts) in arb_case(),
         dts in prop::collection::vec(-20.0..20.0f64, 3),
+        cell_frac in prop_oneof![Just(f64::INFINITY), 0.02..1.0f64, Just(-1.0)],
     ) {
         let laws = laws_of(&pos, &vel, t_b);
-        let (a, b, field) = maps(&laws, sigma, t_b, me);
+        let reach = sigma * 1500f64.sqrt();
+        let (a, b, field) = if cell_frac < 0.0 {
+            let (a, b, _) = maps(&laws, sigma, t_b, me);
+            let eps = 1e-9 * 0.01e-6;
+            let field = Arc::new(CollisionField::with_cutoff(laws.clone(), sigma, t_b, eps));
+            let mut a = a;
+            a.set_collision_field(field.clone(), Some(me));
+            (a, b, field)
+        } else {
+            maps_with_cell(&laws, sigma, t_b, me, cell_frac * reach)
+        };
         prop_assert_eq!(a.len(), b.len());
         let reach = field.zero_reach();
         let mut points = pts.clone();

@@ -629,8 +629,11 @@ fn risk_of(ctx: &Context<'_>, adm: &Admissible, averaging: bool) -> (Analysis, A
     for (i, d) in [0.0, -psi_max, psi_max].into_iter().enumerate() {
         let q = predict(r_u, psi_u + d, v_u, n as f64 * ts);
         let (sd, cd) = libm::sincos(psi_u + d);
-        let peak = ptem.collision_peak_along(r_u, [v_u * cd, v_u * sd], ctx.t, n as f64 * ts);
-        f_ahead[i] = snap_ahead.value(q).max(peak);
+        // f ahead, or the largest collision term along the way when larger (the same bits as
+        // `value.max(collision_peak_along)`; the value as the floor skips the terms below it).
+        let v = [v_u * cd, v_u * sd];
+        f_ahead[i] =
+            ptem.collision_peak_along_above(r_u, v, ctx.t, n as f64 * ts, snap_ahead.value(q));
     }
     let n_a3 = f_ahead.iter().filter(|&&f| f >= fr).count();
     let f1 = if n_a3 == 3 || (n_a3 > 0 && v_shr.is_empty()) {

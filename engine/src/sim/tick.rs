@@ -22,11 +22,14 @@ fn collision_law(s: &State, t: f64) -> MeanLaw {
 }
 
 /// Every active vehicle's collision term at `t` in one [`CollisionField`] (vehicle order), and
-/// for each vehicle its own term's index in it (`None` for a vehicle no longer flown).
+/// for each vehicle its own term's index in it (`None` for a vehicle no longer flown). The
+/// grid's cells are the cutoff radius of the guidance snapshots of `base` (1e-9 · min(fmax, fr),
+/// the strategies' cutoff), the query most made.
 fn collision_field(
     positions: &[(State, bool)],
     sigma: f64,
     t: f64,
+    base: &Ptem,
 ) -> (Arc<CollisionField>, Vec<Option<usize>>) {
     let mut laws = Vec::with_capacity(positions.len());
     let mut index = Vec::with_capacity(positions.len());
@@ -38,7 +41,11 @@ fn collision_field(
             index.push(None);
         }
     }
-    (Arc::new(CollisionField::new(laws, sigma, t)), index)
+    let eps = 1e-9 * base.fmax.unwrap_or(base.fr).min(base.fr);
+    (
+        Arc::new(CollisionField::with_cutoff(laws, sigma, t, eps)),
+        index,
+    )
 }
 
 /// The brute-force reference of the shared field ([`crate::FlyOptions::collision_brute_force`]):
@@ -206,7 +213,7 @@ impl Loop<'_> {
             .collect();
         let field = match self.collision_sigma {
             Some(sigma) if guide_now && positions.len() > 1 && !brute_force => {
-                Some(collision_field(&positions, sigma, t))
+                Some(collision_field(&positions, sigma, t, &self.base))
             }
             _ => None,
         };

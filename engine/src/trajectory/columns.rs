@@ -133,43 +133,79 @@ impl FloatCol {
 
 /// Strings interned in first-seen order: id `k` is the `k`-th distinct string pushed, so ids do
 /// not depend on the hasher.
+///
+/// A strategy names its state and factors in the same order at most updates, so each id
+/// remembers the id asked right after it last time, and a string equal to that one is found by
+/// one comparison, without hashing (issue 16: with 1000 vehicles each one's table is out of the
+/// cache by its next update, and the hash lookups were ≈ 18 % of the swarm's flight). The ids
+/// are the same either way (the prediction only returns the id the table holds for the string).
 #[derive(Debug, Clone, Default)]
 pub struct Interner {
-    strings: Vec<Box<str>>,
+    /// String `k` is `text[ends[k-1] .. ends[k]]`: one buffer, so the names a decision asks for
+    /// one after the other sit side by side in memory.
+    text: String,
+    ends: Vec<u32>,
     index: HashMap<Box<str>, u32>,
+    /// Per id, the id interned right after it last time (`NO_NEXT`: none yet).
+    next: Vec<u32>,
+    /// The id returned last.
+    last: Option<u32>,
 }
+
+const NO_NEXT: u32 = u32::MAX;
 
 impl Interner {
     pub fn intern(&mut self, s: &str) -> u32 {
-        if let Some(&id) = self.index.get(s) {
-            return id;
+        if let Some(l) = self.last {
+            let guess = self.next[l as usize];
+            if guess != NO_NEXT && self.get(guess) == s {
+                self.last = Some(guess);
+                return guess;
+            }
         }
-        let id = u32::try_from(self.strings.len()).expect("fewer than 2³² distinct strings");
-        self.strings.push(s.into());
-        self.index.insert(s.into(), id);
+        let id = match self.index.get(s) {
+            Some(&id) => id,
+            None => {
+                let id = u32::try_from(self.ends.len()).expect("fewer than 2³² distinct strings");
+                self.text.push_str(s);
+                self.ends
+                    .push(u32::try_from(self.text.len()).expect("interned text under 4 GiB"));
+                self.index.insert(s.into(), id);
+                self.next.push(NO_NEXT);
+                id
+            }
+        };
+        if let Some(l) = self.last {
+            self.next[l as usize] = id;
+        }
+        self.last = Some(id);
         id
     }
     pub fn get(&self, id: u32) -> &str {
-        &self.strings[id as usize]
+        let k = id as usize;
+        let from = if k == 0 { 0 } else { self.ends[k - 1] as usize };
+        &self.text[from..self.ends[k] as usize]
     }
     /// How many distinct strings.
     pub fn len(&self) -> usize {
-        self.strings.len()
+        self.ends.len()
     }
     pub fn is_empty(&self) -> bool {
-        self.strings.is_empty()
+        self.ends.is_empty()
     }
     fn heap_bytes(&self) -> usize {
-        let text: usize = self.strings.iter().map(|s| s.len()).sum();
         // The map's table: a key, a value and one control byte per bucket (hashbrown's layout),
         // plus its own copy of every key.
-        self.strings.capacity() * size_of::<Box<str>>()
+        self.text.capacity()
+            + 4 * (self.ends.capacity() + self.next.capacity())
             + self.index.capacity() * (size_of::<(Box<str>, u32)>() + 1)
-            + 2 * text
+            + self.text.len()
     }
     fn shrink_to_fit(&mut self) {
-        self.strings.shrink_to_fit();
+        self.text.shrink_to_fit();
+        self.ends.shrink_to_fit();
         self.index.shrink_to_fit();
+        self.next.shrink_to_fit();
     }
 }
 
@@ -587,11 +623,24 @@ struct Schemas {
     ends: Vec<u32>,
     index: HashMap<Box<[u32]>, u32>,
     scratch: Vec<u32>,
+    /// The id returned last: a strategy's next decision usually has the same list, found by
+    /// one comparison without hashing (see [`Interner`]).
+    last: Option<u32>,
 }
 
 impl Schemas {
     /// The id of the schema in `self.scratch`.
     fn intern_scratch(&mut self) -> u32 {
+        if let Some(l) = self.last
+            && self.get(l) == &self.scratch[..]
+        {
+            return l;
+        }
+        let id = self.intern_scratch_hashed();
+        self.last = Some(id);
+        id
+    }
+    fn intern_scratch_hashed(&mut self) -> u32 {
         if let Some(&id) = self.index.get(&self.scratch[..]) {
             return id;
         }

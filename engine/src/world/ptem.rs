@@ -337,7 +337,31 @@ impl Ptem {
     /// of approach of the relative motion. This is the look-ahead extension recorded in the crate
     /// docs ("Collision terms"): it sees a crossing that happens between the look-ahead points.
     pub fn collision_peak_along(&self, p0: [f64; 2], v: [f64; 2], t0: f64, dt: f64) -> f64 {
-        let mut best = 0.0_f64;
+        self.collision_peak_from(p0, v, t0, dt, 0.0)
+    }
+
+    /// `floor.max(self.collision_peak_along(p0, v, t0, dt))`, the same bits, cheaper when
+    /// `floor` is positive: no term below it needs to be evaluated (what the look-ahead takes
+    /// with the map's value ahead as the floor).
+    pub fn collision_peak_along_above(
+        &self,
+        p0: [f64; 2],
+        v: [f64; 2],
+        t0: f64,
+        dt: f64,
+        floor: f64,
+    ) -> f64 {
+        if floor > 0.0 {
+            // max(floor, max(0, f…)) = max(floor, f…) for a positive floor (no ±0, NaN ignored).
+            self.collision_peak_from(p0, v, t0, dt, floor)
+        } else {
+            floor.max(self.collision_peak_along(p0, v, t0, dt))
+        }
+    }
+
+    /// The largest of `best` and every collision term's peak along the path.
+    fn collision_peak_from(&self, p0: [f64; 2], v: [f64; 2], t0: f64, dt: f64, best: f64) -> f64 {
+        let mut best = best;
         for &i in &self.collision {
             if let Some(f) = peak_along(&self.terms[i], p0, v, t0, dt) {
                 best = best.max(f);
@@ -346,16 +370,7 @@ impl Ptem {
         if let Some(fr) = &self.field {
             // The path stays within |v|·dt of p0, each mean within its drift over [t0, t0 + dt]
             // of where the grid has it; beyond the reach the term is 0 (and max(best, 0) = best).
-            let fd = &fr.field;
-            let r =
-                fd.zero_reach() + v[0].hypot(v[1]) * dt.abs() + fd.drift(t0).max(fd.drift(t0 + dt));
-            fd.with_candidates(p0, r, fr.exclude, |js| {
-                for &j in js {
-                    if let Some(f) = peak_along(&fd.terms[j as usize], p0, v, t0, dt) {
-                        best = best.max(f);
-                    }
-                }
-            });
+            best = fr.field.peak_along(p0, v, t0, dt, fr.exclude, best);
         }
         best
     }
@@ -533,8 +548,23 @@ impl Ptem {
 /// The largest value of one collision term along `p0 + v·τ`, τ ∈ [0, dt], each point at its
 /// own time `t0 + τ` (see [`Ptem::collision_peak_along`]).
 fn peak_along(term: &Term, p0: [f64; 2], v: [f64; 2], t0: f64, dt: f64) -> Option<f64> {
-    let (Some(TermAt::Gaussian(a)), Some(TermAt::Gaussian(b))) = (term.at(t0), term.at(t0 + dt))
-    else {
+    let at = |t| match term.at(t) {
+        Some(TermAt::Gaussian(g)) => Some(g),
+        _ => None,
+    };
+    peak_along_by(at, p0, v, t0, dt)
+}
+
+/// [`peak_along`] of the term resolved at time t by `at`.
+#[inline]
+fn peak_along_by(
+    at: impl Fn(f64) -> Option<GaussAt>,
+    p0: [f64; 2],
+    v: [f64; 2],
+    t0: f64,
+    dt: f64,
+) -> Option<f64> {
+    let (Some(a), Some(b)) = (at(t0), at(t0 + dt)) else {
         return None;
     };
     let d0 = [p0[0] - a.mean[0], p0[1] - a.mean[1]];
@@ -553,10 +583,7 @@ fn peak_along(term: &Term, p0: [f64; 2], v: [f64; 2], t0: f64, dt: f64) -> Optio
         0.0
     };
     let q = [p0[0] + v[0] * tau, p0[1] + v[1] * tau];
-    match term.at(t0 + tau) {
-        Some(TermAt::Gaussian(k)) => Some(k.value(q)),
-        _ => None,
-    }
+    at(t0 + tau).map(|k| k.value(q))
 }
 
 #[inline]

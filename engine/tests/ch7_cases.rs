@@ -147,6 +147,73 @@ fn reversals(f: &Flight, who: &str, windows: &[(f64, f64)]) -> usize {
 
 const OSC_WINDOWS: [(f64, f64); 2] = [(750.0, 1300.0), (1500.0, 1800.0)];
 
+/// The record of the search that designed g9 (`tests/regressions/ch7_map_search.py`, test-only:
+/// it flies `sortie run` on the three specs with the map replaced, and with the §7.1.6
+/// averaging off, and scores every claim of the chapter with this file's rules).
+const MAP_SEARCH: &str = "the map search of 2026-12-25 (tests/regressions/ch7_map_search.py, five hill-climbs with `sortie run`): 305 designs of the designed Gaussians (r4, claim 29's, kept), four climbs from the specs' map as it was and one from the g9 design, each flown six times (cases 1–3, the §7.1.6 averaging on and off) and scored on claims 23–32 at once with this file's rules; 131 kept the claims reproduced before (23, 27–30, 32) and the narrative (the case-1 target crosses three restricted regions, case 3's first stop outside A3); of these, 55 held claim 24 too (case-2 TELR N/O 0.86–0.99; the first found, g9 moved from (12, 10) km to (5.71, 7.15) km, σ (0.94, 0.74) km, is the specs' map), none claim 25 or 26: case 1's LR comparison held on none of the 131, case 2's TIPR comparison on none (on 18 designs that broke other claims: 17 where the new UAV lost the slow target, TIPR_N ≤ 0.38 and States 3/7 at 9–34 % of its updates, one with claim 27 lost), the new UAV's case-1 estimate ended within 500 m on one design (2.2 km from the target, claim 27 lost); claim 31's rule held on 8 of the 16 of the first climb, which scored it, all with claim 26's new UAV 8.5–8.7 km off at the end (3–5 reversals at 19–22 minima ahead with the averaging on, 10–12 at 31–36 off: at a third of the minima, no oscillation), and an oscillation at minima with the averaging off and not on (6 or more minima ahead, reversals at half of them or more off, a fifth or fewer on) on none of the 305";
+
+/// `p` with g9 put back where it was before the search designed it: (12, 10) km, σ (1.5, 2)
+/// km, more than 8 km from every track.
+fn g9_far(p: &mut Plan) {
+    let g9 = p.map.threats.iter_mut().find(|t| t.name == "g9").unwrap();
+    let sortie_engine::plan::ThreatKind::Gaussian {
+        mean: sortie_engine::plan::MeanLaw::Fixed { at_m },
+        sigma: sortie_engine::plan::SigmaLaw::Fixed { sigma_m },
+        ..
+    } = &mut g9.kind
+    else {
+        panic!("g9 is a fixed Gaussian")
+    };
+    *at_m = [12_000.0, 10_000.0];
+    *sigma_m = [1500.0, 2000.0];
+}
+
+/// Case 2 flown with g9 far ([`g9_far`]): (old, new) TELR, and the first instant the old UAV
+/// reaches fr (s).
+fn case_2_g9_far() -> (f64, f64, Option<f64>) {
+    static F: OnceLock<(f64, f64, Option<f64>)> = OnceLock::new();
+    *F.get_or_init(|| {
+        let mut p = plan("ch7-case2", true);
+        g9_far(&mut p);
+        let fr = p.map.fr_per_m2 * 1e6;
+        let f = fly(&p).expect("flyable");
+        let first = traj(&f, "old")
+            .samples
+            .iter()
+            .find(|s| s.ptem_per_km2 >= fr)
+            .map(|s| s.t_s);
+        (metrics(&f, "old").telr, metrics(&f, "new").telr, first)
+    })
+}
+
+/// Claim 24's case 2 rests on the designed g9: with g9 far from the wander the new TELR is
+/// more than 15 % below the old one (not close); with g9 beside it, within 15 %. The spec's
+/// map comment and case-2 header quote these numbers.
+#[test]
+fn case_2_closeness_needs_the_designed_g9() {
+    let (o, n, first) = case_2_g9_far();
+    let (o2, n2) = (m(2, "old").telr, m(2, "new").telr);
+    eprintln!(
+        "case 2, g9 far: TELR O/N {o:.3}/{n:.3}, old at fr from {first:?} s; designed g9: {o2:.3}/{n2:.3}"
+    );
+    assert!(n / o < 0.85, "{o:.3} {n:.3}");
+    assert!((n2 / o2 - 1.0).abs() <= 0.15);
+    let text = spec_text("ch7-case2");
+    for quoted in [
+        format!("{n:.3} against the old {o:.3}"),
+        format!("here {n2:.3} / {o2:.3}"),
+        format!(
+            "reached r5's fr contour at {:.0} s",
+            first.expect("the old UAV reaches fr")
+        ),
+    ] {
+        assert!(
+            text.contains(&quoted),
+            "specs/ch7-case2.mission should say \"{quoted}\""
+        );
+    }
+}
+
 fn r2(x: f64) -> String {
     format!("{x:.2}")
 }
@@ -276,11 +343,15 @@ fn table_7_3_measured() {
     for case in 1..=3 {
         eprintln!("{}", table_row(case));
     }
-    // New better in TELR in cases 1 and 3 (the source's), as measured.
+    // New better in TELR in cases 1 and 3, close in case 2 (the source's), as measured on the
+    // map with the designed g9 (MAP_SEARCH).
     assert!(m(1, "new").telr < m(1, "old").telr);
     assert!(m(3, "new").telr < m(3, "old").telr);
-    // Case 2 is not close (measured): the new TELR is below the old one by more than 15 %.
-    assert_eq!(claim_24(), false);
+    assert!((m(2, "new").telr / m(2, "old").telr - 1.0).abs() <= 0.15);
+    assert!(claim_24());
+    // Claim 25 differs (measured): case 1's LR and case 2's TIPR are reversed.
+    assert!(m(1, "new").lr < m(1, "old").lr);
+    assert!(m(2, "new").tipr > m(2, "old").tipr);
     assert_eq!(claim_25(), false);
 }
 
@@ -579,8 +650,11 @@ fn case_3_stops_measured() {
     assert!(claim_29(&s));
 }
 
-/// Case 3 flown with r4 where it was before (-0.2, 10.2) km: 1.3 km from the second stop, 22 %
-/// of the proximity disk free. What the new UAV does after the stop, from its decisions.
+/// Case 3 flown on the map as it was before r4 and g9 were designed: r4 at (-0.2, 10.2) km, 1.3
+/// km from the second stop, 22 % of the proximity disk free, and g9 at (12, 10) km, σ (1.5, 2)
+/// km. What the new UAV does after the stop, from its decisions. (g9 is 5 km from the case-3
+/// track, yet moving it changes the flight after ~1100 s: the trace needs the map it was
+/// measured on.)
 struct SmallFreePart {
     /// Share of [1400 s, 1600 s] within r_p; the time of the last sample within r_p.
     inside: f64,
@@ -611,6 +685,8 @@ fn small_free_part() -> &'static SmallFreePart {
             panic!("r4 is a fixed Gaussian")
         };
         *at_m = [-200.0, 10_200.0];
+        // and g9 where it was then, far from every track (the map before the designed g9)
+        g9_far(&mut p);
         let f = fly(&p).expect("flyable");
         let rp = r_p(3);
         let u = traj(&f, "new");
@@ -673,7 +749,7 @@ fn small_free_part() -> &'static SmallFreePart {
 fn small_free_part_text() -> String {
     let s = small_free_part();
     format!(
-        "with r4 at (-0.2, 10.2) km (1.3 km, 22 % of the disk free; before this design): within r_p {:.2} of 1400–1600 s, last inside at {:.0} s, {:.1} km off at 1600 s; after leaving ({} updates): ψ_LOS up-gradient (outside ψ_min ± 90°) at {:.0} %, ψ_cmd clamped to a V_AHR boundary at {:.0} %, F1 LOW/HIGH at {:.0} %, {} turn reversals; V_des ≤ {:.1} m/s < Vmin throughout the stop",
+        "with r4 at (-0.2, 10.2) km (1.3 km, 22 % of the disk free) and g9 at (12, 10) km (the map before both designs): within r_p {:.2} of 1400–1600 s, last inside at {:.0} s, {:.1} km off at 1600 s; after leaving ({} updates): ψ_LOS up-gradient (outside ψ_min ± 90°) at {:.0} %, ψ_cmd clamped to a V_AHR boundary at {:.0} %, F1 LOW/HIGH at {:.0} %, {} turn reversals; V_des ≤ {:.1} m/s < Vmin throughout the stop",
         s.inside,
         s.left_at,
         s.end_m / 1e3,
@@ -966,10 +1042,15 @@ fn fidelity_rows_of_ch7() {
             id: "24",
             source: "Table 7.3 ★",
             source_figure: "TELR new < old in cases 1 and 3 (0.34 vs 0.41; 0.21 vs 0.25), close in case 2 (0.15 vs 0.14)",
-            measured: (1..=3).map(table_row).collect::<Vec<_>>().join("; "),
+            measured: format!(
+                "{}; case 2 close on the map with g9 designed beside the slow wander (with g9 far, at (12, 10) km: TELR O/N {}/{}, not close; {MAP_SEARCH})",
+                (1..=3).map(table_row).collect::<Vec<_>>().join("; "),
+                r2(case_2_g9_far().0),
+                r2(case_2_g9_far().1)
+            ),
             reproduced: claim_24(),
-            cause: "cases 1 and 3 reproduced; case 2 not close, and both TELRs about 2–3× the source's: on the designed map (the 17 Gaussians are not given, Z-14) the slowed target spends about half its wander in nearly threat-free PTEM, and the UAVs, held by r_p = 1.5 km within ~1.2 km of it at Vmin (twice its 10 m/s), sample PTEM on the threats' own scale (σ ≈ 1 km), so they cannot be the source's 7× less exposed (measured in the next row's cause: the target's mean f over the wander about 2–3× the UAVs'). The TELR is then set by where the designed map puts threats along the wander; not traced to an algorithm error",
-            test: "ch7_cases::table_7_3_measured, ch7_cases::case_2_wander_measured",
+            cause: "",
+            test: "ch7_cases::table_7_3_measured, ch7_cases::case_2_closeness_needs_the_designed_g9",
         },
         fidelity::Claim {
             id: "25",
@@ -977,7 +1058,7 @@ fn fidelity_rows_of_ch7() {
             source_figure: "old better in LR and TIPR in cases 1 and 2; new better in both in case 3 (LR 1.78 vs 1.90; TIPR 0.68 vs 0.65)",
             measured: (1..=3).map(table_row).collect::<Vec<_>>().join("; "),
             reproduced: claim_25(),
-            cause: Box::leak(format!("four of the six comparisons hold (case 3's LR nearly tied); case 1's LR is reversed (the new UAV, kilometres behind after r1 with K_e = 0.0004, flies no proximity orbit, row 26; the source's LR_N = 1.11 itself needs a mean position error of ~13 km at that K_e, row 26); case 2's TIPR is reversed: {}. At equal mean distance the old point search (Ch. 6, no tangent flight on C_p) falls outside r_p for longer while both orbit at Vmin around the 10 m/s target; the new one's tangent blend (7.23–7.26) keeps it inside, as §7.2's narrative of the new algorithm says. Why the source's old algorithm stays within r_p 91 % of the time is not established (the Ch. 6 point search is outside this work)", case2_wander_text()).into_boxed_str()),
+            cause: Box::leak(format!("four of the six comparisons hold (case 3's LR nearly tied); case 1's LR is reversed (the new UAV, kilometres behind after r1 with K_e = 0.0004, flies no proximity orbit, row 26; the source's LR_N = 1.11 itself needs a mean position error of ~13 km at that K_e, row 26); case 2's TIPR is reversed: {}. At equal mean distance the old point search (Ch. 6, no tangent flight on C_p) falls outside r_p for longer while both orbit at Vmin around the 10 m/s target; the new one's tangent blend (7.23–7.26) keeps it inside, as §7.2's narrative of the new algorithm says. Why the source's old algorithm stays within r_p 91 % of the time is not established (the Ch. 6 point search is outside this work). Not a matter of the designed map either: on none of the designs of row 24's map search that kept the claims reproduced today did case 1's LR or case 2's TIPR comparison hold (case 2's held only where the new UAV lost the slow target, with States 3/7 above 5 %)", case2_wander_text()).into_boxed_str()),
             test: "ch7_cases::table_7_3_measured, ch7_cases::case_2_wander_measured",
         },
         fidelity::Claim {
@@ -992,7 +1073,7 @@ fn fidelity_rows_of_ch7() {
                 eo
             ),
             reproduced: dn < 2000.0 && en < 500.0 && d_o > 2000.0,
-            cause: Box::leak(format!("not with the source's K_e = 0.0004 (Eq. 7.28 makes K_e dimensionless, e/Ts is a speed, so the value does not depend on units): after r1 (States 6/7 round it, ~230–290 s) the new UAV is beyond the 2 km sensor range for most of 300–900 s; in State 1, (7.28) with doubled gains is V_des = V̂_t + 2 K_e e/Ts, whose position term is below 1 m/s at the measured 2.7–3 km error, so the UAV follows V̂_t (within ~1 m/s of the true speed) and never closes the gap (`ch7_cases::case_1_falls_behind_after_r1`). Implementation re-checked against §7.1.4's text: e (7.27) is the mean of the two intersections of the y_L axis along ψ_cmd with C_p, i.e. the along-heading distance to the predicted target r̂_t(k+1) (Fig. 7.6), in metres with Ts = 3 s and speeds in m/s; positive when the disk is ahead; both gains doubled in States 1 and 5 only; no deviation found. The printed K_e is inconsistent with the source's own Table 7.3 (`ch7_cases::case_1_length_ratio_needs_a_larger_position_term`): {}. The narrative (the target out of sensor range only during r2 and r3) and LR_N fit K_e ≈ 0.004 (with it the claim held), not the printed 0.0004, which is kept (a given parameter)", lr_bound_text()).into_boxed_str()),
+            cause: Box::leak(format!("not with the source's K_e = 0.0004 (Eq. 7.28 makes K_e dimensionless, e/Ts is a speed, so the value does not depend on units): after r1 (States 6/7 round it, ~230–290 s) the new UAV is beyond the 2 km sensor range for most of 300–900 s; in State 1, (7.28) with doubled gains is V_des = V̂_t + 2 K_e e/Ts, whose position term is below 1 m/s at the measured 2.7–3 km error, so the UAV follows V̂_t (within ~1 m/s of the true speed) and never closes the gap (`ch7_cases::case_1_falls_behind_after_r1`). Implementation re-checked against §7.1.4's text: e (7.27) is the mean of the two intersections of the y_L axis along ψ_cmd with C_p, i.e. the along-heading distance to the predicted target r̂_t(k+1) (Fig. 7.6), in metres with Ts = 3 s and speeds in m/s; positive when the disk is ahead; both gains doubled in States 1 and 5 only; no deviation found. The printed K_e is inconsistent with the source's own Table 7.3 (`ch7_cases::case_1_length_ratio_needs_a_larger_position_term`): {}. The narrative (the target out of sensor range only during r2 and r3) and LR_N fit K_e ≈ 0.004 (with it the claim held), not the printed 0.0004, which is kept (a given parameter). Row 24's map search (r1–r3 and the other designed Gaussians moved) found no design on which the new UAV's case-1 estimate ends within 500 m", lr_bound_text()).into_boxed_str()),
             test: "ch7_cases::case_1_keeping_measured, ch7_cases::case_1_length_ratio_needs_a_larger_position_term",
         },
         fidelity::Claim {
@@ -1431,9 +1512,10 @@ fn case2_wander_text() -> String {
 }
 
 /// Claims 24–25, case 2 measured (Table 7.3): over the slow wander the target itself is in
-/// nearly threat-free PTEM about half the time, so the UAVs orbiting ~1.2 km from it cannot be
-/// an order of magnitude less exposed (the source's TELR 0.14–0.15 needs a target wandering
-/// through threats and UAVs loitering clear of them); the old UAV leaves r_p more often.
+/// nearly threat-free PTEM about a third of the time (half of it with g9 far, before the map
+/// search), so the UAVs orbiting ~1.3 km from it cannot be an order of magnitude less exposed
+/// (the source's TELR 0.14–0.15 needs a target wandering through threats and UAVs loitering
+/// clear of them); the old UAV leaves r_p more often.
 #[test]
 fn case_2_wander_measured() {
     let w = case2_wander();

@@ -9,9 +9,10 @@
 //!   standoff vehicles): each vehicle's recorded flight, counted from capacities and scaled to
 //!   10 h at a 3 s step (12 000 rows and decisions), holds at most a third of its row form
 //!   with exact capacities (a lower bound of what `Vec<Sample>` / `Vec<Decision>` held) and at
-//!   most 8 MiB. Issue 16's 2 MiB is met by the lightly explained strategies only (TPS, CMOMMT,
-//!   standoff); the per-vehicle figures of every spec are in `docs/benchmarks.md`, printed by
-//!   `cargo bench -p sortie-engine --bench trajectory_memory`.
+//!   most 5 MiB.
+//! - every shipped spec: the median vehicle holds at most issue 16's 2 MiB per 10 h at 3 s (the
+//!   per-vehicle figures are in `docs/benchmarks.md`, printed by `cargo bench -p sortie-engine
+//!   --bench trajectory_memory`; the gradient-search family stays above it).
 #[path = "common/specs.rs"]
 mod specs;
 
@@ -344,7 +345,7 @@ fn recorded_flights_hold_a_third_of_the_row_form() {
                 "{name} {}: {now:.3} MiB per 10 h (row form ≥ {before:.3})",
                 tr.entity
             );
-            assert!(now <= 8.0, "{name} {}: {now:.3} MiB per 10 h", tr.entity);
+            assert!(now <= 5.0, "{name} {}: {now:.3} MiB per 10 h", tr.entity);
             assert!(
                 before >= 3.0 * now,
                 "{name} {}: {before:.3} vs {now:.3}",
@@ -352,4 +353,37 @@ fn recorded_flights_hold_a_third_of_the_row_form() {
             );
         }
     }
+}
+
+#[test]
+fn the_median_vehicle_holds_at_most_2_mib_per_10_h() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs");
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| {
+            let p = e.unwrap().path();
+            (p.extension()? == "mission").then(|| p.file_stem()?.to_str().map(String::from))?
+        })
+        .collect();
+    names.sort();
+    let mut per_10h = vec![];
+    for name in &names {
+        let Ok(f) = sortie_engine::fly(&spec_plan(name)) else {
+            continue;
+        };
+        for tr in f
+            .trajectories
+            .iter()
+            .filter(|t| t.kind == EntityKind::Vehicle && !t.samples.is_empty())
+        {
+            per_10h.push(tr.heap_bytes() as f64 / tr.samples.len() as f64 * ROWS_10H / MIB);
+        }
+    }
+    per_10h.sort_by(f64::total_cmp);
+    let n = per_10h.len();
+    assert!(n >= 40, "{n} vehicles");
+    let median = per_10h[n / 2];
+    let met = per_10h.iter().filter(|&&m| m <= 2.0).count();
+    eprintln!("median {median:.3} MiB per 10 h, {met} of {n} vehicles at most 2 MiB");
+    assert!(median <= 2.0, "median {median:.3} MiB per 10 h");
 }

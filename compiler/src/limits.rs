@@ -114,9 +114,13 @@ impl Estimate {
 /// ch7-case2), and this was 4 KiB. Since trajectories are stored column-wise (issue 16: interned
 /// states and factor names, 6.6× less at the median, 4.5× at the worst vehicle) the
 /// `trajectories` case of `cli/tests/estimate.rs` measures ≈ 0.37 KiB per vehicle sample, which
-/// put 4 KiB beyond the stated 8× over-estimate; 2 KiB keeps every measured peak below the
-/// estimate with the worst row-form figure's margin (1.8 KiB / 4.5 ≈ 0.4 KiB, ×5).
-pub const BYTES_PER_VEHICLE_SAMPLE: f64 = 2048.0;
+/// put 4 KiB beyond the stated 8× over-estimate; 2 KiB kept every measured peak below the
+/// estimate with the worst row-form figure's margin (1.8 KiB / 4.5 ≈ 0.4 KiB, ×5). With factor
+/// values stored as numbers and the checker sharing the position columns (issue 16, 2026-12-25)
+/// that case's peak fell to 9.1 MB against 73.9 MB estimated (8.1×, past the bound again), so it
+/// is 1.5 KiB: 6.5× there, and ≈ 4× the worst vehicle of `cargo bench -p sortie-engine --bench
+/// trajectory_memory` (4.35 MiB per 12,000 rows ≈ 0.37 KiB per row).
+pub const BYTES_PER_VEHICLE_SAMPLE: f64 = 1536.0;
 /// Bytes kept per recorded target sample (no decisions; the sample and its estimate columns).
 pub const BYTES_PER_TARGET_SAMPLE: f64 = 256.0;
 /// Bytes per prediction grid voxel during A* (g-score, parent, closed bit, terrain).

@@ -841,8 +841,7 @@ impl CmommtStrategy {
             }
         };
         let behaviour = sh.behaviour;
-        let state: &str;
-        match behaviour {
+        let state: &str = match behaviour {
             ObservationBehaviour::ACmommt => {
                 for k in 0..n {
                     let Some((q, _)) = sh.tracks[k].picture(t) else {
@@ -853,7 +852,7 @@ impl CmommtStrategy {
                     let w = if shared_by_other { W_LOW } else { 1.0 };
                     add(k, w, m, q, &sh);
                 }
-                state = "a-cmommt";
+                "a-cmommt"
             }
             ObservationBehaviour::BCmommt => {
                 let marks = sh.marks_of(l);
@@ -863,11 +862,11 @@ impl CmommtStrategy {
                     }
                 }
                 factors.push(("marks", FactorValue::count(marks.len())));
-                state = if marks.is_empty() {
+                if marks.is_empty() {
                     "b-free"
                 } else {
                     "b-follow"
-                };
+                }
             }
             ObservationBehaviour::Assignment => {
                 if let Some(k) = sh.assigned[l]
@@ -879,9 +878,9 @@ impl CmommtStrategy {
                     add(k, 1.0, 1.0, q, &sh);
                     factors.push(("assigned", FactorValue::count(k)));
                 }
-                state = "assigned";
+                "assigned"
             }
-        }
+        };
         let requests: Vec<usize> = (0..n)
             .filter(|&k| sh.requests[k].is_some_and(|r| r != l))
             .collect();

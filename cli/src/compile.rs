@@ -148,7 +148,7 @@ pub fn run(args: CompileArgs) -> ExitCode {
     }
     let mut worst = Exit::Ok;
     let mut stdout = String::new();
-    for path in &args.files {
+    for (i, path) in args.files.iter().enumerate() {
         let source = match SourceFile::read(path) {
             Ok(s) => s,
             Err(e) => {
@@ -157,9 +157,16 @@ pub fn run(args: CompileArgs) -> ExitCode {
                 continue;
             }
         };
-        // The tree and the Plan are not freed: the process exits after printing (freeing a
-        // 10,000-threat mission's ≈ 200,000 allocations is ≈ 5 % of `sortie compile`).
-        let Some(plan) = sortie_compiler::compile_and_report_before_exit(&source) else {
+        // The last file's tree and Plan are not freed: the process exits after printing (freeing
+        // a 10,000-threat mission's ≈ 200,000 allocations is ≈ 5 % of `sortie compile`). Earlier
+        // files are freed, so many inputs never add up to more than one mission's memory.
+        let last = i + 1 == args.files.len();
+        let compiled = if last {
+            sortie_compiler::compile_and_report_before_exit(&source)
+        } else {
+            sortie_compiler::compile_and_report(&source)
+        };
+        let Some(plan) = compiled else {
             worst = worst.max(Exit::Spec);
             continue;
         };
@@ -181,7 +188,9 @@ pub fn run(args: CompileArgs) -> ExitCode {
             },
             Emit::Nothing => {}
         }
-        std::mem::forget(plan);
+        if last {
+            std::mem::forget(plan);
+        }
     }
     worst.max(super::print_stdout(&stdout)).into()
 }

@@ -467,11 +467,7 @@ impl Samples {
         self.len().checked_sub(1).map(|i| self.row(i))
     }
     pub fn iter(&self) -> SamplesIter<'_> {
-        SamplesIter {
-            s: self,
-            i: 0,
-            end: self.len(),
-        }
+        RowIter::new(self, self.len())
     }
     /// Times, s (the `t_s` column).
     pub fn ts(&self) -> &[f64] {
@@ -500,42 +496,82 @@ impl Samples {
     }
 }
 
-/// The rows of [`Samples`] in order.
-#[derive(Debug, Clone)]
-pub struct SamplesIter<'a> {
-    s: &'a Samples,
+/// A table read row by row by index ([`Samples`], [`Decisions`]), so that one iterator serves
+/// both.
+pub trait Rows {
+    type Row<'a>
+    where
+        Self: 'a;
+    fn row_at(&self, i: usize) -> Self::Row<'_>;
+}
+
+impl Rows for Samples {
+    type Row<'a> = SampleRef<'a>;
+    fn row_at(&self, i: usize) -> SampleRef<'_> {
+        self.row(i)
+    }
+}
+
+impl Rows for Decisions {
+    type Row<'a> = DecisionRef<'a>;
+    fn row_at(&self, i: usize) -> DecisionRef<'_> {
+        self.row(i)
+    }
+}
+
+/// The rows `i..end` of a [`Rows`] table in order.
+#[derive(Debug)]
+pub struct RowIter<'a, T> {
+    t: &'a T,
     i: usize,
     end: usize,
 }
 
-impl<'a> Iterator for SamplesIter<'a> {
-    type Item = SampleRef<'a>;
-    fn next(&mut self) -> Option<SampleRef<'a>> {
+impl<'a, T> RowIter<'a, T> {
+    fn new(t: &'a T, end: usize) -> Self {
+        RowIter { t, i: 0, end }
+    }
+}
+
+impl<T> Clone for RowIter<'_, T> {
+    fn clone(&self) -> Self {
+        RowIter { ..*self }
+    }
+}
+
+impl<'a, T: Rows> Iterator for RowIter<'a, T> {
+    type Item = T::Row<'a>;
+    fn next(&mut self) -> Option<T::Row<'a>> {
         (self.i < self.end).then(|| {
             self.i += 1;
-            self.s.row(self.i - 1)
+            self.t.row_at(self.i - 1)
         })
     }
     fn size_hint(&self) -> (usize, Option<usize>) {
         let n = self.end - self.i;
         (n, Some(n))
     }
-    fn nth(&mut self, n: usize) -> Option<SampleRef<'a>> {
+    fn nth(&mut self, n: usize) -> Option<T::Row<'a>> {
         self.i = self.i.saturating_add(n).min(self.end);
         self.next()
     }
 }
 
-impl DoubleEndedIterator for SamplesIter<'_> {
+impl<T: Rows> DoubleEndedIterator for RowIter<'_, T> {
     fn next_back(&mut self) -> Option<Self::Item> {
         (self.i < self.end).then(|| {
             self.end -= 1;
-            self.s.row(self.end)
+            self.t.row_at(self.end)
         })
     }
 }
 
-impl ExactSizeIterator for SamplesIter<'_> {}
+impl<T: Rows> ExactSizeIterator for RowIter<'_, T> {}
+
+/// The rows of [`Samples`] in order.
+pub type SamplesIter<'a> = RowIter<'a, Samples>;
+/// The decisions of [`Decisions`] in order.
+pub type DecisionsIter<'a> = RowIter<'a, Decisions>;
 
 impl<'a> IntoIterator for &'a Samples {
     type Item = SampleRef<'a>;
@@ -955,11 +991,7 @@ impl Decisions {
         self.len().checked_sub(1).map(|i| self.row(i))
     }
     pub fn iter(&self) -> DecisionsIter<'_> {
-        DecisionsIter {
-            d: self,
-            i: 0,
-            end: self.len(),
-        }
+        RowIter::new(self, self.len())
     }
     /// Times, s.
     pub fn ts(&self) -> &[f64] {
@@ -997,39 +1029,6 @@ impl Decisions {
             + self.schemas.heap_bytes()
     }
 }
-
-/// The decisions of [`Decisions`] in order.
-#[derive(Debug, Clone)]
-pub struct DecisionsIter<'a> {
-    d: &'a Decisions,
-    i: usize,
-    end: usize,
-}
-
-impl<'a> Iterator for DecisionsIter<'a> {
-    type Item = DecisionRef<'a>;
-    fn next(&mut self) -> Option<DecisionRef<'a>> {
-        (self.i < self.end).then(|| {
-            self.i += 1;
-            self.d.row(self.i - 1)
-        })
-    }
-    fn size_hint(&self) -> (usize, Option<usize>) {
-        let n = self.end - self.i;
-        (n, Some(n))
-    }
-}
-
-impl DoubleEndedIterator for DecisionsIter<'_> {
-    fn next_back(&mut self) -> Option<Self::Item> {
-        (self.i < self.end).then(|| {
-            self.end -= 1;
-            self.d.row(self.end)
-        })
-    }
-}
-
-impl ExactSizeIterator for DecisionsIter<'_> {}
 
 impl<'a> IntoIterator for &'a Decisions {
     type Item = DecisionRef<'a>;

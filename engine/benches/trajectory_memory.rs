@@ -16,61 +16,16 @@
 //! latter. `cargo test -p sortie-engine --bench trajectory_memory` runs the same binary
 //! unoptimised (same bytes).
 use sortie_engine::fly;
-use sortie_engine::trajectory::{Decision, EntityKind, Sample, Trajectory};
+use sortie_engine::trajectory::EntityKind;
 
+#[path = "../tests/common/memory.rs"]
+mod memory;
 #[path = "../tests/common/specs.rs"]
 mod specs;
-
-/// 10 h at a 3 s step.
-const ROWS_10H: f64 = 36_000.0 / 3.0;
-
-fn chunk(n: usize) -> usize {
-    if n == 0 {
-        0
-    } else {
-        ((n + 8 + 15) & !15).max(32)
-    }
-}
-
-/// (capacity bytes, glibc-model bytes) of the row form of `tr`, exact capacities.
-fn row_form(tr: &Trajectory) -> (usize, usize) {
-    let mut cap = 0;
-    let mut glibc = 0;
-    let mut add = |n: usize| {
-        cap += n;
-        glibc += chunk(n);
-    };
-    let samples: Vec<Sample> = tr.samples.to_vec();
-    let decisions: Vec<Decision> = tr.decisions.to_vec();
-    add(samples.capacity() * size_of::<Sample>());
-    for s in &samples {
-        if let Some(st) = &s.state {
-            add(st.capacity());
-        }
-    }
-    add(decisions.capacity() * size_of::<Decision>());
-    for d in &decisions {
-        // Lengths, not capacities: the text of a number is printed into a `String` that grew.
-        add(d.state.len());
-        add(d.factors.len() * size_of::<(String, String)>());
-        for (k, v) in &d.factors {
-            add(k.len());
-            add(v.len());
-        }
-    }
-    (cap, glibc)
-}
+use memory::{mib_per_10h, row_form};
 
 fn main() {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs");
-    let mut names: Vec<String> = std::fs::read_dir(&dir)
-        .unwrap()
-        .filter_map(|e| {
-            let p = e.unwrap().path();
-            (p.extension()? == "mission").then(|| p.file_stem()?.to_str().map(String::from))?
-        })
-        .collect();
-    names.sort();
+    let names = specs::spec_names();
     println!(
         "{:<20} {:<11} {:>5} {:>5} {:>9} {:>7} {:>8} {:>9} {:>9}",
         "spec", "vehicle", "rows", "decis", "bytes", "B/row", "MiB/10h", "rows MiB", "glibc MiB"
@@ -92,8 +47,8 @@ fn main() {
         {
             let now = tr.heap_bytes();
             let (cap, glibc) = row_form(tr);
-            let rows = tr.samples.len() as f64;
-            let per = |b: usize| b as f64 / rows * ROWS_10H / 1048576.0;
+            let rows = tr.samples.len();
+            let per = |b: usize| mib_per_10h(b, rows);
             per_10h.push((per(now), per(cap), per(glibc)));
             println!(
                 "{:<20} {:<11} {:>5} {:>5} {:>9} {:>7.1} {:>8.3} {:>9.2} {:>9.2}",
@@ -102,7 +57,7 @@ fn main() {
                 tr.samples.len(),
                 tr.decisions.len(),
                 now,
-                now as f64 / rows,
+                now as f64 / rows as f64,
                 per(now),
                 per(cap),
                 per(glibc)

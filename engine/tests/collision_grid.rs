@@ -321,15 +321,7 @@ fn flight_json(plan: &Plan, brute_force: bool) -> String {
 /// Every shipped spec with collision terms and more than one vehicle: the same bytes.
 #[test]
 fn shipped_specs_fly_the_same_bytes_with_the_field() {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs");
-    let mut names: Vec<String> = std::fs::read_dir(&dir)
-        .unwrap()
-        .filter_map(|e| {
-            let n = e.unwrap().file_name().into_string().unwrap();
-            n.strip_suffix(".mission").map(str::to_owned)
-        })
-        .collect();
-    names.sort();
+    let names = specs::spec_names();
     let mut flown = Vec::new();
     for name in &names {
         let plan = spec_plan(name);

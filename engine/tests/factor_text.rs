@@ -326,15 +326,7 @@ fn reads_back(text: &str, x: f64, p: u8) -> bool {
 
 #[test]
 fn every_recorded_value_prints_as_its_call_site_did() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs");
-    let mut names: Vec<String> = std::fs::read_dir(&dir)
-        .unwrap()
-        .filter_map(|e| {
-            let p = e.unwrap().path();
-            (p.extension()? == "mission").then(|| p.file_stem()?.to_str().map(String::from))?
-        })
-        .collect();
-    names.sort();
+    let names = specs::spec_names();
     assert!(names.len() >= 20, "{} specs", names.len());
     let (mut values, mut numbers) = (0usize, 0usize);
     let mut seen: Vec<String> = vec![];

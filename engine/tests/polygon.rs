@@ -91,8 +91,14 @@ fn is_simple(poly: &[[f64; 2]]) -> bool {
     true
 }
 
-/// A random star-shaped polygon with `n` lattice vertices around `c` (retried until simple).
-fn star(rng: &mut ChaCha8Rng, n: usize, c: [f64; 2], r: f64) -> Vec<[f64; 2]> {
+/// `n` lattice vertices at sorted random angles around `c`, each at the distance `radius` draws
+/// (retried until the polygon is simple and no two vertices coincide).
+fn around(
+    rng: &mut ChaCha8Rng,
+    n: usize,
+    c: [f64; 2],
+    mut radius: impl FnMut(&mut ChaCha8Rng) -> f64,
+) -> Vec<[f64; 2]> {
     loop {
         let mut ang: Vec<f64> = (0..n)
             .map(|_| rng.random_range(0.0..std::f64::consts::TAU))
@@ -101,7 +107,7 @@ fn star(rng: &mut ChaCha8Rng, n: usize, c: [f64; 2], r: f64) -> Vec<[f64; 2]> {
         let poly: Vec<[f64; 2]> = ang
             .iter()
             .map(|&a| {
-                let rr = rng.random_range(0.2 * r..r);
+                let rr = radius(rng);
                 [
                     ((c[0] + rr * a.cos()) * Q).round() / Q,
                     ((c[1] + rr * a.sin()) * Q).round() / Q,
@@ -114,6 +120,11 @@ fn star(rng: &mut ChaCha8Rng, n: usize, c: [f64; 2], r: f64) -> Vec<[f64; 2]> {
             return poly;
         }
     }
+}
+
+/// A random star-shaped polygon with `n` lattice vertices around `c`.
+fn star(rng: &mut ChaCha8Rng, n: usize, c: [f64; 2], r: f64) -> Vec<[f64; 2]> {
+    around(rng, n, c, |rng| rng.random_range(0.2 * r..r))
 }
 
 fn fixed_polygons() -> Vec<Vec<[f64; 2]>> {
@@ -287,28 +298,9 @@ fn forall_random_point_off_the_boundary_contains_matches_parry() {
 }
 
 /// A convex polygon: `n` lattice points at sorted angles on a circle (rounding to the lattice
-/// can dent it; retried until simple).
+/// can dent it).
 fn convex(rng: &mut ChaCha8Rng, n: usize, c: [f64; 2], r: f64) -> Vec<[f64; 2]> {
-    loop {
-        let mut ang: Vec<f64> = (0..n)
-            .map(|_| rng.random_range(0.0..std::f64::consts::TAU))
-            .collect();
-        ang.sort_by(f64::total_cmp);
-        let poly: Vec<[f64; 2]> = ang
-            .iter()
-            .map(|&a| {
-                [
-                    ((c[0] + r * a.cos()) * Q).round() / Q,
-                    ((c[1] + r * a.sin()) * Q).round() / Q,
-                ]
-            })
-            .collect();
-        let mut dedup = poly.clone();
-        dedup.dedup();
-        if dedup.len() == n && poly[0] != poly[n - 1] && is_simple(&poly) {
-            return poly;
-        }
-    }
+    around(rng, n, c, |_| r)
 }
 
 /// A comb: a base bar and `k` teeth of random widths, gaps and heights (heights from a few

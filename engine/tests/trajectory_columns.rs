@@ -13,9 +13,12 @@
 //! - every shipped spec: the median vehicle holds at most issue 16's 2 MiB per 10 h at 3 s (the
 //!   per-vehicle figures are in `docs/benchmarks.md`, printed by `cargo bench -p sortie-engine
 //!   --bench trajectory_memory`; the gradient-search family stays above it).
+#[path = "common/memory.rs"]
+mod memory;
 #[path = "common/specs.rs"]
 mod specs;
 
+use memory::{mib_per_10h, row_form};
 use proptest::prelude::*;
 use sortie_engine::trajectory::{
     Decision, Decisions, EntityKind, FactorValue, ListLayout, NumFmt, Region, Sample, Samples,
@@ -293,33 +296,6 @@ proptest! {
     }
 }
 
-/// Rows in 10 h at a 3 s step.
-const ROWS_10H: f64 = 12_000.0;
-const MIB: f64 = 1024.0 * 1024.0;
-
-/// Heap bytes of the row form (`Vec<Sample>` + `Vec<Decision>` with exact capacities: a lower
-/// bound of what it held, the vectors having grown by doubling).
-fn row_form_bytes(samples: &[Sample], decisions: &[Decision]) -> usize {
-    let s: usize = samples.len() * size_of::<Sample>()
-        + samples
-            .iter()
-            .map(|s| s.state.as_ref().map_or(0, |st| st.len()))
-            .sum::<usize>();
-    let d: usize = decisions.len() * size_of::<Decision>()
-        + decisions
-            .iter()
-            .map(|d| {
-                d.state.len()
-                    + d.factors.len() * size_of::<(String, String)>()
-                    + d.factors
-                        .iter()
-                        .map(|(k, v)| k.len() + v.len())
-                        .sum::<usize>()
-            })
-            .sum::<usize>();
-    s + d
-}
-
 #[test]
 fn recorded_flights_hold_a_third_of_the_row_form() {
     for name in [
@@ -336,11 +312,9 @@ fn recorded_flights_hold_a_third_of_the_row_form() {
             .iter()
             .filter(|t| t.kind == EntityKind::Vehicle)
         {
-            let rows = tr.samples.len() as f64;
-            let now = tr.heap_bytes() as f64 / rows * ROWS_10H / MIB;
-            let before = row_form_bytes(&tr.samples.to_vec(), &tr.decisions.to_vec()) as f64 / rows
-                * ROWS_10H
-                / MIB;
+            let rows = tr.samples.len();
+            let now = mib_per_10h(tr.heap_bytes(), rows);
+            let before = mib_per_10h(row_form(tr).0, rows);
             eprintln!(
                 "{name} {}: {now:.3} MiB per 10 h (row form ≥ {before:.3})",
                 tr.entity
@@ -357,15 +331,7 @@ fn recorded_flights_hold_a_third_of_the_row_form() {
 
 #[test]
 fn the_median_vehicle_holds_at_most_2_mib_per_10_h() {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs");
-    let mut names: Vec<String> = std::fs::read_dir(&dir)
-        .unwrap()
-        .filter_map(|e| {
-            let p = e.unwrap().path();
-            (p.extension()? == "mission").then(|| p.file_stem()?.to_str().map(String::from))?
-        })
-        .collect();
-    names.sort();
+    let names = specs::spec_names();
     let mut per_10h = vec![];
     for name in &names {
         let Ok(f) = sortie_engine::fly(&spec_plan(name)) else {
@@ -376,7 +342,7 @@ fn the_median_vehicle_holds_at_most_2_mib_per_10_h() {
             .iter()
             .filter(|t| t.kind == EntityKind::Vehicle && !t.samples.is_empty())
         {
-            per_10h.push(tr.heap_bytes() as f64 / tr.samples.len() as f64 * ROWS_10H / MIB);
+            per_10h.push(mib_per_10h(tr.heap_bytes(), tr.samples.len()));
         }
     }
     per_10h.sort_by(f64::total_cmp);

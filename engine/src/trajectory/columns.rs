@@ -276,6 +276,10 @@ pub struct Samples {
 }
 
 /// One sample read from [`Samples`]: the fields of [`Sample`] by value, the state borrowed.
+///
+/// A copy, not a view: assigning to a field changes this value only, never the trajectory
+/// (`Samples` is written by `push` and `truncate` alone). The fields stay public so that the
+/// checker and the outputs read them as they read [`Sample`]'s.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct SampleRef<'a> {
     pub t_s: f64,

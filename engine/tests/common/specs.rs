@@ -26,3 +26,17 @@ pub fn spec_plan(name: &str) -> Plan {
         ),
     }
 }
+
+/// The names of every shipped spec (`specs/*.mission`, without the extension), sorted.
+pub fn spec_names() -> Vec<String> {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../specs");
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .filter_map(|e| {
+            let n = e.ok()?.file_name().into_string().ok()?;
+            n.strip_suffix(".mission").map(str::to_owned)
+        })
+        .collect();
+    names.sort();
+    names
+}

@@ -27,14 +27,10 @@
 # One JSON line per design on stdout.
 #
 #   S=/work/bin/sortie TH=2 tests/regressions/ch4_search.py grid|climb SEED N ['DESIGN-JSON']
-import sys, re, math, json, csv, os, subprocess, tempfile, random, shutil, atexit
-from concurrent.futures import ThreadPoolExecutor
+import sys, re, math, json, csv, random
+from searchlib import flown, pool, spec
 
-S = os.environ["S"]
-W = os.path.join(os.path.dirname(os.path.abspath(__file__)), "../../specs/")
-RUNS = tempfile.mkdtemp(prefix="ch4search")
-atexit.register(shutil.rmtree, RUNS, True)
-SPEC = open(W + "ch4-tps.mission").read()
+SPEC = spec("ch4-tps")
 # The design of 2026-12-24 (before this search), and the spec's since (the search's best).
 PREV = dict(VA=7.2, SA=1.0, TH=0.0, YC=-14.0, TC=1460.0, D1=17.0, R2=5.5, P2=90.0)
 BASE = dict(VA=7.5, SA=0.94, TH=-7.86, YC=-13.48, TC=1460.46, D1=24.52, R2=8.0, P2=27.73)
@@ -74,21 +70,16 @@ def spec_of(d):
 
 
 def flight(txt):
-    d = tempfile.mkdtemp(prefix="c4s", dir=RUNS)
-    sp = d + "/s.mission"
-    open(sp, "w").write(txt)
-    out = subprocess.run([S, "run", sp, "--out", d + "/o", "--format", "csv"], capture_output=True, text=True)
-    if out.returncode:
-        print(out.stderr[:500], file=sys.stderr)
-        shutil.rmtree(d, True)
-        return None
-    r = {}
-    for n in ("tps", "sch", "sim"):
-        rows = list(csv.DictReader(open(f"{d}/o/{n}.csv")))
-        r[n] = [(float(x["t_s"]), float(x["x_m"]), float(x["y_m"]), float(x["heading_rad"]),
-                 float(x["speed_mps"]), float(x["ptem_per_km2"]), x["region"]) for x in rows]
-    shutil.rmtree(d, True)
-    return r
+    with flown(txt, "csv") as run:
+        if run is None:
+            return None
+        o = run[1]
+        r = {}
+        for n in ("tps", "sch", "sim"):
+            rows = list(csv.DictReader(open(f"{o}/{n}.csv")))
+            r[n] = [(float(x["t_s"]), float(x["x_m"]), float(x["y_m"]), float(x["heading_rad"]),
+                     float(x["speed_mps"]), float(x["ptem_per_km2"]), x["region"]) for x in rows]
+        return r
 
 
 def measure(s, leg_hd, w1):
@@ -190,7 +181,7 @@ if __name__ == "__main__":
     mode, seed, N = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
     rng = random.Random(seed)
     d0 = dict(BASE, **(json.loads(sys.argv[4]) if len(sys.argv) > 4 else {}))
-    with ThreadPoolExecutor(int(os.environ.get("TH", "2"))) as ex:
+    with pool() as ex:
         if mode == "grid":
             ds = [d0] + [rand_design(rng) for _ in range(N)]
             for j, (dd, (sc, info)) in enumerate(zip(ds, ex.map(score, ds))):

@@ -12,13 +12,9 @@
 # design on stdout.
 #
 #   S=$CARGO_TARGET_DIR/debug/sortie TH=2 SCALE=1 tests/regressions/ch6_map_search.py SEED 'PTS' N
-import sys, re, math, json, csv, os, subprocess, tempfile, random
-from concurrent.futures import ThreadPoolExecutor
-S=os.environ["S"]; W=os.path.join(os.path.dirname(os.path.abspath(__file__)),"../../specs/")
-RUNS=tempfile.mkdtemp(prefix="ch6search")
-import atexit, shutil
-atexit.register(shutil.rmtree, RUNS, True)
-SPEC={c:open(W+f"ch6-case{c}.mission").read() for c in range(1,6)}
+import sys, re, math, json, os, random
+from searchlib import flown, pool, spec, trajectory
+SPEC={c:spec(f"ch6-case{c}") for c in range(1,6)}
 FILL=['    threat g9 gaussian {\n      mean (50 km, 45 km)\n      sigma (4 km, 3 km)\n    }\n',
       '    threat g10 gaussian {\n      mean (-30 km, 50 km)\n      sigma (3 km, 4 km)\n    }\n',
       '    threat g11 gaussian {\n      mean (45 km, 45 km)\n      sigma (3 km, 3 km)\n    }\n',
@@ -40,14 +36,12 @@ def newmap(txt, pts):
     assert t.count("gaussian {")==17
     return t
 def run(txt):
-    d=tempfile.mkdtemp(prefix="c6s",dir=RUNS)
-    sp=d+"/s.mission"; open(sp,"w").write(txt)
-    out=subprocess.run([S,"run",sp,"--out",d+"/o","--format","json"],capture_output=True,text=True)
-    if out.returncode: print(out.stderr[:500],file=sys.stderr); return None
-    j=json.loads(out.stdout); v=j["vehicles"][0]
+    with flown(txt) as r:
+        if r is None: return None
+        j=json.loads(r[0]); h=trajectory(r[1],"hawk")["samples"]; c=trajectory(r[1],"convoy")["samples"]
+    v=j["vehicles"][0]
     rs=float(re.search(r"sensor range (\S+) km",txt).group(1))*1000
     fr=float(re.search(r"fr (\S+) /km",txt).group(1))
-    h=json.load(open(d+"/o/hawk.json"))["samples"]; c=json.load(open(d+"/o/convoy.json"))["samples"]
     lost=[];cur=None;fmax=0;tf=0;w661=0
     for a,b in zip(h,c):
         t=float(a["t_s"]); dd=math.hypot(float(a["x_m"])-float(b["x_m"]),float(a["y_m"])-float(b["y_m"]))
@@ -59,7 +53,6 @@ def run(txt):
         fmax=max(fmax,float(a["ptem_per_km2"])/fr)
     end=False
     if cur: lost.append(cur); end=True
-    subprocess.run(["rm","-rf",d])
     return dict(w661=w661,rs=rs,tel=v["exposure"],ttel=v["target_exposure"],L=v["length_m"]/1e3,lost=lost,end=end,fmax=fmax)
 RP=[0.5,3,5,7.5,8]; HD=[45,30,15,10,5]; FR=[0.0028,0.005,0.0075,0.01,0.02]
 def jobs_of(pts):
@@ -116,7 +109,7 @@ def perturb(pts,rng,scale):
     return out
 if __name__=="__main__":
     rng=random.Random(int(sys.argv[1])); pts=[tuple(p) for p in json.loads(sys.argv[2])]; N=int(sys.argv[3])
-    with ThreadPoolExecutor(int(os.environ.get("TH","2"))) as ex:
+    with pool() as ex:
         bs,bi=evaluate(pts,ex); print(json.dumps(dict(i=0,sc=bs,pts=pts,**bi)),flush=True)
         for i in range(1,N+1):
             SC=float(os.environ.get("SCALE","1"));nd=perturb(pts,rng,SC*(0.5 if i%3 else 1.0))

@@ -16,14 +16,10 @@
 # (recorded as MAP_SEARCH in engine/tests/ch7_cases.rs) found the g9 of the specs.
 #
 #   S=target/release/sortie TH=2 SCALE=1.6 tests/regressions/ch7_map_search.py SEED N [START.json]
-import sys, re, math, json, os, subprocess, tempfile, random, shutil, atexit
-from concurrent.futures import ThreadPoolExecutor
+import sys, re, math, json, os, random
+from searchlib import flown, pool, spec, trajectory
 
-S = os.environ["S"]
-W = os.path.join(os.path.dirname(os.path.abspath(__file__)), "../../specs/")
-RUNS = tempfile.mkdtemp(prefix="ch7search")
-atexit.register(shutil.rmtree, RUNS, True)
-SPEC = {c: open(W + f"ch7-case{c}.mission").read() for c in (1, 2, 3)}
+SPEC = {c: spec(f"ch7-case{c}") for c in (1, 2, 3)}
 MAP = re.compile(r"  map \{\n.*?\n  \}\n", re.S)
 GAUSS = re.compile(
     r"threat (\S+) gaussian \{\s*mean \((\S+) km, (\S+) km\)\s*sigma \((\S+) km, (\S+) km\)(?:\s*rotation (\S+) deg)?"
@@ -65,20 +61,13 @@ def wrap(a):
 
 
 def fly(txt):
-    d = tempfile.mkdtemp(dir=RUNS)
-    sp = d + "/s.mission"
-    open(sp, "w").write(txt)
-    out = subprocess.run([S, "run", sp, "--out", d + "/o", "--format", "json"], capture_output=True, text=True)
-    if out.returncode:
-        print(out.stderr[:500], file=sys.stderr)
-        shutil.rmtree(d, True)
-        return None
-    j = json.loads(out.stdout)
-    r = dict(summary={v["name"]: v for v in j["vehicles"]})
-    for e in ("new", "old", "convoy"):
-        r[e] = json.load(open(f"{d}/o/{e}.json"))
-    shutil.rmtree(d, True)
-    return r
+    with flown(txt) as run:
+        if run is None:
+            return None
+        r = dict(summary={v["name"]: v for v in json.loads(run[0])["vehicles"]})
+        for e in ("new", "old", "convoy"):
+            r[e] = trajectory(run[1], e)
+        return r
 
 
 def metrics(fl, who):
@@ -294,7 +283,7 @@ if __name__ == "__main__":
     N = int(sys.argv[2])
     gs = [tuple(g) for g in json.load(open(sys.argv[3]))] if len(sys.argv) > 3 else spec_map(SPEC[1])
     assert len(gs) == 17
-    with ThreadPoolExecutor(int(os.environ.get("TH", "2"))) as ex:
+    with pool() as ex:
         bs, bi = evaluate(gs, ex)
         print(json.dumps(dict(i=0, sc=round(bs, 3), gs=gs, **bi)), flush=True)
         for i in range(1, N + 1):

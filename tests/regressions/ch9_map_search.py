@@ -20,14 +20,10 @@
 #
 #   S=/work/bin/sortie TH=2 [AREA='area x ...'] tests/regressions/ch9_map_search.py SEED DESIGN N [SCALE]
 # (DESIGN: a JSON list, or previous / hand)
-import sys, re, math, json, csv, os, subprocess, tempfile, random, shutil, atexit
-from concurrent.futures import ThreadPoolExecutor
+import sys, re, math, json, csv, os, random
+from searchlib import flown, pool, spec, trajectory
 
-S = os.environ["S"]
-W = os.path.join(os.path.dirname(os.path.abspath(__file__)), "../../specs/")
-SPEC = open(W + "ch9-virtual-target.mission").read()
-RUNS = tempfile.mkdtemp(prefix="ch9search")
-atexit.register(shutil.rmtree, RUNS, True)
+SPEC = spec("ch9-virtual-target")
 GOAL = (12000.0, 12000.0)
 START = (-12000.0, -12000.0)
 CRUISE = 30.0
@@ -74,34 +70,27 @@ def planner_only(t, fmax):
 
 
 def run(txt):
-    d = tempfile.mkdtemp(prefix="c9s", dir=RUNS)
-    sp = d + "/s.mission"
-    open(sp, "w").write(txt)
-    out = subprocess.run([S, "run", sp, "--out", d + "/o", "--format", "json"],
-                         capture_output=True, text=True)
-    if out.returncode:
-        print(out.stderr[:800], file=sys.stderr)
-        shutil.rmtree(d, True)
-        return None
-    j = json.loads(out.stdout)
-    res = {}
-    for v in j["vehicles"]:
-        n = v["name"]
-        rows = list(csv.DictReader(open(d + f"/o/{n}.csv"))) if os.path.exists(d + f"/o/{n}.csv") else None
-        if rows is None:
-            tr = json.load(open(d + f"/o/{n}.json"))
-            sm = tr["samples"]
-            if isinstance(sm, dict):  # column-wise
-                keys = list(sm.keys())
-                rows = [dict(zip(keys, vals)) for vals in zip(*[sm[k] for k in keys])]
-            else:
-                rows = sm
-        samp = [(float(r["t_s"]), float(r["x_m"]), float(r["y_m"]), float(r["ptem_per_km2"]))
-                for r in rows]
-        res[n] = dict(L=v["length_m"], E=v["exposure"], a3=v.get("samples_in_a3", 0),
-                      end=samp[-1][0], s=samp)
-    shutil.rmtree(d, True)
-    return res
+    with flown(txt, err_chars=800) as r:
+        if r is None:
+            return None
+        out, o = r
+        j = json.loads(out)
+        res = {}
+        for v in j["vehicles"]:
+            n = v["name"]
+            rows = list(csv.DictReader(open(o + f"/{n}.csv"))) if os.path.exists(o + f"/{n}.csv") else None
+            if rows is None:
+                sm = trajectory(o, n)["samples"]
+                if isinstance(sm, dict):  # column-wise
+                    keys = list(sm.keys())
+                    rows = [dict(zip(keys, vals)) for vals in zip(*[sm[k] for k in keys])]
+                else:
+                    rows = sm
+            samp = [(float(r["t_s"]), float(r["x_m"]), float(r["y_m"]), float(r["ptem_per_km2"]))
+                    for r in rows]
+            res[n] = dict(L=v["length_m"], E=v["exposure"], a3=v.get("samples_in_a3", 0),
+                          end=samp[-1][0], s=samp)
+        return res
 
 
 def along(s, stop):
@@ -187,7 +176,7 @@ if __name__ == "__main__":
     d = named[sys.argv[2]] if sys.argv[2] in named else [tuple(p) for p in json.loads(sys.argv[2])]
     N = int(sys.argv[3])
     SC = float(sys.argv[4]) if len(sys.argv) > 4 else 1.0
-    with ThreadPoolExecutor(int(os.environ.get("TH", "2"))) as ex:
+    with pool() as ex:
         bs, bi = evaluate(d, ex)
         print(json.dumps(dict(i=0, sc=bs, d=d, **bi)), flush=True)
         for i in range(1, N + 1):

@@ -27,6 +27,9 @@
 //! not defined at the mission start is *not evaluable* (its window holds no flight) — the caller
 //! decides what that means. Only the range a parent needs is computed (the top level needs one
 //! instant), so `always`, `eventually [0, 800 s]` over a long flight cost one pass.
+// `!(a <= b)` is meant where it is written: it is true when either side is NaN, which the
+// monitor must treat as a failed comparison (an undefined signal never satisfies an ordering).
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 use sortie_engine::plan::{Formula, Window};
 use std::sync::Arc;

@@ -459,12 +459,17 @@ struct Context<'a> {
     states: RefCell<BTreeMap<(usize, u64, u64), State>>,
     splits: RefCell<BTreeMap<usize, usize>>,
     /// Cumulative exposure bounds per vehicle: `(t, lower, upper)` at its samples.
-    exposure: RefCell<BTreeMap<String, Vec<(f64, f64, f64)>>>,
+    exposure: RefCell<BTreeMap<String, ExposureBounds>>,
     /// [`Self::increasing`] by column address (the columns outlive the context).
     increasing: RefCell<BTreeMap<usize, bool>>,
     /// Sample columns by (vehicle, is-speed).
-    columns: RefCell<BTreeMap<(String, bool), std::rc::Rc<Vec<f64>>>>,
+    columns: RefCell<BTreeMap<(String, bool), SampleColumn>>,
 }
+
+/// A vehicle's cumulative exposure bounds `(t, lower, upper)` at its samples.
+type ExposureBounds = Vec<(f64, f64, f64)>;
+/// A vehicle's speed or heading column, shared by the atoms that read it.
+type SampleColumn = std::rc::Rc<Vec<f64>>;
 
 fn atom_entities(atom: &Formula) -> Vec<String> {
     let mut ents = Vec::new();
@@ -1148,9 +1153,9 @@ impl<'a> Context<'a> {
         for e in atom_entities(atom) {
             if let Some(tr) = self.flight.trajectory(&e)
                 && let Some(s) = tr.samples.iter().find(|s| {
-                    !(s.t_s.is_finite() && s.x_m.is_finite() && s.y_m.is_finite())
-                        || !s.speed_mps.is_finite()
-                        || !s.heading_rad.is_finite()
+                    ![s.t_s, s.x_m, s.y_m, s.speed_mps, s.heading_rad]
+                        .iter()
+                        .all(|x| x.is_finite())
                 })
             {
                 let w = |x: f64| {

@@ -237,7 +237,7 @@ fn term_box(th: &Threat, sc: (f64, f64), x: Iv, y: Iv, t0: f64, t1: f64, upper: 
             if !(sx.lo > 0.0 && sy.lo > 0.0) {
                 return if upper { f64::INFINITY } else { 0.0 };
             }
-            if !upper && !(sx.hi.is_finite() && sy.hi.is_finite()) {
+            if !(upper || sx.hi.is_finite() && sy.hi.is_finite()) {
                 return 0.0;
             }
             let (dx, dy) = (x.sub(mx), y.sub(my));

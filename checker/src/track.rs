@@ -99,7 +99,10 @@ impl Track {
         let t = self.t.as_slice();
         let (base, g) = (t.as_ptr() as usize, grid.as_ptr() as usize);
         let w = std::mem::size_of::<f64>();
-        if !grid.is_empty() && g >= base && g + grid.len() * w <= base + t.len() * w {
+        if !grid.is_empty()
+            && g >= base
+            && g + std::mem::size_of_val(grid) <= base + std::mem::size_of_val(t)
+        {
             let i = (g - base) / w;
             return std::borrow::Cow::Borrowed(&col[i..i + grid.len()]);
         }

@@ -63,11 +63,11 @@ pub fn run(args: RunArgs) -> ExitCode {
         Ok(f) => f,
         Err(code) => return code.into(),
     };
-    if let Some(dir) = &args.out {
-        if let Err(e) = write_trajectories(dir, &plan, &flight, args.format) {
-            eprintln!("error: {e}");
-            return Exit::Io.into();
-        }
+    if let Some(dir) = &args.out
+        && let Err(e) = write_trajectories(dir, &plan, &flight, args.format)
+    {
+        eprintln!("error: {e}");
+        return Exit::Io.into();
     }
     let text = match args.format {
         RunFormat::Csv => summary_text(&flight),

@@ -89,7 +89,7 @@ fn common_scenario_is_the_spec_s() {
         ) = (&mut theirs[0].guidance, &ours.vehicles[0].guidance)
         {
             for (x, y) in w.waypoints.iter_mut().zip(&v.waypoints) {
-                x.loc = y.loc.clone();
+                x.loc = y.loc;
             }
             if s != "tps" {
                 w.speed_points = v.speed_points;
@@ -166,11 +166,11 @@ fn tps_finishes_first() {
     let (tps, sch, sim) = (run("tps"), run("sch"), run("sim"));
     let end = |f: &Flight| f.summaries[0].end_time_s;
     assert!(
-        end(&tps) < end(&sim) && end(&tps) < end(&sch),
+        end(tps) < end(sim) && end(tps) < end(sch),
         "{} {} {}",
-        end(&tps),
-        end(&sim),
-        end(&sch)
+        end(tps),
+        end(sim),
+        end(sch)
     );
 }
 
@@ -289,7 +289,7 @@ fn all_three_agree_until_the_time_varying_threats_matter() {
             .map(|s| s.to_sample())
             .collect::<Vec<_>>()
     };
-    let (a, b, c) = (upto(&tps), upto(&sch), upto(&sim));
+    let (a, b, c) = (upto(tps), upto(sch), upto(sim));
     assert!(a.len() > 430);
     for ((x, y), z) in a.iter().zip(&b).zip(&c) {
         assert!(
@@ -312,7 +312,7 @@ fn all_three_agree_until_the_time_varying_threats_matter() {
             .unwrap()
             .x_m
     };
-    assert!((last(&tps) - last(&sim)).abs() > 100.0);
+    assert!((last(tps) - last(sim)).abs() > 100.0);
 }
 
 #[test]

@@ -1091,22 +1091,19 @@ fn alternative_maps_measured() {
     for i in 0..3 {
         eprintln!("{}", alt_measured(i));
     }
-    for m in 0..ALT_MAPS.len() {
-        assert!(alt_other_claims(m), "{}", ALT_MAPS[m].0);
+    for (m, &(name, want, ..)) in ALT_MAPS.iter().enumerate() {
+        assert!(alt_other_claims(m), "{name}");
         let holds = alt_table_claims(m);
-        let want = ALT_MAPS[m].1;
-        assert!(holds[want], "{}: {holds:?}", ALT_MAPS[m].0);
+        assert!(holds[want], "{name}: {holds:?}");
         // No column of the map's own table loses the target for good (the source's flights
         // are all 82–91 km long).
         assert!(
             alt_tables(m)[want].iter().all(|x| !x.1.lost_at_end),
-            "{}",
-            ALT_MAPS[m].0
+            "{name}"
         );
         assert!(
             holds.iter().filter(|&&h| h).count() == 1,
-            "{}: {holds:?}",
-            ALT_MAPS[m].0
+            "{name}: {holds:?}"
         );
     }
 }

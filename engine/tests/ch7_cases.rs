@@ -352,7 +352,7 @@ fn table_7_3_measured() {
     // Claim 25 differs (measured): case 1's LR and case 2's TIPR are reversed.
     assert!(m(1, "new").lr < m(1, "old").lr);
     assert!(m(2, "new").tipr > m(2, "old").tipr);
-    assert_eq!(claim_25(), false);
+    assert!(!claim_25());
 }
 
 /// The final distance to the target and the largest estimate error over the last 100 s.
@@ -1476,12 +1476,12 @@ fn case2_wander() -> Wander {
     let rp = r_p(2);
     let at = |s: &sortie_engine::SampleRef<'_>| ptem.snapshot(s.t_s).value([s.x_m, s.y_m]) * 1e6;
     let ts: Vec<_> = t.samples.iter().filter(|s| s.t_s >= 600.0).collect();
-    let tf: Vec<f64> = ts.iter().map(|s| at(s)).collect();
+    let tf: Vec<f64> = ts.iter().map(&at).collect();
     let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
     let uav = ["old", "new"].map(|who| {
         let u = traj(f, who);
         let us: Vec<_> = u.samples.iter().filter(|s| s.t_s >= 600.0).collect();
-        let uf: Vec<f64> = us.iter().map(|s| at(s)).collect();
+        let uf: Vec<f64> = us.iter().map(&at).collect();
         let d: Vec<f64> = us
             .iter()
             .zip(&ts)
@@ -1583,9 +1583,12 @@ fn free_bowls() -> &'static [(usize, usize, usize, usize); 2] {
     V.get_or_init(|| [free_bowl(true), free_bowl(false)])
 }
 
+/// One update of [`case_1_speed_terms`]: (t, state, distance to the true target, true target
+/// speed, V̂_t, V_UAV, e, K_s term, K_e term).
+type SpeedTerms = (f64, String, f64, f64, f64, f64, f64, f64, f64);
+
 /// Case 1's new UAV per update: the terms of (7.28) and the state, against the true target.
-/// (t, state, distance to the true target, true target speed, V̂_t, V_UAV, e, K_s term, K_e term)
-fn case_1_speed_terms() -> Vec<(f64, String, f64, f64, f64, f64, f64, f64, f64)> {
+fn case_1_speed_terms() -> Vec<SpeedTerms> {
     let f = flight(1);
     let u = traj(f, "new");
     let t = traj(f, "convoy");

@@ -342,7 +342,13 @@ mod tests {
     fn discs_and_zones_touching_them_are_handled_conservatively() {
         let z = circle([0.0, 0.0], 1_000.0, 250.0);
         // Goal disc reaching into the margin: the zone is left out, the straight line stands.
-        let (l, inv) = leg_lower_bound(&[z.clone()], [-5_000.0, 0.0], 0.0, [0.0, 1_300.0], 100.0);
+        let (l, inv) = leg_lower_bound(
+            std::slice::from_ref(&z),
+            [-5_000.0, 0.0],
+            0.0,
+            [0.0, 1_300.0],
+            100.0,
+        );
         assert!((l - ((5_000.0f64).hypot(1_300.0) - 100.0)).abs() < 1e-9);
         assert!(inv.is_empty());
         // A zone with an activity window never counts.

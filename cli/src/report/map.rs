@@ -45,8 +45,11 @@ pub fn grid_dims(plan: &Plan, cells: usize) -> (usize, usize) {
     }
 }
 
+/// A contour line: its points in metres.
+pub type Polyline = Vec<[f64; 2]>;
+
 /// The fr (and fmax) contours of the map at `t`, in metres: (level name, level per m², lines).
-pub fn contours(plan: &Plan, t: f64) -> Vec<(&'static str, f64, Vec<Vec<[f64; 2]>>)> {
+pub fn contours(plan: &Plan, t: f64) -> Vec<(&'static str, f64, Vec<Polyline>)> {
     let ptem = Ptem::new(&plan.map);
     let (nx, ny) = grid_dims(plan, CONTOUR_CELLS);
     let vals = ptem.grid(&plan.area, nx, ny, t);
@@ -253,7 +256,7 @@ pub fn figure(plan: &Plan, flight: Option<&Flight>, report: &Report, spec: &MapS
     let scale = width / wx;
     let _ = writeln!(svg.body, "<g class=\"zones\"{clip}>");
     for z in &plan.map.zones {
-        let active = z.active.map_or(true, |w| w.contains(t));
+        let active = z.active.is_none_or(|w| w.contains(t));
         let label = match z.active {
             Some(w) => format!(
                 "zone {} (active {}–{} s), margin {} m",

@@ -547,7 +547,9 @@ pub fn separation_figure(
     report: &Report,
     id: &str,
 ) -> Option<String> {
-    let mut panels: Vec<(String, Vec<(f64, f64)>, Vec<Level>, Vec<(f64, String)>)> = Vec::new();
+    // (pair's title, distance curve, levels, event marks)
+    type Panel = (String, Vec<(f64, f64)>, Vec<Level>, Vec<(f64, String)>);
+    let mut panels: Vec<Panel> = Vec::new();
     for (i, a) in plan.vehicles.iter().enumerate() {
         for b in &plan.vehicles[i + 1..] {
             let (Some(ta), Some(tb)) = (flight.trajectory(&a.name), flight.trajectory(&b.name))
@@ -577,7 +579,7 @@ pub fn separation_figure(
                         v.name == *n
                             && v.witness
                                 .as_ref()
-                                .is_some_and(|w| w.vehicles.iter().any(|x| *x == b.name))
+                                .is_some_and(|w| w.vehicles.contains(&b.name))
                     })
                 })
                 .collect();

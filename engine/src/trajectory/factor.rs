@@ -393,11 +393,11 @@ pub(super) fn decode<'a>(
     nums: &mut &'a [f64],
     name: impl Fn(u32) -> &'a str,
 ) -> FactorValue<'a> {
-    let all: &'a [u8] = *bytes;
+    let all: &'a [u8] = bytes;
     let (&tag, rest) = all.split_first().expect("a stored factor value");
     *bytes = rest;
     let mut take = |n: usize| -> &'a [f64] {
-        let all: &'a [f64] = *nums;
+        let all: &'a [f64] = nums;
         let (xs, rest) = all.split_at(n);
         *nums = rest;
         xs
@@ -417,7 +417,7 @@ pub(super) fn decode<'a>(
         }
         TAG_INLINE => {
             let n = get_varint(bytes) as usize;
-            let all: &'a [u8] = *bytes;
+            let all: &'a [u8] = bytes;
             let (s, rest) = all.split_at(n);
             *bytes = rest;
             let s = std::str::from_utf8(s).expect("factor text is stored from `str`s");
@@ -533,10 +533,10 @@ mod tests {
                 .wrapping_add(1442695040888963407);
             let u = (z >> 11) as f64 / (1u64 << 53) as f64;
             let x = match k % 4 {
-                0 => (u - 0.5) * 10f64.powi((k / 4 % 16) as i32 - 4),
+                0 => (u - 0.5) * 10f64.powi((k / 4 % 16) - 4),
                 // Near a printed half: m + 0.5 units of the last decimal, nudged by ulps.
                 1 => {
-                    let p = (k / 4 % 10) as i32;
+                    let p = k / 4 % 10;
                     let m = (z >> 40) as f64;
                     let h = (m + 0.5) / 10f64.powi(p);
                     f64::from_bits(h.to_bits().wrapping_add((z & 7) - 3))

@@ -853,9 +853,13 @@ fn claim_31() -> (String, bool) {
         rate(on),
         rate(off)
     ));
-    // Reproduced when switching the averaging off makes reversals at minima clearly more
-    // frequent (by a quarter or more).
-    (s.join("; "), on.0 > 0 && rate(off) > 1.25 * rate(on))
+    // Reproduced when there is an oscillation for the averaging to remove and it removes it:
+    // with the averaging off, 6 or more updates with a minimum ahead and command reversals at
+    // half of them or more; with it on, reversals at a fifth of them or fewer. (A relative rule,
+    // "off a quarter more frequent than on", passed on a few reversals either way, i.e. on
+    // fluctuations: the Ch. 7 map search scored this one, tests/regressions/ch7_map_search.py.)
+    let oscillation_removed = off.0 >= 6 && rate(off) >= 0.5 && rate(on) <= 0.2;
+    (s.join("; "), oscillation_removed)
 }
 
 #[test]
@@ -869,7 +873,7 @@ fn local_minimum_averaging_ablation_measured() {
             == serde_json::to_string(&flights().ablated[case - 1]).unwrap();
         assert_eq!(same, lm == 0, "case {case}");
     }
-    // Measured: switching the averaging off does not make reversals at minima more frequent.
+    // Measured: no oscillation at minima for the averaging to remove (the rule in claim_31).
     assert!(!ok, "{s}");
 }
 

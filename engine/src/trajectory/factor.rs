@@ -539,7 +539,7 @@ mod tests {
                     let p = k / 4 % 10;
                     let m = (z >> 40) as f64;
                     let h = (m + 0.5) / 10f64.powi(p);
-                    f64::from_bits(h.to_bits().wrapping_add((z & 7) - 3))
+                    f64::from_bits(h.to_bits().wrapping_add((z & 7).wrapping_sub(3)))
                 }
                 2 => f64::from_bits(z),
                 _ => ((z >> 20) as f64) / 1000.0,

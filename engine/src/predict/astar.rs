@@ -154,6 +154,63 @@ impl Nodes {
     }
 }
 
+/// The open list (issue 16): a min-queue of distinct `u128` keys in two tiers. Keys below
+/// `bound` are in a binary heap, the others in an unsorted vector; every heap key is below every
+/// vector key, so the heap's minimum is the queue's. When the heap runs empty the smallest
+/// sixteenth of the vector (at least 512 keys) is selected in linear time and becomes the heap.
+/// The search pushes ≈ 3 keys per pop and most are never popped: they are appended to the vector
+/// and stay there, and the heap the pops sift through stays small (kilobytes, in cache) where one
+/// heap of every key grew to megabytes. It pops exactly the keys in exactly the order one binary
+/// heap would: the minimum every time (keys are distinct: a node's f changes when it is pushed
+/// again, and the node index is part of the key).
+struct Open {
+    heap: BinaryHeap<Reverse<u128>>,
+    rest: Vec<u128>,
+    /// Every heap key is < `bound` ≤ every `rest` key.
+    bound: u128,
+}
+
+impl Open {
+    fn new() -> Open {
+        Open {
+            heap: BinaryHeap::new(),
+            rest: Vec::new(),
+            bound: 0,
+        }
+    }
+    #[inline]
+    fn push(&mut self, k: u128) {
+        if k < self.bound {
+            self.heap.push(Reverse(k));
+        } else {
+            self.rest.push(k);
+        }
+    }
+    #[inline]
+    fn pop(&mut self) -> Option<u128> {
+        if self.heap.is_empty() {
+            self.refill();
+        }
+        self.heap.pop().map(|Reverse(k)| k)
+    }
+    /// Move the smallest keys of `rest` into the (empty) heap.
+    #[cold]
+    fn refill(&mut self) {
+        let n = self.rest.len();
+        let take = (n / 16).max(512);
+        if take >= n {
+            // All of them; every later push at or above the largest goes to `rest`.
+            self.bound = self.rest.iter().max().map_or(self.bound, |m| m + 1);
+            self.heap.extend(self.rest.drain(..).map(Reverse));
+        } else {
+            // Keys are distinct: the `take` keys before the selected one are below it.
+            self.rest.select_nth_unstable(take);
+            self.bound = self.rest[take];
+            self.heap.extend(self.rest.drain(..take).map(Reverse));
+        }
+    }
+}
+
 /// The 26 neighbour offsets, in a fixed order (z outermost).
 pub const DIRS: [[i64; 3]; 26] = {
     let mut d = [[0i64; 3]; 26];
@@ -399,9 +456,59 @@ impl Search<'_> {
         }
         best.min(cap)
     }
+    /// The jump from an open-air voxel `c` (pattern 0) along `d`, without walking it: the ray
+    /// stops at the first voxel `c + t·d` (t ≥ 1) that is not open air or lies on the goal's
+    /// row/column/plane. Every voxel before it is open air, so no move is blocked on the way
+    /// (an open-air voxel has all 26 neighbours navigable, its column is not by the grid's edge
+    /// and its layer is within 1 ..= nz − 2) and every pattern on the way is 0: this is exactly
+    /// where the step-by-step walk stops, with the same step count (issue 16). The open-air test
+    /// of the voxels the ray visits is one read of `floor_max3` per column (`floor_max3 < layer`),
+    /// the layer bound and the goal's planes are closed forms; a ray that moves horizontally meets
+    /// a column by the grid's edge (`floor_max3` = nz) before it could leave the grid.
+    fn open_ray(&self, c: [i64; 3], d: [i64; 3]) -> ([i64; 3], u32) {
+        let z = c[2];
+        // The first step onto a goal plane (the goal itself included).
+        let mut t = i64::MAX;
+        for a in 0..3 {
+            let gap = (self.goal[a] - c[a]) * d[a];
+            if gap > 0 {
+                t = t.min(gap);
+            }
+        }
+        // The first step out of layers 1 ..= nz − 2.
+        match d[2] {
+            1 => t = t.min(self.nz - 1 - z),
+            -1 => t = t.min(z),
+            _ => {}
+        }
+        let fm3 = &self.tg.floor_max3;
+        let col = c[1] * self.nx + c[0];
+        if d[0] == 0 && d[1] == 0 {
+            // Straight down: the column is open air while its `floor_max3` < z − t (straight
+            // up it stays open air to the layer bound).
+            if d[2] < 0 {
+                t = t.min(z - fm3[col as usize] as i64);
+            }
+        } else {
+            let stride = d[1] * self.nx + d[0];
+            let (mut k, mut layer) = (col, z);
+            for s in 1..t {
+                k += stride;
+                layer += d[2];
+                if fm3[k as usize] as i64 >= layer {
+                    t = s;
+                    break;
+                }
+            }
+        }
+        ([c[0] + t * d[0], c[1] + t * d[1], c[2] + t * d[2]], t as u32)
+    }
     /// Jump from `c` (of pattern `pat_c`) along `d`: the successor and the number of unit
     /// steps, if any.
     fn ray(&self, c: [i64; 3], pat_c: u32, d: [i64; 3]) -> Option<([i64; 3], u32)> {
+        if self.jump && pat_c == 0 {
+            return Some(self.open_ray(c, d));
+        }
         let mut cur = c;
         let mut steps = 0u32;
         let mut prev_pat = pat_c;
@@ -488,19 +595,23 @@ pub fn search(
         w1 * (a * a + b * b + e * e).sqrt() + w2 * (a + b + e) + w3 * a.max(b).max(e)
     };
     let mut nodes = Nodes::new(nx, ny);
-    let mut heap: BinaryHeap<Reverse<(u64, u32)>> = BinaryHeap::new();
+    // (f as ordered bits, node index) packed into one u128 (f in the high 64 bits): the same
+    // order as the tuple, compared in two instructions instead of a branch per field.
+    let key = |f: f64, n: u32| (f.to_bits() as u128) << 32 | n as u128;
+    let mut heap = Open::new();
     let si = idx(start_c) as u32;
     let gi = idx(goal_c) as u32;
     let e = nodes.entry(si, start_c);
     nodes.slots[e].g = 0.0;
-    heap.push(Reverse((h(start_c).to_bits(), si)));
+    heap.push(key(h(start_c), si));
     let (mut expanded, mut pushed) = (0u64, 1u64);
     let mut found = false;
     // The rays of one expansion are cast first and their ends looked up after, in the same
     // order: the rays do not read the table, so nothing changes but that the look-ups (cache
     // misses in a table of megabytes) run back to back and overlap.
     let mut ends: Vec<(u32, f64, [i64; 3])> = Vec::with_capacity(DIRS.len());
-    while let Some(Reverse((_, ci))) = heap.pop() {
+    while let Some(top) = heap.pop() {
+        let ci = top as u32;
         let c = coord(ci as usize);
         let Some(e) = nodes.find(ci, c) else {
             continue;
@@ -531,7 +642,7 @@ pub fn search(
             if !entry.g.is_sign_negative() && ng < entry.g {
                 entry.g = ng;
                 entry.parent = ci;
-                heap.push(Reverse(((ng + h(nc)).to_bits(), ni)));
+                heap.push(key(ng + h(nc), ni));
                 pushed += 1;
             }
         }

@@ -501,7 +501,10 @@ impl Search<'_> {
                 }
             }
         }
-        ([c[0] + t * d[0], c[1] + t * d[1], c[2] + t * d[2]], t as u32)
+        (
+            [c[0] + t * d[0], c[1] + t * d[1], c[2] + t * d[2]],
+            t as u32,
+        )
     }
     /// Jump from `c` (of pattern `pat_c`) along `d`: the successor and the number of unit
     /// steps, if any.
@@ -682,4 +685,41 @@ pub fn search(
         pushed,
         cost_m,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// forall sequences of pushes of distinct keys and pops: `Open` pops what one binary
+        /// heap of every key (`std`'s, the oracle) pops, in the same order, and is empty when
+        /// it is. Up to 6000 operations with bursts of pushes whose f grows with time plus noise
+        /// (as the search's do), so the queue holds thousands of keys, refills both by selection
+        /// (more than 512 keys aside) and by taking all, and keys below the heap's bound (a
+        /// small f pushed late, as the weighted heuristic allows) occur.
+        #[test]
+        fn open_pops_what_a_binary_heap_pops(ops in prop::collection::vec((any::<bool>(), 0u8..4, 0u64..1 << 14), 1..6000), drift in 0u64..64) {
+            let mut open = Open::new();
+            let mut oracle = BinaryHeap::new();
+            for (n, (pop, burst, f)) in ops.into_iter().enumerate() {
+                if pop && burst == 0 {
+                    prop_assert_eq!(open.pop(), oracle.pop().map(|Reverse(k)| k));
+                } else {
+                    // Distinct keys: the operation's number in the low bits, as the node index.
+                    for b in 0..=burst as u64 {
+                        let f = drift * n as u64 + f + 7 * b;
+                        let k = (f as u128) << 32 | (4 * n as u128 + b as u128);
+                        open.push(k);
+                        oracle.push(Reverse(k));
+                    }
+                }
+            }
+            while let Some(Reverse(k)) = oracle.pop() {
+                prop_assert_eq!(open.pop(), Some(k));
+            }
+            prop_assert_eq!(open.pop(), None);
+        }
+    }
 }

@@ -68,10 +68,16 @@ struct Nodes {
 const EMPTY: u32 = u32::MAX;
 
 impl Nodes {
+    /// Sized for ≈ 2 reached voxels per column of the grid (the shipped case reaches 2.4:
+    /// 9.8·10⁴ voxels over 4·10⁴ columns, in 2¹⁸ slots, without growing; a growth rehashes every
+    /// slot, dividing each key into coordinates), 2¹² to 2¹⁸ slots.
     fn new(nx: i64, ny: i64) -> Nodes {
+        let bits = ((4 * nx * ny).clamp(1 << 12, 1 << 18) as u64)
+            .next_power_of_two()
+            .ilog2();
         Nodes {
-            slots: vec![Self::empty(); 1 << 16],
-            bits: 16,
+            slots: vec![Self::empty(); 1 << bits],
+            bits,
             len: 0,
             nx,
             ny,

@@ -6,6 +6,9 @@
 //!   the bits of the map with the pushed terms (value, gradient, Hessian, snapshots with and
 //!   without the guidance cutoff, the collision look-ahead peak, with and without a floor, disk
 //!   minima, term values, the 3σ subset);
+//! - forall such s, points ps, t: `Ptem::values_into(ps, t)` (the batch of the loop's exposure,
+//!   its `exp` vectorised) gives each point's `Ptem::value(p, t)` bits, on both maps and on the
+//!   base map;
 //! - forall such s, p, t: every term that is not exactly 0 at (p, t) is among the grid's
 //!   candidates (`CollisionField::terms_near`), which come in ascending term order — the
 //!   summation order of the scan;
@@ -267,6 +270,19 @@ proptest! {
         for p in &points {
             for dt in std::iter::once(0.0).chain(dts.iter().copied()) {
                 check_point(&a, &b, &field, me, *p, t_b + dt);
+            }
+        }
+        // The batch of every point at once (the loop's exposure, its exp vectorised) has the
+        // bits of each point's scalar value (`libm::exp`), on both maps and on the base map.
+        let base = Ptem::new(&base_map());
+        let (mut out, mut scratch) = (Vec::new(), Vec::new());
+        for dt in std::iter::once(0.0).chain(dts.iter().copied()) {
+            for m in [&a, &b, &base] {
+                m.values_into(&points, t_b + dt, &mut out, &mut scratch);
+                prop_assert_eq!(out.len(), points.len());
+                for (p, f) in points.iter().zip(&out) {
+                    prop_assert_eq!(f.to_bits(), m.value(*p, t_b + dt).to_bits());
+                }
             }
         }
         // Disk minima (seeds at the means inside the disk): a disk around a vehicle.

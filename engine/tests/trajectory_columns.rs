@@ -195,6 +195,24 @@ proptest! {
         prop_assert_eq!(serde_json::to_string(&cols).unwrap(), serde_json::to_string(&rows).unwrap());
     }
 
+    /// forall rows r, reservations k, j: rows pushed after `reserve(k)`, with a `reserve(j)`
+    /// in the middle (while a column may be constant), read back as r.
+    #[test]
+    fn reserved_samples_read_back_bit_for_bit(rows in arb_rows(), k in 0..50usize, j in 0..50usize) {
+        let mut cols = Samples::new();
+        cols.reserve(k);
+        for (i, s) in rows.iter().enumerate() {
+            if i == rows.len() / 2 {
+                cols.reserve(j);
+            }
+            cols.push(s.clone());
+        }
+        for (a, b) in rows.iter().zip(&cols.to_vec()) {
+            prop_assert!(same_sample(a, b), "{a:?} read back as {b:?}");
+        }
+        prop_assert_eq!(cols.len(), rows.len());
+    }
+
     #[test]
     fn truncate_keeps_a_prefix(rows in arb_rows(), cut in 0..130usize) {
         let mut cols: Samples = rows.iter().cloned().collect();
@@ -352,4 +370,74 @@ fn the_median_vehicle_holds_at_most_2_mib_per_10_h() {
     let met = per_10h.iter().filter(|&&m| m <= 2.0).count();
     eprintln!("median {median:.3} MiB per 10 h, {met} of {n} vehicles at most 2 MiB");
     assert!(median <= 2.0, "median {median:.3} MiB per 10 h");
+}
+
+/// Static name lists a strategy alternates between: a prefix of another, two names swapped,
+/// one name replaced, and (built in the test) the first list's names at other addresses.
+const LISTS: [&[&str]; 4] = [
+    &["a", "b", "c", "d", "e", "f"],
+    &["a", "b", "c", "d", "e"],
+    &["b", "a", "c", "d", "e", "f"],
+    &["a", "x", "c", "d", "e", "f"],
+];
+/// Words, two of them also names (one name table holds both).
+const WORDS: [&str; 5] = ["YES", "NO", "N/A", "a", "b"];
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    /// forall update sequences u (name lists alternating, words changing place by place, owned
+    /// text, numbers): `push_update` stores what `push_values` stores, and each decision reads
+    /// back as the update pushed (state, names, values' text), JSON included. The oracle is
+    /// the list of updates itself.
+    #[test]
+    fn push_update_stores_the_updates(
+        ups in prop::collection::vec(
+            (0..5usize, prop::collection::vec(0..6usize, 6), 0..3usize, arb_f64()),
+            0..40,
+        ),
+        reserve in 0..50usize,
+    ) {
+        // The first list again, its names at other addresses (same bytes).
+        let moved: Vec<&'static str> =
+            LISTS[0].iter().map(|n| &*Box::leak(n.to_string().into_boxed_str())).collect();
+        let states = ["S1", "S2", ""];
+        let update = |&(l, ref w, st, x): &(usize, Vec<usize>, usize, f64)| {
+            let names: &[&'static str] = if l == 4 { &moved } else { LISTS[l] };
+            let factors: Vec<(&'static str, FactorValue<'static>)> = names
+                .iter()
+                .zip(w)
+                .enumerate()
+                .map(|(j, (&n, &c))| {
+                    let v = match (j % 3, c) {
+                        (1, _) => FactorValue::fixed(x, 3),
+                        (_, 5) => FactorValue::Text(format!("own{j}").into()),
+                        (_, c) => FactorValue::Text(WORDS[c].into()),
+                    };
+                    (n, v)
+                })
+                .collect();
+            (states[st], factors)
+        };
+        let (mut got, mut want) = (Decisions::new(), Decisions::new());
+        got.reserve(reserve);
+        for (i, u) in ups.iter().enumerate() {
+            let (state, factors) = update(u);
+            want.push_values(i as f64, state, factors.clone(), 0.5, 1.5);
+            got.push_update(i as f64, state, factors, 0.5, 1.5);
+        }
+        prop_assert_eq!(got.len(), ups.len());
+        for (i, u) in ups.iter().enumerate() {
+            let (state, factors) = update(u);
+            let (g, w) = (got.at(i), want.at(i));
+            prop_assert_eq!(g.state, state);
+            prop_assert_eq!(g, w);
+            let read: Vec<(String, String)> =
+                g.factors.iter().map(|(k, v)| (k.to_string(), v.to_string())).collect();
+            let pushed: Vec<(String, String)> =
+                factors.iter().map(|(k, v)| (k.to_string(), v.to_string())).collect();
+            prop_assert_eq!(read, pushed);
+        }
+        prop_assert_eq!(serde_json::to_string(&got).unwrap(), serde_json::to_string(&want).unwrap());
+    }
 }

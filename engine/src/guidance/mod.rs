@@ -104,6 +104,12 @@ pub trait Strategy: std::fmt::Debug + Send {
         let _ = t;
         None
     }
+    /// The position of [`Strategy::virtual_target`] at `t` (the same bits), for the loop's
+    /// proximity time at every dynamics step; a strategy may give it without the heading and
+    /// speed.
+    fn virtual_target_position(&self, t: f64) -> Option<[f64; 2]> {
+        self.virtual_target(t).map(|e| e.p)
+    }
     /// The hard zones and the area to plan around (waypoint strategies route around the zones,
     /// see [`route`]); called once before flight for every strategy except the map-blind
     /// SCH/SIM baselines. Every strategy's command also passes [`guard::Guard::filter`].

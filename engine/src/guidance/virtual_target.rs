@@ -435,6 +435,10 @@ impl Strategy for VirtualTargetStrategy {
         Some(self.path.state(t))
     }
 
+    fn virtual_target_position(&self, t: f64) -> Option<[f64; 2]> {
+        Some(self.path.position(t))
+    }
+
     /// Virtual-target re-planning around the hard zones: the VT's straight line (§9.1) becomes
     /// the shortest route around the zones that matter for the leg ([`route`]), flown at the
     /// same cruise speed, so the tracker pursues a target that never enters a margin; a

@@ -95,6 +95,14 @@ pub(super) struct Loop<'a> {
     /// Whether guidance updates are recorded as [`crate::Decision`]s
     /// ([`crate::FlyOptions::no_decisions`]).
     pub decisions: bool,
+    /// The dynamics step's buffers, kept between steps: the active vehicles' indices, start
+    /// and end positions, their base-map values at the end, and the exponents of
+    /// [`Ptem::values_into`].
+    pub step_index: Vec<usize>,
+    pub step_starts: Vec<[f64; 2]>,
+    pub step_points: Vec<[f64; 2]>,
+    pub step_values: Vec<f64>,
+    pub step_scratch: Vec<f64>,
 }
 
 pub(super) fn invalid(message: impl Into<String>) -> EngineError {
@@ -288,6 +296,11 @@ impl<'a> Loop<'a> {
             bearing_inbox: Vec::new(),
             predictions,
             decisions: true,
+            step_index: Vec::new(),
+            step_starts: Vec::new(),
+            step_points: Vec::new(),
+            step_values: Vec::new(),
+            step_scratch: Vec::new(),
         };
         run.cue_targets();
         Ok(run)

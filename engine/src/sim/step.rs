@@ -30,12 +30,20 @@ impl Loop<'_> {
             }
         }
         let targets = &self.targets;
-        for r in self.runs.iter_mut() {
+        // Two passes (issue 16): integrate every active vehicle, then take the base map at all
+        // their end positions at once ([`Ptem::values_into`]: the same bits as one
+        // `base_value` each, its `exp`s vectorised), then each vehicle's exposure, length,
+        // proximity and strategy hooks in vehicle order as before. A vehicle's step reads
+        // only its own state and the targets', so the split changes no value; an error is
+        // still the first vehicle (in order) that stops being finite.
+        self.step_index.clear();
+        self.step_starts.clear();
+        self.step_points.clear();
+        for (i, r) in self.runs.iter_mut().enumerate() {
             if r.end_time.is_some() {
                 continue;
             }
             let p0 = r.state.p;
-            let f0 = plan::per_m2_to_per_km2(r.base_value(base, p0, t));
             let k = *r
                 .lags
                 .get_or_insert_with(|| vehicle::lag_factors(&r.spec.response, h));
@@ -55,8 +63,24 @@ impl Loop<'_> {
                     ),
                 });
             }
+            self.step_index.push(i);
+            self.step_starts.push(p0);
+            self.step_points.push(r.state.p);
+        }
+        base.values_into(
+            &self.step_points,
+            t1,
+            &mut self.step_values,
+            &mut self.step_scratch,
+        );
+        let ends = self.step_index.iter().zip(&self.step_starts);
+        for ((&i, &p0), &f1) in ends.zip(&self.step_values) {
+            let r = &mut self.runs[i];
+            // The end of the last step or the recording tick: remembered, not evaluated.
+            let f0 = plan::per_m2_to_per_km2(r.base_value(base, p0, t));
             let p1 = r.state.p;
-            let f1 = plan::per_m2_to_per_km2(r.base_value(base, p1, t1));
+            r.f_memo = Some((t1, p1, f1));
+            let f1 = plan::per_m2_to_per_km2(f1);
             r.exposure += 0.5 * (f0 + f1) * h;
             if let Some(ti) = r.target_index {
                 let g0 = plan::per_m2_to_per_km2(base.value(target_p0[ti], t));
@@ -67,7 +91,7 @@ impl Loop<'_> {
             if let Some(rp) = r.strategy.proximity_m() {
                 let q = match r.target_index {
                     Some(ti) => Some(targets[ti].state.p),
-                    None => r.strategy.virtual_target(t1).map(|e| e.p),
+                    None => r.strategy.virtual_target_position(t1),
                 };
                 if let Some(q) = q
                     && (p1[0] - q[0]).hypot(p1[1] - q[1]) <= rp

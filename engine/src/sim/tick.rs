@@ -134,7 +134,7 @@ fn guide(r: &mut VehicleRun<'_>, ptem: &Ptem, t: f64, ts: f64, intruders: &[Stat
     }
     r.traj
         .decisions
-        .push_values(t, &up.state, factors, cmd.heading, cmd.speed);
+        .push_update(t, &up.state, factors, cmd.heading, cmd.speed);
     r.last_state = Some(up.state);
 }
 

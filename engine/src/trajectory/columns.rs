@@ -64,10 +64,16 @@ impl<T: Copy + Eq> Col<T> {
             }
         }
     }
+    /// Room for `n` more rows, also while the column is constant (then the room is used if it
+    /// stops being constant, and given back by `shrink_to_fit` if it never does).
     fn reserve(&mut self, n: usize) {
-        if !self.values.is_empty() {
-            self.values.reserve(n);
-        }
+        // A constant column stores all its rows at once when it stops being constant.
+        let more = if self.values.is_empty() {
+            self.len + n
+        } else {
+            n
+        };
+        self.values.reserve(more);
     }
     fn shrink_to_fit(&mut self) {
         self.values.shrink_to_fit();
@@ -152,6 +158,10 @@ pub struct Interner {
     next: Vec<u32>,
     /// The id returned last.
     last: Option<u32>,
+    /// The ids [`Interner::intern_next`] returned since the last [`Interner::begin`] (this
+    /// decision's names and words, in order), and those of the decision before.
+    seq: Vec<u32>,
+    prev_seq: Vec<u32>,
 }
 
 const NO_NEXT: u32 = u32::MAX;
@@ -160,7 +170,7 @@ impl Interner {
     pub fn intern(&mut self, s: &str) -> u32 {
         if let Some(l) = self.last {
             let guess = self.next[l as usize];
-            if guess != NO_NEXT && self.get(guess) == s {
+            if guess != NO_NEXT && self.bytes(guess) == s.as_bytes() {
                 self.last = Some(guess);
                 return guess;
             }
@@ -183,6 +193,36 @@ impl Interner {
         self.last = Some(id);
         id
     }
+    /// Start a new sequence of [`Interner::intern_next`] calls (one decision's).
+    pub fn begin(&mut self) {
+        std::mem::swap(&mut self.seq, &mut self.prev_seq);
+        self.seq.clear();
+    }
+    /// [`Interner::intern`], predicted first by position: the `k`-th call since
+    /// [`Interner::begin`] is guessed to be the string the `k`-th call of the sequence before
+    /// asked for. A decision names its state, factors and words in one order, but a word
+    /// ("YES", "no", "none") recurs at several places of it, so the successor guess of
+    /// [`Interner::intern`] misses after every word it shares; the position does not (issue 16:
+    /// the misses' hash lookups were ≈ 14 % of the 1000-vehicle swarm's flight). The id is
+    /// the same either way.
+    pub fn intern_next(&mut self, s: &str) -> u32 {
+        let k = self.seq.len();
+        let id = match self.prev_seq.get(k) {
+            Some(&g) if self.bytes(g) == s.as_bytes() => {
+                self.last = Some(g);
+                g
+            }
+            _ => self.intern(s),
+        };
+        self.seq.push(id);
+        id
+    }
+    /// String `id`'s bytes (no char-boundary check: the ends are those of whole strings).
+    fn bytes(&self, id: u32) -> &[u8] {
+        let k = id as usize;
+        let from = if k == 0 { 0 } else { self.ends[k - 1] as usize };
+        &self.text.as_bytes()[from..self.ends[k] as usize]
+    }
     pub fn get(&self, id: u32) -> &str {
         let k = id as usize;
         let from = if k == 0 { 0 } else { self.ends[k - 1] as usize };
@@ -199,7 +239,10 @@ impl Interner {
         // The map's table: a key, a value and one control byte per bucket (hashbrown's layout),
         // plus its own copy of every key.
         self.text.capacity()
-            + 4 * (self.ends.capacity() + self.next.capacity())
+            + 4 * (self.ends.capacity()
+                + self.next.capacity()
+                + self.seq.capacity()
+                + self.prev_seq.capacity())
             + self.index.capacity() * (size_of::<(Box<str>, u32)>() + 1)
             + self.text.len()
     }
@@ -208,6 +251,8 @@ impl Interner {
         self.ends.shrink_to_fit();
         self.index.shrink_to_fit();
         self.next.shrink_to_fit();
+        self.seq = Vec::new();
+        self.prev_seq = Vec::new();
     }
 }
 
@@ -660,7 +705,41 @@ pub struct Decisions {
     nums: Vec<f64>,
     names: Interner,
     schemas: Schemas,
+    /// What [`Decisions::push_update`] remembers of the updates before.
+    recent: Recent,
+    /// Rows announced by [`Decisions::reserve`]: the first row's text and numbers, times this,
+    /// are reserved when it is stored.
+    rows_hint: usize,
 }
+
+/// The `&'static str`s of the last updates [`Decisions::push_update`] stored, with their ids:
+/// an update naming the very same strings (the same addresses and lengths, so the same bytes:
+/// a `&'static str` never changes) is stored without reading the name table.
+#[derive(Debug, Clone, Default)]
+struct Recent {
+    /// The last few factor-name lists and their schema ids, the latest first (a strategy's
+    /// optional factors make it alternate between a few lists).
+    schemas: Vec<(Vec<&'static str>, u32)>,
+    /// The words of the last update, in order, with their ids.
+    words: Vec<(&'static str, u32)>,
+    /// This update's word ids, in order (scratch).
+    word_ids: Vec<u32>,
+    /// The last update's state id.
+    state: Option<u32>,
+}
+
+impl Recent {
+    fn heap_bytes(&self) -> usize {
+        let names: usize = self.schemas.iter().map(|(n, _)| n.capacity()).sum();
+        self.schemas.capacity() * size_of::<(Vec<&str>, u32)>()
+            + names * size_of::<&str>()
+            + self.words.capacity() * size_of::<(&str, u32)>()
+            + 4 * self.word_ids.capacity()
+    }
+}
+
+/// How many factor-name lists [`Recent`] keeps.
+const RECENT_SCHEMAS: usize = 4;
 
 /// Lists of name ids, interned in first-seen order.
 #[derive(Debug, Clone, Default)]
@@ -917,6 +996,117 @@ impl Decisions {
     ) {
         self.push_with(t_s, state, factors, heading_cmd_rad, speed_cmd_mps, true)
     }
+    /// [`Decisions::push_values`] of a strategy's update: its factor names and words are the
+    /// engine's `&'static str`s, so a list of the same names as one of the last updates' (compared
+    /// by address and length) reuses that schema, and a word at the same place as in the last
+    /// update reuses its id, without interning or comparing a byte of the name table (issue 16:
+    /// with 1000 vehicles each vehicle's table is out of the cache at its next update, and the
+    /// names' lookups were ≈ 14 % of the swarm's flight). The stored decision, and every id, is
+    /// the same as [`Decisions::push_values`] stores: only strings that already have an id are
+    /// skipped, and the others are interned in the order they come.
+    pub fn push_update(
+        &mut self,
+        t_s: f64,
+        state: &str,
+        factors: Vec<(&'static str, FactorValue<'static>)>,
+        heading_cmd_rad: f64,
+        speed_cmd_mps: f64,
+    ) {
+        let same = |names: &[&'static str]| {
+            names.len() == factors.len()
+                && names
+                    .iter()
+                    .zip(&factors)
+                    .all(|(a, (b, _))| std::ptr::eq(*a, *b))
+        };
+        let Some(k) = self.recent.schemas.iter().position(|(n, _)| same(n)) else {
+            let mut names = match self.recent.schemas.len() {
+                RECENT_SCHEMAS => self
+                    .recent
+                    .schemas
+                    .pop()
+                    .map(|(n, _)| n)
+                    .unwrap_or_default(),
+                _ => Vec::new(),
+            };
+            names.clear();
+            names.extend(factors.iter().map(|(k, _)| *k));
+            self.push_values(t_s, state, factors, heading_cmd_rad, speed_cmd_mps);
+            let schema = *self.schema.last().expect("a decision was just pushed");
+            self.reserve_after_first();
+            self.recent.schemas.insert(0, (names, schema));
+            self.recent.words.clear();
+            self.recent.state = None;
+            return;
+        };
+        self.recent.schemas[..=k].rotate_right(1);
+        let schema = self.recent.schemas[0].1;
+        self.t.push(t_s);
+        self.heading_cmd.push(heading_cmd_rad);
+        self.speed_cmd.push(speed_cmd_mps);
+        // The state first, then the words in order: the order `push_values` interns them in
+        // (every name already has an id).
+        let id = match self.recent.state {
+            Some(id) if self.names.bytes(id) == state.as_bytes() => id,
+            _ => self.names.intern(state),
+        };
+        self.recent.state = Some(id);
+        self.state.push(id);
+        let recent = &mut self.recent;
+        recent.word_ids.clear();
+        let mut n = 0;
+        for (_, v) in &factors {
+            if let FactorValue::Text(Cow::Borrowed(w)) = v {
+                let id = match recent.words.get(n) {
+                    Some(&(r, id)) if std::ptr::eq(r, *w) => id,
+                    _ => {
+                        let id = self.names.intern(w);
+                        match recent.words.get_mut(n) {
+                            Some(r) => *r = (w, id),
+                            None => recent.words.push((w, id)),
+                        }
+                        id
+                    }
+                };
+                recent.word_ids.push(id);
+                n += 1;
+            }
+        }
+        let mut ids = recent.word_ids.iter();
+        let mut intern = |_: &str| *ids.next().expect("one id per borrowed word");
+        for (_, v) in &factors {
+            factor::encode(v, &mut self.text, &mut self.nums, Some(&mut intern));
+        }
+        self.schema.push(schema);
+        self.text_end
+            .push(u32::try_from(self.text.len()).expect("factor text under 4 GiB"));
+        self.num_end
+            .push(u32::try_from(self.nums.len()).expect("fewer than 2³² factor numbers"));
+    }
+    /// Room for `n` more decisions in the columns of one value per decision; the first
+    /// decision stored after this also reserves its text and numbers `n` times over (a
+    /// strategy's decisions are about the same size). Capacity only: what is stored is the
+    /// same, and [`Decisions::shrink_to_fit`] returns what was not used.
+    pub fn reserve(&mut self, n: usize) {
+        self.t.reserve(n);
+        self.heading_cmd.reserve(n);
+        self.speed_cmd.reserve(n);
+        self.state.reserve(n);
+        self.schema.reserve(n);
+        self.text_end.reserve(n);
+        self.num_end.reserve(n);
+        self.rows_hint = n;
+    }
+    /// The reservation of [`Decisions::reserve`] for the text and numbers, once the first row
+    /// is stored.
+    fn reserve_after_first(&mut self) {
+        if self.rows_hint > 1 && self.t.len() == 1 {
+            let n = self.rows_hint - 1;
+            self.text.reserve(self.text.len() * n);
+            self.nums.reserve(self.nums.len() * n);
+            self.rows_hint = 0;
+        }
+    }
     fn push_with<'s>(
         &mut self,
         t_s: f64,
@@ -929,14 +1119,15 @@ impl Decisions {
         self.t.push(t_s);
         self.heading_cmd.push(heading_cmd_rad);
         self.speed_cmd.push(speed_cmd_mps);
-        let id = self.names.intern(state);
+        self.names.begin();
+        let id = self.names.intern_next(state);
         self.state.push(id);
         self.schemas.scratch.clear();
         for (k, v) in factors {
-            let id = self.names.intern(k);
+            let id = self.names.intern_next(k);
             self.schemas.scratch.push(id);
             let names = &mut self.names;
-            let mut intern = |s: &str| names.intern(s);
+            let mut intern = |s: &str| names.intern_next(s);
             factor::encode(
                 &v,
                 &mut self.text,
@@ -1017,6 +1208,7 @@ impl Decisions {
         self.nums.shrink_to_fit();
         self.names.shrink_to_fit();
         self.schemas.shrink_to_fit();
+        self.recent = Recent::default();
     }
     /// Bytes held on the heap, from capacities.
     pub fn heap_bytes(&self) -> usize {
@@ -1031,6 +1223,7 @@ impl Decisions {
             + self.text.capacity()
             + self.names.heap_bytes()
             + self.schemas.heap_bytes()
+            + self.recent.heap_bytes()
     }
 }
 

@@ -321,15 +321,21 @@ pub(super) fn encode(
     // Fixed point: the printed digits as varints, where every number's digits are certain.
     if let Some(tag) = decimal_tag(layout, r) {
         let p = precision(r);
-        let digits: Option<Vec<u64>> = xs.iter().map(|&x| decimal(x, p)).collect();
-        if let Some(digits) = digits {
-            bytes.push(tag);
-            count(bytes);
-            for d in digits {
+        // Written in place and taken back if a number's digits are not certain (no list of
+        // digits allocated per value: issue 16, the swarm's decisions).
+        let start = bytes.len();
+        bytes.push(tag);
+        count(bytes);
+        if xs.iter().all(|&x| match decimal(x, p) {
+            Some(d) => {
                 put_varint(bytes, d);
+                true
             }
+            None => false,
+        }) {
             return;
         }
+        bytes.truncate(start);
     }
     match num_tag(layout, r) {
         Some(tag) => {

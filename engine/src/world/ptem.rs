@@ -86,10 +86,13 @@ impl GaussAt {
     /// Value, Eq. 3.10 (with rotation).
     #[inline]
     pub fn value(&self, p: [f64; 2]) -> f64 {
+        self.peak * libm::exp(-self.q(p))
+    }
+    /// q = ½ (u²/σx² + v²/σy²) at `p`, the exponent of [`GaussAt::value`] (`f = peak · e^(−q)`).
+    #[inline]
+    fn q(&self, p: [f64; 2]) -> f64 {
         let (u, v) = self.local(p);
-        let q = 0.5
-            * (u * u / (self.sigma[0] * self.sigma[0]) + v * v / (self.sigma[1] * self.sigma[1]));
-        self.peak * libm::exp(-q)
+        0.5 * (u * u / (self.sigma[0] * self.sigma[0]) + v * v / (self.sigma[1] * self.sigma[1]))
     }
     /// Value and gradient, Eq. 3.18–3.19 (rotated back to the x, y frame).
     #[inline]
@@ -442,6 +445,41 @@ impl Ptem {
             FieldAt::new(r, t).each_near(p, |g| f += g.value(p));
         }
         f
+    }
+
+    /// [`Ptem::value`] at every point of `ps` at one time `t`, into `out` (resized to
+    /// `ps.len()`), the same bits point by point: each term is resolved once for all points and
+    /// a Gaussian's `exp` runs over all of them at once through [`crate::simd::exp_slice`]
+    /// (`libm::exp` bit for bit), added to each point's sum in the scalar order (term by term,
+    /// from +0). `scratch` holds the exponents. The loop's exposure of every vehicle at the end
+    /// of a dynamics step (issue 16: the scalar `exp`s were ≈ 11 % of the 1000-vehicle swarm).
+    pub fn values_into(&self, ps: &[[f64; 2]], t: f64, out: &mut Vec<f64>, scratch: &mut Vec<f64>) {
+        out.clear();
+        out.resize(ps.len(), 0.0);
+        for term in &self.terms {
+            match term.at(t) {
+                None => {}
+                Some(TermAt::Gaussian(g)) => {
+                    scratch.clear();
+                    scratch.extend(ps.iter().map(|&p| -g.q(p)));
+                    crate::simd::exp_slice(scratch);
+                    for (f, e) in out.iter_mut().zip(scratch.iter()) {
+                        *f += g.peak * e;
+                    }
+                }
+                Some(k) => {
+                    for (f, &p) in out.iter_mut().zip(ps) {
+                        *f += term_value(&k, p);
+                    }
+                }
+            }
+        }
+        if let Some(r) = &self.field {
+            let at = FieldAt::new(r, t);
+            for (f, &p) in out.iter_mut().zip(ps) {
+                at.each_near(p, |g| *f += g.value(p));
+            }
+        }
     }
 
     /// ∇f(p, t), Eq. 3.18–3.19 (uniform terms contribute 0).

@@ -96,21 +96,21 @@ pub fn fly_with(plan: &Plan, options: &FlyOptions) -> Result<Flight, EngineError
             r.strategy.set_explain(false);
         }
     }
-    // Every vehicle's columns sized for the rows the flight will record (guidance ticks, or
-    // every dynamics step, plus the last), so they are not regrown and copied on the way
-    // (issue 16: regrowing was ≈ 6 % of the 1000-vehicle swarm). Capacity only; the finish
-    // shrinks what a vehicle that ended early did not use.
-    let rows = if options.record_dynamics_steps {
-        run.total_ticks
-    } else {
-        run.total_ticks / run.n_sub.max(1)
-    }
-    .saturating_add(2)
-    .min(1 << 16) as usize;
+    // Every vehicle's columns sized for the rows the flight will record (samples at guidance
+    // ticks, or at every dynamics step, plus the last; decisions at guidance ticks), so they
+    // are not regrown and copied on the way (issue 16: regrowing was ≈ 6 % of the
+    // 1000-vehicle swarm). Capacity only; the finish shrinks what a vehicle that ended early
+    // did not use.
+    let rows = |ticks: u64| ticks.saturating_add(2).min(1 << 16) as usize;
+    let updates = rows(run.total_ticks / run.n_sub.max(1));
+    let samples = match options.record_dynamics_steps {
+        true => rows(run.total_ticks),
+        false => updates,
+    };
     for r in run.runs.iter_mut() {
-        r.traj.samples.reserve(rows);
+        r.traj.samples.reserve(samples);
         if run.decisions {
-            r.traj.decisions.reserve(rows);
+            r.traj.decisions.reserve(updates);
         }
     }
     let mut tick: u64 = 0;

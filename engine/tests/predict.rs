@@ -324,7 +324,14 @@ proptest! {
         let z = |v: f64| (v - mu) / sigma;
         let zmin = if z(lo) > 0.0 { z(lo) } else if z(hi) < 0.0 { z(hi) } else { 0.0 };
         let f = |v: f64| (-0.5 * (z(v) * z(v) - zmin * zmin)).exp();
+        // Only where f ≥ e^-45 (z² ≤ zmin² + 90): past that the interval holds less than 1e-19
+        // of its mass, and 4000 steps spread over a wide interval of a steep tail (width 42,
+        // σ 0.9, zmin 6.8: 13 steps per decay length σ/zmin) missed the 1e-7 by Simpson's own
+        // error, not the quantile's. Over the window the oracle is good to 1e-10 (20 000 cases).
+        let reach = (zmin * zmin + 90.0).sqrt() * sigma;
+        let (wlo, whi) = (lo.max(mu - reach), hi.min(mu + reach));
         let simpson = |a: f64, b: f64| {
+            let (a, b) = (a.clamp(wlo, whi), b.clamp(wlo, whi));
             let n = 4000;
             let hstep = (b - a) / n as f64;
             let mut acc = f(a) + f(b);
@@ -334,7 +341,7 @@ proptest! {
             acc * hstep / 3.0
         };
         let level = simpson(lo, x) / simpson(lo, hi);
-        prop_assert!((level - u).abs() <= 1e-7, "level {} at x {}, u {}", level, x, u);
+        prop_assert!((level - u).abs() <= 1e-9, "level {} at x {}, u {}", level, x, u);
     }
 }
 

@@ -90,6 +90,12 @@ struct Outcome {
     /// k_e·d / (k_s·t_s) (Eq. 7.28 with v_des = v_u) at the same samples, m/s.
     pursuit_excess_mps: [f64; 2],
     law_excess_mps: [f64; 2],
+    /// The same at the LOS distance e to the waypoint r_min that the law is given (§8.1.5,
+    /// the decision's `e_m`), and the member's estimate of the target speed minus the true
+    /// speed, V̂_t − V_t, with V̂_t solved from the recorded command (7.28 in State 1, g = 2:
+    /// v_des = v_u + g k_s (V̂_t − v_u) + g k_e e / t_s), m/s.
+    law_e_excess_mps: [f64; 2],
+    est_speed_excess_mps: [f64; 2],
     /// Each member's own radius at its last update, and its largest over the flight.
     final_radius_m: [f64; 2],
     max_radius_m: [f64; 2],
@@ -152,6 +158,8 @@ fn measure(f: &Flight) -> Outcome {
         mean_track_dist_m: [0.0; 2],
         pursuit_excess_mps: [0.0; 2],
         law_excess_mps: [0.0; 2],
+        law_e_excess_mps: [0.0; 2],
+        est_speed_excess_mps: [0.0; 2],
         final_radius_m: [0.0; 2],
         max_radius_m: [0.0; 2],
         above_init: [0.0; 2],
@@ -225,6 +233,18 @@ fn measure(f: &Flight) -> Outcome {
         o.telr_mid[k] = trap(tr, R3_CROSSING_S.1, CAP_S) / tgt_exposure;
         o.telr_late[k] = trap(tr, CAP_S, f64::INFINITY) / tgt_exposure;
         let (mut tsum, mut tcnt, mut ex, mut law, mut ecnt) = (0.0, 0.0, 0.0, 0.0, 0.0);
+        let (mut law_e, mut est_ex) = (0.0, 0.0);
+        // The command in force at a sample: the last decision at or before it (positive times,
+        // so the bits order as the numbers).
+        let commands: std::collections::BTreeMap<u64, (f64, f64)> = tr
+            .decisions
+            .iter()
+            .filter_map(|d| {
+                let e: f64 = factor(d, "e_m")?.parse().ok()?;
+                let v: f64 = factor(d, "V_des_mps")?.parse().ok()?;
+                Some((d.t_s.to_bits(), (e, v)))
+            })
+            .collect();
         let plan = base();
         let gains = match &plan
             .vehicles
@@ -259,14 +279,22 @@ fn measure(f: &Flight) -> Outcome {
             tcnt += 1.0;
             if a.state.as_deref() == Some("state-1") {
                 let d = (a.x_m - b.x_m).hypot(a.y_m - b.y_m);
+                let (_, &(e, v_des)) = commands.range(..=a.t_s.to_bits()).next_back().unwrap();
+                let g = 2.0;
                 ex += a.speed_mps - b.speed_mps;
                 law += gains.k_e * d / (gains.k_s * plan.step_s);
+                law_e += gains.k_e * e / (gains.k_s * plan.step_s);
+                let v_hat = a.speed_mps
+                    + (v_des - a.speed_mps - g * gains.k_e * e / plan.step_s) / (g * gains.k_s);
+                est_ex += v_hat - b.speed_mps;
                 ecnt += 1.0;
             }
         }
         o.mean_track_dist_m[k] = tsum / tcnt;
         o.pursuit_excess_mps[k] = ex / ecnt;
         o.law_excess_mps[k] = law / ecnt;
+        o.law_e_excess_mps[k] = law_e / ecnt;
+        o.est_speed_excess_mps[k] = est_ex / ecnt;
         let slope = (sn * stl - st * sl) / (sn * stt - st * st);
         o.closing_tau_s[k] = (slope < 0.0).then(|| -1.0 / slope);
         let f_min: Vec<f64> = tr
@@ -466,7 +494,7 @@ fn total(o: &Outcome) -> f64 {
 /// test-only: it flies `sortie run` on the two specs with the Gaussians replaced, every flight of
 /// this file's sweep but the `pdf subset off` one, and scores claims 33–40 with this file's
 /// criteria).
-const MAP_SEARCH: &str = "this session's search, 2026-12-25 (tests/regressions/ch8_map_search.py, the release `sortie` of main 4b77a06, α re-derived by its rule on every design): 29 designs flown, up to 8 flights each behind gates (centred and side-by-side, then K_tc 0 and 0.5, then 0.25, 0.4, 0.7 and 1) — the previous map, 12 perpendicular shifts of the crossed regions r1, r3 and r6 (±0.8–1.8 km, alone or in pairs) and 16 hill-climb steps (1–3 Gaussians, mostly of the 9 within 6 km of the track, moved by N(0, 0.5–1 km), sigmas by about ±12 %, the larger sigma kept ≥ 1.2 km); 15 admissible (claims 35, 37 and 39 held, no member sample in A3, r_ca kept, the target through exactly three restricted regions), of which 10 held no more than the previous map, 2 added claim 34, 1 added claim 33 and 2 (one design and a neighbour differing by a Gaussian 16 km from the track) added both — the specs' map; none held 36, 38 or 40: in every admissible design the totals at K_tc 0.4–0.7 stayed at or above side-by-side, and hawk, 4.1 km behind at the start, had the target in its own range at the end in 1–5 of the 6 cooperative flights; the other 14 failed a gate (claim 35, 37 or 39, A3 or r_ca, or the three crossings). Cut by the session's time (about 1 h on a loaded machine); claim 42 is not scored by the search (its verdict needs this file's per-update replay)";
+const MAP_SEARCH: &str = "two searches of 2026-12-25 (tests/regressions/ch8_map_search.py, α re-derived by its rule on every design). The first (release `sortie` of main 4b77a06): 29 designs flown, up to 8 flights each behind gates (centred and side-by-side, then K_tc 0 and 0.5, then 0.25, 0.4, 0.7 and 1) — the map before it, 12 perpendicular shifts of the crossed regions r1, r3 and r6 (±0.8–1.8 km, alone or in pairs) and 16 hill-climb steps (1–3 Gaussians, mostly of the 9 within 6 km of the track, moved by N(0, 0.5–1 km), sigmas by about ±12 %, the larger sigma kept ≥ 1.2 km); 15 admissible (claims 35, 37 and 39 held, no member sample in A3, r_ca kept, the target through exactly three restricted regions), 2 of them adding claims 33 and 34 (that map: on it K_tc 0.25 no longer rose to 1.024). The tie fix of `teams::coop::evaluate_disk` then changed the flights (an all-but-empty disk steers at r_t, no longer at a point its underflowed tails picked): α's rule gave 4.4e-12 on that map (3.0e-12 before) and the total rose from K_tc 0.5 to 0.7 (0.756 → 0.766), so claim 34 was lost. The second search (the branch's release `sortie` with the fix, two hill-climb chains from that map, steps of scale 1 and 0.6; scored on 36, 38 in both readings — own sensor range and with relayed measurements — and 40, with 33, 34, 35, 37, 39 and the same gates required for admissibility): 100 designs flown (54 + 46, the start in each), 45 admissible, none holding 36, 38 (either reading) or 40; 24 failed claim 35 or A3, 16 claim 37, 39, A3 or r_ca, 4 the three crossings, 11 (the start in both chains among them) claim 33 or 34. Closest to 36: the totals at K_tc 0.4–0.7 stayed at least 0.045 above the lower non-cooperative total; closest to 38 in the own-range reading: at most 2 of the 6 cooperative flights with both members in range at the end (hawk's closest approach over the last 100 s up to 3.9–4.5 km in the others), and with centred disks hawk kept it in all 45; in the relayed reading every cooperative flight kept both in some designs, but no admissible design lost one member in either non-cooperative case (kite stays within the link). The specs' map (chain 1, step 10: r4, r5, r7 and g8 moved, r7 to the track's far end; α 4.2e-12) is the highest-scored admissible design whose total also falls at every step of docs/tables.md's K_tc grid (0, 0.25, 0.5, 0.75, 1), each admissible design flown once more at K_tc 0.75: the 13 scored higher all rose from 0.7 to 0.75 (chain 1's best, where K_tc 0.7 beat both non-cooperative cases by 0.001: 0.672 → 0.714). Claim 42 is not scored by the search (its verdict needs this file's per-update replay)";
 
 /// The cooperative K_tc sweep (the source sweeps 0, 0.1, …, 1; six points here, including
 /// docs/tables.md's 0.25, where the total exceeds 1; three above 0.3; 0.5 is the spec's).
@@ -480,6 +508,9 @@ struct Sweep {
     side: Outcome,
     /// The spec's K_tc with the §8.1.3 subset switched off (`pdf subset off`).
     no_subset: Outcome,
+    /// K_tc 0 with both members' estimator replaced by the true target state (claim 37's
+    /// control: the speed law with an exact estimate).
+    truth_k0: Outcome,
     /// The subset-on and -off flights' largest distance between the same member's positions.
     subset_divergence_m: f64,
     /// The spec's flight replayed at every update with and without the subset.
@@ -496,6 +527,11 @@ fn sweep() -> &'static Sweep {
         plans.push(with(CoopMode::Centred, K_TC[SPEC], true));
         plans.push(with(CoopMode::SideBySide, K_TC[SPEC], true));
         plans.push(with(CoopMode::Cooperative, K_TC[SPEC], false));
+        let mut truth = with(CoopMode::Cooperative, K_TC[0], true);
+        for v in &mut truth.vehicles {
+            v.estimator = sortie_engine::plan::Estimator::Truth;
+        }
+        plans.push(truth);
         let flights: Vec<Flight> = std::thread::scope(|s| {
             let hs: Vec<_> = plans
                 .iter()
@@ -508,7 +544,8 @@ fn sweep() -> &'static Sweep {
             0..6 => format!("cooperative K_tc {}", K_TC[i]),
             6 => "centred".into(),
             7 => "side-by-side".into(),
-            _ => format!("cooperative K_tc {} pdf subset off", K_TC[SPEC]),
+            8 => format!("cooperative K_tc {} pdf subset off", K_TC[SPEC]),
+            _ => format!("cooperative K_tc {} truth estimates", K_TC[0]),
         };
         for (i, o) in outs.iter().enumerate() {
             eprintln!("{}: total TELR {:.4} {o:?}", label(i), total(o));
@@ -529,6 +566,7 @@ fn sweep() -> &'static Sweep {
             centred: outs[6].clone(),
             side: outs[7].clone(),
             no_subset: outs[8].clone(),
+            truth_k0: outs[9].clone(),
             subset_divergence_m: div,
         }
     })
@@ -544,15 +582,15 @@ fn totals(s: &Sweep) -> String {
 
 // ------------------------------------------------------------------------------------ claims
 //
-// Measured (α = 3.0e-12, a_j = 5 m, K_e = 0.0004; numbers printed with `--nocapture`): total
-// TELR cooperative K_tc 0 / 0.25 / 0.4 / 0.5 / 0.7 / 1 = 0.944 / 0.888 / 0.828 / 0.808 / 0.768 /
-// 0.697; centred 0.757, side-by-side 0.724; without the 3σ subset (K_tc 0.5) 0.802.
+// Measured (α = 4.2e-12, a_j = 5 m, K_e = 0.0004; numbers printed with `--nocapture`): total
+// TELR cooperative K_tc 0 / 0.25 / 0.4 / 0.5 / 0.7 / 1 = 0.900 / 0.822 / 0.737 / 0.724 / 0.710 /
+// 0.638; centred 0.690, side-by-side 0.678; without the 3σ subset (K_tc 0.5) 0.796.
 
 /// The pair's total TELR per K_tc of `K_TC`, and of centred and side-by-side, to 3 decimals:
 /// the one table the spec headers and `docs/fidelity.md` are checked against.
-const MEASURED_TOTAL: [f64; 6] = [0.944, 0.888, 0.828, 0.808, 0.768, 0.697];
-const MEASURED_CENTRED: f64 = 0.757;
-const MEASURED_SIDE: f64 = 0.724;
+const MEASURED_TOTAL: [f64; 6] = [0.900, 0.822, 0.737, 0.724, 0.710, 0.638];
+const MEASURED_CENTRED: f64 = 0.690;
+const MEASURED_SIDE: f64 = 0.678;
 
 fn r3(x: f64) -> f64 {
     (x * 1000.0).round() / 1000.0
@@ -601,13 +639,31 @@ fn collision_radius_is_kept_when_cooperating() {
 /// Claim 37: K_dc = 1 (K_tc = 0) drives both radii to the minimum (5 m), and "the UAVs fly on
 /// the trajectory of the target": over [300 s, end] both fly within 2 r_ca of the target's path
 /// on average — both reproduced. Measured beside it: they fly it behind the target, trailing by
-/// more than 2 r_ca on average (hawk 2.5 km, kite 0.8 km). The cause, measured: in LOS pursuit
-/// (State 1) each closes in only at the speed excess the
-/// Ch. 7 speed law (7.28) allows, whose fixed point (v_des = v_u) is v_u − V_t = k_e·d /
-/// (k_s·t_s) (oracle: the law written out here; with the source's k_e 0.0004, k_s 0.5, t_s 3 s,
-/// 0.27 m/s per km of gap): the flown excess is within 5× of the law's at the same samples
-/// (hawk 1.9×, kite 4.2×), and at the flown excess the mean gap would take longer than the rest
-/// of the flight (800 s) to close.
+/// more than 2 r_ca on average (hawk 2.4 km, kite 0.8 km). The bound is 2 r_ca, not the 1 km of
+/// an earlier map, for a measured reason: kite's gap over [300 s, end] is what the r3 detour
+/// leaves (its largest distance while the target crosses r3: 917 m at K_tc 0 here, 2099 m on
+/// that map, where r3 was crossed nearer its mean; mean gap 827 m against 1121 m).
+/// The cause of the trailing, measured: in LOS pursuit (State 1) each closes in only at the
+/// speed excess the Ch. 7 speed law (7.28) allows, whose fixed point (v_des = v_u) is v_u − V̂_t
+/// = k_e·e / (k_s·t_s) (oracle: the law written out here; with the source's k_e 0.0004, k_s 0.5,
+/// t_s 3 s, 0.27 m/s per km of gap), plus what the member's estimate V̂_t of the target's speed
+/// exceeds the true V_t: with the §5.2 estimator that is +0.65 / +0.58 m/s on average (V̂_t
+/// solved from the recorded command; not the noise's magnitude bias: V̂_t − V_t has a spread of
+/// 1.3 m/s, which would bias |v̂| by only ~0.03 m/s). That bias is why the flown excess was only
+/// "within 5×" of the law at the true gap d (kite 4×: at its 0.66 km State-1 gap the law gives
+/// 0.18 m/s; the ratio is about 1 + bias / law, so it grows as the gap shrinks — 2.7× at 1.1 km
+/// on the earlier map). The control, the same flight with the truth estimator: V̂_t − V_t is 0
+/// to 1e-8 m/s (the reconstruction checked), and kite, without the bias, trails by 3.5 km. The
+/// bound now: the flown excess lies within `LAG_MPS` below the law's fixed point at e plus the
+/// estimate's speed excess, in both flights (e − d ≈ +0.1 km: the waypoint is the predicted
+/// target point). At the flown excess the mean gap would take longer than the rest of the
+/// flight (800 s) to close.
+/// How far the flown speed excess may fall below the law's fixed point (claim 37): the speed
+/// reaches each command one update late while the command rises with the accelerating target
+/// (0.06 m/s per update until 900 s) and with the gap, and the turn limits clip a few commands;
+/// measured 0.07–0.08 m/s with the spec's estimator, 0.17–0.29 m/s with the truth estimator.
+const LAG_MPS: f64 = 0.4;
+
 #[test]
 fn k_dc_one_drives_both_radii_to_the_minimum() {
     let o = &sweep().coop[0];
@@ -626,15 +682,25 @@ fn k_dc_one_drives_both_radii_to_the_minimum() {
         "{:?}",
         o.mean_track_dist_m
     );
+    let truth = &sweep().truth_k0;
     for k in 0..2 {
-        let ratio = o.pursuit_excess_mps[k] / o.law_excess_mps[k];
-        assert!(
-            (1.0..5.0).contains(&ratio),
-            "{}: flown {} law {}",
-            NAMES[k],
-            o.pursuit_excess_mps[k],
-            o.law_excess_mps[k]
-        );
+        for (what, f) in [("spec's estimator", o), ("truth estimator", truth)] {
+            // The law's fixed point at e with the estimate's speed, less what the speed lags.
+            let fixed_point = f.law_e_excess_mps[k] + f.est_speed_excess_mps[k];
+            let flown = f.pursuit_excess_mps[k];
+            assert!(
+                flown <= fixed_point + 0.01 && flown >= fixed_point - LAG_MPS,
+                "{} ({what}): flown {flown} estimate's speed excess {} law at d {} at e {}",
+                NAMES[k],
+                f.est_speed_excess_mps[k],
+                f.law_excess_mps[k],
+                f.law_e_excess_mps[k]
+            );
+        }
+        // The estimate's speed excess is the spec flight's extra closing; exact estimates have
+        // none (the reconstruction of V̂_t from the command checked).
+        assert!(o.est_speed_excess_mps[k] > 0.3, "{o:?}");
+        assert!(truth.est_speed_excess_mps[k].abs() < 0.01, "{truth:?}");
         assert!(
             o.mean_dist_m[k] / o.pursuit_excess_mps[k] > o.t_end_s - 300.0,
             "{}: gap {} m at {} m/s",
@@ -704,8 +770,8 @@ fn crossover(s: &Sweep) -> Option<f64> {
 const MEASURED_CROSSOVER: Option<f64> = Some(1.0);
 
 /// Claim 36: with K_tc > 0.3 the cooperative total TELR is below both non-cooperative cases.
-/// Measured (`MEASURED_CROSSOVER`): only K_tc 1 is below both; hawk's disk stays below the fixed
-/// 1.1 km on nearly every update at 0.4–0.7, nearer the target's exposure.
+/// Measured (`MEASURED_CROSSOVER`): only K_tc 1 is below both; hawk's disk stays below the fixed 1.1 km on nearly every update at 0.4–0.7, nearer
+/// the target's exposure.
 #[test]
 fn cooperative_beats_both_non_cooperative_modes_measured() {
     let s = sweep();
@@ -729,11 +795,11 @@ fn centred_above_side_by_side() {
 const MEASURED_KEEPS: [[bool; 2]; 8] = [
     [false, true],
     [false, true],
-    [false, true],
     [true, true],
     [true, true],
     [false, true],
     [false, true],
+    [true, true],
     [false, true],
 ];
 
@@ -742,10 +808,10 @@ const MEASURED_KEEPS: [[bool; 2]; 8] = [
 /// simulation" because "the target goes beyond the sensor ranges" — here: a member keeps it
 /// when the target is inside its own sensor range (2 km / 1.5 km) at some instant of the last
 /// `LOST_S` (`keeps`). Measured (`MEASURED_KEEPS`): kite keeps it in every flight, cooperative
-/// or not (so in both non-cooperative cases exactly one member keeps it, as the source says);
-/// hawk, 4.1 km from the target at the start, has it in range at the end only at K_tc 0.5 and
-/// 0.7: with K_e = 0.0004 the Ch. 7 speed law (7.28) closes a gap at 2 K_e d / t_s (0.27 m/s
-/// per km), so the start's gap is rarely made up.
+/// or not; hawk, 4.1 km from the target at the start, has it in range at the end only at K_tc
+/// 0.4 and 0.5 and with centred disks (so side-by-side is the one non-cooperative case where
+/// exactly one keeps it): with K_e = 0.0004 the Ch. 7 speed law (7.28) closes a gap at
+/// 2 K_e d / t_s (0.27 m/s per km), so the start's gap is rarely made up.
 #[test]
 fn keeping_the_target_measured() {
     let s = sweep();
@@ -758,21 +824,13 @@ fn keeping_the_target_measured() {
 
 /// Per flight (cooperative K_tc of `K_TC`, then centred, side-by-side), whether hawk and kite
 /// keep the target to the end with relayed measurements counted (`keeps_relayed`), as measured.
-const MEASURED_KEEPS_RELAYED: [[bool; 2]; 8] = [
-    [true, true],
-    [true, true],
-    [true, true],
-    [true, true],
-    [true, true],
-    [false, true],
-    [true, true],
-    [false, true],
-];
+const MEASURED_KEEPS_RELAYED: [[bool; 2]; 8] = [[true, true]; 8];
 
 /// Claim 38 read with the source's mechanism (relayed measurements count, `keeps_relayed`):
-/// measured (`MEASURED_KEEPS_RELAYED`), both members keep the target in every cooperative case
-/// but K_tc 1 (hawk, out of link range, last relayed at 888 s) and with centred disks; with
-/// side-by-side disks hawk loses it (last relayed 891 s).
+/// measured (`MEASURED_KEEPS_RELAYED`), both members keep the target in every flight: the
+/// cooperative half of the claim holds, but neither non-cooperative case loses one (kite, in
+/// its own range to the end, stays within the 4 km link of hawk; on the previous map hawk lost
+/// the link at K_tc 1 and with side-by-side disks, `MAP_SEARCH`).
 #[test]
 fn keeping_the_target_with_relayed_measurements_measured() {
     let s = sweep();
@@ -791,7 +849,8 @@ fn keeping_the_target_with_relayed_measurements_measured() {
 /// source narrates, §8.2.2) and the Ch. 7 rules detour the members around it, but in every
 /// cooperative flight some member has the target inside its own sensor range within the last
 /// `LOST_S` of the flight, and kite's fused estimate ends within its 1.5 km range of the target
-/// (hawk's does too but at K_tc 1, where hawk is out of link range from 888 s: 2.2 km). On the previous map (`MAP_SEARCH`) kite, detoured 3.3 km behind at K_tc 0.25,
+/// (either member's largest error at the end: docs/fidelity.md, row 33). On an earlier map
+/// (`MAP_SEARCH`) kite, detoured 3.3 km behind at K_tc 0.25,
 /// never measured it again after 525 s; the estimate, extrapolated, departed once the target
 /// reached its 40 m/s cap, and the pair's total rose to 1.024. Oracles: the sensor ranges and the
 /// target's true track (distances on the samples).
@@ -856,24 +915,32 @@ fn len(o: &Outcome) -> f64 {
 /// (`subset_instants`: every update of the spec's flight re-minimised with and without the
 /// subset, the replay checked against the recorded r_min): the subset's waypoint is more exposed
 /// than the whole map's by more than 1 % of fr at more than 10 % of the updates, in runs of more
-/// than 10 consecutive updates; and the flights with and without it part by more than 1 km,
-/// though on this map their totals end within 5 % (0.808 / 0.802; 0.888 / 0.781 on the previous
-/// one). The replay agrees with the recorded r_min within the small disk (50 m; < 1 m on the
-/// previous map, 39 m at the worst update on this one, where the disk holds near-equal minima:
-/// not investigated further).
+/// than 10 consecutive updates; and the flights with and without it part by more than 1 km and
+/// end with totals more than 0.005 apart (how far depends on the map: 0.808 / 0.802 and
+/// 0.888 / 0.781 on earlier ones, 0.724 / 0.796 on this one). The replay agrees with the
+/// recorded r_min to the cm (checked below at 1 m; with the fix, on the map before this one, the
+/// worst over every sweep flight was 9 mm).
+/// Traced: before the tie fix in `teams::coop::evaluate_disk` it parted by 39 m at one update
+/// (kite, 657 s, on the map before this one), where kite's 3σ subset held only the §8.1.4 term
+/// at hawk, 2.8 km off, so f was 0 to 5e-324 per m² over the whole disk and r_min fell on
+/// whichever point the underflowed tails' bits made least (the engine's shared collision field
+/// and the replay's pushed term differ in those bits): the engine ranked minima by exact value
+/// although `disk_minima` had returned them as ties, and took r_t only when f(r_t) was not above
+/// f_min by even that. Disks with f_min < 1e-300 per m² were 95 of kite's 367 updates at the
+/// spec's K_tc (173 at K_tc 1); at 65 of the 95 f(r_t) was not exactly 0 and kite steered at a
+/// point up to the disk's far edge instead of at r_t. Now values within 1e-9 · min(fmax, fr) of
+/// the least are one minimum, ties go nearest r_t, and such a disk gives r_t (the module's rule,
+/// §8.1.3); `an_empty_disk_steers_at_the_target_point` checks it.
 #[test]
 fn pdf_subset_changes_the_result_measured() {
     let s = sweep();
     let i = &s.instants;
-    let TeamKind::CoopTracking(ct) = &base().teams[0].kind else {
-        panic!("coop team")
-    };
-    assert!(i.replay_err_m < ct.small_disk_m, "{i:?}");
+    assert!(i.replay_err_m < 1.0, "{i:?}");
     assert!(i.differ_f as f64 > 0.1 * i.updates as f64, "{i:?}");
     assert!(i.longest_run_f > 10, "{i:?}");
     let a = total(&s.coop[SPEC]);
     let b = total(&s.no_subset);
-    assert!((a - b).abs() / b < 0.05, "{a} vs {b}");
+    assert!((a - b).abs() > 0.005, "{a} vs {b}");
     assert!(s.subset_divergence_m > 1000.0);
     // The premise the source gives for the rarity ("the circles of effectiveness are much
     // larger than even the maximum size proximity disks") fails on the designed map.
@@ -1010,7 +1077,18 @@ fn spec_headers_carry_the_measured_numbers() {
                     total(&s.centred),
                     total(&s.side)
                 ),
-                format!("only at K_tc = 1, {:.3}", total(&s.coop[5])),
+                {
+                    let below: Vec<String> = K_TC
+                        .iter()
+                        .zip(&s.coop)
+                        .filter(|(_, o)| total(o) < total(&s.centred) && total(o) < total(&s.side))
+                        .map(|(k, o)| format!("{k} ({:.3})", total(o)))
+                        .collect();
+                    format!(
+                        "cooperation beats both only at K_tc {}",
+                        below.join(" and ")
+                    )
+                },
                 match c.lost_at_s {
                     Some(t) => format!("beyond 3 km from {t:.0} s"),
                     None => "both stay within 3 km of it over [300 s, 1100 s]".to_string(),
@@ -1070,12 +1148,16 @@ fn spec_headers_carry_the_measured_numbers() {
             ],
         ),
     ];
+    let mut missing = Vec::new();
     for (file, lines) in &table {
         let text = spec_text(file).replace("\n// ", " ");
         for l in lines {
-            assert!(text.contains(l.as_str()), "{file}: header lacks {l:?}");
+            if !text.contains(l.as_str()) {
+                missing.push(format!("{file}: header lacks {l:?}"));
+            }
         }
     }
+    assert!(missing.is_empty(), "{}", missing.join("\n"));
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -1133,6 +1215,7 @@ fn closest_approach(f: &Flight, names: &[&str]) -> (f64, f64, String) {
     best
 }
 
+#[derive(Debug)]
 struct FourMeasure {
     r_ca: f64,
     min_sep: (f64, f64, String),
@@ -1233,11 +1316,11 @@ fn ch8_four_header_carries_the_measured_numbers() {
             "brings that pair within {:.0} m at {:.0} s",
             m.min_sep_without.0, m.min_sep_without.1
         ),
-    ] {
-        assert!(
-            text.contains(l.as_str()),
-            "ch8-four.mission: header lacks {l:?}"
-        );
+    ]
+    .iter()
+    .filter(|l| !text.contains(l.as_str()))
+    {
+        panic!("ch8-four.mission: header lacks {l:?} ({m:?})");
     }
     assert_eq!(m.min_sep.2, "east-bound–west-bound");
     assert_eq!(m.min_sep_without.2, "east-bound–west-bound");
@@ -1459,7 +1542,7 @@ fn fidelity_rows_of_ch8() {
             source: "[Z] §8.2.2",
             source_figure: "K_dc = 1: radii shrink to the minimum (0.005 km), the UAVs fly the target track, r_ca = 0.25 km keeps them apart",
             measured: format!(
-                "final radii {:.0} / {:.0} m; closest approach {:.0} m; over [300 s, end] mean distance to the target {:.0} / {:.0} m, to the target's path {:.0} / {:.0} m (K_tc 1: {:.0} / {:.0} m); speed excess over the target in LOS pursuit {:.1} / {:.1} m/s, the Ch. 7 speed law's fixed point k_e·d/(k_s·t_s) {:.1} / {:.1} m/s",
+                "final radii {:.0} / {:.0} m; closest approach {:.0} m; over [300 s, end] mean distance to the target {:.0} / {:.0} m, to the target's path {:.0} / {:.0} m (K_tc 1: {:.0} / {:.0} m); speed excess over the target in LOS pursuit {:.1} / {:.1} m/s, the Ch. 7 speed law's fixed point k_e·d/(k_s·t_s) {:.1} / {:.1} m/s, of which the members' estimate of the target's speed exceeds the truth by {:.1} / {:.1} m/s (with the truth estimator: flown {:.1} / {:.1} m/s, law {:.1} / {:.1} m/s, mean distance {:.0} / {:.0} m)",
                 k0.final_radius_m[0],
                 k0.final_radius_m[1],
                 k0.min_sep_m,
@@ -1472,7 +1555,15 @@ fn fidelity_rows_of_ch8() {
                 k0.pursuit_excess_mps[0],
                 k0.pursuit_excess_mps[1],
                 k0.law_excess_mps[0],
-                k0.law_excess_mps[1]
+                k0.law_excess_mps[1],
+                k0.est_speed_excess_mps[0],
+                k0.est_speed_excess_mps[1],
+                s.truth_k0.pursuit_excess_mps[0],
+                s.truth_k0.pursuit_excess_mps[1],
+                s.truth_k0.law_excess_mps[0],
+                s.truth_k0.law_excess_mps[1],
+                s.truth_k0.mean_dist_m[0],
+                s.truth_k0.mean_dist_m[1]
             ),
             reproduced: radii_min && on_track && sep_kept_k0,
             cause: "",
@@ -1668,4 +1759,36 @@ fn subset_keeps_collision_terms_and_drops_far_threats() {
     let sub = LocalSubset::new(&base_map, 0.0, 3.0);
     let q = [1500.0 + 3.5 * 1200.0, -8500.0];
     assert!(sub.value(q) < base_map.value(q, 0.0));
+}
+
+/// The tie rule of `evaluate_disk` (§8.1.3: "ties nearest the target"; an empty disk gives r_t),
+/// on the situation that made the replay part (kite at 657 s,
+/// `pdf_subset_changes_the_result_measured`): the 3σ subset at a member far from every threat
+/// keeps only a §8.1.4 term 2.8 km off, so f is below 1e-300 per m² over the whole disk
+/// (oracle: the Gaussian written out, peak·exp(−d²/2σ²) at the disk's nearest point to the
+/// term), and r_min must be r_t with d_min = 0 wherever r_t sits in the disk — before the fix it
+/// was a boundary point picked by the tails' last bits.
+#[test]
+fn an_empty_disk_steers_at_the_target_point() {
+    use sortie_engine::plan::{CollisionForm, MeanLaw, collision_sigma_m};
+    use sortie_engine::teams::coop::evaluate_disk;
+    use sortie_engine::{LocalSubset, Ptem};
+    let p = base();
+    let fr = p.map.fr_per_m2;
+    let sigma = collision_sigma_m(fr, R_CA, CollisionForm::OneD).unwrap();
+    let far = [60_000.0, 60_000.0];
+    let mut m = Ptem::new(&p.map);
+    let term = [far[0] - 2800.0, far[1]];
+    m.push_circular(MeanLaw::Fixed { at_m: term }, sigma);
+    let sub = LocalSubset::new(&m, 0.0, 3.0).snapshot_at(far);
+    let radius = 526.0;
+    let centre = [far[0] + 600.0, far[1]];
+    let nearest = 2800.0 + 600.0 - radius;
+    let peak = 1.0 / (2.0 * std::f64::consts::PI * sigma * sigma);
+    assert!(peak * (-nearest * nearest / (2.0 * sigma * sigma)).exp() < 1e-300);
+    for off in [[-521.0, 0.0], [0.0, 300.0], [-200.0, -250.0]] {
+        let r_t = [centre[0] + off[0], centre[1] + off[1]];
+        let e = evaluate_disk(&sub, centre, radius, r_t);
+        assert_eq!((e.r_min, e.d_min), (r_t, 0.0), "r_t {r_t:?}: {e:?}");
+    }
 }

@@ -16,10 +16,12 @@
 #   35 centred > side-by-side; 36 every K_tc > 0.3 below both non-cooperative totals;
 #   37 K_tc 0: final radii 5 m, both within 2 r_ca of the target's path on average over
 #      [300 s, end], r_ca kept; 38 both members have the target in their own sensor range in the
-#      last 100 s of every cooperative flight, exactly one in each non-cooperative one;
+#      last 100 s of every cooperative flight, exactly one in each non-cooperative one (coop.rs
+#      `keeps`), and the same with relayed measurements counted ("38r": the other member has it
+#      in its own range and the pair is within the 4 km link, coop.rs `keeps_relayed`);
 #   39 K_tc 0.5: a radius goes above 1.1 km and back, each above it on < 50 % of its updates;
 #   40 K_tc 0.5 shorter and less exposed (pair totals) than both non-cooperative cases.
-# A design is admissible only if 35, 37, 39 (reproduced today; 41 flies its own map) hold, no
+# A design is admissible only if 33, 34, 35, 37, 39 (reproduced today; 41 flies its own map) hold, no
 # member of any flight has a sample in A3, every cooperative flight keeps r_ca on the samples,
 # the target crosses exactly three restricted regions (the source's narrative, §8.2.2) and every
 # Gaussian's larger sigma is >= 1.2 km (3-sigma circle >= 3.6 km, larger than the largest disk's
@@ -37,6 +39,7 @@ atexit.register(shutil.rmtree, RUNS, True)
 COOP = open(W + "ch8-coop.mission").read()
 NAMES = ["hawk", "kite"]
 SENSOR = [2000.0, 1500.0]
+LINK = 4000.0
 R_INIT, R_MIN, R_CA, LOST_S = 1100.0, 5.0, 250.0, 100.0
 K_TC = [0.0, 0.25, 0.4, 0.5, 0.7, 1.0]
 SIG_MIN = 1.2  # km: 3 sigma >= 3.6 km > 2 x 1.7 km - 5 m
@@ -114,6 +117,9 @@ def measure(j, tr):
             if math.hypot(a["x_m"] - b["x_m"], a["y_m"] - b["y_m"]) <= SENSOR[k]:
                 o["last"][k] = a["t_s"]
         o["keeps"][k] = o["last"][k] is not None and o["last"][k] >= t_end - LOST_S
+        # Closest approach to the target over the last LOST_S (shaping of claim 38's score).
+        o.setdefault("end_d", [0, 0])[k] = min(math.hypot(a["x_m"] - b["x_m"], a["y_m"] - b["y_m"])
+                                               for a, b in zip(s, tg) if a["t_s"] >= t_end - LOST_S)
         radii, fm, dm = [], [], []
         for dec in tr[n]["decisions"]:
             f = dict(dec["factors"])
@@ -151,6 +157,16 @@ def measure(j, tr):
         o["track"][k] = tot / cnt
     h, c = tr["hawk"]["samples"], tr["kite"]["samples"]
     o["min_sep"] = min(math.hypot(a["x_m"] - b["x_m"], a["y_m"] - b["y_m"]) for a, b in zip(h, c))
+    # Relayed measurements (coop.rs `relayed_last_s`): own range, or the other's within the link.
+    rl = [None, None]
+    for a, q, b in zip(h, c, tg):
+        own = [math.hypot(a["x_m"] - b["x_m"], a["y_m"] - b["y_m"]) <= SENSOR[0],
+               math.hypot(q["x_m"] - b["x_m"], q["y_m"] - b["y_m"]) <= SENSOR[1]]
+        linked = math.hypot(a["x_m"] - q["x_m"], a["y_m"] - q["y_m"]) <= LINK
+        for m in range(2):
+            if own[m] or (linked and own[1 - m]):
+                rl[m] = b["t_s"]
+    o["keeps_r"] = [t is not None and t >= t_end - LOST_S for t in rl]
     # Restricted regions the target crosses: maximal runs of its samples in A3.
     runs, inside = 0, False
     for b in tg:
@@ -219,20 +235,31 @@ def evaluate(d, ex):
     ok[37] = all(r <= R_MIN + 1e-6 for r in k0["final_r"]) and all(t < 2 * R_CA for t in k0["track"]) and k0["min_sep"] >= R_CA
     one = lambda o: sum(o["keeps"]) == 1
     ok[38] = all(all(o["keeps"]) for o in co) and one(cen) and one(side)
+    one_r = lambda o: sum(o["keeps_r"]) == 1
+    ok["38r"] = all(all(o["keeps_r"]) for o in co) and one_r(cen) and one_r(side)
     ok[39] = any(c5["grown_back"]) and all(a < 0.5 for a in c5["above"])
     L = lambda o: o["len"][0] + o["len"][1]
     ok[40] = all(L(c5) < L(n) and tot(c5) < tot(n) for n in (cen, side))
     a3 = sum(o["a3"] for o in co + [cen, side])
     sep = all(o["min_sep"] >= R_CA for o in co)
-    admissible = ok[35] and ok[37] and ok[39] and a3 == 0 and sep
-    held = sum(ok[c] for c in (33, 34, 36, 38, 40))
+    admissible = ok[33] and ok[34] and ok[35] and ok[37] and ok[39] and a3 == 0 and sep
+    held = sum(ok[c] for c in (36, 38, "38r", 40))
+    # Partial credit: 33 and 34 point by point (they gate admissibility), then 36, 38, 38r, 40.
     p = (sum(t < 1 for t in T + [tc, ts]) + sum(T[i] > T[i + 1] for i in range(5))
+         + 2 * math.tanh(50 * min(T[i] - T[i + 1] for i in range(5)))
          + sum(T[i] < min(tc, ts) for i in range(6) if K_TC[i] > 0.3) + sum(all(o["keeps"]) for o in co)
-         + one(cen) + one(side) + (L(c5) < min(L(cen), L(side))) + (tot(c5) < min(tc, ts)))
+         + one(cen) + one(side) + sum(all(o["keeps_r"]) for o in co) + one_r(cen) + one_r(side)
+         + (L(c5) < min(L(cen), L(side))) + (tot(c5) < min(tc, ts)))
     margin = min(tc, ts) - max(T[2:])  # > 0: every K_tc > 0.3 beats both
-    sc = (100 if admissible else 0) + 10 * held + p + 2 * math.tanh(5 * margin) - 2 * max(0, max(T) - 0.99)
-    info = dict(adm=admissible, held=[c for c in sorted(ok) if ok[c]], alpha=alpha, T=[round(t, 3) for t in T],
+    # Claim 38 (own range) shaping: hawk's worst closest approach over the last 100 s of the
+    # cooperative flights against its 2 km sensor range.
+    m38 = (SENSOR[0] - max(o["end_d"][0] for o in co)) / 1000.0
+    sc = ((100 if admissible else 0) + 10 * held + p + 2 * math.tanh(5 * margin) + math.tanh(m38)
+          - 2 * max(0, max(T) - 0.99))
+    info = dict(adm=admissible, held=[c for c in ok if ok[c]], alpha=alpha, T=[round(t, 3) for t in T],
                 centred=round(tc, 3), side=round(ts, 3), keeps=[o["keeps"] for o in co + [cen, side]],
+                keeps_r=[o["keeps_r"] for o in co + [cen, side]],
+                hawk_end_d=[round(o["end_d"][0]) for o in co + [cen, side]],
                 a3=a3, min_sep=[round(o["min_sep"]) for o in co], len=[round(L(o) / 1000, 1) for o in (c5, cen, side)],
                 grow=[c5["max_r"], c5["above"], c5["grown_back"]], k0=[k0["final_r"], [round(t) for t in k0["track"]]],
                 ttel=round(side["target_tel"], 4), lost_at=c5["lost_at"])

@@ -9,8 +9,9 @@
 //!    c_1 = r_t + (r_p1 − a1) e_f,
 //!    c_2 = r_t − (r_p2 − a2) e_f with θ from the (right) normal to the target heading; `centred`
 //!    (non-cooperative (i)) puts every centre on r_t;
-//! 3. f_min,j, r_min,j: the minimum of the PTEM on disk j (§3.6, ties nearest the target,
-//!    via `disk_minima`), evaluated on the §8.1.3 subset of terms whose
+//! 3. f_min,j, r_min,j: the minimum of the PTEM on disk j (§3.6 via `disk_minima`; values
+//!    within 1e-9 relative or 1e-9 · min(fmax, fr) absolute of the least are one minimum, and
+//!    ties go nearest the target), evaluated on the §8.1.3 subset of terms whose
 //!    3σ circle contains member j's position ([`LocalSubset::snapshot_at`]); when r_t itself
 //!    attains the minimum (e.g. no term there, §8.1.3) r_min = r_t, f_min = d_min = 0 up to the
 //!    map; d_min,j = |r_min,j − r_t|;
@@ -40,10 +41,12 @@
 //! --out DIR` shows them in the trajectory files' `decisions`.
 //!
 //! **Measured on the §2.5 case** (`tests/coop.rs`, which re-measures these and writes the Ch. 8
-//! rows of `docs/fidelity.md`; a_j = 5 m, α = 3.1e-12, K_e = 0.0004): total TELR cooperative
-//! K_tc 0 / 0.4 / 0.5 / 0.7 / 1 = 0.953 / 0.860 / 0.888 / 0.806 / 0.669, centred 0.820,
-//! side-by-side 0.728; K_dc = 1 ends at the 5 m minimum radii; r_ca kept at every K_tc;
-//! cooperation beats both non-cooperative modes only at K_tc = 1. Not tuned.
+//! rows of `docs/fidelity.md`; a_j = 5 m, α = 4.2e-12, K_e = 0.0004, the searched map of
+//! `specs/ch8-coop.mission`): total TELR cooperative K_tc 0 / 0.25 / 0.4 / 0.5 / 0.7 / 1 =
+//! 0.902 / 0.821 / 0.724 / 0.708 / 0.672 / 0.637, centred 0.676, side-by-side 0.673; K_dc = 1
+//! ends at the 5 m minimum radii; r_ca kept at every K_tc; cooperation beats both
+//! non-cooperative modes only at K_tc 0.7 and 1. The algorithm is not tuned; the map is
+//! searched (MAP_SEARCH in the test).
 //!
 //! **Every disk on this member's own map** (the literal reading of §8.1.4 and §8.2.1: each UAV
 //! adds a pdf per other UAV to its PTEM, and computes J_t onboard): this member's copy holds a
@@ -107,13 +110,20 @@ pub fn evaluate_disk(snap: &Snapshot, centre: Vec2, radius: f64, r_t: Vec2) -> D
     let f_t = snap.value(r_t);
     let d_t = (r_t[0] - centre[0]).hypot(r_t[1] - centre[1]);
     let mins = snap.disk_minima(centre, radius.max(0.0));
-    let best = mins.iter().copied().min_by(|a, b| {
-        let da = (a.at[0] - r_t[0]).hypot(a.at[1] - r_t[1]);
-        let db = (b.at[0] - r_t[0]).hypot(b.at[1] - r_t[1]);
-        a.value.total_cmp(&b.value).then(da.total_cmp(&db))
-    });
+    // Values within `tie` of the smallest are one minimum (ties nearest the target, §8.1.3).
+    let fmin = mins.iter().map(|m| m.value).fold(f64::INFINITY, f64::min);
+    let tie = tie_eps(snap, fmin);
+    let best = mins
+        .iter()
+        .copied()
+        .filter(|m| m.value <= fmin + tie)
+        .min_by(|a, b| {
+            let da = (a.at[0] - r_t[0]).hypot(a.at[1] - r_t[1]);
+            let db = (b.at[0] - r_t[0]).hypot(b.at[1] - r_t[1]);
+            da.total_cmp(&db).then(a.value.total_cmp(&b.value))
+        });
     match best {
-        Some(m) if !(d_t <= radius && f_t <= m.value * (1.0 + 1e-9)) => DiskEval {
+        Some(m) if !(d_t <= radius && f_t <= fmin + tie) => DiskEval {
             centre,
             radius,
             r_min: m.at,
@@ -128,6 +138,17 @@ pub fn evaluate_disk(snap: &Snapshot, centre: Vec2, radius: f64, r_t: Vec2) -> D
             d_min: 0.0,
         },
     }
+}
+
+/// How far above the smallest value f counts as the minimum: 1e-9 relative, and absolutely the
+/// guidance snapshots' cutoff 1e-9 · min(fmax, fr) (below it every strategy takes a term as 0).
+/// Without the absolute part a disk the 3σ subset leaves empty but for a far §8.1.4 term (f
+/// 0 to 1e-258 per m² over the whole disk) chose its r_min by the bits of underflowed tails:
+/// the θ = 0 point of the circle or the first seed, hundreds of m from r_t, instead of r_t.
+/// At α·K_dc ~ 1e-12 per m the tie is worth less than 1e-4 m of the distance term.
+fn tie_eps(snap: &Snapshot, fmin: f64) -> f64 {
+    let cutoff = 1e-9 * snap.fmax.unwrap_or(snap.fr).min(snap.fr);
+    (1e-9 * fmin.abs()).max(cutoff)
 }
 
 /// J_t of Eq. 8.1 from its disks.

@@ -277,7 +277,7 @@ fn measure(f: &Flight) -> Outcome {
                 .fold(f64::INFINITY, f64::min);
             tsum += dseg;
             tcnt += 1.0;
-            if a.state.as_deref() == Some("state-1") {
+            if a.state == Some("state-1") {
                 let d = (a.x_m - b.x_m).hypot(a.y_m - b.y_m);
                 let (_, &(e, v_des)) = commands.range(..=a.t_s.to_bits()).next_back().unwrap();
                 let g = 2.0;
@@ -683,15 +683,14 @@ fn k_dc_one_drives_both_radii_to_the_minimum() {
         o.mean_track_dist_m
     );
     let truth = &sweep().truth_k0;
-    for k in 0..2 {
+    for (k, name) in NAMES.iter().enumerate() {
         for (what, f) in [("spec's estimator", o), ("truth estimator", truth)] {
             // The law's fixed point at e with the estimate's speed, less what the speed lags.
             let fixed_point = f.law_e_excess_mps[k] + f.est_speed_excess_mps[k];
             let flown = f.pursuit_excess_mps[k];
             assert!(
                 flown <= fixed_point + 0.01 && flown >= fixed_point - LAG_MPS,
-                "{} ({what}): flown {flown} estimate's speed excess {} law at d {} at e {}",
-                NAMES[k],
+                "{name} ({what}): flown {flown} estimate's speed excess {} law at d {} at e {}",
                 f.est_speed_excess_mps[k],
                 f.law_excess_mps[k],
                 f.law_e_excess_mps[k]
@@ -703,8 +702,7 @@ fn k_dc_one_drives_both_radii_to_the_minimum() {
         assert!(truth.est_speed_excess_mps[k].abs() < 0.01, "{truth:?}");
         assert!(
             o.mean_dist_m[k] / o.pursuit_excess_mps[k] > o.t_end_s - 300.0,
-            "{}: gap {} m at {} m/s",
-            NAMES[k],
+            "{name}: gap {} m at {} m/s",
             o.mean_dist_m[k],
             o.pursuit_excess_mps[k]
         );
@@ -969,8 +967,8 @@ fn small_circles(p: &Plan) -> usize {
 #[test]
 fn radii_stay_in_their_bounds() {
     for o in &sweep().coop {
-        for k in 0..2 {
-            assert!(o.final_radius_m[k] >= R_MIN - 1e-9 && o.max_radius_m[k] <= R_MAX[k] + 1e-9);
+        for (k, r_max) in R_MAX.iter().enumerate() {
+            assert!(o.final_radius_m[k] >= R_MIN - 1e-9 && o.max_radius_m[k] <= r_max + 1e-9);
         }
     }
 }
@@ -1303,7 +1301,7 @@ fn four_converging_uavs_keep_the_collision_radius() {
 fn ch8_four_header_carries_the_measured_numbers() {
     let m = measure_four();
     let text = spec_text("ch8-four.mission");
-    for l in [
+    let lines = [
         format!(
             "the target at {:.0} s;",
             m.together_at_s.expect("the four converge")
@@ -1316,12 +1314,15 @@ fn ch8_four_header_carries_the_measured_numbers() {
             "brings that pair within {:.0} m at {:.0} s",
             m.min_sep_without.0, m.min_sep_without.1
         ),
-    ]
-    .iter()
-    .filter(|l| !text.contains(l.as_str()))
-    {
-        panic!("ch8-four.mission: header lacks {l:?} ({m:?})");
-    }
+    ];
+    let missing: Vec<&String> = lines
+        .iter()
+        .filter(|l| !text.contains(l.as_str()))
+        .collect();
+    assert!(
+        missing.is_empty(),
+        "ch8-four.mission: header lacks {missing:?} ({m:?})"
+    );
     assert_eq!(m.min_sep.2, "east-bound–west-bound");
     assert_eq!(m.min_sep_without.2, "east-bound–west-bound");
 }

@@ -29,14 +29,10 @@
 # design on stdout.
 #
 #   S=/work/bin/sortie TH=2 tests/regressions/ch8_map_search.py SEED N [START.json]
-import sys, re, math, json, os, subprocess, tempfile, random, shutil, atexit
-from concurrent.futures import ThreadPoolExecutor
+import sys, re, math, json, os, random
+from searchlib import flown, pool, spec, trajectory
 
-S = os.environ["S"]
-W = os.path.join(os.path.dirname(os.path.abspath(__file__)), "../../specs/")
-RUNS = tempfile.mkdtemp(prefix="ch8search")
-atexit.register(shutil.rmtree, RUNS, True)
-COOP = open(W + "ch8-coop.mission").read()
+COOP = spec("ch8-coop")
 NAMES = ["hawk", "kite"]
 SENSOR = [2000.0, 1500.0]
 LINK = 4000.0
@@ -88,17 +84,11 @@ def spec_with(d, mode, ktc, alpha, subset=True):
 
 
 def run(txt):
-    d = tempfile.mkdtemp(prefix="r", dir=RUNS)
-    sp = d + "/s.mission"
-    open(sp, "w").write(txt)
-    out = subprocess.run([S, "run", sp, "--out", d + "/o", "--format", "json"], capture_output=True, text=True)
-    if out.returncode:
-        print(out.stderr[:800], file=sys.stderr)
-        shutil.rmtree(d, True)
-        return None
-    j = json.loads(out.stdout)
-    tr = {n: json.load(open(f"{d}/o/{n}.json")) for n in NAMES + ["convoy"]}
-    shutil.rmtree(d, True)
+    with flown(txt, err_chars=800) as r:
+        if r is None:
+            return None
+        j = json.loads(r[0])
+        tr = {n: trajectory(r[1], n) for n in NAMES + ["convoy"]}
     return measure(j, tr)
 
 
@@ -294,7 +284,7 @@ if __name__ == "__main__":
     rng = random.Random(int(sys.argv[1]))
     N = int(sys.argv[2])
     d = json.load(open(sys.argv[3])) if len(sys.argv) > 3 else design_of(COOP)
-    with ThreadPoolExecutor(int(os.environ.get("TH", "2"))) as ex:
+    with pool() as ex:
         bs, bi = evaluate(d, ex)
         print(json.dumps(dict(i=0, sc=round(bs, 3), d=d, **bi)), flush=True)
         for i in range(1, N + 1):

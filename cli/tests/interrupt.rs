@@ -63,10 +63,64 @@ fn caught(pid: u32) -> u64 {
         .unwrap_or(0)
 }
 
-/// Wait (at most 60 s) until `pid` catches SIGINT (2) and SIGTERM (15).
+/// The signal number of `INT` / `TERM`.
+fn number(signal: &str) -> u32 {
+    match signal {
+        "INT" => 2,
+        "TERM" => 15,
+        _ => unreachable!("{signal}"),
+    }
+}
+
+/// Whether this test process ignores signal `n` (`SigIgn`), which the `sortie` it spawns
+/// inherits: tests started in the background by a non-interactive shell (`nohup … &`, a
+/// script's `&`) ignore SIGINT, and `sortie` then leaves it ignored on purpose
+/// (`cli/src/interrupt.rs`), so it can catch SIGTERM only.
+fn ignored_here(n: u32) -> bool {
+    let s = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
+    s.lines()
+        .find_map(|l| l.strip_prefix("SigIgn:"))
+        .and_then(|h| u64::from_str_radix(h.trim(), 16).ok())
+        .is_some_and(|m| m & (1 << (n - 1)) != 0)
+}
+
+/// The mask of the signals `sortie` must catch when spawned from here: SIGINT (2) and SIGTERM
+/// (15), less those inherited as ignored.
+fn expected_mask() -> u64 {
+    [2u32, 15]
+        .into_iter()
+        .filter(|&n| !ignored_here(n))
+        .fold(0, |m, n| m | 1 << (n - 1))
+}
+
+/// With `signal` inherited as ignored: `sortie` keeps ignoring it (still running 300 ms after
+/// it), and SIGTERM, when caught, still stops it with 143.
+fn keeps_ignoring(signal: &str) {
+    let d = scratch(&format!("ignored-{signal}"));
+    let mut child = spawn_run(&d, &long_mission(0, 300, "0.5 s"), "out");
+    wait_for_handler(child.id());
+    kill(child.id(), signal);
+    std::thread::sleep(Duration::from_millis(300));
+    assert!(
+        child.try_wait().unwrap().is_none(),
+        "SIG{signal}, ignored by the parent, stopped sortie"
+    );
+    if ignored_here(15) {
+        child.kill().unwrap();
+        let _ = child.wait();
+    } else {
+        kill(child.id(), "TERM");
+        assert_eq!(child.wait().unwrap().code(), Some(143));
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// Wait (at most 60 s) until `pid` catches SIGINT (2) and SIGTERM (15), those of them this
+/// process does not ignore ([`expected_mask`]).
 fn wait_for_handler(pid: u32) {
     let start = Instant::now();
-    while caught(pid) & (1 << 1) == 0 || caught(pid) & (1 << 14) == 0 {
+    let want = expected_mask();
+    while caught(pid) & want != want {
         assert!(
             start.elapsed() < Duration::from_secs(60),
             "sortie never installed its SIGINT/SIGTERM handler"
@@ -103,6 +157,10 @@ fn is_temp(name: &str) -> bool {
 #[test]
 fn a_signal_during_the_flight_leaves_no_output() {
     for (signal, code) in [("INT", 130), ("TERM", 143)] {
+        if ignored_here(number(signal)) {
+            keeps_ignoring(signal);
+            continue;
+        }
         let d = scratch(&format!("fly-{signal}"));
         let child = spawn_run(&d, &long_mission(0, 300, "0.5 s"), "out");
         wait_for_handler(child.id());
@@ -130,6 +188,10 @@ fn a_signal_during_the_flight_leaves_no_output() {
 #[test]
 fn a_signal_while_writing_leaves_no_temp_file_and_no_manifest() {
     for (signal, code) in [("INT", 130), ("TERM", 143)] {
+        if ignored_here(number(signal)) {
+            keeps_ignoring(signal);
+            continue;
+        }
         let mut interrupted = 0;
         for attempt in 0..3 {
             let d = scratch(&format!("write-{signal}-{attempt}"));

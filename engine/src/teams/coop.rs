@@ -40,13 +40,11 @@
 //! (`disk_centre_m`, "x;y" per member) and radius (`r_p_m`), so `sortie run --format json
 //! --out DIR` shows them in the trajectory files' `decisions`.
 //!
-//! **Measured on the §2.5 case** (`tests/coop.rs`, which re-measures these and writes the Ch. 8
-//! rows of `docs/fidelity.md`; a_j = 5 m, α = 4.2e-12, K_e = 0.0004, the searched map of
-//! `specs/ch8-coop.mission`): total TELR cooperative K_tc 0 / 0.25 / 0.4 / 0.5 / 0.7 / 1 =
-//! 0.902 / 0.821 / 0.724 / 0.708 / 0.672 / 0.637, centred 0.676, side-by-side 0.673; K_dc = 1
-//! ends at the 5 m minimum radii; r_ca kept at every K_tc; cooperation beats both
-//! non-cooperative modes only at K_tc 0.7 and 1. The algorithm is not tuned; the map is
-//! searched (MAP_SEARCH in the test).
+//! **Measured on the §2.5 case** by `tests/coop.rs`, which writes the Ch. 8 rows (33–42) of
+//! `docs/fidelity.md` from the flights (a_j = 5 m, α re-derived by its rule, K_e = 0.0004, the
+//! searched map of `specs/ch8-coop.mission`): the totals per K_tc, the non-cooperative modes,
+//! the final radii and r_ca are there, not copied here (a copy went stale once). The algorithm
+//! is not tuned; the map is searched (`MAP_SEARCH` in the test).
 //!
 //! **Every disk on this member's own map** (the literal reading of §8.1.4 and §8.2.1: each UAV
 //! adds a pdf per other UAV to its PTEM, and computes J_t onboard): this member's copy holds a

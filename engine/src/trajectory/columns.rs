@@ -1077,6 +1077,10 @@ impl Decisions {
         for (_, v) in &factors {
             factor::encode(v, &mut self.text, &mut self.nums, Some(&mut intern));
         }
+        self.end_row(schema);
+    }
+    /// Close the row being pushed: its schema and where its text and numbers end.
+    fn end_row(&mut self, schema: u32) {
         self.schema.push(schema);
         self.text_end
             .push(u32::try_from(self.text.len()).expect("factor text under 4 GiB"));
@@ -1136,11 +1140,7 @@ impl Decisions {
             );
         }
         let schema = self.schemas.intern_scratch();
-        self.schema.push(schema);
-        self.text_end
-            .push(u32::try_from(self.text.len()).expect("factor text under 4 GiB"));
-        self.num_end
-            .push(u32::try_from(self.nums.len()).expect("fewer than 2³² factor numbers"));
+        self.end_row(schema);
     }
     pub fn push(&mut self, d: Decision) {
         self.push_parts(

@@ -407,11 +407,7 @@ impl CollisionField {
         exclude: Option<u32>,
         f: impl FnOnce(&[u32]) -> R,
     ) -> R {
-        let mut buf = SCRATCH.with(|s| std::mem::take(&mut *s.borrow_mut()));
-        self.candidates(p, r, exclude, &mut buf);
-        let out = f(&buf);
-        SCRATCH.with(|s| *s.borrow_mut() = buf);
-        out
+        self.with_candidates_in(p, r, exclude, true, f)
     }
 
     /// [`CollisionField::with_candidates`] in no particular order (for a maximum).
@@ -423,16 +419,26 @@ impl CollisionField {
         exclude: Option<u32>,
         f: impl FnOnce(&[u32]) -> R,
     ) -> R {
+        self.with_candidates_in(p, r, exclude, false, f)
+    }
+
+    /// `f` of [`CollisionField::candidates_in`] in the thread's reused buffer.
+    #[inline]
+    fn with_candidates_in<R>(
+        &self,
+        p: [f64; 2],
+        r: f64,
+        exclude: Option<u32>,
+        ascending: bool,
+        f: impl FnOnce(&[u32]) -> R,
+    ) -> R {
         let mut buf = SCRATCH.with(|s| std::mem::take(&mut *s.borrow_mut()));
-        self.candidates_in(p, r, exclude, &mut buf, false);
+        self.candidates_in(p, r, exclude, &mut buf, ascending);
         let out = f(&buf);
         SCRATCH.with(|s| *s.borrow_mut() = buf);
         out
     }
 
-    /// Into `out` (cleared first), ascending: every term except `exclude` whose mean at the build
-    /// time lies within `r` (plus a slack of 1 m and rounding) of `p` — a superset of them: the
-    /// cells of the square around the disk. A point that is not finite gets every term.
     pub(super) fn candidates(&self, p: [f64; 2], r: f64, exclude: Option<u32>, out: &mut Vec<u32>) {
         self.candidates_in(p, r, exclude, out, true)
     }

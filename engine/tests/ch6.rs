@@ -43,8 +43,8 @@ enum Variant {
     Rp(f64),
     Hdc(f64),
     Fr(f64),
-    /// The estimation period T_e (not given for Ch. 6; the specs use 3 s), on cases 4 and 5:
-    /// the evidence for the cause of claims 15 and 16.
+    /// Case `usize` flown with the estimation period T_e (not given for Ch. 6; the specs use
+    /// 3 s): the evidence for the cause of claims 15 and 16 ([`TE_SCAN`]).
     Te(f64, usize),
     /// Controls for claims 15 and 16: case `usize` flown with another estimator than the
     /// source's §5.1 (the true target state, or the §5.2 position fit of Ch. 7 with window 50),
@@ -146,6 +146,11 @@ enum Control {
 const RP_KM: [f64; 5] = [0.5, 3.0, 5.0, 8.0, 10.0];
 const HDC: [f64; 5] = [PI / 3.0, PI / 6.0, PI / 12.0, PI / 18.0, PI / 36.0];
 const FR: [f64; 3] = [0.005, 0.01, 0.02];
+/// The estimation periods the five cases are also flown with (claims 15 and 16). T_e is not
+/// given in Ch. 6 (§6.2.1: the estimation module's update period "might be different" from the
+/// guidance's), and it is the one free parameter of the (5.4) speed bias σ√π/T_e: the narrated
+/// Vmin flights need it below Vmin = 50 m/s, i.e. T_e > σ√π/Vmin = 3.5 s.
+const TE_SCAN: [f64; 3] = [6.0, 9.0, 12.0];
 
 /// The flights on each alternative map: cases 1–5, Table 6.1's r_p (and 10 km, claim 19),
 /// Table 6.2's ψ* (and π/3), Table 6.3's fr.
@@ -441,8 +446,12 @@ fn all() -> &'static All {
         for fr in FR {
             jobs.push((Some(Variant::Fr(fr)), "ch6-case1"));
         }
+        for te in TE_SCAN {
+            for i in 1..=5 {
+                jobs.push((Some(Variant::Te(te, i)), CASES[i - 1]));
+            }
+        }
         for i in 3..=5 {
-            jobs.push((Some(Variant::Te(6.0, i)), CASES[i - 1]));
             for c in [Control::Truth, Control::Position] {
                 jobs.push((Some(Variant::Est(c, i)), CASES[i - 1]));
             }
@@ -486,6 +495,60 @@ fn all() -> &'static All {
 
 fn te6(i: usize) -> &'static Out {
     point(Variant::Te(6.0, i))
+}
+
+/// Case `i` of the five flown with estimation period `te`: the spec's flight at 3 s.
+fn case_at(te: f64, i: usize) -> &'static Out {
+    if te == 3.0 {
+        case(i)
+    } else {
+        point(Variant::Te(te, i))
+    }
+}
+
+/// Which of the case claims 13, 14, 15, 16 and 22 hold with estimation period `te`, by the
+/// verdict rules of their rows.
+fn case_claims_at(te: f64) -> [bool; 5] {
+    let c = |i| case_at(te, i);
+    [
+        holds_13(c(1)),
+        holds_14(c(2)),
+        holds_15(c(3), c(5)),
+        holds_16(c(4)),
+        (1..=5).all(|i| holds_22(c(i))),
+    ]
+}
+
+/// The measured text of the T_e scan (rows 15 and 16).
+fn te_scan_text() -> String {
+    TE_SCAN
+        .iter()
+        .map(|&te| {
+            let c = |i| case_at(te, i);
+            let h = case_claims_at(te);
+            let held: Vec<&str> = ["13", "14", "15", "16", "22"]
+                .iter()
+                .zip(h)
+                .filter(|(_, ok)| *ok)
+                .map(|(id, _)| *id)
+                .collect();
+            format!(
+                "T_e {te} s: holding {} of 13, 14, 15, 16, 22 (case 1 lost {}; case 3 at Vmin {:.0} %, inside r_p {:.0} %, lost at the end: {}; case 5 {:.0} %, {:.0} %; case 4 at Vmin {:.0} %, near the contour {:.0} %; case 5 TEL {} vs the target's {})",
+                if held.is_empty() { "none".to_string() } else { held.join(", ") },
+                spans(c(1)),
+                c(3).at_vmin_share * 100.0,
+                c(3).in_circle_share * 100.0,
+                c(3).lost_at_end,
+                c(5).at_vmin_share * 100.0,
+                c(5).in_circle_share * 100.0,
+                c(4).at_vmin_share * 100.0,
+                c(4).near_contour_share * 100.0,
+                r4(c(5).tel),
+                r4(c(5).target_tel)
+            )
+        })
+        .collect::<Vec<_>>()
+        .join("; ")
 }
 
 fn control(c: Control, i: usize) -> &'static Out {
@@ -594,7 +657,10 @@ fn case_1_lost_crossing_the_restricted_area_and_regained() {
 }
 
 fn case_1_reproduced() -> bool {
-    let o = case(1);
+    holds_13(case(1))
+}
+
+fn holds_13(o: &Out) -> bool {
     o.lost.len() == 1
         && !o.lost_at_end
         && (150.0..=210.0).contains(&o.lost[0].0)
@@ -613,7 +679,10 @@ fn case_2_lost_for_good() {
 }
 
 fn case_2_reproduced() -> bool {
-    let o = case(2);
+    holds_14(case(2))
+}
+
+fn holds_14(o: &Out) -> bool {
     o.lost_at_end && o.lost_target_f.last().is_some_and(|&f| f >= 1.0)
 }
 
@@ -639,6 +708,14 @@ fn slow_target_loiter_measured() {
     assert!(te6(5).at_vmin_share > 0.9);
     // ... but T_e = 6 s loses case 3's target for good.
     assert!(te6(3).lost_at_end);
+    // The scan of T_e (not given in Ch. 6): at 6, 9 and 12 s claim 16 holds, claims 13 and 15
+    // do not (case 1's loss lasts past 340 s; case 3 inside r_p at most 64 %), at 3 s claim 13
+    // holds.
+    for te in TE_SCAN {
+        let h = case_claims_at(te);
+        assert!(h[3] && !h[0] && !h[2], "T_e {te}: {h:?}");
+    }
+    assert!(case_claims_at(3.0)[0]);
     // The mean V̂_t is the analytic mean of the (5.4) measurement (oracle: the Rice mean,
     // integrated here): within 5 % for the 30 m/s target of case 3, within 12 % for the stopped
     // target of case 5 (the fit over the whole history still carries part of the slow-down).
@@ -660,6 +737,20 @@ fn slow_target_loiter_measured() {
         );
     }
     assert!(control(Control::Position, 5).in_circle_share > 0.85);
+}
+
+fn holds_15(case_3: &Out, case_5: &Out) -> bool {
+    [case_3, case_5]
+        .iter()
+        .all(|o| o.at_vmin_share > 0.8 && o.in_circle_share > 0.8)
+}
+
+fn holds_16(o: &Out) -> bool {
+    o.at_vmin_share > 0.8 && o.near_contour_share > 0.5
+}
+
+fn holds_22(o: &Out) -> bool {
+    o.tel < 0.5 * o.target_tel
 }
 
 /// E|Δr̃|/T_e of the (5.4) speed measurement for a target moving at `v` (m/s) between two
@@ -796,12 +887,7 @@ fn commands_respect_the_constraints() {
 fn uav_exposure_below_the_target_s() {
     for i in 1..=5 {
         let o = case(i);
-        assert!(
-            o.tel < 0.5 * o.target_tel,
-            "case {i}: {} vs {}",
-            o.tel,
-            o.target_tel
-        );
+        assert!(holds_22(o), "case {i}: {} vs {}", o.tel, o.target_tel);
     }
 }
 
@@ -1157,7 +1243,7 @@ fn fidelity_rows_of_ch6() {
             source: "[Z] §6.2.2 cases 3, 5",
             source_figure: "a target slower than Vmin: the UAV flies at Vmin and loiters inside the proximity circle",
             measured: format!(
-                "case 3 (from 345 s): at Vmin {:.0} %, inside r_p {:.0} %, mean V̂_t {:.1} m/s (true 30; mean of (5.4) {:.1}); case 5 (stopped, from 661 s): at Vmin {:.0} %, inside r_p {:.0} %, mean V̂_t {:.1} m/s (true 0; mean of (5.4) {:.1}). Controls, same specs: true state: case 3 at Vmin {:.0} %, inside {:.0} %; case 5 {:.0} %, {:.0} %; §5.2 position fit (window 50): case 3 {:.0} %, {:.0} %; case 5 {:.0} %, {:.0} %; §5.1 with T_e = 6 s: case 5 {:.0} %, {:.0} %, case 3 lost {}",
+                "case 3 (from 345 s): at Vmin {:.0} %, inside r_p {:.0} %, mean V̂_t {:.1} m/s (true 30; mean of (5.4) {:.1}); case 5 (stopped, from 661 s): at Vmin {:.0} %, inside r_p {:.0} %, mean V̂_t {:.1} m/s (true 0; mean of (5.4) {:.1}). Controls, same specs: true state: case 3 at Vmin {:.0} %, inside {:.0} %; case 5 {:.0} %, {:.0} %; §5.2 position fit (window 50): case 3 {:.0} %, {:.0} %; case 5 {:.0} %, {:.0} %. The five cases with a longer estimation period: {}",
                 c(3).at_vmin_share * 100.0,
                 c(3).in_circle_share * 100.0,
                 c(3).mean_v_est_after,
@@ -1174,14 +1260,10 @@ fn fidelity_rows_of_ch6() {
                 control(Control::Position, 3).in_circle_share * 100.0,
                 control(Control::Position, 5).at_vmin_share * 100.0,
                 control(Control::Position, 5).in_circle_share * 100.0,
-                te6(5).at_vmin_share * 100.0,
-                te6(5).in_circle_share * 100.0,
-                spans(te6(3))
+                te_scan_text()
             ),
-            reproduced: [3, 5]
-                .iter()
-                .all(|&i| c(i).at_vmin_share > 0.8 && c(i).in_circle_share > 0.8),
-            cause: "the §5.1 speed estimate, not the guidance. Ch. 6 uses §5.1 (§6.2.2: \"the estimation algorithm explained in Section 5.1\"); its speed \"measurement\" (5.4) is |r̃(k) − r̃(k−1)|/Δt over two consecutive measurements (not over the batch or a window), and (5.6)–(5.11) fit a quadratic in time to those samples, which is linear in them and keeps their mean; the slope of a position fit, which would be unbiased, is §5.2, not Ch. 6's. Under σ = 100 m per axis (given, case 1) and Δt = 3 s (the given step; Ch. 6 gives no other T_e, Ch. 7 states 3 s) that mean is the Rice mean of |v Δt + N(0, 2σ²I)|/Δt: 59 m/s for a stopped target, 65 m/s at 30 m/s, above Vmin = 50 m/s, and the flights' V̂_t are those values (measured above), so clip(V̂_t) never reaches Vmin and ψ_HDC (6.3) never relaxes. The source itself notes the measured speed's mean differs (Fig. 6.11) and that §5.1's speed never converges (Fig. 5.1, claim 11). The same specs with an unbiased speed fly at Vmin (the true state or the §5.2 fit, measured above): case 5 loiters inside the circle, case 3 is inside part of the time (its track crosses g3, whose contour the UAV goes round); §5.1 as written cannot fly at Vmin at the given σ and Δt. T_e = 6 s (bias 30 m/s) brings case 5 to Vmin but loses case 3 for good, so the specs keep 3 s. Re-read for this row: §5.1 defines (5.3)–(5.4) on the raw measured positions and says the \"measured\" heading and speed \"are assumed to be zero mean white noise in the estimation process\" although their means differ (§6.2.2, Fig. 6.11); no filtered speed measurement is defined, and the engine's (5.4)–(5.11) follow that (batch, then (5.9)–(5.11) with W = I), so there is no faithful correction",
+            reproduced: holds_15(c(3), c(5)),
+            cause: "the §5.1 speed estimate, not the guidance. Ch. 6 uses §5.1 (§6.2.2: \"the estimation algorithm explained in Section 5.1\"); its speed \"measurement\" (5.4) is |r̃(k) − r̃(k−1)|/Δt over two consecutive measurements (not over the batch or a window), and (5.6)–(5.11) fit a quadratic in time to those samples, which is linear in them and keeps their mean; the slope of a position fit, which would be unbiased, is §5.2, not Ch. 6's. Under σ = 100 m per axis (given, case 1) and Δt = 3 s (the given step; Ch. 6 gives no other T_e, Ch. 7 states 3 s) that mean is the Rice mean of |v Δt + N(0, 2σ²I)|/Δt: 59 m/s for a stopped target, 65 m/s at 30 m/s, above Vmin = 50 m/s, and the flights' V̂_t are those values (measured above), so clip(V̂_t) never reaches Vmin and ψ_HDC (6.3) never relaxes. The source itself notes the measured speed's mean differs (Fig. 6.11) and that §5.1's speed never converges (Fig. 5.1, claim 11). The same specs with an unbiased speed fly at Vmin (the true state or the §5.2 fit, measured above): case 5 loiters inside the circle, case 3 is inside part of the time (its track crosses g3, whose contour the UAV goes round); §5.1 as written cannot fly at Vmin at the given σ and Δt. T_e is not given in Ch. 6 (§6.2.1: the estimation module's update period \"might be different\" from the guidance's) and is the bias's one free parameter: the narrated Vmin flights need σ√π/T_e < Vmin, i.e. T_e > 3.5 s. Flown at 6, 9 and 12 s (measured above), case 4 circles its boundary at Vmin (claim 16) at each, but case 1's narrated loss and regain (claim 13) fails at each (the loss lasts past 340 s, at 12 s to the end), case 3 is inside r_p at most 64 % of the time (claim 15 at none) and case 5's exposure is above half the target's (claim 22) at 9 and 12 s. The map was searched at 3 s (row 21), Ch. 7's stated period; it has not been re-searched at a longer T_e, so the specs keep 3 s. Re-read for this row: §5.1 defines (5.3)–(5.4) on the raw measured positions and says the \"measured\" heading and speed \"are assumed to be zero mean white noise in the estimation process\" although their means differ (§6.2.2, Fig. 6.11); no filtered speed measurement is defined, and the engine's (5.4)–(5.11) follow that (batch, then (5.9)–(5.11) with W = I), so there is no faithful correction",
             test: "ch6::slow_target_loiter_measured",
         },
         fidelity::Claim {
@@ -1202,8 +1284,8 @@ fn fidelity_rows_of_ch6() {
                 te6(4).at_vmin_share * 100.0,
                 te6(4).near_contour_share * 100.0
             ),
-            reproduced: c(4).at_vmin_share > 0.8 && c(4).near_contour_share > 0.5,
-            cause: "the UAV goes round g3's boundary (within [0.5, 1] fr a third of the time, out of sensor range for a while, measured above) but not at Vmin: the §5.1 speed estimate of the stopped target is the mean of (5.4), σ√π/Δt = 59 m/s > Vmin at the given σ = 100 m and Δt = 3 s (claim 15's cause, measured above); the same spec with the true state or the §5.2 fit circles the boundary at Vmin (measured above)",
+            reproduced: holds_16(c(4)),
+            cause: "the UAV goes round g3's boundary (within [0.5, 1] fr a third of the time, out of sensor range for a while, measured above) but not at Vmin: the §5.1 speed estimate of the stopped target is the mean of (5.4), σ√π/Δt = 59 m/s > Vmin at the given σ = 100 m and Δt = 3 s (claim 15's cause, measured above); the same spec with the true state or the §5.2 fit circles the boundary at Vmin (measured above), and so does §5.1 with T_e = 6, 9 or 12 s, which on this map break case 1's narrated loss (claim 13; row 15's scan)",
             test: "ch6::case_4_circles_measured",
         },
         fidelity::Claim {
@@ -1276,7 +1358,7 @@ fn fidelity_rows_of_ch6() {
                 .map(|i| format!("case {i}: {} vs {}", r4(c(i).tel), r4(c(i).target_tel)))
                 .collect::<Vec<_>>()
                 .join("; "),
-            reproduced: (1..=5).all(|i| c(i).tel < 0.5 * c(i).target_tel),
+            reproduced: (1..=5).all(|i| holds_22(c(i))),
             cause: "",
             test: "ch6::uav_exposure_below_the_target_s",
         },

@@ -11,10 +11,22 @@
 # monotone pairs. A hill-climb from a start design; one JSON line per
 # design on stdout.
 #
+# TE=SECONDS (the T_e scan of claims 15 and 16, engine/tests/ch6.rs TE_SCAN): every spec flown
+# with that estimation period (not given in Ch. 6); the design's last tuple is case 4's threat
+# g3 (moved with the others: cases 3-5 fly round it); no gate; claims 15 (cases 3 and 5 at Vmin
+# and inside r_p > 80 % of the time after the target slows) and 16 (case 4 at Vmin > 80 %,
+# within [0.5, 1] fr > 50 %) scored as ch6.rs does; claim 13's window, claim 22's ratios and the
+# shares of 15 and 16 shaped continuously.
+#
 #   S=$CARGO_TARGET_DIR/debug/sortie TH=2 SCALE=1 tests/regressions/ch6_map_search.py SEED 'PTS' N
 import sys, re, math, json, os, random
 from searchlib import flown, pool, spec, trajectory
 SPEC={c:spec(f"ch6-case{c}") for c in range(1,6)}
+TE=os.environ.get("TE")
+if TE:
+    SPEC={c:t.replace("  estimation period 3 s\n",f"  estimation period {TE} s\n") for c,t in SPEC.items()}
+    assert all(f"  estimation period {TE} s\n" in t for t in SPEC.values())
+FROM={"ch6-case3":345.0,"ch6-case4":661.0,"ch6-case5":661.0}
 FILL=['    threat g9 gaussian {\n      mean (50 km, 45 km)\n      sigma (4 km, 3 km)\n    }\n',
       '    threat g10 gaussian {\n      mean (-30 km, 50 km)\n      sigma (3 km, 4 km)\n    }\n',
       '    threat g11 gaussian {\n      mean (45 km, 45 km)\n      sigma (3 km, 3 km)\n    }\n',
@@ -27,6 +39,11 @@ def g1text(pts):
         s+="    }\n"
     return s
 def newmap(txt, pts):
+    if TE:
+        pts,(a,b,sl,ss,rot)=pts[:-1],pts[-1]
+        g3=f"    threat g3 gaussian {{\n      mean ({a} km, {b} km)\n      sigma ({sl} km, {ss} km)\n"+(f"      rotation {rot} deg\n" if rot else "")+"    }\n"
+        txt,k=re.subn(r"    threat g3 gaussian \{\n.*?\n    \}\n",lambda m:g3,txt,count=1,flags=re.S)
+        assert k==1
     # Drop the spec's g1 threats and fillers, put the design at the first one's place.
     blk=re.compile(r"    threat (g1[a-d]|g9|g10|g11|g12) gaussian \{\n.*?\n    \}\n", re.S)
     first=blk.search(txt).start()
@@ -43,8 +60,14 @@ def run(txt):
     rs=float(re.search(r"sensor range (\S+) km",txt).group(1))*1000
     fr=float(re.search(r"fr (\S+) /km",txt).group(1))
     lost=[];cur=None;fmax=0;tf=0;w661=0
+    t0=FROM.get(re.search(r'mission "([^"]+)"',txt).group(1),0.0)
+    vmin=float(re.search(r"speed (\S+) km/h \.\.",txt).group(1))/3.6
+    rp=float(re.search(r"proximity (\S+) km",txt).group(1))*1000
+    na=nv=ni=nc=0
     for a,b in zip(h,c):
         t=float(a["t_s"]); dd=math.hypot(float(a["x_m"])-float(b["x_m"]),float(a["y_m"])-float(b["y_m"]))
+        if t>=t0:
+            na+=1; nv+=abs(float(a["speed_mps"])-vmin)<0.5; ni+=dd<=rp; nc+=0.5<=float(a["ptem_per_km2"])/fr<=1.0
         if t>=661: w661=max(w661,dd)
         if dd>rs:
             if cur is None: cur=[t,t,0.0]
@@ -53,7 +76,7 @@ def run(txt):
         fmax=max(fmax,float(a["ptem_per_km2"])/fr)
     end=False
     if cur: lost.append(cur); end=True
-    return dict(w661=w661,rs=rs,tel=v["exposure"],ttel=v["target_exposure"],L=v["length_m"]/1e3,lost=lost,end=end,fmax=fmax)
+    return dict(vmin=nv/na,inside=ni/na,near=nc/na,w661=w661,rs=rs,tel=v["exposure"],ttel=v["target_exposure"],L=v["length_m"]/1e3,lost=lost,end=end,fmax=fmax)
 RP=[0.5,3,5,7.5,8]; HD=[45,30,15,10,5]; FR=[0.0028,0.005,0.0075,0.01,0.02]
 def jobs_of(pts):
     b=newmap(SPEC[1],pts); J={}
@@ -73,6 +96,7 @@ def evaluate(pts, ex):
     ok14= c2["end"] and c2["lost"][-1][2]>=1
     ratio5=c5["tel"]/max(c5["ttel"],1e-9)
     gate= ok13 and ok14 and ratio5<0.5 and not c5["end"] and all(v["fmax"]<1.05 for v in g.values())
+    gate= gate or bool(TE)
     if not gate:
         return 10*ok13+8*ok14-min(ratio5,3)*5, dict(full=False,gate=False,ok13=ok13,ok14=ok14,ratio5=round(ratio5,3),lost1=L,c5=(round(c5["tel"],4),round(c5["ttel"],4)))
     keys=[k for k in J if not (k[0] in("rp","hd","fr") and k[1] in (7.5,45,0.0028)) and k not in (("c",5),("c",2))]
@@ -89,6 +113,8 @@ def evaluate(pts, ex):
     ok22= [r[("c",i)]["tel"]<0.5*r[("c",i)]["ttel"] for i in range(1,6)]
     ok35= not any(r[("c",i)]["end"] for i in (3,4,5))
     ok4= r[("c",4)]["w661"]<r[("c",4)]["rs"]
+    ok15= all(r[("c",i)]["vmin"]>0.8 and r[("c",i)]["inside"]>0.8 for i in (3,5))
+    ok16= r[("c",4)]["vmin"]>0.8 and r[("c",4)]["near"]>0.5
     m=lambda a,sgn: sum(1 for i in range(len(a)-1) if sgn*(a[i+1]-a[i])>0)
     t61=[r[("rp",x)]["tel"] for x in RP]; l61=[r[("rp",x)]["L"] for x in RP]
     t62=[r[("hd",x)]["tel"] for x in HD]; l62=[r[("hd",x)]["L"] for x in HD]
@@ -98,8 +124,16 @@ def evaluate(pts, ex):
     sat= abs(t63[4]-t63[3])<=1e-3*t63[3] and abs(l63[4]-l63[3])<0.01
     s63=m(t63[:4],+1)+m(l63[:4],-1)+2*sat       # max 8
     sc=100+5*ok4+10*ok13+8*ok14+5*ok17+3*ok19+3*ok20b+4*sum(ok22)+5*ok35+s61+2*s62+2*s63
-    full= ok4 and ok13 and ok14 and ok17 and ok19 and ok20b and all(ok22) and ok35 and s61==8 and s62==5 and s63==8
-    return sc, dict(full=full,gate=True,ok4=ok4,ok13=ok13,ok14=ok14,ok17=ok17,ok19=ok19,ok20b=ok20b,ok22=ok22,ok35=ok35,s61=s61,s62=s62,s63=s63,sat=sat,
+    if TE:
+        # Claim 13's window (one loss, starting in [150, 210] s, ending in [210, 270] s), claim
+        # 22's ratios and the shares of claims 15 and 16, shaped.
+        d13= (abs(L[0][0]-195)+abs(L[0][1]-240))/30 if L else 10
+        d13+= 3*(len(L)!=1) + 3*c1["end"]
+        r22= sum(max(0,r[("c",i)]["tel"]/max(r[("c",i)]["ttel"],1e-9)-0.45) for i in range(1,6))
+        s1516= sum(min(r[("c",i)][k],0.85) for i in (3,5) for k in ("vmin","inside"))+min(r[("c",4)]["vmin"],0.85)+min(r[("c",4)]["near"],0.55)
+        sc+= 8*ok15+8*ok16+4*s1516-min(d13,10)-3*min(r22,3)
+    full= (ok15 and ok16 or not TE) and ok4 and ok13 and ok14 and ok17 and ok19 and ok20b and all(ok22) and ok35 and s61==8 and s62==5 and s63==8
+    return sc, dict(full=full,gate=True,ok15=ok15,ok16=ok16,s15=[[round(r[("c",i)][k],2) for k in ("vmin","inside","near")] for i in (3,4,5)],ok4=ok4,ok13=ok13,ok14=ok14,ok17=ok17,ok19=ok19,ok20b=ok20b,ok22=ok22,ok35=ok35,s61=s61,s62=s62,s63=s63,sat=sat,
         lost1=L,c22=[(round(r[("c",i)]["tel"],4),round(r[("c",i)]["ttel"],4)) for i in range(1,6)],
         t61=[round(x,4) for x in t61],l61=[round(x,2) for x in l61],t62=[round(x,4) for x in t62],l62=[round(x,2) for x in l62],t63=[round(x,4) for x in t63],l63=[round(x,2) for x in l63])
 def perturb(pts,rng,scale):

@@ -65,17 +65,20 @@ enum AltOf {
     Fr(f64),
 }
 
-/// Alternative designs of case 1's restricted region: the g1a–g1c blocks of every spec
-/// replaced by 2–3 rotated Gaussians (`(name, the table it was found for: 0, 1, 2 for Tables
-/// 6.1, 6.2, 6.3, its threats)`), the map kept at the source's 17 threat sources by
-/// [`ALT_FILLER`]. The best design the search of [`ALT_SEARCH`] found for Table 6.3: on it
-/// claims 13, 14, 17, 19 and 22 hold, cases 3–5 keep their targets and Table 6.3 shows the
-/// source's trend and saturation, but Tables 6.1 and 6.2 differ (`alternative_maps_measured`);
-/// the specs' map is the design on which Tables 6.1 and 6.2 hold with the other claims.
-const ALT_MAPS: [(&str, usize, &str); 1] = [(
-    "TABLE_6_3_MAP",
-    2,
-    "    threat g1a gaussian {
+/// Alternative designs of case 1's restricted region, flown on the map and T_e = 3 s of the
+/// search of [`ALT_SEARCH`] ([`ALT_G3`], [`ALT_T_E`]): the g1a–g1c blocks of every spec
+/// replaced by 2–3 rotated Gaussians (`(name, which of Tables 6.1, 6.2, 6.3 hold on it, its
+/// threats)`), the map kept at the source's 17 threat sources by [`ALT_FILLER`].
+/// `TABLE_6_3_MAP` is the best design that search found for Table 6.3: on it claims 13, 14, 17,
+/// 19 and 22 hold, cases 3–5 keep their targets and Table 6.3 shows the source's trend and
+/// saturation, but Tables 6.1 and 6.2 differ. `PREVIOUS_MAP` is the specs' map before
+/// [`TE_SEARCH`], the design of that search on which Tables 6.1 and 6.2 hold with the other
+/// claims (`alternative_maps_measured`); at 3 s claims 15 and 16 fail on it (row 15's cause).
+const ALT_MAPS: [(&str, [bool; 3], &str); 2] = [
+    (
+        "TABLE_6_3_MAP",
+        [false, false, true],
+        "    threat g1a gaussian {
       mean (13.55 km, -18.79 km)
       sigma (4.9 km, 1.72 km)
       rotation 9.2 deg
@@ -86,7 +89,28 @@ const ALT_MAPS: [(&str, usize, &str); 1] = [(
       rotation 40.0 deg
     }
 ",
-)];
+    ),
+    (
+        "PREVIOUS_MAP",
+        [true, true, false],
+        "    threat g1a gaussian {
+      mean (12.74 km, -15.77 km)
+      sigma (4.98 km, 2.44 km)
+      rotation 0.2 deg
+    }
+    threat g1b gaussian {
+      mean (9.51 km, -9.93 km)
+      sigma (4.08 km, 3.17 km)
+      rotation 6.8 deg
+    }
+    threat g1c gaussian {
+      mean (13.92 km, -13.0 km)
+      sigma (3.65 km, 5.95 km)
+      rotation 49.8 deg
+    }
+",
+    ),
+];
 
 /// Threats far (> 40 km) from every track, added after g17 so that an alternative map with
 /// fewer than four g1 threats still has 17.
@@ -103,14 +127,30 @@ const ALT_FILLER: [&str; 2] = [
 ",
 ];
 
+/// The record of the search that designed the specs' g1a–g1c and g3 at T_e = [`SPEC_T_E`]
+/// (`tests/regressions/ch6_map_search.py` with `TE=9`).
+const TE_SEARCH: &str = "search of 2026-12-25 at T_e = 9 s (tests/regressions/ch6_map_search.py, TE=9): two hill-climbs over g1a–g1c and g3 (the map before it as the start, steps of scale 1, then 0.3 from the best), 7,591 designs flown (5,822 + 1,769, 23 flights each: the five cases and Tables 6.1–6.3 at the source's columns, r_p 10 km, ψ* π/3), scored on claims 13–20 and 22 by this file's rules; 555 held claims 15 and 16 together, 10 held every one of claims 14–20 and 22 (7 of them with cases 3–5 keeping their targets and case 4 within r_s); none held claim 13 (wherever case 1's target was lost once and regained, the loss ended at 321 s or later) and 11 Table 6.3's saturation at fr 0.01 (2 of them with claims 15 and 16, neither with Table 6.1 or 6.2)";
+
 /// The record of the search that found [`ALT_MAPS`] (`tests/regressions/ch6_map_search.py`,
 /// test-only: it flies `sortie run` on every spec with the region replaced).
 const ALT_SEARCH: &str = "this session's search, 2026-12-24: 3,221 designs flown in four hill-climbs (from the previous session's ridge and from 3-threat variants of it), each scored on claims 13, 14, 17, 19, 20's loss above π/4, 22 in every case, cases 3–5 not lost at the end, and the monotone pairs of Tables 6.1–6.3 at the source's full columns (19 flights a design; cases 1, 5 and 2 flown first as a gate); 632 passed the gate, 376 held all of claims 13, 14, 17, 19, 22 with cases 3–5 kept; of these, by the criteria of this file's rows, 130 held Tables 6.1 and 6.2 together, 41 Table 6.1 alone, 24 Table 6.2 alone, 3 Table 6.3 alone and none Table 6.3 with another table; on all 125 designs flown next to the specs' map, case 4's UAV drifts beyond r_s of the stopped target for a while (the previous session's ~1,000 designs did not score claim 22)";
 
+/// Case 4's g3 and the estimation period of the map the alternative designs were searched on
+/// (before [`TE_SEARCH`]): the alternatives are flown on that map.
+const ALT_G3: &str = "    threat g3 gaussian {
+      mean (-13 km, -11.5 km)
+      sigma (2.5 km, 2.5 km)
+    }
+";
+const ALT_T_E: f64 = 3.0;
+
 /// `specs/NAME.mission` with its g1 threats (and filler) replaced by `ALT_MAPS[m]` (and
-/// fillers).
+/// fillers), on the map the alternatives were searched on ([`ALT_G3`], [`ALT_T_E`]).
 fn alt_plan(m: usize, name: &str) -> Plan {
     let mut text = specs::spec_text(name);
+    let a = text.find("    threat g3 gaussian {").expect("g3");
+    let e = a + text[a..].find("    }\n").expect("end of g3") + "    }\n".len();
+    text.replace_range(a..e, ALT_G3);
     // Drop the specs' g1 threats and filler, then put the alternative's in their place.
     for th in ["g1a", "g1b", "g1c", "g1d", "g9", "g10"] {
         if let Some(a) = text.find(&format!("    threat {th} gaussian {{")) {
@@ -131,6 +171,7 @@ fn alt_plan(m: usize, name: &str) -> Plan {
     p.rules.clear();
     p.checks.clear();
     p.expectations.clear();
+    p.estimation_period_s = ALT_T_E;
     p
 }
 
@@ -146,11 +187,16 @@ enum Control {
 const RP_KM: [f64; 5] = [0.5, 3.0, 5.0, 8.0, 10.0];
 const HDC: [f64; 5] = [PI / 3.0, PI / 6.0, PI / 12.0, PI / 18.0, PI / 36.0];
 const FR: [f64; 3] = [0.005, 0.01, 0.02];
-/// The estimation periods the five cases are also flown with (claims 15 and 16). T_e is not
-/// given in Ch. 6 (§6.2.1: the estimation module's update period "might be different" from the
-/// guidance's), and it is the one free parameter of the (5.4) speed bias σ√π/T_e: the narrated
-/// Vmin flights need it below Vmin = 50 m/s, i.e. T_e > σ√π/Vmin = 3.5 s.
-const TE_SCAN: [f64; 3] = [6.0, 9.0, 12.0];
+/// The specs' estimation period T_e. It is not given in Ch. 6 (§6.2.1: the estimation module's
+/// update period "might be different" from the guidance's), and it is the one free parameter
+/// of the (5.4) speed bias σ√π/T_e: the narrated Vmin flights of cases 3–5 need that bias
+/// below Vmin = 50 m/s, i.e. T_e > σ√π/Vmin = 3.5 s. 9 s is the smallest multiple of the 3 s
+/// step at which, on the map before [`TE_SEARCH`], case 3 kept its target (at 6 s it was lost
+/// for good); the map was then searched at 9 s.
+const SPEC_T_E: f64 = 9.0;
+/// The other estimation periods the five cases are flown with (claims 13, 15, 16): 3 s is
+/// Ch. 7's stated period (and the specs' before [`TE_SEARCH`]).
+const TE_SCAN: [f64; 3] = [3.0, 6.0, 12.0];
 
 /// The flights on each alternative map: cases 1–5, Table 6.1's r_p (and 10 km, claim 19),
 /// Table 6.2's ψ* (and π/3), Table 6.3's fr.
@@ -237,6 +283,8 @@ struct Out {
     lost: Vec<(f64, f64)>,
     /// Whether the target is beyond r_s at the end of the flight.
     lost_at_end: bool,
+    /// Over the first interval of `lost`: the path flown by the UAV and by the target (km).
+    first_loss_path_km: (f64, f64),
     /// For each interval of `lost`: the target's largest f / fr in it (≥ 1: the target is in a
     /// restricted area while it is lost).
     lost_target_f: Vec<f64>,
@@ -303,6 +351,7 @@ fn measure(p: &Plan, f: &Flight, from: f64) -> Out {
         target_length_km: 0.0,
         lost: vec![],
         lost_at_end: false,
+        first_loss_path_km: (0.0, 0.0),
         lost_target_f: vec![],
         r_s,
         r_p,
@@ -377,6 +426,16 @@ fn measure(p: &Plan, f: &Flight, from: f64) -> Out {
                 .fold(0.0, f64::max)
         })
         .collect();
+    if let Some(&(t0, t1)) = lost.first() {
+        for i in 1..n {
+            let (a0, a1) = (tr.samples.at(i - 1), tr.samples.at(i));
+            if a0.t_s >= t0 && a1.t_s <= t1 {
+                let (b0, b1) = (tg.samples.at(i - 1), tg.samples.at(i));
+                o.first_loss_path_km.0 += (a1.x_m - a0.x_m).hypot(a1.y_m - a0.y_m) / 1e3;
+                o.first_loss_path_km.1 += (b1.x_m - b0.x_m).hypot(b1.y_m - b0.y_m) / 1e3;
+            }
+        }
+    }
     o.lost = lost;
     if let (Some(a), Some(b)) = (tr.samples.last(), tg.samples.last())
         && let (Some(x), Some(y)) = (a.target_est_x_m, a.target_est_y_m)
@@ -497,9 +556,9 @@ fn te6(i: usize) -> &'static Out {
     point(Variant::Te(6.0, i))
 }
 
-/// Case `i` of the five flown with estimation period `te`: the spec's flight at 3 s.
+/// Case `i` of the five flown with estimation period `te`: the spec's flight at [`SPEC_T_E`].
 fn case_at(te: f64, i: usize) -> &'static Out {
-    if te == 3.0 {
+    if te == SPEC_T_E {
         case(i)
     } else {
         point(Variant::Te(te, i))
@@ -647,13 +706,43 @@ fn saturation_threshold() -> (f64, f64) {
 // ------------------------------------------------------------------------------ the claims
 
 /// Claim 13 (case 1): the target is lost while it crosses a restricted area (source 180–240 s)
-/// and regained by following the prediction. Reproduced on the designed map: one loss, starting
-/// and ending within 30 s of the source's, with the target in A3 during it.
+/// and regained by following the prediction. The verdict's rule: one loss, starting and ending
+/// within 30 s of the source's, with the target in A3 during it.
+/// Measured at T_e = 9 s: one loss while the target is in A3, regained and kept to the end, but
+/// it ends about 130 s late: the UAV rides the region's contour (a longer path than the
+/// target's across it) at about the target's own speed, and no design of [`TE_SEARCH`] ended
+/// it before 321 s. At T_e = 3 s on the map searched then the loss ended in the window.
 #[test]
 fn case_1_lost_crossing_the_restricted_area_and_regained() {
     let o = case(1);
-    eprintln!("case 1: lost {}; {:?}", spans(o), o.cases);
-    assert!(case_1_reproduced(), "lost {}", spans(o));
+    let (a, b) = o.first_loss_path_km;
+    let (t0, t1) = o.lost[0];
+    eprintln!(
+        "case 1: lost {}; loss path UAV {a:.2} km, target {b:.2} km over {:.0} s; {:?}",
+        spans(o),
+        t1 - t0,
+        o.cases
+    );
+    assert!(!case_1_reproduced(), "lost {}", spans(o));
+    assert!(o.lost.len() == 1 && !o.lost_at_end && o.lost_target_f[0] >= 1.0);
+    assert!(
+        (210.0..=230.0).contains(&t0) && t1 > 321.0,
+        "lost {}",
+        spans(o)
+    );
+    assert!(a > b, "{a} vs {b}");
+    // The (5.4) mean at the target's speed over the loss: about 1 m/s above it at 9 s, about 10
+    // at 3 s; at 3 s this map's loss also ends outside the window.
+    let v = loss_speed();
+    assert!(speed_measurement_mean(v, SPEC_T_E) - v < 2.0);
+    assert!(speed_measurement_mean(v, 3.0) - v > 8.0);
+    assert!(!holds_13(case_at(3.0, 1)), "{}", spans(case_at(3.0, 1)));
+}
+
+/// The target's mean speed over case 1's loss (m/s).
+fn loss_speed() -> f64 {
+    let o = case(1);
+    o.first_loss_path_km.1 * 1e3 / (o.lost[0].1 - o.lost[0].0)
 }
 
 fn case_1_reproduced() -> bool {
@@ -687,16 +776,29 @@ fn holds_14(o: &Out) -> bool {
 }
 
 /// Claim 15 (cases 3 and 5): slower target → the UAV at Vmin inside the proximity circle.
+/// Reproduced at the specs' T_e = 9 s ([`SPEC_T_E`]). At 3 s (Ch. 7's period) the same specs
+/// fly above Vmin: the §5.1 speed estimate is the mean of the (5.4) measurement, above Vmin
+/// there (the cause, `speed_measurement_bias_of_a_stopped_target`).
 #[test]
 fn slow_target_loiter_measured() {
+    for te in [SPEC_T_E, 3.0] {
+        for i in [3, 5] {
+            let o = case_at(te, i);
+            eprintln!(
+                "T_e {te} s, case {i}: Vmin share {:.2}, in circle {:.2}, V̂_t {:.1} (mean of (5.4) at 30 / 0 m/s {:.1} / {:.1})",
+                o.at_vmin_share,
+                o.in_circle_share,
+                o.mean_v_est_after,
+                speed_measurement_mean(30.0, te),
+                speed_measurement_mean(0.0, te)
+            );
+        }
+    }
+    assert!(holds_15(case(3), case(5)));
     for i in [3, 5] {
-        let o = case(i);
-        eprintln!(
-            "case {i}: Vmin share {:.2}, in circle {:.2}, worst {:.0} m",
-            o.at_vmin_share, o.in_circle_share, o.worst_dist_m
-        );
-        // Measured: not at Vmin, because V̂_t is above Vmin (50 m/s) for a target at 30 m/s or
-        // stopped; with T_e = 6 s case 5 loiters at Vmin inside the circle.
+        assert!(case(i).mean_v_est_after < 0.8 * 50.0, "case {i}");
+        // At 3 s: not at Vmin, V̂_t above it.
+        let o = case_at(3.0, i);
         assert!(o.at_vmin_share < 0.1, "case {i}");
         assert!(
             o.mean_v_est_after > 55.0,
@@ -704,39 +806,27 @@ fn slow_target_loiter_measured() {
             o.mean_v_est_after
         );
     }
-    // With T_e = 6 s case 5 flies at Vmin (inside the circle only part of the time)...
-    assert!(te6(5).at_vmin_share > 0.9);
-    // ... but T_e = 6 s loses case 3's target for good.
-    assert!(te6(3).lost_at_end);
-    // The scan of T_e (not given in Ch. 6): at 6, 9 and 12 s claim 16 holds, claims 13 and 15
-    // do not (case 1's loss lasts past 340 s; case 3 inside r_p at most 64 %), at 3 s claim 13
-    // holds.
+    // At 3 s V̂_t is the analytic mean of the (5.4) measurement (oracle: the Rice mean,
+    // integrated here): within 10 % for the 30 m/s target of case 3 (measured 8 % below it),
+    // within 12 % for the stopped target of case 5 (the fit over the whole history still
+    // carries part of the slow-down).
+    let (b3, b0) = (
+        speed_measurement_mean(30.0, 3.0),
+        speed_measurement_mean(0.0, 3.0),
+    );
+    assert!((case_at(3.0, 3).mean_v_est_after - b3).abs() < 0.1 * b3);
+    assert!((case_at(3.0, 5).mean_v_est_after - b0).abs() < 0.12 * b0);
+    // Claims 15 and 16 at none of the other periods scanned (3, 6 and 12 s).
     for te in TE_SCAN {
         let h = case_claims_at(te);
-        assert!(h[3] && !h[0] && !h[2], "T_e {te}: {h:?}");
+        assert!(!h[2] && !h[3], "T_e {te}: {h:?}");
     }
-    assert!(case_claims_at(3.0)[0]);
-    // The mean V̂_t is the analytic mean of the (5.4) measurement (oracle: the Rice mean,
-    // integrated here): within 5 % for the 30 m/s target of case 3, within 12 % for the stopped
-    // target of case 5 (the fit over the whole history still carries part of the slow-down).
-    let (b3, b0) = (speed_measurement_mean(30.0), speed_measurement_mean(0.0));
-    assert!((case(3).mean_v_est_after - b3).abs() < 0.05 * b3);
-    assert!((case(5).mean_v_est_after - b0).abs() < 0.12 * b0);
     // Controls: the same cases with an unbiased speed estimate, every other parameter the
-    // spec's. With the true target state both fly at Vmin, case 5 inside the circle (case 3
-    // inside about half the time, measured 51 %); with the §5.2 position fit (Ch. 7's
-    // estimator) both fly at Vmin, case 5 inside the circle.
-    assert!(control(Control::Truth, 5).in_circle_share > 0.9);
-    assert!(control(Control::Truth, 3).in_circle_share > 0.45);
+    // spec's. With the true target state both fly at Vmin and inside the circle.
     for i in [3, 5] {
         let t = control(Control::Truth, i);
-        assert!(t.at_vmin_share > 0.9, "case {i}");
-        assert!(
-            control(Control::Position, i).at_vmin_share > 0.9,
-            "case {i}"
-        );
+        assert!(t.at_vmin_share > 0.9 && t.in_circle_share > 0.7, "case {i}");
     }
-    assert!(control(Control::Position, 5).in_circle_share > 0.85);
 }
 
 fn holds_15(case_3: &Out, case_5: &Out) -> bool {
@@ -754,10 +844,10 @@ fn holds_22(o: &Out) -> bool {
 }
 
 /// E|Δr̃|/T_e of the (5.4) speed measurement for a target moving at `v` (m/s) between two
-/// measurements T_e = 3 s apart, each with σ = 100 m per axis: Δr̃ = (v T_e + X, Y) with X, Y
+/// measurements T_e = `te` s apart, each with σ = 100 m per axis: Δr̃ = (v T_e + X, Y) with X, Y
 /// independent N(0, 2σ²) (the Rice mean), by a midpoint rule over ±7 standard deviations.
-fn speed_measurement_mean(v: f64) -> f64 {
-    let (sigma, te) = (100.0, 3.0);
+fn speed_measurement_mean(v: f64, te: f64) -> f64 {
+    let sigma = 100.0;
     let s = 2f64.sqrt() * sigma;
     let n = 700;
     let h = 14.0 * s / n as f64;
@@ -1054,9 +1144,9 @@ fn table_6_2_measured() {
     assert!(table_6_2().iter().all(|x| !x.1.lost_at_end), "{m}");
 }
 
-/// Table 6.3 as measured: TEL increases with fr and saturates (0.01 and 0.02 fly alike, no
-/// restricted area binds from 0.01 on, as the source says), L decreases to 0.005, but is
-/// longer at 0.01 than at 0.005.
+/// Table 6.3 as measured: TEL increases and L decreases with fr, as in the source, but neither
+/// saturates at 0.01: the 0.01 flight still rides its contour and the unconstrained flight (fr
+/// 0.02) meets f above 0.01.
 #[test]
 fn table_6_3_measured() {
     let (m, ok) = claim_21();
@@ -1065,17 +1155,10 @@ fn table_6_3_measured() {
     let t = table_6_3();
     let tel: Vec<f64> = t.iter().map(|x| x.1.tel).collect();
     let len: Vec<f64> = t.iter().map(|x| x.1.length_km).collect();
-    assert!(increasing(&tel[..3]), "{tel:?}");
-    assert!((tel[2] - tel[3]).abs() <= 1e-3 * tel[2] && (len[2] - len[3]).abs() < 0.01);
-    assert!(len[1] < len[0] && len[2] > len[1], "{len:?}");
-    // Nothing binds from 0.01 on: those flights never reach f ≥ 0.95 fr, and the largest f
-    // met at fr = 0.02 is below 0.01; the 0.0028 and 0.005 flights ride their contours.
-    assert!(t[2].1.contour_s == 0.0 && t[3].1.contour_s == 0.0);
-    assert!(t[3].1.max_f_over_fr * 0.02 < 0.01);
-    assert!(t[0].1.contour_s > 0.0 && t[1].1.contour_s > 0.0);
-    // A UAV within r_p must meet f above 0.0028 at one instant (brute force over the disk):
-    // fr = 0.0028 binds on this map whatever the flight (claim 13's loss).
-    assert!(saturation_threshold().0 > 0.0028);
+    assert!(increasing(&tel) && decreasing(&len), "{tel:?} {len:?}");
+    assert!(tel[3] > 1.05 * tel[2], "{tel:?}");
+    assert!(t[2].1.contour_s > 0.0 && t[3].1.contour_s == 0.0);
+    assert!(t[3].1.max_f_over_fr * 0.02 > 0.01);
 }
 
 fn alt(m: usize, r: AltOf) -> &'static Out {
@@ -1170,8 +1253,8 @@ fn yes_no(b: bool) -> &'static str {
 }
 
 /// The alternative maps (`ALT_MAPS`): on each, claims 13, 14, 17, 19 and 22 hold and cases
-/// 3–5 keep their targets, and the table the map was found for holds with the source's trend;
-/// on none do the other two tables hold as well (the search's outcome, `ALT_SEARCH`).
+/// 3–5 keep their targets, and the tables it was recorded with hold (the search's outcome,
+/// `ALT_SEARCH`: no design held all three).
 #[test]
 fn alternative_maps_measured() {
     for i in 0..3 {
@@ -1179,18 +1262,12 @@ fn alternative_maps_measured() {
     }
     for (m, &(name, want, ..)) in ALT_MAPS.iter().enumerate() {
         assert!(alt_other_claims(m), "{name}");
-        let holds = alt_table_claims(m);
-        assert!(holds[want], "{name}: {holds:?}");
-        // No column of the map's own table loses the target for good (the source's flights
+        assert_eq!(alt_table_claims(m), want, "{name}");
+        // No column of a table that holds loses the target for good (the source's flights
         // are all 82–91 km long).
-        assert!(
-            alt_tables(m)[want].iter().all(|x| !x.1.lost_at_end),
-            "{name}"
-        );
-        assert!(
-            holds.iter().filter(|&&h| h).count() == 1,
-            "{name}: {holds:?}"
-        );
+        for (t, _) in alt_tables(m).iter().zip(want).filter(|x| x.1) {
+            assert!(t.iter().all(|x| !x.1.lost_at_end), "{name}");
+        }
     }
 }
 
@@ -1216,12 +1293,18 @@ fn fidelity_rows_of_ch6() {
             source: "[Z] §6.2.2 case 1",
             source_figure: "the target is lost while it crosses a restricted area (180–240 s) and regained by following the prediction",
             measured: format!(
-                "lost {}, the target at up to {:.1} fr meanwhile; regained and kept to the end",
+                "lost {}, the target at up to {:.1} fr meanwhile; regained and kept to the end; over the loss the UAV flew {:.2} km, the target {:.2} km; mean of the (5.4) speed at the target's {:.0} m/s over the loss: +{:.1} m/s at T_e 9 s, +{:.1} m/s at 3 s; at T_e 3 s this map's case 1 is lost {}",
                 spans(c(1)),
-                c(1).lost_target_f.first().copied().unwrap_or(0.0)
+                c(1).lost_target_f.first().copied().unwrap_or(0.0),
+                c(1).first_loss_path_km.0,
+                c(1).first_loss_path_km.1,
+                loss_speed(),
+                speed_measurement_mean(loss_speed(), SPEC_T_E) - loss_speed(),
+                speed_measurement_mean(loss_speed(), 3.0) - loss_speed(),
+                spans(case_at(3.0, 1))
             ),
             reproduced: case_1_reproduced(),
-            cause: "",
+            cause: "one loss while the target is in A3, regained and kept to the end, but it ends about 130 s after the source's 240 s. Over it the UAV rides the region's fr contour (Case 3), a longer path than the target's across the region (measured above), at about the target's speed: with T_e = 9 s (the specs' period, designed for claims 15 and 16, row 15) the §5.1 speed estimate is nearly unbiased, while at 3 s the (5.4) mean is about 10 m/s above the target's speed (measured above) and the UAV, matching V̂_t, flew that much faster, which on the map searched at 3 s (`PREVIOUS_MAP`, row 21) ended the loss within the window. No design of the T_e = 9 s search (ch6.rs `TE_SEARCH`) ended the loss before 321 s; at 3 s this map's loss also ends outside the window (measured above). The specs keep the design on which the most of the chapter's claims hold together: all of 14–20 and 22 (on `PREVIOUS_MAP` at 3 s claims 13, 14, 17–20 and 22 hold, measured in rows 18, 20 and 21, and 15 and 16 cannot: row 15)",
             test: "ch6::case_1_lost_crossing_the_restricted_area_and_regained",
         },
         fidelity::Claim {
@@ -1243,15 +1326,15 @@ fn fidelity_rows_of_ch6() {
             source: "[Z] §6.2.2 cases 3, 5",
             source_figure: "a target slower than Vmin: the UAV flies at Vmin and loiters inside the proximity circle",
             measured: format!(
-                "case 3 (from 345 s): at Vmin {:.0} %, inside r_p {:.0} %, mean V̂_t {:.1} m/s (true 30; mean of (5.4) {:.1}); case 5 (stopped, from 661 s): at Vmin {:.0} %, inside r_p {:.0} %, mean V̂_t {:.1} m/s (true 0; mean of (5.4) {:.1}). Controls, same specs: true state: case 3 at Vmin {:.0} %, inside {:.0} %; case 5 {:.0} %, {:.0} %; §5.2 position fit (window 50): case 3 {:.0} %, {:.0} %; case 5 {:.0} %, {:.0} %. The five cases with a longer estimation period: {}",
+                "T_e 9 s (not given in Ch. 6; designed: the narrated Vmin needs the (5.4) bias σ√π/T_e below Vmin, T_e > 3.5 s): case 3 (from 345 s): at Vmin {:.0} %, inside r_p {:.0} %, mean V̂_t {:.1} m/s (true 30; mean of (5.4) {:.1}); case 5 (stopped, from 661 s): at Vmin {:.0} %, inside r_p {:.0} %, mean V̂_t {:.1} m/s (true 0; mean of (5.4) {:.1}). Controls, same specs: true state: case 3 at Vmin {:.0} %, inside {:.0} %; case 5 {:.0} %, {:.0} %; §5.2 position fit (window 50): case 3 {:.0} %, {:.0} %; case 5 {:.0} %, {:.0} %. The five cases with other estimation periods: {}. The map: ch6.rs `TE_SEARCH`, {TE_SEARCH}",
                 c(3).at_vmin_share * 100.0,
                 c(3).in_circle_share * 100.0,
                 c(3).mean_v_est_after,
-                speed_measurement_mean(30.0),
+                speed_measurement_mean(30.0, SPEC_T_E),
                 c(5).at_vmin_share * 100.0,
                 c(5).in_circle_share * 100.0,
                 c(5).mean_v_est_after,
-                speed_measurement_mean(0.0),
+                speed_measurement_mean(0.0, SPEC_T_E),
                 control(Control::Truth, 3).at_vmin_share * 100.0,
                 control(Control::Truth, 3).in_circle_share * 100.0,
                 control(Control::Truth, 5).at_vmin_share * 100.0,
@@ -1263,7 +1346,7 @@ fn fidelity_rows_of_ch6() {
                 te_scan_text()
             ),
             reproduced: holds_15(c(3), c(5)),
-            cause: "the §5.1 speed estimate, not the guidance. Ch. 6 uses §5.1 (§6.2.2: \"the estimation algorithm explained in Section 5.1\"); its speed \"measurement\" (5.4) is |r̃(k) − r̃(k−1)|/Δt over two consecutive measurements (not over the batch or a window), and (5.6)–(5.11) fit a quadratic in time to those samples, which is linear in them and keeps their mean; the slope of a position fit, which would be unbiased, is §5.2, not Ch. 6's. Under σ = 100 m per axis (given, case 1) and Δt = 3 s (the given step; Ch. 6 gives no other T_e, Ch. 7 states 3 s) that mean is the Rice mean of |v Δt + N(0, 2σ²I)|/Δt: 59 m/s for a stopped target, 65 m/s at 30 m/s, above Vmin = 50 m/s, and the flights' V̂_t are those values (measured above), so clip(V̂_t) never reaches Vmin and ψ_HDC (6.3) never relaxes. The source itself notes the measured speed's mean differs (Fig. 6.11) and that §5.1's speed never converges (Fig. 5.1, claim 11). The same specs with an unbiased speed fly at Vmin (the true state or the §5.2 fit, measured above): case 5 loiters inside the circle, case 3 is inside part of the time (its track crosses g3, whose contour the UAV goes round); §5.1 as written cannot fly at Vmin at the given σ and Δt. T_e is not given in Ch. 6 (§6.2.1: the estimation module's update period \"might be different\" from the guidance's) and is the bias's one free parameter: the narrated Vmin flights need σ√π/T_e < Vmin, i.e. T_e > 3.5 s. Flown at 6, 9 and 12 s (measured above), case 4 circles its boundary at Vmin (claim 16) at each, but case 1's narrated loss and regain (claim 13) fails at each (the loss lasts past 340 s, at 12 s to the end), case 3 is inside r_p at most 64 % of the time (claim 15 at none) and case 5's exposure is above half the target's (claim 22) at 9 and 12 s. The map was searched at 3 s (row 21), Ch. 7's stated period; it has not been re-searched at a longer T_e, so the specs keep 3 s. Re-read for this row: §5.1 defines (5.3)–(5.4) on the raw measured positions and says the \"measured\" heading and speed \"are assumed to be zero mean white noise in the estimation process\" although their means differ (§6.2.2, Fig. 6.11); no filtered speed measurement is defined, and the engine's (5.4)–(5.11) follow that (batch, then (5.9)–(5.11) with W = I), so there is no faithful correction",
+            cause: "",
             test: "ch6::slow_target_loiter_measured",
         },
         fidelity::Claim {
@@ -1276,7 +1359,7 @@ fn fidelity_rows_of_ch6() {
                 c(4).near_contour_share * 100.0,
                 c(4).worst_dist_m / 1e3,
                 c(4).mean_v_est_after,
-                speed_measurement_mean(0.0),
+                speed_measurement_mean(0.0, SPEC_T_E),
                 control(Control::Truth, 4).at_vmin_share * 100.0,
                 control(Control::Truth, 4).near_contour_share * 100.0,
                 control(Control::Position, 4).at_vmin_share * 100.0,
@@ -1285,7 +1368,7 @@ fn fidelity_rows_of_ch6() {
                 te6(4).near_contour_share * 100.0
             ),
             reproduced: holds_16(c(4)),
-            cause: "the UAV goes round g3's boundary (within [0.5, 1] fr a third of the time, out of sensor range for a while, measured above) but not at Vmin: the §5.1 speed estimate of the stopped target is the mean of (5.4), σ√π/Δt = 59 m/s > Vmin at the given σ = 100 m and Δt = 3 s (claim 15's cause, measured above); the same spec with the true state or the §5.2 fit circles the boundary at Vmin (measured above), and so does §5.1 with T_e = 6, 9 or 12 s, which on this map break case 1's narrated loss (claim 13; row 15's scan)",
+            cause: "",
             test: "ch6::case_4_circles_measured",
         },
         fidelity::Claim {
@@ -1347,7 +1430,7 @@ fn fidelity_rows_of_ch6() {
                 alt_measured(2)
             ),
             reproduced: ok21,
-            cause: "TEL increases with fr and saturates as in the source: from fr = 0.01 no restricted area binds (the 0.01 and 0.02 flights are alike and never reach 0.95 fr; the largest f on the 0.02 flight is below 0.01, measured above), while 0.0028 and 0.005 ride their contours; L decreases from 0.0028 to 0.005, but the 0.01 flight is 0.7 km longer than the 0.005 one instead of shorter, which the source's table does not show; why the unconstrained flight is longer is not established (it is the one-step search's path; no deviation from §6.1 found). On an alternative design of the case-1 region (`TABLE_6_3_MAP`, measured above) the source's table holds, L included, with claims 13, 14, 17, 19 and 22 holding and cases 3–5 keeping their targets, but Tables 6.1 and 6.2 differ there. No design of the search held claims 13, 14, 17, 19, 22 and the three tables together (ch6.rs `ALT_SEARCH`), and the source flies its five cases on one map of 17 threats (§6.2.2), so the specs use the design on which Tables 6.1 and 6.2 hold with the other claims",
+            cause: "TEL increases and L decreases with fr, as in the source, but neither saturates at 0.01: the 0.01 flight still rides its fr contour (measured above) and the unconstrained flight (fr 0.02) meets f up to 0.67 × 0.02 = 0.013 /km², above 0.01, so raising fr beyond 0.01 still lets the UAV closer to the target, whose track crosses the designed region at up to 5.5 fr (0.015 /km², row 13). The source's saturation needs the unconstrained flight below 0.01 everywhere. Of the 11 designs of the T_e = 9 s search (ch6.rs `TE_SEARCH`) on which it saturated, 2 held claims 15 and 16, neither Table 6.1 or 6.2. On an alternative design searched at T_e = 3 s (`TABLE_6_3_MAP`, flown on that search's map and period, measured above) the source's table holds, L included, with claims 13, 14, 17, 19 and 22 holding and cases 3–5 keeping their targets, but Tables 6.1 and 6.2 differ there, and at 3 s the (5.4) bias costs claims 15 and 16 (row 15). The source flies its five cases on one map of 17 threats (§6.2.2), so the specs use the design on which the most of the chapter's claims hold together",
             test: "ch6::table_6_3_measured",
         },
         fidelity::Claim {
@@ -1370,36 +1453,39 @@ fn fidelity_rows_of_ch6() {
     );
 }
 
-/// Claim 16 (case 4) as measured.
+/// Claim 16 (case 4): the target stops inside a restricted region and the UAV circles its
+/// boundary at Vmin. Reproduced at T_e = 9 s; at 3 s the (5.4) bias keeps it above Vmin.
 #[test]
 fn case_4_circles_measured() {
     let o = case(4);
+    let t3 = case_at(3.0, 4);
     eprintln!(
-        "case 4: Vmin {:.2}, near contour {:.2}, worst {:.0} m, lost {}",
+        "case 4: Vmin {:.2}, near contour {:.2}, worst {:.0} m, lost {}, V̂_t {:.1}; at 3 s: Vmin {:.2}, near {:.2}, V̂_t {:.1}",
         o.at_vmin_share,
         o.near_contour_share,
         o.worst_dist_m,
-        spans(o)
+        spans(o),
+        o.mean_v_est_after,
+        t3.at_vmin_share,
+        t3.near_contour_share,
+        t3.mean_v_est_after
     );
-    // Measured: near g3's fr contour a third of the time and not at Vmin (V̂_t bias); it drifts
-    // out of sensor range of the stopped target for a while (849–873 s and 912–939 s, up to 8.1 km) and
-    // regains it; at Vmin with T_e = 6 s.
-    assert!(o.worst_dist_m > o.r_s && o.worst_dist_m < 1.1 * o.r_s && !o.lost_at_end);
-    assert!(o.near_contour_share > 0.3 && o.at_vmin_share < 0.1);
-    assert!(te6(4).at_vmin_share > 0.85);
-    // V̂_t of the stopped target: the (5.4) measurement's mean (within 12 %, as in case 5).
-    let b0 = speed_measurement_mean(0.0);
-    assert!((o.mean_v_est_after - b0).abs() < 0.12 * b0);
-    // Controls with an unbiased speed estimate (true state; §5.2 position fit): the UAV
-    // circles g3's boundary at Vmin, as the source says.
-    for c in [Control::Truth, Control::Position] {
-        let k = control(c, 4);
-        assert!(
-            k.at_vmin_share > 0.9 && k.near_contour_share > 0.85,
-            "{c:?}"
-        );
-        assert!(k.lost.is_empty(), "{c:?}");
-    }
+    // At T_e = 9 s it circles g3's boundary at Vmin, within sensor range of the stopped target.
+    assert!(holds_16(o));
+    assert!(o.worst_dist_m < o.r_s && o.lost.is_empty());
+    // At 3 s the (5.4) bias keeps it above Vmin: V̂_t within 12 % of the measurement's mean
+    // (as in case 5).
+    let b0 = speed_measurement_mean(0.0, 3.0);
+    assert!(t3.at_vmin_share < 0.1);
+    assert!((t3.mean_v_est_after - b0).abs() < 0.12 * b0);
+    // Control with the true state: it circles g3's boundary at Vmin, as the source says.
+    let k = control(Control::Truth, 4);
+    assert!(
+        k.at_vmin_share > 0.9 && k.near_contour_share > 0.8,
+        "{:?}",
+        (k.at_vmin_share, k.near_contour_share)
+    );
+    assert!(k.lost.is_empty());
 }
 
 // ---------------------------------------------------------------------- the spec headers

@@ -11,12 +11,13 @@
 # monotone pairs. A hill-climb from a start design; one JSON line per
 # design on stdout.
 #
-# TE=SECONDS (the T_e scan of claims 15 and 16, engine/tests/ch6.rs TE_SCAN): every spec flown
+# TE=SECONDS (the search of engine/tests/ch6.rs TE_SEARCH, claims 15 and 16): every spec flown
 # with that estimation period (not given in Ch. 6); the design's last tuple is case 4's threat
 # g3 (moved with the others: cases 3-5 fly round it); no gate; claims 15 (cases 3 and 5 at Vmin
 # and inside r_p > 80 % of the time after the target slows) and 16 (case 4 at Vmin > 80 %,
 # within [0.5, 1] fr > 50 %) scored as ch6.rs does; claim 13's window, claim 22's ratios and the
-# shares of 15 and 16 shaped continuously.
+# shares of 15 and 16 shaped continuously. With TE, SAT=1 also scores Table 6.3 (claim 21: its
+# monotone pairs and the saturation at fr 0.01) as a claim.
 #
 #   S=$CARGO_TARGET_DIR/debug/sortie TH=2 SCALE=1 tests/regressions/ch6_map_search.py SEED 'PTS' N
 import sys, re, math, json, os, random
@@ -132,6 +133,10 @@ def evaluate(pts, ex):
         r22= sum(max(0,r[("c",i)]["tel"]/max(r[("c",i)]["ttel"],1e-9)-0.45) for i in range(1,6))
         s1516= sum(min(r[("c",i)][k],0.85) for i in (3,5) for k in ("vmin","inside"))+min(r[("c",4)]["vmin"],0.85)+min(r[("c",4)]["near"],0.55)
         sc+= 8*ok15+8*ok16+4*s1516-min(d13,10)-3*min(r22,3)
+        if os.environ.get("SAT")=="1":
+            # Table 6.3 scored as a claim (21): its pairs and the saturation at 0.01, shaped by
+            # the unconstrained (fr 0.02) flight's largest f against 0.01.
+            sc+= 8*(s63==8) - 5*max(0.0, r[("fr",0.02)]["fmax"]*0.02-0.01)/0.01
     full= (ok15 and ok16 or not TE) and ok4 and ok13 and ok14 and ok17 and ok19 and ok20b and all(ok22) and ok35 and s61==8 and s62==5 and s63==8
     return sc, dict(full=full,gate=True,ok15=ok15,ok16=ok16,s15=[[round(r[("c",i)][k],2) for k in ("vmin","inside","near")] for i in (3,4,5)],ok4=ok4,ok13=ok13,ok14=ok14,ok17=ok17,ok19=ok19,ok20b=ok20b,ok22=ok22,ok35=ok35,s61=s61,s62=s62,s63=s63,sat=sat,
         lost1=L,c22=[(round(r[("c",i)]["tel"],4),round(r[("c",i)]["ttel"],4)) for i in range(1,6)],

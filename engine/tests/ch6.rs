@@ -60,6 +60,8 @@ enum Variant {
 #[derive(Debug, Clone, Copy, PartialEq, PartialOrd)]
 enum AltOf {
     Case(usize),
+    /// Case `usize` with the estimation period `f64` (s) instead of [`ALT_T_E`].
+    CaseAt(usize, f64),
     Rp(f64),
     Hdc(f64),
     Fr(f64),
@@ -111,6 +113,9 @@ const ALT_MAPS: [(&str, [bool; 3], &str); 2] = [
 ",
     ),
 ];
+
+/// The index of `PREVIOUS_MAP` in [`ALT_MAPS`].
+const PREVIOUS: usize = 1;
 
 /// Threats far (> 40 km) from every track, added after g17 so that an alternative map with
 /// fewer than four g1 threats still has 17.
@@ -224,10 +229,15 @@ fn variant_plan(v: Variant) -> Plan {
     if let Variant::Alt(m, r) = v {
         let mut p = match r {
             AltOf::Case(i) => return alt_plan(m, CASES[i - 1]),
+            AltOf::CaseAt(i, te) => {
+                let mut p = alt_plan(m, CASES[i - 1]);
+                p.estimation_period_s = te;
+                return p;
+            }
             _ => alt_plan(m, "ch6-case1"),
         };
         match r {
-            AltOf::Case(_) => unreachable!(),
+            AltOf::Case(_) | AltOf::CaseAt(..) => unreachable!(),
             AltOf::Fr(fr) => p.map.fr_per_m2 = per_km2_to_per_m2(fr),
             AltOf::Rp(km) | AltOf::Hdc(km) => {
                 let Guidance::PointSearch(g) = &mut p.vehicles[0].guidance else {
@@ -518,11 +528,14 @@ fn all() -> &'static All {
         for m in 0..ALT_MAPS.len() {
             for r in ALT_POINTS {
                 let name = match r {
-                    AltOf::Case(i) => CASES[i - 1],
+                    AltOf::Case(i) | AltOf::CaseAt(i, _) => CASES[i - 1],
                     _ => "ch6-case1",
                 };
                 jobs.push((Some(Variant::Alt(m, r)), name));
             }
+        }
+        for te in [6.0, SPEC_T_E] {
+            jobs.push((Some(Variant::Alt(PREVIOUS, AltOf::CaseAt(3, te))), CASES[2]));
         }
         let outs: Vec<(Option<Variant>, Out)> = std::thread::scope(|sc| {
             let hs: Vec<_> = jobs
@@ -1269,6 +1282,25 @@ fn alternative_maps_measured() {
             assert!(t.iter().all(|x| !x.1.lost_at_end), "{name}");
         }
     }
+}
+
+/// Why the specs' T_e is 9 s ([`SPEC_T_E`]): the narrated Vmin flights need the (5.4) bias
+/// σ√π/T_e below Vmin, T_e > 3.5 s, and on the map before the search (`PREVIOUS_MAP`) case 3
+/// loses its target for good at 6 s, the first multiple of the 3 s step above that, and keeps
+/// it at 9 s.
+#[test]
+fn the_specs_estimation_period_is_the_first_step_multiple_keeping_case_3() {
+    let least = 100.0 * PI.sqrt() / 50.0;
+    assert!(least > 3.0 && least < 6.0, "{least}");
+    assert_eq!(ALT_MAPS[PREVIOUS].0, "PREVIOUS_MAP");
+    let at6 = alt(PREVIOUS, AltOf::CaseAt(3, 6.0));
+    let at9 = alt(PREVIOUS, AltOf::CaseAt(3, SPEC_T_E));
+    eprintln!(
+        "previous map, case 3: lost {} at 6 s, {} at 9 s",
+        spans(at6),
+        spans(at9)
+    );
+    assert!(at6.lost_at_end && !at9.lost_at_end);
 }
 
 /// Claim 19: r_p > r_s makes losing the target likely.

@@ -44,7 +44,7 @@ enum Variant {
     Hdc(f64),
     Fr(f64),
     /// Case `usize` flown with the estimation period T_e (not given for Ch. 6; the specs use
-    /// 3 s): the evidence for the cause of claims 15 and 16 ([`TE_SCAN`]).
+    /// [`SPEC_T_E`]): the evidence for claims 13, 15 and 16 ([`TE_SCAN`]).
     Te(f64, usize),
     /// Controls for claims 15 and 16: case `usize` flown with another estimator than the
     /// source's §5.1 (the true target state, or the §5.2 position fit of Ch. 7 with window 50),
@@ -197,7 +197,8 @@ const FR: [f64; 3] = [0.005, 0.01, 0.02];
 /// of the (5.4) speed bias σ√π/T_e: the narrated Vmin flights of cases 3–5 need that bias
 /// below Vmin = 50 m/s, i.e. T_e > σ√π/Vmin = 3.5 s. 9 s is the smallest multiple of the 3 s
 /// step at which, on the map before [`TE_SEARCH`], case 3 kept its target (at 6 s it was lost
-/// for good); the map was then searched at 9 s.
+/// for good; `the_specs_estimation_period_is_the_first_step_multiple_keeping_case_3`); the map
+/// was then searched at 9 s.
 const SPEC_T_E: f64 = 9.0;
 /// The other estimation periods the five cases are flown with (claims 13, 15, 16): 3 s is
 /// Ch. 7's stated period (and the specs' before [`TE_SEARCH`]).
@@ -1290,6 +1291,9 @@ fn alternative_maps_measured() {
 /// it at 9 s.
 #[test]
 fn the_specs_estimation_period_is_the_first_step_multiple_keeping_case_3() {
+    for name in CASES {
+        assert_eq!(spec(name).estimation_period_s, SPEC_T_E, "{name}");
+    }
     let least = 100.0 * PI.sqrt() / 50.0;
     assert!(least > 3.0 && least < 6.0, "{least}");
     assert_eq!(ALT_MAPS[PREVIOUS].0, "PREVIOUS_MAP");

@@ -18,6 +18,8 @@
 # within [0.5, 1] fr > 50 %) scored as ch6.rs does; claim 13's window, claim 22's ratios and the
 # shares of 15 and 16 shaped continuously. With TE, SAT=1 also scores Table 6.3 (claim 21: its
 # monotone pairs and the saturation at fr 0.01) as a claim.
+# Without TE the specs fly as they are (T_e 9 s and TE_SEARCH's g3 since that search); the
+# searches of ALT_SEARCH ran on the map and period before it (ch6.rs ALT_G3, ALT_T_E).
 #
 #   S=$CARGO_TARGET_DIR/debug/sortie TH=2 SCALE=1 tests/regressions/ch6_map_search.py SEED 'PTS' N
 import sys, re, math, json, os, random
@@ -25,7 +27,7 @@ from searchlib import flown, pool, spec, trajectory
 SPEC={c:spec(f"ch6-case{c}") for c in range(1,6)}
 TE=os.environ.get("TE")
 if TE:
-    SPEC={c:t.replace("  estimation period 3 s\n",f"  estimation period {TE} s\n") for c,t in SPEC.items()}
+    SPEC={c:re.sub(r"  estimation period \S+ s\n",f"  estimation period {TE} s\n",t) for c,t in SPEC.items()}
     assert all(f"  estimation period {TE} s\n" in t for t in SPEC.values())
 FROM={"ch6-case3":345.0,"ch6-case4":661.0,"ch6-case5":661.0}
 FILL=['    threat g9 gaussian {\n      mean (50 km, 45 km)\n      sigma (4 km, 3 km)\n    }\n',

@@ -501,9 +501,14 @@ const MAP_SEARCH: &str = "two searches of 2026-12-25 (tests/regressions/ch8_map_
 const K_TC: [f64; 6] = [0.0, 0.25, 0.4, 0.5, 0.7, 1.0];
 /// The spec's K_tc (`specs/ch8-coop.mission`).
 const SPEC: usize = 3;
+/// The factor on the spec's α of the second cooperative sweep (claims 36 and 39): α is not
+/// given (Z-14) and is the one scale of (8.1)'s trade between exposure and distance.
+const ALPHA_SCALE: f64 = 0.25;
 
 struct Sweep {
     coop: Vec<Outcome>,
+    /// The cooperative sweep again with α × [`ALPHA_SCALE`].
+    scaled_alpha: Vec<Outcome>,
     centred: Outcome,
     side: Outcome,
     /// The spec's K_tc with the §8.1.3 subset switched off (`pdf subset off`).
@@ -532,6 +537,14 @@ fn sweep() -> &'static Sweep {
             v.estimator = sortie_engine::plan::Estimator::Truth;
         }
         plans.push(truth);
+        for &k in &K_TC {
+            let mut p = with(CoopMode::Cooperative, k, true);
+            let TeamKind::CoopTracking(ct) = &mut p.teams[0].kind else {
+                panic!("coop team")
+            };
+            ct.alpha *= ALPHA_SCALE;
+            plans.push(p);
+        }
         let flights: Vec<Flight> = std::thread::scope(|s| {
             let hs: Vec<_> = plans
                 .iter()
@@ -545,7 +558,8 @@ fn sweep() -> &'static Sweep {
             6 => "centred".into(),
             7 => "side-by-side".into(),
             8 => format!("cooperative K_tc {} pdf subset off", K_TC[SPEC]),
-            _ => format!("cooperative K_tc {} truth estimates", K_TC[0]),
+            9 => format!("cooperative K_tc {} truth estimates", K_TC[0]),
+            _ => format!("cooperative K_tc {}, alpha x {ALPHA_SCALE}", K_TC[i - 10]),
         };
         for (i, o) in outs.iter().enumerate() {
             eprintln!("{}: total TELR {:.4} {o:?}", label(i), total(o));
@@ -563,6 +577,7 @@ fn sweep() -> &'static Sweep {
         Sweep {
             instants,
             coop: outs[0..6].to_vec(),
+            scaled_alpha: outs[10..16].to_vec(),
             centred: outs[6].clone(),
             side: outs[7].clone(),
             no_subset: outs[8].clone(),
@@ -573,11 +588,21 @@ fn sweep() -> &'static Sweep {
 }
 
 fn totals(s: &Sweep) -> String {
+    totals_of(&s.coop)
+}
+
+fn totals_of(sweep: &[Outcome]) -> String {
     K_TC.iter()
-        .zip(&s.coop)
+        .zip(sweep)
         .map(|(k, o)| format!("{k}: {:.3}", total(o)))
         .collect::<Vec<_>>()
         .join(", ")
+}
+
+/// Claim 39's rule: a radius goes above 1.1 km and back, each above it on under half of its
+/// updates.
+fn holds_39(o: &Outcome) -> bool {
+    o.enlarged_then_shrunk.iter().any(|&b| b) && o.above_init.iter().all(|&a| a < 0.5)
 }
 
 // ------------------------------------------------------------------------------------ claims
@@ -876,6 +901,7 @@ fn every_cooperative_flight_measures_the_target_after_r3() {
 #[test]
 fn disks_grow_only_temporarily() {
     let o = &sweep().coop[SPEC];
+    assert!(holds_39(o));
     assert!(
         (0..2).any(|k| o.enlarged_then_shrunk[k]),
         "max {:?}, share above {:?}",
@@ -883,6 +909,38 @@ fn disks_grow_only_temporarily() {
         o.above_init
     );
     assert!(o.above_init.iter().all(|&a| a < 0.5), "{:?}", o.above_init);
+}
+
+/// Claims 36 and 39 against α (not given, Z-14): with α × [`ALPHA_SCALE`] the total falls at
+/// every K_tc step and every K_tc from 0.5 beats both non-cooperative cases (K_tc 0.4 stays
+/// above the lower one, by 0.012), but from K_tc 0.5 the disks are held large (claim 39's rule
+/// fails): the low totals are the large disks'.
+#[test]
+fn alpha_trades_temporary_growth_for_the_crossover() {
+    let s = sweep();
+    let q = &s.scaled_alpha;
+    let best_nc = total(&s.centred).min(total(&s.side));
+    eprintln!(
+        "alpha x {ALPHA_SCALE}: {}; non-cooperative {best_nc:.4}",
+        totals_of(q)
+    );
+    assert!(
+        q.windows(2).all(|w| total(&w[1]) < total(&w[0])),
+        "{}",
+        totals_of(q)
+    );
+    assert!(
+        total(&q[2]) > best_nc && total(&q[2]) < best_nc + 0.02,
+        "{}",
+        totals_of(q)
+    );
+    assert!(
+        q[3..].iter().all(|o| total(o) < best_nc),
+        "{}",
+        totals_of(q)
+    );
+    assert!(!holds_39(&q[SPEC]), "{:?}", q[SPEC].above_init);
+    assert!(holds_39(&s.coop[SPEC]));
 }
 
 /// Claim 40 (§10.1): cooperation gives a shorter total length and a lower total exposure than
@@ -1489,7 +1547,7 @@ fn fidelity_rows_of_ch8() {
             source: "[Z] §8.2.2",
             source_figure: "with K_tc > 0.3 the cooperative total TELR is below both non-cooperative cases",
             measured: format!(
-                "{}; centred {:.3}, side-by-side {:.3}; first K_tc beating both: {:?}; updates with the own radius below 1.1 km at K_tc 0.4 / 0.5 / 0.7: hawk {} / {} / {}, kite {} / {} / {}; mean f_min at the waypoints (hawk / kite, per km²) K_tc 0.5 {:.4} / {:.4}, side-by-side {:.4} / {:.4}, centred {:.4} / {:.4}",
+                "{}; centred {:.3}, side-by-side {:.3}; first K_tc beating both: {:?}; updates with the own radius below 1.1 km at K_tc 0.4 / 0.5 / 0.7: hawk {} / {} / {}, kite {} / {} / {}; mean f_min at the waypoints (hawk / kite, per km²) K_tc 0.5 {:.4} / {:.4}, side-by-side {:.4} / {:.4}, centred {:.4} / {:.4}; the sweep with α × {}: {}, at K_tc {} each radius above 1.1 km on {} / {} of the updates, back below: {:?}",
                 totals(s),
                 total(&s.centred),
                 total(&s.side),
@@ -1505,7 +1563,13 @@ fn fidelity_rows_of_ch8() {
                 s.side.mean_f_min_per_km2[0],
                 s.side.mean_f_min_per_km2[1],
                 s.centred.mean_f_min_per_km2[0],
-                s.centred.mean_f_min_per_km2[1]
+                s.centred.mean_f_min_per_km2[1],
+                ALPHA_SCALE,
+                totals_of(&s.scaled_alpha),
+                K_TC[SPEC],
+                pct(s.scaled_alpha[SPEC].above_init[0]),
+                pct(s.scaled_alpha[SPEC].above_init[1]),
+                s.scaled_alpha[SPEC].enlarged_then_shrunk
             ),
             reproduced: K_TC.iter().zip(&s.coop).all(|(k, o)| {
                 *k <= 0.3 || (total(o) < total(&s.centred) && total(o) < total(&s.side))
@@ -1519,7 +1583,13 @@ fn fidelity_rows_of_ch8() {
                  f_min than the fixed side-by-side disk on the same state; the distance term keeps \
                  hawk's radius under 1.1 km on nearly every update for K_tc ≤ 0.7, and its waypoints are \
                  more exposed than side-by-side's (measured column). Where the crossover falls depends \
-                 on α and the 19 Gaussians, not given (Z-14). The map search (coop.rs `MAP_SEARCH`, \
+                 on α and the 19 Gaussians, not given (Z-14). α is the one scale of the trade: with a \
+                 quarter of the rule's value the total falls at every step and every K_tc from 0.5 is \
+                 below both non-cooperative cases (0.4 stays above, measured column), but from K_tc 0.5 \
+                 the disks are held large (at K_tc 0.5 above 1.1 km on most updates, never back: claim \
+                 39's 'only temporarily' fails, `alpha_trades_temporary_growth_for_the_crossover`), so on \
+                 this map the totals below both need disks kept large, which claim 39 rules out; the \
+                 rule's α is kept. The map search (coop.rs `MAP_SEARCH`, \
                  {MAP_SEARCH})",
                 match cross {
                     Some(k) => format!("the first K_tc of the sweep below both is {k}"),
@@ -1631,8 +1701,7 @@ fn fidelity_rows_of_ch8() {
                 100.0 * c.above_init[1],
                 c.enlarged_then_shrunk
             ),
-            reproduced: c.enlarged_then_shrunk.iter().any(|&b| b)
-                && c.above_init.iter().all(|&a| a < 0.5),
+            reproduced: holds_39(c),
             cause: "",
             test: "coop::disks_grow_only_temporarily",
         },

@@ -913,8 +913,8 @@ fn disks_grow_only_temporarily() {
 
 /// Claims 36 and 39 against α (not given, Z-14): with α × [`ALPHA_SCALE`] the total falls at
 /// every K_tc step and every K_tc from 0.5 beats both non-cooperative cases (K_tc 0.4 stays
-/// above the lower one, by 0.012), but from K_tc 0.5 the disks are held large (claim 39's rule
-/// fails): the low totals are the large disks'.
+/// above the lower one, by under 0.02), but from K_tc 0.5 the disks are held large (claim 39's
+/// rule fails): the low totals are the large disks'.
 #[test]
 fn alpha_trades_temporary_growth_for_the_crossover() {
     let s = sweep();
@@ -1606,7 +1606,7 @@ fn fidelity_rows_of_ch8() {
                 }
             )
             .leak(),
-            test: "coop::cooperative_beats_both_non_cooperative_modes_measured",
+            test: "coop::cooperative_beats_both_non_cooperative_modes_measured, coop::alpha_trades_temporary_growth_for_the_crossover",
         },
         Claim {
             id: "37",

@@ -153,14 +153,12 @@ const ALT_T_E: f64 = 3.0;
 /// fillers), on the map the alternatives were searched on ([`ALT_G3`], [`ALT_T_E`]).
 fn alt_plan(m: usize, name: &str) -> Plan {
     let mut text = specs::spec_text(name);
-    let a = text.find("    threat g3 gaussian {").expect("g3");
-    let e = a + text[a..].find("    }\n").expect("end of g3") + "    }\n".len();
-    text.replace_range(a..e, ALT_G3);
+    let g3 = threat_block(&text, "g3").expect("g3");
+    text.replace_range(g3, ALT_G3);
     // Drop the specs' g1 threats and filler, then put the alternative's in their place.
     for th in ["g1a", "g1b", "g1c", "g1d", "g9", "g10"] {
-        if let Some(a) = text.find(&format!("    threat {th} gaussian {{")) {
-            let e = a + text[a..].find("    }\n").expect("end of block") + "    }\n".len();
-            text.replace_range(a..e, if th == "g1a" { "@g1@" } else { "" });
+        if let Some(b) = threat_block(&text, th) {
+            text.replace_range(b, if th == "g1a" { "@g1@" } else { "" });
         }
     }
     let g1 = ALT_MAPS[m].2;
@@ -178,6 +176,13 @@ fn alt_plan(m: usize, name: &str) -> Plan {
     p.expectations.clear();
     p.estimation_period_s = ALT_T_E;
     p
+}
+
+/// The byte range of threat `name`'s Gaussian block in a spec text, its closing line included.
+fn threat_block(text: &str, name: &str) -> Option<std::ops::Range<usize>> {
+    let a = text.find(&format!("    threat {name} gaussian {{"))?;
+    let e = a + text[a..].find("    }\n").expect("end of block") + "    }\n".len();
+    Some(a..e)
 }
 
 /// The estimator of a control flight ([`Variant::Est`]).
@@ -564,10 +569,6 @@ fn all() -> &'static All {
         }
         All { cases, sweep }
     })
-}
-
-fn te6(i: usize) -> &'static Out {
-    point(Variant::Te(6.0, i))
 }
 
 /// Case `i` of the five flown with estimation period `te`: the spec's flight at [`SPEC_T_E`].
@@ -1400,8 +1401,8 @@ fn fidelity_rows_of_ch6() {
                 control(Control::Truth, 4).near_contour_share * 100.0,
                 control(Control::Position, 4).at_vmin_share * 100.0,
                 control(Control::Position, 4).near_contour_share * 100.0,
-                te6(4).at_vmin_share * 100.0,
-                te6(4).near_contour_share * 100.0
+                case_at(6.0, 4).at_vmin_share * 100.0,
+                case_at(6.0, 4).near_contour_share * 100.0
             ),
             reproduced: holds_16(c(4)),
             cause: "",

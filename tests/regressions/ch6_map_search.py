@@ -34,17 +34,15 @@ FILL=['    threat g9 gaussian {\n      mean (50 km, 45 km)\n      sigma (4 km, 3
       '    threat g10 gaussian {\n      mean (-30 km, 50 km)\n      sigma (3 km, 4 km)\n    }\n',
       '    threat g11 gaussian {\n      mean (45 km, 45 km)\n      sigma (3 km, 3 km)\n    }\n',
       '    threat g12 gaussian {\n      mean (-50 km, 40 km)\n      sigma (3 km, 3 km)\n    }\n']
+def block(name,a,b,sl,ss,rot):
+    s=f"    threat {name} gaussian {{\n      mean ({a} km, {b} km)\n      sigma ({sl} km, {ss} km)\n"
+    if rot: s+=f"      rotation {rot} deg\n"
+    return s+"    }\n"
 def g1text(pts):
-    s=""
-    for i,(a,b,sl,ss,rot) in enumerate(pts):
-        s+=f"    threat g1{'abcd'[i]} gaussian {{\n      mean ({a} km, {b} km)\n      sigma ({sl} km, {ss} km)\n"
-        if rot: s+=f"      rotation {rot} deg\n"
-        s+="    }\n"
-    return s
+    return "".join(block(f"g1{'abcd'[i]}",*p) for i,p in enumerate(pts))
 def newmap(txt, pts):
     if TE:
-        pts,(a,b,sl,ss,rot)=pts[:-1],pts[-1]
-        g3=f"    threat g3 gaussian {{\n      mean ({a} km, {b} km)\n      sigma ({sl} km, {ss} km)\n"+(f"      rotation {rot} deg\n" if rot else "")+"    }\n"
+        pts,g3=pts[:-1],block("g3",*pts[-1])
         txt,k=re.subn(r"    threat g3 gaussian \{\n.*?\n    \}\n",lambda m:g3,txt,count=1,flags=re.S)
         assert k==1
     # Drop the spec's g1 threats and fillers, put the design at the first one's place.

@@ -520,6 +520,10 @@ struct Sweep {
     subset_divergence_m: f64,
     /// The spec's flight replayed at every update with and without the subset.
     instants: SubsetInstants,
+    /// Centred and side-by-side with every member's link removed (no measurement sharing): the
+    /// reading of the non-cooperative cases as "without any cooperation between them" (§8.2.2,
+    /// §10.1 counts the cooperative estimation as a contribution of cooperation).
+    no_link: [Outcome; 2],
 }
 
 fn sweep() -> &'static Sweep {
@@ -537,6 +541,13 @@ fn sweep() -> &'static Sweep {
             v.estimator = sortie_engine::plan::Estimator::Truth;
         }
         plans.push(truth);
+        for m in [CoopMode::Centred, CoopMode::SideBySide] {
+            let mut p = with(m, K_TC[SPEC], true);
+            for v in &mut p.vehicles {
+                v.link = None;
+            }
+            plans.push(p);
+        }
         for &k in &K_TC {
             let mut p = with(CoopMode::Cooperative, k, true);
             let TeamKind::CoopTracking(ct) = &mut p.teams[0].kind else {
@@ -559,7 +570,9 @@ fn sweep() -> &'static Sweep {
             7 => "side-by-side".into(),
             8 => format!("cooperative K_tc {} pdf subset off", K_TC[SPEC]),
             9 => format!("cooperative K_tc {} truth estimates", K_TC[0]),
-            _ => format!("cooperative K_tc {}, alpha x {ALPHA_SCALE}", K_TC[i - 10]),
+            10 => "centred, no link".into(),
+            11 => "side-by-side, no link".into(),
+            _ => format!("cooperative K_tc {}, alpha x {ALPHA_SCALE}", K_TC[i - 12]),
         };
         for (i, o) in outs.iter().enumerate() {
             eprintln!("{}: total TELR {:.4} {o:?}", label(i), total(o));
@@ -577,7 +590,8 @@ fn sweep() -> &'static Sweep {
         Sweep {
             instants,
             coop: outs[0..6].to_vec(),
-            scaled_alpha: outs[10..16].to_vec(),
+            scaled_alpha: outs[12..18].to_vec(),
+            no_link: [outs[10].clone(), outs[11].clone()],
             centred: outs[6].clone(),
             side: outs[7].clone(),
             no_subset: outs[8].clone(),
@@ -868,6 +882,32 @@ fn keeping_the_target_with_relayed_measurements_measured() {
     }
 }
 
+/// Claim 38 with the non-cooperative cases read as "without any cooperation between them"
+/// (§8.2.2), no measurement sharing either (§10.1: "another contribution to the success of the
+/// cooperation strategy is by the cooperative estimation scheme"; Fig. 8.18 compares UAV-2's
+/// estimates at K_tc 0 and non-cooperating): the specs keep the link in both non-cooperative
+/// cases, and this reading is measured, not adopted. Without the link, in both non-cooperative
+/// cases hawk never has the target in its own range (it starts 4.1 km away and, on the t = 0
+/// cue's dead reckoning, follows V̂_t with the law's 0.27 m/s per km of gap, claim 37) and kite
+/// keeps it to the end, so "one loses the target" holds in both — but from the start, not "by
+/// the end of the simulation" after following it as the source's non-cooperating UAVs do ("not
+/// until late stages of the pursuit", Ch. 10), and the centred total falls below side-by-side's
+/// (claim 35 would fail: hawk's exposure is then that of a UAV lost on a dead-reckoned track).
+#[test]
+fn non_cooperative_cases_without_the_link_measured() {
+    let s = sweep();
+    for o in &s.no_link {
+        assert_eq!(o.last_in_range_s[0], None, "hawk {:?}", o.first_in_range_s);
+        assert!(keeps(o, 1), "kite {:?}", o.last_in_range_s);
+        assert!(!keeps_relayed(o, 0), "hawk relayed {:?}", o.relayed_last_s);
+    }
+    assert!(
+        total(&s.no_link[0]) < total(&s.no_link[1]),
+        "{:?}",
+        s.no_link.each_ref().map(total)
+    );
+}
+
 /// Claims 33 and 34 on this map: the target crosses the restricted region r3 (one of the three the
 /// source narrates, §8.2.2) and the Ch. 7 rules detour the members around it, but in every
 /// cooperative flight some member has the target inside its own sensor range within the last
@@ -962,6 +1002,28 @@ fn cooperation_more_exposed_measured() {
     assert!(len(c) < len(&s.side), "{} vs {}", len(c), len(&s.side));
 }
 
+/// The first–last instants with the target inside each member's own sensor range, "hawk / kite".
+fn last_in_range(o: &Outcome) -> String {
+    let span = |k: usize| match (o.first_in_range_s[k], o.last_in_range_s[k]) {
+        (Some(a), Some(b)) => format!("{a:.0}–{b:.0} s"),
+        _ => "never".to_string(),
+    };
+    format!("{} / {}", span(0), span(1))
+}
+
+/// Row 38's account of the non-cooperative cases without the link.
+fn no_link_text(s: &Sweep) -> String {
+    let [c, d] = &s.no_link;
+    format!(
+        "Non-cooperative without the link (no measurement sharing): centred {}, total TELR {:.3}; side-by-side {}, total {:.3}; α by the spec's rule on that side-by-side flight {:.1e}",
+        last_in_range(c),
+        total(c),
+        last_in_range(d),
+        total(d),
+        alpha_rule(d).2
+    )
+}
+
 fn len(o: &Outcome) -> f64 {
     o.length_m[0] + o.length_m[1]
 }
@@ -1037,8 +1099,14 @@ fn radii_stay_in_their_bounds() {
 /// waypoints, every update), to two significant figures. A redesigned map that leaves α stale
 /// fails here.
 fn alpha_of_the_fixed_disk_flight(s: &Sweep) -> (f64, f64, f64) {
-    let f = 0.5 * (s.side.mean_f_min_per_km2[0] + s.side.mean_f_min_per_km2[1]) * 1e-6;
-    let d = 0.5 * (s.side.mean_d_min_m[0] + s.side.mean_d_min_m[1]);
+    alpha_rule(&s.side)
+}
+
+/// The spec's rule for α on a fixed-disk (side-by-side) flight: the members' mean f_min (per
+/// m²) over their mean d_min (m), and the ratio.
+fn alpha_rule(side: &Outcome) -> (f64, f64, f64) {
+    let f = 0.5 * (side.mean_f_min_per_km2[0] + side.mean_f_min_per_km2[1]) * 1e-6;
+    let d = 0.5 * (side.mean_d_min_m[0] + side.mean_d_min_m[1]);
     (f, d, f / d)
 }
 
@@ -1407,13 +1475,6 @@ fn fidelity_rows_of_ch8() {
     let one_keeps = |o: &Outcome| (0..2).filter(|&m| keeps(o, m)).count() == 1;
     let coop_keeps = s.coop.iter().all(both_keep);
     let noncoop_lose = one_keeps(&s.centred) && one_keeps(&s.side);
-    let last_in_range = |o: &Outcome| {
-        let span = |k: usize| match (o.first_in_range_s[k], o.last_in_range_s[k]) {
-            (Some(a), Some(b)) => format!("{a:.0}–{b:.0} s"),
-            _ => "never".to_string(),
-        };
-        format!("{} / {}", span(0), span(1))
-    };
     let pct = |a: f64| format!("{:.0} %", 100.0 * a);
     let f4 = measure_four();
     let when = |t: Option<f64>| t.map_or("never".to_string(), |t| format!("{t:.0} s"));
@@ -1645,7 +1706,7 @@ fn fidelity_rows_of_ch8() {
             source: "[Z] §8.2.2",
             source_figure: "cooperating, both UAVs track to the end; non-cooperating, one loses the target",
             measured: format!(
-                "first–last instant with the target inside the member's own sensor range (hawk 2 km / kite 1.5 km), flight end 1100 s, kept = in range within the last {LOST_S:.0} s: cooperative {}; centred {}; side-by-side {}. With relayed measurements counted (the other member has it in range, the pair within the 4 km link; hawk / kite): {}",
+                "first–last instant with the target inside the member's own sensor range (hawk 2 km / kite 1.5 km), flight end 1100 s, kept = in range within the last {LOST_S:.0} s: cooperative {}; centred {}; side-by-side {}. With relayed measurements counted (the other member has it in range, the pair within the 4 km link; hawk / kite): {}. {}",
                 K_TC.iter()
                     .zip(&s.coop)
                     .map(|(k, o)| format!("K_tc {k}: {}", last_in_range(o)))
@@ -1653,7 +1714,8 @@ fn fidelity_rows_of_ch8() {
                     .join(", "),
                 last_in_range(&s.centred),
                 last_in_range(&s.side),
-                keep_list(&keeps_relayed)
+                keep_list(&keeps_relayed),
+                no_link_text(s)
             ),
             reproduced: coop_keeps && noncoop_lose,
             cause: {
@@ -1678,7 +1740,12 @@ fn fidelity_rows_of_ch8() {
                      Read with the source's mechanism (\"through communication, the other UAV, while \
                      flying in a distance to the target …, is provided with target measurements\"): \
                      hawk keeps it in {}, kite in {} (the source: both in every cooperative case, one \
-                     lost in each non-cooperative one)",
+                     lost in each non-cooperative one). The non-cooperative cases without the link \
+                     (measured column; `non_cooperative_cases_without_the_link_measured`): hawk never \
+                     acquires the target, so one is lost in both, but from the start rather than after \
+                     following it, and centred falls below side-by-side (claim 35 would fail); the \
+                     specs keep the link, on which the source's non-cooperating UAVs follow the target \
+                     until late (\"not until late stages of the pursuit\", Ch. 10)",
                     who(&keeps, 1),
                     who(&keeps, 0),
                     who(&keeps_relayed, 0),
@@ -1686,7 +1753,7 @@ fn fidelity_rows_of_ch8() {
                 )
             }
             .leak(),
-            test: "coop::keeping_the_target_measured, coop::keeping_the_target_with_relayed_measurements_measured",
+            test: "coop::keeping_the_target_measured, coop::keeping_the_target_with_relayed_measurements_measured, coop::non_cooperative_cases_without_the_link_measured",
         },
         Claim {
             id: "39",

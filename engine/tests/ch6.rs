@@ -134,7 +134,7 @@ const ALT_FILLER: [&str; 2] = [
 
 /// The record of the search that designed the specs' g1a–g1c and g3 at T_e = [`SPEC_T_E`]
 /// (`tests/regressions/ch6_map_search.py` with `TE=9`).
-const TE_SEARCH: &str = "search of 2026-12-25 at T_e = 9 s (tests/regressions/ch6_map_search.py, TE=9): two hill-climbs over g1a–g1c and g3 (the map before it as the start, steps of scale 1, then 0.3 from the best), 7,591 designs flown (5,822 + 1,769, 23 flights each: the five cases and Tables 6.1–6.3 at the source's columns, r_p 10 km, ψ* π/3), scored on claims 13–20 and 22 by this file's rules; 555 held claims 15 and 16 together, 10 held every one of claims 14–20 and 22 (7 of them with cases 3–5 keeping their targets and case 4 within r_s); none held claim 13 (wherever case 1's target was lost once and regained, the loss ended at 321 s or later) and 11 Table 6.3's saturation at fr 0.01 (2 of them with claims 15 and 16, neither with Table 6.1 or 6.2); a third climb from the adopted design scoring Table 6.3 as a claim (SAT=1, 1,836 designs) found none on which it held with the others";
+const TE_SEARCH: &str = "search of 2026-12-25 at T_e = 9 s (tests/regressions/ch6_map_search.py, TE=9): two hill-climbs over g1a–g1c and g3 (the map before it as the start, steps of scale 1, then 0.3 from the best), 7,591 designs flown (5,822 + 1,769, 23 flights each: the five cases and Tables 6.1–6.3 at the source's columns, r_p 10 km, ψ* π/3), scored on claims 13–20 and 22 by this file's rules; 555 held claims 15 and 16 together, 10 held every one of claims 14–20 and 22 (7 of them with cases 3–5 keeping their targets and case 4 within r_s); none held claim 13 (wherever case 1's target was lost once and regained, the loss ended at 321 s or later) and 11 Table 6.3's saturation at fr 0.01 (2 of them with claims 15 and 16, neither with Table 6.1 or 6.2); a third climb from the adopted design scoring Table 6.3 as a claim (SAT=1, 1,836 designs) found none on which it held with the others; a fourth (COHERENT=1, seed 1, from the adopted design, 3,318 designs) added moves of the whole case-1 region (g1a–g1c translated together along and across case 1's track, or stretched along and across it) and scored claim 13 first: none held it (2,119 designs lost the target once and regained it, the loss ending at 279 s at the earliest and, where it began by 210 s, at 297 s or later), 14 held every one of claims 14–20 and 22, none of them with Table 6.3's saturation";
 
 /// The record of the search that found [`ALT_MAPS`] (`tests/regressions/ch6_map_search.py`,
 /// test-only: it flies `sortie run` on every spec with the region replaced).
@@ -725,8 +725,10 @@ fn saturation_threshold() -> (f64, f64) {
 /// within 30 s of the source's, with the target in A3 during it.
 /// Measured at T_e = 9 s: one loss while the target is in A3, regained and kept to the end, but
 /// it ends about 130 s late: the UAV rides the region's contour (a longer path than the
-/// target's across it) at about the target's own speed, and no design of [`TE_SEARCH`] ended
-/// it before 321 s. At T_e = 3 s on the map searched then the loss ended in the window.
+/// target's across it) at about the target's own speed, and no design of [`TE_SEARCH`] held
+/// the window (a loss begun by 210 s ended at 297 s or later; the 321 s of the assertion is the
+/// first two climbs' earliest end). At T_e = 3 s on the map searched then the loss ended in the
+/// window.
 #[test]
 fn case_1_lost_crossing_the_restricted_area_and_regained() {
     let o = case(1);
@@ -1341,7 +1343,7 @@ fn fidelity_rows_of_ch6() {
                 spans(case_at(3.0, 1))
             ),
             reproduced: case_1_reproduced(),
-            cause: "one loss while the target is in A3, regained and kept to the end, but it ends about 130 s after the source's 240 s. Over it the UAV rides the region's fr contour (Case 3), a longer path than the target's across the region (measured above), at about the target's speed: with T_e = 9 s (the specs' period, designed for claims 15 and 16, row 15) the §5.1 speed estimate is nearly unbiased, while at 3 s the (5.4) mean is about 10 m/s above the target's speed (measured above) and the UAV, matching V̂_t, flew that much faster, which on the map searched at 3 s (`PREVIOUS_MAP`, row 21) ended the loss within the window. No design of the T_e = 9 s search (ch6.rs `TE_SEARCH`) ended the loss before 321 s; at 3 s this map's loss also ends outside the window (measured above). The specs keep the design on which the most of the chapter's claims hold together: all of 14–20 and 22 (on `PREVIOUS_MAP` at 3 s claims 13, 14, 17–20 and 22 hold, measured in rows 18, 20 and 21, and 15 and 16 cannot: row 15)",
+            cause: "one loss while the target is in A3, regained and kept to the end, but it ends about 130 s after the source's 240 s. Over it the UAV rides the region's fr contour (Case 3), a longer path than the target's across the region (measured above), at about the target's speed: with T_e = 9 s (the specs' period, designed for claims 15 and 16, row 15) the §5.1 speed estimate is nearly unbiased, while at 3 s the (5.4) mean is about 10 m/s above the target's speed (measured above) and the UAV, matching V̂_t, flew that much faster, which on the map searched at 3 s (`PREVIOUS_MAP`, row 21) ended the loss within the window. No design of the T_e = 9 s searches (ch6.rs `TE_SEARCH`, 12,756 designs, the last with moves of the whole region and claim 13 scored first) held the window: a loss that began by 210 s ended at 297 s or later, and none ended before 279 s; at 3 s this map's loss also ends outside the window (measured above). The specs keep the design on which the most of the chapter's claims hold together: all of 14–20 and 22 (on `PREVIOUS_MAP` at 3 s claims 13, 14, 17–20 and 22 hold, measured in rows 18, 20 and 21, and 15 and 16 cannot: row 15)",
             test: "ch6::case_1_lost_crossing_the_restricted_area_and_regained",
         },
         fidelity::Claim {

@@ -18,6 +18,11 @@
 # within [0.5, 1] fr > 50 %) scored as ch6.rs does; claim 13's window, claim 22's ratios and the
 # shares of 15 and 16 shaped continuously. With TE, SAT=1 also scores Table 6.3 (claim 21: its
 # monotone pairs and the saturation at fr 0.01) as a claim.
+# With TE, COHERENT=1 (the last climb of TE_SEARCH, claim 13 first) adds moves of the whole
+# case-1 region: g1a-g1c translated together along and across case 1's track near the loss
+# (direction U), or stretched about their centroid along and across it (sigmas scaled with the
+# spacing), besides the per-threat perturbations; a design is then scored with claim 13's flag
+# and window first (score13) and the other claims' flags next.
 # Without TE the specs fly as they are (T_e 9 s and TE_SEARCH's g3 since that search); the
 # searches of ALT_SEARCH ran on the map and period before it (ch6.rs ALT_G3, ALT_T_E).
 #
@@ -141,6 +146,29 @@ def evaluate(pts, ex):
     return sc, dict(full=full,gate=True,ok15=ok15,ok16=ok16,s15=[[round(r[("c",i)][k],2) for k in ("vmin","inside","near")] for i in (3,4,5)],ok4=ok4,ok13=ok13,ok14=ok14,ok17=ok17,ok19=ok19,ok20b=ok20b,ok22=ok22,ok35=ok35,s61=s61,s62=s62,s63=s63,sat=sat,
         lost1=L,c22=[(round(r[("c",i)]["tel"],4),round(r[("c",i)]["ttel"],4)) for i in range(1,6)],
         t61=[round(x,4) for x in t61],l61=[round(x,2) for x in l61],t62=[round(x,4) for x in t62],l62=[round(x,2) for x in l62],t63=[round(x,4) for x in t63],l63=[round(x,2) for x in l63])
+U=(-0.13,0.99)  # case 1's target track direction over ~200-300 s (the law (6.20)-(6.21))
+def score13(sc,i):
+    if not i: return sc
+    L=i["lost1"]
+    d13=(abs(L[0][0]-195)+abs(L[0][1]-240))/30 if L else 10
+    others=i["ok14"]+i["ok15"]+i["ok16"]+i["ok17"]+i["ok19"]+i["ok20b"]+all(i["ok22"])+i["ok35"]+i["ok4"]+(i["s61"]==8)+(i["s62"]==5)
+    return 20*i["ok13"]-3*min(d13,10)+6*others+0.2*sc
+def coherent(pts,rng):
+    g,g3=pts[:-1],pts[-1]
+    k=rng.random()
+    if k<0.3:
+        d=rng.gauss(0,1.5); e=rng.gauss(0,1.0)
+        g=[(round(a+d*U[0]+e*U[1],2),round(b+d*U[1]-e*U[0],2),sl,ss,r) for a,b,sl,ss,r in g]
+    elif k<0.55:
+        cx=sum(p[0] for p in g)/len(g); cy=sum(p[1] for p in g)/len(g)
+        f=math.exp(rng.gauss(0,0.12)); c=math.exp(rng.gauss(0,0.12)); out=[]
+        for a,b,sl,ss,r in g:
+            dx,dy=a-cx,b-cy; al=(dx*U[0]+dy*U[1])*f; ac=(dx*U[1]-dy*U[0])*c
+            out.append((round(cx+al*U[0]+ac*U[1],2),round(cy+al*U[1]-ac*U[0],2),round(max(1.0,sl*math.sqrt(f*c)),2),round(max(1.0,ss*math.sqrt(f*c)),2),r))
+        g=out
+    else:
+        return perturb(pts,rng,0.5 if rng.random()<0.7 else 1.0)
+    return g+[g3]
 def perturb(pts,rng,scale):
     out=[]
     for a,b,sl,ss,rot in pts:
@@ -148,10 +176,15 @@ def perturb(pts,rng,scale):
     return out
 if __name__=="__main__":
     rng=random.Random(int(sys.argv[1])); pts=[tuple(p) for p in json.loads(sys.argv[2])]; N=int(sys.argv[3])
+    CO=bool(TE) and os.environ.get("COHERENT")=="1"
     with pool() as ex:
-        bs,bi=evaluate(pts,ex); print(json.dumps(dict(i=0,sc=bs,pts=pts,**bi)),flush=True)
+        bs,bi=evaluate(pts,ex)
+        if CO: bs=score13(bs,bi)
+        print(json.dumps(dict(i=0,sc=bs,pts=pts,**bi)),flush=True)
         for i in range(1,N+1):
-            SC=float(os.environ.get("SCALE","1"));nd=perturb(pts,rng,SC*(0.5 if i%3 else 1.0))
+            SC=float(os.environ.get("SCALE","1"))
+            nd=coherent(pts,rng) if CO else perturb(pts,rng,SC*(0.5 if i%3 else 1.0))
             sc,info=evaluate(nd,ex)
+            if CO: sc=score13(sc,info)
             print(json.dumps(dict(i=i,sc=sc,pts=nd,**info)),flush=True)
             if sc>=bs: pts,bs=nd,sc

@@ -899,6 +899,8 @@ fn non_cooperative_cases_without_the_link_measured() {
     for o in &s.no_link {
         assert_eq!(o.last_in_range_s[0], None, "hawk {:?}", o.first_in_range_s);
         assert!(keeps(o, 1), "kite {:?}", o.last_in_range_s);
+        // …and by the end hawk is beyond the 4 km link range of kite too (`relayed_last_s` is
+        // geometric): a link would not reach it there either.
         assert!(!keeps_relayed(o, 0), "hawk relayed {:?}", o.relayed_last_s);
     }
     assert!(

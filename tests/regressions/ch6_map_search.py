@@ -22,7 +22,8 @@
 # case-1 region: g1a-g1c translated together along and across case 1's track near the loss
 # (direction U), or stretched about their centroid along and across it (sigmas scaled with the
 # spacing), besides the per-threat perturbations; a design is then scored with claim 13's flag
-# and window first (score13) and the other claims' flags next.
+# and window first (score13) and the other claims' flags next; with SAT=1 as well, Table 6.3's
+# pairs and saturation first instead (score21).
 # Without TE the specs fly as they are (T_e 9 s and TE_SEARCH's g3 since that search); the
 # searches of ALT_SEARCH ran on the map and period before it (ch6.rs ALT_G3, ALT_T_E).
 #
@@ -153,6 +154,10 @@ def score13(sc,i):
     d13=(abs(L[0][0]-195)+abs(L[0][1]-240))/30 if L else 10
     others=i["ok14"]+i["ok15"]+i["ok16"]+i["ok17"]+i["ok19"]+i["ok20b"]+all(i["ok22"])+i["ok35"]+i["ok4"]+(i["s61"]==8)+(i["s62"]==5)
     return 20*i["ok13"]-3*min(d13,10)+6*others+0.2*sc
+def score21(sc,i):
+    if not i: return sc
+    others=i["ok14"]+i["ok15"]+i["ok16"]+i["ok17"]+i["ok19"]+i["ok20b"]+all(i["ok22"])+i["ok35"]+i["ok4"]+(i["s61"]==8)+(i["s62"]==5)
+    return 20*(i["s63"]==8)+6*others+2*i["s63"]+0.2*sc
 def coherent(pts,rng):
     g,g3=pts[:-1],pts[-1]
     k=rng.random()
@@ -177,14 +182,15 @@ def perturb(pts,rng,scale):
 if __name__=="__main__":
     rng=random.Random(int(sys.argv[1])); pts=[tuple(p) for p in json.loads(sys.argv[2])]; N=int(sys.argv[3])
     CO=bool(TE) and os.environ.get("COHERENT")=="1"
+    focus=score21 if os.environ.get("SAT")=="1" else score13
     with pool() as ex:
         bs,bi=evaluate(pts,ex)
-        if CO: bs=score13(bs,bi)
+        if CO: bs=focus(bs,bi)
         print(json.dumps(dict(i=0,sc=bs,pts=pts,**bi)),flush=True)
         for i in range(1,N+1):
             SC=float(os.environ.get("SCALE","1"))
             nd=coherent(pts,rng) if CO else perturb(pts,rng,SC*(0.5 if i%3 else 1.0))
             sc,info=evaluate(nd,ex)
-            if CO: sc=score13(sc,info)
+            if CO: sc=focus(sc,info)
             print(json.dumps(dict(i=i,sc=sc,pts=nd,**info)),flush=True)
             if sc>=bs: pts,bs=nd,sc

@@ -148,16 +148,18 @@ def evaluate(pts, ex):
         lost1=L,c22=[(round(r[("c",i)]["tel"],4),round(r[("c",i)]["ttel"],4)) for i in range(1,6)],
         t61=[round(x,4) for x in t61],l61=[round(x,2) for x in l61],t62=[round(x,4) for x in t62],l62=[round(x,2) for x in l62],t63=[round(x,4) for x in t63],l63=[round(x,2) for x in l63])
 U=(-0.13,0.99)  # case 1's target track direction over ~200-300 s (the law (6.20)-(6.21))
+def held(i):
+    # The flags of claims 14-20 and 22 (Tables 6.1 and 6.2 at their full pairs), cases 3-5
+    # kept, case 4 within r_s: what a focused score keeps.
+    return i["ok14"]+i["ok15"]+i["ok16"]+i["ok17"]+i["ok19"]+i["ok20b"]+all(i["ok22"])+i["ok35"]+i["ok4"]+(i["s61"]==8)+(i["s62"]==5)
 def score13(sc,i):
     if not i: return sc
     L=i["lost1"]
     d13=(abs(L[0][0]-195)+abs(L[0][1]-240))/30 if L else 10
-    others=i["ok14"]+i["ok15"]+i["ok16"]+i["ok17"]+i["ok19"]+i["ok20b"]+all(i["ok22"])+i["ok35"]+i["ok4"]+(i["s61"]==8)+(i["s62"]==5)
-    return 20*i["ok13"]-3*min(d13,10)+6*others+0.2*sc
+    return 20*i["ok13"]-3*min(d13,10)+6*held(i)+0.2*sc
 def score21(sc,i):
     if not i: return sc
-    others=i["ok14"]+i["ok15"]+i["ok16"]+i["ok17"]+i["ok19"]+i["ok20b"]+all(i["ok22"])+i["ok35"]+i["ok4"]+(i["s61"]==8)+(i["s62"]==5)
-    return 20*(i["s63"]==8)+6*others+2*i["s63"]+0.2*sc
+    return 20*(i["s63"]==8)+6*held(i)+2*i["s63"]+0.2*sc
 def coherent(pts,rng):
     g,g3=pts[:-1],pts[-1]
     k=rng.random()

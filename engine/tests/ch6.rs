@@ -54,7 +54,37 @@ enum Variant {
     /// parameter changed or as another case: the evidence that each table's trend is the
     /// designed map's, and what it costs there (claims 13–22).
     Alt(usize, AltOf),
+    /// A flight of the specs' scenario with another sensor-noise seed (the mission seed; the map
+    /// and every parameter the specs'): the evidence that a verdict is the algorithm's on this
+    /// map, not one noise realization's ([`NOISE_SEEDS`]).
+    Seed(u64, Job),
 }
+
+/// One flight of the chapter's verdicts: case `i`, or case 1 with one parameter changed.
+#[derive(Debug, Clone, Copy, PartialEq, PartialOrd)]
+enum Job {
+    Case(usize),
+    Rp(f64),
+    Hdc(f64),
+    Fr(f64),
+}
+
+impl Job {
+    fn spec_name(self) -> &'static str {
+        match self {
+            Job::Case(i) => CASES[i - 1],
+            _ => "ch6-case1",
+        }
+    }
+}
+
+/// The other sensor-noise seeds every verdict of claims 13–22 is flown again with. The map was
+/// searched at the specs' own seeds (61–65, [`TE_SEARCH`]), so a claim that holds there may be
+/// that noise realization's: a row is "reproduced" only if its rule holds at the specs' seeds
+/// and at [`SEEDS_NEEDED`] or more of these.
+const NOISE_SEEDS: std::ops::RangeInclusive<u64> = 1..=20;
+/// Half of [`NOISE_SEEDS`].
+const SEEDS_NEEDED: usize = 10;
 
 /// What a [`Variant::Alt`] flight changes besides the map.
 #[derive(Debug, Clone, Copy, PartialEq, PartialOrd)]
@@ -232,6 +262,16 @@ const ALT_POINTS: [AltOf; 17] = [
 ];
 
 fn variant_plan(v: Variant) -> Plan {
+    if let Variant::Seed(seed, j) = v {
+        let mut p = match j {
+            Job::Case(i) => spec(CASES[i - 1]),
+            Job::Rp(r) => variant_plan(Variant::Rp(r)),
+            Job::Hdc(h) => variant_plan(Variant::Hdc(h)),
+            Job::Fr(fr) => variant_plan(Variant::Fr(fr)),
+        };
+        p.seed = seed;
+        return p;
+    }
     if let Variant::Alt(m, r) = v {
         let mut p = match r {
             AltOf::Case(i) => return alt_plan(m, CASES[i - 1]),
@@ -272,7 +312,9 @@ fn variant_plan(v: Variant) -> Plan {
     }
     let mut p = spec("ch6-case1");
     match v {
-        Variant::Te(..) | Variant::Est(..) | Variant::Alt(..) => unreachable!(),
+        Variant::Te(..) | Variant::Est(..) | Variant::Alt(..) | Variant::Seed(..) => {
+            unreachable!()
+        }
         Variant::Fr(fr) => p.map.fr_per_m2 = per_km2_to_per_m2(fr),
         Variant::Rp(_) | Variant::Hdc(_) => {
             let Guidance::PointSearch(g) = &mut p.vehicles[0].guidance else {
@@ -543,6 +585,11 @@ fn all() -> &'static All {
         for te in [6.0, SPEC_T_E] {
             jobs.push((Some(Variant::Alt(PREVIOUS, AltOf::CaseAt(3, te))), CASES[2]));
         }
+        for seed in NOISE_SEEDS {
+            for j in seed_jobs() {
+                jobs.push((Some(Variant::Seed(seed, j)), j.spec_name()));
+            }
+        }
         let outs: Vec<(Option<Variant>, Out)> = std::thread::scope(|sc| {
             let hs: Vec<_> = jobs
                 .iter()
@@ -793,7 +840,8 @@ fn holds_14(o: &Out) -> bool {
 }
 
 /// Claim 15 (cases 3 and 5): slower target → the UAV at Vmin inside the proximity circle.
-/// Reproduced at the specs' T_e = 9 s ([`SPEC_T_E`]). At 3 s (Ch. 7's period) the same specs
+/// Holds at the specs' T_e = 9 s ([`SPEC_T_E`]) and seeds, but at few other noise seeds
+/// (`verdicts_over_noise_seeds_measured`, row 15). At 3 s (Ch. 7's period) the same specs
 /// fly above Vmin: the §5.1 speed estimate is the mean of the (5.4) measurement, above Vmin
 /// there (the cause, `speed_measurement_bias_of_a_stopped_target`).
 #[test]
@@ -999,28 +1047,143 @@ fn uav_exposure_below_the_target_s() {
 }
 
 fn table_6_1() -> Vec<(f64, &'static Out)> {
-    let mut v: Vec<(f64, &Out)> = RP_KM[..4]
-        .iter()
-        .map(|&r| (r, point(Variant::Rp(r))))
-        .collect();
-    v.insert(3, (7.5, case(1)));
-    v
+    table_6_1_at(None)
 }
 
 fn table_6_2() -> Vec<(f64, &'static Out)> {
-    let mut v: Vec<(f64, &Out)> = vec![(PI / 4.0, case(1))];
+    table_6_2_at(None)
+}
+
+fn table_6_3() -> Vec<(f64, &'static Out)> {
+    table_6_3_at(None)
+}
+
+/// The flight `j` at noise seed `seed` (`None`: the specs' own seeds).
+fn at(seed: Option<u64>, j: Job) -> &'static Out {
+    match (seed, j) {
+        (Some(s), _) => point(Variant::Seed(s, j)),
+        (None, Job::Case(i)) => case(i),
+        (None, Job::Rp(r)) => point(Variant::Rp(r)),
+        (None, Job::Hdc(h)) => point(Variant::Hdc(h)),
+        (None, Job::Fr(fr)) => point(Variant::Fr(fr)),
+    }
+}
+
+fn table_6_1_at(seed: Option<u64>) -> Vec<(f64, &'static Out)> {
+    let mut v: Vec<(f64, &Out)> = RP_KM[..4]
+        .iter()
+        .map(|&r| (r, at(seed, Job::Rp(r))))
+        .collect();
+    v.insert(3, (7.5, at(seed, Job::Case(1))));
+    v
+}
+
+fn table_6_2_at(seed: Option<u64>) -> Vec<(f64, &'static Out)> {
+    let mut v: Vec<(f64, &Out)> = vec![(PI / 4.0, at(seed, Job::Case(1)))];
     for h in &HDC[1..] {
-        v.push((*h, point(Variant::Hdc(*h))));
+        v.push((*h, at(seed, Job::Hdc(*h))));
     }
     v
 }
 
-fn table_6_3() -> Vec<(f64, &'static Out)> {
-    let mut v: Vec<(f64, &Out)> = vec![(0.0028, case(1))];
+fn table_6_3_at(seed: Option<u64>) -> Vec<(f64, &'static Out)> {
+    let mut v: Vec<(f64, &Out)> = vec![(0.0028, at(seed, Job::Case(1)))];
     for fr in FR {
-        v.push((fr, point(Variant::Fr(fr))));
+        v.push((fr, at(seed, Job::Fr(fr))));
     }
     v
+}
+
+/// Every flight a verdict of claims 13–22 needs: the five cases, Tables 6.1–6.3's columns,
+/// r_p 10 km (claim 19) and ψ* π/3 (claim 20).
+fn seed_jobs() -> Vec<Job> {
+    let mut v: Vec<Job> = (1..=5).map(Job::Case).collect();
+    v.extend(RP_KM.iter().map(|&r| Job::Rp(r)));
+    v.extend(HDC.iter().map(|&h| Job::Hdc(h)));
+    v.extend(FR.iter().map(|&fr| Job::Fr(fr)));
+    v
+}
+
+/// Claims 13–22 in order.
+const CLAIM_IDS: [&str; 10] = ["13", "14", "15", "16", "17", "18", "19", "20", "21", "22"];
+
+/// Which of claims 13–22 hold at noise seed `seed` (`None`: the specs' own), by the rows' rules.
+fn claims_at_seed(seed: Option<u64>) -> [bool; 10] {
+    let c = |i| at(seed, Job::Case(i));
+    [
+        holds_13(c(1)),
+        holds_14(c(2)),
+        holds_15(c(3), c(5)),
+        holds_16(c(4)),
+        (1..=5).all(|i| c(i).bad_cmds == 0 && c(i).max_f_over_fr < 1.05),
+        holds_18(&table_6_1_at(seed)),
+        !at(seed, Job::Rp(10.0)).lost.is_empty(),
+        holds_20(&table_6_2_at(seed), at(seed, Job::Hdc(PI / 3.0))),
+        holds_21(&table_6_3_at(seed)),
+        (1..=5).all(|i| holds_22(c(i))),
+    ]
+}
+
+/// For each of claims 13–22, at how many of [`NOISE_SEEDS`] its rule holds.
+fn seed_counts() -> [usize; 10] {
+    let mut n = [0; 10];
+    for seed in NOISE_SEEDS {
+        for (k, ok) in claims_at_seed(Some(seed)).into_iter().enumerate() {
+            n[k] += ok as usize;
+        }
+    }
+    n
+}
+
+/// Claim `id`'s count over [`NOISE_SEEDS`].
+fn seeds_holding(id: &str) -> usize {
+    seed_counts()[CLAIM_IDS.iter().position(|&c| c == id).expect("claim id")]
+}
+
+/// Row `id`'s verdict: its rule at the specs' seeds (`at_spec`) and at [`SEEDS_NEEDED`] or
+/// more of [`NOISE_SEEDS`].
+fn robust(id: &str, at_spec: bool) -> bool {
+    at_spec && seeds_holding(id) >= SEEDS_NEEDED
+}
+
+/// The measured column's seed clause of row `id`.
+fn seed_text(id: &str) -> String {
+    format!(
+        "; the same flights with the noise seeds 1–20 (sensor noise only): the rule holds at {} of 20",
+        seeds_holding(id)
+    )
+}
+
+/// The cause of a row whose rule holds at the specs' seeds but not at most others.
+fn seed_cause(id: &str) -> String {
+    format!(
+        "across noise realizations: the rule holds at the specs' own seeds (measured above) but at only {} of 20 other sensor-noise seeds, on the same map and parameters. The map was searched at the specs' seeds (ch6.rs `TE_SEARCH`), so the search selected the noise realization along with the design: what holds is that realization's behaviour, not the algorithm's on this map (rule: the specs' seeds and at least {SEEDS_NEEDED} of 20)",
+        seeds_holding(id)
+    )
+}
+
+/// Claims 13–22 over other sensor-noise seeds ([`NOISE_SEEDS`]), as measured: the claims that
+/// the map search made hold at the specs' seeds (15, 16 and Tables 6.1 and 6.2) hold at few of
+/// them; the losses (14, 19), the constraints (17) and the exposure ratio (22) hold at most or
+/// all; 13 and 21 at none. A change that makes one of them robust (or breaks one) fails here.
+#[test]
+fn verdicts_over_noise_seeds_measured() {
+    let n = seed_counts();
+    let spec = claims_at_seed(None);
+    eprintln!("claims 13–22 at the specs' seeds {spec:?}, over 20 noise seeds {n:?}");
+    for (k, id) in CLAIM_IDS.iter().enumerate() {
+        let expect_robust = matches!(*id, "14" | "17" | "19" | "22");
+        assert_eq!(
+            n[k] >= SEEDS_NEEDED,
+            expect_robust,
+            "claim {id}: {} of 20",
+            n[k]
+        );
+    }
+    for id in ["15", "16", "18", "20"] {
+        let k = CLAIM_IDS.iter().position(|&c| c == id).unwrap();
+        assert!(spec[k], "claim {id} at the specs' seeds");
+    }
 }
 
 fn decreasing(v: &[f64]) -> bool {
@@ -1082,8 +1245,9 @@ fn pi_frac(a: f64) -> String {
     format!("π/{:.0}", PI / a)
 }
 
-/// Table 6.1 (claim 18): TEL and length both decrease as r_p grows from 0.5 to 8 km, and no
-/// column loses the target for good (the source's flights are 85–91 km long).
+/// Table 6.1 (claim 18) at the specs' seed: TEL and length both decrease as r_p grows from 0.5
+/// to 8 km, and no column loses the target for good (the source's flights are 85–91 km long).
+/// At few other noise seeds (`verdicts_over_noise_seeds_measured`, row 18).
 #[test]
 fn table_6_1_measured() {
     let (m, ok) = claim_18();
@@ -1151,7 +1315,8 @@ fn claim_21() -> (String, bool) {
     )
 }
 
-/// Table 6.2 (claim 20): TEL increases as ψ* shrinks from π/4 to π/36 with the length within
+/// Table 6.2 (claim 20) at the specs' seed (at few other noise seeds: row 20): TEL increases as
+/// ψ* shrinks from π/4 to π/36 with the length within
 /// 5 %, no column losing the target for good, and the target lost for good above π/4 (π/3).
 #[test]
 fn table_6_2_measured() {
@@ -1485,6 +1650,21 @@ fn fidelity_rows_of_ch6() {
             test: "ch6::uav_exposure_below_the_target_s",
         },
     ];
+    // Every verdict of the chapter is flown again at other sensor-noise seeds: a row holds only
+    // if its rule holds at the specs' seeds and at most of those ([`robust`]).
+    let rows: Vec<fidelity::Claim> = rows
+        .into_iter()
+        .map(|mut r| {
+            let at_spec = r.reproduced;
+            r.measured.push_str(&seed_text(r.id));
+            r.test = format!("{}, ch6::verdicts_over_noise_seeds_measured", r.test).leak();
+            r.reproduced = robust(r.id, at_spec);
+            if at_spec && !r.reproduced {
+                r.cause = seed_cause(r.id).leak();
+            }
+            r
+        })
+        .collect();
     fidelity::check_section(
         "ch6",
         "[Z] Ch. 6 — point search (specs/ch6-case1..5.mission; Tables 6.1–6.3 swept on case 1)",
@@ -1493,7 +1673,8 @@ fn fidelity_rows_of_ch6() {
 }
 
 /// Claim 16 (case 4): the target stops inside a restricted region and the UAV circles its
-/// boundary at Vmin. Reproduced at T_e = 9 s; at 3 s the (5.4) bias keeps it above Vmin.
+/// boundary at Vmin. Holds at T_e = 9 s at the specs' seed, but at few other noise seeds
+/// (`verdicts_over_noise_seeds_measured`, row 16); at 3 s the (5.4) bias keeps it above Vmin.
 #[test]
 fn case_4_circles_measured() {
     let o = case(4);

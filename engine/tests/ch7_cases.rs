@@ -314,6 +314,11 @@ fn gradient_update_is_about_ten_times_cheaper() {
 }
 
 fn claim_24() -> bool {
+    claim_24_of(&m)
+}
+
+/// Claim 24's rule on the metrics `m(case, who)` of one set of the three flights.
+fn claim_24_of(m: &dyn Fn(usize, &str) -> M) -> bool {
     let c = |i, w| m(i, w).telr;
     c(1, "new") < c(1, "old")
         && c(3, "new") < c(3, "old")
@@ -321,6 +326,81 @@ fn claim_24() -> bool {
 }
 
 fn claim_25() -> bool {
+    claim_25_of(&m)
+}
+
+/// The other sensor-noise seeds (the mission seed; map and parameters the specs') the three
+/// cases are flown again with for Table 7.3's claims 24 and 25. The map was searched at the
+/// specs' seeds (`MAP_SEARCH`), so a comparison that holds there may be that noise
+/// realization's: those rows are "reproduced" only if the rule holds at the specs' seeds and at
+/// `SEEDS_NEEDED` or more of these. The other Ch. 7 rows are judged at the specs' seeds only.
+const NOISE_SEEDS: std::ops::RangeInclusive<u64> = 1..=10;
+/// Half of `NOISE_SEEDS`.
+const SEEDS_NEEDED: usize = 5;
+
+/// Per seed of `NOISE_SEEDS`, the metrics of (case, new/old), cases 1–3.
+fn seed_metrics() -> &'static Vec<[[M; 2]; 3]> {
+    static S: OnceLock<Vec<[[M; 2]; 3]>> = OnceLock::new();
+    S.get_or_init(|| {
+        let jobs: Vec<(u64, usize)> = NOISE_SEEDS
+            .flat_map(|s| (0..3).map(move |i| (s, i)))
+            .collect();
+        // Two workers over the jobs (the machine's cores).
+        let next = std::sync::atomic::AtomicUsize::new(0);
+        let outs: Vec<std::sync::Mutex<Option<[M; 2]>>> =
+            jobs.iter().map(|_| std::sync::Mutex::new(None)).collect();
+        std::thread::scope(|sc| {
+            for _ in 0..2 {
+                sc.spawn(|| {
+                    loop {
+                        let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                        let Some(&(seed, i)) = jobs.get(k) else { break };
+                        let mut p = plan(CASES[i], true);
+                        p.seed = seed;
+                        let f = fly(&p).expect("flyable");
+                        *outs[k].lock().unwrap() = Some([metrics(&f, "new"), metrics(&f, "old")]);
+                    }
+                });
+            }
+        });
+        let outs: Vec<[M; 2]> = outs
+            .into_iter()
+            .map(|m| m.into_inner().unwrap().expect("flown"))
+            .collect();
+        outs.chunks(3).map(|c| [c[0], c[1], c[2]]).collect()
+    })
+}
+
+/// At how many of `NOISE_SEEDS` claims 24 and 25's rules hold.
+fn seed_counts() -> [usize; 2] {
+    let mut n = [0; 2];
+    for sm in seed_metrics() {
+        let m = |case: usize, who: &str| sm[case - 1][usize::from(who == "old")];
+        n[0] += claim_24_of(&m) as usize;
+        n[1] += claim_25_of(&m) as usize;
+    }
+    n
+}
+
+/// Claims 24 and 25 over other sensor-noise seeds, as measured: neither holds at half of them
+/// (claim 24 holds at the specs' seeds, at none of the 10 others: case 2's old TELR is far above
+/// the new one's there). A change that makes one robust fails here.
+#[test]
+fn table_7_3_over_noise_seeds_measured() {
+    let n = seed_counts();
+    eprintln!("claims 24, 25 over the noise seeds: {n:?}");
+    for sm in seed_metrics() {
+        eprintln!(
+            "  {:?}",
+            sm.map(|c| c.map(|x| (x.telr * 1000.0).round() / 1000.0))
+        );
+    }
+    assert!(n[0] < SEEDS_NEEDED && n[1] < SEEDS_NEEDED, "{n:?}");
+    assert!(claim_24());
+}
+
+/// Claim 25's rule on the metrics `m(case, who)` of one set of the three flights.
+fn claim_25_of(m: &dyn Fn(usize, &str) -> M) -> bool {
     let (o1, n1, o2, n2, o3, n3) = (
         m(1, "old"),
         m(1, "new"),
@@ -1165,6 +1245,34 @@ fn fidelity_rows_of_ch7() {
             test: "ch7_cases::commands_feasible_and_followed",
         },
     ];
+    // Table 7.3's rows are flown again at other sensor-noise seeds (`NOISE_SEEDS`).
+    let n = seed_counts();
+    let rows: Vec<fidelity::Claim> = rows
+        .into_iter()
+        .map(|mut r| {
+            if let Some(k) = ["24", "25"].iter().position(|&c| c == r.id) {
+                let at_spec = r.reproduced;
+                r.measured.push_str(&format!(
+                    "; the same three flights with the noise seeds 1–{} (sensor noise only): the rule holds at {} of {}",
+                    NOISE_SEEDS.end(),
+                    n[k],
+                    NOISE_SEEDS.end()
+                ));
+                r.reproduced = at_spec && n[k] >= SEEDS_NEEDED;
+                if at_spec && !r.reproduced {
+                    r.cause = format!(
+                        "across noise realizations: the rule holds at the specs' seeds (measured above) but at only {} of {} other sensor-noise seeds, on the same map and parameters (at them case 2's old TELR is far above the new one's). The map was searched at the specs' seeds (`MAP_SEARCH`), so the search selected the noise realization along with the design: what holds is that realization's behaviour, not the algorithms' on this map (rule: the specs' seeds and at least {SEEDS_NEEDED} of {})",
+                        n[k],
+                        NOISE_SEEDS.end(),
+                        NOISE_SEEDS.end()
+                    )
+                    .leak();
+                }
+                r.test = format!("{}, ch7_cases::table_7_3_over_noise_seeds_measured", r.test).leak();
+            }
+            r
+        })
+        .collect();
     fidelity::check_section(
         "ch7",
         "[Z] Ch. 7 — gradient search vs point search (specs/ch7-case1..3.mission)",

@@ -619,6 +619,120 @@ fn holds_39(o: &Outcome) -> bool {
     o.enlarged_then_shrunk.iter().any(|&b| b) && o.above_init.iter().all(|&a| a < 0.5)
 }
 
+/// Claims 33–40, the rows that the sweep's flights decide.
+const SEED_IDS: [&str; 8] = ["33", "34", "35", "36", "37", "38", "39", "40"];
+
+/// Claims 33–40 by their rows' rules on one set of flights: the cooperative sweep over `K_TC`,
+/// centred and side-by-side.
+fn claims_of(coop: &[Outcome], centred: &Outcome, side: &Outcome) -> [bool; 8] {
+    let k0 = &coop[0];
+    let c = &coop[SPEC];
+    let one_keeps = |o: &Outcome| (0..2).filter(|&m| keeps(o, m)).count() == 1;
+    [
+        coop.iter().chain([centred, side]).all(|o| total(o) < 1.0),
+        coop.windows(2).all(|w| total(&w[0]) > total(&w[1])),
+        total(centred) > total(side),
+        K_TC.iter()
+            .zip(coop)
+            .all(|(k, o)| *k <= 0.3 || (total(o) < total(centred) && total(o) < total(side))),
+        k0.final_radius_m.iter().all(|&r| r <= R_MIN + 1e-6)
+            && k0.mean_track_dist_m.iter().all(|&d| d < 2.0 * R_CA)
+            && k0.sep_violated_at_s.is_none(),
+        coop.iter().all(|o| (0..2).all(|m| keeps(o, m))) && one_keeps(centred) && one_keeps(side),
+        holds_39(c),
+        [centred, side]
+            .iter()
+            .all(|n| len(c) < len(n) && total(c) < total(n)),
+    ]
+}
+
+/// The other sensor-noise seeds (the mission seed; the map and every parameter the spec's) the
+/// flights of claims 33–40 are flown again with. The map was searched at the spec's seed
+/// (`MAP_SEARCH`), so a claim that holds there may be that noise realization's: a row is
+/// "reproduced" only if its rule holds at the spec's seed and at `SEEDS_NEEDED` or more of
+/// these. Ten seeds (80 flights) keep the test within CI's budget.
+const NOISE_SEEDS: std::ops::RangeInclusive<u64> = 1..=10;
+/// Half of `NOISE_SEEDS`.
+const SEEDS_NEEDED: usize = 5;
+
+/// Per seed of `NOISE_SEEDS`, claims 33–40 by their rows' rules.
+fn seed_claims() -> &'static Vec<[bool; 8]> {
+    static C: OnceLock<Vec<[bool; 8]>> = OnceLock::new();
+    C.get_or_init(|| {
+        let mut plans: Vec<Plan> = vec![];
+        for seed in NOISE_SEEDS {
+            for &k in &K_TC {
+                plans.push(with(CoopMode::Cooperative, k, true));
+            }
+            plans.push(with(CoopMode::Centred, K_TC[SPEC], true));
+            plans.push(with(CoopMode::SideBySide, K_TC[SPEC], true));
+            for p in plans.iter_mut().rev().take(K_TC.len() + 2) {
+                p.seed = seed;
+            }
+        }
+        // Two workers over the list (the machine's cores; one thread per flight would hold
+        // every flight's memory at once).
+        let next = std::sync::atomic::AtomicUsize::new(0);
+        let outs: Vec<std::sync::Mutex<Option<Outcome>>> =
+            plans.iter().map(|_| std::sync::Mutex::new(None)).collect();
+        std::thread::scope(|sc| {
+            for _ in 0..2 {
+                sc.spawn(|| {
+                    loop {
+                        let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                        let Some(p) = plans.get(i) else { break };
+                        let o = measure(&fly(p).expect("flies"));
+                        *outs[i].lock().unwrap() = Some(o);
+                    }
+                });
+            }
+        });
+        let outs: Vec<Outcome> = outs
+            .into_iter()
+            .map(|m| m.into_inner().unwrap().expect("flown"))
+            .collect();
+        outs.chunks(K_TC.len() + 2)
+            .map(|f| claims_of(&f[..K_TC.len()], &f[K_TC.len()], &f[K_TC.len() + 1]))
+            .collect()
+    })
+}
+
+/// For each of claims 33–40, at how many of `NOISE_SEEDS` its rule holds.
+fn seed_counts() -> [usize; 8] {
+    let mut n = [0; 8];
+    for c in seed_claims() {
+        for (k, ok) in c.iter().enumerate() {
+            n[k] += *ok as usize;
+        }
+    }
+    n
+}
+
+/// Claims 33–40 over other sensor-noise seeds, as measured: claims 33 (every total below 1) and
+/// 39 (the disks grow only temporarily) hold at most of them; 34 (the total falls with K_tc), 35
+/// (centred above side-by-side) and 37 (K_dc = 1 on the track, apart) hold at the spec's seed
+/// but at fewer than half; 36, 38 and 40 at none (`MEASURED_ROBUST`). A change that makes one of
+/// them robust (or breaks one) fails here.
+#[test]
+fn verdicts_over_noise_seeds_measured() {
+    let n = seed_counts();
+    let s = sweep();
+    let spec = claims_of(&s.coop, &s.centred, &s.side);
+    eprintln!("claims 33–40 at the spec's seed {spec:?}, over the noise seeds {n:?}");
+    for (k, id) in SEED_IDS.iter().enumerate() {
+        assert_eq!(
+            n[k] >= SEEDS_NEEDED,
+            MEASURED_ROBUST.contains(id),
+            "claim {id}: {} of {}",
+            n[k],
+            NOISE_SEEDS.end()
+        );
+    }
+}
+
+/// The claims of `SEED_IDS` whose rule holds at `SEEDS_NEEDED` or more noise seeds, as measured.
+const MEASURED_ROBUST: [&str; 2] = ["33", "39"];
+
 // ------------------------------------------------------------------------------------ claims
 //
 // Measured (α = 4.2e-12, a_j = 5 m, K_e = 0.0004; numbers printed with `--nocapture`): total
@@ -1463,20 +1577,9 @@ fn fidelity_rows_of_ch8() {
     let s = sweep();
     let c = &s.coop[SPEC];
     let k0 = &s.coop[0];
-    let monotone = s.coop.windows(2).all(|w| total(&w[0]) > total(&w[1]));
-    let all_below_one = s
-        .coop
-        .iter()
-        .chain([&s.centred, &s.side])
-        .all(|o| total(o) < 1.0);
+    let spec = claims_of(&s.coop, &s.centred, &s.side);
+    let rule = |id: &str| spec[SEED_IDS.iter().position(|&c| c == id).expect("claim id")];
     let cross = crossover(s);
-    let sep_kept_k0 = k0.sep_violated_at_s.is_none();
-    let radii_min = k0.final_radius_m.iter().all(|&r| r <= R_MIN + 1e-6);
-    let on_track = k0.mean_track_dist_m.iter().all(|&d| d < 2.0 * R_CA);
-    let both_keep = |o: &Outcome| (0..2).all(|m| keeps(o, m));
-    let one_keeps = |o: &Outcome| (0..2).filter(|&m| keeps(o, m)).count() == 1;
-    let coop_keeps = s.coop.iter().all(both_keep);
-    let noncoop_lose = one_keeps(&s.centred) && one_keeps(&s.side);
     let pct = |a: f64| format!("{:.0} %", 100.0 * a);
     let f4 = measure_four();
     let when = |t: Option<f64>| t.map_or("never".to_string(), |t| format!("{t:.0} s"));
@@ -1560,7 +1663,7 @@ fn fidelity_rows_of_ch8() {
                 s.coop[1].telr[0],
                 s.coop[1].telr[1]
             ),
-            reproduced: all_below_one,
+            reproduced: rule("33"),
             cause: format!(
                 "at or above 1: {:?} (measured column); the cause on this map was not isolated",
                 at_or_above_one(s)
@@ -1582,7 +1685,7 @@ fn fidelity_rows_of_ch8() {
                     .collect::<Vec<_>>()
                     .join(", ")
             ),
-            reproduced: monotone,
+            reproduced: rule("34"),
             cause: format!(
                 "the total falls from K_tc 0 to 1 overall, but not at every step: {rises_text}. \
                  Read: at the rise the waypoints are no more exposed (mean f_min) while the flown \
@@ -1601,7 +1704,7 @@ fn fidelity_rows_of_ch8() {
                 total(&s.centred),
                 total(&s.side)
             ),
-            reproduced: total(&s.centred) > total(&s.side),
+            reproduced: rule("35"),
             cause: "",
             test: "coop::centred_above_side_by_side",
         },
@@ -1634,9 +1737,7 @@ fn fidelity_rows_of_ch8() {
                 pct(s.scaled_alpha[SPEC].above_init[1]),
                 s.scaled_alpha[SPEC].enlarged_then_shrunk
             ),
-            reproduced: K_TC.iter().zip(&s.coop).all(|(k, o)| {
-                *k <= 0.3 || (total(o) < total(&s.centred) && total(o) < total(&s.side))
-            }),
+            reproduced: rule("36"),
             cause: format!(
                 "{}. Units checked: f in per m², d in m, α = \
                  mean f_min / mean d_min of the fixed-disk flight, so α·d_min and f_min are of one order \
@@ -1699,7 +1800,7 @@ fn fidelity_rows_of_ch8() {
                 s.truth_k0.mean_dist_m[0],
                 s.truth_k0.mean_dist_m[1]
             ),
-            reproduced: radii_min && on_track && sep_kept_k0,
+            reproduced: rule("37"),
             cause: "",
             test: "coop::k_dc_one_drives_both_radii_to_the_minimum, coop::collision_radius_is_kept_when_cooperating",
         },
@@ -1719,7 +1820,7 @@ fn fidelity_rows_of_ch8() {
                 keep_list(&keeps_relayed),
                 no_link_text(s)
             ),
-            reproduced: coop_keeps && noncoop_lose,
+            reproduced: rule("38"),
             cause: {
                 let who = |f: &dyn Fn(&Outcome, usize) -> bool, m: usize| {
                     let k: Vec<f64> = K_TC
@@ -1770,7 +1871,7 @@ fn fidelity_rows_of_ch8() {
                 100.0 * c.above_init[1],
                 c.enlarged_then_shrunk
             ),
-            reproduced: holds_39(c),
+            reproduced: rule("39"),
             cause: "",
             test: "coop::disks_grow_only_temporarily",
         },
@@ -1788,9 +1889,7 @@ fn fidelity_rows_of_ch8() {
                 len(&s.side) / 1000.0,
                 total(&s.side)
             ),
-            reproduced: [&s.centred, &s.side]
-                .iter()
-                .all(|n| len(c) < len(n) && total(c) < total(n)),
+            reproduced: rule("40"),
             cause: {
                 let cmp = |n: &Outcome, what: &str| {
                     format!(
@@ -1865,6 +1964,35 @@ fn fidelity_rows_of_ch8() {
             test: "coop::pdf_subset_changes_the_result_measured",
         },
     ];
+    // The verdicts of claims 33–40 are flown again at other sensor-noise seeds: a row holds only
+    // if its rule holds at the spec's seed and at most of those (`NOISE_SEEDS`).
+    let n = seed_counts();
+    let rows: Vec<Claim> = rows
+        .into_iter()
+        .map(|mut r| {
+            if let Some(k) = SEED_IDS.iter().position(|&c| c == r.id) {
+                let at_spec = r.reproduced;
+                r.measured.push_str(&format!(
+                    "; the same flights with the noise seeds 1–{} (sensor noise only): the rule holds at {} of {}",
+                    NOISE_SEEDS.end(),
+                    n[k],
+                    NOISE_SEEDS.end()
+                ));
+                r.reproduced = at_spec && n[k] >= SEEDS_NEEDED;
+                if at_spec && !r.reproduced {
+                    r.cause = format!(
+                        "across noise realizations: the rule holds at the spec's seed (measured above) but at only {} of {} other sensor-noise seeds, on the same map and parameters. The map was searched at the spec's seed (`MAP_SEARCH`), so the search selected the noise realization along with the design: what holds is that realization's behaviour, not the algorithm's on this map (rule: the spec's seed and at least {SEEDS_NEEDED} of {})",
+                        n[k],
+                        NOISE_SEEDS.end(),
+                        NOISE_SEEDS.end()
+                    )
+                    .leak();
+                }
+                r.test = format!("{}, coop::verdicts_over_noise_seeds_measured", r.test).leak();
+            }
+            r
+        })
+        .collect();
     fidelity::check_section(
         "ch8",
         "[Z] Ch. 8 — cooperative tracking (specs/ch8-coop.mission, ch8-noncoop.mission, ch8-four.mission)",

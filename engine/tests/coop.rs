@@ -650,8 +650,9 @@ fn claims_of(coop: &[Outcome], centred: &Outcome, side: &Outcome) -> [bool; 8] {
 /// flights of claims 33–40 are flown again with. The map was searched at the spec's seed
 /// (`MAP_SEARCH`), so a claim that holds there may be that noise realization's: a row is
 /// "reproduced" only if its rule holds at the spec's seed and at `SEEDS_NEEDED` or more of
-/// these. Ten seeds (80 flights) keep the test within CI's budget.
-const NOISE_SEEDS: std::ops::RangeInclusive<u64> = 1..=10;
+/// these. Ten seeds (80 flights) keep the test within CI's budget; they start above the spec's
+/// own seed (8).
+const NOISE_SEEDS: std::ops::RangeInclusive<u64> = 11..=20;
 /// Half of `NOISE_SEEDS`.
 const SEEDS_NEEDED: usize = 5;
 
@@ -725,7 +726,7 @@ fn verdicts_over_noise_seeds_measured() {
             MEASURED_ROBUST.contains(id),
             "claim {id}: {} of {}",
             n[k],
-            NOISE_SEEDS.end()
+            NOISE_SEEDS.clone().count()
         );
     }
 }
@@ -1973,18 +1974,19 @@ fn fidelity_rows_of_ch8() {
             if let Some(k) = SEED_IDS.iter().position(|&c| c == r.id) {
                 let at_spec = r.reproduced;
                 r.measured.push_str(&format!(
-                    "; the same flights with the noise seeds 1–{} (sensor noise only): the rule holds at {} of {}",
+                    "; the same flights with the noise seeds {}–{} (sensor noise only): the rule holds at {} of {}",
+                    NOISE_SEEDS.start(),
                     NOISE_SEEDS.end(),
                     n[k],
-                    NOISE_SEEDS.end()
+                    NOISE_SEEDS.clone().count()
                 ));
                 r.reproduced = at_spec && n[k] >= SEEDS_NEEDED;
                 if at_spec && !r.reproduced {
                     r.cause = format!(
                         "across noise realizations: the rule holds at the spec's seed (measured above) but at only {} of {} other sensor-noise seeds, on the same map and parameters. The map was searched at the spec's seed (`MAP_SEARCH`), so the search selected the noise realization along with the design: what holds is that realization's behaviour, not the algorithm's on this map (rule: the spec's seed and at least {SEEDS_NEEDED} of {})",
                         n[k],
-                        NOISE_SEEDS.end(),
-                        NOISE_SEEDS.end()
+                        NOISE_SEEDS.clone().count(),
+                        NOISE_SEEDS.clone().count()
                     )
                     .leak();
                 }

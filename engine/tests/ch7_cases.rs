@@ -12,6 +12,8 @@
 mod ch7;
 #[path = "common/fidelity.rs"]
 mod fidelity;
+#[path = "common/workers.rs"]
+mod workers;
 
 use ch7::{CASES, spec_plan, spec_text};
 use sortie_engine::plan::{Guidance, Plan};
@@ -345,28 +347,12 @@ fn seed_metrics() -> &'static Vec<[[M; 2]; 3]> {
         let jobs: Vec<(u64, usize)> = NOISE_SEEDS
             .flat_map(|s| (0..3).map(move |i| (s, i)))
             .collect();
-        // Two workers over the jobs (the machine's cores).
-        let next = std::sync::atomic::AtomicUsize::new(0);
-        let outs: Vec<std::sync::Mutex<Option<[M; 2]>>> =
-            jobs.iter().map(|_| std::sync::Mutex::new(None)).collect();
-        std::thread::scope(|sc| {
-            for _ in 0..2 {
-                sc.spawn(|| {
-                    loop {
-                        let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                        let Some(&(seed, i)) = jobs.get(k) else { break };
-                        let mut p = plan(CASES[i], true);
-                        p.seed = seed;
-                        let f = fly(&p).expect("flyable");
-                        *outs[k].lock().unwrap() = Some([metrics(&f, "new"), metrics(&f, "old")]);
-                    }
-                });
-            }
+        let outs = workers::on_two_workers(&jobs, |&(seed, i)| {
+            let mut p = plan(CASES[i], true);
+            p.seed = seed;
+            let f = fly(&p).expect("flyable");
+            [metrics(&f, "new"), metrics(&f, "old")]
         });
-        let outs: Vec<[M; 2]> = outs
-            .into_iter()
-            .map(|m| m.into_inner().unwrap().expect("flown"))
-            .collect();
         outs.chunks(3).map(|c| [c[0], c[1], c[2]]).collect()
     })
 }

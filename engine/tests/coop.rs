@@ -20,6 +20,8 @@
 mod fidelity;
 #[path = "common/specs.rs"]
 mod specs;
+#[path = "common/workers.rs"]
+mod workers;
 
 use std::sync::OnceLock;
 
@@ -671,27 +673,7 @@ fn seed_claims() -> &'static Vec<[bool; 8]> {
                 p.seed = seed;
             }
         }
-        // Two workers over the list (the machine's cores; one thread per flight would hold
-        // every flight's memory at once).
-        let next = std::sync::atomic::AtomicUsize::new(0);
-        let outs: Vec<std::sync::Mutex<Option<Outcome>>> =
-            plans.iter().map(|_| std::sync::Mutex::new(None)).collect();
-        std::thread::scope(|sc| {
-            for _ in 0..2 {
-                sc.spawn(|| {
-                    loop {
-                        let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                        let Some(p) = plans.get(i) else { break };
-                        let o = measure(&fly(p).expect("flies"));
-                        *outs[i].lock().unwrap() = Some(o);
-                    }
-                });
-            }
-        });
-        let outs: Vec<Outcome> = outs
-            .into_iter()
-            .map(|m| m.into_inner().unwrap().expect("flown"))
-            .collect();
+        let outs = workers::on_two_workers(&plans, |p| measure(&fly(p).expect("flies")));
         outs.chunks(K_TC.len() + 2)
             .map(|f| claims_of(&f[..K_TC.len()], &f[K_TC.len()], &f[K_TC.len() + 1]))
             .collect()

@@ -65,8 +65,26 @@ fn flights() -> &'static Flights {
     })
 }
 
+thread_local! {
+    /// The noise seed [`flight`] serves inside [`at_seed`] (`None`: the specs' own flights).
+    static SEED: std::cell::Cell<Option<u64>> = const { std::cell::Cell::new(None) };
+}
+
+/// Case `case` as specified, or inside [`at_seed`] the same spec at that noise seed.
 fn flight(case: usize) -> &'static Flight {
-    &flights().cases[case - 1]
+    match SEED.get() {
+        None => &flights().cases[case - 1],
+        Some(s) => &seed_flights()[(s - NOISE_SEEDS.start()) as usize][case - 1],
+    }
+}
+
+/// `f` evaluated with [`flight`] serving noise seed `seed`'s flights, so the rows' own rules
+/// (every helper reads the flights through [`flight`]) judge that realization unchanged.
+fn at_seed<T>(seed: u64, f: impl FnOnce() -> T) -> T {
+    SEED.set(Some(seed));
+    let r = f();
+    SEED.set(None);
+    r
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -316,33 +334,24 @@ fn gradient_update_is_about_ten_times_cheaper() {
 }
 
 fn claim_24() -> bool {
-    claim_24_of(&m)
-}
-
-/// Claim 24's rule on the metrics `m(case, who)` of one set of the three flights.
-fn claim_24_of(m: &dyn Fn(usize, &str) -> M) -> bool {
     let c = |i, w| m(i, w).telr;
     c(1, "new") < c(1, "old")
         && c(3, "new") < c(3, "old")
         && (c(2, "new") / c(2, "old") - 1.0).abs() <= 0.15
 }
 
-fn claim_25() -> bool {
-    claim_25_of(&m)
-}
-
 /// The other sensor-noise seeds (the mission seed; map and parameters the specs') the three
-/// cases are flown again with for Table 7.3's claims 24 and 25. The map was searched at the
-/// specs' seeds (`MAP_SEARCH`), so a comparison that holds there may be that noise
-/// realization's: those rows are "reproduced" only if the rule holds at the specs' seeds and at
-/// `SEEDS_NEEDED` or more of these. The other Ch. 7 rows are judged at the specs' seeds only.
+/// cases are flown again with. The map was searched at the specs' seeds (71–73, `MAP_SEARCH`),
+/// so a claim that holds there may be that noise realization's: the rows of `SEED_IDS` are
+/// "reproduced" only if their rule holds at the specs' seeds and at `SEEDS_NEEDED` or more of
+/// these. Claims 26 and 31 (their own flights and designed maps) are judged at the specs' seeds.
 const NOISE_SEEDS: std::ops::RangeInclusive<u64> = 1..=10;
 /// Half of `NOISE_SEEDS`.
 const SEEDS_NEEDED: usize = 5;
 
-/// Per seed of `NOISE_SEEDS`, the metrics of (case, new/old), cases 1–3.
-fn seed_metrics() -> &'static Vec<[[M; 2]; 3]> {
-    static S: OnceLock<Vec<[[M; 2]; 3]>> = OnceLock::new();
+/// Per seed of `NOISE_SEEDS`, cases 1–3 (the averaging on, as specified).
+fn seed_flights() -> &'static Vec<Vec<Flight>> {
+    static S: OnceLock<Vec<Vec<Flight>>> = OnceLock::new();
     S.get_or_init(|| {
         let jobs: Vec<(u64, usize)> = NOISE_SEEDS
             .flat_map(|s| (0..3).map(move |i| (s, i)))
@@ -350,43 +359,75 @@ fn seed_metrics() -> &'static Vec<[[M; 2]; 3]> {
         let outs = workers::on_two_workers(&jobs, |&(seed, i)| {
             let mut p = plan(CASES[i], true);
             p.seed = seed;
-            let f = fly(&p).expect("flyable");
-            [metrics(&f, "new"), metrics(&f, "old")]
+            fly(&p).expect("flyable")
         });
-        outs.chunks(3).map(|c| [c[0], c[1], c[2]]).collect()
+        let mut outs = outs.into_iter();
+        NOISE_SEEDS
+            .map(|_| outs.by_ref().take(3).collect())
+            .collect()
     })
 }
 
-/// At how many of `NOISE_SEEDS` claims 24 and 25's rules hold.
-fn seed_counts() -> [usize; 2] {
-    let mut n = [0; 2];
-    for sm in seed_metrics() {
-        let m = |case: usize, who: &str| sm[case - 1][usize::from(who == "old")];
-        n[0] += claim_24_of(&m) as usize;
-        n[1] += claim_25_of(&m) as usize;
+/// The rows judged over the noise seeds, in the order of [`claims_now`].
+const SEED_IDS: [&str; 8] = ["23", "24", "25", "27", "28", "29", "30", "32"];
+
+/// The rules of the rows of [`SEED_IDS`] on the flights [`flight`] serves now.
+fn claims_now() -> [bool; 8] {
+    let (wn, _, _) = work(2, "new");
+    let (wo, _, _) = work(2, "old");
+    let (share37, hdc) = rare_states();
+    let (bad, _, lag) = feasibility();
+    [
+        (5.0..=20.0).contains(&(wo / wn)),
+        claim_24(),
+        claim_25(),
+        claim_27(),
+        inside_share(3, "new", STOP1) > 0.8
+            && inside_share(3, "old", STOP1) < inside_share(3, "new", STOP1),
+        claim_29(&stop_2()),
+        share37 < 0.05 && hdc > 135.0,
+        bad == 0 && lag < 3.0,
+    ]
+}
+
+/// For each row of [`SEED_IDS`], at how many of `NOISE_SEEDS` its rule holds.
+fn seed_counts() -> [usize; 8] {
+    let mut n = [0; 8];
+    for seed in NOISE_SEEDS {
+        for (k, ok) in at_seed(seed, claims_now).into_iter().enumerate() {
+            n[k] += ok as usize;
+        }
     }
     n
 }
 
-/// Claims 24 and 25 over other sensor-noise seeds, as measured: neither holds at half of them
-/// (claim 24 holds at the specs' seeds, at none of the 10 others: case 2's old TELR is far above
-/// the new one's there). A change that makes one robust fails here.
+/// The rows of [`SEED_IDS`] over other sensor-noise seeds, as measured (`MEASURED_ROBUST`: the
+/// rows whose rule holds at half of them or more): the cost ratio (23), the stopped-target
+/// loiter (28), the rare States 3/7 (30) and feasibility (32) hold at most; Table 7.3's TELR
+/// comparison (24) holds at the specs' seeds and at none of the others (case 2's old TELR is
+/// far above the new one's there), the old heading's oscillation (27) and the loiter outside
+/// A_r (29) at few. A change that makes one robust (or breaks one) fails here.
 #[test]
-fn table_7_3_over_noise_seeds_measured() {
+fn verdicts_over_noise_seeds_measured() {
     let n = seed_counts();
-    eprintln!("claims 24, 25 over the noise seeds: {n:?}");
-    for sm in seed_metrics() {
-        eprintln!(
-            "  {:?}",
-            sm.map(|c| c.map(|x| (x.telr * 1000.0).round() / 1000.0))
+    eprintln!(
+        "claims {SEED_IDS:?} at the specs' seeds {:?}, over the noise seeds {n:?}",
+        claims_now()
+    );
+    for (k, id) in SEED_IDS.iter().enumerate() {
+        assert_eq!(
+            n[k] >= SEEDS_NEEDED,
+            MEASURED_ROBUST.contains(id),
+            "claim {id}: {} of 10",
+            n[k]
         );
     }
-    assert!(n[0] < SEEDS_NEEDED && n[1] < SEEDS_NEEDED, "{n:?}");
-    assert!(claim_24());
 }
 
-/// Claim 25's rule on the metrics `m(case, who)` of one set of the three flights.
-fn claim_25_of(m: &dyn Fn(usize, &str) -> M) -> bool {
+/// The rows of [`SEED_IDS`] whose rule holds at `SEEDS_NEEDED` or more noise seeds, as measured.
+const MEASURED_ROBUST: [&str; 4] = ["23", "28", "30", "32"];
+
+fn claim_25() -> bool {
     let (o1, n1, o2, n2, o3, n3) = (
         m(1, "old"),
         m(1, "new"),
@@ -1095,6 +1136,8 @@ fn fidelity_rows_of_ch7() {
     let (bad, n_cmd, lag) = feasibility();
     let s2 = stop_2();
     let ang = minimum_angles_deg();
+    let spec = claims_now();
+    let rule = |id: &str| spec[SEED_IDS.iter().position(|&c| c == id).expect("claim id")];
     let rows = vec![
         fidelity::Claim {
             id: "23",
@@ -1104,7 +1147,7 @@ fn fidelity_rows_of_ch7() {
                 "case 2, PTEM threat-sum evaluations per update (counted, not timed): new {wn:.1} (every update), old {wo:.1} ({wolo}–{wohi}), ratio {:.1}",
                 wo / wn
             ),
-            reproduced: (5.0..=20.0).contains(&(wo / wn)),
+            reproduced: rule("23"),
             cause: "",
             test: "ch7_cases::gradient_update_is_about_ten_times_cheaper",
         },
@@ -1118,7 +1161,7 @@ fn fidelity_rows_of_ch7() {
                 r2(case_2_g9_far().0),
                 r2(case_2_g9_far().1)
             ),
-            reproduced: claim_24(),
+            reproduced: rule("24"),
             cause: "",
             test: "ch7_cases::table_7_3_measured, ch7_cases::case_2_closeness_needs_the_designed_g9",
         },
@@ -1127,7 +1170,7 @@ fn fidelity_rows_of_ch7() {
             source: "Table 7.3 ★",
             source_figure: "old better in LR and TIPR in cases 1 and 2; new better in both in case 3 (LR 1.78 vs 1.90; TIPR 0.68 vs 0.65)",
             measured: (1..=3).map(table_row).collect::<Vec<_>>().join("; "),
-            reproduced: claim_25(),
+            reproduced: rule("25"),
             cause: Box::leak(format!("four of the six comparisons hold (case 3's LR nearly tied); case 1's LR is reversed (the new UAV, kilometres behind after r1 with K_e = 0.0004, flies no proximity orbit, row 26; the source's LR_N = 1.11 itself needs a mean position error of ~13 km at that K_e, row 26); case 2's TIPR is reversed: {}. At equal mean distance the old point search (Ch. 6, no tangent flight on C_p) falls outside r_p for longer while both orbit at Vmin around the 10 m/s target; the new one's tangent blend (7.23–7.26) keeps it inside, as §7.2's narrative of the new algorithm says. Why the source's old algorithm stays within r_p 91 % of the time is not established (the Ch. 6 point search is outside this work). Not a matter of the designed map either: on none of the designs of row 24's map search that kept the claims reproduced today did case 1's LR or case 2's TIPR comparison hold (case 2's held only where the new UAV lost the slow target, with States 3/7 above 5 %)", case2_wander_text()).into_boxed_str()),
             test: "ch7_cases::table_7_3_measured, ch7_cases::case_2_wander_measured",
         },
@@ -1155,7 +1198,7 @@ fn fidelity_rows_of_ch7() {
                 reversals(flight(2), "old", &OSC_WINDOWS),
                 reversals(flight(2), "new", &OSC_WINDOWS)
             ),
-            reproduced: claim_27(),
+            reproduced: rule("27"),
             cause: "",
             test: "ch7_cases::case_2_oscillation_measured",
         },
@@ -1168,8 +1211,7 @@ fn fidelity_rows_of_ch7() {
                 inside_share(3, "new", STOP1),
                 inside_share(3, "old", STOP1)
             ),
-            reproduced: inside_share(3, "new", STOP1) > 0.8
-                && inside_share(3, "old", STOP1) < inside_share(3, "new", STOP1),
+            reproduced: rule("28"),
             cause: "",
             test: "ch7_cases::case_3_stops_measured",
         },
@@ -1188,7 +1230,7 @@ fn fidelity_rows_of_ch7() {
                 s2.old_end.1,
                 small_free_part_text()
             ),
-            reproduced: claim_29(&s2),
+            reproduced: rule("29"),
             cause: "the new UAV leaves the free part of the disk and follows r4's fr contour away (see the measured column's trace of the previous r4)",
             test: "ch7_cases::case_3_stops_measured, ch7_cases::case_3_small_free_part_traced",
         },
@@ -1200,7 +1242,7 @@ fn fidelity_rows_of_ch7() {
                 "states 3/7 in {:.1} % of the new algorithm's updates (cases 1–3); mean ψ_HDC at the case-3 first stop {hdc:.1}°",
                 share37 * 100.0
             ),
-            reproduced: share37 < 0.05 && hdc > 135.0,
+            reproduced: rule("30"),
             cause: "",
             test: "ch7_cases::state_3_is_rare_and_the_hdc_relaxes",
         },
@@ -1226,20 +1268,20 @@ fn fidelity_rows_of_ch7() {
             measured: format!(
                 "{bad} of {n_cmd} commands infeasible (cases 1–3, both algorithms); largest heading lag at an update's end {lag:.2}°"
             ),
-            reproduced: bad == 0 && lag < 3.0,
+            reproduced: rule("32"),
             cause: "",
             test: "ch7_cases::commands_feasible_and_followed",
         },
     ];
-    // Table 7.3's rows are flown again at other sensor-noise seeds (`NOISE_SEEDS`).
+    // The rows of `SEED_IDS` are flown again at other sensor-noise seeds (`NOISE_SEEDS`).
     let n = seed_counts();
     let rows: Vec<fidelity::Claim> = rows
         .into_iter()
         .map(|mut r| {
-            if let Some(k) = ["24", "25"].iter().position(|&c| c == r.id) {
+            if let Some(k) = SEED_IDS.iter().position(|&c| c == r.id) {
                 let at_spec = r.reproduced;
                 r.measured.push_str(&format!(
-                    "; the same three flights with the noise seeds 1–{} (sensor noise only): the rule holds at {} of {}",
+                    "; the three cases flown with the noise seeds 1–{} (sensor noise only): the rule holds at {} of {}",
                     NOISE_SEEDS.end(),
                     n[k],
                     NOISE_SEEDS.end()
@@ -1247,14 +1289,14 @@ fn fidelity_rows_of_ch7() {
                 r.reproduced = at_spec && n[k] >= SEEDS_NEEDED;
                 if at_spec && !r.reproduced {
                     r.cause = format!(
-                        "across noise realizations: the rule holds at the specs' seeds (measured above) but at only {} of {} other sensor-noise seeds, on the same map and parameters (at them case 2's old TELR is far above the new one's). The map was searched at the specs' seeds (`MAP_SEARCH`), so the search selected the noise realization along with the design: what holds is that realization's behaviour, not the algorithms' on this map (rule: the specs' seeds and at least {SEEDS_NEEDED} of {})",
+                        "across noise realizations: the rule holds at the specs' seeds (measured above) but at only {} of {} other sensor-noise seeds, on the same map and parameters. The map was searched at the specs' seeds (`MAP_SEARCH`), so the search selected the noise realization along with the design: what holds is that realization's behaviour, not the algorithms' on this map (rule: the specs' seeds and at least {SEEDS_NEEDED} of {})",
                         n[k],
                         NOISE_SEEDS.end(),
                         NOISE_SEEDS.end()
                     )
                     .leak();
                 }
-                r.test = format!("{}, ch7_cases::table_7_3_over_noise_seeds_measured", r.test).leak();
+                r.test = format!("{}, ch7_cases::verdicts_over_noise_seeds_measured", r.test).leak();
             }
             r
         })

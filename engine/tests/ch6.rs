@@ -1135,33 +1135,6 @@ fn seed_counts() -> [usize; 10] {
     n
 }
 
-/// Claim `id`'s count over [`NOISE_SEEDS`].
-fn seeds_holding(id: &str) -> usize {
-    seed_counts()[CLAIM_IDS.iter().position(|&c| c == id).expect("claim id")]
-}
-
-/// Row `id`'s verdict: its rule at the specs' seeds (`at_spec`) and at [`SEEDS_NEEDED`] or
-/// more of [`NOISE_SEEDS`].
-fn robust(id: &str, at_spec: bool) -> bool {
-    at_spec && seeds_holding(id) >= SEEDS_NEEDED
-}
-
-/// The measured column's seed clause of row `id`.
-fn seed_text(id: &str) -> String {
-    format!(
-        "; the same flights with the noise seeds 1–20 (sensor noise only): the rule holds at {} of 20",
-        seeds_holding(id)
-    )
-}
-
-/// The cause of a row whose rule holds at the specs' seeds but not at most others.
-fn seed_cause(id: &str) -> String {
-    format!(
-        "across noise realizations: the rule holds at the specs' own seeds (measured above) but at only {} of 20 other sensor-noise seeds, on the same map and parameters. The map was searched at the specs' seeds (ch6.rs `TE_SEARCH`), so the search selected the noise realization along with the design: what holds is that realization's behaviour, not the algorithm's on this map (rule: the specs' seeds and at least {SEEDS_NEEDED} of 20)",
-        seeds_holding(id)
-    )
-}
-
 /// Claims 13–22 over other sensor-noise seeds ([`NOISE_SEEDS`]), as measured: the claims that
 /// the map search made hold at the specs' seeds (15, 16 and Tables 6.1 and 6.2) hold at few of
 /// them; the losses (14, 19), the constraints (17) and the exposure ratio (22) hold at most or
@@ -1650,21 +1623,20 @@ fn fidelity_rows_of_ch6() {
             test: "ch6::uav_exposure_below_the_target_s",
         },
     ];
-    // Every verdict of the chapter is flown again at other sensor-noise seeds: a row holds only
-    // if its rule holds at the specs' seeds and at most of those ([`robust`]).
-    let rows: Vec<fidelity::Claim> = rows
-        .into_iter()
-        .map(|mut r| {
-            let at_spec = r.reproduced;
-            r.measured.push_str(&seed_text(r.id));
-            r.test = format!("{}, ch6::verdicts_over_noise_seeds_measured", r.test).leak();
-            r.reproduced = robust(r.id, at_spec);
-            if at_spec && !r.reproduced {
-                r.cause = seed_cause(r.id).leak();
-            }
-            r
-        })
-        .collect();
+    // Every verdict of the chapter is flown again at other sensor-noise seeds.
+    let rows = fidelity::judge_over_seeds(
+        rows,
+        &fidelity::SeedScan {
+            ids: &CLAIM_IDS,
+            counts: &seed_counts(),
+            seeds: NOISE_SEEDS,
+            needed: SEEDS_NEEDED,
+            own: "the specs' own seeds",
+            flights: "the same flights",
+            search: "ch6.rs `TE_SEARCH`",
+            test: "ch6::verdicts_over_noise_seeds_measured",
+        },
+    );
     fidelity::check_section(
         "ch6",
         "[Z] Ch. 6 — point search (specs/ch6-case1..5.mission; Tables 6.1–6.3 swept on case 1)",

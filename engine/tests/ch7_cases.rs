@@ -1274,33 +1274,19 @@ fn fidelity_rows_of_ch7() {
         },
     ];
     // The rows of `SEED_IDS` are flown again at other sensor-noise seeds (`NOISE_SEEDS`).
-    let n = seed_counts();
-    let rows: Vec<fidelity::Claim> = rows
-        .into_iter()
-        .map(|mut r| {
-            if let Some(k) = SEED_IDS.iter().position(|&c| c == r.id) {
-                let at_spec = r.reproduced;
-                r.measured.push_str(&format!(
-                    "; the three cases flown with the noise seeds 1–{} (sensor noise only): the rule holds at {} of {}",
-                    NOISE_SEEDS.end(),
-                    n[k],
-                    NOISE_SEEDS.end()
-                ));
-                r.reproduced = at_spec && n[k] >= SEEDS_NEEDED;
-                if at_spec && !r.reproduced {
-                    r.cause = format!(
-                        "across noise realizations: the rule holds at the specs' seeds (measured above) but at only {} of {} other sensor-noise seeds, on the same map and parameters. The map was searched at the specs' seeds (`MAP_SEARCH`), so the search selected the noise realization along with the design: what holds is that realization's behaviour, not the algorithms' on this map (rule: the specs' seeds and at least {SEEDS_NEEDED} of {})",
-                        n[k],
-                        NOISE_SEEDS.end(),
-                        NOISE_SEEDS.end()
-                    )
-                    .leak();
-                }
-                r.test = format!("{}, ch7_cases::verdicts_over_noise_seeds_measured", r.test).leak();
-            }
-            r
-        })
-        .collect();
+    let rows = fidelity::judge_over_seeds(
+        rows,
+        &fidelity::SeedScan {
+            ids: &SEED_IDS,
+            counts: &seed_counts(),
+            seeds: NOISE_SEEDS,
+            needed: SEEDS_NEEDED,
+            own: "the specs' seeds",
+            flights: "the three cases flown",
+            search: "`MAP_SEARCH`",
+            test: "ch7_cases::verdicts_over_noise_seeds_measured",
+        },
+    );
     fidelity::check_section(
         "ch7",
         "[Z] Ch. 7 — gradient search vs point search (specs/ch7-case1..3.mission)",

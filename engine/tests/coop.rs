@@ -1949,34 +1949,19 @@ fn fidelity_rows_of_ch8() {
     ];
     // The verdicts of claims 33–40 are flown again at other sensor-noise seeds: a row holds only
     // if its rule holds at the spec's seed and at most of those (`NOISE_SEEDS`).
-    let n = seed_counts();
-    let rows: Vec<Claim> = rows
-        .into_iter()
-        .map(|mut r| {
-            if let Some(k) = SEED_IDS.iter().position(|&c| c == r.id) {
-                let at_spec = r.reproduced;
-                r.measured.push_str(&format!(
-                    "; the same flights with the noise seeds {}–{} (sensor noise only): the rule holds at {} of {}",
-                    NOISE_SEEDS.start(),
-                    NOISE_SEEDS.end(),
-                    n[k],
-                    NOISE_SEEDS.clone().count()
-                ));
-                r.reproduced = at_spec && n[k] >= SEEDS_NEEDED;
-                if at_spec && !r.reproduced {
-                    r.cause = format!(
-                        "across noise realizations: the rule holds at the spec's seed (measured above) but at only {} of {} other sensor-noise seeds, on the same map and parameters. The map was searched at the spec's seed (`MAP_SEARCH`), so the search selected the noise realization along with the design: what holds is that realization's behaviour, not the algorithm's on this map (rule: the spec's seed and at least {SEEDS_NEEDED} of {})",
-                        n[k],
-                        NOISE_SEEDS.clone().count(),
-                        NOISE_SEEDS.clone().count()
-                    )
-                    .leak();
-                }
-                r.test = format!("{}, coop::verdicts_over_noise_seeds_measured", r.test).leak();
-            }
-            r
-        })
-        .collect();
+    let rows = fidelity::judge_over_seeds(
+        rows,
+        &fidelity::SeedScan {
+            ids: &SEED_IDS,
+            counts: &seed_counts(),
+            seeds: NOISE_SEEDS,
+            needed: SEEDS_NEEDED,
+            own: "the spec's seed",
+            flights: "the same flights",
+            search: "`MAP_SEARCH`",
+            test: "coop::verdicts_over_noise_seeds_measured",
+        },
+    );
     fidelity::check_section(
         "ch8",
         "[Z] Ch. 8 — cooperative tracking (specs/ch8-coop.mission, ch8-noncoop.mission, ch8-four.mission)",

@@ -91,6 +91,60 @@ fn sections(text: &str) -> Vec<(String, String)> {
     out
 }
 
+/// A chapter's rows flown again at other sensor-noise seeds (the mission seed; the map and
+/// every parameter the spec's). The chapters' maps were searched at their specs' own seeds, so
+/// a claim that holds there may be that noise realization's: [`judge_over_seeds`] keeps a row
+/// "reproduced" only if its rule holds at the specs' own seeds and at `needed` or more of
+/// `seeds`.
+pub struct SeedScan<'a> {
+    /// The rows judged, and at how many of `seeds` each one's rule holds (same order).
+    pub ids: &'a [&'static str],
+    pub counts: &'a [usize],
+    pub seeds: std::ops::RangeInclusive<u64>,
+    pub needed: usize,
+    /// How the chapter names its own seeds ("the spec's seed"), the flights flown again ("the
+    /// same flights") and its map's search ("`MAP_SEARCH`").
+    pub own: &'a str,
+    pub flights: &'a str,
+    pub search: &'a str,
+    /// The test that asserts the counts.
+    pub test: &'a str,
+}
+
+/// `rows` with the rows of `scan.ids` judged over the seeds: each gets the count in its measured
+/// column and `scan.test` beside its test; one whose rule holds at the specs' own seeds but at
+/// fewer than `scan.needed` others differs, with that as its cause.
+pub fn judge_over_seeds(rows: Vec<Claim>, scan: &SeedScan) -> Vec<Claim> {
+    let n = scan.seeds.clone().count();
+    rows.into_iter()
+        .map(|mut r| {
+            let Some(k) = scan.ids.iter().position(|&c| c == r.id) else {
+                return r;
+            };
+            let held = scan.counts[k];
+            let at_spec = r.reproduced;
+            r.measured.push_str(&format!(
+                "; {} with the noise seeds {}–{} (sensor noise only): the rule holds at {held} of {n}",
+                scan.flights,
+                scan.seeds.start(),
+                scan.seeds.end()
+            ));
+            r.reproduced = at_spec && held >= scan.needed;
+            if at_spec && !r.reproduced {
+                r.cause = format!(
+                    "across noise realizations: the rule holds at {own} (measured above) but at only {held} of {n} other sensor-noise seeds, on the same map and parameters. The map was searched at {own} ({}), so the search selected the noise realization along with the design: what holds is that realization's behaviour, not the algorithm's on this map (rule: {own} and at least {} of {n})",
+                    scan.search,
+                    scan.needed,
+                    own = scan.own
+                )
+                .leak();
+            }
+            r.test = format!("{}, {}", r.test, scan.test).leak();
+            r
+        })
+        .collect()
+}
+
 /// Compare section `name` of `docs/fidelity.md` with `rows`; rewrite it under `SORTIE_BLESS=1`,
 /// fail when stale otherwise.
 pub fn check_section(name: &str, title: &str, rows: &[Claim]) {

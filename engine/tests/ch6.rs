@@ -1633,7 +1633,8 @@ fn fidelity_rows_of_ch6() {
             needed: SEEDS_NEEDED,
             own: "the specs' own seeds",
             flights: "the same flights",
-            search: "ch6.rs `TE_SEARCH`",
+            fixed: "map",
+            search: Some("ch6.rs `TE_SEARCH`"),
             test: "ch6::verdicts_over_noise_seeds_measured",
         },
     );

@@ -1283,7 +1283,8 @@ fn fidelity_rows_of_ch7() {
             needed: SEEDS_NEEDED,
             own: "the specs' seeds",
             flights: "the three cases flown",
-            search: "`MAP_SEARCH`",
+            fixed: "map",
+            search: Some("`MAP_SEARCH`"),
             test: "ch7_cases::verdicts_over_noise_seeds_measured",
         },
     );

@@ -1454,6 +1454,11 @@ struct FourMeasure {
 
 fn measure_four() -> FourMeasure {
     let (p, f, control) = four();
+    measure_four_of(p, f, control)
+}
+
+/// Claim 41's figures of one flight of `p` and its control (`p` without the collision terms).
+fn measure_four_of(p: &Plan, f: &Flight, control: &Flight) -> FourMeasure {
     let r_ca = p.map.collision.as_ref().expect("collision radius").radius_m;
     let min_sep = closest_approach(f, &FOUR);
     let min_sep_without = closest_approach(control, &FOUR);
@@ -1493,6 +1498,45 @@ fn measure_four() -> FourMeasure {
         spread_then_m,
         start_dist_km,
     }
+}
+
+/// Claim 41's rule: the four converge on the region, never come inside r_ca, and the control
+/// does.
+fn holds_41(m: &FourMeasure) -> bool {
+    m.together_at_s.is_some() && m.min_sep.0 >= m.r_ca && m.min_sep_without.0 < m.r_ca
+}
+
+/// At how many of `NOISE_SEEDS` claim 41's rule holds: `ch8-four` and its control flown with
+/// each seed (the sensor noise of the four members; starts, disks and parameters the spec's).
+fn four_seed_count() -> usize {
+    static N: OnceLock<usize> = OnceLock::new();
+    *N.get_or_init(|| {
+        let mut plans = vec![];
+        for seed in NOISE_SEEDS {
+            let mut p = specs::spec_plan("ch8-four");
+            p.seed = seed;
+            let mut q = p.clone();
+            q.map.collision = None;
+            plans.push(p);
+            plans.push(q);
+        }
+        let flights = workers::on_two_workers(&plans, |p| fly(p).expect("ch8-four flies"));
+        plans
+            .chunks(2)
+            .zip(flights.chunks(2))
+            .filter(|(p, f)| holds_41(&measure_four_of(&p[0], &f[0], &f[1])))
+            .count()
+    })
+}
+
+/// Claim 41 over other sensor-noise seeds, as measured: it holds at every one of them (the
+/// members' noise moves their paths by tens of metres; the closest approach stays above r_ca
+/// and the control's below it).
+#[test]
+fn four_keep_the_collision_radius_over_noise_seeds() {
+    let n = four_seed_count();
+    eprintln!("claim 41 over the noise seeds: {n} of 10");
+    assert!(n >= SEEDS_NEEDED, "claim 41: {n} of 10");
 }
 
 /// Claim 41: the four members of `specs/ch8-four.mission`, starting 6 km out on four sides and
@@ -1909,9 +1953,7 @@ fn fidelity_rows_of_ch8() {
                 f4.min_sep_without.2,
                 f4.min_sep_without.1
             ),
-            reproduced: f4.together_at_s.is_some()
-                && f4.min_sep.0 >= f4.r_ca
-                && f4.min_sep_without.0 < f4.r_ca,
+            reproduced: holds_41(&f4),
             cause: "",
             test: "coop::four_converging_uavs_keep_the_collision_radius",
         },
@@ -1958,8 +2000,24 @@ fn fidelity_rows_of_ch8() {
             needed: SEEDS_NEEDED,
             own: "the spec's seed",
             flights: "the same flights",
-            search: "`MAP_SEARCH`",
+            fixed: "map",
+            search: Some("`MAP_SEARCH`"),
             test: "coop::verdicts_over_noise_seeds_measured",
+        },
+    );
+    // Claim 41's own spec (ch8-four, seed 41) flown again at the same seeds.
+    let rows = fidelity::judge_over_seeds(
+        rows,
+        &fidelity::SeedScan {
+            ids: &["41"],
+            counts: &[four_seed_count()],
+            seeds: NOISE_SEEDS,
+            needed: SEEDS_NEEDED,
+            own: "ch8-four's seed",
+            flights: "ch8-four and its control flown",
+            fixed: "starts, disks",
+            search: None,
+            test: "coop::four_keep_the_collision_radius_over_noise_seeds",
         },
     );
     fidelity::check_section(

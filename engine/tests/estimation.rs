@@ -32,10 +32,10 @@ struct Run {
     pos_err_after_loss: f64,
 }
 
-fn fly(est: &mut dyn TargetEstimator) -> Run {
+fn fly(est: &mut dyn TargetEstimator, seed: u64) -> Run {
     let te = 3.0;
     let sigma = 20.0;
-    let mut noise = Noise::new(5, "target-1");
+    let mut noise = Noise::new(seed, "target-1");
     let mut heading_err = vec![];
     let mut pos_err_after_loss = 0.0;
     let mut k = 1;
@@ -76,10 +76,10 @@ fn settle_time(r: &Run, tol: f64) -> f64 {
 }
 
 /// Mean |V̂ − V| over 600–700 s (before the loss), m/s.
-fn speed_error(est: &mut dyn TargetEstimator) -> f64 {
+fn speed_error(est: &mut dyn TargetEstimator, seed: u64) -> f64 {
     let te = 3.0;
     let sigma = 20.0;
-    let mut noise = Noise::new(5, "target-1");
+    let mut noise = Noise::new(seed, "target-1");
     let (mut sum, mut n) = (0.0, 0);
     let mut k = 1;
     while (k as f64) * te <= 700.0 {
@@ -111,18 +111,18 @@ struct EstimatorMeasure {
     speed_err: [f64; 2],
 }
 
-fn measure_estimators() -> EstimatorMeasure {
+fn measure_estimators(seed: u64) -> EstimatorMeasure {
     let tol = 5f64.to_radians();
     let (ro, rn) = (
-        fly(&mut HeadingSpeedEstimator::new(10)),
-        fly(&mut PositionEstimator::new(30)),
+        fly(&mut HeadingSpeedEstimator::new(10), seed),
+        fly(&mut PositionEstimator::new(30), seed),
     );
     EstimatorMeasure {
         settle: [settle_time(&ro, tol), settle_time(&rn, tol)],
         drift: [ro.pos_err_after_loss, rn.pos_err_after_loss],
         speed_err: [
-            speed_error(&mut HeadingSpeedEstimator::new(10)),
-            speed_error(&mut PositionEstimator::new(30)),
+            speed_error(&mut HeadingSpeedEstimator::new(10), seed),
+            speed_error(&mut PositionEstimator::new(30), seed),
         ],
     }
 }
@@ -131,7 +131,7 @@ fn measure_estimators() -> EstimatorMeasure {
 /// error is smaller, and after the loss its prediction drifts less (oracle: the true law).
 #[test]
 fn position_estimator_converges_faster_and_drifts_less() {
-    let m = measure_estimators();
+    let m = measure_estimators(OWN_SEEDS[0]);
     println!(
         "settle old {} s new {} s; drift at 760 s old {:.1} m new {:.1} m; speed error old {:.2} new {:.2} m/s",
         m.settle[0], m.settle[1], m.drift[0], m.drift[1], m.speed_err[0], m.speed_err[1]
@@ -202,8 +202,8 @@ struct FusionMeasure {
     quadratic_mean: [f64; 2],
 }
 
-fn measure_fusion() -> FusionMeasure {
-    let j = fitting_errors(11, false);
+fn measure_fusion(seed: u64) -> FusionMeasure {
+    let j = fitting_errors(seed, false);
     let full: Vec<_> = j[49..].to_vec();
     let n = full.len() as f64;
     let mean = [
@@ -211,22 +211,94 @@ fn measure_fusion() -> FusionMeasure {
         full.iter().map(|x| x.1).sum::<f64>() / n,
     ];
     let share = |v: &[(f64, f64)]| v.iter().filter(|x| x.1 < x.0).count() as f64 / v.len() as f64;
-    let (mut qa, mut qf, mut qn) = (0.0, 0.0, 0.0);
-    for seed in 0..200 {
-        for x in &fitting_errors(1000 + seed, true)[49..] {
-            qa += x.0;
-            qf += x.1;
-            qn += 1.0;
-        }
-    }
     FusionMeasure {
         mean,
         share_full: share(&full),
         share_all: share(&j[3..]),
         rise: [j[9].0, j[49].0],
         peak: j.iter().map(|x| x.0.max(x.1)).fold(0.0, f64::max),
-        quadratic_mean: [qa / qn, qf / qn],
+        quadratic_mean: *quadratic_means(),
     }
+}
+
+/// Mean J* alone / fused at full windows on the quadratic target over 200 seeds (1000–1199):
+/// the same for every [`measure_fusion`] seed, so computed once.
+fn quadratic_means() -> &'static [f64; 2] {
+    static Q: std::sync::OnceLock<[f64; 2]> = std::sync::OnceLock::new();
+    Q.get_or_init(|| {
+        let (mut qa, mut qf, mut qn) = (0.0, 0.0, 0.0);
+        for seed in 0..200 {
+            for x in &fitting_errors(1000 + seed, true)[49..] {
+                qa += x.0;
+                qf += x.1;
+                qn += 1.0;
+            }
+        }
+        [qa / qn, qf / qn]
+    })
+}
+
+/// The seeds the two Ch. 5 rows were first measured at: the §5.3 target's noise
+/// ([`measure_estimators`]) and the §5.4 law's ([`measure_fusion`]).
+const OWN_SEEDS: [u64; 2] = [5, 11];
+/// Other sensor-noise seeds the rows of claims 11 and 12 are measured again at (the target law,
+/// σ, T_e and windows unchanged; disjoint from [`OWN_SEEDS`]). A row is "reproduced" only if its
+/// rule holds at its own seed and at [`SEEDS_NEEDED`] or more of these.
+const NOISE_SEEDS: std::ops::RangeInclusive<u64> = 21..=40;
+/// Half of [`NOISE_SEEDS`].
+const SEEDS_NEEDED: usize = 10;
+
+/// Claim 11's rule: the §5.2 heading settles first, its speed error is smaller and its
+/// prediction drifts less after the loss.
+fn holds_11(e: &EstimatorMeasure) -> bool {
+    e.settle[1] < e.settle[0] && e.drift[1] < e.drift[0] && e.speed_err[1] < e.speed_err[0]
+}
+
+/// Claim 12's rule: fused below alone at every full-window update, J* rising while the window
+/// fills, and the quadratic target's means at the analytic n − 3 and 0.8 (n − 3) (within 3 %).
+fn holds_12(f: &FusionMeasure) -> bool {
+    f.share_full == 1.0
+        && f.rise[1] > 2.0 * f.rise[0]
+        && (f.quadratic_mean[0] - 47.0).abs() < 0.03 * 47.0
+        && (f.quadratic_mean[1] - 37.6).abs() < 0.03 * 37.6
+}
+
+/// Over [`NOISE_SEEDS`] on the §5.4 law: the least and the median share of full-window updates
+/// with the fused J* below the own one, and at how many seeds the fused mean is below.
+fn fusion_over_seeds() -> (f64, f64, usize) {
+    let f: Vec<FusionMeasure> = NOISE_SEEDS.map(measure_fusion).collect();
+    let mut share: Vec<f64> = f.iter().map(|m| m.share_full).collect();
+    share.sort_by(f64::total_cmp);
+    let median = (share[share.len() / 2 - 1] + share[share.len() / 2]) / 2.0;
+    let below = f.iter().filter(|m| m.mean[1] < m.mean[0]).count();
+    (share[0], median, below)
+}
+
+/// At how many of [`NOISE_SEEDS`] claims 11 and 12 hold.
+fn seed_counts() -> [usize; 2] {
+    let mut n = [0; 2];
+    for seed in NOISE_SEEDS {
+        n[0] += holds_11(&measure_estimators(seed)) as usize;
+        n[1] += holds_12(&measure_fusion(seed)) as usize;
+    }
+    n
+}
+
+/// Claims 11 and 12 over other noise seeds, as measured: 11 holds at most of them (where it
+/// fails, the single-instant drift at 760 s is what flips); 12's "every full-window update"
+/// holds at fewer than half (the fused J* exceeds the own one at a few updates of most
+/// realizations, though its mean is below at every seed). A change that moves either across
+/// half fails here.
+#[test]
+fn verdicts_over_noise_seeds_measured() {
+    let n = seed_counts();
+    eprintln!("claims 11, 12 over 20 noise seeds {n:?}");
+    assert!(holds_11(&measure_estimators(OWN_SEEDS[0])));
+    assert!(holds_12(&measure_fusion(OWN_SEEDS[1])));
+    assert!(n[0] >= SEEDS_NEEDED, "claim 11: {} of 20", n[0]);
+    assert!(n[1] < SEEDS_NEEDED, "claim 12: {} of 20", n[1]);
+    // The fused mean is below the own one at every seed: what fails is "at every update".
+    assert_eq!(fusion_over_seeds().2, 20);
 }
 
 /// Claim 12 (§5.4, Fig. 5.2): with fusion the fitting error is smaller at every full-window
@@ -234,7 +306,7 @@ fn measure_fusion() -> FusionMeasure {
 /// the analytic expectations n − 3 = 47 and 0.8 (n − 3) = 37.6 (within 3 %, 200 seeds).
 #[test]
 fn fusion_lowers_the_fitting_error() {
-    let m = measure_fusion();
+    let m = measure_fusion(OWN_SEEDS[1]);
     println!(
         "mean J* alone {:.1} fused {:.1}; share fused < alone {:.2} (full windows), {:.2} (all); rise {:?}; quadratic {:?}",
         m.mean[0], m.mean[1], m.share_full, m.share_all, m.rise, m.quadratic_mean
@@ -607,8 +679,8 @@ fn fidelity_rows_of_ch5_and_indect() {
 
 fn fidelity_rows_of_ch5() {
     use fidelity::Claim;
-    let e = measure_estimators();
-    let f = measure_fusion();
+    let e = measure_estimators(OWN_SEEDS[0]);
+    let f = measure_fusion(OWN_SEEDS[1]);
     let rows = vec![
         Claim {
             id: "11",
@@ -618,9 +690,7 @@ fn fidelity_rows_of_ch5() {
                 "target turning right, speed rising to 900 s, σ 20 m, Te 3 s, lost at 700 s (against the true law): heading within 5° from {:.0} s (§5.1, np 10) / {:.0} s (§5.2, window 30); mean speed error 600–700 s {:.2} / {:.2} m/s; position error at 760 s {:.0} / {:.0} m",
                 e.settle[0], e.settle[1], e.speed_err[0], e.speed_err[1], e.drift[0], e.drift[1]
             ),
-            reproduced: e.settle[1] < e.settle[0]
-                && e.drift[1] < e.drift[0]
-                && e.speed_err[1] < e.speed_err[0],
+            reproduced: holds_11(&e),
             cause: "",
             test: "estimation::position_estimator_converges_faster_and_drifts_less",
         },
@@ -639,15 +709,35 @@ fn fidelity_rows_of_ch5() {
                 f.peak,
                 f.quadratic_mean[0],
                 f.quadratic_mean[1]
-            ),
-            reproduced: f.share_full == 1.0
-                && f.rise[1] > 2.0 * f.rise[0]
-                && (f.quadratic_mean[0] - 47.0).abs() < 0.03 * 47.0
-                && (f.quadratic_mean[1] - 37.6).abs() < 0.03 * 37.6,
+            ) + &{
+                let (least, median, below) = fusion_over_seeds();
+                format!(
+                    "; the law at the noise seeds {}–{}: fused below alone at {:.0}–100 % of the full-window updates (median {:.0} %), mean J* fused below alone at {below} of 20",
+                    NOISE_SEEDS.start(),
+                    NOISE_SEEDS.end(),
+                    100.0 * least,
+                    100.0 * median
+                )
+            },
+            reproduced: holds_12(&f),
             cause: "",
             test: "estimation::fusion_lowers_the_fitting_error",
         },
     ];
+    let rows = fidelity::judge_over_seeds(
+        rows,
+        &fidelity::SeedScan {
+            ids: &["11", "12"],
+            counts: &seed_counts(),
+            seeds: NOISE_SEEDS,
+            needed: SEEDS_NEEDED,
+            own: "the rows' own seeds 5 and 11",
+            flights: "the same runs",
+            fixed: "target law",
+            search: None,
+            test: "estimation::verdicts_over_noise_seeds_measured",
+        },
+    );
     fidelity::check_section(
         "ch5",
         "[Z] Ch. 5 — estimators and data fusion (library: `HeadingSpeedEstimator`, `PositionEstimator`)",

@@ -91,11 +91,11 @@ fn sections(text: &str) -> Vec<(String, String)> {
     out
 }
 
-/// A chapter's rows flown again at other sensor-noise seeds (the mission seed; the map and
-/// every parameter the spec's). The chapters' maps were searched at their specs' own seeds, so
-/// a claim that holds there may be that noise realization's: [`judge_over_seeds`] keeps a row
-/// "reproduced" only if its rule holds at the specs' own seeds and at `needed` or more of
-/// `seeds`.
+/// A chapter's rows flown (or run) again at other sensor-noise seeds (the mission seed; the map,
+/// the target and every parameter the spec's). The chapters' maps were searched at their specs'
+/// own seeds, and every row was first measured at one seed, so a claim that holds there may be
+/// that noise realization's: [`judge_over_seeds`] keeps a row "reproduced" only if its rule
+/// holds at the own seeds and at `needed` or more of `seeds`.
 pub struct SeedScan<'a> {
     /// The rows judged, and at how many of `seeds` each one's rule holds (same order).
     pub ids: &'a [&'static str],
@@ -103,10 +103,12 @@ pub struct SeedScan<'a> {
     pub seeds: std::ops::RangeInclusive<u64>,
     pub needed: usize,
     /// How the chapter names its own seeds ("the spec's seed"), the flights flown again ("the
-    /// same flights") and its map's search ("`MAP_SEARCH`").
+    /// same flights"), what stays fixed ("map") and its map's search ("`MAP_SEARCH`"; `None`
+    /// where nothing was searched).
     pub own: &'a str,
     pub flights: &'a str,
-    pub search: &'a str,
+    pub fixed: &'a str,
+    pub search: Option<&'a str>,
     /// The test that asserts the counts.
     pub test: &'a str,
 }
@@ -131,9 +133,19 @@ pub fn judge_over_seeds(rows: Vec<Claim>, scan: &SeedScan) -> Vec<Claim> {
             ));
             r.reproduced = at_spec && held >= scan.needed;
             if at_spec && !r.reproduced {
+                let why = match scan.search {
+                    Some(search) => format!(
+                        "The map was searched at {own} ({search}), so the search selected the noise realization along with the design: what holds is that realization's behaviour, not the algorithm's on this map",
+                        own = scan.own
+                    ),
+                    None => format!(
+                        "What holds at {} is that realization's behaviour, not the algorithm's",
+                        scan.own
+                    ),
+                };
                 r.cause = format!(
-                    "across noise realizations: the rule holds at {own} (measured above) but at only {held} of {n} other sensor-noise seeds, on the same map and parameters. The map was searched at {own} ({}), so the search selected the noise realization along with the design: what holds is that realization's behaviour, not the algorithm's on this map (rule: {own} and at least {} of {n})",
-                    scan.search,
+                    "across noise realizations: the rule holds at {own} (measured above) but at only {held} of {n} other sensor-noise seeds, on the same {} and parameters. {why} (rule: {own} and at least {} of {n})",
+                    scan.fixed,
                     scan.needed,
                     own = scan.own
                 )

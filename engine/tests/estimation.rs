@@ -284,8 +284,8 @@ fn seed_counts() -> [usize; 2] {
     n
 }
 
-/// Claims 11 and 12 over other noise seeds, as measured: 11 holds at most of them (where it
-/// fails, the single-instant drift at 760 s is what flips); 12's "every full-window update"
+/// Claims 11 and 12 over other noise seeds, as measured: 11 holds at most of them (of the five
+/// seeds where it fails, four flip the single-instant drift at 760 s, one the speed error); 12's "every full-window update"
 /// holds at fewer than half (the fused J* exceeds the own one at a few updates of most
 /// realizations, though its mean is below at every seed). A change that moves either across
 /// half fails here.
@@ -560,8 +560,13 @@ mod indect_estimators {
     /// a target moving at constant velocity: the filtered positions' RMS error is below the raw
     /// fixes' over the second half of the track.
     /// The RMS errors (raw fixes, filtered) of that track, m.
-    pub fn smoothing_rms() -> (f64, f64) {
-        let mut g = Lcg(5);
+    /// The bearings' noise seed of claim 50's row.
+    pub const OWN_SEED: u64 = 5;
+
+    /// RMS position error of the raw fixes and of the filter over the second half of 300 s,
+    /// with bearing noise drawn from `seed`.
+    pub fn smoothing_rms(seed: u64) -> (f64, f64) {
+        let mut g = Lcg(seed);
         let uavs = [
             [-3000.0, -2000.0, 800.0],
             [3500.0, -1500.0, 900.0],
@@ -604,9 +609,26 @@ mod indect_estimators {
 
     #[test]
     fn kalman_smooths_triangulated_fixes() {
-        let (raw, filt) = smoothing_rms();
+        let (raw, filt) = smoothing_rms(OWN_SEED);
         println!("RMS error: raw fixes {raw:.1} m, filtered {filt:.1} m");
         assert!(filt < 0.5 * raw, "raw {raw} filtered {filt}");
+    }
+
+    /// At how many of `seeds` claim 50's rule (filtered RMS below half the raw) holds.
+    pub fn smoothing_seed_count(seeds: std::ops::RangeInclusive<u64>) -> usize {
+        seeds
+            .filter(|&s| {
+                let (raw, filt) = smoothing_rms(s);
+                filt < 0.5 * raw
+            })
+            .count()
+    }
+
+    /// Claim 50 over other bearing-noise seeds (`NOISE_SEEDS`), as measured: it holds at every
+    /// one of them.
+    #[test]
+    fn kalman_smooths_over_noise_seeds() {
+        assert_eq!(smoothing_seed_count(super::NOISE_SEEDS), 20);
     }
 }
 
@@ -748,7 +770,7 @@ fn fidelity_rows_of_ch5() {
 fn fidelity_rows_of_indect() {
     use fidelity::Claim;
     let (a, b) = (course_change(2.0), course_change(5.0));
-    let (raw, filt) = indect_estimators::smoothing_rms();
+    let (raw, filt) = indect_estimators::smoothing_rms(indect_estimators::OWN_SEED);
     let saa = indect::claims::measure_saa();
     let lv = indect::claims::measure_lvf();
     let ph = indect::claims::measure_phase();
@@ -898,6 +920,21 @@ fn fidelity_rows_of_indect() {
         },
     ];
     rows.sort_by_key(|r| r.id.parse::<u32>().unwrap());
+    // Claim 50 is the one INDECT row measured on noise drawn at one seed: run again at others.
+    let rows = fidelity::judge_over_seeds(
+        rows,
+        &fidelity::SeedScan {
+            ids: &["50"],
+            counts: &[indect_estimators::smoothing_seed_count(NOISE_SEEDS)],
+            seeds: NOISE_SEEDS,
+            needed: SEEDS_NEEDED,
+            own: "the row's own seed 5",
+            flights: "the same run",
+            fixed: "geometry",
+            search: None,
+            test: "estimation::indect_estimators::kalman_smooths_over_noise_seeds",
+        },
+    );
     fidelity::check_section(
         "indect",
         "[D] INDECT D2.6 — sense and avoid, estimators, stand-off, CMOMMT (§2.4, §3.1, §3.2, §4.2)",

@@ -166,6 +166,10 @@ const ALT_FILLER: [&str; 2] = [
 /// (`tests/regressions/ch6_map_search.py` with `TE=9`).
 const TE_SEARCH: &str = "search of 2026-12-25 at T_e = 9 s (tests/regressions/ch6_map_search.py, TE=9): two hill-climbs over g1a–g1c and g3 (the map before it as the start, steps of scale 1, then 0.3 from the best), 7,591 designs flown (5,822 + 1,769, 23 flights each: the five cases and Tables 6.1–6.3 at the source's columns, r_p 10 km, ψ* π/3), scored on claims 13–20 and 22 by this file's rules; 555 held claims 15 and 16 together, 10 held every one of claims 14–20 and 22 (7 of them with cases 3–5 keeping their targets and case 4 within r_s); none held claim 13 (wherever case 1's target was lost once and regained, the loss ended at 321 s or later) and 11 Table 6.3's saturation at fr 0.01 (2 of them with claims 15 and 16, neither with Table 6.1 or 6.2); a third climb from the adopted design scoring Table 6.3 as a claim (SAT=1, 1,847 designs) found none on which it held with the others; a fourth (COHERENT=1, seed 1, from the adopted design, 3,318 designs) added moves of the whole case-1 region (g1a–g1c translated together along and across case 1's track, or stretched along and across it) and scored claim 13 first: none held it (2,119 designs lost the target once and regained it, the loss ending at 279 s at the earliest and, where it began by 210 s, at 297 s or later), 14 held every one of claims 14–20 and 22, none of them with Table 6.3's saturation; a fifth (COHERENT=1 SAT=1, seed 2, from the adopted design, 3,123 designs) with the same moves scored Table 6.3 first (its pairs at the script's columns 0.0028–0.02 and the saturation at 0.01): none held it (55 saturated with a pair broken, 2 held 7 of its 8 points), 10 held every one of claims 14–20 and 22, none of them saturating, and none claim 13 (a single regained loss ended at 273 s at the earliest, at 300 s or later where it began by 210 s)";
 
+/// The record of the design of the specs' g3 (after [`TE_SEARCH`], which had searched g3 with
+/// g1a–g1c at the specs' seeds: claim 16 then held at 1 of 20 other noise seeds).
+const G3_DESIGN: &str = "g3 designed from the narrative on 2026-12-25: centred on case 4's stop (661 s, (−13.23, −11.31) km by laws 6.24–6.25) with σ large enough that its restricted region holds the whole proximity circle (r_p 5 km), so that no point of the circle is outside it and the UAV rides the fr contour (Fig. 6.8 Case 3); four circular σ (2.4, 2.6, 2.8, 3.0 km, A_r radius 5.0–5.8 km) and the previous g3 flown at the specs' seeds and at the noise seeds 101–108 (disjoint from this file's judging seeds 1–20; tests/regressions/ch6_g3_seeds.py, 9 runs a design): claim 16 held at 9 of 9 with each circular g3 (3 of 9 with the previous), claim 22 at 7 / 7 / 0 / 0 of 9 (5 with the previous), claim 15 at 0 of 9 with each (3 with the previous); σ 2.6 km kept cases 3–5 tracking to the end and case 4 within r_s at 9 of 9 (σ 2.4: 7 and 8)";
+
 /// The record of the search that found [`ALT_MAPS`] (`tests/regressions/ch6_map_search.py`,
 /// test-only: it flies `sortie run` on every spec with the region replaced).
 const ALT_SEARCH: &str = "this session's search, 2026-12-24: 3,221 designs flown in four hill-climbs (from the previous session's ridge and from 3-threat variants of it), each scored on claims 13, 14, 17, 19, 20's loss above π/4, 22 in every case, cases 3–5 not lost at the end, and the monotone pairs of Tables 6.1–6.3 at the source's full columns (19 flights a design; cases 1, 5 and 2 flown first as a gate); 632 passed the gate, 376 held all of claims 13, 14, 17, 19, 22 with cases 3–5 kept; of these, by the criteria of this file's rows, 130 held Tables 6.1 and 6.2 together, 41 Table 6.1 alone, 24 Table 6.2 alone, 3 Table 6.3 alone and none Table 6.3 with another table; on all 125 designs flown next to the specs' map, case 4's UAV drifts beyond r_s of the stopped target for a while (the previous session's ~1,000 designs did not score claim 22)";
@@ -361,6 +365,10 @@ struct Out {
     /// Over [from, end]: the share of samples with the UAV within 2 km of the fr contour of the
     /// threat the target stopped in (f between 0.5 fr and fr).
     near_contour_share: f64,
+    /// Over [from, end]: the share of samples with the true target in a restricted area
+    /// (f ≥ fr), and the UAV's share inside r_p over the other samples (target outside A_r).
+    target_in_ar_share: f64,
+    in_circle_share_target_free: f64,
     /// Updates whose command broke ψmax or [Vmin, Vmax].
     bad_cmds: usize,
     n_cmds: usize,
@@ -420,6 +428,8 @@ fn measure(p: &Plan, f: &Flight, from: f64) -> Out {
         vmax_cmds_before: 0,
         worst_dist_m: 0.0,
         near_contour_share: 0.0,
+        target_in_ar_share: 0.0,
+        in_circle_share_target_free: 0.0,
         bad_cmds: 0,
         n_cmds: tr.decisions.len(),
         cases: BTreeMap::new(),
@@ -430,6 +440,7 @@ fn measure(p: &Plan, f: &Flight, from: f64) -> Out {
         first_case_3_s: None,
     };
     let (mut n_after, mut vmin, mut inside, mut near) = (0.0, 0.0, 0.0, 0.0);
+    let (mut n_target_ar, mut n_free, mut inside_free) = (0.0, 0.0_f64, 0.0);
     let n = tr.samples.len();
     for (i, (a, b)) in tr.samples.iter().zip(&tg.samples).enumerate() {
         assert_eq!(a.t_s, b.t_s);
@@ -467,6 +478,12 @@ fn measure(p: &Plan, f: &Flight, from: f64) -> Out {
             if (0.5..=1.0).contains(&f_rel) {
                 near += 1.0;
             }
+            if b.ptem_per_km2 >= fr {
+                n_target_ar += 1.0;
+            } else {
+                n_free += 1.0;
+                inside_free += f64::from(u8::from(d <= r_p));
+            }
             o.worst_dist_m = o.worst_dist_m.max(d);
         }
     }
@@ -503,6 +520,8 @@ fn measure(p: &Plan, f: &Flight, from: f64) -> Out {
     o.at_vmin_share = vmin / n_after;
     o.in_circle_share = inside / n_after;
     o.near_contour_share = near / n_after;
+    o.target_in_ar_share = n_target_ar / n_after;
+    o.in_circle_share_target_free = inside_free / n_free.max(1.0);
     let psi_max = v.limits.turn_rate_radps * p.step_s;
     let v_est: Vec<f64> = tr
         .decisions
@@ -839,11 +858,13 @@ fn holds_14(o: &Out) -> bool {
     o.lost_at_end && o.lost_target_f.last().is_some_and(|&f| f >= 1.0)
 }
 
-/// Claim 15 (cases 3 and 5): slower target → the UAV at Vmin inside the proximity circle.
-/// Holds at the specs' T_e = 9 s ([`SPEC_T_E`]) and seeds, but at few other noise seeds
-/// (`verdicts_over_noise_seeds_measured`, row 15). At 3 s (Ch. 7's period) the same specs
-/// fly above Vmin: the §5.1 speed estimate is the mean of the (5.4) measurement, above Vmin
-/// there (the cause, `speed_measurement_bias_of_a_stopped_target`).
+/// Claim 15 (cases 3 and 5): slower target → the UAV at Vmin inside the proximity circle. At
+/// the specs' T_e = 9 s ([`SPEC_T_E`]) both fly at Vmin; case 3 is not inside r_p most of its
+/// slow phase, its target crossing the g3 designed for claim 16 ([`G3_DESIGN`]; the true
+/// state does no better), and case 5 is inside ≥ 80 % at some noise seeds only (row 15). At
+/// 3 s (Ch. 7's period) the same specs fly above Vmin: the §5.1 speed estimate is the mean of
+/// the (5.4) measurement, above Vmin there (the cause,
+/// `speed_measurement_bias_of_a_stopped_target`).
 #[test]
 fn slow_target_loiter_measured() {
     for te in [SPEC_T_E, 3.0] {
@@ -859,7 +880,16 @@ fn slow_target_loiter_measured() {
             );
         }
     }
-    assert!(holds_15(case(3), case(5)));
+    assert!(!holds_15(case(3), case(5)));
+    // The Vmin half holds in both cases; case 3's target is in g3's restricted region over
+    // half of its slow phase and the UAV, outside A_r, is not inside r_p most of the time,
+    // with the true state too (the map, not the estimator).
+    for i in [3, 5] {
+        assert!(case(i).at_vmin_share > 0.9, "case {i}");
+    }
+    let (c3, t3) = (case(3), control(Control::Truth, 3));
+    assert!(c3.target_in_ar_share > 0.5, "{}", c3.target_in_ar_share);
+    assert!(c3.in_circle_share < 0.5 && t3.in_circle_share < 0.6);
     for i in [3, 5] {
         assert!(case(i).mean_v_est_after < 0.8 * 50.0, "case {i}");
         // At 3 s: not at Vmin, V̂_t above it.
@@ -881,17 +911,20 @@ fn slow_target_loiter_measured() {
     );
     assert!((case_at(3.0, 3).mean_v_est_after - b3).abs() < 0.1 * b3);
     assert!((case_at(3.0, 5).mean_v_est_after - b0).abs() < 0.12 * b0);
-    // Claims 15 and 16 at none of the other periods scanned (3, 6 and 12 s).
+    // Claim 15 at none of the other periods scanned (3, 6 and 12 s); claim 16 at 6 and 12 s
+    // (above Vmin at 3 s).
     for te in TE_SCAN {
         let h = case_claims_at(te);
-        assert!(!h[2] && !h[3], "T_e {te}: {h:?}");
+        assert!(!h[2], "T_e {te}: {h:?}");
+        assert_eq!(h[3], te > 3.0, "T_e {te}: {h:?}");
     }
     // Controls: the same cases with an unbiased speed estimate, every other parameter the
-    // spec's. With the true target state both fly at Vmin and inside the circle.
+    // spec's. With the true target state both fly at Vmin, and case 5 (no region near) stays
+    // inside the circle.
     for i in [3, 5] {
-        let t = control(Control::Truth, i);
-        assert!(t.at_vmin_share > 0.9 && t.in_circle_share > 0.7, "case {i}");
+        assert!(control(Control::Truth, i).at_vmin_share > 0.9, "case {i}");
     }
+    assert!(control(Control::Truth, 5).in_circle_share > 0.9);
 }
 
 fn holds_15(case_3: &Out, case_5: &Out) -> bool {
@@ -1124,6 +1157,16 @@ fn claims_at_seed(seed: Option<u64>) -> [bool; 10] {
     ]
 }
 
+/// At how many of [`NOISE_SEEDS`] case 5 alone meets claim 15's rule.
+fn case_5_seed_count() -> usize {
+    NOISE_SEEDS
+        .filter(|&seed| {
+            let o = at(Some(seed), Job::Case(5));
+            o.at_vmin_share > 0.8 && o.in_circle_share > 0.8
+        })
+        .count()
+}
+
 /// For each of claims 13–22, at how many of [`NOISE_SEEDS`] its rule holds.
 fn seed_counts() -> [usize; 10] {
     let mut n = [0; 10];
@@ -1136,16 +1179,17 @@ fn seed_counts() -> [usize; 10] {
 }
 
 /// Claims 13–22 over other sensor-noise seeds ([`NOISE_SEEDS`]), as measured: the claims that
-/// the map search made hold at the specs' seeds (15, 16 and Tables 6.1 and 6.2) hold at few of
-/// them; the losses (14, 19), the constraints (17) and the exposure ratio (22) hold at most or
-/// all; 13 and 21 at none. A change that makes one of them robust (or breaks one) fails here.
+/// the map search made hold at the specs' seeds (Tables 6.1 and 6.2) hold at few of them; the
+/// losses (14, 19), the constraints (17), case 4's circling (16, on the g3 of [`G3_DESIGN`])
+/// and the exposure ratio (22) hold at most or all; 13, 15 and 21 at none. A change that makes
+/// one of them robust (or breaks one) fails here.
 #[test]
 fn verdicts_over_noise_seeds_measured() {
     let n = seed_counts();
     let spec = claims_at_seed(None);
     eprintln!("claims 13–22 at the specs' seeds {spec:?}, over 20 noise seeds {n:?}");
     for (k, id) in CLAIM_IDS.iter().enumerate() {
-        let expect_robust = matches!(*id, "14" | "17" | "19" | "22");
+        let expect_robust = matches!(*id, "14" | "16" | "17" | "19" | "22");
         assert_eq!(
             n[k] >= SEEDS_NEEDED,
             expect_robust,
@@ -1153,7 +1197,7 @@ fn verdicts_over_noise_seeds_measured() {
             n[k]
         );
     }
-    for id in ["15", "16", "18", "20"] {
+    for id in ["16", "18", "20"] {
         let k = CLAIM_IDS.iter().position(|&c| c == id).unwrap();
         assert!(spec[k], "claim {id} at the specs' seeds");
     }
@@ -1521,9 +1565,14 @@ fn fidelity_rows_of_ch6() {
                 control(Control::Position, 5).at_vmin_share * 100.0,
                 control(Control::Position, 5).in_circle_share * 100.0,
                 te_scan_text()
+            ) + &format!(
+                ". Case 3's target in g3's restricted region over {:.0} % of its slow phase; the UAV inside r_p over {:.0} % of the rest; case 5 alone holds the rule at {} of 20 noise seeds. g3: ch6.rs `G3_DESIGN`, {G3_DESIGN}",
+                c(3).target_in_ar_share * 100.0,
+                c(3).in_circle_share_target_free * 100.0,
+                case_5_seed_count()
             ),
             reproduced: holds_15(c(3), c(5)),
-            cause: "",
+            cause: "the Vmin half holds (cases 3 and 5 at Vmin, measured above: T_e 9 s puts the (5.4) bias below Vmin), the loiter inside r_p does not. Case 3: its slow-phase target crosses g3's restricted region (share above), the region designed for claim 16, which must hold case 4's whole proximity circle: the given tracks (6.22)–(6.25) pass 0.58 km from case 4's stop at 600 s, so any such region lies across case 3's track then, and the UAV, kept out of A_r, rides its fr contour outside r_p (the true-state control too); over the rest of the slow phase (the target outside A_r) the UAV is not inside r_p most of the time either (above), so the crossing is not the only cause. Case 5, far from every region, meets the rule alone at the noise seeds counted above: its share inside r_p varies with the noise. The previous g3 (`TE_SEARCH`, 2.6 km south of the stop) let claims 15 and 16 hold together at the specs' seeds but 15 at 3 and 16 at 1 of 20 other seeds: a region that makes case 4 circle lies across case 3's slow-phase track",
             test: "ch6::slow_target_loiter_measured",
         },
         fidelity::Claim {
@@ -1543,7 +1592,7 @@ fn fidelity_rows_of_ch6() {
                 control(Control::Position, 4).near_contour_share * 100.0,
                 case_at(6.0, 4).at_vmin_share * 100.0,
                 case_at(6.0, 4).near_contour_share * 100.0
-            ),
+            ) + "; g3 designed for it (ch6.rs `G3_DESIGN`: centred on the stop, its restricted region holding the proximity circle)",
             reproduced: holds_16(c(4)),
             cause: "",
             test: "ch6::case_4_circles_measured",
@@ -1646,8 +1695,9 @@ fn fidelity_rows_of_ch6() {
 }
 
 /// Claim 16 (case 4): the target stops inside a restricted region and the UAV circles its
-/// boundary at Vmin. Holds at T_e = 9 s at the specs' seed, but at few other noise seeds
-/// (`verdicts_over_noise_seeds_measured`, row 16); at 3 s the (5.4) bias keeps it above Vmin.
+/// boundary at Vmin. Holds at T_e = 9 s at the specs' seed and at the other noise seeds
+/// (`verdicts_over_noise_seeds_measured`, row 16), on the g3 of [`G3_DESIGN`]; at 3 s the
+/// (5.4) bias keeps it above Vmin.
 #[test]
 fn case_4_circles_measured() {
     let o = case(4);

@@ -172,55 +172,88 @@ const OSC_WINDOWS: [(f64, f64); 2] = [(750.0, 1300.0), (1500.0, 1800.0)];
 /// averaging off, and scores every claim of the chapter with this file's rules).
 const MAP_SEARCH: &str = "the map search of 2026-12-25 (tests/regressions/ch7_map_search.py, five hill-climbs with `sortie run`): 305 designs of the designed Gaussians (r4, claim 29's, kept), four climbs from the specs' map as it was and one from the g9 design, each flown six times (cases 1–3, the §7.1.6 averaging on and off) and scored on claims 23–32 at once with this file's rules; 131 kept the claims reproduced before (23, 27–30, 32) and the narrative (the case-1 target crosses three restricted regions, case 3's first stop outside A3); of these, 55 held claim 24 too (case-2 TELR N/O 0.86–0.99; the first found, g9 moved from (12, 10) km to (5.71, 7.15) km, σ (0.94, 0.74) km, is the specs' map), none claim 25 or 26: case 1's LR comparison held on none of the 131, case 2's TIPR comparison on none (on 18 designs that broke other claims: 17 where the new UAV lost the slow target, TIPR_N ≤ 0.38 and States 3/7 at 9–34 % of its updates, one with claim 27 lost), the new UAV's case-1 estimate ended within 500 m on one design (2.2 km from the target, claim 27 lost); claim 31's rule held on 8 of the 16 of the first climb, which scored it, all with claim 26's new UAV 8.5–8.7 km off at the end (3–5 reversals at 19–22 minima ahead with the averaging on, 10–12 at 31–36 off: at a third of the minima, no oscillation), and an oscillation at minima with the averaging off and not on (6 or more minima ahead, reversals at half of them or more off, a fifth or fewer on) on none of the 305";
 
-/// `p` with g9 put back where it was before the search designed it: (12, 10) km, σ (1.5, 2)
-/// km, more than 8 km from every track.
-fn g9_far(p: &mut Plan) {
-    let g9 = p.map.threats.iter_mut().find(|t| t.name == "g9").unwrap();
+/// The record of the search over the same Gaussians scored over noise seeds, which moved g9
+/// and r2 (`tests/regressions/ch7_robust_search.py`, test-only): the first search scored every
+/// design at the specs' seeds only, and claims it made hold there held at few other seeds.
+const ROBUST_SEARCH: &str = "the map search of 2026-12-25 scored over noise seeds (tests/regressions/ch7_robust_search.py, R4=1, seed 1, a hill-climb of 400 steps from the specs' map of `MAP_SEARCH`): each design flown at the specs' seeds and at the noise seeds 101–106 (disjoint from the judging seeds 1–10; the three cases, both UAVs), with the claim rules of ch7_map_search.py; gate: claims 23, 28, 30 and 32 holding at the specs' seeds and at 4 or more of the 6, and the narrative (three restricted regions crossed in case 1, case 3's first stop free); scored on the same robustness of 27, 29 and 24. 390 designs flown (the start and 389 perturbations), 328 passed the gate; of these, 27 was robust on 270, 29 on 97 (both on 95), 24 on none. The best design held 27 at 6 of 6, 29 at 5 and 24 at none, with 15 of the 17 Gaussians moved; flown again on the same seeds with one or two of its moves alone, g9 alone held 27 at 3, r2 alone at 1, g9 and r2 together at 6 of 6 (29 at 1): the specs take only those two moves, g9 from (5.71, 7.15) km, σ (0.94, 0.74) km, to (2.61, −0.02) km, σ (0.71, 0.83) km, and r2 from (0.5, 1.5) km, σ (1.2, 1.0) km, to (0.1, 1.24) km, σ (1.18, 1.01) km, rotated −4.8°";
+
+/// `p` with Gaussian `name` at `at_m` with σ `sigma_m` and rotation `rotation_deg`.
+fn set_gaussian(p: &mut Plan, name: &str, at: [f64; 2], sigma: [f64; 2], rotation_deg: f64) {
+    let g = p.map.threats.iter_mut().find(|t| t.name == name).unwrap();
     let sortie_engine::plan::ThreatKind::Gaussian {
         mean: sortie_engine::plan::MeanLaw::Fixed { at_m },
         sigma: sortie_engine::plan::SigmaLaw::Fixed { sigma_m },
-        ..
-    } = &mut g9.kind
+        rotation_rad,
+    } = &mut g.kind
     else {
-        panic!("g9 is a fixed Gaussian")
+        panic!("{name} is a fixed Gaussian")
     };
-    *at_m = [12_000.0, 10_000.0];
-    *sigma_m = [1500.0, 2000.0];
+    *at_m = at;
+    *sigma_m = sigma;
+    *rotation_rad = rotation_deg.to_radians();
 }
 
-/// Case 2 flown with g9 far ([`g9_far`]): (old, new) TELR, and the first instant the old UAV
+/// `p` with r2 and g9 where they were before [`ROBUST_SEARCH`] moved them: the map of
+/// [`MAP_SEARCH`] (g9 designed beside the slow wander).
+fn map_search_map(p: &mut Plan) {
+    set_gaussian(p, "r2", [500.0, 1500.0], [1200.0, 1000.0], 0.0);
+    set_gaussian(p, "g9", [5710.0, 7150.0], [940.0, 740.0], 0.0);
+}
+
+/// `p` on the map before both searches: r2 as in [`map_search_map`], g9 far from every track,
+/// (12, 10) km, σ (1.5, 2) km.
+fn map_before_searches(p: &mut Plan) {
+    map_search_map(p);
+    set_gaussian(p, "g9", [12_000.0, 10_000.0], [1500.0, 2000.0], 0.0);
+}
+
+/// Case 2 flown on a map `with` changes: (old, new) TELR, and the first instant the old UAV
 /// reaches fr (s).
+fn case_2_on(with: fn(&mut Plan)) -> (f64, f64, Option<f64>) {
+    let mut p = plan("ch7-case2", true);
+    with(&mut p);
+    let fr = p.map.fr_per_m2 * 1e6;
+    let f = fly(&p).expect("flyable");
+    let first = traj(&f, "old")
+        .samples
+        .iter()
+        .find(|s| s.ptem_per_km2 >= fr)
+        .map(|s| s.t_s);
+    (metrics(&f, "old").telr, metrics(&f, "new").telr, first)
+}
+
+/// Case 2 on the map before both searches ([`map_before_searches`]).
 fn case_2_g9_far() -> (f64, f64, Option<f64>) {
     static F: OnceLock<(f64, f64, Option<f64>)> = OnceLock::new();
-    *F.get_or_init(|| {
-        let mut p = plan("ch7-case2", true);
-        g9_far(&mut p);
-        let fr = p.map.fr_per_m2 * 1e6;
-        let f = fly(&p).expect("flyable");
-        let first = traj(&f, "old")
-            .samples
-            .iter()
-            .find(|s| s.ptem_per_km2 >= fr)
-            .map(|s| s.t_s);
-        (metrics(&f, "old").telr, metrics(&f, "new").telr, first)
-    })
+    *F.get_or_init(|| case_2_on(map_before_searches))
 }
 
-/// Claim 24's case 2 rests on the designed g9: with g9 far from the wander the new TELR is
-/// more than 15 % below the old one (not close); with g9 beside it, within 15 %. The spec's
-/// map comment and case-2 header quote these numbers.
+/// Case 2 on the map of [`MAP_SEARCH`] ([`map_search_map`]).
+fn case_2_map_search() -> (f64, f64, Option<f64>) {
+    static F: OnceLock<(f64, f64, Option<f64>)> = OnceLock::new();
+    *F.get_or_init(|| case_2_on(map_search_map))
+}
+
+/// Claim 24's case 2 at the specs' seed on three maps: before the searches (g9 far from the
+/// wander) the new TELR is more than 15 % below the old one (not close); on `MAP_SEARCH`'s map
+/// (g9 beside the wander) within 15 %, as in the source, but at none of 10 other noise seeds;
+/// on the specs' map (`ROBUST_SEARCH`'s g9 and r2, for claim 27) far below again. The case-2
+/// map comments quote these numbers.
 #[test]
-fn case_2_closeness_needs_the_designed_g9() {
+fn case_2_closeness_measured() {
     let (o, n, first) = case_2_g9_far();
+    let (o1, n1, _) = case_2_map_search();
     let (o2, n2) = (m(2, "old").telr, m(2, "new").telr);
     eprintln!(
-        "case 2, g9 far: TELR O/N {o:.3}/{n:.3}, old at fr from {first:?} s; designed g9: {o2:.3}/{n2:.3}"
+        "case 2, g9 far: TELR O/N {o:.3}/{n:.3}, old at fr from {first:?} s; MAP_SEARCH's g9: {o1:.3}/{n1:.3}; the specs' map: {o2:.3}/{n2:.3}"
     );
     assert!(n / o < 0.85, "{o:.3} {n:.3}");
-    assert!((n2 / o2 - 1.0).abs() <= 0.15);
+    assert!((n1 / o1 - 1.0).abs() <= 0.15);
+    assert!(n2 / o2 < 0.85);
     let text = spec_text("ch7-case2");
     for quoted in [
         format!("{n:.3} against the old {o:.3}"),
+        format!("at (5.71, 7.15) km {n1:.3} / {o1:.3}"),
         format!("here {n2:.3} / {o2:.3}"),
         format!(
             "reached r5's fr contour at {:.0} s",
@@ -402,11 +435,11 @@ fn seed_counts() -> [usize; 8] {
 }
 
 /// The rows of [`SEED_IDS`] over other sensor-noise seeds, as measured (`MEASURED_ROBUST`: the
-/// rows whose rule holds at half of them or more): the cost ratio (23), the stopped-target
-/// loiter (28), the rare States 3/7 (30) and feasibility (32) hold at most; Table 7.3's TELR
-/// comparison (24) holds at the specs' seeds and at none of the others (case 2's old TELR is
-/// far above the new one's there), the old heading's oscillation (27) and the loiter outside
-/// A_r (29) at few. A change that makes one robust (or breaks one) fails here.
+/// rows whose rule holds at half of them or more): the cost ratio (23), the old heading's
+/// oscillation (27, on the map of [`ROBUST_SEARCH`]), the stopped-target loiter (28), the
+/// rare States 3/7 (30) and feasibility (32) hold at most; Table 7.3's TELR comparison (24) at
+/// none (case 2's old TELR is far above the new one's), the loiter outside A_r (29) at few.
+/// A change that makes one robust (or breaks one) fails here.
 #[test]
 fn verdicts_over_noise_seeds_measured() {
     let n = seed_counts();
@@ -425,7 +458,7 @@ fn verdicts_over_noise_seeds_measured() {
 }
 
 /// The rows of [`SEED_IDS`] whose rule holds at `SEEDS_NEEDED` or more noise seeds, as measured.
-const MEASURED_ROBUST: [&str; 4] = ["23", "28", "30", "32"];
+const MEASURED_ROBUST: [&str; 5] = ["23", "27", "28", "30", "32"];
 
 fn claim_25() -> bool {
     let (o1, n1, o2, n2, o3, n3) = (
@@ -450,12 +483,13 @@ fn table_7_3_measured() {
     for case in 1..=3 {
         eprintln!("{}", table_row(case));
     }
-    // New better in TELR in cases 1 and 3, close in case 2 (the source's), as measured on the
-    // map with the designed g9 (MAP_SEARCH).
+    // New better in TELR in cases 1 and 3, as in the source; case 2 not close (the new one far
+    // below the old one), on the map of ROBUST_SEARCH (it was close at the specs' seed with the
+    // g9 of MAP_SEARCH, and at none of the other seeds: `case_2_closeness_measured`).
     assert!(m(1, "new").telr < m(1, "old").telr);
     assert!(m(3, "new").telr < m(3, "old").telr);
-    assert!((m(2, "new").telr / m(2, "old").telr - 1.0).abs() <= 0.15);
-    assert!(claim_24());
+    assert!(m(2, "new").telr / m(2, "old").telr < 0.85);
+    assert!(!claim_24());
     // Claim 25 differs (measured): case 1's LR and case 2's TIPR are reversed.
     assert!(m(1, "new").lr < m(1, "old").lr);
     assert!(m(2, "new").tipr > m(2, "old").tipr);
@@ -757,9 +791,9 @@ fn case_3_stops_measured() {
     assert!(claim_29(&s));
 }
 
-/// Case 3 flown on the map as it was before r4 and g9 were designed: r4 at (-0.2, 10.2) km, 1.3
-/// km from the second stop, 22 % of the proximity disk free, and g9 at (12, 10) km, σ (1.5, 2)
-/// km. What the new UAV does after the stop, from its decisions. (g9 is 5 km from the case-3
+/// Case 3 flown on the map as it was before r4, g9 and r2 were designed: r4 at (-0.2, 10.2) km,
+/// 1.3 km from the second stop, 22 % of the proximity disk free, g9 at (12, 10) km, σ (1.5, 2)
+/// km, and r2 at (0.5, 1.5) km ([`map_before_searches`]). What the new UAV does after the stop, from its decisions. (g9 is 5 km from the case-3
 /// track, yet moving it changes the flight after ~1100 s: the trace needs the map it was
 /// measured on.)
 struct SmallFreePart {
@@ -792,8 +826,8 @@ fn small_free_part() -> &'static SmallFreePart {
             panic!("r4 is a fixed Gaussian")
         };
         *at_m = [-200.0, 10_200.0];
-        // and g9 where it was then, far from every track (the map before the designed g9)
-        g9_far(&mut p);
+        // and g9 and r2 where they were then (the map before both searches)
+        map_before_searches(&mut p);
         let f = fly(&p).expect("flyable");
         let rp = r_p(3);
         let u = traj(&f, "new");
@@ -856,7 +890,7 @@ fn small_free_part() -> &'static SmallFreePart {
 fn small_free_part_text() -> String {
     let s = small_free_part();
     format!(
-        "with r4 at (-0.2, 10.2) km (1.3 km, 22 % of the disk free) and g9 at (12, 10) km (the map before both designs): within r_p {:.2} of 1400–1600 s, last inside at {:.0} s, {:.1} km off at 1600 s; after leaving ({} updates): ψ_LOS up-gradient (outside ψ_min ± 90°) at {:.0} %, ψ_cmd clamped to a V_AHR boundary at {:.0} %, F1 LOW/HIGH at {:.0} %, {} turn reversals; V_des ≤ {:.1} m/s < Vmin throughout the stop",
+        "with r4 at (-0.2, 10.2) km (1.3 km, 22 % of the disk free) g9 at (12, 10) km and r2 at (0.5, 1.5) km (the map before the designs): within r_p {:.2} of 1400–1600 s, last inside at {:.0} s, {:.1} km off at 1600 s; after leaving ({} updates): ψ_LOS up-gradient (outside ψ_min ± 90°) at {:.0} %, ψ_cmd clamped to a V_AHR boundary at {:.0} %, F1 LOW/HIGH at {:.0} %, {} turn reversals; V_des ≤ {:.1} m/s < Vmin throughout the stop",
         s.inside,
         s.left_at,
         s.end_m / 1e3,
@@ -1156,14 +1190,16 @@ fn fidelity_rows_of_ch7() {
             source: "Table 7.3 ★",
             source_figure: "TELR new < old in cases 1 and 3 (0.34 vs 0.41; 0.21 vs 0.25), close in case 2 (0.15 vs 0.14)",
             measured: format!(
-                "{}; case 2 close on the map with g9 designed beside the slow wander (with g9 far, at (12, 10) km: TELR O/N {}/{}, not close; {MAP_SEARCH})",
+                "{}; case 2 at the specs' seed on the maps before: with g9 far, at (12, 10) km: TELR O/N {}/{}, not close; with g9 designed beside the slow wander at (5.71, 7.15) km ({MAP_SEARCH}): {}/{}, close (at none of the noise seeds 1–10); the specs' map: {ROBUST_SEARCH}",
                 (1..=3).map(table_row).collect::<Vec<_>>().join("; "),
                 r2(case_2_g9_far().0),
-                r2(case_2_g9_far().1)
+                r2(case_2_g9_far().1),
+                r2(case_2_map_search().0),
+                r2(case_2_map_search().1)
             ),
             reproduced: rule("24"),
-            cause: "",
-            test: "ch7_cases::table_7_3_measured, ch7_cases::case_2_closeness_needs_the_designed_g9",
+            cause: "cases 1 and 3 hold (new below old); case 2 is not close: the new UAV's TELR is far below the old one's. The case-2 closeness held at the specs' seed on the map of `MAP_SEARCH`, which had designed g9 for it, and at none of 10 other noise seeds there (the old TELR 0.47–2.2 against 0.33 at the spec's seed): what had held was that noise realization's. The specs' map moves g9 and r2 for claim 27 (`ROBUST_SEARCH`, whose scoring over seeds found no design on which case 2 was close at most seeds)",
+            test: "ch7_cases::table_7_3_measured, ch7_cases::case_2_closeness_measured",
         },
         fidelity::Claim {
             id: "25",
@@ -1171,7 +1207,7 @@ fn fidelity_rows_of_ch7() {
             source_figure: "old better in LR and TIPR in cases 1 and 2; new better in both in case 3 (LR 1.78 vs 1.90; TIPR 0.68 vs 0.65)",
             measured: (1..=3).map(table_row).collect::<Vec<_>>().join("; "),
             reproduced: rule("25"),
-            cause: Box::leak(format!("four of the six comparisons hold (case 3's LR nearly tied); case 1's LR is reversed (the new UAV, kilometres behind after r1 with K_e = 0.0004, flies no proximity orbit, row 26; the source's LR_N = 1.11 itself needs a mean position error of ~13 km at that K_e, row 26); case 2's TIPR is reversed: {}. At equal mean distance the old point search (Ch. 6, no tangent flight on C_p) falls outside r_p for longer while both orbit at Vmin around the 10 m/s target; the new one's tangent blend (7.23–7.26) keeps it inside, as §7.2's narrative of the new algorithm says. Why the source's old algorithm stays within r_p 91 % of the time is not established (the Ch. 6 point search is outside this work). Not a matter of the designed map either: on none of the designs of row 24's map search that kept the claims reproduced today did case 1's LR or case 2's TIPR comparison hold (case 2's held only where the new UAV lost the slow target, with States 3/7 above 5 %)", case2_wander_text()).into_boxed_str()),
+            cause: Box::leak(format!("four of the six comparisons hold (case 3's LR nearly tied); case 1's LR is reversed (the new UAV, kilometres behind after r1 with K_e = 0.0004, flies no proximity orbit, row 26; the source's LR_N = 1.11 itself needs a mean position error of ~13 km at that K_e, row 26); case 2's TIPR is reversed: {}. The old point search (Ch. 6, no tangent flight on C_p) is farther from the 10 m/s target on average and outside r_p for longer; the new one's tangent blend (7.23–7.26) keeps it inside, as §7.2's narrative of the new algorithm says. Why the source's old algorithm stays within r_p 91 % of the time is not established (the Ch. 6 point search is outside this work). Not a matter of the designed map either: on none of the designs of row 24's map search that kept the claims reproduced today did case 1's LR or case 2's TIPR comparison hold (case 2's held only where the new UAV lost the slow target, with States 3/7 above 5 %)", case2_wander_text()).into_boxed_str()),
             test: "ch7_cases::table_7_3_measured, ch7_cases::case_2_wander_measured",
         },
         fidelity::Claim {
@@ -1194,7 +1230,7 @@ fn fidelity_rows_of_ch7() {
             source: "[Z] §7.2 case 2, Fig. 7.12",
             source_figure: "the old algorithm's heading oscillates (low amplitude, high frequency) in 750–1300 s and 1500–1800 s; the new one does not",
             measured: format!(
-                "commanded-turn reversals (> 0.5°) in those windows: old {}, new {}",
+                "commanded-turn reversals (> 0.5°) in those windows: old {}, new {}; the map: g9 and r2 moved for this claim (ch7_cases.rs `ROBUST_SEARCH`, chosen on the noise seeds 101–106)",
                 reversals(flight(2), "old", &OSC_WINDOWS),
                 reversals(flight(2), "new", &OSC_WINDOWS)
             ),
@@ -1639,25 +1675,20 @@ fn case2_wander_text() -> String {
 }
 
 /// Claims 24–25, case 2 measured (Table 7.3): over the slow wander the target itself is in
-/// nearly threat-free PTEM about a third of the time (half of it with g9 far, before the map
-/// search), so the UAVs orbiting ~1.3 km from it cannot be an order of magnitude less exposed
-/// (the source's TELR 0.14–0.15 needs a target wandering through threats and UAVs loitering
-/// clear of them); the old UAV leaves r_p more often.
+/// nearly threat-free PTEM half of the time; both UAVs are less exposed than the target, the
+/// new one several times less; the old UAV is farther from the target on average (it falls
+/// kilometres behind late in the wander) and outside r_p for longer.
 #[test]
 fn case_2_wander_measured() {
     let w = case2_wander();
     eprintln!("{}", case2_wander_text());
     assert!(w.target_low > 0.3, "{}", case2_wander_text());
-    // Both UAVs less exposed than the target, by a factor well short of the source's 7.
     for (f, _, _) in w.uav {
-        assert!(
-            f < w.target_f && f > w.target_f / 7.0,
-            "{}",
-            case2_wander_text()
-        );
+        assert!(f < w.target_f, "{}", case2_wander_text());
     }
-    // Similar mean distances, but the old UAV outside r_p for longer.
-    assert!((w.uav[0].1 / w.uav[1].1 - 1.0).abs() < 0.1);
+    // old, new: the new one less exposed, nearer and inside r_p for longer.
+    assert!(w.uav[1].0 < 0.5 * w.uav[0].0, "{}", case2_wander_text());
+    assert!(w.uav[0].1 > 2.0 * w.uav[1].1, "{}", case2_wander_text());
     assert!(w.uav[0].2 + 0.1 < w.uav[1].2, "{}", case2_wander_text());
 }
 

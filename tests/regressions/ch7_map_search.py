@@ -163,17 +163,26 @@ def a3_episodes(fl):
     return n
 
 
-def evaluate(gs, ex):
+SEED = re.compile(r"^  seed \d+$", re.M)
+
+
+def evaluate(gs, ex, seed=None, ablation=True):
+    """Score and claims of the design `gs`, flown at the specs' seeds or (`seed`) at another
+    sensor-noise seed; without `ablation` the averaging-off flights are not flown (claim 31 is
+    then judged on the averaging-on flights and means nothing)."""
     mt = map_text(gs)
     jobs = []
     for c in (1, 2, 3):
         t = MAP.sub(lambda _: mt, SPEC[c], count=1)
-        jobs += [t, t.replace(AVG_KEY, AVG_KEY + "      minimum-averaging off\n")]
+        if seed is not None:
+            t = SEED.sub(f"  seed {seed}", t, count=1)
+        jobs += [t, t.replace(AVG_KEY, AVG_KEY + "      minimum-averaging off\n")] if ablation else [t]
     res = list(ex.map(fly, jobs))
     if any(r is None for r in res):
         return -1, dict(error=True)
-    F = {c: res[2 * (c - 1)] for c in (1, 2, 3)}
-    A = {c: res[2 * (c - 1) + 1] for c in (1, 2, 3)}
+    k = 2 if ablation else 1
+    F = {c: res[k * (c - 1)] for c in (1, 2, 3)}
+    A = {c: res[k * (c - 1) + k - 1] for c in (1, 2, 3)}
     M = {(c, w): metrics(F[c], w) for c in (1, 2, 3) for w in ("new", "old")}
     # 23: work per update, uniform for the gradient search, varying for the point search
     ok23 = True

@@ -287,19 +287,26 @@ def perturb(gs, rng, scale):
     return [tuple(g) for g in gs]
 
 
-if __name__ == "__main__":
+def hill_climb(score, move):
+    """The climb of both Ch. 7 searches, from argv (SEED N [START.json]): `score(gs, ex)` gives
+    (score, info), `move(gs, rng, scale)` a perturbed design; a design at least as good as the
+    current one replaces it. One JSON line per design flown."""
     rng = random.Random(int(sys.argv[1]))
     N = int(sys.argv[2])
     gs = [tuple(g) for g in json.load(open(sys.argv[3]))] if len(sys.argv) > 3 else spec_map(SPEC[1])
     assert len(gs) == 17
     with pool() as ex:
-        bs, bi = evaluate(gs, ex)
+        bs, bi = score(gs, ex)
         print(json.dumps(dict(i=0, sc=round(bs, 3), gs=gs, **bi)), flush=True)
         for i in range(1, N + 1):
-            nd = perturb(gs, rng, float(os.environ.get("SCALE", "1")) * (0.5 if i % 3 else 1.0))
+            nd = move(gs, rng, float(os.environ.get("SCALE", "1")) * (0.5 if i % 3 else 1.0))
             if nd == gs:
                 continue
-            sc, info = evaluate(nd, ex)
+            sc, info = score(nd, ex)
             print(json.dumps(dict(i=i, sc=round(sc, 3), gs=nd, **info)), flush=True)
             if sc >= bs:
                 gs, bs = nd, sc
+
+
+if __name__ == "__main__":
+    hill_climb(evaluate, perturb)

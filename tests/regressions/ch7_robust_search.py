@@ -10,15 +10,17 @@
 # robust and the narrative holds (three restricted regions crossed in case 1, case 3's first
 # stop free). Scored on the robustness of 27 (the old heading's oscillation), 29 (the loiter
 # outside A_r) and 24 (Table 7.3's TELR). Perturbations are ch7_map_search.py's; with R4=1
-# the designed r4 (claim 29's stop region) may move and reshape too. One JSON line per design.
+# the designed r4 (claim 29's stop region) may move and reshape too. GATE and TARGETS (claim
+# keys, comma-separated) replace the gate's and the scored claims; SEEDS the search seeds.
+# One JSON line per design.
 #
 #   S=target/release/sortie TH=2 tests/regressions/ch7_robust_search.py SEED N [START.json]
-import sys, os, json, random, math
+import os, math
 import ch7_map_search as m
 
 SEEDS = [int(x) for x in os.environ.get("SEEDS", "101,102,103,104,105,106").split(",")]
-GATE = ["c23", "c28", "c30", "c32"]
-TARGETS = ["c27", "c29", "c24"]
+GATE = os.environ.get("GATE", "c23,c28,c30,c32").split(",")
+TARGETS = os.environ.get("TARGETS", "c27,c29,c24").split(",")
 
 
 def robust_eval(gs, ex):
@@ -64,18 +66,4 @@ def perturb(gs, rng, scale):
 
 
 if __name__ == "__main__":
-    rng = random.Random(int(sys.argv[1]))
-    N = int(sys.argv[2])
-    gs = [tuple(g) for g in json.load(open(sys.argv[3]))] if len(sys.argv) > 3 else m.spec_map(m.SPEC[1])
-    assert len(gs) == 17
-    with m.pool() as ex:
-        bs, bi = robust_eval(gs, ex)
-        print(json.dumps(dict(i=0, sc=round(bs, 3), gs=gs, **bi)), flush=True)
-        for i in range(1, N + 1):
-            nd = perturb(gs, rng, float(os.environ.get("SCALE", "1")) * (0.5 if i % 3 else 1.0))
-            if nd == gs:
-                continue
-            sc, info = robust_eval(nd, ex)
-            print(json.dumps(dict(i=i, sc=round(sc, 3), gs=nd, **info)), flush=True)
-            if sc >= bs:
-                gs, bs = nd, sc
+    m.hill_climb(robust_eval, perturb)

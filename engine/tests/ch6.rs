@@ -1729,6 +1729,29 @@ fn case_4_circles_measured() {
         (k.at_vmin_share, k.near_contour_share)
     );
     assert!(k.lost.is_empty());
+    // The designed g3 (`G3_DESIGN`): centred on the stop, its restricted region holds the whole
+    // proximity circle. Checked on g3 alone, written out (a circular Gaussian; the other
+    // threats only add to f): at the stop's offset from its centre plus r_p, g3 is still at or
+    // above fr, and the stop (the target's last sample) is within 0.1 km of the centre.
+    let p = spec("ch6-case4");
+    let f = fly(&p).expect("flyable");
+    let stop = f.trajectory("convoy").unwrap().samples.last().unwrap();
+    let g3 = p.map.threats.iter().find(|t| t.name == "g3").expect("g3");
+    let sortie_engine::plan::ThreatKind::Gaussian {
+        mean: sortie_engine::plan::MeanLaw::Fixed { at_m },
+        sigma: sortie_engine::plan::SigmaLaw::Fixed { sigma_m },
+        ..
+    } = &g3.kind
+    else {
+        panic!("g3 is a fixed Gaussian")
+    };
+    assert_eq!(sigma_m[0], sigma_m[1]);
+    let offset = (stop.x_m - at_m[0]).hypot(stop.y_m - at_m[1]);
+    let r = offset + o.r_p;
+    let s2 = sigma_m[0] * sigma_m[0];
+    let f_edge = (-r * r / (2.0 * s2)).exp() / (2.0 * PI * s2);
+    assert!(offset < 100.0, "{offset}");
+    assert!(f_edge >= p.map.fr_per_m2, "{f_edge} {}", p.map.fr_per_m2);
 }
 
 // ---------------------------------------------------------------------- the spec headers

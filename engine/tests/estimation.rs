@@ -285,10 +285,10 @@ fn seed_counts() -> [usize; 2] {
 }
 
 /// Claims 11 and 12 over other noise seeds, as measured: 11 holds at most of them (of the five
-/// seeds where it fails, four flip the single-instant drift at 760 s, one the speed error); 12's "every full-window update"
-/// holds at fewer than half (the fused J* exceeds the own one at a few updates of most
-/// realizations, though its mean is below at every seed). A change that moves either across
-/// half fails here.
+/// seeds where it fails, four flip the single-instant drift at 760 s, one the speed error);
+/// 12's "every full-window update" holds at fewer than half (the fused J* exceeds the own one
+/// at a few updates of most realizations, though its mean is below at every seed). A change
+/// that moves either across half fails here.
 #[test]
 fn verdicts_over_noise_seeds_measured() {
     let n = seed_counts();
@@ -556,15 +556,13 @@ mod indect_estimators {
         }
     }
 
-    /// Claim 50 (§3.1): the filter smooths the triangulated fixes. Three UAVs' noisy bearings to
-    /// a target moving at constant velocity: the filtered positions' RMS error is below the raw
-    /// fixes' over the second half of the track.
-    /// The RMS errors (raw fixes, filtered) of that track, m.
     /// The bearings' noise seed of claim 50's row.
     pub const OWN_SEED: u64 = 5;
 
-    /// RMS position error of the raw fixes and of the filter over the second half of 300 s,
-    /// with bearing noise drawn from `seed`.
+    /// Claim 50 (§3.1): the filter smooths the triangulated fixes. Three UAVs' noisy bearings to
+    /// a target moving at constant velocity: the filtered positions' RMS error is below the raw
+    /// fixes' over the second half of the track. The RMS errors (raw fixes, filtered) of that
+    /// track, m, with bearing noise drawn from `seed`.
     pub fn smoothing_rms(seed: u64) -> (f64, f64) {
         let mut g = Lcg(seed);
         let uavs = [

@@ -1506,11 +1506,11 @@ fn holds_41(m: &FourMeasure) -> bool {
     m.together_at_s.is_some() && m.min_sep.0 >= m.r_ca && m.min_sep_without.0 < m.r_ca
 }
 
-/// At how many of `NOISE_SEEDS` claim 41's rule holds: `ch8-four` and its control flown with
-/// each seed (the sensor noise of the four members; starts, disks and parameters the spec's).
-fn four_seed_count() -> usize {
-    static N: OnceLock<usize> = OnceLock::new();
-    *N.get_or_init(|| {
+/// Claim 41's figures at each of `NOISE_SEEDS`: `ch8-four` and its control flown with each seed
+/// (the sensor noise of the four members; starts, disks and parameters the spec's).
+fn four_over_seeds() -> &'static Vec<FourMeasure> {
+    static N: OnceLock<Vec<FourMeasure>> = OnceLock::new();
+    N.get_or_init(|| {
         let mut plans = vec![];
         for seed in NOISE_SEEDS {
             let mut p = specs::spec_plan("ch8-four");
@@ -1524,19 +1524,28 @@ fn four_seed_count() -> usize {
         plans
             .chunks(2)
             .zip(flights.chunks(2))
-            .filter(|(p, f)| holds_41(&measure_four_of(&p[0], &f[0], &f[1])))
-            .count()
+            .map(|(p, f)| measure_four_of(&p[0], &f[0], &f[1]))
+            .collect()
     })
 }
 
-/// Claim 41 over other sensor-noise seeds, as measured: it holds at every one of them (the
-/// members' noise moves their paths by tens of metres; the closest approach stays above r_ca
-/// and the control's below it).
+/// At how many of `NOISE_SEEDS` claim 41's rule holds.
+fn four_seed_count() -> usize {
+    four_over_seeds().iter().filter(|m| holds_41(m)).count()
+}
+
+/// Claim 41 over other sensor-noise seeds, as measured: it holds at most of them; at every one
+/// the closest approach stays at or above r_ca and the control's comes inside it (where the
+/// rule fails, the four are not all within 2.5 km of the target at one instant).
 #[test]
 fn four_keep_the_collision_radius_over_noise_seeds() {
     let n = four_seed_count();
     eprintln!("claim 41 over the noise seeds: {n} of 10");
     assert!(n >= SEEDS_NEEDED, "claim 41: {n} of 10");
+    for m in four_over_seeds() {
+        assert!(m.min_sep.0 >= m.r_ca, "{:?}", m.min_sep);
+        assert!(m.min_sep_without.0 < m.r_ca, "{:?}", m.min_sep_without);
+    }
 }
 
 /// Claim 41: the four members of `specs/ch8-four.mission`, starting 6 km out on four sides and

@@ -166,6 +166,11 @@ const ALT_FILLER: [&str; 2] = [
 /// (`tests/regressions/ch6_map_search.py` with `TE=9`).
 const TE_SEARCH: &str = "search of 2026-12-25 at T_e = 9 s (tests/regressions/ch6_map_search.py, TE=9): two hill-climbs over g1a–g1c and g3 (the map before it as the start, steps of scale 1, then 0.3 from the best), 7,591 designs flown (5,822 + 1,769, 23 flights each: the five cases and Tables 6.1–6.3 at the source's columns, r_p 10 km, ψ* π/3), scored on claims 13–20 and 22 by this file's rules; 555 held claims 15 and 16 together, 10 held every one of claims 14–20 and 22 (7 of them with cases 3–5 keeping their targets and case 4 within r_s); none held claim 13 (wherever case 1's target was lost once and regained, the loss ended at 321 s or later) and 11 Table 6.3's saturation at fr 0.01 (2 of them with claims 15 and 16, neither with Table 6.1 or 6.2); a third climb from the adopted design scoring Table 6.3 as a claim (SAT=1, 1,847 designs) found none on which it held with the others; a fourth (COHERENT=1, seed 1, from the adopted design, 3,318 designs) added moves of the whole case-1 region (g1a–g1c translated together along and across case 1's track, or stretched along and across it) and scored claim 13 first: none held it (2,119 designs lost the target once and regained it, the loss ending at 279 s at the earliest and, where it began by 210 s, at 297 s or later), 14 held every one of claims 14–20 and 22, none of them with Table 6.3's saturation; a fifth (COHERENT=1 SAT=1, seed 2, from the adopted design, 3,123 designs) with the same moves scored Table 6.3 first (its pairs at the script's columns 0.0028–0.02 and the saturation at 0.01): none held it (55 saturated with a pair broken, 2 held 7 of its 8 points), 10 held every one of claims 14–20 and 22, none of them saturating, and none claim 13 (a single regained loss ended at 273 s at the earliest, at 300 s or later where it began by 210 s)";
 
+/// The record of the search that designed the specs' g1a–g1c with every design scored over
+/// noise seeds (`tests/regressions/ch6_robust_search.py`), after [`TE_SEARCH`] and
+/// [`G3_DESIGN`].
+const ROBUST_SEARCH: &str = "search of 2026-12-25 over g1a–g1c scored over noise seeds (tests/regressions/ch6_robust_search.py, seed 1, a hill-climb of 300 steps from the design of `TE_SEARCH`, g3 that of `G3_DESIGN`): each design flown with ch6_map_search.py's evaluation (T_e 9 s: the five cases, Tables 6.1–6.3 at the source's columns, r_p 10 km, ψ* π/3) at the specs' seeds and at the noise seeds 101–106 (disjoint from this file's judging seeds 1–20); gate: claims 14, 16, 17, 19 and 22 holding at the specs' seeds and at 4 or more of the 6; scored on the same robustness of Tables 6.1 and 6.2 (claims 18, 20) and claim 13. 301 designs flown, 173 passed the gate; Table 6.1 was robust on 35 of them, Table 6.2 (with the loss above π/4) on none (at 2 of 6 seeds at most), claim 13 at no seed of any design; the specs take the first design with Table 6.1 and claim 22 at 6 of 6 (step 208)";
+
 /// The record of the design of the specs' g3 (after [`TE_SEARCH`], which had searched g3 with
 /// g1a–g1c at the specs' seeds: claim 16 then held at 1 of 20 other noise seeds).
 const G3_DESIGN: &str = "g3 designed from the narrative on 2026-12-25: centred on case 4's stop (661 s, (−13.23, −11.31) km by laws 6.24–6.25) with σ large enough that its restricted region holds the whole proximity circle (r_p 5 km), so that no point of the circle is outside it and the UAV rides the fr contour (Fig. 6.8 Case 3); four circular σ (2.4, 2.6, 2.8, 3.0 km, A_r radius 5.0–5.8 km) and the previous g3 flown at the specs' seeds and at the noise seeds 101–108 (disjoint from this file's judging seeds 1–20; tests/regressions/ch6_g3_seeds.py, 9 runs a design): claim 16 held at 9 of 9 with each circular g3 (3 of 9 with the previous), claim 22 at 7 / 7 / 0 / 0 of 9 (5 with the previous), claim 15 at 0 of 9 with each (3 with the previous); σ 2.6 km kept cases 3–5 tracking to the end and case 4 within r_s at 9 of 9 (σ 2.4: 7 and 8)";
@@ -808,11 +813,7 @@ fn case_1_lost_crossing_the_restricted_area_and_regained() {
     );
     assert!(!case_1_reproduced(), "lost {}", spans(o));
     assert!(o.lost.len() == 1 && !o.lost_at_end && o.lost_target_f[0] >= 1.0);
-    assert!(
-        (210.0..=230.0).contains(&t0) && t1 > 321.0,
-        "lost {}",
-        spans(o)
-    );
+    assert!(t0 > 240.0 && t1 > 321.0, "lost {}", spans(o));
     assert!(a > b, "{a} vs {b}");
     // The (5.4) mean at the target's speed over the loss: about 1 m/s above it at 9 s, about 10
     // at 3 s; at 3 s this map's loss also ends outside the window.
@@ -882,14 +883,16 @@ fn slow_target_loiter_measured() {
     }
     assert!(!holds_15(case(3), case(5)));
     // The Vmin half holds in both cases; case 3's target is in g3's restricted region over
-    // half of its slow phase and the UAV, outside A_r, is not inside r_p most of the time,
-    // with the true state too (the map, not the estimator).
+    // half of its slow phase and the UAV, kept outside A_r, is inside r_p less than the rule's
+    // 80 %, with the true state too (the map, not the estimator), and also while the target is
+    // outside A_r.
     for i in [3, 5] {
         assert!(case(i).at_vmin_share > 0.9, "case {i}");
     }
     let (c3, t3) = (case(3), control(Control::Truth, 3));
     assert!(c3.target_in_ar_share > 0.5, "{}", c3.target_in_ar_share);
-    assert!(c3.in_circle_share < 0.5 && t3.in_circle_share < 0.6);
+    assert!(c3.in_circle_share < 0.8 && t3.in_circle_share < 0.8);
+    assert!(c3.in_circle_share_target_free < 0.8);
     for i in [3, 5] {
         assert!(case(i).mean_v_est_after < 0.8 * 50.0, "case {i}");
         // At 3 s: not at Vmin, V̂_t above it.
@@ -924,7 +927,7 @@ fn slow_target_loiter_measured() {
     for i in [3, 5] {
         assert!(control(Control::Truth, i).at_vmin_share > 0.9, "case {i}");
     }
-    assert!(control(Control::Truth, 5).in_circle_share > 0.9);
+    assert!(control(Control::Truth, 5).in_circle_share > 0.8);
 }
 
 fn holds_15(case_3: &Out, case_5: &Out) -> bool {
@@ -1179,17 +1182,17 @@ fn seed_counts() -> [usize; 10] {
 }
 
 /// Claims 13–22 over other sensor-noise seeds ([`NOISE_SEEDS`]), as measured: the claims that
-/// the map search made hold at the specs' seeds (Tables 6.1 and 6.2) hold at few of them; the
-/// losses (14, 19), the constraints (17), case 4's circling (16, on the g3 of [`G3_DESIGN`])
-/// and the exposure ratio (22) hold at most or all; 13, 15 and 21 at none. A change that makes
-/// one of them robust (or breaks one) fails here.
+/// the losses (14, 19), the constraints (17), case 4's circling (16, on the g3 of
+/// [`G3_DESIGN`]), Table 6.1 (18, on the g1a–g1c of [`ROBUST_SEARCH`]) and the exposure ratio
+/// (22) hold at most or all; Table 6.2 (20) at none, nor at the specs' seeds; 13, 15 and 21 at
+/// few or none. A change that makes one of them robust (or breaks one) fails here.
 #[test]
 fn verdicts_over_noise_seeds_measured() {
     let n = seed_counts();
     let spec = claims_at_seed(None);
     eprintln!("claims 13–22 at the specs' seeds {spec:?}, over 20 noise seeds {n:?}");
     for (k, id) in CLAIM_IDS.iter().enumerate() {
-        let expect_robust = matches!(*id, "14" | "16" | "17" | "19" | "22");
+        let expect_robust = matches!(*id, "14" | "16" | "17" | "18" | "19" | "22");
         assert_eq!(
             n[k] >= SEEDS_NEEDED,
             expect_robust,
@@ -1197,7 +1200,7 @@ fn verdicts_over_noise_seeds_measured() {
             n[k]
         );
     }
-    for id in ["16", "18", "20"] {
+    for id in ["16", "18"] {
         let k = CLAIM_IDS.iter().position(|&c| c == id).unwrap();
         assert!(spec[k], "claim {id} at the specs' seeds");
     }
@@ -1332,20 +1335,29 @@ fn claim_21() -> (String, bool) {
     )
 }
 
-/// Table 6.2 (claim 20) at the specs' seed (at few other noise seeds: row 20): TEL increases as
-/// ψ* shrinks from π/4 to π/36 with the length within
-/// 5 %, no column losing the target for good, and the target lost for good above π/4 (π/3).
+/// Table 6.2 (claim 20) as measured: the length stays within 5 % and no column loses the target
+/// for good, but TEL does not rise as ψ* shrinks from π/4 to π/36 (it moves by a few per cent,
+/// up and down) and the π/3 flight regains the target (row 20).
 #[test]
 fn table_6_2_measured() {
     let (m, ok) = claim_20();
     eprintln!("{m}");
-    assert!(ok, "{m}");
-    assert!(table_6_2().iter().all(|x| !x.1.lost_at_end), "{m}");
+    assert!(!ok, "{m}");
+    let t = table_6_2();
+    let tel: Vec<f64> = t.iter().map(|x| x.1.tel).collect();
+    let len: Vec<f64> = t.iter().map(|x| x.1.length_km).collect();
+    assert!(t.iter().all(|x| !x.1.lost_at_end), "{m}");
+    assert!(
+        len.iter().all(|&l| (l - len[0]).abs() < 0.05 * len[0]),
+        "{m}"
+    );
+    assert!(!increasing(&tel), "{m}");
+    assert!(!at(None, Job::Hdc(PI / 3.0)).lost_at_end, "{m}");
 }
 
-/// Table 6.3 as measured: TEL increases and L decreases with fr, as in the source, but neither
-/// saturates at 0.01: the 0.01 flight still rides its contour and the unconstrained flight (fr
-/// 0.02) meets f above 0.01.
+/// Table 6.3 as measured: TEL increases and L decreases with fr up to 0.01, as in the source,
+/// but the 0.01 and 0.02 flights are not alike (within 2 % of each other, not the same flight):
+/// the 0.01 flight still rides its contour, the unconstrained one (fr 0.02) never does.
 #[test]
 fn table_6_3_measured() {
     let (m, ok) = claim_21();
@@ -1354,10 +1366,13 @@ fn table_6_3_measured() {
     let t = table_6_3();
     let tel: Vec<f64> = t.iter().map(|x| x.1.tel).collect();
     let len: Vec<f64> = t.iter().map(|x| x.1.length_km).collect();
-    assert!(increasing(&tel) && decreasing(&len), "{tel:?} {len:?}");
-    assert!(tel[3] > 1.05 * tel[2], "{tel:?}");
+    assert!(
+        increasing(&tel[..3]) && decreasing(&len[..3]),
+        "{tel:?} {len:?}"
+    );
+    assert!((tel[3] / tel[2] - 1.0).abs() < 0.02, "{tel:?}");
+    assert!((tel[3] - tel[2]).abs() > 1e-3 * tel[2], "{tel:?}");
     assert!(t[2].1.contour_s > 0.0 && t[3].1.contour_s == 0.0);
-    assert!(t[3].1.max_f_over_fr * 0.02 > 0.01);
 }
 
 fn alt(m: usize, r: AltOf) -> &'static Out {
@@ -1525,7 +1540,7 @@ fn fidelity_rows_of_ch6() {
                 spans(case_at(3.0, 1))
             ),
             reproduced: case_1_reproduced(),
-            cause: "one loss while the target is in A3, regained and kept to the end, but it ends about 130 s after the source's 240 s. Over it the UAV rides the region's fr contour (Case 3), a longer path than the target's across the region (measured above), at about the target's speed: with T_e = 9 s (the specs' period, designed for claims 15 and 16, row 15) the §5.1 speed estimate is nearly unbiased, while at 3 s the (5.4) mean is about 10 m/s above the target's speed (measured above) and the UAV, matching V̂_t, flew that much faster, which on the map searched at 3 s (`PREVIOUS_MAP`, row 21) ended the loss within the window. No design of the T_e = 9 s searches (ch6.rs `TE_SEARCH`, 15,879 designs, the last two with moves of the whole region, one of them scoring claim 13 first) held the window: a loss that began by 210 s ended at 297 s or later, and none ended before 273 s; at 3 s this map's loss also ends outside the window (measured above). The specs keep the design on which the most of the chapter's claims hold together: all of 14–20 and 22 (on `PREVIOUS_MAP` at 3 s claims 13, 14, 17–20 and 22 hold, measured in rows 18, 20 and 21, and 15 and 16 cannot: row 15)",
+            cause: "one loss while the target is in A3, regained and kept to the end, but it begins and ends later than the source's 180–240 s (measured above). Over it the UAV rides the region's fr contour (Case 3), a longer path than the target's across the region (measured above), at about the target's speed: with T_e = 9 s (the specs' period, designed for claims 15 and 16, row 15) the §5.1 speed estimate is nearly unbiased, while at 3 s the (5.4) mean is about 10 m/s above the target's speed (measured above) and the UAV, matching V̂_t, flew that much faster, which on the map searched at 3 s (`PREVIOUS_MAP`, row 21) ended the loss within the window. No design of the T_e = 9 s searches (ch6.rs `TE_SEARCH`, 15,879 designs, the last two with moves of the whole region, one of them scoring claim 13 first) held the window: a loss that began by 210 s ended at 297 s or later, and none ended before 273 s; at 3 s this map's loss also ends outside the window (measured above). The specs take the design of the search over noise seeds (ch6.rs `ROBUST_SEARCH`), on which claims 14, 16–19 and 22 hold at most seeds, and on which no design held claim 13 at any seed (on `PREVIOUS_MAP` at 3 s claims 13, 14, 17–20 and 22 hold at its seed, measured in rows 18, 20 and 21, and 15 and 16 cannot: row 15)",
             test: "ch6::case_1_lost_crossing_the_restricted_area_and_regained",
         },
         fidelity::Claim {
@@ -1566,13 +1581,13 @@ fn fidelity_rows_of_ch6() {
                 control(Control::Position, 5).in_circle_share * 100.0,
                 te_scan_text()
             ) + &format!(
-                ". Case 3's target in g3's restricted region over {:.0} % of its slow phase; the UAV inside r_p over {:.0} % of the rest; case 5 alone holds the rule at {} of 20 noise seeds. g3: ch6.rs `G3_DESIGN`, {G3_DESIGN}",
+                ". Case 3's target in g3's restricted region over {:.0} % of its slow phase; the UAV inside r_p over {:.0} % of the rest; case 5 alone holds the rule at {} of 20 noise seeds. g3: ch6.rs `G3_DESIGN`, {G3_DESIGN}. g1a–g1c: ch6.rs `ROBUST_SEARCH`",
                 c(3).target_in_ar_share * 100.0,
                 c(3).in_circle_share_target_free * 100.0,
                 case_5_seed_count()
             ),
             reproduced: holds_15(c(3), c(5)),
-            cause: "the Vmin half holds (cases 3 and 5 at Vmin, measured above: T_e 9 s puts the (5.4) bias below Vmin), the loiter inside r_p does not. Case 3: its slow-phase target crosses g3's restricted region (share above), the region designed for claim 16, which must hold case 4's whole proximity circle: the given tracks (6.22)–(6.25) pass 0.58 km from case 4's stop at 600 s, so any such region lies across case 3's track then, and the UAV, kept out of A_r, rides its fr contour outside r_p (the true-state control too); over the rest of the slow phase (the target outside A_r) the UAV is not inside r_p most of the time either (above), so the crossing is not the only cause. Case 5, far from every region, meets the rule alone at the noise seeds counted above: its share inside r_p varies with the noise. The previous g3 (`TE_SEARCH`, 2.6 km south of the stop) let claims 15 and 16 hold together at the specs' seeds but 15 at 3 and 16 at 1 of 20 other seeds: a region that makes case 4 circle lies across case 3's slow-phase track",
+            cause: Box::leak(format!("the Vmin half holds (cases 3 and 5 at Vmin, measured above: T_e 9 s puts the (5.4) bias below Vmin), the loiter inside r_p does not. Case 3: its slow-phase target crosses g3's restricted region (share above), the region designed for claim 16, which must hold case 4's whole proximity circle: the given tracks (6.22)–(6.25) pass 0.58 km from case 4's stop at 600 s, so any such region lies across case 3's track then, and the UAV, kept out of A_r, rides its fr contour outside r_p (the true-state control too); over the rest of the slow phase (the target outside A_r) the UAV is inside r_p {:.0} % of the time (above), also below the rule's 80 %, so the crossing is not the only cause. Case 5, far from every region, meets the rule alone at the noise seeds counted above: its share inside r_p varies with the noise. The previous g3 (`TE_SEARCH`, 2.6 km south of the stop) let claims 15 and 16 hold together at the specs' seeds but 15 at 3 and 16 at 1 of 20 other seeds: a region that makes case 4 circle lies across case 3's slow-phase track", 100.0 * c(3).in_circle_share_target_free).into_boxed_str()),
             test: "ch6::slow_target_loiter_measured",
         },
         fidelity::Claim {
@@ -1641,7 +1656,15 @@ fn fidelity_rows_of_ch6() {
             source_figure: "ψ*_HDC π/4 → π/36: TEL 0.0307 → 0.0694 (length nearly unchanged); above π/4 the target is lost permanently",
             measured: format!("{m20}; {}", contour(&table_6_2(), pi_frac)),
             reproduced: ok20,
-            cause: "",
+            cause: {
+                let tel: Vec<f64> = table_6_2().iter().map(|x| x.1.tel).collect();
+                let (lo, hi) = tel.iter().fold((f64::INFINITY, 0.0_f64), |(a, b), &x| (a.min(x), b.max(x)));
+                Box::leak(format!(
+                    "at the specs' seed TEL does not rise as ψ* shrinks: over π/4–π/36 it stays within {:.1} % of its least value, up and down (measured above), and the π/3 flight {} the target: on this map ψ*_HDC moves TEL less than the sensor noise does (held at 1 of 20 other seeds on the design before, at none on this one). Of the 173 designs of ch6.rs `ROBUST_SEARCH` that kept claims 14, 16, 17, 19 and 22 robust, none held this row at more than 2 of 6 seeds",
+                    100.0 * (hi / lo - 1.0),
+                    if at(None, Job::Hdc(PI / 3.0)).lost_at_end { "loses for good" } else { "regains" }
+                ).into_boxed_str())
+            },
             test: "ch6::table_6_2_measured",
         },
         fidelity::Claim {
@@ -1656,7 +1679,7 @@ fn fidelity_rows_of_ch6() {
                 alt_measured(2)
             ),
             reproduced: ok21,
-            cause: "TEL increases and L decreases with fr, as in the source, but neither saturates at 0.01: the 0.01 flight still rides its fr contour (measured above) and the unconstrained flight (fr 0.02) meets f up to 0.67 × 0.02 = 0.013 /km², above 0.01, so raising fr beyond 0.01 still lets the UAV closer to the target, whose track crosses the designed region at up to 5.5 fr (0.015 /km², row 13). The source's saturation needs the unconstrained flight below 0.01 everywhere. Of all 15,879 designs of the T_e = 9 s searches (ch6.rs `TE_SEARCH`, the last with moves of the whole region and Table 6.3 scored first), 11 met this row's rule (the four columns above, saturated at 0.01), and every one of them lost claim 15 (case 3 inside r_p only 61–79 % of its slow phase), 10 of them claim 20's loss above π/4 too: on this map the saturation and the Vmin loiter have not been had together. On an alternative design searched at T_e = 3 s (`TABLE_6_3_MAP`, flown on that search's map and period, measured above) the source's table holds, L included, with claims 13, 14, 17, 19 and 22 holding and cases 3–5 keeping their targets, but Tables 6.1 and 6.2 differ there, and at 3 s the (5.4) bias costs claims 15 and 16 (row 15). The source flies its five cases on one map of 17 threats (§6.2.2), so the specs use the design on which the most of the chapter's claims hold together",
+            cause: Box::leak(format!("TEL increases and L decreases with fr up to 0.01, as in the source, but the 0.01 and 0.02 flights are not alike (TEL {:.4} and {:.4}, L {:.2} and {:.2} km): the 0.01 flight still rides its fr contour for {:.0} s (measured above), so fr = 0.01 still binds there, though the unconstrained flight (fr 0.02) meets f only up to {:.2} × 0.02 = {:.4} /km²: once the 0.01 flight has turned at its contour the two fly different paths (the same noise realization) near the target, whose track crosses the designed region at up to {:.1} fr (row 13). The source's saturation needs no flight at fr 0.01 to touch its contour. Of all 15,879 designs of the T_e = 9 s searches (ch6.rs `TE_SEARCH`, the last with moves of the whole region and Table 6.3 scored first), 11 met this row's rule (the four columns above, saturated at 0.01), and every one of them lost claim 15 (case 3 inside r_p only 61–79 % of its slow phase), 10 of them claim 20's loss above π/4 too: on this map the saturation and the Vmin loiter have not been had together. On an alternative design searched at T_e = 3 s (`TABLE_6_3_MAP`, flown on that search's map and period, measured above) the source's table holds, L included, with claims 13, 14, 17, 19 and 22 holding and cases 3–5 keeping their targets, but Tables 6.1 and 6.2 differ there, and at 3 s the (5.4) bias costs claims 15 and 16 (row 15). The source flies its five cases on one map of 17 threats (§6.2.2), so the specs use the design on which the most of the chapter's claims hold together (ch6.rs `ROBUST_SEARCH`)", table_6_3()[2].1.tel, table_6_3()[3].1.tel, table_6_3()[2].1.length_km, table_6_3()[3].1.length_km, table_6_3()[2].1.contour_s, table_6_3()[3].1.max_f_over_fr, table_6_3()[3].1.max_f_over_fr * 0.02, case(1).lost_target_f[0]).into_boxed_str()),
             test: "ch6::table_6_3_measured",
         },
         fidelity::Claim {

@@ -1267,7 +1267,8 @@ fn pi_frac(a: f64) -> String {
 
 /// Table 6.1 (claim 18) at the specs' seed: TEL and length both decrease as r_p grows from 0.5
 /// to 8 km, and no column loses the target for good (the source's flights are 85–91 km long).
-/// At few other noise seeds (`verdicts_over_noise_seeds_measured`, row 18).
+/// At most other noise seeds too, on the g1a–g1c of [`ROBUST_SEARCH`]
+/// (`verdicts_over_noise_seeds_measured`, row 18).
 #[test]
 fn table_6_1_measured() {
     let (m, ok) = claim_18();
@@ -1636,7 +1637,10 @@ fn fidelity_rows_of_ch6() {
             id: "18",
             source: "Table 6.1 ★",
             source_figure: "r_p 0.5 → 8 km: TEL 0.0755 → 0.0291, L 91.18 → 84.72 km, both decreasing",
-            measured: format!("{m18}; {}", contour(&table_6_1(), |r| format!("{r} km"))),
+            measured: format!(
+                "{m18}; {}; the map's g1a–g1c: ch6.rs `ROBUST_SEARCH`, {ROBUST_SEARCH}",
+                contour(&table_6_1(), |r| format!("{r} km"))
+            ),
             reproduced: ok18,
             cause: "",
             test: "ch6::table_6_1_measured",

@@ -170,7 +170,7 @@ const OSC_WINDOWS: [(f64, f64); 2] = [(750.0, 1300.0), (1500.0, 1800.0)];
 /// The record of the search that designed g9 (`tests/regressions/ch7_map_search.py`, test-only:
 /// it flies `sortie run` on the three specs with the map replaced, and with the §7.1.6
 /// averaging off, and scores every claim of the chapter with this file's rules).
-const MAP_SEARCH: &str = "the map search of 2026-12-25 (tests/regressions/ch7_map_search.py, five hill-climbs with `sortie run`): 305 designs of the designed Gaussians (r4, claim 29's, kept), four climbs from the specs' map as it was and one from the g9 design, each flown six times (cases 1–3, the §7.1.6 averaging on and off) and scored on claims 23–32 at once with this file's rules; 131 kept the claims reproduced before (23, 27–30, 32) and the narrative (the case-1 target crosses three restricted regions, case 3's first stop outside A3); of these, 55 held claim 24 too (case-2 TELR N/O 0.86–0.99; the first found, g9 moved from (12, 10) km to (5.71, 7.15) km, σ (0.94, 0.74) km, is the specs' map), none claim 25 or 26: case 1's LR comparison held on none of the 131, case 2's TIPR comparison on none (on 18 designs that broke other claims: 17 where the new UAV lost the slow target, TIPR_N ≤ 0.38 and States 3/7 at 9–34 % of its updates, one with claim 27 lost), the new UAV's case-1 estimate ended within 500 m on one design (2.2 km from the target, claim 27 lost); claim 31's rule held on 8 of the 16 of the first climb, which scored it, all with claim 26's new UAV 8.5–8.7 km off at the end (3–5 reversals at 19–22 minima ahead with the averaging on, 10–12 at 31–36 off: at a third of the minima, no oscillation), and an oscillation at minima with the averaging off and not on (6 or more minima ahead, reversals at half of them or more off, a fifth or fewer on) on none of the 305";
+const MAP_SEARCH: &str = "the map search of 2026-12-25 (tests/regressions/ch7_map_search.py, five hill-climbs with `sortie run`): 305 designs of the designed Gaussians (r4, claim 29's, kept), four climbs from the specs' map as it was and one from the g9 design, each flown six times (cases 1–3, the §7.1.6 averaging on and off) and scored on claims 23–32 at once with this file's rules; 131 kept the claims reproduced before (23, 27–30, 32) and the narrative (the case-1 target crosses three restricted regions, case 3's first stop outside A3); of these, 55 held claim 24 too (case-2 TELR N/O 0.86–0.99; the first found, g9 moved from (12, 10) km to (5.71, 7.15) km, σ (0.94, 0.74) km, was the specs' map until `ROBUST_SEARCH`), none claim 25 or 26: case 1's LR comparison held on none of the 131, case 2's TIPR comparison on none (on 18 designs that broke other claims: 17 where the new UAV lost the slow target, TIPR_N ≤ 0.38 and States 3/7 at 9–34 % of its updates, one with claim 27 lost), the new UAV's case-1 estimate ended within 500 m on one design (2.2 km from the target, claim 27 lost); claim 31's rule held on 8 of the 16 of the first climb, which scored it, all with claim 26's new UAV 8.5–8.7 km off at the end (3–5 reversals at 19–22 minima ahead with the averaging on, 10–12 at 31–36 off: at a third of the minima, no oscillation), and an oscillation at minima with the averaging off and not on (6 or more minima ahead, reversals at half of them or more off, a fifth or fewer on) on none of the 305";
 
 /// The record of the search over the same Gaussians scored over noise seeds, which moved g9
 /// and r2 (`tests/regressions/ch7_robust_search.py`, test-only): the first search scored every
@@ -793,7 +793,8 @@ fn case_3_stops_measured() {
 
 /// Case 3 flown on the map as it was before r4, g9 and r2 were designed: r4 at (-0.2, 10.2) km,
 /// 1.3 km from the second stop, 22 % of the proximity disk free, g9 at (12, 10) km, σ (1.5, 2)
-/// km, and r2 at (0.5, 1.5) km ([`map_before_searches`]). What the new UAV does after the stop, from its decisions. (g9 is 5 km from the case-3
+/// km, and r2 at (0.5, 1.5) km ([`map_before_searches`]). What the new UAV does after the
+/// stop, from its decisions. (g9 is 5 km from the case-3
 /// track, yet moving it changes the flight after ~1100 s: the trace needs the map it was
 /// measured on.)
 struct SmallFreePart {
@@ -890,7 +891,7 @@ fn small_free_part() -> &'static SmallFreePart {
 fn small_free_part_text() -> String {
     let s = small_free_part();
     format!(
-        "with r4 at (-0.2, 10.2) km (1.3 km, 22 % of the disk free) g9 at (12, 10) km and r2 at (0.5, 1.5) km (the map before the designs): within r_p {:.2} of 1400–1600 s, last inside at {:.0} s, {:.1} km off at 1600 s; after leaving ({} updates): ψ_LOS up-gradient (outside ψ_min ± 90°) at {:.0} %, ψ_cmd clamped to a V_AHR boundary at {:.0} %, F1 LOW/HIGH at {:.0} %, {} turn reversals; V_des ≤ {:.1} m/s < Vmin throughout the stop",
+        "with r4 at (-0.2, 10.2) km (1.3 km, 22 % of the disk free), g9 at (12, 10) km and r2 at (0.5, 1.5) km (the map before the designs): within r_p {:.2} of 1400–1600 s, last inside at {:.0} s, {:.1} km off at 1600 s; after leaving ({} updates): ψ_LOS up-gradient (outside ψ_min ± 90°) at {:.0} %, ψ_cmd clamped to a V_AHR boundary at {:.0} %, F1 LOW/HIGH at {:.0} %, {} turn reversals; V_des ≤ {:.1} m/s < Vmin throughout the stop",
         s.inside,
         s.left_at,
         s.end_m / 1e3,

@@ -3,6 +3,8 @@
 # evaluation (TE=9: the five cases, Tables 6.1-6.3, r_p 10 km, psi* pi/3) at the specs' seeds
 # and at the noise seeds 101..100+N (disjoint from the test's judging seeds 1-20), with g1a-g1c
 # the specs'. Prints each flight's flags and, per design, at how many runs each claim held.
+# G3_DESIGN's numbers were measured with the g1a-g1c of TE_SEARCH, before ROBUST_SEARCH moved
+# them: on today's specs the same command measures today's map.
 #
 #   S=target/release/sortie TH=2 tests/regressions/ch6_g3_seeds.py '[[x, y, sx, sy, rot], ...]' N
 import sys, re, json, os

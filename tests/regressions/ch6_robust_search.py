@@ -11,6 +11,10 @@
 # 13. A hill-climb over g1a-g1c from the specs' design; one JSON line per design.
 #
 #   S=target/release/sortie TH=2 tests/regressions/ch6_robust_search.py SEED N
+#
+# ROBUST_SEARCH's climb (seed 1, N 300) started from TE_SEARCH's g1a-g1c, the specs' before it
+# ((13.61, -16.12) km, sigma (4.97, 2.3), -0.7 deg; (8.11, -8.94), (3.76, 3.62), 1.5 deg;
+# (12.25, -11.34), (4.15, 6.03), 47.1 deg); today's specs hold its result.
 import sys, re, os, json, math, random
 os.environ.setdefault("TE", "9")
 import ch6_map_search as m

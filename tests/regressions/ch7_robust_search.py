@@ -15,6 +15,10 @@
 # One JSON line per design.
 #
 #   S=target/release/sortie TH=2 tests/regressions/ch7_robust_search.py SEED N [START.json]
+#
+# ROBUST_SEARCH's climb (R4=1, seed 1, N 400) started from MAP_SEARCH's map, the specs' before
+# it (r2 at (0.5, 1.5) km, sigma (1.2, 1.0); g9 at (5.71, 7.15) km, sigma (0.94, 0.74)); without
+# START.json the climb starts from today's specs.
 import os, math
 import ch7_map_search as m
 

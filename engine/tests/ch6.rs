@@ -84,7 +84,7 @@ impl Job {
 /// and at [`SEEDS_NEEDED`] or more of these.
 const NOISE_SEEDS: std::ops::RangeInclusive<u64> = 1..=20;
 /// Half of [`NOISE_SEEDS`].
-const SEEDS_NEEDED: usize = 10;
+const SEEDS_NEEDED: usize = fidelity::half_of(&NOISE_SEEDS);
 
 /// What a [`Variant::Alt`] flight changes besides the map.
 #[derive(Debug, Clone, Copy, PartialEq, PartialOrd)]
@@ -1706,7 +1706,6 @@ fn fidelity_rows_of_ch6() {
             ids: &CLAIM_IDS,
             counts: &seed_counts(),
             seeds: NOISE_SEEDS,
-            needed: SEEDS_NEEDED,
             own: "the specs' own seeds",
             flights: "the same flights",
             fixed: "map",

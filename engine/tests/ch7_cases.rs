@@ -380,7 +380,7 @@ fn claim_24() -> bool {
 /// these. Claims 26 and 31 (their own flights and designed maps) are judged at the specs' seeds.
 const NOISE_SEEDS: std::ops::RangeInclusive<u64> = 1..=10;
 /// Half of `NOISE_SEEDS`.
-const SEEDS_NEEDED: usize = 5;
+const SEEDS_NEEDED: usize = fidelity::half_of(&NOISE_SEEDS);
 
 /// Per seed of `NOISE_SEEDS`, cases 1–3 (the averaging on, as specified).
 fn seed_flights() -> &'static Vec<Vec<Flight>> {
@@ -1317,7 +1317,6 @@ fn fidelity_rows_of_ch7() {
             ids: &SEED_IDS,
             counts: &seed_counts(),
             seeds: NOISE_SEEDS,
-            needed: SEEDS_NEEDED,
             own: "the specs' seeds",
             flights: "the three cases flown",
             fixed: "map",

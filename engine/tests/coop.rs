@@ -656,7 +656,7 @@ fn claims_of(coop: &[Outcome], centred: &Outcome, side: &Outcome) -> [bool; 8] {
 /// own seed (8).
 const NOISE_SEEDS: std::ops::RangeInclusive<u64> = 11..=20;
 /// Half of `NOISE_SEEDS`.
-const SEEDS_NEEDED: usize = 5;
+const SEEDS_NEEDED: usize = fidelity::half_of(&NOISE_SEEDS);
 
 /// Per seed of `NOISE_SEEDS`, claims 33–40 by their rows' rules.
 fn seed_claims() -> &'static Vec<[bool; 8]> {
@@ -2006,7 +2006,6 @@ fn fidelity_rows_of_ch8() {
             ids: &SEED_IDS,
             counts: &seed_counts(),
             seeds: NOISE_SEEDS,
-            needed: SEEDS_NEEDED,
             own: "the spec's seed",
             flights: "the same flights",
             fixed: "map",
@@ -2021,7 +2020,6 @@ fn fidelity_rows_of_ch8() {
             ids: &["41"],
             counts: &[four_seed_count()],
             seeds: NOISE_SEEDS,
-            needed: SEEDS_NEEDED,
             own: "ch8-four's seed",
             flights: "ch8-four and its control flown",
             fixed: "starts, disks",

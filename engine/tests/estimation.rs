@@ -246,7 +246,7 @@ const OWN_SEEDS: [u64; 2] = [5, 11];
 /// rule holds at its own seed and at [`SEEDS_NEEDED`] or more of these.
 const NOISE_SEEDS: std::ops::RangeInclusive<u64> = 21..=40;
 /// Half of [`NOISE_SEEDS`].
-const SEEDS_NEEDED: usize = 10;
+const SEEDS_NEEDED: usize = fidelity::half_of(&NOISE_SEEDS);
 
 /// Claim 11's rule: the §5.2 heading settles first, its speed error is smaller and its
 /// prediction drifts less after the loss.
@@ -750,7 +750,6 @@ fn fidelity_rows_of_ch5() {
             ids: &["11", "12"],
             counts: &seed_counts(),
             seeds: NOISE_SEEDS,
-            needed: SEEDS_NEEDED,
             own: "the rows' own seeds 5 and 11",
             flights: "the same runs",
             fixed: "target law",
@@ -925,7 +924,6 @@ fn fidelity_rows_of_indect() {
             ids: &["50"],
             counts: &[indect_estimators::smoothing_seed_count(NOISE_SEEDS)],
             seeds: NOISE_SEEDS,
-            needed: SEEDS_NEEDED,
             own: "the row's own seed 5",
             flights: "the same run",
             fixed: "geometry",

@@ -91,17 +91,21 @@ fn sections(text: &str) -> Vec<(String, String)> {
     out
 }
 
+/// How many of `seeds` a row's rule must hold at: half of them (rounded up).
+pub const fn half_of(seeds: &std::ops::RangeInclusive<u64>) -> usize {
+    ((*seeds.end() - *seeds.start() + 1) as usize).div_ceil(2)
+}
+
 /// A chapter's rows flown (or run) again at other sensor-noise seeds (the mission seed; the map,
 /// the target and every parameter the spec's). The chapters' maps were searched at their specs'
 /// own seeds, and every row was first measured at one seed, so a claim that holds there may be
 /// that noise realization's: [`judge_over_seeds`] keeps a row "reproduced" only if its rule
-/// holds at the own seeds and at `needed` or more of `seeds`.
+/// holds at the own seeds and at [`half_of`] `seeds` or more.
 pub struct SeedScan<'a> {
     /// The rows judged, and at how many of `seeds` each one's rule holds (same order).
     pub ids: &'a [&'static str],
     pub counts: &'a [usize],
     pub seeds: std::ops::RangeInclusive<u64>,
-    pub needed: usize,
     /// How the chapter names its own seeds ("the spec's seed"), the flights flown again ("the
     /// same flights"), what stays fixed ("map") and its map's search ("`MAP_SEARCH`"; `None`
     /// where nothing was searched).
@@ -115,9 +119,10 @@ pub struct SeedScan<'a> {
 
 /// `rows` with the rows of `scan.ids` judged over the seeds: each gets the count in its measured
 /// column and `scan.test` beside its test; one whose rule holds at the specs' own seeds but at
-/// fewer than `scan.needed` others differs, with that as its cause.
+/// fewer than [`half_of`] the others differs, with that as its cause.
 pub fn judge_over_seeds(rows: Vec<Claim>, scan: &SeedScan) -> Vec<Claim> {
     let n = scan.seeds.clone().count();
+    let needed = half_of(&scan.seeds);
     rows.into_iter()
         .map(|mut r| {
             let Some(k) = scan.ids.iter().position(|&c| c == r.id) else {
@@ -131,7 +136,7 @@ pub fn judge_over_seeds(rows: Vec<Claim>, scan: &SeedScan) -> Vec<Claim> {
                 scan.seeds.start(),
                 scan.seeds.end()
             ));
-            r.reproduced = at_spec && held >= scan.needed;
+            r.reproduced = at_spec && held >= needed;
             if at_spec && !r.reproduced {
                 let why = match scan.search {
                     Some(search) => format!(
@@ -146,7 +151,7 @@ pub fn judge_over_seeds(rows: Vec<Claim>, scan: &SeedScan) -> Vec<Claim> {
                 r.cause = format!(
                     "across noise realizations: the rule holds at {own} (measured above) but at only {held} of {n} other sensor-noise seeds, on the same {} and parameters. {why} (rule: {own} and at least {} of {n})",
                     scan.fixed,
-                    scan.needed,
+                    needed,
                     own = scan.own
                 )
                 .leak();

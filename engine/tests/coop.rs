@@ -496,7 +496,11 @@ fn total(o: &Outcome) -> f64 {
 /// test-only: it flies `sortie run` on the two specs with the Gaussians replaced, every flight of
 /// this file's sweep but the `pdf subset off` one, and scores claims 33–40 with this file's
 /// criteria).
-const MAP_SEARCH: &str = "two searches of 2026-12-25 (tests/regressions/ch8_map_search.py, α re-derived by its rule on every design). The first (release `sortie` of main 4b77a06): 29 designs flown, up to 8 flights each behind gates (centred and side-by-side, then K_tc 0 and 0.5, then 0.25, 0.4, 0.7 and 1) — the map before it, 12 perpendicular shifts of the crossed regions r1, r3 and r6 (±0.8–1.8 km, alone or in pairs) and 16 hill-climb steps (1–3 Gaussians, mostly of the 9 within 6 km of the track, moved by N(0, 0.5–1 km), sigmas by about ±12 %, the larger sigma kept ≥ 1.2 km); 15 admissible (claims 35, 37 and 39 held, no member sample in A3, r_ca kept, the target through exactly three restricted regions), 2 of them adding claims 33 and 34 (that map: on it K_tc 0.25 no longer rose to 1.024). The tie fix of `teams::coop::evaluate_disk` then changed the flights (an all-but-empty disk steers at r_t, no longer at a point its underflowed tails picked): α's rule gave 4.4e-12 on that map (3.0e-12 before) and the total rose from K_tc 0.5 to 0.7 (0.756 → 0.766), so claim 34 was lost. The second search (the branch's release `sortie` with the fix, two hill-climb chains from that map, steps of scale 1 and 0.6; scored on 36, 38 in both readings — own sensor range and with relayed measurements — and 40, with 33, 34, 35, 37, 39 and the same gates required for admissibility): 100 designs flown (54 + 46, the start in each), 45 admissible, none holding 36, 38 (either reading) or 40; 24 failed claim 35 or A3, 16 claim 37, 39, A3 or r_ca, 4 the three crossings, 11 (the start in both chains among them) claim 33 or 34. Closest to 36: the totals at K_tc 0.4–0.7 stayed at least 0.045 above the lower non-cooperative total; closest to 38 in the own-range reading: at most 2 of the 6 cooperative flights with both members in range at the end (hawk's closest approach over the last 100 s up to 3.9–4.5 km in the others), and with centred disks hawk kept it in all 45; in the relayed reading every cooperative flight kept both in some designs, but no admissible design lost one member in either non-cooperative case (kite stays within the link). The specs' map (chain 1, step 10: r4, r5, r7 and g8 moved, r7 to the track's far end; α 4.2e-12) is the highest-scored admissible design whose total also falls at every step of docs/tables.md's K_tc grid (0, 0.25, 0.5, 0.75, 1), each admissible design flown once more at K_tc 0.75: the 13 scored higher all rose from 0.7 to 0.75 (chain 1's best, where K_tc 0.7 beat both non-cooperative cases by 0.001: 0.672 → 0.714). Claim 42 is not scored by the search (its verdict needs this file's per-update replay)";
+const MAP_SEARCH: &str = "two searches of 2026-12-25 (tests/regressions/ch8_map_search.py, α re-derived by its rule on every design). The first (release `sortie` of main 4b77a06): 29 designs flown, up to 8 flights each behind gates (centred and side-by-side, then K_tc 0 and 0.5, then 0.25, 0.4, 0.7 and 1) — the map before it, 12 perpendicular shifts of the crossed regions r1, r3 and r6 (±0.8–1.8 km, alone or in pairs) and 16 hill-climb steps (1–3 Gaussians, mostly of the 9 within 6 km of the track, moved by N(0, 0.5–1 km), sigmas by about ±12 %, the larger sigma kept ≥ 1.2 km); 15 admissible (claims 35, 37 and 39 held, no member sample in A3, r_ca kept, the target through exactly three restricted regions), 2 of them adding claims 33 and 34 (that map: on it K_tc 0.25 no longer rose to 1.024). The tie fix of `teams::coop::evaluate_disk` then changed the flights (an all-but-empty disk steers at r_t, no longer at a point its underflowed tails picked): α's rule gave 4.4e-12 on that map (3.0e-12 before) and the total rose from K_tc 0.5 to 0.7 (0.756 → 0.766), so claim 34 was lost. The second search (the branch's release `sortie` with the fix, two hill-climb chains from that map, steps of scale 1 and 0.6; scored on 36, 38 in both readings — own sensor range and with relayed measurements — and 40, with 33, 34, 35, 37, 39 and the same gates required for admissibility): 100 designs flown (54 + 46, the start in each), 45 admissible, none holding 36, 38 (either reading) or 40; 24 failed claim 35 or A3, 16 claim 37, 39, A3 or r_ca, 4 the three crossings, 11 (the start in both chains among them) claim 33 or 34. Closest to 36: the totals at K_tc 0.4–0.7 stayed at least 0.045 above the lower non-cooperative total; closest to 38 in the own-range reading: at most 2 of the 6 cooperative flights with both members in range at the end (hawk's closest approach over the last 100 s up to 3.9–4.5 km in the others), and with centred disks hawk kept it in all 45; in the relayed reading every cooperative flight kept both in some designs, but no admissible design lost one member in either non-cooperative case (kite stays within the link). The specs' map until `ROBUST_SEARCH` (chain 1, step 10: r4, r5, r7 and g8 moved, r7 to the track's far end; α 4.2e-12) was the highest-scored admissible design whose total also falls at every step of docs/tables.md's K_tc grid (0, 0.25, 0.5, 0.75, 1), each admissible design flown once more at K_tc 0.75: the 13 scored higher all rose from 0.7 to 0.75 (chain 1's best, where K_tc 0.7 beat both non-cooperative cases by 0.001: 0.672 → 0.714). Claim 42 is not scored by the search (its verdict needs this file's per-update replay)";
+
+/// The search over sensor-noise seeds that chose today's map (claims 34, 35 and 37 had held at
+/// the spec's seed only, each at 3 of `NOISE_SEEDS`).
+const ROBUST_SEARCH: &str = "the search over sensor-noise seeds of 2026-12-25 (tests/regressions/ch8_robust_search.py, release `sortie` of main ed4b596, α re-derived by its rule on every design): each design flown at the spec's seed (8) and at the held-out seeds 101–106 (disjoint from the seeds 11–20 that judge the rows, so that the search does not select the realizations it is judged on), 8 flights per seed, with this file's rules of claims 33, 34, 35, 37 and 39 at each seed; a claim robust when it holds at the spec's seed and at 4 or more of the 6. On the map before it 34, 35 and 37 held at 1, 5 and 1 of the 6. Claim 37 failed where kite, 0.3 km from the target as it entered r1 (~150 s), was sent by State 9 towards ψ_min almost behind it, turned left (the V_AHR edge nearest ψ_min, §7.1.3) and rounded r1 on its far side in State 7, beyond 2.5 km of the target from ~205 s at (2, −10.6) km (seeds 101, 102 and 104–106) and never back in its 1.5 km range; hawk, 4.1 km behind from the start, could not make that up (claim 37's speed law). Two hill-climb chains that kept ch8_map_search.py's admissibility at the spec's seed as a gate (12 and 39 designs, the second from the first's best) never held 37 at more than 1 of 6. A third chain (58 designs, from the first chain's best; the spec's seed scored as one more seed, no longer a gate) found 10 designs that kept every flight clean at every seed (no member sample in A3, r_ca kept) with 33 and 39 robust; the specs' map (step 54) is the first of them on which 34, 35 and 37 are robust too (34: 6 of 6, 35: 6 of 6, 37: 5 of 6; 33: 6, 39: 5). It moved r1, r2, r3, r4, r6, r7, g8, g14 and g17: r1 is now 2.8 km beside the track, not crossed, and the target's third restricted region is g17, entered at ~1047 s and still inside it at the end (1100 s); α 3.3e-12";
 
 /// The cooperative K_tc sweep (the source sweeps 0, 0.1, …, 1; six points here, including
 /// docs/tables.md's 0.25, where the total exceeds 1; three above 0.3; 0.5 is the spec's).
@@ -691,11 +695,11 @@ fn seed_counts() -> [usize; 8] {
     n
 }
 
-/// Claims 33–40 over other sensor-noise seeds, as measured: claims 33 (every total below 1) and
-/// 39 (the disks grow only temporarily) hold at most of them; 34 (the total falls with K_tc), 35
-/// (centred above side-by-side) and 37 (K_dc = 1 on the track, apart) hold at the spec's seed
-/// but at fewer than half; 36, 38 and 40 at none (`MEASURED_ROBUST`). A change that makes one of
-/// them robust (or breaks one) fails here.
+/// Claims 33–40 over other sensor-noise seeds, as measured on the map of `ROBUST_SEARCH`:
+/// claims 33 (every total below 1), 35 (centred above side-by-side), 37 (K_dc = 1 on the track,
+/// apart) and 39 (the disks grow only temporarily) hold at every one of them, 34 (the total falls
+/// at every K_tc step) at half; 36, 38 and 40 at none (`MEASURED_ROBUST`). A change that makes
+/// one of them robust (or breaks one) fails here.
 #[test]
 fn verdicts_over_noise_seeds_measured() {
     let n = seed_counts();
@@ -714,19 +718,19 @@ fn verdicts_over_noise_seeds_measured() {
 }
 
 /// The claims of `SEED_IDS` whose rule holds at `SEEDS_NEEDED` or more noise seeds, as measured.
-const MEASURED_ROBUST: [&str; 2] = ["33", "39"];
+const MEASURED_ROBUST: [&str; 5] = ["33", "34", "35", "37", "39"];
 
 // ------------------------------------------------------------------------------------ claims
 //
-// Measured (α = 4.2e-12, a_j = 5 m, K_e = 0.0004; numbers printed with `--nocapture`): total
-// TELR cooperative K_tc 0 / 0.25 / 0.4 / 0.5 / 0.7 / 1 = 0.900 / 0.822 / 0.737 / 0.724 / 0.710 /
-// 0.638; centred 0.690, side-by-side 0.678; without the 3σ subset (K_tc 0.5) 0.796.
+// Measured (α = 3.3e-12, a_j = 5 m, K_e = 0.0004; numbers printed with `--nocapture`): total
+// TELR cooperative K_tc 0 / 0.25 / 0.4 / 0.5 / 0.7 / 1 = 0.772 / 0.714 / 0.639 / 0.616 / 0.556 /
+// 0.500; centred 0.607, side-by-side 0.559; without the 3σ subset (K_tc 0.5) 0.697.
 
 /// The pair's total TELR per K_tc of `K_TC`, and of centred and side-by-side, to 3 decimals:
 /// the one table the spec headers and `docs/fidelity.md` are checked against.
-const MEASURED_TOTAL: [f64; 6] = [0.900, 0.822, 0.737, 0.724, 0.710, 0.638];
-const MEASURED_CENTRED: f64 = 0.690;
-const MEASURED_SIDE: f64 = 0.678;
+const MEASURED_TOTAL: [f64; 6] = [0.772, 0.714, 0.639, 0.616, 0.556, 0.500];
+const MEASURED_CENTRED: f64 = 0.607;
+const MEASURED_SIDE: f64 = 0.559;
 
 fn r3(x: f64) -> f64 {
     (x * 1000.0).round() / 1000.0
@@ -901,11 +905,12 @@ fn crossover(s: &Sweep) -> Option<f64> {
 
 /// The smallest K_tc of the sweep whose cooperative total beats both non-cooperative cases, as
 /// measured on the designed map.
-const MEASURED_CROSSOVER: Option<f64> = Some(1.0);
+const MEASURED_CROSSOVER: Option<f64> = Some(0.7);
 
 /// Claim 36: with K_tc > 0.3 the cooperative total TELR is below both non-cooperative cases.
-/// Measured (`MEASURED_CROSSOVER`): only K_tc 1 is below both; hawk's disk stays below the fixed 1.1 km on nearly every update at 0.4–0.7, nearer
-/// the target's exposure.
+/// Measured (`MEASURED_CROSSOVER`): only K_tc 0.7 and 1 are below both; at 0.4 and 0.5 hawk's
+/// disk stays below the fixed 1.1 km on nearly every update, nearer the target's exposure
+/// (docs/fidelity.md, row 36).
 #[test]
 fn cooperative_beats_both_non_cooperative_modes_measured() {
     let s = sweep();
@@ -929,23 +934,24 @@ fn centred_above_side_by_side() {
 const MEASURED_KEEPS: [[bool; 2]; 8] = [
     [false, true],
     [false, true],
-    [true, true],
-    [true, true],
+    [false, true],
+    [false, true],
     [false, true],
     [false, true],
     [true, true],
-    [false, true],
+    [false, false],
 ];
 
 /// Claim 38, in the source's wording: in every cooperative case both UAVs keep the target to
 /// the end; in both non-cooperative cases one "loses the target permanently by the end of the
 /// simulation" because "the target goes beyond the sensor ranges" — here: a member keeps it
 /// when the target is inside its own sensor range (2 km / 1.5 km) at some instant of the last
-/// `LOST_S` (`keeps`). Measured (`MEASURED_KEEPS`): kite keeps it in every flight, cooperative
-/// or not; hawk, 4.1 km from the target at the start, has it in range at the end only at K_tc
-/// 0.4 and 0.5 and with centred disks (so side-by-side is the one non-cooperative case where
-/// exactly one keeps it): with K_e = 0.0004 the Ch. 7 speed law (7.28) closes a gap at
-/// 2 K_e d / t_s (0.27 m/s per km), so the start's gap is rarely made up.
+/// `LOST_S` (`keeps`). Measured (`MEASURED_KEEPS`): kite keeps it in every cooperative flight
+/// and with centred disks, and loses it with side-by-side disks; hawk, 4.1 km from the target at
+/// the start, never has it in range in a cooperative flight and keeps it with centred disks (so
+/// no non-cooperative case has exactly one member keeping it: centred both, side-by-side
+/// neither): with K_e = 0.0004 the Ch. 7 speed law (7.28) closes a gap at 2 K_e d / t_s
+/// (0.27 m/s per km), so the start's gap is rarely made up.
 #[test]
 fn keeping_the_target_measured() {
     let s = sweep();
@@ -958,13 +964,22 @@ fn keeping_the_target_measured() {
 
 /// Per flight (cooperative K_tc of `K_TC`, then centred, side-by-side), whether hawk and kite
 /// keep the target to the end with relayed measurements counted (`keeps_relayed`), as measured.
-const MEASURED_KEEPS_RELAYED: [[bool; 2]; 8] = [[true, true]; 8];
+const MEASURED_KEEPS_RELAYED: [[bool; 2]; 8] = [
+    [true, true],
+    [true, true],
+    [true, true],
+    [true, true],
+    [false, true],
+    [false, true],
+    [true, true],
+    [false, false],
+];
 
 /// Claim 38 read with the source's mechanism (relayed measurements count, `keeps_relayed`):
-/// measured (`MEASURED_KEEPS_RELAYED`), both members keep the target in every flight: the
-/// cooperative half of the claim holds, but neither non-cooperative case loses one (kite, in
-/// its own range to the end, stays within the 4 km link of hawk; on the previous map hawk lost
-/// the link at K_tc 1 and with side-by-side disks, `MAP_SEARCH`).
+/// measured (`MEASURED_KEEPS_RELAYED`), both members keep the target in the cooperative flights
+/// with K_tc up to 0.5 and with centred disks; at K_tc 0.7 and 1 hawk is beyond the 4 km link of
+/// kite over the last `LOST_S`, and with side-by-side disks both lose it (kite's own range is
+/// the pair's last measurement, at 483 s).
 #[test]
 fn keeping_the_target_with_relayed_measurements_measured() {
     let s = sweep();
@@ -985,17 +1000,19 @@ fn keeping_the_target_with_relayed_measurements_measured() {
 /// estimates at K_tc 0 and non-cooperating): the specs keep the link in both non-cooperative
 /// cases, and this reading is measured, not adopted. Without the link, in both non-cooperative
 /// cases hawk never has the target in its own range (it starts 4.1 km away and, on the t = 0
-/// cue's dead reckoning, follows V̂_t with the law's 0.27 m/s per km of gap, claim 37) and kite
-/// keeps it to the end, so "one loses the target" holds in both — but from the start, not "by
+/// cue's dead reckoning, follows V̂_t with the law's 0.27 m/s per km of gap, claim 37); kite
+/// keeps it to the end with centred disks and loses it at 483 s with side-by-side disks, as with
+/// the link. So "one loses the target" holds with centred disks — but from the start, not "by
 /// the end of the simulation" after following it as the source's non-cooperating UAVs do ("not
-/// until late stages of the pursuit", Ch. 10), and the centred total falls below side-by-side's
-/// (claim 35 would fail: hawk's exposure is then that of a UAV lost on a dead-reckoned track).
+/// until late stages of the pursuit", Ch. 10) — and with side-by-side disks both lose it; the
+/// centred total falls below side-by-side's (claim 35 would fail: hawk's exposure is then that
+/// of a UAV lost on a dead-reckoned track).
 #[test]
 fn non_cooperative_cases_without_the_link_measured() {
     let s = sweep();
-    for o in &s.no_link {
+    for (o, kite_keeps) in s.no_link.iter().zip([true, false]) {
         assert_eq!(o.last_in_range_s[0], None, "hawk {:?}", o.first_in_range_s);
-        assert!(keeps(o, 1), "kite {:?}", o.last_in_range_s);
+        assert_eq!(keeps(o, 1), kite_keeps, "kite {:?}", o.last_in_range_s);
         // …and by the end hawk is beyond the 4 km link range of kite too (`relayed_last_s` is
         // geometric): a link would not reach it there either.
         assert!(!keeps_relayed(o, 0), "hawk relayed {:?}", o.relayed_last_s);
@@ -1035,8 +1052,8 @@ fn every_cooperative_flight_measures_the_target_after_r3() {
 }
 
 /// Claim 39: cooperation enlarges the disks above their initial radius only temporarily.
-/// Measured at the spec's K_tc: kite's disk grows to its 1400 m bound and shrinks back, above
-/// 1.1 km for 24 % of its updates.
+/// Measured at the spec's K_tc (docs/fidelity.md, row 39): kite's disk grows above 1.1 km and
+/// shrinks back, above it on a small share of its updates.
 #[test]
 fn disks_grow_only_temporarily() {
     let o = &sweep().coop[SPEC];
@@ -1050,12 +1067,13 @@ fn disks_grow_only_temporarily() {
     assert!(o.above_init.iter().all(|&a| a < 0.5), "{:?}", o.above_init);
 }
 
-/// Claims 36 and 39 against α (not given, Z-14): with α × [`ALPHA_SCALE`] the total falls at
-/// every K_tc step and every K_tc from 0.5 beats both non-cooperative cases (K_tc 0.4 stays
-/// above the lower one, by under 0.02), but from K_tc 0.5 the disks are held large (claim 39's
-/// rule fails): the low totals are the large disks'.
+/// Claims 36 and 39 against α (not given, Z-14): with α × [`ALPHA_SCALE`] the disks are held
+/// large from K_tc 0.5 (claim 39's rule fails there), and on this map that buys no crossover: the
+/// totals at K_tc 0.4–0.7 are above those with the rule's α and above the lower non-cooperative
+/// total. On the map before (`MAP_SEARCH`) the quarter α brought every K_tc from 0.5 below both
+/// non-cooperative cases. The rule's α is kept.
 #[test]
-fn alpha_trades_temporary_growth_for_the_crossover() {
+fn a_quarter_alpha_holds_the_disks_large_measured() {
     let s = sweep();
     let q = &s.scaled_alpha;
     let best_nc = total(&s.centred).min(total(&s.side));
@@ -1063,28 +1081,21 @@ fn alpha_trades_temporary_growth_for_the_crossover() {
         "alpha x {ALPHA_SCALE}: {}; non-cooperative {best_nc:.4}",
         totals_of(q)
     );
-    assert!(
-        q.windows(2).all(|w| total(&w[1]) < total(&w[0])),
-        "{}",
-        totals_of(q)
-    );
-    assert!(
-        total(&q[2]) > best_nc && total(&q[2]) < best_nc + 0.02,
-        "{}",
-        totals_of(q)
-    );
-    assert!(
-        q[3..].iter().all(|o| total(o) < best_nc),
-        "{}",
-        totals_of(q)
-    );
+    for i in 2..5 {
+        assert!(
+            total(&q[i]) > total(&s.coop[i]) && total(&q[i]) > best_nc,
+            "K_tc {}: {} against {}",
+            K_TC[i],
+            totals_of(q),
+            totals(s)
+        );
+    }
     assert!(!holds_39(&q[SPEC]), "{:?}", q[SPEC].above_init);
     assert!(holds_39(&s.coop[SPEC]));
 }
 
 /// Claim 40 (§10.1): cooperation gives a shorter total length and a lower total exposure than
-/// no cooperation. Measured at the spec's K_tc: more exposed than both, longer than centred and
-/// shorter than side-by-side.
+/// no cooperation. Measured at the spec's K_tc: shorter than both, but more exposed than both.
 #[test]
 fn cooperation_more_exposed_measured() {
     let s = sweep();
@@ -1092,13 +1103,9 @@ fn cooperation_more_exposed_measured() {
     for n in [&s.centred, &s.side] {
         assert!(total(c) > total(n), "{} vs {}", total(c), total(n));
     }
-    assert!(
-        len(c) > len(&s.centred),
-        "{} vs {}",
-        len(c),
-        len(&s.centred)
-    );
-    assert!(len(c) < len(&s.side), "{} vs {}", len(c), len(&s.side));
+    for n in [&s.centred, &s.side] {
+        assert!(len(c) < len(n), "{} vs {}", len(c), len(n));
+    }
 }
 
 /// The first–last instants with the target inside each member's own sensor range, "hawk / kite".
@@ -1132,9 +1139,10 @@ fn len(o: &Outcome) -> f64 {
 /// (`subset_instants`: every update of the spec's flight re-minimised with and without the
 /// subset, the replay checked against the recorded r_min): the subset's waypoint is more exposed
 /// than the whole map's by more than 1 % of fr at more than 10 % of the updates, in runs of more
-/// than 10 consecutive updates; and the flights with and without it part by more than 1 km and
-/// end with totals more than 0.005 apart (how far depends on the map: 0.808 / 0.802 and
-/// 0.888 / 0.781 on earlier ones, 0.724 / 0.796 on this one). The replay agrees with the
+/// than 10 consecutive updates; and the flights with and without it part by more than 500 m
+/// (844 m on this map, 4.3 km on the one before) and end with totals more than 0.005 apart (how
+/// far depends on the map: 0.808 / 0.802, 0.888 / 0.781 and 0.724 / 0.796 on earlier ones,
+/// 0.616 / 0.697 on this one). The replay agrees with the
 /// recorded r_min to the cm (checked below at 1 m; with the fix, on the map before this one, the
 /// worst over every sweep flight was 9 mm).
 /// Traced: before the tie fix in `teams::coop::evaluate_disk` it parted by 39 m at one update
@@ -1158,7 +1166,7 @@ fn pdf_subset_changes_the_result_measured() {
     let a = total(&s.coop[SPEC]);
     let b = total(&s.no_subset);
     assert!((a - b).abs() > 0.005, "{a} vs {b}");
-    assert!(s.subset_divergence_m > 1000.0);
+    assert!(s.subset_divergence_m > 500.0, "{}", s.subset_divergence_m);
     // The premise the source gives for the rarity ("the circles of effectiveness are much
     // larger than even the maximum size proximity disks") fails on the designed map.
     assert_eq!(small_circles(&base()), 0);
@@ -1784,13 +1792,12 @@ fn fidelity_rows_of_ch8() {
                  hawk's radius under 1.1 km on nearly every update for K_tc ≤ 0.7, and its waypoints are \
                  more exposed than side-by-side's (measured column). Where the crossover falls depends \
                  on α and the 19 Gaussians, not given (Z-14). α is the one scale of the trade: with a \
-                 quarter of the rule's value the total falls at every step and every K_tc from 0.5 is \
-                 below both non-cooperative cases (0.4 stays above, measured column), but from K_tc 0.5 \
-                 the disks are held large (at K_tc 0.5 above 1.1 km on most updates, never back: claim \
-                 39's 'only temporarily' fails, `alpha_trades_temporary_growth_for_the_crossover`), so on \
-                 this map the totals below both need disks kept large, which claim 39 rules out; the \
-                 rule's α is kept. The map search (coop.rs `MAP_SEARCH`, \
-                 {MAP_SEARCH})",
+                 quarter of the rule's value the disks are held large from K_tc 0.5 (never back below \
+                 1.1 km, measured column: claim 39's 'only temporarily' fails), and on this map that \
+                 lowers no total at K_tc 0.4–0.7 (measured column; on the map before, `MAP_SEARCH`, it \
+                 brought every K_tc from 0.5 below both non-cooperative cases), so the rule's α is kept \
+                 (`a_quarter_alpha_holds_the_disks_large_measured`). The map searches (coop.rs \
+                 `MAP_SEARCH`, {MAP_SEARCH}; then `ROBUST_SEARCH`, {ROBUST_SEARCH})",
                 match cross {
                     Some(k) => format!("the first K_tc of the sweep below both is {k}"),
                     None => format!(
@@ -1806,7 +1813,7 @@ fn fidelity_rows_of_ch8() {
                 }
             )
             .leak(),
-            test: "coop::cooperative_beats_both_non_cooperative_modes_measured, coop::alpha_trades_temporary_growth_for_the_crossover",
+            test: "coop::cooperative_beats_both_non_cooperative_modes_measured, coop::a_quarter_alpha_holds_the_disks_large_measured",
         },
         Claim {
             id: "37",
@@ -1881,8 +1888,9 @@ fn fidelity_rows_of_ch8() {
                      hawk keeps it in {}, kite in {} (the source: both in every cooperative case, one \
                      lost in each non-cooperative one). The non-cooperative cases without the link \
                      (measured column; `non_cooperative_cases_without_the_link_measured`): hawk never \
-                     acquires the target, so one is lost in both, but from the start rather than after \
-                     following it, and centred falls below side-by-side (claim 35 would fail); the \
+                     acquires the target, so with centred disks one is lost, but from the start rather \
+                     than after following it, and with side-by-side disks both are (kite, as with the \
+                     link); centred falls below side-by-side (claim 35 would fail); the \
                      specs keep the link, on which the source's non-cooperating UAVs follow the target \
                      until late (\"not until late stages of the pursuit\", Ch. 10)",
                     who(&keeps, 1),
@@ -1989,7 +1997,7 @@ fn fidelity_rows_of_ch8() {
                 && s.instants.longest_run_f <= 2,
             cause: "the map is redesigned so that every 3σ circle (≥ 3.6 km) is larger than the largest \
                     disk's reach from the target (3.4 km), but the subset is chosen at the UAV (as §8.2.2 \
-                    says) and the disk reaches about 2.6 km from the UAV (measured column), so a threat \
+                    says) and the disk reaches about 2.4–2.8 km from the UAV (measured column), so a threat \
                     just outside the UAV's 3σ circle can lie within 1 km of the disk's far edge: the \
                     source's rarity needs circles 'much larger than even the maximum size proximity disks'. \
                     On this map that cannot be had together with the narrated restricted regions: with fr \
@@ -2009,7 +2017,9 @@ fn fidelity_rows_of_ch8() {
             own: "the spec's seed",
             flights: "the same flights",
             fixed: "map",
-            search: Some("`MAP_SEARCH`"),
+            // `ROBUST_SEARCH` scored its designs at other seeds too (101–106), so the sentence
+            // "searched at the spec's seed" no longer describes today's map.
+            search: None,
             test: "coop::verdicts_over_noise_seeds_measured",
         },
     );

@@ -258,14 +258,14 @@ def evaluate(d, ex):
     return sc, info
 
 
-def perturb(d, rng, scale):
+def perturb(d, rng, scale, near_share=0.85):
     d = [list(g) for g in d]
-    # Mostly the Gaussians within 6 km of the target's track (r1-r7, g8, g17 on today's map: the
-    # others are beyond the members' reach), now and then any.
+    # Mostly (near_share) the Gaussians within 6 km of the target's track (r1-r7, g8, g17 on
+    # today's map: the others are beyond the members' reach), now and then any.
     near = [i for i, g in enumerate(d) if g[0] in NEAR]
     picks = set()
     for _ in range(rng.choice([1, 1, 2, 3])):
-        picks.add(rng.choice(near) if rng.random() < 0.85 else rng.randrange(len(d)))
+        picks.add(rng.choice(near) if rng.random() < near_share else rng.randrange(len(d)))
     for i in picks:
         g = d[i]
         g[1] = round(g[1] + rng.gauss(0, 1.0) * scale, 2)

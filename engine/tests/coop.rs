@@ -1081,11 +1081,11 @@ fn a_quarter_alpha_holds_the_disks_large_measured() {
         "alpha x {ALPHA_SCALE}: {}; non-cooperative {best_nc:.4}",
         totals_of(q)
     );
-    for i in 2..5 {
+    // K_tc 0.4, 0.5 and 0.7.
+    for ((k, a), o) in K_TC.iter().zip(q).zip(&s.coop).skip(2).take(3) {
         assert!(
-            total(&q[i]) > total(&s.coop[i]) && total(&q[i]) > best_nc,
-            "K_tc {}: {} against {}",
-            K_TC[i],
+            total(a) > total(o) && total(a) > best_nc,
+            "K_tc {k}: {} against {}",
             totals_of(q),
             totals(s)
         );

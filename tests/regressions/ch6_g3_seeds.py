@@ -11,6 +11,7 @@ import sys, re, json, os
 os.environ.setdefault("TE", "9")
 sys.path.insert(0, '/work/main/tests/regressions')
 import ch6_map_search as m
+from searchlib import at_seed
 ORIG = dict(m.SPEC)
 G = re.compile(r"threat (g1a|g1b|g1c|g3) gaussian \{\s*mean \((\S+) km, (\S+) km\)\s*sigma \((\S+) km, (\S+) km\)(?:\s*rotation (\S+) deg)?")
 pts = {n: (float(a), float(b), float(sx), float(sy), float(r or 0)) for n, a, b, sx, sy, r in G.findall(ORIG[1])}
@@ -23,7 +24,7 @@ with m.pool() as ex:
         tally = {}
         for s in seeds:
             for c in ORIG:
-                m.SPEC[c] = ORIG[c] if s is None else re.sub(r"^  seed \d+$", f"  seed {s}", ORIG[c], count=1, flags=re.M)
+                m.SPEC[c] = ORIG[c] if s is None else at_seed(ORIG[c], s)
             sc, i = m.evaluate(design, ex)
             for k in ("ok13", "ok14", "ok15", "ok16", "ok17", "ok19", "ok20b", "ok35", "ok4"):
                 tally[k] = tally.get(k, 0) + bool(i.get(k))

@@ -18,6 +18,7 @@
 import sys, re, os, json, math, random
 os.environ.setdefault("TE", "9")
 import ch6_map_search as m
+from searchlib import at_seed
 
 ORIG = dict(m.SPEC)
 SEEDS = [int(x) for x in os.environ.get("SEEDS", "101,102,103,104,105,106").split(",")]
@@ -36,7 +37,7 @@ def robust_eval(pts, ex):
     per = []
     for s in [None] + SEEDS:
         for c in ORIG:
-            m.SPEC[c] = ORIG[c] if s is None else re.sub(r"^  seed \d+$", f"  seed {s}", ORIG[c], count=1, flags=re.M)
+            m.SPEC[c] = ORIG[c] if s is None else at_seed(ORIG[c], s)
         sc, i = m.evaluate(pts, ex)
         if sc < 0:
             return -1, dict(error=True)

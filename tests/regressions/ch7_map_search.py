@@ -17,7 +17,7 @@
 #
 #   S=target/release/sortie TH=2 SCALE=1.6 tests/regressions/ch7_map_search.py SEED N [START.json]
 import sys, re, math, json, os, random
-from searchlib import flown, pool, spec, trajectory
+from searchlib import at_seed, flown, pool, spec, trajectory
 
 SPEC = {c: spec(f"ch7-case{c}") for c in (1, 2, 3)}
 MAP = re.compile(r"  map \{\n.*?\n  \}\n", re.S)
@@ -163,9 +163,6 @@ def a3_episodes(fl):
     return n
 
 
-SEED = re.compile(r"^  seed \d+$", re.M)
-
-
 def evaluate(gs, ex, seed=None, ablation=True):
     """Score and claims of the design `gs`, flown at the specs' seeds or (`seed`) at another
     sensor-noise seed; without `ablation` the averaging-off flights are not flown (claim 31 is
@@ -175,7 +172,7 @@ def evaluate(gs, ex, seed=None, ablation=True):
     for c in (1, 2, 3):
         t = MAP.sub(lambda _: mt, SPEC[c], count=1)
         if seed is not None:
-            t = SEED.sub(f"  seed {seed}", t, count=1)
+            t = at_seed(t, seed)
         jobs += [t, t.replace(AVG_KEY, AVG_KEY + "      minimum-averaging off\n")] if ablation else [t]
     res = list(ex.map(fly, jobs))
     if any(r is None for r in res):

@@ -176,17 +176,44 @@ def tot(o):
     return o["telr"][0] + o["telr"][1]
 
 
+def geometry_ok(d):
+    """Every Gaussian inside the area, its larger sigma >= SIG_MIN (the 3-sigma premise)."""
+    return all(max(sx, sy) >= SIG_MIN and min(sx, sy) > 0.2 and AREA[0] <= x <= AREA[1] and AREA[2] <= y <= AREA[3]
+               for _, x, y, sx, sy, _ in d)
+
+
+def alpha_of(side):
+    """The spec's rule for alpha on a side-by-side (fixed-disk) flight, to 2 significant figures:
+    the mean f_min (per m^2) over the mean d_min (m)."""
+    alpha = (sum(side["fmin"]) / len(side["fmin"]) * 1e-6) / (sum(side["dmin"]) / len(side["dmin"]))
+    return float(f"{alpha:.2g}")
+
+
+def holds_37(k0):
+    """Claim 37 on the K_tc 0 flight: final radii at the minimum, both within 2 r_ca of the
+    target's path on average over [300 s, end], r_ca kept."""
+    return (all(r <= R_MIN + 1e-6 for r in k0["final_r"]) and all(t < 2 * R_CA for t in k0["track"])
+            and k0["min_sep"] >= R_CA)
+
+
+def holds_39(c5):
+    """Claim 39 on the K_tc 0.5 flight: a radius above 1.1 km and back, each above on < 50 %."""
+    return any(c5["grown_back"]) and all(a < 0.5 for a in c5["above"])
+
+
+def falls(T):
+    """Claim 34: the cooperative totals strictly fall at every K_tc step."""
+    return all(T[i] > T[i + 1] for i in range(len(T) - 1))
+
+
 def evaluate(d, ex):
-    geo = all(max(sx, sy) >= SIG_MIN and min(sx, sy) > 0.2 and AREA[0] <= x <= AREA[1] and AREA[2] <= y <= AREA[3]
-              for _, x, y, sx, sy, _ in d)
-    if not geo:
+    if not geometry_ok(d):
         return -1000, dict(why="geometry")
     nc = list(ex.map(run, [spec_with(d, "centred", 0.5, 3.1e-12), spec_with(d, "side-by-side", 0.5, 3.1e-12)]))
     if any(v is None for v in nc):
         return -1000, dict(why="side/centred did not fly")
     cen, side = nc
-    alpha = (sum(side["fmin"]) / len(side["fmin"]) * 1e-6) / (sum(side["dmin"]) / len(side["dmin"]))
-    alpha = float(f"{alpha:.2g}")
+    alpha = alpha_of(side)
     if side["crossings"] != 3:
         return -500, dict(why="crossings", crossings=side["crossings"])
     tc, ts = tot(cen), tot(side)
@@ -200,8 +227,7 @@ def evaluate(d, ex):
     if any(co[i] is None for i in first):
         return -1000, dict(why="coop did not fly")
     k0, c5 = co[0], co[3]
-    g37 = all(r <= R_MIN + 1e-6 for r in k0["final_r"]) and all(t < 2 * R_CA for t in k0["track"]) and k0["min_sep"] >= R_CA
-    g39 = any(c5["grown_back"]) and all(a < 0.5 for a in c5["above"])
+    g37, g39 = holds_37(k0), holds_39(c5)
     if not (g37 and g39) or k0["a3"] + c5["a3"] or c5["min_sep"] < R_CA:
         return -200, dict(why="37/39/A3/sep", alpha=alpha, centred=round(tc, 3), side=round(ts, 3),
                           T0=round(tot(k0), 3), T5=round(tot(c5), 3), k0=[k0["final_r"], [round(t) for t in k0["track"]]],
@@ -219,15 +245,15 @@ def evaluate(d, ex):
     T = [tot(o) for o in co]
     ok = {}
     ok[33] = all(t < 1 for t in T + [tc, ts])
-    ok[34] = all(T[i] > T[i + 1] for i in range(5))
+    ok[34] = falls(T)
     ok[35] = tc > ts
     ok[36] = all(T[i] < tc and T[i] < ts for i in range(6) if K_TC[i] > 0.3)
-    ok[37] = all(r <= R_MIN + 1e-6 for r in k0["final_r"]) and all(t < 2 * R_CA for t in k0["track"]) and k0["min_sep"] >= R_CA
+    ok[37] = g37
     one = lambda o: sum(o["keeps"]) == 1
     ok[38] = all(all(o["keeps"]) for o in co) and one(cen) and one(side)
     one_r = lambda o: sum(o["keeps_r"]) == 1
     ok["38r"] = all(all(o["keeps_r"]) for o in co) and one_r(cen) and one_r(side)
-    ok[39] = any(c5["grown_back"]) and all(a < 0.5 for a in c5["above"])
+    ok[39] = g39
     L = lambda o: o["len"][0] + o["len"][1]
     ok[40] = all(L(c5) < L(n) and tot(c5) < tot(n) for n in (cen, side))
     a3 = sum(o["a3"] for o in co + [cen, side])

@@ -21,26 +21,17 @@
 # the Gaussians near the track only.
 #
 #   S=target/release/sortie TH=2 tests/regressions/ch8_robust_search.py SEED N [START.json]
-import json, math, os, random, re, sys
+import json, math, os, random, sys
 import ch8_map_search as m
-from searchlib import pool
+from searchlib import at_seed, pool
 
 SEEDS = [int(x) for x in os.environ.get("SEEDS", "101,102,103,104,105,106").split(",")]
-SEED = re.compile(r"^  seed \d+$", re.M)
 NEED = math.ceil(2 * len(SEEDS) / 3)
 OWN = 8  # the spec's seed (specs/ch8-coop.mission)
 
 
-def at_seed(txt, s):
-    t, n = SEED.subn(f"  seed {s}", txt, count=1)
-    assert n == 1
-    return t
-
-
 def robust_eval(d, ex):
-    geo = all(max(sx, sy) >= m.SIG_MIN and min(sx, sy) > 0.2 and m.AREA[0] <= x <= m.AREA[1]
-              and m.AREA[2] <= y <= m.AREA[3] for _, x, y, sx, sy, _ in d)
-    if not geo:
+    if not m.geometry_ok(d):
         return -3000, dict(stage="geometry")
     tot = m.tot
     seeds = [OWN] + SEEDS
@@ -54,11 +45,9 @@ def robust_eval(d, ex):
     if any(v is None for v in nc):
         return -3000, dict(stage="noncoop did not fly")
     cen, side = nc[0::2], nc[1::2]
-    own_side = side[0]
-    alpha = (sum(own_side["fmin"]) / len(own_side["fmin"]) * 1e-6) / (sum(own_side["dmin"]) / len(own_side["dmin"]))
-    alpha = float(f"{alpha:.2g}")
-    if own_side["crossings"] != 3:
-        return -2500, dict(stage="crossings", crossings=own_side["crossings"])
+    alpha = m.alpha_of(side[0])
+    if side[0]["crossings"] != 3:
+        return -2500, dict(stage="crossings", crossings=side[0]["crossings"])
     c35 = [tot(c) > tot(s) for c, s in zip(cen, side)]
     m35 = sum(min(tot(c) - tot(s), 0.1) for c, s in zip(cen, side)) / len(seeds)
     info = dict(alpha=alpha, c35=c35, m35=round(m35, 4),
@@ -70,9 +59,7 @@ def robust_eval(d, ex):
     k0 = list(ex.map(m.run, [at_seed(m.spec_with(d, "cooperative", 0.0, alpha), s) for s in seeds]))
     if any(v is None for v in k0):
         return -3000, dict(stage="k0 did not fly")
-    g37 = lambda o: (all(r <= m.R_MIN + 1e-6 for r in o["final_r"]) and all(t < 2 * m.R_CA for t in o["track"])
-                     and o["min_sep"] >= m.R_CA)
-    c37 = [g37(o) for o in k0]
+    c37 = [m.holds_37(o) for o in k0]
     m37 = sum(min(2 * m.R_CA - max(o["track"]), 200) for o in k0) / len(seeds) / 1000
     info.update(c37=c37, m37=round(m37, 3), track=[[round(t) for t in o["track"]] for o in k0])
     base += 10 * sum(c37) + 10 * m37
@@ -89,9 +76,8 @@ def robust_eval(d, ex):
         co = [k0[j]] + got[j * len(rest):(j + 1) * len(rest)]
         T = [tot(o) for o in co]
         c33.append(all(t < 1 for t in T + [tot(cen[j]), tot(side[j])]))
-        c34.append(all(T[i] > T[i + 1] for i in range(5)))
-        c5 = co[3]
-        c39.append(any(c5["grown_back"]) and all(a < 0.5 for a in c5["above"]))
+        c34.append(m.falls(T))
+        c39.append(m.holds_39(co[3]))
         steps.append(min(T[i] - T[i + 1] for i in range(5)))
         clean.append(sum(o["a3"] for o in co + [cen[j], side[j]]) == 0 and all(o["min_sep"] >= m.R_CA for o in co))
     m34 = sum(math.tanh(50 * x) for x in steps) / len(seeds)

@@ -1,8 +1,9 @@
 # Test-only: what the scenario searches (tests/regressions/ch*_search.py) share: the `sortie`
 # binary they fly (env S, a release build), the shipped specs they start from, one scratch
-# directory removed at exit, flying one spec text with `sortie run`, and the worker pool
+# directory removed at exit, flying one spec text with `sortie run`, setting a spec text's
+# mission seed, and the worker pool
 # (env TH threads, default 2: each worker waits on one `sortie run` process).
-import atexit, contextlib, json, os, shutil, subprocess, sys, tempfile
+import atexit, contextlib, json, os, re, shutil, subprocess, sys, tempfile
 from concurrent.futures import ThreadPoolExecutor
 
 S = os.environ["S"]
@@ -36,6 +37,16 @@ def flown(txt, fmt="json", err_chars=500):
             yield out.stdout, d + "/o"
     finally:
         shutil.rmtree(d, True)
+
+
+SEED = re.compile(r"^  seed \d+$", re.M)
+
+
+def at_seed(txt, seed):
+    """The spec text `txt` with its mission seed (the sensor-noise seed) replaced by `seed`."""
+    t, n = SEED.subn(f"  seed {seed}", txt, count=1)
+    assert n == 1, "the spec has no mission seed line"
+    return t
 
 
 def trajectory(out_dir, name):
